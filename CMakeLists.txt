@@ -1,0 +1,16 @@
+cmake_minimum_required(VERSION 3.18...3.31)
+project(ompl_improved_astar LANGUAGES CXX)
+
+if (NOT SKBUILD)
+  message(WARNING "Build with pip: `pip install nanobind scikit-build-core[pyproject]` then `pip install --no-build-isolation -ve .`")
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+find_package(Python 3.10 REQUIRED COMPONENTS Interpreter Development.Module OPTIONAL_COMPONENTS Development.SABIModule)
+find_package(nanobind CONFIG REQUIRED)
+
+nanobind_add_module(_core STABLE_ABI NB_STATIC src/ompl_improved_astar/_core.cpp)
+target_compile_options(_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-O3 -Wall -Wextra>)
+install(TARGETS _core LIBRARY DESTINATION ompl_improved_astar)

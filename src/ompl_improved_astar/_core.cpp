@@ -1,0 +1,584 @@
+// _core.cpp
+// ---------
+// The compiled hot path of ompl_improved_astar: grid A*, exact line of sight,
+// the paper's one-way pruning, obstacle inflation and exact clearance.
+//
+// Contract (the Python layer in search.py / grid.py owns validation):
+//   occ      : (rows, cols) uint8, C-contiguous, nonzero = obstacle, indexed [row, col].
+//   points   : in *cell units*: x = col, y = row; cell (c, r) is the closed square
+//              [c, c+1] x [r, r+1]. Cells outside the grid count as obstacles.
+//   The blocked set X is the interior of the union of the obstacle squares plus every
+//   lattice point shared by two diagonally touching obstacle cells. A point or segment
+//   is free iff it does not meet X, so touching an obstacle edge from outside is free.
+//   Coordinates within SNAP_EPS of an integer are treated as that integer.
+
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <queue>
+#include <stdexcept>
+#include <vector>
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace {
+
+constexpr double SNAP_EPS = 1e-9;
+constexpr double SQRT2 = 1.41421356237309504880;
+
+using GridArray = nb::ndarray<const uint8_t, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using PointArray = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using OffsetArray = nb::ndarray<const int32_t, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+
+// A read-only view of an occupancy grid; out-of-range cells are obstacles.
+struct GridView
+{
+    const uint8_t *occ;
+    int64_t cols, rows;
+
+    explicit GridView(const GridArray &a)
+      : occ(a.data()), cols(static_cast<int64_t>(a.shape(1))), rows(static_cast<int64_t>(a.shape(0)))
+    {
+    }
+    GridView(const uint8_t *o, int64_t c, int64_t r) : occ(o), cols(c), rows(r) {}
+
+    inline bool blocked(int64_t c, int64_t r) const
+    {
+        if (c < 0 || r < 0 || c >= cols || r >= rows)
+            return true;
+        return occ[r * cols + c] != 0;
+    }
+};
+
+inline double snap(double v)
+{
+    double r = std::nearbyint(v);
+    return std::fabs(v - r) <= SNAP_EPS ? r : v;
+}
+
+// True iff the point (x, y) (cell units) lies in the blocked set X.
+inline bool point_blocked(const GridView &g, double x, double y)
+{
+    x = snap(x);
+    y = snap(y);
+    const double fx = std::floor(x), fy = std::floor(y);
+    const bool on_x = (x == fx), on_y = (y == fy);
+    const int64_t c = static_cast<int64_t>(fx), r = static_cast<int64_t>(fy);
+    if (!on_x && !on_y)
+        return g.blocked(c, r);
+    if (on_x && !on_y)  // on a vertical edge: interior of the union iff both sides are obstacles
+        return g.blocked(c - 1, r) && g.blocked(c, r);
+    if (!on_x && on_y)  // on a horizontal edge
+        return g.blocked(c, r - 1) && g.blocked(c, r);
+    // lattice point: blocked iff a diagonal pair of the four cells around it are obstacles
+    return (g.blocked(c - 1, r - 1) && g.blocked(c, r)) || (g.blocked(c, r - 1) && g.blocked(c - 1, r));
+}
+
+// Exact test: does the closed segment (x0, y0)-(x1, y1) avoid the blocked set X?
+// Walks every grid-line crossing of the segment (|dx| + |dy| events) and checks each
+// crossing point and the midpoint of each piece between crossings.
+bool segment_free(const GridView &g, double x0, double y0, double x1, double y1)
+{
+    if (point_blocked(g, x0, y0) || point_blocked(g, x1, y1))
+        return false;
+    const double dx = x1 - x0, dy = y1 - y0;
+    const double inf = std::numeric_limits<double>::infinity();
+    int64_t kx = 0, ky = 0;
+    int sx = 0, sy = 0;
+    double tx = inf, ty = inf;
+    if (dx > 0) { sx = 1; kx = static_cast<int64_t>(std::floor(x0)) + 1; }
+    else if (dx < 0) { sx = -1; kx = static_cast<int64_t>(std::ceil(x0)) - 1; }
+    if (dy > 0) { sy = 1; ky = static_cast<int64_t>(std::floor(y0)) + 1; }
+    else if (dy < 0) { sy = -1; ky = static_cast<int64_t>(std::ceil(y0)) - 1; }
+    if (sx) tx = (static_cast<double>(kx) - x0) / dx;
+    if (sy) ty = (static_cast<double>(ky) - y0) / dy;
+    double tprev = 0.0;
+    while (true)
+    {
+        const double t = std::min(tx, ty);
+        if (!(t < 1.0))
+            break;
+        const double tm = 0.5 * (tprev + t);
+        if (point_blocked(g, x0 + tm * dx, y0 + tm * dy))
+            return false;
+        double px, py;
+        if (tx <= ty)
+        {
+            px = static_cast<double>(kx);
+            py = y0 + (px - x0) * dy / dx;
+        }
+        else
+        {
+            py = static_cast<double>(ky);
+            px = x0 + (py - y0) * dx / dy;
+        }
+        if (point_blocked(g, px, py))
+            return false;
+        const bool adv_x = (tx <= ty), adv_y = (ty <= tx);
+        if (adv_x) { kx += sx; tx = (static_cast<double>(kx) - x0) / dx; }
+        if (adv_y) { ky += sy; ty = (static_cast<double>(ky) - y0) / dy; }
+        tprev = t;
+    }
+    const double tm = 0.5 * (tprev + 1.0);
+    return !point_blocked(g, x0 + tm * dx, y0 + tm * dy);
+}
+
+// ---------------------------------------------------------------------------------------
+// A*
+
+enum Heuristic : int { EUCLIDEAN = 0, OCTILE = 1, MANHATTAN = 2 };
+
+struct HeapItem
+{
+    double f, g;
+    int32_t idx;
+};
+
+// priority_queue pops the "largest": invert so the smallest f pops first, ties broken
+// towards the larger g (deeper node), then the smaller cell index (deterministic).
+struct HeapOrder
+{
+    bool operator()(const HeapItem &a, const HeapItem &b) const
+    {
+        if (a.f != b.f)
+            return a.f > b.f;
+        if (a.g != b.g)
+            return a.g < b.g;
+        return a.idx > b.idx;
+    }
+};
+
+// Neighbour order: E, W, N, S, NE, NW, SE, SW (dx, dy in cells).
+constexpr int DX[8] = {1, -1, 0, 0, 1, -1, 1, -1};
+constexpr int DY[8] = {0, 0, 1, -1, 1, 1, -1, -1};
+
+class AStarSearch
+{
+  public:
+    explicit AStarSearch(const GridArray &occ)
+      : cols_(static_cast<int64_t>(occ.shape(1))), rows_(static_cast<int64_t>(occ.shape(0)))
+    {
+        const size_t n = static_cast<size_t>(cols_ * rows_);
+        occ_.assign(occ.data(), occ.data() + n);
+        g_.resize(n);
+        parent_.resize(n);
+        seen_.assign(n, 0);
+        closed_.assign(n, 0);
+    }
+
+    // Returns (cells (n, 2) int32 [col, row] or None, expansions, cost).
+    nb::tuple search(int64_t sc, int64_t sr, int64_t gc, int64_t gr, int connectivity, int heuristic,
+                     bool corner_cutting, double heuristic_weight)
+    {
+        std::vector<int32_t> cells;
+        int64_t expansions = 0;
+        double cost = -1.0;
+        {
+            nb::gil_scoped_release release;
+            cost = run(sc, sr, gc, gr, connectivity, heuristic, corner_cutting, heuristic_weight, cells,
+                       expansions);
+        }
+        if (cost < 0.0)
+            return nb::make_tuple(nb::none(), expansions, std::numeric_limits<double>::infinity());
+        const size_t n = cells.size() / 2;
+        int32_t *buf = new int32_t[cells.size()];
+        std::copy(cells.begin(), cells.end(), buf);
+        nb::capsule owner(buf, [](void *p) noexcept { delete[] static_cast<int32_t *>(p); });
+        nb::ndarray<nb::numpy, int32_t, nb::ndim<2>> arr(buf, {n, 2}, owner);
+        return nb::make_tuple(arr, expansions, cost);
+    }
+
+    int64_t rows() const { return rows_; }
+    int64_t cols() const { return cols_; }
+
+  private:
+    int64_t cols_, rows_;
+    std::vector<uint8_t> occ_;
+    std::vector<double> g_;
+    std::vector<int8_t> parent_;    // direction index (0..7) that reached the cell
+    std::vector<uint32_t> seen_;    // == gen_: g_/parent_ are valid for this query
+    std::vector<uint32_t> closed_;  // == gen_: expanded in this query
+    uint32_t gen_ = 0;
+
+    inline bool free_cell(int64_t c, int64_t r) const
+    {
+        return c >= 0 && r >= 0 && c < cols_ && r < rows_ && occ_[r * cols_ + c] == 0;
+    }
+
+    static inline double h(int heuristic, int64_t c, int64_t r, int64_t gc, int64_t gr)
+    {
+        const double ax = std::fabs(static_cast<double>(c - gc));
+        const double ay = std::fabs(static_cast<double>(r - gr));
+        switch (heuristic)
+        {
+            case OCTILE:
+                return std::max(ax, ay) + (SQRT2 - 1.0) * std::min(ax, ay);
+            case MANHATTAN:
+                return ax + ay;
+            default:
+                return std::sqrt(ax * ax + ay * ay);
+        }
+    }
+
+    double run(int64_t sc, int64_t sr, int64_t gc, int64_t gr, int connectivity, int heuristic,
+               bool corner_cutting, double w, std::vector<int32_t> &cells, int64_t &expansions)
+    {
+        if (++gen_ == 0)  // wrapped: reset stamps
+        {
+            std::fill(seen_.begin(), seen_.end(), 0);
+            std::fill(closed_.begin(), closed_.end(), 0);
+            gen_ = 1;
+        }
+        const int ndir = connectivity == 4 ? 4 : 8;
+        const int64_t start = sr * cols_ + sc, goal = gr * cols_ + gc;
+        std::priority_queue<HeapItem, std::vector<HeapItem>, HeapOrder> open;
+        g_[start] = 0.0;
+        parent_[start] = -1;
+        seen_[start] = gen_;
+        open.push({w * h(heuristic, sc, sr, gc, gr), 0.0, static_cast<int32_t>(start)});
+        bool found = false;
+        while (!open.empty())
+        {
+            const HeapItem top = open.top();
+            open.pop();
+            const int64_t u = top.idx;
+            if (closed_[u] == gen_ || top.g > g_[u])
+                continue;  // stale heap entry
+            closed_[u] = gen_;
+            ++expansions;
+            if (u == goal)
+            {
+                found = true;
+                break;
+            }
+            const int64_t uc = u % cols_, ur = u / cols_;
+            const double gu = g_[u];
+            for (int d = 0; d < ndir; ++d)
+            {
+                const int64_t vc = uc + DX[d], vr = ur + DY[d];
+                if (!free_cell(vc, vr))
+                    continue;
+                double step = 1.0;
+                if (d >= 4)
+                {
+                    const bool side_a = free_cell(uc + DX[d], ur), side_b = free_cell(uc, ur + DY[d]);
+                    if (corner_cutting ? !(side_a || side_b) : !(side_a && side_b))
+                        continue;
+                    step = SQRT2;
+                }
+                const int64_t v = vr * cols_ + vc;
+                if (closed_[v] == gen_)
+                    continue;
+                const double gv = gu + step;
+                if (seen_[v] == gen_ && gv >= g_[v])
+                    continue;
+                seen_[v] = gen_;
+                g_[v] = gv;
+                parent_[v] = static_cast<int8_t>(d);
+                open.push({gv + w * h(heuristic, vc, vr, gc, gr), gv, static_cast<int32_t>(v)});
+            }
+        }
+        if (!found)
+            return -1.0;
+        // walk back, counting straight and diagonal moves for an exact cost
+        int64_t straight = 0, diagonal = 0;
+        int64_t c = gc, r = gr;
+        std::vector<int32_t> rev;
+        rev.push_back(static_cast<int32_t>(c));
+        rev.push_back(static_cast<int32_t>(r));
+        while (!(c == sc && r == sr))
+        {
+            const int d = parent_[r * cols_ + c];
+            (d >= 4 ? diagonal : straight) += 1;
+            c -= DX[d];
+            r -= DY[d];
+            rev.push_back(static_cast<int32_t>(c));
+            rev.push_back(static_cast<int32_t>(r));
+        }
+        const size_t n = rev.size() / 2;
+        cells.resize(rev.size());
+        for (size_t i = 0; i < n; ++i)
+        {
+            cells[2 * i] = rev[2 * (n - 1 - i)];
+            cells[2 * i + 1] = rev[2 * (n - 1 - i) + 1];
+        }
+        return static_cast<double>(straight) + SQRT2 * static_cast<double>(diagonal);
+    }
+};
+
+// ---------------------------------------------------------------------------------------
+// Line of sight, pruning, inflation, clearance (free functions over a grid array)
+
+bool py_segment_free(const GridArray &occ, double x0, double y0, double x1, double y1)
+{
+    GridView g(occ);
+    nb::gil_scoped_release release;
+    return segment_free(g, x0, y0, x1, y1);
+}
+
+bool py_point_free(const GridArray &occ, double x, double y)
+{
+    GridView g(occ);
+    return !point_blocked(g, x, y);
+}
+
+// segs: (m, 4) [x0, y0, x1, y1] -> (m,) bool (True = free)
+nb::ndarray<nb::numpy, bool, nb::ndim<1>> py_segments_free(const GridArray &occ, const PointArray &segs)
+{
+    if (segs.shape(1) != 4)
+        throw std::invalid_argument("segments must have shape (m, 4)");
+    GridView g(occ);
+    const size_t m = segs.shape(0);
+    bool *out = new bool[m > 0 ? m : 1];
+    {
+        nb::gil_scoped_release release;
+        const double *s = segs.data();
+        for (size_t i = 0; i < m; ++i)
+            out[i] = segment_free(g, s[4 * i], s[4 * i + 1], s[4 * i + 2], s[4 * i + 3]);
+    }
+    nb::capsule owner(out, [](void *p) noexcept { delete[] static_cast<bool *>(p); });
+    return nb::ndarray<nb::numpy, bool, nb::ndim<1>>(out, {m}, owner);
+}
+
+// The paper's one-way pruning on points (n, 2) in cell units: keep point 0; from the
+// current point s, test s->d for d = n-1, n-2, ... and keep the first free d.
+// Returns the kept indices, or raises if some s has no free successor.
+std::vector<int64_t> py_prune(const GridArray &occ, const PointArray &pts)
+{
+    if (pts.shape(1) != 2)
+        throw std::invalid_argument("points must have shape (n, 2)");
+    GridView g(occ);
+    const int64_t n = static_cast<int64_t>(pts.shape(0));
+    const double *p = pts.data();
+    std::vector<int64_t> kept;
+    bool stuck = false;
+    {
+        nb::gil_scoped_release release;
+        if (n > 0)
+            kept.push_back(0);
+        int64_t s = 0;
+        while (s < n - 1)
+        {
+            int64_t next = -1;
+            for (int64_t d = n - 1; d > s; --d)
+            {
+                if (segment_free(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
+                {
+                    next = d;
+                    break;
+                }
+            }
+            if (next < 0)
+            {
+                stuck = true;
+                break;
+            }
+            kept.push_back(next);
+            s = next;
+        }
+    }
+    if (stuck)
+        throw std::runtime_error("no collision-free segment leaves point " + std::to_string(kept.back()));
+    return kept;
+}
+
+// Marks every free cell within reach of an obstacle: offsets (m, 2) [dcol, drow] is the
+// structuring element; it is stamped at each obstacle cell with a free 8-neighbour.
+nb::ndarray<nb::numpy, uint8_t, nb::ndim<2>> py_inflate(const GridArray &occ, const OffsetArray &offsets)
+{
+    if (offsets.shape(1) != 2)
+        throw std::invalid_argument("offsets must have shape (m, 2)");
+    const int64_t rows = static_cast<int64_t>(occ.shape(0)), cols = static_cast<int64_t>(occ.shape(1));
+    const size_t n = static_cast<size_t>(rows * cols);
+    uint8_t *out = new uint8_t[n > 0 ? n : 1];
+    {
+        nb::gil_scoped_release release;
+        const uint8_t *in = occ.data();
+        for (size_t i = 0; i < n; ++i)
+            out[i] = in[i] ? 1 : 0;
+        const int32_t *off = offsets.data();
+        const size_t m = offsets.shape(0);
+        for (int64_t r = 0; r < rows; ++r)
+            for (int64_t c = 0; c < cols; ++c)
+            {
+                if (!in[r * cols + c])
+                    continue;
+                bool boundary = false;
+                for (int d = 0; d < 8 && !boundary; ++d)
+                {
+                    const int64_t nc = c + DX[d], nr = r + DY[d];
+                    boundary = nc >= 0 && nr >= 0 && nc < cols && nr < rows && !in[nr * cols + nc];
+                }
+                if (!boundary)
+                    continue;
+                for (size_t k = 0; k < m; ++k)
+                {
+                    const int64_t tc = c + off[2 * k], tr = r + off[2 * k + 1];
+                    if (tc >= 0 && tr >= 0 && tc < cols && tr < rows)
+                        out[tr * cols + tc] = 1;
+                }
+            }
+    }
+    nb::capsule owner(out, [](void *p) noexcept { delete[] static_cast<uint8_t *>(p); });
+    return nb::ndarray<nb::numpy, uint8_t, nb::ndim<2>>(out, {static_cast<size_t>(rows), static_cast<size_t>(cols)},
+                                                        owner);
+}
+
+// Distance from a point to the closed square [c, c+1] x [r, r+1].
+inline double point_square_dist(double x, double y, double c, double r)
+{
+    const double ddx = std::max({c - x, 0.0, x - (c + 1.0)});
+    const double ddy = std::max({r - y, 0.0, y - (r + 1.0)});
+    return std::sqrt(ddx * ddx + ddy * ddy);
+}
+
+inline double point_segment_dist(double px, double py, double x0, double y0, double x1, double y1)
+{
+    const double dx = x1 - x0, dy = y1 - y0;
+    const double L2 = dx * dx + dy * dy;
+    double t = L2 > 0 ? ((px - x0) * dx + (py - y0) * dy) / L2 : 0.0;
+    t = std::clamp(t, 0.0, 1.0);
+    const double ex = x0 + t * dx - px, ey = y0 + t * dy - py;
+    return std::sqrt(ex * ex + ey * ey);
+}
+
+// Liang-Barsky: does the closed segment meet the closed square?
+inline bool segment_meets_square(double x0, double y0, double x1, double y1, double c, double r)
+{
+    double t0 = 0.0, t1 = 1.0;
+    const double dx = x1 - x0, dy = y1 - y0;
+    const double p[4] = {-dx, dx, -dy, dy};
+    const double q[4] = {x0 - c, c + 1.0 - x0, y0 - r, r + 1.0 - y0};
+    for (int i = 0; i < 4; ++i)
+    {
+        if (p[i] == 0.0)
+        {
+            if (q[i] < 0.0)
+                return false;
+            continue;
+        }
+        const double t = q[i] / p[i];
+        if (p[i] < 0.0) t0 = std::max(t0, t);
+        else t1 = std::min(t1, t);
+        if (t0 > t1)
+            return false;
+    }
+    return true;
+}
+
+inline double segment_square_dist(double x0, double y0, double x1, double y1, double c, double r)
+{
+    if (segment_meets_square(x0, y0, x1, y1, c, r))
+        return 0.0;
+    double d = std::min(point_square_dist(x0, y0, c, r), point_square_dist(x1, y1, c, r));
+    const double cx[4] = {c, c + 1.0, c, c + 1.0}, cy[4] = {r, r, r + 1.0, r + 1.0};
+    for (int i = 0; i < 4; ++i)
+        d = std::min(d, point_segment_dist(cx[i], cy[i], x0, y0, x1, y1));
+    return d;
+}
+
+// Exact distance (cell units) from the closed segment to the nearest obstacle square,
+// capped at max_dist. border: cells outside the grid count as obstacles.
+double segment_clearance(const GridView &g, double x0, double y0, double x1, double y1, double max_dist,
+                         bool border)
+{
+    double best = max_dist;
+    const double xmin = std::min(x0, x1), xmax = std::max(x0, x1);
+    const double dx = x1 - x0, dy = y1 - y0;
+    // column by column over the swath of half-width `best` around the segment
+    const int64_t c_lo = static_cast<int64_t>(std::floor(xmin - best)) - 1;
+    const int64_t c_hi = static_cast<int64_t>(std::floor(xmax + best)) + 1;
+    for (int64_t c = c_lo; c <= c_hi; ++c)
+    {
+        // x-range of points of the segment that can be within `best` of column c
+        const double ax = std::max(xmin, static_cast<double>(c) - best);
+        const double bx = std::min(xmax, static_cast<double>(c) + 1.0 + best);
+        if (ax > bx)
+            continue;
+        double ylo, yhi;
+        if (dx == 0.0)
+        {
+            ylo = std::min(y0, y1);
+            yhi = std::max(y0, y1);
+        }
+        else
+        {
+            const double ya = y0 + (ax - x0) * dy / dx, yb = y0 + (bx - x0) * dy / dx;
+            ylo = std::min(ya, yb);
+            yhi = std::max(ya, yb);
+        }
+        const int64_t r_lo = static_cast<int64_t>(std::floor(ylo - best)) - 1;
+        const int64_t r_hi = static_cast<int64_t>(std::floor(yhi + best)) + 1;
+        for (int64_t r = r_lo; r <= r_hi; ++r)
+        {
+            const bool outside = c < 0 || r < 0 || c >= g.cols || r >= g.rows;
+            if (outside ? !border : !g.blocked(c, r))
+                continue;
+            const double d = segment_square_dist(x0, y0, x1, y1, static_cast<double>(c), static_cast<double>(r));
+            if (d < best)
+                best = d;
+            if (best == 0.0)
+                return 0.0;
+        }
+    }
+    return best;
+}
+
+// pts (n, 2) cell units -> per-segment clearance (n-1,) (n == 1: the point's clearance)
+nb::ndarray<nb::numpy, double, nb::ndim<1>> py_polyline_clearance(const GridArray &occ, const PointArray &pts,
+                                                                  double max_dist, bool border)
+{
+    if (pts.shape(1) != 2)
+        throw std::invalid_argument("points must have shape (n, 2)");
+    GridView g(occ);
+    const size_t n = pts.shape(0);
+    const size_t m = n >= 2 ? n - 1 : n;
+    double *out = new double[m > 0 ? m : 1];
+    {
+        nb::gil_scoped_release release;
+        const double *p = pts.data();
+        for (size_t i = 0; i < m; ++i)
+        {
+            const size_t j = n >= 2 ? i + 1 : i;
+            out[i] = segment_clearance(g, p[2 * i], p[2 * i + 1], p[2 * j], p[2 * j + 1], max_dist, border);
+        }
+    }
+    nb::capsule owner(out, [](void *p) noexcept { delete[] static_cast<double *>(p); });
+    return nb::ndarray<nb::numpy, double, nb::ndim<1>>(out, {m}, owner);
+}
+
+}  // namespace
+
+NB_MODULE(_core, m)
+{
+    m.doc() = "Compiled core of ompl_improved_astar (grid A*, exact line of sight, pruning). "
+              "Points are in cell units (x = col, y = row); no input validation here.";
+
+    nb::class_<AStarSearch>(m, "AStarSearch", "Reusable A* workspace over one occupancy grid (copied).")
+        .def(nb::init<const GridArray &>(), "occupied"_a)
+        .def("search", &AStarSearch::search, "start_col"_a, "start_row"_a, "goal_col"_a, "goal_row"_a,
+             "connectivity"_a = 8, "heuristic"_a = 0, "corner_cutting"_a = false, "heuristic_weight"_a = 1.0,
+             "Returns (cells (n, 2) int32 [col, row] or None, expansions, cost).")
+        .def_prop_ro("rows", &AStarSearch::rows)
+        .def_prop_ro("cols", &AStarSearch::cols);
+
+    m.def("segment_free", &py_segment_free, "occupied"_a, "x0"_a, "y0"_a, "x1"_a, "y1"_a,
+          "Exact test: the closed segment avoids obstacle interiors and diagonal pinch corners.");
+    m.def("point_free", &py_point_free, "occupied"_a, "x"_a, "y"_a);
+    m.def("segments_free", &py_segments_free, "occupied"_a, "segments"_a,
+          "Vectorised segment_free over (m, 4) [x0, y0, x1, y1].");
+    m.def("prune", &py_prune, "occupied"_a, "points"_a,
+          "The paper's one-way pruning; returns kept indices.");
+    m.def("inflate", &py_inflate, "occupied"_a, "offsets"_a,
+          "Stamp the (m, 2) [dcol, drow] structuring element at every boundary obstacle cell.");
+    m.def("polyline_clearance", &py_polyline_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
+          "Exact per-segment distance to the nearest obstacle square, capped at max_dist.");
+    m.attr("HEURISTICS") = nb::make_tuple("euclidean", "octile", "manhattan");
+}

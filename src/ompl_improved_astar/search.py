@@ -1,0 +1,214 @@
+"""
+search.py
+---------
+
+Grid A* and the exact grid line of sight, wrapped around the compiled core.
+
+The core works in cell units; this module converts from world metres, checks
+inputs and documents the API.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _core
+from .errors import InputError, QueryError
+from .grid import OccupancyGrid
+from .typed import ArrayLike, NDArray
+
+__all__ = ["SearchResult", "astar", "GridSegmentChecker", "HEURISTICS", "CONNECTIVITIES"]
+
+HEURISTICS = ("euclidean", "octile", "manhattan")
+CONNECTIVITIES = (4, 8)
+
+
+@dataclass
+class SearchResult:
+    """
+    The outcome of one grid search.
+
+    Attributes
+    ----------
+    found : bool
+      False when no path exists (not an error).
+    cells : (n, 2) int
+      (col, row) cells from the start cell to the goal cell; empty if not found.
+    path : (m, 2) float, metres
+      The world path: the start point, the centres of the interior cells, the
+      goal point. Empty if not found.
+    cost : float
+      Grid cost of ``cells`` in cells (1 per straight move, sqrt(2) per
+      diagonal); ``inf`` if not found.
+    expansions : int
+      Nodes expanded by the search.
+    time_s : float
+      Wall time of the search, seconds.
+    """
+
+    found: bool
+    cells: NDArray[np.int64]
+    path: NDArray[np.float64]
+    cost: float
+    expansions: int
+    time_s: float
+    options: dict = field(default_factory=dict)
+
+    @property
+    def length(self) -> float:
+        """Euclidean length of ``path`` in metres (inf if not found)."""
+        if not self.found:
+            return math.inf
+        return float(np.sum(np.linalg.norm(np.diff(self.path, axis=0), axis=1)))
+
+
+def _searcher(grid: OccupancyGrid) -> _core.AStarSearch:
+    if grid._search is None:
+        grid._search = _core.AStarSearch(grid.occupied_u8)
+    return grid._search
+
+
+def astar(
+    grid: OccupancyGrid,
+    start: ArrayLike,
+    goal: ArrayLike,
+    *,
+    connectivity: int = 8,
+    heuristic: str = "euclidean",
+    corner_cutting: bool = False,
+    cells: bool = False,
+) -> SearchResult:
+    """
+    A* between two points (or cells) of an occupancy grid.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+      The (already inflated) grid.
+    start, goal : (2,) float, metres; or (col, row) ints with ``cells=True``
+      Query points. A world point plans from the cell that contains it.
+    connectivity : {4, 8}
+      Moves per cell; 8 adds diagonals (cost sqrt(2)).
+    heuristic : {"euclidean", "octile", "manhattan"}
+      Euclidean (the paper's, admissible), octile (admissible, tighter and
+      faster for 8-connected grids) or Manhattan (admissible only for
+      4-connected grids).
+    corner_cutting : bool
+      False (default): a diagonal move needs both side cells free. True: one
+      free side cell suffices (never between two diagonal obstacles).
+    cells : bool
+      Read ``start`` and ``goal`` as (col, row) cells and plan between their
+      centres.
+
+    Returns
+    -------
+    SearchResult
+
+    Raises
+    ------
+    QueryError
+      Start or goal not finite, outside the grid or occupied.
+    InputError
+      Bad option values.
+    """
+    if connectivity not in CONNECTIVITIES:
+        raise InputError(f"`connectivity` must be 4 or 8, got {connectivity!r}")
+    if heuristic not in HEURISTICS:
+        raise InputError(f"`heuristic` must be one of {', '.join(HEURISTICS)}, got {heuristic!r}")
+    if cells:
+        s_cell = _check_cell(grid, start, "start")
+        g_cell = _check_cell(grid, goal, "goal")
+        s_pt, g_pt = grid.cell_to_world(s_cell), grid.cell_to_world(g_cell)
+    else:
+        s_pt = grid.check_point(start, "start")
+        g_pt = grid.check_point(goal, "goal")
+        s_cell, g_cell = grid.world_to_cell(s_pt), grid.world_to_cell(g_pt)
+    t0 = time.perf_counter()
+    raw, expansions, cost = _searcher(grid).search(
+        int(s_cell[0]), int(s_cell[1]), int(g_cell[0]), int(g_cell[1]),
+        connectivity, HEURISTICS.index(heuristic), bool(corner_cutting), 1.0,
+    )
+    elapsed = time.perf_counter() - t0
+    opts = dict(connectivity=connectivity, heuristic=heuristic, corner_cutting=corner_cutting)
+    if raw is None:
+        empty = np.zeros((0, 2))
+        return SearchResult(False, empty.astype(np.int64), empty, math.inf, int(expansions), elapsed, opts)
+    cell_path = np.asarray(raw, dtype=np.int64)
+    path = grid.cell_to_world(cell_path)
+    path[0], path[-1] = s_pt, g_pt
+    if len(path) == 1:  # start and goal in one cell
+        path = np.array([s_pt, g_pt])
+    return SearchResult(True, cell_path, path, float(cost), int(expansions), elapsed, opts)
+
+
+def _check_cell(grid: OccupancyGrid, cell: ArrayLike, what: str) -> NDArray[np.int64]:
+    c = np.asarray(cell, dtype=np.float64).reshape(-1)
+    if c.shape != (2,) or not np.all(np.isfinite(c)) or not np.all(c == np.round(c)):
+        raise QueryError(f"{what} cell must be two integers (col, row), got {np.asarray(cell).tolist()!r}")
+    ci = c.astype(np.int64)
+    if not (0 <= ci[0] < grid.cols and 0 <= ci[1] < grid.rows):
+        raise QueryError(
+            f"{what} cell (col {ci[0]}, row {ci[1]}) lies outside the {grid.cols}x{grid.rows} grid"
+        )
+    if grid.occupied[ci[1], ci[0]]:
+        raise QueryError(f"{what} cell (col {ci[0]}, row {ci[1]}) is occupied")
+    return ci
+
+
+class GridSegmentChecker:
+    """
+    Exact line of sight on an occupancy grid, as a segment checker.
+
+    ``checker(p, q)`` is True iff the closed segment between world points p
+    and q avoids the interior of every obstacle cell and every corner shared
+    by two diagonally touching obstacle cells (touching an obstacle edge from
+    outside is free; outside the grid is an obstacle). Coordinates within
+    1e-9 cells of a grid line count as on it.
+
+    Thread-safe (stateless apart from the counter ``checks``).
+    """
+
+    def __init__(self, grid: OccupancyGrid):
+        self.grid = grid
+        self.checks = 0
+
+    def __call__(self, p: ArrayLike, q: ArrayLike) -> bool:
+        self.checks += 1
+        a = self.grid.world_to_grid_units(p)
+        b = self.grid.world_to_grid_units(q)
+        return _core.segment_free(self.grid.occupied_u8, float(a[0]), float(a[1]), float(b[0]), float(b[1]))
+
+    def many(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.bool_]:
+        """(m, 2), (m, 2) metres -> (m,) bool, True = free."""
+        a = self.grid.world_to_grid_units(np.atleast_2d(p))
+        b = self.grid.world_to_grid_units(np.atleast_2d(q))
+        segs = np.ascontiguousarray(np.hstack([a, b]), dtype=np.float64)
+        self.checks += len(segs)
+        return np.asarray(_core.segments_free(self.grid.occupied_u8, segs))
+
+    def point_free(self, p: ArrayLike) -> bool:
+        """True iff the world point is not in an obstacle (same rules as segments)."""
+        a = self.grid.world_to_grid_units(p)
+        return _core.point_free(self.grid.occupied_u8, float(a[0]), float(a[1]))
+
+    def prune(self, points: ArrayLike) -> NDArray[np.int64]:
+        """Compiled version of the paper's one-way pruning; returns the kept indices."""
+        u = np.ascontiguousarray(self.grid.world_to_grid_units(points), dtype=np.float64)
+        try:
+            return np.asarray(_core.prune(self.grid.occupied_u8, u), dtype=np.int64)
+        except RuntimeError as exc:
+            raise InputError(f"path is not collision-free: {exc}") from None
+
+    def clearance(self, points: ArrayLike, max_dist: float = math.inf, border: bool = False) -> NDArray:
+        """
+        Exact distance (metres) from each segment of a polyline to the nearest
+        obstacle cell, capped at ``max_dist``; ``border`` also counts the area
+        outside the grid as obstacle. One point gives that point's clearance.
+        """
+        u = np.ascontiguousarray(self.grid.world_to_grid_units(points), dtype=np.float64)
+        cap = max_dist / self.grid.resolution if math.isfinite(max_dist) else float(max(self.grid.shape) * 2)
+        return np.asarray(_core.polyline_clearance(self.grid.occupied_u8, u, cap, bool(border))) * self.grid.resolution
