@@ -195,6 +195,27 @@ class AStarSearch
         return nb::make_tuple(arr, expansions, cost);
     }
 
+    // Jump point search (8-connected, no corner cutting): same optimal cost as A*,
+    // far fewer heap operations. Returns (cells, expansions = jump points expanded, cost).
+    nb::tuple search_jps(int64_t sc, int64_t sr, int64_t gc, int64_t gr, int heuristic)
+    {
+        std::vector<int32_t> cells;
+        int64_t expansions = 0;
+        double cost = -1.0;
+        {
+            nb::gil_scoped_release release;
+            cost = run_jps(sc, sr, gc, gr, heuristic, cells, expansions);
+        }
+        if (cost < 0.0)
+            return nb::make_tuple(nb::none(), expansions, std::numeric_limits<double>::infinity());
+        const size_t n = cells.size() / 2;
+        int32_t *buf = new int32_t[cells.size()];
+        std::copy(cells.begin(), cells.end(), buf);
+        nb::capsule owner(buf, [](void *p) noexcept { delete[] static_cast<int32_t *>(p); });
+        nb::ndarray<nb::numpy, int32_t, nb::ndim<2>> arr(buf, {n, 2}, owner);
+        return nb::make_tuple(arr, expansions, cost);
+    }
+
     int64_t rows() const { return rows_; }
     int64_t cols() const { return cols_; }
 
@@ -205,7 +226,181 @@ class AStarSearch
     std::vector<int8_t> parent_;    // direction index (0..7) that reached the cell
     std::vector<uint32_t> seen_;    // == gen_: g_/parent_ are valid for this query
     std::vector<uint32_t> closed_;  // == gen_: expanded in this query
+    std::vector<int32_t> jparent_;  // JPS: index of the parent jump point
     uint32_t gen_ = 0;
+
+    void next_generation()
+    {
+        if (++gen_ == 0)  // wrapped: reset stamps
+        {
+            std::fill(seen_.begin(), seen_.end(), 0);
+            std::fill(closed_.begin(), closed_.end(), 0);
+            gen_ = 1;
+        }
+    }
+
+    // Straight scan from (c, r) in (dc, dr) (one of them 0): the first jump point, or -1.
+    int64_t jump_straight(int64_t c, int64_t r, int dc, int dr, int64_t goal) const
+    {
+        while (true)
+        {
+            c += dc;
+            r += dr;
+            if (!free_cell(c, r))
+                return -1;
+            const int64_t idx = r * cols_ + c;
+            if (idx == goal)
+                return idx;
+            if (dc != 0)
+            {
+                if ((free_cell(c, r - 1) && !free_cell(c - dc, r - 1)) || (free_cell(c, r + 1) && !free_cell(c - dc, r + 1)))
+                    return idx;
+            }
+            else
+            {
+                if ((free_cell(c - 1, r) && !free_cell(c - 1, r - dr)) || (free_cell(c + 1, r) && !free_cell(c + 1, r - dr)))
+                    return idx;
+            }
+        }
+    }
+
+    // Diagonal scan: steps need both side cells free; a cell is a jump point when a
+    // straight scan along either component finds one.
+    int64_t jump_diagonal(int64_t c, int64_t r, int dc, int dr, int64_t goal) const
+    {
+        while (true)
+        {
+            if (!(free_cell(c + dc, r) && free_cell(c, r + dr)))
+                return -1;
+            c += dc;
+            r += dr;
+            if (!free_cell(c, r))
+                return -1;
+            const int64_t idx = r * cols_ + c;
+            if (idx == goal)
+                return idx;
+            if (jump_straight(c, r, dc, 0, goal) >= 0 || jump_straight(c, r, 0, dr, goal) >= 0)
+                return idx;
+        }
+    }
+
+    double run_jps(int64_t sc, int64_t sr, int64_t gc, int64_t gr, int heuristic, std::vector<int32_t> &cells,
+                   int64_t &expansions)
+    {
+        if (jparent_.empty())
+            jparent_.resize(g_.size());
+        next_generation();
+        const int64_t start = sr * cols_ + sc, goal = gr * cols_ + gc;
+        std::priority_queue<HeapItem, std::vector<HeapItem>, HeapOrder> open;
+        g_[start] = 0.0;
+        jparent_[start] = -1;
+        seen_[start] = gen_;
+        open.push({h(heuristic, sc, sr, gc, gr), 0.0, static_cast<int32_t>(start)});
+        bool found = false;
+        int dirs[8][2];
+        while (!open.empty())
+        {
+            const HeapItem top = open.top();
+            open.pop();
+            const int64_t u = top.idx;
+            if (closed_[u] == gen_ || top.g > g_[u])
+                continue;
+            closed_[u] = gen_;
+            ++expansions;
+            if (u == goal)
+            {
+                found = true;
+                break;
+            }
+            const int64_t uc = u % cols_, ur = u / cols_;
+            int nd = 0;
+            const int32_t par = jparent_[u];
+            if (par < 0)
+            {
+                for (int d = 0; d < 8; ++d)
+                {
+                    dirs[nd][0] = DX[d];
+                    dirs[nd][1] = DY[d];
+                    ++nd;
+                }
+            }
+            else
+            {
+                const int64_t pc = par % cols_, pr = par / cols_;
+                const int dc = (uc > pc) - (uc < pc), dr = (ur > pr) - (ur < pr);
+                if (dc != 0 && dr != 0)
+                {
+                    dirs[nd][0] = dc; dirs[nd][1] = 0; ++nd;
+                    dirs[nd][0] = 0; dirs[nd][1] = dr; ++nd;
+                    dirs[nd][0] = dc; dirs[nd][1] = dr; ++nd;
+                }
+                else if (dc != 0)
+                {
+                    dirs[nd][0] = dc; dirs[nd][1] = 0; ++nd;
+                    for (int s2 = -1; s2 <= 1; s2 += 2)
+                        if (free_cell(uc, ur + s2) && !free_cell(uc - dc, ur + s2))
+                        {
+                            dirs[nd][0] = 0; dirs[nd][1] = s2; ++nd;
+                            dirs[nd][0] = dc; dirs[nd][1] = s2; ++nd;
+                        }
+                }
+                else
+                {
+                    dirs[nd][0] = 0; dirs[nd][1] = dr; ++nd;
+                    for (int s2 = -1; s2 <= 1; s2 += 2)
+                        if (free_cell(uc + s2, ur) && !free_cell(uc + s2, ur - dr))
+                        {
+                            dirs[nd][0] = s2; dirs[nd][1] = 0; ++nd;
+                            dirs[nd][0] = s2; dirs[nd][1] = dr; ++nd;
+                        }
+                }
+            }
+            const double gu = g_[u];
+            for (int k = 0; k < nd; ++k)
+            {
+                const int dc = dirs[k][0], dr = dirs[k][1];
+                const int64_t v = (dc != 0 && dr != 0) ? jump_diagonal(uc, ur, dc, dr, goal)
+                                                       : jump_straight(uc, ur, dc, dr, goal);
+                if (v < 0 || closed_[v] == gen_)
+                    continue;
+                const int64_t vc = v % cols_, vr = v / cols_;
+                const double steps = static_cast<double>(std::max(std::llabs(vc - uc), std::llabs(vr - ur)));
+                const double gv = gu + ((dc != 0 && dr != 0) ? SQRT2 * steps : steps);
+                if (seen_[v] == gen_ && gv >= g_[v])
+                    continue;
+                seen_[v] = gen_;
+                g_[v] = gv;
+                jparent_[v] = static_cast<int32_t>(u);
+                open.push({gv + h(heuristic, vc, vr, gc, gr), gv, static_cast<int32_t>(v)});
+            }
+        }
+        if (!found)
+            return -1.0;
+        // expand the jump-point chain into cells, counting moves for an exact cost
+        std::vector<int64_t> chain;
+        for (int64_t v = goal; v >= 0; v = jparent_[v])
+            chain.push_back(v);
+        std::reverse(chain.begin(), chain.end());
+        int64_t straight = 0, diagonal = 0;
+        cells.clear();
+        cells.push_back(static_cast<int32_t>(sc));
+        cells.push_back(static_cast<int32_t>(sr));
+        for (size_t i = 1; i < chain.size(); ++i)
+        {
+            int64_t c = chain[i - 1] % cols_, r = chain[i - 1] / cols_;
+            const int64_t tc = chain[i] % cols_, tr = chain[i] / cols_;
+            const int dc = (tc > c) - (tc < c), dr = (tr > r) - (tr < r);
+            while (c != tc || r != tr)
+            {
+                c += dc;
+                r += dr;
+                (dc != 0 && dr != 0 ? diagonal : straight) += 1;
+                cells.push_back(static_cast<int32_t>(c));
+                cells.push_back(static_cast<int32_t>(r));
+            }
+        }
+        return static_cast<double>(straight) + SQRT2 * static_cast<double>(diagonal);
+    }
 
     inline bool free_cell(int64_t c, int64_t r) const
     {
@@ -230,12 +425,7 @@ class AStarSearch
     double run(int64_t sc, int64_t sr, int64_t gc, int64_t gr, int connectivity, int heuristic,
                bool corner_cutting, double w, std::vector<int32_t> &cells, int64_t &expansions)
     {
-        if (++gen_ == 0)  // wrapped: reset stamps
-        {
-            std::fill(seen_.begin(), seen_.end(), 0);
-            std::fill(closed_.begin(), closed_.end(), 0);
-            gen_ = 1;
-        }
+        next_generation();
         const int ndir = connectivity == 4 ? 4 : 8;
         const int64_t start = sr * cols_ + sc, goal = gr * cols_ + gc;
         std::priority_queue<HeapItem, std::vector<HeapItem>, HeapOrder> open;
@@ -566,6 +756,8 @@ NB_MODULE(_core, m)
         .def("search", &AStarSearch::search, "start_col"_a, "start_row"_a, "goal_col"_a, "goal_row"_a,
              "connectivity"_a = 8, "heuristic"_a = 0, "corner_cutting"_a = false, "heuristic_weight"_a = 1.0,
              "Returns (cells (n, 2) int32 [col, row] or None, expansions, cost).")
+        .def("search_jps", &AStarSearch::search_jps, "start_col"_a, "start_row"_a, "goal_col"_a, "goal_row"_a,
+             "heuristic"_a = 1, "Jump point search (8-connected, no corner cutting); same optimal cost.")
         .def_prop_ro("rows", &AStarSearch::rows)
         .def_prop_ro("cols", &AStarSearch::cols);
 

@@ -21,10 +21,11 @@ from .errors import InputError, QueryError
 from .grid import OccupancyGrid
 from .typed import ArrayLike, NDArray
 
-__all__ = ["SearchResult", "astar", "GridSegmentChecker", "HEURISTICS", "CONNECTIVITIES"]
+__all__ = ["SearchResult", "astar", "GridSegmentChecker", "HEURISTICS", "CONNECTIVITIES", "ALGORITHMS"]
 
 HEURISTICS = ("euclidean", "octile", "manhattan")
 CONNECTIVITIES = (4, 8)
+ALGORITHMS = ("astar", "jps")
 
 
 @dataclass
@@ -81,6 +82,7 @@ def astar(
     heuristic: str = "euclidean",
     corner_cutting: bool = False,
     cells: bool = False,
+    algorithm: str = "astar",
 ) -> SearchResult:
     """
     A* between two points (or cells) of an occupancy grid.
@@ -103,6 +105,11 @@ def astar(
     cells : bool
       Read ``start`` and ``goal`` as (col, row) cells and plan between their
       centres.
+    algorithm : {"astar", "jps"}
+      ``"jps"``: jump point search, an exact speed-up for 8-connected grids
+      without corner cutting; it returns a path of the same optimal cost (the
+      cells may differ among equally short paths), and ``expansions`` counts
+      expanded jump points.
 
     Returns
     -------
@@ -119,6 +126,10 @@ def astar(
         raise InputError(f"`connectivity` must be 4 or 8, got {connectivity!r}")
     if heuristic not in HEURISTICS:
         raise InputError(f"`heuristic` must be one of {', '.join(HEURISTICS)}, got {heuristic!r}")
+    if algorithm not in ALGORITHMS:
+        raise InputError(f"`algorithm` must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
+    if algorithm == "jps" and (connectivity != 8 or corner_cutting):
+        raise InputError("`algorithm` 'jps' needs connectivity 8 without corner cutting")
     if cells:
         s_cell = _check_cell(grid, start, "start")
         g_cell = _check_cell(grid, goal, "goal")
@@ -128,12 +139,16 @@ def astar(
         g_pt = grid.check_point(goal, "goal")
         s_cell, g_cell = grid.world_to_cell(s_pt), grid.world_to_cell(g_pt)
     t0 = time.perf_counter()
-    raw, expansions, cost = _searcher(grid).search(
-        int(s_cell[0]), int(s_cell[1]), int(g_cell[0]), int(g_cell[1]),
-        connectivity, HEURISTICS.index(heuristic), bool(corner_cutting), 1.0,
-    )
+    ends = (int(s_cell[0]), int(s_cell[1]), int(g_cell[0]), int(g_cell[1]))
+    if algorithm == "jps":
+        raw, expansions, cost = _searcher(grid).search_jps(*ends, HEURISTICS.index(heuristic))
+    else:
+        raw, expansions, cost = _searcher(grid).search(
+            *ends, connectivity, HEURISTICS.index(heuristic), bool(corner_cutting), 1.0
+        )
     elapsed = time.perf_counter() - t0
-    opts = dict(connectivity=connectivity, heuristic=heuristic, corner_cutting=corner_cutting)
+    opts = dict(connectivity=connectivity, heuristic=heuristic, corner_cutting=corner_cutting,
+                algorithm=algorithm)
     if raw is None:
         empty = np.zeros((0, 2))
         return SearchResult(False, empty.astype(np.int64), empty, math.inf, int(expansions), elapsed, opts)

@@ -1,0 +1,81 @@
+"""
+cli
+---
+
+The ``ompl-improved-astar`` command. Each subcommand is a module of this
+package with ``add_parser(subparsers)`` and ``run(args) -> int``.
+
+Exit codes (stable, scripted against): 0 success (a path was found / the run
+completed), 1 no path exists, 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import os
+import sys
+
+from ..errors import ImprovedAStarError
+
+EXIT_OK = 0
+EXIT_NO_PATH = 1
+EXIT_BAD_INPUT = 2
+
+#: subcommand name -> module (in this package) that implements it
+COMMANDS = {
+    "plan": "plan",
+    "scenarios": "scenarios",
+    "reproduce": "reproduce",
+    "benchmark": "benchmark",
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with usage errors reported as exit code 2 (argparse's own default)."""
+
+    def error(self, message: str):  # noqa: D401 - argparse API
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="ompl-improved-astar",
+        description="Improved A* (bisection, two-way pruning, cubic B-spline) on occupancy grids, in OMPL.",
+    )
+    parser.add_argument("-v", "--verbose", action="count", default=0, help="log more (-vv for debug)")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for name, module in COMMANDS.items():
+        try:
+            mod = importlib.import_module(f"{__name__}.{module}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"{__name__}.{module}":
+                continue  # subcommand not part of this build
+            raise
+        mod.add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    level = logging.WARNING - 10 * min(args.verbose, 2)
+    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
+    try:
+        code = args.run(args)
+    except ImprovedAStarError as exc:
+        print(f"ompl-improved-astar {args.command}: error: {exc}", file=sys.stderr)
+        code = EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        code = 130
+    sys.stdout.flush()
+    sys.stderr.flush()
+    # OMPL's nanobind bindings print "leaked ..." reports at interpreter exit; the CLI's
+    # work is done and flushed, so leave without running the interpreter's teardown.
+    if "ompl" in sys.modules:
+        os._exit(code)
+    return code

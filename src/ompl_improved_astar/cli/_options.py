@@ -1,0 +1,93 @@
+"""
+_options.py
+-----------
+
+Command-line options shared by the planning subcommands (plan, scenarios),
+and the one place they are turned into library calls.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from pathlib import Path
+
+from ..errors import InputError
+from ..grid import OccupancyGrid, load_map
+from ..search import HEURISTICS
+
+
+def add_planning_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("search")
+    g.add_argument("--connectivity", type=int, choices=(4, 8), default=8, help="grid moves per cell (default 8)")
+    g.add_argument("--heuristic", choices=HEURISTICS, default="euclidean", help="A* heuristic (default euclidean, the paper's)")
+    g.add_argument("--corner-cutting", action="store_true", help="allow diagonal moves past one obstacle corner")
+    g.add_argument("--radius", type=float, default=0.0, metavar="R", help="robot radius in metres: obstacles are inflated by R (default 0)")
+    g = p.add_argument_group("improved A*")
+    g.add_argument("--bisection", type=int, default=2, metavar="K", help="bisection factor k (default 2, the paper's)")
+    g.add_argument("--pruning", choices=("paper", "repeat"), default="paper",
+                   help="paper: bisect, prune forward, bisect, prune backward; repeat: until the length stops improving")
+    g.add_argument("--no-smoothing", action="store_true", help="skip the cubic B-spline stage")
+    g.add_argument("--spacing", type=float, default=None, metavar="S", help="B-spline sample spacing in metres (default 0.25 cell)")
+    g.add_argument("--collision", choices=("grid", "fcl"), default="grid",
+                   help="segment checks: exact grid line of sight, or FCL swept disc against extruded meshes")
+
+
+def check_planning_options(args: argparse.Namespace) -> None:
+    """Reject bad option values before any work starts."""
+    if not math.isfinite(args.radius) or args.radius < 0:
+        raise InputError(f"--radius must be a finite number >= 0, got {args.radius!r}")
+    if args.bisection < 1:
+        raise InputError(f"--bisection must be an integer >= 1, got {args.bisection!r}")
+    if args.spacing is not None and not (math.isfinite(args.spacing) and args.spacing > 0):
+        raise InputError(f"--spacing must be a number > 0, got {args.spacing!r}")
+
+
+def load_grid(path: str, resolution: float | None = None) -> OccupancyGrid:
+    return load_map(path, resolution)
+
+
+def make_checker(args: argparse.Namespace, grid: OccupancyGrid, raw_grid: OccupancyGrid):
+    """The segment checker the options ask for (grid: inflated grid; fcl: disc of --radius on raw obstacles)."""
+    if args.collision == "grid":
+        from ..search import GridSegmentChecker
+
+        return GridSegmentChecker(grid)
+    from ..collision import make_segment_checker
+
+    return make_segment_checker(raw_grid, backend="fcl", radius=args.radius)
+
+
+def planning_kwargs(args: argparse.Namespace) -> dict:
+    return dict(
+        connectivity=args.connectivity,
+        heuristic=args.heuristic,
+        corner_cutting=args.corner_cutting,
+        bisection_factor=args.bisection,
+        pruning=args.pruning,
+        smoothing=not args.no_smoothing,
+        spacing=args.spacing,
+    )
+
+
+def check_output_file(path: str, what: str, suffixes: tuple[str, ...] | None = None) -> Path:
+    """An output file we can write: its folder exists and is writable; optional suffix check."""
+    p = Path(path)
+    if suffixes and p.suffix.lower() not in suffixes:
+        raise InputError(f"{what} {str(p)!r} must end in {' or '.join(suffixes)}")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"{what} {str(p)!r}: folder {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise InputError(f"{what} {str(p)!r}: folder {str(parent)!r} is not writable")
+    if p.is_dir():
+        raise InputError(f"{what} {str(p)!r} is a folder")
+    return p
+
+
+def write_atomically(path: Path, text: str) -> None:
+    """Write text to path via a temporary file in the same folder (no half-written files)."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)

@@ -1,0 +1,115 @@
+"""
+scenarios.py
+------------
+
+``ompl-improved-astar scenarios MAP.map.scen``: run the problems of a Moving
+AI scenario file (the map it names is read from beside the ``.scen``), one
+JSON object per problem in file order, then a summary line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+
+from . import EXIT_OK
+from ._options import add_planning_options, check_output_file, check_planning_options, make_checker, planning_kwargs
+from ..errors import InputError, MapFormatError
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "scenarios",
+        help="run the problems of a Moving AI .scen file",
+        description="Run every problem (or the first N) of a Moving AI scenario file through A*, "
+        "improved A* and smoothing; JSON lines out, with each problem's optimal_length.",
+    )
+    p.add_argument("scen", help="Moving AI scenario file (.scen); its map is looked up beside it")
+    p.add_argument("--limit", type=int, default=None, metavar="N", help="run only the first N problems")
+    p.add_argument("--every", type=int, default=1, metavar="K", help="run every K-th problem (default 1: all)")
+    p.add_argument("--jsonl", metavar="FILE", help="write the JSON lines to FILE (default: stdout)")
+    add_planning_options(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from ..grid import OccupancyGrid
+    from ..pipeline import plan
+    from ..scenarios import read_scenarios, scenario_map_path
+
+    check_planning_options(args)
+    if args.limit is not None and args.limit < 1:
+        raise InputError(f"--limit must be >= 1, got {args.limit}")
+    if args.every < 1:
+        raise InputError(f"--every must be >= 1, got {args.every}")
+    out_path = check_output_file(args.jsonl, "--jsonl") if args.jsonl else None
+    problems = read_scenarios(args.scen)
+    if not problems:
+        raise MapFormatError(f"{args.scen}: no problems in the scenario file")
+    names = {s.map_name for s in problems}
+    if len(names) > 1:
+        raise MapFormatError(f"{args.scen}: problems name several maps ({', '.join(sorted(names))}); expected one")
+    map_path = scenario_map_path(args.scen, problems[0])
+    raw = OccupancyGrid.from_movingai(map_path)
+    if (raw.cols, raw.rows) != (problems[0].width, problems[0].height):
+        raise MapFormatError(
+            f"{args.scen}: problems are for a {problems[0].width}x{problems[0].height} map, "
+            f"but {map_path} is {raw.cols}x{raw.rows}"
+        )
+    grid = raw.inflate(args.radius)
+    checker = make_checker(args, grid, raw)
+    selected = problems[:: args.every]
+    if args.limit is not None:
+        selected = selected[: args.limit]
+    kwargs = planning_kwargs(args)
+
+    tmp = out_path.with_name(f".{out_path.name}.tmp") if out_path else None
+    sink = open(tmp, "w") if tmp else sys.stdout
+    stats = dict(found=0, max_err=0.0, len_red=[], inf_red=[])
+    t0 = time.perf_counter()
+    try:
+        for s in tqdm(selected, desc=os.path.basename(args.scen), unit="problem", file=sys.stderr,
+                      disable=None, leave=False):
+            result = plan(grid, s.start, s.goal, cells=True, checker=checker, **kwargs)
+            rec = result.to_dict()
+            rec["index"] = s.index
+            rec["bucket"] = s.bucket
+            rec["optimal_length"] = s.optimal_length
+            sink.write(json.dumps(rec) + "\n")
+            if result.found:
+                stats["found"] += 1
+                if args.radius == 0 and args.connectivity == 8 and not args.corner_cutting:
+                    cost = rec["astar"].get("cost", rec["astar"]["length"])
+                    stats["max_err"] = max(stats["max_err"], abs(cost - s.optimal_length))
+                red = rec.get("reduction") or {}
+                if red.get("length_pct") is not None:
+                    stats["len_red"].append(red["length_pct"])
+                if red.get("inflection_points_pct") is not None:
+                    stats["inf_red"].append(red["inflection_points_pct"])
+    except BaseException:
+        if tmp:
+            sink.close()
+            tmp.unlink(missing_ok=True)
+        raise
+    if tmp:
+        sink.close()
+        os.replace(tmp, out_path)
+    elapsed = time.perf_counter() - t0
+
+    def mean(v):
+        return sum(v) / len(v) if v else math.nan
+
+    summary = (
+        f"{os.path.basename(args.scen)}: {len(selected)} problems, {stats['found']} paths found"
+        + (f", max |A* - optimal| {stats['max_err']:.2e}" if stats["found"] and args.radius == 0 and args.connectivity == 8 and not args.corner_cutting else "")
+        + f", mean reduction improved vs A*: length {mean(stats['len_red']):.2f} %, "
+        f"inflection points {mean(stats['inf_red']):.2f} %, {elapsed:.2f} s"
+    )
+    print(summary, file=sys.stderr if out_path is None else sys.stdout)
+    return EXIT_OK

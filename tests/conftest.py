@@ -1,0 +1,36 @@
+"""Shared test fixtures: project paths, the shared Moving AI data, small grids."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED = ROOT.parent / "shared" / "data"
+MOVINGAI = SHARED / "movingai"
+MAPS = ROOT / "maps"
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # tests/reference.py
+
+
+def movingai(name: str) -> Path:
+    """Path of a shared Moving AI file; fails (not skips) when the shared data is missing."""
+    p = MOVINGAI / name
+    if not p.exists():
+        raise FileNotFoundError(f"shared test data {p} is missing (expected ../shared/data beside the project)")
+    return p
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(12345)
+
+
+def random_occupancy(rng, rows, cols, density=0.25, block=1):
+    """Random obstacle field of block x block squares."""
+    coarse = rng.random(((rows + block - 1) // block, (cols + block - 1) // block)) < density
+    occ = np.kron(coarse, np.ones((block, block), dtype=bool))[:rows, :cols]
+    return occ

@@ -1,0 +1,263 @@
+"""OccupancyGrid: conventions, loaders (ROS YAML, Moving AI, images, arrays), inflation, bad input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import MOVINGAI, movingai
+from PIL import Image
+
+from ompl_improved_astar import (
+    ImprovedAStarError,
+    InputError,
+    MapFileNotFoundError,
+    MapFormatError,
+    OccupancyGrid,
+    QueryError,
+    load_map,
+)
+
+
+# -- conventions --------------------------------------------------------------------------
+
+
+def test_world_cell_round_trip():
+    g = OccupancyGrid(np.zeros((4, 6), bool), resolution=0.5, origin=(-1.0, 2.0))
+    np.testing.assert_allclose(g.bounds, [[-1.0, 2.0], [2.0, 4.0]])
+    np.testing.assert_allclose(g.cell_to_world((0, 0)), (-0.75, 2.25))
+    np.testing.assert_array_equal(g.world_to_cell((-0.75, 2.25)), (0, 0))
+    np.testing.assert_array_equal(g.world_to_cell((1.99, 3.99)), (5, 3))
+    # the upper/right border belongs to the last cell
+    np.testing.assert_array_equal(g.world_to_cell((2.0, 4.0)), (5, 3))
+    cells = np.array([[c, r] for c in range(6) for r in range(4)])
+    np.testing.assert_array_equal(g.world_to_cell(g.cell_to_world(cells)), cells)
+
+
+def test_row_increases_with_y():
+    occ = np.zeros((3, 3), bool)
+    occ[2, 0] = True  # top-left in world (largest y)
+    g = OccupancyGrid(occ)
+    assert g.cell_is_occupied((0, 2))
+    with pytest.raises(QueryError, match="occupied"):
+        g.check_point((0.5, 2.5))
+    g.check_point((0.5, 0.5))
+
+
+def test_grid_is_immutable():
+    g = OccupancyGrid(np.zeros((2, 2), bool))
+    with pytest.raises(ValueError):
+        g.occupied[0, 0] = True
+
+
+# -- Moving AI ----------------------------------------------------------------------------
+
+
+def test_movingai_arena_matches_file(tmp_path):
+    path = movingai("arena.map")
+    g = OccupancyGrid.from_movingai(path)
+    rows = path.read_text().splitlines()[4:]
+    assert g.shape == (49, 49)
+    for r in (0, 10, 48):
+        for c in (0, 7, 30, 48):
+            assert g.occupied[r, c] == (rows[r][c] in "@OTW")
+    # world x = column, y = row: the centre of cell (c, r) is (c + .5, r + .5)
+    np.testing.assert_allclose(g.cell_to_world((3, 7)), (3.5, 7.5))
+
+
+def test_movingai_crlf_and_all_terrain(tmp_path):
+    p = tmp_path / "t.map"
+    p.write_bytes(b"type octile\r\nheight 2\r\nwidth 4\r\nmap\r\n.GS@\r\nOTW.\r\n")
+    g = OccupancyGrid.from_movingai(p)
+    np.testing.assert_array_equal(g.occupied, [[0, 0, 0, 1], [1, 1, 1, 0]])
+
+
+def test_movingai_crlf_shared_paris():
+    g = OccupancyGrid.from_movingai(movingai("Paris_1_256.map"))
+    assert g.shape == (256, 256)
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("type grid\nheight 1\nwidth 1\nmap\n.\n", "type 'grid'"),
+        ("type octile\nheight x\nwidth 1\nmap\n.\n", "height 'x' is not an integer"),
+        ("type octile\nheight 2\nwidth 2\nmap\n..\n", "height 2 but the map has 1 rows"),
+        ("type octile\nheight 1\nwidth 3\nmap\n..\n", "row 0 has 2 characters"),
+        ("type octile\nheight 1\nwidth 2\nmap\n.X\n", "unknown terrain character 'X'"),
+        ("type octile\nwidth 2\nheight 1\nmap\n..\n", "should start with 'height'"),
+        ("type octile\n", "too short"),
+    ],
+)
+def test_movingai_malformed(tmp_path, text, match):
+    p = tmp_path / "bad.map"
+    p.write_text(text)
+    with pytest.raises(MapFormatError, match=match) as info:
+        OccupancyGrid.from_movingai(p)
+    assert "bad.map" in str(info.value)
+    assert isinstance(info.value, ValueError) and isinstance(info.value, ImprovedAStarError)
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(MapFileNotFoundError, match="nope.map"):
+        load_map(tmp_path / "nope.map")
+    with pytest.raises(FileNotFoundError):
+        OccupancyGrid.from_movingai(tmp_path / "nope.map")
+
+
+# -- ROS map_server -----------------------------------------------------------------------
+
+
+def _ros_map(tmp_path, pixels, suffix=".pgm", **meta):
+    img = tmp_path / f"m{suffix}"
+    Image.fromarray(np.asarray(pixels, dtype=np.uint8)).save(img)
+    fields = dict(image=img.name, resolution=0.05, origin=[-1.0, -2.0, 0.0], negate=0,
+                  occupied_thresh=0.65, free_thresh=0.196)
+    fields.update(meta)
+    y = tmp_path / "m.yaml"
+    y.write_text("\n".join(f"{k}: {v}" for k, v in fields.items()) + "\n")
+    return y
+
+
+@pytest.mark.parametrize("suffix", [".pgm", ".png"])
+def test_ros_yaml_trinary(tmp_path, suffix):
+    # image row 0 is the top (largest y): black = occupied, white = free, grey = unknown
+    pixels = [[0, 254, 254], [254, 205, 254]]
+    y = _ros_map(tmp_path, pixels, suffix)
+    g = load_map(y)
+    assert g.resolution == 0.05
+    np.testing.assert_allclose(g.origin, (-1.0, -2.0))
+    # array row 0 = bottom = image row 1; unknown (205) counts as occupied
+    np.testing.assert_array_equal(g.occupied, [[0, 1, 0], [1, 0, 0]])
+    g2 = OccupancyGrid.from_ros_yaml(y, unknown_is_occupied=False)
+    np.testing.assert_array_equal(g2.occupied, [[0, 0, 0], [1, 0, 0]])
+    # the top-left image pixel is the cell at the smallest x, largest y
+    assert g.cell_is_occupied(g.world_to_cell((-1.0 + 0.025, -2.0 + 0.075)))
+
+
+def test_ros_yaml_negate(tmp_path):
+    y = _ros_map(tmp_path, [[0, 255]], negate=1)
+    np.testing.assert_array_equal(load_map(y).occupied, [[0, 1]])
+
+
+def test_ros_yaml_raw_mode(tmp_path):
+    y = _ros_map(tmp_path, [[0, 100, 50, 255]], mode="raw")
+    np.testing.assert_array_equal(
+        OccupancyGrid.from_ros_yaml(y, unknown_is_occupied=False).occupied, [[0, 1, 0, 0]]
+    )
+
+
+@pytest.mark.parametrize(
+    "meta, match",
+    [
+        (dict(resolution=0), "resolution must be > 0"),
+        (dict(resolution=-1), "resolution must be > 0"),
+        (dict(resolution="abc"), "resolution 'abc' is not a number"),
+        (dict(origin=[0, 0, 0.5]), "yaw 0.5"),
+        (dict(origin="[1, 2, 3, 4]"), "origin must be"),
+        (dict(mode="fancy"), "mode 'fancy'"),
+        (dict(negate=3), "negate must be 0 or 1"),
+        (dict(occupied_thresh=0.1), "free_thresh <= occupied_thresh"),
+        (dict(image="missing.pgm"), "missing.pgm"),
+    ],
+)
+def test_ros_yaml_bad(tmp_path, meta, match):
+    y = _ros_map(tmp_path, [[0, 255]], **meta)
+    with pytest.raises(ImprovedAStarError, match=match):
+        load_map(y)
+
+
+def test_ros_yaml_malformed(tmp_path):
+    y = tmp_path / "m.yaml"
+    y.write_text("image: [unclosed\n")
+    with pytest.raises(MapFormatError, match="not valid YAML"):
+        load_map(y)
+    y.write_text("image: m.pgm\nresolution: 0.1\n")
+    with pytest.raises(MapFormatError, match="missing required key 'origin'"):
+        load_map(y)
+
+
+def test_unreadable_image(tmp_path):
+    p = tmp_path / "broken.png"
+    p.write_bytes(b"not a png at all")
+    with pytest.raises(MapFormatError, match="broken.png: cannot read image"):
+        load_map(p)
+
+
+def test_plain_image_and_array(tmp_path):
+    p = tmp_path / "img.png"
+    Image.fromarray(np.array([[0, 255], [255, 255]], np.uint8)).save(p)
+    g = OccupancyGrid.from_image(p, resolution=2.0)
+    np.testing.assert_array_equal(g.occupied, [[0, 0], [1, 0]])
+    a = OccupancyGrid.from_array([[1, 0], [0, 0]], 2.0, top_row_first=True)
+    assert a == g
+    with pytest.raises(InputError, match="resolution must be > 0"):
+        OccupancyGrid.from_image(p, resolution=0)
+    with pytest.raises(InputError, match="2-D"):
+        OccupancyGrid.from_array(np.zeros(3))
+    with pytest.raises(InputError, match="resolution"):
+        OccupancyGrid(np.zeros((2, 2)), resolution=math.nan)
+    with pytest.raises(MapFormatError, match="unknown map format"):
+        p2 = tmp_path / "x.txt"
+        p2.write_text("hi")
+        load_map(p2)
+
+
+# -- queries --------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "point, match",
+    [((math.nan, 1.0), "not finite"), ((-0.1, 1.0), "outside the map"), ((1.5, 99), "outside the map"),
+     ((1.5, 1.5), "occupied cell \\(col 1, row 1\\)"), ((1, 2, 3), "two numbers")],
+)
+def test_check_point_errors(point, match):
+    occ = np.zeros((3, 3), bool)
+    occ[1, 1] = True
+    with pytest.raises(QueryError, match=match):
+        OccupancyGrid(occ).check_point(point, "start")
+
+
+# -- inflation ------------------------------------------------------------------------------
+
+
+def _brute_inflate(occ, radius_cells):
+    rows, cols = occ.shape
+    out = occ.copy()
+    obs = np.argwhere(occ)
+    for r in range(rows):
+        for c in range(cols):
+            if occ[r, c]:
+                continue
+            cx, cy = c + 0.5, r + 0.5
+            for orow, ocol in obs:
+                dx = max(ocol - cx, 0.0, cx - (ocol + 1))
+                dy = max(orow - cy, 0.0, cy - (orow + 1))
+                if math.hypot(dx, dy) <= radius_cells + 1e-12:
+                    out[r, c] = True
+                    break
+    return out
+
+
+@pytest.mark.parametrize("radius", [0.0, 0.3, 0.5, 0.75, 1.2, 2.6])
+@pytest.mark.parametrize("res", [1.0, 0.25])
+def test_inflation_exact_euclidean(rng, radius, res):
+    occ = rng.random((17, 13)) < 0.08
+    g = OccupancyGrid(occ, resolution=res).inflate(radius * res)
+    np.testing.assert_array_equal(g.occupied, _brute_inflate(occ, radius))
+    assert g.resolution == res
+
+
+def test_inflation_bad_radius():
+    g = OccupancyGrid(np.zeros((2, 2), bool))
+    for bad in (-0.1, math.nan, math.inf):
+        with pytest.raises(InputError, match="radius"):
+            g.inflate(bad)
+
+
+def test_shared_maps_parse():
+    for p in sorted(MOVINGAI.glob("*.map")):
+        g = OccupancyGrid.from_movingai(p)
+        header = p.read_text().splitlines()[:3]
+        assert g.rows == int(header[1].split()[1]) and g.cols == int(header[2].split()[1])

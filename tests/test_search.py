@@ -1,0 +1,209 @@
+"""Compiled A* and exact line of sight against Moving AI optima and independent references."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import movingai, random_occupancy
+from reference import reference_astar_cost, reference_world
+
+from ompl_improved_astar import GridSegmentChecker, InputError, OccupancyGrid, QueryError, astar
+from ompl_improved_astar.scenarios import read_scenarios, scenario_map_path
+
+SMALL = ["arena.map.scen", "random-32-32-20-random-1.scen", "random-64-64-20-random-1.scen"]
+LARGE = [("Paris_1_256.map.scen", 23), ("64room_005.map.scen", 97), ("maze512-1-0.map.scen", 607),
+         ("Paris_1_1024.map.scen", 251)]
+
+
+def _check_scenarios(scen_name, step):
+    scen = movingai(scen_name)
+    problems = read_scenarios(scen)
+    grid = OccupancyGrid.from_movingai(scenario_map_path(scen, problems[0]))
+    chosen = problems[::step]
+    if step > 1:
+        chosen.append(problems[-1])  # the longest problem of the file
+    for s in chosen:
+        for h in ("euclidean", "octile"):
+            r = astar(grid, s.start, s.goal, cells=True, heuristic=h)
+            assert r.found, (scen_name, s.index)
+            assert abs(r.cost - s.optimal_length) <= 1e-6, (scen_name, s.index, h, r.cost, s.optimal_length)
+            # the returned cells are a valid 8-connected walk of that cost, no corner cutting
+            steps = np.diff(r.cells, axis=0)
+            assert np.all(np.abs(steps).max(axis=1) == 1)
+            assert not grid.occupied[r.cells[:, 1], r.cells[:, 0]].any()
+            diag = np.all(steps != 0, axis=1)
+            for (c, rr), (dc, dr) in zip(r.cells[:-1][diag], steps[diag]):
+                assert not grid.occupied[rr, c + dc] and not grid.occupied[rr + dr, c]
+            walk = np.count_nonzero(~diag) + math.sqrt(2) * np.count_nonzero(diag)
+            assert abs(walk - r.cost) < 1e-9
+    return len(chosen)
+
+
+@pytest.mark.parametrize("scen_name", SMALL)
+def test_astar_matches_movingai_optimum_all_problems(scen_name):
+    assert _check_scenarios(scen_name, 1) > 100
+
+
+@pytest.mark.parametrize("scen_name, step", LARGE)
+def test_astar_matches_movingai_optimum_spread(scen_name, step):
+    assert _check_scenarios(scen_name, step) >= 10
+
+
+@pytest.mark.parametrize("connectivity", [4, 8])
+@pytest.mark.parametrize("corner_cutting", [False, True])
+def test_astar_cost_matches_reference_dijkstra(rng, connectivity, corner_cutting):
+    heuristics = ("euclidean", "octile", "manhattan") if connectivity == 4 else ("euclidean", "octile")
+    for trial in range(25):
+        occ = random_occupancy(rng, int(rng.integers(1, 20)), int(rng.integers(1, 20)), 0.3)
+        free = np.argwhere(~occ)
+        if len(free) < 2:
+            continue
+        grid = OccupancyGrid(occ)
+        (r0, c0), (r1, c1) = free[rng.choice(len(free), 2, replace=False)]
+        expected = reference_astar_cost(occ, (c0, r0), (c1, r1), connectivity, corner_cutting)
+        for h in heuristics:
+            res = astar(grid, (c0, r0), (c1, r1), cells=True, connectivity=connectivity,
+                        heuristic=h, corner_cutting=corner_cutting)
+            if math.isinf(expected):
+                assert not res.found and math.isinf(res.cost) and len(res.path) == 0
+            else:
+                assert res.found and abs(res.cost - expected) < 1e-9, (trial, h)
+                if connectivity == 4:
+                    assert np.all(np.abs(np.diff(res.cells, axis=0)).sum(axis=1) == 1)
+
+
+def test_forward_equals_reverse_and_deterministic(rng):
+    occ = random_occupancy(rng, 60, 60, 0.25, block=2)
+    grid = OccupancyGrid(occ)
+    free = np.argwhere(~occ)
+    for _ in range(20):
+        (r0, c0), (r1, c1) = free[rng.choice(len(free), 2, replace=False)]
+        a = astar(grid, (c0, r0), (c1, r1), cells=True)
+        b = astar(grid, (c1, r1), (c0, r0), cells=True)
+        assert a.found == b.found
+        if a.found:
+            assert abs(a.cost - b.cost) < 1e-9
+            again = astar(OccupancyGrid(occ), (c0, r0), (c1, r1), cells=True)
+            np.testing.assert_array_equal(a.cells, again.cells)
+            assert a.expansions == again.expansions
+
+
+def test_wall_means_no_path():
+    occ = np.zeros((5, 9), bool)
+    occ[:, 4] = True
+    r = astar(OccupancyGrid(occ), (0.5, 0.5), (8.5, 4.5))
+    assert not r.found and r.expansions == 20  # the whole left side, nothing more
+    assert math.isinf(r.length)
+
+
+def test_diagonal_gap_is_closed_without_corner_cutting():
+    # two obstacles touching at a corner: the diagonal squeeze is forbidden in both modes
+    occ = np.array([[0, 1], [1, 0]], bool)
+    g = OccupancyGrid(occ)
+    assert not astar(g, (0, 0), (1, 1), cells=True).found
+    assert not astar(g, (0, 0), (1, 1), cells=True, corner_cutting=True).found
+
+
+@pytest.mark.parametrize("shape", [(1, 7), (7, 1), (1, 1)])
+def test_narrow_grids(shape):
+    g = OccupancyGrid(np.zeros(shape, bool))
+    goal = (shape[1] - 1, shape[0] - 1)
+    r = astar(g, (0, 0), goal, cells=True)
+    assert r.found and r.cost == max(shape) - 1
+    assert np.allclose(r.path[0], g.cell_to_world((0, 0))) and np.allclose(r.path[-1], g.cell_to_world(goal))
+
+
+def test_world_points_and_path_endpoints():
+    g = OccupancyGrid(np.zeros((10, 10), bool), resolution=0.5, origin=(1.0, 1.0))
+    r = astar(g, (1.1, 1.2), (5.9, 5.3))
+    assert r.found
+    np.testing.assert_allclose(r.path[0], (1.1, 1.2))
+    np.testing.assert_allclose(r.path[-1], (5.9, 5.3))
+    np.testing.assert_allclose(r.path[1:-1], g.cell_to_world(r.cells[1:-1]))
+    same_cell = astar(g, (1.1, 1.1), (1.2, 1.2))
+    assert same_cell.found and len(same_cell.path) == 2
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [(dict(start=(-1, 0)), "start .* outside"), (dict(goal=(0, math.nan)), "goal .* not finite"),
+     (dict(goal=(2.5, 2.5)), "goal .* occupied"), (dict(connectivity=6), "connectivity"),
+     (dict(heuristic="chebyshev"), "heuristic")],
+)
+def test_bad_queries(kwargs, match):
+    occ = np.zeros((5, 5), bool)
+    occ[2, 2] = True
+    args = dict(start=(0.5, 0.5), goal=(4.5, 4.5))
+    args.update(kwargs)
+    with pytest.raises(InputError, match=match):
+        astar(OccupancyGrid(occ), args.pop("start"), args.pop("goal"), **args)
+    with pytest.raises(QueryError, match="cell .* outside"):
+        astar(OccupancyGrid(occ), (0, 0), (5, 0), cells=True)
+    with pytest.raises(QueryError, match="integers"):
+        astar(OccupancyGrid(occ), (0.5, 0), (4, 0), cells=True)
+
+
+# -- line of sight -------------------------------------------------------------------------
+
+
+def _lattice_points(rng, n, cols, rows, denom):
+    return np.stack([rng.integers(0, cols * denom + 1, n) / denom, rng.integers(0, rows * denom + 1, n) / denom], 1)
+
+
+@pytest.mark.parametrize("denom", [1, 2, 4])
+def test_line_of_sight_matches_reference_on_lattice_segments(rng, denom):
+    """Endpoints on a fine lattice hit edges and corners exactly: the hard cases."""
+    checked = blocked = 0
+    for trial in range(12):
+        rows, cols = int(rng.integers(3, 14)), int(rng.integers(3, 14))
+        occ = random_occupancy(rng, rows, cols, 0.3)
+        world = reference_world(occ)
+        checker = GridSegmentChecker(OccupancyGrid(occ))
+        P = _lattice_points(rng, 150, cols, rows, denom)
+        Q = _lattice_points(rng, 150, cols, rows, denom)
+        got = checker.many(P, Q)
+        for p, q, g in zip(P, Q, got):
+            expected = world.segment_free(p, q)
+            assert g == expected, (trial, p.tolist(), q.tolist(), occ.astype(int).tolist())
+            assert checker(p, q) == expected
+            checked += 1
+            blocked += not expected
+    assert 0.2 * checked < blocked < 0.9 * checked  # both verdicts are exercised
+
+
+def test_line_of_sight_matches_reference_on_random_segments(rng):
+    for trial in range(6):
+        occ = random_occupancy(rng, 20, 20, 0.2)
+        world = reference_world(occ)
+        grid = OccupancyGrid(occ, resolution=0.3, origin=(-2.0, 1.0))
+        checker = GridSegmentChecker(grid)
+        U = rng.random((200, 4)) * 20
+        got = checker.many(grid.grid_units_to_world(U[:, :2]), grid.grid_units_to_world(U[:, 2:]))
+        for u, g in zip(U, got):
+            assert g == world.segment_free(u[:2], u[2:])
+
+
+def test_line_of_sight_edge_cases():
+    occ = np.zeros((3, 3), bool)
+    occ[1, 1] = True
+    c = GridSegmentChecker(OccupancyGrid(occ))
+    assert c((0.5, 1.0), (2.5, 1.0))        # along the obstacle's bottom edge: touching
+    assert c((1.0, 0.0), (1.0, 3.0))        # along its left edge
+    assert not c((0.5, 1.5), (2.5, 1.5))    # through it
+    assert c((0.5, 0.5), (1.0, 1.0))        # ends at its corner
+    assert not c((0.0, 3.0), (3.0, 0.0))    # the anti-diagonal crosses the obstacle's interior
+    pinch = np.array([[0, 1], [1, 0]], bool)
+    cp = GridSegmentChecker(OccupancyGrid(pinch))
+    assert not cp((0.5, 0.5), (1.5, 1.5))   # through the pinch corner of two diagonal obstacles
+    assert not cp((1.0, 1.0), (0.5, 0.5))   # ends at the pinch corner
+    two = np.array([[1, 1], [0, 0]], bool)
+    ct = GridSegmentChecker(OccupancyGrid(two))
+    assert ct((0.5, 1.0), (1.5, 1.0))       # along the outside of a wall's edge
+    assert not ct((0.0, 1.0), (1.5, 1.0))   # (0, 1): the wall and the outside touch diagonally there
+    wall = np.array([[1, 0], [1, 0]], bool)
+    cw = GridSegmentChecker(OccupancyGrid(np.hstack([wall[:, ::-1], wall])))
+    assert not cw((2.0, 0.2), (2.0, 1.8))   # the seam between two adjacent obstacle cells
+    assert c((0.5, 0.5), (0.5, 0.5))
+    assert not c((-0.5, 0.5), (0.5, 0.5))   # outside the grid counts as an obstacle
