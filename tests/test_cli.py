@@ -1,0 +1,149 @@
+"""The command line: JSON contract, exit codes (0 path, 1 no path, 2 bad input), scenarios."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from conftest import movingai
+from reference import reference_segment_free
+
+from ompl_improved_astar import OccupancyGrid
+from ompl_improved_astar.scenarios import read_scenarios
+
+CLI = [sys.executable, "-m", "ompl_improved_astar"]
+
+
+def run(*args, cwd=None):
+    return subprocess.run(CLI + [str(a) for a in args], capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+@pytest.fixture
+def walled_map(tmp_path):
+    p = tmp_path / "walled.map"
+    rows = ["." * 10] * 3 + ["@" * 10] + ["." * 10] * 2
+    p.write_text("type octile\nheight 6\nwidth 10\nmap\n" + "\n".join(rows) + "\n")
+    return p
+
+
+def test_plan_json_contract():
+    arena = movingai("arena.map")
+    res = run("plan", arena, "--cells", "--start", 1, 3, "--goal", 40, 40, "--json")
+    assert res.returncode == 0, res.stderr
+    lines = res.stdout.strip().splitlines()
+    assert len(lines) == 1  # exactly one JSON object on stdout
+    rec = json.loads(lines[0])
+    grid = OccupancyGrid.from_movingai(arena)
+    for stage in ("astar", "improved", "smoothed"):
+        st = rec[stage]
+        for key in ("path", "length", "inflection_points", "time_s"):
+            assert key in st, (stage, key)
+        path = np.asarray(st["path"])
+        np.testing.assert_allclose(path[0], (1.5, 3.5))  # cell centres, world units
+        np.testing.assert_allclose(path[-1], (40.5, 40.5))
+        assert abs(st["length"] - np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1))) < 1e-6
+        for p, q in zip(path[:-1], path[1:]):
+            assert reference_segment_free(grid.occupied, p, q), (stage, p, q)
+    assert rec["astar"]["expansions"] > 0
+    assert rec["improved"]["length"] <= rec["astar"]["length"]
+    assert rec["reduction"]["length_pct"] >= 0
+
+
+def test_plan_human_summary_and_world_points():
+    res = run("plan", movingai("arena.map"), "--start", 1.7, 3.2, "--goal", 40.1, 40.9)
+    assert res.returncode == 0, res.stderr
+    assert "astar" in res.stdout and "improved" in res.stdout and "length" in res.stdout
+    res = run("plan", movingai("arena.map"), "--start", 1.7, 3.2, "--goal", 40.1, 40.9, "--json",
+              "--no-smoothing", "--connectivity", 4, "--heuristic", "manhattan")
+    rec = json.loads(res.stdout)
+    assert "smoothed" not in rec
+    assert rec["astar"]["path"][0] == [1.7, 3.2] and rec["astar"]["path"][-1] == [40.1, 40.9]
+    steps = np.abs(np.diff(np.asarray(rec["astar"]["path"][1:-1]), axis=0))
+    assert np.all(steps.min(axis=1) == 0)  # 4-connected: no diagonal moves
+
+
+def test_plan_no_path_exit_1(walled_map):
+    res = run("plan", walled_map, "--cells", "--start", 0, 0, "--goal", 9, 5, "--json")
+    assert res.returncode == 1
+    rec = json.loads(res.stdout)
+    assert rec["found"] is False and rec["astar"]["path"] == []
+    assert "no path exists" in res.stderr
+
+
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (["--start", 0, 3, "--goal", 9, 5], "start .*occupied"),
+        (["--start", 0.5, 0.5, "--goal", 99, 5], "goal .*outside"),
+        (["--start", "nan", 0.5, "--goal", 9, 5], "start .*not finite"),
+        (["--start", 0.5, 0.5, "--goal", 9, 5, "--radius", -1], "--radius"),
+        (["--start", 0.5, 0.5, "--goal", 9, 5, "--bisection", 0], "--bisection"),
+        (["--start", 0.5, 0.5, "--goal", 9, 5, "--spacing", 0], "--spacing"),
+        (["--start", 0.5, 0.5, "--goal", 9, 5, "--plot", "/nonexistent/dir/x.png"], "does not exist"),
+    ],
+)
+def test_plan_bad_input_exit_2(walled_map, args, match):
+    res = run("plan", walled_map, *args)
+    assert res.returncode == 2, res.stderr
+    assert "Traceback" not in res.stderr
+    err = res.stderr.strip().splitlines()
+    assert len(err) == 1 and __import__("re").search(match, err[0]), err
+
+
+def test_plan_bad_map_exit_2(tmp_path):
+    bad = tmp_path / "bad.map"
+    bad.write_text("type octile\nheight 1\nwidth 2\nmap\n.Z\n")
+    for path, match in [(bad, "unknown terrain character 'Z'"), (tmp_path / "missing.map", "does not exist")]:
+        res = run("plan", path, "--start", 0.5, 0.5, "--goal", 1.5, 0.5)
+        assert res.returncode == 2 and match in res.stderr and "Traceback" not in res.stderr
+
+
+def test_plan_radius_inflates(tmp_path):
+    p = tmp_path / "gap.map"
+    rows = ["....@....", "....@....", ".........", "....@....", "....@...."]
+    p.write_text("type octile\nheight 5\nwidth 9\nmap\n" + "\n".join(rows) + "\n")
+    args = ["plan", p, "--cells", "--start", 0, 2, "--goal", 8, 2, "--json"]
+    assert run(*args, "--radius", 0.4).returncode == 0
+    # a robot of radius 0.6 m no longer fits through the one-cell gap
+    blocked = run(*args, "--radius", 0.6)
+    assert blocked.returncode == 1 and json.loads(blocked.stdout)["found"] is False
+
+
+def test_plan_plot_writes_png(tmp_path):
+    out = tmp_path / "plan.png"
+    res = run("plan", movingai("arena.map"), "--cells", "--start", 1, 3, "--goal", 40, 40, "--plot", out)
+    assert res.returncode == 0, res.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_scenarios_jsonl_in_file_order(tmp_path):
+    scen = movingai("arena.map.scen")
+    out = tmp_path / "arena.jsonl"
+    res = run("scenarios", scen, "--limit", 12, "--jsonl", out)
+    assert res.returncode == 0, res.stderr
+    recs = [json.loads(line) for line in out.read_text().splitlines()]
+    problems = read_scenarios(scen)[:12]
+    assert len(recs) == 12
+    for rec, prob in zip(recs, problems):
+        assert rec["optimal_length"] == prob.optimal_length
+        assert rec["astar"]["path"][0] == [prob.start[0] + 0.5, prob.start[1] + 0.5]
+        assert rec["astar"]["path"][-1] == [prob.goal[0] + 0.5, prob.goal[1] + 0.5]
+        assert abs(rec["astar"]["length"] - prob.optimal_length) < 1e-6
+        assert rec["improved"]["length"] <= rec["astar"]["length"] + 1e-9
+    summary = res.stdout.strip().splitlines()[-1]
+    assert "12 problems" in summary and "12 paths found" in summary
+
+
+def test_scenarios_stdout_and_errors(tmp_path):
+    res = run("scenarios", movingai("arena.map.scen"), "--limit", 3)
+    assert res.returncode == 0
+    assert len([ln for ln in res.stdout.splitlines() if ln.startswith("{")]) == 3
+    bad = tmp_path / "bad.scen"
+    bad.write_text("version 1\n0\tarena.map\t49\t49\t1\t1\n")
+    res = run("scenarios", bad)
+    assert res.returncode == 2 and "expected 9 fields" in res.stderr
+    res = run("scenarios", movingai("arena.map.scen"), "--limit", 0)
+    assert res.returncode == 2 and "--limit" in res.stderr
