@@ -190,12 +190,17 @@ class GridSegmentChecker:
     def __init__(self, grid: OccupancyGrid):
         self.grid = grid
         self.checks = 0
+        self._x0, self._y0 = (float(v) for v in grid.origin)
+        self._res = float(grid.resolution)
 
     def __call__(self, p: ArrayLike, q: ArrayLike) -> bool:
         self.checks += 1
-        a = self.grid.world_to_grid_units(p)
-        b = self.grid.world_to_grid_units(q)
-        return _core.segment_free(self.grid.occupied_u8, float(a[0]), float(a[1]), float(b[0]), float(b[1]))
+        x0, y0, res = self._x0, self._y0, self._res
+        return _core.segment_free(
+            self.grid.occupied_u8,
+            (float(p[0]) - x0) / res, (float(p[1]) - y0) / res,
+            (float(q[0]) - x0) / res, (float(q[1]) - y0) / res,
+        )
 
     def many(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.bool_]:
         """(m, 2), (m, 2) metres -> (m,) bool, True = free."""
