@@ -28,10 +28,15 @@ class QueryError(InputError):
     """A start or goal is outside the map, inside an obstacle, or not finite."""
 
 
+class MissingDependencyError(ImprovedAStarError, ImportError):
+    """An optional package needed for a feature or file format is not installed (the message names it)."""
+
+
 __all__ = [
     "ImprovedAStarError",
     "InputError",
     "MapFormatError",
     "MapFileNotFoundError",
     "QueryError",
+    "MissingDependencyError",
 ]

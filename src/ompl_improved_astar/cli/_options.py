@@ -23,7 +23,7 @@ def add_planning_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--connectivity", type=int, choices=(4, 8), default=8, help="grid moves per cell (default 8)")
     g.add_argument("--heuristic", choices=HEURISTICS, default="euclidean", help="A* heuristic (default euclidean, the paper's)")
     g.add_argument("--corner-cutting", action="store_true", help="allow diagonal moves past one obstacle corner")
-    g.add_argument("--radius", type=float, default=0.0, metavar="R", help="robot radius in metres: obstacles are inflated by R (default 0)")
+    g.add_argument("--radius", type=float, default=0.0, metavar="R", help="robot radius in metres (default 0); grid: cells inflated by R, fcl: exact disc of radius R")
     g = p.add_argument_group("improved A*")
     g.add_argument("--bisection", type=int, default=2, metavar="K", help="bisection factor k (default 2, the paper's)")
     g.add_argument("--pruning", choices=("paper", "repeat"), default="paper",
