@@ -207,3 +207,28 @@ def test_line_of_sight_edge_cases():
     assert not cw((2.0, 0.2), (2.0, 1.8))   # the seam between two adjacent obstacle cells
     assert c((0.5, 0.5), (0.5, 0.5))
     assert not c((-0.5, 0.5), (0.5, 0.5))   # outside the grid counts as an obstacle
+
+
+@pytest.mark.parametrize("border", [False, True])
+def test_clearance_matches_shapely(rng, border):
+    from shapely.geometry import LineString, box
+    from shapely.ops import unary_union
+
+    for trial in range(8):
+        occ = random_occupancy(rng, 18, 23, 0.08)
+        grid = OccupancyGrid(occ, resolution=0.5, origin=(1.0, -2.0))
+        cells = [box(c, r, c + 1, r + 1) for r, c in zip(*np.nonzero(occ))]
+        if border:
+            cells += [box(-50, -50, 0, 73), box(23, -50, 73, 73), box(-50, -50, 73, 0), box(-50, 18, 73, 73)]
+        obstacles = unary_union(cells)
+        checker = GridSegmentChecker(grid)
+        pts_u = rng.random((6, 2)) * (23, 18)
+        got = checker.clearance(grid.grid_units_to_world(pts_u), border=border)
+        for i, d in enumerate(got):
+            seg = LineString([tuple(pts_u[i]), tuple(pts_u[i + 1])])
+            assert abs(d - 0.5 * seg.distance(obstacles)) < 1e-9, (trial, i)
+        capped = checker.clearance(grid.grid_units_to_world(pts_u), max_dist=0.25, border=border)
+        np.testing.assert_allclose(capped, np.minimum(got, 0.25), atol=1e-12)
+        one = checker.clearance(grid.grid_units_to_world(pts_u[:1]), border=border)
+        from shapely.geometry import Point
+        assert abs(one[0] - 0.5 * Point(pts_u[0]).distance(obstacles)) < 1e-9

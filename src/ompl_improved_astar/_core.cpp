@@ -674,12 +674,53 @@ inline double segment_square_dist(double x0, double y0, double x1, double y1, do
     return d;
 }
 
+inline bool clearance_obstacle(const GridView &g, int64_t c, int64_t r, bool border)
+{
+    const bool outside = c < 0 || r < 0 || c >= g.cols || r >= g.rows;
+    return outside ? border : g.blocked(c, r);
+}
+
+// Exact distance (cell units) from a point to the nearest obstacle square, capped at
+// max_dist: rings of cells around the point's cell, until the ring's lower bound passes.
+double point_clearance(const GridView &g, double x, double y, double max_dist, bool border)
+{
+    double best = max_dist;
+    const int64_t pc = static_cast<int64_t>(std::floor(x)), pr = static_cast<int64_t>(std::floor(y));
+    // no obstacle can lie beyond the grid (plus one ring for the border)
+    const int64_t kmax = std::max(g.cols, g.rows) + 2;
+    for (int64_t k = 0; k <= kmax; ++k)
+    {
+        if (static_cast<double>(k) - 1.0 >= best)
+            break;
+        for (int64_t dr = -k; dr <= k; ++dr)
+        {
+            const bool edge_row = (dr == -k || dr == k);
+            for (int64_t dc = -k; dc <= k; dc += (edge_row ? 1 : 2 * k))
+            {
+                const int64_t c = pc + dc, r = pr + dr;
+                if (clearance_obstacle(g, c, r, border))
+                {
+                    const double d = point_square_dist(x, y, static_cast<double>(c), static_cast<double>(r));
+                    if (d < best)
+                        best = d;
+                }
+                if (k == 0)
+                    break;
+            }
+        }
+    }
+    return best;
+}
+
 // Exact distance (cell units) from the closed segment to the nearest obstacle square,
 // capped at max_dist. border: cells outside the grid count as obstacles.
 double segment_clearance(const GridView &g, double x0, double y0, double x1, double y1, double max_dist,
                          bool border)
 {
-    double best = max_dist;
+    // the endpoints' clearances bound the segment's, and keep the swath below narrow
+    double best = std::min(point_clearance(g, x0, y0, max_dist, border), point_clearance(g, x1, y1, max_dist, border));
+    if (best == 0.0)
+        return 0.0;
     const double xmin = std::min(x0, x1), xmax = std::max(x0, x1);
     const double dx = x1 - x0, dy = y1 - y0;
     // column by column over the swath of half-width `best` around the segment
@@ -708,8 +749,7 @@ double segment_clearance(const GridView &g, double x0, double y0, double x1, dou
         const int64_t r_hi = static_cast<int64_t>(std::floor(yhi + best)) + 1;
         for (int64_t r = r_lo; r <= r_hi; ++r)
         {
-            const bool outside = c < 0 || r < 0 || c >= g.cols || r >= g.rows;
-            if (outside ? !border : !g.blocked(c, r))
+            if (!clearance_obstacle(g, c, r, border))
                 continue;
             const double d = segment_square_dist(x0, y0, x1, y1, static_cast<double>(c), static_cast<double>(r));
             if (d < best)
