@@ -9,7 +9,10 @@ compiled core's walk), and a plain-Python A*.
 Points are in cell units (x = col, y = row). The blocked set is the interior
 of the union of the closed obstacle squares (cells outside the grid count as
 obstacles) plus every lattice point shared by two diagonally touching
-obstacle cells.
+obstacle cells. Like the library (which treats coordinates within 1e-9 cells
+of a grid line as on it), contacts closer than ``SNAP`` = 1e-9 cells count as
+touching: the interior test uses the union shrunk by SNAP, and a pinch corner
+blocks a segment passing within SNAP of it.
 """
 
 from __future__ import annotations
@@ -21,7 +24,8 @@ from functools import lru_cache
 import numpy as np
 from shapely.geometry import LineString, Point, box
 from shapely.ops import unary_union
-from shapely.prepared import prep
+
+SNAP = 1e-9
 
 
 class ReferenceWorld:
@@ -35,8 +39,9 @@ class ReferenceWorld:
         padded[1:-1, 1:-1] = occ
         self.padded = padded
         boxes = [box(c - 1, r - 1, c, r) for r, c in zip(*np.nonzero(padded))]
-        self.union = unary_union(boxes)
-        self.interior = prep(self.union)
+        self.union = unary_union(boxes)  # the exact closed obstacle union
+        # shrunk by SNAP (mitred, so shared edges between obstacle cells stay inside)
+        self.core = self.union.buffer(-SNAP, join_style=2)
         pinch = []
         for r in range(0, rows + 1):
             for c in range(0, cols + 1):
@@ -53,13 +58,13 @@ class ReferenceWorld:
         return bool(self.occ[r, c])
 
     def _meets_interior(self, geom) -> bool:
-        # DE-9IM: interior or boundary of `geom` meets the interior of the union
-        m = geom.relate(self.union)
+        # DE-9IM: interior or boundary of `geom` meets the interior of the (shrunk) union
+        m = geom.relate(self.core)
         return m[0] != "F" or m[3] != "F"
 
     def point_free(self, p) -> bool:
         x, y = float(p[0]), float(p[1])
-        if (x, y) in set(self.pinch):
+        if any(abs(x - cx) <= SNAP and abs(y - cy) <= SNAP for cx, cy in self.pinch):
             return False
         return not self._meets_interior(Point(x, y))
 
@@ -77,12 +82,13 @@ class ReferenceWorld:
         return True
 
 
-def _on_segment(cx, cy, p, q) -> bool:
+def _on_segment(cx, cy, p, q, tol=SNAP) -> bool:
+    """True iff the point (cx, cy) lies within ``tol`` of the closed segment p-q."""
     (x0, y0), (x1, y1) = p, q
-    cross = (x1 - x0) * (cy - y0) - (y1 - y0) * (cx - x0)
-    if abs(cross) > 1e-12 * max(1.0, abs(x1 - x0) + abs(y1 - y0)):
-        return False
-    return min(x0, x1) - 1e-12 <= cx <= max(x0, x1) + 1e-12 and min(y0, y1) - 1e-12 <= cy <= max(y0, y1) + 1e-12
+    dx, dy = x1 - x0, y1 - y0
+    L2 = dx * dx + dy * dy
+    t = 0.0 if L2 == 0 else max(0.0, min(1.0, ((cx - x0) * dx + (cy - y0) * dy) / L2))
+    return math.hypot(x0 + t * dx - cx, y0 + t * dy - cy) <= tol
 
 
 @lru_cache(maxsize=32)

@@ -1,0 +1,322 @@
+#!/usr/bin/env python3
+"""
+benchmarks/planners.py
+----------------------
+
+Measurements for docs/planners.md:
+
+* ``penetration``: how deep RRT* / PRM paths cut into grid obstacles when OMPL's
+  default ``DiscreteMotionValidator`` checks motions at the default
+  resolution (1 % of the space extent), versus the exact
+  ``FclMotionValidator`` (validity.py). Depth = the largest distance, in
+  cells, from a point of the path inside an obstacle to the obstacle's
+  boundary (shapely, from the grid's squares; independent of the checkers).
+* ``table``: ImprovedAStar, AStar, RRTstar and PRM on the same problem with
+  the same time budget; RRT* / PRM raw, after OMPL's ``simplifyMax`` and
+  after our ``PathSimplifier`` (exact grid line of sight): time, length,
+  inflection points, exactly collision-free runs.
+
+    python benchmarks/planners.py penetration --runs 20 --time 0.5 --fcl-time 2
+    python benchmarks/planners.py table --runs 10 --time 1.0
+
+Needs shapely (test-only dependency) for ``penetration``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+
+from ompl_improved_astar import GridSegmentChecker, astar, load_map
+from ompl_improved_astar.collision import FclWorld
+from ompl_improved_astar.metrics import inflection_points, path_length
+from ompl_improved_astar.ompl_util import path_to_array
+from ompl_improved_astar.path_simplifier import PathSimplifier
+from ompl_improved_astar.planners import AStar, ImprovedAStar
+from ompl_improved_astar.validity import FclMotionValidator, FclStateValidityChecker
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_MAPS = [
+    ROOT / "maps" / "paper40.map",
+    ROOT.parent / "shared" / "data" / "movingai" / "arena.map",
+]
+
+
+# -- problem -------------------------------------------------------------------------------------
+
+
+def corner_query(grid):
+    """Free cells nearest the lower-left and the upper-right corner that A* connects."""
+    free = np.argwhere(~grid.occupied)  # (row, col)
+    start = free[np.argmin(free.sum(axis=1))]
+    for goal in free[np.argsort(-free.sum(axis=1))]:
+        if astar(grid, start[::-1], goal[::-1], cells=True).found:
+            return grid.cell_to_world(start[::-1]), grid.cell_to_world(goal[::-1])
+    raise SystemExit("no two connected free cells")
+
+
+class Problem:
+    """A SimpleSetup on a grid map with a chosen validator ("discrete" or "fcl")."""
+
+    def __init__(self, grid, start, goal, validator: str):
+        self.grid, self.start, self.goal = grid, start, goal
+        space = ob.RealVectorStateSpace(2)
+        b = ob.RealVectorBounds(2)
+        b.low = [float(v) for v in grid.bounds[0]]
+        b.high = [float(v) for v in grid.bounds[1]]
+        space.setBounds(b)
+        self.ss = og.SimpleSetup(space)
+        self.si = self.ss.getSpaceInformation()
+        if validator == "fcl":
+            self.world = FclWorld.from_grid(grid)
+            self._svc = FclStateValidityChecker(self.si, self.world)
+            self._mv = FclMotionValidator(self.si, self.world)
+            self.ss.setStateValidityChecker(self._svc)
+            self.si.setMotionValidator(self._mv)
+        else:  # exact point check, OMPL's default DiscreteMotionValidator between states
+            chk = GridSegmentChecker(grid)
+            self._fn = lambda s: chk.point_free((s[0], s[1]))
+            self.ss.setStateValidityChecker(self._fn)
+        s, g = space.allocState(), space.allocState()
+        s[0], s[1] = map(float, start)
+        g[0], g[1] = map(float, goal)
+        self.ss.setStartAndGoalStates(s, g)
+
+    def solve(self, planner, budget):
+        self.ss.clear()
+        self.ss.setPlanner(planner)
+        self.ss.setup()
+        t0 = time.perf_counter()
+        status = self.ss.solve(budget)
+        dt = time.perf_counter() - t0
+        if not self.ss.haveExactSolutionPath():
+            return None, dt, status
+        return og.PathGeometric(self.ss.getSolutionPath()), dt, status
+
+
+def make_planner(name, si, grid):
+    return {
+        "ImprovedAStar": lambda: ImprovedAStar(si, grid=grid),
+        "AStar": lambda: AStar(si, grid=grid),
+        "RRTstar": lambda: og.RRTstar(si),
+        "PRM": lambda: og.PRM(si),
+    }[name]()
+
+
+# -- independent penetration depth ---------------------------------------------------------------
+
+
+class Penetration:
+    """Depth (cells) of a polyline inside the obstacles of a grid (plus the outside frame)."""
+
+    def __init__(self, grid):
+        import shapely
+        from shapely.geometry import box
+        from shapely.ops import unary_union
+
+        self.shapely = shapely
+        self.grid = grid
+        occ = np.ones((grid.rows + 2, grid.cols + 2), dtype=bool)
+        occ[1:-1, 1:-1] = grid.occupied
+        self.union = unary_union(
+            [box(c - 1, r - 1, c, r) for r, c in zip(*np.nonzero(occ), strict=True)]
+        )
+        self.boundary = self.union.boundary
+        self.exact = GridSegmentChecker(grid)
+
+    def depth(self, pts) -> float:
+        from shapely.geometry import LineString
+
+        u = self.grid.world_to_grid_units(np.asarray(pts)[:, :2])
+        best = 0.0
+        for a, b in zip(u[:-1], u[1:], strict=True):
+            if np.array_equal(a, b):
+                continue
+            inter = LineString([a, b]).intersection(self.union)
+            for piece in getattr(inter, "geoms", [inter]):
+                if piece.is_empty or piece.length == 0.0:
+                    continue
+                t = np.linspace(0.0, piece.length, 257)
+                samples = self.shapely.points([piece.interpolate(x).coords[0] for x in t])
+                best = max(best, float(np.max(self.shapely.distance(samples, self.boundary))))
+        return best
+
+    def colliding_segments(self, pts) -> int:
+        p = np.asarray(pts)[:, :2]
+        return int(np.count_nonzero(~self.exact.many(p[:-1], p[1:])))
+
+
+def run_penetration(args):
+    print(
+        "| map | planner | validator | runs solved | runs clipping (exact check) "
+        "| max depth (cells) | "
+        "median depth (cells) | after simplifyMax: clipping runs / max depth |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    for map_path in args.maps:
+        grid = load_map(map_path)
+        start, goal = corner_query(grid)
+        pen = Penetration(grid)
+        for planner in ("RRTstar", "PRM"):
+            for validator in ("discrete", "fcl"):
+                depths, simp_depths, clipping, simp_clipping, solved = [], [], 0, 0, 0
+                for _ in range(args.runs):
+                    prob = Problem(grid, start, goal, validator)
+                    budget = args.fcl_time if validator == "fcl" else args.time
+                    path, _, _ = prob.solve(make_planner(planner, prob.si, grid), budget)
+                    if path is None:
+                        continue
+                    solved += 1
+                    pts = path_to_array(path)
+                    depths.append(pen.depth(pts))
+                    clipping += pen.colliding_segments(pts) > 0
+                    og.PathSimplifier(prob.si).simplifyMax(path)
+                    spts = path_to_array(path)
+                    simp_depths.append(pen.depth(spts))
+                    simp_clipping += pen.colliding_segments(spts) > 0
+                name = Path(map_path).name
+                res = prob.si.getStateValidityCheckingResolution()
+                budget = args.fcl_time if validator == "fcl" else args.time
+                vlabel = (
+                    f"DiscreteMotionValidator (resolution {res:g})"
+                    if validator == "discrete"
+                    else "FclMotionValidator"
+                ) + f", {budget:g} s"
+                print(
+                    f"| {name} | {planner} | {vlabel} | {solved}/{args.runs} | {clipping} | "
+                    f"{max(depths, default=0):.3f} | "
+                    f"{statistics.median(depths) if depths else 0:.3f} | "
+                    f"{simp_clipping} / {max(simp_depths, default=0):.3f} |",
+                    flush=True,
+                )
+
+
+# -- side-by-side table -------------------------------------------------------------------------
+
+
+def summarise(rows):
+    """Median time / length / inflection points and exactly-free count of a list of runs."""
+    if not rows:
+        return "–", "–", "–", "0"
+    t = statistics.median(r[0] for r in rows)
+    length = statistics.median(r[1] for r in rows)
+    ip = statistics.median(r[2] for r in rows)
+    free = sum(r[3] for r in rows)
+    return f"{t * 1e3:.1f}", f"{length:.3f}", f"{ip:g}", f"{free}"
+
+
+def measure(pts, exact, curve):
+    p = np.asarray(pts)[:, :2]
+    return (
+        path_length(p),
+        inflection_points(p, curve=curve),
+        bool(np.all(exact.many(p[:-1], p[1:]))),
+    )
+
+
+def run_table(args):
+    print(
+        f"validator: {args.validator}; time budget {args.time:g} s per run; "
+        f"{args.runs} runs for RRTstar/PRM, {args.grid_runs} for the grid planners; medians"
+    )
+    print()
+    print(
+        "| map | planner | solved | time (ms) | length (m) | inflection points "
+        "| exactly free runs |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    for map_path in args.maps:
+        grid = load_map(map_path)
+        start, goal = corner_query(grid)
+        name = Path(map_path).name
+        exact = GridSegmentChecker(grid)
+        for planner in ("ImprovedAStar", "AStar", "RRTstar", "PRM"):
+            sampling = planner in ("RRTstar", "PRM")
+            rows = (
+                {"": [], " + OMPL simplifyMax": [], " + PathSimplifier": []}
+                if sampling
+                else {"": []}
+            )
+            solved = 0
+            n = args.runs if sampling else args.grid_runs
+            for _ in range(n):
+                prob = Problem(grid, start, goal, args.validator)
+                pl = make_planner(planner, prob.si, grid)
+                path, dt, _ = prob.solve(pl, args.time)
+                if path is None:
+                    continue
+                solved += 1
+                curve = (not sampling) and getattr(pl, "last_run_metrics", {}).get(
+                    "final_stage"
+                ) == "smoothed"
+                rows[""].append((dt, *measure(path_to_array(path), exact, curve)))
+                if sampling:
+                    ompl_path = og.PathGeometric(path)
+                    t0 = time.perf_counter()
+                    og.PathSimplifier(prob.si).simplifyMax(ompl_path)
+                    t_ompl = time.perf_counter() - t0
+                    rows[" + OMPL simplifyMax"].append(
+                        (dt + t_ompl, *measure(path_to_array(ompl_path), exact, False))
+                    )
+                    ours = og.PathGeometric(path)
+                    ps = PathSimplifier(prob.si, grid)
+                    t0 = time.perf_counter()
+                    ps.simplify(ours)
+                    t_ours = time.perf_counter() - t0
+                    smoothed = ours.getStateCount() > path.getStateCount() * 4
+                    rows[" + PathSimplifier"].append(
+                        (dt + t_ours, *measure(path_to_array(ours), exact, smoothed))
+                    )
+            for suffix, rs in rows.items():
+                t, length, ip, free = summarise(rs)
+                print(
+                    f"| {name} | {planner}{suffix} | {solved}/{n} | {t} | {length} | {ip} "
+                    f"| {free}/{len(rs)} |",
+                    flush=True,
+                )
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description="Planner measurements for docs/planners.md")
+    parser.add_argument("what", choices=["penetration", "table"])
+    parser.add_argument(
+        "--maps", type=Path, nargs="+", default=[m for m in DEFAULT_MAPS if m.exists()]
+    )
+    parser.add_argument("--runs", type=int, default=20, help="runs per sampling planner")
+    parser.add_argument(
+        "--grid-runs", type=int, default=3, help="runs per grid planner (deterministic)"
+    )
+    parser.add_argument("--time", type=float, default=1.0, help="time budget per run, seconds")
+    parser.add_argument(
+        "--fcl-time",
+        type=float,
+        default=2.0,
+        help="penetration: time budget of the runs with the (slower, Python) FclMotionValidator",
+    )
+    parser.add_argument(
+        "--validator",
+        choices=["discrete", "fcl"],
+        default="discrete",
+        help="table: OMPL's default DiscreteMotionValidator or the exact FclMotionValidator",
+    )
+    parser.add_argument("--seed", type=int, default=1)
+    args = parser.parse_args(argv)
+    ou.setLogLevel(ou.LOG_ERROR)
+    ou.RNG.setSeed(args.seed)
+    if args.what == "penetration":
+        run_penetration(args)
+    else:
+        run_table(args)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

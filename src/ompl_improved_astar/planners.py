@@ -1,0 +1,1042 @@
+"""
+planners.py
+-----------
+
+Drop-in OMPL planners on a 2-D occupancy grid: :class:`ImprovedAStar` (A*,
+then node bisection, two-way pruning and a cubic B-spline) and
+:class:`AStar` (the plain grid A* the paper compares against).
+
+Both are ``ompl.base.Planner`` subclasses in the shape of OMPL's own
+planners (``RRTstar.cpp``, ``demos/RandomWalkPlanner.py``): the constructor
+names the planner and declares its parameters, ``setup()`` does the one-time
+work (rasterise the validity checker or take the given grid, inflate it by
+the robot radius, build the segment checker), ``clear()`` drops per-query
+state, and ``solve(ptc)`` returns an ``ob.PlannerStatus`` (it never raises)
+and adds an ``og.PathGeometric`` to the problem definition.
+
+State spaces: ``RealVectorStateSpace(2)`` and ``SE2StateSpace`` (the
+position is planned; the heading follows the path, start and goal yaw are
+kept).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+
+from . import metrics as _metrics
+from . import simplify as _simplify
+from .errors import InputError
+from .grid import OccupancyGrid
+from .ompl_util import (
+    SPACE_SE2,
+    AllSegmentChecker,
+    StateSegmentChecker,
+    array_to_path,
+    set_state,
+    space_bounds,
+    space_kind,
+    state_to_array,
+)
+from .search import CONNECTIVITIES, HEURISTICS, GridSegmentChecker, astar
+
+log = logging.getLogger(__name__)
+
+__all__ = ["ImprovedAStar", "AStar", "GridPlanner", "rasterize", "PRUNING_CHOICES"]
+
+# -- Defaults (one commented block, like OMPL's MagicConstants.h) ----------------------------
+#: k = 2, the paper's bisection factor (each segment split in two before each pruning pass)
+DEFAULT_BISECTION_FACTOR = 2
+#: "two_way": the paper's bisect -> prune forward -> bisect -> prune backward, once;
+#: "repeat": rounds of that until the length stops improving; "none": no pruning
+PRUNING_CHOICES = ("two_way", "repeat", "none")
+DEFAULT_PRUNING = "two_way"
+#: the B-spline stage is on by default (the paper's third stage)
+DEFAULT_SMOOTHING = True
+#: B-spline sample spacing, metres; 0 means DEFAULT_SPACING_CELLS x the grid resolution
+DEFAULT_SPACING = 0.0
+DEFAULT_SPACING_CELLS = 0.25
+#: 8-connected A* with the paper's Euclidean heuristic
+DEFAULT_CONNECTIVITY = 8
+DEFAULT_HEURISTIC = "euclidean"
+#: rasterisation resolution, metres per cell; 0 means "the larger side of the space's
+#: bounds / RASTER_CELLS_PER_EXTENT", i.e. a 200-cell raster along the longer axis
+DEFAULT_RESOLUTION = 0.0
+RASTER_CELLS_PER_EXTENT = 200
+#: robot radius, metres: the grid is inflated by it (0 = point robot / already inflated)
+DEFAULT_ROBOT_RADIUS = 0.0
+#: a grid path that fails the space information's motion validator is repaired by
+#: blocking the offending cells and searching again, at most this many rounds
+MAX_REPAIRS = 128
+#: goal regions: at most this many sampled goal states are considered
+MAX_GOAL_SAMPLES = 64
+#: goal regions: at most this many A* queries (nearest target first) per solve
+MAX_GOAL_QUERIES = 32
+
+_PRUNING_MODE = {"two_way": "paper", "repeat": "repeat"}
+
+STATUS = ob.PlannerStatus
+
+
+def _status(code) -> ob.PlannerStatus:
+    return ob.PlannerStatus(code)
+
+
+# -- parameter parsing ------------------------------------------------------------------------
+
+
+def _parse_bool(name: str, value) -> bool:
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)) and value in (0, 1):
+        return bool(value)
+    if isinstance(value, str) and value.strip().lower() in ("0", "1", "true", "false"):
+        return value.strip().lower() in ("1", "true")
+    raise InputError(f"`{name}` must be a boolean (0/1, true/false), got {value!r}")
+
+
+def _parse_int(name: str, value) -> int:
+    if isinstance(value, (bool, np.bool_)):
+        raise InputError(f"`{name}` must be an integer, got {value!r}")
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    if isinstance(value, str):
+        try:
+            return int(value.strip())
+        except ValueError:
+            pass
+    raise InputError(f"`{name}` must be an integer, got {value!r}")
+
+
+def _parse_float(name: str, value) -> float:
+    if isinstance(value, (bool, np.bool_)):
+        raise InputError(f"`{name}` must be a number, got {value!r}")
+    try:
+        v = float(value.strip()) if isinstance(value, str) else float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"`{name}` must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise InputError(f"`{name}` must be finite, got {value!r}")
+    return v
+
+
+def _parse_str(name: str, value) -> str:
+    if not isinstance(value, str):
+        raise InputError(f"`{name}` must be a string, got {value!r}")
+    return value.strip().lower()
+
+
+def _format(value) -> str:
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    if isinstance(value, np.integer):
+        return str(int(value))
+    return str(value)
+
+
+@dataclass
+class _Param:
+    name: str
+    setter: object
+    getter: object
+    range: str
+    kind: str  # "bool", "int", "float", "str"
+
+
+_PARSERS = {"bool": _parse_bool, "int": _parse_int, "float": _parse_float, "str": _parse_str}
+
+
+# -- rasterisation --------------------------------------------------------------------------
+
+
+def rasterize(si: ob.SpaceInformation, resolution: float, ptc=None) -> OccupancyGrid | None:
+    """
+    An occupancy grid sampled from a space information's validity checker.
+
+    A cell is occupied iff the state at its centre (heading 0 for SE2) is out
+    of bounds or invalid. Cells cover the space's position bounds from the
+    lower corner; the last row / column may stick out past the upper bound
+    (their centres outside the bounds are then occupied).
+
+    Parameters
+    ----------
+    si : ompl.base.SpaceInformation
+      R2 or SE2, with finite bounds and a state validity checker.
+    resolution : float, metres
+      Cell side, > 0.
+    ptc : callable or None
+      Checked once per row; if it returns True the raster is abandoned.
+
+    Returns
+    -------
+    grid : OccupancyGrid or None
+      None when ``ptc`` fired.
+    """
+    kind = space_kind(si)
+    (x0, y0), (x1, y1) = space_bounds(si)
+    res = float(resolution)
+    if not math.isfinite(res) or res <= 0.0:
+        raise InputError(f"`resolution` must be a finite number > 0, got {resolution!r}")
+    cols = max(1, int(math.ceil((x1 - x0) / res - 1e-9)))
+    rows = max(1, int(math.ceil((y1 - y0) / res - 1e-9)))
+    occ = np.ones((rows, cols), dtype=bool)
+    st = si.allocState()
+    xs = x0 + (np.arange(cols) + 0.5) * res
+    inb = si.satisfiesBounds
+    valid = si.isValid
+    for r in range(rows):
+        if ptc is not None and ptc():
+            return None
+        y = y0 + (r + 0.5) * res
+        row = occ[r]
+        for c in range(cols):
+            set_state(st, (xs[c], y, 0.0), kind)
+            row[c] = not (inb(st) and valid(st))
+    return OccupancyGrid(occ, res, (x0, y0), name="rasterised validity checker")
+
+
+# -- the planners -----------------------------------------------------------------------------
+
+
+@dataclass
+class _Target:
+    point: np.ndarray  # (2,) metres
+    yaw: float | None  # SE2 goal heading (None: follow the path)
+
+
+class GridPlanner(ob.Planner):
+    """
+    Common machinery of :class:`ImprovedAStar` and :class:`AStar`: the grid,
+    the parameter registry, goal handling, validation against the space
+    information and the per-solve metrics. Not meant to be used directly.
+    """
+
+    def __init__(
+        self,
+        si: ob.SpaceInformation,
+        name: str,
+        grid: OccupancyGrid | None = None,
+        world=None,
+    ):
+        super().__init__(si, name)
+        self._si = si
+        self._kind = space_kind(si)
+        if grid is not None and not isinstance(grid, OccupancyGrid):
+            raise InputError(f"`grid` must be an OccupancyGrid or None, got {type(grid).__name__}")
+        self._grid_given = grid
+        self._world = world
+        self._params: dict[str, _Param] = {}
+        # parameter values (defaults from the block above)
+        self._connectivity = DEFAULT_CONNECTIVITY
+        self._heuristic = DEFAULT_HEURISTIC
+        self._resolution = DEFAULT_RESOLUTION
+        self._robot_radius = DEFAULT_ROBOT_RADIUS
+        # one-time products of setup()
+        self._prepared = False
+        self._base_grid: OccupancyGrid | None = None  # explicit or rasterised, not inflated
+        self._grid: OccupancyGrid | None = None  # inflated: what A* plans on
+        self._checker = None
+        self._raster_time = 0.0
+        #: metrics of the last solve() (see the class docstring); {} before the first
+        self.last_run_metrics: dict = {}
+        #: the polylines of each stage of the last solve, (n, 2) metres (for plots)
+        self.last_stages: dict[str, np.ndarray] = {}
+        self.declare_param("connectivity", self.setConnectivity, self.getConnectivity, "4,8", "int")
+        self.declare_param(
+            "heuristic", self.setHeuristic, self.getHeuristic, ",".join(HEURISTICS), "str"
+        )
+        self.declare_param(
+            "resolution", self.setResolution, self.getResolution, "0.:0.01:10.", "float"
+        )
+        self.declare_param(
+            "robot_radius", self.setRobotRadius, self.getRobotRadius, "0.:0.01:10.", "float"
+        )
+
+    # -- parameter registry (OMPL's ParamSet is unusable from Python in 2.0.1) ---------------
+
+    def declare_param(self, name: str, setter, getter, range_suggestion: str, kind: str) -> None:
+        """
+        Register a parameter like OMPL's ``Planner::declareParam``.
+
+        Parameters
+        ----------
+        name : str
+          snake_case name (``"bisection_factor"``).
+        setter, getter : callable
+          The ``setX`` / ``getX`` pair.
+        range_suggestion : str
+          OMPL range string: ``"0,1"`` for bools, ``"first:step:last"`` for numbers,
+          ``"a,b,c"`` for choices.
+        kind : {"bool", "int", "float", "str"}
+          How string values are parsed in :meth:`set_params`.
+        """
+        if kind not in _PARSERS:
+            raise InputError(f"`kind` must be one of {', '.join(_PARSERS)}, got {kind!r}")
+        self._params[name] = _Param(name, setter, getter, range_suggestion, kind)
+
+    def get_params(self) -> dict[str, str]:
+        """All parameters as ``{name: value string}`` (bools as "0"/"1", like OMPL)."""
+        return {n: _format(p.getter()) for n, p in self._params.items()}
+
+    def get_param_ranges(self) -> dict[str, str]:
+        """``{name: OMPL range suggestion}``."""
+        return {n: p.range for n, p in self._params.items()}
+
+    def get_param_types(self) -> dict[str, str]:
+        """
+        ``{name: "BOOLEAN" | "INTEGER" | "REAL" | "TEXT"}``, the column types for
+        ``ompl.tools.Benchmark.addExperimentParameter``.
+        """
+        m = {"bool": "BOOLEAN", "int": "INTEGER", "float": "REAL", "str": "TEXT"}
+        return {n: m[p.kind] for n, p in self._params.items()}
+
+    def set_params(self, mapping) -> None:
+        """
+        Set several parameters from ``{name: value}`` (values may be strings).
+
+        Raises
+        ------
+        InputError
+          Unknown name, or a value its setter rejects (nothing after it is set).
+        """
+        for name, value in dict(mapping).items():
+            p = self._params.get(name)
+            if p is None:
+                raise InputError(
+                    f"unknown parameter {name!r} for {self.getName()}; "
+                    f"known: {', '.join(self._params)}"
+                )
+            p.setter(_PARSERS[p.kind](name, value))
+
+    # -- setters / getters --------------------------------------------------------------------
+
+    def setConnectivity(self, connectivity: int) -> None:
+        """Grid moves per cell: 8 (default, diagonals cost sqrt 2) or 4."""
+        c = _parse_int("connectivity", connectivity)
+        if c not in CONNECTIVITIES:
+            raise InputError(f"`connectivity` must be 4 or 8, got {connectivity!r}")
+        self._connectivity = c
+
+    def getConnectivity(self) -> int:
+        return self._connectivity
+
+    def setHeuristic(self, heuristic: str) -> None:
+        """A* heuristic: "euclidean" (default, the paper's), "octile" or "manhattan"."""
+        h = _parse_str("heuristic", heuristic)
+        if h not in HEURISTICS:
+            raise InputError(
+                f"`heuristic` must be one of {', '.join(HEURISTICS)}, got {heuristic!r}"
+            )
+        self._heuristic = h
+
+    def getHeuristic(self) -> str:
+        return self._heuristic
+
+    def setResolution(self, resolution: float) -> None:
+        """
+        Cell side (metres) of the grid rasterised from the validity checker.
+
+        0 (default) derives it from the space bounds: the longer side of the
+        bounds divided by 200. Ignored (with a warning) when a grid was given;
+        the grid's own resolution is used then.
+        """
+        r = _parse_float("resolution", resolution)
+        if r < 0.0:
+            raise InputError(f"`resolution` must be >= 0 (0 = automatic), got {resolution!r}")
+        if self._grid_given is not None and r > 0.0 and r != self._grid_given.resolution:
+            log.warning(
+                "%s: resolution %g ignored: the given grid's resolution is %g",
+                self.getName(),
+                r,
+                self._grid_given.resolution,
+            )
+        if r != self._resolution:
+            self._resolution = r
+            self._prepared = False
+
+    def getResolution(self) -> float:
+        """The effective resolution, metres (the given grid's, or the raster's)."""
+        if self._grid_given is not None:
+            return self._grid_given.resolution
+        if self._resolution > 0.0:
+            return self._resolution
+        try:
+            (x0, y0), (x1, y1) = space_bounds(self._si)
+        except InputError:
+            return 0.0
+        return float(max(x1 - x0, y1 - y0) / RASTER_CELLS_PER_EXTENT)
+
+    def setRobotRadius(self, radius: float) -> None:
+        """Robot radius, metres: obstacles are inflated by it (default 0)."""
+        r = _parse_float("robot_radius", radius)
+        if r < 0.0:
+            raise InputError(f"`robot_radius` must be >= 0, got {radius!r}")
+        if r != self._robot_radius:
+            self._robot_radius = r
+            self._prepared = False
+
+    def getRobotRadius(self) -> float:
+        return self._robot_radius
+
+    def setGrid(self, grid: OccupancyGrid | None, world=None) -> None:
+        """Plan on this grid (None: rasterise the validity checker again)."""
+        if grid is not None and not isinstance(grid, OccupancyGrid):
+            raise InputError(f"`grid` must be an OccupancyGrid or None, got {type(grid).__name__}")
+        self._grid_given = grid
+        self._world = world
+        self._prepared = False
+
+    def getGrid(self) -> OccupancyGrid | None:
+        """The (inflated) grid A* plans on, after setup(); None before."""
+        return self._grid
+
+    # -- OMPL overrides -----------------------------------------------------------------------
+
+    def setup(self) -> None:
+        """One-time work: rasterise (or take the grid), inflate, build the segment checker."""
+        super().setup()
+        self._prepare()
+
+    def clear(self) -> None:
+        """Drop per-query state (the grid is kept; parameters that change it rebuild it)."""
+        super().clear()
+        self.last_stages = {}
+
+    def solve(self, ptc) -> ob.PlannerStatus:
+        """
+        Plan one query. Never raises: every failure is a status code, logged
+        with the planner's name.
+
+        Returns
+        -------
+        ompl.base.PlannerStatus
+          ``EXACT_SOLUTION`` (a path was added to the problem definition),
+          ``INVALID_START``, ``INVALID_GOAL``, ``TIMEOUT`` (``ptc`` fired
+          before a path was found), ``INFEASIBLE`` (no path on the grid),
+          ``UNRECOGNIZED_GOAL_TYPE``, ``ABORT`` (no grid path passes the space
+          information's motion validator) or ``CRASH`` (an unexpected error,
+          logged with its traceback).
+        """
+        t0 = time.perf_counter()
+        self._m = {"status": "", "time_s": 0.0}
+        try:
+            status = self._solve(ptc)
+        except Exception as exc:  # never let an exception escape into OMPL
+            log.exception("%s: planning failed with an unexpected error: %s", self.getName(), exc)
+            status = STATUS.CRASH
+        self._m["status"] = status.name
+        self._m["time_s"] = time.perf_counter() - t0
+        self.last_run_metrics = self._m
+        return _status(status)
+
+    # -- one-time work ------------------------------------------------------------------------
+
+    def _prepare(self, ptc=None) -> bool:
+        if self._prepared:
+            return True
+        t0 = time.perf_counter()
+        if self._grid_given is not None:
+            base = self._grid_given
+            self._rasterised = False
+        else:
+            res = self.getResolution()
+            if res <= 0.0:
+                raise InputError(
+                    f"{self.getName()}: cannot derive a resolution from the space bounds"
+                )
+            base = rasterize(self._si, res, ptc)
+            if base is None:
+                return False
+            self._rasterised = True
+        self._base_grid = base
+        self._grid = base.inflate(self._robot_radius) if self._robot_radius > 0.0 else base
+        self._checker = self._make_checker(self._grid)
+        self._raster_time = time.perf_counter() - t0
+        self._prepared = True
+        log.debug(
+            "%s: prepared %r (%s) in %.3f s",
+            self.getName(),
+            self._grid,
+            "rasterised" if self._rasterised else "given",
+            self._raster_time,
+        )
+        return True
+
+    def _make_checker(self, grid: OccupancyGrid):
+        """The segment checker of the improvement stages (grid LOS, + FCL / si when needed)."""
+        parts = [GridSegmentChecker(grid)]
+        if self._world is not None and self._robot_radius > 0.0:
+            try:
+                from .collision import FclSegmentChecker
+
+                parts.append(FclSegmentChecker(self._world, self._robot_radius))
+            except ImportError:  # pragma: no cover - collision.py is part of the package
+                log.warning(
+                    "%s: collision module unavailable; using the inflated grid only", self.getName()
+                )
+        if self._grid_given is None:
+            # a raster samples the validity checker at cell centres only: ask it too
+            parts.append(StateSegmentChecker(self._si))
+        return parts[0] if len(parts) == 1 else AllSegmentChecker(*parts)
+
+    # -- the query ----------------------------------------------------------------------------
+
+    def _solve(self, ptc):
+        name = self.getName()
+        if ptc():
+            log.info("%s: termination condition fired before planning", name)
+            return STATUS.TIMEOUT
+        if not self._prepared:
+            if not self._prepare(ptc):
+                log.info("%s: termination condition fired while rasterising", name)
+                return STATUS.TIMEOUT
+        pdef = self.getProblemDefinition()
+        if pdef is None:
+            log.error("%s: no problem definition", name)
+            return STATUS.ABORT
+        si, grid = self._si, self._grid
+        m = self._m
+        m.update(
+            raster_time_s=self._raster_time,
+            grid_cols=grid.cols,
+            grid_rows=grid.rows,
+            resolution=grid.resolution,
+        )
+
+        # start: the first valid start state whose cell is usable. PlannerInputStates
+        # already skips invalid / out-of-bounds starts; restart() makes repeated solve()
+        # calls see them again. (pdef.getStartState(i) is not used: in 2.0.1 its result
+        # is owned by Python and freed twice.)
+        pis = self.getPlannerInputStates()
+        pis.restart()
+        start = start_yaw = None
+        while True:
+            st = pis.nextStart()
+            if st is None:
+                break
+            v = state_to_array(st, self._kind)
+            if self._usable_point(v[:2], "start"):
+                start, start_yaw = v[:2], (float(v[2]) if self._kind == SPACE_SE2 else None)
+                break
+        if start is None:
+            log.error("%s: There are no valid initial states!", name)
+            return STATUS.INVALID_START
+
+        goal = pdef.getGoal()
+        if goal is None:
+            log.error("%s: no goal", name)
+            return STATUS.INVALID_GOAL
+        targets = self._goal_targets(goal, ptc)
+        if targets is None:
+            log.error("%s: unrecognized goal type %s", name, goal.getType())
+            return STATUS.UNRECOGNIZED_GOAL_TYPE
+        if not targets:
+            log.error("%s: There are no valid goal states!", name)
+            return STATUS.INVALID_GOAL
+        if ptc():
+            return STATUS.TIMEOUT
+
+        # grid search (nearest target first; a target farther than the best cost can't win)
+        work = self._work_grid(start, targets)
+        self._qchecker = self._checker if work is grid else self._make_checker(work)
+        res = self._search(work, start, targets, ptc)
+        if res is None:
+            return STATUS.TIMEOUT
+        result, target = res
+        if not result.found:
+            log.info("%s: no path exists on the %dx%d grid", name, grid.cols, grid.rows)
+            return STATUS.INFEASIBLE
+
+        # repair: block cells where the grid path fails the full segment checker
+        path_pts, work, result = self._repair(work, result, start, target, ptc)
+        if path_pts is None:
+            return STATUS.ABORT if not ptc() else STATUS.TIMEOUT
+        stages = {"astar": path_pts}
+        self.last_stages = stages
+        m["astar_length"] = _metrics.path_length(path_pts)
+        m["astar_inflection_points"] = _metrics.inflection_points(path_pts)
+
+        # improvement stages (subclasses); stop early when ptc fires
+        checks0 = self._qchecker.checks
+        t1 = time.perf_counter()
+        self._improve(stages, ptc)
+        m["improve_time_s"] = time.perf_counter() - t1
+        m["collision_checks"] = self._qchecker.checks - checks0
+
+        # to states; validate with si; fall back through the stages
+        t2 = time.perf_counter()
+        chosen = None
+        for stage in reversed(list(stages)):
+            pts = stages[stage]
+            path = array_to_path(si, pts, start_yaw=start_yaw, goal_yaw=target.yaw)
+            if self._valid(path):
+                chosen = (stage, pts, path)
+                break
+            log.warning(
+                "%s: the %s path fails the space information's checks; falling back", name, stage
+            )
+        m["validate_time_s"] = time.perf_counter() - t2
+        if chosen is None:
+            log.error("%s: no stage's path passes the motion validator", name)
+            return STATUS.ABORT
+        stage, pts, path = chosen
+        if not goal.isSatisfied(path.getState(path.getStateCount() - 1)):
+            log.error("%s: the path's last state does not satisfy the goal", name)
+            return STATUS.ABORT
+        m["final_stage"] = stage
+        m["final_length"] = _metrics.path_length(pts)
+        m["final_inflection_points"] = _metrics.inflection_points(pts, curve=stage == "smoothed")
+        m["vertices"] = int(path.getStateCount())
+        pdef.addSolutionPath(path)
+        return STATUS.EXACT_SOLUTION
+
+    # -- helpers of _solve ----------------------------------------------------------------------
+
+    def _usable_point(self, p, what: str) -> bool:
+        """
+        Can a start / goal (already valid for si) be planned from on the grid?
+
+        Outside the grid: no. In an obstacle cell of the given grid: no (of a
+        raster: yes, the raster only samples cell centres). In a cell that only
+        the robot-radius inflation blocked: yes iff the point itself is at least
+        the radius away from the obstacles (exact clearance); its cell is then
+        freed for the search (:meth:`_work_grid`).
+        """
+        g, base, name = self._grid, self._base_grid, self.getName()
+        if not g.contains(p):
+            log.warning("%s: %s (%g, %g) lies outside the grid %r", name, what, p[0], p[1], g)
+            return False
+        cell = g.world_to_cell(p)
+        if base.cell_is_occupied(cell):
+            if self._rasterised:
+                return True
+            log.warning(
+                "%s: %s (%g, %g) lies in occupied grid cell (col %d, row %d)",
+                name,
+                what,
+                p[0],
+                p[1],
+                cell[0],
+                cell[1],
+            )
+            return False
+        if g.cell_is_occupied(cell):
+            clearance = float(
+                GridSegmentChecker(base).clearance(np.asarray(p, dtype=np.float64)[None, :])[0]
+            )
+            if clearance < self._robot_radius:
+                log.warning(
+                    "%s: %s (%g, %g) is %.3g m from an obstacle, closer than the robot radius %g m",
+                    name,
+                    what,
+                    p[0],
+                    p[1],
+                    clearance,
+                    self._robot_radius,
+                )
+                return False
+        return True
+
+    def _goal_targets(self, goal, ptc) -> list[_Target] | None:
+        si, kind, g = self._si, self._kind, self._grid
+        out: list[_Target] = []
+
+        def add_state(st):
+            if not (si.satisfiesBounds(st) and si.isValid(st)):
+                return
+            v = state_to_array(st, kind)
+            if self._usable_point(v[:2], "goal"):
+                out.append(_Target(v[:2].copy(), float(v[2]) if kind == SPACE_SE2 else None))
+
+        if hasattr(goal, "getState") and goal.hasType(ob.GOAL_STATE):
+            add_state(goal.getState())
+            return out
+        if goal.hasType(ob.GOAL_STATES) and hasattr(goal, "getStateCount"):
+            for i in range(min(goal.getStateCount(), MAX_GOAL_SAMPLES)):
+                add_state(goal.getState(i))
+            return out
+        if goal.hasType(ob.GOAL_SAMPLEABLE_REGION) and hasattr(goal, "sampleGoal"):
+            n = min(int(goal.maxSampleCount()), MAX_GOAL_SAMPLES)
+            st = si.allocState()
+            for _ in range(n):
+                if ptc():
+                    break
+                goal.sampleGoal(st)
+                add_state(st)
+            if out:
+                return out
+            # fall through: test cell centres
+        if goal.hasType(ob.GOAL_REGION) or goal.hasType(ob.GOAL_ANY):
+            st = si.allocState()
+            free_r, free_c = np.nonzero(~g.occupied)
+            centres = g.cell_to_world(np.column_stack([free_c, free_r]))
+            for p in centres:
+                set_state(st, (p[0], p[1], 0.0), kind)
+                if si.satisfiesBounds(st) and goal.isSatisfied(st) and si.isValid(st):
+                    out.append(_Target(p.copy(), 0.0 if kind == SPACE_SE2 else None))
+            return out
+        return None
+
+    def _work_grid(self, start, targets) -> OccupancyGrid:
+        """
+        The grid to search: the cells of the start and the goals are freed when
+        the inflation (or the raster) blocked them but :meth:`_usable_point`
+        accepted the point.
+        """
+        g = self._grid
+        cells = [g.world_to_cell(start)] + [g.world_to_cell(t.point) for t in targets]
+        if not any(g.cell_is_occupied(c) for c in cells):
+            return g
+        occ = g.occupied.copy()
+        for c in cells:
+            occ[c[1], c[0]] = False
+        return OccupancyGrid(occ, g.resolution, g.origin, g.name)
+
+    def _search(self, work, start, targets, ptc):
+        """A* to the best target; None if ptc fired before any path was found."""
+        m = self._m
+        m.setdefault("expansions", 0)
+        m.setdefault("astar_time_s", 0.0)
+        order = sorted(targets, key=lambda t: float(np.hypot(*(t.point - start))))
+        best = None
+        queries = 0
+        for t in order[:MAX_GOAL_QUERIES]:
+            # straight-line distance between the cells: a lower bound of the grid cost
+            lower = float(np.hypot(*(work.world_to_cell(t.point) - work.world_to_cell(start))))
+            if best is not None and lower >= best[0].cost:
+                break
+            if ptc():
+                if best is None:
+                    log.info("%s: termination condition fired during the search", self.getName())
+                    return None
+                break
+            r = astar(
+                work, start, t.point, connectivity=self._connectivity, heuristic=self._heuristic
+            )
+            queries += 1
+            m["expansions"] += r.expansions
+            m["astar_time_s"] += r.time_s
+            if r.found and (best is None or r.cost < best[0].cost):
+                best = (r, t)
+        m["goal_queries"] = queries
+        if best is None:
+            return _NOT_FOUND, order[0]
+        return best
+
+    def _repair(self, work, result, start, target, ptc):
+        """
+        Block the cells where the grid path fails the full segment checker and
+        search again, until the path passes (each round blocks one cell per
+        failing segment: the end cell, or the start cell of the segment when
+        the end is the goal's).
+        """
+        checker = self._qchecker
+        m = self._m
+        m["repairs"] = 0
+        if isinstance(checker, GridSegmentChecker):
+            return (
+                result.path,
+                work,
+                result,
+            )  # the grid's own LOS: A* moves are free by construction
+        keep = {tuple(work.world_to_cell(start)), tuple(work.world_to_cell(target.point))}
+        while True:
+            pts = result.path
+            ok = np.asarray(checker.many(pts[:-1], pts[1:]), dtype=bool)
+            if np.all(ok):
+                return pts, work, result
+            if m["repairs"] >= MAX_REPAIRS or ptc():
+                break
+            occ = work.occupied.copy()
+            blocked = 0
+            cells = result.cells
+            for bad in np.flatnonzero(~ok):
+                if bad + 1 >= len(cells):
+                    continue
+                a, b = cells[bad], cells[bad + 1]
+                if tuple(b) in keep:
+                    a, b = b, a
+                if tuple(b) in keep:
+                    continue
+                occ[b[1], b[0]] = True
+                blocked += 1
+                blocked += self._trace_blocked_moves(work, occ, checker, a, b, keep)
+            if not blocked:
+                break
+            work = OccupancyGrid(occ, work.resolution, work.origin, work.name)
+            m["repairs"] += 1
+            result = astar(
+                work,
+                start,
+                target.point,
+                connectivity=self._connectivity,
+                heuristic=self._heuristic,
+            )
+            m["expansions"] += result.expansions
+            m["astar_time_s"] += result.time_s
+            if not result.found:
+                break
+        log.error(
+            "%s: could not repair the grid path against the motion validator "
+            "(%d repair rounds); try a finer resolution",
+            self.getName(),
+            m["repairs"],
+        )
+        return None, work, result
+
+    @staticmethod
+    def _trace_blocked_moves(work, occ, checker, a, b, keep) -> int:
+        """
+        The move a -> b (adjacent cells) failed: a thin obstacle crosses it. Follow
+        that obstacle sideways: while the same move shifted perpendicular to it
+        also fails, block its end cell too. Returns the number of cells blocked.
+        """
+        d = np.asarray(b) - np.asarray(a)
+        perp = np.array([-d[1], d[0]])
+        n = 0
+        for sign in (1, -1):
+            for k in range(1, max(work.rows, work.cols)):
+                a2 = np.asarray(a) + sign * k * perp
+                b2 = np.asarray(b) + sign * k * perp
+                if work.cell_is_occupied(a2) or occ[a2[1], a2[0]]:
+                    break
+                if work.cell_is_occupied(b2) or occ[b2[1], b2[0]] or tuple(b2) in keep:
+                    break
+                if checker(work.cell_to_world(a2), work.cell_to_world(b2)):
+                    break
+                occ[b2[1], b2[0]] = True
+                n += 1
+        return n
+
+    def _valid(self, path: og.PathGeometric) -> bool:
+        si = self._si
+        n = path.getStateCount()
+        checks = 0
+        ok = True
+        for i in range(n):
+            s = path.getState(i)
+            if not (si.satisfiesBounds(s) and si.isValid(s)):
+                ok = False
+                break
+            if i > 0:
+                checks += 1
+                if not si.checkMotion(path.getState(i - 1), s):
+                    ok = False
+                    break
+        self._m["motion_checks"] = self._m.get("motion_checks", 0) + checks
+        return ok
+
+    def _improve(self, stages: dict, ptc) -> None:
+        """Subclasses add stages after "astar"."""
+
+
+class _NotFound:
+    found = False
+    cost = math.inf
+    expansions = 0
+
+
+_NOT_FOUND = _NotFound()
+
+
+class AStar(GridPlanner):
+    """
+    Plain grid A* as an OMPL planner (the paper's baseline).
+
+    The path runs from the start through the centres of the A* cells to the
+    goal. Parameters: ``connectivity``, ``heuristic``, ``resolution``,
+    ``robot_radius`` (see :class:`ImprovedAStar`).
+
+    Parameters
+    ----------
+    si : ompl.base.SpaceInformation
+      R2 or SE2 space information.
+    grid : OccupancyGrid or None
+      Plan on this grid; None rasterises the validity checker.
+    world : collision.FclWorld or None
+      FCL world of ``grid`` (used with ``robot_radius`` > 0).
+    """
+
+    def __init__(self, si: ob.SpaceInformation, grid: OccupancyGrid | None = None, world=None):
+        super().__init__(si, "AStar", grid=grid, world=world)
+
+
+class ImprovedAStar(GridPlanner):
+    """
+    The improved A* as an OMPL planner: grid A*, then node bisection, two-way
+    pruning and a cubic uniform B-spline, each stage collision-checked.
+
+    Drop-in for any 2-D problem: with no grid, ``setup()`` rasterises the space
+    information's validity checker over the space bounds (``setResolution``);
+    the final path is always checked with the space information's validity
+    checker and motion validator, falling back to the previous stage (pruned,
+    then A*) if a stage's path fails them.
+
+    Parameters
+    ----------
+    si : ompl.base.SpaceInformation
+      ``RealVectorStateSpace(2)`` or ``SE2StateSpace`` with finite bounds.
+    grid : OccupancyGrid or None
+      Plan on this grid (e.g. the map the validity checker was built from);
+      None rasterises the validity checker at ``getResolution()``.
+    world : collision.FclWorld or None
+      The FCL world of ``grid``; with ``robot_radius`` > 0 the improvement
+      stages also check the swept disc against it.
+
+    Parameters (``get_params()`` / ``set_params()``; OMPL range strings)
+    ---------------------------------------------------------------------
+    bisection_factor : int, "1:1:8"
+      k, segments split into k parts before each pruning pass (the paper: 2).
+    pruning : {"two_way", "repeat", "none"}
+      The paper's two-way pruning once, repeated until no gain, or none.
+    smoothing : bool, "0,1"
+      Run the B-spline stage (default on).
+    spacing : float, metres
+      B-spline sample spacing; 0 = 0.25 x the grid resolution.
+    connectivity : {4, 8}
+    heuristic : {"euclidean", "octile", "manhattan"}
+    resolution : float, metres
+      Raster cell side; 0 = longer side of the bounds / 200.
+    robot_radius : float, metres
+      Obstacle inflation.
+
+    Attributes
+    ----------
+    last_run_metrics : dict
+      Of the last ``solve()``: ``status``, ``time_s``, ``raster_time_s``,
+      ``astar_time_s``, ``improve_time_s``, ``validate_time_s``,
+      ``expansions``, ``collision_checks`` (segment checks of the improvement
+      stages), ``motion_checks`` (si.checkMotion calls in validation),
+      ``repairs``, ``goal_queries``, ``astar_length``, ``pruned_length``,
+      ``smoothed_length``, ``final_length`` (m), ``astar_inflection_points``,
+      ``final_inflection_points``, ``final_stage``, ``vertices``,
+      ``prune_rounds``, ``smoothing_fallback``.
+
+    References
+    ----------
+    .. [1] "Mobile Robot Path Planning Algorithm Based on Improved A Star",
+       J. Phys.: Conf. Ser. 1848 (2021) 012013.
+
+    Examples
+    --------
+    >>> from ompl import base as ob, geometric as og
+    >>> space = ob.RealVectorStateSpace(2)
+    >>> space.setBounds(0.0, 10.0)
+    >>> ss = og.SimpleSetup(space)
+    >>> ss.setStateValidityChecker(lambda s: not (4 < s[0] < 6 and s[1] < 8))
+    >>> start, goal = space.allocState(), space.allocState()
+    >>> start[0], start[1], goal[0], goal[1] = 1.0, 1.0, 9.0, 1.0
+    >>> ss.setStartAndGoalStates(start, goal)
+    >>> ss.setPlanner(ImprovedAStar(ss.getSpaceInformation()))
+    >>> bool(ss.solve(1.0))
+    True
+    """
+
+    def __init__(self, si: ob.SpaceInformation, grid: OccupancyGrid | None = None, world=None):
+        super().__init__(si, "ImprovedAStar", grid=grid, world=world)
+        self._bisection_factor = DEFAULT_BISECTION_FACTOR
+        self._pruning = DEFAULT_PRUNING
+        self._smoothing = DEFAULT_SMOOTHING
+        self._spacing = DEFAULT_SPACING
+        self.declare_param(
+            "bisection_factor", self.setBisectionFactor, self.getBisectionFactor, "1:1:8", "int"
+        )
+        self.declare_param(
+            "pruning", self.setPruning, self.getPruning, ",".join(PRUNING_CHOICES), "str"
+        )
+        self.declare_param("smoothing", self.setSmoothing, self.getSmoothing, "0,1", "bool")
+        self.declare_param("spacing", self.setSpacing, self.getSpacing, "0.:0.01:10.", "float")
+
+    def setBisectionFactor(self, k: int) -> None:
+        """
+        k: each segment is split into k equal parts before each pruning pass,
+        so pruning can cut corners between cell centres. The paper uses 2;
+        larger values find slightly shorter paths at more collision checks.
+        """
+        v = _parse_int("bisection_factor", k)
+        if v < 1:
+            raise InputError(f"`bisection_factor` must be an integer >= 1, got {k!r}")
+        self._bisection_factor = v
+
+    def getBisectionFactor(self) -> int:
+        return self._bisection_factor
+
+    def setPruning(self, pruning: str) -> None:
+        """ "two_way" (the paper's, default), "repeat" (rounds until no gain) or "none"."""
+        v = _parse_str("pruning", pruning)
+        if v not in PRUNING_CHOICES:
+            raise InputError(
+                f"`pruning` must be one of {', '.join(PRUNING_CHOICES)}, got {pruning!r}"
+            )
+        self._pruning = v
+
+    def getPruning(self) -> str:
+        return self._pruning
+
+    def setSmoothing(self, on: bool) -> None:
+        """Run the B-spline stage (default True)."""
+        self._smoothing = _parse_bool("smoothing", on)
+
+    def getSmoothing(self) -> bool:
+        return self._smoothing
+
+    def setSpacing(self, spacing: float) -> None:
+        """B-spline sample spacing in metres; 0 (default) = 0.25 x the grid resolution."""
+        v = _parse_float("spacing", spacing)
+        if v < 0.0:
+            raise InputError(
+                f"`spacing` must be >= 0 (0 = 0.25 x the grid resolution), got {spacing!r}"
+            )
+        self._spacing = v
+
+    def getSpacing(self) -> float:
+        return self._spacing
+
+    def _improve(self, stages: dict, ptc) -> None:
+        m = self._m
+        pts = stages["astar"]
+        checker = self._qchecker
+        if self._pruning != "none" and len(pts) > 2 and not ptc():
+            pruned, rounds = _simplify.prune_two_way(
+                pts, checker, k=self._bisection_factor, mode=_PRUNING_MODE[self._pruning]
+            )
+            stages["pruned"] = pruned
+            m["pruned_length"] = _metrics.path_length(pruned)
+            m["pruned_inflection_points"] = _metrics.inflection_points(pruned)
+            m["prune_rounds"] = int(rounds)
+            pts = pruned
+        elif self._bisection_factor > 1 and len(pts) > 2 and self._pruning == "none":
+            stages["bisected"] = _simplify.bisect(pts, self._bisection_factor)
+            pts = stages["bisected"]
+        if self._smoothing and len(pts) > 2 and not ptc():
+            spacing = (
+                self._spacing
+                if self._spacing > 0.0
+                else DEFAULT_SPACING_CELLS * self._grid.resolution
+            )
+            smoothed, fallback = _smooth(pts, checker, spacing)
+            m["smoothing_fallback"] = fallback
+            if not fallback:
+                stages["smoothed"] = smoothed
+                m["smoothed_length"] = _metrics.path_length(smoothed)
+                m["smoothed_inflection_points"] = _metrics.inflection_points(smoothed, curve=True)
+
+
+def _smooth(points, checker, spacing):
+    """The B-spline stage (smoothing.smooth): (points, fallback flag)."""
+    from . import smoothing
+
+    r = smoothing.smooth(points, checker, spacing)
+    if r.fallback:
+        log.info("B-spline smoothing fell back to the pruned path: %s", r.message)
+    return np.asarray(r.points, dtype=np.float64), bool(r.fallback)

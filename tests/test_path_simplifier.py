@@ -1,0 +1,233 @@
+"""Tests of path_simplifier.py (PathSimplifier on RRT*/PRM paths) and ompl_util.py."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+from test_planners import bundled_map, exact_free, far_free_cells, setup_for
+
+from ompl_improved_astar import GridSegmentChecker, InputError
+from ompl_improved_astar.ompl_util import array_to_path, path_to_array
+from ompl_improved_astar.path_simplifier import PathSimplifier
+
+ou.setLogLevel(ou.LOG_ERROR)
+ou.RNG.setSeed(20240521)  # fixed seed for the sampling planners (first use in this process)
+
+SOLVE_TIME = 0.25
+
+
+def polyline_length(pts) -> float:
+    p = np.asarray(pts)[:, :2]
+    return float(np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1)))
+
+
+@pytest.fixture(scope="module")
+def world():
+    grid = bundled_map()
+    start, goal = far_free_cells(grid)
+    return grid, start, goal
+
+
+def sampled_paths(world, planner_cls, runs):
+    """(ss, path) pairs: a fresh SimpleSetup per run, so each path lives on with its setup."""
+    grid, start, goal = world
+    out = []
+    for _ in range(runs):
+        ss = setup_for(grid, start, goal)
+        ss.setPlanner(planner_cls(ss.getSpaceInformation()))
+        status = ss.solve(SOLVE_TIME)
+        if ss.haveExactSolutionPath():
+            out.append((ss, ss.getSolutionPath()))
+        else:  # pragma: no cover - a 0.25 s budget is ample on these maps
+            raise AssertionError(f"{planner_cls.__name__} found no path: {status}")
+    return out
+
+
+@pytest.fixture(scope="module")
+def rrt_paths(world):
+    return sampled_paths(world, og.RRTstar, 5)
+
+
+@pytest.fixture(scope="module")
+def prm_paths(world):
+    return sampled_paths(world, og.PRM, 2)
+
+
+# -- with the space information's own motion validator -----------------------------------------
+
+
+@pytest.mark.parametrize("which", ["rrt", "prm"])
+def test_simplify_with_si_never_longer_always_valid(world, rrt_paths, prm_paths, which):
+    for ss, path in rrt_paths if which == "rrt" else prm_paths:
+        before = path.length()
+        start = path_to_array(path)[0]
+        goal = path_to_array(path)[-1]
+        ps = PathSimplifier(ss.getSpaceInformation())
+        assert ps.simplify(path) is True
+        after = ss.getSolutionPath()  # the problem definition's path was changed in place
+        assert after.length() <= before + 1e-9
+        assert after.check()
+        a = path_to_array(after)
+        assert np.allclose(a[0], start) and np.allclose(a[-1], goal)
+
+
+# -- with the exact grid checker: output exactly collision-free -----------------------------------
+
+
+def test_simplify_with_exact_checker_is_exactly_valid(world, rrt_paths, prm_paths):
+    grid = world[0]
+    for ss, path in rrt_paths + prm_paths:
+        pts0 = path_to_array(path)
+        input_exact = exact_free(grid, pts0)
+        ps = PathSimplifier(ss.getSpaceInformation(), grid)
+        assert ps.simplify(path) is True
+        pts = path_to_array(path)
+        assert exact_free(grid, pts), "simplified path collides (exact reference)"
+        assert path.check()
+        if input_exact:
+            assert polyline_length(pts) <= polyline_length(pts0) + 1e-9
+
+
+def test_ours_after_ompl_simplifier_is_exactly_valid(world, rrt_paths):
+    """OMPL's simplifier keeps whatever its discrete validator allows; ours is exact."""
+    grid = world[0]
+    for ss, path in rrt_paths:
+        copy = og.PathGeometric(path)
+        og.PathSimplifier(ss.getSpaceInformation()).simplifyMax(copy)
+        assert copy.check()  # valid for OMPL's DiscreteMotionValidator...
+        PathSimplifier(ss.getSpaceInformation(), GridSegmentChecker(grid)).simplify(copy)
+        assert exact_free(grid, path_to_array(copy))  # ...and exactly valid after ours
+
+
+# -- each operation ----------------------------------------------------------------------
+
+
+def test_bisect_counts_and_flags(world, rrt_paths):
+    ss, path = rrt_paths[0]
+    p = og.PathGeometric(path)
+    n = p.getStateCount()
+    ps = PathSimplifier(ss.getSpaceInformation())
+    assert ps.bisect(p, k=1) is False
+    assert p.getStateCount() == n
+    assert ps.bisect(p, k=3) is True
+    assert p.getStateCount() == (n - 1) * 3 + 1
+    assert p.length() == pytest.approx(path.length())
+    with pytest.raises(InputError, match="bisection factor"):
+        ps.bisect(p, k=0)
+
+
+def test_prune_two_way_then_nothing_left_to_prune(world, rrt_paths):
+    ss, path = rrt_paths[1]
+    p = og.PathGeometric(path)
+    ps = PathSimplifier(ss.getSpaceInformation(), world[0])
+    ps.pruneTwoWay(p)
+    n = p.getStateCount()
+    assert ps.prune(p) is False  # every vertex left is needed
+    assert p.getStateCount() == n
+    with pytest.raises(InputError, match="mode"):
+        ps.pruneTwoWay(p, mode="sideways")
+
+
+def test_over_permissive_checker_is_anded_with_si(world, rrt_paths):
+    """A checker that calls everything free would prune through walls; si still vetoes."""
+    ss, path = rrt_paths[2]
+    si = ss.getSpaceInformation()
+    p = og.PathGeometric(path)
+    before = path_to_array(p)
+
+    def everything_free(a, b):
+        return True
+
+    ps = PathSimplifier(si, everything_free)
+    ps.pruneTwoWay(p)
+    ps.smoothBSpline(p)
+    assert p.check()
+    # and if nothing valid was found the path is exactly the old one
+    if ps.stats["kept"] == 0:
+        assert np.array_equal(path_to_array(p), before)
+
+
+def test_rejecting_checker_leaves_path_unchanged(world, rrt_paths):
+    ss, path = rrt_paths[3]
+    p = og.PathGeometric(path)
+    before = path_to_array(p)
+    ps = PathSimplifier(ss.getSpaceInformation(), lambda a, b: False)
+    assert ps.pruneTwoWay(p) is False
+    assert ps.smoothBSpline(p, spacing=2.0) is False
+    assert np.array_equal(path_to_array(p), before)
+    assert (
+        ps.simplify(p, spacing=2.0) is False
+    )  # the input fails the (absurd) checker: reported invalid
+    assert np.array_equal(path_to_array(p), before)
+
+
+def test_repair_fixes_corner_clipping_segments(world):
+    """A two-state path straight through obstacles is replaced by a valid grid path."""
+    grid, start, goal = world
+    ss = setup_for(grid, start, goal)
+    si = ss.getSpaceInformation()
+    p = array_to_path(si, np.array([start, goal]))
+    assert not exact_free(grid, path_to_array(p))
+    ps = PathSimplifier(si, grid)
+    assert ps.repair(p) is True
+    assert exact_free(grid, path_to_array(p))
+    assert p.check()
+
+
+def test_se2_simplify_keeps_end_yaws(world):
+    grid, start, goal = world
+    ss = setup_for(grid, start, goal, se2=True, start_yaw=0.5, goal_yaw=2.0)
+    ss.setPlanner(og.RRTstar(ss.getSpaceInformation()))
+    assert ss.solve(SOLVE_TIME)
+    path = ss.getSolutionPath()
+    ps = PathSimplifier(ss.getSpaceInformation(), grid)
+    assert ps.simplify(path)
+    a = path_to_array(path)
+    assert a.shape[1] == 3
+    assert a[0, 2] == pytest.approx(0.5) and a[-1, 2] == pytest.approx(2.0)
+    assert exact_free(grid, a)
+    assert path.check()
+
+
+# -- ompl_util ----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("se2", [False, True])
+def test_array_path_round_trip(se2):
+    space = ob.SE2StateSpace() if se2 else ob.RealVectorStateSpace(2)
+    b = ob.RealVectorBounds(2)
+    b.setLow(0.0)
+    b.setHigh(10.0)
+    space.setBounds(b)
+    si = ob.SpaceInformation(space)
+    pts = np.array([[1.0, 1.0, 0.3], [2.0, 5.0, -1.0], [7.5, 2.25, 3.0]])
+    given = pts if se2 else pts[:, :2]
+    path = array_to_path(si, given)
+    assert path.getStateCount() == 3
+    assert np.allclose(path_to_array(path), given)
+    if se2:
+        auto = path_to_array(array_to_path(si, pts[:, :2], start_yaw=0.3, goal_yaw=3.0))
+        assert auto[0, 2] == pytest.approx(0.3) and auto[-1, 2] == pytest.approx(3.0)
+        d = pts[2, :2] - pts[1, :2]
+        assert auto[1, 2] == pytest.approx(np.arctan2(d[1], d[0]))
+    with pytest.raises(InputError, match="points"):
+        array_to_path(si, np.zeros((3, 4)))
+
+
+def test_fcl_world_checker_with_grid_repairs_for_a_disc_robot(world):
+    from ompl_improved_astar.collision import FclWorld
+
+    grid, start, goal = world
+    ss = setup_for(grid, start, goal)
+    si = ss.getSpaceInformation()
+    fcl_world = FclWorld.from_grid(grid)
+    p = array_to_path(si, np.array([start, goal]))  # straight through the obstacles
+    ps = PathSimplifier(si, fcl_world, radius=0.3, grid=grid)
+    assert ps.simplify(p) is True
+    pts = path_to_array(p)
+    # independent of FCL: the exact grid clearance of every segment
+    assert GridSegmentChecker(grid).clearance(pts, border=True).min() >= 0.3 - 1e-9
+    assert np.allclose(pts[0], start) and np.allclose(pts[-1], goal)

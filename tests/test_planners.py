@@ -1,0 +1,493 @@
+"""Tests of planners.py: ImprovedAStar / AStar as OMPL planners (SimpleSetup, Benchmark)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import tools as ot
+from ompl import util as ou
+from reference import reference_segment_free, reference_world
+
+from ompl_improved_astar import GridSegmentChecker, InputError, OccupancyGrid
+from ompl_improved_astar.ompl_util import headings, path_to_array
+from ompl_improved_astar.planners import AStar, ImprovedAStar
+
+ou.setLogLevel(ou.LOG_ERROR)
+
+ROOT = Path(__file__).resolve().parents[1]
+ARENA = ROOT.parent / "shared" / "data" / "movingai" / "arena.map"
+PAPER40 = ROOT / "maps" / "paper40.map"
+PS = ob.PlannerStatus
+
+
+def bundled_map() -> OccupancyGrid:
+    """The bundled 40x40 map when present, else the shared Moving AI arena."""
+    return OccupancyGrid.from_movingai(PAPER40 if PAPER40.exists() else ARENA)
+
+
+def far_free_cells(grid: OccupancyGrid):
+    """A free cell near the lower-left and one near the upper-right corner (both reachable)."""
+    from ompl_improved_astar import astar
+
+    free = np.argwhere(~grid.occupied)  # (row, col)
+    a = free[np.argmin(free.sum(axis=1))]
+    order = np.argsort(-(free.sum(axis=1)))
+    for cand in free[order]:
+        r = astar(grid, (a[1], a[0]), (cand[1], cand[0]), cells=True)
+        if r.found:
+            return grid.cell_to_world((a[1], a[0])), grid.cell_to_world((cand[1], cand[0]))
+    raise AssertionError("map has no two connected free cells")
+
+
+def setup_for(grid: OccupancyGrid, start, goal, se2=False, start_yaw=0.0, goal_yaw=0.0):
+    space = ob.SE2StateSpace() if se2 else ob.RealVectorStateSpace(2)
+    b = ob.RealVectorBounds(2)
+    b.low = [float(v) for v in grid.bounds[0]]
+    b.high = [float(v) for v in grid.bounds[1]]
+    space.setBounds(b)
+    ss = og.SimpleSetup(space)
+    chk = GridSegmentChecker(grid)
+    if se2:
+        ss.setStateValidityChecker(lambda s: chk.point_free((s.getX(), s.getY())))
+    else:
+        ss.setStateValidityChecker(lambda s: chk.point_free((s[0], s[1])))
+    s, g = space.allocState(), space.allocState()
+    if se2:
+        s.setXY(*map(float, start))
+        s.setYaw(start_yaw)
+        g.setXY(*map(float, goal))
+        g.setYaw(goal_yaw)
+    else:
+        s[0], s[1] = map(float, start)
+        g[0], g[1] = map(float, goal)
+    ss.setStartAndGoalStates(s, g)
+    return ss
+
+
+#: the project's snap tolerance: coordinates within 1e-9 cells of a grid line count as on it
+#: (search.GridSegmentChecker); a B-spline forced through an obstacle corner grazes it by ~1e-15
+SNAP_CELLS = 1e-9
+
+
+def exact_free(grid: OccupancyGrid, pts) -> bool:
+    """
+    Independent (shapely, tests/reference.py) check of every segment of a world polyline,
+    with the project's 1e-9-cell snap tolerance: a segment the reference rejects is still
+    free if it overlaps the obstacles by at most 1e-9 cells and passes no pinch corner.
+    """
+    from shapely.geometry import LineString, Point
+
+    world = reference_world(grid.occupied)
+    u = grid.world_to_grid_units(np.asarray(pts)[:, :2])
+    inner = None
+    for a, b in zip(u[:-1], u[1:], strict=True):
+        if reference_segment_free(grid.occupied, a, b):
+            continue
+        # rejected: accept only a graze within the snap tolerance, never a pinch corner
+        inner = world.union.buffer(-SNAP_CELLS) if inner is None else inner
+        line = LineString([a, b]) if not np.array_equal(a, b) else Point(a)
+        if line.intersects(inner) or any(
+            line.distance(Point(c)) <= SNAP_CELLS for c in world.pinch
+        ):
+            return False
+    return True
+
+
+@pytest.fixture(scope="module")
+def arena():
+    grid = bundled_map()
+    start, goal = far_free_cells(grid)
+    return grid, start, goal
+
+
+# -- solving in SimpleSetup --------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("explicit_grid", [True, False], ids=["grid", "rasterised"])
+def test_simplesetup_solves_valid_and_shorter_than_astar(arena, explicit_grid):
+    grid, start, goal = arena
+    lengths = {}
+    for cls in (AStar, ImprovedAStar):
+        ss = setup_for(grid, start, goal)
+        si = ss.getSpaceInformation()
+        planner = cls(si, grid=grid) if explicit_grid else cls(si)
+        ss.setPlanner(planner)
+        status = ss.solve(10.0)
+        assert status.getStatus() == PS.EXACT_SOLUTION, f"{cls.__name__}: {status}"
+        path = ss.getSolutionPath()
+        assert path.check(), f"{cls.__name__} path fails PathGeometric.check()"
+        pts = path_to_array(path)
+        assert np.allclose(pts[0], start) and np.allclose(pts[-1], goal)
+        if explicit_grid:
+            assert exact_free(grid, pts), f"{cls.__name__} path collides (exact reference check)"
+        lengths[cls.__name__] = path.length()
+        assert planner.last_run_metrics["status"] == "EXACT_SOLUTION"
+        assert planner.last_run_metrics["final_length"] == pytest.approx(path.length())
+    assert lengths["ImprovedAStar"] < lengths["AStar"]
+
+
+def test_improved_stages_never_longer(arena):
+    grid, start, goal = arena
+    ss = setup_for(grid, start, goal)
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+    ss.setPlanner(planner)
+    assert ss.solve(10.0)
+    m = planner.last_run_metrics
+    assert m["pruned_length"] <= m["astar_length"] + 1e-9
+    assert m["final_inflection_points"] <= m["astar_inflection_points"]
+    for stage, pts in planner.last_stages.items():
+        assert exact_free(grid, pts), f"stage {stage} collides"
+
+
+def test_se2_headings_follow_path_and_keep_start_goal_yaw(arena):
+    grid, start, goal = arena
+    ss = setup_for(grid, start, goal, se2=True, start_yaw=1.0, goal_yaw=-2.0)
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+    planner.setSmoothing(False)
+    ss.setPlanner(planner)
+    assert ss.solve(10.0).getStatus() == PS.EXACT_SOLUTION
+    path = ss.getSolutionPath()
+    assert path.check()
+    a = path_to_array(path)
+    assert a.shape[1] == 3
+    assert a[0, 2] == pytest.approx(1.0) and a[-1, 2] == pytest.approx(-2.0)
+    d = np.diff(a[:, :2], axis=0)
+    want = np.arctan2(d[:, 1], d[:, 0])
+    got = a[1:-1, 2]
+    assert np.allclose(np.angle(np.exp(1j * (got - want[1:]))), 0.0, atol=1e-9)
+    assert exact_free(grid, a)
+
+
+def test_repeated_solve_after_clear(arena):
+    grid, start, goal = arena
+    ss = setup_for(grid, start, goal)
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+    ss.setPlanner(planner)
+    first = ss.solve(5.0)
+    len1 = ss.getSolutionPath().length()
+    ss.clear()
+    second = ss.solve(5.0)
+    assert first.getStatus() == second.getStatus() == PS.EXACT_SOLUTION
+    assert ss.getSolutionPath().length() == pytest.approx(len1)
+
+
+# -- Benchmark beside RRTstar and PRM --------------------------------------------------------
+
+
+def test_benchmark_beside_rrtstar_and_prm(arena, tmp_path):
+    grid, start, goal = arena
+    ss = setup_for(grid, start, goal)
+    si = ss.getSpaceInformation()
+    bench = ot.Benchmark(ss, "planners")
+    for p in (ImprovedAStar(si, grid=grid), AStar(si, grid=grid), og.RRTstar(si), og.PRM(si)):
+        bench.addPlanner(p)
+    runs = []
+
+    def post(planner, run):
+        m = getattr(planner, "last_run_metrics", None)
+        runs.append((planner.getName(), dict(m) if m else None))
+
+    bench.setPostRunEvent(post)
+    req = ot.Request()
+    req.maxTime = 0.3
+    req.runCount = 1
+    req.displayProgress = False
+    req.saveConsoleOutput = False  # else Benchmark writes <host>_<date>.console into the cwd
+    bench.benchmark(req)
+    log = tmp_path / "bench.log"
+    bench.saveResultsToFile(str(log))
+    text = log.read_text()
+    for name in (
+        "geometric_ImprovedAStar",
+        "geometric_AStar",
+        "geometric_RRTstar",
+        "geometric_PRM",
+    ):
+        assert name in text
+    ours = dict((n, m) for n, m in runs if m is not None)
+    assert ours["ImprovedAStar"]["status"] == "EXACT_SOLUTION"
+    assert ours["AStar"]["status"] == "EXACT_SOLUTION"
+    assert ours["ImprovedAStar"]["final_length"] < ours["AStar"]["final_length"]
+
+
+# -- status codes ------------------------------------------------------------------------------
+
+
+def _room():
+    """10x10 free room with a closed 3x3 box (free inside) at cols 5..7, rows 5..7."""
+    occ = np.zeros((10, 10), dtype=bool)
+    occ[5:8, 5] = occ[5:8, 7] = True
+    occ[5, 5:8] = occ[7, 5:8] = True
+    occ[2, 1:4] = True  # a wall segment
+    return OccupancyGrid(occ)
+
+
+@pytest.mark.parametrize("cls", [ImprovedAStar, AStar])
+@pytest.mark.parametrize("explicit_grid", [True, False], ids=["grid", "rasterised"])
+@pytest.mark.parametrize(
+    "start, goal, expected",
+    [
+        ((2.5, 2.5), (9.5, 9.5), PS.INVALID_START),  # start inside the wall
+        ((0.5, 0.5), (10.5, 9.5), PS.INVALID_GOAL),  # goal outside the bounds
+        ((0.5, 0.5), (6.5, 6.5), PS.INFEASIBLE),  # goal inside the closed box
+        ((0.5, 0.5), (9.5, 9.5), PS.EXACT_SOLUTION),
+    ],
+)
+def test_status_codes(cls, explicit_grid, start, goal, expected):
+    grid = _room()
+    ss = setup_for(grid, start, goal)
+    si = ss.getSpaceInformation()
+    ss.setPlanner(cls(si, grid=grid) if explicit_grid else cls(si))
+    status = ss.solve(5.0)
+    assert status.getStatus() == expected, f"{status}"
+    assert ss.haveExactSolutionPath() == (expected == PS.EXACT_SOLUTION)
+
+
+@pytest.mark.parametrize("cls", [ImprovedAStar, AStar])
+@pytest.mark.parametrize("setup_first", [True, False])
+def test_timeout_when_ptc_fires_immediately(cls, setup_first):
+    grid = _room()
+    ss = setup_for(grid, (0.5, 0.5), (9.5, 9.5))
+    si = ss.getSpaceInformation()
+    planner = cls(si)  # rasterised: without setup() the raster is built inside solve()
+    ss.setPlanner(planner)
+    if setup_first:
+        ss.setup()
+    status = ss.solve(ob.PlannerTerminationCondition(lambda: True))
+    assert status.getStatus() == PS.TIMEOUT
+    assert not ss.haveSolutionPath()
+
+
+def test_timeout_mid_rasterisation():
+    grid = _room()
+    ss = setup_for(grid, (0.5, 0.5), (9.5, 9.5))
+    planner = ImprovedAStar(ss.getSpaceInformation())
+    planner.setProblemDefinition(ss.getProblemDefinition())
+    calls = {"n": 0}
+
+    def fires_after_a_few_rows():
+        calls["n"] += 1
+        return calls["n"] > 5
+
+    status = planner.solve(ob.PlannerTerminationCondition(fires_after_a_few_rows))
+    assert status.getStatus() == PS.TIMEOUT
+    assert calls["n"] > 2  # it was polled during the raster, not only once
+
+
+def test_start_in_inflated_zone_is_invalid_start():
+    grid = _room()
+    ss = setup_for(grid, (0.5, 2.5 - 1.0), (9.5, 9.5))  # 0.5 m below the wall row
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+    planner.setRobotRadius(0.8)
+    ss.setPlanner(planner)
+    assert ss.solve(5.0).getStatus() == PS.INVALID_START
+
+
+# -- goals ---------------------------------------------------------------------------------------
+
+
+class DiscGoal(ob.GoalRegion):
+    def __init__(self, si, centre, radius):
+        super().__init__(si)
+        self.centre = centre
+        self.setThreshold(radius)
+
+    def distanceGoal(self, state):
+        return math.hypot(state[0] - self.centre[0], state[1] - self.centre[1])
+
+
+@pytest.mark.parametrize("explicit_grid", [True, False], ids=["grid", "rasterised"])
+def test_goal_region_tested_at_cell_centres(explicit_grid):
+    grid = _room()
+    ss = setup_for(grid, (0.5, 0.5), (9.5, 9.5))
+    si = ss.getSpaceInformation()
+    goal = DiscGoal(si, (9.0, 1.0), 1.2)
+    ss.setGoal(goal)
+    ss.setPlanner(ImprovedAStar(si, grid=grid) if explicit_grid else ImprovedAStar(si))
+    assert ss.solve(5.0).getStatus() == PS.EXACT_SOLUTION
+    path = ss.getSolutionPath()
+    last = path.getState(path.getStateCount() - 1)
+    assert goal.isSatisfied(last)
+    assert path.check()
+
+
+def test_goal_states_picks_a_reachable_one():
+    grid = _room()
+    ss = setup_for(grid, (0.5, 0.5), (9.5, 9.5))
+    si = ss.getSpaceInformation()
+    goals = ob.GoalStates(si)
+    for xy in ((6.5, 6.5), (9.5, 0.5)):  # the first is inside the closed box
+        s = si.allocState()
+        s[0], s[1] = xy
+        goals.addState(s)
+    ss.setGoal(goals)
+    ss.setPlanner(ImprovedAStar(si, grid=grid))
+    assert ss.solve(5.0).getStatus() == PS.EXACT_SOLUTION
+    a = path_to_array(ss.getSolutionPath())
+    assert np.allclose(a[-1], (9.5, 0.5))
+
+
+# -- drop-in rasterisation: a thin wall the raster misses ----------------------------------------
+
+
+@pytest.mark.parametrize("resolution", [0.5, 0.0], ids=["coarse", "default"])
+def test_rasterised_path_passes_motion_validator_despite_thin_wall(resolution):
+    """A wall thinner than a raster cell between cell centres; the si check must catch it."""
+    space = ob.RealVectorStateSpace(2)
+    space.setBounds(0.0, 10.0)
+    ss = og.SimpleSetup(space)
+
+    def valid(s):  # a 0.02 m wall at x = 5.01 from y = 0 to 9 (gap above)
+        return not (5.0 < s[0] < 5.02 and s[1] < 9.0)
+
+    ss.setStateValidityChecker(valid)
+    si = ss.getSpaceInformation()
+    si.setStateValidityCheckingResolution(0.001)
+    s, g = space.allocState(), space.allocState()
+    s[0], s[1], g[0], g[1] = 1.0, 1.0, 9.0, 1.0
+    ss.setStartAndGoalStates(s, g)
+    planner = ImprovedAStar(si)
+    planner.setResolution(resolution)  # 0.5: centres at x = 4.75, 5.25; default 0.05: 5.025 > 5.02
+    ss.setPlanner(planner)
+    assert ss.solve(10.0).getStatus() == PS.EXACT_SOLUTION
+    path = ss.getSolutionPath()
+    assert path.check()
+    a = path_to_array(path)
+    # independent: dense sampling of every segment never enters the wall
+    for p, q in zip(a[:-1], a[1:], strict=True):
+        t = np.linspace(0.0, 1.0, 400)[:, None]
+        pts = p + t * (q - p)
+        inside = (pts[:, 0] > 5.0) & (pts[:, 0] < 5.02) & (pts[:, 1] < 9.0)
+        assert not inside.any()
+    assert planner.last_run_metrics["repairs"] >= 1
+
+
+def test_robot_radius_with_fcl_world_keeps_clearance():
+    from ompl_improved_astar.collision import FclWorld
+
+    grid = _room()
+    ss = setup_for(grid, (0.5, 0.5), (9.5, 9.5))
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid, world=FclWorld.from_grid(grid))
+    planner.setRobotRadius(0.4)
+    ss.setPlanner(planner)
+    assert ss.solve(5.0).getStatus() == PS.EXACT_SOLUTION
+    a = path_to_array(ss.getSolutionPath())
+    clearance = GridSegmentChecker(grid).clearance(a, border=False)
+    assert clearance.min() >= 0.4 - 1e-6
+
+
+# -- parameters ------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "setter, value, name",
+    [
+        ("setBisectionFactor", 0, "bisection_factor"),
+        ("setBisectionFactor", 2.5, "bisection_factor"),
+        ("setPruning", "three_way", "pruning"),
+        ("setSmoothing", "maybe", "smoothing"),
+        ("setSpacing", -1.0, "spacing"),
+        ("setConnectivity", 6, "connectivity"),
+        ("setHeuristic", "chebyshev", "heuristic"),
+        ("setResolution", -0.1, "resolution"),
+        ("setRobotRadius", float("nan"), "robot_radius"),
+    ],
+)
+def test_setters_validate_and_name_the_parameter(setter, value, name):
+    ss = setup_for(_room(), (0.5, 0.5), (9.5, 9.5))
+    planner = ImprovedAStar(ss.getSpaceInformation())
+    with pytest.raises(InputError, match=name):
+        getattr(planner, setter)(value)
+    with pytest.raises(InputError, match=name):
+        planner.set_params({name: value})
+
+
+def test_param_registry_round_trip_and_effect():
+    grid = _room()
+    ss = setup_for(grid, (0.5, 0.5), (9.5, 9.5))
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+    params = planner.get_params()
+    assert set(params) == {
+        "bisection_factor",
+        "pruning",
+        "smoothing",
+        "spacing",
+        "connectivity",
+        "heuristic",
+        "resolution",
+        "robot_radius",
+    }
+    assert all(isinstance(v, str) for v in params.values())
+    planner.set_params(
+        {"bisection_factor": "3", "pruning": "repeat", "smoothing": "0", "connectivity": "4"}
+    )
+    assert planner.getBisectionFactor() == 3 and planner.getPruning() == "repeat"
+    assert planner.getSmoothing() is False and planner.getConnectivity() == 4
+    planner2 = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+    planner2.set_params(planner.get_params())
+    assert planner2.get_params() == planner.get_params()
+    with pytest.raises(InputError, match="unknown parameter"):
+        planner.set_params({"goal_bias": "0.05"})
+    ss.setPlanner(planner)
+    assert ss.solve(5.0)
+    assert planner.last_run_metrics["final_stage"] != "smoothed"
+    assert "smoothed" not in planner.last_stages
+
+
+def test_astar_has_only_grid_params():
+    ss = setup_for(_room(), (0.5, 0.5), (9.5, 9.5))
+    assert set(AStar(ss.getSpaceInformation()).get_params()) == {
+        "connectivity",
+        "heuristic",
+        "resolution",
+        "robot_radius",
+    }
+
+
+def test_default_resolution_from_bounds():
+    ss = setup_for(_room(), (0.5, 0.5), (9.5, 9.5))  # 10 m x 10 m
+    planner = ImprovedAStar(ss.getSpaceInformation())
+    assert planner.getResolution() == pytest.approx(10.0 / 200)
+    planner.setResolution(0.25)
+    ss.setPlanner(planner)
+    assert ss.solve(5.0)
+    assert planner.getGrid().shape == (40, 40)
+
+
+def test_unsupported_space_rejected():
+    space = ob.RealVectorStateSpace(3)
+    space.setBounds(0.0, 1.0)
+    si = ob.SpaceInformation(space)
+    with pytest.raises(InputError, match="RealVectorStateSpace"):
+        ImprovedAStar(si)
+
+
+def test_headings_helper():
+    yaw = headings(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 1.0]]))
+    assert np.allclose(yaw, [0.0, 0.0, math.pi / 2, math.pi / 2])
+
+
+@pytest.mark.parametrize(
+    "start, expected", [((4.05, 5.5), PS.EXACT_SOLUTION), ((4.5, 5.5), PS.INVALID_START)]
+)
+def test_start_in_inflated_cell_but_clear_of_the_radius_is_usable(start, expected):
+    occ = np.zeros((10, 10), dtype=bool)
+    occ[5, 5] = True
+    grid = OccupancyGrid(occ)
+    assert grid.inflate(0.6).cell_is_occupied(
+        (4, 5)
+    )  # the start's cell is blocked by the inflation
+    ss = setup_for(grid, start, (9.5, 9.5))
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+    planner.setRobotRadius(0.6)
+    ss.setPlanner(planner)
+    assert ss.solve(5.0).getStatus() == expected
+    if expected == PS.EXACT_SOLUTION:
+        a = path_to_array(ss.getSolutionPath())
+        assert np.allclose(a[0], start)
+        assert exact_free(grid, a)
