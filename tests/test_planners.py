@@ -491,3 +491,24 @@ def test_start_in_inflated_cell_but_clear_of_the_radius_is_usable(start, expecte
         a = path_to_array(ss.getSolutionPath())
         assert np.allclose(a[0], start)
         assert exact_free(grid, a)
+
+
+def test_timeout_mid_search_on_a_large_map():
+    """The compiled A* is stepped in chunks and polls ptc between them."""
+    rng = np.random.default_rng(3)
+    occ = rng.random((600, 600)) < 0.2
+    occ[:2, :2] = occ[-2:, -2:] = False
+    grid = OccupancyGrid(occ)
+    ss = setup_for(grid, (0.5, 0.5), (599.5, 599.5))
+    planner = AStar(ss.getSpaceInformation(), grid=grid)
+    planner.setProblemDefinition(ss.getProblemDefinition())
+    planner.setup()
+    polls = {"n": 0}
+
+    def fires_in_the_search():
+        polls["n"] += 1
+        return polls["n"] > 3  # a few polls: setup checks pass, then it fires inside A*
+
+    status = planner.solve(ob.PlannerTerminationCondition(fires_in_the_search))
+    assert status.getStatus() == PS.TIMEOUT
+    assert 0 < planner.last_run_metrics["expansions"] < 600 * 600 * 0.8 / 2

@@ -232,3 +232,45 @@ def test_clearance_matches_shapely(rng, border):
         one = checker.clearance(grid.grid_units_to_world(pts_u[:1]), border=border)
         from shapely.geometry import Point
         assert abs(one[0] - 0.5 * Point(pts_u[0]).distance(obstacles)) < 1e-9
+
+
+@pytest.mark.parametrize("algorithm", ["astar", "jps"])
+def test_stepped_search_stops_and_resumes_identically(rng, algorithm):
+    occ = random_occupancy(rng, 120, 120, 0.25, block=2)
+    occ[:2, :2] = occ[-2:, -2:] = False
+    grid = OccupancyGrid(occ)
+    whole = astar(grid, (0, 0), (119, 119), cells=True, algorithm=algorithm)
+    polls = []
+    stopped = astar(grid, (0, 0), (119, 119), cells=True, algorithm=algorithm, chunk=7,
+                    should_stop=lambda: polls.append(1) or len(polls) >= 2)
+    assert stopped.stopped and not stopped.found and stopped.expansions == 14
+    never = astar(grid, (0, 0), (119, 119), cells=True, algorithm=algorithm, chunk=5,
+                  should_stop=lambda: False)
+    assert not never.stopped and never.found == whole.found
+    if whole.found:
+        np.testing.assert_array_equal(never.cells, whole.cells)
+        assert never.expansions == whole.expansions
+    with pytest.raises(InputError, match="chunk"):
+        astar(grid, (0, 0), (119, 119), cells=True, chunk=0, should_stop=lambda: False)
+
+
+def test_corner_cutting_path_never_clips_from_off_centre_points():
+    occ = np.zeros((3, 3), bool)
+    occ[1, 0] = True  # blocked side cell of the diagonal (0,0) -> (1,1)
+    grid = OccupancyGrid(occ)
+    checker = GridSegmentChecker(grid)
+    r = astar(grid, (0.1, 0.9), (1.5, 1.5), corner_cutting=True)
+    assert r.found
+    for p, q in zip(r.path[:-1], r.path[1:]):
+        assert checker(p, q), (p, q)
+    np.testing.assert_allclose(r.path[0], (0.1, 0.9))
+
+
+def test_grid_does_not_freeze_the_callers_array_and_rejects_map_corners():
+    occ = np.zeros((4, 4), bool)
+    grid = OccupancyGrid(occ)
+    occ[0, 0] = True  # still writable, and the grid kept its own copy
+    assert not grid.occupied[0, 0]
+    with pytest.raises(QueryError, match="corner"):
+        grid.check_point((0.0, 0.0), "start")
+    grid.check_point((0.0, 2.0), "start")  # on the map border beside a free cell: touching only

@@ -159,9 +159,15 @@ struct HeapOrder
 constexpr int DX[8] = {1, -1, 0, 0, 1, -1, 1, -1};
 constexpr int DY[8] = {0, 0, 1, -1, 1, 1, -1, -1};
 
+// A reusable search workspace over one grid (copied). A query is begun, stepped for
+// a budget of expansions (so callers can poll a termination condition between
+// steps, as OMPL planners must), and its result read; search()/search_jps() do all
+// three in one call.
 class AStarSearch
 {
   public:
+    enum State : int { IDLE = 0, RUNNING = 1, FOUND = 2, NO_PATH = 3 };
+
     explicit AStarSearch(const GridArray &occ)
       : cols_(static_cast<int64_t>(occ.shape(1))), rows_(static_cast<int64_t>(occ.shape(0)))
     {
@@ -173,61 +179,130 @@ class AStarSearch
         closed_.assign(n, 0);
     }
 
-    // Returns (cells (n, 2) int32 [col, row] or None, expansions, cost).
+    // Begin a query. algorithm: 0 = A*, 1 = jump point search (8-connected, no corner cutting).
+    void begin(int64_t sc, int64_t sr, int64_t gc, int64_t gr, int connectivity, int heuristic,
+               bool corner_cutting, double heuristic_weight, int algorithm)
+    {
+        next_generation();
+        q_ = Query{sc, sr, gc, gr, sr * cols_ + sc, gr * cols_ + gc, connectivity == 4 ? 4 : 8, heuristic,
+                   corner_cutting, heuristic_weight, algorithm == 1};
+        if (q_.jps && jparent_.empty())
+            jparent_.resize(g_.size());
+        open_.clear();
+        expansions_ = 0;
+        g_[q_.start] = 0.0;
+        parent_[q_.start] = -1;
+        if (q_.jps)
+            jparent_[q_.start] = -1;
+        seen_[q_.start] = gen_;
+        push({q_.w * h(q_.heuristic, sc, sr, gc, gr), 0.0, static_cast<int32_t>(q_.start)});
+        state_ = RUNNING;
+    }
+
+    // Expand up to `budget` nodes (budget <= 0: until done). Returns the state.
+    int step(int64_t budget)
+    {
+        if (state_ != RUNNING)
+            return state_;
+        nb::gil_scoped_release release;
+        const int64_t stop_at = budget > 0 ? expansions_ + budget : std::numeric_limits<int64_t>::max();
+        while (state_ == RUNNING && expansions_ < stop_at)
+        {
+            if (open_.empty())
+            {
+                state_ = NO_PATH;
+                break;
+            }
+            const HeapItem top = pop();
+            const int64_t u = top.idx;
+            if (closed_[u] == gen_ || top.g > g_[u])
+                continue;  // stale heap entry
+            closed_[u] = gen_;
+            ++expansions_;
+            if (u == q_.goal)
+            {
+                state_ = FOUND;
+                break;
+            }
+            if (q_.jps)
+                expand_jps(u);
+            else
+                expand(u);
+        }
+        return state_;
+    }
+
+    // (cells (n, 2) int32 [col, row] or None, expansions, cost)
+    nb::tuple result()
+    {
+        if (state_ != FOUND)
+            return nb::make_tuple(nb::none(), expansions_, std::numeric_limits<double>::infinity());
+        std::vector<int32_t> cells;
+        const double cost = q_.jps ? trace_jps(cells) : trace(cells);
+        const size_t n = cells.size() / 2;
+        int32_t *buf = new int32_t[cells.size()];
+        std::copy(cells.begin(), cells.end(), buf);
+        nb::capsule owner(buf, [](void *p) noexcept { delete[] static_cast<int32_t *>(p); });
+        nb::ndarray<nb::numpy, int32_t, nb::ndim<2>> arr(buf, {n, 2}, owner);
+        return nb::make_tuple(arr, expansions_, cost);
+    }
+
     nb::tuple search(int64_t sc, int64_t sr, int64_t gc, int64_t gr, int connectivity, int heuristic,
                      bool corner_cutting, double heuristic_weight)
     {
-        std::vector<int32_t> cells;
-        int64_t expansions = 0;
-        double cost = -1.0;
-        {
-            nb::gil_scoped_release release;
-            cost = run(sc, sr, gc, gr, connectivity, heuristic, corner_cutting, heuristic_weight, cells,
-                       expansions);
-        }
-        if (cost < 0.0)
-            return nb::make_tuple(nb::none(), expansions, std::numeric_limits<double>::infinity());
-        const size_t n = cells.size() / 2;
-        int32_t *buf = new int32_t[cells.size()];
-        std::copy(cells.begin(), cells.end(), buf);
-        nb::capsule owner(buf, [](void *p) noexcept { delete[] static_cast<int32_t *>(p); });
-        nb::ndarray<nb::numpy, int32_t, nb::ndim<2>> arr(buf, {n, 2}, owner);
-        return nb::make_tuple(arr, expansions, cost);
+        begin(sc, sr, gc, gr, connectivity, heuristic, corner_cutting, heuristic_weight, 0);
+        step(0);
+        return result();
     }
 
-    // Jump point search (8-connected, no corner cutting): same optimal cost as A*,
-    // far fewer heap operations. Returns (cells, expansions = jump points expanded, cost).
     nb::tuple search_jps(int64_t sc, int64_t sr, int64_t gc, int64_t gr, int heuristic)
     {
-        std::vector<int32_t> cells;
-        int64_t expansions = 0;
-        double cost = -1.0;
-        {
-            nb::gil_scoped_release release;
-            cost = run_jps(sc, sr, gc, gr, heuristic, cells, expansions);
-        }
-        if (cost < 0.0)
-            return nb::make_tuple(nb::none(), expansions, std::numeric_limits<double>::infinity());
-        const size_t n = cells.size() / 2;
-        int32_t *buf = new int32_t[cells.size()];
-        std::copy(cells.begin(), cells.end(), buf);
-        nb::capsule owner(buf, [](void *p) noexcept { delete[] static_cast<int32_t *>(p); });
-        nb::ndarray<nb::numpy, int32_t, nb::ndim<2>> arr(buf, {n, 2}, owner);
-        return nb::make_tuple(arr, expansions, cost);
+        begin(sc, sr, gc, gr, 8, heuristic, false, 1.0, 1);
+        step(0);
+        return result();
     }
 
     int64_t rows() const { return rows_; }
     int64_t cols() const { return cols_; }
+    int64_t expansions() const { return expansions_; }
+    int state() const { return state_; }
 
   private:
+    struct Query
+    {
+        int64_t sc, sr, gc, gr, start, goal;
+        int ndir, heuristic;
+        bool corner_cutting;
+        double w;
+        bool jps;
+    };
+
     int64_t cols_, rows_;
     std::vector<uint8_t> occ_;
     std::vector<double> g_;
-    std::vector<int8_t> parent_;    // direction index (0..7) that reached the cell
+    std::vector<int8_t> parent_;    // A*: direction index (0..7) that reached the cell
+    std::vector<int32_t> jparent_;  // JPS: index of the parent jump point
     std::vector<uint32_t> seen_;    // == gen_: g_/parent_ are valid for this query
     std::vector<uint32_t> closed_;  // == gen_: expanded in this query
-    std::vector<int32_t> jparent_;  // JPS: index of the parent jump point
+    std::vector<HeapItem> open_;    // binary heap ordered by HeapOrder
     uint32_t gen_ = 0;
+    Query q_{};
+    int state_ = IDLE;
+    int64_t expansions_ = 0;
+
+    inline void push(const HeapItem &item)
+    {
+        open_.push_back(item);
+        std::push_heap(open_.begin(), open_.end(), HeapOrder());
+    }
+
+    inline HeapItem pop()
+    {
+        std::pop_heap(open_.begin(), open_.end(), HeapOrder());
+        const HeapItem top = open_.back();
+        open_.pop_back();
+        return top;
+    }
 
     void next_generation()
     {
@@ -237,169 +312,6 @@ class AStarSearch
             std::fill(closed_.begin(), closed_.end(), 0);
             gen_ = 1;
         }
-    }
-
-    // Straight scan from (c, r) in (dc, dr) (one of them 0): the first jump point, or -1.
-    int64_t jump_straight(int64_t c, int64_t r, int dc, int dr, int64_t goal) const
-    {
-        while (true)
-        {
-            c += dc;
-            r += dr;
-            if (!free_cell(c, r))
-                return -1;
-            const int64_t idx = r * cols_ + c;
-            if (idx == goal)
-                return idx;
-            if (dc != 0)
-            {
-                if ((free_cell(c, r - 1) && !free_cell(c - dc, r - 1)) || (free_cell(c, r + 1) && !free_cell(c - dc, r + 1)))
-                    return idx;
-            }
-            else
-            {
-                if ((free_cell(c - 1, r) && !free_cell(c - 1, r - dr)) || (free_cell(c + 1, r) && !free_cell(c + 1, r - dr)))
-                    return idx;
-            }
-        }
-    }
-
-    // Diagonal scan: steps need both side cells free; a cell is a jump point when a
-    // straight scan along either component finds one.
-    int64_t jump_diagonal(int64_t c, int64_t r, int dc, int dr, int64_t goal) const
-    {
-        while (true)
-        {
-            if (!(free_cell(c + dc, r) && free_cell(c, r + dr)))
-                return -1;
-            c += dc;
-            r += dr;
-            if (!free_cell(c, r))
-                return -1;
-            const int64_t idx = r * cols_ + c;
-            if (idx == goal)
-                return idx;
-            if (jump_straight(c, r, dc, 0, goal) >= 0 || jump_straight(c, r, 0, dr, goal) >= 0)
-                return idx;
-        }
-    }
-
-    double run_jps(int64_t sc, int64_t sr, int64_t gc, int64_t gr, int heuristic, std::vector<int32_t> &cells,
-                   int64_t &expansions)
-    {
-        if (jparent_.empty())
-            jparent_.resize(g_.size());
-        next_generation();
-        const int64_t start = sr * cols_ + sc, goal = gr * cols_ + gc;
-        std::priority_queue<HeapItem, std::vector<HeapItem>, HeapOrder> open;
-        g_[start] = 0.0;
-        jparent_[start] = -1;
-        seen_[start] = gen_;
-        open.push({h(heuristic, sc, sr, gc, gr), 0.0, static_cast<int32_t>(start)});
-        bool found = false;
-        int dirs[8][2];
-        while (!open.empty())
-        {
-            const HeapItem top = open.top();
-            open.pop();
-            const int64_t u = top.idx;
-            if (closed_[u] == gen_ || top.g > g_[u])
-                continue;
-            closed_[u] = gen_;
-            ++expansions;
-            if (u == goal)
-            {
-                found = true;
-                break;
-            }
-            const int64_t uc = u % cols_, ur = u / cols_;
-            int nd = 0;
-            const int32_t par = jparent_[u];
-            if (par < 0)
-            {
-                for (int d = 0; d < 8; ++d)
-                {
-                    dirs[nd][0] = DX[d];
-                    dirs[nd][1] = DY[d];
-                    ++nd;
-                }
-            }
-            else
-            {
-                const int64_t pc = par % cols_, pr = par / cols_;
-                const int dc = (uc > pc) - (uc < pc), dr = (ur > pr) - (ur < pr);
-                if (dc != 0 && dr != 0)
-                {
-                    dirs[nd][0] = dc; dirs[nd][1] = 0; ++nd;
-                    dirs[nd][0] = 0; dirs[nd][1] = dr; ++nd;
-                    dirs[nd][0] = dc; dirs[nd][1] = dr; ++nd;
-                }
-                else if (dc != 0)
-                {
-                    dirs[nd][0] = dc; dirs[nd][1] = 0; ++nd;
-                    for (int s2 = -1; s2 <= 1; s2 += 2)
-                        if (free_cell(uc, ur + s2) && !free_cell(uc - dc, ur + s2))
-                        {
-                            dirs[nd][0] = 0; dirs[nd][1] = s2; ++nd;
-                            dirs[nd][0] = dc; dirs[nd][1] = s2; ++nd;
-                        }
-                }
-                else
-                {
-                    dirs[nd][0] = 0; dirs[nd][1] = dr; ++nd;
-                    for (int s2 = -1; s2 <= 1; s2 += 2)
-                        if (free_cell(uc + s2, ur) && !free_cell(uc + s2, ur - dr))
-                        {
-                            dirs[nd][0] = s2; dirs[nd][1] = 0; ++nd;
-                            dirs[nd][0] = s2; dirs[nd][1] = dr; ++nd;
-                        }
-                }
-            }
-            const double gu = g_[u];
-            for (int k = 0; k < nd; ++k)
-            {
-                const int dc = dirs[k][0], dr = dirs[k][1];
-                const int64_t v = (dc != 0 && dr != 0) ? jump_diagonal(uc, ur, dc, dr, goal)
-                                                       : jump_straight(uc, ur, dc, dr, goal);
-                if (v < 0 || closed_[v] == gen_)
-                    continue;
-                const int64_t vc = v % cols_, vr = v / cols_;
-                const double steps = static_cast<double>(std::max(std::llabs(vc - uc), std::llabs(vr - ur)));
-                const double gv = gu + ((dc != 0 && dr != 0) ? SQRT2 * steps : steps);
-                if (seen_[v] == gen_ && gv >= g_[v])
-                    continue;
-                seen_[v] = gen_;
-                g_[v] = gv;
-                jparent_[v] = static_cast<int32_t>(u);
-                open.push({gv + h(heuristic, vc, vr, gc, gr), gv, static_cast<int32_t>(v)});
-            }
-        }
-        if (!found)
-            return -1.0;
-        // expand the jump-point chain into cells, counting moves for an exact cost
-        std::vector<int64_t> chain;
-        for (int64_t v = goal; v >= 0; v = jparent_[v])
-            chain.push_back(v);
-        std::reverse(chain.begin(), chain.end());
-        int64_t straight = 0, diagonal = 0;
-        cells.clear();
-        cells.push_back(static_cast<int32_t>(sc));
-        cells.push_back(static_cast<int32_t>(sr));
-        for (size_t i = 1; i < chain.size(); ++i)
-        {
-            int64_t c = chain[i - 1] % cols_, r = chain[i - 1] / cols_;
-            const int64_t tc = chain[i] % cols_, tr = chain[i] / cols_;
-            const int dc = (tc > c) - (tc < c), dr = (tr > r) - (tr < r);
-            while (c != tc || r != tr)
-            {
-                c += dc;
-                r += dr;
-                (dc != 0 && dr != 0 ? diagonal : straight) += 1;
-                cells.push_back(static_cast<int32_t>(c));
-                cells.push_back(static_cast<int32_t>(r));
-            }
-        }
-        return static_cast<double>(straight) + SQRT2 * static_cast<double>(diagonal);
     }
 
     inline bool free_cell(int64_t c, int64_t r) const
@@ -422,68 +334,45 @@ class AStarSearch
         }
     }
 
-    double run(int64_t sc, int64_t sr, int64_t gc, int64_t gr, int connectivity, int heuristic,
-               bool corner_cutting, double w, std::vector<int32_t> &cells, int64_t &expansions)
+    // -- plain A* -------------------------------------------------------------------------
+
+    void expand(int64_t u)
     {
-        next_generation();
-        const int ndir = connectivity == 4 ? 4 : 8;
-        const int64_t start = sr * cols_ + sc, goal = gr * cols_ + gc;
-        std::priority_queue<HeapItem, std::vector<HeapItem>, HeapOrder> open;
-        g_[start] = 0.0;
-        parent_[start] = -1;
-        seen_[start] = gen_;
-        open.push({w * h(heuristic, sc, sr, gc, gr), 0.0, static_cast<int32_t>(start)});
-        bool found = false;
-        while (!open.empty())
+        const int64_t uc = u % cols_, ur = u / cols_;
+        const double gu = g_[u];
+        for (int d = 0; d < q_.ndir; ++d)
         {
-            const HeapItem top = open.top();
-            open.pop();
-            const int64_t u = top.idx;
-            if (closed_[u] == gen_ || top.g > g_[u])
-                continue;  // stale heap entry
-            closed_[u] = gen_;
-            ++expansions;
-            if (u == goal)
+            const int64_t vc = uc + DX[d], vr = ur + DY[d];
+            if (!free_cell(vc, vr))
+                continue;
+            double step_cost = 1.0;
+            if (d >= 4)
             {
-                found = true;
-                break;
+                const bool side_a = free_cell(uc + DX[d], ur), side_b = free_cell(uc, ur + DY[d]);
+                if (q_.corner_cutting ? !(side_a || side_b) : !(side_a && side_b))
+                    continue;
+                step_cost = SQRT2;
             }
-            const int64_t uc = u % cols_, ur = u / cols_;
-            const double gu = g_[u];
-            for (int d = 0; d < ndir; ++d)
-            {
-                const int64_t vc = uc + DX[d], vr = ur + DY[d];
-                if (!free_cell(vc, vr))
-                    continue;
-                double step = 1.0;
-                if (d >= 4)
-                {
-                    const bool side_a = free_cell(uc + DX[d], ur), side_b = free_cell(uc, ur + DY[d]);
-                    if (corner_cutting ? !(side_a || side_b) : !(side_a && side_b))
-                        continue;
-                    step = SQRT2;
-                }
-                const int64_t v = vr * cols_ + vc;
-                if (closed_[v] == gen_)
-                    continue;
-                const double gv = gu + step;
-                if (seen_[v] == gen_ && gv >= g_[v])
-                    continue;
-                seen_[v] = gen_;
-                g_[v] = gv;
-                parent_[v] = static_cast<int8_t>(d);
-                open.push({gv + w * h(heuristic, vc, vr, gc, gr), gv, static_cast<int32_t>(v)});
-            }
+            const int64_t v = vr * cols_ + vc;
+            if (closed_[v] == gen_)
+                continue;
+            const double gv = gu + step_cost;
+            if (seen_[v] == gen_ && gv >= g_[v])
+                continue;
+            seen_[v] = gen_;
+            g_[v] = gv;
+            parent_[v] = static_cast<int8_t>(d);
+            push({gv + q_.w * h(q_.heuristic, vc, vr, q_.gc, q_.gr), gv, static_cast<int32_t>(v)});
         }
-        if (!found)
-            return -1.0;
-        // walk back, counting straight and diagonal moves for an exact cost
+    }
+
+    // walk back from the goal, counting straight and diagonal moves for an exact cost
+    double trace(std::vector<int32_t> &cells) const
+    {
         int64_t straight = 0, diagonal = 0;
-        int64_t c = gc, r = gr;
-        std::vector<int32_t> rev;
-        rev.push_back(static_cast<int32_t>(c));
-        rev.push_back(static_cast<int32_t>(r));
-        while (!(c == sc && r == sr))
+        int64_t c = q_.gc, r = q_.gr;
+        std::vector<int32_t> rev{static_cast<int32_t>(c), static_cast<int32_t>(r)};
+        while (!(c == q_.sc && r == q_.sr))
         {
             const int d = parent_[r * cols_ + c];
             (d >= 4 ? diagonal : straight) += 1;
@@ -498,6 +387,148 @@ class AStarSearch
         {
             cells[2 * i] = rev[2 * (n - 1 - i)];
             cells[2 * i + 1] = rev[2 * (n - 1 - i) + 1];
+        }
+        return static_cast<double>(straight) + SQRT2 * static_cast<double>(diagonal);
+    }
+
+    // -- jump point search (Harabor & Grastien 2011, no-corner-cutting rules) -------------
+
+    // Straight scan from (c, r) in (dc, dr) (one of them 0): the first jump point, or -1.
+    int64_t jump_straight(int64_t c, int64_t r, int dc, int dr) const
+    {
+        while (true)
+        {
+            c += dc;
+            r += dr;
+            if (!free_cell(c, r))
+                return -1;
+            const int64_t idx = r * cols_ + c;
+            if (idx == q_.goal)
+                return idx;
+            if (dc != 0)
+            {
+                if ((free_cell(c, r - 1) && !free_cell(c - dc, r - 1)) ||
+                    (free_cell(c, r + 1) && !free_cell(c - dc, r + 1)))
+                    return idx;
+            }
+            else
+            {
+                if ((free_cell(c - 1, r) && !free_cell(c - 1, r - dr)) ||
+                    (free_cell(c + 1, r) && !free_cell(c + 1, r - dr)))
+                    return idx;
+            }
+        }
+    }
+
+    // Diagonal scan: steps need both side cells free; a cell is a jump point when a
+    // straight scan along either component finds one.
+    int64_t jump_diagonal(int64_t c, int64_t r, int dc, int dr) const
+    {
+        while (true)
+        {
+            if (!(free_cell(c + dc, r) && free_cell(c, r + dr)))
+                return -1;
+            c += dc;
+            r += dr;
+            if (!free_cell(c, r))
+                return -1;
+            const int64_t idx = r * cols_ + c;
+            if (idx == q_.goal)
+                return idx;
+            if (jump_straight(c, r, dc, 0) >= 0 || jump_straight(c, r, 0, dr) >= 0)
+                return idx;
+        }
+    }
+
+    void expand_jps(int64_t u)
+    {
+        int dirs[8][2];
+        int nd = 0;
+        auto add = [&](int dc, int dr) {
+            dirs[nd][0] = dc;
+            dirs[nd][1] = dr;
+            ++nd;
+        };
+        const int64_t uc = u % cols_, ur = u / cols_;
+        const int32_t par = jparent_[u];
+        if (par < 0)
+        {
+            for (int d = 0; d < 8; ++d)
+                add(DX[d], DY[d]);
+        }
+        else
+        {
+            const int64_t pc = par % cols_, pr = par / cols_;
+            const int dc = (uc > pc) - (uc < pc), dr = (ur > pr) - (ur < pr);
+            if (dc != 0 && dr != 0)
+            {
+                add(dc, 0);
+                add(0, dr);
+                add(dc, dr);
+            }
+            else if (dc != 0)
+            {
+                add(dc, 0);
+                for (int s = -1; s <= 1; s += 2)
+                    if (free_cell(uc, ur + s) && !free_cell(uc - dc, ur + s))
+                    {
+                        add(0, s);
+                        add(dc, s);
+                    }
+            }
+            else
+            {
+                add(0, dr);
+                for (int s = -1; s <= 1; s += 2)
+                    if (free_cell(uc + s, ur) && !free_cell(uc + s, ur - dr))
+                    {
+                        add(s, 0);
+                        add(s, dr);
+                    }
+            }
+        }
+        const double gu = g_[u];
+        for (int k = 0; k < nd; ++k)
+        {
+            const int dc = dirs[k][0], dr = dirs[k][1];
+            const bool diag = dc != 0 && dr != 0;
+            const int64_t v = diag ? jump_diagonal(uc, ur, dc, dr) : jump_straight(uc, ur, dc, dr);
+            if (v < 0 || closed_[v] == gen_)
+                continue;
+            const int64_t vc = v % cols_, vr = v / cols_;
+            const double steps = static_cast<double>(std::max(std::llabs(vc - uc), std::llabs(vr - ur)));
+            const double gv = gu + (diag ? SQRT2 * steps : steps);
+            if (seen_[v] == gen_ && gv >= g_[v])
+                continue;
+            seen_[v] = gen_;
+            g_[v] = gv;
+            jparent_[v] = static_cast<int32_t>(u);
+            push({gv + h(q_.heuristic, vc, vr, q_.gc, q_.gr), gv, static_cast<int32_t>(v)});
+        }
+    }
+
+    // expand the jump-point chain into cells, counting moves for an exact cost
+    double trace_jps(std::vector<int32_t> &cells) const
+    {
+        std::vector<int64_t> chain;
+        for (int64_t v = q_.goal; v >= 0; v = jparent_[v])
+            chain.push_back(v);
+        std::reverse(chain.begin(), chain.end());
+        int64_t straight = 0, diagonal = 0;
+        cells.assign({static_cast<int32_t>(q_.sc), static_cast<int32_t>(q_.sr)});
+        for (size_t i = 1; i < chain.size(); ++i)
+        {
+            int64_t c = chain[i - 1] % cols_, r = chain[i - 1] / cols_;
+            const int64_t tc = chain[i] % cols_, tr = chain[i] / cols_;
+            const int dc = (tc > c) - (tc < c), dr = (tr > r) - (tr < r);
+            while (c != tc || r != tr)
+            {
+                c += dc;
+                r += dr;
+                (dc != 0 && dr != 0 ? diagonal : straight) += 1;
+                cells.push_back(static_cast<int32_t>(c));
+                cells.push_back(static_cast<int32_t>(r));
+            }
         }
         return static_cast<double>(straight) + SQRT2 * static_cast<double>(diagonal);
     }
@@ -540,7 +571,7 @@ nb::ndarray<nb::numpy, bool, nb::ndim<1>> py_segments_free(const GridArray &occ,
 // The paper's one-way pruning on points (n, 2) in cell units: keep point 0; from the
 // current point s, test s->d for d = n-1, n-2, ... and keep the first free d.
 // Returns the kept indices, or raises if some s has no free successor.
-std::vector<int64_t> py_prune(const GridArray &occ, const PointArray &pts)
+std::tuple<std::vector<int64_t>, int64_t> py_prune(const GridArray &occ, const PointArray &pts)
 {
     if (pts.shape(1) != 2)
         throw std::invalid_argument("points must have shape (n, 2)");
@@ -548,6 +579,7 @@ std::vector<int64_t> py_prune(const GridArray &occ, const PointArray &pts)
     const int64_t n = static_cast<int64_t>(pts.shape(0));
     const double *p = pts.data();
     std::vector<int64_t> kept;
+    int64_t checks = 0;
     bool stuck = false;
     {
         nb::gil_scoped_release release;
@@ -559,6 +591,7 @@ std::vector<int64_t> py_prune(const GridArray &occ, const PointArray &pts)
             int64_t next = -1;
             for (int64_t d = n - 1; d > s; --d)
             {
+                ++checks;
                 if (segment_free(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
                 {
                     next = d;
@@ -576,7 +609,7 @@ std::vector<int64_t> py_prune(const GridArray &occ, const PointArray &pts)
     }
     if (stuck)
         throw std::runtime_error("no collision-free segment leaves point " + std::to_string(kept.back()));
-    return kept;
+    return {kept, checks};
 }
 
 // Marks every free cell within reach of an obstacle: offsets (m, 2) [dcol, drow] is the
@@ -798,6 +831,13 @@ NB_MODULE(_core, m)
              "Returns (cells (n, 2) int32 [col, row] or None, expansions, cost).")
         .def("search_jps", &AStarSearch::search_jps, "start_col"_a, "start_row"_a, "goal_col"_a, "goal_row"_a,
              "heuristic"_a = 1, "Jump point search (8-connected, no corner cutting); same optimal cost.")
+        .def("begin", &AStarSearch::begin, "start_col"_a, "start_row"_a, "goal_col"_a, "goal_row"_a,
+             "connectivity"_a, "heuristic"_a, "corner_cutting"_a, "heuristic_weight"_a, "algorithm"_a,
+             "Begin a query (algorithm 0: A*, 1: JPS); then step() and result().")
+        .def("step", &AStarSearch::step, "budget"_a,
+             "Expand up to `budget` nodes (<= 0: until done); returns 1 running, 2 found, 3 no path.")
+        .def("result", &AStarSearch::result, "(cells or None, expansions, cost) of the last query.")
+        .def_prop_ro("expansions", &AStarSearch::expansions)
         .def_prop_ro("rows", &AStarSearch::rows)
         .def_prop_ro("cols", &AStarSearch::cols);
 
@@ -807,7 +847,7 @@ NB_MODULE(_core, m)
     m.def("segments_free", &py_segments_free, "occupied"_a, "segments"_a,
           "Vectorised segment_free over (m, 4) [x0, y0, x1, y1].");
     m.def("prune", &py_prune, "occupied"_a, "points"_a,
-          "The paper's one-way pruning; returns kept indices.");
+          "The paper's one-way pruning; returns (kept indices, segment checks).");
     m.def("inflate", &py_inflate, "occupied"_a, "offsets"_a,
           "Stamp the (m, 2) [dcol, drow] structuring element at every boundary obstacle cell.");
     m.def("polyline_clearance", &py_polyline_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,

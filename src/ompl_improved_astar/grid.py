@@ -76,7 +76,7 @@ class OccupancyGrid:
         origin = np.asarray(origin, dtype=np.float64)
         if origin.shape != (2,) or not np.all(np.isfinite(origin)):
             raise InputError(f"`origin` must be two finite numbers (x, y), got {origin.tolist()!r}")
-        self._occupied = np.ascontiguousarray(occ, dtype=np.bool_)
+        self._occupied = np.array(occ, dtype=np.bool_, order="C", copy=True)  # never freeze the caller's array
         self._occupied.setflags(write=False)
         self._u8 = self._occupied.view(np.uint8)
         self.resolution = resolution
@@ -212,6 +212,14 @@ class OccupancyGrid:
         if self.cell_is_occupied(cell):
             raise QueryError(
                 f"{what} ({p[0]:g}, {p[1]:g}) lies in occupied cell (col {cell[0]}, row {cell[1]})"
+            )
+        from . import _core
+
+        u = self.world_to_grid_units(p)
+        if not _core.point_free(self._u8, float(u[0]), float(u[1])):
+            raise QueryError(
+                f"{what} ({p[0]:g}, {p[1]:g}) touches obstacles on two sides (a corner or edge shared "
+                "by obstacle cells, or a corner of the map)"
             )
         return p
 

@@ -721,11 +721,17 @@ class GridPlanner(ob.Planner):
                     return None
                 break
             r = astar(
-                work, start, t.point, connectivity=self._connectivity, heuristic=self._heuristic
+                work, start, t.point, connectivity=self._connectivity, heuristic=self._heuristic,
+                should_stop=ptc,
             )
             queries += 1
             m["expansions"] += r.expansions
             m["astar_time_s"] += r.time_s
+            if r.stopped:
+                if best is None:
+                    log.info("%s: termination condition fired during the search", self.getName())
+                    return None
+                break
             if r.found and (best is None or r.cost < best[0].cost):
                 best = (r, t)
         m["goal_queries"] = queries
@@ -781,6 +787,7 @@ class GridPlanner(ob.Planner):
                 target.point,
                 connectivity=self._connectivity,
                 heuristic=self._heuristic,
+                should_stop=ptc,
             )
             m["expansions"] += result.expansions
             m["astar_time_s"] += result.time_s

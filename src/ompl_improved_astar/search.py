@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,6 +27,7 @@ __all__ = ["SearchResult", "astar", "GridSegmentChecker", "HEURISTICS", "CONNECT
 HEURISTICS = ("euclidean", "octile", "manhattan")
 CONNECTIVITIES = (4, 8)
 ALGORITHMS = ("astar", "jps")
+_RUNNING = 1  # AStarSearch.step() state while the query is unfinished
 
 
 @dataclass
@@ -49,6 +51,9 @@ class SearchResult:
       Nodes expanded by the search.
     time_s : float
       Wall time of the search, seconds.
+    stopped : bool
+      True when ``should_stop`` ended the search before it finished (then
+      ``found`` is False and nothing is proven about the query).
     """
 
     found: bool
@@ -58,6 +63,7 @@ class SearchResult:
     expansions: int
     time_s: float
     options: dict = field(default_factory=dict)
+    stopped: bool = False
 
     @property
     def length(self) -> float:
@@ -83,6 +89,8 @@ def astar(
     corner_cutting: bool = False,
     cells: bool = False,
     algorithm: str = "astar",
+    should_stop: Callable[[], bool] | None = None,
+    chunk: int = 50_000,
 ) -> SearchResult:
     """
     A* between two points (or cells) of an occupancy grid.
@@ -110,6 +118,12 @@ def astar(
       without corner cutting; it returns a path of the same optimal cost (the
       cells may differ among equally short paths), and ``expansions`` counts
       expanded jump points.
+    should_stop : callable, optional
+      Polled every ``chunk`` expansions (e.g. an OMPL
+      ``PlannerTerminationCondition``); when it returns True the search ends
+      with ``stopped=True``.
+    chunk : int
+      Expansions between polls of ``should_stop``, >= 1.
 
     Returns
     -------
@@ -140,23 +154,43 @@ def astar(
         s_cell, g_cell = grid.world_to_cell(s_pt), grid.world_to_cell(g_pt)
     t0 = time.perf_counter()
     ends = (int(s_cell[0]), int(s_cell[1]), int(g_cell[0]), int(g_cell[1]))
-    if algorithm == "jps":
-        raw, expansions, cost = _searcher(grid).search_jps(*ends, HEURISTICS.index(heuristic))
+    h_index = HEURISTICS.index(heuristic)
+    searcher = _searcher(grid)
+    stopped = False
+    if should_stop is None:
+        if algorithm == "jps":
+            raw, expansions, cost = searcher.search_jps(*ends, h_index)
+        else:
+            raw, expansions, cost = searcher.search(*ends, connectivity, h_index, bool(corner_cutting), 1.0)
     else:
-        raw, expansions, cost = _searcher(grid).search(
-            *ends, connectivity, HEURISTICS.index(heuristic), bool(corner_cutting), 1.0
-        )
+        if int(chunk) < 1:
+            raise InputError(f"`chunk` must be >= 1, got {chunk!r}")
+        searcher.begin(*ends, connectivity, h_index, bool(corner_cutting), 1.0, ALGORITHMS.index(algorithm))
+        while searcher.step(int(chunk)) == _RUNNING:
+            if should_stop():
+                stopped = True
+                break
+        raw, expansions, cost = searcher.result()
     elapsed = time.perf_counter() - t0
     opts = dict(connectivity=connectivity, heuristic=heuristic, corner_cutting=corner_cutting,
                 algorithm=algorithm)
     if raw is None:
         empty = np.zeros((0, 2))
-        return SearchResult(False, empty.astype(np.int64), empty, math.inf, int(expansions), elapsed, opts)
+        return SearchResult(False, empty.astype(np.int64), empty, math.inf, int(expansions), elapsed, opts,
+                            stopped)
     cell_path = np.asarray(raw, dtype=np.int64)
     path = grid.cell_to_world(cell_path)
-    path[0], path[-1] = s_pt, g_pt
     if len(path) == 1:  # start and goal in one cell
         path = np.array([s_pt, g_pt])
+    elif corner_cutting:
+        # a corner-cutting move from an off-centre point can clip the cut corner: go
+        # through the cell centre there (a segment inside one free cell is free)
+        los = GridSegmentChecker(grid)
+        head = [s_pt] + ([path[0]] if not los(s_pt, path[1]) else [])
+        tail = ([path[-1]] if not los(path[-2], g_pt) else []) + [g_pt]
+        path = np.vstack([np.array(head), path[1:-1], np.array(tail)])
+    else:
+        path[0], path[-1] = s_pt, g_pt
     return SearchResult(True, cell_path, path, float(cost), int(expansions), elapsed, opts)
 
 
@@ -219,9 +253,11 @@ class GridSegmentChecker:
         """Compiled version of the paper's one-way pruning; returns the kept indices."""
         u = np.ascontiguousarray(self.grid.world_to_grid_units(points), dtype=np.float64)
         try:
-            return np.asarray(_core.prune(self.grid.occupied_u8, u), dtype=np.int64)
+            kept, checks = _core.prune(self.grid.occupied_u8, u)
         except RuntimeError as exc:
             raise InputError(f"path is not collision-free: {exc}") from None
+        self.checks += int(checks)
+        return np.asarray(kept, dtype=np.int64)
 
     def clearance(self, points: ArrayLike, max_dist: float = math.inf, border: bool = False) -> NDArray:
         """

@@ -90,7 +90,11 @@ def format_summary(record: dict, grid) -> str:
         lines.append(f"{name:<10} {st['length']:11.3f} {st['inflection_points']:6d} {turning} {st['time_s'] * 1e3:10.2f}")
     red = record.get("reduction")
     if red:
+        def change(pct):
+            return "n/a" if pct is None else f"{-pct:+.1f} %"
+
         lines.append(
-            f"improved vs A*: length -{red['length_pct']:.1f} %, inflection points -{red['inflection_points_pct']:.1f} %"
+            f"improved vs A*: length {change(red.get('length_pct'))}, "
+            f"inflection points {change(red.get('inflection_points_pct'))}"
         )
     return "\n".join(lines)

@@ -1,0 +1,201 @@
+"""
+cli/reproduce.py
+----------------
+
+``ompl-improved-astar reproduce``: the paper's experiment (its Table 1 and
+figures 4-6) on the bundled 40x40 map, or on any map you give it.
+
+It plans with the 8-connected and the 4-connected A*, improves both paths
+(bisection + two-way pruning) and smooths them (cubic B-spline), prints a
+Table-1-style comparison beside the paper's numbers, and writes
+``fig4_astar.png``, ``fig5_improved.png`` and ``fig6_smoothed.png`` (8-connected
+run) and the same with a ``4conn_`` prefix into ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError, MapFileNotFoundError
+from ..grid import OccupancyGrid, load_map
+from ..pipeline import plan
+from ..simplify import PRUNING_MODES
+
+log = logging.getLogger(__name__)
+
+#: the paper's Table 1 (J. Phys.: Conf. Ser. 1848 (2021) 012013), as printed
+PAPER = {
+    "astar": {"length": 63.038, "inflection_points": 9},
+    "improved": {"length": 53.616, "inflection_points": 3},
+    "reduction": {"length_pct": 15.8, "inflection_points_pct": 66.7},
+}
+BUNDLED_MAP = "paper40.map"
+#: start and goal used on the bundled map (cell centres near opposite corners)
+BUNDLED_QUERY = ((1.5, 1.5), (38.5, 38.5))
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    p = subparsers.add_parser(
+        "reproduce",
+        help="reproduce the paper's Table 1 and figures 4-6",
+        description="Run A* (8- and 4-connected) -> improved A* -> B-spline on the paper-style map, "
+        "print a Table-1-style comparison with the paper's numbers and write fig4/fig5/fig6 PNGs.",
+    )
+    p.add_argument("--map", default=None,
+                   help=f"map file (.map, .yaml, .png); default: the bundled maps/{BUNDLED_MAP}")
+    p.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"),
+                   help="start point in metres (default: bundled map (1.5, 1.5); other maps: the free "
+                   "cell nearest the lower-left corner)")
+    p.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"),
+                   help="goal point in metres (default: bundled map (38.5, 38.5); other maps: the free "
+                   "cell nearest the upper-right corner)")
+    p.add_argument("--out", default="reproduce_out", help="folder for the PNG figures (created; default %(default)s)")
+    p.add_argument("--pruning", choices=PRUNING_MODES, default="paper",
+                   help="two-way pruning: the paper's single round (default) or repeat until no gain")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    p.set_defaults(run=run)
+    return p
+
+
+def bundled_map_path(name: str = BUNDLED_MAP) -> Path:
+    """
+    Locate a bundled map: ``./maps/<name>``, then the source tree's ``maps/``
+    (editable installs), then package data ``ompl_improved_astar/maps/``.
+    """
+    candidates = [Path.cwd() / "maps" / name, Path(__file__).resolve().parents[3] / "maps" / name]
+    try:
+        candidates.append(Path(str(resources.files("ompl_improved_astar") / "maps" / name)))
+    except (ModuleNotFoundError, TypeError):  # pragma: no cover
+        pass
+    for c in candidates:
+        if c.is_file():
+            return c
+    raise MapFileNotFoundError(
+        f"bundled map {name!r} not found (looked in: {', '.join(str(c) for c in candidates)}); pass --map"
+    )
+
+
+def _resolve_map(arg: str | None) -> Path:
+    if arg is None:
+        return bundled_map_path()
+    p = Path(arg)
+    if p.is_file() or p.is_absolute():
+        return p
+    # "maps/paper40.map" from outside the project root: try the bundled locations
+    if p.parent.name == "maps" or p.parent == Path("."):
+        try:
+            return bundled_map_path(p.name)
+        except MapFileNotFoundError:
+            pass
+    return p  # load_map reports it missing
+
+
+def _corner_cells(grid: OccupancyGrid) -> tuple[np.ndarray, np.ndarray]:
+    free = np.argwhere(~grid.occupied)  # (row, col)
+    if len(free) < 2:
+        raise InputError(f"map {grid.name!r} has fewer than two free cells")
+    lo = free[np.argmin(free[:, 0] + free[:, 1])]
+    hi = free[np.argmax(free[:, 0] + free[:, 1])]
+    return grid.cell_to_world([lo[1], lo[0]]), grid.cell_to_world([hi[1], hi[0]])
+
+
+def _fmt(v, spec=".3f", suffix=""):
+    return "-" if v is None else f"{v:{spec}}{suffix}"
+
+
+def table(runs: dict, grid_name: str, start, goal) -> str:
+    """The Table-1-style text (runs: connectivity -> PlanResult)."""
+    head = ("algorithm", "path length (m)", "inflection points", "length reduction", "inflection reduction",
+            "smoothness (1/m)", "max curvature (1/m)")
+    rows = [
+        ("paper: A*", _fmt(PAPER["astar"]["length"]), str(PAPER["astar"]["inflection_points"]), "", "", "", ""),
+        ("paper: improved A*", _fmt(PAPER["improved"]["length"]), str(PAPER["improved"]["inflection_points"]),
+         _fmt(PAPER["reduction"]["length_pct"], ".1f", " %"), _fmt(PAPER["reduction"]["inflection_points_pct"], ".1f", " %"),
+         "", ""),
+    ]
+
+    def curv(m):
+        return _fmt(m["smoothness"], ".2f"), _fmt(m["max_curvature"], ".2f")
+
+    for conn, r in runs.items():
+        if not r.found:
+            rows.append((f"A*, {conn}-connected", "no path", "", "", "", "", ""))
+            continue
+        a, i = r.stages["astar"].metrics, r.stages["improved"].metrics
+        rows.append((f"A*, {conn}-connected", _fmt(a["length"]), str(a["inflection_points"]), "", "", *curv(a)))
+        rows.append((f"improved A* (from {conn}-conn.)", _fmt(i["length"]), str(i["inflection_points"]),
+                     _fmt(r.reduction["length_pct"], ".1f", " %"), _fmt(r.reduction["inflection_points_pct"], ".1f", " %"),
+                     *curv(i)))
+        if "smoothed" in r.stages:
+            s = r.stages["smoothed"]
+            label = f"B-spline smoothed ({conn}-conn.)" + (" [polyline fallback]" if s.extras["fallback"] else "")
+            rows.append((label, _fmt(s.metrics["length"]), str(s.metrics["inflection_points"]),
+                         _fmt(r.reduction.get("smoothed_length_pct"), ".1f", " %"), "", *curv(s.metrics)))
+    widths = [max(len(h), *(len(row[c]) for row in rows)) for c, h in enumerate(head)]
+    lines = [
+        f"Table 1 reproduced on {grid_name}: start ({start[0]:g}, {start[1]:g}) -> goal ({goal[0]:g}, {goal[1]:g})",
+        "",
+        "  ".join(h.ljust(widths[0]) if c == 0 else h.rjust(widths[c]) for c, h in enumerate(head)),
+        "  ".join("-" * w for w in widths),
+    ]
+    for row in rows:
+        lines.append("  ".join(v.ljust(widths[0]) if c == 0 else v.rjust(widths[c]) for c, v in enumerate(row)))
+    pa, pi = PAPER["astar"]["length"], PAPER["improved"]["length"]
+    lines += [
+        "",
+        "Reduction = (A* - improved) / A*. Smoothness = discrete integral of curvature^2 over arc length and",
+        "max curvature, both on the path resampled at the B-spline spacing (a polyline's corners count as",
+        "their turn spread over one spacing); B-spline turns = runs of same-direction curvature.",
+        "The paper's map is not published; ours is a 40x40 map in the spirit of its figures.",
+        f"The paper prints 15.8 %; its two lengths give {100 * (pa - pi) / pa:.1f} %.",
+        "Against an optimal 8-connected A* the possible length gain is small (an octile path is at most",
+        "8.2 % longer than the straight line); against a 4-connected A* it is large.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def run(args: argparse.Namespace) -> int:
+    path = _resolve_map(args.map)
+    grid = load_map(path)
+    bundled = args.map is None or path.name == BUNDLED_MAP
+    if bundled:
+        d_start, d_goal = (np.array(v) for v in BUNDLED_QUERY)
+    else:
+        d_start, d_goal = _corner_cells(grid)
+    start = np.array(args.start, dtype=float) if args.start is not None else d_start
+    goal = np.array(args.goal, dtype=float) if args.goal is not None else d_goal
+    runs = {}
+    for conn in (8, 4):
+        runs[conn] = plan(grid, start, goal, connectivity=conn, pruning=args.pruning)
+    figures = {}
+    if not args.no_figures and runs[8].found:
+        from ..plot import plot_paper_figures
+
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        figures.update({k: str(v) for k, v in plot_paper_figures(grid, runs[8], out).items()})
+        if runs[4].found:
+            figures.update({f"4conn_{k}": str(v) for k, v in plot_paper_figures(grid, runs[4], out, prefix="4conn_").items()})
+    if args.json:
+        doc = {
+            "map": str(path),
+            "start": start.tolist(),
+            "goal": goal.tolist(),
+            "paper": PAPER,
+            "runs": {f"{c}-connected": r.to_dict() for c, r in runs.items()},
+            "figures": figures,
+        }
+        sys.stdout.write(json.dumps(doc, allow_nan=False) + "\n")
+    else:
+        sys.stdout.write(table(runs, grid.name or str(path), start, goal))
+        for v in figures.values():
+            sys.stdout.write(f"wrote {v}\n")
+    return 0 if runs[8].found else 1

@@ -1,0 +1,381 @@
+"""
+metrics.py
+----------
+
+Path quality measures on ``(n, 2)`` world paths (metres): length, inflection
+(turning) points, total turning angle, curvature-based smoothness, maximum
+curvature and minimum clearance. NumPy layer: no OMPL import.
+
+Definitions (shared by every function here)
+-------------------------------------------
+*Reduced vertices.* Consecutive duplicate points are dropped, then interior
+vertices whose heading change is at most ``tol_deg`` are dropped greedily (the
+heading is measured from the last *kept* vertex, so a gently curving run of
+nearly collinear points still accumulates its turn). What is left are the
+vertices where the path really turns.
+
+*Inflection point* (the paper's "turning point", not the calculus notion):
+
+* polyline (``curve=False``, the A* and improved paths): every reduced
+  interior vertex, i.e. every vertex where the heading changes by more than
+  ``tol_deg``. Collinear and duplicate points do not count, so bisecting a
+  path does not change its count.
+* sampled curve (``curve=True``, the B-spline): every sample of a smooth
+  curve turns a little, so counting vertices would just count samples.
+  A turning point of a curve is a *turn*: a maximal run of consecutive
+  samples that all turn the same way (left or right) with a curvature above
+  ``min_curvature`` (1e-3 1/m, a 1 km radius). A straight stretch or a change
+  of turning direction ends a turn. The count does not depend on the
+  sampling density.
+
+*Turning angle*: the sum of absolute heading changes over the reduced
+vertices, radians.
+
+*Smoothness*: the discrete bending energy ``sum_i theta_i**2 / lbar_i``
+(1/metre) over the interior vertices, with ``theta_i`` the heading change at
+vertex i and ``lbar_i`` the mean length of its two adjacent segments, computed
+on the reduced vertices *resampled* so that no segment is longer than
+``spacing`` (each segment is split into equal parts; vertices are kept).
+
+* For a smooth curve sampled at ``spacing`` or finer this converges to
+  ``integral kappa**2 ds``: it does not depend on how densely (or how evenly)
+  the curve was sampled.
+* A polyline's true ``integral kappa**2 ds`` is infinite (its corners have
+  infinite curvature). On the resampling each corner counts as its turn
+  spread over about one ``spacing``, ``~ theta**2 / spacing``, so a polyline
+  scores ``sum theta_i**2 / spacing``: many or sharp corners cost more, and
+  collinear points (bisection) change nothing. Compare paths at the same
+  ``spacing`` (the pipeline uses its B-spline sample spacing for every stage).
+* ``spacing=None`` uses the reduced vertices as they are.
+
+Lower is smoother; 0 for a straight path.
+
+*Maximum curvature*: ``max_i theta_i / lbar_i`` (1/metre) on the same
+resampling (the curvature of a dense curve; for a polyline ~ the largest
+corner angle / ``spacing``). 0 for a straight path.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+
+from .errors import InputError
+from .typed import ArrayLike, NDArray
+
+__all__ = [
+    "as_path",
+    "path_length",
+    "reduced_vertices",
+    "inflection_points",
+    "turning_angle",
+    "smoothness",
+    "max_curvature",
+    "min_clearance",
+    "path_metrics",
+    "METRIC_KEYS",
+]
+
+log = logging.getLogger(__name__)
+
+#: keys of :func:`path_metrics` (``min_clearance`` only with a clearance-capable checker)
+METRIC_KEYS = ("length", "inflection_points", "turning_angle", "smoothness", "max_curvature", "min_clearance")
+
+#: default heading-change tolerance, degrees: below it a vertex counts as collinear
+DEFAULT_TOL_DEG = 1e-3
+#: default curvature below which a curve sample goes straight on, 1/metre (radius 1 km)
+DEFAULT_MIN_CURVATURE = 1e-3
+
+
+def as_path(points: ArrayLike, name: str = "points", min_points: int = 2) -> NDArray[np.float64]:
+    """
+    Validate a path and return it as a C-contiguous ``(n, 2) float64`` array.
+
+    Raises
+    ------
+    InputError
+      Not an ``(n, 2)`` array of numbers, fewer than ``min_points`` points, or
+      NaN / infinite coordinates. The message names ``name``.
+    """
+    try:
+        p = np.asarray(points, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"`{name}` must be an (n, 2) array of numbers ({exc})") from None
+    if p.ndim == 1 and p.size == 0:
+        p = p.reshape(0, 2)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise InputError(f"`{name}` must have shape (n, 2), got shape {p.shape}")
+    if len(p) < min_points:
+        raise InputError(f"`{name}` must have at least {min_points} points, got {len(p)}")
+    bad = ~np.isfinite(p).all(axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise InputError(f"`{name}` has a non-finite coordinate at index {i}: {p[i].tolist()!r}")
+    return np.ascontiguousarray(p)
+
+
+def _check_tol(tol_deg: float) -> float:
+    try:
+        t = float(tol_deg)
+    except (TypeError, ValueError):
+        raise InputError(f"`tol_deg` must be a number, got {tol_deg!r}") from None
+    if not math.isfinite(t) or t < 0.0:
+        raise InputError(f"`tol_deg` must be a finite number >= 0, got {tol_deg!r}")
+    return t
+
+
+def path_length(points: ArrayLike) -> float:
+    """
+    Euclidean length of a polyline.
+
+    Parameters
+    ----------
+    points : (n, 2) float, metres
+      n >= 1 (a single point has length 0).
+
+    Returns
+    -------
+    float, metres
+    """
+    p = as_path(points, min_points=1)
+    return float(np.sum(np.hypot(*np.diff(p, axis=0).T)))
+
+
+def _dedup(p: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Drop points closer than 1e-9 (relative to the path's extent) to the previous kept one;
+    the last point is kept (the one before it goes instead)."""
+    if len(p) < 2:
+        return p
+    eps = 1e-9 * max(1.0, float(np.max(np.ptp(p, axis=0))))
+    step = np.hypot(*np.diff(p, axis=0).T)
+    if np.all(step > eps):
+        return p
+    kept = [0]
+    for i in range(1, len(p)):
+        if math.hypot(*(p[i] - p[kept[-1]])) > eps:
+            kept.append(i)
+    if kept[-1] != len(p) - 1:  # the end is within eps of the last kept point: keep the end instead
+        if len(kept) > 1:
+            kept[-1] = len(p) - 1
+        else:
+            kept.append(len(p) - 1)
+    return p[kept]
+
+
+def _reduce(p: NDArray[np.float64], tol_rad: float) -> NDArray[np.float64]:
+    """Drop (near-)duplicates and, greedily, vertices turning by at most tol_rad."""
+    p = _dedup(p)
+    if len(p) < 3:
+        return p
+    seg = np.diff(p, axis=0)
+    heading = np.arctan2(seg[:, 1], seg[:, 0])
+    dtheta = np.angle(np.exp(1j * np.diff(heading)))  # wrapped to (-pi, pi]
+    if np.all(np.abs(dtheta) > tol_rad):
+        return p
+    # heading measured from the last kept vertex, so slow turns accumulate
+    kept = [p[0]]
+    for i in range(1, len(p) - 1):
+        a, b, c = kept[-1], p[i], p[i + 1]
+        h1 = math.atan2(b[1] - a[1], b[0] - a[0])
+        h2 = math.atan2(c[1] - b[1], c[0] - b[0])
+        if abs(math.remainder(h2 - h1, 2.0 * math.pi)) > tol_rad:
+            kept.append(b)
+    kept.append(p[-1])
+    return np.array(kept)
+
+
+def _densify(p: NDArray[np.float64], spacing: float) -> NDArray[np.float64]:
+    """Split every segment longer than spacing into equal parts (vertices kept)."""
+    seg = np.diff(p, axis=0)
+    lens = np.hypot(seg[:, 0], seg[:, 1])
+    parts = np.maximum(1, np.ceil(lens / spacing - 1e-6).astype(np.int64))
+    if np.all(parts == 1):
+        return p
+    if int(parts.sum()) > 50_000_000:
+        raise InputError(f"`spacing` {spacing!r} is too small for a path of {lens.sum():.4g} m")
+    idx = np.repeat(np.arange(len(seg)), parts)
+    frac = np.arange(len(idx)) - np.repeat(np.cumsum(parts) - parts, parts)
+    t = (frac / np.repeat(parts, parts))[:, None]
+    return np.vstack([p[idx] + t * seg[idx], p[-1:]])
+
+
+def _turns(p: NDArray[np.float64], tol_rad: float, spacing: float | None = None):
+    """Signed heading changes (rad) at the interior vertices of the reduced (and resampled)
+    path, and the mean lengths of their adjacent segments."""
+    q = _reduce(p, tol_rad)
+    if spacing is not None and len(q) >= 3:
+        q = _densify(q, spacing)
+    if len(q) < 3:
+        return np.zeros(0), np.zeros(0)
+    seg = np.diff(q, axis=0)
+    heading = np.arctan2(seg[:, 1], seg[:, 0])
+    dtheta = np.angle(np.exp(1j * np.diff(heading)))
+    lens = np.hypot(seg[:, 0], seg[:, 1])
+    return dtheta, 0.5 * (lens[:-1] + lens[1:])
+
+
+def _check_spacing(spacing) -> float | None:
+    if spacing is None:
+        return None
+    try:
+        s = float(spacing)
+    except (TypeError, ValueError):
+        raise InputError(f"`spacing` must be a number > 0 (metres) or None, got {spacing!r}") from None
+    if not math.isfinite(s) or s <= 0.0:
+        raise InputError(f"`spacing` must be a finite number > 0 (metres) or None, got {spacing!r}")
+    return s
+
+
+def reduced_vertices(points: ArrayLike, tol_deg: float = DEFAULT_TOL_DEG) -> int:
+    """Number of interior vertices left after dropping duplicates and collinear points."""
+    p = as_path(points, min_points=1)
+    return int(len(_turns(p, math.radians(_check_tol(tol_deg)))[0]))
+
+
+def inflection_points(
+    points: ArrayLike,
+    tol_deg: float = DEFAULT_TOL_DEG,
+    *,
+    curve: bool = False,
+    min_curvature: float = DEFAULT_MIN_CURVATURE,
+) -> int:
+    """
+    Number of inflection (turning) points of a path.
+
+    Parameters
+    ----------
+    points : (n, 2) float, metres
+    tol_deg : float, degrees
+      Polylines: heading changes up to this are "straight on" (collinear);
+      default 1e-3.
+    curve : bool
+      False: count turning vertices of a polyline. True: the points sample a
+      smooth curve; count turns (maximal runs of samples turning the same
+      way), see the module docstring.
+    min_curvature : float, 1/metre
+      Curves: a sample whose discrete curvature (heading change / mean
+      adjacent chord) is at most this goes straight on (default 1e-3, a radius
+      of 1 km). A curvature threshold, unlike an angle, does not depend on the
+      sampling density.
+
+    Returns
+    -------
+    int
+    """
+    p = as_path(points, min_points=1)
+    tol = math.radians(_check_tol(tol_deg))
+    if not curve:
+        return int(len(_turns(p, tol)[0]))
+    try:
+        kmin = float(min_curvature)
+    except (TypeError, ValueError):
+        raise InputError(f"`min_curvature` must be a number >= 0 (1/m), got {min_curvature!r}") from None
+    if not math.isfinite(kmin) or kmin < 0.0:
+        raise InputError(f"`min_curvature` must be a finite number >= 0 (1/m), got {min_curvature!r}")
+    p = _dedup(p)
+    if len(p) < 3:
+        return 0
+    seg = np.diff(p, axis=0)
+    heading = np.arctan2(seg[:, 1], seg[:, 0])
+    d = np.angle(np.exp(1j * np.diff(heading)))
+    lens = np.hypot(seg[:, 0], seg[:, 1])
+    kappa = d / (0.5 * (lens[:-1] + lens[1:]))
+    sign = np.where(kappa > kmin, 1, np.where(kappa < -kmin, -1, 0))
+    starts = (sign != 0) & np.concatenate([[True], sign[1:] != sign[:-1]])
+    return int(np.count_nonzero(starts))
+
+
+def turning_angle(points: ArrayLike, tol_deg: float = DEFAULT_TOL_DEG) -> float:
+    """Total absolute heading change along the path, radians."""
+    p = as_path(points, min_points=1)
+    d, _ = _turns(p, math.radians(_check_tol(tol_deg)))
+    return float(np.sum(np.abs(d)))
+
+
+def smoothness(points: ArrayLike, spacing: float | None = None, tol_deg: float = DEFAULT_TOL_DEG) -> float:
+    """
+    Discrete bending energy ``sum theta**2 / lbar`` (1/metre), ~ the integral
+    of curvature squared over arc length, on the path resampled at ``spacing``
+    metres; see the module docstring. Lower is smoother; 0 for a straight path.
+    """
+    p = as_path(points, min_points=1)
+    d, lbar = _turns(p, math.radians(_check_tol(tol_deg)), _check_spacing(spacing))
+    return float(np.sum(d * d / lbar)) if len(d) else 0.0
+
+
+def max_curvature(points: ArrayLike, spacing: float | None = None, tol_deg: float = DEFAULT_TOL_DEG) -> float:
+    """Largest discrete curvature ``theta / lbar`` (1/metre) on the resampled path; 0 if straight."""
+    p = as_path(points, min_points=1)
+    d, lbar = _turns(p, math.radians(_check_tol(tol_deg)), _check_spacing(spacing))
+    return float(np.max(np.abs(d) / lbar)) if len(d) else 0.0
+
+
+def min_clearance(points: ArrayLike, checker) -> float | None:
+    """
+    Smallest distance (metres) from the path to an obstacle.
+
+    Uses ``checker.clearance(points, max_dist=...)`` (per-segment exact
+    clearance, e.g. :meth:`GridSegmentChecker.clearance`) with a growing cap
+    (1, 4, 16, ... metres) so that long segments far from obstacles stay cheap;
+    the result is exact. Returns None when the checker has no ``clearance``.
+    A value of 0 means the path touches an obstacle (which the exact grid
+    check allows), not that it collides.
+    """
+    p = as_path(points, min_points=1)
+    fn = getattr(checker, "clearance", None)
+    if fn is None:
+        return None
+    from .search import GridSegmentChecker
+
+    grid = checker.grid if isinstance(checker, GridSegmentChecker) else None
+    if grid is None:
+        c = np.asarray(fn(p), dtype=np.float64)
+        return float(np.min(c)) if c.size else None
+    res = float(grid.resolution)
+    diag = res * math.hypot(grid.rows, grid.cols)
+    cap = res
+    while True:
+        c = np.asarray(fn(p, max_dist=cap), dtype=np.float64)
+        if not c.size:
+            return None
+        m = float(np.min(c))
+        if m < cap or cap > 2.0 * diag:
+            return m
+        cap *= 4.0
+
+
+def path_metrics(
+    points: ArrayLike,
+    checker=None,
+    *,
+    curve: bool = False,
+    spacing: float | None = None,
+    tol_deg: float = DEFAULT_TOL_DEG,
+) -> dict:
+    """
+    All metrics of one path as a dict.
+
+    Keys: ``length`` (m), ``inflection_points`` (int), ``turning_angle``
+    (rad), ``smoothness`` (1/m), ``max_curvature`` (1/m), and
+    ``min_clearance`` (m) only when ``checker`` has a ``clearance`` method.
+    ``curve`` selects how inflection points are counted (see
+    :func:`inflection_points`); ``spacing`` (metres) is the resampling of
+    :func:`smoothness` and :func:`max_curvature`.
+    """
+    p = as_path(points, min_points=1)
+    tol = math.radians(_check_tol(tol_deg))
+    spacing = _check_spacing(spacing)
+    d, _ = _turns(p, tol)
+    b, lbar = _turns(p, tol, spacing) if spacing is not None else _turns(p, tol)
+    out = {
+        "length": path_length(p),
+        "inflection_points": inflection_points(p, tol_deg, curve=True) if curve else int(len(d)),
+        "turning_angle": float(np.sum(np.abs(d))),
+        "smoothness": float(np.sum(b * b / lbar)) if len(b) else 0.0,
+        "max_curvature": float(np.max(np.abs(b) / lbar)) if len(b) else 0.0,
+    }
+    if checker is not None and getattr(checker, "clearance", None) is not None:
+        out["min_clearance"] = min_clearance(p, checker)
+    return out

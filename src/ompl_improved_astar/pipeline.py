@@ -1,0 +1,302 @@
+"""
+pipeline.py
+-----------
+
+The whole improved A* as one call: grid A* -> two-way pruning (bisection +
+pruning, the paper's section 2.2) -> collision-free cubic B-spline (section
+2.3), with the metrics of every stage and the reduction rates of the paper's
+Table 1. NumPy layer.
+
+>>> import numpy as np
+>>> from ompl_improved_astar import OccupancyGrid
+>>> from ompl_improved_astar.pipeline import plan
+>>> occ = np.zeros((10, 10), bool); occ[3:7, 3:7] = True
+>>> r = plan(OccupancyGrid(occ), (0.5, 0.5), (9.5, 9.5))
+>>> r.found, list(r.stages)
+(True, ['astar', 'improved', 'smoothed'])
+>>> r.stages["improved"].metrics["length"] <= r.stages["astar"].metrics["length"]
+True
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import InputError
+from .grid import OccupancyGrid
+from .metrics import path_metrics
+from .search import GridSegmentChecker, astar
+from .simplify import DEFAULT_BISECTION_FACTOR, DEFAULT_MAX_ROUNDS, PRUNING_MODES, prune_two_way
+from .smoothing import segments_free, smooth
+from .typed import ArrayLike, NDArray
+
+__all__ = ["Stage", "PlanResult", "plan", "plan_cells", "reduction_pct", "DEFAULT_SPACING_CELLS"]
+
+log = logging.getLogger(__name__)
+
+#: default B-spline sample spacing, in cells (times grid.resolution gives metres)
+DEFAULT_SPACING_CELLS = 0.25
+
+
+@dataclass
+class Stage:
+    """
+    One stage of the pipeline.
+
+    Attributes
+    ----------
+    name : str
+      ``"astar"``, ``"improved"`` or ``"smoothed"``.
+    points : (n, 2) float, metres
+      The path, start first (empty when no path was found).
+    time_s : float
+      Wall time of this stage alone, seconds.
+    metrics : dict
+      :func:`~ompl_improved_astar.metrics.path_metrics` of ``points`` (None
+      values when there is no path).
+    extras : dict
+      Stage-specific facts (A*: ``expansions``, ``cost``; improved:
+      ``rounds``, ``checks`` (segment checks the checker counted; the
+      compiled prune fast path of ``GridSegmentChecker`` does not count its
+      own); smoothed: ``fallback``, ``repairs``, ``sharp_corners``,
+      ``message``; all: ``collision_free`` (the checker's verdict on every
+      segment), ``points`` (vertex count)).
+    """
+
+    name: str
+    points: NDArray[np.float64]
+    time_s: float
+    metrics: dict
+    extras: dict = field(default_factory=dict)
+
+    def to_dict(self, include_path: bool = True) -> dict:
+        d = {}
+        if include_path:
+            d["path"] = np.asarray(self.points).tolist()
+        d.update(self.metrics)
+        d["time_s"] = self.time_s
+        d.update(self.extras)
+        return d
+
+
+@dataclass
+class PlanResult:
+    """
+    The outcome of :func:`plan`.
+
+    Attributes
+    ----------
+    found : bool
+      False when A* found no path (then only the ``"astar"`` stage exists).
+    start, goal : (2,) float, metres
+      The query points the paths start and end at.
+    stages : dict[str, Stage]
+      Ordered ``astar``, ``improved``, ``smoothed`` (the last only with
+      smoothing on).
+    reduction : dict
+      Reduction rates (percent, positive = better than A*), as the paper's
+      Table 1: ``length_pct``, ``inflection_points_pct`` (improved vs A*) and
+      ``smoothed_length_pct`` (smoothed vs A*). None where undefined.
+    map : str or None
+      The grid's name.
+    options : dict
+      The options used.
+    """
+
+    found: bool
+    start: NDArray[np.float64]
+    goal: NDArray[np.float64]
+    stages: dict
+    reduction: dict
+    map: str | None = None
+    options: dict = field(default_factory=dict)
+
+    @property
+    def path(self) -> NDArray[np.float64]:
+        """The final path: the smoothed curve if there is one, else the improved path, else A*'s."""
+        for name in ("smoothed", "improved", "astar"):
+            if name in self.stages:
+                return self.stages[name].points
+        return np.zeros((0, 2))
+
+    def to_dict(self, include_paths: bool = True) -> dict:
+        """The JSON object the CLI prints (plain Python types)."""
+        d = {
+            "found": self.found,
+            "map": self.map,
+            "start": [float(v) for v in self.start],
+            "goal": [float(v) for v in self.goal],
+        }
+        for name, st in self.stages.items():
+            d[name] = st.to_dict(include_paths)
+        if self.found:
+            d["reduction"] = dict(self.reduction)
+        d["options"] = dict(self.options)
+        return d
+
+
+def reduction_pct(before: float | None, after: float | None) -> float | None:
+    """``100 (before - after) / before``; 0 when both are 0, None when undefined."""
+    if before is None or after is None:
+        return None
+    if before == 0:
+        return 0.0 if after == 0 else None
+    pct = 100.0 * (before - after) / before
+    return 0.0 if abs(pct) < 1e-9 else pct  # float noise of equal lengths
+
+
+def _stage(name, points, time_s, checker, extras, spacing, curve=False) -> Stage:
+    m = path_metrics(points, checker, curve=curve, spacing=spacing)
+    if "min_clearance" not in m:
+        m["min_clearance"] = None
+    extras = dict(extras)
+    extras["points"] = int(len(points))
+    extras["collision_free"] = bool(segments_free(points, checker).all()) if len(points) > 1 else True
+    return Stage(name, points, float(time_s), m, extras)
+
+
+def plan(
+    grid: OccupancyGrid,
+    start: ArrayLike,
+    goal: ArrayLike,
+    *,
+    cells: bool = False,
+    connectivity: int = 8,
+    heuristic: str = "euclidean",
+    corner_cutting: bool = False,
+    bisection_factor: int = DEFAULT_BISECTION_FACTOR,
+    pruning: str = "paper",
+    max_rounds: int = DEFAULT_MAX_ROUNDS,
+    smoothing: bool = True,
+    spacing: float | None = None,
+    checker=None,
+) -> PlanResult:
+    """
+    Plan with the improved A*: A* -> two-way pruning -> B-spline.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+      The already inflated grid (inflate it yourself for a robot radius).
+    start, goal : (2,) float, metres; or (col, row) ints with ``cells=True``
+    cells : bool
+      Read ``start``/``goal`` as cells (the paths then run between cell centres).
+    connectivity, heuristic, corner_cutting
+      Passed to :func:`~ompl_improved_astar.search.astar`.
+    bisection_factor : int
+      k of the bisection, >= 1 (the paper: 2).
+    pruning : {"paper", "repeat"}
+      The paper's single two-way round, or rounds until the length stops improving.
+    max_rounds : int
+      Cap for ``"repeat"``.
+    smoothing : bool
+      Add the ``"smoothed"`` stage.
+    spacing : float, metres, optional
+      Sample spacing of the B-spline; default ``0.25 * grid.resolution``.
+    checker : segment checker, optional
+      Used for pruning, smoothing, the collision flags and clearance; default
+      ``GridSegmentChecker(grid)`` (exact line of sight).
+
+    Returns
+    -------
+    PlanResult
+
+    Raises
+    ------
+    QueryError
+      Bad start or goal (outside, occupied, not finite).
+    InputError
+      Bad options.
+    """
+    if pruning not in PRUNING_MODES:
+        raise InputError(f"`pruning` must be one of {', '.join(PRUNING_MODES)}, got {pruning!r}")
+    if spacing is None:
+        spacing = DEFAULT_SPACING_CELLS * grid.resolution
+    else:
+        try:
+            spacing = float(spacing)
+        except (TypeError, ValueError):
+            raise InputError(f"`spacing` must be a number > 0 (metres), got {spacing!r}") from None
+        if not math.isfinite(spacing) or spacing <= 0:
+            raise InputError(f"`spacing` must be a finite number > 0 (metres), got {spacing!r}")
+    if checker is None:
+        checker = GridSegmentChecker(grid)
+    from .simplify import _check_k
+
+    k = _check_k(bisection_factor)
+    options = dict(
+        connectivity=connectivity, heuristic=heuristic, corner_cutting=bool(corner_cutting),
+        bisection_factor=k, pruning=pruning, smoothing=bool(smoothing), spacing=spacing,
+    )
+    res = astar(grid, start, goal, connectivity=connectivity, heuristic=heuristic,
+                corner_cutting=corner_cutting, cells=cells)
+    if cells:
+        s_pt, g_pt = grid.cell_to_world(np.asarray(start)), grid.cell_to_world(np.asarray(goal))
+    else:
+        s_pt, g_pt = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
+    stages: dict[str, Stage] = {}
+    if not res.found:
+        none = {key: None for key in ("length", "inflection_points", "turning_angle", "smoothness",
+                                      "max_curvature", "min_clearance")}
+        stages["astar"] = Stage("astar", np.zeros((0, 2)), res.time_s, none,
+                                {"expansions": res.expansions, "cost": None})
+        return PlanResult(False, s_pt, g_pt, stages, {}, grid.name, options)
+
+    path = _fix_endpoints(grid, res, checker)
+    stages["astar"] = _stage("astar", path, res.time_s, checker,
+                             {"expansions": res.expansions, "cost": res.cost}, spacing)
+    checks0 = getattr(checker, "checks", 0)
+    t0 = time.perf_counter()
+    improved, rounds = prune_two_way(path, checker, k=k, mode=pruning, max_rounds=max_rounds)
+    t_imp = time.perf_counter() - t0
+    stages["improved"] = _stage("improved", improved, t_imp, checker,
+                                {"rounds": rounds, "checks": getattr(checker, "checks", 0) - checks0}, spacing)
+    if smoothing:
+        t0 = time.perf_counter()
+        sm = smooth(improved, checker, spacing)
+        t_sm = time.perf_counter() - t0
+        stages["smoothed"] = _stage("smoothed", sm.points, t_sm, checker,
+                                    {"fallback": sm.fallback, "repairs": sm.repairs,
+                                     "sharp_corners": sm.sharp_corners, "message": sm.message},
+                                    spacing, curve=not sm.fallback)
+    a, i = stages["astar"].metrics, stages["improved"].metrics
+    red = {
+        "length_pct": reduction_pct(a["length"], i["length"]),
+        "inflection_points_pct": reduction_pct(a["inflection_points"], i["inflection_points"]),
+    }
+    if "smoothed" in stages:
+        red["smoothed_length_pct"] = reduction_pct(a["length"], stages["smoothed"].metrics["length"])
+    return PlanResult(True, s_pt, g_pt, stages, red, grid.name, options)
+
+
+def _fix_endpoints(grid: OccupancyGrid, res, checker) -> NDArray[np.float64]:
+    """
+    The A* path runs from the start *point* to the next cell centre. With
+    corner cutting (or a stricter checker) that first segment can clip an
+    obstacle when the start is off its cell centre; then route it through the
+    start cell's centre (a segment inside one free cell is free). Same at the goal.
+    """
+    path = res.path
+    if len(res.cells) < 2:
+        return path
+    centres = grid.cell_to_world(res.cells[[0, -1]])
+    head = [path[0]]
+    if not np.array_equal(path[0], centres[0]) and not checker(path[0], path[1]):
+        head.append(centres[0])
+    tail = [path[-1]]
+    if not np.array_equal(path[-1], centres[1]) and not checker(path[-2], path[-1]):
+        tail.insert(0, centres[1])
+    if len(head) == 1 and len(tail) == 1:
+        return path
+    log.info("plan: routed the A* path through the start/goal cell centre (corner cutting)")
+    return np.vstack([np.array(head), path[1:-1], np.array(tail)])
+
+
+def plan_cells(grid: OccupancyGrid, start_cell: ArrayLike, goal_cell: ArrayLike, **kwargs) -> PlanResult:
+    """:func:`plan` between the centres of two (col, row) cells (Moving AI scenarios)."""
+    return plan(grid, start_cell, goal_cell, cells=True, **kwargs)

@@ -1,0 +1,306 @@
+"""
+simplify.py
+-----------
+
+The path optimisation of the improved A* (section 2.2 of the paper): node
+bisection, one-way pruning and two-way pruning. NumPy layer: paths are
+``(n, 2)`` world points (metres) and collision checking is a pluggable
+*segment checker* ``segment_free(p, q) -> bool`` (True = free).
+
+* :func:`bisect` divides every segment into ``k`` equal parts, so ``n``
+  nodes become ``(n - 1) k + 1``.
+* :func:`prune` is the paper's one-way pruning: keep the first node ``s``;
+  test ``s -> last``, ``s -> last - 1``, ... and keep the first (farthest)
+  node the segment reaches without collision; make it ``s``; repeat until the
+  last node is kept.
+* :func:`prune_two_way` is the paper's two-way optimisation: bisect, prune
+  from start to goal, bisect, prune from goal to start (the result is
+  returned in start -> goal order). ``mode="repeat"`` repeats rounds of that
+  until the length stops improving.
+
+Pruning only ever replaces a sub-path by the straight segment between two of
+its points, so (triangle inequality) it never makes a path longer.
+"""
+
+from __future__ import annotations
+
+import logging
+import numbers
+
+import numpy as np
+
+from .errors import InputError
+from .metrics import as_path, path_length
+from .typed import ArrayLike, NDArray
+
+__all__ = ["bisect", "prune", "prune_indices", "prune_two_way", "improve", "PRUNING_MODES"]
+
+log = logging.getLogger(__name__)
+
+#: two-way pruning variants: the paper's single round, or rounds until no gain
+PRUNING_MODES = ("paper", "repeat")
+
+# Defaults (one commented block, like OMPL's MagicConstants.h)
+#: k = 2 (the paper's bisection factor)
+DEFAULT_BISECTION_FACTOR = 2
+#: at most this many bisect + two-way-prune rounds in "repeat" mode
+DEFAULT_MAX_ROUNDS = 20
+#: "repeat" stops when a round shortens the path by less than this fraction
+REPEAT_REL_TOL = 1e-9
+
+
+def _check_k(k) -> int:
+    if isinstance(k, (bool, np.bool_)) or not isinstance(k, numbers.Integral):
+        raise InputError(f"`k` (bisection factor) must be an integer >= 1, got {k!r}")
+    if int(k) < 1:
+        raise InputError(f"`k` (bisection factor) must be an integer >= 1, got {k!r}")
+    return int(k)
+
+
+def bisect(points: ArrayLike, k: int = DEFAULT_BISECTION_FACTOR) -> NDArray[np.float64]:
+    """
+    Divide every segment of a polyline into ``k`` equal parts.
+
+    Parameters
+    ----------
+    points : (n, 2) float, metres
+      n >= 2, finite.
+    k : int
+      Parts per segment, >= 1 (1 returns a copy).
+
+    Returns
+    -------
+    (m, 2) float, metres
+      ``m = (n - 1) k + 1`` points; the original nodes are at indices
+      ``0, k, 2k, ...``.
+
+    Raises
+    ------
+    InputError
+      Fewer than two points, non-finite coordinates, or ``k`` not an integer >= 1.
+
+    Examples
+    --------
+    >>> bisect([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]], k=2).tolist()
+    [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [2.0, 2.0]]
+    """
+    p = as_path(points)
+    k = _check_k(k)
+    if k == 1:
+        return p.copy()
+    t = (np.arange(k, dtype=np.float64) / k)[None, :, None]  # (1, k, 1)
+    a, b = p[:-1, None, :], p[1:, None, :]
+    inner = (a + t * (b - a)).reshape(-1, 2)
+    return np.vstack([inner, p[-1:]])
+
+
+def _segment_free_fn(segment_free):
+    if not callable(segment_free):
+        raise InputError(f"`segment_free` must be a callable segment checker, got {segment_free!r}")
+    return segment_free
+
+
+#: candidates tested per ``many`` call in the batched pruning loop
+PRUNE_BATCH = 32
+
+
+def _farthest_free(p: NDArray[np.float64], s: int, segment_free, many) -> int:
+    """The paper's test order from s: n-1, n-2, ..., s+1; the first free index, or -1."""
+    n = len(p)
+    if many is None:
+        for d in range(n - 1, s, -1):
+            if segment_free(p[s], p[d]):
+                return d
+        return -1
+    # same result, tested PRUNE_BATCH candidates (in the same order) per call
+    hi = n - 1
+    while hi > s:
+        lo = max(s + 1, hi - PRUNE_BATCH + 1)
+        cand = np.arange(hi, lo - 1, -1)
+        ok = np.asarray(many(np.repeat(p[s : s + 1], len(cand), axis=0), p[cand]), dtype=bool)
+        if ok.any():
+            return int(cand[int(np.argmax(ok))])
+        hi = lo - 1
+    return -1
+
+
+def _prune_python(p: NDArray[np.float64], segment_free) -> list[int]:
+    n = len(p)
+    many = getattr(segment_free, "many", None)
+    kept = [0]
+    s = 0
+    while s < n - 1:
+        nxt = _farthest_free(p, s, segment_free, many)
+        if nxt < 0:
+            # the input itself collides here: keep its own segment (pruning adds no new collision)
+            log.warning(
+                "prune: no collision-free segment leaves point %d (%g, %g); keeping the input's segment",
+                s, p[s][0], p[s][1],
+            )
+            nxt = s + 1
+        kept.append(nxt)
+        s = nxt
+    return kept
+
+
+def prune_indices(points: ArrayLike, segment_free, reverse: bool = False) -> NDArray[np.int64]:
+    """
+    The paper's one-way pruning; returns the indices of the kept points.
+
+    Parameters
+    ----------
+    points : (n, 2) float, metres
+      The path (n >= 2); each of its segments should be collision-free.
+    segment_free : callable
+      Segment checker ``segment_free(p, q) -> bool``. If it has a ``prune``
+      method (e.g. :class:`~ompl_improved_astar.search.GridSegmentChecker`,
+      compiled), that fast path is used; it has the same semantics.
+    reverse : bool
+      Prune from the last point towards the first (the path is reversed,
+      pruned forward, and the indices mapped back).
+
+    Returns
+    -------
+    (m,) int
+      Increasing indices into ``points``, starting with 0 and ending with n - 1.
+
+    Notes
+    -----
+    If no segment leaving a kept point is free (the input path itself
+    collides there), the next input point is kept, so pruning never adds a
+    collision that was not in the input (a warning is logged).
+    """
+    p = as_path(points)
+    fn = _segment_free_fn(segment_free)
+    q = p[::-1].copy() if reverse else p
+    idx = None
+    fast = getattr(fn, "prune", None)
+    if fast is not None:
+        try:
+            idx = np.asarray(fast(q), dtype=np.int64)
+        except InputError:
+            idx = None  # the input collides somewhere: use the tolerant Python loop
+    if idx is None:
+        idx = np.asarray(_prune_python(q, fn), dtype=np.int64)
+    if reverse:
+        idx = (len(p) - 1 - idx)[::-1]
+    return idx
+
+
+def prune(points: ArrayLike, segment_free, reverse: bool = False) -> NDArray[np.float64]:
+    """
+    The paper's one-way pruning; returns the kept points in input order.
+
+    See :func:`prune_indices` for the parameters. With ``reverse=True`` the
+    pruning runs from the last point to the first, but the result is still
+    ordered like the input (first point first).
+
+    Returns
+    -------
+    (m, 2) float, metres
+    """
+    p = as_path(points)
+    return p[prune_indices(p, segment_free, reverse=reverse)]
+
+
+def _two_way_round(p: NDArray[np.float64], segment_free, k: int) -> NDArray[np.float64]:
+    p = prune(bisect(p, k), segment_free)
+    p = prune(bisect(p, k), segment_free, reverse=True)
+    return p
+
+
+def prune_two_way(
+    points: ArrayLike,
+    segment_free,
+    k: int = DEFAULT_BISECTION_FACTOR,
+    mode: str = "paper",
+    max_rounds: int = DEFAULT_MAX_ROUNDS,
+) -> tuple[NDArray[np.float64], int]:
+    """
+    The paper's two-way optimisation of a path.
+
+    ``"paper"``: bisect (k) -> prune start -> goal -> bisect (k) -> prune
+    goal -> start, exactly once. ``"repeat"``: repeat that round while it
+    shortens the path (by more than a relative 1e-9), at most
+    ``max_rounds`` rounds.
+
+    Parameters
+    ----------
+    points : (n, 2) float, metres
+      A collision-free path, start first (n >= 2).
+    segment_free : callable
+      Segment checker (see :func:`prune_indices`).
+    k : int
+      Bisection factor, >= 1 (the paper: 2).
+    mode : {"paper", "repeat"}
+    max_rounds : int
+      Cap on rounds for ``"repeat"`` (>= 1).
+
+    Returns
+    -------
+    points : (m, 2) float, metres
+      Start -> goal; never longer than the input.
+    rounds : int
+      Rounds run: 1 for ``"paper"``; for ``"repeat"`` the number of rounds
+      performed, including the last one that found no improvement (unless
+      ``max_rounds`` stopped it).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ompl_improved_astar import OccupancyGrid, GridSegmentChecker, astar
+    >>> occ = np.zeros((8, 8), bool); occ[2:6, 2:6] = True
+    >>> grid = OccupancyGrid(occ)
+    >>> path = astar(grid, (0.5, 0.5), (7.5, 7.5), connectivity=4).path
+    >>> out, rounds = prune_two_way(path, GridSegmentChecker(grid))
+    >>> len(path), len(out), rounds
+    (15, 3, 1)
+    """
+    p = as_path(points)
+    fn = _segment_free_fn(segment_free)
+    k = _check_k(k)
+    if mode not in PRUNING_MODES:
+        raise InputError(f"`mode` (pruning) must be one of {', '.join(PRUNING_MODES)}, got {mode!r}")
+    if isinstance(max_rounds, bool) or not isinstance(max_rounds, numbers.Integral) or max_rounds < 1:
+        raise InputError(f"`max_rounds` must be an integer >= 1, got {max_rounds!r}")
+    free = _chords_free(p, fn)
+    if not free.all():
+        # prune only the collision-free runs; keep the input's colliding segments as they are
+        bad = np.nonzero(~free)[0]
+        log.warning("prune_two_way: %d segment(s) of the input path collide; they are kept unchanged", len(bad))
+        cuts = np.concatenate([[0], np.repeat(bad, 2) + np.tile([0, 1], len(bad)), [len(p) - 1]])
+        pieces, rounds = [], 0
+        for a, b in zip(cuts[::2], cuts[1::2]):
+            if b > a:
+                q, r = prune_two_way(p[a : b + 1], fn, k=k, mode=mode, max_rounds=max_rounds)
+                rounds = max(rounds, r)
+            else:
+                q = p[a : a + 1]
+            pieces.append(q)
+        return np.vstack(pieces), max(rounds, 1)
+    best = _two_way_round(p, fn, k)
+    rounds = 1
+    if mode == "paper":
+        return best, rounds
+    best_len = path_length(best)
+    while rounds < max_rounds:
+        cand = _two_way_round(best, fn, k)
+        rounds += 1
+        cand_len = path_length(cand)
+        if cand_len < best_len * (1.0 - REPEAT_REL_TOL):
+            best, best_len = cand, cand_len
+        else:
+            break
+    return best, rounds
+
+
+def _chords_free(p: NDArray[np.float64], segment_free) -> NDArray[np.bool_]:
+    many = getattr(segment_free, "many", None)
+    if many is not None:
+        return np.asarray(many(p[:-1], p[1:]), dtype=bool)
+    return np.array([bool(segment_free(a, b)) for a, b in zip(p[:-1], p[1:])], dtype=bool)
+
+
+def improve(points: ArrayLike, segment_free, k: int = DEFAULT_BISECTION_FACTOR, mode: str = "paper") -> NDArray[np.float64]:
+    """:func:`prune_two_way` without the round count."""
+    return prune_two_way(points, segment_free, k=k, mode=mode)[0]

@@ -1,0 +1,328 @@
+"""
+smoothing.py
+------------
+
+Cubic uniform B-spline smoothing of a pruned path (section 2.3, eq. (8) of the
+paper), made collision-free by local repair. NumPy layer.
+
+The curve
+---------
+Control points ``Q_0 .. Q_{N-1}``; piece ``j`` (``j = 0 .. N-4``) is
+
+    C_j(t) = [t^3, t^2, t, 1] . M . [Q_j, Q_{j+1}, Q_{j+2}, Q_{j+3}]^T,  t in [0, 1]
+
+with the paper's basis matrix ``M = 1/6 [[-1, 3, -3, 1], [3, -6, 3, 0],
+[-3, 0, 3, 0], [1, 4, 1, 0]]``. The pieces join with C2 continuity.
+
+*End conditions.* The control polygon is the pruned path with its first and
+last points **tripled** (``P_0, P_0, P_0, P_1, ..., P_m, P_m, P_m``). Then
+``C_0(0) = P_0`` and ``C_last(1) = P_m`` exactly, the curve leaves the start
+along the first leg and reaches the goal along the last one (the first and
+last pieces are straight pieces of those legs). The samples at the two ends
+are set to the start and goal points bit for bit.
+
+*Sampling.* The curve is sampled at (almost) even arc-length spacing
+``spacing`` metres (the last gap may be shorter); each sample lies on the curve.
+
+Collision repair
+----------------
+A B-spline cuts the corners of its control polygon, so the sampled curve is
+checked with the segment checker (every chord between consecutive samples).
+For each piece whose chords collide, the edges of its four-point control
+window are bisected (their midpoints become new control points), which pulls
+the curve towards the collision-free control polygon there. When a colliding
+window's edges are already shorter than ``min_edge`` (a corner that touches
+an obstacle), its interior control points are tripled, which makes the curve
+pass through that corner (every piece then lies on one leg of the polygon).
+This repeats until the sampled curve is free. If it cannot succeed (the
+control polygon itself collides, checked first, or ``max_repairs`` rounds are
+used up) the input polyline is returned with ``fallback=True`` and a message.
+A colliding curve is never returned.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import InputError
+from .metrics import as_path
+from .typed import ArrayLike, NDArray
+
+__all__ = ["BSPLINE_BASIS", "SmoothResult", "bspline_points", "smooth", "segments_free"]
+
+log = logging.getLogger(__name__)
+
+#: the paper's eq. (8): cubic uniform B-spline basis matrix, rows = t^3, t^2, t, 1
+BSPLINE_BASIS = np.array(
+    [[-1.0, 3.0, -3.0, 1.0], [3.0, -6.0, 3.0, 0.0], [-3.0, 0.0, 3.0, 0.0], [1.0, 4.0, 1.0, 0.0]]
+) / 6.0
+
+# Defaults
+#: repair rounds before falling back to the polyline
+DEFAULT_MAX_REPAIRS = 64
+#: control edges shorter than this fraction of the spacing are not split further
+MIN_EDGE_FRACTION = 0.01
+#: refuse to sample more points than this (spacing too small for the path)
+MAX_SAMPLES = 2_000_000
+
+
+@dataclass
+class SmoothResult:
+    """
+    A smoothed path.
+
+    Attributes
+    ----------
+    points : (n, 2) float, metres
+      The sampled B-spline (start first, goal last), or the input polyline
+      when ``fallback``.
+    ok : bool
+      True iff ``points`` is a collision-free sampled B-spline.
+    fallback : bool
+      True iff the curve could not be made collision-free and ``points`` is
+      the input polyline.
+    repairs : int
+      Repair rounds that were needed (0: the first curve was already free).
+    message : str
+      What happened, for logs and reports.
+    control_points : (N, 2) float, metres
+      The final control points (with the tripled ends and repeats).
+    sharp_corners : int
+      Corners that had to be tripled (the curve passes through them).
+    """
+
+    points: NDArray[np.float64]
+    ok: bool
+    fallback: bool
+    repairs: int
+    message: str
+    control_points: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
+    sharp_corners: int = 0
+
+
+def _check_spacing(spacing) -> float:
+    try:
+        s = float(spacing)
+    except (TypeError, ValueError):
+        raise InputError(f"`spacing` must be a number > 0 (metres), got {spacing!r}") from None
+    if not math.isfinite(s) or s <= 0.0:
+        raise InputError(f"`spacing` must be a finite number > 0 (metres), got {spacing!r}")
+    return s
+
+
+def _eval(E: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Evaluate the spline of the expanded control sequence E at global parameters u in [0, pieces]."""
+    pieces = len(E) - 3
+    j = np.minimum(np.floor(u).astype(np.int64), pieces - 1)
+    t = u - j
+    T = np.stack([t**3, t**2, t, np.ones_like(t)], axis=1)  # (n, 4)
+    B = T @ BSPLINE_BASIS  # (n, 4) weights of Q_j .. Q_{j+3}
+    out = np.zeros((len(u), 2))
+    for k in range(4):
+        out += B[:, k, None] * E[j + k]
+    return out
+
+
+def bspline_points(
+    control: ArrayLike, spacing: float, extra_u: ArrayLike | None = None
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """
+    Sample the cubic uniform B-spline of a control sequence at even arc length.
+
+    Parameters
+    ----------
+    control : (N, 2) float, metres
+      Control points, used as given (N >= 4; repeat end points yourself to
+      clamp the curve).
+    spacing : float, metres
+      Target distance between consecutive samples, > 0.
+    extra_u : (k,) float, optional
+      Curve parameters that must be samples too (e.g. sharp corners).
+
+    Returns
+    -------
+    points : (n, 2) float, metres
+    u : (n,) float
+      Global curve parameter of each sample (piece index + local t).
+    """
+    E = as_path(control, "control", min_points=4)
+    h = _check_spacing(spacing)
+    pieces = len(E) - 3
+    win = np.hypot(*np.diff(E, axis=0).T)  # control edge lengths
+    poly = win[:-2] + win[1:-1] + win[2:]  # control-window length bounds each piece's length
+    total_poly = float(np.sum(poly))
+    if total_poly / h > MAX_SAMPLES:
+        raise InputError(f"`spacing` {spacing!r} m is too small for a path of ~{total_poly / 3:.4g} m")
+    nd = np.clip(np.ceil(4.0 * poly / h).astype(np.int64), 4, None)
+    # dense parameters: per piece nd_j points in [j, j+1), then the end
+    starts = np.concatenate([[0], np.cumsum(nd)])
+    U = np.empty(int(starts[-1]) + 1)
+    for j in range(pieces):
+        U[starts[j] : starts[j + 1]] = j + np.arange(nd[j]) / nd[j]
+    U[-1] = pieces
+    D = _eval(E, U)
+    S = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(D, axis=0).T))])
+    L = S[-1]
+    if L == 0.0:
+        return D[[0, -1]], np.array([0.0, float(pieces)])
+    m = max(1, int(math.ceil(L / h - 1e-9)))
+    s = np.minimum(np.arange(m + 1) * h, L)
+    s[-1] = L
+    # S is non-decreasing; np.interp needs increasing x: drop flat runs
+    keep = np.concatenate([[True], np.diff(S) > 0])
+    u = np.interp(s, S[keep], U[keep])
+    u[0], u[-1] = 0.0, float(pieces)
+    if extra_u is not None and len(extra_u):
+        u = np.unique(np.concatenate([u, np.clip(np.asarray(extra_u, dtype=np.float64), 0.0, pieces)]))
+    return _eval(E, u), u
+
+
+def segments_free(points: NDArray[np.float64], segment_free) -> NDArray[np.bool_]:
+    """Per-chord collision check of a polyline with a segment checker ((n-1,) bool, True = free)."""
+    P, Q = points[:-1], points[1:]
+    many = getattr(segment_free, "many", None)
+    if many is not None:
+        return np.asarray(many(P, Q), dtype=bool)
+    return np.array([bool(segment_free(a, b)) for a, b in zip(P, Q)], dtype=bool)
+
+
+def _dedup(p: NDArray[np.float64]) -> NDArray[np.float64]:
+    keep = np.ones(len(p), dtype=bool)
+    keep[1:] = np.any(np.diff(p, axis=0) != 0.0, axis=1)
+    return p[keep]
+
+
+def smooth(
+    points: ArrayLike,
+    segment_free,
+    spacing: float,
+    *,
+    max_repairs: int = DEFAULT_MAX_REPAIRS,
+    min_edge: float | None = None,
+) -> SmoothResult:
+    """
+    Collision-free cubic uniform B-spline through the start and goal of a path.
+
+    Parameters
+    ----------
+    points : (n, 2) float, metres
+      The (pruned) path used as the control polygon; it should be
+      collision-free under ``segment_free``. n >= 2.
+    segment_free : callable
+      Segment checker ``segment_free(p, q) -> bool`` (``.many`` is used when
+      present).
+    spacing : float, metres
+      Arc-length distance between samples of the returned curve, > 0.
+    max_repairs : int
+      Repair rounds before giving up (then the polyline is returned).
+    min_edge : float, metres, optional
+      Control edges shorter than this are not split again; the corner is made
+      sharp instead. Default ``0.01 * spacing``.
+
+    Returns
+    -------
+    SmoothResult
+
+    Raises
+    ------
+    InputError
+      Fewer than two points, NaN coordinates, or ``spacing`` <= 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ompl_improved_astar import OccupancyGrid, GridSegmentChecker
+    >>> occ = np.zeros((10, 10), bool); occ[0:6, 3:7] = True
+    >>> ch = GridSegmentChecker(OccupancyGrid(occ))
+    >>> r = smooth([[1.5, 0.5], [2.5, 6.5], [7.5, 6.5], [8.5, 0.5]], ch, spacing=0.1)
+    >>> r.ok, r.points[0].tolist(), r.points[-1].tolist(), r.repairs > 0
+    (True, [1.5, 0.5], [8.5, 0.5], True)
+    """
+    p = as_path(points)
+    h = _check_spacing(spacing)
+    if not callable(segment_free):
+        raise InputError(f"`segment_free` must be a callable segment checker, got {segment_free!r}")
+    if isinstance(max_repairs, bool) or not isinstance(max_repairs, (int, np.integer)) or max_repairs < 0:
+        raise InputError(f"`max_repairs` must be an integer >= 0, got {max_repairs!r}")
+    min_edge = MIN_EDGE_FRACTION * h if min_edge is None else float(min_edge)
+    if not math.isfinite(min_edge) or min_edge <= 0.0:
+        raise InputError(f"`min_edge` must be a finite number > 0 (metres), got {min_edge!r}")
+
+    start, goal = p[0].copy(), p[-1].copy()
+    ctrl = _dedup(p)
+    if len(ctrl) < 2:  # start == goal
+        return SmoothResult(np.array([start, goal]), True, False, 0, "start and goal coincide", np.array([start, goal]))
+    poly_free = segments_free(ctrl, segment_free)
+    if not poly_free.all():
+        # the repair converges to the control polygon, so it cannot succeed here
+        return _fallback(p, segment_free, f"the control polygon (input path) collides on "
+                         f"{int(np.count_nonzero(~poly_free))} segment(s)", 0)
+    mult = np.ones(len(ctrl), dtype=np.int64)
+    mult[0] = mult[-1] = 3
+    repairs = 0
+    while True:
+        E = np.repeat(ctrl, mult, axis=0)
+        owner = np.repeat(np.arange(len(ctrl)), mult)
+        # the curve passes exactly through tripled corners (at the joint u = first copy's index):
+        # sample them, or a chord would cut the corner
+        sharp_idx = np.nonzero(mult[1:-1] >= 3)[0] + 1
+        first_copy = (np.cumsum(mult) - mult)[sharp_idx]
+        curve, u = bspline_points(E, h, first_copy)
+        curve[0], curve[-1] = start, goal
+        if len(sharp_idx):
+            curve[np.searchsorted(u, first_copy)] = ctrl[sharp_idx]
+        free = segments_free(curve, segment_free)
+        if free.all():
+            sharp = int(np.count_nonzero(mult[1:-1] >= 3))
+            msg = "B-spline collision-free" + (
+                f" after {repairs} repair round(s) ({len(ctrl) - len(_dedup(p))} control points inserted"
+                f"{f', {sharp} sharp corner(s)' if sharp else ''})" if repairs else " without repair"
+            )
+            return SmoothResult(curve, True, False, repairs, msg, E, sharp)
+        if repairs >= max_repairs:
+            return _fallback(p, segment_free, f"B-spline still collides after {repairs} repair rounds", repairs)
+        # pieces touched by colliding chords
+        pieces = len(E) - 3
+        bad = np.nonzero(~free)[0]
+        j0 = np.minimum(np.floor(u[bad]).astype(np.int64), pieces - 1)
+        j1 = np.minimum(np.ceil(u[bad + 1]).astype(np.int64) - 1, pieces - 1)
+        bad_pieces = set()
+        for a, b in zip(j0, np.maximum(j0, j1)):
+            bad_pieces.update(range(int(a), int(b) + 1))
+        split = set()  # ctrl edges (i, i+1) to bisect
+        sharpen = set()
+        for j in sorted(bad_pieces):
+            w = np.unique(owner[j : j + 4])
+            edges = [int(i) for i in w[:-1] if np.hypot(*(ctrl[i + 1] - ctrl[i])) > min_edge]
+            if edges:
+                split.update(edges)
+            else:
+                sharpen.update(int(i) for i in w if 0 < i < len(ctrl) - 1 and mult[i] < 3 and _turns(ctrl, i))
+        if not split and not sharpen:
+            return _fallback(p, segment_free, "B-spline collides where its control polygon cannot be refined", repairs)
+        for i in sharpen:
+            mult[i] = 3
+        if split:
+            order = sorted(split)
+            mids = 0.5 * (ctrl[np.array(order)] + ctrl[np.array(order) + 1])
+            ctrl = np.insert(ctrl, np.array(order) + 1, mids, axis=0)
+            mult = np.insert(mult, np.array(order) + 1, 1)
+        repairs += 1
+
+
+def _turns(ctrl: NDArray[np.float64], i: int) -> bool:
+    """True iff the control polygon turns at vertex i (not collinear with its neighbours)."""
+    a, b = ctrl[i] - ctrl[i - 1], ctrl[i + 1] - ctrl[i]
+    cross = a[0] * b[1] - a[1] * b[0]
+    return abs(cross) > 1e-12 * np.hypot(*a) * np.hypot(*b) or float(np.dot(a, b)) < 0.0
+
+
+def _fallback(p: NDArray[np.float64], segment_free, why: str, repairs: int) -> SmoothResult:
+    poly_free = bool(segments_free(p, segment_free).all())
+    msg = f"{why}; returning the pruned polyline" + ("" if poly_free else " (which itself is NOT collision-free)")
+    log.warning("smooth: %s", msg)
+    return SmoothResult(p.copy(), False, True, repairs, msg, p.copy(), 0)

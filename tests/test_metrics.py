@@ -1,0 +1,203 @@
+"""Tests of metrics.py: definitions on paths whose answers are known analytically."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ompl_improved_astar import GridSegmentChecker, InputError, OccupancyGrid
+from ompl_improved_astar.metrics import (
+    inflection_points,
+    max_curvature,
+    min_clearance,
+    path_length,
+    path_metrics,
+    smoothness,
+    turning_angle,
+)
+from ompl_improved_astar.simplify import bisect
+
+
+def arc(radius, angle, n, phase=0.0, centre=(0.0, 0.0)):
+    th = phase + np.linspace(0.0, angle, n)
+    return np.c_[centre[0] + radius * np.cos(th), centre[1] + radius * np.sin(th)]
+
+
+def test_length_of_known_polylines():
+    assert path_length([[0, 0], [3, 4]]) == pytest.approx(5.0)
+    assert path_length([[0, 0], [3, 4], [3, 4], [0, 0]]) == pytest.approx(10.0)
+    assert path_length([[1, 1]]) == 0.0
+
+
+def test_inflection_points_ignore_collinear_and_duplicates():
+    staircase = [[0, 0], [1, 0], [1, 1], [2, 1], [2, 2]]
+    assert inflection_points(staircase) == 3
+    padded = [[0, 0], [0.5, 0], [1, 0], [1, 0], [1, 0.25], [1, 1], [2, 1], [2, 2], [2, 2]]
+    assert inflection_points(padded) == 3
+    assert inflection_points([[0, 0], [1, 1], [2, 2], [5, 5]]) == 0
+    assert inflection_points([[0, 0], [1, 0]]) == 0
+
+
+def test_inflection_tolerance():
+    # 0.5 degree kink: counts with the default tolerance, not with a 1 degree one
+    a = math.radians(0.5)
+    p = [[0, 0], [1, 0], [1 + math.cos(a), math.sin(a)]]
+    assert inflection_points(p) == 1
+    assert inflection_points(p, tol_deg=1.0) == 0
+
+
+def test_slow_turn_is_not_lost_by_the_tolerance():
+    # 200 samples of a quarter circle turn 0.45 degree each: below a 1 degree tolerance per
+    # vertex, but the heading is measured from the last kept vertex, so the turn survives
+    p = arc(10.0, math.pi / 2, 201)
+    # (the reduced end chords can lose up to one tolerance of turn at each end)
+    assert turning_angle(p, tol_deg=1.0) == pytest.approx(math.pi / 2, abs=2 * math.radians(1.0))
+    assert turning_angle(p, tol_deg=1.0) > math.radians(80.0)
+
+
+def test_turning_angle_known():
+    assert turning_angle([[0, 0], [1, 0], [1, 1]]) == pytest.approx(math.pi / 2)
+    assert turning_angle([[0, 0], [1, 0], [1, 1], [2, 1]]) == pytest.approx(math.pi)
+    assert turning_angle([[0, 0], [1, 0], [0, 0]]) == pytest.approx(math.pi)
+    assert turning_angle([[0, 0], [2, 0]]) == 0.0
+
+
+@pytest.mark.parametrize("radius", [0.5, 2.0, 10.0])
+def test_smoothness_of_arc_is_integral_of_curvature_squared(radius):
+    # semicircle: kappa = 1/R over length pi R -> integral kappa^2 ds = pi / R
+    for n in (200, 2000):
+        assert smoothness(arc(radius, math.pi, n)) == pytest.approx(math.pi / radius, rel=2e-2)
+        assert max_curvature(arc(radius, math.pi, n)) == pytest.approx(1.0 / radius, rel=2e-2)
+
+
+def test_smoothness_does_not_depend_on_sampling_density_or_evenness():
+    rng = np.random.default_rng(3)
+    even = arc(3.0, 2.0, 400)
+    th = np.sort(np.concatenate([[0.0, 2.0], rng.uniform(0.0, 2.0, 1500)]))
+    uneven = np.c_[3.0 * np.cos(th), 3.0 * np.sin(th)]
+    a, b = smoothness(even), smoothness(uneven)
+    assert a == pytest.approx(2.0 / 3.0, rel=2e-2)
+    assert b == pytest.approx(a, rel=3e-2)
+    # resampling a fine curve at a coarser-than-sampling spacing changes nothing
+    assert smoothness(even, spacing=0.5) == pytest.approx(a, rel=1e-9)
+
+
+def test_polyline_smoothness_penalises_corners():
+    h = 0.25
+    one = [[0, 0], [5, 0], [5, 5]]
+    two = [[0, 0], [5, 0], [5, 2.5], [7.5, 2.5]]
+    straight = [[0, 0], [5, 5]]
+    assert smoothness(straight, spacing=h) == 0.0
+    assert smoothness(one, spacing=h) == pytest.approx((math.pi / 2) ** 2 / h, rel=1e-9)
+    assert smoothness(two, spacing=h) > smoothness(one, spacing=h)
+    # a finer resampling makes a corner look sharper (its true curvature is infinite)
+    assert smoothness(one, spacing=h / 2) == pytest.approx(2 * smoothness(one, spacing=h))
+    assert max_curvature(one, spacing=h) == pytest.approx((math.pi / 2) / h)
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(
+    st.lists(st.tuples(st.integers(-20, 20), st.integers(-20, 20)), min_size=2, max_size=12),
+    st.integers(1, 5),
+)
+def test_bisection_changes_no_metric(pts, k):
+    p = np.array(pts, dtype=np.float64)
+    q = bisect(p, k)
+    m1 = path_metrics(p, spacing=0.1)
+    m2 = path_metrics(q, spacing=0.1)
+    assert m2["inflection_points"] == m1["inflection_points"]
+    assert m2["length"] == pytest.approx(m1["length"], rel=1e-9, abs=1e-9)
+    assert m2["turning_angle"] == pytest.approx(m1["turning_angle"], rel=1e-6, abs=1e-9)
+    assert m2["smoothness"] == pytest.approx(m1["smoothness"], rel=1e-6, abs=1e-9)
+
+
+def test_curve_turns_are_counted_per_turn_not_per_sample():
+    for n in (50, 500):
+        one = arc(2.0, math.pi / 2, n)
+        assert inflection_points(one, curve=True) == 1
+        # S-curve: left arc then right arc
+        left = arc(2.0, math.pi / 2, n, phase=-math.pi / 2, centre=(0.0, 2.0))
+        right = arc(2.0, -math.pi / 2, n, phase=math.pi / 2, centre=(4.0, 2.0))
+        s = np.vstack([left, right[1:]])
+        assert inflection_points(s, curve=True) == 2
+        # two left turns separated by a straight stretch
+        straight = np.c_[np.linspace(0.0, -4.0, 20), np.full(20, 2.0)]
+        turn2 = arc(2.0, math.pi / 2, n, phase=math.pi / 2, centre=(-4.0, 0.0))
+        u = np.vstack([one, straight[1:], turn2[1:]])
+        assert inflection_points(u, curve=True) == 2
+    # as a polyline every sample of the arc would count
+    assert inflection_points(arc(2.0, math.pi / 2, 50)) == 48
+
+
+def test_curve_turn_count_is_density_independent_for_gentle_curves():
+    # radius 800 m: 1.25e-3 1/m, above the 1e-3 threshold; per-sample heading changes range
+    # from 6e-6 rad (5 mm samples) to 2.5e-3 rad (2 m samples): any angle threshold would
+    # flip somewhere in between, the curvature threshold does not
+    for step in (0.005, 0.1, 2.0):
+        n = int(round(200.0 / step)) + 1
+        assert inflection_points(arc(800.0, 200.0 / 800.0, n), curve=True) == 1
+    # a 2 km radius (5e-4 1/m) is straight on
+    assert inflection_points(arc(2000.0, 0.1, 2001), curve=True) == 0
+
+
+def test_near_duplicate_points_do_not_create_turns():
+    p = arc(2.0, np.pi / 2, 100)
+    q = np.insert(p, 50, p[50] + [1e-13, -1e-13], axis=0)
+    assert inflection_points(q, curve=True) == inflection_points(p, curve=True) == 1
+    assert turning_angle(q) == pytest.approx(turning_angle(p), abs=1e-9)
+    assert smoothness(q) == pytest.approx(smoothness(p), rel=1e-6)
+
+
+def test_min_clearance_exact_and_optional():
+    occ = np.zeros((10, 10), bool)
+    occ[5, 5] = True  # square [5, 6] x [5, 6]
+    grid = OccupancyGrid(occ)
+    ch = GridSegmentChecker(grid)
+    assert min_clearance([[0.5, 5.5], [3.0, 5.5]], ch) == pytest.approx(2.0)
+    assert min_clearance([[3.0, 3.0], [3.0, 9.0], [9.0, 9.0]], ch) == pytest.approx(2.0)
+    assert min_clearance([[2.0, 2.0], [9.0, 9.0]], ch) == pytest.approx(0.0)
+    assert min_clearance([[0.5, 0.5], [1.5, 0.5]], lambda p, q: True) is None
+    # far from every obstacle: the growing cap still gives the exact value
+    big = np.zeros((200, 200), bool)
+    big[199, 199] = True
+    d = min_clearance([[0.5, 0.5], [100.0, 0.5]], GridSegmentChecker(OccupancyGrid(big)))
+    assert d == pytest.approx(math.hypot(199 - 100.0, 199 - 0.5))
+
+
+def test_path_metrics_keys_and_json():
+    p = [[0, 0], [2, 0], [2, 2]]
+    m = path_metrics(p)
+    assert set(m) == {"length", "inflection_points", "turning_angle", "smoothness", "max_curvature"}
+    grid = OccupancyGrid(np.zeros((4, 4), bool))
+    m = path_metrics(np.array(p) + 0.5, GridSegmentChecker(grid))
+    assert "min_clearance" in m
+    json.dumps(m, allow_nan=False)
+    assert isinstance(m["inflection_points"], int)
+
+
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        ([[0, 0], [np.nan, 1]], r"`points`.*index 1"),
+        ([[0, 0], [np.inf, 1]], r"`points`.*index 1"),
+        ([[0, 0, 0]], r"`points`.*shape \(1, 3\)"),
+        ("abc", r"`points`"),
+    ],
+)
+def test_bad_points(bad, match):
+    with pytest.raises(InputError, match=match):
+        path_length(bad)
+
+
+def test_bad_parameters():
+    with pytest.raises(InputError, match=r"`tol_deg`.*-1"):
+        inflection_points([[0, 0], [1, 0]], tol_deg=-1)
+    with pytest.raises(InputError, match=r"`spacing`.*0"):
+        smoothness([[0, 0], [1, 0], [1, 1]], spacing=0)
+    with pytest.raises(InputError, match=r"`spacing`.*nan"):
+        path_metrics([[0, 0], [1, 0], [1, 1]], spacing=float("nan"))

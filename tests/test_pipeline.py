@@ -1,0 +1,221 @@
+"""Tests of pipeline.py: A* -> improved -> smoothed on random maps, the JSON contract."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from reference import reference_astar_cost
+from test_simplify import free_by_reference, random_grid
+
+from ompl_improved_astar import InputError, OccupancyGrid, QueryError
+from ompl_improved_astar.metrics import path_length
+from ompl_improved_astar.pipeline import plan, plan_cells
+
+STAGE_KEYS = {"path", "length", "inflection_points", "time_s", "turning_angle", "smoothness",
+              "max_curvature", "min_clearance"}
+
+
+def assert_free(grid, points):
+    units = grid.world_to_grid_units(points)
+    for p, q in zip(units[:-1], units[1:]):
+        assert free_by_reference(grid.occupied, p, q), (p, q)
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(
+    seed=st.integers(0, 100_000),
+    connectivity=st.sampled_from([4, 8]),
+    corner_cutting=st.booleans(),
+    pruning=st.sampled_from(["paper", "repeat"]),
+    k=st.integers(1, 3),
+    resolution=st.sampled_from([1.0, 0.5, 0.05]),
+)
+def test_every_stage_is_free_and_improved_is_never_longer(seed, connectivity, corner_cutting, pruning, k, resolution):
+    rng = np.random.default_rng(seed)
+    rows, cols = (int(v) for v in rng.integers(5, 24, 2))
+    occ = random_grid(rng, rows, cols, rng.uniform(0.05, 0.4), int(rng.integers(1, 4)))
+    free = np.argwhere(~occ)
+    if len(free) < 2:
+        return
+    (sr, sc), (gr, gc) = free[rng.choice(len(free), 2, replace=False)]
+    origin = (-3.0, 7.25)
+    grid = OccupancyGrid(occ, resolution, origin)
+    # arbitrary points inside the chosen free cells (not only centres)
+    start = grid.grid_units_to_world([sc + rng.uniform(0.01, 0.99), sr + rng.uniform(0.01, 0.99)])
+    goal = grid.grid_units_to_world([gc + rng.uniform(0.01, 0.99), gr + rng.uniform(0.01, 0.99)])
+    opts = dict(connectivity=connectivity, corner_cutting=corner_cutting, pruning=pruning, bisection_factor=k)
+    r = plan(grid, start, goal, **opts)
+    ref = reference_astar_cost(occ, (sc, sr), (gc, gr), connectivity, corner_cutting)
+    assert r.found == math.isfinite(ref)
+    d = r.to_dict()
+    json.dumps(d, allow_nan=False)
+    if not r.found:
+        assert list(r.stages) == ["astar"]
+        assert d["astar"]["path"] == [] and d["astar"]["length"] is None
+        assert "improved" not in d and "smoothed" not in d
+        return
+    assert list(r.stages) == ["astar", "improved", "smoothed"]
+    for name, stage in r.stages.items():
+        P = stage.points
+        assert np.array_equal(P[0], start) and np.array_equal(P[-1], goal), name
+        assert_free(grid, P)
+        assert stage.extras["collision_free"]
+        assert STAGE_KEYS <= set(d[name])
+    a, i, s = (r.stages[n].metrics for n in ("astar", "improved", "smoothed"))
+    assert i["length"] <= a["length"] + 1e-9
+    assert s["length"] <= i["length"] + 1e-9 or r.stages["smoothed"].extras["fallback"]
+    assert not r.stages["smoothed"].extras["fallback"]
+    # deterministic
+    again = plan(grid, start, goal, **opts).to_dict()
+    for name in ("astar", "improved", "smoothed"):
+        assert again[name]["path"] == d[name]["path"]
+
+
+def test_json_contract_and_reduction():
+    occ = np.zeros((12, 12), bool)
+    occ[2:9, 4:7] = True
+    grid = OccupancyGrid(occ, name="block")
+    r = plan(grid, (1.5, 1.5), (10.5, 10.5))
+    d = json.loads(json.dumps(r.to_dict(), allow_nan=False))
+    assert d["found"] is True and d["map"] == "block"
+    assert d["start"] == [1.5, 1.5] and d["goal"] == [10.5, 10.5]
+    assert {"expansions"} <= set(d["astar"])
+    assert d["improved"]["rounds"] == 1
+    assert isinstance(d["smoothed"]["fallback"], bool)
+    la, li = d["astar"]["length"], d["improved"]["length"]
+    assert d["reduction"]["length_pct"] == pytest.approx(100 * (la - li) / la)
+    na, ni = d["astar"]["inflection_points"], d["improved"]["inflection_points"]
+    assert d["reduction"]["inflection_points_pct"] == pytest.approx(100 * (na - ni) / na)
+    assert d["astar"]["length"] == pytest.approx(path_length(d["astar"]["path"]))
+    assert d["reduction"]["length_pct"] > 0 and d["reduction"]["inflection_points_pct"] > 0
+    assert d["smoothed"]["smoothness"] < d["improved"]["smoothness"] < d["astar"]["smoothness"]
+
+
+def test_no_path():
+    occ = np.zeros((5, 5), bool)
+    occ[:, 2] = True
+    r = plan(OccupancyGrid(occ), (0.5, 0.5), (4.5, 4.5))
+    assert not r.found
+    d = r.to_dict()
+    assert d["found"] is False and set(d) >= {"astar", "start", "goal"}
+    assert d["astar"]["path"] == [] and d["astar"]["length"] is None
+    assert d["astar"]["expansions"] > 0 and d["astar"]["time_s"] >= 0
+
+
+def test_cells_and_plan_cells():
+    grid = OccupancyGrid(np.zeros((6, 6), bool), 0.5, (1.0, 2.0))
+    r = plan_cells(grid, (0, 0), (5, 3), smoothing=False)
+    assert list(r.stages) == ["astar", "improved"]
+    np.testing.assert_allclose(r.stages["improved"].points, [[1.25, 2.25], [3.75, 3.75]])
+
+
+def test_repeat_never_longer_than_paper_and_options():
+    rng = np.random.default_rng(7)
+    occ = random_grid(rng, 30, 30, 0.3, 2)
+    occ[0, 0] = occ[29, 29] = False
+    grid = OccupancyGrid(occ)
+    p = plan(grid, (0.5, 0.5), (29.5, 29.5), pruning="paper")
+    q = plan(grid, (0.5, 0.5), (29.5, 29.5), pruning="repeat")
+    if p.found:
+        assert q.stages["improved"].metrics["length"] <= p.stages["improved"].metrics["length"] + 1e-9
+        assert q.stages["improved"].extras["rounds"] >= 1
+        assert q.to_dict()["options"]["pruning"] == "repeat"
+
+
+def test_default_spacing_is_a_quarter_cell():
+    grid = OccupancyGrid(np.zeros((8, 8), bool), 0.2)
+    r = plan(grid, (0.1, 0.1), (1.5, 0.1))
+    assert r.options["spacing"] == pytest.approx(0.05)
+    gaps = np.linalg.norm(np.diff(r.stages["smoothed"].points, axis=0), axis=1)
+    assert gaps.max() <= 0.05 * 1.001
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(pruning="both"), r"`pruning`.*'both'"),
+        (dict(spacing=0), r"`spacing`.*0"),
+        (dict(spacing=-0.5), r"`spacing`.*-0\.5"),
+        (dict(bisection_factor=0), r"`k`.*0"),
+        (dict(bisection_factor=2.5), r"`k`.*2\.5"),
+        (dict(connectivity=6), r"`connectivity`.*6"),
+    ],
+)
+def test_bad_options(kwargs, match):
+    grid = OccupancyGrid(np.zeros((4, 4), bool))
+    with pytest.raises(InputError, match=match):
+        plan(grid, (0.5, 0.5), (3.5, 3.5), **kwargs)
+
+
+def test_bad_query():
+    occ = np.zeros((4, 4), bool)
+    occ[3, 3] = True
+    grid = OccupancyGrid(occ)
+    with pytest.raises(QueryError, match="goal"):
+        plan(grid, (0.5, 0.5), (3.5, 3.5))
+    with pytest.raises(QueryError, match="start"):
+        plan(grid, (np.nan, 0.5), (1.5, 1.5))
+
+
+@pytest.fixture(scope="module")
+def arena():
+    from conftest import movingai
+
+    grid = OccupancyGrid.from_movingai(movingai("arena.map"))
+    rows = [ln.split("\t") for ln in movingai("arena.map.scen").read_text().splitlines()[1:] if ln.strip()]
+    return grid, rows
+
+
+def test_movingai_arena_every_20th_problem(arena):
+    grid, rows = arena
+    for f in rows[::20]:
+        s, g = (int(f[4]), int(f[5])), (int(f[6]), int(f[7]))
+        r = plan_cells(grid, s, g)
+        assert r.found
+        assert r.stages["astar"].extras["cost"] == pytest.approx(float(f[8]), abs=1e-6)
+        for stage in r.stages.values():
+            assert_free(grid, stage.points)
+        assert r.stages["improved"].metrics["length"] <= r.stages["astar"].metrics["length"] + 1e-9
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 100_000))
+def test_stricter_checker_than_the_search_grid(seed):
+    # A* plans on the raw grid, but pruning and smoothing use a checker on an inflated
+    # grid: the A* path may collide under that checker. Nothing may crash, pruning must
+    # not add collisions, and a smoothed curve that is not a fallback must be free.
+    rng = np.random.default_rng(seed)
+    occ = random_grid(rng, 16, 16, 0.15, 2)
+    free = np.argwhere(~occ)
+    if len(free) < 2:
+        return
+    (sr, sc), (gr, gc) = free[rng.choice(len(free), 2, replace=False)]
+    grid = OccupancyGrid(occ)
+    strict = OccupancyGrid(occ).inflate(0.6)
+    from ompl_improved_astar import GridSegmentChecker
+
+    r = plan_cells(grid, (sc, sr), (gc, gr), checker=GridSegmentChecker(strict))
+    if not r.found:
+        return
+    def bad_segments(points):
+        return sum(not free_by_reference(strict.occupied, p, q) for p, q in zip(points[:-1], points[1:]))
+
+    a, i, s = (r.stages[n] for n in ("astar", "improved", "smoothed"))
+    assert i.metrics["length"] <= a.metrics["length"] + 1e-9
+    assert bad_segments(i.points) <= bad_segments(bisect_all(a.points))
+    assert a.extras["collision_free"] == (bad_segments(a.points) == 0)
+    if not s.extras["fallback"]:
+        assert bad_segments(s.points) == 0
+    else:
+        np.testing.assert_array_equal(s.points, i.points)
+
+
+def bisect_all(points):
+    from ompl_improved_astar.simplify import bisect
+
+    return bisect(points, 4)

@@ -1,0 +1,141 @@
+"""Tests of smoothing.py: the paper's B-spline, exact end points, spacing, collision repair."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from test_simplify import free_by_reference, random_problem
+
+from ompl_improved_astar import GridSegmentChecker, InputError, OccupancyGrid
+from ompl_improved_astar.metrics import path_length
+from ompl_improved_astar.simplify import prune_two_way
+from ompl_improved_astar.smoothing import BSPLINE_BASIS, bspline_points, smooth
+
+
+def always_free(p, q):
+    return True
+
+
+def test_basis_is_the_papers_eq8():
+    paper = np.array([[-1, 3, -3, 1], [3, -6, 3, 0], [-3, 0, 3, 0], [1, 4, 1, 0]]) / 6.0
+    np.testing.assert_array_equal(BSPLINE_BASIS, paper)
+    # uniform B-spline facts that follow from it: partition of unity at every t
+    for t in np.linspace(0, 1, 11):
+        assert np.dot([t**3, t**2, t, 1], BSPLINE_BASIS).sum() == pytest.approx(1.0)
+
+
+def test_curve_starts_and_ends_exactly_and_follows_eq8():
+    ctrl = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [8.0, 4.0]])
+    r = smooth(ctrl, always_free, 0.05)
+    assert r.ok and not r.fallback and r.repairs == 0
+    assert np.array_equal(r.points[0], ctrl[0]) and np.array_equal(r.points[-1], ctrl[-1])
+    # tripled ends: Q = P0 P0 P0 P1 P2 P3 P3 P3; the joint between pieces 2 and 3 is
+    # (Q2 + 4 Q3 + Q4) / 6 by eq. (8) at t = 0
+    joint = (ctrl[0] + 4 * ctrl[1] + ctrl[2]) / 6.0
+    assert np.min(np.linalg.norm(r.points - joint, axis=1)) <= 0.05
+    # convex hull property: the curve stays in the control polygon's bounding box
+    assert np.all(r.points >= ctrl.min(axis=0) - 1e-12) and np.all(r.points <= ctrl.max(axis=0) + 1e-12)
+    # it leaves the start along the first leg (the first piece is straight)
+    first = r.points[1] - r.points[0]
+    assert abs(first[1]) < 1e-12 and first[0] > 0
+    # the smoothed curve is shorter than its control polygon (it cuts corners)
+    assert path_length(r.points) < path_length(ctrl)
+
+
+@pytest.mark.parametrize("spacing", [0.01, 0.1, 0.5])
+def test_samples_are_evenly_spaced(spacing):
+    ctrl = np.array([[0.0, 0.0], [5.0, 0.0], [5.0, 5.0], [0.0, 6.0]])
+    r = smooth(ctrl, always_free, spacing)
+    gaps = np.linalg.norm(np.diff(r.points, axis=0), axis=1)
+    assert np.all(gaps <= spacing * 1.001)
+    assert np.all(gaps[:-1] >= spacing * 0.95)  # the last gap may be shorter
+    assert len(r.points) == pytest.approx(path_length(r.points) / spacing + 1, abs=2)
+
+
+def test_straight_path_stays_straight():
+    r = smooth([[1.0, 1.0], [7.0, 4.0]], always_free, 0.25)
+    d = r.points - [1.0, 1.0]
+    assert np.allclose(d[:, 0] * 3.0 - d[:, 1] * 6.0, 0.0, atol=1e-12)
+    assert path_length(r.points) == pytest.approx(np.hypot(6, 3))
+
+
+def test_repair_makes_the_curve_free_around_a_corner():
+    # the control polygon turns tightly around an obstacle corner: the plain
+    # B-spline cuts through the block, so it must be repaired
+    occ = np.zeros((10, 10), bool)
+    occ[0:6, 3:7] = True  # block cols 3-6, rows 0-5
+    grid = OccupancyGrid(occ)
+    ch = GridSegmentChecker(grid)
+    poly = np.array([[1.5, 0.5], [2.5, 6.5], [7.5, 6.5], [8.5, 0.5]])
+    assert all(ch(p, q) for p, q in zip(poly[:-1], poly[1:]))
+    plain, _ = bspline_points(np.vstack([poly[:1], poly[:1], poly, poly[-1:], poly[-1:]]), 0.1)
+    assert not all(free_by_reference(occ, p, q) for p, q in zip(plain[:-1], plain[1:]))
+    r = smooth(poly, ch, 0.1)
+    assert r.ok and r.repairs > 0
+    for p, q in zip(r.points[:-1], r.points[1:]):
+        assert free_by_reference(occ, p, q)
+    assert np.array_equal(r.points[0], poly[0]) and np.array_equal(r.points[-1], poly[-1])
+
+
+def test_corners_made_sharp_when_nothing_else_works():
+    # a checker that accepts only segments lying on one leg of the polygon: every
+    # corner must become sharp (tripled), and the curve is then the polyline itself
+    poly = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [9.0, 3.0]])
+
+    def on_one_leg(p, q):
+        for a, b in zip(poly[:-1], poly[1:]):
+            d = b - a
+            ok = True
+            for x in (p, q):
+                cross = d[0] * (x[1] - a[1]) - d[1] * (x[0] - a[0])
+                t = np.dot(x - a, d) / np.dot(d, d)
+                ok &= abs(cross) < 1e-9 and -1e-9 <= t <= 1 + 1e-9
+            if ok:
+                return True
+        return False
+
+    r = smooth(poly, on_one_leg, 0.2)
+    assert r.ok and not r.fallback and r.sharp_corners == 2
+    assert all(on_one_leg(p, q) for p, q in zip(r.points[:-1], r.points[1:]))
+    assert path_length(r.points) == pytest.approx(path_length(poly))
+
+
+def test_fallback_returns_the_polyline_and_says_so():
+    poly = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 3.0]])
+    r = smooth(poly, lambda p, q: False, 0.2)
+    assert r.fallback and not r.ok
+    np.testing.assert_array_equal(r.points, poly)
+    assert "polyline" in r.message and "NOT collision-free" in r.message
+
+
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(st.integers(0, 10_000), st.sampled_from([4, 8]), st.sampled_from([0.1, 0.25, 0.6]))
+def test_smoothed_curve_is_free_by_the_reference_on_random_maps(seed, connectivity, spacing):
+    prob = random_problem(seed, connectivity)
+    if prob is None:
+        return
+    occ, grid, path = prob
+    ch = GridSegmentChecker(grid)
+    pruned, _ = prune_two_way(path, ch)
+    r = smooth(pruned, ch, spacing)
+    assert np.array_equal(r.points[0], path[0]) and np.array_equal(r.points[-1], path[-1])
+    for p, q in zip(r.points[:-1], r.points[1:]):
+        assert free_by_reference(occ, p, q)
+    assert not r.fallback  # a free control polygon can always be repaired
+    again = smooth(pruned, GridSegmentChecker(grid), spacing)
+    np.testing.assert_array_equal(r.points, again.points)
+
+
+@pytest.mark.parametrize("spacing", [0, -1.0, float("nan"), float("inf"), "x", None])
+def test_bad_spacing_names_spacing_and_value(spacing):
+    with pytest.raises(InputError, match=r"`spacing`.*" + repr(spacing).replace("(", r"\(")):
+        smooth([[0, 0], [1, 1]], always_free, spacing)
+
+
+def test_bad_points():
+    with pytest.raises(InputError, match=r"`points`.*got 1"):
+        smooth([[0, 0]], always_free, 0.1)
+    with pytest.raises(InputError, match=r"`points`.*index 0"):
+        smooth([[np.nan, 0], [1, 1]], always_free, 0.1)
