@@ -147,7 +147,7 @@ def test_exported_mesh_spans_bounds_and_height():
 @pytest.mark.parametrize("resolution, origin", [(1.0, (0.0, 0.0)), (0.05, (-3.0, 7.5))])
 def test_fcl_agrees_with_grid_line_of_sight_on_random_maps(rng, resolution, origin):
     total = ambiguous = 0
-    for trial in range(12):
+    for _trial in range(12):
         rows, cols = int(rng.integers(4, 24)), int(rng.integers(4, 24))
         density, block = float(rng.uniform(0.1, 0.45)), int(rng.integers(1, 3))
         occ = random_occupancy(rng, rows, cols, density, block=block)
@@ -205,7 +205,7 @@ def test_improved_astar_pruning_agrees_between_backends(rng):
     from ompl_improved_astar.simplify import prune_indices
 
     done = 0
-    for trial in range(30):
+    for _trial in range(30):
         occ = random_occupancy(rng, 30, 30, 0.3)
         free = np.argwhere(~occ)
         if len(free) < 2:
@@ -226,7 +226,7 @@ def test_improved_astar_pruning_agrees_between_backends(rng):
 
 
 def test_disc_queries_match_shapely_distances(rng):
-    for trial in range(6):
+    for _trial in range(6):
         occ = random_occupancy(rng, 16, 16, 0.2)
         g = OccupancyGrid(occ, 0.5, (1.0, 2.0))
         w = FclWorld.from_grid(g, cache=False)

@@ -19,7 +19,6 @@ from ompl_improved_astar import (
     load_map,
 )
 
-
 # -- conventions --------------------------------------------------------------------------
 
 

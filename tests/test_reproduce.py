@@ -86,7 +86,8 @@ def test_reproduce_other_map_and_query(tmp_path, capsys):
 
 def test_reproduce_from_another_folder_finds_the_bundled_map(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
-    assert bundled_map_path().samefile(ROOT / "maps" / "paper40.map")
+    # the source tree (editable install) or the copy shipped in the wheel: the same map either way
+    assert bundled_map_path().read_bytes() == (ROOT / "maps" / "paper40.map").read_bytes()
     code, _ = run_cli(["reproduce", "--no-figures"], capsys)
     assert code == 0
     code, _ = run_cli(["reproduce", "--map", "maps/paper40.map", "--no-figures"], capsys)

@@ -174,7 +174,7 @@ def test_line_of_sight_matches_reference_on_lattice_segments(rng, denom):
 
 
 def test_line_of_sight_matches_reference_on_random_segments(rng):
-    for trial in range(6):
+    for _trial in range(6):
         occ = random_occupancy(rng, 20, 20, 0.2)
         world = reference_world(occ)
         grid = OccupancyGrid(occ, resolution=0.3, origin=(-2.0, 1.0))

@@ -43,6 +43,7 @@ _LAZY = {
     "AStar": "planners",
     "PathSimplifier": "path_simplifier",
     "path_to_array": "ompl_util",
+    "shortest_path": "shortest",
     "array_to_path": "ompl_util",
 }
 

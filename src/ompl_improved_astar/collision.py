@@ -62,7 +62,6 @@ import trimesh
 
 from . import _core
 from .errors import (
-    ImprovedAStarError,
     InputError,
     MapFileNotFoundError,
     MapFormatError,

@@ -223,6 +223,30 @@ class OccupancyGrid:
             )
         return p
 
+    def check_cell(self, cell: ArrayLike, what: str = "cell") -> NDArray[np.int64]:
+        """
+        Validate a query cell (col, row) and return it as a (2,) int array.
+
+        Raises
+        ------
+        QueryError
+          If it is not two integers, lies outside the grid or is occupied.
+        """
+        try:
+            c = np.asarray(cell, dtype=np.float64).reshape(-1)
+        except (TypeError, ValueError) as exc:
+            raise QueryError(f"{what} cell {cell!r} is not two integers (col, row)") from exc
+        if c.shape != (2,) or not np.all(np.isfinite(c)) or not np.all(c == np.round(c)):
+            raise QueryError(f"{what} cell must be two integers (col, row), got {np.asarray(cell).tolist()!r}")
+        ci = c.astype(np.int64)
+        if not (0 <= ci[0] < self.cols and 0 <= ci[1] < self.rows):
+            raise QueryError(
+                f"{what} cell (col {ci[0]}, row {ci[1]}) lies outside the {self.cols}x{self.rows} grid"
+            )
+        if self._occupied[ci[1], ci[0]]:
+            raise QueryError(f"{what} cell (col {ci[0]}, row {ci[1]}) is occupied")
+        return ci
+
     # -- derived grids --------------------------------------------------------------------
 
     def inflate(self, radius: Number) -> OccupancyGrid:

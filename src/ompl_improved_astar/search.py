@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from .errors import InputError, QueryError
+from .errors import InputError
 from .grid import OccupancyGrid
 from .typed import ArrayLike, NDArray
 
@@ -145,8 +145,8 @@ def astar(
     if algorithm == "jps" and (connectivity != 8 or corner_cutting):
         raise InputError("`algorithm` 'jps' needs connectivity 8 without corner cutting")
     if cells:
-        s_cell = _check_cell(grid, start, "start")
-        g_cell = _check_cell(grid, goal, "goal")
+        s_cell = grid.check_cell(start, "start")
+        g_cell = grid.check_cell(goal, "goal")
         s_pt, g_pt = grid.cell_to_world(s_cell), grid.cell_to_world(g_cell)
     else:
         s_pt = grid.check_point(start, "start")
@@ -192,20 +192,6 @@ def astar(
     else:
         path[0], path[-1] = s_pt, g_pt
     return SearchResult(True, cell_path, path, float(cost), int(expansions), elapsed, opts)
-
-
-def _check_cell(grid: OccupancyGrid, cell: ArrayLike, what: str) -> NDArray[np.int64]:
-    c = np.asarray(cell, dtype=np.float64).reshape(-1)
-    if c.shape != (2,) or not np.all(np.isfinite(c)) or not np.all(c == np.round(c)):
-        raise QueryError(f"{what} cell must be two integers (col, row), got {np.asarray(cell).tolist()!r}")
-    ci = c.astype(np.int64)
-    if not (0 <= ci[0] < grid.cols and 0 <= ci[1] < grid.rows):
-        raise QueryError(
-            f"{what} cell (col {ci[0]}, row {ci[1]}) lies outside the {grid.cols}x{grid.rows} grid"
-        )
-    if grid.occupied[ci[1], ci[0]]:
-        raise QueryError(f"{what} cell (col {ci[0]}, row {ci[1]}) is occupied")
-    return ci
 
 
 class GridSegmentChecker:

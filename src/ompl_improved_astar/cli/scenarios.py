@@ -16,9 +16,15 @@ import os
 import sys
 import time
 
-from . import EXIT_OK
-from ._options import add_planning_options, check_output_file, check_planning_options, make_checker, planning_kwargs
 from ..errors import InputError, MapFormatError
+from . import EXIT_OK
+from ._options import (
+    add_planning_options,
+    check_output_file,
+    check_planning_options,
+    make_checker,
+    planning_kwargs,
+)
 
 
 def add_parser(subparsers) -> None:
