@@ -77,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
 
     tmp = out_path.with_name(f".{out_path.name}.tmp") if out_path else None
     sink = open(tmp, "w") if tmp else sys.stdout
-    stats = dict(found=0, max_err=0.0, len_red=[], inf_red=[])
+    stats = dict(found=0, max_err=0.0, len_red=[], inf_red=[], colliding=0)
     t0 = time.perf_counter()
     try:
         for s in tqdm(selected, desc=os.path.basename(args.scen), unit="problem", file=sys.stderr,
@@ -90,6 +90,8 @@ def run(args: argparse.Namespace) -> int:
             sink.write(json.dumps(rec) + "\n")
             if result.found:
                 stats["found"] += 1
+                if not all(st.extras.get("collision_free", True) for st in result.stages.values()):
+                    stats["colliding"] += 1
                 if args.radius == 0 and args.connectivity == 8 and not args.corner_cutting:
                     cost = rec["astar"].get("cost", rec["astar"]["length"])
                     stats["max_err"] = max(stats["max_err"], abs(cost - s.optimal_length))
@@ -115,7 +117,8 @@ def run(args: argparse.Namespace) -> int:
         f"{os.path.basename(args.scen)}: {len(selected)} problems, {stats['found']} paths found"
         + (f", max |A* - optimal| {stats['max_err']:.2e}" if stats["found"] and args.radius == 0 and args.connectivity == 8 and not args.corner_cutting else "")
         + f", mean reduction improved vs A*: length {mean(stats['len_red']):.2f} %, "
-        f"inflection points {mean(stats['inf_red']):.2f} %, {elapsed:.2f} s"
+        f"inflection points {mean(stats['inf_red']):.2f} %, "
+        f"{stats['found'] - stats['colliding']}/{stats['found']} collision-free, {elapsed:.2f} s"
     )
     print(summary, file=sys.stderr if out_path is None else sys.stdout)
     return EXIT_OK
