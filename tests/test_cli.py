@@ -147,3 +147,28 @@ def test_scenarios_stdout_and_errors(tmp_path):
     assert res.returncode == 2 and "expected 9 fields" in res.stderr
     res = run("scenarios", movingai("arena.map.scen"), "--limit", 0)
     assert res.returncode == 2 and "--limit" in res.stderr
+
+
+def test_plan_collision_fcl_agrees_with_grid_backend():
+    arena = movingai("arena.map")
+    common = ["plan", arena, "--cells", "--start", 1, 3, "--goal", 40, 40, "--json"]
+    grid_rec = json.loads(run(*common, "--collision", "grid").stdout)
+    fcl = run(*common, "--collision", "fcl")
+    assert fcl.returncode == 0, fcl.stderr
+    fcl_rec = json.loads(fcl.stdout)
+    for stage in ("astar", "improved"):
+        np.testing.assert_allclose(fcl_rec[stage]["path"], grid_rec[stage]["path"])
+    assert fcl_rec["smoothed"]["collision_free"]
+    grid = OccupancyGrid.from_movingai(arena)
+    path = np.asarray(fcl_rec["smoothed"]["path"])
+    for p, q in zip(path[:-1], path[1:]):
+        assert reference_segment_free(grid.occupied, p, q)
+
+
+def test_plan_jps_same_optimal_length():
+    common = ["plan", movingai("Paris_1_256.map"), "--cells", "--start", 3, 3, "--goal", 250, 240, "--json"]
+    a = json.loads(run(*common).stdout)
+    j = json.loads(run(*common, "--algorithm", "jps").stdout)
+    assert abs(a["astar"]["length"] - j["astar"]["length"]) < 1e-9
+    assert j["improved"]["length"] <= j["astar"]["length"]
+    assert run(*common, "--algorithm", "jps", "--connectivity", "4").returncode == 2

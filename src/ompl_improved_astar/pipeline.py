@@ -169,6 +169,7 @@ def plan(
     connectivity: int = 8,
     heuristic: str = "euclidean",
     corner_cutting: bool = False,
+    algorithm: str = "astar",
     bisection_factor: int = DEFAULT_BISECTION_FACTOR,
     pruning: str = "paper",
     max_rounds: int = DEFAULT_MAX_ROUNDS,
@@ -186,8 +187,9 @@ def plan(
     start, goal : (2,) float, metres; or (col, row) ints with ``cells=True``
     cells : bool
       Read ``start``/``goal`` as cells (the paths then run between cell centres).
-    connectivity, heuristic, corner_cutting
-      Passed to :func:`~ompl_improved_astar.search.astar`.
+    connectivity, heuristic, corner_cutting, algorithm
+      Passed to :func:`~ompl_improved_astar.search.astar` (``algorithm="jps"``:
+      jump point search, the same optimal length, much faster on large maps).
     bisection_factor : int
       k of the bisection, >= 1 (the paper: 2).
     pruning : {"paper", "repeat"}
@@ -231,10 +233,10 @@ def plan(
     k = _check_k(bisection_factor)
     options = dict(
         connectivity=connectivity, heuristic=heuristic, corner_cutting=bool(corner_cutting),
-        bisection_factor=k, pruning=pruning, smoothing=bool(smoothing), spacing=spacing,
+        algorithm=algorithm, bisection_factor=k, pruning=pruning, smoothing=bool(smoothing), spacing=spacing,
     )
     res = astar(grid, start, goal, connectivity=connectivity, heuristic=heuristic,
-                corner_cutting=corner_cutting, cells=cells)
+                corner_cutting=corner_cutting, cells=cells, algorithm=algorithm)
     if cells:
         s_pt, g_pt = grid.cell_to_world(np.asarray(start)), grid.cell_to_world(np.asarray(goal))
     else:

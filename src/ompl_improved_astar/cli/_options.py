@@ -15,7 +15,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..grid import OccupancyGrid, load_map
-from ..search import HEURISTICS
+from ..search import ALGORITHMS, HEURISTICS
 
 
 def add_planning_options(p: argparse.ArgumentParser) -> None:
@@ -23,6 +23,9 @@ def add_planning_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--connectivity", type=int, choices=(4, 8), default=8, help="grid moves per cell (default 8)")
     g.add_argument("--heuristic", choices=HEURISTICS, default="euclidean", help="A* heuristic (default euclidean, the paper's)")
     g.add_argument("--corner-cutting", action="store_true", help="allow diagonal moves past one obstacle corner")
+    g.add_argument("--algorithm", choices=ALGORITHMS, default="astar",
+                   help="astar (default) or jps: jump point search, same optimal length, much faster on large "
+                   "maps (8-connected, no corner cutting)")
     g.add_argument("--radius", type=float, default=0.0, metavar="R", help="robot radius in metres (default 0); grid: cells inflated by R, fcl: exact disc of radius R")
     g = p.add_argument_group("improved A*")
     g.add_argument("--bisection", type=int, default=2, metavar="K", help="bisection factor k (default 2, the paper's)")
@@ -64,6 +67,7 @@ def planning_kwargs(args: argparse.Namespace) -> dict:
         connectivity=args.connectivity,
         heuristic=args.heuristic,
         corner_cutting=args.corner_cutting,
+        algorithm=args.algorithm,
         bisection_factor=args.bisection,
         pruning=args.pruning,
         smoothing=not args.no_smoothing,
