@@ -36,6 +36,7 @@ STAGE_STYLE = {
 }
 OBSTACLE = "#202124"
 FREE = "#f8f9fa"
+INFLATED = "#9aa0a6"  # cells blocked only by the robot-radius inflation
 
 
 def _mpl():
@@ -50,16 +51,20 @@ def _mpl():
     return Figure, FigureCanvasAgg, ListedColormap
 
 
-def _new_axes(grid: OccupancyGrid, size_in: float = 6.5):
+def _new_axes(grid: OccupancyGrid, size_in: float = 6.5, raw: OccupancyGrid | None = None):
     Figure, FigureCanvasAgg, ListedColormap = _mpl()
     (x0, y0), (x1, y1) = grid.bounds
     aspect = (y1 - y0) / max(x1 - x0, 1e-12)
     fig = Figure(figsize=(size_in, max(2.5, size_in * aspect) + 0.6), dpi=120)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
-    cmap = ListedColormap([FREE, OBSTACLE])
-    ax.imshow(grid.occupied.astype(np.uint8), origin="lower", extent=(x0, x1, y0, y1), cmap=cmap,
-              vmin=0, vmax=1, interpolation="nearest")
+    # 0 free, 1 obstacle, 2 free in the raw map but blocked by the inflation
+    shade = grid.occupied.astype(np.uint8)
+    if raw is not None and raw.shape == grid.shape:
+        shade = np.where(raw.occupied, 1, np.where(grid.occupied, 2, 0)).astype(np.uint8)
+    cmap = ListedColormap([FREE, OBSTACLE, INFLATED])
+    ax.imshow(shade, origin="lower", extent=(x0, x1, y0, y1), cmap=cmap,
+              vmin=0, vmax=2, interpolation="nearest")
     if max(grid.shape) <= 64:  # cell lines on small maps, like the paper's figures
         res = grid.resolution
         ax.set_xticks(np.arange(x0, x1 + 0.5 * res, res), minor=True)
@@ -114,7 +119,10 @@ def _save(fig, path) -> Path:
     return path
 
 
-def plot_plan(grid: OccupancyGrid, plan_result, path_png, title: str | None = None, stages=None) -> Path:
+def plot_plan(
+    grid: OccupancyGrid, plan_result, path_png, title: str | None = None, stages=None,
+    raw: OccupancyGrid | None = None,
+) -> Path:
     """
     Draw a map and the paths of a plan.
 
@@ -128,18 +136,23 @@ def plot_plan(grid: OccupancyGrid, plan_result, path_png, title: str | None = No
     title : str, optional
     stages : sequence of str, optional
       Stage names to draw (default: all of the result's stages).
+    raw : OccupancyGrid, optional
+      The map before inflation: its obstacles are drawn dark and the cells
+      blocked only by the robot-radius inflation light grey.
 
     Returns
     -------
     pathlib.Path
       The file written.
     """
-    fig, ax = _new_axes(grid)
+    fig, ax = _new_axes(grid, raw=raw)
     names = list(plan_result.stages) if stages is None else list(stages)
     for z, name in enumerate(names):
         if name in plan_result.stages:
             _draw_stage(ax, plan_result.stages[name], 3 + z)
     _draw_ends(ax, plan_result.start, plan_result.goal)
+    if raw is not None:
+        ax.fill([], [], color=INFLATED, label="robot-radius margin")
     if title is None:
         title = grid.name or "plan"
         if not plan_result.found:
