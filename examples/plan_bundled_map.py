@@ -24,7 +24,7 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from ompl_improved_astar import GridSegmentChecker, astar, load_map
+from ompl_improved_astar import GridSegmentChecker, ImprovedAStarError, astar, load_map
 from ompl_improved_astar.collision import FclWorld
 from ompl_improved_astar.metrics import inflection_points, path_length
 from ompl_improved_astar.ompl_util import path_to_array
@@ -54,11 +54,9 @@ def make_setup(grid, start, goal, se2, world=None):
     checker = GridSegmentChecker(grid)
     if world is not None:
         si = ss.getSpaceInformation()
-        validity = FclStateValidityChecker(si, world)
-        motion = FclMotionValidator(si, world)
-        ss.setStateValidityChecker(validity)
-        si.setMotionValidator(motion)
-        ss._keep = (validity, motion)  # the Python objects must outlive the setup
+        # OMPL's shared_ptr keeps these Python objects alive as long as it holds them
+        ss.setStateValidityChecker(FclStateValidityChecker(si, world))
+        si.setMotionValidator(FclMotionValidator(si, world))
     elif se2:
         ss.setStateValidityChecker(lambda s: checker.point_free((s.getX(), s.getY())))
     else:
@@ -103,7 +101,10 @@ def main(argv=None):
     args = parser.parse_args(argv)
 
     ou.setLogLevel(ou.LOG_WARN)
-    grid = load_map(args.map)
+    try:
+        grid = load_map(args.map)
+    except ImprovedAStarError as exc:  # a missing or malformed map: one line, exit code 2
+        parser.error(str(exc))
     start, goal = corner_query(grid)
     start = np.array(args.start) if args.start else start
     goal = np.array(args.goal) if args.goal else goal

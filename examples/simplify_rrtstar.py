@@ -23,7 +23,7 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from ompl_improved_astar import GridSegmentChecker, astar, load_map
+from ompl_improved_astar import GridSegmentChecker, ImprovedAStarError, astar, load_map
 from ompl_improved_astar.metrics import inflection_points, path_length
 from ompl_improved_astar.ompl_util import path_to_array
 from ompl_improved_astar.path_simplifier import PathSimplifier
@@ -80,7 +80,10 @@ def main(argv=None):
 
     ou.setLogLevel(ou.LOG_WARN)
     ou.RNG.setSeed(args.seed)
-    grid = load_map(args.map)
+    try:
+        grid = load_map(args.map)
+    except ImprovedAStarError as exc:  # a missing or malformed map: one line, exit code 2
+        parser.error(str(exc))
     start, goal = corner_query(grid)
     ss = make_setup(grid, start, goal)
     si = ss.getSpaceInformation()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sqlite3
 import subprocess
 import sys
@@ -68,17 +69,53 @@ def runs_by_planner(con):
 def campaign(tmp_path_factory):
     d = tmp_path_factory.mktemp("bench")
     m = write_map(d / "tiny.map")
-    res = run_campaign(
-        [str(m)],
-        "ImprovedAStar,RRTConnect",
-        runs=2,
-        time=0.5,
-        out=d / "out",
-        start=START,
-        goal=GOAL,
-        progress=False,
-    )
+    cwd = tmp_path_factory.mktemp("cwd")  # run from an empty folder: nothing may land there
+    old = os.getcwd()
+    os.chdir(cwd)
+    try:
+        res = run_campaign(
+            [str(m)],
+            "ImprovedAStar,RRTConnect",
+            runs=2,
+            time=0.5,
+            out=d / "out",
+            start=START,
+            goal=GOAL,
+            progress=False,
+        )
+    finally:
+        os.chdir(old)
+    res.cwd = cwd
     return res
+
+
+def test_nothing_is_written_into_the_working_directory(campaign):
+    """OMPL's Benchmark writes <host>_<date>.console into the cwd unless told not to."""
+    assert sorted(p.name for p in campaign.cwd.iterdir()) == []
+
+
+def test_our_planner_parameters_reach_the_database(campaign):
+    """OMPL fills a planner's configuration from params(), unusable from Python in 2.0.1."""
+    from ompl import base as ob
+
+    from ompl_improved_astar.planners import ImprovedAStar
+
+    space = ob.RealVectorStateSpace(2)
+    space.setBounds(0.0, 16.0)
+    expected = ImprovedAStar(ob.SpaceInformation(space), grid=OccupancyGrid(occupancy()))
+    con = sqlite3.connect(campaign.database)
+    ((settings,),) = con.execute(
+        "SELECT settings FROM plannerConfigs WHERE name = 'geometric_ImprovedAStar'"
+    ).fetchall()
+    got = dict(
+        (k.strip(), v.strip())
+        for k, _, v in (ln.lstrip(";").partition("=") for ln in settings.splitlines())
+        if k.strip()
+    )
+    for name, value in expected.get_params().items():
+        assert got.get(name) == value, (name, settings)
+    # and OMPL's own space parameters are still there
+    assert "longest_valid_segment_fraction" in got
 
 
 def test_database_holds_every_planner_and_run(campaign):

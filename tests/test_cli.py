@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -172,3 +173,146 @@ def test_plan_jps_same_optimal_length():
     assert abs(a["astar"]["length"] - j["astar"]["length"]) < 1e-9
     assert j["improved"]["length"] <= j["astar"]["length"]
     assert run(*common, "--algorithm", "jps", "--connectivity", "4").returncode == 2
+
+
+def _one_error_line(res, match):
+    assert res.returncode == 2, (res.returncode, res.stderr)
+    assert "Traceback" not in res.stderr
+    err = res.stderr.strip().splitlines()
+    assert len(err) == 1 and __import__("re").search(match, err[0]), err
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "nan", "inf"])
+def test_plan_rejects_a_non_positive_resolution_for_every_map_kind(walled_map, value):
+    # --resolution used to be ignored silently for .map/.yaml files (exit 0)
+    res = run("plan", walled_map, "--start", 0.5, 0.5, "--goal", 9.5, 0.5, "--resolution", value)
+    _one_error_line(res, "--resolution")
+
+
+def test_plan_huge_radius_is_no_path_not_a_traceback(walled_map):
+    res = run("plan", walled_map, "--start", 0.5, 0.5, "--goal", 9.5, 0.5, "--radius", "1e300")
+    _one_error_line(res, "start .*occupied.*--radius 1e\\+300")  # every cell is within reach of the wall
+
+
+def test_plot_write_failure_is_one_line_and_leaves_no_file(walled_map, tmp_path, monkeypatch):
+    from ompl_improved_astar import InputError
+    from ompl_improved_astar.cli import build_parser
+    from ompl_improved_astar.plot import _mpl
+
+    Figure = _mpl()[0]  # matplotlib's Figure (imported through plot.py, the only module that may)
+
+    def full_disk(self, fname, *a, **k):
+        Path(fname).write_bytes(b"\x89PNG half")  # a partial file, then the error
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(Figure, "savefig", full_disk)
+    out_dir = tmp_path / "figures"
+    out_dir.mkdir()
+    args = build_parser().parse_args(["plan", str(walled_map), "--start", "0.5", "0.5", "--goal", "9.5", "0.5",
+                                      "--plot", str(out_dir / "plan.png")])
+    with pytest.raises(InputError, match="No space left"):
+        args.run(args)
+    assert list(out_dir.iterdir()) == []  # neither plan.png nor a temporary file
+
+
+def test_reproduce_out_that_cannot_be_a_folder_exit_2(tmp_path):
+    afile = tmp_path / "taken"
+    afile.write_text("x")
+    for out in (afile, afile / "sub"):
+        res = run("reproduce", "--out", out, cwd=tmp_path)
+        _one_error_line(res, "--out")
+    assert afile.read_text() == "x"
+
+
+def test_scenarios_with_radius_skips_infeasible_problems_and_completes(tmp_path):
+    # a 1-cell obstacle at (col 4, row 2); a robot of radius 0.75 m cannot stand in its 8 neighbours
+    rows = ["........."] * 2 + ["....@...."] + ["........."] * 2
+    (tmp_path / "dot.map").write_text("type octile\nheight 5\nwidth 9\nmap\n" + "\n".join(rows) + "\n")
+    problems = [((3, 2), (8, 4)), ((0, 0), (8, 0)), ((0, 4), (5, 3))]  # start blocked, free, goal blocked
+    scen = tmp_path / "dot.map.scen"
+    scen.write_text("version 1\n" + "".join(f"0\tdot.map\t9\t5\t{s[0]}\t{s[1]}\t{g[0]}\t{g[1]}\t1.0\n"
+                                            for s, g in problems))
+    out = tmp_path / "o.jsonl"
+    res = run("scenarios", scen, "--radius", 0.75, "--jsonl", out)
+    assert res.returncode == 0, res.stderr
+    recs = [json.loads(line) for line in out.read_text().splitlines()]
+    assert [r["index"] for r in recs] == [0, 1, 2]
+    assert [r["found"] for r in recs] == [False, True, False]
+    assert "start" in recs[0]["skipped"] and "goal" in recs[2]["skipped"] and "skipped" not in recs[1]
+    assert recs[0]["astar"]["path"] == [] and recs[0]["start"] == [3.5, 2.5]
+    assert "2 skipped" in res.stdout
+    # a start blocked on the map itself is still bad input
+    scen.write_text("version 1\n0\tdot.map\t9\t5\t4\t2\t8\t4\t1.0\n")
+    _one_error_line(run("scenarios", scen, "--radius", 0.75), "start .*occupied")
+
+
+def test_scenario_file_with_a_byte_order_mark(tmp_path):
+    # editors on Windows save "version 1" with a UTF-8 BOM; it used to be rejected as line 1
+    scen = tmp_path / "bom.scen"
+    scen.write_bytes("\ufeffversion 1\r\n0\tx.map\t4\t3\t0\t0\t3\t2\t3.41421356\r\n".encode("utf-8"))
+    (s,) = read_scenarios(scen)
+    assert (s.map_name, s.start, s.goal, s.optimal_length) == ("x.map", (0, 0), (3, 2), 3.41421356)
+    scen.write_text("version 1.0\n0\tx.map\t4\t3\t0\t0\t3\t2\t3.41421356\n")  # older files say 1.0
+    assert read_scenarios(scen)[0].goal == (3, 2)
+
+
+def test_closed_stdout_pipe_stops_quietly():
+    # `scenarios ... | head -1` used to end in a BrokenPipeError traceback
+    proc = subprocess.Popen(CLI + ["scenarios", str(movingai("arena.map.scen"))], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    proc.stdout.read(100)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=300) == 141
+    assert "Traceback" not in err and "Broken pipe" not in err
+
+
+def test_io_error_reading_an_input_is_one_line_exit_2(walled_map):
+    code = (
+        "import pathlib, sys\n"
+        "def fail(self, *a, **k):\n"
+        "    raise OSError(5, 'Input/output error', str(self))\n"
+        "pathlib.Path.read_text = fail\n"
+        "from ompl_improved_astar.cli import main\n"
+        f"sys.exit(main(['plan', {str(walled_map)!r}, '--start', '0.5', '0.5', '--goal', '9.5', '0.5']))\n"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    _one_error_line(res, "walled.map.*Input/output error")
+
+
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (["--start", 1, "--goal", 2, 2], "--start: expected 2 arguments"),
+        (["--start", 0.5, 0.5, "--goal", 9.5, 0.5, "--bisection", 2.5], "--bisection: invalid int value: '2.5'"),
+        (["--start", 0.5, 0.5, "--goal", 9.5, 0.5, "--connectivity", 6], "--connectivity: invalid choice"),
+    ],
+)
+def test_usage_errors_are_one_line_exit_2(walled_map, args, match):
+    # argparse used to print the (multi-line) usage block before the error
+    _one_error_line(run("plan", walled_map, *args), match)
+
+
+def test_outputs_never_overwrite_their_input(tmp_path):
+    img = tmp_path / "room.png"
+    a = np.full((6, 8), 255, np.uint8)
+    a[2:4, 3] = 0
+    __import__("PIL.Image", fromlist=["Image"]).fromarray(a).save(img)
+    before = img.read_bytes()
+    _one_error_line(run("plan", img, "--start", 0.5, 0.5, "--goal", 7.5, 5.5, "--plot", img), "--plot .*input")
+    assert img.read_bytes() == before
+    scen = tmp_path / "s.scen"
+    scen.write_text("version 1\n0\tx.map\t4\t3\t0\t0\t3\t2\t3.41421356\n")
+    _one_error_line(run("scenarios", scen, "--jsonl", scen), "--jsonl .*input")
+    assert scen.read_text().startswith("version 1")
+
+
+def test_scenarios_summary_when_every_problem_is_skipped(tmp_path):
+    rows = ["........."] * 2 + ["....@...."] + ["........."] * 2
+    (tmp_path / "dot.map").write_text("type octile\nheight 5\nwidth 9\nmap\n" + "\n".join(rows) + "\n")
+    scen = tmp_path / "dot.map.scen"
+    scen.write_text("version 1\n0\tdot.map\t9\t5\t3\t2\t8\t4\t1.0\n")
+    res = run("scenarios", scen, "--radius", 0.75)
+    assert res.returncode == 0, res.stderr
+    summary = res.stderr.strip().splitlines()[-1]
+    assert "0 paths found, 1 skipped" in summary and "nan" not in summary and "n/a" in summary

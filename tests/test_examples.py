@@ -62,3 +62,14 @@ def test_simplify_rrtstar(planner):
     ours = next(ln for ln in r.stdout.splitlines() if ln.startswith("+ PathSimplifier"))
     assert "exact free" in ours and "OMPL check True" in ours
     assert "PathSimplifier.simplify -> True" in r.stdout
+
+
+@pytest.mark.parametrize("script", ["plan_bundled_map.py", "simplify_rrtstar.py"])
+def test_examples_report_a_missing_map_in_one_line(script, tmp_path):
+    missing = tmp_path / "nope.map"
+    r = subprocess.run(
+        [sys.executable, str(EXAMPLES / script), "--map", str(missing)],
+        capture_output=True, text=True, timeout=120, cwd=ROOT,
+    )  # fmt: skip
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr and "nope.map" in r.stderr

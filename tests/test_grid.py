@@ -260,3 +260,66 @@ def test_shared_maps_parse():
         g = OccupancyGrid.from_movingai(p)
         header = p.read_text().splitlines()[:3]
         assert g.rows == int(header[1].split()[1]) and g.cols == int(header[2].split()[1])
+
+
+@pytest.mark.parametrize("point", [(1.0, 0.5), (2.0, 0.5), (1.5, 1.0), (1.0, 1.0)])
+def test_points_touching_an_obstacle_edge_are_free_from_either_side(point):
+    # obstacle cell (1, 0) = [1, 2] x [0, 1]: its left, right and top edges (and its top-left corner,
+    # shared with no other obstacle) only touch it; the old check rejected the left edge and the
+    # corner (the floor cell is the obstacle) but accepted the top edge
+    occ = np.zeros((3, 4), bool)
+    occ[0, 1] = True
+    grid = OccupancyGrid(occ, resolution=0.5, origin=(-3.0, 7.0))
+    world = grid.grid_units_to_world(point)
+    np.testing.assert_array_equal(grid.check_point(world, "start"), world)
+    cell = grid.query_cell(world)
+    assert not grid.cell_is_occupied(cell)
+    lo = grid.grid_units_to_world(cell)  # the cell's closed square contains the point
+    assert np.all(world >= lo - 1e-12) and np.all(world <= lo + grid.resolution + 1e-12)
+    from reference import reference_segment_free
+
+    from ompl_improved_astar import astar
+
+    r = astar(grid, world, grid.cell_to_world((3, 2)))
+    assert r.found
+    np.testing.assert_array_equal(r.path[0], world)
+    units = grid.world_to_grid_units(r.path)
+    assert all(reference_segment_free(occ, p, q) for p, q in zip(units[:-1], units[1:]))
+
+
+def test_points_inside_or_between_obstacles_stay_rejected():
+    occ = np.zeros((3, 4), bool)
+    occ[0, 1] = occ[0, 2] = True  # two obstacle cells side by side
+    grid = OccupancyGrid(occ)
+    for p in [(1.5, 0.5), (2.0, 0.5)]:  # inside; on the edge shared by two obstacles
+        with pytest.raises(QueryError):
+            grid.check_point(p, "goal")
+
+
+def test_inflation_by_a_radius_beyond_the_map():
+    occ = np.zeros((3, 5), bool)
+    occ[1, 2] = True
+    g = OccupancyGrid(occ, resolution=0.1)
+    for radius in (1.0, 1e6, 1e300):  # 1e300 used to fail with numpy's "Maximum allowed size exceeded"
+        assert g.inflate(radius).occupied.all()
+    just_below = math.hypot(3, 5) - 1e-2  # cells: the ordinary structuring element still applies
+    np.testing.assert_array_equal(g.inflate(0.1 * just_below).occupied, _brute_inflate(occ, just_below))
+    free = OccupancyGrid(np.zeros((3, 5), bool))
+    assert not free.inflate(1e300).occupied.any()
+
+
+def test_ros_yaml_16_bit_image_keeps_its_grey_levels(tmp_path):
+    # a partly explored 16-bit map: black 0 occupied, greys 30000 and 50000 unknown (p = 0.54 and
+    # 0.24, between free_thresh and occupied_thresh), no white pixel. Scaling by the brightest pixel
+    # instead of the 16-bit range turned the 50000 cell into free space.
+    a = np.full((3, 4), 30000, np.uint16)
+    a[0, 0] = 0
+    a[2, 3] = 50000
+    Image.fromarray(a).save(tmp_path / "m16.png")
+    assert Image.open(tmp_path / "m16.png").mode.startswith("I")
+    (tmp_path / "m16.yaml").write_text("image: m16.png\nresolution: 0.5\norigin: [0, 0, 0]\n")
+    assert OccupancyGrid.from_ros_yaml(tmp_path / "m16.yaml").occupied.all()  # unknown -> obstacle
+    known = OccupancyGrid.from_ros_yaml(tmp_path / "m16.yaml", unknown_is_occupied=False)
+    want = np.zeros((3, 4), bool)
+    want[2, 0] = True  # the black pixel; image row 0 is the top row
+    np.testing.assert_array_equal(known.occupied, want)

@@ -145,6 +145,22 @@ def test_curve_turn_count_is_density_independent_for_gentle_curves():
     assert inflection_points(arc(2000.0, 0.1, 2001), curve=True) == 0
 
 
+def test_curve_turn_count_survives_a_far_origin_and_tiny_scale():
+    # a grid at 0.1 mm cells with its origin 100 km away: a straight run of curve samples wobbles
+    # by rounding noise (~1e-11 m over 2.5e-5 m chords), which used to count as dozens of turns
+    from ompl_improved_astar.smoothing import smooth
+
+    far = np.array([1e5, -1e5])
+    line = smooth(far + [[0.5e-4, 0.5e-4], [9.5e-4, 9.5e-4]], lambda p, q: True, 2.5e-5).points
+    assert len(line) > 40
+    assert inflection_points(line, curve=True) == 0
+    # real turns are still counted, at any scale
+    left = arc(2.0, math.pi / 2, 200, phase=-math.pi / 2, centre=(0.0, 2.0))
+    right = arc(2.0, -math.pi / 2, 200, phase=math.pi / 2, centre=(4.0, 2.0))
+    s = np.vstack([left, right[1:]])
+    assert inflection_points(far + 1e-4 * s, curve=True, min_curvature=1e-3) == 2
+
+
 def test_near_duplicate_points_do_not_create_turns():
     p = arc(2.0, np.pi / 2, 100)
     q = np.insert(p, 50, p[50] + [1e-13, -1e-13], axis=0)
@@ -167,6 +183,26 @@ def test_min_clearance_exact_and_optional():
     big[199, 199] = True
     d = min_clearance([[0.5, 0.5], [100.0, 0.5]], GridSegmentChecker(OccupancyGrid(big)))
     assert d == pytest.approx(math.hypot(199 - 100.0, 199 - 0.5))
+
+
+def test_min_clearance_without_obstacles_is_unbounded_not_a_cap():
+    # no obstacle cell: the clearance is unbounded (it used to report the search cap, e.g. 16 m)
+    for shape, res in (((1, 5), 1.0), ((5, 1), 0.05), ((4, 4), 1e4)):
+        grid = OccupancyGrid(np.zeros(shape, bool), resolution=res)
+        mid = grid.cell_to_world((0, 0))
+        assert min_clearance([mid, mid], GridSegmentChecker(grid)) is None
+        assert path_metrics([mid, mid], GridSegmentChecker(grid))["min_clearance"] is None
+
+    class Unbounded:  # e.g. an FCL world without obstacles reports inf
+        def __call__(self, p, q):
+            return True
+
+        def clearance(self, points):
+            return np.full(max(len(points) - 1, 1), math.inf)
+
+    m = path_metrics([[0.0, 0.0], [1.0, 0.0]], Unbounded())
+    assert m["min_clearance"] is None
+    json.dumps(m, allow_nan=False)
 
 
 def test_path_metrics_keys_and_json():

@@ -231,3 +231,76 @@ def test_fcl_world_checker_with_grid_repairs_for_a_disc_robot(world):
     # independent of FCL: the exact grid clearance of every segment
     assert GridSegmentChecker(grid).clearance(pts, border=True).min() >= 0.3 - 1e-9
     assert np.allclose(pts[0], start) and np.allclose(pts[-1], goal)
+
+
+def test_se2_simplified_path_heading_west_stays_in_so2_bounds():
+    """New states face along the path; facing west must be -pi (OMPL rejects +pi)."""
+    space = ob.SE2StateSpace()
+    b = ob.RealVectorBounds(2)
+    b.setLow(0.0)
+    b.setHigh(10.0)
+    space.setBounds(b)
+    si = ob.SpaceInformation(space)
+    si.setStateValidityChecker(lambda s: True)
+    si.setup()
+    path = array_to_path(si, np.array([[9.0, 1.0, 0.0], [1.0, 1.0, 0.0]]))  # due west
+    ps = PathSimplifier(si)
+    assert ps.bisect(path, 4)  # was rejected: the new middle states had yaw +pi
+    assert path.getStateCount() == 5
+    assert all(si.satisfiesBounds(path.getState(i)) for i in range(path.getStateCount()))
+    a = path_to_array(path)
+    assert np.all(a[1:-1, 2] == -np.pi) and a[0, 2] == 0.0 and a[-1, 2] == 0.0
+    assert ps.simplify(path) and path.check()
+    assert polyline_length(path_to_array(path)) == pytest.approx(8.0)
+
+
+def test_wrap_yaw_is_ompls_so2_range():
+    from ompl_improved_astar.ompl_util import wrap_yaw
+
+    space = ob.SE2StateSpace()
+    b = ob.RealVectorBounds(2)
+    b.setLow(0.0)
+    b.setHigh(1.0)
+    space.setBounds(b)
+    si = ob.SpaceInformation(space)
+    s = si.allocState()
+    s.setXY(0.5, 0.5)
+    for yaw in (np.pi, -np.pi, 3 * np.pi, -3 * np.pi, 0.0, 1.0, -2.0, 7.0, np.nextafter(np.pi, 0)):
+        w = wrap_yaw(yaw)
+        s.setYaw(w)
+        assert si.satisfiesBounds(s), (yaw, w)
+        assert np.isclose(np.cos(w), np.cos(yaw)) and np.isclose(np.sin(w), np.sin(yaw))
+    for yaw in (-np.pi, 0.0, 1.0, -2.0, np.nextafter(np.pi, 0)):
+        assert wrap_yaw(yaw) == yaw  # in range: unchanged, bit for bit
+
+
+def test_grid_checker_with_radius_keeps_off_the_inflated_cells():
+    """`radius` used to be ignored for an OccupancyGrid checker: paths hugged the obstacle."""
+    from reference import reference_segment_free
+
+    from ompl_improved_astar import OccupancyGrid
+
+    occ = np.zeros((10, 10), dtype=bool)
+    occ[5, 5] = True  # one obstacle cell, [5, 6] x [5, 6]
+    grid = OccupancyGrid(occ)
+    chk = GridSegmentChecker(grid)
+    ss = setup_for(grid, (0.5, 4.5), (9.5, 4.5))
+    si = ss.getSpaceInformation()
+    detour = np.array([[0.5, 4.5], [0.5, 2.5], [9.5, 2.5], [9.5, 4.5]])  # 13 m, clear of it
+    plain = array_to_path(si, detour)
+    assert PathSimplifier(si, grid).simplify(plain)
+    assert polyline_length(path_to_array(plain)) == pytest.approx(9.0)  # straight, 0.5 m off
+    assert all(chk(p, q) for p, q in zip(detour[:-1], detour[1:], strict=True))
+
+    padded = array_to_path(si, detour)
+    assert PathSimplifier(si, grid, radius=0.6).simplify(padded)
+    pts = path_to_array(padded)
+    inflated = grid.inflate(0.6)
+    assert inflated.cell_is_occupied((5, 4))  # the premise: the straight line is now blocked
+    u = inflated.world_to_grid_units(pts)
+    assert all(
+        reference_segment_free(inflated.occupied, a, b) for a, b in zip(u[:-1], u[1:], strict=True)
+    )
+    assert 9.0 < polyline_length(pts) <= 13.0
+    with pytest.raises(InputError, match="radius"):
+        PathSimplifier(si, grid, radius=-0.1)

@@ -219,3 +219,66 @@ def bisect_all(points):
     from ompl_improved_astar.simplify import bisect
 
     return bisect(points, 4)
+
+
+#: per-stage keys README.md documents for ``plan --json`` (beyond STAGE_KEYS)
+README_STAGE_KEYS = STAGE_KEYS | {"collision_free"}
+README_EXTRA = {"astar": {"expansions", "cost"}, "improved": {"rounds"}, "smoothed": {"fallback"}}
+
+
+def test_documented_keys_on_found_and_no_path_results():
+    occ = np.zeros((5, 5), bool)
+    found = plan(OccupancyGrid(occ), (0.5, 0.5), (4.5, 4.5)).to_dict()
+    for name, extra in README_EXTRA.items():
+        assert README_STAGE_KEYS | extra <= set(found[name]), name
+    occ[:, 2] = True
+    none = json.loads(json.dumps(plan(OccupancyGrid(occ), (0.5, 0.5), (4.5, 4.5)).to_dict(), allow_nan=False))
+    # the no-path A* stage used to lack collision_free (and points)
+    assert README_STAGE_KEYS | README_EXTRA["astar"] <= set(none["astar"])
+    assert none["astar"]["collision_free"] is None and none["astar"]["points"] == 0
+
+
+def test_json_has_no_infinite_values_on_an_obstacle_free_map():
+    # no obstacle: the clearance is unbounded, reported as null (not a made-up cap, not Infinity)
+    d = plan(OccupancyGrid(np.zeros((1, 6), bool), 0.2, (-7.0, 3.0)), (0, 0), (5, 0), cells=True).to_dict()
+    text = json.dumps(d, allow_nan=False)
+    assert "Infinity" not in text
+    assert all(d[name]["min_clearance"] is None for name in ("astar", "improved", "smoothed"))
+
+
+@pytest.mark.parametrize(
+    "shape, res, origin, start, goal",
+    [
+        ((1, 7), 1.0, (0.0, 0.0), (0.0, 0.5), (7.0, 0.5)),  # 1xN, both ends on the map border
+        ((1, 7), 0.1, (-3.0, 5.0), (-2.95, 5.0), (-2.35, 5.1)),  # on the lower and upper borders
+        ((9, 1), 0.25, (2.0, -1.0), (2.125, -1.0), (2.125, 1.25)),  # Nx1
+        ((6, 6), 2.5, (100.0, -40.0), (102.5, -37.5), (112.5, -27.5)),  # on cell corners, far origin
+        ((4, 4), 0.5, (1.0, 1.0), (1.7, 1.3), (1.7, 1.3)),  # start == goal, off centre
+    ],
+)
+def test_edge_case_queries_keep_their_end_points_and_stay_free(shape, res, origin, start, goal):
+    grid = OccupancyGrid(np.zeros(shape, bool), res, origin)
+    r = plan(grid, start, goal)
+    assert r.found
+    for name, st_ in r.stages.items():
+        pts = st_.points
+        assert len(pts) >= 2, name
+        np.testing.assert_array_equal(pts[0], start)
+        np.testing.assert_array_equal(pts[-1], goal)
+        assert_free(grid, pts)
+        assert st_.metrics["length"] >= math.dist(start, goal) - 1e-12
+        if name != "astar":  # (A* detours through cell centres)
+            assert st_.metrics["inflection_points"] == 0, name  # an empty map: straight on
+    assert r.stages["improved"].metrics["length"] == pytest.approx(math.dist(start, goal), abs=1e-12)
+
+
+def test_start_on_the_edge_of_an_obstacle_plans():
+    occ = np.zeros((4, 6), bool)
+    occ[0:3, 2] = True  # a wall at x in [2, 3] (cell units), rows 0..2
+    grid = OccupancyGrid(occ, 0.5, (10.0, 20.0))
+    start = grid.grid_units_to_world((2.0, 0.5))  # on the wall's left face: the floor cell is the wall
+    r = plan(grid, start, grid.cell_to_world((5, 0)))
+    assert r.found
+    for st_ in r.stages.values():
+        np.testing.assert_array_equal(st_.points[0], start)
+        assert_free(grid, st_.points)

@@ -459,6 +459,20 @@ def test_default_resolution_from_bounds():
     assert planner.getGrid().shape == (40, 40)
 
 
+def test_wrong_world_type_rejected_at_construction():
+    """A non-FclWorld `world` was ignored at radius 0 and failed only in setup() otherwise."""
+    grid = _room()
+    ss = setup_for(grid, (0.5, 0.5), (9.5, 9.5))
+    si = ss.getSpaceInformation()
+    with pytest.raises(InputError, match="`world` must be a collision.FclWorld"):
+        ImprovedAStar(si, grid=grid, world=grid)
+    planner = AStar(si, grid=grid)
+    with pytest.raises(InputError, match="`world`"):
+        planner.setGrid(grid, world=GridSegmentChecker(grid))
+    with pytest.raises(InputError, match="`grid`"):
+        planner.setGrid(grid.occupied)
+
+
 def test_unsupported_space_rejected():
     space = ob.RealVectorStateSpace(3)
     space.setBounds(0.0, 1.0)
@@ -512,3 +526,132 @@ def test_timeout_mid_search_on_a_large_map():
     status = planner.solve(ob.PlannerTerminationCondition(fires_in_the_search))
     assert status.getStatus() == PS.TIMEOUT
     assert 0 < planner.last_run_metrics["expansions"] < 600 * 600 * 0.8 / 2
+
+
+# -- OMPL API shapes ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("cls", [ImprovedAStar, AStar])
+def test_solve_accepts_seconds_like_omplss_planner_solve_double(cls):
+    """OMPL's Planner::solve(double) overload: our Python override must not turn it into CRASH."""
+    grid = _room()
+    ss = setup_for(grid, (0.5, 0.5), (9.5, 9.5))
+    planner = cls(ss.getSpaceInformation(), grid=grid)
+    planner.setProblemDefinition(ss.getProblemDefinition())
+    planner.setup()
+    status = planner.solve(5.0)
+    assert status.getStatus() == PS.EXACT_SOLUTION
+    assert planner.last_run_metrics["status"] == "EXACT_SOLUTION"
+    assert ss.getProblemDefinition().hasExactSolution()
+    planner.clear()
+    assert planner.solve(0).getStatus() == PS.TIMEOUT  # a zero budget fires at once
+
+
+def test_raster_follows_a_replaced_validity_checker():
+    """setup() caches the raster; a new validity checker (or bounds) must be rasterised again."""
+    space = ob.RealVectorStateSpace(2)
+    space.setBounds(0.0, 10.0)
+    ss = og.SimpleSetup(space)
+    ss.setStateValidityChecker(lambda s: not (4.0 < s[0] < 6.0 and s[1] < 8.0))
+    s, g = space.allocState(), space.allocState()
+    s[0], s[1], g[0], g[1] = 1.0, 1.0, 9.0, 1.0
+    ss.setStartAndGoalStates(s, g)
+    planner = ImprovedAStar(ss.getSpaceInformation())
+    ss.setPlanner(planner)
+    assert ss.solve(5.0).getStatus() == PS.EXACT_SOLUTION
+    assert ss.getSolutionPath().length() > 14.0  # round the wall
+    ss.setStateValidityChecker(lambda s: True)  # the wall is gone
+    ss.clear()
+    assert ss.solve(5.0).getStatus() == PS.EXACT_SOLUTION
+    assert ss.getSolutionPath().length() == pytest.approx(8.0)  # straight across
+    ss.setStateValidityChecker(lambda s: not (4.0 < s[0] < 6.0))  # a wall from bottom to top
+    ss.clear()
+    assert ss.solve(5.0).getStatus() == PS.INFEASIBLE
+    b = ob.RealVectorBounds(2)
+    b.setLow(0.0)
+    b.setHigh(5.0)
+    space.setBounds(b)  # smaller bounds: the goal (9, 1) is now outside
+    ss.clear()
+    ss.setStateValidityChecker(lambda s: True)
+    assert ss.solve(5.0).getStatus() == PS.INVALID_GOAL
+    assert planner.getGrid().shape == (200, 200)  # 5 m / 200 cells
+
+
+def test_a_huge_raster_is_refused_before_allocating_it():
+    """setResolution(1e-5) on a 10 m room: 1e12 cells; setup() must say so, not exhaust memory."""
+    ss = setup_for(_room(), (0.5, 0.5), (9.5, 9.5))
+    planner = ImprovedAStar(ss.getSpaceInformation())
+    planner.setResolution(1e-5)
+    ss.setPlanner(planner)
+    with pytest.raises(InputError, match="`resolution` 1e-05 m gives a 1000000 x 1000000 raster"):
+        planner.setup()
+    planner.setResolution(0.1)  # a sane value plans as usual
+    assert ss.solve(5.0).getStatus() == PS.EXACT_SOLUTION
+
+
+@pytest.mark.parametrize("cls", [ImprovedAStar, AStar])
+@pytest.mark.parametrize("explicit_grid", [True, False], ids=["grid", "rasterised"])
+def test_se2_path_heading_west_is_within_so2_bounds(cls, explicit_grid):
+    """atan2(0, -1) = +pi, which OMPL's SO2 bounds [-pi, pi) reject: an empty room gave ABORT."""
+    grid = OccupancyGrid(np.zeros((10, 10), dtype=bool))
+    ss = setup_for(grid, (9.5, 1.5), (0.5, 1.5), se2=True)  # due west, start and goal yaw 0
+    si = ss.getSpaceInformation()
+    planner = cls(si, grid=grid) if explicit_grid else cls(si)
+    if cls is ImprovedAStar:  # keep the (bisected) grid path: pruning would leave 2 states
+        planner.set_params({"pruning": "none", "smoothing": "0"})
+    ss.setPlanner(planner)
+    assert ss.solve(5.0).getStatus() == PS.EXACT_SOLUTION
+    path = ss.getSolutionPath()
+    assert path.check()
+    assert all(si.satisfiesBounds(path.getState(i)) for i in range(path.getStateCount()))
+    a = path_to_array(path)
+    assert a[0, 2] == 0.0 and a[-1, 2] == 0.0
+    assert np.all(np.cos(a[1:-1, 2]) < -0.5)  # facing west (a raster may start diagonally) ...
+    assert np.any(a[1:-1, 2] == -math.pi)  # ... as -pi, OMPL's end of the range
+
+
+def test_timeout_while_testing_a_goal_region_at_cell_centres():
+    """A region tested at 360 000 free cell centres polls ptc, and firing there is TIMEOUT."""
+    grid = OccupancyGrid(np.zeros((600, 600), dtype=bool))
+    ss = setup_for(grid, (0.5, 0.5), (599.5, 599.5))
+    si = ss.getSpaceInformation()
+    calls = {"goal": 0, "ptc": 0}
+
+    class Nowhere(ob.GoalRegion):  # no state satisfies it: every centre is tested
+        def distanceGoal(self, state):
+            calls["goal"] += 1
+            return 1.0
+
+    goal = Nowhere(si)
+    goal.setThreshold(0.5)
+    ss.setGoal(goal)
+    planner = ImprovedAStar(si, grid=grid)
+    planner.setProblemDefinition(ss.getProblemDefinition())
+    planner.setup()
+
+    def fires_after_a_few_polls():
+        calls["ptc"] += 1
+        return calls["ptc"] > 5
+
+    status = planner.solve(ob.PlannerTerminationCondition(fires_after_a_few_polls))
+    assert status.getStatus() == PS.TIMEOUT  # not INVALID_GOAL: the scan was cut short
+    assert 0 < calls["goal"] < 600 * 600 // 2
+    # without a deadline the same region is reported as unreachable
+    calls["ptc"] = -(10**9)
+    assert planner.solve(ob.PlannerTerminationCondition(fires_after_a_few_polls)).getStatus() == (
+        PS.INVALID_GOAL
+    )
+
+
+def test_start_touching_an_obstacle_edge_from_the_left_is_valid():
+    """A point on the left/bottom edge of an obstacle touches it from outside: free, as in astar()."""
+    occ = np.zeros((6, 6), bool)
+    occ[2:4, 3] = True  # obstacle cells (col 3, rows 2-3): left edge at x = 3
+    grid = OccupancyGrid(occ)
+    ss = setup_for(grid, (3.0, 2.5), (5.5, 5.5))
+    ss.setPlanner(ImprovedAStar(ss.getSpaceInformation(), grid=grid))
+    assert ss.solve(5.0).getStatus() == PS.EXACT_SOLUTION
+    pts = path_to_array(ss.getSolutionPath())[:, :2]
+    np.testing.assert_allclose(pts[0], (3.0, 2.5))
+    for p, q in zip(pts[:-1], pts[1:]):
+        assert reference_segment_free(occ, p, q)

@@ -350,3 +350,26 @@ def test_plain_callable_checker_gives_the_same_answer():
         assert a.found == b.found and len(calls) == b.checks
         if a.found:
             assert b.length == pytest.approx(a.length, abs=1e-12)
+
+
+@pytest.mark.parametrize("offset", [(-2e-15, -4e-16), (2e-15, 0.0), (0.0, 3e-12), (-5e-10, 5e-10)])
+def test_ends_a_hair_off_a_wall_face_or_lattice_point(offset):
+    # a non-unit resolution or origin puts an end point "on" a wall face 1e-15 cells off it; the
+    # checker (1e-9 snap) sees it on the face, but the exact tangent test did not and pruned the
+    # only way round: "visibility search found no path although grid A* did"
+    grid = grid_of([
+        "..#......",
+        ".........",
+        ".......#.",
+        ".......#.",
+        ".........",
+    ])
+    s = np.array([8.0, 2.0]) + offset  # beside the two-cell wall x in [7, 8], y in [1, 3]
+    g = np.array([5.605047791643717, 1.7537738651090538])
+    want = brute_force_reference(grid, np.array([8.0, 2.0]), g)
+    res = shortest_path(grid, s, g)
+    assert res.found and res.length == pytest.approx(want, abs=1e-8)
+    assert_valid_path(grid, res, s, g)
+    far = OccupancyGrid(grid.occupied, 3.7, (76.97201269294976, -59.275029801357725))
+    res = shortest_path(far, far.grid_units_to_world(s), far.grid_units_to_world(g))
+    assert res.found and res.length == pytest.approx(3.7 * want, abs=1e-7)

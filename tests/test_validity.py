@@ -104,6 +104,51 @@ def test_rrtstar_plans_through_fcl_world_disc_r2():
     assert 0.0 < mv.valid_fraction() < 1.0
 
 
+def test_checkers_held_only_by_ompl_survive_garbage_collection():
+    """
+    ``ss.setStateValidityChecker(FclStateValidityChecker(si, world))`` with no Python
+    reference: OMPL's shared_ptr must keep the Python object (and its world) alive, and
+    planning must keep calling it, across gc passes, until OMPL lets go of it.
+    """
+    import gc
+    import weakref
+
+    from ompl_improved_astar.planners import ImprovedAStar
+
+    grid = _maze_grid()
+    world = FclWorld.from_grid(grid)
+    refs = {}
+
+    def build():
+        space = _space("r2", *grid.bounds)
+        ss = og.SimpleSetup(space)
+        si = ss.getSpaceInformation()
+        svc, mv = FclStateValidityChecker(si, world, 0.2), FclMotionValidator(si, world, 0.2)
+        planner = ImprovedAStar(si, grid=grid, world=world)
+        planner.setRobotRadius(0.2)
+        refs.update(svc=weakref.ref(svc), mv=weakref.ref(mv), planner=weakref.ref(planner))
+        ss.setStateValidityChecker(svc)
+        si.setMotionValidator(mv)
+        ss.setStartAndGoalStates(_state(space, 1.0, 1.0), _state(space, 14.0, 1.0))
+        ss.setPlanner(planner)
+        return ss  # the only path to the checkers now runs through OMPL
+
+    ss = build()
+    gc.collect()
+    assert all(r() is not None for r in refs.values())
+    for _ in range(2):
+        ss.clear()
+        assert ss.solve(5.0) == ob.PlannerStatus.EXACT_SOLUTION
+        gc.collect()
+    assert refs["svc"]().valid_count > 0 and refs["mv"]().valid_count > 0
+    pts = np.array([[s[0], s[1]] for s in ss.getSolutionPath().getStates()])
+    obstacles = _obstacles_m(grid)
+    assert LineString(pts).distance(obstacles) > 0.2 - 1e-9
+    ss.setPlanner(og.RRTConnect(ss.getSpaceInformation()))
+    gc.collect()
+    assert refs["planner"]() is None  # OMPL let go of it: freed, no leak of our planner
+
+
 def test_prm_plans_se2_polygon_footprint():
     grid = _maze_grid()
     world = FclWorld.from_grid(grid)

@@ -827,10 +827,15 @@ def run_unit(unit: WorkUnit) -> RunRecord:
         "maxTime": float(data.maxTime),
     }
     progress = [dict(x) for x in pe.runsProgressData[0]] if len(pe.runsProgressData) else []
+    common = dict(pe.common.to_dict())
+    # OMPL fills `common` from planner.params(), which our Python planners cannot use in
+    # 2.0.1: add their own registry, so the database's planner configuration shows them
+    if hasattr(planner, "get_params"):
+        common.update(planner.get_params())
     return RunRecord(
         unit=unit,
         planner_name=pe.name,
-        common=dict(pe.common.to_dict()),
+        common=common,
         properties=props,
         progress_names=list(pe.progressPropertyNames),
         progress=progress,

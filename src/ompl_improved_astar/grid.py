@@ -171,6 +171,33 @@ class OccupancyGrid:
         c = np.asarray(cells, dtype=np.float64)
         return (c + 0.5) * self.resolution + self.origin
 
+    def query_cell(self, point: ArrayLike) -> NDArray[np.int64]:
+        """
+        (2,) metres -> (2,) int (col, row): the cell a query point plans from.
+
+        Like :meth:`world_to_cell`, except that a point on a grid line (within
+        1e-9 cells, the line-of-sight tolerance) between an obstacle cell and a
+        free cell gets the free cell: touching an obstacle edge from outside is
+        free (the collision rule), whichever side of the line the obstacle is.
+        """
+        p = np.asarray(point, dtype=np.float64)
+        cell = self.world_to_cell(p)
+        if not self.cell_is_occupied(cell):
+            return cell
+        u = self.world_to_grid_units(p)
+        options = []
+        for axis in (0, 1):
+            line = round(float(u[axis]))
+            if abs(float(u[axis]) - line) <= 1e-9:
+                options.append((line, line - 1))
+            else:
+                options.append((int(cell[axis]),))
+        for c in options[0]:
+            for r in options[1]:
+                if not self.cell_is_occupied((c, r)):
+                    return np.array([c, r], dtype=np.int64)
+        return cell
+
     def contains(self, point: ArrayLike) -> bool:
         """True iff the world point (x, y) lies in the grid's closed bounds."""
         p = np.asarray(point, dtype=np.float64)
@@ -208,15 +235,17 @@ class OccupancyGrid:
                 f"{what} ({p[0]:g}, {p[1]:g}) lies outside the map bounds "
                 f"[{x0:g}, {x1:g}] x [{y0:g}, {y1:g}]"
             )
-        cell = self.world_to_cell(p)
-        if self.cell_is_occupied(cell):
-            raise QueryError(
-                f"{what} ({p[0]:g}, {p[1]:g}) lies in occupied cell (col {cell[0]}, row {cell[1]})"
-            )
         from . import _core
 
         u = self.world_to_grid_units(p)
-        if not _core.point_free(self._u8, float(u[0]), float(u[1])):
+        free = _core.point_free(self._u8, float(u[0]), float(u[1]))
+        cell = self.world_to_cell(p)
+        # on the edge of an obstacle cell, touching it from a free cell is fine (query_cell)
+        if self.cell_is_occupied(cell) and (not free or self.cell_is_occupied(self.query_cell(p))):
+            raise QueryError(
+                f"{what} ({p[0]:g}, {p[1]:g}) lies in occupied cell (col {cell[0]}, row {cell[1]})"
+            )
+        if not free:
             raise QueryError(
                 f"{what} ({p[0]:g}, {p[1]:g}) touches obstacles on two sides (a corner or edge shared "
                 "by obstacle cells, or a corner of the map)"
@@ -271,6 +300,11 @@ class OccupancyGrid:
         from . import _core
 
         r = radius / self.resolution
+        if r >= math.hypot(self.rows, self.cols):
+            # every cell centre is within the grid's diagonal of every obstacle (and a huge
+            # radius would ask for a structuring element of astronomical size)
+            full = np.full(self.shape, bool(self._occupied.any()))
+            return OccupancyGrid(full | self._occupied, self.resolution, self.origin, self.name)
         k = int(math.ceil(r + 0.5))
         d = np.arange(-k, k + 1)
         dc, dr = np.meshgrid(d, d, indexing="xy")
@@ -319,7 +353,8 @@ class OccupancyGrid:
         """
         A grid from a PNG/PGM image: dark pixels are obstacles.
 
-        Pixel value v (0..255, colour averaged) gives occupancy probability
+        Pixel value v (0..255, colour averaged; 16-bit images are scaled from
+        0..65535) gives occupancy probability
         ``p = (255 - v) / 255`` (``v / 255`` with ``negate``); cells with
         ``p > occupied_thresh`` are obstacles. Image row 0 is the top.
         """
@@ -463,9 +498,13 @@ def _read_image(path: Path) -> NDArray[np.float64]:
     try:
         with Image.open(path) as im:
             im.load()
-            if im.mode in ("I", "I;16", "I;16B", "F"):
+            if im.mode in ("I", "I;16", "I;16B", "I;16L", "F"):
                 a = np.asarray(im, dtype=np.float64)
-                a = a * (255.0 / a.max()) if a.max() > 255 else a
+                if a.size and a.max() > 255:
+                    # 16-bit images: scale their full range (65535 = white), not their brightest pixel
+                    # (which would turn a mid-grey "unknown" map into free space)
+                    top = 65535.0 if im.mode.startswith("I;16") or a.max() <= 65535 else a.max()
+                    a = a * (255.0 / top)
             else:
                 a = np.asarray(im.convert("RGBA" if "A" in im.getbands() else "RGB"), dtype=np.float64)
                 a = a[..., :3].mean(axis=2)

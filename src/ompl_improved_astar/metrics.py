@@ -87,6 +87,8 @@ METRIC_KEYS = ("length", "inflection_points", "turning_angle", "smoothness", "ma
 DEFAULT_TOL_DEG = 1e-3
 #: default curvature below which a curve sample goes straight on, 1/metre (radius 1 km)
 DEFAULT_MIN_CURVATURE = 1e-3
+#: heading changes within this many ulps of the coordinates' magnitude (per chord) are rounding noise
+_NOISE_ULPS = 64.0
 
 
 def as_path(points: ArrayLike, name: str = "points", min_points: int = 2) -> NDArray[np.float64]:
@@ -281,7 +283,12 @@ def inflection_points(
     heading = np.arctan2(seg[:, 1], seg[:, 0])
     d = np.angle(np.exp(1j * np.diff(heading)))
     lens = np.hypot(seg[:, 0], seg[:, 1])
-    kappa = d / (0.5 * (lens[:-1] + lens[1:]))
+    lbar = 0.5 * (lens[:-1] + lens[1:])
+    kappa = d / lbar
+    # rounding noise of the coordinates: far from the origin (or at a tiny resolution) the
+    # samples of a straight curve wobble by ~eps * |x|, a heading change of ~eps * |x| / chord
+    noise = _NOISE_ULPS * np.finfo(np.float64).eps * float(np.max(np.abs(p))) / lbar
+    kappa = np.where(np.abs(d) > noise, kappa, 0.0)
     sign = np.where(kappa > kmin, 1, np.where(kappa < -kmin, -1, 0))
     starts = (sign != 0) & np.concatenate([[True], sign[1:] != sign[:-1]])
     return int(np.count_nonzero(starts))
@@ -318,10 +325,12 @@ def min_clearance(points: ArrayLike, checker) -> float | None:
 
     Uses ``checker.clearance(points, max_dist=...)`` (per-segment exact
     clearance, e.g. :meth:`GridSegmentChecker.clearance`) with a growing cap
-    (1, 4, 16, ... metres) so that long segments far from obstacles stay cheap;
-    the result is exact. Returns None when the checker has no ``clearance``.
-    A value of 0 means the path touches an obstacle (which the exact grid
-    check allows), not that it collides.
+    (1, 4, 16, ... cells) so that long segments far from obstacles stay cheap;
+    the result is exact. Returns None when the checker has no ``clearance``,
+    and when no obstacle exists (the clearance is unbounded: a map without
+    obstacle cells; the area outside the map does not count). A value of 0
+    means the path touches an obstacle (which the exact grid check allows),
+    not that it collides.
     """
     p = as_path(points, min_points=1)
     fn = getattr(checker, "clearance", None)
@@ -332,7 +341,10 @@ def min_clearance(points: ArrayLike, checker) -> float | None:
     grid = checker.grid if isinstance(checker, GridSegmentChecker) else None
     if grid is None:
         c = np.asarray(fn(p), dtype=np.float64)
-        return float(np.min(c)) if c.size else None
+        m = float(np.min(c)) if c.size else math.inf
+        return m if math.isfinite(m) else None
+    if not grid.occupied.any():
+        return None  # the capped search below would report its cap
     res = float(grid.resolution)
     diag = res * math.hypot(grid.rows, grid.cols)
     cap = res

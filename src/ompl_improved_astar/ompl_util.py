@@ -37,9 +37,11 @@ __all__ = [
     "state_to_array",
     "array_to_state",
     "set_state",
+    "wrap_yaw",
     "path_to_array",
     "array_to_path",
     "headings",
+    "path_valid",
     "StateSegmentChecker",
     "AllSegmentChecker",
 ]
@@ -112,12 +114,27 @@ def state_to_array(state, kind: str) -> NDArray[np.float64]:
     return np.array([state[0], state[1]], dtype=np.float64)
 
 
+def wrap_yaw(yaw: float) -> float:
+    """
+    An angle in OMPL's SO2 range [-pi, pi), radians.
+
+    ``SO2StateSpace.satisfiesBounds`` rejects +pi (``atan2(0, -1)``, a robot
+    facing -x), so every yaw written into a state goes through this.
+    Angles already in [-pi, pi) are returned unchanged (bit for bit).
+    """
+    v = math.remainder(float(yaw), 2.0 * math.pi)
+    return v - 2.0 * math.pi if v >= math.pi else v
+
+
 def set_state(state, value: ArrayLike, kind: str) -> None:
-    """Write (x, y) or (x, y, yaw) into an allocated state; SE2 yaw defaults to 0."""
+    """
+    Write (x, y) or (x, y, yaw) into an allocated state; an SE2 yaw defaults
+    to 0 and is wrapped into OMPL's [-pi, pi) (:func:`wrap_yaw`).
+    """
     v = np.asarray(value, dtype=np.float64).reshape(-1)
     if kind == SPACE_SE2:
         state.setXY(float(v[0]), float(v[1]))
-        state.setYaw(float(v[2]) if len(v) > 2 else 0.0)
+        state.setYaw(wrap_yaw(v[2]) if len(v) > 2 else 0.0)
     else:
         state[0] = float(v[0])
         state[1] = float(v[1])
@@ -176,7 +193,7 @@ def headings(points: ArrayLike) -> NDArray[np.float64]:
 
     Returns
     -------
-    yaw : (n,) float, radians in (-pi, pi]
+    yaw : (n,) float, radians in [-pi, pi) (OMPL's SO2 range: facing -x is -pi)
     """
     p = np.asarray(points, dtype=np.float64)[:, :2]
     n = len(p)
@@ -194,6 +211,7 @@ def headings(points: ArrayLike) -> NDArray[np.float64]:
             last = float(seg[i])
         yaw[i] = last
     yaw[-1] = yaw[-2]
+    yaw[yaw >= math.pi] = -math.pi
     return yaw
 
 
@@ -239,6 +257,33 @@ def array_to_path(
     for row in p:
         path.append(array_to_state(si, row, kind))
     return path
+
+
+def path_valid(si: ob.SpaceInformation, path: og.PathGeometric) -> tuple[bool, int]:
+    """
+    Is every state of ``path`` in bounds and valid, and every motion valid, for ``si``?
+
+    Like ``PathGeometric.check()`` but strict (no state is "fixed"), and it
+    stops at the first failure.
+
+    Returns
+    -------
+    valid : bool
+    motion_checks : int
+      ``si.checkMotion`` calls made.
+    """
+    checks = 0
+    prev = None
+    for i in range(path.getStateCount()):
+        s = path.getState(i)
+        if not (si.satisfiesBounds(s) and si.isValid(s)):
+            return False, checks
+        if prev is not None:
+            checks += 1
+            if not si.checkMotion(prev, s):
+                return False, checks
+        prev = s
+    return True, checks
 
 
 class StateSegmentChecker:

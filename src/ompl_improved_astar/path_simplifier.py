@@ -27,7 +27,7 @@ from ompl import geometric as og
 from . import metrics as _metrics
 from . import simplify as _simplify
 from . import smoothing as _smoothing
-from .collision import FclSegmentChecker, FclWorld
+from .collision import FclSegmentChecker, FclWorld, _check_radius
 from .errors import InputError
 from .grid import OccupancyGrid
 from .ompl_util import (
@@ -36,6 +36,7 @@ from .ompl_util import (
     StateSegmentChecker,
     array_to_path,
     path_to_array,
+    path_valid,
     space_kind,
 )
 from .search import GridSegmentChecker, astar
@@ -73,10 +74,11 @@ class PathSimplifier:
       * a segment checker (``checker(p, q) -> bool`` on (2,) metres, e.g.
         ``GridSegmentChecker`` or ``FclSegmentChecker``): used for the
         searches, and every kept result must pass it *and* ``si``;
-      * an ``OccupancyGrid``: its exact line of sight;
+      * an ``OccupancyGrid``: its exact line of sight (on the grid inflated
+        by ``radius``, when > 0, as ``OccupancyGrid.inflate``);
       * an ``FclWorld``: ``FclSegmentChecker(world, radius)``.
     radius : float, metres
-      Robot radius for an ``FclWorld`` checker (default 0).
+      Robot radius for an ``OccupancyGrid`` or ``FclWorld`` checker (default 0).
     grid : OccupancyGrid or None
       The map, for :meth:`repair` (searched inflated by ``radius``) when the
       checker is not a grid itself (e.g. an ``FclWorld``).
@@ -112,6 +114,7 @@ class PathSimplifier:
     ):
         self.si = si
         self.kind = space_kind(si)
+        radius = _check_radius(radius)
         self._si_checker = StateSegmentChecker(si)
         if grid is not None and not isinstance(grid, OccupancyGrid):
             raise InputError(f"`grid` must be an OccupancyGrid or None, got {type(grid).__name__}")
@@ -131,10 +134,10 @@ class PathSimplifier:
 
     def _coerce_checker(self, checker, radius):
         if isinstance(checker, OccupancyGrid):
-            self.grid = checker
-            return GridSegmentChecker(checker)
+            self.grid = checker.inflate(radius) if radius > 0.0 else checker
+            return GridSegmentChecker(self.grid)
         if isinstance(checker, FclWorld):
-            return FclSegmentChecker(checker, float(radius))
+            return FclSegmentChecker(checker, radius)
         if callable(checker):
             grid = getattr(checker, "grid", None)
             if isinstance(grid, OccupancyGrid):
@@ -147,20 +150,9 @@ class PathSimplifier:
 
     # -- validity ---------------------------------------------------------------------------
 
-    def _states_valid(self, path: og.PathGeometric) -> bool:
-        si = self.si
-        n = path.getStateCount()
-        for i in range(n):
-            s = path.getState(i)
-            if not (si.satisfiesBounds(s) and si.isValid(s)):
-                return False
-            if i and not si.checkMotion(path.getState(i - 1), s):
-                return False
-        return True
-
     def is_valid(self, path: og.PathGeometric) -> bool:
         """True iff every state and motion passes ``si`` and every segment the extra checker."""
-        if not self._states_valid(path):
+        if not path_valid(self.si, path)[0]:
             return False
         if self._extra is not None and path.getStateCount() > 1:
             pts = path_to_array(path, self.kind)[:, :2]

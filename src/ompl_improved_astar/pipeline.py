@@ -32,10 +32,10 @@ from .grid import OccupancyGrid
 from .metrics import path_metrics
 from .search import GridSegmentChecker, astar
 from .simplify import DEFAULT_BISECTION_FACTOR, DEFAULT_MAX_ROUNDS, PRUNING_MODES, prune_two_way
-from .smoothing import segments_free, smooth
+from .smoothing import _check_spacing, segments_free, smooth
 from .typed import ArrayLike, NDArray
 
-__all__ = ["Stage", "PlanResult", "plan", "plan_cells", "reduction_pct", "DEFAULT_SPACING_CELLS"]
+__all__ = ["Stage", "PlanResult", "plan", "plan_cells", "no_path_result", "reduction_pct", "DEFAULT_SPACING_CELLS"]
 
 log = logging.getLogger(__name__)
 
@@ -60,7 +60,9 @@ class Stage:
       :func:`~ompl_improved_astar.metrics.path_metrics` of ``points`` (None
       values when there is no path).
     extras : dict
-      Stage-specific facts (A*: ``expansions``, ``cost``; improved:
+      Stage-specific facts (A*: ``expansions``, ``cost`` (the grid cost in
+      *cells*, 1 per straight and sqrt(2) per diagonal move, as Moving AI's
+      optimal lengths; ``metrics["length"]`` is in metres); improved:
       ``rounds``, ``checks`` (segment checks the checker counted; the
       compiled prune fast path of ``GridSegmentChecker`` does not count its
       own); smoothed: ``fallback``, ``repairs``, ``sharp_corners``,
@@ -75,13 +77,24 @@ class Stage:
     extras: dict = field(default_factory=dict)
 
     def to_dict(self, include_path: bool = True) -> dict:
+        """Plain JSON types; non-finite numbers become None (strict JSON has no inf or NaN)."""
         d = {}
         if include_path:
             d["path"] = np.asarray(self.points).tolist()
         d.update(self.metrics)
         d["time_s"] = self.time_s
         d.update(self.extras)
-        return d
+        return {key: _finite_or_none(v) for key, v in d.items()}
+
+
+def _finite_or_none(v):
+    if isinstance(v, (float, np.floating)):
+        return float(v) if math.isfinite(v) else None
+    if isinstance(v, np.integer):
+        return int(v)
+    if isinstance(v, np.bool_):
+        return bool(v)
+    return v
 
 
 @dataclass
@@ -135,7 +148,7 @@ class PlanResult:
         for name, st in self.stages.items():
             d[name] = st.to_dict(include_paths)
         if self.found:
-            d["reduction"] = dict(self.reduction)
+            d["reduction"] = {key: _finite_or_none(v) for key, v in self.reduction.items()}
         d["options"] = dict(self.options)
         return d
 
@@ -217,15 +230,7 @@ def plan(
     """
     if pruning not in PRUNING_MODES:
         raise InputError(f"`pruning` must be one of {', '.join(PRUNING_MODES)}, got {pruning!r}")
-    if spacing is None:
-        spacing = DEFAULT_SPACING_CELLS * grid.resolution
-    else:
-        try:
-            spacing = float(spacing)
-        except (TypeError, ValueError):
-            raise InputError(f"`spacing` must be a number > 0 (metres), got {spacing!r}") from None
-        if not math.isfinite(spacing) or spacing <= 0:
-            raise InputError(f"`spacing` must be a finite number > 0 (metres), got {spacing!r}")
+    spacing = DEFAULT_SPACING_CELLS * grid.resolution if spacing is None else _check_spacing(spacing)
     if checker is None:
         checker = GridSegmentChecker(grid)
     from .simplify import _check_k
@@ -241,13 +246,9 @@ def plan(
         s_pt, g_pt = grid.cell_to_world(np.asarray(start)), grid.cell_to_world(np.asarray(goal))
     else:
         s_pt, g_pt = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
-    stages: dict[str, Stage] = {}
     if not res.found:
-        none = {key: None for key in ("length", "inflection_points", "turning_angle", "smoothness",
-                                      "max_curvature", "min_clearance")}
-        stages["astar"] = Stage("astar", np.zeros((0, 2)), res.time_s, none,
-                                {"expansions": res.expansions, "cost": None})
-        return PlanResult(False, s_pt, g_pt, stages, {}, grid.name, options)
+        return no_path_result(grid, s_pt, g_pt, options, res.time_s, res.expansions)
+    stages: dict[str, Stage] = {}
 
     path = _fix_endpoints(grid, res, checker)
     stages["astar"] = _stage("astar", path, res.time_s, checker,
@@ -274,6 +275,17 @@ def plan(
     if "smoothed" in stages:
         red["smoothed_length_pct"] = reduction_pct(a["length"], stages["smoothed"].metrics["length"])
     return PlanResult(True, s_pt, g_pt, stages, red, grid.name, options)
+
+
+def no_path_result(grid: OccupancyGrid, start: ArrayLike, goal: ArrayLike, options: dict,
+                   time_s: float = 0.0, expansions: int = 0) -> PlanResult:
+    """The :class:`PlanResult` of a query without a path: one ``"astar"`` stage of None metrics."""
+    none = {key: None for key in ("length", "inflection_points", "turning_angle", "smoothness",
+                                  "max_curvature", "min_clearance")}
+    stage = Stage("astar", np.zeros((0, 2)), float(time_s), none,
+                  {"expansions": int(expansions), "cost": None, "points": 0, "collision_free": None})
+    return PlanResult(False, np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64),
+                      {"astar": stage}, {}, grid.name, dict(options))
 
 
 def _fix_endpoints(grid: OccupancyGrid, res, checker) -> NDArray[np.float64]:

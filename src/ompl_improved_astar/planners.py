@@ -39,6 +39,7 @@ from .ompl_util import (
     AllSegmentChecker,
     StateSegmentChecker,
     array_to_path,
+    path_valid,
     set_state,
     space_bounds,
     space_kind,
@@ -69,6 +70,9 @@ DEFAULT_HEURISTIC = "euclidean"
 #: bounds / RASTER_CELLS_PER_EXTENT", i.e. a 200-cell raster along the longer axis
 DEFAULT_RESOLUTION = 0.0
 RASTER_CELLS_PER_EXTENT = 200
+#: a raster larger than this many cells is refused (InputError naming `resolution`): it
+#: would take minutes of isValid calls and gigabytes for the A* workspace (22 bytes / cell)
+MAX_RASTER_CELLS = 20_000_000
 #: robot radius, metres: the grid is inflated by it (0 = point robot / already inflated)
 DEFAULT_ROBOT_RADIUS = 0.0
 #: a grid path that fails the space information's motion validator is repaired by
@@ -78,6 +82,8 @@ MAX_REPAIRS = 128
 MAX_GOAL_SAMPLES = 64
 #: goal regions: at most this many A* queries (nearest target first) per solve
 MAX_GOAL_QUERIES = 32
+#: goal regions tested at cell centres: ptc is polled once per this many cells
+GOAL_CELLS_PER_POLL = 4096
 
 _PRUNING_MODE = {"two_way": "paper", "repeat": "repeat"}
 
@@ -181,6 +187,12 @@ def rasterize(si: ob.SpaceInformation, resolution: float, ptc=None) -> Occupancy
     -------
     grid : OccupancyGrid or None
       None when ``ptc`` fired.
+
+    Raises
+    ------
+    InputError
+      A resolution that is not > 0, or one that gives more than
+      ``MAX_RASTER_CELLS`` cells.
     """
     kind = space_kind(si)
     (x0, y0), (x1, y1) = space_bounds(si)
@@ -189,6 +201,12 @@ def rasterize(si: ob.SpaceInformation, resolution: float, ptc=None) -> Occupancy
         raise InputError(f"`resolution` must be a finite number > 0, got {resolution!r}")
     cols = max(1, int(math.ceil((x1 - x0) / res - 1e-9)))
     rows = max(1, int(math.ceil((y1 - y0) / res - 1e-9)))
+    if rows * cols > MAX_RASTER_CELLS:
+        raise InputError(
+            f"`resolution` {res:g} m gives a {cols} x {rows} raster of the bounds "
+            f"({rows * cols:.3g} cells, more than {MAX_RASTER_CELLS:.3g}); use a coarser "
+            "resolution or pass the grid"
+        )
     occ = np.ones((rows, cols), dtype=bool)
     st = si.allocState()
     xs = x0 + (np.arange(cols) + 0.5) * res
@@ -206,6 +224,20 @@ def rasterize(si: ob.SpaceInformation, resolution: float, ptc=None) -> Occupancy
 
 
 # -- the planners -----------------------------------------------------------------------------
+
+
+def _check_grid_world(grid, world):
+    """The planners' ``grid`` / ``world`` arguments, checked (both may be None)."""
+    if grid is not None and not isinstance(grid, OccupancyGrid):
+        raise InputError(f"`grid` must be an OccupancyGrid or None, got {type(grid).__name__}")
+    if world is not None:
+        from .collision import FclWorld
+
+        if not isinstance(world, FclWorld):
+            raise InputError(
+                f"`world` must be a collision.FclWorld or None, got {type(world).__name__}"
+            )
+    return grid, world
 
 
 @dataclass
@@ -231,10 +263,7 @@ class GridPlanner(ob.Planner):
         super().__init__(si, name)
         self._si = si
         self._kind = space_kind(si)
-        if grid is not None and not isinstance(grid, OccupancyGrid):
-            raise InputError(f"`grid` must be an OccupancyGrid or None, got {type(grid).__name__}")
-        self._grid_given = grid
-        self._world = world
+        self._grid_given, self._world = _check_grid_world(grid, world)
         self._params: dict[str, _Param] = {}
         # parameter values (defaults from the block above)
         self._connectivity = DEFAULT_CONNECTIVITY
@@ -243,6 +272,9 @@ class GridPlanner(ob.Planner):
         self._robot_radius = DEFAULT_ROBOT_RADIUS
         # one-time products of setup()
         self._prepared = False
+        self._rasterised = False
+        #: what a raster was sampled from (validity checker object, bounds): a change re-rasterises
+        self._raster_source = None
         self._base_grid: OccupancyGrid | None = None  # explicit or rasterised, not inflated
         self._grid: OccupancyGrid | None = None  # inflated: what A* plans on
         self._checker = None
@@ -390,10 +422,7 @@ class GridPlanner(ob.Planner):
 
     def setGrid(self, grid: OccupancyGrid | None, world=None) -> None:
         """Plan on this grid (None: rasterise the validity checker again)."""
-        if grid is not None and not isinstance(grid, OccupancyGrid):
-            raise InputError(f"`grid` must be an OccupancyGrid or None, got {type(grid).__name__}")
-        self._grid_given = grid
-        self._world = world
+        self._grid_given, self._world = _check_grid_world(grid, world)
         self._prepared = False
 
     def getGrid(self) -> OccupancyGrid | None:
@@ -417,6 +446,13 @@ class GridPlanner(ob.Planner):
         Plan one query. Never raises: every failure is a status code, logged
         with the planner's name.
 
+        Parameters
+        ----------
+        ptc : ob.PlannerTerminationCondition, or float seconds
+          When to give up. A number of seconds is turned into
+          ``ob.timedPlannerTerminationCondition(seconds)``, like OMPL's
+          ``Planner::solve(double)`` overload (a Python override hides it).
+
         Returns
         -------
         ompl.base.PlannerStatus
@@ -430,6 +466,10 @@ class GridPlanner(ob.Planner):
         t0 = time.perf_counter()
         self._m = {"status": "", "time_s": 0.0}
         try:
+            if isinstance(ptc, (int, float, np.integer, np.floating)) and not isinstance(
+                ptc, (bool, np.bool_)
+            ):
+                ptc = ob.timedPlannerTerminationCondition(float(ptc))
             status = self._solve(ptc)
         except Exception as exc:  # never let an exception escape into OMPL
             log.exception("%s: planning failed with an unexpected error: %s", self.getName(), exc)
@@ -441,7 +481,28 @@ class GridPlanner(ob.Planner):
 
     # -- one-time work ------------------------------------------------------------------------
 
+    def _raster_source_now(self):
+        """(validity checker object, position bounds) that a raster is sampled from."""
+        try:
+            bounds = tuple(space_bounds(self._si).ravel().tolist())
+        except InputError:
+            bounds = None
+        return self._si.getStateValidityChecker(), bounds
+
+    def _raster_is_stale(self) -> bool:
+        """True iff the grid was rasterised from another validity checker or other bounds."""
+        if not (self._prepared and self._rasterised and self._raster_source is not None):
+            return False
+        old_checker, old_bounds = self._raster_source
+        checker, bounds = self._raster_source_now()
+        return checker is not old_checker or bounds != old_bounds
+
     def _prepare(self, ptc=None) -> bool:
+        if self._raster_is_stale():
+            log.info(
+                "%s: the validity checker or the bounds changed: rasterising again", self.getName()
+            )
+            self._prepared = False
         if self._prepared:
             return True
         t0 = time.perf_counter()
@@ -454,10 +515,13 @@ class GridPlanner(ob.Planner):
                 raise InputError(
                     f"{self.getName()}: cannot derive a resolution from the space bounds"
                 )
+            source = self._raster_source_now()
             base = rasterize(self._si, res, ptc)
             if base is None:
                 return False
             self._rasterised = True
+            # the checker object is held, so an identity test finds a replaced one
+            self._raster_source = source
         self._base_grid = base
         self._grid = base.inflate(self._robot_radius) if self._robot_radius > 0.0 else base
         self._checker = self._make_checker(self._grid)
@@ -476,14 +540,9 @@ class GridPlanner(ob.Planner):
         """The segment checker of the improvement stages (grid LOS, + FCL / si when needed)."""
         parts = [GridSegmentChecker(grid)]
         if self._world is not None and self._robot_radius > 0.0:
-            try:
-                from .collision import FclSegmentChecker
+            from .collision import FclSegmentChecker
 
-                parts.append(FclSegmentChecker(self._world, self._robot_radius))
-            except ImportError:  # pragma: no cover - collision.py is part of the package
-                log.warning(
-                    "%s: collision module unavailable; using the inflated grid only", self.getName()
-                )
+            parts.append(FclSegmentChecker(self._world, self._robot_radius))
         if self._grid_given is None:
             # a raster samples the validity checker at cell centres only: ask it too
             parts.append(StateSegmentChecker(self._si))
@@ -496,7 +555,7 @@ class GridPlanner(ob.Planner):
         if ptc():
             log.info("%s: termination condition fired before planning", name)
             return STATUS.TIMEOUT
-        if not self._prepared:
+        if not self._prepared or self._raster_is_stale():
             if not self._prepare(ptc):
                 log.info("%s: termination condition fired while rasterising", name)
                 return STATUS.TIMEOUT
@@ -540,11 +599,12 @@ class GridPlanner(ob.Planner):
         if targets is None:
             log.error("%s: unrecognized goal type %s", name, goal.getType())
             return STATUS.UNRECOGNIZED_GOAL_TYPE
+        if ptc():  # before INVALID_GOAL: the goal scan may have been cut short
+            log.info("%s: termination condition fired while looking for goal cells", name)
+            return STATUS.TIMEOUT
         if not targets:
             log.error("%s: There are no valid goal states!", name)
             return STATUS.INVALID_GOAL
-        if ptc():
-            return STATUS.TIMEOUT
 
         # grid search (nearest target first; a target farther than the best cost can't win)
         work = self._work_grid(start, targets)
@@ -616,7 +676,7 @@ class GridPlanner(ob.Planner):
         if not g.contains(p):
             log.warning("%s: %s (%g, %g) lies outside the grid %r", name, what, p[0], p[1], g)
             return False
-        cell = g.world_to_cell(p)
+        cell = base.query_cell(p)
         if base.cell_is_occupied(cell):
             if self._rasterised:
                 return True
@@ -680,7 +740,9 @@ class GridPlanner(ob.Planner):
             st = si.allocState()
             free_r, free_c = np.nonzero(~g.occupied)
             centres = g.cell_to_world(np.column_stack([free_c, free_r]))
-            for p in centres:
+            for i, p in enumerate(centres):
+                if i % GOAL_CELLS_PER_POLL == 0 and ptc():
+                    break
                 set_state(st, (p[0], p[1], 0.0), kind)
                 if si.satisfiesBounds(st) and goal.isSatisfied(st) and si.isValid(st):
                     out.append(_Target(p.copy(), 0.0 if kind == SPACE_SE2 else None))
@@ -694,7 +756,7 @@ class GridPlanner(ob.Planner):
         accepted the point.
         """
         g = self._grid
-        cells = [g.world_to_cell(start)] + [g.world_to_cell(t.point) for t in targets]
+        cells = [g.query_cell(start)] + [g.query_cell(t.point) for t in targets]
         if not any(g.cell_is_occupied(c) for c in cells):
             return g
         occ = g.occupied.copy()
@@ -712,7 +774,7 @@ class GridPlanner(ob.Planner):
         queries = 0
         for t in order[:MAX_GOAL_QUERIES]:
             # straight-line distance between the cells: a lower bound of the grid cost
-            lower = float(np.hypot(*(work.world_to_cell(t.point) - work.world_to_cell(start))))
+            lower = float(np.hypot(*(work.query_cell(t.point) - work.query_cell(start))))
             if best is not None and lower >= best[0].cost:
                 break
             if ptc():
@@ -755,7 +817,7 @@ class GridPlanner(ob.Planner):
                 work,
                 result,
             )  # the grid's own LOS: A* moves are free by construction
-        keep = {tuple(work.world_to_cell(start)), tuple(work.world_to_cell(target.point))}
+        keep = {tuple(work.query_cell(start)), tuple(work.query_cell(target.point))}
         while True:
             pts = result.path
             ok = np.asarray(checker.many(pts[:-1], pts[1:]), dtype=bool)
@@ -826,20 +888,7 @@ class GridPlanner(ob.Planner):
         return n
 
     def _valid(self, path: og.PathGeometric) -> bool:
-        si = self._si
-        n = path.getStateCount()
-        checks = 0
-        ok = True
-        for i in range(n):
-            s = path.getState(i)
-            if not (si.satisfiesBounds(s) and si.isValid(s)):
-                ok = False
-                break
-            if i > 0:
-                checks += 1
-                if not si.checkMotion(path.getState(i - 1), s):
-                    ok = False
-                    break
+        ok, checks = path_valid(self._si, path)
         self._m["motion_checks"] = self._m.get("motion_checks", 0) + checks
         return ok
 

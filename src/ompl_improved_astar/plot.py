@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import InputError
 from .grid import OccupancyGrid
 
 __all__ = ["plot_plan", "plot_paper_figures", "STAGE_STYLE"]
@@ -110,11 +111,19 @@ def _draw_ends(ax, start, goal):
 
 
 def _save(fig, path) -> Path:
+    """Write the figure through a temporary file in the same folder: never a half-written PNG."""
     path = Path(path)
-    if path.parent and not path.parent.exists():
-        path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(os.fspath(path))
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    try:
+        if path.parent and not path.parent.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
+        fig.tight_layout()
+        fig.savefig(os.fspath(tmp))
+        os.replace(tmp, path)
+    except OSError as exc:
+        if tmp.parent.is_dir():
+            tmp.unlink(missing_ok=True)
+        raise InputError(f"cannot write figure {str(path)!r}: {exc.strerror or exc}") from None
     log.info("wrote %s", path)
     return path
 
@@ -132,7 +141,7 @@ def plot_plan(
     plan_result : PlanResult
       From :func:`ompl_improved_astar.pipeline.plan`.
     path_png : str or path-like
-      Output file (PNG); parent folders are created.
+      Output file (PNG); parent folders are created. Written atomically.
     title : str, optional
     stages : sequence of str, optional
       Stage names to draw (default: all of the result's stages).
@@ -144,6 +153,11 @@ def plot_plan(
     -------
     pathlib.Path
       The file written.
+
+    Raises
+    ------
+    InputError
+      The file cannot be written (folder not writable, a folder of that name...).
     """
     fig, ax = _new_axes(grid, raw=raw)
     names = list(plan_result.stages) if stages is None else list(stages)

@@ -2,7 +2,7 @@
 scenarios.py
 ------------
 
-Moving AI scenario files (``.scen``, "version 1"): one path-finding problem
+Moving AI scenario files (``.scen``, "version 1" or "1.0"): one path-finding problem
 per line, with the optimal 8-connected, no-corner-cutting length.
 """
 
@@ -48,11 +48,11 @@ def read_scenarios(path: str | os.PathLike) -> list[Scenario]:
     if not path.is_file():
         raise MapFileNotFoundError(f"scenario file {str(path)!r} does not exist")
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        lines = path.read_text(encoding="utf-8-sig").splitlines()  # tolerate a BOM
     except UnicodeDecodeError as exc:
         raise MapFormatError(f"{path}: not a text scenario file ({exc})") from None
     lines = [ln.rstrip("\r") for ln in lines]
-    if not lines or lines[0].split() != ["version", "1"]:
+    if not lines or lines[0].split() not in (["version", "1"], ["version", "1.0"]):  # both are in use
         first = lines[0] if lines else ""
         raise MapFormatError(f"{path}: line 1 should be 'version 1', got {first!r}")
     out: list[Scenario] = []

@@ -100,7 +100,8 @@ def astar(
     grid : OccupancyGrid
       The (already inflated) grid.
     start, goal : (2,) float, metres; or (col, row) ints with ``cells=True``
-      Query points. A world point plans from the cell that contains it.
+      Query points. A world point plans from the cell that contains it (the free
+      one when it lies on the edge between an obstacle cell and a free cell).
     connectivity : {4, 8}
       Moves per cell; 8 adds diagonals (cost sqrt(2)).
     heuristic : {"euclidean", "octile", "manhattan"}
@@ -151,7 +152,7 @@ def astar(
     else:
         s_pt = grid.check_point(start, "start")
         g_pt = grid.check_point(goal, "goal")
-        s_cell, g_cell = grid.world_to_cell(s_pt), grid.world_to_cell(g_pt)
+        s_cell, g_cell = grid.query_cell(s_pt), grid.query_cell(g_pt)
     t0 = time.perf_counter()
     ends = (int(s_cell[0]), int(s_cell[1]), int(g_cell[0]), int(g_cell[1]))
     h_index = HEURISTICS.index(heuristic)

@@ -224,8 +224,10 @@ def shortest_path(
         length = float(np.sum(np.hypot(*np.diff(path_units, axis=0).T))) * res
         return ShortestResult(True, path, length, n_vert, edges, time.perf_counter() - t0, n_checks, expansions)
 
-    s_u = grid.world_to_grid_units(s_pt)
-    g_u = grid.world_to_grid_units(g_pt)
+    # snap coordinates within _TOL of a grid line onto it, as the checker does: the tangent and
+    # taut tests below are exact, and a start 1e-15 off a wall's face would fail them
+    s_u = _snap(grid.world_to_grid_units(s_pt))
+    g_u = _snap(grid.world_to_grid_units(g_pt))
     if _free(checker, s_pt[None], g_pt[None])[0]:
         return done(True, np.array([s_u, g_u]))
 
@@ -298,6 +300,12 @@ def shortest_path(
     while chain[-1] != S:
         chain.append(int(parent[chain[-1]]))
     return done(True, pts[chain[::-1]], edges, expansions)
+
+
+def _snap(u: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Cell-unit coordinates within _TOL of an integer (a grid line) put on it."""
+    r = np.round(u)
+    return np.where(np.abs(u - r) <= _TOL, r, u)
 
 
 def _free(checker, p, q) -> NDArray[np.bool_]:

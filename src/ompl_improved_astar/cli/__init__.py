@@ -6,7 +6,9 @@ The ``ompl-improved-astar`` command. Each subcommand is a module of this
 package with ``add_parser(subparsers)`` and ``run(args) -> int``.
 
 Exit codes (stable, scripted against): 0 success (a path was found / the run
-completed), 1 no path exists, 2 bad input.
+completed), 1 no path exists, 2 bad input (one line on stderr: usage errors,
+bad values, unreadable or unwritable files), 130 interrupted, 141 stdout was
+closed early (``... | head``).
 """
 
 from __future__ import annotations
@@ -22,6 +24,8 @@ from ..errors import ImprovedAStarError
 EXIT_OK = 0
 EXIT_NO_PATH = 1
 EXIT_BAD_INPUT = 2
+#: 128 + SIGPIPE, what a shell reports for a writer whose reader closed the pipe
+EXIT_BROKEN_PIPE = 141
 
 #: subcommand name -> module (in this package) that implements it
 COMMANDS = {
@@ -33,11 +37,10 @@ COMMANDS = {
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with usage errors reported as exit code 2 (argparse's own default)."""
+    """argparse with usage errors reported as exit code 2 on one line (like every other bad input)."""
 
     def error(self, message: str):  # noqa: D401 - argparse API
-        self.print_usage(sys.stderr)
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -72,7 +75,20 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         code = 130
-    sys.stdout.flush()
+    except BrokenPipeError:
+        # the reader of stdout went away (``... | head``): stop quietly, like other Unix tools
+        code = EXIT_BROKEN_PIPE
+    except OSError as exc:  # an I/O failure on a file named on the command line
+        where = f" {exc.filename!r}" if exc.filename else ""
+        print(f"ompl-improved-astar {args.command}: error:{where} {exc.strerror or exc}", file=sys.stderr)
+        code = EXIT_BAD_INPUT
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        code = EXIT_BROKEN_PIPE
+    if code == EXIT_BROKEN_PIPE:  # nothing more can go to stdout, not even at interpreter exit
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
     sys.stderr.flush()
     # OMPL's nanobind bindings print "leaked ..." reports at interpreter exit; the CLI's
     # work is done and flushed, so leave without running the interpreter's teardown.

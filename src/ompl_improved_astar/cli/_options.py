@@ -14,7 +14,7 @@ import os
 from pathlib import Path
 
 from ..errors import InputError
-from ..grid import OccupancyGrid, load_map
+from ..grid import OccupancyGrid
 from ..search import ALGORITHMS, HEURISTICS
 
 
@@ -47,10 +47,6 @@ def check_planning_options(args: argparse.Namespace) -> None:
         raise InputError(f"--spacing must be a number > 0, got {args.spacing!r}")
 
 
-def load_grid(path: str, resolution: float | None = None) -> OccupancyGrid:
-    return load_map(path, resolution)
-
-
 def make_checker(args: argparse.Namespace, grid: OccupancyGrid, raw_grid: OccupancyGrid):
     """The segment checker the options ask for (grid: inflated grid; fcl: disc of --radius on raw obstacles)."""
     if args.collision == "grid":
@@ -75,9 +71,16 @@ def planning_kwargs(args: argparse.Namespace) -> dict:
     )
 
 
-def check_output_file(path: str, what: str, suffixes: tuple[str, ...] | None = None) -> Path:
-    """An output file we can write: its folder exists and is writable; optional suffix check."""
+def check_output_file(path: str, what: str, suffixes: tuple[str, ...] | None = None,
+                      inputs: tuple[str, ...] = ()) -> Path:
+    """
+    An output file we can write: its folder exists and is writable, it is not
+    one of the ``inputs`` (which it would overwrite); optional suffix check.
+    """
     p = Path(path)
+    for src in inputs:
+        if p.exists() and Path(src).exists() and p.resolve() == Path(src).resolve():
+            raise InputError(f"{what} {str(p)!r} is the input file {str(src)!r}; it would be overwritten")
     if suffixes and p.suffix.lower() not in suffixes:
         raise InputError(f"{what} {str(p)!r} must end in {' or '.join(suffixes)}")
     parent = p.parent if str(p.parent) else Path(".")
@@ -90,8 +93,25 @@ def check_output_file(path: str, what: str, suffixes: tuple[str, ...] | None = N
     return p
 
 
-def write_atomically(path: Path, text: str) -> None:
-    """Write text to path via a temporary file in the same folder (no half-written files)."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+def check_output_dir(path: str, what: str) -> Path:
+    """An output folder we can create or write into (checked before any work starts)."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise InputError(f"{what} {str(p)!r} exists and is not a folder")
+    existing = p
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir():
+        raise InputError(f"{what} {str(p)!r}: {str(existing)!r} is not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise InputError(f"{what} {str(p)!r}: folder {str(existing)!r} is not writable")
+    return p
+
+
+def make_output_dir(path: Path, what: str) -> Path:
+    """Create an output folder (and its parents); an OSError becomes an InputError naming it."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{what} {str(path)!r}: cannot create the folder ({exc.strerror or exc})") from None
+    return path

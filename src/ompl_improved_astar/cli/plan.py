@@ -10,14 +10,16 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 
+from ..errors import InputError, QueryError
+from ..grid import load_map
 from . import EXIT_NO_PATH, EXIT_OK
 from ._options import (
     add_planning_options,
     check_output_file,
     check_planning_options,
-    load_grid,
     make_checker,
     planning_kwargs,
 )
@@ -46,11 +48,18 @@ def run(args: argparse.Namespace) -> int:
     from ..pipeline import plan
 
     check_planning_options(args)
-    plot_path = check_output_file(args.plot, "--plot", (".png",)) if args.plot else None
-    raw = load_grid(args.map, args.resolution)
+    if args.resolution is not None and not (math.isfinite(args.resolution) and args.resolution > 0):
+        raise InputError(f"--resolution must be a finite number > 0 (metres per cell), got {args.resolution!r}")
+    plot_path = check_output_file(args.plot, "--plot", (".png",), inputs=(args.map,)) if args.plot else None
+    raw = load_map(args.map, args.resolution)
     grid = raw.inflate(args.radius)
     checker = make_checker(args, grid, raw)
-    result = plan(grid, args.start, args.goal, cells=args.cells, checker=checker, **planning_kwargs(args))
+    try:
+        result = plan(grid, args.start, args.goal, cells=args.cells, checker=checker, **planning_kwargs(args))
+    except QueryError as exc:
+        if args.radius > 0:  # say why a free-looking cell is "occupied"
+            raise QueryError(f"{exc} (obstacles inflated by --radius {args.radius:g} m)") from None
+        raise
     record = result.to_dict()
     if plot_path is not None:
         from ..plot import plot_plan

@@ -27,6 +27,7 @@ from ..errors import InputError, MapFileNotFoundError
 from ..grid import OccupancyGrid, load_map
 from ..pipeline import plan
 from ..simplify import PRUNING_MODES
+from ._options import check_output_dir, make_output_dir
 
 log = logging.getLogger(__name__)
 
@@ -163,6 +164,7 @@ def table(runs: dict, grid_name: str, start, goal) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    out = None if args.no_figures else check_output_dir(args.out, "--out")
     path = _resolve_map(args.map)
     grid = load_map(path)
     bundled = args.map is None or path.name == BUNDLED_MAP
@@ -179,8 +181,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.no_figures and runs[8].found:
         from ..plot import plot_paper_figures
 
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
+        make_output_dir(out, "--out")
         figures.update({k: str(v) for k, v in plot_paper_figures(grid, runs[8], out).items()})
         if runs[4].found:
             figures.update({f"4conn_{k}": str(v) for k, v in plot_paper_figures(grid, runs[4], out, prefix="4conn_").items()})

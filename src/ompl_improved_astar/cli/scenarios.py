@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
 import time
@@ -46,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from ..grid import OccupancyGrid
-    from ..pipeline import plan
+    from ..pipeline import no_path_result, plan
     from ..scenarios import read_scenarios, scenario_map_path
 
     check_planning_options(args)
@@ -54,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--limit must be >= 1, got {args.limit}")
     if args.every < 1:
         raise InputError(f"--every must be >= 1, got {args.every}")
-    out_path = check_output_file(args.jsonl, "--jsonl") if args.jsonl else None
+    out_path = check_output_file(args.jsonl, "--jsonl", inputs=(args.scen,)) if args.jsonl else None
     problems = read_scenarios(args.scen)
     if not problems:
         raise MapFormatError(f"{args.scen}: no problems in the scenario file")
@@ -76,14 +75,23 @@ def run(args: argparse.Namespace) -> int:
     kwargs = planning_kwargs(args)
 
     tmp = out_path.with_name(f".{out_path.name}.tmp") if out_path else None
-    sink = open(tmp, "w") if tmp else sys.stdout
-    stats = dict(found=0, max_err=0.0, len_red=[], inf_red=[], colliding=0)
+    stats = dict(found=0, max_err=0.0, len_red=[], inf_red=[], colliding=0, skipped=0)
     t0 = time.perf_counter()
+    sink = sys.stdout
     try:
+        if tmp:
+            sink = open(tmp, "w")
         for s in tqdm(selected, desc=os.path.basename(args.scen), unit="problem", file=sys.stderr,
                       disable=None, leave=False):
-            result = plan(grid, s.start, s.goal, cells=True, checker=checker, **kwargs)
+            skipped = _blocked_by_radius(raw, grid, s, args.radius)
+            if skipped:
+                stats["skipped"] += 1
+                result = no_path_result(grid, grid.cell_to_world(s.start), grid.cell_to_world(s.goal), kwargs)
+            else:
+                result = plan(grid, s.start, s.goal, cells=True, checker=checker, **kwargs)
             rec = result.to_dict()
+            if skipped:
+                rec["skipped"] = skipped
             rec["index"] = s.index
             rec["bucket"] = s.bucket
             rec["optimal_length"] = s.optimal_length
@@ -100,25 +108,46 @@ def run(args: argparse.Namespace) -> int:
                     stats["len_red"].append(red["length_pct"])
                 if red.get("inflection_points_pct") is not None:
                     stats["inf_red"].append(red["inflection_points_pct"])
-    except BaseException:
         if tmp:
             sink.close()
+            os.replace(tmp, out_path)
+    except BaseException as exc:
+        if tmp:
+            if sink is not sys.stdout:
+                sink.close()
             tmp.unlink(missing_ok=True)
+        if tmp and isinstance(exc, OSError):
+            raise InputError(f"--jsonl {str(out_path)!r}: cannot write ({exc.strerror or exc})") from None
         raise
-    if tmp:
-        sink.close()
-        os.replace(tmp, out_path)
     elapsed = time.perf_counter() - t0
 
     def mean(v):
-        return sum(v) / len(v) if v else math.nan
+        return f"{sum(v) / len(v):.2f} %" if v else "n/a"
 
     summary = (
         f"{os.path.basename(args.scen)}: {len(selected)} problems, {stats['found']} paths found"
+        + (f", {stats['skipped']} skipped (start or goal within --radius of an obstacle)" if stats["skipped"] else "")
         + (f", max |A* - optimal| {stats['max_err']:.2e}" if stats["found"] and args.radius == 0 and args.connectivity == 8 and not args.corner_cutting else "")
-        + f", mean reduction improved vs A*: length {mean(stats['len_red']):.2f} %, "
-        f"inflection points {mean(stats['inf_red']):.2f} %, "
+        + f", mean reduction improved vs A*: length {mean(stats['len_red'])}, "
+        f"inflection points {mean(stats['inf_red'])}, "
         f"{stats['found'] - stats['colliding']}/{stats['found']} collision-free, {elapsed:.2f} s"
     )
     print(summary, file=sys.stderr if out_path is None else sys.stdout)
     return EXIT_OK
+
+
+def _blocked_by_radius(raw, grid, problem, radius: float) -> str | None:
+    """
+    Why a problem cannot be planned for a robot of ``radius`` (None: it can).
+
+    Its start or goal is free on the map but inside the robot-radius
+    inflation: the problem is infeasible for this robot, not bad input (a
+    start or goal blocked on the map itself still raises).
+    """
+    if radius <= 0:
+        return None
+    for what, cell in (("start", problem.start), ("goal", problem.goal)):
+        raw.check_cell(cell, what)
+        if grid.cell_is_occupied(cell):
+            return f"{what} cell (col {cell[0]}, row {cell[1]}) is within the robot radius {radius:g} m of an obstacle"
+    return None
