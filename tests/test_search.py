@@ -274,3 +274,16 @@ def test_grid_does_not_freeze_the_callers_array_and_rejects_map_corners():
     with pytest.raises(QueryError, match="corner"):
         grid.check_point((0.0, 0.0), "start")
     grid.check_point((0.0, 2.0), "start")  # on the map border beside a free cell: touching only
+
+
+@pytest.mark.parametrize("border", [False, True])
+def test_min_clearance_is_the_smallest_segment_clearance(rng, border):
+    for _trial in range(10):
+        occ = random_occupancy(rng, 30, 25, 0.05)
+        grid = OccupancyGrid(occ, resolution=0.2, origin=(-1.0, 3.0))
+        checker = GridSegmentChecker(grid)
+        pts = grid.grid_units_to_world(rng.random((int(rng.integers(1, 12)), 2)) * (25, 30))
+        expected = float(np.min(checker.clearance(pts, border=border)))
+        assert checker.min_clearance(pts, border=border) == pytest.approx(expected, abs=1e-12)
+        cap = 0.5 * expected
+        assert checker.min_clearance(pts, max_dist=cap, border=border) == pytest.approx(min(expected, cap), abs=1e-12)

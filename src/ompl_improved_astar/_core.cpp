@@ -817,6 +817,26 @@ nb::ndarray<nb::numpy, double, nb::ndim<1>> py_polyline_clearance(const GridArra
     return nb::ndarray<nb::numpy, double, nb::ndim<1>>(out, {m}, owner);
 }
 
+// The polyline's smallest clearance (cell units), capped at max_dist: each segment is
+// searched only up to the best distance found so far, so far-off segments stay cheap.
+double py_polyline_min_clearance(const GridArray &occ, const PointArray &pts, double max_dist, bool border)
+{
+    if (pts.shape(1) != 2)
+        throw std::invalid_argument("points must have shape (n, 2)");
+    GridView g(occ);
+    const size_t n = pts.shape(0);
+    const size_t m = n >= 2 ? n - 1 : n;
+    double best = max_dist;
+    nb::gil_scoped_release release;
+    const double *p = pts.data();
+    for (size_t i = 0; i < m && best > 0.0; ++i)
+    {
+        const size_t j = n >= 2 ? i + 1 : i;
+        best = segment_clearance(g, p[2 * i], p[2 * i + 1], p[2 * j], p[2 * j + 1], best, border);
+    }
+    return best;
+}
+
 }  // namespace
 
 NB_MODULE(_core, m)
@@ -852,5 +872,7 @@ NB_MODULE(_core, m)
           "Stamp the (m, 2) [dcol, drow] structuring element at every boundary obstacle cell.");
     m.def("polyline_clearance", &py_polyline_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
           "Exact per-segment distance to the nearest obstacle square, capped at max_dist.");
+    m.def("polyline_min_clearance", &py_polyline_min_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
+          "Exact smallest distance of the polyline to the nearest obstacle square, capped at max_dist.");
     m.attr("HEURISTICS") = nb::make_tuple("euclidean", "octile", "manhattan");
 }

@@ -641,18 +641,9 @@ def _exact_valid(points: np.ndarray, checker) -> bool:
 def _min_clearance(world: _World, points: np.ndarray) -> float:
     """
     Exact distance (metres) from a path's centre line to the nearest raw
-    obstacle, outside the map included (as in the validity checks). The
-    clearance queries cost grows with their cap, so the cap starts at two
-    cells and grows fourfold until the minimum is below it.
+    obstacle, outside the map included (as in the validity checks).
     """
-    res = world.raw.resolution
-    limit = float(np.hypot(*world.raw.shape)) * res
-    cap = 2.0 * res
-    while True:
-        d = float(np.min(world.clearance.clearance(points, max_dist=cap, border=True)))
-        if d < cap or cap >= limit:
-            return d
-        cap *= 4.0
+    return world.clearance.min_clearance(points, border=True)
 
 
 def _metric_props(prefix: str, points: np.ndarray, world: _World, curve: bool = False) -> dict:

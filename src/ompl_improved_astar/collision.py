@@ -1187,6 +1187,10 @@ class FclSegmentChecker:
             d = [w.segment_clearance(a, b, border=border) for a, b in zip(pts[:-1], pts[1:])]
         return np.minimum(np.asarray(d, dtype=np.float64), max_dist)
 
+    def min_clearance(self, points: ArrayLike, max_dist: float = math.inf, border: bool = False) -> float:
+        """The smallest of :meth:`clearance` (metres)."""
+        return float(np.min(self.clearance(points, max_dist=max_dist, border=border)))
+
 
 def make_segment_checker(
     grid: OccupancyGrid,

@@ -323,39 +323,27 @@ def min_clearance(points: ArrayLike, checker) -> float | None:
     """
     Smallest distance (metres) from the path to an obstacle.
 
-    Uses ``checker.clearance(points, max_dist=...)`` (per-segment exact
-    clearance, e.g. :meth:`GridSegmentChecker.clearance`) with a growing cap
-    (1, 4, 16, ... cells) so that long segments far from obstacles stay cheap;
-    the result is exact. Returns None when the checker has no ``clearance``,
+    Uses ``checker.min_clearance(points)`` (exact, e.g.
+    :meth:`GridSegmentChecker.min_clearance`, which searches each segment
+    only up to the best distance so far), else the minimum of
+    ``checker.clearance(points)``. Returns None when the checker has neither,
     and when no obstacle exists (the clearance is unbounded: a map without
     obstacle cells; the area outside the map does not count). A value of 0
     means the path touches an obstacle (which the exact grid check allows),
     not that it collides.
     """
     p = as_path(points, min_points=1)
-    fn = getattr(checker, "clearance", None)
-    if fn is None:
-        return None
-    from .search import GridSegmentChecker
-
-    grid = checker.grid if isinstance(checker, GridSegmentChecker) else None
-    if grid is None:
-        c = np.asarray(fn(p), dtype=np.float64)
+    if getattr(checker, "min_clearance", None) is not None:
+        grid = getattr(checker, "grid", None)
+        if grid is not None and not grid.occupied.any():
+            return None  # no obstacle: the clearance is unbounded (the search would report its cap)
+        m = float(checker.min_clearance(p))
+    elif getattr(checker, "clearance", None) is not None:
+        c = np.asarray(checker.clearance(p), dtype=np.float64)
         m = float(np.min(c)) if c.size else math.inf
-        return m if math.isfinite(m) else None
-    if not grid.occupied.any():
-        return None  # the capped search below would report its cap
-    res = float(grid.resolution)
-    diag = res * math.hypot(grid.rows, grid.cols)
-    cap = res
-    while True:
-        c = np.asarray(fn(p, max_dist=cap), dtype=np.float64)
-        if not c.size:
-            return None
-        m = float(np.min(c))
-        if m < cap or cap > 2.0 * diag:
-            return m
-        cap *= 4.0
+    else:
+        return None
+    return m if math.isfinite(m) else None
 
 
 def path_metrics(

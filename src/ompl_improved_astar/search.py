@@ -253,5 +253,19 @@ class GridSegmentChecker:
         outside the grid as obstacle. One point gives that point's clearance.
         """
         u = np.ascontiguousarray(self.grid.world_to_grid_units(points), dtype=np.float64)
-        cap = max_dist / self.grid.resolution if math.isfinite(max_dist) else float(max(self.grid.shape) * 2)
-        return np.asarray(_core.polyline_clearance(self.grid.occupied_u8, u, cap, bool(border))) * self.grid.resolution
+        return np.asarray(_core.polyline_clearance(self.grid.occupied_u8, u, self._cap(max_dist), bool(border))) * self.grid.resolution
+
+    def min_clearance(self, points: ArrayLike, max_dist: float = math.inf, border: bool = False) -> float:
+        """
+        The smallest of :meth:`clearance` (metres), computed in one pass that
+        searches each segment only up to the best distance found so far.
+        """
+        u = np.ascontiguousarray(self.grid.world_to_grid_units(points), dtype=np.float64)
+        d = _core.polyline_min_clearance(self.grid.occupied_u8, u, self._cap(max_dist), bool(border))
+        return float(d) * self.grid.resolution
+
+    def _cap(self, max_dist: float) -> float:
+        """A clearance cap in cells; no obstacle lies farther than twice the grid's larger side."""
+        if math.isfinite(max_dist):
+            return max_dist / self.grid.resolution
+        return float(max(self.grid.shape) * 2)
