@@ -23,19 +23,22 @@ from __future__ import annotations
 import logging
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import defaults
 from .errors import InputError
 from .grid import OccupancyGrid
 from .metrics import path_metrics
 from .search import GridSegmentChecker, astar
 from .simplify import DEFAULT_BISECTION_FACTOR, DEFAULT_MAX_ROUNDS, PRUNING_MODES, prune_two_way
-from .smoothing import _check_spacing, segments_free, smooth
-from .typed import ArrayLike, NDArray
+from .simplify import bisect
+from .smoothing import SmoothResult, _check_spacing, segments_free, smooth
+from .typed import ArrayLike, CountingChecker, NDArray, PruningMode, SegmentChecker, StageName
 
-__all__ = ["Stage", "PlanResult", "plan", "plan_cells", "no_path_result", "reduction_pct", "DEFAULT_SPACING_CELLS"]
+__all__ = ["Stage", "PlanResult", "Improvement", "improve_path", "plan", "plan_cells", "no_path_result", "reduction_pct", "DEFAULT_SPACING_CELLS"]
 
 log = logging.getLogger(__name__)
 
@@ -171,6 +174,97 @@ def _stage(name, points, time_s, checker, extras, spacing, curve=False) -> Stage
     extras["points"] = int(len(points))
     extras["collision_free"] = bool(segments_free(points, checker).all()) if len(points) > 1 else True
     return Stage(name, points, float(time_s), m, extras)
+
+
+
+@dataclass
+class Improvement:
+    """
+    The outcome of :func:`improve_path`, the one stage chain after the search
+    (used by :func:`plan`, the OMPL planners and the path simplifier).
+
+    Attributes
+    ----------
+    stages : dict[str, (n, 2) float]
+      ``"improved"`` (bisected and pruned; only bisected with pruning
+      ``"none"``) and, when smoothing ran, ``"smoothed"`` (the curve, or the
+      improved polyline when ``smoothing.fallback``). Ordered.
+    times : dict[str, float]
+      Wall time of each stage, seconds.
+    rounds : int
+      Pruning rounds run (0 with pruning ``"none"``).
+    checks : int
+      Segment checks the checker counted during pruning (0 if it does not count).
+    smoothing : SmoothResult or None
+      The B-spline stage's result (None when it did not run).
+    stopped : str or None
+      The stage that ``should_stop`` interrupted before it ran, else None.
+    """
+
+    stages: dict
+    times: dict
+    rounds: int = 0
+    checks: int = 0
+    smoothing: SmoothResult | None = None
+    stopped: str | None = None
+
+    @property
+    def path(self) -> NDArray[np.float64]:
+        """The last stage's path."""
+        return next(reversed(self.stages.values()))
+
+
+def improve_path(
+    path: ArrayLike,
+    checker: SegmentChecker,
+    *,
+    bisection_factor: int = defaults.BISECTION_FACTOR,
+    pruning: PruningMode | str = defaults.PRUNING,
+    max_rounds: int = defaults.MAX_ROUNDS,
+    smoothing: bool = defaults.SMOOTHING,
+    spacing: float,
+    should_stop: Callable[[], bool] | None = None,
+) -> Improvement:
+    """
+    The improved A*'s stages after the search: bisection + two-way pruning,
+    then the cubic B-spline. ``path`` must be collision-free under ``checker``.
+
+    ``should_stop`` (e.g. OMPL's termination condition) is polled before each
+    stage; when it says stop, the stages reached so far are returned and
+    ``stopped`` names the stage that did not run.
+    """
+    mode = PruningMode.parse(pruning, "pruning")
+    pts = np.asarray(path, dtype=np.float64)
+    stop = should_stop or (lambda: False)
+    out = Improvement(stages={}, times={})
+    if stop():
+        out.stopped = StageName.IMPROVED.value
+        out.stages[StageName.IMPROVED.value] = pts
+        return out
+    t0 = time.perf_counter()
+    if mode is PruningMode.NONE or len(pts) <= 2:
+        improved = bisect(pts, bisection_factor) if len(pts) >= 2 else pts
+    else:
+        checks0 = checker.checks if isinstance(checker, CountingChecker) else 0
+        improved, out.rounds = prune_two_way(pts, checker, k=bisection_factor, mode=mode.value,
+                                             max_rounds=max_rounds)
+        if isinstance(checker, CountingChecker):
+            out.checks = checker.checks - checks0
+    out.times[StageName.IMPROVED.value] = time.perf_counter() - t0
+    out.stages[StageName.IMPROVED.value] = improved
+    if not smoothing:
+        return out
+    if stop():
+        out.stopped = StageName.SMOOTHED.value
+        return out
+    t0 = time.perf_counter()
+    sm = smooth(improved, checker, spacing)
+    out.times[StageName.SMOOTHED.value] = time.perf_counter() - t0
+    out.smoothing = sm
+    if sm.fallback:
+        log.debug("improve_path: smoothing kept the pruned polyline: %s", sm.message)
+    out.stages[StageName.SMOOTHED.value] = np.asarray(sm.points, dtype=np.float64)
+    return out
 
 
 def plan(

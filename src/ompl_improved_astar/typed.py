@@ -2,17 +2,163 @@
 typed.py
 --------
 
-Type aliases used in signatures (numpy integer and float scalars are not
-``int`` / ``float``, so ``Number`` admits both).
+The package's types: array aliases, the vocabulary of named choices (pruning
+modes, state-space kinds, stage names) and the **segment-checker protocol**,
+the seam between the path algorithms (pruning, smoothing, metrics, shortest
+paths) and the collision backends (grid line of sight, FCL swept disc, a
+user's OMPL ``SpaceInformation``).
+
+A segment checker is anything callable as ``checker(p, q) -> bool`` on two
+``(2,)`` world points (True = the straight segment is free). Backends that can
+do more say so by implementing the optional protocols below; algorithms test
+for them with ``isinstance`` (the protocols are ``runtime_checkable``) instead
+of probing attributes ad hoc. Every checker must be safe to call from several
+threads at once.
 """
 
-from typing import Union
+from __future__ import annotations
+
+import enum
+from typing import TYPE_CHECKING, Protocol, Union, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+if TYPE_CHECKING:  # pragma: no cover
+    from .grid import OccupancyGrid
+
 Integer = Union[int, np.integer]
 Floating = Union[float, np.floating]
 Number = Union[Integer, Floating]
+#: an ``(n, 2)`` float64 polyline in world metres
+Path2 = NDArray[np.float64]
 
-__all__ = ["ArrayLike", "NDArray", "Integer", "Floating", "Number"]
+
+class _Choice(str, enum.Enum):
+    """A named choice that compares equal to its string value (``PruningMode.PAPER == "paper"``)."""
+
+    def __str__(self) -> str:  # "paper", not "PruningMode.PAPER"
+        return str(self.value)
+
+    @classmethod
+    def values(cls) -> tuple[str, ...]:
+        return tuple(m.value for m in cls)
+
+    @classmethod
+    def parse(cls, value: object, what: str | None = None):
+        """The member named by ``value`` (a member, its value, or an alias); InputError otherwise."""
+        if isinstance(value, cls):
+            return value
+        if isinstance(value, str):
+            key = value.strip().lower()
+            key = cls._aliases().get(key, key)
+            for m in cls:
+                if m.value.lower() == key:
+                    return m
+        from .errors import InputError
+
+        name = what or cls.__name__
+        raise InputError(f"`{name}` must be one of {', '.join(cls.values())}, got {value!r}")
+
+    @classmethod
+    def _aliases(cls) -> dict[str, str]:
+        return {}
+
+
+class PruningMode(_Choice):
+    """How the A\\* path is shortened after bisection.
+
+    ``paper``: the paper's bisect -> prune start->goal -> bisect -> prune goal->start, once
+    (``two_way`` is accepted as an alias, the planners' historical name);
+    ``repeat``: rounds of that while the length improves; ``none``: no pruning.
+    """
+
+    PAPER = "paper"
+    REPEAT = "repeat"
+    NONE = "none"
+
+    @classmethod
+    def _aliases(cls) -> dict[str, str]:
+        return {"two_way": "paper", "two-way": "paper"}
+
+
+class SpaceKind(_Choice):
+    """The 2-D OMPL state spaces the library plans in."""
+
+    R2 = "R2"
+    SE2 = "SE2"
+
+
+class StageName(_Choice):
+    """Names of the pipeline's stages, in order (JSON keys of ``plan --json``)."""
+
+    ASTAR = "astar"
+    IMPROVED = "improved"
+    SMOOTHED = "smoothed"
+
+
+@runtime_checkable
+class SegmentChecker(Protocol):
+    """``checker(p, q) -> bool``: True iff the straight segment p -> q is collision-free."""
+
+    def __call__(self, p: ArrayLike, q: ArrayLike, /) -> bool: ...
+
+
+@runtime_checkable
+class BatchSegmentChecker(SegmentChecker, Protocol):
+    """A checker that also tests many segments at once: ``many(P, Q) -> (m,) bool``."""
+
+    def many(self, p: ArrayLike, q: ArrayLike, /) -> NDArray[np.bool_]: ...
+
+
+@runtime_checkable
+class PointChecker(Protocol):
+    """A checker that can test single points: ``point_free(p) -> bool``."""
+
+    def point_free(self, p: ArrayLike, /) -> bool: ...
+
+
+@runtime_checkable
+class ClearanceChecker(Protocol):
+    """A checker that measures distance to obstacles along points / a polyline."""
+
+    def clearance(self, points: ArrayLike, /) -> NDArray[np.float64]: ...
+
+    def min_clearance(self, points: ArrayLike, /) -> float: ...
+
+
+@runtime_checkable
+class GridBackedChecker(Protocol):
+    """A checker over an occupancy grid (exact grid line of sight); pruning runs compiled on it."""
+
+    @property
+    def grid(self) -> OccupancyGrid: ...
+
+    def prune(self, points: ArrayLike, /) -> NDArray[np.int64]: ...
+
+
+@runtime_checkable
+class CountingChecker(Protocol):
+    """A checker that counts the segment checks it has answered (``checks``)."""
+
+    @property
+    def checks(self) -> int: ...
+
+
+__all__ = [
+    "ArrayLike",
+    "NDArray",
+    "Integer",
+    "Floating",
+    "Number",
+    "Path2",
+    "PruningMode",
+    "SpaceKind",
+    "StageName",
+    "SegmentChecker",
+    "BatchSegmentChecker",
+    "PointChecker",
+    "ClearanceChecker",
+    "GridBackedChecker",
+    "CountingChecker",
+]
