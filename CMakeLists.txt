@@ -11,7 +11,19 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 find_package(Python 3.10 REQUIRED COMPONENTS Interpreter Development.Module OPTIONAL_COMPONENTS Development.SABIModule)
 find_package(nanobind CONFIG REQUIRED)
 
-nanobind_add_module(_core STABLE_ABI NB_STATIC src/ompl_improved_astar/_core.cpp)
+# the core's units (src/cpp): one concept each; bindings.cpp is the Python glue
+set(CORE_SOURCES
+  src/cpp/grid_view.cpp
+  src/cpp/line_of_sight.cpp
+  src/cpp/astar.cpp
+  src/cpp/jps.cpp
+  src/cpp/prune.cpp
+  src/cpp/inflate.cpp
+  src/cpp/clearance.cpp
+  src/cpp/bindings.cpp
+)
+nanobind_add_module(_core STABLE_ABI NB_STATIC ${CORE_SOURCES})
+target_include_directories(_core PRIVATE src/cpp)
 target_compile_options(_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-O3 -Wall -Wextra>)
 install(TARGETS _core LIBRARY DESTINATION ompl_improved_astar)
 # the bundled maps travel inside the package (ompl_improved_astar/maps)

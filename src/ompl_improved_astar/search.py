@@ -239,10 +239,9 @@ class GridSegmentChecker:
     def prune(self, points: ArrayLike) -> NDArray[np.int64]:
         """Compiled version of the paper's one-way pruning; returns the kept indices."""
         u = np.ascontiguousarray(self.grid.world_to_grid_units(points), dtype=np.float64)
-        try:
-            kept, checks = _core.prune(self.grid.occupied_u8, u)
-        except RuntimeError as exc:
-            raise InputError(f"path is not collision-free: {exc}") from None
+        kept, checks, complete = _core.prune(self.grid.occupied_u8, u)
+        if not complete:
+            raise InputError(f"path is not collision-free: no collision-free segment leaves point {kept[-1]}")
         self.checks += int(checks)
         return np.asarray(kept, dtype=np.int64)
 

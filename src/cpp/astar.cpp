@@ -1,0 +1,174 @@
+// astar.cpp
+
+#include "astar.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace oia
+{
+    double heuristic_value(Heuristic h, int64_t c, int64_t r, int64_t gc, int64_t gr)
+    {
+        const double ax = std::fabs(static_cast<double>(c - gc));
+        const double ay = std::fabs(static_cast<double>(r - gr));
+        switch (h)
+        {
+            case Heuristic::Octile:
+                return std::max(ax, ay) + (SQRT2 - 1.0) * std::min(ax, ay);
+            case Heuristic::Manhattan:
+                return ax + ay;
+            default:
+                return std::sqrt(ax * ax + ay * ay);
+        }
+    }
+
+    AStarSearch::AStarSearch(const uint8_t *occ, int64_t rows, int64_t cols)
+      : occ_(occ, occ + static_cast<size_t>(rows * cols)), grid_(occ_.data(), cols, rows)
+    {
+        const size_t n = occ_.size();
+        g_.resize(n);
+        parent_.resize(n);
+        seen_.assign(n, 0);
+        closed_.assign(n, 0);
+    }
+
+    void AStarSearch::begin(int64_t sc, int64_t sr, int64_t gc, int64_t gr, int connectivity, Heuristic heuristic,
+                            bool corner_cutting, double heuristic_weight, Algorithm algorithm)
+    {
+        next_generation();
+        const int64_t cols = grid_.cols;
+        q_ = Query{sc, sr, gc, gr, sr * cols + sc, gr * cols + gc, connectivity == 4 ? 4 : 8, heuristic,
+                   corner_cutting, heuristic_weight, algorithm == Algorithm::JPS};
+        if (q_.jps && jparent_.empty())
+            jparent_.resize(g_.size());
+        open_.clear();
+        expansions_ = 0;
+        g_[q_.start] = 0.0;
+        parent_[q_.start] = -1;
+        if (q_.jps)
+            jparent_[q_.start] = -1;
+        seen_[q_.start] = gen_;
+        push({q_.w * heuristic_value(q_.heuristic, sc, sr, gc, gr), 0.0, static_cast<int32_t>(q_.start)});
+        state_ = SearchState::Running;
+    }
+
+    SearchState AStarSearch::step(int64_t budget)
+    {
+        if (state_ != SearchState::Running)
+            return state_;
+        const int64_t stop_at = budget > 0 ? expansions_ + budget : std::numeric_limits<int64_t>::max();
+        while (state_ == SearchState::Running && expansions_ < stop_at)
+        {
+            if (open_.empty())
+            {
+                state_ = SearchState::NoPath;
+                break;
+            }
+            const HeapItem top = pop();
+            const int64_t u = top.idx;
+            if (closed_[u] == gen_ || top.g > g_[u])
+                continue;  // stale heap entry
+            closed_[u] = gen_;
+            ++expansions_;
+            if (u == q_.goal)
+            {
+                state_ = SearchState::Found;
+                break;
+            }
+            if (q_.jps)
+                expand_jps(u);
+            else
+                expand(u);
+        }
+        return state_;
+    }
+
+    double AStarSearch::path(std::vector<int32_t> &cells) const
+    {
+        cells.clear();
+        if (state_ != SearchState::Found)
+            return std::numeric_limits<double>::infinity();
+        return q_.jps ? trace_jps(cells) : trace(cells);
+    }
+
+    void AStarSearch::push(const HeapItem &item)
+    {
+        open_.push_back(item);
+        std::push_heap(open_.begin(), open_.end(), HeapOrder());
+    }
+
+    AStarSearch::HeapItem AStarSearch::pop()
+    {
+        std::pop_heap(open_.begin(), open_.end(), HeapOrder());
+        const HeapItem top = open_.back();
+        open_.pop_back();
+        return top;
+    }
+
+    void AStarSearch::next_generation()
+    {
+        if (++gen_ == 0)  // wrapped: reset stamps
+        {
+            std::fill(seen_.begin(), seen_.end(), 0);
+            std::fill(closed_.begin(), closed_.end(), 0);
+            gen_ = 1;
+        }
+    }
+
+    void AStarSearch::expand(int64_t u)
+    {
+        const int64_t cols = grid_.cols;
+        const int64_t uc = u % cols, ur = u / cols;
+        const double gu = g_[u];
+        for (int d = 0; d < q_.ndir; ++d)
+        {
+            const int64_t vc = uc + DX[d], vr = ur + DY[d];
+            if (!grid_.free(vc, vr))
+                continue;
+            double step_cost = 1.0;
+            if (d >= 4)
+            {
+                const bool side_a = grid_.free(uc + DX[d], ur), side_b = grid_.free(uc, ur + DY[d]);
+                if (q_.corner_cutting ? !(side_a || side_b) : !(side_a && side_b))
+                    continue;
+                step_cost = SQRT2;
+            }
+            const int64_t v = vr * cols + vc;
+            if (closed_[v] == gen_)
+                continue;
+            const double gv = gu + step_cost;
+            if (seen_[v] == gen_ && gv >= g_[v])
+                continue;
+            seen_[v] = gen_;
+            g_[v] = gv;
+            parent_[v] = static_cast<int8_t>(d);
+            push({gv + q_.w * heuristic_value(q_.heuristic, vc, vr, q_.gc, q_.gr), gv, static_cast<int32_t>(v)});
+        }
+    }
+
+    // walk back from the goal, counting straight and diagonal moves for an exact cost
+    double AStarSearch::trace(std::vector<int32_t> &cells) const
+    {
+        int64_t straight = 0, diagonal = 0;
+        int64_t c = q_.gc, r = q_.gr;
+        std::vector<int32_t> rev{static_cast<int32_t>(c), static_cast<int32_t>(r)};
+        while (!(c == q_.sc && r == q_.sr))
+        {
+            const int d = parent_[r * grid_.cols + c];
+            (d >= 4 ? diagonal : straight) += 1;
+            c -= DX[d];
+            r -= DY[d];
+            rev.push_back(static_cast<int32_t>(c));
+            rev.push_back(static_cast<int32_t>(r));
+        }
+        const size_t n = rev.size() / 2;
+        cells.resize(rev.size());
+        for (size_t i = 0; i < n; ++i)
+        {
+            cells[2 * i] = rev[2 * (n - 1 - i)];
+            cells[2 * i + 1] = rev[2 * (n - 1 - i) + 1];
+        }
+        return static_cast<double>(straight) + SQRT2 * static_cast<double>(diagonal);
+    }
+}  // namespace oia

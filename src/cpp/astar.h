@@ -1,0 +1,121 @@
+// astar.h
+// -------
+// A reusable grid search workspace: A* (4/8-connected, optional corner cutting) and
+// jump point search (jps.h) over one occupancy grid (copied). A query is begun,
+// stepped for a budget of expansions (so callers can poll a termination condition
+// between steps, as OMPL planners must), and its result read.
+
+#ifndef OMPL_IMPROVED_ASTAR_ASTAR_
+#define OMPL_IMPROVED_ASTAR_ASTAR_
+
+#include "grid_view.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace oia
+{
+    /// Admissible for 8-connected grids: Euclidean, Octile; for 4-connected: also Manhattan.
+    enum class Heuristic : int
+    {
+        Euclidean = 0,
+        Octile = 1,
+        Manhattan = 2
+    };
+
+    enum class Algorithm : int
+    {
+        AStar = 0,  ///< plain A*
+        JPS = 1     ///< jump point search (8-connected, no corner cutting)
+    };
+
+    enum class SearchState : int
+    {
+        Idle = 0,     ///< no query begun
+        Running = 1,  ///< begun, not finished
+        Found = 2,    ///< the goal was expanded
+        NoPath = 3    ///< the open list ran empty
+    };
+
+    /// h(c, r) towards (gc, gr), in cells.
+    double heuristic_value(Heuristic h, int64_t c, int64_t r, int64_t gc, int64_t gr);
+
+    class AStarSearch
+    {
+      public:
+        /// occ: (rows, cols) uint8, copied. Precondition: fits_search_index(rows, cols).
+        AStarSearch(const uint8_t *occ, int64_t rows, int64_t cols);
+
+        /// Begin a query between cells. Precondition: both cells inside the grid;
+        /// algorithm JPS implies 8-connectivity without corner cutting.
+        void begin(int64_t sc, int64_t sr, int64_t gc, int64_t gr, int connectivity, Heuristic heuristic,
+                   bool corner_cutting, double heuristic_weight, Algorithm algorithm);
+
+        /// Expand up to `budget` nodes (budget <= 0: until done). Returns the state.
+        SearchState step(int64_t budget);
+
+        /// The cells [col0, row0, col1, row1, ...] from start to goal and their exact cost;
+        /// empty and +inf unless state() == Found.
+        double path(std::vector<int32_t> &cells) const;
+
+        bool contains(int64_t c, int64_t r) const { return grid_.contains(c, r); }
+        int64_t rows() const { return grid_.rows; }
+        int64_t cols() const { return grid_.cols; }
+        int64_t expansions() const { return expansions_; }
+        SearchState state() const { return state_; }
+
+      private:
+        struct Query
+        {
+            int64_t sc, sr, gc, gr, start, goal;
+            int ndir;
+            Heuristic heuristic;
+            bool corner_cutting;
+            double w;
+            bool jps;
+        };
+
+        struct HeapItem
+        {
+            double f, g;
+            int32_t idx;
+        };
+
+        // priority_queue order inverted so the smallest f pops first, ties broken towards
+        // the larger g (deeper node), then the smaller cell index (deterministic).
+        struct HeapOrder
+        {
+            bool operator()(const HeapItem &a, const HeapItem &b) const
+            {
+                if (a.f != b.f)
+                    return a.f > b.f;
+                if (a.g != b.g)
+                    return a.g < b.g;
+                return a.idx > b.idx;
+            }
+        };
+
+        std::vector<uint8_t> occ_;
+        GridView grid_;
+        std::vector<double> g_;
+        std::vector<int8_t> parent_;    // A*: direction index (0..7) that reached the cell
+        std::vector<int32_t> jparent_;  // JPS: index of the parent jump point
+        std::vector<uint32_t> seen_;    // == gen_: g_/parent_ are valid for this query
+        std::vector<uint32_t> closed_;  // == gen_: expanded in this query
+        std::vector<HeapItem> open_;    // binary heap ordered by HeapOrder
+        uint32_t gen_ = 0;
+        Query q_{};
+        SearchState state_ = SearchState::Idle;
+        int64_t expansions_ = 0;
+
+        void push(const HeapItem &item);
+        HeapItem pop();
+        void next_generation();
+        void expand(int64_t u);      // A* (astar.cpp)
+        void expand_jps(int64_t u);  // JPS (jps.cpp)
+        double trace(std::vector<int32_t> &cells) const;
+        double trace_jps(std::vector<int32_t> &cells) const;
+    };
+}  // namespace oia
+
+#endif

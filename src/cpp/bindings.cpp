@@ -1,0 +1,266 @@
+// bindings.cpp
+// ------------
+// The Python module ompl_improved_astar._core: array conversion, argument checks,
+// GIL release and enum binding around the units of src/cpp. No algorithm code here.
+//
+// Points are in cell units (x = col, y = row); the Python layer (search.py, grid.py)
+// validates values. This layer checks only what would otherwise be undefined
+// behaviour in C++ (array shapes, cell indices, index-type overflow).
+
+#include "astar.h"
+#include "clearance.h"
+#include "grid_view.h"
+#include "inflate.h"
+#include "line_of_sight.h"
+#include "prune.h"
+
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <vector>
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace
+{
+    using oia::AStarSearch;
+    using oia::GridView;
+
+    using GridArray = nb::ndarray<const uint8_t, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+    using PointArray = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+    using OffsetArray = nb::ndarray<const int32_t, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+
+    static_assert(sizeof(bool) == sizeof(uint8_t), "bool arrays are built on uint8 storage");
+
+    GridView view(const GridArray &a)
+    {
+        return GridView(a.data(), static_cast<int64_t>(a.shape(1)), static_cast<int64_t>(a.shape(0)));
+    }
+
+    void require_columns(size_t got, size_t want, const char *what)
+    {
+        if (got != want)
+            throw nb::value_error((std::string(what) + " must have shape (m, " + std::to_string(want) + ")").c_str());
+    }
+
+    // A numpy array owning `data` (moved); `Out` is the element type numpy sees.
+    template <typename Out, size_t D, typename T>
+    nb::ndarray<nb::numpy, Out, nb::ndim<D>> to_numpy(std::vector<T> &&data, const size_t (&shape)[D])
+    {
+        static_assert(sizeof(Out) == sizeof(T), "element size mismatch");
+        if (data.empty())
+            data.resize(1);  // numpy wants a valid pointer even for empty arrays
+        auto *owned = new std::vector<T>(std::move(data));
+        nb::capsule owner(owned, [](void *p) noexcept { delete static_cast<std::vector<T> *>(p); });
+        return nb::ndarray<nb::numpy, Out, nb::ndim<D>>(reinterpret_cast<Out *>(owned->data()), D, shape, owner);
+    }
+
+    // -- search ---------------------------------------------------------------------------
+
+    void search_init(AStarSearch *self, const GridArray &occ)
+    {
+        const int64_t rows = static_cast<int64_t>(occ.shape(0)), cols = static_cast<int64_t>(occ.shape(1));
+        if (!oia::fits_search_index(rows, cols))
+            throw nb::value_error(("grid of " + std::to_string(rows) + " x " + std::to_string(cols) +
+                                   " cells is too large for the compiled search (at most " +
+                                   std::to_string(oia::MAX_SEARCH_CELLS) + " cells)")
+                                      .c_str());
+        new (self) AStarSearch(occ.data(), rows, cols);
+    }
+
+    void require_cell(const AStarSearch &s, int64_t c, int64_t r, const char *what)
+    {
+        if (!s.contains(c, r))
+            throw nb::index_error((std::string(what) + " cell (col, row) = (" + std::to_string(c) + ", " +
+                                   std::to_string(r) + ") is outside the " + std::to_string(s.rows()) + " x " +
+                                   std::to_string(s.cols()) + " (rows x cols) grid")
+                                      .c_str());
+    }
+
+    void search_begin(AStarSearch &s, int64_t sc, int64_t sr, int64_t gc, int64_t gr, int connectivity,
+                      oia::Heuristic heuristic, bool corner_cutting, double heuristic_weight,
+                      oia::Algorithm algorithm)
+    {
+        require_cell(s, sc, sr, "start");
+        require_cell(s, gc, gr, "goal");
+        s.begin(sc, sr, gc, gr, connectivity, heuristic, corner_cutting, heuristic_weight, algorithm);
+    }
+
+    oia::SearchState search_step(AStarSearch &s, int64_t budget)
+    {
+        nb::gil_scoped_release release;
+        return s.step(budget);
+    }
+
+    using CellArray = nb::ndarray<nb::numpy, int32_t, nb::ndim<2>>;
+    using SearchResult = std::tuple<std::optional<CellArray>, int64_t, double>;
+
+    // (cells (n, 2) int32 [col, row] or None, expansions, cost)
+    SearchResult search_result(const AStarSearch &s)
+    {
+        std::vector<int32_t> cells;
+        const double cost = s.path(cells);
+        if (s.state() != oia::SearchState::Found)
+            return {std::nullopt, s.expansions(), cost};
+        const size_t shape[2] = {cells.size() / 2, 2};
+        return {to_numpy<int32_t>(std::move(cells), shape), s.expansions(), cost};
+    }
+
+    SearchResult search_astar(AStarSearch &s, int64_t sc, int64_t sr, int64_t gc, int64_t gr, int connectivity,
+                           oia::Heuristic heuristic, bool corner_cutting, double heuristic_weight)
+    {
+        search_begin(s, sc, sr, gc, gr, connectivity, heuristic, corner_cutting, heuristic_weight,
+                     oia::Algorithm::AStar);
+        search_step(s, 0);
+        return search_result(s);
+    }
+
+    SearchResult search_jps(AStarSearch &s, int64_t sc, int64_t sr, int64_t gc, int64_t gr, oia::Heuristic heuristic)
+    {
+        search_begin(s, sc, sr, gc, gr, 8, heuristic, false, 1.0, oia::Algorithm::JPS);
+        search_step(s, 0);
+        return search_result(s);
+    }
+
+    // -- line of sight, pruning, inflation, clearance ------------------------------------
+
+    bool segment_free(const GridArray &occ, double x0, double y0, double x1, double y1)
+    {
+        const GridView g = view(occ);
+        nb::gil_scoped_release release;
+        return oia::segment_free(g, x0, y0, x1, y1);
+    }
+
+    bool point_free(const GridArray &occ, double x, double y) { return !oia::point_blocked(view(occ), x, y); }
+
+    nb::ndarray<nb::numpy, bool, nb::ndim<1>> segments_free(const GridArray &occ, const PointArray &segs)
+    {
+        require_columns(segs.shape(1), 4, "segments");
+        const GridView g = view(occ);
+        const size_t m = segs.shape(0);
+        std::vector<uint8_t> out(m);
+        {
+            nb::gil_scoped_release release;
+            oia::segments_free(g, segs.data(), static_cast<int64_t>(m), reinterpret_cast<bool *>(out.data()));
+        }
+        const size_t shape[1] = {m};
+        return to_numpy<bool>(std::move(out), shape);
+    }
+
+    // (kept indices, segment checks, complete); complete is False when the point
+    // kept last has no collision-free successor (the input path collides there)
+    std::tuple<std::vector<int64_t>, int64_t, bool> prune(const GridArray &occ, const PointArray &pts)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        const GridView g = view(occ);
+        oia::PruneResult r;
+        {
+            nb::gil_scoped_release release;
+            r = oia::prune_one_way(g, pts.data(), static_cast<int64_t>(pts.shape(0)));
+        }
+        return {std::move(r.kept), r.checks, r.complete};
+    }
+
+    nb::ndarray<nb::numpy, uint8_t, nb::ndim<2>> inflate(const GridArray &occ, const OffsetArray &offsets)
+    {
+        require_columns(offsets.shape(1), 2, "offsets");
+        const GridView g = view(occ);
+        std::vector<uint8_t> out(static_cast<size_t>(g.cells()));
+        {
+            nb::gil_scoped_release release;
+            oia::inflate(g, offsets.data(), static_cast<int64_t>(offsets.shape(0)), out.data());
+        }
+        const size_t shape[2] = {occ.shape(0), occ.shape(1)};
+        return to_numpy<uint8_t>(std::move(out), shape);
+    }
+
+    nb::ndarray<nb::numpy, double, nb::ndim<1>> polyline_clearance(const GridArray &occ, const PointArray &pts,
+                                                                   double max_dist, bool border)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        const GridView g = view(occ);
+        const int64_t n = static_cast<int64_t>(pts.shape(0));
+        std::vector<double> out(static_cast<size_t>(oia::polyline_clearance_count(n)));
+        {
+            nb::gil_scoped_release release;
+            oia::polyline_clearance(g, pts.data(), n, max_dist, border, out.data());
+        }
+        const size_t shape[1] = {out.size()};
+        return to_numpy<double>(std::move(out), shape);
+    }
+
+    double polyline_min_clearance(const GridArray &occ, const PointArray &pts, double max_dist, bool border)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        const GridView g = view(occ);
+        nb::gil_scoped_release release;
+        return oia::polyline_min_clearance(g, pts.data(), static_cast<int64_t>(pts.shape(0)), max_dist, border);
+    }
+}  // namespace
+
+NB_MODULE(_core, m)
+{
+    m.doc() = "Compiled core of ompl_improved_astar (grid A* and JPS, exact line of sight, pruning, "
+              "inflation, clearance). Points are in cell units (x = col, y = row); values are "
+              "validated by the Python layer.";
+
+    nb::enum_<oia::SearchState>(m, "SearchState", nb::is_arithmetic(), "State of an AStarSearch query.")
+        .value("IDLE", oia::SearchState::Idle, "no query begun")
+        .value("RUNNING", oia::SearchState::Running, "begun, not finished")
+        .value("FOUND", oia::SearchState::Found, "the goal was reached")
+        .value("NO_PATH", oia::SearchState::NoPath, "no path exists");
+    nb::enum_<oia::Algorithm>(m, "Algorithm", nb::is_arithmetic(), "Search algorithm of AStarSearch.begin().")
+        .value("ASTAR", oia::Algorithm::AStar, "plain A*")
+        .value("JPS", oia::Algorithm::JPS, "jump point search (8-connected, no corner cutting)");
+    nb::enum_<oia::Heuristic>(m, "Heuristic", nb::is_arithmetic(), "A* heuristic (index into HEURISTICS).")
+        .value("EUCLIDEAN", oia::Heuristic::Euclidean)
+        .value("OCTILE", oia::Heuristic::Octile)
+        .value("MANHATTAN", oia::Heuristic::Manhattan);
+
+    nb::class_<AStarSearch>(m, "AStarSearch", "Reusable A*/JPS workspace over one occupancy grid (copied).")
+        .def("__init__", &search_init, "occupied"_a,
+             "Raises ValueError when the grid has more cells than the search can index.")
+        .def("search", &search_astar, "start_col"_a, "start_row"_a, "goal_col"_a, "goal_row"_a,
+             "connectivity"_a = 8, "heuristic"_a = oia::Heuristic::Euclidean, "corner_cutting"_a = false,
+             "heuristic_weight"_a = 1.0, "Returns (cells (n, 2) int32 [col, row] or None, expansions, cost).")
+        .def("search_jps", &search_jps, "start_col"_a, "start_row"_a, "goal_col"_a, "goal_row"_a,
+             "heuristic"_a = oia::Heuristic::Octile,
+             "Jump point search (8-connected, no corner cutting); same optimal cost.")
+        .def("begin", &search_begin, "start_col"_a, "start_row"_a, "goal_col"_a, "goal_row"_a, "connectivity"_a,
+             "heuristic"_a, "corner_cutting"_a, "heuristic_weight"_a, "algorithm"_a,
+             "Begin a query, then step() and result(). Raises IndexError for a cell outside the grid.")
+        .def("step", &search_step, "budget"_a,
+             "Expand up to `budget` nodes (<= 0: until done); returns the SearchState.")
+        .def("result", &search_result, "(cells or None, expansions, cost) of the last query.")
+        .def_prop_ro("expansions", &AStarSearch::expansions)
+        .def_prop_ro("state", &AStarSearch::state)
+        .def_prop_ro("rows", &AStarSearch::rows)
+        .def_prop_ro("cols", &AStarSearch::cols);
+
+    m.def("segment_free", &segment_free, "occupied"_a, "x0"_a, "y0"_a, "x1"_a, "y1"_a,
+          "Exact test: the closed segment avoids obstacle interiors and diagonal pinch corners.");
+    m.def("point_free", &point_free, "occupied"_a, "x"_a, "y"_a);
+    m.def("segments_free", &segments_free, "occupied"_a, "segments"_a,
+          "Vectorised segment_free over (m, 4) [x0, y0, x1, y1].");
+    m.def("prune", &prune, "occupied"_a, "points"_a,
+          "The paper's one-way pruning; returns (kept indices, segment checks, complete). complete is "
+          "False when the point kept last has no collision-free successor.");
+    m.def("inflate", &inflate, "occupied"_a, "offsets"_a,
+          "Stamp the (m, 2) [dcol, drow] structuring element at every boundary obstacle cell.");
+    m.def("polyline_clearance", &polyline_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
+          "Exact per-segment distance to the nearest obstacle square, capped at max_dist.");
+    m.def("polyline_min_clearance", &polyline_min_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
+          "Exact smallest distance of the polyline to the nearest obstacle square, capped at max_dist.");
+    m.attr("HEURISTICS") = nb::make_tuple("euclidean", "octile", "manhattan");
+    m.attr("MAX_SEARCH_CELLS") = oia::MAX_SEARCH_CELLS;
+}

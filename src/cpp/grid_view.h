@@ -1,0 +1,48 @@
+// grid_view.h
+// -----------
+// A read-only view of an occupancy grid, the one input every unit of the core shares.
+//
+// Contract (the Python layer in search.py / grid.py owns validation):
+//   occ : (rows, cols) uint8, C-contiguous, nonzero = obstacle, indexed [row, col].
+//   Points are in *cell units*: x = col, y = row; cell (c, r) is the closed square
+//   [c, c+1] x [r, r+1]. Cells outside the grid count as obstacles.
+
+#ifndef OMPL_IMPROVED_ASTAR_GRID_VIEW_
+#define OMPL_IMPROVED_ASTAR_GRID_VIEW_
+
+#include <cstdint>
+#include <limits>
+
+namespace oia
+{
+    /// The largest grid (in cells) the search can index: cell indices are int32.
+    constexpr int64_t MAX_SEARCH_CELLS = std::numeric_limits<int32_t>::max();
+
+    /// Neighbour order: E, W, N, S, NE, NW, SE, SW (dx, dy in cells).
+    constexpr int DX[8] = {1, -1, 0, 0, 1, -1, 1, -1};
+    constexpr int DY[8] = {0, 0, 1, -1, 1, 1, -1, -1};
+
+    constexpr double SQRT2 = 1.41421356237309504880;
+
+    /// A read-only (rows, cols) occupancy grid; out-of-range cells are obstacles.
+    struct GridView
+    {
+        const uint8_t *occ;
+        int64_t cols, rows;
+
+        GridView(const uint8_t *o, int64_t c, int64_t r) : occ(o), cols(c), rows(r) {}
+
+        bool contains(int64_t c, int64_t r) const { return c >= 0 && r >= 0 && c < cols && r < rows; }
+
+        bool blocked(int64_t c, int64_t r) const { return !contains(c, r) || occ[r * cols + c] != 0; }
+
+        bool free(int64_t c, int64_t r) const { return contains(c, r) && occ[r * cols + c] == 0; }
+
+        int64_t cells() const { return rows * cols; }
+    };
+
+    /// True iff a (rows, cols) grid can be searched (its cell indices fit the index type).
+    bool fits_search_index(int64_t rows, int64_t cols);
+}  // namespace oia
+
+#endif

@@ -1,0 +1,155 @@
+// jps.cpp
+
+#include "jps.h"
+
+#include "astar.h"
+
+#include <algorithm>
+#include <cstdlib>
+
+namespace oia
+{
+    int64_t jump_straight(const GridView &g, int64_t goal, int64_t c, int64_t r, int dc, int dr)
+    {
+        while (true)
+        {
+            c += dc;
+            r += dr;
+            if (!g.free(c, r))
+                return -1;
+            const int64_t idx = r * g.cols + c;
+            if (idx == goal)
+                return idx;
+            if (dc != 0)
+            {
+                if ((g.free(c, r - 1) && !g.free(c - dc, r - 1)) || (g.free(c, r + 1) && !g.free(c - dc, r + 1)))
+                    return idx;
+            }
+            else
+            {
+                if ((g.free(c - 1, r) && !g.free(c - 1, r - dr)) || (g.free(c + 1, r) && !g.free(c + 1, r - dr)))
+                    return idx;
+            }
+        }
+    }
+
+    int64_t jump_diagonal(const GridView &g, int64_t goal, int64_t c, int64_t r, int dc, int dr)
+    {
+        while (true)
+        {
+            if (!(g.free(c + dc, r) && g.free(c, r + dr)))
+                return -1;
+            c += dc;
+            r += dr;
+            if (!g.free(c, r))
+                return -1;
+            const int64_t idx = r * g.cols + c;
+            if (idx == goal)
+                return idx;
+            if (jump_straight(g, goal, c, r, dc, 0) >= 0 || jump_straight(g, goal, c, r, 0, dr) >= 0)
+                return idx;
+        }
+    }
+
+    int jps_directions(const GridView &g, int64_t u, int64_t parent, int dirs[8][2])
+    {
+        int nd = 0;
+        auto add = [&](int dc, int dr) {
+            dirs[nd][0] = dc;
+            dirs[nd][1] = dr;
+            ++nd;
+        };
+        const int64_t uc = u % g.cols, ur = u / g.cols;
+        if (parent < 0)
+        {
+            for (int d = 0; d < 8; ++d)
+                add(DX[d], DY[d]);
+            return nd;
+        }
+        const int64_t pc = parent % g.cols, pr = parent / g.cols;
+        const int dc = (uc > pc) - (uc < pc), dr = (ur > pr) - (ur < pr);
+        if (dc != 0 && dr != 0)
+        {
+            add(dc, 0);
+            add(0, dr);
+            add(dc, dr);
+        }
+        else if (dc != 0)
+        {
+            add(dc, 0);
+            for (int s = -1; s <= 1; s += 2)
+                if (g.free(uc, ur + s) && !g.free(uc - dc, ur + s))
+                {
+                    add(0, s);
+                    add(dc, s);
+                }
+        }
+        else
+        {
+            add(0, dr);
+            for (int s = -1; s <= 1; s += 2)
+                if (g.free(uc + s, ur) && !g.free(uc + s, ur - dr))
+                {
+                    add(s, 0);
+                    add(s, dr);
+                }
+        }
+        return nd;
+    }
+
+    // -- the JPS half of AStarSearch ------------------------------------------------------
+
+    void AStarSearch::expand_jps(int64_t u)
+    {
+        int dirs[8][2];
+        const int nd = jps_directions(grid_, u, jparent_[u], dirs);
+        const int64_t cols = grid_.cols;
+        const int64_t uc = u % cols, ur = u / cols;
+        const double gu = g_[u];
+        for (int k = 0; k < nd; ++k)
+        {
+            const int dc = dirs[k][0], dr = dirs[k][1];
+            const bool diag = dc != 0 && dr != 0;
+            const int64_t v =
+                diag ? jump_diagonal(grid_, q_.goal, uc, ur, dc, dr) : jump_straight(grid_, q_.goal, uc, ur, dc, dr);
+            if (v < 0 || closed_[v] == gen_)
+                continue;
+            const int64_t vc = v % cols, vr = v / cols;
+            const double steps = static_cast<double>(std::max(std::llabs(vc - uc), std::llabs(vr - ur)));
+            const double gv = gu + (diag ? SQRT2 * steps : steps);
+            if (seen_[v] == gen_ && gv >= g_[v])
+                continue;
+            seen_[v] = gen_;
+            g_[v] = gv;
+            jparent_[v] = static_cast<int32_t>(u);
+            push({gv + heuristic_value(q_.heuristic, vc, vr, q_.gc, q_.gr), gv, static_cast<int32_t>(v)});
+        }
+    }
+
+    // expand the jump-point chain into cells, counting moves for an exact cost
+    double AStarSearch::trace_jps(std::vector<int32_t> &cells) const
+    {
+        const int64_t cols = grid_.cols;
+        std::vector<int64_t> chain;
+        for (int64_t v = q_.goal; v >= 0; v = jparent_[v])
+            chain.push_back(v);
+        std::reverse(chain.begin(), chain.end());
+        int64_t straight = 0, diagonal = 0;
+        cells.assign({static_cast<int32_t>(q_.sc), static_cast<int32_t>(q_.sr)});
+        for (size_t i = 1; i < chain.size(); ++i)
+        {
+            int64_t c = chain[i - 1] % cols, r = chain[i - 1] / cols;
+            const int64_t tc = chain[i] % cols, tr = chain[i] / cols;
+            const int dc = (tc > c) - (tc < c), dr = (tr > r) - (tr < r);
+            while (c != tc || r != tr)
+            {
+                c += dc;
+                r += dr;
+                (dc != 0 && dr != 0 ? diagonal : straight) += 1;
+                cells.push_back(static_cast<int32_t>(c));
+                cells.push_back(static_cast<int32_t>(r));
+            }
+        }
+        return static_cast<double>(straight) + SQRT2 * static_cast<double>(diagonal);
+    }
+}  // namespace oia

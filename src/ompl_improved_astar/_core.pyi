@@ -1,0 +1,116 @@
+"""
+Compiled core of ompl_improved_astar (grid A* and JPS, exact line of sight, pruning, inflation, clearance). Points are in cell units (x = col, y = row); values are validated by the Python layer.
+"""
+
+import enum
+from typing import Annotated
+
+import numpy
+from numpy.typing import NDArray
+
+
+class SearchState(enum.IntEnum):
+    """State of an AStarSearch query."""
+
+    IDLE = 0
+    """no query begun"""
+
+    RUNNING = 1
+    """begun, not finished"""
+
+    FOUND = 2
+    """the goal was reached"""
+
+    NO_PATH = 3
+    """no path exists"""
+
+class Algorithm(enum.IntEnum):
+    """Search algorithm of AStarSearch.begin()."""
+
+    ASTAR = 0
+    """plain A*"""
+
+    JPS = 1
+    """jump point search (8-connected, no corner cutting)"""
+
+class Heuristic(enum.IntEnum):
+    """A* heuristic (index into HEURISTICS)."""
+
+    EUCLIDEAN = 0
+
+    OCTILE = 1
+
+    MANHATTAN = 2
+
+class AStarSearch:
+    """Reusable A*/JPS workspace over one occupancy grid (copied)."""
+
+    def __init__(self, occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> None:
+        """
+        Raises ValueError when the grid has more cells than the search can index.
+        """
+
+    def search(self, start_col: int, start_row: int, goal_col: int, goal_row: int, connectivity: int = 8, heuristic: Heuristic = Heuristic.EUCLIDEAN, corner_cutting: bool = False, heuristic_weight: float = 1.0) -> tuple[Annotated[NDArray[numpy.int32], dict(shape=(None, None))] | None, int, float]:
+        """Returns (cells (n, 2) int32 [col, row] or None, expansions, cost)."""
+
+    def search_jps(self, start_col: int, start_row: int, goal_col: int, goal_row: int, heuristic: Heuristic = Heuristic.OCTILE) -> tuple[Annotated[NDArray[numpy.int32], dict(shape=(None, None))] | None, int, float]:
+        """Jump point search (8-connected, no corner cutting); same optimal cost."""
+
+    def begin(self, start_col: int, start_row: int, goal_col: int, goal_row: int, connectivity: int, heuristic: Heuristic, corner_cutting: bool, heuristic_weight: float, algorithm: Algorithm) -> None:
+        """
+        Begin a query, then step() and result(). Raises IndexError for a cell outside the grid.
+        """
+
+    def step(self, budget: int) -> SearchState:
+        """
+        Expand up to `budget` nodes (<= 0: until done); returns the SearchState.
+        """
+
+    def result(self) -> tuple[Annotated[NDArray[numpy.int32], dict(shape=(None, None))] | None, int, float]:
+        """(cells or None, expansions, cost) of the last query."""
+
+    @property
+    def expansions(self) -> int: ...
+
+    @property
+    def state(self) -> SearchState: ...
+
+    @property
+    def rows(self) -> int: ...
+
+    @property
+    def cols(self) -> int: ...
+
+def segment_free(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], x0: float, y0: float, x1: float, y1: float) -> bool:
+    """
+    Exact test: the closed segment avoids obstacle interiors and diagonal pinch corners.
+    """
+
+def point_free(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], x: float, y: float) -> bool: ...
+
+def segments_free(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], segments: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> Annotated[NDArray[numpy.bool_], dict(shape=(None,))]:
+    """Vectorised segment_free over (m, 4) [x0, y0, x1, y1]."""
+
+def prune(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> tuple[list[int], int, bool]:
+    """
+    The paper's one-way pruning; returns (kept indices, segment checks, complete). complete is False when the point kept last has no collision-free successor.
+    """
+
+def inflate(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], offsets: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> Annotated[NDArray[numpy.uint8], dict(shape=(None, None))]:
+    """
+    Stamp the (m, 2) [dcol, drow] structuring element at every boundary obstacle cell.
+    """
+
+def polyline_clearance(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], max_dist: float, border: bool) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+    """
+    Exact per-segment distance to the nearest obstacle square, capped at max_dist.
+    """
+
+def polyline_min_clearance(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], max_dist: float, border: bool) -> float:
+    """
+    Exact smallest distance of the polyline to the nearest obstacle square, capped at max_dist.
+    """
+
+HEURISTICS: tuple = ('euclidean', 'octile', 'manhattan')
+
+MAX_SEARCH_CELLS: int = 2147483647
