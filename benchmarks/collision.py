@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ompl_improved_astar import GridSegmentChecker, OccupancyGrid
-from ompl_improved_astar.collision import FclSegmentChecker, FclWorld
+from ompl_improved_astar.fcl import FclSegmentChecker, FclWorld
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data" / "movingai"

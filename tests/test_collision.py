@@ -16,15 +16,9 @@ from shapely.geometry import LineString, Point, box
 from shapely.ops import unary_union
 
 from ompl_improved_astar import GridSegmentChecker, InputError, OccupancyGrid, astar
-from ompl_improved_astar.collision import (
-    FclSegmentChecker,
-    FclWorld,
-    MissingDependencyError,
-    grid_outline,
-    grid_rectangles,
-    make_segment_checker,
-)
-from ompl_improved_astar.errors import MapFileNotFoundError, MapFormatError
+from ompl_improved_astar.collision import make_segment_checker
+from ompl_improved_astar.errors import MapFileNotFoundError, MapFormatError, MissingDependencyError
+from ompl_improved_astar.fcl import FclSegmentChecker, FclWorld, grid_outline, grid_rectangles
 
 NEAR = 1e-4  # cells: segments passing closer than this to an obstacle boundary are "touching" cases
 
