@@ -25,11 +25,12 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from ompl_improved_astar import GridSegmentChecker, ImprovedAStarError, astar, load_map
+from ompl_improved_astar.base.motion_validators import FclMotionValidator
+from ompl_improved_astar.base.validity import FclStateValidityChecker
 from ompl_improved_astar.collision import FclWorld
+from ompl_improved_astar.geometric.paths import path_to_array
+from ompl_improved_astar.geometric.planners import AStar, ImprovedAStar
 from ompl_improved_astar.metrics import inflection_points, path_length
-from ompl_improved_astar.ompl_util import path_to_array
-from ompl_improved_astar.planners import AStar, ImprovedAStar
-from ompl_improved_astar.validity import FclMotionValidator, FclStateValidityChecker
 
 DEFAULT_MAP = Path(__file__).resolve().parents[1] / "maps" / "paper40.map"
 

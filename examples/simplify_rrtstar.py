@@ -24,9 +24,9 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from ompl_improved_astar import GridSegmentChecker, ImprovedAStarError, astar, load_map
+from ompl_improved_astar.geometric.path_simplifier import PathSimplifier
+from ompl_improved_astar.geometric.paths import path_to_array
 from ompl_improved_astar.metrics import inflection_points, path_length
-from ompl_improved_astar.ompl_util import path_to_array
-from ompl_improved_astar.path_simplifier import PathSimplifier
 
 DEFAULT_MAP = Path(__file__).resolve().parents[1] / "maps" / "paper40.map"
 

@@ -10,8 +10,8 @@ from ompl import util as ou
 from test_planners import bundled_map, exact_free, far_free_cells, setup_for
 
 from ompl_improved_astar import GridSegmentChecker, InputError
-from ompl_improved_astar.ompl_util import array_to_path, path_to_array
-from ompl_improved_astar.path_simplifier import PathSimplifier
+from ompl_improved_astar.geometric.path_simplifier import PathSimplifier
+from ompl_improved_astar.geometric.paths import array_to_path, path_to_array
 
 ou.setLogLevel(ou.LOG_ERROR)
 ou.RNG.setSeed(20240521)  # fixed seed for the sampling planners (first use in this process)
@@ -255,7 +255,7 @@ def test_se2_simplified_path_heading_west_stays_in_so2_bounds():
 
 
 def test_wrap_yaw_is_ompls_so2_range():
-    from ompl_improved_astar.ompl_util import wrap_yaw
+    from ompl_improved_astar.base.spaces import wrap_yaw
 
     space = ob.SE2StateSpace()
     b = ob.RealVectorBounds(2)

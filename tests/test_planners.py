@@ -14,8 +14,8 @@ from ompl import util as ou
 from reference import reference_segment_free, reference_world
 
 from ompl_improved_astar import GridSegmentChecker, InputError, OccupancyGrid
-from ompl_improved_astar.ompl_util import headings, path_to_array
-from ompl_improved_astar.planners import AStar, ImprovedAStar
+from ompl_improved_astar.geometric.paths import headings, path_to_array
+from ompl_improved_astar.geometric.planners import AStar, ImprovedAStar
 
 ou.setLogLevel(ou.LOG_ERROR)
 
@@ -174,6 +174,76 @@ def test_repeated_solve_after_clear(arena):
     second = ss.solve(5.0)
     assert first.getStatus() == second.getStatus() == PS.EXACT_SOLUTION
     assert ss.getSolutionPath().length() == pytest.approx(len1)
+
+
+def _counting_room_setup():
+    """A 10 m room with a wall, a validity checker that counts its calls, and a query."""
+    space = ob.RealVectorStateSpace(2)
+    space.setBounds(0.0, 10.0)
+    ss = og.SimpleSetup(space)
+    calls = {"n": 0}
+
+    def valid(s):
+        calls["n"] += 1
+        return not (4.0 < s[0] < 6.0 and s[1] < 8.0)
+
+    ss.setStateValidityChecker(valid)
+    s, g = space.allocState(), space.allocState()
+    s[0], s[1], g[0], g[1] = 1.0, 1.0, 9.0, 1.0
+    ss.setStartAndGoalStates(s, g)
+    return ss, space, calls
+
+
+@pytest.mark.parametrize("cls", [ImprovedAStar, AStar])
+def test_clear_drops_the_raster_and_clear_query_keeps_it(cls):
+    """OMPL's contract: clear() drops all data structures, clearQuery() only the query."""
+    ss, space, calls = _counting_room_setup()
+    planner = cls(ss.getSpaceInformation())
+    ss.setPlanner(planner)
+    assert ss.solve(5.0).getStatus() == PS.EXACT_SOLUTION
+    raster = planner.getGrid()
+    assert raster is not None and planner.last_stages
+    cells = raster.rows * raster.cols
+
+    # clearQuery: the raster is kept; a new query is solved without sampling it again
+    planner.clearQuery()
+    assert planner.getGrid() is raster and planner.last_stages == {}
+    ss.getProblemDefinition().clearSolutionPaths()
+    s, g = space.allocState(), space.allocState()
+    s[0], s[1], g[0], g[1] = 1.0, 9.0, 9.0, 9.0  # above the wall: straight across
+    ss.setStartAndGoalStates(s, g)
+    calls["n"] = 0
+    assert ss.solve(5.0).getStatus() == PS.EXACT_SOLUTION
+    assert calls["n"] < cells  # validation only, no raster
+    assert planner.getGrid() is raster
+    assert planner.last_run_metrics["final_length"] == pytest.approx(8.0, abs=0.05)
+
+    # clear: the raster and the stages are gone; the next solve rasterises again
+    ss.clear()
+    assert planner.getGrid() is None and planner.last_stages == {}
+    calls["n"] = 0
+    assert ss.solve(5.0).getStatus() == PS.EXACT_SOLUTION
+    assert calls["n"] >= cells
+    assert planner.getGrid() is not raster and planner.getGrid().shape == raster.shape
+
+
+def test_clear_keeps_the_given_grid_and_drops_its_inflation():
+    grid = _room()
+    ss = setup_for(grid, (0.5, 0.5), (9.5, 9.5))
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+    planner.setRobotRadius(0.2)
+    ss.setPlanner(planner)
+    assert ss.solve(5.0).getStatus() == PS.EXACT_SOLUTION
+    inflated = planner.getGrid()
+    assert inflated is not grid
+    planner.clearQuery()
+    assert planner.getGrid() is inflated
+    planner.clear()
+    assert planner.getGrid() is None
+    assert planner.getRobotRadius() == 0.2  # parameters are configuration
+    assert ss.solve(5.0).getStatus() == PS.EXACT_SOLUTION
+    assert planner.getGrid() is not inflated
+    assert np.array_equal(planner.getGrid().occupied, inflated.occupied)
 
 
 # -- Benchmark beside RRTstar and PRM --------------------------------------------------------

@@ -15,8 +15,9 @@ from shapely import affinity
 from shapely.geometry import LineString, Point, Polygon
 
 from ompl_improved_astar import InputError, OccupancyGrid
+from ompl_improved_astar.base.motion_validators import FclMotionValidator
+from ompl_improved_astar.base.validity import FclStateValidityChecker, Footprint
 from ompl_improved_astar.collision import FclWorld
-from ompl_improved_astar.validity import FclMotionValidator, FclStateValidityChecker, Footprint
 
 ou.setLogLevel(ou.LOG_WARN)
 
@@ -113,7 +114,7 @@ def test_checkers_held_only_by_ompl_survive_garbage_collection():
     import gc
     import weakref
 
-    from ompl_improved_astar.planners import ImprovedAStar
+    from ompl_improved_astar.geometric.planners import ImprovedAStar
 
     grid = _maze_grid()
     world = FclWorld.from_grid(grid)

@@ -1,0 +1,384 @@
+"""
+path_simplifier.py
+------------------
+
+The improved A*'s post-processing (node bisection, two-way pruning, cubic
+B-spline) for the ``og.PathGeometric`` of any OMPL planner (RRT*, PRM, ...),
+shaped like ``og.PathSimplifier``: each operation mutates the path in place
+and returns "changed?", and :meth:`PathSimplifier.simplify` returns False iff
+the result is not valid. :meth:`PathSimplifier.simplify` runs the library's
+one stage chain, :func:`~ompl_improved_astar.pipeline.improve_path`.
+
+Every step is checked before it is kept: its result must pass the space
+information's validity checker and motion validator (and the extra segment
+checker, if one is given) and must not be longer; otherwise the path is left
+as it was. So the simplifier never turns a valid path into an invalid or a
+longer one.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+
+from .. import defaults
+from .. import metrics as _metrics
+from .. import simplify as _simplify
+from .. import smoothing as _smoothing
+from .._checks import non_negative, positive
+from ..base.segment_checkers import AllSegmentChecker, StateSegmentChecker
+from ..base.spaces import space_kind
+from ..collision import FclSegmentChecker, FclWorld
+from ..errors import InputError
+from ..grid import OccupancyGrid
+from ..pipeline import improve_path
+from ..search import GridSegmentChecker, astar
+from ..typed import GridBackedChecker, NDArray, PruningMode, SegmentChecker, SpaceKind, StageName
+from .paths import array_to_path, path_to_array, path_valid
+
+log = logging.getLogger(__name__)
+
+__all__ = ["PathSimplifier"]
+
+# Defaults (one commented block; the shared ones are in ompl_improved_astar.defaults)
+#: B-spline spacing without a grid: the space's maximum extent / 200
+SPACING_EXTENT_FRACTION = 1.0 / 200.0
+#: two paths whose lengths differ by less than this (relative) count as equally long
+LENGTH_RTOL = 1e-9
+
+
+class PathSimplifier:
+    """
+    Bisection, two-way pruning and B-spline smoothing for any planner's path.
+
+    Parameters
+    ----------
+    si : ompl.base.SpaceInformation
+      ``RealVectorStateSpace(2)`` or ``SE2StateSpace``; its validity checker
+      and motion validator judge every step.
+    checker : None, segment checker, OccupancyGrid or collision.FclWorld
+      Collision checking for the pruning and smoothing searches:
+
+      * None: the space information's own motion validator (``si.checkMotion``);
+      * a segment checker (``checker(p, q) -> bool`` on (2,) metres, e.g.
+        ``GridSegmentChecker`` or ``FclSegmentChecker``): used for the
+        searches, and every kept result must pass it *and* ``si``;
+      * an ``OccupancyGrid``: its exact line of sight (on the grid inflated
+        by ``radius``, when > 0, as ``OccupancyGrid.inflate``);
+      * an ``FclWorld``: ``FclSegmentChecker(world, radius)``.
+    radius : float, metres
+      Robot radius for an ``OccupancyGrid`` or ``FclWorld`` checker (default 0).
+    grid : OccupancyGrid or None
+      The map, for :meth:`repair` (searched inflated by ``radius``) when the
+      checker is not a grid itself (e.g. an ``FclWorld``).
+
+    Notes
+    -----
+    For SE2 the position is simplified and each new state faces along the
+    path (the first and last yaw are kept); lengths are compared on the
+    positions. Thread-compatible, not thread-safe (counters).
+
+    Examples
+    --------
+    >>> from ompl import base as ob
+    >>> from ompl_improved_astar.geometric import array_to_path
+    >>> space = ob.RealVectorStateSpace(2)
+    >>> space.setBounds(0.0, 10.0)
+    >>> si = ob.SpaceInformation(space)
+    >>> si.setStateValidityChecker(lambda s: not (4 < s[0] < 6 and s[1] < 8))
+    >>> si.setup()
+    >>> path = array_to_path(si, [[1, 1], [1, 9], [9, 9], [9, 1]])  # a detour, 24 m
+    >>> ps = PathSimplifier(si)
+    >>> ps.simplify(path), path.check(), path.length() < 24.0
+    (True, True, True)
+    """
+
+    def __init__(
+        self,
+        si: ob.SpaceInformation,
+        checker: SegmentChecker | OccupancyGrid | FclWorld | None = None,
+        *,
+        radius: float = 0.0,
+        grid: OccupancyGrid | None = None,
+    ):
+        self.si = si
+        self.kind = space_kind(si)
+        radius = non_negative(radius, "radius")
+        self._si_checker = StateSegmentChecker(si)
+        if grid is not None and not isinstance(grid, OccupancyGrid):
+            raise InputError(f"`grid` must be an OccupancyGrid or None, got {type(grid).__name__}")
+        #: the grid :meth:`repair` searches (inflated by ``radius``) and the spacing derives from
+        self.grid: OccupancyGrid | None = None
+        if checker is None:
+            self.checker: SegmentChecker = self._si_checker
+            self._extra: SegmentChecker | None = None
+        else:
+            self._extra = self._coerce_checker(checker, radius)
+            # searches ask the given checker first (cheap, exact), then si
+            self.checker = AllSegmentChecker(self._extra, self._si_checker)
+        if grid is not None:
+            self.grid = grid.inflate(radius) if radius > 0.0 else grid
+        #: steps attempted / kept / rejected (result invalid or longer)
+        self.stats = {"attempted": 0, "kept": 0, "rejected": 0}
+
+    def _coerce_checker(self, checker: Any, radius: float) -> SegmentChecker:
+        if isinstance(checker, OccupancyGrid):
+            self.grid = checker.inflate(radius) if radius > 0.0 else checker
+            return GridSegmentChecker(self.grid)
+        if isinstance(checker, FclWorld):
+            return FclSegmentChecker(checker, radius)
+        if isinstance(checker, SegmentChecker):
+            if isinstance(checker, GridBackedChecker) and isinstance(checker.grid, OccupancyGrid):
+                self.grid = checker.grid
+            return checker
+        raise InputError(
+            "`checker` must be None, a segment checker, an OccupancyGrid or an FclWorld, "
+            f"got {type(checker).__name__}"
+        )
+
+    # -- validity ---------------------------------------------------------------------------
+
+    def is_valid(self, path: og.PathGeometric) -> bool:
+        """True iff every state and motion passes ``si`` and every segment the extra checker."""
+        if not path_valid(self.si, path)[0]:
+            return False
+        if self._extra is not None and path.getStateCount() > 1:
+            pts = path_to_array(path, self.kind)[:, :2]
+            ok = _smoothing.segments_free(pts, self._extra)
+            if not np.all(ok):
+                return False
+        return True
+
+    # -- the in-place replacement --------------------------------------------------------------
+
+    def _points(self, path: og.PathGeometric) -> tuple[NDArray[np.float64], float | None, float | None]:
+        arr = path_to_array(path, self.kind)
+        yaw0 = yaw1 = None
+        if self.kind is SpaceKind.SE2 and len(arr):
+            yaw0, yaw1 = float(arr[0, 2]), float(arr[-1, 2])
+        return arr[:, :2].copy(), yaw0, yaw1
+
+    def _commit(self, path, old_pts, new_pts, yaw0, yaw1, what: str) -> bool:
+        """Replace the path's states by new_pts iff valid and not longer; return changed."""
+        new_pts = np.asarray(new_pts, dtype=np.float64)
+        if new_pts.shape == old_pts.shape and np.array_equal(new_pts, old_pts):
+            return False
+        self.stats["attempted"] += 1
+        old_len = _metrics.path_length(old_pts)
+        new_len = _metrics.path_length(new_pts)
+        if new_len > old_len * (1.0 + LENGTH_RTOL) + 1e-12:
+            log.debug("PathSimplifier: %s rejected: longer (%.6g > %.6g)", what, new_len, old_len)
+            self.stats["rejected"] += 1
+            return False
+        cand = array_to_path(self.si, new_pts, start_yaw=yaw0, goal_yaw=yaw1)
+        if not self.is_valid(cand):
+            log.info("PathSimplifier: %s rejected: the result would not be valid", what)
+            self.stats["rejected"] += 1
+            return False
+        path.assign(cand)  # frees the old states, clones the candidate's
+        self.stats["kept"] += 1
+        return True
+
+    # -- operations (og.PathSimplifier shape) ----------------------------------------------------
+
+    def bisect(self, path: og.PathGeometric, k: int = defaults.BISECTION_FACTOR) -> bool:
+        """
+        Split every segment into ``k`` equal parts (simplify.bisect).
+
+        Parameters
+        ----------
+        path : og.PathGeometric
+          Modified in place.
+        k : int
+          Parts per segment, >= 1 (the paper: 2; 1 changes nothing).
+
+        Returns
+        -------
+        changed : bool
+        """
+        if path.getStateCount() < 2:
+            return False
+        pts, y0, y1 = self._points(path)
+        return self._commit(path, pts, _simplify.bisect(pts, k), y0, y1, f"bisect(k={k})")
+
+    def prune(self, path: og.PathGeometric, reverse: bool = False) -> bool:
+        """
+        The paper's one-way pruning (simplify.prune): from the first (or, with
+        ``reverse``, the last) vertex, jump to the farthest vertex in line of
+        sight, repeatedly.
+
+        Returns
+        -------
+        changed : bool
+        """
+        if path.getStateCount() < 3:
+            return False
+        pts, y0, y1 = self._points(path)
+        new = _simplify.prune(pts, self.checker, reverse=reverse)
+        return self._commit(path, pts, new, y0, y1, "prune")
+
+    def pruneTwoWay(
+        self,
+        path: og.PathGeometric,
+        k: int = defaults.BISECTION_FACTOR,
+        mode: PruningMode | str = defaults.PRUNING,
+    ) -> bool:
+        """
+        The paper's two-way optimisation (simplify.prune_two_way): bisect,
+        prune forward, bisect, prune backward.
+
+        Parameters
+        ----------
+        path : og.PathGeometric
+          Modified in place.
+        k : int
+          Bisection factor, >= 1 (the paper: 2).
+        mode : {"paper", "repeat", "none"}
+          One round (the paper's; ``"two_way"`` is an alias), rounds until the
+          length stops improving, or nothing (see ``typed.PruningMode``).
+
+        Returns
+        -------
+        changed : bool
+        """
+        mode = PruningMode.parse(mode, "mode")
+        if mode is PruningMode.NONE or path.getStateCount() < 2:
+            return False
+        pts, y0, y1 = self._points(path)
+        new, _rounds = _simplify.prune_two_way(pts, self.checker, k=k, mode=mode.value)
+        return self._commit(path, pts, new, y0, y1, "pruneTwoWay")
+
+    def repair(self, path: og.PathGeometric) -> bool:
+        """
+        Replace every segment that fails the checker by the grid A* path
+        between its end points (needs a grid: an ``OccupancyGrid`` checker or
+        a grid-backed one). This is how a sampling planner's path that clips
+        obstacle corners between its motion validator's samples is made
+        exactly collision-free before pruning.
+
+        Returns
+        -------
+        changed : bool
+          False when nothing collided, there is no grid, or a segment could not
+          be repaired (its end point lies in an obstacle cell, or no grid path).
+        """
+        if self.grid is None or path.getStateCount() < 2:
+            return False
+        pts, y0, y1 = self._points(path)
+        ok = _smoothing.segments_free(pts, self.checker)
+        if np.all(ok):
+            return False
+        out = [pts[:1]]
+        for i in range(len(pts) - 1):
+            if ok[i]:
+                out.append(pts[i + 1 : i + 2])
+                continue
+            try:
+                r = astar(self.grid, pts[i], pts[i + 1])
+            except InputError as exc:
+                log.info("PathSimplifier: repair impossible at segment %d: %s", i, exc)
+                return False
+            if not r.found:
+                log.info("PathSimplifier: repair impossible at segment %d: no grid path", i)
+                return False
+            out.append(r.path[1:])
+        new = np.vstack(out)
+        # a repaired path may be longer than the colliding one: only validity is required here
+        cand = array_to_path(self.si, new, start_yaw=y0, goal_yaw=y1)
+        self.stats["attempted"] += 1
+        if not self.is_valid(cand):
+            self.stats["rejected"] += 1
+            log.info("PathSimplifier: repair rejected: the repaired path is still not valid")
+            return False
+        path.assign(cand)
+        self.stats["kept"] += 1
+        return True
+
+    def default_spacing(self) -> float:
+        """B-spline spacing used when none is given, metres."""
+        if self.grid is not None:
+            return defaults.SPACING_CELLS * self.grid.resolution
+        return SPACING_EXTENT_FRACTION * self.si.getMaximumExtent()
+
+    def _spacing(self, spacing: float | None) -> float:
+        return self.default_spacing() if spacing is None else positive(spacing, "spacing")
+
+    def smoothBSpline(self, path: og.PathGeometric, spacing: float | None = None) -> bool:
+        """
+        Replace the path by the paper's cubic uniform B-spline through its
+        start and goal, sampled every ``spacing`` metres and collision-repaired
+        (smoothing.smooth). Kept only if valid and not longer.
+
+        Parameters
+        ----------
+        path : og.PathGeometric
+          Modified in place.
+        spacing : float or None, metres
+          Sample spacing; None = :meth:`default_spacing`.
+
+        Returns
+        -------
+        changed : bool
+        """
+        if path.getStateCount() < 3:
+            return False
+        h = self._spacing(spacing)
+        pts, y0, y1 = self._points(path)
+        r = _smoothing.smooth(pts, self.checker, h)
+        if r.fallback:
+            log.info("PathSimplifier: smoothBSpline kept the path: %s", r.message)
+            return False
+        return self._commit(path, pts, r.points, y0, y1, "smoothBSpline")
+
+    def simplify(
+        self,
+        path: og.PathGeometric,
+        k: int = defaults.BISECTION_FACTOR,
+        mode: PruningMode | str = defaults.PRUNING,
+        smooth: bool = defaults.SMOOTHING,
+        spacing: float | None = None,
+    ) -> bool:
+        """
+        The full post-processing, :func:`~ompl_improved_astar.pipeline.improve_path`:
+        bisect -> prune forward -> bisect -> prune backward, then the B-spline,
+        each result kept only if valid and not longer (as :meth:`pruneTwoWay`
+        and :meth:`smoothBSpline`). With a grid, an input path that fails the
+        checker is first repaired (:meth:`repair`).
+
+        Returns
+        -------
+        valid : bool
+          False iff the final path is not valid (which only happens when the
+          input was not valid and no step could repair it).
+        """
+        mode = PruningMode.parse(mode, "mode")
+        h = self._spacing(spacing)
+        if self.grid is not None and not self.is_valid(path):
+            self.repair(path)
+        if path.getStateCount() >= 2:
+            pts, y0, y1 = self._points(path)
+            imp = improve_path(
+                pts, self.checker, bisection_factor=k, pruning=mode, smoothing=bool(smooth),
+                spacing=h,
+            )  # fmt: skip
+            improved = imp.stages[StageName.IMPROVED.value]
+            if mode is not PruningMode.NONE:
+                self._commit(path, pts, improved, y0, y1, "pruneTwoWay")
+            sm = imp.smoothing
+            if sm is not None and len(improved) >= 3 and path.getStateCount() >= 3:
+                if sm.fallback:
+                    log.info("PathSimplifier: smoothBSpline kept the path: %s", sm.message)
+                else:
+                    cur = self._points(path)[0]
+                    self._commit(path, cur, sm.points, y0, y1, "smoothBSpline")
+        valid = self.is_valid(path)
+        if not valid:
+            log.warning(
+                "PathSimplifier: Solution path may slightly touch on an invalid region "
+                "of the state space"
+            )
+        return valid

@@ -1,0 +1,161 @@
+"""
+paths.py
+--------
+
+``og.PathGeometric`` to and from ``(n, 2)`` / ``(n, 3)`` arrays, headings
+along a polyline, and a strict validity test of a path against a
+``SpaceInformation``.
+
+Rules (OMPL 2.0.1 Python bindings): ``PathGeometric.getStates()`` is a copy
+of the pointer list, ``PathGeometric.append`` clones the state it is given
+(so a path built here owns its states), ``PathGeometric.clear()`` frees its
+states, and a path has no ``getSpaceInformation()`` (the space kind of a path
+is inferred from the type of its first state).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+
+from .._checks import finite_points
+from ..base.spaces import array_to_state, space_kind, state_to_array
+from ..errors import InputError
+from ..typed import ArrayLike, NDArray, SpaceKind
+
+__all__ = ["path_to_array", "array_to_path", "headings", "path_valid"]
+
+
+def path_to_array(path: og.PathGeometric, kind: SpaceKind | str | None = None) -> NDArray[np.float64]:
+    """
+    The states of a path as an array (the path is not modified).
+
+    Parameters
+    ----------
+    path : ompl.geometric.PathGeometric
+    kind : SpaceKind or None
+      Inferred from the type of the path's states when None (an empty path
+      gives a (0, 2) array).
+
+    Returns
+    -------
+    points : (n, 2) float, metres, for R2; (n, 3) float (x, y, yaw) for SE2
+    """
+    n = path.getStateCount()
+    if kind is None:
+        se2 = bool(n) and isinstance(path.getState(0), ob.SE2StateType)
+        kind = SpaceKind.SE2 if se2 else SpaceKind.R2
+    kind = SpaceKind.parse(kind, "kind")
+    width = 3 if kind is SpaceKind.SE2 else 2
+    out = np.empty((n, width), dtype=np.float64)
+    for i in range(n):
+        out[i] = state_to_array(path.getState(i), kind)
+    return out
+
+
+def headings(points: ArrayLike) -> NDArray[np.float64]:
+    """
+    Heading along a polyline: each vertex faces its outgoing segment, the last
+    vertex its incoming one; zero-length segments inherit the previous heading.
+
+    Parameters
+    ----------
+    points : (n, 2) float, metres
+
+    Returns
+    -------
+    yaw : (n,) float, radians in [-pi, pi) (OMPL's SO2 range: facing -x is -pi)
+    """
+    p = np.asarray(points, dtype=np.float64)[:, :2]
+    n = len(p)
+    yaw = np.zeros(n)
+    if n < 2:
+        return yaw
+    d = np.diff(p, axis=0)
+    seg = np.arctan2(d[:, 1], d[:, 0])
+    nonzero = np.hypot(d[:, 0], d[:, 1]) > 0.0
+    last = 0.0
+    if np.any(nonzero):
+        last = float(seg[np.argmax(nonzero)])
+    for i in range(n - 1):
+        if nonzero[i]:
+            last = float(seg[i])
+        yaw[i] = last
+    yaw[-1] = yaw[-2]
+    yaw[yaw >= math.pi] = -math.pi
+    return yaw
+
+
+def array_to_path(
+    si: ob.SpaceInformation,
+    points: ArrayLike,
+    *,
+    start_yaw: float | None = None,
+    goal_yaw: float | None = None,
+) -> og.PathGeometric:
+    """
+    A new ``og.PathGeometric`` through the given points.
+
+    Parameters
+    ----------
+    si : ompl.base.SpaceInformation
+      An R2 or SE2 space information.
+    points : (n, 2) float, metres; or (n, 3) float (x, y, yaw) for SE2
+      Vertices. For SE2 and (n, 2) input, each state's heading follows the
+      path (:func:`headings`), with the first and last yaw replaced by
+      ``start_yaw`` / ``goal_yaw`` when given.
+    start_yaw, goal_yaw : float or None, radians
+      SE2 only.
+
+    Returns
+    -------
+    path : ompl.geometric.PathGeometric
+      Owns clones of freshly allocated states.
+    """
+    kind = space_kind(si)
+    p = np.asarray(points, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] not in (2, 3):
+        raise InputError(f"`points` must be a finite (n, 2) or (n, 3) array, got shape {p.shape}")
+    p = finite_points(p, "points", dim=p.shape[1])
+    if kind is SpaceKind.SE2 and p.shape[1] == 2:
+        yaw = headings(p)
+        if len(p):
+            if start_yaw is not None:
+                yaw[0] = start_yaw
+            if goal_yaw is not None:
+                yaw[-1] = goal_yaw
+        p = np.column_stack([p, yaw])
+    path = og.PathGeometric(si)
+    for row in p:
+        path.append(array_to_state(si, row, kind))
+    return path
+
+
+def path_valid(si: ob.SpaceInformation, path: og.PathGeometric) -> tuple[bool, int]:
+    """
+    Is every state of ``path`` in bounds and valid, and every motion valid, for ``si``?
+
+    Like ``PathGeometric.check()`` but strict (no state is "fixed"), and it
+    stops at the first failure.
+
+    Returns
+    -------
+    valid : bool
+    motion_checks : int
+      ``si.checkMotion`` calls made.
+    """
+    checks = 0
+    prev = None
+    for i in range(path.getStateCount()):
+        s = path.getState(i)
+        if not (si.satisfiesBounds(s) and si.isValid(s)):
+            return False, checks
+        if prev is not None:
+            checks += 1
+            if not si.checkMotion(prev, s):
+                return False, checks
+        prev = s
+    return True, checks

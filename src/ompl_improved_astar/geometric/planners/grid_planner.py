@@ -1,0 +1,830 @@
+"""
+grid_planner.py
+---------------
+
+:class:`GridPlanner`, the ``ob.Planner`` base of the grid planners
+(:class:`~ompl_improved_astar.geometric.planners.AStar`,
+:class:`~ompl_improved_astar.geometric.planners.ImprovedAStar`): the grid (given,
+or rasterised from the validity checker by :func:`rasterize`, inflated by the
+robot radius), start / goal resolution on the grid, the grid search, the
+cell-blocking repair of grid paths that fail the space information's motion
+validator, validation of the final path and the per-solve metrics.
+
+OMPL anatomy (``RRTstar.cpp``, ``demos/RandomWalkPlanner.py``): the
+constructor names the planner and declares its parameters, ``setup()`` does
+the one-time work, ``solve(ptc)`` returns an ``ob.PlannerStatus`` (it never
+raises) and adds an ``og.PathGeometric`` to the problem definition.
+``clear()`` drops every data structure (the raster or the inflated grid, the
+segment checkers, the last query's stages): the next ``solve()`` rebuilds them.
+``clearQuery()`` forgets only the query and keeps them. A grid / world given
+to the constructor (or :meth:`GridPlanner.setGrid`) is configuration and is kept by both.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+
+from ... import defaults
+from ... import metrics as _metrics
+from ..._checks import positive
+from ...base.segment_checkers import AllSegmentChecker, StateSegmentChecker
+from ...base.spaces import set_state, space_bounds, space_kind, state_to_array
+from ...errors import InputError
+from ...grid import OccupancyGrid
+from ...search import CONNECTIVITIES, HEURISTICS, GridSegmentChecker, astar
+from ...smoothing import segments_free
+from ...typed import SegmentChecker, SpaceKind, StageName
+from ..paths import array_to_path, path_valid
+from .params import ParamRegistry, parse_float, parse_int, parse_str
+
+log = logging.getLogger(__name__)
+
+__all__ = ["GridPlanner", "rasterize"]
+
+# -- limits of the grid planners (one commented block, like OMPL's MagicConstants.h) -------------
+#: rasterisation resolution, metres per cell; 0 means "the larger side of the space's
+#: bounds / RASTER_CELLS_PER_EXTENT", i.e. a 200-cell raster along the longer axis
+DEFAULT_RESOLUTION = 0.0
+RASTER_CELLS_PER_EXTENT = 200
+#: a raster larger than this many cells is refused (InputError naming `resolution`): it
+#: would take minutes of isValid calls and gigabytes for the A* workspace (22 bytes / cell)
+MAX_RASTER_CELLS = 20_000_000
+#: robot radius, metres: the grid is inflated by it (0 = point robot / already inflated)
+DEFAULT_ROBOT_RADIUS = 0.0
+#: a grid path that fails the space information's motion validator is repaired by
+#: blocking the offending cells and searching again, at most this many rounds
+MAX_REPAIRS = 128
+#: goal regions: at most this many sampled goal states are considered
+MAX_GOAL_SAMPLES = 64
+#: goal regions: at most this many A* queries (nearest target first) per solve
+MAX_GOAL_QUERIES = 32
+#: goal regions tested at cell centres: ptc is polled once per this many cells
+GOAL_CELLS_PER_POLL = 4096
+
+STATUS = ob.PlannerStatus
+
+
+# -- rasterisation --------------------------------------------------------------------------
+
+
+def rasterize(
+    si: ob.SpaceInformation, resolution: float, ptc: Callable[[], bool] | None = None
+) -> OccupancyGrid | None:
+    """
+    An occupancy grid sampled from a space information's validity checker.
+
+    A cell is occupied iff the state at its centre (heading 0 for SE2) is out
+    of bounds or invalid. Cells cover the space's position bounds from the
+    lower corner; the last row / column may stick out past the upper bound
+    (their centres outside the bounds are then occupied).
+
+    Parameters
+    ----------
+    si : ompl.base.SpaceInformation
+      R2 or SE2, with finite bounds and a state validity checker.
+    resolution : float, metres
+      Cell side, > 0.
+    ptc : callable or None
+      Checked once per row; if it returns True the raster is abandoned.
+
+    Returns
+    -------
+    grid : OccupancyGrid or None
+      None when ``ptc`` fired.
+
+    Raises
+    ------
+    InputError
+      A resolution that is not > 0, or one that gives more than
+      ``MAX_RASTER_CELLS`` cells.
+    """
+    kind = space_kind(si)
+    (x0, y0), (x1, y1) = space_bounds(si)
+    res = positive(resolution, "resolution")
+    cols = max(1, int(math.ceil((x1 - x0) / res - 1e-9)))
+    rows = max(1, int(math.ceil((y1 - y0) / res - 1e-9)))
+    if rows * cols > MAX_RASTER_CELLS:
+        raise InputError(
+            f"`resolution` {res:g} m gives a {cols} x {rows} raster of the bounds "
+            f"({rows * cols:.3g} cells, more than {MAX_RASTER_CELLS:.3g}); use a coarser "
+            "resolution or pass the grid"
+        )
+    occ = np.ones((rows, cols), dtype=bool)
+    st = si.allocState()
+    xs = x0 + (np.arange(cols) + 0.5) * res
+    inb = si.satisfiesBounds
+    valid = si.isValid
+    for r in range(rows):
+        if ptc is not None and ptc():
+            return None
+        y = y0 + (r + 0.5) * res
+        row = occ[r]
+        for c in range(cols):
+            set_state(st, (xs[c], y, 0.0), kind)
+            row[c] = not (inb(st) and valid(st))
+    return OccupancyGrid(occ, res, (x0, y0), name="rasterised validity checker")
+
+
+# -- helpers ----------------------------------------------------------------------------------
+
+
+def _check_grid_world(grid: Any, world: Any) -> tuple[OccupancyGrid | None, Any]:
+    """The planners' ``grid`` / ``world`` arguments, checked (both may be None)."""
+    if grid is not None and not isinstance(grid, OccupancyGrid):
+        raise InputError(f"`grid` must be an OccupancyGrid or None, got {type(grid).__name__}")
+    if world is not None:
+        from ...collision import FclWorld
+
+        if not isinstance(world, FclWorld):
+            raise InputError(
+                f"`world` must be a collision.FclWorld or None, got {type(world).__name__}"
+            )
+    return grid, world
+
+
+def as_ptc(ptc: Any) -> Any:
+    """A termination condition from a ptc, or a number of seconds (OMPL's ``solve(double)``)."""
+    if isinstance(ptc, (int, float, np.integer, np.floating)) and not isinstance(
+        ptc, (bool, np.bool_)
+    ):
+        return ob.timedPlannerTerminationCondition(float(ptc))
+    return ptc
+
+
+@dataclass
+class _Target:
+    point: np.ndarray  # (2,) metres
+    yaw: float | None  # SE2 goal heading (None: follow the path)
+
+
+class _NotFound:
+    found = False
+    cost = math.inf
+    expansions = 0
+
+
+_NOT_FOUND = _NotFound()
+
+
+class GridPlanner(ob.Planner):
+    """
+    Common machinery of the grid planners: the grid, the parameter registry,
+    goal handling, validation against the space information and the
+    per-solve metrics. Not meant to be used directly; subclasses add stages
+    after the grid search in :meth:`_improve`.
+
+    Parameters
+    ----------
+    si : ompl.base.SpaceInformation
+      ``RealVectorStateSpace(2)`` or ``SE2StateSpace`` with finite bounds.
+    name : str
+      The planner's name (Benchmark logs it as ``geometric_<name>``).
+    grid : OccupancyGrid or None
+      Plan on this grid; None rasterises the validity checker.
+    world : collision.FclWorld or None
+      The FCL world of ``grid`` (used with ``robot_radius`` > 0).
+    """
+
+    def __init__(
+        self,
+        si: ob.SpaceInformation,
+        name: str,
+        grid: OccupancyGrid | None = None,
+        world: Any = None,
+    ):
+        super().__init__(si, name)
+        self._si = si
+        self._kind = space_kind(si)
+        # configuration: kept by clear() and clearQuery()
+        self._grid_given, self._world = _check_grid_world(grid, world)
+        self._params = ParamRegistry(name)
+        self._connectivity = defaults.CONNECTIVITY
+        self._heuristic = defaults.HEURISTIC
+        self._resolution = DEFAULT_RESOLUTION
+        self._robot_radius = DEFAULT_ROBOT_RADIUS
+        # data structures (products of setup(); dropped by clear())
+        self._reset_data()
+        # per-solve state (reset at the start of every solve())
+        self._m: dict[str, Any] = {}
+        self._qchecker: SegmentChecker | None = None
+        #: metrics of the last solve() (see the class docstring); {} before the first
+        self.last_run_metrics: dict[str, Any] = {}
+        #: the polylines of each stage of the last solve, (n, 2) metres (for plots)
+        self.last_stages: dict[str, np.ndarray] = {}
+        self.declare_param("connectivity", self.setConnectivity, self.getConnectivity, "4,8", "int")
+        self.declare_param(
+            "heuristic", self.setHeuristic, self.getHeuristic, ",".join(HEURISTICS), "str"
+        )
+        self.declare_param(
+            "resolution", self.setResolution, self.getResolution, "0.:0.01:10.", "float"
+        )
+        self.declare_param(
+            "robot_radius", self.setRobotRadius, self.getRobotRadius, "0.:0.01:10.", "float"
+        )
+
+    def _reset_data(self) -> None:
+        """Forget every data structure built by setup() (the next solve() rebuilds them)."""
+        self._prepared = False
+        self._rasterised = False
+        #: what a raster was sampled from (validity checker object, bounds): a change re-rasterises
+        self._raster_source: tuple[Any, tuple | None] | None = None
+        self._base_grid: OccupancyGrid | None = None  # given or rasterised, not inflated
+        self._grid: OccupancyGrid | None = None  # inflated: what the search plans on
+        self._checker: SegmentChecker | None = None
+        self._raster_time = 0.0
+
+    # -- parameter registry (OMPL's ParamSet is unusable from Python in 2.0.1) ---------------
+
+    def declare_param(
+        self, name: str, setter: Callable, getter: Callable, range_suggestion: str, kind: str
+    ) -> None:
+        """Register a parameter like OMPL's ``Planner::declareParam`` (see :class:`ParamRegistry`)."""
+        self._params.declare(name, setter, getter, range_suggestion, kind)
+
+    def get_params(self) -> dict[str, str]:
+        """All parameters as ``{name: value string}`` (bools as "0"/"1", like OMPL)."""
+        return self._params.values()
+
+    def get_param_ranges(self) -> dict[str, str]:
+        """``{name: OMPL range suggestion}``."""
+        return self._params.ranges()
+
+    def get_param_types(self) -> dict[str, str]:
+        """
+        ``{name: "BOOLEAN" | "INTEGER" | "REAL" | "TEXT"}``, the column types for
+        ``ompl.tools.Benchmark.addExperimentParameter``.
+        """
+        return self._params.types()
+
+    def set_params(self, mapping: dict[str, Any]) -> None:
+        """
+        Set several parameters from ``{name: value}`` (values may be strings).
+
+        Raises
+        ------
+        InputError
+          Unknown name, or a value its setter rejects (nothing after it is set).
+        """
+        self._params.set(mapping)
+
+    # -- setters / getters --------------------------------------------------------------------
+
+    def setConnectivity(self, connectivity: int) -> None:
+        """Grid moves per cell: 8 (default, diagonals cost sqrt 2) or 4."""
+        c = parse_int("connectivity", connectivity)
+        if c not in CONNECTIVITIES:
+            raise InputError(f"`connectivity` must be 4 or 8, got {connectivity!r}")
+        self._connectivity = c
+
+    def getConnectivity(self) -> int:
+        return self._connectivity
+
+    def setHeuristic(self, heuristic: str) -> None:
+        """A* heuristic: "euclidean" (default, the paper's), "octile" or "manhattan"."""
+        h = parse_str("heuristic", heuristic)
+        if h not in HEURISTICS:
+            raise InputError(
+                f"`heuristic` must be one of {', '.join(HEURISTICS)}, got {heuristic!r}"
+            )
+        self._heuristic = h
+
+    def getHeuristic(self) -> str:
+        return self._heuristic
+
+    def setResolution(self, resolution: float) -> None:
+        """
+        Cell side (metres) of the grid rasterised from the validity checker.
+
+        0 (default) derives it from the space bounds: the longer side of the
+        bounds divided by 200. Ignored (with a warning) when a grid was given;
+        the grid's own resolution is used then.
+        """
+        r = parse_float("resolution", resolution)
+        if r < 0.0:
+            raise InputError(f"`resolution` must be >= 0 (0 = automatic), got {resolution!r}")
+        if self._grid_given is not None and r > 0.0 and r != self._grid_given.resolution:
+            log.warning(
+                "%s: resolution %g ignored: the given grid's resolution is %g",
+                self.getName(),
+                r,
+                self._grid_given.resolution,
+            )
+        if r != self._resolution:
+            self._resolution = r
+            self._prepared = False
+
+    def getResolution(self) -> float:
+        """The effective resolution, metres (the given grid's, or the raster's)."""
+        if self._grid_given is not None:
+            return self._grid_given.resolution
+        if self._resolution > 0.0:
+            return self._resolution
+        try:
+            (x0, y0), (x1, y1) = space_bounds(self._si)
+        except InputError:
+            return 0.0
+        return float(max(x1 - x0, y1 - y0) / RASTER_CELLS_PER_EXTENT)
+
+    def setRobotRadius(self, radius: float) -> None:
+        """Robot radius, metres: obstacles are inflated by it (default 0)."""
+        r = parse_float("robot_radius", radius)
+        if r < 0.0:
+            raise InputError(f"`robot_radius` must be >= 0, got {radius!r}")
+        if r != self._robot_radius:
+            self._robot_radius = r
+            self._prepared = False
+
+    def getRobotRadius(self) -> float:
+        return self._robot_radius
+
+    def setGrid(self, grid: OccupancyGrid | None, world: Any = None) -> None:
+        """Plan on this grid (None: rasterise the validity checker again)."""
+        self._grid_given, self._world = _check_grid_world(grid, world)
+        self._prepared = False
+
+    def getGrid(self) -> OccupancyGrid | None:
+        """The (inflated) grid the search plans on, after setup(); None before and after clear()."""
+        return self._grid
+
+    # -- OMPL overrides -----------------------------------------------------------------------
+
+    def setup(self) -> None:
+        """One-time work: rasterise (or take the grid), inflate, build the segment checker."""
+        super().setup()
+        self._prepare()
+
+    def clear(self) -> None:
+        """
+        Drop all data structures, as OMPL's ``Planner::clear()``: the raster (or
+        the inflated copy of the given grid), the segment checkers and the last
+        query's stages. The given grid / world and the parameters are kept; the
+        next ``solve()`` rebuilds what it needs (``last_run_metrics`` still
+        describes the last run).
+        """
+        super().clear()
+        self._reset_data()
+        self._forget_query()
+
+    def clearQuery(self) -> None:
+        """
+        Forget the last query (its start / goal states and stages) but keep the
+        data structures (raster, inflated grid, segment checkers) for the next
+        query, as OMPL's ``Planner::clearQuery()`` intends.
+        """
+        # Planner::clearQuery() in C++ calls clear(): reset the input states directly instead
+        pis = self.getPlannerInputStates()
+        pis.clear()
+        pis.update()
+        self._forget_query()
+
+    def _forget_query(self) -> None:
+        self.last_stages = {}
+        self._qchecker = None
+
+    def solve(self, ptc) -> ob.PlannerStatus:
+        """
+        Plan one query. Never raises: every failure is a status code, logged
+        with the planner's name.
+
+        Parameters
+        ----------
+        ptc : ob.PlannerTerminationCondition, or float seconds
+          When to give up. A number of seconds is turned into
+          ``ob.timedPlannerTerminationCondition(seconds)``, like OMPL's
+          ``Planner::solve(double)`` overload (a Python override hides it).
+
+        Returns
+        -------
+        ompl.base.PlannerStatus
+          ``EXACT_SOLUTION`` (a path was added to the problem definition),
+          ``INVALID_START``, ``INVALID_GOAL``, ``TIMEOUT`` (``ptc`` fired
+          before a path was found), ``INFEASIBLE`` (no path on the grid),
+          ``UNRECOGNIZED_GOAL_TYPE``, ``ABORT`` (no grid path passes the space
+          information's motion validator) or ``CRASH`` (an unexpected error,
+          logged with its traceback).
+        """
+        t0 = time.perf_counter()
+        self._m = {"status": "", "time_s": 0.0}
+        self._qchecker = None
+        try:
+            status = self._solve(as_ptc(ptc))
+        except Exception as exc:  # never let an exception escape into OMPL
+            log.exception("%s: planning failed with an unexpected error: %s", self.getName(), exc)
+            status = STATUS.CRASH
+        self._m["status"] = status.name
+        self._m["time_s"] = time.perf_counter() - t0
+        self.last_run_metrics = self._m
+        return ob.PlannerStatus(status)
+
+    # -- one-time work ------------------------------------------------------------------------
+
+    def _raster_source_now(self) -> tuple[Any, tuple | None]:
+        """(validity checker object, position bounds) that a raster is sampled from."""
+        try:
+            bounds = tuple(space_bounds(self._si).ravel().tolist())
+        except InputError:
+            bounds = None
+        return self._si.getStateValidityChecker(), bounds
+
+    def _raster_is_stale(self) -> bool:
+        """True iff the grid was rasterised from another validity checker or other bounds."""
+        if not (self._prepared and self._rasterised and self._raster_source is not None):
+            return False
+        old_checker, old_bounds = self._raster_source
+        checker, bounds = self._raster_source_now()
+        return checker is not old_checker or bounds != old_bounds
+
+    def _prepare(self, ptc: Callable[[], bool] | None = None) -> bool:
+        if self._raster_is_stale():
+            log.info(
+                "%s: the validity checker or the bounds changed: rasterising again", self.getName()
+            )
+            self._prepared = False
+        if self._prepared:
+            return True
+        t0 = time.perf_counter()
+        if self._grid_given is not None:
+            base = self._grid_given
+            self._rasterised = False
+        else:
+            res = self.getResolution()
+            if res <= 0.0:
+                raise InputError(
+                    f"{self.getName()}: cannot derive a resolution from the space bounds"
+                )
+            source = self._raster_source_now()
+            base = rasterize(self._si, res, ptc)
+            if base is None:
+                return False
+            self._rasterised = True
+            # the checker object is held, so an identity test finds a replaced one
+            self._raster_source = source
+        self._base_grid = base
+        self._grid = base.inflate(self._robot_radius) if self._robot_radius > 0.0 else base
+        self._checker = self._make_checker(self._grid)
+        self._raster_time = time.perf_counter() - t0
+        self._prepared = True
+        log.debug(
+            "%s: prepared %r (%s) in %.3f s",
+            self.getName(),
+            self._grid,
+            "rasterised" if self._rasterised else "given",
+            self._raster_time,
+        )
+        return True
+
+    def _make_checker(self, grid: OccupancyGrid) -> SegmentChecker:
+        """The segment checker of the improvement stages (grid LOS, + FCL / si when needed)."""
+        parts: list[SegmentChecker] = [GridSegmentChecker(grid)]
+        if self._world is not None and self._robot_radius > 0.0:
+            from ...collision import FclSegmentChecker
+
+            parts.append(FclSegmentChecker(self._world, self._robot_radius))
+        if self._grid_given is None:
+            # a raster samples the validity checker at cell centres only: ask it too
+            parts.append(StateSegmentChecker(self._si))
+        return parts[0] if len(parts) == 1 else AllSegmentChecker(*parts)
+
+    # -- the query ----------------------------------------------------------------------------
+
+    def _solve(self, ptc) -> Any:
+        name = self.getName()
+        if ptc():
+            log.info("%s: termination condition fired before planning", name)
+            return STATUS.TIMEOUT
+        if not self._prepared or self._raster_is_stale():
+            if not self._prepare(ptc):
+                log.info("%s: termination condition fired while rasterising", name)
+                return STATUS.TIMEOUT
+        pdef = self.getProblemDefinition()
+        if pdef is None:
+            log.error("%s: no problem definition", name)
+            return STATUS.ABORT
+        si, grid = self._si, self._grid
+        m = self._m
+        m.update(
+            raster_time_s=self._raster_time,
+            grid_cols=grid.cols,
+            grid_rows=grid.rows,
+            resolution=grid.resolution,
+        )
+
+        # start: the first valid start state whose cell is usable. PlannerInputStates
+        # already skips invalid / out-of-bounds starts; restart() makes repeated solve()
+        # calls see them again. (pdef.getStartState(i) is not used: in 2.0.1 its result
+        # is owned by Python and freed twice.)
+        pis = self.getPlannerInputStates()
+        pis.restart()
+        start = start_yaw = None
+        se2 = self._kind is SpaceKind.SE2
+        while True:
+            st = pis.nextStart()
+            if st is None:
+                break
+            v = state_to_array(st, self._kind)
+            if self._usable_point(v[:2], "start"):
+                start, start_yaw = v[:2], (float(v[2]) if se2 else None)
+                break
+        if start is None:
+            log.error("%s: There are no valid initial states!", name)
+            return STATUS.INVALID_START
+
+        goal = pdef.getGoal()
+        if goal is None:
+            log.error("%s: no goal", name)
+            return STATUS.INVALID_GOAL
+        targets = self._goal_targets(goal, ptc)
+        if targets is None:
+            log.error("%s: unrecognized goal type %s", name, goal.getType())
+            return STATUS.UNRECOGNIZED_GOAL_TYPE
+        if ptc():  # before INVALID_GOAL: the goal scan may have been cut short
+            log.info("%s: termination condition fired while looking for goal cells", name)
+            return STATUS.TIMEOUT
+        if not targets:
+            log.error("%s: There are no valid goal states!", name)
+            return STATUS.INVALID_GOAL
+
+        # grid search (nearest target first; a target farther than the best cost can't win)
+        work = self._work_grid(start, targets)
+        self._qchecker = self._checker if work is grid else self._make_checker(work)
+        res = self._search(work, start, targets, ptc)
+        if res is None:
+            return STATUS.TIMEOUT
+        result, target = res
+        if not result.found:
+            log.info("%s: no path exists on the %dx%d grid", name, grid.cols, grid.rows)
+            return STATUS.INFEASIBLE
+
+        # repair: block cells where the grid path fails the full segment checker
+        path_pts, work, result = self._repair(work, result, start, target, ptc)
+        if path_pts is None:
+            return STATUS.ABORT if not ptc() else STATUS.TIMEOUT
+        stages = {StageName.ASTAR.value: path_pts}
+        self.last_stages = stages
+        m["astar_length"] = _metrics.path_length(path_pts)
+        m["astar_inflection_points"] = _metrics.inflection_points(path_pts)
+
+        # improvement stages (subclasses); stop early when ptc fires
+        checks0 = self._qchecker.checks
+        t1 = time.perf_counter()
+        self._improve(stages, ptc)
+        m["improve_time_s"] = time.perf_counter() - t1
+        m["collision_checks"] = self._qchecker.checks - checks0
+
+        # to states; validate with si; fall back through the stages
+        t2 = time.perf_counter()
+        chosen = None
+        for stage in reversed(list(stages)):
+            pts = stages[stage]
+            path = array_to_path(si, pts, start_yaw=start_yaw, goal_yaw=target.yaw)
+            if self._valid(path):
+                chosen = (stage, pts, path)
+                break
+            log.warning(
+                "%s: the %s path fails the space information's checks; falling back", name, stage
+            )
+        m["validate_time_s"] = time.perf_counter() - t2
+        if chosen is None:
+            log.error("%s: no stage's path passes the motion validator", name)
+            return STATUS.ABORT
+        stage, pts, path = chosen
+        if not goal.isSatisfied(path.getState(path.getStateCount() - 1)):
+            log.error("%s: the path's last state does not satisfy the goal", name)
+            return STATUS.ABORT
+        m["final_stage"] = stage
+        m["final_length"] = _metrics.path_length(pts)
+        m["final_inflection_points"] = _metrics.inflection_points(
+            pts, curve=stage == StageName.SMOOTHED
+        )
+        m["vertices"] = int(path.getStateCount())
+        pdef.addSolutionPath(path)
+        return STATUS.EXACT_SOLUTION
+
+    # -- helpers of _solve ----------------------------------------------------------------------
+
+    def _usable_point(self, p: np.ndarray, what: str) -> bool:
+        """
+        Can a start / goal (already valid for si) be planned from on the grid?
+
+        Outside the grid: no. In an obstacle cell of the given grid: no (of a
+        raster: yes, the raster only samples cell centres). In a cell that only
+        the robot-radius inflation blocked: yes iff the point itself is at least
+        the radius away from the obstacles (exact clearance); its cell is then
+        freed for the search (:meth:`_work_grid`).
+        """
+        g, base, name = self._grid, self._base_grid, self.getName()
+        if not g.contains(p):
+            log.warning("%s: %s (%g, %g) lies outside the grid %r", name, what, p[0], p[1], g)
+            return False
+        cell = base.query_cell(p)
+        if base.cell_is_occupied(cell):
+            if self._rasterised:
+                return True
+            log.warning(
+                "%s: %s (%g, %g) lies in occupied grid cell (col %d, row %d)",
+                name, what, p[0], p[1], cell[0], cell[1],
+            )  # fmt: skip
+            return False
+        if g.cell_is_occupied(cell):
+            clearance = float(
+                GridSegmentChecker(base).clearance(np.asarray(p, dtype=np.float64)[None, :])[0]
+            )
+            if clearance < self._robot_radius:
+                log.warning(
+                    "%s: %s (%g, %g) is %.3g m from an obstacle, closer than the robot radius %g m",
+                    name, what, p[0], p[1], clearance, self._robot_radius,
+                )  # fmt: skip
+                return False
+        return True
+
+    def _goal_targets(self, goal, ptc) -> list[_Target] | None:
+        si, kind, g = self._si, self._kind, self._grid
+        se2 = kind is SpaceKind.SE2
+        out: list[_Target] = []
+
+        def add_state(st) -> None:
+            if not (si.satisfiesBounds(st) and si.isValid(st)):
+                return
+            v = state_to_array(st, kind)
+            if self._usable_point(v[:2], "goal"):
+                out.append(_Target(v[:2].copy(), float(v[2]) if se2 else None))
+
+        if hasattr(goal, "getState") and goal.hasType(ob.GOAL_STATE):
+            add_state(goal.getState())
+            return out
+        if goal.hasType(ob.GOAL_STATES) and hasattr(goal, "getStateCount"):
+            for i in range(min(goal.getStateCount(), MAX_GOAL_SAMPLES)):
+                add_state(goal.getState(i))
+            return out
+        if goal.hasType(ob.GOAL_SAMPLEABLE_REGION) and hasattr(goal, "sampleGoal"):
+            n = min(int(goal.maxSampleCount()), MAX_GOAL_SAMPLES)
+            st = si.allocState()
+            for _ in range(n):
+                if ptc():
+                    break
+                goal.sampleGoal(st)
+                add_state(st)
+            if out:
+                return out
+            # fall through: test cell centres
+        if goal.hasType(ob.GOAL_REGION) or goal.hasType(ob.GOAL_ANY):
+            st = si.allocState()
+            free_r, free_c = np.nonzero(~g.occupied)
+            centres = g.cell_to_world(np.column_stack([free_c, free_r]))
+            for i, p in enumerate(centres):
+                if i % GOAL_CELLS_PER_POLL == 0 and ptc():
+                    break
+                set_state(st, (p[0], p[1], 0.0), kind)
+                if si.satisfiesBounds(st) and goal.isSatisfied(st) and si.isValid(st):
+                    out.append(_Target(p.copy(), 0.0 if se2 else None))
+            return out
+        return None
+
+    def _work_grid(self, start: np.ndarray, targets: list[_Target]) -> OccupancyGrid:
+        """
+        The grid to search: the cells of the start and the goals are freed when
+        the inflation (or the raster) blocked them but :meth:`_usable_point`
+        accepted the point.
+        """
+        g = self._grid
+        cells = [g.query_cell(start)] + [g.query_cell(t.point) for t in targets]
+        if not any(g.cell_is_occupied(c) for c in cells):
+            return g
+        occ = g.occupied.copy()
+        for c in cells:
+            occ[c[1], c[0]] = False
+        return OccupancyGrid(occ, g.resolution, g.origin, g.name)
+
+    def _astar(self, work: OccupancyGrid, start: np.ndarray, goal: np.ndarray, ptc):
+        r = astar(
+            work, start, goal, connectivity=self._connectivity, heuristic=self._heuristic,
+            should_stop=ptc,
+        )  # fmt: skip
+        self._m["expansions"] += r.expansions
+        self._m["astar_time_s"] += r.time_s
+        return r
+
+    def _search(self, work: OccupancyGrid, start: np.ndarray, targets: list[_Target], ptc):
+        """A* to the best target; None if ptc fired before any path was found."""
+        m = self._m
+        m.setdefault("expansions", 0)
+        m.setdefault("astar_time_s", 0.0)
+        order = sorted(targets, key=lambda t: float(np.hypot(*(t.point - start))))
+        best = None
+        queries = 0
+        for t in order[:MAX_GOAL_QUERIES]:
+            # straight-line distance between the cells: a lower bound of the grid cost
+            lower = float(np.hypot(*(work.query_cell(t.point) - work.query_cell(start))))
+            if best is not None and lower >= best[0].cost:
+                break
+            if ptc():
+                if best is None:
+                    log.info("%s: termination condition fired during the search", self.getName())
+                    return None
+                break
+            r = self._astar(work, start, t.point, ptc)
+            queries += 1
+            if r.stopped:
+                if best is None:
+                    log.info("%s: termination condition fired during the search", self.getName())
+                    return None
+                break
+            if r.found and (best is None or r.cost < best[0].cost):
+                best = (r, t)
+        m["goal_queries"] = queries
+        if best is None:
+            return _NOT_FOUND, order[0]
+        return best
+
+    def _repair(self, work: OccupancyGrid, result, start: np.ndarray, target: _Target, ptc):
+        """
+        Block the cells where the grid path fails the full segment checker and
+        search again, until the path passes (each round blocks one cell per
+        failing segment: the end cell, or the start cell of the segment when
+        the end is the goal's).
+        """
+        checker = self._qchecker
+        m = self._m
+        m["repairs"] = 0
+        if isinstance(checker, GridSegmentChecker):
+            # the grid's own line of sight: A* moves are free by construction
+            return result.path, work, result
+        keep = {tuple(work.query_cell(start)), tuple(work.query_cell(target.point))}
+        while True:
+            pts = result.path
+            ok = segments_free(pts, checker)
+            if np.all(ok):
+                return pts, work, result
+            if m["repairs"] >= MAX_REPAIRS or ptc():
+                break
+            occ = work.occupied.copy()
+            blocked = 0
+            cells = result.cells
+            for bad in np.flatnonzero(~ok):
+                if bad + 1 >= len(cells):
+                    continue
+                a, b = cells[bad], cells[bad + 1]
+                if tuple(b) in keep:
+                    a, b = b, a
+                if tuple(b) in keep:
+                    continue
+                occ[b[1], b[0]] = True
+                blocked += 1
+                blocked += self._trace_blocked_moves(work, occ, checker, a, b, keep)
+            if not blocked:
+                break
+            work = OccupancyGrid(occ, work.resolution, work.origin, work.name)
+            m["repairs"] += 1
+            result = self._astar(work, start, target.point, ptc)
+            if not result.found:
+                break
+        log.error(
+            "%s: could not repair the grid path against the motion validator "
+            "(%d repair rounds); try a finer resolution",
+            self.getName(),
+            m["repairs"],
+        )
+        return None, work, result
+
+    @staticmethod
+    def _trace_blocked_moves(
+        work: OccupancyGrid, occ: np.ndarray, checker: SegmentChecker, a, b, keep: set
+    ) -> int:
+        """
+        The move a -> b (adjacent cells) failed: a thin obstacle crosses it. Follow
+        that obstacle sideways: while the same move shifted perpendicular to it
+        also fails, block its end cell too. Returns the number of cells blocked.
+        """
+        d = np.asarray(b) - np.asarray(a)
+        perp = np.array([-d[1], d[0]])
+        n = 0
+        for sign in (1, -1):
+            for k in range(1, max(work.rows, work.cols)):
+                a2 = np.asarray(a) + sign * k * perp
+                b2 = np.asarray(b) + sign * k * perp
+                if work.cell_is_occupied(a2) or occ[a2[1], a2[0]]:
+                    break
+                if work.cell_is_occupied(b2) or occ[b2[1], b2[0]] or tuple(b2) in keep:
+                    break
+                if checker(work.cell_to_world(a2), work.cell_to_world(b2)):
+                    break
+                occ[b2[1], b2[0]] = True
+                n += 1
+        return n
+
+    def _valid(self, path: og.PathGeometric) -> bool:
+        ok, checks = path_valid(self._si, path)
+        self._m["motion_checks"] = self._m.get("motion_checks", 0) + checks
+        return ok
+
+    def _improve(self, stages: dict[str, np.ndarray], ptc) -> None:
+        """Subclasses add stages after ``"astar"`` (in order; the last valid one is returned)."""

@@ -1,0 +1,201 @@
+"""
+improved_astar.py
+-----------------
+
+:class:`ImprovedAStar`: the improved A* of the paper as an OMPL planner. Grid
+A* (:class:`~ompl_improved_astar.geometric.planners.grid_planner.GridPlanner`),
+then the one stage chain of the library,
+:func:`~ompl_improved_astar.pipeline.improve_path` (node bisection + two-way
+pruning, then the cubic uniform B-spline).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from ompl import base as ob
+
+from ... import defaults
+from ... import metrics as _metrics
+from ...errors import InputError
+from ...grid import OccupancyGrid
+from ...pipeline import improve_path
+from ...typed import PruningMode, StageName
+from .grid_planner import GridPlanner
+from .params import parse_bool, parse_float, parse_int
+
+__all__ = ["ImprovedAStar"]
+
+#: B-spline sample spacing, metres; 0 means defaults.SPACING_CELLS x the grid resolution
+DEFAULT_SPACING = 0.0
+
+
+class ImprovedAStar(GridPlanner):
+    """
+    The improved A* as an OMPL planner: grid A*, then node bisection, two-way
+    pruning and a cubic uniform B-spline, each stage collision-checked.
+
+    Drop-in for any 2-D problem: with no grid, ``setup()`` rasterises the space
+    information's validity checker over the space bounds (``setResolution``);
+    the final path is always checked with the space information's validity
+    checker and motion validator, falling back to the previous stage
+    (improved, then A*) if a stage's path fails them.
+
+    Parameters
+    ----------
+    si : ompl.base.SpaceInformation
+      ``RealVectorStateSpace(2)`` or ``SE2StateSpace`` with finite bounds.
+    grid : OccupancyGrid or None
+      Plan on this grid (e.g. the map the validity checker was built from);
+      None rasterises the validity checker at ``getResolution()``.
+    world : collision.FclWorld or None
+      The FCL world of ``grid``; with ``robot_radius`` > 0 the improvement
+      stages also check the swept disc against it.
+
+    Parameters (``get_params()`` / ``set_params()``; OMPL range strings)
+    ---------------------------------------------------------------------
+    bisection_factor : int, "1:1:8"
+      k, segments split into k parts before each pruning pass (the paper: 2).
+    pruning : {"paper", "repeat", "none"}
+      The paper's two-way pruning once (``"two_way"`` is accepted as an
+      alias), repeated until no gain, or none (see ``typed.PruningMode``).
+    smoothing : bool, "0,1"
+      Run the B-spline stage (default on).
+    spacing : float, metres
+      B-spline sample spacing; 0 = 0.25 x the grid resolution.
+    connectivity : {4, 8}
+    heuristic : {"euclidean", "octile", "manhattan"}
+    resolution : float, metres
+      Raster cell side; 0 = longer side of the bounds / 200.
+    robot_radius : float, metres
+      Obstacle inflation.
+
+    Attributes
+    ----------
+    last_run_metrics : dict
+      Of the last ``solve()``: ``status``, ``time_s``, ``raster_time_s``,
+      ``astar_time_s``, ``improve_time_s``, ``validate_time_s``,
+      ``expansions``, ``collision_checks`` (segment checks of the improvement
+      stages), ``motion_checks`` (si.checkMotion calls in validation),
+      ``repairs``, ``goal_queries``, ``astar_length``, ``pruned_length``,
+      ``smoothed_length``, ``final_length`` (m), ``astar_inflection_points``,
+      ``final_inflection_points``, ``final_stage`` (a ``typed.StageName``
+      value: ``astar``, ``improved`` or ``smoothed``), ``vertices``,
+      ``prune_rounds``, ``smoothing_fallback``, ``smoothing_message``.
+    last_stages : dict
+      ``{stage name: (n, 2) polyline}`` of the last ``solve()``.
+
+    References
+    ----------
+    .. [1] "Mobile Robot Path Planning Algorithm Based on Improved A Star",
+       J. Phys.: Conf. Ser. 1848 (2021) 012013.
+
+    Examples
+    --------
+    >>> from ompl import base as ob, geometric as og
+    >>> space = ob.RealVectorStateSpace(2)
+    >>> space.setBounds(0.0, 10.0)
+    >>> ss = og.SimpleSetup(space)
+    >>> ss.setStateValidityChecker(lambda s: not (4 < s[0] < 6 and s[1] < 8))
+    >>> start, goal = space.allocState(), space.allocState()
+    >>> start[0], start[1], goal[0], goal[1] = 1.0, 1.0, 9.0, 1.0
+    >>> ss.setStartAndGoalStates(start, goal)
+    >>> ss.setPlanner(ImprovedAStar(ss.getSpaceInformation()))
+    >>> bool(ss.solve(1.0))
+    True
+    """
+
+    def __init__(self, si: ob.SpaceInformation, grid: OccupancyGrid | None = None, world: Any = None):
+        super().__init__(si, "ImprovedAStar", grid=grid, world=world)
+        self._bisection_factor = defaults.BISECTION_FACTOR
+        self._pruning = PruningMode.parse(defaults.PRUNING)
+        self._smoothing = defaults.SMOOTHING
+        self._spacing = DEFAULT_SPACING
+        self.declare_param(
+            "bisection_factor", self.setBisectionFactor, self.getBisectionFactor, "1:1:8", "int"
+        )
+        self.declare_param(
+            "pruning", self.setPruning, self.getPruning, ",".join(PruningMode.values()), "str"
+        )
+        self.declare_param("smoothing", self.setSmoothing, self.getSmoothing, "0,1", "bool")
+        self.declare_param("spacing", self.setSpacing, self.getSpacing, "0.:0.01:10.", "float")
+
+    def setBisectionFactor(self, k: int) -> None:
+        """
+        k: each segment is split into k equal parts before each pruning pass,
+        so pruning can cut corners between cell centres. The paper uses 2;
+        larger values find slightly shorter paths at more collision checks.
+        """
+        v = parse_int("bisection_factor", k)
+        if v < 1:
+            raise InputError(f"`bisection_factor` must be an integer >= 1, got {k!r}")
+        self._bisection_factor = v
+
+    def getBisectionFactor(self) -> int:
+        return self._bisection_factor
+
+    def setPruning(self, pruning: PruningMode | str) -> None:
+        """
+        "paper" (default: the paper's bisect -> prune forward -> bisect ->
+        prune backward, once; "two_way" is the same), "repeat" (rounds until
+        no gain) or "none" (bisection only).
+        """
+        self._pruning = PruningMode.parse(pruning, "pruning")
+
+    def getPruning(self) -> PruningMode:
+        return self._pruning
+
+    def setSmoothing(self, on: bool) -> None:
+        """Run the B-spline stage (default True)."""
+        self._smoothing = parse_bool("smoothing", on)
+
+    def getSmoothing(self) -> bool:
+        return self._smoothing
+
+    def setSpacing(self, spacing: float) -> None:
+        """B-spline sample spacing in metres; 0 (default) = 0.25 x the grid resolution."""
+        v = parse_float("spacing", spacing)
+        if v < 0.0:
+            raise InputError(
+                f"`spacing` must be >= 0 (0 = 0.25 x the grid resolution), got {spacing!r}"
+            )
+        self._spacing = v
+
+    def getSpacing(self) -> float:
+        return self._spacing
+
+    def _improve(self, stages: dict[str, np.ndarray], ptc) -> None:
+        m = self._m
+        pts = stages[StageName.ASTAR.value]
+        if len(pts) <= 2:  # a straight grid path: nothing to bisect, prune or smooth
+            return
+        spacing = self._spacing if self._spacing > 0.0 else defaults.SPACING_CELLS * self._grid.resolution
+        imp = improve_path(
+            pts,
+            self._qchecker,
+            bisection_factor=self._bisection_factor,
+            pruning=self._pruning,
+            smoothing=self._smoothing,
+            spacing=spacing,
+            should_stop=ptc,
+        )
+        if imp.stopped == StageName.IMPROVED:
+            return  # ptc fired before pruning: the A* path is the result
+        improved = imp.stages[StageName.IMPROVED.value]
+        stages[StageName.IMPROVED.value] = improved
+        if self._pruning is not PruningMode.NONE:
+            m["pruned_length"] = _metrics.path_length(improved)
+            m["pruned_inflection_points"] = _metrics.inflection_points(improved)
+            m["prune_rounds"] = int(imp.rounds)
+        sm = imp.smoothing
+        if sm is None or len(improved) <= 2:  # not run (off, or ptc), or a straight line
+            return
+        m["smoothing_fallback"] = bool(sm.fallback)
+        m["smoothing_message"] = sm.message
+        if sm.fallback:
+            return
+        smoothed = imp.stages[StageName.SMOOTHED.value]
+        stages[StageName.SMOOTHED.value] = smoothed
+        m["smoothed_length"] = _metrics.path_length(smoothed)
+        m["smoothed_inflection_points"] = _metrics.inflection_points(smoothed, curve=True)
