@@ -155,7 +155,9 @@ class PathSimplifier:
 
     # -- the in-place replacement --------------------------------------------------------------
 
-    def _points(self, path: og.PathGeometric) -> tuple[NDArray[np.float64], float | None, float | None]:
+    def _points(
+        self, path: og.PathGeometric
+    ) -> tuple[NDArray[np.float64], float | None, float | None]:
         arr = path_to_array(path, self.kind)
         yaw0 = yaw1 = None
         if self.kind is SpaceKind.SE2 and len(arr):

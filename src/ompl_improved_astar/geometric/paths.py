@@ -29,7 +29,9 @@ from ..typed import ArrayLike, NDArray, SpaceKind
 __all__ = ["path_to_array", "array_to_path", "headings", "path_valid"]
 
 
-def path_to_array(path: og.PathGeometric, kind: SpaceKind | str | None = None) -> NDArray[np.float64]:
+def path_to_array(
+    path: og.PathGeometric, kind: SpaceKind | str | None = None
+) -> NDArray[np.float64]:
     """
     The states of a path as an array (the path is not modified).
 

@@ -35,5 +35,7 @@ class AStar(GridPlanner):
       FCL world of ``grid`` (used with ``robot_radius`` > 0).
     """
 
-    def __init__(self, si: ob.SpaceInformation, grid: OccupancyGrid | None = None, world: Any = None):
+    def __init__(
+        self, si: ob.SpaceInformation, grid: OccupancyGrid | None = None, world: Any = None
+    ):
         super().__init__(si, "AStar", grid=grid, world=world)

@@ -106,7 +106,9 @@ class ImprovedAStar(GridPlanner):
     True
     """
 
-    def __init__(self, si: ob.SpaceInformation, grid: OccupancyGrid | None = None, world: Any = None):
+    def __init__(
+        self, si: ob.SpaceInformation, grid: OccupancyGrid | None = None, world: Any = None
+    ):
         super().__init__(si, "ImprovedAStar", grid=grid, world=world)
         self._bisection_factor = defaults.BISECTION_FACTOR
         self._pruning = PruningMode.parse(defaults.PRUNING)
@@ -170,7 +172,9 @@ class ImprovedAStar(GridPlanner):
         pts = stages[StageName.ASTAR.value]
         if len(pts) <= 2:  # a straight grid path: nothing to bisect, prune or smooth
             return
-        spacing = self._spacing if self._spacing > 0.0 else defaults.SPACING_CELLS * self._grid.resolution
+        spacing = (
+            self._spacing if self._spacing > 0.0 else defaults.SPACING_CELLS * self._grid.resolution
+        )
         imp = improve_path(
             pts,
             self._qchecker,

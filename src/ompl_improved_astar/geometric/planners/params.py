@@ -180,5 +180,3 @@ class ParamRegistry:
                     f"unknown parameter {name!r} for {self.owner}; known: {', '.join(self._params)}"
                 )
             p.setter(KINDS[p.kind][0](name, value))
-
-
