@@ -246,6 +246,23 @@ def test_clear_keeps_the_given_grid_and_drops_its_inflation():
     assert np.array_equal(planner.getGrid().occupied, inflated.occupied)
 
 
+@pytest.mark.parametrize("cls", [ImprovedAStar, AStar])
+def test_raising_validity_checker_does_not_make_simplesetup_solve_raise(cls):
+    """Issue 11.4: ss.solve() calls setup(), which rasterises the user's checker; it raised."""
+    ss, space, calls = _counting_room_setup()
+
+    def broken(state):
+        raise RuntimeError("user checker broke")
+
+    ss.setStateValidityChecker(broken)
+    planner = cls(ss.getSpaceInformation())
+    ss.setPlanner(planner)
+    status = ss.solve(1.0)  # must not raise
+    assert status.getStatus() == PS.CRASH
+    assert planner.last_run_metrics["status"] == "CRASH"
+    assert not ss.haveExactSolutionPath()
+
+
 # -- Benchmark beside RRTstar and PRM --------------------------------------------------------
 
 

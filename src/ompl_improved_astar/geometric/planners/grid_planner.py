@@ -358,9 +358,30 @@ class GridPlanner(ob.Planner):
     # -- OMPL overrides -----------------------------------------------------------------------
 
     def setup(self) -> None:
-        """One-time work: rasterise (or take the grid), inflate, build the segment checker."""
+        """
+        One-time work: rasterise (or take the grid), inflate, build the segment checker.
+
+        Raises
+        ------
+        InputError
+          A configuration the planner cannot work with (e.g. a resolution
+          giving more than ``MAX_RASTER_CELLS`` cells), as OMPL's ``setup()``
+          throws for setup bugs. Any other error (a validity checker that
+          raises while it is rasterised) is logged and not raised, since
+          ``SimpleSetup.solve()`` calls ``setup()``: the following
+          ``solve()`` tries again and returns ``CRASH``.
+        """
         super().setup()
-        self._prepare()
+        try:
+            self._prepare()
+        except InputError:
+            raise
+        except Exception as exc:  # the user's validity checker: never raise through ss.solve()
+            log.error(
+                "%s: setup failed while rasterising the validity checker: %s: %s",
+                self.getName(), type(exc).__name__, exc,
+            )  # fmt: skip
+            self._reset_data()
 
     def clear(self) -> None:
         """
