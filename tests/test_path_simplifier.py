@@ -304,3 +304,39 @@ def test_grid_checker_with_radius_keeps_off_the_inflated_cells():
     assert 9.0 < polyline_length(pts) <= 13.0
     with pytest.raises(InputError, match="radius"):
         PathSimplifier(si, grid, radius=-0.1)
+
+
+# -- issue 11: hardening --------------------------------------------------------------------
+
+
+def _wall_si(setup: bool):
+    space = ob.RealVectorStateSpace(2)
+    space.setBounds(0.0, 10.0)
+    si = ob.SpaceInformation(space)
+    si.setStateValidityChecker(lambda s: not (4 < s[0] < 6 and s[1] < 8))
+    if setup:
+        si.setup()
+    return si
+
+
+def _densely_free(pts, step=1e-3) -> bool:
+    """Every point along the polyline, every `step` metres, is outside the wall."""
+    for a, b in zip(pts[:-1], pts[1:], strict=True):
+        n = max(2, int(np.ceil(np.hypot(*(b - a)) / step)) + 1)
+        t = np.linspace(0.0, 1.0, n)[:, None]
+        q = a + t * (b - a)
+        if np.any((q[:, 0] > 4) & (q[:, 0] < 6) & (q[:, 1] < 8)):
+            return False
+    return True
+
+
+def test_simplifier_sets_up_an_unset_space_information():
+    """Issue 11.3: before si.setup() OMPL's motion check accepts everything: a wall was cut."""
+    si = _wall_si(setup=False)
+    path = array_to_path(si, [[1, 1], [1, 9], [9, 9], [9, 1]])
+    assert PathSimplifier(si).simplify(path) is True
+    assert si.isSetup()
+    pts = path_to_array(path)
+    assert path.length() > 14.0  # still round the wall
+    assert _densely_free(pts)
+

@@ -107,6 +107,7 @@ class PathSimplifier:
     ):
         self.si = si
         self.kind = space_kind(si)
+        self._ensure_setup()
         radius = non_negative(radius, "radius")
         self._si_checker = StateSegmentChecker(si)
         if grid is not None and not isinstance(grid, OccupancyGrid):
@@ -142,8 +143,25 @@ class PathSimplifier:
 
     # -- validity ---------------------------------------------------------------------------
 
+    def _ensure_setup(self) -> None:
+        """
+        Set ``si`` up if it is not (yet, or again after ``setStateValidityChecker``), as
+        ``PathGeometric.check()`` does: before ``setup()`` OMPL's motion validator
+        accepts every motion, so nothing here could be checked.
+        """
+        if self.si.isSetup():
+            return
+        log.info("PathSimplifier: the SpaceInformation was not set up; calling si.setup()")
+        try:
+            self.si.setup()
+        except Exception as exc:
+            raise InputError(
+                f"`si` is not set up and si.setup() failed: {type(exc).__name__}: {exc}"
+            ) from exc
+
     def is_valid(self, path: og.PathGeometric) -> bool:
         """True iff every state and motion passes ``si`` and every segment the extra checker."""
+        self._ensure_setup()
         if not path_valid(self.si, path)[0]:
             return False
         if self._extra is not None and path.getStateCount() > 1:
@@ -202,6 +220,7 @@ class PathSimplifier:
         -------
         changed : bool
         """
+        self._ensure_setup()
         if path.getStateCount() < 2:
             return False
         pts, y0, y1 = self._points(path)
@@ -217,6 +236,7 @@ class PathSimplifier:
         -------
         changed : bool
         """
+        self._ensure_setup()
         if path.getStateCount() < 3:
             return False
         pts, y0, y1 = self._points(path)
@@ -247,6 +267,7 @@ class PathSimplifier:
         -------
         changed : bool
         """
+        self._ensure_setup()
         mode = PruningMode.parse(mode, "mode")
         if mode is PruningMode.NONE or path.getStateCount() < 2:
             return False
@@ -268,6 +289,7 @@ class PathSimplifier:
           False when nothing collided, there is no grid, or a segment could not
           be repaired (its end point lies in an obstacle cell, or no grid path).
         """
+        self._ensure_setup()
         if self.grid is None or path.getStateCount() < 2:
             return False
         pts, y0, y1 = self._points(path)
@@ -326,6 +348,7 @@ class PathSimplifier:
         -------
         changed : bool
         """
+        self._ensure_setup()
         if path.getStateCount() < 3:
             return False
         h = self._spacing(spacing)
@@ -357,6 +380,7 @@ class PathSimplifier:
           False iff the final path is not valid (which only happens when the
           input was not valid and no step could repair it).
         """
+        self._ensure_setup()
         mode = PruningMode.parse(mode, "mode")
         h = self._spacing(spacing)
         if self.grid is not None and not self.is_valid(path):
