@@ -10,8 +10,8 @@ from ompl import util as ou
 from test_planners import bundled_map, exact_free, far_free_cells, setup_for
 
 from ompl_improved_astar import GridSegmentChecker, InputError
-from ompl_improved_astar.ompl_util import array_to_path, path_to_array
-from ompl_improved_astar.path_simplifier import PathSimplifier
+from ompl_improved_astar.geometric.path_simplifier import PathSimplifier
+from ompl_improved_astar.geometric.paths import array_to_path, path_to_array
 
 ou.setLogLevel(ou.LOG_ERROR)
 ou.RNG.setSeed(20240521)  # fixed seed for the sampling planners (first use in this process)
@@ -255,7 +255,7 @@ def test_se2_simplified_path_heading_west_stays_in_so2_bounds():
 
 
 def test_wrap_yaw_is_ompls_so2_range():
-    from ompl_improved_astar.ompl_util import wrap_yaw
+    from ompl_improved_astar.base.spaces import wrap_yaw
 
     space = ob.SE2StateSpace()
     b = ob.RealVectorBounds(2)
@@ -304,3 +304,39 @@ def test_grid_checker_with_radius_keeps_off_the_inflated_cells():
     assert 9.0 < polyline_length(pts) <= 13.0
     with pytest.raises(InputError, match="radius"):
         PathSimplifier(si, grid, radius=-0.1)
+
+
+# -- issue 11: hardening --------------------------------------------------------------------
+
+
+def _wall_si(setup: bool):
+    space = ob.RealVectorStateSpace(2)
+    space.setBounds(0.0, 10.0)
+    si = ob.SpaceInformation(space)
+    si.setStateValidityChecker(lambda s: not (4 < s[0] < 6 and s[1] < 8))
+    if setup:
+        si.setup()
+    return si
+
+
+def _densely_free(pts, step=1e-3) -> bool:
+    """Every point along the polyline, every `step` metres, is outside the wall."""
+    for a, b in zip(pts[:-1], pts[1:], strict=True):
+        n = max(2, int(np.ceil(np.hypot(*(b - a)) / step)) + 1)
+        t = np.linspace(0.0, 1.0, n)[:, None]
+        q = a + t * (b - a)
+        if np.any((q[:, 0] > 4) & (q[:, 0] < 6) & (q[:, 1] < 8)):
+            return False
+    return True
+
+
+def test_simplifier_sets_up_an_unset_space_information():
+    """Issue 11.3: before si.setup() OMPL's motion check accepts everything: a wall was cut."""
+    si = _wall_si(setup=False)
+    path = array_to_path(si, [[1, 1], [1, 9], [9, 9], [9, 1]])
+    assert PathSimplifier(si).simplify(path) is True
+    assert si.isSetup()
+    pts = path_to_array(path)
+    assert path.length() > 14.0  # still round the wall
+    assert _densely_free(pts)
+
