@@ -14,9 +14,10 @@ import pytest
 from conftest import movingai
 from reference import reference_point_free, reference_segment_free
 
-from ompl_improved_astar import OccupancyGrid, benchmark
-from ompl_improved_astar.benchmark import BenchmarkError, parse_map_spec, run_campaign
+from ompl_improved_astar import OccupancyGrid
 from ompl_improved_astar.scenarios import read_scenarios
+from ompl_improved_astar.tools import benchmark
+from ompl_improved_astar.tools.benchmark import BenchmarkError, parse_map_spec, run_campaign
 
 # a 16x16 Moving AI map: a wall with a gap, a block, and two diagonally touching cells
 ROWS = [
@@ -238,7 +239,7 @@ def test_figures_are_written(campaign):
 
 
 def test_figures_can_be_redrawn_from_the_database(campaign, tmp_path):
-    from ompl_improved_astar.plot_benchmark import plot_campaign, read_runs
+    from ompl_improved_astar.tools.benchmark.plots import plot_campaign, read_runs
 
     runs = read_runs(campaign.database)
     assert set(runs["tiny"]) == {"ImprovedAStar", "RRTConnect"}
@@ -359,7 +360,7 @@ def no_runs(monkeypatch):
     def fail(unit):
         raise AssertionError("a run started before the input was checked")
 
-    monkeypatch.setattr(benchmark, "run_unit", fail)
+    monkeypatch.setattr(benchmark.run, "run_unit", fail)
 
 
 @pytest.mark.parametrize(
@@ -470,7 +471,7 @@ def test_fcl_backend_keeps_the_disc_clear(tmp_path):
 
 def test_approximate_solutions_do_not_count_as_solved(tmp_path):
     """A walled-off goal: RRTstar reports approximate paths; they are not solutions anywhere."""
-    from ompl_improved_astar.plot_benchmark import read_runs
+    from ompl_improved_astar.tools.benchmark.plots import read_runs
 
     m = tmp_path / "walled.map"
     rows = ["." * 10] * 4 + ["@" * 10] + ["." * 10] * 3

@@ -82,7 +82,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
-    from ..benchmark import run_campaign
+    from ..tools.benchmark import run_campaign
 
     if (args.start is None) != (args.goal is None):
         raise InputError("give both --start and --goal, or neither")
