@@ -60,6 +60,10 @@ def _merged_setup_info(records: Sequence[RunRecord]) -> str:
     return head + marker + "".join(sections)
 
 
+def _crashed(r: RunRecord) -> bool:
+    return "crashed" in r.experiment
+
+
 def write_log(records: Sequence[RunRecord], path: str | Path) -> Path:
     """
     Write the records of one problem as one OMPL benchmark log (OMPL's writer).
@@ -75,7 +79,10 @@ def write_log(records: Sequence[RunRecord], path: str | Path) -> Path:
 
     if not records:
         raise BenchmarkError("no records to write")
-    first = records[0]
+    # crashed units (their worker died) carry no OMPL experiment data: describe the
+    # experiment by the runs that did run
+    ran = [r for r in records if not _crashed(r)] or list(records)
+    first = ran[0]
     problem = first.unit.problem
     space = ob.RealVectorStateSpace(2)
     space.setBounds(0.0, 1.0)
@@ -88,7 +95,7 @@ def write_log(records: Sequence[RunRecord], path: str | Path) -> Path:
     data.name = problem.name
     data.host = exp["host"]
     data.cpuInfo = exp["cpuInfo"]
-    data.setupInfo = _merged_setup_info(records)
+    data.setupInfo = _merged_setup_info(ran)
     data.seed = exp["seed"]
     data.startTime = datetime.fromisoformat(min(r.experiment["startTime"] for r in records))
     data.totalDuration = float(sum(r.experiment["totalDuration"] for r in records))
@@ -104,7 +111,7 @@ def write_log(records: Sequence[RunRecord], path: str | Path) -> Path:
         pe = ot.PlannerExperiment()
         pe.name = name
         common = ot.RunProperties()
-        for k, v in recs[0].common.items():
+        for k, v in next((r for r in recs if not _crashed(r)), recs[0]).common.items():
             common[k] = v
         pe.common = common
         runs = []
@@ -114,9 +121,13 @@ def write_log(records: Sequence[RunRecord], path: str | Path) -> Path:
                 rp[k] = v
             runs.append(rp)
         pe.runs = runs
-        pe.progressPropertyNames = recs[0].progress_names
-        if any(r.progress for r in recs):
-            pe.runsProgressData = [r.progress for r in recs]
+        with_progress = [r for r in recs if r.progress]
+        pe.progressPropertyNames = (with_progress or recs)[0].progress_names
+        if with_progress:
+            progress = [r.progress for r in recs]
+            if not progress[0]:  # OMPL's writer takes the names from the first run's first sample
+                progress[0] = [{k: "" for k in with_progress[0].progress[0]}]
+            pe.runsProgressData = progress
         planners.append(pe)
     data.planners = planners
     # the data is a reference: make sure our properties really are in what OMPL saves

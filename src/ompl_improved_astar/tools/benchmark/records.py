@@ -53,6 +53,7 @@ def _extra_properties() -> tuple[str, ...]:
         "collision checks INTEGER",
         "state checks INTEGER",
         "motion checks INTEGER",
+        "seed INTEGER",
     ]
     return tuple(out)
 
@@ -174,3 +175,7 @@ class CampaignResult:
     records: list
     summary: list
     summary_path: Path
+    #: runs in the journal / units of the campaign / units recorded as CRASH (worker deaths)
+    done: int = 0
+    total: int = 0
+    crashed: int = 0

@@ -94,6 +94,7 @@ def run_unit(unit: WorkUnit) -> RunRecord:
     from ompl import base as ob
     from ompl import geometric as og
     from ompl import tools as ot
+    from ompl import util as ou
 
     from ...ompl_util import array_to_state  # TODO(layout): ...base.spaces
 
@@ -137,6 +138,8 @@ def run_unit(unit: WorkUnit) -> RunRecord:
     data = bench.getRecordedExperimentData()
     pe = data.planners[0]
     props = dict(pe.runs[0].to_dict())
+    # OMPL seeds its generators once per process: the seed this run's process started from
+    props["seed INTEGER"] = str(int(ou.RNG.getSeed()))
     extra = collected[0] if collected else {"props": {}, "paths": {}}
     props.update(extra["props"])
     experiment = {
