@@ -84,7 +84,7 @@ def test_numpy_layer_imports_no_ompl_side():
     offenders = []
     for path in _sources():
         rel = path.relative_to(SRC)
-        if rel.parts[0] in ompl_side or len(rel.parts) == 1 and rel.name in _SHIMS:
+        if rel.parts[0] in ompl_side or len(rel.parts) == 1 and rel.name in _SHIMS | {"__main__.py"}:
             continue
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
@@ -108,3 +108,9 @@ def test_lazy_exports_resolve():
 def test_type_information_shipped():
     assert (PKG / "py.typed").is_file()
     assert (PKG / "_core.pyi").is_file()
+
+
+def test_version_matches_the_installed_metadata():
+    from importlib.metadata import version
+
+    assert ia.__version__ == version("ompl-improved-astar")

@@ -7,6 +7,8 @@ Star" (J. Phys.: Conf. Ser. 1848 (2021) 012013) on occupancy grids, as OMPL
 planners, with exact FCL collision checking.
 """
 
+from typing import TYPE_CHECKING, Any
+
 try:
     from . import _core  # noqa: F401
 except ImportError as exc:  # pragma: no cover - only on a broken install
@@ -23,32 +25,49 @@ from .errors import (
     MissingDependencyError,
     QueryError,
 )
-from .grid import OccupancyGrid, load_map
-from .search import GridSegmentChecker, SearchResult, astar
+from .grid import OccupancyGrid
+from .io import load_map
+from .checkers import GridSegmentChecker
+from .search import SearchResult, astar
+from .typed import PruningMode, SegmentChecker, SpaceKind, StageName
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 #: names loaded on first use, so that `import ompl_improved_astar` stays light
-#: (OMPL, FCL and trimesh load only when their layer is used)
+#: (OMPL, FCL and trimesh load only when their layer is used); name -> module
 _LAZY = {
     "plan": "pipeline",
     "PlanResult": "pipeline",
-    "FclWorld": "collision",
-    "FclSegmentChecker": "collision",
-    "make_segment_checker": "collision",
-    "FclStateValidityChecker": "validity",
-    "FclMotionValidator": "validity",
-    "Footprint": "validity",
-    "ImprovedAStar": "planners",
-    "AStar": "planners",
-    "PathSimplifier": "path_simplifier",
-    "path_to_array": "ompl_util",
+    "improve_path": "pipeline",
     "shortest_path": "shortest",
-    "array_to_path": "ompl_util",
+    "make_segment_checker": "checkers",
+    "FclWorld": "fcl",
+    "FclSegmentChecker": "fcl",
+    "FclStateValidityChecker": "base.validity",
+    "Footprint": "base.validity",
+    "FclMotionValidator": "base.motion_validators",
+    "ImprovedAStar": "geometric.planners",
+    "AStar": "geometric.planners",
+    "PathSimplifier": "geometric.path_simplifier",
+    "path_to_array": "geometric.paths",
+    "array_to_path": "geometric.paths",
+    "run_campaign": "tools.benchmark",
 }
 
+if TYPE_CHECKING:  # what IDEs and mypy see; at run time these load through __getattr__
+    from .base.motion_validators import FclMotionValidator
+    from .base.validity import FclStateValidityChecker, Footprint
+    from .checkers import make_segment_checker
+    from .fcl import FclSegmentChecker, FclWorld
+    from .geometric.path_simplifier import PathSimplifier
+    from .geometric.paths import array_to_path, path_to_array
+    from .geometric.planners import AStar, ImprovedAStar
+    from .pipeline import PlanResult, improve_path, plan
+    from .shortest import shortest_path
+    from .tools.benchmark import run_campaign
 
-def __getattr__(name):
+
+def __getattr__(name: str) -> Any:
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
@@ -59,7 +78,7 @@ def __getattr__(name):
     return value
 
 
-def __dir__():
+def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY))
 
 
@@ -75,5 +94,10 @@ __all__ = [
     "GridSegmentChecker",
     "SearchResult",
     "astar",
+    "PruningMode",
+    "SegmentChecker",
+    "SpaceKind",
+    "StageName",
+    "__version__",
     *_LAZY,
 ]
