@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ompl_improved_astar import OccupancyGrid, astar
-from ompl_improved_astar.scenarios import read_scenarios
+from ompl_improved_astar.io.scenarios import read_scenarios
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "movingai"
 

@@ -42,11 +42,13 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 from reference import ReferenceWorld  # noqa: E402  (tests/reference.py, shapely)
 
-from ompl_improved_astar import GridSegmentChecker, OccupancyGrid  # noqa: E402
+from ompl_improved_astar.checkers import GridSegmentChecker  # noqa: E402
+from ompl_improved_astar.grid import OccupancyGrid  # noqa: E402
+from ompl_improved_astar.io import PAPER_QUERY, bundled_map_path, load_movingai  # noqa: E402
+from ompl_improved_astar.io.scenarios import read_scenarios, scenario_map_path  # noqa: E402
 from ompl_improved_astar.pipeline import plan_cells  # noqa: E402
-from ompl_improved_astar.scenarios import read_scenarios, scenario_map_path  # noqa: E402
 from ompl_improved_astar.search import astar  # noqa: E402
-from ompl_improved_astar.simplify import PRUNE_BATCH, _prune_python, bisect  # noqa: E402
+from ompl_improved_astar.simplify import PRUNE_BATCH, bisect, prune_loop  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "movingai"
 STRIDES = {  # every n-th problem
@@ -118,7 +120,7 @@ def reference_path_free(occ: np.ndarray, units: np.ndarray) -> bool:
 
 def run_map(scen: Path, stride: int, reference: bool, ref_stride: int = 1) -> dict:
     problems = read_scenarios(scen)[::stride]
-    grid = OccupancyGrid.from_movingai(scenario_map_path(scen, problems[0]))
+    grid = load_movingai(scenario_map_path(scen, problems[0]))
     checker = GridSegmentChecker(grid)
     acc = {k: [] for k in ("len_a", "len_i", "len_s", "red_len", "red_inf", "red_len_s", "inf_a", "inf_i",
                            "t_a", "t_i", "t_s", "rounds", "repairs")}
@@ -167,7 +169,7 @@ def prune_timing(n_problems: int = 20) -> dict:
     scen = DATA / "Paris_1_1024.map.scen"
     problems = read_scenarios(scen)
     problems = sorted(problems, key=lambda s: -s.optimal_length)[:n_problems]  # the longest ones
-    grid = OccupancyGrid.from_movingai(scenario_map_path(scen, problems[0]))
+    grid = load_movingai(scenario_map_path(scen, problems[0]))
     ch = GridSegmentChecker(grid)
     class ManyOnly:  # the checker without its compiled prune: the batched Python loop
         def __call__(self, p, q):
@@ -185,10 +187,10 @@ def prune_timing(n_problems: int = 20) -> dict:
         a = ch.prune(dense)
         fast.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
-        b = _prune_python(dense, lambda p, q: ch(p, q))
+        b = prune_loop(dense, lambda p, q: ch(p, q))
         slow.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
-        c = _prune_python(dense, ManyOnly())
+        c = prune_loop(dense, ManyOnly())
         batched.append(time.perf_counter() - t0)
         same += list(a) == list(b) == list(c)
     return dict(problems=len(problems), mean_points=float(np.mean(npts)), compiled_ms=1e3 * float(np.mean(fast)),
@@ -284,9 +286,10 @@ def main(argv=None) -> int:
         rows.append(run_map(path, stride, not args.no_reference, REFERENCE_STRIDES.get(scen, 1)))
     timing = None if args.no_timing else prune_timing()
     if not args.only:
-        g = OccupancyGrid.from_movingai(ROOT / "maps" / "paper40.map")
-        sys.stdout.write(f"paper40.map exact any-angle shortest path (1.5, 1.5) -> (38.5, 38.5): "
-                         f"{euclidean_shortest(g, (1.5, 1.5), (38.5, 38.5)):.3f} m\n\n")
+        g = load_movingai(bundled_map_path())
+        (sx, sy), (gx, gy) = PAPER_QUERY
+        sys.stdout.write(f"paper40.map exact any-angle shortest path ({sx}, {sy}) -> ({gx}, {gy}): "
+                         f"{euclidean_shortest(g, *PAPER_QUERY):.3f} m\n\n")
     sys.stdout.write(markdown(rows, timing))
     sys.stdout.write(f"\n(total {time.perf_counter() - t0:.0f} s)\n")
     if args.json:

@@ -45,10 +45,10 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from ompl_improved_astar import GridSegmentChecker, OccupancyGrid
-from ompl_improved_astar.cli.reproduce import BUNDLED_QUERY
+from ompl_improved_astar.checkers import GridSegmentChecker
+from ompl_improved_astar.grid import OccupancyGrid
+from ompl_improved_astar.io import default_query, load_movingai, read_scenarios
 from ompl_improved_astar.pipeline import plan
-from ompl_improved_astar.scenarios import read_scenarios
 from ompl_improved_astar.shortest import shortest_path
 from ompl_improved_astar.simplify import bisect
 
@@ -70,9 +70,9 @@ STAGES = ("A* 8-conn", "A* 4-conn", "improved (paper)", "improved (repeat)", "sm
 def problems(name: str, stride: int):
     """(grid, [(start, goal) world points]) of one map."""
     map_path, scen_path, _ = MAPS[name]
-    grid = OccupancyGrid.from_movingai(map_path)
+    grid = load_movingai(map_path)
     if scen_path is None:
-        return grid, [tuple(np.asarray(p, dtype=float) for p in BUNDLED_QUERY)]
+        return grid, [tuple(np.asarray(p, dtype=float) for p in default_query(grid))]
     scen = read_scenarios(scen_path)[::stride]
     return grid, [(grid.cell_to_world(s.start), grid.cell_to_world(s.goal)) for s in scen]
 

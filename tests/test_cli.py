@@ -13,7 +13,7 @@ from conftest import movingai
 from reference import reference_segment_free
 
 from ompl_improved_astar import OccupancyGrid
-from ompl_improved_astar.scenarios import read_scenarios
+from ompl_improved_astar.io.scenarios import read_scenarios
 
 CLI = [sys.executable, "-m", "ompl_improved_astar"]
 

@@ -13,7 +13,8 @@ from scipy import ndimage
 
 from ompl_improved_astar import OccupancyGrid, QueryError, load_map
 from ompl_improved_astar.cli import build_parser
-from ompl_improved_astar.cli.reproduce import PAPER, bundled_map_path
+from ompl_improved_astar.cli.reproduce import PAPER
+from ompl_improved_astar.io.bundled import bundled_map_path
 from ompl_improved_astar.pipeline import plan
 from ompl_improved_astar.plot import plot_paper_figures, plot_plan
 

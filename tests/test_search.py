@@ -10,7 +10,7 @@ from conftest import movingai, random_occupancy
 from reference import reference_astar_cost, reference_world
 
 from ompl_improved_astar import GridSegmentChecker, InputError, OccupancyGrid, QueryError, astar
-from ompl_improved_astar.scenarios import read_scenarios, scenario_map_path
+from ompl_improved_astar.io.scenarios import read_scenarios, scenario_map_path
 
 SMALL = ["arena.map.scen", "random-32-32-20-random-1.scen", "random-64-64-20-random-1.scen"]
 LARGE = [("Paris_1_256.map.scen", 23), ("64room_005.map.scen", 97), ("maze512-1-0.map.scen", 607),
@@ -287,3 +287,70 @@ def test_min_clearance_is_the_smallest_segment_clearance(rng, border):
         assert checker.min_clearance(pts, border=border) == pytest.approx(expected, abs=1e-12)
         cap = 0.5 * expected
         assert checker.min_clearance(pts, max_dist=cap, border=border) == pytest.approx(min(expected, cap), abs=1e-12)
+
+
+# -- threads ------------------------------------------------------------------------------
+
+
+def _threaded_answers(fn, queries, threads=4, rounds=4, timeout=120.0):
+    """Run ``fn(query)`` for every query, ``rounds`` times, in each of ``threads`` threads at once."""
+    import threading
+
+    barrier = threading.Barrier(threads)
+    out: dict[int, list] = {}
+    errors: list[BaseException] = []
+
+    def work(k):
+        try:
+            barrier.wait()
+            answers = []
+            for r in range(rounds):
+                order = queries if (k + r) % 2 == 0 else queries[::-1]  # overlap different queries
+                got = {q: fn(q) for q in order}
+                answers.append([got[q] for q in queries])
+            out[k] = answers
+        except BaseException as exc:  # noqa: BLE001 - reported below
+            errors.append(exc)
+
+    pool = [threading.Thread(target=work, args=(k,), daemon=True) for k in range(threads)]
+    for t in pool:
+        t.start()
+    for t in pool:
+        t.join(timeout)
+    assert not any(t.is_alive() for t in pool), "a thread hung (shared search workspace)"
+    assert not errors, errors
+    return out
+
+
+@pytest.mark.parametrize("algorithm", ["astar", "jps"])
+def test_threads_sharing_one_grid_get_the_serial_answers(algorithm):
+    # the compiled search releases the GIL; a workspace shared by threads made them hang,
+    # return inf or raise bad_alloc (issue 11, item 1)
+    grid = OccupancyGrid.from_movingai(movingai("Paris_1_256.map"))
+    problems = read_scenarios(movingai("Paris_1_256.map.scen"))[-40::5]
+    queries = tuple((s.start, s.goal) for s in problems)
+
+    def cost(q):
+        return astar(grid, q[0], q[1], cells=True, algorithm=algorithm).cost
+
+    serial = [cost(q) for q in queries]
+    assert all(math.isfinite(c) for c in serial)
+    for answers in _threaded_answers(cost, queries).values():
+        for got in answers:
+            assert got == serial
+
+
+def test_threads_sharing_one_grid_plan_the_serial_paths():
+    from ompl_improved_astar.pipeline import plan
+
+    grid = OccupancyGrid.from_movingai(movingai("Paris_1_256.map"))
+    problems = read_scenarios(movingai("Paris_1_256.map.scen"))[-24::6]
+    queries = tuple((s.start, s.goal) for s in problems)
+
+    def length(q):
+        return plan(grid, q[0], q[1], cells=True, smoothing=False).stages["improved"].metrics["length"]
+
+    serial = [length(q) for q in queries]
+    for answers in _threaded_answers(length, queries, rounds=3).values():
+        for got in answers:
+            assert got == serial

@@ -321,7 +321,7 @@ def test_movingai_arena_never_longer_than_the_published_optimum():
     """The Moving AI optimum is an 8-connected grid length: the true shortest is never longer."""
     from conftest import movingai
 
-    from ompl_improved_astar.scenarios import read_scenarios
+    from ompl_improved_astar.io.scenarios import read_scenarios
 
     grid = OccupancyGrid.from_movingai(movingai("arena.map"))
     scen = read_scenarios(movingai("arena.map.scen"))

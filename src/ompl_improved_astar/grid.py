@@ -2,9 +2,9 @@
 grid.py
 -------
 
-Occupancy grids that know their world frame, their loaders (ROS map_server
-YAML + PGM/PNG, Moving AI ``.map``, plain images, numpy arrays) and obstacle
-inflation.
+Occupancy grids that know their world frame, and obstacle inflation. The
+file readers live in :mod:`ompl_improved_astar.io` (the ``from_*`` class
+methods here call them).
 
 Convention (the only place it is implemented):
 
@@ -21,18 +21,14 @@ from __future__ import annotations
 
 import math
 import os
-from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError, MapFileNotFoundError, MapFormatError, QueryError
+from ._checks import non_negative, positive
+from .errors import InputError, QueryError
 from .typed import ArrayLike, NDArray, Number
 
-__all__ = ["OccupancyGrid", "load_map"]
-
-#: Moving AI terrain characters: passable and blocked.
-MOVINGAI_PASSABLE = frozenset(".GS")
-MOVINGAI_BLOCKED = frozenset("@OTW")
+__all__ = ["OccupancyGrid"]
 
 
 class OccupancyGrid:
@@ -60,7 +56,7 @@ class OccupancyGrid:
         resolution: Number = 1.0,
         origin: ArrayLike = (0.0, 0.0),
         name: str | None = None,
-    ):
+    ) -> None:
         occ = np.asarray(occupied)
         if occ.ndim != 2:
             raise InputError(f"`occupied` must be a 2-D array, got shape {occ.shape}")
@@ -70,9 +66,7 @@ class OccupancyGrid:
             if not np.issubdtype(occ.dtype, np.number):
                 raise InputError(f"`occupied` must be boolean or numeric, got dtype {occ.dtype}")
             occ = occ != 0
-        resolution = float(resolution)
-        if not math.isfinite(resolution) or resolution <= 0.0:
-            raise InputError(f"`resolution` must be a finite number > 0, got {resolution!r}")
+        resolution = positive(resolution, "resolution")
         origin = np.asarray(origin, dtype=np.float64)
         if origin.shape != (2,) or not np.all(np.isfinite(origin)):
             raise InputError(f"`origin` must be two finite numbers (x, y), got {origin.tolist()!r}")
@@ -83,7 +77,6 @@ class OccupancyGrid:
         self.origin = origin
         self.origin.setflags(write=False)
         self.name = name
-        self._search = None  # lazily built compiled A* workspace (search.py)
 
     # -- basic properties ---------------------------------------------------------------
 
@@ -104,10 +97,12 @@ class OccupancyGrid:
 
     @property
     def rows(self) -> int:
+        """Number of rows (cells along y)."""
         return self._occupied.shape[0]
 
     @property
     def cols(self) -> int:
+        """Number of columns (cells along x)."""
         return self._occupied.shape[1]
 
     @property
@@ -119,6 +114,7 @@ class OccupancyGrid:
 
     @property
     def free_fraction(self) -> float:
+        """Fraction of free cells."""
         return float(1.0 - self._occupied.mean())
 
     def __repr__(self) -> str:
@@ -292,9 +288,7 @@ class OccupancyGrid:
         radius : float
           Robot radius in metres, >= 0. 0 returns an equal grid.
         """
-        radius = float(radius)
-        if not math.isfinite(radius) or radius < 0.0:
-            raise InputError(f"`radius` must be a finite number >= 0, got {radius!r}")
+        radius = non_negative(radius, "radius")
         if radius == 0.0:
             return OccupancyGrid(self._occupied, self.resolution, self.origin, self.name)
         from . import _core
@@ -350,215 +344,40 @@ class OccupancyGrid:
         occupied_thresh: float = 0.65,
         negate: bool = False,
     ) -> OccupancyGrid:
-        """
-        A grid from a PNG/PGM image: dark pixels are obstacles.
+        """A grid from a PNG/PGM image: dark pixels are obstacles (see :func:`~ompl_improved_astar.io.load_image`)."""
+        from .io.images import load_image
 
-        Pixel value v (0..255, colour averaged; 16-bit images are scaled from
-        0..65535) gives occupancy probability
-        ``p = (255 - v) / 255`` (``v / 255`` with ``negate``); cells with
-        ``p > occupied_thresh`` are obstacles. Image row 0 is the top.
-        """
-        _check_resolution(resolution, path)
-        values = _read_image(Path(path))
-        p = values / 255.0 if negate else (255.0 - values) / 255.0
-        return cls(p[::-1] > occupied_thresh, resolution, origin, Path(path).name)
+        return load_image(path, resolution, origin, occupied_thresh=occupied_thresh, negate=negate)
 
     @classmethod
     def from_ros_yaml(cls, path: str | os.PathLike, *, unknown_is_occupied: bool = True) -> OccupancyGrid:
-        """
-        A grid from a ROS ``map_server`` YAML file and its PGM/PNG image.
+        """A grid from a ROS ``map_server`` YAML file (see :func:`~ompl_improved_astar.io.load_ros_yaml`)."""
+        from .io.ros import load_ros_yaml
 
-        Reads ``image`` (relative to the YAML file), ``resolution``, ``origin``
-        ``[x, y, yaw]`` (yaw must be 0), ``negate``, ``occupied_thresh``,
-        ``free_thresh`` and ``mode`` (``trinary`` default, ``scale`` or
-        ``raw``). Cells that are neither free nor occupied (unknown) are
-        obstacles unless ``unknown_is_occupied=False``.
-        """
-        import yaml
-
-        path = Path(path)
-        if not path.is_file():
-            raise MapFileNotFoundError(f"map file {str(path)!r} does not exist")
-        try:
-            meta = yaml.safe_load(path.read_text())
-        except (yaml.YAMLError, UnicodeDecodeError) as exc:
-            raise MapFormatError(f"{path}: not valid YAML ({exc})") from exc
-        if not isinstance(meta, dict):
-            raise MapFormatError(f"{path}: expected a YAML mapping of map_server keys")
-        for key in ("image", "resolution", "origin"):
-            if key not in meta:
-                raise MapFormatError(f"{path}: missing required key {key!r}")
-        try:
-            resolution = float(meta["resolution"])
-        except (TypeError, ValueError):
-            raise MapFormatError(f"{path}: resolution {meta['resolution']!r} is not a number") from None
-        _check_resolution(resolution, path)
-        origin = meta["origin"]
-        if not isinstance(origin, (list, tuple)) or len(origin) not in (2, 3):
-            raise MapFormatError(f"{path}: origin must be [x, y, yaw], got {origin!r}")
-        try:
-            origin = [float(v) for v in origin]
-        except (TypeError, ValueError):
-            raise MapFormatError(f"{path}: origin {meta['origin']!r} is not numbers") from None
-        if not all(math.isfinite(v) for v in origin):
-            raise MapFormatError(f"{path}: origin {origin!r} is not finite")
-        if len(origin) == 3 and origin[2] != 0.0:
-            raise MapFormatError(f"{path}: rotated maps are not supported (origin yaw {origin[2]!r} != 0)")
-        mode = str(meta.get("mode", "trinary"))
-        if mode not in ("trinary", "scale", "raw"):
-            raise MapFormatError(f"{path}: mode {mode!r} is not one of trinary, scale, raw")
-        try:
-            negate = int(meta.get("negate", 0))
-            occ_t = float(meta.get("occupied_thresh", 0.65))
-            free_t = float(meta.get("free_thresh", 0.196))
-        except (TypeError, ValueError) as exc:
-            raise MapFormatError(f"{path}: bad negate/occupied_thresh/free_thresh ({exc})") from None
-        if negate not in (0, 1):
-            raise MapFormatError(f"{path}: negate must be 0 or 1, got {meta.get('negate')!r}")
-        if not (0.0 <= free_t <= occ_t <= 1.0):
-            raise MapFormatError(
-                f"{path}: need 0 <= free_thresh <= occupied_thresh <= 1, got {free_t!r}, {occ_t!r}"
-            )
-        image_path = Path(str(meta["image"]))
-        if not image_path.is_absolute():
-            image_path = path.parent / image_path
-        values = _read_image(image_path)
-        if mode == "raw":
-            occupied = values >= occ_t * 100.0
-            unknown = values > 100.0
-            occupied = np.where(unknown, unknown_is_occupied, occupied)
-        else:
-            p = values / 255.0 if negate else (255.0 - values) / 255.0
-            occupied = p > occ_t
-            unknown = ~occupied & ~(p < free_t)
-            if unknown_is_occupied:
-                occupied = occupied | unknown
-        return cls(occupied[::-1], resolution, origin[:2], path.name)
+        return load_ros_yaml(path, unknown_is_occupied=unknown_is_occupied)
 
     @classmethod
     def from_movingai(cls, path: str | os.PathLike) -> OccupancyGrid:
-        """
-        A grid from a Moving AI ``.map`` file (``type octile``; ``.GS``
-        passable, ``@OTW`` blocked; CRLF tolerated).
+        """A grid from a Moving AI ``.map`` file (see :func:`~ompl_improved_astar.io.load_movingai`)."""
+        from .io.movingai import load_movingai
 
-        World x = column, y = row of the file, resolution 1, origin (0, 0):
-        array row r is file row r.
-        """
-        path = Path(path)
-        if not path.is_file():
-            raise MapFileNotFoundError(f"map file {str(path)!r} does not exist")
-        try:
-            lines = path.read_text(encoding="ascii").splitlines()
-        except UnicodeDecodeError as exc:
-            raise MapFormatError(f"{path}: not an ASCII Moving AI map ({exc})") from None
-        return cls(_parse_movingai(lines, str(path)), 1.0, (0.0, 0.0), path.name)
+        return load_movingai(path)
 
     @classmethod
     def load(cls, path: str | os.PathLike, resolution: Number | None = None) -> OccupancyGrid:
-        """Load a map by its suffix: ``.yaml/.yml`` (ROS), ``.map`` (Moving AI), ``.png/.pgm``."""
+        """Load a map by its suffix (see :func:`~ompl_improved_astar.io.load_map`)."""
+        from .io import load_map
+
         return load_map(path, resolution)
 
 
-def load_map(path: str | os.PathLike, resolution: Number | None = None) -> OccupancyGrid:
-    """
-    Load a map by its suffix.
-
-    ``.yaml``/``.yml``: ROS map_server; ``.map``: Moving AI; ``.png``/``.pgm``/
-    ``.ppm``/``.bmp``: plain image with ``resolution`` (default 1 m/cell),
-    dark = obstacle.
-    """
-    p = Path(path)
-    suffix = p.suffix.lower()
-    if not p.exists():
-        raise MapFileNotFoundError(f"map file {str(p)!r} does not exist")
-    if suffix in (".yaml", ".yml"):
-        return OccupancyGrid.from_ros_yaml(p)
-    if suffix == ".map":
-        return OccupancyGrid.from_movingai(p)
-    if suffix in (".png", ".pgm", ".ppm", ".bmp"):
-        return OccupancyGrid.from_image(p, 1.0 if resolution is None else resolution)
-    raise MapFormatError(f"{p}: unknown map format {suffix!r} (expected .yaml, .map, .png or .pgm)")
+#: names that moved to :mod:`ompl_improved_astar.io` (still importable from here for one release)
+_MOVED = {"load_map": "load_map", "MOVINGAI_PASSABLE": "movingai", "MOVINGAI_BLOCKED": "movingai"}
 
 
-def _check_resolution(resolution, source) -> None:
-    try:
-        r = float(resolution)
-    except (TypeError, ValueError):
-        raise InputError(f"{source}: resolution {resolution!r} is not a number") from None
-    if not math.isfinite(r) or r <= 0.0:
-        raise InputError(f"{source}: resolution must be > 0, got {resolution!r}")
+def __getattr__(name: str) -> object:
+    if name in _MOVED:
+        from . import io
 
-
-def _read_image(path: Path) -> NDArray[np.float64]:
-    """Grey values 0..255 of an image, (rows, cols) float, row 0 = top of the image."""
-    from PIL import Image, UnidentifiedImageError
-
-    if not path.is_file():
-        raise MapFileNotFoundError(f"image file {str(path)!r} does not exist")
-    try:
-        with Image.open(path) as im:
-            im.load()
-            if im.mode in ("I", "I;16", "I;16B", "I;16L", "F"):
-                a = np.asarray(im, dtype=np.float64)
-                if a.size and a.max() > 255:
-                    # 16-bit images: scale their full range (65535 = white), not their brightest pixel
-                    # (which would turn a mid-grey "unknown" map into free space)
-                    top = 65535.0 if im.mode.startswith("I;16") or a.max() <= 65535 else a.max()
-                    a = a * (255.0 / top)
-            else:
-                a = np.asarray(im.convert("RGBA" if "A" in im.getbands() else "RGB"), dtype=np.float64)
-                a = a[..., :3].mean(axis=2)
-    except (UnidentifiedImageError, OSError, SyntaxError) as exc:
-        raise MapFormatError(f"{path}: cannot read image ({exc})") from None
-    if a.ndim != 2 or a.size == 0:
-        raise MapFormatError(f"{path}: image has no pixels")
-    return a
-
-
-def _parse_movingai(lines: list[str], source: str) -> NDArray[np.bool_]:
-    """Parse the lines of a Moving AI map; rows in file order (row 0 = first map line)."""
-    lines = [ln.rstrip("\r") for ln in lines]
-    if len(lines) < 4:
-        raise MapFormatError(f"{source}: too short for a Moving AI map header (4 lines)")
-
-    def header(i: int, key: str) -> str:
-        parts = lines[i].split()
-        if len(parts) < 1 or parts[0].lower() != key:
-            raise MapFormatError(f"{source}: line {i + 1} should start with {key!r}, got {lines[i]!r}")
-        return " ".join(parts[1:])
-
-    kind = header(0, "type")
-    if kind != "octile":
-        raise MapFormatError(f"{source}: map type {kind!r} is not supported (expected 'octile')")
-    dims = {}
-    for i, key in ((1, "height"), (2, "width")):
-        val = header(i, key)
-        try:
-            dims[key] = int(val)
-        except ValueError:
-            raise MapFormatError(f"{source}: line {i + 1}: {key} {val!r} is not an integer") from None
-        if dims[key] < 1:
-            raise MapFormatError(f"{source}: line {i + 1}: {key} must be >= 1, got {dims[key]}")
-    if lines[3].strip().lower() != "map":
-        raise MapFormatError(f"{source}: line 4 should be 'map', got {lines[3]!r}")
-    height, width = dims["height"], dims["width"]
-    body = lines[4:]
-    while body and body[-1] == "":
-        body.pop()
-    if len(body) != height:
-        raise MapFormatError(f"{source}: header says height {height} but the map has {len(body)} rows")
-    allowed = MOVINGAI_PASSABLE | MOVINGAI_BLOCKED
-    occ = np.empty((height, width), dtype=np.bool_)
-    for r, row in enumerate(body):
-        if len(row) != width:
-            raise MapFormatError(
-                f"{source}: line {r + 5}: row {r} has {len(row)} characters, header says width {width}"
-            )
-        bad = set(row) - allowed
-        if bad:
-            ch = sorted(bad)[0]
-            raise MapFormatError(
-                f"{source}: line {r + 5}, column {row.index(ch)}: unknown terrain character {ch!r}"
-            )
-        occ[r] = [ch in MOVINGAI_BLOCKED for ch in row]
-    return occ
+        return getattr(io if name == "load_map" else io.movingai, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -62,8 +62,17 @@ import math
 
 import numpy as np
 
+from . import defaults
+from ._checks import non_negative, positive
 from .errors import InputError
-from .typed import ArrayLike, NDArray
+from .typed import (
+    ArrayLike,
+    ClearanceChecker,
+    GridBackedChecker,
+    MinClearanceChecker,
+    NDArray,
+    SegmentChecker,
+)
 
 __all__ = [
     "as_path",
@@ -83,10 +92,10 @@ log = logging.getLogger(__name__)
 #: keys of :func:`path_metrics` (``min_clearance`` only with a clearance-capable checker)
 METRIC_KEYS = ("length", "inflection_points", "turning_angle", "smoothness", "max_curvature", "min_clearance")
 
-#: default heading-change tolerance, degrees: below it a vertex counts as collinear
-DEFAULT_TOL_DEG = 1e-3
-#: default curvature below which a curve sample goes straight on, 1/metre (radius 1 km)
-DEFAULT_MIN_CURVATURE = 1e-3
+#: default heading-change tolerance, degrees: below it a vertex counts as collinear (defaults.py)
+DEFAULT_TOL_DEG = defaults.TOL_DEG
+#: default curvature below which a curve sample goes straight on, 1/metre (radius 1 km; defaults.py)
+DEFAULT_MIN_CURVATURE = defaults.MIN_CURVATURE
 #: heading changes within this many ulps of the coordinates' magnitude (per chord) are rounding noise
 _NOISE_ULPS = 64.0
 
@@ -119,13 +128,7 @@ def as_path(points: ArrayLike, name: str = "points", min_points: int = 2) -> NDA
 
 
 def _check_tol(tol_deg: float) -> float:
-    try:
-        t = float(tol_deg)
-    except (TypeError, ValueError):
-        raise InputError(f"`tol_deg` must be a number, got {tol_deg!r}") from None
-    if not math.isfinite(t) or t < 0.0:
-        raise InputError(f"`tol_deg` must be a finite number >= 0, got {tol_deg!r}")
-    return t
+    return non_negative(tol_deg, "tol_deg")
 
 
 def path_length(points: ArrayLike) -> float:
@@ -218,16 +221,8 @@ def _turns(p: NDArray[np.float64], tol_rad: float, spacing: float | None = None)
     return dtheta, 0.5 * (lens[:-1] + lens[1:])
 
 
-def _check_spacing(spacing) -> float | None:
-    if spacing is None:
-        return None
-    try:
-        s = float(spacing)
-    except (TypeError, ValueError):
-        raise InputError(f"`spacing` must be a number > 0 (metres) or None, got {spacing!r}") from None
-    if not math.isfinite(s) or s <= 0.0:
-        raise InputError(f"`spacing` must be a finite number > 0 (metres) or None, got {spacing!r}")
-    return s
+def _check_spacing(spacing: float | None) -> float | None:
+    return None if spacing is None else positive(spacing, "spacing")
 
 
 def reduced_vertices(points: ArrayLike, tol_deg: float = DEFAULT_TOL_DEG) -> int:
@@ -270,12 +265,7 @@ def inflection_points(
     tol = math.radians(_check_tol(tol_deg))
     if not curve:
         return int(len(_turns(p, tol)[0]))
-    try:
-        kmin = float(min_curvature)
-    except (TypeError, ValueError):
-        raise InputError(f"`min_curvature` must be a number >= 0 (1/m), got {min_curvature!r}") from None
-    if not math.isfinite(kmin) or kmin < 0.0:
-        raise InputError(f"`min_curvature` must be a finite number >= 0 (1/m), got {min_curvature!r}")
+    kmin = non_negative(min_curvature, "min_curvature")
     p = _dedup(p)
     if len(p) < 3:
         return 0
@@ -319,7 +309,7 @@ def max_curvature(points: ArrayLike, spacing: float | None = None, tol_deg: floa
     return float(np.max(np.abs(d) / lbar)) if len(d) else 0.0
 
 
-def min_clearance(points: ArrayLike, checker) -> float | None:
+def min_clearance(points: ArrayLike, checker: SegmentChecker) -> float | None:
     """
     Smallest distance (metres) from the path to an obstacle.
 
@@ -333,12 +323,11 @@ def min_clearance(points: ArrayLike, checker) -> float | None:
     not that it collides.
     """
     p = as_path(points, min_points=1)
-    if getattr(checker, "min_clearance", None) is not None:
-        grid = getattr(checker, "grid", None)
-        if grid is not None and not grid.occupied.any():
+    if isinstance(checker, MinClearanceChecker):
+        if isinstance(checker, GridBackedChecker) and not checker.grid.occupied.any():
             return None  # no obstacle: the clearance is unbounded (the search would report its cap)
         m = float(checker.min_clearance(p))
-    elif getattr(checker, "clearance", None) is not None:
+    elif isinstance(checker, ClearanceChecker):
         c = np.asarray(checker.clearance(p), dtype=np.float64)
         m = float(np.min(c)) if c.size else math.inf
     else:
@@ -348,12 +337,12 @@ def min_clearance(points: ArrayLike, checker) -> float | None:
 
 def path_metrics(
     points: ArrayLike,
-    checker=None,
+    checker: SegmentChecker | None = None,
     *,
     curve: bool = False,
     spacing: float | None = None,
     tol_deg: float = DEFAULT_TOL_DEG,
-) -> dict:
+) -> dict[str, float | int | None]:
     """
     All metrics of one path as a dict.
 
@@ -376,6 +365,6 @@ def path_metrics(
         "smoothness": float(np.sum(b * b / lbar)) if len(b) else 0.0,
         "max_curvature": float(np.max(np.abs(b) / lbar)) if len(b) else 0.0,
     }
-    if checker is not None and getattr(checker, "clearance", None) is not None:
+    if isinstance(checker, ClearanceChecker):
         out["min_clearance"] = min_clearance(p, checker)
     return out

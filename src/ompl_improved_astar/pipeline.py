@@ -29,21 +29,22 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import defaults
+from ._checks import positive
+from .checkers import GridSegmentChecker
 from .errors import InputError
 from .grid import OccupancyGrid
 from .metrics import path_metrics
-from .search import GridSegmentChecker, astar
-from .simplify import DEFAULT_BISECTION_FACTOR, DEFAULT_MAX_ROUNDS, PRUNING_MODES, prune_two_way
-from .simplify import bisect
-from .smoothing import SmoothResult, _check_spacing, segments_free, smooth
+from .search import astar
+from .simplify import PRUNING_MODES, bisect, bisection_factor_value, prune_two_way
+from .smoothing import SmoothResult, segments_free, smooth
 from .typed import ArrayLike, CountingChecker, NDArray, PruningMode, SegmentChecker, StageName
 
 __all__ = ["Stage", "PlanResult", "Improvement", "improve_path", "plan", "plan_cells", "no_path_result", "reduction_pct", "DEFAULT_SPACING_CELLS"]
 
 log = logging.getLogger(__name__)
 
-#: default B-spline sample spacing, in cells (times grid.resolution gives metres)
-DEFAULT_SPACING_CELLS = 0.25
+#: default B-spline sample spacing, in cells (times grid.resolution gives metres); see defaults.py
+DEFAULT_SPACING_CELLS = defaults.SPACING_CELLS
 
 
 @dataclass
@@ -242,8 +243,10 @@ def improve_path(
         out.stages[StageName.IMPROVED.value] = pts
         return out
     t0 = time.perf_counter()
-    if mode is PruningMode.NONE or len(pts) <= 2:
-        improved = bisect(pts, bisection_factor) if len(pts) >= 2 else pts
+    if len(pts) < 2:
+        improved = pts
+    elif mode is PruningMode.NONE:
+        improved = bisect(pts, bisection_factor)
     else:
         checks0 = checker.checks if isinstance(checker, CountingChecker) else 0
         improved, out.rounds = prune_two_way(pts, checker, k=bisection_factor, mode=mode.value,
@@ -273,16 +276,16 @@ def plan(
     goal: ArrayLike,
     *,
     cells: bool = False,
-    connectivity: int = 8,
-    heuristic: str = "euclidean",
+    connectivity: int = defaults.CONNECTIVITY,
+    heuristic: str = defaults.HEURISTIC,
     corner_cutting: bool = False,
-    algorithm: str = "astar",
-    bisection_factor: int = DEFAULT_BISECTION_FACTOR,
-    pruning: str = "paper",
-    max_rounds: int = DEFAULT_MAX_ROUNDS,
-    smoothing: bool = True,
+    algorithm: str = defaults.ALGORITHM,
+    bisection_factor: int = defaults.BISECTION_FACTOR,
+    pruning: PruningMode | str = defaults.PRUNING,
+    max_rounds: int = defaults.MAX_ROUNDS,
+    smoothing: bool = defaults.SMOOTHING,
     spacing: float | None = None,
-    checker=None,
+    checker: SegmentChecker | None = None,
 ) -> PlanResult:
     """
     Plan with the improved A*: A* -> two-way pruning -> B-spline.
@@ -322,17 +325,16 @@ def plan(
     InputError
       Bad options.
     """
-    if pruning not in PRUNING_MODES:
+    mode = PruningMode.parse(pruning, "pruning")
+    if mode.value not in PRUNING_MODES:
         raise InputError(f"`pruning` must be one of {', '.join(PRUNING_MODES)}, got {pruning!r}")
-    spacing = DEFAULT_SPACING_CELLS * grid.resolution if spacing is None else _check_spacing(spacing)
+    spacing = defaults.SPACING_CELLS * grid.resolution if spacing is None else positive(spacing, "spacing")
     if checker is None:
         checker = GridSegmentChecker(grid)
-    from .simplify import _check_k
-
-    k = _check_k(bisection_factor)
+    k = bisection_factor_value(bisection_factor)
     options = dict(
         connectivity=connectivity, heuristic=heuristic, corner_cutting=bool(corner_cutting),
-        algorithm=algorithm, bisection_factor=k, pruning=pruning, smoothing=bool(smoothing), spacing=spacing,
+        algorithm=algorithm, bisection_factor=k, pruning=mode.value, smoothing=bool(smoothing), spacing=spacing,
     )
     res = astar(grid, start, goal, connectivity=connectivity, heuristic=heuristic,
                 corner_cutting=corner_cutting, cells=cells, algorithm=algorithm)
@@ -347,20 +349,17 @@ def plan(
     path = _fix_endpoints(grid, res, checker)
     stages["astar"] = _stage("astar", path, res.time_s, checker,
                              {"expansions": res.expansions, "cost": res.cost}, spacing)
-    checks0 = getattr(checker, "checks", 0)
-    t0 = time.perf_counter()
-    improved, rounds = prune_two_way(path, checker, k=k, mode=pruning, max_rounds=max_rounds)
-    t_imp = time.perf_counter() - t0
-    stages["improved"] = _stage("improved", improved, t_imp, checker,
-                                {"rounds": rounds, "checks": getattr(checker, "checks", 0) - checks0}, spacing)
-    if smoothing:
-        t0 = time.perf_counter()
-        sm = smooth(improved, checker, spacing)
-        t_sm = time.perf_counter() - t0
-        stages["smoothed"] = _stage("smoothed", sm.points, t_sm, checker,
-                                    {"fallback": sm.fallback, "repairs": sm.repairs,
-                                     "sharp_corners": sm.sharp_corners, "message": sm.message},
-                                    spacing, curve=not sm.fallback)
+    imp = improve_path(path, checker, bisection_factor=k, pruning=mode, max_rounds=max_rounds,
+                       smoothing=bool(smoothing), spacing=spacing)
+    improved_name, smoothed_name = StageName.IMPROVED.value, StageName.SMOOTHED.value
+    stages[improved_name] = _stage(improved_name, imp.stages[improved_name], imp.times[improved_name], checker,
+                                   {"rounds": imp.rounds, "checks": imp.checks}, spacing)
+    sm = imp.smoothing
+    if sm is not None:
+        stages[smoothed_name] = _stage(smoothed_name, sm.points, imp.times[smoothed_name], checker,
+                                       {"fallback": sm.fallback, "repairs": sm.repairs,
+                                        "sharp_corners": sm.sharp_corners, "message": sm.message},
+                                       spacing, curve=not sm.fallback)
     a, i = stages["astar"].metrics, stages["improved"].metrics
     red = {
         "length_pct": reduction_pct(a["length"], i["length"]),

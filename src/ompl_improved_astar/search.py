@@ -2,22 +2,28 @@
 search.py
 ---------
 
-Grid A* and the exact grid line of sight, wrapped around the compiled core.
+Grid A* (and jump point search), wrapped around the compiled core.
 
 The core works in cell units; this module converts from world metres, checks
-inputs and documents the API.
+inputs and documents the API. The compiled search workspace (a few arrays the
+size of the grid, reused between queries) is cached here, **per thread and
+per grid**: the grid itself holds no search state, so any number of threads
+may search one grid at once (the compiled search releases the GIL).
 """
 
 from __future__ import annotations
 
 import math
+import threading
 import time
+import weakref
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _core
+from . import _core, defaults
+from .checkers import GridSegmentChecker
 from .errors import InputError
 from .grid import OccupancyGrid
 from .typed import ArrayLike, NDArray
@@ -62,7 +68,7 @@ class SearchResult:
     cost: float
     expansions: int
     time_s: float
-    options: dict = field(default_factory=dict)
+    options: dict[str, object] = field(default_factory=dict)
     stopped: bool = False
 
     @property
@@ -73,10 +79,23 @@ class SearchResult:
         return float(np.sum(np.linalg.norm(np.diff(self.path, axis=0), axis=1)))
 
 
+#: per-thread cache of compiled workspaces: ``_workspaces.by_grid[id(grid)] = (weakref(grid), search)``
+_workspaces = threading.local()
+
+
 def _searcher(grid: OccupancyGrid) -> _core.AStarSearch:
-    if grid._search is None:
-        grid._search = _core.AStarSearch(grid.occupied_u8)
-    return grid._search
+    """This thread's compiled A* workspace for ``grid`` (built on first use, dropped with the grid)."""
+    cache = getattr(_workspaces, "by_grid", None)
+    if cache is None:
+        cache = _workspaces.by_grid = {}
+    hit = cache.get(id(grid))
+    if hit is not None and hit[0]() is grid:
+        return hit[1]
+    for key in [k for k, (ref, _) in cache.items() if ref() is None]:  # grids that are gone
+        del cache[key]
+    search = _core.AStarSearch(grid.occupied_u8)
+    cache[id(grid)] = (weakref.ref(grid), search)
+    return search
 
 
 def astar(
@@ -84,13 +103,13 @@ def astar(
     start: ArrayLike,
     goal: ArrayLike,
     *,
-    connectivity: int = 8,
-    heuristic: str = "euclidean",
+    connectivity: int = defaults.CONNECTIVITY,
+    heuristic: str = defaults.HEURISTIC,
     corner_cutting: bool = False,
     cells: bool = False,
-    algorithm: str = "astar",
+    algorithm: str = defaults.ALGORITHM,
     should_stop: Callable[[], bool] | None = None,
-    chunk: int = 50_000,
+    chunk: int = defaults.PTC_POLL_EXPANSIONS,
 ) -> SearchResult:
     """
     A* between two points (or cells) of an occupancy grid.
@@ -193,79 +212,3 @@ def astar(
     else:
         path[0], path[-1] = s_pt, g_pt
     return SearchResult(True, cell_path, path, float(cost), int(expansions), elapsed, opts)
-
-
-class GridSegmentChecker:
-    """
-    Exact line of sight on an occupancy grid, as a segment checker.
-
-    ``checker(p, q)`` is True iff the closed segment between world points p
-    and q avoids the interior of every obstacle cell and every corner shared
-    by two diagonally touching obstacle cells (touching an obstacle edge from
-    outside is free; outside the grid is an obstacle). Coordinates within
-    1e-9 cells of a grid line count as on it.
-
-    Thread-safe (stateless apart from the counter ``checks``).
-    """
-
-    def __init__(self, grid: OccupancyGrid):
-        self.grid = grid
-        self.checks = 0
-        self._x0, self._y0 = (float(v) for v in grid.origin)
-        self._res = float(grid.resolution)
-
-    def __call__(self, p: ArrayLike, q: ArrayLike) -> bool:
-        self.checks += 1
-        x0, y0, res = self._x0, self._y0, self._res
-        return _core.segment_free(
-            self.grid.occupied_u8,
-            (float(p[0]) - x0) / res, (float(p[1]) - y0) / res,
-            (float(q[0]) - x0) / res, (float(q[1]) - y0) / res,
-        )
-
-    def many(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.bool_]:
-        """(m, 2), (m, 2) metres -> (m,) bool, True = free."""
-        a = self.grid.world_to_grid_units(np.atleast_2d(p))
-        b = self.grid.world_to_grid_units(np.atleast_2d(q))
-        segs = np.ascontiguousarray(np.hstack([a, b]), dtype=np.float64)
-        self.checks += len(segs)
-        return np.asarray(_core.segments_free(self.grid.occupied_u8, segs))
-
-    def point_free(self, p: ArrayLike) -> bool:
-        """True iff the world point is not in an obstacle (same rules as segments)."""
-        a = self.grid.world_to_grid_units(p)
-        return _core.point_free(self.grid.occupied_u8, float(a[0]), float(a[1]))
-
-    def prune(self, points: ArrayLike) -> NDArray[np.int64]:
-        """Compiled version of the paper's one-way pruning; returns the kept indices."""
-        u = np.ascontiguousarray(self.grid.world_to_grid_units(points), dtype=np.float64)
-        try:
-            kept, checks = _core.prune(self.grid.occupied_u8, u)
-        except RuntimeError as exc:
-            raise InputError(f"path is not collision-free: {exc}") from None
-        self.checks += int(checks)
-        return np.asarray(kept, dtype=np.int64)
-
-    def clearance(self, points: ArrayLike, max_dist: float = math.inf, border: bool = False) -> NDArray:
-        """
-        Exact distance (metres) from each segment of a polyline to the nearest
-        obstacle cell, capped at ``max_dist``; ``border`` also counts the area
-        outside the grid as obstacle. One point gives that point's clearance.
-        """
-        u = np.ascontiguousarray(self.grid.world_to_grid_units(points), dtype=np.float64)
-        return np.asarray(_core.polyline_clearance(self.grid.occupied_u8, u, self._cap(max_dist), bool(border))) * self.grid.resolution
-
-    def min_clearance(self, points: ArrayLike, max_dist: float = math.inf, border: bool = False) -> float:
-        """
-        The smallest of :meth:`clearance` (metres), computed in one pass that
-        searches each segment only up to the best distance found so far.
-        """
-        u = np.ascontiguousarray(self.grid.world_to_grid_units(points), dtype=np.float64)
-        d = _core.polyline_min_clearance(self.grid.occupied_u8, u, self._cap(max_dist), bool(border))
-        return float(d) * self.grid.resolution
-
-    def _cap(self, max_dist: float) -> float:
-        """A clearance cap in cells; no obstacle lies farther than twice the grid's larger side."""
-        if math.isfinite(max_dist):
-            return max_dist / self.grid.resolution
-        return float(max(self.grid.shape) * 2)

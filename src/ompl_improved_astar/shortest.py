@@ -74,10 +74,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checkers import GridSegmentChecker
 from .errors import QueryError
 from .grid import OccupancyGrid
-from .search import GridSegmentChecker, astar
-from .typed import ArrayLike, NDArray
+from .search import astar
+from .typed import ArrayLike, BatchSegmentChecker, NDArray, SegmentChecker
 
 __all__ = ["ShortestResult", "shortest_path", "convex_corners"]
 
@@ -168,7 +169,7 @@ def shortest_path(
     goal: ArrayLike,
     *,
     cells: bool = False,
-    checker=None,
+    checker: SegmentChecker | None = None,
 ) -> ShortestResult:
     """
     The exact Euclidean shortest path for a point robot on an occupancy grid.
@@ -308,10 +309,9 @@ def _snap(u: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.where(np.abs(u - r) <= _TOL, r, u)
 
 
-def _free(checker, p, q) -> NDArray[np.bool_]:
+def _free(checker: SegmentChecker, p: ArrayLike, q: ArrayLike) -> NDArray[np.bool_]:
     p = np.ascontiguousarray(p, dtype=np.float64)
     q = np.ascontiguousarray(q, dtype=np.float64)
-    many = getattr(checker, "many", None)
-    if many is not None:
-        return np.asarray(many(p, q), dtype=bool)
+    if isinstance(checker, BatchSegmentChecker):
+        return np.asarray(checker.many(p, q), dtype=bool)
     return np.array([bool(checker(a, b)) for a, b in zip(p, q)], dtype=bool)

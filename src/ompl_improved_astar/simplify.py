@@ -25,39 +25,44 @@ its points, so (triangle inequality) it never makes a path longer.
 from __future__ import annotations
 
 import logging
-import numbers
 
 import numpy as np
 
+from . import defaults
+from ._checks import integer
 from .errors import InputError
 from .metrics import as_path, path_length
-from .typed import ArrayLike, NDArray
+from .typed import ArrayLike, BatchSegmentChecker, GridBackedChecker, NDArray, SegmentChecker
 
-__all__ = ["bisect", "prune", "prune_indices", "prune_two_way", "improve", "PRUNING_MODES"]
+__all__ = [
+    "bisect",
+    "prune",
+    "prune_indices",
+    "prune_loop",
+    "prune_two_way",
+    "improve",
+    "bisection_factor_value",
+    "PRUNING_MODES",
+]
 
 log = logging.getLogger(__name__)
 
 #: two-way pruning variants: the paper's single round, or rounds until no gain
+#: (:class:`~ompl_improved_astar.typed.PruningMode` without ``none``)
 PRUNING_MODES = ("paper", "repeat")
 
-# Defaults (one commented block, like OMPL's MagicConstants.h)
-#: k = 2 (the paper's bisection factor)
-DEFAULT_BISECTION_FACTOR = 2
-#: at most this many bisect + two-way-prune rounds in "repeat" mode
-DEFAULT_MAX_ROUNDS = 20
-#: "repeat" stops when a round shortens the path by less than this fraction
-REPEAT_REL_TOL = 1e-9
+# the defaults, under their historical names (the values live in defaults.py)
+DEFAULT_BISECTION_FACTOR = defaults.BISECTION_FACTOR
+DEFAULT_MAX_ROUNDS = defaults.MAX_ROUNDS
+REPEAT_REL_TOL = defaults.REPEAT_REL_TOL
 
 
-def _check_k(k) -> int:
-    if isinstance(k, (bool, np.bool_)) or not isinstance(k, numbers.Integral):
-        raise InputError(f"`k` (bisection factor) must be an integer >= 1, got {k!r}")
-    if int(k) < 1:
-        raise InputError(f"`k` (bisection factor) must be an integer >= 1, got {k!r}")
-    return int(k)
+def bisection_factor_value(k: object) -> int:
+    """The bisection factor ``k`` as an int >= 1 (InputError naming `k` otherwise)."""
+    return integer(k, "k", minimum=1)
 
 
-def bisect(points: ArrayLike, k: int = DEFAULT_BISECTION_FACTOR) -> NDArray[np.float64]:
+def bisect(points: ArrayLike, k: int = defaults.BISECTION_FACTOR) -> NDArray[np.float64]:
     """
     Divide every segment of a polyline into ``k`` equal parts.
 
@@ -85,7 +90,7 @@ def bisect(points: ArrayLike, k: int = DEFAULT_BISECTION_FACTOR) -> NDArray[np.f
     [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [2.0, 2.0]]
     """
     p = as_path(points)
-    k = _check_k(k)
+    k = bisection_factor_value(k)
     if k == 1:
         return p.copy()
     t = (np.arange(k, dtype=np.float64) / k)[None, :, None]  # (1, k, 1)
@@ -94,8 +99,8 @@ def bisect(points: ArrayLike, k: int = DEFAULT_BISECTION_FACTOR) -> NDArray[np.f
     return np.vstack([inner, p[-1:]])
 
 
-def _segment_free_fn(segment_free):
-    if not callable(segment_free):
+def _segment_free_fn(segment_free: SegmentChecker) -> SegmentChecker:
+    if not isinstance(segment_free, SegmentChecker):
         raise InputError(f"`segment_free` must be a callable segment checker, got {segment_free!r}")
     return segment_free
 
@@ -104,10 +109,10 @@ def _segment_free_fn(segment_free):
 PRUNE_BATCH = 32
 
 
-def _farthest_free(p: NDArray[np.float64], s: int, segment_free, many) -> int:
+def _farthest_free(p: NDArray[np.float64], s: int, segment_free: SegmentChecker) -> int:
     """The paper's test order from s: n-1, n-2, ..., s+1; the first free index, or -1."""
     n = len(p)
-    if many is None:
+    if not isinstance(segment_free, BatchSegmentChecker):
         for d in range(n - 1, s, -1):
             if segment_free(p[s], p[d]):
                 return d
@@ -117,20 +122,25 @@ def _farthest_free(p: NDArray[np.float64], s: int, segment_free, many) -> int:
     while hi > s:
         lo = max(s + 1, hi - PRUNE_BATCH + 1)
         cand = np.arange(hi, lo - 1, -1)
-        ok = np.asarray(many(np.repeat(p[s : s + 1], len(cand), axis=0), p[cand]), dtype=bool)
+        ok = np.asarray(segment_free.many(np.repeat(p[s : s + 1], len(cand), axis=0), p[cand]), dtype=bool)
         if ok.any():
             return int(cand[int(np.argmax(ok))])
         hi = lo - 1
     return -1
 
 
-def _prune_python(p: NDArray[np.float64], segment_free) -> list[int]:
+def prune_loop(p: NDArray[np.float64], segment_free: SegmentChecker) -> list[int]:
+    """
+    The paper's one-way pruning as a plain loop over ``segment_free`` (batched
+    through ``many`` when the checker has it): the kept indices. The reference
+    for the compiled ``prune`` fast path, and what :func:`prune_indices` falls
+    back to when the input path collides somewhere.
+    """
     n = len(p)
-    many = getattr(segment_free, "many", None)
     kept = [0]
     s = 0
     while s < n - 1:
-        nxt = _farthest_free(p, s, segment_free, many)
+        nxt = _farthest_free(p, s, segment_free)
         if nxt < 0:
             # the input itself collides here: keep its own segment (pruning adds no new collision)
             log.warning(
@@ -143,7 +153,7 @@ def _prune_python(p: NDArray[np.float64], segment_free) -> list[int]:
     return kept
 
 
-def prune_indices(points: ArrayLike, segment_free, reverse: bool = False) -> NDArray[np.int64]:
+def prune_indices(points: ArrayLike, segment_free: SegmentChecker, reverse: bool = False) -> NDArray[np.int64]:
     """
     The paper's one-way pruning; returns the indices of the kept points.
 
@@ -174,20 +184,19 @@ def prune_indices(points: ArrayLike, segment_free, reverse: bool = False) -> NDA
     fn = _segment_free_fn(segment_free)
     q = p[::-1].copy() if reverse else p
     idx = None
-    fast = getattr(fn, "prune", None)
-    if fast is not None:
+    if isinstance(fn, GridBackedChecker):
         try:
-            idx = np.asarray(fast(q), dtype=np.int64)
+            idx = np.asarray(fn.prune(q), dtype=np.int64)
         except InputError:
             idx = None  # the input collides somewhere: use the tolerant Python loop
     if idx is None:
-        idx = np.asarray(_prune_python(q, fn), dtype=np.int64)
+        idx = np.asarray(prune_loop(q, fn), dtype=np.int64)
     if reverse:
         idx = (len(p) - 1 - idx)[::-1]
     return idx
 
 
-def prune(points: ArrayLike, segment_free, reverse: bool = False) -> NDArray[np.float64]:
+def prune(points: ArrayLike, segment_free: SegmentChecker, reverse: bool = False) -> NDArray[np.float64]:
     """
     The paper's one-way pruning; returns the kept points in input order.
 
@@ -203,7 +212,7 @@ def prune(points: ArrayLike, segment_free, reverse: bool = False) -> NDArray[np.
     return p[prune_indices(p, segment_free, reverse=reverse)]
 
 
-def _two_way_round(p: NDArray[np.float64], segment_free, k: int) -> NDArray[np.float64]:
+def _two_way_round(p: NDArray[np.float64], segment_free: SegmentChecker, k: int) -> NDArray[np.float64]:
     p = prune(bisect(p, k), segment_free)
     p = prune(bisect(p, k), segment_free, reverse=True)
     return p
@@ -211,10 +220,10 @@ def _two_way_round(p: NDArray[np.float64], segment_free, k: int) -> NDArray[np.f
 
 def prune_two_way(
     points: ArrayLike,
-    segment_free,
-    k: int = DEFAULT_BISECTION_FACTOR,
-    mode: str = "paper",
-    max_rounds: int = DEFAULT_MAX_ROUNDS,
+    segment_free: SegmentChecker,
+    k: int = defaults.BISECTION_FACTOR,
+    mode: str = defaults.PRUNING,
+    max_rounds: int = defaults.MAX_ROUNDS,
 ) -> tuple[NDArray[np.float64], int]:
     """
     The paper's two-way optimisation of a path.
@@ -258,11 +267,10 @@ def prune_two_way(
     """
     p = as_path(points)
     fn = _segment_free_fn(segment_free)
-    k = _check_k(k)
+    k = bisection_factor_value(k)
     if mode not in PRUNING_MODES:
         raise InputError(f"`mode` (pruning) must be one of {', '.join(PRUNING_MODES)}, got {mode!r}")
-    if isinstance(max_rounds, bool) or not isinstance(max_rounds, numbers.Integral) or max_rounds < 1:
-        raise InputError(f"`max_rounds` must be an integer >= 1, got {max_rounds!r}")
+    max_rounds = integer(max_rounds, "max_rounds", minimum=1)
     free = _chords_free(p, fn)
     if not free.all():
         # prune only the collision-free runs; keep the input's colliding segments as they are
@@ -294,13 +302,14 @@ def prune_two_way(
     return best, rounds
 
 
-def _chords_free(p: NDArray[np.float64], segment_free) -> NDArray[np.bool_]:
-    many = getattr(segment_free, "many", None)
-    if many is not None:
-        return np.asarray(many(p[:-1], p[1:]), dtype=bool)
+def _chords_free(p: NDArray[np.float64], segment_free: SegmentChecker) -> NDArray[np.bool_]:
+    if isinstance(segment_free, BatchSegmentChecker):
+        return np.asarray(segment_free.many(p[:-1], p[1:]), dtype=bool)
     return np.array([bool(segment_free(a, b)) for a, b in zip(p[:-1], p[1:])], dtype=bool)
 
 
-def improve(points: ArrayLike, segment_free, k: int = DEFAULT_BISECTION_FACTOR, mode: str = "paper") -> NDArray[np.float64]:
+def improve(
+    points: ArrayLike, segment_free: SegmentChecker, k: int = defaults.BISECTION_FACTOR, mode: str = defaults.PRUNING
+) -> NDArray[np.float64]:
     """:func:`prune_two_way` without the round count."""
     return prune_two_way(points, segment_free, k=k, mode=mode)[0]

@@ -48,9 +48,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._checks import integer, positive
 from .errors import InputError
 from .metrics import as_path
-from .typed import ArrayLike, NDArray
+from .typed import ArrayLike, BatchSegmentChecker, NDArray, SegmentChecker
 
 __all__ = ["BSPLINE_BASIS", "SmoothResult", "bspline_points", "smooth", "segments_free"]
 
@@ -104,16 +105,6 @@ class SmoothResult:
     sharp_corners: int = 0
 
 
-def _check_spacing(spacing) -> float:
-    try:
-        s = float(spacing)
-    except (TypeError, ValueError):
-        raise InputError(f"`spacing` must be a number > 0 (metres), got {spacing!r}") from None
-    if not math.isfinite(s) or s <= 0.0:
-        raise InputError(f"`spacing` must be a finite number > 0 (metres), got {spacing!r}")
-    return s
-
-
 def _eval(E: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
     """Evaluate the spline of the expanded control sequence E at global parameters u in [0, pieces]."""
     pieces = len(E) - 3
@@ -150,7 +141,7 @@ def bspline_points(
       Global curve parameter of each sample (piece index + local t).
     """
     E = as_path(control, "control", min_points=4)
-    h = _check_spacing(spacing)
+    h = positive(spacing, "spacing")
     pieces = len(E) - 3
     win = np.hypot(*np.diff(E, axis=0).T)  # control edge lengths
     poly = win[:-2] + win[1:-1] + win[2:]  # control-window length bounds each piece's length
@@ -181,12 +172,11 @@ def bspline_points(
     return _eval(E, u), u
 
 
-def segments_free(points: NDArray[np.float64], segment_free) -> NDArray[np.bool_]:
+def segments_free(points: NDArray[np.float64], segment_free: SegmentChecker) -> NDArray[np.bool_]:
     """Per-chord collision check of a polyline with a segment checker ((n-1,) bool, True = free)."""
     P, Q = points[:-1], points[1:]
-    many = getattr(segment_free, "many", None)
-    if many is not None:
-        return np.asarray(many(P, Q), dtype=bool)
+    if isinstance(segment_free, BatchSegmentChecker):
+        return np.asarray(segment_free.many(P, Q), dtype=bool)
     return np.array([bool(segment_free(a, b)) for a, b in zip(P, Q)], dtype=bool)
 
 
@@ -198,7 +188,7 @@ def _dedup(p: NDArray[np.float64]) -> NDArray[np.float64]:
 
 def smooth(
     points: ArrayLike,
-    segment_free,
+    segment_free: SegmentChecker,
     spacing: float,
     *,
     max_repairs: int = DEFAULT_MAX_REPAIRS,
@@ -243,14 +233,11 @@ def smooth(
     (True, [1.5, 0.5], [8.5, 0.5], True)
     """
     p = as_path(points)
-    h = _check_spacing(spacing)
-    if not callable(segment_free):
+    h = positive(spacing, "spacing")
+    if not isinstance(segment_free, SegmentChecker):
         raise InputError(f"`segment_free` must be a callable segment checker, got {segment_free!r}")
-    if isinstance(max_repairs, bool) or not isinstance(max_repairs, (int, np.integer)) or max_repairs < 0:
-        raise InputError(f"`max_repairs` must be an integer >= 0, got {max_repairs!r}")
-    min_edge = MIN_EDGE_FRACTION * h if min_edge is None else float(min_edge)
-    if not math.isfinite(min_edge) or min_edge <= 0.0:
-        raise InputError(f"`min_edge` must be a finite number > 0 (metres), got {min_edge!r}")
+    max_repairs = integer(max_repairs, "max_repairs", minimum=0)
+    min_edge = MIN_EDGE_FRACTION * h if min_edge is None else positive(min_edge, "min_edge")
 
     start, goal = p[0].copy(), p[-1].copy()
     ctrl = _dedup(p)
@@ -321,7 +308,7 @@ def _turns(ctrl: NDArray[np.float64], i: int) -> bool:
     return abs(cross) > 1e-12 * np.hypot(*a) * np.hypot(*b) or float(np.dot(a, b)) < 0.0
 
 
-def _fallback(p: NDArray[np.float64], segment_free, why: str, repairs: int) -> SmoothResult:
+def _fallback(p: NDArray[np.float64], segment_free: SegmentChecker, why: str, repairs: int) -> SmoothResult:
     poly_free = bool(segments_free(p, segment_free).all())
     msg = f"{why}; returning the pruned polyline" + ("" if poly_free else " (which itself is NOT collision-free)")
     log.warning("smooth: %s", msg)

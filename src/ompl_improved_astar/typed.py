@@ -120,9 +120,15 @@ class PointChecker(Protocol):
 
 @runtime_checkable
 class ClearanceChecker(Protocol):
-    """A checker that measures distance to obstacles along points / a polyline."""
+    """A checker that measures distance to obstacles along a polyline: ``clearance(points)``
+    -> per-segment distances (metres)."""
 
     def clearance(self, points: ArrayLike, /) -> NDArray[np.float64]: ...
+
+
+@runtime_checkable
+class MinClearanceChecker(ClearanceChecker, Protocol):
+    """A clearance checker that also finds the smallest distance in one pass: ``min_clearance(points)``."""
 
     def min_clearance(self, points: ArrayLike, /) -> float: ...
 
@@ -159,6 +165,7 @@ __all__ = [
     "BatchSegmentChecker",
     "PointChecker",
     "ClearanceChecker",
+    "MinClearanceChecker",
     "GridBackedChecker",
     "CountingChecker",
 ]

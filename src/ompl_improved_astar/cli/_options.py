@@ -9,27 +9,33 @@ and the one place they are turned into library calls.
 from __future__ import annotations
 
 import argparse
-import math
 import os
 from pathlib import Path
 
+from .. import defaults
+from .._checks import integer, non_negative, positive
 from ..errors import InputError
 from ..grid import OccupancyGrid
-from ..search import ALGORITHMS, HEURISTICS
+from ..search import ALGORITHMS, CONNECTIVITIES, HEURISTICS
+from ..simplify import PRUNING_MODES
+from ..typed import SegmentChecker
 
 
 def add_planning_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("search")
-    g.add_argument("--connectivity", type=int, choices=(4, 8), default=8, help="grid moves per cell (default 8)")
-    g.add_argument("--heuristic", choices=HEURISTICS, default="euclidean", help="A* heuristic (default euclidean, the paper's)")
+    g.add_argument("--connectivity", type=int, choices=CONNECTIVITIES, default=defaults.CONNECTIVITY,
+                   help="grid moves per cell (default %(default)s)")
+    g.add_argument("--heuristic", choices=HEURISTICS, default=defaults.HEURISTIC,
+                   help="A* heuristic (default %(default)s, the paper's)")
     g.add_argument("--corner-cutting", action="store_true", help="allow diagonal moves past one obstacle corner")
-    g.add_argument("--algorithm", choices=ALGORITHMS, default="astar",
+    g.add_argument("--algorithm", choices=ALGORITHMS, default=defaults.ALGORITHM,
                    help="astar (default) or jps: jump point search, same optimal length, much faster on large "
                    "maps (8-connected, no corner cutting)")
     g.add_argument("--radius", type=float, default=0.0, metavar="R", help="robot radius in metres (default 0); grid: cells inflated by R, fcl: exact disc of radius R")
     g = p.add_argument_group("improved A*")
-    g.add_argument("--bisection", type=int, default=2, metavar="K", help="bisection factor k (default 2, the paper's)")
-    g.add_argument("--pruning", choices=("paper", "repeat"), default="paper",
+    g.add_argument("--bisection", type=int, default=defaults.BISECTION_FACTOR, metavar="K",
+                   help="bisection factor k (default %(default)s, the paper's)")
+    g.add_argument("--pruning", choices=PRUNING_MODES, default=defaults.PRUNING,
                    help="paper: bisect, prune forward, bisect, prune backward; repeat: until the length stops improving")
     g.add_argument("--no-smoothing", action="store_true", help="skip the cubic B-spline stage")
     g.add_argument("--spacing", type=float, default=None, metavar="S", help="B-spline sample spacing in metres (default 0.25 cell)")
@@ -39,26 +45,22 @@ def add_planning_options(p: argparse.ArgumentParser) -> None:
 
 def check_planning_options(args: argparse.Namespace) -> None:
     """Reject bad option values before any work starts."""
-    if not math.isfinite(args.radius) or args.radius < 0:
-        raise InputError(f"--radius must be a finite number >= 0, got {args.radius!r}")
-    if args.bisection < 1:
-        raise InputError(f"--bisection must be an integer >= 1, got {args.bisection!r}")
-    if args.spacing is not None and not (math.isfinite(args.spacing) and args.spacing > 0):
-        raise InputError(f"--spacing must be a number > 0, got {args.spacing!r}")
+    non_negative(args.radius, "--radius")
+    integer(args.bisection, "--bisection", minimum=1)
+    if args.spacing is not None:
+        positive(args.spacing, "--spacing")
 
 
-def make_checker(args: argparse.Namespace, grid: OccupancyGrid, raw_grid: OccupancyGrid):
+def make_checker(args: argparse.Namespace, grid: OccupancyGrid, raw_grid: OccupancyGrid) -> SegmentChecker:
     """The segment checker the options ask for (grid: inflated grid; fcl: disc of --radius on raw obstacles)."""
+    from ..checkers import GridSegmentChecker, make_segment_checker
+
     if args.collision == "grid":
-        from ..search import GridSegmentChecker
-
         return GridSegmentChecker(grid)
-    from ..collision import make_segment_checker
-
     return make_segment_checker(raw_grid, backend="fcl", radius=args.radius)
 
 
-def planning_kwargs(args: argparse.Namespace) -> dict:
+def planning_kwargs(args: argparse.Namespace) -> dict[str, object]:
     return dict(
         connectivity=args.connectivity,
         heuristic=args.heuristic,

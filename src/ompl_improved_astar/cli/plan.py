@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 
-from ..errors import InputError, QueryError
-from ..grid import load_map
+from .._checks import positive
+from ..errors import QueryError
+from ..grid import OccupancyGrid
+from ..io import load_map
 from . import EXIT_NO_PATH, EXIT_OK
 from ._options import (
     add_planning_options,
@@ -25,7 +26,7 @@ from ._options import (
 )
 
 
-def add_parser(subparsers) -> None:
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "plan",
         help="plan a path on a map (A*, improved A*, smoothed)",
@@ -48,8 +49,8 @@ def run(args: argparse.Namespace) -> int:
     from ..pipeline import plan
 
     check_planning_options(args)
-    if args.resolution is not None and not (math.isfinite(args.resolution) and args.resolution > 0):
-        raise InputError(f"--resolution must be a finite number > 0 (metres per cell), got {args.resolution!r}")
+    if args.resolution is not None:
+        positive(args.resolution, "--resolution")
     plot_path = check_output_file(args.plot, "--plot", (".png",), inputs=(args.map,)) if args.plot else None
     raw = load_map(args.map, args.resolution)
     grid = raw.inflate(args.radius)
@@ -80,11 +81,12 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _xy(p) -> str:
+def _xy(p: list[float]) -> str:
     return f"({p[0]:g}, {p[1]:g})"
 
 
-def format_summary(record: dict, grid) -> str:
+def format_summary(record: dict, grid: OccupancyGrid) -> str:
+    """The human summary ``plan`` prints: one line per stage."""
     lines = [f"map {grid.name}: {grid.cols}x{grid.rows} cells at {grid.resolution:g} m; "
              f"start {_xy(record['start'])} -> goal {_xy(record['goal'])}"]
     if not record["found"]:

@@ -18,14 +18,13 @@ import argparse
 import json
 import logging
 import sys
-from importlib import resources
-from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, MapFileNotFoundError
-from ..grid import OccupancyGrid, load_map
-from ..pipeline import plan
+from .. import defaults
+from ..io import load_map
+from ..io.bundled import BUNDLED_MAP, PAPER_QUERY, bundled_map_path, default_query, resolve_map_path
+from ..pipeline import PlanResult, plan
 from ..simplify import PRUNING_MODES
 from ._options import check_output_dir, make_output_dir
 
@@ -37,12 +36,13 @@ PAPER = {
     "improved": {"length": 53.616, "inflection_points": 3},
     "reduction": {"length_pct": 15.8, "inflection_points_pct": 66.7},
 }
-BUNDLED_MAP = "paper40.map"
-#: start and goal used on the bundled map (cell centres near opposite corners)
-BUNDLED_QUERY = ((1.5, 1.5), (38.5, 38.5))
+#: the query of the paper's experiment on the bundled map (io.bundled.PAPER_QUERY; old name)
+BUNDLED_QUERY = PAPER_QUERY
+
+__all__ = ["PAPER", "BUNDLED_MAP", "BUNDLED_QUERY", "bundled_map_path", "table", "add_parser", "run"]
 
 
-def add_parser(subparsers) -> argparse.ArgumentParser:
+def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p = subparsers.add_parser(
         "reproduce",
         help="reproduce the paper's Table 1 and figures 4-6",
@@ -53,12 +53,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help=f"map file (.map, .yaml, .png); default: the bundled maps/{BUNDLED_MAP}")
     p.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"),
                    help="start point in metres (default: bundled map (1.5, 1.5); other maps: the free "
-                   "cell nearest the lower-left corner)")
+                   "cell nearest the lower-left corner, io.bundled.default_query)")
     p.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"),
                    help="goal point in metres (default: bundled map (38.5, 38.5); other maps: the free "
                    "cell nearest the upper-right corner)")
     p.add_argument("--out", default="reproduce_out", help="folder for the PNG figures (created; default %(default)s)")
-    p.add_argument("--pruning", choices=PRUNING_MODES, default="paper",
+    p.add_argument("--pruning", choices=PRUNING_MODES, default=defaults.PRUNING,
                    help="two-way pruning: the paper's single round (default) or repeat until no gain")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
@@ -66,53 +66,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-def bundled_map_path(name: str = BUNDLED_MAP) -> Path:
-    """
-    Locate a bundled map: ``./maps/<name>``, then the source tree's ``maps/``
-    (editable installs), then package data ``ompl_improved_astar/maps/``.
-    """
-    candidates = [Path.cwd() / "maps" / name, Path(__file__).resolve().parents[3] / "maps" / name]
-    try:
-        candidates.append(Path(str(resources.files("ompl_improved_astar") / "maps" / name)))
-    except (ModuleNotFoundError, TypeError):  # pragma: no cover
-        pass
-    for c in candidates:
-        if c.is_file():
-            return c
-    raise MapFileNotFoundError(
-        f"bundled map {name!r} not found (looked in: {', '.join(str(c) for c in candidates)}); pass --map"
-    )
-
-
-def _resolve_map(arg: str | None) -> Path:
-    if arg is None:
-        return bundled_map_path()
-    p = Path(arg)
-    if p.is_file() or p.is_absolute():
-        return p
-    # "maps/paper40.map" from outside the project root: try the bundled locations
-    if p.parent.name == "maps" or p.parent == Path("."):
-        try:
-            return bundled_map_path(p.name)
-        except MapFileNotFoundError:
-            pass
-    return p  # load_map reports it missing
-
-
-def _corner_cells(grid: OccupancyGrid) -> tuple[np.ndarray, np.ndarray]:
-    free = np.argwhere(~grid.occupied)  # (row, col)
-    if len(free) < 2:
-        raise InputError(f"map {grid.name!r} has fewer than two free cells")
-    lo = free[np.argmin(free[:, 0] + free[:, 1])]
-    hi = free[np.argmax(free[:, 0] + free[:, 1])]
-    return grid.cell_to_world([lo[1], lo[0]]), grid.cell_to_world([hi[1], hi[0]])
-
-
-def _fmt(v, spec=".3f", suffix=""):
+def _fmt(v: float | None, spec: str = ".3f", suffix: str = "") -> str:
     return "-" if v is None else f"{v:{spec}}{suffix}"
 
 
-def table(runs: dict, grid_name: str, start, goal) -> str:
+def table(runs: dict[int, PlanResult], grid_name: str, start: np.ndarray, goal: np.ndarray) -> str:
     """The Table-1-style text (runs: connectivity -> PlanResult)."""
     head = ("algorithm", "path length (m)", "inflection points", "length reduction", "inflection reduction",
             "smoothness (1/m)", "max curvature (1/m)")
@@ -164,16 +122,14 @@ def table(runs: dict, grid_name: str, start, goal) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the ``reproduce`` subcommand; the exit code (1: no 8-connected path)."""
     out = None if args.no_figures else check_output_dir(args.out, "--out")
-    path = _resolve_map(args.map)
+    path = bundled_map_path() if args.map is None else resolve_map_path(args.map)
     grid = load_map(path)
-    bundled = args.map is None or path.name == BUNDLED_MAP
-    if bundled:
-        d_start, d_goal = (np.array(v) for v in BUNDLED_QUERY)
-    else:
-        d_start, d_goal = _corner_cells(grid)
-    start = np.array(args.start, dtype=float) if args.start is not None else d_start
-    goal = np.array(args.goal, dtype=float) if args.goal is not None else d_goal
+    if args.start is None or args.goal is None:
+        d_start, d_goal = default_query(grid)
+    start = np.array(args.start if args.start is not None else d_start, dtype=float)
+    goal = np.array(args.goal if args.goal is not None else d_goal, dtype=float)
     runs = {}
     for conn in (8, 4):
         runs[conn] = plan(grid, start, goal, connectivity=conn, pruning=args.pruning)

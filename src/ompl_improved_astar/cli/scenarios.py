@@ -16,6 +16,8 @@ import sys
 import time
 
 from ..errors import InputError, MapFormatError
+from ..grid import OccupancyGrid
+from ..io.scenarios import Scenario
 from . import EXIT_OK
 from ._options import (
     add_planning_options,
@@ -26,7 +28,7 @@ from ._options import (
 )
 
 
-def add_parser(subparsers) -> None:
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "scenarios",
         help="run the problems of a Moving AI .scen file",
@@ -42,11 +44,11 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the ``scenarios`` subcommand; the exit code."""
     from tqdm import tqdm
 
-    from ..grid import OccupancyGrid
+    from ..io import load_movingai, read_scenarios, scenario_map_path
     from ..pipeline import no_path_result, plan
-    from ..scenarios import read_scenarios, scenario_map_path
 
     check_planning_options(args)
     if args.limit is not None and args.limit < 1:
@@ -61,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     if len(names) > 1:
         raise MapFormatError(f"{args.scen}: problems name several maps ({', '.join(sorted(names))}); expected one")
     map_path = scenario_map_path(args.scen, problems[0])
-    raw = OccupancyGrid.from_movingai(map_path)
+    raw = load_movingai(map_path)
     if (raw.cols, raw.rows) != (problems[0].width, problems[0].height):
         raise MapFormatError(
             f"{args.scen}: problems are for a {problems[0].width}x{problems[0].height} map, "
@@ -136,7 +138,7 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _blocked_by_radius(raw, grid, problem, radius: float) -> str | None:
+def _blocked_by_radius(raw: OccupancyGrid, grid: OccupancyGrid, problem: Scenario, radius: float) -> str | None:
     """
     Why a problem cannot be planned for a robot of ``radius`` (None: it can).
 
