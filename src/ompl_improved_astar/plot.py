@@ -18,12 +18,17 @@ from __future__ import annotations
 
 import logging
 import os
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import InputError
 from .grid import OccupancyGrid
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .pipeline import PlanResult
 
 __all__ = ["plot_plan", "plot_paper_figures", "STAGE_STYLE"]
 
@@ -129,8 +134,8 @@ def _save(fig, path) -> Path:
 
 
 def plot_plan(
-    grid: OccupancyGrid, plan_result, path_png, title: str | None = None, stages=None,
-    raw: OccupancyGrid | None = None,
+    grid: OccupancyGrid, plan_result: PlanResult, path_png: str | os.PathLike, title: str | None = None,
+    stages: Sequence[str] | None = None, raw: OccupancyGrid | None = None,
 ) -> Path:
     """
     Draw a map and the paths of a plan.
@@ -177,7 +182,9 @@ def plot_plan(
     return _save(fig, path_png)
 
 
-def plot_paper_figures(grid: OccupancyGrid, plan_result, out_dir, prefix: str = "") -> dict:
+def plot_paper_figures(
+    grid: OccupancyGrid, plan_result: PlanResult, out_dir: str | os.PathLike, prefix: str = ""
+) -> dict[str, Path]:
     """
     The figures of the paper's experiment, as PNG files in ``out_dir``.
 
