@@ -17,6 +17,7 @@ except ImportError as exc:  # pragma: no cover - only on a broken install
         "`pip install --force-reinstall .` from the project root"
     ) from exc
 
+from .checkers import GridSegmentChecker
 from .errors import (
     ImprovedAStarError,
     InputError,
@@ -27,7 +28,6 @@ from .errors import (
 )
 from .grid import OccupancyGrid
 from .io import load_map
-from .checkers import GridSegmentChecker
 from .search import SearchResult, astar
 from .typed import PruningMode, SegmentChecker, SpaceKind, StageName
 
@@ -55,16 +55,22 @@ _LAZY = {
 }
 
 if TYPE_CHECKING:  # what IDEs and mypy see; at run time these load through __getattr__
-    from .base.motion_validators import FclMotionValidator
-    from .base.validity import FclStateValidityChecker, Footprint
-    from .checkers import make_segment_checker
-    from .fcl import FclSegmentChecker, FclWorld
-    from .geometric.path_simplifier import PathSimplifier
-    from .geometric.paths import array_to_path, path_to_array
-    from .geometric.planners import AStar, ImprovedAStar
-    from .pipeline import PlanResult, improve_path, plan
-    from .shortest import shortest_path
-    from .tools.benchmark import run_campaign
+    from .base.motion_validators import FclMotionValidator as FclMotionValidator
+    from .base.validity import FclStateValidityChecker as FclStateValidityChecker
+    from .base.validity import Footprint as Footprint
+    from .checkers import make_segment_checker as make_segment_checker
+    from .fcl import FclSegmentChecker as FclSegmentChecker
+    from .fcl import FclWorld as FclWorld
+    from .geometric.path_simplifier import PathSimplifier as PathSimplifier
+    from .geometric.paths import array_to_path as array_to_path
+    from .geometric.paths import path_to_array as path_to_array
+    from .geometric.planners import AStar as AStar
+    from .geometric.planners import ImprovedAStar as ImprovedAStar
+    from .pipeline import PlanResult as PlanResult
+    from .pipeline import improve_path as improve_path
+    from .pipeline import plan as plan
+    from .shortest import shortest_path as shortest_path
+    from .tools.benchmark import run_campaign as run_campaign
 
 
 def __getattr__(name: str) -> Any:

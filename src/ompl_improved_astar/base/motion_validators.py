@@ -41,7 +41,7 @@ import numpy as np
 from ompl import base as ob
 
 from .._checks import positive
-from ..collision import FclWorld
+from ..fcl import FclWorld
 from ..typed import Number, SpaceKind
 from .spaces import space_kind, state_pose
 from .validity import Footprint, VerdictCounter, _check_world

@@ -67,7 +67,7 @@ def _metric_props(prefix: str, points: np.ndarray, w: BenchmarkWorld, curve: boo
 
 def _make_planner(name: str, si, w: BenchmarkWorld):
     if name in OUR_PLANNERS:
-        from ... import planners as _planners  # TODO(layout): ...geometric.planners
+        from ...geometric import planners as _planners
 
         planner = getattr(_planners, name)(si, grid=w.raw, world=w.fcl)
         planner.setRobotRadius(w.radius)
@@ -96,7 +96,7 @@ def run_unit(unit: WorkUnit) -> RunRecord:
     from ompl import tools as ot
     from ompl import util as ou
 
-    from ...ompl_util import array_to_state  # TODO(layout): ...base.spaces
+    from ...base.spaces import array_to_state
 
     w = world(unit.problem.map_path, unit.radius, unit.collision)
     grid = w.grid
@@ -175,7 +175,7 @@ def _post_run(ss, si, planner, w: BenchmarkWorld, unit: WorkUnit, counts: CheckC
     """The post-run event's work: metrics of the raw, OMPL-simplified and our simplified paths."""
     from ompl import geometric as og
 
-    from ...ompl_util import path_to_array  # TODO(layout): ...geometric.paths
+    from ...geometric.paths import path_to_array
 
     props: dict[str, Any] = {}
     ours = _planner_counters(planner)
@@ -233,8 +233,8 @@ def _our_simplified(si, raw, checker):
     """
     from ompl import geometric as og
 
-    from ...ompl_util import path_to_array  # TODO(layout): ...geometric.paths
-    from ...path_simplifier import PathSimplifier  # TODO(layout): ...geometric.path_simplifier
+    from ...geometric.path_simplifier import PathSimplifier
+    from ...geometric.paths import path_to_array
 
     path = og.PathGeometric(raw)
     t0 = time.perf_counter()

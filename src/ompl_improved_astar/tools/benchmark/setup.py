@@ -46,8 +46,9 @@ def install_checkers(ss: Any, si: Any, world: BenchmarkWorld, exact_motion: bool
     over its exact segment check.
     """
     if world.collision == "fcl":
-        # TODO(layout): ...base.validity / ...base.motion_validators
-        from ...validity import FclMotionValidator, FclStateValidityChecker
+
+        from ...base.motion_validators import FclMotionValidator
+        from ...base.validity import FclStateValidityChecker
 
         svc = FclStateValidityChecker(si, world.fcl, world.radius)
         ss.setStateValidityChecker(svc)

@@ -10,8 +10,8 @@ many units of the same problem.
 
 from __future__ import annotations
 
+from ...checkers import GridSegmentChecker
 from ...grid import OccupancyGrid, load_map
-from ...search import GridSegmentChecker  # TODO(layout): ...checkers
 
 __all__ = ["BenchmarkWorld", "load_grid", "world"]
 
@@ -59,7 +59,7 @@ class BenchmarkWorld:
         self.collision = collision
         self.fcl = None
         if collision == "fcl":
-            from ...collision import FclSegmentChecker, FclWorld  # TODO(layout): ...fcl
+            from ...fcl import FclSegmentChecker, FclWorld
 
             self.fcl = FclWorld.from_grid(raw)
             self.exact = FclSegmentChecker(self.fcl, radius)
