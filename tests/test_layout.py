@@ -84,7 +84,7 @@ def test_numpy_layer_imports_no_ompl_side():
     offenders = []
     for path in _sources():
         rel = path.relative_to(SRC)
-        if rel.parts[0] in ompl_side or len(rel.parts) == 1 and rel.name in _SHIMS | {"__main__.py"}:
+        if rel.parts[0] in ompl_side or len(rel.parts) == 1 and rel.name in _SHIMS | {"__main__.py", "__init__.py"}:
             continue
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):

@@ -59,7 +59,10 @@ REPEAT_REL_TOL = defaults.REPEAT_REL_TOL
 
 def bisection_factor_value(k: object) -> int:
     """The bisection factor ``k`` as an int >= 1 (InputError naming `k` otherwise)."""
-    return integer(k, "k", minimum=1)
+    try:
+        return integer(k, "k", minimum=1)
+    except InputError:
+        raise InputError(f"`k` (bisection factor) must be an integer >= 1, got {k!r}") from None
 
 
 def bisect(points: ArrayLike, k: int = defaults.BISECTION_FACTOR) -> NDArray[np.float64]:
