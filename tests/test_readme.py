@@ -11,12 +11,20 @@ from conftest import ROOT
 README = (ROOT / "README.md").read_text()
 
 
+def _run_blocks():
+    """Each ```python block of the README run on its own, as a user pastes it: its stdout."""
+    out = []
+    for code in re.findall(r"```python\n(.*?)```", README, flags=re.S):
+        res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
+        assert res.returncode == 0, f"README block failed on its own:\n{code}\n{res.stderr}"
+        out.append(res.stdout)
+    return "".join(out)
+
+
 def test_readme_python_blocks_run_and_print_what_the_readme_says():
-    code = "\n".join(re.findall(r"```python\n(.*?)```", README, flags=re.S))
-    res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, res.stderr
-    assert "Exact solution" in res.stdout
-    lines = res.stdout.splitlines()
+    stdout = _run_blocks()
+    assert "Exact solution" in stdout
+    lines = stdout.splitlines()
     for stage in ("astar", "improved", "smoothed"):
         printed = next(ln for ln in lines if ln.startswith(stage))
         # the README shows the same lengths and turn counts (times vary)
