@@ -19,7 +19,7 @@ from . import _core
 from ._checks import non_negative
 from .errors import InputError
 from .grid import OccupancyGrid
-from .typed import ArrayLike, NDArray, Number, SegmentChecker
+from .typed import ArrayLike, NDArray, Number, PointLike, SegmentChecker
 
 __all__ = ["GridSegmentChecker", "make_segment_checker", "BACKENDS"]
 
@@ -46,7 +46,7 @@ class GridSegmentChecker:
         self._x0, self._y0 = (float(v) for v in grid.origin)
         self._res = float(grid.resolution)
 
-    def __call__(self, p: ArrayLike, q: ArrayLike) -> bool:
+    def __call__(self, p: PointLike, q: PointLike) -> bool:
         self.checks += 1
         x0, y0, res = self._x0, self._y0, self._res
         return _core.segment_free(
@@ -63,7 +63,7 @@ class GridSegmentChecker:
         self.checks += len(segs)
         return np.asarray(_core.segments_free(self.grid.occupied_u8, segs))
 
-    def point_free(self, p: ArrayLike) -> bool:
+    def point_free(self, p: PointLike) -> bool:
         """True iff the world point is not in an obstacle (same rules as segments)."""
         a = self.grid.world_to_grid_units(p)
         return _core.point_free(self.grid.occupied_u8, float(a[0]), float(a[1]))

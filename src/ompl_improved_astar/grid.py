@@ -26,7 +26,7 @@ import numpy as np
 
 from ._checks import non_negative, positive
 from .errors import InputError, QueryError
-from .typed import ArrayLike, NDArray, Number
+from .typed import ArrayLike, NDArray, Number, PointLike
 
 __all__ = ["OccupancyGrid"]
 
@@ -134,7 +134,7 @@ class OccupancyGrid:
             and bool(np.array_equal(self._occupied, other._occupied))
         )
 
-    __hash__ = None  # mutable-looking container semantics; compare by value
+    __hash__ = None  # type: ignore[assignment]  # unhashable (mutable-looking container); compare by value
 
     # -- conversions (the one place the convention lives) -------------------------------
 
@@ -181,7 +181,7 @@ class OccupancyGrid:
         if not self.cell_is_occupied(cell):
             return cell
         u = self.world_to_grid_units(p)
-        options = []
+        options: list[tuple[int, ...]] = []
         for axis in (0, 1):
             line = round(float(u[axis]))
             if abs(float(u[axis]) - line) <= 1e-9:
@@ -200,7 +200,7 @@ class OccupancyGrid:
         lo, hi = self.bounds
         return bool(np.all(np.isfinite(p)) and np.all(p >= lo) and np.all(p <= hi))
 
-    def cell_is_occupied(self, cell: ArrayLike) -> bool:
+    def cell_is_occupied(self, cell: PointLike) -> bool:
         """True iff cell (col, row) is an obstacle or outside the grid."""
         c, r = (int(v) for v in cell)
         if not (0 <= c < self.cols and 0 <= r < self.rows):

@@ -206,7 +206,9 @@ def _densify(p: NDArray[np.float64], spacing: float) -> NDArray[np.float64]:
     return np.vstack([p[idx] + t * seg[idx], p[-1:]])
 
 
-def _turns(p: NDArray[np.float64], tol_rad: float, spacing: float | None = None):
+def _turns(
+    p: NDArray[np.float64], tol_rad: float, spacing: float | None = None
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Signed heading changes (rad) at the interior vertices of the reduced (and resampled)
     path, and the mean lengths of their adjacent segments."""
     q = _reduce(p, tol_rad)
@@ -358,7 +360,7 @@ def path_metrics(
     spacing = _check_spacing(spacing)
     d, _ = _turns(p, tol)
     b, lbar = _turns(p, tol, spacing) if spacing is not None else _turns(p, tol)
-    out = {
+    out: dict[str, float | int | None] = {
         "length": path_length(p),
         "inflection_points": inflection_points(p, tol_deg, curve=True) if curve else int(len(d)),
         "turning_angle": float(np.sum(np.abs(d))),

@@ -25,6 +25,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -34,7 +35,7 @@ from .checkers import GridSegmentChecker
 from .errors import InputError
 from .grid import OccupancyGrid
 from .metrics import path_metrics
-from .search import astar
+from .search import SearchResult, astar
 from .simplify import PRUNING_MODES, bisect, bisection_factor_value, prune_two_way
 from .smoothing import SmoothResult, segments_free, smooth
 from .typed import ArrayLike, CountingChecker, NDArray, PruningMode, SegmentChecker, StageName
@@ -143,7 +144,7 @@ class PlanResult:
 
     def to_dict(self, include_paths: bool = True) -> dict:
         """The JSON object the CLI prints (plain Python types)."""
-        d = {
+        d: dict[str, Any] = {
             "found": self.found,
             "map": self.map,
             "start": [float(v) for v in self.start],
@@ -167,7 +168,15 @@ def reduction_pct(before: float | None, after: float | None) -> float | None:
     return 0.0 if abs(pct) < 1e-9 else pct  # float noise of equal lengths
 
 
-def _stage(name, points, time_s, checker, extras, spacing, curve=False) -> Stage:
+def _stage(
+    name: str,
+    points: NDArray[np.float64],
+    time_s: float,
+    checker: SegmentChecker,
+    extras: dict[str, Any],
+    spacing: float | None,
+    curve: bool = False,
+) -> Stage:
     m = path_metrics(points, checker, curve=curve, spacing=spacing)
     if "min_clearance" not in m:
         m["min_clearance"] = None
@@ -381,7 +390,7 @@ def no_path_result(grid: OccupancyGrid, start: ArrayLike, goal: ArrayLike, optio
                       {"astar": stage}, {}, grid.name, dict(options))
 
 
-def _fix_endpoints(grid: OccupancyGrid, res, checker) -> NDArray[np.float64]:
+def _fix_endpoints(grid: OccupancyGrid, res: SearchResult, checker: SegmentChecker) -> NDArray[np.float64]:
     """
     The A* path runs from the start *point* to the next cell centre. With
     corner cutting (or a stricter checker) that first segment can clip an
@@ -404,6 +413,6 @@ def _fix_endpoints(grid: OccupancyGrid, res, checker) -> NDArray[np.float64]:
     return np.vstack([np.array(head), path[1:-1], np.array(tail)])
 
 
-def plan_cells(grid: OccupancyGrid, start_cell: ArrayLike, goal_cell: ArrayLike, **kwargs) -> PlanResult:
+def plan_cells(grid: OccupancyGrid, start_cell: ArrayLike, goal_cell: ArrayLike, **kwargs: Any) -> PlanResult:
     """:func:`plan` between the centres of two (col, row) cells (Moving AI scenarios)."""
     return plan(grid, start_cell, goal_cell, cells=True, **kwargs)

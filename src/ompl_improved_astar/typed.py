@@ -19,7 +19,8 @@ threads at once.
 from __future__ import annotations
 
 import enum
-from typing import TYPE_CHECKING, Protocol, Union, runtime_checkable
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, Protocol, TypeVar, Union, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -32,6 +33,10 @@ Floating = Union[float, np.floating]
 Number = Union[Integer, Floating]
 #: an ``(n, 2)`` float64 polyline in world metres
 Path2 = NDArray[np.float64]
+#: one point: a sequence of numbers (``(x, y)``) or a 1-D NumPy array; unlike ``ArrayLike`` it is indexable
+PointLike = Union[Sequence[float], NDArray[Any]]
+
+_C = TypeVar("_C", bound="_Choice")
 
 
 class _Choice(str, enum.Enum):
@@ -45,7 +50,7 @@ class _Choice(str, enum.Enum):
         return tuple(m.value for m in cls)
 
     @classmethod
-    def parse(cls, value: object, what: str | None = None):
+    def parse(cls: type[_C], value: object, what: str | None = None) -> _C:
         """The member named by ``value`` (a member, its value, or an alias); InputError otherwise."""
         if isinstance(value, cls):
             return value
@@ -101,7 +106,7 @@ class StageName(_Choice):
 class SegmentChecker(Protocol):
     """``checker(p, q) -> bool``: True iff the straight segment p -> q is collision-free."""
 
-    def __call__(self, p: ArrayLike, q: ArrayLike, /) -> bool: ...
+    def __call__(self, p: PointLike, q: PointLike, /) -> bool: ...
 
 
 @runtime_checkable
@@ -115,7 +120,7 @@ class BatchSegmentChecker(SegmentChecker, Protocol):
 class PointChecker(Protocol):
     """A checker that can test single points: ``point_free(p) -> bool``."""
 
-    def point_free(self, p: ArrayLike, /) -> bool: ...
+    def point_free(self, p: PointLike, /) -> bool: ...
 
 
 @runtime_checkable
@@ -158,6 +163,7 @@ __all__ = [
     "Floating",
     "Number",
     "Path2",
+    "PointLike",
     "PruningMode",
     "SpaceKind",
     "StageName",

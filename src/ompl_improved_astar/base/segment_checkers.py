@@ -15,7 +15,7 @@ import math
 import numpy as np
 from ompl import base as ob
 
-from ..typed import ArrayLike, BatchSegmentChecker, NDArray, PointChecker, SegmentChecker
+from ..typed import ArrayLike, BatchSegmentChecker, NDArray, PointChecker, PointLike, SegmentChecker
 from .spaces import set_state, space_kind
 
 __all__ = ["StateSegmentChecker", "AllSegmentChecker"]
@@ -46,12 +46,12 @@ class StateSegmentChecker:
         self._b = si.allocState()
         self.checks = 0
 
-    def _load(self, p: ArrayLike, q: ArrayLike) -> None:
+    def _load(self, p: PointLike, q: PointLike) -> None:
         yaw = math.atan2(float(q[1]) - float(p[1]), float(q[0]) - float(p[0]))
         set_state(self._a, (p[0], p[1], yaw), self.kind)
         set_state(self._b, (q[0], q[1], yaw), self.kind)
 
-    def __call__(self, p: ArrayLike, q: ArrayLike) -> bool:
+    def __call__(self, p: PointLike, q: PointLike) -> bool:
         self.checks += 1
         self._load(p, q)
         si = self.si
@@ -68,7 +68,7 @@ class StateSegmentChecker:
         P, Q = np.atleast_2d(p), np.atleast_2d(q)
         return np.array([self(a, b) for a, b in zip(P, Q, strict=True)], dtype=bool)
 
-    def point_free(self, p: ArrayLike) -> bool:
+    def point_free(self, p: PointLike) -> bool:
         """True iff the state at p (heading 0 for SE2) is in bounds and valid."""
         set_state(self._a, (p[0], p[1], 0.0), self.kind)
         return bool(self.si.satisfiesBounds(self._a) and self.si.isValid(self._a))
@@ -90,7 +90,7 @@ class AllSegmentChecker:
         self.checkers = [c for c in checkers if c is not None]
         self.checks = 0
 
-    def __call__(self, p: ArrayLike, q: ArrayLike) -> bool:
+    def __call__(self, p: PointLike, q: PointLike) -> bool:
         self.checks += 1
         return all(c(p, q) for c in self.checkers)
 
@@ -109,5 +109,5 @@ class AllSegmentChecker:
                 out[idx] = [bool(c(a, b)) for a, b in zip(P[idx], Q[idx], strict=True)]
         return out
 
-    def point_free(self, p: ArrayLike) -> bool:
+    def point_free(self, p: PointLike) -> bool:
         return all(c.point_free(p) for c in self.checkers if isinstance(c, PointChecker))

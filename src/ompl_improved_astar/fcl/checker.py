@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from ..errors import InputError
-from ..typed import ArrayLike, NDArray, Number
+from ..typed import ArrayLike, NDArray, Number, PointLike
 from .world import FclWorld, check_radius
 
 __all__ = ["FclSegmentChecker"]
@@ -54,7 +54,7 @@ class FclSegmentChecker:
     def __repr__(self) -> str:
         return f"<FclSegmentChecker radius {self.radius:g} m on {self.world!r}>"
 
-    def __call__(self, p: ArrayLike, q: ArrayLike) -> bool:
+    def __call__(self, p: PointLike, q: PointLike) -> bool:
         self.checks += 1
         return self.world.segment_free_xy(
             float(p[0]), float(p[1]), float(q[0]), float(q[1]), self.radius
@@ -66,7 +66,7 @@ class FclSegmentChecker:
         self.checks += len(out)
         return out
 
-    def point_free(self, p: ArrayLike) -> bool:
+    def point_free(self, p: PointLike) -> bool:
         """True iff the disc at the world point p is free."""
         return self.world.point_free_xy(float(p[0]), float(p[1]), self.radius)
 

@@ -245,7 +245,7 @@ class EvenOdd:
         return bool(np.count_nonzero(cross & (x < xi)) % 2)
 
 
-def convex_hull(points: NDArray[np.float64]) -> NDArray[np.float64]:
+def convex_hull(points: ArrayLike) -> NDArray[np.float64]:
     """CCW convex hull (monotone chain) of (n, 2) points; 1 or 2 points for degenerate input."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     pts = pts[np.lexsort((pts[:, 1], pts[:, 0]))]
@@ -256,7 +256,7 @@ def convex_hull(points: NDArray[np.float64]) -> NDArray[np.float64]:
         return pts
     seq = pts.tolist()
 
-    def half(seq):
+    def half(seq: list[list[float]]) -> list[list[float]]:
         out: list = []
         for p in seq:
             while len(out) >= 2:

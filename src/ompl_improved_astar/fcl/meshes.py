@@ -71,7 +71,7 @@ def load_mesh(path: str | os.PathLike) -> trimesh.Trimesh:
             "(pip install pycollada); or convert the mesh to STL, OBJ or PLY"
         )
     try:
-        return trimesh.load(str(path), force="mesh", process=False)
+        return trimesh.load(str(path), force="mesh", process=False)  # type: ignore[return-value]  # force="mesh" gives a Trimesh; trimesh annotates the base Geometry
     except Exception as exc:  # trimesh raises many types for bad files
         msg = f"{path}: cannot read mesh ({type(exc).__name__}: {exc})"
         raise MapFormatError(msg) from None

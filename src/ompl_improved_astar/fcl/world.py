@@ -55,6 +55,7 @@ import os
 import threading
 import time
 import weakref
+from collections.abc import Callable
 
 import fcl  # python-fcl (absolute import: not this package)
 import numpy as np
@@ -64,7 +65,7 @@ from .. import _core
 from .._checks import non_negative, positive
 from ..errors import InputError
 from ..grid import OccupancyGrid
-from ..typed import ArrayLike, NDArray, Number
+from ..typed import ArrayLike, NDArray, Number, PointLike
 from .geometry import (
     GRID_EPS,
     EvenOdd,
@@ -145,7 +146,7 @@ class FclWorld:
         vertices: NDArray[np.float64],
         faces: NDArray[np.int64],
         bounds_units: NDArray[np.float64],
-        inside,
+        inside: Callable[[float, float], bool],
         *,
         scale: float = 1.0,
         offset: ArrayLike = (0.0, 0.0),
@@ -153,10 +154,10 @@ class FclWorld:
         height: float = 1.0,
         name: str | None = None,
         rectangles: NDArray[np.float64] | None = None,
-        obstacle_geometry=None,
+        obstacle_geometry: Callable[[], tuple[NDArray[np.float64], NDArray[np.int64]]] | None = None,
         eps_units: float = 0.0,
         build_time_s: float = 0.0,
-    ):
+    ) -> None:
         self._scale = float(scale)
         self._offset = np.asarray(offset, dtype=np.float64)
         self._ox, self._oy = float(self._offset[0]), float(self._offset[1])
@@ -177,7 +178,8 @@ class FclWorld:
         self._eps = float(eps_units)
         self.height = float(height)
         self.name = name
-        self._rect_source = None  # grid worlds: the occupancy array, for the lazy `rectangles`
+        self._rect_source: NDArray[np.bool_] | None = None  # grid worlds: the occupancy array, for the lazy `rectangles`
+        self._plane_z: float | None = None  # mesh worlds: the height (metres) the mesh was cut at
         self._rectangles = rectangles
         self.triangles = int(len(faces))
         self.build_time_s = float(build_time_s)
@@ -381,13 +383,13 @@ class FclWorld:
 
     # -- queries (world metres) -------------------------------------------------------------
 
-    def contains(self, p: ArrayLike) -> bool:
+    def contains(self, p: PointLike) -> bool:
         """True iff the world point lies in the world's closed bounds."""
         x = (float(p[0]) - self._ox) / self._scale
         y = (float(p[1]) - self._oy) / self._scale
         return self._bx0 <= x <= self._bx1 and self._by0 <= y <= self._by1
 
-    def inside_obstacle(self, p: ArrayLike) -> bool:
+    def inside_obstacle(self, p: PointLike) -> bool:
         """True iff the world point lies inside an obstacle or outside the bounds."""
         x = (float(p[0]) - self._ox) / self._scale
         y = (float(p[1]) - self._oy) / self._scale
@@ -395,7 +397,7 @@ class FclWorld:
             return True
         return self._inside(x, y)
 
-    def point_free(self, p: ArrayLike, radius: Number = 0.0) -> bool:
+    def point_free(self, p: PointLike, radius: Number = 0.0) -> bool:
         """
         True iff a disc of ``radius`` metres centred at the world point ``p`` is free.
 
@@ -406,7 +408,7 @@ class FclWorld:
         """
         return self._point_free(float(p[0]), float(p[1]), check_radius(radius) / self._scale)
 
-    def segment_free(self, p: ArrayLike, q: ArrayLike, radius: Number = 0.0) -> bool:
+    def segment_free(self, p: PointLike, q: PointLike, radius: Number = 0.0) -> bool:
         """
         True iff a disc of ``radius`` metres moving straight from ``p`` to ``q`` stays free.
 
@@ -450,7 +452,7 @@ class FclWorld:
             count=len(P),
         )
 
-    def clearance(self, p: ArrayLike, border: bool = True) -> float:
+    def clearance(self, p: PointLike, border: bool = True) -> float:
         """
         Distance (metres) from the world point ``p`` to the nearest obstacle.
 
@@ -460,7 +462,7 @@ class FclWorld:
         """
         return self._clearance(float(p[0]), float(p[1]), None, None, border)
 
-    def segment_clearance(self, p: ArrayLike, q: ArrayLike, border: bool = True) -> float:
+    def segment_clearance(self, p: PointLike, q: PointLike, border: bool = True) -> float:
         """Distance (metres) from the segment p-q to the nearest obstacle; 0 if it collides."""
         return self._clearance(float(p[0]), float(p[1]), float(q[0]), float(q[1]), border)
 
@@ -508,9 +510,9 @@ class FclWorld:
             return math.inf
         # the polygon is free, so its distance is its boundary's
         # (FCL's GJK distances for convex prisms are inaccurate)
-        n = len(u)
         d = min(
-            self._distance_units(*u[k].tolist(), *u[(k + 1) % n].tolist(), target) for k in range(n)
+            self._distance_units(x0, y0, x1, y1, target)
+            for (x0, y0), (x1, y1) in zip(u.tolist(), np.roll(u, -1, axis=0).tolist())
         )
         return max(0.0, d - self._eps) * self._scale
 
@@ -616,26 +618,27 @@ class FclWorld:
         obj = self._prism_object(hull)
         return fcl.collide(obj, self._world, fcl.CollisionRequest(), fcl.CollisionResult()) == 0
 
-    def _obstacles_only(self) -> fcl.CollisionObject:
+    def _obstacles_only(self) -> fcl.CollisionObject | None:
         if self._world_no_border is None:
+            if self._obstacle_geometry is None:
+                raise InputError("this FclWorld has no obstacle geometry without its border: use border=True")
             v, f = self._obstacle_geometry()
             self._world_no_border = _bvh(v, f) if len(f) else None
         return self._world_no_border
 
-    def _clearance(self, px, py, qx, qy, border: bool) -> float:
+    def _clearance(self, px: float, py: float, qx: float | None, qy: float | None, border: bool) -> float:
         x0, y0 = self._to_units(px, py)
-        seg = qx is not None
-        x1, y1 = self._to_units(qx, qy) if seg else (x0, y0)
+        x1, y1 = self._to_units(qx, qy) if qx is not None and qy is not None else (x0, y0)
         if not (self._in_bounds(x0, y0) and self._in_bounds(x1, y1)) or self._inside(x0, y0):
             return 0.0
         target = self._world if border else self._obstacles_only()
         if target is None:
             return math.inf
-        if seg and not self._segment_free(px, py, qx, qy, 0.0):
+        if qx is not None and qy is not None and not self._segment_free(px, py, qx, qy, 0.0):
             return 0.0
         return max(0.0, self._distance_units(x0, y0, x1, y1, target) - self._eps) * self._scale
 
-    def _distance_units(self, x0: float, y0: float, x1: float, y1: float, target) -> float:
+    def _distance_units(self, x0: float, y0: float, x1: float, y1: float, target: fcl.CollisionObject) -> float:
         """
         FCL distance (internal units) from a free point or segment to ``target``.
 
