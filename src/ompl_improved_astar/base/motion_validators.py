@@ -42,7 +42,7 @@ from ompl import base as ob
 
 from .._checks import positive
 from ..fcl import FclWorld
-from ..typed import Number, SpaceKind
+from ..typed import ArrayLike, Number, SpaceKind
 from .spaces import space_kind, state_pose
 from .validity import Footprint, VerdictCounter, _check_world
 
@@ -86,9 +86,9 @@ class FclMotionValidator(ob.MotionValidator):
         self,
         si: ob.SpaceInformation,
         world: FclWorld,
-        footprint=None,
+        footprint: Footprint | Number | ArrayLike | None = None,
         tolerance: Number | None = None,
-    ):
+    ) -> None:
         super().__init__(si)
         self.world = _check_world(world)
         self.footprint = Footprint.coerce(footprint)
@@ -113,7 +113,7 @@ class FclMotionValidator(ob.MotionValidator):
     def reset_counts(self) -> None:
         self._counter.reset()
 
-    def checkMotion(self, s1, s2) -> bool:
+    def checkMotion(self, s1: ob.State, s2: ob.State) -> bool:
         a = state_pose(s1, self._kind)
         b = state_pose(s2, self._kind)
         return self._counter.count(self.motion_free(a, b))
@@ -124,7 +124,7 @@ class FclMotionValidator(ob.MotionValidator):
         w = self.world
         # TODO(fcl): FclWorld public segment_free_xy (metres) once fcl/world.py is merged
         if fp.is_disc:
-            return w._segment_free(a[0], a[1], b[0], b[1], fp.radius / w._scale)
+            return w._segment_free(a[0], a[1], b[0], b[1], fp.reach / w._scale)  # a disc's reach is its radius
         # fast accept: every footprint point stays within `reach` of the reference point's segment
         if w._segment_free(a[0], a[1], b[0], b[1], fp.reach / w._scale):
             return True

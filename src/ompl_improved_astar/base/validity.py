@@ -25,6 +25,7 @@ from __future__ import annotations
 import logging
 import math
 import threading
+from typing import cast
 
 import numpy as np
 from ompl import base as ob
@@ -52,7 +53,7 @@ class Footprint:
         self.vertices = vertices
         self.pieces = None if vertices is None else convex_pieces(vertices)
         #: largest distance of a footprint point from the frame origin (metres)
-        self.reach = radius if vertices is None else float(np.max(np.linalg.norm(vertices, axis=1)))
+        self.reach = float(radius or 0.0) if vertices is None else float(np.max(np.linalg.norm(vertices, axis=1)))
 
     @classmethod
     def disc(cls, radius: Number = 0.0) -> Footprint:
@@ -78,7 +79,7 @@ class Footprint:
         if isinstance(footprint, Footprint):
             return footprint
         if np.isscalar(footprint):
-            return cls.disc(footprint)
+            return cls.disc(cast(Number, footprint))  # disc() checks it is a number
         return cls.polygon(footprint)
 
     @property
@@ -89,10 +90,12 @@ class Footprint:
         """The convex pieces at pose (x, y, yaw), world metres."""
         c, s = math.cos(yaw), math.sin(yaw)
         rot = np.array([[c, -s], [s, c]])
+        if self.pieces is None:
+            raise InputError("a disc footprint has no polygon pieces")
         return [piece @ rot.T + (x, y) for piece in self.pieces]
 
     def __repr__(self) -> str:
-        if self.is_disc:
+        if self.vertices is None:
             return f"Footprint.disc({self.radius:g})"
         return f"Footprint.polygon({self.vertices.tolist()!r})"
 
@@ -100,7 +103,7 @@ class Footprint:
 class VerdictCounter:
     """Thread-safe valid / invalid verdict counts (OMPL's C++ counters are unreachable)."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self._lock = threading.Lock()
         self.valid_count = 0
         self.invalid_count = 0
@@ -119,7 +122,7 @@ class VerdictCounter:
             self.valid_count = self.invalid_count = 0
 
 
-def _check_world(world) -> FclWorld:
+def _check_world(world: object) -> FclWorld:
     if not isinstance(world, FclWorld):
         raise InputError(f"`world` must be an FclWorld, got {type(world).__name__}")
     return world
@@ -147,7 +150,9 @@ class FclStateValidityChecker(ob.StateValidityChecker):
     Thread-safe: the world's FCL probes are per thread and the counters are locked.
     """
 
-    def __init__(self, si: ob.SpaceInformation, world: FclWorld, footprint=None):
+    def __init__(
+        self, si: ob.SpaceInformation, world: FclWorld, footprint: Footprint | Number | ArrayLike | None = None
+    ) -> None:
         super().__init__(si)
         self.world = _check_world(world)
         self.footprint = Footprint.coerce(footprint)
@@ -171,25 +176,25 @@ class FclStateValidityChecker(ob.StateValidityChecker):
         w = self.world
         # TODO(fcl): FclWorld public point_free_xy (metres) once fcl/world.py is merged
         if fp.is_disc:
-            return w._point_free(x, y, fp.radius / w._scale)
+            return w._point_free(x, y, fp.reach / w._scale)  # a disc's reach is its radius
         # fast accept: the disc circumscribing the footprint is free
         if w._point_free(x, y, fp.reach / w._scale):
             return True
         return w.pieces_free(fp.placed(x, y, yaw))
 
-    def isValid(self, state) -> bool:
+    def isValid(self, state: ob.State) -> bool:
         x, y, yaw = state_pose(state, self._kind)
         return self._counter.count(self.pose_free(x, y, yaw))
 
-    def clearance(self, state) -> float:
+    def clearance(self, state: ob.State) -> float:
         """Distance (metres) from the footprint to the nearest obstacle or bound; 0 if invalid."""
         x, y, yaw = state_pose(state, self._kind)
         fp = self.footprint
         w = self.world
         if fp.is_disc:
-            if not w._point_free(x, y, fp.radius / w._scale):
+            if not w._point_free(x, y, fp.reach / w._scale):  # a disc's reach is its radius
                 return 0.0
-            return max(0.0, w.clearance((x, y)) - fp.radius)
+            return max(0.0, w.clearance((x, y)) - fp.reach)
         pieces = fp.placed(x, y, yaw)
         if not w.pieces_free(pieces):
             return 0.0

@@ -27,7 +27,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from ompl import base as ob
@@ -41,9 +41,9 @@ from ...base.spaces import set_state, space_bounds, space_kind, state_to_array
 from ...checkers import GridSegmentChecker
 from ...errors import InputError
 from ...grid import OccupancyGrid
-from ...search import CONNECTIVITIES, HEURISTICS, astar
+from ...search import CONNECTIVITIES, HEURISTICS, SearchResult, astar
 from ...smoothing import segments_free
-from ...typed import SegmentChecker, SpaceKind, StageName
+from ...typed import CountingChecker, SegmentChecker, SpaceKind, StageName
 from ..paths import array_to_path, path_valid
 from .params import ParamRegistry, parse_float, parse_int, parse_str
 
@@ -174,6 +174,20 @@ class _NotFound:
 
 
 _NOT_FOUND = _NotFound()
+
+_T = TypeVar("_T")
+
+
+def _ready(value: _T | None, what: str) -> _T:
+    """``value``, built by setup() / solve(); RuntimeError when it is missing (a planner bug)."""
+    if value is None:
+        raise RuntimeError(f"{what} used before setup()")
+    return value
+
+
+def _checks(checker: SegmentChecker | None) -> int:
+    """The checks a counting checker has answered (0 for others)."""
+    return checker.checks if isinstance(checker, CountingChecker) else 0
 
 
 class GridPlanner(ob.Planner):
@@ -412,7 +426,7 @@ class GridPlanner(ob.Planner):
         self.last_stages = {}
         self._qchecker = None
 
-    def solve(self, ptc) -> ob.PlannerStatus:
+    def solve(self, ptc: ob.PlannerTerminationCondition | float) -> ob.PlannerStatus:
         """
         Plan one query. Never raises: every failure is a status code, logged
         with the planner's name.
@@ -474,6 +488,7 @@ class GridPlanner(ob.Planner):
         if self._prepared:
             return True
         t0 = time.perf_counter()
+        base: OccupancyGrid | None
         if self._grid_given is not None:
             base = self._grid_given
             self._rasterised = False
@@ -518,7 +533,7 @@ class GridPlanner(ob.Planner):
 
     # -- the query ----------------------------------------------------------------------------
 
-    def _solve(self, ptc) -> Any:
+    def _solve(self, ptc: Callable[[], bool]) -> Any:
         name = self.getName()
         if ptc():
             log.info("%s: termination condition fired before planning", name)
@@ -531,7 +546,7 @@ class GridPlanner(ob.Planner):
         if pdef is None:
             log.error("%s: no problem definition", name)
             return STATUS.ABORT
-        si, grid = self._si, self._grid
+        si, grid = self._si, _ready(self._grid, "the grid")
         m = self._m
         m.update(
             raster_time_s=self._raster_time,
@@ -582,7 +597,7 @@ class GridPlanner(ob.Planner):
         if res is None:
             return STATUS.TIMEOUT
         result, target = res
-        if not result.found:
+        if isinstance(result, _NotFound) or not result.found:
             log.info("%s: no path exists on the %dx%d grid", name, grid.cols, grid.rows)
             return STATUS.INFEASIBLE
 
@@ -596,11 +611,11 @@ class GridPlanner(ob.Planner):
         m["astar_inflection_points"] = _metrics.inflection_points(path_pts)
 
         # improvement stages (subclasses); stop early when ptc fires
-        checks0 = self._qchecker.checks
+        checks0 = _checks(self._qchecker)
         t1 = time.perf_counter()
         self._improve(stages, ptc)
         m["improve_time_s"] = time.perf_counter() - t1
-        m["collision_checks"] = self._qchecker.checks - checks0
+        m["collision_checks"] = _checks(self._qchecker) - checks0
 
         # to states; validate with si; fall back through the stages
         t2 = time.perf_counter()
@@ -643,7 +658,7 @@ class GridPlanner(ob.Planner):
         the radius away from the obstacles (exact clearance); its cell is then
         freed for the search (:meth:`_work_grid`).
         """
-        g, base, name = self._grid, self._base_grid, self.getName()
+        g, base, name = _ready(self._grid, "the grid"), _ready(self._base_grid, "the grid"), self.getName()
         if not g.contains(p):
             log.warning("%s: %s (%g, %g) lies outside the grid %r", name, what, p[0], p[1], g)
             return False
@@ -668,12 +683,12 @@ class GridPlanner(ob.Planner):
                 return False
         return True
 
-    def _goal_targets(self, goal, ptc) -> list[_Target] | None:
-        si, kind, g = self._si, self._kind, self._grid
+    def _goal_targets(self, goal: ob.Goal, ptc: Callable[[], bool]) -> list[_Target] | None:
+        si, kind, g = self._si, self._kind, _ready(self._grid, "the grid")
         se2 = kind is SpaceKind.SE2
         out: list[_Target] = []
 
-        def add_state(st) -> None:
+        def add_state(st: ob.State) -> None:
             if not (si.satisfiesBounds(st) and si.isValid(st)):
                 return
             v = state_to_array(st, kind)
@@ -717,7 +732,7 @@ class GridPlanner(ob.Planner):
         the inflation (or the raster) blocked them but :meth:`_usable_point`
         accepted the point.
         """
-        g = self._grid
+        g = _ready(self._grid, "the grid")
         cells = [g.query_cell(start)] + [g.query_cell(t.point) for t in targets]
         if not any(g.cell_is_occupied(c) for c in cells):
             return g
@@ -726,7 +741,9 @@ class GridPlanner(ob.Planner):
             occ[c[1], c[0]] = False
         return OccupancyGrid(occ, g.resolution, g.origin, g.name)
 
-    def _astar(self, work: OccupancyGrid, start: np.ndarray, goal: np.ndarray, ptc):
+    def _astar(
+        self, work: OccupancyGrid, start: np.ndarray, goal: np.ndarray, ptc: Callable[[], bool]
+    ) -> SearchResult:
         r = astar(
             work, start, goal, connectivity=self._connectivity, heuristic=self._heuristic,
             should_stop=ptc,
@@ -735,13 +752,15 @@ class GridPlanner(ob.Planner):
         self._m["astar_time_s"] += r.time_s
         return r
 
-    def _search(self, work: OccupancyGrid, start: np.ndarray, targets: list[_Target], ptc):
+    def _search(
+        self, work: OccupancyGrid, start: np.ndarray, targets: list[_Target], ptc: Callable[[], bool]
+    ) -> tuple[SearchResult | _NotFound, _Target] | None:
         """A* to the best target; None if ptc fired before any path was found."""
         m = self._m
         m.setdefault("expansions", 0)
         m.setdefault("astar_time_s", 0.0)
         order = sorted(targets, key=lambda t: float(np.hypot(*(t.point - start))))
-        best = None
+        best: tuple[SearchResult, _Target] | None = None
         queries = 0
         for t in order[:MAX_GOAL_QUERIES]:
             # straight-line distance between the cells: a lower bound of the grid cost
@@ -767,14 +786,21 @@ class GridPlanner(ob.Planner):
             return _NOT_FOUND, order[0]
         return best
 
-    def _repair(self, work: OccupancyGrid, result, start: np.ndarray, target: _Target, ptc):
+    def _repair(
+        self,
+        work: OccupancyGrid,
+        result: SearchResult,
+        start: np.ndarray,
+        target: _Target,
+        ptc: Callable[[], bool],
+    ) -> tuple[np.ndarray | None, OccupancyGrid, SearchResult]:
         """
         Block the cells where the grid path fails the full segment checker and
         search again, until the path passes (each round blocks one cell per
         failing segment: the end cell, or the start cell of the segment when
         the end is the goal's).
         """
-        checker = self._qchecker
+        checker = _ready(self._qchecker, "the query checker")
         m = self._m
         m["repairs"] = 0
         if isinstance(checker, GridSegmentChecker):
@@ -819,7 +845,12 @@ class GridPlanner(ob.Planner):
 
     @staticmethod
     def _trace_blocked_moves(
-        work: OccupancyGrid, occ: np.ndarray, checker: SegmentChecker, a, b, keep: set
+        work: OccupancyGrid,
+        occ: np.ndarray,
+        checker: SegmentChecker,
+        a: np.ndarray,
+        b: np.ndarray,
+        keep: set[tuple[int, ...]],
     ) -> int:
         """
         The move a -> b (adjacent cells) failed: a thin obstacle crosses it. Follow
@@ -848,5 +879,5 @@ class GridPlanner(ob.Planner):
         self._m["motion_checks"] = self._m.get("motion_checks", 0) + checks
         return ok
 
-    def _improve(self, stages: dict[str, np.ndarray], ptc) -> None:
+    def _improve(self, stages: dict[str, np.ndarray], ptc: Callable[[], bool]) -> None:
         """Subclasses add stages after ``"astar"`` (in order; the last valid one is returned)."""

@@ -11,6 +11,7 @@ pruning, then the cubic uniform B-spline).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -22,7 +23,7 @@ from ...errors import InputError
 from ...grid import OccupancyGrid
 from ...pipeline import improve_path
 from ...typed import PruningMode, StageName
-from .grid_planner import GridPlanner
+from .grid_planner import GridPlanner, _ready
 from .params import parse_bool, parse_float, parse_int
 
 __all__ = ["ImprovedAStar"]
@@ -167,17 +168,17 @@ class ImprovedAStar(GridPlanner):
     def getSpacing(self) -> float:
         return self._spacing
 
-    def _improve(self, stages: dict[str, np.ndarray], ptc) -> None:
+    def _improve(self, stages: dict[str, np.ndarray], ptc: Callable[[], bool]) -> None:
         m = self._m
         pts = stages[StageName.ASTAR.value]
         if len(pts) <= 2:  # a straight grid path: nothing to bisect, prune or smooth
             return
         spacing = (
-            self._spacing if self._spacing > 0.0 else defaults.SPACING_CELLS * self._grid.resolution
+            self._spacing if self._spacing > 0.0 else defaults.SPACING_CELLS * _ready(self._grid, "the grid").resolution
         )
         imp = improve_path(
             pts,
-            self._qchecker,
+            _ready(self._qchecker, "the query checker"),
             bisection_factor=self._bisection_factor,
             pruning=self._pruning,
             smoothing=self._smoothing,
