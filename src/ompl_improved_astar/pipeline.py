@@ -23,7 +23,7 @@ from __future__ import annotations
 import logging
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -379,7 +379,7 @@ def plan(
     return PlanResult(True, s_pt, g_pt, stages, red, grid.name, options)
 
 
-def no_path_result(grid: OccupancyGrid, start: ArrayLike, goal: ArrayLike, options: dict,
+def no_path_result(grid: OccupancyGrid, start: ArrayLike, goal: ArrayLike, options: Mapping[str, Any],
                    time_s: float = 0.0, expansions: int = 0) -> PlanResult:
     """The :class:`PlanResult` of a query without a path: one ``"astar"`` stage of None metrics."""
     none = {key: None for key in ("length", "inflection_points", "turning_angle", "smoothness",

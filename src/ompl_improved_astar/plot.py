@@ -20,7 +20,7 @@ import logging
 import os
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -35,7 +35,7 @@ __all__ = ["plot_plan", "plot_paper_figures", "STAGE_STYLE"]
 log = logging.getLogger(__name__)
 
 #: how each stage is drawn: colour, line style, width, marker, label
-STAGE_STYLE = {
+STAGE_STYLE: dict[str, dict[str, Any]] = {
     "astar": dict(color="#e8710a", ls="--", lw=1.6, marker="o", ms=3.0, label="A*"),
     "improved": dict(color="#1967d2", ls="-", lw=2.2, marker="s", ms=5.0, label="improved A*"),
     "smoothed": dict(color="#188038", ls="-", lw=2.4, marker=None, ms=0.0, label="B-spline smoothed"),
@@ -52,12 +52,12 @@ def _mpl():
         from matplotlib.figure import Figure
     except ImportError as exc:  # pragma: no cover - depends on the install
         raise ImportError(
-            "plotting needs matplotlib: pip install 'ompl_improved_astar[plot]'"
+            "plotting needs matplotlib (a dependency of ompl-improved-astar): pip install matplotlib"
         ) from exc
     return Figure, FigureCanvasAgg, ListedColormap
 
 
-def _new_axes(grid: OccupancyGrid, size_in: float = 6.5, raw: OccupancyGrid | None = None):
+def _new_axes(grid: OccupancyGrid, size_in: float = 6.5, raw: OccupancyGrid | None = None) -> tuple[Any, Any]:
     Figure, FigureCanvasAgg, ListedColormap = _mpl()
     (x0, y0), (x1, y1) = grid.bounds
     aspect = (y1 - y0) / max(x1 - x0, 1e-12)
@@ -115,7 +115,7 @@ def _draw_ends(ax, start, goal):
     ax.plot(*goal, marker="*", ms=15, mfc="#ea4335", mec="white", mew=1.0, ls="none", zorder=10, label="goal")
 
 
-def _save(fig, path) -> Path:
+def _save(fig: Any, path: str | os.PathLike[str]) -> Path:
     """Write the figure through a temporary file in the same folder: never a half-written PNG."""
     path = Path(path)
     tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")

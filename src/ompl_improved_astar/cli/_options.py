@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
+from typing import TypedDict
 
 from .. import defaults
 from .._checks import integer, non_negative, positive
@@ -60,8 +61,21 @@ def make_checker(args: argparse.Namespace, grid: OccupancyGrid, raw_grid: Occupa
     return make_segment_checker(raw_grid, backend="fcl", radius=args.radius)
 
 
-def planning_kwargs(args: argparse.Namespace) -> dict[str, object]:
-    return dict(
+class PlanningKwargs(TypedDict):
+    """The keyword arguments of :func:`~ompl_improved_astar.pipeline.plan` set by the planning options."""
+
+    connectivity: int
+    heuristic: str
+    corner_cutting: bool
+    algorithm: str
+    bisection_factor: int
+    pruning: str
+    smoothing: bool
+    spacing: float | None
+
+
+def planning_kwargs(args: argparse.Namespace) -> PlanningKwargs:
+    return PlanningKwargs(
         connectivity=args.connectivity,
         heuristic=args.heuristic,
         corner_cutting=args.corner_cutting,

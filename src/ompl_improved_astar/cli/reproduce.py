@@ -134,7 +134,7 @@ def run(args: argparse.Namespace) -> int:
     for conn in (8, 4):
         runs[conn] = plan(grid, start, goal, connectivity=conn, pruning=args.pruning)
     figures = {}
-    if not args.no_figures and runs[8].found:
+    if out is not None and runs[8].found:  # out is None iff --no-figures
         from ..plot import plot_paper_figures
 
         make_output_dir(out, "--out")

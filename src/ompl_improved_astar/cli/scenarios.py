@@ -14,6 +14,7 @@ import json
 import os
 import sys
 import time
+from typing import Any
 
 from ..errors import InputError, MapFormatError
 from ..grid import OccupancyGrid
@@ -77,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
     kwargs = planning_kwargs(args)
 
     tmp = out_path.with_name(f".{out_path.name}.tmp") if out_path else None
-    stats = dict(found=0, max_err=0.0, len_red=[], inf_red=[], colliding=0, skipped=0)
+    stats: dict[str, Any] = dict(found=0, max_err=0.0, len_red=[], inf_red=[], colliding=0, skipped=0)
     t0 = time.perf_counter()
     sink = sys.stdout
     try:
@@ -110,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
                     stats["len_red"].append(red["length_pct"])
                 if red.get("inflection_points_pct") is not None:
                     stats["inf_red"].append(red["inflection_points_pct"])
-        if tmp:
+        if tmp is not None and out_path is not None:
             sink.close()
             os.replace(tmp, out_path)
     except BaseException as exc:
@@ -123,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
         raise
     elapsed = time.perf_counter() - t0
 
-    def mean(v):
+    def mean(v: list[float]) -> str:
         return f"{sum(v) / len(v):.2f} %" if v else "n/a"
 
     summary = (

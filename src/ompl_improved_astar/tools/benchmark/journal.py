@@ -26,7 +26,7 @@ import json
 import os
 import socket
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 import numpy as np
 
@@ -190,6 +190,7 @@ class Journal:
     def __init__(self, path: str | Path, header: dict, *, resume: bool):
         self.path = Path(path)
         self.done: dict[str, dict] = {}
+        self._f: BinaryIO
         if resume and self.path.exists():
             old, self.done, good = read_journal(self.path)
             diff = describe_difference(old, header)

@@ -20,7 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ...grid import OccupancyGrid, load_map
+from ...grid import OccupancyGrid
+from ...io import load_map
 from .problems import file_stem
 
 log = logging.getLogger(__name__)
@@ -33,6 +34,7 @@ BOX_METRICS = (
     ("solution_length", "solution length (m)"),
     ("solution_inflection_points", "inflection points"),
 )
+_BOX_COLUMNS = tuple(c for c, _ in BOX_METRICS)
 
 
 def _figure(width: float, height: float):
@@ -50,7 +52,7 @@ def _planner_label(name: str) -> str:
     return name[len("geometric_") :] if name.startswith("geometric_") else name
 
 
-def read_runs(database, columns: Sequence[str] = tuple(c for c, _ in BOX_METRICS)) -> dict:
+def read_runs(database, columns: Sequence[str] = _BOX_COLUMNS) -> dict:
     """
     Per experiment and planner, the values of some ``runs`` columns.
 

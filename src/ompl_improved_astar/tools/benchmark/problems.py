@@ -9,7 +9,7 @@ names.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +19,7 @@ from ...errors import MapFileNotFoundError
 from ...grid import OccupancyGrid
 from ...scenarios import read_scenarios, scenario_map_path  # TODO(layout): ...io.scenarios
 from ...search import astar
+from ...typed import ArrayLike
 from .inputs import BenchmarkError
 from .records import Problem, WorkUnit
 from .world import load_grid, world
@@ -48,7 +49,7 @@ def _resolve_map_file(name: str) -> Path:  # TODO(io.bundled)
     raise MapFileNotFoundError(f"map {name!r} does not exist (not a file, nor a bundled map)")
 
 
-def _bundled_query(path: Path):  # TODO(io.bundled)
+def _bundled_query(path: Path) -> tuple[tuple[float, float], tuple[float, float]] | None:  # TODO(io.bundled)
     """The paper's query if ``path`` is the bundled paper map, else None."""
     bundled = [d.resolve() for d in _bundled_dirs()]
     if path.name != _BUNDLED_MAP or path.parent.resolve() not in bundled:
@@ -58,7 +59,7 @@ def _bundled_query(path: Path):  # TODO(io.bundled)
 
 
 def default_query(
-    grid: OccupancyGrid, free=None
+    grid: OccupancyGrid, free: Callable[[float, float], bool] | None = None
 ) -> tuple[tuple[float, float], tuple[float, float]]:
     """
     The default query of a map without a scenario: from the free cell centre
@@ -126,7 +127,12 @@ def _parse_indices(text: str, spec: str) -> list[int]:
 
 
 def parse_map_spec(
-    spec: str, start=None, goal=None, *, radius: float = 0.0, collision: str = "grid"
+    spec: str,
+    start: ArrayLike | None = None,
+    goal: ArrayLike | None = None,
+    *,
+    radius: float = 0.0,
+    collision: str = "grid",
 ) -> list[Problem]:
     """
     The problems a command-line map spec names.
@@ -183,16 +189,16 @@ def parse_map_spec(
                     f"map spec {spec!r}: map {str(map_path)!r} does not exist"
                 )
             grid = load_grid(str(map_path.resolve()))
-            s = grid.cell_to_world(np.array(sc.start))
-            g = grid.cell_to_world(np.array(sc.goal))
-            grid.check_point(s, f"{spec}: start")
-            grid.check_point(g, f"{spec}: goal")
+            sw = grid.cell_to_world(np.array(sc.start))
+            gw = grid.cell_to_world(np.array(sc.goal))
+            grid.check_point(sw, f"{spec}: start")
+            grid.check_point(gw, f"{spec}: goal")
             out.append(
                 Problem(
                     name=f"{map_path.stem}#{i}",
                     map_path=str(map_path.resolve()),
-                    start=(float(s[0]), float(s[1])),
-                    goal=(float(g[0]), float(g[1])),
+                    start=(float(sw[0]), float(sw[1])),
+                    goal=(float(gw[0]), float(gw[1])),
                     scenario=str(scen.resolve()),
                     index=i,
                     optimal_length=sc.optimal_length * grid.resolution,
@@ -203,7 +209,7 @@ def parse_map_spec(
     grid = load_grid(str(path))
     if (start is None) != (goal is None):
         raise BenchmarkError("give both `start` and `goal`, or neither")
-    if start is None:
+    if start is None or goal is None:  # both (checked above)
         w = world(str(path), float(radius), collision)
         known = _bundled_query(path)
         if known is not None and all(w.point_free(*q) for q in known):
@@ -211,8 +217,8 @@ def parse_map_spec(
         else:
             s, g = default_query(w.grid, w.point_free)
     else:
-        s = tuple(float(v) for v in grid.check_point(start, f"{spec}: start"))
-        g = tuple(float(v) for v in grid.check_point(goal, f"{spec}: goal"))
+        sp, gp = grid.check_point(start, f"{spec}: start"), grid.check_point(goal, f"{spec}: goal")
+        s, g = (float(sp[0]), float(sp[1])), (float(gp[0]), float(gp[1]))
     return [Problem(name=path.stem.replace(" ", "_"), map_path=str(path), start=s, goal=g)]
 
 

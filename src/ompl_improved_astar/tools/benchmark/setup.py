@@ -45,7 +45,7 @@ def install_checkers(ss: Any, si: Any, world: BenchmarkWorld, exact_motion: bool
     :class:`~ompl_improved_astar.base.grid_motion_validator.GridMotionValidator`
     over its exact segment check.
     """
-    if world.collision == "fcl":
+    if world.collision == "fcl" and world.fcl is not None:
 
         from ...base.motion_validators import FclMotionValidator
         from ...base.validity import FclStateValidityChecker
@@ -73,7 +73,7 @@ def install_checkers(ss: Any, si: Any, world: BenchmarkWorld, exact_motion: bool
     n = {"state": 0}
     point_free = world.point_free
 
-    def is_valid(state) -> bool:
+    def is_valid(state: Any) -> bool:
         n["state"] += 1
         return point_free(state[0], state[1])
 

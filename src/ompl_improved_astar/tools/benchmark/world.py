@@ -10,8 +10,14 @@ many units of the same problem.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ...checkers import GridSegmentChecker
-from ...grid import OccupancyGrid, load_map
+from ...grid import OccupancyGrid
+from ...io import load_map
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ...fcl import FclSegmentChecker, FclWorld
 
 __all__ = ["BenchmarkWorld", "load_grid", "world"]
 
@@ -51,13 +57,15 @@ class BenchmarkWorld:
       The FCL world ("fcl" backend only).
     """
 
-    def __init__(self, map_path: str, radius: float, collision: str = "grid"):
+    def __init__(self, map_path: str, radius: float, collision: str = "grid") -> None:
         raw = load_grid(map_path)
         self.raw = raw
         self.grid = raw.inflate(radius) if radius > 0 else raw
         self.radius = radius
         self.collision = collision
-        self.fcl = None
+        self.fcl: FclWorld | None = None
+        self.exact: GridSegmentChecker | FclSegmentChecker
+        self.clearance: GridSegmentChecker | FclSegmentChecker
         if collision == "fcl":
             from ...fcl import FclSegmentChecker, FclWorld
 
