@@ -92,7 +92,7 @@ class Stage:
         return {key: _finite_or_none(v) for key, v in d.items()}
 
 
-def _finite_or_none(v):
+def _finite_or_none(v: object) -> object:
     if isinstance(v, (float, np.floating)):
         return float(v) if math.isfinite(v) else None
     if isinstance(v, np.integer):

@@ -216,8 +216,10 @@ def shortest_path(
     corners, quadrant = convex_corners(grid.occupied)
     n_vert = len(corners) + 2
 
-    def done(found, path_units, edges=0, expansions=0):
-        if not found:
+    def done(
+        found: bool, path_units: NDArray[np.float64] | None, edges: int = 0, expansions: int = 0
+    ) -> ShortestResult:
+        if not found or path_units is None:
             return ShortestResult(False, np.zeros((0, 2)), math.inf, n_vert, edges,
                                   time.perf_counter() - t0, n_checks, expansions)
         path = grid.grid_units_to_world(np.asarray(path_units, dtype=np.float64))

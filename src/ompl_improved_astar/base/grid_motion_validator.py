@@ -71,7 +71,7 @@ class GridMotionValidator(ob.MotionValidator):
         with self._lock:
             self._valid = self._invalid = 0
 
-    def checkMotion(self, s1, s2) -> bool:  # noqa: N802 - OMPL API
+    def checkMotion(self, s1: ob.State, s2: ob.State) -> bool:  # noqa: N802 - OMPL API
         ok = bool(self.checker((s1[0], s1[1]), (s2[0], s2[1])))
         with self._lock:
             if ok:

@@ -39,7 +39,7 @@ _CURVED = tuple(
 )
 
 
-def _space(si_or_space):
+def _space(si_or_space: ob.SpaceInformation | ob.StateSpace) -> ob.StateSpace:
     if isinstance(si_or_space, ob.SpaceInformation):
         return si_or_space.getStateSpace()
     return si_or_space
@@ -54,7 +54,7 @@ def _is_se2(kind: SpaceKind | str) -> bool:
     return SpaceKind.parse(kind, "kind") is SpaceKind.SE2
 
 
-def space_kind(si_or_space, *, straight_motions: bool = False) -> SpaceKind:
+def space_kind(si_or_space: ob.SpaceInformation | ob.StateSpace, *, straight_motions: bool = False) -> SpaceKind:
     """
     Which of the supported 2-D state spaces ``si`` (or a state space) uses.
 
@@ -93,7 +93,7 @@ def space_kind(si_or_space, *, straight_motions: bool = False) -> SpaceKind:
     )
 
 
-def space_bounds(si_or_space) -> NDArray[np.float64]:
+def space_bounds(si_or_space: ob.SpaceInformation | ob.StateSpace) -> NDArray[np.float64]:
     """
     The position bounds of a 2-D space.
 
@@ -116,7 +116,7 @@ def space_bounds(si_or_space) -> NDArray[np.float64]:
     return out
 
 
-def state_to_array(state, kind: SpaceKind | str) -> NDArray[np.float64]:
+def state_to_array(state: ob.State, kind: SpaceKind | str) -> NDArray[np.float64]:
     """
     One state as an array.
 
@@ -129,7 +129,7 @@ def state_to_array(state, kind: SpaceKind | str) -> NDArray[np.float64]:
     return np.array([state[0], state[1]], dtype=np.float64)
 
 
-def state_pose(state, kind: SpaceKind | str) -> tuple[float, float, float]:
+def state_pose(state: ob.State, kind: SpaceKind | str) -> tuple[float, float, float]:
     """(x, y, yaw) of a state, metres and radians; yaw 0 for R2."""
     if _is_se2(kind):
         return state.getX(), state.getY(), state.getYaw()
@@ -148,7 +148,7 @@ def wrap_yaw(yaw: float) -> float:
     return v - 2.0 * math.pi if v >= math.pi else v
 
 
-def set_state(state, value: ArrayLike, kind: SpaceKind | str) -> None:
+def set_state(state: ob.State, value: ArrayLike, kind: SpaceKind | str) -> None:
     """
     Write (x, y) or (x, y, yaw) into an allocated state; an SE2 yaw defaults
     to 0 and is wrapped into OMPL's [-pi, pi) (:func:`wrap_yaw`).
@@ -162,7 +162,9 @@ def set_state(state, value: ArrayLike, kind: SpaceKind | str) -> None:
         state[1] = float(v[1])
 
 
-def array_to_state(si: ob.SpaceInformation, value: ArrayLike, kind: SpaceKind | str | None = None):
+def array_to_state(
+    si: ob.SpaceInformation, value: ArrayLike, kind: SpaceKind | str | None = None
+) -> ob.State:
     """
     A new state (allocated by ``si.allocState()``) holding ``value``.
 

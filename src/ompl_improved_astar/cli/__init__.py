@@ -18,6 +18,7 @@ import importlib
 import logging
 import os
 import sys
+from typing import NoReturn
 
 from ..errors import ImprovedAStarError
 
@@ -39,7 +40,7 @@ COMMANDS = {
 class _Parser(argparse.ArgumentParser):
     """argparse with usage errors reported as exit code 2 on one line (like every other bad input)."""
 
-    def error(self, message: str):  # noqa: D401 - argparse API
+    def error(self, message: str) -> NoReturn:  # noqa: D401 - argparse API
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 

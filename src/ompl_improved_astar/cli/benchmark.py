@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import Any
 
 from ..errors import InputError
 
 DEFAULT_PLANNERS = "ImprovedAStar,AStar,RRTstar,PRM"
 
 
-def add_parser(subparsers) -> argparse.ArgumentParser:
+def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p = subparsers.add_parser(
         "benchmark",
         help="compare planners with ompl.tools.Benchmark (log, SQLite db, plots, table)",
@@ -81,7 +82,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from ..tools.benchmark import run_campaign
 
     if (args.start is None) != (args.goal is None):

@@ -304,11 +304,11 @@ def _crossing_edges(p: NDArray[np.float64]) -> tuple[int, int] | None:
     """The first pair of non-adjacent polygon edges that touch or cross, or None (O(n^2))."""
     n = len(p)
 
-    def orient(a, b, c):
+    def orient(a: NDArray[np.float64], b: NDArray[np.float64], c: NDArray[np.float64]) -> int:
         v = float((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
         return (v > 0) - (v < 0)
 
-    def on(a, b, c):  # c on segment a-b, given collinear
+    def on(a: NDArray[np.float64], b: NDArray[np.float64], c: NDArray[np.float64]) -> bool:  # c on a-b, given collinear
         return (min(a[0], b[0]) <= c[0] <= max(a[0], b[0])
                 and min(a[1], b[1]) <= c[1] <= max(a[1], b[1]))
 
@@ -361,7 +361,7 @@ def convex_pieces(polygon: ArrayLike) -> list[NDArray[np.float64]]:
     idx = list(range(len(p)))
     tris: list[NDArray[np.float64]] = []
 
-    def cross(o, a, b):
+    def cross(o: NDArray[np.float64], a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
         return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
     guard = 0

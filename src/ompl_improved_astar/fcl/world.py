@@ -240,7 +240,7 @@ class FclWorld:
         def inside(x: float, y: float) -> bool:
             return not _core.point_free(u8, x, y)
 
-        def obstacles_only():
+        def obstacles_only() -> tuple[NDArray[np.float64], NDArray[np.int64]]:
             if walls:
                 return extrude_edges(grid_outline(occ, GRID_EPS, border=False), 0.0, zt)
             return extrude_rectangles(grid_rectangles(occ, GRID_EPS, border=False), 0.0, zt)

@@ -38,7 +38,15 @@ from ..fcl import FclSegmentChecker, FclWorld
 from ..grid import OccupancyGrid
 from ..pipeline import improve_path
 from ..search import astar
-from ..typed import GridBackedChecker, NDArray, PruningMode, SegmentChecker, SpaceKind, StageName
+from ..typed import (
+    ArrayLike,
+    GridBackedChecker,
+    NDArray,
+    PruningMode,
+    SegmentChecker,
+    SpaceKind,
+    StageName,
+)
 from .paths import array_to_path, path_to_array, path_valid
 
 log = logging.getLogger(__name__)
@@ -183,7 +191,15 @@ class PathSimplifier:
             yaw0, yaw1 = float(arr[0, 2]), float(arr[-1, 2])
         return arr[:, :2].copy(), yaw0, yaw1
 
-    def _commit(self, path, old_pts, new_pts, yaw0, yaw1, what: str) -> bool:
+    def _commit(
+        self,
+        path: og.PathGeometric,
+        old_pts: NDArray[np.float64],
+        new_pts: ArrayLike,
+        yaw0: float | None,
+        yaw1: float | None,
+        what: str,
+    ) -> bool:
         """Replace the path's states by new_pts iff valid and not longer; return changed."""
         new_pts = np.asarray(new_pts, dtype=np.float64)
         if new_pts.shape == old_pts.shape and np.array_equal(new_pts, old_pts):

@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from ...errors import QueryError
+from ...typed import ArrayLike
 from .engine import StopFlag, dask_client, run_dask, run_serial
 from .inputs import (
     COLLISION_BACKENDS,
@@ -148,7 +149,7 @@ def write_outputs(
     )
 
 
-def _progress_bar(total: int, initial: int, enabled: bool):
+def _progress_bar(total: int, initial: int, enabled: bool) -> Any:
     if not enabled:
         return None
     from tqdm import tqdm
@@ -178,8 +179,8 @@ def run_campaign(
     collision: str = "grid",
     simplify: bool = True,
     radius: float = 0.0,
-    start=None,
-    goal=None,
+    start: ArrayLike | None = None,
+    goal: ArrayLike | None = None,
     memory_limit: float = 4096.0,
     plots: bool = True,
     progress: bool = True,
@@ -322,7 +323,16 @@ def _refuse_unfinished(path: Path) -> None:
         )
 
 
-def _run(units, todo, journal, *, stop_progress: bool, jobs: int, scheduler, client) -> StopFlag:
+def _run(
+    units: list[WorkUnit],
+    todo: list[int],
+    journal: Journal,
+    *,
+    stop_progress: bool,
+    jobs: int,
+    scheduler: str | None,
+    client: Any,
+) -> StopFlag:
     """Run the units ``todo`` on the chosen engine, journaling each; returns the stop flag."""
     bar = _progress_bar(len(units), len(units) - len(todo), stop_progress)
     failures = {"crashed": 0, "workers": 1}

@@ -74,7 +74,7 @@ class StopFlag:
         if self.on_signal is not None:
             self.on_signal(signum)
 
-    def _handler(self, signum, frame) -> None:  # runs in the main thread, between bytecodes
+    def _handler(self, signum: int, frame: Any) -> None:  # runs in the main thread, between bytecodes
         self.set(signum)
 
     def __enter__(self) -> StopFlag:
@@ -188,7 +188,7 @@ OnDone = Callable[[int, dict], None]
 
 
 def run_serial(
-    units: Sequence[WorkUnit], todo: Sequence[int], on_done: OnDone, stop: StopFlag, bar
+    units: Sequence[WorkUnit], todo: Sequence[int], on_done: OnDone, stop: StopFlag, bar: Any
 ) -> None:
     """Run the units ``todo`` (indices) one after another in this process."""
     level = logging.getLogger().getEffectiveLevel()
@@ -201,7 +201,7 @@ def run_serial(
         on_done(i, execute(u, level, worker=False))
 
 
-def dask_client(scheduler: str | None, jobs: int):
+def dask_client(scheduler: str | None, jobs: int) -> tuple[Any, Any]:
     """
     A ``dask.distributed.Client`` of the scheduler at ``scheduler``, or of a
     new ``LocalCluster`` of ``jobs`` single-threaded worker processes; returns
@@ -251,14 +251,14 @@ def dask_client(scheduler: str | None, jobs: int):
         return Client(cluster), cluster
 
 
-def _allowed_failures(client) -> int:
+def _allowed_failures(client: Any) -> int:
     try:
         return int(client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.allowed_failures))
     except Exception:  # noqa: BLE001 - an old or locked-down scheduler: assume dask's default
         return 3
 
 
-def _worker_count(client) -> int:
+def _worker_count(client: Any) -> int:
     try:
         return len(client.scheduler_info(n_workers=-1)["workers"])
     except TypeError:  # older distributed: no n_workers argument
@@ -270,8 +270,8 @@ def run_dask(
     todo: Sequence[int],
     on_done: OnDone,
     stop: StopFlag,
-    bar,
-    client,
+    bar: Any,
+    client: Any,
     on_status: Callable[[int, int], None] | None = None,
 ) -> None:
     """

@@ -15,14 +15,18 @@ import json
 import logging
 import math
 import sqlite3
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ...grid import OccupancyGrid
 from ...io import load_map
 from .problems import file_stem
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .records import RunRecord
 
 log = logging.getLogger(__name__)
 
@@ -37,7 +41,7 @@ BOX_METRICS = (
 _BOX_COLUMNS = tuple(c for c, _ in BOX_METRICS)
 
 
-def _figure(width: float, height: float):
+def _figure(width: float, height: float) -> Any:
     try:
         from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: TID251
         from matplotlib.figure import Figure  # noqa: TID251
@@ -52,7 +56,7 @@ def _planner_label(name: str) -> str:
     return name[len("geometric_") :] if name.startswith("geometric_") else name
 
 
-def read_runs(database, columns: Sequence[str] = _BOX_COLUMNS) -> dict:
+def read_runs(database: str | Path, columns: Sequence[str] = _BOX_COLUMNS) -> dict:
     """
     Per experiment and planner, the values of some ``runs`` columns.
 
@@ -91,7 +95,7 @@ def read_runs(database, columns: Sequence[str] = _BOX_COLUMNS) -> dict:
     return out
 
 
-def plot_boxplots(runs_by_planner: dict, path, title: str = "") -> Path:
+def plot_boxplots(runs_by_planner: dict, path: str | Path, title: str = "") -> Path:
     """
     One row of box plots (time, length, inflection points) per planner.
 
@@ -137,7 +141,12 @@ def plot_boxplots(runs_by_planner: dict, path, title: str = "") -> Path:
 
 
 def plot_paths(
-    grid: OccupancyGrid, paths: dict, path, start=None, goal=None, title: str = ""
+    grid: OccupancyGrid,
+    paths: dict,
+    path: str | Path,
+    start: Sequence[float] | None = None,
+    goal: Sequence[float] | None = None,
+    title: str = "",
 ) -> Path:
     """
     The paths of each planner over the map, one panel per planner.
@@ -218,7 +227,7 @@ def plot_paths(
     return path
 
 
-def _paths_from_records(records) -> dict:
+def _paths_from_records(records: Iterable[RunRecord]) -> dict:
     out: dict = {}
     for r in sorted(records, key=lambda r: r.unit.run):
         prob = r.unit.problem
@@ -239,7 +248,7 @@ def _paths_from_records(records) -> dict:
     return out
 
 
-def _paths_from_json(path) -> dict:
+def _paths_from_json(path: str | Path) -> dict:
     out: dict = {}
     for item in json.loads(Path(path).read_text()):
         entry = out.setdefault(
@@ -258,7 +267,9 @@ def _paths_from_json(path) -> dict:
     return out
 
 
-def plot_campaign(database, records=None, out=None) -> list[Path]:
+def plot_campaign(
+    database: str | Path, records: Iterable[RunRecord] | None = None, out: str | Path | None = None
+) -> list[Path]:
     """
     All figures of a campaign: ``<problem>_boxplots.png`` and
     ``<problem>_paths.png`` per problem, beside the database (or in ``out``).

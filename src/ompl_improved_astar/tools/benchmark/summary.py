@@ -21,7 +21,7 @@ from .records import RunRecord
 __all__ = ["summarize", "summary_markdown", "save_paths"]
 
 
-def _num(props: dict, key: str):
+def _num(props: dict, key: str) -> float | None:
     v = props.get(key)
     if v is None or v == "":
         return None
