@@ -67,3 +67,17 @@ def test_mypy_passes_and_sees_public_types(tmp_path: Path) -> None:
         assert line in revealed, f"no reveal_type on line {line}:\n{out}"
         assert want in revealed[line], f"line {line}: {revealed[line]!r} lacks {want!r}"
         assert revealed[line] != "Any"
+
+
+# -- bugs the type check found --------------------------------------------------------------
+
+
+def test_disc_footprint_has_no_polygon_pieces() -> None:
+    from ompl_improved_astar.base.validity import Footprint
+    from ompl_improved_astar.errors import InputError
+
+    with pytest.raises(InputError, match="no polygon pieces"):  # was TypeError: 'NoneType' ...
+        Footprint.disc(0.5).placed(0.0, 0.0, 0.0)
+    square = Footprint.polygon([[-1, -1], [1, -1], [1, 1], [-1, 1]])
+    assert len(square.placed(2.0, 3.0, 0.0)) >= 1
+    assert Footprint.disc(0.5).reach == 0.5
