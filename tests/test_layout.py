@@ -114,3 +114,11 @@ def test_version_matches_the_installed_metadata():
     from importlib.metadata import version
 
     assert ia.__version__ == version("ompl-improved-astar")
+
+
+def test_lint_clean():
+    """ruff enforces the import rule (banned ompl/matplotlib) and the style on the whole project."""
+    root = SRC.parents[1]
+    out = subprocess.run([sys.executable, "-m", "ruff", "check", "src", "tests", "benchmarks", "examples"],
+                         cwd=root, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stdout + out.stderr
