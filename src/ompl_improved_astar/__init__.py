@@ -7,7 +7,7 @@ Star" (J. Phys.: Conf. Ser. 1848 (2021) 012013) on occupancy grids, as OMPL
 planners, with exact FCL collision checking.
 """
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 try:
     from . import _core  # noqa: F401
@@ -17,6 +17,7 @@ except ImportError as exc:  # pragma: no cover - only on a broken install
         "`pip install --force-reinstall .` from the project root"
     ) from exc
 
+from ._lazy import lazy_exports
 from .checkers import GridSegmentChecker
 from .errors import (
     ImprovedAStarError,
@@ -36,22 +37,22 @@ __version__ = "0.2.0"
 #: names loaded on first use, so that `import ompl_improved_astar` stays light
 #: (OMPL, FCL and trimesh load only when their layer is used); name -> module
 _LAZY = {
-    "plan": "pipeline",
-    "PlanResult": "pipeline",
-    "improve_path": "pipeline",
-    "shortest_path": "shortest",
-    "make_segment_checker": "checkers",
-    "FclWorld": "fcl",
-    "FclSegmentChecker": "fcl",
-    "FclStateValidityChecker": "base.validity",
-    "Footprint": "base.validity",
-    "FclMotionValidator": "base.motion_validators",
-    "ImprovedAStar": "geometric.planners",
-    "AStar": "geometric.planners",
-    "PathSimplifier": "geometric.path_simplifier",
-    "path_to_array": "geometric.paths",
-    "array_to_path": "geometric.paths",
-    "run_campaign": "tools.benchmark",
+    "plan": ".pipeline",
+    "PlanResult": ".pipeline",
+    "improve_path": ".pipeline",
+    "shortest_path": ".shortest",
+    "make_segment_checker": ".checkers",
+    "FclWorld": ".fcl",
+    "FclSegmentChecker": ".fcl",
+    "FclStateValidityChecker": ".base.validity",
+    "Footprint": ".base.validity",
+    "FclMotionValidator": ".base.motion_validators",
+    "ImprovedAStar": ".geometric.planners",
+    "AStar": ".geometric.planners",
+    "PathSimplifier": ".geometric.path_simplifier",
+    "path_to_array": ".geometric.paths",
+    "array_to_path": ".geometric.paths",
+    "run_campaign": ".tools.benchmark",
 }
 
 if TYPE_CHECKING:  # what IDEs and mypy see; at run time these load through __getattr__
@@ -73,20 +74,7 @@ if TYPE_CHECKING:  # what IDEs and mypy see; at run time these load through __ge
     from .tools.benchmark import run_campaign as run_campaign
 
 
-def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    import importlib
-
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY))
-
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY, globals())
 
 __all__ = [
     "ImprovedAStarError",
