@@ -24,7 +24,7 @@ set(CORE_SOURCES
 )
 nanobind_add_module(_core STABLE_ABI NB_STATIC ${CORE_SOURCES})
 target_include_directories(_core PRIVATE src/cpp)
-target_compile_options(_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-O3 -Wall -Wextra>)
+target_compile_options(_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-O3 -Wall -Wextra -ffp-contract=off>)  # no FMA: bit-identical to NumPy
 install(TARGETS _core LIBRARY DESTINATION ompl_improved_astar)
 # the bundled maps travel inside the package (ompl_improved_astar/maps)
 install(DIRECTORY maps/ DESTINATION ompl_improved_astar/maps FILES_MATCHING PATTERN "*.map" PATTERN "*.yaml" PATTERN "*.pgm" PATTERN "*.png")

@@ -171,6 +171,27 @@ namespace
         return {std::move(r.kept), r.checks, r.complete};
     }
 
+    // (points (m, 2) world units or None, segment checks, complete)
+    std::tuple<std::optional<nb::ndarray<nb::numpy, double, nb::ndim<2>>>, int64_t, bool>
+    prune_two_way(const GridArray &occ, const PointArray &pts, double origin_x, double origin_y, double resolution,
+                  int k, bool optimal)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        if (k < 1)
+            throw nb::value_error("k must be >= 1");
+        const GridView g = view(occ);
+        oia::TwoWayResult r;
+        {
+            nb::gil_scoped_release release;
+            r = oia::prune_two_way(g, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x, origin_y, resolution,
+                                   k, optimal);
+        }
+        if (!r.complete)
+            return {std::nullopt, r.checks, false};
+        const size_t shape[2] = {r.points.size() / 2, 2};
+        return {to_numpy<double>(std::move(r.points), shape), r.checks, true};
+    }
+
     nb::ndarray<nb::numpy, uint8_t, nb::ndim<2>> inflate(const GridArray &occ, const OffsetArray &offsets)
     {
         require_columns(offsets.shape(1), 2, "offsets");
@@ -255,6 +276,11 @@ NB_MODULE(_core, m)
     m.def("prune", &prune, "occupied"_a, "points"_a,
           "The paper's one-way pruning; returns (kept indices, segment checks, complete). complete is "
           "False when the point kept last has no collision-free successor.");
+    m.def("prune_two_way", &prune_two_way, "occupied"_a, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a,
+          "k"_a, "optimal"_a,
+          "The paper's two-way round (bisect, prune forward, bisect, prune backward) on a world path, "
+          "bit-identical to the NumPy layer; optimal=True (an optimal grid search path) enables the exact "
+          "early rejection. Returns (points or None, segments walked, complete).");
     m.def("inflate", &inflate, "occupied"_a, "offsets"_a,
           "Stamp the (m, 2) [dcol, drow] structuring element at every boundary obstacle cell.");
     m.def("polyline_clearance", &polyline_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,

@@ -42,6 +42,11 @@ namespace oia
     {
         if (blocked_at(g, x0, y0) || blocked_at(g, x1, y1))
             return false;
+        return segment_free_between_free_points(g, x0, y0, x1, y1);
+    }
+
+    bool segment_free_between_free_points(const GridView &g, double x0, double y0, double x1, double y1)
+    {
         const double dx = x1 - x0, dy = y1 - y0;
         const double inf = std::numeric_limits<double>::infinity();
         int64_t kx = 0, ky = 0;

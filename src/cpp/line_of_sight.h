@@ -22,6 +22,9 @@ namespace oia
     /// True iff the closed segment (x0, y0)-(x1, y1) avoids the blocked set X.
     bool segment_free(const GridView &g, double x0, double y0, double x1, double y1);
 
+    /// segment_free for a segment whose two end points are known to be free (the walk only).
+    bool segment_free_between_free_points(const GridView &g, double x0, double y0, double x1, double y1);
+
     /// segs: m rows of [x0, y0, x1, y1]; out[i] = segment_free(segment i).
     void segments_free(const GridView &g, const double *segs, int64_t m, bool *out);
 }  // namespace oia

@@ -4,26 +4,135 @@
 
 #include "line_of_sight.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace oia
 {
-    PruneResult prune_one_way(const GridView &g, const double *p, int64_t n)
+    namespace
+    {
+        constexpr double CHAIN_FACTOR = 1.5;  // moves per unit of Manhattan distance (see prune.h)
+        constexpr double CHAIN_SLACK = 8.0;   // moves for the cell ends and junctions
+        constexpr double PATH_SLACK = 4.0;    // |phi - path length| on an optimal path
+        constexpr double LIPSCHITZ = 1.41421356237309504880;  // M(x, y) <= sqrt(2) |x - y|
+
+        inline double manhattan(const double *p, int64_t a, int64_t b)
+        {
+            return std::fabs(p[2 * a] - p[2 * b]) + std::fabs(p[2 * a + 1] - p[2 * b + 1]);
+        }
+
+
+        // Cumulative polyline length (cell units).
+        std::vector<double> arc_length(const double *p, int64_t n)
+        {
+            std::vector<double> L(static_cast<size_t>(std::max<int64_t>(n, 0)), 0.0);
+            for (int64_t i = 1; i < n; ++i)
+                L[i] = L[i - 1] + std::hypot(p[2 * i] - p[2 * i - 2], p[2 * i + 1] - p[2 * i - 1]);
+            return L;
+        }
+
+        std::vector<double> to_cells(const std::vector<double> &world, double ox, double oy, double res)
+        {
+            std::vector<double> u(world.size());
+            for (size_t i = 0; i < world.size(); i += 2)
+            {
+                u[i] = (world[i] - ox) / res;
+                u[i + 1] = (world[i + 1] - oy) / res;
+            }
+            return u;
+        }
+    }  // namespace
+
+    std::vector<double> bisect(const double *p, int64_t n, int k)
+    {
+        if (n < 2 || k <= 1)
+            return std::vector<double>(p, p + 2 * std::max<int64_t>(n, 0));
+        std::vector<double> out;
+        out.reserve(static_cast<size_t>(2 * ((n - 1) * k + 1)));
+        for (int64_t i = 0; i + 1 < n; ++i)
+        {
+            const double ax = p[2 * i], ay = p[2 * i + 1], bx = p[2 * i + 2], by = p[2 * i + 3];
+            const double dx = bx - ax, dy = by - ay;
+            for (int j = 0; j < k; ++j)
+            {
+                const double t = static_cast<double>(j) / static_cast<double>(k);
+                out.push_back(ax + t * dx);
+                out.push_back(ay + t * dy);
+            }
+        }
+        out.push_back(p[2 * n - 2]);
+        out.push_back(p[2 * n - 1]);
+        return out;
+    }
+
+    PruneResult prune_one_way(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi)
     {
         PruneResult out;
         if (n <= 0)
             return out;
+        const bool bounded = lo != nullptr && hi != nullptr;
+        std::vector<double> L, smin;
+        double margin = CHAIN_SLACK;  // one constant per call, so the skip predicate stays monotone
+        if (bounded)
+        {
+            double scale = 0.0;
+            for (int64_t i = 0; i < n; ++i)
+                scale = std::max({scale, std::fabs(lo[i]), std::fabs(hi[i])});
+            margin += 1e-7 * (1.0 + scale);
+            L = arc_length(p, n);
+            smin.assign(lo, lo + n);  // suffix minimum of lo
+            for (int64_t i = n - 2; i >= 0; --i)
+                smin[i] = std::min(smin[i], smin[i + 1]);
+        }
+        // segment_free(s, d) = both ends free and the walk between them free: test the ends once
+        std::vector<uint8_t> end_free(static_cast<size_t>(n));
+        for (int64_t i = 0; i < n; ++i)
+            end_free[i] = !point_blocked(g, p[2 * i], p[2 * i + 1]);
         out.kept.push_back(0);
         int64_t s = 0;
         while (s < n - 1)
         {
             int64_t next = -1;
-            for (int64_t d = n - 1; d > s; --d)
+            int64_t d = n - 1;
+            while (d > s)
             {
+                if (bounded)
+                {
+                    const double msd = CHAIN_FACTOR * manhattan(p, s, d);
+                    if (lo[d] - hi[s] - msd > margin)
+                    {
+                        // every x in [x0, d] with smin[x] - hi[s] - 1.5 (M(s,d) + sqrt2 (L[d] - L[x])) > margin
+                        // is rejected too (M(s, x) <= M(s, d) + sqrt2 (L[d] - L[x])); that set is an interval
+                        const double base = hi[s] + msd;
+                        auto rejected = [&](int64_t x) {
+                            return smin[x] - base - CHAIN_FACTOR * LIPSCHITZ * (L[d] - L[x]) > margin;
+                        };
+                        int64_t a = s + 1, b = d;  // find the smallest x in [a, b] with rejected(x)
+                        if (!rejected(b))
+                        {
+                            --d;
+                            continue;
+                        }
+                        while (a < b)
+                        {
+                            const int64_t mid = a + (b - a) / 2;
+                            if (rejected(mid))
+                                b = mid;
+                            else
+                                a = mid + 1;
+                        }
+                        d = a - 1;
+                        continue;
+                    }
+                }
                 ++out.checks;
-                if (segment_free(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
+                if (end_free[s] && end_free[d] &&
+                    segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
                 {
                     next = d;
                     break;
                 }
+                --d;
             }
             if (next < 0)
             {
@@ -32,6 +141,108 @@ namespace oia
             }
             out.kept.push_back(next);
             s = next;
+        }
+        return out;
+    }
+
+    TwoWayResult prune_two_way(const GridView &g, const double *world, int64_t n, double ox, double oy,
+                               double res, int k, bool optimal)
+    {
+        TwoWayResult out;
+        // pass 1: forward over the bisected path
+        const std::vector<double> b1 = bisect(world, n, k);
+        const std::vector<double> u1 = to_cells(b1, ox, oy, res);
+        const int64_t n1 = static_cast<int64_t>(u1.size() / 2);
+        std::vector<double> lo1, hi1;
+        if (optimal)
+        {
+            const std::vector<double> G = arc_length(u1.data(), n1);
+            lo1.resize(n1);
+            hi1.resize(n1);
+            for (int64_t i = 0; i < n1; ++i)
+            {
+                lo1[i] = G[i] - PATH_SLACK;
+                hi1[i] = G[i] + PATH_SLACK;
+            }
+        }
+        PruneResult r1 = prune_one_way(g, u1.data(), n1, optimal ? lo1.data() : nullptr,
+                                       optimal ? hi1.data() : nullptr);
+        out.checks += r1.checks;
+        if (!r1.complete)
+        {
+            out.complete = false;
+            return out;
+        }
+        const int64_t m1 = static_cast<int64_t>(r1.kept.size());
+        std::vector<double> p1(static_cast<size_t>(2 * m1));
+        for (int64_t i = 0; i < m1; ++i)
+        {
+            p1[2 * i] = b1[2 * r1.kept[i]];
+            p1[2 * i + 1] = b1[2 * r1.kept[i] + 1];
+        }
+        // pass 2: backward over the bisected result
+        const std::vector<double> b2 = bisect(p1.data(), m1, k);
+        const int64_t n2 = static_cast<int64_t>(b2.size() / 2);
+        std::vector<double> rev(b2.size());
+        for (int64_t i = 0; i < n2; ++i)
+        {
+            rev[2 * i] = b2[2 * (n2 - 1 - i)];
+            rev[2 * i + 1] = b2[2 * (n2 - 1 - i) + 1];
+        }
+        const std::vector<double> u2 = to_cells(rev, ox, oy, res);
+        std::vector<double> lo2, hi2;  // bounds of psi = -phi along the reversed path
+        if (optimal && m1 >= 2)
+        {
+            const int kk = std::max(k, 1);
+            // u2 index of forward index f: n2 - 1 - f; forward vertex v sits at f = v * kk
+            auto fwd = [&](int64_t f) { return u2.data() + 2 * (n2 - 1 - f); };
+            lo2.resize(n2);
+            hi2.resize(n2);
+            for (int64_t f = 0; f < n2; ++f)
+            {
+                const int64_t v = f / kk, j = f % kk;
+                double lo, hi;
+                if (j == 0)
+                {
+                    lo = lo1[r1.kept[v]];
+                    hi = hi1[r1.kept[v]];
+                }
+                else
+                {
+                    const double *q = fwd(f), *a = fwd(v * kk), *b = fwd((v + 1) * kk);
+                    const double ma = CHAIN_FACTOR * (std::fabs(q[0] - a[0]) + std::fabs(q[1] - a[1])) + CHAIN_SLACK;
+                    const double mb = CHAIN_FACTOR * (std::fabs(q[0] - b[0]) + std::fabs(q[1] - b[1])) + CHAIN_SLACK;
+                    const double la = lo1[r1.kept[v]] - ma, ha = hi1[r1.kept[v]] + ma;
+                    const double lb = lo1[r1.kept[v + 1]] - mb, hb = hi1[r1.kept[v + 1]] + mb;
+                    lo = std::max(la, lb);
+                    hi = std::min(ha, hb);
+                    if (lo > hi)  // inconsistent (rounding): fall back to the wider, surely valid one
+                    {
+                        lo = std::min(la, lb);
+                        hi = std::max(ha, hb);
+                    }
+                }
+                const int64_t t = n2 - 1 - f;
+                lo2[t] = -hi;
+                hi2[t] = -lo;
+            }
+        }
+        const bool bounded2 = !lo2.empty();
+        PruneResult r2 = prune_one_way(g, u2.data(), n2, bounded2 ? lo2.data() : nullptr,
+                                       bounded2 ? hi2.data() : nullptr);
+        out.checks += r2.checks;
+        if (!r2.complete)
+        {
+            out.complete = false;
+            return out;
+        }
+        const int64_t m2 = static_cast<int64_t>(r2.kept.size());
+        out.points.resize(static_cast<size_t>(2 * m2));
+        for (int64_t i = 0; i < m2; ++i)  // back to start -> goal order
+        {
+            const int64_t t = r2.kept[m2 - 1 - i];
+            out.points[2 * i] = rev[2 * t];
+            out.points[2 * i + 1] = rev[2 * t + 1];
         }
         return out;
     }

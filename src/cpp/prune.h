@@ -1,6 +1,21 @@
 // prune.h
 // -------
-// The paper's one-way pruning over exact line of sight (line_of_sight.h).
+// The paper's one-way and two-way pruning over exact line of sight (line_of_sight.h),
+// with an exact early rejection for paths that come from an optimal grid search.
+//
+// Early rejection. Let phi(X) be the optimal grid distance from the search's start
+// cell to cell X. Every move model of the search has the 4-neighbour moves at cost 1,
+// so |phi(X) - phi(Y)| <= (number of 4-moves between X and Y). If the closed segment
+// u -> v is free, its cells form a 4-connected chain of free cells with at most
+// 1.5 M(u, v) + 8 moves (M: Manhattan distance; the factor 1.5 covers segments lying
+// on a grid line, the constant the cell ends and junctions), so
+//     |phi(X_u) - phi(X_v)| <= 1.5 M(u, v) + 8
+// for any free cells X_u, X_v whose closures contain u and v. Given per-point bounds
+// phi(X_t) in [lo_t, hi_t], a candidate with lo_d - hi_s > 1.5 M(s, d) + 8 is blocked
+// without walking it. On an optimal path phi is the path length up to +-4; a point on
+// a free segment inherits the bounds of the segment's ends widened by the same rule.
+// Rejections only skip candidates whose segment is certainly blocked, so the kept
+// points are exactly those of the plain loop.
 
 #ifndef OMPL_IMPROVED_ASTAR_PRUNE_
 #define OMPL_IMPROVED_ASTAR_PRUNE_
@@ -15,14 +30,34 @@ namespace oia
     struct PruneResult
     {
         std::vector<int64_t> kept;  ///< increasing indices, starting with 0
-        int64_t checks = 0;         ///< segment checks made
+        int64_t checks = 0;         ///< segments walked
         bool complete = true;       ///< false: kept.back() has no free successor (the input collides there)
     };
 
     /// Points (n, 2) in cell units, row-major. Keep point 0; from the current point s,
     /// test s->d for d = n-1, n-2, ... and keep the first free d. Stops at the first s
     /// with no free successor (complete = false; then kept ends with s).
-    PruneResult prune_one_way(const GridView &g, const double *pts, int64_t n);
+    /// lo, hi (n each, or null): bounds of a potential along the path for the early
+    /// rejection above (the potential must grow along the path).
+    PruneResult prune_one_way(const GridView &g, const double *pts, int64_t n, const double *lo = nullptr,
+                              const double *hi = nullptr);
+
+    struct TwoWayResult
+    {
+        std::vector<double> points;  ///< (m, 2) world units, start first
+        int64_t checks = 0;
+        bool complete = true;  ///< false: a pass got stuck; points is empty
+    };
+
+    /// The paper's two-way round on a world path (n, 2): bisect (k) -> prune forward ->
+    /// bisect (k) -> prune backward, with the same arithmetic as the NumPy layer (cell
+    /// units are (p - origin) / resolution). optimal: the path is an optimal grid
+    /// search path (start point, cell centres, goal point), which enables the rejection.
+    TwoWayResult prune_two_way(const GridView &g, const double *world, int64_t n, double ox, double oy,
+                               double resolution, int k, bool optimal);
+
+    /// bisect(points, k) of the NumPy layer: (n - 1) k + 1 points.
+    std::vector<double> bisect(const double *pts, int64_t n, int k);
 }  // namespace oia
 
 #endif
