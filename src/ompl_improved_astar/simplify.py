@@ -29,8 +29,10 @@ import numbers
 
 import numpy as np
 
+from . import _core
 from .errors import InputError
 from .metrics import as_path, path_length
+from .search import GridSegmentChecker
 from .typed import ArrayLike, NDArray
 
 __all__ = ["bisect", "prune", "prune_indices", "prune_two_way", "improve", "PRUNING_MODES"]
@@ -215,6 +217,8 @@ def prune_two_way(
     k: int = DEFAULT_BISECTION_FACTOR,
     mode: str = "paper",
     max_rounds: int = DEFAULT_MAX_ROUNDS,
+    *,
+    grid_optimal: bool = False,
 ) -> tuple[NDArray[np.float64], int]:
     """
     The paper's two-way optimisation of a path.
@@ -235,6 +239,14 @@ def prune_two_way(
     mode : {"paper", "repeat"}
     max_rounds : int
       Cap on rounds for ``"repeat"`` (>= 1).
+    grid_optimal : bool
+      Promise that ``points`` is an optimal path of the grid search on the
+      checker's grid (start point, cell centres, goal point, as
+      :func:`~ompl_improved_astar.search.astar` returns it with an admissible
+      heuristic). With a :class:`~ompl_improved_astar.search.GridSegmentChecker`
+      this enables an exact early rejection in the compiled round (segments
+      that the path's own length proves blocked are not walked); the result
+      is the same either way. Do not set it for other paths.
 
     Returns
     -------
@@ -278,13 +290,13 @@ def prune_two_way(
                 q = p[a : a + 1]
             pieces.append(q)
         return np.vstack(pieces), max(rounds, 1)
-    best = _two_way_round(p, fn, k)
+    best = _round(p, fn, k, grid_optimal)
     rounds = 1
     if mode == "paper":
         return best, rounds
     best_len = path_length(best)
     while rounds < max_rounds:
-        cand = _two_way_round(best, fn, k)
+        cand = _round(best, fn, k, False)
         rounds += 1
         cand_len = path_length(cand)
         if cand_len < best_len * (1.0 - REPEAT_REL_TOL):
@@ -292,6 +304,19 @@ def prune_two_way(
         else:
             break
     return best, rounds
+
+
+def _round(p: NDArray[np.float64], segment_free, k: int, grid_optimal: bool) -> NDArray[np.float64]:
+    """One two-way round: in the compiled core for the exact grid checker, else in NumPy."""
+    if isinstance(segment_free, GridSegmentChecker):
+        grid = segment_free.grid
+        x0, y0 = (float(v) for v in grid.origin)
+        out, checks, complete = _core.prune_two_way(grid.occupied_u8, np.ascontiguousarray(p, dtype=np.float64),
+                                                    x0, y0, float(grid.resolution), k, bool(grid_optimal))
+        segment_free.checks += int(checks)
+        if complete:  # else the input collides somewhere: the tolerant NumPy round below logs it
+            return np.asarray(out)
+    return _two_way_round(p, segment_free, k)
 
 
 def _chords_free(p: NDArray[np.float64], segment_free) -> NDArray[np.bool_]:

@@ -1,0 +1,108 @@
+"""
+The compiled two-way pruning (with and without the exact early rejection for
+optimal grid paths) returns bit for bit the points of the plain Python loop.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ompl_improved_astar.grid import OccupancyGrid
+from ompl_improved_astar.scenarios import read_scenarios
+from ompl_improved_astar.search import GridSegmentChecker, astar
+from ompl_improved_astar.simplify import _prune_python, bisect, prune_two_way
+
+DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "movingai"
+if not DATA.is_dir():
+    DATA = Path("/work/shared/data/movingai")
+
+
+class PlainChecker:
+    """The exact grid checker without its compiled pruning: forces the Python loop."""
+
+    def __init__(self, grid):
+        self._c = GridSegmentChecker(grid)
+
+    def __call__(self, p, q):
+        return self._c(p, q)
+
+    def many(self, p, q):
+        return self._c.many(p, q)
+
+
+def reference_round(path, checker, k=2):
+    """bisect -> prune forward -> bisect -> prune backward with the plain loop."""
+    b = bisect(path, k)
+    p = b[_prune_python(b, checker)]
+    b = bisect(p, k)[::-1].copy()
+    idx = np.asarray(_prune_python(b, checker))
+    return b[idx][::-1]
+
+
+def check_same(grid, path, grid_optimal, k=2):
+    want = reference_round(path, PlainChecker(grid), k)
+    for flag in ({False, grid_optimal}):
+        got, rounds = prune_two_way(path, GridSegmentChecker(grid), k=k, grid_optimal=flag)
+        assert rounds == 1
+        assert got.shape == want.shape and got.tobytes() == want.tobytes(), flag
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_random_grids_and_paths(seed):
+    rng = np.random.default_rng(seed)
+    rows, cols = rng.integers(8, 48, 2)
+    occ = rng.random((rows, cols)) < rng.uniform(0.05, 0.35)
+    grid = OccupancyGrid(occ, resolution=float(rng.choice([1.0, 0.05, 0.3])),
+                         origin=tuple(rng.uniform(-5, 5, 2)))
+    free = np.argwhere(~occ)
+    for _ in range(6):
+        (sr, sc), (gr, gc) = free[rng.integers(len(free), size=2)]
+        kw = dict(cells=True, connectivity=int(rng.choice([4, 8])))
+        if kw["connectivity"] == 8 and rng.random() < 0.3:
+            kw["algorithm"] = "jps"
+        if kw["connectivity"] == 8 and "algorithm" not in kw and rng.random() < 0.3:
+            kw["corner_cutting"] = True
+        res = astar(grid, (sc, sr), (gc, gr), **kw)
+        if not res.found or len(res.path) < 3:
+            continue
+        check_same(grid, res.path, True, k=int(rng.choice([2, 2, 3])))
+        # a world-point query (off-centre start and goal)
+        s = grid.cell_to_world([sc, sr]) + rng.uniform(-0.45, 0.45, 2) * grid.resolution
+        g = grid.cell_to_world([gc, gr]) + rng.uniform(-0.45, 0.45, 2) * grid.resolution
+        res = astar(grid, s, g, connectivity=8)
+        if res.found and len(res.path) >= 3:
+            check_same(grid, res.path, True)
+
+
+def test_non_grid_paths_without_the_hint():
+    rng = np.random.default_rng(7)
+    occ = rng.random((40, 40)) < 0.15
+    grid = OccupancyGrid(occ)
+    ch = GridSegmentChecker(grid)
+    done = 0
+    while done < 10:
+        pts = rng.uniform(0, 40, (int(rng.integers(3, 12)), 2))
+        if not ch.many(pts[:-1], pts[1:]).all():
+            continue
+        check_same(grid, pts, False)
+        done += 1
+
+
+@pytest.mark.skipif(not DATA.is_dir(), reason="shared Moving AI data not available")
+@pytest.mark.parametrize("name,count,max_len", [
+    ("arena", 6, None), ("Paris_1_256", 4, None), ("random-32-32-20", 6, None),
+    ("maze512-1-0", 3, 400.0), ("64room_005", 3, 300.0),
+])
+def test_movingai_paths(name, count, max_len):
+    grid = OccupancyGrid.from_movingai(DATA / f"{name}.map")
+    scen = DATA / (f"{name}-random-1.scen" if name.startswith("random") else f"{name}.map.scen")
+    problems = sorted(read_scenarios(scen), key=lambda s: s.optimal_length)
+    if max_len is not None:
+        problems = [s for s in problems if s.optimal_length <= max_len]
+    for s in problems[-count:]:
+        for algorithm, heuristic in (("astar", "euclidean"), ("jps", "octile")):
+            res = astar(grid, s.start, s.goal, cells=True, algorithm=algorithm, heuristic=heuristic)
+            check_same(grid, res.path, True)
