@@ -18,6 +18,7 @@ set(CORE_SOURCES
   src/cpp/astar.cpp
   src/cpp/jps.cpp
   src/cpp/prune.cpp
+  src/cpp/bspline.cpp
   src/cpp/inflate.cpp
   src/cpp/clearance.cpp
   src/cpp/bindings.cpp

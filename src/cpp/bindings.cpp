@@ -8,6 +8,7 @@
 // behaviour in C++ (array shapes, cell indices, index-type overflow).
 
 #include "astar.h"
+#include "bspline.h"
 #include "clearance.h"
 #include "grid_view.h"
 #include "inflate.h"
@@ -192,6 +193,32 @@ namespace
         return {to_numpy<double>(std::move(r.points), shape), r.checks, true};
     }
 
+    using Curve = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
+    using Params = nb::ndarray<nb::numpy, double, nb::ndim<1>>;
+    using ParamArray = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+    // (points (n, 2), u (n,)) or None when the spacing is too small for max_samples
+    std::optional<std::tuple<Curve, Params>> bspline_sample(const PointArray &control, double spacing,
+                                                            const ParamArray &extra_u, double max_samples)
+    {
+        require_columns(control.shape(1), 2, "control");
+        if (control.shape(0) < 4)
+            throw nb::value_error("control must have at least 4 points");
+        if (!(spacing > 0.0))
+            throw nb::value_error("spacing must be > 0");
+        oia::BSplineSamples r;
+        {
+            nb::gil_scoped_release release;
+            r = oia::bspline_sample(control.data(), static_cast<int64_t>(control.shape(0)), spacing, extra_u.data(),
+                                    static_cast<int64_t>(extra_u.shape(0)), max_samples);
+        }
+        if (r.too_many)
+            return std::nullopt;
+        const size_t n = r.u.size();
+        const size_t pshape[2] = {n, 2}, ushape[1] = {n};
+        return std::make_tuple(to_numpy<double>(std::move(r.points), pshape), to_numpy<double>(std::move(r.u), ushape));
+    }
+
     nb::ndarray<nb::numpy, uint8_t, nb::ndim<2>> inflate(const GridArray &occ, const OffsetArray &offsets)
     {
         require_columns(offsets.shape(1), 2, "offsets");
@@ -281,6 +308,9 @@ NB_MODULE(_core, m)
           "The paper's two-way round (bisect, prune forward, bisect, prune backward) on a world path, "
           "bit-identical to the NumPy layer; optimal=True (an optimal grid search path) enables the exact "
           "early rejection. Returns (points or None, segments walked, complete).");
+    m.def("bspline_sample", &bspline_sample, "control"_a, "spacing"_a, "extra_u"_a, "max_samples"_a,
+          "Cubic uniform B-spline of the control sequence sampled at even arc length (plus the parameters "
+          "extra_u); returns (points, u), or None when the curve needs more than max_samples samples.");
     m.def("inflate", &inflate, "occupied"_a, "offsets"_a,
           "Stamp the (m, 2) [dcol, drow] structuring element at every boundary obstacle cell.");
     m.def("polyline_clearance", &polyline_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,

@@ -48,6 +48,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _core
 from .errors import InputError
 from .metrics import as_path
 from .typed import ArrayLike, NDArray
@@ -149,36 +150,15 @@ def bspline_points(
     u : (n,) float
       Global curve parameter of each sample (piece index + local t).
     """
-    E = as_path(control, "control", min_points=4)
+    E = np.ascontiguousarray(as_path(control, "control", min_points=4), dtype=np.float64)
     h = _check_spacing(spacing)
-    pieces = len(E) - 3
-    win = np.hypot(*np.diff(E, axis=0).T)  # control edge lengths
-    poly = win[:-2] + win[1:-1] + win[2:]  # control-window length bounds each piece's length
-    total_poly = float(np.sum(poly))
-    if total_poly / h > MAX_SAMPLES:
+    extra = np.zeros(0) if extra_u is None else np.ascontiguousarray(extra_u, dtype=np.float64).reshape(-1)
+    out = _core.bspline_sample(E, h, extra, float(MAX_SAMPLES))
+    if out is None:
+        win = np.hypot(*np.diff(E, axis=0).T)
+        total_poly = float(np.sum(win[:-2] + win[1:-1] + win[2:]))
         raise InputError(f"`spacing` {spacing!r} m is too small for a path of ~{total_poly / 3:.4g} m")
-    nd = np.clip(np.ceil(4.0 * poly / h).astype(np.int64), 4, None)
-    # dense parameters: per piece nd_j points in [j, j+1), then the end
-    starts = np.concatenate([[0], np.cumsum(nd)])
-    U = np.empty(int(starts[-1]) + 1)
-    for j in range(pieces):
-        U[starts[j] : starts[j + 1]] = j + np.arange(nd[j]) / nd[j]
-    U[-1] = pieces
-    D = _eval(E, U)
-    S = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(D, axis=0).T))])
-    L = S[-1]
-    if L == 0.0:
-        return D[[0, -1]], np.array([0.0, float(pieces)])
-    m = max(1, int(math.ceil(L / h - 1e-9)))
-    s = np.minimum(np.arange(m + 1) * h, L)
-    s[-1] = L
-    # S is non-decreasing; np.interp needs increasing x: drop flat runs
-    keep = np.concatenate([[True], np.diff(S) > 0])
-    u = np.interp(s, S[keep], U[keep])
-    u[0], u[-1] = 0.0, float(pieces)
-    if extra_u is not None and len(extra_u):
-        u = np.unique(np.concatenate([u, np.clip(np.asarray(extra_u, dtype=np.float64), 0.0, pieces)]))
-    return _eval(E, u), u
+    return out[0], out[1]
 
 
 def segments_free(points: NDArray[np.float64], segment_free) -> NDArray[np.bool_]:
