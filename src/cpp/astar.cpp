@@ -24,9 +24,9 @@ namespace oia
     }
 
     AStarSearch::AStarSearch(const uint8_t *occ, int64_t rows, int64_t cols)
-      : occ_(occ, occ + static_cast<size_t>(rows * cols)), grid_(occ_.data(), cols, rows)
+      : grid_(occ, cols, rows)
     {
-        const size_t n = occ_.size();
+        const size_t n = static_cast<size_t>(rows * cols);
         g_.resize(n);
         parent_.resize(n);
         seen_.assign(n, 0);

@@ -95,8 +95,7 @@ namespace oia
             }
         };
 
-        std::vector<uint8_t> occ_;
-        GridView grid_;
+        PaddedGrid grid_;
         std::vector<double> g_;
         std::vector<int8_t> parent_;    // A*: direction index (0..7) that reached the cell
         std::vector<int32_t> jparent_;  // JPS: index of the parent jump point

@@ -10,8 +10,10 @@
 #ifndef OMPL_IMPROVED_ASTAR_GRID_VIEW_
 #define OMPL_IMPROVED_ASTAR_GRID_VIEW_
 
+#include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 namespace oia
 {
@@ -39,6 +41,26 @@ namespace oia
         bool free(int64_t c, int64_t r) const { return contains(c, r) && occ[r * cols + c] == 0; }
 
         int64_t cells() const { return rows * cols; }
+    };
+
+    /// A copy of a grid with a one-cell obstacle border, for the search's inner loops:
+    /// free(c, r) needs no range test for -1 <= c <= cols, -1 <= r <= rows.
+    struct PaddedGrid
+    {
+        std::vector<uint8_t> occ;  ///< (rows + 2) x (cols + 2), nonzero = obstacle
+        int64_t cols = 0, rows = 0, stride = 2;
+
+        PaddedGrid() = default;
+        PaddedGrid(const uint8_t *o, int64_t c, int64_t r) : occ(static_cast<size_t>((r + 2) * (c + 2)), 1), cols(c), rows(r), stride(c + 2)
+        {
+            for (int64_t y = 0; y < r; ++y)
+                for (int64_t x = 0; x < c; ++x)
+                    occ[static_cast<size_t>((y + 1) * stride + x + 1)] = o[y * c + x] != 0;
+        }
+
+        bool contains(int64_t c, int64_t r) const { return c >= 0 && r >= 0 && c < cols && r < rows; }
+
+        bool free(int64_t c, int64_t r) const { return occ[static_cast<size_t>((r + 1) * stride + c + 1)] == 0; }
     };
 
     /// True iff a (rows, cols) grid can be searched (its cell indices fit the index type).

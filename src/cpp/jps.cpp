@@ -9,7 +9,7 @@
 
 namespace oia
 {
-    int64_t jump_straight(const GridView &g, int64_t goal, int64_t c, int64_t r, int dc, int dr)
+    int64_t jump_straight(const PaddedGrid &g, int64_t goal, int64_t c, int64_t r, int dc, int dr)
     {
         while (true)
         {
@@ -33,7 +33,7 @@ namespace oia
         }
     }
 
-    int64_t jump_diagonal(const GridView &g, int64_t goal, int64_t c, int64_t r, int dc, int dr)
+    int64_t jump_diagonal(const PaddedGrid &g, int64_t goal, int64_t c, int64_t r, int dc, int dr)
     {
         while (true)
         {
@@ -51,7 +51,7 @@ namespace oia
         }
     }
 
-    int jps_directions(const GridView &g, int64_t u, int64_t parent, int dirs[8][2])
+    int jps_directions(const PaddedGrid &g, int64_t u, int64_t parent, int dirs[8][2])
     {
         int nd = 0;
         auto add = [&](int dc, int dr) {

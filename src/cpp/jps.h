@@ -15,15 +15,15 @@ namespace oia
 {
     /// Straight scan from (c, r) in (dc, dr) (one of them 0): the first jump point's
     /// cell index (the goal counts as one), or -1.
-    int64_t jump_straight(const GridView &g, int64_t goal, int64_t c, int64_t r, int dc, int dr);
+    int64_t jump_straight(const PaddedGrid &g, int64_t goal, int64_t c, int64_t r, int dc, int dr);
 
     /// Diagonal scan: each step needs both side cells free; a cell is a jump point when a
     /// straight scan along either component finds one. The jump point's index, or -1.
-    int64_t jump_diagonal(const GridView &g, int64_t goal, int64_t c, int64_t r, int dc, int dr);
+    int64_t jump_diagonal(const PaddedGrid &g, int64_t goal, int64_t c, int64_t r, int dc, int dr);
 
     /// The pruned directions to scan from cell u reached from jump point `parent`
     /// (-1: the start, all 8 directions). Writes (dc, dr) pairs, returns their count.
-    int jps_directions(const GridView &g, int64_t u, int64_t parent, int dirs[8][2]);
+    int jps_directions(const PaddedGrid &g, int64_t u, int64_t parent, int dirs[8][2]);
 }  // namespace oia
 
 #endif
