@@ -270,18 +270,24 @@ def smooth(
         bad = np.nonzero(~free)[0]
         j0 = np.minimum(np.floor(u[bad]).astype(np.int64), pieces - 1)
         j1 = np.minimum(np.ceil(u[bad + 1]).astype(np.int64) - 1, pieces - 1)
-        bad_pieces = set()
-        for a, b in zip(j0, np.maximum(j0, j1)):
-            bad_pieces.update(range(int(a), int(b) + 1))
-        split = set()  # ctrl edges (i, i+1) to bisect
+        # union of the piece ranges [j0, max(j0, j1)] (a difference array)
+        cover = np.zeros(pieces + 1, dtype=np.int64)
+        np.add.at(cover, j0, 1)
+        np.add.at(cover, np.maximum(j0, j1) + 1, -1)
+        bad_pieces = np.nonzero(np.cumsum(cover[:-1]) > 0)[0]
+        # each bad piece's control window holds the consecutive ctrl indices lo .. hi
+        lo, hi = owner[bad_pieces], owner[bad_pieces + 3]
+        edge = lo[:, None] + np.arange(3)[None, :]  # ctrl edges (i, i+1), i in [lo, hi)
+        edge_len = np.hypot(*np.diff(ctrl, axis=0).T)
+        valid = (edge < hi[:, None]) & (edge_len[np.minimum(edge, len(edge_len) - 1)] > min_edge)
+        split = set(np.unique(edge[valid]).tolist())  # ctrl edges (i, i+1) to bisect
+        stuck = ~valid.any(axis=1)  # windows with no edge left to split: sharpen their turning vertices
         sharpen = set()
-        for j in sorted(bad_pieces):
-            w = np.unique(owner[j : j + 4])
-            edges = [int(i) for i in w[:-1] if np.hypot(*(ctrl[i + 1] - ctrl[i])) > min_edge]
-            if edges:
-                split.update(edges)
-            else:
-                sharpen.update(int(i) for i in w if 0 < i < len(ctrl) - 1 and mult[i] < 3 and _turns(ctrl, i))
+        if stuck.any():
+            vert = lo[stuck][:, None] + np.arange(4)[None, :]
+            ok = (vert <= hi[stuck][:, None]) & (vert > 0) & (vert < len(ctrl) - 1)
+            cand = np.unique(vert[ok])
+            sharpen = {int(i) for i in cand if mult[i] < 3 and _turns(ctrl, int(i))}
         if not split and not sharpen:
             return _fallback(p, segment_free, "B-spline collides where its control polygon cannot be refined", repairs)
         for i in sharpen:
