@@ -9,6 +9,9 @@ namespace oia
 {
     namespace
     {
+        // dense parameters per spacing of control-window length (arc length is summed over them)
+        constexpr double DENSITY = 4.0;
+
         // rows = t^3, t^2, t, 1 (the paper's eq. (8), divided by 6)
         constexpr double M[4][4] = {{-1.0 / 6.0, 3.0 / 6.0, -3.0 / 6.0, 1.0 / 6.0},
                                     {3.0 / 6.0, -6.0 / 6.0, 3.0 / 6.0, 0.0},
@@ -84,7 +87,7 @@ namespace oia
         {
             const double poly = win[j] + win[j + 1] + win[j + 2];
             total_poly += poly;
-            nd[j] = std::max<int64_t>(4, static_cast<int64_t>(std::ceil(4.0 * poly / h)));
+            nd[j] = std::max<int64_t>(4, static_cast<int64_t>(std::ceil(DENSITY * poly / h)));
             dense += nd[j];
         }
         if (total_poly / h > max_samples)
