@@ -9,46 +9,64 @@
 
 namespace oia
 {
-    int64_t jump_straight(const PaddedGrid &g, int64_t goal, int64_t c, int64_t r, int dc, int dr)
+    namespace
     {
-        while (true)
+        // Scans on the padded grid by linear index (the border stops every scan): i is the
+        // padded index of the scan's origin, step the index offset of one move.
+        inline int64_t scan_straight(const uint8_t *o, int64_t stride, int64_t goal, int64_t i, int64_t step,
+                                     bool horizontal)
         {
-            c += dc;
-            r += dr;
-            if (!g.free(c, r))
-                return -1;
-            const int64_t idx = r * g.cols + c;
-            if (idx == goal)
-                return idx;
-            if (dc != 0)
+            const int64_t side = horizontal ? stride : 1;  // the two side cells: i - side, i + side
+            while (true)
             {
-                if ((g.free(c, r - 1) && !g.free(c - dc, r - 1)) || (g.free(c, r + 1) && !g.free(c - dc, r + 1)))
-                    return idx;
-            }
-            else
-            {
-                if ((g.free(c - 1, r) && !g.free(c - 1, r - dr)) || (g.free(c + 1, r) && !g.free(c + 1, r - dr)))
-                    return idx;
+                i += step;
+                if (o[i])
+                    return -1;
+                if (i == goal)
+                    return i;
+                // a forced neighbour: a free side cell whose cell behind is blocked
+                if ((!o[i - side] && o[i - side - step]) || (!o[i + side] && o[i + side - step]))
+                    return i;
             }
         }
+
+        inline int64_t scan_diagonal(const uint8_t *o, int64_t stride, int64_t goal, int64_t i, int dc, int dr)
+        {
+            const int64_t sx = dc, sy = dr * stride;
+            while (true)
+            {
+                if (o[i + sx] || o[i + sy])
+                    return -1;
+                i += sx + sy;
+                if (o[i])
+                    return -1;
+                if (i == goal)
+                    return i;
+                if (scan_straight(o, stride, goal, i, sx, true) >= 0 || scan_straight(o, stride, goal, i, sy, false) >= 0)
+                    return i;
+            }
+        }
+
+        inline int64_t padded(const PaddedGrid &g, int64_t idx) { return (idx / g.cols + 1) * g.stride + idx % g.cols + 1; }
+
+        inline int64_t unpadded(const PaddedGrid &g, int64_t p)
+        {
+            return p < 0 ? -1 : (p / g.stride - 1) * g.cols + (p % g.stride - 1);
+        }
+    }  // namespace
+
+    int64_t jump_straight(const PaddedGrid &g, int64_t goal, int64_t c, int64_t r, int dc, int dr)
+    {
+        const int64_t i = (r + 1) * g.stride + c + 1;
+        const int64_t gp = goal < 0 ? -1 : padded(g, goal);
+        return unpadded(g, scan_straight(g.occ.data(), g.stride, gp, i, dc != 0 ? dc : dr * g.stride, dc != 0));
     }
 
     int64_t jump_diagonal(const PaddedGrid &g, int64_t goal, int64_t c, int64_t r, int dc, int dr)
     {
-        while (true)
-        {
-            if (!(g.free(c + dc, r) && g.free(c, r + dr)))
-                return -1;
-            c += dc;
-            r += dr;
-            if (!g.free(c, r))
-                return -1;
-            const int64_t idx = r * g.cols + c;
-            if (idx == goal)
-                return idx;
-            if (jump_straight(g, goal, c, r, dc, 0) >= 0 || jump_straight(g, goal, c, r, 0, dr) >= 0)
-                return idx;
-        }
+        const int64_t i = (r + 1) * g.stride + c + 1;
+        const int64_t gp = goal < 0 ? -1 : padded(g, goal);
+        return unpadded(g, scan_diagonal(g.occ.data(), g.stride, gp, i, dc, dr));
     }
 
     int jps_directions(const PaddedGrid &g, int64_t u, int64_t parent, int dirs[8][2])
