@@ -96,6 +96,16 @@ def prune(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), ord
     The paper's one-way pruning; returns (kept indices, segment checks, complete). complete is False when the point kept last has no collision-free successor.
     """
 
+def prune_two_way(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, bool]:
+    """
+    The paper's two-way round (bisect, prune forward, bisect, prune backward) on a world path, bit-identical to the NumPy layer; optimal=True (an optimal grid search path) enables the exact early rejection. Returns (points or None, segments walked, complete).
+    """
+
+def bspline_sample(control: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], spacing: float, extra_u: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], max_samples: float) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))], Annotated[NDArray[numpy.float64], dict(shape=(None,))]] | None:
+    """
+    Cubic uniform B-spline of the control sequence sampled at even arc length (plus the parameters extra_u); returns (points, u), or None when the curve needs more than max_samples samples.
+    """
+
 def inflate(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], offsets: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> Annotated[NDArray[numpy.uint8], dict(shape=(None, None))]:
     """
     Stamp the (m, 2) [dcol, drow] structuring element at every boundary obstacle cell.
