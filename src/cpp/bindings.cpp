@@ -172,26 +172,60 @@ namespace
         return {std::move(r.kept), r.checks, r.complete};
     }
 
-    // (points (m, 2) world units or None, segment checks, complete)
-    std::tuple<std::optional<nb::ndarray<nb::numpy, double, nb::ndim<2>>>, int64_t, bool>
-    prune_two_way(const GridArray &occ, const PointArray &pts, double origin_x, double origin_y, double resolution,
-                  int k, bool optimal)
+    using TwoWay = std::tuple<std::optional<nb::ndarray<nb::numpy, double, nb::ndim<2>>>, int64_t, bool>;
+
+    TwoWay two_way(const GridView &g, const oia::FreeRadius *fr, const PointArray &pts, double origin_x,
+                   double origin_y, double resolution, int k, bool optimal)
     {
         require_columns(pts.shape(1), 2, "points");
         if (k < 1)
             throw nb::value_error("k must be >= 1");
-        const GridView g = view(occ);
         oia::TwoWayResult r;
         {
             nb::gil_scoped_release release;
             r = oia::prune_two_way(g, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x, origin_y, resolution,
-                                   k, optimal);
+                                   k, optimal, fr);
         }
         if (!r.complete)
             return {std::nullopt, r.checks, false};
         const size_t shape[2] = {r.points.size() / 2, 2};
         return {to_numpy<double>(std::move(r.points), shape), r.checks, true};
     }
+
+    // (points (m, 2) world units or None, segment checks, complete)
+    TwoWay prune_two_way(const GridArray &occ, const PointArray &pts, double origin_x, double origin_y,
+                         double resolution, int k, bool optimal)
+    {
+        return two_way(view(occ), nullptr, pts, origin_x, origin_y, resolution, k, optimal);
+    }
+
+    // A grid copy with its free radii: line of sight that jumps over open space.
+    struct LineOfSight
+    {
+        std::vector<uint8_t> occ;
+        GridView grid;
+        oia::FreeRadius radius;
+
+        explicit LineOfSight(const GridArray &a)
+          : occ(a.data(), a.data() + a.size()), grid(occ.data(), static_cast<int64_t>(a.shape(1)),
+                                                     static_cast<int64_t>(a.shape(0))),
+            radius(grid)
+        {
+        }
+
+        TwoWay prune_two_way(const PointArray &pts, double origin_x, double origin_y, double resolution, int k,
+                             bool optimal) const
+        {
+            return two_way(grid, &radius, pts, origin_x, origin_y, resolution, k, optimal);
+        }
+
+        bool segment_free(double x0, double y0, double x1, double y1) const
+        {
+            nb::gil_scoped_release release;
+            return !oia::point_blocked(grid, x0, y0) && !oia::point_blocked(grid, x1, y1) &&
+                   oia::segment_free_between_free_points(grid, x0, y0, x1, y1, &radius);
+        }
+    };
 
     using Curve = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
     using Params = nb::ndarray<nb::numpy, double, nb::ndim<1>>;
@@ -294,6 +328,16 @@ NB_MODULE(_core, m)
         .def_prop_ro("state", &AStarSearch::state)
         .def_prop_ro("rows", &AStarSearch::rows)
         .def_prop_ro("cols", &AStarSearch::cols);
+
+    nb::class_<LineOfSight>(m, "LineOfSight",
+                            "Exact line of sight over a grid copy with its free radii (long segments in open "
+                            "space are walked in jumps; the answers are those of segment_free).")
+        .def(nb::init<const GridArray &>(), "occupied"_a)
+        .def("segment_free", &LineOfSight::segment_free, "x0"_a, "y0"_a, "x1"_a, "y1"_a)
+        .def("prune_two_way", &LineOfSight::prune_two_way, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a,
+             "k"_a, "optimal"_a, "prune_two_way() on this grid.")
+        .def_prop_ro("rows", [](const LineOfSight &s) { return s.grid.rows; })
+        .def_prop_ro("cols", [](const LineOfSight &s) { return s.grid.cols; });
 
     m.def("segment_free", &segment_free, "occupied"_a, "x0"_a, "y0"_a, "x1"_a, "y1"_a,
           "Exact test: the closed segment avoids obstacle interiors and diagonal pinch corners.");

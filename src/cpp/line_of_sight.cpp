@@ -45,7 +45,41 @@ namespace oia
         return segment_free_between_free_points(g, x0, y0, x1, y1);
     }
 
-    bool segment_free_between_free_points(const GridView &g, double x0, double y0, double x1, double y1)
+    FreeRadius::FreeRadius(const GridView &g)
+      : radius(static_cast<size_t>(g.cells()), 0), cols(g.cols), rows(g.rows)
+    {
+        // two-pass chessboard distance transform: d = L-infinity distance (cells) to the nearest
+        // obstacle or outside cell; the free block radius is d - 1
+        const int64_t C = cols, R = rows;
+        std::vector<int32_t> d(static_cast<size_t>(C * R));
+        auto D = [&](int64_t c, int64_t r) -> int32_t {
+            return (c < 0 || r < 0 || c >= C || r >= R) ? 0 : d[static_cast<size_t>(r * C + c)];
+        };
+        for (int64_t r = 0; r < R; ++r)
+            for (int64_t c = 0; c < C; ++c)
+            {
+                if (g.occ[r * C + c])
+                {
+                    d[r * C + c] = 0;
+                    continue;
+                }
+                int32_t v = std::min({D(c - 1, r), D(c - 1, r - 1), D(c, r - 1), D(c + 1, r - 1)}) + 1;
+                d[r * C + c] = v;
+            }
+        for (int64_t r = R - 1; r >= 0; --r)
+            for (int64_t c = C - 1; c >= 0; --c)
+            {
+                int32_t &v = d[r * C + c];
+                if (v == 0)
+                    continue;
+                v = std::min(v, std::min({D(c + 1, r), D(c + 1, r + 1), D(c, r + 1), D(c - 1, r + 1)}) + 1);
+            }
+        for (size_t i = 0; i < d.size(); ++i)
+            radius[i] = static_cast<uint16_t>(std::clamp<int32_t>(d[i] - 1, 0, 65535));
+    }
+
+    bool segment_free_between_free_points(const GridView &g, double x0, double y0, double x1, double y1,
+                                          const FreeRadius *fr)
     {
         const double dx = x1 - x0, dy = y1 - y0;
         const double inf = std::numeric_limits<double>::infinity();
@@ -59,12 +93,68 @@ namespace oia
         if (sx) tx = (static_cast<double>(kx) - x0) / dx;
         if (sy) ty = (static_cast<double>(ky) - y0) / dy;
         double tprev = 0.0;
+        const int64_t kx0 = kx, ky0 = ky;
         while (true)
         {
-            const double t = std::min(tx, ty);
+            double t = std::min(tx, ty);
             if (!(t < 1.0))
                 break;
-            const double tm = 0.5 * (tprev + t);
+            double tm = 0.5 * (tprev + t);
+            if (fr != nullptr)
+            {
+                // The piece (tprev, t) lies in one free cell; when its free block is big, every
+                // crossing inside the block (shrunk by a margin far above rounding and SNAP_EPS)
+                // is free: jump to the first grid lines past the block's exit, as the walk
+                // would reach them (same kx, ky, tprev), and go on from there.
+                const double xm = x0 + tm * dx, ym = y0 + tm * dy;
+                const int64_t cc = static_cast<int64_t>(std::floor(xm)), rr = static_cast<int64_t>(std::floor(ym));
+                const int64_t k = fr->at(cc, rr);
+                if (k >= 2)
+                {
+                    constexpr double MARGIN = 1e-6;
+                    double t_exit = 1.0;
+                    if (sx > 0) t_exit = std::min(t_exit, (static_cast<double>(cc + k + 1) - MARGIN - x0) / dx);
+                    else if (sx < 0) t_exit = std::min(t_exit, (static_cast<double>(cc - k) + MARGIN - x0) / dx);
+                    if (sy > 0) t_exit = std::min(t_exit, (static_cast<double>(rr + k + 1) - MARGIN - y0) / dy);
+                    else if (sy < 0) t_exit = std::min(t_exit, (static_cast<double>(rr - k) + MARGIN - y0) / dy);
+                    if (t_exit > t)
+                    {
+                        // first lines (in walk order) with t >= t_exit; never backwards
+                        if (sx)
+                        {
+                            int64_t nk = static_cast<int64_t>(std::floor(x0 + t_exit * dx));
+                            nk = sx > 0 ? std::max(nk - 1, kx) : std::min(nk + 2, kx);
+                            while ((static_cast<double>(nk) - x0) / dx < t_exit)
+                                nk += sx;
+                            while (nk != kx && (static_cast<double>(nk - sx) - x0) / dx >= t_exit)
+                                nk -= sx;
+                            kx = nk;
+                            tx = (static_cast<double>(kx) - x0) / dx;
+                        }
+                        if (sy)
+                        {
+                            int64_t nk = static_cast<int64_t>(std::floor(y0 + t_exit * dy));
+                            nk = sy > 0 ? std::max(nk - 1, ky) : std::min(nk + 2, ky);
+                            while ((static_cast<double>(nk) - y0) / dy < t_exit)
+                                nk += sy;
+                            while (nk != ky && (static_cast<double>(nk - sy) - y0) / dy >= t_exit)
+                                nk -= sy;
+                            ky = nk;
+                            ty = (static_cast<double>(ky) - y0) / dy;
+                        }
+                        // the walk's tprev: the last crossing it processed (the latest line passed)
+                        tprev = 0.0;
+                        if (sx && kx != kx0)
+                            tprev = std::max(tprev, (static_cast<double>(kx - sx) - x0) / dx);
+                        if (sy && ky != ky0)
+                            tprev = std::max(tprev, (static_cast<double>(ky - sy) - y0) / dy);
+                        t = std::min(tx, ty);
+                        if (!(t < 1.0))
+                            break;
+                        tm = 0.5 * (tprev + t);
+                    }
+                }
+            }
             if (blocked_at(g, x0 + tm * dx, y0 + tm * dy))
                 return false;
             double px, py;

@@ -12,6 +12,9 @@
 
 #include "grid_view.h"
 
+#include <cstdint>
+#include <vector>
+
 namespace oia
 {
     constexpr double SNAP_EPS = 1e-9;
@@ -22,8 +25,26 @@ namespace oia
     /// True iff the closed segment (x0, y0)-(x1, y1) avoids the blocked set X.
     bool segment_free(const GridView &g, double x0, double y0, double x1, double y1);
 
+    /// Per free cell, the radius k of the largest free block around it: every cell within
+    /// Chebyshev distance k is free and inside the grid (0 next to an obstacle or the border).
+    /// Lets a walk jump over open space; the answer of the walk does not change.
+    struct FreeRadius
+    {
+        std::vector<uint16_t> radius;  ///< rows x cols
+        int64_t cols = 0, rows = 0;
+
+        explicit FreeRadius(const GridView &g);
+
+        int64_t at(int64_t c, int64_t r) const
+        {
+            return (c < 0 || r < 0 || c >= cols || r >= rows) ? 0 : radius[static_cast<size_t>(r * cols + c)];
+        }
+    };
+
     /// segment_free for a segment whose two end points are known to be free (the walk only).
-    bool segment_free_between_free_points(const GridView &g, double x0, double y0, double x1, double y1);
+    /// With fr, crossings inside a free block are skipped (same result, fewer steps in open space).
+    bool segment_free_between_free_points(const GridView &g, double x0, double y0, double x1, double y1,
+                                          const FreeRadius *fr = nullptr);
 
     /// segs: m rows of [x0, y0, x1, y1]; out[i] = segment_free(segment i).
     void segments_free(const GridView &g, const double *segs, int64_t m, bool *out);

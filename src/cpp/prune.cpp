@@ -65,7 +65,8 @@ namespace oia
         return out;
     }
 
-    PruneResult prune_one_way(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi)
+    PruneResult prune_one_way(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
+                              const FreeRadius *fr)
     {
         PruneResult out;
         if (n <= 0)
@@ -127,7 +128,7 @@ namespace oia
                 }
                 ++out.checks;
                 if (end_free[s] && end_free[d] &&
-                    segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
+                    segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], fr))
                 {
                     next = d;
                     break;
@@ -146,7 +147,7 @@ namespace oia
     }
 
     TwoWayResult prune_two_way(const GridView &g, const double *world, int64_t n, double ox, double oy,
-                               double res, int k, bool optimal)
+                               double res, int k, bool optimal, const FreeRadius *fr)
     {
         TwoWayResult out;
         // pass 1: forward over the bisected path
@@ -166,7 +167,7 @@ namespace oia
             }
         }
         PruneResult r1 = prune_one_way(g, u1.data(), n1, optimal ? lo1.data() : nullptr,
-                                       optimal ? hi1.data() : nullptr);
+                                       optimal ? hi1.data() : nullptr, fr);
         out.checks += r1.checks;
         if (!r1.complete)
         {
@@ -229,7 +230,7 @@ namespace oia
         }
         const bool bounded2 = !lo2.empty();
         PruneResult r2 = prune_one_way(g, u2.data(), n2, bounded2 ? lo2.data() : nullptr,
-                                       bounded2 ? hi2.data() : nullptr);
+                                       bounded2 ? hi2.data() : nullptr, fr);
         out.checks += r2.checks;
         if (!r2.complete)
         {

@@ -21,6 +21,7 @@
 #define OMPL_IMPROVED_ASTAR_PRUNE_
 
 #include "grid_view.h"
+#include "line_of_sight.h"
 
 #include <cstdint>
 #include <vector>
@@ -39,8 +40,9 @@ namespace oia
     /// with no free successor (complete = false; then kept ends with s).
     /// lo, hi (n each, or null): bounds of a potential along the path for the early
     /// rejection above (the potential must grow along the path).
+    /// fr (optional): the grid's free radii, to walk long segments faster (same result).
     PruneResult prune_one_way(const GridView &g, const double *pts, int64_t n, const double *lo = nullptr,
-                              const double *hi = nullptr);
+                              const double *hi = nullptr, const FreeRadius *fr = nullptr);
 
     struct TwoWayResult
     {
@@ -54,7 +56,7 @@ namespace oia
     /// units are (p - origin) / resolution). optimal: the path is an optimal grid
     /// search path (start point, cell centres, goal point), which enables the rejection.
     TwoWayResult prune_two_way(const GridView &g, const double *world, int64_t n, double ox, double oy,
-                               double resolution, int k, bool optimal);
+                               double resolution, int k, bool optimal, const FreeRadius *fr = nullptr);
 
     /// bisect(points, k) of the NumPy layer: (n - 1) k + 1 points.
     std::vector<double> bisect(const double *pts, int64_t n, int k);

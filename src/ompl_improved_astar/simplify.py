@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import logging
 import numbers
+import threading
+import weakref
 
 import numpy as np
 
@@ -306,13 +308,31 @@ def prune_two_way(
     return best, rounds
 
 
+#: compiled line of sight per grid: ``_sight[id(grid)] = (weakref(grid), LineOfSight)``
+_sight: dict = {}
+_sight_lock = threading.Lock()
+
+
+def _line_of_sight(grid) -> _core.LineOfSight:
+    """The grid's compiled line of sight with free radii (built once per grid, read-only, shared)."""
+    key = id(grid)
+    with _sight_lock:
+        hit = _sight.get(key)
+        if hit is not None and hit[0]() is grid:
+            return hit[1]
+    los = _core.LineOfSight(grid.occupied_u8)
+    with _sight_lock:
+        _sight[key] = (weakref.ref(grid, lambda _ref, key=key: _sight.pop(key, None)), los)
+    return los
+
+
 def _round(p: NDArray[np.float64], segment_free, k: int, grid_optimal: bool) -> NDArray[np.float64]:
     """One two-way round: in the compiled core for the exact grid checker, else in NumPy."""
     if isinstance(segment_free, GridSegmentChecker):
         grid = segment_free.grid
         x0, y0 = (float(v) for v in grid.origin)
-        out, checks, complete = _core.prune_two_way(grid.occupied_u8, np.ascontiguousarray(p, dtype=np.float64),
-                                                    x0, y0, float(grid.resolution), k, bool(grid_optimal))
+        out, checks, complete = _line_of_sight(grid).prune_two_way(
+            np.ascontiguousarray(p, dtype=np.float64), x0, y0, float(grid.resolution), k, bool(grid_optimal))
         segment_free.checks += int(checks)
         if complete:  # else the input collides somewhere: the tolerant NumPy round below logs it
             return np.asarray(out)
