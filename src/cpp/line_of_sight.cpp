@@ -36,6 +36,22 @@ namespace oia
 
     bool point_blocked(const GridView &g, double x, double y) { return blocked_at(g, x, y); }
 
+    namespace
+    {
+        // An obstacle cell (possibly outside the grid) that makes the blocked point (x, y) blocked.
+        void blocker(const GridView &g, double x, double y, int64_t *cell)
+        {
+            x = snap(x);
+            y = snap(y);
+            const double fx = std::floor(x), fy = std::floor(y);
+            const int64_t c = static_cast<int64_t>(fx), r = static_cast<int64_t>(fy);
+            cell[0] = c;
+            cell[1] = r;
+            if (x == fx && y == fy && !(g.blocked(c - 1, r - 1) && g.blocked(c, r)))
+                cell[1] = r - 1;  // the other diagonal pair: (c, r - 1) and (c - 1, r)
+        }
+    }  // namespace
+
     // Walks every grid-line crossing of the segment (|dx| + |dy| events) and checks each
     // crossing point and the midpoint of each piece between crossings.
     bool segment_free(const GridView &g, double x0, double y0, double x1, double y1)
@@ -79,7 +95,7 @@ namespace oia
     }
 
     bool segment_free_between_free_points(const GridView &g, double x0, double y0, double x1, double y1,
-                                          const FreeRadius *fr)
+                                          const FreeRadius *fr, int64_t *hit)
     {
         const double dx = x1 - x0, dy = y1 - y0;
         const double inf = std::numeric_limits<double>::infinity();
@@ -156,7 +172,11 @@ namespace oia
                 }
             }
             if (blocked_at(g, x0 + tm * dx, y0 + tm * dy))
+            {
+                if (hit)
+                    blocker(g, x0 + tm * dx, y0 + tm * dy, hit);
                 return false;
+            }
             double px, py;
             if (tx <= ty)
             {
@@ -169,14 +189,50 @@ namespace oia
                 px = x0 + (py - y0) * dx / dy;
             }
             if (blocked_at(g, px, py))
+            {
+                if (hit)
+                    blocker(g, px, py, hit);
                 return false;
+            }
             const bool adv_x = (tx <= ty), adv_y = (ty <= tx);
             if (adv_x) { kx += sx; tx = (static_cast<double>(kx) - x0) / dx; }
             if (adv_y) { ky += sy; ty = (static_cast<double>(ky) - y0) / dy; }
             tprev = t;
         }
         const double tm = 0.5 * (tprev + 1.0);
-        return !blocked_at(g, x0 + tm * dx, y0 + tm * dy);
+        if (!blocked_at(g, x0 + tm * dx, y0 + tm * dy))
+            return true;
+        if (hit)
+            blocker(g, x0 + tm * dx, y0 + tm * dy, hit);
+        return false;
+    }
+
+    bool crosses_cell_core(double x0, double y0, double x1, double y1, int64_t c, int64_t r)
+    {
+        constexpr double MU = 1e-6;
+        const double lo_x = static_cast<double>(c) + MU, hi_x = static_cast<double>(c + 1) - MU;
+        const double lo_y = static_cast<double>(r) + MU, hi_y = static_cast<double>(r + 1) - MU;
+        double t0 = 0.0, t1 = 1.0;
+        const double dx = x1 - x0, dy = y1 - y0;
+        const double p[4] = {-dx, dx, -dy, dy};
+        const double q[4] = {x0 - lo_x, hi_x - x0, y0 - lo_y, hi_y - y0};
+        for (int i = 0; i < 4; ++i)
+        {
+            if (p[i] == 0.0)
+            {
+                if (q[i] < 0.0)
+                    return false;
+                continue;
+            }
+            const double t = q[i] / p[i];
+            if (p[i] < 0.0)
+                t0 = std::max(t0, t);
+            else
+                t1 = std::min(t1, t);
+            if (t0 > t1)
+                return false;
+        }
+        return true;
     }
 
     void segments_free(const GridView &g, const double *segs, int64_t m, bool *out)

@@ -43,8 +43,16 @@ namespace oia
 
     /// segment_free for a segment whose two end points are known to be free (the walk only).
     /// With fr, crossings inside a free block are skipped (same result, fewer steps in open space).
+    /// hit (optional, 2 values): when blocked, an obstacle cell (col, row) that blocks it
+    /// (possibly outside the grid).
     bool segment_free_between_free_points(const GridView &g, double x0, double y0, double x1, double y1,
-                                          const FreeRadius *fr = nullptr);
+                                          const FreeRadius *fr = nullptr, int64_t *hit = nullptr);
+
+    /// True iff the segment meets the square [c + 1e-6, c + 1 - 1e-6] x [r + ..]. For an
+    /// obstacle cell (c, r) that proves segment_free false: the segment's piece in that cell
+    /// then has its midpoint at least 5e-7 inside it (distance to a convex boundary is
+    /// concave along a chord), and the walk tests that midpoint.
+    bool crosses_cell_core(double x0, double y0, double x1, double y1, int64_t c, int64_t r);
 
     /// segs: m rows of [x0, y0, x1, y1]; out[i] = segment_free(segment i).
     void segments_free(const GridView &g, const double *segs, int64_t m, bool *out);

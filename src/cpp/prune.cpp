@@ -91,8 +91,13 @@ namespace oia
             end_free[i] = !point_blocked(g, p[2 * i], p[2 * i + 1]);
         out.kept.push_back(0);
         int64_t s = 0;
+        // obstacle cells that blocked earlier candidates of this anchor: a candidate whose
+        // segment crosses the core of one of them is blocked without a walk (exact, line_of_sight.h)
+        constexpr int CACHE = 8;
+        int64_t cache[CACHE][2];
         while (s < n - 1)
         {
+            int cached = 0, slot = 0;
             int64_t next = -1;
             int64_t d = n - 1;
             while (d > s)
@@ -126,13 +131,31 @@ namespace oia
                         continue;
                     }
                 }
+                if (!end_free[s] || !end_free[d])
+                {
+                    ++out.checks;
+                    --d;
+                    continue;
+                }
+                bool known_blocked = false;
+                for (int i = 0; i < cached && !known_blocked; ++i)
+                    known_blocked = crosses_cell_core(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], cache[i][0], cache[i][1]);
+                if (known_blocked)
+                {
+                    --d;
+                    continue;
+                }
                 ++out.checks;
-                if (end_free[s] && end_free[d] &&
-                    segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], fr))
+                int64_t hit[2];
+                if (segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], fr, hit))
                 {
                     next = d;
                     break;
                 }
+                cache[slot][0] = hit[0];
+                cache[slot][1] = hit[1];
+                slot = (slot + 1) % CACHE;
+                cached = std::min(cached + 1, CACHE);
                 --d;
             }
             if (next < 0)

@@ -81,6 +81,24 @@ class AStarSearch:
     @property
     def cols(self) -> int: ...
 
+class LineOfSight:
+    """
+    Exact line of sight over a grid copy with its free radii (long segments in open space are walked in jumps; the answers are those of segment_free).
+    """
+
+    def __init__(self, occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> None: ...
+
+    def segment_free(self, x0: float, y0: float, x1: float, y1: float) -> bool: ...
+
+    def prune_two_way(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, bool]:
+        """prune_two_way() on this grid."""
+
+    @property
+    def rows(self) -> int: ...
+
+    @property
+    def cols(self) -> int: ...
+
 def segment_free(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], x0: float, y0: float, x1: float, y1: float) -> bool:
     """
     Exact test: the closed segment avoids obstacle interiors and diagonal pinch corners.
