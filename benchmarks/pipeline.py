@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from ompl_improved_astar.grid import OccupancyGrid
+from ompl_improved_astar.io.scenarios import read_scenarios
 from ompl_improved_astar.pipeline import plan
-from ompl_improved_astar.scenarios import read_scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data" / "movingai"

@@ -10,10 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ompl_improved_astar.checkers import GridSegmentChecker
 from ompl_improved_astar.grid import OccupancyGrid
-from ompl_improved_astar.scenarios import read_scenarios
-from ompl_improved_astar.search import GridSegmentChecker, astar
-from ompl_improved_astar.simplify import _prune_python, bisect, prune_two_way
+from ompl_improved_astar.io.scenarios import read_scenarios
+from ompl_improved_astar.search import astar
+from ompl_improved_astar.simplify import bisect, prune_loop, prune_two_way
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "movingai"
 if not DATA.is_dir():
@@ -36,9 +37,9 @@ class PlainChecker:
 def reference_round(path, checker, k=2):
     """bisect -> prune forward -> bisect -> prune backward with the plain loop."""
     b = bisect(path, k)
-    p = b[_prune_python(b, checker)]
+    p = b[prune_loop(b, checker)]
     b = bisect(p, k)[::-1].copy()
-    idx = np.asarray(_prune_python(b, checker))
+    idx = np.asarray(prune_loop(b, checker))
     return b[idx][::-1]
 
 

@@ -43,15 +43,15 @@ A colliding curve is never returned.
 from __future__ import annotations
 
 import logging
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import _core
+from ._checks import integer, positive
 from .errors import InputError
 from .metrics import as_path
-from .typed import ArrayLike, NDArray
+from .typed import ArrayLike, BatchSegmentChecker, NDArray, SegmentChecker
 
 __all__ = ["BSPLINE_BASIS", "SmoothResult", "bspline_points", "smooth", "segments_free"]
 
@@ -105,16 +105,6 @@ class SmoothResult:
     sharp_corners: int = 0
 
 
-def _check_spacing(spacing) -> float:
-    try:
-        s = float(spacing)
-    except (TypeError, ValueError):
-        raise InputError(f"`spacing` must be a number > 0 (metres), got {spacing!r}") from None
-    if not math.isfinite(s) or s <= 0.0:
-        raise InputError(f"`spacing` must be a finite number > 0 (metres), got {spacing!r}")
-    return s
-
-
 def _eval(E: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
     """Evaluate the spline of the expanded control sequence E at global parameters u in [0, pieces]."""
     pieces = len(E) - 3
@@ -151,9 +141,9 @@ def bspline_points(
       Global curve parameter of each sample (piece index + local t).
     """
     E = np.ascontiguousarray(as_path(control, "control", min_points=4), dtype=np.float64)
-    h = _check_spacing(spacing)
+    h = positive(spacing, "spacing")
     extra = np.zeros(0) if extra_u is None else np.ascontiguousarray(extra_u, dtype=np.float64).reshape(-1)
-    out = _core.bspline_sample(E, h, extra, float(MAX_SAMPLES))
+    out = _core.bspline_sample(E, h, extra, float(MAX_SAMPLES))  # the sampling below, in one compiled pass
     if out is None:
         win = np.hypot(*np.diff(E, axis=0).T)
         total_poly = float(np.sum(win[:-2] + win[1:-1] + win[2:]))
@@ -161,12 +151,11 @@ def bspline_points(
     return out[0], out[1]
 
 
-def segments_free(points: NDArray[np.float64], segment_free) -> NDArray[np.bool_]:
+def segments_free(points: NDArray[np.float64], segment_free: SegmentChecker) -> NDArray[np.bool_]:
     """Per-chord collision check of a polyline with a segment checker ((n-1,) bool, True = free)."""
     P, Q = points[:-1], points[1:]
-    many = getattr(segment_free, "many", None)
-    if many is not None:
-        return np.asarray(many(P, Q), dtype=bool)
+    if isinstance(segment_free, BatchSegmentChecker):
+        return np.asarray(segment_free.many(P, Q), dtype=bool)
     return np.array([bool(segment_free(a, b)) for a, b in zip(P, Q)], dtype=bool)
 
 
@@ -178,7 +167,7 @@ def _dedup(p: NDArray[np.float64]) -> NDArray[np.float64]:
 
 def smooth(
     points: ArrayLike,
-    segment_free,
+    segment_free: SegmentChecker,
     spacing: float,
     *,
     max_repairs: int = DEFAULT_MAX_REPAIRS,
@@ -223,14 +212,11 @@ def smooth(
     (True, [1.5, 0.5], [8.5, 0.5], True)
     """
     p = as_path(points)
-    h = _check_spacing(spacing)
-    if not callable(segment_free):
+    h = positive(spacing, "spacing")
+    if not isinstance(segment_free, SegmentChecker):
         raise InputError(f"`segment_free` must be a callable segment checker, got {segment_free!r}")
-    if isinstance(max_repairs, bool) or not isinstance(max_repairs, (int, np.integer)) or max_repairs < 0:
-        raise InputError(f"`max_repairs` must be an integer >= 0, got {max_repairs!r}")
-    min_edge = MIN_EDGE_FRACTION * h if min_edge is None else float(min_edge)
-    if not math.isfinite(min_edge) or min_edge <= 0.0:
-        raise InputError(f"`min_edge` must be a finite number > 0 (metres), got {min_edge!r}")
+    max_repairs = integer(max_repairs, "max_repairs", minimum=0)
+    min_edge = MIN_EDGE_FRACTION * h if min_edge is None else positive(min_edge, "min_edge")
 
     start, goal = p[0].copy(), p[-1].copy()
     ctrl = _dedup(p)
@@ -286,8 +272,7 @@ def smooth(
         if stuck.any():
             vert = lo[stuck][:, None] + np.arange(4)[None, :]
             ok = (vert <= hi[stuck][:, None]) & (vert > 0) & (vert < len(ctrl) - 1)
-            cand = np.unique(vert[ok])
-            sharpen = {int(i) for i in cand if mult[i] < 3 and _turns(ctrl, int(i))}
+            sharpen = {int(i) for i in np.unique(vert[ok]) if mult[i] < 3 and _turns(ctrl, int(i))}
         if not split and not sharpen:
             return _fallback(p, segment_free, "B-spline collides where its control polygon cannot be refined", repairs)
         for i in sharpen:
@@ -307,7 +292,7 @@ def _turns(ctrl: NDArray[np.float64], i: int) -> bool:
     return abs(cross) > 1e-12 * np.hypot(*a) * np.hypot(*b) or float(np.dot(a, b)) < 0.0
 
 
-def _fallback(p: NDArray[np.float64], segment_free, why: str, repairs: int) -> SmoothResult:
+def _fallback(p: NDArray[np.float64], segment_free: SegmentChecker, why: str, repairs: int) -> SmoothResult:
     poly_free = bool(segments_free(p, segment_free).all())
     msg = f"{why}; returning the pruned polyline" + ("" if poly_free else " (which itself is NOT collision-free)")
     log.warning("smooth: %s", msg)
