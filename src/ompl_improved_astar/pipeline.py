@@ -225,10 +225,12 @@ def improve_path(
     smoothing: bool = defaults.SMOOTHING,
     spacing: float,
     should_stop: Callable[[], bool] | None = None,
+    grid_optimal: bool = False,
 ) -> Improvement:
     """
     The improved A*'s stages after the search: bisection + two-way pruning,
     then the cubic B-spline. ``path`` must be collision-free under ``checker``.
+    ``grid_optimal``: see :func:`~ompl_improved_astar.simplify.prune_two_way`.
 
     ``should_stop`` (e.g. OMPL's termination condition) is polled before each
     stage; when it says stop, the stages reached so far are returned and
@@ -250,7 +252,7 @@ def improve_path(
     else:
         checks0 = checker.checks if isinstance(checker, CountingChecker) else 0
         improved, out.rounds = prune_two_way(pts, checker, k=bisection_factor, mode=mode.value,
-                                             max_rounds=max_rounds)
+                                             max_rounds=max_rounds, grid_optimal=grid_optimal)
         if isinstance(checker, CountingChecker):
             out.checks = checker.checks - checks0
     out.times[StageName.IMPROVED.value] = time.perf_counter() - t0
@@ -349,8 +351,11 @@ def plan(
     path = _fix_endpoints(grid, res, checker)
     stages["astar"] = _stage("astar", path, res.time_s, checker,
                              {"expansions": res.expansions, "cost": res.cost}, spacing)
+    # an optimal search path on the checker's own grid lets the compiled pruning reject exactly
+    optimal = (isinstance(checker, GridSegmentChecker) and checker.grid is grid
+               and (connectivity == 4 or heuristic in ("euclidean", "octile")))
     imp = improve_path(path, checker, bisection_factor=k, pruning=mode, max_rounds=max_rounds,
-                       smoothing=bool(smoothing), spacing=spacing)
+                       smoothing=bool(smoothing), spacing=spacing, grid_optimal=optimal)
     improved_name, smoothed_name = StageName.IMPROVED.value, StageName.SMOOTHED.value
     stages[improved_name] = _stage(improved_name, imp.stages[improved_name], imp.times[improved_name], checker,
                                    {"rounds": imp.rounds, "checks": imp.checks}, spacing)
