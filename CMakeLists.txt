@@ -19,6 +19,7 @@ set(CORE_SOURCES
   src/cpp/jps.cpp
   src/cpp/prune.cpp
   src/cpp/bspline.cpp
+  src/cpp/smooth.cpp
   src/cpp/inflate.cpp
   src/cpp/clearance.cpp
   src/cpp/bindings.cpp

@@ -14,6 +14,7 @@
 #include "inflate.h"
 #include "line_of_sight.h"
 #include "prune.h"
+#include "smooth.h"
 
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
@@ -219,6 +220,29 @@ namespace
             return two_way(grid, &radius, pts, origin_x, origin_y, resolution, k, optimal);
         }
 
+        // (status, points or None, control or None, repairs, sharp corners, inserted, bad segments, checks)
+        nb::tuple smooth(const PointArray &pts, double origin_x, double origin_y, double resolution, double spacing,
+                         double min_edge, int64_t max_repairs, double max_samples) const
+        {
+            require_columns(pts.shape(1), 2, "points");
+            if (pts.shape(0) < 2)
+                throw nb::value_error("points must have at least 2 rows");
+            oia::SmoothOutput r;
+            {
+                nb::gil_scoped_release release;
+                r = oia::smooth_bspline(grid, &radius, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x,
+                                        origin_y, resolution, spacing, min_edge, max_repairs, max_samples);
+            }
+            nb::object points = nb::none(), control = nb::none();
+            if (r.status == oia::SmoothStatus::Ok)
+            {
+                const size_t ps[2] = {r.points.size() / 2, 2}, cs[2] = {r.control.size() / 2, 2};
+                points = nb::cast(to_numpy<double>(std::move(r.points), ps));
+                control = nb::cast(to_numpy<double>(std::move(r.control), cs));
+            }
+            return nb::make_tuple(r.status, points, control, r.repairs, r.sharp, r.inserted, r.bad_segments, r.checks);
+        }
+
         bool segment_free(double x0, double y0, double x1, double y1) const
         {
             nb::gil_scoped_release release;
@@ -304,6 +328,12 @@ NB_MODULE(_core, m)
     nb::enum_<oia::Algorithm>(m, "Algorithm", nb::is_arithmetic(), "Search algorithm of AStarSearch.begin().")
         .value("ASTAR", oia::Algorithm::AStar, "plain A*")
         .value("JPS", oia::Algorithm::JPS, "jump point search (8-connected, no corner cutting)");
+    nb::enum_<oia::SmoothStatus>(m, "SmoothStatus", nb::is_arithmetic(), "Outcome of LineOfSight.smooth().")
+        .value("OK", oia::SmoothStatus::Ok, "a collision-free sampled B-spline")
+        .value("POLYGON_COLLIDES", oia::SmoothStatus::PolygonCollides, "the control polygon collides")
+        .value("MAX_REPAIRS", oia::SmoothStatus::MaxRepairs, "still colliding after max_repairs rounds")
+        .value("CANNOT_REFINE", oia::SmoothStatus::CannotRefine, "no control edge to split nor corner to sharpen")
+        .value("TOO_MANY_SAMPLES", oia::SmoothStatus::TooManySamples, "the spacing is too small for the curve");
     nb::enum_<oia::Heuristic>(m, "Heuristic", nb::is_arithmetic(), "A* heuristic (index into HEURISTICS).")
         .value("EUCLIDEAN", oia::Heuristic::Euclidean)
         .value("OCTILE", oia::Heuristic::Octile)
@@ -336,6 +366,10 @@ NB_MODULE(_core, m)
         .def("segment_free", &LineOfSight::segment_free, "x0"_a, "y0"_a, "x1"_a, "y1"_a)
         .def("prune_two_way", &LineOfSight::prune_two_way, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a,
              "k"_a, "optimal"_a, "prune_two_way() on this grid.")
+        .def("smooth", &LineOfSight::smooth, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a, "spacing"_a,
+             "min_edge"_a, "max_repairs"_a, "max_samples"_a,
+             "smoothing.smooth's B-spline loop on this grid: (status, points, control, repairs, sharp corners, "
+             "inserted control points, colliding input segments, chords checked).")
         .def_prop_ro("rows", [](const LineOfSight &s) { return s.grid.rows; })
         .def_prop_ro("cols", [](const LineOfSight &s) { return s.grid.cols; });
 

@@ -49,6 +49,7 @@ import numpy as np
 
 from . import _core
 from ._checks import integer, positive
+from .checkers import GridSegmentChecker
 from .errors import InputError
 from .metrics import as_path
 from .typed import ArrayLike, BatchSegmentChecker, NDArray, SegmentChecker
@@ -222,6 +223,8 @@ def smooth(
     ctrl = _dedup(p)
     if len(ctrl) < 2:  # start == goal
         return SmoothResult(np.array([start, goal]), True, False, 0, "start and goal coincide", np.array([start, goal]))
+    if isinstance(segment_free, GridSegmentChecker):
+        return _smooth_compiled(p, ctrl, segment_free, h, max_repairs, min_edge, spacing)
     poly_free = segments_free(ctrl, segment_free)
     if not poly_free.all():
         # the repair converges to the control polygon, so it cannot succeed here
@@ -283,6 +286,35 @@ def smooth(
             ctrl = np.insert(ctrl, np.array(order) + 1, mids, axis=0)
             mult = np.insert(mult, np.array(order) + 1, 1)
         repairs += 1
+
+
+def _smooth_compiled(p: NDArray[np.float64], ctrl: NDArray[np.float64], checker: GridSegmentChecker, h: float,
+                     max_repairs: int, min_edge: float, spacing: float) -> SmoothResult:
+    """The loop of :func:`smooth` in the compiled core (same rules and messages), for the exact grid checker."""
+    from .simplify import _line_of_sight
+
+    grid = checker.grid
+    x0, y0 = (float(v) for v in grid.origin)
+    status, points, control, repairs, sharp, inserted, bad, checks = _line_of_sight(grid).smooth(
+        np.ascontiguousarray(p, dtype=np.float64), x0, y0, float(grid.resolution), h, min_edge, int(max_repairs),
+        float(MAX_SAMPLES))
+    checker.checks += int(checks)
+    if status == _core.SmoothStatus.OK:
+        msg = "B-spline collision-free" + (
+            f" after {repairs} repair round(s) ({inserted} control points inserted"
+            f"{f', {sharp} sharp corner(s)' if sharp else ''})" if repairs else " without repair"
+        )
+        return SmoothResult(np.asarray(points), True, False, int(repairs), msg, np.asarray(control), int(sharp))
+    if status == _core.SmoothStatus.POLYGON_COLLIDES:
+        return _fallback(p, checker, f"the control polygon (input path) collides on {bad} segment(s)", 0)
+    if status == _core.SmoothStatus.MAX_REPAIRS:
+        return _fallback(p, checker, f"B-spline still collides after {repairs} repair rounds", int(repairs))
+    if status == _core.SmoothStatus.CANNOT_REFINE:
+        return _fallback(p, checker, "B-spline collides where its control polygon cannot be refined", int(repairs))
+    mult = np.ones(len(ctrl), dtype=np.int64)
+    mult[0] = mult[-1] = 3
+    bspline_points(np.repeat(ctrl, mult, axis=0), spacing)  # raises the spacing error with its numbers
+    raise InputError(f"`spacing` {spacing!r} m is too small for this path")
 
 
 def _turns(ctrl: NDArray[np.float64], i: int) -> bool:
