@@ -8,6 +8,7 @@ from typing import Annotated
 import numpy
 from numpy.typing import NDArray
 
+
 class SearchState(enum.IntEnum):
     """State of an AStarSearch query."""
 
@@ -31,6 +32,24 @@ class Algorithm(enum.IntEnum):
 
     JPS = 1
     """jump point search (8-connected, no corner cutting)"""
+
+class SmoothStatus(enum.IntEnum):
+    """Outcome of LineOfSight.smooth()."""
+
+    OK = 0
+    """a collision-free sampled B-spline"""
+
+    POLYGON_COLLIDES = 1
+    """the control polygon collides"""
+
+    MAX_REPAIRS = 2
+    """still colliding after max_repairs rounds"""
+
+    CANNOT_REFINE = 3
+    """no control edge to split nor corner to sharpen"""
+
+    TOO_MANY_SAMPLES = 4
+    """the spacing is too small for the curve"""
 
 class Heuristic(enum.IntEnum):
     """A* heuristic (index into HEURISTICS)."""
@@ -91,6 +110,11 @@ class LineOfSight:
 
     def prune_two_way(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, bool]:
         """prune_two_way() on this grid."""
+
+    def smooth(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, spacing: float, min_edge: float, max_repairs: int, max_samples: float) -> tuple:
+        """
+        smoothing.smooth's B-spline loop on this grid: (status, points, control, repairs, sharp corners, inserted control points, colliding input segments, chords checked).
+        """
 
     @property
     def rows(self) -> int: ...

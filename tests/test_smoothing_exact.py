@@ -1,0 +1,82 @@
+"""
+The compiled B-spline loop (used with the exact grid checker) returns bit for bit
+what the NumPy loop returns with any other checker of the same answers.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ompl_improved_astar.checkers import GridSegmentChecker
+from ompl_improved_astar.grid import OccupancyGrid
+from ompl_improved_astar.io.scenarios import read_scenarios
+from ompl_improved_astar.search import astar
+from ompl_improved_astar.simplify import prune_two_way
+from ompl_improved_astar.smoothing import smooth
+
+DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "movingai"
+if not DATA.is_dir():
+    DATA = Path("/work/shared/data/movingai")
+
+
+class PlainChecker:
+    """The exact grid checker seen as a plain batch checker: forces the NumPy loop."""
+
+    def __init__(self, grid):
+        self._c = GridSegmentChecker(grid)
+
+    def __call__(self, p, q):
+        return self._c(p, q)
+
+    def many(self, p, q):
+        return self._c.many(p, q)
+
+
+def check_same(grid, path, spacing, **kw):
+    want = smooth(path, PlainChecker(grid), spacing, **kw)
+    got = smooth(path, GridSegmentChecker(grid), spacing, **kw)
+    assert (got.ok, got.fallback, got.repairs, got.sharp_corners, got.message) == (
+        want.ok, want.fallback, want.repairs, want.sharp_corners, want.message)
+    assert got.points.tobytes() == want.points.tobytes()
+    assert got.control_points.tobytes() == want.control_points.tobytes()
+    if got.ok:
+        assert np.array_equal(got.points[0], path[0]) and np.array_equal(got.points[-1], path[-1])
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_random_maps(seed):
+    rng = np.random.default_rng(seed)
+    occ = rng.random((40, 40)) < rng.uniform(0.05, 0.3)
+    grid = OccupancyGrid(occ, resolution=float(rng.choice([1.0, 0.1])), origin=tuple(rng.uniform(-3, 3, 2)))
+    free = np.argwhere(~occ)
+    for _ in range(5):
+        (sr, sc), (gr, gc) = free[rng.integers(len(free), size=2)]
+        res = astar(grid, (sc, sr), (gc, gr), cells=True)
+        if not res.found or len(res.path) < 2:
+            continue
+        imp, _ = prune_two_way(res.path, GridSegmentChecker(grid))
+        spacing = float(rng.choice([0.25, 0.1, 0.5])) * grid.resolution
+        check_same(grid, imp, spacing)
+        check_same(grid, imp, spacing, max_repairs=1)  # the give-up path too
+        check_same(grid, res.path, spacing)  # unpruned: many collinear control points
+
+
+def test_colliding_polygon_falls_back_the_same_way():
+    occ = np.zeros((10, 10), bool)
+    occ[3:7, 3:7] = True
+    grid = OccupancyGrid(occ)
+    check_same(grid, np.array([[0.5, 0.5], [9.5, 9.5]]), 0.25)
+
+
+@pytest.mark.skipif(not DATA.is_dir(), reason="shared Moving AI data not available")
+@pytest.mark.parametrize("name", ["arena", "Paris_1_256", "64room_005"])
+def test_movingai_paths(name):
+    grid = OccupancyGrid.from_movingai(DATA / f"{name}.map")
+    problems = sorted(read_scenarios(DATA / f"{name}.map.scen"), key=lambda s: s.optimal_length)
+    for s in problems[-2:]:
+        res = astar(grid, s.start, s.goal, cells=True, algorithm="jps", heuristic="octile")
+        imp, _ = prune_two_way(res.path, GridSegmentChecker(grid), grid_optimal=True)
+        check_same(grid, imp, 0.25)
