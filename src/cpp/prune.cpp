@@ -72,7 +72,8 @@ namespace oia
         if (n <= 0)
             return out;
         const bool bounded = lo != nullptr && hi != nullptr;
-        std::vector<double> L, smin;
+        std::vector<double> L;
+        std::vector<std::vector<double>> rmq;  // sparse table: rmq[k][i] = min(lo[i .. i + 2^k - 1])
         double margin = CHAIN_SLACK;  // one constant per call, so the skip predicate stays monotone
         if (bounded)
         {
@@ -81,9 +82,15 @@ namespace oia
                 scale = std::max({scale, std::fabs(lo[i]), std::fabs(hi[i])});
             margin += 1e-7 * (1.0 + scale);
             L = arc_length(p, n);
-            smin.assign(lo, lo + n);  // suffix minimum of lo
-            for (int64_t i = n - 2; i >= 0; --i)
-                smin[i] = std::min(smin[i], smin[i + 1]);
+            rmq.emplace_back(lo, lo + n);
+            for (int64_t w = 1; 2 * w <= n; w *= 2)
+            {
+                const std::vector<double> &prev = rmq.back();
+                std::vector<double> next(static_cast<size_t>(n - 2 * w + 1));
+                for (int64_t i = 0; i + 2 * w <= n; ++i)
+                    next[i] = std::min(prev[i], prev[i + w]);
+                rmq.push_back(std::move(next));
+            }
         }
         // segment_free(s, d) = both ends free and the walk between them free: test the ends once
         std::vector<uint8_t> end_free(static_cast<size_t>(n));
@@ -107,18 +114,18 @@ namespace oia
                     const double msd = CHAIN_FACTOR * manhattan(p, s, d);
                     if (lo[d] - hi[s] - msd > margin)
                     {
-                        // every x in [x0, d] with smin[x] - hi[s] - 1.5 (M(s,d) + sqrt2 (L[d] - L[x])) > margin
-                        // is rejected too (M(s, x) <= M(s, d) + sqrt2 (L[d] - L[x])); that set is an interval
+                        // every x in [x0, d] with min(lo[x .. d]) - hi[s] - 1.5 (M(s,d) + sqrt2 (L[d] - L[x]))
+                        // > margin is rejected too (M(s, x) <= M(s, d) + sqrt2 (L[d] - L[x])); the predicate
+                        // is monotone in x and true at d, so that set is an interval: binary search
                         const double base = hi[s] + msd;
+                        auto range_min = [&](int64_t x, int64_t y) {
+                            const int k = 63 - __builtin_clzll(static_cast<unsigned long long>(y - x + 1));
+                            return std::min(rmq[k][x], rmq[k][y - (int64_t(1) << k) + 1]);
+                        };
                         auto rejected = [&](int64_t x) {
-                            return smin[x] - base - CHAIN_FACTOR * LIPSCHITZ * (L[d] - L[x]) > margin;
+                            return range_min(x, d) - base - CHAIN_FACTOR * LIPSCHITZ * (L[d] - L[x]) > margin;
                         };
                         int64_t a = s + 1, b = d;  // find the smallest x in [a, b] with rejected(x)
-                        if (!rejected(b))
-                        {
-                            --d;
-                            continue;
-                        }
                         while (a < b)
                         {
                             const int64_t mid = a + (b - a) / 2;
