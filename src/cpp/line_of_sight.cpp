@@ -36,12 +36,67 @@ namespace oia
 
     bool point_blocked(const GridView &g, double x, double y) { return blocked_at(g, x, y); }
 
+    namespace
+    {
+        // An obstacle cell (possibly outside the grid) that makes the blocked point (x, y) blocked.
+        void blocker(const GridView &g, double x, double y, int64_t *cell)
+        {
+            x = snap(x);
+            y = snap(y);
+            const double fx = std::floor(x), fy = std::floor(y);
+            const int64_t c = static_cast<int64_t>(fx), r = static_cast<int64_t>(fy);
+            cell[0] = c;
+            cell[1] = r;
+            if (x == fx && y == fy && !(g.blocked(c - 1, r - 1) && g.blocked(c, r)))
+                cell[1] = r - 1;  // the other diagonal pair: (c, r - 1) and (c - 1, r)
+        }
+    }  // namespace
+
     // Walks every grid-line crossing of the segment (|dx| + |dy| events) and checks each
     // crossing point and the midpoint of each piece between crossings.
     bool segment_free(const GridView &g, double x0, double y0, double x1, double y1)
     {
         if (blocked_at(g, x0, y0) || blocked_at(g, x1, y1))
             return false;
+        return segment_free_between_free_points(g, x0, y0, x1, y1);
+    }
+
+    FreeRadius::FreeRadius(const GridView &g)
+      : radius(static_cast<size_t>(g.cells()), 0), cols(g.cols), rows(g.rows)
+    {
+        // two-pass chessboard distance transform: d = L-infinity distance (cells) to the nearest
+        // obstacle or outside cell; the free block radius is d - 1
+        const int64_t C = cols, R = rows;
+        std::vector<int32_t> d(static_cast<size_t>(C * R));
+        auto D = [&](int64_t c, int64_t r) -> int32_t {
+            return (c < 0 || r < 0 || c >= C || r >= R) ? 0 : d[static_cast<size_t>(r * C + c)];
+        };
+        for (int64_t r = 0; r < R; ++r)
+            for (int64_t c = 0; c < C; ++c)
+            {
+                if (g.occ[r * C + c])
+                {
+                    d[r * C + c] = 0;
+                    continue;
+                }
+                int32_t v = std::min({D(c - 1, r), D(c - 1, r - 1), D(c, r - 1), D(c + 1, r - 1)}) + 1;
+                d[r * C + c] = v;
+            }
+        for (int64_t r = R - 1; r >= 0; --r)
+            for (int64_t c = C - 1; c >= 0; --c)
+            {
+                int32_t &v = d[r * C + c];
+                if (v == 0)
+                    continue;
+                v = std::min(v, std::min({D(c + 1, r), D(c + 1, r + 1), D(c, r + 1), D(c - 1, r + 1)}) + 1);
+            }
+        for (size_t i = 0; i < d.size(); ++i)
+            radius[i] = static_cast<uint16_t>(std::clamp<int32_t>(d[i] - 1, 0, 65535));
+    }
+
+    bool segment_free_between_free_points(const GridView &g, double x0, double y0, double x1, double y1,
+                                          const FreeRadius *fr, int64_t *hit)
+    {
         const double dx = x1 - x0, dy = y1 - y0;
         const double inf = std::numeric_limits<double>::infinity();
         int64_t kx = 0, ky = 0;
@@ -54,14 +109,74 @@ namespace oia
         if (sx) tx = (static_cast<double>(kx) - x0) / dx;
         if (sy) ty = (static_cast<double>(ky) - y0) / dy;
         double tprev = 0.0;
+        const int64_t kx0 = kx, ky0 = ky;
         while (true)
         {
-            const double t = std::min(tx, ty);
+            double t = std::min(tx, ty);
             if (!(t < 1.0))
                 break;
-            const double tm = 0.5 * (tprev + t);
+            double tm = 0.5 * (tprev + t);
+            if (fr != nullptr)
+            {
+                // The piece (tprev, t) lies in one free cell; when its free block is big, every
+                // crossing inside the block (shrunk by a margin far above rounding and SNAP_EPS)
+                // is free: jump to the first grid lines past the block's exit, as the walk
+                // would reach them (same kx, ky, tprev), and go on from there.
+                const double xm = x0 + tm * dx, ym = y0 + tm * dy;
+                const int64_t cc = static_cast<int64_t>(std::floor(xm)), rr = static_cast<int64_t>(std::floor(ym));
+                const int64_t k = fr->at(cc, rr);
+                if (k >= 2)
+                {
+                    constexpr double MARGIN = 1e-6;
+                    double t_exit = 1.0;
+                    if (sx > 0) t_exit = std::min(t_exit, (static_cast<double>(cc + k + 1) - MARGIN - x0) / dx);
+                    else if (sx < 0) t_exit = std::min(t_exit, (static_cast<double>(cc - k) + MARGIN - x0) / dx);
+                    if (sy > 0) t_exit = std::min(t_exit, (static_cast<double>(rr + k + 1) - MARGIN - y0) / dy);
+                    else if (sy < 0) t_exit = std::min(t_exit, (static_cast<double>(rr - k) + MARGIN - y0) / dy);
+                    if (t_exit > t)
+                    {
+                        // first lines (in walk order) with t >= t_exit; never backwards
+                        if (sx)
+                        {
+                            int64_t nk = static_cast<int64_t>(std::floor(x0 + t_exit * dx));
+                            nk = sx > 0 ? std::max(nk - 1, kx) : std::min(nk + 2, kx);
+                            while ((static_cast<double>(nk) - x0) / dx < t_exit)
+                                nk += sx;
+                            while (nk != kx && (static_cast<double>(nk - sx) - x0) / dx >= t_exit)
+                                nk -= sx;
+                            kx = nk;
+                            tx = (static_cast<double>(kx) - x0) / dx;
+                        }
+                        if (sy)
+                        {
+                            int64_t nk = static_cast<int64_t>(std::floor(y0 + t_exit * dy));
+                            nk = sy > 0 ? std::max(nk - 1, ky) : std::min(nk + 2, ky);
+                            while ((static_cast<double>(nk) - y0) / dy < t_exit)
+                                nk += sy;
+                            while (nk != ky && (static_cast<double>(nk - sy) - y0) / dy >= t_exit)
+                                nk -= sy;
+                            ky = nk;
+                            ty = (static_cast<double>(ky) - y0) / dy;
+                        }
+                        // the walk's tprev: the last crossing it processed (the latest line passed)
+                        tprev = 0.0;
+                        if (sx && kx != kx0)
+                            tprev = std::max(tprev, (static_cast<double>(kx - sx) - x0) / dx);
+                        if (sy && ky != ky0)
+                            tprev = std::max(tprev, (static_cast<double>(ky - sy) - y0) / dy);
+                        t = std::min(tx, ty);
+                        if (!(t < 1.0))
+                            break;
+                        tm = 0.5 * (tprev + t);
+                    }
+                }
+            }
             if (blocked_at(g, x0 + tm * dx, y0 + tm * dy))
+            {
+                if (hit)
+                    blocker(g, x0 + tm * dx, y0 + tm * dy, hit);
                 return false;
+            }
             double px, py;
             if (tx <= ty)
             {
@@ -74,14 +189,50 @@ namespace oia
                 px = x0 + (py - y0) * dx / dy;
             }
             if (blocked_at(g, px, py))
+            {
+                if (hit)
+                    blocker(g, px, py, hit);
                 return false;
+            }
             const bool adv_x = (tx <= ty), adv_y = (ty <= tx);
             if (adv_x) { kx += sx; tx = (static_cast<double>(kx) - x0) / dx; }
             if (adv_y) { ky += sy; ty = (static_cast<double>(ky) - y0) / dy; }
             tprev = t;
         }
         const double tm = 0.5 * (tprev + 1.0);
-        return !blocked_at(g, x0 + tm * dx, y0 + tm * dy);
+        if (!blocked_at(g, x0 + tm * dx, y0 + tm * dy))
+            return true;
+        if (hit)
+            blocker(g, x0 + tm * dx, y0 + tm * dy, hit);
+        return false;
+    }
+
+    bool crosses_cell_core(double x0, double y0, double x1, double y1, int64_t c, int64_t r)
+    {
+        constexpr double MU = 1e-6;
+        const double lo_x = static_cast<double>(c) + MU, hi_x = static_cast<double>(c + 1) - MU;
+        const double lo_y = static_cast<double>(r) + MU, hi_y = static_cast<double>(r + 1) - MU;
+        double t0 = 0.0, t1 = 1.0;
+        const double dx = x1 - x0, dy = y1 - y0;
+        const double p[4] = {-dx, dx, -dy, dy};
+        const double q[4] = {x0 - lo_x, hi_x - x0, y0 - lo_y, hi_y - y0};
+        for (int i = 0; i < 4; ++i)
+        {
+            if (p[i] == 0.0)
+            {
+                if (q[i] < 0.0)
+                    return false;
+                continue;
+            }
+            const double t = q[i] / p[i];
+            if (p[i] < 0.0)
+                t0 = std::max(t0, t);
+            else
+                t1 = std::min(t1, t);
+            if (t0 > t1)
+                return false;
+        }
+        return true;
     }
 
     void segments_free(const GridView &g, const double *segs, int64_t m, bool *out)

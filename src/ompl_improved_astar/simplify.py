@@ -25,11 +25,14 @@ its points, so (triangle inequality) it never makes a path longer.
 from __future__ import annotations
 
 import logging
+import threading
+import weakref
 
 import numpy as np
 
-from . import defaults
+from . import _core, defaults
 from ._checks import integer
+from .checkers import GridSegmentChecker
 from .errors import InputError
 from .metrics import as_path, path_length
 from .typed import ArrayLike, BatchSegmentChecker, GridBackedChecker, NDArray, SegmentChecker
@@ -227,6 +230,8 @@ def prune_two_way(
     k: int = defaults.BISECTION_FACTOR,
     mode: str = defaults.PRUNING,
     max_rounds: int = defaults.MAX_ROUNDS,
+    *,
+    grid_optimal: bool = False,
 ) -> tuple[NDArray[np.float64], int]:
     """
     The paper's two-way optimisation of a path.
@@ -247,6 +252,14 @@ def prune_two_way(
     mode : {"paper", "repeat"}
     max_rounds : int
       Cap on rounds for ``"repeat"`` (>= 1).
+    grid_optimal : bool
+      Promise that ``points`` is an optimal path of the grid search on the
+      checker's grid (start point, cell centres, goal point, as
+      :func:`~ompl_improved_astar.search.astar` returns it with an admissible
+      heuristic). With a :class:`~ompl_improved_astar.checkers.GridSegmentChecker`
+      this enables an exact early rejection in the compiled round (segments
+      that the path's own length proves blocked are not walked); the result
+      is the same either way. Do not set it for other paths.
 
     Returns
     -------
@@ -289,13 +302,13 @@ def prune_two_way(
                 q = p[a : a + 1]
             pieces.append(q)
         return np.vstack(pieces), max(rounds, 1)
-    best = _two_way_round(p, fn, k)
+    best = _round(p, fn, k, grid_optimal)
     rounds = 1
     if mode == "paper":
         return best, rounds
     best_len = path_length(best)
     while rounds < max_rounds:
-        cand = _two_way_round(best, fn, k)
+        cand = _round(best, fn, k, False)
         rounds += 1
         cand_len = path_length(cand)
         if cand_len < best_len * (1.0 - REPEAT_REL_TOL):
@@ -303,6 +316,37 @@ def prune_two_way(
         else:
             break
     return best, rounds
+
+
+#: compiled line of sight per grid: ``_sight[id(grid)] = (weakref(grid), LineOfSight)``
+_sight: dict = {}
+_sight_lock = threading.Lock()
+
+
+def _line_of_sight(grid) -> _core.LineOfSight:
+    """The grid's compiled line of sight with free radii (built once per grid, read-only, shared)."""
+    key = id(grid)
+    with _sight_lock:
+        hit = _sight.get(key)
+        if hit is not None and hit[0]() is grid:
+            return hit[1]
+    los = _core.LineOfSight(grid.occupied_u8)
+    with _sight_lock:
+        _sight[key] = (weakref.ref(grid, lambda _ref, key=key: _sight.pop(key, None)), los)
+    return los
+
+
+def _round(p: NDArray[np.float64], segment_free: SegmentChecker, k: int, grid_optimal: bool) -> NDArray[np.float64]:
+    """One two-way round: in the compiled core for the exact grid checker, else in NumPy."""
+    if isinstance(segment_free, GridSegmentChecker):
+        grid = segment_free.grid
+        x0, y0 = (float(v) for v in grid.origin)
+        out, checks, complete = _line_of_sight(grid).prune_two_way(
+            np.ascontiguousarray(p, dtype=np.float64), x0, y0, float(grid.resolution), k, bool(grid_optimal))
+        segment_free.checks += int(checks)
+        if complete:  # else the input collides somewhere: the tolerant NumPy round below logs it
+            return np.asarray(out)
+    return _two_way_round(p, segment_free, k)
 
 
 def _chords_free(p: NDArray[np.float64], segment_free: SegmentChecker) -> NDArray[np.bool_]:
