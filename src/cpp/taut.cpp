@@ -1,7 +1,7 @@
 // taut.cpp
 // --------
-// A free polyline pulled taut (see taut.h): corridor of cells -> deque funnel ->
-// reroutes around bends that wrap a free cell -> exact check.
+// A free polyline pulled taut (see taut.h): cells it visits -> runs of free cells ->
+// deque funnel over the portals between runs -> exact check.
 
 #include "taut.h"
 
@@ -42,8 +42,6 @@ namespace oia
         }
 
         inline bool integral(double v) { return v == std::floor(v); }
-
-        inline int64_t key(const Cell &a) { return (static_cast<int64_t>(a.r) << 32) ^ static_cast<uint32_t>(a.c); }
 
         inline bool free_cell(const GridView &g, const Cell &a) { return g.free(a.c, a.r); }
 
@@ -238,72 +236,106 @@ namespace oia
             }
         };
 
-        // Cut every loop of the chain (a cell visited twice keeps its first visit).
-        void cut_loops(std::vector<Cell> &chain)
+        // -- 2. the corridor's runs ----------------------------------------------------------
+
+        // A maximal horizontal run of free cells: row r, columns a..b (inclusive).
+        struct Run
         {
+            int32_t r, a, b;
+        };
+
+        inline int64_t run_key(const Run &u) { return (static_cast<int64_t>(u.r) << 32) ^ static_cast<uint32_t>(u.a); }
+
+        Run run_of(const GridView &g, const Cell &x)
+        {
+            const uint8_t *row = g.occ + static_cast<int64_t>(x.r) * g.cols;
+            int32_t a = x.c, b = x.c;
+            while (a > 0 && row[a - 1] == 0)
+                --a;
+            while (b + 1 < g.cols && row[b + 1] == 0)
+                ++b;
+            return {x.r, a, b};
+        }
+
+        // The cell chain as a chain of runs (a horizontal step stays in its run), loops cut.
+        std::vector<Run> runs_of(const GridView &g, const std::vector<Cell> &cells)
+        {
+            std::vector<Run> out;
+            out.reserve(cells.size());
             std::unordered_map<int64_t, size_t> pos;
-            pos.reserve(chain.size() * 2);
-            std::vector<Cell> out;
-            out.reserve(chain.size());
-            for (const Cell &a : chain)
+            pos.reserve(cells.size());
+            for (const Cell &x : cells)
             {
-                auto it = pos.find(key(a));
+                if (!out.empty() && out.back().r == x.r && out.back().a <= x.c && x.c <= out.back().b)
+                    continue;
+                const Run u = run_of(g, x);
+                auto it = pos.find(run_key(u));
                 if (it != pos.end())
-                {
+                {  // back in a run visited before: cut the loop (a straight piece inside the run)
                     const size_t j = it->second;
                     while (out.size() > j + 1)
                     {
-                        pos.erase(key(out.back()));
+                        pos.erase(run_key(out.back()));
                         out.pop_back();
                     }
                     continue;
                 }
-                pos.emplace(key(a), out.size());
-                out.push_back(a);
+                pos.emplace(run_key(u), out.size());
+                out.push_back(u);
             }
-            chain.swap(out);
+            return out;
         }
 
-        // -- 2. the funnel ------------------------------------------------------------------
+        // -- 3. the funnel ------------------------------------------------------------------
 
-        // The portal from cell a to the next cell b (edge-adjacent), as seen moving a -> b.
-        void portal(const Cell &a, const Cell &b, Pt &left, Pt &right)
+        struct Portal
         {
-            const double c = a.c, r = a.r;
-            if (b.c > a.c)
-                left = {c + 1, r + 1}, right = {c + 1, r};
-            else if (b.c < a.c)
-                left = {c, r}, right = {c, r + 1};
-            else if (b.r > a.r)
-                left = {c, r + 1}, right = {c + 1, r + 1};
-            else
-                left = {c + 1, r}, right = {c, r};
-        }
-
-        struct Vertex
-        {
-            Pt p;
-            int64_t portal;  // index of the portal the point is an endpoint of (-1: start, -2: goal)
+            Pt left, right;  // as seen crossing it
         };
 
-        // Shortest path from `s` to `t` through the portals of `chain` (Lee and Preparata's
-        // deque funnel: every portal endpoint enters the deque once and leaves it once).
-        std::vector<Vertex> funnel(const std::vector<Cell> &chain, const Pt &s, const Pt &t)
+        // The portals between consecutive runs (rows differing by one): the overlap of the
+        // two runs on the grid line between them. False if two runs only touch at a point.
+        bool portals_of(const std::vector<Run> &runs, std::vector<Portal> &out)
         {
-            const int64_t m = static_cast<int64_t>(chain.size()) - 1;  // portals
-            std::vector<Vertex> out{{s, -1}};
-            if (m <= 0)
+            out.clear();
+            out.reserve(runs.size());
+            for (size_t i = 0; i + 1 < runs.size(); ++i)
             {
-                out.push_back({t, -2});
+                const Run &u = runs[i], &w = runs[i + 1];
+                const double lo = std::max(u.a, w.a), hi = std::min(u.b, w.b) + 1.0;
+                if (!(hi > lo) || std::abs(u.r - w.r) != 1)
+                    return false;
+                if (w.r > u.r)
+                {
+                    const double y = w.r;
+                    out.push_back({{lo, y}, {hi, y}});
+                }
+                else
+                {
+                    const double y = u.r;
+                    out.push_back({{hi, y}, {lo, y}});
+                }
+            }
+            return true;
+        }
+
+        // Shortest path from `s` to `t` through `portals` (Lee and Preparata's deque funnel:
+        // every portal endpoint enters the deque once and leaves it at most once).
+        std::vector<Pt> funnel(const std::vector<Portal> &portals, const Pt &s, const Pt &t)
+        {
+            const int64_t m = static_cast<int64_t>(portals.size());
+            std::vector<Pt> out{s};
+            if (m == 0)
+            {
+                out.push_back(t);
                 return out;
             }
             const int64_t size = 2 * m + 8;
             std::vector<Pt> D(size);
-            std::vector<int64_t> I(size);
             int64_t head = m + 3, tail = head, apex = head;
-            D[apex] = s, I[apex] = -1;
+            D[apex] = s;
 
-            auto add_left = [&](const Pt &p, int64_t idx) {
+            auto add_left = [&](const Pt &p) {
                 if (p == D[head])
                     return;
                 while (head < apex && cross(D[head + 1], D[head], p) <= 0)  // keep strict left turns
@@ -311,13 +343,12 @@ namespace oia
                 if (head == apex)
                     while (tail > apex && cross(D[apex], D[apex + 1], p) < 0)
                     {  // p lies beyond the right chain: its first vertex becomes the apex
-                        out.push_back({D[apex + 1], I[apex + 1]});
+                        out.push_back(D[apex + 1]);
                         head = ++apex;
                     }
-                --head;
-                D[head] = p, I[head] = idx;
+                D[--head] = p;
             };
-            auto add_right = [&](const Pt &p, int64_t idx) {
+            auto add_right = [&](const Pt &p) {
                 if (p == D[tail])
                     return;
                 while (tail > apex && cross(D[tail - 1], D[tail], p) >= 0)  // keep strict right turns
@@ -325,132 +356,44 @@ namespace oia
                 if (tail == apex)
                     while (head < apex && cross(D[apex], D[apex - 1], p) > 0)
                     {
-                        out.push_back({D[apex - 1], I[apex - 1]});
+                        out.push_back(D[apex - 1]);
                         tail = --apex;
                     }
-                ++tail;
-                D[tail] = p, I[tail] = idx;
+                D[++tail] = p;
             };
 
-            Pt pl{NAN, NAN}, pr{NAN, NAN};
-            for (int64_t i = 0; i < m; ++i)
+            for (const Portal &q : portals)
             {
-                Pt l, r;
-                portal(chain[i], chain[i + 1], l, r);
-                if (!(l == pl))
-                    add_left(l, i);
-                if (!(r == pr))
-                    add_right(r, i);
-                pl = l, pr = r;
+                add_left(q.left);
+                add_right(q.right);
             }
-            add_left(t, -2);
+            add_left(t);
             for (int64_t k = apex - 1; k >= head; --k)
-                out.push_back({D[k], I[k]});
-            if (!(out.back().p == t))
-                out.push_back({t, -2});
+                out.push_back(D[k]);
+            if (!(out.back() == t))
+                out.push_back(t);
             return out;
         }
 
-        // -- 3. reroutes --------------------------------------------------------------------
-
-        inline bool has_corner(const Cell &a, const Pt &v)
+        // True iff a -> v -> b turns by less than rounding can tell (|sin| <= 1e-12).
+        inline bool straight(const Pt &a, const Pt &v, const Pt &b)
         {
-            return (v.x == a.c || v.x == a.c + 1) && (v.y == a.r || v.y == a.r + 1);
+            const double la = std::hypot(v.x - a.x, v.y - a.y), lb = std::hypot(b.x - v.x, b.y - v.y);
+            const double dot = (v.x - a.x) * (b.x - v.x) + (v.y - a.y) * (b.y - v.y);
+            return dot >= 0.0 && std::abs(cross(a, v, b)) <= 1e-12 * la * lb;
         }
 
-        // Reroute the chain around bends at lattice points that wrap a free cell. Returns the
-        // number of reroutes (0: every bend wraps an obstacle corner).
-        int reroute(const GridView &g, std::vector<Cell> &chain, const std::vector<Vertex> &path)
+        // Drop repeated points and vertices where the path goes straight on.
+        void drop_straight(std::vector<Pt> &path)
         {
-            struct Fix
-            {
-                int64_t j0, j1;
-                Cell mid;
-                bool has_mid;
-            };
-            std::vector<Fix> fixes;
-            const int64_t m = static_cast<int64_t>(chain.size());
-            int64_t last = -1;
-            for (size_t k = 1; k + 1 < path.size(); ++k)
-            {
-                const int64_t i = path[k].portal;
-                if (i < 0 || i + 1 >= m)
-                    continue;
-                const Pt &v = path[k].p;
-                if (!has_corner(chain[i], v) || !has_corner(chain[i + 1], v))
-                    continue;
-                int64_t j0 = i, j1 = i + 1;
-                while (j0 > 0 && has_corner(chain[j0 - 1], v))
-                    --j0;
-                while (j1 + 1 < m && has_corner(chain[j1 + 1], v))
-                    ++j1;
-                if (j0 <= last)
-                    continue;  // overlaps the previous reroute: next round
-                const int64_t run = j1 - j0 + 1;
-                if (run == 4)
-                {
-                    fixes.push_back({j0, j1, {0, 0}, false});
-                    last = j1;
-                }
-                else if (run == 3)
-                {
-                    const int32_t vx = static_cast<int32_t>(v.x), vy = static_cast<int32_t>(v.y);
-                    const Cell around[4] = {{vx - 1, vy - 1}, {vx, vy - 1}, {vx, vy}, {vx - 1, vy}};
-                    for (const Cell &a : around)
-                    {
-                        if (a == chain[j0] || a == chain[j0 + 1] || a == chain[j1])
-                            continue;
-                        if (free_cell(g, a))  // the bend wraps a free cell: not an obstacle corner
-                        {
-                            fixes.push_back({j0, j1, a, true});
-                            last = j1;
-                        }
-                    }
-                }
-            }
-            if (fixes.empty())
-                return 0;
-            std::vector<Cell> out;
-            out.reserve(chain.size() + fixes.size());
-            size_t f = 0;
-            for (int64_t j = 0; j < m; ++j)
-            {
-                if (f < fixes.size() && j == fixes[f].j0)
-                {
-                    out.push_back(chain[j]);
-                    if (fixes[f].has_mid)
-                        out.push_back(fixes[f].mid);
-                    out.push_back(chain[fixes[f].j1]);
-                    j = fixes[f].j1;
-                    ++f;
-                    continue;
-                }
-                out.push_back(chain[j]);
-            }
-            chain.swap(out);
-            cut_loops(chain);
-            return static_cast<int>(fixes.size());
-        }
-
-        // Drop vertices where the path goes straight on.
-        void drop_straight(std::vector<Vertex> &path)
-        {
-            std::vector<Vertex> out;
+            std::vector<Pt> out;
             out.reserve(path.size());
-            for (const Vertex &v : path)
+            for (const Pt &v : path)
             {
-                if (!out.empty() && out.back().p == v.p)
+                if (!out.empty() && out.back() == v)
                     continue;
-                while (out.size() >= 2)
-                {
-                    const Pt &a = out[out.size() - 2].p, &b = out.back().p;
-                    const double cr = cross(a, b, v.p);
-                    const double dot = (b.x - a.x) * (v.p.x - b.x) + (b.y - a.y) * (v.p.y - b.y);
-                    if (cr == 0.0 && dot >= 0.0)
-                        out.pop_back();
-                    else
-                        break;
-                }
+                while (out.size() >= 2 && straight(out[out.size() - 2], out.back(), v))
+                    out.pop_back();
                 out.push_back(v);
             }
             path.swap(out);
@@ -465,7 +408,6 @@ namespace oia
                 return false;
         if (n == 1 && !b.segment(pts[0], pts[1], pts[0], pts[1]))
             return false;
-        cut_loops(b.chain);
         cells.clear();
         for (const Cell &a : b.chain)
             cells.push_back(a.c), cells.push_back(a.r);
@@ -488,28 +430,21 @@ namespace oia
                 return TautStatus::Blocked;
         if (b.chain.empty())  // every segment has zero length
             return TautStatus::Degenerate;
-        std::vector<Cell> &chain = b.chain;
-        cut_loops(chain);
+        const std::vector<Run> runs = runs_of(g, b.chain);
+        std::vector<Portal> portals;
+        if (!portals_of(runs, portals))
+            return TautStatus::Blocked;
+        stats.corridor_cells = static_cast<int64_t>(b.chain.size());
+        stats.corridor_runs = static_cast<int64_t>(runs.size());
         const Pt s{pts[0], pts[1]}, t{pts[2 * n - 2], pts[2 * n - 1]};
-        std::vector<Vertex> path;
-        constexpr int MAX_ROUNDS = 200;
-        for (int round = 0; round < MAX_ROUNDS; ++round)
-        {
-            path = funnel(chain, s, t);
-            ++stats.iterations;
-            const int fixed = reroute(g, chain, path);
-            if (fixed == 0)
-                break;
-            stats.reroutes += fixed;
-        }
+        std::vector<Pt> path = funnel(portals, s, t);
         drop_straight(path);
-        stats.corridor_cells = static_cast<int64_t>(chain.size());
         for (size_t k = 0; k + 1 < path.size(); ++k)
-            if (!segment_free(g, path[k].p.x, path[k].p.y, path[k + 1].p.x, path[k + 1].p.y))
+            if (!segment_free(g, path[k].x, path[k].y, path[k + 1].x, path[k + 1].y))
                 return TautStatus::Unchecked;
         out.reserve(2 * path.size());
-        for (const Vertex &v : path)
-            out.push_back(v.p.x), out.push_back(v.p.y);
+        for (const Pt &v : path)
+            out.push_back(v.x), out.push_back(v.y);
         return TautStatus::Ok;
     }
 }  // namespace oia

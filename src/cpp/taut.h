@@ -3,18 +3,21 @@
 // A free polyline pulled taut: the shortest path homotopic to it, bending only at
 // obstacle corners (the path pulled tight like a string).
 //
-// Method (linear in the number of cells the polyline visits):
+// Method (linear in the number of cells the polyline visits, plus the free runs it
+// meets):
 //  1. corridor: the 4-connected chain of free cells the polyline passes through
 //     (a diagonal step through a lattice point goes via a free side cell; a piece
-//     running along a grid line uses a free cell beside it); cells visited twice
-//     close a loop, which is cut out (a path never gets longer for it);
-//  2. funnel: the shortest path through the chain's portals (the edges between
-//     consecutive cells), by the deque funnel of Lee and Preparata, O(chain);
-//  3. a bend at a lattice point that is not a convex obstacle corner (the cell the
-//     path wraps around is free) shows the corridor took the wrong side of that
-//     point: the chain is rerouted around the other side and the funnel rerun.
-//     Every reroute shortens the path; a path whose every bend wraps a blocked cell
-//     is the shortest in its homotopy class.
+//     running along a grid line uses a free cell beside it), each cell replaced by
+//     its *run*, the maximal horizontal stretch of free cells around it. A run
+//     visited twice closes a loop, which is cut out (a straight piece inside the
+//     run replaces it: never longer, still free);
+//  2. funnel: the shortest path through the portals between consecutive runs (the
+//     overlap of two runs on the grid line between their rows), by the deque
+//     funnel of Lee and Preparata, O(runs).
+// A run ends at an obstacle (or the map border), so every reflex vertex of this
+// corridor is an obstacle corner: the funnel's path is the shortest path homotopic
+// to the polyline in one pass. (Over single cells instead, free lattice points
+// would be corridor vertices too, and the funnel would bend at them.)
 //
 // Blocked set: the one of line_of_sight.h (touching an obstacle edge or corner from
 // outside is free, diagonal pinch points are blocked, outside the grid is obstacle).
@@ -34,9 +37,8 @@ namespace oia
     /// Counters of one taut pull.
     struct TautStats
     {
-        int64_t corridor_cells = 0;  ///< cells of the final corridor
-        int iterations = 0;          ///< funnel runs (1 + reroutes rounds)
-        int reroutes = 0;            ///< corridor reroutes around non-corner bends
+        int64_t corridor_cells = 0;  ///< cells the polyline visits (4-connected chain)
+        int64_t corridor_runs = 0;   ///< runs of the corridor (after cutting loops)
     };
 
     /// Why a pull gave no path.
