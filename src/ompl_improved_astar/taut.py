@@ -1,0 +1,277 @@
+"""
+taut.py
+-------
+
+The ``"taut"`` pruning mode: a path pulled tight like a string, bending only at
+obstacle corners, i.e. the shortest path *homotopic* to the path it starts
+from (same way around every obstacle). NumPy layer over the compiled core.
+
+How (``src/cpp/taut.cpp``, linear in the number of cells the path visits):
+
+1. the path's **corridor**: the 4-connected chain of free cells it passes
+   through (a diagonal move through a lattice point goes via a free side cell;
+   a piece along a grid line uses a free cell beside it), each cell widened to
+   its *run*, the maximal horizontal stretch of free cells around it (a run
+   visited twice closes a loop, which is cut out: never longer, still free);
+2. the **funnel** (string pulling, Lee and Preparata's deque version) over the
+   portals between consecutive runs (their overlap on the grid line between
+   the two rows): the shortest path inside the corridor.
+
+Every run ends at an obstacle or the map border, so every reflex vertex of the
+corridor is an obstacle corner and one funnel pass gives the shortest path of
+the homotopy class. (A corridor of single cells would also have free lattice
+points as vertices, and the funnel would bend at them.) The result is checked
+segment by segment with the exact grid line of sight. The blocked set is the
+one of :class:`~ompl_improved_astar.search.GridSegmentChecker` (touching an
+obstacle edge or corner from outside is free, diagonal pinch points are
+blocked, outside the grid is obstacle).
+
+:func:`taut_prune` is the pipeline's stage: the A* path pulled taut, and the
+paper's two-way-pruned path pulled taut when a shortcut could have crossed
+into another homotopy class (an obstacle island lies within reach); the
+shorter wins, so it is never longer than the paper's result on the same A*
+path. On a map without islands (e.g. a perfect maze) every path between two
+points is homotopic and the taut path is the exact shortest path.
+
+>>> import numpy as np
+>>> from ompl_improved_astar import OccupancyGrid, astar
+>>> from ompl_improved_astar.taut import pull_taut
+>>> occ = np.zeros((10, 10), bool); occ[3:7, 3:7] = True   # one 4x4 block
+>>> grid = OccupancyGrid(occ)
+>>> path = astar(grid, (1.5, 5.0), (8.5, 5.0)).path
+>>> pull_taut(grid, path).tolist()                           # bends at two corners
+[[1.5, 5.0], [3.0, 7.0], [7.0, 7.0], [8.5, 5.0]]
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import defaults
+from ._checks import finite_points
+from .errors import InputError
+from .grid import OccupancyGrid
+from .metrics import path_length
+from .typed import ArrayLike, CountingChecker, GridBackedChecker, NDArray, SegmentChecker
+
+__all__ = ["TautResult", "pull_taut", "taut_prune", "obstacle_islands"]
+
+log = logging.getLogger(__name__)
+
+#: why the core gave no path (TautStatus in taut.h)
+_STATUS = {1: "the path is not collision-free", 2: "the path is degenerate",
+           3: "the taut path failed the exact check"}
+
+
+def _core_fn(name: str):
+    from . import _core
+
+    fn = getattr(_core, name, None)
+    if fn is None:  # pragma: no cover - development build before bindings.cpp registers the unit
+        from . import _taut  # type: ignore[attr-defined]
+
+        fn = getattr(_taut, name)
+    return fn
+
+
+@dataclass
+class TautResult:
+    """
+    The outcome of :func:`taut_prune`.
+
+    Attributes
+    ----------
+    path : (n, 2) float, metres
+      The taut path, start first.
+    length : float, metres
+    source : str
+      Which candidate won: ``"astar"`` (the A* path pulled taut), ``"paper"``
+      (the paper's pruned path pulled taut) or ``"pruned"`` (the paper's
+      pruned path itself, when neither pull succeeded).
+    candidates : dict[str, float]
+      Length of every candidate tried (metres).
+    corridor_cells : int
+      Cells of the winning corridor (0 for ``"pruned"``).
+    checks : int
+      Segment checks the paper pruning counted (the pulls use the grid directly).
+    time_s : float
+    """
+
+    path: NDArray[np.float64]
+    length: float
+    source: str
+    candidates: dict
+    corridor_cells: int = 0
+    checks: int = 0
+    time_s: float = 0.0
+
+
+def _pull_units(grid: OccupancyGrid, points: NDArray[np.float64]):
+    """(path in world metres or None, status message, corridor cells, corridor runs)."""
+    u = np.ascontiguousarray(grid.world_to_grid_units(points), dtype=np.float64)
+    out, status, cells, runs, _ = _core_fn("taut_polyline")(grid.occupied_u8, u)
+    if out is None:
+        return None, _STATUS.get(int(status), f"status {status}"), int(cells), int(runs)
+    path = grid.grid_units_to_world(np.asarray(out, dtype=np.float64))
+    path[0], path[-1] = points[0], points[-1]  # exactly the input's end points
+    return path, "", int(cells), int(runs)
+
+
+def pull_taut(grid: OccupancyGrid, path: ArrayLike) -> NDArray[np.float64]:
+    """
+    The shortest path homotopic to a collision-free polyline (pulled taut).
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+      The (already inflated) grid.
+    path : (n, 2) float, metres
+      A collision-free path (under the exact grid line of sight), n >= 2.
+
+    Returns
+    -------
+    (m, 2) float, metres
+      Same end points; interior vertices are obstacle corners. Never longer
+      than ``path``.
+
+    Raises
+    ------
+    InputError
+      ``path`` is not an (n, 2) array of finite numbers with n >= 2, or it is
+      not collision-free.
+    """
+    if not isinstance(grid, OccupancyGrid):
+        raise InputError(f"`grid` must be an OccupancyGrid, got {type(grid).__name__}")
+    p = finite_points(path, "path")
+    if len(p) < 2:
+        raise InputError(f"`path` needs at least 2 points, got {len(p)}")
+    out, why, _, _ = _pull_units(grid, p)
+    if out is None:
+        raise InputError(f"cannot pull `path` taut: {why}")
+    return out
+
+
+_ISLANDS: dict[int, tuple[weakref.ref, NDArray[np.int32]]] = {}
+
+
+def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:
+    """
+    Bounding boxes of a grid's obstacle *islands* (cached per grid).
+
+    An island is an 8-connected component of obstacle cells that touches no
+    border of the grid (diagonal neighbours connect: their shared corner is a
+    blocked pinch point). Without islands every free region is simply
+    connected: all paths between two points are homotopic, so a taut path is
+    the exact shortest path.
+
+    Returns
+    -------
+    (k, 4) int32
+      ``[col0, row0, col1, row1]`` (inclusive cells) per island.
+    """
+    hit = _ISLANDS.get(id(grid))
+    if hit is not None and hit[0]() is grid:
+        return hit[1]
+    boxes = np.asarray(_core_fn("obstacle_islands")(grid.occupied_u8), dtype=np.int32).reshape(-1, 4)
+    key = id(grid)
+    _ISLANDS[key] = (weakref.ref(grid), boxes)
+    weakref.finalize(grid, _ISLANDS.pop, key, None)
+    return boxes
+
+
+def _island_within(grid: OccupancyGrid, points: NDArray[np.float64]) -> bool:
+    """True iff an obstacle island meets the bounding box of ``points`` (world metres)."""
+    boxes = obstacle_islands(grid)
+    if len(boxes) == 0:
+        return False
+    u = grid.world_to_grid_units(points)
+    lo, hi = u.min(axis=0), u.max(axis=0)
+    return bool(np.any((boxes[:, 2] + 1 >= lo[0]) & (boxes[:, 0] <= hi[0])
+                       & (boxes[:, 3] + 1 >= lo[1]) & (boxes[:, 1] <= hi[1])))
+
+
+def taut_prune(
+    points: ArrayLike,
+    checker: SegmentChecker,
+    *,
+    k: int = defaults.BISECTION_FACTOR,
+    grid: OccupancyGrid | None = None,
+) -> TautResult:
+    """
+    The taut pruning stage: the A* path pulled taut, or the paper's pruned
+    path pulled taut when that is shorter.
+
+    A shortcut of the paper's pruning can pass on the other side of an
+    obstacle island (another homotopy class), so the paper's result is pulled
+    taut too, and the shorter wins. When no island lies within the path's
+    bounding box no shortcut can change the class (a loop of free segments
+    cannot enclose an obstacle that reaches the border); then the A* path
+    pulled taut is already no longer than the paper's result and the paper
+    pruning is skipped.
+
+    Parameters
+    ----------
+    points : (n, 2) float, metres
+      The (collision-free) A* path.
+    checker : segment checker
+      Used by the paper pruning; a grid-backed checker
+      (:class:`~ompl_improved_astar.search.GridSegmentChecker`) also supplies
+      the grid the pulls run on.
+    k : int
+      Bisection factor of the paper pruning.
+    grid : OccupancyGrid, optional
+      The grid to pull on when ``checker`` is not grid-backed. Without one the
+      stage is the paper pruning alone (logged).
+
+    Returns
+    -------
+    TautResult
+      Never longer than the paper pruning's result on ``points``.
+    """
+    from .simplify import prune_two_way
+
+    t0 = time.perf_counter()
+    p = finite_points(points, "points")
+    if grid is None and isinstance(checker, GridBackedChecker):
+        grid = checker.grid
+    counting = isinstance(checker, CountingChecker)
+    checks0 = checker.checks if counting else 0
+
+    def paper_result() -> TautResult:
+        paper, _ = prune_two_way(p, checker, k=k, mode="paper")
+        length = path_length(paper)
+        return TautResult(paper, length, "pruned", {"pruned": length})
+
+    if grid is None or len(p) < 2:
+        if grid is None:
+            log.info("taut_prune: the checker has no grid to pull on; kept the paper pruning")
+        best = paper_result()
+    else:
+        best = None
+        out, why, cells, _ = _pull_units(grid, p)
+        if out is not None:
+            length = path_length(out)
+            best = TautResult(out, length, "astar", {"astar": length}, corridor_cells=cells)
+        else:
+            log.debug("taut_prune: A* path not pulled: %s", why)
+        if best is None or _island_within(grid, p):
+            alt = paper_result()
+            if best is not None:
+                best.candidates["pruned"] = alt.length
+            out, why, cells, _ = _pull_units(grid, alt.path)
+            if out is not None:
+                length = path_length(out)
+                alt.candidates["paper"] = length
+                if length <= alt.length * (1.0 + 1e-12):
+                    alt = TautResult(out, length, "paper", alt.candidates, corridor_cells=cells)
+            if best is None or alt.length < best.length:
+                alt.candidates.update(best.candidates if best is not None else {})
+                best = alt
+    best.checks = (checker.checks - checks0) if counting else 0
+    best.time_s = time.perf_counter() - t0
+    return best
