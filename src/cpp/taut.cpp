@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <tuple>
 #include <unordered_map>
 
 namespace oia
@@ -399,6 +400,171 @@ namespace oia
             path.swap(out);
         }
     }  // namespace
+
+    void island_labels(const GridView &g, std::vector<int32_t> &labels, std::vector<int32_t> &boxes)
+    {
+        const int64_t R = g.rows, C = g.cols;
+        labels.assign(static_cast<size_t>(R * C), 0);
+        boxes.clear();
+        std::vector<uint8_t> seen(static_cast<size_t>(R * C), 0);
+        std::vector<int64_t> stack, members;
+        for (int64_t start = 0; start < R * C; ++start)
+        {
+            if (!g.occ[start] || seen[start])
+                continue;
+            seen[start] = 1;
+            stack.assign(1, start);
+            members.clear();
+            int64_t c0 = C, r0 = R, c1 = -1, r1 = -1;
+            bool border = false;
+            while (!stack.empty())
+            {
+                const int64_t i = stack.back();
+                stack.pop_back();
+                members.push_back(i);
+                const int64_t r = i / C, c = i % C;
+                c0 = std::min(c0, c), c1 = std::max(c1, c), r0 = std::min(r0, r), r1 = std::max(r1, r);
+                if (r == 0 || c == 0 || r == R - 1 || c == C - 1)
+                    border = true;
+                for (int k = 0; k < 8; ++k)
+                {
+                    const int64_t cc = c + DX[k], rr = r + DY[k];
+                    if (!g.contains(cc, rr))
+                        continue;
+                    const int64_t j = rr * C + cc;
+                    if (g.occ[j] && !seen[j])
+                        seen[j] = 1, stack.push_back(j);
+                }
+            }
+            if (border)
+                continue;
+            boxes.insert(boxes.end(), {static_cast<int32_t>(c0), static_cast<int32_t>(r0), static_cast<int32_t>(c1),
+                                       static_cast<int32_t>(r1)});
+            const int32_t id = static_cast<int32_t>(boxes.size() / 4);
+            for (int64_t i : members)
+                labels[static_cast<size_t>(i)] = id;
+        }
+    }
+
+    std::vector<int32_t> obstacle_islands(const GridView &g)
+    {
+        std::vector<int32_t> labels, boxes;
+        island_labels(g, labels, boxes);
+        return boxes;
+    }
+
+    namespace
+    {
+        double poly_length(const std::vector<Pt> &p, size_t i0, size_t i1)
+        {
+            double s = 0.0;
+            for (size_t k = i0; k < i1; ++k)
+                s += std::hypot(p[k + 1].x - p[k].x, p[k + 1].y - p[k].y);
+            return s;
+        }
+
+        // The taut pull of a polyline of points; false if it is not free.
+        bool pull(const GridView &g, const std::vector<Pt> &poly, std::vector<Pt> &out)
+        {
+            std::vector<double> in, res;
+            in.reserve(2 * poly.size());
+            for (const Pt &p : poly)
+                in.push_back(p.x), in.push_back(p.y);
+            TautStats st;
+            if (taut_polyline(g, in.data(), static_cast<int64_t>(poly.size()), res, st) != TautStatus::Ok)
+                return false;
+            out.clear();
+            for (size_t k = 0; k + 1 < res.size(); k += 2)
+                out.push_back({res[k], res[k + 1]});
+            return true;
+        }
+    }  // namespace
+
+    int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
+                          std::vector<double> &path, int max_passes)
+    {
+        std::vector<Pt> P;
+        for (size_t k = 0; k + 1 < path.size(); k += 2)
+            P.push_back({path[k], path[k + 1]});
+        int flips = 0;
+        std::vector<Pt> poly, local, best_local, whole;
+        for (int pass = 0; pass < max_passes && P.size() > 2; ++pass)
+        {
+            // the islands the path bends around: first and last vertex of each
+            std::vector<std::tuple<int32_t, size_t, size_t>> groups;  // (island, i, j)
+            for (size_t i = 1; i + 1 < P.size(); ++i)
+            {
+                const double vx = P[i].x, vy = P[i].y;
+                if (vx != std::floor(vx) || vy != std::floor(vy))
+                    continue;
+                const int64_t x = static_cast<int64_t>(vx), y = static_cast<int64_t>(vy);
+                const int64_t around[4][2] = {{x - 1, y - 1}, {x, y - 1}, {x - 1, y}, {x, y}};
+                for (const auto &a : around)
+                {
+                    if (!g.contains(a[0], a[1]))
+                        continue;
+                    const int32_t id = labels[a[1] * g.cols + a[0]];
+                    if (id <= 0 || id > islands)
+                        continue;
+                    bool found = false;
+                    for (auto &gr : groups)
+                        if (std::get<0>(gr) == id)
+                            std::get<2>(gr) = i, found = true;
+                    if (!found)
+                        groups.emplace_back(id, i, i);
+                }
+            }
+            bool improved = false;
+            for (const auto &[id, i, j] : groups)
+            {
+                const int32_t *b = boxes + 4 * (id - 1);
+                const Pt corners[4] = {{double(b[0]), double(b[1])},
+                                       {double(b[2] + 1), double(b[1])},
+                                       {double(b[2] + 1), double(b[3] + 1)},
+                                       {double(b[0]), double(b[3] + 1)}};
+                const Pt &A = P[i - 1], &B = P[j + 1];
+                double best = poly_length(P, i - 1, j + 1) - 1e-9;
+                bool have = false;
+                for (int d = -1; d <= 1; d += 2)
+                    for (int s = 0; s < 4; ++s)
+                        for (int cnt = 1; cnt <= 4; ++cnt)
+                        {
+                            poly.assign(1, A);
+                            for (int t = 0; t < cnt; ++t)
+                                poly.push_back(corners[((s + d * t) % 4 + 4) % 4]);
+                            poly.push_back(B);
+                            bool ok = true;
+                            for (size_t k = 0; ok && k + 1 < poly.size(); ++k)
+                                ok = segment_free(g, poly[k].x, poly[k].y, poly[k + 1].x, poly[k + 1].y);
+                            if (!ok || !pull(g, poly, local))
+                                continue;
+                            const double len = poly_length(local, 0, local.size() - 1);
+                            if (len < best)
+                                best = len, best_local.swap(local), have = true;
+                        }
+                if (!have)
+                    continue;
+                poly.assign(P.begin(), P.begin() + static_cast<std::ptrdiff_t>(i - 1));
+                poly.insert(poly.end(), best_local.begin(), best_local.end());
+                poly.insert(poly.end(), P.begin() + static_cast<std::ptrdiff_t>(j + 2), P.end());
+                if (!pull(g, poly, whole))
+                    continue;
+                if (poly_length(whole, 0, whole.size() - 1) < poly_length(P, 0, P.size() - 1) - 1e-9)
+                {
+                    P.swap(whole);
+                    ++flips;
+                    improved = true;
+                    break;  // the vertices changed: regroup
+                }
+            }
+            if (!improved)
+                break;
+        }
+        path.clear();
+        for (const Pt &p : P)
+            path.push_back(p.x), path.push_back(p.y);
+        return flips;
+    }
 
     bool polyline_corridor(const GridView &g, const double *pts, int64_t n, std::vector<int32_t> &cells)
     {

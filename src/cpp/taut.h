@@ -55,6 +55,24 @@ namespace oia
     TautStatus taut_polyline(const GridView &g, const double *pts, int64_t n, std::vector<double> &out,
                              TautStats &stats);
 
+    /// Bounding boxes of the obstacle *islands*: 8-connected components of blocked cells
+    /// that touch no grid border (diagonal neighbours connect: their shared corner is a
+    /// blocked pinch point). Four int32 per island: col0, row0, col1, row1 (inclusive).
+    /// Without islands every free region is simply connected, so all paths between two
+    /// points are homotopic and a taut path is the exact shortest path.
+    std::vector<int32_t> obstacle_islands(const GridView &g);
+
+    /// Island labels of every cell (row-major, 0: not an island cell; k >= 1: island k,
+    /// whose box is boxes[4 (k - 1) .. 4 k)) and the islands' boxes as obstacle_islands.
+    void island_labels(const GridView &g, std::vector<int32_t> &labels, std::vector<int32_t> &boxes);
+
+    /// Improve a taut path (k rows of x, y, cell units; in/out) by passing obstacle islands
+    /// on their other side: for each island the path bends around, free detours along the
+    /// other side of the island's box are pulled taut and the shortest kept if it is
+    /// shorter; repeated (at most `max_passes` improvements). Returns the improvements made.
+    int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
+                          std::vector<double> &path, int max_passes);
+
     /// The 4-connected corridor (cells as col, row pairs) of the polyline; false if it
     /// meets a blocked cell. Exposed for tests.
     bool polyline_corridor(const GridView &g, const double *pts, int64_t n, std::vector<int32_t> &cells);

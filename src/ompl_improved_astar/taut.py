@@ -97,6 +97,9 @@ class TautResult:
       Length of every candidate tried (metres).
     corridor_cells : int
       Cells of the winning corridor (0 for ``"pruned"``).
+    flips : int
+      Obstacle islands passed on their other side after the pull (each flip
+      a shorter homotopy class; see :data:`MAX_FLIPS`).
     checks : int
       Segment checks the paper pruning counted (the pulls use the grid directly).
     time_s : float
@@ -107,6 +110,7 @@ class TautResult:
     source: str
     candidates: dict
     corridor_cells: int = 0
+    flips: int = 0
     checks: int = 0
     time_s: float = 0.0
 
@@ -156,7 +160,24 @@ def pull_taut(grid: OccupancyGrid, path: ArrayLike) -> NDArray[np.float64]:
     return out
 
 
-_ISLANDS: dict[int, tuple[weakref.ref, NDArray[np.int32]]] = {}
+#: at most this many island flips (detours on an island's other side) per taut path
+MAX_FLIPS = 16
+
+_ISLANDS: dict[int, tuple[weakref.ref, NDArray[np.int32], NDArray[np.int32]]] = {}
+
+
+def _island_map(grid: OccupancyGrid) -> tuple[NDArray[np.int32], NDArray[np.int32]]:
+    """(labels (rows, cols) int32, boxes (k, 4) int32) of the grid's islands, cached per grid."""
+    hit = _ISLANDS.get(id(grid))
+    if hit is not None and hit[0]() is grid:
+        return hit[1], hit[2]
+    labels, boxes = _core_fn("island_labels")(grid.occupied_u8)
+    labels = np.asarray(labels, dtype=np.int32)
+    boxes = np.asarray(boxes, dtype=np.int32).reshape(-1, 4)
+    key = id(grid)
+    _ISLANDS[key] = (weakref.ref(grid), labels, boxes)
+    weakref.finalize(grid, _ISLANDS.pop, key, None)
+    return labels, boxes
 
 
 def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:
@@ -174,19 +195,12 @@ def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:
     (k, 4) int32
       ``[col0, row0, col1, row1]`` (inclusive cells) per island.
     """
-    hit = _ISLANDS.get(id(grid))
-    if hit is not None and hit[0]() is grid:
-        return hit[1]
-    boxes = np.asarray(_core_fn("obstacle_islands")(grid.occupied_u8), dtype=np.int32).reshape(-1, 4)
-    key = id(grid)
-    _ISLANDS[key] = (weakref.ref(grid), boxes)
-    weakref.finalize(grid, _ISLANDS.pop, key, None)
-    return boxes
+    return _island_map(grid)[1].copy()
 
 
 def _island_within(grid: OccupancyGrid, points: NDArray[np.float64]) -> bool:
     """True iff an obstacle island meets the bounding box of ``points`` (world metres)."""
-    boxes = obstacle_islands(grid)
+    boxes = _island_map(grid)[1]
     if len(boxes) == 0:
         return False
     u = grid.world_to_grid_units(points)
@@ -272,6 +286,17 @@ def taut_prune(
             if best is None or alt.length < best.length:
                 alt.candidates.update(best.candidates if best is not None else {})
                 best = alt
+        if best.source != "pruned" and _island_within(grid, p):
+            labels, boxes = _island_map(grid)
+            u = np.ascontiguousarray(grid.world_to_grid_units(best.path), dtype=np.float64)
+            out, flips = _core_fn("taut_flip_islands")(grid.occupied_u8, labels, boxes, u, MAX_FLIPS)
+            if flips:
+                path = grid.grid_units_to_world(np.asarray(out, dtype=np.float64))
+                path[0], path[-1] = p[0], p[-1]
+                length = path_length(path)
+                if length < best.length:
+                    best.path, best.length, best.flips = path, length, int(flips)
+                    best.candidates["flipped"] = length
     best.checks = (checker.checks - checks0) if counting else 0
     best.time_s = time.perf_counter() - t0
     return best
