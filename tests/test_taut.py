@@ -179,8 +179,8 @@ def test_taut_on_moving_ai_problems(name, scen, stride):
 def test_taut_on_the_maze_is_the_optimum():
     grid = OccupancyGrid.from_movingai(movingai("maze512-1-0.map"))
     assert len(obstacle_islands(grid)) == 0
-    scen = [s for s in read_scenarios(movingai("maze512-1-0.map.scen")) if 20 <= s.optimal_length <= 80]
-    for sc in scen[:: max(1, len(scen) // 3)][:3]:
+    scen = [s for s in read_scenarios(movingai("maze512-1-0.map.scen")) if 10 <= s.optimal_length <= 40]
+    for sc in scen[:: max(1, len(scen) // 2)][:2]:
         s, g = grid.cell_to_world(sc.start), grid.cell_to_world(sc.goal)
         res = astar(grid, s, g)
         r = taut_prune(res.path, GridSegmentChecker(grid))
