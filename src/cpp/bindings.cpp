@@ -13,6 +13,7 @@
 #include "inflate.h"
 #include "line_of_sight.h"
 #include "prune.h"
+#include "taut.h"
 
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
@@ -206,6 +207,72 @@ namespace
         nb::gil_scoped_release release;
         return oia::polyline_min_clearance(g, pts.data(), static_cast<int64_t>(pts.shape(0)), max_dist, border);
     }
+
+    // -- taut (taut.h) ----------------------------------------------------------------------
+
+    using LabelArray = nb::ndarray<const int32_t, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+    using PathArray = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
+
+    std::optional<PathArray> path_or_none(oia::TautStatus status, std::vector<double> &&xy)
+    {
+        if (status != oia::TautStatus::Ok)
+            return std::nullopt;
+        const size_t shape[2] = {xy.size() / 2, 2};
+        return to_numpy<double>(std::move(xy), shape);
+    }
+
+    // (path (k, 2) or None, status, corridor cells, corridor runs)
+    std::tuple<std::optional<PathArray>, int, int64_t, int64_t> taut_polyline(const GridArray &occ,
+                                                                               const PointArray &pts)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        const GridView g = view(occ);
+        std::vector<double> out;
+        oia::TautStats st;
+        oia::TautStatus status;
+        {
+            nb::gil_scoped_release release;
+            status = oia::taut_polyline(g, pts.data(), static_cast<int64_t>(pts.shape(0)), out, st);
+        }
+        return {path_or_none(status, std::move(out)), static_cast<int>(status), st.corridor_cells,
+                st.corridor_runs};
+    }
+
+    // (labels (rows, cols) int32, boxes (k, 4) int32)
+    std::tuple<nb::ndarray<nb::numpy, int32_t, nb::ndim<2>>, nb::ndarray<nb::numpy, int32_t, nb::ndim<2>>>
+    island_labels(const GridArray &occ)
+    {
+        const GridView g = view(occ);
+        std::vector<int32_t> labels, boxes;
+        {
+            nb::gil_scoped_release release;
+            oia::island_labels(g, labels, boxes);
+        }
+        const size_t s1[2] = {occ.shape(0), occ.shape(1)}, s2[2] = {boxes.size() / 4, 4};
+        return {to_numpy<int32_t>(std::move(labels), s1), to_numpy<int32_t>(std::move(boxes), s2)};
+    }
+
+    // (path or None, status, source, astar length, paper length, pruned length, flips, checks,
+    //  island near); lengths -1 when not computed
+    std::tuple<std::optional<PathArray>, int, int, double, double, double, int, int64_t, bool>
+    taut_prune(const GridArray &occ, const LabelArray &labels, const LabelArray &boxes, const PointArray &pts,
+               int k, int max_flips)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        require_columns(boxes.shape(1), 4, "boxes");
+        if (labels.shape(0) != occ.shape(0) || labels.shape(1) != occ.shape(1))
+            throw nb::value_error("labels must have the grid's shape");
+        const GridView g = view(occ);
+        oia::TautChoice c;
+        oia::TautStatus status;
+        {
+            nb::gil_scoped_release release;
+            status = oia::taut_prune(g, labels.data(), boxes.data(), static_cast<int64_t>(boxes.shape(0)),
+                                     pts.data(), static_cast<int64_t>(pts.shape(0)), std::max(k, 1), max_flips, c);
+        }
+        return {path_or_none(status, std::move(c.path)), static_cast<int>(status), static_cast<int>(c.source),
+                c.astar, c.paper, c.pruned, c.flips, c.checks, c.island_near};
+    }
 }  // namespace
 
 NB_MODULE(_core, m)
@@ -261,6 +328,12 @@ NB_MODULE(_core, m)
           "Exact per-segment distance to the nearest obstacle square, capped at max_dist.");
     m.def("polyline_min_clearance", &polyline_min_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
           "Exact smallest distance of the polyline to the nearest obstacle square, capped at max_dist.");
+    m.def("taut_polyline", &taut_polyline, "occupied"_a, "points"_a,
+          "The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).");
+    m.def("island_labels", &island_labels, "occupied"_a,
+          "Obstacle islands (8-connected, not touching the border): (labels, boxes [c0, r0, c1, r1]).");
+    m.def("taut_prune", &taut_prune, "occupied"_a, "labels"_a, "boxes"_a, "points"_a, "k"_a, "max_flips"_a,
+          "The taut pruning stage on an A* path: (path or None, status, source, lengths..., flips, checks, near).");
     m.attr("HEURISTICS") = nb::make_tuple("euclidean", "octile", "manhattan");
     m.attr("MAX_SEARCH_CELLS") = oia::MAX_SEARCH_CELLS;
 }

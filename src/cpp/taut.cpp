@@ -6,6 +6,7 @@
 #include "taut.h"
 
 #include "line_of_sight.h"
+#include "prune.h"
 
 #include <algorithm>
 #include <cmath>
@@ -525,8 +526,9 @@ namespace oia
                 const Pt &A = P[i - 1], &B = P[j + 1];
                 double best = poly_length(P, i - 1, j + 1) - 1e-9;
                 bool have = false;
-                for (int d = -1; d <= 1; d += 2)
-                    for (int s = 0; s < 4; ++s)
+                // the path circles the island counter-clockwise at a left turn: detour the other way
+                const int d = cross(P[i - 1], P[i], P[i + 1]) > 0 ? -1 : 1;
+                for (int s = 0; s < 4; ++s)
                         for (int cnt = 1; cnt <= 4; ++cnt)
                         {
                             poly.assign(1, A);
@@ -611,6 +613,105 @@ namespace oia
         out.reserve(2 * path.size());
         for (const Pt &v : path)
             out.push_back(v.x), out.push_back(v.y);
+        return TautStatus::Ok;
+    }
+    namespace
+    {
+        std::vector<double> bisected(const std::vector<double> &p, int k)
+        {
+            const size_t n = p.size() / 2;
+            if (k <= 1 || n < 2)
+                return p;
+            std::vector<double> out;
+            out.reserve(2 * ((n - 1) * k + 1));
+            for (size_t i = 0; i + 1 < n; ++i)
+                for (int j = 0; j < k; ++j)
+                {
+                    const double t = static_cast<double>(j) / k;
+                    out.push_back(p[2 * i] + t * (p[2 * i + 2] - p[2 * i]));
+                    out.push_back(p[2 * i + 1] + t * (p[2 * i + 3] - p[2 * i + 1]));
+                }
+            out.push_back(p[2 * n - 2]), out.push_back(p[2 * n - 1]);
+            return out;
+        }
+
+        // One-way pruning (prune.h) of p, start -> goal or goal -> start; false if incomplete.
+        bool pruned(const GridView &g, const std::vector<double> &p, bool reverse, std::vector<double> &out,
+                    int64_t &checks)
+        {
+            const int64_t n = static_cast<int64_t>(p.size() / 2);
+            std::vector<double> q(p.size());
+            for (int64_t i = 0; i < n; ++i)
+            {
+                const int64_t j = reverse ? n - 1 - i : i;
+                q[2 * i] = p[2 * j], q[2 * i + 1] = p[2 * j + 1];
+            }
+            const PruneResult r = prune_one_way(g, q.data(), n);
+            checks += r.checks;
+            if (!r.complete || r.kept.empty() || r.kept.back() != n - 1)
+                return false;
+            out.clear();
+            const size_t m = r.kept.size();
+            for (size_t i = 0; i < m; ++i)
+            {
+                const int64_t j = r.kept[reverse ? m - 1 - i : i];
+                out.push_back(q[2 * j]), out.push_back(q[2 * j + 1]);
+            }
+            return true;
+        }
+
+        double length_of(const std::vector<double> &p)
+        {
+            double s = 0.0;
+            for (size_t k = 0; k + 3 < p.size(); k += 2)
+                s += std::hypot(p[k + 2] - p[k], p[k + 3] - p[k + 1]);
+            return s;
+        }
+    }  // namespace
+
+    TautStatus taut_prune(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
+                          const double *pts, int64_t n, int k, int max_flips, TautChoice &out)
+    {
+        out = TautChoice{};
+        if (n < 2)
+            return TautStatus::Degenerate;
+        double x0 = pts[0], x1 = pts[0], y0 = pts[1], y1 = pts[1];
+        for (int64_t i = 1; i < n; ++i)
+        {
+            x0 = std::min(x0, pts[2 * i]), x1 = std::max(x1, pts[2 * i]);
+            y0 = std::min(y0, pts[2 * i + 1]), y1 = std::max(y1, pts[2 * i + 1]);
+        }
+        for (int64_t b = 0; b < islands && !out.island_near; ++b)
+        {
+            const int32_t *q = boxes + 4 * b;
+            out.island_near = q[2] + 1 >= x0 && q[0] <= x1 && q[3] + 1 >= y0 && q[1] <= y1;
+        }
+        TautStats st;
+        std::vector<double> taut_a, taut_p;
+        const bool have_a = taut_polyline(g, pts, n, taut_a, st) == TautStatus::Ok;
+        if (have_a)
+            out.astar = length_of(taut_a), out.path = taut_a, out.source = TautSource::AStar;
+        if (out.island_near || !have_a)
+        {
+            // the paper's pruning: bisect, prune start -> goal, bisect, prune goal -> start
+            std::vector<double> p(pts, pts + 2 * n), fwd, back;
+            if (!pruned(g, bisected(p, k), false, fwd, out.checks) ||
+                !pruned(g, bisected(fwd, k), true, back, out.checks))
+                return TautStatus::Blocked;
+            out.pruned = length_of(back);
+            const bool have_p =
+                taut_polyline(g, back.data(), static_cast<int64_t>(back.size() / 2), taut_p, st) == TautStatus::Ok;
+            if (have_p)
+                out.paper = length_of(taut_p);
+            // the shortest candidate; ties go to the pulled paths
+            double best = have_a ? out.astar : std::numeric_limits<double>::infinity();
+            if (have_p && out.paper < best)
+                best = out.paper, out.path = taut_p, out.source = TautSource::Paper;
+            if (out.pruned < best)
+                out.path = back, out.source = TautSource::Pruned;
+        }
+        if (out.island_near && out.source != TautSource::Pruned && max_flips > 0)
+            out.flips = taut_flip_islands(g, labels, boxes, islands, out.path, max_flips);
         return TautStatus::Ok;
     }
 }  // namespace oia

@@ -73,6 +73,34 @@ namespace oia
     int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
                           std::vector<double> &path, int max_passes);
 
+    /// Which candidate taut_prune kept.
+    enum class TautSource
+    {
+        AStar = 0,   ///< the input (A*) path pulled taut
+        Paper = 1,   ///< the paper's two-way-pruned path pulled taut
+        Pruned = 2,  ///< the paper's pruned path itself (no pull succeeded)
+    };
+
+    /// The outcome of taut_prune.
+    struct TautChoice
+    {
+        std::vector<double> path;  ///< rows of x, y (cell units)
+        TautSource source = TautSource::AStar;
+        double astar = -1.0, paper = -1.0, pruned = -1.0;  ///< candidate lengths (-1: not computed)
+        int flips = 0;             ///< island flips applied
+        int64_t checks = 0;        ///< segment checks of the paper pruning
+        bool island_near = false;  ///< an island lies within the input's bounding box
+    };
+
+    /// The taut pruning stage on an A* path (n rows of x, y, cell units): the path pulled
+    /// taut; when an island lies within its bounding box (so a shortcut of the paper's
+    /// pruning may pass on another side of it) also the paper's two-way pruning
+    /// (bisect by k, prune start -> goal, bisect, prune goal -> start) pulled taut; the
+    /// shortest, then up to `max_flips` island flips. Blocked: the input collides (the
+    /// caller falls back to its tolerant pruning).
+    TautStatus taut_prune(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
+                          const double *pts, int64_t n, int k, int max_flips, TautChoice &out);
+
     /// The 4-connected corridor (cells as col, row pairs) of the polyline; false if it
     /// meets a blocked cell. Exposed for tests.
     bool polyline_corridor(const GridView &g, const double *pts, int64_t n, std::vector<int32_t> &cells);

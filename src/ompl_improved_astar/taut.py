@@ -52,7 +52,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import defaults
+from . import _core, defaults
 from ._checks import finite_points
 from .errors import InputError
 from .grid import OccupancyGrid
@@ -64,19 +64,10 @@ __all__ = ["TautResult", "pull_taut", "taut_prune", "obstacle_islands"]
 log = logging.getLogger(__name__)
 
 #: why the core gave no path (TautStatus in taut.h)
+#: TautSource in taut.h
+_SOURCES = ("astar", "paper", "pruned")
 _STATUS = {1: "the path is not collision-free", 2: "the path is degenerate",
            3: "the taut path failed the exact check"}
-
-
-def _core_fn(name: str):
-    from . import _core
-
-    fn = getattr(_core, name, None)
-    if fn is None:  # pragma: no cover - development build before bindings.cpp registers the unit
-        from . import _taut  # type: ignore[attr-defined]
-
-        fn = getattr(_taut, name)
-    return fn
 
 
 @dataclass
@@ -95,8 +86,6 @@ class TautResult:
       pruned path itself, when neither pull succeeded).
     candidates : dict[str, float]
       Length of every candidate tried (metres).
-    corridor_cells : int
-      Cells of the winning corridor (0 for ``"pruned"``).
     flips : int
       Obstacle islands passed on their other side after the pull (each flip
       a shorter homotopy class; see :data:`MAX_FLIPS`).
@@ -109,7 +98,6 @@ class TautResult:
     length: float
     source: str
     candidates: dict
-    corridor_cells: int = 0
     flips: int = 0
     checks: int = 0
     time_s: float = 0.0
@@ -118,7 +106,7 @@ class TautResult:
 def _pull_units(grid: OccupancyGrid, points: NDArray[np.float64]):
     """(path in world metres or None, status message, corridor cells, corridor runs)."""
     u = np.ascontiguousarray(grid.world_to_grid_units(points), dtype=np.float64)
-    out, status, cells, runs, _ = _core_fn("taut_polyline")(grid.occupied_u8, u)
+    out, status, cells, runs = _core.taut_polyline(grid.occupied_u8, u)
     if out is None:
         return None, _STATUS.get(int(status), f"status {status}"), int(cells), int(runs)
     path = grid.grid_units_to_world(np.asarray(out, dtype=np.float64))
@@ -171,7 +159,7 @@ def _island_map(grid: OccupancyGrid) -> tuple[NDArray[np.int32], NDArray[np.int3
     hit = _ISLANDS.get(id(grid))
     if hit is not None and hit[0]() is grid:
         return hit[1], hit[2]
-    labels, boxes = _core_fn("island_labels")(grid.occupied_u8)
+    labels, boxes = _core.island_labels(grid.occupied_u8)
     labels = np.asarray(labels, dtype=np.int32)
     boxes = np.asarray(boxes, dtype=np.int32).reshape(-1, 4)
     key = id(grid)
@@ -198,17 +186,6 @@ def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:
     return _island_map(grid)[1].copy()
 
 
-def _island_within(grid: OccupancyGrid, points: NDArray[np.float64]) -> bool:
-    """True iff an obstacle island meets the bounding box of ``points`` (world metres)."""
-    boxes = _island_map(grid)[1]
-    if len(boxes) == 0:
-        return False
-    u = grid.world_to_grid_units(points)
-    lo, hi = u.min(axis=0), u.max(axis=0)
-    return bool(np.any((boxes[:, 2] + 1 >= lo[0]) & (boxes[:, 0] <= hi[0])
-                       & (boxes[:, 3] + 1 >= lo[1]) & (boxes[:, 1] <= hi[1])))
-
-
 def taut_prune(
     points: ArrayLike,
     checker: SegmentChecker,
@@ -218,7 +195,7 @@ def taut_prune(
 ) -> TautResult:
     """
     The taut pruning stage: the A* path pulled taut, or the paper's pruned
-    path pulled taut when that is shorter.
+    path pulled taut when that is shorter, then island flips.
 
     A shortcut of the paper's pruning can pass on the other side of an
     obstacle island (another homotopy class), so the paper's result is pulled
@@ -226,77 +203,65 @@ def taut_prune(
     bounding box no shortcut can change the class (a loop of free segments
     cannot enclose an obstacle that reaches the border); then the A* path
     pulled taut is already no longer than the paper's result and the paper
-    pruning is skipped.
+    pruning is skipped. Last, each island the path bends around is tried on
+    its other side (a free detour along its bounding box, pulled taut); a
+    shorter result is kept (at most :data:`MAX_FLIPS` times).
 
     Parameters
     ----------
     points : (n, 2) float, metres
       The (collision-free) A* path.
     checker : segment checker
-      Used by the paper pruning; a grid-backed checker
-      (:class:`~ompl_improved_astar.search.GridSegmentChecker`) also supplies
-      the grid the pulls run on.
+      A grid-backed checker (:class:`~ompl_improved_astar.checkers.GridSegmentChecker`)
+      supplies the grid; the stage then runs compiled on it. Any other checker
+      is used by the paper pruning alone (logged), unless ``grid`` is given.
     k : int
-      Bisection factor of the paper pruning.
+      Bisection factor of the paper pruning, >= 1.
     grid : OccupancyGrid, optional
-      The grid to pull on when ``checker`` is not grid-backed. Without one the
-      stage is the paper pruning alone (logged).
+      The grid to pull on when ``checker`` is not grid-backed.
 
     Returns
     -------
     TautResult
       Never longer than the paper pruning's result on ``points``.
     """
-    from .simplify import prune_two_way
+    from .simplify import bisection_factor_value, prune_two_way
 
     t0 = time.perf_counter()
     p = finite_points(points, "points")
+    k = bisection_factor_value(k)
     if grid is None and isinstance(checker, GridBackedChecker):
         grid = checker.grid
-    counting = isinstance(checker, CountingChecker)
-    checks0 = checker.checks if counting else 0
-
-    def paper_result() -> TautResult:
-        paper, _ = prune_two_way(p, checker, k=k, mode="paper")
-        length = path_length(paper)
-        return TautResult(paper, length, "pruned", {"pruned": length})
-
     if grid is None or len(p) < 2:
         if grid is None:
             log.info("taut_prune: the checker has no grid to pull on; kept the paper pruning")
-        best = paper_result()
-    else:
-        best = None
-        out, why, cells, _ = _pull_units(grid, p)
-        if out is not None:
-            length = path_length(out)
-            best = TautResult(out, length, "astar", {"astar": length}, corridor_cells=cells)
-        else:
-            log.debug("taut_prune: A* path not pulled: %s", why)
-        if best is None or _island_within(grid, p):
-            alt = paper_result()
-            if best is not None:
-                best.candidates["pruned"] = alt.length
-            out, why, cells, _ = _pull_units(grid, alt.path)
-            if out is not None:
-                length = path_length(out)
-                alt.candidates["paper"] = length
-                if length <= alt.length * (1.0 + 1e-12):
-                    alt = TautResult(out, length, "paper", alt.candidates, corridor_cells=cells)
-            if best is None or alt.length < best.length:
-                alt.candidates.update(best.candidates if best is not None else {})
-                best = alt
-        if best.source != "pruned" and _island_within(grid, p):
-            labels, boxes = _island_map(grid)
-            u = np.ascontiguousarray(grid.world_to_grid_units(best.path), dtype=np.float64)
-            out, flips = _core_fn("taut_flip_islands")(grid.occupied_u8, labels, boxes, u, MAX_FLIPS)
-            if flips:
-                path = grid.grid_units_to_world(np.asarray(out, dtype=np.float64))
-                path[0], path[-1] = p[0], p[-1]
-                length = path_length(path)
-                if length < best.length:
-                    best.path, best.length, best.flips = path, length, int(flips)
-                    best.candidates["flipped"] = length
-    best.checks = (checker.checks - checks0) if counting else 0
-    best.time_s = time.perf_counter() - t0
-    return best
+        counting = isinstance(checker, CountingChecker)
+        checks0 = checker.checks if counting else 0
+        paper, _ = prune_two_way(p, checker, k=k, mode="paper") if len(p) >= 2 else (p, 0)
+        length = path_length(paper)
+        checks = (checker.checks - checks0) if counting else 0
+        return TautResult(paper, length, "pruned", {"pruned": length}, checks=checks,
+                          time_s=time.perf_counter() - t0)
+    labels, boxes = _island_map(grid)
+    u = np.ascontiguousarray(grid.world_to_grid_units(p), dtype=np.float64)
+    out, status, source, la, lp, lr, flips, checks, _near = _core.taut_prune(
+        grid.occupied_u8, labels, boxes, u, k, MAX_FLIPS)
+    if out is None:
+        # the A* path collides somewhere: the tolerant paper pruning, pulled taut if it can be
+        log.warning("taut_prune: %s; falling back to the paper pruning", _STATUS.get(int(status), status))
+        paper, _ = prune_two_way(p, checker, k=k, mode="paper")
+        best = TautResult(paper, path_length(paper), "pruned", {"pruned": path_length(paper)})
+        pulled, _, _, _ = _pull_units(grid, paper)
+        if pulled is not None and path_length(pulled) <= best.length:
+            best = TautResult(pulled, path_length(pulled), "paper", {**best.candidates, "paper": path_length(pulled)})
+        best.time_s = time.perf_counter() - t0
+        return best
+    path = grid.grid_units_to_world(np.asarray(out, dtype=np.float64))
+    path[0], path[-1] = p[0], p[-1]  # exactly the input's end points
+    res = float(grid.resolution)
+    candidates = {name: v * res for name, v in (("astar", la), ("paper", lp), ("pruned", lr)) if v >= 0.0}
+    length = path_length(path)
+    if flips:
+        candidates["flipped"] = length
+    return TautResult(path, length, _SOURCES[int(source)], candidates, flips=int(flips), checks=int(checks),
+                      time_s=time.perf_counter() - t0)
