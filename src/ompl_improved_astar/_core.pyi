@@ -110,6 +110,21 @@ def polyline_min_clearance(occupied: Annotated[NDArray[numpy.uint8], dict(shape=
     Exact smallest distance of the polyline to the nearest obstacle square, capped at max_dist.
     """
 
+def taut_polyline(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, int]:
+    """
+    The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).
+    """
+
+def island_labels(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> tuple[Annotated[NDArray[numpy.int32], dict(shape=(None, None))], Annotated[NDArray[numpy.int32], dict(shape=(None, None))]]:
+    """
+    Obstacle islands (8-connected, not touching the border): (labels, boxes [c0, r0, c1, r1]).
+    """
+
+def taut_prune(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], labels: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], boxes: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], k: int, max_flips: int) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, float, float, float, int, int, bool]:
+    """
+    The taut pruning stage on an A* path: (path or None, status, source, lengths..., flips, checks, near).
+    """
+
 HEURISTICS: tuple = ('euclidean', 'octile', 'manhattan')
 
 MAX_SEARCH_CELLS: int = 2147483647

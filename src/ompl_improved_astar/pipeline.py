@@ -247,6 +247,11 @@ def improve_path(
         improved = pts
     elif mode is PruningMode.NONE:
         improved = bisect(pts, bisection_factor)
+    elif mode is PruningMode.TAUT:
+        from .taut import taut_prune
+
+        taut = taut_prune(pts, checker, k=bisection_factor)
+        improved, out.rounds, out.checks = taut.path, 1, taut.checks
     else:
         checks0 = checker.checks if isinstance(checker, CountingChecker) else 0
         improved, out.rounds = prune_two_way(pts, checker, k=bisection_factor, mode=mode.value,
@@ -302,8 +307,9 @@ def plan(
       jump point search, the same optimal length, much faster on large maps).
     bisection_factor : int
       k of the bisection, >= 1 (the paper: 2).
-    pruning : {"paper", "repeat"}
-      The paper's single two-way round, or rounds until the length stops improving.
+    pruning : {"paper", "repeat", "taut"}
+      The paper's single two-way round, rounds until the length stops improving,
+      or the path pulled taut (:func:`~ompl_improved_astar.taut.taut_prune`).
     max_rounds : int
       Cap for ``"repeat"``.
     smoothing : bool
@@ -326,8 +332,8 @@ def plan(
       Bad options.
     """
     mode = PruningMode.parse(pruning, "pruning")
-    if mode.value not in PRUNING_MODES:
-        raise InputError(f"`pruning` must be one of {', '.join(PRUNING_MODES)}, got {pruning!r}")
+    if mode.value not in (*PRUNING_MODES, PruningMode.TAUT.value):
+        raise InputError(f"`pruning` must be one of {', '.join((*PRUNING_MODES, 'taut'))}, got {pruning!r}")
     spacing = defaults.SPACING_CELLS * grid.resolution if spacing is None else positive(spacing, "spacing")
     if checker is None:
         checker = GridSegmentChecker(grid)

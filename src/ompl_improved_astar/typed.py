@@ -70,12 +70,15 @@ class PruningMode(_Choice):
 
     ``paper``: the paper's bisect -> prune start->goal -> bisect -> prune goal->start, once
     (``two_way`` is accepted as an alias, the planners' historical name);
-    ``repeat``: rounds of that while the length improves; ``none``: no pruning.
+    ``repeat``: rounds of that while the length improves; ``none``: no pruning;
+    ``taut``: the path pulled tight (the shortest path homotopic to the A* path, bending
+    only at obstacle corners; never longer than ``paper``; see :mod:`.taut`).
     """
 
     PAPER = "paper"
     REPEAT = "repeat"
     NONE = "none"
+    TAUT = "taut"
 
     @classmethod
     def _aliases(cls) -> dict[str, str]:

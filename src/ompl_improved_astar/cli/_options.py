@@ -35,8 +35,9 @@ def add_planning_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("improved A*")
     g.add_argument("--bisection", type=int, default=defaults.BISECTION_FACTOR, metavar="K",
                    help="bisection factor k (default %(default)s, the paper's)")
-    g.add_argument("--pruning", choices=PRUNING_MODES, default=defaults.PRUNING,
-                   help="paper: bisect, prune forward, bisect, prune backward; repeat: until the length stops improving")
+    g.add_argument("--pruning", choices=(*PRUNING_MODES, "taut"), default=defaults.PRUNING,
+                   help="paper: bisect, prune forward, bisect, prune backward; repeat: until the length stops "
+                   "improving; taut: the path pulled tight, bending only at obstacle corners")
     g.add_argument("--no-smoothing", action="store_true", help="skip the cubic B-spline stage")
     g.add_argument("--spacing", type=float, default=None, metavar="S", help="B-spline sample spacing in metres (default 0.25 cell)")
     g.add_argument("--collision", choices=("grid", "fcl"), default="grid",
