@@ -188,3 +188,28 @@ def test_taut_on_the_maze_is_the_optimum():
         assert r.length == pytest.approx(ref.length, rel=1e-9)
         assert r.length <= 1.001 * ref.length
         _assert_exactly_free(grid.occupied, r.path)
+
+
+def test_pipeline_taut_mode_and_cli():
+    import contextlib
+    import io
+    import json
+
+    from ompl_improved_astar.cli import main
+    from ompl_improved_astar.pipeline import plan
+
+    grid = OccupancyGrid.from_movingai(movingai("arena.map"))
+    s, g = grid.cell_to_world([3, 3]), grid.cell_to_world([45, 40])
+    paper = plan(grid, s, g, pruning="paper")
+    taut = plan(grid, s, g, pruning="taut")
+    assert taut.options["pruning"] == "taut"
+    assert taut.stages["improved"].metrics["length"] <= paper.stages["improved"].metrics["length"] + TOL
+    assert taut.stages["smoothed"].extras["collision_free"]
+    assert taut.stages["improved"].extras["collision_free"]
+    args = ["plan", str(movingai("arena.map")), "--start", *map(str, s), "--goal", *map(str, g),
+            "--pruning", "taut", "--json"]
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(args) == 0
+    d = json.loads(buf.getvalue())
+    assert d["improved"]["length"] == pytest.approx(taut.stages["improved"].metrics["length"])
