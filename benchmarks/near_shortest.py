@@ -17,13 +17,20 @@ programming over all visible pairs; it is what an optimal (not greedy)
 pruning of those points would give. And "improved (paper, cc)": the paper
 pipeline on an 8-connected A* *with* corner cutting (a diagonal move needs one
 free side cell, not two), whose grid route may pass the diagonal gaps the
-exact line of sight allows.
+exact line of sight allows. "improved (taut)": ``pruning="taut"``, the A* path
+pulled taut (shortest homotopic path; see ``taut.py``).
+
+Times (ms, mean per problem): the A* stage, the paper's improved stage, the
+taut stage; "taut > A*" counts the problems whose taut stage took longer than
+their A* stage (the first query of a map also builds its island labels).
 
 Problems: the bundled maps/paper40.map query of ``ompl-improved-astar
 reproduce`` (cell (1, 1) -> (38, 38)), and the Moving AI scenarios of
 arena, random-32-32-20, random-64-64-20, Paris_1_256 and 64room_005 (every
-n-th problem, see ``STRIDES``; ``--stride MAP=N`` overrides). Problems whose
-start and goal coincide are skipped (ratio undefined).
+n-th problem, see ``MAPS``; ``--stride MAP=N`` overrides); Paris_1_1024 and
+maze512-1-0 on request (``--maps``), where the exact reference takes seconds
+to minutes per problem. Problems whose start and goal coincide are skipped
+(ratio undefined).
 
 Run from the project root::
 
@@ -62,9 +69,14 @@ MAPS = {
     "random-64-64-20": (DATA / "random-64-64-20.map", DATA / "random-64-64-20-random-1.scen", 1),
     "Paris_1_256": (DATA / "Paris_1_256.map", DATA / "Paris_1_256.map.scen", 5),
     "64room_005": (DATA / "64room_005.map", DATA / "64room_005.map.scen", 10),
+    "Paris_1_1024": (DATA / "Paris_1_1024.map", DATA / "Paris_1_1024.map.scen", 200),
+    "maze512-1-0": (DATA / "maze512-1-0.map", DATA / "maze512-1-0.map.scen", 1500),
 }
+#: maps run without --maps (the exact reference is slow on the other two)
+DEFAULT_MAPS = ("paper40", "arena", "random-32-32-20", "random-64-64-20", "Paris_1_256", "64room_005")
 STAGES = ("A* 8-conn", "A* 4-conn", "improved (paper)", "improved (repeat)", "smoothed", "best pruning",
-          "improved (paper, cc)")
+          "improved (paper, cc)", "improved (taut)")
+TIMES = ("A* 8-conn", "improved (paper)", "improved (taut)")
 
 
 def problems(name: str, stride: int):
@@ -107,6 +119,7 @@ def measure(grid: OccupancyGrid, start, goal) -> dict | None:
     p8r = plan(grid, start, goal, connectivity=8, pruning="repeat", smoothing=False, checker=checker)
     p4 = plan(grid, start, goal, connectivity=4, smoothing=False, checker=checker)
     pcc = plan(grid, start, goal, connectivity=8, corner_cutting=True, smoothing=False, checker=checker)
+    p8t = plan(grid, start, goal, connectivity=8, pruning="taut", smoothing=False, checker=checker)
     lengths = {
         "A* 8-conn": p8.stages["astar"].metrics["length"],
         "A* 4-conn": p4.stages["astar"].metrics["length"],
@@ -115,6 +128,12 @@ def measure(grid: OccupancyGrid, start, goal) -> dict | None:
         "smoothed": p8.stages["smoothed"].metrics["length"],
         "best pruning": best_pruning(bisect(p8.stages["astar"].points, 2), checker),
         "improved (paper, cc)": pcc.stages["improved"].metrics["length"],
+        "improved (taut)": p8t.stages["improved"].metrics["length"],
+    }
+    times = {
+        "A* 8-conn": p8.stages["astar"].time_s,
+        "improved (paper)": p8.stages["improved"].time_s,
+        "improved (taut)": p8t.stages["improved"].time_s,
     }
     return {
         "start": [float(v) for v in start],
@@ -124,6 +143,8 @@ def measure(grid: OccupancyGrid, start, goal) -> dict | None:
         "shortest_bends": len(ref.path) - 2,
         "smoothed_collision_free": bool(p8.stages["smoothed"].extras["collision_free"]),
         "lengths": lengths,
+        "times_s": times,
+        "taut_astar_time_s": p8t.stages["astar"].time_s,
         "ratio_pct": {k: 100.0 * (v / ref.length - 1.0) for k, v in lengths.items()},
     }
 
@@ -133,6 +154,9 @@ def summarise(rows: list[dict]) -> dict:
     for k in STAGES:
         r = np.array([row["ratio_pct"][k] for row in rows])
         out[k] = (float(r.mean()), float(r.max()), float(np.mean(r < 1e-7) * 100))
+    for k in TIMES:
+        out[f"{k} ms"] = float(np.mean([row["times_s"][k] for row in rows]) * 1e3)
+    out["taut slower"] = int(sum(row["times_s"]["improved (taut)"] > row["taut_astar_time_s"] for row in rows))
     out["shortest_ms"] = float(np.mean([row["shortest_time_s"] for row in rows]) * 1e3)
     out["shortest_ms_max"] = float(np.max([row["shortest_time_s"] for row in rows]) * 1e3)
     out["below"] = min(min(row["ratio_pct"].values()) for row in rows)
@@ -141,19 +165,23 @@ def summarise(rows: list[dict]) -> dict:
 
 
 def table(summary: dict) -> str:
-    head = ["map", "problems"] + list(STAGES) + ["improved (paper) exact", "shortest ms mean / max"]
+    head = (["map", "problems"] + list(STAGES) + ["improved (paper) exact", "improved (taut) exact"]
+            + [f"{k} ms" for k in TIMES] + ["taut > A*", "shortest ms mean / max"])
     lines = ["| " + " | ".join(head) + " |", "|---|" + "---:|" * (len(head) - 1)]
     for name, s in summary.items():
         cells = [name, str(s["n"])]
         cells += [f"{s[k][0]:.2f} / {s[k][1]:.2f}" for k in STAGES]
-        cells += [f"{s['improved (paper)'][2]:.0f} %", f"{s['shortest_ms']:.1f} / {s['shortest_ms_max']:.0f}"]
+        cells += [f"{s['improved (paper)'][2]:.0f} %", f"{s['improved (taut)'][2]:.0f} %"]
+        cells += [f"{s[f'{k} ms']:.3f}" for k in TIMES] + [str(s["taut slower"])]
+        cells += [f"{s['shortest_ms']:.1f} / {s['shortest_ms_max']:.0f}"]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--maps", nargs="+", choices=list(MAPS), default=list(MAPS), help="maps to run (default: all)")
+    ap.add_argument("--maps", nargs="+", choices=list(MAPS), default=list(DEFAULT_MAPS),
+                    help=f"maps to run (default: {', '.join(DEFAULT_MAPS)})")
     ap.add_argument("--stride", action="append", default=[], metavar="MAP=N", help="every N-th problem of MAP")
     ap.add_argument("--json", metavar="FILE", help="also write per-problem rows and the summary as JSON")
     args = ap.parse_args(argv)
