@@ -13,7 +13,6 @@
 #include <cstdlib>
 #include <limits>
 #include <tuple>
-#include <unordered_map>
 
 namespace oia
 {
@@ -259,30 +258,82 @@ namespace oia
             return {x.r, a, b};
         }
 
+        // A small open-addressing map run key -> chain position (erasable with tombstones);
+        // an unordered_map would allocate a node per run, which dominates on short paths.
+        class RunIndex
+        {
+          public:
+            explicit RunIndex(size_t n)
+            {
+                size_t cap = 16;
+                while (cap < 2 * n + 2)
+                    cap <<= 1;
+                keys_.assign(cap, EMPTY), vals_.assign(cap, 0), mask_ = cap - 1;
+            }
+            int64_t find(int64_t key) const
+            {
+                for (size_t h = hash(key);; h = (h + 1) & mask_)
+                {
+                    if (keys_[h] == EMPTY)
+                        return -1;
+                    if (keys_[h] == key)
+                        return vals_[h];
+                }
+            }
+            void insert(int64_t key, int64_t val)
+            {
+                size_t h = hash(key);
+                while (keys_[h] != EMPTY && keys_[h] != TOMB)
+                    h = (h + 1) & mask_;
+                keys_[h] = key, vals_[h] = val;
+            }
+            void erase(int64_t key)
+            {
+                for (size_t h = hash(key);; h = (h + 1) & mask_)
+                {
+                    if (keys_[h] == EMPTY)
+                        return;
+                    if (keys_[h] == key)
+                    {
+                        keys_[h] = TOMB;
+                        return;
+                    }
+                }
+            }
+
+          private:
+            static constexpr int64_t EMPTY = std::numeric_limits<int64_t>::min();
+            static constexpr int64_t TOMB = std::numeric_limits<int64_t>::min() + 1;
+            std::vector<int64_t> keys_, vals_;
+            size_t mask_ = 0;
+            size_t hash(int64_t key) const
+            {
+                return static_cast<size_t>(static_cast<uint64_t>(key) * 0x9E3779B97F4A7C15ull >> 17) & mask_;
+            }
+        };
+
         // The cell chain as a chain of runs (a horizontal step stays in its run), loops cut.
         std::vector<Run> runs_of(const GridView &g, const std::vector<Cell> &cells)
         {
             std::vector<Run> out;
             out.reserve(cells.size());
-            std::unordered_map<int64_t, size_t> pos;
-            pos.reserve(cells.size());
+            RunIndex pos(cells.size());
             for (const Cell &x : cells)
             {
                 if (!out.empty() && out.back().r == x.r && out.back().a <= x.c && x.c <= out.back().b)
                     continue;
                 const Run u = run_of(g, x);
-                auto it = pos.find(run_key(u));
-                if (it != pos.end())
+                const int64_t j = pos.find(run_key(u));
+                if (j >= 0)
                 {  // back in a run visited before: cut the loop (a straight piece inside the run)
-                    const size_t j = it->second;
-                    while (out.size() > j + 1)
+                    while (static_cast<int64_t>(out.size()) > j + 1)
                     {
                         pos.erase(run_key(out.back()));
                         out.pop_back();
                     }
                     continue;
                 }
-                pos.emplace(run_key(u), out.size());
+                pos.insert(run_key(u), static_cast<int64_t>(out.size()));
                 out.push_back(u);
             }
             return out;
@@ -489,6 +540,7 @@ namespace oia
             P.push_back({path[k], path[k + 1]});
         int flips = 0;
         std::vector<Pt> poly, local, best_local, whole;
+        std::vector<int32_t> failed;  // islands whose other side did not pay (not retried)
         for (int pass = 0; pass < max_passes && P.size() > 2; ++pass)
         {
             // the islands the path bends around: first and last vertex of each
@@ -518,6 +570,9 @@ namespace oia
             bool improved = false;
             for (const auto &[id, i, j] : groups)
             {
+                if (std::find(failed.begin(), failed.end(), id) != failed.end())
+                    continue;
+                failed.push_back(id);  // removed again below if the flip pays
                 const int32_t *b = boxes + 4 * (id - 1);
                 const Pt corners[4] = {{double(b[0]), double(b[1])},
                                        {double(b[2] + 1), double(b[1])},
@@ -553,6 +608,7 @@ namespace oia
                     continue;
                 if (poly_length(whole, 0, whole.size() - 1) < poly_length(P, 0, P.size() - 1) - 1e-9)
                 {
+                    failed.pop_back();
                     P.swap(whole);
                     ++flips;
                     improved = true;

@@ -54,6 +54,7 @@ import numpy as np
 
 from . import _core, defaults
 from ._checks import finite_points
+from .checkers import GridSegmentChecker
 from .errors import InputError
 from .grid import OccupancyGrid
 from .metrics import path_length
@@ -112,6 +113,11 @@ def _pull_units(grid: OccupancyGrid, points: NDArray[np.float64]):
     path = grid.grid_units_to_world(np.asarray(out, dtype=np.float64))
     path[0], path[-1] = points[0], points[-1]  # exactly the input's end points
     return path, "", int(cells), int(runs)
+
+
+def _length(p: NDArray[np.float64]) -> float:
+    d = np.diff(p, axis=0)
+    return float(np.sqrt(np.einsum("ij,ij->i", d, d)).sum())
 
 
 def pull_taut(grid: OccupancyGrid, path: ArrayLike) -> NDArray[np.float64]:
@@ -230,7 +236,8 @@ def taut_prune(
     t0 = time.perf_counter()
     p = finite_points(points, "points")
     k = bisection_factor_value(k)
-    if grid is None and isinstance(checker, GridBackedChecker):
+    # the concrete class first: a runtime Protocol check costs ~25 us, the whole stage ~50 us
+    if grid is None and (isinstance(checker, GridSegmentChecker) or isinstance(checker, GridBackedChecker)):
         grid = checker.grid
     if grid is None or len(p) < 2:
         if grid is None:
@@ -260,7 +267,7 @@ def taut_prune(
     path[0], path[-1] = p[0], p[-1]  # exactly the input's end points
     res = float(grid.resolution)
     candidates = {name: v * res for name, v in (("astar", la), ("paper", lp), ("pruned", lr)) if v >= 0.0}
-    length = path_length(path)
+    length = _length(path)
     if flips:
         candidates["flipped"] = length
     return TautResult(path, length, _SOURCES[int(source)], candidates, flips=int(flips), checks=int(checks),
