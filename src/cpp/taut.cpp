@@ -1,17 +1,18 @@
 // taut.cpp
 // --------
-// A free polyline pulled taut (see taut.h): corridor of cells -> deque funnel ->
-// reroutes around bends that wrap a free cell -> exact check.
+// A free polyline pulled taut (see taut.h): cells it visits -> runs of free cells ->
+// deque funnel over the portals between runs -> exact check.
 
 #include "taut.h"
 
 #include "line_of_sight.h"
+#include "prune.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
-#include <unordered_map>
+#include <tuple>
 
 namespace oia
 {
@@ -42,8 +43,6 @@ namespace oia
         }
 
         inline bool integral(double v) { return v == std::floor(v); }
-
-        inline int64_t key(const Cell &a) { return (static_cast<int64_t>(a.r) << 32) ^ static_cast<uint32_t>(a.c); }
 
         inline bool free_cell(const GridView &g, const Cell &a) { return g.free(a.c, a.r); }
 
@@ -238,72 +237,158 @@ namespace oia
             }
         };
 
-        // Cut every loop of the chain (a cell visited twice keeps its first visit).
-        void cut_loops(std::vector<Cell> &chain)
+        // -- 2. the corridor's runs ----------------------------------------------------------
+
+        // A maximal horizontal run of free cells: row r, columns a..b (inclusive).
+        struct Run
         {
-            std::unordered_map<int64_t, size_t> pos;
-            pos.reserve(chain.size() * 2);
-            std::vector<Cell> out;
-            out.reserve(chain.size());
-            for (const Cell &a : chain)
+            int32_t r, a, b;
+        };
+
+        inline int64_t run_key(const Run &u) { return (static_cast<int64_t>(u.r) << 32) ^ static_cast<uint32_t>(u.a); }
+
+        Run run_of(const GridView &g, const Cell &x)
+        {
+            const uint8_t *row = g.occ + static_cast<int64_t>(x.r) * g.cols;
+            int32_t a = x.c, b = x.c;
+            while (a > 0 && row[a - 1] == 0)
+                --a;
+            while (b + 1 < g.cols && row[b + 1] == 0)
+                ++b;
+            return {x.r, a, b};
+        }
+
+        // A small open-addressing map run key -> chain position (erasable with tombstones);
+        // an unordered_map would allocate a node per run, which dominates on short paths.
+        class RunIndex
+        {
+          public:
+            explicit RunIndex(size_t n)
             {
-                auto it = pos.find(key(a));
-                if (it != pos.end())
+                size_t cap = 16;
+                while (cap < 2 * n + 2)
+                    cap <<= 1;
+                keys_.assign(cap, EMPTY), vals_.assign(cap, 0), mask_ = cap - 1;
+            }
+            int64_t find(int64_t key) const
+            {
+                for (size_t h = hash(key);; h = (h + 1) & mask_)
                 {
-                    const size_t j = it->second;
-                    while (out.size() > j + 1)
+                    if (keys_[h] == EMPTY)
+                        return -1;
+                    if (keys_[h] == key)
+                        return vals_[h];
+                }
+            }
+            void insert(int64_t key, int64_t val)
+            {
+                size_t h = hash(key);
+                while (keys_[h] != EMPTY && keys_[h] != TOMB)
+                    h = (h + 1) & mask_;
+                keys_[h] = key, vals_[h] = val;
+            }
+            void erase(int64_t key)
+            {
+                for (size_t h = hash(key);; h = (h + 1) & mask_)
+                {
+                    if (keys_[h] == EMPTY)
+                        return;
+                    if (keys_[h] == key)
                     {
-                        pos.erase(key(out.back()));
+                        keys_[h] = TOMB;
+                        return;
+                    }
+                }
+            }
+
+          private:
+            static constexpr int64_t EMPTY = std::numeric_limits<int64_t>::min();
+            static constexpr int64_t TOMB = std::numeric_limits<int64_t>::min() + 1;
+            std::vector<int64_t> keys_, vals_;
+            size_t mask_ = 0;
+            size_t hash(int64_t key) const
+            {
+                return static_cast<size_t>(static_cast<uint64_t>(key) * 0x9E3779B97F4A7C15ull >> 17) & mask_;
+            }
+        };
+
+        // The cell chain as a chain of runs (a horizontal step stays in its run), loops cut.
+        std::vector<Run> runs_of(const GridView &g, const std::vector<Cell> &cells)
+        {
+            std::vector<Run> out;
+            out.reserve(cells.size());
+            RunIndex pos(cells.size());
+            for (const Cell &x : cells)
+            {
+                if (!out.empty() && out.back().r == x.r && out.back().a <= x.c && x.c <= out.back().b)
+                    continue;
+                const Run u = run_of(g, x);
+                const int64_t j = pos.find(run_key(u));
+                if (j >= 0)
+                {  // back in a run visited before: cut the loop (a straight piece inside the run)
+                    while (static_cast<int64_t>(out.size()) > j + 1)
+                    {
+                        pos.erase(run_key(out.back()));
                         out.pop_back();
                     }
                     continue;
                 }
-                pos.emplace(key(a), out.size());
-                out.push_back(a);
+                pos.insert(run_key(u), static_cast<int64_t>(out.size()));
+                out.push_back(u);
             }
-            chain.swap(out);
+            return out;
         }
 
-        // -- 2. the funnel ------------------------------------------------------------------
+        // -- 3. the funnel ------------------------------------------------------------------
 
-        // The portal from cell a to the next cell b (edge-adjacent), as seen moving a -> b.
-        void portal(const Cell &a, const Cell &b, Pt &left, Pt &right)
+        struct Portal
         {
-            const double c = a.c, r = a.r;
-            if (b.c > a.c)
-                left = {c + 1, r + 1}, right = {c + 1, r};
-            else if (b.c < a.c)
-                left = {c, r}, right = {c, r + 1};
-            else if (b.r > a.r)
-                left = {c, r + 1}, right = {c + 1, r + 1};
-            else
-                left = {c + 1, r}, right = {c, r};
-        }
-
-        struct Vertex
-        {
-            Pt p;
-            int64_t portal;  // index of the portal the point is an endpoint of (-1: start, -2: goal)
+            Pt left, right;  // as seen crossing it
         };
 
-        // Shortest path from `s` to `t` through the portals of `chain` (Lee and Preparata's
-        // deque funnel: every portal endpoint enters the deque once and leaves it once).
-        std::vector<Vertex> funnel(const std::vector<Cell> &chain, const Pt &s, const Pt &t)
+        // The portals between consecutive runs (rows differing by one): the overlap of the
+        // two runs on the grid line between them. False if two runs only touch at a point.
+        bool portals_of(const std::vector<Run> &runs, std::vector<Portal> &out)
         {
-            const int64_t m = static_cast<int64_t>(chain.size()) - 1;  // portals
-            std::vector<Vertex> out{{s, -1}};
-            if (m <= 0)
+            out.clear();
+            out.reserve(runs.size());
+            for (size_t i = 0; i + 1 < runs.size(); ++i)
             {
-                out.push_back({t, -2});
+                const Run &u = runs[i], &w = runs[i + 1];
+                const double lo = std::max(u.a, w.a), hi = std::min(u.b, w.b) + 1.0;
+                if (!(hi > lo) || std::abs(u.r - w.r) != 1)
+                    return false;
+                if (w.r > u.r)
+                {
+                    const double y = w.r;
+                    out.push_back({{lo, y}, {hi, y}});
+                }
+                else
+                {
+                    const double y = u.r;
+                    out.push_back({{hi, y}, {lo, y}});
+                }
+            }
+            return true;
+        }
+
+        // Shortest path from `s` to `t` through `portals` (Lee and Preparata's deque funnel:
+        // every portal endpoint enters the deque once and leaves it at most once).
+        std::vector<Pt> funnel(const std::vector<Portal> &portals, const Pt &s, const Pt &t)
+        {
+            const int64_t m = static_cast<int64_t>(portals.size());
+            std::vector<Pt> out{s};
+            if (m == 0)
+            {
+                out.push_back(t);
                 return out;
             }
             const int64_t size = 2 * m + 8;
             std::vector<Pt> D(size);
-            std::vector<int64_t> I(size);
             int64_t head = m + 3, tail = head, apex = head;
-            D[apex] = s, I[apex] = -1;
+            D[apex] = s;
 
-            auto add_left = [&](const Pt &p, int64_t idx) {
+            auto add_left = [&](const Pt &p) {
                 if (p == D[head])
                     return;
                 while (head < apex && cross(D[head + 1], D[head], p) <= 0)  // keep strict left turns
@@ -311,13 +396,12 @@ namespace oia
                 if (head == apex)
                     while (tail > apex && cross(D[apex], D[apex + 1], p) < 0)
                     {  // p lies beyond the right chain: its first vertex becomes the apex
-                        out.push_back({D[apex + 1], I[apex + 1]});
+                        out.push_back(D[apex + 1]);
                         head = ++apex;
                     }
-                --head;
-                D[head] = p, I[head] = idx;
+                D[--head] = p;
             };
-            auto add_right = [&](const Pt &p, int64_t idx) {
+            auto add_right = [&](const Pt &p) {
                 if (p == D[tail])
                     return;
                 while (tail > apex && cross(D[tail - 1], D[tail], p) >= 0)  // keep strict right turns
@@ -325,137 +409,220 @@ namespace oia
                 if (tail == apex)
                     while (head < apex && cross(D[apex], D[apex - 1], p) > 0)
                     {
-                        out.push_back({D[apex - 1], I[apex - 1]});
+                        out.push_back(D[apex - 1]);
                         tail = --apex;
                     }
-                ++tail;
-                D[tail] = p, I[tail] = idx;
+                D[++tail] = p;
             };
 
-            Pt pl{NAN, NAN}, pr{NAN, NAN};
-            for (int64_t i = 0; i < m; ++i)
+            for (const Portal &q : portals)
             {
-                Pt l, r;
-                portal(chain[i], chain[i + 1], l, r);
-                if (!(l == pl))
-                    add_left(l, i);
-                if (!(r == pr))
-                    add_right(r, i);
-                pl = l, pr = r;
+                add_left(q.left);
+                add_right(q.right);
             }
-            add_left(t, -2);
+            add_left(t);
             for (int64_t k = apex - 1; k >= head; --k)
-                out.push_back({D[k], I[k]});
-            if (!(out.back().p == t))
-                out.push_back({t, -2});
+                out.push_back(D[k]);
+            if (!(out.back() == t))
+                out.push_back(t);
             return out;
         }
 
-        // -- 3. reroutes --------------------------------------------------------------------
-
-        inline bool has_corner(const Cell &a, const Pt &v)
+        // True iff a -> v -> b turns by less than rounding can tell (|sin| <= 1e-12).
+        inline bool straight(const Pt &a, const Pt &v, const Pt &b)
         {
-            return (v.x == a.c || v.x == a.c + 1) && (v.y == a.r || v.y == a.r + 1);
+            const double la = std::hypot(v.x - a.x, v.y - a.y), lb = std::hypot(b.x - v.x, b.y - v.y);
+            const double dot = (v.x - a.x) * (b.x - v.x) + (v.y - a.y) * (b.y - v.y);
+            return dot >= 0.0 && std::abs(cross(a, v, b)) <= 1e-12 * la * lb;
         }
 
-        // Reroute the chain around bends at lattice points that wrap a free cell. Returns the
-        // number of reroutes (0: every bend wraps an obstacle corner).
-        int reroute(const GridView &g, std::vector<Cell> &chain, const std::vector<Vertex> &path)
+        // Drop repeated points and vertices where the path goes straight on.
+        void drop_straight(std::vector<Pt> &path)
         {
-            struct Fix
-            {
-                int64_t j0, j1;
-                Cell mid;
-                bool has_mid;
-            };
-            std::vector<Fix> fixes;
-            const int64_t m = static_cast<int64_t>(chain.size());
-            int64_t last = -1;
-            for (size_t k = 1; k + 1 < path.size(); ++k)
-            {
-                const int64_t i = path[k].portal;
-                if (i < 0 || i + 1 >= m)
-                    continue;
-                const Pt &v = path[k].p;
-                if (!has_corner(chain[i], v) || !has_corner(chain[i + 1], v))
-                    continue;
-                int64_t j0 = i, j1 = i + 1;
-                while (j0 > 0 && has_corner(chain[j0 - 1], v))
-                    --j0;
-                while (j1 + 1 < m && has_corner(chain[j1 + 1], v))
-                    ++j1;
-                if (j0 <= last)
-                    continue;  // overlaps the previous reroute: next round
-                const int64_t run = j1 - j0 + 1;
-                if (run == 4)
-                {
-                    fixes.push_back({j0, j1, {0, 0}, false});
-                    last = j1;
-                }
-                else if (run == 3)
-                {
-                    const int32_t vx = static_cast<int32_t>(v.x), vy = static_cast<int32_t>(v.y);
-                    const Cell around[4] = {{vx - 1, vy - 1}, {vx, vy - 1}, {vx, vy}, {vx - 1, vy}};
-                    for (const Cell &a : around)
-                    {
-                        if (a == chain[j0] || a == chain[j0 + 1] || a == chain[j1])
-                            continue;
-                        if (free_cell(g, a))  // the bend wraps a free cell: not an obstacle corner
-                        {
-                            fixes.push_back({j0, j1, a, true});
-                            last = j1;
-                        }
-                    }
-                }
-            }
-            if (fixes.empty())
-                return 0;
-            std::vector<Cell> out;
-            out.reserve(chain.size() + fixes.size());
-            size_t f = 0;
-            for (int64_t j = 0; j < m; ++j)
-            {
-                if (f < fixes.size() && j == fixes[f].j0)
-                {
-                    out.push_back(chain[j]);
-                    if (fixes[f].has_mid)
-                        out.push_back(fixes[f].mid);
-                    out.push_back(chain[fixes[f].j1]);
-                    j = fixes[f].j1;
-                    ++f;
-                    continue;
-                }
-                out.push_back(chain[j]);
-            }
-            chain.swap(out);
-            cut_loops(chain);
-            return static_cast<int>(fixes.size());
-        }
-
-        // Drop vertices where the path goes straight on.
-        void drop_straight(std::vector<Vertex> &path)
-        {
-            std::vector<Vertex> out;
+            std::vector<Pt> out;
             out.reserve(path.size());
-            for (const Vertex &v : path)
+            for (const Pt &v : path)
             {
-                if (!out.empty() && out.back().p == v.p)
+                if (!out.empty() && out.back() == v)
                     continue;
-                while (out.size() >= 2)
-                {
-                    const Pt &a = out[out.size() - 2].p, &b = out.back().p;
-                    const double cr = cross(a, b, v.p);
-                    const double dot = (b.x - a.x) * (v.p.x - b.x) + (b.y - a.y) * (v.p.y - b.y);
-                    if (cr == 0.0 && dot >= 0.0)
-                        out.pop_back();
-                    else
-                        break;
-                }
+                while (out.size() >= 2 && straight(out[out.size() - 2], out.back(), v))
+                    out.pop_back();
                 out.push_back(v);
             }
             path.swap(out);
         }
     }  // namespace
+
+    void island_labels(const GridView &g, std::vector<int32_t> &labels, std::vector<int32_t> &boxes)
+    {
+        const int64_t R = g.rows, C = g.cols;
+        labels.assign(static_cast<size_t>(R * C), 0);
+        boxes.clear();
+        std::vector<uint8_t> seen(static_cast<size_t>(R * C), 0);
+        std::vector<int64_t> stack, members;
+        for (int64_t start = 0; start < R * C; ++start)
+        {
+            if (!g.occ[start] || seen[start])
+                continue;
+            seen[start] = 1;
+            stack.assign(1, start);
+            members.clear();
+            int64_t c0 = C, r0 = R, c1 = -1, r1 = -1;
+            bool border = false;
+            while (!stack.empty())
+            {
+                const int64_t i = stack.back();
+                stack.pop_back();
+                members.push_back(i);
+                const int64_t r = i / C, c = i % C;
+                c0 = std::min(c0, c), c1 = std::max(c1, c), r0 = std::min(r0, r), r1 = std::max(r1, r);
+                if (r == 0 || c == 0 || r == R - 1 || c == C - 1)
+                    border = true;
+                for (int k = 0; k < 8; ++k)
+                {
+                    const int64_t cc = c + DX[k], rr = r + DY[k];
+                    if (!g.contains(cc, rr))
+                        continue;
+                    const int64_t j = rr * C + cc;
+                    if (g.occ[j] && !seen[j])
+                        seen[j] = 1, stack.push_back(j);
+                }
+            }
+            if (border)
+                continue;
+            boxes.insert(boxes.end(), {static_cast<int32_t>(c0), static_cast<int32_t>(r0), static_cast<int32_t>(c1),
+                                       static_cast<int32_t>(r1)});
+            const int32_t id = static_cast<int32_t>(boxes.size() / 4);
+            for (int64_t i : members)
+                labels[static_cast<size_t>(i)] = id;
+        }
+    }
+
+    std::vector<int32_t> obstacle_islands(const GridView &g)
+    {
+        std::vector<int32_t> labels, boxes;
+        island_labels(g, labels, boxes);
+        return boxes;
+    }
+
+    namespace
+    {
+        double poly_length(const std::vector<Pt> &p, size_t i0, size_t i1)
+        {
+            double s = 0.0;
+            for (size_t k = i0; k < i1; ++k)
+                s += std::hypot(p[k + 1].x - p[k].x, p[k + 1].y - p[k].y);
+            return s;
+        }
+
+        // The taut pull of a polyline of points; false if it is not free.
+        bool pull(const GridView &g, const std::vector<Pt> &poly, std::vector<Pt> &out)
+        {
+            std::vector<double> in, res;
+            in.reserve(2 * poly.size());
+            for (const Pt &p : poly)
+                in.push_back(p.x), in.push_back(p.y);
+            TautStats st;
+            if (taut_polyline(g, in.data(), static_cast<int64_t>(poly.size()), res, st) != TautStatus::Ok)
+                return false;
+            out.clear();
+            for (size_t k = 0; k + 1 < res.size(); k += 2)
+                out.push_back({res[k], res[k + 1]});
+            return true;
+        }
+    }  // namespace
+
+    int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
+                          std::vector<double> &path, int max_passes)
+    {
+        std::vector<Pt> P;
+        for (size_t k = 0; k + 1 < path.size(); k += 2)
+            P.push_back({path[k], path[k + 1]});
+        int flips = 0;
+        std::vector<Pt> poly, local, best_local, whole;
+        std::vector<int32_t> failed;  // islands whose other side did not pay (not retried)
+        for (int pass = 0; pass < max_passes && P.size() > 2; ++pass)
+        {
+            // the islands the path bends around: first and last vertex of each
+            std::vector<std::tuple<int32_t, size_t, size_t>> groups;  // (island, i, j)
+            for (size_t i = 1; i + 1 < P.size(); ++i)
+            {
+                const double vx = P[i].x, vy = P[i].y;
+                if (vx != std::floor(vx) || vy != std::floor(vy))
+                    continue;
+                const int64_t x = static_cast<int64_t>(vx), y = static_cast<int64_t>(vy);
+                const int64_t around[4][2] = {{x - 1, y - 1}, {x, y - 1}, {x - 1, y}, {x, y}};
+                for (const auto &a : around)
+                {
+                    if (!g.contains(a[0], a[1]))
+                        continue;
+                    const int32_t id = labels[a[1] * g.cols + a[0]];
+                    if (id <= 0 || id > islands)
+                        continue;
+                    bool found = false;
+                    for (auto &gr : groups)
+                        if (std::get<0>(gr) == id)
+                            std::get<2>(gr) = i, found = true;
+                    if (!found)
+                        groups.emplace_back(id, i, i);
+                }
+            }
+            bool improved = false;
+            for (const auto &[id, i, j] : groups)
+            {
+                if (std::find(failed.begin(), failed.end(), id) != failed.end())
+                    continue;
+                failed.push_back(id);  // removed again below if the flip pays
+                const int32_t *b = boxes + 4 * (id - 1);
+                const Pt corners[4] = {{double(b[0]), double(b[1])},
+                                       {double(b[2] + 1), double(b[1])},
+                                       {double(b[2] + 1), double(b[3] + 1)},
+                                       {double(b[0]), double(b[3] + 1)}};
+                const Pt &A = P[i - 1], &B = P[j + 1];
+                double best = poly_length(P, i - 1, j + 1) - 1e-9;
+                bool have = false;
+                // the path circles the island counter-clockwise at a left turn: detour the other way
+                const int d = cross(P[i - 1], P[i], P[i + 1]) > 0 ? -1 : 1;
+                for (int s = 0; s < 4; ++s)
+                        for (int cnt = 1; cnt <= 4; ++cnt)
+                        {
+                            poly.assign(1, A);
+                            for (int t = 0; t < cnt; ++t)
+                                poly.push_back(corners[((s + d * t) % 4 + 4) % 4]);
+                            poly.push_back(B);
+                            bool ok = true;
+                            for (size_t k = 0; ok && k + 1 < poly.size(); ++k)
+                                ok = segment_free(g, poly[k].x, poly[k].y, poly[k + 1].x, poly[k + 1].y);
+                            if (!ok || !pull(g, poly, local))
+                                continue;
+                            const double len = poly_length(local, 0, local.size() - 1);
+                            if (len < best)
+                                best = len, best_local.swap(local), have = true;
+                        }
+                if (!have)
+                    continue;
+                poly.assign(P.begin(), P.begin() + static_cast<std::ptrdiff_t>(i - 1));
+                poly.insert(poly.end(), best_local.begin(), best_local.end());
+                poly.insert(poly.end(), P.begin() + static_cast<std::ptrdiff_t>(j + 2), P.end());
+                if (!pull(g, poly, whole))
+                    continue;
+                if (poly_length(whole, 0, whole.size() - 1) < poly_length(P, 0, P.size() - 1) - 1e-9)
+                {
+                    failed.pop_back();
+                    P.swap(whole);
+                    ++flips;
+                    improved = true;
+                    break;  // the vertices changed: regroup
+                }
+            }
+            if (!improved)
+                break;
+        }
+        path.clear();
+        for (const Pt &p : P)
+            path.push_back(p.x), path.push_back(p.y);
+        return flips;
+    }
 
     bool polyline_corridor(const GridView &g, const double *pts, int64_t n, std::vector<int32_t> &cells)
     {
@@ -465,7 +632,6 @@ namespace oia
                 return false;
         if (n == 1 && !b.segment(pts[0], pts[1], pts[0], pts[1]))
             return false;
-        cut_loops(b.chain);
         cells.clear();
         for (const Cell &a : b.chain)
             cells.push_back(a.c), cells.push_back(a.r);
@@ -488,28 +654,120 @@ namespace oia
                 return TautStatus::Blocked;
         if (b.chain.empty())  // every segment has zero length
             return TautStatus::Degenerate;
-        std::vector<Cell> &chain = b.chain;
-        cut_loops(chain);
+        const std::vector<Run> runs = runs_of(g, b.chain);
+        std::vector<Portal> portals;
+        if (!portals_of(runs, portals))
+            return TautStatus::Blocked;
+        stats.corridor_cells = static_cast<int64_t>(b.chain.size());
+        stats.corridor_runs = static_cast<int64_t>(runs.size());
         const Pt s{pts[0], pts[1]}, t{pts[2 * n - 2], pts[2 * n - 1]};
-        std::vector<Vertex> path;
-        constexpr int MAX_ROUNDS = 200;
-        for (int round = 0; round < MAX_ROUNDS; ++round)
-        {
-            path = funnel(chain, s, t);
-            ++stats.iterations;
-            const int fixed = reroute(g, chain, path);
-            if (fixed == 0)
-                break;
-            stats.reroutes += fixed;
-        }
+        std::vector<Pt> path = funnel(portals, s, t);
         drop_straight(path);
-        stats.corridor_cells = static_cast<int64_t>(chain.size());
         for (size_t k = 0; k + 1 < path.size(); ++k)
-            if (!segment_free(g, path[k].p.x, path[k].p.y, path[k + 1].p.x, path[k + 1].p.y))
+            if (!segment_free(g, path[k].x, path[k].y, path[k + 1].x, path[k + 1].y))
                 return TautStatus::Unchecked;
         out.reserve(2 * path.size());
-        for (const Vertex &v : path)
-            out.push_back(v.p.x), out.push_back(v.p.y);
+        for (const Pt &v : path)
+            out.push_back(v.x), out.push_back(v.y);
+        return TautStatus::Ok;
+    }
+    namespace
+    {
+        std::vector<double> bisected(const std::vector<double> &p, int k)
+        {
+            const size_t n = p.size() / 2;
+            if (k <= 1 || n < 2)
+                return p;
+            std::vector<double> out;
+            out.reserve(2 * ((n - 1) * k + 1));
+            for (size_t i = 0; i + 1 < n; ++i)
+                for (int j = 0; j < k; ++j)
+                {
+                    const double t = static_cast<double>(j) / k;
+                    out.push_back(p[2 * i] + t * (p[2 * i + 2] - p[2 * i]));
+                    out.push_back(p[2 * i + 1] + t * (p[2 * i + 3] - p[2 * i + 1]));
+                }
+            out.push_back(p[2 * n - 2]), out.push_back(p[2 * n - 1]);
+            return out;
+        }
+
+        // One-way pruning (prune.h) of p, start -> goal or goal -> start; false if incomplete.
+        bool pruned(const GridView &g, const std::vector<double> &p, bool reverse, std::vector<double> &out,
+                    int64_t &checks)
+        {
+            const int64_t n = static_cast<int64_t>(p.size() / 2);
+            std::vector<double> q(p.size());
+            for (int64_t i = 0; i < n; ++i)
+            {
+                const int64_t j = reverse ? n - 1 - i : i;
+                q[2 * i] = p[2 * j], q[2 * i + 1] = p[2 * j + 1];
+            }
+            const PruneResult r = prune_one_way(g, q.data(), n);
+            checks += r.checks;
+            if (!r.complete || r.kept.empty() || r.kept.back() != n - 1)
+                return false;
+            out.clear();
+            const size_t m = r.kept.size();
+            for (size_t i = 0; i < m; ++i)
+            {
+                const int64_t j = r.kept[reverse ? m - 1 - i : i];
+                out.push_back(q[2 * j]), out.push_back(q[2 * j + 1]);
+            }
+            return true;
+        }
+
+        double length_of(const std::vector<double> &p)
+        {
+            double s = 0.0;
+            for (size_t k = 0; k + 3 < p.size(); k += 2)
+                s += std::hypot(p[k + 2] - p[k], p[k + 3] - p[k + 1]);
+            return s;
+        }
+    }  // namespace
+
+    TautStatus taut_prune(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
+                          const double *pts, int64_t n, int k, int max_flips, TautChoice &out)
+    {
+        out = TautChoice{};
+        if (n < 2)
+            return TautStatus::Degenerate;
+        double x0 = pts[0], x1 = pts[0], y0 = pts[1], y1 = pts[1];
+        for (int64_t i = 1; i < n; ++i)
+        {
+            x0 = std::min(x0, pts[2 * i]), x1 = std::max(x1, pts[2 * i]);
+            y0 = std::min(y0, pts[2 * i + 1]), y1 = std::max(y1, pts[2 * i + 1]);
+        }
+        for (int64_t b = 0; b < islands && !out.island_near; ++b)
+        {
+            const int32_t *q = boxes + 4 * b;
+            out.island_near = q[2] + 1 >= x0 && q[0] <= x1 && q[3] + 1 >= y0 && q[1] <= y1;
+        }
+        TautStats st;
+        std::vector<double> taut_a, taut_p;
+        const bool have_a = taut_polyline(g, pts, n, taut_a, st) == TautStatus::Ok;
+        if (have_a)
+            out.astar = length_of(taut_a), out.path = taut_a, out.source = TautSource::AStar;
+        if (out.island_near || !have_a)
+        {
+            // the paper's pruning: bisect, prune start -> goal, bisect, prune goal -> start
+            std::vector<double> p(pts, pts + 2 * n), fwd, back;
+            if (!pruned(g, bisected(p, k), false, fwd, out.checks) ||
+                !pruned(g, bisected(fwd, k), true, back, out.checks))
+                return TautStatus::Blocked;
+            out.pruned = length_of(back);
+            const bool have_p =
+                taut_polyline(g, back.data(), static_cast<int64_t>(back.size() / 2), taut_p, st) == TautStatus::Ok;
+            if (have_p)
+                out.paper = length_of(taut_p);
+            // the shortest candidate; ties go to the pulled paths
+            double best = have_a ? out.astar : std::numeric_limits<double>::infinity();
+            if (have_p && out.paper < best)
+                best = out.paper, out.path = taut_p, out.source = TautSource::Paper;
+            if (out.pruned < best)
+                out.path = back, out.source = TautSource::Pruned;
+        }
+        if (out.island_near && out.source != TautSource::Pruned && max_flips > 0)
+            out.flips = taut_flip_islands(g, labels, boxes, islands, out.path, max_flips);
         return TautStatus::Ok;
     }
 }  // namespace oia
