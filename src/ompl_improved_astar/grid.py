@@ -56,6 +56,9 @@ class OccupancyGrid:
         resolution: Number = 1.0,
         origin: ArrayLike = (0.0, 0.0),
         name: str | None = None,
+        *,
+        image_rows: bool = False,
+        copy: bool = True,
     ) -> None:
         occ = np.asarray(occupied)
         if occ.ndim != 2:
@@ -66,17 +69,24 @@ class OccupancyGrid:
             if not np.issubdtype(occ.dtype, np.number):
                 raise InputError(f"`occupied` must be boolean or numeric, got dtype {occ.dtype}")
             occ = occ != 0
+            copy = False  # a new array already
         resolution = positive(resolution, "resolution")
         origin = np.asarray(origin, dtype=np.float64)
         if origin.shape != (2,) or not np.all(np.isfinite(origin)):
             raise InputError(f"`origin` must be two finite numbers (x, y), got {origin.tolist()!r}")
-        self._occupied = np.array(occ, dtype=np.bool_, order="C", copy=True)  # never freeze the caller's array
+        _check_frame(resolution, origin, occ.shape)
+        if copy or not occ.flags.c_contiguous:
+            occ = np.array(occ, dtype=np.bool_, order="C", copy=True)  # never freeze the caller's array
+        self._occupied = occ
         self._occupied.setflags(write=False)
         self._u8 = self._occupied.view(np.uint8)
         self.resolution = resolution
         self.origin = origin
         self.origin.setflags(write=False)
         self.name = name
+        #: True when the grid came from an image (file row 0 = the top row): messages also
+        #: name the image row a user sees in an image viewer
+        self.image_rows = bool(image_rows)
 
     # -- basic properties ---------------------------------------------------------------
 
@@ -200,6 +210,13 @@ class OccupancyGrid:
         lo, hi = self.bounds
         return bool(np.all(np.isfinite(p)) and np.all(p >= lo) and np.all(p <= hi))
 
+    def cell_label(self, col: int, row: int) -> str:
+        """``"col c, row r"`` as messages name a cell (plus the image row, counted from the top, for images)."""
+        label = f"col {col}, row {row}"
+        if self.image_rows and 0 <= row < self.rows:
+            label += f"; image row {self.rows - 1 - row} from the top"
+        return label
+
     def cell_is_occupied(self, cell: ArrayLike) -> bool:
         """True iff cell (col, row) is an obstacle or outside the grid."""
         c, r = (int(v) for v in cell)
@@ -239,7 +256,7 @@ class OccupancyGrid:
         # on the edge of an obstacle cell, touching it from a free cell is fine (query_cell)
         if self.cell_is_occupied(cell) and (not free or self.cell_is_occupied(self.query_cell(p))):
             raise QueryError(
-                f"{what} ({p[0]:g}, {p[1]:g}) lies in occupied cell (col {cell[0]}, row {cell[1]})"
+                f"{what} ({p[0]:g}, {p[1]:g}) lies in occupied cell ({self.cell_label(int(cell[0]), int(cell[1]))})"
             )
         if not free:
             raise QueryError(
@@ -257,20 +274,12 @@ class OccupancyGrid:
         QueryError
           If it is not two integers, lies outside the grid or is occupied.
         """
-        try:
-            c = np.asarray(cell, dtype=np.float64).reshape(-1)
-        except (TypeError, ValueError) as exc:
-            raise QueryError(f"{what} cell {cell!r} is not two integers (col, row)") from exc
-        if c.shape != (2,) or not np.all(np.isfinite(c)) or not np.all(c == np.round(c)):
-            raise QueryError(f"{what} cell must be two integers (col, row), got {np.asarray(cell).tolist()!r}")
-        ci = c.astype(np.int64)
-        if not (0 <= ci[0] < self.cols and 0 <= ci[1] < self.rows):
-            raise QueryError(
-                f"{what} cell (col {ci[0]}, row {ci[1]}) lies outside the {self.cols}x{self.rows} grid"
-            )
-        if self._occupied[ci[1], ci[0]]:
-            raise QueryError(f"{what} cell (col {ci[0]}, row {ci[1]}) is occupied")
-        return ci
+        c, r = _cell_ints(cell, what)
+        if not (0 <= c < self.cols and 0 <= r < self.rows):
+            raise QueryError(f"{what} cell (col {c}, row {r}) lies outside the {self.cols}x{self.rows} grid")
+        if self._occupied[r, c]:
+            raise QueryError(f"{what} cell ({self.cell_label(c, r)}) is occupied")
+        return np.array([c, r], dtype=np.int64)
 
     # -- derived grids --------------------------------------------------------------------
 
@@ -290,7 +299,8 @@ class OccupancyGrid:
         """
         radius = non_negative(radius, "radius")
         if radius == 0.0:
-            return OccupancyGrid(self._occupied, self.resolution, self.origin, self.name)
+            return OccupancyGrid(self._occupied, self.resolution, self.origin, self.name,
+                                 image_rows=self.image_rows)
         from . import _core
 
         r = radius / self.resolution
@@ -298,7 +308,8 @@ class OccupancyGrid:
             # every cell centre is within the grid's diagonal of every obstacle (and a huge
             # radius would ask for a structuring element of astronomical size)
             full = np.full(self.shape, bool(self._occupied.any()))
-            return OccupancyGrid(full | self._occupied, self.resolution, self.origin, self.name)
+            return OccupancyGrid(full | self._occupied, self.resolution, self.origin, self.name,
+                                 image_rows=self.image_rows, copy=False)
         k = int(math.ceil(r + 0.5))
         d = np.arange(-k, k + 1)
         dc, dr = np.meshgrid(d, d, indexing="xy")
@@ -308,7 +319,8 @@ class OccupancyGrid:
         inside = gx * gx + gy * gy <= r * r * (1.0 + 1e-12)
         offsets = np.ascontiguousarray(np.stack([dc[inside], dr[inside]], axis=1), dtype=np.int32)
         out = _core.inflate(self._u8, offsets)
-        return OccupancyGrid(out.astype(bool), self.resolution, self.origin, self.name)
+        return OccupancyGrid(np.asarray(out).astype(np.bool_), self.resolution, self.origin, self.name,
+                             image_rows=self.image_rows, copy=False)
 
     # -- constructors -------------------------------------------------------------------
 
@@ -321,18 +333,24 @@ class OccupancyGrid:
         *,
         top_row_first: bool = False,
         name: str | None = None,
+        image_rows: bool | None = None,
+        copy: bool = True,
     ) -> OccupancyGrid:
         """
         A grid from a 2-D array (nonzero = obstacle).
 
-        ``top_row_first=True`` reads the array like an image (row 0 = largest y).
+        ``top_row_first=True`` reads the array like an image (row 0 = largest y;
+        messages then also name image rows, unless ``image_rows=False``).
+        ``copy=False`` adopts a C-contiguous bool array without copying it (it
+        becomes read-only): for loaders of large maps.
         """
         occ = np.asarray(occupied)
         if occ.ndim != 2:
             raise InputError(f"`occupied` must be a 2-D array, got shape {occ.shape}")
         if top_row_first:
             occ = occ[::-1]
-        return cls(occ, resolution, origin, name)
+        rows_named = top_row_first if image_rows is None else image_rows
+        return cls(occ, resolution, origin, name, image_rows=rows_named, copy=copy)
 
     @classmethod
     def from_image(
@@ -369,6 +387,55 @@ class OccupancyGrid:
         from .io import load_map
 
         return load_map(path, resolution)
+
+
+#: a cell must span at least this many floating-point steps of the map's coordinates
+_MIN_STEPS_PER_CELL = 2.0**20
+
+
+def _check_frame(resolution: float, origin: NDArray[np.float64], shape: tuple[int, ...]) -> None:
+    """Refuse a resolution/origin whose cells the float64 coordinates cannot tell apart."""
+    rows, cols = shape[0], shape[1]
+    with np.errstate(over="ignore"):
+        far = origin + resolution * np.array([cols, rows], dtype=np.float64)
+    if not np.all(np.isfinite(far)):
+        raise InputError(
+            f"`resolution` {resolution!r} m x {cols}x{rows} cells from origin {origin.tolist()!r} "
+            "overflows the float range"
+        )
+    extent = float(max(np.max(np.abs(origin)), np.max(np.abs(far))))
+    smallest = float(np.spacing(extent)) * _MIN_STEPS_PER_CELL
+    if resolution < smallest:
+        raise InputError(
+            f"`resolution` {resolution!r} m is too small for a map reaching {extent:g} m from (0, 0): "
+            f"a cell must be at least {smallest:.3g} m (2**20 floating-point steps) to be told apart"
+        )
+
+
+def _cell_ints(cell: ArrayLike, what: str) -> tuple[int, int]:
+    """(col, row) as exact Python ints (any size: the range check comes after), or QueryError."""
+    try:
+        a = np.asarray(cell)
+        if a.dtype == object:
+            vals = [v for v in a.reshape(-1)]
+        else:
+            vals = list(a.reshape(-1))
+    except (TypeError, ValueError):
+        raise QueryError(f"{what} cell {cell!r} is not two integers (col, row)") from None
+    out = []
+    for v in vals:
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer, float, np.floating)):
+            out = None
+            break
+        if isinstance(v, (float, np.floating)):
+            if not math.isfinite(v) or v != math.floor(v):
+                out = None
+                break
+        out.append(int(v))
+    if out is None or len(out) != 2:
+        shown = a.tolist() if isinstance(a, np.ndarray) else cell
+        raise QueryError(f"{what} cell must be two integers (col, row), got {shown!r}")
+    return out[0], out[1]
 
 
 #: names that moved to :mod:`ompl_improved_astar.io` (still importable from here for one release)
