@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import pytest
@@ -323,3 +324,124 @@ def test_ros_yaml_16_bit_image_keeps_its_grey_levels(tmp_path):
     want = np.zeros((3, 4), bool)
     want[2, 0] = True  # the black pixel; image row 0 is the top row
     np.testing.assert_array_equal(known.occupied, want)
+
+
+# -- hardening (issue 11) -----------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "content, match",
+    [
+        (b"P5\n4 4\n0\n", "cannot read image"),  # maxval 0
+        (b"P5\n4 4\n255\n\x00\x00", "truncated"),
+        (b"P5\n99999999999 99999999999\n255\n", "more than a map may have"),
+        (b"\x89PNG\r\n\x1a\n" + b"\x00" * 40, "cannot read image"),
+    ],
+)
+def test_broken_images_are_format_errors(tmp_path, content, match):
+    p = tmp_path / "m.pgm"
+    p.write_bytes(content)
+    with pytest.raises(MapFormatError, match=match):
+        load_map(p)
+
+
+def test_image_over_pillows_bomb_limit_loads(tmp_path, monkeypatch):
+    # Pillow refuses images over 2 x MAX_IMAGE_PIXELS (179 Mpx by default) with DecompressionBombError:
+    # a legitimate 16384^2 map could not be loaded; the loader applies its own limits instead
+    from PIL import Image as PILImage
+
+    p = tmp_path / "big.png"
+    PILImage.fromarray(np.full((300, 200), 255, np.uint8)).save(p)
+    monkeypatch.setattr(PILImage, "MAX_IMAGE_PIXELS", 1000)
+    g = load_map(p)
+    assert g.shape == (300, 200) and not g.occupied.any()
+    assert PILImage.MAX_IMAGE_PIXELS == 1000  # restored
+
+
+def test_png_claiming_more_pixels_than_its_bytes_allow_is_refused(tmp_path):
+    import struct
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    ihdr = struct.pack(">IIBBBBB", 30000, 30000, 8, 0, 0, 0, 0)  # 900 Mpx from a few bytes
+    p = tmp_path / "bomb.png"
+    p.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(b"\x00" * 100))
+                  + chunk(b"IEND", b""))
+    with pytest.raises(MapFormatError, match="decompression bomb"):
+        load_map(p)
+
+
+@pytest.mark.parametrize("width", ["1000000000000", "100000000000000000000000", "-5", "1e3"])
+def test_movingai_absurd_width_is_a_format_error(tmp_path, width):
+    p = tmp_path / "m.map"
+    p.write_text(f"type octile\nheight 1\nwidth {width}\nmap\n..\n")
+    with pytest.raises(MapFormatError, match="width"):
+        load_map(p)
+
+
+def test_yaml_alias_bomb_is_refused_quickly(tmp_path):
+    lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x]"]
+    lines += [f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]" for i in range(1, 9)]
+    for key in ("resolution", "origin", "image", "mode", "negate"):
+        base = {"image": "m.pgm", "resolution": "0.1", "origin": "[0, 0, 0]"}
+        base[key] = "*a8"
+        y = tmp_path / f"{key}.yaml"
+        y.write_text("\n".join(lines + [f"{k}: {v}" for k, v in base.items()]) + "\n")
+        t0 = time.perf_counter()
+        with pytest.raises(MapFormatError, match=key):
+            load_map(y)
+        assert time.perf_counter() - t0 < 2.0
+
+
+def test_pgm_loads_as_bytes_not_float_images(tmp_path):
+    import tracemalloc
+
+    rows, cols = 1024, 2048
+    img = np.full((rows, cols), 254, np.uint8)
+    img[::7, ::5] = 0
+    p = tmp_path / "m.pgm"
+    p.write_bytes(b"P5\n%d %d\n255\n" % (cols, rows) + img.tobytes())
+    tracemalloc.start()
+    try:
+        g = load_map(p, 0.05)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak <= 3 * rows * cols, f"{peak / (rows * cols):.1f} bytes per cell"  # was 24+ (RGB float64)
+    np.testing.assert_array_equal(g.occupied, (img == 0)[::-1])
+
+
+def test_plain_image_and_ros_yaml_share_the_unknown_rule(tmp_path):
+    # map_server grey (205, "unknown") was free in a plain image but an obstacle from the YAML
+    y = _ros_map(tmp_path, [[0, 205, 254]])
+    from_yaml = load_map(y)
+    from_image = load_map(tmp_path / "m.pgm", 1.0)
+    np.testing.assert_array_equal(from_image.occupied, from_yaml.occupied)
+    np.testing.assert_array_equal(from_image.occupied, [[1, 1, 0]])
+
+
+def test_messages_name_image_rows(tmp_path):
+    img = np.full((10, 4), 254, np.uint8)
+    img[2, 1] = 0  # image row 2 from the top = grid row 7
+    p = tmp_path / "m.pgm"
+    Image.fromarray(img).save(p)
+    g = load_map(p)
+    with pytest.raises(QueryError, match=r"col 1, row 7; image row 2 from the top"):
+        g.check_point((1.5, 7.5))
+    with pytest.raises(QueryError, match=r"image row 2"):
+        g.check_cell((1, 7))
+    assert "image row" not in OccupancyGrid(np.ones((2, 2))).cell_label(0, 0)
+
+
+@pytest.mark.parametrize("resolution", [1e-320, 5e-324])
+def test_subnormal_resolution_is_refused(resolution):
+    with pytest.raises(InputError, match="resolution"):
+        OccupancyGrid(np.zeros((10, 10)), resolution)
+
+
+def test_huge_cell_index_is_reported_exactly():
+    g = OccupancyGrid(np.zeros((4, 4)))
+    with pytest.raises(QueryError, match="col 9223372036854775808, row 0"):
+        g.check_cell((2**63, 0))
