@@ -272,7 +272,7 @@ def test_io_error_reading_an_input_is_one_line_exit_2(walled_map):
         "import pathlib, sys\n"
         "def fail(self, *a, **k):\n"
         "    raise OSError(5, 'Input/output error', str(self))\n"
-        "pathlib.Path.read_text = fail\n"
+        "pathlib.Path.read_text = pathlib.Path.read_bytes = fail\n"
         "from ompl_improved_astar.cli import main\n"
         f"sys.exit(main(['plan', {str(walled_map)!r}, '--start', '0.5', '0.5', '--goal', '9.5', '0.5']))\n"
     )
@@ -316,3 +316,99 @@ def test_scenarios_summary_when_every_problem_is_skipped(tmp_path):
     assert res.returncode == 0, res.stderr
     summary = res.stderr.strip().splitlines()[-1]
     assert "0 paths found, 1 skipped" in summary and "nan" not in summary and "n/a" in summary
+
+
+# -- hardening (issue 11) -----------------------------------------------------------------
+
+ROOT_DIR = Path(__file__).resolve().parents[1]
+
+
+def test_version():
+    from ompl_improved_astar import __version__
+
+    res = run("--version")
+    assert res.returncode == 0 and res.stdout.strip() == f"ompl-improved-astar {__version__}"
+
+
+def test_plan_bundled_name_and_the_one_default_query(tmp_path):
+    # `plan paper40` said the file does not exist; without --start/--goal every command plans the
+    # paper's query on the paper map (the README's table) and the corner cells elsewhere
+    res = run("plan", "paper40", "--json", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    rec = json.loads(res.stdout)
+    assert rec["start"] == [1.5, 1.5] and rec["goal"] == [38.5, 38.5]
+    res = run("plan", ROOT_DIR / "maps" / "paper40.map", "--json")
+    assert json.loads(res.stdout)["goal"] == [38.5, 38.5]
+    res = run("plan", movingai("arena.map"), "--json")
+    assert res.returncode == 0, res.stderr
+    from ompl_improved_astar.io import default_query, load_map
+
+    want = default_query(load_map(movingai("arena.map")))
+    rec = json.loads(res.stdout)
+    assert (tuple(rec["start"]), tuple(rec["goal"])) == want
+    _one_error_line(run("plan", "paper40", "--start", 1.5, 1.5, cwd=tmp_path), "both --start and --goal")
+    _one_error_line(run("plan", "no_such_map", cwd=tmp_path), "no_such_map.*not a file, nor a bundled map")
+
+
+@pytest.mark.parametrize("name", ["walled.map", "m.yaml"])
+def test_plan_refuses_resolution_where_it_does_not_apply(tmp_path, walled_map, name):
+    from PIL import Image
+
+    Image.fromarray(np.full((6, 10), 254, np.uint8)).save(tmp_path / "m.pgm")
+    (tmp_path / "m.yaml").write_text("image: m.pgm\nresolution: 0.5\norigin: [0, 0, 0]\n")
+    res = run("plan", tmp_path / name, "--start", 0.5, 0.5, "--goal", 2.5, 0.5, "--resolution", 0.1)
+    _one_error_line(res, "--resolution applies to plain image maps only")
+
+
+def test_plan_plot_refuses_to_overwrite_the_yaml_image(tmp_path):
+    from PIL import Image
+
+    Image.fromarray(np.full((6, 10), 254, np.uint8)).save(tmp_path / "w.png")
+    (tmp_path / "w.yaml").write_text("image: w.png\nresolution: 0.5\norigin: [0, 0, 0]\n")
+    before = (tmp_path / "w.png").read_bytes()
+    res = run("plan", tmp_path / "w.yaml", "--plot", tmp_path / "w.png")
+    _one_error_line(res, "--plot .*input")
+    assert (tmp_path / "w.png").read_bytes() == before
+
+
+def test_plan_huge_bisection_is_refused_quickly():
+    import time
+
+    t0 = time.perf_counter()
+    _one_error_line(run("plan", "paper40", "--bisection", 1_000_000), "bisection factor")
+    _one_error_line(run("plan", "paper40", "--bisection", 10**8), "bisection factor")
+    assert time.perf_counter() - t0 < 20
+
+
+@pytest.mark.parametrize("collision", ["grid", "fcl"])
+def test_plan_clearance_with_a_radius_is_measured_to_the_real_obstacles(collision):
+    # min_clearance used to be measured against the inflated grid (0.0004 m on depot.yaml where the
+    # obstacles are 0.22 m away): it is the distance from the robot's centre line to the map's obstacles
+    pytest.importorskip("fcl") if collision == "fcl" else None
+    radius = 0.2
+    res = run("plan", ROOT_DIR / "maps" / "warehouse.yaml", "--radius", radius, "--json", "--collision", collision)
+    assert res.returncode == 0, res.stderr
+    rec = json.loads(res.stdout)
+    from ompl_improved_astar.checkers import GridSegmentChecker
+    from ompl_improved_astar.io import load_map
+
+    raw = GridSegmentChecker(load_map(ROOT_DIR / "maps" / "warehouse.yaml"))
+    for stage in ("astar", "improved", "smoothed"):
+        st = rec[stage]
+        true = raw.min_clearance(np.asarray(st["path"]))
+        assert st["min_clearance"] == pytest.approx(true, abs=1e-6)
+        assert st["min_clearance"] >= radius - 1e-6
+        assert st["clearance_margin"] == pytest.approx(st["min_clearance"] - radius)
+
+
+def test_plot_legend_is_not_cut_off_on_tall_maps(tmp_path):
+    from PIL import Image
+
+    p = tmp_path / "tall.map"
+    rows = ["." * 12] * 20 + ["." + "@" * 10 + "."] * 40 + ["." * 12] * 20
+    p.write_text(f"type octile\nheight {len(rows)}\nwidth 12\nmap\n" + "\n".join(rows) + "\n")
+    out = tmp_path / "tall.png"
+    assert run("plan", p, "--start", 0.5, 0.5, "--goal", 11.5, 79.5, "--plot", out).returncode == 0
+    a = np.asarray(Image.open(out).convert("L"))
+    assert a[:, -4:].min() > 200, "something drawn reaches the right edge of the image (cut off)"
+    assert a.shape[0] <= 10 * 120 + 100  # a tall map does not make a metre-high page

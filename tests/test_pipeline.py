@@ -282,3 +282,31 @@ def test_start_on_the_edge_of_an_obstacle_plans():
     for st_ in r.stages.values():
         np.testing.assert_array_equal(st_.points[0], start)
         assert_free(grid, st_.points)
+
+
+def test_clearance_with_a_radius_is_measured_on_the_raw_map():
+    from ompl_improved_astar.checkers import GridSegmentChecker
+
+    occ = np.zeros((20, 20), bool)
+    occ[5:15, 8:12] = True
+    raw = OccupancyGrid(occ, 0.1)
+    grid = raw.inflate(0.25)
+    r = plan(grid, (0.05, 0.05), (1.95, 1.95), clearance_checker=GridSegmentChecker(raw), radius=0.25)
+    for stage in r.stages.values():
+        m = stage.metrics
+        assert m["min_clearance"] == pytest.approx(GridSegmentChecker(raw).min_clearance(stage.points))
+        assert m["min_clearance"] >= 0.25 - 1e-9
+        assert m["clearance_margin"] == pytest.approx(m["min_clearance"] - 0.25)
+    assert "clearance_margin" not in plan(grid, (0.05, 0.05), (1.95, 1.95)).stages["astar"].metrics
+    with pytest.raises(InputError, match="radius"):
+        plan(grid, (0.05, 0.05), (1.95, 1.95), radius=-1)
+
+
+def test_huge_bisection_factor_is_refused_quickly():
+    import time
+
+    grid = OccupancyGrid(np.pad(np.ones((2, 38), bool), ((19, 19), (0, 2))))
+    t0 = time.perf_counter()
+    with pytest.raises(InputError, match="smaller bisection factor"):
+        plan(grid, (0.5, 0.5), (0.5, 39.5), bisection_factor=10**6)
+    assert time.perf_counter() - t0 < 2.0

@@ -354,3 +354,17 @@ def test_threads_sharing_one_grid_plan_the_serial_paths():
     for answers in _threaded_answers(length, queries, rounds=3).values():
         for got in answers:
             assert got == serial
+
+
+@pytest.mark.parametrize("connectivity", [8.0, "8", True, None])
+def test_non_integer_connectivity_is_an_input_error(connectivity):
+    # 8.0 passed the `in (4, 8)` test and reached the compiled core (nanobind TypeError)
+    grid = OccupancyGrid(np.zeros((4, 4), bool))
+    with pytest.raises(InputError, match="connectivity"):
+        astar(grid, (0.5, 0.5), (3.5, 3.5), connectivity=connectivity)
+
+
+def test_huge_cells_are_query_errors():
+    grid = OccupancyGrid(np.zeros((4, 4), bool))
+    with pytest.raises(QueryError, match="col 9223372036854775808, row 0"):
+        astar(grid, (2**63, 0), (1, 1), cells=True)

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import defaults
-from ._checks import positive
+from ._checks import non_negative, positive
 from .checkers import GridSegmentChecker
 from .errors import InputError
 from .grid import OccupancyGrid
@@ -37,7 +37,15 @@ from .metrics import path_metrics
 from .search import astar
 from .simplify import PRUNING_MODES, bisect, bisection_factor_value, prune_two_way
 from .smoothing import SmoothResult, segments_free, smooth
-from .typed import ArrayLike, CountingChecker, NDArray, PruningMode, SegmentChecker, StageName
+from .typed import (
+    ArrayLike,
+    ClearanceChecker,
+    CountingChecker,
+    NDArray,
+    PruningMode,
+    SegmentChecker,
+    StageName,
+)
 
 __all__ = ["Stage", "PlanResult", "Improvement", "improve_path", "plan", "plan_cells", "no_path_result", "reduction_pct", "DEFAULT_SPACING_CELLS"]
 
@@ -167,10 +175,14 @@ def reduction_pct(before: float | None, after: float | None) -> float | None:
     return 0.0 if abs(pct) < 1e-9 else pct  # float noise of equal lengths
 
 
-def _stage(name, points, time_s, checker, extras, spacing, curve=False) -> Stage:
-    m = path_metrics(points, checker, curve=curve, spacing=spacing)
+def _stage(name: str, points: NDArray[np.float64], time_s: float, checker: SegmentChecker, extras: dict,
+           spacing: float, curve: bool = False, clearance: SegmentChecker | None = None,
+           radius: float = 0.0) -> Stage:
+    m = path_metrics(points, checker if clearance is None else clearance, curve=curve, spacing=spacing)
     if "min_clearance" not in m:
         m["min_clearance"] = None
+    if radius > 0.0:
+        m["clearance_margin"] = None if m["min_clearance"] is None else m["min_clearance"] - radius
     extras = dict(extras)
     extras["points"] = int(len(points))
     extras["collision_free"] = bool(segments_free(points, checker).all()) if len(points) > 1 else True
@@ -286,6 +298,8 @@ def plan(
     smoothing: bool = defaults.SMOOTHING,
     spacing: float | None = None,
     checker: SegmentChecker | None = None,
+    clearance_checker: ClearanceChecker | None = None,
+    radius: float = 0.0,
 ) -> PlanResult:
     """
     Plan with the improved A*: A* -> two-way pruning -> B-spline.
@@ -311,8 +325,18 @@ def plan(
     spacing : float, metres, optional
       Sample spacing of the B-spline; default ``0.25 * grid.resolution``.
     checker : segment checker, optional
-      Used for pruning, smoothing, the collision flags and clearance; default
+      Used for pruning, smoothing, the collision flags and (unless
+      ``clearance_checker`` is given) clearance; default
       ``GridSegmentChecker(grid)`` (exact line of sight).
+    clearance_checker : clearance checker, optional
+      What ``min_clearance`` is measured with. With a robot radius, pass the
+      checker of the *raw* map (e.g. ``GridSegmentChecker(raw_grid)``): then
+      ``min_clearance`` is the distance from the path (the robot's centre
+      line) to the map's real obstacles, not to the inflated ones.
+    radius : float, metres
+      The robot radius the grid was inflated by (0: a point robot). When > 0
+      every stage also reports ``clearance_margin = min_clearance - radius``,
+      the gap between the robot's edge and the nearest obstacle.
 
     Returns
     -------
@@ -329,6 +353,7 @@ def plan(
     if mode.value not in PRUNING_MODES:
         raise InputError(f"`pruning` must be one of {', '.join(PRUNING_MODES)}, got {pruning!r}")
     spacing = defaults.SPACING_CELLS * grid.resolution if spacing is None else positive(spacing, "spacing")
+    radius = non_negative(radius, "radius")
     if checker is None:
         checker = GridSegmentChecker(grid)
     k = bisection_factor_value(bisection_factor)
@@ -336,6 +361,8 @@ def plan(
         connectivity=connectivity, heuristic=heuristic, corner_cutting=bool(corner_cutting),
         algorithm=algorithm, bisection_factor=k, pruning=mode.value, smoothing=bool(smoothing), spacing=spacing,
     )
+    if radius > 0.0:
+        options["radius"] = radius
     res = astar(grid, start, goal, connectivity=connectivity, heuristic=heuristic,
                 corner_cutting=corner_cutting, cells=cells, algorithm=algorithm)
     if cells:
@@ -347,19 +374,20 @@ def plan(
     stages: dict[str, Stage] = {}
 
     path = _fix_endpoints(grid, res, checker)
+    measure = dict(clearance=clearance_checker, radius=radius)
     stages["astar"] = _stage("astar", path, res.time_s, checker,
-                             {"expansions": res.expansions, "cost": res.cost}, spacing)
+                             {"expansions": res.expansions, "cost": res.cost}, spacing, **measure)
     imp = improve_path(path, checker, bisection_factor=k, pruning=mode, max_rounds=max_rounds,
                        smoothing=bool(smoothing), spacing=spacing)
     improved_name, smoothed_name = StageName.IMPROVED.value, StageName.SMOOTHED.value
     stages[improved_name] = _stage(improved_name, imp.stages[improved_name], imp.times[improved_name], checker,
-                                   {"rounds": imp.rounds, "checks": imp.checks}, spacing)
+                                   {"rounds": imp.rounds, "checks": imp.checks}, spacing, **measure)
     sm = imp.smoothing
     if sm is not None:
         stages[smoothed_name] = _stage(smoothed_name, sm.points, imp.times[smoothed_name], checker,
                                        {"fallback": sm.fallback, "repairs": sm.repairs,
                                         "sharp_corners": sm.sharp_corners, "message": sm.message},
-                                       spacing, curve=not sm.fallback)
+                                       spacing, curve=not sm.fallback, **measure)
     a, i = stages["astar"].metrics, stages["improved"].metrics
     red = {
         "length_pct": reduction_pct(a["length"], i["length"]),

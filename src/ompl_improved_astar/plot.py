@@ -43,6 +43,8 @@ STAGE_STYLE = {
 OBSTACLE = "#202124"
 FREE = "#f8f9fa"
 INFLATED = "#9aa0a6"  # cells blocked only by the robot-radius inflation
+#: figures of tall maps are at most this high (inches); their width shrinks instead
+_MAX_HEIGHT_IN = 10.0
 
 
 def _mpl():
@@ -61,7 +63,10 @@ def _new_axes(grid: OccupancyGrid, size_in: float = 6.5, raw: OccupancyGrid | No
     Figure, FigureCanvasAgg, ListedColormap = _mpl()
     (x0, y0), (x1, y1) = grid.bounds
     aspect = (y1 - y0) / max(x1 - x0, 1e-12)
-    fig = Figure(figsize=(size_in, max(2.5, size_in * aspect) + 0.6), dpi=120)
+    width, height = size_in, max(2.5, size_in * aspect) + 0.6
+    if height > _MAX_HEIGHT_IN:  # a tall map: keep the page height, narrow the map instead
+        width, height = max(2.0, (_MAX_HEIGHT_IN - 0.6) / aspect), _MAX_HEIGHT_IN
+    fig = Figure(figsize=(width, height), dpi=120)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
     # 0 free, 1 obstacle, 2 free in the raw map but blocked by the inflation
@@ -91,7 +96,8 @@ def _label(name: str, metrics: dict, extras: dict) -> str:
         return base
     txt = f"{base}: {metrics['length']:.2f} m"
     if name != "smoothed":
-        txt += f", {metrics['inflection_points']} turns"
+        n = metrics["inflection_points"]
+        txt += f", {n} turn{'' if n == 1 else 's'}"
     elif extras.get("fallback"):
         txt += " (fell back to the polyline)"
     return txt
@@ -123,7 +129,8 @@ def _save(fig, path) -> Path:
         if path.parent and not path.parent.exists():
             path.parent.mkdir(parents=True, exist_ok=True)
         fig.tight_layout()
-        fig.savefig(os.fspath(tmp))
+        # "tight": the saved area grows to hold everything drawn, the legend outside the axes included
+        fig.savefig(os.fspath(tmp), bbox_inches="tight", pad_inches=0.15)
         os.replace(tmp, path)
     except OSError as exc:
         if tmp.parent.is_dir():

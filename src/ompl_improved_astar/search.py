@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core, defaults
+from ._checks import integer
 from .checkers import GridSegmentChecker
 from .errors import InputError
 from .grid import OccupancyGrid
@@ -156,11 +157,14 @@ def astar(
     InputError
       Bad option values.
     """
-    if connectivity not in CONNECTIVITIES:
-        raise InputError(f"`connectivity` must be 4 or 8, got {connectivity!r}")
-    if heuristic not in HEURISTICS:
+    if isinstance(connectivity, (bool, np.bool_)) or not isinstance(connectivity, (int, np.integer)) or (
+        connectivity not in CONNECTIVITIES
+    ):
+        raise InputError(f"`connectivity` must be 4 or 8 (an integer), got {connectivity!r}")
+    connectivity = int(connectivity)
+    if not isinstance(heuristic, str) or heuristic not in HEURISTICS:
         raise InputError(f"`heuristic` must be one of {', '.join(HEURISTICS)}, got {heuristic!r}")
-    if algorithm not in ALGORITHMS:
+    if not isinstance(algorithm, str) or algorithm not in ALGORITHMS:
         raise InputError(f"`algorithm` must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
     if algorithm == "jps" and (connectivity != 8 or corner_cutting):
         raise InputError("`algorithm` 'jps' needs connectivity 8 without corner cutting")
@@ -183,8 +187,7 @@ def astar(
         else:
             raw, expansions, cost = searcher.search(*ends, connectivity, h_index, bool(corner_cutting), 1.0)
     else:
-        if int(chunk) < 1:
-            raise InputError(f"`chunk` must be >= 1, got {chunk!r}")
+        chunk = integer(chunk, "chunk", minimum=1)
         searcher.begin(*ends, connectivity, h_index, bool(corner_cutting), 1.0, ALGORITHMS.index(algorithm))
         while searcher.step(int(chunk)) == _RUNNING:
             if should_stop():

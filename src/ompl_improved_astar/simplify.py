@@ -43,6 +43,7 @@ __all__ = [
     "improve",
     "bisection_factor_value",
     "PRUNING_MODES",
+    "MAX_BISECTED_POINTS",
 ]
 
 log = logging.getLogger(__name__)
@@ -55,6 +56,10 @@ PRUNING_MODES = ("paper", "repeat")
 DEFAULT_BISECTION_FACTOR = defaults.BISECTION_FACTOR
 DEFAULT_MAX_ROUNDS = defaults.MAX_ROUNDS
 REPEAT_REL_TOL = defaults.REPEAT_REL_TOL
+
+
+#: :func:`bisect` refuses to make more points than this (a huge k would only cost memory and time)
+MAX_BISECTED_POINTS = 2_000_000
 
 
 def bisection_factor_value(k: object) -> int:
@@ -82,7 +87,8 @@ def bisect(points: ArrayLike, k: int = defaults.BISECTION_FACTOR) -> NDArray[np.
     Raises
     ------
     InputError
-      Fewer than two points, non-finite coordinates, or ``k`` not an integer >= 1.
+      Fewer than two points, non-finite coordinates, ``k`` not an integer >= 1,
+      or more than :data:`MAX_BISECTED_POINTS` points to make.
 
     Examples
     --------
@@ -93,6 +99,12 @@ def bisect(points: ArrayLike, k: int = defaults.BISECTION_FACTOR) -> NDArray[np.
     k = bisection_factor_value(k)
     if k == 1:
         return p.copy()
+    total = (len(p) - 1) * k + 1
+    if total > MAX_BISECTED_POINTS:
+        raise InputError(
+            f"`k` = {k} would bisect the path's {len(p) - 1} segments into {total} points, more than "
+            f"{MAX_BISECTED_POINTS}: use a smaller bisection factor (the paper's is {defaults.BISECTION_FACTOR})"
+        )
     t = (np.arange(k, dtype=np.float64) / k)[None, :, None]  # (1, k, 1)
     a, b = p[:-1, None, :], p[1:, None, :]
     inner = (a + t * (b - a)).reshape(-1, 2)

@@ -43,12 +43,20 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
+def _version() -> str:
+    from .. import __version__
+
+    return __version__
+
+
 def build_parser() -> argparse.ArgumentParser:
+    """The ``ompl-improved-astar`` argument parser with every available subcommand."""
     parser = _Parser(
         prog="ompl-improved-astar",
         description="Improved A* (bisection, two-way pruning, cubic B-spline) on occupancy grids, in OMPL.",
     )
     parser.add_argument("-v", "--verbose", action="count", default=0, help="log more (-vv for debug)")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for module in COMMANDS.values():
@@ -63,6 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line; the exit code (see the module docstring)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     level = logging.WARNING - 10 * min(args.verbose, 2)
@@ -78,6 +87,10 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         # the reader of stdout went away (``... | head``): stop quietly, like other Unix tools
         code = EXIT_BROKEN_PIPE
+    except MemoryError:
+        print(f"ompl-improved-astar {args.command}: error: out of memory (the map or an option is too large "
+              "for this machine)", file=sys.stderr)
+        code = EXIT_BAD_INPUT
     except OSError as exc:  # an I/O failure on a file named on the command line
         where = f" {exc.filename!r}" if exc.filename else ""
         print(f"ompl-improved-astar {args.command}: error:{where} {exc.strerror or exc}", file=sys.stderr)

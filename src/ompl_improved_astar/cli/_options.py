@@ -60,6 +60,20 @@ def make_checker(args: argparse.Namespace, grid: OccupancyGrid, raw_grid: Occupa
     return make_segment_checker(raw_grid, backend="fcl", radius=args.radius)
 
 
+def clearance_checker(args: argparse.Namespace, raw_grid: OccupancyGrid, checker: SegmentChecker) -> SegmentChecker:
+    """
+    What ``min_clearance`` is measured with: the distance from the path (the
+    robot's centre line) to the *map's* obstacles. The grid backend plans on
+    the inflated grid, so it measures on the raw one; FCL already measures
+    its disc's centre line against the raw obstacles.
+    """
+    from ..checkers import GridSegmentChecker
+
+    if args.collision == "grid" and args.radius > 0:
+        return GridSegmentChecker(raw_grid)
+    return checker
+
+
 def planning_kwargs(args: argparse.Namespace) -> dict[str, object]:
     return dict(
         connectivity=args.connectivity,

@@ -11,16 +11,19 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from .._checks import positive
-from ..errors import QueryError
+from ..errors import InputError, QueryError
 from ..grid import OccupancyGrid
-from ..io import load_map
+from ..io import IMAGE_SUFFIXES, default_query, load_map, resolve_map_path
+from ..typed import PointChecker, SegmentChecker
 from . import EXIT_NO_PATH, EXIT_OK
 from ._options import (
     add_planning_options,
     check_output_file,
     check_planning_options,
+    clearance_checker,
     make_checker,
     planning_kwargs,
 )
@@ -34,11 +37,16 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "(improved A*) and cubic B-spline smoothing. Maps: ROS map_server .yaml, Moving AI .map, "
         ".png/.pgm images.",
     )
-    p.add_argument("map", help="map file (.yaml, .map, .png, .pgm)")
-    p.add_argument("--start", nargs=2, type=float, required=True, metavar=("X", "Y"), help="start, world metres")
-    p.add_argument("--goal", nargs=2, type=float, required=True, metavar=("X", "Y"), help="goal, world metres")
+    p.add_argument("map", help="map file (.yaml, .map, .png, .pgm) or a bundled map's name (paper40, warehouse)")
+    p.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"),
+                   help="start, world metres (default: the map's default query, see --goal)")
+    p.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"),
+                   help="goal, world metres (default, with --start: paper40 the paper's (1.5, 1.5) -> (38.5, 38.5); "
+                   "other maps the free cell nearest the lower-left corner -> the reachable one nearest the "
+                   "upper-right corner)")
     p.add_argument("--cells", action="store_true", help="read --start/--goal as (col, row) cells; plan between cell centres")
-    p.add_argument("--resolution", type=float, default=None, help="metres per cell for image maps (default 1)")
+    p.add_argument("--resolution", type=float, default=None,
+                   help="metres per cell of a plain image map (.png/.pgm without its YAML; default 1)")
     p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     p.add_argument("--plot", metavar="FILE.png", help="draw the map and the paths into a PNG file")
     add_planning_options(p)
@@ -49,14 +57,29 @@ def run(args: argparse.Namespace) -> int:
     from ..pipeline import plan
 
     check_planning_options(args)
+    if (args.start is None) != (args.goal is None):
+        raise InputError("give both --start and --goal, or neither (then the map's default query is used)")
+    map_path = resolve_map_path(args.map)
     if args.resolution is not None:
         positive(args.resolution, "--resolution")
-    plot_path = check_output_file(args.plot, "--plot", (".png",), inputs=(args.map,)) if args.plot else None
-    raw = load_map(args.map, args.resolution)
+        if map_path.suffix.lower() not in IMAGE_SUFFIXES:
+            raise InputError(
+                f"--resolution applies to plain image maps only; {map_path.name} sets its own "
+                f"({'the YAML resolution key' if map_path.suffix.lower() in ('.yaml', '.yml') else '1 m per cell'})"
+            )
+    plot_path = check_output_file(args.plot, "--plot", (".png",), inputs=_inputs(map_path)) if args.plot else None
+    raw = load_map(map_path, args.resolution)
     grid = raw.inflate(args.radius)
     checker = make_checker(args, grid, raw)
+    if args.start is None:
+        start, goal = default_query(grid, _free_fn(checker))
+        cells = False
+    else:
+        start, goal, cells = args.start, args.goal, args.cells
     try:
-        result = plan(grid, args.start, args.goal, cells=args.cells, checker=checker, **planning_kwargs(args))
+        result = plan(grid, start, goal, cells=cells, checker=checker,
+                      clearance_checker=clearance_checker(args, raw, checker), radius=args.radius,
+                      **planning_kwargs(args))
     except QueryError as exc:
         if args.radius > 0:  # say why a free-looking cell is "occupied"
             raise QueryError(f"{exc} (obstacles inflated by --radius {args.radius:g} m)") from None
@@ -79,6 +102,26 @@ def run(args: argparse.Namespace) -> int:
         )
         return EXIT_NO_PATH
     return EXIT_OK
+
+
+def _free_fn(checker: SegmentChecker):  # noqa: ANN202 - free(x, y) -> bool or None
+    """The point test of the checker (the FCL disc), for the default query's candidates."""
+    if isinstance(checker, PointChecker):
+        return lambda x, y: bool(checker.point_free((x, y)))
+    return None
+
+
+def _inputs(map_path: Path) -> tuple[str, ...]:
+    """The files a plan reads: the map and, for a ROS map, the image its YAML names."""
+    files = [str(map_path)]
+    if map_path.suffix.lower() in (".yaml", ".yml"):
+        from ..io.ros import image_path
+
+        try:
+            files.append(str(image_path(map_path)))
+        except InputError:
+            pass  # load_map reports the bad YAML
+    return tuple(files)
 
 
 def _xy(p: list[float]) -> str:

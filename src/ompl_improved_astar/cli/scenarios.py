@@ -23,6 +23,7 @@ from ._options import (
     add_planning_options,
     check_output_file,
     check_planning_options,
+    clearance_checker,
     make_checker,
     planning_kwargs,
 )
@@ -71,6 +72,7 @@ def run(args: argparse.Namespace) -> int:
         )
     grid = raw.inflate(args.radius)
     checker = make_checker(args, grid, raw)
+    measure = clearance_checker(args, raw, checker)
     selected = problems[:: args.every]
     if args.limit is not None:
         selected = selected[: args.limit]
@@ -90,7 +92,8 @@ def run(args: argparse.Namespace) -> int:
                 stats["skipped"] += 1
                 result = no_path_result(grid, grid.cell_to_world(s.start), grid.cell_to_world(s.goal), kwargs)
             else:
-                result = plan(grid, s.start, s.goal, cells=True, checker=checker, **kwargs)
+                result = plan(grid, s.start, s.goal, cells=True, checker=checker, clearance_checker=measure,
+                              radius=args.radius, **kwargs)
             rec = result.to_dict()
             if skipped:
                 rec["skipped"] = skipped

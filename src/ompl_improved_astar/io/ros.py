@@ -19,7 +19,7 @@ from ..grid import OccupancyGrid
 from ..typed import NDArray
 from .images import FREE_THRESH, OCCUPIED_THRESH, check_resolution, read_grey_image, trinary
 
-__all__ = ["load_ros_yaml", "ROS_MODES", "MAX_YAML_BYTES"]
+__all__ = ["load_ros_yaml", "image_path", "ROS_MODES", "MAX_YAML_BYTES"]
 
 #: map_server interpretation modes of the image's pixel values
 ROS_MODES = ("trinary", "scale", "raw")
@@ -53,20 +53,10 @@ def _short(value: object, limit: int = 60) -> str:
     return text if len(text) <= limit else text[:limit] + "..."
 
 
-def load_ros_yaml(path: str | os.PathLike, *, unknown_is_occupied: bool = True) -> OccupancyGrid:
-    """
-    A grid from a ROS ``map_server`` YAML file and its PGM/PNG image.
-
-    Reads ``image`` (relative to the YAML file), ``resolution``, ``origin``
-    ``[x, y, yaw]`` (yaw must be 0), ``negate``, ``occupied_thresh``,
-    ``free_thresh`` and ``mode`` (``trinary`` default, ``scale`` or
-    ``raw``). Cells that are neither free nor occupied (unknown) are
-    obstacles unless ``unknown_is_occupied=False`` (the rule of
-    :func:`~ompl_improved_astar.io.images.trinary`, shared with plain images).
-    """
+def _read_meta(path: Path) -> dict:
+    """The YAML mapping of a map_server file, with the keys every map needs and a file-name ``image``."""
     import yaml
 
-    path = Path(path)
     if not path.is_file():
         raise MapFileNotFoundError(f"map file {str(path)!r} does not exist")
     size = path.stat().st_size
@@ -84,6 +74,34 @@ def load_ros_yaml(path: str | os.PathLike, *, unknown_is_occupied: bool = True) 
     image = _scalar(meta, "image", path)
     if not isinstance(image, str) or not image:
         raise MapFormatError(f"{path}: image must be a file name, got {_short(image)}")
+    return meta
+
+
+def _image_path(path: Path, image: str) -> Path:
+    p = Path(image)
+    return p if p.is_absolute() else path.parent / p
+
+
+def image_path(path: str | os.PathLike) -> Path:
+    """The image file a map_server YAML names (relative names are relative to the YAML's folder)."""
+    path = Path(path)
+    return _image_path(path, _read_meta(path)["image"])
+
+
+def load_ros_yaml(path: str | os.PathLike, *, unknown_is_occupied: bool = True) -> OccupancyGrid:
+    """
+    A grid from a ROS ``map_server`` YAML file and its PGM/PNG image.
+
+    Reads ``image`` (relative to the YAML file), ``resolution``, ``origin``
+    ``[x, y, yaw]`` (yaw must be 0), ``negate``, ``occupied_thresh``,
+    ``free_thresh`` and ``mode`` (``trinary`` default, ``scale`` or
+    ``raw``). Cells that are neither free nor occupied (unknown) are
+    obstacles unless ``unknown_is_occupied=False`` (the rule of
+    :func:`~ompl_improved_astar.io.images.trinary`, shared with plain images).
+    """
+    path = Path(path)
+    meta = _read_meta(path)
+    image = meta["image"]
     resolution = _number(meta, "resolution", path)
     check_resolution(resolution, path)
     origin = meta["origin"]
@@ -113,10 +131,7 @@ def load_ros_yaml(path: str | os.PathLike, *, unknown_is_occupied: bool = True) 
         raise MapFormatError(
             f"{path}: need 0 <= free_thresh <= occupied_thresh <= 1, got {free_t!r}, {occ_t!r}"
         )
-    image_path = Path(image)
-    if not image_path.is_absolute():
-        image_path = path.parent / image_path
-    pixels = read_grey_image(image_path)
+    pixels = read_grey_image(_image_path(path, image))
     if mode == "raw":
 
         def rule(v: NDArray[np.float64]) -> NDArray[np.bool_]:
