@@ -71,10 +71,11 @@ class GridSegmentChecker:
     def prune(self, points: ArrayLike) -> NDArray[np.int64]:
         """Compiled version of the paper's one-way pruning; returns the kept indices."""
         u = np.ascontiguousarray(self.grid.world_to_grid_units(points), dtype=np.float64)
-        try:
-            kept, checks = _core.prune(self.grid.occupied_u8, u)
-        except RuntimeError as exc:
-            raise InputError(f"path is not collision-free: {exc}") from None
+        kept, checks, complete = _core.prune(self.grid.occupied_u8, u)
+        if not complete:
+            raise InputError(
+                f"path is not collision-free: no collision-free segment leaves point {kept[-1]}"
+            )
         self.checks += int(checks)
         return np.asarray(kept, dtype=np.int64)
 
@@ -135,10 +136,5 @@ def make_segment_checker(
     r = non_negative(radius, "radius")
     if backend == "grid":
         return GridSegmentChecker(grid.inflate(r) if r > 0.0 else grid)
-    try:
-        from .fcl import FclSegmentChecker, FclWorld
-    except ModuleNotFoundError as exc:  # before the fcl/ subpackage lands: the old module
-        if exc.name != f"{__package__}.fcl":
-            raise
-        from .collision import FclSegmentChecker, FclWorld
+    from .fcl import FclSegmentChecker, FclWorld
     return FclSegmentChecker(FclWorld.from_grid(grid, height), r)
