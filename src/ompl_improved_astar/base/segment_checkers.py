@@ -16,7 +16,8 @@ import numpy as np
 from ompl import base as ob
 
 from ..typed import ArrayLike, BatchSegmentChecker, NDArray, PointChecker, SegmentChecker
-from .spaces import set_state, space_kind
+from ..typed import SpaceKind
+from .spaces import set_state, space_kind, wrap_yaw
 
 __all__ = ["StateSegmentChecker", "AllSegmentChecker"]
 
@@ -25,9 +26,12 @@ class StateSegmentChecker:
     """
     A segment checker (``checker(p, q) -> bool`` on (2,) world points, plus
     ``many``, ``point_free``, ``checks``) backed by a ``SpaceInformation``:
-    ``si.isValid`` on both end states and ``si.checkMotion`` on the segment,
-    i.e. whatever motion validator the problem uses (OMPL's
-    DiscreteMotionValidator by default).
+    bounds and ``si.isValid`` on the start state, bounds and ``si.checkMotion``
+    (which, by OMPL's contract, tests the end state) on the segment, i.e.
+    whatever motion validator the problem uses (OMPL's DiscreteMotionValidator
+    by default). The last valid start and end poses are remembered, so the
+    many segments pruning tests from one anchor, and a chain of chords, test
+    their shared point once.
 
     For SE2 the robot is taken to translate along the segment facing its
     direction (both end states get the heading of p -> q).
@@ -42,26 +46,39 @@ class StateSegmentChecker:
     def __init__(self, si: ob.SpaceInformation):
         self.si = si
         self.kind = space_kind(si)
+        self._se2 = self.kind is SpaceKind.SE2
         self._a = si.allocState()
         self._b = si.allocState()
+        #: the last start pose found valid: pruning tests many segments from one anchor
+        self._valid_a: tuple[float, float, float] | None = None
+        self._valid_b: tuple[float, float, float] | None = None
         self.checks = 0
 
-    def _load(self, p: ArrayLike, q: ArrayLike) -> None:
-        yaw = math.atan2(float(q[1]) - float(p[1]), float(q[0]) - float(p[0]))
-        set_state(self._a, (p[0], p[1], yaw), self.kind)
-        set_state(self._b, (q[0], q[1], yaw), self.kind)
+    def _put(self, state, x: float, y: float, yaw: float) -> None:
+        if self._se2:
+            state.setXY(x, y)
+            state.setYaw(wrap_yaw(yaw))
+        else:
+            state[0] = x
+            state[1] = y
 
     def __call__(self, p: ArrayLike, q: ArrayLike) -> bool:
         self.checks += 1
-        self._load(p, q)
-        si = self.si
-        return bool(
-            si.satisfiesBounds(self._a)
-            and si.satisfiesBounds(self._b)
-            and si.isValid(self._a)
-            and si.isValid(self._b)
-            and si.checkMotion(self._a, self._b)
-        )
+        px, py, qx, qy = float(p[0]), float(p[1]), float(q[0]), float(q[1])
+        yaw = math.atan2(qy - py, qx - px) if self._se2 else 0.0
+        si, a, b = self.si, self._a, self._b
+        self._put(a, px, py, yaw)
+        self._put(b, qx, qy, yaw)
+        key = (px, py, yaw)
+        if key != self._valid_a and key != self._valid_b:
+            if not (si.satisfiesBounds(a) and si.isValid(a)):
+                return False
+            self._valid_a = key
+        # checkMotion tests s2 (OMPL's contract: the motion includes its end state)
+        ok = bool(si.satisfiesBounds(b) and si.checkMotion(a, b))
+        if ok:  # a chain of segments (a B-spline's chords) starts where the last one ended
+            self._valid_b = (qx, qy, yaw)
+        return ok
 
     def many(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.bool_]:
         """(m, 2), (m, 2) metres -> (m,) bool, True = free."""

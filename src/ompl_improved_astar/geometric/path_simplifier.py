@@ -323,10 +323,16 @@ class PathSimplifier:
         return True
 
     def default_spacing(self) -> float:
-        """B-spline spacing used when none is given, metres."""
+        """
+        B-spline spacing used when none is given, metres: 0.25 x the grid
+        resolution with a grid; else the finest of what ``si`` resolves (its
+        state validity checking resolution x its maximum extent, the step of
+        OMPL's DiscreteMotionValidator) and the maximum extent / 200.
+        """
         if self.grid is not None:
             return defaults.SPACING_CELLS * self.grid.resolution
-        return SPACING_EXTENT_FRACTION * self.si.getMaximumExtent()
+        extent = self.si.getMaximumExtent()
+        return max(SPACING_EXTENT_FRACTION, self.si.getStateValidityCheckingResolution()) * extent
 
     def _spacing(self, spacing: float | None) -> float:
         return self.default_spacing() if spacing is None else positive(spacing, "spacing")
@@ -359,20 +365,143 @@ class PathSimplifier:
             return False
         return self._commit(path, pts, r.points, y0, y1, "smoothBSpline")
 
+    def shortcut(self, path: og.PathGeometric) -> bool:
+        """
+        OMPL's own shortcutting (``og.PathSimplifier``: ``reduceVertices``
+        until it stops helping (at most 6 rounds), ``collapseCloseVertices``,
+        ``partialShortcutPath`` up to 5 rounds) on a copy of the path, kept
+        only if the result is valid (``si`` and the extra checker) and not
+        longer. Random (OMPL's RNG): cheap long-range shortcuts that the
+        paper's pruning, which only joins vertices, cannot find.
+
+        Returns
+        -------
+        changed : bool
+        """
+        self._ensure_setup()
+        if path.getStateCount() < 3:
+            return False
+        cand = og.PathGeometric(path)
+        ops = og.PathSimplifier(self.si)
+        more = ops.reduceVertices(cand)
+        ops.collapseCloseVertices(cand)
+        rounds = 0
+        while more and rounds < 5:
+            more = ops.reduceVertices(cand)
+            rounds += 1
+        for _ in range(5):
+            if not ops.partialShortcutPath(cand):
+                break
+        pts, y0, y1 = self._points(path)
+        return self._commit(path, pts, self._points(cand)[0], y0, y1, "shortcut (OMPL)")
+
+    def polish(self, path: og.PathGeometric) -> bool:
+        """
+        OMPL's ``simplifyMax`` on a copy of the path, kept only if the result
+        is valid (``si`` and the extra checker) and not longer. (OMPL 2.0.1's
+        ``simplifyMax`` can return an invalid path; this never does.)
+
+        Returns
+        -------
+        changed : bool
+        """
+        self._ensure_setup()
+        if path.getStateCount() < 3:
+            return False
+        cand = og.PathGeometric(path)
+        og.PathSimplifier(self.si).simplifyMax(cand)
+        pts, y0, y1 = self._points(path)
+        return self._commit(path, pts, self._points(cand)[0], y0, y1, "simplifyMax (OMPL)")
+
+    def _report_invalid(self, path: og.PathGeometric) -> bool:
+        """Log the first state / motion of the user's path that fails ``si``; True iff valid."""
+        si = self.si
+        prev = None
+        for i in range(path.getStateCount()):
+            s = path.getState(i)
+            if not (si.satisfiesBounds(s) and si.isValid(s)):
+                log.warning("PathSimplifier: state %d of the input path is not valid", i)
+                return False
+            if prev is not None and not si.checkMotion(prev, s):
+                log.warning(
+                    "PathSimplifier: the motion from state %d to state %d of the input path "
+                    "is not valid", i - 1, i,
+                )  # fmt: skip
+                return False
+            prev = s
+        if self._extra is not None and path.getStateCount() > 1:
+            pts = path_to_array(path, self.kind)[:, :2]
+            bad = np.flatnonzero(~_smoothing.segments_free(pts, self._extra))
+            if len(bad):
+                log.warning(
+                    "PathSimplifier: the segment from state %d to state %d of the input path "
+                    "fails the checker (%d segment(s) in all)", bad[0], bad[0] + 1, len(bad),
+                )  # fmt: skip
+                return False
+        return True
+
+    def _bisection_factor_for(self, pts: NDArray[np.float64], k: int) -> int:
+        """
+        ``k``, or 1 when a part of a segment of ``pts`` fails the checker although
+        the whole segment passed (a sampling motion validator, e.g. OMPL's
+        DiscreteMotionValidator, tests other points on the part): bisecting
+        there would leave pruning no valid way on.
+        """
+        if k <= 1 or len(pts) < 2:
+            return k
+        whole = _smoothing.segments_free(pts, self.checker)
+        parts = _smoothing.segments_free(_simplify.bisect(pts, k), self.checker).reshape(-1, k)
+        bad = np.flatnonzero(whole & ~parts.all(axis=1))
+        if len(bad):
+            log.info(
+                "PathSimplifier: segment %d -> %d passes the checker but one of its %d parts "
+                "does not (a sampling motion validator); pruning without bisection",
+                bad[0], bad[0] + 1, k,
+            )  # fmt: skip
+            return 1
+        return k
+
     def simplify(
         self,
         path: og.PathGeometric,
         k: int = defaults.BISECTION_FACTOR,
         mode: PruningMode | str = defaults.PRUNING,
-        smooth: bool = defaults.SMOOTHING,
+        smooth: bool | None = None,
         spacing: float | None = None,
+        shortcut: bool = True,
     ) -> bool:
         """
-        The full post-processing, :func:`~ompl_improved_astar.pipeline.improve_path`:
-        bisect -> prune forward -> bisect -> prune backward, then the B-spline,
-        each result kept only if valid and not longer (as :meth:`pruneTwoWay`
-        and :meth:`smoothBSpline`). With a grid, an input path that fails the
-        checker is first repaired (:meth:`repair`).
+        The full post-processing, each step kept only if its result is valid
+        (``si`` and the extra checker) and not longer:
+
+        1. with a grid, an input path that fails the checker is repaired
+           (:meth:`repair`); an invalid input is reported with the index of
+           its first failing state or motion;
+        2. OMPL's shortcutting (:meth:`shortcut`);
+        3. the library's stage chain :func:`~ompl_improved_astar.pipeline.improve_path`:
+           bisect -> prune forward -> bisect -> prune backward (as
+           :meth:`pruneTwoWay`), then the B-spline (as :meth:`smoothBSpline`);
+        4. if no B-spline was kept, OMPL's ``simplifyMax`` (:meth:`polish`).
+
+        Parameters
+        ----------
+        path : og.PathGeometric
+          Modified in place.
+        k : int
+          Bisection factor (1 where bisecting would split a motion the
+          validator accepts into parts it rejects).
+        mode : {"paper", "repeat", "none"}
+          Pruning mode (``typed.PruningMode``).
+        smooth : bool or None
+          Run our B-spline stage. None (default): when a checker was given
+          (grid, world, segment checker). With ``si`` alone every chord of the
+          curve costs a ``checkMotion`` that only samples the segment, so the
+          curve is left to OMPL's ``smoothBSpline`` inside :meth:`polish` (an
+          order of magnitude faster with a Python validity checker).
+        spacing : float or None, metres
+          B-spline sample spacing; None = :meth:`default_spacing`.
+        shortcut : bool
+          Run :meth:`shortcut` first (default True).
 
         Returns
         -------
@@ -383,12 +512,18 @@ class PathSimplifier:
         self._ensure_setup()
         mode = PruningMode.parse(mode, "mode")
         h = self._spacing(spacing)
-        if self.grid is not None and not self.is_valid(path):
+        if smooth is None:
+            smooth = self._extra is not None
+        if not self._report_invalid(path) and self.grid is not None:
             self.repair(path)
+        if shortcut:
+            self.shortcut(path)
+        curve = False
         if path.getStateCount() >= 2:
             pts, y0, y1 = self._points(path)
+            kk = self._bisection_factor_for(pts, k) if mode is not PruningMode.NONE else k
             imp = improve_path(
-                pts, self.checker, bisection_factor=k, pruning=mode, smoothing=bool(smooth),
+                pts, self.checker, bisection_factor=kk, pruning=mode, smoothing=bool(smooth),
                 spacing=h,
             )  # fmt: skip
             improved = imp.stages[StageName.IMPROVED.value]
@@ -397,10 +532,12 @@ class PathSimplifier:
             sm = imp.smoothing
             if sm is not None and len(improved) >= 3 and path.getStateCount() >= 3:
                 if sm.fallback:
-                    log.info("PathSimplifier: smoothBSpline kept the path: %s", sm.message)
+                    log.debug("PathSimplifier: smoothBSpline kept the path: %s", sm.message)
                 else:
                     cur = self._points(path)[0]
-                    self._commit(path, cur, sm.points, y0, y1, "smoothBSpline")
+                    curve = self._commit(path, cur, sm.points, y0, y1, "smoothBSpline")
+        if not curve:
+            self.polish(path)
         valid = self.is_valid(path)
         if not valid:
             log.warning(
