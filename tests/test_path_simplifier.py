@@ -340,3 +340,97 @@ def test_simplifier_sets_up_an_unset_space_information():
     assert path.length() > 14.0  # still round the wall
     assert _densely_free(pts)
 
+
+
+def perfect_maze(n: int = 8, cell: int = 40, wall: int = 10, seed: int = 3) -> np.ndarray:
+    """A perfect maze image (True = free), like OMPL's maze demo: n x n rooms of `cell` px."""
+    rng = np.random.default_rng(seed)
+    free = np.zeros((n * cell, n * cell), dtype=bool)
+    for i in range(n):
+        for j in range(n):
+            free[i * cell + wall : (i + 1) * cell, j * cell + wall : (j + 1) * cell] = True
+    seen = np.zeros((n, n), dtype=bool)
+    seen[0, 0] = True
+    stack = [(0, 0)]
+    while stack:
+        i, j = stack[-1]
+        nb = [(i + di, j + dj) for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1))
+              if 0 <= i + di < n and 0 <= j + dj < n and not seen[i + di, j + dj]]  # fmt: skip
+        if not nb:
+            stack.pop()
+            continue
+        a, b = nb[rng.integers(len(nb))]
+        if a != i:  # knock the wall between the rooms down
+            r = max(i, a) * cell
+            free[r : r + wall, j * cell + wall : (j + 1) * cell] = True
+        else:
+            c = max(j, b) * cell
+            free[i * cell + wall : (i + 1) * cell, c : c + wall] = True
+        seen[a, b] = True
+        stack.append((a, b))
+    return free
+
+
+def _pixel_setup(free: np.ndarray):
+    """A SimpleSetup whose only collision checking is the user's pixel lookup (OMPL's maze demo)."""
+    h, w = free.shape
+    space = ob.RealVectorStateSpace(2)
+    b = ob.RealVectorBounds(2)
+    b.low, b.high = [0.0, 0.0], [float(w), float(h)]
+    space.setBounds(b)
+    ss = og.SimpleSetup(space)
+
+    def valid(s):
+        x, y = int(s[0]), int(s[1])
+        return 0 <= x < w and 0 <= y < h and bool(free[y, x])
+
+    ss.setStateValidityChecker(valid)
+    s, g = space.allocState(), space.allocState()
+    s[0], s[1] = 25.0, 25.0
+    g[0], g[1] = w - 15.0, h - 15.0
+    ss.setStartAndGoalStates(s, g)
+    return ss
+
+
+@pytest.fixture(scope="module")
+def maze_rrt_paths():
+    ss = _pixel_setup(perfect_maze())
+    paths = []
+    for _ in range(10):
+        ss.clear()
+        ss.setPlanner(og.RRTConnect(ss.getSpaceInformation()))
+        if ss.solve(3.0) and ss.haveExactSolutionPath():
+            paths.append(og.PathGeometric(ss.getSolutionPath()))
+    if len(paths) < 5:
+        pytest.skip("RRTConnect found too few maze paths on this machine")
+    return ss, paths
+
+
+def test_si_only_simplifier_beats_simplifymax_on_maze_rrt_paths(maze_rrt_paths):
+    """
+    Issue 11.13: with only the user's validity checker, at least as short as OMPL's
+    simplifyMax (it was left unchanged, or 15 % longer), never invalid, time within a
+    small factor (benchmarks/planners.py measures it; the bound here is generous).
+    """
+    import time
+
+    ss, paths = maze_rrt_paths
+    si = ss.getSpaceInformation()
+    ours, theirs, t_ours, t_theirs = [], [], 0.0, 0.0
+    for raw in paths:
+        a = og.PathGeometric(raw)
+        t0 = time.perf_counter()
+        og.PathSimplifier(si).simplifyMax(a)
+        t_theirs += time.perf_counter() - t0
+        b = og.PathGeometric(raw)
+        t0 = time.perf_counter()
+        assert PathSimplifier(si).simplify(b) is True
+        t_ours += time.perf_counter() - t0
+        assert b.check()
+        assert b.length() <= raw.length() + 1e-9
+        if a.check():  # OMPL 2.0.1's simplifyMax can return an invalid path: not a fair target
+            ours.append(b.length())
+            theirs.append(a.length())
+    assert ours
+    assert np.median(ours) <= np.median(theirs) + 1e-9, (ours, theirs)
+    assert t_ours <= 10.0 * t_theirs + 0.5, (t_ours, t_theirs)

@@ -15,8 +15,7 @@ import math
 import numpy as np
 from ompl import base as ob
 
-from ..typed import ArrayLike, BatchSegmentChecker, NDArray, PointChecker, SegmentChecker
-from ..typed import SpaceKind
+from ..typed import ArrayLike, BatchSegmentChecker, NDArray, PointChecker, SegmentChecker, SpaceKind
 from .spaces import set_state, space_kind, wrap_yaw
 
 __all__ = ["StateSegmentChecker", "AllSegmentChecker"]

@@ -18,7 +18,9 @@ longer one.
 
 from __future__ import annotations
 
+import contextlib
 import logging
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -49,6 +51,30 @@ __all__ = ["PathSimplifier"]
 SPACING_EXTENT_FRACTION = 1.0 / 200.0
 #: two paths whose lengths differ by less than this (relative) count as equally long
 LENGTH_RTOL = 1e-9
+
+
+class _Demote(logging.Filter):
+    """Re-emit warnings of a logger at debug level (see :func:`_quiet`)."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.levelno == logging.WARNING:
+            record.levelno, record.levelname = logging.DEBUG, "DEBUG"
+            return logging.getLogger(record.name).isEnabledFor(logging.DEBUG)
+        return True
+
+
+@contextlib.contextmanager
+def _quiet(*names: str) -> Iterator[None]:
+    """Within the block, warnings of the named loggers become debug messages."""
+    f = _Demote()
+    loggers = [logging.getLogger(n) for n in names]
+    for lg in loggers:
+        lg.addFilter(f)
+    try:
+        yield
+    finally:
+        for lg in loggers:
+            lg.removeFilter(f)
 
 
 class PathSimplifier:
@@ -440,26 +466,14 @@ class PathSimplifier:
                 return False
         return True
 
-    def _bisection_factor_for(self, pts: NDArray[np.float64], k: int) -> int:
-        """
-        ``k``, or 1 when a part of a segment of ``pts`` fails the checker although
-        the whole segment passed (a sampling motion validator, e.g. OMPL's
-        DiscreteMotionValidator, tests other points on the part): bisecting
-        there would leave pruning no valid way on.
-        """
-        if k <= 1 or len(pts) < 2:
-            return k
-        whole = _smoothing.segments_free(pts, self.checker)
-        parts = _smoothing.segments_free(_simplify.bisect(pts, k), self.checker).reshape(-1, k)
-        bad = np.flatnonzero(whole & ~parts.all(axis=1))
-        if len(bad):
-            log.info(
-                "PathSimplifier: segment %d -> %d passes the checker but one of its %d parts "
-                "does not (a sampling motion validator); pruning without bisection",
-                bad[0], bad[0] + 1, k,
-            )  # fmt: skip
-            return 1
-        return k
+    def _improve(self, pts: NDArray[np.float64], k: int, mode: PruningMode, smooth: bool, h: float):
+        """:func:`improve_path` with the stages' own warnings (indices into internal,
+        bisected point lists) turned into debug messages: :meth:`simplify` reports
+        what it keeps and why in terms of the user's path."""
+        with _quiet("ompl_improved_astar.simplify", "ompl_improved_astar.smoothing"):
+            return improve_path(
+                pts, self.checker, bisection_factor=k, pruning=mode, smoothing=smooth, spacing=h
+            )
 
     def simplify(
         self,
@@ -488,8 +502,9 @@ class PathSimplifier:
         path : og.PathGeometric
           Modified in place.
         k : int
-          Bisection factor (1 where bisecting would split a motion the
-          validator accepts into parts it rejects).
+          Bisection factor; pruning is run again with 1 when a sampling motion
+          validator rejects a part of a motion it accepts whole (OMPL's
+          DiscreteMotionValidator samples other points on the part).
         mode : {"paper", "repeat", "none"}
           Pruning mode (``typed.PruningMode``).
         smooth : bool or None
@@ -521,12 +536,18 @@ class PathSimplifier:
         curve = False
         if path.getStateCount() >= 2:
             pts, y0, y1 = self._points(path)
-            kk = self._bisection_factor_for(pts, k) if mode is not PruningMode.NONE else k
-            imp = improve_path(
-                pts, self.checker, bisection_factor=kk, pruning=mode, smoothing=bool(smooth),
-                spacing=h,
-            )  # fmt: skip
+            imp = self._improve(pts, k, mode, bool(smooth), h)
             improved = imp.stages[StageName.IMPROVED.value]
+            if mode is not PruningMode.NONE and k > 1 and len(improved) > 1:
+                if not _smoothing.segments_free(improved, self.checker).all():
+                    # a sampling motion validator (OMPL's DiscreteMotionValidator) rejected a
+                    # part of a motion it accepts whole: pruning got stuck at a bisection point
+                    log.info(
+                        "PathSimplifier: the motion validator rejects part of a motion it "
+                        "accepts whole; pruning again without bisection (k=1)"
+                    )
+                    imp = self._improve(pts, 1, mode, bool(smooth), h)
+                    improved = imp.stages[StageName.IMPROVED.value]
             if mode is not PruningMode.NONE:
                 self._commit(path, pts, improved, y0, y1, "pruneTwoWay")
             sm = imp.smoothing
