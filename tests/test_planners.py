@@ -546,6 +546,38 @@ def test_default_resolution_from_bounds():
     assert planner.getGrid().shape == (40, 40)
 
 
+def _gap_wall_setup(checking_resolution=None):
+    """A 10 m room cut by a 0.5 m wall with a 0.035 m gap at x in [5.03, 5.065]."""
+    space = ob.RealVectorStateSpace(2)
+    space.setBounds(0.0, 10.0)
+    ss = og.SimpleSetup(space)
+    ss.setStateValidityChecker(
+        lambda s: not (4.75 < s[1] < 5.25 and not (5.03 < s[0] < 5.065))
+    )
+    if checking_resolution is not None:
+        ss.getSpaceInformation().setStateValidityCheckingResolution(checking_resolution)
+    st, g = space.allocState(), space.allocState()
+    st[0], st[1], g[0], g[1] = 5.0, 1.0, 5.0, 9.0
+    ss.setStartAndGoalStates(st, g)
+    return ss
+
+
+def test_default_resolution_follows_the_motion_checking_resolution():
+    """Issue 11.14: the raster resolves what si resolves, not a fixed 200 cells."""
+    ss = _gap_wall_setup(checking_resolution=0.002)
+    si = ss.getSpaceInformation()
+    planner = ImprovedAStar(si)
+    step = 0.002 * si.getMaximumExtent()  # 0.0283 m between DiscreteMotionValidator samples
+    assert planner.getResolution() == pytest.approx(step)
+    ss.setPlanner(planner)
+    # a 0.035 m gap holds no cell centre of a 0.05 m raster, but one of a 0.028 m raster
+    assert ss.solve(10.0).getStatus() == PS.EXACT_SOLUTION
+    assert ss.getSolutionPath().check()
+    # the default checking resolution (0.01 x 14.1 m) is coarser than bounds / 200: 0.05 m
+    coarse = ImprovedAStar(_gap_wall_setup().getSpaceInformation())
+    assert coarse.getResolution() == pytest.approx(10.0 / 200)
+
+
 def test_wrong_world_type_rejected_at_construction():
     """A non-FclWorld `world` was ignored at radius 0 and failed only in setup() otherwise."""
     grid = _room()

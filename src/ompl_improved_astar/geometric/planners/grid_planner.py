@@ -51,8 +51,10 @@ log = logging.getLogger(__name__)
 __all__ = ["GridPlanner", "rasterize"]
 
 # -- limits of the grid planners (one commented block, like OMPL's MagicConstants.h) -------------
-#: rasterisation resolution, metres per cell; 0 means "the larger side of the space's
-#: bounds / RASTER_CELLS_PER_EXTENT", i.e. a 200-cell raster along the longer axis
+#: rasterisation resolution, metres per cell; 0 means automatic: the step at which the
+#: space information checks motions (si.getStateValidityCheckingResolution() x
+#: si.getMaximumExtent(), the spacing of OMPL's DiscreteMotionValidator's samples), but
+#: at least RASTER_CELLS_PER_EXTENT cells along the longer side of the bounds
 DEFAULT_RESOLUTION = 0.0
 RASTER_CELLS_PER_EXTENT = 200
 #: a raster larger than this many cells is refused (InputError naming `resolution`): it
@@ -304,9 +306,12 @@ class GridPlanner(ob.Planner):
         """
         Cell side (metres) of the grid rasterised from the validity checker.
 
-        0 (default) derives it from the space bounds: the longer side of the
-        bounds divided by 200. Ignored (with a warning) when a grid was given;
-        the grid's own resolution is used then.
+        0 (default) is automatic: the step at which ``si`` checks motions
+        (``si.getStateValidityCheckingResolution() * si.getMaximumExtent()``,
+        the spacing of OMPL's DiscreteMotionValidator's samples: what the
+        problem can resolve), but no coarser than the longer side of the
+        bounds / 200. Ignored (with a warning) when a grid was given; the
+        grid's own resolution is used then.
         """
         r = parse_float("resolution", resolution)
         if r < 0.0:
@@ -328,11 +333,20 @@ class GridPlanner(ob.Planner):
             return self._grid_given.resolution
         if self._resolution > 0.0:
             return self._resolution
+        return self._auto_resolution()
+
+    def _auto_resolution(self) -> float:
+        """min(the motion-checking step of si, longer side of the bounds / 200); 0 if unknown."""
         try:
             (x0, y0), (x1, y1) = space_bounds(self._si)
         except InputError:
             return 0.0
-        return float(max(x1 - x0, y1 - y0) / RASTER_CELLS_PER_EXTENT)
+        coarsest = float(max(x1 - x0, y1 - y0) / RASTER_CELLS_PER_EXTENT)
+        si = self._si
+        step = si.getStateValidityCheckingResolution() * si.getMaximumExtent()
+        if math.isfinite(step) and step > 0.0:
+            return min(coarsest, float(step))
+        return coarsest
 
     def setRobotRadius(self, radius: float) -> None:
         """Robot radius, metres: obstacles are inflated by it (default 0)."""
@@ -449,15 +463,15 @@ class GridPlanner(ob.Planner):
     # -- one-time work ------------------------------------------------------------------------
 
     def _raster_source_now(self) -> tuple[Any, tuple | None]:
-        """(validity checker object, position bounds) that a raster is sampled from."""
+        """(validity checker object, (position bounds, resolution)) a raster is sampled from."""
         try:
             bounds = tuple(space_bounds(self._si).ravel().tolist())
         except InputError:
             bounds = None
-        return self._si.getStateValidityChecker(), bounds
+        return self._si.getStateValidityChecker(), (bounds, self.getResolution())
 
     def _raster_is_stale(self) -> bool:
-        """True iff the grid was rasterised from another validity checker or other bounds."""
+        """True iff the grid was rasterised from another validity checker, bounds or resolution."""
         if not (self._prepared and self._rasterised and self._raster_source is not None):
             return False
         old_checker, old_bounds = self._raster_source
