@@ -15,7 +15,7 @@ from reference import reference_segment_free, reference_world
 
 from ompl_improved_astar import GridSegmentChecker, InputError, OccupancyGrid
 from ompl_improved_astar.geometric.paths import headings, path_to_array
-from ompl_improved_astar.geometric.planners import AStar, ImprovedAStar
+from ompl_improved_astar.geometric.planners import AnyAngleShortest, AStar, ImprovedAStar
 
 ou.setLogLevel(ou.LOG_ERROR)
 
@@ -246,7 +246,7 @@ def test_clear_keeps_the_given_grid_and_drops_its_inflation():
     assert np.array_equal(planner.getGrid().occupied, inflated.occupied)
 
 
-@pytest.mark.parametrize("cls", [ImprovedAStar, AStar])
+@pytest.mark.parametrize("cls", [ImprovedAStar, AStar, AnyAngleShortest])
 def test_raising_validity_checker_does_not_make_simplesetup_solve_raise(cls):
     """Issue 11.4: ss.solve() calls setup(), which rasterises the user's checker; it raised."""
     ss, space, calls = _counting_room_setup()
@@ -261,6 +261,32 @@ def test_raising_validity_checker_does_not_make_simplesetup_solve_raise(cls):
     assert status.getStatus() == PS.CRASH
     assert planner.last_run_metrics["status"] == "CRASH"
     assert not ss.haveExactSolutionPath()
+
+
+@pytest.mark.parametrize("explicit_grid", [True, False], ids=["grid", "rasterised"])
+def test_any_angle_shortest_is_the_exact_optimum_and_never_longer(arena, explicit_grid):
+    """Issue 13: AnyAngleShortest wraps shortest.shortest_path as an OMPL planner."""
+    from ompl_improved_astar.shortest import shortest_path
+
+    grid, start, goal = arena
+    ss = setup_for(grid, start, goal)
+    si = ss.getSpaceInformation()
+    planner = AnyAngleShortest(si, grid=grid) if explicit_grid else AnyAngleShortest(si)
+    ss.setPlanner(planner)
+    assert ss.solve(10.0).getStatus() == PS.EXACT_SOLUTION
+    path = ss.getSolutionPath()
+    assert path.check()
+    m = planner.last_run_metrics
+    assert m["final_stage"] == "shortest"
+    assert exact_free(grid, path_to_array(path))
+    if explicit_grid:
+        assert path.length() == pytest.approx(shortest_path(grid, start, goal).length, abs=1e-6)
+    ss2 = setup_for(grid, start, goal)
+    ss2.setPlanner(ImprovedAStar(ss2.getSpaceInformation(), grid=grid))
+    assert ss2.solve(10.0)
+    assert path.length() <= ss2.getSolutionPath().length() + 1e-6
+    planner.clear()
+    assert planner.solve(0).getStatus() == PS.TIMEOUT
 
 
 # -- Benchmark beside RRTstar and PRM --------------------------------------------------------
@@ -314,7 +340,7 @@ def _room():
     return OccupancyGrid(occ)
 
 
-@pytest.mark.parametrize("cls", [ImprovedAStar, AStar])
+@pytest.mark.parametrize("cls", [ImprovedAStar, AStar, AnyAngleShortest])
 @pytest.mark.parametrize("explicit_grid", [True, False], ids=["grid", "rasterised"])
 @pytest.mark.parametrize(
     "start, goal, expected",

@@ -14,7 +14,7 @@ import importlib
 from typing import Any
 
 from .paths import array_to_path, headings, path_to_array, path_valid
-from .planners import AStar, GridPlanner, ImprovedAStar, rasterize
+from .planners import AnyAngleShortest, AStar, GridPlanner, ImprovedAStar, rasterize
 
 #: names loaded on first access (they import fcl / trimesh)
 _LAZY = {"PathSimplifier": ".path_simplifier"}
@@ -26,6 +26,7 @@ __all__ = [
     "path_valid",
     "AStar",
     "ImprovedAStar",
+    "AnyAngleShortest",
     "GridPlanner",
     "rasterize",
     *_LAZY,

@@ -218,6 +218,8 @@ class GridPlanner(ob.Planner):
         # per-solve state (reset at the start of every solve())
         self._m: dict[str, Any] = {}
         self._qchecker: SegmentChecker | None = None
+        #: (grid searched, start point, target) of the current query, for _improve
+        self._query: tuple[OccupancyGrid, np.ndarray, _Target] | None = None
         #: metrics of the last solve() (see the class docstring); {} before the first
         self.last_run_metrics: dict[str, Any] = {}
         #: the polylines of each stage of the last solve, (n, 2) metres (for plots)
@@ -424,6 +426,7 @@ class GridPlanner(ob.Planner):
     def _forget_query(self) -> None:
         self.last_stages = {}
         self._qchecker = None
+        self._query = None
 
     def solve(self, ptc) -> ob.PlannerStatus:
         """
@@ -450,6 +453,7 @@ class GridPlanner(ob.Planner):
         t0 = time.perf_counter()
         self._m = {"status": "", "time_s": 0.0}
         self._qchecker = None
+        self._query = None
         try:
             status = self._solve(as_ptc(ptc))
         except Exception as exc:  # never let an exception escape into OMPL
@@ -605,6 +609,7 @@ class GridPlanner(ob.Planner):
             return STATUS.ABORT if not ptc() else STATUS.TIMEOUT
         stages = {StageName.ASTAR.value: path_pts}
         self.last_stages = stages
+        self._query = (work, start, target)
         m["astar_length"] = _metrics.path_length(path_pts)
         m["astar_inflection_points"] = _metrics.inflection_points(path_pts)
 
