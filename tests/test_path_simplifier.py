@@ -319,13 +319,13 @@ def _wall_si(setup: bool):
     return si
 
 
-def _densely_free(pts, step=1e-3) -> bool:
-    """Every point along the polyline, every `step` metres, is outside the wall."""
+def _densely_free(pts, step=1e-3, wall_top=8.0) -> bool:
+    """Every point along the polyline, every `step` metres, is outside the wall (below `wall_top`)."""
     for a, b in zip(pts[:-1], pts[1:], strict=True):
         n = max(2, int(np.ceil(np.hypot(*(b - a)) / step)) + 1)
         t = np.linspace(0.0, 1.0, n)[:, None]
         q = a + t * (b - a)
-        if np.any((q[:, 0] > 4) & (q[:, 0] < 6) & (q[:, 1] < 8)):
+        if np.any((q[:, 0] > 4) & (q[:, 0] < 6) & (q[:, 1] < wall_top)):
             return False
     return True
 
@@ -336,9 +336,13 @@ def test_simplifier_sets_up_an_unset_space_information():
     path = array_to_path(si, [[1, 1], [1, 9], [9, 9], [9, 1]])
     assert PathSimplifier(si).simplify(path) is True
     assert si.isSetup()
+    assert path.check()
+    assert path.length() > 14.0  # still round the wall, not through it
+    # as valid as si is: OMPL's discrete motion check samples every 0.01 x extent, so a
+    # corner may be clipped by less than that step, but the wall is never crossed
+    step = si.getStateValidityCheckingResolution() * si.getMaximumExtent()
     pts = path_to_array(path)
-    assert path.length() > 14.0  # still round the wall
-    assert _densely_free(pts)
+    assert _densely_free(pts, wall_top=8.0 - step)
 
 
 

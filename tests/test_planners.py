@@ -448,7 +448,9 @@ def test_goal_states_picks_a_reachable_one():
 # -- drop-in rasterisation: a thin wall the raster misses ----------------------------------------
 
 
-@pytest.mark.parametrize("resolution", [0.5, 0.0], ids=["coarse", "default"])
+# 0.05 was the default before the default followed si's checking resolution (0.0141 m here,
+# fine enough to see the wall: see test_default_resolution_follows_the_motion_checking_resolution)
+@pytest.mark.parametrize("resolution", [0.5, 0.05], ids=["coarse", "bounds_over_200"])
 def test_rasterised_path_passes_motion_validator_despite_thin_wall(resolution):
     """A wall thinner than a raster cell between cell centres; the si check must catch it."""
     space = ob.RealVectorStateSpace(2)
@@ -465,7 +467,7 @@ def test_rasterised_path_passes_motion_validator_despite_thin_wall(resolution):
     s[0], s[1], g[0], g[1] = 1.0, 1.0, 9.0, 1.0
     ss.setStartAndGoalStates(s, g)
     planner = ImprovedAStar(si)
-    planner.setResolution(resolution)  # 0.5: centres at x = 4.75, 5.25; default 0.05: 5.025 > 5.02
+    planner.setResolution(resolution)  # 0.5: centres at x = 4.75, 5.25; 0.05: 5.025 > 5.02
     ss.setPlanner(planner)
     assert ss.solve(10.0).getStatus() == PS.EXACT_SOLUTION
     path = ss.getSolutionPath()
