@@ -18,9 +18,7 @@ longer one.
 
 from __future__ import annotations
 
-import contextlib
 import logging
-from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -40,6 +38,7 @@ from ..grid import OccupancyGrid
 from ..pipeline import improve_path
 from ..search import GridSegmentChecker, astar
 from ..typed import GridBackedChecker, NDArray, PruningMode, SegmentChecker, SpaceKind, StageName
+from ._quiet import quiet_warnings
 from .paths import array_to_path, path_to_array, path_valid
 
 log = logging.getLogger(__name__)
@@ -51,30 +50,6 @@ __all__ = ["PathSimplifier"]
 SPACING_EXTENT_FRACTION = 1.0 / 200.0
 #: two paths whose lengths differ by less than this (relative) count as equally long
 LENGTH_RTOL = 1e-9
-
-
-class _Demote(logging.Filter):
-    """Re-emit warnings of a logger at debug level (see :func:`_quiet`)."""
-
-    def filter(self, record: logging.LogRecord) -> bool:
-        if record.levelno == logging.WARNING:
-            record.levelno, record.levelname = logging.DEBUG, "DEBUG"
-            return logging.getLogger(record.name).isEnabledFor(logging.DEBUG)
-        return True
-
-
-@contextlib.contextmanager
-def _quiet(*names: str) -> Iterator[None]:
-    """Within the block, warnings of the named loggers become debug messages."""
-    f = _Demote()
-    loggers = [logging.getLogger(n) for n in names]
-    for lg in loggers:
-        lg.addFilter(f)
-    try:
-        yield
-    finally:
-        for lg in loggers:
-            lg.removeFilter(f)
 
 
 class PathSimplifier:
@@ -470,7 +445,7 @@ class PathSimplifier:
         """:func:`improve_path` with the stages' own warnings (indices into internal,
         bisected point lists) turned into debug messages: :meth:`simplify` reports
         what it keeps and why in terms of the user's path."""
-        with _quiet("ompl_improved_astar.simplify", "ompl_improved_astar.smoothing"):
+        with quiet_warnings():
             return improve_path(
                 pts, self.checker, bisection_factor=k, pruning=mode, smoothing=smooth, spacing=h
             )

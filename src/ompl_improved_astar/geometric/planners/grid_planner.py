@@ -43,7 +43,7 @@ from ...grid import OccupancyGrid
 from ...search import CONNECTIVITIES, HEURISTICS, GridSegmentChecker, astar
 from ...smoothing import segments_free
 from ...typed import SegmentChecker, SpaceKind, StageName
-from ..paths import array_to_path, path_valid
+from ..paths import array_to_path
 from .params import ParamRegistry, parse_float, parse_int, parse_str
 
 log = logging.getLogger(__name__)
@@ -367,6 +367,15 @@ class GridPlanner(ob.Planner):
         self._grid_given, self._world = _check_grid_world(grid, world)
         self._prepared = False
 
+    @property
+    def last_stopped_stage(self) -> str | None:
+        """
+        The stage the termination condition stopped in the last ``solve()``
+        (``"improved"``, ``"smoothed"``, ``"validation"``), or None if it did
+        not fire after a path was found (``last_run_metrics["stopped_stage"]``).
+        """
+        return self.last_run_metrics.get("stopped_stage")
+
     def getGrid(self) -> OccupancyGrid | None:
         """The (inflated) grid the search plans on, after setup(); None before and after clear()."""
         return self._grid
@@ -548,7 +557,7 @@ class GridPlanner(ob.Planner):
         if pdef is None:
             log.error("%s: no problem definition", name)
             return STATUS.ABORT
-        si, grid = self._si, self._grid
+        grid = self._grid
         m = self._m
         m.update(
             raster_time_s=self._raster_time,
@@ -622,16 +631,7 @@ class GridPlanner(ob.Planner):
 
         # to states; validate with si; fall back through the stages
         t2 = time.perf_counter()
-        chosen = None
-        for stage in reversed(list(stages)):
-            pts = stages[stage]
-            path = array_to_path(si, pts, start_yaw=start_yaw, goal_yaw=target.yaw)
-            if self._valid(path):
-                chosen = (stage, pts, path)
-                break
-            log.warning(
-                "%s: the %s path fails the space information's checks; falling back", name, stage
-            )
+        chosen = self._validate(stages, start_yaw, target.yaw, ptc)
         m["validate_time_s"] = time.perf_counter() - t2
         if chosen is None:
             log.error("%s: no stage's path passes the motion validator", name)
@@ -861,10 +861,66 @@ class GridPlanner(ob.Planner):
                 n += 1
         return n
 
-    def _valid(self, path: og.PathGeometric) -> bool:
-        ok, checks = path_valid(self._si, path)
-        self._m["motion_checks"] = self._m.get("motion_checks", 0) + checks
-        return ok
+    def _valid(self, path: og.PathGeometric, ptc=None) -> bool | None:
+        """
+        Every state in bounds and valid, every motion valid for si (strict, as
+        :func:`path_valid`); None if ``ptc`` fired before the answer.
+        """
+        si = self._si
+        m = self._m
+        prev = None
+        for i in range(path.getStateCount()):
+            if ptc is not None and ptc():
+                return None
+            s = path.getState(i)
+            if not (si.satisfiesBounds(s) and si.isValid(s)):
+                return False
+            if prev is not None:
+                m["motion_checks"] = m.get("motion_checks", 0) + 1
+                if not si.checkMotion(prev, s):
+                    return False
+            prev = s
+        return True
+
+    def _validate(self, stages: dict[str, np.ndarray], start_yaw, goal_yaw, ptc):
+        """
+        The best stage whose path passes si, as (stage, points, path), or None.
+
+        Stages are tried best (last) first. When ``ptc`` fires, the stage being
+        validated is put last and the remaining ones are validated to the end,
+        fewest states first: a valid path is always returned if one exists,
+        and the overrun is the validation of the smallest valid stage.
+        """
+        name = self.getName()
+        pending = list(reversed(list(stages)))
+        late = False
+        deferred: list[str] = []
+        while pending or deferred:
+            if not late and ptc():
+                late = True
+                self._m.setdefault("stopped_stage", "validation")
+            if late and not pending:
+                pending, deferred = deferred, []
+            elif late:
+                pending.sort(key=lambda st: len(stages[st]))
+            stage = pending.pop(0)
+            pts = stages[stage]
+            path = array_to_path(self._si, pts, start_yaw=start_yaw, goal_yaw=goal_yaw)
+            ok = self._valid(path, None if late or not (pending or deferred) else ptc)
+            if ok is None:  # interrupted: finish the others first, this one last
+                late = True
+                self._m.setdefault("stopped_stage", "validation")
+                log.info(
+                    "%s: termination condition fired while validating the %s path", name, stage
+                )
+                deferred.append(stage)
+                continue
+            if ok:
+                return stage, pts, path
+            log.warning(
+                "%s: the %s path fails the space information's checks; falling back", name, stage
+            )
+        return None
 
     def _improve(self, stages: dict[str, np.ndarray], ptc) -> None:
         """Subclasses add stages after ``"astar"`` (in order; the last valid one is returned)."""

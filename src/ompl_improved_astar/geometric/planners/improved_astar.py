@@ -22,6 +22,7 @@ from ...errors import InputError
 from ...grid import OccupancyGrid
 from ...pipeline import improve_path
 from ...typed import PruningMode, StageName
+from .._quiet import quiet_warnings
 from .grid_planner import GridPlanner
 from .params import parse_bool, parse_float, parse_int
 
@@ -82,7 +83,9 @@ class ImprovedAStar(GridPlanner):
       ``smoothed_length``, ``final_length`` (m), ``astar_inflection_points``,
       ``final_inflection_points``, ``final_stage`` (a ``typed.StageName``
       value: ``astar``, ``improved`` or ``smoothed``), ``vertices``,
-      ``prune_rounds``, ``smoothing_fallback``, ``smoothing_message``.
+      ``prune_rounds``, ``smoothing_fallback``, ``smoothing_message`` (why the
+      B-spline kept the pruned polyline: part of normal operation, logged at
+      debug level only), ``stopped_stage`` (see :attr:`last_stopped_stage`).
     last_stages : dict
       ``{stage name: (n, 2) polyline}`` of the last ``solve()``.
 
@@ -175,15 +178,18 @@ class ImprovedAStar(GridPlanner):
         spacing = (
             self._spacing if self._spacing > 0.0 else defaults.SPACING_CELLS * self._grid.resolution
         )
-        imp = improve_path(
-            pts,
-            self._qchecker,
-            bisection_factor=self._bisection_factor,
-            pruning=self._pruning,
-            smoothing=self._smoothing,
-            spacing=spacing,
-            should_stop=ptc,
-        )
+        with quiet_warnings():  # a smoothing fallback is a result field, not a warning
+            imp = improve_path(
+                pts,
+                self._qchecker,
+                bisection_factor=self._bisection_factor,
+                pruning=self._pruning,
+                smoothing=self._smoothing,
+                spacing=spacing,
+                should_stop=ptc,
+            )
+        if imp.stopped is not None:
+            m["stopped_stage"] = str(imp.stopped)
         if imp.stopped == StageName.IMPROVED:
             return  # ptc fired before pruning: the A* path is the result
         improved = imp.stages[StageName.IMPROVED.value]
