@@ -23,6 +23,7 @@ from ... import metrics as _metrics
 from ...errors import QueryError
 from ...grid import OccupancyGrid
 from ...shortest import shortest_path
+from .budget import BudgetChecker, Stopped
 from .grid_planner import GridPlanner, log
 
 __all__ = ["AnyAngleShortest", "SHORTEST_STAGE"]
@@ -80,9 +81,13 @@ class AnyAngleShortest(GridPlanner):
         work, start, target = self._query
         m = self._m
         try:
-            r = shortest_path(work, start, target.point, checker=self._qchecker)
+            r = shortest_path(work, start, target.point, checker=BudgetChecker(self._qchecker, ptc))
         except QueryError as exc:  # e.g. a start on a pinch corner: keep the A* path
             log.info("%s: no shortest path: %s", self.getName(), exc)
+            return
+        except Stopped:
+            m["stopped_stage"] = SHORTEST_STAGE
+            log.info("%s: termination condition fired in the shortest-path search", self.getName())
             return
         m["shortest_time_s"] = r.time_s
         m["shortest_checks"] = int(r.checks)

@@ -21,8 +21,10 @@ from ... import metrics as _metrics
 from ...errors import InputError
 from ...grid import OccupancyGrid
 from ...pipeline import improve_path
+from ...search import GridSegmentChecker
 from ...typed import PruningMode, StageName
 from .._quiet import quiet_warnings
+from .budget import BudgetChecker, Stopped
 from .grid_planner import GridPlanner
 from .params import parse_bool, parse_float, parse_int
 
@@ -178,34 +180,48 @@ class ImprovedAStar(GridPlanner):
         spacing = (
             self._spacing if self._spacing > 0.0 else defaults.SPACING_CELLS * self._grid.resolution
         )
-        with quiet_warnings():  # a smoothing fallback is a result field, not a warning
-            imp = improve_path(
-                pts,
-                self._qchecker,
-                bisection_factor=self._bisection_factor,
-                pruning=self._pruning,
-                smoothing=self._smoothing,
-                spacing=spacing,
-                should_stop=ptc,
-            )
-        if imp.stopped is not None:
-            m["stopped_stage"] = str(imp.stopped)
-        if imp.stopped == StageName.IMPROVED:
-            return  # ptc fired before pruning: the A* path is the result
+        budget = BudgetChecker(self._qchecker, ptc)  # polls ptc inside the stage
+        # the exact grid checker prunes compiled (one call per round, not interruptible)
+        exact = isinstance(self._qchecker, GridSegmentChecker)
+        prune_checker = self._qchecker if exact else budget
+        # the stage chain in two calls (pruning, then smoothing), so that a stop inside the
+        # B-spline keeps the pruned path
+        try:
+            with quiet_warnings():
+                imp = improve_path(
+                    pts, prune_checker, bisection_factor=self._bisection_factor, pruning=self._pruning,
+                    smoothing=False, spacing=spacing, should_stop=ptc,
+                )  # fmt: skip
+        except Stopped:
+            imp = None
+        if imp is None or imp.stopped == StageName.IMPROVED:
+            m["stopped_stage"] = StageName.IMPROVED.value
+            return  # ptc fired before or during pruning: the A* path is the result
         improved = imp.stages[StageName.IMPROVED.value]
         stages[StageName.IMPROVED.value] = improved
         if self._pruning is not PruningMode.NONE:
             m["pruned_length"] = _metrics.path_length(improved)
             m["pruned_inflection_points"] = _metrics.inflection_points(improved)
             m["prune_rounds"] = int(imp.rounds)
-        sm = imp.smoothing
-        if sm is None or len(improved) <= 2:  # not run (off, or ptc), or a straight line
+        if not self._smoothing or len(improved) <= 2:  # off, or a straight line
+            return
+        try:
+            with quiet_warnings():  # a smoothing fallback is a result field, not a warning
+                sm_imp = improve_path(
+                    improved, budget, bisection_factor=1, pruning=PruningMode.NONE,
+                    smoothing=True, spacing=spacing, should_stop=ptc,
+                )  # fmt: skip
+        except Stopped:
+            sm_imp = None
+        sm = None if sm_imp is None else sm_imp.smoothing
+        if sm is None:
+            m["stopped_stage"] = StageName.SMOOTHED.value
             return
         m["smoothing_fallback"] = bool(sm.fallback)
         m["smoothing_message"] = sm.message
         if sm.fallback:
             return
-        smoothed = imp.stages[StageName.SMOOTHED.value]
+        smoothed = sm_imp.stages[StageName.SMOOTHED.value]
         stages[StageName.SMOOTHED.value] = smoothed
         m["smoothed_length"] = _metrics.path_length(smoothed)
         m["smoothed_inflection_points"] = _metrics.inflection_points(smoothed, curve=True)
