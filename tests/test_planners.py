@@ -289,6 +289,44 @@ def test_any_angle_shortest_is_the_exact_optimum_and_never_longer(arena, explici
     assert planner.solve(0).getStatus() == PS.TIMEOUT
 
 
+MOVINGAI = ROOT.parent / "shared" / "data" / "movingai"
+
+
+def _longest_movingai_query(name: str):
+    grid = OccupancyGrid.from_movingai(MOVINGAI / f"{name}.map")
+    last = (MOVINGAI / f"{name}.map.scen").read_text().splitlines()[-1].split("\t")
+    sx, sy, gx, gy = map(int, last[4:8])
+    return grid, grid.cell_to_world((sx, sy)), grid.cell_to_world((gx, gy))
+
+
+@pytest.mark.skipif(not (MOVINGAI / "64room_005.map").exists(), reason="shared Moving AI maps")
+def test_time_budget_is_kept_inside_the_stages():
+    """
+    Issue 10.4: ptc is checked inside pruning and smoothing. 64room_005's longest query with
+    the swept-disc FCL checks takes ~0.85 s in full, ~0.7 s of it in the B-spline stage; with
+    0.25 s the planner stops inside a stage (it ran the B-spline to the end before) and returns
+    the best valid stage reached (an exact solution) in time.
+    """
+    import time
+
+    from ompl_improved_astar.collision import FclWorld
+
+    grid, start, goal = _longest_movingai_query("64room_005")
+    ss = setup_for(grid, start, goal)
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid, world=FclWorld.from_grid(grid))
+    planner.setRobotRadius(0.3)
+    ss.setPlanner(planner)
+    ss.setup()
+    t0 = time.perf_counter()
+    status = ss.solve(0.25)
+    elapsed = time.perf_counter() - t0
+    assert status.getStatus() == PS.EXACT_SOLUTION
+    assert elapsed < 0.45  # the budget plus polling granularity (timing proper: benchmarks)
+    assert planner.last_stopped_stage in ("improved", "smoothed", "validation")
+    assert planner.last_run_metrics["final_stage"] != "smoothed"
+    assert ss.getSolutionPath().check()
+
+
 # -- Benchmark beside RRTstar and PRM --------------------------------------------------------
 
 
