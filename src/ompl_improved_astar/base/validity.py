@@ -30,8 +30,8 @@ import numpy as np
 from ompl import base as ob
 
 from .._checks import non_negative
-from ..collision import FclWorld, convex_pieces
 from ..errors import InputError
+from ..fcl import FclWorld, convex_pieces
 from ..typed import ArrayLike, NDArray, Number
 from .spaces import space_kind, state_pose
 

@@ -32,11 +32,12 @@ from .. import smoothing as _smoothing
 from .._checks import non_negative, positive
 from ..base.segment_checkers import AllSegmentChecker, StateSegmentChecker
 from ..base.spaces import space_kind
-from ..collision import FclSegmentChecker, FclWorld
+from ..checkers import GridSegmentChecker
 from ..errors import InputError
+from ..fcl import FclSegmentChecker, FclWorld
 from ..grid import OccupancyGrid
 from ..pipeline import improve_path
-from ..search import GridSegmentChecker, astar
+from ..search import astar
 from ..typed import GridBackedChecker, NDArray, PruningMode, SegmentChecker, SpaceKind, StageName
 from ._quiet import quiet_warnings
 from .paths import array_to_path, path_to_array, path_valid

@@ -38,9 +38,10 @@ from ... import metrics as _metrics
 from ..._checks import positive
 from ...base.segment_checkers import AllSegmentChecker, StateSegmentChecker
 from ...base.spaces import set_state, space_bounds, space_kind, state_to_array
+from ...checkers import GridSegmentChecker
 from ...errors import InputError
 from ...grid import OccupancyGrid
-from ...search import CONNECTIVITIES, HEURISTICS, GridSegmentChecker, astar
+from ...search import CONNECTIVITIES, HEURISTICS, astar
 from ...smoothing import segments_free
 from ...typed import SegmentChecker, SpaceKind, StageName
 from ..paths import array_to_path
@@ -144,7 +145,7 @@ def _check_grid_world(grid: Any, world: Any) -> tuple[OccupancyGrid | None, Any]
     if grid is not None and not isinstance(grid, OccupancyGrid):
         raise InputError(f"`grid` must be an OccupancyGrid or None, got {type(grid).__name__}")
     if world is not None:
-        from ...collision import FclWorld
+        from ...fcl import FclWorld
 
         if not isinstance(world, FclWorld):
             raise InputError(
@@ -534,7 +535,7 @@ class GridPlanner(ob.Planner):
         """The segment checker of the improvement stages (grid LOS, + FCL / si when needed)."""
         parts: list[SegmentChecker] = [GridSegmentChecker(grid)]
         if self._world is not None and self._robot_radius > 0.0:
-            from ...collision import FclSegmentChecker
+            from ...fcl import FclSegmentChecker
 
             parts.append(FclSegmentChecker(self._world, self._robot_radius))
         if self._grid_given is None:
