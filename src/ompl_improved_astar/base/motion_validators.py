@@ -122,11 +122,10 @@ class FclMotionValidator(ob.MotionValidator):
         """True iff the footprint moving from pose a to pose b (x, y, yaw) is free."""
         fp = self.footprint
         w = self.world
-        # TODO(fcl): FclWorld public segment_free_xy (metres) once fcl/world.py is merged
         if fp.is_disc:
-            return w._segment_free(a[0], a[1], b[0], b[1], fp.radius / w._scale)
+            return w.segment_free_xy(a[0], a[1], b[0], b[1], fp.radius)
         # fast accept: every footprint point stays within `reach` of the reference point's segment
-        if w._segment_free(a[0], a[1], b[0], b[1], fp.reach / w._scale):
+        if w.segment_free_xy(a[0], a[1], b[0], b[1], fp.reach):
             return True
         dyaw = _angle_diff(a[2], b[2]) if self._kind is SpaceKind.SE2 else 0.0
         if not w.pieces_free(fp.placed(*a)):

@@ -169,11 +169,10 @@ class FclStateValidityChecker(ob.StateValidityChecker):
         """True iff the footprint at the world pose is free (no counting)."""
         fp = self.footprint
         w = self.world
-        # TODO(fcl): FclWorld public point_free_xy (metres) once fcl/world.py is merged
         if fp.is_disc:
-            return w._point_free(x, y, fp.radius / w._scale)
+            return w.point_free_xy(x, y, fp.radius)
         # fast accept: the disc circumscribing the footprint is free
-        if w._point_free(x, y, fp.reach / w._scale):
+        if w.point_free_xy(x, y, fp.reach):
             return True
         return w.pieces_free(fp.placed(x, y, yaw))
 
@@ -187,7 +186,7 @@ class FclStateValidityChecker(ob.StateValidityChecker):
         fp = self.footprint
         w = self.world
         if fp.is_disc:
-            if not w._point_free(x, y, fp.radius / w._scale):
+            if not w.point_free_xy(x, y, fp.radius):
                 return 0.0
             return max(0.0, w.clearance((x, y)) - fp.radius)
         pieces = fp.placed(x, y, yaw)

@@ -18,10 +18,10 @@ from ompl import base as ob
 
 from ... import defaults
 from ... import metrics as _metrics
+from ...checkers import GridSegmentChecker
 from ...errors import InputError
 from ...grid import OccupancyGrid
 from ...pipeline import improve_path
-from ...search import GridSegmentChecker
 from ...typed import PruningMode, StageName
 from .._quiet import quiet_warnings
 from .budget import BudgetChecker, Stopped
