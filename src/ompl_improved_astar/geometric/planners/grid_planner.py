@@ -44,7 +44,7 @@ from ...grid import OccupancyGrid
 from ...search import CONNECTIVITIES, HEURISTICS, SearchResult, astar
 from ...smoothing import segments_free
 from ...typed import CountingChecker, SegmentChecker, SpaceKind, StageName
-from ..paths import array_to_path, path_valid
+from ..paths import array_to_path
 from .params import ParamRegistry, parse_float, parse_int, parse_str
 
 log = logging.getLogger(__name__)
@@ -52,8 +52,10 @@ log = logging.getLogger(__name__)
 __all__ = ["GridPlanner", "rasterize"]
 
 # -- limits of the grid planners (one commented block, like OMPL's MagicConstants.h) -------------
-#: rasterisation resolution, metres per cell; 0 means "the larger side of the space's
-#: bounds / RASTER_CELLS_PER_EXTENT", i.e. a 200-cell raster along the longer axis
+#: rasterisation resolution, metres per cell; 0 means automatic: the step at which the
+#: space information checks motions (si.getStateValidityCheckingResolution() x
+#: si.getMaximumExtent(), the spacing of OMPL's DiscreteMotionValidator's samples), but
+#: at least RASTER_CELLS_PER_EXTENT cells along the longer side of the bounds
 DEFAULT_RESOLUTION = 0.0
 RASTER_CELLS_PER_EXTENT = 200
 #: a raster larger than this many cells is refused (InputError naming `resolution`): it
@@ -231,6 +233,8 @@ class GridPlanner(ob.Planner):
         # per-solve state (reset at the start of every solve())
         self._m: dict[str, Any] = {}
         self._qchecker: SegmentChecker | None = None
+        #: (grid searched, start point, target) of the current query, for _improve
+        self._query: tuple[OccupancyGrid, np.ndarray, _Target] | None = None
         #: metrics of the last solve() (see the class docstring); {} before the first
         self.last_run_metrics: dict[str, Any] = {}
         #: the polylines of each stage of the last solve, (n, 2) metres (for plots)
@@ -319,9 +323,12 @@ class GridPlanner(ob.Planner):
         """
         Cell side (metres) of the grid rasterised from the validity checker.
 
-        0 (default) derives it from the space bounds: the longer side of the
-        bounds divided by 200. Ignored (with a warning) when a grid was given;
-        the grid's own resolution is used then.
+        0 (default) is automatic: the step at which ``si`` checks motions
+        (``si.getStateValidityCheckingResolution() * si.getMaximumExtent()``,
+        the spacing of OMPL's DiscreteMotionValidator's samples: what the
+        problem can resolve), but no coarser than the longer side of the
+        bounds / 200. Ignored (with a warning) when a grid was given; the
+        grid's own resolution is used then.
         """
         r = parse_float("resolution", resolution)
         if r < 0.0:
@@ -343,11 +350,20 @@ class GridPlanner(ob.Planner):
             return self._grid_given.resolution
         if self._resolution > 0.0:
             return self._resolution
+        return self._auto_resolution()
+
+    def _auto_resolution(self) -> float:
+        """min(the motion-checking step of si, longer side of the bounds / 200); 0 if unknown."""
         try:
             (x0, y0), (x1, y1) = space_bounds(self._si)
         except InputError:
             return 0.0
-        return float(max(x1 - x0, y1 - y0) / RASTER_CELLS_PER_EXTENT)
+        coarsest = float(max(x1 - x0, y1 - y0) / RASTER_CELLS_PER_EXTENT)
+        si = self._si
+        step = si.getStateValidityCheckingResolution() * si.getMaximumExtent()
+        if math.isfinite(step) and step > 0.0:
+            return min(coarsest, float(step))
+        return coarsest
 
     def setRobotRadius(self, radius: float) -> None:
         """Robot radius, metres: obstacles are inflated by it (default 0)."""
@@ -365,6 +381,15 @@ class GridPlanner(ob.Planner):
         """Plan on this grid (None: rasterise the validity checker again)."""
         self._grid_given, self._world = _check_grid_world(grid, world)
         self._prepared = False
+
+    @property
+    def last_stopped_stage(self) -> str | None:
+        """
+        The stage the termination condition stopped in the last ``solve()``
+        (``"improved"``, ``"smoothed"``, ``"validation"``), or None if it did
+        not fire after a path was found (``last_run_metrics["stopped_stage"]``).
+        """
+        return self.last_run_metrics.get("stopped_stage")
 
     def getGrid(self) -> OccupancyGrid | None:
         """The (inflated) grid the search plans on, after setup(); None before and after clear()."""
@@ -425,6 +450,7 @@ class GridPlanner(ob.Planner):
     def _forget_query(self) -> None:
         self.last_stages = {}
         self._qchecker = None
+        self._query = None
 
     def solve(self, ptc: ob.PlannerTerminationCondition | float) -> ob.PlannerStatus:
         """
@@ -451,6 +477,7 @@ class GridPlanner(ob.Planner):
         t0 = time.perf_counter()
         self._m = {"status": "", "time_s": 0.0}
         self._qchecker = None
+        self._query = None
         try:
             status = self._solve(as_ptc(ptc))
         except Exception as exc:  # never let an exception escape into OMPL
@@ -464,15 +491,15 @@ class GridPlanner(ob.Planner):
     # -- one-time work ------------------------------------------------------------------------
 
     def _raster_source_now(self) -> tuple[Any, tuple | None]:
-        """(validity checker object, position bounds) that a raster is sampled from."""
+        """(validity checker object, (position bounds, resolution)) a raster is sampled from."""
         try:
             bounds = tuple(space_bounds(self._si).ravel().tolist())
         except InputError:
             bounds = None
-        return self._si.getStateValidityChecker(), bounds
+        return self._si.getStateValidityChecker(), (bounds, self.getResolution())
 
     def _raster_is_stale(self) -> bool:
-        """True iff the grid was rasterised from another validity checker or other bounds."""
+        """True iff the grid was rasterised from another validity checker, bounds or resolution."""
         if not (self._prepared and self._rasterised and self._raster_source is not None):
             return False
         old_checker, old_bounds = self._raster_source
@@ -546,7 +573,7 @@ class GridPlanner(ob.Planner):
         if pdef is None:
             log.error("%s: no problem definition", name)
             return STATUS.ABORT
-        si, grid = self._si, _ready(self._grid, "the grid")
+        grid = _ready(self._grid, "the grid")
         m = self._m
         m.update(
             raster_time_s=self._raster_time,
@@ -607,6 +634,7 @@ class GridPlanner(ob.Planner):
             return STATUS.ABORT if not ptc() else STATUS.TIMEOUT
         stages = {StageName.ASTAR.value: path_pts}
         self.last_stages = stages
+        self._query = (work, start, target)
         m["astar_length"] = _metrics.path_length(path_pts)
         m["astar_inflection_points"] = _metrics.inflection_points(path_pts)
 
@@ -619,16 +647,7 @@ class GridPlanner(ob.Planner):
 
         # to states; validate with si; fall back through the stages
         t2 = time.perf_counter()
-        chosen = None
-        for stage in reversed(list(stages)):
-            pts = stages[stage]
-            path = array_to_path(si, pts, start_yaw=start_yaw, goal_yaw=target.yaw)
-            if self._valid(path):
-                chosen = (stage, pts, path)
-                break
-            log.warning(
-                "%s: the %s path fails the space information's checks; falling back", name, stage
-            )
+        chosen = self._validate(stages, start_yaw, target.yaw, ptc)
         m["validate_time_s"] = time.perf_counter() - t2
         if chosen is None:
             log.error("%s: no stage's path passes the motion validator", name)
@@ -874,10 +893,66 @@ class GridPlanner(ob.Planner):
                 n += 1
         return n
 
-    def _valid(self, path: og.PathGeometric) -> bool:
-        ok, checks = path_valid(self._si, path)
-        self._m["motion_checks"] = self._m.get("motion_checks", 0) + checks
-        return ok
+    def _valid(self, path: og.PathGeometric, ptc=None) -> bool | None:
+        """
+        Every state in bounds and valid, every motion valid for si (strict, as
+        :func:`path_valid`); None if ``ptc`` fired before the answer.
+        """
+        si = self._si
+        m = self._m
+        prev = None
+        for i in range(path.getStateCount()):
+            if ptc is not None and ptc():
+                return None
+            s = path.getState(i)
+            if not (si.satisfiesBounds(s) and si.isValid(s)):
+                return False
+            if prev is not None:
+                m["motion_checks"] = m.get("motion_checks", 0) + 1
+                if not si.checkMotion(prev, s):
+                    return False
+            prev = s
+        return True
+
+    def _validate(self, stages: dict[str, np.ndarray], start_yaw, goal_yaw, ptc):
+        """
+        The best stage whose path passes si, as (stage, points, path), or None.
+
+        Stages are tried best (last) first. When ``ptc`` fires, the stage being
+        validated is put last and the remaining ones are validated to the end,
+        fewest states first: a valid path is always returned if one exists,
+        and the overrun is the validation of the smallest valid stage.
+        """
+        name = self.getName()
+        pending = list(reversed(list(stages)))
+        late = False
+        deferred: list[str] = []
+        while pending or deferred:
+            if not late and ptc():
+                late = True
+                self._m.setdefault("stopped_stage", "validation")
+            if late and not pending:
+                pending, deferred = deferred, []
+            elif late:
+                pending.sort(key=lambda st: len(stages[st]))
+            stage = pending.pop(0)
+            pts = stages[stage]
+            path = array_to_path(self._si, pts, start_yaw=start_yaw, goal_yaw=goal_yaw)
+            ok = self._valid(path, None if late or not (pending or deferred) else ptc)
+            if ok is None:  # interrupted: finish the others first, this one last
+                late = True
+                self._m.setdefault("stopped_stage", "validation")
+                log.info(
+                    "%s: termination condition fired while validating the %s path", name, stage
+                )
+                deferred.append(stage)
+                continue
+            if ok:
+                return stage, pts, path
+            log.warning(
+                "%s: the %s path fails the space information's checks; falling back", name, stage
+            )
+        return None
 
     def _improve(self, stages: dict[str, np.ndarray], ptc: Callable[[], bool]) -> None:
         """Subclasses add stages after ``"astar"`` (in order; the last valid one is returned)."""
