@@ -66,7 +66,7 @@ solution`` (after our PathSimplifier):
 
 from __future__ import annotations
 
-from .campaign import run_campaign
+from .campaign import CampaignInterrupted, rebuild, run_campaign
 from .inputs import (
     COLLISION_BACKENDS,
     MOTION_VALIDATORS,
@@ -98,6 +98,8 @@ __all__ = [
     "summarize",
     "summary_markdown",
     "run_campaign",
+    "rebuild",
+    "CampaignInterrupted",
     "default_query",
     "save_paths",
     "EXTRA_PROPERTIES",

@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from ...errors import QueryError
-from .engine import StopFlag, dask_client, run_dask, run_serial
+from .engine import StopFlag, dask_client, quiet_ompl, run_dask, run_serial
 from .inputs import (
     COLLISION_BACKENDS,
     MOTION_VALIDATORS,
@@ -314,7 +314,7 @@ def _refuse_unfinished(path: Path) -> None:
     except BenchmarkError:
         return  # not ours / unreadable: it is replaced
     total = len(old.get("problems", [])) * len(old.get("planners", [])) * int(old.get("runs", 0))
-    if len(entries) < total:
+    if 0 < len(entries) < total:
         raise BenchmarkError(
             f"{str(path)!r} holds an unfinished campaign ({len(entries)} of {total} runs); "
             "pass --resume (resume=True) to finish it, or remove the journal or choose another "
@@ -324,6 +324,7 @@ def _refuse_unfinished(path: Path) -> None:
 
 def _run(units, todo, journal, *, stop_progress: bool, jobs: int, scheduler, client) -> StopFlag:
     """Run the units ``todo`` on the chosen engine, journaling each; returns the stop flag."""
+    quiet_ompl()
     bar = _progress_bar(len(units), len(units) - len(todo), stop_progress)
     failures = {"crashed": 0, "workers": 1}
 
@@ -345,13 +346,28 @@ def _run(units, todo, journal, *, stop_progress: bool, jobs: int, scheduler, cli
         failures["workers"] = workers
         status()
 
+    serial = client is None and scheduler is None and jobs <= 1
+
     def on_signal(signum: int) -> None:
-        msg = (
-            f"\n{signal.Signals(signum).name}: no new runs start; waiting for the running ones "
-            "(again to abandon them)\n"
-            if not stop.hard
-            else f"\n{signal.Signals(signum).name} again: abandoning the running units\n"
-        )
+        name = signal.Signals(signum).name
+        if not stop.hard:
+            msg = (
+                f"\n{name}: no new runs start; waiting for the running one(s) (again to abandon)\n"
+            )
+        elif serial:
+            # the running unit is inside OMPL (C++) in this very thread: it cannot be unwound
+            # safely, so leave now; every finished run is already on disk in the journal
+            msg = (
+                f"\n{name} again: abandoned the running unit; {len(journal.done)} runs are in "
+                f"{journal.path} (finish with --resume, or write the outputs with --rebuild)\n"
+            )
+            try:
+                sys.stderr.write(msg)
+                sys.stderr.flush()
+            finally:
+                os._exit(128 + signum)
+        else:
+            msg = f"\n{name} again: abandoning the running units\n"
         try:
             sys.stderr.write(msg)
         except (OSError, ValueError):  # pragma: no cover
@@ -361,7 +377,7 @@ def _run(units, todo, journal, *, stop_progress: bool, jobs: int, scheduler, cli
     try:
         with StopFlag() as stop:
             stop.on_signal = on_signal
-            if client is None and scheduler is None and jobs <= 1:
+            if serial:
                 run_serial(units, todo, on_done, stop, bar)
             else:
                 if client is None:

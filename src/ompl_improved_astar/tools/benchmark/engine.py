@@ -42,7 +42,15 @@ from .records import WorkUnit
 
 log = logging.getLogger(__name__)
 
-__all__ = ["StopFlag", "execute", "crash_record", "run_serial", "run_dask", "dask_client"]
+__all__ = [
+    "StopFlag",
+    "quiet_ompl",
+    "execute",
+    "crash_record",
+    "run_serial",
+    "run_dask",
+    "dask_client",
+]
 
 #: the scheduler's retries after a worker death before a unit counts as crashed
 ALLOWED_FAILURES = 1
@@ -96,6 +104,15 @@ _UNIT_LOCK = threading.Lock()
 _PREPARED: dict[str, bool] = {}
 
 
+def quiet_ompl(level: int | None = None) -> None:
+    """OMPL logs each run at INFO; keep warnings only unless our logging is at DEBUG."""
+    from ompl import util as ou
+
+    if level is None:
+        level = logging.getLogger().getEffectiveLevel()
+    ou.setLogLevel(ou.LOG_DEBUG if level <= logging.DEBUG else ou.LOG_WARN)
+
+
 def _prepare_process(level: int, worker: bool) -> None:
     """
     Once per process: quiet OMPL; in a worker process also the campaign's log
@@ -105,9 +122,7 @@ def _prepare_process(level: int, worker: bool) -> None:
     if _PREPARED.get("done"):
         return
     _PREPARED["done"] = True
-    from ompl import util as ou
-
-    ou.setLogLevel(ou.LOG_DEBUG if level <= logging.DEBUG else ou.LOG_WARN)
+    quiet_ompl(level)
     if worker:
         import atexit
 
@@ -229,6 +244,8 @@ def dask_client(scheduler: str | None, jobs: int):
                 f"no Dask scheduler at {scheduler!r} ({exc}); start one with `dask scheduler` "
                 "and workers with `dask worker ADDRESS --nthreads 1`"
             ) from None
+    if not log.isEnabledFor(logging.DEBUG):  # the cluster's INFO chatter is not ours to show
+        logging.getLogger("distributed").setLevel(logging.ERROR)
     with dask.config.set(
         {
             "distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
@@ -275,8 +292,8 @@ def run_dask(
     on_status: Callable[[int, int], None] | None = None,
 ) -> None:
     """
-    Run the units ``todo`` on a Dask cluster: at most about two units per
-    worker thread outstanding, so a stop request waits for few.
+    Run the units ``todo`` on a Dask cluster, one outstanding unit per
+    worker, so a stop request waits only for the units running.
     """
     from distributed import wait
     from distributed.scheduler import KilledWorker
@@ -309,8 +326,10 @@ def run_dask(
             if stop.hard:
                 return
             if queue and not stop and (threads is None or now - last_threads > 2.0):
-                threads, last_threads = max(1, sum(client.nthreads().values())), now
-            while queue and not stop and len(pending) < 2 * (threads or 1):
+                # one unit per worker process (units in a process run one at a time anyway):
+                # a stop request then waits only for the units actually running
+                threads, last_threads = max(1, len(client.nthreads())), now
+            while queue and not stop and len(pending) < (threads or 1):
                 submit(queue.pop(), 0)
             if not pending:
                 return
