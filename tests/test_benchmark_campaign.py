@@ -282,3 +282,17 @@ def test_interrupted_campaign_resumes_without_duplicates(tmp_path, sig, code):
     expected = [f"tiny/{p}/{r}" for p in planners for r in range(runs)]
     assert sorted(keys) == sorted(expected)  # no duplicate, none missing
     assert counts(out / "benchmark.db") == {("tiny", f"geometric_{p}"): runs for p in planners}
+
+
+def test_a_seeded_run_repeats_alone(tmp_path):
+    """With a seed, unit i runs in a fresh process seeded seed + i: a run can be repeated alone."""
+    m = write_map(tmp_path / "tiny.map")
+    args = dict(start=START, goal=GOAL, plots=False, progress=False, time=2.0)
+    first = run_campaign([str(m)], "RRTConnect", runs=2, out=tmp_path / "a", seed=1000, **args)
+    rows = db_rows(first.database)
+    assert [r[5] for r in rows] == [1000, 1001]
+    # RRTConnect stops at its first solution: given the seed, its path no longer depends on time
+    alone = run_campaign([str(m)], "RRTConnect", runs=1, out=tmp_path / "b", seed=1001, **args)
+    (again,) = db_rows(alone.database)
+    assert again[5] == 1001 and again[4] == pytest.approx(rows[1][4], rel=0, abs=1e-12)
+    assert rows[0][4] != rows[1][4]  # different seeds, different samples

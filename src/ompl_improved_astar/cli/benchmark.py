@@ -67,6 +67,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "(the same maps, planners, budget and options are required)",
     )
     p.add_argument(
+        "--seed",
+        type=int,
+        metavar="S",
+        help="run every unit in a fresh process with OMPL random seed S+i (unit i in campaign "
+        "order), so any run can be repeated alone; slower (a process start per unit)",
+    )
+    p.add_argument(
         "--rebuild",
         metavar="DIR",
         help="write the logs, benchmark.db, summary.md, paths.json and figures of DIR again "
@@ -125,6 +132,8 @@ def resume_command(args) -> str:
         words += ["--collision", args.collision]
     if args.radius:
         words += ["--radius", repr(args.radius)]
+    if args.seed is not None:
+        words += ["--seed", str(args.seed)]
     if args.start is not None:
         words += ["--start", *map(repr, args.start), "--goal", *map(repr, args.goal)]
     for flag in ("no_simplify", "no_plots", "no_progress"):
@@ -163,6 +172,7 @@ def run(args) -> int:
             jobs=args.jobs,
             scheduler=args.scheduler,
             resume=args.resume,
+            seed=args.seed,
             motion_validator=args.motion_validator,
             collision=args.collision,
             simplify=not args.no_simplify,

@@ -174,6 +174,7 @@ def run_campaign(
     scheduler: str | None = None,
     client: Any = None,
     resume: bool = False,
+    seed: int | None = None,
     motion_validator: str = "exact",
     collision: str = "grid",
     simplify: bool = True,
@@ -216,6 +217,13 @@ def run_campaign(
       the journal run. The journal must be of the same campaign (planners,
       runs, budget, options, problems); otherwise BenchmarkError names the
       difference.
+    seed : int, optional
+      Run every unit in a fresh process whose OMPL random seed is
+      ``seed + i`` (unit ``i`` in campaign order: problem, run, planner), so
+      that any run can be repeated alone (same unit, same seed; see
+      docs/benchmark.md). Costs a process start per unit. Without it, each
+      worker process is seeded once by OMPL and its runs draw from one
+      stream; the ``seed`` column records each run's process seed either way.
     motion_validator : {"exact", "discrete"}
       Motion checks for sampling planners (see :class:`WorkUnit`).
     collision : {"grid", "fcl"}
@@ -256,6 +264,8 @@ def run_campaign(
     check_choice(motion_validator, "motion_validator", MOTION_VALIDATORS)
     check_choice(collision, "collision", COLLISION_BACKENDS)
     radius = check_radius(radius)
+    if seed is not None:
+        seed = _check_seed(seed)
     if isinstance(maps, (str, os.PathLike)):
         maps = [maps]
     if not maps:
@@ -274,7 +284,7 @@ def run_campaign(
         collision=collision,
     )
     units = make_units(problems, names, runs, time_limit, **options)
-    header = campaign_header(problems, names, runs, {"time": time_limit, **options})
+    header = campaign_header(problems, names, runs, {"time": time_limit, **options, "seed": seed})
     with FolderLock(out):
         path = out / JOURNAL_NAME
         if not resume and path.exists():
@@ -297,6 +307,7 @@ def run_campaign(
                 jobs=jobs,
                 scheduler=scheduler,
                 client=client,
+                seed=seed,
             )
         finally:
             journal.close()
@@ -322,7 +333,20 @@ def _refuse_unfinished(path: Path) -> None:
         )
 
 
-def _run(units, todo, journal, *, stop_progress: bool, jobs: int, scheduler, client) -> StopFlag:
+def _check_seed(seed: Any) -> int:
+    from ... import _checks
+
+    try:
+        return _checks.integer(seed, "seed", 1, 2**32 - 1)
+    except BenchmarkError:
+        raise
+    except ValueError as exc:
+        raise BenchmarkError(str(exc)) from None
+
+
+def _run(
+    units, todo, journal, *, stop_progress: bool, jobs: int, scheduler, client, seed
+) -> StopFlag:
     """Run the units ``todo`` on the chosen engine, journaling each; returns the stop flag."""
     quiet_ompl()
     bar = _progress_bar(len(units), len(units) - len(todo), stop_progress)
@@ -378,7 +402,7 @@ def _run(units, todo, journal, *, stop_progress: bool, jobs: int, scheduler, cli
         with StopFlag() as stop:
             stop.on_signal = on_signal
             if serial:
-                run_serial(units, todo, on_done, stop, bar)
+                run_serial(units, todo, on_done, stop, bar, seed)
             else:
                 if client is None:
                     own_client, own_cluster = dask_client(scheduler, jobs)
@@ -387,7 +411,7 @@ def _run(units, todo, journal, *, stop_progress: bool, jobs: int, scheduler, cli
 
                 failures["workers"] = _worker_count(client)
                 status()
-                run_dask(units, todo, on_done, stop, bar, client, on_status)
+                run_dask(units, todo, on_done, stop, bar, client, on_status, seed)
     finally:
         if own_client is not None:
             own_client.close()

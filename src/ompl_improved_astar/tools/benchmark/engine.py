@@ -28,6 +28,7 @@ which the engines check between units; nothing is raised inside OMPL.
 
 from __future__ import annotations
 
+import json
 import logging
 import os
 import signal
@@ -154,6 +155,58 @@ def execute(unit: WorkUnit, level: int = logging.WARNING, worker: bool = True) -
         return record_to_json(_run.run_unit(unit))
 
 
+def execute_fresh(unit: WorkUnit, seed: int, level: int = logging.WARNING) -> dict:
+    """
+    Run one unit in a new Python process whose OMPL random seed is ``seed``
+    (set before any OMPL generator exists, so the run can be repeated alone:
+    same unit, same seed). Costs a process start (~1-2 s) per unit.
+
+    The child runs in its own session: a Ctrl-C in the terminal reaches only
+    the campaign, which lets the child finish its unit.
+    """
+    import subprocess
+    import tempfile
+
+    from .journal import unit_to_json
+
+    with tempfile.TemporaryDirectory(prefix="ias-unit-") as tmp:
+        job = os.path.join(tmp, "unit.json")
+        result = os.path.join(tmp, "record.json")
+        with open(job, "w") as f:
+            json.dump({"unit": unit_to_json(unit), "seed": int(seed), "level": level}, f)
+        proc = subprocess.run(
+            [sys.executable, "-m", __name__, job, result],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
+        )
+        if proc.returncode != 0 or not os.path.exists(result):
+            raise RuntimeError(
+                f"the process running {unit.planner} on {unit.problem.name} (run {unit.run}) "
+                f"failed with exit code {proc.returncode}: {proc.stderr.strip()[-800:]}"
+            )
+        with open(result) as f:
+            return json.load(f)
+
+
+def _fresh_main(job: str, result: str) -> int:
+    """Entry point of :func:`execute_fresh`'s child process."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    with open(job) as f:
+        spec = json.load(f)
+    from ompl import util as ou
+
+    ou.RNG.setSeed(int(spec["seed"]))  # before any generator: the run depends on it alone
+    from .journal import unit_from_json
+
+    record = execute(unit_from_json(spec["unit"]), int(spec["level"]), worker=True)
+    with open(result + ".part", "w") as f:
+        json.dump(record, f)
+    os.replace(result + ".part", result)
+    return 0
+
+
 def crash_record(unit: WorkUnit, attempts: int, message: str) -> dict:
     """The record of a unit whose worker died on every attempt: OMPL status CRASH, not solved."""
     import socket
@@ -203,9 +256,17 @@ OnDone = Callable[[int, dict], None]
 
 
 def run_serial(
-    units: Sequence[WorkUnit], todo: Sequence[int], on_done: OnDone, stop: StopFlag, bar
+    units: Sequence[WorkUnit],
+    todo: Sequence[int],
+    on_done: OnDone,
+    stop: StopFlag,
+    bar,
+    seed: int | None = None,
 ) -> None:
-    """Run the units ``todo`` (indices) one after another in this process."""
+    """
+    Run the units ``todo`` (indices) one after another in this process (with
+    ``seed``: each in a fresh process seeded ``seed + index``).
+    """
     level = logging.getLogger().getEffectiveLevel()
     for i in todo:
         if stop:
@@ -213,7 +274,10 @@ def run_serial(
         u = units[i]
         if bar is not None:
             bar.set_postfix_str(f"{u.problem.name} {u.planner}", refresh=False)
-        on_done(i, execute(u, level, worker=False))
+        if seed is None:
+            on_done(i, execute(u, level, worker=False))
+        else:
+            on_done(i, execute_fresh(u, seed + i, level))
 
 
 def dask_client(scheduler: str | None, jobs: int):
@@ -290,6 +354,7 @@ def run_dask(
     bar,
     client,
     on_status: Callable[[int, int], None] | None = None,
+    seed: int | None = None,
 ) -> None:
     """
     Run the units ``todo`` on a Dask cluster, one outstanding unit per
@@ -311,9 +376,11 @@ def run_dask(
     last_threads = 0.0
 
     def submit(i: int, attempt: int) -> None:
-        fut = client.submit(
-            execute, units[i], level, key=f"ias-unit-{tag}-{i}-{attempt}", pure=False
-        )
+        key = f"ias-unit-{tag}-{i}-{attempt}"
+        if seed is None:
+            fut = client.submit(execute, units[i], level, key=key, pure=False)
+        else:
+            fut = client.submit(execute_fresh, units[i], seed + i, level, key=key, pure=False)
         pending[fut] = (i, attempt)
 
     try:
@@ -361,3 +428,7 @@ def run_dask(
     finally:
         for fut in list(pending):
             fut.cancel()
+
+
+if __name__ == "__main__":
+    sys.exit(_fresh_main(sys.argv[1], sys.argv[2]))

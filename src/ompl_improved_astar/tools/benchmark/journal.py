@@ -43,6 +43,8 @@ __all__ = [
     "read_journal",
     "record_to_json",
     "record_from_json",
+    "unit_to_json",
+    "unit_from_json",
 ]
 
 JOURNAL_NAME = "journal.jsonl"
@@ -120,15 +122,24 @@ def record_to_json(record: RunRecord) -> dict:
     return d
 
 
-def record_from_json(d: dict) -> RunRecord:
-    """The inverse of :func:`record_to_json`."""
-    u = dict(d["unit"])
+def unit_to_json(unit: WorkUnit) -> dict:
+    """A :class:`WorkUnit` as plain JSON data."""
+    return _norm(dataclasses.asdict(unit))
+
+
+def unit_from_json(d: dict) -> WorkUnit:
+    """The inverse of :func:`unit_to_json`."""
+    u = dict(d)
     p = dict(u.pop("problem"))
     p["start"] = tuple(p["start"])
     p["goal"] = tuple(p["goal"])
-    unit = WorkUnit(problem=Problem(**p), **u)
+    return WorkUnit(problem=Problem(**p), **u)
+
+
+def record_from_json(d: dict) -> RunRecord:
+    """The inverse of :func:`record_to_json`."""
     return RunRecord(
-        unit=unit,
+        unit=unit_from_json(d["unit"]),
         planner_name=d["planner_name"],
         common=d["common"],
         properties=d["properties"],
