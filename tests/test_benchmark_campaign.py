@@ -218,8 +218,12 @@ def wait_for_lines(path, n, proc, timeout=60.0):
     raise AssertionError(f"journal {path} did not reach {n} lines")
 
 
-@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_interrupted_campaign_resumes_without_duplicates(tmp_path, sig, code):
+@pytest.mark.parametrize(
+    "sig, code, jobs",
+    [(signal.SIGINT, 130, 1), (signal.SIGTERM, 143, 1), (signal.SIGINT, 130, 2)],
+)
+def test_interrupted_campaign_resumes_without_duplicates(tmp_path, sig, code, jobs):
+    """The signal goes to the whole process group, as Ctrl-C in a terminal does."""
     m = write_map(tmp_path / "tiny.map")
     out = tmp_path / "out"
     runs, planners = 16, ("AStar", "PRM")
@@ -243,9 +247,16 @@ def test_interrupted_campaign_resumes_without_duplicates(tmp_path, sig, code):
         *map(str, GOAL),
         "--no-plots",
         "--no-progress",
+        "--jobs",
+        str(jobs),
     ]
     proc = subprocess.Popen(
-        cmd, env=env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        cmd,
+        env=env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
     )
     try:
         wait_for_lines(out / JOURNAL_NAME, 2, proc)  # header + one run: the campaign runs
@@ -255,11 +266,11 @@ def test_interrupted_campaign_resumes_without_duplicates(tmp_path, sig, code):
             assert other.returncode == 2, other.stderr
             assert "in use by another benchmark campaign" in other.stderr
         wait_for_lines(out / JOURNAL_NAME, 3, proc)
-        proc.send_signal(sig)
+        os.killpg(proc.pid, sig)  # the campaign and its local cluster's workers
         stdout, stderr = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
-            proc.kill()
+            os.killpg(proc.pid, signal.SIGKILL)
     assert proc.returncode == code, stderr
     assert "terminate called" not in stderr
     done = len(journal_keys(out))
@@ -270,6 +281,7 @@ def test_interrupted_campaign_resumes_without_duplicates(tmp_path, sig, code):
     resume = stderr.split("resume with: ", 1)[1].strip().splitlines()[0]
     words = shlex.split(resume)
     assert words[:2] == ["ompl-improved-astar", "benchmark"] and words[-1] == "--resume"
+    assert ("--jobs" in words) == (jobs > 1)
     again = subprocess.run(
         [sys.executable, "-m", "ompl_improved_astar", *words[1:]],
         env=env(),
@@ -296,3 +308,40 @@ def test_a_seeded_run_repeats_alone(tmp_path):
     (again,) = db_rows(alone.database)
     assert again[5] == 1001 and again[4] == pytest.approx(rows[1][4], rel=0, abs=1e-12)
     assert rows[0][4] != rows[1][4]  # different seeds, different samples
+
+
+def test_serial_campaign_does_not_import_dask(tmp_path):
+    m = write_map(tmp_path / "tiny.map")
+    code = (
+        "import sys\n"
+        "from ompl_improved_astar.tools.benchmark import run_campaign\n"
+        f"run_campaign([{str(m)!r}], 'AStar', runs=1, time=0.1, out={str(tmp_path / 'o')!r},\n"
+        f"             start={START!r}, goal={GOAL!r}, plots=False, progress=False)\n"
+        "print(sorted(m for m in ('dask', 'distributed') if m in sys.modules))\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], env=env(), capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_no_scheduler_at_the_address(tmp_path):
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    m = write_map(tmp_path / "tiny.map")
+    with pytest.raises(BenchmarkError, match=f"no Dask scheduler at 'tcp://127.0.0.1:{port}'"):
+        run_campaign(
+            [str(m)],
+            "AStar",
+            runs=1,
+            time=0.1,
+            out=tmp_path / "o",
+            start=START,
+            goal=GOAL,
+            progress=False,
+            scheduler=f"tcp://127.0.0.1:{port}",
+        )

@@ -273,7 +273,9 @@ def run_serial(
             return
         u = units[i]
         if bar is not None:
-            bar.set_postfix_str(f"{u.problem.name} {u.planner}", refresh=False)
+            bar.set_postfix_str(
+                f"workers=1 crashed=0 | {u.problem.name} {u.planner}", refresh=False
+            )
         if seed is None:
             on_done(i, execute(u, level, worker=False))
         else:
@@ -300,7 +302,7 @@ def dask_client(scheduler: str | None, jobs: int):
         ) from None
     if scheduler is not None:
         try:
-            return Client(scheduler, timeout="10s"), None
+            return Client(scheduler, timeout="5s"), None
         except (OSError, TimeoutError) as exc:
             from .inputs import BenchmarkError
 
