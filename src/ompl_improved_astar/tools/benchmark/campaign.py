@@ -290,29 +290,33 @@ def run_campaign(
         if not resume and path.exists():
             _refuse_unfinished(path)
         journal = Journal(path, header, resume=resume)
-        try:
-            todo = [i for i, u in enumerate(units) if unit_key(u) not in journal.done]
-            log.info(
-                "benchmark: %d problems x %d planners x %d runs (%d to run)",
-                len(problems),
-                len(names),
-                runs,
-                len(todo),
-            )
-            stop = _run(
-                units,
-                todo,
-                journal,
-                stop_progress=progress,
-                jobs=jobs,
-                scheduler=scheduler,
-                client=client,
-                seed=seed,
-            )
-        finally:
-            journal.close()
-        records = [record_from_json(d) for d in journal.done.values()]
-        result = write_outputs(problems, units, records, out, plots)
+        # from here to the last output file a signal only sets `stop` (see engine.py)
+        with StopFlag() as stop:
+            try:
+                todo = [i for i, u in enumerate(units) if unit_key(u) not in journal.done]
+                log.info(
+                    "benchmark: %d problems x %d planners x %d runs (%d to run)",
+                    len(problems),
+                    len(names),
+                    runs,
+                    len(todo),
+                )
+                _run(
+                    units,
+                    todo,
+                    journal,
+                    stop,
+                    stop_progress=progress,
+                    jobs=jobs,
+                    scheduler=scheduler,
+                    client=client,
+                    seed=seed,
+                )
+            finally:
+                journal.close()
+                stop.on_signal = _on_signal_while_writing
+            records = [record_from_json(d) for d in journal.done.values()]
+            result = write_outputs(problems, units, records, out, plots)
     if stop:
         raise CampaignInterrupted(result, stop.signum or signal.SIGINT)
     return result
@@ -344,10 +348,19 @@ def _check_seed(seed: Any) -> int:
         raise BenchmarkError(str(exc)) from None
 
 
+def _on_signal_while_writing(signum: int) -> None:
+    try:
+        sys.stderr.write(
+            f"\n{signal.Signals(signum).name}: writing the outputs of the finished runs first\n"
+        )
+    except (OSError, ValueError):  # pragma: no cover
+        pass
+
+
 def _run(
-    units, todo, journal, *, stop_progress: bool, jobs: int, scheduler, client, seed
-) -> StopFlag:
-    """Run the units ``todo`` on the chosen engine, journaling each; returns the stop flag."""
+    units, todo, journal, stop: StopFlag, *, stop_progress: bool, jobs: int, scheduler, client, seed
+) -> None:
+    """Run the units ``todo`` on the chosen engine, journaling each, until done or ``stop``."""
     quiet_ompl()
     bar = _progress_bar(len(units), len(units) - len(todo), stop_progress)
     failures = {"crashed": 0, "workers": 1}
@@ -398,20 +411,19 @@ def _run(
             pass
 
     own_client = own_cluster = None
+    stop.on_signal = on_signal
     try:
-        with StopFlag() as stop:
-            stop.on_signal = on_signal
-            if serial:
-                run_serial(units, todo, on_done, stop, bar, seed)
-            else:
-                if client is None:
-                    own_client, own_cluster = dask_client(scheduler, jobs)
-                    client = own_client
-                from .engine import _worker_count
+        if serial:
+            run_serial(units, todo, on_done, stop, bar, seed)
+        else:
+            if client is None:
+                own_client, own_cluster = dask_client(scheduler, jobs)
+                client = own_client
+            from .engine import _worker_count
 
-                failures["workers"] = _worker_count(client)
-                status()
-                run_dask(units, todo, on_done, stop, bar, client, on_status, seed)
+            failures["workers"] = _worker_count(client)
+            status()
+            run_dask(units, todo, on_done, stop, bar, client, on_status, seed)
     finally:
         if own_client is not None:
             own_client.close()
@@ -419,7 +431,6 @@ def _run(
             own_cluster.close()
         if bar is not None:
             bar.close()
-    return stop
 
 
 def rebuild(out: str | Path, plots: bool = True) -> CampaignResult:
