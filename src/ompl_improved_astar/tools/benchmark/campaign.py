@@ -22,6 +22,7 @@ import logging
 import os
 import signal
 import sys
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -292,6 +293,7 @@ def run_campaign(
         journal = Journal(path, header, resume=resume)
         # from here to the last output file a signal only sets `stop` (see engine.py)
         with StopFlag() as stop:
+            closing = None
             try:
                 todo = [i for i, u in enumerate(units) if unit_key(u) not in journal.done]
                 log.info(
@@ -301,7 +303,7 @@ def run_campaign(
                     runs,
                     len(todo),
                 )
-                _run(
+                closing = _run(
                     units,
                     todo,
                     journal,
@@ -315,8 +317,12 @@ def run_campaign(
             finally:
                 journal.close()
                 stop.on_signal = _on_signal_while_writing
-            records = [record_from_json(d) for d in journal.done.values()]
-            result = write_outputs(problems, units, records, out, plots)
+            try:
+                records = [record_from_json(d) for d in journal.done.values()]
+                result = write_outputs(problems, units, records, out, plots)
+            finally:
+                if closing is not None:  # the local cluster shut down meanwhile
+                    closing.join()
     if stop:
         raise CampaignInterrupted(result, stop.signum or signal.SIGINT)
     return result
@@ -425,12 +431,23 @@ def _run(
             status()
             run_dask(units, todo, on_done, stop, bar, client, on_status, seed)
     finally:
-        if own_client is not None:
-            own_client.close()
-        if own_cluster is not None:
-            own_cluster.close()
         if bar is not None:
             bar.close()
+        closing = None
+        if own_client is not None:
+            closing = threading.Thread(
+                target=_shut_down, args=(own_client, own_cluster), name="close-cluster"
+            )
+            closing.start()
+    return closing
+
+
+def _shut_down(client, cluster) -> None:
+    try:
+        client.close()
+    finally:
+        if cluster is not None:
+            cluster.close()
 
 
 def rebuild(out: str | Path, plots: bool = True) -> CampaignResult:

@@ -312,12 +312,7 @@ def dask_client(scheduler: str | None, jobs: int):
             ) from None
     if not log.isEnabledFor(logging.DEBUG):  # the cluster's INFO chatter is not ours to show
         logging.getLogger("distributed").setLevel(logging.ERROR)
-    with dask.config.set(
-        {
-            "distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
-            "distributed.worker.daemon": False,
-        }
-    ):
+    with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
         # the workers inherit an ignored SIGINT: a Ctrl-C in the terminal reaches the whole
         # process group, and only this process decides what to do about it
         old = signal.signal(signal.SIGINT, signal.SIG_IGN)
