@@ -8,7 +8,7 @@ Measurements for docs/planners.md:
 * ``penetration``: how deep RRT* / PRM paths cut into grid obstacles when OMPL's
   default ``DiscreteMotionValidator`` checks motions at the default
   resolution (1 % of the space extent), versus the exact
-  ``FclMotionValidator`` (validity.py). Depth = the largest distance, in
+  ``FclMotionValidator`` (base/motion_validators.py). Depth = the largest distance, in
   cells, from a point of the path inside an obstacle to the obstacle's
   boundary (shapely, from the grid's squares; independent of the checkers).
 * ``table``: ImprovedAStar, AStar, RRTstar and PRM on the same problem with
@@ -35,13 +35,16 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from ompl_improved_astar import GridSegmentChecker, astar, load_map
-from ompl_improved_astar.collision import FclWorld
+from ompl_improved_astar.base.motion_validators import FclMotionValidator
+from ompl_improved_astar.base.validity import FclStateValidityChecker
+from ompl_improved_astar.checkers import GridSegmentChecker
+from ompl_improved_astar.fcl import FclWorld
+from ompl_improved_astar.geometric.path_simplifier import PathSimplifier
+from ompl_improved_astar.geometric.paths import path_to_array
+from ompl_improved_astar.geometric.planners import AStar, ImprovedAStar
+from ompl_improved_astar.io import load_map
 from ompl_improved_astar.metrics import inflection_points, path_length
-from ompl_improved_astar.ompl_util import path_to_array
-from ompl_improved_astar.path_simplifier import PathSimplifier
-from ompl_improved_astar.planners import AStar, ImprovedAStar
-from ompl_improved_astar.validity import FclMotionValidator, FclStateValidityChecker
+from ompl_improved_astar.search import astar
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_MAPS = [
@@ -54,7 +57,12 @@ DEFAULT_MAPS = [
 
 
 def corner_query(grid):
-    """Free cells nearest the lower-left and the upper-right corner that A* connects."""
+    """
+    Free cells nearest the lower-left and the upper-right corner that A* connects.
+
+    Kept (rather than ``io.bundled.default_query``): the figures in docs/planners.md were
+    measured with this query (corners by row + column, not Euclidean distance).
+    """
     free = np.argwhere(~grid.occupied)  # (row, col)
     start = free[np.argmin(free.sum(axis=1))]
     for goal in free[np.argsort(-free.sum(axis=1))]:

@@ -16,93 +16,17 @@ from typing import Any
 import numpy as np
 
 from ...errors import MapFileNotFoundError
-from ...grid import OccupancyGrid
-from ...scenarios import read_scenarios, scenario_map_path  # TODO(layout): ...io.scenarios
-from ...search import astar
+from ...io.bundled import default_query, resolve_map_path
+from ...io.scenarios import read_scenarios, scenario_map_path
 from .inputs import BenchmarkError
 from .records import Problem, WorkUnit
 from .world import load_grid, world
 
 __all__ = ["parse_map_spec", "make_units", "default_query", "file_stem"]
 
-# TODO(io.bundled): BUNDLED_MAP, PAPER_QUERY, the bundled-map lookup and the default query
-# live in io/bundled.py once the numpy layer's branch is merged; switch these to it.
-_BUNDLED_MAP = "paper40.map"
-_PAPER_QUERY = ((1.5, 1.5), (38.5, 38.5))
-
-
-def _bundled_dirs() -> list[Path]:  # TODO(io.bundled)
-    pkg = Path(__file__).resolve().parents[2]
-    return [pkg / "maps", pkg.parents[1] / "maps"]
-
-
-def _resolve_map_file(name: str) -> Path:  # TODO(io.bundled)
-    p = Path(name).expanduser()
-    if p.exists():
-        return p.resolve()
-    base = Path(name).name
-    for d in _bundled_dirs():
-        for cand in (d / base, d / f"{base}.map", d / f"{base}.yaml"):
-            if cand.is_file():
-                return cand.resolve()
-    raise MapFileNotFoundError(f"map {name!r} does not exist (not a file, nor a bundled map)")
-
-
-def _bundled_query(path: Path):  # TODO(io.bundled)
-    """The paper's query if ``path`` is the bundled paper map, else None."""
-    bundled = [d.resolve() for d in _bundled_dirs()]
-    if path.name != _BUNDLED_MAP or path.parent.resolve() not in bundled:
-        return None
-    (sx, sy), (gx, gy) = _PAPER_QUERY
-    return (float(sx), float(sy)), (float(gx), float(gy))
-
-
-def default_query(
-    grid: OccupancyGrid, free=None
-) -> tuple[tuple[float, float], tuple[float, float]]:
-    """
-    The default query of a map without a scenario: from the free cell centre
-    nearest the lower-left corner to the reachable free cell centre nearest
-    the upper-right corner (8-connected grid A*).
-
-    Parameters
-    ----------
-    grid : OccupancyGrid
-      The grid to search (inflated by the robot radius, if any).
-    free : callable ``free(x, y) -> bool``, optional
-      An extra check of the candidate centres (e.g. the FCL disc check).
-
-    Raises
-    ------
-    BenchmarkError
-      If no free start or no reachable goal is found.
-    """
-    # TODO(io.bundled): io.bundled.default_query(grid) is the one default-query rule; it
-    # needs the `free` hook (FCL disc check) for the benchmark's "fcl" backend.
-    cells = np.argwhere(~grid.occupied)[:, ::-1]  # (col, row)
-    centres = grid.cell_to_world(cells) if len(cells) else np.zeros((0, 2))
-    rows, cols = grid.shape
-    d_start = np.hypot(cells[:, 0], cells[:, 1])
-    d_goal = np.hypot(cols - 1 - cells[:, 0], rows - 1 - cells[:, 1])
-
-    def ok(k: int) -> bool:
-        return free is None or bool(free(float(centres[k, 0]), float(centres[k, 1])))
-
-    start = next((int(k) for k in np.argsort(d_start, kind="stable")[:4096] if ok(int(k))), None)
-    if start is None:
-        raise BenchmarkError(f"map {grid.name!r}: no free cell for a default start")
-    tried = 0
-    for k in np.argsort(d_goal, kind="stable"):
-        k = int(k)
-        if k == start or not ok(k):
-            continue
-        if astar(grid, cells[start], cells[k], cells=True).found:
-            s, g = centres[start], centres[k]
-            return (float(s[0]), float(s[1])), (float(g[0]), float(g[1]))
-        tried += 1
-        if tried >= 64:
-            break
-    raise BenchmarkError(f"map {grid.name!r}: no default query (the corners are not connected)")
+def _resolve_map_file(name: str) -> Path:
+    """A map file named on the command line (a path or a bundled name), absolute."""
+    return resolve_map_path(name).resolve()
 
 
 def _parse_indices(text: str, spec: str) -> list[int]:
@@ -135,10 +59,10 @@ def parse_map_spec(
     -----
     ``PATH`` (``.map``, ``.yaml``, ``.png``...; or a bundled map name such as
     ``paper40``)
-      One problem: ``start``/``goal`` if given; for the bundled paper map
-      the query of ``ompl-improved-astar reproduce``; else
-      :func:`default_query` (free for a robot of ``radius`` under the
-      ``collision`` backend).
+      One problem: ``start``/``goal`` if given, else
+      :func:`~ompl_improved_astar.io.bundled.default_query` (the paper's
+      query on the bundled paper map), free for a robot of ``radius`` under
+      the ``collision`` backend.
     ``PATH.scen:SEL`` or ``PATH.map:SEL`` (with ``PATH.map.scen`` beside it)
       The Moving AI scenario problems ``SEL`` (0-based, ``0,10`` or
       ``5-9``), start/goal at the centres of the scenario's cells.
@@ -204,12 +128,10 @@ def parse_map_spec(
     if (start is None) != (goal is None):
         raise BenchmarkError("give both `start` and `goal`, or neither")
     if start is None:
+        # the one default-query rule (the paper's query on the bundled paper map), free for
+        # the robot under the campaign's collision backend
         w = world(str(path), float(radius), collision)
-        known = _bundled_query(path)
-        if known is not None and all(w.point_free(*q) for q in known):
-            s, g = known
-        else:
-            s, g = default_query(w.grid, w.point_free)
+        s, g = default_query(w.grid, w.point_free)
     else:
         s = tuple(float(v) for v in grid.check_point(start, f"{spec}: start"))
         g = tuple(float(v) for v in grid.check_point(goal, f"{spec}: goal"))
