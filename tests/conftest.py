@@ -20,7 +20,9 @@ def movingai(name: str) -> Path:
     """Path of a shared Moving AI file; fails (not skips) when the shared data is missing."""
     p = MOVINGAI / name
     if not p.exists():
-        raise FileNotFoundError(f"shared test data {p} is missing (expected ../shared/data beside the project)")
+        raise FileNotFoundError(
+            f"shared test data {p} is missing (expected ../shared/data beside the project)"
+        )
     return p
 
 

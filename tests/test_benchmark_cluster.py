@@ -92,6 +92,8 @@ def cluster(tmp_path_factory):
                 "--no-dashboard",
                 "--nworkers",
                 "1",
+                "--resources",
+                "benchmark=1",
                 "--preload",
                 "benchmark_crash_preload",
                 "--death-timeout",
@@ -250,10 +252,23 @@ def test_dead_workers_lose_no_unit(cluster, tmp_path):
             assert proc.poll() is None, proc.communicate()
             assert time.monotonic() - t0 < 90
             time.sleep(0.05)
-        # kill one worker process (the nanny starts a new one) while it runs a unit
+        # kill one worker process (its nanny starts a new one) while it runs a unit; the
+        # crashing unit may be taking a worker down at this very moment: ask until it answers
         with distributed.Client(address, timeout="30s") as c:
-            pids = c.run(os.getpid)
-            busy = [w for w, keys in c.processing().items() if keys] or list(pids)
+            for _ in range(50):
+                try:
+                    pids = {
+                        w: p
+                        for w, p in c.run(os.getpid, on_error="return").items()
+                        if isinstance(p, int)
+                    }
+                    busy = [w for w, keys in c.processing().items() if keys and w in pids]
+                except (OSError, distributed.comm.CommClosedError):
+                    pids, busy = {}, []
+                if busy:
+                    break
+                time.sleep(0.1)
+            assert busy, "no worker ran a unit"
             os.kill(pids[busy[0]], signal.SIGKILL)
         stdout, stderr = proc.communicate(timeout=150)
     finally:

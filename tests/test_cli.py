@@ -19,7 +19,9 @@ CLI = [sys.executable, "-m", "ompl_improved_astar"]
 
 
 def run(*args, cwd=None):
-    return subprocess.run(CLI + [str(a) for a in args], capture_output=True, text=True, cwd=cwd, timeout=300)
+    return subprocess.run(
+        CLI + [str(a) for a in args], capture_output=True, text=True, cwd=cwd, timeout=300
+    )
 
 
 @pytest.fixture
@@ -57,8 +59,22 @@ def test_plan_human_summary_and_world_points():
     res = run("plan", movingai("arena.map"), "--start", 1.7, 3.2, "--goal", 40.1, 40.9)
     assert res.returncode == 0, res.stderr
     assert "astar" in res.stdout and "improved" in res.stdout and "length" in res.stdout
-    res = run("plan", movingai("arena.map"), "--start", 1.7, 3.2, "--goal", 40.1, 40.9, "--json",
-              "--no-smoothing", "--connectivity", 4, "--heuristic", "manhattan")
+    res = run(
+        "plan",
+        movingai("arena.map"),
+        "--start",
+        1.7,
+        3.2,
+        "--goal",
+        40.1,
+        40.9,
+        "--json",
+        "--no-smoothing",
+        "--connectivity",
+        4,
+        "--heuristic",
+        "manhattan",
+    )
     rec = json.loads(res.stdout)
     assert "smoothed" not in rec
     assert rec["astar"]["path"][0] == [1.7, 3.2] and rec["astar"]["path"][-1] == [40.1, 40.9]
@@ -83,7 +99,10 @@ def test_plan_no_path_exit_1(walled_map):
         (["--start", 0.5, 0.5, "--goal", 9, 5, "--radius", -1], "--radius"),
         (["--start", 0.5, 0.5, "--goal", 9, 5, "--bisection", 0], "--bisection"),
         (["--start", 0.5, 0.5, "--goal", 9, 5, "--spacing", 0], "--spacing"),
-        (["--start", 0.5, 0.5, "--goal", 9, 5, "--plot", "/nonexistent/dir/x.png"], "does not exist"),
+        (
+            ["--start", 0.5, 0.5, "--goal", 9, 5, "--plot", "/nonexistent/dir/x.png"],
+            "does not exist",
+        ),
     ],
 )
 def test_plan_bad_input_exit_2(walled_map, args, match):
@@ -97,7 +116,10 @@ def test_plan_bad_input_exit_2(walled_map, args, match):
 def test_plan_bad_map_exit_2(tmp_path):
     bad = tmp_path / "bad.map"
     bad.write_text("type octile\nheight 1\nwidth 2\nmap\n.Z\n")
-    for path, match in [(bad, "unknown terrain character 'Z'"), (tmp_path / "missing.map", "does not exist")]:
+    for path, match in [
+        (bad, "unknown terrain character 'Z'"),
+        (tmp_path / "missing.map", "does not exist"),
+    ]:
         res = run("plan", path, "--start", 0.5, 0.5, "--goal", 1.5, 0.5)
         assert res.returncode == 2 and match in res.stderr and "Traceback" not in res.stderr
 
@@ -115,7 +137,9 @@ def test_plan_radius_inflates(tmp_path):
 
 def test_plan_plot_writes_png(tmp_path):
     out = tmp_path / "plan.png"
-    res = run("plan", movingai("arena.map"), "--cells", "--start", 1, 3, "--goal", 40, 40, "--plot", out)
+    res = run(
+        "plan", movingai("arena.map"), "--cells", "--start", 1, 3, "--goal", 40, 40, "--plot", out
+    )
     assert res.returncode == 0, res.stderr
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -167,7 +191,18 @@ def test_plan_collision_fcl_agrees_with_grid_backend():
 
 
 def test_plan_jps_same_optimal_length():
-    common = ["plan", movingai("Paris_1_256.map"), "--cells", "--start", 3, 3, "--goal", 250, 240, "--json"]
+    common = [
+        "plan",
+        movingai("Paris_1_256.map"),
+        "--cells",
+        "--start",
+        3,
+        3,
+        "--goal",
+        250,
+        240,
+        "--json",
+    ]
     a = json.loads(run(*common).stdout)
     j = json.loads(run(*common, "--algorithm", "jps").stdout)
     assert abs(a["astar"]["length"] - j["astar"]["length"]) < 1e-9
@@ -191,7 +226,9 @@ def test_plan_rejects_a_non_positive_resolution_for_every_map_kind(walled_map, v
 
 def test_plan_huge_radius_is_no_path_not_a_traceback(walled_map):
     res = run("plan", walled_map, "--start", 0.5, 0.5, "--goal", 9.5, 0.5, "--radius", "1e300")
-    _one_error_line(res, "start .*occupied.*--radius 1e\\+300")  # every cell is within reach of the wall
+    _one_error_line(
+        res, "start .*occupied.*--radius 1e\\+300"
+    )  # every cell is within reach of the wall
 
 
 def test_plot_write_failure_is_one_line_and_leaves_no_file(walled_map, tmp_path, monkeypatch):
@@ -208,8 +245,20 @@ def test_plot_write_failure_is_one_line_and_leaves_no_file(walled_map, tmp_path,
     monkeypatch.setattr(Figure, "savefig", full_disk)
     out_dir = tmp_path / "figures"
     out_dir.mkdir()
-    args = build_parser().parse_args(["plan", str(walled_map), "--start", "0.5", "0.5", "--goal", "9.5", "0.5",
-                                      "--plot", str(out_dir / "plan.png")])
+    args = build_parser().parse_args(
+        [
+            "plan",
+            str(walled_map),
+            "--start",
+            "0.5",
+            "0.5",
+            "--goal",
+            "9.5",
+            "0.5",
+            "--plot",
+            str(out_dir / "plan.png"),
+        ]
+    )
     with pytest.raises(InputError, match="No space left"):
         args.run(args)
     assert list(out_dir.iterdir()) == []  # neither plan.png nor a temporary file
@@ -227,18 +276,28 @@ def test_reproduce_out_that_cannot_be_a_folder_exit_2(tmp_path):
 def test_scenarios_with_radius_skips_infeasible_problems_and_completes(tmp_path):
     # a 1-cell obstacle at (col 4, row 2); a robot of radius 0.75 m cannot stand in its 8 neighbours
     rows = ["........."] * 2 + ["....@...."] + ["........."] * 2
-    (tmp_path / "dot.map").write_text("type octile\nheight 5\nwidth 9\nmap\n" + "\n".join(rows) + "\n")
-    problems = [((3, 2), (8, 4)), ((0, 0), (8, 0)), ((0, 4), (5, 3))]  # start blocked, free, goal blocked
+    (tmp_path / "dot.map").write_text(
+        "type octile\nheight 5\nwidth 9\nmap\n" + "\n".join(rows) + "\n"
+    )
+    problems = [
+        ((3, 2), (8, 4)),
+        ((0, 0), (8, 0)),
+        ((0, 4), (5, 3)),
+    ]  # start blocked, free, goal blocked
     scen = tmp_path / "dot.map.scen"
-    scen.write_text("version 1\n" + "".join(f"0\tdot.map\t9\t5\t{s[0]}\t{s[1]}\t{g[0]}\t{g[1]}\t1.0\n"
-                                            for s, g in problems))
+    scen.write_text(
+        "version 1\n"
+        + "".join(f"0\tdot.map\t9\t5\t{s[0]}\t{s[1]}\t{g[0]}\t{g[1]}\t1.0\n" for s, g in problems)
+    )
     out = tmp_path / "o.jsonl"
     res = run("scenarios", scen, "--radius", 0.75, "--jsonl", out)
     assert res.returncode == 0, res.stderr
     recs = [json.loads(line) for line in out.read_text().splitlines()]
     assert [r["index"] for r in recs] == [0, 1, 2]
     assert [r["found"] for r in recs] == [False, True, False]
-    assert "start" in recs[0]["skipped"] and "goal" in recs[2]["skipped"] and "skipped" not in recs[1]
+    assert (
+        "start" in recs[0]["skipped"] and "goal" in recs[2]["skipped"] and "skipped" not in recs[1]
+    )
     assert recs[0]["astar"]["path"] == [] and recs[0]["start"] == [3.5, 2.5]
     assert "2 skipped" in res.stdout
     # a start blocked on the map itself is still bad input
@@ -249,7 +308,9 @@ def test_scenarios_with_radius_skips_infeasible_problems_and_completes(tmp_path)
 def test_scenario_file_with_a_byte_order_mark(tmp_path):
     # editors on Windows save "version 1" with a UTF-8 BOM; it used to be rejected as line 1
     scen = tmp_path / "bom.scen"
-    scen.write_bytes("\ufeffversion 1\r\n0\tx.map\t4\t3\t0\t0\t3\t2\t3.41421356\r\n".encode("utf-8"))
+    scen.write_bytes(
+        "\ufeffversion 1\r\n0\tx.map\t4\t3\t0\t0\t3\t2\t3.41421356\r\n".encode("utf-8")
+    )
     (s,) = read_scenarios(scen)
     assert (s.map_name, s.start, s.goal, s.optimal_length) == ("x.map", (0, 0), (3, 2), 3.41421356)
     scen.write_text("version 1.0\n0\tx.map\t4\t3\t0\t0\t3\t2\t3.41421356\n")  # older files say 1.0
@@ -258,8 +319,11 @@ def test_scenario_file_with_a_byte_order_mark(tmp_path):
 
 def test_closed_stdout_pipe_stops_quietly():
     # `scenarios ... | head -1` used to end in a BrokenPipeError traceback
-    proc = subprocess.Popen(CLI + ["scenarios", str(movingai("arena.map.scen"))], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        CLI + ["scenarios", str(movingai("arena.map.scen"))],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     proc.stdout.read(100)
     proc.stdout.close()
     err = proc.stderr.read().decode()
@@ -284,8 +348,14 @@ def test_io_error_reading_an_input_is_one_line_exit_2(walled_map):
     "args, match",
     [
         (["--start", 1, "--goal", 2, 2], "--start: expected 2 arguments"),
-        (["--start", 0.5, 0.5, "--goal", 9.5, 0.5, "--bisection", 2.5], "--bisection: invalid int value: '2.5'"),
-        (["--start", 0.5, 0.5, "--goal", 9.5, 0.5, "--connectivity", 6], "--connectivity: invalid choice"),
+        (
+            ["--start", 0.5, 0.5, "--goal", 9.5, 0.5, "--bisection", 2.5],
+            "--bisection: invalid int value: '2.5'",
+        ),
+        (
+            ["--start", 0.5, 0.5, "--goal", 9.5, 0.5, "--connectivity", 6],
+            "--connectivity: invalid choice",
+        ),
     ],
 )
 def test_usage_errors_are_one_line_exit_2(walled_map, args, match):
@@ -299,7 +369,9 @@ def test_outputs_never_overwrite_their_input(tmp_path):
     a[2:4, 3] = 0
     __import__("PIL.Image", fromlist=["Image"]).fromarray(a).save(img)
     before = img.read_bytes()
-    _one_error_line(run("plan", img, "--start", 0.5, 0.5, "--goal", 7.5, 5.5, "--plot", img), "--plot .*input")
+    _one_error_line(
+        run("plan", img, "--start", 0.5, 0.5, "--goal", 7.5, 5.5, "--plot", img), "--plot .*input"
+    )
     assert img.read_bytes() == before
     scen = tmp_path / "s.scen"
     scen.write_text("version 1\n0\tx.map\t4\t3\t0\t0\t3\t2\t3.41421356\n")
@@ -309,7 +381,9 @@ def test_outputs_never_overwrite_their_input(tmp_path):
 
 def test_scenarios_summary_when_every_problem_is_skipped(tmp_path):
     rows = ["........."] * 2 + ["....@...."] + ["........."] * 2
-    (tmp_path / "dot.map").write_text("type octile\nheight 5\nwidth 9\nmap\n" + "\n".join(rows) + "\n")
+    (tmp_path / "dot.map").write_text(
+        "type octile\nheight 5\nwidth 9\nmap\n" + "\n".join(rows) + "\n"
+    )
     scen = tmp_path / "dot.map.scen"
     scen.write_text("version 1\n0\tdot.map\t9\t5\t3\t2\t8\t4\t1.0\n")
     res = run("scenarios", scen, "--radius", 0.75)

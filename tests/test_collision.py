@@ -73,6 +73,7 @@ def test_triangle_count_grows_with_outline_not_area():
         occ[2 : n + 2, 2 : n + 2] = True
         counts.append(FclWorld.from_grid(OccupancyGrid(occ), cache=False).triangles)
     assert counts[0] == counts[1] == counts[2]
+
     # a comb: outline ~ number of teeth, so triangles grow with teeth, not with their length
     def comb(teeth, length):
         occ = np.zeros((length + 2, 2 * teeth + 1), dtype=bool)
@@ -151,8 +152,11 @@ def test_fcl_agrees_with_grid_line_of_sight_on_random_maps(rng, resolution, orig
         ref = reference_world(occ)
         shrunk = ref.union.buffer(-NEAR, join_style="mitre")
         P = _random_points(rng, 250, cols, rows)
-        Q = np.where(rng.random((250, 1)) < 0.5, P + rng.integers(-4, 5, size=(250, 2)) / 2.0,
-                     _random_points(rng, 250, cols, rows))
+        Q = np.where(
+            rng.random((250, 1)) < 0.5,
+            P + rng.integers(-4, 5, size=(250, 2)) / 2.0,
+            _random_points(rng, 250, cols, rows),
+        )
         Pw, Qw = g.grid_units_to_world(P), g.grid_units_to_world(Q)
         got = fcl_check.many(Pw, Qw)
         want = grid_check.many(Pw, Qw)
@@ -238,8 +242,9 @@ def test_disc_queries_match_shapely_distances(rng):
             want = (d > r) and not start_inside
             pw, qw = g.grid_units_to_world([p, q])
             assert w.segment_free(pw, qw, radius=r * 0.5) == want, (p, q, r, d)
-            assert w.point_free(pw, radius=r * 0.5) == (ref.union.distance(Point(tuple(p))) > r
-                                                      and not start_inside)
+            assert w.point_free(pw, radius=r * 0.5) == (
+                ref.union.distance(Point(tuple(p))) > r and not start_inside
+            )
 
 
 def test_capsule_and_thin_box_agree_at_tiny_radius(rng):
@@ -356,8 +361,10 @@ def test_mesh_world_matches_grid_world_of_the_same_obstacles(tmp_path, rng, suff
             continue
         assert mw.segment_free(p, q) == want, (p, q)
         assert mw.point_free(p) == gw.point_free(p)
-        assert mw.segment_free(p, q, 0.3) == gw.segment_free(p, q, 0.3) or abs(
-            LineString([tuple(p), tuple(q)]).distance(ref.union) - 0.3) < NEAR
+        assert (
+            mw.segment_free(p, q, 0.3) == gw.segment_free(p, q, 0.3)
+            or abs(LineString([tuple(p), tuple(q)]).distance(ref.union) - 0.3) < NEAR
+        )
         agree += 1
     assert agree > 290
 

@@ -16,17 +16,21 @@ from ompl_improved_astar import _core
 
 def run_isolated(code: str) -> subprocess.CompletedProcess:
     """Run code in a fresh interpreter, so a segfault is a test failure, not a crash."""
-    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True,
-                          timeout=120)
+    return subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=120
+    )
 
 
-@pytest.mark.parametrize("call", [
-    "s.search(10**8, 5, 0, 0)",
-    "s.search(0, 0, 3, 0)",
-    "s.search(0, 0, 0, -1)",
-    "s.search_jps(-1, 0, 2, 2)",
-    "s.begin(0, 0, 2, 10**9, 8, 0, False, 1.0, 0)",
-])
+@pytest.mark.parametrize(
+    "call",
+    [
+        "s.search(10**8, 5, 0, 0)",
+        "s.search(0, 0, 3, 0)",
+        "s.search(0, 0, 0, -1)",
+        "s.search_jps(-1, 0, 2, 2)",
+        "s.begin(0, 0, 2, 10**9, 8, 0, False, 1.0, 0)",
+    ],
+)
 def test_search_rejects_cells_outside_the_grid(call):
     proc = run_isolated(f"""
         import numpy as np
@@ -129,7 +133,9 @@ def test_stub_lists_every_bound_name():
         stub = Path(__file__).parents[1] / "src" / "ompl_improved_astar" / "_core.pyi"
     top, members = _stub_names(ast.parse(stub.read_text()))
     bound = {n for n in vars(_core) if not n.startswith("_")}
-    assert bound == top, "regenerate: python -m nanobind.stubgen -m ompl_improved_astar._core -o src/ompl_improved_astar/_core.pyi"
+    assert bound == top, (
+        "regenerate: python -m nanobind.stubgen -m ompl_improved_astar._core -o src/ompl_improved_astar/_core.pyi"
+    )
     for name in top:
         obj = getattr(_core, name)
         if not isinstance(obj, type):

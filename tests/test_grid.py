@@ -111,8 +111,14 @@ def test_missing_file(tmp_path):
 def _ros_map(tmp_path, pixels, suffix=".pgm", **meta):
     img = tmp_path / f"m{suffix}"
     Image.fromarray(np.asarray(pixels, dtype=np.uint8)).save(img)
-    fields = dict(image=img.name, resolution=0.05, origin=[-1.0, -2.0, 0.0], negate=0,
-                  occupied_thresh=0.65, free_thresh=0.196)
+    fields = dict(
+        image=img.name,
+        resolution=0.05,
+        origin=[-1.0, -2.0, 0.0],
+        negate=0,
+        occupied_thresh=0.65,
+        free_thresh=0.196,
+    )
     fields.update(meta)
     y = tmp_path / "m.yaml"
     y.write_text("\n".join(f"{k}: {v}" for k, v in fields.items()) + "\n")
@@ -208,8 +214,13 @@ def test_plain_image_and_array(tmp_path):
 
 @pytest.mark.parametrize(
     "point, match",
-    [((math.nan, 1.0), "not finite"), ((-0.1, 1.0), "outside the map"), ((1.5, 99), "outside the map"),
-     ((1.5, 1.5), "occupied cell \\(col 1, row 1\\)"), ((1, 2, 3), "two numbers")],
+    [
+        ((math.nan, 1.0), "not finite"),
+        ((-0.1, 1.0), "outside the map"),
+        ((1.5, 99), "outside the map"),
+        ((1.5, 1.5), "occupied cell \\(col 1, row 1\\)"),
+        ((1, 2, 3), "two numbers"),
+    ],
 )
 def test_check_point_errors(point, match):
     occ = np.zeros((3, 3), bool)
@@ -300,10 +311,16 @@ def test_inflation_by_a_radius_beyond_the_map():
     occ = np.zeros((3, 5), bool)
     occ[1, 2] = True
     g = OccupancyGrid(occ, resolution=0.1)
-    for radius in (1.0, 1e6, 1e300):  # 1e300 used to fail with numpy's "Maximum allowed size exceeded"
+    for radius in (
+        1.0,
+        1e6,
+        1e300,
+    ):  # 1e300 used to fail with numpy's "Maximum allowed size exceeded"
         assert g.inflate(radius).occupied.all()
     just_below = math.hypot(3, 5) - 1e-2  # cells: the ordinary structuring element still applies
-    np.testing.assert_array_equal(g.inflate(0.1 * just_below).occupied, _brute_inflate(occ, just_below))
+    np.testing.assert_array_equal(
+        g.inflate(0.1 * just_below).occupied, _brute_inflate(occ, just_below)
+    )
     free = OccupancyGrid(np.zeros((3, 5), bool))
     assert not free.inflate(1e300).occupied.any()
 

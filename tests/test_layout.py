@@ -50,8 +50,16 @@ def _sources() -> list[Path]:
 
 def test_source_tree_found():
     files = {p.relative_to(SRC).as_posix() for p in _sources()}
-    for required in ("base/__init__.py", "geometric/__init__.py", "tools/__init__.py",
-                     "fcl/__init__.py", "io/__init__.py", "typed.py", "defaults.py", "_checks.py"):
+    for required in (
+        "base/__init__.py",
+        "geometric/__init__.py",
+        "tools/__init__.py",
+        "fcl/__init__.py",
+        "io/__init__.py",
+        "typed.py",
+        "defaults.py",
+        "_checks.py",
+    ):
         assert required in files, f"{required} missing from {SRC}"
 
 
@@ -72,8 +80,13 @@ def test_import_is_light():
         "heavy = [m for m in ('ompl', 'fcl', 'trimesh', 'matplotlib') if m in sys.modules]\n"
         "print(','.join(heavy))\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         timeout=60, env={**os.environ, "PYTHONWARNINGS": "ignore"})
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env={**os.environ, "PYTHONWARNINGS": "ignore"},
+    )
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "", f"`import ompl_improved_astar` loaded {out.stdout.strip()}"
 
@@ -84,7 +97,11 @@ def test_numpy_layer_imports_no_ompl_side():
     offenders = []
     for path in _sources():
         rel = path.relative_to(SRC)
-        if rel.parts[0] in ompl_side or len(rel.parts) == 1 and rel.name in _SHIMS | {"__main__.py", "__init__.py"}:
+        if (
+            rel.parts[0] in ompl_side
+            or len(rel.parts) == 1
+            and rel.name in _SHIMS | {"__main__.py", "__init__.py"}
+        ):
             continue
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
@@ -95,8 +112,16 @@ def test_numpy_layer_imports_no_ompl_side():
 
 
 #: one-release aliases of the old flat layout (each re-exports from its new home)
-_SHIMS = {"benchmark.py", "plot_benchmark.py", "planners.py", "path_simplifier.py",
-          "validity.py", "ompl_util.py", "collision.py", "scenarios.py"}
+_SHIMS = {
+    "benchmark.py",
+    "plot_benchmark.py",
+    "planners.py",
+    "path_simplifier.py",
+    "validity.py",
+    "ompl_util.py",
+    "collision.py",
+    "scenarios.py",
+}
 
 
 def test_lazy_exports_resolve():

@@ -339,4 +339,3 @@ def test_simplifier_sets_up_an_unset_space_information():
     pts = path_to_array(path)
     assert path.length() > 14.0  # still round the wall
     assert _densely_free(pts)
-

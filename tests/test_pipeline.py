@@ -16,8 +16,16 @@ from ompl_improved_astar import InputError, OccupancyGrid, QueryError
 from ompl_improved_astar.metrics import path_length
 from ompl_improved_astar.pipeline import plan, plan_cells
 
-STAGE_KEYS = {"path", "length", "inflection_points", "time_s", "turning_angle", "smoothness",
-              "max_curvature", "min_clearance"}
+STAGE_KEYS = {
+    "path",
+    "length",
+    "inflection_points",
+    "time_s",
+    "turning_angle",
+    "smoothness",
+    "max_curvature",
+    "min_clearance",
+}
 
 
 def assert_free(grid, points):
@@ -35,7 +43,9 @@ def assert_free(grid, points):
     k=st.integers(1, 3),
     resolution=st.sampled_from([1.0, 0.5, 0.05]),
 )
-def test_every_stage_is_free_and_improved_is_never_longer(seed, connectivity, corner_cutting, pruning, k, resolution):
+def test_every_stage_is_free_and_improved_is_never_longer(
+    seed, connectivity, corner_cutting, pruning, k, resolution
+):
     rng = np.random.default_rng(seed)
     rows, cols = (int(v) for v in rng.integers(5, 24, 2))
     occ = random_grid(rng, rows, cols, rng.uniform(0.05, 0.4), int(rng.integers(1, 4)))
@@ -48,7 +58,12 @@ def test_every_stage_is_free_and_improved_is_never_longer(seed, connectivity, co
     # arbitrary points inside the chosen free cells (not only centres)
     start = grid.grid_units_to_world([sc + rng.uniform(0.01, 0.99), sr + rng.uniform(0.01, 0.99)])
     goal = grid.grid_units_to_world([gc + rng.uniform(0.01, 0.99), gr + rng.uniform(0.01, 0.99)])
-    opts = dict(connectivity=connectivity, corner_cutting=corner_cutting, pruning=pruning, bisection_factor=k)
+    opts = dict(
+        connectivity=connectivity,
+        corner_cutting=corner_cutting,
+        pruning=pruning,
+        bisection_factor=k,
+    )
     r = plan(grid, start, goal, **opts)
     ref = reference_astar_cost(occ, (sc, sr), (gc, gr), connectivity, corner_cutting)
     assert r.found == math.isfinite(ref)
@@ -122,7 +137,9 @@ def test_repeat_never_longer_than_paper_and_options():
     p = plan(grid, (0.5, 0.5), (29.5, 29.5), pruning="paper")
     q = plan(grid, (0.5, 0.5), (29.5, 29.5), pruning="repeat")
     if p.found:
-        assert q.stages["improved"].metrics["length"] <= p.stages["improved"].metrics["length"] + 1e-9
+        assert (
+            q.stages["improved"].metrics["length"] <= p.stages["improved"].metrics["length"] + 1e-9
+        )
         assert q.stages["improved"].extras["rounds"] >= 1
         assert q.to_dict()["options"]["pruning"] == "repeat"
 
@@ -167,7 +184,11 @@ def arena():
     from conftest import movingai
 
     grid = OccupancyGrid.from_movingai(movingai("arena.map"))
-    rows = [ln.split("\t") for ln in movingai("arena.map.scen").read_text().splitlines()[1:] if ln.strip()]
+    rows = [
+        ln.split("\t")
+        for ln in movingai("arena.map.scen").read_text().splitlines()[1:]
+        if ln.strip()
+    ]
     return grid, rows
 
 
@@ -202,8 +223,11 @@ def test_stricter_checker_than_the_search_grid(seed):
     r = plan_cells(grid, (sc, sr), (gc, gr), checker=GridSegmentChecker(strict))
     if not r.found:
         return
+
     def bad_segments(points):
-        return sum(not free_by_reference(strict.occupied, p, q) for p, q in zip(points[:-1], points[1:]))
+        return sum(
+            not free_by_reference(strict.occupied, p, q) for p, q in zip(points[:-1], points[1:])
+        )
 
     a, i, s = (r.stages[n] for n in ("astar", "improved", "smoothed"))
     assert i.metrics["length"] <= a.metrics["length"] + 1e-9
@@ -232,7 +256,9 @@ def test_documented_keys_on_found_and_no_path_results():
     for name, extra in README_EXTRA.items():
         assert README_STAGE_KEYS | extra <= set(found[name]), name
     occ[:, 2] = True
-    none = json.loads(json.dumps(plan(OccupancyGrid(occ), (0.5, 0.5), (4.5, 4.5)).to_dict(), allow_nan=False))
+    none = json.loads(
+        json.dumps(plan(OccupancyGrid(occ), (0.5, 0.5), (4.5, 4.5)).to_dict(), allow_nan=False)
+    )
     # the no-path A* stage used to lack collision_free (and points)
     assert README_STAGE_KEYS | README_EXTRA["astar"] <= set(none["astar"])
     assert none["astar"]["collision_free"] is None and none["astar"]["points"] == 0
@@ -240,7 +266,9 @@ def test_documented_keys_on_found_and_no_path_results():
 
 def test_json_has_no_infinite_values_on_an_obstacle_free_map():
     # no obstacle: the clearance is unbounded, reported as null (not a made-up cap, not Infinity)
-    d = plan(OccupancyGrid(np.zeros((1, 6), bool), 0.2, (-7.0, 3.0)), (0, 0), (5, 0), cells=True).to_dict()
+    d = plan(
+        OccupancyGrid(np.zeros((1, 6), bool), 0.2, (-7.0, 3.0)), (0, 0), (5, 0), cells=True
+    ).to_dict()
     text = json.dumps(d, allow_nan=False)
     assert "Infinity" not in text
     assert all(d[name]["min_clearance"] is None for name in ("astar", "improved", "smoothed"))
@@ -252,7 +280,13 @@ def test_json_has_no_infinite_values_on_an_obstacle_free_map():
         ((1, 7), 1.0, (0.0, 0.0), (0.0, 0.5), (7.0, 0.5)),  # 1xN, both ends on the map border
         ((1, 7), 0.1, (-3.0, 5.0), (-2.95, 5.0), (-2.35, 5.1)),  # on the lower and upper borders
         ((9, 1), 0.25, (2.0, -1.0), (2.125, -1.0), (2.125, 1.25)),  # Nx1
-        ((6, 6), 2.5, (100.0, -40.0), (102.5, -37.5), (112.5, -27.5)),  # on cell corners, far origin
+        (
+            (6, 6),
+            2.5,
+            (100.0, -40.0),
+            (102.5, -37.5),
+            (112.5, -27.5),
+        ),  # on cell corners, far origin
         ((4, 4), 0.5, (1.0, 1.0), (1.7, 1.3), (1.7, 1.3)),  # start == goal, off centre
     ],
 )
@@ -269,14 +303,18 @@ def test_edge_case_queries_keep_their_end_points_and_stay_free(shape, res, origi
         assert st_.metrics["length"] >= math.dist(start, goal) - 1e-12
         if name != "astar":  # (A* detours through cell centres)
             assert st_.metrics["inflection_points"] == 0, name  # an empty map: straight on
-    assert r.stages["improved"].metrics["length"] == pytest.approx(math.dist(start, goal), abs=1e-12)
+    assert r.stages["improved"].metrics["length"] == pytest.approx(
+        math.dist(start, goal), abs=1e-12
+    )
 
 
 def test_start_on_the_edge_of_an_obstacle_plans():
     occ = np.zeros((4, 6), bool)
     occ[0:3, 2] = True  # a wall at x in [2, 3] (cell units), rows 0..2
     grid = OccupancyGrid(occ, 0.5, (10.0, 20.0))
-    start = grid.grid_units_to_world((2.0, 0.5))  # on the wall's left face: the floor cell is the wall
+    start = grid.grid_units_to_world(
+        (2.0, 0.5)
+    )  # on the wall's left face: the floor cell is the wall
     r = plan(grid, start, grid.cell_to_world((5, 0)))
     assert r.found
     for st_ in r.stages.values():

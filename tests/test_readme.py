@@ -13,7 +13,9 @@ README = (ROOT / "README.md").read_text()
 
 def test_readme_python_blocks_run_and_print_what_the_readme_says():
     code = "\n".join(re.findall(r"```python\n(.*?)```", README, flags=re.S))
-    res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    res = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
     assert res.returncode == 0, res.stderr
     assert "Exact solution" in res.stdout
     lines = res.stdout.splitlines()

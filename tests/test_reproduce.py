@@ -68,8 +68,16 @@ def test_reproduce_json_and_figures(tmp_path, capsys):
 def test_reproduce_table_text(tmp_path, capsys):
     code, out = run_cli(["reproduce", "--out", str(tmp_path), "--no-figures"], capsys)
     assert code == 0
-    for needle in ("63.038", "53.616", "15.8 %", "66.7 %", "A*, 8-connected", "A*, 4-connected",
-                   "improved A* (from 8-conn.)", "improved A* (from 4-conn.)"):
+    for needle in (
+        "63.038",
+        "53.616",
+        "15.8 %",
+        "66.7 %",
+        "A*, 8-connected",
+        "A*, 4-connected",
+        "improved A* (from 8-conn.)",
+        "improved A* (from 4-conn.)",
+    ):
         assert needle in out
     assert not any(tmp_path.iterdir())
 
@@ -77,8 +85,22 @@ def test_reproduce_table_text(tmp_path, capsys):
 def test_reproduce_other_map_and_query(tmp_path, capsys):
     from conftest import movingai
 
-    code, out = run_cli(["reproduce", "--map", str(movingai("arena.map")), "--start", "3.5", "1.5",
-                         "--goal", "40.5", "40.5", "--no-figures", "--json"], capsys)
+    code, out = run_cli(
+        [
+            "reproduce",
+            "--map",
+            str(movingai("arena.map")),
+            "--start",
+            "3.5",
+            "1.5",
+            "--goal",
+            "40.5",
+            "40.5",
+            "--no-figures",
+            "--json",
+        ],
+        capsys,
+    )
     assert code == 0
     doc = json.loads(out)
     assert doc["start"] == [3.5, 1.5] and doc["goal"] == [40.5, 40.5]
@@ -102,8 +124,17 @@ def test_reproduce_bad_start_is_an_input_error(capsys):
 
 def test_reproduce_exit_code_2_end_to_end(tmp_path):
     r = subprocess.run(
-        [sys.executable, "-m", "ompl_improved_astar", "reproduce", "--map", str(tmp_path / "nope.map")],
-        capture_output=True, text=True, cwd=tmp_path,
+        [
+            sys.executable,
+            "-m",
+            "ompl_improved_astar",
+            "reproduce",
+            "--map",
+            str(tmp_path / "nope.map"),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
     )
     assert r.returncode == 2
     assert "nope.map" in r.stderr and "Traceback" not in r.stderr
@@ -120,4 +151,8 @@ def test_plot_plan_no_path_and_stage_subset(tmp_path):
     occ[0, 3] = False
     r = plan(OccupancyGrid(occ), (0.5, 0.5), (5.5, 5.5))
     figs = plot_paper_figures(OccupancyGrid(occ), r, tmp_path, prefix="t_")
-    assert sorted(p.name for p in figs.values()) == ["t_fig4_astar.png", "t_fig5_improved.png", "t_fig6_smoothed.png"]
+    assert sorted(p.name for p in figs.values()) == [
+        "t_fig4_astar.png",
+        "t_fig5_improved.png",
+        "t_fig6_smoothed.png",
+    ]

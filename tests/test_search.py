@@ -13,8 +13,12 @@ from ompl_improved_astar import GridSegmentChecker, InputError, OccupancyGrid, Q
 from ompl_improved_astar.io.scenarios import read_scenarios, scenario_map_path
 
 SMALL = ["arena.map.scen", "random-32-32-20-random-1.scen", "random-64-64-20-random-1.scen"]
-LARGE = [("Paris_1_256.map.scen", 23), ("64room_005.map.scen", 97), ("maze512-1-0.map.scen", 607),
-         ("Paris_1_1024.map.scen", 251)]
+LARGE = [
+    ("Paris_1_256.map.scen", 23),
+    ("64room_005.map.scen", 97),
+    ("maze512-1-0.map.scen", 607),
+    ("Paris_1_1024.map.scen", 251),
+]
 
 
 def _check_scenarios(scen_name, step):
@@ -28,7 +32,13 @@ def _check_scenarios(scen_name, step):
         for h in ("euclidean", "octile"):
             r = astar(grid, s.start, s.goal, cells=True, heuristic=h)
             assert r.found, (scen_name, s.index)
-            assert abs(r.cost - s.optimal_length) <= 1e-6, (scen_name, s.index, h, r.cost, s.optimal_length)
+            assert abs(r.cost - s.optimal_length) <= 1e-6, (
+                scen_name,
+                s.index,
+                h,
+                r.cost,
+                s.optimal_length,
+            )
             # the returned cells are a valid 8-connected walk of that cost, no corner cutting
             steps = np.diff(r.cells, axis=0)
             assert np.all(np.abs(steps).max(axis=1) == 1)
@@ -54,7 +64,9 @@ def test_astar_matches_movingai_optimum_spread(scen_name, step):
 @pytest.mark.parametrize("connectivity", [4, 8])
 @pytest.mark.parametrize("corner_cutting", [False, True])
 def test_astar_cost_matches_reference_dijkstra(rng, connectivity, corner_cutting):
-    heuristics = ("euclidean", "octile", "manhattan") if connectivity == 4 else ("euclidean", "octile")
+    heuristics = (
+        ("euclidean", "octile", "manhattan") if connectivity == 4 else ("euclidean", "octile")
+    )
     for trial in range(25):
         occ = random_occupancy(rng, int(rng.integers(1, 20)), int(rng.integers(1, 20)), 0.3)
         free = np.argwhere(~occ)
@@ -64,8 +76,15 @@ def test_astar_cost_matches_reference_dijkstra(rng, connectivity, corner_cutting
         (r0, c0), (r1, c1) = free[rng.choice(len(free), 2, replace=False)]
         expected = reference_astar_cost(occ, (c0, r0), (c1, r1), connectivity, corner_cutting)
         for h in heuristics:
-            res = astar(grid, (c0, r0), (c1, r1), cells=True, connectivity=connectivity,
-                        heuristic=h, corner_cutting=corner_cutting)
+            res = astar(
+                grid,
+                (c0, r0),
+                (c1, r1),
+                cells=True,
+                connectivity=connectivity,
+                heuristic=h,
+                corner_cutting=corner_cutting,
+            )
             if math.isinf(expected):
                 assert not res.found and math.isinf(res.cost) and len(res.path) == 0
             else:
@@ -112,7 +131,9 @@ def test_narrow_grids(shape):
     goal = (shape[1] - 1, shape[0] - 1)
     r = astar(g, (0, 0), goal, cells=True)
     assert r.found and r.cost == max(shape) - 1
-    assert np.allclose(r.path[0], g.cell_to_world((0, 0))) and np.allclose(r.path[-1], g.cell_to_world(goal))
+    assert np.allclose(r.path[0], g.cell_to_world((0, 0))) and np.allclose(
+        r.path[-1], g.cell_to_world(goal)
+    )
 
 
 def test_world_points_and_path_endpoints():
@@ -128,9 +149,13 @@ def test_world_points_and_path_endpoints():
 
 @pytest.mark.parametrize(
     "kwargs, match",
-    [(dict(start=(-1, 0)), "start .* outside"), (dict(goal=(0, math.nan)), "goal .* not finite"),
-     (dict(goal=(2.5, 2.5)), "goal .* occupied"), (dict(connectivity=6), "connectivity"),
-     (dict(heuristic="chebyshev"), "heuristic")],
+    [
+        (dict(start=(-1, 0)), "start .* outside"),
+        (dict(goal=(0, math.nan)), "goal .* not finite"),
+        (dict(goal=(2.5, 2.5)), "goal .* occupied"),
+        (dict(connectivity=6), "connectivity"),
+        (dict(heuristic="chebyshev"), "heuristic"),
+    ],
 )
 def test_bad_queries(kwargs, match):
     occ = np.zeros((5, 5), bool)
@@ -149,7 +174,13 @@ def test_bad_queries(kwargs, match):
 
 
 def _lattice_points(rng, n, cols, rows, denom):
-    return np.stack([rng.integers(0, cols * denom + 1, n) / denom, rng.integers(0, rows * denom + 1, n) / denom], 1)
+    return np.stack(
+        [
+            rng.integers(0, cols * denom + 1, n) / denom,
+            rng.integers(0, rows * denom + 1, n) / denom,
+        ],
+        1,
+    )
 
 
 @pytest.mark.parametrize("denom", [1, 2, 4])
@@ -189,24 +220,24 @@ def test_line_of_sight_edge_cases():
     occ = np.zeros((3, 3), bool)
     occ[1, 1] = True
     c = GridSegmentChecker(OccupancyGrid(occ))
-    assert c((0.5, 1.0), (2.5, 1.0))        # along the obstacle's bottom edge: touching
-    assert c((1.0, 0.0), (1.0, 3.0))        # along its left edge
-    assert not c((0.5, 1.5), (2.5, 1.5))    # through it
-    assert c((0.5, 0.5), (1.0, 1.0))        # ends at its corner
-    assert not c((0.0, 3.0), (3.0, 0.0))    # the anti-diagonal crosses the obstacle's interior
+    assert c((0.5, 1.0), (2.5, 1.0))  # along the obstacle's bottom edge: touching
+    assert c((1.0, 0.0), (1.0, 3.0))  # along its left edge
+    assert not c((0.5, 1.5), (2.5, 1.5))  # through it
+    assert c((0.5, 0.5), (1.0, 1.0))  # ends at its corner
+    assert not c((0.0, 3.0), (3.0, 0.0))  # the anti-diagonal crosses the obstacle's interior
     pinch = np.array([[0, 1], [1, 0]], bool)
     cp = GridSegmentChecker(OccupancyGrid(pinch))
-    assert not cp((0.5, 0.5), (1.5, 1.5))   # through the pinch corner of two diagonal obstacles
-    assert not cp((1.0, 1.0), (0.5, 0.5))   # ends at the pinch corner
+    assert not cp((0.5, 0.5), (1.5, 1.5))  # through the pinch corner of two diagonal obstacles
+    assert not cp((1.0, 1.0), (0.5, 0.5))  # ends at the pinch corner
     two = np.array([[1, 1], [0, 0]], bool)
     ct = GridSegmentChecker(OccupancyGrid(two))
-    assert ct((0.5, 1.0), (1.5, 1.0))       # along the outside of a wall's edge
-    assert not ct((0.0, 1.0), (1.5, 1.0))   # (0, 1): the wall and the outside touch diagonally there
+    assert ct((0.5, 1.0), (1.5, 1.0))  # along the outside of a wall's edge
+    assert not ct((0.0, 1.0), (1.5, 1.0))  # (0, 1): the wall and the outside touch diagonally there
     wall = np.array([[1, 0], [1, 0]], bool)
     cw = GridSegmentChecker(OccupancyGrid(np.hstack([wall[:, ::-1], wall])))
-    assert not cw((2.0, 0.2), (2.0, 1.8))   # the seam between two adjacent obstacle cells
+    assert not cw((2.0, 0.2), (2.0, 1.8))  # the seam between two adjacent obstacle cells
     assert c((0.5, 0.5), (0.5, 0.5))
-    assert not c((-0.5, 0.5), (0.5, 0.5))   # outside the grid counts as an obstacle
+    assert not c((-0.5, 0.5), (0.5, 0.5))  # outside the grid counts as an obstacle
 
 
 @pytest.mark.parametrize("border", [False, True])
@@ -219,7 +250,12 @@ def test_clearance_matches_shapely(rng, border):
         grid = OccupancyGrid(occ, resolution=0.5, origin=(1.0, -2.0))
         cells = [box(c, r, c + 1, r + 1) for r, c in zip(*np.nonzero(occ))]
         if border:
-            cells += [box(-50, -50, 0, 73), box(23, -50, 73, 73), box(-50, -50, 73, 0), box(-50, 18, 73, 73)]
+            cells += [
+                box(-50, -50, 0, 73),
+                box(23, -50, 73, 73),
+                box(-50, -50, 73, 0),
+                box(-50, 18, 73, 73),
+            ]
         obstacles = unary_union(cells)
         checker = GridSegmentChecker(grid)
         pts_u = rng.random((6, 2)) * (23, 18)
@@ -231,6 +267,7 @@ def test_clearance_matches_shapely(rng, border):
         np.testing.assert_allclose(capped, np.minimum(got, 0.25), atol=1e-12)
         one = checker.clearance(grid.grid_units_to_world(pts_u[:1]), border=border)
         from shapely.geometry import Point
+
         assert abs(one[0] - 0.5 * Point(pts_u[0]).distance(obstacles)) < 1e-9
 
 
@@ -241,11 +278,25 @@ def test_stepped_search_stops_and_resumes_identically(rng, algorithm):
     grid = OccupancyGrid(occ)
     whole = astar(grid, (0, 0), (119, 119), cells=True, algorithm=algorithm)
     polls = []
-    stopped = astar(grid, (0, 0), (119, 119), cells=True, algorithm=algorithm, chunk=7,
-                    should_stop=lambda: polls.append(1) or len(polls) >= 2)
+    stopped = astar(
+        grid,
+        (0, 0),
+        (119, 119),
+        cells=True,
+        algorithm=algorithm,
+        chunk=7,
+        should_stop=lambda: polls.append(1) or len(polls) >= 2,
+    )
     assert stopped.stopped and not stopped.found and stopped.expansions == 14
-    never = astar(grid, (0, 0), (119, 119), cells=True, algorithm=algorithm, chunk=5,
-                  should_stop=lambda: False)
+    never = astar(
+        grid,
+        (0, 0),
+        (119, 119),
+        cells=True,
+        algorithm=algorithm,
+        chunk=5,
+        should_stop=lambda: False,
+    )
     assert not never.stopped and never.found == whole.found
     if whole.found:
         np.testing.assert_array_equal(never.cells, whole.cells)
@@ -286,7 +337,9 @@ def test_min_clearance_is_the_smallest_segment_clearance(rng, border):
         expected = float(np.min(checker.clearance(pts, border=border)))
         assert checker.min_clearance(pts, border=border) == pytest.approx(expected, abs=1e-12)
         cap = 0.5 * expected
-        assert checker.min_clearance(pts, max_dist=cap, border=border) == pytest.approx(min(expected, cap), abs=1e-12)
+        assert checker.min_clearance(pts, max_dist=cap, border=border) == pytest.approx(
+            min(expected, cap), abs=1e-12
+        )
 
 
 # -- threads ------------------------------------------------------------------------------
@@ -348,7 +401,9 @@ def test_threads_sharing_one_grid_plan_the_serial_paths():
     queries = tuple((s.start, s.goal) for s in problems)
 
     def length(q):
-        return plan(grid, q[0], q[1], cells=True, smoothing=False).stages["improved"].metrics["length"]
+        return (
+            plan(grid, q[0], q[1], cells=True, smoothing=False).stages["improved"].metrics["length"]
+        )
 
     serial = [length(q) for q in queries]
     for answers in _threaded_answers(length, queries, rounds=3).values():

@@ -92,7 +92,12 @@ def brute_force_reference(grid, s, g):
     """Shortest length over ALL lattice points + s + g, edges by the shapely reference."""
     nodes = lattice_nodes(grid, s, g)
     occ = grid.occupied
-    return dijkstra([tuple(p) for p in nodes], lambda u, v: reference_segment_free(occ, nodes[u], nodes[v]), 0, 1)
+    return dijkstra(
+        [tuple(p) for p in nodes],
+        lambda u, v: reference_segment_free(occ, nodes[u], nodes[v]),
+        0,
+        1,
+    )
 
 
 def brute_force_core(grid, s, g):
@@ -113,7 +118,9 @@ def assert_valid_path(grid, res, s, g):
     assert np.allclose(res.path[0], s) and np.allclose(res.path[-1], g)
     for p, q in zip(P[:-1], P[1:]):
         assert reference_segment_free(grid.occupied, p, q), (p, q)
-    assert res.length == pytest.approx(float(np.sum(np.linalg.norm(np.diff(res.path, axis=0), axis=1))), abs=1e-9)
+    assert res.length == pytest.approx(
+        float(np.sum(np.linalg.norm(np.diff(res.path, axis=0), axis=1))), abs=1e-9
+    )
 
 
 # ---------------------------------------------------------------- hand geometry
@@ -165,13 +172,15 @@ def test_pinch_corner_is_blocked_and_never_a_vertex():
 
 
 def test_touching_a_wall_is_free():
-    grid = grid_of([
-        ".....",
-        ".....",
-        ".###.",
-        ".....",
-        ".....",
-    ])
+    grid = grid_of(
+        [
+            ".....",
+            ".....",
+            ".###.",
+            ".....",
+            ".....",
+        ]
+    )
     # along the bottom edge of the wall, y = 2
     res = shortest_path(grid, (0.5, 2.0), (4.5, 2.0))
     assert res.length == pytest.approx(4.0, abs=1e-12)
@@ -201,11 +210,13 @@ def test_resolution_and_origin_scale_the_answer():
 
 
 def test_no_path_and_bad_queries():
-    grid = grid_of([
-        "..#..",
-        "..#..",
-        "..#..",
-    ])
+    grid = grid_of(
+        [
+            "..#..",
+            "..#..",
+            "..#..",
+        ]
+    )
     res = shortest_path(grid, (0.5, 0.5), (4.5, 0.5))
     assert not res.found and res.length == math.inf and res.path.shape == (0, 2)
     with pytest.raises(QueryError, match="start"):
@@ -231,7 +242,11 @@ def test_convex_corners_match_a_direct_count():
     want = {}
     for y in range(occ.shape[0] + 1):
         for x in range(occ.shape[1] + 1):
-            around = {(dx, dy): blocked(x + min(dx, 0), y + min(dy, 0)) for dx in (-1, 1) for dy in (-1, 1)}
+            around = {
+                (dx, dy): blocked(x + min(dx, 0), y + min(dy, 0))
+                for dx in (-1, 1)
+                for dy in (-1, 1)
+            }
             hits = [k for k, b in around.items() if b]
             if len(hits) == 1:
                 want[(x, y)] = hits[0]
@@ -357,13 +372,15 @@ def test_ends_a_hair_off_a_wall_face_or_lattice_point(offset):
     # a non-unit resolution or origin puts an end point "on" a wall face 1e-15 cells off it; the
     # checker (1e-9 snap) sees it on the face, but the exact tangent test did not and pruned the
     # only way round: "visibility search found no path although grid A* did"
-    grid = grid_of([
-        "..#......",
-        ".........",
-        ".......#.",
-        ".......#.",
-        ".........",
-    ])
+    grid = grid_of(
+        [
+            "..#......",
+            ".........",
+            ".......#.",
+            ".......#.",
+            ".........",
+        ]
+    )
     s = np.array([8.0, 2.0]) + offset  # beside the two-cell wall x in [7, 8], y in [1, 3]
     g = np.array([5.605047791643717, 1.7537738651090538])
     want = brute_force_reference(grid, np.array([8.0, 2.0]), g)

@@ -69,7 +69,9 @@ class Table:
 
     def __init__(self, points, visible):
         self.points = np.asarray(points, dtype=np.float64)
-        self.visible = {frozenset(v) for v in visible} | {frozenset((i, i + 1)) for i in range(len(points) - 1)}
+        self.visible = {frozenset(v) for v in visible} | {
+            frozenset((i, i + 1)) for i in range(len(points) - 1)
+        }
         self.calls = []
 
     def index(self, p):
@@ -220,7 +222,12 @@ def test_batched_python_prune_equals_compiled(seed, reverse):
 
 
 @settings(max_examples=150, deadline=None, derandomize=True)
-@given(st.integers(0, 10_000), st.sampled_from([4, 8]), st.integers(1, 4), st.sampled_from(["paper", "repeat"]))
+@given(
+    st.integers(0, 10_000),
+    st.sampled_from([4, 8]),
+    st.integers(1, 4),
+    st.sampled_from(["paper", "repeat"]),
+)
 def test_two_way_pruning_properties(seed, connectivity, k, mode):
     prob = random_problem(seed, connectivity)
     if prob is None:

@@ -36,7 +36,9 @@ def test_curve_starts_and_ends_exactly_and_follows_eq8():
     joint = (ctrl[0] + 4 * ctrl[1] + ctrl[2]) / 6.0
     assert np.min(np.linalg.norm(r.points - joint, axis=1)) <= 0.05
     # convex hull property: the curve stays in the control polygon's bounding box
-    assert np.all(r.points >= ctrl.min(axis=0) - 1e-12) and np.all(r.points <= ctrl.max(axis=0) + 1e-12)
+    assert np.all(r.points >= ctrl.min(axis=0) - 1e-12) and np.all(
+        r.points <= ctrl.max(axis=0) + 1e-12
+    )
     # it leaves the start along the first leg (the first piece is straight)
     first = r.points[1] - r.points[0]
     assert abs(first[1]) < 1e-12 and first[0] > 0

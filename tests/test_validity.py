@@ -318,8 +318,10 @@ def test_checkers_are_thread_safe(rng):
     out = {}
 
     def work(k):
-        out[k] = [mv.checkMotion(_state(space, a, b, t), _state(space, c, d, u))
-                  for a, b, c, d, t, u in pairs]
+        out[k] = [
+            mv.checkMotion(_state(space, a, b, t), _state(space, c, d, u))
+            for a, b, c, d, t, u in pairs
+        ]
 
     threads = [threading.Thread(target=work, args=(k,)) for k in range(3)]
     for t in threads:

@@ -55,6 +55,10 @@ __all__ = [
 
 #: the scheduler's retries after a worker death before a unit counts as crashed
 ALLOWED_FAILURES = 1
+#: worker resource that admits one unit at a time (``dask worker ... --resources benchmark=1``):
+#: the scheduler then places no second unit on a busy worker, so a worker's death is blamed
+#: only on the unit it was running (Dask counts a death against every task assigned to it)
+UNIT_RESOURCE = "benchmark"
 
 _CLUSTER_HINT = 'pip install ".[cluster]"  (or: pip install "dask[distributed]")'
 
@@ -308,7 +312,7 @@ def dask_client(scheduler: str | None, jobs: int):
 
             raise BenchmarkError(
                 f"no Dask scheduler at {scheduler!r} ({exc}); start one with `dask scheduler` "
-                "and workers with `dask worker ADDRESS --nthreads 1`"
+                f"and workers with `dask worker ADDRESS --nthreads 1 --resources {UNIT_RESOURCE}=1`"
             ) from None
     if not log.isEnabledFor(logging.DEBUG):  # the cluster's INFO chatter is not ours to show
         logging.getLogger("distributed").setLevel(logging.ERROR)
@@ -320,6 +324,7 @@ def dask_client(scheduler: str | None, jobs: int):
             cluster = LocalCluster(
                 n_workers=jobs,
                 threads_per_worker=1,
+                resources={UNIT_RESOURCE: 1},
                 processes=True,
                 dashboard_address=None,
                 silence_logs=logging.ERROR,
@@ -334,6 +339,35 @@ def _allowed_failures(client) -> int:
         return int(client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.allowed_failures))
     except Exception:  # noqa: BLE001 - an old or locked-down scheduler: assume dask's default
         return 3
+
+
+def _workers(client) -> dict:
+    try:
+        return client.scheduler_info(n_workers=-1)["workers"]
+    except TypeError:  # older distributed: no n_workers argument
+        return client.scheduler_info()["workers"]
+
+
+def _unit_resource(client) -> dict | None:
+    """``{UNIT_RESOURCE: 1}`` if the workers offer that resource, else None (with a warning)."""
+    workers = _workers(client)
+    have = [w for w in workers.values() if w.get("resources", {}).get(UNIT_RESOURCE)]
+    if have:
+        if len(have) < len(workers):
+            log.warning(
+                "%d of %d Dask workers lack the resource %s=1 and get no units",
+                len(workers) - len(have),
+                len(workers),
+                UNIT_RESOURCE,
+            )
+        return {UNIT_RESOURCE: 1}
+    log.warning(
+        "the Dask workers do not offer the resource %s=1 (dask worker ... --resources %s=1): "
+        "a worker's death then also counts against units queued on it",
+        UNIT_RESOURCE,
+        UNIT_RESOURCE,
+    )
+    return None
 
 
 def _worker_count(client) -> int:
@@ -362,6 +396,7 @@ def run_dask(
 
     level = logging.getLogger().getEffectiveLevel()
     allowed = _allowed_failures(client)
+    resources = _unit_resource(client)
     tag = f"{os.getpid()}-{time.time_ns()}"
     queue = list(todo)
     queue.reverse()  # pop() from the end = campaign order
@@ -375,9 +410,11 @@ def run_dask(
     def submit(i: int, attempt: int) -> None:
         key = f"ias-unit-{tag}-{i}-{attempt}"
         if seed is None:
-            fut = client.submit(execute, units[i], level, key=key, pure=False)
+            fut = client.submit(execute, units[i], level, key=key, pure=False, resources=resources)
         else:
-            fut = client.submit(execute_fresh, units[i], seed + i, level, key=key, pure=False)
+            fut = client.submit(
+                execute_fresh, units[i], seed + i, level, key=key, pure=False, resources=resources
+            )
         pending[fut] = (i, attempt)
 
     try:

@@ -24,6 +24,7 @@ from .world import load_grid, world
 
 __all__ = ["parse_map_spec", "make_units", "default_query", "file_stem"]
 
+
 def _resolve_map_file(name: str) -> Path:
     """A map file named on the command line (a path or a bundled name), absolute."""
     return resolve_map_path(name).resolve()

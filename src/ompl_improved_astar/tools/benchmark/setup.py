@@ -46,7 +46,6 @@ def install_checkers(ss: Any, si: Any, world: BenchmarkWorld, exact_motion: bool
     over its exact segment check.
     """
     if world.collision == "fcl":
-
         from ...base.motion_validators import FclMotionValidator
         from ...base.validity import FclStateValidityChecker
 
