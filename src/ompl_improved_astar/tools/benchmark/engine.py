@@ -28,6 +28,7 @@ which the engines check between units; nothing is raised inside OMPL.
 
 from __future__ import annotations
 
+import json
 import logging
 import os
 import signal
@@ -42,10 +43,22 @@ from .records import WorkUnit
 
 log = logging.getLogger(__name__)
 
-__all__ = ["StopFlag", "execute", "crash_record", "run_serial", "run_dask", "dask_client"]
+__all__ = [
+    "StopFlag",
+    "quiet_ompl",
+    "execute",
+    "crash_record",
+    "run_serial",
+    "run_dask",
+    "dask_client",
+]
 
 #: the scheduler's retries after a worker death before a unit counts as crashed
 ALLOWED_FAILURES = 1
+#: worker resource that admits one unit at a time (``dask worker ... --resources benchmark=1``):
+#: the scheduler then places no second unit on a busy worker, so a worker's death is blamed
+#: only on the unit it was running (Dask counts a death against every task assigned to it)
+UNIT_RESOURCE = "benchmark"
 
 _CLUSTER_HINT = 'pip install ".[cluster]"  (or: pip install "dask[distributed]")'
 
@@ -96,6 +109,15 @@ _UNIT_LOCK = threading.Lock()
 _PREPARED: dict[str, bool] = {}
 
 
+def quiet_ompl(level: int | None = None) -> None:
+    """OMPL logs each run at INFO; keep warnings only unless our logging is at DEBUG."""
+    from ompl import util as ou
+
+    if level is None:
+        level = logging.getLogger().getEffectiveLevel()
+    ou.setLogLevel(ou.LOG_DEBUG if level <= logging.DEBUG else ou.LOG_WARN)
+
+
 def _prepare_process(level: int, worker: bool) -> None:
     """
     Once per process: quiet OMPL; in a worker process also the campaign's log
@@ -105,9 +127,7 @@ def _prepare_process(level: int, worker: bool) -> None:
     if _PREPARED.get("done"):
         return
     _PREPARED["done"] = True
-    from ompl import util as ou
-
-    ou.setLogLevel(ou.LOG_DEBUG if level <= logging.DEBUG else ou.LOG_WARN)
+    quiet_ompl(level)
     if worker:
         import atexit
 
@@ -137,6 +157,58 @@ def execute(unit: WorkUnit, level: int = logging.WARNING, worker: bool = True) -
     with _UNIT_LOCK:
         _prepare_process(level, worker)
         return record_to_json(_run.run_unit(unit))
+
+
+def execute_fresh(unit: WorkUnit, seed: int, level: int = logging.WARNING) -> dict:
+    """
+    Run one unit in a new Python process whose OMPL random seed is ``seed``
+    (set before any OMPL generator exists, so the run can be repeated alone:
+    same unit, same seed). Costs a process start (~1-2 s) per unit.
+
+    The child runs in its own session: a Ctrl-C in the terminal reaches only
+    the campaign, which lets the child finish its unit.
+    """
+    import subprocess
+    import tempfile
+
+    from .journal import unit_to_json
+
+    with tempfile.TemporaryDirectory(prefix="ias-unit-") as tmp:
+        job = os.path.join(tmp, "unit.json")
+        result = os.path.join(tmp, "record.json")
+        with open(job, "w") as f:
+            json.dump({"unit": unit_to_json(unit), "seed": int(seed), "level": level}, f)
+        proc = subprocess.run(
+            [sys.executable, "-m", __name__, job, result],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
+        )
+        if proc.returncode != 0 or not os.path.exists(result):
+            raise RuntimeError(
+                f"the process running {unit.planner} on {unit.problem.name} (run {unit.run}) "
+                f"failed with exit code {proc.returncode}: {proc.stderr.strip()[-800:]}"
+            )
+        with open(result) as f:
+            return json.load(f)
+
+
+def _fresh_main(job: str, result: str) -> int:
+    """Entry point of :func:`execute_fresh`'s child process."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    with open(job) as f:
+        spec = json.load(f)
+    from ompl import util as ou
+
+    ou.RNG.setSeed(int(spec["seed"]))  # before any generator: the run depends on it alone
+    from .journal import unit_from_json
+
+    record = execute(unit_from_json(spec["unit"]), int(spec["level"]), worker=True)
+    with open(result + ".part", "w") as f:
+        json.dump(record, f)
+    os.replace(result + ".part", result)
+    return 0
 
 
 def crash_record(unit: WorkUnit, attempts: int, message: str) -> dict:
@@ -188,17 +260,30 @@ OnDone = Callable[[int, dict], None]
 
 
 def run_serial(
-    units: Sequence[WorkUnit], todo: Sequence[int], on_done: OnDone, stop: StopFlag, bar
+    units: Sequence[WorkUnit],
+    todo: Sequence[int],
+    on_done: OnDone,
+    stop: StopFlag,
+    bar,
+    seed: int | None = None,
 ) -> None:
-    """Run the units ``todo`` (indices) one after another in this process."""
+    """
+    Run the units ``todo`` (indices) one after another in this process (with
+    ``seed``: each in a fresh process seeded ``seed + index``).
+    """
     level = logging.getLogger().getEffectiveLevel()
     for i in todo:
         if stop:
             return
         u = units[i]
         if bar is not None:
-            bar.set_postfix_str(f"{u.problem.name} {u.planner}", refresh=False)
-        on_done(i, execute(u, level, worker=False))
+            bar.set_postfix_str(
+                f"workers=1 crashed=0 | {u.problem.name} {u.planner}", refresh=False
+            )
+        if seed is None:
+            on_done(i, execute(u, level, worker=False))
+        else:
+            on_done(i, execute_fresh(u, seed + i, level))
 
 
 def dask_client(scheduler: str | None, jobs: int):
@@ -221,20 +306,17 @@ def dask_client(scheduler: str | None, jobs: int):
         ) from None
     if scheduler is not None:
         try:
-            return Client(scheduler, timeout="10s"), None
+            return Client(scheduler, timeout="5s"), None
         except (OSError, TimeoutError) as exc:
             from .inputs import BenchmarkError
 
             raise BenchmarkError(
                 f"no Dask scheduler at {scheduler!r} ({exc}); start one with `dask scheduler` "
-                "and workers with `dask worker ADDRESS --nthreads 1`"
+                f"and workers with `dask worker ADDRESS --nthreads 1 --resources {UNIT_RESOURCE}=1`"
             ) from None
-    with dask.config.set(
-        {
-            "distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
-            "distributed.worker.daemon": False,
-        }
-    ):
+    if not log.isEnabledFor(logging.DEBUG):  # the cluster's INFO chatter is not ours to show
+        logging.getLogger("distributed").setLevel(logging.ERROR)
+    with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
         # the workers inherit an ignored SIGINT: a Ctrl-C in the terminal reaches the whole
         # process group, and only this process decides what to do about it
         old = signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -242,6 +324,7 @@ def dask_client(scheduler: str | None, jobs: int):
             cluster = LocalCluster(
                 n_workers=jobs,
                 threads_per_worker=1,
+                resources={UNIT_RESOURCE: 1},
                 processes=True,
                 dashboard_address=None,
                 silence_logs=logging.ERROR,
@@ -256,6 +339,35 @@ def _allowed_failures(client) -> int:
         return int(client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.allowed_failures))
     except Exception:  # noqa: BLE001 - an old or locked-down scheduler: assume dask's default
         return 3
+
+
+def _workers(client) -> dict:
+    try:
+        return client.scheduler_info(n_workers=-1)["workers"]
+    except TypeError:  # older distributed: no n_workers argument
+        return client.scheduler_info()["workers"]
+
+
+def _unit_resource(client) -> dict | None:
+    """``{UNIT_RESOURCE: 1}`` if the workers offer that resource, else None (with a warning)."""
+    workers = _workers(client)
+    have = [w for w in workers.values() if w.get("resources", {}).get(UNIT_RESOURCE)]
+    if have:
+        if len(have) < len(workers):
+            log.warning(
+                "%d of %d Dask workers lack the resource %s=1 and get no units",
+                len(workers) - len(have),
+                len(workers),
+                UNIT_RESOURCE,
+            )
+        return {UNIT_RESOURCE: 1}
+    log.warning(
+        "the Dask workers do not offer the resource %s=1 (dask worker ... --resources %s=1): "
+        "a worker's death then also counts against units queued on it",
+        UNIT_RESOURCE,
+        UNIT_RESOURCE,
+    )
+    return None
 
 
 def _worker_count(client) -> int:
@@ -273,16 +385,18 @@ def run_dask(
     bar,
     client,
     on_status: Callable[[int, int], None] | None = None,
+    seed: int | None = None,
 ) -> None:
     """
-    Run the units ``todo`` on a Dask cluster: at most about two units per
-    worker thread outstanding, so a stop request waits for few.
+    Run the units ``todo`` on a Dask cluster, one outstanding unit per
+    worker, so a stop request waits only for the units running.
     """
     from distributed import wait
     from distributed.scheduler import KilledWorker
 
     level = logging.getLogger().getEffectiveLevel()
     allowed = _allowed_failures(client)
+    resources = _unit_resource(client)
     tag = f"{os.getpid()}-{time.time_ns()}"
     queue = list(todo)
     queue.reverse()  # pop() from the end = campaign order
@@ -294,9 +408,13 @@ def run_dask(
     last_threads = 0.0
 
     def submit(i: int, attempt: int) -> None:
-        fut = client.submit(
-            execute, units[i], level, key=f"ias-unit-{tag}-{i}-{attempt}", pure=False
-        )
+        key = f"ias-unit-{tag}-{i}-{attempt}"
+        if seed is None:
+            fut = client.submit(execute, units[i], level, key=key, pure=False, resources=resources)
+        else:
+            fut = client.submit(
+                execute_fresh, units[i], seed + i, level, key=key, pure=False, resources=resources
+            )
         pending[fut] = (i, attempt)
 
     try:
@@ -309,8 +427,10 @@ def run_dask(
             if stop.hard:
                 return
             if queue and not stop and (threads is None or now - last_threads > 2.0):
-                threads, last_threads = max(1, sum(client.nthreads().values())), now
-            while queue and not stop and len(pending) < 2 * (threads or 1):
+                # one unit per worker process (units in a process run one at a time anyway):
+                # a stop request then waits only for the units actually running
+                threads, last_threads = max(1, len(client.nthreads())), now
+            while queue and not stop and len(pending) < (threads or 1):
                 submit(queue.pop(), 0)
             if not pending:
                 return
@@ -342,3 +462,7 @@ def run_dask(
     finally:
         for fut in list(pending):
             fut.cancel()
+
+
+if __name__ == "__main__":
+    sys.exit(_fresh_main(sys.argv[1], sys.argv[2]))
