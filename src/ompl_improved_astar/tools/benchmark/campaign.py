@@ -22,13 +22,13 @@ import logging
 import os
 import signal
 import sys
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from ...errors import QueryError
-from ...typed import ArrayLike
-from .engine import StopFlag, dask_client, run_dask, run_serial
+from .engine import StopFlag, dask_client, quiet_ompl, run_dask, run_serial
 from .inputs import (
     COLLISION_BACKENDS,
     MOTION_VALIDATORS,
@@ -149,7 +149,7 @@ def write_outputs(
     )
 
 
-def _progress_bar(total: int, initial: int, enabled: bool) -> Any:
+def _progress_bar(total: int, initial: int, enabled: bool):
     if not enabled:
         return None
     from tqdm import tqdm
@@ -175,12 +175,13 @@ def run_campaign(
     scheduler: str | None = None,
     client: Any = None,
     resume: bool = False,
+    seed: int | None = None,
     motion_validator: str = "exact",
     collision: str = "grid",
     simplify: bool = True,
     radius: float = 0.0,
-    start: ArrayLike | None = None,
-    goal: ArrayLike | None = None,
+    start=None,
+    goal=None,
     memory_limit: float = 4096.0,
     plots: bool = True,
     progress: bool = True,
@@ -217,6 +218,13 @@ def run_campaign(
       the journal run. The journal must be of the same campaign (planners,
       runs, budget, options, problems); otherwise BenchmarkError names the
       difference.
+    seed : int, optional
+      Run every unit in a fresh process whose OMPL random seed is
+      ``seed + i`` (unit ``i`` in campaign order: problem, run, planner), so
+      that any run can be repeated alone (same unit, same seed; see
+      docs/benchmark.md). Costs a process start per unit. Without it, each
+      worker process is seeded once by OMPL and its runs draw from one
+      stream; the ``seed`` column records each run's process seed either way.
     motion_validator : {"exact", "discrete"}
       Motion checks for sampling planners (see :class:`WorkUnit`).
     collision : {"grid", "fcl"}
@@ -257,6 +265,8 @@ def run_campaign(
     check_choice(motion_validator, "motion_validator", MOTION_VALIDATORS)
     check_choice(collision, "collision", COLLISION_BACKENDS)
     radius = check_radius(radius)
+    if seed is not None:
+        seed = _check_seed(seed)
     if isinstance(maps, (str, os.PathLike)):
         maps = [maps]
     if not maps:
@@ -275,34 +285,44 @@ def run_campaign(
         collision=collision,
     )
     units = make_units(problems, names, runs, time_limit, **options)
-    header = campaign_header(problems, names, runs, {"time": time_limit, **options})
+    header = campaign_header(problems, names, runs, {"time": time_limit, **options, "seed": seed})
     with FolderLock(out):
         path = out / JOURNAL_NAME
         if not resume and path.exists():
             _refuse_unfinished(path)
         journal = Journal(path, header, resume=resume)
-        try:
-            todo = [i for i, u in enumerate(units) if unit_key(u) not in journal.done]
-            log.info(
-                "benchmark: %d problems x %d planners x %d runs (%d to run)",
-                len(problems),
-                len(names),
-                runs,
-                len(todo),
-            )
-            stop = _run(
-                units,
-                todo,
-                journal,
-                stop_progress=progress,
-                jobs=jobs,
-                scheduler=scheduler,
-                client=client,
-            )
-        finally:
-            journal.close()
-        records = [record_from_json(d) for d in journal.done.values()]
-        result = write_outputs(problems, units, records, out, plots)
+        # from here to the last output file a signal only sets `stop` (see engine.py)
+        with StopFlag() as stop:
+            closing = None
+            try:
+                todo = [i for i, u in enumerate(units) if unit_key(u) not in journal.done]
+                log.info(
+                    "benchmark: %d problems x %d planners x %d runs (%d to run)",
+                    len(problems),
+                    len(names),
+                    runs,
+                    len(todo),
+                )
+                closing = _run(
+                    units,
+                    todo,
+                    journal,
+                    stop,
+                    stop_progress=progress,
+                    jobs=jobs,
+                    scheduler=scheduler,
+                    client=client,
+                    seed=seed,
+                )
+            finally:
+                journal.close()
+                stop.on_signal = _on_signal_while_writing
+            try:
+                records = [record_from_json(d) for d in journal.done.values()]
+                result = write_outputs(problems, units, records, out, plots)
+            finally:
+                if closing is not None:  # the local cluster shut down meanwhile
+                    closing.join()
     if stop:
         raise CampaignInterrupted(result, stop.signum or signal.SIGINT)
     return result
@@ -315,7 +335,7 @@ def _refuse_unfinished(path: Path) -> None:
     except BenchmarkError:
         return  # not ours / unreadable: it is replaced
     total = len(old.get("problems", [])) * len(old.get("planners", [])) * int(old.get("runs", 0))
-    if len(entries) < total:
+    if 0 < len(entries) < total:
         raise BenchmarkError(
             f"{str(path)!r} holds an unfinished campaign ({len(entries)} of {total} runs); "
             "pass --resume (resume=True) to finish it, or remove the journal or choose another "
@@ -323,17 +343,31 @@ def _refuse_unfinished(path: Path) -> None:
         )
 
 
+def _check_seed(seed: Any) -> int:
+    from ... import _checks
+
+    try:
+        return _checks.integer(seed, "seed", 1, 2**32 - 1)
+    except BenchmarkError:
+        raise
+    except ValueError as exc:
+        raise BenchmarkError(str(exc)) from None
+
+
+def _on_signal_while_writing(signum: int) -> None:
+    try:
+        sys.stderr.write(
+            f"\n{signal.Signals(signum).name}: writing the outputs of the finished runs first\n"
+        )
+    except (OSError, ValueError):  # pragma: no cover
+        pass
+
+
 def _run(
-    units: list[WorkUnit],
-    todo: list[int],
-    journal: Journal,
-    *,
-    stop_progress: bool,
-    jobs: int,
-    scheduler: str | None,
-    client: Any,
-) -> StopFlag:
-    """Run the units ``todo`` on the chosen engine, journaling each; returns the stop flag."""
+    units, todo, journal, stop: StopFlag, *, stop_progress: bool, jobs: int, scheduler, client, seed
+) -> None:
+    """Run the units ``todo`` on the chosen engine, journaling each, until done or ``stop``."""
+    quiet_ompl()
     bar = _progress_bar(len(units), len(units) - len(todo), stop_progress)
     failures = {"crashed": 0, "workers": 1}
 
@@ -355,41 +389,65 @@ def _run(
         failures["workers"] = workers
         status()
 
+    serial = client is None and scheduler is None and jobs <= 1
+
     def on_signal(signum: int) -> None:
-        msg = (
-            f"\n{signal.Signals(signum).name}: no new runs start; waiting for the running ones "
-            "(again to abandon them)\n"
-            if not stop.hard
-            else f"\n{signal.Signals(signum).name} again: abandoning the running units\n"
-        )
+        name = signal.Signals(signum).name
+        if not stop.hard:
+            msg = (
+                f"\n{name}: no new runs start; waiting for the running one(s) (again to abandon)\n"
+            )
+        elif serial:
+            # the running unit is inside OMPL (C++) in this very thread: it cannot be unwound
+            # safely, so leave now; every finished run is already on disk in the journal
+            msg = (
+                f"\n{name} again: abandoned the running unit; {len(journal.done)} runs are in "
+                f"{journal.path} (finish with --resume, or write the outputs with --rebuild)\n"
+            )
+            try:
+                sys.stderr.write(msg)
+                sys.stderr.flush()
+            finally:
+                os._exit(128 + signum)
+        else:
+            msg = f"\n{name} again: abandoning the running units\n"
         try:
             sys.stderr.write(msg)
         except (OSError, ValueError):  # pragma: no cover
             pass
 
     own_client = own_cluster = None
+    stop.on_signal = on_signal
     try:
-        with StopFlag() as stop:
-            stop.on_signal = on_signal
-            if client is None and scheduler is None and jobs <= 1:
-                run_serial(units, todo, on_done, stop, bar)
-            else:
-                if client is None:
-                    own_client, own_cluster = dask_client(scheduler, jobs)
-                    client = own_client
-                from .engine import _worker_count
+        if serial:
+            run_serial(units, todo, on_done, stop, bar, seed)
+        else:
+            if client is None:
+                own_client, own_cluster = dask_client(scheduler, jobs)
+                client = own_client
+            from .engine import _worker_count
 
-                failures["workers"] = _worker_count(client)
-                status()
-                run_dask(units, todo, on_done, stop, bar, client, on_status)
+            failures["workers"] = _worker_count(client)
+            status()
+            run_dask(units, todo, on_done, stop, bar, client, on_status, seed)
     finally:
-        if own_client is not None:
-            own_client.close()
-        if own_cluster is not None:
-            own_cluster.close()
         if bar is not None:
             bar.close()
-    return stop
+        closing = None
+        if own_client is not None:
+            closing = threading.Thread(
+                target=_shut_down, args=(own_client, own_cluster), name="close-cluster"
+            )
+            closing.start()
+    return closing
+
+
+def _shut_down(client, cluster) -> None:
+    try:
+        client.close()
+    finally:
+        if cluster is not None:
+            cluster.close()
 
 
 def rebuild(out: str | Path, plots: bool = True) -> CampaignResult:
