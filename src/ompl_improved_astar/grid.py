@@ -422,17 +422,18 @@ def _cell_ints(cell: ArrayLike, what: str) -> tuple[int, int]:
             vals = list(a.reshape(-1))
     except (TypeError, ValueError):
         raise QueryError(f"{what} cell {cell!r} is not two integers (col, row)") from None
-    out = []
+    out: list[int] = []
+    ok = True
     for v in vals:
         if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer, float, np.floating)):
-            out = None
+            ok = False
             break
         if isinstance(v, (float, np.floating)):
             if not math.isfinite(v) or v != math.floor(v):
-                out = None
+                ok = False
                 break
         out.append(int(v))
-    if out is None or len(out) != 2:
+    if not ok or len(out) != 2:
         shown = a.tolist() if isinstance(a, np.ndarray) else cell
         raise QueryError(f"{what} cell must be two integers (col, row), got {shown!r}")
     return out[0], out[1]

@@ -391,7 +391,7 @@ def plan(
     stages: dict[str, Stage] = {}
 
     path = _fix_endpoints(grid, res, checker)
-    measure = dict(clearance=clearance_checker, radius=radius)
+    measure: dict[str, Any] = dict(clearance=clearance_checker, radius=radius)
     stages["astar"] = _stage("astar", path, res.time_s, checker,
                              {"expansions": res.expansions, "cost": res.cost}, spacing, **measure)
     # an optimal search path on the checker's own grid lets the compiled pruning reject exactly

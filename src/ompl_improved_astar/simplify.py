@@ -34,6 +34,7 @@ from . import _core, defaults
 from ._checks import integer
 from .checkers import GridSegmentChecker
 from .errors import InputError
+from .grid import OccupancyGrid
 from .metrics import as_path, path_length
 from .typed import ArrayLike, BatchSegmentChecker, GridBackedChecker, NDArray, SegmentChecker
 
@@ -335,7 +336,7 @@ _sight: dict = {}
 _sight_lock = threading.Lock()
 
 
-def _line_of_sight(grid) -> _core.LineOfSight:
+def _line_of_sight(grid: OccupancyGrid) -> _core.LineOfSight:
     """The grid's compiled line of sight with free radii (built once per grid, read-only, shared)."""
     key = id(grid)
     with _sight_lock:
@@ -343,8 +344,11 @@ def _line_of_sight(grid) -> _core.LineOfSight:
         if hit is not None and hit[0]() is grid:
             return hit[1]
     los = _core.LineOfSight(grid.occupied_u8)
+    def forget(_ref: object, key: int = key) -> None:
+        _sight.pop(key, None)
+
     with _sight_lock:
-        _sight[key] = (weakref.ref(grid, lambda _ref, key=key: _sight.pop(key, None)), los)
+        _sight[key] = (weakref.ref(grid, forget), los)
     return los
 
 

@@ -104,7 +104,7 @@ class TautResult:
     time_s: float = 0.0
 
 
-def _pull_units(grid: OccupancyGrid, points: NDArray[np.float64]):
+def _pull_units(grid: OccupancyGrid, points: NDArray[np.float64]) -> tuple[NDArray[np.float64] | None, str, int, int]:
     """(path in world metres or None, status message, corridor cells, corridor runs)."""
     u = np.ascontiguousarray(grid.world_to_grid_units(points), dtype=np.float64)
     out, status, cells, runs = _core.taut_polyline(grid.occupied_u8, u)
@@ -242,11 +242,10 @@ def taut_prune(
     if grid is None or len(p) < 2:
         if grid is None:
             log.info("taut_prune: the checker has no grid to pull on; kept the paper pruning")
-        counting = isinstance(checker, CountingChecker)
-        checks0 = checker.checks if counting else 0
+        checks0 = checker.checks if isinstance(checker, CountingChecker) else 0
         paper, _ = prune_two_way(p, checker, k=k, mode="paper") if len(p) >= 2 else (p, 0)
         length = path_length(paper)
-        checks = (checker.checks - checks0) if counting else 0
+        checks = (checker.checks - checks0) if isinstance(checker, CountingChecker) else 0
         return TautResult(paper, length, "pruned", {"pruned": length}, checks=checks,
                           time_s=time.perf_counter() - t0)
     labels, boxes = _island_map(grid)

@@ -19,7 +19,7 @@ from ..errors import InputError
 from ..grid import OccupancyGrid
 from ..search import ALGORITHMS, CONNECTIVITIES, HEURISTICS
 from ..simplify import PRUNING_MODES
-from ..typed import SegmentChecker
+from ..typed import ClearanceChecker, SegmentChecker
 
 
 def add_planning_options(p: argparse.ArgumentParser) -> None:
@@ -62,7 +62,9 @@ def make_checker(args: argparse.Namespace, grid: OccupancyGrid, raw_grid: Occupa
     return make_segment_checker(raw_grid, backend="fcl", radius=args.radius)
 
 
-def clearance_checker(args: argparse.Namespace, raw_grid: OccupancyGrid, checker: SegmentChecker) -> SegmentChecker:
+def clearance_checker(
+    args: argparse.Namespace, raw_grid: OccupancyGrid, checker: SegmentChecker
+) -> ClearanceChecker | None:
     """
     What ``min_clearance`` is measured with: the distance from the path (the
     robot's centre line) to the *map's* obstacles. The grid backend plans on
@@ -73,7 +75,7 @@ def clearance_checker(args: argparse.Namespace, raw_grid: OccupancyGrid, checker
 
     if args.collision == "grid" and args.radius > 0:
         return GridSegmentChecker(raw_grid)
-    return checker
+    return checker if isinstance(checker, ClearanceChecker) else None
 
 
 class PlanningKwargs(TypedDict):

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from .._checks import positive
@@ -104,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _free_fn(checker: SegmentChecker):  # noqa: ANN202 - free(x, y) -> bool or None
+def _free_fn(checker: SegmentChecker) -> Callable[[float, float], bool] | None:
     """The point test of the checker (the FCL disc), for the default query's candidates."""
     if isinstance(checker, PointChecker):
         return lambda x, y: bool(checker.point_free((x, y)))

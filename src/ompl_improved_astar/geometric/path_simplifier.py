@@ -36,7 +36,7 @@ from ..checkers import GridSegmentChecker
 from ..errors import InputError
 from ..fcl import FclSegmentChecker, FclWorld
 from ..grid import OccupancyGrid
-from ..pipeline import improve_path
+from ..pipeline import Improvement, improve_path
 from ..search import astar
 from ..typed import (
     ArrayLike,
@@ -458,7 +458,7 @@ class PathSimplifier:
                 return False
         return True
 
-    def _improve(self, pts: NDArray[np.float64], k: int, mode: PruningMode, smooth: bool, h: float):
+    def _improve(self, pts: NDArray[np.float64], k: int, mode: PruningMode, smooth: bool, h: float) -> Improvement:
         """:func:`improve_path` with the stages' own warnings (indices into internal,
         bisected point lists) turned into debug messages: :meth:`simplify` reports
         what it keeps and why in terms of the user's path."""

@@ -27,6 +27,7 @@ import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -81,7 +82,7 @@ class GreyImage:
 
     @property
     def shape(self) -> tuple[int, int]:
-        return self.codes.shape  # type: ignore[return-value]
+        return self.codes.shape
 
     def grey(self) -> NDArray[np.float64]:
         """The grey values 0..255 as a float64 array (8 bytes per pixel: for small images)."""
@@ -220,7 +221,7 @@ def _read_p5(path: Path, m: re.Match, size: int) -> GreyImage:
     return GreyImage(codes, np.arange(256, dtype=np.float64))
 
 
-def _open_unbounded(path: Path):  # noqa: ANN202 - a PIL image
+def _open_unbounded(path: Path) -> Any:  # a PIL image
     """``Image.open`` without Pillow's own pixel limit (this module applies its own, above)."""
     from PIL import Image
 
@@ -245,7 +246,7 @@ def _read_with_pillow(path: Path, size: int) -> GreyImage:
         raise MapFormatError(f"{path}: cannot read image ({type(exc).__name__}: {exc})") from None
 
 
-def _codes(im) -> GreyImage:  # noqa: ANN001 - a PIL image
+def _codes(im: Any) -> GreyImage:  # im: a PIL image
     mode = im.mode
     if mode == "L":
         return GreyImage(np.asarray(im, dtype=np.uint8), np.arange(256, dtype=np.float64))

@@ -14,6 +14,7 @@ condition fires first.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -24,7 +25,7 @@ from ...errors import QueryError
 from ...grid import OccupancyGrid
 from ...shortest import shortest_path
 from .budget import BudgetChecker, Stopped
-from .grid_planner import GridPlanner, log
+from .grid_planner import GridPlanner, _ready, log
 
 __all__ = ["AnyAngleShortest", "SHORTEST_STAGE"]
 
@@ -75,13 +76,13 @@ class AnyAngleShortest(GridPlanner):
     ):
         super().__init__(si, "AnyAngleShortest", grid=grid, world=world)
 
-    def _improve(self, stages: dict[str, np.ndarray], ptc) -> None:
+    def _improve(self, stages: dict[str, np.ndarray], ptc: Callable[[], bool]) -> None:
         if self._query is None or ptc():
             return
         work, start, target = self._query
         m = self._m
         try:
-            r = shortest_path(work, start, target.point, checker=BudgetChecker(self._qchecker, ptc))
+            r = shortest_path(work, start, target.point, checker=BudgetChecker(_ready(self._qchecker, "the query checker"), ptc))
         except QueryError as exc:  # e.g. a start on a pinch corner: keep the A* path
             log.info("%s: no shortest path: %s", self.getName(), exc)
             return

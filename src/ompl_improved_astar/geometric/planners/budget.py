@@ -22,6 +22,7 @@ from ...typed import (
     CountingChecker,
     NDArray,
     PointChecker,
+    PointLike,
     SegmentChecker,
 )
 
@@ -59,7 +60,7 @@ class BudgetChecker:
         if self.ptc():
             raise Stopped
 
-    def __call__(self, p: ArrayLike, q: ArrayLike) -> bool:
+    def __call__(self, p: PointLike, q: PointLike) -> bool:
         self._n += 1
         if self._n % POLL_CHECKS == 0:
             self._poll()
@@ -79,7 +80,7 @@ class BudgetChecker:
                 out[lo:hi] = [bool(inner(a, b)) for a, b in zip(P[lo:hi], Q[lo:hi], strict=True)]
         return out
 
-    def point_free(self, p: ArrayLike) -> bool:
+    def point_free(self, p: PointLike) -> bool:
         inner = self.checker
         return bool(inner.point_free(p)) if isinstance(inner, PointChecker) else True
 

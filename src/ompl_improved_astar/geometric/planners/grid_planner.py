@@ -893,7 +893,7 @@ class GridPlanner(ob.Planner):
                 n += 1
         return n
 
-    def _valid(self, path: og.PathGeometric, ptc=None) -> bool | None:
+    def _valid(self, path: og.PathGeometric, ptc: Callable[[], bool] | None = None) -> bool | None:
         """
         Every state in bounds and valid, every motion valid for si (strict, as
         :func:`path_valid`); None if ``ptc`` fired before the answer.
@@ -914,7 +914,13 @@ class GridPlanner(ob.Planner):
             prev = s
         return True
 
-    def _validate(self, stages: dict[str, np.ndarray], start_yaw, goal_yaw, ptc):
+    def _validate(
+        self,
+        stages: dict[str, np.ndarray],
+        start_yaw: float | None,
+        goal_yaw: float | None,
+        ptc: Callable[[], bool],
+    ) -> tuple[str, np.ndarray, og.PathGeometric] | None:
         """
         The best stage whose path passes si, as (stage, points, path), or None.
 

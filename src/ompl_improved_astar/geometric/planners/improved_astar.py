@@ -181,10 +181,11 @@ class ImprovedAStar(GridPlanner):
         spacing = (
             self._spacing if self._spacing > 0.0 else defaults.SPACING_CELLS * _ready(self._grid, "the grid").resolution
         )
-        budget = BudgetChecker(self._qchecker, ptc)  # polls ptc inside the stage
+        qchecker = _ready(self._qchecker, "the query checker")
+        budget = BudgetChecker(qchecker, ptc)  # polls ptc inside the stage
         # the exact grid checker prunes compiled (one call per round, not interruptible)
-        exact = isinstance(self._qchecker, GridSegmentChecker)
-        prune_checker = self._qchecker if exact else budget
+        exact = isinstance(qchecker, GridSegmentChecker)
+        prune_checker = qchecker if exact else budget
         # the stage chain in two calls (pruning, then smoothing), so that a stop inside the
         # B-spline keeps the pruned path
         try:
@@ -215,7 +216,7 @@ class ImprovedAStar(GridPlanner):
         except Stopped:
             sm_imp = None
         sm = None if sm_imp is None else sm_imp.smoothing
-        if sm is None:
+        if sm is None or sm_imp is None:
             m["stopped_stage"] = StageName.SMOOTHED.value
             return
         m["smoothing_fallback"] = bool(sm.fallback)

@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from ...errors import QueryError
+from ...typed import ArrayLike
 from .engine import StopFlag, dask_client, quiet_ompl, run_dask, run_serial
 from .inputs import (
     COLLISION_BACKENDS,
@@ -149,7 +150,7 @@ def write_outputs(
     )
 
 
-def _progress_bar(total: int, initial: int, enabled: bool):
+def _progress_bar(total: int, initial: int, enabled: bool) -> Any:
     if not enabled:
         return None
     from tqdm import tqdm
@@ -180,8 +181,8 @@ def run_campaign(
     collision: str = "grid",
     simplify: bool = True,
     radius: float = 0.0,
-    start=None,
-    goal=None,
+    start: ArrayLike | None = None,
+    goal: ArrayLike | None = None,
     memory_limit: float = 4096.0,
     plots: bool = True,
     progress: bool = True,
@@ -364,8 +365,17 @@ def _on_signal_while_writing(signum: int) -> None:
 
 
 def _run(
-    units, todo, journal, stop: StopFlag, *, stop_progress: bool, jobs: int, scheduler, client, seed
-) -> None:
+    units: list[WorkUnit],
+    todo: list[int],
+    journal: Journal,
+    stop: StopFlag,
+    *,
+    stop_progress: bool,
+    jobs: int,
+    scheduler: str | None,
+    client: Any,
+    seed: int | None,
+) -> threading.Thread | None:
     """Run the units ``todo`` on the chosen engine, journaling each, until done or ``stop``."""
     quiet_ompl()
     bar = _progress_bar(len(units), len(units) - len(todo), stop_progress)
@@ -442,7 +452,7 @@ def _run(
     return closing
 
 
-def _shut_down(client, cluster) -> None:
+def _shut_down(client: Any, cluster: Any) -> None:
     try:
         client.close()
     finally:

@@ -87,7 +87,7 @@ class StopFlag:
         if self.on_signal is not None:
             self.on_signal(signum)
 
-    def _handler(self, signum, frame) -> None:  # runs in the main thread, between bytecodes
+    def _handler(self, signum: int, frame: Any) -> None:  # runs in the main thread, between bytecodes
         self.set(signum)
 
     def __enter__(self) -> StopFlag:
@@ -264,7 +264,7 @@ def run_serial(
     todo: Sequence[int],
     on_done: OnDone,
     stop: StopFlag,
-    bar,
+    bar: Any,
     seed: int | None = None,
 ) -> None:
     """
@@ -286,7 +286,7 @@ def run_serial(
             on_done(i, execute_fresh(u, seed + i, level))
 
 
-def dask_client(scheduler: str | None, jobs: int):
+def dask_client(scheduler: str | None, jobs: int) -> tuple[Any, Any]:
     """
     A ``dask.distributed.Client`` of the scheduler at ``scheduler``, or of a
     new ``LocalCluster`` of ``jobs`` single-threaded worker processes; returns
@@ -334,21 +334,21 @@ def dask_client(scheduler: str | None, jobs: int):
         return Client(cluster), cluster
 
 
-def _allowed_failures(client) -> int:
+def _allowed_failures(client: Any) -> int:
     try:
         return int(client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.allowed_failures))
     except Exception:  # noqa: BLE001 - an old or locked-down scheduler: assume dask's default
         return 3
 
 
-def _workers(client) -> dict:
+def _workers(client: Any) -> dict:
     try:
         return client.scheduler_info(n_workers=-1)["workers"]
     except TypeError:  # older distributed: no n_workers argument
         return client.scheduler_info()["workers"]
 
 
-def _unit_resource(client) -> dict | None:
+def _unit_resource(client: Any) -> dict | None:
     """``{UNIT_RESOURCE: 1}`` if the workers offer that resource, else None (with a warning)."""
     workers = _workers(client)
     have = [w for w in workers.values() if w.get("resources", {}).get(UNIT_RESOURCE)]
@@ -370,7 +370,7 @@ def _unit_resource(client) -> dict | None:
     return None
 
 
-def _worker_count(client) -> int:
+def _worker_count(client: Any) -> int:
     try:
         return len(client.scheduler_info(n_workers=-1)["workers"])
     except TypeError:  # older distributed: no n_workers argument
@@ -382,8 +382,8 @@ def run_dask(
     todo: Sequence[int],
     on_done: OnDone,
     stop: StopFlag,
-    bar,
-    client,
+    bar: Any,
+    client: Any,
     on_status: Callable[[int, int], None] | None = None,
     seed: int | None = None,
 ) -> None:

@@ -18,6 +18,7 @@ import numpy as np
 from ...errors import MapFileNotFoundError
 from ...io.bundled import default_query, resolve_map_path
 from ...io.scenarios import read_scenarios, scenario_map_path
+from ...typed import ArrayLike
 from .inputs import BenchmarkError
 from .records import Problem, WorkUnit
 from .world import load_grid, world
@@ -51,7 +52,12 @@ def _parse_indices(text: str, spec: str) -> list[int]:
 
 
 def parse_map_spec(
-    spec: str, start=None, goal=None, *, radius: float = 0.0, collision: str = "grid"
+    spec: str,
+    start: ArrayLike | None = None,
+    goal: ArrayLike | None = None,
+    *,
+    radius: float = 0.0,
+    collision: str = "grid",
 ) -> list[Problem]:
     """
     The problems a command-line map spec names.
@@ -108,16 +114,16 @@ def parse_map_spec(
                     f"map spec {spec!r}: map {str(map_path)!r} does not exist"
                 )
             grid = load_grid(str(map_path.resolve()))
-            s = grid.cell_to_world(np.array(sc.start))
-            g = grid.cell_to_world(np.array(sc.goal))
-            grid.check_point(s, f"{spec}: start")
-            grid.check_point(g, f"{spec}: goal")
+            sw = grid.cell_to_world(np.array(sc.start))
+            gw = grid.cell_to_world(np.array(sc.goal))
+            grid.check_point(sw, f"{spec}: start")
+            grid.check_point(gw, f"{spec}: goal")
             out.append(
                 Problem(
                     name=f"{map_path.stem}#{i}",
                     map_path=str(map_path.resolve()),
-                    start=(float(s[0]), float(s[1])),
-                    goal=(float(g[0]), float(g[1])),
+                    start=(float(sw[0]), float(sw[1])),
+                    goal=(float(gw[0]), float(gw[1])),
                     scenario=str(scen.resolve()),
                     index=i,
                     optimal_length=sc.optimal_length * grid.resolution,
@@ -128,14 +134,14 @@ def parse_map_spec(
     grid = load_grid(str(path))
     if (start is None) != (goal is None):
         raise BenchmarkError("give both `start` and `goal`, or neither")
-    if start is None:
+    if start is None or goal is None:  # both (checked above)
         # the one default-query rule (the paper's query on the bundled paper map), free for
         # the robot under the campaign's collision backend
         w = world(str(path), float(radius), collision)
         s, g = default_query(w.grid, w.point_free)
     else:
-        s = tuple(float(v) for v in grid.check_point(start, f"{spec}: start"))
-        g = tuple(float(v) for v in grid.check_point(goal, f"{spec}: goal"))
+        sp, gp = grid.check_point(start, f"{spec}: start"), grid.check_point(goal, f"{spec}: goal")
+        s, g = (float(sp[0]), float(sp[1])), (float(gp[0]), float(gp[1]))
     return [Problem(name=path.stem.replace(" ", "_"), map_path=str(path), start=s, goal=g)]
 
 
