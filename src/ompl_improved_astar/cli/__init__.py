@@ -105,7 +105,8 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(devnull, sys.stdout.fileno())
     sys.stderr.flush()
     # OMPL's nanobind bindings print "leaked ..." reports at interpreter exit; the CLI's
-    # work is done and flushed, so leave without running the interpreter's teardown.
-    if "ompl" in sys.modules:
+    # work is done and flushed, so leave without running the interpreter's teardown -- only
+    # when run as the command (argv None): main(argv) called from Python must return
+    if argv is None and "ompl" in sys.modules:
         os._exit(code)
     return code
