@@ -105,16 +105,21 @@ def bisect(points: ArrayLike, k: int = defaults.BISECTION_FACTOR) -> NDArray[np.
     k = bisection_factor_value(k)
     if k == 1:
         return p.copy()
-    total = (len(p) - 1) * k + 1
-    if total > MAX_BISECTED_POINTS:
-        raise InputError(
-            f"`k` = {k} would bisect the path's {len(p) - 1} segments into {total} points, more than "
-            f"{MAX_BISECTED_POINTS}: use a smaller bisection factor (the paper's is {defaults.BISECTION_FACTOR})"
-        )
+    _check_bisection_cost(len(p), k)
     t = (np.arange(k, dtype=np.float64) / k)[None, :, None]  # (1, k, 1)
     a, b = p[:-1, None, :], p[1:, None, :]
     inner = (a + t * (b - a)).reshape(-1, 2)
     return np.vstack([inner, p[-1:]])
+
+
+def _check_bisection_cost(n_points: int, k: int) -> None:
+    """InputError if bisecting ``n_points`` points by ``k`` would make more than MAX_BISECTED_POINTS."""
+    total = (n_points - 1) * k + 1
+    if total > MAX_BISECTED_POINTS:
+        raise InputError(
+            f"`k` = {k} would bisect the path's {n_points - 1} segments into {total} points, more than "
+            f"{MAX_BISECTED_POINTS}: use a smaller bisection factor (the paper's is {defaults.BISECTION_FACTOR})"
+        )
 
 
 def _segment_free_fn(segment_free: SegmentChecker) -> SegmentChecker:
@@ -299,6 +304,7 @@ def prune_two_way(
     if mode not in PRUNING_MODES:
         raise InputError(f"`mode` (pruning) must be one of {', '.join(PRUNING_MODES)}, got {mode!r}")
     max_rounds = integer(max_rounds, "max_rounds", minimum=1)
+    _check_bisection_cost(len(p), k)  # the compiled round bisects internally: bound it here too
     free = _chords_free(p, fn)
     if not free.all():
         # prune only the collision-free runs; keep the input's colliding segments as they are
