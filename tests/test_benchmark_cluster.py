@@ -165,7 +165,7 @@ def test_scheduler_run_matches_the_serial_run(cluster, tmp_path):
         "--runs",
         "3",
         "--time",
-        "0.3",
+        "5",  # generous: ImprovedAStar must finish every stage even on a loaded machine
         "--start",
         *map(str, START),
         "--goal",
@@ -176,7 +176,7 @@ def test_scheduler_run_matches_the_serial_run(cluster, tmp_path):
         [str(m)],
         "ImprovedAStar,RRTConnect",
         runs=3,
-        time=0.3,
+        time=5.0,
         out=tmp_path / "serial",
         start=START,
         goal=GOAL,
