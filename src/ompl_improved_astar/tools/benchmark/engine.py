@@ -377,6 +377,18 @@ def _worker_count(client) -> int:
         return len(client.scheduler_info()["workers"])
 
 
+def _drop_queued(client, pending: dict) -> None:
+    """On a stop request: cancel the submitted units no worker has started (they run later)."""
+    try:
+        running = {k for keys in client.processing().values() for k in keys}
+    except Exception:  # noqa: BLE001 - keep them all: they finish, nothing is lost
+        return
+    for fut in list(pending):
+        if fut.key not in running:
+            pending.pop(fut)
+            fut.cancel()
+
+
 def run_dask(
     units: Sequence[WorkUnit],
     todo: Sequence[int],
@@ -406,6 +418,7 @@ def run_dask(
     last_count = time.monotonic()
     threads: int | None = None
     last_threads = 0.0
+    dropped_queued = False
 
     def submit(i: int, attempt: int) -> None:
         key = f"ias-unit-{tag}-{i}-{attempt}"
@@ -426,10 +439,14 @@ def run_dask(
                     on_status(workers, crashes)
             if stop.hard:
                 return
+            if stop and not dropped_queued:
+                dropped_queued = True
+                _drop_queued(client, pending)
             if queue and not stop and (threads is None or now - last_threads > 2.0):
-                # one unit per worker process (units in a process run one at a time anyway):
-                # a stop request then waits only for the units actually running
-                threads, last_threads = max(1, len(client.nthreads())), now
+                # one unit per worker process (units in a process run one at a time anyway);
+                # with the unit resource the scheduler holds one more per worker, ready to go
+                per_worker = 2 if resources else 1
+                threads, last_threads = per_worker * max(1, len(client.nthreads())), now
             while queue and not stop and len(pending) < (threads or 1):
                 submit(queue.pop(), 0)
             if not pending:
