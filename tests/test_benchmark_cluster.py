@@ -2,7 +2,8 @@
 Benchmark campaigns on a real Dask cluster: a ``dask scheduler`` and two ``dask worker``
 processes on localhost (free ports, torn down afterwards). The same campaign through
 ``--scheduler`` gives the serial run's database; a worker killed mid-campaign loses no unit;
-a unit that kills every worker it runs on is retried once, then recorded as CRASH.
+a unit that kills every worker it runs on is retried once, then recorded as CRASH (with the
+scheduler's default ``allowed-failures``: the campaign counts worker deaths itself).
 """
 
 from __future__ import annotations
@@ -48,7 +49,6 @@ def free_port() -> int:
 def env():
     e = dict(os.environ)
     e["PYTHONPATH"] = os.pathsep.join([SRC, str(TESTS), e.get("PYTHONPATH", "")])
-    e["DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES"] = "1"
     e["IAS_TEST_CRASH_UNIT"] = CRASH_UNIT
     return e
 
@@ -92,8 +92,6 @@ def cluster(tmp_path_factory):
                 "--no-dashboard",
                 "--nworkers",
                 "1",
-                "--resources",
-                "benchmark=1",
                 "--preload",
                 "benchmark_crash_preload",
                 "--death-timeout",

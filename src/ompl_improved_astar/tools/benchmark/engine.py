@@ -10,11 +10,9 @@ given from Python. The engine hands every finished run to a callback at once
 set (SIGINT / SIGTERM); units already running finish and are kept.
 
 Faults: a worker process that dies (killed, segfault, out of memory) takes
-only the unit it was running with it. The scheduler retries it on another
-worker (``allowed-failures``; the ``LocalCluster`` here allows 1); if it
-kills that one too, the unit is recorded as a crashed run (OMPL's status
-``CRASH``). With a scheduler that allows 0 failures the engine resubmits the
-unit once itself.
+only the unit it was running with it (each worker holds one unit at a time);
+the engine resubmits it to another worker, and if that one dies too, records
+it as a crashed run (OMPL's status ``CRASH``).
 
 Why the C++ abort on Ctrl-C happened (``terminate called without an active
 exception``, exit 134): Python's default SIGINT handler raises
@@ -53,12 +51,8 @@ __all__ = [
     "dask_client",
 ]
 
-#: the scheduler's retries after a worker death before a unit counts as crashed
-ALLOWED_FAILURES = 1
-#: worker resource that admits one unit at a time (``dask worker ... --resources benchmark=1``):
-#: the scheduler then places no second unit on a busy worker, so a worker's death is blamed
-#: only on the unit it was running (Dask counts a death against every task assigned to it)
-UNIT_RESOURCE = "benchmark"
+#: a unit whose worker dies this many times is recorded as CRASH (one retry on another worker)
+MAX_DEATHS = 2
 
 _CLUSTER_HINT = 'pip install ".[cluster]"  (or: pip install "dask[distributed]")'
 
@@ -312,11 +306,11 @@ def dask_client(scheduler: str | None, jobs: int):
 
             raise BenchmarkError(
                 f"no Dask scheduler at {scheduler!r} ({exc}); start one with `dask scheduler` "
-                f"and workers with `dask worker ADDRESS --nthreads 1 --resources {UNIT_RESOURCE}=1`"
+                "and workers with `dask worker ADDRESS --nthreads 1`"
             ) from None
     if not log.isEnabledFor(logging.DEBUG):  # the cluster's INFO chatter is not ours to show
         logging.getLogger("distributed").setLevel(logging.ERROR)
-    with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):  # the engine counts
         # the workers inherit an ignored SIGINT: a Ctrl-C in the terminal reaches the whole
         # process group, and only this process decides what to do about it
         old = signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -324,7 +318,6 @@ def dask_client(scheduler: str | None, jobs: int):
             cluster = LocalCluster(
                 n_workers=jobs,
                 threads_per_worker=1,
-                resources={UNIT_RESOURCE: 1},
                 processes=True,
                 dashboard_address=None,
                 silence_logs=logging.ERROR,
@@ -334,59 +327,8 @@ def dask_client(scheduler: str | None, jobs: int):
         return Client(cluster), cluster
 
 
-def _allowed_failures(client) -> int:
-    try:
-        return int(client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.allowed_failures))
-    except Exception:  # noqa: BLE001 - an old or locked-down scheduler: assume dask's default
-        return 3
-
-
-def _workers(client) -> dict:
-    try:
-        return client.scheduler_info(n_workers=-1)["workers"]
-    except TypeError:  # older distributed: no n_workers argument
-        return client.scheduler_info()["workers"]
-
-
-def _unit_resource(client) -> dict | None:
-    """``{UNIT_RESOURCE: 1}`` if the workers offer that resource, else None (with a warning)."""
-    workers = _workers(client)
-    have = [w for w in workers.values() if w.get("resources", {}).get(UNIT_RESOURCE)]
-    if have:
-        if len(have) < len(workers):
-            log.warning(
-                "%d of %d Dask workers lack the resource %s=1 and get no units",
-                len(workers) - len(have),
-                len(workers),
-                UNIT_RESOURCE,
-            )
-        return {UNIT_RESOURCE: 1}
-    log.warning(
-        "the Dask workers do not offer the resource %s=1 (dask worker ... --resources %s=1): "
-        "a worker's death then also counts against units queued on it",
-        UNIT_RESOURCE,
-        UNIT_RESOURCE,
-    )
-    return None
-
-
 def _worker_count(client) -> int:
-    try:
-        return len(client.scheduler_info(n_workers=-1)["workers"])
-    except TypeError:  # older distributed: no n_workers argument
-        return len(client.scheduler_info()["workers"])
-
-
-def _drop_queued(client, pending: dict) -> None:
-    """On a stop request: cancel the submitted units no worker has started (they run later)."""
-    try:
-        running = {k for keys in client.processing().values() for k in keys}
-    except Exception:  # noqa: BLE001 - keep them all: they finish, nothing is lost
-        return
-    for fut in list(pending):
-        if fut.key not in running:
-            pending.pop(fut)
-            fut.cancel()
+    return len(client.nthreads())
 
 
 def run_dask(
@@ -398,84 +340,119 @@ def run_dask(
     client,
     on_status: Callable[[int, int], None] | None = None,
     seed: int | None = None,
+    no_worker_timeout: float = 120.0,
 ) -> None:
     """
-    Run the units ``todo`` on a Dask cluster, one outstanding unit per
-    worker, so a stop request waits only for the units running.
+    Run the units ``todo`` on a Dask cluster.
+
+    Each unit is pinned to one idle worker (``workers=[address]``,
+    ``allow_other_workers=False``), so every worker holds at most the unit it
+    is running: a stop request waits only for those, and a worker that dies
+    takes exactly one unit with it. The engine, not the scheduler, counts the
+    deaths (a pinned unit whose worker left the cluster, or a KilledWorker
+    error): the unit is resubmitted to another worker once, then recorded as
+    CRASH. (Dask's own ``allowed-failures`` would also count the death of a
+    worker against the units merely queued on it.)
+
+    Raises
+    ------
+    BenchmarkError
+      No worker in the cluster for ``no_worker_timeout`` seconds.
     """
     from distributed import wait
     from distributed.scheduler import KilledWorker
 
+    from .inputs import BenchmarkError
+
     level = logging.getLogger().getEffectiveLevel()
-    allowed = _allowed_failures(client)
-    resources = _unit_resource(client)
     tag = f"{os.getpid()}-{time.time_ns()}"
     queue = list(todo)
     queue.reverse()  # pop() from the end = campaign order
-    pending: dict[Any, tuple[int, int]] = {}  # future -> (unit index, submission)
+    retry: list[int] = []
+    pending: dict[Any, tuple[int, str]] = {}  # future -> (unit index, worker address)
+    deaths: dict[int, list[str]] = {}  # unit index -> workers that died running it
     crashes = 0
-    workers = _worker_count(client)
-    last_count = time.monotonic()
-    threads: int | None = None
-    last_threads = 0.0
-    dropped_queued = False
+    no_workers_since: float | None = None
+    last_status = 0.0
 
-    def submit(i: int, attempt: int) -> None:
-        key = f"ias-unit-{tag}-{i}-{attempt}"
-        if seed is None:
-            fut = client.submit(execute, units[i], level, key=key, pure=False, resources=resources)
-        else:
-            fut = client.submit(
-                execute_fresh, units[i], seed + i, level, key=key, pure=False, resources=resources
-            )
-        pending[fut] = (i, attempt)
+    def submit(i: int, worker: str) -> None:
+        key = f"ias-unit-{tag}-{i}-{len(deaths.get(i, ()))}"
+        args = (units[i], level) if seed is None else (units[i], seed + i, level)
+        fut = client.submit(
+            execute if seed is None else execute_fresh,
+            *args,
+            key=key,
+            pure=False,
+            workers=[worker],
+            allow_other_workers=False,
+        )
+        pending[fut] = (i, worker)
+
+    def died(i: int, worker: str, why: str) -> None:
+        nonlocal crashes
+        gone = deaths.setdefault(i, [])
+        gone.append(worker)
+        if len(gone) < MAX_DEATHS:
+            log.warning("unit %d: worker %s died (%s); retrying on another worker", i, worker, why)
+            if not stop:
+                retry.append(i)
+            return
+        crashes += 1
+        log.warning("unit %d: %d workers died running it; recorded as CRASH", i, len(gone))
+        on_done(i, crash_record(units[i], len(gone), f"workers {', '.join(gone)} died: {why}"))
 
     try:
-        while queue or pending:
-            now = time.monotonic()
-            if now - last_count > 2.0:
-                workers, last_count = _worker_count(client), now
-                if on_status is not None:
-                    on_status(workers, crashes)
+        while queue or retry or pending:
             if stop.hard:
                 return
-            if stop and not dropped_queued:
-                dropped_queued = True
-                _drop_queued(client, pending)
-            if queue and not stop and (threads is None or now - last_threads > 2.0):
-                # one unit per worker process (units in a process run one at a time anyway);
-                # with the unit resource the scheduler holds one more per worker, ready to go
-                per_worker = 2 if resources else 1
-                threads, last_threads = per_worker * max(1, len(client.nthreads())), now
-            while queue and not stop and len(pending) < (threads or 1):
-                submit(queue.pop(), 0)
+            live = client.nthreads()  # {address: threads} of the workers alive now
+            now = time.monotonic()
+            if on_status is not None and now - last_status > 1.0:
+                on_status(len(live), crashes)
+                last_status = now
+            for fut, (i, w) in list(pending.items()):
+                if w not in live:  # the worker left the cluster with our unit
+                    pending.pop(fut)
+                    fut.cancel()
+                    died(i, w, "left the cluster")
+            busy = {w for _, w in pending.values()}
+            free = [w for w in live if w not in busy]
+            while free and (retry or queue) and not stop:
+                i = retry.pop(0) if retry else queue.pop()
+                tried = set(deaths.get(i, ()))
+                w = next((w for w in free if w not in tried), free[0])
+                free.remove(w)
+                submit(i, w)
             if not pending:
-                return
+                if stop or not (queue or retry):
+                    return
+                if not live:
+                    no_workers_since = no_workers_since or now
+                    if now - no_workers_since > no_worker_timeout:
+                        raise BenchmarkError(
+                            f"no Dask workers for {no_worker_timeout:g} s; "
+                            f"{len(queue) + len(retry)} units not run (the journal keeps the "
+                            "finished ones: resume later)"
+                        )
+                time.sleep(0.25)
+                continue
+            no_workers_since = None
             try:
                 done, _ = wait(list(pending), timeout=0.25, return_when="FIRST_COMPLETED")
             except TimeoutError:
                 continue
             for fut in done:
-                i, attempt = pending.pop(fut)
+                if fut not in pending:
+                    continue
+                i, w = pending.pop(fut)
                 if fut.status == "finished":
                     on_done(i, fut.result())
+                elif fut.status == "cancelled":
                     continue
-                if fut.status == "cancelled":
-                    continue
-                exc = fut.exception()
-                if isinstance(exc, KilledWorker):
-                    deaths = (attempt + 1) * (allowed + 1)
-                    if deaths < 2 and not stop:
-                        log.warning("unit %d: its worker died; retrying on another worker", i)
-                        submit(i, attempt + 1)
-                        continue
-                    crashes += 1
-                    log.warning("unit %d crashed %d worker(s); recorded as CRASH", i, deaths)
-                    on_done(i, crash_record(units[i], deaths, str(exc)))
-                    if on_status is not None:
-                        on_status(workers, crashes)
-                    continue
-                raise exc
+                elif isinstance(fut.exception(), KilledWorker):
+                    died(i, w, "KilledWorker")
+                else:
+                    raise fut.exception()
     finally:
         for fut in list(pending):
             fut.cancel()
