@@ -345,3 +345,34 @@ def test_no_scheduler_at_the_address(tmp_path):
             progress=False,
             scheduler=f"tcp://127.0.0.1:{port}",
         )
+
+
+def test_cli_rebuild(small):
+    _, res = small
+    table = res.summary_path.read_text()
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "ompl_improved_astar",
+            "benchmark",
+            "--rebuild",
+            str(res.out),
+            "--no-plots",
+        ],
+        env=env(),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == table
+    assert "from 4 journaled run(s) of 4" in proc.stderr
+    bad = subprocess.run(
+        [sys.executable, "-m", "ompl_improved_astar", "benchmark", "--rebuild", str(res.out / "x")],
+        env=env(),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert bad.returncode == 2 and "no campaign journal" in bad.stderr

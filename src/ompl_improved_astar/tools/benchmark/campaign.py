@@ -463,6 +463,7 @@ def rebuild(out: str | Path, plots: bool = True) -> CampaignResult:
     out = Path(out)
     if not (out / JOURNAL_NAME).is_file():
         raise BenchmarkError(f"no campaign journal {str(out / JOURNAL_NAME)!r} to rebuild from")
+    quiet_ompl()
     with FolderLock(out):
         header, entries, _ = read_journal(out / JOURNAL_NAME)
         records = [record_from_json(d) for d in entries.values()]
