@@ -220,7 +220,12 @@ def wait_for_lines(path, n, proc, timeout=60.0):
 
 @pytest.mark.parametrize(
     "sig, code, jobs",
-    [(signal.SIGINT, 130, 1), (signal.SIGTERM, 143, 1), (signal.SIGINT, 130, 2)],
+    [
+        (signal.SIGINT, 130, 1),
+        (signal.SIGTERM, 143, 1),
+        (signal.SIGINT, 130, 2),
+        (signal.SIGTERM, 143, 2),
+    ],
 )
 def test_interrupted_campaign_resumes_without_duplicates(tmp_path, sig, code, jobs):
     """The signal goes to the whole process group, as Ctrl-C in a terminal does."""

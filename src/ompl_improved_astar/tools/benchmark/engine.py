@@ -311,9 +311,10 @@ def dask_client(scheduler: str | None, jobs: int):
     if not log.isEnabledFor(logging.DEBUG):  # the cluster's INFO chatter is not ours to show
         logging.getLogger("distributed").setLevel(logging.ERROR)
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}):  # the engine counts
-        # the workers inherit an ignored SIGINT: a Ctrl-C in the terminal reaches the whole
-        # process group, and only this process decides what to do about it
-        old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        # the workers inherit ignored SIGINT and SIGTERM: Ctrl-C in a terminal (or a SIGTERM
+        # to the process group) reaches every process, and only this one decides what to do;
+        # the workers finish their units and are shut down by close()
+        old = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
         try:
             cluster = LocalCluster(
                 n_workers=jobs,
@@ -323,7 +324,8 @@ def dask_client(scheduler: str | None, jobs: int):
                 silence_logs=logging.ERROR,
             )
         finally:
-            signal.signal(signal.SIGINT, old)
+            for sig, handler in old.items():
+                signal.signal(sig, handler)
         return Client(cluster), cluster
 
 
@@ -393,8 +395,10 @@ def run_dask(
         gone = deaths.setdefault(i, [])
         gone.append(worker)
         if len(gone) < MAX_DEATHS:
-            log.warning("unit %d: worker %s died (%s); retrying on another worker", i, worker, why)
-            if not stop:
+            if stop:  # not journaled: a resumed campaign runs it
+                log.warning("unit %d: worker %s died (%s) while stopping", i, worker, why)
+            else:
+                log.warning("unit %d: worker %s died (%s); retrying elsewhere", i, worker, why)
                 retry.append(i)
             return
         crashes += 1
