@@ -291,3 +291,25 @@ def test_dead_workers_lose_no_unit(cluster, tmp_path):
     assert record["properties"]["status ENUM"] == str(crash)
     assert int(record["properties"]["worker deaths INTEGER"]) == 2
     assert "1 crashed run" in stderr
+
+
+def test_run_campaign_on_a_client_from_python(cluster, tmp_path):
+    address, _ = cluster
+    m = write_map(tmp_path / "tiny.map")
+    with distributed.Client(address, timeout="30s") as client:
+        res = run_campaign(
+            [str(m)],
+            "AStar,RRTConnect",
+            runs=2,
+            time=0.3,
+            out=tmp_path / "o",
+            start=START,
+            goal=GOAL,
+            plots=False,
+            progress=False,
+            client=client,
+        )
+        assert client.status == "running"  # the caller's client stays open
+    rows, _, _ = runs_table(res.database)
+    assert by_planner(rows) == {("tiny", "geometric_AStar"): 2, ("tiny", "geometric_RRTConnect"): 2}
+    assert res.done == res.total == 4 and res.crashed == 0
