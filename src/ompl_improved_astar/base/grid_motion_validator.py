@@ -14,6 +14,7 @@ segment and may clip obstacle corners).
 from __future__ import annotations
 
 import threading
+from typing import Any
 
 from ompl import base as ob
 
@@ -71,7 +72,7 @@ class GridMotionValidator(ob.MotionValidator):
         with self._lock:
             self._valid = self._invalid = 0
 
-    def checkMotion(self, s1, s2) -> bool:  # noqa: N802 - OMPL API
+    def checkMotion(self, s1: Any, s2: Any) -> bool:  # noqa: N802 - OMPL API
         ok = bool(self.checker((s1[0], s1[1]), (s2[0], s2[1])))
         with self._lock:
             if ok:

@@ -9,13 +9,14 @@ from __future__ import annotations
 import argparse
 import shlex
 import sys
+from typing import Any
 
 from ..errors import InputError
 
 DEFAULT_PLANNERS = "ImprovedAStar,AStar,RRTstar,PRM"
 
 
-def add_parser(subparsers) -> argparse.ArgumentParser:
+def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p = subparsers.add_parser(
         "benchmark",
         help="compare planners with ompl.tools.Benchmark (log, SQLite db, plots, table)",
@@ -117,7 +118,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-def resume_command(args) -> str:
+def resume_command(args: argparse.Namespace) -> str:
     """The command line that resumes the campaign ``args`` describe."""
     words = ["ompl-improved-astar", "benchmark", *args.maps]
     words += ["--planners", args.planners, "--runs", str(args.runs), "--time", repr(args.time)]
@@ -143,7 +144,7 @@ def resume_command(args) -> str:
     return shlex.join(words)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from ..tools.benchmark import CampaignInterrupted, rebuild, run_campaign, summary_markdown
 
     if args.rebuild is not None:

@@ -149,7 +149,7 @@ def write_outputs(
     )
 
 
-def _progress_bar(total: int, initial: int, enabled: bool):
+def _progress_bar(total: int, initial: int, enabled: bool) -> Any:
     if not enabled:
         return None
     from tqdm import tqdm
@@ -180,8 +180,8 @@ def run_campaign(
     collision: str = "grid",
     simplify: bool = True,
     radius: float = 0.0,
-    start=None,
-    goal=None,
+    start: Any = None,
+    goal: Any = None,
     memory_limit: float = 4096.0,
     plots: bool = True,
     progress: bool = True,
@@ -364,9 +364,22 @@ def _on_signal_while_writing(signum: int) -> None:
 
 
 def _run(
-    units, todo, journal, stop: StopFlag, *, stop_progress: bool, jobs: int, scheduler, client, seed
-) -> None:
-    """Run the units ``todo`` on the chosen engine, journaling each, until done or ``stop``."""
+    units: Sequence[WorkUnit],
+    todo: Sequence[int],
+    journal: Journal,
+    stop: StopFlag,
+    *,
+    stop_progress: bool,
+    jobs: int,
+    scheduler: str | None,
+    client: Any,
+    seed: int | None,
+) -> threading.Thread | None:
+    """
+    Run the units ``todo`` on the chosen engine, journaling each, until done
+    or ``stop``. A local cluster started here is shut down in the returned
+    thread (a few seconds: the outputs are written meanwhile).
+    """
     quiet_ompl()
     bar = _progress_bar(len(units), len(units) - len(todo), stop_progress)
     failures = {"crashed": 0, "workers": 1}
@@ -442,7 +455,7 @@ def _run(
     return closing
 
 
-def _shut_down(client, cluster) -> None:
+def _shut_down(client: Any, cluster: Any) -> None:
     try:
         client.close()
     finally:

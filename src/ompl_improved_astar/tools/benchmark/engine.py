@@ -81,7 +81,9 @@ class StopFlag:
         if self.on_signal is not None:
             self.on_signal(signum)
 
-    def _handler(self, signum, frame) -> None:  # runs in the main thread, between bytecodes
+    def _handler(
+        self, signum: int, frame: Any
+    ) -> None:  # runs in the main thread, between bytecodes
         self.set(signum)
 
     def __enter__(self) -> StopFlag:
@@ -258,7 +260,7 @@ def run_serial(
     todo: Sequence[int],
     on_done: OnDone,
     stop: StopFlag,
-    bar,
+    bar: Any,
     seed: int | None = None,
 ) -> None:
     """
@@ -280,7 +282,7 @@ def run_serial(
             on_done(i, execute_fresh(u, seed + i, level))
 
 
-def dask_client(scheduler: str | None, jobs: int):
+def dask_client(scheduler: str | None, jobs: int) -> tuple[Any, Any]:
     """
     A ``dask.distributed.Client`` of the scheduler at ``scheduler``, or of a
     new ``LocalCluster`` of ``jobs`` single-threaded worker processes; returns
@@ -329,7 +331,7 @@ def dask_client(scheduler: str | None, jobs: int):
         return Client(cluster), cluster
 
 
-def _worker_count(client) -> int:
+def _worker_count(client: Any) -> int:
     return len(client.nthreads())
 
 
@@ -338,8 +340,8 @@ def run_dask(
     todo: Sequence[int],
     on_done: OnDone,
     stop: StopFlag,
-    bar,
-    client,
+    bar: Any,
+    client: Any,
     on_status: Callable[[int, int], None] | None = None,
     seed: int | None = None,
     no_worker_timeout: float = 120.0,

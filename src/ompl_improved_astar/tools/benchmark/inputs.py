@@ -9,7 +9,7 @@ they raise.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
@@ -41,7 +41,7 @@ class BenchmarkError(InputError):
     """Bad benchmark input (planner names, budgets, output folder, map specs)."""
 
 
-def _as_benchmark_error(check, *args: Any):
+def _as_benchmark_error(check: Callable[..., Any], *args: Any) -> Any:
     """Run a shared input check from ``_checks``, re-raising its InputError as BenchmarkError."""
     try:
         return check(*args)

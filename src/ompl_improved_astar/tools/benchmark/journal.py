@@ -210,11 +210,11 @@ class Journal:
                     + "; ".join(diff)
                     + ")"
                 )
-            self._f = open(self.path, "r+b")  # noqa: SIM115 - closed in close()
+            self._f: Any = open(self.path, "r+b")  # closed in close()
             self._f.truncate(good)
             self._f.seek(good)
         else:
-            self._f = open(self.path, "wb")  # noqa: SIM115
+            self._f = open(self.path, "wb")
             self._write({"journal": _FORMAT, "campaign": header})
 
     def _write(self, obj: dict) -> None:
@@ -241,7 +241,7 @@ class FolderLock:
         import fcntl
 
         self.path = Path(folder) / LOCK_NAME
-        self._f = open(self.path, "a+")  # noqa: SIM115 - closed in release()
+        self._f = open(self.path, "a+")  # closed in release()
         try:
             fcntl.flock(self._f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:

@@ -17,10 +17,12 @@ import math
 import sqlite3
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from ...grid import OccupancyGrid, load_map
+from ...grid import OccupancyGrid
+from ...io import load_map
 from .problems import file_stem
 
 log = logging.getLogger(__name__)
@@ -35,7 +37,7 @@ BOX_METRICS = (
 )
 
 
-def _figure(width: float, height: float):
+def _figure(width: float, height: float) -> Any:
     try:
         from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: TID251
         from matplotlib.figure import Figure  # noqa: TID251
@@ -50,7 +52,10 @@ def _planner_label(name: str) -> str:
     return name[len("geometric_") :] if name.startswith("geometric_") else name
 
 
-def read_runs(database, columns: Sequence[str] = tuple(c for c, _ in BOX_METRICS)) -> dict:
+_BOX_COLUMNS = tuple(col for col, _ in BOX_METRICS)
+
+
+def read_runs(database: str | Path, columns: Sequence[str] = _BOX_COLUMNS) -> dict:
     """
     Per experiment and planner, the values of some ``runs`` columns.
 
@@ -89,7 +94,7 @@ def read_runs(database, columns: Sequence[str] = tuple(c for c, _ in BOX_METRICS
     return out
 
 
-def plot_boxplots(runs_by_planner: dict, path, title: str = "") -> Path:
+def plot_boxplots(runs_by_planner: dict, path: str | Path, title: str = "") -> Path:
     """
     One row of box plots (time, length, inflection points) per planner.
 
@@ -135,7 +140,12 @@ def plot_boxplots(runs_by_planner: dict, path, title: str = "") -> Path:
 
 
 def plot_paths(
-    grid: OccupancyGrid, paths: dict, path, start=None, goal=None, title: str = ""
+    grid: OccupancyGrid,
+    paths: dict,
+    path: str | Path,
+    start: Any = None,
+    goal: Any = None,
+    title: str = "",
 ) -> Path:
     """
     The paths of each planner over the map, one panel per planner.
@@ -216,7 +226,7 @@ def plot_paths(
     return path
 
 
-def _paths_from_records(records) -> dict:
+def _paths_from_records(records: Sequence[Any]) -> dict:
     out: dict = {}
     for r in sorted(records, key=lambda r: r.unit.run):
         prob = r.unit.problem
@@ -237,7 +247,7 @@ def _paths_from_records(records) -> dict:
     return out
 
 
-def _paths_from_json(path) -> dict:
+def _paths_from_json(path: str | Path) -> dict:
     out: dict = {}
     for item in json.loads(Path(path).read_text()):
         entry = out.setdefault(
@@ -256,7 +266,9 @@ def _paths_from_json(path) -> dict:
     return out
 
 
-def plot_campaign(database, records=None, out=None) -> list[Path]:
+def plot_campaign(
+    database: str | Path, records: Sequence[Any] | None = None, out: str | Path | None = None
+) -> list[Path]:
     """
     All figures of a campaign: ``<problem>_boxplots.png`` and
     ``<problem>_paths.png`` per problem, beside the database (or in ``out``).

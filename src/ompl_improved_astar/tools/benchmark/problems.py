@@ -51,7 +51,7 @@ def _parse_indices(text: str, spec: str) -> list[int]:
 
 
 def parse_map_spec(
-    spec: str, start=None, goal=None, *, radius: float = 0.0, collision: str = "grid"
+    spec: str, start: Any = None, goal: Any = None, *, radius: float = 0.0, collision: str = "grid"
 ) -> list[Problem]:
     """
     The problems a command-line map spec names.
@@ -108,16 +108,16 @@ def parse_map_spec(
                     f"map spec {spec!r}: map {str(map_path)!r} does not exist"
                 )
             grid = load_grid(str(map_path.resolve()))
-            s = grid.cell_to_world(np.array(sc.start))
-            g = grid.cell_to_world(np.array(sc.goal))
-            grid.check_point(s, f"{spec}: start")
-            grid.check_point(g, f"{spec}: goal")
+            cs = grid.cell_to_world(np.array(sc.start))
+            cg = grid.cell_to_world(np.array(sc.goal))
+            grid.check_point(cs, f"{spec}: start")
+            grid.check_point(cg, f"{spec}: goal")
             out.append(
                 Problem(
                     name=f"{map_path.stem}#{i}",
                     map_path=str(map_path.resolve()),
-                    start=(float(s[0]), float(s[1])),
-                    goal=(float(g[0]), float(g[1])),
+                    start=(float(cs[0]), float(cs[1])),
+                    goal=(float(cg[0]), float(cg[1])),
                     scenario=str(scen.resolve()),
                     index=i,
                     optimal_length=sc.optimal_length * grid.resolution,
@@ -128,14 +128,17 @@ def parse_map_spec(
     grid = load_grid(str(path))
     if (start is None) != (goal is None):
         raise BenchmarkError("give both `start` and `goal`, or neither")
+    s: tuple[float, float]
+    g: tuple[float, float]
     if start is None:
         # the one default-query rule (the paper's query on the bundled paper map), free for
         # the robot under the campaign's collision backend
         w = world(str(path), float(radius), collision)
         s, g = default_query(w.grid, w.point_free)
     else:
-        s = tuple(float(v) for v in grid.check_point(start, f"{spec}: start"))
-        g = tuple(float(v) for v in grid.check_point(goal, f"{spec}: goal"))
+        ps = grid.check_point(start, f"{spec}: start")
+        pg = grid.check_point(goal, f"{spec}: goal")
+        s, g = (float(ps[0]), float(ps[1])), (float(pg[0]), float(pg[1]))
     return [Problem(name=path.stem.replace(" ", "_"), map_path=str(path), start=s, goal=g)]
 
 

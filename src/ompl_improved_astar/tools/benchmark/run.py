@@ -32,7 +32,7 @@ from .world import BenchmarkWorld, world
 __all__ = ["run_unit"]
 
 
-def _exact_valid(points: np.ndarray, checker) -> bool:
+def _exact_valid(points: np.ndarray, checker: Any) -> bool:
     if len(points) == 0:
         return False
     if not checker.point_free(points[0]):
@@ -65,7 +65,7 @@ def _metric_props(prefix: str, points: np.ndarray, w: BenchmarkWorld, curve: boo
     return out
 
 
-def _make_planner(name: str, si, w: BenchmarkWorld):
+def _make_planner(name: str, si: Any, w: BenchmarkWorld) -> Any:
     if name in OUR_PLANNERS:
         from ...geometric import planners as _planners
 
@@ -77,7 +77,7 @@ def _make_planner(name: str, si, w: BenchmarkWorld):
     return getattr(og, name)(si)
 
 
-def _planner_counters(planner) -> dict:
+def _planner_counters(planner: Any) -> dict:
     """A* expansions and internal segment checks our planners report after a run (if any)."""
     m = getattr(planner, "last_run_metrics", None)
     if not isinstance(m, dict):
@@ -120,13 +120,13 @@ def run_unit(unit: WorkUnit) -> RunRecord:
     collected: list[dict] = []
     errors: list[BaseException] = []
 
-    def post_run(p, run) -> None:
+    def post_run(p: Any, run: Any) -> None:
         try:
             collected.append(_post_run(ss, si, p, w, unit, counts))
         except BaseException as exc:  # re-raised after benchmark(): never into C++
             errors.append(exc)
 
-    def pre_run(p) -> None:  # Benchmark's setup sampled states: count from here
+    def pre_run(p: Any) -> None:  # Benchmark's setup sampled states: count from here
         counts.reset()
 
     bench.setPreRunEvent(pre_run)
@@ -171,7 +171,9 @@ def run_unit(unit: WorkUnit) -> RunRecord:
     )
 
 
-def _post_run(ss, si, planner, w: BenchmarkWorld, unit: WorkUnit, counts: CheckCounts) -> dict:
+def _post_run(
+    ss: Any, si: Any, planner: Any, w: BenchmarkWorld, unit: WorkUnit, counts: CheckCounts
+) -> dict:
     """The post-run event's work: metrics of the raw, OMPL-simplified and our simplified paths."""
     from ompl import geometric as og
 
@@ -226,7 +228,7 @@ def _post_run(ss, si, planner, w: BenchmarkWorld, unit: WorkUnit, counts: CheckC
     return {"props": props, "paths": paths}
 
 
-def _our_simplified(si, raw, checker):
+def _our_simplified(si: Any, raw: Any, checker: Any) -> tuple[np.ndarray, float, bool]:
     """
     Our PathSimplifier on a copy of the raw path (``simplify`` = two-way
     pruning, then the B-spline): (points, seconds, smoothed?).

@@ -72,7 +72,7 @@ def install_checkers(ss: Any, si: Any, world: BenchmarkWorld, exact_motion: bool
     n = {"state": 0}
     point_free = world.point_free
 
-    def is_valid(state) -> bool:
+    def is_valid(state: Any) -> bool:
         n["state"] += 1
         return point_free(state[0], state[1])
 

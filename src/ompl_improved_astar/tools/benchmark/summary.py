@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +21,7 @@ from .records import RunRecord
 __all__ = ["summarize", "summary_markdown", "save_paths"]
 
 
-def _num(props: dict, key: str):
+def _num(props: dict, key: str) -> float | None:
     v = props.get(key)
     if v is None or v == "":
         return None
@@ -32,7 +32,7 @@ def _num(props: dict, key: str):
     return f if math.isfinite(f) else None
 
 
-def _mean(values):
+def _mean(values: Iterable[float | None]) -> float | None:
     vals = [v for v in values if v is not None]
     return float(np.mean(vals)) if vals else None
 

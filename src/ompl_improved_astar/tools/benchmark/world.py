@@ -10,8 +10,11 @@ many units of the same problem.
 
 from __future__ import annotations
 
+from typing import Any
+
 from ...checkers import GridSegmentChecker
-from ...grid import OccupancyGrid, load_map
+from ...grid import OccupancyGrid
+from ...io import load_map
 
 __all__ = ["BenchmarkWorld", "load_grid", "world"]
 
@@ -57,7 +60,9 @@ class BenchmarkWorld:
         self.grid = raw.inflate(radius) if radius > 0 else raw
         self.radius = radius
         self.collision = collision
-        self.fcl = None
+        self.fcl: Any = None
+        self.exact: Any
+        self.clearance: Any
         if collision == "fcl":
             from ...fcl import FclSegmentChecker, FclWorld
 
