@@ -8,11 +8,14 @@
 // behaviour in C++ (array shapes, cell indices, index-type overflow).
 
 #include "astar.h"
+#include "bspline.h"
 #include "clearance.h"
 #include "grid_view.h"
 #include "inflate.h"
 #include "line_of_sight.h"
 #include "prune.h"
+#include "smooth.h"
+#include "taut.h"
 
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
@@ -171,6 +174,110 @@ namespace
         return {std::move(r.kept), r.checks, r.complete};
     }
 
+    using TwoWay = std::tuple<std::optional<nb::ndarray<nb::numpy, double, nb::ndim<2>>>, int64_t, bool>;
+
+    TwoWay two_way(const GridView &g, const oia::FreeRadius *fr, const PointArray &pts, double origin_x,
+                   double origin_y, double resolution, int k, bool optimal)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        if (k < 1)
+            throw nb::value_error("k must be >= 1");
+        oia::TwoWayResult r;
+        {
+            nb::gil_scoped_release release;
+            r = oia::prune_two_way(g, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x, origin_y, resolution,
+                                   k, optimal, fr);
+        }
+        if (!r.complete)
+            return {std::nullopt, r.checks, false};
+        const size_t shape[2] = {r.points.size() / 2, 2};
+        return {to_numpy<double>(std::move(r.points), shape), r.checks, true};
+    }
+
+    // (points (m, 2) world units or None, segment checks, complete)
+    TwoWay prune_two_way(const GridArray &occ, const PointArray &pts, double origin_x, double origin_y,
+                         double resolution, int k, bool optimal)
+    {
+        return two_way(view(occ), nullptr, pts, origin_x, origin_y, resolution, k, optimal);
+    }
+
+    // A grid copy with its free radii: line of sight that jumps over open space.
+    struct LineOfSight
+    {
+        std::vector<uint8_t> occ;
+        GridView grid;
+        oia::FreeRadius radius;
+
+        explicit LineOfSight(const GridArray &a)
+          : occ(a.data(), a.data() + a.size()), grid(occ.data(), static_cast<int64_t>(a.shape(1)),
+                                                     static_cast<int64_t>(a.shape(0))),
+            radius(grid)
+        {
+        }
+
+        TwoWay prune_two_way(const PointArray &pts, double origin_x, double origin_y, double resolution, int k,
+                             bool optimal) const
+        {
+            return two_way(grid, &radius, pts, origin_x, origin_y, resolution, k, optimal);
+        }
+
+        // (status, points or None, control or None, repairs, sharp corners, inserted, bad segments, checks)
+        nb::tuple smooth(const PointArray &pts, double origin_x, double origin_y, double resolution, double spacing,
+                         double min_edge, int64_t max_repairs, double max_samples) const
+        {
+            require_columns(pts.shape(1), 2, "points");
+            if (pts.shape(0) < 2)
+                throw nb::value_error("points must have at least 2 rows");
+            oia::SmoothOutput r;
+            {
+                nb::gil_scoped_release release;
+                r = oia::smooth_bspline(grid, &radius, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x,
+                                        origin_y, resolution, spacing, min_edge, max_repairs, max_samples);
+            }
+            nb::object points = nb::none(), control = nb::none();
+            if (r.status == oia::SmoothStatus::Ok)
+            {
+                const size_t ps[2] = {r.points.size() / 2, 2}, cs[2] = {r.control.size() / 2, 2};
+                points = nb::cast(to_numpy<double>(std::move(r.points), ps));
+                control = nb::cast(to_numpy<double>(std::move(r.control), cs));
+            }
+            return nb::make_tuple(r.status, points, control, r.repairs, r.sharp, r.inserted, r.bad_segments, r.checks);
+        }
+
+        bool segment_free(double x0, double y0, double x1, double y1) const
+        {
+            nb::gil_scoped_release release;
+            return !oia::point_blocked(grid, x0, y0) && !oia::point_blocked(grid, x1, y1) &&
+                   oia::segment_free_between_free_points(grid, x0, y0, x1, y1, &radius);
+        }
+    };
+
+    using Curve = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
+    using Params = nb::ndarray<nb::numpy, double, nb::ndim<1>>;
+    using ParamArray = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+    // (points (n, 2), u (n,)) or None when the spacing is too small for max_samples
+    std::optional<std::tuple<Curve, Params>> bspline_sample(const PointArray &control, double spacing,
+                                                            const ParamArray &extra_u, double max_samples)
+    {
+        require_columns(control.shape(1), 2, "control");
+        if (control.shape(0) < 4)
+            throw nb::value_error("control must have at least 4 points");
+        if (!(spacing > 0.0))
+            throw nb::value_error("spacing must be > 0");
+        oia::BSplineSamples r;
+        {
+            nb::gil_scoped_release release;
+            r = oia::bspline_sample(control.data(), static_cast<int64_t>(control.shape(0)), spacing, extra_u.data(),
+                                    static_cast<int64_t>(extra_u.shape(0)), max_samples);
+        }
+        if (r.too_many)
+            return std::nullopt;
+        const size_t n = r.u.size();
+        const size_t pshape[2] = {n, 2}, ushape[1] = {n};
+        return std::make_tuple(to_numpy<double>(std::move(r.points), pshape), to_numpy<double>(std::move(r.u), ushape));
+    }
+
     nb::ndarray<nb::numpy, uint8_t, nb::ndim<2>> inflate(const GridArray &occ, const OffsetArray &offsets)
     {
         require_columns(offsets.shape(1), 2, "offsets");
@@ -206,6 +313,72 @@ namespace
         nb::gil_scoped_release release;
         return oia::polyline_min_clearance(g, pts.data(), static_cast<int64_t>(pts.shape(0)), max_dist, border);
     }
+
+    // -- taut (taut.h) ----------------------------------------------------------------------
+
+    using LabelArray = nb::ndarray<const int32_t, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+    using PathArray = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
+
+    std::optional<PathArray> path_or_none(oia::TautStatus status, std::vector<double> &&xy)
+    {
+        if (status != oia::TautStatus::Ok)
+            return std::nullopt;
+        const size_t shape[2] = {xy.size() / 2, 2};
+        return to_numpy<double>(std::move(xy), shape);
+    }
+
+    // (path (k, 2) or None, status, corridor cells, corridor runs)
+    std::tuple<std::optional<PathArray>, int, int64_t, int64_t> taut_polyline(const GridArray &occ,
+                                                                               const PointArray &pts)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        const GridView g = view(occ);
+        std::vector<double> out;
+        oia::TautStats st;
+        oia::TautStatus status;
+        {
+            nb::gil_scoped_release release;
+            status = oia::taut_polyline(g, pts.data(), static_cast<int64_t>(pts.shape(0)), out, st);
+        }
+        return {path_or_none(status, std::move(out)), static_cast<int>(status), st.corridor_cells,
+                st.corridor_runs};
+    }
+
+    // (labels (rows, cols) int32, boxes (k, 4) int32)
+    std::tuple<nb::ndarray<nb::numpy, int32_t, nb::ndim<2>>, nb::ndarray<nb::numpy, int32_t, nb::ndim<2>>>
+    island_labels(const GridArray &occ)
+    {
+        const GridView g = view(occ);
+        std::vector<int32_t> labels, boxes;
+        {
+            nb::gil_scoped_release release;
+            oia::island_labels(g, labels, boxes);
+        }
+        const size_t s1[2] = {occ.shape(0), occ.shape(1)}, s2[2] = {boxes.size() / 4, 4};
+        return {to_numpy<int32_t>(std::move(labels), s1), to_numpy<int32_t>(std::move(boxes), s2)};
+    }
+
+    // (path or None, status, source, astar length, paper length, pruned length, flips, checks,
+    //  island near); lengths -1 when not computed
+    std::tuple<std::optional<PathArray>, int, int, double, double, double, int, int64_t, bool>
+    taut_prune(const GridArray &occ, const LabelArray &labels, const LabelArray &boxes, const PointArray &pts,
+               int k, int max_flips)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        require_columns(boxes.shape(1), 4, "boxes");
+        if (labels.shape(0) != occ.shape(0) || labels.shape(1) != occ.shape(1))
+            throw nb::value_error("labels must have the grid's shape");
+        const GridView g = view(occ);
+        oia::TautChoice c;
+        oia::TautStatus status;
+        {
+            nb::gil_scoped_release release;
+            status = oia::taut_prune(g, labels.data(), boxes.data(), static_cast<int64_t>(boxes.shape(0)),
+                                     pts.data(), static_cast<int64_t>(pts.shape(0)), std::max(k, 1), max_flips, c);
+        }
+        return {path_or_none(status, std::move(c.path)), static_cast<int>(status), static_cast<int>(c.source),
+                c.astar, c.paper, c.pruned, c.flips, c.checks, c.island_near};
+    }
 }  // namespace
 
 NB_MODULE(_core, m)
@@ -222,6 +395,12 @@ NB_MODULE(_core, m)
     nb::enum_<oia::Algorithm>(m, "Algorithm", nb::is_arithmetic(), "Search algorithm of AStarSearch.begin().")
         .value("ASTAR", oia::Algorithm::AStar, "plain A*")
         .value("JPS", oia::Algorithm::JPS, "jump point search (8-connected, no corner cutting)");
+    nb::enum_<oia::SmoothStatus>(m, "SmoothStatus", nb::is_arithmetic(), "Outcome of LineOfSight.smooth().")
+        .value("OK", oia::SmoothStatus::Ok, "a collision-free sampled B-spline")
+        .value("POLYGON_COLLIDES", oia::SmoothStatus::PolygonCollides, "the control polygon collides")
+        .value("MAX_REPAIRS", oia::SmoothStatus::MaxRepairs, "still colliding after max_repairs rounds")
+        .value("CANNOT_REFINE", oia::SmoothStatus::CannotRefine, "no control edge to split nor corner to sharpen")
+        .value("TOO_MANY_SAMPLES", oia::SmoothStatus::TooManySamples, "the spacing is too small for the curve");
     nb::enum_<oia::Heuristic>(m, "Heuristic", nb::is_arithmetic(), "A* heuristic (index into HEURISTICS).")
         .value("EUCLIDEAN", oia::Heuristic::Euclidean)
         .value("OCTILE", oia::Heuristic::Octile)
@@ -247,6 +426,20 @@ NB_MODULE(_core, m)
         .def_prop_ro("rows", &AStarSearch::rows)
         .def_prop_ro("cols", &AStarSearch::cols);
 
+    nb::class_<LineOfSight>(m, "LineOfSight",
+                            "Exact line of sight over a grid copy with its free radii (long segments in open "
+                            "space are walked in jumps; the answers are those of segment_free).")
+        .def(nb::init<const GridArray &>(), "occupied"_a)
+        .def("segment_free", &LineOfSight::segment_free, "x0"_a, "y0"_a, "x1"_a, "y1"_a)
+        .def("prune_two_way", &LineOfSight::prune_two_way, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a,
+             "k"_a, "optimal"_a, "prune_two_way() on this grid.")
+        .def("smooth", &LineOfSight::smooth, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a, "spacing"_a,
+             "min_edge"_a, "max_repairs"_a, "max_samples"_a,
+             "smoothing.smooth's B-spline loop on this grid: (status, points, control, repairs, sharp corners, "
+             "inserted control points, colliding input segments, chords checked).")
+        .def_prop_ro("rows", [](const LineOfSight &s) { return s.grid.rows; })
+        .def_prop_ro("cols", [](const LineOfSight &s) { return s.grid.cols; });
+
     m.def("segment_free", &segment_free, "occupied"_a, "x0"_a, "y0"_a, "x1"_a, "y1"_a,
           "Exact test: the closed segment avoids obstacle interiors and diagonal pinch corners.");
     m.def("point_free", &point_free, "occupied"_a, "x"_a, "y"_a);
@@ -255,12 +448,26 @@ NB_MODULE(_core, m)
     m.def("prune", &prune, "occupied"_a, "points"_a,
           "The paper's one-way pruning; returns (kept indices, segment checks, complete). complete is "
           "False when the point kept last has no collision-free successor.");
+    m.def("prune_two_way", &prune_two_way, "occupied"_a, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a,
+          "k"_a, "optimal"_a,
+          "The paper's two-way round (bisect, prune forward, bisect, prune backward) on a world path, "
+          "bit-identical to the NumPy layer; optimal=True (an optimal grid search path) enables the exact "
+          "early rejection. Returns (points or None, segments walked, complete).");
+    m.def("bspline_sample", &bspline_sample, "control"_a, "spacing"_a, "extra_u"_a, "max_samples"_a,
+          "Cubic uniform B-spline of the control sequence sampled at even arc length (plus the parameters "
+          "extra_u); returns (points, u), or None when the curve needs more than max_samples samples.");
     m.def("inflate", &inflate, "occupied"_a, "offsets"_a,
           "Stamp the (m, 2) [dcol, drow] structuring element at every boundary obstacle cell.");
     m.def("polyline_clearance", &polyline_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
           "Exact per-segment distance to the nearest obstacle square, capped at max_dist.");
     m.def("polyline_min_clearance", &polyline_min_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
           "Exact smallest distance of the polyline to the nearest obstacle square, capped at max_dist.");
+    m.def("taut_polyline", &taut_polyline, "occupied"_a, "points"_a,
+          "The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).");
+    m.def("island_labels", &island_labels, "occupied"_a,
+          "Obstacle islands (8-connected, not touching the border): (labels, boxes [c0, r0, c1, r1]).");
+    m.def("taut_prune", &taut_prune, "occupied"_a, "labels"_a, "boxes"_a, "points"_a, "k"_a, "max_flips"_a,
+          "The taut pruning stage on an A* path: (path or None, status, source, lengths..., flips, checks, near).");
     m.attr("HEURISTICS") = nb::make_tuple("euclidean", "octile", "manhattan");
     m.attr("MAX_SEARCH_CELLS") = oia::MAX_SEARCH_CELLS;
 }

@@ -3,18 +3,21 @@
 // A free polyline pulled taut: the shortest path homotopic to it, bending only at
 // obstacle corners (the path pulled tight like a string).
 //
-// Method (linear in the number of cells the polyline visits):
+// Method (linear in the number of cells the polyline visits, plus the free runs it
+// meets):
 //  1. corridor: the 4-connected chain of free cells the polyline passes through
 //     (a diagonal step through a lattice point goes via a free side cell; a piece
-//     running along a grid line uses a free cell beside it); cells visited twice
-//     close a loop, which is cut out (a path never gets longer for it);
-//  2. funnel: the shortest path through the chain's portals (the edges between
-//     consecutive cells), by the deque funnel of Lee and Preparata, O(chain);
-//  3. a bend at a lattice point that is not a convex obstacle corner (the cell the
-//     path wraps around is free) shows the corridor took the wrong side of that
-//     point: the chain is rerouted around the other side and the funnel rerun.
-//     Every reroute shortens the path; a path whose every bend wraps a blocked cell
-//     is the shortest in its homotopy class.
+//     running along a grid line uses a free cell beside it), each cell replaced by
+//     its *run*, the maximal horizontal stretch of free cells around it. A run
+//     visited twice closes a loop, which is cut out (a straight piece inside the
+//     run replaces it: never longer, still free);
+//  2. funnel: the shortest path through the portals between consecutive runs (the
+//     overlap of two runs on the grid line between their rows), by the deque
+//     funnel of Lee and Preparata, O(runs).
+// A run ends at an obstacle (or the map border), so every reflex vertex of this
+// corridor is an obstacle corner: the funnel's path is the shortest path homotopic
+// to the polyline in one pass. (Over single cells instead, free lattice points
+// would be corridor vertices too, and the funnel would bend at them.)
 //
 // Blocked set: the one of line_of_sight.h (touching an obstacle edge or corner from
 // outside is free, diagonal pinch points are blocked, outside the grid is obstacle).
@@ -34,9 +37,8 @@ namespace oia
     /// Counters of one taut pull.
     struct TautStats
     {
-        int64_t corridor_cells = 0;  ///< cells of the final corridor
-        int iterations = 0;          ///< funnel runs (1 + reroutes rounds)
-        int reroutes = 0;            ///< corridor reroutes around non-corner bends
+        int64_t corridor_cells = 0;  ///< cells the polyline visits (4-connected chain)
+        int64_t corridor_runs = 0;   ///< runs of the corridor (after cutting loops)
     };
 
     /// Why a pull gave no path.
@@ -52,6 +54,52 @@ namespace oia
     /// holds the taut path (k rows of x, y), first and last point equal to the input's.
     TautStatus taut_polyline(const GridView &g, const double *pts, int64_t n, std::vector<double> &out,
                              TautStats &stats);
+
+    /// Bounding boxes of the obstacle *islands*: 8-connected components of blocked cells
+    /// that touch no grid border (diagonal neighbours connect: their shared corner is a
+    /// blocked pinch point). Four int32 per island: col0, row0, col1, row1 (inclusive).
+    /// Without islands every free region is simply connected, so all paths between two
+    /// points are homotopic and a taut path is the exact shortest path.
+    std::vector<int32_t> obstacle_islands(const GridView &g);
+
+    /// Island labels of every cell (row-major, 0: not an island cell; k >= 1: island k,
+    /// whose box is boxes[4 (k - 1) .. 4 k)) and the islands' boxes as obstacle_islands.
+    void island_labels(const GridView &g, std::vector<int32_t> &labels, std::vector<int32_t> &boxes);
+
+    /// Improve a taut path (k rows of x, y, cell units; in/out) by passing obstacle islands
+    /// on their other side: for each island the path bends around, free detours along the
+    /// other side of the island's box are pulled taut and the shortest kept if it is
+    /// shorter; repeated (at most `max_passes` improvements). Returns the improvements made.
+    int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
+                          std::vector<double> &path, int max_passes);
+
+    /// Which candidate taut_prune kept.
+    enum class TautSource
+    {
+        AStar = 0,   ///< the input (A*) path pulled taut
+        Paper = 1,   ///< the paper's two-way-pruned path pulled taut
+        Pruned = 2,  ///< the paper's pruned path itself (no pull succeeded)
+    };
+
+    /// The outcome of taut_prune.
+    struct TautChoice
+    {
+        std::vector<double> path;  ///< rows of x, y (cell units)
+        TautSource source = TautSource::AStar;
+        double astar = -1.0, paper = -1.0, pruned = -1.0;  ///< candidate lengths (-1: not computed)
+        int flips = 0;             ///< island flips applied
+        int64_t checks = 0;        ///< segment checks of the paper pruning
+        bool island_near = false;  ///< an island lies within the input's bounding box
+    };
+
+    /// The taut pruning stage on an A* path (n rows of x, y, cell units): the path pulled
+    /// taut; when an island lies within its bounding box (so a shortcut of the paper's
+    /// pruning may pass on another side of it) also the paper's two-way pruning
+    /// (bisect by k, prune start -> goal, bisect, prune goal -> start) pulled taut; the
+    /// shortest, then up to `max_flips` island flips. Blocked: the input collides (the
+    /// caller falls back to its tolerant pruning).
+    TautStatus taut_prune(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
+                          const double *pts, int64_t n, int k, int max_flips, TautChoice &out);
 
     /// The 4-connected corridor (cells as col, row pairs) of the polyline; false if it
     /// meets a blocked cell. Exposed for tests.

@@ -23,21 +23,30 @@ from __future__ import annotations
 import logging
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from . import defaults
-from ._checks import positive
+from ._checks import non_negative, positive
 from .checkers import GridSegmentChecker
 from .errors import InputError
 from .grid import OccupancyGrid
 from .metrics import path_metrics
-from .search import astar
+from .search import SearchResult, astar
 from .simplify import PRUNING_MODES, bisect, bisection_factor_value, prune_two_way
 from .smoothing import SmoothResult, segments_free, smooth
-from .typed import ArrayLike, CountingChecker, NDArray, PruningMode, SegmentChecker, StageName
+from .typed import (
+    ArrayLike,
+    ClearanceChecker,
+    CountingChecker,
+    NDArray,
+    PruningMode,
+    SegmentChecker,
+    StageName,
+)
 
 __all__ = ["Stage", "PlanResult", "Improvement", "improve_path", "plan", "plan_cells", "no_path_result", "reduction_pct", "DEFAULT_SPACING_CELLS"]
 
@@ -143,7 +152,7 @@ class PlanResult:
 
     def to_dict(self, include_paths: bool = True) -> dict:
         """The JSON object the CLI prints (plain Python types)."""
-        d = {
+        d: dict[str, Any] = {
             "found": self.found,
             "map": self.map,
             "start": [float(v) for v in self.start],
@@ -167,10 +176,22 @@ def reduction_pct(before: float | None, after: float | None) -> float | None:
     return 0.0 if abs(pct) < 1e-9 else pct  # float noise of equal lengths
 
 
-def _stage(name, points, time_s, checker, extras, spacing, curve=False) -> Stage:
-    m = path_metrics(points, checker, curve=curve, spacing=spacing)
+def _stage(
+    name: str,
+    points: NDArray[np.float64],
+    time_s: float,
+    checker: SegmentChecker,
+    extras: dict[str, Any],
+    spacing: float | None,
+    curve: bool = False,
+    clearance: SegmentChecker | None = None,
+    radius: float = 0.0,
+) -> Stage:
+    m = path_metrics(points, checker if clearance is None else clearance, curve=curve, spacing=spacing)
     if "min_clearance" not in m:
         m["min_clearance"] = None
+    if radius > 0.0:
+        m["clearance_margin"] = None if m["min_clearance"] is None else m["min_clearance"] - radius
     extras = dict(extras)
     extras["points"] = int(len(points))
     extras["collision_free"] = bool(segments_free(points, checker).all()) if len(points) > 1 else True
@@ -225,10 +246,12 @@ def improve_path(
     smoothing: bool = defaults.SMOOTHING,
     spacing: float,
     should_stop: Callable[[], bool] | None = None,
+    grid_optimal: bool = False,
 ) -> Improvement:
     """
     The improved A*'s stages after the search: bisection + two-way pruning,
     then the cubic B-spline. ``path`` must be collision-free under ``checker``.
+    ``grid_optimal``: see :func:`~ompl_improved_astar.simplify.prune_two_way`.
 
     ``should_stop`` (e.g. OMPL's termination condition) is polled before each
     stage; when it says stop, the stages reached so far are returned and
@@ -247,10 +270,15 @@ def improve_path(
         improved = pts
     elif mode is PruningMode.NONE:
         improved = bisect(pts, bisection_factor)
+    elif mode is PruningMode.TAUT:
+        from .taut import taut_prune
+
+        taut = taut_prune(pts, checker, k=bisection_factor)
+        improved, out.rounds, out.checks = taut.path, 1, taut.checks
     else:
         checks0 = checker.checks if isinstance(checker, CountingChecker) else 0
         improved, out.rounds = prune_two_way(pts, checker, k=bisection_factor, mode=mode.value,
-                                             max_rounds=max_rounds)
+                                             max_rounds=max_rounds, grid_optimal=grid_optimal)
         if isinstance(checker, CountingChecker):
             out.checks = checker.checks - checks0
     out.times[StageName.IMPROVED.value] = time.perf_counter() - t0
@@ -286,6 +314,8 @@ def plan(
     smoothing: bool = defaults.SMOOTHING,
     spacing: float | None = None,
     checker: SegmentChecker | None = None,
+    clearance_checker: ClearanceChecker | None = None,
+    radius: float = 0.0,
 ) -> PlanResult:
     """
     Plan with the improved A*: A* -> two-way pruning -> B-spline.
@@ -302,8 +332,9 @@ def plan(
       jump point search, the same optimal length, much faster on large maps).
     bisection_factor : int
       k of the bisection, >= 1 (the paper: 2).
-    pruning : {"paper", "repeat"}
-      The paper's single two-way round, or rounds until the length stops improving.
+    pruning : {"paper", "repeat", "taut"}
+      The paper's single two-way round, rounds until the length stops improving,
+      or the path pulled taut (:func:`~ompl_improved_astar.taut.taut_prune`).
     max_rounds : int
       Cap for ``"repeat"``.
     smoothing : bool
@@ -311,8 +342,18 @@ def plan(
     spacing : float, metres, optional
       Sample spacing of the B-spline; default ``0.25 * grid.resolution``.
     checker : segment checker, optional
-      Used for pruning, smoothing, the collision flags and clearance; default
+      Used for pruning, smoothing, the collision flags and (unless
+      ``clearance_checker`` is given) clearance; default
       ``GridSegmentChecker(grid)`` (exact line of sight).
+    clearance_checker : clearance checker, optional
+      What ``min_clearance`` is measured with. With a robot radius, pass the
+      checker of the *raw* map (e.g. ``GridSegmentChecker(raw_grid)``): then
+      ``min_clearance`` is the distance from the path (the robot's centre
+      line) to the map's real obstacles, not to the inflated ones.
+    radius : float, metres
+      The robot radius the grid was inflated by (0: a point robot). When > 0
+      every stage also reports ``clearance_margin = min_clearance - radius``,
+      the gap between the robot's edge and the nearest obstacle.
 
     Returns
     -------
@@ -326,9 +367,10 @@ def plan(
       Bad options.
     """
     mode = PruningMode.parse(pruning, "pruning")
-    if mode.value not in PRUNING_MODES:
-        raise InputError(f"`pruning` must be one of {', '.join(PRUNING_MODES)}, got {pruning!r}")
+    if mode.value not in (*PRUNING_MODES, PruningMode.TAUT.value):
+        raise InputError(f"`pruning` must be one of {', '.join((*PRUNING_MODES, 'taut'))}, got {pruning!r}")
     spacing = defaults.SPACING_CELLS * grid.resolution if spacing is None else positive(spacing, "spacing")
+    radius = non_negative(radius, "radius")
     if checker is None:
         checker = GridSegmentChecker(grid)
     k = bisection_factor_value(bisection_factor)
@@ -336,6 +378,8 @@ def plan(
         connectivity=connectivity, heuristic=heuristic, corner_cutting=bool(corner_cutting),
         algorithm=algorithm, bisection_factor=k, pruning=mode.value, smoothing=bool(smoothing), spacing=spacing,
     )
+    if radius > 0.0:
+        options["radius"] = radius
     res = astar(grid, start, goal, connectivity=connectivity, heuristic=heuristic,
                 corner_cutting=corner_cutting, cells=cells, algorithm=algorithm)
     if cells:
@@ -347,19 +391,23 @@ def plan(
     stages: dict[str, Stage] = {}
 
     path = _fix_endpoints(grid, res, checker)
+    measure = dict(clearance=clearance_checker, radius=radius)
     stages["astar"] = _stage("astar", path, res.time_s, checker,
-                             {"expansions": res.expansions, "cost": res.cost}, spacing)
+                             {"expansions": res.expansions, "cost": res.cost}, spacing, **measure)
+    # an optimal search path on the checker's own grid lets the compiled pruning reject exactly
+    optimal = (isinstance(checker, GridSegmentChecker) and checker.grid is grid
+               and (connectivity == 4 or heuristic in ("euclidean", "octile")))
     imp = improve_path(path, checker, bisection_factor=k, pruning=mode, max_rounds=max_rounds,
-                       smoothing=bool(smoothing), spacing=spacing)
+                       smoothing=bool(smoothing), spacing=spacing, grid_optimal=optimal)
     improved_name, smoothed_name = StageName.IMPROVED.value, StageName.SMOOTHED.value
     stages[improved_name] = _stage(improved_name, imp.stages[improved_name], imp.times[improved_name], checker,
-                                   {"rounds": imp.rounds, "checks": imp.checks}, spacing)
+                                   {"rounds": imp.rounds, "checks": imp.checks}, spacing, **measure)
     sm = imp.smoothing
     if sm is not None:
         stages[smoothed_name] = _stage(smoothed_name, sm.points, imp.times[smoothed_name], checker,
                                        {"fallback": sm.fallback, "repairs": sm.repairs,
                                         "sharp_corners": sm.sharp_corners, "message": sm.message},
-                                       spacing, curve=not sm.fallback)
+                                       spacing, curve=not sm.fallback, **measure)
     a, i = stages["astar"].metrics, stages["improved"].metrics
     red = {
         "length_pct": reduction_pct(a["length"], i["length"]),
@@ -370,7 +418,7 @@ def plan(
     return PlanResult(True, s_pt, g_pt, stages, red, grid.name, options)
 
 
-def no_path_result(grid: OccupancyGrid, start: ArrayLike, goal: ArrayLike, options: dict,
+def no_path_result(grid: OccupancyGrid, start: ArrayLike, goal: ArrayLike, options: Mapping[str, Any],
                    time_s: float = 0.0, expansions: int = 0) -> PlanResult:
     """The :class:`PlanResult` of a query without a path: one ``"astar"`` stage of None metrics."""
     none = {key: None for key in ("length", "inflection_points", "turning_angle", "smoothness",
@@ -381,7 +429,7 @@ def no_path_result(grid: OccupancyGrid, start: ArrayLike, goal: ArrayLike, optio
                       {"astar": stage}, {}, grid.name, dict(options))
 
 
-def _fix_endpoints(grid: OccupancyGrid, res, checker) -> NDArray[np.float64]:
+def _fix_endpoints(grid: OccupancyGrid, res: SearchResult, checker: SegmentChecker) -> NDArray[np.float64]:
     """
     The A* path runs from the start *point* to the next cell centre. With
     corner cutting (or a stricter checker) that first segment can clip an
@@ -404,6 +452,6 @@ def _fix_endpoints(grid: OccupancyGrid, res, checker) -> NDArray[np.float64]:
     return np.vstack([np.array(head), path[1:-1], np.array(tail)])
 
 
-def plan_cells(grid: OccupancyGrid, start_cell: ArrayLike, goal_cell: ArrayLike, **kwargs) -> PlanResult:
+def plan_cells(grid: OccupancyGrid, start_cell: ArrayLike, goal_cell: ArrayLike, **kwargs: Any) -> PlanResult:
     """:func:`plan` between the centres of two (col, row) cells (Moving AI scenarios)."""
     return plan(grid, start_cell, goal_cell, cells=True, **kwargs)

@@ -25,11 +25,14 @@ its points, so (triangle inequality) it never makes a path longer.
 from __future__ import annotations
 
 import logging
+import threading
+import weakref
 
 import numpy as np
 
-from . import defaults
+from . import _core, defaults
 from ._checks import integer
+from .checkers import GridSegmentChecker
 from .errors import InputError
 from .metrics import as_path, path_length
 from .typed import ArrayLike, BatchSegmentChecker, GridBackedChecker, NDArray, SegmentChecker
@@ -43,6 +46,7 @@ __all__ = [
     "improve",
     "bisection_factor_value",
     "PRUNING_MODES",
+    "MAX_BISECTED_POINTS",
 ]
 
 log = logging.getLogger(__name__)
@@ -55,6 +59,10 @@ PRUNING_MODES = ("paper", "repeat")
 DEFAULT_BISECTION_FACTOR = defaults.BISECTION_FACTOR
 DEFAULT_MAX_ROUNDS = defaults.MAX_ROUNDS
 REPEAT_REL_TOL = defaults.REPEAT_REL_TOL
+
+
+#: :func:`bisect` refuses to make more points than this (a huge k would only cost memory and time)
+MAX_BISECTED_POINTS = 2_000_000
 
 
 def bisection_factor_value(k: object) -> int:
@@ -85,7 +93,8 @@ def bisect(points: ArrayLike, k: int = defaults.BISECTION_FACTOR) -> NDArray[np.
     Raises
     ------
     InputError
-      Fewer than two points, non-finite coordinates, or ``k`` not an integer >= 1.
+      Fewer than two points, non-finite coordinates, ``k`` not an integer >= 1,
+      or more than :data:`MAX_BISECTED_POINTS` points to make.
 
     Examples
     --------
@@ -96,10 +105,21 @@ def bisect(points: ArrayLike, k: int = defaults.BISECTION_FACTOR) -> NDArray[np.
     k = bisection_factor_value(k)
     if k == 1:
         return p.copy()
+    _check_bisection_cost(len(p), k)
     t = (np.arange(k, dtype=np.float64) / k)[None, :, None]  # (1, k, 1)
     a, b = p[:-1, None, :], p[1:, None, :]
     inner = (a + t * (b - a)).reshape(-1, 2)
     return np.vstack([inner, p[-1:]])
+
+
+def _check_bisection_cost(n_points: int, k: int) -> None:
+    """InputError if bisecting ``n_points`` points by ``k`` would make more than MAX_BISECTED_POINTS."""
+    total = (n_points - 1) * k + 1
+    if total > MAX_BISECTED_POINTS:
+        raise InputError(
+            f"`k` = {k} would bisect the path's {n_points - 1} segments into {total} points, more than "
+            f"{MAX_BISECTED_POINTS}: use a smaller bisection factor (the paper's is {defaults.BISECTION_FACTOR})"
+        )
 
 
 def _segment_free_fn(segment_free: SegmentChecker) -> SegmentChecker:
@@ -227,6 +247,8 @@ def prune_two_way(
     k: int = defaults.BISECTION_FACTOR,
     mode: str = defaults.PRUNING,
     max_rounds: int = defaults.MAX_ROUNDS,
+    *,
+    grid_optimal: bool = False,
 ) -> tuple[NDArray[np.float64], int]:
     """
     The paper's two-way optimisation of a path.
@@ -247,6 +269,14 @@ def prune_two_way(
     mode : {"paper", "repeat"}
     max_rounds : int
       Cap on rounds for ``"repeat"`` (>= 1).
+    grid_optimal : bool
+      Promise that ``points`` is an optimal path of the grid search on the
+      checker's grid (start point, cell centres, goal point, as
+      :func:`~ompl_improved_astar.search.astar` returns it with an admissible
+      heuristic). With a :class:`~ompl_improved_astar.checkers.GridSegmentChecker`
+      this enables an exact early rejection in the compiled round (segments
+      that the path's own length proves blocked are not walked); the result
+      is the same either way. Do not set it for other paths.
 
     Returns
     -------
@@ -274,6 +304,7 @@ def prune_two_way(
     if mode not in PRUNING_MODES:
         raise InputError(f"`mode` (pruning) must be one of {', '.join(PRUNING_MODES)}, got {mode!r}")
     max_rounds = integer(max_rounds, "max_rounds", minimum=1)
+    _check_bisection_cost(len(p), k)  # the compiled round bisects internally: bound it here too
     free = _chords_free(p, fn)
     if not free.all():
         # prune only the collision-free runs; keep the input's colliding segments as they are
@@ -289,13 +320,13 @@ def prune_two_way(
                 q = p[a : a + 1]
             pieces.append(q)
         return np.vstack(pieces), max(rounds, 1)
-    best = _two_way_round(p, fn, k)
+    best = _round(p, fn, k, grid_optimal)
     rounds = 1
     if mode == "paper":
         return best, rounds
     best_len = path_length(best)
     while rounds < max_rounds:
-        cand = _two_way_round(best, fn, k)
+        cand = _round(best, fn, k, False)
         rounds += 1
         cand_len = path_length(cand)
         if cand_len < best_len * (1.0 - REPEAT_REL_TOL):
@@ -303,6 +334,37 @@ def prune_two_way(
         else:
             break
     return best, rounds
+
+
+#: compiled line of sight per grid: ``_sight[id(grid)] = (weakref(grid), LineOfSight)``
+_sight: dict = {}
+_sight_lock = threading.Lock()
+
+
+def _line_of_sight(grid) -> _core.LineOfSight:
+    """The grid's compiled line of sight with free radii (built once per grid, read-only, shared)."""
+    key = id(grid)
+    with _sight_lock:
+        hit = _sight.get(key)
+        if hit is not None and hit[0]() is grid:
+            return hit[1]
+    los = _core.LineOfSight(grid.occupied_u8)
+    with _sight_lock:
+        _sight[key] = (weakref.ref(grid, lambda _ref, key=key: _sight.pop(key, None)), los)
+    return los
+
+
+def _round(p: NDArray[np.float64], segment_free: SegmentChecker, k: int, grid_optimal: bool) -> NDArray[np.float64]:
+    """One two-way round: in the compiled core for the exact grid checker, else in NumPy."""
+    if isinstance(segment_free, GridSegmentChecker):
+        grid = segment_free.grid
+        x0, y0 = (float(v) for v in grid.origin)
+        out, checks, complete = _line_of_sight(grid).prune_two_way(
+            np.ascontiguousarray(p, dtype=np.float64), x0, y0, float(grid.resolution), k, bool(grid_optimal))
+        segment_free.checks += int(checks)
+        if complete:  # else the input collides somewhere: the tolerant NumPy round below logs it
+            return np.asarray(out)
+    return _two_way_round(p, segment_free, k)
 
 
 def _chords_free(p: NDArray[np.float64], segment_free: SegmentChecker) -> NDArray[np.bool_]:

@@ -11,6 +11,7 @@ pruning, then the cubic uniform B-spline).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -18,11 +19,14 @@ from ompl import base as ob
 
 from ... import defaults
 from ... import metrics as _metrics
+from ...checkers import GridSegmentChecker
 from ...errors import InputError
 from ...grid import OccupancyGrid
 from ...pipeline import improve_path
 from ...typed import PruningMode, StageName
-from .grid_planner import GridPlanner
+from .._quiet import quiet_warnings
+from .budget import BudgetChecker, Stopped
+from .grid_planner import GridPlanner, _ready
 from .params import parse_bool, parse_float, parse_int
 
 __all__ = ["ImprovedAStar"]
@@ -82,7 +86,9 @@ class ImprovedAStar(GridPlanner):
       ``smoothed_length``, ``final_length`` (m), ``astar_inflection_points``,
       ``final_inflection_points``, ``final_stage`` (a ``typed.StageName``
       value: ``astar``, ``improved`` or ``smoothed``), ``vertices``,
-      ``prune_rounds``, ``smoothing_fallback``, ``smoothing_message``.
+      ``prune_rounds``, ``smoothing_fallback``, ``smoothing_message`` (why the
+      B-spline kept the pruned polyline: part of normal operation, logged at
+      debug level only), ``stopped_stage`` (see :attr:`last_stopped_stage`).
     last_stages : dict
       ``{stage name: (n, 2) polyline}`` of the last ``solve()``.
 
@@ -167,39 +173,56 @@ class ImprovedAStar(GridPlanner):
     def getSpacing(self) -> float:
         return self._spacing
 
-    def _improve(self, stages: dict[str, np.ndarray], ptc) -> None:
+    def _improve(self, stages: dict[str, np.ndarray], ptc: Callable[[], bool]) -> None:
         m = self._m
         pts = stages[StageName.ASTAR.value]
         if len(pts) <= 2:  # a straight grid path: nothing to bisect, prune or smooth
             return
         spacing = (
-            self._spacing if self._spacing > 0.0 else defaults.SPACING_CELLS * self._grid.resolution
+            self._spacing if self._spacing > 0.0 else defaults.SPACING_CELLS * _ready(self._grid, "the grid").resolution
         )
-        imp = improve_path(
-            pts,
-            self._qchecker,
-            bisection_factor=self._bisection_factor,
-            pruning=self._pruning,
-            smoothing=self._smoothing,
-            spacing=spacing,
-            should_stop=ptc,
-        )
-        if imp.stopped == StageName.IMPROVED:
-            return  # ptc fired before pruning: the A* path is the result
+        budget = BudgetChecker(self._qchecker, ptc)  # polls ptc inside the stage
+        # the exact grid checker prunes compiled (one call per round, not interruptible)
+        exact = isinstance(self._qchecker, GridSegmentChecker)
+        prune_checker = self._qchecker if exact else budget
+        # the stage chain in two calls (pruning, then smoothing), so that a stop inside the
+        # B-spline keeps the pruned path
+        try:
+            with quiet_warnings():
+                imp = improve_path(
+                    pts, prune_checker, bisection_factor=self._bisection_factor, pruning=self._pruning,
+                    smoothing=False, spacing=spacing, should_stop=ptc,
+                )  # fmt: skip
+        except Stopped:
+            imp = None
+        if imp is None or imp.stopped == StageName.IMPROVED:
+            m["stopped_stage"] = StageName.IMPROVED.value
+            return  # ptc fired before or during pruning: the A* path is the result
         improved = imp.stages[StageName.IMPROVED.value]
         stages[StageName.IMPROVED.value] = improved
         if self._pruning is not PruningMode.NONE:
             m["pruned_length"] = _metrics.path_length(improved)
             m["pruned_inflection_points"] = _metrics.inflection_points(improved)
             m["prune_rounds"] = int(imp.rounds)
-        sm = imp.smoothing
-        if sm is None or len(improved) <= 2:  # not run (off, or ptc), or a straight line
+        if not self._smoothing or len(improved) <= 2:  # off, or a straight line
+            return
+        try:
+            with quiet_warnings():  # a smoothing fallback is a result field, not a warning
+                sm_imp = improve_path(
+                    improved, budget, bisection_factor=1, pruning=PruningMode.NONE,
+                    smoothing=True, spacing=spacing, should_stop=ptc,
+                )  # fmt: skip
+        except Stopped:
+            sm_imp = None
+        sm = None if sm_imp is None else sm_imp.smoothing
+        if sm is None:
+            m["stopped_stage"] = StageName.SMOOTHED.value
             return
         m["smoothing_fallback"] = bool(sm.fallback)
         m["smoothing_message"] = sm.message
         if sm.fallback:
             return
-        smoothed = imp.stages[StageName.SMOOTHED.value]
+        smoothed = sm_imp.stages[StageName.SMOOTHED.value]
         stages[StageName.SMOOTHED.value] = smoothed
         m["smoothed_length"] = _metrics.path_length(smoothed)
         m["smoothed_inflection_points"] = _metrics.inflection_points(smoothed, curve=True)

@@ -35,6 +35,7 @@ BOX_METRICS = (
     ("solution_length", "solution length (m)"),
     ("solution_inflection_points", "inflection points"),
 )
+_BOX_COLUMNS = tuple(c for c, _ in BOX_METRICS)
 
 
 def _figure(width: float, height: float) -> Any:
@@ -50,9 +51,6 @@ def _figure(width: float, height: float) -> Any:
 
 def _planner_label(name: str) -> str:
     return name[len("geometric_") :] if name.startswith("geometric_") else name
-
-
-_BOX_COLUMNS = tuple(col for col, _ in BOX_METRICS)
 
 
 def read_runs(database: str | Path, columns: Sequence[str] = _BOX_COLUMNS) -> dict:

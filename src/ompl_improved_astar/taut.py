@@ -1,0 +1,274 @@
+"""
+taut.py
+-------
+
+The ``"taut"`` pruning mode: a path pulled tight like a string, bending only at
+obstacle corners, i.e. the shortest path *homotopic* to the path it starts
+from (same way around every obstacle). NumPy layer over the compiled core.
+
+How (``src/cpp/taut.cpp``, linear in the number of cells the path visits):
+
+1. the path's **corridor**: the 4-connected chain of free cells it passes
+   through (a diagonal move through a lattice point goes via a free side cell;
+   a piece along a grid line uses a free cell beside it), each cell widened to
+   its *run*, the maximal horizontal stretch of free cells around it (a run
+   visited twice closes a loop, which is cut out: never longer, still free);
+2. the **funnel** (string pulling, Lee and Preparata's deque version) over the
+   portals between consecutive runs (their overlap on the grid line between
+   the two rows): the shortest path inside the corridor.
+
+Every run ends at an obstacle or the map border, so every reflex vertex of the
+corridor is an obstacle corner and one funnel pass gives the shortest path of
+the homotopy class. (A corridor of single cells would also have free lattice
+points as vertices, and the funnel would bend at them.) The result is checked
+segment by segment with the exact grid line of sight. The blocked set is the
+one of :class:`~ompl_improved_astar.search.GridSegmentChecker` (touching an
+obstacle edge or corner from outside is free, diagonal pinch points are
+blocked, outside the grid is obstacle).
+
+:func:`taut_prune` is the pipeline's stage: the A* path pulled taut, and the
+paper's two-way-pruned path pulled taut when a shortcut could have crossed
+into another homotopy class (an obstacle island lies within reach); the
+shorter wins, so it is never longer than the paper's result on the same A*
+path. On a map without islands (e.g. a perfect maze) every path between two
+points is homotopic and the taut path is the exact shortest path.
+
+>>> import numpy as np
+>>> from ompl_improved_astar import OccupancyGrid, astar
+>>> from ompl_improved_astar.taut import pull_taut
+>>> occ = np.zeros((10, 10), bool); occ[3:7, 3:7] = True   # one 4x4 block
+>>> grid = OccupancyGrid(occ)
+>>> path = astar(grid, (1.5, 5.0), (8.5, 5.0)).path
+>>> pull_taut(grid, path).tolist()                           # bends at two corners
+[[1.5, 5.0], [3.0, 7.0], [7.0, 7.0], [8.5, 5.0]]
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _core, defaults
+from ._checks import finite_points
+from .checkers import GridSegmentChecker
+from .errors import InputError
+from .grid import OccupancyGrid
+from .metrics import path_length
+from .typed import ArrayLike, CountingChecker, GridBackedChecker, NDArray, SegmentChecker
+
+__all__ = ["TautResult", "pull_taut", "taut_prune", "obstacle_islands"]
+
+log = logging.getLogger(__name__)
+
+#: why the core gave no path (TautStatus in taut.h)
+#: TautSource in taut.h
+_SOURCES = ("astar", "paper", "pruned")
+_STATUS = {1: "the path is not collision-free", 2: "the path is degenerate",
+           3: "the taut path failed the exact check"}
+
+
+@dataclass
+class TautResult:
+    """
+    The outcome of :func:`taut_prune`.
+
+    Attributes
+    ----------
+    path : (n, 2) float, metres
+      The taut path, start first.
+    length : float, metres
+    source : str
+      Which candidate won: ``"astar"`` (the A* path pulled taut), ``"paper"``
+      (the paper's pruned path pulled taut) or ``"pruned"`` (the paper's
+      pruned path itself, when neither pull succeeded).
+    candidates : dict[str, float]
+      Length of every candidate tried (metres).
+    flips : int
+      Obstacle islands passed on their other side after the pull (each flip
+      a shorter homotopy class; see :data:`MAX_FLIPS`).
+    checks : int
+      Segment checks the paper pruning counted (the pulls use the grid directly).
+    time_s : float
+    """
+
+    path: NDArray[np.float64]
+    length: float
+    source: str
+    candidates: dict
+    flips: int = 0
+    checks: int = 0
+    time_s: float = 0.0
+
+
+def _pull_units(grid: OccupancyGrid, points: NDArray[np.float64]):
+    """(path in world metres or None, status message, corridor cells, corridor runs)."""
+    u = np.ascontiguousarray(grid.world_to_grid_units(points), dtype=np.float64)
+    out, status, cells, runs = _core.taut_polyline(grid.occupied_u8, u)
+    if out is None:
+        return None, _STATUS.get(int(status), f"status {status}"), int(cells), int(runs)
+    path = grid.grid_units_to_world(np.asarray(out, dtype=np.float64))
+    path[0], path[-1] = points[0], points[-1]  # exactly the input's end points
+    return path, "", int(cells), int(runs)
+
+
+def _length(p: NDArray[np.float64]) -> float:
+    d = np.diff(p, axis=0)
+    return float(np.sqrt(np.einsum("ij,ij->i", d, d)).sum())
+
+
+def pull_taut(grid: OccupancyGrid, path: ArrayLike) -> NDArray[np.float64]:
+    """
+    The shortest path homotopic to a collision-free polyline (pulled taut).
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+      The (already inflated) grid.
+    path : (n, 2) float, metres
+      A collision-free path (under the exact grid line of sight), n >= 2.
+
+    Returns
+    -------
+    (m, 2) float, metres
+      Same end points; interior vertices are obstacle corners. Never longer
+      than ``path``.
+
+    Raises
+    ------
+    InputError
+      ``path`` is not an (n, 2) array of finite numbers with n >= 2, or it is
+      not collision-free.
+    """
+    if not isinstance(grid, OccupancyGrid):
+        raise InputError(f"`grid` must be an OccupancyGrid, got {type(grid).__name__}")
+    p = finite_points(path, "path")
+    if len(p) < 2:
+        raise InputError(f"`path` needs at least 2 points, got {len(p)}")
+    out, why, _, _ = _pull_units(grid, p)
+    if out is None:
+        raise InputError(f"cannot pull `path` taut: {why}")
+    return out
+
+
+#: at most this many island flips (detours on an island's other side) per taut path
+MAX_FLIPS = 16
+
+_ISLANDS: dict[int, tuple[weakref.ref, NDArray[np.int32], NDArray[np.int32]]] = {}
+
+
+def _island_map(grid: OccupancyGrid) -> tuple[NDArray[np.int32], NDArray[np.int32]]:
+    """(labels (rows, cols) int32, boxes (k, 4) int32) of the grid's islands, cached per grid."""
+    hit = _ISLANDS.get(id(grid))
+    if hit is not None and hit[0]() is grid:
+        return hit[1], hit[2]
+    labels, boxes = _core.island_labels(grid.occupied_u8)
+    labels = np.asarray(labels, dtype=np.int32)
+    boxes = np.asarray(boxes, dtype=np.int32).reshape(-1, 4)
+    key = id(grid)
+    _ISLANDS[key] = (weakref.ref(grid), labels, boxes)
+    weakref.finalize(grid, _ISLANDS.pop, key, None)
+    return labels, boxes
+
+
+def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:
+    """
+    Bounding boxes of a grid's obstacle *islands* (cached per grid).
+
+    An island is an 8-connected component of obstacle cells that touches no
+    border of the grid (diagonal neighbours connect: their shared corner is a
+    blocked pinch point). Without islands every free region is simply
+    connected: all paths between two points are homotopic, so a taut path is
+    the exact shortest path.
+
+    Returns
+    -------
+    (k, 4) int32
+      ``[col0, row0, col1, row1]`` (inclusive cells) per island.
+    """
+    return _island_map(grid)[1].copy()
+
+
+def taut_prune(
+    points: ArrayLike,
+    checker: SegmentChecker,
+    *,
+    k: int = defaults.BISECTION_FACTOR,
+    grid: OccupancyGrid | None = None,
+) -> TautResult:
+    """
+    The taut pruning stage: the A* path pulled taut, or the paper's pruned
+    path pulled taut when that is shorter, then island flips.
+
+    A shortcut of the paper's pruning can pass on the other side of an
+    obstacle island (another homotopy class), so the paper's result is pulled
+    taut too, and the shorter wins. When no island lies within the path's
+    bounding box no shortcut can change the class (a loop of free segments
+    cannot enclose an obstacle that reaches the border); then the A* path
+    pulled taut is already no longer than the paper's result and the paper
+    pruning is skipped. Last, each island the path bends around is tried on
+    its other side (a free detour along its bounding box, pulled taut); a
+    shorter result is kept (at most :data:`MAX_FLIPS` times).
+
+    Parameters
+    ----------
+    points : (n, 2) float, metres
+      The (collision-free) A* path.
+    checker : segment checker
+      A grid-backed checker (:class:`~ompl_improved_astar.checkers.GridSegmentChecker`)
+      supplies the grid; the stage then runs compiled on it. Any other checker
+      is used by the paper pruning alone (logged), unless ``grid`` is given.
+    k : int
+      Bisection factor of the paper pruning, >= 1.
+    grid : OccupancyGrid, optional
+      The grid to pull on when ``checker`` is not grid-backed.
+
+    Returns
+    -------
+    TautResult
+      Never longer than the paper pruning's result on ``points``.
+    """
+    from .simplify import bisection_factor_value, prune_two_way
+
+    t0 = time.perf_counter()
+    p = finite_points(points, "points")
+    k = bisection_factor_value(k)
+    # the concrete class first: a runtime Protocol check costs ~25 us, the whole stage ~50 us
+    if grid is None and (isinstance(checker, GridSegmentChecker) or isinstance(checker, GridBackedChecker)):
+        grid = checker.grid
+    if grid is None or len(p) < 2:
+        if grid is None:
+            log.info("taut_prune: the checker has no grid to pull on; kept the paper pruning")
+        counting = isinstance(checker, CountingChecker)
+        checks0 = checker.checks if counting else 0
+        paper, _ = prune_two_way(p, checker, k=k, mode="paper") if len(p) >= 2 else (p, 0)
+        length = path_length(paper)
+        checks = (checker.checks - checks0) if counting else 0
+        return TautResult(paper, length, "pruned", {"pruned": length}, checks=checks,
+                          time_s=time.perf_counter() - t0)
+    labels, boxes = _island_map(grid)
+    u = np.ascontiguousarray(grid.world_to_grid_units(p), dtype=np.float64)
+    out, status, source, la, lp, lr, flips, checks, _near = _core.taut_prune(
+        grid.occupied_u8, labels, boxes, u, k, MAX_FLIPS)
+    if out is None:
+        # the A* path collides somewhere: the tolerant paper pruning, pulled taut if it can be
+        log.warning("taut_prune: %s; falling back to the paper pruning", _STATUS.get(int(status), status))
+        paper, _ = prune_two_way(p, checker, k=k, mode="paper")
+        best = TautResult(paper, path_length(paper), "pruned", {"pruned": path_length(paper)})
+        pulled, _, _, _ = _pull_units(grid, paper)
+        if pulled is not None and path_length(pulled) <= best.length:
+            best = TautResult(pulled, path_length(pulled), "paper", {**best.candidates, "paper": path_length(pulled)})
+        best.time_s = time.perf_counter() - t0
+        return best
+    path = grid.grid_units_to_world(np.asarray(out, dtype=np.float64))
+    path[0], path[-1] = p[0], p[-1]  # exactly the input's end points
+    res = float(grid.resolution)
+    candidates = {name: v * res for name, v in (("astar", la), ("paper", lp), ("pruned", lr)) if v >= 0.0}
+    length = _length(path)
+    if flips:
+        candidates["flipped"] = length
+    return TautResult(path, length, _SOURCES[int(source)], candidates, flips=int(flips), checks=int(checks),
+                      time_s=time.perf_counter() - t0)
