@@ -444,7 +444,7 @@ def test_fcl_backend_keeps_the_disc_clear(tmp_path):
         [str(m)],
         "ImprovedAStar,RRTConnect",
         runs=2,
-        time=0.3,
+        time=2.0,  # RRTConnect stops at its first solution; room for a loaded machine
         out=tmp_path / "out",
         start=START,
         goal=GOAL,

@@ -211,7 +211,7 @@ class Journal:
                     + "; ".join(diff)
                     + ")"
                 )
-            self._f: Any = open(self.path, "r+b")  # closed in close()
+            self._f = open(self.path, "r+b")  # closed in close()
             self._f.truncate(good)
             self._f.seek(good)
         else:
