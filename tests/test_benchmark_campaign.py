@@ -381,3 +381,31 @@ def test_cli_rebuild(small):
         timeout=120,
     )
     assert bad.returncode == 2 and "no campaign journal" in bad.stderr
+
+
+def test_an_error_in_a_unit_keeps_the_finished_runs(tmp_path, monkeypatch):
+    m = write_map(tmp_path / "tiny.map")
+    real = benchmark.run.run_unit
+    calls = []
+
+    def second_fails(unit):
+        calls.append(unit)
+        if len(calls) == 2:
+            raise RuntimeError("a bug in run 2")
+        return real(unit)
+
+    monkeypatch.setattr(benchmark.run, "run_unit", second_fails)
+    with pytest.raises(RuntimeError, match="a bug in run 2"):
+        run_campaign(
+            [str(m)],
+            "AStar",
+            runs=3,
+            time=0.1,
+            out=tmp_path / "o",
+            start=START,
+            goal=GOAL,
+            plots=False,
+            progress=False,
+        )
+    assert journal_keys(tmp_path / "o") == ["tiny/AStar/0"]
+    assert counts(tmp_path / "o" / "benchmark.db") == {("tiny", "geometric_AStar"): 1}

@@ -294,6 +294,7 @@ def run_campaign(
         # from here to the last output file a signal only sets `stop` (see engine.py)
         with StopFlag() as stop:
             closing = None
+            failure: Exception | None = None
             try:
                 todo = [i for i, u in enumerate(units) if unit_key(u) not in journal.done]
                 log.info(
@@ -314,15 +315,26 @@ def run_campaign(
                     client=client,
                     seed=seed,
                 )
+            except Exception as exc:  # a bug in a unit, a lost scheduler: keep what finished
+                failure = exc
             finally:
                 journal.close()
                 stop.on_signal = _on_signal_while_writing
             try:
                 records = [record_from_json(d) for d in journal.done.values()]
-                result = write_outputs(problems, units, records, out, plots)
+                if failure is None:
+                    result = write_outputs(problems, units, records, out, plots)
+                elif records:
+                    try:
+                        write_outputs(problems, units, records, out, plots)
+                        log.warning("wrote the outputs of the %d finished runs", len(records))
+                    except Exception:  # noqa: BLE001 - the first error is the one to report
+                        log.exception("could not write the outputs of the finished runs")
             finally:
                 if closing is not None:  # the local cluster shut down meanwhile
                     closing.join()
+            if failure is not None:
+                raise failure
     if stop:
         raise CampaignInterrupted(result, stop.signum or signal.SIGINT)
     return result
