@@ -328,7 +328,12 @@ def dask_client(scheduler: str | None, jobs: int) -> tuple[Any, Any]:
         finally:
             for sig, handler in old.items():
                 signal.signal(sig, handler)
-        return Client(cluster), cluster
+        client = Client(cluster)
+        # and so do the workers a nanny starts later (after a worker died)
+        from ._worker_plugin import IgnoreTerminalSignals
+
+        client.register_plugin(IgnoreTerminalSignals())
+        return client, cluster
 
 
 def _worker_count(client: Any) -> int:
