@@ -2,7 +2,8 @@
 Benchmark campaigns on a real Dask cluster: a ``dask scheduler`` and two ``dask worker``
 processes on localhost (free ports, torn down afterwards). The same campaign through
 ``--scheduler`` gives the serial run's database; a worker killed mid-campaign loses no unit;
-a unit that kills every worker it runs on is retried once, then recorded as CRASH.
+a unit that kills every worker it runs on is retried once, then recorded as CRASH (with the
+scheduler's default ``allowed-failures``: the campaign counts worker deaths itself).
 """
 
 from __future__ import annotations
@@ -48,7 +49,6 @@ def free_port() -> int:
 def env():
     e = dict(os.environ)
     e["PYTHONPATH"] = os.pathsep.join([SRC, str(TESTS), e.get("PYTHONPATH", "")])
-    e["DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES"] = "1"
     e["IAS_TEST_CRASH_UNIT"] = CRASH_UNIT
     return e
 
@@ -92,8 +92,6 @@ def cluster(tmp_path_factory):
                 "--no-dashboard",
                 "--nworkers",
                 "1",
-                "--resources",
-                "benchmark=1",
                 "--preload",
                 "benchmark_crash_preload",
                 "--death-timeout",
@@ -293,3 +291,25 @@ def test_dead_workers_lose_no_unit(cluster, tmp_path):
     assert record["properties"]["status ENUM"] == str(crash)
     assert int(record["properties"]["worker deaths INTEGER"]) == 2
     assert "1 crashed run" in stderr
+
+
+def test_run_campaign_on_a_client_from_python(cluster, tmp_path):
+    address, _ = cluster
+    m = write_map(tmp_path / "tiny.map")
+    with distributed.Client(address, timeout="30s") as client:
+        res = run_campaign(
+            [str(m)],
+            "AStar,RRTConnect",
+            runs=2,
+            time=0.3,
+            out=tmp_path / "o",
+            start=START,
+            goal=GOAL,
+            plots=False,
+            progress=False,
+            client=client,
+        )
+        assert client.status == "running"  # the caller's client stays open
+    rows, _, _ = runs_table(res.database)
+    assert by_planner(rows) == {("tiny", "geometric_AStar"): 2, ("tiny", "geometric_RRTConnect"): 2}
+    assert res.done == res.total == 4 and res.crashed == 0

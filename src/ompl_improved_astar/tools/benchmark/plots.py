@@ -15,18 +15,15 @@ import json
 import logging
 import math
 import sqlite3
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from ...grid import OccupancyGrid
 from ...io import load_map
 from .problems import file_stem
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .records import RunRecord
 
 log = logging.getLogger(__name__)
 
@@ -144,8 +141,8 @@ def plot_paths(
     grid: OccupancyGrid,
     paths: dict,
     path: str | Path,
-    start: Sequence[float] | None = None,
-    goal: Sequence[float] | None = None,
+    start: Any = None,
+    goal: Any = None,
     title: str = "",
 ) -> Path:
     """
@@ -227,7 +224,7 @@ def plot_paths(
     return path
 
 
-def _paths_from_records(records: Iterable[RunRecord]) -> dict:
+def _paths_from_records(records: Sequence[Any]) -> dict:
     out: dict = {}
     for r in sorted(records, key=lambda r: r.unit.run):
         prob = r.unit.problem
@@ -268,7 +265,7 @@ def _paths_from_json(path: str | Path) -> dict:
 
 
 def plot_campaign(
-    database: str | Path, records: Iterable[RunRecord] | None = None, out: str | Path | None = None
+    database: str | Path, records: Sequence[Any] | None = None, out: str | Path | None = None
 ) -> list[Path]:
     """
     All figures of a campaign: ``<problem>_boxplots.png`` and

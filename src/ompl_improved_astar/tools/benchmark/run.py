@@ -18,7 +18,7 @@ that is merged into the run afterwards.
 from __future__ import annotations
 
 import time
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -29,14 +29,10 @@ from .records import METRIC_COLUMNS, RunRecord, WorkUnit
 from .setup import CheckCounts, install_checkers
 from .world import BenchmarkWorld, world
 
-if TYPE_CHECKING:  # pragma: no cover
-    from ...checkers import GridSegmentChecker
-    from ...fcl import FclSegmentChecker
-
 __all__ = ["run_unit"]
 
 
-def _exact_valid(points: np.ndarray, checker: GridSegmentChecker | FclSegmentChecker) -> bool:
+def _exact_valid(points: np.ndarray, checker: Any) -> bool:
     if len(points) == 0:
         return False
     if not checker.point_free(points[0]):
@@ -175,7 +171,9 @@ def run_unit(unit: WorkUnit) -> RunRecord:
     )
 
 
-def _post_run(ss: Any, si: Any, planner: Any, w: BenchmarkWorld, unit: WorkUnit, counts: CheckCounts) -> dict:
+def _post_run(
+    ss: Any, si: Any, planner: Any, w: BenchmarkWorld, unit: WorkUnit, counts: CheckCounts
+) -> dict:
     """The post-run event's work: metrics of the raw, OMPL-simplified and our simplified paths."""
     from ompl import geometric as og
 
@@ -230,7 +228,7 @@ def _post_run(ss: Any, si: Any, planner: Any, w: BenchmarkWorld, unit: WorkUnit,
     return {"props": props, "paths": paths}
 
 
-def _our_simplified(si, raw, checker):
+def _our_simplified(si: Any, raw: Any, checker: Any) -> tuple[np.ndarray, float, bool]:
     """
     Our PathSimplifier on a copy of the raw path (``simplify`` = two-way
     pruning, then the B-spline): (points, seconds, smoothed?).
