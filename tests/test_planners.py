@@ -327,6 +327,31 @@ def test_time_budget_is_kept_inside_the_stages():
     assert ss.getSolutionPath().check()
 
 
+@pytest.mark.skipif(not (MOVINGAI / "maze512-1-0.map").exists(), reason="shared Moving AI maps")
+def test_solve_point_one_second_on_maze512_returns_in_time_with_an_exact_solution():
+    """
+    Issue 10.4: maze512-1-0's longest query needs ~3 s in full (the compiled pruning round
+    alone ~1.5 s); solve(0.1) returns the best valid stage reached (the A* path) at ~0.12 s.
+    """
+    import time
+
+    grid, start, goal = _longest_movingai_query("maze512-1-0")
+    ss = setup_for(grid, start, goal)
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+    ss.setPlanner(planner)
+    ss.setup()
+    t0 = time.perf_counter()
+    status = ss.solve(0.1)
+    elapsed = time.perf_counter() - t0
+    assert status.getStatus() == PS.EXACT_SOLUTION, planner.last_run_metrics
+    assert elapsed < 0.5, planner.last_run_metrics  # generous: timing proper is a benchmark's
+    assert planner.last_stopped_stage in ("improved", "smoothed", "validation")
+    path = ss.getSolutionPath()
+    assert path.check()
+    pts = path_to_array(path)
+    assert GridSegmentChecker(grid).many(pts[:-1], pts[1:]).all()  # (shapely: minutes here)
+
+
 # -- Benchmark beside RRTstar and PRM --------------------------------------------------------
 
 

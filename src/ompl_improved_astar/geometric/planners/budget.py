@@ -12,7 +12,9 @@ returned.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable
+from typing import TypeVar
 
 import numpy as np
 
@@ -25,12 +27,17 @@ from ...typed import (
     SegmentChecker,
 )
 
-__all__ = ["BudgetChecker", "Stopped", "POLL_CHECKS", "POLL_CHUNK"]
+__all__ = ["BudgetChecker", "Stopped", "run_polled", "POLL_CHECKS", "POLL_CHUNK", "POLL_SECONDS"]
 
 #: single segment checks between two polls of the termination condition
 POLL_CHECKS = 32
 #: a batch (``many``) is checked in chunks of this many segments, polling between them
 POLL_CHUNK = 256
+#: run_polled: seconds between two polls of the termination condition
+POLL_SECONDS = 0.002
+
+
+T = TypeVar("T")
 
 
 class Stopped(Exception):
@@ -87,3 +94,34 @@ class BudgetChecker:
     def checks(self) -> int:
         inner = self.checker
         return int(inner.checks) if isinstance(inner, CountingChecker) else 0
+
+
+def run_polled(fn: Callable[[], T], ptc: Callable[[], bool]) -> T:
+    """
+    ``fn()`` in a worker thread while this thread polls ``ptc`` every
+    :data:`POLL_SECONDS`; raises :class:`Stopped` as soon as ``ptc`` fires.
+
+    For a compiled stage that releases the GIL and cannot poll by itself (the
+    exact grid checker's pruning round): the solve returns within the budget.
+    An abandoned ``fn`` runs to its end in its (daemon) thread and its result
+    is dropped; ``fn`` must not touch shared state.
+    """
+    box: dict[str, object] = {}
+
+    def work() -> None:
+        try:
+            box["value"] = fn()
+        except BaseException as exc:  # re-raised in the caller's thread
+            box["error"] = exc
+
+    t = threading.Thread(target=work, name="ompl_improved_astar-stage", daemon=True)
+    t.start()
+    while True:
+        t.join(POLL_SECONDS)
+        if not t.is_alive():
+            break
+        if ptc():
+            raise Stopped
+    if "error" in box:
+        raise box["error"]  # type: ignore[misc]
+    return box["value"]  # type: ignore[return-value]

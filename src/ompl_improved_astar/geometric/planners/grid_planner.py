@@ -169,6 +169,21 @@ class _Target:
     yaw: float | None  # SE2 goal heading (None: follow the path)
 
 
+def _drop_collinear(pts: np.ndarray) -> np.ndarray:
+    """The polyline without its interior vertices that continue straight on (same curve)."""
+    if len(pts) < 3:
+        return pts
+    d = np.diff(pts, axis=0)
+    a, b = d[:-1], d[1:]
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    dot = np.einsum("ij,ij->i", a, b)
+    scale = np.hypot(a[:, 0], a[:, 1]) * np.hypot(b[:, 0], b[:, 1])
+    straight = (np.abs(cross) <= 1e-12 * scale) & (dot > 0.0)
+    keep = np.ones(len(pts), dtype=bool)
+    keep[1:-1] = ~straight
+    return pts[keep]
+
+
 class _NotFound:
     found = False
     cost = math.inf
@@ -889,8 +904,10 @@ class GridPlanner(ob.Planner):
 
         Stages are tried best (last) first. When ``ptc`` fires, the stage being
         validated is put last and the remaining ones are validated to the end,
-        fewest states first: a valid path is always returned if one exists,
-        and the overrun is the validation of the smallest valid stage.
+        fewest states first and without the vertices where the path goes on
+        straight (the same polyline, fewer motions): a valid path is always
+        returned if one exists, and the overrun is the validation of the
+        smallest valid stage.
         """
         name = self.getName()
         pending = list(reversed(list(stages)))
@@ -903,9 +920,11 @@ class GridPlanner(ob.Planner):
             if late and not pending:
                 pending, deferred = deferred, []
             elif late:
-                pending.sort(key=lambda st: len(stages[st]))
+                pending.sort(key=lambda st: len(_drop_collinear(stages[st])))
             stage = pending.pop(0)
             pts = stages[stage]
+            if late:  # out of time: the same polyline with fewer (longer) motions to check
+                pts = _drop_collinear(pts)
             path = array_to_path(self._si, pts, start_yaw=start_yaw, goal_yaw=goal_yaw)
             ok = self._valid(path, None if late or not (pending or deferred) else ptc)
             if ok is None:  # interrupted: finish the others first, this one last

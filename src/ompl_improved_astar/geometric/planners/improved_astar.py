@@ -24,7 +24,7 @@ from ...grid import OccupancyGrid
 from ...pipeline import improve_path
 from ...typed import PruningMode, StageName
 from .._quiet import quiet_warnings
-from .budget import BudgetChecker, Stopped
+from .budget import BudgetChecker, Stopped, run_polled
 from .grid_planner import GridPlanner
 from .params import parse_bool, parse_float, parse_int
 
@@ -181,17 +181,22 @@ class ImprovedAStar(GridPlanner):
             self._spacing if self._spacing > 0.0 else defaults.SPACING_CELLS * self._grid.resolution
         )
         budget = BudgetChecker(self._qchecker, ptc)  # polls ptc inside the stage
-        # the exact grid checker prunes compiled (one call per round, not interruptible)
+        # the exact grid checker prunes compiled (one call per round, releasing the GIL)
         exact = isinstance(self._qchecker, GridSegmentChecker)
         prune_checker = self._qchecker if exact else budget
+
         # the stage chain in two calls (pruning, then smoothing), so that a stop inside the
         # B-spline keeps the pruned path
-        try:
+        def pruning():
             with quiet_warnings():
-                imp = improve_path(
-                    pts, prune_checker, bisection_factor=self._bisection_factor, pruning=self._pruning,
-                    smoothing=False, spacing=spacing, should_stop=ptc,
+                return improve_path(
+                    pts, prune_checker, bisection_factor=self._bisection_factor,
+                    pruning=self._pruning, smoothing=False, spacing=spacing, should_stop=ptc,
                 )  # fmt: skip
+
+        try:
+            # compiled pruning cannot poll ptc: run it in a worker thread and poll here
+            imp = run_polled(pruning, ptc) if exact else pruning()
         except Stopped:
             imp = None
         if imp is None or imp.stopped == StageName.IMPROVED:
