@@ -24,25 +24,16 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from ompl_improved_astar import GridSegmentChecker, ImprovedAStarError, astar, load_map
+from ompl_improved_astar import GridSegmentChecker, ImprovedAStarError, load_map
 from ompl_improved_astar.base.motion_validators import FclMotionValidator
 from ompl_improved_astar.base.validity import FclStateValidityChecker
-from ompl_improved_astar.collision import FclWorld
+from ompl_improved_astar.fcl import FclWorld
 from ompl_improved_astar.geometric.paths import path_to_array
 from ompl_improved_astar.geometric.planners import AStar, ImprovedAStar
+from ompl_improved_astar.io import default_query
 from ompl_improved_astar.metrics import inflection_points, path_length
 
 DEFAULT_MAP = Path(__file__).resolve().parents[1] / "maps" / "paper40.map"
-
-
-def corner_query(grid):
-    """Free cells nearest the lower-left and the upper-right corner that A* connects."""
-    free = np.argwhere(~grid.occupied)  # (row, col)
-    start = free[np.argmin(free.sum(axis=1))]
-    for goal in free[np.argsort(-free.sum(axis=1))]:
-        if astar(grid, start[::-1], goal[::-1], cells=True).found:
-            return grid.cell_to_world(start[::-1]), grid.cell_to_world(goal[::-1])
-    raise SystemExit("no two connected free cells in the map")
 
 
 def make_setup(grid, start, goal, se2, world=None):
@@ -106,9 +97,12 @@ def main(argv=None):
         grid = load_map(args.map)
     except ImprovedAStarError as exc:  # a missing or malformed map: one line, exit code 2
         parser.error(str(exc))
-    start, goal = corner_query(grid)
-    start = np.array(args.start) if args.start else start
-    goal = np.array(args.goal) if args.goal else goal
+    try:
+        start, goal = default_query(grid)  # the library's one default-query rule
+    except ImprovedAStarError as exc:
+        raise SystemExit(str(exc)) from None
+    start = np.array(args.start) if args.start else np.asarray(start)
+    goal = np.array(args.goal) if args.goal else np.asarray(goal)
 
     world = FclWorld.from_grid(grid) if args.validator == "fcl" else None
     ss = make_setup(grid, start, goal, args.se2, world)

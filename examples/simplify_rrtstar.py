@@ -23,22 +23,13 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from ompl_improved_astar import GridSegmentChecker, ImprovedAStarError, astar, load_map
+from ompl_improved_astar import GridSegmentChecker, ImprovedAStarError, load_map
 from ompl_improved_astar.geometric.path_simplifier import PathSimplifier
 from ompl_improved_astar.geometric.paths import path_to_array
+from ompl_improved_astar.io import default_query
 from ompl_improved_astar.metrics import inflection_points, path_length
 
 DEFAULT_MAP = Path(__file__).resolve().parents[1] / "maps" / "paper40.map"
-
-
-def corner_query(grid):
-    """Free cells nearest the lower-left and the upper-right corner that A* connects."""
-    free = np.argwhere(~grid.occupied)  # (row, col)
-    start = free[np.argmin(free.sum(axis=1))]
-    for goal in free[np.argsort(-free.sum(axis=1))]:
-        if astar(grid, start[::-1], goal[::-1], cells=True).found:
-            return grid.cell_to_world(start[::-1]), grid.cell_to_world(goal[::-1])
-    raise SystemExit("no two connected free cells in the map")
 
 
 def make_setup(grid, start, goal):
@@ -84,7 +75,10 @@ def main(argv=None):
         grid = load_map(args.map)
     except ImprovedAStarError as exc:  # a missing or malformed map: one line, exit code 2
         parser.error(str(exc))
-    start, goal = corner_query(grid)
+    try:
+        start, goal = default_query(grid)  # the library's one default-query rule
+    except ImprovedAStarError as exc:
+        raise SystemExit(str(exc)) from None
     ss = make_setup(grid, start, goal)
     si = ss.getSpaceInformation()
     ss.setPlanner(og.RRTstar(si) if args.planner == "RRTstar" else og.PRM(si))

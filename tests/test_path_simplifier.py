@@ -218,7 +218,7 @@ def test_array_path_round_trip(se2):
 
 
 def test_fcl_world_checker_with_grid_repairs_for_a_disc_robot(world):
-    from ompl_improved_astar.collision import FclWorld
+    from ompl_improved_astar.fcl import FclWorld
 
     grid, start, goal = world
     ss = setup_for(grid, start, goal)

@@ -309,7 +309,7 @@ def test_time_budget_is_kept_inside_the_stages():
     """
     import time
 
-    from ompl_improved_astar.collision import FclWorld
+    from ompl_improved_astar.fcl import FclWorld
 
     grid, start, goal = _longest_movingai_query("64room_005")
     ss = setup_for(grid, start, goal)
@@ -546,7 +546,7 @@ def test_rasterised_path_passes_motion_validator_despite_thin_wall(resolution):
 
 
 def test_robot_radius_with_fcl_world_keeps_clearance():
-    from ompl_improved_astar.collision import FclWorld
+    from ompl_improved_astar.fcl import FclWorld
 
     grid = _room()
     ss = setup_for(grid, (0.5, 0.5), (9.5, 9.5))

@@ -17,7 +17,7 @@ from shapely.geometry import LineString, Point, Polygon
 from ompl_improved_astar import InputError, OccupancyGrid
 from ompl_improved_astar.base.motion_validators import FclMotionValidator
 from ompl_improved_astar.base.validity import FclStateValidityChecker, Footprint
-from ompl_improved_astar.collision import FclWorld
+from ompl_improved_astar.fcl import FclWorld
 
 ou.setLogLevel(ou.LOG_WARN)
 
