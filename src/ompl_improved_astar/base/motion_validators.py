@@ -123,7 +123,7 @@ class FclMotionValidator(ob.MotionValidator):
         fp = self.footprint
         w = self.world
         if fp.is_disc:
-            return w.segment_free_xy(a[0], a[1], b[0], b[1], fp.radius)
+            return w.segment_free_xy(a[0], a[1], b[0], b[1], fp.reach)  # = the radius
         # fast accept: every footprint point stays within `reach` of the reference point's segment
         if w.segment_free_xy(a[0], a[1], b[0], b[1], fp.reach):
             return True

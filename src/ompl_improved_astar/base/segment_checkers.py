@@ -11,6 +11,7 @@ the conjunction of several checkers.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from ompl import base as ob
@@ -63,7 +64,9 @@ class StateSegmentChecker:
 
     def __call__(self, p: ArrayLike, q: ArrayLike) -> bool:
         self.checks += 1
-        px, py, qx, qy = float(p[0]), float(p[1]), float(q[0]), float(q[1])
+        a0: Any = p  # indexable (2,) points; ArrayLike is wider than what is passed
+        b0: Any = q
+        px, py, qx, qy = float(a0[0]), float(a0[1]), float(b0[0]), float(b0[1])
         yaw = math.atan2(qy - py, qx - px) if self._se2 else 0.0
         si, a, b = self.si, self._a, self._b
         self._put(a, px, py, yaw)
@@ -86,7 +89,8 @@ class StateSegmentChecker:
 
     def point_free(self, p: ArrayLike) -> bool:
         """True iff the state at p (heading 0 for SE2) is in bounds and valid."""
-        set_state(self._a, (p[0], p[1], 0.0), self.kind)
+        v = np.asarray(p, dtype=np.float64)
+        set_state(self._a, (v[0], v[1], 0.0), self.kind)
         return bool(self.si.satisfiesBounds(self._a) and self.si.isValid(self._a))
 
 

@@ -48,11 +48,18 @@ class Footprint:
     """
 
     def __init__(self, radius: float | None = None, vertices: NDArray[np.float64] | None = None):
+        #: the disc's radius, metres (None for a polygon)
         self.radius = radius
+        #: the polygon's (n, 2) vertices in the robot frame (None for a disc)
         self.vertices = vertices
-        self.pieces = None if vertices is None else convex_pieces(vertices)
-        #: largest distance of a footprint point from the frame origin (metres)
-        self.reach = radius if vertices is None else float(np.max(np.linalg.norm(vertices, axis=1)))
+        #: the polygon's convex pieces ([] for a disc)
+        self.pieces: list[NDArray[np.float64]] = [] if vertices is None else convex_pieces(vertices)
+        #: largest distance of a footprint point from the frame origin, metres (a disc: its radius)
+        self.reach: float = (
+            float(radius or 0.0)
+            if vertices is None
+            else float(np.max(np.linalg.norm(vertices, axis=1)))
+        )
 
     @classmethod
     def disc(cls, radius: Number = 0.0) -> Footprint:
@@ -78,7 +85,7 @@ class Footprint:
         if isinstance(footprint, Footprint):
             return footprint
         if np.isscalar(footprint):
-            return cls.disc(footprint)
+            return cls.disc(float(footprint))  # type: ignore[arg-type]
         return cls.polygon(footprint)
 
     @property
@@ -92,8 +99,8 @@ class Footprint:
         return [piece @ rot.T + (x, y) for piece in self.pieces]
 
     def __repr__(self) -> str:
-        if self.is_disc:
-            return f"Footprint.disc({self.radius:g})"
+        if self.vertices is None:
+            return f"Footprint.disc({self.reach:g})"
         return f"Footprint.polygon({self.vertices.tolist()!r})"
 
 
@@ -170,7 +177,7 @@ class FclStateValidityChecker(ob.StateValidityChecker):
         fp = self.footprint
         w = self.world
         if fp.is_disc:
-            return w.point_free_xy(x, y, fp.radius)
+            return w.point_free_xy(x, y, fp.reach)  # a disc's reach is its radius
         # fast accept: the disc circumscribing the footprint is free
         if w.point_free_xy(x, y, fp.reach):
             return True
@@ -186,9 +193,9 @@ class FclStateValidityChecker(ob.StateValidityChecker):
         fp = self.footprint
         w = self.world
         if fp.is_disc:
-            if not w.point_free_xy(x, y, fp.radius):
+            if not w.point_free_xy(x, y, fp.reach):
                 return 0.0
-            return max(0.0, w.clearance((x, y)) - fp.radius)
+            return max(0.0, w.clearance((x, y)) - fp.reach)
         pieces = fp.placed(x, y, yaw)
         if not w.pieces_free(pieces):
             return 0.0

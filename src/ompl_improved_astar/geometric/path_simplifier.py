@@ -270,11 +270,11 @@ class PathSimplifier:
         changed : bool
         """
         self._ensure_setup()
-        mode = PruningMode.parse(mode, "mode")
-        if mode is PruningMode.NONE or path.getStateCount() < 2:
+        pm: PruningMode = PruningMode.parse(mode, "mode")
+        if pm is PruningMode.NONE or path.getStateCount() < 2:
             return False
         pts, y0, y1 = self._points(path)
-        new, _rounds = _simplify.prune_two_way(pts, self.checker, k=k, mode=mode.value)
+        new, _rounds = _simplify.prune_two_way(pts, self.checker, k=k, mode=pm.value)
         return self._commit(path, pts, new, y0, y1, "pruneTwoWay")
 
     def repair(self, path: og.PathGeometric) -> bool:
@@ -501,7 +501,7 @@ class PathSimplifier:
           input was not valid and no step could repair it).
         """
         self._ensure_setup()
-        mode = PruningMode.parse(mode, "mode")
+        pm: PruningMode = PruningMode.parse(mode, "mode")
         h = self._spacing(spacing)
         if smooth is None:
             smooth = self._extra is not None
@@ -512,9 +512,9 @@ class PathSimplifier:
         curve = False
         if path.getStateCount() >= 2:
             pts, y0, y1 = self._points(path)
-            imp = self._improve(pts, k, mode, bool(smooth), h)
+            imp = self._improve(pts, k, pm, bool(smooth), h)
             improved = imp.stages[StageName.IMPROVED.value]
-            if mode is not PruningMode.NONE and k > 1 and len(improved) > 1:
+            if pm is not PruningMode.NONE and k > 1 and len(improved) > 1:
                 if not _smoothing.segments_free(improved, self.checker).all():
                     # a sampling motion validator (OMPL's DiscreteMotionValidator) rejected a
                     # part of a motion it accepts whole: pruning got stuck at a bisection point
@@ -522,9 +522,9 @@ class PathSimplifier:
                         "PathSimplifier: the motion validator rejects part of a motion it "
                         "accepts whole; pruning again without bisection (k=1)"
                     )
-                    imp = self._improve(pts, 1, mode, bool(smooth), h)
+                    imp = self._improve(pts, 1, pm, bool(smooth), h)
                     improved = imp.stages[StageName.IMPROVED.value]
-            if mode is not PruningMode.NONE:
+            if pm is not PruningMode.NONE:
                 self._commit(path, pts, improved, y0, y1, "pruneTwoWay")
             sm = imp.smoothing
             if sm is not None and len(improved) >= 3 and path.getStateCount() >= 3:

@@ -81,7 +81,9 @@ class AnyAngleShortest(GridPlanner):
         work, start, target = self._query
         m = self._m
         try:
-            r = shortest_path(work, start, target.point, checker=BudgetChecker(self._qchecker, ptc))
+            r = shortest_path(
+                work, start, target.point, checker=BudgetChecker(self._query_checker(), ptc)
+            )
         except QueryError as exc:  # e.g. a start on a pinch corner: keep the A* path
             log.info("%s: no shortest path: %s", self.getName(), exc)
             return

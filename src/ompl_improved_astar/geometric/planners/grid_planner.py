@@ -43,7 +43,7 @@ from ...errors import InputError
 from ...grid import OccupancyGrid
 from ...search import CONNECTIVITIES, HEURISTICS, astar
 from ...smoothing import segments_free
-from ...typed import SegmentChecker, SpaceKind, StageName
+from ...typed import CountingChecker, SegmentChecker, SpaceKind, StageName
 from ..paths import array_to_path
 from .params import ParamRegistry, parse_float, parse_int, parse_str
 
@@ -167,6 +167,11 @@ def as_ptc(ptc: Any) -> Any:
 class _Target:
     point: np.ndarray  # (2,) metres
     yaw: float | None  # SE2 goal heading (None: follow the path)
+
+
+def _count(checker: SegmentChecker) -> int:
+    """The checks a counting checker has answered (0 for one that does not count)."""
+    return int(checker.checks) if isinstance(checker, CountingChecker) else 0
 
 
 def _drop_collinear(pts: np.ndarray) -> np.ndarray:
@@ -448,6 +453,16 @@ class GridPlanner(ob.Planner):
         pis.update()
         self._forget_query()
 
+    def _ready_grid(self) -> OccupancyGrid:
+        """The (inflated) grid of the prepared planner."""
+        assert self._grid is not None, "the planner is not prepared"
+        return self._grid
+
+    def _query_checker(self) -> SegmentChecker:
+        """The segment checker of the current query."""
+        assert self._qchecker is not None, "no query is being solved"
+        return self._qchecker
+
     def _forget_query(self) -> None:
         self.last_stages = {}
         self._qchecker = None
@@ -526,9 +541,10 @@ class GridPlanner(ob.Planner):
                     f"{self.getName()}: cannot derive a resolution from the space bounds"
                 )
             source = self._raster_source_now()
-            base = rasterize(self._si, res, ptc)
-            if base is None:
+            raster = rasterize(self._si, res, ptc)
+            if raster is None:
                 return False
+            base = raster
             self._rasterised = True
             # the checker object is held, so an identity test finds a replaced one
             self._raster_source = source
@@ -573,7 +589,7 @@ class GridPlanner(ob.Planner):
         if pdef is None:
             log.error("%s: no problem definition", name)
             return STATUS.ABORT
-        grid = self._grid
+        grid = self._ready_grid()
         m = self._m
         m.update(
             raster_time_s=self._raster_time,
@@ -639,11 +655,11 @@ class GridPlanner(ob.Planner):
         m["astar_inflection_points"] = _metrics.inflection_points(path_pts)
 
         # improvement stages (subclasses); stop early when ptc fires
-        checks0 = self._qchecker.checks
+        checks0 = _count(self._query_checker())
         t1 = time.perf_counter()
         self._improve(stages, ptc)
         m["improve_time_s"] = time.perf_counter() - t1
-        m["collision_checks"] = self._qchecker.checks - checks0
+        m["collision_checks"] = _count(self._query_checker()) - checks0
 
         # to states; validate with si; fall back through the stages
         t2 = time.perf_counter()
@@ -677,7 +693,8 @@ class GridPlanner(ob.Planner):
         the radius away from the obstacles (exact clearance); its cell is then
         freed for the search (:meth:`_work_grid`).
         """
-        g, base, name = self._grid, self._base_grid, self.getName()
+        g, base, name = self._ready_grid(), self._base_grid, self.getName()
+        assert base is not None
         if not g.contains(p):
             log.warning("%s: %s (%g, %g) lies outside the grid %r", name, what, p[0], p[1], g)
             return False
@@ -703,7 +720,7 @@ class GridPlanner(ob.Planner):
         return True
 
     def _goal_targets(self, goal, ptc) -> list[_Target] | None:
-        si, kind, g = self._si, self._kind, self._grid
+        si, kind, g = self._si, self._kind, self._ready_grid()
         se2 = kind is SpaceKind.SE2
         out: list[_Target] = []
 
@@ -751,7 +768,7 @@ class GridPlanner(ob.Planner):
         the inflation (or the raster) blocked them but :meth:`_usable_point`
         accepted the point.
         """
-        g = self._grid
+        g = self._ready_grid()
         cells = [g.query_cell(start)] + [g.query_cell(t.point) for t in targets]
         if not any(g.cell_is_occupied(c) for c in cells):
             return g
@@ -808,7 +825,7 @@ class GridPlanner(ob.Planner):
         failing segment: the end cell, or the start cell of the segment when
         the end is the goal's).
         """
-        checker = self._qchecker
+        checker = self._query_checker()
         m = self._m
         m["repairs"] = 0
         if isinstance(checker, GridSegmentChecker):

@@ -178,12 +178,15 @@ class ImprovedAStar(GridPlanner):
         if len(pts) <= 2:  # a straight grid path: nothing to bisect, prune or smooth
             return
         spacing = (
-            self._spacing if self._spacing > 0.0 else defaults.SPACING_CELLS * self._grid.resolution
+            self._spacing
+            if self._spacing > 0.0
+            else defaults.SPACING_CELLS * self._ready_grid().resolution
         )
-        budget = BudgetChecker(self._qchecker, ptc)  # polls ptc inside the stage
+        qchecker = self._query_checker()
+        budget = BudgetChecker(qchecker, ptc)  # polls ptc inside the stage
         # the exact grid checker prunes compiled (one call per round, releasing the GIL)
-        exact = isinstance(self._qchecker, GridSegmentChecker)
-        prune_checker = self._qchecker if exact else budget
+        exact = isinstance(qchecker, GridSegmentChecker)
+        prune_checker = qchecker if exact else budget
 
         # the stage chain in two calls (pruning, then smoothing), so that a stop inside the
         # B-spline keeps the pruned path
@@ -219,7 +222,7 @@ class ImprovedAStar(GridPlanner):
         except Stopped:
             sm_imp = None
         sm = None if sm_imp is None else sm_imp.smoothing
-        if sm is None:
+        if sm_imp is None or sm is None:
             m["stopped_stage"] = StageName.SMOOTHED.value
             return
         m["smoothing_fallback"] = bool(sm.fallback)
