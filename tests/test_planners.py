@@ -865,3 +865,21 @@ def test_start_touching_an_obstacle_edge_from_the_left_is_valid():
     np.testing.assert_allclose(pts[0], (3.0, 2.5))
     for p, q in zip(pts[:-1], pts[1:]):
         assert reference_segment_free(occ, p, q)
+
+
+def test_smoothing_fallback_is_a_result_field_not_a_warning(caplog):
+    """Issue 10.4: the B-spline keeping the pruned polyline is normal operation: no warning."""
+    import logging
+
+    from test_path_simplifier import _pixel_setup, perfect_maze
+
+    ss = _pixel_setup(perfect_maze(n=8, seed=3))  # a maze where the B-spline falls back
+    planner = ImprovedAStar(ss.getSpaceInformation())
+    ss.setPlanner(planner)
+    with caplog.at_level(logging.INFO, logger="ompl_improved_astar"):
+        assert ss.solve(10.0).getStatus() == PS.EXACT_SOLUTION
+    m = planner.last_run_metrics
+    assert m["smoothing_fallback"] is True and "pruned polyline" in m["smoothing_message"]
+    assert m["final_stage"] == "improved"
+    loud = [r for r in caplog.records if r.levelno >= logging.INFO and "smooth" in r.getMessage()]
+    assert not loud, [r.getMessage() for r in loud]
