@@ -438,3 +438,27 @@ def test_si_only_simplifier_beats_simplifymax_on_maze_rrt_paths(maze_rrt_paths):
     assert ours
     assert np.median(ours) <= np.median(theirs) + 1e-9, (ours, theirs)
     assert t_ours <= 10.0 * t_theirs + 0.5, (t_ours, t_theirs)
+
+
+def test_simplifier_messages_name_the_users_states(maze_rrt_paths, caplog):
+    """
+    Issue 11.13: no warning about indices into internal (bisected) point lists; an invalid
+    input is reported with the index of the user's failing state / motion.
+    """
+    import logging
+
+    ss, paths = maze_rrt_paths
+    si = ss.getSpaceInformation()
+    with caplog.at_level(logging.INFO, logger="ompl_improved_astar"):
+        for raw in paths:
+            PathSimplifier(si).simplify(og.PathGeometric(raw))
+    internal = [r.getMessage() for r in caplog.records
+                if r.levelno >= logging.WARNING and "leaves point" in r.getMessage()]  # fmt: skip
+    assert not internal, internal
+    caplog.clear()
+    pts = path_to_array(paths[0])
+    pts[2] = (5.0, 5.0)  # inside the outer wall: state 2 is invalid
+    bad = array_to_path(si, pts)
+    with caplog.at_level(logging.WARNING, logger="ompl_improved_astar"):
+        PathSimplifier(si).simplify(bad)
+    assert any("state 2 of the input path" in r.getMessage() for r in caplog.records)
