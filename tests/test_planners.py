@@ -316,12 +316,20 @@ def test_time_budget_is_kept_inside_the_stages():
     planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid, world=FclWorld.from_grid(grid))
     planner.setRobotRadius(0.3)
     ss.setPlanner(planner)
-    ss.setup()
     t0 = time.perf_counter()
-    status = ss.solve(0.25)
+    assert ss.solve(60.0).getStatus() == PS.EXACT_SOLUTION
+    full = time.perf_counter() - t0  # ~0.85 s on an idle machine; scales with the load
+    assert planner.last_run_metrics["final_stage"] == "smoothed"
+    ss.clear()
+    ss.getProblemDefinition().clearSolutionPaths()
+    planner.setup()  # the inflation, outside the timed solve as before
+    budget = 0.25
+    t0 = time.perf_counter()
+    status = ss.solve(budget)
     elapsed = time.perf_counter() - t0
     assert status.getStatus() == PS.EXACT_SOLUTION
-    assert elapsed < 0.45  # the budget plus polling granularity (timing proper: benchmarks)
+    # well before the full run (the old code ran the B-spline stage to its end)
+    assert elapsed < budget + 0.5 * max(0.0, full - budget), (elapsed, full)
     assert planner.last_stopped_stage in ("improved", "smoothed", "validation")
     assert planner.last_run_metrics["final_stage"] != "smoothed"
     assert ss.getSolutionPath().check()

@@ -8,6 +8,7 @@ from typing import Annotated
 import numpy
 from numpy.typing import NDArray
 
+
 class SearchState(enum.IntEnum):
     """State of an AStarSearch query."""
 
@@ -31,6 +32,24 @@ class Algorithm(enum.IntEnum):
 
     JPS = 1
     """jump point search (8-connected, no corner cutting)"""
+
+class SmoothStatus(enum.IntEnum):
+    """Outcome of LineOfSight.smooth()."""
+
+    OK = 0
+    """a collision-free sampled B-spline"""
+
+    POLYGON_COLLIDES = 1
+    """the control polygon collides"""
+
+    MAX_REPAIRS = 2
+    """still colliding after max_repairs rounds"""
+
+    CANNOT_REFINE = 3
+    """no control edge to split nor corner to sharpen"""
+
+    TOO_MANY_SAMPLES = 4
+    """the spacing is too small for the curve"""
 
 class Heuristic(enum.IntEnum):
     """A* heuristic (index into HEURISTICS)."""
@@ -80,6 +99,29 @@ class AStarSearch:
     @property
     def cols(self) -> int: ...
 
+class LineOfSight:
+    """
+    Exact line of sight over a grid copy with its free radii (long segments in open space are walked in jumps; the answers are those of segment_free).
+    """
+
+    def __init__(self, occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> None: ...
+
+    def segment_free(self, x0: float, y0: float, x1: float, y1: float) -> bool: ...
+
+    def prune_two_way(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, bool]:
+        """prune_two_way() on this grid."""
+
+    def smooth(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, spacing: float, min_edge: float, max_repairs: int, max_samples: float) -> tuple:
+        """
+        smoothing.smooth's B-spline loop on this grid: (status, points, control, repairs, sharp corners, inserted control points, colliding input segments, chords checked).
+        """
+
+    @property
+    def rows(self) -> int: ...
+
+    @property
+    def cols(self) -> int: ...
+
 def segment_free(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], x0: float, y0: float, x1: float, y1: float) -> bool:
     """
     Exact test: the closed segment avoids obstacle interiors and diagonal pinch corners.
@@ -95,6 +137,16 @@ def prune(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), ord
     The paper's one-way pruning; returns (kept indices, segment checks, complete). complete is False when the point kept last has no collision-free successor.
     """
 
+def prune_two_way(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, bool]:
+    """
+    The paper's two-way round (bisect, prune forward, bisect, prune backward) on a world path, bit-identical to the NumPy layer; optimal=True (an optimal grid search path) enables the exact early rejection. Returns (points or None, segments walked, complete).
+    """
+
+def bspline_sample(control: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], spacing: float, extra_u: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], max_samples: float) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))], Annotated[NDArray[numpy.float64], dict(shape=(None,))]] | None:
+    """
+    Cubic uniform B-spline of the control sequence sampled at even arc length (plus the parameters extra_u); returns (points, u), or None when the curve needs more than max_samples samples.
+    """
+
 def inflate(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], offsets: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> Annotated[NDArray[numpy.uint8], dict(shape=(None, None))]:
     """
     Stamp the (m, 2) [dcol, drow] structuring element at every boundary obstacle cell.
@@ -108,6 +160,21 @@ def polyline_clearance(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(Non
 def polyline_min_clearance(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], max_dist: float, border: bool) -> float:
     """
     Exact smallest distance of the polyline to the nearest obstacle square, capped at max_dist.
+    """
+
+def taut_polyline(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, int]:
+    """
+    The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).
+    """
+
+def island_labels(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> tuple[Annotated[NDArray[numpy.int32], dict(shape=(None, None))], Annotated[NDArray[numpy.int32], dict(shape=(None, None))]]:
+    """
+    Obstacle islands (8-connected, not touching the border): (labels, boxes [c0, r0, c1, r1]).
+    """
+
+def taut_prune(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], labels: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], boxes: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], k: int, max_flips: int) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, float, float, float, int, int, bool]:
+    """
+    The taut pruning stage on an A* path: (path or None, status, source, lengths..., flips, checks, near).
     """
 
 HEURISTICS: tuple = ('euclidean', 'octile', 'manhattan')

@@ -43,12 +43,13 @@ A colliding curve is never returned.
 from __future__ import annotations
 
 import logging
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _core
 from ._checks import integer, positive
+from .checkers import GridSegmentChecker
 from .errors import InputError
 from .metrics import as_path
 from .typed import ArrayLike, BatchSegmentChecker, NDArray, SegmentChecker
@@ -140,36 +141,15 @@ def bspline_points(
     u : (n,) float
       Global curve parameter of each sample (piece index + local t).
     """
-    E = as_path(control, "control", min_points=4)
+    E = np.ascontiguousarray(as_path(control, "control", min_points=4), dtype=np.float64)
     h = positive(spacing, "spacing")
-    pieces = len(E) - 3
-    win = np.hypot(*np.diff(E, axis=0).T)  # control edge lengths
-    poly = win[:-2] + win[1:-1] + win[2:]  # control-window length bounds each piece's length
-    total_poly = float(np.sum(poly))
-    if total_poly / h > MAX_SAMPLES:
+    extra = np.zeros(0) if extra_u is None else np.ascontiguousarray(extra_u, dtype=np.float64).reshape(-1)
+    out = _core.bspline_sample(E, h, extra, float(MAX_SAMPLES))  # the sampling below, in one compiled pass
+    if out is None:
+        win = np.hypot(*np.diff(E, axis=0).T)
+        total_poly = float(np.sum(win[:-2] + win[1:-1] + win[2:]))
         raise InputError(f"`spacing` {spacing!r} m is too small for a path of ~{total_poly / 3:.4g} m")
-    nd = np.clip(np.ceil(4.0 * poly / h).astype(np.int64), 4, None)
-    # dense parameters: per piece nd_j points in [j, j+1), then the end
-    starts = np.concatenate([[0], np.cumsum(nd)])
-    U = np.empty(int(starts[-1]) + 1)
-    for j in range(pieces):
-        U[starts[j] : starts[j + 1]] = j + np.arange(nd[j]) / nd[j]
-    U[-1] = pieces
-    D = _eval(E, U)
-    S = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(D, axis=0).T))])
-    L = S[-1]
-    if L == 0.0:
-        return D[[0, -1]], np.array([0.0, float(pieces)])
-    m = max(1, int(math.ceil(L / h - 1e-9)))
-    s = np.minimum(np.arange(m + 1) * h, L)
-    s[-1] = L
-    # S is non-decreasing; np.interp needs increasing x: drop flat runs
-    keep = np.concatenate([[True], np.diff(S) > 0])
-    u = np.interp(s, S[keep], U[keep])
-    u[0], u[-1] = 0.0, float(pieces)
-    if extra_u is not None and len(extra_u):
-        u = np.unique(np.concatenate([u, np.clip(np.asarray(extra_u, dtype=np.float64), 0.0, pieces)]))
-    return _eval(E, u), u
+    return out[0], out[1]
 
 
 def segments_free(points: NDArray[np.float64], segment_free: SegmentChecker) -> NDArray[np.bool_]:
@@ -243,6 +223,8 @@ def smooth(
     ctrl = _dedup(p)
     if len(ctrl) < 2:  # start == goal
         return SmoothResult(np.array([start, goal]), True, False, 0, "start and goal coincide", np.array([start, goal]))
+    if isinstance(segment_free, GridSegmentChecker):
+        return _smooth_compiled(p, ctrl, segment_free, h, max_repairs, min_edge, spacing)
     poly_free = segments_free(ctrl, segment_free)
     if not poly_free.all():
         # the repair converges to the control polygon, so it cannot succeed here
@@ -277,18 +259,23 @@ def smooth(
         bad = np.nonzero(~free)[0]
         j0 = np.minimum(np.floor(u[bad]).astype(np.int64), pieces - 1)
         j1 = np.minimum(np.ceil(u[bad + 1]).astype(np.int64) - 1, pieces - 1)
-        bad_pieces = set()
-        for a, b in zip(j0, np.maximum(j0, j1)):
-            bad_pieces.update(range(int(a), int(b) + 1))
-        split = set()  # ctrl edges (i, i+1) to bisect
-        sharpen = set()
-        for j in sorted(bad_pieces):
-            w = np.unique(owner[j : j + 4])
-            edges = [int(i) for i in w[:-1] if np.hypot(*(ctrl[i + 1] - ctrl[i])) > min_edge]
-            if edges:
-                split.update(edges)
-            else:
-                sharpen.update(int(i) for i in w if 0 < i < len(ctrl) - 1 and mult[i] < 3 and _turns(ctrl, i))
+        # union of the piece ranges [j0, max(j0, j1)] (a difference array)
+        cover = np.zeros(pieces + 1, dtype=np.int64)
+        np.add.at(cover, j0, 1)
+        np.add.at(cover, np.maximum(j0, j1) + 1, -1)
+        bad_pieces = np.nonzero(np.cumsum(cover[:-1]) > 0)[0]
+        # each bad piece's control window holds the consecutive ctrl indices lo .. hi
+        lo, hi = owner[bad_pieces], owner[bad_pieces + 3]
+        edge = lo[:, None] + np.arange(3)[None, :]  # ctrl edges (i, i+1), i in [lo, hi)
+        edge_len = np.hypot(*np.diff(ctrl, axis=0).T)
+        valid = (edge < hi[:, None]) & (edge_len[np.minimum(edge, len(edge_len) - 1)] > min_edge)
+        split = set(np.unique(edge[valid]).tolist())  # ctrl edges (i, i+1) to bisect
+        stuck = ~valid.any(axis=1)  # windows with no edge left to split: sharpen their turning vertices
+        sharpen: set[int] = set()
+        if stuck.any():
+            vert = lo[stuck][:, None] + np.arange(4)[None, :]
+            ok = (vert <= hi[stuck][:, None]) & (vert > 0) & (vert < len(ctrl) - 1)
+            sharpen = {int(i) for i in np.unique(vert[ok]) if mult[i] < 3 and _turns(ctrl, int(i))}
         if not split and not sharpen:
             return _fallback(p, segment_free, "B-spline collides where its control polygon cannot be refined", repairs)
         for i in sharpen:
@@ -299,6 +286,35 @@ def smooth(
             ctrl = np.insert(ctrl, np.array(order) + 1, mids, axis=0)
             mult = np.insert(mult, np.array(order) + 1, 1)
         repairs += 1
+
+
+def _smooth_compiled(p: NDArray[np.float64], ctrl: NDArray[np.float64], checker: GridSegmentChecker, h: float,
+                     max_repairs: int, min_edge: float, spacing: float) -> SmoothResult:
+    """The loop of :func:`smooth` in the compiled core (same rules and messages), for the exact grid checker."""
+    from .simplify import _line_of_sight
+
+    grid = checker.grid
+    x0, y0 = (float(v) for v in grid.origin)
+    status, points, control, repairs, sharp, inserted, bad, checks = _line_of_sight(grid).smooth(
+        np.ascontiguousarray(p, dtype=np.float64), x0, y0, float(grid.resolution), h, min_edge, int(max_repairs),
+        float(MAX_SAMPLES))
+    checker.checks += int(checks)
+    if status == _core.SmoothStatus.OK:
+        msg = "B-spline collision-free" + (
+            f" after {repairs} repair round(s) ({inserted} control points inserted"
+            f"{f', {sharp} sharp corner(s)' if sharp else ''})" if repairs else " without repair"
+        )
+        return SmoothResult(np.asarray(points), True, False, int(repairs), msg, np.asarray(control), int(sharp))
+    if status == _core.SmoothStatus.POLYGON_COLLIDES:
+        return _fallback(p, checker, f"the control polygon (input path) collides on {bad} segment(s)", 0)
+    if status == _core.SmoothStatus.MAX_REPAIRS:
+        return _fallback(p, checker, f"B-spline still collides after {repairs} repair rounds", int(repairs))
+    if status == _core.SmoothStatus.CANNOT_REFINE:
+        return _fallback(p, checker, "B-spline collides where its control polygon cannot be refined", int(repairs))
+    mult = np.ones(len(ctrl), dtype=np.int64)
+    mult[0] = mult[-1] = 3
+    bspline_points(np.repeat(ctrl, mult, axis=0), spacing)  # raises the spacing error with its numbers
+    raise InputError(f"`spacing` {spacing!r} m is too small for this path")
 
 
 def _turns(ctrl: NDArray[np.float64], i: int) -> bool:

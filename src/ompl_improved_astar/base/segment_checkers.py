@@ -16,7 +16,15 @@ from typing import Any
 import numpy as np
 from ompl import base as ob
 
-from ..typed import ArrayLike, BatchSegmentChecker, NDArray, PointChecker, SegmentChecker, SpaceKind
+from ..typed import (
+    ArrayLike,
+    BatchSegmentChecker,
+    NDArray,
+    PointChecker,
+    PointLike,
+    SegmentChecker,
+    SpaceKind,
+)
 from .spaces import set_state, space_kind, wrap_yaw
 
 __all__ = ["StateSegmentChecker", "AllSegmentChecker"]
@@ -54,7 +62,7 @@ class StateSegmentChecker:
         self._valid_b: tuple[float, float, float] | None = None
         self.checks = 0
 
-    def _put(self, state, x: float, y: float, yaw: float) -> None:
+    def _put(self, state: ob.State, x: float, y: float, yaw: float) -> None:
         if self._se2:
             state.setXY(x, y)
             state.setYaw(wrap_yaw(yaw))
@@ -62,7 +70,7 @@ class StateSegmentChecker:
             state[0] = x
             state[1] = y
 
-    def __call__(self, p: ArrayLike, q: ArrayLike) -> bool:
+    def __call__(self, p: PointLike, q: PointLike) -> bool:
         self.checks += 1
         a0: Any = p  # indexable (2,) points; ArrayLike is wider than what is passed
         b0: Any = q
@@ -87,7 +95,7 @@ class StateSegmentChecker:
         P, Q = np.atleast_2d(p), np.atleast_2d(q)
         return np.array([self(a, b) for a, b in zip(P, Q, strict=True)], dtype=bool)
 
-    def point_free(self, p: ArrayLike) -> bool:
+    def point_free(self, p: PointLike) -> bool:
         """True iff the state at p (heading 0 for SE2) is in bounds and valid."""
         v = np.asarray(p, dtype=np.float64)
         set_state(self._a, (v[0], v[1], 0.0), self.kind)
@@ -110,7 +118,7 @@ class AllSegmentChecker:
         self.checkers = [c for c in checkers if c is not None]
         self.checks = 0
 
-    def __call__(self, p: ArrayLike, q: ArrayLike) -> bool:
+    def __call__(self, p: PointLike, q: PointLike) -> bool:
         self.checks += 1
         return all(c(p, q) for c in self.checkers)
 
@@ -129,5 +137,5 @@ class AllSegmentChecker:
                 out[idx] = [bool(c(a, b)) for a, b in zip(P[idx], Q[idx], strict=True)]
         return out
 
-    def point_free(self, p: ArrayLike) -> bool:
+    def point_free(self, p: PointLike) -> bool:
         return all(c.point_free(p) for c in self.checkers if isinstance(c, PointChecker))

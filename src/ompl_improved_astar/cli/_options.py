@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
+from typing import TypedDict
 
 from .. import defaults
 from .._checks import integer, non_negative, positive
@@ -35,8 +36,9 @@ def add_planning_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("improved A*")
     g.add_argument("--bisection", type=int, default=defaults.BISECTION_FACTOR, metavar="K",
                    help="bisection factor k (default %(default)s, the paper's)")
-    g.add_argument("--pruning", choices=PRUNING_MODES, default=defaults.PRUNING,
-                   help="paper: bisect, prune forward, bisect, prune backward; repeat: until the length stops improving")
+    g.add_argument("--pruning", choices=(*PRUNING_MODES, "taut"), default=defaults.PRUNING,
+                   help="paper: bisect, prune forward, bisect, prune backward; repeat: until the length stops "
+                   "improving; taut: the path pulled tight, bending only at obstacle corners")
     g.add_argument("--no-smoothing", action="store_true", help="skip the cubic B-spline stage")
     g.add_argument("--spacing", type=float, default=None, metavar="S", help="B-spline sample spacing in metres (default 0.25 cell)")
     g.add_argument("--collision", choices=("grid", "fcl"), default="grid",
@@ -60,8 +62,35 @@ def make_checker(args: argparse.Namespace, grid: OccupancyGrid, raw_grid: Occupa
     return make_segment_checker(raw_grid, backend="fcl", radius=args.radius)
 
 
-def planning_kwargs(args: argparse.Namespace) -> dict[str, object]:
-    return dict(
+def clearance_checker(args: argparse.Namespace, raw_grid: OccupancyGrid, checker: SegmentChecker) -> SegmentChecker:
+    """
+    What ``min_clearance`` is measured with: the distance from the path (the
+    robot's centre line) to the *map's* obstacles. The grid backend plans on
+    the inflated grid, so it measures on the raw one; FCL already measures
+    its disc's centre line against the raw obstacles.
+    """
+    from ..checkers import GridSegmentChecker
+
+    if args.collision == "grid" and args.radius > 0:
+        return GridSegmentChecker(raw_grid)
+    return checker
+
+
+class PlanningKwargs(TypedDict):
+    """The keyword arguments of :func:`~ompl_improved_astar.pipeline.plan` set by the planning options."""
+
+    connectivity: int
+    heuristic: str
+    corner_cutting: bool
+    algorithm: str
+    bisection_factor: int
+    pruning: str
+    smoothing: bool
+    spacing: float | None
+
+
+def planning_kwargs(args: argparse.Namespace) -> PlanningKwargs:
+    return PlanningKwargs(
         connectivity=args.connectivity,
         heuristic=args.heuristic,
         corner_cutting=args.corner_cutting,

@@ -11,6 +11,7 @@ pruning, then the cubic uniform B-spline).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -25,7 +26,7 @@ from ...pipeline import improve_path
 from ...typed import PruningMode, StageName
 from .._quiet import quiet_warnings
 from .budget import BudgetChecker, Stopped, run_polled
-from .grid_planner import GridPlanner
+from .grid_planner import GridPlanner, _ready
 from .params import parse_bool, parse_float, parse_int
 
 __all__ = ["ImprovedAStar"]
@@ -172,7 +173,7 @@ class ImprovedAStar(GridPlanner):
     def getSpacing(self) -> float:
         return self._spacing
 
-    def _improve(self, stages: dict[str, np.ndarray], ptc) -> None:
+    def _improve(self, stages: dict[str, np.ndarray], ptc: Callable[[], bool]) -> None:
         m = self._m
         pts = stages[StageName.ASTAR.value]
         if len(pts) <= 2:  # a straight grid path: nothing to bisect, prune or smooth
@@ -180,7 +181,7 @@ class ImprovedAStar(GridPlanner):
         spacing = (
             self._spacing
             if self._spacing > 0.0
-            else defaults.SPACING_CELLS * self._ready_grid().resolution
+            else defaults.SPACING_CELLS * _ready(self._grid, "the grid").resolution
         )
         qchecker = self._query_checker()
         budget = BudgetChecker(qchecker, ptc)  # polls ptc inside the stage
