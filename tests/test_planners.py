@@ -303,9 +303,9 @@ def _longest_movingai_query(name: str):
 def test_time_budget_is_kept_inside_the_stages():
     """
     Issue 10.4: ptc is checked inside pruning and smoothing. 64room_005's longest query with
-    the swept-disc FCL checks takes ~0.85 s in full, ~0.7 s of it in the B-spline stage; with
-    0.25 s the planner stops inside a stage (it ran the B-spline to the end before) and returns
-    the best valid stage reached (an exact solution) in time.
+    the swept-disc FCL checks takes ~0.85 s in full, ~0.7 s of it in the B-spline stage; with a
+    budget that runs out inside that stage the planner stops there (it ran the stage to its end
+    before) and returns the best valid stage reached (an exact solution) in time.
     """
     import time
 
@@ -316,20 +316,27 @@ def test_time_budget_is_kept_inside_the_stages():
     planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid, world=FclWorld.from_grid(grid))
     planner.setRobotRadius(0.3)
     ss.setPlanner(planner)
-    t0 = time.perf_counter()
-    assert ss.solve(60.0).getStatus() == PS.EXACT_SOLUTION
-    full = time.perf_counter() - t0  # ~0.85 s on an idle machine; scales with the load
-    assert planner.last_run_metrics["final_stage"] == "smoothed"
-    ss.clear()
-    ss.getProblemDefinition().clearSolutionPaths()
-    planner.setup()  # the inflation, outside the timed solve as before
-    budget = 0.25
-    t0 = time.perf_counter()
-    status = ss.solve(budget)
-    elapsed = time.perf_counter() - t0
+
+    def timed(seconds):
+        ss.clear()
+        ss.getProblemDefinition().clearSolutionPaths()
+        planner.setup()  # the inflation, outside the timed solve
+        t0 = time.perf_counter()
+        status = ss.solve(seconds)
+        return status, time.perf_counter() - t0
+
+    planner.setSmoothing(False)
+    status, before_smoothing = timed(60.0)  # A* + pruning
     assert status.getStatus() == PS.EXACT_SOLUTION
-    # well before the full run (the old code ran the B-spline stage to its end)
-    assert elapsed < budget + 0.5 * max(0.0, full - budget), (elapsed, full)
+    planner.setSmoothing(True)
+    status, full = timed(60.0)  # ~0.85 s on an idle machine, most of it the B-spline
+    assert status.getStatus() == PS.EXACT_SOLUTION
+    assert planner.last_run_metrics["final_stage"] == "smoothed"
+    # a budget that runs out inside the B-spline stage (the old code ran that stage to its end)
+    budget = before_smoothing + 0.3 * (full - before_smoothing)
+    status, elapsed = timed(budget)
+    assert status.getStatus() == PS.EXACT_SOLUTION
+    assert elapsed < budget + 0.5 * (full - budget), (elapsed, budget, full)
     assert planner.last_stopped_stage in ("improved", "smoothed", "validation")
     assert planner.last_run_metrics["final_stage"] != "smoothed"
     assert ss.getSolutionPath().check()
