@@ -462,3 +462,20 @@ def test_simplifier_messages_name_the_users_states(maze_rrt_paths, caplog):
     with caplog.at_level(logging.WARNING, logger="ompl_improved_astar"):
         PathSimplifier(si).simplify(bad)
     assert any("state 2 of the input path" in r.getMessage() for r in caplog.records)
+
+
+def test_taut_mode_pulls_an_rrt_path_tight_on_the_grid(world, rrt_paths):
+    """Issue 13: PathSimplifier's pruning="taut" pulls the (repaired) path taut on the grid."""
+    grid = world[0]
+    for ss, path in rrt_paths[:3]:
+        si = ss.getSpaceInformation()
+        base = og.PathGeometric(path)
+        PathSimplifier(si, grid).repair(base)  # RRT* clips corners under the exact check
+        paper, taut = og.PathGeometric(base), og.PathGeometric(base)
+        PathSimplifier(si, grid).pruneTwoWay(paper, mode="paper")
+        assert PathSimplifier(si, grid).pruneTwoWay(taut, mode="taut") in (True, False)
+        assert taut.check() and exact_free(grid, path_to_array(taut))
+        assert taut.length() <= paper.length() + 1e-9
+        full = og.PathGeometric(base)
+        assert PathSimplifier(si, grid).simplify(full, mode="taut") is True
+        assert exact_free(grid, path_to_array(full))

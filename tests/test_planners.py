@@ -898,3 +898,20 @@ def test_smoothing_fallback_is_a_result_field_not_a_warning(caplog):
     assert m["final_stage"] == "improved"
     loud = [r for r in caplog.records if r.levelno >= logging.INFO and "smooth" in r.getMessage()]
     assert not loud, [r.getMessage() for r in loud]
+
+
+def test_taut_pruning_parameter_is_never_longer_than_paper(arena):
+    """Issue 13: the planners' pruning parameter accepts "taut" (PruningMode.TAUT)."""
+    grid, start, goal = arena
+    lengths = {}
+    for mode in ("paper", "taut"):
+        ss = setup_for(grid, start, goal)
+        planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+        planner.set_params({"pruning": mode, "smoothing": "0"})
+        ss.setPlanner(planner)
+        assert ss.solve(10.0).getStatus() == PS.EXACT_SOLUTION
+        assert planner.getPruning() == mode
+        path = ss.getSolutionPath()
+        assert path.check() and exact_free(grid, path_to_array(path))
+        lengths[mode] = path.length()
+    assert lengths["taut"] <= lengths["paper"] + 1e-9

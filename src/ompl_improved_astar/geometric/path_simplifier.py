@@ -261,9 +261,11 @@ class PathSimplifier:
           Modified in place.
         k : int
           Bisection factor, >= 1 (the paper: 2).
-        mode : {"paper", "repeat", "none"}
+        mode : {"paper", "repeat", "none", "taut"}
           One round (the paper's; ``"two_way"`` is an alias), rounds until the
-          length stops improving, or nothing (see ``typed.PruningMode``).
+          length stops improving, nothing, or the path pulled taut on the grid
+          (``taut.taut_prune``: the shortest path homotopic to the pruned one;
+          needs a grid, else the paper pruning) (see ``typed.PruningMode``).
 
         Returns
         -------
@@ -274,6 +276,14 @@ class PathSimplifier:
         if pm is PruningMode.NONE or path.getStateCount() < 2:
             return False
         pts, y0, y1 = self._points(path)
+        if pm is PruningMode.TAUT:
+            # pulled taut on the grid when one is known (then checked with si and the checker
+            # like every step); without a grid taut_prune keeps the paper pruning
+            from ..taut import taut_prune
+
+            with quiet_warnings():
+                new = taut_prune(pts, self.checker, k=k, grid=self.grid).path
+            return self._commit(path, pts, new, y0, y1, "pruneTwoWay(taut)")
         new, _rounds = _simplify.prune_two_way(pts, self.checker, k=k, mode=pm.value)
         return self._commit(path, pts, new, y0, y1, "pruneTwoWay")
 
@@ -512,6 +522,13 @@ class PathSimplifier:
         curve = False
         if path.getStateCount() >= 2:
             pts, y0, y1 = self._points(path)
+            if pm is PruningMode.TAUT and self.grid is not None:
+                # improve_path cannot see the grid behind the combined checker: pull taut here,
+                # then run the chain's B-spline on the result
+                self.pruneTwoWay(path, k=k, mode=pm)
+                pts, y0, y1 = self._points(path)
+                pm = PruningMode.NONE
+                k = 1
             imp = self._improve(pts, k, pm, bool(smooth), h)
             improved = imp.stages[StageName.IMPROVED.value]
             if pm is not PruningMode.NONE and k > 1 and len(improved) > 1:
