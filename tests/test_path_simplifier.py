@@ -218,7 +218,7 @@ def test_array_path_round_trip(se2):
 
 
 def test_fcl_world_checker_with_grid_repairs_for_a_disc_robot(world):
-    from ompl_improved_astar.collision import FclWorld
+    from ompl_improved_astar.fcl import FclWorld
 
     grid, start, goal = world
     ss = setup_for(grid, start, goal)
@@ -438,3 +438,44 @@ def test_si_only_simplifier_beats_simplifymax_on_maze_rrt_paths(maze_rrt_paths):
     assert ours
     assert np.median(ours) <= np.median(theirs) + 1e-9, (ours, theirs)
     assert t_ours <= 10.0 * t_theirs + 0.5, (t_ours, t_theirs)
+
+
+def test_simplifier_messages_name_the_users_states(maze_rrt_paths, caplog):
+    """
+    Issue 11.13: no warning about indices into internal (bisected) point lists; an invalid
+    input is reported with the index of the user's failing state / motion.
+    """
+    import logging
+
+    ss, paths = maze_rrt_paths
+    si = ss.getSpaceInformation()
+    with caplog.at_level(logging.INFO, logger="ompl_improved_astar"):
+        for raw in paths:
+            PathSimplifier(si).simplify(og.PathGeometric(raw))
+    internal = [r.getMessage() for r in caplog.records
+                if r.levelno >= logging.WARNING and "leaves point" in r.getMessage()]  # fmt: skip
+    assert not internal, internal
+    caplog.clear()
+    pts = path_to_array(paths[0])
+    pts[2] = (5.0, 5.0)  # inside the outer wall: state 2 is invalid
+    bad = array_to_path(si, pts)
+    with caplog.at_level(logging.WARNING, logger="ompl_improved_astar"):
+        PathSimplifier(si).simplify(bad)
+    assert any("state 2 of the input path" in r.getMessage() for r in caplog.records)
+
+
+def test_taut_mode_pulls_an_rrt_path_tight_on_the_grid(world, rrt_paths):
+    """Issue 13: PathSimplifier's pruning="taut" pulls the (repaired) path taut on the grid."""
+    grid = world[0]
+    for ss, path in rrt_paths[:3]:
+        si = ss.getSpaceInformation()
+        base = og.PathGeometric(path)
+        PathSimplifier(si, grid).repair(base)  # RRT* clips corners under the exact check
+        paper, taut = og.PathGeometric(base), og.PathGeometric(base)
+        PathSimplifier(si, grid).pruneTwoWay(paper, mode="paper")
+        assert PathSimplifier(si, grid).pruneTwoWay(taut, mode="taut") in (True, False)
+        assert taut.check() and exact_free(grid, path_to_array(taut))
+        assert taut.length() <= paper.length() + 1e-9
+        full = og.PathGeometric(base)
+        assert PathSimplifier(si, grid).simplify(full, mode="taut") is True
+        assert exact_free(grid, path_to_array(full))

@@ -49,11 +49,17 @@ class Footprint:
     """
 
     def __init__(self, radius: float | None = None, vertices: NDArray[np.float64] | None = None):
+        #: the disc's radius, metres (None for a polygon)
         self.radius = radius
+        #: the polygon's (n, 2) vertices in the robot frame (None for a disc)
         self.vertices = vertices
         self.pieces = None if vertices is None else convex_pieces(vertices)
         #: largest distance of a footprint point from the frame origin (metres)
-        self.reach = float(radius or 0.0) if vertices is None else float(np.max(np.linalg.norm(vertices, axis=1)))
+        self.reach = (
+            float(radius or 0.0)
+            if vertices is None
+            else float(np.max(np.linalg.norm(vertices, axis=1)))
+        )
 
     @classmethod
     def disc(cls, radius: Number = 0.0) -> Footprint:
@@ -151,7 +157,10 @@ class FclStateValidityChecker(ob.StateValidityChecker):
     """
 
     def __init__(
-        self, si: ob.SpaceInformation, world: FclWorld, footprint: Footprint | Number | ArrayLike | None = None
+        self,
+        si: ob.SpaceInformation,
+        world: FclWorld,
+        footprint: Footprint | Number | ArrayLike | None = None,
     ) -> None:
         super().__init__(si)
         self.world = _check_world(world)

@@ -277,20 +277,30 @@ class PathSimplifier:
           Modified in place.
         k : int
           Bisection factor, >= 1 (the paper: 2).
-        mode : {"paper", "repeat", "none"}
+        mode : {"paper", "repeat", "none", "taut"}
           One round (the paper's; ``"two_way"`` is an alias), rounds until the
-          length stops improving, or nothing (see ``typed.PruningMode``).
+          length stops improving, nothing, or the path pulled taut on the grid
+          (``taut.taut_prune``: the shortest path homotopic to the pruned one;
+          needs a grid, else the paper pruning) (see ``typed.PruningMode``).
 
         Returns
         -------
         changed : bool
         """
         self._ensure_setup()
-        mode = PruningMode.parse(mode, "mode")
-        if mode is PruningMode.NONE or path.getStateCount() < 2:
+        pm: PruningMode = PruningMode.parse(mode, "mode")
+        if pm is PruningMode.NONE or path.getStateCount() < 2:
             return False
         pts, y0, y1 = self._points(path)
-        new, _rounds = _simplify.prune_two_way(pts, self.checker, k=k, mode=mode.value)
+        if pm is PruningMode.TAUT:
+            # pulled taut on the grid when one is known (then checked with si and the checker
+            # like every step); without a grid taut_prune keeps the paper pruning
+            from ..taut import taut_prune
+
+            with quiet_warnings():
+                new = taut_prune(pts, self.checker, k=k, grid=self.grid).path
+            return self._commit(path, pts, new, y0, y1, "pruneTwoWay(taut)")
+        new, _rounds = _simplify.prune_two_way(pts, self.checker, k=k, mode=pm.value)
         return self._commit(path, pts, new, y0, y1, "pruneTwoWay")
 
     def repair(self, path: og.PathGeometric) -> bool:
@@ -517,7 +527,7 @@ class PathSimplifier:
           input was not valid and no step could repair it).
         """
         self._ensure_setup()
-        mode = PruningMode.parse(mode, "mode")
+        pm: PruningMode = PruningMode.parse(mode, "mode")
         h = self._spacing(spacing)
         if smooth is None:
             smooth = self._extra is not None
@@ -528,9 +538,16 @@ class PathSimplifier:
         curve = False
         if path.getStateCount() >= 2:
             pts, y0, y1 = self._points(path)
-            imp = self._improve(pts, k, mode, bool(smooth), h)
+            if pm is PruningMode.TAUT and self.grid is not None:
+                # improve_path cannot see the grid behind the combined checker: pull taut here,
+                # then run the chain's B-spline on the result
+                self.pruneTwoWay(path, k=k, mode=pm)
+                pts, y0, y1 = self._points(path)
+                pm = PruningMode.NONE
+                k = 1
+            imp = self._improve(pts, k, pm, bool(smooth), h)
             improved = imp.stages[StageName.IMPROVED.value]
-            if mode is not PruningMode.NONE and k > 1 and len(improved) > 1:
+            if pm is not PruningMode.NONE and k > 1 and len(improved) > 1:
                 if not _smoothing.segments_free(improved, self.checker).all():
                     # a sampling motion validator (OMPL's DiscreteMotionValidator) rejected a
                     # part of a motion it accepts whole: pruning got stuck at a bisection point
@@ -538,9 +555,9 @@ class PathSimplifier:
                         "PathSimplifier: the motion validator rejects part of a motion it "
                         "accepts whole; pruning again without bisection (k=1)"
                     )
-                    imp = self._improve(pts, 1, mode, bool(smooth), h)
+                    imp = self._improve(pts, 1, pm, bool(smooth), h)
                     improved = imp.stages[StageName.IMPROVED.value]
-            if mode is not PruningMode.NONE:
+            if pm is not PruningMode.NONE:
                 self._commit(path, pts, improved, y0, y1, "pruneTwoWay")
             sm = imp.smoothing
             if sm is not None and len(improved) >= 3 and path.getStateCount() >= 3:

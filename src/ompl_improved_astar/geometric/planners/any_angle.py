@@ -14,7 +14,6 @@ condition fires first.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -25,7 +24,7 @@ from ...errors import QueryError
 from ...grid import OccupancyGrid
 from ...shortest import shortest_path
 from .budget import BudgetChecker, Stopped
-from .grid_planner import GridPlanner, _ready, log
+from .grid_planner import GridPlanner, log
 
 __all__ = ["AnyAngleShortest", "SHORTEST_STAGE"]
 
@@ -76,13 +75,15 @@ class AnyAngleShortest(GridPlanner):
     ):
         super().__init__(si, "AnyAngleShortest", grid=grid, world=world)
 
-    def _improve(self, stages: dict[str, np.ndarray], ptc: Callable[[], bool]) -> None:
+    def _improve(self, stages: dict[str, np.ndarray], ptc) -> None:
         if self._query is None or ptc():
             return
         work, start, target = self._query
         m = self._m
         try:
-            r = shortest_path(work, start, target.point, checker=BudgetChecker(_ready(self._qchecker, "the query checker"), ptc))
+            r = shortest_path(
+                work, start, target.point, checker=BudgetChecker(self._query_checker(), ptc)
+            )
         except QueryError as exc:  # e.g. a start on a pinch corner: keep the A* path
             log.info("%s: no shortest path: %s", self.getName(), exc)
             return

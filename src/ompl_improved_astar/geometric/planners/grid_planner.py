@@ -169,6 +169,21 @@ class _Target:
     yaw: float | None  # SE2 goal heading (None: follow the path)
 
 
+def _drop_collinear(pts: np.ndarray) -> np.ndarray:
+    """The polyline without its interior vertices that continue straight on (same curve)."""
+    if len(pts) < 3:
+        return pts
+    d = np.diff(pts, axis=0)
+    a, b = d[:-1], d[1:]
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    dot = np.einsum("ij,ij->i", a, b)
+    scale = np.hypot(a[:, 0], a[:, 1]) * np.hypot(b[:, 0], b[:, 1])
+    straight = (np.abs(cross) <= 1e-12 * scale) & (dot > 0.0)
+    keep = np.ones(len(pts), dtype=bool)
+    keep[1:-1] = ~straight
+    return pts[keep]
+
+
 class _NotFound:
     found = False
     cost = math.inf
@@ -447,6 +462,11 @@ class GridPlanner(ob.Planner):
         pis.update()
         self._forget_query()
 
+    def _query_checker(self) -> SegmentChecker:
+        """The segment checker of the current query."""
+        assert self._qchecker is not None, "no query is being solved"
+        return self._qchecker
+
     def _forget_query(self) -> None:
         self.last_stages = {}
         self._qchecker = None
@@ -526,9 +546,10 @@ class GridPlanner(ob.Planner):
                     f"{self.getName()}: cannot derive a resolution from the space bounds"
                 )
             source = self._raster_source_now()
-            base = rasterize(self._si, res, ptc)
-            if base is None:
+            raster = rasterize(self._si, res, ptc)
+            if raster is None:
                 return False
+            base = raster
             self._rasterised = True
             # the checker object is held, so an identity test finds a replaced one
             self._raster_source = source
@@ -677,7 +698,11 @@ class GridPlanner(ob.Planner):
         the radius away from the obstacles (exact clearance); its cell is then
         freed for the search (:meth:`_work_grid`).
         """
-        g, base, name = _ready(self._grid, "the grid"), _ready(self._base_grid, "the grid"), self.getName()
+        g, base, name = (
+            _ready(self._grid, "the grid"),
+            _ready(self._base_grid, "the grid"),
+            self.getName(),
+        )
         if not g.contains(p):
             log.warning("%s: %s (%g, %g) lies outside the grid %r", name, what, p[0], p[1], g)
             return False
@@ -772,7 +797,11 @@ class GridPlanner(ob.Planner):
         return r
 
     def _search(
-        self, work: OccupancyGrid, start: np.ndarray, targets: list[_Target], ptc: Callable[[], bool]
+        self,
+        work: OccupancyGrid,
+        start: np.ndarray,
+        targets: list[_Target],
+        ptc: Callable[[], bool],
     ) -> tuple[SearchResult | _NotFound, _Target] | None:
         """A* to the best target; None if ptc fired before any path was found."""
         m = self._m
@@ -926,8 +955,10 @@ class GridPlanner(ob.Planner):
 
         Stages are tried best (last) first. When ``ptc`` fires, the stage being
         validated is put last and the remaining ones are validated to the end,
-        fewest states first: a valid path is always returned if one exists,
-        and the overrun is the validation of the smallest valid stage.
+        fewest states first and without the vertices where the path goes on
+        straight (the same polyline, fewer motions): a valid path is always
+        returned if one exists, and the overrun is the validation of the
+        smallest valid stage.
         """
         name = self.getName()
         pending = list(reversed(list(stages)))
@@ -940,9 +971,11 @@ class GridPlanner(ob.Planner):
             if late and not pending:
                 pending, deferred = deferred, []
             elif late:
-                pending.sort(key=lambda st: len(stages[st]))
+                pending.sort(key=lambda st: len(_drop_collinear(stages[st])))
             stage = pending.pop(0)
             pts = stages[stage]
+            if late:  # out of time: the same polyline with fewer (longer) motions to check
+                pts = _drop_collinear(pts)
             path = array_to_path(self._si, pts, start_yaw=start_yaw, goal_yaw=goal_yaw)
             ok = self._valid(path, None if late or not (pending or deferred) else ptc)
             if ok is None:  # interrupted: finish the others first, this one last

@@ -25,7 +25,7 @@ from ...grid import OccupancyGrid
 from ...pipeline import improve_path
 from ...typed import PruningMode, StageName
 from .._quiet import quiet_warnings
-from .budget import BudgetChecker, Stopped
+from .budget import BudgetChecker, Stopped, run_polled
 from .grid_planner import GridPlanner, _ready
 from .params import parse_bool, parse_float, parse_int
 
@@ -179,21 +179,28 @@ class ImprovedAStar(GridPlanner):
         if len(pts) <= 2:  # a straight grid path: nothing to bisect, prune or smooth
             return
         spacing = (
-            self._spacing if self._spacing > 0.0 else defaults.SPACING_CELLS * _ready(self._grid, "the grid").resolution
+            self._spacing
+            if self._spacing > 0.0
+            else defaults.SPACING_CELLS * _ready(self._grid, "the grid").resolution
         )
-        qchecker = _ready(self._qchecker, "the query checker")
+        qchecker = self._query_checker()
         budget = BudgetChecker(qchecker, ptc)  # polls ptc inside the stage
-        # the exact grid checker prunes compiled (one call per round, not interruptible)
+        # the exact grid checker prunes compiled (one call per round, releasing the GIL)
         exact = isinstance(qchecker, GridSegmentChecker)
         prune_checker = qchecker if exact else budget
+
         # the stage chain in two calls (pruning, then smoothing), so that a stop inside the
         # B-spline keeps the pruned path
-        try:
+        def pruning():
             with quiet_warnings():
-                imp = improve_path(
-                    pts, prune_checker, bisection_factor=self._bisection_factor, pruning=self._pruning,
-                    smoothing=False, spacing=spacing, should_stop=ptc,
+                return improve_path(
+                    pts, prune_checker, bisection_factor=self._bisection_factor,
+                    pruning=self._pruning, smoothing=False, spacing=spacing, should_stop=ptc,
                 )  # fmt: skip
+
+        try:
+            # compiled pruning cannot poll ptc: run it in a worker thread and poll here
+            imp = run_polled(pruning, ptc) if exact else pruning()
         except Stopped:
             imp = None
         if imp is None or imp.stopped == StageName.IMPROVED:
@@ -216,7 +223,7 @@ class ImprovedAStar(GridPlanner):
         except Stopped:
             sm_imp = None
         sm = None if sm_imp is None else sm_imp.smoothing
-        if sm is None or sm_imp is None:
+        if sm_imp is None or sm is None:
             m["stopped_stage"] = StageName.SMOOTHED.value
             return
         m["smoothing_fallback"] = bool(sm.fallback)
