@@ -14,6 +14,7 @@ condition fires first.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -75,7 +76,7 @@ class AnyAngleShortest(GridPlanner):
     ):
         super().__init__(si, "AnyAngleShortest", grid=grid, world=world)
 
-    def _improve(self, stages: dict[str, np.ndarray], ptc) -> None:
+    def _improve(self, stages: dict[str, np.ndarray], ptc: Callable[[], bool]) -> None:
         if self._query is None or ptc():
             return
         work, start, target = self._query

@@ -22,7 +22,7 @@ from ... import metrics as _metrics
 from ...checkers import GridSegmentChecker
 from ...errors import InputError
 from ...grid import OccupancyGrid
-from ...pipeline import improve_path
+from ...pipeline import Improvement, improve_path
 from ...typed import PruningMode, StageName
 from .._quiet import quiet_warnings
 from .budget import BudgetChecker, Stopped, run_polled
@@ -191,7 +191,7 @@ class ImprovedAStar(GridPlanner):
 
         # the stage chain in two calls (pruning, then smoothing), so that a stop inside the
         # B-spline keeps the pruned path
-        def pruning():
+        def pruning() -> Improvement:
             with quiet_warnings():
                 return improve_path(
                     pts, prune_checker, bisection_factor=self._bisection_factor,
