@@ -103,6 +103,8 @@ class StageName(_Choice):
     ASTAR = "astar"
     IMPROVED = "improved"
     SMOOTHED = "smoothed"
+    #: the exact any-angle optimum (AnyAngleShortest)
+    SHORTEST = "shortest"
 
 
 @runtime_checkable

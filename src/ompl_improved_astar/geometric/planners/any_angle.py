@@ -24,13 +24,14 @@ from ... import metrics as _metrics
 from ...errors import QueryError
 from ...grid import OccupancyGrid
 from ...shortest import shortest_path
+from ...typed import StageName
 from .budget import BudgetChecker, Stopped
 from .grid_planner import GridPlanner, log
 
 __all__ = ["AnyAngleShortest", "SHORTEST_STAGE"]
 
 #: the stage name of the exact shortest path (the JSON key of ``plan --shortest``)
-SHORTEST_STAGE = "shortest"
+SHORTEST_STAGE = StageName.SHORTEST.value
 
 
 class AnyAngleShortest(GridPlanner):
