@@ -6,9 +6,12 @@ grid_planner.py
 (:class:`~ompl_improved_astar.geometric.planners.AStar`,
 :class:`~ompl_improved_astar.geometric.planners.ImprovedAStar`): the grid (given,
 or rasterised from the validity checker by :func:`rasterize`, inflated by the
-robot radius), start / goal resolution on the grid, the grid search, the
-cell-blocking repair of grid paths that fail the space information's motion
-validator, validation of the final path and the per-solve metrics.
+robot radius), its parameters, setup / clear / solve and the per-solve
+metrics. Its layers, one concept each (a chain of single bases, since
+nanobind classes take no second base): start / goal resolution
+(:mod:`.query`), the grid search with cell-blocking repair (:mod:`.repair`),
+validation of the final path (:mod:`.validation`); the raster is
+:mod:`.raster`.
 
 OMPL anatomy (``RRTstar.cpp``, ``demos/RandomWalkPlanner.py``): the
 constructor names the planner and declares its parameters, ``setup()`` does
@@ -26,132 +29,43 @@ import logging
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any, TypeVar
+from typing import Any
 
 import numpy as np
 from ompl import base as ob
-from ompl import geometric as og
 
 from ... import defaults
 from ... import metrics as _metrics
-from ..._checks import positive
 from ...base.segment_checkers import AllSegmentChecker, StateSegmentChecker
-from ...base.spaces import set_state, space_bounds, space_kind, state_to_array
+from ...base.spaces import space_bounds, space_kind, state_to_array
 from ...checkers import GridSegmentChecker
 from ...errors import InputError
 from ...grid import OccupancyGrid
-from ...search import CONNECTIVITIES, HEURISTICS, SearchResult, astar
-from ...smoothing import segments_free
+from ...search import CONNECTIVITIES, HEURISTICS
 from ...typed import CountingChecker, SegmentChecker, SpaceKind, StageName
-from ..paths import array_to_path
 from .params import ParamRegistry, parse_float, parse_int, parse_str
+from .query import _NotFound, _ready, _Target
+from .raster import (
+    DEFAULT_RESOLUTION,
+    RASTER_CELLS_PER_EXTENT,
+    _check_grid_world,
+    rasterize,
+)
+from .validation import PathValidation
 
 log = logging.getLogger(__name__)
 
 __all__ = ["GridPlanner", "rasterize"]
 
-# -- limits of the grid planners (one commented block, like OMPL's MagicConstants.h) -------------
-#: rasterisation resolution, metres per cell; 0 means automatic: the step at which the
-#: space information checks motions (si.getStateValidityCheckingResolution() x
-#: si.getMaximumExtent(), the spacing of OMPL's DiscreteMotionValidator's samples), but
-#: at least RASTER_CELLS_PER_EXTENT cells along the longer side of the bounds
-DEFAULT_RESOLUTION = 0.0
-RASTER_CELLS_PER_EXTENT = 200
-#: a raster larger than this many cells is refused (InputError naming `resolution`): it
-#: would take minutes of isValid calls and gigabytes for the A* workspace (22 bytes / cell)
-MAX_RASTER_CELLS = 20_000_000
+# -- limits of the grid planners: raster.py (raster size), query.py (goal regions),
+# repair.py (repair rounds); here only the robot radius default
 #: robot radius, metres: the grid is inflated by it (0 = point robot / already inflated)
 DEFAULT_ROBOT_RADIUS = 0.0
-#: a grid path that fails the space information's motion validator is repaired by
-#: blocking the offending cells and searching again, at most this many rounds
-MAX_REPAIRS = 128
-#: goal regions: at most this many sampled goal states are considered
-MAX_GOAL_SAMPLES = 64
-#: goal regions: at most this many A* queries (nearest target first) per solve
-MAX_GOAL_QUERIES = 32
-#: goal regions tested at cell centres: ptc is polled once per this many cells
-GOAL_CELLS_PER_POLL = 4096
 
 STATUS = ob.PlannerStatus
 
 
-# -- rasterisation --------------------------------------------------------------------------
-
-
-def rasterize(
-    si: ob.SpaceInformation, resolution: float, ptc: Callable[[], bool] | None = None
-) -> OccupancyGrid | None:
-    """
-    An occupancy grid sampled from a space information's validity checker.
-
-    A cell is occupied iff the state at its centre (heading 0 for SE2) is out
-    of bounds or invalid. Cells cover the space's position bounds from the
-    lower corner; the last row / column may stick out past the upper bound
-    (their centres outside the bounds are then occupied).
-
-    Parameters
-    ----------
-    si : ompl.base.SpaceInformation
-      R2 or SE2, with finite bounds and a state validity checker.
-    resolution : float, metres
-      Cell side, > 0.
-    ptc : callable or None
-      Checked once per row; if it returns True the raster is abandoned.
-
-    Returns
-    -------
-    grid : OccupancyGrid or None
-      None when ``ptc`` fired.
-
-    Raises
-    ------
-    InputError
-      A resolution that is not > 0, or one that gives more than
-      ``MAX_RASTER_CELLS`` cells.
-    """
-    kind = space_kind(si)
-    (x0, y0), (x1, y1) = space_bounds(si)
-    res = positive(resolution, "resolution")
-    cols = max(1, int(math.ceil((x1 - x0) / res - 1e-9)))
-    rows = max(1, int(math.ceil((y1 - y0) / res - 1e-9)))
-    if rows * cols > MAX_RASTER_CELLS:
-        raise InputError(
-            f"`resolution` {res:g} m gives a {cols} x {rows} raster of the bounds "
-            f"({rows * cols:.3g} cells, more than {MAX_RASTER_CELLS:.3g}); use a coarser "
-            "resolution or pass the grid"
-        )
-    occ = np.ones((rows, cols), dtype=bool)
-    st = si.allocState()
-    xs = x0 + (np.arange(cols) + 0.5) * res
-    inb = si.satisfiesBounds
-    valid = si.isValid
-    for r in range(rows):
-        if ptc is not None and ptc():
-            return None
-        y = y0 + (r + 0.5) * res
-        row = occ[r]
-        for c in range(cols):
-            set_state(st, (xs[c], y, 0.0), kind)
-            row[c] = not (inb(st) and valid(st))
-    return OccupancyGrid(occ, res, (x0, y0), name="rasterised validity checker")
-
-
 # -- helpers ----------------------------------------------------------------------------------
-
-
-def _check_grid_world(grid: Any, world: Any) -> tuple[OccupancyGrid | None, Any]:
-    """The planners' ``grid`` / ``world`` arguments, checked (both may be None)."""
-    if grid is not None and not isinstance(grid, OccupancyGrid):
-        raise InputError(f"`grid` must be an OccupancyGrid or None, got {type(grid).__name__}")
-    if world is not None:
-        from ...fcl import FclWorld
-
-        if not isinstance(world, FclWorld):
-            raise InputError(
-                f"`world` must be a collision.FclWorld or None, got {type(world).__name__}"
-            )
-    return grid, world
 
 
 def as_ptc(ptc: Any) -> Any:
@@ -163,51 +77,12 @@ def as_ptc(ptc: Any) -> Any:
     return ptc
 
 
-@dataclass
-class _Target:
-    point: np.ndarray  # (2,) metres
-    yaw: float | None  # SE2 goal heading (None: follow the path)
-
-
-def _drop_collinear(pts: np.ndarray) -> np.ndarray:
-    """The polyline without its interior vertices that continue straight on (same curve)."""
-    if len(pts) < 3:
-        return pts
-    d = np.diff(pts, axis=0)
-    a, b = d[:-1], d[1:]
-    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    dot = np.einsum("ij,ij->i", a, b)
-    scale = np.hypot(a[:, 0], a[:, 1]) * np.hypot(b[:, 0], b[:, 1])
-    straight = (np.abs(cross) <= 1e-12 * scale) & (dot > 0.0)
-    keep = np.ones(len(pts), dtype=bool)
-    keep[1:-1] = ~straight
-    return pts[keep]
-
-
-class _NotFound:
-    found = False
-    cost = math.inf
-    expansions = 0
-
-
-_NOT_FOUND = _NotFound()
-
-_T = TypeVar("_T")
-
-
-def _ready(value: _T | None, what: str) -> _T:
-    """``value``, built by setup() / solve(); RuntimeError when it is missing (a planner bug)."""
-    if value is None:
-        raise RuntimeError(f"{what} used before setup()")
-    return value
-
-
 def _checks(checker: SegmentChecker | None) -> int:
     """The checks a counting checker has answered (0 for others)."""
     return checker.checks if isinstance(checker, CountingChecker) else 0
 
 
-class GridPlanner(ob.Planner):
+class GridPlanner(PathValidation):
     """
     Common machinery of the grid planners: the grid, the parameter registry,
     goal handling, validation against the space information and the
@@ -687,311 +562,6 @@ class GridPlanner(ob.Planner):
         return STATUS.EXACT_SOLUTION
 
     # -- helpers of _solve ----------------------------------------------------------------------
-
-    def _usable_point(self, p: np.ndarray, what: str) -> bool:
-        """
-        Can a start / goal (already valid for si) be planned from on the grid?
-
-        Outside the grid: no. In an obstacle cell of the given grid: no (of a
-        raster: yes, the raster only samples cell centres). In a cell that only
-        the robot-radius inflation blocked: yes iff the point itself is at least
-        the radius away from the obstacles (exact clearance); its cell is then
-        freed for the search (:meth:`_work_grid`).
-        """
-        g, base, name = (
-            _ready(self._grid, "the grid"),
-            _ready(self._base_grid, "the grid"),
-            self.getName(),
-        )
-        if not g.contains(p):
-            log.warning("%s: %s (%g, %g) lies outside the grid %r", name, what, p[0], p[1], g)
-            return False
-        cell = base.query_cell(p)
-        if base.cell_is_occupied(cell):
-            if self._rasterised:
-                return True
-            log.warning(
-                "%s: %s (%g, %g) lies in occupied grid cell (col %d, row %d)",
-                name, what, p[0], p[1], cell[0], cell[1],
-            )  # fmt: skip
-            return False
-        if g.cell_is_occupied(cell):
-            clearance = float(
-                GridSegmentChecker(base).clearance(np.asarray(p, dtype=np.float64)[None, :])[0]
-            )
-            if clearance < self._robot_radius:
-                log.warning(
-                    "%s: %s (%g, %g) is %.3g m from an obstacle, closer than the robot radius %g m",
-                    name, what, p[0], p[1], clearance, self._robot_radius,
-                )  # fmt: skip
-                return False
-        return True
-
-    def _goal_targets(self, goal: ob.Goal, ptc: Callable[[], bool]) -> list[_Target] | None:
-        si, kind, g = self._si, self._kind, _ready(self._grid, "the grid")
-        se2 = kind is SpaceKind.SE2
-        out: list[_Target] = []
-
-        def add_state(st: ob.State) -> None:
-            if not (si.satisfiesBounds(st) and si.isValid(st)):
-                return
-            v = state_to_array(st, kind)
-            if self._usable_point(v[:2], "goal"):
-                out.append(_Target(v[:2].copy(), float(v[2]) if se2 else None))
-
-        if hasattr(goal, "getState") and goal.hasType(ob.GOAL_STATE):
-            add_state(goal.getState())
-            return out
-        if goal.hasType(ob.GOAL_STATES) and hasattr(goal, "getStateCount"):
-            for i in range(min(goal.getStateCount(), MAX_GOAL_SAMPLES)):
-                add_state(goal.getState(i))
-            return out
-        if goal.hasType(ob.GOAL_SAMPLEABLE_REGION) and hasattr(goal, "sampleGoal"):
-            n = min(int(goal.maxSampleCount()), MAX_GOAL_SAMPLES)
-            st = si.allocState()
-            for _ in range(n):
-                if ptc():
-                    break
-                goal.sampleGoal(st)
-                add_state(st)
-            if out:
-                return out
-            # fall through: test cell centres
-        if goal.hasType(ob.GOAL_REGION) or goal.hasType(ob.GOAL_ANY):
-            st = si.allocState()
-            free_r, free_c = np.nonzero(~g.occupied)
-            centres = g.cell_to_world(np.column_stack([free_c, free_r]))
-            for i, p in enumerate(centres):
-                if i % GOAL_CELLS_PER_POLL == 0 and ptc():
-                    break
-                set_state(st, (p[0], p[1], 0.0), kind)
-                if si.satisfiesBounds(st) and goal.isSatisfied(st) and si.isValid(st):
-                    out.append(_Target(p.copy(), 0.0 if se2 else None))
-            return out
-        return None
-
-    def _work_grid(self, start: np.ndarray, targets: list[_Target]) -> OccupancyGrid:
-        """
-        The grid to search: the cells of the start and the goals are freed when
-        the inflation (or the raster) blocked them but :meth:`_usable_point`
-        accepted the point.
-        """
-        g = _ready(self._grid, "the grid")
-        cells = [g.query_cell(start)] + [g.query_cell(t.point) for t in targets]
-        if not any(g.cell_is_occupied(c) for c in cells):
-            return g
-        occ = g.occupied.copy()
-        for c in cells:
-            occ[c[1], c[0]] = False
-        return OccupancyGrid(occ, g.resolution, g.origin, g.name)
-
-    def _astar(
-        self, work: OccupancyGrid, start: np.ndarray, goal: np.ndarray, ptc: Callable[[], bool]
-    ) -> SearchResult:
-        r = astar(
-            work, start, goal, connectivity=self._connectivity, heuristic=self._heuristic,
-            should_stop=ptc,
-        )  # fmt: skip
-        self._m["expansions"] += r.expansions
-        self._m["astar_time_s"] += r.time_s
-        return r
-
-    def _search(
-        self,
-        work: OccupancyGrid,
-        start: np.ndarray,
-        targets: list[_Target],
-        ptc: Callable[[], bool],
-    ) -> tuple[SearchResult | _NotFound, _Target] | None:
-        """A* to the best target; None if ptc fired before any path was found."""
-        m = self._m
-        m.setdefault("expansions", 0)
-        m.setdefault("astar_time_s", 0.0)
-        order = sorted(targets, key=lambda t: float(np.hypot(*(t.point - start))))
-        best: tuple[SearchResult, _Target] | None = None
-        queries = 0
-        for t in order[:MAX_GOAL_QUERIES]:
-            # straight-line distance between the cells: a lower bound of the grid cost
-            lower = float(np.hypot(*(work.query_cell(t.point) - work.query_cell(start))))
-            if best is not None and lower >= best[0].cost:
-                break
-            if ptc():
-                if best is None:
-                    log.info("%s: termination condition fired during the search", self.getName())
-                    return None
-                break
-            r = self._astar(work, start, t.point, ptc)
-            queries += 1
-            if r.stopped:
-                if best is None:
-                    log.info("%s: termination condition fired during the search", self.getName())
-                    return None
-                break
-            if r.found and (best is None or r.cost < best[0].cost):
-                best = (r, t)
-        m["goal_queries"] = queries
-        if best is None:
-            return _NOT_FOUND, order[0]
-        return best
-
-    def _repair(
-        self,
-        work: OccupancyGrid,
-        result: SearchResult,
-        start: np.ndarray,
-        target: _Target,
-        ptc: Callable[[], bool],
-    ) -> tuple[np.ndarray | None, OccupancyGrid, SearchResult]:
-        """
-        Block the cells where the grid path fails the full segment checker and
-        search again, until the path passes (each round blocks one cell per
-        failing segment: the end cell, or the start cell of the segment when
-        the end is the goal's).
-        """
-        checker = _ready(self._qchecker, "the query checker")
-        m = self._m
-        m["repairs"] = 0
-        if isinstance(checker, GridSegmentChecker):
-            # the grid's own line of sight: A* moves are free by construction
-            return result.path, work, result
-        keep = {tuple(work.query_cell(start)), tuple(work.query_cell(target.point))}
-        while True:
-            pts = result.path
-            ok = segments_free(pts, checker)
-            if np.all(ok):
-                return pts, work, result
-            if m["repairs"] >= MAX_REPAIRS or ptc():
-                break
-            occ = work.occupied.copy()
-            blocked = 0
-            cells = result.cells
-            for bad in np.flatnonzero(~ok):
-                if bad + 1 >= len(cells):
-                    continue
-                a, b = cells[bad], cells[bad + 1]
-                if tuple(b) in keep:
-                    a, b = b, a
-                if tuple(b) in keep:
-                    continue
-                occ[b[1], b[0]] = True
-                blocked += 1
-                blocked += self._trace_blocked_moves(work, occ, checker, a, b, keep)
-            if not blocked:
-                break
-            work = OccupancyGrid(occ, work.resolution, work.origin, work.name)
-            m["repairs"] += 1
-            result = self._astar(work, start, target.point, ptc)
-            if not result.found:
-                break
-        log.error(
-            "%s: could not repair the grid path against the motion validator "
-            "(%d repair rounds); try a finer resolution",
-            self.getName(),
-            m["repairs"],
-        )
-        return None, work, result
-
-    @staticmethod
-    def _trace_blocked_moves(
-        work: OccupancyGrid,
-        occ: np.ndarray,
-        checker: SegmentChecker,
-        a: np.ndarray,
-        b: np.ndarray,
-        keep: set[tuple[int, ...]],
-    ) -> int:
-        """
-        The move a -> b (adjacent cells) failed: a thin obstacle crosses it. Follow
-        that obstacle sideways: while the same move shifted perpendicular to it
-        also fails, block its end cell too. Returns the number of cells blocked.
-        """
-        d = np.asarray(b) - np.asarray(a)
-        perp = np.array([-d[1], d[0]])
-        n = 0
-        for sign in (1, -1):
-            for k in range(1, max(work.rows, work.cols)):
-                a2 = np.asarray(a) + sign * k * perp
-                b2 = np.asarray(b) + sign * k * perp
-                if work.cell_is_occupied(a2) or occ[a2[1], a2[0]]:
-                    break
-                if work.cell_is_occupied(b2) or occ[b2[1], b2[0]] or tuple(b2) in keep:
-                    break
-                if checker(work.cell_to_world(a2), work.cell_to_world(b2)):
-                    break
-                occ[b2[1], b2[0]] = True
-                n += 1
-        return n
-
-    def _valid(self, path: og.PathGeometric, ptc: Callable[[], bool] | None = None) -> bool | None:
-        """
-        Every state in bounds and valid, every motion valid for si (strict, as
-        :func:`path_valid`); None if ``ptc`` fired before the answer.
-        """
-        si = self._si
-        m = self._m
-        prev = None
-        for i in range(path.getStateCount()):
-            if ptc is not None and ptc():
-                return None
-            s = path.getState(i)
-            if not (si.satisfiesBounds(s) and si.isValid(s)):
-                return False
-            if prev is not None:
-                m["motion_checks"] = m.get("motion_checks", 0) + 1
-                if not si.checkMotion(prev, s):
-                    return False
-            prev = s
-        return True
-
-    def _validate(
-        self,
-        stages: dict[str, np.ndarray],
-        start_yaw: float | None,
-        goal_yaw: float | None,
-        ptc: Callable[[], bool],
-    ) -> tuple[str, np.ndarray, og.PathGeometric] | None:
-        """
-        The best stage whose path passes si, as (stage, points, path), or None.
-
-        Stages are tried best (last) first. When ``ptc`` fires, the stage being
-        validated is put last and the remaining ones are validated to the end,
-        fewest states first and without the vertices where the path goes on
-        straight (the same polyline, fewer motions): a valid path is always
-        returned if one exists, and the overrun is the validation of the
-        smallest valid stage.
-        """
-        name = self.getName()
-        pending = list(reversed(list(stages)))
-        late = False
-        deferred: list[str] = []
-        while pending or deferred:
-            if not late and ptc():
-                late = True
-                self._m.setdefault("stopped_stage", "validation")
-            if late and not pending:
-                pending, deferred = deferred, []
-            elif late:
-                pending.sort(key=lambda st: len(_drop_collinear(stages[st])))
-            stage = pending.pop(0)
-            pts = stages[stage]
-            if late:  # out of time: the same polyline with fewer (longer) motions to check
-                pts = _drop_collinear(pts)
-            path = array_to_path(self._si, pts, start_yaw=start_yaw, goal_yaw=goal_yaw)
-            ok = self._valid(path, None if late or not (pending or deferred) else ptc)
-            if ok is None:  # interrupted: finish the others first, this one last
-                late = True
-                self._m.setdefault("stopped_stage", "validation")
-                log.info(
-                    "%s: termination condition fired while validating the %s path", name, stage
-                )
-                deferred.append(stage)
-                continue
-            if ok:
-                return stage, pts, path
-            log.warning(
-                "%s: the %s path fails the space information's checks; falling back", name, stage
-            )
-        return None
 
     def _improve(self, stages: dict[str, np.ndarray], ptc: Callable[[], bool]) -> None:
         """Subclasses add stages after ``"astar"`` (in order; the last valid one is returned)."""
