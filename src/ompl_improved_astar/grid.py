@@ -295,12 +295,11 @@ class OccupancyGrid:
         Parameters
         ----------
         radius : float
-          Robot radius in metres, >= 0. 0 returns an equal grid.
+          Robot radius in metres, >= 0. 0 returns this grid (grids are immutable).
         """
         radius = non_negative(radius, "radius")
         if radius == 0.0:
-            return OccupancyGrid(self._occupied, self.resolution, self.origin, self.name,
-                                 image_rows=self.image_rows)
+            return self  # grids are immutable: nothing to grow, nothing to copy
         from . import _core
 
         r = radius / self.resolution

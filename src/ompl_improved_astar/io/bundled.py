@@ -19,7 +19,7 @@ finds ``warehouse.yaml``).
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -105,6 +105,36 @@ def is_paper_map(grid: OccupancyGrid) -> bool:
     return grid.name == BUNDLED_MAP
 
 
+def _free_cells_nearest(grid: OccupancyGrid, upper_right: bool) -> Iterator[tuple[int, int]]:
+    """
+    The free (col, row) cells in order of Euclidean distance (in cells) from the
+    lower-left (or upper-right) corner cell, ties in row-major order. Searches
+    growing corner windows, so the cost is that of the cells nearer than the
+    answer (not of the whole grid).
+    """
+    rows, cols = grid.shape
+    occ = grid.occupied
+    size, done = 64, 0.0
+    while True:
+        h, w = min(size, rows), min(size, cols)
+        window = occ[rows - h:, cols - w:] if upper_right else occ[:h, :w]
+        r, c = np.nonzero(~window)  # row-major
+        if upper_right:
+            r, c = r + (rows - h), c + (cols - w)
+            d = np.hypot(cols - 1 - c, rows - 1 - r)
+        else:
+            d = np.hypot(c, r)
+        whole = h == rows and w == cols
+        keep = (d >= done) & (whole | (d < size))  # cells outside the window are >= size away
+        order = np.argsort(d[keep], kind="stable")
+        for rr, cc in zip(r[keep][order].tolist(), c[keep][order].tolist()):
+            yield (cc, rr)
+        if whole:
+            return
+        done = float(size)
+        size *= 4
+
+
 def default_query(
     grid: OccupancyGrid, free: Callable[[float, float], bool] | None = None
 ) -> tuple[Point, Point]:
@@ -148,26 +178,25 @@ def default_query(
         if pts and all(ok(float(p[0]), float(p[1])) for p in pts):
             (sx, sy), (gx, gy) = PAPER_QUERY
             return (float(sx), float(sy)), (float(gx), float(gy))
-    cells = np.argwhere(~grid.occupied)[:, ::-1]  # (col, row)
-    centres = grid.cell_to_world(cells) if len(cells) else np.zeros((0, 2))
-    rows, cols = grid.shape
-    d_start = np.hypot(cells[:, 0], cells[:, 1])
-    d_goal = np.hypot(cols - 1 - cells[:, 0], rows - 1 - cells[:, 1])
-
-    def ok_cell(k: int) -> bool:
-        return ok(float(centres[k, 0]), float(centres[k, 1]))
-
-    order = np.argsort(d_start, kind="stable")[:_START_CANDIDATES]
-    start = next((int(k) for k in order if ok_cell(int(k))), None)
-    if start is None:
+    first = None
+    for k, cell in enumerate(_free_cells_nearest(grid, upper_right=False)):
+        if k >= _START_CANDIDATES:
+            break
+        centre = grid.cell_to_world(cell)
+        if ok(float(centre[0]), float(centre[1])):
+            first = cell
+            break
+    if first is None:
         raise QueryError(f"map {grid.name!r}: no free cell for a default start")
+    s = grid.cell_to_world(first)
     tried = 0
-    for k in np.argsort(d_goal, kind="stable"):
-        k = int(k)
-        if k == start or not ok_cell(k):
+    for cell in _free_cells_nearest(grid, upper_right=True):
+        if cell == first:
             continue
-        if astar(grid, cells[start], cells[k], cells=True).found:
-            s, g = centres[start], centres[k]
+        g = grid.cell_to_world(cell)
+        if not ok(float(g[0]), float(g[1])):
+            continue
+        if astar(grid, first, cell, cells=True).found:
             return (float(s[0]), float(s[1])), (float(g[0]), float(g[1]))
         tried += 1
         if tried >= _GOAL_CANDIDATES:
