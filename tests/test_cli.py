@@ -412,3 +412,21 @@ def test_plot_legend_is_not_cut_off_on_tall_maps(tmp_path):
     a = np.asarray(Image.open(out).convert("L"))
     assert a[:, -4:].min() > 200, "something drawn reaches the right edge of the image (cut off)"
     assert a.shape[0] <= 10 * 120 + 100  # a tall map does not make a metre-high page
+
+
+def test_plan_tiny_spacing_is_refused_quickly():
+    import time
+
+    t0 = time.perf_counter()
+    _one_error_line(run("plan", "paper40", "--spacing", "1e-6"), "spacing")
+    assert time.perf_counter() - t0 < 20
+
+
+def test_plan_on_a_yaml_image_says_where_the_origin_is(tmp_path):
+    import shutil
+
+    for name in ("warehouse.yaml", "warehouse.pgm"):
+        shutil.copy(ROOT_DIR / "maps" / name, tmp_path / name)
+    res = run("plan", tmp_path / "warehouse.pgm", "--resolution", 0.05, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert "warehouse.pgm is the image of warehouse.yaml" in res.stderr

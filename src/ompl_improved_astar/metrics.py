@@ -96,6 +96,8 @@ METRIC_KEYS = ("length", "inflection_points", "turning_angle", "smoothness", "ma
 DEFAULT_TOL_DEG = defaults.TOL_DEG
 #: default curvature below which a curve sample goes straight on, 1/metre (radius 1 km; defaults.py)
 DEFAULT_MIN_CURVATURE = defaults.MIN_CURVATURE
+#: the resampling of smoothness / max_curvature makes at most this many points (memory bound)
+MAX_RESAMPLED_POINTS = 2_000_000
 #: heading changes within this many ulps of the coordinates' magnitude (per chord) are rounding noise
 _NOISE_ULPS = 64.0
 
@@ -198,8 +200,11 @@ def _densify(p: NDArray[np.float64], spacing: float) -> NDArray[np.float64]:
     parts = np.maximum(1, np.ceil(lens / spacing - 1e-6).astype(np.int64))
     if np.all(parts == 1):
         return p
-    if int(parts.sum()) > 50_000_000:
-        raise InputError(f"`spacing` {spacing!r} is too small for a path of {lens.sum():.4g} m")
+    if int(parts.sum()) > MAX_RESAMPLED_POINTS:
+        raise InputError(
+            f"`spacing` {spacing!r} m is too small for a path of {lens.sum():.4g} m "
+            f"(more than {MAX_RESAMPLED_POINTS} resampled points)"
+        )
     idx = np.repeat(np.arange(len(seg)), parts)
     frac = np.arange(len(idx)) - np.repeat(np.cumsum(parts) - parts, parts)
     t = (frac / np.repeat(parts, parts))[:, None]

@@ -70,7 +70,11 @@ class Stage:
       Wall time of this stage alone, seconds.
     metrics : dict
       :func:`~ompl_improved_astar.metrics.path_metrics` of ``points`` (None
-      values when there is no path).
+      values when there is no path). ``min_clearance`` is the distance (m)
+      from the path, the robot's centre line, to the obstacles of the
+      clearance checker (the real map's with ``clearance_checker``); with a
+      robot ``radius``, ``clearance_margin`` = ``min_clearance - radius`` is
+      the gap left between the robot's edge and the nearest obstacle.
     extras : dict
       Stage-specific facts (A*: ``expansions``, ``cost`` (the grid cost in
       *cells*, 1 per straight and sqrt(2) per diagonal move, as Moving AI's

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import sys
 from pathlib import Path
 
@@ -27,6 +28,8 @@ from ._options import (
     make_checker,
     planning_kwargs,
 )
+
+log = logging.getLogger(__name__)
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -68,6 +71,7 @@ def run(args: argparse.Namespace) -> int:
                 f"({'the YAML resolution key' if map_path.suffix.lower() in ('.yaml', '.yml') else '1 m per cell'})"
             )
     plot_path = check_output_file(args.plot, "--plot", (".png",), inputs=_inputs(map_path)) if args.plot else None
+    _hint_yaml(map_path)
     raw = load_map(map_path, args.resolution)
     grid = raw.inflate(args.radius)
     checker = make_checker(args, grid, raw)
@@ -109,6 +113,22 @@ def _free_fn(checker: SegmentChecker):  # noqa: ANN202 - free(x, y) -> bool or N
     if isinstance(checker, PointChecker):
         return lambda x, y: bool(checker.point_free((x, y)))
     return None
+
+
+def _hint_yaml(map_path: Path) -> None:
+    """A plain image that a map_server YAML beside it names: say that the YAML has its origin and resolution."""
+    if map_path.suffix.lower() not in IMAGE_SUFFIXES:
+        return
+    from ..io.ros import image_path
+
+    for y in sorted(map_path.parent.glob("*.y*ml"))[:20]:
+        try:
+            if image_path(y).resolve() == map_path.resolve():
+                log.warning("%s is the image of %s: plan the YAML for the map's origin and resolution "
+                            "(the image alone has origin (0, 0))", map_path.name, y.name)
+                return
+        except (InputError, OSError):
+            continue
 
 
 def _inputs(map_path: Path) -> tuple[str, ...]:

@@ -147,7 +147,7 @@ def default_query(
     * Any other map (or when those points are blocked, e.g. by a robot
       radius): from the free cell centre nearest the lower-left corner to the
       reachable free cell centre nearest the upper-right corner (Euclidean
-      distance in cells, 8-connected grid A* as the reachability test).
+      distance in cells; reachable by the 8-connected grid search without corner cutting).
 
     Parameters
     ----------
@@ -196,7 +196,7 @@ def default_query(
         g = grid.cell_to_world(cell)
         if not ok(float(g[0]), float(g[1])):
             continue
-        if astar(grid, first, cell, cells=True).found:
+        if astar(grid, first, cell, cells=True, algorithm="jps").found:  # jps: same reachability, faster
             return (float(s[0]), float(s[1])), (float(g[0]), float(g[1]))
         tried += 1
         if tried >= _GOAL_CANDIDATES:
