@@ -25,9 +25,17 @@ from .bundled import (
     is_paper_map,
     resolve_map_path,
 )
-from .images import IMAGE_SUFFIXES, load_image, read_grey
+from .images import (
+    IMAGE_SUFFIXES,
+    MAX_MAP_CELLS,
+    GreyImage,
+    load_image,
+    read_grey,
+    read_grey_image,
+    trinary,
+)
 from .movingai import load_movingai, parse_movingai
-from .ros import load_ros_yaml
+from .ros import image_path, load_ros_yaml
 from .scenarios import Scenario, read_scenarios, scenario_map_path
 
 __all__ = [
@@ -36,6 +44,11 @@ __all__ = [
     "load_movingai",
     "load_ros_yaml",
     "read_grey",
+    "read_grey_image",
+    "GreyImage",
+    "trinary",
+    "image_path",
+    "MAX_MAP_CELLS",
     "parse_movingai",
     "IMAGE_SUFFIXES",
     "Scenario",
