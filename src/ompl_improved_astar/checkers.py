@@ -51,8 +51,8 @@ class GridSegmentChecker:
         x0, y0, res = self._x0, self._y0, self._res
         return _core.segment_free(
             self.grid.occupied_u8,
-            (float(p[0]) - x0) / res, (float(p[1]) - y0) / res,
-            (float(q[0]) - x0) / res, (float(q[1]) - y0) / res,
+            (float(p[0]) - x0) / res, (float(p[1]) - y0) / res,  # type: ignore[index, arg-type]
+            (float(q[0]) - x0) / res, (float(q[1]) - y0) / res,  # type: ignore[index, arg-type]
         )
 
     def many(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.bool_]:

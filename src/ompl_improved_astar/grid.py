@@ -144,7 +144,7 @@ class OccupancyGrid:
             and bool(np.array_equal(self._occupied, other._occupied))
         )
 
-    __hash__ = None  # mutable-looking container semantics; compare by value
+    __hash__ = None  # type: ignore[assignment]  # mutable-looking container semantics; compare by value
 
     # -- conversions (the one place the convention lives) -------------------------------
 
@@ -191,7 +191,7 @@ class OccupancyGrid:
         if not self.cell_is_occupied(cell):
             return cell
         u = self.world_to_grid_units(p)
-        options = []
+        options: list[tuple[int, ...]] = []
         for axis in (0, 1):
             line = round(float(u[axis]))
             if abs(float(u[axis]) - line) <= 1e-9:
@@ -219,7 +219,7 @@ class OccupancyGrid:
 
     def cell_is_occupied(self, cell: ArrayLike) -> bool:
         """True iff cell (col, row) is an obstacle or outside the grid."""
-        c, r = (int(v) for v in cell)
+        c, r = (int(v) for v in np.asarray(cell).reshape(-1))
         if not (0 <= c < self.cols and 0 <= r < self.rows):
             return True
         return bool(self._occupied[r, c])
@@ -421,7 +421,7 @@ def _cell_ints(cell: ArrayLike, what: str) -> tuple[int, int]:
             vals = list(a.reshape(-1))
     except (TypeError, ValueError):
         raise QueryError(f"{what} cell {cell!r} is not two integers (col, row)") from None
-    out = []
+    out: list[int] | None = []
     for v in vals:
         if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer, float, np.floating)):
             out = None
@@ -430,7 +430,7 @@ def _cell_ints(cell: ArrayLike, what: str) -> tuple[int, int]:
             if not math.isfinite(v) or v != math.floor(v):
                 out = None
                 break
-        out.append(int(v))
+        out.append(int(v))  # type: ignore[union-attr]
     if out is None or len(out) != 2:
         shown = a.tolist() if isinstance(a, np.ndarray) else cell
         raise QueryError(f"{what} cell must be two integers (col, row), got {shown!r}")

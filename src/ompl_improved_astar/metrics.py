@@ -363,7 +363,7 @@ def path_metrics(
     spacing = _check_spacing(spacing)
     d, _ = _turns(p, tol)
     b, lbar = _turns(p, tol, spacing) if spacing is not None else _turns(p, tol)
-    out = {
+    out: dict[str, float | int | None] = {
         "length": path_length(p),
         "inflection_points": inflection_points(p, tol_deg, curve=True) if curve else int(len(d)),
         "turning_angle": float(np.sum(np.abs(d))),

@@ -39,7 +39,6 @@ from .simplify import PRUNING_MODES, bisect, bisection_factor_value, prune_two_w
 from .smoothing import SmoothResult, segments_free, smooth
 from .typed import (
     ArrayLike,
-    ClearanceChecker,
     CountingChecker,
     NDArray,
     PruningMode,
@@ -155,7 +154,7 @@ class PlanResult:
 
     def to_dict(self, include_paths: bool = True) -> dict:
         """The JSON object the CLI prints (plain Python types)."""
-        d = {
+        d: dict[str, object] = {
             "found": self.found,
             "map": self.map,
             "start": [float(v) for v in self.start],
@@ -302,7 +301,7 @@ def plan(
     smoothing: bool = defaults.SMOOTHING,
     spacing: float | None = None,
     checker: SegmentChecker | None = None,
-    clearance_checker: ClearanceChecker | None = None,
+    clearance_checker: SegmentChecker | None = None,
     radius: float = 0.0,
 ) -> PlanResult:
     """
@@ -378,20 +377,22 @@ def plan(
     stages: dict[str, Stage] = {}
 
     path = _fix_endpoints(grid, res, checker)
-    measure = dict(clearance=clearance_checker, radius=radius)
     stages["astar"] = _stage("astar", path, res.time_s, checker,
-                             {"expansions": res.expansions, "cost": res.cost}, spacing, **measure)
+                             {"expansions": res.expansions, "cost": res.cost}, spacing,
+                             clearance=clearance_checker, radius=radius)
     imp = improve_path(path, checker, bisection_factor=k, pruning=mode, max_rounds=max_rounds,
                        smoothing=bool(smoothing), spacing=spacing)
     improved_name, smoothed_name = StageName.IMPROVED.value, StageName.SMOOTHED.value
     stages[improved_name] = _stage(improved_name, imp.stages[improved_name], imp.times[improved_name], checker,
-                                   {"rounds": imp.rounds, "checks": imp.checks}, spacing, **measure)
+                                   {"rounds": imp.rounds, "checks": imp.checks}, spacing,
+                             clearance=clearance_checker, radius=radius)
     sm = imp.smoothing
     if sm is not None:
         stages[smoothed_name] = _stage(smoothed_name, sm.points, imp.times[smoothed_name], checker,
                                        {"fallback": sm.fallback, "repairs": sm.repairs,
                                         "sharp_corners": sm.sharp_corners, "message": sm.message},
-                                       spacing, curve=not sm.fallback, **measure)
+                                       spacing, curve=not sm.fallback,
+                                       clearance=clearance_checker, radius=radius)
     a, i = stages["astar"].metrics, stages["improved"].metrics
     red = {
         "length_pct": reduction_pct(a["length"], i["length"]),

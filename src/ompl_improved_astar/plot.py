@@ -91,7 +91,7 @@ def _new_axes(grid: OccupancyGrid, size_in: float = 6.5, raw: OccupancyGrid | No
 
 
 def _label(name: str, metrics: dict, extras: dict) -> str:
-    base = STAGE_STYLE.get(name, {}).get("label", name)
+    base = str(STAGE_STYLE.get(name, {}).get("label", name))
     if metrics.get("length") is None:
         return base
     txt = f"{base}: {metrics['length']:.2f} m"

@@ -178,7 +178,7 @@ def astar(
         s_cell, g_cell = grid.query_cell(s_pt), grid.query_cell(g_pt)
     t0 = time.perf_counter()
     ends = (int(s_cell[0]), int(s_cell[1]), int(g_cell[0]), int(g_cell[1]))
-    h_index = HEURISTICS.index(heuristic)
+    h_index = _core.Heuristic(HEURISTICS.index(heuristic))
     searcher = _searcher(grid)
     stopped = False
     if should_stop is None:
@@ -188,7 +188,7 @@ def astar(
             raw, expansions, cost = searcher.search(*ends, connectivity, h_index, bool(corner_cutting), 1.0)
     else:
         chunk = integer(chunk, "chunk", minimum=1)
-        searcher.begin(*ends, connectivity, h_index, bool(corner_cutting), 1.0, ALGORITHMS.index(algorithm))
+        searcher.begin(*ends, connectivity, h_index, bool(corner_cutting), 1.0, _core.Algorithm(ALGORITHMS.index(algorithm)))
         while searcher.step(int(chunk)) == _RUNNING:
             if should_stop():
                 stopped = True

@@ -150,8 +150,8 @@ def convex_corners(occupied: ArrayLike) -> tuple[NDArray[np.int64], NDArray[np.i
     # lattice point (x, y) = (c, r) is surrounded by cells (c-1, r-1), (c, r-1), (c-1, r), (c, r),
     # i.e. padded [r, c], [r, c+1], [r+1, c], [r+1, c+1]
     quads = ((pad[:-1, :-1], -1, -1), (pad[:-1, 1:], 1, -1), (pad[1:, :-1], -1, 1), (pad[1:, 1:], 1, 1))
-    count = sum(q.astype(np.int8) for q, _, _ in quads)
-    one = count == 1
+    count = np.sum([q.astype(np.int8) for q, _, _ in quads], axis=0)
+    one: NDArray[np.bool_] = count == 1
     sx = np.zeros(one.shape, dtype=np.int64)
     sy = np.zeros(one.shape, dtype=np.int64)
     for q, dx, dy in quads:

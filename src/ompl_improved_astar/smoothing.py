@@ -167,7 +167,7 @@ def bspline_points(
     keep = np.concatenate([[True], np.diff(S) > 0])
     u = np.interp(s, S[keep], U[keep])
     u[0], u[-1] = 0.0, float(pieces)
-    if extra_u is not None and len(extra_u):
+    if extra_u is not None and np.size(extra_u):
         u = np.unique(np.concatenate([u, np.clip(np.asarray(extra_u, dtype=np.float64), 0.0, pieces)]))
     return _eval(E, u), u
 
@@ -277,11 +277,11 @@ def smooth(
         bad = np.nonzero(~free)[0]
         j0 = np.minimum(np.floor(u[bad]).astype(np.int64), pieces - 1)
         j1 = np.minimum(np.ceil(u[bad + 1]).astype(np.int64) - 1, pieces - 1)
-        bad_pieces = set()
+        bad_pieces: set[int] = set()
         for a, b in zip(j0, np.maximum(j0, j1)):
             bad_pieces.update(range(int(a), int(b) + 1))
         split = set()  # ctrl edges (i, i+1) to bisect
-        sharpen = set()
+        sharpen: set[int] = set()
         for j in sorted(bad_pieces):
             w = np.unique(owner[j : j + 4])
             edges = [int(i) for i in w[:-1] if np.hypot(*(ctrl[i + 1] - ctrl[i])) > min_edge]

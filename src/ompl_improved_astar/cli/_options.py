@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
+from typing import Any
 
 from .. import defaults
 from .._checks import integer, non_negative, positive
@@ -74,7 +75,7 @@ def clearance_checker(args: argparse.Namespace, raw_grid: OccupancyGrid, checker
     return checker
 
 
-def planning_kwargs(args: argparse.Namespace) -> dict[str, object]:
+def planning_kwargs(args: argparse.Namespace) -> dict[str, Any]:
     return dict(
         connectivity=args.connectivity,
         heuristic=args.heuristic,

@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     if plot_path is not None:
         from ..plot import plot_plan
 
-        title = raw.name + (f" (robot radius {args.radius:g} m)" if args.radius > 0 else "")
+        title = (raw.name or "map") + (f" (robot radius {args.radius:g} m)" if args.radius > 0 else "")
         plot_plan(grid, result, plot_path, title=title, raw=raw if args.radius > 0 else None)
     if args.json:
         sys.stdout.write(json.dumps(record) + "\n")

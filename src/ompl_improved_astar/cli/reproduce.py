@@ -137,6 +137,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.no_figures and runs[8].found:
         from ..plot import plot_paper_figures
 
+        assert out is not None  # checked above unless --no-figures
         make_output_dir(out, "--out")
         figures.update({k: str(v) for k, v in plot_paper_figures(grid, runs[8], out).items()})
         if runs[4].found:

@@ -14,6 +14,7 @@ import json
 import os
 import sys
 import time
+from typing import Any
 
 from ..errors import InputError, MapFormatError
 from ..grid import OccupancyGrid
@@ -79,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     kwargs = planning_kwargs(args)
 
     tmp = out_path.with_name(f".{out_path.name}.tmp") if out_path else None
-    stats = dict(found=0, max_err=0.0, len_red=[], inf_red=[], colliding=0, skipped=0)
+    stats: dict[str, Any] = dict(found=0, max_err=0.0, len_red=[], inf_red=[], colliding=0, skipped=0)
     t0 = time.perf_counter()
     sink = sys.stdout
     try:
@@ -115,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
                     stats["inf_red"].append(red["inflection_points_pct"])
         if tmp:
             sink.close()
-            os.replace(tmp, out_path)
+            os.replace(tmp, out_path)  # type: ignore[arg-type]  # set with tmp
     except BaseException as exc:
         if tmp:
             if sink is not sys.stdout:

@@ -49,7 +49,8 @@ def load_movingai(path: str | os.PathLike) -> OccupancyGrid:
 
 def _header_lines(data: bytes, source: str) -> tuple[list[str], int]:
     """The four header lines (decoded) and the offset of the first map row."""
-    lines, pos = [], 0
+    lines: list[str] = []
+    pos = 0
     for _ in range(4):
         end = data.find(b"\n", pos, pos + 4096)
         if end < 0:

@@ -120,7 +120,7 @@ def load_ros_yaml(path: str | os.PathLike, *, unknown_is_occupied: bool = True) 
         raise MapFormatError(f"{path}: mode {_short(mode)} is not one of {', '.join(ROS_MODES)}")
     negate_value = _scalar(meta, "negate", path, 0)
     try:
-        negate = int(negate_value)  # type: ignore[arg-type]
+        negate = int(negate_value)  # type: ignore[call-overload]
     except (TypeError, ValueError, OverflowError):
         raise MapFormatError(f"{path}: negate must be 0 or 1, got {_short(negate_value)}") from None
     occ_t = _number(meta, "occupied_thresh", path, OCCUPIED_THRESH)
