@@ -430,3 +430,12 @@ def test_plan_on_a_yaml_image_says_where_the_origin_is(tmp_path):
     res = run("plan", tmp_path / "warehouse.pgm", "--resolution", 0.05, cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     assert "warehouse.pgm is the image of warehouse.yaml" in res.stderr
+
+
+def test_plan_yaml_with_a_subnormal_resolution_is_one_line_exit_2(tmp_path):
+    # OccupancyGrid accepted 1e-320 and plan then raised IndexError (traceback, exit 1)
+    from PIL import Image
+
+    Image.fromarray(np.full((6, 10), 254, np.uint8)).save(tmp_path / "m.pgm")
+    (tmp_path / "m.yaml").write_text("image: m.pgm\nresolution: 1e-320\norigin: [0, 0, 0]\n")
+    _one_error_line(run("plan", tmp_path / "m.yaml"), "resolution")
