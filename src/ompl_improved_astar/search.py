@@ -29,7 +29,7 @@ from .errors import InputError
 from .grid import OccupancyGrid
 from .typed import ArrayLike, NDArray
 
-__all__ = ["SearchResult", "astar", "GridSegmentChecker", "HEURISTICS", "CONNECTIVITIES", "ALGORITHMS"]
+__all__ = ["SearchResult", "astar", "drop_workspace", "GridSegmentChecker", "HEURISTICS", "CONNECTIVITIES", "ALGORITHMS"]
 
 HEURISTICS = ("euclidean", "octile", "manhattan")
 CONNECTIVITIES = (4, 8)
@@ -97,6 +97,17 @@ def _searcher(grid: OccupancyGrid) -> _core.AStarSearch:
     search = _core.AStarSearch(grid.occupied_u8)
     cache[id(grid)] = (weakref.ref(grid), search)
     return search
+
+
+def drop_workspace(grid: OccupancyGrid) -> None:
+    """
+    Free this thread's compiled search workspace of ``grid`` (about 17 bytes per
+    cell, 21 once JPS ran); the next search on it builds a new one. For callers
+    that search a huge grid once for one purpose and then differently.
+    """
+    cache = getattr(_workspaces, "by_grid", None)
+    if cache is not None:
+        cache.pop(id(grid), None)
 
 
 def astar(

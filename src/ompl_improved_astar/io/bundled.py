@@ -21,11 +21,15 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import MapFileNotFoundError, QueryError
 from ..grid import OccupancyGrid
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..search import SearchResult
 
 __all__ = [
     "BUNDLED_MAP",
@@ -165,7 +169,17 @@ def default_query(
     QueryError
       No free start cell, or no reachable goal cell among the candidates.
     """
-    from ..search import astar
+    from ..search import astar, drop_workspace
+
+    try:
+        return _default_query(grid, free, astar)
+    finally:
+        drop_workspace(grid)  # the reachability searches ran JPS: free its buffers before the plan's A*
+
+
+def _default_query(
+    grid: OccupancyGrid, free: Callable[[float, float], bool] | None, astar: Callable[..., SearchResult]
+) -> tuple[Point, Point]:
 
     def ok(x: float, y: float) -> bool:
         return free is None or bool(free(x, y))
