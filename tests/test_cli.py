@@ -439,3 +439,9 @@ def test_plan_yaml_with_a_subnormal_resolution_is_one_line_exit_2(tmp_path):
     Image.fromarray(np.full((6, 10), 254, np.uint8)).save(tmp_path / "m.pgm")
     (tmp_path / "m.yaml").write_text("image: m.pgm\nresolution: 1e-320\norigin: [0, 0, 0]\n")
     _one_error_line(run("plan", tmp_path / "m.yaml"), "resolution")
+
+
+def test_plan_on_a_folder_or_device_is_one_line_exit_2(tmp_path):
+    (tmp_path / "d.map").mkdir()
+    _one_error_line(run("plan", tmp_path / "d.map"), "is a folder")
+    _one_error_line(run("plan", "/dev/zero"), "is a device")

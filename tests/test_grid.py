@@ -445,3 +445,25 @@ def test_huge_cell_index_is_reported_exactly():
     g = OccupancyGrid(np.zeros((4, 4)))
     with pytest.raises(QueryError, match="col 9223372036854775808, row 0"):
         g.check_cell((2**63, 0))
+
+
+def test_not_a_regular_file_says_what_it_is(tmp_path):
+    # a directory, FIFO, symlink loop or /dev/zero passed as a map all got "does not exist"
+    import os
+
+    folder = tmp_path / "d.map"
+    folder.mkdir()
+    fifo = tmp_path / "f.map"
+    os.mkfifo(fifo)
+    loop = tmp_path / "loop.map"
+    loop.symlink_to(tmp_path / "loop.map")
+    broken = tmp_path / "broken.pgm"
+    broken.symlink_to(tmp_path / "nowhere.pgm")
+    for path, match in [(folder, "is a folder"), (fifo, "is a FIFO"), (loop, "symbolic link loop"),
+                        ("/dev/zero", "is a device")]:
+        with pytest.raises(MapFormatError, match=match):
+            load_map(path)
+    with pytest.raises(MapFileNotFoundError, match="broken symbolic link"):
+        load_map(broken)
+    with pytest.raises(MapFileNotFoundError, match="does not exist"):
+        load_map(tmp_path / "missing.map")

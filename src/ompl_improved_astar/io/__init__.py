@@ -12,9 +12,8 @@ the reader by the file's suffix.
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
-from ..errors import MapFileNotFoundError, MapFormatError
+from ..errors import MapFormatError
 from ..grid import OccupancyGrid
 from ..typed import Number
 from .bundled import (
@@ -25,6 +24,7 @@ from .bundled import (
     is_paper_map,
     resolve_map_path,
 )
+from .files import check_input_file
 from .images import (
     IMAGE_SUFFIXES,
     MAX_MAP_CELLS,
@@ -60,6 +60,7 @@ __all__ = [
     "resolve_map_path",
     "default_query",
     "is_paper_map",
+    "check_input_file",
 ]
 
 
@@ -71,10 +72,8 @@ def load_map(path: str | os.PathLike, resolution: Number | None = None) -> Occup
     ``.ppm``/``.bmp``: plain image with ``resolution`` (default 1 m/cell),
     dark = obstacle.
     """
-    p = Path(path)
+    p = check_input_file(path)
     suffix = p.suffix.lower()
-    if not p.exists():
-        raise MapFileNotFoundError(f"map file {str(p)!r} does not exist")
     if suffix in (".yaml", ".yml"):
         return load_ros_yaml(p)
     if suffix == ".map":

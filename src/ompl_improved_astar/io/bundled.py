@@ -94,7 +94,7 @@ def resolve_map_path(spec: str | os.PathLike) -> Path:
       Neither a file nor a bundled map.
     """
     p = Path(spec).expanduser()
-    if p.exists():
+    if os.path.lexists(p):  # anything there (a folder, a broken link...): the reader says what is wrong
         return p
     if p.parent == Path(".") or p.parent.name == "maps":
         try:

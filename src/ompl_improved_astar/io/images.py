@@ -30,9 +30,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, MapFileNotFoundError, MapFormatError
+from ..errors import InputError, MapFormatError
 from ..grid import OccupancyGrid
 from ..typed import ArrayLike, NDArray, Number
+from .files import check_input_file
 
 __all__ = [
     "IMAGE_SUFFIXES",
@@ -179,9 +180,7 @@ def read_grey_image(path: Path) -> GreyImage:
       Not a readable image, more than :data:`MAX_MAP_CELLS` pixels, more
       pixels than the file's size can encode, or truncated.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise MapFileNotFoundError(f"image file {str(path)!r} does not exist")
+    path = check_input_file(path, "image file")
     size = path.stat().st_size
     with open(path, "rb") as f:
         head = f.read(512)

@@ -10,13 +10,13 @@ https://movingai.com/benchmarks/grids.html.
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
 import numpy as np
 
-from ..errors import MapFileNotFoundError, MapFormatError
+from ..errors import MapFormatError
 from ..grid import OccupancyGrid
 from ..typed import NDArray
+from .files import check_input_file
 from .images import MAX_MAP_CELLS
 
 __all__ = ["MOVINGAI_PASSABLE", "MOVINGAI_BLOCKED", "load_movingai", "parse_movingai"]
@@ -40,9 +40,7 @@ def load_movingai(path: str | os.PathLike) -> OccupancyGrid:
     array row r is file row r. Reading costs about the file's size plus one
     byte per cell.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise MapFileNotFoundError(f"map file {str(path)!r} does not exist")
+    path = check_input_file(path)
     data = path.read_bytes()
     return OccupancyGrid(parse_movingai(data, str(path)), 1.0, (0.0, 0.0), path.name, copy=False)
 

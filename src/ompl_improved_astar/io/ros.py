@@ -14,9 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import MapFileNotFoundError, MapFormatError
+from ..errors import MapFormatError
 from ..grid import OccupancyGrid
 from ..typed import NDArray
+from .files import check_input_file
 from .images import FREE_THRESH, OCCUPIED_THRESH, check_resolution, read_grey_image, trinary
 
 __all__ = ["load_ros_yaml", "image_path", "ROS_MODES", "MAX_YAML_BYTES"]
@@ -57,8 +58,7 @@ def _read_meta(path: Path) -> dict:
     """The YAML mapping of a map_server file, with the keys every map needs and a file-name ``image``."""
     import yaml
 
-    if not path.is_file():
-        raise MapFileNotFoundError(f"map file {str(path)!r} does not exist")
+    check_input_file(path)
     size = path.stat().st_size
     if size > MAX_YAML_BYTES:
         raise MapFormatError(f"{path}: {size} bytes is too large for a map_server YAML file (limit {MAX_YAML_BYTES})")

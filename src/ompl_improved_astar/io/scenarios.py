@@ -13,7 +13,8 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import MapFileNotFoundError, MapFormatError
+from ..errors import MapFormatError
+from .files import check_input_file
 
 __all__ = ["Scenario", "read_scenarios", "scenario_map_path"]
 
@@ -44,9 +45,7 @@ def read_scenarios(path: str | os.PathLike) -> list[Scenario]:
     ------
     MapFileNotFoundError, MapFormatError
     """
-    path = Path(path)
-    if not path.is_file():
-        raise MapFileNotFoundError(f"scenario file {str(path)!r} does not exist")
+    path = check_input_file(path, "scenario file")
     try:
         lines = path.read_text(encoding="utf-8-sig").splitlines()  # tolerate a BOM
     except UnicodeDecodeError as exc:
