@@ -21,8 +21,8 @@ from ompl_improved_astar import ImprovedAStarError, OccupancyGrid, load_map
 
 #: wall-clock budget of the whole fuzz run, seconds (the case count is the goal below it)
 BUDGET_S = 30.0
-CASES = 3000
-MIN_CASES = 800
+CASES = 6000
+MIN_CASES = 1500
 
 
 def _seeds(tmp: Path) -> list[tuple[str, bytes, dict[str, bytes]]]:
@@ -140,4 +140,5 @@ def test_fuzzed_maps_load_or_fail_cleanly(tmp_path):
     assert n >= MIN_CASES, f"only {n} cases in {BUDGET_S} s"
     assert slowest < 5.0, f"slowest case {slowest:.1f} s"
     assert grown_mb < 1024, f"peak RSS grew by {grown_mb:.0f} MB"
+    print(f"fuzz: {n} cases, {outcomes}, slowest {slowest:.2f} s, RSS +{grown_mb:.0f} MB")
     assert outcomes["grid"] > 0 and outcomes["error"] > 0, outcomes
