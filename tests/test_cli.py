@@ -445,3 +445,14 @@ def test_plan_on_a_folder_or_device_is_one_line_exit_2(tmp_path):
     (tmp_path / "d.map").mkdir()
     _one_error_line(run("plan", tmp_path / "d.map"), "is a folder")
     _one_error_line(run("plan", "/dev/zero"), "is a device")
+
+
+def test_scenarios_jsonl_never_overwrites_the_map(tmp_path):
+    import shutil
+
+    shutil.copy(movingai("arena.map"), tmp_path / "arena.map")
+    shutil.copy(movingai("arena.map.scen"), tmp_path / "arena.map.scen")
+    before = (tmp_path / "arena.map").read_bytes()
+    res = run("scenarios", tmp_path / "arena.map.scen", "--limit", 1, "--jsonl", tmp_path / "arena.map")
+    _one_error_line(res, "--jsonl .*input")
+    assert (tmp_path / "arena.map").read_bytes() == before

@@ -65,6 +65,8 @@ def run(args: argparse.Namespace) -> int:
     if len(names) > 1:
         raise MapFormatError(f"{args.scen}: problems name several maps ({', '.join(sorted(names))}); expected one")
     map_path = scenario_map_path(args.scen, problems[0])
+    if out_path is not None:  # nor the map the scenario names
+        check_output_file(args.jsonl, "--jsonl", inputs=(args.scen, str(map_path)))
     raw = load_movingai(map_path)
     if (raw.cols, raw.rows) != (problems[0].width, problems[0].height):
         raise MapFormatError(
