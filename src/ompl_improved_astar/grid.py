@@ -219,7 +219,7 @@ class OccupancyGrid:
 
     def cell_is_occupied(self, cell: PointLike) -> bool:
         """True iff cell (col, row) is an obstacle or outside the grid."""
-        c, r = (int(v) for v in cell)
+        c, r = (int(v) for v in np.asarray(cell).reshape(-1))
         if not (0 <= c < self.cols and 0 <= r < self.rows):
             return True
         return bool(self._occupied[r, c])
@@ -295,12 +295,11 @@ class OccupancyGrid:
         Parameters
         ----------
         radius : float
-          Robot radius in metres, >= 0. 0 returns an equal grid.
+          Robot radius in metres, >= 0. 0 returns this grid (grids are immutable).
         """
         radius = non_negative(radius, "radius")
         if radius == 0.0:
-            return OccupancyGrid(self._occupied, self.resolution, self.origin, self.name,
-                                 image_rows=self.image_rows)
+            return self  # grids are immutable: nothing to grow, nothing to copy
         from . import _core
 
         r = radius / self.resolution

@@ -71,7 +71,11 @@ class Stage:
       Wall time of this stage alone, seconds.
     metrics : dict
       :func:`~ompl_improved_astar.metrics.path_metrics` of ``points`` (None
-      values when there is no path).
+      values when there is no path). ``min_clearance`` is the distance (m)
+      from the path, the robot's centre line, to the obstacles of the
+      clearance checker (the real map's with ``clearance_checker``); with a
+      robot ``radius``, ``clearance_margin`` = ``min_clearance - radius`` is
+      the gap left between the robot's edge and the nearest obstacle.
     extras : dict
       Stage-specific facts (A*: ``expansions``, ``cost`` (the grid cost in
       *cells*, 1 per straight and sqrt(2) per diagonal move, as Moving AI's
@@ -314,7 +318,7 @@ def plan(
     smoothing: bool = defaults.SMOOTHING,
     spacing: float | None = None,
     checker: SegmentChecker | None = None,
-    clearance_checker: ClearanceChecker | None = None,
+    clearance_checker: ClearanceChecker | SegmentChecker | None = None,
     radius: float = 0.0,
 ) -> PlanResult:
     """
@@ -401,13 +405,15 @@ def plan(
                        smoothing=bool(smoothing), spacing=spacing, grid_optimal=optimal)
     improved_name, smoothed_name = StageName.IMPROVED.value, StageName.SMOOTHED.value
     stages[improved_name] = _stage(improved_name, imp.stages[improved_name], imp.times[improved_name], checker,
-                                   {"rounds": imp.rounds, "checks": imp.checks}, spacing, **measure)
+                                   {"rounds": imp.rounds, "checks": imp.checks}, spacing,
+                             clearance=clearance_checker, radius=radius)
     sm = imp.smoothing
     if sm is not None:
         stages[smoothed_name] = _stage(smoothed_name, sm.points, imp.times[smoothed_name], checker,
                                        {"fallback": sm.fallback, "repairs": sm.repairs,
                                         "sharp_corners": sm.sharp_corners, "message": sm.message},
-                                       spacing, curve=not sm.fallback, **measure)
+                                       spacing, curve=not sm.fallback,
+                                       clearance=clearance_checker, radius=radius)
     a, i = stages["astar"].metrics, stages["improved"].metrics
     red = {
         "length_pct": reduction_pct(a["length"], i["length"]),

@@ -12,9 +12,8 @@ the reader by the file's suffix.
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
-from ..errors import MapFileNotFoundError, MapFormatError
+from ..errors import MapFormatError
 from ..grid import OccupancyGrid
 from ..typed import Number
 from .bundled import (
@@ -25,9 +24,18 @@ from .bundled import (
     is_paper_map,
     resolve_map_path,
 )
-from .images import IMAGE_SUFFIXES, load_image, read_grey
+from .files import check_input_file
+from .images import (
+    IMAGE_SUFFIXES,
+    MAX_MAP_CELLS,
+    GreyImage,
+    load_image,
+    read_grey,
+    read_grey_image,
+    trinary,
+)
 from .movingai import load_movingai, parse_movingai
-from .ros import load_ros_yaml
+from .ros import image_path, load_ros_yaml
 from .scenarios import Scenario, read_scenarios, scenario_map_path
 
 __all__ = [
@@ -36,6 +44,11 @@ __all__ = [
     "load_movingai",
     "load_ros_yaml",
     "read_grey",
+    "read_grey_image",
+    "GreyImage",
+    "trinary",
+    "image_path",
+    "MAX_MAP_CELLS",
     "parse_movingai",
     "IMAGE_SUFFIXES",
     "Scenario",
@@ -47,6 +60,7 @@ __all__ = [
     "resolve_map_path",
     "default_query",
     "is_paper_map",
+    "check_input_file",
 ]
 
 
@@ -58,10 +72,8 @@ def load_map(path: str | os.PathLike, resolution: Number | None = None) -> Occup
     ``.ppm``/``.bmp``: plain image with ``resolution`` (default 1 m/cell),
     dark = obstacle.
     """
-    p = Path(path)
+    p = check_input_file(path)
     suffix = p.suffix.lower()
-    if not p.exists():
-        raise MapFileNotFoundError(f"map file {str(p)!r} does not exist")
     if suffix in (".yaml", ".yml"):
         return load_ros_yaml(p)
     if suffix == ".map":
