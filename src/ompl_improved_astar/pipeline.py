@@ -40,7 +40,6 @@ from .simplify import PRUNING_MODES, bisect, bisection_factor_value, prune_two_w
 from .smoothing import SmoothResult, segments_free, smooth
 from .typed import (
     ArrayLike,
-    ClearanceChecker,
     CountingChecker,
     NDArray,
     PruningMode,
@@ -318,7 +317,7 @@ def plan(
     smoothing: bool = defaults.SMOOTHING,
     spacing: float | None = None,
     checker: SegmentChecker | None = None,
-    clearance_checker: ClearanceChecker | SegmentChecker | None = None,
+    clearance_checker: SegmentChecker | None = None,
     radius: float = 0.0,
 ) -> PlanResult:
     """

@@ -64,7 +64,7 @@ def make_checker(args: argparse.Namespace, grid: OccupancyGrid, raw_grid: Occupa
 
 def clearance_checker(
     args: argparse.Namespace, raw_grid: OccupancyGrid, checker: SegmentChecker
-) -> ClearanceChecker | None:
+) -> SegmentChecker | None:
     """
     What ``min_clearance`` is measured with: the distance from the path (the
     robot's centre line) to the *map's* obstacles. The grid backend plans on
