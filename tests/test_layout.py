@@ -147,3 +147,16 @@ def test_lint_clean():
     out = subprocess.run([sys.executable, "-m", "ruff", "check", "src", "tests", "benchmarks", "examples"],
                          cwd=root, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_the_ompl_side_loads_fcl_only_when_a_world_is_used():
+    """A benchmark worker pays python-fcl + trimesh (seconds of imports) only for FCL campaigns."""
+    code = (
+        "import sys\n"
+        "import ompl_improved_astar.geometric.path_simplifier, ompl_improved_astar.tools.benchmark.run\n"
+        "import ompl_improved_astar.geometric.planners\n"
+        "print(','.join(m for m in ('fcl', 'trimesh') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "", f"loaded {out.stdout.strip()}"

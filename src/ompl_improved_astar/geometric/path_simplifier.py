@@ -19,7 +19,8 @@ longer one.
 from __future__ import annotations
 
 import logging
-from typing import Any
+import sys
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from ompl import base as ob
@@ -34,7 +35,6 @@ from ..base.segment_checkers import AllSegmentChecker, StateSegmentChecker
 from ..base.spaces import space_kind
 from ..checkers import GridSegmentChecker
 from ..errors import InputError
-from ..fcl import FclSegmentChecker, FclWorld
 from ..grid import OccupancyGrid
 from ..pipeline import Improvement, improve_path
 from ..search import astar
@@ -49,6 +49,9 @@ from ..typed import (
 )
 from ._quiet import quiet_warnings
 from .paths import array_to_path, path_to_array, path_valid
+
+if TYPE_CHECKING:  # python-fcl and trimesh load only when a world is used
+    from ..fcl import FclWorld
 
 log = logging.getLogger(__name__)
 
@@ -140,7 +143,10 @@ class PathSimplifier:
         if isinstance(checker, OccupancyGrid):
             self.grid = checker.inflate(radius) if radius > 0.0 else checker
             return GridSegmentChecker(self.grid)
-        if isinstance(checker, FclWorld):
+        world_module = sys.modules.get(f"{__package__.rsplit('.', 1)[0]}.fcl.world")
+        if world_module is not None and isinstance(checker, world_module.FclWorld):
+            from ..fcl import FclSegmentChecker  # an FclWorld exists, so fcl is loaded already
+
             return FclSegmentChecker(checker, radius)
         if isinstance(checker, SegmentChecker):
             if isinstance(checker, GridBackedChecker) and isinstance(checker.grid, OccupancyGrid):
