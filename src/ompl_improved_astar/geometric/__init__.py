@@ -10,9 +10,7 @@ The ``ompl.geometric`` side of the library: paths as arrays
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
-
+from .._lazy import lazy_exports
 from .paths import array_to_path, headings, path_to_array, path_valid
 from .planners import AnyAngleShortest, AStar, GridPlanner, ImprovedAStar, rasterize
 
@@ -33,13 +31,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY, globals())

@@ -67,7 +67,7 @@ _NOT_FOUND = _NotFound()
 class QueryResolution(ob.Planner):
     """A layer of :class:`~.grid_planner.GridPlanner` (single inheritance, as nanobind requires): the query's start and goal targets."""
 
-    # set by GridPlanner.__init__ / solve(); declared here for type checkers
+    # set by GridPlanner.__init__ / solve(); declared here, once, for the layers above it
     _si: Any
     _m: dict[str, Any]
     _grid: OccupancyGrid | None

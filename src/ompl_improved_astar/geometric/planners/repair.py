@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable
-from typing import Any
 
 import numpy as np
 
@@ -20,7 +19,7 @@ from ...checkers import GridSegmentChecker
 from ...grid import OccupancyGrid
 from ...search import SearchResult, astar
 from ...smoothing import segments_free
-from ...typed import SegmentChecker, SpaceKind
+from ...typed import SegmentChecker
 from .query import _NOT_FOUND, MAX_GOAL_QUERIES, QueryResolution, _NotFound, _ready, _Target
 
 log = logging.getLogger(__name__)
@@ -35,16 +34,6 @@ MAX_REPAIRS = 128
 class GridSearchRepair(QueryResolution):
     """A layer of :class:`~.grid_planner.GridPlanner` (single inheritance, as nanobind requires): grid search with cell-blocking repair."""
 
-    # set by GridPlanner.__init__ / solve(); declared here for type checkers
-    _si: Any
-    _m: dict[str, Any]
-    _grid: OccupancyGrid | None
-    _world: Any
-    _kind: SpaceKind
-    _connectivity: int
-    _heuristic: str
-    _robot_radius: float
-    _qchecker: SegmentChecker | None
 
     def _astar(
         self, work: OccupancyGrid, start: np.ndarray, goal: np.ndarray, ptc: Callable[[], bool]

@@ -10,13 +10,10 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable
-from typing import Any
 
 import numpy as np
 from ompl import geometric as og
 
-from ...grid import OccupancyGrid
-from ...typed import SegmentChecker, SpaceKind
 from ..paths import array_to_path
 from .repair import GridSearchRepair
 
@@ -43,16 +40,6 @@ def _drop_collinear(pts: np.ndarray) -> np.ndarray:
 class PathValidation(GridSearchRepair):
     """A layer of :class:`~.grid_planner.GridPlanner` (single inheritance, as nanobind requires): the final path check against si."""
 
-    # set by GridPlanner.__init__ / solve(); declared here for type checkers
-    _si: Any
-    _m: dict[str, Any]
-    _grid: OccupancyGrid | None
-    _world: Any
-    _kind: SpaceKind
-    _connectivity: int
-    _heuristic: str
-    _robot_radius: float
-    _qchecker: SegmentChecker | None
 
     def _valid(self, path: og.PathGeometric, ptc: Callable[[], bool] | None = None) -> bool | None:
         """
