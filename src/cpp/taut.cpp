@@ -582,7 +582,9 @@ namespace oia
                 double best = poly_length(P, i - 1, j + 1) - 1e-9;
                 bool have = false;
                 // the path circles the island counter-clockwise at a left turn: detour the other way
-                const int d = cross(P[i - 1], P[i], P[i + 1]) > 0 ? -1 : 1;
+                // (trying both ways gained nothing measurable on the random maps)
+                const int d0 = cross(P[i - 1], P[i], P[i + 1]) > 0 ? -1 : 1;
+                const int d = d0;
                 for (int s = 0; s < 4; ++s)
                         for (int cnt = 1; cnt <= 4; ++cnt)
                         {
