@@ -213,3 +213,35 @@ def test_pipeline_taut_mode_and_cli():
         assert main(args) == 0
     d = json.loads(buf.getvalue())
     assert d["improved"]["length"] == pytest.approx(taut.stages["improved"].metrics["length"])
+
+
+def test_improved_astar_planner_taut_mode():
+    ob = pytest.importorskip("ompl.base")
+    og = pytest.importorskip("ompl.geometric")
+    from ompl_improved_astar.geometric.paths import path_to_array
+    from ompl_improved_astar.geometric.planners import ImprovedAStar
+
+    grid = OccupancyGrid.from_movingai(movingai("arena.map"))
+    start, goal = grid.cell_to_world([3, 3]), grid.cell_to_world([45, 40])
+    lengths = {}
+    for mode in ("paper", "taut"):
+        space = ob.RealVectorStateSpace(2)
+        b = ob.RealVectorBounds(2)
+        b.low = [float(v) for v in grid.bounds[0]]
+        b.high = [float(v) for v in grid.bounds[1]]
+        space.setBounds(b)
+        ss = og.SimpleSetup(space)
+        chk = GridSegmentChecker(grid)
+        ss.setStateValidityChecker(lambda s, chk=chk: chk.point_free((s[0], s[1])))
+        s, g = space.allocState(), space.allocState()
+        s[0], s[1] = map(float, start)
+        g[0], g[1] = map(float, goal)
+        ss.setStartAndGoalStates(s, g)
+        planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+        planner.setPruning(mode)
+        ss.setPlanner(planner)
+        assert ss.solve(10.0)
+        pts = path_to_array(ss.getSolutionPath())
+        _assert_exactly_free(grid.occupied, pts)
+        lengths[mode] = ss.getSolutionPath().length()
+    assert lengths["taut"] <= lengths["paper"] + TOL
