@@ -245,3 +245,18 @@ def test_improved_astar_planner_taut_mode():
         _assert_exactly_free(grid.occupied, pts)
         lengths[mode] = ss.getSolutionPath().length()
     assert lengths["taut"] <= lengths["paper"] + TOL
+
+
+@pytest.mark.parametrize("connectivity, corner_cutting", [(8, False), (4, False), (8, True)])
+def test_search_path_shortcut_gives_the_same_result(connectivity, corner_cutting):
+    # the forward pruning's skip of provably blocked checks (optimal search paths) changes nothing
+    grid = OccupancyGrid.from_movingai(movingai("64room_005.map"))
+    for sc in read_scenarios(movingai("64room_005.map.scen"))[::150]:
+        res = astar(grid, grid.cell_to_world(sc.start), grid.cell_to_world(sc.goal),
+                    connectivity=connectivity, corner_cutting=corner_cutting)
+        checker = GridSegmentChecker(grid)
+        fast = taut_prune(res.path, checker, search_path=True)
+        plain = taut_prune(res.path, checker)
+        assert fast.candidates == plain.candidates
+        assert np.array_equal(fast.path, plain.path)
+        assert fast.checks <= plain.checks

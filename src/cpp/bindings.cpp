@@ -256,7 +256,7 @@ namespace
     //  island near); lengths -1 when not computed
     std::tuple<std::optional<PathArray>, int, int, double, double, double, int, int64_t, bool>
     taut_prune(const GridArray &occ, const LabelArray &labels, const LabelArray &boxes, const PointArray &pts,
-               int k, int max_flips)
+               int k, int max_flips, bool shortest)
     {
         require_columns(pts.shape(1), 2, "points");
         require_columns(boxes.shape(1), 4, "boxes");
@@ -268,7 +268,8 @@ namespace
         {
             nb::gil_scoped_release release;
             status = oia::taut_prune(g, labels.data(), boxes.data(), static_cast<int64_t>(boxes.shape(0)),
-                                     pts.data(), static_cast<int64_t>(pts.shape(0)), std::max(k, 1), max_flips, c);
+                                     pts.data(), static_cast<int64_t>(pts.shape(0)), std::max(k, 1), max_flips,
+                                     shortest, c);
         }
         return {path_or_none(status, std::move(c.path)), static_cast<int>(status), static_cast<int>(c.source),
                 c.astar, c.paper, c.pruned, c.flips, c.checks, c.island_near};
@@ -333,7 +334,7 @@ NB_MODULE(_core, m)
     m.def("island_labels", &island_labels, "occupied"_a,
           "Obstacle islands (8-connected, not touching the border): (labels, boxes [c0, r0, c1, r1]).");
     m.def("taut_prune", &taut_prune, "occupied"_a, "labels"_a, "boxes"_a, "points"_a, "k"_a, "max_flips"_a,
-          "The taut pruning stage on an A* path: (path or None, status, source, lengths..., flips, checks, near).");
+          "shortest"_a = false, "The taut pruning stage on an A* path: (path or None, status, source, lengths..., flips, checks, near).");
     m.attr("HEURISTICS") = nb::make_tuple("euclidean", "octile", "manhattan");
     m.attr("MAX_SEARCH_CELLS") = oia::MAX_SEARCH_CELLS;
 }

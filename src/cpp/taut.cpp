@@ -718,6 +718,64 @@ namespace oia
             return true;
         }
 
+        // The paper's forward pruning of bisect(pts, k) when pts is an optimal grid-search
+        // path (start point, cell centres, goal point): the same kept points as
+        // prune_one_way, without checking segments that are provably blocked. If the
+        // segment p_s -> p_d is free, the cells it crosses form a 4-connected free chain of
+        // Manhattan length, so the grid distance between the path's cells near p_s and p_d
+        // is at most their Manhattan distance + SLACK; on an optimal path that distance is
+        // the path's own cost between them. Walking d down, that excess shrinks by at most
+        // 2 + sqrt(2) per path vertex, so whole stretches of d are skipped at once.
+        bool pruned_forward_shortest(const GridView &g, const double *pts, int64_t n, int k,
+                                     std::vector<double> &out, int64_t &checks)
+        {
+            constexpr double SLACK = 12.0, STEP = 2.0 + SQRT2;
+            std::vector<int64_t> cx(n), cy(n);
+            std::vector<double> cost(n, 0.0);
+            for (int64_t i = 0; i < n; ++i)
+            {
+                cx[i] = static_cast<int64_t>(std::floor(pts[2 * i]));
+                cy[i] = static_cast<int64_t>(std::floor(pts[2 * i + 1]));
+                if (i > 0)
+                {
+                    const int64_t dx = std::abs(cx[i] - cx[i - 1]), dy = std::abs(cy[i] - cy[i - 1]);
+                    cost[i] = cost[i - 1] + std::max(dx, dy) + (SQRT2 - 1.0) * std::min(dx, dy);
+                }
+            }
+            const std::vector<double> P = bisected(std::vector<double>(pts, pts + 2 * n), k);
+            const int64_t m = static_cast<int64_t>(P.size() / 2);
+            out.assign({P[0], P[1]});
+            int64_t s = 0;
+            while (s < m - 1)
+            {
+                const int64_t a = s / k;
+                int64_t next = -1, d = m - 1;
+                while (d > s)
+                {
+                    const int64_t b = (d + k - 1) / k;
+                    const double f = cost[b] - cost[a] - static_cast<double>(std::abs(cx[b] - cx[a]) + std::abs(cy[b] - cy[a]));
+                    if (f > SLACK)
+                    {  // every d' with vertex b(d') in (b - skip - 1, b] is blocked
+                        const int64_t skip = static_cast<int64_t>(std::floor((f - SLACK) / STEP - 1e-9));
+                        d = std::min(d - 1, (b - std::max<int64_t>(skip, 0) - 1) * k);
+                        continue;
+                    }
+                    ++checks;
+                    if (segment_free(g, P[2 * s], P[2 * s + 1], P[2 * d], P[2 * d + 1]))
+                    {
+                        next = d;
+                        break;
+                    }
+                    --d;
+                }
+                if (next < 0)
+                    return false;
+                out.push_back(P[2 * next]), out.push_back(P[2 * next + 1]);
+                s = next;
+            }
+            return true;
+        }
+
         double length_of(const std::vector<double> &p)
         {
             double s = 0.0;
@@ -728,7 +786,7 @@ namespace oia
     }  // namespace
 
     TautStatus taut_prune(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
-                          const double *pts, int64_t n, int k, int max_flips, TautChoice &out)
+                          const double *pts, int64_t n, int k, int max_flips, bool shortest, TautChoice &out)
     {
         out = TautChoice{};
         if (n < 2)
@@ -753,8 +811,9 @@ namespace oia
         {
             // the paper's pruning: bisect, prune start -> goal, bisect, prune goal -> start
             std::vector<double> p(pts, pts + 2 * n), fwd, back;
-            if (!pruned(g, bisected(p, k), false, fwd, out.checks) ||
-                !pruned(g, bisected(fwd, k), true, back, out.checks))
+            const bool forward = shortest ? pruned_forward_shortest(g, pts, n, k, fwd, out.checks)
+                                          : pruned(g, bisected(p, k), false, fwd, out.checks);
+            if (!forward || !pruned(g, bisected(fwd, k), true, back, out.checks))
                 return TautStatus::Blocked;
             out.pruned = length_of(back);
             const bool have_p =

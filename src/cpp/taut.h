@@ -96,10 +96,12 @@ namespace oia
     /// taut; when an island lies within its bounding box (so a shortcut of the paper's
     /// pruning may pass on another side of it) also the paper's two-way pruning
     /// (bisect by k, prune start -> goal, bisect, prune goal -> start) pulled taut; the
-    /// shortest, then up to `max_flips` island flips. Blocked: the input collides (the
-    /// caller falls back to its tolerant pruning).
+    /// shortest, then up to `max_flips` island flips. `shortest`: the input is an optimal
+    /// grid-search path (start point, cell centres, goal point; any connectivity), which
+    /// lets the forward pruning skip provably blocked checks (same result). Blocked: the
+    /// input collides (the caller falls back to its tolerant pruning).
     TautStatus taut_prune(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
-                          const double *pts, int64_t n, int k, int max_flips, TautChoice &out);
+                          const double *pts, int64_t n, int k, int max_flips, bool shortest, TautChoice &out);
 
     /// The 4-connected corridor (cells as col, row pairs) of the polyline; false if it
     /// meets a blocked cell. Exposed for tests.

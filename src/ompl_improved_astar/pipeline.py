@@ -225,6 +225,7 @@ def improve_path(
     smoothing: bool = defaults.SMOOTHING,
     spacing: float,
     should_stop: Callable[[], bool] | None = None,
+    search_path: bool = False,
 ) -> Improvement:
     """
     The improved A*'s stages after the search: bisection + two-way pruning,
@@ -232,7 +233,9 @@ def improve_path(
 
     ``should_stop`` (e.g. OMPL's termination condition) is polled before each
     stage; when it says stop, the stages reached so far are returned and
-    ``stopped`` names the stage that did not run.
+    ``stopped`` names the stage that did not run. ``search_path``: ``path`` is
+    an optimal grid search path (as :func:`~ompl_improved_astar.search.astar`
+    returns), which lets pruning ``"taut"`` skip provably blocked checks.
     """
     mode = PruningMode.parse(pruning, "pruning")
     pts = np.asarray(path, dtype=np.float64)
@@ -250,7 +253,7 @@ def improve_path(
     elif mode is PruningMode.TAUT:
         from .taut import taut_prune
 
-        taut = taut_prune(pts, checker, k=bisection_factor)
+        taut = taut_prune(pts, checker, k=bisection_factor, search_path=search_path)
         improved, out.rounds, out.checks = taut.path, 1, taut.checks
     else:
         checks0 = checker.checks if isinstance(checker, CountingChecker) else 0
@@ -356,7 +359,7 @@ def plan(
     stages["astar"] = _stage("astar", path, res.time_s, checker,
                              {"expansions": res.expansions, "cost": res.cost}, spacing)
     imp = improve_path(path, checker, bisection_factor=k, pruning=mode, max_rounds=max_rounds,
-                       smoothing=bool(smoothing), spacing=spacing)
+                       smoothing=bool(smoothing), spacing=spacing, search_path=True)
     improved_name, smoothed_name = StageName.IMPROVED.value, StageName.SMOOTHED.value
     stages[improved_name] = _stage(improved_name, imp.stages[improved_name], imp.times[improved_name], checker,
                                    {"rounds": imp.rounds, "checks": imp.checks}, spacing)

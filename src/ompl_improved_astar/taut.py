@@ -198,6 +198,7 @@ def taut_prune(
     *,
     k: int = defaults.BISECTION_FACTOR,
     grid: OccupancyGrid | None = None,
+    search_path: bool = False,
 ) -> TautResult:
     """
     The taut pruning stage: the A* path pulled taut, or the paper's pruned
@@ -225,6 +226,11 @@ def taut_prune(
       Bisection factor of the paper pruning, >= 1.
     grid : OccupancyGrid, optional
       The grid to pull on when ``checker`` is not grid-backed.
+    search_path : bool
+      ``points`` is an optimal grid search path on this grid (start point, cell
+      centres, goal point, as :func:`~ompl_improved_astar.search.astar` returns;
+      any connectivity). The paper candidate's forward pruning then skips
+      segment checks that are provably blocked (same result, faster).
 
     Returns
     -------
@@ -252,7 +258,7 @@ def taut_prune(
     labels, boxes = _island_map(grid)
     u = np.ascontiguousarray(grid.world_to_grid_units(p), dtype=np.float64)
     out, status, source, la, lp, lr, flips, checks, _near = _core.taut_prune(
-        grid.occupied_u8, labels, boxes, u, k, MAX_FLIPS)
+        grid.occupied_u8, labels, boxes, u, k, MAX_FLIPS, bool(search_path))
     if out is None:
         # the A* path collides somewhere: the tolerant paper pruning, pulled taut if it can be
         log.warning("taut_prune: %s; falling back to the paper pruning", _STATUS.get(int(status), status))
