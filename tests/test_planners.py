@@ -15,7 +15,7 @@ from reference import reference_segment_free, reference_world
 
 from ompl_improved_astar import GridSegmentChecker, InputError, OccupancyGrid
 from ompl_improved_astar.geometric.paths import headings, path_to_array
-from ompl_improved_astar.geometric.planners import AStar, ImprovedAStar
+from ompl_improved_astar.geometric.planners import AnyAngleShortest, AStar, ImprovedAStar
 
 ou.setLogLevel(ou.LOG_ERROR)
 
@@ -246,7 +246,7 @@ def test_clear_keeps_the_given_grid_and_drops_its_inflation():
     assert np.array_equal(planner.getGrid().occupied, inflated.occupied)
 
 
-@pytest.mark.parametrize("cls", [ImprovedAStar, AStar])
+@pytest.mark.parametrize("cls", [ImprovedAStar, AStar, AnyAngleShortest])
 def test_raising_validity_checker_does_not_make_simplesetup_solve_raise(cls):
     """Issue 11.4: ss.solve() calls setup(), which rasterises the user's checker; it raised."""
     ss, space, calls = _counting_room_setup()
@@ -261,6 +261,70 @@ def test_raising_validity_checker_does_not_make_simplesetup_solve_raise(cls):
     assert status.getStatus() == PS.CRASH
     assert planner.last_run_metrics["status"] == "CRASH"
     assert not ss.haveExactSolutionPath()
+
+
+@pytest.mark.parametrize("explicit_grid", [True, False], ids=["grid", "rasterised"])
+def test_any_angle_shortest_is_the_exact_optimum_and_never_longer(arena, explicit_grid):
+    """Issue 13: AnyAngleShortest wraps shortest.shortest_path as an OMPL planner."""
+    from ompl_improved_astar.shortest import shortest_path
+
+    grid, start, goal = arena
+    ss = setup_for(grid, start, goal)
+    si = ss.getSpaceInformation()
+    planner = AnyAngleShortest(si, grid=grid) if explicit_grid else AnyAngleShortest(si)
+    ss.setPlanner(planner)
+    assert ss.solve(10.0).getStatus() == PS.EXACT_SOLUTION
+    path = ss.getSolutionPath()
+    assert path.check()
+    m = planner.last_run_metrics
+    assert m["final_stage"] == "shortest"
+    assert exact_free(grid, path_to_array(path))
+    if explicit_grid:
+        assert path.length() == pytest.approx(shortest_path(grid, start, goal).length, abs=1e-6)
+    ss2 = setup_for(grid, start, goal)
+    ss2.setPlanner(ImprovedAStar(ss2.getSpaceInformation(), grid=grid))
+    assert ss2.solve(10.0)
+    assert path.length() <= ss2.getSolutionPath().length() + 1e-6
+    planner.clear()
+    assert planner.solve(0).getStatus() == PS.TIMEOUT
+
+
+MOVINGAI = ROOT.parent / "shared" / "data" / "movingai"
+
+
+def _longest_movingai_query(name: str):
+    grid = OccupancyGrid.from_movingai(MOVINGAI / f"{name}.map")
+    last = (MOVINGAI / f"{name}.map.scen").read_text().splitlines()[-1].split("\t")
+    sx, sy, gx, gy = map(int, last[4:8])
+    return grid, grid.cell_to_world((sx, sy)), grid.cell_to_world((gx, gy))
+
+
+@pytest.mark.skipif(not (MOVINGAI / "64room_005.map").exists(), reason="shared Moving AI maps")
+def test_time_budget_is_kept_inside_the_stages():
+    """
+    Issue 10.4: ptc is checked inside pruning and smoothing. 64room_005's longest query with
+    the swept-disc FCL checks takes ~0.85 s in full, ~0.7 s of it in the B-spline stage; with
+    0.25 s the planner stops inside a stage (it ran the B-spline to the end before) and returns
+    the best valid stage reached (an exact solution) in time.
+    """
+    import time
+
+    from ompl_improved_astar.collision import FclWorld
+
+    grid, start, goal = _longest_movingai_query("64room_005")
+    ss = setup_for(grid, start, goal)
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid, world=FclWorld.from_grid(grid))
+    planner.setRobotRadius(0.3)
+    ss.setPlanner(planner)
+    ss.setup()
+    t0 = time.perf_counter()
+    status = ss.solve(0.25)
+    elapsed = time.perf_counter() - t0
+    assert status.getStatus() == PS.EXACT_SOLUTION
+    assert elapsed < 0.45  # the budget plus polling granularity (timing proper: benchmarks)
+    assert planner.last_stopped_stage in ("improved", "smoothed", "validation")
+    assert planner.last_run_metrics["final_stage"] != "smoothed"
+    assert ss.getSolutionPath().check()
 
 
 # -- Benchmark beside RRTstar and PRM --------------------------------------------------------
@@ -314,7 +378,7 @@ def _room():
     return OccupancyGrid(occ)
 
 
-@pytest.mark.parametrize("cls", [ImprovedAStar, AStar])
+@pytest.mark.parametrize("cls", [ImprovedAStar, AStar, AnyAngleShortest])
 @pytest.mark.parametrize("explicit_grid", [True, False], ids=["grid", "rasterised"])
 @pytest.mark.parametrize(
     "start, goal, expected",
@@ -422,7 +486,9 @@ def test_goal_states_picks_a_reachable_one():
 # -- drop-in rasterisation: a thin wall the raster misses ----------------------------------------
 
 
-@pytest.mark.parametrize("resolution", [0.5, 0.0], ids=["coarse", "default"])
+# 0.05 was the default before the default followed si's checking resolution (0.0141 m here,
+# fine enough to see the wall: see test_default_resolution_follows_the_motion_checking_resolution)
+@pytest.mark.parametrize("resolution", [0.5, 0.05], ids=["coarse", "bounds_over_200"])
 def test_rasterised_path_passes_motion_validator_despite_thin_wall(resolution):
     """A wall thinner than a raster cell between cell centres; the si check must catch it."""
     space = ob.RealVectorStateSpace(2)
@@ -439,7 +505,7 @@ def test_rasterised_path_passes_motion_validator_despite_thin_wall(resolution):
     s[0], s[1], g[0], g[1] = 1.0, 1.0, 9.0, 1.0
     ss.setStartAndGoalStates(s, g)
     planner = ImprovedAStar(si)
-    planner.setResolution(resolution)  # 0.5: centres at x = 4.75, 5.25; default 0.05: 5.025 > 5.02
+    planner.setResolution(resolution)  # 0.5: centres at x = 4.75, 5.25; 0.05: 5.025 > 5.02
     ss.setPlanner(planner)
     assert ss.solve(10.0).getStatus() == PS.EXACT_SOLUTION
     path = ss.getSolutionPath()
@@ -544,6 +610,38 @@ def test_default_resolution_from_bounds():
     ss.setPlanner(planner)
     assert ss.solve(5.0)
     assert planner.getGrid().shape == (40, 40)
+
+
+def _gap_wall_setup(checking_resolution=None):
+    """A 10 m room cut by a 0.5 m wall with a 0.035 m gap at x in [5.03, 5.065]."""
+    space = ob.RealVectorStateSpace(2)
+    space.setBounds(0.0, 10.0)
+    ss = og.SimpleSetup(space)
+    ss.setStateValidityChecker(
+        lambda s: not (4.75 < s[1] < 5.25 and not (5.03 < s[0] < 5.065))
+    )
+    if checking_resolution is not None:
+        ss.getSpaceInformation().setStateValidityCheckingResolution(checking_resolution)
+    st, g = space.allocState(), space.allocState()
+    st[0], st[1], g[0], g[1] = 5.0, 1.0, 5.0, 9.0
+    ss.setStartAndGoalStates(st, g)
+    return ss
+
+
+def test_default_resolution_follows_the_motion_checking_resolution():
+    """Issue 11.14: the raster resolves what si resolves, not a fixed 200 cells."""
+    ss = _gap_wall_setup(checking_resolution=0.002)
+    si = ss.getSpaceInformation()
+    planner = ImprovedAStar(si)
+    step = 0.002 * si.getMaximumExtent()  # 0.0283 m between DiscreteMotionValidator samples
+    assert planner.getResolution() == pytest.approx(step)
+    ss.setPlanner(planner)
+    # a 0.035 m gap holds no cell centre of a 0.05 m raster, but one of a 0.028 m raster
+    assert ss.solve(10.0).getStatus() == PS.EXACT_SOLUTION
+    assert ss.getSolutionPath().check()
+    # the default checking resolution (0.01 x 14.1 m) is coarser than bounds / 200: 0.05 m
+    coarse = ImprovedAStar(_gap_wall_setup().getSpaceInformation())
+    assert coarse.getResolution() == pytest.approx(10.0 / 200)
 
 
 def test_wrong_world_type_rejected_at_construction():

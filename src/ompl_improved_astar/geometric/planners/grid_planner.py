@@ -27,7 +27,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from ompl import base as ob
@@ -41,10 +41,10 @@ from ...base.spaces import set_state, space_bounds, space_kind, state_to_array
 from ...checkers import GridSegmentChecker
 from ...errors import InputError
 from ...grid import OccupancyGrid
-from ...search import CONNECTIVITIES, HEURISTICS, astar
+from ...search import CONNECTIVITIES, HEURISTICS, SearchResult, astar
 from ...smoothing import segments_free
-from ...typed import SegmentChecker, SpaceKind, StageName
-from ..paths import array_to_path, path_valid
+from ...typed import CountingChecker, SegmentChecker, SpaceKind, StageName
+from ..paths import array_to_path
 from .params import ParamRegistry, parse_float, parse_int, parse_str
 
 log = logging.getLogger(__name__)
@@ -52,8 +52,10 @@ log = logging.getLogger(__name__)
 __all__ = ["GridPlanner", "rasterize"]
 
 # -- limits of the grid planners (one commented block, like OMPL's MagicConstants.h) -------------
-#: rasterisation resolution, metres per cell; 0 means "the larger side of the space's
-#: bounds / RASTER_CELLS_PER_EXTENT", i.e. a 200-cell raster along the longer axis
+#: rasterisation resolution, metres per cell; 0 means automatic: the step at which the
+#: space information checks motions (si.getStateValidityCheckingResolution() x
+#: si.getMaximumExtent(), the spacing of OMPL's DiscreteMotionValidator's samples), but
+#: at least RASTER_CELLS_PER_EXTENT cells along the longer side of the bounds
 DEFAULT_RESOLUTION = 0.0
 RASTER_CELLS_PER_EXTENT = 200
 #: a raster larger than this many cells is refused (InputError naming `resolution`): it
@@ -175,6 +177,20 @@ class _NotFound:
 
 _NOT_FOUND = _NotFound()
 
+_T = TypeVar("_T")
+
+
+def _ready(value: _T | None, what: str) -> _T:
+    """``value``, built by setup() / solve(); RuntimeError when it is missing (a planner bug)."""
+    if value is None:
+        raise RuntimeError(f"{what} used before setup()")
+    return value
+
+
+def _checks(checker: SegmentChecker | None) -> int:
+    """The checks a counting checker has answered (0 for others)."""
+    return checker.checks if isinstance(checker, CountingChecker) else 0
+
 
 class GridPlanner(ob.Planner):
     """
@@ -217,6 +233,8 @@ class GridPlanner(ob.Planner):
         # per-solve state (reset at the start of every solve())
         self._m: dict[str, Any] = {}
         self._qchecker: SegmentChecker | None = None
+        #: (grid searched, start point, target) of the current query, for _improve
+        self._query: tuple[OccupancyGrid, np.ndarray, _Target] | None = None
         #: metrics of the last solve() (see the class docstring); {} before the first
         self.last_run_metrics: dict[str, Any] = {}
         #: the polylines of each stage of the last solve, (n, 2) metres (for plots)
@@ -305,9 +323,12 @@ class GridPlanner(ob.Planner):
         """
         Cell side (metres) of the grid rasterised from the validity checker.
 
-        0 (default) derives it from the space bounds: the longer side of the
-        bounds divided by 200. Ignored (with a warning) when a grid was given;
-        the grid's own resolution is used then.
+        0 (default) is automatic: the step at which ``si`` checks motions
+        (``si.getStateValidityCheckingResolution() * si.getMaximumExtent()``,
+        the spacing of OMPL's DiscreteMotionValidator's samples: what the
+        problem can resolve), but no coarser than the longer side of the
+        bounds / 200. Ignored (with a warning) when a grid was given; the
+        grid's own resolution is used then.
         """
         r = parse_float("resolution", resolution)
         if r < 0.0:
@@ -329,11 +350,20 @@ class GridPlanner(ob.Planner):
             return self._grid_given.resolution
         if self._resolution > 0.0:
             return self._resolution
+        return self._auto_resolution()
+
+    def _auto_resolution(self) -> float:
+        """min(the motion-checking step of si, longer side of the bounds / 200); 0 if unknown."""
         try:
             (x0, y0), (x1, y1) = space_bounds(self._si)
         except InputError:
             return 0.0
-        return float(max(x1 - x0, y1 - y0) / RASTER_CELLS_PER_EXTENT)
+        coarsest = float(max(x1 - x0, y1 - y0) / RASTER_CELLS_PER_EXTENT)
+        si = self._si
+        step = si.getStateValidityCheckingResolution() * si.getMaximumExtent()
+        if math.isfinite(step) and step > 0.0:
+            return min(coarsest, float(step))
+        return coarsest
 
     def setRobotRadius(self, radius: float) -> None:
         """Robot radius, metres: obstacles are inflated by it (default 0)."""
@@ -351,6 +381,15 @@ class GridPlanner(ob.Planner):
         """Plan on this grid (None: rasterise the validity checker again)."""
         self._grid_given, self._world = _check_grid_world(grid, world)
         self._prepared = False
+
+    @property
+    def last_stopped_stage(self) -> str | None:
+        """
+        The stage the termination condition stopped in the last ``solve()``
+        (``"improved"``, ``"smoothed"``, ``"validation"``), or None if it did
+        not fire after a path was found (``last_run_metrics["stopped_stage"]``).
+        """
+        return self.last_run_metrics.get("stopped_stage")
 
     def getGrid(self) -> OccupancyGrid | None:
         """The (inflated) grid the search plans on, after setup(); None before and after clear()."""
@@ -411,8 +450,9 @@ class GridPlanner(ob.Planner):
     def _forget_query(self) -> None:
         self.last_stages = {}
         self._qchecker = None
+        self._query = None
 
-    def solve(self, ptc) -> ob.PlannerStatus:
+    def solve(self, ptc: ob.PlannerTerminationCondition | float) -> ob.PlannerStatus:
         """
         Plan one query. Never raises: every failure is a status code, logged
         with the planner's name.
@@ -437,6 +477,7 @@ class GridPlanner(ob.Planner):
         t0 = time.perf_counter()
         self._m = {"status": "", "time_s": 0.0}
         self._qchecker = None
+        self._query = None
         try:
             status = self._solve(as_ptc(ptc))
         except Exception as exc:  # never let an exception escape into OMPL
@@ -450,15 +491,15 @@ class GridPlanner(ob.Planner):
     # -- one-time work ------------------------------------------------------------------------
 
     def _raster_source_now(self) -> tuple[Any, tuple | None]:
-        """(validity checker object, position bounds) that a raster is sampled from."""
+        """(validity checker object, (position bounds, resolution)) a raster is sampled from."""
         try:
             bounds = tuple(space_bounds(self._si).ravel().tolist())
         except InputError:
             bounds = None
-        return self._si.getStateValidityChecker(), bounds
+        return self._si.getStateValidityChecker(), (bounds, self.getResolution())
 
     def _raster_is_stale(self) -> bool:
-        """True iff the grid was rasterised from another validity checker or other bounds."""
+        """True iff the grid was rasterised from another validity checker, bounds or resolution."""
         if not (self._prepared and self._rasterised and self._raster_source is not None):
             return False
         old_checker, old_bounds = self._raster_source
@@ -474,6 +515,7 @@ class GridPlanner(ob.Planner):
         if self._prepared:
             return True
         t0 = time.perf_counter()
+        base: OccupancyGrid | None
         if self._grid_given is not None:
             base = self._grid_given
             self._rasterised = False
@@ -518,7 +560,7 @@ class GridPlanner(ob.Planner):
 
     # -- the query ----------------------------------------------------------------------------
 
-    def _solve(self, ptc) -> Any:
+    def _solve(self, ptc: Callable[[], bool]) -> Any:
         name = self.getName()
         if ptc():
             log.info("%s: termination condition fired before planning", name)
@@ -531,7 +573,7 @@ class GridPlanner(ob.Planner):
         if pdef is None:
             log.error("%s: no problem definition", name)
             return STATUS.ABORT
-        si, grid = self._si, self._grid
+        grid = _ready(self._grid, "the grid")
         m = self._m
         m.update(
             raster_time_s=self._raster_time,
@@ -582,7 +624,7 @@ class GridPlanner(ob.Planner):
         if res is None:
             return STATUS.TIMEOUT
         result, target = res
-        if not result.found:
+        if isinstance(result, _NotFound) or not result.found:
             log.info("%s: no path exists on the %dx%d grid", name, grid.cols, grid.rows)
             return STATUS.INFEASIBLE
 
@@ -592,28 +634,20 @@ class GridPlanner(ob.Planner):
             return STATUS.ABORT if not ptc() else STATUS.TIMEOUT
         stages = {StageName.ASTAR.value: path_pts}
         self.last_stages = stages
+        self._query = (work, start, target)
         m["astar_length"] = _metrics.path_length(path_pts)
         m["astar_inflection_points"] = _metrics.inflection_points(path_pts)
 
         # improvement stages (subclasses); stop early when ptc fires
-        checks0 = self._qchecker.checks
+        checks0 = _checks(self._qchecker)
         t1 = time.perf_counter()
         self._improve(stages, ptc)
         m["improve_time_s"] = time.perf_counter() - t1
-        m["collision_checks"] = self._qchecker.checks - checks0
+        m["collision_checks"] = _checks(self._qchecker) - checks0
 
         # to states; validate with si; fall back through the stages
         t2 = time.perf_counter()
-        chosen = None
-        for stage in reversed(list(stages)):
-            pts = stages[stage]
-            path = array_to_path(si, pts, start_yaw=start_yaw, goal_yaw=target.yaw)
-            if self._valid(path):
-                chosen = (stage, pts, path)
-                break
-            log.warning(
-                "%s: the %s path fails the space information's checks; falling back", name, stage
-            )
+        chosen = self._validate(stages, start_yaw, target.yaw, ptc)
         m["validate_time_s"] = time.perf_counter() - t2
         if chosen is None:
             log.error("%s: no stage's path passes the motion validator", name)
@@ -643,7 +677,7 @@ class GridPlanner(ob.Planner):
         the radius away from the obstacles (exact clearance); its cell is then
         freed for the search (:meth:`_work_grid`).
         """
-        g, base, name = self._grid, self._base_grid, self.getName()
+        g, base, name = _ready(self._grid, "the grid"), _ready(self._base_grid, "the grid"), self.getName()
         if not g.contains(p):
             log.warning("%s: %s (%g, %g) lies outside the grid %r", name, what, p[0], p[1], g)
             return False
@@ -668,12 +702,12 @@ class GridPlanner(ob.Planner):
                 return False
         return True
 
-    def _goal_targets(self, goal, ptc) -> list[_Target] | None:
-        si, kind, g = self._si, self._kind, self._grid
+    def _goal_targets(self, goal: ob.Goal, ptc: Callable[[], bool]) -> list[_Target] | None:
+        si, kind, g = self._si, self._kind, _ready(self._grid, "the grid")
         se2 = kind is SpaceKind.SE2
         out: list[_Target] = []
 
-        def add_state(st) -> None:
+        def add_state(st: ob.State) -> None:
             if not (si.satisfiesBounds(st) and si.isValid(st)):
                 return
             v = state_to_array(st, kind)
@@ -717,7 +751,7 @@ class GridPlanner(ob.Planner):
         the inflation (or the raster) blocked them but :meth:`_usable_point`
         accepted the point.
         """
-        g = self._grid
+        g = _ready(self._grid, "the grid")
         cells = [g.query_cell(start)] + [g.query_cell(t.point) for t in targets]
         if not any(g.cell_is_occupied(c) for c in cells):
             return g
@@ -726,7 +760,9 @@ class GridPlanner(ob.Planner):
             occ[c[1], c[0]] = False
         return OccupancyGrid(occ, g.resolution, g.origin, g.name)
 
-    def _astar(self, work: OccupancyGrid, start: np.ndarray, goal: np.ndarray, ptc):
+    def _astar(
+        self, work: OccupancyGrid, start: np.ndarray, goal: np.ndarray, ptc: Callable[[], bool]
+    ) -> SearchResult:
         r = astar(
             work, start, goal, connectivity=self._connectivity, heuristic=self._heuristic,
             should_stop=ptc,
@@ -735,13 +771,15 @@ class GridPlanner(ob.Planner):
         self._m["astar_time_s"] += r.time_s
         return r
 
-    def _search(self, work: OccupancyGrid, start: np.ndarray, targets: list[_Target], ptc):
+    def _search(
+        self, work: OccupancyGrid, start: np.ndarray, targets: list[_Target], ptc: Callable[[], bool]
+    ) -> tuple[SearchResult | _NotFound, _Target] | None:
         """A* to the best target; None if ptc fired before any path was found."""
         m = self._m
         m.setdefault("expansions", 0)
         m.setdefault("astar_time_s", 0.0)
         order = sorted(targets, key=lambda t: float(np.hypot(*(t.point - start))))
-        best = None
+        best: tuple[SearchResult, _Target] | None = None
         queries = 0
         for t in order[:MAX_GOAL_QUERIES]:
             # straight-line distance between the cells: a lower bound of the grid cost
@@ -767,14 +805,21 @@ class GridPlanner(ob.Planner):
             return _NOT_FOUND, order[0]
         return best
 
-    def _repair(self, work: OccupancyGrid, result, start: np.ndarray, target: _Target, ptc):
+    def _repair(
+        self,
+        work: OccupancyGrid,
+        result: SearchResult,
+        start: np.ndarray,
+        target: _Target,
+        ptc: Callable[[], bool],
+    ) -> tuple[np.ndarray | None, OccupancyGrid, SearchResult]:
         """
         Block the cells where the grid path fails the full segment checker and
         search again, until the path passes (each round blocks one cell per
         failing segment: the end cell, or the start cell of the segment when
         the end is the goal's).
         """
-        checker = self._qchecker
+        checker = _ready(self._qchecker, "the query checker")
         m = self._m
         m["repairs"] = 0
         if isinstance(checker, GridSegmentChecker):
@@ -819,7 +864,12 @@ class GridPlanner(ob.Planner):
 
     @staticmethod
     def _trace_blocked_moves(
-        work: OccupancyGrid, occ: np.ndarray, checker: SegmentChecker, a, b, keep: set
+        work: OccupancyGrid,
+        occ: np.ndarray,
+        checker: SegmentChecker,
+        a: np.ndarray,
+        b: np.ndarray,
+        keep: set[tuple[int, ...]],
     ) -> int:
         """
         The move a -> b (adjacent cells) failed: a thin obstacle crosses it. Follow
@@ -843,10 +893,66 @@ class GridPlanner(ob.Planner):
                 n += 1
         return n
 
-    def _valid(self, path: og.PathGeometric) -> bool:
-        ok, checks = path_valid(self._si, path)
-        self._m["motion_checks"] = self._m.get("motion_checks", 0) + checks
-        return ok
+    def _valid(self, path: og.PathGeometric, ptc=None) -> bool | None:
+        """
+        Every state in bounds and valid, every motion valid for si (strict, as
+        :func:`path_valid`); None if ``ptc`` fired before the answer.
+        """
+        si = self._si
+        m = self._m
+        prev = None
+        for i in range(path.getStateCount()):
+            if ptc is not None and ptc():
+                return None
+            s = path.getState(i)
+            if not (si.satisfiesBounds(s) and si.isValid(s)):
+                return False
+            if prev is not None:
+                m["motion_checks"] = m.get("motion_checks", 0) + 1
+                if not si.checkMotion(prev, s):
+                    return False
+            prev = s
+        return True
 
-    def _improve(self, stages: dict[str, np.ndarray], ptc) -> None:
+    def _validate(self, stages: dict[str, np.ndarray], start_yaw, goal_yaw, ptc):
+        """
+        The best stage whose path passes si, as (stage, points, path), or None.
+
+        Stages are tried best (last) first. When ``ptc`` fires, the stage being
+        validated is put last and the remaining ones are validated to the end,
+        fewest states first: a valid path is always returned if one exists,
+        and the overrun is the validation of the smallest valid stage.
+        """
+        name = self.getName()
+        pending = list(reversed(list(stages)))
+        late = False
+        deferred: list[str] = []
+        while pending or deferred:
+            if not late and ptc():
+                late = True
+                self._m.setdefault("stopped_stage", "validation")
+            if late and not pending:
+                pending, deferred = deferred, []
+            elif late:
+                pending.sort(key=lambda st: len(stages[st]))
+            stage = pending.pop(0)
+            pts = stages[stage]
+            path = array_to_path(self._si, pts, start_yaw=start_yaw, goal_yaw=goal_yaw)
+            ok = self._valid(path, None if late or not (pending or deferred) else ptc)
+            if ok is None:  # interrupted: finish the others first, this one last
+                late = True
+                self._m.setdefault("stopped_stage", "validation")
+                log.info(
+                    "%s: termination condition fired while validating the %s path", name, stage
+                )
+                deferred.append(stage)
+                continue
+            if ok:
+                return stage, pts, path
+            log.warning(
+                "%s: the %s path fails the space information's checks; falling back", name, stage
+            )
+        return None
+
+    def _improve(self, stages: dict[str, np.ndarray], ptc: Callable[[], bool]) -> None:
         """Subclasses add stages after ``"astar"`` (in order; the last valid one is returned)."""
