@@ -358,13 +358,14 @@ namespace
         return {to_numpy<int32_t>(std::move(labels), s1), to_numpy<int32_t>(std::move(boxes), s2)};
     }
 
-    // (path or None, status, source, astar length, paper length, pruned length, flips, checks,
-    //  island near); lengths -1 when not computed
-    std::tuple<std::optional<PathArray>, int, int, double, double, double, int, int64_t, bool>
+    // (path or None, status, source, astar length, paper length, pruned length, flips, island near);
+    // lengths -1 when not computed. paper: the paper's pruned path ((0, 2) for none)
+    std::tuple<std::optional<PathArray>, int, int, double, double, double, int, bool>
     taut_prune(const GridArray &occ, const LabelArray &labels, const LabelArray &boxes, const PointArray &pts,
-               int k, int max_flips, bool shortest)
+               const PointArray &paper, int max_flips)
     {
         require_columns(pts.shape(1), 2, "points");
+        require_columns(paper.shape(1), 2, "paper");
         require_columns(boxes.shape(1), 4, "boxes");
         if (labels.shape(0) != occ.shape(0) || labels.shape(1) != occ.shape(1))
             throw nb::value_error("labels must have the grid's shape");
@@ -373,12 +374,19 @@ namespace
         oia::TautStatus status;
         {
             nb::gil_scoped_release release;
+            const int64_t m = static_cast<int64_t>(paper.shape(0));
             status = oia::taut_prune(g, labels.data(), boxes.data(), static_cast<int64_t>(boxes.shape(0)),
-                                     pts.data(), static_cast<int64_t>(pts.shape(0)), std::max(k, 1), max_flips,
-                                     shortest, c);
+                                     pts.data(), static_cast<int64_t>(pts.shape(0)), m ? paper.data() : nullptr, m,
+                                     max_flips, c);
         }
         return {path_or_none(status, std::move(c.path)), static_cast<int>(status), static_cast<int>(c.source),
-                c.astar, c.paper, c.pruned, c.flips, c.checks, c.island_near};
+                c.astar, c.paper, c.pruned, c.flips, c.island_near};
+    }
+
+    bool island_within(const LabelArray &boxes, double x0, double y0, double x1, double y1)
+    {
+        require_columns(boxes.shape(1), 4, "boxes");
+        return oia::island_within(boxes.data(), static_cast<int64_t>(boxes.shape(0)), x0, y0, x1, y1);
     }
 }  // namespace
 
@@ -467,8 +475,11 @@ NB_MODULE(_core, m)
           "The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).");
     m.def("island_labels", &island_labels, "occupied"_a,
           "Obstacle islands (8-connected, not touching the border): (labels, boxes [c0, r0, c1, r1]).");
-    m.def("taut_prune", &taut_prune, "occupied"_a, "labels"_a, "boxes"_a, "points"_a, "k"_a, "max_flips"_a,
-          "shortest"_a = false, "The taut pruning stage on an A* path: (path or None, status, source, lengths..., flips, checks, near).");
+    m.def("taut_prune", &taut_prune, "occupied"_a, "labels"_a, "boxes"_a, "points"_a, "paper"_a, "max_flips"_a,
+          "The taut pruning stage on an A* path and its paper pruning: (path or None, status, source, "
+          "astar, paper, pruned lengths, flips, island near).");
+    m.def("island_within", &island_within, "boxes"_a, "x0"_a, "y0"_a, "x1"_a, "y1"_a,
+          "True iff an island box meets [x0, x1] x [y0, y1] (cell units).");
     m.attr("HEURISTICS") = nb::make_tuple("euclidean", "octile", "manhattan");
     m.attr("MAX_SEARCH_CELLS") = oia::MAX_SEARCH_CELLS;
 }

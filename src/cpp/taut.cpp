@@ -6,7 +6,6 @@
 #include "taut.h"
 
 #include "line_of_sight.h"
-#include "prune.h"
 
 #include <algorithm>
 #include <cmath>
@@ -675,107 +674,6 @@ namespace oia
     }
     namespace
     {
-        std::vector<double> bisected(const std::vector<double> &p, int k)
-        {
-            const size_t n = p.size() / 2;
-            if (k <= 1 || n < 2)
-                return p;
-            std::vector<double> out;
-            out.reserve(2 * ((n - 1) * k + 1));
-            for (size_t i = 0; i + 1 < n; ++i)
-                for (int j = 0; j < k; ++j)
-                {
-                    const double t = static_cast<double>(j) / k;
-                    out.push_back(p[2 * i] + t * (p[2 * i + 2] - p[2 * i]));
-                    out.push_back(p[2 * i + 1] + t * (p[2 * i + 3] - p[2 * i + 1]));
-                }
-            out.push_back(p[2 * n - 2]), out.push_back(p[2 * n - 1]);
-            return out;
-        }
-
-        // One-way pruning (prune.h) of p, start -> goal or goal -> start; false if incomplete.
-        bool pruned(const GridView &g, const std::vector<double> &p, bool reverse, std::vector<double> &out,
-                    int64_t &checks)
-        {
-            const int64_t n = static_cast<int64_t>(p.size() / 2);
-            std::vector<double> q(p.size());
-            for (int64_t i = 0; i < n; ++i)
-            {
-                const int64_t j = reverse ? n - 1 - i : i;
-                q[2 * i] = p[2 * j], q[2 * i + 1] = p[2 * j + 1];
-            }
-            const PruneResult r = prune_one_way(g, q.data(), n);
-            checks += r.checks;
-            if (!r.complete || r.kept.empty() || r.kept.back() != n - 1)
-                return false;
-            out.clear();
-            const size_t m = r.kept.size();
-            for (size_t i = 0; i < m; ++i)
-            {
-                const int64_t j = r.kept[reverse ? m - 1 - i : i];
-                out.push_back(q[2 * j]), out.push_back(q[2 * j + 1]);
-            }
-            return true;
-        }
-
-        // The paper's forward pruning of bisect(pts, k) when pts is an optimal grid-search
-        // path (start point, cell centres, goal point): the same kept points as
-        // prune_one_way, without checking segments that are provably blocked. If the
-        // segment p_s -> p_d is free, the cells it crosses form a 4-connected free chain of
-        // Manhattan length, so the grid distance between the path's cells near p_s and p_d
-        // is at most their Manhattan distance + SLACK; on an optimal path that distance is
-        // the path's own cost between them. Walking d down, that excess shrinks by at most
-        // 2 + sqrt(2) per path vertex, so whole stretches of d are skipped at once.
-        bool pruned_forward_shortest(const GridView &g, const double *pts, int64_t n, int k,
-                                     std::vector<double> &out, int64_t &checks)
-        {
-            constexpr double SLACK = 12.0, STEP = 2.0 + SQRT2;
-            std::vector<int64_t> cx(n), cy(n);
-            std::vector<double> cost(n, 0.0);
-            for (int64_t i = 0; i < n; ++i)
-            {
-                cx[i] = static_cast<int64_t>(std::floor(pts[2 * i]));
-                cy[i] = static_cast<int64_t>(std::floor(pts[2 * i + 1]));
-                if (i > 0)
-                {
-                    const int64_t dx = std::abs(cx[i] - cx[i - 1]), dy = std::abs(cy[i] - cy[i - 1]);
-                    cost[i] = cost[i - 1] + std::max(dx, dy) + (SQRT2 - 1.0) * std::min(dx, dy);
-                }
-            }
-            const std::vector<double> P = bisected(std::vector<double>(pts, pts + 2 * n), k);
-            const int64_t m = static_cast<int64_t>(P.size() / 2);
-            out.assign({P[0], P[1]});
-            int64_t s = 0;
-            while (s < m - 1)
-            {
-                const int64_t a = s / k;
-                int64_t next = -1, d = m - 1;
-                while (d > s)
-                {
-                    const int64_t b = (d + k - 1) / k;
-                    const double f = cost[b] - cost[a] - static_cast<double>(std::abs(cx[b] - cx[a]) + std::abs(cy[b] - cy[a]));
-                    if (f > SLACK)
-                    {  // every d' with vertex b(d') in (b - skip - 1, b] is blocked
-                        const int64_t skip = static_cast<int64_t>(std::floor((f - SLACK) / STEP - 1e-9));
-                        d = std::min(d - 1, (b - std::max<int64_t>(skip, 0) - 1) * k);
-                        continue;
-                    }
-                    ++checks;
-                    if (segment_free(g, P[2 * s], P[2 * s + 1], P[2 * d], P[2 * d + 1]))
-                    {
-                        next = d;
-                        break;
-                    }
-                    --d;
-                }
-                if (next < 0)
-                    return false;
-                out.push_back(P[2 * next]), out.push_back(P[2 * next + 1]);
-                s = next;
-            }
-            return true;
-        }
-
         double length_of(const std::vector<double> &p)
         {
             double s = 0.0;
@@ -786,7 +684,8 @@ namespace oia
     }  // namespace
 
     TautStatus taut_prune(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
-                          const double *pts, int64_t n, int k, int max_flips, bool shortest, TautChoice &out)
+                          const double *pts, int64_t n, const double *paper, int64_t m, int max_flips,
+                          TautChoice &out)
     {
         out = TautChoice{};
         if (n < 2)
@@ -797,38 +696,41 @@ namespace oia
             x0 = std::min(x0, pts[2 * i]), x1 = std::max(x1, pts[2 * i]);
             y0 = std::min(y0, pts[2 * i + 1]), y1 = std::max(y1, pts[2 * i + 1]);
         }
-        for (int64_t b = 0; b < islands && !out.island_near; ++b)
-        {
-            const int32_t *q = boxes + 4 * b;
-            out.island_near = q[2] + 1 >= x0 && q[0] <= x1 && q[3] + 1 >= y0 && q[1] <= y1;
-        }
+        out.island_near = island_within(boxes, islands, x0, y0, x1, y1);
         TautStats st;
         std::vector<double> taut_a, taut_p;
         const bool have_a = taut_polyline(g, pts, n, taut_a, st) == TautStatus::Ok;
+        double best = std::numeric_limits<double>::infinity();
         if (have_a)
-            out.astar = length_of(taut_a), out.path = taut_a, out.source = TautSource::AStar;
-        if (out.island_near || !have_a)
+            out.astar = best = length_of(taut_a), out.path = taut_a, out.source = TautSource::AStar;
+        if (paper != nullptr && m >= 2)
         {
-            // the paper's pruning: bisect, prune start -> goal, bisect, prune goal -> start
-            std::vector<double> p(pts, pts + 2 * n), fwd, back;
-            const bool forward = shortest ? pruned_forward_shortest(g, pts, n, k, fwd, out.checks)
-                                          : pruned(g, bisected(p, k), false, fwd, out.checks);
-            if (!forward || !pruned(g, bisected(fwd, k), true, back, out.checks))
-                return TautStatus::Blocked;
+            const std::vector<double> back(paper, paper + 2 * m);
             out.pruned = length_of(back);
-            const bool have_p =
-                taut_polyline(g, back.data(), static_cast<int64_t>(back.size() / 2), taut_p, st) == TautStatus::Ok;
-            if (have_p)
+            if (taut_polyline(g, paper, m, taut_p, st) == TautStatus::Ok)
+            {
                 out.paper = length_of(taut_p);
-            // the shortest candidate; ties go to the pulled paths
-            double best = have_a ? out.astar : std::numeric_limits<double>::infinity();
-            if (have_p && out.paper < best)
-                best = out.paper, out.path = taut_p, out.source = TautSource::Paper;
+                if (out.paper < best)  // ties go to the A* pull
+                    best = out.paper, out.path = taut_p, out.source = TautSource::Paper;
+            }
             if (out.pruned < best)
                 out.path = back, out.source = TautSource::Pruned;
         }
+        if (out.path.empty())
+            return TautStatus::Blocked;
         if (out.island_near && out.source != TautSource::Pruned && max_flips > 0)
             out.flips = taut_flip_islands(g, labels, boxes, islands, out.path, max_flips);
         return TautStatus::Ok;
+    }
+
+    bool island_within(const int32_t *boxes, int64_t islands, double x0, double y0, double x1, double y1)
+    {
+        for (int64_t b = 0; b < islands; ++b)
+        {
+            const int32_t *q = boxes + 4 * b;
+            if (q[2] + 1 >= x0 && q[0] <= x1 && q[3] + 1 >= y0 && q[1] <= y1)
+                return true;
+        }
+        return false;
     }
 }  // namespace oia

@@ -88,20 +88,23 @@ namespace oia
         TautSource source = TautSource::AStar;
         double astar = -1.0, paper = -1.0, pruned = -1.0;  ///< candidate lengths (-1: not computed)
         int flips = 0;             ///< island flips applied
-        int64_t checks = 0;        ///< segment checks of the paper pruning
         bool island_near = false;  ///< an island lies within the input's bounding box
     };
 
+    /// True iff an island box (4 int32 each, as obstacle_islands) meets the box
+    /// [x0, x1] x [y0, y1] (cell units). Without one, no shortcut of a path inside that box
+    /// can pass an obstacle on another side (a loop of free segments cannot enclose an
+    /// obstacle that reaches the border), so pruning never changes its homotopy class.
+    bool island_within(const int32_t *boxes, int64_t islands, double x0, double y0, double x1, double y1);
+
     /// The taut pruning stage on an A* path (n rows of x, y, cell units): the path pulled
-    /// taut; when an island lies within its bounding box (so a shortcut of the paper's
-    /// pruning may pass on another side of it) also the paper's two-way pruning
-    /// (bisect by k, prune start -> goal, bisect, prune goal -> start) pulled taut; the
-    /// shortest, then up to `max_flips` island flips. `shortest`: the input is an optimal
-    /// grid-search path (start point, cell centres, goal point; any connectivity), which
-    /// lets the forward pruning skip provably blocked checks (same result). Blocked: the
-    /// input collides (the caller falls back to its tolerant pruning).
+    /// taut and, if given, the paper's pruned path (m rows; prune.h's prune_two_way) pulled
+    /// taut; the shortest of those and the pruned path itself, then, when an island lies
+    /// within the path's bounding box, up to `max_flips` island flips. Blocked: nothing
+    /// could be pulled and no paper path was given.
     TautStatus taut_prune(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
-                          const double *pts, int64_t n, int k, int max_flips, bool shortest, TautChoice &out);
+                          const double *pts, int64_t n, const double *paper, int64_t m, int max_flips,
+                          TautChoice &out);
 
     /// The 4-connected corridor (cells as col, row pairs) of the polyline; false if it
     /// meets a blocked cell. Exposed for tests.

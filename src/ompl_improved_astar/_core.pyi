@@ -172,10 +172,13 @@ def island_labels(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, No
     Obstacle islands (8-connected, not touching the border): (labels, boxes [c0, r0, c1, r1]).
     """
 
-def taut_prune(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], labels: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], boxes: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], k: int, max_flips: int, shortest: bool = False) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, float, float, float, int, int, bool]:
+def taut_prune(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], labels: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], boxes: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], paper: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], max_flips: int) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, float, float, float, int, bool]:
     """
-    The taut pruning stage on an A* path: (path or None, status, source, lengths..., flips, checks, near).
+    The taut pruning stage on an A* path and its paper pruning: (path or None, status, source, astar, paper, pruned lengths, flips, island near).
     """
+
+def island_within(boxes: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], x0: float, y0: float, x1: float, y1: float) -> bool:
+    """True iff an island box meets [x0, x1] x [y0, y1] (cell units)."""
 
 HEURISTICS: tuple = ('euclidean', 'octile', 'manhattan')
 

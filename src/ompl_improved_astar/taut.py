@@ -65,6 +65,7 @@ __all__ = ["TautResult", "pull_taut", "taut_prune", "obstacle_islands"]
 log = logging.getLogger(__name__)
 
 #: why the core gave no path (TautStatus in taut.h)
+_NO_PATH = np.zeros((0, 2), dtype=np.float64)
 #: TautSource in taut.h
 _SOURCES = ("astar", "paper", "pruned")
 _STATUS = {1: "the path is not collision-free", 2: "the path is degenerate",
@@ -91,7 +92,8 @@ class TautResult:
       Obstacle islands passed on their other side after the pull (each flip
       a shorter homotopy class; see :data:`MAX_FLIPS`).
     checks : int
-      Segment checks the paper pruning counted (the pulls use the grid directly).
+      Segment checks of the paper pruning (as the checker counted them; the
+      pulls read the grid directly).
     time_s : float
     """
 
@@ -227,10 +229,10 @@ def taut_prune(
     grid : OccupancyGrid, optional
       The grid to pull on when ``checker`` is not grid-backed.
     search_path : bool
-      ``points`` is an optimal grid search path on this grid (start point, cell
-      centres, goal point, as :func:`~ompl_improved_astar.search.astar` returns;
-      any connectivity). The paper candidate's forward pruning then skips
-      segment checks that are provably blocked (same result, faster).
+      ``points`` is an optimal grid search path on the checker's grid (start
+      point, cell centres, goal point); passed to the paper pruning as
+      ``grid_optimal`` (see :func:`~ompl_improved_astar.simplify.prune_two_way`:
+      the same result, faster).
 
     Returns
     -------
@@ -257,14 +259,23 @@ def taut_prune(
                           time_s=time.perf_counter() - t0)
     labels, boxes = _island_map(grid)
     u = np.ascontiguousarray(grid.world_to_grid_units(p), dtype=np.float64)
-    out, status, source, la, lp, lr, flips, checks, _near = _core.taut_prune(
-        grid.occupied_u8, labels, boxes, u, k, MAX_FLIPS, bool(search_path))
+    lo, hi = u.min(axis=0), u.max(axis=0)
+    paper = _NO_PATH
+    counting = isinstance(checker, CountingChecker)
+    checks0 = checker.checks if counting else 0
+    if _core.island_within(boxes, float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])):
+        # a shortcut may pass an island on its other side: the paper's result is a candidate
+        paper_w, _ = prune_two_way(p, checker, k=k, mode="paper", grid_optimal=search_path)
+        paper = np.ascontiguousarray(grid.world_to_grid_units(paper_w), dtype=np.float64)
+    checks = (checker.checks - checks0) if counting else 0
+    out, status, source, la, lp, lr, flips, _near = _core.taut_prune(
+        grid.occupied_u8, labels, boxes, u, paper, MAX_FLIPS)
     if out is None:
         # the A* path collides somewhere: the tolerant paper pruning, pulled taut if it can be
         log.warning("taut_prune: %s; falling back to the paper pruning", _STATUS.get(int(status), status))
-        paper, _ = prune_two_way(p, checker, k=k, mode="paper")
-        best = TautResult(paper, path_length(paper), "pruned", {"pruned": path_length(paper)})
-        pulled, _, _, _ = _pull_units(grid, paper)
+        paper_w, _ = prune_two_way(p, checker, k=k, mode="paper")
+        best = TautResult(paper_w, path_length(paper_w), "pruned", {"pruned": path_length(paper_w)})
+        pulled, _, _, _ = _pull_units(grid, paper_w)
         if pulled is not None and path_length(pulled) <= best.length:
             best = TautResult(pulled, path_length(pulled), "paper", {**best.candidates, "paper": path_length(pulled)})
         best.time_s = time.perf_counter() - t0
@@ -276,5 +287,5 @@ def taut_prune(
     length = _length(path)
     if flips:
         candidates["flipped"] = length
-    return TautResult(path, length, _SOURCES[int(source)], candidates, flips=int(flips), checks=int(checks),
+    return TautResult(path, length, _SOURCES[int(source)], candidates, flips=int(flips), checks=checks,
                       time_s=time.perf_counter() - t0)
