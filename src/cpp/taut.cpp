@@ -534,12 +534,14 @@ namespace oia
     int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
                           std::vector<double> &path, int max_passes)
     {
+        constexpr size_t MAX_JOINT = 2;  // pairs gained 0.04 points on the random maps, triples nothing
         std::vector<Pt> P;
         for (size_t k = 0; k + 1 < path.size(); k += 2)
             P.push_back({path[k], path[k + 1]});
         int flips = 0;
         std::vector<Pt> poly, local, best_local, whole;
-        std::vector<int32_t> failed;  // islands whose other side did not pay (not retried)
+        std::vector<int32_t> failed;         // islands whose other side did not pay (not retried)
+        std::vector<int64_t> failed_joint;   // the same for runs of neighbouring islands
         for (int pass = 0; pass < max_passes && P.size() > 2; ++pass)
         {
             // the islands the path bends around: first and last vertex of each
@@ -566,13 +568,8 @@ namespace oia
                         groups.emplace_back(id, i, i);
                 }
             }
-            bool improved = false;
-            for (const auto &[id, i, j] : groups)
-            {
-                if (std::find(failed.begin(), failed.end(), id) != failed.end())
-                    continue;
-                failed.push_back(id);  // removed again below if the flip pays
-                const int32_t *b = boxes + 4 * (id - 1);
+            // Try the other side of box b (col0, row0, col1, row1) for the vertices i..j.
+            auto try_box = [&](const int32_t *b, size_t i, size_t j) {
                 const Pt corners[4] = {{double(b[0]), double(b[1])},
                                        {double(b[2] + 1), double(b[1])},
                                        {double(b[2] + 1), double(b[3] + 1)},
@@ -582,40 +579,73 @@ namespace oia
                 bool have = false;
                 // the path circles the island counter-clockwise at a left turn: detour the other way
                 // (trying both ways gained nothing measurable on the random maps)
-                const int d0 = cross(P[i - 1], P[i], P[i + 1]) > 0 ? -1 : 1;
-                const int d = d0;
+                const int d = cross(P[i - 1], P[i], P[i + 1]) > 0 ? -1 : 1;
                 for (int s = 0; s < 4; ++s)
-                        for (int cnt = 1; cnt <= 4; ++cnt)
-                        {
-                            poly.assign(1, A);
-                            for (int t = 0; t < cnt; ++t)
-                                poly.push_back(corners[((s + d * t) % 4 + 4) % 4]);
-                            poly.push_back(B);
-                            bool ok = true;
-                            for (size_t k = 0; ok && k + 1 < poly.size(); ++k)
-                                ok = segment_free(g, poly[k].x, poly[k].y, poly[k + 1].x, poly[k + 1].y);
-                            if (!ok || !pull(g, poly, local))
-                                continue;
-                            const double len = poly_length(local, 0, local.size() - 1);
-                            if (len < best)
-                                best = len, best_local.swap(local), have = true;
-                        }
+                    for (int cnt = 1; cnt <= 4; ++cnt)
+                    {
+                        poly.assign(1, A);
+                        for (int t = 0; t < cnt; ++t)
+                            poly.push_back(corners[((s + d * t) % 4 + 4) % 4]);
+                        poly.push_back(B);
+                        bool ok = true;
+                        for (size_t k = 0; ok && k + 1 < poly.size(); ++k)
+                            ok = segment_free(g, poly[k].x, poly[k].y, poly[k + 1].x, poly[k + 1].y);
+                        if (!ok || !pull(g, poly, local))
+                            continue;
+                        const double len = poly_length(local, 0, local.size() - 1);
+                        if (len < best)
+                            best = len, best_local.swap(local), have = true;
+                    }
                 if (!have)
-                    continue;
+                    return false;
                 poly.assign(P.begin(), P.begin() + static_cast<std::ptrdiff_t>(i - 1));
                 poly.insert(poly.end(), best_local.begin(), best_local.end());
                 poly.insert(poly.end(), P.begin() + static_cast<std::ptrdiff_t>(j + 2), P.end());
-                if (!pull(g, poly, whole))
+                if (!pull(g, poly, whole) ||
+                    !(poly_length(whole, 0, whole.size() - 1) < poly_length(P, 0, P.size() - 1) - 1e-9))
+                    return false;
+                P.swap(whole);
+                ++flips;
+                return true;
+            };
+            bool improved = false;
+            for (const auto &[id, i, j] : groups)
+            {
+                if (std::find(failed.begin(), failed.end(), id) != failed.end())
                     continue;
-                if (poly_length(whole, 0, whole.size() - 1) < poly_length(P, 0, P.size() - 1) - 1e-9)
+                if (try_box(boxes + 4 * (id - 1), i, j))
                 {
-                    failed.pop_back();
-                    P.swap(whole);
-                    ++flips;
                     improved = true;
                     break;  // the vertices changed: regroup
                 }
+                failed.push_back(id);
             }
+            // two neighbouring islands at once: the other side of their joint box
+            std::sort(groups.begin(), groups.end(),
+                      [](const auto &x, const auto &y) { return std::get<1>(x) < std::get<1>(y); });
+            for (size_t w = 2; !improved && w <= MAX_JOINT; ++w)
+                for (size_t q = 0; !improved && q + w <= groups.size(); ++q)
+                {
+                    int32_t joint[4] = {std::numeric_limits<int32_t>::max(), std::numeric_limits<int32_t>::max(),
+                                        std::numeric_limits<int32_t>::min(), std::numeric_limits<int32_t>::min()};
+                    size_t i0 = P.size(), j0 = 0;
+                    int64_t key = static_cast<int64_t>(w);
+                    for (size_t t = q; t < q + w; ++t)
+                    {
+                        const auto &[id, i, j] = groups[t];
+                        const int32_t *b = boxes + 4 * (id - 1);
+                        joint[0] = std::min(joint[0], b[0]), joint[1] = std::min(joint[1], b[1]);
+                        joint[2] = std::max(joint[2], b[2]), joint[3] = std::max(joint[3], b[3]);
+                        i0 = std::min(i0, i), j0 = std::max(j0, j);
+                        key = key * (islands + 1) + id;
+                    }
+                    if (std::find(failed_joint.begin(), failed_joint.end(), key) != failed_joint.end())
+                        continue;
+                    if (try_box(joint, i0, j0))
+                        improved = true;
+                    else
+                        failed_joint.push_back(key);
+                }
             if (!improved)
                 break;
         }

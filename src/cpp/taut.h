@@ -67,9 +67,10 @@ namespace oia
     void island_labels(const GridView &g, std::vector<int32_t> &labels, std::vector<int32_t> &boxes);
 
     /// Improve a taut path (k rows of x, y, cell units; in/out) by passing obstacle islands
-    /// on their other side: for each island the path bends around, free detours along the
-    /// other side of the island's box are pulled taut and the shortest kept if it is
-    /// shorter; repeated (at most `max_passes` improvements). Returns the improvements made.
+    /// on their other side: for each island the path bends around (then for each pair of
+    /// neighbouring ones, with their joint box), free detours along the other side of the
+    /// box are pulled taut and the shortest kept if it is shorter; repeated (at most
+    /// `max_passes` improvements). Returns the improvements made.
     int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
                           std::vector<double> &path, int max_passes);
 

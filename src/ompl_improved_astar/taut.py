@@ -212,9 +212,10 @@ def taut_prune(
     bounding box no shortcut can change the class (a loop of free segments
     cannot enclose an obstacle that reaches the border); then the A* path
     pulled taut is already no longer than the paper's result and the paper
-    pruning is skipped. Last, each island the path bends around is tried on
-    its other side (a free detour along its bounding box, pulled taut); a
-    shorter result is kept (at most :data:`MAX_FLIPS` times).
+    pruning is skipped. Last, each island the path bends around, then each
+    pair of neighbouring ones, is tried on its other side (a free detour along
+    the bounding box, pulled taut); a shorter result is kept (at most
+    :data:`MAX_FLIPS` times).
 
     Parameters
     ----------
