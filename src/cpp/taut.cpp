@@ -17,6 +17,11 @@ namespace oia
 {
     namespace
     {
+        // taut_polyline; verify: re-check the result's segments (the flips' local trial
+        // pulls skip it: only the path they keep is checked, by a verified pull)
+        TautStatus pull_impl(const GridView &g, const double *pts, int64_t n, std::vector<double> &out,
+                             TautStats &stats, bool verify);
+
         struct Cell
         {
             int32_t c, r;
@@ -515,14 +520,14 @@ namespace oia
         }
 
         // The taut pull of a polyline of points; false if it is not free.
-        bool pull(const GridView &g, const std::vector<Pt> &poly, std::vector<Pt> &out)
+        bool pull(const GridView &g, const std::vector<Pt> &poly, std::vector<Pt> &out, bool verify = true)
         {
             std::vector<double> in, res;
             in.reserve(2 * poly.size());
             for (const Pt &p : poly)
                 in.push_back(p.x), in.push_back(p.y);
             TautStats st;
-            if (taut_polyline(g, in.data(), static_cast<int64_t>(poly.size()), res, st) != TautStatus::Ok)
+            if (pull_impl(g, in.data(), static_cast<int64_t>(poly.size()), res, st, verify) != TautStatus::Ok)
                 return false;
             out.clear();
             for (size_t k = 0; k + 1 < res.size(); k += 2)
@@ -540,6 +545,13 @@ namespace oia
             P.push_back({path[k], path[k + 1]});
         int flips = 0;
         std::vector<Pt> poly, local, best_local, whole;
+        struct Detour
+        {
+            double length;
+            int s, cnt;
+        };
+        std::vector<Detour> cands;
+        constexpr int MAX_TRIALS = 3;  // measured: 2 or more give the same lengths as all 16, 1 does not
         std::vector<int32_t> failed;         // islands whose other side did not pay (not retried)
         std::vector<int64_t> failed_joint;   // the same for runs of neighbouring islands
         for (int pass = 0; pass < max_passes && P.size() > 2; ++pass)
@@ -580,22 +592,42 @@ namespace oia
                 // the path circles the island counter-clockwise at a left turn: detour the other way
                 // (trying both ways gained nothing measurable on the random maps)
                 const int d = cross(P[i - 1], P[i], P[i + 1]) > 0 ? -1 : 1;
+                // the free detours, shortest first; pulled taut, the first few decide (detours
+                // around the same side mostly pull to the same path)
+                cands.clear();
                 for (int s = 0; s < 4; ++s)
                     for (int cnt = 1; cnt <= 4; ++cnt)
                     {
-                        poly.assign(1, A);
+                        Detour c{0.0, s, cnt};
+                        Pt prev = A;
                         for (int t = 0; t < cnt; ++t)
-                            poly.push_back(corners[((s + d * t) % 4 + 4) % 4]);
-                        poly.push_back(B);
-                        bool ok = true;
-                        for (size_t k = 0; ok && k + 1 < poly.size(); ++k)
-                            ok = segment_free(g, poly[k].x, poly[k].y, poly[k + 1].x, poly[k + 1].y);
-                        if (!ok || !pull(g, poly, local))
-                            continue;
-                        const double len = poly_length(local, 0, local.size() - 1);
-                        if (len < best)
-                            best = len, best_local.swap(local), have = true;
+                        {
+                            const Pt &q = corners[((s + d * t) % 4 + 4) % 4];
+                            c.length += std::hypot(q.x - prev.x, q.y - prev.y), prev = q;
+                        }
+                        c.length += std::hypot(B.x - prev.x, B.y - prev.y);
+                        cands.push_back(c);
                     }
+                std::sort(cands.begin(), cands.end(), [](const Detour &x, const Detour &y) { return x.length < y.length; });
+                int pulled = 0;
+                for (const Detour &c : cands)
+                {
+                    if (pulled >= MAX_TRIALS)
+                        break;
+                    poly.assign(1, A);
+                    for (int t = 0; t < c.cnt; ++t)
+                        poly.push_back(corners[((c.s + d * t) % 4 + 4) % 4]);
+                    poly.push_back(B);
+                    bool ok = true;
+                    for (size_t k = 0; ok && k + 1 < poly.size(); ++k)
+                        ok = segment_free(g, poly[k].x, poly[k].y, poly[k + 1].x, poly[k + 1].y);
+                    if (!ok || !pull(g, poly, local, false))
+                        continue;
+                    ++pulled;
+                    const double len = poly_length(local, 0, local.size() - 1);
+                    if (len < best)
+                        best = len, best_local.swap(local), have = true;
+                }
                 if (!have)
                     return false;
                 poly.assign(P.begin(), P.begin() + static_cast<std::ptrdiff_t>(i - 1));
@@ -672,36 +704,46 @@ namespace oia
     TautStatus taut_polyline(const GridView &g, const double *pts, int64_t n, std::vector<double> &out,
                              TautStats &stats)
     {
-        out.clear();
-        stats = TautStats{};
-        if (n < 2)
-            return TautStatus::Degenerate;
-        for (int64_t i = 0; i < 2 * n; ++i)
-            if (!std::isfinite(pts[i]))
-                return TautStatus::Degenerate;
-        CorridorBuilder b(g);
-        for (int64_t i = 0; i + 1 < n; ++i)
-            if (!b.segment(pts[2 * i], pts[2 * i + 1], pts[2 * i + 2], pts[2 * i + 3]))
-                return TautStatus::Blocked;
-        if (b.chain.empty())  // every segment has zero length
-            return TautStatus::Degenerate;
-        const std::vector<Run> runs = runs_of(g, b.chain);
-        std::vector<Portal> portals;
-        if (!portals_of(runs, portals))
-            return TautStatus::Blocked;
-        stats.corridor_cells = static_cast<int64_t>(b.chain.size());
-        stats.corridor_runs = static_cast<int64_t>(runs.size());
-        const Pt s{pts[0], pts[1]}, t{pts[2 * n - 2], pts[2 * n - 1]};
-        std::vector<Pt> path = funnel(portals, s, t);
-        drop_straight(path);
-        for (size_t k = 0; k + 1 < path.size(); ++k)
-            if (!segment_free(g, path[k].x, path[k].y, path[k + 1].x, path[k + 1].y))
-                return TautStatus::Unchecked;
-        out.reserve(2 * path.size());
-        for (const Pt &v : path)
-            out.push_back(v.x), out.push_back(v.y);
-        return TautStatus::Ok;
+        return pull_impl(g, pts, n, out, stats, true);
     }
+
+    namespace
+    {
+        TautStatus pull_impl(const GridView &g, const double *pts, int64_t n, std::vector<double> &out,
+                             TautStats &stats, bool verify)
+        {
+            out.clear();
+            stats = TautStats{};
+            if (n < 2)
+                return TautStatus::Degenerate;
+            for (int64_t i = 0; i < 2 * n; ++i)
+                if (!std::isfinite(pts[i]))
+                    return TautStatus::Degenerate;
+            CorridorBuilder b(g);
+            for (int64_t i = 0; i + 1 < n; ++i)
+                if (!b.segment(pts[2 * i], pts[2 * i + 1], pts[2 * i + 2], pts[2 * i + 3]))
+                    return TautStatus::Blocked;
+            if (b.chain.empty())  // every segment has zero length
+                return TautStatus::Degenerate;
+            const std::vector<Run> runs = runs_of(g, b.chain);
+            std::vector<Portal> portals;
+            if (!portals_of(runs, portals))
+                return TautStatus::Blocked;
+            stats.corridor_cells = static_cast<int64_t>(b.chain.size());
+            stats.corridor_runs = static_cast<int64_t>(runs.size());
+            const Pt s{pts[0], pts[1]}, t{pts[2 * n - 2], pts[2 * n - 1]};
+            std::vector<Pt> path = funnel(portals, s, t);
+            drop_straight(path);
+            for (size_t k = 0; verify && k + 1 < path.size(); ++k)
+                if (!segment_free(g, path[k].x, path[k].y, path[k + 1].x, path[k + 1].y))
+                    return TautStatus::Unchecked;
+            out.reserve(2 * path.size());
+            for (const Pt &v : path)
+                out.push_back(v.x), out.push_back(v.y);
+            return TautStatus::Ok;
+        }
+    }  // namespace
+
     namespace
     {
         double length_of(const std::vector<double> &p)
