@@ -117,6 +117,11 @@ def _pull_units(grid: OccupancyGrid, points: NDArray[np.float64]):
     return path, "", int(cells), int(runs)
 
 
+def _checks_of(checker: object) -> int:
+    """The checker's segment-check counter (0 if it does not count)."""
+    return int(checker.checks) if isinstance(checker, CountingChecker) else 0
+
+
 def _length(p: NDArray[np.float64]) -> float:
     d = np.diff(p, axis=0)
     return float(np.sqrt(np.einsum("ij,ij->i", d, d)).sum())
@@ -251,24 +256,22 @@ def taut_prune(
     if grid is None or len(p) < 2:
         if grid is None:
             log.info("taut_prune: the checker has no grid to pull on; kept the paper pruning")
-        counting = isinstance(checker, CountingChecker)
-        checks0 = checker.checks if counting else 0
+        checks0 = _checks_of(checker)
         paper, _ = prune_two_way(p, checker, k=k, mode="paper") if len(p) >= 2 else (p, 0)
         length = path_length(paper)
-        checks = (checker.checks - checks0) if counting else 0
+        checks = _checks_of(checker) - checks0
         return TautResult(paper, length, "pruned", {"pruned": length}, checks=checks,
                           time_s=time.perf_counter() - t0)
     labels, boxes = _island_map(grid)
     u = np.ascontiguousarray(grid.world_to_grid_units(p), dtype=np.float64)
     lo, hi = u.min(axis=0), u.max(axis=0)
     paper = _NO_PATH
-    counting = isinstance(checker, CountingChecker)
-    checks0 = checker.checks if counting else 0
+    checks0 = _checks_of(checker)
     if _core.island_within(boxes, float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])):
         # a shortcut may pass an island on its other side: the paper's result is a candidate
         paper_w, _ = prune_two_way(p, checker, k=k, mode="paper", grid_optimal=search_path)
         paper = np.ascontiguousarray(grid.world_to_grid_units(paper_w), dtype=np.float64)
-    checks = (checker.checks - checks0) if counting else 0
+    checks = _checks_of(checker) - checks0
     out, status, source, la, lp, lr, flips, _near = _core.taut_prune(
         grid.occupied_u8, labels, boxes, u, paper, MAX_FLIPS)
     if out is None:
