@@ -220,7 +220,12 @@ def wait_for_lines(path, n, proc, timeout=60.0):
 
 @pytest.mark.parametrize(
     "sig, code, jobs",
-    [(signal.SIGINT, 130, 1), (signal.SIGTERM, 143, 1), (signal.SIGINT, 130, 2)],
+    [
+        (signal.SIGINT, 130, 1),
+        (signal.SIGTERM, 143, 1),
+        (signal.SIGINT, 130, 2),
+        (signal.SIGTERM, 143, 2),
+    ],
 )
 def test_interrupted_campaign_resumes_without_duplicates(tmp_path, sig, code, jobs):
     """The signal goes to the whole process group, as Ctrl-C in a terminal does."""
@@ -345,3 +350,62 @@ def test_no_scheduler_at_the_address(tmp_path):
             progress=False,
             scheduler=f"tcp://127.0.0.1:{port}",
         )
+
+
+def test_cli_rebuild(small):
+    _, res = small
+    table = res.summary_path.read_text()
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "ompl_improved_astar",
+            "benchmark",
+            "--rebuild",
+            str(res.out),
+            "--no-plots",
+        ],
+        env=env(),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == table
+    assert "from 4 journaled run(s) of 4" in proc.stderr
+    bad = subprocess.run(
+        [sys.executable, "-m", "ompl_improved_astar", "benchmark", "--rebuild", str(res.out / "x")],
+        env=env(),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert bad.returncode == 2 and "no campaign journal" in bad.stderr
+
+
+def test_an_error_in_a_unit_keeps_the_finished_runs(tmp_path, monkeypatch):
+    m = write_map(tmp_path / "tiny.map")
+    real = benchmark.run.run_unit
+    calls = []
+
+    def second_fails(unit):
+        calls.append(unit)
+        if len(calls) == 2:
+            raise RuntimeError("a bug in run 2")
+        return real(unit)
+
+    monkeypatch.setattr(benchmark.run, "run_unit", second_fails)
+    with pytest.raises(RuntimeError, match="a bug in run 2"):
+        run_campaign(
+            [str(m)],
+            "AStar",
+            runs=3,
+            time=0.1,
+            out=tmp_path / "o",
+            start=START,
+            goal=GOAL,
+            plots=False,
+            progress=False,
+        )
+    assert journal_keys(tmp_path / "o") == ["tiny/AStar/0"]
+    assert counts(tmp_path / "o" / "benchmark.db") == {("tiny", "geometric_AStar"): 1}

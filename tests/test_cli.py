@@ -486,3 +486,47 @@ def test_plot_legend_is_not_cut_off_on_tall_maps(tmp_path):
     a = np.asarray(Image.open(out).convert("L"))
     assert a[:, -4:].min() > 200, "something drawn reaches the right edge of the image (cut off)"
     assert a.shape[0] <= 10 * 120 + 100  # a tall map does not make a metre-high page
+
+
+def test_plan_tiny_spacing_is_refused_quickly():
+    import time
+
+    t0 = time.perf_counter()
+    _one_error_line(run("plan", "paper40", "--spacing", "1e-6"), "spacing")
+    assert time.perf_counter() - t0 < 20
+
+
+def test_plan_on_a_yaml_image_says_where_the_origin_is(tmp_path):
+    import shutil
+
+    for name in ("warehouse.yaml", "warehouse.pgm"):
+        shutil.copy(ROOT_DIR / "maps" / name, tmp_path / name)
+    res = run("plan", tmp_path / "warehouse.pgm", "--resolution", 0.05, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert "warehouse.pgm is the image of warehouse.yaml" in res.stderr
+
+
+def test_plan_yaml_with_a_subnormal_resolution_is_one_line_exit_2(tmp_path):
+    # OccupancyGrid accepted 1e-320 and plan then raised IndexError (traceback, exit 1)
+    from PIL import Image
+
+    Image.fromarray(np.full((6, 10), 254, np.uint8)).save(tmp_path / "m.pgm")
+    (tmp_path / "m.yaml").write_text("image: m.pgm\nresolution: 1e-320\norigin: [0, 0, 0]\n")
+    _one_error_line(run("plan", tmp_path / "m.yaml"), "resolution")
+
+
+def test_plan_on_a_folder_or_device_is_one_line_exit_2(tmp_path):
+    (tmp_path / "d.map").mkdir()
+    _one_error_line(run("plan", tmp_path / "d.map"), "is a folder")
+    _one_error_line(run("plan", "/dev/zero"), "is a device")
+
+
+def test_scenarios_jsonl_never_overwrites_the_map(tmp_path):
+    import shutil
+
+    shutil.copy(movingai("arena.map"), tmp_path / "arena.map")
+    shutil.copy(movingai("arena.map.scen"), tmp_path / "arena.map.scen")
+    before = (tmp_path / "arena.map").read_bytes()
+    res = run("scenarios", tmp_path / "arena.map.scen", "--limit", 1, "--jsonl", tmp_path / "arena.map")
+    _one_error_line(res, "--jsonl .*input")
+    assert (tmp_path / "arena.map").read_bytes() == before

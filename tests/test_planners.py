@@ -303,28 +303,68 @@ def _longest_movingai_query(name: str):
 def test_time_budget_is_kept_inside_the_stages():
     """
     Issue 10.4: ptc is checked inside pruning and smoothing. 64room_005's longest query with
-    the swept-disc FCL checks takes ~0.85 s in full, ~0.7 s of it in the B-spline stage; with
-    0.25 s the planner stops inside a stage (it ran the B-spline to the end before) and returns
-    the best valid stage reached (an exact solution) in time.
+    the swept-disc FCL checks takes ~0.85 s in full, ~0.7 s of it in the B-spline stage; with a
+    budget that runs out inside that stage the planner stops there (it ran the stage to its end
+    before) and returns the best valid stage reached (an exact solution) in time.
     """
     import time
 
-    from ompl_improved_astar.collision import FclWorld
+    from ompl_improved_astar.fcl import FclWorld
 
     grid, start, goal = _longest_movingai_query("64room_005")
     ss = setup_for(grid, start, goal)
     planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid, world=FclWorld.from_grid(grid))
     planner.setRobotRadius(0.3)
     ss.setPlanner(planner)
-    ss.setup()
-    t0 = time.perf_counter()
-    status = ss.solve(0.25)
-    elapsed = time.perf_counter() - t0
+
+    def timed(seconds):
+        ss.clear()
+        ss.getProblemDefinition().clearSolutionPaths()
+        planner.setup()  # the inflation, outside the timed solve
+        t0 = time.perf_counter()
+        status = ss.solve(seconds)
+        return status, time.perf_counter() - t0
+
+    planner.setSmoothing(False)
+    status, before_smoothing = timed(60.0)  # A* + pruning
     assert status.getStatus() == PS.EXACT_SOLUTION
-    assert elapsed < 0.45  # the budget plus polling granularity (timing proper: benchmarks)
+    planner.setSmoothing(True)
+    status, full = timed(60.0)  # ~0.85 s on an idle machine, most of it the B-spline
+    assert status.getStatus() == PS.EXACT_SOLUTION
+    assert planner.last_run_metrics["final_stage"] == "smoothed"
+    # a budget that runs out inside the B-spline stage (the old code ran that stage to its end)
+    budget = before_smoothing + 0.3 * (full - before_smoothing)
+    status, elapsed = timed(budget)
+    assert status.getStatus() == PS.EXACT_SOLUTION
+    assert elapsed < budget + 0.5 * (full - budget), (elapsed, budget, full)
     assert planner.last_stopped_stage in ("improved", "smoothed", "validation")
     assert planner.last_run_metrics["final_stage"] != "smoothed"
     assert ss.getSolutionPath().check()
+
+
+@pytest.mark.skipif(not (MOVINGAI / "maze512-1-0.map").exists(), reason="shared Moving AI maps")
+def test_solve_point_one_second_on_maze512_returns_in_time_with_an_exact_solution():
+    """
+    Issue 10.4: maze512-1-0's longest query needs ~3 s in full (the compiled pruning round
+    alone ~1.5 s); solve(0.1) returns the best valid stage reached (the A* path) at ~0.12 s.
+    """
+    import time
+
+    grid, start, goal = _longest_movingai_query("maze512-1-0")
+    ss = setup_for(grid, start, goal)
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+    ss.setPlanner(planner)
+    ss.setup()
+    t0 = time.perf_counter()
+    status = ss.solve(0.1)
+    elapsed = time.perf_counter() - t0
+    assert status.getStatus() == PS.EXACT_SOLUTION, planner.last_run_metrics
+    assert elapsed < 0.5, planner.last_run_metrics  # generous: timing proper is a benchmark's
+    assert planner.last_stopped_stage in ("improved", "smoothed", "validation")
+    path = ss.getSolutionPath()
+    assert path.check()
+    pts = path_to_array(path)
+    assert GridSegmentChecker(grid).many(pts[:-1], pts[1:]).all()  # (shapely: minutes here)
 
 
 # -- Benchmark beside RRTstar and PRM --------------------------------------------------------
@@ -521,7 +561,7 @@ def test_rasterised_path_passes_motion_validator_despite_thin_wall(resolution):
 
 
 def test_robot_radius_with_fcl_world_keeps_clearance():
-    from ompl_improved_astar.collision import FclWorld
+    from ompl_improved_astar.fcl import FclWorld
 
     grid = _room()
     ss = setup_for(grid, (0.5, 0.5), (9.5, 9.5))
@@ -840,3 +880,38 @@ def test_start_touching_an_obstacle_edge_from_the_left_is_valid():
     np.testing.assert_allclose(pts[0], (3.0, 2.5))
     for p, q in zip(pts[:-1], pts[1:]):
         assert reference_segment_free(occ, p, q)
+
+
+def test_smoothing_fallback_is_a_result_field_not_a_warning(caplog):
+    """Issue 10.4: the B-spline keeping the pruned polyline is normal operation: no warning."""
+    import logging
+
+    from test_path_simplifier import _pixel_setup, perfect_maze
+
+    ss = _pixel_setup(perfect_maze(n=8, seed=3))  # a maze where the B-spline falls back
+    planner = ImprovedAStar(ss.getSpaceInformation())
+    ss.setPlanner(planner)
+    with caplog.at_level(logging.INFO, logger="ompl_improved_astar"):
+        assert ss.solve(10.0).getStatus() == PS.EXACT_SOLUTION
+    m = planner.last_run_metrics
+    assert m["smoothing_fallback"] is True and "pruned polyline" in m["smoothing_message"]
+    assert m["final_stage"] == "improved"
+    loud = [r for r in caplog.records if r.levelno >= logging.INFO and "smooth" in r.getMessage()]
+    assert not loud, [r.getMessage() for r in loud]
+
+
+def test_taut_pruning_parameter_is_never_longer_than_paper(arena):
+    """Issue 13: the planners' pruning parameter accepts "taut" (PruningMode.TAUT)."""
+    grid, start, goal = arena
+    lengths = {}
+    for mode in ("paper", "taut"):
+        ss = setup_for(grid, start, goal)
+        planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+        planner.set_params({"pruning": mode, "smoothing": "0"})
+        ss.setPlanner(planner)
+        assert ss.solve(10.0).getStatus() == PS.EXACT_SOLUTION
+        assert planner.getPruning() == mode
+        path = ss.getSolutionPath()
+        assert path.check() and exact_free(grid, path_to_array(path))
+        lengths[mode] = path.length()
+    assert lengths["taut"] <= lengths["paper"] + 1e-9

@@ -219,7 +219,7 @@ class OccupancyGrid:
 
     def cell_is_occupied(self, cell: PointLike) -> bool:
         """True iff cell (col, row) is an obstacle or outside the grid."""
-        c, r = (int(v) for v in cell)
+        c, r = (int(v) for v in np.asarray(cell).reshape(-1))
         if not (0 <= c < self.cols and 0 <= r < self.rows):
             return True
         return bool(self._occupied[r, c])
@@ -295,12 +295,11 @@ class OccupancyGrid:
         Parameters
         ----------
         radius : float
-          Robot radius in metres, >= 0. 0 returns an equal grid.
+          Robot radius in metres, >= 0. 0 returns this grid (grids are immutable).
         """
         radius = non_negative(radius, "radius")
         if radius == 0.0:
-            return OccupancyGrid(self._occupied, self.resolution, self.origin, self.name,
-                                 image_rows=self.image_rows)
+            return self  # grids are immutable: nothing to grow, nothing to copy
         from . import _core
 
         r = radius / self.resolution
@@ -422,17 +421,18 @@ def _cell_ints(cell: ArrayLike, what: str) -> tuple[int, int]:
             vals = list(a.reshape(-1))
     except (TypeError, ValueError):
         raise QueryError(f"{what} cell {cell!r} is not two integers (col, row)") from None
-    out = []
+    out: list[int] = []
+    ok = True
     for v in vals:
         if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer, float, np.floating)):
-            out = None
+            ok = False
             break
         if isinstance(v, (float, np.floating)):
             if not math.isfinite(v) or v != math.floor(v):
-                out = None
+                ok = False
                 break
         out.append(int(v))
-    if out is None or len(out) != 2:
+    if not ok or len(out) != 2:
         shown = a.tolist() if isinstance(a, np.ndarray) else cell
         raise QueryError(f"{what} cell must be two integers (col, row), got {shown!r}")
     return out[0], out[1]

@@ -40,7 +40,6 @@ from .simplify import PRUNING_MODES, bisect, bisection_factor_value, prune_two_w
 from .smoothing import SmoothResult, segments_free, smooth
 from .typed import (
     ArrayLike,
-    ClearanceChecker,
     CountingChecker,
     NDArray,
     PruningMode,
@@ -71,7 +70,11 @@ class Stage:
       Wall time of this stage alone, seconds.
     metrics : dict
       :func:`~ompl_improved_astar.metrics.path_metrics` of ``points`` (None
-      values when there is no path).
+      values when there is no path). ``min_clearance`` is the distance (m)
+      from the path, the robot's centre line, to the obstacles of the
+      clearance checker (the real map's with ``clearance_checker``); with a
+      robot ``radius``, ``clearance_margin`` = ``min_clearance - radius`` is
+      the gap left between the robot's edge and the nearest obstacle.
     extras : dict
       Stage-specific facts (A*: ``expansions``, ``cost`` (the grid cost in
       *cells*, 1 per straight and sqrt(2) per diagonal move, as Moving AI's
@@ -100,7 +103,7 @@ class Stage:
         return {key: _finite_or_none(v) for key, v in d.items()}
 
 
-def _finite_or_none(v):
+def _finite_or_none(v: object) -> object:
     if isinstance(v, (float, np.floating)):
         return float(v) if math.isfinite(v) else None
     if isinstance(v, np.integer):
@@ -314,7 +317,7 @@ def plan(
     smoothing: bool = defaults.SMOOTHING,
     spacing: float | None = None,
     checker: SegmentChecker | None = None,
-    clearance_checker: ClearanceChecker | None = None,
+    clearance_checker: SegmentChecker | None = None,
     radius: float = 0.0,
 ) -> PlanResult:
     """
@@ -391,7 +394,7 @@ def plan(
     stages: dict[str, Stage] = {}
 
     path = _fix_endpoints(grid, res, checker)
-    measure = dict(clearance=clearance_checker, radius=radius)
+    measure: dict[str, Any] = dict(clearance=clearance_checker, radius=radius)
     stages["astar"] = _stage("astar", path, res.time_s, checker,
                              {"expansions": res.expansions, "cost": res.cost}, spacing, **measure)
     # an optimal search path on the checker's own grid lets the compiled pruning reject exactly
@@ -401,13 +404,15 @@ def plan(
                        smoothing=bool(smoothing), spacing=spacing, grid_optimal=optimal)
     improved_name, smoothed_name = StageName.IMPROVED.value, StageName.SMOOTHED.value
     stages[improved_name] = _stage(improved_name, imp.stages[improved_name], imp.times[improved_name], checker,
-                                   {"rounds": imp.rounds, "checks": imp.checks}, spacing, **measure)
+                                   {"rounds": imp.rounds, "checks": imp.checks}, spacing,
+                             clearance=clearance_checker, radius=radius)
     sm = imp.smoothing
     if sm is not None:
         stages[smoothed_name] = _stage(smoothed_name, sm.points, imp.times[smoothed_name], checker,
                                        {"fallback": sm.fallback, "repairs": sm.repairs,
                                         "sharp_corners": sm.sharp_corners, "message": sm.message},
-                                       spacing, curve=not sm.fallback, **measure)
+                                       spacing, curve=not sm.fallback,
+                                       clearance=clearance_checker, radius=radius)
     a, i = stages["astar"].metrics, stages["improved"].metrics
     red = {
         "length_pct": reduction_pct(a["length"], i["length"]),

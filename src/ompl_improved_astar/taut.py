@@ -64,10 +64,11 @@ __all__ = ["TautResult", "pull_taut", "taut_prune", "obstacle_islands"]
 
 log = logging.getLogger(__name__)
 
-#: why the core gave no path (TautStatus in taut.h)
+#: "no paper path" for the core
 _NO_PATH = np.zeros((0, 2), dtype=np.float64)
 #: TautSource in taut.h
 _SOURCES = ("astar", "paper", "pruned")
+#: why the core gave no path (TautStatus in taut.h)
 _STATUS = {1: "the path is not collision-free", 2: "the path is degenerate",
            3: "the taut path failed the exact check"}
 
@@ -106,7 +107,7 @@ class TautResult:
     time_s: float = 0.0
 
 
-def _pull_units(grid: OccupancyGrid, points: NDArray[np.float64]):
+def _pull_units(grid: OccupancyGrid, points: NDArray[np.float64]) -> tuple[NDArray[np.float64] | None, str, int, int]:
     """(path in world metres or None, status message, corridor cells, corridor runs)."""
     u = np.ascontiguousarray(grid.world_to_grid_units(points), dtype=np.float64)
     out, status, cells, runs = _core.taut_polyline(grid.occupied_u8, u)

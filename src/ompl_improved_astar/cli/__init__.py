@@ -18,6 +18,7 @@ import importlib
 import logging
 import os
 import sys
+from typing import NoReturn
 
 from ..errors import ImprovedAStarError
 
@@ -39,7 +40,7 @@ COMMANDS = {
 class _Parser(argparse.ArgumentParser):
     """argparse with usage errors reported as exit code 2 on one line (like every other bad input)."""
 
-    def error(self, message: str):  # noqa: D401 - argparse API
+    def error(self, message: str) -> NoReturn:  # noqa: D401 - argparse API
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
@@ -104,7 +105,8 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(devnull, sys.stdout.fileno())
     sys.stderr.flush()
     # OMPL's nanobind bindings print "leaked ..." reports at interpreter exit; the CLI's
-    # work is done and flushed, so leave without running the interpreter's teardown.
-    if "ompl" in sys.modules:
+    # work is done and flushed, so leave without running the interpreter's teardown -- only
+    # when run as the command (argv None): main(argv) called from Python must return
+    if argv is None and "ompl" in sys.modules:
         os._exit(code)
     return code

@@ -36,9 +36,17 @@ from ..checkers import GridSegmentChecker
 from ..errors import InputError
 from ..fcl import FclSegmentChecker, FclWorld
 from ..grid import OccupancyGrid
-from ..pipeline import improve_path
+from ..pipeline import Improvement, improve_path
 from ..search import astar
-from ..typed import GridBackedChecker, NDArray, PruningMode, SegmentChecker, SpaceKind, StageName
+from ..typed import (
+    ArrayLike,
+    GridBackedChecker,
+    NDArray,
+    PruningMode,
+    SegmentChecker,
+    SpaceKind,
+    StageName,
+)
 from ._quiet import quiet_warnings
 from .paths import array_to_path, path_to_array, path_valid
 
@@ -184,7 +192,15 @@ class PathSimplifier:
             yaw0, yaw1 = float(arr[0, 2]), float(arr[-1, 2])
         return arr[:, :2].copy(), yaw0, yaw1
 
-    def _commit(self, path, old_pts, new_pts, yaw0, yaw1, what: str) -> bool:
+    def _commit(
+        self,
+        path: og.PathGeometric,
+        old_pts: NDArray[np.float64],
+        new_pts: ArrayLike,
+        yaw0: float | None,
+        yaw1: float | None,
+        what: str,
+    ) -> bool:
         """Replace the path's states by new_pts iff valid and not longer; return changed."""
         new_pts = np.asarray(new_pts, dtype=np.float64)
         if new_pts.shape == old_pts.shape and np.array_equal(new_pts, old_pts):
@@ -261,20 +277,30 @@ class PathSimplifier:
           Modified in place.
         k : int
           Bisection factor, >= 1 (the paper: 2).
-        mode : {"paper", "repeat", "none"}
+        mode : {"paper", "repeat", "none", "taut"}
           One round (the paper's; ``"two_way"`` is an alias), rounds until the
-          length stops improving, or nothing (see ``typed.PruningMode``).
+          length stops improving, nothing, or the path pulled taut on the grid
+          (``taut.taut_prune``: the shortest path homotopic to the pruned one;
+          needs a grid, else the paper pruning) (see ``typed.PruningMode``).
 
         Returns
         -------
         changed : bool
         """
         self._ensure_setup()
-        mode = PruningMode.parse(mode, "mode")
-        if mode is PruningMode.NONE or path.getStateCount() < 2:
+        pm: PruningMode = PruningMode.parse(mode, "mode")
+        if pm is PruningMode.NONE or path.getStateCount() < 2:
             return False
         pts, y0, y1 = self._points(path)
-        new, _rounds = _simplify.prune_two_way(pts, self.checker, k=k, mode=mode.value)
+        if pm is PruningMode.TAUT:
+            # pulled taut on the grid when one is known (then checked with si and the checker
+            # like every step); without a grid taut_prune keeps the paper pruning
+            from ..taut import taut_prune
+
+            with quiet_warnings():
+                new = taut_prune(pts, self.checker, k=k, grid=self.grid).path
+            return self._commit(path, pts, new, y0, y1, "pruneTwoWay(taut)")
+        new, _rounds = _simplify.prune_two_way(pts, self.checker, k=k, mode=pm.value)
         return self._commit(path, pts, new, y0, y1, "pruneTwoWay")
 
     def repair(self, path: og.PathGeometric) -> bool:
@@ -442,7 +468,7 @@ class PathSimplifier:
                 return False
         return True
 
-    def _improve(self, pts: NDArray[np.float64], k: int, mode: PruningMode, smooth: bool, h: float):
+    def _improve(self, pts: NDArray[np.float64], k: int, mode: PruningMode, smooth: bool, h: float) -> Improvement:
         """:func:`improve_path` with the stages' own warnings (indices into internal,
         bisected point lists) turned into debug messages: :meth:`simplify` reports
         what it keeps and why in terms of the user's path."""
@@ -501,7 +527,7 @@ class PathSimplifier:
           input was not valid and no step could repair it).
         """
         self._ensure_setup()
-        mode = PruningMode.parse(mode, "mode")
+        pm: PruningMode = PruningMode.parse(mode, "mode")
         h = self._spacing(spacing)
         if smooth is None:
             smooth = self._extra is not None
@@ -512,9 +538,16 @@ class PathSimplifier:
         curve = False
         if path.getStateCount() >= 2:
             pts, y0, y1 = self._points(path)
-            imp = self._improve(pts, k, mode, bool(smooth), h)
+            if pm is PruningMode.TAUT and self.grid is not None:
+                # improve_path cannot see the grid behind the combined checker: pull taut here,
+                # then run the chain's B-spline on the result
+                self.pruneTwoWay(path, k=k, mode=pm)
+                pts, y0, y1 = self._points(path)
+                pm = PruningMode.NONE
+                k = 1
+            imp = self._improve(pts, k, pm, bool(smooth), h)
             improved = imp.stages[StageName.IMPROVED.value]
-            if mode is not PruningMode.NONE and k > 1 and len(improved) > 1:
+            if pm is not PruningMode.NONE and k > 1 and len(improved) > 1:
                 if not _smoothing.segments_free(improved, self.checker).all():
                     # a sampling motion validator (OMPL's DiscreteMotionValidator) rejected a
                     # part of a motion it accepts whole: pruning got stuck at a bisection point
@@ -522,9 +555,9 @@ class PathSimplifier:
                         "PathSimplifier: the motion validator rejects part of a motion it "
                         "accepts whole; pruning again without bisection (k=1)"
                     )
-                    imp = self._improve(pts, 1, mode, bool(smooth), h)
+                    imp = self._improve(pts, 1, pm, bool(smooth), h)
                     improved = imp.stages[StageName.IMPROVED.value]
-            if mode is not PruningMode.NONE:
+            if pm is not PruningMode.NONE:
                 self._commit(path, pts, improved, y0, y1, "pruneTwoWay")
             sm = imp.smoothing
             if sm is not None and len(improved) >= 3 and path.getStateCount() >= 3:

@@ -27,12 +27,14 @@ import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, MapFileNotFoundError, MapFormatError
+from ..errors import InputError, MapFormatError
 from ..grid import OccupancyGrid
 from ..typed import ArrayLike, NDArray, Number
+from .files import check_input_file
 
 __all__ = [
     "IMAGE_SUFFIXES",
@@ -81,7 +83,7 @@ class GreyImage:
 
     @property
     def shape(self) -> tuple[int, int]:
-        return self.codes.shape  # type: ignore[return-value]
+        return self.codes.shape
 
     def grey(self) -> NDArray[np.float64]:
         """The grey values 0..255 as a float64 array (8 bytes per pixel: for small images)."""
@@ -179,9 +181,7 @@ def read_grey_image(path: Path) -> GreyImage:
       Not a readable image, more than :data:`MAX_MAP_CELLS` pixels, more
       pixels than the file's size can encode, or truncated.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise MapFileNotFoundError(f"image file {str(path)!r} does not exist")
+    path = check_input_file(path, "image file")
     size = path.stat().st_size
     with open(path, "rb") as f:
         head = f.read(512)
@@ -220,7 +220,7 @@ def _read_p5(path: Path, m: re.Match, size: int) -> GreyImage:
     return GreyImage(codes, np.arange(256, dtype=np.float64))
 
 
-def _open_unbounded(path: Path):  # noqa: ANN202 - a PIL image
+def _open_unbounded(path: Path) -> Any:  # a PIL image
     """``Image.open`` without Pillow's own pixel limit (this module applies its own, above)."""
     from PIL import Image
 
@@ -245,7 +245,7 @@ def _read_with_pillow(path: Path, size: int) -> GreyImage:
         raise MapFormatError(f"{path}: cannot read image ({type(exc).__name__}: {exc})") from None
 
 
-def _codes(im) -> GreyImage:  # noqa: ANN001 - a PIL image
+def _codes(im: Any) -> GreyImage:  # im: a PIL image
     mode = im.mode
     if mode == "L":
         return GreyImage(np.asarray(im, dtype=np.uint8), np.arange(256, dtype=np.float64))

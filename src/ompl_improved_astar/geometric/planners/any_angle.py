@@ -14,6 +14,7 @@ condition fires first.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -23,13 +24,14 @@ from ... import metrics as _metrics
 from ...errors import QueryError
 from ...grid import OccupancyGrid
 from ...shortest import shortest_path
+from ...typed import StageName
 from .budget import BudgetChecker, Stopped
 from .grid_planner import GridPlanner, log
 
 __all__ = ["AnyAngleShortest", "SHORTEST_STAGE"]
 
 #: the stage name of the exact shortest path (the JSON key of ``plan --shortest``)
-SHORTEST_STAGE = "shortest"
+SHORTEST_STAGE = StageName.SHORTEST.value
 
 
 class AnyAngleShortest(GridPlanner):
@@ -75,13 +77,15 @@ class AnyAngleShortest(GridPlanner):
     ):
         super().__init__(si, "AnyAngleShortest", grid=grid, world=world)
 
-    def _improve(self, stages: dict[str, np.ndarray], ptc) -> None:
+    def _improve(self, stages: dict[str, np.ndarray], ptc: Callable[[], bool]) -> None:
         if self._query is None or ptc():
             return
         work, start, target = self._query
         m = self._m
         try:
-            r = shortest_path(work, start, target.point, checker=BudgetChecker(self._qchecker, ptc))
+            r = shortest_path(
+                work, start, target.point, checker=BudgetChecker(self._query_checker(), ptc)
+            )
         except QueryError as exc:  # e.g. a start on a pinch corner: keep the A* path
             log.info("%s: no shortest path: %s", self.getName(), exc)
             return

@@ -149,7 +149,7 @@ def write_outputs(
     )
 
 
-def _progress_bar(total: int, initial: int, enabled: bool):
+def _progress_bar(total: int, initial: int, enabled: bool) -> Any:
     if not enabled:
         return None
     from tqdm import tqdm
@@ -180,8 +180,8 @@ def run_campaign(
     collision: str = "grid",
     simplify: bool = True,
     radius: float = 0.0,
-    start=None,
-    goal=None,
+    start: Any = None,
+    goal: Any = None,
     memory_limit: float = 4096.0,
     plots: bool = True,
     progress: bool = True,
@@ -294,6 +294,7 @@ def run_campaign(
         # from here to the last output file a signal only sets `stop` (see engine.py)
         with StopFlag() as stop:
             closing = None
+            failure: Exception | None = None
             try:
                 todo = [i for i, u in enumerate(units) if unit_key(u) not in journal.done]
                 log.info(
@@ -314,15 +315,26 @@ def run_campaign(
                     client=client,
                     seed=seed,
                 )
+            except Exception as exc:  # a bug in a unit, a lost scheduler: keep what finished
+                failure = exc
             finally:
                 journal.close()
                 stop.on_signal = _on_signal_while_writing
             try:
                 records = [record_from_json(d) for d in journal.done.values()]
-                result = write_outputs(problems, units, records, out, plots)
+                if failure is None:
+                    result = write_outputs(problems, units, records, out, plots)
+                elif records:
+                    try:
+                        write_outputs(problems, units, records, out, plots)
+                        log.warning("wrote the outputs of the %d finished runs", len(records))
+                    except Exception:  # noqa: BLE001 - the first error is the one to report
+                        log.exception("could not write the outputs of the finished runs")
             finally:
                 if closing is not None:  # the local cluster shut down meanwhile
                     closing.join()
+            if failure is not None:
+                raise failure
     if stop:
         raise CampaignInterrupted(result, stop.signum or signal.SIGINT)
     return result
@@ -364,9 +376,22 @@ def _on_signal_while_writing(signum: int) -> None:
 
 
 def _run(
-    units, todo, journal, stop: StopFlag, *, stop_progress: bool, jobs: int, scheduler, client, seed
-) -> None:
-    """Run the units ``todo`` on the chosen engine, journaling each, until done or ``stop``."""
+    units: Sequence[WorkUnit],
+    todo: Sequence[int],
+    journal: Journal,
+    stop: StopFlag,
+    *,
+    stop_progress: bool,
+    jobs: int,
+    scheduler: str | None,
+    client: Any,
+    seed: int | None,
+) -> threading.Thread | None:
+    """
+    Run the units ``todo`` on the chosen engine, journaling each, until done
+    or ``stop``. A local cluster started here is shut down in the returned
+    thread (a few seconds: the outputs are written meanwhile).
+    """
     quiet_ompl()
     bar = _progress_bar(len(units), len(units) - len(todo), stop_progress)
     failures = {"crashed": 0, "workers": 1}
@@ -442,7 +467,7 @@ def _run(
     return closing
 
 
-def _shut_down(client, cluster) -> None:
+def _shut_down(client: Any, cluster: Any) -> None:
     try:
         client.close()
     finally:
@@ -463,6 +488,7 @@ def rebuild(out: str | Path, plots: bool = True) -> CampaignResult:
     out = Path(out)
     if not (out / JOURNAL_NAME).is_file():
         raise BenchmarkError(f"no campaign journal {str(out / JOURNAL_NAME)!r} to rebuild from")
+    quiet_ompl()
     with FolderLock(out):
         header, entries, _ = read_journal(out / JOURNAL_NAME)
         records = [record_from_json(d) for d in entries.values()]
