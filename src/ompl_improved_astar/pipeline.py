@@ -38,6 +38,7 @@ from .metrics import path_metrics
 from .search import SearchResult, astar
 from .simplify import PRUNING_MODES, bisect, bisection_factor_value, prune_two_way
 from .smoothing import SmoothResult, segments_free, smooth
+from .taut import taut_prune
 from .typed import (
     ArrayLike,
     CountingChecker,
@@ -274,8 +275,6 @@ def improve_path(
     elif mode is PruningMode.NONE:
         improved = bisect(pts, bisection_factor)
     elif mode is PruningMode.TAUT:
-        from .taut import taut_prune
-
         taut = taut_prune(pts, checker, k=bisection_factor, search_path=grid_optimal)
         improved, out.rounds, out.checks = taut.path, 1, taut.checks
     else:
