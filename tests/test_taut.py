@@ -213,3 +213,50 @@ def test_pipeline_taut_mode_and_cli():
         assert main(args) == 0
     d = json.loads(buf.getvalue())
     assert d["improved"]["length"] == pytest.approx(taut.stages["improved"].metrics["length"])
+
+
+def test_improved_astar_planner_taut_mode():
+    ob = pytest.importorskip("ompl.base")
+    og = pytest.importorskip("ompl.geometric")
+    from ompl_improved_astar.geometric.paths import path_to_array
+    from ompl_improved_astar.geometric.planners import ImprovedAStar
+
+    grid = OccupancyGrid.from_movingai(movingai("arena.map"))
+    start, goal = grid.cell_to_world([3, 3]), grid.cell_to_world([45, 40])
+    lengths = {}
+    for mode in ("paper", "taut"):
+        space = ob.RealVectorStateSpace(2)
+        b = ob.RealVectorBounds(2)
+        b.low = [float(v) for v in grid.bounds[0]]
+        b.high = [float(v) for v in grid.bounds[1]]
+        space.setBounds(b)
+        ss = og.SimpleSetup(space)
+        chk = GridSegmentChecker(grid)
+        ss.setStateValidityChecker(lambda s, chk=chk: chk.point_free((s[0], s[1])))
+        s, g = space.allocState(), space.allocState()
+        s[0], s[1] = map(float, start)
+        g[0], g[1] = map(float, goal)
+        ss.setStartAndGoalStates(s, g)
+        planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+        planner.setPruning(mode)
+        ss.setPlanner(planner)
+        assert ss.solve(10.0)
+        pts = path_to_array(ss.getSolutionPath())
+        _assert_exactly_free(grid.occupied, pts)
+        lengths[mode] = ss.getSolutionPath().length()
+    assert lengths["taut"] <= lengths["paper"] + TOL
+
+
+@pytest.mark.parametrize("connectivity, corner_cutting", [(8, False), (4, False), (8, True)])
+def test_search_path_shortcut_gives_the_same_result(connectivity, corner_cutting):
+    # the forward pruning's skip of provably blocked checks (optimal search paths) changes nothing
+    grid = OccupancyGrid.from_movingai(movingai("64room_005.map"))
+    for sc in read_scenarios(movingai("64room_005.map.scen"))[::150]:
+        res = astar(grid, grid.cell_to_world(sc.start), grid.cell_to_world(sc.goal),
+                    connectivity=connectivity, corner_cutting=corner_cutting)
+        checker = GridSegmentChecker(grid)
+        fast = taut_prune(res.path, checker, search_path=True)
+        plain = taut_prune(res.path, checker)
+        assert fast.candidates == plain.candidates
+        assert np.array_equal(fast.path, plain.path)
+        assert fast.checks <= plain.checks

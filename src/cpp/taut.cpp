@@ -6,7 +6,6 @@
 #include "taut.h"
 
 #include "line_of_sight.h"
-#include "prune.h"
 
 #include <algorithm>
 #include <cmath>
@@ -18,6 +17,11 @@ namespace oia
 {
     namespace
     {
+        // taut_polyline; verify: re-check the result's segments (the flips' local trial
+        // pulls skip it: only the path they keep is checked, by a verified pull)
+        TautStatus pull_impl(const GridView &g, const double *pts, int64_t n, std::vector<double> &out,
+                             TautStats &stats, bool verify);
+
         struct Cell
         {
             int32_t c, r;
@@ -516,14 +520,14 @@ namespace oia
         }
 
         // The taut pull of a polyline of points; false if it is not free.
-        bool pull(const GridView &g, const std::vector<Pt> &poly, std::vector<Pt> &out)
+        bool pull(const GridView &g, const std::vector<Pt> &poly, std::vector<Pt> &out, bool verify = true)
         {
             std::vector<double> in, res;
             in.reserve(2 * poly.size());
             for (const Pt &p : poly)
                 in.push_back(p.x), in.push_back(p.y);
             TautStats st;
-            if (taut_polyline(g, in.data(), static_cast<int64_t>(poly.size()), res, st) != TautStatus::Ok)
+            if (pull_impl(g, in.data(), static_cast<int64_t>(poly.size()), res, st, verify) != TautStatus::Ok)
                 return false;
             out.clear();
             for (size_t k = 0; k + 1 < res.size(); k += 2)
@@ -535,12 +539,21 @@ namespace oia
     int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
                           std::vector<double> &path, int max_passes)
     {
+        constexpr size_t MAX_JOINT = 2;  // pairs gained 0.04 points on the random maps, triples nothing
         std::vector<Pt> P;
         for (size_t k = 0; k + 1 < path.size(); k += 2)
             P.push_back({path[k], path[k + 1]});
         int flips = 0;
         std::vector<Pt> poly, local, best_local, whole;
-        std::vector<int32_t> failed;  // islands whose other side did not pay (not retried)
+        struct Detour
+        {
+            double length;
+            int s, cnt;
+        };
+        std::vector<Detour> cands;
+        constexpr int MAX_TRIALS = 3;  // measured: 2 or more give the same lengths as all 16, 1 does not
+        std::vector<int32_t> failed;         // islands whose other side did not pay (not retried)
+        std::vector<int64_t> failed_joint;   // the same for runs of neighbouring islands
         for (int pass = 0; pass < max_passes && P.size() > 2; ++pass)
         {
             // the islands the path bends around: first and last vertex of each
@@ -567,13 +580,8 @@ namespace oia
                         groups.emplace_back(id, i, i);
                 }
             }
-            bool improved = false;
-            for (const auto &[id, i, j] : groups)
-            {
-                if (std::find(failed.begin(), failed.end(), id) != failed.end())
-                    continue;
-                failed.push_back(id);  // removed again below if the flip pays
-                const int32_t *b = boxes + 4 * (id - 1);
+            // Try the other side of box b (col0, row0, col1, row1) for the vertices i..j.
+            auto try_box = [&](const int32_t *b, size_t i, size_t j) {
                 const Pt corners[4] = {{double(b[0]), double(b[1])},
                                        {double(b[2] + 1), double(b[1])},
                                        {double(b[2] + 1), double(b[3] + 1)},
@@ -582,39 +590,94 @@ namespace oia
                 double best = poly_length(P, i - 1, j + 1) - 1e-9;
                 bool have = false;
                 // the path circles the island counter-clockwise at a left turn: detour the other way
+                // (trying both ways gained nothing measurable on the random maps)
                 const int d = cross(P[i - 1], P[i], P[i + 1]) > 0 ? -1 : 1;
+                // the free detours, shortest first; pulled taut, the first few decide (detours
+                // around the same side mostly pull to the same path)
+                cands.clear();
                 for (int s = 0; s < 4; ++s)
-                        for (int cnt = 1; cnt <= 4; ++cnt)
+                    for (int cnt = 1; cnt <= 4; ++cnt)
+                    {
+                        Detour c{0.0, s, cnt};
+                        Pt prev = A;
+                        for (int t = 0; t < cnt; ++t)
                         {
-                            poly.assign(1, A);
-                            for (int t = 0; t < cnt; ++t)
-                                poly.push_back(corners[((s + d * t) % 4 + 4) % 4]);
-                            poly.push_back(B);
-                            bool ok = true;
-                            for (size_t k = 0; ok && k + 1 < poly.size(); ++k)
-                                ok = segment_free(g, poly[k].x, poly[k].y, poly[k + 1].x, poly[k + 1].y);
-                            if (!ok || !pull(g, poly, local))
-                                continue;
-                            const double len = poly_length(local, 0, local.size() - 1);
-                            if (len < best)
-                                best = len, best_local.swap(local), have = true;
+                            const Pt &q = corners[((s + d * t) % 4 + 4) % 4];
+                            c.length += std::hypot(q.x - prev.x, q.y - prev.y), prev = q;
                         }
+                        c.length += std::hypot(B.x - prev.x, B.y - prev.y);
+                        cands.push_back(c);
+                    }
+                std::sort(cands.begin(), cands.end(), [](const Detour &x, const Detour &y) { return x.length < y.length; });
+                int pulled = 0;
+                for (const Detour &c : cands)
+                {
+                    if (pulled >= MAX_TRIALS)
+                        break;
+                    poly.assign(1, A);
+                    for (int t = 0; t < c.cnt; ++t)
+                        poly.push_back(corners[((c.s + d * t) % 4 + 4) % 4]);
+                    poly.push_back(B);
+                    bool ok = true;
+                    for (size_t k = 0; ok && k + 1 < poly.size(); ++k)
+                        ok = segment_free(g, poly[k].x, poly[k].y, poly[k + 1].x, poly[k + 1].y);
+                    if (!ok || !pull(g, poly, local, false))
+                        continue;
+                    ++pulled;
+                    const double len = poly_length(local, 0, local.size() - 1);
+                    if (len < best)
+                        best = len, best_local.swap(local), have = true;
+                }
                 if (!have)
-                    continue;
+                    return false;
                 poly.assign(P.begin(), P.begin() + static_cast<std::ptrdiff_t>(i - 1));
                 poly.insert(poly.end(), best_local.begin(), best_local.end());
                 poly.insert(poly.end(), P.begin() + static_cast<std::ptrdiff_t>(j + 2), P.end());
-                if (!pull(g, poly, whole))
+                if (!pull(g, poly, whole) ||
+                    !(poly_length(whole, 0, whole.size() - 1) < poly_length(P, 0, P.size() - 1) - 1e-9))
+                    return false;
+                P.swap(whole);
+                ++flips;
+                return true;
+            };
+            bool improved = false;
+            for (const auto &[id, i, j] : groups)
+            {
+                if (std::find(failed.begin(), failed.end(), id) != failed.end())
                     continue;
-                if (poly_length(whole, 0, whole.size() - 1) < poly_length(P, 0, P.size() - 1) - 1e-9)
+                if (try_box(boxes + 4 * (id - 1), i, j))
                 {
-                    failed.pop_back();
-                    P.swap(whole);
-                    ++flips;
                     improved = true;
                     break;  // the vertices changed: regroup
                 }
+                failed.push_back(id);
             }
+            // two neighbouring islands at once: the other side of their joint box
+            std::sort(groups.begin(), groups.end(),
+                      [](const auto &x, const auto &y) { return std::get<1>(x) < std::get<1>(y); });
+            for (size_t w = 2; !improved && w <= MAX_JOINT; ++w)
+                for (size_t q = 0; !improved && q + w <= groups.size(); ++q)
+                {
+                    int32_t joint[4] = {std::numeric_limits<int32_t>::max(), std::numeric_limits<int32_t>::max(),
+                                        std::numeric_limits<int32_t>::min(), std::numeric_limits<int32_t>::min()};
+                    size_t i0 = P.size(), j0 = 0;
+                    int64_t key = static_cast<int64_t>(w);
+                    for (size_t t = q; t < q + w; ++t)
+                    {
+                        const auto &[id, i, j] = groups[t];
+                        const int32_t *b = boxes + 4 * (id - 1);
+                        joint[0] = std::min(joint[0], b[0]), joint[1] = std::min(joint[1], b[1]);
+                        joint[2] = std::max(joint[2], b[2]), joint[3] = std::max(joint[3], b[3]);
+                        i0 = std::min(i0, i), j0 = std::max(j0, j);
+                        key = key * (islands + 1) + id;
+                    }
+                    if (std::find(failed_joint.begin(), failed_joint.end(), key) != failed_joint.end())
+                        continue;
+                    if (try_box(joint, i0, j0))
+                        improved = true;
+                    else
+                        failed_joint.push_back(key);
+                }
             if (!improved)
                 break;
         }
@@ -641,81 +704,48 @@ namespace oia
     TautStatus taut_polyline(const GridView &g, const double *pts, int64_t n, std::vector<double> &out,
                              TautStats &stats)
     {
-        out.clear();
-        stats = TautStats{};
-        if (n < 2)
-            return TautStatus::Degenerate;
-        for (int64_t i = 0; i < 2 * n; ++i)
-            if (!std::isfinite(pts[i]))
-                return TautStatus::Degenerate;
-        CorridorBuilder b(g);
-        for (int64_t i = 0; i + 1 < n; ++i)
-            if (!b.segment(pts[2 * i], pts[2 * i + 1], pts[2 * i + 2], pts[2 * i + 3]))
-                return TautStatus::Blocked;
-        if (b.chain.empty())  // every segment has zero length
-            return TautStatus::Degenerate;
-        const std::vector<Run> runs = runs_of(g, b.chain);
-        std::vector<Portal> portals;
-        if (!portals_of(runs, portals))
-            return TautStatus::Blocked;
-        stats.corridor_cells = static_cast<int64_t>(b.chain.size());
-        stats.corridor_runs = static_cast<int64_t>(runs.size());
-        const Pt s{pts[0], pts[1]}, t{pts[2 * n - 2], pts[2 * n - 1]};
-        std::vector<Pt> path = funnel(portals, s, t);
-        drop_straight(path);
-        for (size_t k = 0; k + 1 < path.size(); ++k)
-            if (!segment_free(g, path[k].x, path[k].y, path[k + 1].x, path[k + 1].y))
-                return TautStatus::Unchecked;
-        out.reserve(2 * path.size());
-        for (const Pt &v : path)
-            out.push_back(v.x), out.push_back(v.y);
-        return TautStatus::Ok;
+        return pull_impl(g, pts, n, out, stats, true);
     }
+
     namespace
     {
-        std::vector<double> bisected(const std::vector<double> &p, int k)
+        TautStatus pull_impl(const GridView &g, const double *pts, int64_t n, std::vector<double> &out,
+                             TautStats &stats, bool verify)
         {
-            const size_t n = p.size() / 2;
-            if (k <= 1 || n < 2)
-                return p;
-            std::vector<double> out;
-            out.reserve(2 * ((n - 1) * k + 1));
-            for (size_t i = 0; i + 1 < n; ++i)
-                for (int j = 0; j < k; ++j)
-                {
-                    const double t = static_cast<double>(j) / k;
-                    out.push_back(p[2 * i] + t * (p[2 * i + 2] - p[2 * i]));
-                    out.push_back(p[2 * i + 1] + t * (p[2 * i + 3] - p[2 * i + 1]));
-                }
-            out.push_back(p[2 * n - 2]), out.push_back(p[2 * n - 1]);
-            return out;
-        }
-
-        // One-way pruning (prune.h) of p, start -> goal or goal -> start; false if incomplete.
-        bool pruned(const GridView &g, const std::vector<double> &p, bool reverse, std::vector<double> &out,
-                    int64_t &checks)
-        {
-            const int64_t n = static_cast<int64_t>(p.size() / 2);
-            std::vector<double> q(p.size());
-            for (int64_t i = 0; i < n; ++i)
-            {
-                const int64_t j = reverse ? n - 1 - i : i;
-                q[2 * i] = p[2 * j], q[2 * i + 1] = p[2 * j + 1];
-            }
-            const PruneResult r = prune_one_way(g, q.data(), n);
-            checks += r.checks;
-            if (!r.complete || r.kept.empty() || r.kept.back() != n - 1)
-                return false;
             out.clear();
-            const size_t m = r.kept.size();
-            for (size_t i = 0; i < m; ++i)
-            {
-                const int64_t j = r.kept[reverse ? m - 1 - i : i];
-                out.push_back(q[2 * j]), out.push_back(q[2 * j + 1]);
-            }
-            return true;
+            stats = TautStats{};
+            if (n < 2)
+                return TautStatus::Degenerate;
+            for (int64_t i = 0; i < 2 * n; ++i)
+                if (!std::isfinite(pts[i]))
+                    return TautStatus::Degenerate;
+            CorridorBuilder b(g);
+            for (int64_t i = 0; i + 1 < n; ++i)
+                if (!b.segment(pts[2 * i], pts[2 * i + 1], pts[2 * i + 2], pts[2 * i + 3]))
+                    return TautStatus::Blocked;
+            if (b.chain.empty())  // every segment has zero length
+                return TautStatus::Degenerate;
+            const std::vector<Run> runs = runs_of(g, b.chain);
+            std::vector<Portal> portals;
+            if (!portals_of(runs, portals))
+                return TautStatus::Blocked;
+            stats.corridor_cells = static_cast<int64_t>(b.chain.size());
+            stats.corridor_runs = static_cast<int64_t>(runs.size());
+            const Pt s{pts[0], pts[1]}, t{pts[2 * n - 2], pts[2 * n - 1]};
+            std::vector<Pt> path = funnel(portals, s, t);
+            drop_straight(path);
+            for (size_t k = 0; verify && k + 1 < path.size(); ++k)
+                if (!segment_free(g, path[k].x, path[k].y, path[k + 1].x, path[k + 1].y))
+                    return TautStatus::Unchecked;
+            out.reserve(2 * path.size());
+            for (const Pt &v : path)
+                out.push_back(v.x), out.push_back(v.y);
+            return TautStatus::Ok;
         }
+    }  // namespace
 
+    namespace
+    {
         double length_of(const std::vector<double> &p)
         {
             double s = 0.0;
@@ -726,7 +756,8 @@ namespace oia
     }  // namespace
 
     TautStatus taut_prune(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
-                          const double *pts, int64_t n, int k, int max_flips, TautChoice &out)
+                          const double *pts, int64_t n, const double *paper, int64_t m, int max_flips,
+                          TautChoice &out)
     {
         out = TautChoice{};
         if (n < 2)
@@ -737,37 +768,41 @@ namespace oia
             x0 = std::min(x0, pts[2 * i]), x1 = std::max(x1, pts[2 * i]);
             y0 = std::min(y0, pts[2 * i + 1]), y1 = std::max(y1, pts[2 * i + 1]);
         }
-        for (int64_t b = 0; b < islands && !out.island_near; ++b)
-        {
-            const int32_t *q = boxes + 4 * b;
-            out.island_near = q[2] + 1 >= x0 && q[0] <= x1 && q[3] + 1 >= y0 && q[1] <= y1;
-        }
+        out.island_near = island_within(boxes, islands, x0, y0, x1, y1);
         TautStats st;
         std::vector<double> taut_a, taut_p;
         const bool have_a = taut_polyline(g, pts, n, taut_a, st) == TautStatus::Ok;
+        double best = std::numeric_limits<double>::infinity();
         if (have_a)
-            out.astar = length_of(taut_a), out.path = taut_a, out.source = TautSource::AStar;
-        if (out.island_near || !have_a)
+            out.astar = best = length_of(taut_a), out.path = taut_a, out.source = TautSource::AStar;
+        if (paper != nullptr && m >= 2)
         {
-            // the paper's pruning: bisect, prune start -> goal, bisect, prune goal -> start
-            std::vector<double> p(pts, pts + 2 * n), fwd, back;
-            if (!pruned(g, bisected(p, k), false, fwd, out.checks) ||
-                !pruned(g, bisected(fwd, k), true, back, out.checks))
-                return TautStatus::Blocked;
+            const std::vector<double> back(paper, paper + 2 * m);
             out.pruned = length_of(back);
-            const bool have_p =
-                taut_polyline(g, back.data(), static_cast<int64_t>(back.size() / 2), taut_p, st) == TautStatus::Ok;
-            if (have_p)
+            if (taut_polyline(g, paper, m, taut_p, st) == TautStatus::Ok)
+            {
                 out.paper = length_of(taut_p);
-            // the shortest candidate; ties go to the pulled paths
-            double best = have_a ? out.astar : std::numeric_limits<double>::infinity();
-            if (have_p && out.paper < best)
-                best = out.paper, out.path = taut_p, out.source = TautSource::Paper;
+                if (out.paper < best)  // ties go to the A* pull
+                    best = out.paper, out.path = taut_p, out.source = TautSource::Paper;
+            }
             if (out.pruned < best)
                 out.path = back, out.source = TautSource::Pruned;
         }
+        if (out.path.empty())
+            return TautStatus::Blocked;
         if (out.island_near && out.source != TautSource::Pruned && max_flips > 0)
             out.flips = taut_flip_islands(g, labels, boxes, islands, out.path, max_flips);
         return TautStatus::Ok;
+    }
+
+    bool island_within(const int32_t *boxes, int64_t islands, double x0, double y0, double x1, double y1)
+    {
+        for (int64_t b = 0; b < islands; ++b)
+        {
+            const int32_t *q = boxes + 4 * b;
+            if (q[2] + 1 >= x0 && q[0] <= x1 && q[3] + 1 >= y0 && q[1] <= y1)
+                return true;
+        }
+        return false;
     }
 }  // namespace oia

@@ -64,9 +64,11 @@ __all__ = ["TautResult", "pull_taut", "taut_prune", "obstacle_islands"]
 
 log = logging.getLogger(__name__)
 
-#: why the core gave no path (TautStatus in taut.h)
+#: "no paper path" for the core
+_NO_PATH = np.zeros((0, 2), dtype=np.float64)
 #: TautSource in taut.h
 _SOURCES = ("astar", "paper", "pruned")
+#: why the core gave no path (TautStatus in taut.h)
 _STATUS = {1: "the path is not collision-free", 2: "the path is degenerate",
            3: "the taut path failed the exact check"}
 
@@ -91,7 +93,8 @@ class TautResult:
       Obstacle islands passed on their other side after the pull (each flip
       a shorter homotopy class; see :data:`MAX_FLIPS`).
     checks : int
-      Segment checks the paper pruning counted (the pulls use the grid directly).
+      Segment checks of the paper pruning (as the checker counted them; the
+      pulls read the grid directly).
     time_s : float
     """
 
@@ -113,6 +116,11 @@ def _pull_units(grid: OccupancyGrid, points: NDArray[np.float64]) -> tuple[NDArr
     path = grid.grid_units_to_world(np.asarray(out, dtype=np.float64))
     path[0], path[-1] = points[0], points[-1]  # exactly the input's end points
     return path, "", int(cells), int(runs)
+
+
+def _checks_of(checker: object) -> int:
+    """The checker's segment-check counter (0 if it does not count)."""
+    return int(checker.checks) if isinstance(checker, CountingChecker) else 0
 
 
 def _length(p: NDArray[np.float64]) -> float:
@@ -198,6 +206,7 @@ def taut_prune(
     *,
     k: int = defaults.BISECTION_FACTOR,
     grid: OccupancyGrid | None = None,
+    search_path: bool = False,
 ) -> TautResult:
     """
     The taut pruning stage: the A* path pulled taut, or the paper's pruned
@@ -209,9 +218,10 @@ def taut_prune(
     bounding box no shortcut can change the class (a loop of free segments
     cannot enclose an obstacle that reaches the border); then the A* path
     pulled taut is already no longer than the paper's result and the paper
-    pruning is skipped. Last, each island the path bends around is tried on
-    its other side (a free detour along its bounding box, pulled taut); a
-    shorter result is kept (at most :data:`MAX_FLIPS` times).
+    pruning is skipped. Last, each island the path bends around, then each
+    pair of neighbouring ones, is tried on its other side (a free detour along
+    the bounding box, pulled taut); a shorter result is kept (at most
+    :data:`MAX_FLIPS` times).
 
     Parameters
     ----------
@@ -225,6 +235,11 @@ def taut_prune(
       Bisection factor of the paper pruning, >= 1.
     grid : OccupancyGrid, optional
       The grid to pull on when ``checker`` is not grid-backed.
+    search_path : bool
+      ``points`` is an optimal grid search path on the checker's grid (start
+      point, cell centres, goal point); passed to the paper pruning as
+      ``grid_optimal`` (see :func:`~ompl_improved_astar.simplify.prune_two_way`:
+      the same result, faster).
 
     Returns
     -------
@@ -242,22 +257,30 @@ def taut_prune(
     if grid is None or len(p) < 2:
         if grid is None:
             log.info("taut_prune: the checker has no grid to pull on; kept the paper pruning")
-        checks0 = checker.checks if isinstance(checker, CountingChecker) else 0
+        checks0 = _checks_of(checker)
         paper, _ = prune_two_way(p, checker, k=k, mode="paper") if len(p) >= 2 else (p, 0)
         length = path_length(paper)
-        checks = (checker.checks - checks0) if isinstance(checker, CountingChecker) else 0
+        checks = _checks_of(checker) - checks0
         return TautResult(paper, length, "pruned", {"pruned": length}, checks=checks,
                           time_s=time.perf_counter() - t0)
     labels, boxes = _island_map(grid)
     u = np.ascontiguousarray(grid.world_to_grid_units(p), dtype=np.float64)
-    out, status, source, la, lp, lr, flips, checks, _near = _core.taut_prune(
-        grid.occupied_u8, labels, boxes, u, k, MAX_FLIPS)
+    lo, hi = u.min(axis=0), u.max(axis=0)
+    paper = _NO_PATH
+    checks0 = _checks_of(checker)
+    if _core.island_within(boxes, float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])):
+        # a shortcut may pass an island on its other side: the paper's result is a candidate
+        paper_w, _ = prune_two_way(p, checker, k=k, mode="paper", grid_optimal=search_path)
+        paper = np.ascontiguousarray(grid.world_to_grid_units(paper_w), dtype=np.float64)
+    checks = _checks_of(checker) - checks0
+    out, status, source, la, lp, lr, flips, _near = _core.taut_prune(
+        grid.occupied_u8, labels, boxes, u, paper, MAX_FLIPS)
     if out is None:
         # the A* path collides somewhere: the tolerant paper pruning, pulled taut if it can be
         log.warning("taut_prune: %s; falling back to the paper pruning", _STATUS.get(int(status), status))
-        paper, _ = prune_two_way(p, checker, k=k, mode="paper")
-        best = TautResult(paper, path_length(paper), "pruned", {"pruned": path_length(paper)})
-        pulled, _, _, _ = _pull_units(grid, paper)
+        paper_w, _ = prune_two_way(p, checker, k=k, mode="paper")
+        best = TautResult(paper_w, path_length(paper_w), "pruned", {"pruned": path_length(paper_w)})
+        pulled, _, _, _ = _pull_units(grid, paper_w)
         if pulled is not None and path_length(pulled) <= best.length:
             best = TautResult(pulled, path_length(pulled), "paper", {**best.candidates, "paper": path_length(pulled)})
         best.time_s = time.perf_counter() - t0
@@ -269,5 +292,5 @@ def taut_prune(
     length = _length(path)
     if flips:
         candidates["flipped"] = length
-    return TautResult(path, length, _SOURCES[int(source)], candidates, flips=int(flips), checks=int(checks),
+    return TautResult(path, length, _SOURCES[int(source)], candidates, flips=int(flips), checks=checks,
                       time_s=time.perf_counter() - t0)
