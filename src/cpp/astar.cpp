@@ -29,26 +29,27 @@ namespace oia
         const size_t n = static_cast<size_t>(rows * cols);
         g_.resize(n);
         parent_.resize(n);
-        seen_.assign(n, 0);
-        closed_.assign(n, 0);
+        seen_.resize(n);
+        closed_.resize(n);
     }
 
     void AStarSearch::begin(int64_t sc, int64_t sr, int64_t gc, int64_t gr, int connectivity, Heuristic heuristic,
                             bool corner_cutting, double heuristic_weight, Algorithm algorithm)
     {
-        next_generation();
         const int64_t cols = grid_.cols;
         q_ = Query{sc, sr, gc, gr, sr * cols + sc, gr * cols + gc, connectivity == 4 ? 4 : 8, heuristic,
                    corner_cutting, heuristic_weight, algorithm == Algorithm::JPS};
         if (q_.jps && jparent_.empty())
             jparent_.resize(g_.size());
         open_.clear();
+        closed_.clear();
+        seen_.clear();
         expansions_ = 0;
         g_[q_.start] = 0.0;
         parent_[q_.start] = -1;
         if (q_.jps)
             jparent_[q_.start] = -1;
-        seen_[q_.start] = gen_;
+        set_seen(q_.start);
         push({q_.w * heuristic_value(q_.heuristic, sc, sr, gc, gr), 0.0, static_cast<int32_t>(q_.start)});
         state_ = SearchState::Running;
     }
@@ -67,9 +68,9 @@ namespace oia
             }
             const HeapItem top = pop();
             const int64_t u = top.idx;
-            if (closed_[u] == gen_ || top.g > g_[u])
+            if (is_closed(u) || top.g > g_[u])
                 continue;  // stale heap entry
-            closed_[u] = gen_;
+            set_closed(u);
             ++expansions_;
             if (u == q_.goal)
             {
@@ -106,16 +107,6 @@ namespace oia
         return top;
     }
 
-    void AStarSearch::next_generation()
-    {
-        if (++gen_ == 0)  // wrapped: reset stamps
-        {
-            std::fill(seen_.begin(), seen_.end(), 0);
-            std::fill(closed_.begin(), closed_.end(), 0);
-            gen_ = 1;
-        }
-    }
-
     void AStarSearch::expand(int64_t u)
     {
         const int64_t cols = grid_.cols;
@@ -135,12 +126,12 @@ namespace oia
                 step_cost = SQRT2;
             }
             const int64_t v = vr * cols + vc;
-            if (closed_[v] == gen_)
+            if (is_closed(v))
                 continue;
             const double gv = gu + step_cost;
-            if (seen_[v] == gen_ && gv >= g_[v])
+            if (is_seen(v) && gv >= g_[v])
                 continue;
-            seen_[v] = gen_;
+            set_seen(v);
             g_[v] = gv;
             parent_[v] = static_cast<int8_t>(d);
             push({gv + q_.w * heuristic_value(q_.heuristic, vc, vr, q_.gc, q_.gr), gv, static_cast<int32_t>(v)});

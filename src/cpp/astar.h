@@ -99,17 +99,46 @@ namespace oia
         std::vector<double> g_;
         std::vector<int8_t> parent_;    // A*: direction index (0..7) that reached the cell
         std::vector<int32_t> jparent_;  // JPS: index of the parent jump point
-        std::vector<uint32_t> seen_;    // == gen_: g_/parent_ are valid for this query
-        std::vector<uint32_t> closed_;  // == gen_: expanded in this query
+        // A bit per cell that a query sets and the next query clears: only the words it
+        // touched, so a small query on a big grid stays cheap, and the bits stay in cache.
+        struct BitSet
+        {
+            std::vector<uint64_t> words;
+            std::vector<uint32_t> touched;
+
+            void resize(size_t n) { words.assign((n + 63) / 64, 0); }
+
+            bool test(int64_t v) const { return (words[static_cast<size_t>(v) >> 6] >> (v & 63)) & 1u; }
+
+            void set(int64_t v)
+            {
+                uint64_t &w = words[static_cast<size_t>(v) >> 6];
+                if (w == 0)
+                    touched.push_back(static_cast<uint32_t>(static_cast<size_t>(v) >> 6));
+                w |= uint64_t(1) << (v & 63);
+            }
+
+            void clear()
+            {
+                for (uint32_t i : touched)
+                    words[i] = 0;
+                touched.clear();
+            }
+        };
+        BitSet seen_;    // g_/parent_ are valid for this query
+        BitSet closed_;  // expanded in this query
+
+        bool is_seen(int64_t v) const { return seen_.test(v); }
+        void set_seen(int64_t v) { seen_.set(v); }
+        bool is_closed(int64_t v) const { return closed_.test(v); }
+        void set_closed(int64_t v) { closed_.set(v); }
         std::vector<HeapItem> open_;    // binary heap ordered by HeapOrder
-        uint32_t gen_ = 0;
         Query q_{};
         SearchState state_ = SearchState::Idle;
         int64_t expansions_ = 0;
 
         void push(const HeapItem &item);
         HeapItem pop();
-        void next_generation();
         void expand(int64_t u);      // A* (astar.cpp)
         void expand_jps(int64_t u);  // JPS (jps.cpp)
         double trace(std::vector<int32_t> &cells) const;

@@ -47,29 +47,20 @@ namespace oia
             }
         }
 
-        inline int64_t padded(const PaddedGrid &g, int64_t idx) { return (idx / g.cols + 1) * g.stride + idx % g.cols + 1; }
-
-        inline int64_t unpadded(const PaddedGrid &g, int64_t p)
-        {
-            return p < 0 ? -1 : (p / g.stride - 1) * g.cols + (p % g.stride - 1);
-        }
     }  // namespace
 
-    int64_t jump_straight(const PaddedGrid &g, int64_t goal, int64_t c, int64_t r, int dc, int dr)
+    int64_t jump_straight(const PaddedGrid &g, int64_t goal, int64_t p, int dc, int dr)
     {
-        const int64_t i = (r + 1) * g.stride + c + 1;
-        const int64_t gp = goal < 0 ? -1 : padded(g, goal);
-        return unpadded(g, scan_straight(g.occ.data(), g.stride, gp, i, dc != 0 ? dc : dr * g.stride, dc != 0));
+        return scan_straight(g.occ.data(), g.stride, goal, p, dc != 0 ? dc : dr * g.stride, dc != 0);
     }
 
-    int64_t jump_diagonal(const PaddedGrid &g, int64_t goal, int64_t c, int64_t r, int dc, int dr)
+    int64_t jump_diagonal(const PaddedGrid &g, int64_t goal, int64_t p, int dc, int dr)
     {
-        const int64_t i = (r + 1) * g.stride + c + 1;
-        const int64_t gp = goal < 0 ? -1 : padded(g, goal);
-        return unpadded(g, scan_diagonal(g.occ.data(), g.stride, gp, i, dc, dr));
+        return scan_diagonal(g.occ.data(), g.stride, goal, p, dc, dr);
     }
 
-    int jps_directions(const PaddedGrid &g, int64_t u, int64_t parent, int dirs[8][2])
+    int jps_directions(const PaddedGrid &g, int64_t uc, int64_t ur, int64_t pc, int64_t pr, bool has_parent,
+                       int dirs[8][2])
     {
         int nd = 0;
         auto add = [&](int dc, int dr) {
@@ -77,14 +68,12 @@ namespace oia
             dirs[nd][1] = dr;
             ++nd;
         };
-        const int64_t uc = u % g.cols, ur = u / g.cols;
-        if (parent < 0)
+        if (!has_parent)
         {
             for (int d = 0; d < 8; ++d)
                 add(DX[d], DY[d]);
             return nd;
         }
-        const int64_t pc = parent % g.cols, pr = parent / g.cols;
         const int dc = (uc > pc) - (uc < pc), dr = (ur > pr) - (ur < pr);
         if (dc != 0 && dr != 0)
         {
@@ -119,25 +108,31 @@ namespace oia
 
     void AStarSearch::expand_jps(int64_t u)
     {
-        int dirs[8][2];
-        const int nd = jps_directions(grid_, u, jparent_[u], dirs);
-        const int64_t cols = grid_.cols;
+        const int64_t cols = grid_.cols, stride = grid_.stride;
         const int64_t uc = u % cols, ur = u / cols;
+        const int32_t par = jparent_[u];
+        const int64_t pc = par >= 0 ? par % cols : 0, pr = par >= 0 ? par / cols : 0;
+        int dirs[8][2];
+        const int nd = jps_directions(grid_, uc, ur, pc, pr, par >= 0, dirs);
+        const int64_t pu = (ur + 1) * stride + uc + 1;
+        const int64_t goal = (q_.gr + 1) * stride + q_.gc + 1;
         const double gu = g_[u];
         for (int k = 0; k < nd; ++k)
         {
             const int dc = dirs[k][0], dr = dirs[k][1];
             const bool diag = dc != 0 && dr != 0;
-            const int64_t v =
-                diag ? jump_diagonal(grid_, q_.goal, uc, ur, dc, dr) : jump_straight(grid_, q_.goal, uc, ur, dc, dr);
-            if (v < 0 || closed_[v] == gen_)
+            const int64_t pv = diag ? jump_diagonal(grid_, goal, pu, dc, dr) : jump_straight(grid_, goal, pu, dc, dr);
+            if (pv < 0)
                 continue;
-            const int64_t vc = v % cols, vr = v / cols;
+            const int64_t vr = pv / stride - 1, vc = pv % stride - 1;
+            const int64_t v = vr * cols + vc;
+            if (is_closed(v))
+                continue;
             const double steps = static_cast<double>(std::max(std::llabs(vc - uc), std::llabs(vr - ur)));
             const double gv = gu + (diag ? SQRT2 * steps : steps);
-            if (seen_[v] == gen_ && gv >= g_[v])
+            if (is_seen(v) && gv >= g_[v])
                 continue;
-            seen_[v] = gen_;
+            set_seen(v);
             g_[v] = gv;
             jparent_[v] = static_cast<int32_t>(u);
             push({gv + heuristic_value(q_.heuristic, vc, vr, q_.gc, q_.gr), gv, static_cast<int32_t>(v)});

@@ -13,17 +13,21 @@
 
 namespace oia
 {
-    /// Straight scan from (c, r) in (dc, dr) (one of them 0): the first jump point's
-    /// cell index (the goal counts as one), or -1.
-    int64_t jump_straight(const PaddedGrid &g, int64_t goal, int64_t c, int64_t r, int dc, int dr);
+    // Cells are padded indices here: (r + 1) * g.stride + c + 1 (no divisions in the scans).
+
+    /// Straight scan from padded index p in (dc, dr) (one of them 0): the first jump
+    /// point's padded index (the goal, padded index goal, counts as one), or -1.
+    int64_t jump_straight(const PaddedGrid &g, int64_t goal, int64_t p, int dc, int dr);
 
     /// Diagonal scan: each step needs both side cells free; a cell is a jump point when a
-    /// straight scan along either component finds one. The jump point's index, or -1.
-    int64_t jump_diagonal(const PaddedGrid &g, int64_t goal, int64_t c, int64_t r, int dc, int dr);
+    /// straight scan along either component finds one. The jump point's padded index, or -1.
+    int64_t jump_diagonal(const PaddedGrid &g, int64_t goal, int64_t p, int dc, int dr);
 
-    /// The pruned directions to scan from cell u reached from jump point `parent`
-    /// (-1: the start, all 8 directions). Writes (dc, dr) pairs, returns their count.
-    int jps_directions(const PaddedGrid &g, int64_t u, int64_t parent, int dirs[8][2]);
+    /// The pruned directions to scan from cell (uc, ur) reached from the jump point
+    /// (pc, pr) (has_parent false: the start, all 8 directions). Writes (dc, dr) pairs,
+    /// returns their count.
+    int jps_directions(const PaddedGrid &g, int64_t uc, int64_t ur, int64_t pc, int64_t pr, bool has_parent,
+                       int dirs[8][2]);
 }  // namespace oia
 
 #endif
