@@ -8,7 +8,6 @@ from typing import Annotated
 import numpy
 from numpy.typing import NDArray
 
-
 class SearchState(enum.IntEnum):
     """State of an AStarSearch query."""
 
