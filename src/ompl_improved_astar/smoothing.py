@@ -271,7 +271,7 @@ def smooth(
         valid = (edge < hi[:, None]) & (edge_len[np.minimum(edge, len(edge_len) - 1)] > min_edge)
         split = set(np.unique(edge[valid]).tolist())  # ctrl edges (i, i+1) to bisect
         stuck = ~valid.any(axis=1)  # windows with no edge left to split: sharpen their turning vertices
-        sharpen = set()
+        sharpen: set[int] = set()
         if stuck.any():
             vert = lo[stuck][:, None] + np.arange(4)[None, :]
             ok = (vert <= hi[stuck][:, None]) & (vert > 0) & (vert < len(ctrl) - 1)

@@ -14,6 +14,7 @@ import json
 import os
 import sys
 import time
+from typing import Any
 
 from ..errors import InputError, MapFormatError
 from ..grid import OccupancyGrid
@@ -23,6 +24,7 @@ from ._options import (
     add_planning_options,
     check_output_file,
     check_planning_options,
+    clearance_checker,
     make_checker,
     planning_kwargs,
 )
@@ -71,13 +73,14 @@ def run(args: argparse.Namespace) -> int:
         )
     grid = raw.inflate(args.radius)
     checker = make_checker(args, grid, raw)
+    measure = clearance_checker(args, raw, checker)
     selected = problems[:: args.every]
     if args.limit is not None:
         selected = selected[: args.limit]
     kwargs = planning_kwargs(args)
 
     tmp = out_path.with_name(f".{out_path.name}.tmp") if out_path else None
-    stats = dict(found=0, max_err=0.0, len_red=[], inf_red=[], colliding=0, skipped=0)
+    stats: dict[str, Any] = dict(found=0, max_err=0.0, len_red=[], inf_red=[], colliding=0, skipped=0)
     t0 = time.perf_counter()
     sink = sys.stdout
     try:
@@ -90,7 +93,8 @@ def run(args: argparse.Namespace) -> int:
                 stats["skipped"] += 1
                 result = no_path_result(grid, grid.cell_to_world(s.start), grid.cell_to_world(s.goal), kwargs)
             else:
-                result = plan(grid, s.start, s.goal, cells=True, checker=checker, **kwargs)
+                result = plan(grid, s.start, s.goal, cells=True, checker=checker, clearance_checker=measure,
+                              radius=args.radius, **kwargs)
             rec = result.to_dict()
             if skipped:
                 rec["skipped"] = skipped
@@ -110,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
                     stats["len_red"].append(red["length_pct"])
                 if red.get("inflection_points_pct") is not None:
                     stats["inf_red"].append(red["inflection_points_pct"])
-        if tmp:
+        if tmp is not None and out_path is not None:
             sink.close()
             os.replace(tmp, out_path)
     except BaseException as exc:
@@ -123,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
         raise
     elapsed = time.perf_counter() - t0
 
-    def mean(v):
+    def mean(v: list[float]) -> str:
         return f"{sum(v) / len(v):.2f} %" if v else "n/a"
 
     summary = (
