@@ -2,7 +2,7 @@
 Where the time of the improved A* goes: search, improved (bisection + two-way
 pruning) and smoothed (B-spline + repair), per map, for A* and JPS.
 
-    python benchmarks/pipeline.py [--problems 10] [--repeat 3] [--maps a,b,...]
+    python benchmarks/pipeline.py [--problems 10] [--repeat 3] [--maps a,b,...] [--cpu]
 
 Maps: every shared Moving AI map (``../shared/data/movingai``; the 10 longest
 problems of each scenario file) and ``maps/paper40.map`` (its one query,
@@ -15,6 +15,10 @@ diagonal moves, cuts corners) runs the same problems in the same process.
 
 Columns: ``ratio`` = (improved + smoothed) / search; ``pya/search`` =
 pyastar2d time / our search time (> 1: ours is faster).
+
+``--cpu`` times everything (the library's stage clocks included) with this
+thread's CPU time instead of wall time: on a machine shared with other jobs,
+wall times mostly measure the scheduler.
 """
 
 from __future__ import annotations
@@ -53,6 +57,9 @@ def problems(name: str, count: int):
     return grid, [(s.start, s.goal, True) for s in longest]
 
 
+CLOCK = time.perf_counter
+
+
 def pyastar2d_time(grid: OccupancyGrid, start, goal, cells: bool, repeat: int) -> float | None:
     try:
         import pyastar2d
@@ -66,9 +73,9 @@ def pyastar2d_time(grid: OccupancyGrid, start, goal, cells: bool, repeat: int) -
         s, g = (int(sc[1]), int(sc[0])), (int(gc[1]), int(gc[0]))
     best = float("inf")
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         pyastar2d.astar_path(weights, s, g, allow_diagonal=True)
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, CLOCK() - t0)
     return best
 
 
@@ -103,7 +110,12 @@ def main(argv=None) -> None:
     ap.add_argument("--problems", type=int, default=10, help="longest problems per map (default 10)")
     ap.add_argument("--repeat", type=int, default=3, help="runs per problem, the minimum is kept (default 3)")
     ap.add_argument("--maps", default=None, help="comma-separated map names (default: all shared maps + paper40)")
+    ap.add_argument("--cpu", action="store_true", help="thread CPU time instead of wall time (loaded machines)")
     args = ap.parse_args(argv)
+    if args.cpu:
+        global CLOCK
+        CLOCK = time.thread_time
+        time.perf_counter = time.thread_time  # the library's stage clocks read time.perf_counter
     if args.maps:
         names = args.maps.split(",")
     else:
@@ -118,7 +130,8 @@ def main(argv=None) -> None:
             pr = "n/a" if r["pya_over_search"] is None else f"{r['pya_over_search']:.2f}"
             print(f"{r['map']:<18} {r['algorithm']:<5} {r['problems']:>3} {r['astar_ms']:>10.3f} {r['improved_ms']:>12.3f} "
                   f"{r['smoothed_ms']:>12.3f} {r['ratio']:>7.2f} {pya:>13} {pr:>10}", flush=True)
-    print("ratio = (improved + smoothed) / search, median over problems; pya/search > 1: our search is faster")
+    print("ratio = (improved + smoothed) / search, median over problems; pya/search > 1: our search is faster;",
+          "clock:", "thread CPU time" if args.cpu else "wall time")
 
 
 if __name__ == "__main__":
