@@ -31,6 +31,9 @@ namespace oia
             return L;
         }
 
+        // a cell centre coordinate (k + 1/2), up to rounding far below any grid feature
+        inline bool is_centre(double v) { return std::fabs(v - std::floor(v) - 0.5) <= 1e-9; }
+
         std::vector<double> to_cells(const std::vector<double> &world, double ox, double oy, double res)
         {
             std::vector<double> u(world.size());
@@ -66,7 +69,7 @@ namespace oia
     }
 
     PruneResult prune_one_way(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
-                              const FreeRadius *fr)
+                              const FreeRadius *fr, const double *phi)
     {
         PruneResult out;
         if (n <= 0)
@@ -104,7 +107,7 @@ namespace oia
         int64_t cache[CACHE][2];
         while (s < n - 1)
         {
-            int cached = 0, slot = 0;
+            int cached = 0;
             int64_t next = -1;
             int64_t d = n - 1;
             while (d > s)
@@ -125,7 +128,15 @@ namespace oia
                         auto rejected = [&](int64_t x) {
                             return range_min(x, d) - base - CHAIN_FACTOR * LIPSCHITZ * (L[d] - L[x]) > margin;
                         };
-                        int64_t a = s + 1, b = d;  // find the smallest x in [a, b] with rejected(x)
+                        // find the smallest x in [s + 1, d] with rejected(x): gallop down from d (the
+                        // rejected run is usually short), then bisect the last step
+                        int64_t b = d, step = 1;
+                        while (b - step > s && rejected(b - step))
+                        {
+                            b -= step;
+                            step *= 2;
+                        }
+                        int64_t a = std::max(s + 1, b - step + 1);
                         while (a < b)
                         {
                             const int64_t mid = a + (b - a) / 2;
@@ -144,11 +155,26 @@ namespace oia
                     --d;
                     continue;
                 }
-                bool known_blocked = false;
-                for (int i = 0; i < cached && !known_blocked; ++i)
-                    known_blocked = crosses_cell_core(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], cache[i][0], cache[i][1]);
-                if (known_blocked)
+                if (phi != nullptr && !std::isnan(phi[s]) && !std::isnan(phi[d]) &&
+                    std::fabs(phi[d] - phi[s]) - manhattan(p, s, d) > 1e-7 * (1.0 + std::fabs(phi[d]) + std::fabs(phi[s])))
                 {
+                    --d;  // exact potentials: a free centre-to-centre segment gives a chain of M(s, d) moves
+                    continue;
+                }
+                int found = -1;  // most recently useful cells first
+                for (int i = 0; i < cached && found < 0; ++i)
+                    if (crosses_cell_core(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], cache[i][0], cache[i][1]))
+                        found = i;
+                if (found >= 0)
+                {
+                    const int64_t c0 = cache[found][0], c1 = cache[found][1];
+                    for (int i = found; i > 0; --i)
+                    {
+                        cache[i][0] = cache[i - 1][0];
+                        cache[i][1] = cache[i - 1][1];
+                    }
+                    cache[0][0] = c0;
+                    cache[0][1] = c1;
                     --d;
                     continue;
                 }
@@ -159,10 +185,14 @@ namespace oia
                     next = d;
                     break;
                 }
-                cache[slot][0] = hit[0];
-                cache[slot][1] = hit[1];
-                slot = (slot + 1) % CACHE;
                 cached = std::min(cached + 1, CACHE);
+                for (int i = cached - 1; i > 0; --i)
+                {
+                    cache[i][0] = cache[i - 1][0];
+                    cache[i][1] = cache[i - 1][1];
+                }
+                cache[0][0] = hit[0];
+                cache[0][1] = hit[1];
                 --d;
             }
             if (next < 0)
@@ -184,20 +214,23 @@ namespace oia
         const std::vector<double> b1 = bisect(world, n, k);
         const std::vector<double> u1 = to_cells(b1, ox, oy, res);
         const int64_t n1 = static_cast<int64_t>(u1.size() / 2);
-        std::vector<double> lo1, hi1;
+        std::vector<double> lo1, hi1, phi1;
         if (optimal)
         {
             const std::vector<double> G = arc_length(u1.data(), n1);
             lo1.resize(n1);
             hi1.resize(n1);
+            phi1.assign(static_cast<size_t>(n1), std::nan(""));
             for (int64_t i = 0; i < n1; ++i)
             {
                 lo1[i] = G[i] - PATH_SLACK;
                 hi1[i] = G[i] + PATH_SLACK;
+                if (is_centre(u1[2 * i]) && is_centre(u1[2 * i + 1]))
+                    phi1[i] = G[i];  // the search's potential up to one common offset
             }
         }
         PruneResult r1 = prune_one_way(g, u1.data(), n1, optimal ? lo1.data() : nullptr,
-                                       optimal ? hi1.data() : nullptr, fr);
+                                       optimal ? hi1.data() : nullptr, fr, optimal ? phi1.data() : nullptr);
         out.checks += r1.checks;
         if (!r1.complete)
         {
@@ -221,7 +254,7 @@ namespace oia
             rev[2 * i + 1] = b2[2 * (n2 - 1 - i) + 1];
         }
         const std::vector<double> u2 = to_cells(rev, ox, oy, res);
-        std::vector<double> lo2, hi2;  // bounds of psi = -phi along the reversed path
+        std::vector<double> lo2, hi2, phi2;  // bounds of psi = -phi along the reversed path; exact phi
         if (optimal && m1 >= 2)
         {
             const int kk = std::max(k, 1);
@@ -229,6 +262,7 @@ namespace oia
             auto fwd = [&](int64_t f) { return u2.data() + 2 * (n2 - 1 - f); };
             lo2.resize(n2);
             hi2.resize(n2);
+            phi2.assign(static_cast<size_t>(n2), std::nan(""));
             for (int64_t f = 0; f < n2; ++f)
             {
                 const int64_t v = f / kk, j = f % kk;
@@ -237,6 +271,7 @@ namespace oia
                 {
                     lo = lo1[r1.kept[v]];
                     hi = hi1[r1.kept[v]];
+                    phi2[n2 - 1 - f] = phi1[r1.kept[v]];
                 }
                 else
                 {
@@ -260,7 +295,7 @@ namespace oia
         }
         const bool bounded2 = !lo2.empty();
         PruneResult r2 = prune_one_way(g, u2.data(), n2, bounded2 ? lo2.data() : nullptr,
-                                       bounded2 ? hi2.data() : nullptr, fr);
+                                       bounded2 ? hi2.data() : nullptr, fr, bounded2 ? phi2.data() : nullptr);
         out.checks += r2.checks;
         if (!r2.complete)
         {

@@ -41,8 +41,13 @@ namespace oia
     /// lo, hi (n each, or null): bounds of a potential along the path for the early
     /// rejection above (the potential must grow along the path).
     /// fr (optional): the grid's free radii, to walk long segments faster (same result).
+    /// phi (optional, NaN = unknown): the exact potential (up to one common offset) of
+    /// points that are cell centres of an optimal search path; a free segment between two
+    /// such centres gives a chain of exactly M(s, d) 4-moves, so |phi_d - phi_s| > M(s, d)
+    /// proves it blocked.
     PruneResult prune_one_way(const GridView &g, const double *pts, int64_t n, const double *lo = nullptr,
-                              const double *hi = nullptr, const FreeRadius *fr = nullptr);
+                              const double *hi = nullptr, const FreeRadius *fr = nullptr,
+                              const double *phi = nullptr);
 
     struct TwoWayResult
     {
