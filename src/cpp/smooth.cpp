@@ -19,6 +19,22 @@ namespace oia
             double ox, oy, res;
             int64_t checks = 0;
 
+            // A chord that provably stays inside free cells, without a walk (exact): both ends
+            // inside one free cell (1e-6 from its sides), or the start 1e-6 inside a cell whose
+            // 3 x 3 block is free and the chord shorter than 0.99 per axis (it cannot leave the
+            // block's interior, where nothing is blocked). The start cell is free (end_free).
+            bool short_chord_free(double x0, double y0, double x1, double y1) const
+            {
+                constexpr double MU = 1e-6;
+                const double fx = std::floor(x0), fy = std::floor(y0);
+                if (x0 - fx < MU || fx + 1.0 - x0 < MU || y0 - fy < MU || fy + 1.0 - y0 < MU)
+                    return false;
+                if (x1 - fx >= MU && fx + 1.0 - x1 >= MU && y1 - fy >= MU && fy + 1.0 - y1 >= MU)
+                    return true;  // same cell interior
+                return fr != nullptr && std::fabs(x1 - x0) < 0.99 && std::fabs(y1 - y0) < 0.99 &&
+                       fr->at(static_cast<int64_t>(fx), static_cast<int64_t>(fy)) >= 1;
+            }
+
             // free[i]: chord i -> i+1 free (ends tested once each)
             std::vector<uint8_t> operator()(const std::vector<double> &pts)
             {
@@ -33,8 +49,13 @@ namespace oia
                 }
                 std::vector<uint8_t> free(static_cast<size_t>(std::max<int64_t>(n - 1, 0)));
                 for (int64_t i = 0; i + 1 < n; ++i)
-                    free[i] = end_free[i] && end_free[i + 1] &&
-                              segment_free_between_free_points(g, u[2 * i], u[2 * i + 1], u[2 * i + 2], u[2 * i + 3], fr);
+                {
+                    if (!end_free[i] || !end_free[i + 1])
+                        continue;
+                    const double x0 = u[2 * i], y0 = u[2 * i + 1], x1 = u[2 * i + 2], y1 = u[2 * i + 3];
+                    free[i] = short_chord_free(x0, y0, x1, y1) ||
+                              segment_free_between_free_points(g, x0, y0, x1, y1, fr);
+                }
                 checks += n - 1;
                 return free;
             }
