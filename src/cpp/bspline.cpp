@@ -82,31 +82,33 @@ namespace oia
             win[i] = std::hypot(E[2 * i + 2] - E[2 * i], E[2 * i + 3] - E[2 * i + 1]);
         std::vector<int64_t> nd(static_cast<size_t>(pieces));
         double total_poly = 0.0;
-        int64_t dense = 1;
         for (int64_t j = 0; j < pieces; ++j)
         {
             const double poly = win[j] + win[j + 1] + win[j + 2];
             total_poly += poly;
             nd[j] = std::max<int64_t>(4, static_cast<int64_t>(std::ceil(DENSITY * poly / h)));
-            dense += nd[j];
         }
         if (total_poly / h > max_samples)
         {
             out.too_many = true;
             return out;
         }
-        // cumulative chord length S over the dense parameters U (flat runs dropped)
-        std::vector<double> U, S;
-        U.reserve(static_cast<size_t>(dense));
-        S.reserve(static_cast<size_t>(dense));
-        double px = 0.0, py = 0.0, acc = 0.0;
-        auto add = [&](const Piece &P, double u, double t) {
+        // One streaming pass over the dense points: the cumulative chord length S grows over the
+        // dense parameters U (flat runs dropped); every target arc length k h is interpolated in the
+        // first dense interval (S_prev, S_cur] that reaches it, as np.interp over (S, U) would.
+        std::vector<double> u;
+        u.reserve(static_cast<size_t>(total_poly / h) + 2);
+        bool first = true;
+        double px = 0.0, py = 0.0, acc = 0.0, u_prev = 0.0, s_prev = 0.0;
+        int64_t k = 1;  // next target k h (k = 0 is u = 0)
+        auto add = [&](const Piece &P, double uu, double t) {
             double x, y;
             P.at(t, x, y);
-            if (U.empty())
+            if (first)
             {
-                U.push_back(u);
-                S.push_back(0.0);
+                first = false;
+                u.push_back(uu);
+                u_prev = uu;
             }
             else
             {
@@ -115,8 +117,13 @@ namespace oia
                 if (step > 0.0)
                 {
                     acc += step;
-                    U.push_back(u);
-                    S.push_back(acc);
+                    for (double target = static_cast<double>(k) * h; target <= acc; target = static_cast<double>(++k) * h)
+                    {
+                        const double f = std::clamp((target - s_prev) / (acc - s_prev), 0.0, 1.0);
+                        u.push_back(u_prev + f * (uu - u_prev));
+                    }
+                    u_prev = uu;
+                    s_prev = acc;
                 }
             }
             px = x;
@@ -133,23 +140,13 @@ namespace oia
         }
         add(Piece(E, pieces - 1), static_cast<double>(pieces), 1.0);
         const double L = acc;
-        std::vector<double> u;
         if (L == 0.0)
             u = {0.0, static_cast<double>(pieces)};
         else
         {
+            // samples at k h for k < m, then the end (s = L); targets past (m - 1) h are dropped
             const int64_t m = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(L / h - 1e-9)));
             u.resize(static_cast<size_t>(m + 1));
-            size_t seg = 0;
-            for (int64_t k = 0; k <= m; ++k)
-            {
-                const double s = k == m ? L : std::min(static_cast<double>(k) * h, L);
-                while (seg + 2 < S.size() && S[seg + 1] < s)
-                    ++seg;
-                const double s0 = S[seg], s1 = S[seg + 1];
-                const double f = s1 > s0 ? (s - s0) / (s1 - s0) : 0.0;
-                u[k] = U[seg] + std::clamp(f, 0.0, 1.0) * (U[seg + 1] - U[seg]);
-            }
             u[0] = 0.0;
             u[m] = static_cast<double>(pieces);
         }
