@@ -209,30 +209,17 @@ namespace oia
 
     bool crosses_cell_core(double x0, double y0, double x1, double y1, int64_t c, int64_t r)
     {
+        // separating axes of a segment and a box: the box's two axes, then the segment's normal
+        // (no divisions; a rounding slip of 1e-16 is harmless, the core lies 1e-6 inside the cell)
         constexpr double MU = 1e-6;
-        const double lo_x = static_cast<double>(c) + MU, hi_x = static_cast<double>(c + 1) - MU;
-        const double lo_y = static_cast<double>(r) + MU, hi_y = static_cast<double>(r + 1) - MU;
-        double t0 = 0.0, t1 = 1.0;
+        const double lx = static_cast<double>(c) + MU, hx = static_cast<double>(c + 1) - MU;
+        const double ly = static_cast<double>(r) + MU, hy = static_cast<double>(r + 1) - MU;
+        if (std::max(x0, x1) < lx || std::min(x0, x1) > hx || std::max(y0, y1) < ly || std::min(y0, y1) > hy)
+            return false;
         const double dx = x1 - x0, dy = y1 - y0;
-        const double p[4] = {-dx, dx, -dy, dy};
-        const double q[4] = {x0 - lo_x, hi_x - x0, y0 - lo_y, hi_y - y0};
-        for (int i = 0; i < 4; ++i)
-        {
-            if (p[i] == 0.0)
-            {
-                if (q[i] < 0.0)
-                    return false;
-                continue;
-            }
-            const double t = q[i] / p[i];
-            if (p[i] < 0.0)
-                t0 = std::max(t0, t);
-            else
-                t1 = std::min(t1, t);
-            if (t0 > t1)
-                return false;
-        }
-        return true;
+        const double a1 = dx * (ly - y0) - dy * (lx - x0), a2 = dx * (ly - y0) - dy * (hx - x0);
+        const double a3 = dx * (hy - y0) - dy * (lx - x0), a4 = dx * (hy - y0) - dy * (hx - x0);
+        return !((a1 > 0.0 && a2 > 0.0 && a3 > 0.0 && a4 > 0.0) || (a1 < 0.0 && a2 < 0.0 && a3 < 0.0 && a4 < 0.0));
     }
 
     void segments_free(const GridView &g, const double *segs, int64_t m, bool *out)

@@ -14,7 +14,6 @@ namespace oia
         constexpr double CHAIN_FACTOR = 1.5;  // moves per unit of Manhattan distance (see prune.h)
         constexpr double CHAIN_SLACK = 8.0;   // moves for the cell ends and junctions
         constexpr double PATH_SLACK = 4.0;    // |phi - path length| on an optimal path
-        constexpr double LIPSCHITZ = 1.41421356237309504880;  // M(x, y) <= sqrt(2) |x - y|
 
         inline double manhattan(const double *p, int64_t a, int64_t b)
         {
@@ -84,7 +83,10 @@ namespace oia
             for (int64_t i = 0; i < n; ++i)
                 scale = std::max({scale, std::fabs(lo[i]), std::fabs(hi[i])});
             margin += 1e-7 * (1.0 + scale);
-            L = arc_length(p, n);
+            // cumulative Manhattan length along the path: M(x, d) <= LM[d] - LM[x]
+            L.assign(static_cast<size_t>(n), 0.0);
+            for (int64_t i = 1; i < n; ++i)
+                L[i] = L[i - 1] + manhattan(p, i - 1, i);
             rmq.emplace_back(lo, lo + n);
             for (int64_t w = 1; 2 * w <= n; w *= 2)
             {
@@ -117,8 +119,8 @@ namespace oia
                     const double msd = CHAIN_FACTOR * manhattan(p, s, d);
                     if (lo[d] - hi[s] - msd > margin)
                     {
-                        // every x in [x0, d] with min(lo[x .. d]) - hi[s] - 1.5 (M(s,d) + sqrt2 (L[d] - L[x]))
-                        // > margin is rejected too (M(s, x) <= M(s, d) + sqrt2 (L[d] - L[x])); the predicate
+                        // every x in [x0, d] with min(lo[x .. d]) - hi[s] - 1.5 (M(s,d) + LM[d] - LM[x])
+                        // > margin is rejected too (M(s, x) <= M(s, d) + LM[d] - LM[x]); the predicate
                         // is monotone in x and true at d, so that set is an interval: binary search
                         const double base = hi[s] + msd;
                         auto range_min = [&](int64_t x, int64_t y) {
@@ -126,7 +128,7 @@ namespace oia
                             return std::min(rmq[k][x], rmq[k][y - (int64_t(1) << k) + 1]);
                         };
                         auto rejected = [&](int64_t x) {
-                            return range_min(x, d) - base - CHAIN_FACTOR * LIPSCHITZ * (L[d] - L[x]) > margin;
+                            return range_min(x, d) - base - CHAIN_FACTOR * (L[d] - L[x]) > margin;
                         };
                         // find the smallest x in [s + 1, d] with rejected(x): gallop down from d (the
                         // rejected run is usually short), then bisect the last step
