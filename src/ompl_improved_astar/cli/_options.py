@@ -19,7 +19,7 @@ from ..errors import InputError
 from ..grid import OccupancyGrid
 from ..search import ALGORITHMS, CONNECTIVITIES, HEURISTICS
 from ..simplify import PRUNING_MODES
-from ..typed import ClearanceChecker, SegmentChecker
+from ..typed import ClearanceChecker, PruningMode, SegmentChecker
 
 
 def add_planning_options(p: argparse.ArgumentParser) -> None:
@@ -36,7 +36,7 @@ def add_planning_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("improved A*")
     g.add_argument("--bisection", type=int, default=defaults.BISECTION_FACTOR, metavar="K",
                    help="bisection factor k (default %(default)s, the paper's)")
-    g.add_argument("--pruning", choices=(*PRUNING_MODES, "taut"), default=defaults.PRUNING,
+    g.add_argument("--pruning", choices=(*PRUNING_MODES, PruningMode.TAUT.value), default=defaults.PRUNING,
                    help="paper: bisect, prune forward, bisect, prune backward; repeat: until the length stops "
                    "improving; taut: the path pulled tight, bending only at obstacle corners")
     g.add_argument("--no-smoothing", action="store_true", help="skip the cubic B-spline stage")
