@@ -93,17 +93,51 @@ namespace oia
         return q_.jps ? trace_jps(cells) : trace(cells);
     }
 
+    // A 4-ary min-heap (shallower than a binary heap, children side by side in memory).
+    // HeapOrder is a strict total order on the items (a cell is pushed again only with a
+    // smaller g), so the pop sequence is the same as with any other correct heap.
     void AStarSearch::push(const HeapItem &item)
     {
+        const HeapOrder later;
+        size_t i = open_.size();
         open_.push_back(item);
-        std::push_heap(open_.begin(), open_.end(), HeapOrder());
+        while (i > 0)
+        {
+            const size_t parent = (i - 1) / 4;
+            if (!later(open_[parent], item))
+                break;
+            open_[i] = open_[parent];
+            i = parent;
+        }
+        open_[i] = item;
     }
 
     AStarSearch::HeapItem AStarSearch::pop()
     {
-        std::pop_heap(open_.begin(), open_.end(), HeapOrder());
-        const HeapItem top = open_.back();
+        const HeapOrder later;
+        const HeapItem top = open_.front();
+        const HeapItem last = open_.back();
         open_.pop_back();
+        const size_t n = open_.size();
+        if (n == 0)
+            return top;
+        size_t i = 0;
+        while (true)
+        {
+            const size_t first = 4 * i + 1;
+            if (first >= n)
+                break;
+            size_t best = first;
+            const size_t end = std::min(first + 4, n);
+            for (size_t c = first + 1; c < end; ++c)
+                if (later(open_[best], open_[c]))
+                    best = c;
+            if (!later(last, open_[best]))
+                break;
+            open_[i] = open_[best];
+            i = best;
+        }
+        open_[i] = last;
         return top;
     }
 

@@ -132,7 +132,7 @@ namespace oia
         void set_seen(int64_t v) { seen_.set(v); }
         bool is_closed(int64_t v) const { return closed_.test(v); }
         void set_closed(int64_t v) { closed_.set(v); }
-        std::vector<HeapItem> open_;    // binary heap ordered by HeapOrder
+        std::vector<HeapItem> open_;    // 4-ary heap, HeapOrder: the top pops first
         Query q_{};
         SearchState state_ = SearchState::Idle;
         int64_t expansions_ = 0;
