@@ -6,14 +6,8 @@ session in the middle with exit status 0; hence a subprocess here.)
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
-from pathlib import Path
-
-import pytest
-
-SRC = Path(__file__).resolve().parents[1] / "src"
 
 SCRIPT = """\
 import contextlib, io, json
@@ -27,10 +21,7 @@ print("returned", code, json.loads(buf.getvalue())["found"])
 
 
 def test_main_with_argv_returns_even_when_ompl_is_loaded() -> None:
-    pytest.importorskip("ompl")
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(SRC), os.environ.get("PYTHONPATH", "")]))
-    proc = subprocess.run(
-        [sys.executable, "-c", SCRIPT], capture_output=True, text=True, timeout=120, env=env
-    )
+    # the package as installed (a fresh clone's src/ holds no compiled core)
+    proc = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip().endswith("returned 0 True"), proc.stdout + proc.stderr
