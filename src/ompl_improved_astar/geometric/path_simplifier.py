@@ -62,6 +62,44 @@ __all__ = ["PathSimplifier"]
 SPACING_EXTENT_FRACTION = 1.0 / 200.0
 #: two paths whose lengths differ by less than this (relative) count as equally long
 LENGTH_RTOL = 1e-9
+#: after simplifyMax (si only), the local pruning from a point tests the points at most this
+#: many of the path's segments ahead (x the bisection factor): OMPL's shortcutting and a first
+#: pruning without bisection have taken the long shortcuts already
+LOCAL_PRUNING_SEGMENTS = 2
+#: bisection factor of that pruning (at least the ``k`` given): finer points cut the corners of
+#: OMPL's result closer (benchmarks/path_simplifier_maze.py, 8x8 maze: 6 beats an independent
+#: simplifyMax run on 9 of 10 paths, 2 on 4 of 10)
+LOCAL_BISECTION_FACTOR = 6
+#: a local pruning round may at most multiply the vertex count by this (corner cuts add vertices)
+LOCAL_MAX_GROWTH = 2
+
+
+def _prune_local(
+    pts: NDArray[np.float64], checker: SegmentChecker, window: int, reverse: bool = False
+) -> NDArray[np.float64] | None:
+    """
+    The paper's pruning (from each kept point, jump to the farthest point in line of
+    sight, testing the farthest first) with the candidates limited to the next
+    ``window`` points. Every segment is tested in the path's direction (as
+    ``PathGeometric.check()`` does). None if no segment leaves a kept point (a
+    sampling motion validator that rejects a part of a motion it accepts whole).
+    """
+    p = pts[::-1] if reverse else pts
+    n = len(p)
+    kept = [0]
+    s = 0
+    while s < n - 1:
+        nxt = -1
+        for d in range(min(n - 1, s + window), s, -1):
+            if checker(p[d], p[s]) if reverse else checker(p[s], p[d]):
+                nxt = d
+                break
+        if nxt < 0:
+            return None
+        kept.append(nxt)
+        s = nxt
+    out = p[kept]
+    return out[::-1].copy() if reverse else out
 
 
 class PathSimplifier:
@@ -447,6 +485,48 @@ class PathSimplifier:
         pts, y0, y1 = self._points(path)
         return self._commit(path, pts, self._points(cand)[0], y0, y1, "simplifyMax (OMPL)")
 
+    def _prune_after_polish(self, path: og.PathGeometric, k: int, mode: PruningMode) -> bool:
+        """
+        The paper's two-way pruning without bisection on the (few) vertices of OMPL's result,
+        then rounds of bisect -> prune forward -> bisect -> prune backward with the bisection factor ``max(k, LOCAL_BISECTION_FACTOR)`` and each
+        pruning limited to :data:`LOCAL_PRUNING_SEGMENTS` of the path's segments ahead, while
+        the length improves (one round for ``"paper"``). Each round is kept only if valid and
+        shorter; a round that fails (a sampling motion validator that rejects a part of a
+        motion it accepts whole) is tried once with k = 1. Returns changed.
+        """
+        changed = False
+        if path.getStateCount() >= 3:  # the long shortcuts between OMPL's vertices
+            pts, y0, y1 = self._points(path)
+            new = _prune_local(pts, self.checker, len(pts))
+            if new is not None:
+                new = _prune_local(new, self.checker, len(new), reverse=True)
+            if new is not None and len(new) < len(pts):
+                changed = self._commit(path, pts, new, y0, y1, "prune (k=1)")
+        k = max(k, LOCAL_BISECTION_FACTOR)
+        rounds = 1 if mode is PruningMode.PAPER else defaults.MAX_ROUNDS
+        for _ in range(rounds):
+            if path.getStateCount() < 2:
+                break
+            pts, y0, y1 = self._points(path)
+            old_len = _metrics.path_length(pts)
+            kept = False
+            for kk in dict.fromkeys((k, 1)):
+                w = LOCAL_PRUNING_SEGMENTS * kk
+                new = _prune_local(_simplify.bisect(pts, kk), self.checker, w)
+                if new is not None:
+                    new = _prune_local(_simplify.bisect(new, kk), self.checker, w, reverse=True)
+                if new is None or len(new) > LOCAL_MAX_GROWTH * len(pts):
+                    continue  # stuck, or too many vertices: try k = 1
+                if _metrics.path_length(new) >= old_len * (1.0 - LENGTH_RTOL):
+                    break  # not shorter (k = 1 would not do better)
+                if self._commit(path, pts, new, y0, y1, f"pruneTwoWay(k={kk}, local)"):
+                    kept = True
+                    break
+            if not kept:
+                break
+            changed = True
+        return changed
+
     def _report_invalid(self, path: og.PathGeometric) -> bool:
         """Log the first state / motion of the user's path that fails ``si``; True iff valid."""
         si = self.si
@@ -505,6 +585,13 @@ class PathSimplifier:
            :meth:`pruneTwoWay`), then the B-spline (as :meth:`smoothBSpline`);
         4. if no B-spline was kept, OMPL's ``simplifyMax`` (:meth:`polish`).
 
+        Without our B-spline (``smooth`` False, the default with ``si`` alone) the order is
+        OMPL's first, so the result is never longer than what ``simplifyMax`` returned on
+        the copy: 2. :meth:`polish` (or, if its result is rejected and ``shortcut``,
+        :meth:`shortcut`); 3. the pruning on its few vertices (two-way without bisection,
+        then with the bisection factor ``max(k, LOCAL_BISECTION_FACTOR)`` and candidates
+        at most ``LOCAL_PRUNING_SEGMENTS`` segments ahead; rounds for ``"repeat"``).
+
         Parameters
         ----------
         path : og.PathGeometric
@@ -537,8 +624,26 @@ class PathSimplifier:
         h = self._spacing(spacing)
         if smooth is None:
             smooth = self._extra is not None
-        if not self._report_invalid(path) and self.grid is not None:
-            self.repair(path)
+        k = _simplify.bisection_factor_value(k)
+        valid = self._report_invalid(path)
+        if not valid and self.grid is not None:
+            valid = self.repair(path)
+        if not smooth and not (pm is PruningMode.TAUT and self.grid is not None):
+            # OMPL's simplifyMax first (so never longer than it), then our pruning on its few
+            # vertices; if its result is rejected, OMPL's shortcutting and the same pruning
+            kept = self.polish(path)
+            if not kept and shortcut:
+                kept = self.shortcut(path)
+            if pm is not PruningMode.NONE:
+                kept = self._prune_after_polish(path, k, pm) or kept
+            # every kept step was validated (si and the extra checker) before it was kept
+            valid = valid or kept or self.is_valid(path)
+            if not valid:
+                log.warning(
+                    "PathSimplifier: Solution path may slightly touch on an invalid region "
+                    "of the state space"
+                )
+            return valid
         if shortcut:
             self.shortcut(path)
         curve = False
