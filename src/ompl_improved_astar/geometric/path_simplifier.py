@@ -62,14 +62,15 @@ __all__ = ["PathSimplifier"]
 SPACING_EXTENT_FRACTION = 1.0 / 200.0
 #: two paths whose lengths differ by less than this (relative) count as equally long
 LENGTH_RTOL = 1e-9
-#: after simplifyMax (si only), the local pruning from a point tests the points at most this
-#: many of the path's segments ahead (x the bisection factor): OMPL's shortcutting and a first
-#: pruning without bisection have taken the long shortcuts already
+#: after simplifyMax (si only), the pruning from a point tests the points at most this many of
+#: the path's segments ahead (x the bisection factor): OMPL's shortcutting took the long
+#: shortcuts already (8x8 maze, k = 2: 3 segments ahead were as short as unlimited, in 1/4 the time)
 LOCAL_PRUNING_SEGMENTS = 2
 #: bisection factor of that pruning (at least the ``k`` given): finer points cut the corners of
-#: OMPL's result closer (benchmarks/path_simplifier_maze.py, 8x8 maze: 6 beats an independent
-#: simplifyMax run on 9 of 10 paths, 2 on 4 of 10)
-LOCAL_BISECTION_FACTOR = 6
+#: OMPL's result closer (RRTConnect paths on the 8x8 and 10x10 mazes of
+#: benchmarks/path_simplifier_maze.py: with 16 or 10 never longer than an independent
+#: simplifyMax run on 59 paths, with 6 longer on 2 of 39, with 2 on about half)
+LOCAL_BISECTION_FACTOR = 16
 #: a local pruning round may at most multiply the vertex count by this (corner cuts add vertices)
 LOCAL_MAX_GROWTH = 2
 
@@ -81,23 +82,29 @@ def _prune_local(
     The paper's pruning (from each kept point, jump to the farthest point in line of
     sight, testing the farthest first) with the candidates limited to the next
     ``window`` points. Every segment is tested in the path's direction (as
-    ``PathGeometric.check()`` does). None if no segment leaves a kept point (a
-    sampling motion validator that rejects a part of a motion it accepts whole).
+    ``PathGeometric.check()`` does). A kept point that no free segment leaves (a
+    sampling motion validator can reject a part of a motion it accepts whole) is
+    given up: the point before it takes its next candidate instead, each candidate
+    tested once. None if no chain of free segments is found.
     """
     p = pts[::-1] if reverse else pts
     n = len(p)
     kept = [0]
-    s = 0
-    while s < n - 1:
+    cap: dict[int, int] = {}  # kept point -> its candidates must be below this
+    while kept[-1] < n - 1:
+        s = kept[-1]
         nxt = -1
-        for d in range(min(n - 1, s + window), s, -1):
+        for d in range(min(n - 1, s + window, cap.get(s, n) - 1), s, -1):
             if checker(p[d], p[s]) if reverse else checker(p[s], p[d]):
                 nxt = d
                 break
-        if nxt < 0:
+        if nxt >= 0:
+            kept.append(nxt)
+            continue
+        kept.pop()
+        if not kept:
             return None
-        kept.append(nxt)
-        s = nxt
+        cap[kept[-1]] = s
     out = p[kept]
     return out[::-1].copy() if reverse else out
 
@@ -487,21 +494,15 @@ class PathSimplifier:
 
     def _prune_after_polish(self, path: og.PathGeometric, k: int, mode: PruningMode) -> bool:
         """
-        The paper's two-way pruning without bisection on the (few) vertices of OMPL's result,
-        then rounds of bisect -> prune forward -> bisect -> prune backward with the bisection factor ``max(k, LOCAL_BISECTION_FACTOR)`` and each
+        Rounds of bisect -> prune forward -> bisect -> prune backward on the (few) vertices of
+        OMPL's result, with the bisection factor ``max(k, LOCAL_BISECTION_FACTOR)`` and each
         pruning limited to :data:`LOCAL_PRUNING_SEGMENTS` of the path's segments ahead, while
         the length improves (one round for ``"paper"``). Each round is kept only if valid and
-        shorter; a round that fails (a sampling motion validator that rejects a part of a
-        motion it accepts whole) is tried once with k = 1. Returns changed.
+        shorter. A pass that finds no chain of free segments (see :func:`_prune_local`) is
+        dropped and the round keeps the other one; a round with both dropped is tried once
+        with k = 1. Returns changed.
         """
         changed = False
-        if path.getStateCount() >= 3:  # the long shortcuts between OMPL's vertices
-            pts, y0, y1 = self._points(path)
-            new = _prune_local(pts, self.checker, len(pts))
-            if new is not None:
-                new = _prune_local(new, self.checker, len(new), reverse=True)
-            if new is not None and len(new) < len(pts):
-                changed = self._commit(path, pts, new, y0, y1, "prune (k=1)")
         k = max(k, LOCAL_BISECTION_FACTOR)
         rounds = 1 if mode is PruningMode.PAPER else defaults.MAX_ROUNDS
         for _ in range(rounds):
@@ -512,9 +513,12 @@ class PathSimplifier:
             kept = False
             for kk in dict.fromkeys((k, 1)):
                 w = LOCAL_PRUNING_SEGMENTS * kk
-                new = _prune_local(_simplify.bisect(pts, kk), self.checker, w)
-                if new is not None:
-                    new = _prune_local(_simplify.bisect(new, kk), self.checker, w, reverse=True)
+                # each pass that is not stuck gives a path whose every segment was checked
+                fwd = _prune_local(_simplify.bisect(pts, kk), self.checker, w)
+                base = pts if fwd is None else fwd
+                new = _prune_local(_simplify.bisect(base, kk), self.checker, w, reverse=True)
+                if new is None:
+                    new = fwd
                 if new is None or len(new) > LOCAL_MAX_GROWTH * len(pts):
                     continue  # stuck, or too many vertices: try k = 1
                 if _metrics.path_length(new) >= old_len * (1.0 - LENGTH_RTOL):
@@ -588,9 +592,9 @@ class PathSimplifier:
         Without our B-spline (``smooth`` False, the default with ``si`` alone) the order is
         OMPL's first, so the result is never longer than what ``simplifyMax`` returned on
         the copy: 2. :meth:`polish` (or, if its result is rejected and ``shortcut``,
-        :meth:`shortcut`); 3. the pruning on its few vertices (two-way without bisection,
-        then with the bisection factor ``max(k, LOCAL_BISECTION_FACTOR)`` and candidates
-        at most ``LOCAL_PRUNING_SEGMENTS`` segments ahead; rounds for ``"repeat"``).
+        :meth:`shortcut`); 3. the two-way pruning on its few vertices, with the bisection
+        factor ``max(k, LOCAL_BISECTION_FACTOR)`` and candidates at most
+        ``LOCAL_PRUNING_SEGMENTS`` segments ahead (rounds for ``"repeat"``).
 
         Parameters
         ----------
