@@ -8,11 +8,13 @@ For each maze size, ``--paths`` RRTConnect paths; each is simplified on a copy
 by ``og.PathSimplifier(si).simplifyMax`` and by our
 ``PathSimplifier(si).simplify``. Printed per size: median lengths (OMPL's over
 its valid results only), how many of OMPL's results fail ``path.check()``,
-total times and their ratio, and on how many paths ours is not longer.
+total times and their ratio, and on how many paths ours is not longer (than
+that independent simplifyMax run: ours runs simplifyMax on its own copy first,
+and OMPL's shortcuts are random).
 
 Run from the project root::
 
-    /work/venv/bin/python benchmarks/path_simplifier_maze.py [--rooms 8 10] [--paths 10]
+    python benchmarks/path_simplifier_maze.py [--rooms 8 10] [--paths 10]
 """
 
 from __future__ import annotations
