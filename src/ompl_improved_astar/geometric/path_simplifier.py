@@ -62,6 +62,51 @@ __all__ = ["PathSimplifier"]
 SPACING_EXTENT_FRACTION = 1.0 / 200.0
 #: two paths whose lengths differ by less than this (relative) count as equally long
 LENGTH_RTOL = 1e-9
+#: after simplifyMax (si only), the pruning from a point tests the points at most this many of
+#: the path's segments ahead (x the bisection factor): OMPL's shortcutting took the long
+#: shortcuts already (8x8 maze, k = 2: 3 segments ahead were as short as unlimited, in 1/4 the time)
+LOCAL_PRUNING_SEGMENTS = 2
+#: bisection factor of that pruning (at least the ``k`` given): finer points cut the corners of
+#: OMPL's result closer (RRTConnect paths on the 8x8 and 10x10 mazes of
+#: benchmarks/path_simplifier_maze.py: with 16 or 10 never longer than an independent
+#: simplifyMax run on 59 paths, with 6 longer on 2 of 39, with 2 on about half)
+LOCAL_BISECTION_FACTOR = 16
+#: a local pruning round may at most multiply the vertex count by this (corner cuts add vertices)
+LOCAL_MAX_GROWTH = 2
+
+
+def _prune_local(
+    pts: NDArray[np.float64], checker: SegmentChecker, window: int, reverse: bool = False
+) -> NDArray[np.float64] | None:
+    """
+    The paper's pruning (from each kept point, jump to the farthest point in line of
+    sight, testing the farthest first) with the candidates limited to the next
+    ``window`` points. Every segment is tested in the path's direction (as
+    ``PathGeometric.check()`` does). A kept point that no free segment leaves (a
+    sampling motion validator can reject a part of a motion it accepts whole) is
+    given up: the point before it takes its next candidate instead, each candidate
+    tested once. None if no chain of free segments is found.
+    """
+    p = pts[::-1] if reverse else pts
+    n = len(p)
+    kept = [0]
+    cap: dict[int, int] = {}  # kept point -> its candidates must be below this
+    while kept[-1] < n - 1:
+        s = kept[-1]
+        nxt = -1
+        for d in range(min(n - 1, s + window, cap.get(s, n) - 1), s, -1):
+            if checker(p[d], p[s]) if reverse else checker(p[s], p[d]):
+                nxt = d
+                break
+        if nxt >= 0:
+            kept.append(nxt)
+            continue
+        kept.pop()
+        if not kept:
+            return None
+        cap[kept[-1]] = s
+    out = p[kept]
+    return out[::-1].copy() if reverse else out
 
 
 class PathSimplifier:
@@ -447,6 +492,45 @@ class PathSimplifier:
         pts, y0, y1 = self._points(path)
         return self._commit(path, pts, self._points(cand)[0], y0, y1, "simplifyMax (OMPL)")
 
+    def _prune_after_polish(self, path: og.PathGeometric, k: int, mode: PruningMode) -> bool:
+        """
+        Rounds of bisect -> prune forward -> bisect -> prune backward on the (few) vertices of
+        OMPL's result, with the bisection factor ``max(k, LOCAL_BISECTION_FACTOR)`` and each
+        pruning limited to :data:`LOCAL_PRUNING_SEGMENTS` of the path's segments ahead, while
+        the length improves (one round for ``"paper"``). Each round is kept only if valid and
+        shorter. A pass that finds no chain of free segments (see :func:`_prune_local`) is
+        dropped and the round keeps the other one; a round with both dropped is tried once
+        with k = 1. Returns changed.
+        """
+        changed = False
+        k = max(k, LOCAL_BISECTION_FACTOR)
+        rounds = 1 if mode is PruningMode.PAPER else defaults.MAX_ROUNDS
+        for _ in range(rounds):
+            if path.getStateCount() < 2:
+                break
+            pts, y0, y1 = self._points(path)
+            old_len = _metrics.path_length(pts)
+            kept = False
+            for kk in dict.fromkeys((k, 1)):
+                w = LOCAL_PRUNING_SEGMENTS * kk
+                # each pass that is not stuck gives a path whose every segment was checked
+                fwd = _prune_local(_simplify.bisect(pts, kk), self.checker, w)
+                base = pts if fwd is None else fwd
+                new = _prune_local(_simplify.bisect(base, kk), self.checker, w, reverse=True)
+                if new is None:
+                    new = fwd
+                if new is None or len(new) > LOCAL_MAX_GROWTH * len(pts):
+                    continue  # stuck, or too many vertices: try k = 1
+                if _metrics.path_length(new) >= old_len * (1.0 - LENGTH_RTOL):
+                    break  # not shorter (k = 1 would not do better)
+                if self._commit(path, pts, new, y0, y1, f"pruneTwoWay(k={kk}, local)"):
+                    kept = True
+                    break
+            if not kept:
+                break
+            changed = True
+        return changed
+
     def _report_invalid(self, path: og.PathGeometric) -> bool:
         """Log the first state / motion of the user's path that fails ``si``; True iff valid."""
         si = self.si
@@ -505,6 +589,13 @@ class PathSimplifier:
            :meth:`pruneTwoWay`), then the B-spline (as :meth:`smoothBSpline`);
         4. if no B-spline was kept, OMPL's ``simplifyMax`` (:meth:`polish`).
 
+        Without our B-spline (``smooth`` False, the default with ``si`` alone) the order is
+        OMPL's first, so the result is never longer than what ``simplifyMax`` returned on
+        the copy: 2. :meth:`polish` (or, if its result is rejected and ``shortcut``,
+        :meth:`shortcut`); 3. the two-way pruning on its few vertices, with the bisection
+        factor ``max(k, LOCAL_BISECTION_FACTOR)`` and candidates at most
+        ``LOCAL_PRUNING_SEGMENTS`` segments ahead (rounds for ``"repeat"``).
+
         Parameters
         ----------
         path : og.PathGeometric
@@ -537,8 +628,26 @@ class PathSimplifier:
         h = self._spacing(spacing)
         if smooth is None:
             smooth = self._extra is not None
-        if not self._report_invalid(path) and self.grid is not None:
-            self.repair(path)
+        k = _simplify.bisection_factor_value(k)
+        valid = self._report_invalid(path)
+        if not valid and self.grid is not None:
+            valid = self.repair(path)
+        if not smooth and not (pm is PruningMode.TAUT and self.grid is not None):
+            # OMPL's simplifyMax first (so never longer than it), then our pruning on its few
+            # vertices; if its result is rejected, OMPL's shortcutting and the same pruning
+            kept = self.polish(path)
+            if not kept and shortcut:
+                kept = self.shortcut(path)
+            if pm is not PruningMode.NONE:
+                kept = self._prune_after_polish(path, k, pm) or kept
+            # every kept step was validated (si and the extra checker) before it was kept
+            valid = valid or kept or self.is_valid(path)
+            if not valid:
+                log.warning(
+                    "PathSimplifier: Solution path may slightly touch on an invalid region "
+                    "of the state space"
+                )
+            return valid
         if shortcut:
             self.shortcut(path)
         curve = False
