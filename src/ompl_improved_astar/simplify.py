@@ -25,13 +25,12 @@ its points, so (triangle inequality) it never makes a path longer.
 from __future__ import annotations
 
 import logging
-import threading
-import weakref
 
 import numpy as np
 
 from . import _core, defaults
 from ._checks import integer
+from ._grid_cache import derived
 from .checkers import GridSegmentChecker
 from .errors import InputError
 from .grid import OccupancyGrid
@@ -337,25 +336,9 @@ def prune_two_way(
     return best, rounds
 
 
-#: compiled line of sight per grid: ``_sight[id(grid)] = (weakref(grid), LineOfSight)``
-_sight: dict = {}
-_sight_lock = threading.Lock()
-
-
 def _line_of_sight(grid: OccupancyGrid) -> _core.LineOfSight:
     """The grid's compiled line of sight with free radii (built once per grid, read-only, shared)."""
-    key = id(grid)
-    with _sight_lock:
-        hit = _sight.get(key)
-        if hit is not None and hit[0]() is grid:
-            return hit[1]
-    los = _core.LineOfSight(grid.occupied_u8)
-    def forget(_ref: object, key: int = key) -> None:
-        _sight.pop(key, None)
-
-    with _sight_lock:
-        _sight[key] = (weakref.ref(grid, forget), los)
-    return los
+    return derived(grid, ("line_of_sight",), lambda: _core.LineOfSight(grid.occupied_u8))
 
 
 def _round(p: NDArray[np.float64], segment_free: SegmentChecker, k: int, grid_optimal: bool) -> NDArray[np.float64]:

@@ -47,13 +47,13 @@ from __future__ import annotations
 
 import logging
 import time
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import _core, defaults
 from ._checks import finite_points
+from ._grid_cache import derived
 from .checkers import GridSegmentChecker
 from .errors import InputError
 from .grid import OccupancyGrid
@@ -165,21 +165,14 @@ def pull_taut(grid: OccupancyGrid, path: ArrayLike) -> NDArray[np.float64]:
 #: at most this many island flips (detours on an island's other side) per taut path
 MAX_FLIPS = 16
 
-_ISLANDS: dict[int, tuple[weakref.ref, NDArray[np.int32], NDArray[np.int32]]] = {}
-
-
 def _island_map(grid: OccupancyGrid) -> tuple[NDArray[np.int32], NDArray[np.int32]]:
     """(labels (rows, cols) int32, boxes (k, 4) int32) of the grid's islands, cached per grid."""
-    hit = _ISLANDS.get(id(grid))
-    if hit is not None and hit[0]() is grid:
-        return hit[1], hit[2]
-    labels, boxes = _core.island_labels(grid.occupied_u8)
-    labels = np.asarray(labels, dtype=np.int32)
-    boxes = np.asarray(boxes, dtype=np.int32).reshape(-1, 4)
-    key = id(grid)
-    _ISLANDS[key] = (weakref.ref(grid), labels, boxes)
-    weakref.finalize(grid, _ISLANDS.pop, key, None)
-    return labels, boxes
+
+    def build() -> tuple[NDArray[np.int32], NDArray[np.int32]]:
+        labels, boxes = _core.island_labels(grid.occupied_u8)
+        return np.asarray(labels, dtype=np.int32), np.asarray(boxes, dtype=np.int32).reshape(-1, 4)
+
+    return derived(grid, ("islands",), build)
 
 
 def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:

@@ -54,7 +54,6 @@ import math
 import os
 import threading
 import time
-import weakref
 from collections.abc import Callable
 
 import fcl  # python-fcl (absolute import: not this package)
@@ -63,6 +62,7 @@ import trimesh
 
 from .. import _core
 from .._checks import non_negative, positive
+from .._grid_cache import derived
 from ..errors import InputError
 from ..grid import OccupancyGrid
 from ..typed import ArrayLike, NDArray, Number, PointLike
@@ -114,9 +114,6 @@ class _Probes(threading.local):
         self.sphere_obj = fcl.CollisionObject(self.sphere, fcl.Transform())
         self.centre = np.array([0.0, 0.0, z_mid])  # scratch vectors (python-fcl copies them)
         self.side = np.array([1.0, 0.0, half_height])
-
-
-_GRID_CACHE: dict[tuple[int, float, bool], tuple[weakref.ref, FclWorld]] = {}
 
 
 class FclWorld:
@@ -215,16 +212,9 @@ class FclWorld:
         if not isinstance(grid, OccupancyGrid):
             raise InputError(f"`grid` must be an OccupancyGrid, got {type(grid).__name__}")
         height = positive(height, "height")
-        key = (id(grid), height, bool(walls))
-        if cache:
-            hit = _GRID_CACHE.get(key)
-            if hit is not None and hit[0]() is grid:
-                return hit[1]
-        world = cls._build_grid(grid, height, walls)
-        if cache:
-            _GRID_CACHE[key] = (weakref.ref(grid), world)
-            weakref.finalize(grid, _GRID_CACHE.pop, key, None)
-        return world
+        if not cache:
+            return cls._build_grid(grid, height, walls)
+        return derived(grid, ("fcl_world", height, bool(walls)), lambda: cls._build_grid(grid, height, walls))
 
     @classmethod
     def _build_grid(cls, grid: OccupancyGrid, height: float, walls: bool = True) -> FclWorld:
