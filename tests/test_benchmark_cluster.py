@@ -20,15 +20,15 @@ from pathlib import Path
 
 import pytest
 from test_benchmark import GOAL, START, write_map
+from test_benchmark_campaign import counts, journal_keys
+from test_benchmark_campaign import env as package_env
 
-import ompl_improved_astar
 from ompl_improved_astar.tools.benchmark import EXTRA_PROPERTIES, run_campaign
 from ompl_improved_astar.tools.benchmark.journal import JOURNAL_NAME
 
 distributed = pytest.importorskip("distributed")
 
 TESTS = Path(__file__).resolve().parent
-SRC = str(Path(ompl_improved_astar.__file__).resolve().parents[1])
 CRASH_UNIT = "tiny/PRM/1"
 
 
@@ -47,8 +47,9 @@ def free_port() -> int:
 
 
 def env():
-    e = dict(os.environ)
-    e["PYTHONPATH"] = os.pathsep.join([SRC, str(TESTS), e.get("PYTHONPATH", "")])
+    """The campaign tests' environment, plus this folder (the crash plugin) and the unit to crash."""
+    e = package_env()
+    e["PYTHONPATH"] = os.pathsep.join([str(TESTS), e["PYTHONPATH"]])
     e["IAS_TEST_CRASH_UNIT"] = CRASH_UNIT
     return e
 
@@ -147,13 +148,6 @@ def cli(args, timeout=150, **kw):
     )
 
 
-def by_planner(rows):
-    out: dict = {}
-    for r in rows:
-        out[(r["experiment"], r["planner"])] = out.get((r["experiment"], r["planner"]), 0) + 1
-    return out
-
-
 def test_scheduler_run_matches_the_serial_run(cluster, tmp_path):
     address, _ = cluster
     m = write_map(tmp_path / "tiny.map")
@@ -189,8 +183,8 @@ def test_scheduler_run_matches_the_serial_run(cluster, tmp_path):
     d_rows, d_cols, d_exp = runs_table(tmp_path / "dask" / "benchmark.db")
     assert s_exp == d_exp == [("tiny", 3)]
     assert (
-        by_planner(s_rows)
-        == by_planner(d_rows)
+        counts(serial.database)
+        == counts(tmp_path / "dask" / "benchmark.db")
         == {("tiny", "geometric_ImprovedAStar"): 3, ("tiny", "geometric_RRTConnect"): 3}
     )
     assert s_cols == d_cols
@@ -273,14 +267,13 @@ def test_dead_workers_lose_no_unit(cluster, tmp_path):
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, stderr
-    keys = [json.loads(x)["key"] for x in journal.read_text().splitlines()[1:]]
     expected = sorted(f"tiny/{p}/{r}" for p in planners for r in range(runs))
-    assert sorted(keys) == expected  # every unit exactly once
-    rows, _, _ = runs_table(out / "benchmark.db")
-    assert by_planner(rows) == {("tiny", f"geometric_{p}"): runs for p in planners}
+    assert sorted(journal_keys(out)) == expected  # every unit exactly once
+    assert counts(out / "benchmark.db") == {("tiny", f"geometric_{p}"): runs for p in planners}
     from ompl import base as ob
 
     crash = ob.PlannerStatus.CRASH.value
+    rows, _, _ = runs_table(out / "benchmark.db")
     statuses = [r["status"] for r in rows]
     assert statuses.count(crash) == 1, statuses  # the crashing unit, after one retry
     record = [
@@ -310,6 +303,5 @@ def test_run_campaign_on_a_client_from_python(cluster, tmp_path):
             client=client,
         )
         assert client.status == "running"  # the caller's client stays open
-    rows, _, _ = runs_table(res.database)
-    assert by_planner(rows) == {("tiny", "geometric_AStar"): 2, ("tiny", "geometric_RRTConnect"): 2}
+    assert counts(res.database) == {("tiny", "geometric_AStar"): 2, ("tiny", "geometric_RRTConnect"): 2}
     assert res.done == res.total == 4 and res.crashed == 0
