@@ -147,3 +147,22 @@ def reference_astar_cost(occupied, start, goal, connectivity=8, corner_cutting=F
                 dist[(nc, nr)] = nd
                 heapq.heappush(heap, (nd, (nc, nr)))
     return math.inf
+
+
+class PlainGridChecker:
+    """
+    The library's exact grid checker seen as a plain batch checker (``__call__``
+    and ``many`` only, no ``grid`` / compiled ``prune``): forces the NumPy loops
+    of pruning and smoothing, the oracle the compiled paths are compared with.
+    """
+
+    def __init__(self, grid):
+        from ompl_improved_astar.checkers import GridSegmentChecker
+
+        self.inner = GridSegmentChecker(grid)
+
+    def __call__(self, p, q):
+        return self.inner(p, q)
+
+    def many(self, p, q):
+        return self.inner.many(p, q)

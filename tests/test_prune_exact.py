@@ -5,33 +5,16 @@ optimal grid paths) returns bit for bit the points of the plain Python loop.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import movingai
+from reference import PlainGridChecker
 
 from ompl_improved_astar.checkers import GridSegmentChecker
 from ompl_improved_astar.grid import OccupancyGrid
 from ompl_improved_astar.io.scenarios import read_scenarios
 from ompl_improved_astar.search import astar
 from ompl_improved_astar.simplify import bisect, prune_loop, prune_two_way
-
-DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "movingai"
-if not DATA.is_dir():
-    DATA = Path("/work/shared/data/movingai")
-
-
-class PlainChecker:
-    """The exact grid checker without its compiled pruning: forces the Python loop."""
-
-    def __init__(self, grid):
-        self._c = GridSegmentChecker(grid)
-
-    def __call__(self, p, q):
-        return self._c(p, q)
-
-    def many(self, p, q):
-        return self._c.many(p, q)
 
 
 def reference_round(path, checker, k=2):
@@ -44,7 +27,7 @@ def reference_round(path, checker, k=2):
 
 
 def check_same(grid, path, grid_optimal, k=2):
-    want = reference_round(path, PlainChecker(grid), k)
+    want = reference_round(path, PlainGridChecker(grid), k)
     for flag in ({False, grid_optimal}):
         got, rounds = prune_two_way(path, GridSegmentChecker(grid), k=k, grid_optimal=flag)
         assert rounds == 1
@@ -92,14 +75,13 @@ def test_non_grid_paths_without_the_hint():
         done += 1
 
 
-@pytest.mark.skipif(not DATA.is_dir(), reason="shared Moving AI data not available")
 @pytest.mark.parametrize("name,count,max_len", [
     ("arena", 6, None), ("Paris_1_256", 4, None), ("random-32-32-20", 6, None),
     ("maze512-1-0", 3, 400.0), ("64room_005", 3, 300.0),
 ])
 def test_movingai_paths(name, count, max_len):
-    grid = OccupancyGrid.from_movingai(DATA / f"{name}.map")
-    scen = DATA / (f"{name}-random-1.scen" if name.startswith("random") else f"{name}.map.scen")
+    grid = OccupancyGrid.from_movingai(movingai(f"{name}.map"))
+    scen = movingai(f"{name}-random-1.scen" if name.startswith("random") else f"{name}.map.scen")
     problems = sorted(read_scenarios(scen), key=lambda s: s.optimal_length)
     if max_len is not None:
         problems = [s for s in problems if s.optimal_length <= max_len]

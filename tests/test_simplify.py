@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from reference import reference_segment_free, reference_world
+from reference import PlainGridChecker, reference_segment_free, reference_world
 from shapely.geometry import LineString, Point
 
 from ompl_improved_astar import GridSegmentChecker, InputError, OccupancyGrid, astar
@@ -192,19 +192,6 @@ def test_compiled_prune_equals_the_paper_loop_with_the_reference_check(seed, rev
     np.testing.assert_array_equal(fast, slow)
 
 
-class ManyOnly:
-    """GridSegmentChecker without its compiled prune (exercises the batched Python loop)."""
-
-    def __init__(self, grid):
-        self.inner = GridSegmentChecker(grid)
-
-    def __call__(self, p, q):
-        return self.inner(p, q)
-
-    def many(self, P, Q):
-        return self.inner.many(P, Q)
-
-
 @settings(max_examples=40, deadline=None, derandomize=True)
 @given(st.integers(0, 10_000), st.booleans())
 def test_batched_python_prune_equals_compiled(seed, reverse):
@@ -214,7 +201,7 @@ def test_batched_python_prune_equals_compiled(seed, reverse):
     occ, grid, path = prob
     dense = bisect(path, 3)
     fast = prune_indices(dense, GridSegmentChecker(grid), reverse=reverse)
-    batched = prune_indices(dense, ManyOnly(grid), reverse=reverse)
+    batched = prune_indices(dense, PlainGridChecker(grid), reverse=reverse)
     np.testing.assert_array_equal(fast, batched)
 
 

@@ -5,10 +5,10 @@ what the NumPy loop returns with any other checker of the same answers.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import movingai
+from reference import PlainGridChecker
 
 from ompl_improved_astar.checkers import GridSegmentChecker
 from ompl_improved_astar.grid import OccupancyGrid
@@ -17,26 +17,9 @@ from ompl_improved_astar.search import astar
 from ompl_improved_astar.simplify import prune_two_way
 from ompl_improved_astar.smoothing import smooth
 
-DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "movingai"
-if not DATA.is_dir():
-    DATA = Path("/work/shared/data/movingai")
-
-
-class PlainChecker:
-    """The exact grid checker seen as a plain batch checker: forces the NumPy loop."""
-
-    def __init__(self, grid):
-        self._c = GridSegmentChecker(grid)
-
-    def __call__(self, p, q):
-        return self._c(p, q)
-
-    def many(self, p, q):
-        return self._c.many(p, q)
-
 
 def check_same(grid, path, spacing, **kw):
-    want = smooth(path, PlainChecker(grid), spacing, **kw)
+    want = smooth(path, PlainGridChecker(grid), spacing, **kw)
     got = smooth(path, GridSegmentChecker(grid), spacing, **kw)
     assert (got.ok, got.fallback, got.repairs, got.sharp_corners, got.message) == (
         want.ok, want.fallback, want.repairs, want.sharp_corners, want.message)
@@ -71,11 +54,10 @@ def test_colliding_polygon_falls_back_the_same_way():
     check_same(grid, np.array([[0.5, 0.5], [9.5, 9.5]]), 0.25)
 
 
-@pytest.mark.skipif(not DATA.is_dir(), reason="shared Moving AI data not available")
 @pytest.mark.parametrize("name", ["arena", "Paris_1_256", "64room_005"])
 def test_movingai_paths(name):
-    grid = OccupancyGrid.from_movingai(DATA / f"{name}.map")
-    problems = sorted(read_scenarios(DATA / f"{name}.map.scen"), key=lambda s: s.optimal_length)
+    grid = OccupancyGrid.from_movingai(movingai(f"{name}.map"))
+    problems = sorted(read_scenarios(movingai(f"{name}.map.scen")), key=lambda s: s.optimal_length)
     for s in problems[-2:]:
         res = astar(grid, s.start, s.goal, cells=True, algorithm="jps", heuristic="octile")
         imp, _ = prune_two_way(res.path, GridSegmentChecker(grid), grid_optimal=True)
