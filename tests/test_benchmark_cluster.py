@@ -18,6 +18,7 @@ import sys
 import time
 from pathlib import Path
 
+import distributed  # the cluster extra is part of the test extra
 import pytest
 from test_benchmark import GOAL, START, write_map
 from test_benchmark_campaign import counts, journal_keys
@@ -26,8 +27,6 @@ from test_benchmark_campaign import env as package_env
 from ompl_improved_astar.tools.benchmark import EXTRA_PROPERTIES, run_campaign
 from ompl_improved_astar.tools.benchmark.journal import JOURNAL_NAME
 
-distributed = pytest.importorskip("distributed")
-
 TESTS = Path(__file__).resolve().parent
 CRASH_UNIT = "tiny/PRM/1"
 
@@ -35,8 +34,7 @@ CRASH_UNIT = "tiny/PRM/1"
 def dask_command() -> list[str]:
     """The ``dask`` command of this interpreter's environment."""
     exe = Path(sys.executable).parent / "dask"
-    if not exe.exists():
-        pytest.skip("no `dask` command beside the interpreter")
+    assert exe.exists(), f"no `dask` command beside the interpreter ({exe}): install the cluster extra"
     return [str(exe)]
 
 

@@ -458,7 +458,6 @@ def test_plan_huge_bisection_is_refused_quickly():
 def test_plan_clearance_with_a_radius_is_measured_to_the_real_obstacles(collision):
     # min_clearance used to be measured against the inflated grid (0.0004 m on depot.yaml where the
     # obstacles are 0.22 m away): it is the distance from the robot's centre line to the map's obstacles
-    pytest.importorskip("fcl") if collision == "fcl" else None
     radius = 0.2
     res = run("plan", ROOT_DIR / "maps" / "warehouse.yaml", "--radius", radius, "--json", "--collision", collision)
     assert res.returncode == 0, res.stderr

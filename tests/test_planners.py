@@ -299,7 +299,6 @@ def _longest_movingai_query(name: str):
     return grid, grid.cell_to_world((sx, sy)), grid.cell_to_world((gx, gy))
 
 
-@pytest.mark.skipif(not (MOVINGAI / "64room_005.map").exists(), reason="shared Moving AI maps")
 def test_time_budget_is_kept_inside_the_stages():
     """
     Issue 10.4: ptc is checked inside pruning and smoothing. 64room_005's longest query with
@@ -342,7 +341,6 @@ def test_time_budget_is_kept_inside_the_stages():
     assert ss.getSolutionPath().check()
 
 
-@pytest.mark.skipif(not (MOVINGAI / "maze512-1-0.map").exists(), reason="shared Moving AI maps")
 def test_solve_point_one_second_on_maze512_returns_in_time_with_an_exact_solution():
     """
     Issue 10.4: maze512-1-0's longest query needs ~3 s in full (the compiled pruning round

@@ -216,8 +216,9 @@ def test_pipeline_taut_mode_and_cli():
 
 
 def test_improved_astar_planner_taut_mode():
-    ob = pytest.importorskip("ompl.base")
-    og = pytest.importorskip("ompl.geometric")
+    from ompl import base as ob
+    from ompl import geometric as og
+
     from ompl_improved_astar.geometric.paths import path_to_array
     from ompl_improved_astar.geometric.planners import ImprovedAStar
 

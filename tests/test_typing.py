@@ -9,8 +9,6 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("mypy")
-
 ROOT = Path(__file__).resolve().parents[1]
 
 # a user's typed script: the lazily exported names must have their real types (not Any)
