@@ -179,7 +179,7 @@ def main():
         print(f"| {r['map']} | {r['planner']} | {r['median_ms']:.2f} | {eps} | {r['mean_length']:.3f} | {opt} | "
               f"{r['cut']} | {r['squeeze']} | {r['ratio']:.2f} |")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"\npeak RSS of this process: {rss:.0f} MiB (our A* workspace: 22 bytes per cell)")
+    print(f"\npeak RSS of this process: {rss:.0f} MiB (our A* workspace: about 10 bytes per cell, 14 with JPS)")
 
 
 if __name__ == "__main__":

@@ -33,7 +33,7 @@ __all__ = ["rasterize", "DEFAULT_RESOLUTION", "RASTER_CELLS_PER_EXTENT", "MAX_RA
 DEFAULT_RESOLUTION = 0.0
 RASTER_CELLS_PER_EXTENT = 200
 #: a raster larger than this many cells is refused (InputError naming `resolution`): it
-#: would take minutes of isValid calls and gigabytes for the A* workspace (22 bytes / cell)
+#: would take minutes of isValid calls and gigabytes for the A* workspace (about 10 bytes / cell)
 MAX_RASTER_CELLS = 20_000_000
 
 
