@@ -24,6 +24,7 @@
 #include <nanobind/stl/vector.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -175,19 +176,32 @@ namespace
     }
 
     using TwoWay = std::tuple<std::optional<nb::ndarray<nb::numpy, double, nb::ndim<2>>>, int64_t, bool>;
+    // (points or None, checks, complete, stopped): with stopped, points is the valid progress so far
+    using TwoWayTimed = std::tuple<std::optional<nb::ndarray<nb::numpy, double, nb::ndim<2>>>, int64_t, bool, bool>;
 
-    TwoWay two_way(const GridView &g, const oia::FreeRadius *fr, const PointArray &pts, double origin_x,
-                   double origin_y, double resolution, int k, bool optimal)
+    oia::TwoWayResult two_way_run(const GridView &g, const oia::FreeRadius *fr, const PointArray &pts,
+                                  double origin_x, double origin_y, double resolution, int k, bool optimal,
+                                  double time_limit)
     {
         require_columns(pts.shape(1), 2, "points");
         if (k < 1)
             throw nb::value_error("k must be >= 1");
+        if (std::isnan(time_limit))
+            throw nb::value_error("time_limit must not be NaN");
         oia::TwoWayResult r;
         {
             nb::gil_scoped_release release;
             r = oia::prune_two_way(g, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x, origin_y, resolution,
-                                   k, optimal, fr);
+                                   k, optimal, fr, oia::deadline_after(time_limit));
         }
+        return r;
+    }
+
+    TwoWay two_way(const GridView &g, const oia::FreeRadius *fr, const PointArray &pts, double origin_x,
+                   double origin_y, double resolution, int k, bool optimal)
+    {
+        oia::TwoWayResult r = two_way_run(g, fr, pts, origin_x, origin_y, resolution, k, optimal,
+                                          std::numeric_limits<double>::infinity());
         if (!r.complete)
             return {std::nullopt, r.checks, false};
         const size_t shape[2] = {r.points.size() / 2, 2};
@@ -215,16 +229,23 @@ namespace
         {
         }
 
-        TwoWay prune_two_way(const PointArray &pts, double origin_x, double origin_y, double resolution, int k,
-                             bool optimal) const
+        TwoWayTimed prune_two_way(const PointArray &pts, double origin_x, double origin_y, double resolution, int k,
+                                  bool optimal, double time_limit) const
         {
-            return two_way(grid, &radius, pts, origin_x, origin_y, resolution, k, optimal);
+            oia::TwoWayResult r = two_way_run(grid, &radius, pts, origin_x, origin_y, resolution, k, optimal,
+                                              time_limit);
+            if (!r.complete)
+                return {std::nullopt, r.checks, false, r.stopped};
+            const size_t shape[2] = {r.points.size() / 2, 2};
+            return {to_numpy<double>(std::move(r.points), shape), r.checks, true, r.stopped};
         }
 
         // (status, points or None, control or None, repairs, sharp corners, inserted, bad segments, checks)
         nb::tuple smooth(const PointArray &pts, double origin_x, double origin_y, double resolution, double spacing,
-                         double min_edge, int64_t max_repairs, double max_samples) const
+                         double min_edge, int64_t max_repairs, double max_samples, double time_limit) const
         {
+            if (std::isnan(time_limit))
+                throw nb::value_error("time_limit must not be NaN");
             require_columns(pts.shape(1), 2, "points");
             if (pts.shape(0) < 2)
                 throw nb::value_error("points must have at least 2 rows");
@@ -232,7 +253,8 @@ namespace
             {
                 nb::gil_scoped_release release;
                 r = oia::smooth_bspline(grid, &radius, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x,
-                                        origin_y, resolution, spacing, min_edge, max_repairs, max_samples);
+                                        origin_y, resolution, spacing, min_edge, max_repairs, max_samples,
+                                        oia::deadline_after(time_limit));
             }
             nb::object points = nb::none(), control = nb::none();
             if (r.status == oia::SmoothStatus::Ok)
@@ -409,7 +431,8 @@ NB_MODULE(_core, m)
         .value("POLYGON_COLLIDES", oia::SmoothStatus::PolygonCollides, "the control polygon collides")
         .value("MAX_REPAIRS", oia::SmoothStatus::MaxRepairs, "still colliding after max_repairs rounds")
         .value("CANNOT_REFINE", oia::SmoothStatus::CannotRefine, "no control edge to split nor corner to sharpen")
-        .value("TOO_MANY_SAMPLES", oia::SmoothStatus::TooManySamples, "the spacing is too small for the curve");
+        .value("TOO_MANY_SAMPLES", oia::SmoothStatus::TooManySamples, "the spacing is too small for the curve")
+        .value("STOPPED", oia::SmoothStatus::Stopped, "the time limit passed before the curve was free");
     nb::enum_<oia::Heuristic>(m, "Heuristic", nb::is_arithmetic(), "A* heuristic (index into HEURISTICS).")
         .value("EUCLIDEAN", oia::Heuristic::Euclidean)
         .value("OCTILE", oia::Heuristic::Octile)
@@ -441,9 +464,11 @@ NB_MODULE(_core, m)
         .def(nb::init<const GridArray &>(), "occupied"_a)
         .def("segment_free", &LineOfSight::segment_free, "x0"_a, "y0"_a, "x1"_a, "y1"_a)
         .def("prune_two_way", &LineOfSight::prune_two_way, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a,
-             "k"_a, "optimal"_a, "prune_two_way() on this grid.")
+             "k"_a, "optimal"_a, "time_limit"_a = std::numeric_limits<double>::infinity(),
+             "prune_two_way() on this grid: (points or None, checks, complete, stopped). time_limit: seconds "
+             "from the call; when it passes, stopped is True and points the valid progress so far.")
         .def("smooth", &LineOfSight::smooth, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a, "spacing"_a,
-             "min_edge"_a, "max_repairs"_a, "max_samples"_a,
+             "min_edge"_a, "max_repairs"_a, "max_samples"_a, "time_limit"_a = std::numeric_limits<double>::infinity(),
              "smoothing.smooth's B-spline loop on this grid: (status, points, control, repairs, sharp corners, "
              "inserted control points, colliding input segments, chords checked).")
         .def_prop_ro("rows", [](const LineOfSight &s) { return s.grid.rows; })

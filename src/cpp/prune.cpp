@@ -68,7 +68,7 @@ namespace oia
     }
 
     PruneResult prune_one_way(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
-                              const FreeRadius *fr, const double *phi)
+                              const FreeRadius *fr, const double *phi, DeadlinePoll *dl)
     {
         PruneResult out;
         if (n <= 0)
@@ -114,6 +114,11 @@ namespace oia
             int64_t d = n - 1;
             while (d > s)
             {
+                if (dl != nullptr && dl->tick())
+                {
+                    out.stopped = true;
+                    return out;
+                }
                 if (bounded)
                 {
                     const double msd = CHAIN_FACTOR * manhattan(p, s, d);
@@ -209,9 +214,16 @@ namespace oia
     }
 
     TwoWayResult prune_two_way(const GridView &g, const double *world, int64_t n, double ox, double oy,
-                               double res, int k, bool optimal, const FreeRadius *fr)
+                               double res, int k, bool optimal, const FreeRadius *fr, Clock::time_point deadline)
     {
         TwoWayResult out;
+        DeadlinePoll dl(deadline);
+        if (dl.now())
+        {
+            out.stopped = true;
+            out.points.assign(world, world + 2 * n);
+            return out;
+        }
         // pass 1: forward over the bisected path
         const std::vector<double> b1 = bisect(world, n, k);
         const std::vector<double> u1 = to_cells(b1, ox, oy, res);
@@ -232,8 +244,17 @@ namespace oia
             }
         }
         PruneResult r1 = prune_one_way(g, u1.data(), n1, optimal ? lo1.data() : nullptr,
-                                       optimal ? hi1.data() : nullptr, fr, optimal ? phi1.data() : nullptr);
+                                       optimal ? hi1.data() : nullptr, fr, optimal ? phi1.data() : nullptr, &dl);
         out.checks += r1.checks;
+        if (r1.stopped)
+        {
+            // kept points, then the bisected input from the anchor on (its pieces lie on the input)
+            for (int64_t i : r1.kept)
+                out.points.insert(out.points.end(), b1.begin() + 2 * i, b1.begin() + 2 * i + 2);
+            out.points.insert(out.points.end(), b1.begin() + 2 * (r1.kept.back() + 1), b1.end());
+            out.stopped = true;
+            return out;
+        }
         if (!r1.complete)
         {
             out.complete = false;
@@ -297,8 +318,24 @@ namespace oia
         }
         const bool bounded2 = !lo2.empty();
         PruneResult r2 = prune_one_way(g, u2.data(), n2, bounded2 ? lo2.data() : nullptr,
-                                       bounded2 ? hi2.data() : nullptr, fr, bounded2 ? phi2.data() : nullptr);
+                                       bounded2 ? hi2.data() : nullptr, fr, bounded2 ? phi2.data() : nullptr, &dl);
         out.checks += r2.checks;
+        if (r2.stopped)
+        {
+            // reversed progress: rev[kept...], rev[anchor + 1 ..]; returned in start -> goal order
+            std::vector<int64_t> idx(r2.kept.begin(), r2.kept.end());
+            for (int64_t t = r2.kept.back() + 1; t < n2; ++t)
+                idx.push_back(t);
+            out.points.resize(2 * idx.size());
+            for (size_t i = 0; i < idx.size(); ++i)
+            {
+                const int64_t t = idx[idx.size() - 1 - i];
+                out.points[2 * i] = rev[2 * t];
+                out.points[2 * i + 1] = rev[2 * t + 1];
+            }
+            out.stopped = true;
+            return out;
+        }
         if (!r2.complete)
         {
             out.complete = false;

@@ -20,6 +20,7 @@
 #ifndef OMPL_IMPROVED_ASTAR_PRUNE_
 #define OMPL_IMPROVED_ASTAR_PRUNE_
 
+#include "deadline.h"
 #include "grid_view.h"
 #include "line_of_sight.h"
 
@@ -33,6 +34,7 @@ namespace oia
         std::vector<int64_t> kept;  ///< increasing indices, starting with 0
         int64_t checks = 0;         ///< segments walked
         bool complete = true;       ///< false: kept.back() has no free successor (the input collides there)
+        bool stopped = false;       ///< the deadline passed: kept ends with the current anchor (a valid prefix)
     };
 
     /// Points (n, 2) in cell units, row-major. Keep point 0; from the current point s,
@@ -45,15 +47,20 @@ namespace oia
     /// points that are cell centres of an optimal search path; a free segment between two
     /// such centres gives a chain of exactly M(s, d) 4-moves, so |phi_d - phi_s| > M(s, d)
     /// proves it blocked.
+    /// dl (optional): polled once per candidate; when it expires the call returns with
+    /// stopped = true and kept = the points kept so far (ending with the current anchor).
     PruneResult prune_one_way(const GridView &g, const double *pts, int64_t n, const double *lo = nullptr,
                               const double *hi = nullptr, const FreeRadius *fr = nullptr,
-                              const double *phi = nullptr);
+                              const double *phi = nullptr, DeadlinePoll *dl = nullptr);
 
     struct TwoWayResult
     {
         std::vector<double> points;  ///< (m, 2) world units, start first
         int64_t checks = 0;
         bool complete = true;  ///< false: a pass got stuck; points is empty
+        /// the deadline passed: points is the progress so far (the current pass's kept points, then
+        /// the rest of that pass's input from its anchor on): as free as the input, never longer
+        bool stopped = false;
     };
 
     /// The paper's two-way round on a world path (n, 2): bisect (k) -> prune forward ->
@@ -61,7 +68,8 @@ namespace oia
     /// units are (p - origin) / resolution). optimal: the path is an optimal grid
     /// search path (start point, cell centres, goal point), which enables the rejection.
     TwoWayResult prune_two_way(const GridView &g, const double *world, int64_t n, double ox, double oy,
-                               double resolution, int k, bool optimal, const FreeRadius *fr = nullptr);
+                               double resolution, int k, bool optimal, const FreeRadius *fr = nullptr,
+                               Clock::time_point deadline = NO_DEADLINE);
 
     /// bisect(points, k) of the NumPy layer: (n - 1) k + 1 points.
     std::vector<double> bisect(const double *pts, int64_t n, int k);

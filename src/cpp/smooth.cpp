@@ -18,6 +18,8 @@ namespace oia
             const FreeRadius *fr;
             double ox, oy, res;
             int64_t checks = 0;
+            DeadlinePoll *dl = nullptr;
+            bool stopped = false;
 
             // A chord that provably stays inside free cells, without a walk (exact): both ends
             // inside one free cell (1e-6 from its sides), or the start 1e-6 inside a cell whose
@@ -50,6 +52,11 @@ namespace oia
                 std::vector<uint8_t> free(static_cast<size_t>(std::max<int64_t>(n - 1, 0)));
                 for (int64_t i = 0; i + 1 < n; ++i)
                 {
+                    if (dl != nullptr && dl->tick())
+                    {
+                        stopped = true;
+                        break;
+                    }
                     if (!end_free[i] || !end_free[i + 1])
                         continue;
                     const double x0 = u[2 * i], y0 = u[2 * i + 1], x1 = u[2 * i + 2], y1 = u[2 * i + 3];
@@ -72,10 +79,19 @@ namespace oia
 
     SmoothOutput smooth_bspline(const GridView &g, const FreeRadius *fr, const double *p, int64_t n, double ox,
                                 double oy, double res, double h, double min_edge, int64_t max_repairs,
-                                double max_samples)
+                                double max_samples, Clock::time_point deadline)
     {
         SmoothOutput out;
+        DeadlinePoll dl(deadline);
         Chords chords{g, fr, ox, oy, res};
+        chords.dl = &dl;
+        auto stop = [&]() {
+            out.status = SmoothStatus::Stopped;
+            out.checks = chords.checks;
+            return out;
+        };
+        if (dl.now())
+            return stop();
         const double sx = p[0], sy = p[1], gx = p[2 * n - 2], gy = p[2 * n - 1];
         std::vector<double> ctrl;  // consecutive duplicates dropped
         for (int64_t i = 0; i < n; ++i)
@@ -87,6 +103,8 @@ namespace oia
         const int64_t n_dedup = static_cast<int64_t>(ctrl.size() / 2);
         {
             const std::vector<uint8_t> poly = chords(ctrl);
+            if (chords.stopped)
+                return stop();
             out.bad_segments = static_cast<int64_t>(std::count(poly.begin(), poly.end(), 0));
             if (out.bad_segments > 0)
             {
@@ -144,6 +162,8 @@ namespace oia
                 curve[2 * at + 1] = ctrl[2 * sharp_idx[k] + 1];
             }
             const std::vector<uint8_t> free = chords(curve);
+            if (chords.stopped)
+                return stop();
             if (std::all_of(free.begin(), free.end(), [](uint8_t f) { return f != 0; }))
             {
                 out.status = SmoothStatus::Ok;

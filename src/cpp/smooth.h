@@ -9,6 +9,7 @@
 #ifndef OMPL_IMPROVED_ASTAR_SMOOTH_
 #define OMPL_IMPROVED_ASTAR_SMOOTH_
 
+#include "deadline.h"
 #include "grid_view.h"
 #include "line_of_sight.h"
 
@@ -23,7 +24,8 @@ namespace oia
         PolygonCollides = 1,  ///< the control polygon (input path) collides; bad_segments of them
         MaxRepairs = 2,       ///< still colliding after max_repairs rounds
         CannotRefine = 3,     ///< colliding where no control edge can be split nor corner sharpened
-        TooManySamples = 4    ///< the spacing is too small for the curve
+        TooManySamples = 4,   ///< the spacing is too small for the curve
+        Stopped = 5           ///< the deadline passed before the curve was found free
     };
 
     struct SmoothOutput
@@ -39,7 +41,7 @@ namespace oia
     /// cell units are (p - origin) / resolution; spacing and min_edge in world units.
     SmoothOutput smooth_bspline(const GridView &g, const FreeRadius *fr, const double *p, int64_t n, double ox,
                                 double oy, double resolution, double spacing, double min_edge, int64_t max_repairs,
-                                double max_samples);
+                                double max_samples, Clock::time_point deadline = NO_DEADLINE);
 }  // namespace oia
 
 #endif

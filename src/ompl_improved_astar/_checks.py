@@ -54,6 +54,14 @@ def non_negative(value: Any, what: str) -> float:
     return v
 
 
+def seconds(value: Any, what: str) -> float:
+    """``value`` as a time limit in seconds: a float, not NaN (``inf``: no limit; ``<= 0``: already expired)."""
+    v = _as_float(value, what)
+    if math.isnan(v):
+        raise InputError(f"`{what}` must be a number of seconds (inf for no limit), got {value!r}")
+    return v
+
+
 def integer(value: Any, what: str, minimum: int | None = None, maximum: int | None = None) -> int:
     """``value`` as an int (a Python or NumPy integer, not a float or bool) within bounds."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, np.integer)):
@@ -94,4 +102,4 @@ def finite_point(point: ArrayLike, what: str, dim: int = 2) -> NDArray[np.float6
     return p
 
 
-__all__ = ["finite", "positive", "non_negative", "integer", "finite_points", "finite_point"]
+__all__ = ["finite", "positive", "non_negative", "seconds", "integer", "finite_points", "finite_point"]

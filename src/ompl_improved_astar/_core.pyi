@@ -50,6 +50,9 @@ class SmoothStatus(enum.IntEnum):
     TOO_MANY_SAMPLES = 4
     """the spacing is too small for the curve"""
 
+    STOPPED = 5
+    """the time limit passed before the curve was free"""
+
 class Heuristic(enum.IntEnum):
     """A* heuristic (index into HEURISTICS)."""
 
@@ -107,10 +110,12 @@ class LineOfSight:
 
     def segment_free(self, x0: float, y0: float, x1: float, y1: float) -> bool: ...
 
-    def prune_two_way(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, bool]:
-        """prune_two_way() on this grid."""
+    def prune_two_way(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool, time_limit: float = float('inf')) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, bool, bool]:
+        """
+        prune_two_way() on this grid: (points or None, checks, complete, stopped). time_limit: seconds from the call; when it passes, stopped is True and points the valid progress so far.
+        """
 
-    def smooth(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, spacing: float, min_edge: float, max_repairs: int, max_samples: float) -> tuple:
+    def smooth(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, spacing: float, min_edge: float, max_repairs: int, max_samples: float, time_limit: float = float('inf')) -> tuple:
         """
         smoothing.smooth's B-spline loop on this grid: (status, points, control, repairs, sharp corners, inserted control points, colliding input segments, chords checked).
         """

@@ -25,11 +25,14 @@ its points, so (triangle inequality) it never makes a path longer.
 from __future__ import annotations
 
 import logging
+import math
+import time
+from dataclasses import dataclass
 
 import numpy as np
 
 from . import _core, defaults
-from ._checks import integer
+from ._checks import integer, seconds
 from ._grid_cache import derived
 from .checkers import GridSegmentChecker
 from .errors import InputError
@@ -43,6 +46,8 @@ __all__ = [
     "prune_indices",
     "prune_loop",
     "prune_two_way",
+    "prune_two_way_timed",
+    "PruneOutcome",
     "improve",
     "bisection_factor_value",
     "PRUNING_MODES",
@@ -152,17 +157,23 @@ def _farthest_free(p: NDArray[np.float64], s: int, segment_free: SegmentChecker)
     return -1
 
 
-def prune_loop(p: NDArray[np.float64], segment_free: SegmentChecker) -> list[int]:
+def prune_loop(p: NDArray[np.float64], segment_free: SegmentChecker, deadline: float = math.inf) -> list[int]:
     """
     The paper's one-way pruning as a plain loop over ``segment_free`` (batched
     through ``many`` when the checker has it): the kept indices. The reference
     for the compiled ``prune`` fast path, and what :func:`prune_indices` falls
     back to when the input path collides somewhere.
+
+    ``deadline`` (a ``time.perf_counter()`` value) is read before each kept
+    point; once it has passed the loop stops and the kept indices end with the
+    current anchor (not with n - 1).
     """
     n = len(p)
     kept = [0]
     s = 0
     while s < n - 1:
+        if deadline < math.inf and time.perf_counter() >= deadline:
+            break
         nxt = _farthest_free(p, s, segment_free)
         if nxt < 0:
             # the input itself collides here: keep its own segment (pruning adds no new collision)
@@ -235,10 +246,45 @@ def prune(points: ArrayLike, segment_free: SegmentChecker, reverse: bool = False
     return p[prune_indices(p, segment_free, reverse=reverse)]
 
 
-def _two_way_round(p: NDArray[np.float64], segment_free: SegmentChecker, k: int) -> NDArray[np.float64]:
-    p = prune(bisect(p, k), segment_free)
-    p = prune(bisect(p, k), segment_free, reverse=True)
-    return p
+def _two_way_round(p: NDArray[np.float64], segment_free: SegmentChecker, k: int,
+                   deadline: float = math.inf) -> tuple[NDArray[np.float64], bool]:
+    """One two-way round in NumPy: (path, stopped); a stopped round returns its valid progress."""
+    if deadline == math.inf:
+        p = prune(bisect(p, k), segment_free)
+        return prune(bisect(p, k), segment_free, reverse=True), False
+    for reverse in (False, True):
+        b = bisect(p, k)
+        q = b[::-1].copy() if reverse else b
+        kept = prune_loop(q, segment_free, deadline)
+        if kept[-1] != len(q) - 1:  # stopped: kept points, then the rest of this pass's input
+            q = np.vstack([q[kept], q[kept[-1] + 1 :]])
+            return (q[::-1].copy() if reverse else q), True
+        p = q[kept][::-1].copy() if reverse else q[kept]
+    return p, False
+
+
+@dataclass(frozen=True)
+class PruneOutcome:
+    """
+    The result of :func:`prune_two_way_timed`.
+
+    Attributes
+    ----------
+    points : (m, 2) float, metres
+      Start -> goal, never longer than the input and as collision-free as it.
+      When ``stopped`` inside a round: that round's progress (the points its
+      current pass kept, then the rest of that pass's bisected input from the
+      current anchor on; every segment was checked free or lies on an input
+      segment).
+    rounds : int
+      Rounds completed (0 when the first round was interrupted).
+    stopped : bool
+      True iff ``time_limit`` passed before the pruning finished.
+    """
+
+    points: NDArray[np.float64]
+    rounds: int
+    stopped: bool
 
 
 def prune_two_way(
@@ -249,6 +295,7 @@ def prune_two_way(
     max_rounds: int = defaults.MAX_ROUNDS,
     *,
     grid_optimal: bool = False,
+    time_limit: float = math.inf,
 ) -> tuple[NDArray[np.float64], int]:
     """
     The paper's two-way optimisation of a path.
@@ -277,6 +324,9 @@ def prune_two_way(
       this enables an exact early rejection in the compiled round (segments
       that the path's own length proves blocked are not walked); the result
       is the same either way. Do not set it for other paths.
+    time_limit : float, seconds
+      Stop after this long (from the call); see :func:`prune_two_way_timed`,
+      which also says whether it stopped. Default: no limit.
 
     Returns
     -------
@@ -298,6 +348,38 @@ def prune_two_way(
     >>> len(path), len(out), rounds
     (15, 3, 1)
     """
+    out = prune_two_way_timed(points, segment_free, k, mode, max_rounds, grid_optimal=grid_optimal,
+                              time_limit=time_limit)
+    return out.points, out.rounds
+
+
+def prune_two_way_timed(
+    points: ArrayLike,
+    segment_free: SegmentChecker,
+    k: int = defaults.BISECTION_FACTOR,
+    mode: str = defaults.PRUNING,
+    max_rounds: int = defaults.MAX_ROUNDS,
+    *,
+    grid_optimal: bool = False,
+    time_limit: float = math.inf,
+) -> PruneOutcome:
+    """
+    :func:`prune_two_way` under a time limit.
+
+    ``time_limit`` (seconds from the call, ``inf``: none; ``<= 0``: stop at
+    once) is checked every few dozen segment checks in the compiled round and
+    before every kept point in the NumPy one. When it passes, the call returns
+    promptly with ``stopped=True`` and the best valid path so far (see
+    :class:`PruneOutcome`). Without a stop the points are exactly those of
+    :func:`prune_two_way`.
+
+    Raises
+    ------
+    InputError
+      As :func:`prune_two_way`, or ``time_limit`` NaN / not a number.
+    """
+    limit = seconds(time_limit, "time_limit")
+    deadline = math.inf if limit == math.inf else time.perf_counter() + limit
     p = as_path(points)
     fn = _segment_free_fn(segment_free)
     k = bisection_factor_value(k)
@@ -305,35 +387,45 @@ def prune_two_way(
         raise InputError(f"`mode` (pruning) must be one of {', '.join(PRUNING_MODES)}, got {mode!r}")
     max_rounds = integer(max_rounds, "max_rounds", minimum=1)
     _check_bisection_cost(len(p), k)  # the compiled round bisects internally: bound it here too
+    if deadline < math.inf and time.perf_counter() >= deadline:
+        return PruneOutcome(p.copy(), 0, True)
     free = _chords_free(p, fn)
     if not free.all():
         # prune only the collision-free runs; keep the input's colliding segments as they are
         bad = np.nonzero(~free)[0]
         log.warning("prune_two_way: %d segment(s) of the input path collide; they are kept unchanged", len(bad))
         cuts = np.concatenate([[0], np.repeat(bad, 2) + np.tile([0, 1], len(bad)), [len(p) - 1]])
-        pieces, rounds = [], 0
+        pieces, rounds, stopped = [], 0, False
         for a, b in zip(cuts[::2], cuts[1::2]):
-            if b > a:
-                q, r = prune_two_way(p[a : b + 1], fn, k=k, mode=mode, max_rounds=max_rounds)
-                rounds = max(rounds, r)
+            if b > a and not stopped:
+                sub = prune_two_way_timed(p[a : b + 1], fn, k=k, mode=mode, max_rounds=max_rounds,
+                                          time_limit=deadline - time.perf_counter())
+                q, stopped = sub.points, sub.stopped
+                rounds = max(rounds, sub.rounds)
             else:
-                q = p[a : a + 1]
+                q = p[a : b + 1]  # one point between two colliding segments, or (stopped) the input's piece
             pieces.append(q)
-        return np.vstack(pieces), max(rounds, 1)
-    best = _round(p, fn, k, grid_optimal)
+        return PruneOutcome(np.vstack(pieces), max(rounds, 1) if not stopped else rounds, stopped)
+    best, stopped = _round(p, fn, k, grid_optimal, deadline)
+    if stopped:
+        return PruneOutcome(best, 0, True)
     rounds = 1
     if mode == "paper":
-        return best, rounds
+        return PruneOutcome(best, rounds, False)
     best_len = path_length(best)
     while rounds < max_rounds:
-        cand = _round(best, fn, k, False)
+        cand, stopped = _round(best, fn, k, False, deadline)
+        if stopped:  # the interrupted round's progress, if it is already shorter
+            if path_length(cand) < best_len:
+                best = cand
+            return PruneOutcome(best, rounds, True)
         rounds += 1
         cand_len = path_length(cand)
         if cand_len < best_len * (1.0 - REPEAT_REL_TOL):
             best, best_len = cand, cand_len
         else:
             break
-    return best, rounds
+    return PruneOutcome(best, rounds, False)
 
 
 def _line_of_sight(grid: OccupancyGrid) -> _core.LineOfSight:
@@ -341,17 +433,19 @@ def _line_of_sight(grid: OccupancyGrid) -> _core.LineOfSight:
     return derived(grid, ("line_of_sight",), lambda: _core.LineOfSight(grid.occupied_u8))
 
 
-def _round(p: NDArray[np.float64], segment_free: SegmentChecker, k: int, grid_optimal: bool) -> NDArray[np.float64]:
-    """One two-way round: in the compiled core for the exact grid checker, else in NumPy."""
+def _round(p: NDArray[np.float64], segment_free: SegmentChecker, k: int, grid_optimal: bool,
+           deadline: float = math.inf) -> tuple[NDArray[np.float64], bool]:
+    """One two-way round, (path, stopped): in the compiled core for the exact grid checker, else in NumPy."""
     if isinstance(segment_free, GridSegmentChecker):
         grid = segment_free.grid
         x0, y0 = (float(v) for v in grid.origin)
-        out, checks, complete = _line_of_sight(grid).prune_two_way(
-            np.ascontiguousarray(p, dtype=np.float64), x0, y0, float(grid.resolution), k, bool(grid_optimal))
+        limit = math.inf if deadline == math.inf else deadline - time.perf_counter()
+        out, checks, complete, stopped = _line_of_sight(grid).prune_two_way(
+            np.ascontiguousarray(p, dtype=np.float64), x0, y0, float(grid.resolution), k, bool(grid_optimal), limit)
         segment_free.checks += int(checks)
         if complete:  # else the input collides somewhere: the tolerant NumPy round below logs it
-            return np.asarray(out)
-    return _two_way_round(p, segment_free, k)
+            return np.asarray(out), bool(stopped)
+    return _two_way_round(p, segment_free, k, deadline)
 
 
 def _chords_free(p: NDArray[np.float64], segment_free: SegmentChecker) -> NDArray[np.bool_]:

@@ -43,12 +43,14 @@ A colliding curve is never returned.
 from __future__ import annotations
 
 import logging
+import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import _core
-from ._checks import integer, positive
+from ._checks import integer, positive, seconds
 from .checkers import GridSegmentChecker
 from .errors import InputError
 from .metrics import as_path
@@ -95,6 +97,9 @@ class SmoothResult:
       The final control points (with the tripled ends and repeats).
     sharp_corners : int
       Corners that had to be tripled (the curve passes through them).
+    stopped : bool
+      True iff the ``time_limit`` passed before a collision-free curve was
+      found; then ``fallback`` is True and ``points`` is the input polyline.
     """
 
     points: NDArray[np.float64]
@@ -104,6 +109,7 @@ class SmoothResult:
     message: str
     control_points: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
     sharp_corners: int = 0
+    stopped: bool = False
 
 
 def _eval(E: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -173,6 +179,7 @@ def smooth(
     *,
     max_repairs: int = DEFAULT_MAX_REPAIRS,
     min_edge: float | None = None,
+    time_limit: float = math.inf,
 ) -> SmoothResult:
     """
     Collision-free cubic uniform B-spline through the start and goal of a path.
@@ -192,6 +199,11 @@ def smooth(
     min_edge : float, metres, optional
       Control edges shorter than this are not split again; the corner is made
       sharp instead. Default ``0.01 * spacing``.
+    time_limit : float, seconds
+      Give up after this long (from the call; ``inf``: no limit, ``<= 0``:
+      at once): checked every few dozen chord checks in the compiled loop and
+      every repair round in the NumPy one. Then the input polyline is returned
+      with ``stopped=True`` (never a curve that was not fully checked).
 
     Returns
     -------
@@ -200,7 +212,8 @@ def smooth(
     Raises
     ------
     InputError
-      Fewer than two points, NaN coordinates, or ``spacing`` <= 0.
+      Fewer than two points, NaN coordinates, ``spacing`` <= 0 or a NaN
+      ``time_limit``.
 
     Examples
     --------
@@ -218,13 +231,17 @@ def smooth(
         raise InputError(f"`segment_free` must be a callable segment checker, got {segment_free!r}")
     max_repairs = integer(max_repairs, "max_repairs", minimum=0)
     min_edge = MIN_EDGE_FRACTION * h if min_edge is None else positive(min_edge, "min_edge")
+    limit = seconds(time_limit, "time_limit")
+    deadline = math.inf if limit == math.inf else time.perf_counter() + limit
 
     start, goal = p[0].copy(), p[-1].copy()
     ctrl = _dedup(p)
     if len(ctrl) < 2:  # start == goal
         return SmoothResult(np.array([start, goal]), True, False, 0, "start and goal coincide", np.array([start, goal]))
     if isinstance(segment_free, GridSegmentChecker):
-        return _smooth_compiled(p, ctrl, segment_free, h, max_repairs, min_edge, spacing)
+        return _smooth_compiled(p, ctrl, segment_free, h, max_repairs, min_edge, spacing, limit)
+    if limit <= 0.0:
+        return _stopped(p, 0)
     poly_free = segments_free(ctrl, segment_free)
     if not poly_free.all():
         # the repair converges to the control polygon, so it cannot succeed here
@@ -234,6 +251,8 @@ def smooth(
     mult[0] = mult[-1] = 3
     repairs = 0
     while True:
+        if deadline < math.inf and time.perf_counter() >= deadline:
+            return _stopped(p, repairs)
         E = np.repeat(ctrl, mult, axis=0)
         owner = np.repeat(np.arange(len(ctrl)), mult)
         # the curve passes exactly through tripled corners (at the joint u = first copy's index):
@@ -245,6 +264,8 @@ def smooth(
         if len(sharp_idx):
             curve[np.searchsorted(u, first_copy)] = ctrl[sharp_idx]
         free = segments_free(curve, segment_free)
+        if deadline < math.inf and time.perf_counter() >= deadline:
+            return _stopped(p, repairs)
         if free.all():
             sharp = int(np.count_nonzero(mult[1:-1] >= 3))
             msg = "B-spline collision-free" + (
@@ -289,7 +310,7 @@ def smooth(
 
 
 def _smooth_compiled(p: NDArray[np.float64], ctrl: NDArray[np.float64], checker: GridSegmentChecker, h: float,
-                     max_repairs: int, min_edge: float, spacing: float) -> SmoothResult:
+                     max_repairs: int, min_edge: float, spacing: float, time_limit: float) -> SmoothResult:
     """The loop of :func:`smooth` in the compiled core (same rules and messages), for the exact grid checker."""
     from .simplify import _line_of_sight
 
@@ -297,8 +318,10 @@ def _smooth_compiled(p: NDArray[np.float64], ctrl: NDArray[np.float64], checker:
     x0, y0 = (float(v) for v in grid.origin)
     status, points, control, repairs, sharp, inserted, bad, checks = _line_of_sight(grid).smooth(
         np.ascontiguousarray(p, dtype=np.float64), x0, y0, float(grid.resolution), h, min_edge, int(max_repairs),
-        float(MAX_SAMPLES))
+        float(MAX_SAMPLES), time_limit)
     checker.checks += int(checks)
+    if status == _core.SmoothStatus.STOPPED:
+        return _stopped(p, int(repairs))
     if status == _core.SmoothStatus.OK:
         msg = "B-spline collision-free" + (
             f" after {repairs} repair round(s) ({inserted} control points inserted"
@@ -322,6 +345,13 @@ def _turns(ctrl: NDArray[np.float64], i: int) -> bool:
     a, b = ctrl[i] - ctrl[i - 1], ctrl[i + 1] - ctrl[i]
     cross = a[0] * b[1] - a[1] * b[0]
     return abs(cross) > 1e-12 * np.hypot(*a) * np.hypot(*b) or float(np.dot(a, b)) < 0.0
+
+
+def _stopped(p: NDArray[np.float64], repairs: int) -> SmoothResult:
+    """The input polyline, because the time limit passed (a debug message, not a warning)."""
+    msg = f"time limit reached after {repairs} repair round(s); returning the pruned polyline"
+    log.debug("smooth: %s", msg)
+    return SmoothResult(p.copy(), False, True, repairs, msg, p.copy(), 0, stopped=True)
 
 
 def _fallback(p: NDArray[np.float64], segment_free: SegmentChecker, why: str, repairs: int) -> SmoothResult:
