@@ -47,13 +47,24 @@ def test_curve_starts_and_ends_exactly_and_follows_eq8():
 
 
 @pytest.mark.parametrize("spacing", [0.01, 0.1, 0.5])
-def test_samples_are_evenly_spaced(spacing):
+def test_samples_are_evenly_spaced_within_each_piece(spacing):
+    # each piece is sampled on its own (so a repair re-samples only the pieces it changes):
+    # ceil(L_j / spacing) equal gaps in arc length per piece, none longer than the spacing
     ctrl = np.array([[0.0, 0.0], [5.0, 0.0], [5.0, 5.0], [0.0, 6.0]])
     r = smooth(ctrl, always_free, spacing)
     gaps = np.linalg.norm(np.diff(r.points, axis=0), axis=1)
     assert np.all(gaps <= spacing * 1.001)
-    assert np.all(gaps[:-1] >= spacing * 0.95)  # the last gap may be shorter
-    assert len(r.points) == pytest.approx(path_length(r.points) / spacing + 1, abs=2)
+    pts, u = bspline_points(r.control_points, spacing)
+    np.testing.assert_array_equal(pts[1:-1], r.points[1:-1])
+    piece = np.floor(u[:-1]).astype(np.int64)
+    pieces = len(r.control_points) - 3
+    assert set(piece.tolist()) == set(range(pieces)) and np.all(np.isin(np.arange(pieces), u))
+    for j in range(pieces):
+        g = gaps[piece == j]
+        assert g.max() <= g.min() * 1.05 + 1e-12, j
+    # at most one sample per piece more than an even spacing of the whole curve
+    even = path_length(r.points) / spacing + 1
+    assert even - 1 <= len(r.points) <= even + pieces
 
 
 def test_straight_path_stays_straight():

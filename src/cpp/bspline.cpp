@@ -9,8 +9,10 @@ namespace oia
 {
     namespace
     {
-        // dense parameters per spacing of control-window length (arc length is summed over them)
-        constexpr double DENSITY = 4.0;
+        // dense parameters per spacing of control-window length (the arc length is summed over them)
+        constexpr double DENSITY = 1.0;
+        // samples closer than this in t (or to t = 1) are dropped: u = j + t stays increasing and < j + 1
+        constexpr double T_GAP = 1e-9;
 
         // rows = t^3, t^2, t, 1 (the paper's eq. (8), divided by 6)
         constexpr double M[4][4] = {{-1.0 / 6.0, 3.0 / 6.0, -3.0 / 6.0, 1.0 / 6.0},
@@ -71,95 +73,134 @@ namespace oia
         }
     }
 
+    void bspline_point(const double *E, int64_t j, double t, double &x, double &y) { Piece(E, j).at(t, x, y); }
+
+    double bspline_window_length(const double *E, int64_t j)
+    {
+        const double *e = E + 2 * j;
+        auto len = [](double dx, double dy) { return std::sqrt(dx * dx + dy * dy); };
+        return (len(e[2] - e[0], e[3] - e[1]) + len(e[4] - e[2], e[5] - e[3])) + len(e[6] - e[4], e[7] - e[5]);
+    }
+
+    int64_t bspline_piece_samples(const double *E, int64_t j, double h, std::vector<double> &t_out,
+                                  std::vector<double> &xy_out, std::vector<double> &S)
+    {
+        const Piece P(E, j);
+        const int64_t nd = std::max<int64_t>(4, static_cast<int64_t>(std::ceil(DENSITY * bspline_window_length(E, j) / h)));
+        // cumulative chord length over the dense parameters i / nd (points, then the steps' square
+        // roots, then their running sum: independent square roots pipeline)
+        S.resize(static_cast<size_t>(3 * (nd + 1)));
+        double *X = S.data() + (nd + 1), *Y = X + (nd + 1);
+        for (int64_t i = 0; i <= nd; ++i)
+            P.at(static_cast<double>(i) / static_cast<double>(nd), X[i], Y[i]);
+        const double x0 = X[0], y0 = Y[0];
+        S[0] = 0.0;
+        for (int64_t i = 1; i <= nd; ++i)
+        {
+            const double ex = X[i] - X[i - 1], ey = Y[i] - Y[i - 1];
+            S[i] = std::sqrt(ex * ex + ey * ey);
+        }
+        for (int64_t i = 1; i <= nd; ++i)
+            S[i] += S[i - 1];
+        t_out.push_back(0.0);
+        xy_out.push_back(x0);
+        xy_out.push_back(y0);
+        const double L = S[nd];
+        if (!(L > 0.0))
+            return 1;
+        const int64_t m = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(L / h - 1e-9)));
+        int64_t count = 1, i = 1;
+        double t_last = 0.0;
+        for (int64_t k = 1; k < m; ++k)
+        {
+            const double target = L * static_cast<double>(k) / static_cast<double>(m);
+            while (i < nd && S[i] < target)
+                ++i;
+            // S[i - 1] < target <= S[i] (the first dense point that reaches it)
+            const double f = std::clamp((target - S[i - 1]) / (S[i] - S[i - 1]), 0.0, 1.0);
+            const double ta = static_cast<double>(i - 1) / static_cast<double>(nd);
+            const double tb = static_cast<double>(i) / static_cast<double>(nd);
+            const double t = ta + f * (tb - ta);
+            if (!(t > t_last + T_GAP) || !(t < 1.0 - T_GAP))
+                continue;
+            double x, y;
+            P.at(t, x, y);
+            t_out.push_back(t);
+            xy_out.push_back(x);
+            xy_out.push_back(y);
+            t_last = t;
+            ++count;
+        }
+        return count;
+    }
+
     BSplineSamples bspline_sample(const double *E, int64_t N, double h, const double *extra_u, int64_t n_extra,
                                   double max_samples)
     {
         BSplineSamples out;
         const int64_t pieces = N - 3;
-        // the control-window length bounds each piece's length: dense parameters per piece
-        std::vector<double> win(static_cast<size_t>(N - 1));
-        for (int64_t i = 0; i + 1 < N; ++i)
-            win[i] = std::hypot(E[2 * i + 2] - E[2 * i], E[2 * i + 3] - E[2 * i + 1]);
-        std::vector<int64_t> nd(static_cast<size_t>(pieces));
         double total_poly = 0.0;
         for (int64_t j = 0; j < pieces; ++j)
-        {
-            const double poly = win[j] + win[j + 1] + win[j + 2];
-            total_poly += poly;
-            nd[j] = std::max<int64_t>(4, static_cast<int64_t>(std::ceil(DENSITY * poly / h)));
-        }
+            total_poly += bspline_window_length(E, j);
         if (total_poly / h > max_samples)
         {
             out.too_many = true;
             return out;
         }
-        // One streaming pass over the dense points: the cumulative chord length S grows over the
-        // dense parameters U (flat runs dropped); every target arc length k h is interpolated in the
-        // first dense interval (S_prev, S_cur] that reaches it, as np.interp over (S, U) would.
-        std::vector<double> u;
-        u.reserve(static_cast<size_t>(total_poly / h) + 2);
-        bool first = true;
-        double px = 0.0, py = 0.0, acc = 0.0, u_prev = 0.0, s_prev = 0.0;
-        int64_t k = 1;  // next target k h (k = 0 is u = 0)
-        auto add = [&](const Piece &P, double uu, double t) {
-            double x, y;
-            P.at(t, x, y);
-            if (first)
-            {
-                first = false;
-                u.push_back(uu);
-                u_prev = uu;
-            }
-            else
-            {
-                const double ex = x - px, ey = y - py;
-                const double step = std::sqrt(ex * ex + ey * ey);
-                if (step > 0.0)
-                {
-                    acc += step;
-                    for (double target = static_cast<double>(k) * h; target <= acc; target = static_cast<double>(++k) * h)
-                    {
-                        const double f = std::clamp((target - s_prev) / (acc - s_prev), 0.0, 1.0);
-                        u.push_back(u_prev + f * (uu - u_prev));
-                    }
-                    u_prev = uu;
-                    s_prev = acc;
-                }
-            }
-            px = x;
-            py = y;
-        };
+        std::vector<double> t, scratch;
         for (int64_t j = 0; j < pieces; ++j)
         {
-            const Piece P(E, j);
-            for (int64_t i = 0; i < nd[j]; ++i)
-            {
-                const double t = static_cast<double>(i) / static_cast<double>(nd[j]);
-                add(P, static_cast<double>(j) + t, t);
-            }
+            t.clear();
+            bspline_piece_samples(E, j, h, t, out.points, scratch);
+            for (double tt : t)
+                out.u.push_back(static_cast<double>(j) + tt);
         }
-        add(Piece(E, pieces - 1), static_cast<double>(pieces), 1.0);
-        const double L = acc;
-        if (L == 0.0)
-            u = {0.0, static_cast<double>(pieces)};
-        else
-        {
-            // samples at k h for k < m, then the end (s = L); targets past (m - 1) h are dropped
-            const int64_t m = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(L / h - 1e-9)));
-            u.resize(static_cast<size_t>(m + 1));
-            u[0] = 0.0;
-            u[m] = static_cast<double>(pieces);
-        }
+        double ex, ey;
+        Piece(E, pieces - 1).at(1.0, ex, ey);
+        out.u.push_back(static_cast<double>(pieces));
+        out.points.push_back(ex);
+        out.points.push_back(ey);
         if (n_extra > 0)
         {
+            // extra parameters not sampled yet, evaluated like bspline_eval, merged in order
+            std::vector<double> extra;
             for (int64_t i = 0; i < n_extra; ++i)
-                u.push_back(std::clamp(extra_u[i], 0.0, static_cast<double>(pieces)));
-            std::sort(u.begin(), u.end());
-            u.erase(std::unique(u.begin(), u.end()), u.end());
+            {
+                const double v = std::clamp(extra_u[i], 0.0, static_cast<double>(pieces));
+                if (!std::binary_search(out.u.begin(), out.u.end(), v))
+                    extra.push_back(v);
+            }
+            std::sort(extra.begin(), extra.end());
+            extra.erase(std::unique(extra.begin(), extra.end()), extra.end());
+            if (!extra.empty())
+            {
+                std::vector<double> ep(2 * extra.size());
+                bspline_eval(E, N, extra.data(), static_cast<int64_t>(extra.size()), ep.data());
+                std::vector<double> u2, p2;
+                u2.reserve(out.u.size() + extra.size());
+                p2.reserve(out.points.size() + ep.size());
+                size_t a = 0, b = 0;
+                while (a < out.u.size() || b < extra.size())
+                {
+                    if (b == extra.size() || (a < out.u.size() && out.u[a] < extra[b]))
+                    {
+                        u2.push_back(out.u[a]);
+                        p2.push_back(out.points[2 * a]);
+                        p2.push_back(out.points[2 * a + 1]);
+                        ++a;
+                    }
+                    else
+                    {
+                        u2.push_back(extra[b]);
+                        p2.push_back(ep[2 * b]);
+                        p2.push_back(ep[2 * b + 1]);
+                        ++b;
+                    }
+                }
+                out.u.swap(u2);
+                out.points.swap(p2);
+            }
         }
-        out.points.resize(2 * u.size());
-        bspline_eval(E, N, u.data(), static_cast<int64_t>(u.size()), out.points.data());
-        out.u = std::move(u);
         return out;
     }
 }  // namespace oia

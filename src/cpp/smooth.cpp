@@ -1,4 +1,10 @@
 // smooth.cpp
+//
+// The repair loop re-samples and re-checks only the pieces whose control windows changed:
+// piece j's samples (bspline_piece_samples) and its chords (from its t = 0 sample to the next
+// piece's t = 0 sample) depend only on E_j .. E_j+3, so a piece whose four control points are
+// the same entries as in the previous round keeps its samples and its verdict. The result is
+// bit for bit that of smoothing.py's NumPy loop, which re-samples everything every round.
 
 #include "smooth.h"
 
@@ -12,6 +18,13 @@ namespace oia
 {
     namespace
     {
+        // floor without a libm call (the cast truncates towards zero; exact for |v| < 2^62)
+        inline double fast_floor(double v)
+        {
+            const double t = static_cast<double>(static_cast<int64_t>(v));
+            return t > v ? t - 1.0 : t;
+        }
+
         struct Chords
         {
             const GridView &g;
@@ -21,50 +34,67 @@ namespace oia
             DeadlinePoll *dl = nullptr;
             bool stopped = false;
 
-            // A chord that provably stays inside free cells, without a walk (exact): both ends
-            // inside one free cell (1e-6 from its sides), or the start 1e-6 inside a cell whose
-            // 3 x 3 block is free and the chord shorter than 0.99 per axis (it cannot leave the
-            // block's interior, where nothing is blocked). The start cell is free (end_free).
-            bool short_chord_free(double x0, double y0, double x1, double y1) const
+            // Exact without a walk: both ends free and every cell meeting the chord's bounding box
+            // (grown by 2e-9, beyond the walk's snapping) free. Then each point the walk would test
+            // lies inside that block of free cells, more than SNAP_EPS from its outer sides, where
+            // nothing is blocked (line_of_sight.h: no obstacle interior, no diagonal pinch).
+            bool box_free(double x0, double y0, double x1, double y1) const
             {
-                constexpr double MU = 1e-6;
-                const double fx = std::floor(x0), fy = std::floor(y0);
-                if (x0 - fx < MU || fx + 1.0 - x0 < MU || y0 - fy < MU || fy + 1.0 - y0 < MU)
+                constexpr double GROW = 2e-9;
+                const int64_t c0 = static_cast<int64_t>(fast_floor(std::min(x0, x1) - GROW));
+                const int64_t c1 = static_cast<int64_t>(fast_floor(std::max(x0, x1) + GROW));
+                const int64_t r0 = static_cast<int64_t>(fast_floor(std::min(y0, y1) - GROW));
+                const int64_t r1 = static_cast<int64_t>(fast_floor(std::max(y0, y1) + GROW));
+                if (c1 - c0 > 2 || r1 - r0 > 2)
                     return false;
-                if (x1 - fx >= MU && fx + 1.0 - x1 >= MU && y1 - fy >= MU && fy + 1.0 - y1 >= MU)
-                    return true;  // same cell interior
-                return fr != nullptr && std::fabs(x1 - x0) < 0.99 && std::fabs(y1 - y0) < 0.99 &&
-                       fr->at(static_cast<int64_t>(fx), static_cast<int64_t>(fy)) >= 1;
+                for (int64_t r = r0; r <= r1; ++r)
+                    for (int64_t c = c0; c <= c1; ++c)
+                        if (g.blocked(c, r))
+                            return false;
+                return true;
             }
 
-            // free[i]: chord i -> i+1 free (ends tested once each)
-            std::vector<uint8_t> operator()(const std::vector<double> &pts)
+            bool end_free(double wx, double wy) const
+            {
+                const double x = (wx - ox) / res, y = (wy - oy) / res;
+                // more than 2e-9 from every grid line: no snapping, the point is free iff its cell is
+                constexpr double FAR = 2e-9;
+                if (!(std::fabs(x) < 1e15 && std::fabs(y) < 1e15))
+                    return !point_blocked(g, x, y);
+                const double fx = fast_floor(x), fy = fast_floor(y);
+                if (x - fx > FAR && fx + 1.0 - x > FAR && y - fy > FAR && fy + 1.0 - y > FAR)
+                    return !g.blocked(static_cast<int64_t>(fx), static_cast<int64_t>(fy));
+                return !point_blocked(g, x, y);
+            }
+
+            // chord between two points (world units) whose end_free is known
+            bool chord(double wx0, double wy0, bool f0, double wx1, double wy1, bool f1)
+            {
+                ++checks;
+                if (dl != nullptr && dl->tick())
+                    stopped = true;
+                if (!f0 || !f1)
+                    return false;
+                const double x0 = (wx0 - ox) / res, y0 = (wy0 - oy) / res, x1 = (wx1 - ox) / res, y1 = (wy1 - oy) / res;
+                return box_free(x0, y0, x1, y1) || segment_free_between_free_points(g, x0, y0, x1, y1, fr);
+            }
+
+            // every chord of a polyline free (ends tested once each); bad: how many are not
+            bool polyline(const std::vector<double> &pts, int64_t &bad)
             {
                 const int64_t n = static_cast<int64_t>(pts.size() / 2);
-                std::vector<double> u(pts.size());
-                std::vector<uint8_t> end_free(static_cast<size_t>(n));
-                for (int64_t i = 0; i < n; ++i)
-                {
-                    u[2 * i] = (pts[2 * i] - ox) / res;
-                    u[2 * i + 1] = (pts[2 * i + 1] - oy) / res;
-                    end_free[i] = !point_blocked(g, u[2 * i], u[2 * i + 1]);
-                }
-                std::vector<uint8_t> free(static_cast<size_t>(std::max<int64_t>(n - 1, 0)));
+                bad = 0;
+                bool prev = end_free(pts[0], pts[1]);
                 for (int64_t i = 0; i + 1 < n; ++i)
                 {
-                    if (dl != nullptr && dl->tick())
-                    {
-                        stopped = true;
-                        break;
-                    }
-                    if (!end_free[i] || !end_free[i + 1])
-                        continue;
-                    const double x0 = u[2 * i], y0 = u[2 * i + 1], x1 = u[2 * i + 2], y1 = u[2 * i + 3];
-                    free[i] = short_chord_free(x0, y0, x1, y1) ||
-                              segment_free_between_free_points(g, x0, y0, x1, y1, fr);
+                    const bool next = end_free(pts[2 * i + 2], pts[2 * i + 3]);
+                    if (!chord(pts[2 * i], pts[2 * i + 1], prev, pts[2 * i + 2], pts[2 * i + 3], next))
+                        ++bad;
+                    if (stopped)
+                        return false;
+                    prev = next;
                 }
-                checks += n - 1;
-                return free;
+                return bad == 0;
             }
         };
 
@@ -75,6 +105,14 @@ namespace oia
             const double cross = ax * by - ay * bx;
             return std::fabs(cross) > 1e-12 * std::hypot(ax, ay) * std::hypot(bx, by) || ax * bx + ay * by < 0.0;
         }
+
+        // one piece's samples (in the pool) and whether all its chords are free
+        struct PieceRecord
+        {
+            int64_t off = 0, count = 0;  // samples pool[off .. off + count)
+            double window = 0.0;         // bspline_window_length
+            bool free = false;
+        };
     }  // namespace
 
     SmoothOutput smooth_bspline(const GridView &g, const FreeRadius *fr, const double *p, int64_t n, double ox,
@@ -85,13 +123,13 @@ namespace oia
         DeadlinePoll dl(deadline);
         Chords chords{g, fr, ox, oy, res};
         chords.dl = &dl;
-        auto stop = [&]() {
-            out.status = SmoothStatus::Stopped;
+        auto finish = [&](SmoothStatus st) {
+            out.status = st;
             out.checks = chords.checks;
             return out;
         };
         if (dl.now())
-            return stop();
+            return finish(SmoothStatus::Stopped);
         const double sx = p[0], sy = p[1], gx = p[2 * n - 2], gy = p[2 * n - 1];
         std::vector<double> ctrl;  // consecutive duplicates dropped
         for (int64_t i = 0; i < n; ++i)
@@ -101,25 +139,38 @@ namespace oia
                 ctrl.push_back(p[2 * i + 1]);
             }
         const int64_t n_dedup = static_cast<int64_t>(ctrl.size() / 2);
+        if (n_dedup < 2)  // start == goal (the Python layer answers this itself)
         {
-            const std::vector<uint8_t> poly = chords(ctrl);
+            out.points = {sx, sy, gx, gy};
+            out.control = out.points;
+            return finish(SmoothStatus::Ok);
+        }
+        {
+            int64_t bad = 0;
+            const bool ok = chords.polyline(ctrl, bad);
             if (chords.stopped)
-                return stop();
-            out.bad_segments = static_cast<int64_t>(std::count(poly.begin(), poly.end(), 0));
-            if (out.bad_segments > 0)
+                return finish(SmoothStatus::Stopped);
+            if (!ok)
             {
-                out.status = SmoothStatus::PolygonCollides;
-                out.checks = chords.checks;
-                return out;
+                out.bad_segments = bad;
+                return finish(SmoothStatus::PolygonCollides);
             }
         }
         std::vector<int64_t> mult(static_cast<size_t>(n_dedup), 1);
         mult.front() = mult.back() = 3;
+        // the previous round: where each current control point came from, and its expansion
+        std::vector<int64_t> src(static_cast<size_t>(n_dedup), -1), prev_first, prev_mult;
+        std::vector<PieceRecord> prev_pieces;
+        std::vector<double> pool_t, pool_xy, scratch;  // samples of every piece computed so far
+        std::vector<double> E;
+        std::vector<int64_t> owner, first, orig, sharp_at;
         while (true)
         {
             const int64_t m = static_cast<int64_t>(ctrl.size() / 2);
-            std::vector<double> E;
-            std::vector<int64_t> owner, first(static_cast<size_t>(m));
+            E.clear();
+            owner.clear();
+            orig.clear();
+            first.assign(static_cast<size_t>(m), 0);
             for (int64_t i = 0; i < m; ++i)
             {
                 first[i] = static_cast<int64_t>(owner.size());
@@ -128,74 +179,107 @@ namespace oia
                     E.push_back(ctrl[2 * i]);
                     E.push_back(ctrl[2 * i + 1]);
                     owner.push_back(i);
+                    orig.push_back(src[i] >= 0 && r < prev_mult[src[i]] ? prev_first[src[i]] + r : -1);
                 }
             }
-            // tripled interior corners: the curve passes through them at the first copy's index
-            std::vector<int64_t> sharp_idx;
-            std::vector<double> extra;
+            const int64_t N = static_cast<int64_t>(E.size() / 2), pieces = N - 3;
+            // tripled interior corners: the curve passes through them at u = the first copy's index
+            sharp_at.assign(static_cast<size_t>(N), -1);
+            int64_t n_sharp = 0;
             for (int64_t i = 1; i + 1 < m; ++i)
                 if (mult[i] >= 3)
                 {
-                    sharp_idx.push_back(i);
-                    extra.push_back(static_cast<double>(first[i]));
+                    sharp_at[first[i]] = i;
+                    ++n_sharp;
                 }
-            const int64_t N = static_cast<int64_t>(E.size() / 2);
-            BSplineSamples s = bspline_sample(E.data(), N, h, extra.data(), static_cast<int64_t>(extra.size()),
-                                              max_samples);
-            if (s.too_many)
+            // pieces whose window is four consecutive entries of the previous round keep their record
+            std::vector<PieceRecord> cur(static_cast<size_t>(pieces));
+            std::vector<uint8_t> fresh(static_cast<size_t>(pieces), 1);
+            double total_poly = 0.0;
+            for (int64_t j = 0; j < pieces; ++j)
             {
-                out.status = SmoothStatus::TooManySamples;
-                out.checks = chords.checks;
-                return out;
+                const int64_t o = orig[j];
+                if (o >= 0 && orig[j + 1] == o + 1 && orig[j + 2] == o + 2 && orig[j + 3] == o + 3)
+                {
+                    cur[j] = prev_pieces[o];
+                    fresh[j] = 0;
+                }
+                else
+                    cur[j].window = bspline_window_length(E.data(), j);
+                total_poly += cur[j].window;
             }
-            std::vector<double> &curve = s.points;
-            const int64_t ns = static_cast<int64_t>(s.u.size());
-            curve[0] = sx;
-            curve[1] = sy;
-            curve[2 * ns - 2] = gx;
-            curve[2 * ns - 1] = gy;
-            for (size_t k = 0; k < sharp_idx.size(); ++k)
+            if (total_poly / h > max_samples)
+                return finish(SmoothStatus::TooManySamples);
+            // sample the new pieces, with the exact start, goal and sharp corners
+            for (int64_t j = 0; j < pieces; ++j)
             {
-                const auto it = std::lower_bound(s.u.begin(), s.u.end(), extra[k]);
-                const int64_t at = it - s.u.begin();
-                curve[2 * at] = ctrl[2 * sharp_idx[k]];
-                curve[2 * at + 1] = ctrl[2 * sharp_idx[k] + 1];
+                if (!fresh[j])
+                    continue;
+                PieceRecord &rec = cur[j];
+                rec.off = static_cast<int64_t>(pool_t.size());
+                rec.count = bspline_piece_samples(E.data(), j, h, pool_t, pool_xy, scratch);
+                if (j == 0)
+                {
+                    pool_xy[2 * rec.off] = sx;
+                    pool_xy[2 * rec.off + 1] = sy;
+                }
+                else if (sharp_at[j] >= 0)
+                {
+                    pool_xy[2 * rec.off] = ctrl[2 * sharp_at[j]];
+                    pool_xy[2 * rec.off + 1] = ctrl[2 * sharp_at[j] + 1];
+                }
             }
-            const std::vector<uint8_t> free = chords(curve);
-            if (chords.stopped)
-                return stop();
-            if (std::all_of(free.begin(), free.end(), [](uint8_t f) { return f != 0; }))
+            // check the new pieces' chords: to the next piece's t = 0 sample (the goal after the last)
+            for (int64_t j = 0; j < pieces; ++j)
             {
-                out.status = SmoothStatus::Ok;
-                out.points = std::move(curve);
-                out.control = std::move(E);
-                out.sharp = static_cast<int64_t>(sharp_idx.size());
+                if (!fresh[j])
+                    continue;
+                PieceRecord &rec = cur[j];
+                double ex, ey;
+                if (j == pieces - 1)
+                    ex = gx, ey = gy;
+                else if (sharp_at[j + 1] >= 0)
+                    ex = ctrl[2 * sharp_at[j + 1]], ey = ctrl[2 * sharp_at[j + 1] + 1];
+                else
+                    bspline_point(E.data(), j + 1, 0.0, ex, ey);
+                const double *q = pool_xy.data() + 2 * rec.off;
+                bool prev = chords.end_free(q[0], q[1]);
+                rec.free = true;
+                for (int64_t i = 0; i < rec.count && rec.free; ++i)
+                {
+                    const bool last = i + 1 == rec.count;
+                    const double x1 = last ? ex : q[2 * i + 2], y1 = last ? ey : q[2 * i + 3];
+                    const bool next = chords.end_free(x1, y1);
+                    rec.free = chords.chord(q[2 * i], q[2 * i + 1], prev, x1, y1, next);
+                    prev = next;
+                }
+                if (chords.stopped)
+                    return finish(SmoothStatus::Stopped);
+            }
+            bool all_free = true;
+            for (int64_t j = 0; j < pieces && all_free; ++j)
+                all_free = cur[j].free;
+            if (all_free)
+            {
+                std::vector<double> &pts = out.points;
+                for (int64_t j = 0; j < pieces; ++j)
+                    pts.insert(pts.end(), pool_xy.begin() + 2 * cur[j].off,
+                               pool_xy.begin() + 2 * (cur[j].off + cur[j].count));
+                pts.push_back(gx);
+                pts.push_back(gy);
+                out.control = E;
+                out.sharp = n_sharp;
                 out.inserted = m - n_dedup;
-                out.checks = chords.checks;
-                return out;
+                return finish(SmoothStatus::Ok);
             }
             if (out.repairs >= max_repairs)
-            {
-                out.status = SmoothStatus::MaxRepairs;
-                out.checks = chords.checks;
-                return out;
-            }
-            // pieces touched by colliding chords
-            const int64_t pieces = N - 3;
-            std::vector<uint8_t> bad_piece(static_cast<size_t>(pieces), 0);
-            for (int64_t i = 0; i + 1 < ns; ++i)
-            {
-                if (free[i])
-                    continue;
-                const int64_t j0 = std::min(static_cast<int64_t>(std::floor(s.u[i])), pieces - 1);
-                const int64_t j1 = std::min(static_cast<int64_t>(std::ceil(s.u[i + 1])) - 1, pieces - 1);
-                for (int64_t j = j0; j <= std::max(j0, j1); ++j)
-                    bad_piece[j] = 1;
-            }
+                return finish(SmoothStatus::MaxRepairs);
+            // the pieces with a colliding chord: split their control windows' long edges, or
+            // sharpen their turning vertices when no edge is left to split
             std::set<int64_t> split, sharpen;
             for (int64_t j = 0; j < pieces; ++j)
             {
-                if (!bad_piece[j])
+                if (cur[j].free)
                     continue;
                 const int64_t lo = owner[j], hi = owner[j + 3];
                 bool any = false;
@@ -211,17 +295,20 @@ namespace oia
                             sharpen.insert(i);
             }
             if (split.empty() && sharpen.empty())
-            {
-                out.status = SmoothStatus::CannotRefine;
-                out.checks = chords.checks;
-                return out;
-            }
+                return finish(SmoothStatus::CannotRefine);
+            prev_first = first;
+            prev_mult = mult;
+            prev_pieces.swap(cur);
             for (int64_t i : sharpen)
                 mult[i] = 3;
+            std::vector<int64_t> nsrc(static_cast<size_t>(m));
+            for (int64_t i = 0; i < m; ++i)
+                nsrc[i] = i;
             if (!split.empty())
             {
                 std::vector<double> nc;
                 std::vector<int64_t> nm;
+                nsrc.clear();
                 nc.reserve(ctrl.size() + 2 * split.size());
                 auto it = split.begin();
                 for (int64_t i = 0; i < m; ++i)
@@ -229,17 +316,20 @@ namespace oia
                     nc.push_back(ctrl[2 * i]);
                     nc.push_back(ctrl[2 * i + 1]);
                     nm.push_back(mult[i]);
+                    nsrc.push_back(i);
                     if (it != split.end() && *it == i)
                     {
                         nc.push_back(0.5 * (ctrl[2 * i] + ctrl[2 * i + 2]));
                         nc.push_back(0.5 * (ctrl[2 * i + 1] + ctrl[2 * i + 3]));
                         nm.push_back(1);
+                        nsrc.push_back(-1);
                         ++it;
                     }
                 }
                 ctrl.swap(nc);
                 mult.swap(nm);
             }
+            src.swap(nsrc);
             ++out.repairs;
         }
     }

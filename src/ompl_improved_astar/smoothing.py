@@ -21,8 +21,18 @@ along the first leg and reaches the goal along the last one (the first and
 last pieces are straight pieces of those legs). The samples at the two ends
 are set to the start and goal points bit for bit.
 
-*Sampling.* The curve is sampled at (almost) even arc-length spacing
-``spacing`` metres (the last gap may be shorter); each sample lies on the curve.
+*Sampling.* Each piece is sampled on its own: its start (t = 0), then
+``ceil(L_j / spacing) - 1`` more points at even arc length within it (``L_j``
+its arc length, from a dense chord sum), so no gap is longer than
+``spacing`` metres and each sample lies on the curve. Per piece rather than
+over the whole curve (where one change moves every later sample) because the
+samples of a piece then depend only on its four control points: the
+compiled loop (exact grid checker) re-samples and re-checks in each repair
+round only the pieces whose control windows changed, so it costs about one
+pass over the samples; the NumPy loop (any other checker) re-samples the
+whole curve each round and returns the same points bit for bit. The price
+is at most one extra sample per piece (the gaps at a piece's end are not
+padded up to ``spacing``).
 
 Collision repair
 ----------------
@@ -129,7 +139,10 @@ def bspline_points(
     control: ArrayLike, spacing: float, extra_u: ArrayLike | None = None
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """
-    Sample the cubic uniform B-spline of a control sequence at even arc length.
+    Sample the cubic uniform B-spline of a control sequence at even arc length
+    within each piece (see the module notes): piece ``j``'s samples have
+    ``u = j + t``, ``t`` in ``[0, 1)``, the first one at ``u = j``; the last
+    sample is the end, ``u = N - 3``.
 
     Parameters
     ----------
@@ -137,7 +150,7 @@ def bspline_points(
       Control points, used as given (N >= 4; repeat end points yourself to
       clamp the curve).
     spacing : float, metres
-      Target distance between consecutive samples, > 0.
+      Largest distance between consecutive samples (along the curve), > 0.
     extra_u : (k,) float, optional
       Curve parameters that must be samples too (e.g. sharp corners).
 
