@@ -94,10 +94,41 @@ namespace oia
             radius[i] = static_cast<uint16_t>(std::clamp<int32_t>(d[i] - 1, 0, 65535));
     }
 
+    namespace
+    {
+        // floor without a libm call (the cast truncates towards zero)
+        inline int64_t floor_int(double v)
+        {
+            const int64_t t = static_cast<int64_t>(v);
+            return static_cast<double>(t) > v ? t - 1 : t;
+        }
+
+        // A short segment whose bounding box, grown by 2e-9 (beyond SNAP_EPS), meets only free
+        // cells is free: every point the walk tests then lies in that block of free cells, more
+        // than SNAP_EPS inside its outer sides, where no point is blocked (cell interiors, edges
+        // between two free cells and lattice points with four free cells are all free).
+        inline bool in_free_box(const GridView &g, double x0, double y0, double x1, double y1)
+        {
+            constexpr double GROW = 2e-9;
+            const int64_t c0 = floor_int(std::min(x0, x1) - GROW), c1 = floor_int(std::max(x0, x1) + GROW);
+            const int64_t r0 = floor_int(std::min(y0, y1) - GROW), r1 = floor_int(std::max(y0, y1) + GROW);
+            if (c1 - c0 > 2 || r1 - r0 > 2)
+                return false;
+            for (int64_t r = r0; r <= r1; ++r)
+                for (int64_t c = c0; c <= c1; ++c)
+                    if (g.blocked(c, r))
+                        return false;
+            return true;
+        }
+    }  // namespace
+
     bool segment_free_between_free_points(const GridView &g, double x0, double y0, double x1, double y1,
                                           const FreeRadius *fr, int64_t *hit)
     {
         const double dx = x1 - x0, dy = y1 - y0;
+        // (the ends are free, so inside the grid: the casts above cannot overflow)
+        if (std::fabs(dx) < 2.0 && std::fabs(dy) < 2.0 && in_free_box(g, x0, y0, x1, y1))
+            return true;
         const double inf = std::numeric_limits<double>::infinity();
         int64_t kx = 0, ky = 0;
         int sx = 0, sy = 0;
@@ -205,21 +236,6 @@ namespace oia
         if (hit)
             blocker(g, x0 + tm * dx, y0 + tm * dy, hit);
         return false;
-    }
-
-    bool crosses_cell_core(double x0, double y0, double x1, double y1, int64_t c, int64_t r)
-    {
-        // separating axes of a segment and a box: the box's two axes, then the segment's normal
-        // (no divisions; a rounding slip of 1e-16 is harmless, the core lies 1e-6 inside the cell)
-        constexpr double MU = 1e-6;
-        const double lx = static_cast<double>(c) + MU, hx = static_cast<double>(c + 1) - MU;
-        const double ly = static_cast<double>(r) + MU, hy = static_cast<double>(r + 1) - MU;
-        if (std::max(x0, x1) < lx || std::min(x0, x1) > hx || std::max(y0, y1) < ly || std::min(y0, y1) > hy)
-            return false;
-        const double dx = x1 - x0, dy = y1 - y0;
-        const double a1 = dx * (ly - y0) - dy * (lx - x0), a2 = dx * (ly - y0) - dy * (hx - x0);
-        const double a3 = dx * (hy - y0) - dy * (lx - x0), a4 = dx * (hy - y0) - dy * (hx - x0);
-        return !((a1 > 0.0 && a2 > 0.0 && a3 > 0.0 && a4 > 0.0) || (a1 < 0.0 && a2 < 0.0 && a3 < 0.0 && a4 < 0.0));
     }
 
     void segments_free(const GridView &g, const double *segs, int64_t m, bool *out)

@@ -76,6 +76,7 @@ namespace oia
         const bool bounded = lo != nullptr && hi != nullptr;
         std::vector<double> L;
         std::vector<std::vector<double>> rmq;  // sparse table: rmq[k][i] = min(lo[i .. i + 2^k - 1])
+        bool lo_sorted = false;
         double margin = CHAIN_SLACK;  // one constant per call, so the skip predicate stays monotone
         if (bounded)
         {
@@ -87,8 +88,12 @@ namespace oia
             L.assign(static_cast<size_t>(n), 0.0);
             for (int64_t i = 1; i < n; ++i)
                 L[i] = L[i - 1] + manhattan(p, i - 1, i);
-            rmq.emplace_back(lo, lo + n);
-            for (int64_t w = 1; 2 * w <= n; w *= 2)
+            // a non-decreasing lo (always on the forward pass: lo = path length - slack) is its own
+            // range minimum, min(lo[x .. d]) = lo[x]: no table
+            lo_sorted = std::is_sorted(lo, lo + n);
+            if (!lo_sorted)
+                rmq.emplace_back(lo, lo + n);
+            for (int64_t w = 1; !lo_sorted && 2 * w <= n; w *= 2)
             {
                 const std::vector<double> &prev = rmq.back();
                 std::vector<double> next(static_cast<size_t>(n - 2 * w + 1));
@@ -129,6 +134,8 @@ namespace oia
                         // is monotone in x and true at d, so that set is an interval: binary search
                         const double base = hi[s] + msd;
                         auto range_min = [&](int64_t x, int64_t y) {
+                            if (lo_sorted)
+                                return lo[x];
                             const int k = 63 - __builtin_clzll(static_cast<unsigned long long>(y - x + 1));
                             return std::min(rmq[k][x], rmq[k][y - (int64_t(1) << k) + 1]);
                         };

@@ -34,26 +34,6 @@ namespace oia
             DeadlinePoll *dl = nullptr;
             bool stopped = false;
 
-            // Exact without a walk: both ends free and every cell meeting the chord's bounding box
-            // (grown by 2e-9, beyond the walk's snapping) free. Then each point the walk would test
-            // lies inside that block of free cells, more than SNAP_EPS from its outer sides, where
-            // nothing is blocked (line_of_sight.h: no obstacle interior, no diagonal pinch).
-            bool box_free(double x0, double y0, double x1, double y1) const
-            {
-                constexpr double GROW = 2e-9;
-                const int64_t c0 = static_cast<int64_t>(fast_floor(std::min(x0, x1) - GROW));
-                const int64_t c1 = static_cast<int64_t>(fast_floor(std::max(x0, x1) + GROW));
-                const int64_t r0 = static_cast<int64_t>(fast_floor(std::min(y0, y1) - GROW));
-                const int64_t r1 = static_cast<int64_t>(fast_floor(std::max(y0, y1) + GROW));
-                if (c1 - c0 > 2 || r1 - r0 > 2)
-                    return false;
-                for (int64_t r = r0; r <= r1; ++r)
-                    for (int64_t c = c0; c <= c1; ++c)
-                        if (g.blocked(c, r))
-                            return false;
-                return true;
-            }
-
             bool end_free(double wx, double wy) const
             {
                 const double x = (wx - ox) / res, y = (wy - oy) / res;
@@ -76,7 +56,7 @@ namespace oia
                 if (!f0 || !f1)
                     return false;
                 const double x0 = (wx0 - ox) / res, y0 = (wy0 - oy) / res, x1 = (wx1 - ox) / res, y1 = (wy1 - oy) / res;
-                return box_free(x0, y0, x1, y1) || segment_free_between_free_points(g, x0, y0, x1, y1, fr);
+                return segment_free_between_free_points(g, x0, y0, x1, y1, fr);
             }
 
             // every chord of a polyline free (ends tested once each); bad: how many are not
