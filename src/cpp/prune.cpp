@@ -30,6 +30,41 @@ namespace oia
             return L;
         }
 
+        // A long segment (Manhattan length >= PROBE_MIN cells) with a point 1e-6 inside an obstacle
+        // cell is blocked (that point lies in the blocked set): probe t = 1/2, 1/4, 3/4, 1/8, ...
+        // (at most 15 points, about PROBE_MIN / 4 cells apart) before walking it. Exact: a probe
+        // only ever proves "blocked", and hit is then that obstacle cell (its core is crossed).
+        constexpr double PROBE_MIN = 48.0;
+        bool probe_blocked(const GridView &g, double x0, double y0, double x1, double y1, int64_t *hit)
+        {
+            const double dx = x1 - x0, dy = y1 - y0;
+            const double len = std::fabs(dx) + std::fabs(dy);
+            if (len < PROBE_MIN)
+                return false;
+            int levels = 1;
+            while (levels < 4 && len / static_cast<double>(int64_t(1) << (levels + 1)) >= PROBE_MIN / 4.0)
+                ++levels;
+            constexpr double MU = 1e-6;
+            for (int lv = 1; lv <= levels; ++lv)
+            {
+                const int64_t den = int64_t(1) << lv;
+                for (int64_t num = 1; num < den; num += 2)
+                {
+                    const double t = static_cast<double>(num) / static_cast<double>(den);
+                    const double x = x0 + t * dx, y = y0 + t * dy;
+                    const double fx = std::floor(x), fy = std::floor(y);
+                    const int64_t c = static_cast<int64_t>(fx), r = static_cast<int64_t>(fy);
+                    if (g.blocked(c, r) && x - fx >= MU && fx + 1.0 - x >= MU && y - fy >= MU && fy + 1.0 - y >= MU)
+                    {
+                        hit[0] = c;
+                        hit[1] = r;
+                        return true;
+                    }
+                }
+            }
+            return false;
+        }
+
         // a cell centre coordinate (k + 1/2), up to rounding far below any grid feature
         inline bool is_centre(double v) { return std::fabs(v - std::floor(v) - 0.5) <= 1e-9; }
 
@@ -194,7 +229,8 @@ namespace oia
                 }
                 ++out.checks;
                 int64_t hit[2];
-                if (segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], fr, hit))
+                if (!probe_blocked(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], hit) &&
+                    segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], fr, hit))
                 {
                     next = d;
                     break;

@@ -34,6 +34,39 @@ namespace oia
             DeadlinePoll *dl = nullptr;
             bool stopped = false;
 
+            // Every cell meeting the box of four control points (e: 8 values, world units), grown by
+            // 2e-9 beyond SNAP_EPS, free: then every point in their convex hull is free (the box
+            // argument of segment_free_between_free_points). Small boxes cell by cell, larger ones
+            // by the free radius of their centre cell.
+            bool window_free(const double *e) const
+            {
+                constexpr double GROW = 2e-9;
+                double lx = e[0], hx = e[0], ly = e[1], hy = e[1];
+                for (int k = 1; k < 4; ++k)
+                {
+                    lx = std::min(lx, e[2 * k]), hx = std::max(hx, e[2 * k]);
+                    ly = std::min(ly, e[2 * k + 1]), hy = std::max(hy, e[2 * k + 1]);
+                }
+                lx = (lx - ox) / res - GROW, hx = (hx - ox) / res + GROW;
+                ly = (ly - oy) / res - GROW, hy = (hy - oy) / res + GROW;
+                if (!(lx >= 0.0 && ly >= 0.0 && hx < static_cast<double>(g.cols) && hy < static_cast<double>(g.rows)))
+                    return false;
+                const int64_t c0 = static_cast<int64_t>(lx), c1 = static_cast<int64_t>(hx);
+                const int64_t r0 = static_cast<int64_t>(ly), r1 = static_cast<int64_t>(hy);
+                if ((c1 - c0 + 1) * (r1 - r0 + 1) <= 16)
+                {
+                    for (int64_t r = r0; r <= r1; ++r)
+                        for (int64_t c = c0; c <= c1; ++c)
+                            if (g.blocked(c, r))
+                                return false;
+                    return true;
+                }
+                if (fr == nullptr)
+                    return false;
+                const int64_t cc = (c0 + c1) / 2, rc = (r0 + r1) / 2, k = fr->at(cc, rc);
+                return !g.blocked(cc, rc) && cc - k <= c0 && cc + k >= c1 && rc - k <= r0 && rc + k >= r1;
+            }
+
             bool end_free(double wx, double wy) const
             {
                 const double x = (wx - ox) / res, y = (wy - oy) / res;
@@ -89,9 +122,10 @@ namespace oia
         // one piece's samples (in the pool) and whether all its chords are free
         struct PieceRecord
         {
-            int64_t off = 0, count = 0;  // samples pool[off .. off + count)
+            int64_t off = 0, count = 0;  // samples pool[off .. off + count) (when sampled)
             double window = 0.0;         // bspline_window_length
             bool free = false;
+            bool sampled = false;  // a piece proven free by its window is sampled only for the output
         };
     }  // namespace
 
@@ -190,14 +224,12 @@ namespace oia
             }
             if (total_poly / h > max_samples)
                 return finish(SmoothStatus::TooManySamples);
-            // sample the new pieces, with the exact start, goal and sharp corners
-            for (int64_t j = 0; j < pieces; ++j)
-            {
-                if (!fresh[j])
-                    continue;
+            // sample a piece, with the exact start, goal and sharp corners
+            auto sample = [&](int64_t j) {
                 PieceRecord &rec = cur[j];
                 rec.off = static_cast<int64_t>(pool_t.size());
                 rec.count = bspline_piece_samples(E.data(), j, h, pool_t, pool_xy, scratch);
+                rec.sampled = true;
                 if (j == 0)
                 {
                     pool_xy[2 * rec.off] = sx;
@@ -208,13 +240,21 @@ namespace oia
                     pool_xy[2 * rec.off] = ctrl[2 * sharp_at[j]];
                     pool_xy[2 * rec.off + 1] = ctrl[2 * sharp_at[j] + 1];
                 }
-            }
-            // check the new pieces' chords: to the next piece's t = 0 sample (the goal after the last)
+            };
+            // check the new pieces: free at once when the control window's box is (the piece, its
+            // samples and chords and the next piece's t = 0 sample lie in the window's convex
+            // hull), else chord by chord up to the next piece's t = 0 sample (the goal after the last)
             for (int64_t j = 0; j < pieces; ++j)
             {
                 if (!fresh[j])
                     continue;
                 PieceRecord &rec = cur[j];
+                if (chords.window_free(E.data() + 2 * j))
+                {
+                    rec.free = true;
+                    continue;
+                }
+                sample(j);
                 double ex, ey;
                 if (j == pieces - 1)
                     ex = gx, ey = gy;
@@ -242,6 +282,9 @@ namespace oia
             if (all_free)
             {
                 std::vector<double> &pts = out.points;
+                for (int64_t j = 0; j < pieces; ++j)
+                    if (!cur[j].sampled)
+                        sample(j);
                 for (int64_t j = 0; j < pieces; ++j)
                     pts.insert(pts.end(), pool_xy.begin() + 2 * cur[j].off,
                                pool_xy.begin() + 2 * (cur[j].off + cur[j].count));
