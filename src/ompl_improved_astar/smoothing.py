@@ -46,8 +46,9 @@ an obstacle), its interior control points are tripled, which makes the curve
 pass through that corner (every piece then lies on one leg of the polygon).
 This repeats until the sampled curve is free. If it cannot succeed (the
 control polygon itself collides, checked first, or ``max_repairs`` rounds are
-used up) the input polyline is returned with ``fallback=True`` and a message.
-A colliding curve is never returned.
+used up) the input polyline is returned with ``fallback=True`` and a message
+(logged at DEBUG level: it is normal operation; a WARNING only when that
+polyline itself collides). A colliding curve is never returned.
 """
 
 from __future__ import annotations
@@ -370,5 +371,6 @@ def _stopped(p: NDArray[np.float64], repairs: int) -> SmoothResult:
 def _fallback(p: NDArray[np.float64], segment_free: SegmentChecker, why: str, repairs: int) -> SmoothResult:
     poly_free = bool(segments_free(p, segment_free).all())
     msg = f"{why}; returning the pruned polyline" + ("" if poly_free else " (which itself is NOT collision-free)")
-    log.warning("smooth: %s", msg)
+    # keeping a free polyline is normal operation (a field of the result); a colliding one is not
+    (log.debug if poly_free else log.warning)("smooth: %s", msg)
     return SmoothResult(p.copy(), False, True, repairs, msg, p.copy(), 0)
