@@ -65,6 +65,21 @@ namespace oia
             return false;
         }
 
+        // |frac(x) - 1/2| + |frac(y) - 1/2| of point i: how far a cell centre next to it can be
+        inline double centre_offset(const double *p, int64_t i)
+        {
+            return std::fabs(p[2 * i] - std::floor(p[2 * i]) - 0.5) + std::fabs(p[2 * i + 1] - std::floor(p[2 * i + 1]) - 0.5);
+        }
+
+        inline bool near_int(double v) { return std::fabs(v - std::nearbyint(v)) <= 4e-9; }
+
+        // both ends on one horizontal or vertical grid line (within the snap band, widely)
+        inline bool on_one_grid_line(const double *p, int64_t s, int64_t d)
+        {
+            return (std::fabs(p[2 * s + 1] - p[2 * d + 1]) <= 8e-9 && near_int(p[2 * s + 1])) ||
+                   (std::fabs(p[2 * s] - p[2 * d]) <= 8e-9 && near_int(p[2 * s]));
+        }
+
         // a cell centre coordinate (k + 1/2), up to rounding far below any grid feature
         inline bool is_centre(double v) { return std::fabs(v - std::floor(v) - 0.5) <= 1e-9; }
 
@@ -103,7 +118,8 @@ namespace oia
     }
 
     PruneResult prune_one_way(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
-                              const FreeRadius *fr, const double *phi, DeadlinePoll *dl)
+                              const FreeRadius *fr, const double *phi, DeadlinePoll *dl, const double *ilo,
+                              const double *ihi)
     {
         PruneResult out;
         if (n <= 0)
@@ -136,6 +152,13 @@ namespace oia
                     next[i] = std::min(prev[i], prev[i + w]);
                 rmq.push_back(std::move(next));
             }
+        }
+        std::vector<double> eoff;  // centre_offset per point (for the interval test)
+        if (ilo != nullptr)
+        {
+            eoff.resize(static_cast<size_t>(n));
+            for (int64_t i = 0; i < n; ++i)
+                eoff[i] = centre_offset(p, i);
         }
         // segment_free(s, d) = both ends free and the walk between them free: test the ends once
         std::vector<uint8_t> end_free(static_cast<size_t>(n));
@@ -210,6 +233,16 @@ namespace oia
                     --d;  // exact potentials: a free centre-to-centre segment gives a chain of M(s, d) moves
                     continue;
                 }
+                if (ilo != nullptr && !std::isnan(ilo[s]) && !std::isnan(ilo[d]) && !on_one_grid_line(p, s, d))
+                {
+                    const double gap = std::max(ilo[d] - ihi[s], ilo[s] - ihi[d]);
+                    const double moves = manhattan(p, s, d) + eoff[s] + eoff[d] + 1.0;
+                    if (gap - moves > 1e-7 * (1.0 + std::fabs(ihi[d]) + std::fabs(ihi[s])))
+                    {
+                        --d;  // potential intervals: see prune.h
+                        continue;
+                    }
+                }
                 int found = -1;  // most recently useful cells first
                 for (int i = 0; i < cached && found < 0; ++i)
                     if (crosses_cell_core(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], cache[i][0], cache[i][1]))
@@ -271,7 +304,7 @@ namespace oia
         const std::vector<double> b1 = bisect(world, n, k);
         const std::vector<double> u1 = to_cells(b1, ox, oy, res);
         const int64_t n1 = static_cast<int64_t>(u1.size() / 2);
-        std::vector<double> lo1, hi1, phi1;
+        std::vector<double> lo1, hi1, phi1, ilo1, ihi1;
         if (optimal)
         {
             const std::vector<double> G = arc_length(u1.data(), n1);
@@ -285,9 +318,37 @@ namespace oia
                 if (is_centre(u1[2 * i]) && is_centre(u1[2 * i + 1]))
                     phi1[i] = G[i];  // the search's potential up to one common offset
             }
+            // potential intervals on the path's edges between two cell centres that are a straight
+            // run of moves (axis or diagonal, step 1 or sqrt 2): the cells along it are the path's
+            // cells, phi grows by one step per cell, and a point at arc length G lies in cells (or at
+            // the corner of a diagonal move, whose side cells have phi between) with phi in
+            // [G - step, G + step] within [G_a, G_b]
+            const int kk = std::max(k, 1);
+            ilo1.assign(static_cast<size_t>(n1), std::nan(""));
+            ihi1.assign(static_cast<size_t>(n1), std::nan(""));
+            for (int64_t v = 0; v + 1 < n; ++v)
+            {
+                const int64_t a = v * kk, b = (v + 1) * kk;
+                if (!(std::isfinite(phi1[a]) && std::isfinite(phi1[b])))
+                    continue;
+                const double dx = std::fabs(u1[2 * b] - u1[2 * a]), dy = std::fabs(u1[2 * b + 1] - u1[2 * a + 1]);
+                double step;
+                if (dx <= 1e-9 || dy <= 1e-9)
+                    step = 1.0;
+                else if (std::fabs(dx - dy) <= 1e-9)
+                    step = SQRT2;
+                else
+                    continue;
+                for (int64_t i = a; i <= b; ++i)
+                {
+                    ilo1[i] = std::max(G[a], G[i] - step);
+                    ihi1[i] = std::min(G[b], G[i] + step);
+                }
+            }
         }
         PruneResult r1 = prune_one_way(g, u1.data(), n1, optimal ? lo1.data() : nullptr,
-                                       optimal ? hi1.data() : nullptr, fr, optimal ? phi1.data() : nullptr, &dl);
+                                       optimal ? hi1.data() : nullptr, fr, optimal ? phi1.data() : nullptr, &dl,
+                                       optimal ? ilo1.data() : nullptr, optimal ? ihi1.data() : nullptr);
         out.checks += r1.checks;
         if (r1.stopped)
         {

@@ -49,9 +49,15 @@ namespace oia
     /// proves it blocked.
     /// dl (optional): polled once per candidate; when it expires the call returns with
     /// stopped = true and kept = the points kept so far (ending with the current anchor).
+    /// ilo, ihi (optional, NaN = unknown): phi(X) in [ilo_t, ihi_t] (same offset as phi) for
+    /// every free cell X whose closure holds point t. A free segment s -> d that does not lie
+    /// on a grid line crosses a 4-connected chain of free cells with |dc| + |dr| moves between
+    /// such cells, at most M(s, d) + e_s + e_d (e_t = |frac(x_t) - 1/2| + |frac(y_t) - 1/2|),
+    /// each move changing phi by at most 1; one move of slack covers the 1e-9 snapping.
     PruneResult prune_one_way(const GridView &g, const double *pts, int64_t n, const double *lo = nullptr,
                               const double *hi = nullptr, const FreeRadius *fr = nullptr,
-                              const double *phi = nullptr, DeadlinePoll *dl = nullptr);
+                              const double *phi = nullptr, DeadlinePoll *dl = nullptr,
+                              const double *ilo = nullptr, const double *ihi = nullptr);
 
     struct TwoWayResult
     {
