@@ -126,8 +126,7 @@ namespace oia
             return out;
         const bool bounded = lo != nullptr && hi != nullptr;
         std::vector<double> L;
-        std::vector<std::vector<double>> rmq;  // sparse table: rmq[k][i] = min(lo[i .. i + 2^k - 1])
-        bool lo_sorted = false;
+        std::vector<double> lo_min;  // suffix minima of lo
         double margin = CHAIN_SLACK;  // one constant per call, so the skip predicate stays monotone
         if (bounded)
         {
@@ -139,19 +138,11 @@ namespace oia
             L.assign(static_cast<size_t>(n), 0.0);
             for (int64_t i = 1; i < n; ++i)
                 L[i] = L[i - 1] + manhattan(p, i - 1, i);
-            // a non-decreasing lo (always on the forward pass: lo = path length - slack) is its own
-            // range minimum, min(lo[x .. d]) = lo[x]: no table
-            lo_sorted = std::is_sorted(lo, lo + n);
-            if (!lo_sorted)
-                rmq.emplace_back(lo, lo + n);
-            for (int64_t w = 1; !lo_sorted && 2 * w <= n; w *= 2)
-            {
-                const std::vector<double> &prev = rmq.back();
-                std::vector<double> next(static_cast<size_t>(n - 2 * w + 1));
-                for (int64_t i = 0; i + 2 * w <= n; ++i)
-                    next[i] = std::min(prev[i], prev[i + w]);
-                rmq.push_back(std::move(next));
-            }
+            // the gallop below needs a lower bound of min(lo[x .. d]) that is non-decreasing in x:
+            // the suffix minimum min(lo[x .. n - 1]) (lo itself when sorted, as on the forward pass)
+            lo_min.assign(lo, lo + n);
+            for (int64_t i = n - 2; i >= 0; --i)
+                lo_min[i] = std::min(lo_min[i], lo_min[i + 1]);
         }
         std::vector<double> eoff;  // centre_offset per point (for the interval test)
         if (ilo != nullptr)
@@ -187,18 +178,12 @@ namespace oia
                     const double msd = CHAIN_FACTOR * manhattan(p, s, d);
                     if (lo[d] - hi[s] - msd > margin)
                     {
-                        // every x in [x0, d] with min(lo[x .. d]) - hi[s] - 1.5 (M(s,d) + LM[d] - LM[x])
+                        // every x in [x0, d] with min(lo[x ..]) - hi[s] - 1.5 (M(s,d) + LM[d] - LM[x])
                         // > margin is rejected too (M(s, x) <= M(s, d) + LM[d] - LM[x]); the predicate
                         // is monotone in x and true at d, so that set is an interval: binary search
                         const double base = hi[s] + msd;
-                        auto range_min = [&](int64_t x, int64_t y) {
-                            if (lo_sorted)
-                                return lo[x];
-                            const int k = 63 - __builtin_clzll(static_cast<unsigned long long>(y - x + 1));
-                            return std::min(rmq[k][x], rmq[k][y - (int64_t(1) << k) + 1]);
-                        };
                         auto rejected = [&](int64_t x) {
-                            return range_min(x, d) - base - CHAIN_FACTOR * (L[d] - L[x]) > margin;
+                            return lo_min[x] - base - CHAIN_FACTOR * (L[d] - L[x]) > margin;
                         };
                         // find the smallest x in [s + 1, d] with rejected(x): gallop down from d (the
                         // rejected run is usually short), then bisect the last step
