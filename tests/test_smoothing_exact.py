@@ -1,6 +1,8 @@
 """
 The compiled B-spline loop (used with the exact grid checker) returns bit for bit
-what the NumPy loop returns with any other checker of the same answers.
+what the NumPy loop returns with any other checker of the same answers, and the
+NumPy loop reusing the verdicts of unchanged pieces what it returns re-checking
+every chord every round.
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ import pytest
 from conftest import movingai
 from reference import PlainGridChecker
 
+from ompl_improved_astar import smoothing
 from ompl_improved_astar.checkers import GridSegmentChecker
 from ompl_improved_astar.grid import OccupancyGrid
 from ompl_improved_astar.io.scenarios import read_scenarios
@@ -19,8 +22,16 @@ from ompl_improved_astar.smoothing import smooth
 
 
 def check_same(grid, path, spacing, **kw):
-    want = smooth(path, PlainGridChecker(grid), spacing, **kw)
+    smoothing.REUSE_VERDICTS = False  # the plain loop: every chord checked every round
+    try:
+        want = smooth(path, PlainGridChecker(grid), spacing, **kw)
+    finally:
+        smoothing.REUSE_VERDICTS = True
+    reusing = smooth(path, PlainGridChecker(grid), spacing, **kw)
     got = smooth(path, GridSegmentChecker(grid), spacing, **kw)
+    for other in (reusing, got):
+        assert other.points.tobytes() == want.points.tobytes()
+        assert (other.repairs, other.message) == (want.repairs, want.message)
     assert (got.ok, got.fallback, got.repairs, got.sharp_corners, got.message) == (
         want.ok, want.fallback, want.repairs, want.sharp_corners, want.message)
     assert got.points.tobytes() == want.points.tobytes()

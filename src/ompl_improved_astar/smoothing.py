@@ -180,6 +180,49 @@ def segments_free(points: NDArray[np.float64], segment_free: SegmentChecker) -> 
     return np.array([bool(segment_free(a, b)) for a, b in zip(P, Q)], dtype=bool)
 
 
+#: the NumPy loop checks only the chords of pieces whose control windows it has not seen
+#: (a piece's samples are a function of its window); False re-checks every chord every round
+REUSE_VERDICTS = True
+
+
+def _pairs_free(P: NDArray[np.float64], Q: NDArray[np.float64], segment_free: SegmentChecker) -> NDArray[np.bool_]:
+    if isinstance(segment_free, BatchSegmentChecker):
+        return np.asarray(segment_free.many(P, Q), dtype=bool)
+    return np.array([bool(segment_free(a, b)) for a, b in zip(P, Q)], dtype=bool)
+
+
+def _curve_chords_free(curve: NDArray[np.float64], u: NDArray[np.float64], E: NDArray[np.float64],
+                       segment_free: SegmentChecker, verdicts: dict[bytes, bool]) -> NDArray[np.bool_]:
+    """
+    Per-chord verdicts of a sampled curve (as :func:`segments_free`, for the repair rule).
+
+    A chord belongs to the piece of its first sample (``floor(u)``). A piece's samples,
+    chords and end (the next piece's t = 0 sample, or the goal) depend only on its four
+    control points and on whether it is the first or last piece, so a piece whose window
+    was checked in an earlier round keeps its verdict: a free one all chords free, a
+    colliding one its first chord colliding (the repair only asks which pieces collide).
+    """
+    pieces = len(E) - 3
+    owner = np.minimum(np.floor(u[:-1]).astype(np.int64), pieces - 1)
+    W = np.ascontiguousarray(np.concatenate([E[:-3], E[1:-2], E[2:-1], E[3:]], axis=1))
+    keys = W.view(np.dtype((np.void, W.shape[1] * W.itemsize))).ravel().tolist()  # one bytes key per row
+    keys[0] += b"first"
+    keys[-1] += b"last"
+    seen = np.array([k in verdicts for k in keys], dtype=bool)
+    free = np.ones(len(curve) - 1, dtype=bool)
+    todo = np.nonzero(~seen[owner])[0]
+    if len(todo):
+        free[todo] = _pairs_free(curve[todo], curve[todo + 1], segment_free)
+    for j in np.nonzero(seen)[0]:
+        if not verdicts[keys[j]]:
+            free[np.searchsorted(u, float(j))] = False
+    ok = np.ones(pieces, dtype=bool)
+    np.logical_and.at(ok, owner[todo], free[todo])
+    for j in np.nonzero(~seen)[0]:
+        verdicts[keys[j]] = bool(ok[j])
+    return free
+
+
 def _dedup(p: NDArray[np.float64]) -> NDArray[np.float64]:
     keep = np.ones(len(p), dtype=bool)
     keep[1:] = np.any(np.diff(p, axis=0) != 0.0, axis=1)
@@ -264,6 +307,7 @@ def smooth(
     mult = np.ones(len(ctrl), dtype=np.int64)
     mult[0] = mult[-1] = 3
     repairs = 0
+    verdicts: dict[bytes, bool] = {}
     while True:
         if deadline < math.inf and time.perf_counter() >= deadline:
             return _stopped(p, repairs)
@@ -277,7 +321,8 @@ def smooth(
         curve[0], curve[-1] = start, goal
         if len(sharp_idx):
             curve[np.searchsorted(u, first_copy)] = ctrl[sharp_idx]
-        free = segments_free(curve, segment_free)
+        free = _curve_chords_free(curve, u, E, segment_free, verdicts) if REUSE_VERDICTS else (
+            segments_free(curve, segment_free))
         if deadline < math.inf and time.perf_counter() >= deadline:
             return _stopped(p, repairs)
         if free.all():
