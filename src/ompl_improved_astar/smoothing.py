@@ -205,7 +205,8 @@ def _curve_chords_free(curve: NDArray[np.float64], u: NDArray[np.float64], E: ND
     pieces = len(E) - 3
     owner = np.minimum(np.floor(u[:-1]).astype(np.int64), pieces - 1)
     W = np.ascontiguousarray(np.concatenate([E[:-3], E[1:-2], E[2:-1], E[3:]], axis=1))
-    keys = W.view(np.dtype((np.void, W.shape[1] * W.itemsize))).ravel().tolist()  # one bytes key per row
+    # one bytes key per row (a void view: no Python loop over the rows)
+    keys: list[bytes] = [bytes(k) for k in W.view(np.dtype((np.void, W.shape[1] * W.itemsize))).ravel().tolist()]
     keys[0] += b"first"
     keys[-1] += b"last"
     seen = np.array([k in verdicts for k in keys], dtype=bool)
