@@ -91,8 +91,9 @@ namespace oia
         // roots, then their running sum: independent square roots pipeline)
         S.resize(static_cast<size_t>(3 * (nd + 1)));
         double *X = S.data() + (nd + 1), *Y = X + (nd + 1);
+        const double inv = 1.0 / static_cast<double>(nd);
         for (int64_t i = 0; i <= nd; ++i)
-            P.at(static_cast<double>(i) / static_cast<double>(nd), X[i], Y[i]);
+            P.at(static_cast<double>(i) * inv, X[i], Y[i]);
         const double x0 = X[0], y0 = Y[0];
         S[0] = 0.0;
         for (int64_t i = 1; i <= nd; ++i)
@@ -118,8 +119,7 @@ namespace oia
                 ++i;
             // S[i - 1] < target <= S[i] (the first dense point that reaches it)
             const double f = std::clamp((target - S[i - 1]) / (S[i] - S[i - 1]), 0.0, 1.0);
-            const double ta = static_cast<double>(i - 1) / static_cast<double>(nd);
-            const double tb = static_cast<double>(i) / static_cast<double>(nd);
+            const double ta = static_cast<double>(i - 1) * inv, tb = static_cast<double>(i) * inv;
             const double t = ta + f * (tb - ta);
             if (!(t > t_last + T_GAP) || !(t < 1.0 - T_GAP))
                 continue;

@@ -67,9 +67,18 @@ namespace oia
                 return !g.blocked(cc, rc) && cc - k <= c0 && cc + k >= c1 && rc - k <= r0 && rc + k >= r1;
             }
 
-            bool end_free(double wx, double wy) const
+            // world -> cell units, (w - o) / res (division by 1 is exact: skipped)
+            void cell(double wx, double wy, double &x, double &y) const
             {
-                const double x = (wx - ox) / res, y = (wy - oy) / res;
+                x = wx - ox;
+                y = wy - oy;
+                if (res != 1.0)
+                    x /= res, y /= res;
+            }
+
+            // point_blocked, without its snapping when the point is far from every grid line (cell units)
+            bool free_at(double x, double y) const
+            {
                 // more than 2e-9 from every grid line: no snapping, the point is free iff its cell is
                 constexpr double FAR = 2e-9;
                 if (!(std::fabs(x) < 1e15 && std::fabs(y) < 1e15))
@@ -80,16 +89,29 @@ namespace oia
                 return !point_blocked(g, x, y);
             }
 
-            // chord between two points (world units) whose end_free is known
-            bool chord(double wx0, double wy0, bool f0, double wx1, double wy1, bool f1)
+            bool end_free(double wx, double wy) const
+            {
+                double x, y;
+                cell(wx, wy, x, y);
+                return free_at(x, y);
+            }
+
+            // chord between two points (cell units) whose freedom is known
+            bool chord_cells(double x0, double y0, bool f0, double x1, double y1, bool f1)
             {
                 ++checks;
                 if (dl != nullptr && dl->tick())
                     stopped = true;
-                if (!f0 || !f1)
-                    return false;
-                const double x0 = (wx0 - ox) / res, y0 = (wy0 - oy) / res, x1 = (wx1 - ox) / res, y1 = (wy1 - oy) / res;
-                return segment_free_between_free_points(g, x0, y0, x1, y1, fr);
+                return f0 && f1 && segment_free_between_free_points(g, x0, y0, x1, y1, fr);
+            }
+
+            // chord between two points (world units) whose end_free is known
+            bool chord(double wx0, double wy0, bool f0, double wx1, double wy1, bool f1)
+            {
+                double x0, y0, x1, y1;
+                cell(wx0, wy0, x0, y0);
+                cell(wx1, wy1, x1, y1);
+                return chord_cells(x0, y0, f0, x1, y1, f1);
             }
 
             // every chord of a polyline free (ends tested once each); bad: how many are not
@@ -263,15 +285,20 @@ namespace oia
                 else
                     bspline_point(E.data(), j + 1, 0.0, ex, ey);
                 const double *q = pool_xy.data() + 2 * rec.off;
-                bool prev = chords.end_free(q[0], q[1]);
+                double x0, y0;
+                chords.cell(q[0], q[1], x0, y0);
+                bool prev = chords.free_at(x0, y0);
                 rec.free = true;
                 for (int64_t i = 0; i < rec.count && rec.free; ++i)
                 {
                     const bool last = i + 1 == rec.count;
-                    const double x1 = last ? ex : q[2 * i + 2], y1 = last ? ey : q[2 * i + 3];
-                    const bool next = chords.end_free(x1, y1);
-                    rec.free = chords.chord(q[2 * i], q[2 * i + 1], prev, x1, y1, next);
+                    double x1, y1;
+                    chords.cell(last ? ex : q[2 * i + 2], last ? ey : q[2 * i + 3], x1, y1);
+                    const bool next = chords.free_at(x1, y1);
+                    rec.free = chords.chord_cells(x0, y0, prev, x1, y1, next);
                     prev = next;
+                    x0 = x1;
+                    y0 = y1;
                 }
                 if (chords.stopped)
                     return finish(SmoothStatus::Stopped);
