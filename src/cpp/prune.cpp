@@ -157,13 +157,13 @@ namespace oia
             end_free[i] = !point_blocked(g, p[2 * i], p[2 * i + 1]);
         out.kept.push_back(0);
         int64_t s = 0;
-        // obstacle cells that blocked earlier candidates of this anchor: a candidate whose
-        // segment crosses the core of one of them is blocked without a walk (exact, line_of_sight.h)
+        // obstacle cells that blocked earlier candidates (of this or earlier anchors): a candidate
+        // whose segment crosses the core of one of them is blocked without a walk (exact, line_of_sight.h)
         constexpr int CACHE = 8;
         int64_t cache[CACHE][2];
+        int cached = 0;  // kept from one anchor to the next: the next anchor sees the same obstacles
         while (s < n - 1)
         {
-            int cached = 0;
             int64_t next = -1;
             int64_t d = n - 1;
             while (d > s)
