@@ -316,7 +316,6 @@ namespace
 
     // -- taut (taut.h) ----------------------------------------------------------------------
 
-    using LabelArray = nb::ndarray<const int32_t, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
     using PathArray = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
 
     std::optional<PathArray> path_or_none(oia::TautStatus status, std::vector<double> &&xy)
@@ -344,50 +343,43 @@ namespace
                 st.corridor_runs};
     }
 
-    // (labels (rows, cols) int32, boxes (k, 4) int32)
-    std::tuple<nb::ndarray<nb::numpy, int32_t, nb::ndim<2>>, nb::ndarray<nb::numpy, int32_t, nb::ndim<2>>>
-    island_labels(const GridArray &occ)
+    // The taut stage's per-grid data (a copy of the grid, free radii, islands, clusters).
+    struct TautMap
     {
-        const GridView g = view(occ);
-        std::vector<int32_t> labels, boxes;
+        oia::TautMap map;
+        explicit TautMap(const GridArray &a)
+          : map(a.data(), static_cast<int64_t>(a.shape(1)), static_cast<int64_t>(a.shape(0)))
         {
-            nb::gil_scoped_release release;
-            oia::island_labels(g, labels, boxes);
         }
-        const size_t s1[2] = {occ.shape(0), occ.shape(1)}, s2[2] = {boxes.size() / 4, 4};
-        return {to_numpy<int32_t>(std::move(labels), s1), to_numpy<int32_t>(std::move(boxes), s2)};
-    }
 
-    // (path or None, status, source, astar length, paper length, pruned length, flips, island near);
-    // lengths -1 when not computed. paper: the paper's pruned path ((0, 2) for none)
-    std::tuple<std::optional<PathArray>, int, int, double, double, double, int, bool>
-    taut_prune(const GridArray &occ, const LabelArray &labels, const LabelArray &boxes, const PointArray &pts,
-               const PointArray &paper, int max_flips)
-    {
-        require_columns(pts.shape(1), 2, "points");
-        require_columns(paper.shape(1), 2, "paper");
-        require_columns(boxes.shape(1), 4, "boxes");
-        if (labels.shape(0) != occ.shape(0) || labels.shape(1) != occ.shape(1))
-            throw nb::value_error("labels must have the grid's shape");
-        const GridView g = view(occ);
-        oia::TautChoice c;
-        oia::TautStatus status;
+        // (path (k, 2) world units or None, status, source, astar, paper, pruned lengths (world
+        // units, -1: none), flips, paper-pruning segment checks)
+        std::tuple<std::optional<PathArray>, int, int, double, double, double, int, int64_t>
+        stage(const PointArray &pts, double origin_x, double origin_y, double resolution, int k, bool optimal,
+              int max_flips) const
         {
-            nb::gil_scoped_release release;
-            const int64_t m = static_cast<int64_t>(paper.shape(0));
-            status = oia::taut_prune(g, labels.data(), boxes.data(), static_cast<int64_t>(boxes.shape(0)),
-                                     pts.data(), static_cast<int64_t>(pts.shape(0)), m ? paper.data() : nullptr, m,
-                                     max_flips, c);
+            require_columns(pts.shape(1), 2, "points");
+            if (k < 1)
+                throw nb::value_error("k must be >= 1");
+            oia::TautStageResult r;
+            oia::TautStatus status;
+            {
+                nb::gil_scoped_release release;
+                status = oia::taut_stage(map, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x, origin_y,
+                                         resolution, k, optimal, max_flips, r);
+            }
+            return {path_or_none(status, std::move(r.path)), static_cast<int>(status), static_cast<int>(r.source),
+                    r.astar, r.paper, r.pruned, r.flips, r.checks};
         }
-        return {path_or_none(status, std::move(c.path)), static_cast<int>(status), static_cast<int>(c.source),
-                c.astar, c.paper, c.pruned, c.flips, c.island_near};
-    }
 
-    bool island_within(const LabelArray &boxes, double x0, double y0, double x1, double y1)
-    {
-        require_columns(boxes.shape(1), 4, "boxes");
-        return oia::island_within(boxes.data(), static_cast<int64_t>(boxes.shape(0)), x0, y0, x1, y1);
-    }
+        // (k, 4) int32 boxes of the islands or of the clusters
+        nb::ndarray<nb::numpy, int32_t, nb::ndim<2>> boxes(bool clusters) const
+        {
+            std::vector<int32_t> b = clusters ? map.cboxes : map.boxes;
+            const size_t s[2] = {b.size() / 4, 4};
+            return to_numpy<int32_t>(std::move(b), s);
+        }
+    };
 }  // namespace
 
 NB_MODULE(_core, m)
@@ -473,13 +465,14 @@ NB_MODULE(_core, m)
           "Exact smallest distance of the polyline to the nearest obstacle square, capped at max_dist.");
     m.def("taut_polyline", &taut_polyline, "occupied"_a, "points"_a,
           "The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).");
-    m.def("island_labels", &island_labels, "occupied"_a,
-          "Obstacle islands (8-connected, not touching the border): (labels, boxes [c0, r0, c1, r1]).");
-    m.def("taut_prune", &taut_prune, "occupied"_a, "labels"_a, "boxes"_a, "points"_a, "paper"_a, "max_flips"_a,
-          "The taut pruning stage on an A* path and its paper pruning: (path or None, status, source, "
-          "astar, paper, pruned lengths, flips, island near).");
-    m.def("island_within", &island_within, "boxes"_a, "x0"_a, "y0"_a, "x1"_a, "y1"_a,
-          "True iff an island box meets [x0, x1] x [y0, y1] (cell units).");
+    nb::class_<TautMap>(m, "TautMap", "Per-grid data of the taut stage (read-only once built; share it).")
+        .def(nb::init<const GridArray &>(), "occupied"_a)
+        .def("stage", &TautMap::stage, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a, "k"_a, "optimal"_a,
+             "max_flips"_a,
+             "The whole taut stage on a world path: (path or None, status, source, astar, paper, pruned "
+             "lengths, flips, checks).")
+        .def("boxes", &TautMap::boxes, "clusters"_a,
+             "Boxes [c0, r0, c1, r1] of the islands (clusters=False) or of the island clusters.");
     m.attr("HEURISTICS") = nb::make_tuple("euclidean", "octile", "manhattan");
     m.attr("MAX_SEARCH_CELLS") = oia::MAX_SEARCH_CELLS;
 }

@@ -6,6 +6,7 @@
 #include "taut.h"
 
 #include "line_of_sight.h"
+#include "prune.h"
 
 #include <algorithm>
 #include <cmath>
@@ -55,9 +56,9 @@ namespace oia
         class CorridorBuilder
         {
           public:
-            explicit CorridorBuilder(const GridView &g) : g_(g) {}
+            CorridorBuilder(const GridView &g, std::vector<Cell> &cells) : chain(cells), g_(g) { chain.clear(); }
 
-            std::vector<Cell> chain;
+            std::vector<Cell> &chain;
 
             // Append the cells of the segment (x0, y0)-(x1, y1); false if it meets a blocked cell.
             bool segment(double x0, double y0, double x1, double y1)
@@ -267,7 +268,8 @@ namespace oia
         class RunIndex
         {
           public:
-            explicit RunIndex(size_t n)
+            // Empty, for up to n keys (reuses the storage of earlier calls).
+            void reset(size_t n)
             {
                 size_t cap = 16;
                 while (cap < 2 * n + 2)
@@ -317,11 +319,10 @@ namespace oia
         };
 
         // The cell chain as a chain of runs (a horizontal step stays in its run), loops cut.
-        std::vector<Run> runs_of(const GridView &g, const std::vector<Cell> &cells)
+        void runs_of(const GridView &g, const std::vector<Cell> &cells, RunIndex &pos, std::vector<Run> &out)
         {
-            std::vector<Run> out;
-            out.reserve(cells.size());
-            RunIndex pos(cells.size());
+            out.clear();
+            pos.reset(cells.size());
             for (const Cell &x : cells)
             {
                 if (!out.empty() && out.back().r == x.r && out.back().a <= x.c && x.c <= out.back().b)
@@ -340,7 +341,6 @@ namespace oia
                 pos.insert(run_key(u), static_cast<int64_t>(out.size()));
                 out.push_back(u);
             }
-            return out;
         }
 
         // -- 3. the funnel ------------------------------------------------------------------
@@ -378,17 +378,18 @@ namespace oia
 
         // Shortest path from `s` to `t` through `portals` (Lee and Preparata's deque funnel:
         // every portal endpoint enters the deque once and leaves it at most once).
-        std::vector<Pt> funnel(const std::vector<Portal> &portals, const Pt &s, const Pt &t)
+        void funnel(const std::vector<Portal> &portals, const Pt &s, const Pt &t, std::vector<Pt> &D,
+                    std::vector<Pt> &out)
         {
             const int64_t m = static_cast<int64_t>(portals.size());
-            std::vector<Pt> out{s};
+            out.assign(1, s);
             if (m == 0)
             {
                 out.push_back(t);
-                return out;
+                return;
             }
             const int64_t size = 2 * m + 8;
-            std::vector<Pt> D(size);
+            D.resize(static_cast<size_t>(size));
             int64_t head = m + 3, tail = head, apex = head;
             D[apex] = s;
 
@@ -429,7 +430,6 @@ namespace oia
                 out.push_back(D[k]);
             if (!(out.back() == t))
                 out.push_back(t);
-            return out;
         }
 
         // True iff a -> v -> b turns by less than rounding can tell (|sin| <= 1e-12).
@@ -441,10 +441,10 @@ namespace oia
         }
 
         // Drop repeated points and vertices where the path goes straight on.
-        void drop_straight(std::vector<Pt> &path)
+        // (into `out`)
+        void drop_straight(const std::vector<Pt> &path, std::vector<Pt> &out)
         {
-            std::vector<Pt> out;
-            out.reserve(path.size());
+            out.clear();
             for (const Pt &v : path)
             {
                 if (!out.empty() && out.back() == v)
@@ -453,8 +453,20 @@ namespace oia
                     out.pop_back();
                 out.push_back(v);
             }
-            path.swap(out);
         }
+    }  // namespace
+
+    namespace
+    {
+        // Buffers of one thread's pulls.
+        struct PullWork
+        {
+            std::vector<Cell> chain;
+            RunIndex index;
+            std::vector<Run> runs;
+            std::vector<Portal> portals;
+            std::vector<Pt> deque, tmp, path;
+        };
     }  // namespace
 
     void island_labels(const GridView &g, std::vector<int32_t> &labels, std::vector<int32_t> &boxes)
@@ -522,8 +534,8 @@ namespace oia
         // The taut pull of a polyline of points; false if it is not free.
         bool pull(const GridView &g, const std::vector<Pt> &poly, std::vector<Pt> &out, bool verify = true)
         {
-            std::vector<double> in, res;
-            in.reserve(2 * poly.size());
+            thread_local std::vector<double> in, res;
+            in.clear();
             for (const Pt &p : poly)
                 in.push_back(p.x), in.push_back(p.y);
             TautStats st;
@@ -689,7 +701,8 @@ namespace oia
 
     bool polyline_corridor(const GridView &g, const double *pts, int64_t n, std::vector<int32_t> &cells)
     {
-        CorridorBuilder b(g);
+        std::vector<Cell> chain;
+        CorridorBuilder b(g, chain);
         for (int64_t i = 0; i + 1 < n; ++i)
             if (!b.segment(pts[2 * i], pts[2 * i + 1], pts[2 * i + 2], pts[2 * i + 3]))
                 return false;
@@ -719,21 +732,24 @@ namespace oia
             for (int64_t i = 0; i < 2 * n; ++i)
                 if (!std::isfinite(pts[i]))
                     return TautStatus::Degenerate;
-            CorridorBuilder b(g);
+            // per-thread buffers, reused by every pull of the thread (the flips pull many
+            // short polylines; fresh vectors each time cost more than the pulls themselves)
+            thread_local PullWork w;
+            CorridorBuilder b(g, w.chain);
             for (int64_t i = 0; i + 1 < n; ++i)
                 if (!b.segment(pts[2 * i], pts[2 * i + 1], pts[2 * i + 2], pts[2 * i + 3]))
                     return TautStatus::Blocked;
             if (b.chain.empty())  // every segment has zero length
                 return TautStatus::Degenerate;
-            const std::vector<Run> runs = runs_of(g, b.chain);
-            std::vector<Portal> portals;
-            if (!portals_of(runs, portals))
+            runs_of(g, b.chain, w.index, w.runs);
+            if (!portals_of(w.runs, w.portals))
                 return TautStatus::Blocked;
             stats.corridor_cells = static_cast<int64_t>(b.chain.size());
-            stats.corridor_runs = static_cast<int64_t>(runs.size());
+            stats.corridor_runs = static_cast<int64_t>(w.runs.size());
             const Pt s{pts[0], pts[1]}, t{pts[2 * n - 2], pts[2 * n - 1]};
-            std::vector<Pt> path = funnel(portals, s, t);
-            drop_straight(path);
+            funnel(w.portals, s, t, w.deque, w.tmp);
+            drop_straight(w.tmp, w.path);
+            const std::vector<Pt> &path = w.path;
             for (size_t k = 0; verify && k + 1 < path.size(); ++k)
                 if (!segment_free(g, path[k].x, path[k].y, path[k + 1].x, path[k + 1].y))
                     return TautStatus::Unchecked;
@@ -804,5 +820,123 @@ namespace oia
                 return true;
         }
         return false;
+    }
+
+    void island_clusters(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands, int gap,
+                         std::vector<int32_t> &clabels, std::vector<int32_t> &cboxes)
+    {
+        const int64_t R = g.rows, C = g.cols, reach = gap + 1;
+        std::vector<int32_t> parent(static_cast<size_t>(islands + 1));
+        for (int64_t i = 0; i <= islands; ++i)
+            parent[static_cast<size_t>(i)] = static_cast<int32_t>(i);
+        auto find = [&](int32_t a) {
+            while (parent[a] != a)
+                a = parent[a] = parent[parent[a]];
+            return a;
+        };
+        for (int64_t r = 0; r < R; ++r)
+            for (int64_t c = 0; c < C; ++c)
+            {
+                const int32_t a = labels[r * C + c];
+                if (a <= 0)
+                    continue;
+                // the window's lower half only: each pair of cells is looked at once
+                for (int64_t rr = r; rr <= std::min(R - 1, r + reach); ++rr)
+                    for (int64_t cc = std::max<int64_t>(0, c - reach); cc <= std::min(C - 1, c + reach); ++cc)
+                    {
+                        if (rr == r && cc <= c)
+                            continue;
+                        const int32_t b = labels[rr * C + cc];
+                        if (b > 0 && b != a)
+                        {
+                            const int32_t x = find(a), y = find(b);
+                            if (x != y)
+                                parent[std::max(x, y)] = std::min(x, y);
+                        }
+                    }
+            }
+        // clusters of two islands or more, numbered in order of their first island
+        std::vector<int32_t> size(static_cast<size_t>(islands + 1), 0), id(static_cast<size_t>(islands + 1), 0);
+        for (int32_t i = 1; i <= islands; ++i)
+            ++size[find(i)];
+        cboxes.clear();
+        for (int32_t i = 1; i <= islands; ++i)
+        {
+            const int32_t root = find(i);
+            if (size[root] < 2)
+                continue;
+            const int32_t *b = boxes + 4 * (i - 1);
+            if (id[root] == 0)
+            {
+                cboxes.insert(cboxes.end(), b, b + 4);
+                id[root] = static_cast<int32_t>(cboxes.size() / 4);
+            }
+            int32_t *q = cboxes.data() + 4 * (id[root] - 1);
+            q[0] = std::min(q[0], b[0]), q[1] = std::min(q[1], b[1]);
+            q[2] = std::max(q[2], b[2]), q[3] = std::max(q[3], b[3]);
+        }
+        clabels.assign(static_cast<size_t>(R * C), 0);
+        for (int64_t i = 0; i < R * C; ++i)
+            if (labels[i] > 0)
+                clabels[static_cast<size_t>(i)] = id[find(labels[i])];
+    }
+
+    TautMap::TautMap(const uint8_t *occupied, int64_t cols, int64_t rows)
+      : occ(occupied, occupied + cols * rows), grid(occ.data(), cols, rows), radius(grid)
+    {
+        island_labels(grid, labels, boxes);
+        island_clusters(grid, labels.data(), boxes.data(), islands(), CLUSTER_GAP, clabels, cboxes);
+    }
+
+    TautStatus taut_stage(const TautMap &map, const double *world, int64_t n, double ox, double oy, double resolution,
+                          int k, bool optimal, int max_flips, TautStageResult &out)
+    {
+        out = TautStageResult{};
+        if (n < 2)
+            return TautStatus::Degenerate;
+        std::vector<double> u(static_cast<size_t>(2 * n));
+        for (int64_t i = 0; i < n; ++i)  // the NumPy layer's world_to_grid_units
+            u[2 * i] = (world[2 * i] - ox) / resolution, u[2 * i + 1] = (world[2 * i + 1] - oy) / resolution;
+        double x0 = u[0], x1 = u[0], y0 = u[1], y1 = u[1];
+        for (int64_t i = 1; i < n; ++i)
+        {
+            x0 = std::min(x0, u[2 * i]), x1 = std::max(x1, u[2 * i]);
+            y0 = std::min(y0, u[2 * i + 1]), y1 = std::max(y1, u[2 * i + 1]);
+        }
+        const GridView &g = map.grid;
+        const bool near = island_within(map.boxes.data(), map.islands(), x0, y0, x1, y1);
+        std::vector<double> paper;
+        if (near)
+        {  // a shortcut may pass an island on its other side: the paper's result is a candidate
+            TwoWayResult r = prune_two_way(g, world, n, ox, oy, resolution, k, optimal, &map.radius);
+            out.checks = r.checks;
+            if (r.complete)
+            {
+                paper.resize(r.points.size());
+                for (size_t i = 0; i < r.points.size(); i += 2)
+                    paper[i] = (r.points[i] - ox) / resolution, paper[i + 1] = (r.points[i + 1] - oy) / resolution;
+            }
+        }
+        TautChoice c;
+        const int64_t m = static_cast<int64_t>(paper.size() / 2);
+        const TautStatus status = taut_prune(g, map.labels.data(), map.boxes.data(), map.islands(), u.data(), n,
+                                             m ? paper.data() : nullptr, m, max_flips, c);
+        if (status != TautStatus::Ok)
+            return status;
+        if (c.island_near && c.source != TautSource::Pruned && c.flips < max_flips && map.clusters() > 0)
+            c.flips += taut_flip_islands(g, map.clabels.data(), map.cboxes.data(), map.clusters(), c.path,
+                                         max_flips - c.flips);
+        out.source = c.source, out.flips = c.flips;
+        out.astar = c.astar >= 0 ? c.astar * resolution : -1.0;
+        out.paper = c.paper >= 0 ? c.paper * resolution : -1.0;
+        out.pruned = c.pruned >= 0 ? c.pruned * resolution : -1.0;
+        const size_t npts = c.path.size() / 2;
+        out.path.resize(c.path.size());
+        for (size_t i = 0; i < npts; ++i)  // grid_units_to_world
+            out.path[2 * i] = c.path[2 * i] * resolution + ox, out.path[2 * i + 1] = c.path[2 * i + 1] * resolution + oy;
+        // exactly the input's end points
+        out.path[0] = world[0], out.path[1] = world[1];
+        out.path[2 * npts - 2] = world[2 * n - 2], out.path[2 * npts - 1] = world[2 * n - 1];
+        return TautStatus::Ok;
     }
 }  // namespace oia

@@ -28,6 +28,7 @@
 #define OMPL_IMPROVED_ASTAR_TAUT_
 
 #include "grid_view.h"
+#include "line_of_sight.h"
 
 #include <cstdint>
 #include <vector>
@@ -106,6 +107,48 @@ namespace oia
     TautStatus taut_prune(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
                           const double *pts, int64_t n, const double *paper, int64_t m, int max_flips,
                           TautChoice &out);
+
+    /// Island *clusters*: islands whose cells come within `gap` free cells of each other
+    /// (Chebyshev distance <= gap + 1) joined, transitively. A path often passes a group of
+    /// small islands on the wrong side as a whole; their joint box is the flip to try.
+    /// clabels: per cell (row-major) the cluster (1-based) of island cells whose cluster has
+    /// two islands or more, else 0; cboxes: four int32 per cluster (col0, row0, col1, row1).
+    void island_clusters(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands, int gap,
+                         std::vector<int32_t> &clabels, std::vector<int32_t> &cboxes);
+
+    /// Everything the taut stage reads from one grid, built once (read-only afterwards, so
+    /// one instance serves any number of threads): a copy of the grid, its free radii (the
+    /// paper pruning's fast line of sight), the islands and their clusters.
+    struct TautMap
+    {
+        explicit TautMap(const uint8_t *occupied, int64_t cols, int64_t rows);
+        std::vector<uint8_t> occ;
+        GridView grid;
+        FreeRadius radius;
+        std::vector<int32_t> labels, boxes;    ///< islands (island_labels)
+        std::vector<int32_t> clabels, cboxes;  ///< clusters (island_clusters, gap CLUSTER_GAP)
+        int64_t islands() const { return static_cast<int64_t>(boxes.size() / 4); }
+        int64_t clusters() const { return static_cast<int64_t>(cboxes.size() / 4); }
+        static constexpr int CLUSTER_GAP = 1;
+    };
+
+    /// The outcome of taut_stage.
+    struct TautStageResult
+    {
+        std::vector<double> path;  ///< rows of x, y, world units; ends bit-equal to the input's
+        TautSource source = TautSource::AStar;
+        double astar = -1.0, paper = -1.0, pruned = -1.0;  ///< candidate lengths, world units (-1: none)
+        int flips = 0;
+        int64_t checks = 0;  ///< segments walked by the paper pruning
+    };
+
+    /// The whole taut stage in one call on a world path (n rows, world units; cell units are
+    /// (p - origin) / resolution): the paper's two-way round (prune.h, bisection k; only when
+    /// an island lies within the path's box), both pulls, the choice, the island and cluster
+    /// flips, back to world units. optimal: as prune_two_way. Not Ok: the A* path collides
+    /// (the caller falls back to the tolerant paper pruning).
+    TautStatus taut_stage(const TautMap &map, const double *world, int64_t n, double ox, double oy, double resolution,
+                          int k, bool optimal, int max_flips, TautStageResult &out);
 
     /// The 4-connected corridor (cells as col, row pairs) of the polyline; false if it
     /// meets a blocked cell. Exposed for tests.

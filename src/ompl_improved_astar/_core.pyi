@@ -8,6 +8,7 @@ from typing import Annotated
 import numpy
 from numpy.typing import NDArray
 
+
 class SearchState(enum.IntEnum):
     """State of an AStarSearch query."""
 
@@ -166,18 +167,20 @@ def taut_polyline(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, No
     The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).
     """
 
-def island_labels(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> tuple[Annotated[NDArray[numpy.int32], dict(shape=(None, None))], Annotated[NDArray[numpy.int32], dict(shape=(None, None))]]:
-    """
-    Obstacle islands (8-connected, not touching the border): (labels, boxes [c0, r0, c1, r1]).
-    """
+class TautMap:
+    """Per-grid data of the taut stage (read-only once built; share it)."""
 
-def taut_prune(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], labels: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], boxes: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], paper: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], max_flips: int) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, float, float, float, int, bool]:
-    """
-    The taut pruning stage on an A* path and its paper pruning: (path or None, status, source, astar, paper, pruned lengths, flips, island near).
-    """
+    def __init__(self, occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> None: ...
 
-def island_within(boxes: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], x0: float, y0: float, x1: float, y1: float) -> bool:
-    """True iff an island box meets [x0, x1] x [y0, y1] (cell units)."""
+    def stage(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool, max_flips: int) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, float, float, float, int, int]:
+        """
+        The whole taut stage on a world path: (path or None, status, source, astar, paper, pruned lengths, flips, checks).
+        """
+
+    def boxes(self, clusters: bool) -> Annotated[NDArray[numpy.int32], dict(shape=(None, None))]:
+        """
+        Boxes [c0, r0, c1, r1] of the islands (clusters=False) or of the island clusters.
+        """
 
 HEURISTICS: tuple = ('euclidean', 'octile', 'manhattan')
 

@@ -64,8 +64,6 @@ __all__ = ["TautResult", "pull_taut", "taut_prune", "obstacle_islands"]
 
 log = logging.getLogger(__name__)
 
-#: "no paper path" for the core
-_NO_PATH = np.zeros((0, 2), dtype=np.float64)
 #: TautSource in taut.h
 _SOURCES = ("astar", "paper", "pruned")
 #: why the core gave no path (TautStatus in taut.h)
@@ -162,17 +160,13 @@ def pull_taut(grid: OccupancyGrid, path: ArrayLike) -> NDArray[np.float64]:
     return out
 
 
-#: at most this many island flips (detours on an island's other side) per taut path
+#: at most this many island flips (detours on an island's or cluster's other side) per taut path
 MAX_FLIPS = 16
 
-def _island_map(grid: OccupancyGrid) -> tuple[NDArray[np.int32], NDArray[np.int32]]:
-    """(labels (rows, cols) int32, boxes (k, 4) int32) of the grid's islands, cached per grid."""
 
-    def build() -> tuple[NDArray[np.int32], NDArray[np.int32]]:
-        labels, boxes = _core.island_labels(grid.occupied_u8)
-        return np.asarray(labels, dtype=np.int32), np.asarray(boxes, dtype=np.int32).reshape(-1, 4)
-
-    return derived(grid, ("islands",), build)
+def _taut_map(grid: OccupancyGrid) -> _core.TautMap:
+    """The grid's compiled taut data (grid copy, free radii, islands, clusters), built once per grid."""
+    return derived(grid, ("taut_map",), lambda: _core.TautMap(grid.occupied_u8))
 
 
 def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:
@@ -190,7 +184,21 @@ def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:
     (k, 4) int32
       ``[col0, row0, col1, row1]`` (inclusive cells) per island.
     """
-    return _island_map(grid)[1].copy()
+    return np.asarray(_taut_map(grid).boxes(False), dtype=np.int32)
+
+
+def island_clusters(grid: OccupancyGrid) -> NDArray[np.int32]:
+    """
+    Bounding boxes of the grid's island *clusters* (cached per grid): islands
+    whose cells come within one free cell of each other (Chebyshev distance
+    <= 2), joined transitively; only clusters of two islands or more.
+
+    Returns
+    -------
+    (k, 4) int32
+      ``[col0, row0, col1, row1]`` (inclusive cells) per cluster.
+    """
+    return np.asarray(_taut_map(grid).boxes(True), dtype=np.int32)
 
 
 def taut_prune(
@@ -256,18 +264,15 @@ def taut_prune(
         checks = _checks_of(checker) - checks0
         return TautResult(paper, length, "pruned", {"pruned": length}, checks=checks,
                           time_s=time.perf_counter() - t0)
-    labels, boxes = _island_map(grid)
-    u = np.ascontiguousarray(grid.world_to_grid_units(p), dtype=np.float64)
-    lo, hi = u.min(axis=0), u.max(axis=0)
-    paper = _NO_PATH
-    checks0 = _checks_of(checker)
-    if _core.island_within(boxes, float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])):
-        # a shortcut may pass an island on its other side: the paper's result is a candidate
-        paper_w, _ = prune_two_way(p, checker, k=k, mode="paper", grid_optimal=search_path)
-        paper = np.ascontiguousarray(grid.world_to_grid_units(paper_w), dtype=np.float64)
-    checks = _checks_of(checker) - checks0
-    out, status, source, la, lp, lr, flips, _near = _core.taut_prune(
-        grid.occupied_u8, labels, boxes, u, paper, MAX_FLIPS)
+    if isinstance(checker, GridSegmentChecker) and checker.grid is grid:
+        optimal = bool(search_path)
+    else:  # the rejection's promise is about the checker's grid; this is another checker
+        optimal = False
+    origin = grid.origin
+    out, status, source, la, lp, lr, flips, checks = _taut_map(grid).stage(
+        np.ascontiguousarray(p), float(origin[0]), float(origin[1]), float(grid.resolution), k, optimal, MAX_FLIPS)
+    if isinstance(checker, GridSegmentChecker):
+        checker.checks += checks
     if out is None:
         # the A* path collides somewhere: the tolerant paper pruning, pulled taut if it can be
         log.warning("taut_prune: %s; falling back to the paper pruning", _STATUS.get(int(status), status))
@@ -278,10 +283,8 @@ def taut_prune(
             best = TautResult(pulled, path_length(pulled), "paper", {**best.candidates, "paper": path_length(pulled)})
         best.time_s = time.perf_counter() - t0
         return best
-    path = grid.grid_units_to_world(np.asarray(out, dtype=np.float64))
-    path[0], path[-1] = p[0], p[-1]  # exactly the input's end points
-    res = float(grid.resolution)
-    candidates = {name: v * res for name, v in (("astar", la), ("paper", lp), ("pruned", lr)) if v >= 0.0}
+    path = np.asarray(out)
+    candidates = {name: v for name, v in (("astar", la), ("paper", lp), ("pruned", lr)) if v >= 0.0}
     length = _length(path)
     if flips:
         candidates["flipped"] = length
