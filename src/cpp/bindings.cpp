@@ -343,7 +343,7 @@ namespace
                 st.corridor_runs};
     }
 
-    // The taut stage's per-grid data (a copy of the grid, free radii, islands, clusters).
+    // The taut stage's per-grid data (a copy of the grid, free radii, islands, run graph).
     struct TautMap
     {
         oia::TautMap map;
@@ -352,9 +352,9 @@ namespace
         {
         }
 
-        // (path (k, 2) world units or None, status, source, astar, paper, pruned lengths (world
-        // units, -1: none), flips, paper-pruning segment checks)
-        std::tuple<std::optional<PathArray>, int, int, double, double, double, int, int64_t>
+        // (path (k, 2) world units or None, status, source, its length, then the astar, paper,
+        // pruned, runs candidates' lengths (world units, -1: none), flips, paper-pruning checks)
+        std::tuple<std::optional<PathArray>, int, int, double, double, double, double, double, int, int64_t>
         stage(const PointArray &pts, double origin_x, double origin_y, double resolution, int k, bool optimal,
               int max_flips) const
         {
@@ -369,13 +369,13 @@ namespace
                                          resolution, k, optimal, max_flips, r);
             }
             return {path_or_none(status, std::move(r.path)), static_cast<int>(status), static_cast<int>(r.source),
-                    r.astar, r.paper, r.pruned, r.flips, r.checks};
+                    r.length, r.astar, r.paper, r.pruned, r.runs, r.flips, r.checks};
         }
 
-        // (k, 4) int32 boxes of the islands or of the clusters
-        nb::ndarray<nb::numpy, int32_t, nb::ndim<2>> boxes(bool clusters) const
+        // (k, 4) int32 boxes of the islands
+        nb::ndarray<nb::numpy, int32_t, nb::ndim<2>> islands() const
         {
-            std::vector<int32_t> b = clusters ? map.cboxes : map.boxes;
+            std::vector<int32_t> b = map.boxes;
             const size_t s[2] = {b.size() / 4, 4};
             return to_numpy<int32_t>(std::move(b), s);
         }
@@ -469,10 +469,9 @@ NB_MODULE(_core, m)
         .def(nb::init<const GridArray &>(), "occupied"_a)
         .def("stage", &TautMap::stage, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a, "k"_a, "optimal"_a,
              "max_flips"_a,
-             "The whole taut stage on a world path: (path or None, status, source, astar, paper, pruned "
-             "lengths, flips, checks).")
-        .def("boxes", &TautMap::boxes, "clusters"_a,
-             "Boxes [c0, r0, c1, r1] of the islands (clusters=False) or of the island clusters.");
+             "The whole taut stage on a world path: (path or None, status, source, length, astar, paper, "
+             "pruned, runs lengths, flips, checks).")
+        .def("islands", &TautMap::islands, "Boxes [c0, r0, c1, r1] of the obstacle islands.");
     m.attr("HEURISTICS") = nb::make_tuple("euclidean", "octile", "manhattan");
     m.attr("MAX_SEARCH_CELLS") = oia::MAX_SEARCH_CELLS;
 }

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <queue>
 #include <tuple>
 
 namespace oia
@@ -551,12 +552,15 @@ namespace oia
     int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
                           std::vector<double> &path, int max_passes)
     {
-        constexpr size_t MAX_JOINT = 2;  // pairs gained 0.04 points on the random maps, triples nothing
+        // single islands only: with the run-search candidates, pairs of neighbouring islands gained
+        // 0.003-0.008 points of excess on the random maps for ~15 % more time (before them, 0.04)
+        constexpr size_t MAX_JOINT = 1;
         std::vector<Pt> P;
         for (size_t k = 0; k + 1 < path.size(); k += 2)
             P.push_back({path[k], path[k + 1]});
         int flips = 0;
-        std::vector<Pt> poly, local, best_local, whole;
+        std::vector<Pt> poly, local, best_local, whole, window;
+        constexpr size_t WINDOW = 3;  // vertices beyond each joint re-pulled after a flip
         struct Detour
         {
             double length;
@@ -645,8 +649,18 @@ namespace oia
                 poly.assign(P.begin(), P.begin() + static_cast<std::ptrdiff_t>(i - 1));
                 poly.insert(poly.end(), best_local.begin(), best_local.end());
                 poly.insert(poly.end(), P.begin() + static_cast<std::ptrdiff_t>(j + 2), P.end());
-                if (!pull(g, poly, whole) ||
-                    !(poly_length(whole, 0, whole.size() - 1) < poly_length(P, 0, P.size() - 1) - 1e-9))
+                // the joints A and B may no longer bend: re-pull a window of a few vertices around
+                // the change (not the whole path: one whole pull at the end)
+                const size_t ja = i - 1, jb = ja + best_local.size() - 1;
+                const size_t w0 = ja >= WINDOW ? ja - WINDOW : 0, w1 = std::min(poly.size() - 1, jb + WINDOW);
+                window.assign(poly.begin() + static_cast<std::ptrdiff_t>(w0),
+                              poly.begin() + static_cast<std::ptrdiff_t>(w1 + 1));
+                if (!pull(g, window, local, false))
+                    return false;
+                whole.assign(poly.begin(), poly.begin() + static_cast<std::ptrdiff_t>(w0));
+                whole.insert(whole.end(), local.begin(), local.end());
+                whole.insert(whole.end(), poly.begin() + static_cast<std::ptrdiff_t>(w1 + 1), poly.end());
+                if (!(poly_length(whole, 0, whole.size() - 1) < poly_length(P, 0, P.size() - 1) - 1e-9))
                     return false;
                 P.swap(whole);
                 ++flips;
@@ -692,6 +706,12 @@ namespace oia
                 }
             if (!improved)
                 break;
+        }
+        if (flips > 0)
+        {  // one whole pull, checked: the shortest path of the final class
+            if (!pull(g, P, whole) || !(poly_length(whole, 0, whole.size() - 1) <= poly_length(P, 0, P.size() - 1)))
+                return 0;  // (never seen) keep the input
+            P.swap(whole);
         }
         path.clear();
         for (const Pt &p : P)
@@ -822,71 +842,195 @@ namespace oia
         return false;
     }
 
-    void island_clusters(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands, int gap,
-                         std::vector<int32_t> &clabels, std::vector<int32_t> &cboxes)
-    {
-        const int64_t R = g.rows, C = g.cols, reach = gap + 1;
-        std::vector<int32_t> parent(static_cast<size_t>(islands + 1));
-        for (int64_t i = 0; i <= islands; ++i)
-            parent[static_cast<size_t>(i)] = static_cast<int32_t>(i);
-        auto find = [&](int32_t a) {
-            while (parent[a] != a)
-                a = parent[a] = parent[parent[a]];
-            return a;
-        };
-        for (int64_t r = 0; r < R; ++r)
-            for (int64_t c = 0; c < C; ++c)
-            {
-                const int32_t a = labels[r * C + c];
-                if (a <= 0)
-                    continue;
-                // the window's lower half only: each pair of cells is looked at once
-                for (int64_t rr = r; rr <= std::min(R - 1, r + reach); ++rr)
-                    for (int64_t cc = std::max<int64_t>(0, c - reach); cc <= std::min(C - 1, c + reach); ++cc)
-                    {
-                        if (rr == r && cc <= c)
-                            continue;
-                        const int32_t b = labels[rr * C + cc];
-                        if (b > 0 && b != a)
-                        {
-                            const int32_t x = find(a), y = find(b);
-                            if (x != y)
-                                parent[std::max(x, y)] = std::min(x, y);
-                        }
-                    }
-            }
-        // clusters of two islands or more, numbered in order of their first island
-        std::vector<int32_t> size(static_cast<size_t>(islands + 1), 0), id(static_cast<size_t>(islands + 1), 0);
-        for (int32_t i = 1; i <= islands; ++i)
-            ++size[find(i)];
-        cboxes.clear();
-        for (int32_t i = 1; i <= islands; ++i)
-        {
-            const int32_t root = find(i);
-            if (size[root] < 2)
-                continue;
-            const int32_t *b = boxes + 4 * (i - 1);
-            if (id[root] == 0)
-            {
-                cboxes.insert(cboxes.end(), b, b + 4);
-                id[root] = static_cast<int32_t>(cboxes.size() / 4);
-            }
-            int32_t *q = cboxes.data() + 4 * (id[root] - 1);
-            q[0] = std::min(q[0], b[0]), q[1] = std::min(q[1], b[1]);
-            q[2] = std::max(q[2], b[2]), q[3] = std::max(q[3], b[3]);
-        }
-        clabels.assign(static_cast<size_t>(R * C), 0);
-        for (int64_t i = 0; i < R * C; ++i)
-            if (labels[i] > 0)
-                clabels[static_cast<size_t>(i)] = id[find(labels[i])];
-    }
-
     TautMap::TautMap(const uint8_t *occupied, int64_t cols, int64_t rows)
       : occ(occupied, occupied + cols * rows), grid(occ.data(), cols, rows), radius(grid)
     {
         island_labels(grid, labels, boxes);
-        island_clusters(grid, labels.data(), boxes.data(), islands(), CLUSTER_GAP, clabels, cboxes);
+        // the runs, row by row
+        run_of.assign(static_cast<size_t>(cols * rows), -1);
+        std::vector<int32_t> row_start(static_cast<size_t>(rows + 1), 0);
+        for (int64_t r = 0; r < rows; ++r)
+        {
+            row_start[static_cast<size_t>(r)] = static_cast<int32_t>(runs.size() / 3);
+            const uint8_t *row = occ.data() + r * cols;
+            for (int64_t c = 0; c < cols;)
+            {
+                if (row[c])
+                {
+                    ++c;
+                    continue;
+                }
+                int64_t e = c;
+                while (e + 1 < cols && !row[e + 1])
+                    ++e;
+                const int32_t id = static_cast<int32_t>(runs.size() / 3);
+                runs.insert(runs.end(), {static_cast<int32_t>(r), static_cast<int32_t>(c), static_cast<int32_t>(e)});
+                for (int64_t x = c; x <= e; ++x)
+                    run_of[static_cast<size_t>(r * cols + x)] = id;
+                c = e + 1;
+            }
+        }
+        row_start[static_cast<size_t>(rows)] = static_cast<int32_t>(runs.size() / 3);
+        // the run graph: overlapping runs of neighbouring rows (a merge of the two sorted rows)
+        const int64_t nr = static_cast<int64_t>(runs.size() / 3);
+        adj_start.assign(static_cast<size_t>(nr + 1), 0);
+        std::vector<std::vector<int32_t>> nb(static_cast<size_t>(nr));
+        for (int64_t r = 0; r + 1 < rows; ++r)
+        {
+            int32_t i = row_start[static_cast<size_t>(r)], j = row_start[static_cast<size_t>(r + 1)];
+            const int32_t ie = row_start[static_cast<size_t>(r + 1)], je = row_start[static_cast<size_t>(r + 2)];
+            while (i < ie && j < je)
+            {
+                const int32_t *u = &runs[3 * static_cast<size_t>(i)], *w = &runs[3 * static_cast<size_t>(j)];
+                if (std::max(u[1], w[1]) <= std::min(u[2], w[2]))  // a portal at least one cell wide
+                    nb[static_cast<size_t>(i)].push_back(j), nb[static_cast<size_t>(j)].push_back(i);
+                if (u[2] < w[2])
+                    ++i;
+                else
+                    ++j;
+            }
+        }
+        for (int64_t i = 0; i < nr; ++i)
+        {
+            adj_start[static_cast<size_t>(i + 1)] = adj_start[static_cast<size_t>(i)] +
+                                                    static_cast<int32_t>(nb[static_cast<size_t>(i)].size());
+            adj.insert(adj.end(), nb[static_cast<size_t>(i)].begin(), nb[static_cast<size_t>(i)].end());
+        }
     }
+
+    namespace
+    {
+        // The point of the portal y = py, x in [lo, hi] on the shortest way from p to t
+        // through the portal's line (t reflected when it lies on p's side), clamped.
+        double portal_point(const Pt &p, double py, double lo, double hi, const Pt &t)
+        {
+            const double du = py - p.y, dt = py - t.y;
+            double x = p.x;
+            if (du != 0.0)
+            {
+                const double ty = du * dt < 0.0 ? t.y : 2.0 * py - t.y;  // same side as p: reflect
+                x = p.x + (t.x - p.x) * (py - p.y) / (ty - p.y);
+            }
+            return std::min(hi, std::max(lo, x));
+        }
+
+        // The free cell holding point (x, y) (a point on a grid line: one of its cells).
+        bool cell_at(const GridView &g, double x, double y, int64_t &c, int64_t &r)
+        {
+            const int64_t c0 = static_cast<int64_t>(std::floor(x)), r0 = static_cast<int64_t>(std::floor(y));
+            const int64_t cs[2] = {c0, integral(x) ? c0 - 1 : c0}, rs[2] = {r0, integral(y) ? r0 - 1 : r0};
+            for (int64_t cc : cs)
+                for (int64_t rr : rs)
+                    if (g.contains(cc, rr) && g.free(cc, rr))
+                    {
+                        c = cc, r = rr;
+                        return true;
+                    }
+            return false;
+        }
+
+        // Buffers of one thread's run searches (stamped: no O(runs) reset per query).
+        struct RunSearchWork
+        {
+            std::vector<uint32_t> stamp;
+            std::vector<uint8_t> closed;
+            std::vector<double> g, px, py;
+            std::vector<int32_t> parent;
+            uint32_t now = 0;
+        };
+
+        // one search from each end: the two corridors differ often enough to pay (random maps:
+        // mean excess 0.09 % with one, 0.03-0.05 % with both)
+        constexpr int RUN_SEARCHES = 2;
+
+        // A* over the run graph from s to t (cell units); the run sequence into `corridor`.
+        bool run_search(const TautMap &map, const Pt &s, const Pt &t, std::vector<Run> &corridor)
+        {
+            int64_t sc, sr, tc, tr;
+            if (!cell_at(map.grid, s.x, s.y, sc, sr) || !cell_at(map.grid, t.x, t.y, tc, tr))
+                return false;
+            const int32_t a = map.run_of[static_cast<size_t>(sr * map.grid.cols + sc)];
+            const int32_t b = map.run_of[static_cast<size_t>(tr * map.grid.cols + tc)];
+            const size_t nr = map.runs.size() / 3;
+            thread_local RunSearchWork w;
+            if (w.stamp.size() < nr || ++w.now == 0)
+            {
+                w.stamp.assign(nr, 0), w.closed.resize(nr), w.g.resize(nr), w.px.resize(nr), w.py.resize(nr);
+                w.parent.resize(nr), w.now = 1;
+            }
+            using Item = std::pair<double, int32_t>;
+            std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+            auto touch = [&](int32_t i) {
+                if (w.stamp[i] != w.now)
+                    w.stamp[i] = w.now, w.closed[i] = 0, w.g[i] = std::numeric_limits<double>::infinity();
+            };
+            touch(a);
+            w.g[a] = 0.0, w.px[a] = s.x, w.py[a] = s.y, w.parent[a] = -1;
+            open.push({std::hypot(t.x - s.x, t.y - s.y), a});
+            bool found = false;
+            while (!open.empty())
+            {
+                const int32_t u = open.top().second;
+                open.pop();
+                if (w.closed[u])
+                    continue;
+                w.closed[u] = 1;
+                if (u == b)
+                {
+                    found = true;
+                    break;
+                }
+                const Pt p{w.px[u], w.py[u]};
+                const int32_t *ru = &map.runs[3 * static_cast<size_t>(u)];
+                for (int32_t k = map.adj_start[u]; k < map.adj_start[u + 1]; ++k)
+                {
+                    const int32_t v = map.adj[k];
+                    touch(v);
+                    if (w.closed[v])
+                        continue;
+                    const int32_t *rv = &map.runs[3 * static_cast<size_t>(v)];
+                    const double y = std::max(ru[0], rv[0]);
+                    const double lo = std::max(ru[1], rv[1]), hi = std::min(ru[2], rv[2]) + 1.0;
+                    const Pt q{portal_point(p, y, lo, hi, t), y};
+                    const double gv = w.g[u] + std::hypot(q.x - p.x, q.y - p.y);
+                    if (gv < w.g[v])
+                    {
+                        w.g[v] = gv, w.px[v] = q.x, w.py[v] = q.y, w.parent[v] = u;
+                        open.push({gv + std::hypot(t.x - q.x, t.y - q.y), v});
+                    }
+                }
+            }
+            if (!found)
+                return false;
+            corridor.clear();
+            for (int32_t u = b; u >= 0; u = w.parent[u])
+            {
+                const int32_t *r = &map.runs[3 * static_cast<size_t>(u)];
+                corridor.push_back({r[0], r[1], r[2]});
+            }
+            std::reverse(corridor.begin(), corridor.end());
+            return true;
+        }
+
+        // The run-search candidate pulled taut (cell units, rows of x, y); false if none.
+        bool runs_candidate(const TautMap &map, const Pt &s, const Pt &t, std::vector<double> &out)
+        {
+            thread_local std::vector<Run> corridor;
+            thread_local std::vector<Portal> portals;
+            thread_local std::vector<Pt> deque, tmp, path;
+            if (!run_search(map, s, t, corridor) || !portals_of(corridor, portals))
+                return false;
+            funnel(portals, s, t, deque, tmp);
+            drop_straight(tmp, path);
+            for (size_t k = 0; k + 1 < path.size(); ++k)
+                if (!segment_free(map.grid, path[k].x, path[k].y, path[k + 1].x, path[k + 1].y))
+                    return false;
+            out.clear();
+            for (const Pt &v : path)
+                out.push_back(v.x), out.push_back(v.y);
+            return true;
+        }
+    }  // namespace
 
     TautStatus taut_stage(const TautMap &map, const double *world, int64_t n, double ox, double oy, double resolution,
                           int k, bool optimal, int max_flips, TautStageResult &out)
@@ -904,6 +1048,13 @@ namespace oia
             y0 = std::min(y0, u[2 * i + 1]), y1 = std::max(y1, u[2 * i + 1]);
         }
         const GridView &g = map.grid;
+        if (segment_free(g, u[0], u[1], u[2 * n - 2], u[2 * n - 1]))
+        {  // the straight segment is free: it is the shortest path, shorter than any candidate
+            out.source = TautSource::Straight;
+            out.path = {world[0], world[1], world[2 * n - 2], world[2 * n - 1]};
+            out.length = length_of(out.path);
+            return TautStatus::Ok;
+        }
         const bool near = island_within(map.boxes.data(), map.islands(), x0, y0, x1, y1);
         std::vector<double> paper;
         if (near)
@@ -920,12 +1071,31 @@ namespace oia
         TautChoice c;
         const int64_t m = static_cast<int64_t>(paper.size() / 2);
         const TautStatus status = taut_prune(g, map.labels.data(), map.boxes.data(), map.islands(), u.data(), n,
-                                             m ? paper.data() : nullptr, m, max_flips, c);
+                                             m ? paper.data() : nullptr, m, 0, c);
         if (status != TautStatus::Ok)
             return status;
-        if (c.island_near && c.source != TautSource::Pruned && c.flips < max_flips && map.clusters() > 0)
-            c.flips += taut_flip_islands(g, map.clabels.data(), map.cboxes.data(), map.clusters(), c.path,
-                                         max_flips - c.flips);
+        if (near)
+        {  // another homotopy class: the corridor of a search with Euclidean lengths
+            thread_local std::vector<double> cand;
+            const Pt s{u[0], u[1]}, t{u[2 * n - 2], u[2 * n - 1]};
+            for (int dir = 0; dir < RUN_SEARCHES; ++dir)
+            {
+                if (!(dir == 0 ? runs_candidate(map, s, t, cand) : runs_candidate(map, t, s, cand)))
+                    continue;
+                if (dir == 1)  // searched from the goal: reverse, ends exactly as given
+                {
+                    const size_t np = cand.size() / 2;
+                    for (size_t i = 0; i < np / 2; ++i)
+                        std::swap(cand[2 * i], cand[2 * (np - 1 - i)]), std::swap(cand[2 * i + 1], cand[2 * (np - 1 - i) + 1]);
+                }
+                const double len = length_of(cand);
+                out.runs = out.runs < 0 ? len * resolution : std::min(out.runs, len * resolution);
+                if (len < length_of(c.path))
+                    c.path.swap(cand), c.source = TautSource::Runs;
+            }
+        }
+        if (near && c.source != TautSource::Pruned && max_flips > 0)
+            c.flips = taut_flip_islands(g, map.labels.data(), map.boxes.data(), map.islands(), c.path, max_flips);
         out.source = c.source, out.flips = c.flips;
         out.astar = c.astar >= 0 ? c.astar * resolution : -1.0;
         out.paper = c.paper >= 0 ? c.paper * resolution : -1.0;
@@ -937,6 +1107,7 @@ namespace oia
         // exactly the input's end points
         out.path[0] = world[0], out.path[1] = world[1];
         out.path[2 * npts - 2] = world[2 * n - 2], out.path[2 * npts - 1] = world[2 * n - 1];
+        out.length = length_of(out.path);
         return TautStatus::Ok;
     }
 }  // namespace oia

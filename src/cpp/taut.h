@@ -81,6 +81,8 @@ namespace oia
         AStar = 0,   ///< the input (A*) path pulled taut
         Paper = 1,   ///< the paper's two-way-pruned path pulled taut
         Pruned = 2,  ///< the paper's pruned path itself (no pull succeeded)
+        Runs = 3,    ///< the corridor of a search over the free runs (taut_stage) pulled taut
+        Straight = 4,  ///< the straight segment start -> goal (free: the global optimum)
     };
 
     /// The outcome of taut_prune.
@@ -108,17 +110,9 @@ namespace oia
                           const double *pts, int64_t n, const double *paper, int64_t m, int max_flips,
                           TautChoice &out);
 
-    /// Island *clusters*: islands whose cells come within `gap` free cells of each other
-    /// (Chebyshev distance <= gap + 1) joined, transitively. A path often passes a group of
-    /// small islands on the wrong side as a whole; their joint box is the flip to try.
-    /// clabels: per cell (row-major) the cluster (1-based) of island cells whose cluster has
-    /// two islands or more, else 0; cboxes: four int32 per cluster (col0, row0, col1, row1).
-    void island_clusters(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands, int gap,
-                         std::vector<int32_t> &clabels, std::vector<int32_t> &cboxes);
-
     /// Everything the taut stage reads from one grid, built once (read-only afterwards, so
     /// one instance serves any number of threads): a copy of the grid, its free radii (the
-    /// paper pruning's fast line of sight), the islands and their clusters.
+    /// paper pruning's fast line of sight), the islands and the run graph.
     struct TautMap
     {
         explicit TautMap(const uint8_t *occupied, int64_t cols, int64_t rows);
@@ -126,26 +120,34 @@ namespace oia
         GridView grid;
         FreeRadius radius;
         std::vector<int32_t> labels, boxes;    ///< islands (island_labels)
-        std::vector<int32_t> clabels, cboxes;  ///< clusters (island_clusters, gap CLUSTER_GAP)
+        /// The free runs (maximal horizontal stretches of free cells; three int32 each: row,
+        /// first col, last col), the run of every cell (-1: blocked) and the run graph in CSR
+        /// form (runs of the rows above and below sharing a portal of positive width).
+        std::vector<int32_t> runs, run_of, adj_start, adj;
         int64_t islands() const { return static_cast<int64_t>(boxes.size() / 4); }
-        int64_t clusters() const { return static_cast<int64_t>(cboxes.size() / 4); }
-        static constexpr int CLUSTER_GAP = 1;
     };
 
     /// The outcome of taut_stage.
     struct TautStageResult
     {
         std::vector<double> path;  ///< rows of x, y, world units; ends bit-equal to the input's
+        double length = 0.0;       ///< of path (world units)
         TautSource source = TautSource::AStar;
         double astar = -1.0, paper = -1.0, pruned = -1.0;  ///< candidate lengths, world units (-1: none)
+        double runs = -1.0;  ///< length of the run-search candidate, world units (-1: none)
         int flips = 0;
         int64_t checks = 0;  ///< segments walked by the paper pruning
     };
 
     /// The whole taut stage in one call on a world path (n rows, world units; cell units are
-    /// (p - origin) / resolution): the paper's two-way round (prune.h, bisection k; only when
-    /// an island lies within the path's box), both pulls, the choice, the island and cluster
-    /// flips, back to world units. optimal: as prune_two_way. Not Ok: the A* path collides
+    /// (p - origin) / resolution). When an island lies within the path's box: the paper's
+    /// two-way round (prune.h, bisection k) and a second corridor, from an A* search over
+    /// the run graph whose nodes sit at the point of the entry portal nearest to the way to
+    /// the goal (Euclidean lengths between those points, so it prefers other routes than
+    /// the octile grid search). The shortest of the pulled candidates (and the paper path
+    /// itself), then island flips on it, back to world units. When the straight segment from
+    /// start to goal is free it is the answer (the global optimum; nothing else is run).
+    /// optimal: as prune_two_way. Not Ok: the A* path collides
     /// (the caller falls back to the tolerant paper pruning).
     TautStatus taut_stage(const TautMap &map, const double *world, int64_t n, double ox, double oy, double resolution,
                           int k, bool optimal, int max_flips, TautStageResult &out);

@@ -172,15 +172,13 @@ class TautMap:
 
     def __init__(self, occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> None: ...
 
-    def stage(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool, max_flips: int) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, float, float, float, int, int]:
+    def stage(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool, max_flips: int) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, float, float, float, float, float, int, int]:
         """
-        The whole taut stage on a world path: (path or None, status, source, astar, paper, pruned lengths, flips, checks).
+        The whole taut stage on a world path: (path or None, status, source, length, astar, paper, pruned, runs lengths, flips, checks).
         """
 
-    def boxes(self, clusters: bool) -> Annotated[NDArray[numpy.int32], dict(shape=(None, None))]:
-        """
-        Boxes [c0, r0, c1, r1] of the islands (clusters=False) or of the island clusters.
-        """
+    def islands(self) -> Annotated[NDArray[numpy.int32], dict(shape=(None, None))]:
+        """Boxes [c0, r0, c1, r1] of the obstacle islands."""
 
 HEURISTICS: tuple = ('euclidean', 'octile', 'manhattan')
 

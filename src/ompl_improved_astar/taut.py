@@ -58,6 +58,7 @@ from .checkers import GridSegmentChecker
 from .errors import InputError
 from .grid import OccupancyGrid
 from .metrics import path_length
+from .simplify import bisection_factor_value, prune_two_way
 from .typed import ArrayLike, CountingChecker, GridBackedChecker, NDArray, SegmentChecker
 
 __all__ = ["TautResult", "pull_taut", "taut_prune", "obstacle_islands"]
@@ -65,7 +66,7 @@ __all__ = ["TautResult", "pull_taut", "taut_prune", "obstacle_islands"]
 log = logging.getLogger(__name__)
 
 #: TautSource in taut.h
-_SOURCES = ("astar", "paper", "pruned")
+_SOURCES = ("astar", "paper", "pruned", "runs", "straight")
 #: why the core gave no path (TautStatus in taut.h)
 _STATUS = {1: "the path is not collision-free", 2: "the path is degenerate",
            3: "the taut path failed the exact check"}
@@ -121,11 +122,6 @@ def _checks_of(checker: object) -> int:
     return int(checker.checks) if isinstance(checker, CountingChecker) else 0
 
 
-def _length(p: NDArray[np.float64]) -> float:
-    d = np.diff(p, axis=0)
-    return float(np.sqrt(np.einsum("ij,ij->i", d, d)).sum())
-
-
 def pull_taut(grid: OccupancyGrid, path: ArrayLike) -> NDArray[np.float64]:
     """
     The shortest path homotopic to a collision-free polyline (pulled taut).
@@ -160,12 +156,12 @@ def pull_taut(grid: OccupancyGrid, path: ArrayLike) -> NDArray[np.float64]:
     return out
 
 
-#: at most this many island flips (detours on an island's or cluster's other side) per taut path
+#: at most this many island flips (detours on an island's other side) per taut path
 MAX_FLIPS = 16
 
 
 def _taut_map(grid: OccupancyGrid) -> _core.TautMap:
-    """The grid's compiled taut data (grid copy, free radii, islands, clusters), built once per grid."""
+    """The grid's compiled taut data (grid copy, free radii, islands, run graph), built once per grid."""
     return derived(grid, ("taut_map",), lambda: _core.TautMap(grid.occupied_u8))
 
 
@@ -184,21 +180,7 @@ def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:
     (k, 4) int32
       ``[col0, row0, col1, row1]`` (inclusive cells) per island.
     """
-    return np.asarray(_taut_map(grid).boxes(False), dtype=np.int32)
-
-
-def island_clusters(grid: OccupancyGrid) -> NDArray[np.int32]:
-    """
-    Bounding boxes of the grid's island *clusters* (cached per grid): islands
-    whose cells come within one free cell of each other (Chebyshev distance
-    <= 2), joined transitively; only clusters of two islands or more.
-
-    Returns
-    -------
-    (k, 4) int32
-      ``[col0, row0, col1, row1]`` (inclusive cells) per cluster.
-    """
-    return np.asarray(_taut_map(grid).boxes(True), dtype=np.int32)
+    return np.asarray(_taut_map(grid).islands(), dtype=np.int32)
 
 
 def taut_prune(
@@ -247,11 +229,14 @@ def taut_prune(
     TautResult
       Never longer than the paper pruning's result on ``points``.
     """
-    from .simplify import bisection_factor_value, prune_two_way
-
     t0 = time.perf_counter()
-    p = finite_points(points, "points")
-    k = bisection_factor_value(k)
+    if type(points) is np.ndarray and points.dtype == np.float64 and points.ndim == 2 and points.shape[1] == 2:
+        p = points  # the pipeline's own arrays: only the finiteness check (~1 us, not ~3)
+        if not np.isfinite(p).all():
+            p = finite_points(points, "points")  # raises, naming the input
+    else:
+        p = finite_points(points, "points")
+    k = k if type(k) is int and k >= 1 else bisection_factor_value(k)
     # the concrete class first: a runtime Protocol check costs ~25 us, the whole stage ~50 us
     if grid is None and (isinstance(checker, GridSegmentChecker) or isinstance(checker, GridBackedChecker)):
         grid = checker.grid
@@ -264,13 +249,12 @@ def taut_prune(
         checks = _checks_of(checker) - checks0
         return TautResult(paper, length, "pruned", {"pruned": length}, checks=checks,
                           time_s=time.perf_counter() - t0)
-    if isinstance(checker, GridSegmentChecker) and checker.grid is grid:
-        optimal = bool(search_path)
-    else:  # the rejection's promise is about the checker's grid; this is another checker
-        optimal = False
+    # the rejection's promise (an optimal search path) is about the checker's own grid
+    optimal = bool(search_path) and isinstance(checker, GridSegmentChecker) and checker.grid is grid
     origin = grid.origin
-    out, status, source, la, lp, lr, flips, checks = _taut_map(grid).stage(
-        np.ascontiguousarray(p), float(origin[0]), float(origin[1]), float(grid.resolution), k, optimal, MAX_FLIPS)
+    out, status, source, length, la, lp, lr, lrun, flips, checks = _taut_map(grid).stage(
+        p if p.flags.c_contiguous else np.ascontiguousarray(p), float(origin[0]), float(origin[1]),
+        float(grid.resolution), k, optimal, MAX_FLIPS)
     if isinstance(checker, GridSegmentChecker):
         checker.checks += checks
     if out is None:
@@ -283,10 +267,11 @@ def taut_prune(
             best = TautResult(pulled, path_length(pulled), "paper", {**best.candidates, "paper": path_length(pulled)})
         best.time_s = time.perf_counter() - t0
         return best
-    path = np.asarray(out)
-    candidates = {name: v for name, v in (("astar", la), ("paper", lp), ("pruned", lr)) if v >= 0.0}
-    length = _length(path)
+    name = _SOURCES[source]
+    candidates = {name: v for name, v in (("astar", la), ("paper", lp), ("pruned", lr), ("runs", lrun))
+                  if v >= 0.0}
     if flips:
         candidates["flipped"] = length
-    return TautResult(path, length, _SOURCES[int(source)], candidates, flips=int(flips), checks=checks,
-                      time_s=time.perf_counter() - t0)
+    elif name == "straight":
+        candidates["straight"] = length
+    return TautResult(out, length, name, candidates, flips=flips, checks=checks, time_s=time.perf_counter() - t0)
