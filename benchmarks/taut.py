@@ -46,7 +46,6 @@ import numpy as np
 
 from ompl_improved_astar.checkers import GridSegmentChecker
 from ompl_improved_astar.io import load_movingai, read_scenarios
-from ompl_improved_astar.metrics import path_length
 from ompl_improved_astar.pipeline import plan
 from ompl_improved_astar.shortest import shortest_path
 

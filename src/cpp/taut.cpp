@@ -567,7 +567,7 @@ namespace oia
             int s, cnt;
         };
         std::vector<Detour> cands;
-        constexpr int MAX_TRIALS = 3;  // measured: 2 or more give the same lengths as all 16, 1 does not
+        constexpr int MAX_TRIALS = 2;  // measured: 2 or more give the same lengths as all 16, 1 does not
         std::vector<int32_t> failed;         // islands whose other side did not pay (not retried)
         std::vector<int64_t> failed_joint;   // the same for runs of neighbouring islands
         for (int pass = 0; pass < max_passes && P.size() > 2; ++pass)
