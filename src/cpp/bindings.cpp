@@ -13,6 +13,7 @@
 #include "grid_view.h"
 #include "inflate.h"
 #include "line_of_sight.h"
+#include "polyanya.h"
 #include "prune.h"
 #include "smooth.h"
 #include "taut.h"
@@ -388,6 +389,45 @@ namespace
         require_columns(boxes.shape(1), 4, "boxes");
         return oia::island_within(boxes.data(), static_cast<int64_t>(boxes.shape(0)), x0, y0, x1, y1);
     }
+
+    // -- exact any-angle shortest path over a navigation mesh (polyanya.h) ----------------
+
+    // A grid's navigation mesh (built once, read-only) and the interval search over it.
+    struct MeshIndex
+    {
+        oia::NavMesh mesh;
+
+        explicit MeshIndex(const GridArray &a)
+          : mesh(a.data(), static_cast<int64_t>(a.shape(1)), static_cast<int64_t>(a.shape(0)))
+        {
+        }
+
+        // (path (n, 2) cell units or None, length, expanded, generated, turns)
+        std::tuple<std::optional<nb::ndarray<nb::numpy, double, nb::ndim<2>>>, double, int64_t, int64_t, int64_t>
+        shortest_path(double sx, double sy, double tx, double ty) const
+        {
+            oia::MeshPath r;
+            {
+                nb::gil_scoped_release release;
+                r = oia::mesh_shortest_path(mesh, sx, sy, tx, ty);
+            }
+            if (!r.found)
+                return {std::nullopt, std::numeric_limits<double>::infinity(), r.expanded, r.generated, r.turns};
+            const size_t shape[2] = {r.path.size() / 2, 2};
+            return {to_numpy<double>(std::move(r.path), shape), r.length, r.expanded, r.generated, r.turns};
+        }
+
+        // (k, 4) int32 [x0, y0, x1, y1] per polygon (cell units)
+        nb::ndarray<nb::numpy, int32_t, nb::ndim<2>> rectangles() const
+        {
+            std::vector<int32_t> out;
+            out.reserve(static_cast<size_t>(4 * mesh.polygons()));
+            for (int64_t p = 0; p < mesh.polygons(); ++p)
+                out.insert(out.end(), {mesh.px0[p], mesh.py0[p], mesh.px1[p], mesh.py1[p]});
+            const size_t shape[2] = {static_cast<size_t>(mesh.polygons()), 4};
+            return to_numpy<int32_t>(std::move(out), shape);
+        }
+    };
 }  // namespace
 
 NB_MODULE(_core, m)
@@ -480,6 +520,19 @@ NB_MODULE(_core, m)
           "astar, paper, pruned lengths, flips, island near).");
     m.def("island_within", &island_within, "boxes"_a, "x0"_a, "y0"_a, "x1"_a, "y1"_a,
           "True iff an island box meets [x0, x1] x [y0, y1] (cell units).");
+
+    // -- exact any-angle shortest path (polyanya.h) --
+    nb::class_<MeshIndex>(m, "NavMesh",
+                          "Navigation mesh of a grid's free space (rectangles sharing exact edges; read-only, "
+                          "thread-safe) with the exact any-angle shortest-path search over it.")
+        .def(nb::init<const GridArray &>(), "occupied"_a)
+        .def("shortest_path", &MeshIndex::shortest_path, "sx"_a, "sy"_a, "tx"_a, "ty"_a,
+             "Exact Euclidean shortest path between two free points (cell units): (path (n, 2) or None, "
+             "length, expanded nodes, generated nodes, turns).")
+        .def("rectangles", &MeshIndex::rectangles, "The polygons as (k, 4) int32 [x0, y0, x1, y1].")
+        .def_prop_ro("polygons", [](const MeshIndex &s) { return s.mesh.polygons(); })
+        .def_prop_ro("vertices", [](const MeshIndex &s) { return s.mesh.vertices(); })
+        .def_prop_ro("corners", [](const MeshIndex &s) { return s.mesh.corners(); });
     m.attr("HEURISTICS") = nb::make_tuple("euclidean", "octile", "manhattan");
     m.attr("MAX_SEARCH_CELLS") = oia::MAX_SEARCH_CELLS;
 }

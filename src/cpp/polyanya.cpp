@@ -1,0 +1,537 @@
+// polyanya.cpp
+// ------------
+// The navigation mesh of a grid and the interval search over it (see polyanya.h).
+
+#include "polyanya.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <utility>
+
+namespace oia
+{
+    // ------------------------------------------------------------------ the mesh
+
+    NavMesh::NavMesh(const uint8_t *occ, int64_t c, int64_t r) : cols(c), rows(r)
+    {
+        auto is_free = [&](int64_t x, int64_t y) { return x >= 0 && y >= 0 && x < cols && y < rows && occ[y * cols + x] == 0; };
+        cell_poly.assign(static_cast<size_t>(cols * rows), -1);
+        auto unassigned = [&](int64_t x, int64_t y) { return is_free(x, y) && cell_poly[static_cast<size_t>(y * cols + x)] < 0; };
+
+        // 1. greedy maximal rectangles: extend right, then up while the whole row is free
+        for (int64_t y = 0; y < rows; ++y)
+            for (int64_t x = 0; x < cols; ++x)
+            {
+                if (!unassigned(x, y))
+                    continue;
+                int64_t x1 = x;
+                while (unassigned(x1 + 1, y))
+                    ++x1;
+                int64_t y1 = y;
+                for (;;)
+                {
+                    bool ok = y1 + 1 < rows;
+                    for (int64_t xx = x; ok && xx <= x1; ++xx)
+                        ok = unassigned(xx, y1 + 1);
+                    if (!ok)
+                        break;
+                    ++y1;
+                }
+                const int32_t id = static_cast<int32_t>(px0.size());
+                for (int64_t yy = y; yy <= y1; ++yy)
+                    for (int64_t xx = x; xx <= x1; ++xx)
+                        cell_poly[static_cast<size_t>(yy * cols + xx)] = id;
+                px0.push_back(static_cast<int32_t>(x));
+                py0.push_back(static_cast<int32_t>(y));
+                px1.push_back(static_cast<int32_t>(x1 + 1));
+                py1.push_back(static_cast<int32_t>(y1 + 1));
+            }
+
+        // 2. polygon boundaries: unit segments CCW, a vertex at every rectangle corner and
+        //    wherever the label across (polygon id, -1 obstacle) changes
+        auto label = [&](int64_t x, int64_t y) -> int32_t { return is_free(x, y) ? cell_poly[static_cast<size_t>(y * cols + x)] : -1; };
+        std::vector<int32_t> vid(static_cast<size_t>((cols + 1) * (rows + 1)), -1);
+        auto vertex = [&](int64_t x, int64_t y) {
+            int32_t &v = vid[static_cast<size_t>(y * (cols + 1) + x)];
+            if (v < 0)
+            {
+                v = static_cast<int32_t>(vx.size());
+                vx.push_back(static_cast<int32_t>(x));
+                vy.push_back(static_cast<int32_t>(y));
+            }
+            return v;
+        };
+        const int64_t np = polygons();
+        pat.assign(1, 0);
+        for (int64_t p = 0; p < np; ++p)
+        {
+            const int64_t x0 = px0[p], y0 = py0[p], x1 = px1[p], y1 = py1[p];
+            int32_t prev = -2;
+            auto seg = [&](int64_t sx, int64_t sy, int32_t lab, bool corner) {
+                if (corner || lab != prev)
+                {
+                    pv.push_back(vertex(sx, sy));
+                    pn.push_back(lab);
+                }
+                prev = lab;
+            };
+            for (int64_t x = x0; x < x1; ++x)
+                seg(x, y0, label(x, y0 - 1), x == x0);
+            for (int64_t y = y0; y < y1; ++y)
+                seg(x1, y, label(x1, y), y == y0);
+            for (int64_t x = x1; x > x0; --x)
+                seg(x, y1, label(x - 1, y1), x == x1);
+            for (int64_t y = y1; y > y0; --y)
+                seg(x0, y, label(x0 - 1, y - 1), y == y1);
+            pat.push_back(static_cast<int32_t>(pv.size()));
+        }
+
+        // 3. twins: the index of each shared edge in the neighbour's list
+        ptwin.assign(pv.size(), -1);
+        for (int64_t p = 0; p < np; ++p)
+            for (int32_t i = pat[p]; i < pat[p + 1]; ++i)
+            {
+                const int32_t n = pn[i];
+                if (n < 0)
+                    continue;
+                for (int32_t j = pat[n]; j < pat[n + 1]; ++j)
+                    if (pn[j] == p)
+                    {
+                        ptwin[i] = j - pat[n];
+                        break;
+                    }
+            }
+
+        // 4. convex corners: exactly one blocked cell among the four around the point
+        const int64_t nv = vertices();
+        vquad.assign(static_cast<size_t>(nv), -1);
+        for (int64_t v = 0; v < nv; ++v)
+        {
+            const int64_t x = vx[v], y = vy[v];
+            int blocked = 0, code = -1;
+            for (int q = 0; q < 4; ++q)
+            {
+                const int64_t cx = (q & 1) ? x : x - 1, cy = (q & 2) ? y : y - 1;
+                if (!is_free(cx, cy))
+                {
+                    ++blocked;
+                    code = q;
+                }
+            }
+            if (blocked == 1)
+                vquad[v] = static_cast<int8_t>(code);
+        }
+
+        // 5. polygons around each vertex (CSR)
+        vpoly_at.assign(static_cast<size_t>(nv + 1), 0);
+        for (int32_t v : pv)
+            ++vpoly_at[static_cast<size_t>(v + 1)];
+        for (int64_t v = 0; v < nv; ++v)
+            vpoly_at[v + 1] += vpoly_at[v];
+        vpoly.assign(pv.size(), -1);
+        std::vector<int32_t> fill(vpoly_at.begin(), vpoly_at.end() - 1);
+        for (int64_t p = 0; p < np; ++p)
+            for (int32_t i = pat[p]; i < pat[p + 1]; ++i)
+                vpoly[static_cast<size_t>(fill[pv[i]]++)] = static_cast<int32_t>(p);
+
+        // 6. connected components (across edges of positive length only)
+        pcomp.assign(static_cast<size_t>(np), -1);
+        std::vector<int32_t> stack;
+        int32_t comp = 0;
+        for (int64_t p = 0; p < np; ++p)
+        {
+            if (pcomp[p] >= 0)
+                continue;
+            pcomp[p] = comp;
+            stack.assign(1, static_cast<int32_t>(p));
+            while (!stack.empty())
+            {
+                const int32_t q = stack.back();
+                stack.pop_back();
+                for (int32_t i = pat[q]; i < pat[q + 1]; ++i)
+                    if (pn[i] >= 0 && pcomp[pn[i]] < 0)
+                    {
+                        pcomp[pn[i]] = comp;
+                        stack.push_back(pn[i]);
+                    }
+            }
+            ++comp;
+        }
+    }
+
+    int64_t NavMesh::corners() const
+    {
+        return static_cast<int64_t>(std::count_if(vquad.begin(), vquad.end(), [](int8_t q) { return q >= 0; }));
+    }
+
+    void NavMesh::locate(double x, double y, std::vector<int32_t> &out) const
+    {
+        const double fx = std::floor(x), fy = std::floor(y);
+        const int64_t cx[2] = {static_cast<int64_t>(fx), static_cast<int64_t>(fx) - 1};
+        const int64_t cy[2] = {static_cast<int64_t>(fy), static_cast<int64_t>(fy) - 1};
+        const int nx = (x == fx) ? 2 : 1, ny = (y == fy) ? 2 : 1;
+        for (int i = 0; i < nx; ++i)
+            for (int j = 0; j < ny; ++j)
+            {
+                if (cx[i] < 0 || cy[j] < 0 || cx[i] >= cols || cy[j] >= rows)
+                    continue;
+                const int32_t p = cell_poly[static_cast<size_t>(cy[j] * cols + cx[i])];
+                if (p >= 0 && std::find(out.begin(), out.end(), p) == out.end())
+                    out.push_back(p);
+            }
+    }
+
+    // ------------------------------------------------------------------ the search
+
+    namespace
+    {
+        constexpr double EPS = 1e-9;  // cells: geometric tolerance
+        constexpr double INF = std::numeric_limits<double>::infinity();
+
+        double gtol(double g) { return 1e-9 + 1e-12 * g; }
+
+        /// a x + b y + c >= 0, (a, b) a unit vector: a closed half-plane with signed distances
+        struct Half
+        {
+            double a = 0, b = 0, c = 0;
+            double at(double x, double y) const { return a * x + b * y + c; }
+        };
+
+        /// s * cross(d, X - o) >= 0: left of the line o + t d for s = +1, right for s = -1
+        Half half(double ox, double oy, double dx, double dy, double s)
+        {
+            const double n = std::hypot(dx, dy);
+            return {-s * dy / n, s * dx / n, s * (dy * ox - dx * oy) / n};
+        }
+
+        enum class Kind : uint8_t
+        {
+            Interval,
+            Turn,
+            Goal
+        };
+
+        struct Rec  // a root: the start or a corner the path bends at
+        {
+            double x, y, g;
+            int32_t vertex, parent;
+        };
+
+        struct Node
+        {
+            double g;      // g of the root (Interval), of the corner (Turn), of the whole path (Goal)
+            int32_t rec;   // root record (Interval, Goal); the parent record (Turn)
+            int32_t poly;  // polygon beyond the interval (Interval)
+            int32_t entry; // local index of the interval's edge in poly (Interval); vertex (Turn)
+            Kind kind;
+            double lx, ly, rx, ry;  // interval ends: left and right seen from the root
+        };
+
+        struct Open
+        {
+            double f, g;
+            int32_t node;
+            bool operator<(const Open &o) const { return f > o.f || (f == o.f && g < o.g); }  // min-heap on f, deeper first
+        };
+
+        class Search
+        {
+          public:
+            Search(const NavMesh &m, double sx, double sy, double tx, double ty)
+              : m_(m), sx_(sx), sy_(sy), tx_(tx), ty_(ty), best_(static_cast<size_t>(m.vertices()), INF),
+                pushed_(static_cast<size_t>(m.vertices()), -1), done_from_(static_cast<size_t>(m.vertices()), -2),
+                done_g_(static_cast<size_t>(m.vertices()), INF)
+            {
+            }
+
+            MeshPath run()
+            {
+                MeshPath out;
+                std::vector<int32_t> sp, tp;
+                m_.locate(sx_, sy_, sp);
+                m_.locate(tx_, ty_, tp);
+                if (sp.empty() || tp.empty() || m_.pcomp[sp[0]] != m_.pcomp[tp[0]])
+                    return out;
+                for (int32_t p : sp)
+                    if (std::find(tp.begin(), tp.end(), p) != tp.end())  // one convex polygon holds both
+                        return finish(out, -1, 0.0, true);
+                recs_.push_back({sx_, sy_, 0.0, -1, -1});
+                for (int32_t p : sp)
+                    fan(p, 0, nullptr, 0, -1);
+                while (!open_.empty())
+                {
+                    const Open top = open_.top();
+                    open_.pop();
+                    const Node n = nodes_[static_cast<size_t>(top.node)];
+                    if (n.kind == Kind::Goal)
+                    {
+                        out.expanded = expanded_;
+                        return finish(out, n.rec, n.g, false);
+                    }
+                    if (n.kind == Kind::Turn)
+                        expand_turn(n);
+                    else
+                        expand_interval(n);
+                }
+                out.expanded = expanded_;
+                out.generated = generated_;
+                out.turns = turns_;
+                return out;
+            }
+
+          private:
+            const NavMesh &m_;
+            double sx_, sy_, tx_, ty_;
+            std::vector<double> best_;       // best g at each corner pushed so far
+            std::vector<int32_t> pushed_;    // last record that pushed a turn at the corner
+            std::vector<int32_t> done_from_; // parent vertex of the last turn expanded at the corner
+            std::vector<double> done_g_;
+            std::vector<Rec> recs_;
+            std::vector<Node> nodes_;
+            std::priority_queue<Open> open_;
+            int64_t expanded_ = 0, generated_ = 0, turns_ = 0;
+
+            MeshPath &finish(MeshPath &out, int32_t rec, double length, bool direct)
+            {
+                out.found = true;
+                out.generated = generated_;
+                out.turns = turns_;
+                std::vector<double> rev = {ty_, tx_};  // built backwards: y before x
+                if (direct)
+                    length = std::hypot(tx_ - sx_, ty_ - sy_);
+                for (int32_t r = rec; r >= 0; r = recs_[static_cast<size_t>(r)].parent)
+                {
+                    rev.push_back(recs_[static_cast<size_t>(r)].y);
+                    rev.push_back(recs_[static_cast<size_t>(r)].x);
+                }
+                if (direct)
+                {
+                    rev.push_back(sy_);
+                    rev.push_back(sx_);
+                }
+                out.path.assign(rev.rbegin(), rev.rend());
+                out.length = length;
+                return out;
+            }
+
+            bool goal_in(int32_t p) const
+            {
+                return tx_ >= m_.px0[p] - EPS && tx_ <= m_.px1[p] + EPS && ty_ >= m_.py0[p] - EPS && ty_ <= m_.py1[p] + EPS;
+            }
+
+            void push(const Node &n, double f)
+            {
+                nodes_.push_back(n);
+                open_.push({f, n.g, static_cast<int32_t>(nodes_.size() - 1)});
+                ++generated_;
+            }
+
+            void push_goal(int32_t rec, double g) { push({g, rec, -1, -1, Kind::Goal, 0, 0, 0, 0}, g); }
+
+            // the exact lower bound of root -> [L, R] -> goal (goal reflected to the far side)
+            double heuristic(double rx, double ry, double lx, double ly, double qx, double qy, bool horizontal) const
+            {
+                // work in (u, w): u along the edge, w across it
+                double ru = rx, rw = ry, lu = lx, qu = qx, tu = tx_, tw = ty_, c = ly;
+                if (!horizontal)
+                {
+                    ru = ry, rw = rx, lu = ly, qu = qy, tu = ty_, tw = tx_, c = lx;
+                }
+                if ((rw - c) * (tw - c) > 0)
+                    tw = 2 * c - tw;
+                const double lo = std::min(lu, qu), hi = std::max(lu, qu);
+                const double ui = ru + (c - rw) * (tu - ru) / (tw - rw);
+                if (ui >= lo - EPS && ui <= hi + EPS)
+                    return std::hypot(tu - ru, tw - rw);
+                const double via_l = std::hypot(lu - ru, c - rw) + std::hypot(tu - lu, tw - c);
+                const double via_r = std::hypot(qu - ru, c - rw) + std::hypot(tu - qu, tw - c);
+                return std::min(via_l, via_r);
+            }
+
+            void push_interval(int32_t rec, int32_t poly, int32_t entry, double lx, double ly, double rx, double ry)
+            {
+                const Rec &r = recs_[static_cast<size_t>(rec)];
+                const bool horizontal = ly == ry;
+                const double f = r.g + heuristic(r.x, r.y, lx, ly, rx, ry, horizontal);
+                push({r.g, rec, poly, entry, Kind::Interval, lx, ly, rx, ry}, f);
+            }
+
+            void push_turn(int32_t v, int32_t rec)
+            {
+                if (pushed_[static_cast<size_t>(v)] == rec)
+                    return;
+                const Rec &r = recs_[static_cast<size_t>(rec)];
+                const int q = m_.vquad[static_cast<size_t>(v)];
+                const double sx = (q & 1) ? 1.0 : -1.0, sy = (q & 2) ? 1.0 : -1.0;
+                const double dx = m_.vx[v] - r.x, dy = m_.vy[v] - r.y;
+                if (std::hypot(dx, dy) <= EPS)
+                    return;
+                if (dx * sx >= -EPS && dy * sy >= -EPS)  // the straight continuation enters the blocked cell
+                    return;
+                const double g = r.g + std::hypot(dx, dy);
+                double &b = best_[static_cast<size_t>(v)];
+                if (g > b + gtol(b))
+                    return;
+                b = std::min(b, g);
+                pushed_[static_cast<size_t>(v)] = rec;
+                push({g, rec, -1, v, Kind::Turn, 0, 0, 0, 0}, g + std::hypot(tx_ - m_.vx[v], ty_ - m_.vy[v]));
+            }
+
+            static bool collinear(double x, double y, double ax, double ay, double /*bx*/, double by)
+            {
+                return ay == by ? std::fabs(y - ay) <= EPS : std::fabs(x - ax) <= EPS;
+            }
+
+            // clip the edge a -> b to the half-planes; false when less than EPS long remains
+            static bool clip(const Half *hs, int nh, double ax, double ay, double bx, double by, double &t0,
+                             double &t1)
+            {
+                t0 = 0.0, t1 = 1.0;
+                for (int i = 0; i < nh; ++i)
+                {
+                    const double fa = hs[i].at(ax, ay), fb = hs[i].at(bx, by);
+                    if (fa >= -EPS && fb >= -EPS)
+                        continue;
+                    if (fa < -EPS && fb < -EPS)
+                        return false;
+                    const double tc = fa / (fa - fb);
+                    if (fa < -EPS)
+                        t0 = std::max(t0, tc);
+                    else
+                        t1 = std::min(t1, tc);
+                }
+                const double len = std::fabs(bx - ax) + std::fabs(by - ay);  // axis-aligned
+                if ((t1 - t0) * len < EPS)
+                    return false;
+                if (t0 * len < EPS)
+                    t0 = 0.0;
+                if ((1.0 - t1) * len < EPS)
+                    t1 = 1.0;
+                return true;
+            }
+
+            // children of polygon p's edge j (a -> b) clipped to [t0, t1], rooted at rec
+            void child(int32_t rec, int32_t p, int32_t j, double t0, double t1)
+            {
+                const int32_t base = m_.pat[p], n = m_.pat[p + 1] - base;
+                const int32_t a = m_.pv[base + j], b = m_.pv[base + (j + 1) % n];
+                const double ax = m_.vx[a], ay = m_.vy[a], bx = m_.vx[b], by = m_.vy[b];
+                const double rx = t0 == 0.0 ? ax : ax + t0 * (bx - ax), ry = t0 == 0.0 ? ay : ay + t0 * (by - ay);
+                const double lx = t1 == 1.0 ? bx : ax + t1 * (bx - ax), ly = t1 == 1.0 ? by : ay + t1 * (by - ay);
+                push_interval(rec, m_.pn[base + j], m_.ptwin[base + j], lx, ly, rx, ry);
+            }
+
+            // intervals rooted at rec (at point (ux, uy), corner id uv or -1) over all of polygon p
+            // that lie in the half-planes hs (the taut sector; none for the start)
+            void fan(int32_t p, int32_t rec, const Half *hs, int nh, int32_t uv)
+            {
+                const Rec r = recs_[static_cast<size_t>(rec)];
+                if (goal_in(p))
+                    push_goal(rec, r.g + std::hypot(tx_ - r.x, ty_ - r.y));
+                const int32_t base = m_.pat[p], n = m_.pat[p + 1] - base;
+                for (int32_t i = 0; i < n; ++i)
+                {
+                    const int32_t w = m_.pv[base + i];
+                    if (w == uv || m_.vquad[static_cast<size_t>(w)] < 0)
+                        continue;
+                    bool in = true;
+                    for (int h = 0; h < nh && in; ++h)
+                        in = hs[h].at(m_.vx[w], m_.vy[w]) >= -EPS;
+                    if (in)
+                        push_turn(w, rec);
+                }
+                for (int32_t j = 0; j < n; ++j)
+                {
+                    if (m_.pn[base + j] < 0)
+                        continue;
+                    const int32_t a = m_.pv[base + j], b = m_.pv[base + (j + 1) % n];
+                    const double ax = m_.vx[a], ay = m_.vy[a], bx = m_.vx[b], by = m_.vy[b];
+                    if (collinear(r.x, r.y, ax, ay, bx, by))
+                        continue;
+                    double t0, t1;
+                    if (clip(hs, nh, ax, ay, bx, by, t0, t1))
+                        child(rec, p, j, t0, t1);
+                }
+            }
+
+            void expand_turn(const Node &n)
+            {
+                const int32_t v = n.entry;
+                const size_t vs = static_cast<size_t>(v);
+                if (n.g > best_[vs] + gtol(best_[vs]))
+                    return;  // reached better since
+                const Rec parent = recs_[static_cast<size_t>(n.rec)];
+                if (done_from_[vs] == parent.vertex && std::fabs(n.g - done_g_[vs]) <= gtol(n.g))
+                    return;  // the same turn (same incoming direction) was expanded already
+                done_from_[vs] = parent.vertex;
+                done_g_[vs] = n.g;
+                ++expanded_;
+                ++turns_;
+                const double ux = m_.vx[v], uy = m_.vy[v];
+                const int q = m_.vquad[vs];
+                const double sx = (q & 1) ? 1.0 : -1.0, sy = (q & 2) ? 1.0 : -1.0;
+                const double dx = ux - parent.x, dy = uy - parent.y;
+                const double cr = dx * sy - dy * sx;  // cross(d, blocked-cell direction)
+                if (cr == 0.0)
+                    return;
+                const double side = cr > 0 ? 1.0 : -1.0;
+                Half hs[2];
+                hs[0] = half(ux, uy, dx, dy, side);
+                // the blocked cell's face met first when turning from d towards it
+                auto angle = [&](double ex, double ey) {
+                    double a = std::atan2(side * (dx * ey - dy * ex), dx * ex + dy * ey);
+                    return a < 0 ? a + 2 * M_PI : a;
+                };
+                if (angle(sx, 0.0) <= angle(0.0, sy))
+                    hs[1] = {0.0, -sy, sy * uy};  // horizontal face: stay on the side (y - uy) sy <= 0
+                else
+                    hs[1] = {-sx, 0.0, sx * ux};  // vertical face: (x - ux) sx <= 0
+                recs_.push_back({ux, uy, n.g, v, n.rec});
+                const int32_t rec = static_cast<int32_t>(recs_.size() - 1);
+                for (int32_t i = m_.vpoly_at[vs]; i < m_.vpoly_at[vs + 1]; ++i)
+                    fan(m_.vpoly[static_cast<size_t>(i)], rec, hs, 2, v);
+            }
+
+            void expand_interval(const Node &n)
+            {
+                const Rec r = recs_[static_cast<size_t>(n.rec)];
+                if (r.vertex >= 0 && r.g > best_[static_cast<size_t>(r.vertex)] + gtol(r.g))
+                    return;  // the root was reached better since
+                ++expanded_;
+                const int32_t p = n.poly, base = m_.pat[p], cnt = m_.pat[p + 1] - base, k = n.entry;
+                Half cone[2] = {half(r.x, r.y, n.lx - r.x, n.ly - r.y, -1.0), half(r.x, r.y, n.rx - r.x, n.ry - r.y, 1.0)};
+                auto in_cone = [&](double x, double y) { return cone[0].at(x, y) >= -EPS && cone[1].at(x, y) >= -EPS; };
+                if (goal_in(p) && in_cone(tx_, ty_))
+                    push_goal(n.rec, r.g + std::hypot(tx_ - r.x, ty_ - r.y));
+                const int32_t k1 = (k + 1) % cnt;
+                for (int32_t i = 0; i < cnt; ++i)
+                {
+                    if (i == k || i == k1)
+                        continue;  // the entry edge's ends were seen by the parent
+                    const int32_t w = m_.pv[base + i];
+                    if (m_.vquad[static_cast<size_t>(w)] >= 0 && in_cone(m_.vx[w], m_.vy[w]))
+                        push_turn(w, n.rec);
+                }
+                for (int32_t j = 0; j < cnt; ++j)
+                {
+                    if (j == k || m_.pn[base + j] < 0)
+                        continue;
+                    const int32_t a = m_.pv[base + j], b = m_.pv[base + (j + 1) % cnt];
+                    const double ax = m_.vx[a], ay = m_.vy[a], bx = m_.vx[b], by = m_.vy[b];
+                    if (collinear(r.x, r.y, ax, ay, bx, by))
+                        continue;
+                    double t0, t1;
+                    if (clip(cone, 2, ax, ay, bx, by, t0, t1))
+                        child(n.rec, p, j, t0, t1);
+                }
+            }
+        };
+    }  // namespace
+
+    MeshPath mesh_shortest_path(const NavMesh &mesh, double sx, double sy, double tx, double ty)
+    {
+        return Search(mesh, sx, sy, tx, ty).run();
+    }
+}  // namespace oia

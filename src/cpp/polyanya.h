@@ -1,0 +1,84 @@
+// polyanya.h
+// ----------
+// The exact Euclidean shortest path of a point on an occupancy grid, by an interval
+// search over a navigation mesh of the free space (after Polyanya: D. Cui, D. Harabor,
+// A. Grastien, "Compromise-free Pathfinding on a Navigation Mesh", IJCAI 2017).
+//
+// Free space: the closed free cells (cell (c, r) is [c, c+1] x [r, r+1]); outside the
+// grid is obstacle; touching an obstacle from outside is free; a "pinch corner" shared
+// by two diagonally touching blocked cells is blocked. The mesh is a set of axis-aligned
+// rectangles covering the free cells (greedy maximal rectangles); a rectangle's sides
+// are split wherever the neighbour across changes, so two polygons that touch along a
+// segment of positive length share exactly one edge. Two polygons that touch only at a
+// point (a pinch corner) are not neighbours: the search crosses edges only, so no path
+// passes a pinch corner. All vertices are lattice points (cell units).
+//
+// Search nodes: (root, interval [L, R] on an edge, the polygon beyond it). Every point
+// of the interval is visible from the root; f = g(root) + the exact lower bound of the
+// length root -> interval -> goal (the goal reflected to the root's side of the edge).
+// Expanding a node projects the cone root -> [L, R] through the polygon: the parts of
+// its other edges inside the cone are the successors with the same root. A path bends
+// only at *convex corners* (lattice points with exactly one blocked cell among their
+// four); a corner of the polygon inside the cone becomes a *turn* node, whose expansion
+// roots new intervals at the corner: the parts of the polygons around it inside the
+// taut sector (between the straight continuation and the blocked cell's near face;
+// the straight continuation is included, so a path may pass a corner without bending).
+// Root-level pruning: a turn at a corner is dropped when the corner was reached with a
+// smaller g (by more than a tolerance); equal g from another root is kept (ties never
+// lose the optimum).
+//
+// Geometry is in doubles with a tolerance of 1e-9 cells (lattice points are exact).
+// Points are in cell units (x = col, y = row).
+
+#ifndef OMPL_IMPROVED_ASTAR_POLYANYA_
+#define OMPL_IMPROVED_ASTAR_POLYANYA_
+
+#include <cstdint>
+#include <vector>
+
+namespace oia
+{
+    /// A navigation mesh of a grid's free space (read-only after construction: safe to share).
+    struct NavMesh
+    {
+        int64_t cols = 0, rows = 0;
+        // vertices (lattice points)
+        std::vector<int32_t> vx, vy;
+        std::vector<int8_t> vquad;              ///< -1: not a convex corner; else bit 0: sx > 0, bit 1: sy > 0
+        std::vector<int32_t> vpoly_at, vpoly;   ///< CSR: polygons having the vertex
+        // polygons (rectangles [x0, x1] x [y0, y1]); edge i runs from vertex i to i + 1 (CCW)
+        std::vector<int32_t> px0, py0, px1, py1;
+        std::vector<int32_t> pat;               ///< CSR offsets into pv / pn / ptwin
+        std::vector<int32_t> pv;                ///< vertex ids, counter-clockwise
+        std::vector<int32_t> pn;                ///< polygon across edge i, -1: obstacle or outside
+        std::vector<int32_t> ptwin;             ///< the edge's local index in that polygon
+        std::vector<int32_t> pcomp;             ///< connected component of each polygon
+        std::vector<int32_t> cell_poly;         ///< polygon of each free cell (row-major), -1 blocked
+
+        NavMesh(const uint8_t *occ, int64_t cols, int64_t rows);
+
+        int64_t polygons() const { return static_cast<int64_t>(px0.size()); }
+        int64_t vertices() const { return static_cast<int64_t>(vx.size()); }
+        int64_t corners() const;
+
+        /// Polygons whose closed rectangle contains (x, y) (up to 4), appended to out.
+        void locate(double x, double y, std::vector<int32_t> &out) const;
+    };
+
+    /// The outcome of one mesh search.
+    struct MeshPath
+    {
+        bool found = false;
+        std::vector<double> path;  ///< rows of x, y (cell units): start, corners, goal
+        double length = 0.0;
+        int64_t expanded = 0;      ///< nodes taken off the open list and expanded (intervals and turns)
+        int64_t generated = 0;     ///< nodes pushed onto the open list
+        int64_t turns = 0;         ///< turn nodes expanded (a corner became a root)
+    };
+
+    /// The exact shortest path from (sx, sy) to (tx, ty), both free points (cell units).
+    /// Thread-safe: the workspace is local to the call.
+    MeshPath mesh_shortest_path(const NavMesh &mesh, double sx, double sy, double tx, double ty);
+}  // namespace oia
+
+#endif
