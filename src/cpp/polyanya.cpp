@@ -312,6 +312,21 @@ namespace oia
                     rev.push_back(sx_);
                 }
                 out.path.assign(rev.rbegin(), rev.rend());
+                // drop the corners passed straight (a turn's sector includes the straight continuation)
+                std::vector<double> &P = out.path;
+                size_t k = 2;  // points kept, as x, y pairs
+                for (size_t i = 2; i + 2 < P.size(); i += 2)
+                {
+                    const double ax = P[i] - P[k - 2], ay = P[i + 1] - P[k - 1];
+                    const double bx = P[i + 2] - P[i], by = P[i + 3] - P[i + 1];
+                    const double cr = ax * by - ay * bx, dot = ax * bx + ay * by;
+                    if (std::fabs(cr) <= EPS * std::hypot(ax, ay) * std::hypot(bx, by) && dot > 0)
+                        continue;
+                    P[k] = P[i], P[k + 1] = P[i + 1];
+                    k += 2;
+                }
+                P[k] = P[P.size() - 2], P[k + 1] = P[P.size() - 1];
+                P.resize(k + 2);
                 out.length = length;
                 return out;
             }

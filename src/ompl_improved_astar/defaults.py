@@ -25,6 +25,8 @@ CONNECTIVITY = 8
 HEURISTIC = "euclidean"
 #: search algorithm of the pipeline and the planners
 ALGORITHM = "astar"
+#: method of shortest.shortest_path (see typed.ShortestMethod)
+SHORTEST_METHOD = "mesh"
 #: B-spline smoothing on by default
 SMOOTHING = True
 #: turning-point tolerance of the metrics, degrees
@@ -43,6 +45,7 @@ __all__ = [
     "CONNECTIVITY",
     "HEURISTIC",
     "ALGORITHM",
+    "SHORTEST_METHOD",
     "SMOOTHING",
     "TOL_DEG",
     "MIN_CURVATURE",

@@ -3,7 +3,8 @@ shortest.py
 -----------
 
 The exact Euclidean shortest path of a point robot on an occupancy grid: the
-measuring stick for "near the true shortest". NumPy layer.
+measuring stick for "near the true shortest", and fast enough to plan with.
+NumPy layer over the compiled core.
 
 The free space is the one of :class:`~ompl_improved_astar.search.GridSegmentChecker`:
 everything except the interior of the union of the obstacle squares (cells
@@ -17,10 +18,40 @@ side, concave corners three: a taut path never bends at either; on the map
 border at least two of the four cells are outside, so border points are never
 corners).
 
-Method: A* with the Euclidean heuristic over the visibility graph of those
-corners plus start and goal. The graph is implicit and its edges are checked
-lazily, when their tail vertex is expanded, in one ``checker.many`` batch per
-expansion, and only the edges that could still matter:
+Two methods (``method=``), both exact:
+
+``"mesh"`` (default): an interval search over a navigation mesh of the free
+space, after Polyanya (D. Cui, D. Harabor, A. Grastien, "Compromise-free
+Pathfinding on a Navigation Mesh", IJCAI 2017), compiled (``src/cpp/polyanya.h``).
+The mesh covers the free cells with axis-aligned rectangles (greedy maximal
+rectangles) whose sides are split wherever the neighbour across changes, so
+neighbouring polygons share exact edges; polygons that touch only at a point
+(a pinch corner) are not neighbours, and the search crosses edges of positive
+length only. A search node is an interval of an edge with a root (the start or
+a corner) that sees all of it; it is expanded by projecting the cone root ->
+interval through the polygon beyond; a convex corner inside the cone becomes a
+turn, which roots new intervals in the taut sector around it (between the
+straight continuation and the blocked cell); f = g(root) + the exact lower
+bound through the interval (the goal reflected across the edge); a turn is
+pruned when its corner was reached with a smaller g. The mesh is built once
+per grid (:func:`navmesh`, cached) and shared read-only; the search releases
+the GIL and keeps its workspace per call, so one grid serves many threads.
+Free-space components are labelled with the mesh, so an unreachable goal
+costs two point look-ups. Time: like A* over the mesh's intervals, typically a
+small multiple of the polygons between start and goal; memory O(polygons) per
+query. Measured on this project's 2-core machine
+(``python benchmarks/exact_shortest.py``; median / slowest query of a spread of
+scenario problems, the 10 longest included; our JPS grid search in the same run):
+see that script's table; maze512-1-0 (40 000 polygons, 49 000 corners)
+about 25 ms median, under 0.1 s for the longest problems (the visibility
+method: 8-120 s), Paris_1_1024 about 2 ms median. Building a mesh takes
+0.1 ms (arena) to 25 ms (maze512).
+
+``"visibility"``: A* with the Euclidean heuristic over the visibility graph of
+the corners plus start and goal, in NumPy, kept as the independent reference.
+The graph is implicit and its edges are checked lazily, when their tail vertex
+is expanded, in one ``checker.many`` batch per expansion, and only the edges
+that could still matter:
 
 * *tangent* at both ends: at a corner whose blocked cell lies in the quadrant
   (sx, sy), an edge pointing strictly into that quadrant or the opposite one
@@ -33,27 +64,18 @@ expansion, and only the edges that could still matter:
   path is pruned).
 
 The grid A* run doubles as the connectivity test, so an unreachable goal
-costs one compiled A* and no visibility checks.
+costs one compiled A* and no visibility checks. With K corners and E expanded
+vertices (E <= K + 1), time is O(E K) NumPy work plus at most O(E K) segment
+checks of O(segment length in cells) each, memory O(K + grid): about 1 ms on
+40x40 maps, 5 ms on random-64-64-20, 50 ms on Paris_1_256 (slowest seen
+0.45 s), 0.2-6 s per query on Paris_1_1024 and 8-120 s on maze512-1-0 (~10^8
+segment checks per long query).
 
-Complexity: with K corners and E expanded vertices (E <= K + 1, a small
-fraction on open maps), time is O(E K) NumPy work plus at most O(E K)
-segment checks of O(segment length in cells) each (a blocked segment stops at
-its first blocked cell), memory O(K + grid). Measured on this project's
-2-core machine (``benchmarks/near_shortest.py``, mean per query): the 40x40
-and 49x49 maps about 1 ms, random-64-64-20 (~1650 corners) about 5 ms,
-64room_005 (512x512, ~360 corners) about 20 ms, most of it the grid A*
-bound, Paris_1_256 (~3000 corners) about 50 ms (slowest seen 0.45 s).
-
-Limits: no spatial index is used, so each expansion is an O(K) array pass
-plus a batch of checks to every still-promising corner. Maps with many corners
-*and* long detours are slow: Paris_1_1024 (~11600 corners) takes 0.2-6 s per
-query, maze512-1-0 (~49000 corners, 1-cell corridors, where almost every
-corner stays promising) about two minutes and ~10^8 segment checks per long
-query. The answer is exact up to floating point: lattice corners are exact
-integers in cell units, the checker treats points within 1e-9 cells of a grid
-line as on it. It is the shortest path of a point robot: inflate the grid
-first for a disc robot (then it is the shortest path among the inflated
-grid's cells, not among the exact Minkowski sum of the obstacles).
+Both answers are exact up to floating point: lattice corners are exact
+integers in cell units, both treat points within 1e-9 cells of a grid line as
+on it. It is the shortest path of a point robot: inflate the grid first for a
+disc robot (then it is the shortest path among the inflated grid's cells, not
+among the exact Minkowski sum of the obstacles).
 
 >>> import numpy as np
 >>> from ompl_improved_astar import OccupancyGrid
@@ -62,6 +84,8 @@ grid's cells, not among the exact Minkowski sum of the obstacles).
 >>> r = shortest_path(OccupancyGrid(occ), (1.5, 5.0), (8.5, 5.0))
 >>> r.found, round(r.length, 9)          # 2 * hypot(1.5, 2) + 4
 (True, 9.0)
+>>> shortest_path(OccupancyGrid(occ), (1.5, 5.0), (8.5, 5.0), method="visibility").length == r.length
+True
 """
 
 from __future__ import annotations
@@ -74,13 +98,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _core, defaults
+from ._grid_cache import derived
 from .checkers import GridSegmentChecker
 from .errors import QueryError
 from .grid import OccupancyGrid
 from .search import astar
-from .typed import ArrayLike, BatchSegmentChecker, NDArray, SegmentChecker
+from .typed import ArrayLike, BatchSegmentChecker, NDArray, SegmentChecker, ShortestMethod
 
-__all__ = ["ShortestResult", "shortest_path", "convex_corners"]
+__all__ = ["ShortestResult", "shortest_path", "convex_corners", "navmesh"]
 
 log = logging.getLogger(__name__)
 
@@ -103,17 +129,27 @@ class ShortestResult:
     length : float, metres
       Euclidean length of ``path``; ``inf`` if not found.
     vertices : int
-      Vertices of the visibility graph (convex corners + start + goal).
+      ``visibility``: vertices of the visibility graph (convex corners +
+      start + goal). ``mesh``: polygons of the navigation mesh.
     edges : int
-      Edges found free and relaxed by the search (a lazily explored part of
-      the visibility graph).
+      ``visibility``: edges found free and relaxed by the search (a lazily
+      explored part of the visibility graph). ``mesh``: search nodes generated
+      (intervals, turns and goal candidates pushed onto the open list).
     time_s : float
-      Wall time, seconds (the grid A* bound included).
+      Wall time, seconds (``visibility``: the grid A* bound included;
+      ``mesh``: the mesh build of the first query on a grid included).
     checks : int
-      Segment checks done (visibility checks, the straight line and the
-      check of the A* bound path).
+      Segment checks done (``visibility``: visibility checks, the straight
+      line and the check of the A* bound path; ``mesh``: the check of the
+      result's segments with ``checker``).
     expansions : int
-      Vertices expanded by the A* over the visibility graph.
+      ``visibility``: vertices expanded by the A* over the visibility graph.
+      ``mesh``: search nodes expanded (intervals and turns).
+    turns : int
+      ``mesh``: corners that became roots of the search (turn nodes
+      expanded); 0 for ``visibility``.
+    method : str
+      The method that produced the answer (``typed.ShortestMethod``).
     """
 
     found: bool
@@ -124,6 +160,8 @@ class ShortestResult:
     time_s: float
     checks: int = 0
     expansions: int = 0
+    turns: int = 0
+    method: str = "visibility"
 
 
 def convex_corners(occupied: ArrayLike) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
@@ -170,6 +208,7 @@ def shortest_path(
     *,
     cells: bool = False,
     checker: SegmentChecker | None = None,
+    method: str = defaults.SHORTEST_METHOD,
 ) -> ShortestResult:
     """
     The exact Euclidean shortest path for a point robot on an occupancy grid.
@@ -183,10 +222,17 @@ def shortest_path(
     cells : bool
       Read ``start`` and ``goal`` as (col, row) cells.
     checker : segment checker, optional
-      Used for the visibility checks (its ``many`` if it has one, else one
-      call per segment), default ``GridSegmentChecker(grid)``. It must
-      implement the grid's blocked set, because the candidate corners are
-      derived from the grid; pass one to share its ``checks`` counter.
+      Default ``GridSegmentChecker(grid)``; pass one to share its ``checks``
+      counter. ``visibility``: used for the visibility checks (its ``many``
+      if it has one, else one call per segment); it must implement the
+      grid's blocked set, because the candidate corners are derived from the
+      grid. ``mesh``: the search reads the grid only; the result's segments
+      are then checked with ``checker``, and a checker stricter than the grid
+      that rejects one gives ``found=False`` (logged).
+    method : {"mesh", "visibility"}
+      ``mesh`` (default): the compiled interval search over the grid's
+      navigation mesh; ``visibility``: the NumPy visibility-graph A* (the
+      slow independent reference). Both are exact.
 
     Returns
     -------
@@ -197,7 +243,10 @@ def shortest_path(
     QueryError
       Start or goal not finite, outside the grid, in an occupied cell, or on
       a blocked point (a pinch corner).
+    InputError
+      ``method`` is not one of the methods.
     """
+    kind = ShortestMethod.parse(method, "method")
     t0 = time.perf_counter()
     exact = GridSegmentChecker(grid)
     if checker is None:
@@ -211,6 +260,8 @@ def shortest_path(
     for pt, what in ((s_pt, "start"), (g_pt, "goal")):
         if not exact.point_free(pt):
             raise QueryError(f"{what} ({pt[0]:g}, {pt[1]:g}) lies on a blocked point (a diagonal pinch corner)")
+    if kind is ShortestMethod.MESH:
+        return _mesh_path(grid, s_pt, g_pt, checker, t0)
     res = float(grid.resolution)
     n_checks = 1
     corners, quadrant = convex_corners(grid.occupied)
@@ -303,6 +354,40 @@ def shortest_path(
     while chain[-1] != S:
         chain.append(int(parent[chain[-1]]))
     return done(True, pts[chain[::-1]], edges, expansions)
+
+
+def navmesh(grid: OccupancyGrid) -> _core.NavMesh:
+    """The navigation mesh of ``grid``'s free space (built on first use, cached per grid, read-only)."""
+    return derived(grid, ("navmesh",), lambda: _core.NavMesh(grid.occupied_u8))
+
+
+def _mesh_path(
+    grid: OccupancyGrid, s_pt: NDArray[np.float64], g_pt: NDArray[np.float64], checker: SegmentChecker, t0: float
+) -> ShortestResult:
+    """shortest_path(method="mesh") on validated world points."""
+    mesh = navmesh(grid)
+    s_u = _snap(grid.world_to_grid_units(s_pt))
+    g_u = _snap(grid.world_to_grid_units(g_pt))
+    units, length, expanded, generated, turns = mesh.shortest_path(
+        float(s_u[0]), float(s_u[1]), float(g_u[0]), float(g_u[1])
+    )
+    polygons = int(mesh.polygons)
+
+    def result(found: bool, path: NDArray[np.float64], checks: int) -> ShortestResult:
+        return ShortestResult(found, path, float(length) * float(grid.resolution) if found else math.inf,
+                              polygons, int(generated), time.perf_counter() - t0, checks, int(expanded),
+                              int(turns), ShortestMethod.MESH.value)
+
+    if units is None:
+        return result(False, np.zeros((0, 2)), 0)
+    path = grid.grid_units_to_world(np.asarray(units, dtype=np.float64))
+    path[0], path[-1] = s_pt, g_pt
+    n_checks = len(path) - 1
+    if not _free(checker, path[:-1], path[1:]).all():
+        log.warning("shortest_path: the segment checker rejects the mesh's shortest path (a checker "
+                    "stricter than the grid); no path")
+        return result(False, np.zeros((0, 2)), n_checks)
+    return result(True, path, n_checks)
 
 
 def _snap(u: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -90,6 +90,18 @@ class PruningMode(_Choice):
         return {"two_way": "paper", "two-way": "paper"}
 
 
+class ShortestMethod(_Choice):
+    """How :func:`~ompl_improved_astar.shortest.shortest_path` finds the exact optimum.
+
+    ``mesh``: an interval search over a navigation mesh of the free space (Polyanya
+    style, compiled; fast); ``visibility``: A* over the lazily checked visibility graph
+    of the obstacle corners (NumPy; slow, kept as the independent reference).
+    """
+
+    MESH = "mesh"
+    VISIBILITY = "visibility"
+
+
 class SpaceKind(_Choice):
     """The 2-D OMPL state spaces the library plans in."""
 
@@ -170,6 +182,7 @@ __all__ = [
     "Path2",
     "PointLike",
     "PruningMode",
+    "ShortestMethod",
     "SpaceKind",
     "StageName",
     "SegmentChecker",
