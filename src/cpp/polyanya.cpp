@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
 #include <utility>
 
 namespace oia
@@ -192,6 +191,8 @@ namespace oia
 
         double gtol(double g) { return 1e-9 + 1e-12 * g; }
 
+        inline double norm(double x, double y) { return std::sqrt(x * x + y * y); }
+
         /// a x + b y + c >= 0, (a, b) a unit vector: a closed half-plane with signed distances
         struct Half
         {
@@ -202,7 +203,7 @@ namespace oia
         /// s * cross(d, X - o) >= 0: left of the line o + t d for s = +1, right for s = -1
         Half half(double ox, double oy, double dx, double dy, double s)
         {
-            const double n = std::hypot(dx, dy);
+            const double n = norm(dx, dy);
             return {-s * dy / n, s * dx / n, s * (dy * ox - dx * oy) / n};
         }
 
@@ -236,14 +237,55 @@ namespace oia
             bool operator<(const Open &o) const { return f > o.f || (f == o.f && g < o.g); }  // min-heap on f, deeper first
         };
 
+        struct VertexState  // per-vertex search state, valid when stamp == the workspace's generation
+        {
+            double best;       // best g at the corner pushed so far
+            double done_g;     // g of the last turn expanded at the corner
+            int32_t pushed;    // last record that pushed a turn at the corner
+            int32_t done_from; // parent vertex of the last turn expanded at the corner
+            uint32_t stamp;
+        };
+
+        // One per thread, reused by the queries of that thread (generation stamps: O(1) reset).
+        struct Workspace
+        {
+            std::vector<VertexState> vs;
+            uint32_t generation = 0;
+            std::vector<Rec> recs;
+            std::vector<Node> nodes;
+            std::vector<Open> open;
+
+            void begin(size_t vertices)
+            {
+                if (vs.size() < vertices)
+                    vs.resize(vertices, VertexState{INF, INF, -1, -2, 0});
+                if (++generation == 0)  // wrapped: invalidate every stamp
+                {
+                    for (VertexState &v : vs)
+                        v.stamp = 0;
+                    generation = 1;
+                }
+                recs.clear();
+                nodes.clear();
+                open.clear();
+            }
+
+            VertexState &at(int32_t v)
+            {
+                VertexState &s = vs[static_cast<size_t>(v)];
+                if (s.stamp != generation)
+                    s = VertexState{INF, INF, -1, -2, generation};
+                return s;
+            }
+        };
+
         class Search
         {
           public:
-            Search(const NavMesh &m, double sx, double sy, double tx, double ty)
-              : m_(m), sx_(sx), sy_(sy), tx_(tx), ty_(ty), best_(static_cast<size_t>(m.vertices()), INF),
-                pushed_(static_cast<size_t>(m.vertices()), -1), done_from_(static_cast<size_t>(m.vertices()), -2),
-                done_g_(static_cast<size_t>(m.vertices()), INF)
+            Search(const NavMesh &m, Workspace &ws, double sx, double sy, double tx, double ty)
+              : m_(m), sx_(sx), sy_(sy), tx_(tx), ty_(ty), ws_(ws), recs_(ws.recs), nodes_(ws.nodes), open_(ws.open)
             {
+                ws_.begin(static_cast<size_t>(m.vertices()));
             }
 
             MeshPath run()
@@ -262,8 +304,9 @@ namespace oia
                     fan(p, 0, nullptr, 0, -1);
                 while (!open_.empty())
                 {
-                    const Open top = open_.top();
-                    open_.pop();
+                    std::pop_heap(open_.begin(), open_.end());
+                    const Open top = open_.back();
+                    open_.pop_back();
                     const Node n = nodes_[static_cast<size_t>(top.node)];
                     if (n.kind == Kind::Goal)
                     {
@@ -284,13 +327,10 @@ namespace oia
           private:
             const NavMesh &m_;
             double sx_, sy_, tx_, ty_;
-            std::vector<double> best_;       // best g at each corner pushed so far
-            std::vector<int32_t> pushed_;    // last record that pushed a turn at the corner
-            std::vector<int32_t> done_from_; // parent vertex of the last turn expanded at the corner
-            std::vector<double> done_g_;
-            std::vector<Rec> recs_;
-            std::vector<Node> nodes_;
-            std::priority_queue<Open> open_;
+            Workspace &ws_;
+            std::vector<Rec> &recs_;
+            std::vector<Node> &nodes_;
+            std::vector<Open> &open_;  // a binary heap (std::push_heap / pop_heap)
             int64_t expanded_ = 0, generated_ = 0, turns_ = 0;
 
             MeshPath &finish(MeshPath &out, int32_t rec, double length, bool direct)
@@ -300,7 +340,7 @@ namespace oia
                 out.turns = turns_;
                 std::vector<double> rev = {ty_, tx_};  // built backwards: y before x
                 if (direct)
-                    length = std::hypot(tx_ - sx_, ty_ - sy_);
+                    length = norm(tx_ - sx_, ty_ - sy_);
                 for (int32_t r = rec; r >= 0; r = recs_[static_cast<size_t>(r)].parent)
                 {
                     rev.push_back(recs_[static_cast<size_t>(r)].y);
@@ -320,7 +360,7 @@ namespace oia
                     const double ax = P[i] - P[k - 2], ay = P[i + 1] - P[k - 1];
                     const double bx = P[i + 2] - P[i], by = P[i + 3] - P[i + 1];
                     const double cr = ax * by - ay * bx, dot = ax * bx + ay * by;
-                    if (std::fabs(cr) <= EPS * std::hypot(ax, ay) * std::hypot(bx, by) && dot > 0)
+                    if (std::fabs(cr) <= EPS * norm(ax, ay) * norm(bx, by) && dot > 0)
                         continue;
                     P[k] = P[i], P[k + 1] = P[i + 1];
                     k += 2;
@@ -339,7 +379,8 @@ namespace oia
             void push(const Node &n, double f)
             {
                 nodes_.push_back(n);
-                open_.push({f, n.g, static_cast<int32_t>(nodes_.size() - 1)});
+                open_.push_back({f, n.g, static_cast<int32_t>(nodes_.size() - 1)});
+                std::push_heap(open_.begin(), open_.end());
                 ++generated_;
             }
 
@@ -359,9 +400,9 @@ namespace oia
                 const double lo = std::min(lu, qu), hi = std::max(lu, qu);
                 const double ui = ru + (c - rw) * (tu - ru) / (tw - rw);
                 if (ui >= lo - EPS && ui <= hi + EPS)
-                    return std::hypot(tu - ru, tw - rw);
-                const double via_l = std::hypot(lu - ru, c - rw) + std::hypot(tu - lu, tw - c);
-                const double via_r = std::hypot(qu - ru, c - rw) + std::hypot(tu - qu, tw - c);
+                    return norm(tu - ru, tw - rw);
+                const double via_l = norm(lu - ru, c - rw) + norm(tu - lu, tw - c);
+                const double via_r = norm(qu - ru, c - rw) + norm(tu - qu, tw - c);
                 return std::min(via_l, via_r);
             }
 
@@ -375,23 +416,23 @@ namespace oia
 
             void push_turn(int32_t v, int32_t rec)
             {
-                if (pushed_[static_cast<size_t>(v)] == rec)
+                VertexState &st = ws_.at(v);
+                if (st.pushed == rec)
                     return;
                 const Rec &r = recs_[static_cast<size_t>(rec)];
                 const int q = m_.vquad[static_cast<size_t>(v)];
                 const double sx = (q & 1) ? 1.0 : -1.0, sy = (q & 2) ? 1.0 : -1.0;
                 const double dx = m_.vx[v] - r.x, dy = m_.vy[v] - r.y;
-                if (std::hypot(dx, dy) <= EPS)
+                if (norm(dx, dy) <= EPS)
                     return;
                 if (dx * sx >= -EPS && dy * sy >= -EPS)  // the straight continuation enters the blocked cell
                     return;
-                const double g = r.g + std::hypot(dx, dy);
-                double &b = best_[static_cast<size_t>(v)];
-                if (g > b + gtol(b))
+                const double g = r.g + norm(dx, dy);
+                if (g > st.best + gtol(st.best))
                     return;
-                b = std::min(b, g);
-                pushed_[static_cast<size_t>(v)] = rec;
-                push({g, rec, -1, v, Kind::Turn, 0, 0, 0, 0}, g + std::hypot(tx_ - m_.vx[v], ty_ - m_.vy[v]));
+                st.best = std::min(st.best, g);
+                st.pushed = rec;
+                push({g, rec, -1, v, Kind::Turn, 0, 0, 0, 0}, g + norm(tx_ - m_.vx[v], ty_ - m_.vy[v]));
             }
 
             static bool collinear(double x, double y, double ax, double ay, double /*bx*/, double by)
@@ -444,7 +485,7 @@ namespace oia
             {
                 const Rec r = recs_[static_cast<size_t>(rec)];
                 if (goal_in(p))
-                    push_goal(rec, r.g + std::hypot(tx_ - r.x, ty_ - r.y));
+                    push_goal(rec, r.g + norm(tx_ - r.x, ty_ - r.y));
                 const int32_t base = m_.pat[p], n = m_.pat[p + 1] - base;
                 for (int32_t i = 0; i < n; ++i)
                 {
@@ -475,13 +516,14 @@ namespace oia
             {
                 const int32_t v = n.entry;
                 const size_t vs = static_cast<size_t>(v);
-                if (n.g > best_[vs] + gtol(best_[vs]))
+                VertexState &st = ws_.at(v);
+                if (n.g > st.best + gtol(st.best))
                     return;  // reached better since
                 const Rec parent = recs_[static_cast<size_t>(n.rec)];
-                if (done_from_[vs] == parent.vertex && std::fabs(n.g - done_g_[vs]) <= gtol(n.g))
+                if (st.done_from == parent.vertex && std::fabs(n.g - st.done_g) <= gtol(n.g))
                     return;  // the same turn (same incoming direction) was expanded already
-                done_from_[vs] = parent.vertex;
-                done_g_[vs] = n.g;
+                st.done_from = parent.vertex;
+                st.done_g = n.g;
                 ++expanded_;
                 ++turns_;
                 const double ux = m_.vx[v], uy = m_.vy[v];
@@ -512,14 +554,14 @@ namespace oia
             void expand_interval(const Node &n)
             {
                 const Rec r = recs_[static_cast<size_t>(n.rec)];
-                if (r.vertex >= 0 && r.g > best_[static_cast<size_t>(r.vertex)] + gtol(r.g))
+                if (r.vertex >= 0 && r.g > ws_.at(r.vertex).best + gtol(r.g))
                     return;  // the root was reached better since
                 ++expanded_;
                 const int32_t p = n.poly, base = m_.pat[p], cnt = m_.pat[p + 1] - base, k = n.entry;
                 Half cone[2] = {half(r.x, r.y, n.lx - r.x, n.ly - r.y, -1.0), half(r.x, r.y, n.rx - r.x, n.ry - r.y, 1.0)};
                 auto in_cone = [&](double x, double y) { return cone[0].at(x, y) >= -EPS && cone[1].at(x, y) >= -EPS; };
                 if (goal_in(p) && in_cone(tx_, ty_))
-                    push_goal(n.rec, r.g + std::hypot(tx_ - r.x, ty_ - r.y));
+                    push_goal(n.rec, r.g + norm(tx_ - r.x, ty_ - r.y));
                 const int32_t k1 = (k + 1) % cnt;
                 for (int32_t i = 0; i < cnt; ++i)
                 {
@@ -547,6 +589,7 @@ namespace oia
 
     MeshPath mesh_shortest_path(const NavMesh &mesh, double sx, double sy, double tx, double ty)
     {
-        return Search(mesh, sx, sy, tx, ty).run();
+        thread_local Workspace ws;  // per thread: no shared mutable state
+        return Search(mesh, ws, sx, sy, tx, ty).run();
     }
 }  // namespace oia
