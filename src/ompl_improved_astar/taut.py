@@ -26,10 +26,15 @@ one of :class:`~ompl_improved_astar.search.GridSegmentChecker` (touching an
 obstacle edge or corner from outside is free, diagonal pinch points are
 blocked, outside the grid is obstacle).
 
-:func:`taut_prune` is the pipeline's stage: the A* path pulled taut, and the
-paper's two-way-pruned path pulled taut when a shortcut could have crossed
-into another homotopy class (an obstacle island lies within reach); the
-shorter wins, so it is never longer than the paper's result on the same A*
+:func:`taut_prune` is the pipeline's stage, one compiled call (GIL released)
+on the grid's :class:`TautMap <ompl_improved_astar._core.TautMap>` (built once per
+grid): the straight segment when it is free (the optimum); else the A* path
+pulled taut and, when an obstacle island lies within reach, the paper's
+two-way-pruned path pulled taut (a shortcut can pass an island on its other
+side) and two more corridors from an A* over the graph of free runs with
+Euclidean lengths (one search from each end; they often pass islands on
+other sides than the octile grid search does). The shortest wins, then
+island flips. So it is never longer than the paper's result on the same A*
 path. On a map without islands (e.g. a perfect maze) every path between two
 points is homotopic and the taut path is the exact shortest path.
 
@@ -84,8 +89,10 @@ class TautResult:
     length : float, metres
     source : str
       Which candidate won: ``"astar"`` (the A* path pulled taut), ``"paper"``
-      (the paper's pruned path pulled taut) or ``"pruned"`` (the paper's
-      pruned path itself, when neither pull succeeded).
+      (the paper's pruned path pulled taut), ``"runs"`` (a corridor of the
+      search over free runs, pulled taut), ``"straight"`` (the free straight
+      segment, the optimum) or ``"pruned"`` (the paper's pruned path itself,
+      when no pull succeeded).
     candidates : dict[str, float]
       Length of every candidate tried (metres).
     flips : int
@@ -192,19 +199,22 @@ def taut_prune(
     search_path: bool = False,
 ) -> TautResult:
     """
-    The taut pruning stage: the A* path pulled taut, or the paper's pruned
-    path pulled taut when that is shorter, then island flips.
+    The taut pruning stage: the shortest of several taut candidates, then
+    island flips (see ``docs/taut.md``).
 
-    A shortcut of the paper's pruning can pass on the other side of an
-    obstacle island (another homotopy class), so the paper's result is pulled
-    taut too, and the shorter wins. When no island lies within the path's
-    bounding box no shortcut can change the class (a loop of free segments
-    cannot enclose an obstacle that reaches the border); then the A* path
-    pulled taut is already no longer than the paper's result and the paper
-    pruning is skipped. Last, each island the path bends around, then each
-    pair of neighbouring ones, is tried on its other side (a free detour along
-    the bounding box, pulled taut); a shorter result is kept (at most
-    :data:`MAX_FLIPS` times).
+    The straight segment start -> goal when it is free (the global optimum).
+    Else the A* path pulled taut; and, when an obstacle island lies within
+    the path's bounding box, also the paper's pruned path pulled taut (a
+    shortcut can pass an island on its other side: another homotopy class)
+    and two corridors of an A* over the free-run graph with Euclidean
+    lengths (from start and from goal), pulled taut. When no island lies
+    within the box no shortcut can change the class (a loop of free segments
+    cannot enclose an obstacle that reaches the border), so the pulled A*
+    path is already no longer than the paper's result and the rest is
+    skipped. Last, each island the path bends around is tried on its other
+    side (a free detour along its bounding box, pulled taut); a shorter
+    result is kept (at most :data:`MAX_FLIPS` times). Everything runs in one
+    compiled call with the GIL released.
 
     Parameters
     ----------
