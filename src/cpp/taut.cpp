@@ -549,9 +549,42 @@ namespace oia
         }
     }  // namespace
 
-    int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
-                          std::vector<double> &path, int max_passes)
+    namespace
     {
+        // Perimeter of the convex hull of `pts` (Andrew's monotone chain; reorders pts); the hull,
+        // counter-clockwise and closed, into h.
+        double hull_perimeter(std::vector<Pt> &pts, std::vector<Pt> &h)
+        {
+            std::sort(pts.begin(), pts.end(), [](const Pt &a, const Pt &b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+            const size_t n = pts.size();
+            if (n < 2)
+                return 0.0;
+            h.assign(2 * n, Pt{0.0, 0.0});
+            size_t k = 0;
+            for (size_t i = 0; i < n; ++i)
+            {
+                while (k >= 2 && cross(h[k - 2], h[k - 1], pts[i]) <= 0)
+                    --k;
+                h[k++] = pts[i];
+            }
+            for (size_t i = n - 1, t = k + 1; i-- > 0;)
+            {
+                while (k >= t && cross(h[k - 2], h[k - 1], pts[i]) <= 0)
+                    --k;
+                h[k++] = pts[i];
+            }
+            h.resize(k);  // closed: h[k - 1] == h[0]
+            double per = 0.0;
+            for (size_t i = 0; i + 1 < k; ++i)
+                per += std::hypot(h[i + 1].x - h[i].x, h[i + 1].y - h[i].y);
+            return per;
+        }
+    }  // namespace
+
+    int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
+                          std::vector<double> &path, int max_passes, const int32_t *hull_start, const int32_t *hull)
+    {
+        std::vector<Pt> hpts, hbuf;
         // single islands only: with the run-search candidates, pairs of neighbouring islands gained
         // 0.003-0.008 points of excess on the random maps for ~15 % more time (before them, 0.04)
         constexpr size_t MAX_JOINT = 1;
@@ -597,13 +630,27 @@ namespace oia
                 }
             }
             // Try the other side of box b (col0, row0, col1, row1) for the vertices i..j.
-            auto try_box = [&](const int32_t *b, size_t i, size_t j) {
+            auto try_box = [&](const int32_t *b, size_t i, size_t j, int32_t id) {
                 const Pt corners[4] = {{double(b[0]), double(b[1])},
                                        {double(b[2] + 1), double(b[1])},
                                        {double(b[2] + 1), double(b[3] + 1)},
                                        {double(b[0]), double(b[3] + 1)}};
                 const Pt &A = P[i - 1], &B = P[j + 1];
                 double best = poly_length(P, i - 1, j + 1) - 1e-9;
+                if (hull_start != nullptr && id > 0)
+                {
+                    // A flip pays only if the new way from A to B, on the island's other side, is
+                    // shorter than the current one (length L). The two together are a closed curve
+                    // around the island (both free, on its two sides) through A and B, so at least
+                    // as long as the convex hull of the island, A and B: the flip can pay only if
+                    // that perimeter is below 2 L. Skips most trials (each several pulls).
+                    hpts.clear();
+                    for (int32_t k = hull_start[id - 1]; k < hull_start[id]; ++k)
+                        hpts.push_back({double(hull[2 * k]), double(hull[2 * k + 1])});
+                    hpts.push_back(A), hpts.push_back(B);
+                    if (hull_perimeter(hpts, hbuf) >= 2.0 * best)
+                        return false;
+                }
                 bool have = false;
                 // the path circles the island counter-clockwise at a left turn: detour the other way
                 // (trying both ways gained nothing measurable on the random maps)
@@ -671,7 +718,7 @@ namespace oia
             {
                 if (std::find(failed.begin(), failed.end(), id) != failed.end())
                     continue;
-                if (try_box(boxes + 4 * (id - 1), i, j))
+                if (try_box(boxes + 4 * (id - 1), i, j, id))
                 {
                     improved = true;
                     break;  // the vertices changed: regroup
@@ -699,7 +746,7 @@ namespace oia
                     }
                     if (std::find(failed_joint.begin(), failed_joint.end(), key) != failed_joint.end())
                         continue;
-                    if (try_box(joint, i0, j0))
+                    if (try_box(joint, i0, j0, 0))
                         improved = true;
                     else
                         failed_joint.push_back(key);
@@ -846,6 +893,34 @@ namespace oia
       : occ(occupied, occupied + cols * rows), grid(occ.data(), cols, rows), radius(grid)
     {
         island_labels(grid, labels, boxes);
+        // the islands' convex hulls: the outer corners of each island row's first and last cell
+        {
+            const int64_t k = islands();
+            std::vector<std::vector<Pt>> pts(static_cast<size_t>(k));
+            for (int64_t r = 0; r < rows; ++r)
+                for (int64_t c = 0; c < cols; ++c)
+                {
+                    const int32_t id = labels[static_cast<size_t>(r * cols + c)];
+                    if (id <= 0)
+                        continue;
+                    const bool first = c == 0 || labels[static_cast<size_t>(r * cols + c - 1)] != id;
+                    const bool last = c + 1 == cols || labels[static_cast<size_t>(r * cols + c + 1)] != id;
+                    auto &v = pts[static_cast<size_t>(id - 1)];
+                    if (first)
+                        v.push_back({double(c), double(r)}), v.push_back({double(c), double(r + 1)});
+                    if (last)
+                        v.push_back({double(c + 1), double(r)}), v.push_back({double(c + 1), double(r + 1)});
+                }
+            hull_start.assign(1, 0);
+            std::vector<Pt> h;
+            for (auto &v : pts)
+            {
+                hull_perimeter(v, h);  // leaves the hull in h (closed: first point repeated)
+                for (size_t i = 0; i + 1 < h.size(); ++i)
+                    hull.push_back(static_cast<int32_t>(h[i].x)), hull.push_back(static_cast<int32_t>(h[i].y));
+                hull_start.push_back(static_cast<int32_t>(hull.size() / 2));
+            }
+        }
         // the runs, row by row
         run_of.assign(static_cast<size_t>(cols * rows), -1);
         std::vector<int32_t> row_start(static_cast<size_t>(rows + 1), 0);
@@ -1038,6 +1113,9 @@ namespace oia
         out = TautStageResult{};
         if (n < 2)
             return TautStatus::Degenerate;
+        for (int64_t i = 0; i < 2 * n; ++i)
+            if (!std::isfinite(world[i]))
+                return TautStatus::Degenerate;
         std::vector<double> u(static_cast<size_t>(2 * n));
         for (int64_t i = 0; i < n; ++i)  // the NumPy layer's world_to_grid_units
             u[2 * i] = (world[2 * i] - ox) / resolution, u[2 * i + 1] = (world[2 * i + 1] - oy) / resolution;
@@ -1095,7 +1173,8 @@ namespace oia
             }
         }
         if (near && c.source != TautSource::Pruned && max_flips > 0)
-            c.flips = taut_flip_islands(g, map.labels.data(), map.boxes.data(), map.islands(), c.path, max_flips);
+            c.flips = taut_flip_islands(g, map.labels.data(), map.boxes.data(), map.islands(), c.path, max_flips,
+                                        map.hull_start.data(), map.hull.data());
         out.source = c.source, out.flips = c.flips;
         out.astar = c.astar >= 0 ? c.astar * resolution : -1.0;
         out.paper = c.paper >= 0 ? c.paper * resolution : -1.0;

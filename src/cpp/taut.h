@@ -72,8 +72,11 @@ namespace oia
     /// neighbouring ones, with their joint box), free detours along the other side of the
     /// box are pulled taut and the shortest kept if it is shorter; repeated (at most
     /// `max_passes` improvements). Returns the improvements made.
+    /// hull_start, hull (optional, as TautMap's): the islands' convex hulls, to skip flips that
+    /// cannot pay (see taut.cpp).
     int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
-                          std::vector<double> &path, int max_passes);
+                          std::vector<double> &path, int max_passes, const int32_t *hull_start = nullptr,
+                          const int32_t *hull = nullptr);
 
     /// Which candidate taut_prune kept.
     enum class TautSource
@@ -124,6 +127,9 @@ namespace oia
         /// first col, last col), the run of every cell (-1: blocked) and the run graph in CSR
         /// form (runs of the rows above and below sharing a portal of positive width).
         std::vector<int32_t> runs, run_of, adj_start, adj;
+        /// Convex hull of every island (lattice points x, y; island k's are
+        /// hull[2 hull_start[k - 1] .. 2 hull_start[k])).
+        std::vector<int32_t> hull_start, hull;
         int64_t islands() const { return static_cast<int64_t>(boxes.size() / 4); }
     };
 

@@ -241,9 +241,7 @@ def taut_prune(
     """
     t0 = time.perf_counter()
     if type(points) is np.ndarray and points.dtype == np.float64 and points.ndim == 2 and points.shape[1] == 2:
-        p = points  # the pipeline's own arrays: only the finiteness check (~1 us, not ~3)
-        if not np.isfinite(p).all():
-            p = finite_points(points, "points")  # raises, naming the input
+        p = points  # the pipeline's own arrays: the compiled stage checks finiteness (Degenerate)
     else:
         p = finite_points(points, "points")
     k = k if type(k) is int and k >= 1 else bisection_factor_value(k)
@@ -268,6 +266,8 @@ def taut_prune(
     if isinstance(checker, GridSegmentChecker):
         checker.checks += checks
     if out is None:
+        if status == 2:  # degenerate: not finite, or fewer than 2 points
+            p = finite_points(p, "points")  # raises, naming the input, when not finite
         # the A* path collides somewhere: the tolerant paper pruning, pulled taut if it can be
         log.warning("taut_prune: %s; falling back to the paper pruning", _STATUS.get(int(status), status))
         paper_w, _ = prune_two_way(p, checker, k=k, mode="paper")
@@ -278,8 +278,13 @@ def taut_prune(
         best.time_s = time.perf_counter() - t0
         return best
     name = _SOURCES[source]
-    candidates = {name: v for name, v in (("astar", la), ("paper", lp), ("pruned", lr), ("runs", lrun))
-                  if v >= 0.0}
+    candidates = {"astar": la} if la >= 0.0 else {}
+    if lp >= 0.0:
+        candidates["paper"] = lp
+    if lr >= 0.0:
+        candidates["pruned"] = lr
+    if lrun >= 0.0:
+        candidates["runs"] = lrun
     if flips:
         candidates["flipped"] = length
     elif name == "straight":
