@@ -12,7 +12,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
-#include <queue>
+#include <functional>
 #include <tuple>
 
 namespace oia
@@ -584,29 +584,30 @@ namespace oia
     int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
                           std::vector<double> &path, int max_passes, const int32_t *hull_start, const int32_t *hull)
     {
-        std::vector<Pt> hpts, hbuf;
         // single islands only: with the run-search candidates, pairs of neighbouring islands gained
         // 0.003-0.008 points of excess on the random maps for ~15 % more time (before them, 0.04)
         constexpr size_t MAX_JOINT = 1;
-        std::vector<Pt> P;
-        for (size_t k = 0; k + 1 < path.size(); k += 2)
-            P.push_back({path[k], path[k + 1]});
-        int flips = 0;
-        std::vector<Pt> poly, local, best_local, whole, window;
         constexpr size_t WINDOW = 3;  // vertices beyond each joint re-pulled after a flip
+        constexpr int MAX_TRIALS = 2;  // measured: 2 or more give the same lengths as all 16, 1 does not
         struct Detour
         {
             double length;
             int s, cnt;
         };
-        std::vector<Detour> cands;
-        constexpr int MAX_TRIALS = 2;  // measured: 2 or more give the same lengths as all 16, 1 does not
-        std::vector<int32_t> failed;         // islands whose other side did not pay (not retried)
-        std::vector<int64_t> failed_joint;   // the same for runs of neighbouring islands
+        // per-thread buffers (allocations after the interpreter's work cost more than the flips)
+        thread_local std::vector<Pt> hpts, hbuf, P, poly, local, best_local, whole, window;
+        thread_local std::vector<Detour> cands;
+        thread_local std::vector<int32_t> failed;        // islands whose other side did not pay (not retried)
+        thread_local std::vector<int64_t> failed_joint;  // the same for runs of neighbouring islands
+        thread_local std::vector<std::tuple<int32_t, size_t, size_t>> groups;  // (island, i, j)
+        P.clear(), failed.clear(), failed_joint.clear();
+        for (size_t k = 0; k + 1 < path.size(); k += 2)
+            P.push_back({path[k], path[k + 1]});
+        int flips = 0;
         for (int pass = 0; pass < max_passes && P.size() > 2; ++pass)
         {
             // the islands the path bends around: first and last vertex of each
-            std::vector<std::tuple<int32_t, size_t, size_t>> groups;  // (island, i, j)
+            groups.clear();
             for (size_t i = 1; i + 1 < P.size(); ++i)
             {
                 const double vx = P[i].x, vy = P[i].y;
@@ -853,7 +854,7 @@ namespace oia
         }
         out.island_near = island_within(boxes, islands, x0, y0, x1, y1);
         TautStats st;
-        std::vector<double> taut_a, taut_p;
+        thread_local std::vector<double> taut_a, taut_p;
         const bool have_a = taut_polyline(g, pts, n, taut_a, st) == TautStatus::Ok;
         double best = std::numeric_limits<double>::infinity();
         if (have_a)
@@ -1034,19 +1035,22 @@ namespace oia
                 w.parent.resize(nr), w.now = 1;
             }
             using Item = std::pair<double, int32_t>;
-            std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+            thread_local std::vector<Item> heap;  // a min-heap on f (std::greater), reused
+            heap.clear();
+            const auto later = std::greater<Item>();
             auto touch = [&](int32_t i) {
                 if (w.stamp[i] != w.now)
                     w.stamp[i] = w.now, w.closed[i] = 0, w.g[i] = std::numeric_limits<double>::infinity();
             };
             touch(a);
             w.g[a] = 0.0, w.px[a] = s.x, w.py[a] = s.y, w.parent[a] = -1;
-            open.push({std::hypot(t.x - s.x, t.y - s.y), a});
+            heap.push_back({std::hypot(t.x - s.x, t.y - s.y), a});
             bool found = false;
-            while (!open.empty())
+            while (!heap.empty())
             {
-                const int32_t u = open.top().second;
-                open.pop();
+                std::pop_heap(heap.begin(), heap.end(), later);
+                const int32_t u = heap.back().second;
+                heap.pop_back();
                 if (w.closed[u])
                     continue;
                 w.closed[u] = 1;
@@ -1071,7 +1075,8 @@ namespace oia
                     if (gv < w.g[v])
                     {
                         w.g[v] = gv, w.px[v] = q.x, w.py[v] = q.y, w.parent[v] = u;
-                        open.push({gv + std::hypot(t.x - q.x, t.y - q.y), v});
+                        heap.push_back({gv + std::hypot(t.x - q.x, t.y - q.y), v});
+                        std::push_heap(heap.begin(), heap.end(), later);
                     }
                 }
             }
