@@ -6,14 +6,15 @@ For each problem of each map (every n-th Moving AI scenario, ``--stride``):
 
 * ``plan(..., algorithm=A, pruning="taut")`` for A = ``astar`` and ``jps``
   (the same optimal grid length, usually different paths): the taut length
-  over the exact optimum (``shortest.shortest_path``), the taut stage's time
-  over the search stage's time of the same plan;
+  over the exact optimum (``shortest.shortest_path``, ``--method``: the
+  compiled ``mesh`` search by default, or the slow independent ``visibility``
+  graph), the taut stage's time over the search stage's time of the same plan;
 * with ``--smooth``: the smoothed curve on the taut path (A* path), its length
   over the taut path's and whether it is collision-free (the smoothing's
   guarantee).
 
-The exact references are slow on the large maps (seconds to minutes per
-problem), so they are cached in a JSON file (``--ref-cache``, keyed by map and
+The visibility references are slow on the large maps (seconds to minutes
+per problem), so references are cached in a JSON file (``--ref-cache``, keyed by map and
 query) and re-used by later runs. On a map without obstacle islands
 (maze512-1-0) every path between two points is homotopic, so the taut path is
 the optimum by construction; ``--no-ref MAP`` skips the reference there and
@@ -72,10 +73,10 @@ def problems(name: str, stride: int):
     return grid, [(tuple(s.start), tuple(s.goal)) for s in scen if tuple(s.start) != tuple(s.goal)]
 
 
-def reference(grid, name: str, s, g, cache: dict) -> float:
-    key = f"{name}:{s[0]},{s[1]}:{g[0]},{g[1]}"
+def reference(grid, name: str, s, g, cache: dict, method: str) -> float:
+    key = f"{name}:{s[0]},{s[1]}:{g[0]},{g[1]}" + ("" if method == "visibility" else f":{method}")
     if key not in cache:
-        cache[key] = float(shortest_path(grid, s, g, cells=True).length)
+        cache[key] = float(shortest_path(grid, s, g, cells=True, method=method).length)
     return cache[key]
 
 
@@ -107,6 +108,9 @@ def main(argv=None) -> int:
     ap.add_argument("--stride", action="append", default=[], metavar="MAP=N", help="every N-th problem of MAP")
     ap.add_argument("--no-ref", action="append", default=[], choices=list(MAPS), metavar="MAP",
                     help="no exact reference on MAP (ratios against the taut length itself are then 1)")
+    ap.add_argument("--method", choices=("mesh", "visibility"), default="mesh",
+                    help="shortest_path method of the exact reference (both exact; visibility is the slow "
+                         "independent one)")
     ap.add_argument("--ref-cache", default="/tmp/taut_refs.json", help="JSON cache of exact reference lengths")
     ap.add_argument("--repeat", type=int, default=3, help="plans per problem; fastest times kept")
     ap.add_argument("--smooth", action="store_true", help="also smooth the taut path (length, collision-free)")
@@ -123,7 +127,8 @@ def main(argv=None) -> int:
     print("command: " + " ".join(shlex.quote(a) for a in [sys.executable, *sys.argv]))
     print(f"strides: {', '.join(f'{m}={strides[m]}' for m in args.maps)}\n")
     head = ["map", "problems", "taut/opt mean (A*)", "max (A*)", "taut/opt mean (JPS)", "max (JPS)",
-            "taut/A* time median", "mean", "taut/JPS time median", "mean", "A* ms", "JPS ms", "taut ms"]
+            "taut/A* time median", "mean", "taut/JPS time median", "mean", "A* ms", "JPS ms", "taut ms",
+            "taut ms / A* ms", "taut ms / JPS ms"]
     if args.smooth:
         head += ["smoothed/taut mean", "max", "colliding"]
     lines = ["| " + " | ".join(head) + " |", "|---|" + "---:|" * (len(head) - 1)]
@@ -138,7 +143,7 @@ def main(argv=None) -> int:
             if name in args.no_ref:
                 row["optimum"] = row["astar"]["length"]
             else:
-                row["optimum"] = reference(grid, name, s, g, cache)
+                row["optimum"] = reference(grid, name, s, g, cache, args.method)
                 cache_path.write_text(json.dumps(cache))
             row["start"], row["goal"] = list(map(int, s)), list(map(int, g))
             rows.append(row)
@@ -152,15 +157,16 @@ def main(argv=None) -> int:
                                                                    ("astar", "taut_s"))]
         cells = [name, str(len(rows)), f"{ra.mean():.5f}", f"{ra.max():.4f}", f"{rj.mean():.5f}", f"{rj.max():.4f}",
                  f"{np.median(ta):.2f}", f"{ta.mean():.2f}", f"{np.median(tj):.2f}", f"{tj.mean():.2f}"]
-        cells += [f"{v:.3f}" for v in ms]
+        cells += [f"{v:.3f}" for v in ms] + [f"{ms[2] / ms[0]:.2f}", f"{ms[2] / ms[1]:.2f}"]
         if args.smooth:
             sr = np.array([r["smoothed"]["length"] / r["smoothed"]["taut"] for r in rows])
             bad = sum(not r["smoothed"]["collision_free"] for r in rows)
             cells += [f"{sr.mean():.5f}", f"{sr.max():.5f}", str(bad)]
         lines.append("| " + " | ".join(cells) + " |")
-        print(lines[-1].replace("| ", "", 1) if False else f"{name}: done ({len(rows)} problems)", file=sys.stderr)
-    print("Length: taut / exact optimum (shortest_path). Time: the taut stage over the search stage of the "
-          "same plan (per-problem ratios; fastest of --repeat plans).\n")
+        print(f"{name}: done ({len(rows)} problems)", file=sys.stderr)
+    print(f"Length: taut / exact optimum (shortest_path, method={args.method!r}). Time: the taut stage over the "
+          "search stage of the same plan (per-problem ratios: median, mean; fastest of --repeat plans), and "
+          "the ratio of the mean stage times.\n")
     print("\n".join(lines))
     print(f"\nsmallest taut/optimum - 1: {worst_below:.2e} (must be >= 0 up to rounding)")
     print(f"total time {time.perf_counter() - t0:.1f} s")
