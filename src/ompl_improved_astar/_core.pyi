@@ -8,6 +8,7 @@ from typing import Annotated
 import numpy
 from numpy.typing import NDArray
 
+
 class SearchState(enum.IntEnum):
     """State of an AStarSearch query."""
 
@@ -171,18 +172,42 @@ def taut_polyline(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, No
     The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).
     """
 
-def island_labels(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> tuple[Annotated[NDArray[numpy.int32], dict(shape=(None, None))], Annotated[NDArray[numpy.int32], dict(shape=(None, None))]]:
+class TautMap:
+    """Per-grid data of the taut stage (read-only once built; share it)."""
+
+    def __init__(self, occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> None: ...
+
+    def stage(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool, max_flips: int) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, float, float, float, float, float, int, int]:
+        """
+        The whole taut stage on a world path: (path or None, status, source, length, astar, paper, pruned, runs lengths, flips, checks).
+        """
+
+    def islands(self) -> Annotated[NDArray[numpy.int32], dict(shape=(None, None))]:
+        """Boxes [c0, r0, c1, r1] of the obstacle islands."""
+
+class NavMesh:
     """
-    Obstacle islands (8-connected, not touching the border): (labels, boxes [c0, r0, c1, r1]).
+    Navigation mesh of a grid's free space (rectangles sharing exact edges; read-only, thread-safe) with the exact any-angle shortest-path search over it.
     """
 
-def taut_prune(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], labels: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], boxes: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], paper: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], max_flips: int) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, float, float, float, int, bool]:
-    """
-    The taut pruning stage on an A* path and its paper pruning: (path or None, status, source, astar, paper, pruned lengths, flips, island near).
-    """
+    def __init__(self, occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> None: ...
 
-def island_within(boxes: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], x0: float, y0: float, x1: float, y1: float) -> bool:
-    """True iff an island box meets [x0, x1] x [y0, y1] (cell units)."""
+    def shortest_path(self, sx: float, sy: float, tx: float, ty: float) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, float, int, int, int]:
+        """
+        Exact Euclidean shortest path between two free points (cell units): (path (n, 2) or None, length, expanded nodes, generated nodes, turns).
+        """
+
+    def rectangles(self) -> Annotated[NDArray[numpy.int32], dict(shape=(None, None))]:
+        """The polygons as (k, 4) int32 [x0, y0, x1, y1]."""
+
+    @property
+    def polygons(self) -> int: ...
+
+    @property
+    def vertices(self) -> int: ...
+
+    @property
+    def corners(self) -> int: ...
 
 HEURISTICS: tuple = ('euclidean', 'octile', 'manhattan')
 
