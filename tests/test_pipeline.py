@@ -95,9 +95,11 @@ def test_json_contract_and_reduction():
     occ = np.zeros((12, 12), bool)
     occ[2:9, 4:7] = True
     grid = OccupancyGrid(occ, name="block")
-    r = plan(grid, (1.5, 1.5), (10.5, 10.5))
+    # the paper's A* (its staircase path is what the smoothness ordering below is about)
+    r = plan(grid, (1.5, 1.5), (10.5, 10.5), algorithm="astar")
     d = json.loads(json.dumps(r.to_dict(), allow_nan=False))
     assert d["found"] is True and d["map"] == "block"
+    assert d["astar"]["algorithm"] == d["options"]["algorithm"] == "astar"
     assert d["start"] == [1.5, 1.5] and d["goal"] == [10.5, 10.5]
     assert {"expansions"} <= set(d["astar"])
     assert d["improved"]["rounds"] == 1
@@ -348,3 +350,19 @@ def test_huge_bisection_factor_is_refused_quickly():
     with pytest.raises(InputError, match="smaller bisection factor"):
         plan(grid, (0.5, 0.5), (0.5, 39.5), bisection_factor=10**6)
     assert time.perf_counter() - t0 < 2.0
+
+
+def test_default_search_is_jps_where_it_applies_and_is_recorded():
+    occ = np.zeros((12, 12), bool)
+    occ[2:9, 4:7] = True
+    grid = OccupancyGrid(occ, name="block")
+    for kw, algo in (({}, "jps"), ({"connectivity": 4}, "astar"), ({"corner_cutting": True}, "astar"),
+                     ({"algorithm": "astar"}, "astar")):
+        r = plan(grid, (1.5, 1.5), (10.5, 10.5), **kw)
+        d = r.to_dict()
+        assert d["options"]["algorithm"] == d["astar"]["algorithm"] == algo, kw
+    jps = plan(grid, (1.5, 1.5), (10.5, 10.5))
+    ref = plan(grid, (1.5, 1.5), (10.5, 10.5), algorithm="astar")
+    assert jps.stages["astar"].extras["cost"] == pytest.approx(ref.stages["astar"].extras["cost"], abs=1e-9)
+    with pytest.raises(InputError):
+        plan(grid, (1.5, 1.5), (10.5, 10.5), algorithm="jps", connectivity=4)

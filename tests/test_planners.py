@@ -549,12 +549,15 @@ def test_rasterised_path_passes_motion_validator_despite_thin_wall(resolution):
     path = ss.getSolutionPath()
     assert path.check()
     a = path_to_array(path)
-    # independent: dense sampling of every segment never enters the wall
+    # independent: dense sampling of every segment never crosses the wall. si's motion
+    # validator samples every `step` m, so a segment may clip the wall's tip by less than
+    # that (OMPL's contract, not ours to tighten): no sample deeper than one step below it
+    step = si.getStateValidityCheckingResolution() * si.getMaximumExtent()
     for p, q in zip(a[:-1], a[1:], strict=True):
-        t = np.linspace(0.0, 1.0, 400)[:, None]
+        t = np.linspace(0.0, 1.0, 4000)[:, None]
         pts = p + t * (q - p)
-        inside = (pts[:, 0] > 5.0) & (pts[:, 0] < 5.02) & (pts[:, 1] < 9.0)
-        assert not inside.any()
+        inside = (pts[:, 0] > 5.0) & (pts[:, 0] < 5.02) & (pts[:, 1] < 9.0 - step)
+        assert not inside.any(), (p, q)
     assert planner.last_run_metrics["repairs"] >= 1
 
 
@@ -610,6 +613,7 @@ def test_param_registry_round_trip_and_effect():
         "spacing",
         "connectivity",
         "heuristic",
+        "algorithm",
         "resolution",
         "robot_radius",
     }
@@ -635,9 +639,40 @@ def test_astar_has_only_grid_params():
     assert set(AStar(ss.getSpaceInformation()).get_params()) == {
         "connectivity",
         "heuristic",
+        "algorithm",
         "resolution",
         "robot_radius",
     }
+
+
+def test_planners_search_with_jps_by_default_and_astar_on_request():
+    grid = _room()
+    ss = setup_for(grid, (0.5, 0.5), (9.5, 9.5))
+    si = ss.getSpaceInformation()
+    lengths = {}
+    for cls in (AStar, ImprovedAStar):
+        for algo in (None, "astar"):
+            planner = cls(si, grid=grid)
+            if algo is not None:
+                planner.setAlgorithm(algo)
+            assert planner.getAlgorithm() == (algo or "jps")
+            ss.setPlanner(planner)
+            assert ss.solve(5.0).getStatus() == PS.EXACT_SOLUTION
+            assert planner.last_run_metrics["algorithm"] == (algo or "jps")
+            lengths[cls.__name__, algo] = planner.last_run_metrics["astar_length"]
+    # the same optimal grid cost (the cells may differ among equally short paths)
+    assert lengths["AStar", None] == pytest.approx(lengths["AStar", "astar"], abs=1e-9)
+    four = AStar(si, grid=grid)
+    four.setConnectivity(4)
+    assert four.getAlgorithm() == "astar"  # jump point search is 8-connected only
+    with pytest.raises(InputError, match="connectivity 8"):
+        four.setAlgorithm("jps")
+    jps = AStar(si, grid=grid)
+    jps.setAlgorithm("jps")
+    with pytest.raises(InputError, match="jps"):
+        jps.setConnectivity(4)
+    with pytest.raises(InputError, match="algorithm"):
+        jps.setAlgorithm("dijkstra")
 
 
 def test_default_resolution_from_bounds():

@@ -23,8 +23,11 @@ SPACING_CELLS = 0.25
 CONNECTIVITY = 8
 #: heuristic of the search (the paper's)
 HEURISTIC = "euclidean"
-#: search algorithm of the pipeline and the planners
-ALGORITHM = "astar"
+#: search of plan(), the plan / scenarios commands and the planners: jump point search (the
+#: same optimal cost as A*, several times faster). Where it does not apply (4-connected, or
+#: corner cutting) they search with A*; search.astar() itself and ``reproduce`` (the paper's
+#: experiment) run A*. See search.resolve_algorithm.
+ALGORITHM = "jps"
 #: B-spline smoothing on by default
 SMOOTHING = True
 #: turning-point tolerance of the metrics, degrees

@@ -35,7 +35,7 @@ from .checkers import GridSegmentChecker
 from .errors import InputError
 from .grid import OccupancyGrid
 from .metrics import path_metrics
-from .search import SearchResult, astar
+from .search import SearchResult, astar, resolve_algorithm
 from .simplify import PRUNING_MODES, bisect, bisection_factor_value, prune_two_way
 from .smoothing import SmoothResult, segments_free, smooth
 from .taut import taut_prune
@@ -64,7 +64,9 @@ class Stage:
     Attributes
     ----------
     name : str
-      ``"astar"``, ``"improved"`` or ``"smoothed"``.
+      ``"astar"`` (the grid search, whichever algorithm ran: the key is kept
+      for compatibility, ``extras["algorithm"]`` names the search),
+      ``"improved"`` or ``"smoothed"``.
     points : (n, 2) float, metres
       The path, start first (empty when no path was found).
     time_s : float
@@ -77,7 +79,8 @@ class Stage:
       robot ``radius``, ``clearance_margin`` = ``min_clearance - radius`` is
       the gap left between the robot's edge and the nearest obstacle.
     extras : dict
-      Stage-specific facts (A*: ``expansions``, ``cost`` (the grid cost in
+      Stage-specific facts (search: ``algorithm`` (``"astar"`` or ``"jps"``,
+      the search that ran), ``expansions``, ``cost`` (the grid cost in
       *cells*, 1 per straight and sqrt(2) per diagonal move, as Moving AI's
       optimal lengths; ``metrics["length"]`` is in metres); improved:
       ``rounds``, ``checks`` (segment checks the checker counted; the
@@ -309,7 +312,7 @@ def plan(
     connectivity: int = defaults.CONNECTIVITY,
     heuristic: str = defaults.HEURISTIC,
     corner_cutting: bool = False,
-    algorithm: str = defaults.ALGORITHM,
+    algorithm: str | None = None,
     bisection_factor: int = defaults.BISECTION_FACTOR,
     pruning: PruningMode | str = defaults.PRUNING,
     max_rounds: int = defaults.MAX_ROUNDS,
@@ -320,7 +323,7 @@ def plan(
     radius: float = 0.0,
 ) -> PlanResult:
     """
-    Plan with the improved A*: A* -> two-way pruning -> B-spline.
+    Plan with the improved A*: grid search -> two-way pruning -> B-spline.
 
     Parameters
     ----------
@@ -329,9 +332,15 @@ def plan(
     start, goal : (2,) float, metres; or (col, row) ints with ``cells=True``
     cells : bool
       Read ``start``/``goal`` as cells (the paths then run between cell centres).
-    connectivity, heuristic, corner_cutting, algorithm
-      Passed to :func:`~ompl_improved_astar.search.astar` (``algorithm="jps"``:
-      jump point search, the same optimal length, much faster on large maps).
+    connectivity, heuristic, corner_cutting
+      Passed to :func:`~ompl_improved_astar.search.astar`.
+    algorithm : {"jps", "astar"} or None
+      The grid search. None (default): jump point search (the same optimal
+      length as A*, much faster on large maps) where it applies, 8-connected
+      without corner cutting, else A*
+      (:func:`~ompl_improved_astar.search.resolve_algorithm`); ``"astar"``:
+      the paper's plain A*. The ``"astar"`` stage and ``options`` record
+      which one ran.
     bisection_factor : int
       k of the bisection, >= 1 (the paper: 2).
     pruning : {"paper", "repeat", "taut"}
@@ -376,6 +385,7 @@ def plan(
     if checker is None:
         checker = GridSegmentChecker(grid)
     k = bisection_factor_value(bisection_factor)
+    algorithm = resolve_algorithm(algorithm, connectivity, bool(corner_cutting))
     options = dict(
         connectivity=connectivity, heuristic=heuristic, corner_cutting=bool(corner_cutting),
         algorithm=algorithm, bisection_factor=k, pruning=mode.value, smoothing=bool(smoothing), spacing=spacing,
@@ -395,7 +405,8 @@ def plan(
     path = _fix_endpoints(grid, res, checker)
     measure: dict[str, Any] = dict(clearance=clearance_checker, radius=radius)
     stages["astar"] = _stage("astar", path, res.time_s, checker,
-                             {"expansions": res.expansions, "cost": res.cost}, spacing, **measure)
+                             {"algorithm": algorithm, "expansions": res.expansions, "cost": res.cost}, spacing,
+                             **measure)
     # an optimal search path on the checker's own grid lets the compiled pruning reject exactly
     optimal = (isinstance(checker, GridSegmentChecker) and checker.grid is grid
                and (connectivity == 4 or heuristic in ("euclidean", "octile")))
@@ -425,12 +436,16 @@ def plan(
 def no_path_result(grid: OccupancyGrid, start: ArrayLike, goal: ArrayLike, options: Mapping[str, Any],
                    time_s: float = 0.0, expansions: int = 0) -> PlanResult:
     """The :class:`PlanResult` of a query without a path: one ``"astar"`` stage of None metrics."""
+    options = dict(options)
+    options["algorithm"] = resolve_algorithm(options.get("algorithm"), options.get("connectivity", defaults.CONNECTIVITY),
+                                             bool(options.get("corner_cutting", False)))
     none = {key: None for key in ("length", "inflection_points", "turning_angle", "smoothness",
                                   "max_curvature", "min_clearance")}
     stage = Stage("astar", np.zeros((0, 2)), float(time_s), none,
-                  {"expansions": int(expansions), "cost": None, "points": 0, "collision_free": None})
+                  {"algorithm": options.get("algorithm"), "expansions": int(expansions), "cost": None, "points": 0,
+                   "collision_free": None})
     return PlanResult(False, np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64),
-                      {"astar": stage}, {}, grid.name, dict(options))
+                      {"astar": stage}, {}, grid.name, options)
 
 
 def _fix_endpoints(grid: OccupancyGrid, res: SearchResult, checker: SegmentChecker) -> NDArray[np.float64]:

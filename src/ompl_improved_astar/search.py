@@ -29,7 +29,8 @@ from .errors import InputError
 from .grid import OccupancyGrid
 from .typed import ArrayLike, NDArray
 
-__all__ = ["SearchResult", "astar", "drop_workspace", "GridSegmentChecker", "HEURISTICS", "CONNECTIVITIES", "ALGORITHMS"]
+__all__ = ["SearchResult", "astar", "resolve_algorithm", "drop_workspace", "GridSegmentChecker", "HEURISTICS",
+           "CONNECTIVITIES", "ALGORITHMS"]
 
 HEURISTICS = ("euclidean", "octile", "manhattan")
 CONNECTIVITIES = (4, 8)
@@ -80,6 +81,24 @@ class SearchResult:
         return float(np.sum(np.linalg.norm(np.diff(self.path, axis=0), axis=1)))
 
 
+def resolve_algorithm(algorithm: str | None, connectivity: int, corner_cutting: bool) -> str:
+    """
+    The search that runs: ``algorithm`` itself, or for None the default search
+    of the planning entry points (``plan()``, the ``plan`` / ``scenarios``
+    commands, the planners): :data:`defaults.ALGORITHM` (jump point search)
+    where it applies, i.e. 8-connected without corner cutting, else ``"astar"``.
+    An explicit ``"jps"`` with other options is refused by :func:`astar`.
+
+    >>> resolve_algorithm(None, 8, False), resolve_algorithm(None, 4, False), resolve_algorithm("astar", 8, False)
+    ('jps', 'astar', 'astar')
+    """
+    if algorithm is not None:
+        return algorithm
+    if defaults.ALGORITHM == "jps" and (connectivity != 8 or corner_cutting):
+        return "astar"
+    return defaults.ALGORITHM
+
+
 #: per-thread cache of compiled workspaces: ``_workspaces.by_grid[id(grid)] = (weakref(grid), search)``
 _workspaces = threading.local()
 
@@ -119,7 +138,7 @@ def astar(
     heuristic: str = defaults.HEURISTIC,
     corner_cutting: bool = False,
     cells: bool = False,
-    algorithm: str = defaults.ALGORITHM,
+    algorithm: str = "astar",
     should_stop: Callable[[], bool] | None = None,
     chunk: int = defaults.PTC_POLL_EXPANSIONS,
 ) -> SearchResult:
@@ -146,10 +165,12 @@ def astar(
       Read ``start`` and ``goal`` as (col, row) cells and plan between their
       centres.
     algorithm : {"astar", "jps"}
-      ``"jps"``: jump point search, an exact speed-up for 8-connected grids
-      without corner cutting; it returns a path of the same optimal cost (the
-      cells may differ among equally short paths), and ``expansions`` counts
-      expanded jump points.
+      ``"astar"`` (default here: this function is the plain A*; the planning
+      entry points default to jump point search, see
+      :func:`resolve_algorithm`). ``"jps"``: jump point search, an exact
+      speed-up for 8-connected grids without corner cutting; it returns a path
+      of the same optimal cost (the cells may differ among equally short
+      paths), and ``expansions`` counts expanded jump points.
     should_stop : callable, optional
       Polled every ``chunk`` expansions (e.g. an OMPL
       ``PlannerTerminationCondition``); when it returns True the search ends

@@ -29,9 +29,9 @@ def add_planning_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--heuristic", choices=HEURISTICS, default=defaults.HEURISTIC,
                    help="A* heuristic (default %(default)s, the paper's)")
     g.add_argument("--corner-cutting", action="store_true", help="allow diagonal moves past one obstacle corner")
-    g.add_argument("--algorithm", choices=ALGORITHMS, default=defaults.ALGORITHM,
-                   help="astar (default) or jps: jump point search, same optimal length, much faster on large "
-                   "maps (8-connected, no corner cutting)")
+    g.add_argument("--algorithm", choices=ALGORITHMS, default=None,
+                   help=f"grid search; default {defaults.ALGORITHM} (jump point search: the same optimal length as "
+                   "A*, much faster on large maps) where it applies (8-connected, no corner cutting), else astar")
     g.add_argument("--radius", type=float, default=0.0, metavar="R", help="robot radius in metres (default 0); grid: cells inflated by R, fcl: exact disc of radius R")
     g = p.add_argument_group("improved A*")
     g.add_argument("--bisection", type=int, default=defaults.BISECTION_FACTOR, metavar="K",
@@ -84,7 +84,7 @@ class PlanningKwargs(TypedDict):
     connectivity: int
     heuristic: str
     corner_cutting: bool
-    algorithm: str
+    algorithm: str | None
     bisection_factor: int
     pruning: str
     smoothing: bool

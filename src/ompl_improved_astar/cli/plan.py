@@ -152,7 +152,8 @@ def _xy(p: list[float]) -> str:
 def format_summary(record: dict, grid: OccupancyGrid) -> str:
     """The human summary ``plan`` prints: one line per stage."""
     lines = [f"map {grid.name}: {grid.cols}x{grid.rows} cells at {grid.resolution:g} m; "
-             f"start {_xy(record['start'])} -> goal {_xy(record['goal'])}"]
+             f"start {_xy(record['start'])} -> goal {_xy(record['goal'])}; "
+             f"search {record.get('options', {}).get('algorithm', '?')}"]
     if not record["found"]:
         lines.append("no path exists")
         return "\n".join(lines)

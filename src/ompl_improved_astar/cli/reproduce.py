@@ -5,7 +5,8 @@ cli/reproduce.py
 ``ompl-improved-astar reproduce``: the paper's experiment (its Table 1 and
 figures 4-6) on the bundled 40x40 map, or on any map you give it.
 
-It plans with the 8-connected and the 4-connected A*, improves both paths
+It plans with the paper's 8-connected and 4-connected A* (Euclidean
+heuristic; the other commands default to jump point search), improves both paths
 (bisection + two-way pruning) and smooths them (cubic B-spline), prints a
 Table-1-style comparison beside the paper's numbers, and writes
 ``fig4_astar.png``, ``fig5_improved.png`` and ``fig6_smoothed.png`` (8-connected
@@ -132,7 +133,8 @@ def run(args: argparse.Namespace) -> int:
     goal = np.array(args.goal if args.goal is not None else d_goal, dtype=float)
     runs = {}
     for conn in (8, 4):
-        runs[conn] = plan(grid, start, goal, connectivity=conn, pruning=args.pruning)
+        # the paper's search: plain A*, Euclidean heuristic (not the default jump point search)
+        runs[conn] = plan(grid, start, goal, connectivity=conn, algorithm="astar", pruning=args.pruning)
     figures = {}
     if out is not None and runs[8].found:  # out is None iff --no-figures
         from ..plot import plot_paper_figures

@@ -22,7 +22,10 @@ class AStar(GridPlanner):
     Plain grid A* as an OMPL planner (the paper's baseline).
 
     The path runs from the start through the centres of the A* cells to the
-    goal. Parameters: ``connectivity``, ``heuristic``, ``resolution``,
+    goal. Like :class:`ImprovedAStar` it searches with jump point search by
+    default when 8-connected (an exact A*: the same optimal cost);
+    ``setAlgorithm("astar")`` runs the plain A*. Parameters: ``connectivity``,
+    ``heuristic``, ``algorithm``, ``resolution``,
     ``robot_radius`` (see :class:`~ompl_improved_astar.geometric.planners.ImprovedAStar`).
 
     Parameters

@@ -41,7 +41,7 @@ from ...base.spaces import space_bounds, space_kind, state_to_array
 from ...checkers import GridSegmentChecker
 from ...errors import InputError
 from ...grid import OccupancyGrid
-from ...search import CONNECTIVITIES, HEURISTICS
+from ...search import ALGORITHMS, CONNECTIVITIES, HEURISTICS, resolve_algorithm
 from ...typed import CountingChecker, SegmentChecker, SpaceKind, StageName
 from .params import ParamRegistry, parse_float, parse_int, parse_str
 from .query import _NotFound, _ready, _Target
@@ -116,6 +116,7 @@ class GridPlanner(PathValidation):
         self._params = ParamRegistry(name)
         self._connectivity = defaults.CONNECTIVITY
         self._heuristic = defaults.HEURISTIC
+        self._algorithm: str | None = None  # None: search.resolve_algorithm's default
         self._resolution = DEFAULT_RESOLUTION
         self._robot_radius = DEFAULT_ROBOT_RADIUS
         # data structures (products of setup(); dropped by clear())
@@ -132,6 +133,9 @@ class GridPlanner(PathValidation):
         self.declare_param("connectivity", self.setConnectivity, self.getConnectivity, "4,8", "int")
         self.declare_param(
             "heuristic", self.setHeuristic, self.getHeuristic, ",".join(HEURISTICS), "str"
+        )
+        self.declare_param(
+            "algorithm", self.setAlgorithm, self.getAlgorithm, ",".join(ALGORITHMS), "str"
         )
         self.declare_param(
             "resolution", self.setResolution, self.getResolution, "0.:0.01:10.", "float"
@@ -192,6 +196,11 @@ class GridPlanner(PathValidation):
         c = parse_int("connectivity", connectivity)
         if c not in CONNECTIVITIES:
             raise InputError(f"`connectivity` must be 4 or 8, got {connectivity!r}")
+        if c != 8 and self._algorithm == "jps":
+            raise InputError(
+                f"`connectivity` {c} does not work with the algorithm 'jps' set before "
+                "(jump point search is 8-connected): set the algorithm to 'astar' first"
+            )
         self._connectivity = c
 
     def getConnectivity(self) -> int:
@@ -208,6 +217,28 @@ class GridPlanner(PathValidation):
 
     def getHeuristic(self) -> str:
         return self._heuristic
+
+    def setAlgorithm(self, algorithm: str) -> None:
+        """
+        The grid search: "jps" (jump point search: the same optimal cost as A*,
+        several times faster on large maps; 8-connected only) or "astar" (the
+        paper's plain A*). Unset, the planner uses jump point search when
+        8-connected, A* when 4-connected (``search.resolve_algorithm``).
+        """
+        a = parse_str("algorithm", algorithm)
+        if a not in ALGORITHMS:
+            raise InputError(
+                f"`algorithm` must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}"
+            )
+        if a == "jps" and self._connectivity != 8:
+            raise InputError(
+                f"`algorithm` 'jps' needs connectivity 8, the planner's is {self._connectivity}"
+            )
+        self._algorithm = a
+
+    def getAlgorithm(self) -> str:
+        """The search the next solve() runs ("jps" or "astar")."""
+        return resolve_algorithm(self._algorithm, self._connectivity, False)
 
     def setResolution(self, resolution: float) -> None:
         """
@@ -472,6 +503,7 @@ class GridPlanner(PathValidation):
         grid = _ready(self._grid, "the grid")
         m = self._m
         m.update(
+            algorithm=self.getAlgorithm(),
             raster_time_s=self._raster_time,
             grid_cols=grid.cols,
             grid_rows=grid.rows,

@@ -70,6 +70,9 @@ class ImprovedAStar(GridPlanner):
       B-spline sample spacing; 0 = 0.25 x the grid resolution.
     connectivity : {4, 8}
     heuristic : {"euclidean", "octile", "manhattan"}
+    algorithm : {"jps", "astar"}
+      The grid search: jump point search by default when 8-connected (the
+      same optimal cost as A*, much faster), A* when 4-connected.
     resolution : float, metres
       Raster cell side; 0 = longer side of the bounds / 200.
     robot_radius : float, metres
@@ -78,7 +81,8 @@ class ImprovedAStar(GridPlanner):
     Attributes
     ----------
     last_run_metrics : dict
-      Of the last ``solve()``: ``status``, ``time_s``, ``raster_time_s``,
+      Of the last ``solve()``: ``status``, ``time_s``, ``algorithm`` (the
+      grid search that ran, "jps" or "astar"), ``raster_time_s``,
       ``astar_time_s``, ``improve_time_s``, ``validate_time_s``,
       ``expansions``, ``collision_checks`` (segment checks of the improvement
       stages), ``motion_checks`` (si.checkMotion calls in validation),

@@ -75,6 +75,7 @@ class QueryResolution(ob.Planner):
     _kind: SpaceKind
     _connectivity: int
     _heuristic: str
+    _algorithm: str | None
     _robot_radius: float
     _qchecker: SegmentChecker | None
     _base_grid: OccupancyGrid | None

@@ -17,7 +17,7 @@ import numpy as np
 
 from ...checkers import GridSegmentChecker
 from ...grid import OccupancyGrid
-from ...search import SearchResult, astar
+from ...search import SearchResult, astar, resolve_algorithm
 from ...smoothing import segments_free
 from ...typed import SegmentChecker
 from .query import _NOT_FOUND, MAX_GOAL_QUERIES, QueryResolution, _NotFound, _ready, _Target
@@ -40,7 +40,7 @@ class GridSearchRepair(QueryResolution):
     ) -> SearchResult:
         r = astar(
             work, start, goal, connectivity=self._connectivity, heuristic=self._heuristic,
-            should_stop=ptc,
+            algorithm=resolve_algorithm(self._algorithm, self._connectivity, False), should_stop=ptc,
         )  # fmt: skip
         self._m["expansions"] += r.expansions
         self._m["astar_time_s"] += r.time_s
