@@ -16,8 +16,19 @@ Measurements for docs/planners.md:
   after our ``PathSimplifier`` (exact grid line of sight): time, length,
   inflection points, exactly collision-free runs.
 
+* ``overhead``: the planner targets of issue 10, all in one process: the
+  solve time of ``ImprovedAStar`` against ``AStar`` (same grid, same search)
+  on paper40 (README set-up: ``grid=`` and ``world=``, FCL validity checker
+  and motion validator; and ``grid=`` with a grid point check) and on a
+  450x450 maze image (OMPL's maze demo: a pixel lookup as validity checker,
+  1-px cells given as ``grid=``, and rasterised from the checker); then
+  ``PathSimplifier(si, grid)`` and ``PathSimplifier(si)`` on RRTConnect paths
+  of that maze against OMPL's ``simplifyMax`` on copies of the same paths.
+  Median of ``--runs`` solves each; ratio = ours / baseline.
+
     python benchmarks/planners.py penetration --runs 20 --time 0.5 --fcl-time 2
     python benchmarks/planners.py table --runs 10 --time 1.0
+    python benchmarks/planners.py overhead --runs 20 --paths 10
 
 Needs shapely (test-only dependency) for ``penetration``.
 """
@@ -292,9 +303,112 @@ def run_table(args):
                 )
 
 
+# -- overheads: ImprovedAStar vs AStar, PathSimplifier vs simplifyMax -----------------------------
+
+
+def maze_image(n: int = 9, cell: int = 50, wall: int = 10, seed: int = 3) -> np.ndarray:
+    """A perfect maze image (True = free) of n x n rooms of ``cell`` px (OMPL's maze demo style)."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from test_path_simplifier import perfect_maze
+
+    return perfect_maze(n=n, cell=cell, wall=wall, seed=seed)
+
+
+def pixel_setup(free: np.ndarray):
+    """SimpleSetup whose only collision checking is a pixel lookup (OMPL's maze demo)."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from test_path_simplifier import _pixel_setup
+
+    return _pixel_setup(free)
+
+
+def _grid_setup(grid, start, goal, validator):
+    prob = Problem(grid, start, goal, validator)
+    return prob.ss, getattr(prob, "world", None), prob
+
+
+def _median_solve(ss, make, runs, budget):
+    times = []
+    planner = None
+    for i in range(runs + 1):
+        planner = make()
+        ss.clear()
+        ss.setPlanner(planner)
+        ss.setup()
+        t0 = time.perf_counter()
+        ok = ss.solve(budget)
+        dt = time.perf_counter() - t0
+        if not ok or not ss.haveExactSolutionPath():
+            raise SystemExit(f"{planner.getName()} found no exact path")
+        if i:  # the first run warms the per-grid caches
+            times.append(dt)
+    return statistics.median(times), planner
+
+
+def run_overhead(args):
+    from ompl_improved_astar.grid import OccupancyGrid
+
+    print(f"median of {args.runs} solves (wall time, one process); ratio = ImprovedAStar / AStar")
+    print()
+    print("| problem | AStar (ms) | ImprovedAStar (ms) | ratio | ImprovedAStar final stage |")
+    print("|---|--:|--:|--:|---|")
+    paper = load_map(ROOT / "maps" / "paper40.map")
+    cases = []
+    for validator, label in (("fcl", "paper40, grid= + world=, FCL checkers"),
+                             ("discrete", "paper40, grid=, grid point check")):
+        ss, world, keep = _grid_setup(paper, (1.5, 1.5), (38.5, 38.5), validator)
+        si = ss.getSpaceInformation()
+        w = world if validator == "fcl" else None
+        cases.append((label, ss, keep,
+                      lambda si=si, w=w: AStar(si, grid=paper, world=w),
+                      lambda si=si, w=w: ImprovedAStar(si, grid=paper, world=w)))
+    free = maze_image()
+    maze_grid = OccupancyGrid(~free, 1.0, name="maze450")
+    ss_m = pixel_setup(free)
+    si_m = ss_m.getSpaceInformation()
+    cases.append(("maze 450x450, grid= (1-px cells), pixel lookup", ss_m, None,
+                  lambda: AStar(si_m, grid=maze_grid), lambda: ImprovedAStar(si_m, grid=maze_grid)))
+    cases.append(("maze 450x450, rasterised from the pixel lookup", ss_m, None,
+                  lambda: AStar(si_m), lambda: ImprovedAStar(si_m)))
+    for label, ss, _keep, make_a, make_i in cases:
+        ta, _ = _median_solve(ss, make_a, args.runs, args.time)
+        ti, pl = _median_solve(ss, make_i, args.runs, args.time)
+        print(f"| {label} | {ta * 1e3:.2f} | {ti * 1e3:.2f} | {ti / ta:.2f} | "
+              f"{pl.last_run_metrics.get('final_stage')} |", flush=True)
+    print()
+    print(f"{args.paths} RRTConnect paths on the maze; total time; ratio = ours / simplifyMax")
+    print()
+    print("| simplifier | total (ms) | median length | ratio to simplifyMax | invalid results |")
+    print("|---|--:|--:|--:|--:|")
+    raws = []
+    for _ in range(args.paths):
+        ss_m.clear()
+        ss_m.setPlanner(og.RRTConnect(si_m))
+        if ss_m.solve(10.0) and ss_m.haveExactSolutionPath():
+            raws.append(og.PathGeometric(ss_m.getSolutionPath()))
+    PathSimplifier(si_m, maze_grid).simplify(og.PathGeometric(raws[0]))  # warm the per-grid caches
+    rows = {}
+    for label, simplify in (
+        ("OMPL simplifyMax", lambda p: og.PathSimplifier(si_m).simplifyMax(p)),
+        ("PathSimplifier(si, grid)", lambda p: PathSimplifier(si_m, maze_grid).simplify(p)),
+        ("PathSimplifier(si)", lambda p: PathSimplifier(si_m).simplify(p)),
+    ):
+        total, lengths, invalid = 0.0, [], 0
+        for raw in raws:
+            p = og.PathGeometric(raw)
+            t0 = time.perf_counter()
+            simplify(p)
+            total += time.perf_counter() - t0
+            lengths.append(p.length())
+            invalid += not p.check()
+        rows[label] = total
+        print(f"| {label} | {total * 1e3:.1f} | {statistics.median(lengths):.1f} | "
+              f"{total / rows['OMPL simplifyMax']:.2f} | {invalid} |", flush=True)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description="Planner measurements for docs/planners.md")
-    parser.add_argument("what", choices=["penetration", "table"])
+    parser.add_argument("what", choices=["penetration", "table", "overhead"])
     parser.add_argument(
         "--maps", type=Path, nargs="+", default=[m for m in DEFAULT_MAPS if m.exists()]
     )
@@ -315,12 +429,15 @@ def main(argv=None):
         default="discrete",
         help="table: OMPL's default DiscreteMotionValidator or the exact FclMotionValidator",
     )
+    parser.add_argument("--paths", type=int, default=10, help="overhead: RRTConnect paths to simplify")
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args(argv)
     ou.setLogLevel(ou.LOG_ERROR)
     ou.RNG.setSeed(args.seed)
     if args.what == "penetration":
         run_penetration(args)
+    elif args.what == "overhead":
+        run_overhead(args)
     else:
         run_table(args)
     return 0

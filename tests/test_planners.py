@@ -16,6 +16,7 @@ from reference import reference_segment_free, reference_world
 from ompl_improved_astar import GridSegmentChecker, InputError, OccupancyGrid
 from ompl_improved_astar.geometric.paths import headings, path_to_array
 from ompl_improved_astar.geometric.planners import AnyAngleShortest, AStar, ImprovedAStar
+from ompl_improved_astar.geometric.planners import budget as budget_mod
 
 ou.setLogLevel(ou.LOG_ERROR)
 
@@ -341,28 +342,85 @@ def test_time_budget_is_kept_inside_the_stages():
     assert ss.getSolutionPath().check()
 
 
-def test_solve_point_one_second_on_maze512_returns_in_time_with_an_exact_solution():
-    """
-    Issue 10.4: maze512-1-0's longest query needs ~3 s in full (the compiled pruning round
-    alone ~1.5 s); solve(0.1) returns the best valid stage reached (the A* path) at ~0.12 s.
-    """
-    import time
+def _pixel_maze512(calls: list[int]):
+    """maze512-1-0's longest query with only a pixel lookup as si's checker, rasterised at 1 px.
 
+    The improvement stages then check every segment through si (OMPL's
+    DiscreteMotionValidator over the Python lookup): the full pipeline takes ~18 s.
+    """
     grid, start, goal = _longest_movingai_query("maze512-1-0")
-    ss = setup_for(grid, start, goal)
-    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+    free = ~grid.occupied
+    h, w = free.shape
+    space = ob.RealVectorStateSpace(2)
+    b = ob.RealVectorBounds(2)
+    b.low, b.high = [0.0, 0.0], [float(w), float(h)]
+    space.setBounds(b)
+    ss = og.SimpleSetup(space)
+
+    def valid(s):
+        calls[0] += 1
+        x, y = int(s[0]), int(s[1])
+        return 0 <= x < w and 0 <= y < h and bool(free[y, x])
+
+    ss.setStateValidityChecker(valid)
+    s, g = space.allocState(), space.allocState()
+    (s[0], s[1]), (g[0], g[1]) = start, goal
+    ss.setStartAndGoalStates(s, g)
+    planner = ImprovedAStar(ss.getSpaceInformation())
+    planner.setResolution(1.0)
     ss.setPlanner(planner)
-    ss.setup()
-    t0 = time.perf_counter()
+    ss.setup()  # the raster, outside the solve
+    return grid, ss, planner
+
+
+def test_solve_point_one_second_where_the_pipeline_needs_seconds_returns_an_exact_solution():
+    """
+    Issue 10.4: solve(0.1) on a map where the whole pipeline needs ~18 s (a 512² maze
+    whose segments are all checked through si) returns the best valid stage reached, an
+    exact solution, and records the stage it stopped in. (Its wall time is measured by
+    benchmarks/budget.py, not asserted here.)
+    """
+    calls = [0]
+    grid, ss, planner = _pixel_maze512(calls)
     status = ss.solve(0.1)
-    elapsed = time.perf_counter() - t0
-    assert status.getStatus() == PS.EXACT_SOLUTION, planner.last_run_metrics
-    assert elapsed < 0.5, planner.last_run_metrics  # generous: timing proper is a benchmark's
-    assert planner.last_stopped_stage in ("improved", "smoothed", "validation")
+    m = planner.last_run_metrics
+    assert status.getStatus() == PS.EXACT_SOLUTION, m
+    assert planner.last_stopped_stage == "improved", m  # the pruning alone needs seconds
+    assert m["final_stage"] in ("astar", "improved")
     path = ss.getSolutionPath()
     assert path.check()
     pts = path_to_array(path)
-    assert GridSegmentChecker(grid).many(pts[:-1], pts[1:]).all()  # (shapely: minutes here)
+    assert GridSegmentChecker(grid).many(pts[:-1], pts[1:]).all()
+
+
+def test_a_stop_inside_a_stage_returns_a_stage_validated_before_it():
+    """
+    Issue 10.4: when the termination condition fires inside a stage, the planner returns a
+    stage it had validated before (the A* path, validated while there was time), so that
+    almost no si checks follow the stop (the old code validated the A* path after it:
+    thousands of validity checks past the deadline). A deterministic stop: ptc fires at its
+    5000th poll (the checks through si poll it once each: inside the pruning).
+    """
+    calls = [0]
+    _, ss, planner = _pixel_maze512(calls)
+    at_fire: list[int] = []
+    polls = [0]
+
+    def ptc():
+        polls[0] += 1
+        if not at_fire and polls[0] >= 5_000:
+            at_fire.append(calls[0])
+        return bool(at_fire)
+
+    status = planner.solve(ptc)
+    after = calls[0] - at_fire[0]
+    m = planner.last_run_metrics
+    assert status.getStatus() == PS.EXACT_SOLUTION, m
+    stopped = planner.last_stopped_stage
+    assert stopped in ("improved", "smoothed"), m
+    assert m["final_stage"] == {"improved": "astar", "smoothed": "improved"}[stopped]
+    # at most one chunk of segment checks (ob.DiscreteMotionValidator: <= 102 samples each)
+    assert after <= budget_mod.POLL_CHUNK_SLOW * 102, after
 
 
 # -- Benchmark beside RRTstar and PRM --------------------------------------------------------

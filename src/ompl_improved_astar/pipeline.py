@@ -30,13 +30,13 @@ from typing import Any
 import numpy as np
 
 from . import defaults
-from ._checks import non_negative, positive
+from ._checks import non_negative, positive, seconds
 from .checkers import GridSegmentChecker
 from .errors import InputError
 from .grid import OccupancyGrid
 from .metrics import path_metrics
 from .search import SearchResult, astar, resolve_algorithm
-from .simplify import PRUNING_MODES, bisect, bisection_factor_value, prune_two_way
+from .simplify import PRUNING_MODES, bisect, bisection_factor_value, prune_two_way_timed
 from .smoothing import SmoothResult, segments_free, smooth
 from .taut import taut_prune
 from .typed import (
@@ -227,7 +227,10 @@ class Improvement:
     smoothing : SmoothResult or None
       The B-spline stage's result (None when it did not run).
     stopped : str or None
-      The stage that ``should_stop`` interrupted before it ran, else None.
+      The stage that ``should_stop`` (before it) or ``time_limit`` (before or
+      inside it) interrupted, else None. A pruning stopped inside its round
+      still gives an ``"improved"`` stage (its valid progress, never longer
+      than the input); a stopped smoothing gives no ``"smoothed"`` stage.
     """
 
     stages: dict
@@ -254,6 +257,7 @@ def improve_path(
     spacing: float,
     should_stop: Callable[[], bool] | None = None,
     grid_optimal: bool = False,
+    time_limit: float = math.inf,
 ) -> Improvement:
     """
     The improved A*'s stages after the search: bisection + two-way pruning,
@@ -262,11 +266,18 @@ def improve_path(
 
     ``should_stop`` (e.g. OMPL's termination condition) is polled before each
     stage; when it says stop, the stages reached so far are returned and
-    ``stopped`` names the stage that did not run.
+    ``stopped`` names the stage that did not run. ``time_limit`` (seconds
+    from the call; ``inf``: none) is also kept *inside* the pruning (modes
+    paper / repeat) and the smoothing, which check it in their compiled or
+    NumPy loops and stop promptly with a valid result.
     """
     mode = PruningMode.parse(pruning, "pruning")
     pts = np.asarray(path, dtype=np.float64)
-    stop = should_stop or (lambda: False)
+    deadline = time.perf_counter() + seconds(time_limit, "time_limit")
+
+    def stop() -> bool:
+        return (should_stop is not None and bool(should_stop())) or time.perf_counter() >= deadline
+
     out = Improvement(stages={}, times={})
     if stop():
         out.stopped = StageName.IMPROVED.value
@@ -282,20 +293,26 @@ def improve_path(
         improved, out.rounds, out.checks = taut.path, 1, taut.checks
     else:
         checks0 = checker.checks if isinstance(checker, CountingChecker) else 0
-        improved, out.rounds = prune_two_way(pts, checker, k=bisection_factor, mode=mode.value,
-                                             max_rounds=max_rounds, grid_optimal=grid_optimal)
+        pruned = prune_two_way_timed(pts, checker, k=bisection_factor, mode=mode.value, max_rounds=max_rounds,
+                                     grid_optimal=grid_optimal, time_limit=deadline - time.perf_counter())
+        improved, out.rounds = pruned.points, pruned.rounds
+        if pruned.stopped:
+            out.stopped = StageName.IMPROVED.value
         if isinstance(checker, CountingChecker):
             out.checks = checker.checks - checks0
     out.times[StageName.IMPROVED.value] = time.perf_counter() - t0
     out.stages[StageName.IMPROVED.value] = improved
-    if not smoothing:
+    if not smoothing or out.stopped is not None:
         return out
     if stop():
         out.stopped = StageName.SMOOTHED.value
         return out
     t0 = time.perf_counter()
-    sm = smooth(improved, checker, spacing)
+    sm = smooth(improved, checker, spacing, time_limit=deadline - t0)
     out.times[StageName.SMOOTHED.value] = time.perf_counter() - t0
+    if sm.stopped:
+        out.stopped = StageName.SMOOTHED.value
+        return out
     out.smoothing = sm
     if sm.fallback:
         log.debug("improve_path: smoothing kept the pruned polyline: %s", sm.message)

@@ -13,11 +13,13 @@ returned.
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable
 from typing import TypeVar
 
 import numpy as np
 
+from ...checkers import GridSegmentChecker
 from ...typed import (
     ArrayLike,
     BatchSegmentChecker,
@@ -28,14 +30,25 @@ from ...typed import (
     SegmentChecker,
 )
 
-__all__ = ["BudgetChecker", "Stopped", "run_polled", "POLL_CHECKS", "POLL_CHUNK", "POLL_SECONDS"]
+__all__ = ["BudgetChecker", "Stopped", "run_polled", "POLL_CHECKS", "POLL_CHUNK", "POLL_SECONDS",
+           "POLL_CHUNK_SLOW", "YIELD_EVERY", "INLINE_POINTS"]
 
-#: single segment checks between two polls of the termination condition
-POLL_CHECKS = 32
+#: single segment checks between two polls of the termination condition (a poll of OMPL's
+#: condition costs far less than a segment check through si)
+POLL_CHECKS = 1
 #: a batch (``many``) is checked in chunks of this many segments, polling between them
+#: (the compiled grid checker's batches; other checkers: POLL_CHUNK_SLOW)
 POLL_CHUNK = 256
+#: the chunk of a batch for checkers that are not the compiled grid line of sight
+POLL_CHUNK_SLOW = 8
 #: run_polled: seconds between two polls of the termination condition
 POLL_SECONDS = 0.002
+#: run_polled: the waiting thread's idle work yields the GIL every this many pause() polls
+#: (the worker needs it between its compiled calls; Python's switch interval is 5 ms)
+YIELD_EVERY = 16
+#: a compiled stage on a path of at most this many points runs in the calling thread: its
+#: worst case (a few ms on a 256-point path) is below the cost of a worker thread's hand-offs
+INLINE_POINTS = 256
 
 
 T = TypeVar("T")
@@ -48,7 +61,8 @@ class Stopped(Exception):
 class BudgetChecker:
     """
     ``checker``, polling ``ptc`` every :data:`POLL_CHECKS` single checks and
-    before every chunk of :data:`POLL_CHUNK` segments of a batch; raises
+    before every chunk of :data:`POLL_CHUNK` (compiled grid checker) or
+    :data:`POLL_CHUNK_SLOW` (others) segments of a batch; raises
     :class:`Stopped` when it fires. The overrun is at most one chunk.
 
     Parameters
@@ -78,9 +92,10 @@ class BudgetChecker:
         P, Q = np.atleast_2d(p), np.atleast_2d(q)
         out = np.empty(len(P), dtype=bool)
         inner = self.checker
-        for lo in range(0, len(P), POLL_CHUNK):
+        chunk = POLL_CHUNK if isinstance(inner, GridSegmentChecker) else POLL_CHUNK_SLOW
+        for lo in range(0, len(P), chunk):
             self._poll()
-            hi = min(len(P), lo + POLL_CHUNK)
+            hi = min(len(P), lo + chunk)
             if isinstance(inner, BatchSegmentChecker):
                 out[lo:hi] = np.asarray(inner.many(P[lo:hi], Q[lo:hi]), dtype=bool)
             else:
@@ -97,7 +112,11 @@ class BudgetChecker:
         return int(inner.checks) if isinstance(inner, CountingChecker) else 0
 
 
-def run_polled(fn: Callable[[], T], ptc: Callable[[], bool]) -> T:
+def run_polled(
+    fn: Callable[[], T],
+    ptc: Callable[[], bool],
+    idle: Callable[[Callable[[], bool]], bool] | None = None,
+) -> T:
     """
     ``fn()`` in a worker thread while this thread polls ``ptc`` every
     :data:`POLL_SECONDS`; raises :class:`Stopped` as soon as ``ptc`` fires.
@@ -105,7 +124,13 @@ def run_polled(fn: Callable[[], T], ptc: Callable[[], bool]) -> T:
     For a compiled stage that releases the GIL and cannot poll by itself (the
     exact grid checker's pruning round): the solve returns within the budget.
     An abandoned ``fn`` runs to its end in its (daemon) thread and its result
-    is dropped; ``fn`` must not touch shared state.
+    is dropped (unless it was given a time limit of its own); ``fn`` must not
+    touch shared state.
+
+    ``idle(pause) -> more``: work for this thread while it waits (the planner
+    validates a fallback stage); it must poll ``pause()`` between small units
+    of work and return when it says so, True iff it has more to do. It runs
+    between the polls, so it adds at most one unit to the reaction time.
     """
     box: dict[str, object] = {}
 
@@ -117,8 +142,23 @@ def run_polled(fn: Callable[[], T], ptc: Callable[[], bool]) -> T:
 
     t = threading.Thread(target=work, name="ompl_improved_astar-stage", daemon=True)
     t.start()
+    more = idle is not None
+
+    polls = 0
+
+    def pause() -> bool:
+        nonlocal polls
+        polls += 1
+        if polls % YIELD_EVERY == 0:
+            time.sleep(0)  # let the worker take the GIL between its compiled calls
+        return not t.is_alive() or bool(ptc())
+
     while True:
-        t.join(POLL_SECONDS)
+        if more:
+            assert idle is not None
+            more = idle(pause)
+        else:
+            t.join(POLL_SECONDS)
         if not t.is_alive():
             break
         if ptc():

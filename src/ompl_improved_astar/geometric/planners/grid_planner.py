@@ -68,13 +68,19 @@ STATUS = ob.PlannerStatus
 # -- helpers ----------------------------------------------------------------------------------
 
 
-def as_ptc(ptc: Any) -> Any:
-    """A termination condition from a ptc, or a number of seconds (OMPL's ``solve(double)``)."""
+def as_seconds(ptc: Any) -> float | None:
+    """``ptc`` as a number of seconds, or None if it is a termination condition."""
     if isinstance(ptc, (int, float, np.integer, np.floating)) and not isinstance(
         ptc, (bool, np.bool_)
     ):
-        return ob.timedPlannerTerminationCondition(float(ptc))
-    return ptc
+        return float(ptc)
+    return None
+
+
+def as_ptc(ptc: Any) -> Any:
+    """A termination condition from a ptc, or a number of seconds (OMPL's ``solve(double)``)."""
+    seconds = as_seconds(ptc)
+    return ptc if seconds is None else ob.timedPlannerTerminationCondition(seconds)
 
 
 def _checks(checker: SegmentChecker | None) -> int:
@@ -126,6 +132,11 @@ class GridPlanner(PathValidation):
         self._qchecker: SegmentChecker | None = None
         #: (grid searched, start point, target) of the current query, for _improve
         self._query: tuple[OccupancyGrid, np.ndarray, _Target] | None = None
+        self._stage_checks = {}
+        #: perf_counter time the current solve must end by, when solve() was given seconds
+        self._deadline = math.inf
+        #: (start yaw, goal yaw) of the current query (SE2; None for R2)
+        self._yaws: tuple[float | None, float | None] = (None, None)
         #: metrics of the last solve() (see the class docstring); {} before the first
         self.last_run_metrics: dict[str, Any] = {}
         #: the polylines of each stage of the last solve, (n, 2) metres (for plots)
@@ -374,6 +385,7 @@ class GridPlanner(PathValidation):
         return self._qchecker
 
     def _forget_query(self) -> None:
+        self._forget_checks()
         self.last_stages = {}
         self._qchecker = None
         self._query = None
@@ -401,9 +413,13 @@ class GridPlanner(PathValidation):
           logged with its traceback).
         """
         t0 = time.perf_counter()
+        # a number of seconds is a known deadline, which the compiled stages keep themselves
+        seconds = as_seconds(ptc)
+        self._deadline = math.inf if seconds is None else t0 + seconds
         self._m = {"status": "", "time_s": 0.0}
         self._qchecker = None
         self._query = None
+        self._forget_checks()
         try:
             status = self._solve(as_ptc(ptc))
         except Exception as exc:  # never let an exception escape into OMPL
@@ -562,6 +578,7 @@ class GridPlanner(PathValidation):
             return STATUS.ABORT if not ptc() else STATUS.TIMEOUT
         stages = {StageName.ASTAR.value: path_pts}
         self.last_stages = stages
+        self._yaws = (start_yaw, target.yaw)
         self._query = (work, start, target)
         m["astar_length"] = _metrics.path_length(path_pts)
         m["astar_inflection_points"] = _metrics.inflection_points(path_pts)
@@ -585,9 +602,16 @@ class GridPlanner(PathValidation):
             log.error("%s: the path's last state does not satisfy the goal", name)
             return STATUS.ABORT
         m["final_stage"] = stage
-        m["final_length"] = _metrics.path_length(pts)
-        m["final_inflection_points"] = _metrics.inflection_points(
-            pts, curve=stage == StageName.SMOOTHED
+        # the stage's own figures, measured when it was made (pts may lack its straight-on
+        # vertices: the same polyline); measured here only if the stage did not record them
+        prefix = {StageName.IMPROVED.value: "pruned"}.get(stage, stage)
+        full = stages[stage]
+        length, turns = m.get(f"{prefix}_length"), m.get(f"{prefix}_inflection_points")
+        m["final_length"] = _metrics.path_length(full) if length is None else length
+        m["final_inflection_points"] = (
+            _metrics.inflection_points(full, curve=stage == StageName.SMOOTHED)
+            if turns is None
+            else turns
         )
         m["vertices"] = int(path.getStateCount())
         pdef.addSolutionPath(path)

@@ -11,6 +11,8 @@ pruning, then the cubic uniform B-spline).
 
 from __future__ import annotations
 
+import math
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -25,7 +27,7 @@ from ...grid import OccupancyGrid
 from ...pipeline import Improvement, improve_path
 from ...typed import PruningMode, StageName
 from .._quiet import quiet_warnings
-from .budget import BudgetChecker, Stopped, run_polled
+from .budget import INLINE_POINTS, BudgetChecker, Stopped, run_polled
 from .grid_planner import GridPlanner, _ready
 from .params import parse_bool, parse_float, parse_int
 
@@ -116,6 +118,10 @@ class ImprovedAStar(GridPlanner):
     True
     """
 
+    #: the stages are validated and returned without their straight-on vertices (the same
+    #: polylines: a B-spline is straight between collinear control points)
+    _merge_straight = True
+
     def __init__(
         self, si: ob.SpaceInformation, grid: OccupancyGrid | None = None, world: Any = None
     ):
@@ -188,53 +194,80 @@ class ImprovedAStar(GridPlanner):
             else defaults.SPACING_CELLS * _ready(self._grid, "the grid").resolution
         )
         qchecker = self._query_checker()
-        budget = BudgetChecker(qchecker, ptc)  # polls ptc inside the stage
-        # the exact grid checker prunes compiled (one call per round, releasing the GIL)
+        # the exact grid checker prunes and smooths compiled (releasing the GIL): the stage runs
+        # in a worker thread while this one polls ptc and validates the best fallback stage
+        # meanwhile; other checkers are wrapped to poll ptc inside the stage
         exact = isinstance(qchecker, GridSegmentChecker)
-        prune_checker = qchecker if exact else budget
+        checker = qchecker if exact else BudgetChecker(qchecker, ptc)
+        improved_name, smoothed_name = StageName.IMPROVED.value, StageName.SMOOTHED.value
 
+        def chain(path: np.ndarray, pruning: PruningMode, k: int, smoothing: bool) -> Improvement | None:
+            def run() -> Improvement:
+                with quiet_warnings():  # a smoothing fallback is a result field, not a warning
+                    return improve_path(
+                        path, checker, bisection_factor=k, pruning=pruning, smoothing=smoothing,
+                        spacing=spacing, should_stop=ptc,
+                        time_limit=self._deadline - time.perf_counter(),
+                    )  # fmt: skip
+
+            # a worker thread when the stage cannot keep the budget itself: an unknown deadline
+            # (a termination condition object) and a path too long to run inline
+            threaded = exact and self._deadline == math.inf and len(path) > INLINE_POINTS
+            try:
+                return run_polled(run, ptc, idle=self._prevalidate(stages)) if threaded else run()
+            except Stopped:
+                return None
+
+        # with a checker that asks si, the stages are slow: validate the best fallback first
+        # (cheap beside them), so that a stop returns a validated path at once
+        if not exact:
+            self._stage_check(stages, StageName.ASTAR.value, *self._yaws).run(ptc)
         # the stage chain in two calls (pruning, then smoothing), so that a stop inside the
         # B-spline keeps the pruned path
-        def pruning() -> Improvement:
-            with quiet_warnings():
-                return improve_path(
-                    pts, prune_checker, bisection_factor=self._bisection_factor,
-                    pruning=self._pruning, smoothing=False, spacing=spacing, should_stop=ptc,
-                )  # fmt: skip
-
-        try:
-            # compiled pruning cannot poll ptc: run it in a worker thread and poll here
-            imp = run_polled(pruning, ptc) if exact else pruning()
-        except Stopped:
-            imp = None
-        if imp is None or imp.stopped == StageName.IMPROVED:
-            m["stopped_stage"] = StageName.IMPROVED.value
-            return  # ptc fired before or during pruning: the A* path is the result
-        improved = imp.stages[StageName.IMPROVED.value]
-        stages[StageName.IMPROVED.value] = improved
+        imp = chain(pts, self._pruning, self._bisection_factor, False)
+        if imp is None or imp.stopped == improved_name:
+            m["stopped_stage"] = improved_name
+            partial = None if imp is None else imp.stages.get(improved_name)
+            if partial is not None and len(partial) < len(pts):
+                stages[improved_name] = partial  # stopped inside the round: its valid progress
+            return  # else the A* path is the result
+        improved = imp.stages[improved_name]
+        stages[improved_name] = improved
         if self._pruning is not PruningMode.NONE:
             m["pruned_length"] = _metrics.path_length(improved)
             m["pruned_inflection_points"] = _metrics.inflection_points(improved)
             m["prune_rounds"] = int(imp.rounds)
         if not self._smoothing or len(improved) <= 2:  # off, or a straight line
             return
-        try:
-            with quiet_warnings():  # a smoothing fallback is a result field, not a warning
-                sm_imp = improve_path(
-                    improved, budget, bisection_factor=1, pruning=PruningMode.NONE,
-                    smoothing=True, spacing=spacing, should_stop=ptc,
-                )  # fmt: skip
-        except Stopped:
-            sm_imp = None
+        if not exact:
+            self._stage_check(stages, improved_name, *self._yaws).run(ptc)
+        sm_imp = chain(improved, PruningMode.NONE, 1, True)
         sm = None if sm_imp is None else sm_imp.smoothing
         if sm_imp is None or sm is None:
-            m["stopped_stage"] = StageName.SMOOTHED.value
+            m["stopped_stage"] = smoothed_name
             return
         m["smoothing_fallback"] = bool(sm.fallback)
         m["smoothing_message"] = sm.message
         if sm.fallback:
             return
-        smoothed = sm_imp.stages[StageName.SMOOTHED.value]
-        stages[StageName.SMOOTHED.value] = smoothed
+        smoothed = sm_imp.stages[smoothed_name]
+        stages[smoothed_name] = smoothed
         m["smoothed_length"] = _metrics.path_length(smoothed)
         m["smoothed_inflection_points"] = _metrics.inflection_points(smoothed, curve=True)
+
+    def _prevalidate(self, stages: dict[str, np.ndarray]) -> Callable[[Callable[[], bool]], bool]:
+        """
+        Work for the waiting thread (:func:`~.budget.run_polled`'s ``idle``): validate
+        the best stage reached so far, so that a stop returns a validated path at once.
+        """
+
+        def idle(pause: Callable[[], bool]) -> bool:
+            for stage in reversed(list(stages)):
+                verdict = self._stage_check(stages, stage, *self._yaws).run(pause=pause)
+                if verdict is None:
+                    return True  # paused: more to do
+                if verdict:
+                    return False  # a valid fallback at hand
+            return False
+
+        return idle

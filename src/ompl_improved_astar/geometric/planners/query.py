@@ -76,6 +76,8 @@ class QueryResolution(ob.Planner):
     _connectivity: int
     _heuristic: str
     _algorithm: str | None
+    _deadline: float
+    _yaws: tuple[float | None, float | None]
     _robot_radius: float
     _qchecker: SegmentChecker | None
     _base_grid: OccupancyGrid | None

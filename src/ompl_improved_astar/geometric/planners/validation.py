@@ -3,7 +3,15 @@ validation.py
 -------------
 
 Validation of a grid planner's stages against the space information (every
-state valid, every motion valid), best stage first, within the time budget.
+state in bounds, the first state valid, every motion valid, as OMPL's
+``PathGeometric::check`` defines a valid path), best stage first, within the
+time budget.
+
+A stage's check is resumable (:class:`StageCheck`): a planner can validate a
+fallback stage while a compiled stage runs in a worker thread
+(:func:`~.budget.run_polled`'s ``idle``), so that when the termination
+condition fires, a validated stage is already at hand and the solve returns
+at once instead of validating one after the deadline.
 """
 
 from __future__ import annotations
@@ -12,14 +20,18 @@ import logging
 from collections.abc import Callable
 
 import numpy as np
+from ompl import base as ob
 from ompl import geometric as og
 
+from ...base.spaces import space_bounds
+from ...errors import InputError
+from ...typed import SpaceKind
 from ..paths import array_to_path
 from .repair import GridSearchRepair
 
 log = logging.getLogger(__name__)
 
-__all__ = ["PathValidation"]
+__all__ = ["PathValidation", "StageCheck"]
 
 
 def _drop_collinear(pts: np.ndarray) -> np.ndarray:
@@ -37,30 +49,128 @@ def _drop_collinear(pts: np.ndarray) -> np.ndarray:
     return pts[keep]
 
 
+class StageCheck:
+    """
+    The validation of one stage's polyline against ``si``, resumable: each
+    :meth:`run` goes on from the last motion checked.
+
+    Valid means: every state satisfies the bounds, the first state is valid and
+    every motion ``si.checkMotion(s_i, s_i+1)`` is valid (which, by OMPL's
+    contract, includes its end state: OMPL's own ``PathGeometric::check``).
+
+    Attributes
+    ----------
+    stage : str
+    points : (n, 2) float
+      The polyline checked (and returned with :attr:`path`).
+    verdict : bool or None
+      None until the check has finished.
+    motions : int
+      ``si.checkMotion`` calls made so far.
+    """
+
+    def __init__(self, si: ob.SpaceInformation, stage: str, points: np.ndarray, start_yaw: float | None,
+                 goal_yaw: float | None):  # fmt: skip
+        self.si = si
+        self.stage = stage
+        self.points = points
+        self._yaws = (start_yaw, goal_yaw)
+        self.path: og.PathGeometric | None = None
+        self.verdict: bool | None = None
+        self.motions = 0
+        self._i = 0  # next state to check
+
+    def _build(self) -> og.PathGeometric:
+        if self.path is None:
+            self.path = array_to_path(
+                self.si, self.points, start_yaw=self._yaws[0], goal_yaw=self._yaws[1]
+            )
+            if not self._in_bounds():
+                self.verdict = False
+        return self.path
+
+    def _in_bounds(self) -> bool:
+        """Every state in bounds; a cheap exact test first (strictly inside: in bounds)."""
+        si, path = self.si, self.path
+        assert path is not None
+        try:
+            (x0, y0), (x1, y1) = space_bounds(si)
+            p = self.points
+            inside = (p[:, 0] > x0) & (p[:, 0] < x1) & (p[:, 1] > y0) & (p[:, 1] < y1)
+        except InputError:
+            inside = np.zeros(len(self.points), dtype=bool)
+        return all(si.satisfiesBounds(path.getState(int(i))) for i in np.flatnonzero(~inside))
+
+    def run(self, ptc: Callable[[], bool] | None = None, pause: Callable[[], bool] | None = None,
+            ) -> bool | None:  # fmt: skip
+        """
+        Check on until the verdict (returned), or until ``ptc()`` or
+        ``pause()`` says stop (both polled before every motion; then None).
+        """
+        if self.verdict is not None:
+            return self.verdict
+        path = self._build()
+        if self.verdict is not None:
+            return self.verdict
+        si = self.si
+        n = path.getStateCount()
+        if self._i == 0:
+            if not si.isValid(path.getState(0)):
+                self.verdict = False
+                return False
+            self._i = 1
+        prev = path.getState(self._i - 1)
+        while self._i < n:
+            if (ptc is not None and ptc()) or (pause is not None and pause()):
+                return None
+            s = path.getState(self._i)
+            self.motions += 1
+            if not si.checkMotion(prev, s):
+                self.verdict = False
+                return False
+            prev = s
+            self._i += 1
+        self.verdict = True
+        return True
+
+    @property
+    def cost(self) -> int:
+        """Motions left to check (what an uninterrupted finish costs)."""
+        return max(len(self.points) - max(self._i, 1), 0)
+
+
 class PathValidation(GridSearchRepair):
     """A layer of :class:`~.grid_planner.GridPlanner` (single inheritance, as nanobind requires): the final path check against si."""
 
+    #: validate (and return) the stages without the vertices where they go on straight
+    #: (the same polyline, fewer motions to check); ImprovedAStar sets it, AStar keeps its cells
+    _merge_straight = False
+    #: StageCheck of each stage of the current query (filled by _stage_check)
+    _stage_checks: dict[str, StageCheck]
 
-    def _valid(self, path: og.PathGeometric, ptc: Callable[[], bool] | None = None) -> bool | None:
+    def _straight_dropped(self, pts: np.ndarray) -> np.ndarray:
         """
-        Every state in bounds and valid, every motion valid for si (strict, as
-        :func:`path_valid`); None if ``ptc`` fired before the answer.
+        ``pts`` without the vertices where it goes on straight: the same motions in R2. Not
+        in SE2, where the states' headings follow the path: dropping a vertex would spread a
+        turn in place over a whole segment (another swept area for a non-round robot).
         """
-        si = self._si
-        m = self._m
-        prev = None
-        for i in range(path.getStateCount()):
-            if ptc is not None and ptc():
-                return None
-            s = path.getState(i)
-            if not (si.satisfiesBounds(s) and si.isValid(s)):
-                return False
-            if prev is not None:
-                m["motion_checks"] = m.get("motion_checks", 0) + 1
-                if not si.checkMotion(prev, s):
-                    return False
-            prev = s
-        return True
+        return pts if self._kind is SpaceKind.SE2 else _drop_collinear(pts)
+
+    def _stage_check(self, stages: dict[str, np.ndarray], stage: str, start_yaw: float | None,
+                     goal_yaw: float | None) -> StageCheck:  # fmt: skip
+        """The (cached) resumable check of ``stage``."""
+        checks = self._stage_checks
+        hit = checks.get(stage)
+        if hit is not None:
+            return hit
+        pts = stages[stage]
+        chk = StageCheck(self._si, stage, self._straight_dropped(pts) if self._merge_straight else pts,
+                         start_yaw, goal_yaw)  # fmt: skip
+        checks[stage] = chk
+        return chk
+
+    def _forget_checks(self) -> None:
+        self._stage_checks = {}
 
     def _validate(
         self,
@@ -72,42 +182,70 @@ class PathValidation(GridSearchRepair):
         """
         The best stage whose path passes si, as (stage, points, path), or None.
 
-        Stages are tried best (last) first. When ``ptc`` fires, the stage being
-        validated is put last and the remaining ones are validated to the end,
-        fewest states first and without the vertices where the path goes on
-        straight (the same polyline, fewer motions): a valid path is always
-        returned if one exists, and the overrun is the validation of the
-        smallest valid stage.
+        Stages are tried best (last) first. When ``ptc`` fires, the best stage
+        already validated (e.g. while a compiled stage ran) is returned at once;
+        if there is none, the remaining stages are validated to the end, fewest
+        motions first and without the vertices where the path goes on straight
+        (the same polyline, fewer motions): a valid path is always returned if
+        one exists, and the overrun is the validation of the smallest valid stage.
         """
         name = self.getName()
-        pending = list(reversed(list(stages)))
+        m = self._m
+        order = list(reversed(list(stages)))
+        pending = list(order)
         late = False
-        deferred: list[str] = []
-        while pending or deferred:
+        while pending:
             if not late and ptc():
                 late = True
-                self._m.setdefault("stopped_stage", "validation")
-            if late and not pending:
-                pending, deferred = deferred, []
-            elif late:
-                pending.sort(key=lambda st: len(_drop_collinear(stages[st])))
+                m.setdefault("stopped_stage", "validation")
+            if late:
+                done = [st for st in pending if self._stage_check(stages, st, start_yaw, goal_yaw).verdict]
+                if done:
+                    stage = done[0]  # best first
+                    chk = self._stage_check(stages, stage, start_yaw, goal_yaw)
+                    break
+                pending.sort(key=lambda st: self._late_cost(stages, st, start_yaw, goal_yaw))
             stage = pending.pop(0)
-            pts = stages[stage]
-            if late:  # out of time: the same polyline with fewer (longer) motions to check
-                pts = _drop_collinear(pts)
-            path = array_to_path(self._si, pts, start_yaw=start_yaw, goal_yaw=goal_yaw)
-            ok = self._valid(path, None if late or not (pending or deferred) else ptc)
+            chk = self._stage_check(stages, stage, start_yaw, goal_yaw)
+            if late and chk.verdict is None and chk.motions == 0 and not self._merge_straight:
+                # out of time: the same polyline with fewer (longer) motions to check
+                chk = self._merged(stages, stage, start_yaw, goal_yaw)
+            ok = chk.run(None if late or not pending else ptc)
             if ok is None:  # interrupted: finish the others first, this one last
                 late = True
-                self._m.setdefault("stopped_stage", "validation")
+                m.setdefault("stopped_stage", "validation")
                 log.info(
                     "%s: termination condition fired while validating the %s path", name, stage
                 )
-                deferred.append(stage)
+                pending.append(stage)
                 continue
             if ok:
-                return stage, pts, path
+                break
             log.warning(
                 "%s: the %s path fails the space information's checks; falling back", name, stage
             )
-        return None
+        else:
+            self._count_motions()
+            return None
+        self._count_motions()
+        assert chk.path is not None
+        return stage, chk.points, chk.path
+
+    def _count_motions(self) -> None:
+        checks = self._stage_checks
+        self._m["motion_checks"] = self._m.get("motion_checks", 0) + sum(c.motions for c in checks.values())
+
+    def _merged(self, stages: dict[str, np.ndarray], stage: str, start_yaw: float | None,
+                goal_yaw: float | None) -> StageCheck:  # fmt: skip
+        """A fresh check of ``stage`` without its straight-on vertices (replaces the cached one)."""
+        checks = self._stage_checks
+        chk = StageCheck(self._si, stage, self._straight_dropped(stages[stage]), start_yaw, goal_yaw)
+        checks[stage] = chk
+        return chk
+
+    def _late_cost(self, stages: dict[str, np.ndarray], stage: str, start_yaw: float | None,
+                   goal_yaw: float | None) -> int:  # fmt: skip
+        chk = self._stage_checks.get(stage)
+        if chk is not None and chk.motions > 0:
+            return chk.cost
+        return len(self._straight_dropped(stages[stage]))
