@@ -371,8 +371,13 @@ def run_overhead(args):
     cases.append(("maze 450x450, rasterised from the pixel lookup", ss_m, None,
                   lambda: AStar(si_m), lambda: ImprovedAStar(si_m)))
     for label, ss, _keep, make_a, make_i in cases:
-        ta, _ = _median_solve(ss, make_a, args.runs, args.time)
-        ti, pl = _median_solve(ss, make_i, args.runs, args.time)
+        # interleaved (A, I, A, I, ...) so that a change of the machine's load hits both
+        ta_runs, ti_runs = [], []
+        for _ in range(args.runs):
+            ta_runs.append(_median_solve(ss, make_a, 1, args.time)[0])
+            t, pl = _median_solve(ss, make_i, 1, args.time)
+            ti_runs.append(t)
+        ta, ti = statistics.median(ta_runs), statistics.median(ti_runs)
         print(f"| {label} | {ta * 1e3:.2f} | {ti * 1e3:.2f} | {ti / ta:.2f} | "
               f"{pl.last_run_metrics.get('final_stage')} |", flush=True)
     print()

@@ -149,7 +149,7 @@ def run_polled(
     def pause() -> bool:
         nonlocal polls
         polls += 1
-        if polls % YIELD_EVERY == 0:
+        if YIELD_EVERY and polls % YIELD_EVERY == 0:
             time.sleep(0)  # let the worker take the GIL between its compiled calls
         return not t.is_alive() or bool(ptc())
 

@@ -200,13 +200,25 @@ class ImprovedAStar(GridPlanner):
         exact = isinstance(qchecker, GridSegmentChecker)
         checker = qchecker if exact else BudgetChecker(qchecker, ptc)
         improved_name, smoothed_name = StageName.IMPROVED.value, StageName.SMOOTHED.value
+        # the search path is optimal on the exact checker's own grid (an admissible heuristic):
+        # the compiled pruning may then reject segments exactly without walking them
+        work = self._query[0] if self._query is not None else None
+        admissible = self._connectivity == 4 or self._heuristic in ("euclidean", "octile")
+        first = [True]
+
+        def optimal_for(path: np.ndarray) -> bool:
+            ok = first[0] and admissible and isinstance(qchecker, GridSegmentChecker) and qchecker.grid is work
+            first[0] = False  # only the search path itself
+            return bool(ok)
 
         def chain(path: np.ndarray, pruning: PruningMode, k: int, smoothing: bool) -> Improvement | None:
+            optimal = optimal_for(path)
+
             def run() -> Improvement:
                 with quiet_warnings():  # a smoothing fallback is a result field, not a warning
                     return improve_path(
                         path, checker, bisection_factor=k, pruning=pruning, smoothing=smoothing,
-                        spacing=spacing, should_stop=ptc,
+                        spacing=spacing, should_stop=ptc, grid_optimal=optimal,
                         time_limit=self._deadline - time.perf_counter(),
                     )  # fmt: skip
 
