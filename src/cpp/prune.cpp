@@ -30,6 +30,41 @@ namespace oia
             return L;
         }
 
+        // A long segment (Manhattan length >= PROBE_MIN cells) with a point 1e-6 inside an obstacle
+        // cell is blocked (that point lies in the blocked set): probe t = 1/2, 1/4, 3/4, 1/8, ...
+        // (at most 15 points, about PROBE_MIN / 4 cells apart) before walking it. Exact: a probe
+        // only ever proves "blocked", and hit is then that obstacle cell (its core is crossed).
+        constexpr double PROBE_MIN = 48.0;
+        bool probe_blocked(const GridView &g, double x0, double y0, double x1, double y1, int64_t *hit)
+        {
+            const double dx = x1 - x0, dy = y1 - y0;
+            const double len = std::fabs(dx) + std::fabs(dy);
+            if (len < PROBE_MIN)
+                return false;
+            int levels = 1;
+            while (levels < 4 && len / static_cast<double>(int64_t(1) << (levels + 1)) >= PROBE_MIN / 4.0)
+                ++levels;
+            constexpr double MU = 1e-6;
+            for (int lv = 1; lv <= levels; ++lv)
+            {
+                const int64_t den = int64_t(1) << lv;
+                for (int64_t num = 1; num < den; num += 2)
+                {
+                    const double t = static_cast<double>(num) / static_cast<double>(den);
+                    const double x = x0 + t * dx, y = y0 + t * dy;
+                    const double fx = std::floor(x), fy = std::floor(y);
+                    const int64_t c = static_cast<int64_t>(fx), r = static_cast<int64_t>(fy);
+                    if (g.blocked(c, r) && x - fx >= MU && fx + 1.0 - x >= MU && y - fy >= MU && fy + 1.0 - y >= MU)
+                    {
+                        hit[0] = c;
+                        hit[1] = r;
+                        return true;
+                    }
+                }
+            }
+            return false;
+        }
+
         // a cell centre coordinate (k + 1/2), up to rounding far below any grid feature
         inline bool is_centre(double v) { return std::fabs(v - std::floor(v) - 0.5) <= 1e-9; }
 
@@ -76,6 +111,7 @@ namespace oia
         const bool bounded = lo != nullptr && hi != nullptr;
         std::vector<double> L;
         std::vector<std::vector<double>> rmq;  // sparse table: rmq[k][i] = min(lo[i .. i + 2^k - 1])
+        bool lo_sorted = false;
         double margin = CHAIN_SLACK;  // one constant per call, so the skip predicate stays monotone
         if (bounded)
         {
@@ -87,8 +123,12 @@ namespace oia
             L.assign(static_cast<size_t>(n), 0.0);
             for (int64_t i = 1; i < n; ++i)
                 L[i] = L[i - 1] + manhattan(p, i - 1, i);
-            rmq.emplace_back(lo, lo + n);
-            for (int64_t w = 1; 2 * w <= n; w *= 2)
+            // a non-decreasing lo (always on the forward pass: lo = path length - slack) is its own
+            // range minimum, min(lo[x .. d]) = lo[x]: no table
+            lo_sorted = std::is_sorted(lo, lo + n);
+            if (!lo_sorted)
+                rmq.emplace_back(lo, lo + n);
+            for (int64_t w = 1; !lo_sorted && 2 * w <= n; w *= 2)
             {
                 const std::vector<double> &prev = rmq.back();
                 std::vector<double> next(static_cast<size_t>(n - 2 * w + 1));
@@ -129,6 +169,8 @@ namespace oia
                         // is monotone in x and true at d, so that set is an interval: binary search
                         const double base = hi[s] + msd;
                         auto range_min = [&](int64_t x, int64_t y) {
+                            if (lo_sorted)
+                                return lo[x];
                             const int k = 63 - __builtin_clzll(static_cast<unsigned long long>(y - x + 1));
                             return std::min(rmq[k][x], rmq[k][y - (int64_t(1) << k) + 1]);
                         };
@@ -187,7 +229,8 @@ namespace oia
                 }
                 ++out.checks;
                 int64_t hit[2];
-                if (segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], fr, hit))
+                if (!probe_blocked(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], hit) &&
+                    segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], fr, hit))
                 {
                     next = d;
                     break;
