@@ -393,7 +393,7 @@ def test_solve_point_one_second_where_the_pipeline_needs_seconds_returns_an_exac
     assert GridSegmentChecker(grid).many(pts[:-1], pts[1:]).all()
 
 
-def test_a_stop_inside_a_stage_returns_a_stage_validated_before_it():
+def test_a_stop_inside_a_stage_returns_a_stage_validated_before_it(monkeypatch):
     """
     Issue 10.4: when the termination condition fires inside a stage, the planner returns a
     stage it had validated before (the A* path, validated while there was time), so that
@@ -401,6 +401,8 @@ def test_a_stop_inside_a_stage_returns_a_stage_validated_before_it():
     thousands of validity checks past the deadline). A deterministic stop: ptc fires at its
     5000th poll (the checks through si poll it once each: inside the pruning).
     """
+    # batches through si in fixed chunks of 8 (not sized by time): a deterministic bound below
+    monkeypatch.setattr(budget_mod, "POLL_CHUNK_SLOW_MAX", budget_mod.POLL_CHUNK_SLOW)
     calls = [0]
     _, ss, planner = _pixel_maze512(calls)
     at_fire: list[int] = []

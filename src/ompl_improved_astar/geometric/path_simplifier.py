@@ -562,9 +562,13 @@ class PathSimplifier:
         """:func:`improve_path` with the stages' own warnings (indices into internal,
         bisected point lists) turned into debug messages: :meth:`simplify` reports
         what it keeps and why in terms of the user's path."""
+        # the exact compiled grid checker alone runs the stages (si's checks through Python
+        # would cost one checkMotion per chord of every repair round): every result is
+        # committed only after si has validated it (_commit), so si still decides
+        checker = self._extra if isinstance(self._extra, GridSegmentChecker) else self.checker
         with quiet_warnings():
             return improve_path(
-                pts, self.checker, bisection_factor=k, pruning=mode, smoothing=smooth, spacing=h
+                pts, checker, bisection_factor=k, pruning=mode, smoothing=smooth, spacing=h
             )
 
     def simplify(

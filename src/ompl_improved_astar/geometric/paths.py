@@ -51,11 +51,15 @@ def path_to_array(
         se2 = bool(n) and isinstance(path.getState(0), ob.SE2StateType)
         kind = SpaceKind.SE2 if se2 else SpaceKind.R2
     kind = SpaceKind.parse(kind, "kind")
-    width = 3 if kind is SpaceKind.SE2 else 2
-    out = np.empty((n, width), dtype=np.float64)
-    for i in range(n):
-        out[i] = state_to_array(path.getState(i), kind)
-    return out
+    if kind is SpaceKind.SE2:
+        out = np.empty((n, 3), dtype=np.float64)
+        for i in range(n):
+            out[i] = state_to_array(path.getState(i), kind)
+        return out
+    # R2: one list of floats, one array (a per-state array costs more than the state access)
+    get = path.getState
+    flat = [v for i in range(n) for st in (get(i),) for v in (st[0], st[1])]
+    return np.array(flat, dtype=np.float64).reshape(n, 2)
 
 
 def headings(points: ArrayLike) -> NDArray[np.float64]:
@@ -131,17 +135,28 @@ def array_to_path(
                 yaw[-1] = goal_yaw
         p = np.column_stack([p, yaw])
     path = og.PathGeometric(si)
-    for row in p:
-        path.append(array_to_state(si, row, kind))
+    if kind is SpaceKind.SE2:
+        for row in p:
+            path.append(array_to_state(si, row, kind))
+        return path
+    # R2: one scratch state, copied by append (PathGeometric owns a clone of what it is given)
+    st = si.allocState()
+    append = path.append
+    for x, y in p[:, :2].tolist():
+        st[0] = x
+        st[1] = y
+        append(st)
     return path
 
 
 def path_valid(si: ob.SpaceInformation, path: og.PathGeometric) -> tuple[bool, int]:
     """
-    Is every state of ``path`` in bounds and valid, and every motion valid, for ``si``?
+    Is every state of ``path`` in bounds, the first valid, and every motion valid, for ``si``?
 
-    Like ``PathGeometric.check()`` but strict (no state is "fixed"), and it
-    stops at the first failure.
+    A motion's validity includes its end state (OMPL's contract of
+    ``checkMotion``; OMPL's own ``PathGeometric::check`` relies on it), so
+    the other states are not asked again. Like ``PathGeometric.check()`` but
+    strict (bounds too, no state is "fixed"), and it stops at the first failure.
 
     Returns
     -------
@@ -153,7 +168,7 @@ def path_valid(si: ob.SpaceInformation, path: og.PathGeometric) -> tuple[bool, i
     prev = None
     for i in range(path.getStateCount()):
         s = path.getState(i)
-        if not (si.satisfiesBounds(s) and si.isValid(s)):
+        if not si.satisfiesBounds(s) or (prev is None and not si.isValid(s)):
             return False, checks
         if prev is not None:
             checks += 1

@@ -31,7 +31,7 @@ from ...typed import (
 )
 
 __all__ = ["BudgetChecker", "Stopped", "run_polled", "POLL_CHECKS", "POLL_CHUNK", "POLL_SECONDS",
-           "POLL_CHUNK_SLOW", "YIELD_EVERY", "INLINE_POINTS"]
+           "POLL_CHUNK_SLOW", "POLL_CHUNK_SLOW_MAX", "YIELD_EVERY", "INLINE_POINTS"]
 
 #: single segment checks between two polls of the termination condition (a poll of OMPL's
 #: condition costs far less than a segment check through si)
@@ -39,8 +39,11 @@ POLL_CHECKS = 1
 #: a batch (``many``) is checked in chunks of this many segments, polling between them
 #: (the compiled grid checker's batches; other checkers: POLL_CHUNK_SLOW)
 POLL_CHUNK = 256
-#: the chunk of a batch for checkers that are not the compiled grid line of sight
+#: the first chunk of a batch for checkers that are not the compiled grid line of sight; it
+#: doubles (up to POLL_CHUNK_SLOW_MAX) while a chunk takes less than POLL_SECONDS / 2 and
+#: halves when one takes more than POLL_SECONDS: polls every ~POLL_SECONDS, few overheads
 POLL_CHUNK_SLOW = 8
+POLL_CHUNK_SLOW_MAX = 256
 #: run_polled: seconds between two polls of the termination condition
 POLL_SECONDS = 0.002
 #: run_polled: the waiting thread's idle work yields the GIL every this many pause() polls
@@ -61,9 +64,10 @@ class Stopped(Exception):
 class BudgetChecker:
     """
     ``checker``, polling ``ptc`` every :data:`POLL_CHECKS` single checks and
-    before every chunk of :data:`POLL_CHUNK` (compiled grid checker) or
-    :data:`POLL_CHUNK_SLOW` (others) segments of a batch; raises
-    :class:`Stopped` when it fires. The overrun is at most one chunk.
+    before every chunk of :data:`POLL_CHUNK` (compiled grid checker) segments
+    of a batch, or (others) of a chunk sized to take about
+    :data:`POLL_SECONDS`; raises :class:`Stopped` when it fires. The overrun
+    is at most one chunk. Per solve (not shared between threads).
 
     Parameters
     ----------
@@ -76,6 +80,7 @@ class BudgetChecker:
         self.checker = checker
         self.ptc = ptc
         self._n = 0
+        self._chunk = POLL_CHUNK_SLOW
 
     def _poll(self) -> None:
         if self.ptc():
@@ -92,14 +97,24 @@ class BudgetChecker:
         P, Q = np.atleast_2d(p), np.atleast_2d(q)
         out = np.empty(len(P), dtype=bool)
         inner = self.checker
-        chunk = POLL_CHUNK if isinstance(inner, GridSegmentChecker) else POLL_CHUNK_SLOW
-        for lo in range(0, len(P), chunk):
+        fast = isinstance(inner, GridSegmentChecker)
+        lo = 0
+        while lo < len(P):
             self._poll()
+            chunk = POLL_CHUNK if fast else self._chunk
             hi = min(len(P), lo + chunk)
+            t0 = time.perf_counter()
             if isinstance(inner, BatchSegmentChecker):
                 out[lo:hi] = np.asarray(inner.many(P[lo:hi], Q[lo:hi]), dtype=bool)
             else:
                 out[lo:hi] = [bool(inner(a, b)) for a, b in zip(P[lo:hi], Q[lo:hi], strict=True)]
+            if not fast and hi - lo == chunk:
+                dt = time.perf_counter() - t0
+                if dt < 0.5 * POLL_SECONDS:
+                    self._chunk = min(2 * chunk, POLL_CHUNK_SLOW_MAX)
+                elif dt > POLL_SECONDS:
+                    self._chunk = max(chunk // 2, 1)
+            lo = hi
         return out
 
     def point_free(self, p: PointLike) -> bool:
