@@ -11,7 +11,6 @@ pruning, then the cubic uniform B-spline).
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from typing import Any
@@ -222,9 +221,10 @@ class ImprovedAStar(GridPlanner):
                         time_limit=self._deadline - time.perf_counter(),
                     )  # fmt: skip
 
-            # a worker thread when the stage cannot keep the budget itself: an unknown deadline
-            # (a termination condition object) and a path too long to run inline
-            threaded = exact and self._deadline == math.inf and len(path) > INLINE_POINTS
+            # a long compiled stage runs in a worker thread: this one polls ptc (the deadline
+            # of a termination condition object is unknown; a known one the stage keeps
+            # itself) and validates the fallback stage meanwhile
+            threaded = exact and len(path) > INLINE_POINTS
             try:
                 return run_polled(run, ptc, idle=self._prevalidate(stages)) if threaded else run()
             except Stopped:

@@ -194,6 +194,15 @@ class PathValidation(GridSearchRepair):
         order = list(reversed(list(stages)))
         pending = list(order)
         late = False
+        # a fallback whose check was started (while a compiled stage ran) is finished first
+        # when no fallback is validated yet: its few remaining motions are cheap beside the
+        # best stage's, and a stop inside that one then returns it at once
+        checks = self._stage_checks
+        started = [st for st in order[1:] if st in checks and checks[st].verdict is None and checks[st].motions]
+        if started and not any(st in checks and checks[st].verdict for st in order[1:]):
+            if checks[started[0]].run(ptc) is None:
+                late = True
+                m.setdefault("stopped_stage", "validation")
         while pending:
             if not late and ptc():
                 late = True
