@@ -8,7 +8,8 @@ Maps: every shared Moving AI map (``../shared/data/movingai``; the 10 longest
 problems of each scenario file) and ``maps/paper40.map`` (its one query,
 (1.5, 1.5) -> (38.5, 38.5)). Each problem runs :func:`pipeline.plan` with
 the default options except ``algorithm`` (``astar``: the paper's Euclidean
-A*; ``jps``: jump point search, octile heuristic); a stage's time is its
+A*; ``jps``: jump point search, octile heuristic; ``dflt``: plan()'s
+defaults, jump point search with the Euclidean heuristic); a stage's time is its
 ``time_s`` (the minimum over ``--repeat`` runs, default 3, after one warm-up run), and the table shows the
 median over the problems. pyastar2d (``pip install pyastar2d``; C++ A*,
 diagonal moves, cuts corners) runs the same problems in the same process.
@@ -40,7 +41,8 @@ if not DATA.is_dir():
     DATA = Path("/work/shared/data/movingai")
 PAPER_MAP = ROOT / "maps" / "paper40.map"
 PAPER_QUERY = ((1.5, 1.5), (38.5, 38.5))
-ALGORITHMS = {"astar": {"algorithm": "astar"}, "jps": {"algorithm": "jps", "heuristic": "octile"}}
+# "dflt": plan()'s defaults (jump point search, Euclidean heuristic)
+ALGORITHMS = {"astar": {"algorithm": "astar"}, "jps": {"algorithm": "jps", "heuristic": "octile"}, "dflt": {}}
 STAGES = ("astar", "improved", "smoothed")
 
 

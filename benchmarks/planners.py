@@ -28,7 +28,7 @@ Measurements for docs/planners.md:
 
     python benchmarks/planners.py penetration --runs 20 --time 0.5 --fcl-time 2
     python benchmarks/planners.py table --runs 10 --time 1.0
-    python benchmarks/planners.py overhead --runs 20 --paths 10
+    python benchmarks/planners.py overhead --runs 20 --paths 10 [--cpu]
 
 Needs shapely (test-only dependency) for ``penetration``.
 """
@@ -348,7 +348,10 @@ def _median_solve(ss, make, runs, budget):
 def run_overhead(args):
     from ompl_improved_astar.grid import OccupancyGrid
 
-    print(f"median of {args.runs} solves (wall time, one process); ratio = ImprovedAStar / AStar")
+    clock = "process CPU time (all threads)" if args.cpu else "wall time"
+    if args.cpu:  # a loaded machine: wall times mostly measure the scheduler
+        time.perf_counter = time.process_time
+    print(f"median of {args.runs} solves ({clock}, one process, interleaved); ratio = ImprovedAStar / AStar")
     print()
     print("| problem | AStar (ms) | ImprovedAStar (ms) | ratio | ImprovedAStar final stage |")
     print("|---|--:|--:|--:|---|")
@@ -381,7 +384,7 @@ def run_overhead(args):
         print(f"| {label} | {ta * 1e3:.2f} | {ti * 1e3:.2f} | {ti / ta:.2f} | "
               f"{pl.last_run_metrics.get('final_stage')} |", flush=True)
     print()
-    print(f"{args.paths} RRTConnect paths on the maze; total time; ratio = ours / simplifyMax")
+    print(f"{args.paths} RRTConnect paths on the maze; total {clock}; ratio = ours / simplifyMax")
     print()
     print("| simplifier | total (ms) | median length | ratio to simplifyMax | invalid results |")
     print("|---|--:|--:|--:|--:|")
@@ -435,6 +438,8 @@ def main(argv=None):
         help="table: OMPL's default DiscreteMotionValidator or the exact FclMotionValidator",
     )
     parser.add_argument("--paths", type=int, default=10, help="overhead: RRTConnect paths to simplify")
+    parser.add_argument("--cpu", action="store_true",
+                        help="overhead: process CPU time instead of wall time (loaded machines)")
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args(argv)
     ou.setLogLevel(ou.LOG_ERROR)

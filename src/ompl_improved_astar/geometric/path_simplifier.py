@@ -223,13 +223,20 @@ class PathSimplifier:
     def is_valid(self, path: og.PathGeometric) -> bool:
         """True iff every state and motion passes ``si`` and every segment the extra checker."""
         self._ensure_setup()
+        memo = getattr(self, "_validated", None)  # inside simplify(): the states last found valid
+        arr = path_to_array(path, self.kind) if memo is not None or self._extra is not None else None
+        key = None if arr is None else (arr.shape, arr.tobytes())
+        if memo is not None and key == memo[0]:
+            return True
         if not path_valid(self.si, path)[0]:
             return False
         if self._extra is not None and path.getStateCount() > 1:
-            pts = path_to_array(path, self.kind)[:, :2]
-            ok = _smoothing.segments_free(pts, self._extra)
+            assert arr is not None
+            ok = _smoothing.segments_free(arr[:, :2], self._extra)
             if not np.all(ok):
                 return False
+        if memo is not None:
+            memo[0] = key
         return True
 
     # -- the in-place replacement --------------------------------------------------------------
@@ -627,6 +634,22 @@ class PathSimplifier:
           False iff the final path is not valid (which only happens when the
           input was not valid and no step could repair it).
         """
+        # within one call si does not change: a path already found valid is not checked again
+        self._validated: list | None = [None]
+        try:
+            return self._simplify(path, k, mode, smooth, spacing, shortcut)
+        finally:
+            self._validated = None
+
+    def _simplify(
+        self,
+        path: og.PathGeometric,
+        k: int,
+        mode: PruningMode | str,
+        smooth: bool | None,
+        spacing: float | None,
+        shortcut: bool,
+    ) -> bool:
         self._ensure_setup()
         pm: PruningMode = PruningMode.parse(mode, "mode")
         h = self._spacing(spacing)
