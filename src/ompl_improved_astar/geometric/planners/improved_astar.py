@@ -203,16 +203,10 @@ class ImprovedAStar(GridPlanner):
         # the compiled pruning may then reject segments exactly without walking them
         work = self._query[0] if self._query is not None else None
         admissible = self._connectivity == 4 or self._heuristic in ("euclidean", "octile")
-        first = [True]
+        search_optimal = admissible and isinstance(qchecker, GridSegmentChecker) and qchecker.grid is work
 
-        def optimal_for(path: np.ndarray) -> bool:
-            ok = first[0] and admissible and isinstance(qchecker, GridSegmentChecker) and qchecker.grid is work
-            first[0] = False  # only the search path itself
-            return bool(ok)
-
-        def chain(path: np.ndarray, pruning: PruningMode, k: int, smoothing: bool) -> Improvement | None:
-            optimal = optimal_for(path)
-
+        def chain(path: np.ndarray, pruning: PruningMode, k: int, smoothing: bool,
+                  optimal: bool = False) -> Improvement | None:  # fmt: skip
             def run() -> Improvement:
                 with quiet_warnings():  # a smoothing fallback is a result field, not a warning
                     return improve_path(
@@ -236,7 +230,7 @@ class ImprovedAStar(GridPlanner):
             self._stage_check(stages, StageName.ASTAR.value, *self._yaws).run(ptc)
         # the stage chain in two calls (pruning, then smoothing), so that a stop inside the
         # B-spline keeps the pruned path
-        imp = chain(pts, self._pruning, self._bisection_factor, False)
+        imp = chain(pts, self._pruning, self._bisection_factor, False, optimal=search_optimal)
         if imp is None or imp.stopped == improved_name:
             m["stopped_stage"] = improved_name
             partial = None if imp is None else imp.stages.get(improved_name)
