@@ -26,7 +26,27 @@ from ..base.spaces import array_to_state, space_kind, state_to_array
 from ..errors import InputError
 from ..typed import ArrayLike, NDArray, SpaceKind
 
-__all__ = ["path_to_array", "array_to_path", "headings", "path_valid"]
+__all__ = ["path_to_array", "array_to_path", "headings", "path_valid", "drop_straight"]
+
+
+def drop_straight(points: NDArray[np.float64]) -> NDArray[np.float64]:
+    """
+    The (n, 2) polyline without its interior vertices where it goes on straight
+    (the same polyline, fewer states: an R2 path's motions cover the same points;
+    not for SE2 states, whose headings follow the path).
+    """
+    pts = np.asarray(points)
+    if len(pts) < 3:
+        return pts
+    d = np.diff(pts, axis=0)
+    a, b = d[:-1], d[1:]
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    dot = np.einsum("ij,ij->i", a, b)
+    scale = np.hypot(a[:, 0], a[:, 1]) * np.hypot(b[:, 0], b[:, 1])
+    straight = (np.abs(cross) <= 1e-12 * scale) & (dot > 0.0)
+    keep = np.ones(len(pts), dtype=bool)
+    keep[1:-1] = ~straight
+    return pts[keep]
 
 
 def path_to_array(

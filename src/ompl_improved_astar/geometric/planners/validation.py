@@ -26,7 +26,7 @@ from ompl import geometric as og
 from ...base.spaces import space_bounds
 from ...errors import InputError
 from ...typed import SpaceKind
-from ..paths import array_to_path
+from ..paths import array_to_path, drop_straight
 from .repair import GridSearchRepair
 
 log = logging.getLogger(__name__)
@@ -34,19 +34,8 @@ log = logging.getLogger(__name__)
 __all__ = ["PathValidation", "StageCheck"]
 
 
-def _drop_collinear(pts: np.ndarray) -> np.ndarray:
-    """The polyline without its interior vertices that continue straight on (same curve)."""
-    if len(pts) < 3:
-        return pts
-    d = np.diff(pts, axis=0)
-    a, b = d[:-1], d[1:]
-    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    dot = np.einsum("ij,ij->i", a, b)
-    scale = np.hypot(a[:, 0], a[:, 1]) * np.hypot(b[:, 0], b[:, 1])
-    straight = (np.abs(cross) <= 1e-12 * scale) & (dot > 0.0)
-    keep = np.ones(len(pts), dtype=bool)
-    keep[1:-1] = ~straight
-    return pts[keep]
+#: the polyline without its straight-on vertices (paths.drop_straight; old name)
+_drop_collinear = drop_straight
 
 
 class StageCheck:
