@@ -48,7 +48,7 @@ from ..typed import (
     StageName,
 )
 from ._quiet import quiet_warnings
-from .paths import array_to_path, drop_straight, path_to_array, path_valid
+from .paths import array_to_path, path_to_array, path_valid
 
 if TYPE_CHECKING:  # python-fcl and trimesh load only when a world is used
     from ..fcl import FclWorld
@@ -449,12 +449,7 @@ class PathSimplifier:
         if r.fallback:
             log.info("PathSimplifier: smoothBSpline kept the path: %s", r.message)
             return False
-        return self._commit(path, pts, self._curve_states(r.points), y0, y1, "smoothBSpline")
-
-    def _curve_states(self, samples: NDArray[np.float64]) -> NDArray[np.float64]:
-        """The B-spline's samples as states: in R2 without those where the curve runs
-        straight (the same curve, far fewer states to validate and return)."""
-        return samples if self.kind is SpaceKind.SE2 else drop_straight(samples)
+        return self._commit(path, pts, r.points, y0, y1, "smoothBSpline")
 
     def shortcut(self, path: og.PathGeometric) -> bool:
         """
@@ -712,7 +707,9 @@ class PathSimplifier:
                     log.debug("PathSimplifier: smoothBSpline kept the path: %s", sm.message)
                 else:
                     cur = self._points(path)[0]
-                    curve = self._commit(path, cur, self._curve_states(sm.points), y0, y1, "smoothBSpline")
+                    # (every sample is kept, also where the curve runs straight: the FCL
+                    # clearance metric of a long segment can be off by ~1e-4 m, measured)
+                    curve = self._commit(path, cur, sm.points, y0, y1, "smoothBSpline")
         if not curve:
             self.polish(path)
         valid = self.is_valid(path)

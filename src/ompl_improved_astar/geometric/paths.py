@@ -171,12 +171,14 @@ def array_to_path(
 
 def path_valid(si: ob.SpaceInformation, path: og.PathGeometric) -> tuple[bool, int]:
     """
-    Is every state of ``path`` in bounds, the first valid, and every motion valid, for ``si``?
+    Is every state of ``path`` in bounds and valid, and every motion valid, for ``si``?
 
-    A motion's validity includes its end state (OMPL's contract of
-    ``checkMotion``; OMPL's own ``PathGeometric::check`` relies on it), so
-    the other states are not asked again. Like ``PathGeometric.check()`` but
-    strict (bounds too, no state is "fixed"), and it stops at the first failure.
+    Like ``PathGeometric.check()`` but strict (no state is "fixed"), and it
+    stops at the first failure. Every state is asked, not only the first
+    (OMPL's check relies on ``checkMotion`` testing its end state; a motion
+    validator can be more lenient there than the validity checker: the FCL
+    swept capsule against the FCL disc state check, by up to the world's
+    ``GRID_EPS`` shrink, measured).
 
     Returns
     -------
@@ -188,7 +190,7 @@ def path_valid(si: ob.SpaceInformation, path: og.PathGeometric) -> tuple[bool, i
     prev = None
     for i in range(path.getStateCount()):
         s = path.getState(i)
-        if not si.satisfiesBounds(s) or (prev is None and not si.isValid(s)):
+        if not (si.satisfiesBounds(s) and si.isValid(s)):
             return False, checks
         if prev is not None:
             checks += 1

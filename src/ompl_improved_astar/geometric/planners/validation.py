@@ -3,8 +3,7 @@ validation.py
 -------------
 
 Validation of a grid planner's stages against the space information (every
-state in bounds, the first state valid, every motion valid, as OMPL's
-``PathGeometric::check`` defines a valid path), best stage first, within the
+state in bounds and valid, every motion valid), best stage first, within the
 time budget.
 
 A stage's check is resumable (:class:`StageCheck`): a planner can validate a
@@ -43,9 +42,10 @@ class StageCheck:
     The validation of one stage's polyline against ``si``, resumable: each
     :meth:`run` goes on from the last motion checked.
 
-    Valid means: every state satisfies the bounds, the first state is valid and
-    every motion ``si.checkMotion(s_i, s_i+1)`` is valid (which, by OMPL's
-    contract, includes its end state: OMPL's own ``PathGeometric::check``).
+    Valid means: every state satisfies the bounds and is valid, and every
+    motion ``si.checkMotion(s_i, s_i+1)`` is valid (the states are asked too:
+    a motion validator may be more lenient at its end state than the validity
+    checker, see :func:`~ompl_improved_astar.geometric.paths.path_valid`).
 
     Attributes
     ----------
@@ -114,7 +114,7 @@ class StageCheck:
                 return None
             s = path.getState(self._i)
             self.motions += 1
-            if not si.checkMotion(prev, s):
+            if not (si.isValid(s) and si.checkMotion(prev, s)):
                 self.verdict = False
                 return False
             prev = s
