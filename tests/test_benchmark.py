@@ -15,6 +15,7 @@ from conftest import movingai
 from reference import reference_point_free, reference_segment_free
 
 from ompl_improved_astar import OccupancyGrid
+from ompl_improved_astar.fcl.geometry import GRID_EPS
 from ompl_improved_astar.scenarios import read_scenarios
 from ompl_improved_astar.tools import benchmark
 from ompl_improved_astar.tools.benchmark import BenchmarkError, parse_map_spec, run_campaign
@@ -460,7 +461,9 @@ def test_fcl_backend_keeps_the_disc_clear(tmp_path):
         for kind in ("solution", "ias simplified solution"):
             pts = r.paths[kind]
             d = LineString(pts).distance(obstacles)
-            assert d >= radius - 1e-6, (r.unit.planner, kind, d)
+            # the FCL world's obstacles are shrunk by GRID_EPS cells (1 m cells here): a path
+            # its checks accept may come that much closer (seen: 8.6e-6 m, about 1 run in 15)
+            assert d >= radius - GRID_EPS, (r.unit.planner, kind, d)
             assert r.properties[f"{kind} exact valid BOOLEAN"] == "1"
             assert float(r.properties[f"{kind} min clearance REAL"]) == pytest.approx(
                 d - radius, abs=1e-4
