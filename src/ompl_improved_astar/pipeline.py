@@ -30,13 +30,13 @@ from typing import Any
 import numpy as np
 
 from . import defaults
-from ._checks import non_negative, positive
+from ._checks import non_negative, positive, seconds
 from .checkers import GridSegmentChecker
 from .errors import InputError
 from .grid import OccupancyGrid
 from .metrics import path_metrics
-from .search import SearchResult, astar
-from .simplify import PRUNING_MODES, bisect, bisection_factor_value, prune_two_way
+from .search import SearchResult, astar, resolve_algorithm
+from .simplify import PRUNING_MODES, bisect, bisection_factor_value, prune_two_way_timed
 from .smoothing import SmoothResult, segments_free, smooth
 from .taut import taut_prune
 from .typed import (
@@ -64,7 +64,9 @@ class Stage:
     Attributes
     ----------
     name : str
-      ``"astar"``, ``"improved"`` or ``"smoothed"``.
+      ``"astar"`` (the grid search, whichever algorithm ran: the key is kept
+      for compatibility, ``extras["algorithm"]`` names the search),
+      ``"improved"`` or ``"smoothed"``.
     points : (n, 2) float, metres
       The path, start first (empty when no path was found).
     time_s : float
@@ -77,7 +79,8 @@ class Stage:
       robot ``radius``, ``clearance_margin`` = ``min_clearance - radius`` is
       the gap left between the robot's edge and the nearest obstacle.
     extras : dict
-      Stage-specific facts (A*: ``expansions``, ``cost`` (the grid cost in
+      Stage-specific facts (search: ``algorithm`` (``"astar"`` or ``"jps"``,
+      the search that ran), ``expansions``, ``cost`` (the grid cost in
       *cells*, 1 per straight and sqrt(2) per diagonal move, as Moving AI's
       optimal lengths; ``metrics["length"]`` is in metres); improved:
       ``rounds``, ``checks`` (segment checks the checker counted; the
@@ -224,7 +227,10 @@ class Improvement:
     smoothing : SmoothResult or None
       The B-spline stage's result (None when it did not run).
     stopped : str or None
-      The stage that ``should_stop`` interrupted before it ran, else None.
+      The stage that ``should_stop`` (before it) or ``time_limit`` (before or
+      inside it) interrupted, else None. A pruning stopped inside its round
+      still gives an ``"improved"`` stage (its valid progress, never longer
+      than the input); a stopped smoothing gives no ``"smoothed"`` stage.
     """
 
     stages: dict
@@ -251,6 +257,7 @@ def improve_path(
     spacing: float,
     should_stop: Callable[[], bool] | None = None,
     grid_optimal: bool = False,
+    time_limit: float = math.inf,
 ) -> Improvement:
     """
     The improved A*'s stages after the search: bisection + two-way pruning,
@@ -259,11 +266,18 @@ def improve_path(
 
     ``should_stop`` (e.g. OMPL's termination condition) is polled before each
     stage; when it says stop, the stages reached so far are returned and
-    ``stopped`` names the stage that did not run.
+    ``stopped`` names the stage that did not run. ``time_limit`` (seconds
+    from the call; ``inf``: none) is also kept *inside* the pruning (modes
+    paper / repeat) and the smoothing, which check it in their compiled or
+    NumPy loops and stop promptly with a valid result.
     """
     mode = PruningMode.parse(pruning, "pruning")
     pts = np.asarray(path, dtype=np.float64)
-    stop = should_stop or (lambda: False)
+    deadline = time.perf_counter() + seconds(time_limit, "time_limit")
+
+    def stop() -> bool:
+        return (should_stop is not None and bool(should_stop())) or time.perf_counter() >= deadline
+
     out = Improvement(stages={}, times={})
     if stop():
         out.stopped = StageName.IMPROVED.value
@@ -279,20 +293,26 @@ def improve_path(
         improved, out.rounds, out.checks = taut.path, 1, taut.checks
     else:
         checks0 = checker.checks if isinstance(checker, CountingChecker) else 0
-        improved, out.rounds = prune_two_way(pts, checker, k=bisection_factor, mode=mode.value,
-                                             max_rounds=max_rounds, grid_optimal=grid_optimal)
+        pruned = prune_two_way_timed(pts, checker, k=bisection_factor, mode=mode.value, max_rounds=max_rounds,
+                                     grid_optimal=grid_optimal, time_limit=deadline - time.perf_counter())
+        improved, out.rounds = pruned.points, pruned.rounds
+        if pruned.stopped:
+            out.stopped = StageName.IMPROVED.value
         if isinstance(checker, CountingChecker):
             out.checks = checker.checks - checks0
     out.times[StageName.IMPROVED.value] = time.perf_counter() - t0
     out.stages[StageName.IMPROVED.value] = improved
-    if not smoothing:
+    if not smoothing or out.stopped is not None:
         return out
     if stop():
         out.stopped = StageName.SMOOTHED.value
         return out
     t0 = time.perf_counter()
-    sm = smooth(improved, checker, spacing)
+    sm = smooth(improved, checker, spacing, time_limit=deadline - t0)
     out.times[StageName.SMOOTHED.value] = time.perf_counter() - t0
+    if sm.stopped:
+        out.stopped = StageName.SMOOTHED.value
+        return out
     out.smoothing = sm
     if sm.fallback:
         log.debug("improve_path: smoothing kept the pruned polyline: %s", sm.message)
@@ -309,7 +329,7 @@ def plan(
     connectivity: int = defaults.CONNECTIVITY,
     heuristic: str = defaults.HEURISTIC,
     corner_cutting: bool = False,
-    algorithm: str = defaults.ALGORITHM,
+    algorithm: str | None = None,
     bisection_factor: int = defaults.BISECTION_FACTOR,
     pruning: PruningMode | str = defaults.PRUNING,
     max_rounds: int = defaults.MAX_ROUNDS,
@@ -320,7 +340,7 @@ def plan(
     radius: float = 0.0,
 ) -> PlanResult:
     """
-    Plan with the improved A*: A* -> two-way pruning -> B-spline.
+    Plan with the improved A*: grid search -> two-way pruning -> B-spline.
 
     Parameters
     ----------
@@ -329,9 +349,15 @@ def plan(
     start, goal : (2,) float, metres; or (col, row) ints with ``cells=True``
     cells : bool
       Read ``start``/``goal`` as cells (the paths then run between cell centres).
-    connectivity, heuristic, corner_cutting, algorithm
-      Passed to :func:`~ompl_improved_astar.search.astar` (``algorithm="jps"``:
-      jump point search, the same optimal length, much faster on large maps).
+    connectivity, heuristic, corner_cutting
+      Passed to :func:`~ompl_improved_astar.search.astar`.
+    algorithm : {"jps", "astar"} or None
+      The grid search. None (default): jump point search (the same optimal
+      length as A*, much faster on large maps) where it applies, 8-connected
+      without corner cutting, else A*
+      (:func:`~ompl_improved_astar.search.resolve_algorithm`); ``"astar"``:
+      the paper's plain A*. The ``"astar"`` stage and ``options`` record
+      which one ran.
     bisection_factor : int
       k of the bisection, >= 1 (the paper: 2).
     pruning : {"paper", "repeat", "taut"}
@@ -376,6 +402,7 @@ def plan(
     if checker is None:
         checker = GridSegmentChecker(grid)
     k = bisection_factor_value(bisection_factor)
+    algorithm = resolve_algorithm(algorithm, connectivity, bool(corner_cutting))
     options = dict(
         connectivity=connectivity, heuristic=heuristic, corner_cutting=bool(corner_cutting),
         algorithm=algorithm, bisection_factor=k, pruning=mode.value, smoothing=bool(smoothing), spacing=spacing,
@@ -395,7 +422,8 @@ def plan(
     path = _fix_endpoints(grid, res, checker)
     measure: dict[str, Any] = dict(clearance=clearance_checker, radius=radius)
     stages["astar"] = _stage("astar", path, res.time_s, checker,
-                             {"expansions": res.expansions, "cost": res.cost}, spacing, **measure)
+                             {"algorithm": algorithm, "expansions": res.expansions, "cost": res.cost}, spacing,
+                             **measure)
     # an optimal search path on the checker's own grid lets the compiled pruning reject exactly
     optimal = (isinstance(checker, GridSegmentChecker) and checker.grid is grid
                and (connectivity == 4 or heuristic in ("euclidean", "octile")))
@@ -425,12 +453,16 @@ def plan(
 def no_path_result(grid: OccupancyGrid, start: ArrayLike, goal: ArrayLike, options: Mapping[str, Any],
                    time_s: float = 0.0, expansions: int = 0) -> PlanResult:
     """The :class:`PlanResult` of a query without a path: one ``"astar"`` stage of None metrics."""
+    options = dict(options)
+    options["algorithm"] = resolve_algorithm(options.get("algorithm"), options.get("connectivity", defaults.CONNECTIVITY),
+                                             bool(options.get("corner_cutting", False)))
     none = {key: None for key in ("length", "inflection_points", "turning_angle", "smoothness",
                                   "max_curvature", "min_clearance")}
     stage = Stage("astar", np.zeros((0, 2)), float(time_s), none,
-                  {"expansions": int(expansions), "cost": None, "points": 0, "collision_free": None})
+                  {"algorithm": options.get("algorithm"), "expansions": int(expansions), "cost": None, "points": 0,
+                   "collision_free": None})
     return PlanResult(False, np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64),
-                      {"astar": stage}, {}, grid.name, dict(options))
+                      {"astar": stage}, {}, grid.name, options)
 
 
 def _fix_endpoints(grid: OccupancyGrid, res: SearchResult, checker: SegmentChecker) -> NDArray[np.float64]:

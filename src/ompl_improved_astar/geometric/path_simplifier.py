@@ -223,13 +223,20 @@ class PathSimplifier:
     def is_valid(self, path: og.PathGeometric) -> bool:
         """True iff every state and motion passes ``si`` and every segment the extra checker."""
         self._ensure_setup()
+        memo = getattr(self, "_validated", None)  # inside simplify(): the states last found valid
+        arr = path_to_array(path, self.kind) if memo is not None or self._extra is not None else None
+        key = None if arr is None else (arr.shape, arr.tobytes())
+        if memo is not None and key == memo[0]:
+            return True
         if not path_valid(self.si, path)[0]:
             return False
         if self._extra is not None and path.getStateCount() > 1:
-            pts = path_to_array(path, self.kind)[:, :2]
-            ok = _smoothing.segments_free(pts, self._extra)
+            assert arr is not None
+            ok = _smoothing.segments_free(arr[:, :2], self._extra)
             if not np.all(ok):
                 return False
+        if memo is not None:
+            memo[0] = key
         return True
 
     # -- the in-place replacement --------------------------------------------------------------
@@ -562,9 +569,13 @@ class PathSimplifier:
         """:func:`improve_path` with the stages' own warnings (indices into internal,
         bisected point lists) turned into debug messages: :meth:`simplify` reports
         what it keeps and why in terms of the user's path."""
+        # the exact compiled grid checker alone runs the stages (si's checks through Python
+        # would cost one checkMotion per chord of every repair round): every result is
+        # committed only after si has validated it (_commit), so si still decides
+        checker = self._extra if isinstance(self._extra, GridSegmentChecker) else self.checker
         with quiet_warnings():
             return improve_path(
-                pts, self.checker, bisection_factor=k, pruning=mode, smoothing=smooth, spacing=h
+                pts, checker, bisection_factor=k, pruning=mode, smoothing=smooth, spacing=h
             )
 
     def simplify(
@@ -623,6 +634,22 @@ class PathSimplifier:
           False iff the final path is not valid (which only happens when the
           input was not valid and no step could repair it).
         """
+        # within one call si does not change: a path already found valid is not checked again
+        self._validated: list | None = [None]
+        try:
+            return self._simplify(path, k, mode, smooth, spacing, shortcut)
+        finally:
+            self._validated = None
+
+    def _simplify(
+        self,
+        path: og.PathGeometric,
+        k: int,
+        mode: PruningMode | str,
+        smooth: bool | None,
+        spacing: float | None,
+        shortcut: bool,
+    ) -> bool:
         self._ensure_setup()
         pm: PruningMode = PruningMode.parse(mode, "mode")
         h = self._spacing(spacing)
@@ -680,6 +707,8 @@ class PathSimplifier:
                     log.debug("PathSimplifier: smoothBSpline kept the path: %s", sm.message)
                 else:
                     cur = self._points(path)[0]
+                    # (every sample is kept, also where the curve runs straight: the FCL
+                    # clearance metric of a long segment can be off by ~1e-4 m, measured)
                     curve = self._commit(path, cur, sm.points, y0, y1, "smoothBSpline")
         if not curve:
             self.polish(path)

@@ -26,7 +26,27 @@ from ..base.spaces import array_to_state, space_kind, state_to_array
 from ..errors import InputError
 from ..typed import ArrayLike, NDArray, SpaceKind
 
-__all__ = ["path_to_array", "array_to_path", "headings", "path_valid"]
+__all__ = ["path_to_array", "array_to_path", "headings", "path_valid", "drop_straight"]
+
+
+def drop_straight(points: NDArray[np.float64]) -> NDArray[np.float64]:
+    """
+    The (n, 2) polyline without its interior vertices where it goes on straight
+    (the same polyline, fewer states: an R2 path's motions cover the same points;
+    not for SE2 states, whose headings follow the path).
+    """
+    pts = np.asarray(points)
+    if len(pts) < 3:
+        return pts
+    d = np.diff(pts, axis=0)
+    a, b = d[:-1], d[1:]
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    dot = np.einsum("ij,ij->i", a, b)
+    scale = np.hypot(a[:, 0], a[:, 1]) * np.hypot(b[:, 0], b[:, 1])
+    straight = (np.abs(cross) <= 1e-12 * scale) & (dot > 0.0)
+    keep = np.ones(len(pts), dtype=bool)
+    keep[1:-1] = ~straight
+    return pts[keep]
 
 
 def path_to_array(
@@ -51,11 +71,15 @@ def path_to_array(
         se2 = bool(n) and isinstance(path.getState(0), ob.SE2StateType)
         kind = SpaceKind.SE2 if se2 else SpaceKind.R2
     kind = SpaceKind.parse(kind, "kind")
-    width = 3 if kind is SpaceKind.SE2 else 2
-    out = np.empty((n, width), dtype=np.float64)
-    for i in range(n):
-        out[i] = state_to_array(path.getState(i), kind)
-    return out
+    if kind is SpaceKind.SE2:
+        out = np.empty((n, 3), dtype=np.float64)
+        for i in range(n):
+            out[i] = state_to_array(path.getState(i), kind)
+        return out
+    # R2: one list of floats, one array (a per-state array costs more than the state access)
+    get = path.getState
+    flat = [v for i in range(n) for st in (get(i),) for v in (st[0], st[1])]
+    return np.array(flat, dtype=np.float64).reshape(n, 2)
 
 
 def headings(points: ArrayLike) -> NDArray[np.float64]:
@@ -131,8 +155,17 @@ def array_to_path(
                 yaw[-1] = goal_yaw
         p = np.column_stack([p, yaw])
     path = og.PathGeometric(si)
-    for row in p:
-        path.append(array_to_state(si, row, kind))
+    if kind is SpaceKind.SE2:
+        for row in p:
+            path.append(array_to_state(si, row, kind))
+        return path
+    # R2: one scratch state, copied by append (PathGeometric owns a clone of what it is given)
+    st = si.allocState()
+    append = path.append
+    for x, y in p[:, :2].tolist():
+        st[0] = x
+        st[1] = y
+        append(st)
     return path
 
 
@@ -141,7 +174,11 @@ def path_valid(si: ob.SpaceInformation, path: og.PathGeometric) -> tuple[bool, i
     Is every state of ``path`` in bounds and valid, and every motion valid, for ``si``?
 
     Like ``PathGeometric.check()`` but strict (no state is "fixed"), and it
-    stops at the first failure.
+    stops at the first failure. Every state is asked, not only the first
+    (OMPL's check relies on ``checkMotion`` testing its end state; a motion
+    validator can be more lenient there than the validity checker: the FCL
+    swept capsule against the FCL disc state check, by up to the world's
+    ``GRID_EPS`` shrink, measured).
 
     Returns
     -------

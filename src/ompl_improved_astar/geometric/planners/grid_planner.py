@@ -41,7 +41,7 @@ from ...base.spaces import space_bounds, space_kind, state_to_array
 from ...checkers import GridSegmentChecker
 from ...errors import InputError
 from ...grid import OccupancyGrid
-from ...search import CONNECTIVITIES, HEURISTICS
+from ...search import ALGORITHMS, CONNECTIVITIES, HEURISTICS, resolve_algorithm
 from ...typed import CountingChecker, SegmentChecker, SpaceKind, StageName
 from .params import ParamRegistry, parse_float, parse_int, parse_str
 from .query import _NotFound, _ready, _Target
@@ -68,13 +68,19 @@ STATUS = ob.PlannerStatus
 # -- helpers ----------------------------------------------------------------------------------
 
 
-def as_ptc(ptc: Any) -> Any:
-    """A termination condition from a ptc, or a number of seconds (OMPL's ``solve(double)``)."""
+def as_seconds(ptc: Any) -> float | None:
+    """``ptc`` as a number of seconds, or None if it is a termination condition."""
     if isinstance(ptc, (int, float, np.integer, np.floating)) and not isinstance(
         ptc, (bool, np.bool_)
     ):
-        return ob.timedPlannerTerminationCondition(float(ptc))
-    return ptc
+        return float(ptc)
+    return None
+
+
+def as_ptc(ptc: Any) -> Any:
+    """A termination condition from a ptc, or a number of seconds (OMPL's ``solve(double)``)."""
+    seconds = as_seconds(ptc)
+    return ptc if seconds is None else ob.timedPlannerTerminationCondition(seconds)
 
 
 def _checks(checker: SegmentChecker | None) -> int:
@@ -116,6 +122,7 @@ class GridPlanner(PathValidation):
         self._params = ParamRegistry(name)
         self._connectivity = defaults.CONNECTIVITY
         self._heuristic = defaults.HEURISTIC
+        self._algorithm: str | None = None  # None: search.resolve_algorithm's default
         self._resolution = DEFAULT_RESOLUTION
         self._robot_radius = DEFAULT_ROBOT_RADIUS
         # data structures (products of setup(); dropped by clear())
@@ -125,6 +132,11 @@ class GridPlanner(PathValidation):
         self._qchecker: SegmentChecker | None = None
         #: (grid searched, start point, target) of the current query, for _improve
         self._query: tuple[OccupancyGrid, np.ndarray, _Target] | None = None
+        self._stage_checks = {}
+        #: perf_counter time the current solve must end by, when solve() was given seconds
+        self._deadline = math.inf
+        #: (start yaw, goal yaw) of the current query (SE2; None for R2)
+        self._yaws: tuple[float | None, float | None] = (None, None)
         #: metrics of the last solve() (see the class docstring); {} before the first
         self.last_run_metrics: dict[str, Any] = {}
         #: the polylines of each stage of the last solve, (n, 2) metres (for plots)
@@ -132,6 +144,9 @@ class GridPlanner(PathValidation):
         self.declare_param("connectivity", self.setConnectivity, self.getConnectivity, "4,8", "int")
         self.declare_param(
             "heuristic", self.setHeuristic, self.getHeuristic, ",".join(HEURISTICS), "str"
+        )
+        self.declare_param(
+            "algorithm", self.setAlgorithm, self.getAlgorithm, ",".join(ALGORITHMS), "str"
         )
         self.declare_param(
             "resolution", self.setResolution, self.getResolution, "0.:0.01:10.", "float"
@@ -192,6 +207,11 @@ class GridPlanner(PathValidation):
         c = parse_int("connectivity", connectivity)
         if c not in CONNECTIVITIES:
             raise InputError(f"`connectivity` must be 4 or 8, got {connectivity!r}")
+        if c != 8 and self._algorithm == "jps":
+            raise InputError(
+                f"`connectivity` {c} does not work with the algorithm 'jps' set before "
+                "(jump point search is 8-connected): set the algorithm to 'astar' first"
+            )
         self._connectivity = c
 
     def getConnectivity(self) -> int:
@@ -208,6 +228,28 @@ class GridPlanner(PathValidation):
 
     def getHeuristic(self) -> str:
         return self._heuristic
+
+    def setAlgorithm(self, algorithm: str) -> None:
+        """
+        The grid search: "jps" (jump point search: the same optimal cost as A*,
+        several times faster on large maps; 8-connected only) or "astar" (the
+        paper's plain A*). Unset, the planner uses jump point search when
+        8-connected, A* when 4-connected (``search.resolve_algorithm``).
+        """
+        a = parse_str("algorithm", algorithm)
+        if a not in ALGORITHMS:
+            raise InputError(
+                f"`algorithm` must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}"
+            )
+        if a == "jps" and self._connectivity != 8:
+            raise InputError(
+                f"`algorithm` 'jps' needs connectivity 8, the planner's is {self._connectivity}"
+            )
+        self._algorithm = a
+
+    def getAlgorithm(self) -> str:
+        """The search the next solve() runs ("jps" or "astar")."""
+        return resolve_algorithm(self._algorithm, self._connectivity, False)
 
     def setResolution(self, resolution: float) -> None:
         """
@@ -343,6 +385,7 @@ class GridPlanner(PathValidation):
         return self._qchecker
 
     def _forget_query(self) -> None:
+        self._forget_checks()
         self.last_stages = {}
         self._qchecker = None
         self._query = None
@@ -370,9 +413,13 @@ class GridPlanner(PathValidation):
           logged with its traceback).
         """
         t0 = time.perf_counter()
+        # a number of seconds is a known deadline, which the compiled stages keep themselves
+        seconds = as_seconds(ptc)
+        self._deadline = math.inf if seconds is None else t0 + seconds
         self._m = {"status": "", "time_s": 0.0}
         self._qchecker = None
         self._query = None
+        self._forget_checks()
         try:
             status = self._solve(as_ptc(ptc))
         except Exception as exc:  # never let an exception escape into OMPL
@@ -472,6 +519,7 @@ class GridPlanner(PathValidation):
         grid = _ready(self._grid, "the grid")
         m = self._m
         m.update(
+            algorithm=self.getAlgorithm(),
             raster_time_s=self._raster_time,
             grid_cols=grid.cols,
             grid_rows=grid.rows,
@@ -530,6 +578,7 @@ class GridPlanner(PathValidation):
             return STATUS.ABORT if not ptc() else STATUS.TIMEOUT
         stages = {StageName.ASTAR.value: path_pts}
         self.last_stages = stages
+        self._yaws = (start_yaw, target.yaw)
         self._query = (work, start, target)
         m["astar_length"] = _metrics.path_length(path_pts)
         m["astar_inflection_points"] = _metrics.inflection_points(path_pts)
@@ -553,9 +602,16 @@ class GridPlanner(PathValidation):
             log.error("%s: the path's last state does not satisfy the goal", name)
             return STATUS.ABORT
         m["final_stage"] = stage
-        m["final_length"] = _metrics.path_length(pts)
-        m["final_inflection_points"] = _metrics.inflection_points(
-            pts, curve=stage == StageName.SMOOTHED
+        # the stage's own figures, measured when it was made (pts may lack its straight-on
+        # vertices: the same polyline); measured here only if the stage did not record them
+        prefix = {StageName.IMPROVED.value: "pruned"}.get(stage, stage)
+        full = stages[stage]
+        length, turns = m.get(f"{prefix}_length"), m.get(f"{prefix}_inflection_points")
+        m["final_length"] = _metrics.path_length(full) if length is None else length
+        m["final_inflection_points"] = (
+            _metrics.inflection_points(full, curve=stage == StageName.SMOOTHED)
+            if turns is None
+            else turns
         )
         m["vertices"] = int(path.getStateCount())
         pdef.addSolutionPath(path)

@@ -11,6 +11,7 @@ pruning, then the cubic uniform B-spline).
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -25,7 +26,7 @@ from ...grid import OccupancyGrid
 from ...pipeline import Improvement, improve_path
 from ...typed import PruningMode, StageName
 from .._quiet import quiet_warnings
-from .budget import BudgetChecker, Stopped, run_polled
+from .budget import INLINE_POINTS, BudgetChecker, Stopped, run_polled
 from .grid_planner import GridPlanner, _ready
 from .params import parse_bool, parse_float, parse_int
 
@@ -70,6 +71,9 @@ class ImprovedAStar(GridPlanner):
       B-spline sample spacing; 0 = 0.25 x the grid resolution.
     connectivity : {4, 8}
     heuristic : {"euclidean", "octile", "manhattan"}
+    algorithm : {"jps", "astar"}
+      The grid search: jump point search by default when 8-connected (the
+      same optimal cost as A*, much faster), A* when 4-connected.
     resolution : float, metres
       Raster cell side; 0 = longer side of the bounds / 200.
     robot_radius : float, metres
@@ -78,7 +82,8 @@ class ImprovedAStar(GridPlanner):
     Attributes
     ----------
     last_run_metrics : dict
-      Of the last ``solve()``: ``status``, ``time_s``, ``raster_time_s``,
+      Of the last ``solve()``: ``status``, ``time_s``, ``algorithm`` (the
+      grid search that ran, "jps" or "astar"), ``raster_time_s``,
       ``astar_time_s``, ``improve_time_s``, ``validate_time_s``,
       ``expansions``, ``collision_checks`` (segment checks of the improvement
       stages), ``motion_checks`` (si.checkMotion calls in validation),
@@ -111,6 +116,10 @@ class ImprovedAStar(GridPlanner):
     >>> bool(ss.solve(1.0))
     True
     """
+
+    #: the stages are validated and returned without their straight-on vertices (the same
+    #: polylines: a B-spline is straight between collinear control points)
+    _merge_straight = True
 
     def __init__(
         self, si: ob.SpaceInformation, grid: OccupancyGrid | None = None, world: Any = None
@@ -184,53 +193,87 @@ class ImprovedAStar(GridPlanner):
             else defaults.SPACING_CELLS * _ready(self._grid, "the grid").resolution
         )
         qchecker = self._query_checker()
-        budget = BudgetChecker(qchecker, ptc)  # polls ptc inside the stage
-        # the exact grid checker prunes compiled (one call per round, releasing the GIL)
+        # the exact grid checker prunes and smooths compiled (releasing the GIL): the stage runs
+        # in a worker thread while this one polls ptc and validates the best fallback stage
+        # meanwhile; other checkers are wrapped to poll ptc inside the stage
         exact = isinstance(qchecker, GridSegmentChecker)
-        prune_checker = qchecker if exact else budget
+        checker = qchecker if exact else BudgetChecker(qchecker, ptc)
+        improved_name, smoothed_name = StageName.IMPROVED.value, StageName.SMOOTHED.value
+        # the search path is optimal on the exact checker's own grid (an admissible heuristic):
+        # the compiled pruning may then reject segments exactly without walking them
+        work = self._query[0] if self._query is not None else None
+        admissible = self._connectivity == 4 or self._heuristic in ("euclidean", "octile")
+        search_optimal = admissible and isinstance(qchecker, GridSegmentChecker) and qchecker.grid is work
 
+        def chain(path: np.ndarray, pruning: PruningMode, k: int, smoothing: bool,
+                  optimal: bool = False) -> Improvement | None:  # fmt: skip
+            def run() -> Improvement:
+                with quiet_warnings():  # a smoothing fallback is a result field, not a warning
+                    return improve_path(
+                        path, checker, bisection_factor=k, pruning=pruning, smoothing=smoothing,
+                        spacing=spacing, should_stop=ptc, grid_optimal=optimal,
+                        time_limit=self._deadline - time.perf_counter(),
+                    )  # fmt: skip
+
+            # a long compiled stage runs in a worker thread: this one polls ptc (the deadline
+            # of a termination condition object is unknown; a known one the stage keeps
+            # itself) and validates the fallback stage meanwhile
+            threaded = exact and len(path) > INLINE_POINTS
+            try:
+                return run_polled(run, ptc, idle=self._prevalidate(stages)) if threaded else run()
+            except Stopped:
+                return None
+
+        # with a checker that asks si, the stages are slow: validate the best fallback first
+        # (cheap beside them), so that a stop returns a validated path at once
+        if not exact:
+            self._stage_check(stages, StageName.ASTAR.value, *self._yaws).run(ptc)
         # the stage chain in two calls (pruning, then smoothing), so that a stop inside the
         # B-spline keeps the pruned path
-        def pruning() -> Improvement:
-            with quiet_warnings():
-                return improve_path(
-                    pts, prune_checker, bisection_factor=self._bisection_factor,
-                    pruning=self._pruning, smoothing=False, spacing=spacing, should_stop=ptc,
-                )  # fmt: skip
-
-        try:
-            # compiled pruning cannot poll ptc: run it in a worker thread and poll here
-            imp = run_polled(pruning, ptc) if exact else pruning()
-        except Stopped:
-            imp = None
-        if imp is None or imp.stopped == StageName.IMPROVED:
-            m["stopped_stage"] = StageName.IMPROVED.value
-            return  # ptc fired before or during pruning: the A* path is the result
-        improved = imp.stages[StageName.IMPROVED.value]
-        stages[StageName.IMPROVED.value] = improved
+        imp = chain(pts, self._pruning, self._bisection_factor, False, optimal=search_optimal)
+        if imp is None or imp.stopped == improved_name:
+            m["stopped_stage"] = improved_name
+            partial = None if imp is None else imp.stages.get(improved_name)
+            if partial is not None and len(partial) < len(pts):
+                stages[improved_name] = partial  # stopped inside the round: its valid progress
+            return  # else the A* path is the result
+        improved = imp.stages[improved_name]
+        stages[improved_name] = improved
         if self._pruning is not PruningMode.NONE:
             m["pruned_length"] = _metrics.path_length(improved)
             m["pruned_inflection_points"] = _metrics.inflection_points(improved)
             m["prune_rounds"] = int(imp.rounds)
         if not self._smoothing or len(improved) <= 2:  # off, or a straight line
             return
-        try:
-            with quiet_warnings():  # a smoothing fallback is a result field, not a warning
-                sm_imp = improve_path(
-                    improved, budget, bisection_factor=1, pruning=PruningMode.NONE,
-                    smoothing=True, spacing=spacing, should_stop=ptc,
-                )  # fmt: skip
-        except Stopped:
-            sm_imp = None
+        if not exact:
+            self._stage_check(stages, improved_name, *self._yaws).run(ptc)
+        sm_imp = chain(improved, PruningMode.NONE, 1, True)
         sm = None if sm_imp is None else sm_imp.smoothing
         if sm_imp is None or sm is None:
-            m["stopped_stage"] = StageName.SMOOTHED.value
+            m["stopped_stage"] = smoothed_name
             return
         m["smoothing_fallback"] = bool(sm.fallback)
         m["smoothing_message"] = sm.message
         if sm.fallback:
             return
-        smoothed = sm_imp.stages[StageName.SMOOTHED.value]
-        stages[StageName.SMOOTHED.value] = smoothed
+        smoothed = sm_imp.stages[smoothed_name]
+        stages[smoothed_name] = smoothed
         m["smoothed_length"] = _metrics.path_length(smoothed)
         m["smoothed_inflection_points"] = _metrics.inflection_points(smoothed, curve=True)
+
+    def _prevalidate(self, stages: dict[str, np.ndarray]) -> Callable[[Callable[[], bool]], bool]:
+        """
+        Work for the waiting thread (:func:`~.budget.run_polled`'s ``idle``): validate
+        the best stage reached so far, so that a stop returns a validated path at once.
+        """
+
+        def idle(pause: Callable[[], bool]) -> bool:
+            for stage in reversed(list(stages)):
+                verdict = self._stage_check(stages, stage, *self._yaws).run(pause=pause)
+                if verdict is None:
+                    return True  # paused: more to do
+                if verdict:
+                    return False  # a valid fallback at hand
+            return False
+
+        return idle
