@@ -158,6 +158,118 @@ namespace oia
             }
             ++comp;
         }
+
+        // 7. blocks (Tarjan's biconnected components, iterative) and the block-cut tree
+        std::vector<int32_t> disc(static_cast<size_t>(np), -1), low(static_cast<size_t>(np), 0);
+        std::vector<std::pair<int32_t, int32_t>> estack, member;  // (polygon, block) pairs
+        struct Frame
+        {
+            int32_t u, parent, it;
+        };
+        std::vector<Frame> frames;
+        int32_t clock = 0;
+        for (int64_t root = 0; root < np; ++root)
+        {
+            if (disc[root] >= 0)
+                continue;
+            disc[root] = low[root] = clock++;
+            frames.assign(1, Frame{static_cast<int32_t>(root), -1, pat[root]});
+            bool any = false;
+            while (!frames.empty())
+            {
+                Frame &f = frames.back();
+                const int32_t u = f.u;
+                if (f.it < pat[u + 1])
+                {
+                    const int32_t v = pn[f.it++];
+                    if (v < 0 || v == f.parent)
+                        continue;
+                    if (disc[v] < 0)
+                    {
+                        any = true;
+                        estack.emplace_back(u, v);
+                        disc[v] = low[v] = clock++;
+                        frames.push_back(Frame{v, u, pat[v]});
+                    }
+                    else if (disc[v] < disc[u])
+                    {
+                        estack.emplace_back(u, v);
+                        low[u] = std::min(low[u], disc[v]);
+                    }
+                    continue;
+                }
+                const int32_t parent = f.parent;
+                frames.pop_back();
+                if (parent < 0)
+                    continue;
+                low[parent] = std::min(low[parent], low[u]);
+                if (low[u] >= disc[parent])  // parent separates u's subtree: one block
+                {
+                    for (;;)
+                    {
+                        const std::pair<int32_t, int32_t> e = estack.back();
+                        estack.pop_back();
+                        member.emplace_back(e.first, nblocks);
+                        member.emplace_back(e.second, nblocks);
+                        if (e.first == parent && e.second == u)
+                            break;
+                    }
+                    ++nblocks;
+                }
+            }
+            if (!any)  // an isolated polygon is a block of its own
+                member.emplace_back(static_cast<int32_t>(root), nblocks++);
+        }
+        std::sort(member.begin(), member.end());
+        member.erase(std::unique(member.begin(), member.end()), member.end());
+        pblock_at.assign(static_cast<size_t>(np + 1), 0);
+        pblock.resize(member.size());
+        for (size_t i = 0; i < member.size(); ++i)
+        {
+            ++pblock_at[static_cast<size_t>(member[i].first + 1)];
+            pblock[i] = member[i].second;
+        }
+        for (int64_t q = 0; q < np; ++q)
+            pblock_at[q + 1] += pblock_at[q];
+        ptree.assign(static_cast<size_t>(np), -1);
+        std::vector<std::vector<int32_t>> tadj(static_cast<size_t>(nblocks));
+        for (int64_t q = 0; q < np; ++q)
+        {
+            if (pblock_at[q + 1] - pblock_at[q] == 1)
+            {
+                ptree[q] = pblock[pblock_at[q]];
+                continue;
+            }
+            const int32_t node = static_cast<int32_t>(tadj.size());
+            ptree[q] = node;
+            tadj.emplace_back();
+            for (int32_t i = pblock_at[q]; i < pblock_at[q + 1]; ++i)
+            {
+                tadj[static_cast<size_t>(node)].push_back(pblock[i]);
+                tadj[static_cast<size_t>(pblock[i])].push_back(node);
+            }
+        }
+        tparent.assign(tadj.size(), -2);
+        tdepth.assign(tadj.size(), 0);
+        std::vector<int32_t> queue;
+        for (size_t r0 = 0; r0 < tadj.size(); ++r0)
+        {
+            if (tparent[r0] != -2)
+                continue;
+            tparent[r0] = -1;
+            queue.assign(1, static_cast<int32_t>(r0));
+            for (size_t h = 0; h < queue.size(); ++h)
+            {
+                const int32_t a = queue[h];
+                for (int32_t b : tadj[static_cast<size_t>(a)])
+                    if (tparent[static_cast<size_t>(b)] == -2)
+                    {
+                        tparent[static_cast<size_t>(b)] = a;
+                        tdepth[static_cast<size_t>(b)] = tdepth[static_cast<size_t>(a)] + 1;
+                        queue.push_back(b);
+                    }
+            }
+        }
     }
 
     int64_t NavMesh::corners() const
@@ -250,19 +362,23 @@ namespace oia
         struct Workspace
         {
             std::vector<VertexState> vs;
+            std::vector<uint32_t> tree_mark;  // block-cut tree nodes on the start-goal path (== generation)
             uint32_t generation = 0;
             std::vector<Rec> recs;
             std::vector<Node> nodes;
             std::vector<Open> open;
 
-            void begin(size_t vertices)
+            void begin(size_t vertices, size_t tree_nodes)
             {
                 if (vs.size() < vertices)
                     vs.resize(vertices, VertexState{INF, INF, -1, -2, 0});
+                if (tree_mark.size() < tree_nodes)
+                    tree_mark.resize(tree_nodes, 0);
                 if (++generation == 0)  // wrapped: invalidate every stamp
                 {
                     for (VertexState &v : vs)
                         v.stamp = 0;
+                    std::fill(tree_mark.begin(), tree_mark.end(), 0u);
                     generation = 1;
                 }
                 recs.clear();
@@ -285,7 +401,7 @@ namespace oia
             Search(const NavMesh &m, Workspace &ws, double sx, double sy, double tx, double ty)
               : m_(m), sx_(sx), sy_(sy), tx_(tx), ty_(ty), ws_(ws), recs_(ws.recs), nodes_(ws.nodes), open_(ws.open)
             {
-                ws_.begin(static_cast<size_t>(m.vertices()));
+                ws_.begin(static_cast<size_t>(m.vertices()), m.tparent.size());
             }
 
             MeshPath run()
@@ -299,6 +415,9 @@ namespace oia
                 for (int32_t p : sp)
                     if (std::find(tp.begin(), tp.end(), p) != tp.end())  // one convex polygon holds both
                         return finish(out, -1, 0.0, true);
+                for (int32_t a : sp)
+                    for (int32_t b : tp)
+                        mark_tree_path(m_.ptree[static_cast<size_t>(a)], m_.ptree[static_cast<size_t>(b)]);
                 recs_.push_back({sx_, sy_, 0.0, -1, -1});
                 for (int32_t p : sp)
                     fan(p, 0, nullptr, 0, -1);
@@ -369,6 +488,28 @@ namespace oia
                 P.resize(k + 2);
                 out.length = length;
                 return out;
+            }
+
+            void mark_tree_path(int32_t a, int32_t b)
+            {
+                const uint32_t gen = ws_.generation;
+                while (a != b)
+                {
+                    if (m_.tdepth[static_cast<size_t>(a)] < m_.tdepth[static_cast<size_t>(b)])
+                        std::swap(a, b);
+                    ws_.tree_mark[static_cast<size_t>(a)] = gen;
+                    a = m_.tparent[static_cast<size_t>(a)];
+                }
+                ws_.tree_mark[static_cast<size_t>(a)] = gen;
+            }
+
+            // false for a polygon off the start-goal path of the block-cut tree (never on an optimal path)
+            bool allowed(int32_t p) const
+            {
+                for (int32_t i = m_.pblock_at[static_cast<size_t>(p)]; i < m_.pblock_at[static_cast<size_t>(p) + 1]; ++i)
+                    if (ws_.tree_mark[static_cast<size_t>(m_.pblock[static_cast<size_t>(i)])] == ws_.generation)
+                        return true;
+                return false;
             }
 
             bool goal_in(int32_t p) const
@@ -476,7 +617,8 @@ namespace oia
                 const double ax = m_.vx[a], ay = m_.vy[a], bx = m_.vx[b], by = m_.vy[b];
                 const double rx = t0 == 0.0 ? ax : ax + t0 * (bx - ax), ry = t0 == 0.0 ? ay : ay + t0 * (by - ay);
                 const double lx = t1 == 1.0 ? bx : ax + t1 * (bx - ax), ly = t1 == 1.0 ? by : ay + t1 * (by - ay);
-                push_interval(rec, m_.pn[base + j], m_.ptwin[base + j], lx, ly, rx, ry);
+                if (allowed(m_.pn[base + j]))
+                    push_interval(rec, m_.pn[base + j], m_.ptwin[base + j], lx, ly, rx, ry);
             }
 
             // intervals rooted at rec (at point (ux, uy), corner id uv or -1) over all of polygon p
@@ -548,7 +690,8 @@ namespace oia
                 recs_.push_back({ux, uy, n.g, v, n.rec});
                 const int32_t rec = static_cast<int32_t>(recs_.size() - 1);
                 for (int32_t i = m_.vpoly_at[vs]; i < m_.vpoly_at[vs + 1]; ++i)
-                    fan(m_.vpoly[static_cast<size_t>(i)], rec, hs, 2, v);
+                    if (allowed(m_.vpoly[static_cast<size_t>(i)]))
+                        fan(m_.vpoly[static_cast<size_t>(i)], rec, hs, 2, v);
             }
 
             void expand_interval(const Node &n)

@@ -54,12 +54,21 @@ namespace oia
         std::vector<int32_t> ptwin;             ///< the edge's local index in that polygon
         std::vector<int32_t> pcomp;             ///< connected component of each polygon
         std::vector<int32_t> cell_poly;         ///< polygon of each free cell (row-major), -1 blocked
+        // biconnected components ("blocks") of the polygon adjacency graph and their block-cut tree:
+        // an optimal path never enters a polygon off the tree path between the start's and the
+        // goal's blocks (it would have to leave and re-enter the same convex cut polygon)
+        std::vector<int32_t> pblock_at, pblock;  ///< CSR: blocks of each polygon (several: a cut polygon)
+        std::vector<int32_t> ptree;              ///< block-cut tree node of each polygon: its block, or
+                                                 ///< blocks() + k for the k-th cut polygon
+        std::vector<int32_t> tparent, tdepth;    ///< the tree (a forest): parent (-1 at a root), depth
+        int32_t nblocks = 0;
 
         NavMesh(const uint8_t *occ, int64_t cols, int64_t rows);
 
         int64_t polygons() const { return static_cast<int64_t>(px0.size()); }
         int64_t vertices() const { return static_cast<int64_t>(vx.size()); }
         int64_t corners() const;
+        int64_t blocks() const { return nblocks; }
 
         /// Polygons whose closed rectangle contains (x, y) (up to 4), appended to out.
         void locate(double x, double y, std::vector<int32_t> &out) const;
