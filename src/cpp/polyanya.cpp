@@ -450,6 +450,7 @@ namespace oia
             std::vector<Rec> &recs_;
             std::vector<Node> &nodes_;
             std::vector<Open> &open_;  // a binary heap (std::push_heap / pop_heap)
+            std::vector<Node> kids_;   // interval children of the expansion under way
             int64_t expanded_ = 0, generated_ = 0, turns_ = 0;
 
             MeshPath &finish(MeshPath &out, int32_t rec, double length, bool direct)
@@ -618,7 +619,15 @@ namespace oia
                 const double rx = t0 == 0.0 ? ax : ax + t0 * (bx - ax), ry = t0 == 0.0 ? ay : ay + t0 * (by - ay);
                 const double lx = t1 == 1.0 ? bx : ax + t1 * (bx - ax), ly = t1 == 1.0 ? by : ay + t1 * (by - ay);
                 if (allowed(m_.pn[base + j]))
-                    push_interval(rec, m_.pn[base + j], m_.ptwin[base + j], lx, ly, rx, ry);
+                    kids_.push_back({recs_[static_cast<size_t>(rec)].g, rec, m_.pn[base + j], m_.ptwin[base + j],
+                                     Kind::Interval, lx, ly, rx, ry});
+            }
+
+            void push_kids()
+            {
+                for (const Node &k : kids_)
+                    push_interval(k.rec, k.poly, k.entry, k.lx, k.ly, k.rx, k.ry);
+                kids_.clear();
             }
 
             // intervals rooted at rec (at point (ux, uy), corner id uv or -1) over all of polygon p
@@ -652,6 +661,7 @@ namespace oia
                     if (clip(hs, nh, ax, ay, bx, by, t0, t1))
                         child(rec, p, j, t0, t1);
                 }
+                push_kids();
             }
 
             void expand_turn(const Node &n)
@@ -694,38 +704,51 @@ namespace oia
                         fan(m_.vpoly[static_cast<size_t>(i)], rec, hs, 2, v);
             }
 
-            void expand_interval(const Node &n)
+            // Expands n; a single interval child is expanded at once, without the open list
+            // (Polyanya's intermediate pruning: chains of thin polygons cost no heap operations).
+            void expand_interval(Node n)
             {
                 const Rec r = recs_[static_cast<size_t>(n.rec)];
                 if (r.vertex >= 0 && r.g > ws_.at(r.vertex).best + gtol(r.g))
                     return;  // the root was reached better since
-                ++expanded_;
-                const int32_t p = n.poly, base = m_.pat[p], cnt = m_.pat[p + 1] - base, k = n.entry;
-                Half cone[2] = {half(r.x, r.y, n.lx - r.x, n.ly - r.y, -1.0), half(r.x, r.y, n.rx - r.x, n.ry - r.y, 1.0)};
-                auto in_cone = [&](double x, double y) { return cone[0].at(x, y) >= -EPS && cone[1].at(x, y) >= -EPS; };
-                if (goal_in(p) && in_cone(tx_, ty_))
-                    push_goal(n.rec, r.g + norm(tx_ - r.x, ty_ - r.y));
-                const int32_t k1 = (k + 1) % cnt;
-                for (int32_t i = 0; i < cnt; ++i)
+                for (;;)
                 {
-                    if (i == k || i == k1)
-                        continue;  // the entry edge's ends were seen by the parent
-                    const int32_t w = m_.pv[base + i];
-                    if (m_.vquad[static_cast<size_t>(w)] >= 0 && in_cone(m_.vx[w], m_.vy[w]))
-                        push_turn(w, n.rec);
+                    ++expanded_;
+                    const int32_t p = n.poly, base = m_.pat[p], cnt = m_.pat[p + 1] - base, k = n.entry;
+                    Half cone[2] = {half(r.x, r.y, n.lx - r.x, n.ly - r.y, -1.0),
+                                    half(r.x, r.y, n.rx - r.x, n.ry - r.y, 1.0)};
+                    auto in_cone = [&](double x, double y) {
+                        return cone[0].at(x, y) >= -EPS && cone[1].at(x, y) >= -EPS;
+                    };
+                    if (goal_in(p) && in_cone(tx_, ty_))
+                        push_goal(n.rec, r.g + norm(tx_ - r.x, ty_ - r.y));
+                    const int32_t k1 = (k + 1) % cnt;
+                    for (int32_t i = 0; i < cnt; ++i)
+                    {
+                        if (i == k || i == k1)
+                            continue;  // the entry edge's ends were seen by the parent
+                        const int32_t w = m_.pv[base + i];
+                        if (m_.vquad[static_cast<size_t>(w)] >= 0 && in_cone(m_.vx[w], m_.vy[w]))
+                            push_turn(w, n.rec);
+                    }
+                    for (int32_t j = 0; j < cnt; ++j)
+                    {
+                        if (j == k || m_.pn[base + j] < 0)
+                            continue;
+                        const int32_t a = m_.pv[base + j], b = m_.pv[base + (j + 1) % cnt];
+                        const double ax = m_.vx[a], ay = m_.vy[a], bx = m_.vx[b], by = m_.vy[b];
+                        if (collinear(r.x, r.y, ax, ay, bx, by))
+                            continue;
+                        double t0, t1;
+                        if (clip(cone, 2, ax, ay, bx, by, t0, t1))
+                            child(n.rec, p, j, t0, t1);
+                    }
+                    if (kids_.size() != 1)
+                        break;
+                    n = kids_.back();
+                    kids_.clear();
                 }
-                for (int32_t j = 0; j < cnt; ++j)
-                {
-                    if (j == k || m_.pn[base + j] < 0)
-                        continue;
-                    const int32_t a = m_.pv[base + j], b = m_.pv[base + (j + 1) % cnt];
-                    const double ax = m_.vx[a], ay = m_.vy[a], bx = m_.vx[b], by = m_.vy[b];
-                    if (collinear(r.x, r.y, ax, ay, bx, by))
-                        continue;
-                    double t0, t1;
-                    if (clip(cone, 2, ax, ay, bx, by, t0, t1))
-                        child(n.rec, p, j, t0, t1);
-                }
+                push_kids();
             }
         };
     }  // namespace
