@@ -248,20 +248,22 @@ def shortest_path(
     """
     kind = ShortestMethod.parse(method, "method")
     t0 = time.perf_counter()
-    exact = GridSegmentChecker(grid)
-    if checker is None:
-        checker = exact
     if cells:
         s_pt = grid.cell_to_world(grid.check_cell(start, "start"))
         g_pt = grid.cell_to_world(grid.check_cell(goal, "goal"))
     else:
         s_pt = grid.check_point(start, "start")
         g_pt = grid.check_point(goal, "goal")
-    for pt, what in ((s_pt, "start"), (g_pt, "goal")):
-        if not exact.point_free(pt):
+    occ = grid.occupied_u8
+    ends = grid.world_to_grid_units(np.array([s_pt, g_pt]))
+    for pt, u, what in ((s_pt, ends[0], "start"), (g_pt, ends[1], "goal")):
+        if not _core.point_free(occ, float(u[0]), float(u[1])):
             raise QueryError(f"{what} ({pt[0]:g}, {pt[1]:g}) lies on a blocked point (a diagonal pinch corner)")
     if kind is ShortestMethod.MESH:
-        return _mesh_path(grid, s_pt, g_pt, checker, t0)
+        return _mesh_path(grid, s_pt, g_pt, _snap(ends), checker, t0)
+    exact = GridSegmentChecker(grid)
+    if checker is None:
+        checker = exact
     res = float(grid.resolution)
     n_checks = 1
     corners, quadrant = convex_corners(grid.occupied)
@@ -362,14 +364,17 @@ def navmesh(grid: OccupancyGrid) -> _core.NavMesh:
 
 
 def _mesh_path(
-    grid: OccupancyGrid, s_pt: NDArray[np.float64], g_pt: NDArray[np.float64], checker: SegmentChecker, t0: float
+    grid: OccupancyGrid,
+    s_pt: NDArray[np.float64],
+    g_pt: NDArray[np.float64],
+    ends: NDArray[np.float64],
+    checker: SegmentChecker | None,
+    t0: float,
 ) -> ShortestResult:
-    """shortest_path(method="mesh") on validated world points."""
+    """shortest_path(method="mesh") on validated points (world ``s_pt``, ``g_pt``; ``ends`` in cell units)."""
     mesh = navmesh(grid)
-    s_u = _snap(grid.world_to_grid_units(s_pt))
-    g_u = _snap(grid.world_to_grid_units(g_pt))
     units, length, expanded, generated, turns = mesh.shortest_path(
-        float(s_u[0]), float(s_u[1]), float(g_u[0]), float(g_u[1])
+        float(ends[0, 0]), float(ends[0, 1]), float(ends[1, 0]), float(ends[1, 1])
     )
     polygons = int(mesh.polygons)
 
@@ -380,10 +385,16 @@ def _mesh_path(
 
     if units is None:
         return result(False, np.zeros((0, 2)), 0)
-    path = grid.grid_units_to_world(np.asarray(units, dtype=np.float64))
+    n_checks = len(units) - 1
+    if checker is None:  # the grid's own exact check, in cell units
+        ok = bool(_core.segments_free(grid.occupied_u8, np.hstack([units[:-1], units[1:]])).all())
+    path = grid.grid_units_to_world(units)
     path[0], path[-1] = s_pt, g_pt
-    n_checks = len(path) - 1
-    if not _free(checker, path[:-1], path[1:]).all():
+    if checker is not None:
+        ok = bool(_free(checker, path[:-1], path[1:]).all())
+    if not ok:
+        if checker is None:  # pragma: no cover - a bug of the mesh search
+            raise RuntimeError("shortest_path: the mesh search returned a colliding path (please report)")
         log.warning("shortest_path: the segment checker rejects the mesh's shortest path (a checker "
                     "stricter than the grid); no path")
         return result(False, np.zeros((0, 2)), n_checks)
