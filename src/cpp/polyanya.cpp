@@ -451,6 +451,7 @@ namespace oia
             std::vector<Node> &nodes_;
             std::vector<Open> &open_;  // a binary heap (std::push_heap / pop_heap)
             std::vector<Node> kids_;   // interval children of the expansion under way
+            double upper_ = INF;       // length of the best goal candidate pushed so far
             int64_t expanded_ = 0, generated_ = 0, turns_ = 0;
 
             MeshPath &finish(MeshPath &out, int32_t rec, double length, bool direct)
@@ -520,6 +521,10 @@ namespace oia
 
             void push(const Node &n, double f)
             {
+                if (n.kind == Kind::Goal)
+                    upper_ = std::min(upper_, f);
+                else if (f > upper_)
+                    return;  // a goal candidate at most as long is on the open list already
                 nodes_.push_back(n);
                 open_.push_back({f, n.g, static_cast<int32_t>(nodes_.size() - 1)});
                 std::push_heap(open_.begin(), open_.end());
@@ -688,12 +693,10 @@ namespace oia
                 const double side = cr > 0 ? 1.0 : -1.0;
                 Half hs[2];
                 hs[0] = half(ux, uy, dx, dy, side);
-                // the blocked cell's face met first when turning from d towards it
-                auto angle = [&](double ex, double ey) {
-                    double a = std::atan2(side * (dx * ey - dy * ex), dx * ex + dy * ey);
-                    return a < 0 ? a + 2 * M_PI : a;
-                };
-                if (angle(sx, 0.0) <= angle(0.0, sy))
+                // the blocked cell's face met first when turning from d towards the cell: the face e
+                // from which the same turn enters the cell, side * cross(e, (sx, sy)) > 0; for the
+                // horizontal face (sx, 0) that cross is sx sy, for the vertical one -sx sy
+                if (side * sx * sy > 0)
                     hs[1] = {0.0, -sy, sy * uy};  // horizontal face: stay on the side (y - uy) sy <= 0
                 else
                     hs[1] = {-sx, 0.0, sx * ux};  // vertical face: (x - ux) sx <= 0
