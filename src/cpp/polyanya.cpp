@@ -123,6 +123,16 @@ namespace oia
                 vquad[v] = static_cast<int8_t>(code);
         }
 
+        pvx.resize(pv.size());
+        pvy.resize(pv.size());
+        pvquad.resize(pv.size());
+        for (size_t i = 0; i < pv.size(); ++i)
+        {
+            pvx[i] = vx[static_cast<size_t>(pv[i])];
+            pvy[i] = vy[static_cast<size_t>(pv[i])];
+            pvquad[i] = vquad[static_cast<size_t>(pv[i])];
+        }
+
         // 5. polygons around each vertex (CSR)
         vpoly_at.assign(static_cast<size_t>(nv + 1), 0);
         for (int32_t v : pv)
@@ -618,9 +628,8 @@ namespace oia
             // children of polygon p's edge j (a -> b) clipped to [t0, t1], rooted at rec
             void child(int32_t rec, int32_t p, int32_t j, double t0, double t1)
             {
-                const int32_t base = m_.pat[p], n = m_.pat[p + 1] - base;
-                const int32_t a = m_.pv[base + j], b = m_.pv[base + (j + 1) % n];
-                const double ax = m_.vx[a], ay = m_.vy[a], bx = m_.vx[b], by = m_.vy[b];
+                const int32_t base = m_.pat[p], n = m_.pat[p + 1] - base, j1 = j + 1 == n ? 0 : j + 1;
+                const double ax = m_.pvx[base + j], ay = m_.pvy[base + j], bx = m_.pvx[base + j1], by = m_.pvy[base + j1];
                 const double rx = t0 == 0.0 ? ax : ax + t0 * (bx - ax), ry = t0 == 0.0 ? ay : ay + t0 * (by - ay);
                 const double lx = t1 == 1.0 ? bx : ax + t1 * (bx - ax), ly = t1 == 1.0 ? by : ay + t1 * (by - ay);
                 if (allowed(m_.pn[base + j]))
@@ -726,20 +735,22 @@ namespace oia
                     if (goal_in(p) && in_cone(tx_, ty_))
                         push_goal(n.rec, r.g + norm(tx_ - r.x, ty_ - r.y));
                     const int32_t k1 = (k + 1) % cnt;
+                    const double *px = m_.pvx.data() + base, *py = m_.pvy.data() + base;
+                    const int8_t *pq = m_.pvquad.data() + base;
+                    const int32_t *pn = m_.pn.data() + base;
                     for (int32_t i = 0; i < cnt; ++i)
                     {
                         if (i == k || i == k1)
                             continue;  // the entry edge's ends were seen by the parent
-                        const int32_t w = m_.pv[base + i];
-                        if (m_.vquad[static_cast<size_t>(w)] >= 0 && in_cone(m_.vx[w], m_.vy[w]))
-                            push_turn(w, n.rec);
+                        if (pq[i] >= 0 && in_cone(px[i], py[i]))
+                            push_turn(m_.pv[base + i], n.rec);
                     }
                     for (int32_t j = 0; j < cnt; ++j)
                     {
-                        if (j == k || m_.pn[base + j] < 0)
+                        if (j == k || pn[j] < 0)
                             continue;
-                        const int32_t a = m_.pv[base + j], b = m_.pv[base + (j + 1) % cnt];
-                        const double ax = m_.vx[a], ay = m_.vy[a], bx = m_.vx[b], by = m_.vy[b];
+                        const int32_t j1 = j + 1 == cnt ? 0 : j + 1;
+                        const double ax = px[j], ay = py[j], bx = px[j1], by = py[j1];
                         if (collinear(r.x, r.y, ax, ay, bx, by))
                             continue;
                         double t0, t1;

@@ -52,6 +52,8 @@ namespace oia
         std::vector<int32_t> pv;                ///< vertex ids, counter-clockwise
         std::vector<int32_t> pn;                ///< polygon across edge i, -1: obstacle or outside
         std::vector<int32_t> ptwin;             ///< the edge's local index in that polygon
+        std::vector<double> pvx, pvy;           ///< coordinates of pv's vertices (for the inner loops)
+        std::vector<int8_t> pvquad;             ///< vquad of pv's vertices
         std::vector<int32_t> pcomp;             ///< connected component of each polygon
         std::vector<int32_t> cell_poly;         ///< polygon of each free cell (row-major), -1 blocked
         // biconnected components ("blocks") of the polygon adjacency graph and their block-cut tree:
