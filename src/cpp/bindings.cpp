@@ -397,9 +397,19 @@ namespace
     {
         oia::NavMesh mesh;
 
-        explicit MeshIndex(const GridArray &a)
-          : mesh(a.data(), static_cast<int64_t>(a.shape(1)), static_cast<int64_t>(a.shape(0)))
+        explicit MeshIndex(const GridArray &a) : mesh(checked(a).data(), static_cast<int64_t>(a.shape(1)), static_cast<int64_t>(a.shape(0)))
         {
+        }
+
+        // the mesh indexes lattice points with int32
+        static const GridArray &checked(const GridArray &a)
+        {
+            const int64_t rows = static_cast<int64_t>(a.shape(0)), cols = static_cast<int64_t>(a.shape(1));
+            if (!oia::fits_search_index(rows + 1, cols + 1))
+                throw nb::value_error(("grid of " + std::to_string(rows) + " x " + std::to_string(cols) +
+                                       " cells is too large for the navigation mesh")
+                                          .c_str());
+            return a;
         }
 
         // (path (n, 2) cell units or None, length, expanded, generated, turns)
