@@ -107,7 +107,7 @@ def run_map(name: str, spread: int, longest: int, repeat: int, n_ref: int) -> di
     return dict(map=name, n=len(probs), polygons=mesh.polygons, corners=mesh.corners, build_ms=1e3 * build,
                 mesh_med=1e3 * statistics.median(t_mesh), mesh_max=1e3 * max(t_mesh),
                 jps_med=1e3 * statistics.median(t_jps), jps_max=1e3 * max(t_jps),
-                ratio=statistics.median(ratios), len_opt8=max(over), ref=f"{n_eq}/{len(refs)}",
+                ratio=statistics.median(ratios), len_opt8=(statistics.mean(over), max(over)), ref=f"{n_eq}/{len(refs)}",
                 taut=f"{n_taut_eq}/{n_taut}" if n_taut else "-")
 
 
@@ -126,14 +126,15 @@ def main(argv=None) -> None:
         CLOCK = time.thread_time
     names = args.maps.split(",") if args.maps else sorted(p.stem for p in DATA.glob("*.map"))
     header = (f"{'map':<18} {'n':>3} {'polygons':>8} {'corners':>7} {'build ms':>8} {'mesh med':>8} {'mesh max':>8} "
-              f"{'jps med':>8} {'jps max':>8} {'ratio':>6} {'len/opt8':>8} {'== ref':>6} {'== taut':>7}")
+              f"{'jps med':>8} {'jps max':>8} {'ratio':>6} {'len/opt8':>13} {'== ref':>6} {'== taut':>7}")
     print(header)
     print("-" * len(header))
     for name in names:
         r = run_map(name, args.spread, args.longest, args.repeat, args.reference)
         print(f"{r['map']:<18} {r['n']:>3} {r['polygons']:>8} {r['corners']:>7} {r['build_ms']:>8.2f} "
               f"{r['mesh_med']:>8.3f} {r['mesh_max']:>8.2f} {r['jps_med']:>8.3f} {r['jps_max']:>8.2f} "
-              f"{r['ratio']:>6.2f} {r['len_opt8']:>8.4f} {r['ref']:>6} {r['taut']:>7}", flush=True)
+              f"{r['ratio']:>6.2f} {r['len_opt8'][0]:>6.4f} {r['len_opt8'][1]:>6.4f} {r['ref']:>6} {r['taut']:>7}",
+              flush=True)
 
 
 if __name__ == "__main__":
