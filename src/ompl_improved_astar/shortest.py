@@ -33,19 +33,40 @@ interval through the polygon beyond; a convex corner inside the cone becomes a
 turn, which roots new intervals in the taut sector around it (between the
 straight continuation and the blocked cell); f = g(root) + the exact lower
 bound through the interval (the goal reflected across the edge); a turn is
-pruned when its corner was reached with a smaller g. The mesh is built once
-per grid (:func:`navmesh`, cached) and shared read-only; the search releases
-the GIL and keeps its workspace per call, so one grid serves many threads.
-Free-space components are labelled with the mesh, so an unreachable goal
-costs two point look-ups. Time: like A* over the mesh's intervals, typically a
-small multiple of the polygons between start and goal; memory O(polygons) per
-query. Measured on this project's 2-core machine
-(``python benchmarks/exact_shortest.py``; median / slowest query of a spread of
-scenario problems, the 10 longest included; our JPS grid search in the same run):
-see that script's table; maze512-1-0 (40 000 polygons, 49 000 corners)
-about 25 ms median, under 0.1 s for the longest problems (the visibility
-method: 8-120 s), Paris_1_1024 about 2 ms median. Building a mesh takes
-0.1 ms (arena) to 25 ms (maze512).
+pruned when its corner was reached with a smaller g; an interval with a
+single successor is expanded at once (no open-list traffic along chains of
+thin polygons). The polygons' biconnected components and their block-cut
+tree are computed with the mesh: an optimal path never enters a polygon off
+the tree path between the start's and the goal's components (it would leave
+and re-enter the same convex cut polygon), so on a maze (a tree of corridors)
+the search sees only the corridor between start and goal. The mesh is built
+once per grid (:func:`navmesh`, cached) and shared read-only; the search
+releases the GIL and keeps its workspace per thread, so one grid serves many
+threads. Free-space components are labelled with the mesh, so an unreachable
+goal costs two point look-ups. Time: like A* over the mesh's intervals (a
+polygon is expanded once per root whose cone crosses it within the f bound),
+memory O(vertices) per thread plus O(nodes) per query.
+
+Measured on this project's 2-core machine (``python
+benchmarks/exact_shortest.py --cpu``: per map 20 scenario problems spread over
+the lengths plus the 10 longest, minimum of 3 runs, thread CPU time, our JPS
+search in the same run), median / slowest query, and the median of mesh time
+/ JPS time:
+
+=================  ========  ========  =================  =====
+map                polygons  build     mesh (med / max)   / JPS
+=================  ========  ========  =================  =====
+maze512-1-0           39937  26 ms     1.0 / 1.7 ms        0.50
+64room_005              208  1.3 ms    0.09 / 0.19 ms      0.55
+Paris_1_1024           7869  15 ms     0.95 / 18 ms        2.1
+Paris_1_256            1985  1.6 ms    0.38 / 3.0 ms       3.9
+random-64-64-20         666  0.6 ms    0.11 / 0.39 ms      2.3
+arena                    33  0.05 ms   0.03 / 0.05 ms      1.7
+=================  ========  ========  =================  =====
+
+(the visibility method: 8-120 s on maze512-1-0, up to 6 s on Paris_1_1024).
+The city maps are the hard case: their staircase streets cut the free space
+into many thin rectangles, which every cone crosses one by one.
 
 ``"visibility"``: A* with the Euclidean heuristic over the visibility graph of
 the corners plus start and goal, in NumPy, kept as the independent reference.
