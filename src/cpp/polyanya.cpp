@@ -19,19 +19,20 @@ namespace oia
         cell_poly.assign(static_cast<size_t>(cols * rows), -1);
         auto unassigned = [&](int64_t x, int64_t y) { return is_free(x, y) && cell_poly[static_cast<size_t>(y * cols + x)] < 0; };
 
-        // 1. greedy maximal rectangles: extend right, then up while the whole row is free
+        // 1. rectangles: maximal horizontal runs, merged upwards with identical runs
         for (int64_t y = 0; y < rows; ++y)
             for (int64_t x = 0; x < cols; ++x)
             {
                 if (!unassigned(x, y))
                     continue;
+                // a maximal horizontal run, extended up while the row above has exactly the same run
                 int64_t x1 = x;
                 while (unassigned(x1 + 1, y))
                     ++x1;
                 int64_t y1 = y;
                 for (;;)
                 {
-                    bool ok = y1 + 1 < rows;
+                    bool ok = y1 + 1 < rows && !is_free(x - 1, y1 + 1) && !is_free(x1 + 1, y1 + 1);
                     for (int64_t xx = x; ok && xx <= x1; ++xx)
                         ok = unassigned(xx, y1 + 1);
                     if (!ok)

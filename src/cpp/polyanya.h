@@ -7,7 +7,10 @@
 // Free space: the closed free cells (cell (c, r) is [c, c+1] x [r, r+1]); outside the
 // grid is obstacle; touching an obstacle from outside is free; a "pinch corner" shared
 // by two diagonally touching blocked cells is blocked. The mesh is a set of axis-aligned
-// rectangles covering the free cells (greedy maximal rectangles); a rectangle's sides
+// rectangles covering the free cells: each maximal horizontal run of free cells, merged
+// with the runs above while they span exactly the same columns (measured better than
+// greedy maximal rectangles, whose thin slivers beside staircase walls every cone
+// crosses one by one); a rectangle's sides
 // are split wherever the neighbour across changes, so two polygons that touch along a
 // segment of positive length share exactly one edge. Two polygons that touch only at a
 // point (a pinch corner) are not neighbours: the search crosses edges only, so no path

@@ -23,8 +23,9 @@ Two methods (``method=``), both exact:
 ``"mesh"`` (default): an interval search over a navigation mesh of the free
 space, after Polyanya (D. Cui, D. Harabor, A. Grastien, "Compromise-free
 Pathfinding on a Navigation Mesh", IJCAI 2017), compiled (``src/cpp/polyanya.h``).
-The mesh covers the free cells with axis-aligned rectangles (greedy maximal
-rectangles) whose sides are split wherever the neighbour across changes, so
+The mesh covers the free cells with axis-aligned rectangles (the maximal
+horizontal runs of free cells, merged with the runs above that span exactly
+the same columns) whose sides are split wherever the neighbour across changes, so
 neighbouring polygons share exact edges; polygons that touch only at a point
 (a pinch corner) are not neighbours, and the search crosses edges of positive
 length only. A search node is an interval of an edge with a root (the start or
