@@ -57,17 +57,18 @@ search in the same run), median / slowest query, and the median of mesh time
 =================  ========  ========  =================  =====
 map                polygons  build     mesh (med / max)   / JPS
 =================  ========  ========  =================  =====
-maze512-1-0           39937  26 ms     1.0 / 1.7 ms        0.50
-64room_005              208  1.3 ms    0.09 / 0.19 ms      0.55
-Paris_1_1024           7869  15 ms     0.95 / 18 ms        2.1
-Paris_1_256            1985  1.6 ms    0.38 / 3.0 ms       3.9
-random-64-64-20         666  0.6 ms    0.11 / 0.39 ms      2.3
-arena                    33  0.05 ms   0.03 / 0.05 ms      1.7
+maze512-1-0           41671  25 ms     0.89 / 1.7 ms       0.49
+64room_005              248  1.7 ms    0.08 / 0.18 ms      0.53
+Paris_1_1024           7959  12 ms     1.0 / 12 ms         1.98
+Paris_1_256            2009  1.3 ms    0.30 / 2.0 ms       3.3
+random-64-64-20         674  0.4 ms    0.10 / 0.38 ms      2.5
+arena                    40  0.05 ms   0.04 / 0.08 ms      1.7
 =================  ========  ========  =================  =====
 
 (the visibility method: 8-120 s on maze512-1-0, up to 6 s on Paris_1_1024).
 The city maps are the hard case: their staircase streets cut the free space
-into many thin rectangles, which every cone crosses one by one.
+into many thin rectangles, which every cone crosses one by one (JPS jumps
+along open streets in a few expansions).
 
 ``"visibility"``: A* with the Euclidean heuristic over the visibility graph of
 the corners plus start and goal, in NumPy, kept as the independent reference.
