@@ -269,7 +269,7 @@ def shortest_path(
     InputError
       ``method`` is not one of the methods.
     """
-    kind = ShortestMethod.parse(method, "method")
+    kind = ShortestMethod.MESH if method == "mesh" else ShortestMethod.parse(method, "method")  # fast path
     t0 = time.perf_counter()
     if cells:
         s_pt = grid.cell_to_world(grid.check_cell(start, "start"))
