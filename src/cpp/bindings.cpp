@@ -397,8 +397,12 @@ namespace
     {
         oia::NavMesh mesh;
 
-        explicit MeshIndex(const GridArray &a) : mesh(checked(a).data(), static_cast<int64_t>(a.shape(1)), static_cast<int64_t>(a.shape(0)))
+        explicit MeshIndex(const GridArray &a) : mesh(build(checked(a))) {}
+
+        static oia::NavMesh build(const GridArray &a)
         {
+            nb::gil_scoped_release release;  // the grid array is immutable and outlives the call
+            return oia::NavMesh(a.data(), static_cast<int64_t>(a.shape(1)), static_cast<int64_t>(a.shape(0)));
         }
 
         // the mesh indexes lattice points with int32
