@@ -572,25 +572,23 @@ namespace oia
                 push({r.g, rec, poly, entry, Kind::Interval, lx, ly, rx, ry}, f);
             }
 
-            void push_turn(int32_t v, int32_t rec)
+            // a turn at corner v = (wx, wy) (blocked-cell quadrant code q) reached straight from rec
+            void push_turn(int32_t v, double wx, double wy, int q, int32_t rec)
             {
+                const Rec &r = recs_[static_cast<size_t>(rec)];
+                const double sx = (q & 1) ? 1.0 : -1.0, sy = (q & 2) ? 1.0 : -1.0;
+                const double dx = wx - r.x, dy = wy - r.y;
+                if (dx * sx >= -EPS && dy * sy >= -EPS)  // the straight continuation enters the blocked cell
+                    return;                              // (or v is the root itself)
                 VertexState &st = ws_.at(v);
                 if (st.pushed == rec)
-                    return;
-                const Rec &r = recs_[static_cast<size_t>(rec)];
-                const int q = m_.vquad[static_cast<size_t>(v)];
-                const double sx = (q & 1) ? 1.0 : -1.0, sy = (q & 2) ? 1.0 : -1.0;
-                const double dx = m_.vx[v] - r.x, dy = m_.vy[v] - r.y;
-                if (norm(dx, dy) <= EPS)
-                    return;
-                if (dx * sx >= -EPS && dy * sy >= -EPS)  // the straight continuation enters the blocked cell
                     return;
                 const double g = r.g + norm(dx, dy);
                 if (g > st.best + gtol(st.best))
                     return;
                 st.best = std::min(st.best, g);
                 st.pushed = rec;
-                push({g, rec, -1, v, Kind::Turn, 0, 0, 0, 0}, g + norm(tx_ - m_.vx[v], ty_ - m_.vy[v]));
+                push({g, rec, -1, v, Kind::Turn, 0, 0, 0, 0}, g + norm(tx_ - wx, ty_ - wy));
             }
 
             static bool collinear(double x, double y, double ax, double ay, double /*bx*/, double by)
@@ -655,14 +653,16 @@ namespace oia
                 const int32_t base = m_.pat[p], n = m_.pat[p + 1] - base;
                 for (int32_t i = 0; i < n; ++i)
                 {
+                    const int q = m_.pvquad[base + i];
                     const int32_t w = m_.pv[base + i];
-                    if (w == uv || m_.vquad[static_cast<size_t>(w)] < 0)
+                    if (q < 0 || w == uv)
                         continue;
+                    const double wx = m_.pvx[base + i], wy = m_.pvy[base + i];
                     bool in = true;
                     for (int h = 0; h < nh && in; ++h)
-                        in = hs[h].at(m_.vx[w], m_.vy[w]) >= -EPS;
+                        in = hs[h].at(wx, wy) >= -EPS;
                     if (in)
-                        push_turn(w, rec);
+                        push_turn(w, wx, wy, q, rec);
                 }
                 for (int32_t j = 0; j < n; ++j)
                 {
@@ -744,7 +744,7 @@ namespace oia
                         if (i == k || i == k1)
                             continue;  // the entry edge's ends were seen by the parent
                         if (pq[i] >= 0 && in_cone(px[i], py[i]))
-                            push_turn(m_.pv[base + i], n.rec);
+                            push_turn(m_.pv[base + i], px[i], py[i], pq[i], n.rec);
                     }
                     for (int32_t j = 0; j < cnt; ++j)
                     {
