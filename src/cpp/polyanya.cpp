@@ -316,18 +316,21 @@ namespace oia
 
         inline double norm(double x, double y) { return std::sqrt(x * x + y * y); }
 
-        /// a x + b y + c >= 0, (a, b) a unit vector: a closed half-plane with signed distances
+        /// The closed half-plane a x + b y + c >= 0, widened by EPS: at() is the signed distance
+        /// times |(a, b)|, and a value v counts as inside when v >= -EPS |(a, b)|, i.e. v >= 0
+        /// or v^2 <= tol2 = EPS^2 (a^2 + b^2) (no square root, no division).
         struct Half
         {
-            double a = 0, b = 0, c = 0;
+            double a = 0, b = 0, c = 0, tol2 = EPS * EPS;
             double at(double x, double y) const { return a * x + b * y + c; }
+            bool in(double v) const { return v >= 0.0 || v * v <= tol2; }
+            bool contains(double x, double y) const { return in(at(x, y)); }
         };
 
         /// s * cross(d, X - o) >= 0: left of the line o + t d for s = +1, right for s = -1
         Half half(double ox, double oy, double dx, double dy, double s)
         {
-            const double n = norm(dx, dy);
-            return {-s * dy / n, s * dx / n, s * (dy * ox - dx * oy) / n};
+            return {-s * dy, s * dx, s * (dy * ox - dx * oy), EPS * EPS * (dx * dx + dy * dy)};
         }
 
         enum class Kind : uint8_t
@@ -604,12 +607,13 @@ namespace oia
                 for (int i = 0; i < nh; ++i)
                 {
                     const double fa = hs[i].at(ax, ay), fb = hs[i].at(bx, by);
-                    if (fa >= -EPS && fb >= -EPS)
+                    const bool ina = hs[i].in(fa), inb = hs[i].in(fb);
+                    if (ina && inb)
                         continue;
-                    if (fa < -EPS && fb < -EPS)
+                    if (!ina && !inb)
                         return false;
                     const double tc = fa / (fa - fb);
-                    if (fa < -EPS)
+                    if (!ina)
                         t0 = std::max(t0, tc);
                     else
                         t1 = std::min(t1, tc);
@@ -660,7 +664,7 @@ namespace oia
                     const double wx = m_.pvx[base + i], wy = m_.pvy[base + i];
                     bool in = true;
                     for (int h = 0; h < nh && in; ++h)
-                        in = hs[h].at(wx, wy) >= -EPS;
+                        in = hs[h].contains(wx, wy);
                     if (in)
                         push_turn(w, wx, wy, q, rec);
                 }
@@ -707,9 +711,9 @@ namespace oia
                 // from which the same turn enters the cell, side * cross(e, (sx, sy)) > 0; for the
                 // horizontal face (sx, 0) that cross is sx sy, for the vertical one -sx sy
                 if (side * sx * sy > 0)
-                    hs[1] = {0.0, -sy, sy * uy};  // horizontal face: stay on the side (y - uy) sy <= 0
+                    hs[1] = {0.0, -sy, sy * uy, EPS * EPS};  // horizontal face: stay on the side (y - uy) sy <= 0
                 else
-                    hs[1] = {-sx, 0.0, sx * ux};  // vertical face: (x - ux) sx <= 0
+                    hs[1] = {-sx, 0.0, sx * ux, EPS * EPS};  // vertical face: (x - ux) sx <= 0
                 recs_.push_back({ux, uy, n.g, v, n.rec});
                 const int32_t rec = static_cast<int32_t>(recs_.size() - 1);
                 for (int32_t i = m_.vpoly_at[vs]; i < m_.vpoly_at[vs + 1]; ++i)
@@ -731,7 +735,7 @@ namespace oia
                     Half cone[2] = {half(r.x, r.y, n.lx - r.x, n.ly - r.y, -1.0),
                                     half(r.x, r.y, n.rx - r.x, n.ry - r.y, 1.0)};
                     auto in_cone = [&](double x, double y) {
-                        return cone[0].at(x, y) >= -EPS && cone[1].at(x, y) >= -EPS;
+                        return cone[0].contains(x, y) && cone[1].contains(x, y);
                     };
                     if (goal_in(p) && in_cone(tx_, ty_))
                         push_goal(n.rec, r.g + norm(tx_ - r.x, ty_ - r.y));
