@@ -57,12 +57,12 @@ search in the same run), median / slowest query, and the median of mesh time
 =================  ========  ========  =================  =====
 map                polygons  build     mesh (med / max)   / JPS
 =================  ========  ========  =================  =====
-maze512-1-0           41671  25 ms     0.89 / 1.7 ms       0.49
-64room_005              248  1.7 ms    0.08 / 0.18 ms      0.53
-Paris_1_1024           7959  12 ms     1.0 / 12 ms         1.98
-Paris_1_256            2009  1.3 ms    0.30 / 2.0 ms       3.3
-random-64-64-20         674  0.4 ms    0.10 / 0.38 ms      2.5
-arena                    40  0.05 ms   0.04 / 0.08 ms      1.7
+maze512-1-0           41671  24 ms     0.85 / 1.6 ms       0.43
+64room_005              248  1.8 ms    0.08 / 0.17 ms      0.48
+Paris_1_1024           7959  11 ms     0.76 / 10 ms        1.8
+Paris_1_256            2009  1.3 ms    0.29 / 1.9 ms       3.0
+random-64-64-20         674  0.3 ms    0.10 / 0.41 ms      2.3
+arena                    40  0.05 ms   0.03 / 0.04 ms      1.6
 =================  ========  ========  =================  =====
 
 (the visibility method: 8-120 s on maze512-1-0, up to 6 s on Paris_1_1024).
