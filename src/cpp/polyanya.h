@@ -7,7 +7,10 @@
 // Free space: the closed free cells (cell (c, r) is [c, c+1] x [r, r+1]); outside the
 // grid is obstacle; touching an obstacle from outside is free; a "pinch corner" shared
 // by two diagonally touching blocked cells is blocked. The mesh is a set of axis-aligned
-// rectangles covering the free cells (greedy maximal rectangles); a rectangle's sides
+// rectangles covering the free cells: each maximal horizontal run of free cells, merged
+// with the runs above while they span exactly the same columns (measured better than
+// greedy maximal rectangles, whose thin slivers beside staircase walls every cone
+// crosses one by one); a rectangle's sides
 // are split wherever the neighbour across changes, so two polygons that touch along a
 // segment of positive length share exactly one edge. Two polygons that touch only at a
 // point (a pinch corner) are not neighbours: the search crosses edges only, so no path
@@ -52,14 +55,25 @@ namespace oia
         std::vector<int32_t> pv;                ///< vertex ids, counter-clockwise
         std::vector<int32_t> pn;                ///< polygon across edge i, -1: obstacle or outside
         std::vector<int32_t> ptwin;             ///< the edge's local index in that polygon
+        std::vector<double> pvx, pvy;           ///< coordinates of pv's vertices (for the inner loops)
+        std::vector<int8_t> pvquad;             ///< vquad of pv's vertices
         std::vector<int32_t> pcomp;             ///< connected component of each polygon
         std::vector<int32_t> cell_poly;         ///< polygon of each free cell (row-major), -1 blocked
+        // biconnected components ("blocks") of the polygon adjacency graph and their block-cut tree:
+        // an optimal path never enters a polygon off the tree path between the start's and the
+        // goal's blocks (it would have to leave and re-enter the same convex cut polygon)
+        std::vector<int32_t> pblock_at, pblock;  ///< CSR: blocks of each polygon (several: a cut polygon)
+        std::vector<int32_t> ptree;              ///< block-cut tree node of each polygon: its block, or
+                                                 ///< blocks() + k for the k-th cut polygon
+        std::vector<int32_t> tparent, tdepth;    ///< the tree (a forest): parent (-1 at a root), depth
+        int32_t nblocks = 0;
 
         NavMesh(const uint8_t *occ, int64_t cols, int64_t rows);
 
         int64_t polygons() const { return static_cast<int64_t>(px0.size()); }
         int64_t vertices() const { return static_cast<int64_t>(vx.size()); }
         int64_t corners() const;
+        int64_t blocks() const { return nblocks; }
 
         /// Polygons whose closed rectangle contains (x, y) (up to 4), appended to out.
         void locate(double x, double y, std::vector<int32_t> &out) const;

@@ -23,8 +23,9 @@ Two methods (``method=``), both exact:
 ``"mesh"`` (default): an interval search over a navigation mesh of the free
 space, after Polyanya (D. Cui, D. Harabor, A. Grastien, "Compromise-free
 Pathfinding on a Navigation Mesh", IJCAI 2017), compiled (``src/cpp/polyanya.h``).
-The mesh covers the free cells with axis-aligned rectangles (greedy maximal
-rectangles) whose sides are split wherever the neighbour across changes, so
+The mesh covers the free cells with axis-aligned rectangles (the maximal
+horizontal runs of free cells, merged with the runs above that span exactly
+the same columns) whose sides are split wherever the neighbour across changes, so
 neighbouring polygons share exact edges; polygons that touch only at a point
 (a pinch corner) are not neighbours, and the search crosses edges of positive
 length only. A search node is an interval of an edge with a root (the start or
@@ -33,19 +34,41 @@ interval through the polygon beyond; a convex corner inside the cone becomes a
 turn, which roots new intervals in the taut sector around it (between the
 straight continuation and the blocked cell); f = g(root) + the exact lower
 bound through the interval (the goal reflected across the edge); a turn is
-pruned when its corner was reached with a smaller g. The mesh is built once
-per grid (:func:`navmesh`, cached) and shared read-only; the search releases
-the GIL and keeps its workspace per call, so one grid serves many threads.
-Free-space components are labelled with the mesh, so an unreachable goal
-costs two point look-ups. Time: like A* over the mesh's intervals, typically a
-small multiple of the polygons between start and goal; memory O(polygons) per
-query. Measured on this project's 2-core machine
-(``python benchmarks/exact_shortest.py``; median / slowest query of a spread of
-scenario problems, the 10 longest included; our JPS grid search in the same run):
-see that script's table; maze512-1-0 (40 000 polygons, 49 000 corners)
-about 25 ms median, under 0.1 s for the longest problems (the visibility
-method: 8-120 s), Paris_1_1024 about 2 ms median. Building a mesh takes
-0.1 ms (arena) to 25 ms (maze512).
+pruned when its corner was reached with a smaller g; an interval with a
+single successor is expanded at once (no open-list traffic along chains of
+thin polygons). The polygons' biconnected components and their block-cut
+tree are computed with the mesh: an optimal path never enters a polygon off
+the tree path between the start's and the goal's components (it would leave
+and re-enter the same convex cut polygon), so on a maze (a tree of corridors)
+the search sees only the corridor between start and goal. The mesh is built
+once per grid (:func:`navmesh`, cached) and shared read-only; the search
+releases the GIL and keeps its workspace per thread, so one grid serves many
+threads. Free-space components are labelled with the mesh, so an unreachable
+goal costs two point look-ups. Time: like A* over the mesh's intervals (a
+polygon is expanded once per root whose cone crosses it within the f bound),
+memory O(vertices) per thread plus O(nodes) per query.
+
+Measured on this project's 2-core machine (``python
+benchmarks/exact_shortest.py --cpu``: per map 20 scenario problems spread over
+the lengths plus the 10 longest, minimum of 3 runs, thread CPU time, our JPS
+search in the same run), median / slowest query, and the median of mesh time
+/ JPS time:
+
+=================  ========  ========  =================  =====
+map                polygons  build     mesh (med / max)   / JPS
+=================  ========  ========  =================  =====
+maze512-1-0           41671  24 ms     0.85 / 1.6 ms       0.43
+64room_005              248  1.8 ms    0.08 / 0.17 ms      0.48
+Paris_1_1024           7959  11 ms     0.76 / 10 ms        1.8
+Paris_1_256            2009  1.3 ms    0.29 / 1.9 ms       3.0
+random-64-64-20         674  0.3 ms    0.10 / 0.41 ms      2.3
+arena                    40  0.05 ms   0.03 / 0.04 ms      1.6
+=================  ========  ========  =================  =====
+
+(the visibility method: 8-120 s on maze512-1-0, up to 6 s on Paris_1_1024).
+The city maps are the hard case: their staircase streets cut the free space
+into many thin rectangles, which every cone crosses one by one (JPS jumps
+along open streets in a few expansions).
 
 ``"visibility"``: A* with the Euclidean heuristic over the visibility graph of
 the corners plus start and goal, in NumPy, kept as the independent reference.
@@ -246,22 +269,24 @@ def shortest_path(
     InputError
       ``method`` is not one of the methods.
     """
-    kind = ShortestMethod.parse(method, "method")
+    kind = ShortestMethod.MESH if method == "mesh" else ShortestMethod.parse(method, "method")  # fast path
     t0 = time.perf_counter()
-    exact = GridSegmentChecker(grid)
-    if checker is None:
-        checker = exact
     if cells:
         s_pt = grid.cell_to_world(grid.check_cell(start, "start"))
         g_pt = grid.cell_to_world(grid.check_cell(goal, "goal"))
     else:
         s_pt = grid.check_point(start, "start")
         g_pt = grid.check_point(goal, "goal")
-    for pt, what in ((s_pt, "start"), (g_pt, "goal")):
-        if not exact.point_free(pt):
+    occ = grid.occupied_u8
+    ends = grid.world_to_grid_units(np.array([s_pt, g_pt]))
+    for pt, u, what in ((s_pt, ends[0], "start"), (g_pt, ends[1], "goal")):
+        if not _core.point_free(occ, float(u[0]), float(u[1])):
             raise QueryError(f"{what} ({pt[0]:g}, {pt[1]:g}) lies on a blocked point (a diagonal pinch corner)")
     if kind is ShortestMethod.MESH:
-        return _mesh_path(grid, s_pt, g_pt, checker, t0)
+        return _mesh_path(grid, s_pt, g_pt, _snap(ends), checker, t0)
+    exact = GridSegmentChecker(grid)
+    if checker is None:
+        checker = exact
     res = float(grid.resolution)
     n_checks = 1
     corners, quadrant = convex_corners(grid.occupied)
@@ -362,14 +387,17 @@ def navmesh(grid: OccupancyGrid) -> _core.NavMesh:
 
 
 def _mesh_path(
-    grid: OccupancyGrid, s_pt: NDArray[np.float64], g_pt: NDArray[np.float64], checker: SegmentChecker, t0: float
+    grid: OccupancyGrid,
+    s_pt: NDArray[np.float64],
+    g_pt: NDArray[np.float64],
+    ends: NDArray[np.float64],
+    checker: SegmentChecker | None,
+    t0: float,
 ) -> ShortestResult:
-    """shortest_path(method="mesh") on validated world points."""
+    """shortest_path(method="mesh") on validated points (world ``s_pt``, ``g_pt``; ``ends`` in cell units)."""
     mesh = navmesh(grid)
-    s_u = _snap(grid.world_to_grid_units(s_pt))
-    g_u = _snap(grid.world_to_grid_units(g_pt))
     units, length, expanded, generated, turns = mesh.shortest_path(
-        float(s_u[0]), float(s_u[1]), float(g_u[0]), float(g_u[1])
+        float(ends[0, 0]), float(ends[0, 1]), float(ends[1, 0]), float(ends[1, 1])
     )
     polygons = int(mesh.polygons)
 
@@ -380,10 +408,16 @@ def _mesh_path(
 
     if units is None:
         return result(False, np.zeros((0, 2)), 0)
-    path = grid.grid_units_to_world(np.asarray(units, dtype=np.float64))
+    n_checks = len(units) - 1
+    if checker is None:  # the grid's own exact check, in cell units
+        ok = bool(_core.segments_free(grid.occupied_u8, np.hstack([units[:-1], units[1:]])).all())
+    path = grid.grid_units_to_world(units)
     path[0], path[-1] = s_pt, g_pt
-    n_checks = len(path) - 1
-    if not _free(checker, path[:-1], path[1:]).all():
+    if checker is not None:
+        ok = bool(_free(checker, path[:-1], path[1:]).all())
+    if not ok:
+        if checker is None:  # pragma: no cover - a bug of the mesh search
+            raise RuntimeError("shortest_path: the mesh search returned a colliding path (please report)")
         log.warning("shortest_path: the segment checker rejects the mesh's shortest path (a checker "
                     "stricter than the grid); no path")
         return result(False, np.zeros((0, 2)), n_checks)
