@@ -348,3 +348,74 @@ def test_huge_bisection_factor_is_refused_quickly():
     with pytest.raises(InputError, match="smaller bisection factor"):
         plan(grid, (0.5, 0.5), (0.5, 39.5), bisection_factor=10**6)
     assert time.perf_counter() - t0 < 2.0
+
+
+# -- the "shortest" stage (issue 13.2) ----------------------------------------------------------
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_shortest_stage_is_the_exact_optimum_and_below_every_other_stage(seed):
+    """plan(shortest=True) adds the brute-force reference's optimum as the last stage."""
+    from test_shortest import brute_force_reference
+
+    rng = np.random.default_rng(seed)
+    rows, cols = (int(v) for v in rng.integers(6, 12, 2))
+    occ = random_grid(rng, rows, cols, rng.uniform(0.15, 0.35), int(rng.integers(1, 3)))
+    free = np.argwhere(~occ)
+    s, g = free[rng.choice(len(free), 2, replace=False)]
+    grid = OccupancyGrid(occ, name="rand")
+    r = plan(grid, (s[1], s[0]), (g[1], g[0]), cells=True, shortest=True)
+    if not r.found:
+        assert "shortest" not in r.stages
+        return
+    assert list(r.stages) == ["astar", "improved", "smoothed", "shortest"]
+    st_ = r.stages["shortest"]
+    want = brute_force_reference(grid, grid.cell_to_world((s[1], s[0])), grid.cell_to_world((g[1], g[0])))
+    assert st_.metrics["length"] == pytest.approx(want, abs=1e-6)
+    for other in ("astar", "improved", "smoothed"):
+        assert st_.metrics["length"] <= r.stages[other].metrics["length"] + 1e-9
+    np.testing.assert_array_equal(st_.points[[0, -1]], r.stages["astar"].points[[0, -1]])
+    assert_free(grid, st_.points)
+    assert st_.extras["collision_free"] is True and st_.time_s > 0
+    assert r.options["shortest"] is True
+    np.testing.assert_array_equal(r.path, r.stages["smoothed"].points)  # the final path is unchanged
+
+
+def test_shortest_stage_json_has_the_fields_of_the_other_stages():
+    occ = np.zeros((12, 12), bool)
+    occ[2:9, 4:7] = True
+    r = plan(OccupancyGrid(occ, name="block"), (1.5, 1.5), (10.5, 10.5), shortest=True)
+    d = json.loads(json.dumps(r.to_dict(), allow_nan=False))
+    assert STAGE_KEYS <= set(d["shortest"])
+    assert {"expansions", "checks", "points", "collision_free"} <= set(d["shortest"])
+    assert d["shortest"]["length"] == pytest.approx(path_length(d["shortest"]["path"]))
+    assert d["shortest"]["length"] < d["improved"]["length"]
+    assert "shortest" not in plan(OccupancyGrid(occ), (1.5, 1.5), (10.5, 10.5)).to_dict()
+    assert "shortest" not in plan(OccupancyGrid(occ), (1.5, 1.5), (10.5, 10.5)).options
+
+
+def test_no_shortest_stage_when_the_goal_is_unreachable():
+    occ = np.zeros((5, 5), bool)
+    occ[:, 2] = True
+    r = plan(OccupancyGrid(occ), (0.5, 0.5), (4.5, 4.5), shortest=True)
+    assert not r.found and list(r.stages) == ["astar"]
+    assert "shortest" not in r.to_dict()
+
+
+def test_shortest_stage_with_a_radius_is_on_the_inflated_grid():
+    """The optimum among the inflated grid's cells: never inside the radius, equal to shortest_path there."""
+    from ompl_improved_astar.checkers import GridSegmentChecker
+    from ompl_improved_astar.shortest import shortest_path
+
+    occ = np.zeros((20, 20), bool)
+    occ[5:15, 8:12] = True
+    raw = OccupancyGrid(occ, 0.1)
+    grid = raw.inflate(0.25)
+    r = plan(grid, (0.05, 0.05), (1.95, 1.95), clearance_checker=GridSegmentChecker(raw), radius=0.25,
+             shortest=True)
+    st_ = r.stages["shortest"]
+    assert st_.metrics["length"] == pytest.approx(shortest_path(grid, (0.05, 0.05), (1.95, 1.95)).length, abs=1e-12)
+    assert st_.metrics["length"] > shortest_path(raw, (0.05, 0.05), (1.95, 1.95)).length + 0.1
+    assert st_.metrics["min_clearance"] >= 0.25 - 1e-9
+    assert st_.metrics["clearance_margin"] == pytest.approx(st_.metrics["min_clearance"] - 0.25)
+    assert_free(grid, st_.points)

@@ -126,8 +126,8 @@ class PlanResult:
     start, goal : (2,) float, metres
       The query points the paths start and end at.
     stages : dict[str, Stage]
-      Ordered ``astar``, ``improved``, ``smoothed`` (the last only with
-      smoothing on).
+      Ordered ``astar``, ``improved``, ``smoothed`` (only with smoothing
+      on), ``shortest`` (only with ``shortest=True``).
     reduction : dict
       Reduction rates (percent, positive = better than A*), as the paper's
       Table 1: ``length_pct``, ``inflection_points_pct`` (improved vs A*) and
@@ -318,6 +318,7 @@ def plan(
     checker: SegmentChecker | None = None,
     clearance_checker: SegmentChecker | None = None,
     radius: float = 0.0,
+    shortest: bool = False,
 ) -> PlanResult:
     """
     Plan with the improved A*: A* -> two-way pruning -> B-spline.
@@ -356,6 +357,13 @@ def plan(
       The robot radius the grid was inflated by (0: a point robot). When > 0
       every stage also reports ``clearance_margin = min_clearance - radius``,
       the gap between the robot's edge and the nearest obstacle.
+    shortest : bool
+      Add the ``"shortest"`` stage: the exact any-angle (Euclidean) shortest
+      path on ``grid`` (:func:`~ompl_improved_astar.shortest.shortest_path`,
+      the grid's blocked set, i.e. the inflated grid for a robot radius), the
+      optimum every other stage is measured against. Its ``collision_free``
+      flag is ``checker``'s verdict; :attr:`PlanResult.path` stays the
+      improved A*'s. No stage when the goal is unreachable.
 
     Returns
     -------
@@ -382,6 +390,8 @@ def plan(
     )
     if radius > 0.0:
         options["radius"] = radius
+    if shortest:
+        options["shortest"] = True
     res = astar(grid, start, goal, connectivity=connectivity, heuristic=heuristic,
                 corner_cutting=corner_cutting, cells=cells, algorithm=algorithm)
     if cells:
@@ -419,7 +429,21 @@ def plan(
     }
     if "smoothed" in stages:
         red["smoothed_length_pct"] = reduction_pct(a["length"], stages["smoothed"].metrics["length"])
+    if shortest:
+        stages[StageName.SHORTEST.value] = _shortest_stage(grid, s_pt, g_pt, checker, spacing, measure)
     return PlanResult(True, s_pt, g_pt, stages, red, grid.name, options)
+
+
+def _shortest_stage(grid: OccupancyGrid, start: NDArray[np.float64], goal: NDArray[np.float64],
+                    checker: SegmentChecker, spacing: float, measure: dict[str, Any]) -> Stage:
+    """The ``"shortest"`` stage of :func:`plan`: the exact optimum on ``grid`` (reachable goals only)."""
+    from .shortest import shortest_path
+
+    r = shortest_path(grid, start, goal)
+    if not r.found:  # pragma: no cover - plan's A* found a path on the same grid
+        raise RuntimeError("shortest_path found no path although A* did on the same grid")
+    return _stage(StageName.SHORTEST.value, r.path, r.time_s, checker,
+                  {"expansions": int(r.expansions), "checks": int(r.checks)}, spacing, **measure)
 
 
 def no_path_result(grid: OccupancyGrid, start: ArrayLike, goal: ArrayLike, options: Mapping[str, Any],
