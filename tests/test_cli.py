@@ -529,3 +529,116 @@ def test_scenarios_jsonl_never_overwrites_the_map(tmp_path):
     res = run("scenarios", tmp_path / "arena.map.scen", "--limit", 1, "--jsonl", tmp_path / "arena.map")
     _one_error_line(res, "--jsonl .*input")
     assert (tmp_path / "arena.map").read_bytes() == before
+
+
+# -- --shortest (issue 13.2) -----------------------------------------------------------------------
+
+
+def test_plan_shortest_stage_json_text_and_plot(tmp_path):
+    from ompl_improved_astar.shortest import shortest_path
+
+    arena = movingai("arena.map")
+    grid = OccupancyGrid.from_movingai(arena)
+    args = ["plan", arena, "--cells", "--start", 1, 3, "--goal", 40, 40]
+    res = run(*args, "--json", "--shortest")
+    assert res.returncode == 0, res.stderr
+    rec = json.loads(res.stdout)
+    st = rec["shortest"]
+    for key in ("path", "length", "inflection_points", "time_s", "turning_angle", "min_clearance",
+                "expansions", "checks", "points", "collision_free"):
+        assert key in st, key
+    assert set(rec["smoothed"]) - {"fallback", "repairs", "sharp_corners", "message"} <= set(st)
+    path = np.asarray(st["path"])
+    np.testing.assert_allclose(path[[0, -1]], [(1.5, 3.5), (40.5, 40.5)])
+    assert st["length"] == pytest.approx(shortest_path(grid, (1, 3), (40, 40), cells=True).length, abs=1e-9)
+    for p, q in zip(path[:-1], path[1:]):
+        assert reference_segment_free(grid.occupied, p, q), (p, q)
+    for other in ("astar", "improved", "smoothed"):
+        assert st["length"] <= rec[other]["length"] + 1e-9
+    assert rec["options"]["shortest"] is True
+    assert "shortest" not in json.loads(run(*args, "--json").stdout)  # only when asked for
+
+    text = run(*args, "--shortest").stdout
+    row = next(ln for ln in text.splitlines() if ln.startswith("shortest "))
+    assert float(row.split()[1]) == pytest.approx(st["length"], abs=1e-3)
+    assert "length over the exact optimum: astar +" in text
+    assert "shortest" not in run(*args).stdout
+
+    out = tmp_path / "p.png"
+    assert run(*args, "--shortest", "--plot", out).returncode == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plot_draws_the_shortest_stage_in_its_own_style(tmp_path):
+    from PIL import Image
+
+    from ompl_improved_astar.pipeline import plan
+    from ompl_improved_astar.plot import STAGE_STYLE, plot_plan
+
+    occ = np.zeros((20, 20), bool)
+    occ[4:16, 8:12] = True
+    grid = OccupancyGrid(occ)
+    r = plan(grid, (1.5, 1.5), (18.5, 18.5), shortest=True)
+    style = STAGE_STYLE["shortest"]
+    assert style["color"] not in {STAGE_STYLE[s]["color"] for s in ("astar", "improved", "smoothed")}
+    out = plot_plan(grid, r, tmp_path / "s.png", stages=["shortest"])
+    a = np.asarray(Image.open(out).convert("RGB")).astype(int)
+    want = np.array([int(style["color"][i:i + 2], 16) for i in (1, 3, 5)])
+    assert (np.abs(a - want).sum(axis=2) < 30).sum() > 50  # the path is drawn in the shortest colour
+    out = plot_plan(grid, r, tmp_path / "n.png", stages=["smoothed"])
+    a = np.asarray(Image.open(out).convert("RGB")).astype(int)
+    assert (np.abs(a - want).sum(axis=2) < 30).sum() == 0
+
+
+def test_plan_shortest_with_a_radius_is_on_the_inflated_grid_and_no_stage_without_a_path(tmp_path):
+    from ompl_improved_astar.checkers import GridSegmentChecker
+    from ompl_improved_astar.shortest import shortest_path
+
+    p = tmp_path / "block.map"
+    rows = ["." * 14] * 5 + ["......@@......"] * 4 + ["." * 14] * 5
+    p.write_text("type octile\nheight 14\nwidth 14\nmap\n" + "\n".join(rows) + "\n")
+    raw = OccupancyGrid.from_movingai(p)
+    args = ["plan", p, "--cells", "--start", 1, 6, "--goal", 12, 7, "--json", "--shortest"]
+    lengths = []
+    for r in (0.0, 0.4, 1.0, 1.6):
+        rec = json.loads(run(*args, "--radius", r).stdout)
+        m = rec["shortest"]
+        want = shortest_path(raw.inflate(r), (1, 6), (12, 7), cells=True).length
+        assert m["length"] == pytest.approx(want, abs=1e-9)
+        assert m["min_clearance"] == pytest.approx(GridSegmentChecker(raw).min_clearance(np.asarray(m["path"])))
+        if r > 0:
+            assert m["clearance_margin"] == pytest.approx(m["min_clearance"] - r)
+        assert m["length"] <= rec["improved"]["length"] + 1e-9
+        lengths.append(m["length"])
+    assert lengths[0] == lengths[1] < lengths[2] < lengths[3]  # the radius pushes it off the block
+
+    p = tmp_path / "gap.map"
+    rows = ["....@....", "....@....", ".........", "....@....", "....@...."]
+    p.write_text("type octile\nheight 5\nwidth 9\nmap\n" + "\n".join(rows) + "\n")
+    args = ["plan", p, "--cells", "--start", 0, 0, "--goal", 8, 0, "--json", "--shortest"]
+    assert "shortest" in json.loads(run(*args, "--radius", 0.4).stdout)
+    blocked = run(*args, "--radius", 0.6)  # the robot no longer fits through the gap
+    assert blocked.returncode == 1
+    rec = json.loads(blocked.stdout)
+    assert rec["found"] is False and "shortest" not in rec
+
+
+def test_scenarios_shortest_stage_and_summary(tmp_path):
+    from ompl_improved_astar.shortest import shortest_path
+
+    scen = movingai("arena.map.scen")
+    out = tmp_path / "arena.jsonl"
+    res = run("scenarios", scen, "--limit", 6, "--every", 7, "--shortest", "--jsonl", out)
+    assert res.returncode == 0, res.stderr
+    recs = [json.loads(line) for line in out.read_text().splitlines()]
+    grid = OccupancyGrid.from_movingai(movingai("arena.map"))
+    problems = read_scenarios(scen)[::7][:6]
+    for rec, prob in zip(recs, problems, strict=True):
+        want = shortest_path(grid, prob.start, prob.goal, cells=True).length
+        assert rec["shortest"]["length"] == pytest.approx(want, abs=1e-9)
+        assert rec["shortest"]["length"] <= rec["optimal_length"] + 1e-9  # any-angle <= octile grid
+    summary = res.stdout.strip().splitlines()[-1]
+    assert "mean length over the exact optimum: astar +" in summary and "improved +" in summary
+    res = run("scenarios", scen, "--limit", 2, "--jsonl", out)
+    assert "exact optimum" not in res.stdout
+    assert all("shortest" not in json.loads(line) for line in out.read_text().splitlines())

@@ -39,6 +39,7 @@ STAGE_STYLE: dict[str, dict[str, Any]] = {
     "astar": dict(color="#e8710a", ls="--", lw=1.6, marker="o", ms=3.0, label="A*"),
     "improved": dict(color="#1967d2", ls="-", lw=2.2, marker="s", ms=5.0, label="improved A*"),
     "smoothed": dict(color="#188038", ls="-", lw=2.4, marker=None, ms=0.0, label="B-spline smoothed"),
+    "shortest": dict(color="#a142f4", ls=":", lw=2.0, marker="D", ms=4.0, label="exact shortest"),
 }
 OBSTACLE = "#202124"
 FREE = "#f8f9fa"

@@ -43,6 +43,10 @@ def add_planning_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--spacing", type=float, default=None, metavar="S", help="B-spline sample spacing in metres (default 0.25 cell)")
     g.add_argument("--collision", choices=("grid", "fcl"), default="grid",
                    help="segment checks: exact grid line of sight, or FCL swept disc against extruded meshes")
+    g = p.add_argument_group("exact optimum")
+    g.add_argument("--shortest", action="store_true",
+                   help="add the stage 'shortest': the exact any-angle (Euclidean) shortest path on the "
+                   "(inflated) grid, the optimum the other stages are measured against")
 
 
 def check_planning_options(args: argparse.Namespace) -> None:
@@ -89,6 +93,7 @@ class PlanningKwargs(TypedDict):
     pruning: str
     smoothing: bool
     spacing: float | None
+    shortest: bool
 
 
 def planning_kwargs(args: argparse.Namespace) -> PlanningKwargs:
@@ -101,6 +106,7 @@ def planning_kwargs(args: argparse.Namespace) -> PlanningKwargs:
         pruning=args.pruning,
         smoothing=not args.no_smoothing,
         spacing=args.spacing,
+        shortest=args.shortest,
     )
 
 

@@ -3,7 +3,8 @@ plan.py
 -------
 
 ``ompl-improved-astar plan MAP --start X Y --goal X Y``: A*, improved A* and
-the smoothed path on one map, as a human summary or one JSON object.
+the smoothed path on one map (``--shortest``: and the exact optimum), as a
+human summary or one JSON object.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from .._checks import positive
 from ..errors import InputError, QueryError
 from ..grid import OccupancyGrid
 from ..io import IMAGE_SUFFIXES, default_query, load_map, resolve_map_path
-from ..typed import PointChecker, SegmentChecker
+from ..typed import PointChecker, SegmentChecker, StageName
 from . import EXIT_NO_PATH, EXIT_OK
 from ._options import (
     add_planning_options,
@@ -157,7 +158,7 @@ def format_summary(record: dict, grid: OccupancyGrid) -> str:
         lines.append("no path exists")
         return "\n".join(lines)
     lines.append(f"{'stage':<10} {'length (m)':>11} {'turns':>6} {'turning (deg)':>14} {'time (ms)':>10}")
-    for name in ("astar", "improved", "smoothed"):
+    for name in StageName.values():
         st = record.get(name)
         if not st:
             continue
@@ -173,4 +174,9 @@ def format_summary(record: dict, grid: OccupancyGrid) -> str:
             f"improved vs A*: length {change(red.get('length_pct'))}, "
             f"inflection points {change(red.get('inflection_points_pct'))}"
         )
+    best = (record.get(StageName.SHORTEST.value) or {}).get("length")
+    if best:
+        over = [f"{name} {100.0 * (record[name]['length'] / best - 1.0):+.2f} %"
+                for name in StageName.values() if name != StageName.SHORTEST.value and record.get(name)]
+        lines.append("length over the exact optimum: " + ", ".join(over))
     return "\n".join(lines)

@@ -4,7 +4,9 @@ scenarios.py
 
 ``ompl-improved-astar scenarios MAP.map.scen``: run the problems of a Moving
 AI scenario file (the map it names is read from beside the ``.scen``), one
-JSON object per problem in file order, then a summary line.
+JSON object per problem in file order, then a summary line. ``--shortest``
+adds each problem's exact any-angle optimum (the stage ``shortest``) and the
+mean length of the other stages over it to the summary.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from typing import Any
 from ..errors import InputError, MapFormatError
 from ..grid import OccupancyGrid
 from ..io.scenarios import Scenario
+from ..typed import StageName
 from . import EXIT_OK
 from ._options import (
     add_planning_options,
@@ -82,7 +85,8 @@ def run(args: argparse.Namespace) -> int:
     kwargs = planning_kwargs(args)
 
     tmp = out_path.with_name(f".{out_path.name}.tmp") if out_path else None
-    stats: dict[str, Any] = dict(found=0, max_err=0.0, len_red=[], inf_red=[], colliding=0, skipped=0)
+    stats: dict[str, Any] = dict(found=0, max_err=0.0, len_red=[], inf_red=[], colliding=0, skipped=0,
+                                 over={name: [] for name in StageName.values() if name != StageName.SHORTEST.value})
     t0 = time.perf_counter()
     sink = sys.stdout
     try:
@@ -116,6 +120,10 @@ def run(args: argparse.Namespace) -> int:
                     stats["len_red"].append(red["length_pct"])
                 if red.get("inflection_points_pct") is not None:
                     stats["inf_red"].append(red["inflection_points_pct"])
+                best = rec.get(StageName.SHORTEST.value, {}).get("length")
+                for name, over in stats["over"].items():
+                    if best and name in rec:
+                        over.append(100.0 * (rec[name]["length"] / best - 1.0))
         if tmp is not None and out_path is not None:
             sink.close()
             os.replace(tmp, out_path)
@@ -138,7 +146,10 @@ def run(args: argparse.Namespace) -> int:
         + (f", max |A* - optimal| {stats['max_err']:.2e}" if stats["found"] and args.radius == 0 and args.connectivity == 8 and not args.corner_cutting else "")
         + f", mean reduction improved vs A*: length {mean(stats['len_red'])}, "
         f"inflection points {mean(stats['inf_red'])}, "
-        f"{stats['found'] - stats['colliding']}/{stats['found']} collision-free, {elapsed:.2f} s"
+        + ("mean length over the exact optimum: "
+           + ", ".join(f"{name} {sum(v) / len(v):+.2f} %" for name, v in stats["over"].items() if v) + ", "
+           if args.shortest and stats["found"] else "")
+        + f"{stats['found'] - stats['colliding']}/{stats['found']} collision-free, {elapsed:.2f} s"
     )
     print(summary, file=sys.stderr if out_path is None else sys.stdout)
     return EXIT_OK
