@@ -194,7 +194,7 @@ def _counting_room_setup():
     return ss, space, calls
 
 
-@pytest.mark.parametrize("cls", [ImprovedAStar, AStar])
+@pytest.mark.parametrize("cls", [ImprovedAStar, AStar, AnyAngleShortest])
 def test_clear_drops_the_raster_and_clear_query_keeps_it(cls):
     """OMPL's contract: clear() drops all data structures, clearQuery() only the query."""
     ss, space, calls = _counting_room_setup()
@@ -373,7 +373,8 @@ def test_benchmark_beside_rrtstar_and_prm(arena, tmp_path):
     ss = setup_for(grid, start, goal)
     si = ss.getSpaceInformation()
     bench = ot.Benchmark(ss, "planners")
-    for p in (ImprovedAStar(si, grid=grid), AStar(si, grid=grid), og.RRTstar(si), og.PRM(si)):
+    for p in (ImprovedAStar(si, grid=grid), AStar(si, grid=grid), AnyAngleShortest(si, grid=grid),
+              og.RRTstar(si), og.PRM(si)):
         bench.addPlanner(p)
     runs = []
 
@@ -394,6 +395,7 @@ def test_benchmark_beside_rrtstar_and_prm(arena, tmp_path):
     for name in (
         "geometric_ImprovedAStar",
         "geometric_AStar",
+        "geometric_AnyAngleShortest",
         "geometric_RRTstar",
         "geometric_PRM",
     ):
@@ -402,6 +404,9 @@ def test_benchmark_beside_rrtstar_and_prm(arena, tmp_path):
     assert ours["ImprovedAStar"]["status"] == "EXACT_SOLUTION"
     assert ours["AStar"]["status"] == "EXACT_SOLUTION"
     assert ours["ImprovedAStar"]["final_length"] < ours["AStar"]["final_length"]
+    assert ours["AnyAngleShortest"]["status"] == "EXACT_SOLUTION"
+    assert ours["AnyAngleShortest"]["final_stage"] == "shortest"
+    assert ours["AnyAngleShortest"]["final_length"] <= ours["ImprovedAStar"]["final_length"] + 1e-9
 
 
 # -- status codes ------------------------------------------------------------------------------
@@ -437,7 +442,7 @@ def test_status_codes(cls, explicit_grid, start, goal, expected):
     assert ss.haveExactSolutionPath() == (expected == PS.EXACT_SOLUTION)
 
 
-@pytest.mark.parametrize("cls", [ImprovedAStar, AStar])
+@pytest.mark.parametrize("cls", [ImprovedAStar, AStar, AnyAngleShortest])
 @pytest.mark.parametrize("setup_first", [True, False])
 def test_timeout_when_ptc_fires_immediately(cls, setup_first):
     grid = _room()
@@ -754,7 +759,7 @@ def test_timeout_mid_search_on_a_large_map():
 # -- OMPL API shapes ---------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("cls", [ImprovedAStar, AStar])
+@pytest.mark.parametrize("cls", [ImprovedAStar, AStar, AnyAngleShortest])
 def test_solve_accepts_seconds_like_omplss_planner_solve_double(cls):
     """OMPL's Planner::solve(double) overload: our Python override must not turn it into CRASH."""
     grid = _room()
@@ -913,3 +918,148 @@ def test_taut_pruning_parameter_is_never_longer_than_paper(arena):
         assert path.check() and exact_free(grid, path_to_array(path))
         lengths[mode] = path.length()
     assert lengths["taut"] <= lengths["paper"] + 1e-9
+
+
+# -- AnyAngleShortest: the forms, budgets and results of the other grid planners (issue 13.2) -------
+
+
+@pytest.mark.parametrize("cls", [ImprovedAStar, AStar, AnyAngleShortest])
+@pytest.mark.parametrize("form", ["si", "grid", "grid+world"])
+def test_constructor_forms_of_every_grid_planner(cls, form):
+    """(si), (si, grid) and (si, grid, world) with a robot radius: a valid path clear of the radius."""
+    from ompl_improved_astar.fcl import FclWorld
+
+    grid = _room()
+    ss = setup_for(grid, (0.5, 0.5), (9.5, 9.5))
+    si = ss.getSpaceInformation()
+    if form == "si":
+        planner = cls(si)
+    elif form == "grid":
+        planner = cls(si, grid=grid)
+    else:
+        planner = cls(si, grid, FclWorld.from_grid(grid))
+        planner.setRobotRadius(0.4)
+    ss.setPlanner(planner)
+    assert ss.solve(5.0).getStatus() == PS.EXACT_SOLUTION
+    path = ss.getSolutionPath()
+    assert path.check()
+    a = path_to_array(path)
+    assert exact_free(grid, a)
+    if form == "grid+world":
+        assert GridSegmentChecker(grid).clearance(a, border=False).min() >= 0.4 - 1e-6
+    if cls is AnyAngleShortest and form != "grid+world":
+        m = planner.last_run_metrics
+        assert m["final_stage"] == "shortest" and m["final_length"] == pytest.approx(m["shortest_length"])
+        if form == "grid":
+            from ompl_improved_astar.shortest import shortest_path
+
+            want = shortest_path(grid, (0.5, 0.5), (9.5, 9.5)).length
+            assert path.length() == pytest.approx(want, abs=1e-6)
+
+
+def _slow_shortest(monkeypatch, seconds):
+    """Make the planner's shortest-path search take ``seconds`` longer (as a long compiled search)."""
+    import time
+
+    from ompl_improved_astar.geometric.planners import any_angle
+
+    real = any_angle.shortest_path
+
+    def slow(*args, **kwargs):
+        time.sleep(seconds)  # sleeping releases the GIL, as the compiled core does
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(any_angle, "shortest_path", slow)
+
+
+def test_any_angle_budget_expiring_in_the_search_returns_the_astar_path_in_time(monkeypatch):
+    """
+    The search is not interrupted midway; solve() polls ptc while it runs in a worker thread and,
+    when the budget runs out, returns at once with the A* path (EXACT_SOLUTION, stopped in
+    "shortest"). With the whole budget it returns the shortest path.
+    """
+    import time
+
+    _slow_shortest(monkeypatch, 2.0)
+    grid = _room()
+    ss = setup_for(grid, (0.5, 0.5), (9.5, 9.5))
+    planner = AnyAngleShortest(ss.getSpaceInformation(), grid=grid)
+    ss.setPlanner(planner)
+    ss.setup()
+    t0 = time.perf_counter()
+    status = ss.solve(0.3)
+    elapsed = time.perf_counter() - t0
+    assert status.getStatus() == PS.EXACT_SOLUTION
+    assert elapsed < 1.2, elapsed  # not the 2 s of the search (generous: a loaded machine)
+    m = planner.last_run_metrics
+    assert planner.last_stopped_stage == "shortest" and m["final_stage"] == "astar"
+    assert "shortest_length" not in m and "shortest" not in planner.last_stages
+    assert ss.getSolutionPath().check()
+    assert ss.getSolutionPath().length() == pytest.approx(m["astar_length"])
+
+    ss.getProblemDefinition().clearSolutionPaths()
+    assert ss.solve(10.0).getStatus() == PS.EXACT_SOLUTION
+    assert planner.last_stopped_stage is None and planner.last_run_metrics["final_stage"] == "shortest"
+
+
+def test_any_angle_budget_spent_before_the_search_skips_it():
+    """ptc fires between the grid search and the shortest-path stage: the A* path, no search."""
+    grid = _room()
+    ss = setup_for(grid, (0.5, 0.5), (9.5, 9.5))
+    planner = AnyAngleShortest(ss.getSpaceInformation(), grid=grid)
+    planner.setProblemDefinition(ss.getProblemDefinition())
+    planner.setup()
+    state = {"searched": False}
+    repair = planner._repair
+
+    def repaired(*args):
+        out = repair(*args)
+        state["searched"] = True  # the grid search is over: from now on the budget is spent
+        return out
+
+    planner._repair = repaired
+    status = planner.solve(ob.PlannerTerminationCondition(lambda: state["searched"]))
+    assert status.getStatus() == PS.EXACT_SOLUTION
+    m = planner.last_run_metrics
+    assert m["stopped_stage"] == "shortest" and m["final_stage"] == "astar"
+    assert "shortest_time_s" not in m
+
+
+def test_any_angle_budget_on_maze512_returns_in_time():
+    """A real long search (maze512-1-0's longest query): solve(0.3) returns in time with a valid path."""
+    import time
+
+    grid, start, goal = _longest_movingai_query("maze512-1-0")
+    ss = setup_for(grid, start, goal)
+    planner = AnyAngleShortest(ss.getSpaceInformation(), grid=grid)
+    ss.setPlanner(planner)
+    ss.setup()
+    t0 = time.perf_counter()
+    status = ss.solve(0.3)
+    elapsed = time.perf_counter() - t0
+    assert status.getStatus() == PS.EXACT_SOLUTION, planner.last_run_metrics
+    assert elapsed < 1.0, planner.last_run_metrics
+    m = planner.last_run_metrics
+    # either the search finished in the budget or it was abandoned and the A* path returned
+    assert m["final_stage"] == "shortest" or planner.last_stopped_stage in ("shortest", "validation")
+    pts = path_to_array(ss.getSolutionPath())
+    assert GridSegmentChecker(grid).many(pts[:-1], pts[1:]).all()
+
+
+def test_any_angle_with_a_world_keeps_the_disc_clear_and_is_not_longer_than_improved():
+    """With a world and a radius the visibility checks test the swept disc: shortest, yet clear."""
+    from ompl_improved_astar.fcl import FclWorld
+
+    grid = OccupancyGrid(np.kron(_room().occupied, np.ones((10, 10), dtype=bool)), 0.1)
+    lengths = {}
+    for cls in (ImprovedAStar, AnyAngleShortest):
+        ss = setup_for(grid, (0.55, 0.55), (9.45, 9.45))
+        planner = cls(ss.getSpaceInformation(), grid, FclWorld.from_grid(grid))
+        planner.setRobotRadius(0.2)
+        ss.setPlanner(planner)
+        assert ss.solve(20.0).getStatus() == PS.EXACT_SOLUTION
+        a = path_to_array(ss.getSolutionPath())
+        assert GridSegmentChecker(grid).clearance(a, border=False).min() >= 0.2 - 1e-6
+        lengths[cls] = ss.getSolutionPath().length()
+    assert planner.last_run_metrics["final_stage"] == "shortest"
+    assert lengths[AnyAngleShortest] <= lengths[ImprovedAStar] + 1e-9

@@ -10,6 +10,16 @@ runs first (goal choice, connectivity, repairs against ``si``); the shortest
 path is then a stage after it, and the A* path is the fallback if the
 shortest path fails the space information's checks or the termination
 condition fires first.
+
+Time budget: ``ptc`` is polled before the search, between its batches of
+visibility checks (:class:`~.budget.BudgetChecker`), and, since a compiled
+search cannot be interrupted midway, every few milliseconds by the calling
+thread while the search runs in a worker thread (:func:`~.budget.run_polled`,
+as ``ImprovedAStar``'s compiled pruning). When it fires, ``solve()`` returns
+at once with ``EXACT_SOLUTION`` and the A* path (``final_stage`` ``"astar"``,
+``last_stopped_stage`` ``"shortest"``); an abandoned compiled search runs to
+its end in its daemon thread and its result is dropped. ``TIMEOUT`` only when
+no path was found in time (as for the other grid planners).
 """
 
 from __future__ import annotations
@@ -23,9 +33,9 @@ from ompl import base as ob
 from ... import metrics as _metrics
 from ...errors import QueryError
 from ...grid import OccupancyGrid
-from ...shortest import shortest_path
+from ...shortest import ShortestResult, shortest_path
 from ...typed import StageName
-from .budget import BudgetChecker, Stopped
+from .budget import BudgetChecker, Stopped, run_polled
 from .grid_planner import GridPlanner, log
 
 __all__ = ["AnyAngleShortest", "SHORTEST_STAGE"]
@@ -78,14 +88,22 @@ class AnyAngleShortest(GridPlanner):
         super().__init__(si, "AnyAngleShortest", grid=grid, world=world)
 
     def _improve(self, stages: dict[str, np.ndarray], ptc: Callable[[], bool]) -> None:
-        if self._query is None or ptc():
+        if self._query is None:
+            return
+        m = self._m
+        if ptc():  # the budget is spent: the A* path is the result
+            m["stopped_stage"] = SHORTEST_STAGE
+            log.info("%s: termination condition fired before the shortest-path search", self.getName())
             return
         work, start, target = self._query
-        m = self._m
+        checker = BudgetChecker(self._query_checker(), ptc)  # polls ptc between visibility checks
+
+        def search() -> ShortestResult:
+            return shortest_path(work, start, target.point, checker=checker)
+
         try:
-            r = shortest_path(
-                work, start, target.point, checker=BudgetChecker(self._query_checker(), ptc)
-            )
+            # a compiled search cannot poll ptc: it runs in a worker thread while this one polls
+            r = run_polled(search, ptc)
         except QueryError as exc:  # e.g. a start on a pinch corner: keep the A* path
             log.info("%s: no shortest path: %s", self.getName(), exc)
             return
