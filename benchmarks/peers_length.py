@@ -25,6 +25,11 @@ compiles its numba kernels):
   between the *rounded* cells of its ends; run for ``--rrt-time`` seconds
   per problem (the library's default stops at the first solution), seeded.
 
+The peers are pure Python (numba for the line of sight): Theta* takes
+minutes on long 512x512 problems, so each peer run is stopped after
+``--peer-time`` seconds (a SIGALRM inside its Python loop) and counted as
+"timed out"; its time then enters the median as the budget.
+
 Every peer path is validated with our exact checker (``GridSegmentChecker``:
 the interior of the obstacle union and diagonal pinch points are blocked,
 touching is free). Ratios are over the valid paths; the "invalid" count is
@@ -43,6 +48,7 @@ import argparse
 import math
 import random
 import shlex
+import signal
 import sys
 import time
 from collections.abc import Callable
@@ -79,9 +85,17 @@ def peer_map(pmp: Any, grid: OccupancyGrid) -> Any:
     return pmp.Grid(bounds=[[x0, x1], [y0, y1]], resolution=grid.resolution, type_map=types)
 
 
+class PeerTimeout(Exception):
+    """A peer ran past --peer-time."""
+
+
+def _alarm(signum: int, frame: Any) -> None:
+    raise PeerTimeout
+
+
 def run_peer(pmp: Any, name: str, pmap: Any, s: tuple[int, int], g: tuple[int, int], rrt_time: float,
-             seed: int) -> tuple[np.ndarray | None, float]:
-    """(world path or None, seconds) of one peer on one problem."""
+             seed: int, limit: float = math.inf) -> tuple[np.ndarray | None, float]:
+    """(world path or None, seconds) of one peer on one problem; PeerTimeout after ``limit`` seconds."""
     cls = getattr(pmp, PEER_CLASSES[name])
     kwargs: dict[str, Any] = {}
     deadline = [math.inf]
@@ -93,10 +107,17 @@ def run_peer(pmp: Any, name: str, pmap: Any, s: tuple[int, int], g: tuple[int, i
         random.seed(seed)
         np.random.seed(seed)
     planner = cls(map_=pmap, start=s, goal=g, **kwargs)
-    t0 = time.perf_counter()
-    deadline[0] = t0 + rrt_time
-    path, info = planner.plan()
-    dt = time.perf_counter() - t0
+    old = signal.signal(signal.SIGALRM, _alarm)
+    if math.isfinite(limit):
+        signal.setitimer(signal.ITIMER_REAL, limit + (rrt_time if name == "RRT*" else 0.0))
+    try:
+        t0 = time.perf_counter()
+        deadline[0] = t0 + rrt_time
+        path, info = planner.plan()
+        dt = time.perf_counter() - t0
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, old)
     if not info.get("success") or not path:
         return None, dt
     return np.asarray(pmap.path_map_to_world(path), dtype=np.float64), dt
@@ -141,18 +162,22 @@ def main(argv: list[str] | None = None) -> int:
                     help="problems per map, spread evenly over its scenario file (default %(default)s)")
     ap.add_argument("--peers", nargs="+", choices=PEERS, default=list(PEERS))
     ap.add_argument("--rrt-time", type=float, default=1.0, metavar="S", help="RRT* seconds per problem")
+    ap.add_argument("--peer-time", type=float, default=20.0, metavar="S",
+                    help="stop a peer run after S seconds (default %(default)s; counted as timed out)")
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
     pmp = _pmp()
     print("command: " + " ".join(shlex.quote(a) for a in [sys.executable, *sys.argv]))
     print(f"python-motion-planning {getattr(pmp, '__version__', '')}".rstrip() + f"; {args.problems} problems "
-          f"per map spread over its scenarios; RRT* {args.rrt_time:g} s per problem\n")
+          f"per map spread over its scenarios; RRT* {args.rrt_time:g} s per problem; peers stopped after "
+          f"{args.peer_time:g} s\n")
     methods = [*OURS, *args.peers]
     # ratios[method][map] = [ratio of each valid path], times likewise; invalid / missing counts per method
     ratios: dict[str, dict[str, list[float]]] = {m: {} for m in methods}
     times: dict[str, dict[str, list[float]]] = {m: {} for m in methods}
     invalid = {m: 0 for m in methods}
     missing = {m: 0 for m in methods}
+    timeouts = {m: 0 for m in methods}
     below = {m: math.inf for m in methods}
     counts: dict[str, int] = {}
     warm = False
@@ -180,7 +205,12 @@ def main(argv: list[str] | None = None) -> int:
             for m, (length, dt) in res.items():
                 results[m] = (None, length, dt)
             for peer in args.peers:
-                path, dt = run_peer(pmp, peer, pmap, s, g, args.rrt_time, args.seed + i)
+                try:
+                    path, dt = run_peer(pmp, peer, pmap, s, g, args.rrt_time, args.seed + i, args.peer_time)
+                except PeerTimeout:
+                    timeouts[peer] += 1
+                    times[peer][name].append(args.peer_time)
+                    continue
                 length = math.nan if path is None else float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
                 results[peer] = (path, length, dt)
             for m, (path, length, dt) in results.items():
@@ -193,10 +223,11 @@ def main(argv: list[str] | None = None) -> int:
                     below[m] = min(below[m], length / opt)
                     continue
                 ratios[m][name].append(length / opt)
-    print(table(methods, args.maps, counts, ratios, times, invalid, missing))
+    print(table(methods, args.maps, counts, ratios, times, invalid, missing, timeouts))
     notes = [f"{m}: {invalid[m]} invalid under the exact blocked set (shortest of them {below[m]:.4f} x the optimum)"
              for m in methods if invalid[m]]
     notes += [f"{m}: no path on {missing[m]} problems" for m in methods if missing[m]]
+    notes += [f"{m}: timed out on {timeouts[m]} problems" for m in methods if timeouts[m]]
     worst = min(min(v, default=math.inf) for m in OURS for v in ratios[m].values())
     notes.append(f"smallest ratio of our paths: {worst:.12f} (must be >= 1 up to rounding)")
     print("\n" + "\n".join(notes))
@@ -205,18 +236,23 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def table(methods: list[str], maps: list[str], counts: dict[str, int], ratios: dict, times: dict,
-          invalid: dict[str, int], missing: dict[str, int]) -> str:
-    """Rows: methods; per map: length / optimum mean (max) over the valid paths, and the median time."""
+          invalid: dict[str, int], missing: dict[str, int], timeouts: dict[str, int]) -> str:
+    """
+    Rows: methods; per map: length / optimum mean (max) over the valid paths,
+    the median time, and the valid paths' count when some are missing.
+    """
     fmt: Callable[[float], str] = lambda t: f"{t * 1e3:.3g} ms" if t < 1 else f"{t:.3g} s"  # noqa: E731
-    head = ["method"] + [f"{m} ({counts[m]})" for m in maps] + ["invalid"]
+    head = ["method"] + [f"{m} ({counts[m]})" for m in maps] + ["invalid / no path / timed out"]
     lines = ["| " + " | ".join(head) + " |", "|---|" + "---:|" * (len(head) - 1)]
     for meth in methods:
         cells = [meth]
         for m in maps:
             r, t = ratios[meth][m], times[meth][m]
             ratio = f"{np.mean(r):.4f} ({np.max(r):.4f})" if r else "-"
+            if r and len(r) < counts[m]:
+                ratio += f" [{len(r)}]"
             cells.append(f"{ratio}, {fmt(float(np.median(t)))}" if t else "-")
-        cells.append(f"{invalid[meth]}" + (f" (+{missing[meth]} none)" if missing[meth] else ""))
+        cells.append(f"{invalid[meth]} / {missing[meth]} / {timeouts[meth]}")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
