@@ -261,7 +261,8 @@ def summarise(rows: list[dict], grid: OccupancyGrid | None = None) -> dict:
 
 
 def _pair(v: tuple[float, float], fmt: str) -> str:
-    return " / ".join("-" if not math.isfinite(x) else format(x, fmt) for x in v)
+    # an exact length equal to the optimum up to rounding prints as 0, not -0
+    return " / ".join("-" if not math.isfinite(x) else format(0.0 if abs(x) < 1e-9 else x, fmt) for x in v)
 
 
 def length_table(summary: dict) -> str:
