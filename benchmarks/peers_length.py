@@ -178,6 +178,7 @@ def main(argv: list[str] | None = None) -> int:
     invalid = {m: 0 for m in methods}
     missing = {m: 0 for m in methods}
     timeouts = {m: 0 for m in methods}
+    late: dict[str, dict[str, int]] = {m: {} for m in methods}  # timeouts per method and map
     below = {m: math.inf for m in methods}
     counts: dict[str, int] = {}
     warm = False
@@ -194,6 +195,7 @@ def main(argv: list[str] | None = None) -> int:
         counts[name] = 0
         for m in methods:
             ratios[m][name], times[m][name] = [], []
+            late[m][name] = 0
         for i, (sw, gw) in enumerate(tqdm(queries, desc=name, file=sys.stderr, leave=False)):
             s, g = _cells(grid, sw), _cells(grid, gw)
             if s == g:
@@ -209,6 +211,7 @@ def main(argv: list[str] | None = None) -> int:
                     path, dt = run_peer(pmp, peer, pmap, s, g, args.rrt_time, args.seed + i, args.peer_time)
                 except PeerTimeout:
                     timeouts[peer] += 1
+                    late[peer][name] += 1
                     times[peer][name].append(args.peer_time)
                     continue
                 length = math.nan if path is None else float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
@@ -223,7 +226,7 @@ def main(argv: list[str] | None = None) -> int:
                     below[m] = min(below[m], length / opt)
                     continue
                 ratios[m][name].append(length / opt)
-    print(table(methods, args.maps, counts, ratios, times, invalid, missing, timeouts))
+    print(table(methods, args.maps, counts, ratios, times, invalid, missing, timeouts, late, args.peer_time))
     notes = [f"{m}: {invalid[m]} invalid under the exact blocked set (shortest of them {below[m]:.4f} x the optimum)"
              for m in methods if invalid[m]]
     notes += [f"{m}: no path on {missing[m]} problems" for m in methods if missing[m]]
@@ -236,10 +239,12 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def table(methods: list[str], maps: list[str], counts: dict[str, int], ratios: dict, times: dict,
-          invalid: dict[str, int], missing: dict[str, int], timeouts: dict[str, int]) -> str:
+          invalid: dict[str, int], missing: dict[str, int], timeouts: dict[str, int],
+          late: dict[str, dict[str, int]], budget: float) -> str:
     """
     Rows: methods; per map: length / optimum mean (max) over the valid paths,
-    the median time, and the valid paths' count when some are missing.
+    [valid paths / problems] when some are missing, and the median time
+    (a timed-out run counts as the budget; "> budget" when most timed out).
     """
     fmt: Callable[[float], str] = lambda t: f"{t * 1e3:.3g} ms" if t < 1 else f"{t:.3g} s"  # noqa: E731
     head = ["method"] + [f"{m} ({counts[m]})" for m in maps] + ["invalid / no path / timed out"]
@@ -249,9 +254,10 @@ def table(methods: list[str], maps: list[str], counts: dict[str, int], ratios: d
         for m in maps:
             r, t = ratios[meth][m], times[meth][m]
             ratio = f"{np.mean(r):.4f} ({np.max(r):.4f})" if r else "-"
-            if r and len(r) < counts[m]:
-                ratio += f" [{len(r)}]"
-            cells.append(f"{ratio}, {fmt(float(np.median(t)))}" if t else "-")
+            if len(r) < counts[m]:
+                ratio += f" [{len(r)}/{counts[m]}]"
+            median = f"> {fmt(budget)}" if 2 * late[meth][m] > len(t) else fmt(float(np.median(t)))
+            cells.append(f"{ratio}, {median}" if t else "-")
         cells.append(f"{invalid[meth]} / {missing[meth]} / {timeouts[meth]}")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
