@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
 #include <utility>
 
 namespace oia
@@ -20,19 +19,20 @@ namespace oia
         cell_poly.assign(static_cast<size_t>(cols * rows), -1);
         auto unassigned = [&](int64_t x, int64_t y) { return is_free(x, y) && cell_poly[static_cast<size_t>(y * cols + x)] < 0; };
 
-        // 1. greedy maximal rectangles: extend right, then up while the whole row is free
+        // 1. rectangles: maximal horizontal runs, merged upwards with identical runs
         for (int64_t y = 0; y < rows; ++y)
             for (int64_t x = 0; x < cols; ++x)
             {
                 if (!unassigned(x, y))
                     continue;
+                // a maximal horizontal run, extended up while the row above has exactly the same run
                 int64_t x1 = x;
                 while (unassigned(x1 + 1, y))
                     ++x1;
                 int64_t y1 = y;
                 for (;;)
                 {
-                    bool ok = y1 + 1 < rows;
+                    bool ok = y1 + 1 < rows && !is_free(x - 1, y1 + 1) && !is_free(x1 + 1, y1 + 1);
                     for (int64_t xx = x; ok && xx <= x1; ++xx)
                         ok = unassigned(xx, y1 + 1);
                     if (!ok)
@@ -124,6 +124,16 @@ namespace oia
                 vquad[v] = static_cast<int8_t>(code);
         }
 
+        pvx.resize(pv.size());
+        pvy.resize(pv.size());
+        pvquad.resize(pv.size());
+        for (size_t i = 0; i < pv.size(); ++i)
+        {
+            pvx[i] = vx[static_cast<size_t>(pv[i])];
+            pvy[i] = vy[static_cast<size_t>(pv[i])];
+            pvquad[i] = vquad[static_cast<size_t>(pv[i])];
+        }
+
         // 5. polygons around each vertex (CSR)
         vpoly_at.assign(static_cast<size_t>(nv + 1), 0);
         for (int32_t v : pv)
@@ -159,6 +169,118 @@ namespace oia
             }
             ++comp;
         }
+
+        // 7. blocks (Tarjan's biconnected components, iterative) and the block-cut tree
+        std::vector<int32_t> disc(static_cast<size_t>(np), -1), low(static_cast<size_t>(np), 0);
+        std::vector<std::pair<int32_t, int32_t>> estack, member;  // (polygon, block) pairs
+        struct Frame
+        {
+            int32_t u, parent, it;
+        };
+        std::vector<Frame> frames;
+        int32_t clock = 0;
+        for (int64_t root = 0; root < np; ++root)
+        {
+            if (disc[root] >= 0)
+                continue;
+            disc[root] = low[root] = clock++;
+            frames.assign(1, Frame{static_cast<int32_t>(root), -1, pat[root]});
+            bool any = false;
+            while (!frames.empty())
+            {
+                Frame &f = frames.back();
+                const int32_t u = f.u;
+                if (f.it < pat[u + 1])
+                {
+                    const int32_t v = pn[f.it++];
+                    if (v < 0 || v == f.parent)
+                        continue;
+                    if (disc[v] < 0)
+                    {
+                        any = true;
+                        estack.emplace_back(u, v);
+                        disc[v] = low[v] = clock++;
+                        frames.push_back(Frame{v, u, pat[v]});
+                    }
+                    else if (disc[v] < disc[u])
+                    {
+                        estack.emplace_back(u, v);
+                        low[u] = std::min(low[u], disc[v]);
+                    }
+                    continue;
+                }
+                const int32_t parent = f.parent;
+                frames.pop_back();
+                if (parent < 0)
+                    continue;
+                low[parent] = std::min(low[parent], low[u]);
+                if (low[u] >= disc[parent])  // parent separates u's subtree: one block
+                {
+                    for (;;)
+                    {
+                        const std::pair<int32_t, int32_t> e = estack.back();
+                        estack.pop_back();
+                        member.emplace_back(e.first, nblocks);
+                        member.emplace_back(e.second, nblocks);
+                        if (e.first == parent && e.second == u)
+                            break;
+                    }
+                    ++nblocks;
+                }
+            }
+            if (!any)  // an isolated polygon is a block of its own
+                member.emplace_back(static_cast<int32_t>(root), nblocks++);
+        }
+        std::sort(member.begin(), member.end());
+        member.erase(std::unique(member.begin(), member.end()), member.end());
+        pblock_at.assign(static_cast<size_t>(np + 1), 0);
+        pblock.resize(member.size());
+        for (size_t i = 0; i < member.size(); ++i)
+        {
+            ++pblock_at[static_cast<size_t>(member[i].first + 1)];
+            pblock[i] = member[i].second;
+        }
+        for (int64_t q = 0; q < np; ++q)
+            pblock_at[q + 1] += pblock_at[q];
+        ptree.assign(static_cast<size_t>(np), -1);
+        std::vector<std::vector<int32_t>> tadj(static_cast<size_t>(nblocks));
+        for (int64_t q = 0; q < np; ++q)
+        {
+            if (pblock_at[q + 1] - pblock_at[q] == 1)
+            {
+                ptree[q] = pblock[pblock_at[q]];
+                continue;
+            }
+            const int32_t node = static_cast<int32_t>(tadj.size());
+            ptree[q] = node;
+            tadj.emplace_back();
+            for (int32_t i = pblock_at[q]; i < pblock_at[q + 1]; ++i)
+            {
+                tadj[static_cast<size_t>(node)].push_back(pblock[i]);
+                tadj[static_cast<size_t>(pblock[i])].push_back(node);
+            }
+        }
+        tparent.assign(tadj.size(), -2);
+        tdepth.assign(tadj.size(), 0);
+        std::vector<int32_t> queue;
+        for (size_t r0 = 0; r0 < tadj.size(); ++r0)
+        {
+            if (tparent[r0] != -2)
+                continue;
+            tparent[r0] = -1;
+            queue.assign(1, static_cast<int32_t>(r0));
+            for (size_t h = 0; h < queue.size(); ++h)
+            {
+                const int32_t a = queue[h];
+                for (int32_t b : tadj[static_cast<size_t>(a)])
+                    if (tparent[static_cast<size_t>(b)] == -2)
+                    {
+                        tparent[static_cast<size_t>(b)] = a;
+                        tdepth[static_cast<size_t>(b)] = tdepth[static_cast<size_t>(a)] + 1;
+                        queue.push_back(b);
+                    }
+            }
+        }
     }
 
     int64_t NavMesh::corners() const
@@ -192,6 +314,8 @@ namespace oia
 
         double gtol(double g) { return 1e-9 + 1e-12 * g; }
 
+        inline double norm(double x, double y) { return std::sqrt(x * x + y * y); }
+
         /// a x + b y + c >= 0, (a, b) a unit vector: a closed half-plane with signed distances
         struct Half
         {
@@ -202,7 +326,7 @@ namespace oia
         /// s * cross(d, X - o) >= 0: left of the line o + t d for s = +1, right for s = -1
         Half half(double ox, double oy, double dx, double dy, double s)
         {
-            const double n = std::hypot(dx, dy);
+            const double n = norm(dx, dy);
             return {-s * dy / n, s * dx / n, s * (dy * ox - dx * oy) / n};
         }
 
@@ -236,14 +360,59 @@ namespace oia
             bool operator<(const Open &o) const { return f > o.f || (f == o.f && g < o.g); }  // min-heap on f, deeper first
         };
 
+        struct VertexState  // per-vertex search state, valid when stamp == the workspace's generation
+        {
+            double best;       // best g at the corner pushed so far
+            double done_g;     // g of the last turn expanded at the corner
+            int32_t pushed;    // last record that pushed a turn at the corner
+            int32_t done_from; // parent vertex of the last turn expanded at the corner
+            uint32_t stamp;
+        };
+
+        // One per thread, reused by the queries of that thread (generation stamps: O(1) reset).
+        struct Workspace
+        {
+            std::vector<VertexState> vs;
+            std::vector<uint32_t> tree_mark;  // block-cut tree nodes on the start-goal path (== generation)
+            uint32_t generation = 0;
+            std::vector<Rec> recs;
+            std::vector<Node> nodes;
+            std::vector<Open> open;
+
+            void begin(size_t vertices, size_t tree_nodes)
+            {
+                if (vs.size() < vertices)
+                    vs.resize(vertices, VertexState{INF, INF, -1, -2, 0});
+                if (tree_mark.size() < tree_nodes)
+                    tree_mark.resize(tree_nodes, 0);
+                if (++generation == 0)  // wrapped: invalidate every stamp
+                {
+                    for (VertexState &v : vs)
+                        v.stamp = 0;
+                    std::fill(tree_mark.begin(), tree_mark.end(), 0u);
+                    generation = 1;
+                }
+                recs.clear();
+                nodes.clear();
+                open.clear();
+            }
+
+            VertexState &at(int32_t v)
+            {
+                VertexState &s = vs[static_cast<size_t>(v)];
+                if (s.stamp != generation)
+                    s = VertexState{INF, INF, -1, -2, generation};
+                return s;
+            }
+        };
+
         class Search
         {
           public:
-            Search(const NavMesh &m, double sx, double sy, double tx, double ty)
-              : m_(m), sx_(sx), sy_(sy), tx_(tx), ty_(ty), best_(static_cast<size_t>(m.vertices()), INF),
-                pushed_(static_cast<size_t>(m.vertices()), -1), done_from_(static_cast<size_t>(m.vertices()), -2),
-                done_g_(static_cast<size_t>(m.vertices()), INF)
+            Search(const NavMesh &m, Workspace &ws, double sx, double sy, double tx, double ty)
+              : m_(m), sx_(sx), sy_(sy), tx_(tx), ty_(ty), ws_(ws), recs_(ws.recs), nodes_(ws.nodes), open_(ws.open)
             {
+                ws_.begin(static_cast<size_t>(m.vertices()), m.tparent.size());
             }
 
             MeshPath run()
@@ -257,13 +426,17 @@ namespace oia
                 for (int32_t p : sp)
                     if (std::find(tp.begin(), tp.end(), p) != tp.end())  // one convex polygon holds both
                         return finish(out, -1, 0.0, true);
+                for (int32_t a : sp)
+                    for (int32_t b : tp)
+                        mark_tree_path(m_.ptree[static_cast<size_t>(a)], m_.ptree[static_cast<size_t>(b)]);
                 recs_.push_back({sx_, sy_, 0.0, -1, -1});
                 for (int32_t p : sp)
                     fan(p, 0, nullptr, 0, -1);
                 while (!open_.empty())
                 {
-                    const Open top = open_.top();
-                    open_.pop();
+                    std::pop_heap(open_.begin(), open_.end());
+                    const Open top = open_.back();
+                    open_.pop_back();
                     const Node n = nodes_[static_cast<size_t>(top.node)];
                     if (n.kind == Kind::Goal)
                     {
@@ -284,13 +457,12 @@ namespace oia
           private:
             const NavMesh &m_;
             double sx_, sy_, tx_, ty_;
-            std::vector<double> best_;       // best g at each corner pushed so far
-            std::vector<int32_t> pushed_;    // last record that pushed a turn at the corner
-            std::vector<int32_t> done_from_; // parent vertex of the last turn expanded at the corner
-            std::vector<double> done_g_;
-            std::vector<Rec> recs_;
-            std::vector<Node> nodes_;
-            std::priority_queue<Open> open_;
+            Workspace &ws_;
+            std::vector<Rec> &recs_;
+            std::vector<Node> &nodes_;
+            std::vector<Open> &open_;  // a binary heap (std::push_heap / pop_heap)
+            std::vector<Node> kids_;   // interval children of the expansion under way
+            double upper_ = INF;       // length of the best goal candidate pushed so far
             int64_t expanded_ = 0, generated_ = 0, turns_ = 0;
 
             MeshPath &finish(MeshPath &out, int32_t rec, double length, bool direct)
@@ -300,7 +472,7 @@ namespace oia
                 out.turns = turns_;
                 std::vector<double> rev = {ty_, tx_};  // built backwards: y before x
                 if (direct)
-                    length = std::hypot(tx_ - sx_, ty_ - sy_);
+                    length = norm(tx_ - sx_, ty_ - sy_);
                 for (int32_t r = rec; r >= 0; r = recs_[static_cast<size_t>(r)].parent)
                 {
                     rev.push_back(recs_[static_cast<size_t>(r)].y);
@@ -320,7 +492,7 @@ namespace oia
                     const double ax = P[i] - P[k - 2], ay = P[i + 1] - P[k - 1];
                     const double bx = P[i + 2] - P[i], by = P[i + 3] - P[i + 1];
                     const double cr = ax * by - ay * bx, dot = ax * bx + ay * by;
-                    if (std::fabs(cr) <= EPS * std::hypot(ax, ay) * std::hypot(bx, by) && dot > 0)
+                    if (std::fabs(cr) <= EPS * norm(ax, ay) * norm(bx, by) && dot > 0)
                         continue;
                     P[k] = P[i], P[k + 1] = P[i + 1];
                     k += 2;
@@ -331,6 +503,28 @@ namespace oia
                 return out;
             }
 
+            void mark_tree_path(int32_t a, int32_t b)
+            {
+                const uint32_t gen = ws_.generation;
+                while (a != b)
+                {
+                    if (m_.tdepth[static_cast<size_t>(a)] < m_.tdepth[static_cast<size_t>(b)])
+                        std::swap(a, b);
+                    ws_.tree_mark[static_cast<size_t>(a)] = gen;
+                    a = m_.tparent[static_cast<size_t>(a)];
+                }
+                ws_.tree_mark[static_cast<size_t>(a)] = gen;
+            }
+
+            // false for a polygon off the start-goal path of the block-cut tree (never on an optimal path)
+            bool allowed(int32_t p) const
+            {
+                for (int32_t i = m_.pblock_at[static_cast<size_t>(p)]; i < m_.pblock_at[static_cast<size_t>(p) + 1]; ++i)
+                    if (ws_.tree_mark[static_cast<size_t>(m_.pblock[static_cast<size_t>(i)])] == ws_.generation)
+                        return true;
+                return false;
+            }
+
             bool goal_in(int32_t p) const
             {
                 return tx_ >= m_.px0[p] - EPS && tx_ <= m_.px1[p] + EPS && ty_ >= m_.py0[p] - EPS && ty_ <= m_.py1[p] + EPS;
@@ -338,8 +532,13 @@ namespace oia
 
             void push(const Node &n, double f)
             {
+                if (n.kind == Kind::Goal)
+                    upper_ = std::min(upper_, f);
+                else if (f > upper_)
+                    return;  // a goal candidate at most as long is on the open list already
                 nodes_.push_back(n);
-                open_.push({f, n.g, static_cast<int32_t>(nodes_.size() - 1)});
+                open_.push_back({f, n.g, static_cast<int32_t>(nodes_.size() - 1)});
+                std::push_heap(open_.begin(), open_.end());
                 ++generated_;
             }
 
@@ -359,9 +558,9 @@ namespace oia
                 const double lo = std::min(lu, qu), hi = std::max(lu, qu);
                 const double ui = ru + (c - rw) * (tu - ru) / (tw - rw);
                 if (ui >= lo - EPS && ui <= hi + EPS)
-                    return std::hypot(tu - ru, tw - rw);
-                const double via_l = std::hypot(lu - ru, c - rw) + std::hypot(tu - lu, tw - c);
-                const double via_r = std::hypot(qu - ru, c - rw) + std::hypot(tu - qu, tw - c);
+                    return norm(tu - ru, tw - rw);
+                const double via_l = norm(lu - ru, c - rw) + norm(tu - lu, tw - c);
+                const double via_r = norm(qu - ru, c - rw) + norm(tu - qu, tw - c);
                 return std::min(via_l, via_r);
             }
 
@@ -375,23 +574,23 @@ namespace oia
 
             void push_turn(int32_t v, int32_t rec)
             {
-                if (pushed_[static_cast<size_t>(v)] == rec)
+                VertexState &st = ws_.at(v);
+                if (st.pushed == rec)
                     return;
                 const Rec &r = recs_[static_cast<size_t>(rec)];
                 const int q = m_.vquad[static_cast<size_t>(v)];
                 const double sx = (q & 1) ? 1.0 : -1.0, sy = (q & 2) ? 1.0 : -1.0;
                 const double dx = m_.vx[v] - r.x, dy = m_.vy[v] - r.y;
-                if (std::hypot(dx, dy) <= EPS)
+                if (norm(dx, dy) <= EPS)
                     return;
                 if (dx * sx >= -EPS && dy * sy >= -EPS)  // the straight continuation enters the blocked cell
                     return;
-                const double g = r.g + std::hypot(dx, dy);
-                double &b = best_[static_cast<size_t>(v)];
-                if (g > b + gtol(b))
+                const double g = r.g + norm(dx, dy);
+                if (g > st.best + gtol(st.best))
                     return;
-                b = std::min(b, g);
-                pushed_[static_cast<size_t>(v)] = rec;
-                push({g, rec, -1, v, Kind::Turn, 0, 0, 0, 0}, g + std::hypot(tx_ - m_.vx[v], ty_ - m_.vy[v]));
+                st.best = std::min(st.best, g);
+                st.pushed = rec;
+                push({g, rec, -1, v, Kind::Turn, 0, 0, 0, 0}, g + norm(tx_ - m_.vx[v], ty_ - m_.vy[v]));
             }
 
             static bool collinear(double x, double y, double ax, double ay, double /*bx*/, double by)
@@ -430,12 +629,20 @@ namespace oia
             // children of polygon p's edge j (a -> b) clipped to [t0, t1], rooted at rec
             void child(int32_t rec, int32_t p, int32_t j, double t0, double t1)
             {
-                const int32_t base = m_.pat[p], n = m_.pat[p + 1] - base;
-                const int32_t a = m_.pv[base + j], b = m_.pv[base + (j + 1) % n];
-                const double ax = m_.vx[a], ay = m_.vy[a], bx = m_.vx[b], by = m_.vy[b];
+                const int32_t base = m_.pat[p], n = m_.pat[p + 1] - base, j1 = j + 1 == n ? 0 : j + 1;
+                const double ax = m_.pvx[base + j], ay = m_.pvy[base + j], bx = m_.pvx[base + j1], by = m_.pvy[base + j1];
                 const double rx = t0 == 0.0 ? ax : ax + t0 * (bx - ax), ry = t0 == 0.0 ? ay : ay + t0 * (by - ay);
                 const double lx = t1 == 1.0 ? bx : ax + t1 * (bx - ax), ly = t1 == 1.0 ? by : ay + t1 * (by - ay);
-                push_interval(rec, m_.pn[base + j], m_.ptwin[base + j], lx, ly, rx, ry);
+                if (allowed(m_.pn[base + j]))
+                    kids_.push_back({recs_[static_cast<size_t>(rec)].g, rec, m_.pn[base + j], m_.ptwin[base + j],
+                                     Kind::Interval, lx, ly, rx, ry});
+            }
+
+            void push_kids()
+            {
+                for (const Node &k : kids_)
+                    push_interval(k.rec, k.poly, k.entry, k.lx, k.ly, k.rx, k.ry);
+                kids_.clear();
             }
 
             // intervals rooted at rec (at point (ux, uy), corner id uv or -1) over all of polygon p
@@ -444,7 +651,7 @@ namespace oia
             {
                 const Rec r = recs_[static_cast<size_t>(rec)];
                 if (goal_in(p))
-                    push_goal(rec, r.g + std::hypot(tx_ - r.x, ty_ - r.y));
+                    push_goal(rec, r.g + norm(tx_ - r.x, ty_ - r.y));
                 const int32_t base = m_.pat[p], n = m_.pat[p + 1] - base;
                 for (int32_t i = 0; i < n; ++i)
                 {
@@ -469,19 +676,21 @@ namespace oia
                     if (clip(hs, nh, ax, ay, bx, by, t0, t1))
                         child(rec, p, j, t0, t1);
                 }
+                push_kids();
             }
 
             void expand_turn(const Node &n)
             {
                 const int32_t v = n.entry;
                 const size_t vs = static_cast<size_t>(v);
-                if (n.g > best_[vs] + gtol(best_[vs]))
+                VertexState &st = ws_.at(v);
+                if (n.g > st.best + gtol(st.best))
                     return;  // reached better since
                 const Rec parent = recs_[static_cast<size_t>(n.rec)];
-                if (done_from_[vs] == parent.vertex && std::fabs(n.g - done_g_[vs]) <= gtol(n.g))
+                if (st.done_from == parent.vertex && std::fabs(n.g - st.done_g) <= gtol(n.g))
                     return;  // the same turn (same incoming direction) was expanded already
-                done_from_[vs] = parent.vertex;
-                done_g_[vs] = n.g;
+                st.done_from = parent.vertex;
+                st.done_g = n.g;
                 ++expanded_;
                 ++turns_;
                 const double ux = m_.vx[v], uy = m_.vy[v];
@@ -494,59 +703,74 @@ namespace oia
                 const double side = cr > 0 ? 1.0 : -1.0;
                 Half hs[2];
                 hs[0] = half(ux, uy, dx, dy, side);
-                // the blocked cell's face met first when turning from d towards it
-                auto angle = [&](double ex, double ey) {
-                    double a = std::atan2(side * (dx * ey - dy * ex), dx * ex + dy * ey);
-                    return a < 0 ? a + 2 * M_PI : a;
-                };
-                if (angle(sx, 0.0) <= angle(0.0, sy))
+                // the blocked cell's face met first when turning from d towards the cell: the face e
+                // from which the same turn enters the cell, side * cross(e, (sx, sy)) > 0; for the
+                // horizontal face (sx, 0) that cross is sx sy, for the vertical one -sx sy
+                if (side * sx * sy > 0)
                     hs[1] = {0.0, -sy, sy * uy};  // horizontal face: stay on the side (y - uy) sy <= 0
                 else
                     hs[1] = {-sx, 0.0, sx * ux};  // vertical face: (x - ux) sx <= 0
                 recs_.push_back({ux, uy, n.g, v, n.rec});
                 const int32_t rec = static_cast<int32_t>(recs_.size() - 1);
                 for (int32_t i = m_.vpoly_at[vs]; i < m_.vpoly_at[vs + 1]; ++i)
-                    fan(m_.vpoly[static_cast<size_t>(i)], rec, hs, 2, v);
+                    if (allowed(m_.vpoly[static_cast<size_t>(i)]))
+                        fan(m_.vpoly[static_cast<size_t>(i)], rec, hs, 2, v);
             }
 
-            void expand_interval(const Node &n)
+            // Expands n; a single interval child is expanded at once, without the open list
+            // (Polyanya's intermediate pruning: chains of thin polygons cost no heap operations).
+            void expand_interval(Node n)
             {
                 const Rec r = recs_[static_cast<size_t>(n.rec)];
-                if (r.vertex >= 0 && r.g > best_[static_cast<size_t>(r.vertex)] + gtol(r.g))
+                if (r.vertex >= 0 && r.g > ws_.at(r.vertex).best + gtol(r.g))
                     return;  // the root was reached better since
-                ++expanded_;
-                const int32_t p = n.poly, base = m_.pat[p], cnt = m_.pat[p + 1] - base, k = n.entry;
-                Half cone[2] = {half(r.x, r.y, n.lx - r.x, n.ly - r.y, -1.0), half(r.x, r.y, n.rx - r.x, n.ry - r.y, 1.0)};
-                auto in_cone = [&](double x, double y) { return cone[0].at(x, y) >= -EPS && cone[1].at(x, y) >= -EPS; };
-                if (goal_in(p) && in_cone(tx_, ty_))
-                    push_goal(n.rec, r.g + std::hypot(tx_ - r.x, ty_ - r.y));
-                const int32_t k1 = (k + 1) % cnt;
-                for (int32_t i = 0; i < cnt; ++i)
+                for (;;)
                 {
-                    if (i == k || i == k1)
-                        continue;  // the entry edge's ends were seen by the parent
-                    const int32_t w = m_.pv[base + i];
-                    if (m_.vquad[static_cast<size_t>(w)] >= 0 && in_cone(m_.vx[w], m_.vy[w]))
-                        push_turn(w, n.rec);
+                    ++expanded_;
+                    const int32_t p = n.poly, base = m_.pat[p], cnt = m_.pat[p + 1] - base, k = n.entry;
+                    Half cone[2] = {half(r.x, r.y, n.lx - r.x, n.ly - r.y, -1.0),
+                                    half(r.x, r.y, n.rx - r.x, n.ry - r.y, 1.0)};
+                    auto in_cone = [&](double x, double y) {
+                        return cone[0].at(x, y) >= -EPS && cone[1].at(x, y) >= -EPS;
+                    };
+                    if (goal_in(p) && in_cone(tx_, ty_))
+                        push_goal(n.rec, r.g + norm(tx_ - r.x, ty_ - r.y));
+                    const int32_t k1 = (k + 1) % cnt;
+                    const double *px = m_.pvx.data() + base, *py = m_.pvy.data() + base;
+                    const int8_t *pq = m_.pvquad.data() + base;
+                    const int32_t *pn = m_.pn.data() + base;
+                    for (int32_t i = 0; i < cnt; ++i)
+                    {
+                        if (i == k || i == k1)
+                            continue;  // the entry edge's ends were seen by the parent
+                        if (pq[i] >= 0 && in_cone(px[i], py[i]))
+                            push_turn(m_.pv[base + i], n.rec);
+                    }
+                    for (int32_t j = 0; j < cnt; ++j)
+                    {
+                        if (j == k || pn[j] < 0)
+                            continue;
+                        const int32_t j1 = j + 1 == cnt ? 0 : j + 1;
+                        const double ax = px[j], ay = py[j], bx = px[j1], by = py[j1];
+                        if (collinear(r.x, r.y, ax, ay, bx, by))
+                            continue;
+                        double t0, t1;
+                        if (clip(cone, 2, ax, ay, bx, by, t0, t1))
+                            child(n.rec, p, j, t0, t1);
+                    }
+                    if (kids_.size() != 1)
+                        break;
+                    n = kids_.back();
+                    kids_.clear();
                 }
-                for (int32_t j = 0; j < cnt; ++j)
-                {
-                    if (j == k || m_.pn[base + j] < 0)
-                        continue;
-                    const int32_t a = m_.pv[base + j], b = m_.pv[base + (j + 1) % cnt];
-                    const double ax = m_.vx[a], ay = m_.vy[a], bx = m_.vx[b], by = m_.vy[b];
-                    if (collinear(r.x, r.y, ax, ay, bx, by))
-                        continue;
-                    double t0, t1;
-                    if (clip(cone, 2, ax, ay, bx, by, t0, t1))
-                        child(n.rec, p, j, t0, t1);
-                }
+                push_kids();
             }
         };
     }  // namespace
 
     MeshPath mesh_shortest_path(const NavMesh &mesh, double sx, double sy, double tx, double ty)
     {
-        return Search(mesh, sx, sy, tx, ty).run();
+        thread_local Workspace ws;  // per thread: no shared mutable state
+        return Search(mesh, ws, sx, sy, tx, ty).run();
     }
 }  // namespace oia
