@@ -6,11 +6,13 @@
 #include "taut.h"
 
 #include "line_of_sight.h"
+#include "prune.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <functional>
 #include <tuple>
 
 namespace oia
@@ -55,9 +57,9 @@ namespace oia
         class CorridorBuilder
         {
           public:
-            explicit CorridorBuilder(const GridView &g) : g_(g) {}
+            CorridorBuilder(const GridView &g, std::vector<Cell> &cells) : chain(cells), g_(g) { chain.clear(); }
 
-            std::vector<Cell> chain;
+            std::vector<Cell> &chain;
 
             // Append the cells of the segment (x0, y0)-(x1, y1); false if it meets a blocked cell.
             bool segment(double x0, double y0, double x1, double y1)
@@ -267,7 +269,8 @@ namespace oia
         class RunIndex
         {
           public:
-            explicit RunIndex(size_t n)
+            // Empty, for up to n keys (reuses the storage of earlier calls).
+            void reset(size_t n)
             {
                 size_t cap = 16;
                 while (cap < 2 * n + 2)
@@ -317,11 +320,10 @@ namespace oia
         };
 
         // The cell chain as a chain of runs (a horizontal step stays in its run), loops cut.
-        std::vector<Run> runs_of(const GridView &g, const std::vector<Cell> &cells)
+        void runs_of(const GridView &g, const std::vector<Cell> &cells, RunIndex &pos, std::vector<Run> &out)
         {
-            std::vector<Run> out;
-            out.reserve(cells.size());
-            RunIndex pos(cells.size());
+            out.clear();
+            pos.reset(cells.size());
             for (const Cell &x : cells)
             {
                 if (!out.empty() && out.back().r == x.r && out.back().a <= x.c && x.c <= out.back().b)
@@ -340,7 +342,6 @@ namespace oia
                 pos.insert(run_key(u), static_cast<int64_t>(out.size()));
                 out.push_back(u);
             }
-            return out;
         }
 
         // -- 3. the funnel ------------------------------------------------------------------
@@ -378,17 +379,18 @@ namespace oia
 
         // Shortest path from `s` to `t` through `portals` (Lee and Preparata's deque funnel:
         // every portal endpoint enters the deque once and leaves it at most once).
-        std::vector<Pt> funnel(const std::vector<Portal> &portals, const Pt &s, const Pt &t)
+        void funnel(const std::vector<Portal> &portals, const Pt &s, const Pt &t, std::vector<Pt> &D,
+                    std::vector<Pt> &out)
         {
             const int64_t m = static_cast<int64_t>(portals.size());
-            std::vector<Pt> out{s};
+            out.assign(1, s);
             if (m == 0)
             {
                 out.push_back(t);
-                return out;
+                return;
             }
             const int64_t size = 2 * m + 8;
-            std::vector<Pt> D(size);
+            D.resize(static_cast<size_t>(size));
             int64_t head = m + 3, tail = head, apex = head;
             D[apex] = s;
 
@@ -429,7 +431,6 @@ namespace oia
                 out.push_back(D[k]);
             if (!(out.back() == t))
                 out.push_back(t);
-            return out;
         }
 
         // True iff a -> v -> b turns by less than rounding can tell (|sin| <= 1e-12).
@@ -441,10 +442,10 @@ namespace oia
         }
 
         // Drop repeated points and vertices where the path goes straight on.
-        void drop_straight(std::vector<Pt> &path)
+        // (into `out`)
+        void drop_straight(const std::vector<Pt> &path, std::vector<Pt> &out)
         {
-            std::vector<Pt> out;
-            out.reserve(path.size());
+            out.clear();
             for (const Pt &v : path)
             {
                 if (!out.empty() && out.back() == v)
@@ -453,8 +454,20 @@ namespace oia
                     out.pop_back();
                 out.push_back(v);
             }
-            path.swap(out);
         }
+    }  // namespace
+
+    namespace
+    {
+        // Buffers of one thread's pulls.
+        struct PullWork
+        {
+            std::vector<Cell> chain;
+            RunIndex index;
+            std::vector<Run> runs;
+            std::vector<Portal> portals;
+            std::vector<Pt> deque, tmp, path;
+        };
     }  // namespace
 
     void island_labels(const GridView &g, std::vector<int32_t> &labels, std::vector<int32_t> &boxes)
@@ -522,8 +535,8 @@ namespace oia
         // The taut pull of a polyline of points; false if it is not free.
         bool pull(const GridView &g, const std::vector<Pt> &poly, std::vector<Pt> &out, bool verify = true)
         {
-            std::vector<double> in, res;
-            in.reserve(2 * poly.size());
+            thread_local std::vector<double> in, res;
+            in.clear();
             for (const Pt &p : poly)
                 in.push_back(p.x), in.push_back(p.y);
             TautStats st;
@@ -536,28 +549,65 @@ namespace oia
         }
     }  // namespace
 
-    int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
-                          std::vector<double> &path, int max_passes)
+    namespace
     {
-        constexpr size_t MAX_JOINT = 2;  // pairs gained 0.04 points on the random maps, triples nothing
-        std::vector<Pt> P;
-        for (size_t k = 0; k + 1 < path.size(); k += 2)
-            P.push_back({path[k], path[k + 1]});
-        int flips = 0;
-        std::vector<Pt> poly, local, best_local, whole;
+        // Perimeter of the convex hull of `pts` (Andrew's monotone chain; reorders pts); the hull,
+        // counter-clockwise and closed, into h.
+        double hull_perimeter(std::vector<Pt> &pts, std::vector<Pt> &h)
+        {
+            std::sort(pts.begin(), pts.end(), [](const Pt &a, const Pt &b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+            const size_t n = pts.size();
+            if (n < 2)
+                return 0.0;
+            h.assign(2 * n, Pt{0.0, 0.0});
+            size_t k = 0;
+            for (size_t i = 0; i < n; ++i)
+            {
+                while (k >= 2 && cross(h[k - 2], h[k - 1], pts[i]) <= 0)
+                    --k;
+                h[k++] = pts[i];
+            }
+            for (size_t i = n - 1, t = k + 1; i-- > 0;)
+            {
+                while (k >= t && cross(h[k - 2], h[k - 1], pts[i]) <= 0)
+                    --k;
+                h[k++] = pts[i];
+            }
+            h.resize(k);  // closed: h[k - 1] == h[0]
+            double per = 0.0;
+            for (size_t i = 0; i + 1 < k; ++i)
+                per += std::hypot(h[i + 1].x - h[i].x, h[i + 1].y - h[i].y);
+            return per;
+        }
+    }  // namespace
+
+    int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
+                          std::vector<double> &path, int max_passes, const int32_t *hull_start, const int32_t *hull)
+    {
+        // single islands only: with the run-search candidates, pairs of neighbouring islands gained
+        // 0.003-0.008 points of excess on the random maps for ~15 % more time (before them, 0.04)
+        constexpr size_t MAX_JOINT = 1;
+        constexpr size_t WINDOW = 3;  // vertices beyond each joint re-pulled after a flip
+        constexpr int MAX_TRIALS = 2;  // measured: 2 or more give the same lengths as all 16, 1 does not
         struct Detour
         {
             double length;
             int s, cnt;
         };
-        std::vector<Detour> cands;
-        constexpr int MAX_TRIALS = 3;  // measured: 2 or more give the same lengths as all 16, 1 does not
-        std::vector<int32_t> failed;         // islands whose other side did not pay (not retried)
-        std::vector<int64_t> failed_joint;   // the same for runs of neighbouring islands
+        // per-thread buffers (allocations after the interpreter's work cost more than the flips)
+        thread_local std::vector<Pt> hpts, hbuf, P, poly, local, best_local, whole, window;
+        thread_local std::vector<Detour> cands;
+        thread_local std::vector<int32_t> failed;        // islands whose other side did not pay (not retried)
+        thread_local std::vector<int64_t> failed_joint;  // the same for runs of neighbouring islands
+        thread_local std::vector<std::tuple<int32_t, size_t, size_t>> groups;  // (island, i, j)
+        P.clear(), failed.clear(), failed_joint.clear();
+        for (size_t k = 0; k + 1 < path.size(); k += 2)
+            P.push_back({path[k], path[k + 1]});
+        int flips = 0;
         for (int pass = 0; pass < max_passes && P.size() > 2; ++pass)
         {
             // the islands the path bends around: first and last vertex of each
-            std::vector<std::tuple<int32_t, size_t, size_t>> groups;  // (island, i, j)
+            groups.clear();
             for (size_t i = 1; i + 1 < P.size(); ++i)
             {
                 const double vx = P[i].x, vy = P[i].y;
@@ -581,13 +631,27 @@ namespace oia
                 }
             }
             // Try the other side of box b (col0, row0, col1, row1) for the vertices i..j.
-            auto try_box = [&](const int32_t *b, size_t i, size_t j) {
+            auto try_box = [&](const int32_t *b, size_t i, size_t j, int32_t id) {
                 const Pt corners[4] = {{double(b[0]), double(b[1])},
                                        {double(b[2] + 1), double(b[1])},
                                        {double(b[2] + 1), double(b[3] + 1)},
                                        {double(b[0]), double(b[3] + 1)}};
                 const Pt &A = P[i - 1], &B = P[j + 1];
                 double best = poly_length(P, i - 1, j + 1) - 1e-9;
+                if (hull_start != nullptr && id > 0)
+                {
+                    // A flip pays only if the new way from A to B, on the island's other side, is
+                    // shorter than the current one (length L). The two together are a closed curve
+                    // around the island (both free, on its two sides) through A and B, so at least
+                    // as long as the convex hull of the island, A and B: the flip can pay only if
+                    // that perimeter is below 2 L. Skips most trials (each several pulls).
+                    hpts.clear();
+                    for (int32_t k = hull_start[id - 1]; k < hull_start[id]; ++k)
+                        hpts.push_back({double(hull[2 * k]), double(hull[2 * k + 1])});
+                    hpts.push_back(A), hpts.push_back(B);
+                    if (hull_perimeter(hpts, hbuf) >= 2.0 * best)
+                        return false;
+                }
                 bool have = false;
                 // the path circles the island counter-clockwise at a left turn: detour the other way
                 // (trying both ways gained nothing measurable on the random maps)
@@ -633,8 +697,18 @@ namespace oia
                 poly.assign(P.begin(), P.begin() + static_cast<std::ptrdiff_t>(i - 1));
                 poly.insert(poly.end(), best_local.begin(), best_local.end());
                 poly.insert(poly.end(), P.begin() + static_cast<std::ptrdiff_t>(j + 2), P.end());
-                if (!pull(g, poly, whole) ||
-                    !(poly_length(whole, 0, whole.size() - 1) < poly_length(P, 0, P.size() - 1) - 1e-9))
+                // the joints A and B may no longer bend: re-pull a window of a few vertices around
+                // the change (not the whole path: one whole pull at the end)
+                const size_t ja = i - 1, jb = ja + best_local.size() - 1;
+                const size_t w0 = ja >= WINDOW ? ja - WINDOW : 0, w1 = std::min(poly.size() - 1, jb + WINDOW);
+                window.assign(poly.begin() + static_cast<std::ptrdiff_t>(w0),
+                              poly.begin() + static_cast<std::ptrdiff_t>(w1 + 1));
+                if (!pull(g, window, local, false))
+                    return false;
+                whole.assign(poly.begin(), poly.begin() + static_cast<std::ptrdiff_t>(w0));
+                whole.insert(whole.end(), local.begin(), local.end());
+                whole.insert(whole.end(), poly.begin() + static_cast<std::ptrdiff_t>(w1 + 1), poly.end());
+                if (!(poly_length(whole, 0, whole.size() - 1) < poly_length(P, 0, P.size() - 1) - 1e-9))
                     return false;
                 P.swap(whole);
                 ++flips;
@@ -645,7 +719,7 @@ namespace oia
             {
                 if (std::find(failed.begin(), failed.end(), id) != failed.end())
                     continue;
-                if (try_box(boxes + 4 * (id - 1), i, j))
+                if (try_box(boxes + 4 * (id - 1), i, j, id))
                 {
                     improved = true;
                     break;  // the vertices changed: regroup
@@ -673,13 +747,19 @@ namespace oia
                     }
                     if (std::find(failed_joint.begin(), failed_joint.end(), key) != failed_joint.end())
                         continue;
-                    if (try_box(joint, i0, j0))
+                    if (try_box(joint, i0, j0, 0))
                         improved = true;
                     else
                         failed_joint.push_back(key);
                 }
             if (!improved)
                 break;
+        }
+        if (flips > 0)
+        {  // one whole pull, checked: the shortest path of the final class
+            if (!pull(g, P, whole) || !(poly_length(whole, 0, whole.size() - 1) <= poly_length(P, 0, P.size() - 1)))
+                return 0;  // (never seen) keep the input
+            P.swap(whole);
         }
         path.clear();
         for (const Pt &p : P)
@@ -689,7 +769,8 @@ namespace oia
 
     bool polyline_corridor(const GridView &g, const double *pts, int64_t n, std::vector<int32_t> &cells)
     {
-        CorridorBuilder b(g);
+        std::vector<Cell> chain;
+        CorridorBuilder b(g, chain);
         for (int64_t i = 0; i + 1 < n; ++i)
             if (!b.segment(pts[2 * i], pts[2 * i + 1], pts[2 * i + 2], pts[2 * i + 3]))
                 return false;
@@ -719,21 +800,24 @@ namespace oia
             for (int64_t i = 0; i < 2 * n; ++i)
                 if (!std::isfinite(pts[i]))
                     return TautStatus::Degenerate;
-            CorridorBuilder b(g);
+            // per-thread buffers, reused by every pull of the thread (the flips pull many
+            // short polylines; fresh vectors each time cost more than the pulls themselves)
+            thread_local PullWork w;
+            CorridorBuilder b(g, w.chain);
             for (int64_t i = 0; i + 1 < n; ++i)
                 if (!b.segment(pts[2 * i], pts[2 * i + 1], pts[2 * i + 2], pts[2 * i + 3]))
                     return TautStatus::Blocked;
             if (b.chain.empty())  // every segment has zero length
                 return TautStatus::Degenerate;
-            const std::vector<Run> runs = runs_of(g, b.chain);
-            std::vector<Portal> portals;
-            if (!portals_of(runs, portals))
+            runs_of(g, b.chain, w.index, w.runs);
+            if (!portals_of(w.runs, w.portals))
                 return TautStatus::Blocked;
             stats.corridor_cells = static_cast<int64_t>(b.chain.size());
-            stats.corridor_runs = static_cast<int64_t>(runs.size());
+            stats.corridor_runs = static_cast<int64_t>(w.runs.size());
             const Pt s{pts[0], pts[1]}, t{pts[2 * n - 2], pts[2 * n - 1]};
-            std::vector<Pt> path = funnel(portals, s, t);
-            drop_straight(path);
+            funnel(w.portals, s, t, w.deque, w.tmp);
+            drop_straight(w.tmp, w.path);
+            const std::vector<Pt> &path = w.path;
             for (size_t k = 0; verify && k + 1 < path.size(); ++k)
                 if (!segment_free(g, path[k].x, path[k].y, path[k + 1].x, path[k + 1].y))
                     return TautStatus::Unchecked;
@@ -770,7 +854,7 @@ namespace oia
         }
         out.island_near = island_within(boxes, islands, x0, y0, x1, y1);
         TautStats st;
-        std::vector<double> taut_a, taut_p;
+        thread_local std::vector<double> taut_a, taut_p;
         const bool have_a = taut_polyline(g, pts, n, taut_a, st) == TautStatus::Ok;
         double best = std::numeric_limits<double>::infinity();
         if (have_a)
@@ -804,5 +888,310 @@ namespace oia
                 return true;
         }
         return false;
+    }
+
+    TautMap::TautMap(const uint8_t *occupied, int64_t cols, int64_t rows)
+      : occ(occupied, occupied + cols * rows), grid(occ.data(), cols, rows), radius(grid)
+    {
+        island_labels(grid, labels, boxes);
+        // the islands' convex hulls: the outer corners of each island row's first and last cell
+        {
+            const int64_t k = islands();
+            std::vector<std::vector<Pt>> pts(static_cast<size_t>(k));
+            for (int64_t r = 0; r < rows; ++r)
+                for (int64_t c = 0; c < cols; ++c)
+                {
+                    const int32_t id = labels[static_cast<size_t>(r * cols + c)];
+                    if (id <= 0)
+                        continue;
+                    const bool first = c == 0 || labels[static_cast<size_t>(r * cols + c - 1)] != id;
+                    const bool last = c + 1 == cols || labels[static_cast<size_t>(r * cols + c + 1)] != id;
+                    auto &v = pts[static_cast<size_t>(id - 1)];
+                    if (first)
+                        v.push_back({double(c), double(r)}), v.push_back({double(c), double(r + 1)});
+                    if (last)
+                        v.push_back({double(c + 1), double(r)}), v.push_back({double(c + 1), double(r + 1)});
+                }
+            hull_start.assign(1, 0);
+            std::vector<Pt> h;
+            for (auto &v : pts)
+            {
+                hull_perimeter(v, h);  // leaves the hull in h (closed: first point repeated)
+                for (size_t i = 0; i + 1 < h.size(); ++i)
+                    hull.push_back(static_cast<int32_t>(h[i].x)), hull.push_back(static_cast<int32_t>(h[i].y));
+                hull_start.push_back(static_cast<int32_t>(hull.size() / 2));
+            }
+        }
+        // the runs, row by row
+        run_of.assign(static_cast<size_t>(cols * rows), -1);
+        std::vector<int32_t> row_start(static_cast<size_t>(rows + 1), 0);
+        for (int64_t r = 0; r < rows; ++r)
+        {
+            row_start[static_cast<size_t>(r)] = static_cast<int32_t>(runs.size() / 3);
+            const uint8_t *row = occ.data() + r * cols;
+            for (int64_t c = 0; c < cols;)
+            {
+                if (row[c])
+                {
+                    ++c;
+                    continue;
+                }
+                int64_t e = c;
+                while (e + 1 < cols && !row[e + 1])
+                    ++e;
+                const int32_t id = static_cast<int32_t>(runs.size() / 3);
+                runs.insert(runs.end(), {static_cast<int32_t>(r), static_cast<int32_t>(c), static_cast<int32_t>(e)});
+                for (int64_t x = c; x <= e; ++x)
+                    run_of[static_cast<size_t>(r * cols + x)] = id;
+                c = e + 1;
+            }
+        }
+        row_start[static_cast<size_t>(rows)] = static_cast<int32_t>(runs.size() / 3);
+        // the run graph: overlapping runs of neighbouring rows (a merge of the two sorted rows)
+        const int64_t nr = static_cast<int64_t>(runs.size() / 3);
+        adj_start.assign(static_cast<size_t>(nr + 1), 0);
+        std::vector<std::vector<int32_t>> nb(static_cast<size_t>(nr));
+        for (int64_t r = 0; r + 1 < rows; ++r)
+        {
+            int32_t i = row_start[static_cast<size_t>(r)], j = row_start[static_cast<size_t>(r + 1)];
+            const int32_t ie = row_start[static_cast<size_t>(r + 1)], je = row_start[static_cast<size_t>(r + 2)];
+            while (i < ie && j < je)
+            {
+                const int32_t *u = &runs[3 * static_cast<size_t>(i)], *w = &runs[3 * static_cast<size_t>(j)];
+                if (std::max(u[1], w[1]) <= std::min(u[2], w[2]))  // a portal at least one cell wide
+                    nb[static_cast<size_t>(i)].push_back(j), nb[static_cast<size_t>(j)].push_back(i);
+                if (u[2] < w[2])
+                    ++i;
+                else
+                    ++j;
+            }
+        }
+        for (int64_t i = 0; i < nr; ++i)
+        {
+            adj_start[static_cast<size_t>(i + 1)] = adj_start[static_cast<size_t>(i)] +
+                                                    static_cast<int32_t>(nb[static_cast<size_t>(i)].size());
+            adj.insert(adj.end(), nb[static_cast<size_t>(i)].begin(), nb[static_cast<size_t>(i)].end());
+        }
+    }
+
+    namespace
+    {
+        // The point of the portal y = py, x in [lo, hi] on the shortest way from p to t
+        // through the portal's line (t reflected when it lies on p's side), clamped.
+        double portal_point(const Pt &p, double py, double lo, double hi, const Pt &t)
+        {
+            const double du = py - p.y, dt = py - t.y;
+            double x = p.x;
+            if (du != 0.0)
+            {
+                const double ty = du * dt < 0.0 ? t.y : 2.0 * py - t.y;  // same side as p: reflect
+                x = p.x + (t.x - p.x) * (py - p.y) / (ty - p.y);
+            }
+            return std::min(hi, std::max(lo, x));
+        }
+
+        // The free cell holding point (x, y) (a point on a grid line: one of its cells).
+        bool cell_at(const GridView &g, double x, double y, int64_t &c, int64_t &r)
+        {
+            const int64_t c0 = static_cast<int64_t>(std::floor(x)), r0 = static_cast<int64_t>(std::floor(y));
+            const int64_t cs[2] = {c0, integral(x) ? c0 - 1 : c0}, rs[2] = {r0, integral(y) ? r0 - 1 : r0};
+            for (int64_t cc : cs)
+                for (int64_t rr : rs)
+                    if (g.contains(cc, rr) && g.free(cc, rr))
+                    {
+                        c = cc, r = rr;
+                        return true;
+                    }
+            return false;
+        }
+
+        // Buffers of one thread's run searches (stamped: no O(runs) reset per query).
+        struct RunSearchWork
+        {
+            std::vector<uint32_t> stamp;
+            std::vector<uint8_t> closed;
+            std::vector<double> g, px, py;
+            std::vector<int32_t> parent;
+            uint32_t now = 0;
+        };
+
+        // one search from each end: the two corridors differ often enough to pay (random maps:
+        // mean excess 0.09 % with one, 0.03-0.05 % with both)
+        constexpr int RUN_SEARCHES = 2;
+
+        // A* over the run graph from s to t (cell units); the run sequence into `corridor`.
+        bool run_search(const TautMap &map, const Pt &s, const Pt &t, std::vector<Run> &corridor)
+        {
+            int64_t sc, sr, tc, tr;
+            if (!cell_at(map.grid, s.x, s.y, sc, sr) || !cell_at(map.grid, t.x, t.y, tc, tr))
+                return false;
+            const int32_t a = map.run_of[static_cast<size_t>(sr * map.grid.cols + sc)];
+            const int32_t b = map.run_of[static_cast<size_t>(tr * map.grid.cols + tc)];
+            const size_t nr = map.runs.size() / 3;
+            thread_local RunSearchWork w;
+            if (w.stamp.size() < nr || ++w.now == 0)
+            {
+                w.stamp.assign(nr, 0), w.closed.resize(nr), w.g.resize(nr), w.px.resize(nr), w.py.resize(nr);
+                w.parent.resize(nr), w.now = 1;
+            }
+            using Item = std::pair<double, int32_t>;
+            thread_local std::vector<Item> heap;  // a min-heap on f (std::greater), reused
+            heap.clear();
+            const auto later = std::greater<Item>();
+            auto touch = [&](int32_t i) {
+                if (w.stamp[i] != w.now)
+                    w.stamp[i] = w.now, w.closed[i] = 0, w.g[i] = std::numeric_limits<double>::infinity();
+            };
+            touch(a);
+            w.g[a] = 0.0, w.px[a] = s.x, w.py[a] = s.y, w.parent[a] = -1;
+            heap.push_back({std::hypot(t.x - s.x, t.y - s.y), a});
+            bool found = false;
+            while (!heap.empty())
+            {
+                std::pop_heap(heap.begin(), heap.end(), later);
+                const int32_t u = heap.back().second;
+                heap.pop_back();
+                if (w.closed[u])
+                    continue;
+                w.closed[u] = 1;
+                if (u == b)
+                {
+                    found = true;
+                    break;
+                }
+                const Pt p{w.px[u], w.py[u]};
+                const int32_t *ru = &map.runs[3 * static_cast<size_t>(u)];
+                for (int32_t k = map.adj_start[u]; k < map.adj_start[u + 1]; ++k)
+                {
+                    const int32_t v = map.adj[k];
+                    touch(v);
+                    if (w.closed[v])
+                        continue;
+                    const int32_t *rv = &map.runs[3 * static_cast<size_t>(v)];
+                    const double y = std::max(ru[0], rv[0]);
+                    const double lo = std::max(ru[1], rv[1]), hi = std::min(ru[2], rv[2]) + 1.0;
+                    const Pt q{portal_point(p, y, lo, hi, t), y};
+                    const double gv = w.g[u] + std::hypot(q.x - p.x, q.y - p.y);
+                    if (gv < w.g[v])
+                    {
+                        w.g[v] = gv, w.px[v] = q.x, w.py[v] = q.y, w.parent[v] = u;
+                        heap.push_back({gv + std::hypot(t.x - q.x, t.y - q.y), v});
+                        std::push_heap(heap.begin(), heap.end(), later);
+                    }
+                }
+            }
+            if (!found)
+                return false;
+            corridor.clear();
+            for (int32_t u = b; u >= 0; u = w.parent[u])
+            {
+                const int32_t *r = &map.runs[3 * static_cast<size_t>(u)];
+                corridor.push_back({r[0], r[1], r[2]});
+            }
+            std::reverse(corridor.begin(), corridor.end());
+            return true;
+        }
+
+        // The run-search candidate pulled taut (cell units, rows of x, y); false if none.
+        bool runs_candidate(const TautMap &map, const Pt &s, const Pt &t, std::vector<double> &out)
+        {
+            thread_local std::vector<Run> corridor;
+            thread_local std::vector<Portal> portals;
+            thread_local std::vector<Pt> deque, tmp, path;
+            if (!run_search(map, s, t, corridor) || !portals_of(corridor, portals))
+                return false;
+            funnel(portals, s, t, deque, tmp);
+            drop_straight(tmp, path);
+            for (size_t k = 0; k + 1 < path.size(); ++k)
+                if (!segment_free(map.grid, path[k].x, path[k].y, path[k + 1].x, path[k + 1].y))
+                    return false;
+            out.clear();
+            for (const Pt &v : path)
+                out.push_back(v.x), out.push_back(v.y);
+            return true;
+        }
+    }  // namespace
+
+    TautStatus taut_stage(const TautMap &map, const double *world, int64_t n, double ox, double oy, double resolution,
+                          int k, bool optimal, int max_flips, TautStageResult &out)
+    {
+        out = TautStageResult{};
+        if (n < 2)
+            return TautStatus::Degenerate;
+        for (int64_t i = 0; i < 2 * n; ++i)
+            if (!std::isfinite(world[i]))
+                return TautStatus::Degenerate;
+        std::vector<double> u(static_cast<size_t>(2 * n));
+        for (int64_t i = 0; i < n; ++i)  // the NumPy layer's world_to_grid_units
+            u[2 * i] = (world[2 * i] - ox) / resolution, u[2 * i + 1] = (world[2 * i + 1] - oy) / resolution;
+        double x0 = u[0], x1 = u[0], y0 = u[1], y1 = u[1];
+        for (int64_t i = 1; i < n; ++i)
+        {
+            x0 = std::min(x0, u[2 * i]), x1 = std::max(x1, u[2 * i]);
+            y0 = std::min(y0, u[2 * i + 1]), y1 = std::max(y1, u[2 * i + 1]);
+        }
+        const GridView &g = map.grid;
+        if (segment_free(g, u[0], u[1], u[2 * n - 2], u[2 * n - 1]))
+        {  // the straight segment is free: it is the shortest path, shorter than any candidate
+            out.source = TautSource::Straight;
+            out.path = {world[0], world[1], world[2 * n - 2], world[2 * n - 1]};
+            out.length = length_of(out.path);
+            return TautStatus::Ok;
+        }
+        const bool near = island_within(map.boxes.data(), map.islands(), x0, y0, x1, y1);
+        std::vector<double> paper;
+        if (near)
+        {  // a shortcut may pass an island on its other side: the paper's result is a candidate
+            TwoWayResult r = prune_two_way(g, world, n, ox, oy, resolution, k, optimal, &map.radius);
+            out.checks = r.checks;
+            if (r.complete)
+            {
+                paper.resize(r.points.size());
+                for (size_t i = 0; i < r.points.size(); i += 2)
+                    paper[i] = (r.points[i] - ox) / resolution, paper[i + 1] = (r.points[i + 1] - oy) / resolution;
+            }
+        }
+        TautChoice c;
+        const int64_t m = static_cast<int64_t>(paper.size() / 2);
+        const TautStatus status = taut_prune(g, map.labels.data(), map.boxes.data(), map.islands(), u.data(), n,
+                                             m ? paper.data() : nullptr, m, 0, c);
+        if (status != TautStatus::Ok)
+            return status;
+        if (near)
+        {  // another homotopy class: the corridor of a search with Euclidean lengths
+            thread_local std::vector<double> cand;
+            const Pt s{u[0], u[1]}, t{u[2 * n - 2], u[2 * n - 1]};
+            for (int dir = 0; dir < RUN_SEARCHES; ++dir)
+            {
+                if (!(dir == 0 ? runs_candidate(map, s, t, cand) : runs_candidate(map, t, s, cand)))
+                    continue;
+                if (dir == 1)  // searched from the goal: reverse, ends exactly as given
+                {
+                    const size_t np = cand.size() / 2;
+                    for (size_t i = 0; i < np / 2; ++i)
+                        std::swap(cand[2 * i], cand[2 * (np - 1 - i)]), std::swap(cand[2 * i + 1], cand[2 * (np - 1 - i) + 1]);
+                }
+                const double len = length_of(cand);
+                out.runs = out.runs < 0 ? len * resolution : std::min(out.runs, len * resolution);
+                if (len < length_of(c.path))
+                    c.path.swap(cand), c.source = TautSource::Runs;
+            }
+        }
+        if (near && c.source != TautSource::Pruned && max_flips > 0)
+            c.flips = taut_flip_islands(g, map.labels.data(), map.boxes.data(), map.islands(), c.path, max_flips,
+                                        map.hull_start.data(), map.hull.data());
+        out.source = c.source, out.flips = c.flips;
+        out.astar = c.astar >= 0 ? c.astar * resolution : -1.0;
+        out.paper = c.paper >= 0 ? c.paper * resolution : -1.0;
+        out.pruned = c.pruned >= 0 ? c.pruned * resolution : -1.0;
+        const size_t npts = c.path.size() / 2;
+        out.path.resize(c.path.size());
+        for (size_t i = 0; i < npts; ++i)  // grid_units_to_world
+            out.path[2 * i] = c.path[2 * i] * resolution + ox, out.path[2 * i + 1] = c.path[2 * i + 1] * resolution + oy;
+        // exactly the input's end points
+        out.path[0] = world[0], out.path[1] = world[1];
+        out.path[2 * npts - 2] = world[2 * n - 2], out.path[2 * npts - 1] = world[2 * n - 1];
+        out.length = length_of(out.path);
+        return TautStatus::Ok;
     }
 }  // namespace oia

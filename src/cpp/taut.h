@@ -28,6 +28,7 @@
 #define OMPL_IMPROVED_ASTAR_TAUT_
 
 #include "grid_view.h"
+#include "line_of_sight.h"
 
 #include <cstdint>
 #include <vector>
@@ -71,8 +72,11 @@ namespace oia
     /// neighbouring ones, with their joint box), free detours along the other side of the
     /// box are pulled taut and the shortest kept if it is shorter; repeated (at most
     /// `max_passes` improvements). Returns the improvements made.
+    /// hull_start, hull (optional, as TautMap's): the islands' convex hulls, to skip flips that
+    /// cannot pay (see taut.cpp).
     int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
-                          std::vector<double> &path, int max_passes);
+                          std::vector<double> &path, int max_passes, const int32_t *hull_start = nullptr,
+                          const int32_t *hull = nullptr);
 
     /// Which candidate taut_prune kept.
     enum class TautSource
@@ -80,6 +84,8 @@ namespace oia
         AStar = 0,   ///< the input (A*) path pulled taut
         Paper = 1,   ///< the paper's two-way-pruned path pulled taut
         Pruned = 2,  ///< the paper's pruned path itself (no pull succeeded)
+        Runs = 3,    ///< the corridor of a search over the free runs (taut_stage) pulled taut
+        Straight = 4,  ///< the straight segment start -> goal (free: the global optimum)
     };
 
     /// The outcome of taut_prune.
@@ -106,6 +112,51 @@ namespace oia
     TautStatus taut_prune(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
                           const double *pts, int64_t n, const double *paper, int64_t m, int max_flips,
                           TautChoice &out);
+
+    /// Everything the taut stage reads from one grid, built once (read-only afterwards, so
+    /// one instance serves any number of threads): a copy of the grid, its free radii (the
+    /// paper pruning's fast line of sight), the islands and the run graph.
+    struct TautMap
+    {
+        explicit TautMap(const uint8_t *occupied, int64_t cols, int64_t rows);
+        std::vector<uint8_t> occ;
+        GridView grid;
+        FreeRadius radius;
+        std::vector<int32_t> labels, boxes;    ///< islands (island_labels)
+        /// The free runs (maximal horizontal stretches of free cells; three int32 each: row,
+        /// first col, last col), the run of every cell (-1: blocked) and the run graph in CSR
+        /// form (runs of the rows above and below sharing a portal of positive width).
+        std::vector<int32_t> runs, run_of, adj_start, adj;
+        /// Convex hull of every island (lattice points x, y; island k's are
+        /// hull[2 hull_start[k - 1] .. 2 hull_start[k])).
+        std::vector<int32_t> hull_start, hull;
+        int64_t islands() const { return static_cast<int64_t>(boxes.size() / 4); }
+    };
+
+    /// The outcome of taut_stage.
+    struct TautStageResult
+    {
+        std::vector<double> path;  ///< rows of x, y, world units; ends bit-equal to the input's
+        double length = 0.0;       ///< of path (world units)
+        TautSource source = TautSource::AStar;
+        double astar = -1.0, paper = -1.0, pruned = -1.0;  ///< candidate lengths, world units (-1: none)
+        double runs = -1.0;  ///< length of the run-search candidate, world units (-1: none)
+        int flips = 0;
+        int64_t checks = 0;  ///< segments walked by the paper pruning
+    };
+
+    /// The whole taut stage in one call on a world path (n rows, world units; cell units are
+    /// (p - origin) / resolution). When an island lies within the path's box: the paper's
+    /// two-way round (prune.h, bisection k) and a second corridor, from an A* search over
+    /// the run graph whose nodes sit at the point of the entry portal nearest to the way to
+    /// the goal (Euclidean lengths between those points, so it prefers other routes than
+    /// the octile grid search). The shortest of the pulled candidates (and the paper path
+    /// itself), then island flips on it, back to world units. When the straight segment from
+    /// start to goal is free it is the answer (the global optimum; nothing else is run).
+    /// optimal: as prune_two_way. Not Ok: the A* path collides
+    /// (the caller falls back to the tolerant paper pruning).
+    TautStatus taut_stage(const TautMap &map, const double *world, int64_t n, double ox, double oy, double resolution,
+                          int k, bool optimal, int max_flips, TautStageResult &out);
 
     /// The 4-connected corridor (cells as col, row pairs) of the polyline; false if it
     /// meets a blocked cell. Exposed for tests.

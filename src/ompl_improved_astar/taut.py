@@ -26,10 +26,15 @@ one of :class:`~ompl_improved_astar.search.GridSegmentChecker` (touching an
 obstacle edge or corner from outside is free, diagonal pinch points are
 blocked, outside the grid is obstacle).
 
-:func:`taut_prune` is the pipeline's stage: the A* path pulled taut, and the
-paper's two-way-pruned path pulled taut when a shortcut could have crossed
-into another homotopy class (an obstacle island lies within reach); the
-shorter wins, so it is never longer than the paper's result on the same A*
+:func:`taut_prune` is the pipeline's stage, one compiled call (GIL released)
+on the grid's :class:`TautMap <ompl_improved_astar._core.TautMap>` (built once per
+grid): the straight segment when it is free (the optimum); else the A* path
+pulled taut and, when an obstacle island lies within reach, the paper's
+two-way-pruned path pulled taut (a shortcut can pass an island on its other
+side) and two more corridors from an A* over the graph of free runs with
+Euclidean lengths (one search from each end; they often pass islands on
+other sides than the octile grid search does). The shortest wins, then
+island flips. So it is never longer than the paper's result on the same A*
 path. On a map without islands (e.g. a perfect maze) every path between two
 points is homotopic and the taut path is the exact shortest path.
 
@@ -58,16 +63,15 @@ from .checkers import GridSegmentChecker
 from .errors import InputError
 from .grid import OccupancyGrid
 from .metrics import path_length
+from .simplify import bisection_factor_value, prune_two_way
 from .typed import ArrayLike, CountingChecker, GridBackedChecker, NDArray, SegmentChecker
 
 __all__ = ["TautResult", "pull_taut", "taut_prune", "obstacle_islands"]
 
 log = logging.getLogger(__name__)
 
-#: "no paper path" for the core
-_NO_PATH = np.zeros((0, 2), dtype=np.float64)
 #: TautSource in taut.h
-_SOURCES = ("astar", "paper", "pruned")
+_SOURCES = ("astar", "paper", "pruned", "runs", "straight")
 #: why the core gave no path (TautStatus in taut.h)
 _STATUS = {1: "the path is not collision-free", 2: "the path is degenerate",
            3: "the taut path failed the exact check"}
@@ -85,8 +89,10 @@ class TautResult:
     length : float, metres
     source : str
       Which candidate won: ``"astar"`` (the A* path pulled taut), ``"paper"``
-      (the paper's pruned path pulled taut) or ``"pruned"`` (the paper's
-      pruned path itself, when neither pull succeeded).
+      (the paper's pruned path pulled taut), ``"runs"`` (a corridor of the
+      search over free runs, pulled taut), ``"straight"`` (the free straight
+      segment, the optimum) or ``"pruned"`` (the paper's pruned path itself,
+      when no pull succeeded).
     candidates : dict[str, float]
       Length of every candidate tried (metres).
     flips : int
@@ -121,11 +127,6 @@ def _pull_units(grid: OccupancyGrid, points: NDArray[np.float64]) -> tuple[NDArr
 def _checks_of(checker: object) -> int:
     """The checker's segment-check counter (0 if it does not count)."""
     return int(checker.checks) if isinstance(checker, CountingChecker) else 0
-
-
-def _length(p: NDArray[np.float64]) -> float:
-    d = np.diff(p, axis=0)
-    return float(np.sqrt(np.einsum("ij,ij->i", d, d)).sum())
 
 
 def pull_taut(grid: OccupancyGrid, path: ArrayLike) -> NDArray[np.float64]:
@@ -165,14 +166,10 @@ def pull_taut(grid: OccupancyGrid, path: ArrayLike) -> NDArray[np.float64]:
 #: at most this many island flips (detours on an island's other side) per taut path
 MAX_FLIPS = 16
 
-def _island_map(grid: OccupancyGrid) -> tuple[NDArray[np.int32], NDArray[np.int32]]:
-    """(labels (rows, cols) int32, boxes (k, 4) int32) of the grid's islands, cached per grid."""
 
-    def build() -> tuple[NDArray[np.int32], NDArray[np.int32]]:
-        labels, boxes = _core.island_labels(grid.occupied_u8)
-        return np.asarray(labels, dtype=np.int32), np.asarray(boxes, dtype=np.int32).reshape(-1, 4)
-
-    return derived(grid, ("islands",), build)
+def _taut_map(grid: OccupancyGrid) -> _core.TautMap:
+    """The grid's compiled taut data (grid copy, free radii, islands, run graph), built once per grid."""
+    return derived(grid, ("taut_map",), lambda: _core.TautMap(grid.occupied_u8))
 
 
 def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:
@@ -190,7 +187,7 @@ def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:
     (k, 4) int32
       ``[col0, row0, col1, row1]`` (inclusive cells) per island.
     """
-    return _island_map(grid)[1].copy()
+    return np.asarray(_taut_map(grid).islands(), dtype=np.int32)
 
 
 def taut_prune(
@@ -202,19 +199,22 @@ def taut_prune(
     search_path: bool = False,
 ) -> TautResult:
     """
-    The taut pruning stage: the A* path pulled taut, or the paper's pruned
-    path pulled taut when that is shorter, then island flips.
+    The taut pruning stage: the shortest of several taut candidates, then
+    island flips (see ``docs/taut.md``).
 
-    A shortcut of the paper's pruning can pass on the other side of an
-    obstacle island (another homotopy class), so the paper's result is pulled
-    taut too, and the shorter wins. When no island lies within the path's
-    bounding box no shortcut can change the class (a loop of free segments
-    cannot enclose an obstacle that reaches the border); then the A* path
-    pulled taut is already no longer than the paper's result and the paper
-    pruning is skipped. Last, each island the path bends around, then each
-    pair of neighbouring ones, is tried on its other side (a free detour along
-    the bounding box, pulled taut); a shorter result is kept (at most
-    :data:`MAX_FLIPS` times).
+    The straight segment start -> goal when it is free (the global optimum).
+    Else the A* path pulled taut; and, when an obstacle island lies within
+    the path's bounding box, also the paper's pruned path pulled taut (a
+    shortcut can pass an island on its other side: another homotopy class)
+    and two corridors of an A* over the free-run graph with Euclidean
+    lengths (from start and from goal), pulled taut. When no island lies
+    within the box no shortcut can change the class (a loop of free segments
+    cannot enclose an obstacle that reaches the border), so the pulled A*
+    path is already no longer than the paper's result and the rest is
+    skipped. Last, each island the path bends around is tried on its other
+    side (a free detour along its bounding box, pulled taut); a shorter
+    result is kept (at most :data:`MAX_FLIPS` times). Everything runs in one
+    compiled call with the GIL released.
 
     Parameters
     ----------
@@ -239,11 +239,12 @@ def taut_prune(
     TautResult
       Never longer than the paper pruning's result on ``points``.
     """
-    from .simplify import bisection_factor_value, prune_two_way
-
     t0 = time.perf_counter()
-    p = finite_points(points, "points")
-    k = bisection_factor_value(k)
+    if type(points) is np.ndarray and points.dtype == np.float64 and points.ndim == 2 and points.shape[1] == 2:
+        p = points  # the pipeline's own arrays: the compiled stage checks finiteness (Degenerate)
+    else:
+        p = finite_points(points, "points")
+    k = k if type(k) is int and k >= 1 else bisection_factor_value(k)
     # the concrete class first: a runtime Protocol check costs ~25 us, the whole stage ~50 us
     if grid is None and (isinstance(checker, GridSegmentChecker) or isinstance(checker, GridBackedChecker)):
         grid = checker.grid
@@ -256,19 +257,17 @@ def taut_prune(
         checks = _checks_of(checker) - checks0
         return TautResult(paper, length, "pruned", {"pruned": length}, checks=checks,
                           time_s=time.perf_counter() - t0)
-    labels, boxes = _island_map(grid)
-    u = np.ascontiguousarray(grid.world_to_grid_units(p), dtype=np.float64)
-    lo, hi = u.min(axis=0), u.max(axis=0)
-    paper = _NO_PATH
-    checks0 = _checks_of(checker)
-    if _core.island_within(boxes, float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])):
-        # a shortcut may pass an island on its other side: the paper's result is a candidate
-        paper_w, _ = prune_two_way(p, checker, k=k, mode="paper", grid_optimal=search_path)
-        paper = np.ascontiguousarray(grid.world_to_grid_units(paper_w), dtype=np.float64)
-    checks = _checks_of(checker) - checks0
-    out, status, source, la, lp, lr, flips, _near = _core.taut_prune(
-        grid.occupied_u8, labels, boxes, u, paper, MAX_FLIPS)
+    # the rejection's promise (an optimal search path) is about the checker's own grid
+    optimal = bool(search_path) and isinstance(checker, GridSegmentChecker) and checker.grid is grid
+    origin = grid.origin
+    out, status, source, length, la, lp, lr, lrun, flips, checks = _taut_map(grid).stage(
+        p if p.flags.c_contiguous else np.ascontiguousarray(p), float(origin[0]), float(origin[1]),
+        float(grid.resolution), k, optimal, MAX_FLIPS)
+    if isinstance(checker, GridSegmentChecker):
+        checker.checks += checks
     if out is None:
+        if status == 2:  # degenerate: not finite, or fewer than 2 points
+            p = finite_points(p, "points")  # raises, naming the input, when not finite
         # the A* path collides somewhere: the tolerant paper pruning, pulled taut if it can be
         log.warning("taut_prune: %s; falling back to the paper pruning", _STATUS.get(int(status), status))
         paper_w, _ = prune_two_way(p, checker, k=k, mode="paper")
@@ -278,12 +277,16 @@ def taut_prune(
             best = TautResult(pulled, path_length(pulled), "paper", {**best.candidates, "paper": path_length(pulled)})
         best.time_s = time.perf_counter() - t0
         return best
-    path = grid.grid_units_to_world(np.asarray(out, dtype=np.float64))
-    path[0], path[-1] = p[0], p[-1]  # exactly the input's end points
-    res = float(grid.resolution)
-    candidates = {name: v * res for name, v in (("astar", la), ("paper", lp), ("pruned", lr)) if v >= 0.0}
-    length = _length(path)
+    name = _SOURCES[source]
+    candidates = {"astar": la} if la >= 0.0 else {}
+    if lp >= 0.0:
+        candidates["paper"] = lp
+    if lr >= 0.0:
+        candidates["pruned"] = lr
+    if lrun >= 0.0:
+        candidates["runs"] = lrun
     if flips:
         candidates["flipped"] = length
-    return TautResult(path, length, _SOURCES[int(source)], candidates, flips=int(flips), checks=checks,
-                      time_s=time.perf_counter() - t0)
+    elif name == "straight":
+        candidates["straight"] = length
+    return TautResult(out, length, name, candidates, flips=flips, checks=checks, time_s=time.perf_counter() - t0)
