@@ -204,30 +204,6 @@ class NavMesh:
     @property
     def corners(self) -> int: ...
 
-class NavMesh:
-    """
-    Navigation mesh of a grid's free space (rectangles sharing exact edges; read-only, thread-safe) with the exact any-angle shortest-path search over it.
-    """
-
-    def __init__(self, occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> None: ...
-
-    def shortest_path(self, sx: float, sy: float, tx: float, ty: float) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, float, int, int, int]:
-        """
-        Exact Euclidean shortest path between two free points (cell units): (path (n, 2) or None, length, expanded nodes, generated nodes, turns).
-        """
-
-    def rectangles(self) -> Annotated[NDArray[numpy.int32], dict(shape=(None, None))]:
-        """The polygons as (k, 4) int32 [x0, y0, x1, y1]."""
-
-    @property
-    def polygons(self) -> int: ...
-
-    @property
-    def vertices(self) -> int: ...
-
-    @property
-    def corners(self) -> int: ...
-
 HEURISTICS: tuple = ('euclidean', 'octile', 'manhattan')
 
 MAX_SEARCH_CELLS: int = 2147483647
