@@ -11,11 +11,11 @@ path is then a stage after it, and the A* path is the fallback if the
 shortest path fails the space information's checks or the termination
 condition fires first.
 
-Time budget: ``ptc`` is polled before the search, between its batches of
-visibility checks (:class:`~.budget.BudgetChecker`), and, since a compiled
-search cannot be interrupted midway, every few milliseconds by the calling
-thread while the search runs in a worker thread (:func:`~.budget.run_polled`,
-as ``ImprovedAStar``'s compiled pruning). When it fires, ``solve()`` returns
+Time budget: ``ptc`` is polled before the search and, since the compiled
+mesh search cannot be interrupted midway, every few milliseconds by the
+calling thread while the search runs in a worker thread
+(:func:`~.budget.run_polled`, as ``ImprovedAStar``'s compiled pruning); the
+segment checks of the result go through :class:`~.budget.BudgetChecker`. When it fires, ``solve()`` returns
 at once with ``EXACT_SOLUTION`` and the A* path (``final_stage`` ``"astar"``,
 ``last_stopped_stage`` ``"shortest"``); an abandoned compiled search runs to
 its end in its daemon thread and its result is dropped. ``TIMEOUT`` only when
@@ -52,9 +52,12 @@ class AnyAngleShortest(GridPlanner):
     ``resolution``, ``robot_radius``), status codes and time-budget handling
     as :class:`~ompl_improved_astar.geometric.planners.ImprovedAStar`. The path
     bends only at convex obstacle corners of the (inflated) grid and is the
-    shortest among all paths free under the exact grid line of sight (with a
-    given grid: exact; with a raster, the raster's optimum, then checked with
-    ``si``). ``last_run_metrics`` adds ``shortest_time_s``,
+    shortest among all paths free under the exact grid line of sight
+    (:func:`~ompl_improved_astar.shortest.shortest_path`; with a given grid:
+    exact; with a raster, the raster's optimum). Its segments are then
+    checked with the planner's full segment checker (the swept disc of a
+    world, a raster's ``si`` checks) and the final path with ``si``; a path
+    that fails them falls back to the A* path. ``last_run_metrics`` adds ``shortest_time_s``,
     ``shortest_length``, ``shortest_checks`` and ``shortest_expansions``.
 
     Parameters
@@ -65,7 +68,7 @@ class AnyAngleShortest(GridPlanner):
       Plan on this grid; None rasterises the validity checker.
     world : collision.FclWorld or None
       The FCL world of ``grid`` (with ``robot_radius`` > 0 the shortest
-      path's visibility checks also test the swept disc).
+      path's segments are also checked for the swept disc).
 
     Examples
     --------
