@@ -515,3 +515,20 @@ def test_cli_prints_the_summary_table(tmp_path, capsys):
     assert {p.name for p in out.iterdir()} >= {
         "tiny.log", "benchmark.db", "summary.md", "paths.json", "tiny_boxplots.png", "tiny_paths.png"
     }  # fmt: skip
+
+
+def test_any_angle_shortest_runs_in_a_campaign_beside_our_other_planners(tmp_path):
+    """Issue 13.2: `benchmark --planners AnyAngleShortest,...`; its solution is the exact optimum."""
+    from ompl_improved_astar.shortest import shortest_path
+
+    m = write_map(tmp_path / "tiny.map")
+    res = run_campaign([str(m)], "AnyAngleShortest,ImprovedAStar,AStar", runs=1, time=2.0,
+                       out=tmp_path / "out", start=START, goal=GOAL, progress=False)
+    rows = {p: r[0] for p, r in runs_by_planner(sqlite3.connect(res.database)).items()}
+    assert set(rows) == {"geometric_AnyAngleShortest", "geometric_ImprovedAStar", "geometric_AStar"}
+    assert all(r["solved"] == 1 for r in rows.values())
+    best = shortest_path(OccupancyGrid(occupancy()), START, GOAL).length
+    assert rows["geometric_AnyAngleShortest"]["solution_length"] == pytest.approx(best, abs=1e-4)  # the log rounds
+    assert rows["geometric_AnyAngleShortest"]["solution_exact_valid"] == 1
+    for other in ("geometric_ImprovedAStar", "geometric_AStar"):
+        assert rows["geometric_AnyAngleShortest"]["solution_length"] <= rows[other]["solution_length"] + 1e-4

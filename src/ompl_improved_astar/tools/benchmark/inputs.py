@@ -31,7 +31,7 @@ __all__ = [
 ]
 
 #: our planners (geometric.planners); every other name is looked up in ompl.geometric
-OUR_PLANNERS = ("ImprovedAStar", "AStar")
+OUR_PLANNERS = ("ImprovedAStar", "AStar", "AnyAngleShortest")
 
 MOTION_VALIDATORS = ("exact", "discrete")
 COLLISION_BACKENDS = ("grid", "fcl")
