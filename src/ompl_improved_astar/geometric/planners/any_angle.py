@@ -10,6 +10,16 @@ runs first (goal choice, connectivity, repairs against ``si``); the shortest
 path is then a stage after it, and the A* path is the fallback if the
 shortest path fails the space information's checks or the termination
 condition fires first.
+
+Time budget: ``ptc`` is polled before the search and, since the compiled
+mesh search cannot be interrupted midway, every few milliseconds by the
+calling thread while the search runs in a worker thread
+(:func:`~.budget.run_polled`, as ``ImprovedAStar``'s compiled pruning); the
+segment checks of the result go through :class:`~.budget.BudgetChecker`. When it fires, ``solve()`` returns
+at once with ``EXACT_SOLUTION`` and the A* path (``final_stage`` ``"astar"``,
+``last_stopped_stage`` ``"shortest"``); an abandoned compiled search runs to
+its end in its daemon thread and its result is dropped. ``TIMEOUT`` only when
+no path was found in time (as for the other grid planners).
 """
 
 from __future__ import annotations
@@ -23,9 +33,9 @@ from ompl import base as ob
 from ... import metrics as _metrics
 from ...errors import QueryError
 from ...grid import OccupancyGrid
-from ...shortest import shortest_path
+from ...shortest import ShortestResult, shortest_path
 from ...typed import StageName
-from .budget import BudgetChecker, Stopped
+from .budget import BudgetChecker, Stopped, run_polled
 from .grid_planner import GridPlanner, log
 
 __all__ = ["AnyAngleShortest", "SHORTEST_STAGE"]
@@ -42,9 +52,12 @@ class AnyAngleShortest(GridPlanner):
     ``resolution``, ``robot_radius``), status codes and time-budget handling
     as :class:`~ompl_improved_astar.geometric.planners.ImprovedAStar`. The path
     bends only at convex obstacle corners of the (inflated) grid and is the
-    shortest among all paths free under the exact grid line of sight (with a
-    given grid: exact; with a raster, the raster's optimum, then checked with
-    ``si``). ``last_run_metrics`` adds ``shortest_time_s``,
+    shortest among all paths free under the exact grid line of sight
+    (:func:`~ompl_improved_astar.shortest.shortest_path`; with a given grid:
+    exact; with a raster, the raster's optimum). Its segments are then
+    checked with the planner's full segment checker (the swept disc of a
+    world, a raster's ``si`` checks) and the final path with ``si``; a path
+    that fails them falls back to the A* path. ``last_run_metrics`` adds ``shortest_time_s``,
     ``shortest_length``, ``shortest_checks`` and ``shortest_expansions``.
 
     Parameters
@@ -55,7 +68,7 @@ class AnyAngleShortest(GridPlanner):
       Plan on this grid; None rasterises the validity checker.
     world : collision.FclWorld or None
       The FCL world of ``grid`` (with ``robot_radius`` > 0 the shortest
-      path's visibility checks also test the swept disc).
+      path's segments are also checked for the swept disc).
 
     Examples
     --------
@@ -78,14 +91,22 @@ class AnyAngleShortest(GridPlanner):
         super().__init__(si, "AnyAngleShortest", grid=grid, world=world)
 
     def _improve(self, stages: dict[str, np.ndarray], ptc: Callable[[], bool]) -> None:
-        if self._query is None or ptc():
+        if self._query is None:
+            return
+        m = self._m
+        if ptc():  # the budget is spent: the A* path is the result
+            m["stopped_stage"] = SHORTEST_STAGE
+            log.info("%s: termination condition fired before the shortest-path search", self.getName())
             return
         work, start, target = self._query
-        m = self._m
+        checker = BudgetChecker(self._query_checker(), ptc)  # polls ptc between visibility checks
+
+        def search() -> ShortestResult:
+            return shortest_path(work, start, target.point, checker=checker)
+
         try:
-            r = shortest_path(
-                work, start, target.point, checker=BudgetChecker(self._query_checker(), ptc)
-            )
+            # a compiled search cannot poll ptc: it runs in a worker thread while this one polls
+            r = run_polled(search, ptc)
         except QueryError as exc:  # e.g. a start on a pinch corner: keep the A* path
             log.info("%s: no shortest path: %s", self.getName(), exc)
             return
