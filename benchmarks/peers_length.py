@@ -11,7 +11,7 @@ repeat (pruning until no gain), taut (the path pulled taut), smoothed (the
 B-spline after the paper's pruning; time A* + pruning + B-spline), exact
 (``shortest_path``, the optimum itself; its time is the whole call).
 
-Peers, from python-motion-planning (``pip install ".[bench]"``), on the same
+Peers, from python-motion-planning (``pip install ".[peers]"``), on the same
 occupancy (its ``Grid`` with the cells of ours; times of ``plan()`` only, the
 map and planner built before the clock starts, after one warm-up run that
 compiles its numba kernels):
@@ -74,7 +74,7 @@ def _pmp() -> Any:
     try:
         import python_motion_planning as pmp
     except ImportError:
-        sys.exit('peers_length.py needs python-motion-planning: pip install ".[bench]"')
+        sys.exit('peers_length.py needs python-motion-planning: pip install ".[peers]"')
     return pmp
 
 
