@@ -118,6 +118,23 @@ class FclMotionValidator(ob.MotionValidator):
         b = state_pose(s2, self._kind)
         return self._counter.count(self.motion_free(a, b))
 
+    @property
+    def xy_only(self) -> bool:
+        """
+        True iff a verdict depends on the states' (x, y) only: an R2 space (yaw 0), or a
+        disc footprint (its swept capsule ignores the yaw). Then :meth:`motion_valid_xy`
+        is ``checkMotion``.
+        """
+        return self.footprint.is_disc or self._kind is not SpaceKind.SE2
+
+    def motion_valid_xy(self, x0: float, y0: float, x1: float, y1: float) -> bool:
+        """
+        ``checkMotion`` between states at (x0, y0) and (x1, y1) without OMPL states
+        (counted): the same verdict, bit for bit, when :attr:`xy_only` (for batch
+        validation that skips OMPL's per-motion Python callback).
+        """
+        return self._counter.count(self.motion_free((x0, y0, 0.0), (x1, y1, 0.0)))
+
     def motion_free(self, a: tuple[float, float, float], b: tuple[float, float, float]) -> bool:
         """True iff the footprint moving from pose a to pose b (x, y, yaw) is free."""
         fp = self.footprint

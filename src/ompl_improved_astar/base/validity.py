@@ -34,7 +34,7 @@ from .._checks import non_negative
 from ..errors import InputError
 from ..fcl import FclWorld, convex_pieces
 from ..typed import ArrayLike, NDArray, Number
-from .spaces import space_kind, state_pose
+from .spaces import _is_se2, space_kind, state_pose
 
 log = logging.getLogger(__name__)
 
@@ -193,6 +193,22 @@ class FclStateValidityChecker(ob.StateValidityChecker):
     def isValid(self, state: ob.State) -> bool:
         x, y, yaw = state_pose(state, self._kind)
         return self._counter.count(self.pose_free(x, y, yaw))
+
+    @property
+    def xy_only(self) -> bool:
+        """
+        True iff a verdict depends on the state's (x, y) only: an R2 space (yaw 0), or a
+        disc footprint (its pose check ignores the yaw). Then :meth:`valid_xy` is ``isValid``.
+        """
+        return self.footprint.is_disc or not _is_se2(self._kind)
+
+    def valid_xy(self, x: float, y: float) -> bool:
+        """
+        ``isValid`` of a state at (x, y) without an OMPL state (counted): the same
+        verdict, bit for bit, when :attr:`xy_only` (the same query on the same floats;
+        for batch validation that skips OMPL's per-state Python callback).
+        """
+        return self._counter.count(self.pose_free(x, y, 0.0))
 
     def clearance(self, state: ob.State) -> float:
         """Distance (metres) from the footprint to the nearest obstacle or bound; 0 if invalid."""

@@ -22,7 +22,9 @@ import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
 
+from ...base.motion_validators import FclMotionValidator
 from ...base.spaces import space_bounds
+from ...base.validity import FclStateValidityChecker
 from ...errors import InputError
 from ...typed import SpaceKind
 from ..paths import array_to_path, drop_straight
@@ -35,6 +37,27 @@ __all__ = ["PathValidation", "StageCheck"]
 
 #: the polyline without its straight-on vertices (paths.drop_straight; old name)
 _drop_collinear = drop_straight
+
+
+#: (state check(x, y), motion check(x0, y0, x1, y1)) on plain floats
+XYChecks = tuple[Callable[[float, float], bool], Callable[[float, float, float, float], bool]]
+
+
+def xy_checks(si: ob.SpaceInformation) -> XYChecks | None:
+    """
+    ``si.isValid`` and ``si.checkMotion`` as checks on plain floats, when both are the
+    project's FCL classes and their verdicts depend on the states' (x, y) only (an R2
+    space, or disc footprints): the same Python queries on the same floats as OMPL's
+    per-state / per-motion callbacks, without building OMPL states or crossing into
+    C++ and back for every one (``SpaceInformation::isValid`` / ``checkMotion`` only
+    forward to the checker / validator). None for any other checker (a user's
+    callback, OMPL's own motion validators): then the states are asked through ``si``.
+    """
+    svc, mv = si.getStateValidityChecker(), si.getMotionValidator()
+    if (isinstance(svc, FclStateValidityChecker) and isinstance(mv, FclMotionValidator)
+            and svc.xy_only and mv.xy_only):  # fmt: skip
+        return svc.valid_xy, mv.motion_valid_xy
+    return None
 
 
 class StageCheck:
@@ -68,6 +91,8 @@ class StageCheck:
         self.verdict: bool | None = None
         self.motions = 0
         self._i = 0  # next state to check
+        #: the space information's own checks on floats (xy_checks), or None: through si
+        self.xy = xy_checks(si)
 
     def _build(self) -> og.PathGeometric:
         if self.path is None:
@@ -101,6 +126,8 @@ class StageCheck:
         path = self._build()
         if self.verdict is not None:
             return self.verdict
+        if self.xy is not None:
+            return self._run_xy(self.xy, ptc, pause)
         si = self.si
         n = path.getStateCount()
         if self._i == 0:
@@ -118,6 +145,29 @@ class StageCheck:
                 self.verdict = False
                 return False
             prev = s
+            self._i += 1
+        self.verdict = True
+        return True
+
+    def _run_xy(self, xy: XYChecks, ptc: Callable[[], bool] | None,
+                pause: Callable[[], bool] | None) -> bool | None:  # fmt: skip
+        """:meth:`run` on the points' floats (the same checks, in the same order, as through si)."""
+        valid, motion = xy
+        pts = self.points[:, :2].tolist()
+        n = len(pts)
+        if self._i == 0:
+            if not valid(*pts[0]):
+                self.verdict = False
+                return False
+            self._i = 1
+        while self._i < n:
+            if (ptc is not None and ptc()) or (pause is not None and pause()):
+                return None
+            (x0, y0), (x1, y1) = pts[self._i - 1], pts[self._i]
+            self.motions += 1
+            if not (valid(x1, y1) and motion(x0, y0, x1, y1)):
+                self.verdict = False
+                return False
             self._i += 1
         self.verdict = True
         return True

@@ -1,0 +1,118 @@
+"""
+The grid planners' final validation on plain floats (validation.xy_checks): when si's
+validity checker and motion validator are the project's FCL classes, a stage is checked
+through their float queries instead of OMPL's per-state / per-motion callbacks. The
+verdicts must be the space information's own, state by state and motion by motion.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from ompl import base as ob
+
+from ompl_improved_astar.base.grid_motion_validator import GridMotionValidator
+from ompl_improved_astar.base.motion_validators import FclMotionValidator
+from ompl_improved_astar.base.validity import FclStateValidityChecker
+from ompl_improved_astar.checkers import GridSegmentChecker
+from ompl_improved_astar.fcl import FclWorld
+from ompl_improved_astar.geometric.paths import array_to_path
+from ompl_improved_astar.geometric.planners.validation import StageCheck, xy_checks
+from ompl_improved_astar.grid import OccupancyGrid
+
+SQUARE = [[-0.3, -0.2], [0.3, -0.2], [0.3, 0.2], [-0.3, 0.2]]
+
+
+def _grid() -> OccupancyGrid:
+    rng = np.random.default_rng(7)
+    occ = rng.random((20, 24)) < 0.12
+    occ[0, 0] = False
+    return OccupancyGrid(occ, 0.5, name="random20x24")
+
+
+def _si(world: FclWorld, kind: str, footprint):
+    space = ob.RealVectorStateSpace(2) if kind == "r2" else ob.SE2StateSpace()
+    b = ob.RealVectorBounds(2)
+    (x0, y0), (x1, y1) = world.bounds
+    b.low, b.high = [float(x0), float(y0)], [float(x1), float(y1)]
+    space.setBounds(b)
+    si = ob.SpaceInformation(space)
+    svc = FclStateValidityChecker(si, world, footprint)
+    mv = FclMotionValidator(si, world, footprint)
+    si.setStateValidityChecker(svc)
+    si.setMotionValidator(mv)
+    si.setup()
+    return si, svc, mv
+
+
+def _paths(grid: OccupancyGrid, rng: np.random.Generator, n: int):
+    """Random short walks between corners of free cells: touches, near-misses, crossings."""
+    free = np.argwhere(~grid.occupied)[:, ::-1]  # (col, row)
+    r = grid.resolution
+    hi = np.array([grid.cols, grid.rows]) * r
+    for _ in range(n):
+        k = int(rng.integers(2, 6))
+        corner = free[rng.integers(0, len(free))] + rng.integers(0, 2, size=2)
+        steps = rng.integers(-1, 2, size=(k - 1, 2))
+        cells = np.vstack([corner, corner + np.cumsum(steps, axis=0)])
+        nudge = rng.choice([0.0, 0.0, 1e-9, -1e-9, 1e-6, -1e-6, 0.05, -0.05], size=(k, 2))
+        pts = np.clip((cells + nudge) * r, 1e-3, hi - 1e-3)
+        yield pts
+
+
+@pytest.mark.parametrize(
+    "kind, footprint", [("r2", 0.0), ("r2", 0.3), ("r2", SQUARE), ("se2", 0.0), ("se2", 0.3)]
+)
+def test_xy_verdicts_are_the_space_informations(kind, footprint):
+    grid = _grid()
+    world = FclWorld.from_grid(grid)
+    si, svc, mv = _si(world, kind, footprint)
+    assert xy_checks(si) is not None
+    valid, motion = xy_checks(si)
+    rng = np.random.default_rng(3)
+    verdicts = {True: 0, False: 0}
+    for pts in _paths(grid, rng, 150):
+        path = array_to_path(si, pts)
+        states = [path.getState(i) for i in range(path.getStateCount())]
+        # each state and motion: the float query is si's verdict
+        for (x, y), s in zip(pts.tolist(), states):
+            assert valid(x, y) == si.isValid(s), (x, y)
+        for (a, b), s0, s1 in zip(zip(pts[:-1].tolist(), pts[1:].tolist()), states[:-1], states[1:]):
+            assert motion(*a, *b) == si.checkMotion(s0, s1), (a, b)
+        # the whole stage check: the same verdict and motions as through si
+        fast = StageCheck(si, "x", pts, None, None)
+        slow = StageCheck(si, "x", pts, None, None)
+        slow.xy = None
+        v = fast.run()
+        assert v == slow.run()
+        assert fast.motions == slow.motions
+        verdicts[bool(v)] += 1
+    assert verdicts[True] >= 10 and verdicts[False] >= 10, verdicts  # both kinds were tested
+
+
+def test_xy_checks_only_for_the_projects_fcl_classes():
+    grid = _grid()
+    world = FclWorld.from_grid(grid)
+    # a user's callback: asked through si
+    si, _, _ = _si(world, "r2", 0.0)
+    si.setStateValidityChecker(lambda s: True)
+    assert xy_checks(si) is None
+    # another motion validator (here the grid line of sight)
+    si, _, _ = _si(world, "r2", 0.0)
+    si.setMotionValidator(GridMotionValidator(si, GridSegmentChecker(grid)))
+    assert xy_checks(si) is None
+    # SE2 with a polygon: the verdict depends on the yaw
+    si, svc, mv = _si(world, "se2", SQUARE)
+    assert not svc.xy_only and not mv.xy_only
+    assert xy_checks(si) is None
+
+
+def test_xy_checks_count_like_the_callbacks():
+    grid = _grid()
+    world = FclWorld.from_grid(grid)
+    si, svc, mv = _si(world, "r2", 0.0)
+    free = np.argwhere(~grid.occupied)[:3][:, ::-1] * grid.resolution + 0.5 * grid.resolution
+    pts = np.array([free[0], free[0] + [1e-3, 0.0]])
+    chk = StageCheck(si, "x", pts, None, None)
+    assert chk.run() is True
+    assert svc.valid_count == 2 and mv.valid_count == 1
