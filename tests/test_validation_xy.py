@@ -116,3 +116,82 @@ def test_xy_checks_count_like_the_callbacks():
     chk = StageCheck(si, "x", pts, None, None)
     assert chk.run() is True
     assert svc.valid_count == 2 and mv.valid_count == 1
+
+
+# -- OMPL's DiscreteMotionValidator asks the end state itself (paths.end_state_asked) ----------
+
+
+def _reference_valid(si, path) -> bool:
+    """The strict check asking every state and every motion (what path_valid was)."""
+    prev = None
+    for i in range(path.getStateCount()):
+        s = path.getState(i)
+        if not (si.satisfiesBounds(s) and si.isValid(s)):
+            return False
+        if prev is not None and not si.checkMotion(prev, s):
+            return False
+        prev = s
+    return True
+
+
+def _grid_point_si(grid: OccupancyGrid, margin: float = 0.0):
+    """OMPL's default motion validator over a grid point check (a Python callback); the
+    bounds reach ``margin`` metres beyond the grid (out-of-bounds states to test)."""
+    space = ob.RealVectorStateSpace(2)
+    b = ob.RealVectorBounds(2)
+    (x0, y0), (x1, y1) = grid.bounds
+    b.low, b.high = [float(x0) + margin, float(y0) + margin], [float(x1) - margin, float(y1) - margin]
+    space.setBounds(b)
+    si = ob.SpaceInformation(space)
+    chk = GridSegmentChecker(grid)
+    si.setStateValidityChecker(lambda s: chk.point_free((s[0], s[1])))
+    si.setStateValidityCheckingResolution(0.02)
+    si.setup()
+    return si
+
+
+def test_default_motion_validator_verdicts_are_the_strict_ones():
+    from ompl_improved_astar.geometric.paths import end_state_asked, path_valid
+
+    grid = _grid()
+    si = _grid_point_si(grid, margin=0.3)  # some walk points lie outside the bounds
+    assert end_state_asked(si)
+    rng = np.random.default_rng(5)
+    verdicts = {True: 0, False: 0}
+    for pts in _paths(grid, rng, 300):
+        path = array_to_path(si, pts)
+        want = _reference_valid(si, path)
+        assert path_valid(si, path)[0] == want
+        assert path_valid(si, path, pts)[0] == want
+        chk = StageCheck(si, "x", pts, None, None)
+        assert chk.xy is None
+        assert chk.run() == want
+        verdicts[want] += 1
+    assert verdicts[True] >= 20 and verdicts[False] >= 20, verdicts
+
+
+class _LenientAtTheEnd(ob.MotionValidator):
+    """A Python motion validator that never looks at the end state (accepts every motion)."""
+
+    def checkMotion(self, s1, s2):  # noqa: N802 - OMPL API
+        return True
+
+
+def test_python_motion_validators_do_not_skip_the_end_state():
+    from ompl_improved_astar.geometric.paths import end_state_asked, path_valid
+
+    grid = _grid()
+    si = _grid_point_si(grid)
+    mv = _LenientAtTheEnd(si)
+    si.setMotionValidator(mv)
+    assert not end_state_asked(si)
+    blocked = np.argwhere(grid.occupied)[0][::-1] * grid.resolution + 0.5 * grid.resolution
+    free = np.argwhere(~grid.occupied)[0][::-1] * grid.resolution + 0.5 * grid.resolution
+    pts = np.array([free, blocked])
+    path = array_to_path(si, pts)
+    assert path_valid(si, path)[0] is False  # the end state is asked, although the motion passes
+    assert StageCheck(si, "x", pts, None, None).run() is False
+    # the project's FCL validator is a Python class too
+    world = FclWorld.from_grid(grid)
+    si2, _, _ = _si(world, "r2", 0.0)
+    assert not end_state_asked(si2)

@@ -222,19 +222,25 @@ class PathSimplifier:
 
     def is_valid(self, path: og.PathGeometric) -> bool:
         """True iff every state and motion passes ``si`` and every segment the extra checker."""
+        return self._is_valid(path)
+
+    def _is_valid(self, path: og.PathGeometric, arr: NDArray[np.float64] | None = None) -> bool:
+        """:meth:`is_valid`; ``arr``: the path's states as :func:`path_to_array` gives them."""
         self._ensure_setup()
         memo = getattr(self, "_validated", None)  # inside simplify(): the states last found valid
-        arr = path_to_array(path, self.kind) if memo is not None or self._extra is not None else None
+        if arr is None and (memo is not None or self._extra is not None):
+            arr = path_to_array(path, self.kind)
         key = None if arr is None else (arr.shape, arr.tobytes())
         if memo is not None and key == memo[0]:
             return True
-        if not path_valid(self.si, path)[0]:
-            return False
+        # the extra checker first (cheap, exact, compiled for a grid), then si
         if self._extra is not None and path.getStateCount() > 1:
             assert arr is not None
             ok = _smoothing.segments_free(arr[:, :2], self._extra)
             if not np.all(ok):
                 return False
+        if not path_valid(self.si, path, arr)[0]:
+            return False
         if memo is not None:
             memo[0] = key
         return True
@@ -271,7 +277,9 @@ class PathSimplifier:
             self.stats["rejected"] += 1
             return False
         cand = array_to_path(self.si, new_pts, start_yaw=yaw0, goal_yaw=yaw1)
-        if not self.is_valid(cand):
+        # an R2 candidate's states are new_pts, bit for bit (array_to_path writes the floats)
+        r2 = self.kind is SpaceKind.R2 and new_pts.ndim == 2 and new_pts.shape[1] == 2
+        if not self._is_valid(cand, np.ascontiguousarray(new_pts) if r2 else None):
             log.info("PathSimplifier: %s rejected: the result would not be valid", what)
             self.stats["rejected"] += 1
             return False
@@ -712,7 +720,8 @@ class PathSimplifier:
                     curve = self._commit(path, cur, sm.points, y0, y1, "smoothBSpline")
         if not curve:
             self.polish(path)
-        valid = self.is_valid(path)
+        # a kept curve was validated (si and the extra checker) as it was committed
+        valid = curve or self.is_valid(path)
         if not valid:
             log.warning(
                 "PathSimplifier: Solution path may slightly touch on an invalid region "

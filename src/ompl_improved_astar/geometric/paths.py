@@ -22,11 +22,14 @@ from ompl import base as ob
 from ompl import geometric as og
 
 from .._checks import finite_points
-from ..base.spaces import array_to_state, space_kind, state_to_array
+from ..base.spaces import array_to_state, space_bounds, space_kind, state_to_array
 from ..errors import InputError
 from ..typed import ArrayLike, NDArray, SpaceKind
 
-__all__ = ["path_to_array", "array_to_path", "headings", "path_valid", "drop_straight"]
+__all__ = [
+    "path_to_array", "array_to_path", "headings", "path_valid", "drop_straight", "end_state_asked",
+    "states_in_bounds",
+]
 
 
 def drop_straight(points: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -76,10 +79,17 @@ def path_to_array(
         for i in range(n):
             out[i] = state_to_array(path.getState(i), kind)
         return out
-    # R2: one list of floats, one array (a per-state array costs more than the state access)
+    # R2: two lists of floats, one array (a per-state array costs more than the state access;
+    # floats are not tracked by the garbage collector, per-row lists are)
     get = path.getState
-    flat = [v for i in range(n) for st in (get(i),) for v in (st[0], st[1])]
-    return np.array(flat, dtype=np.float64).reshape(n, 2)
+    xs, ys = [0.0] * n, [0.0] * n
+    for i in range(n):
+        st = get(i)
+        xs[i] = st[0]
+        ys[i] = st[1]
+    out = np.empty((n, 2), dtype=np.float64)
+    out[:, 0], out[:, 1] = xs, ys
+    return out
 
 
 def headings(points: ArrayLike) -> NDArray[np.float64]:
@@ -159,17 +169,56 @@ def array_to_path(
         for row in p:
             path.append(array_to_state(si, row, kind))
         return path
-    # R2: one scratch state, copied by append (PathGeometric owns a clone of what it is given)
+    # R2: one scratch state, copied by append (PathGeometric owns a clone of what it is given);
+    # the coordinates as two lists of floats (per-row lists would cost garbage collections)
     st = si.allocState()
     append = path.append
-    for x, y in p[:, :2].tolist():
+    for x, y in zip(p[:, 0].tolist(), p[:, 1].tolist()):
         st[0] = x
         st[1] = y
         append(st)
     return path
 
 
-def path_valid(si: ob.SpaceInformation, path: og.PathGeometric) -> tuple[bool, int]:
+def end_state_asked(si: ob.SpaceInformation) -> bool:
+    """
+    True iff ``si.checkMotion(s1, s2)`` itself asks ``si.isValid(s2)``: si's motion
+    validator is OMPL's own C++ ``DiscreteMotionValidator`` (what ``si.setup()``
+    installs for R2 and SE2; it has no Python binding of its own, so it shows as the
+    bare ``ob.MotionValidator``), whose ``checkMotion`` begins with
+    ``if (!si_->isValid(s2)) return false``. Asking ``si.isValid(s2)`` before it then
+    asks the same question twice. A validator written in Python (the project's FCL
+    one, a user's) is a subclass and is not trusted with the end state: the FCL
+    swept capsule is more lenient there than the FCL state check (by up to the
+    world's ``GRID_EPS`` shrink, measured).
+    """
+    mv = si.getMotionValidator()
+    return mv is not None and type(mv) is ob.MotionValidator
+
+
+def states_in_bounds(si: ob.SpaceInformation, path: og.PathGeometric,
+                     points: NDArray[np.float64] | None = None) -> bool:  # fmt: skip
+    """
+    Every state of ``path`` satisfies si's bounds. With the path's (n, >= 2) ``points``
+    of an R2 space (or an SE2 path made by :func:`array_to_path`, whose yaws are
+    wrapped), a state strictly inside the position bounds is in bounds (a cheap exact
+    test) and si is asked only about the others.
+    """
+    n = path.getStateCount()
+    todo: ArrayLike = range(n)
+    if points is not None and len(points) == n:
+        try:
+            (x0, y0), (x1, y1) = space_bounds(si)
+            p = points
+            inside = (p[:, 0] > x0) & (p[:, 0] < x1) & (p[:, 1] > y0) & (p[:, 1] < y1)
+            todo = np.flatnonzero(~inside)
+        except InputError:
+            pass
+    return all(si.satisfiesBounds(path.getState(int(i))) for i in todo)
+
+
+def path_valid(si: ob.SpaceInformation, path: og.PathGeometric,
+               points: NDArray[np.float64] | None = None) -> tuple[bool, int]:  # fmt: skip
     """
     Is every state of ``path`` in bounds and valid, and every motion valid, for ``si``?
 
@@ -178,17 +227,33 @@ def path_valid(si: ob.SpaceInformation, path: og.PathGeometric) -> tuple[bool, i
     (OMPL's check relies on ``checkMotion`` testing its end state; a motion
     validator can be more lenient there than the validity checker: the FCL
     swept capsule against the FCL disc state check, by up to the world's
-    ``GRID_EPS`` shrink, measured).
+    ``GRID_EPS`` shrink, measured) -- unless the motion validator is OMPL's
+    ``DiscreteMotionValidator`` (:func:`end_state_asked`), which asks it itself:
+    then the bounds are tested here and ``PathGeometric.check()`` asks the rest in
+    C++ (the same questions, once each).
+
+    Parameters
+    ----------
+    points : (n, 2) or (n, 3) float, optional
+      The path's states as an array (:func:`path_to_array`), for a cheap bounds test.
 
     Returns
     -------
     valid : bool
     motion_checks : int
-      ``si.checkMotion`` calls made.
+      ``si.checkMotion`` calls made (for ``PathGeometric.check()``: all of them if
+      valid, else an upper bound).
     """
+    n = path.getStateCount()
+    if n and end_state_asked(si):
+        # (an SE2 path's yaws may be out of range: SE2 states are asked about their bounds)
+        r2 = space_kind(si) is SpaceKind.R2
+        if not states_in_bounds(si, path, points if r2 else None):
+            return False, 0
+        return bool(path.check()), n - 1
     checks = 0
     prev = None
-    for i in range(path.getStateCount()):
+    for i in range(n):
         s = path.getState(i)
         if not (si.satisfiesBounds(s) and si.isValid(s)):
             return False, checks

@@ -49,6 +49,10 @@ POLL_SECONDS = 0.002
 #: run_polled: the waiting thread's idle work yields the GIL every this many pause() polls
 #: (the worker needs it between its compiled calls; Python's switch interval is 5 ms)
 YIELD_EVERY = 16
+#: run_polled: the waiting thread starts its idle work only after the worker has run this
+#: long (seconds): a stage that ends sooner (the usual case) costs no idle work (wasted
+#: when the stage's result is valid), and a stop finds the idle work at most this far behind
+IDLE_AFTER_SECONDS = POLL_SECONDS
 #: a compiled stage on a path of at most this many points runs in the calling thread: its
 #: worst case (a few ms on a 256-point path) is below the cost of a worker thread's hand-offs
 INLINE_POINTS = 256
@@ -145,7 +149,9 @@ def run_polled(
     ``idle(pause) -> more``: work for this thread while it waits (the planner
     validates a fallback stage); it must poll ``pause()`` between small units
     of work and return when it says so, True iff it has more to do. It runs
-    between the polls, so it adds at most one unit to the reaction time.
+    between the polls, so it adds at most one unit to the reaction time. It
+    starts once ``fn`` has run :data:`IDLE_AFTER_SECONDS` (a short stage wastes
+    none of it).
     """
     box: dict[str, object] = {}
 
@@ -168,7 +174,16 @@ def run_polled(
             time.sleep(0)  # let the worker take the GIL between its compiled calls
         return not t.is_alive() or bool(ptc())
 
-    while True:
+    if more:  # a short stage ends before any idle work (polls as the loop below)
+        until = time.perf_counter() + IDLE_AFTER_SECONDS
+        while t.is_alive():
+            left = until - time.perf_counter()
+            if left <= 0.0:
+                break
+            t.join(min(POLL_SECONDS, left))
+            if t.is_alive() and ptc():
+                raise Stopped
+    while t.is_alive():
         if more:
             assert idle is not None
             more = idle(pause)

@@ -23,11 +23,9 @@ from ompl import base as ob
 from ompl import geometric as og
 
 from ...base.motion_validators import FclMotionValidator
-from ...base.spaces import space_bounds
 from ...base.validity import FclStateValidityChecker
-from ...errors import InputError
 from ...typed import SpaceKind
-from ..paths import array_to_path, drop_straight
+from ..paths import array_to_path, drop_straight, end_state_asked, states_in_bounds
 from .repair import GridSearchRepair
 
 log = logging.getLogger(__name__)
@@ -104,16 +102,9 @@ class StageCheck:
         return self.path
 
     def _in_bounds(self) -> bool:
-        """Every state in bounds; a cheap exact test first (strictly inside: in bounds)."""
-        si, path = self.si, self.path
-        assert path is not None
-        try:
-            (x0, y0), (x1, y1) = space_bounds(si)
-            p = self.points
-            inside = (p[:, 0] > x0) & (p[:, 0] < x1) & (p[:, 1] > y0) & (p[:, 1] < y1)
-        except InputError:
-            inside = np.zeros(len(self.points), dtype=bool)
-        return all(si.satisfiesBounds(path.getState(int(i))) for i in np.flatnonzero(~inside))
+        """Every state in bounds (a cheap exact test first: strictly inside is in bounds)."""
+        assert self.path is not None
+        return states_in_bounds(self.si, self.path, self.points)
 
     def run(self, ptc: Callable[[], bool] | None = None, pause: Callable[[], bool] | None = None,
             ) -> bool | None:  # fmt: skip
@@ -136,12 +127,14 @@ class StageCheck:
                 return False
             self._i = 1
         prev = path.getState(self._i - 1)
+        # OMPL's DiscreteMotionValidator asks si.isValid(s) itself (paths.end_state_asked)
+        ask = not end_state_asked(si)
         while self._i < n:
             if (ptc is not None and ptc()) or (pause is not None and pause()):
                 return None
             s = path.getState(self._i)
             self.motions += 1
-            if not (si.isValid(s) and si.checkMotion(prev, s)):
+            if not ((not ask or si.isValid(s)) and si.checkMotion(prev, s)):
                 self.verdict = False
                 return False
             prev = s
