@@ -24,7 +24,9 @@ Measurements for docs/planners.md:
   1-px cells given as ``grid=``, and rasterised from the checker); then
   ``PathSimplifier(si, grid)`` and ``PathSimplifier(si)`` on RRTConnect paths
   of that maze against OMPL's ``simplifyMax`` on copies of the same paths.
-  Median of ``--runs`` solves each; ratio = ours / baseline.
+  Median of ``--runs`` solves each; ratio = ours / baseline. The last columns split the
+  solve time: the planners' ``validate_time_s`` (the final check against si) and
+  ImprovedAStar's ``improve_time_s`` (pruning + B-spline, their metrics).
 
     python benchmarks/planners.py penetration --runs 20 --time 0.5 --fcl-time 2
     python benchmarks/planners.py table --runs 10 --time 1.0
@@ -353,8 +355,9 @@ def run_overhead(args):
         time.perf_counter = time.process_time
     print(f"median of {args.runs} solves ({clock}, one process, interleaved); ratio = ImprovedAStar / AStar")
     print()
-    print("| problem | AStar (ms) | ImprovedAStar (ms) | ratio | ImprovedAStar final stage |")
-    print("|---|--:|--:|--:|---|")
+    print("| problem | AStar (ms) | ImprovedAStar (ms) | ratio | ImprovedAStar final stage "
+          "| AStar validation (ms) | ImprovedAStar stages / validation (ms) |")
+    print("|---|--:|--:|--:|---|--:|--:|")
     paper = load_map(ROOT / "maps" / "paper40.map")
     cases = []
     for validator, label in (("fcl", "paper40, grid= + world=, FCL checkers"),
@@ -375,14 +378,19 @@ def run_overhead(args):
                   lambda: AStar(si_m), lambda: ImprovedAStar(si_m)))
     for label, ss, _keep, make_a, make_i in cases:
         # interleaved (A, I, A, I, ...) so that a change of the machine's load hits both
-        ta_runs, ti_runs = [], []
+        ta_runs, ti_runs, parts = [], [], []
         for _ in range(args.runs):
-            ta_runs.append(_median_solve(ss, make_a, 1, args.time)[0])
+            t, pa = _median_solve(ss, make_a, 1, args.time)
+            ta_runs.append(t)
             t, pl = _median_solve(ss, make_i, 1, args.time)
             ti_runs.append(t)
+            mi = pl.last_run_metrics
+            parts.append((pa.last_run_metrics.get("validate_time_s", 0.0),
+                          mi.get("improve_time_s", 0.0), mi.get("validate_time_s", 0.0)))
         ta, ti = statistics.median(ta_runs), statistics.median(ti_runs)
+        va, imp, vi = (statistics.median(c) * 1e3 for c in zip(*parts))
         print(f"| {label} | {ta * 1e3:.2f} | {ti * 1e3:.2f} | {ti / ta:.2f} | "
-              f"{pl.last_run_metrics.get('final_stage')} |", flush=True)
+              f"{pl.last_run_metrics.get('final_stage')} | {va:.2f} | {imp:.2f} / {vi:.2f} |", flush=True)
     print()
     print(f"{args.paths} RRTConnect paths on the maze; total {clock}; ratio = ours / simplifyMax")
     print()
