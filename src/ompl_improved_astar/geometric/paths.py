@@ -205,16 +205,16 @@ def states_in_bounds(si: ob.SpaceInformation, path: og.PathGeometric,
     test) and si is asked only about the others.
     """
     n = path.getStateCount()
-    todo: ArrayLike = range(n)
+    todo: list[int] | range = range(n)
     if points is not None and len(points) == n:
         try:
             (x0, y0), (x1, y1) = space_bounds(si)
             p = points
             inside = (p[:, 0] > x0) & (p[:, 0] < x1) & (p[:, 1] > y0) & (p[:, 1] < y1)
-            todo = np.flatnonzero(~inside)
+            todo = np.flatnonzero(~inside).tolist()
         except InputError:
             pass
-    return all(si.satisfiesBounds(path.getState(int(i))) for i in todo)
+    return all(si.satisfiesBounds(path.getState(i)) for i in todo)
 
 
 def path_valid(si: ob.SpaceInformation, path: og.PathGeometric,
