@@ -16,14 +16,13 @@ at once instead of validating one after the deadline.
 from __future__ import annotations
 
 import logging
+import sys
 from collections.abc import Callable
 
 import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
 
-from ...base.motion_validators import FclMotionValidator
-from ...base.validity import FclStateValidityChecker
 from ...typed import SpaceKind
 from ..paths import array_to_path, drop_straight, end_state_asked, states_in_bounds
 from .repair import GridSearchRepair
@@ -51,8 +50,14 @@ def xy_checks(si: ob.SpaceInformation) -> XYChecks | None:
     forward to the checker / validator). None for any other checker (a user's
     callback, OMPL's own motion validators): then the states are asked through ``si``.
     """
+    # python-fcl loads only when a world is used: without the FCL classes loaded, si has none
+    root = __package__.split(".")[0] if __package__ else "ompl_improved_astar"
+    validity = sys.modules.get(f"{root}.base.validity")
+    motion = sys.modules.get(f"{root}.base.motion_validators")
+    if validity is None or motion is None:
+        return None
     svc, mv = si.getStateValidityChecker(), si.getMotionValidator()
-    if (isinstance(svc, FclStateValidityChecker) and isinstance(mv, FclMotionValidator)
+    if (isinstance(svc, validity.FclStateValidityChecker) and isinstance(mv, motion.FclMotionValidator)
             and svc.xy_only and mv.xy_only):  # fmt: skip
         return svc.valid_xy, mv.motion_valid_xy
     return None
