@@ -71,7 +71,10 @@ class StageCheck:
     Valid means: every state satisfies the bounds and is valid, and every
     motion ``si.checkMotion(s_i, s_i+1)`` is valid (the states are asked too:
     a motion validator may be more lenient at its end state than the validity
-    checker, see :func:`~ompl_improved_astar.geometric.paths.path_valid`).
+    checker, see :func:`~ompl_improved_astar.geometric.paths.path_valid`; OMPL's
+    ``DiscreteMotionValidator`` asks them itself, so they are not asked twice,
+    :func:`~ompl_improved_astar.geometric.paths.end_state_asked`). With the project's
+    FCL checkers the same queries run on the points' floats (:func:`xy_checks`).
 
     Attributes
     ----------
