@@ -16,16 +16,15 @@ at once instead of validating one after the deadline.
 from __future__ import annotations
 
 import logging
+import sys
 from collections.abc import Callable
 
 import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
 
-from ...base.spaces import space_bounds
-from ...errors import InputError
 from ...typed import SpaceKind
-from ..paths import array_to_path, drop_straight
+from ..paths import array_to_path, drop_straight, end_state_asked, states_in_bounds
 from .repair import GridSearchRepair
 
 log = logging.getLogger(__name__)
@@ -37,6 +36,33 @@ __all__ = ["PathValidation", "StageCheck"]
 _drop_collinear = drop_straight
 
 
+#: (state check(x, y), motion check(x0, y0, x1, y1)) on plain floats
+XYChecks = tuple[Callable[[float, float], bool], Callable[[float, float, float, float], bool]]
+
+
+def xy_checks(si: ob.SpaceInformation) -> XYChecks | None:
+    """
+    ``si.isValid`` and ``si.checkMotion`` as checks on plain floats, when both are the
+    project's FCL classes and their verdicts depend on the states' (x, y) only (an R2
+    space, or disc footprints): the same Python queries on the same floats as OMPL's
+    per-state / per-motion callbacks, without building OMPL states or crossing into
+    C++ and back for every one (``SpaceInformation::isValid`` / ``checkMotion`` only
+    forward to the checker / validator). None for any other checker (a user's
+    callback, OMPL's own motion validators): then the states are asked through ``si``.
+    """
+    # python-fcl loads only when a world is used: without the FCL classes loaded, si has none
+    root = __package__.split(".")[0] if __package__ else "ompl_improved_astar"
+    validity = sys.modules.get(f"{root}.base.validity")
+    motion = sys.modules.get(f"{root}.base.motion_validators")
+    if validity is None or motion is None:
+        return None
+    svc, mv = si.getStateValidityChecker(), si.getMotionValidator()
+    if (isinstance(svc, validity.FclStateValidityChecker) and isinstance(mv, motion.FclMotionValidator)
+            and svc.xy_only and mv.xy_only):  # fmt: skip
+        return svc.valid_xy, mv.motion_valid_xy
+    return None
+
+
 class StageCheck:
     """
     The validation of one stage's polyline against ``si``, resumable: each
@@ -45,7 +71,10 @@ class StageCheck:
     Valid means: every state satisfies the bounds and is valid, and every
     motion ``si.checkMotion(s_i, s_i+1)`` is valid (the states are asked too:
     a motion validator may be more lenient at its end state than the validity
-    checker, see :func:`~ompl_improved_astar.geometric.paths.path_valid`).
+    checker, see :func:`~ompl_improved_astar.geometric.paths.path_valid`; OMPL's
+    ``DiscreteMotionValidator`` asks them itself, so they are not asked twice,
+    :func:`~ompl_improved_astar.geometric.paths.end_state_asked`). With the project's
+    FCL checkers the same queries run on the points' floats (:func:`xy_checks`).
 
     Attributes
     ----------
@@ -68,6 +97,8 @@ class StageCheck:
         self.verdict: bool | None = None
         self.motions = 0
         self._i = 0  # next state to check
+        #: the space information's own checks on floats (xy_checks), or None: through si
+        self.xy = xy_checks(si)
 
     def _build(self) -> og.PathGeometric:
         if self.path is None:
@@ -79,16 +110,9 @@ class StageCheck:
         return self.path
 
     def _in_bounds(self) -> bool:
-        """Every state in bounds; a cheap exact test first (strictly inside: in bounds)."""
-        si, path = self.si, self.path
-        assert path is not None
-        try:
-            (x0, y0), (x1, y1) = space_bounds(si)
-            p = self.points
-            inside = (p[:, 0] > x0) & (p[:, 0] < x1) & (p[:, 1] > y0) & (p[:, 1] < y1)
-        except InputError:
-            inside = np.zeros(len(self.points), dtype=bool)
-        return all(si.satisfiesBounds(path.getState(int(i))) for i in np.flatnonzero(~inside))
+        """Every state in bounds (a cheap exact test first: strictly inside is in bounds)."""
+        assert self.path is not None
+        return states_in_bounds(self.si, self.path, self.points)
 
     def run(self, ptc: Callable[[], bool] | None = None, pause: Callable[[], bool] | None = None,
             ) -> bool | None:  # fmt: skip
@@ -101,6 +125,8 @@ class StageCheck:
         path = self._build()
         if self.verdict is not None:
             return self.verdict
+        if self.xy is not None:
+            return self._run_xy(self.xy, ptc, pause)
         si = self.si
         n = path.getStateCount()
         if self._i == 0:
@@ -109,15 +135,40 @@ class StageCheck:
                 return False
             self._i = 1
         prev = path.getState(self._i - 1)
+        # OMPL's DiscreteMotionValidator asks si.isValid(s) itself (paths.end_state_asked)
+        ask = not end_state_asked(si)
         while self._i < n:
             if (ptc is not None and ptc()) or (pause is not None and pause()):
                 return None
             s = path.getState(self._i)
             self.motions += 1
-            if not (si.isValid(s) and si.checkMotion(prev, s)):
+            if not ((not ask or si.isValid(s)) and si.checkMotion(prev, s)):
                 self.verdict = False
                 return False
             prev = s
+            self._i += 1
+        self.verdict = True
+        return True
+
+    def _run_xy(self, xy: XYChecks, ptc: Callable[[], bool] | None,
+                pause: Callable[[], bool] | None) -> bool | None:  # fmt: skip
+        """:meth:`run` on the points' floats (the same checks, in the same order, as through si)."""
+        valid, motion = xy
+        pts = self.points[:, :2].tolist()
+        n = len(pts)
+        if self._i == 0:
+            if not valid(*pts[0]):
+                self.verdict = False
+                return False
+            self._i = 1
+        while self._i < n:
+            if (ptc is not None and ptc()) or (pause is not None and pause()):
+                return None
+            (x0, y0), (x1, y1) = pts[self._i - 1], pts[self._i]
+            self.motions += 1
+            if not (valid(x1, y1) and motion(x0, y0, x1, y1)):
+                self.verdict = False
+                return False
             self._i += 1
         self.verdict = True
         return True
