@@ -42,8 +42,6 @@ from ompl_improved_astar.io.scenarios import read_scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data" / "movingai"
-if not DATA.is_dir():
-    DATA = Path("/work/shared/data/movingai")
 
 
 def setup(name: str, raster: bool = False):

@@ -8,8 +8,8 @@ radius 0 and > 0) against the grid's exact line of sight
 size and build time. Prints Markdown tables (re-runnable; timings are the
 best of ``--repeat`` runs).
 
-    /work/venv/bin/python benchmarks/collision.py
-    /work/venv/bin/python benchmarks/collision.py --maps arena.map --segments 2000 --repeat 3
+    python benchmarks/collision.py
+    python benchmarks/collision.py --maps arena.map --segments 2000 --repeat 3
 """
 
 from __future__ import annotations

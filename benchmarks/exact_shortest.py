@@ -40,8 +40,6 @@ from ompl_improved_astar.taut import obstacle_islands, taut_prune
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data" / "movingai"
-if not DATA.is_dir():
-    DATA = Path("/work/shared/data/movingai")
 
 CLOCK = time.perf_counter
 

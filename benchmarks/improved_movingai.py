@@ -18,8 +18,8 @@ Also times the paper's one-way pruning on the 1024x1024 map: the compiled
 
 Run from the project root::
 
-    /work/venv/bin/python benchmarks/improved_movingai.py            # markdown table on stdout
-    /work/venv/bin/python benchmarks/improved_movingai.py --json out.json
+    python benchmarks/improved_movingai.py            # markdown table on stdout
+    python benchmarks/improved_movingai.py --json out.json
 
 Strides (every n-th problem): 1 for the small maps (all problems), larger for
 the big ones; override with ``--stride MAP=N``.

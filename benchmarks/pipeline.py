@@ -37,8 +37,6 @@ from ompl_improved_astar.pipeline import plan
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data" / "movingai"
-if not DATA.is_dir():
-    DATA = Path("/work/shared/data/movingai")
 PAPER_MAP = ROOT / "maps" / "paper40.map"
 PAPER_QUERY = ((1.5, 1.5), (38.5, 38.5))
 # "dflt": plan()'s defaults (jump point search, Euclidean heuristic)
