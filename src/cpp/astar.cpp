@@ -24,7 +24,7 @@ namespace oia
     }
 
     AStarSearch::AStarSearch(const uint8_t *occ, int64_t rows, int64_t cols)
-      : grid_(occ, cols, rows)
+      : grid_(occ, cols, rows), div_cols_(cols)
     {
         const size_t n = static_cast<size_t>(rows * cols);
         g_.resize(n);
@@ -54,10 +54,19 @@ namespace oia
         state_ = SearchState::Running;
     }
 
+    void AStarSearch::prepare_jps()
+    {
+        if (bits_.empty())
+            bits_ = JumpBits(grid_);
+    }
+
     SearchState AStarSearch::step(int64_t budget)
     {
         if (state_ != SearchState::Running)
             return state_;
+        const bool reference = reference_scanner_;
+        if (q_.jps && !reference)
+            prepare_jps();
         const int64_t stop_at = budget > 0 ? expansions_ + budget : std::numeric_limits<int64_t>::max();
         while (state_ == SearchState::Running && expansions_ < stop_at)
         {
@@ -78,7 +87,7 @@ namespace oia
                 break;
             }
             if (q_.jps)
-                expand_jps(u);
+                reference ? expand_jps_reference(u) : expand_jps(u);
             else
                 expand(u);
         }

@@ -9,6 +9,7 @@
 #define OMPL_IMPROVED_ASTAR_ASTAR_
 
 #include "grid_view.h"
+#include "jps.h"
 
 #include <cstdint>
 #include <vector>
@@ -64,6 +65,12 @@ namespace oia
         int64_t expansions() const { return expansions_; }
         SearchState state() const { return state_; }
 
+        /// Build the block scanner's bits now (else the first JPS step does; idempotent).
+        void prepare_jps();
+
+        /// true: JPS scans cell by cell (the reference scanner; the same answers, slower).
+        void set_reference_scanner(bool on) { reference_scanner_ = on; }
+
       private:
         struct Query
         {
@@ -95,7 +102,28 @@ namespace oia
             }
         };
 
+        // n / cols for 0 <= n < 2^32 without a division (Lemire, Kaser & Kurz 2019: exact
+        // for 32-bit n and divisor with a 64-bit reciprocal).
+        struct DivBy
+        {
+            uint64_t m = 0;
+            int64_t d = 1;
+
+            DivBy() = default;
+            explicit DivBy(int64_t divisor) : m(divisor > 1 ? ~uint64_t(0) / static_cast<uint64_t>(divisor) + 1 : 0), d(divisor) {}
+
+            int64_t operator()(int64_t n) const
+            {
+                if (d == 1)
+                    return n;
+                return static_cast<int64_t>((static_cast<unsigned __int128>(m) * static_cast<uint64_t>(n)) >> 64);
+            }
+        };
+
         PaddedGrid grid_;
+        JumpBits bits_;  // built on the first JPS query, then read-only
+        DivBy div_cols_;
+        bool reference_scanner_ = false;
         std::vector<double> g_;
         std::vector<int8_t> parent_;    // A*: direction index (0..7) that reached the cell
         std::vector<int32_t> jparent_;  // JPS: index of the parent jump point
@@ -140,7 +168,9 @@ namespace oia
         void push(const HeapItem &item);
         HeapItem pop();
         void expand(int64_t u);      // A* (astar.cpp)
-        void expand_jps(int64_t u);  // JPS (jps.cpp)
+        void expand_jps(int64_t u);            // JPS, block scanner (jps.cpp)
+        void expand_jps_reference(int64_t u);  // JPS, byte scanner (jps.cpp)
+        void relax_jps(int64_t u, double gu, int64_t vc, int64_t vr, double cost);
         double trace(std::vector<int32_t> &cells) const;
         double trace_jps(std::vector<int32_t> &cells) const;
     };

@@ -137,6 +137,30 @@ namespace
         return search_result(s);
     }
 
+    // the same with the byte scanner (the reference of the block scanner; tests only)
+    SearchResult search_jps_reference(AStarSearch &s, int64_t sc, int64_t sr, int64_t gc, int64_t gr,
+                                      oia::Heuristic heuristic)
+    {
+        s.set_reference_scanner(true);
+        try
+        {
+            SearchResult r = search_jps(s, sc, sr, gc, gr, heuristic);
+            s.set_reference_scanner(false);
+            return r;
+        }
+        catch (...)
+        {
+            s.set_reference_scanner(false);
+            throw;
+        }
+    }
+
+    void search_prepare_jps(AStarSearch &s)
+    {
+        nb::gil_scoped_release release;
+        s.prepare_jps();
+    }
+
     // -- line of sight, pruning, inflation, clearance ------------------------------------
 
     bool segment_free(const GridArray &occ, double x0, double y0, double x1, double y1)
@@ -479,6 +503,11 @@ NB_MODULE(_core, m)
         .def("search_jps", &search_jps, "start_col"_a, "start_row"_a, "goal_col"_a, "goal_row"_a,
              "heuristic"_a = oia::Heuristic::Octile,
              "Jump point search (8-connected, no corner cutting); same optimal cost.")
+        .def("_search_jps_reference", &search_jps_reference, "start_col"_a, "start_row"_a, "goal_col"_a,
+             "goal_row"_a, "heuristic"_a = oia::Heuristic::Octile,
+             "search_jps() with the cell-by-cell reference scanner (for tests: the same answers, slower).")
+        .def("prepare_jps", &search_prepare_jps,
+             "Build the jump scanner's bit rows now (the first JPS query does otherwise; 2 bits per cell).")
         .def("begin", &search_begin, "start_col"_a, "start_row"_a, "goal_col"_a, "goal_row"_a, "connectivity"_a,
              "heuristic"_a, "corner_cutting"_a, "heuristic_weight"_a, "algorithm"_a,
              "Begin a query, then step() and result(). Raises IndexError for a cell outside the grid.")

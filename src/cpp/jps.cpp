@@ -104,9 +104,145 @@ namespace oia
         return nd;
     }
 
+    JumpBits::JumpBits(const PaddedGrid &g)
+    {
+        const int64_t w = g.stride, h = g.rows + 2;
+        row_words = (w + 63) / 64 + 2;
+        col_words = (h + 63) / 64 + 2;
+        rows.assign(static_cast<size_t>(h * row_words), ~uint64_t(0));
+        cols.assign(static_cast<size_t>(w * col_words), ~uint64_t(0));
+        const uint8_t *o = g.occ.data();
+        for (int64_t y = 1; y <= g.rows; ++y)
+        {
+            uint64_t *r = rows.data() + y * row_words + 1;
+            for (int64_t x = 1; x <= g.cols; ++x)
+                if (!o[y * w + x])
+                {
+                    r[x >> 6] &= ~(uint64_t(1) << (x & 63));
+                    cols[static_cast<size_t>(x * col_words + 1 + (y >> 6))] &= ~(uint64_t(1) << (y & 63));
+                }
+        }
+    }
+
+    int64_t block_scan(const uint64_t *line, const uint64_t *a, const uint64_t *b, int64_t p0, int dir, int64_t goal)
+    {
+        // a forced neighbour at p: a free side cell at p whose side cell one step back is blocked
+        if (dir > 0)
+        {
+            const int64_t p = p0 + 1;
+            int64_t w = p >> 6;
+            uint64_t mask = ~uint64_t(0) << (p & 63);
+            while (true)
+            {
+                const uint64_t sa = a[w], sb = b[w];
+                const uint64_t forced = (~sa & ((sa << 1) | (a[w - 1] >> 63))) | (~sb & ((sb << 1) | (b[w - 1] >> 63)));
+                const uint64_t stop = (line[w] | forced) & mask;
+                if (stop)
+                {
+                    const int64_t q = (w << 6) + __builtin_ctzll(stop);
+                    if (goal > p0 && goal <= q)
+                        return goal;
+                    return ((line[w] >> (q & 63)) & 1) ? -1 : q;
+                }
+                mask = ~uint64_t(0);
+                ++w;
+            }
+        }
+        const int64_t p = p0 - 1;
+        int64_t w = p >> 6;
+        uint64_t mask = ~uint64_t(0) >> (63 - (p & 63));
+        while (true)
+        {
+            const uint64_t sa = a[w], sb = b[w];
+            const uint64_t forced = (~sa & ((sa >> 1) | (a[w + 1] << 63))) | (~sb & ((sb >> 1) | (b[w + 1] << 63)));
+            const uint64_t stop = (line[w] | forced) & mask;
+            if (stop)
+            {
+                const int64_t q = (w << 6) + 63 - __builtin_clzll(stop);
+                if (goal >= 0 && goal < p0 && goal >= q)
+                    return goal;
+                return ((line[w] >> (q & 63)) & 1) ? -1 : q;
+            }
+            mask = ~uint64_t(0);
+            --w;
+        }
+    }
+
+    int64_t block_jump_diagonal(const PaddedGrid &g, const JumpBits &b, int64_t gx, int64_t gy, int64_t x, int64_t y,
+                                int dc, int dr)
+    {
+        const uint8_t *o = g.occ.data();
+        const int64_t stride = g.stride, sy = dr * stride;
+        int64_t i = y * stride + x;
+        for (int64_t k = 1;; ++k)
+        {
+            if (o[i + dc] || o[i + sy])
+                return -1;
+            i += dc + sy;
+            x += dc;
+            y += dr;
+            if (o[i])
+                return -1;
+            if (x == gx && y == gy)
+                return k;
+            if (block_scan(b.row(y), b.row(y - 1), b.row(y + 1), x, dc, y == gy ? gx : -1) >= 0 ||
+                block_scan(b.col(x), b.col(x - 1), b.col(x + 1), y, dr, x == gx ? gy : -1) >= 0)
+                return k;
+        }
+    }
+
     // -- the JPS half of AStarSearch ------------------------------------------------------
 
+    inline void AStarSearch::relax_jps(int64_t u, double gu, int64_t vc, int64_t vr, double cost)
+    {
+        const int64_t v = vr * grid_.cols + vc;
+        if (is_closed(v))
+            return;
+        const double gv = gu + cost;
+        if (is_seen(v) && gv >= g_[v])
+            return;
+        set_seen(v);
+        g_[v] = gv;
+        jparent_[v] = static_cast<int32_t>(u);
+        push({gv + heuristic_value(q_.heuristic, vc, vr, q_.gc, q_.gr), gv, static_cast<int32_t>(v)});
+    }
+
     void AStarSearch::expand_jps(int64_t u)
+    {
+        const int64_t cols = grid_.cols;
+        const int64_t ur = div_cols_(u), uc = u - ur * cols;
+        const int32_t par = jparent_[u];
+        const int64_t pr = par >= 0 ? div_cols_(par) : 0, pc = par >= 0 ? par - pr * cols : 0;
+        int dirs[8][2];
+        const int nd = jps_directions(grid_, uc, ur, pc, pr, par >= 0, dirs);
+        const int64_t px = uc + 1, py = ur + 1, gx = q_.gc + 1, gy = q_.gr + 1;  // padded
+        const double gu = g_[u];
+        for (int k = 0; k < nd; ++k)
+        {
+            const int dc = dirs[k][0], dr = dirs[k][1];
+            if (dc != 0 && dr != 0)
+            {
+                const int64_t n = block_jump_diagonal(grid_, bits_, gx, gy, px, py, dc, dr);
+                if (n >= 0)
+                    relax_jps(u, gu, uc + n * dc, ur + n * dr, SQRT2 * static_cast<double>(n));
+            }
+            else if (dr == 0)
+            {
+                const int64_t x = block_scan(bits_.row(py), bits_.row(py - 1), bits_.row(py + 1), px, dc, py == gy ? gx : -1);
+                if (x >= 0)
+                    relax_jps(u, gu, x - 1, ur, static_cast<double>(std::llabs(x - px)));
+            }
+            else
+            {
+                const int64_t y = block_scan(bits_.col(px), bits_.col(px - 1), bits_.col(px + 1), py, dr, px == gx ? gy : -1);
+                if (y >= 0)
+                    relax_jps(u, gu, uc, y - 1, static_cast<double>(std::llabs(y - py)));
+            }
+        }
+    }
+
+    // the byte scanner: the reference the block scanner is tested against
+    void AStarSearch::expand_jps_reference(int64_t u)
     {
         const int64_t cols = grid_.cols, stride = grid_.stride;
         const int64_t uc = u % cols, ur = u / cols;
@@ -125,17 +261,8 @@ namespace oia
             if (pv < 0)
                 continue;
             const int64_t vr = pv / stride - 1, vc = pv % stride - 1;
-            const int64_t v = vr * cols + vc;
-            if (is_closed(v))
-                continue;
             const double steps = static_cast<double>(std::max(std::llabs(vc - uc), std::llabs(vr - ur)));
-            const double gv = gu + (diag ? SQRT2 * steps : steps);
-            if (is_seen(v) && gv >= g_[v])
-                continue;
-            set_seen(v);
-            g_[v] = gv;
-            jparent_[v] = static_cast<int32_t>(u);
-            push({gv + heuristic_value(q_.heuristic, vc, vr, q_.gc, q_.gr), gv, static_cast<int32_t>(v)});
+            relax_jps(u, gu, vc, vr, diag ? SQRT2 * steps : steps);
         }
     }
 
@@ -151,8 +278,8 @@ namespace oia
         cells.assign({static_cast<int32_t>(q_.sc), static_cast<int32_t>(q_.sr)});
         for (size_t i = 1; i < chain.size(); ++i)
         {
-            int64_t c = chain[i - 1] % cols, r = chain[i - 1] / cols;
-            const int64_t tc = chain[i] % cols, tr = chain[i] / cols;
+            int64_t r = div_cols_(chain[i - 1]), c = chain[i - 1] - r * cols;
+            const int64_t tr = div_cols_(chain[i]), tc = chain[i] - tr * cols;
             const int dc = (tc > c) - (tc < c), dr = (tr > r) - (tr < r);
             while (c != tc || r != tr)
             {

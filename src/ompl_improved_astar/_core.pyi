@@ -77,6 +77,11 @@ class AStarSearch:
     def search_jps(self, start_col: int, start_row: int, goal_col: int, goal_row: int, heuristic: Heuristic = Heuristic.OCTILE) -> tuple[Annotated[NDArray[numpy.int32], dict(shape=(None, None))] | None, int, float]:
         """Jump point search (8-connected, no corner cutting); same optimal cost."""
 
+    def prepare_jps(self) -> None:
+        """
+        Build the jump scanner's bit rows now (the first JPS query does otherwise; 2 bits per cell).
+        """
+
     def begin(self, start_col: int, start_row: int, goal_col: int, goal_row: int, connectivity: int, heuristic: Heuristic, corner_cutting: bool, heuristic_weight: float, algorithm: Algorithm) -> None:
         """
         Begin a query, then step() and result(). Raises IndexError for a cell outside the grid.
