@@ -207,7 +207,7 @@ namespace oia
         push({gv + heuristic_value(q_.heuristic, vc, vr, q_.gc, q_.gr), gv, static_cast<int32_t>(v)});
     }
 
-    void AStarSearch::expand_jps(int64_t u)
+    __attribute__((flatten)) void AStarSearch::expand_jps(int64_t u)  // the scans inlined
     {
         const int64_t cols = grid_.cols;
         const int64_t ur = div_cols_(u), uc = u - ur * cols;
