@@ -42,6 +42,7 @@ namespace oia
         if (q_.jps && jparent_.empty())
             jparent_.resize(g_.size());
         open_.clear();
+        top_spent_ = false;
         closed_.clear();
         seen_.clear();
         expansions_ = 0;
@@ -75,21 +76,33 @@ namespace oia
                 state_ = SearchState::NoPath;
                 break;
             }
-            const HeapItem top = pop();
+            const HeapItem top = open_.front();
             const int64_t u = top.idx;
             if (is_closed(u) || top.g > g_[u])
+            {
+                pop();
                 continue;  // stale heap entry
+            }
             set_closed(u);
             ++expansions_;
             if (u == q_.goal)
             {
+                pop();
                 state_ = SearchState::Found;
                 break;
             }
+            // the top stays in place while u expands: its first successor takes its slot
+            // (one sift-down instead of a pop and a push)
+            top_spent_ = true;
             if (q_.jps)
                 reference ? expand_jps_reference(u) : expand_jps(u);
             else
                 expand(u);
+            if (top_spent_)
+            {
+                top_spent_ = false;
+                pop();
+            }
         }
         return state_;
     }
@@ -107,6 +120,12 @@ namespace oia
     // smaller g), so the pop sequence is the same as with any other correct heap.
     void AStarSearch::push(const HeapItem &item)
     {
+        if (top_spent_)
+        {
+            top_spent_ = false;
+            sift_down(item);
+            return;
+        }
         const HeapOrder later;
         size_t i = open_.size();
         open_.push_back(item);
@@ -123,13 +142,19 @@ namespace oia
 
     AStarSearch::HeapItem AStarSearch::pop()
     {
-        const HeapOrder later;
         const HeapItem top = open_.front();
         const HeapItem last = open_.back();
         open_.pop_back();
+        if (!open_.empty())
+            sift_down(last);
+        return top;
+    }
+
+    // item replaces the top
+    void AStarSearch::sift_down(const HeapItem &item)
+    {
+        const HeapOrder later;
         const size_t n = open_.size();
-        if (n == 0)
-            return top;
         size_t i = 0;
         while (true)
         {
@@ -141,13 +166,12 @@ namespace oia
             for (size_t c = first + 1; c < end; ++c)
                 if (later(open_[best], open_[c]))
                     best = c;
-            if (!later(last, open_[best]))
+            if (!later(item, open_[best]))
                 break;
             open_[i] = open_[best];
             i = best;
         }
-        open_[i] = last;
-        return top;
+        open_[i] = item;
     }
 
     void AStarSearch::expand(int64_t u)

@@ -165,8 +165,10 @@ namespace oia
         SearchState state_ = SearchState::Idle;
         int64_t expansions_ = 0;
 
+        bool top_spent_ = false;  // the top is being expanded: the next push overwrites it
         void push(const HeapItem &item);
         HeapItem pop();
+        void sift_down(const HeapItem &item);
         void expand(int64_t u);      // A* (astar.cpp)
         void expand_jps(int64_t u);            // JPS, block scanner (jps.cpp)
         void expand_jps_reference(int64_t u);  // JPS, byte scanner (jps.cpp)
