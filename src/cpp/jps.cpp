@@ -207,37 +207,66 @@ namespace oia
         push({gv + heuristic_value(q_.heuristic, vc, vr, q_.gc, q_.gr), gv, static_cast<int32_t>(v)});
     }
 
+    // The successors in jps_directions' order, the pruning rules inline (no direction list).
     __attribute__((flatten)) void AStarSearch::expand_jps(int64_t u)  // the scans inlined
     {
-        const int64_t cols = grid_.cols;
+        const int64_t cols = grid_.cols, stride = grid_.stride;
+        const uint8_t *o = grid_.occ.data();
         const int64_t ur = div_cols_(u), uc = u - ur * cols;
-        const int32_t par = jparent_[u];
-        const int64_t pr = par >= 0 ? div_cols_(par) : 0, pc = par >= 0 ? par - pr * cols : 0;
-        int dirs[8][2];
-        const int nd = jps_directions(grid_, uc, ur, pc, pr, par >= 0, dirs);
         const int64_t px = uc + 1, py = ur + 1, gx = q_.gc + 1, gy = q_.gr + 1;  // padded
+        const int64_t pu = py * stride + px;
         const double gu = g_[u];
-        for (int k = 0; k < nd; ++k)
+        const auto horizontal = [&](int dc) {
+            const int64_t x = block_scan(bits_.row(py), bits_.row(py - 1), bits_.row(py + 1), px, dc, py == gy ? gx : -1);
+            if (x >= 0)
+                relax_jps(u, gu, x - 1, ur, static_cast<double>(std::llabs(x - px)));
+        };
+        const auto vertical = [&](int dr) {
+            const int64_t y = block_scan(bits_.col(px), bits_.col(px - 1), bits_.col(px + 1), py, dr, px == gx ? gy : -1);
+            if (y >= 0)
+                relax_jps(u, gu, uc, y - 1, static_cast<double>(std::llabs(y - py)));
+        };
+        const auto diagonal = [&](int dc, int dr) {
+            const int64_t n = block_jump_diagonal(grid_, bits_, gx, gy, px, py, dc, dr);
+            if (n >= 0)
+                relax_jps(u, gu, uc + n * dc, ur + n * dr, SQRT2 * static_cast<double>(n));
+        };
+        const int32_t par = jparent_[u];
+        if (par < 0)
         {
-            const int dc = dirs[k][0], dr = dirs[k][1];
-            if (dc != 0 && dr != 0)
-            {
-                const int64_t n = block_jump_diagonal(grid_, bits_, gx, gy, px, py, dc, dr);
-                if (n >= 0)
-                    relax_jps(u, gu, uc + n * dc, ur + n * dr, SQRT2 * static_cast<double>(n));
-            }
-            else if (dr == 0)
-            {
-                const int64_t x = block_scan(bits_.row(py), bits_.row(py - 1), bits_.row(py + 1), px, dc, py == gy ? gx : -1);
-                if (x >= 0)
-                    relax_jps(u, gu, x - 1, ur, static_cast<double>(std::llabs(x - px)));
-            }
-            else
-            {
-                const int64_t y = block_scan(bits_.col(px), bits_.col(px - 1), bits_.col(px + 1), py, dr, px == gx ? gy : -1);
-                if (y >= 0)
-                    relax_jps(u, gu, uc, y - 1, static_cast<double>(std::llabs(y - py)));
-            }
+            for (int d = 0; d < 4; ++d)
+                DX[d] != 0 ? horizontal(DX[d]) : vertical(DY[d]);
+            for (int d = 4; d < 8; ++d)
+                diagonal(DX[d], DY[d]);
+            return;
+        }
+        const int64_t pr = div_cols_(par), pc = par - pr * cols;
+        const int dc = (uc > pc) - (uc < pc), dr = (ur > pr) - (ur < pr);
+        if (dc != 0 && dr != 0)
+        {
+            horizontal(dc);
+            vertical(dr);
+            diagonal(dc, dr);
+        }
+        else if (dc != 0)
+        {
+            horizontal(dc);
+            for (int s = -1; s <= 1; s += 2)
+                if (!o[pu + s * stride] && o[pu + s * stride - dc])  // a forced neighbour
+                {
+                    vertical(s);
+                    diagonal(dc, s);
+                }
+        }
+        else
+        {
+            vertical(dr);
+            for (int s = -1; s <= 1; s += 2)
+                if (!o[pu + s] && o[pu + s - dr * stride])
+                {
+                    horizontal(s);
+                    diagonal(s, dr);
+                }
         }
     }
 
