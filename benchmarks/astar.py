@@ -6,12 +6,22 @@ Grid A* speed against the peers a user would pick instead, in one process.
 Peers: pyastar2d (C++; diagonal cost 1, Chebyshev heuristic, cuts corners)
 and tcod (C; a CustomGraph without corner cutting, integer costs 10000/14142).
 Ours: A* with the paper's Euclidean heuristic, A* with the octile heuristic,
-and jump point search (octile) -- all three octile-optimal, no corner cutting.
+jump point search with the Euclidean heuristic (the default search of
+``plan()``, the ``plan`` / ``scenarios`` commands and the planners) and with
+the octile heuristic -- all octile-optimal, no corner cutting.
 
-Maps: Moving AI 64room_005 (512x512), Paris_1_1024 (1024x1024), the longest
-problems of their scenario files; a random 4096x4096 map of 20 % 4x4 blocks,
-corner to corner. Time ratios are peer time / our fastest exact time, so
-they are comparable across noisy runs; > 1 means we are faster.
+Maps: the shared Moving AI maps of 512x512 and more (maze512-1-0, 64room_005,
+Paris_1_1024), the longest problems of their scenario files; a random
+4096x4096 map of 20 % 4x4 blocks, corner to corner. The column "time / ours
+JPS" is a runner's total time over our JPS's (the default search's) total, so
+it is comparable across noisy runs: > 1 means we are faster. ``--cpu`` times
+with this thread's CPU time (for loaded machines).
+
+The search's per-grid data is built once per thread and grid, before the
+first query, and is not in the query times; its build time is printed below
+the table: the workspace (a padded copy of the grid, g-values, parents) and
+JPS's jump bits (the grid as bit rows and as bit columns, for the block
+scanner).
 Needs `pip install .[bench]` (pyastar2d, tcod).
 """
 
@@ -27,10 +37,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ompl_improved_astar import OccupancyGrid, astar
+from ompl_improved_astar import OccupancyGrid, _core, astar
 from ompl_improved_astar.io.scenarios import read_scenarios
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "movingai"
+if not DATA.is_dir():
+    DATA = Path("/work/shared/data/movingai")
+CLOCK = time.perf_counter
 
 
 def polyline_length(cells):
@@ -99,6 +112,7 @@ def bench_map(name, occ, queries, repeat):
     runners = [
         ("ours A* euclidean", ours(grid, "euclidean", "astar")),
         ("ours A* octile", ours(grid, "octile", "astar")),
+        ("ours JPS euclidean (default)", ours(grid, "euclidean", "jps")),
         ("ours JPS octile", ours(grid, "octile", "jps")),
     ]
     try:
@@ -115,9 +129,9 @@ def bench_map(name, occ, queries, repeat):
         for s, g, _opt in queries:
             best = math.inf
             for _ in range(repeat):
-                t0 = time.perf_counter()
+                t0 = CLOCK()
                 cells, exp = run(s, g)
-                best = min(best, time.perf_counter() - t0)
+                best = min(best, CLOCK() - t0)
             times.append(best)
             if cells is None:
                 lengths.append(math.inf)
@@ -132,12 +146,26 @@ def bench_map(name, occ, queries, repeat):
                          exp_per_s=statistics.median(expansions) if expansions else None,
                          mean_length=statistics.fmean(lengths), cut=cut, squeeze=squeeze,
                          total=sum(times)))
-    base = min(r["total"] for r in rows if r["planner"].startswith("ours JPS"))
+    base = next(r["total"] for r in rows if r["planner"].startswith("ours JPS euclidean"))
     opt = statistics.fmean(q[2] for q in queries) if all(q[2] is not None for q in queries) else None
     for r in rows:
         r["ratio"] = r["total"] / base
         r["optimal"] = opt
     return rows
+
+
+def build_times(occ, repeat=5):
+    """Median (workspace, jump bits) build times in ms of the compiled search for one grid."""
+    u8 = np.ascontiguousarray(occ, dtype=np.uint8)
+    ws, jb = [], []
+    for _ in range(repeat):
+        t0 = CLOCK()
+        s = _core.AStarSearch(u8)
+        t1 = CLOCK()
+        s.prepare_jps()
+        ws.append(t1 - t0)
+        jb.append(CLOCK() - t1)
+    return 1e3 * statistics.median(ws), 1e3 * statistics.median(jb)
 
 
 def movingai_queries(stem, n):
@@ -160,16 +188,22 @@ def main():
     ap.add_argument("--queries", type=int, default=20, help="problems per Moving AI map (the longest)")
     ap.add_argument("--repeat", type=int, default=3, help="timing repeats per query (best is kept)")
     ap.add_argument("--big", type=int, default=4096, help="side of the random map (0 to skip)")
+    ap.add_argument("--cpu", action="store_true", help="thread CPU time instead of wall time (loaded machines)")
     args = ap.parse_args()
+    if args.cpu:
+        global CLOCK
+        CLOCK = time.thread_time
 
-    maps = [("64room_005 (512)", *movingai_queries("64room_005", args.queries)),
+    maps = [("maze512-1-0 (512)", *movingai_queries("maze512-1-0", args.queries)),
+            ("64room_005 (512)", *movingai_queries("64room_005", args.queries)),
             ("Paris_1_1024 (1024)", *movingai_queries("Paris_1_1024", args.queries))]
     if args.big:
         maps.append((f"random {args.big}x{args.big} 20 % 4x4", *random_map(args.big)))
-    table = []
+    table, builds = [], []
     for name, occ, queries in maps:
         print(f"timing {name}: {len(queries)} queries x {args.repeat} ...", file=sys.stderr)
         table += bench_map(name, occ, queries, args.repeat)
+        builds.append((name, *build_times(occ)))
     print()
     print("| map | planner | median ms/query | expansions/s | mean length | optimal | corner cuts | diagonal squeezes | time / ours JPS |")
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
@@ -178,8 +212,14 @@ def main():
         opt = f"{r['optimal']:.3f}" if r["optimal"] else "-"
         print(f"| {r['map']} | {r['planner']} | {r['median_ms']:.2f} | {eps} | {r['mean_length']:.3f} | {opt} | "
               f"{r['cut']} | {r['squeeze']} | {r['ratio']:.2f} |")
+    print("\n| map | build: search workspace ms | build: JPS jump bits ms |")
+    print("|---|---:|---:|")
+    for name, ws, jb in builds:
+        print(f"| {name} | {ws:.2f} | {jb:.2f} |")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"\npeak RSS of this process: {rss:.0f} MiB (our A* workspace: about 10 bytes per cell, 14 with JPS)")
+    print(f"\npeak RSS of this process: {rss:.0f} MiB (our A* workspace: about 10 bytes per cell; with JPS "
+          "14 bytes and 2 bits)")
+    print("clock:", "thread CPU time" if args.cpu else "wall time")
 
 
 if __name__ == "__main__":

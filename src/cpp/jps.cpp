@@ -112,15 +112,31 @@ namespace oia
         rows.assign(static_cast<size_t>(h * row_words), ~uint64_t(0));
         cols.assign(static_cast<size_t>(w * col_words), ~uint64_t(0));
         const uint8_t *o = g.occ.data();
-        for (int64_t y = 1; y <= g.rows; ++y)
+        // 64 cells per word, without branches; cells past a line's end stay blocked
+        for (int64_t y = 0; y < h; ++y)
         {
             uint64_t *r = rows.data() + y * row_words + 1;
-            for (int64_t x = 1; x <= g.cols; ++x)
-                if (!o[y * w + x])
-                {
-                    r[x >> 6] &= ~(uint64_t(1) << (x & 63));
-                    cols[static_cast<size_t>(x * col_words + 1 + (y >> 6))] &= ~(uint64_t(1) << (y & 63));
-                }
+            for (int64_t x0 = 0; x0 < w; x0 += 64)
+            {
+                const int64_t n = std::min<int64_t>(64, w - x0);
+                uint64_t word = n == 64 ? 0 : ~uint64_t(0) << n;
+                for (int64_t k = 0; k < n; ++k)
+                    word |= static_cast<uint64_t>(o[y * w + x0 + k] != 0) << k;
+                r[x0 >> 6] = word;
+            }
+        }
+        // the transpose by bands of 64 rows (the band's bytes stay in cache)
+        for (int64_t y0 = 0; y0 < h; y0 += 64)
+        {
+            const int64_t n = std::min<int64_t>(64, h - y0);
+            const uint64_t tail = n == 64 ? 0 : ~uint64_t(0) << n;
+            for (int64_t x = 0; x < w; ++x)
+            {
+                uint64_t word = tail;
+                for (int64_t k = 0; k < n; ++k)
+                    word |= static_cast<uint64_t>(o[(y0 + k) * w + x] != 0) << k;
+                cols[static_cast<size_t>(x * col_words + 1 + (y0 >> 6))] = word;
+            }
         }
     }
 
