@@ -5,6 +5,9 @@
 #include "astar.h"
 
 #include <algorithm>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <cstdlib>
 
 namespace oia
@@ -104,6 +107,43 @@ namespace oia
         return nd;
     }
 
+    namespace
+    {
+        // a 64 x 64 bit matrix in place: bit j of a[i] to bit i of a[j] (Hacker's Delight 7-3)
+        void transpose64(uint64_t a[64])
+        {
+            uint64_t m = 0x00000000FFFFFFFFULL;
+            for (int j = 32; j != 0; j >>= 1, m ^= (m << j))
+                for (int k = 0; k < 64; k = ((k | j) + 1) & ~j)
+                {
+                    const uint64_t t = ((a[k] >> j) ^ a[k | j]) & m;
+                    a[k] ^= t << j;
+                    a[k | j] ^= t;
+                }
+        }
+
+        // bit k: o[k] != 0, for 64 bytes
+        inline uint64_t pack64(const uint8_t *o)
+        {
+#if defined(__SSE2__)
+            const __m128i zero = _mm_setzero_si128();
+            uint64_t free = 0;
+            for (int q = 0; q < 4; ++q)
+            {
+                const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i *>(o + 16 * q));
+                free |= static_cast<uint64_t>(static_cast<uint16_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, zero))))
+                        << (16 * q);
+            }
+            return ~free;
+#else
+            uint64_t word = 0;
+            for (int k = 0; k < 64; ++k)
+                word |= static_cast<uint64_t>(o[k] != 0) << k;
+            return word;
+#endif
+        }
+    }  // namespace
+
     JumpBits::JumpBits(const PaddedGrid &g)
     {
         const int64_t w = g.stride, h = g.rows + 2;
@@ -112,32 +152,32 @@ namespace oia
         rows.assign(static_cast<size_t>(h * row_words), ~uint64_t(0));
         cols.assign(static_cast<size_t>(w * col_words), ~uint64_t(0));
         const uint8_t *o = g.occ.data();
-        // 64 cells per word, without branches; cells past a line's end stay blocked
+        // the rows, 64 cells per word; cells past a row's end stay blocked
         for (int64_t y = 0; y < h; ++y)
         {
             uint64_t *r = rows.data() + y * row_words + 1;
-            for (int64_t x0 = 0; x0 < w; x0 += 64)
+            int64_t x0 = 0;
+            for (; x0 + 64 <= w; x0 += 64)
+                r[x0 >> 6] = pack64(o + y * w + x0);
+            if (x0 < w)
             {
-                const int64_t n = std::min<int64_t>(64, w - x0);
-                uint64_t word = n == 64 ? 0 : ~uint64_t(0) << n;
-                for (int64_t k = 0; k < n; ++k)
+                uint64_t word = ~uint64_t(0) << (w - x0);
+                for (int64_t k = 0; x0 + k < w; ++k)
                     word |= static_cast<uint64_t>(o[y * w + x0 + k] != 0) << k;
                 r[x0 >> 6] = word;
             }
         }
-        // the transpose by bands of 64 rows (the band's bytes stay in cache)
+        // the columns: the rows' 64 x 64 blocks transposed (rows past the end are all blocked)
+        uint64_t block[64];
         for (int64_t y0 = 0; y0 < h; y0 += 64)
-        {
-            const int64_t n = std::min<int64_t>(64, h - y0);
-            const uint64_t tail = n == 64 ? 0 : ~uint64_t(0) << n;
-            for (int64_t x = 0; x < w; ++x)
+            for (int64_t x0 = 0; x0 < w; x0 += 64)
             {
-                uint64_t word = tail;
-                for (int64_t k = 0; k < n; ++k)
-                    word |= static_cast<uint64_t>(o[(y0 + k) * w + x] != 0) << k;
-                cols[static_cast<size_t>(x * col_words + 1 + (y0 >> 6))] = word;
+                for (int64_t k = 0; k < 64; ++k)
+                    block[k] = y0 + k < h ? rows[static_cast<size_t>((y0 + k) * row_words + 1 + (x0 >> 6))] : ~uint64_t(0);
+                transpose64(block);
+                for (int64_t j = 0; j < 64 && x0 + j < w; ++j)
+                    cols[static_cast<size_t>((x0 + j) * col_words + 1 + (y0 >> 6))] = block[j];
             }
-        }
     }
 
     int64_t block_scan(const uint64_t *line, const uint64_t *a, const uint64_t *b, int64_t p0, int dir, int64_t goal)
