@@ -27,8 +27,8 @@ namespace oia
       : grid_(occ, cols, rows), div_cols_(cols)
     {
         const size_t n = static_cast<size_t>(rows * cols);
-        g_.resize(n);
-        parent_.resize(n);
+        g_.reset(new double[n]);
+        parent_.reset(new int8_t[n]);
         seen_.resize(n);
         closed_.resize(n);
     }
@@ -39,8 +39,8 @@ namespace oia
         const int64_t cols = grid_.cols;
         q_ = Query{sc, sr, gc, gr, sr * cols + sc, gr * cols + gc, connectivity == 4 ? 4 : 8, heuristic,
                    corner_cutting, heuristic_weight, algorithm == Algorithm::JPS};
-        if (q_.jps && jparent_.empty())
-            jparent_.resize(g_.size());
+        if (q_.jps && !jparent_)
+            jparent_.reset(new int32_t[static_cast<size_t>(grid_.rows * grid_.cols)]);
         open_.clear();
         top_spent_ = false;
         closed_.clear();

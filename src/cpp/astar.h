@@ -12,6 +12,7 @@
 #include "jps.h"
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace oia
@@ -124,9 +125,11 @@ namespace oia
         JumpBits bits_;  // built on the first JPS query, then read-only
         DivBy div_cols_;
         bool reference_scanner_ = false;
-        std::vector<double> g_;
-        std::vector<int8_t> parent_;    // A*: direction index (0..7) that reached the cell
-        std::vector<int32_t> jparent_;  // JPS: index of the parent jump point
+        // Per-cell values, valid only where seen_ is set: left uninitialised, so that a new
+        // workspace costs no pass over them (the pages a query never touches stay unmapped).
+        std::unique_ptr<double[]> g_;
+        std::unique_ptr<int8_t[]> parent_;    // A*: direction index (0..7) that reached the cell
+        std::unique_ptr<int32_t[]> jparent_;  // JPS: index of the parent jump point (on the first JPS query)
         // A bit per cell that a query sets and the next query clears: only the words it
         // touched, so a small query on a big grid stays cheap, and the bits stay in cache.
         struct BitSet
