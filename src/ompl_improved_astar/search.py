@@ -120,9 +120,12 @@ def _searcher(grid: OccupancyGrid) -> _core.AStarSearch:
 
 def drop_workspace(grid: OccupancyGrid) -> None:
     """
-    Free this thread's compiled search workspace of ``grid`` (about 17 bytes per
-    cell, 21 once JPS ran); the next search on it builds a new one. For callers
-    that search a huge grid once for one purpose and then differently.
+    Free this thread's compiled search workspace of ``grid`` (up to about 10
+    bytes per cell, 14 once JPS ran: a padded copy of the grid, g-values and
+    parents, of which only the pages that searches touched are mapped; JPS
+    adds the grid as bit rows and bit columns); the next search on it builds
+    a new one. For callers that search a huge grid once for one purpose and
+    then differently.
     """
     cache = getattr(_workspaces, "by_grid", None)
     if cache is not None:
