@@ -8,21 +8,6 @@
 
 namespace oia
 {
-    double heuristic_value(Heuristic h, int64_t c, int64_t r, int64_t gc, int64_t gr)
-    {
-        const double ax = std::fabs(static_cast<double>(c - gc));
-        const double ay = std::fabs(static_cast<double>(r - gr));
-        switch (h)
-        {
-            case Heuristic::Octile:
-                return std::max(ax, ay) + (SQRT2 - 1.0) * std::min(ax, ay);
-            case Heuristic::Manhattan:
-                return ax + ay;
-            default:
-                return std::sqrt(ax * ax + ay * ay);
-        }
-    }
-
     AStarSearch::AStarSearch(const uint8_t *occ, int64_t rows, int64_t cols)
       : grid_(occ, cols, rows), div_cols_(cols)
     {
@@ -115,31 +100,10 @@ namespace oia
         return q_.jps ? trace_jps(cells) : trace(cells);
     }
 
-    // A 4-ary min-heap (shallower than a binary heap, children side by side in memory).
-    // HeapOrder is a strict total order on the items (a cell is pushed again only with a
-    // smaller g), so the pop sequence is the same as with any other correct heap.
-    void AStarSearch::push(const HeapItem &item)
-    {
-        if (top_spent_)
-        {
-            top_spent_ = false;
-            sift_down(item);
-            return;
-        }
-        const HeapOrder later;
-        size_t i = open_.size();
-        open_.push_back(item);
-        while (i > 0)
-        {
-            const size_t parent = (i - 1) / 4;
-            if (!later(open_[parent], item))
-                break;
-            open_[i] = open_[parent];
-            i = parent;
-        }
-        open_[i] = item;
-    }
-
+    // A 4-ary min-heap (shallower than a binary heap, children side by side in memory;
+    // push and sift_down in astar.h). HeapOrder is a strict total order on the items (a
+    // cell is pushed again only with a smaller g), so the pop sequence is the same as with
+    // any other correct heap.
     AStarSearch::HeapItem AStarSearch::pop()
     {
         const HeapItem top = open_.front();
@@ -148,30 +112,6 @@ namespace oia
         if (!open_.empty())
             sift_down(last);
         return top;
-    }
-
-    // item replaces the top
-    void AStarSearch::sift_down(const HeapItem &item)
-    {
-        const HeapOrder later;
-        const size_t n = open_.size();
-        size_t i = 0;
-        while (true)
-        {
-            const size_t first = 4 * i + 1;
-            if (first >= n)
-                break;
-            size_t best = first;
-            const size_t end = std::min(first + 4, n);
-            for (size_t c = first + 1; c < end; ++c)
-                if (later(open_[best], open_[c]))
-                    best = c;
-            if (!later(item, open_[best]))
-                break;
-            open_[i] = open_[best];
-            i = best;
-        }
-        open_[i] = item;
     }
 
     void AStarSearch::expand(int64_t u)

@@ -11,6 +11,8 @@
 #include "grid_view.h"
 #include "jps.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -39,8 +41,22 @@ namespace oia
         NoPath = 3    ///< the open list ran empty
     };
 
-    /// h(c, r) towards (gc, gr), in cells.
-    double heuristic_value(Heuristic h, int64_t c, int64_t r, int64_t gc, int64_t gr);
+    /// h(c, r) towards (gc, gr), in cells (inline: the search's inner loops call it).
+    inline double heuristic_value(Heuristic h, int64_t c, int64_t r, int64_t gc, int64_t gr)
+    {
+        const double ax = std::fabs(static_cast<double>(c - gc));
+        const double ay = std::fabs(static_cast<double>(r - gr));
+        switch (h)
+        {
+            case Heuristic::Octile:
+                return std::max(ax, ay) + (SQRT2 - 1.0) * std::min(ax, ay);
+            case Heuristic::Manhattan:
+                return ax + ay;
+            default:
+                return std::sqrt(ax * ax + ay * ay);
+        }
+    }
+
 
     class AStarSearch
     {
@@ -179,6 +195,55 @@ namespace oia
         double trace(std::vector<int32_t> &cells) const;
         double trace_jps(std::vector<int32_t> &cells) const;
     };
+
+    // the heap's push and sift-down, inline for the expansions (astar.cpp, jps.cpp)
+
+    inline void AStarSearch::push(const HeapItem &item)
+    {
+        if (top_spent_)
+        {
+            top_spent_ = false;
+            sift_down(item);
+            return;
+        }
+        const HeapOrder later;
+        size_t i = open_.size();
+        open_.push_back(item);
+        while (i > 0)
+        {
+            const size_t parent = (i - 1) / 4;
+            if (!later(open_[parent], item))
+                break;
+            open_[i] = open_[parent];
+            i = parent;
+        }
+        open_[i] = item;
+    }
+
+    // item replaces the top
+    inline void AStarSearch::sift_down(const HeapItem &item)
+    {
+        const HeapOrder later;
+        const size_t n = open_.size();
+        size_t i = 0;
+        while (true)
+        {
+            const size_t first = 4 * i + 1;
+            if (first >= n)
+                break;
+            size_t best = first;
+            const size_t end = std::min(first + 4, n);
+            for (size_t c = first + 1; c < end; ++c)
+                if (later(open_[best], open_[c]))
+                    best = c;
+            if (!later(item, open_[best]))
+                break;
+            open_[i] = open_[best];
+            i = best;
+        }
+        open_[i] = item;
+    }
+
 }  // namespace oia
 
 #endif
