@@ -8,27 +8,12 @@
 
 namespace oia
 {
-    double heuristic_value(Heuristic h, int64_t c, int64_t r, int64_t gc, int64_t gr)
-    {
-        const double ax = std::fabs(static_cast<double>(c - gc));
-        const double ay = std::fabs(static_cast<double>(r - gr));
-        switch (h)
-        {
-            case Heuristic::Octile:
-                return std::max(ax, ay) + (SQRT2 - 1.0) * std::min(ax, ay);
-            case Heuristic::Manhattan:
-                return ax + ay;
-            default:
-                return std::sqrt(ax * ax + ay * ay);
-        }
-    }
-
     AStarSearch::AStarSearch(const uint8_t *occ, int64_t rows, int64_t cols)
-      : grid_(occ, cols, rows)
+      : grid_(occ, cols, rows), div_cols_(cols)
     {
         const size_t n = static_cast<size_t>(rows * cols);
-        g_.resize(n);
-        parent_.resize(n);
+        g_.reset(new double[n]);
+        parent_.reset(new int8_t[n]);
         seen_.resize(n);
         closed_.resize(n);
     }
@@ -39,9 +24,10 @@ namespace oia
         const int64_t cols = grid_.cols;
         q_ = Query{sc, sr, gc, gr, sr * cols + sc, gr * cols + gc, connectivity == 4 ? 4 : 8, heuristic,
                    corner_cutting, heuristic_weight, algorithm == Algorithm::JPS};
-        if (q_.jps && jparent_.empty())
-            jparent_.resize(g_.size());
+        if (q_.jps && !jparent_)
+            jparent_.reset(new int32_t[static_cast<size_t>(grid_.rows * grid_.cols)]);
         open_.clear();
+        top_spent_ = false;
         closed_.clear();
         seen_.clear();
         expansions_ = 0;
@@ -54,10 +40,19 @@ namespace oia
         state_ = SearchState::Running;
     }
 
+    void AStarSearch::prepare_jps()
+    {
+        if (bits_.empty())
+            bits_ = JumpBits(grid_);
+    }
+
     SearchState AStarSearch::step(int64_t budget)
     {
         if (state_ != SearchState::Running)
             return state_;
+        const bool reference = reference_scanner_;
+        if (q_.jps && !reference)
+            prepare_jps();
         const int64_t stop_at = budget > 0 ? expansions_ + budget : std::numeric_limits<int64_t>::max();
         while (state_ == SearchState::Running && expansions_ < stop_at)
         {
@@ -66,21 +61,33 @@ namespace oia
                 state_ = SearchState::NoPath;
                 break;
             }
-            const HeapItem top = pop();
+            const HeapItem top = open_.front();
             const int64_t u = top.idx;
             if (is_closed(u) || top.g > g_[u])
+            {
+                pop();
                 continue;  // stale heap entry
+            }
             set_closed(u);
             ++expansions_;
             if (u == q_.goal)
             {
+                pop();
                 state_ = SearchState::Found;
                 break;
             }
+            // the top stays in place while u expands: its first successor takes its slot
+            // (one sift-down instead of a pop and a push)
+            top_spent_ = true;
             if (q_.jps)
-                expand_jps(u);
+                reference ? expand_jps_reference(u) : expand_jps(u);
             else
                 expand(u);
+            if (top_spent_)
+            {
+                top_spent_ = false;
+                pop();
+            }
         }
         return state_;
     }
@@ -93,51 +100,17 @@ namespace oia
         return q_.jps ? trace_jps(cells) : trace(cells);
     }
 
-    // A 4-ary min-heap (shallower than a binary heap, children side by side in memory).
-    // HeapOrder is a strict total order on the items (a cell is pushed again only with a
-    // smaller g), so the pop sequence is the same as with any other correct heap.
-    void AStarSearch::push(const HeapItem &item)
-    {
-        const HeapOrder later;
-        size_t i = open_.size();
-        open_.push_back(item);
-        while (i > 0)
-        {
-            const size_t parent = (i - 1) / 4;
-            if (!later(open_[parent], item))
-                break;
-            open_[i] = open_[parent];
-            i = parent;
-        }
-        open_[i] = item;
-    }
-
+    // A 4-ary min-heap (shallower than a binary heap, children side by side in memory;
+    // push and sift_down in astar.h). HeapOrder is a strict total order on the items (a
+    // cell is pushed again only with a smaller g), so the pop sequence is the same as with
+    // any other correct heap.
     AStarSearch::HeapItem AStarSearch::pop()
     {
-        const HeapOrder later;
         const HeapItem top = open_.front();
         const HeapItem last = open_.back();
         open_.pop_back();
-        const size_t n = open_.size();
-        if (n == 0)
-            return top;
-        size_t i = 0;
-        while (true)
-        {
-            const size_t first = 4 * i + 1;
-            if (first >= n)
-                break;
-            size_t best = first;
-            const size_t end = std::min(first + 4, n);
-            for (size_t c = first + 1; c < end; ++c)
-                if (later(open_[best], open_[c]))
-                    best = c;
-            if (!later(last, open_[best]))
-                break;
-            open_[i] = open_[best];
-            i = best;
-        }
-        open_[i] = last;
+        if (!open_.empty())
+            sift_down(last);
         return top;
     }
 

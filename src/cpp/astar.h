@@ -9,8 +9,12 @@
 #define OMPL_IMPROVED_ASTAR_ASTAR_
 
 #include "grid_view.h"
+#include "jps.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace oia
@@ -37,8 +41,22 @@ namespace oia
         NoPath = 3    ///< the open list ran empty
     };
 
-    /// h(c, r) towards (gc, gr), in cells.
-    double heuristic_value(Heuristic h, int64_t c, int64_t r, int64_t gc, int64_t gr);
+    /// h(c, r) towards (gc, gr), in cells (inline: the search's inner loops call it).
+    inline double heuristic_value(Heuristic h, int64_t c, int64_t r, int64_t gc, int64_t gr)
+    {
+        const double ax = std::fabs(static_cast<double>(c - gc));
+        const double ay = std::fabs(static_cast<double>(r - gr));
+        switch (h)
+        {
+            case Heuristic::Octile:
+                return std::max(ax, ay) + (SQRT2 - 1.0) * std::min(ax, ay);
+            case Heuristic::Manhattan:
+                return ax + ay;
+            default:
+                return std::sqrt(ax * ax + ay * ay);
+        }
+    }
+
 
     class AStarSearch
     {
@@ -63,6 +81,12 @@ namespace oia
         int64_t cols() const { return grid_.cols; }
         int64_t expansions() const { return expansions_; }
         SearchState state() const { return state_; }
+
+        /// Build the block scanner's bits now (else the first JPS step does; idempotent).
+        void prepare_jps();
+
+        /// true: JPS scans cell by cell (the reference scanner; the same answers, slower).
+        void set_reference_scanner(bool on) { reference_scanner_ = on; }
 
       private:
         struct Query
@@ -95,10 +119,33 @@ namespace oia
             }
         };
 
+        // n / cols for 0 <= n < 2^32 without a division (Lemire, Kaser & Kurz 2019: exact
+        // for 32-bit n and divisor with a 64-bit reciprocal).
+        struct DivBy
+        {
+            uint64_t m = 0;
+            int64_t d = 1;
+
+            DivBy() = default;
+            explicit DivBy(int64_t divisor) : m(divisor > 1 ? ~uint64_t(0) / static_cast<uint64_t>(divisor) + 1 : 0), d(divisor) {}
+
+            int64_t operator()(int64_t n) const
+            {
+                if (d == 1)
+                    return n;
+                return static_cast<int64_t>((static_cast<unsigned __int128>(m) * static_cast<uint64_t>(n)) >> 64);
+            }
+        };
+
         PaddedGrid grid_;
-        std::vector<double> g_;
-        std::vector<int8_t> parent_;    // A*: direction index (0..7) that reached the cell
-        std::vector<int32_t> jparent_;  // JPS: index of the parent jump point
+        JumpBits bits_;  // built on the first JPS query, then read-only
+        DivBy div_cols_;
+        bool reference_scanner_ = false;
+        // Per-cell values, valid only where seen_ is set: left uninitialised, so that a new
+        // workspace costs no pass over them (the pages a query never touches stay unmapped).
+        std::unique_ptr<double[]> g_;
+        std::unique_ptr<int8_t[]> parent_;    // A*: direction index (0..7) that reached the cell
+        std::unique_ptr<int32_t[]> jparent_;  // JPS: index of the parent jump point (on the first JPS query)
         // A bit per cell that a query sets and the next query clears: only the words it
         // touched, so a small query on a big grid stays cheap, and the bits stay in cache.
         struct BitSet
@@ -137,13 +184,66 @@ namespace oia
         SearchState state_ = SearchState::Idle;
         int64_t expansions_ = 0;
 
+        bool top_spent_ = false;  // the top is being expanded: the next push overwrites it
         void push(const HeapItem &item);
         HeapItem pop();
+        void sift_down(const HeapItem &item);
         void expand(int64_t u);      // A* (astar.cpp)
-        void expand_jps(int64_t u);  // JPS (jps.cpp)
+        void expand_jps(int64_t u);            // JPS, block scanner (jps.cpp)
+        void expand_jps_reference(int64_t u);  // JPS, byte scanner (jps.cpp)
+        void relax_jps(int64_t u, double gu, int64_t vc, int64_t vr, double cost);
         double trace(std::vector<int32_t> &cells) const;
         double trace_jps(std::vector<int32_t> &cells) const;
     };
+
+    // the heap's push and sift-down, inline for the expansions (astar.cpp, jps.cpp)
+
+    inline void AStarSearch::push(const HeapItem &item)
+    {
+        if (top_spent_)
+        {
+            top_spent_ = false;
+            sift_down(item);
+            return;
+        }
+        const HeapOrder later;
+        size_t i = open_.size();
+        open_.push_back(item);
+        while (i > 0)
+        {
+            const size_t parent = (i - 1) / 4;
+            if (!later(open_[parent], item))
+                break;
+            open_[i] = open_[parent];
+            i = parent;
+        }
+        open_[i] = item;
+    }
+
+    // item replaces the top
+    inline void AStarSearch::sift_down(const HeapItem &item)
+    {
+        const HeapOrder later;
+        const size_t n = open_.size();
+        size_t i = 0;
+        while (true)
+        {
+            const size_t first = 4 * i + 1;
+            if (first >= n)
+                break;
+            size_t best = first;
+            const size_t end = std::min(first + 4, n);
+            for (size_t c = first + 1; c < end; ++c)
+                if (later(open_[best], open_[c]))
+                    best = c;
+            if (!later(item, open_[best]))
+                break;
+            open_[i] = open_[best];
+            i = best;
+        }
+        open_[i] = item;
+    }
+
 }  // namespace oia
 
 #endif
