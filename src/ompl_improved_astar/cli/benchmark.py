@@ -12,6 +12,7 @@ import sys
 from typing import Any
 
 from ..errors import InputError
+from ..tools.benchmark.inputs import OUR_PLANNERS
 
 DEFAULT_PLANNERS = "ImprovedAStar,AStar,RRTstar,PRM"
 
@@ -41,7 +42,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--planners",
         default=DEFAULT_PLANNERS,
         help=f"comma-separated planner names (default {DEFAULT_PLANNERS}); "
-        "ImprovedAStar, AStar or any ompl.geometric planner (RRTstar, PRM, RRTConnect, BITstar...)",
+        f"{', '.join(OUR_PLANNERS)} or any ompl.geometric planner (RRTstar, PRM, RRTConnect, BITstar...)",
     )
     p.add_argument("--runs", type=int, default=10, help="runs per planner and problem (default 10)")
     p.add_argument(
