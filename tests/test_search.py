@@ -423,3 +423,32 @@ def test_huge_cells_are_query_errors():
     grid = OccupancyGrid(np.zeros((4, 4), bool))
     with pytest.raises(QueryError, match="col 9223372036854775808, row 0"):
         astar(grid, (2**63, 0), (1, 1), cells=True)
+
+
+@pytest.mark.parametrize("pruning", ["paper", "taut"])
+def test_threads_building_a_grids_caches_at_once_plan_the_serial_paths(pruning):
+    # Every per-grid structure (search workspace and JPS bits, line of sight, TautMap,
+    # navigation mesh) is first built while four threads plan on the same fresh grid at once;
+    # the whole pipeline (default JPS search, pruning, B-spline, exact stage) must give the
+    # answers of a serial run on another copy of the grid.
+    from ompl_improved_astar.pipeline import plan
+
+    occ = OccupancyGrid.from_movingai(movingai("Paris_1_256.map")).occupied
+    problems = read_scenarios(movingai("Paris_1_256.map.scen"))[-30::6]
+    queries = tuple((s.start, s.goal) for s in problems)
+
+    def answers(grid):
+        def one(q):
+            r = plan(grid, q[0], q[1], cells=True, pruning=pruning, shortest=True)
+            return tuple(
+                (name, r.stages[name].metrics["length"], r.stages[name].points.tobytes())
+                for name in ("astar", "improved", "smoothed", "shortest")
+            )
+
+        return one
+
+    serial = [answers(OccupancyGrid(occ.copy()))(q) for q in queries]
+    shared = OccupancyGrid(occ.copy())
+    for got in _threaded_answers(answers(shared), queries, rounds=2).values():
+        for run in got:
+            assert run == serial

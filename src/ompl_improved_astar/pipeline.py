@@ -66,7 +66,7 @@ class Stage:
     name : str
       ``"astar"`` (the grid search, whichever algorithm ran: the key is kept
       for compatibility, ``extras["algorithm"]`` names the search),
-      ``"improved"`` or ``"smoothed"``.
+      ``"improved"``, ``"smoothed"`` or ``"shortest"`` (with ``plan(shortest=True)``).
     points : (n, 2) float, metres
       The path, start first (empty when no path was found).
     time_s : float
