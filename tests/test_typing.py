@@ -32,6 +32,7 @@ reveal_type(ia.AStar)
 reveal_type(ia.PathSimplifier)
 reveal_type(ia.FclWorld)
 reveal_type(world)
+reveal_type(ia.AnyAngleShortest)
 """
 
 EXPECTED = {
@@ -42,6 +43,7 @@ EXPECTED = {
     17: "-> ompl_improved_astar.geometric.path_simplifier.PathSimplifier",
     18: "-> ompl_improved_astar.fcl.world.FclWorld",
     19: "ompl_improved_astar.fcl.world.FclWorld",
+    20: "-> ompl_improved_astar.geometric.planners.any_angle.AnyAngleShortest",
 }
 
 

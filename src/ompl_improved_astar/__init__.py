@@ -49,6 +49,7 @@ _LAZY = {
     "FclMotionValidator": ".base.motion_validators",
     "ImprovedAStar": ".geometric.planners",
     "AStar": ".geometric.planners",
+    "AnyAngleShortest": ".geometric.planners",
     "PathSimplifier": ".geometric.path_simplifier",
     "path_to_array": ".geometric.paths",
     "array_to_path": ".geometric.paths",
@@ -65,6 +66,7 @@ if TYPE_CHECKING:  # what IDEs and mypy see; at run time these load through __ge
     from .geometric.path_simplifier import PathSimplifier as PathSimplifier
     from .geometric.paths import array_to_path as array_to_path
     from .geometric.paths import path_to_array as path_to_array
+    from .geometric.planners import AnyAngleShortest as AnyAngleShortest
     from .geometric.planners import AStar as AStar
     from .geometric.planners import ImprovedAStar as ImprovedAStar
     from .pipeline import PlanResult as PlanResult
