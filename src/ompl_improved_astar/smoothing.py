@@ -123,19 +123,6 @@ class SmoothResult:
     stopped: bool = False
 
 
-def _eval(E: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Evaluate the spline of the expanded control sequence E at global parameters u in [0, pieces]."""
-    pieces = len(E) - 3
-    j = np.minimum(np.floor(u).astype(np.int64), pieces - 1)
-    t = u - j
-    T = np.stack([t**3, t**2, t, np.ones_like(t)], axis=1)  # (n, 4)
-    B = T @ BSPLINE_BASIS  # (n, 4) weights of Q_j .. Q_{j+3}
-    out = np.zeros((len(u), 2))
-    for k in range(4):
-        out += B[:, k, None] * E[j + k]
-    return out
-
-
 def bspline_points(
     control: ArrayLike, spacing: float, extra_u: ArrayLike | None = None
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
