@@ -409,15 +409,13 @@ def _mesh_path(
     if units is None:
         return result(False, np.zeros((0, 2)), 0)
     n_checks = len(units) - 1
-    if checker is None:  # the grid's own exact check, in cell units
-        ok = bool(_core.segments_free(grid.occupied_u8, np.hstack([units[:-1], units[1:]])).all())
     path = grid.grid_units_to_world(units)
     path[0], path[-1] = s_pt, g_pt
-    if checker is not None:
-        ok = bool(_free(checker, path[:-1], path[1:]).all())
-    if not ok:
-        if checker is None:  # pragma: no cover - a bug of the mesh search
+    if checker is None:  # the grid's own exact check, in cell units
+        if not _core.segments_free(grid.occupied_u8, np.hstack([units[:-1], units[1:]])).all():  # pragma: no cover
+            # a bug of the mesh search
             raise RuntimeError("shortest_path: the mesh search returned a colliding path (please report)")
+    elif not _free(checker, path[:-1], path[1:]).all():
         log.warning("shortest_path: the segment checker rejects the mesh's shortest path (a checker "
                     "stricter than the grid); no path")
         return result(False, np.zeros((0, 2)), n_checks)
