@@ -19,6 +19,7 @@ import argparse
 import json
 import logging
 import sys
+from typing import Any
 
 import numpy as np
 
@@ -75,14 +76,14 @@ def table(runs: dict[int, PlanResult], grid_name: str, start: np.ndarray, goal: 
     """The Table-1-style text (runs: connectivity -> PlanResult)."""
     head = ("algorithm", "path length (m)", "inflection points", "length reduction", "inflection reduction",
             "smoothness (1/m)", "max curvature (1/m)")
-    rows = [
+    rows: list[tuple[str, ...]] = [
         ("paper: A*", _fmt(PAPER["astar"]["length"]), str(PAPER["astar"]["inflection_points"]), "", "", "", ""),
         ("paper: improved A*", _fmt(PAPER["improved"]["length"]), str(PAPER["improved"]["inflection_points"]),
          _fmt(PAPER["reduction"]["length_pct"], ".1f", " %"), _fmt(PAPER["reduction"]["inflection_points_pct"], ".1f", " %"),
          "", ""),
     ]
 
-    def curv(m):
+    def curv(m: dict[str, Any]) -> tuple[str, str]:
         return _fmt(m["smoothness"], ".2f"), _fmt(m["max_curvature"], ".2f")
 
     for conn, r in runs.items():

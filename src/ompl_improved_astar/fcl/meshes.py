@@ -197,5 +197,5 @@ def extrude_edges(edges: NDArray[np.float64], z0: float, z1: float) -> Soup:
     verts[:, 2, :2], verts[:, 2, 2] = b, z1
     verts[:, 3, :2], verts[:, 3, 2] = a, z1
     base = 4 * np.arange(m)[:, None]
-    faces = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]], axis=0)
+    faces = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]], axis=0).astype(np.int64, copy=False)
     return verts.reshape(-1, 3), faces
