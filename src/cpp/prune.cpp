@@ -7,6 +7,12 @@
 #include <algorithm>
 #include <cmath>
 
+#ifdef PRUNE_STATS
+long ST[20]; int PASS = 0;
+#define STAT(i) (++ST[PASS * 10 + (i)])
+#else
+#define STAT(i) ((void)0)
+#endif
 namespace oia
 {
     namespace
@@ -64,6 +70,85 @@ namespace oia
             }
             return false;
         }
+
+        // The obstacle cells that blocked earlier candidates, each grown to the longest horizontal and
+        // vertical runs of obstacle cells through it (at most RUN_CAP cells either way), most recently
+        // useful first. A candidate whose segment meets a run's box shrunk by MU = 1e-6 is blocked:
+        // the open box lies in the blocked set (the interior of the union of its obstacle squares), and
+        // the walk tests a point of the segment inside it (a crossing point on one of its inner grid
+        // lines, or the midpoint of a piece inside one of its cells, which is then strictly inside that
+        // cell: a chord of a cell with a point MU inside it has its midpoint inside too). For a run of
+        // one cell this is crosses_cell_core (line_of_sight.h).
+        class BlockerCache
+        {
+          public:
+            bool rejects(double x0, double y0, double x1, double y1)
+            {
+                for (int i = 0; i < size_; ++i)
+                    if (proves(runs_[i], x0, y0, x1, y1))
+                    {
+                        const Run hitrun = runs_[i];  // most recently useful first
+                        for (int j = i; j > 0; --j)
+                            runs_[j] = runs_[j - 1];
+                        runs_[0] = hitrun;
+                        return true;
+                    }
+                return false;
+            }
+
+            void add(const GridView &g, int64_t c, int64_t r)
+            {
+                if (!g.blocked(c, r))
+                    return;  // not an obstacle cell (never expected): nothing proven by it
+                int64_t c0 = c, c1 = c, r0 = r, r1 = r;
+                while (c - c0 < RUN_CAP && g.blocked(c0 - 1, r))
+                    --c0;
+                while (c1 - c < RUN_CAP && g.blocked(c1 + 1, r))
+                    ++c1;
+                while (r - r0 < RUN_CAP && g.blocked(c, r0 - 1))
+                    --r0;
+                while (r1 - r < RUN_CAP && g.blocked(c, r1 + 1))
+                    ++r1;
+                // the longer run last, so it is tried first; a lone cell once
+                const Run across{c0, c1, r, r}, along{c, c, r0, r1};
+                const bool wide = c1 - c0 >= r1 - r0;
+                if (c1 > c0 && r1 > r0)
+                    push(wide ? along : across);
+                push(wide ? across : along);
+            }
+
+          private:
+            struct Run
+            {
+                int64_t c0, c1, r0, r1;  // cells [c0, c1] x [r0, r1], all obstacles; one of the spans is 1
+            };
+            static constexpr int CAP = 8;
+            static constexpr int64_t RUN_CAP = 512;
+            Run runs_[CAP];
+            int size_ = 0;
+
+            void push(const Run &run)
+            {
+                size_ = std::min(size_ + 1, CAP);
+                for (int j = size_ - 1; j > 0; --j)
+                    runs_[j] = runs_[j - 1];
+                runs_[0] = run;
+            }
+
+            // the separating-axis test of crosses_cell_core (line_of_sight.h) on the run's box shrunk by MU
+            static bool proves(const Run &q, double x0, double y0, double x1, double y1)
+            {
+                constexpr double MU = 1e-6;
+                const double lx = static_cast<double>(q.c0) + MU, hx = static_cast<double>(q.c1 + 1) - MU;
+                const double ly = static_cast<double>(q.r0) + MU, hy = static_cast<double>(q.r1 + 1) - MU;
+                if (std::max(x0, x1) < lx || std::min(x0, x1) > hx || std::max(y0, y1) < ly || std::min(y0, y1) > hy)
+                    return false;
+                const double dx = x1 - x0, dy = y1 - y0;
+                const double a1 = dx * (ly - y0) - dy * (lx - x0), a2 = dx * (ly - y0) - dy * (hx - x0);
+                const double a3 = dx * (hy - y0) - dy * (lx - x0), a4 = dx * (hy - y0) - dy * (hx - x0);
+                return !((a1 > 0.0 && a2 > 0.0 && a3 > 0.0 && a4 > 0.0) || (a1 < 0.0 && a2 < 0.0 && a3 < 0.0 && a4 < 0.0));
+            }
+        };
 
         // |frac(x) - 1/2| + |frac(y) - 1/2| of point i: how far a cell centre next to it can be
         inline double centre_offset(const double *p, int64_t i)
@@ -157,11 +242,9 @@ namespace oia
             end_free[i] = !point_blocked(g, p[2 * i], p[2 * i + 1]);
         out.kept.push_back(0);
         int64_t s = 0;
-        // obstacle cells that blocked earlier candidates (of this or earlier anchors): a candidate
-        // whose segment crosses the core of one of them is blocked without a walk (exact, line_of_sight.h)
-        constexpr int CACHE = 8;
-        int64_t cache[CACHE][2];
-        int cached = 0;  // kept from one anchor to the next: the next anchor sees the same obstacles
+        // obstacle runs around the cells that blocked earlier candidates (of this or earlier anchors):
+        // kept from one anchor to the next, the next anchor sees the same obstacles
+        BlockerCache blockers;
         while (s < n - 1)
         {
             int64_t next = -1;
@@ -202,6 +285,7 @@ namespace oia
                             else
                                 a = mid + 1;
                         }
+                        STAT(1);
                         d = a - 1;
                         continue;
                     }
@@ -215,6 +299,7 @@ namespace oia
                 if (phi != nullptr && !std::isnan(phi[s]) && !std::isnan(phi[d]) &&
                     std::fabs(phi[d] - phi[s]) - manhattan(p, s, d) > 1e-7 * (1.0 + std::fabs(phi[d]) + std::fabs(phi[s])))
                 {
+                    STAT(3);
                     --d;  // exact potentials: a free centre-to-centre segment gives a chain of M(s, d) moves
                     continue;
                 }
@@ -224,43 +309,28 @@ namespace oia
                     const double moves = manhattan(p, s, d) + eoff[s] + eoff[d] + 1.0;
                     if (gap - moves > 1e-7 * (1.0 + std::fabs(ihi[d]) + std::fabs(ihi[s])))
                     {
+                        STAT(4);
                         --d;  // potential intervals: see prune.h
                         continue;
                     }
                 }
-                int found = -1;  // most recently useful cells first
-                for (int i = 0; i < cached && found < 0; ++i)
-                    if (crosses_cell_core(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], cache[i][0], cache[i][1]))
-                        found = i;
-                if (found >= 0)
+                if (blockers.rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
                 {
-                    const int64_t c0 = cache[found][0], c1 = cache[found][1];
-                    for (int i = found; i > 0; --i)
-                    {
-                        cache[i][0] = cache[i - 1][0];
-                        cache[i][1] = cache[i - 1][1];
-                    }
-                    cache[0][0] = c0;
-                    cache[0][1] = c1;
+                    STAT(5);
                     --d;
                     continue;
                 }
                 ++out.checks;
+                STAT(6);
                 int64_t hit[2];
                 if (!probe_blocked(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], hit) &&
                     segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], fr, hit))
                 {
                     next = d;
+                    STAT(7);
                     break;
                 }
-                cached = std::min(cached + 1, CACHE);
-                for (int i = cached - 1; i > 0; --i)
-                {
-                    cache[i][0] = cache[i - 1][0];
-                    cache[i][1] = cache[i - 1][1];
-                }
-                cache[0][0] = hit[0];
-                cache[0][1] = hit[1];
+                blockers.add(g, hit[0], hit[1]);
                 --d;
             }
             if (next < 0)
@@ -331,6 +401,9 @@ namespace oia
                 }
             }
         }
+#ifdef PRUNE_STATS
+        PASS = 0;
+#endif
         PruneResult r1 = prune_one_way(g, u1.data(), n1, optimal ? lo1.data() : nullptr,
                                        optimal ? hi1.data() : nullptr, fr, optimal ? phi1.data() : nullptr, &dl,
                                        optimal ? ilo1.data() : nullptr, optimal ? ihi1.data() : nullptr);
@@ -406,6 +479,9 @@ namespace oia
             }
         }
         const bool bounded2 = !lo2.empty();
+#ifdef PRUNE_STATS
+        PASS = 1;
+#endif
         PruneResult r2 = prune_one_way(g, u2.data(), n2, bounded2 ? lo2.data() : nullptr,
                                        bounded2 ? hi2.data() : nullptr, fr, bounded2 ? phi2.data() : nullptr, &dl);
         out.checks += r2.checks;
