@@ -7,12 +7,6 @@
 #include <algorithm>
 #include <cmath>
 
-#ifdef PRUNE_STATS
-long ST[20]; int PASS = 0;
-#define STAT(i) (++ST[PASS * 10 + (i)])
-#else
-#define STAT(i) ((void)0)
-#endif
 namespace oia
 {
     namespace
@@ -96,6 +90,18 @@ namespace oia
                 return false;
             }
 
+            /// true iff one run proves every point of the box [bx0, bx1] x [by0, by1] blocked from (x0, y0):
+            /// the points whose segment from (x0, y0) meets a convex set form a convex set, so its four
+            /// corners suffice
+            bool rejects_box(double x0, double y0, double bx0, double bx1, double by0, double by1)
+            {
+                for (int i = 0; i < size_; ++i)
+                    if (proves(runs_[i], x0, y0, bx0, by0) && proves(runs_[i], x0, y0, bx1, by0) &&
+                        proves(runs_[i], x0, y0, bx0, by1) && proves(runs_[i], x0, y0, bx1, by1))
+                        return true;
+                return false;
+            }
+
             void add(const GridView &g, int64_t c, int64_t r)
             {
                 if (!g.blocked(c, r))
@@ -149,6 +155,39 @@ namespace oia
                 return !((a1 > 0.0 && a2 > 0.0 && a3 > 0.0 && a4 > 0.0) || (a1 < 0.0 && a2 < 0.0 && a3 < 0.0 && a4 < 0.0));
             }
         };
+
+        constexpr int64_t BLOCK = 16, BLOCK2 = 256;
+
+        struct BlockBound
+        {
+            double lo = INFINITY;   ///< min lo over the block
+            double a = INFINITY;    ///< min (ilo - eoff) (-inf: some point has no interval)
+            double ihi = 0.0;       ///< max |ihi|
+            double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;  ///< bounding box
+        };
+
+        std::vector<BlockBound> block_bounds(const double *p, int64_t n, const double *lo, const double *ilo,
+                                             const double *ihi, const std::vector<double> &eoff, int64_t size)
+        {
+            std::vector<BlockBound> out(static_cast<size_t>((n + size - 1) / size));
+            for (int64_t i = 0; i < n; ++i)
+            {
+                BlockBound &b = out[static_cast<size_t>(i / size)];
+                if (lo != nullptr)
+                    b.lo = std::min(b.lo, lo[i]);
+                if (ilo != nullptr)
+                {
+                    b.a = std::isnan(ilo[i]) ? -INFINITY : std::min(b.a, ilo[i] - eoff[i]);
+                    if (!std::isnan(ihi[i]))
+                        b.ihi = std::max(b.ihi, std::fabs(ihi[i]));
+                }
+                b.x0 = std::min(b.x0, p[2 * i]);
+                b.x1 = std::max(b.x1, p[2 * i]);
+                b.y0 = std::min(b.y0, p[2 * i + 1]);
+                b.y1 = std::max(b.y1, p[2 * i + 1]);
+            }
+            return out;
+        }
 
         // |frac(x) - 1/2| + |frac(y) - 1/2| of point i: how far a cell centre next to it can be
         inline double centre_offset(const double *p, int64_t i)
@@ -236,15 +275,39 @@ namespace oia
             for (int64_t i = 0; i < n; ++i)
                 eoff[i] = centre_offset(p, i);
         }
+        // Aligned blocks of BLOCK (and BLOCK2) points with the minimum of lo, the minimum of
+        // ilo - eoff, the maximum of |ihi| and the bounding box: when every point of a block passes
+        // the bound tests below (the rejection of a point follows from the block's extremes, with
+        // M(s, x) <= the Manhattan distance from s to the box's farthest corner), the block is skipped
+        // in one step. The block ending at d is tried when d is its last point (or n - 1).
+        // obstacle runs around the cells that blocked earlier candidates (of this or earlier anchors):
+        // kept from one anchor to the next, the next anchor sees the same obstacles
+        BlockerCache blockers;
+        const std::vector<BlockBound> blocks1 = block_bounds(p, n, lo, ilo, ihi, eoff, BLOCK);
+        const std::vector<BlockBound> blocks2 = block_bounds(p, n, lo, ilo, ihi, eoff, BLOCK2);
+        auto block_rejected = [&](const BlockBound &b, int64_t s, bool runs) {
+            const double sx = p[2 * s], sy = p[2 * s + 1];
+            if (bounded)
+            {
+                const double mmax = std::max(std::fabs(sx - b.x0), std::fabs(sx - b.x1)) +
+                                    std::max(std::fabs(sy - b.y0), std::fabs(sy - b.y1));
+                if (b.lo - hi[s] - CHAIN_FACTOR * mmax > margin)
+                    return true;
+                // the interval test skips candidates on one grid line with s: the block must have none
+                if (ilo != nullptr && !std::isnan(ilo[s]) && b.a > -INFINITY &&
+                    !(near_int(sy) && sy >= b.y0 - 8e-9 && sy <= b.y1 + 8e-9) &&
+                    !(near_int(sx) && sx >= b.x0 - 8e-9 && sx <= b.x1 + 8e-9) &&
+                    b.a - ihi[s] - (mmax + eoff[s] + 1.0) > 1e-7 * (1.0 + b.ihi + std::fabs(ihi[s])))
+                    return true;
+            }
+            return runs && blockers.rejects_box(sx, sy, b.x0, b.x1, b.y0, b.y1);
+        };
         // segment_free(s, d) = both ends free and the walk between them free: test the ends once
         std::vector<uint8_t> end_free(static_cast<size_t>(n));
         for (int64_t i = 0; i < n; ++i)
             end_free[i] = !point_blocked(g, p[2 * i], p[2 * i + 1]);
         out.kept.push_back(0);
         int64_t s = 0;
-        // obstacle runs around the cells that blocked earlier candidates (of this or earlier anchors):
-        // kept from one anchor to the next, the next anchor sees the same obstacles
-        BlockerCache blockers;
         while (s < n - 1)
         {
             int64_t next = -1;
@@ -255,6 +318,20 @@ namespace oia
                 {
                     out.stopped = true;
                     return out;
+                }
+                if (d == n - 1 || (d + 1) % BLOCK == 0)
+                {
+                    const int64_t q2 = d / BLOCK2, q1 = d / BLOCK;
+                    if ((d == n - 1 || (d + 1) % BLOCK2 == 0) && q2 * BLOCK2 > s && block_rejected(blocks2[q2], s, false))
+                    {
+                        d = q2 * BLOCK2 - 1;
+                        continue;
+                    }
+                    if (q1 * BLOCK > s && block_rejected(blocks1[q1], s, true))
+                    {
+                        d = q1 * BLOCK - 1;
+                        continue;
+                    }
                 }
                 if (bounded)
                 {
@@ -285,7 +362,6 @@ namespace oia
                             else
                                 a = mid + 1;
                         }
-                        STAT(1);
                         d = a - 1;
                         continue;
                     }
@@ -299,7 +375,6 @@ namespace oia
                 if (phi != nullptr && !std::isnan(phi[s]) && !std::isnan(phi[d]) &&
                     std::fabs(phi[d] - phi[s]) - manhattan(p, s, d) > 1e-7 * (1.0 + std::fabs(phi[d]) + std::fabs(phi[s])))
                 {
-                    STAT(3);
                     --d;  // exact potentials: a free centre-to-centre segment gives a chain of M(s, d) moves
                     continue;
                 }
@@ -309,25 +384,21 @@ namespace oia
                     const double moves = manhattan(p, s, d) + eoff[s] + eoff[d] + 1.0;
                     if (gap - moves > 1e-7 * (1.0 + std::fabs(ihi[d]) + std::fabs(ihi[s])))
                     {
-                        STAT(4);
                         --d;  // potential intervals: see prune.h
                         continue;
                     }
                 }
                 if (blockers.rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
                 {
-                    STAT(5);
                     --d;
                     continue;
                 }
                 ++out.checks;
-                STAT(6);
                 int64_t hit[2];
                 if (!probe_blocked(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], hit) &&
                     segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], fr, hit))
                 {
                     next = d;
-                    STAT(7);
                     break;
                 }
                 blockers.add(g, hit[0], hit[1]);
@@ -401,9 +472,6 @@ namespace oia
                 }
             }
         }
-#ifdef PRUNE_STATS
-        PASS = 0;
-#endif
         PruneResult r1 = prune_one_way(g, u1.data(), n1, optimal ? lo1.data() : nullptr,
                                        optimal ? hi1.data() : nullptr, fr, optimal ? phi1.data() : nullptr, &dl,
                                        optimal ? ilo1.data() : nullptr, optimal ? ihi1.data() : nullptr);
@@ -479,9 +547,6 @@ namespace oia
             }
         }
         const bool bounded2 = !lo2.empty();
-#ifdef PRUNE_STATS
-        PASS = 1;
-#endif
         PruneResult r2 = prune_one_way(g, u2.data(), n2, bounded2 ? lo2.data() : nullptr,
                                        bounded2 ? hi2.data() : nullptr, fr, bounded2 ? phi2.data() : nullptr, &dl);
         out.checks += r2.checks;

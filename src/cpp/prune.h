@@ -16,6 +16,18 @@
 // a free segment inherits the bounds of the segment's ends widened by the same rule.
 // Rejections only skip candidates whose segment is certainly blocked, so the kept
 // points are exactly those of the plain loop.
+//
+// Blocking runs. Each walk that finds a candidate blocked yields an obstacle cell; the
+// horizontal and vertical runs of obstacle cells through it are kept (8, most recently
+// useful first, across anchors). A segment that meets a run's box shrunk by 1e-6 is
+// blocked (that open box lies in the blocked set), so later candidates are rejected
+// without a walk.
+//
+// Blocks. The candidates are also grouped in aligned blocks of 16 and 256 points with
+// their bounding box and the extremes of the bounds above. A block whose every point
+// is rejected by the bounds (the block's extremes and the Manhattan distance to the box's
+// farthest corner suffice), or whose bounding box corners are all behind one run (the
+// points whose segment from s meets a convex set form a convex set), is skipped at once.
 
 #ifndef OMPL_IMPROVED_ASTAR_PRUNE_
 #define OMPL_IMPROVED_ASTAR_PRUNE_
