@@ -89,3 +89,49 @@ def test_movingai_paths(name, count, max_len):
         for algorithm, heuristic in (("astar", "euclidean"), ("jps", "octile")):
             res = astar(grid, s.start, s.goal, cells=True, algorithm=algorithm, heuristic=heuristic)
             check_same(grid, res.path, True)
+
+
+def walled_grid(rng, size=48, walls=9):
+    """Long one-cell walls with one-cell gaps: the blocking runs of the compiled loop meet their ends and gaps."""
+    occ = np.zeros((size, size), bool)
+    for _ in range(walls):
+        at, a, b = int(rng.integers(size)), *sorted(int(v) for v in rng.integers(0, size, 2))
+        if rng.random() < 0.5:
+            occ[at, a:b + 1] = True
+        else:
+            occ[a:b + 1, at] = True
+        for _ in range(int(rng.integers(0, 3))):  # doors
+            occ[rng.integers(size), rng.integers(size)] = False
+    return occ
+
+
+def free_walk(rng, checker, occ, count, step):
+    """A random polyline of `count` points whose segments are free (cell units, resolution 1)."""
+    free = np.argwhere(~occ)
+    r, c = free[rng.integers(len(free))]
+    pts = [np.array([c + 0.5, r + 0.5])]
+    while len(pts) < count:
+        q = pts[-1] + rng.normal(0.0, step, 2)
+        if rng.random() < 0.3:  # lattice points and cell edges: segments that graze obstacle edges and corners
+            q = np.round(q * 2.0) / 2.0
+        if np.all((q >= 0) & (q <= occ.shape[::-1])) and checker.point_free(q) and checker(pts[-1], q):
+            pts.append(q)
+    return np.array(pts)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_walled_grids(seed):
+    """Long walls, doors and wall ends: the runs and the skipped blocks of candidates keep the plain loop's points."""
+    rng = np.random.default_rng(100 + seed)
+    occ = walled_grid(rng)
+    grid = OccupancyGrid(occ)
+    ch = GridSegmentChecker(grid)
+    for _ in range(4):
+        check_same(grid, free_walk(rng, ch, occ, int(rng.integers(20, 90)), float(rng.choice([1.5, 4.0, 9.0]))), False)
+    free = np.argwhere(~occ)
+    for _ in range(6):
+        (sr, sc), (gr, gc) = free[rng.integers(len(free), size=2)]
+        res = astar(grid, (sc, sr), (gc, gr), cells=True, connectivity=int(rng.choice([4, 8])))
+        if res.found and len(res.path) >= 3:
+            check_same(grid, res.path, True)
+
