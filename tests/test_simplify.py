@@ -304,3 +304,24 @@ def test_pruning_on_movingai_arena_is_free_and_shorter():
         for p, q in zip(out[:-1], out[1:]):
             assert free_by_reference(grid.occupied, p, q)
         assert math.isfinite(path_length(out))
+
+
+@pytest.mark.parametrize("sides", [(True, True), (True, False), (False, False)])
+def test_input_check_of_diagonal_moves_through_corners(sides):
+    """
+    The compiled round tests the input's segments itself (moves between cell centres without a
+    walk when no corner can block them): a diagonal move between two obstacles that touch at
+    its corner collides (it is kept as it is), one past a single obstacle corner is free. Same
+    points as with the plain checker's NumPy round.
+    """
+    from reference import PlainGridChecker
+
+    occ = np.zeros((6, 6), bool)
+    occ[2, 3], occ[3, 2] = sides  # the side cells of the move (2, 2) -> (3, 3)
+    grid = OccupancyGrid(occ)
+    # through that corner and back: a free shortcut (4.5, y) passes the move, pruning would drop it
+    path = np.array([[4.5, 0.5], [4.5, 1.5], [3.5, 1.5], [2.5, 2.5], [3.5, 3.5], [4.5, 3.5], [5.5, 3.5], [5.5, 5.5]])
+    got, _ = prune_two_way(path, GridSegmentChecker(grid))
+    want, _ = prune_two_way(path, PlainGridChecker(grid))
+    assert got.tobytes() == want.tobytes()
+    assert GridSegmentChecker(grid)(path[3], path[4]) == (not all(sides))

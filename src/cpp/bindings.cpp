@@ -206,7 +206,7 @@ namespace
 
     oia::TwoWayResult two_way_run(const GridView &g, const oia::FreeRadius *fr, const PointArray &pts,
                                   double origin_x, double origin_y, double resolution, int k, bool optimal,
-                                  double time_limit)
+                                  double time_limit, bool check_input = false)
     {
         require_columns(pts.shape(1), 2, "points");
         if (k < 1)
@@ -217,7 +217,7 @@ namespace
         {
             nb::gil_scoped_release release;
             r = oia::prune_two_way(g, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x, origin_y, resolution,
-                                   k, optimal, fr, oia::deadline_after(time_limit));
+                                   k, optimal, fr, oia::deadline_after(time_limit), check_input);
         }
         return r;
     }
@@ -255,10 +255,10 @@ namespace
         }
 
         TwoWayTimed prune_two_way(const PointArray &pts, double origin_x, double origin_y, double resolution, int k,
-                                  bool optimal, double time_limit) const
+                                  bool optimal, double time_limit, bool check_input) const
         {
             oia::TwoWayResult r = two_way_run(grid, &radius, pts, origin_x, origin_y, resolution, k, optimal,
-                                              time_limit);
+                                              time_limit, check_input);
             if (!r.complete)
                 return {std::nullopt, r.checks, false, r.stopped};
             const size_t shape[2] = {r.points.size() / 2, 2};
@@ -539,9 +539,10 @@ NB_MODULE(_core, m)
         .def(nb::init<const GridArray &>(), "occupied"_a)
         .def("segment_free", &LineOfSight::segment_free, "x0"_a, "y0"_a, "x1"_a, "y1"_a)
         .def("prune_two_way", &LineOfSight::prune_two_way, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a,
-             "k"_a, "optimal"_a, "time_limit"_a = std::numeric_limits<double>::infinity(),
+             "k"_a, "optimal"_a, "time_limit"_a = std::numeric_limits<double>::infinity(), "check_input"_a = false,
              "prune_two_way() on this grid: (points or None, checks, complete, stopped). time_limit: seconds "
-             "from the call; when it passes, stopped is True and points the valid progress so far.")
+             "from the call; when it passes, stopped is True and points the valid progress so far. "
+             "check_input: first test every input segment; when one collides, return (None, 0, False, False).")
         .def("smooth", &LineOfSight::smooth, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a, "spacing"_a,
              "min_edge"_a, "max_repairs"_a, "max_samples"_a, "time_limit"_a = std::numeric_limits<double>::infinity(),
              "smoothing.smooth's B-spline loop on this grid: (status, points, control, repairs, sharp corners, "

@@ -207,6 +207,34 @@ namespace oia
         // a cell centre coordinate (k + 1/2), up to rounding far below any grid feature
         inline bool is_centre(double v) { return std::fabs(v - std::floor(v) - 0.5) <= 1e-9; }
 
+        // segment_free of every input segment, in the cell units of GridSegmentChecker.many. A move
+        // between the centres of two 4-adjacent free cells, or of two diagonal free cells whose two
+        // side cells are free, lies in the union of those closed free cells and passes no pinch
+        // corner: free without a walk.
+        bool input_segments_free(const GridView &g, const double *w, int64_t n, double ox, double oy, double res)
+        {
+            for (int64_t i = 0; i + 1 < n; ++i)
+            {
+                const double x0 = (w[2 * i] - ox) / res, y0 = (w[2 * i + 1] - oy) / res;
+                const double x1 = (w[2 * i + 2] - ox) / res, y1 = (w[2 * i + 3] - oy) / res;
+                if (x0 - std::floor(x0) == 0.5 && y0 - std::floor(y0) == 0.5 && x1 - std::floor(x1) == 0.5 &&
+                    y1 - std::floor(y1) == 0.5)
+                {
+                    const int64_t c0 = static_cast<int64_t>(std::floor(x0)), r0 = static_cast<int64_t>(std::floor(y0));
+                    const int64_t c1 = static_cast<int64_t>(std::floor(x1)), r1 = static_cast<int64_t>(std::floor(y1));
+                    const int64_t dc = c1 - c0, dr = r1 - r0;
+                    if (std::abs(dc) + std::abs(dr) == 1 && g.free(c0, r0) && g.free(c1, r1))
+                        continue;
+                    if (std::abs(dc) == 1 && std::abs(dr) == 1 && g.free(c0, r0) && g.free(c1, r1) && g.free(c1, r0) &&
+                        g.free(c0, r1))
+                        continue;
+                }
+                if (!segment_free(g, x0, y0, x1, y1))
+                    return false;
+            }
+            return true;
+        }
+
         std::vector<double> to_cells(const std::vector<double> &world, double ox, double oy, double res)
         {
             std::vector<double> u(world.size());
@@ -416,7 +444,8 @@ namespace oia
     }
 
     TwoWayResult prune_two_way(const GridView &g, const double *world, int64_t n, double ox, double oy,
-                               double res, int k, bool optimal, const FreeRadius *fr, Clock::time_point deadline)
+                               double res, int k, bool optimal, const FreeRadius *fr, Clock::time_point deadline,
+                               bool check_input)
     {
         TwoWayResult out;
         DeadlinePoll dl(deadline);
@@ -424,6 +453,12 @@ namespace oia
         {
             out.stopped = true;
             out.points.assign(world, world + 2 * n);
+            return out;
+        }
+        if (check_input && !input_segments_free(g, world, n, ox, oy, res))
+        {
+            out.input_free = false;
+            out.complete = false;
             return out;
         }
         // pass 1: forward over the bisected path

@@ -79,15 +79,19 @@ namespace oia
         /// the deadline passed: points is the progress so far (the current pass's kept points, then
         /// the rest of that pass's input from its anchor on): as free as the input, never longer
         bool stopped = false;
+        /// with check_input: false when a segment of the input collides (then complete is false, points empty)
+        bool input_free = true;
     };
 
     /// The paper's two-way round on a world path (n, 2): bisect (k) -> prune forward ->
     /// bisect (k) -> prune backward, with the same arithmetic as the NumPy layer (cell
     /// units are (p - origin) / resolution). optimal: the path is an optimal grid
     /// search path (start point, cell centres, goal point), which enables the rejection.
+    /// check_input: first test every segment of the input (segment_free on the same cell units);
+    /// if one collides, return at once with input_free = complete = false.
     TwoWayResult prune_two_way(const GridView &g, const double *world, int64_t n, double ox, double oy,
                                double resolution, int k, bool optimal, const FreeRadius *fr = nullptr,
-                               Clock::time_point deadline = NO_DEADLINE);
+                               Clock::time_point deadline = NO_DEADLINE, bool check_input = false);
 
     /// bisect(points, k) of the NumPy layer: (n - 1) k + 1 points.
     std::vector<double> bisect(const double *pts, int64_t n, int k);

@@ -116,9 +116,9 @@ class LineOfSight:
 
     def segment_free(self, x0: float, y0: float, x1: float, y1: float) -> bool: ...
 
-    def prune_two_way(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool, time_limit: float = float('inf')) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, bool, bool]:
+    def prune_two_way(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool, time_limit: float = float('inf'), check_input: bool = False) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, bool, bool]:
         """
-        prune_two_way() on this grid: (points or None, checks, complete, stopped). time_limit: seconds from the call; when it passes, stopped is True and points the valid progress so far.
+        prune_two_way() on this grid: (points or None, checks, complete, stopped). time_limit: seconds from the call; when it passes, stopped is True and points the valid progress so far. check_input: first test every input segment; when one collides, return (None, 0, False, False).
         """
 
     def smooth(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, spacing: float, min_edge: float, max_repairs: int, max_samples: float, time_limit: float = float('inf')) -> tuple:

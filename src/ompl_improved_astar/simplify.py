@@ -389,24 +389,16 @@ def prune_two_way_timed(
     _check_bisection_cost(len(p), k)  # the compiled round bisects internally: bound it here too
     if deadline < math.inf and time.perf_counter() >= deadline:
         return PruneOutcome(p.copy(), 0, True)
-    free = _chords_free(p, fn)
-    if not free.all():
-        # prune only the collision-free runs; keep the input's colliding segments as they are
-        bad = np.nonzero(~free)[0]
-        log.warning("prune_two_way: %d segment(s) of the input path collide; they are kept unchanged", len(bad))
-        cuts = np.concatenate([[0], np.repeat(bad, 2) + np.tile([0, 1], len(bad)), [len(p) - 1]])
-        pieces, rounds, stopped = [], 0, False
-        for a, b in zip(cuts[::2], cuts[1::2]):
-            if b > a and not stopped:
-                sub = prune_two_way_timed(p[a : b + 1], fn, k=k, mode=mode, max_rounds=max_rounds,
-                                          time_limit=deadline - time.perf_counter())
-                q, stopped = sub.points, sub.stopped
-                rounds = max(rounds, sub.rounds)
-            else:
-                q = p[a : b + 1]  # one point between two colliding segments, or (stopped) the input's piece
-            pieces.append(q)
-        return PruneOutcome(np.vstack(pieces), max(rounds, 1) if not stopped else rounds, stopped)
-    best, stopped = _round(p, fn, k, grid_optimal, deadline)
+    # the exact grid checker: one compiled call tests the input's segments and runs the first round
+    first = _compiled_round(p, fn, k, grid_optimal, deadline, check_input=True)
+    if first is not None and isinstance(fn, GridSegmentChecker):
+        fn.checks += len(p) - 1  # the input segments it tested, as _chords_free counts them
+        best, stopped = first
+    else:
+        free = _chords_free(p, fn)
+        if not free.all():
+            return _prune_free_runs(p, fn, free, k, mode, max_rounds, deadline)
+        best, stopped = _round(p, fn, k, grid_optimal, deadline)
     if stopped:
         return PruneOutcome(best, 0, True)
     rounds = 1
@@ -428,23 +420,58 @@ def prune_two_way_timed(
     return PruneOutcome(best, rounds, False)
 
 
+def _prune_free_runs(p: NDArray[np.float64], fn: SegmentChecker, free: NDArray[np.bool_], k: int, mode: str,
+                     max_rounds: int, deadline: float) -> PruneOutcome:
+    """Prune only the collision-free runs of ``p``; keep its colliding segments (``~free``) as they are."""
+    bad = np.nonzero(~free)[0]
+    log.warning("prune_two_way: %d segment(s) of the input path collide; they are kept unchanged", len(bad))
+    cuts = np.concatenate([[0], np.repeat(bad, 2) + np.tile([0, 1], len(bad)), [len(p) - 1]])
+    pieces, rounds, stopped = [], 0, False
+    for a, b in zip(cuts[::2], cuts[1::2]):
+        if b > a and not stopped:
+            sub = prune_two_way_timed(p[a : b + 1], fn, k=k, mode=mode, max_rounds=max_rounds,
+                                      time_limit=deadline - time.perf_counter())
+            q, stopped = sub.points, sub.stopped
+            rounds = max(rounds, sub.rounds)
+        else:
+            q = p[a : b + 1]  # one point between two colliding segments, or (stopped) the input's piece
+        pieces.append(q)
+    return PruneOutcome(np.vstack(pieces), max(rounds, 1) if not stopped else rounds, stopped)
+
+
 def _line_of_sight(grid: OccupancyGrid) -> _core.LineOfSight:
     """The grid's compiled line of sight with free radii (built once per grid, read-only, shared)."""
     return derived(grid, ("line_of_sight",), lambda: _core.LineOfSight(grid.occupied_u8))
 
 
+def _compiled_round(p: NDArray[np.float64], segment_free: SegmentChecker, k: int, grid_optimal: bool,
+                    deadline: float = math.inf, check_input: bool = False) -> tuple[NDArray[np.float64], bool] | None:
+    """
+    One two-way round in the compiled core, (path, stopped), for the exact grid checker; None for
+    other checkers, when a pass got stuck (the input collides somewhere), or (``check_input``)
+    when one of the input's segments collides.
+    """
+    if not isinstance(segment_free, GridSegmentChecker):
+        return None
+    grid = segment_free.grid
+    x0, y0 = (float(v) for v in grid.origin)
+    limit = math.inf if deadline == math.inf else deadline - time.perf_counter()
+    out, checks, complete, stopped = _line_of_sight(grid).prune_two_way(
+        np.ascontiguousarray(p, dtype=np.float64), x0, y0, float(grid.resolution), k, bool(grid_optimal), limit,
+        check_input)
+    segment_free.checks += int(checks)
+    if not complete:
+        return None
+    return np.asarray(out), bool(stopped)
+
+
 def _round(p: NDArray[np.float64], segment_free: SegmentChecker, k: int, grid_optimal: bool,
            deadline: float = math.inf) -> tuple[NDArray[np.float64], bool]:
     """One two-way round, (path, stopped): in the compiled core for the exact grid checker, else in NumPy."""
-    if isinstance(segment_free, GridSegmentChecker):
-        grid = segment_free.grid
-        x0, y0 = (float(v) for v in grid.origin)
-        limit = math.inf if deadline == math.inf else deadline - time.perf_counter()
-        out, checks, complete, stopped = _line_of_sight(grid).prune_two_way(
-            np.ascontiguousarray(p, dtype=np.float64), x0, y0, float(grid.resolution), k, bool(grid_optimal), limit)
-        segment_free.checks += int(checks)
-        if complete:  # else the input collides somewhere: the tolerant NumPy round below logs it
-            return np.asarray(out), bool(stopped)
+    out = _compiled_round(p, segment_free, k, grid_optimal, deadline)
+    if out is not None:
+        return out
+    # another checker, or the input collides somewhere: the tolerant NumPy round logs it
     return _two_way_round(p, segment_free, k, deadline)
 
 
