@@ -128,6 +128,8 @@ def _check_bisection_cost(n_points: int, k: int) -> None:
 
 
 def _segment_free_fn(segment_free: SegmentChecker) -> SegmentChecker:
+    if isinstance(segment_free, GridSegmentChecker):  # a class test: much cheaper than the protocol's
+        return segment_free
     if not isinstance(segment_free, SegmentChecker):
         raise InputError(f"`segment_free` must be a callable segment checker, got {segment_free!r}")
     return segment_free
