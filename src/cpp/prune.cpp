@@ -65,6 +65,130 @@ namespace oia
             return false;
         }
 
+        // The obstacle cells that blocked earlier candidates, each grown to the longest horizontal and
+        // vertical runs of obstacle cells through it (at most RUN_CAP cells either way), most recently
+        // useful first. A candidate whose segment meets a run's box shrunk by MU = 1e-6 is blocked:
+        // the open box lies in the blocked set (the interior of the union of its obstacle squares), and
+        // the walk tests a point of the segment inside it (a crossing point on one of its inner grid
+        // lines, or the midpoint of a piece inside one of its cells, which is then strictly inside that
+        // cell: a chord of a cell with a point MU inside it has its midpoint inside too). For a run of
+        // one cell this is crosses_cell_core (line_of_sight.h).
+        class BlockerCache
+        {
+          public:
+            bool rejects(double x0, double y0, double x1, double y1)
+            {
+                for (int i = 0; i < size_; ++i)
+                    if (proves(runs_[i], x0, y0, x1, y1))
+                    {
+                        const Run hitrun = runs_[i];  // most recently useful first
+                        for (int j = i; j > 0; --j)
+                            runs_[j] = runs_[j - 1];
+                        runs_[0] = hitrun;
+                        return true;
+                    }
+                return false;
+            }
+
+            /// true iff one run proves every point of the box [bx0, bx1] x [by0, by1] blocked from (x0, y0):
+            /// the points whose segment from (x0, y0) meets a convex set form a convex set, so its four
+            /// corners suffice
+            bool rejects_box(double x0, double y0, double bx0, double bx1, double by0, double by1)
+            {
+                for (int i = 0; i < size_; ++i)
+                    if (proves(runs_[i], x0, y0, bx0, by0) && proves(runs_[i], x0, y0, bx1, by0) &&
+                        proves(runs_[i], x0, y0, bx0, by1) && proves(runs_[i], x0, y0, bx1, by1))
+                        return true;
+                return false;
+            }
+
+            void add(const GridView &g, int64_t c, int64_t r)
+            {
+                if (!g.blocked(c, r))
+                    return;  // not an obstacle cell (never expected): nothing proven by it
+                int64_t c0 = c, c1 = c, r0 = r, r1 = r;
+                while (c - c0 < RUN_CAP && g.blocked(c0 - 1, r))
+                    --c0;
+                while (c1 - c < RUN_CAP && g.blocked(c1 + 1, r))
+                    ++c1;
+                while (r - r0 < RUN_CAP && g.blocked(c, r0 - 1))
+                    --r0;
+                while (r1 - r < RUN_CAP && g.blocked(c, r1 + 1))
+                    ++r1;
+                // the longer run last, so it is tried first; a lone cell once
+                const Run across{c0, c1, r, r}, along{c, c, r0, r1};
+                const bool wide = c1 - c0 >= r1 - r0;
+                if (c1 > c0 && r1 > r0)
+                    push(wide ? along : across);
+                push(wide ? across : along);
+            }
+
+          private:
+            struct Run
+            {
+                int64_t c0, c1, r0, r1;  // cells [c0, c1] x [r0, r1], all obstacles; one of the spans is 1
+            };
+            static constexpr int CAP = 8;
+            static constexpr int64_t RUN_CAP = 512;
+            Run runs_[CAP];
+            int size_ = 0;
+
+            void push(const Run &run)
+            {
+                size_ = std::min(size_ + 1, CAP);
+                for (int j = size_ - 1; j > 0; --j)
+                    runs_[j] = runs_[j - 1];
+                runs_[0] = run;
+            }
+
+            // the separating-axis test of crosses_cell_core (line_of_sight.h) on the run's box shrunk by MU
+            static bool proves(const Run &q, double x0, double y0, double x1, double y1)
+            {
+                constexpr double MU = 1e-6;
+                const double lx = static_cast<double>(q.c0) + MU, hx = static_cast<double>(q.c1 + 1) - MU;
+                const double ly = static_cast<double>(q.r0) + MU, hy = static_cast<double>(q.r1 + 1) - MU;
+                if (std::max(x0, x1) < lx || std::min(x0, x1) > hx || std::max(y0, y1) < ly || std::min(y0, y1) > hy)
+                    return false;
+                const double dx = x1 - x0, dy = y1 - y0;
+                const double a1 = dx * (ly - y0) - dy * (lx - x0), a2 = dx * (ly - y0) - dy * (hx - x0);
+                const double a3 = dx * (hy - y0) - dy * (lx - x0), a4 = dx * (hy - y0) - dy * (hx - x0);
+                return !((a1 > 0.0 && a2 > 0.0 && a3 > 0.0 && a4 > 0.0) || (a1 < 0.0 && a2 < 0.0 && a3 < 0.0 && a4 < 0.0));
+            }
+        };
+
+        constexpr int64_t BLOCK = 16, BLOCK2 = 256;
+
+        struct BlockBound
+        {
+            double lo = INFINITY;   ///< min lo over the block
+            double a = INFINITY;    ///< min (ilo - eoff) (-inf: some point has no interval)
+            double ihi = 0.0;       ///< max |ihi|
+            double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;  ///< bounding box
+        };
+
+        std::vector<BlockBound> block_bounds(const double *p, int64_t n, const double *lo, const double *ilo,
+                                             const double *ihi, const std::vector<double> &eoff, int64_t size)
+        {
+            std::vector<BlockBound> out(static_cast<size_t>((n + size - 1) / size));
+            for (int64_t i = 0; i < n; ++i)
+            {
+                BlockBound &b = out[static_cast<size_t>(i / size)];
+                if (lo != nullptr)
+                    b.lo = std::min(b.lo, lo[i]);
+                if (ilo != nullptr)
+                {
+                    b.a = std::isnan(ilo[i]) ? -INFINITY : std::min(b.a, ilo[i] - eoff[i]);
+                    if (!std::isnan(ihi[i]))
+                        b.ihi = std::max(b.ihi, std::fabs(ihi[i]));
+                }
+                b.x0 = std::min(b.x0, p[2 * i]);
+                b.x1 = std::max(b.x1, p[2 * i]);
+                b.y0 = std::min(b.y0, p[2 * i + 1]);
+                b.y1 = std::max(b.y1, p[2 * i + 1]);
+            }
+            return out;
+        }
+
         // |frac(x) - 1/2| + |frac(y) - 1/2| of point i: how far a cell centre next to it can be
         inline double centre_offset(const double *p, int64_t i)
         {
@@ -82,6 +206,34 @@ namespace oia
 
         // a cell centre coordinate (k + 1/2), up to rounding far below any grid feature
         inline bool is_centre(double v) { return std::fabs(v - std::floor(v) - 0.5) <= 1e-9; }
+
+        // segment_free of every input segment, in the cell units of GridSegmentChecker.many. A move
+        // between the centres of two 4-adjacent free cells, or of two diagonal free cells whose two
+        // side cells are free, lies in the union of those closed free cells and passes no pinch
+        // corner: free without a walk.
+        bool input_segments_free(const GridView &g, const double *w, int64_t n, double ox, double oy, double res)
+        {
+            for (int64_t i = 0; i + 1 < n; ++i)
+            {
+                const double x0 = (w[2 * i] - ox) / res, y0 = (w[2 * i + 1] - oy) / res;
+                const double x1 = (w[2 * i + 2] - ox) / res, y1 = (w[2 * i + 3] - oy) / res;
+                if (x0 - std::floor(x0) == 0.5 && y0 - std::floor(y0) == 0.5 && x1 - std::floor(x1) == 0.5 &&
+                    y1 - std::floor(y1) == 0.5)
+                {
+                    const int64_t c0 = static_cast<int64_t>(std::floor(x0)), r0 = static_cast<int64_t>(std::floor(y0));
+                    const int64_t c1 = static_cast<int64_t>(std::floor(x1)), r1 = static_cast<int64_t>(std::floor(y1));
+                    const int64_t dc = c1 - c0, dr = r1 - r0;
+                    if (std::abs(dc) + std::abs(dr) == 1 && g.free(c0, r0) && g.free(c1, r1))
+                        continue;
+                    if (std::abs(dc) == 1 && std::abs(dr) == 1 && g.free(c0, r0) && g.free(c1, r1) && g.free(c1, r0) &&
+                        g.free(c0, r1))
+                        continue;
+                }
+                if (!segment_free(g, x0, y0, x1, y1))
+                    return false;
+            }
+            return true;
+        }
 
         std::vector<double> to_cells(const std::vector<double> &world, double ox, double oy, double res)
         {
@@ -151,17 +303,39 @@ namespace oia
             for (int64_t i = 0; i < n; ++i)
                 eoff[i] = centre_offset(p, i);
         }
+        // Aligned blocks of BLOCK (and BLOCK2) points with the minimum of lo, the minimum of
+        // ilo - eoff, the maximum of |ihi| and the bounding box: when every point of a block passes
+        // the bound tests below (the rejection of a point follows from the block's extremes, with
+        // M(s, x) <= the Manhattan distance from s to the box's farthest corner), the block is skipped
+        // in one step. The block ending at d is tried when d is its last point (or n - 1).
+        // obstacle runs around the cells that blocked earlier candidates (of this or earlier anchors):
+        // kept from one anchor to the next, the next anchor sees the same obstacles
+        BlockerCache blockers;
+        const std::vector<BlockBound> blocks1 = block_bounds(p, n, lo, ilo, ihi, eoff, BLOCK);
+        const std::vector<BlockBound> blocks2 = block_bounds(p, n, lo, ilo, ihi, eoff, BLOCK2);
+        auto block_rejected = [&](const BlockBound &b, int64_t s, bool runs) {
+            const double sx = p[2 * s], sy = p[2 * s + 1];
+            if (bounded)
+            {
+                const double mmax = std::max(std::fabs(sx - b.x0), std::fabs(sx - b.x1)) +
+                                    std::max(std::fabs(sy - b.y0), std::fabs(sy - b.y1));
+                if (b.lo - hi[s] - CHAIN_FACTOR * mmax > margin)
+                    return true;
+                // the interval test skips candidates on one grid line with s: the block must have none
+                if (ilo != nullptr && !std::isnan(ilo[s]) && b.a > -INFINITY &&
+                    !(near_int(sy) && sy >= b.y0 - 8e-9 && sy <= b.y1 + 8e-9) &&
+                    !(near_int(sx) && sx >= b.x0 - 8e-9 && sx <= b.x1 + 8e-9) &&
+                    b.a - ihi[s] - (mmax + eoff[s] + 1.0) > 1e-7 * (1.0 + b.ihi + std::fabs(ihi[s])))
+                    return true;
+            }
+            return runs && blockers.rejects_box(sx, sy, b.x0, b.x1, b.y0, b.y1);
+        };
         // segment_free(s, d) = both ends free and the walk between them free: test the ends once
         std::vector<uint8_t> end_free(static_cast<size_t>(n));
         for (int64_t i = 0; i < n; ++i)
             end_free[i] = !point_blocked(g, p[2 * i], p[2 * i + 1]);
         out.kept.push_back(0);
         int64_t s = 0;
-        // obstacle cells that blocked earlier candidates (of this or earlier anchors): a candidate
-        // whose segment crosses the core of one of them is blocked without a walk (exact, line_of_sight.h)
-        constexpr int CACHE = 8;
-        int64_t cache[CACHE][2];
-        int cached = 0;  // kept from one anchor to the next: the next anchor sees the same obstacles
         while (s < n - 1)
         {
             int64_t next = -1;
@@ -172,6 +346,20 @@ namespace oia
                 {
                     out.stopped = true;
                     return out;
+                }
+                if (d == n - 1 || (d + 1) % BLOCK == 0)
+                {
+                    const int64_t q2 = d / BLOCK2, q1 = d / BLOCK;
+                    if ((d == n - 1 || (d + 1) % BLOCK2 == 0) && q2 * BLOCK2 > s && block_rejected(blocks2[q2], s, false))
+                    {
+                        d = q2 * BLOCK2 - 1;
+                        continue;
+                    }
+                    if (q1 * BLOCK > s && block_rejected(blocks1[q1], s, true))
+                    {
+                        d = q1 * BLOCK - 1;
+                        continue;
+                    }
                 }
                 if (bounded)
                 {
@@ -228,20 +416,8 @@ namespace oia
                         continue;
                     }
                 }
-                int found = -1;  // most recently useful cells first
-                for (int i = 0; i < cached && found < 0; ++i)
-                    if (crosses_cell_core(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], cache[i][0], cache[i][1]))
-                        found = i;
-                if (found >= 0)
+                if (blockers.rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
                 {
-                    const int64_t c0 = cache[found][0], c1 = cache[found][1];
-                    for (int i = found; i > 0; --i)
-                    {
-                        cache[i][0] = cache[i - 1][0];
-                        cache[i][1] = cache[i - 1][1];
-                    }
-                    cache[0][0] = c0;
-                    cache[0][1] = c1;
                     --d;
                     continue;
                 }
@@ -253,14 +429,7 @@ namespace oia
                     next = d;
                     break;
                 }
-                cached = std::min(cached + 1, CACHE);
-                for (int i = cached - 1; i > 0; --i)
-                {
-                    cache[i][0] = cache[i - 1][0];
-                    cache[i][1] = cache[i - 1][1];
-                }
-                cache[0][0] = hit[0];
-                cache[0][1] = hit[1];
+                blockers.add(g, hit[0], hit[1]);
                 --d;
             }
             if (next < 0)
@@ -275,7 +444,8 @@ namespace oia
     }
 
     TwoWayResult prune_two_way(const GridView &g, const double *world, int64_t n, double ox, double oy,
-                               double res, int k, bool optimal, const FreeRadius *fr, Clock::time_point deadline)
+                               double res, int k, bool optimal, const FreeRadius *fr, Clock::time_point deadline,
+                               bool check_input)
     {
         TwoWayResult out;
         DeadlinePoll dl(deadline);
@@ -283,6 +453,12 @@ namespace oia
         {
             out.stopped = true;
             out.points.assign(world, world + 2 * n);
+            return out;
+        }
+        if (check_input && !input_segments_free(g, world, n, ox, oy, res))
+        {
+            out.input_free = false;
+            out.complete = false;
             return out;
         }
         // pass 1: forward over the bisected path

@@ -16,6 +16,18 @@
 // a free segment inherits the bounds of the segment's ends widened by the same rule.
 // Rejections only skip candidates whose segment is certainly blocked, so the kept
 // points are exactly those of the plain loop.
+//
+// Blocking runs. Each walk that finds a candidate blocked yields an obstacle cell; the
+// horizontal and vertical runs of obstacle cells through it are kept (8, most recently
+// useful first, across anchors). A segment that meets a run's box shrunk by 1e-6 is
+// blocked (that open box lies in the blocked set), so later candidates are rejected
+// without a walk.
+//
+// Blocks. The candidates are also grouped in aligned blocks of 16 and 256 points with
+// their bounding box and the extremes of the bounds above. A block whose every point
+// is rejected by the bounds (the block's extremes and the Manhattan distance to the box's
+// farthest corner suffice), or whose bounding box corners are all behind one run (the
+// points whose segment from s meets a convex set form a convex set), is skipped at once.
 
 #ifndef OMPL_IMPROVED_ASTAR_PRUNE_
 #define OMPL_IMPROVED_ASTAR_PRUNE_
@@ -67,15 +79,19 @@ namespace oia
         /// the deadline passed: points is the progress so far (the current pass's kept points, then
         /// the rest of that pass's input from its anchor on): as free as the input, never longer
         bool stopped = false;
+        /// with check_input: false when a segment of the input collides (then complete is false, points empty)
+        bool input_free = true;
     };
 
     /// The paper's two-way round on a world path (n, 2): bisect (k) -> prune forward ->
     /// bisect (k) -> prune backward, with the same arithmetic as the NumPy layer (cell
     /// units are (p - origin) / resolution). optimal: the path is an optimal grid
     /// search path (start point, cell centres, goal point), which enables the rejection.
+    /// check_input: first test every segment of the input (segment_free on the same cell units);
+    /// if one collides, return at once with input_free = complete = false.
     TwoWayResult prune_two_way(const GridView &g, const double *world, int64_t n, double ox, double oy,
                                double resolution, int k, bool optimal, const FreeRadius *fr = nullptr,
-                               Clock::time_point deadline = NO_DEADLINE);
+                               Clock::time_point deadline = NO_DEADLINE, bool check_input = false);
 
     /// bisect(points, k) of the NumPy layer: (n - 1) k + 1 points.
     std::vector<double> bisect(const double *pts, int64_t n, int k);
