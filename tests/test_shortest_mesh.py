@@ -15,7 +15,7 @@ import pytest
 from conftest import movingai, random_occupancy
 from reference import reference_point_free, reference_world
 
-from ompl_improved_astar import GridSegmentChecker, InputError, OccupancyGrid, QueryError, astar
+from ompl_improved_astar import GridSegmentChecker, InputError, OccupancyGrid, QueryError, _core, astar
 from ompl_improved_astar.metrics import path_length
 from ompl_improved_astar.scenarios import read_scenarios
 from ompl_improved_astar.shortest import navmesh, shortest_path
@@ -307,6 +307,61 @@ def test_maze_longest_problems_equal_taut_and_beat_the_grid_optimum():
         assert r.length == pytest.approx(t.length, abs=TOL)
         assert r.length <= sc.optimal_length + TOL
         assert checker.many(r.path[:-1], r.path[1:]).all()
+
+
+# ---------------------------------------------------------------- landmarks
+
+
+def mesh_length(mesh, s, g):
+    units, length, *_ = mesh.shortest_path(float(s[0]), float(s[1]), float(g[0]), float(g[1]))
+    return length if units is not None else math.inf
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_every_landmark_count_keeps_the_optimum(seed):
+    # dense single-cell obstacles: many pinch corners, several components (a landmark's distances are
+    # inf there), goals on edges and lattice points (their polygon's vertices bound the landmark distances)
+    rng = np.random.default_rng(9100 + seed)
+    rows, cols = (int(v) for v in rng.integers(4, 28, 2))
+    occ = random_occupancy(rng, rows, cols, rng.uniform(0.25, 0.5), 1)
+    grid = OccupancyGrid(occ)
+    if (~occ).sum() < 2:
+        return
+    meshes = [_core.NavMesh(grid.occupied_u8, landmarks=k) for k in (0, 1, 3, 8)]
+    kinds = ["centre", "interior", "edge", "lattice"]
+    for i in range(8):
+        s = free_point(rng, grid, kinds[i % 4])
+        g = free_point(rng, grid, kinds[(i + 1 + seed) % 4])
+        ref = shortest_path(grid, s, g, method="visibility")
+        for mesh in meshes:
+            assert mesh_length(mesh, s, g) == pytest.approx(ref.length, abs=TOL), (mesh.landmarks, s, g)
+
+
+def test_landmarks_argument_and_count():
+    occ = np.zeros((6, 9), np.uint8)
+    assert _core.NavMesh(occ).landmarks == 4  # the default
+    assert _core.NavMesh(occ, landmarks=0).landmarks == 0
+    assert _core.NavMesh(occ, landmarks=8).landmarks == 8
+    assert _core.NavMesh(np.ones((3, 3), np.uint8), landmarks=2).landmarks == 0  # no free space: none
+    for bad in (-1, 9):
+        with pytest.raises(ValueError, match="landmarks"):
+            _core.NavMesh(occ, landmarks=bad)
+
+
+def test_landmarks_cut_the_search_around_a_long_wall():
+    # a wall with one gap at its far end amid a lattice of posts: the straight-line bound is 10 cells,
+    # the path over 100
+    occ = np.zeros((60, 60), bool)
+    occ[2::4, 2::4] = True
+    occ[:57, 30] = True
+    grid = OccupancyGrid(occ)
+    s, g = (25.5, 5.5), (35.5, 5.5)
+    ref = shortest_path(grid, s, g, method="visibility")
+    plain = _core.NavMesh(grid.occupied_u8, landmarks=0).shortest_path(*s, *g)
+    marked = _core.NavMesh(grid.occupied_u8, landmarks=4).shortest_path(*s, *g)
+    assert plain[1] == pytest.approx(ref.length, abs=TOL) and marked[1] == pytest.approx(ref.length, abs=TOL)
+    assert ref.length > 100
+    assert 2 * marked[2] < plain[2]  # expanded nodes: the landmark bound keeps the search near the path
 
 
 # ---------------------------------------------------------------- threads

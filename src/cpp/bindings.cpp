@@ -435,12 +435,17 @@ namespace
     {
         oia::NavMesh mesh;
 
-        explicit MeshIndex(const GridArray &a) : mesh(build(checked(a))) {}
+        MeshIndex(const GridArray &a, int landmarks) : mesh(build(checked(a), landmarks)) {}
 
-        static oia::NavMesh build(const GridArray &a)
+        static oia::NavMesh build(const GridArray &a, int landmarks)
         {
+            if (landmarks < 0 || landmarks > oia::NavMesh::MAX_LANDMARKS)
+                throw nb::value_error(("landmarks must be in [0, " + std::to_string(oia::NavMesh::MAX_LANDMARKS) +
+                                       "], got " + std::to_string(landmarks))
+                                          .c_str());
             nb::gil_scoped_release release;  // the grid array is immutable and outlives the call
-            return oia::NavMesh(a.data(), static_cast<int64_t>(a.shape(1)), static_cast<int64_t>(a.shape(0)));
+            return oia::NavMesh(a.data(), static_cast<int64_t>(a.shape(1)), static_cast<int64_t>(a.shape(0)),
+                                landmarks);
         }
 
         // the mesh indexes lattice points with int32
@@ -585,14 +590,18 @@ NB_MODULE(_core, m)
     nb::class_<MeshIndex>(m, "NavMesh",
                           "Navigation mesh of a grid's free space (rectangles sharing exact edges; read-only, "
                           "thread-safe) with the exact any-angle shortest-path search over it.")
-        .def(nb::init<const GridArray &>(), "occupied"_a)
+        .def(nb::init<const GridArray &, int>(), "occupied"_a, "landmarks"_a = oia::NavMesh::DEFAULT_LANDMARKS,
+             "landmarks: exact distance fields from that many far-apart points (0 to 8; each costs one "
+             "one-to-all search at construction), giving the search a goal-distance lower bound stronger "
+             "than the straight line where paths detour.")
         .def("shortest_path", &MeshIndex::shortest_path, "sx"_a, "sy"_a, "tx"_a, "ty"_a,
              "Exact Euclidean shortest path between two free points (cell units): (path (n, 2) or None, "
              "length, expanded nodes, generated nodes, turns).")
         .def("rectangles", &MeshIndex::rectangles, "The polygons as (k, 4) int32 [x0, y0, x1, y1].")
         .def_prop_ro("polygons", [](const MeshIndex &s) { return s.mesh.polygons(); })
         .def_prop_ro("vertices", [](const MeshIndex &s) { return s.mesh.vertices(); })
-        .def_prop_ro("corners", [](const MeshIndex &s) { return s.mesh.corners(); });
+        .def_prop_ro("corners", [](const MeshIndex &s) { return s.mesh.corners(); })
+        .def_prop_ro("landmarks", [](const MeshIndex &s) { return s.mesh.nland; });
     m.attr("HEURISTICS") = nb::make_tuple("euclidean", "octile", "manhattan");
     m.attr("MAX_SEARCH_CELLS") = oia::MAX_SEARCH_CELLS;
 }

@@ -12,8 +12,9 @@
 namespace oia
 {
     // ------------------------------------------------------------------ the mesh
+    void build_landmarks(NavMesh &m, int k);
 
-    NavMesh::NavMesh(const uint8_t *occ, int64_t c, int64_t r) : cols(c), rows(r)
+    NavMesh::NavMesh(const uint8_t *occ, int64_t c, int64_t r, int landmarks) : cols(c), rows(r)
     {
         auto is_free = [&](int64_t x, int64_t y) { return x >= 0 && y >= 0 && x < cols && y < rows && occ[y * cols + x] == 0; };
         cell_poly.assign(static_cast<size_t>(cols * rows), -1);
@@ -122,6 +123,8 @@ namespace oia
             }
             if (blocked == 1)
                 vquad[v] = static_cast<int8_t>(code);
+            else if (blocked == 2 && !is_free(x - 1, y - 1) == !is_free(x, y))
+                vquad[v] = -2;  // a pinch corner (two diagonally touching blocked cells): a blocked point
         }
 
         pvx.resize(pv.size());
@@ -281,6 +284,8 @@ namespace oia
                     }
             }
         }
+        if (landmarks > 0)
+            build_landmarks(*this, landmarks);
     }
 
     int64_t NavMesh::corners() const
@@ -344,6 +349,7 @@ namespace oia
         {
             double x, y, g;
             int32_t vertex, parent;
+            double h;  // lower bound of the root's distance to the goal (landmarks), 0 if none
         };
 
         struct Node
@@ -412,8 +418,10 @@ namespace oia
         class Search
         {
           public:
-            Search(const NavMesh &m, Workspace &ws, double sx, double sy, double tx, double ty)
-              : m_(m), sx_(sx), sy_(sy), tx_(tx), ty_(ty), ws_(ws), recs_(ws.recs), nodes_(ws.nodes), open_(ws.open)
+            Search(const NavMesh &m, Workspace &ws, double sx, double sy, double tx, double ty,
+                   double *dist = nullptr)
+              : m_(m), sx_(sx), sy_(sy), tx_(tx), ty_(ty), ws_(ws), recs_(ws.recs), nodes_(ws.nodes), open_(ws.open),
+                dist_(dist)
             {
                 ws_.begin(static_cast<size_t>(m.vertices()), m.tparent.size());
             }
@@ -423,6 +431,14 @@ namespace oia
                 MeshPath out;
                 std::vector<int32_t> sp, tp;
                 m_.locate(sx_, sy_, sp);
+                if (dist_)
+                {
+                    recs_.push_back({sx_, sy_, 0.0, -1, -1, 0.0});
+                    for (int32_t p : sp)
+                        fan(p, 0, nullptr, 0, -1);
+                    loop();
+                    return out;
+                }
                 m_.locate(tx_, ty_, tp);
                 if (sp.empty() || tp.empty() || m_.pcomp[sp[0]] != m_.pcomp[tp[0]])
                     return out;
@@ -432,9 +448,16 @@ namespace oia
                 for (int32_t a : sp)
                     for (int32_t b : tp)
                         mark_tree_path(m_.ptree[static_cast<size_t>(a)], m_.ptree[static_cast<size_t>(b)]);
-                recs_.push_back({sx_, sy_, 0.0, -1, -1});
+                goal_bounds(tp[0]);
+                recs_.push_back({sx_, sy_, 0.0, -1, -1, 0.0});
                 for (int32_t p : sp)
                     fan(p, 0, nullptr, 0, -1);
+                return loop();
+            }
+
+            MeshPath loop()
+            {
+                MeshPath out;
                 while (!open_.empty())
                 {
                     std::pop_heap(open_.begin(), open_.end());
@@ -465,6 +488,49 @@ namespace oia
             std::vector<Node> &nodes_;
             std::vector<Open> &open_;  // a binary heap (std::push_heap / pop_heap)
             std::vector<Node> kids_;   // interval children of the expansion under way
+            double *dist_ = nullptr;   // one-to-all mode (no goal): distances to the vertices
+            double tlo_[NavMesh::MAX_LANDMARKS], thi_[NavMesh::MAX_LANDMARKS];  // bounds of the goal's distance to each landmark
+            int nl_ = 0;
+
+            void goal_bounds(int32_t p)
+            {
+                nl_ = m_.nland;
+                for (int l = 0; l < nl_; ++l)
+                {
+                    double lo = -INF, hi = INF;
+                    for (int32_t i = m_.pat[p]; i < m_.pat[p + 1]; ++i)
+                    {
+                        // a pinch corner is no free point (its distance may come from the other side)
+                        if (m_.pvquad[i] == -2)
+                            continue;
+                        const double dv = m_.land_d[static_cast<size_t>(m_.pv[i]) * static_cast<size_t>(nl_) + static_cast<size_t>(l)], e = norm(m_.pvx[i] - tx_, m_.pvy[i] - ty_);
+                        lo = std::max(lo, dv - e);
+                        hi = std::min(hi, dv + e);
+                    }
+                    tlo_[l] = lo, thi_[l] = hi;
+                }
+            }
+
+            // a lower bound of corner v's distance to the goal (the landmarks' triangle inequalities)
+            double lower(int32_t v) const
+            {
+                double h = 0.0;
+                const double *d = m_.land_d.data() + static_cast<size_t>(v) * static_cast<size_t>(nl_);
+                for (int l = 0; l < nl_; ++l)
+                {
+                    const double dv = d[l];
+                    if (dv == INF || thi_[l] == INF)
+                        continue;
+                    h = std::max(h, std::max(dv - thi_[l], tlo_[l] - dv));
+                }
+                return h - 1e-7 * (1.0 + h);
+            }
+
+            void record(int32_t v, double d)
+            {
+                double &x = dist_[static_cast<size_t>(v)];
+                x = std::min(x, d);
+            }
             double upper_ = INF;       // length of the best goal candidate pushed so far
             int64_t expanded_ = 0, generated_ = 0, turns_ = 0;
 
@@ -522,6 +588,8 @@ namespace oia
             // false for a polygon off the start-goal path of the block-cut tree (never on an optimal path)
             bool allowed(int32_t p) const
             {
+                if (dist_)
+                    return true;
                 for (int32_t i = m_.pblock_at[static_cast<size_t>(p)]; i < m_.pblock_at[static_cast<size_t>(p) + 1]; ++i)
                     if (ws_.tree_mark[static_cast<size_t>(m_.pblock[static_cast<size_t>(i)])] == ws_.generation)
                         return true;
@@ -530,6 +598,8 @@ namespace oia
 
             bool goal_in(int32_t p) const
             {
+                if (dist_)
+                    return false;
                 return tx_ >= m_.px0[p] - EPS && tx_ <= m_.px1[p] + EPS && ty_ >= m_.py0[p] - EPS && ty_ <= m_.py1[p] + EPS;
             }
 
@@ -556,6 +626,12 @@ namespace oia
                 {
                     ru = ry, rw = rx, lu = ly, qu = qy, tu = ty_, tw = tx_, c = lx;
                 }
+                if (dist_)
+                {
+                    const double lo = std::min(lu, qu), hi = std::max(lu, qu);
+                    const double u = std::clamp(ru, lo, hi);
+                    return norm(u - ru, c - rw);
+                }
                 if ((rw - c) * (tw - c) > 0)
                     tw = 2 * c - tw;
                 const double lo = std::min(lu, qu), hi = std::max(lu, qu);
@@ -571,7 +647,7 @@ namespace oia
             {
                 const Rec &r = recs_[static_cast<size_t>(rec)];
                 const bool horizontal = ly == ry;
-                const double f = r.g + heuristic(r.x, r.y, lx, ly, rx, ry, horizontal);
+                const double f = r.g + std::max(r.h, heuristic(r.x, r.y, lx, ly, rx, ry, horizontal));
                 push({r.g, rec, poly, entry, Kind::Interval, lx, ly, rx, ry}, f);
             }
 
@@ -591,7 +667,8 @@ namespace oia
                     return;
                 st.best = std::min(st.best, g);
                 st.pushed = rec;
-                push({g, rec, -1, v, Kind::Turn, 0, 0, 0, 0}, g + norm(tx_ - wx, ty_ - wy));
+                const double h = dist_ ? 0.0 : lower(v);  // lx: the landmark bound (the root's h once expanded)
+                push({g, rec, -1, v, Kind::Turn, h, 0, 0, 0}, dist_ ? g : g + std::max(norm(tx_ - wx, ty_ - wy), h));
             }
 
             static bool collinear(double x, double y, double ax, double ay, double /*bx*/, double by)
@@ -659,12 +736,16 @@ namespace oia
                 {
                     const int q = m_.pvquad[base + i];
                     const int32_t w = m_.pv[base + i];
-                    if (q < 0 || w == uv)
+                    if ((q < 0 && !dist_) || w == uv)
                         continue;
                     const double wx = m_.pvx[base + i], wy = m_.pvy[base + i];
                     bool in = true;
                     for (int h = 0; h < nh && in; ++h)
                         in = hs[h].contains(wx, wy);
+                    if (dist_ && in)
+                        record(w, r.g + norm(wx - r.x, wy - r.y));
+                    if (q < 0)
+                        continue;
                     if (in)
                         push_turn(w, wx, wy, q, rec);
                 }
@@ -714,7 +795,7 @@ namespace oia
                     hs[1] = {0.0, -sy, sy * uy, EPS * EPS};  // horizontal face: stay on the side (y - uy) sy <= 0
                 else
                     hs[1] = {-sx, 0.0, sx * ux, EPS * EPS};  // vertical face: (x - ux) sx <= 0
-                recs_.push_back({ux, uy, n.g, v, n.rec});
+                recs_.push_back({ux, uy, n.g, v, n.rec, std::max(n.lx, 0.0)});
                 const int32_t rec = static_cast<int32_t>(recs_.size() - 1);
                 for (int32_t i = m_.vpoly_at[vs]; i < m_.vpoly_at[vs + 1]; ++i)
                     if (allowed(m_.vpoly[static_cast<size_t>(i)]))
@@ -747,7 +828,16 @@ namespace oia
                     {
                         if (i == k || i == k1)
                             continue;  // the entry edge's ends were seen by the parent
-                        if (pq[i] >= 0 && in_cone(px[i], py[i]))
+                        if (dist_)
+                        {
+                            if (in_cone(px[i], py[i]))
+                            {
+                                record(m_.pv[base + i], r.g + norm(px[i] - r.x, py[i] - r.y));
+                                if (pq[i] >= 0)
+                                    push_turn(m_.pv[base + i], px[i], py[i], pq[i], n.rec);
+                            }
+                        }
+                        else if (pq[i] >= 0 && in_cone(px[i], py[i]))
                             push_turn(m_.pv[base + i], px[i], py[i], pq[i], n.rec);
                     }
                     for (int32_t j = 0; j < cnt; ++j)
@@ -771,6 +861,66 @@ namespace oia
             }
         };
     }  // namespace
+
+    void build_landmarks(NavMesh &m, int k)
+    {
+        const size_t nv = static_cast<size_t>(m.vertices());
+        const int64_t np = m.polygons();
+        k = std::min(k, NavMesh::MAX_LANDMARKS);
+        if (np == 0 || k <= 0)
+            return;
+        // the largest component (by polygon count)
+        std::vector<int32_t> size;
+        for (int64_t p = 0; p < np; ++p)
+        {
+            if (static_cast<size_t>(m.pcomp[p]) >= size.size())
+                size.resize(static_cast<size_t>(m.pcomp[p]) + 1, 0);
+            ++size[static_cast<size_t>(m.pcomp[p])];
+        }
+        const int32_t comp = static_cast<int32_t>(std::max_element(size.begin(), size.end()) - size.begin());
+        Workspace ws;
+        std::vector<double> d(nv), mind(nv, INF);
+        auto run_from = [&](int32_t p) {
+            std::fill(d.begin(), d.end(), INF);
+            const double cx = 0.5 * (m.px0[p] + m.px1[p]), cy = 0.5 * (m.py0[p] + m.py1[p]);
+            Search(m, ws, cx, cy, cx, cy, d.data()).run();
+        };
+        // the polygon whose first vertex is farthest (by mind) from the landmarks so far
+        auto farthest = [&](const std::vector<double> &dd) {
+            int32_t best = -1;
+            double bd = -1;
+            for (int64_t p = 0; p < np; ++p)
+            {
+                if (m.pcomp[p] != comp)
+                    continue;
+                const double v = dd[static_cast<size_t>(m.pv[m.pat[p]])];
+                if (v != INF && v > bd)
+                    bd = v, best = static_cast<int32_t>(p);
+            }
+            return best;
+        };
+        int32_t first = -1;
+        for (int64_t p = 0; p < np && first < 0; ++p)
+            if (m.pcomp[p] == comp)
+                first = static_cast<int32_t>(p);
+        run_from(first);
+        int32_t next = farthest(d);
+        std::vector<double> rows;  // landmark-major while built
+        for (int l = 0; l < k && next >= 0; ++l)
+        {
+            run_from(next);
+            rows.insert(rows.end(), d.begin(), d.end());
+            ++m.nland;
+            for (size_t v = 0; v < nv; ++v)
+                mind[v] = std::min(mind[v], d[v]);
+            next = farthest(mind);
+        }
+        const size_t nl = static_cast<size_t>(m.nland);
+        m.land_d.resize(nl * nv);
+        for (size_t l = 0; l < nl; ++l)
+            for (size_t v = 0; v < nv; ++v)
+                m.land_d[v * nl + l] = rows[l * nv + v];
+    }
 
     MeshPath mesh_shortest_path(const NavMesh &mesh, double sx, double sy, double tx, double ty)
     {

@@ -30,6 +30,16 @@
 // smaller g (by more than a tolerance); equal g from another root is kept (ties never
 // lose the optimum).
 //
+// Landmarks (ALT, after A. Goldberg, C. Harrelson, "Computing the shortest path: A* search meets
+// graph theory", SODA 2005): at construction, one-to-all searches from a few far-apart points (farthest
+// first, in the largest component) give the exact distance D_L(v) of every mesh vertex. Per query, the
+// goal t lies in a convex polygon P, so |D_L(t) - D_L(c)| <= |ct| for every vertex c of P that is a free
+// point (pinch corners are skipped: their distance may come from the other side of the pinch); that
+// brackets D_L(t). A corner w then has d(w, t) >= max_L |D_L(w) - D_L(t)| (bounded with the bracket,
+// minus a small tolerance), which raises the turn's f; an interval rooted at w gets f >= g(w) + that
+// bound too (root -> interval -> goal is never shorter than d(w, t)). Admissible, so the optimum stays
+// exact; it cuts the search where the path detours (the straight-line bound is weak).
+//
 // Geometry is in doubles with a tolerance of 1e-9 cells (lattice points are exact).
 // Points are in cell units (x = col, y = row).
 
@@ -47,7 +57,7 @@ namespace oia
         int64_t cols = 0, rows = 0;
         // vertices (lattice points)
         std::vector<int32_t> vx, vy;
-        std::vector<int8_t> vquad;              ///< -1: not a convex corner; else bit 0: sx > 0, bit 1: sy > 0
+        std::vector<int8_t> vquad;              ///< -1: not a convex corner, -2: a pinch corner; else bit 0: sx > 0, bit 1: sy > 0
         std::vector<int32_t> vpoly_at, vpoly;   ///< CSR: polygons having the vertex
         // polygons (rectangles [x0, x1] x [y0, y1]); edge i runs from vertex i to i + 1 (CCW)
         std::vector<int32_t> px0, py0, px1, py1;
@@ -67,8 +77,16 @@ namespace oia
                                                  ///< blocks() + k for the k-th cut polygon
         std::vector<int32_t> tparent, tdepth;    ///< the tree (a forest): parent (-1 at a root), depth
         int32_t nblocks = 0;
+        // landmarks: exact distances from nland fixed points to every vertex (row per landmark; inf:
+        // another component), for the goal-distance lower bounds of the search (triangle inequality)
+        int32_t nland = 0;
+        std::vector<double> land_d;
 
-        NavMesh(const uint8_t *occ, int64_t cols, int64_t rows);
+        /// landmarks: how many landmark distance fields to compute (0: none; the search then uses the
+        /// Euclidean bound alone). Each costs one one-to-all search over the mesh.
+        NavMesh(const uint8_t *occ, int64_t cols, int64_t rows, int landmarks = DEFAULT_LANDMARKS);
+        static constexpr int DEFAULT_LANDMARKS = 4;
+        static constexpr int MAX_LANDMARKS = 8;
 
         int64_t polygons() const { return static_cast<int64_t>(px0.size()); }
         int64_t vertices() const { return static_cast<int64_t>(vx.size()); }

@@ -195,7 +195,10 @@ class NavMesh:
     Navigation mesh of a grid's free space (rectangles sharing exact edges; read-only, thread-safe) with the exact any-angle shortest-path search over it.
     """
 
-    def __init__(self, occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> None: ...
+    def __init__(self, occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], landmarks: int = 4) -> None:
+        """
+        landmarks: exact distance fields from that many far-apart points (0 to 8; each costs one one-to-all search at construction), giving the search a goal-distance lower bound stronger than the straight line where paths detour.
+        """
 
     def shortest_path(self, sx: float, sy: float, tx: float, ty: float) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, float, int, int, int]:
         """
@@ -213,6 +216,9 @@ class NavMesh:
 
     @property
     def corners(self) -> int: ...
+
+    @property
+    def landmarks(self) -> int: ...
 
 HEURISTICS: tuple = ('euclidean', 'octile', 'manhattan')
 
