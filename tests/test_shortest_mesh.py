@@ -15,7 +15,14 @@ import pytest
 from conftest import movingai, random_occupancy
 from reference import reference_point_free, reference_world
 
-from ompl_improved_astar import GridSegmentChecker, InputError, OccupancyGrid, QueryError, _core, astar
+from ompl_improved_astar import (
+    GridSegmentChecker,
+    InputError,
+    OccupancyGrid,
+    QueryError,
+    _core,
+    astar,
+)
 from ompl_improved_astar.metrics import path_length
 from ompl_improved_astar.scenarios import read_scenarios
 from ompl_improved_astar.shortest import navmesh, shortest_path
