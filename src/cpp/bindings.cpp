@@ -433,9 +433,10 @@ namespace
     // A grid's navigation mesh (built once, read-only) and the interval search over it.
     struct MeshIndex
     {
+        GridArray grid;  // the grid (immutable; kept for the check of the result's segments)
         oia::NavMesh mesh;
 
-        MeshIndex(const GridArray &a, int landmarks) : mesh(build(checked(a), landmarks)) {}
+        MeshIndex(const GridArray &a, int landmarks) : grid(a), mesh(build(checked(a), landmarks)) {}
 
         static oia::NavMesh build(const GridArray &a, int landmarks)
         {
@@ -459,19 +460,24 @@ namespace
             return a;
         }
 
-        // (path (n, 2) cell units or None, length, expanded, generated, turns)
-        std::tuple<std::optional<nb::ndarray<nb::numpy, double, nb::ndim<2>>>, double, int64_t, int64_t, int64_t>
+        // (path (n, 2) cell units or None, length, expanded, generated, turns, every segment free by
+        // the grid's exact check (line_of_sight.h; True when no path))
+        std::tuple<std::optional<nb::ndarray<nb::numpy, double, nb::ndim<2>>>, double, int64_t, int64_t, int64_t, bool>
         shortest_path(double sx, double sy, double tx, double ty) const
         {
             oia::MeshPath r;
+            bool free = true;
             {
                 nb::gil_scoped_release release;
                 r = oia::mesh_shortest_path(mesh, sx, sy, tx, ty);
+                const GridView g = view(grid);
+                for (size_t i = 0; r.found && i + 3 < r.path.size(); i += 2)
+                    free = free && oia::segment_free(g, r.path[i], r.path[i + 1], r.path[i + 2], r.path[i + 3]);
             }
             if (!r.found)
-                return {std::nullopt, std::numeric_limits<double>::infinity(), r.expanded, r.generated, r.turns};
+                return {std::nullopt, std::numeric_limits<double>::infinity(), r.expanded, r.generated, r.turns, true};
             const size_t shape[2] = {r.path.size() / 2, 2};
-            return {to_numpy<double>(std::move(r.path), shape), r.length, r.expanded, r.generated, r.turns};
+            return {to_numpy<double>(std::move(r.path), shape), r.length, r.expanded, r.generated, r.turns, free};
         }
 
         // (k, 4) int32 [x0, y0, x1, y1] per polygon (cell units)
@@ -596,7 +602,8 @@ NB_MODULE(_core, m)
              "than the straight line where paths detour.")
         .def("shortest_path", &MeshIndex::shortest_path, "sx"_a, "sy"_a, "tx"_a, "ty"_a,
              "Exact Euclidean shortest path between two free points (cell units): (path (n, 2) or None, "
-             "length, expanded nodes, generated nodes, turns).")
+             "length, expanded nodes, generated nodes, turns, every segment free by the grid's exact "
+             "segment check).")
         .def("rectangles", &MeshIndex::rectangles, "The polygons as (k, 4) int32 [x0, y0, x1, y1].")
         .def_prop_ro("polygons", [](const MeshIndex &s) { return s.mesh.polygons(); })
         .def_prop_ro("vertices", [](const MeshIndex &s) { return s.mesh.vertices(); })

@@ -200,9 +200,9 @@ class NavMesh:
         landmarks: exact distance fields from that many far-apart points (0 to 8; each costs one one-to-all search at construction), giving the search a goal-distance lower bound stronger than the straight line where paths detour.
         """
 
-    def shortest_path(self, sx: float, sy: float, tx: float, ty: float) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, float, int, int, int]:
+    def shortest_path(self, sx: float, sy: float, tx: float, ty: float) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, float, int, int, int, bool]:
         """
-        Exact Euclidean shortest path between two free points (cell units): (path (n, 2) or None, length, expanded nodes, generated nodes, turns).
+        Exact Euclidean shortest path between two free points (cell units): (path (n, 2) or None, length, expanded nodes, generated nodes, turns, every segment free by the grid's exact segment check).
         """
 
     def rectangles(self) -> Annotated[NDArray[numpy.int32], dict(shape=(None, None))]:

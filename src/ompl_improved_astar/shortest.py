@@ -271,6 +271,10 @@ def shortest_path(
     """
     kind = ShortestMethod.MESH if method == "mesh" else ShortestMethod.parse(method, "method")  # fast path
     t0 = time.perf_counter()
+    if cells and kind is ShortestMethod.MESH:  # fast path: a free cell's centre is a free point
+        cs, cg = grid.check_cell(start, "start"), grid.check_cell(goal, "goal")
+        return _mesh_path(grid, grid.cell_to_world(cs), grid.cell_to_world(cg), (cs[0] + 0.5, cs[1] + 0.5),
+                          (cg[0] + 0.5, cg[1] + 0.5), checker, t0)
     if cells:
         s_pt = grid.cell_to_world(grid.check_cell(start, "start"))
         g_pt = grid.cell_to_world(grid.check_cell(goal, "goal"))
@@ -283,7 +287,8 @@ def shortest_path(
         if not _core.point_free(occ, float(u[0]), float(u[1])):
             raise QueryError(f"{what} ({pt[0]:g}, {pt[1]:g}) lies on a blocked point (a diagonal pinch corner)")
     if kind is ShortestMethod.MESH:
-        return _mesh_path(grid, s_pt, g_pt, _snap(ends), checker, t0)
+        e = _snap(ends)
+        return _mesh_path(grid, s_pt, g_pt, (e[0, 0], e[0, 1]), (e[1, 0], e[1, 1]), checker, t0)
     exact = GridSegmentChecker(grid)
     if checker is None:
         checker = exact
@@ -390,14 +395,15 @@ def _mesh_path(
     grid: OccupancyGrid,
     s_pt: NDArray[np.float64],
     g_pt: NDArray[np.float64],
-    ends: NDArray[np.float64],
+    s_u: tuple[float, float],
+    g_u: tuple[float, float],
     checker: SegmentChecker | None,
     t0: float,
 ) -> ShortestResult:
-    """shortest_path(method="mesh") on validated points (world ``s_pt``, ``g_pt``; ``ends`` in cell units)."""
+    """shortest_path(method="mesh") on validated points (world ``s_pt``, ``g_pt``; ``s_u``, ``g_u`` in cell units)."""
     mesh = navmesh(grid)
-    units, length, expanded, generated, turns = mesh.shortest_path(
-        float(ends[0, 0]), float(ends[0, 1]), float(ends[1, 0]), float(ends[1, 1])
+    units, length, expanded, generated, turns, free = mesh.shortest_path(
+        float(s_u[0]), float(s_u[1]), float(g_u[0]), float(g_u[1])
     )
     polygons = int(mesh.polygons)
 
@@ -411,9 +417,8 @@ def _mesh_path(
     n_checks = len(units) - 1
     path = grid.grid_units_to_world(units)
     path[0], path[-1] = s_pt, g_pt
-    if checker is None:  # the grid's own exact check, in cell units
-        if not _core.segments_free(grid.occupied_u8, np.hstack([units[:-1], units[1:]])).all():  # pragma: no cover
-            # a bug of the mesh search
+    if checker is None:  # the grid's own exact check, in cell units (done by the core with the search)
+        if not free:  # pragma: no cover - a bug of the mesh search
             raise RuntimeError("shortest_path: the mesh search returned a colliding path (please report)")
     elif not _free(checker, path[:-1], path[1:]).all():
         log.warning("shortest_path: the segment checker rejects the mesh's shortest path (a checker "
