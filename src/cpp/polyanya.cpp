@@ -319,6 +319,10 @@ namespace oia
 
         double gtol(double g) { return 1e-9 + 1e-12 * g; }
 
+        // intermediate pruning continues a single child at once unless its f exceeds the open list's
+        // best by more than this (cells); then it is pushed (a chain past the optimum's f is wasted work)
+        constexpr double CHAIN_SLACK = 2.0;
+
         inline double norm(double x, double y) { return std::sqrt(x * x + y * y); }
 
         /// The closed half-plane a x + b y + c >= 0, widened by EPS: at() is the signed distance
@@ -645,10 +649,15 @@ namespace oia
 
             void push_interval(int32_t rec, int32_t poly, int32_t entry, double lx, double ly, double rx, double ry)
             {
+                push({recs_[static_cast<size_t>(rec)].g, rec, poly, entry, Kind::Interval, lx, ly, rx, ry},
+                     interval_f(rec, lx, ly, rx, ry));
+            }
+
+            double interval_f(int32_t rec, double lx, double ly, double rx, double ry) const
+            {
                 const Rec &r = recs_[static_cast<size_t>(rec)];
                 const bool horizontal = ly == ry;
-                const double f = r.g + std::max(r.h, heuristic(r.x, r.y, lx, ly, rx, ry, horizontal));
-                push({r.g, rec, poly, entry, Kind::Interval, lx, ly, rx, ry}, f);
+                return r.g + std::max(r.h, heuristic(r.x, r.y, lx, ly, rx, ry, horizontal));
             }
 
             // a turn at corner v = (wx, wy) (blocked-cell quadrant code q) reached straight from rec
@@ -854,6 +863,12 @@ namespace oia
                     }
                     if (kids_.size() != 1)
                         break;
+                    if (!open_.empty())
+                    {
+                        const Node &c = kids_.back();
+                        if (interval_f(c.rec, c.lx, c.ly, c.rx, c.ry) > open_.front().f + CHAIN_SLACK)
+                            break;  // clearly no longer among the cheapest: onto the open list
+                    }
                     n = kids_.back();
                     kids_.clear();
                 }
@@ -899,6 +914,7 @@ namespace oia
             }
             return best;
         };
+        // the first landmark: the farthest point from the component's first polygon (a throw-away search)
         int32_t first = -1;
         for (int64_t p = 0; p < np && first < 0; ++p)
             if (m.pcomp[p] == comp)
