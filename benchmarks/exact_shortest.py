@@ -19,7 +19,10 @@ exact length / the scenario's optimal 8-connected length (<= 1: never longer
 than the grid optimum); ``== ref`` = problems (of the ``--reference`` shortest
 per map, default 5) whose length equals the visibility-graph reference
 (``method="visibility"``) to 1e-6; ``== taut`` = problems whose length equals
-the taut mode (exact where the map has no obstacle islands, as maze512).
+the taut mode (exact where the map has no obstacle islands, as maze512);
+``lm gain`` = median over the problems of the compiled search's time without
+landmarks (``NavMesh(landmarks=0)``) over its time with the default ones (both
+called directly, same process; ``build ms`` includes the landmarks).
 
 ``--cpu`` times with this thread's CPU time instead of wall time (loaded machines).
 """
@@ -31,6 +34,7 @@ import statistics
 import time
 from pathlib import Path
 
+from ompl_improved_astar import _core
 from ompl_improved_astar.checkers import GridSegmentChecker
 from ompl_improved_astar.grid import OccupancyGrid
 from ompl_improved_astar.io.scenarios import read_scenarios
@@ -78,7 +82,8 @@ def run_map(name: str, spread: int, longest: int, repeat: int, n_ref: int) -> di
     astar(grid, probs[0].start, probs[0].goal, cells=True, algorithm="jps", heuristic="octile")
     checker = GridSegmentChecker(grid)
     no_islands = len(obstacle_islands(grid)) == 0
-    t_mesh, t_jps, ratios, over, n_taut, n_taut_eq = [], [], [], [], 0, 0
+    plain = _core.NavMesh(grid.occupied_u8, landmarks=0)
+    t_mesh, t_jps, ratios, over, n_taut, n_taut_eq, gains = [], [], [], [], 0, 0, []
     for sc in probs:
         tm, r = best_time(lambda: shortest_path(grid, sc.start, sc.goal, cells=True), repeat)
         tj, a = best_time(
@@ -88,6 +93,10 @@ def run_map(name: str, spread: int, longest: int, repeat: int, n_ref: int) -> di
             raise SystemExit(f"{name} problem {sc.index}: mesh found={r.found}, JPS found={a.found}")
         if not checker.many(r.path[:-1], r.path[1:]).all():
             raise SystemExit(f"{name} problem {sc.index}: the exact path collides")
+        ends = [float(v) + 0.5 for v in (*sc.start, *sc.goal)]
+        t_lm, _ = best_time(lambda: mesh.shortest_path(*ends), repeat)
+        t_0, _ = best_time(lambda: plain.shortest_path(*ends), repeat)
+        gains.append(t_0 / t_lm)
         t_mesh.append(tm)
         t_jps.append(tj)
         ratios.append(tm / tj)
@@ -106,7 +115,7 @@ def run_map(name: str, spread: int, longest: int, repeat: int, n_ref: int) -> di
                 mesh_med=1e3 * statistics.median(t_mesh), mesh_max=1e3 * max(t_mesh),
                 jps_med=1e3 * statistics.median(t_jps), jps_max=1e3 * max(t_jps),
                 ratio=statistics.median(ratios), len_opt8=(statistics.mean(over), max(over)), ref=f"{n_eq}/{len(refs)}",
-                taut=f"{n_taut_eq}/{n_taut}" if n_taut else "-")
+                taut=f"{n_taut_eq}/{n_taut}" if n_taut else "-", lm_gain=statistics.median(gains))
 
 
 def main(argv=None) -> None:
@@ -124,14 +133,15 @@ def main(argv=None) -> None:
         CLOCK = time.thread_time
     names = args.maps.split(",") if args.maps else sorted(p.stem for p in DATA.glob("*.map"))
     header = (f"{'map':<18} {'n':>3} {'polygons':>8} {'corners':>7} {'build ms':>8} {'mesh med':>8} {'mesh max':>8} "
-              f"{'jps med':>8} {'jps max':>8} {'ratio':>6} {'len/opt8':>13} {'== ref':>6} {'== taut':>7}")
+              f"{'jps med':>8} {'jps max':>8} {'ratio':>6} {'len/opt8':>13} {'== ref':>6} {'== taut':>7} {'lm gain':>7}")
     print(header)
     print("-" * len(header))
     for name in names:
         r = run_map(name, args.spread, args.longest, args.repeat, args.reference)
         print(f"{r['map']:<18} {r['n']:>3} {r['polygons']:>8} {r['corners']:>7} {r['build_ms']:>8.2f} "
               f"{r['mesh_med']:>8.3f} {r['mesh_max']:>8.2f} {r['jps_med']:>8.3f} {r['jps_max']:>8.2f} "
-              f"{r['ratio']:>6.2f} {r['len_opt8'][0]:>6.4f} {r['len_opt8'][1]:>6.4f} {r['ref']:>6} {r['taut']:>7}",
+              f"{r['ratio']:>6.2f} {r['len_opt8'][0]:>6.4f} {r['len_opt8'][1]:>6.4f} {r['ref']:>6} {r['taut']:>7} "
+              f"{r['lm_gain']:>7.2f}",
               flush=True)
 
 
