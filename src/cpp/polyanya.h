@@ -29,6 +29,8 @@
 // Root-level pruning: a turn at a corner is dropped when the corner was reached with a
 // smaller g (by more than a tolerance); equal g from another root is kept (ties never
 // lose the optimum).
+// Intermediate pruning: an interval with a single child continues into it at once (no open
+// list), unless the child's f exceeds the open list's best by more than CHAIN_SLACK cells.
 //
 // Landmarks (ALT, after A. Goldberg, C. Harrelson, "Computing the shortest path: A* search meets
 // graph theory", SODA 2005): at construction, one-to-all searches from a few far-apart points (farthest

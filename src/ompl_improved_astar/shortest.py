@@ -36,12 +36,20 @@ straight continuation and the blocked cell); f = g(root) + the exact lower
 bound through the interval (the goal reflected across the edge); a turn is
 pruned when its corner was reached with a smaller g; an interval with a
 single successor is expanded at once (no open-list traffic along chains of
-thin polygons). The polygons' biconnected components and their block-cut
+thin polygons) unless its f exceeds the open list's best by more than 2
+cells. Landmarks (ALT, Goldberg and Harrelson 2005) sharpen the straight-line
+bound where paths detour: at construction, one-to-all searches from 4
+far-apart points give every mesh vertex its exact distance to each; a query
+brackets the goal's distances from the vertices of its (convex) polygon, and
+the triangle inequality then bounds every corner's distance to the goal from
+below, which raises the f of its turn and of every interval rooted at it
+(admissible: the optimum stays exact). The polygons' biconnected components and their block-cut
 tree are computed with the mesh: an optimal path never enters a polygon off
 the tree path between the start's and the goal's components (it would leave
 and re-enter the same convex cut polygon), so on a maze (a tree of corridors)
 the search sees only the corridor between start and goal. The mesh is built
-once per grid (:func:`navmesh`, cached) and shared read-only; the search
+once per grid (:func:`navmesh`, cached; the landmark searches make most of its
+cost) and shared read-only; the search
 releases the GIL and keeps its workspace per thread, so one grid serves many
 threads. Free-space components are labelled with the mesh, so an unreachable
 goal costs two point look-ups. Time: like A* over the mesh's intervals (a
@@ -57,18 +65,20 @@ search in the same run), median / slowest query, and the median of mesh time
 =================  ========  ========  =================  =====
 map                polygons  build     mesh (med / max)   / JPS
 =================  ========  ========  =================  =====
-maze512-1-0           41671  24 ms     0.85 / 1.6 ms       0.43
-64room_005              248  1.8 ms    0.08 / 0.17 ms      0.48
-Paris_1_1024           7959  11 ms     0.76 / 10 ms        1.8
-Paris_1_256            2009  1.3 ms    0.29 / 1.9 ms       3.0
-random-64-64-20         674  0.3 ms    0.10 / 0.41 ms      2.3
-arena                    40  0.05 ms   0.03 / 0.04 ms      1.6
+maze512-1-0           41671  89 ms     0.50 / 1.1 ms       0.45
+64room_005              248  1.5 ms    0.035 / 0.06 ms     1.18
+Paris_1_1024           7959  93 ms     0.40 / 1.3 ms       3.4
+Paris_1_256            2009  14 ms     0.14 / 0.56 ms      3.2
+random-64-64-20         674  11 ms     0.044 / 0.15 ms     1.75
+arena                    40  0.16 ms   0.016 / 0.02 ms     1.19
 =================  ========  ========  =================  =====
 
 (the visibility method: 8-120 s on maze512-1-0, up to 6 s on Paris_1_1024).
 The city maps are the hard case: their staircase streets cut the free space
-into many thin rectangles, which every cone crosses one by one (JPS jumps
-along open streets in a few expansions).
+into many thin rectangles (6604 of Paris_1_1024's 7959 are one row high),
+which every cone crosses one by one (JPS jumps along open streets in a few
+expansions); the landmarks cut the long detours there (slowest query 7 ->
+1.3 ms) but not the typical query's 15-25 % local detours.
 
 ``"visibility"``: A* with the Euclidean heuristic over the visibility graph of
 the corners plus start and goal, in NumPy, kept as the independent reference.
