@@ -195,11 +195,14 @@ class NavMesh:
     Navigation mesh of a grid's free space (rectangles sharing exact edges; read-only, thread-safe) with the exact any-angle shortest-path search over it.
     """
 
-    def __init__(self, occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> None: ...
-
-    def shortest_path(self, sx: float, sy: float, tx: float, ty: float) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, float, int, int, int]:
+    def __init__(self, occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], landmarks: int = 4) -> None:
         """
-        Exact Euclidean shortest path between two free points (cell units): (path (n, 2) or None, length, expanded nodes, generated nodes, turns).
+        landmarks: exact distance fields from that many far-apart points (0 to 8; each costs one one-to-all search at construction), giving the search a goal-distance lower bound stronger than the straight line where paths detour.
+        """
+
+    def shortest_path(self, sx: float, sy: float, tx: float, ty: float) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, float, int, int, int, bool]:
+        """
+        Exact Euclidean shortest path between two free points (cell units): (path (n, 2) or None, length, expanded nodes, generated nodes, turns, every segment free by the grid's exact segment check).
         """
 
     def rectangles(self) -> Annotated[NDArray[numpy.int32], dict(shape=(None, None))]:
@@ -213,6 +216,9 @@ class NavMesh:
 
     @property
     def corners(self) -> int: ...
+
+    @property
+    def landmarks(self) -> int: ...
 
 HEURISTICS: tuple = ('euclidean', 'octile', 'manhattan')
 

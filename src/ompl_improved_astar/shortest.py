@@ -36,12 +36,20 @@ straight continuation and the blocked cell); f = g(root) + the exact lower
 bound through the interval (the goal reflected across the edge); a turn is
 pruned when its corner was reached with a smaller g; an interval with a
 single successor is expanded at once (no open-list traffic along chains of
-thin polygons). The polygons' biconnected components and their block-cut
+thin polygons) unless its f exceeds the open list's best by more than 2
+cells. Landmarks (ALT, Goldberg and Harrelson 2005) sharpen the straight-line
+bound where paths detour: at construction, one-to-all searches from 4
+far-apart points give every mesh vertex its exact distance to each; a query
+brackets the goal's distances from the vertices of its (convex) polygon, and
+the triangle inequality then bounds every corner's distance to the goal from
+below, which raises the f of its turn and of every interval rooted at it
+(admissible: the optimum stays exact). The polygons' biconnected components and their block-cut
 tree are computed with the mesh: an optimal path never enters a polygon off
 the tree path between the start's and the goal's components (it would leave
 and re-enter the same convex cut polygon), so on a maze (a tree of corridors)
 the search sees only the corridor between start and goal. The mesh is built
-once per grid (:func:`navmesh`, cached) and shared read-only; the search
+once per grid (:func:`navmesh`, cached; the landmark searches make most of its
+cost) and shared read-only; the search
 releases the GIL and keeps its workspace per thread, so one grid serves many
 threads. Free-space components are labelled with the mesh, so an unreachable
 goal costs two point look-ups. Time: like A* over the mesh's intervals (a
@@ -57,18 +65,20 @@ search in the same run), median / slowest query, and the median of mesh time
 =================  ========  ========  =================  =====
 map                polygons  build     mesh (med / max)   / JPS
 =================  ========  ========  =================  =====
-maze512-1-0           41671  24 ms     0.85 / 1.6 ms       0.43
-64room_005              248  1.8 ms    0.08 / 0.17 ms      0.48
-Paris_1_1024           7959  11 ms     0.76 / 10 ms        1.8
-Paris_1_256            2009  1.3 ms    0.29 / 1.9 ms       3.0
-random-64-64-20         674  0.3 ms    0.10 / 0.41 ms      2.3
-arena                    40  0.05 ms   0.03 / 0.04 ms      1.6
+maze512-1-0           41671  89 ms     0.50 / 1.1 ms       0.45
+64room_005              248  1.5 ms    0.035 / 0.06 ms     1.18
+Paris_1_1024           7959  93 ms     0.40 / 1.3 ms       3.4
+Paris_1_256            2009  14 ms     0.14 / 0.56 ms      3.2
+random-64-64-20         674  11 ms     0.044 / 0.15 ms     1.75
+arena                    40  0.16 ms   0.016 / 0.02 ms     1.19
 =================  ========  ========  =================  =====
 
 (the visibility method: 8-120 s on maze512-1-0, up to 6 s on Paris_1_1024).
 The city maps are the hard case: their staircase streets cut the free space
-into many thin rectangles, which every cone crosses one by one (JPS jumps
-along open streets in a few expansions).
+into many thin rectangles (6604 of Paris_1_1024's 7959 are one row high),
+which every cone crosses one by one (JPS jumps along open streets in a few
+expansions); the landmarks cut the long detours there (slowest query 7 ->
+1.3 ms) but not the typical query's 15-25 % local detours.
 
 ``"visibility"``: A* with the Euclidean heuristic over the visibility graph of
 the corners plus start and goal, in NumPy, kept as the independent reference.
@@ -271,6 +281,10 @@ def shortest_path(
     """
     kind = ShortestMethod.MESH if method == "mesh" else ShortestMethod.parse(method, "method")  # fast path
     t0 = time.perf_counter()
+    if cells and kind is ShortestMethod.MESH:  # fast path: a free cell's centre is a free point
+        cs, cg = grid.check_cell(start, "start"), grid.check_cell(goal, "goal")
+        return _mesh_path(grid, grid.cell_to_world(cs), grid.cell_to_world(cg), (cs[0] + 0.5, cs[1] + 0.5),
+                          (cg[0] + 0.5, cg[1] + 0.5), checker, t0)
     if cells:
         s_pt = grid.cell_to_world(grid.check_cell(start, "start"))
         g_pt = grid.cell_to_world(grid.check_cell(goal, "goal"))
@@ -283,7 +297,8 @@ def shortest_path(
         if not _core.point_free(occ, float(u[0]), float(u[1])):
             raise QueryError(f"{what} ({pt[0]:g}, {pt[1]:g}) lies on a blocked point (a diagonal pinch corner)")
     if kind is ShortestMethod.MESH:
-        return _mesh_path(grid, s_pt, g_pt, _snap(ends), checker, t0)
+        e = _snap(ends)
+        return _mesh_path(grid, s_pt, g_pt, (e[0, 0], e[0, 1]), (e[1, 0], e[1, 1]), checker, t0)
     exact = GridSegmentChecker(grid)
     if checker is None:
         checker = exact
@@ -390,14 +405,15 @@ def _mesh_path(
     grid: OccupancyGrid,
     s_pt: NDArray[np.float64],
     g_pt: NDArray[np.float64],
-    ends: NDArray[np.float64],
+    s_u: tuple[float, float],
+    g_u: tuple[float, float],
     checker: SegmentChecker | None,
     t0: float,
 ) -> ShortestResult:
-    """shortest_path(method="mesh") on validated points (world ``s_pt``, ``g_pt``; ``ends`` in cell units)."""
+    """shortest_path(method="mesh") on validated points (world ``s_pt``, ``g_pt``; ``s_u``, ``g_u`` in cell units)."""
     mesh = navmesh(grid)
-    units, length, expanded, generated, turns = mesh.shortest_path(
-        float(ends[0, 0]), float(ends[0, 1]), float(ends[1, 0]), float(ends[1, 1])
+    units, length, expanded, generated, turns, free = mesh.shortest_path(
+        float(s_u[0]), float(s_u[1]), float(g_u[0]), float(g_u[1])
     )
     polygons = int(mesh.polygons)
 
@@ -411,9 +427,8 @@ def _mesh_path(
     n_checks = len(units) - 1
     path = grid.grid_units_to_world(units)
     path[0], path[-1] = s_pt, g_pt
-    if checker is None:  # the grid's own exact check, in cell units
-        if not _core.segments_free(grid.occupied_u8, np.hstack([units[:-1], units[1:]])).all():  # pragma: no cover
-            # a bug of the mesh search
+    if checker is None:  # the grid's own exact check, in cell units (done by the core with the search)
+        if not free:  # pragma: no cover - a bug of the mesh search
             raise RuntimeError("shortest_path: the mesh search returned a colliding path (please report)")
     elif not _free(checker, path[:-1], path[1:]).all():
         log.warning("shortest_path: the segment checker rejects the mesh's shortest path (a checker "
