@@ -24,6 +24,7 @@ set(CORE_SOURCES
   src/cpp/clearance.cpp
   src/cpp/taut.cpp
   src/cpp/polyanya.cpp
+  src/cpp/metrics.cpp
   src/cpp/bindings.cpp
 )
 nanobind_add_module(_core STABLE_ABI NB_STATIC ${CORE_SOURCES})

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import MAPS, movingai
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -237,3 +238,166 @@ def test_bad_parameters():
         smoothness([[0, 0], [1, 0], [1, 1]], spacing=0)
     with pytest.raises(InputError, match=r"`spacing`.*nan"):
         path_metrics([[0, 0], [1, 0], [1, 1]], spacing=float("nan"))
+
+
+# -- the compiled vertex reduction against the Python definition --------------------------------
+#
+# metrics._dedup / metrics._reduce run in the compiled core (_core.dedup_indices /
+# _core.reduce_indices). These are the Python loops they replaced, kept as the definition the
+# compiled rule must match exactly (same libm atan2 / remainder; hypot: the NumPy fast path's).
+
+
+def _dedup_reference(p):
+    if len(p) < 2:
+        return p
+    eps = 1e-9 * max(1.0, float(np.max(np.ptp(p, axis=0))))
+    step = np.hypot(*np.diff(p, axis=0).T)
+    if np.all(step > eps):
+        return p
+    kept = [0]
+    for i in range(1, len(p)):
+        if math.hypot(*(p[i] - p[kept[-1]])) > eps:
+            kept.append(i)
+    if kept[-1] != len(p) - 1:
+        if len(kept) > 1:
+            kept[-1] = len(p) - 1
+        else:
+            kept.append(len(p) - 1)
+    return p[kept]
+
+
+def _reduce_reference(p, tol_rad, shortcut=True):
+    p = _dedup_reference(p)
+    if len(p) < 3:
+        return p
+    if shortcut:  # the old NumPy shortcut: every vertex turns (wrapped by angle(exp(1j x)))
+        seg = np.diff(p, axis=0)
+        heading = np.arctan2(seg[:, 1], seg[:, 0])
+        dtheta = np.angle(np.exp(1j * np.diff(heading)))
+        if np.all(np.abs(dtheta) > tol_rad):
+            return p
+    kept = [p[0]]
+    for i in range(1, len(p) - 1):
+        a, b, c = kept[-1], p[i], p[i + 1]
+        h1 = math.atan2(b[1] - a[1], b[0] - a[0])
+        h2 = math.atan2(c[1] - b[1], c[0] - b[0])
+        if abs(math.remainder(h2 - h1, 2.0 * math.pi)) > tol_rad:
+            kept.append(b)
+    kept.append(p[-1])
+    return np.array(kept)
+
+
+#: tolerances the compiled reduction is compared at (rad): 0, below and at the default, coarse
+REDUCE_TOLS = (0.0, 1e-12, math.radians(1e-3), math.radians(0.5), math.radians(5.0))
+
+
+def _assert_reduction_matches(p, tols=REDUCE_TOLS):
+    from ompl_improved_astar.metrics import _dedup, _reduce, as_path
+
+    p = as_path(p, min_points=1)
+    want = _dedup_reference(p)
+    assert np.array_equal(_dedup(p), want), "dedup differs from the Python definition"
+    for tol in tols:
+        got = _reduce(p, tol)
+        # the loop; and with the old NumPy shortcut too, except at tol 0: its wrap leaves rounding noise
+        # (a heading flip from -pi to pi turns by ~2e-16 there, by exactly 0 in the loop)
+        for shortcut in (False, True) if tol > 0.0 else (False,):
+            want = _reduce_reference(p, tol, shortcut)
+            assert got.shape == want.shape, (f"tol {tol}: {len(got)} vertices kept, "
+                                             f"the definition keeps {len(want)}")
+            assert np.array_equal(got, want), f"tol {tol}: other vertices kept than the definition's"
+
+
+def _random_path(rng, n):
+    """Random walk mixing the cases of the rules: near-duplicates, collinear runs, slow turns."""
+    pts = [rng.uniform(-50.0, 50.0, 2)]
+    while len(pts) < n:
+        kind = rng.integers(6)
+        last = pts[-1]
+        if kind == 0:  # exact and near duplicates (around the 1e-9 relative eps of a ~100 m extent)
+            for _ in range(rng.integers(1, 4)):
+                pts.append(last + rng.choice([0.0, 1e-8, 5e-8, 2e-7, 1e-6]) * rng.normal(size=2))
+        elif kind == 1:  # a collinear run, axis-aligned or diagonal (exact zero turns) or any direction
+            d = rng.choice([np.array([1.0, 0.0]), np.array([0.0, -1.0]), np.array([1.0, 1.0]),
+                            rng.normal(size=2)])
+            for t in np.cumsum(rng.uniform(0.01, 1.0, rng.integers(2, 8))):
+                pts.append(last + t * d)
+        elif kind == 2:  # a slow turn: each vertex below the tolerance, the sum above it
+            step, h0 = rng.uniform(0.01, 0.5), rng.uniform(-math.pi, math.pi)
+            dh = rng.choice([1e-7, 5e-6, 1.5e-5, 1e-4, 5e-3]) * rng.choice([-1, 1])
+            for j in range(rng.integers(3, 40)):
+                h = h0 + j * dh
+                pts.append(pts[-1] + step * np.array([math.cos(h), math.sin(h)]))
+        elif kind == 3:  # grid moves (cell centres: 0, 45, 90, 135, 180 degree turns)
+            for _ in range(rng.integers(1, 6)):
+                pts.append(pts[-1] + rng.integers(-1, 2, 2).astype(float))
+        elif kind == 4:  # a reversal (turn of pi) and a return onto an earlier point
+            pts.append(pts[-2] if len(pts) > 1 else last + 1.0)
+        else:
+            pts.append(last + rng.normal(scale=rng.choice([0.001, 1.0, 10.0]), size=2))
+    return np.array(pts[:n])
+
+
+def test_compiled_reduction_matches_the_python_definition_on_random_paths():
+    rng = np.random.default_rng(20261224)
+    for n in [1, 2, 3, 4, 5, 8, 20] * 20 + [200, 1000, 5000]:
+        _assert_reduction_matches(_random_path(rng, n))
+
+
+def test_compiled_reduction_matches_on_edge_cases():
+    eps_pt = [0.0, 1e-9]  # exactly eps from the origin with an extent < 1 m: a duplicate
+    cases = [
+        [[0.0, 0.0]],
+        [[0.0, 0.0], [0.0, 0.0]],
+        [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]],
+        [[0.0, 0.0], eps_pt, [0.5, 0.0]],
+        [[0.0, 0.0], [0.5, 0.0], [0.5, 1e-10]],  # the end within eps of its predecessor
+        [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]],  # exactly collinear: 0 turns
+        [[0.0, 0.0], [1.0, 0.0], [0.0, 0.0], [1.0, 0.0]],  # back and forth
+        [[-1.0, 0.0], [0.0, 0.0], [-1.0, -0.0], [-2.0, 1e-300]],  # headings near +-pi, signed zeros
+        [[1e5, -1e5], [1e5 + 1e-4, -1e5], [1e5 + 2e-4, -1e5 + 1e-16]],  # far origin, tiny steps
+    ]
+    for c in cases:
+        _assert_reduction_matches(np.array(c, dtype=np.float64))
+    # arcs turning less than the tolerance per vertex: the turn accumulates from the last kept one
+    for n in (10, 101, 2001):
+        _assert_reduction_matches(arc(10.0, math.pi / 2, n))
+        _assert_reduction_matches(arc(1e3, 1e-2, n, centre=(-3e4, 7e4)))
+
+
+@pytest.mark.parametrize("pruning", ["paper", "repeat", "taut"])
+def test_compiled_reduction_matches_on_pipeline_outputs(pruning):
+    from ompl_improved_astar.metrics import _densify
+    from ompl_improved_astar.pipeline import plan
+
+    grid = OccupancyGrid.load(MAPS / "paper40.map")
+    rng = np.random.default_rng(7)
+    free = np.argwhere(~grid.occupied)
+    queries = [((1.5, 1.5), (38.5, 38.5), False)]
+    queries += [(tuple(free[i][::-1]), tuple(free[j][::-1]), True) for i, j in rng.integers(len(free), size=(6, 2))]
+    seen = 0
+    for s, g, cells in queries:
+        r = plan(grid, s, g, cells=cells, pruning=pruning, shortest=True)
+        for stage in r.stages.values():
+            if len(stage.points):
+                seen += 1
+                _assert_reduction_matches(stage.points)
+                if len(stage.points) >= 3:
+                    _assert_reduction_matches(_densify(np.asarray(stage.points), 0.25 * grid.resolution))
+    assert seen >= 4 * len(queries) - 8  # a query between disconnected cells has one empty stage
+
+
+@pytest.mark.parametrize("name", ["64room_005", "Paris_1_256"])
+def test_compiled_reduction_matches_on_movingai_outputs(name):
+    from ompl_improved_astar.io.scenarios import read_scenarios
+    from ompl_improved_astar.metrics import _densify
+    from ompl_improved_astar.pipeline import plan
+
+    grid = OccupancyGrid.from_movingai(movingai(f"{name}.map"))
+    longest = sorted(read_scenarios(movingai(f"{name}.map.scen")), key=lambda s: (s.optimal_length, s.index))[-3:]
+    for sc in longest:
+        r = plan(grid, sc.start, sc.goal, cells=True)
+        assert set(r.stages) == {"astar", "improved", "smoothed"}
+        for stage in r.stages.values():
+            _assert_reduction_matches(stage.points)
+            _assert_reduction_matches(_densify(np.asarray(stage.points), 0.25 * grid.resolution))

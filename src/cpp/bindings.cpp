@@ -13,6 +13,7 @@
 #include "grid_view.h"
 #include "inflate.h"
 #include "line_of_sight.h"
+#include "metrics.h"
 #include "polyanya.h"
 #include "prune.h"
 #include "smooth.h"
@@ -361,6 +362,34 @@ namespace
         return oia::polyline_min_clearance(g, pts.data(), static_cast<int64_t>(pts.shape(0)), max_dist, border);
     }
 
+    // -- path metrics (metrics.h) ----------------------------------------------------------
+
+    using IndexArray = nb::ndarray<nb::numpy, int64_t, nb::ndim<1>>;
+
+    IndexArray dedup_indices(const PointArray &pts)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        std::vector<int64_t> kept;
+        {
+            nb::gil_scoped_release release;
+            oia::dedup_indices(pts.data(), static_cast<int64_t>(pts.shape(0)), kept);
+        }
+        const size_t shape[1] = {kept.size()};
+        return to_numpy<int64_t>(std::move(kept), shape);
+    }
+
+    IndexArray reduce_indices(const PointArray &pts, double tol_rad)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        std::vector<int64_t> kept;
+        {
+            nb::gil_scoped_release release;
+            oia::reduce_indices(pts.data(), static_cast<int64_t>(pts.shape(0)), tol_rad, kept);
+        }
+        const size_t shape[1] = {kept.size()};
+        return to_numpy<int64_t>(std::move(kept), shape);
+    }
+
     // -- taut (taut.h) ----------------------------------------------------------------------
 
     using PathArray = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
@@ -571,6 +600,13 @@ NB_MODULE(_core, m)
           "Exact per-segment distance to the nearest obstacle square, capped at max_dist.");
     m.def("polyline_min_clearance", &polyline_min_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
           "Exact smallest distance of the polyline to the nearest obstacle square, capped at max_dist.");
+    // -- path metrics (metrics.h) --
+    m.def("dedup_indices", &dedup_indices, "points"_a,
+          "metrics._dedup: indices of the points kept when every point within 1e-9 * max(1, extent) of the "
+          "last kept one is dropped (the last point is kept).");
+    m.def("reduce_indices", &reduce_indices, "points"_a, "tol_rad"_a,
+          "metrics._reduce: dedup_indices, then greedily only the interior vertices whose heading change "
+          "from the last kept vertex exceeds tol_rad (atan2, remainder(., 2 pi)).");
     m.def("taut_polyline", &taut_polyline, "occupied"_a, "points"_a,
           "The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).");
     nb::class_<TautMap>(m, "TautMap", "Per-grid data of the taut stage (read-only once built; share it).")

@@ -172,6 +172,16 @@ def polyline_min_clearance(occupied: Annotated[NDArray[numpy.uint8], dict(shape=
     Exact smallest distance of the polyline to the nearest obstacle square, capped at max_dist.
     """
 
+def dedup_indices(points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> Annotated[NDArray[numpy.int64], dict(shape=(None,))]:
+    """
+    metrics._dedup: indices of the points kept when every point within 1e-9 * max(1, extent) of the last kept one is dropped (the last point is kept).
+    """
+
+def reduce_indices(points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], tol_rad: float) -> Annotated[NDArray[numpy.int64], dict(shape=(None,))]:
+    """
+    metrics._reduce: dedup_indices, then greedily only the interior vertices whose heading change from the last kept vertex exceeds tol_rad (atan2, remainder(., 2 pi)).
+    """
+
 def taut_polyline(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, int]:
     """
     The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).

@@ -62,7 +62,7 @@ import math
 
 import numpy as np
 
-from . import defaults
+from . import _core, defaults
 from ._checks import non_negative, positive
 from .errors import InputError
 from .typed import (
@@ -152,45 +152,20 @@ def path_length(points: ArrayLike) -> float:
 
 def _dedup(p: NDArray[np.float64]) -> NDArray[np.float64]:
     """Drop points closer than 1e-9 (relative to the path's extent) to the previous kept one;
-    the last point is kept (the one before it goes instead)."""
+    the last point is kept (the one before it goes instead). ``p``: an :func:`as_path` array.
+    Compiled (``_core.dedup_indices``; tests/test_metrics.py keeps the Python loop it matches)."""
     if len(p) < 2:
         return p
-    eps = 1e-9 * max(1.0, float(np.max(np.ptp(p, axis=0))))
-    step = np.hypot(*np.diff(p, axis=0).T)
-    if np.all(step > eps):
-        return p
-    kept = [0]
-    for i in range(1, len(p)):
-        if math.hypot(*(p[i] - p[kept[-1]])) > eps:
-            kept.append(i)
-    if kept[-1] != len(p) - 1:  # the end is within eps of the last kept point: keep the end instead
-        if len(kept) > 1:
-            kept[-1] = len(p) - 1
-        else:
-            kept.append(len(p) - 1)
-    return p[kept]
+    kept = _core.dedup_indices(p)
+    return p if len(kept) == len(p) else p[kept]
 
 
 def _reduce(p: NDArray[np.float64], tol_rad: float) -> NDArray[np.float64]:
-    """Drop (near-)duplicates and, greedily, vertices turning by at most tol_rad."""
-    p = _dedup(p)
-    if len(p) < 3:
-        return p
-    seg = np.diff(p, axis=0)
-    heading = np.arctan2(seg[:, 1], seg[:, 0])
-    dtheta = np.angle(np.exp(1j * np.diff(heading)))  # wrapped to (-pi, pi]
-    if np.all(np.abs(dtheta) > tol_rad):
-        return p
-    # heading measured from the last kept vertex, so slow turns accumulate
-    kept = [p[0]]
-    for i in range(1, len(p) - 1):
-        a, b, c = kept[-1], p[i], p[i + 1]
-        h1 = math.atan2(b[1] - a[1], b[0] - a[0])
-        h2 = math.atan2(c[1] - b[1], c[0] - b[0])
-        if abs(math.remainder(h2 - h1, 2.0 * math.pi)) > tol_rad:
-            kept.append(b)
-    kept.append(p[-1])
-    return np.array(kept)
+    """Drop (near-)duplicates and, greedily, vertices turning by at most tol_rad (the heading
+    measured from the last kept vertex, wrapped by ``remainder(., 2 pi)``). Compiled
+    (``_core.reduce_indices``; the Python loop it matches is kept in tests/test_metrics.py)."""
+    kept = _core.reduce_indices(p, tol_rad)
+    return p if len(kept) == len(p) else p[kept]
 
 
 def _densify(p: NDArray[np.float64], spacing: float) -> NDArray[np.float64]:
@@ -216,7 +191,13 @@ def _turns(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Signed heading changes (rad) at the interior vertices of the reduced (and resampled)
     path, and the mean lengths of their adjacent segments."""
-    q = _reduce(p, tol_rad)
+    return _turns_of(_reduce(p, tol_rad), spacing)
+
+
+def _turns_of(
+    q: NDArray[np.float64], spacing: float | None = None
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """:func:`_turns` of an already reduced path ``q``."""
     if spacing is not None and len(q) >= 3:
         q = _densify(q, spacing)
     if len(q) < 3:
@@ -272,7 +253,11 @@ def inflection_points(
     tol = math.radians(_check_tol(tol_deg))
     if not curve:
         return int(len(_turns(p, tol)[0]))
-    kmin = non_negative(min_curvature, "min_curvature")
+    return _curve_turns(p, non_negative(min_curvature, "min_curvature"))
+
+
+def _curve_turns(p: NDArray[np.float64], kmin: float) -> int:
+    """:func:`inflection_points` with ``curve=True`` of an :func:`as_path` array."""
     p = _dedup(p)
     if len(p) < 3:
         return 0
@@ -363,11 +348,12 @@ def path_metrics(
     p = as_path(points, min_points=1)
     tol = math.radians(_check_tol(tol_deg))
     spacing = _check_spacing(spacing)
-    d, _ = _turns(p, tol)
-    b, lbar = _turns(p, tol, spacing) if spacing is not None else _turns(p, tol)
+    q = _reduce(p, tol)  # once: both turn sets below start from the same reduced vertices
+    d, lbar0 = _turns_of(q)
+    b, lbar = _turns_of(q, spacing) if spacing is not None else (d, lbar0)
     out: dict[str, float | int | None] = {
-        "length": path_length(p),
-        "inflection_points": inflection_points(p, tol_deg, curve=True) if curve else int(len(d)),
+        "length": float(np.sum(np.hypot(*np.diff(p, axis=0).T))),  # path_length(p)
+        "inflection_points": _curve_turns(p, DEFAULT_MIN_CURVATURE) if curve else int(len(d)),
         "turning_angle": float(np.sum(np.abs(d))),
         "smoothness": float(np.sum(b * b / lbar)) if len(b) else 0.0,
         "max_curvature": float(np.max(np.abs(b) / lbar)) if len(b) else 0.0,

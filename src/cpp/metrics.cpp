@@ -1,0 +1,90 @@
+// metrics.cpp
+
+#include "metrics.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace oia
+{
+    namespace
+    {
+        constexpr double TWO_PI = 2.0 * 3.14159265358979323846;  // Python's 2.0 * math.pi
+
+        // 1e-9 * max(1, max(ptp(x), ptp(y))), as metrics._dedup
+        double dedup_eps(const double *p, int64_t n)
+        {
+            double x0 = p[0], x1 = p[0], y0 = p[1], y1 = p[1];
+            for (int64_t i = 1; i < n; ++i)
+            {
+                x0 = std::min(x0, p[2 * i]);
+                x1 = std::max(x1, p[2 * i]);
+                y0 = std::min(y0, p[2 * i + 1]);
+                y1 = std::max(y1, p[2 * i + 1]);
+            }
+            return 1e-9 * std::max(1.0, std::max(x1 - x0, y1 - y0));
+        }
+
+        inline double heading(const double *p, int64_t a, int64_t b)
+        {
+            return std::atan2(p[2 * b + 1] - p[2 * a + 1], p[2 * b] - p[2 * a]);
+        }
+    }  // namespace
+
+    void dedup_indices(const double *p, int64_t n, std::vector<int64_t> &kept)
+    {
+        kept.clear();
+        if (n < 2)
+        {
+            for (int64_t i = 0; i < n; ++i)
+                kept.push_back(i);
+            return;
+        }
+        const double eps = dedup_eps(p, n);
+        kept.reserve(static_cast<size_t>(n));
+        kept.push_back(0);
+        for (int64_t i = 1; i < n; ++i)
+        {
+            const int64_t k = kept.back();
+            if (std::hypot(p[2 * i] - p[2 * k], p[2 * i + 1] - p[2 * k + 1]) > eps)
+                kept.push_back(i);
+        }
+        if (kept.back() != n - 1)  // the end is within eps of the last kept point: keep the end instead
+        {
+            if (kept.size() > 1)
+                kept.back() = n - 1;
+            else
+                kept.push_back(n - 1);
+        }
+    }
+
+    void reduce_indices(const double *p, int64_t n, double tol_rad, std::vector<int64_t> &kept)
+    {
+        std::vector<int64_t> d;
+        dedup_indices(p, n, d);
+        const int64_t m = static_cast<int64_t>(d.size());
+        if (m < 3)
+        {
+            kept = std::move(d);
+            return;
+        }
+        kept.clear();
+        kept.reserve(static_cast<size_t>(m));
+        kept.push_back(d[0]);
+        // h1: heading from the last kept vertex to d[i]; while that vertex is d[i - 1], it is the
+        // previous iteration's h2 (the same atan2 of the same operands)
+        double prev_h2 = 0.0;
+        bool prev_kept = false;
+        for (int64_t i = 1; i + 1 < m; ++i)
+        {
+            const int64_t a = kept.back(), b = d[i], c = d[i + 1];
+            const double h1 = prev_kept ? prev_h2 : heading(p, a, b);
+            const double h2 = heading(p, b, c);
+            prev_kept = std::fabs(std::remainder(h2 - h1, TWO_PI)) > tol_rad;
+            if (prev_kept)
+                kept.push_back(b);
+            prev_h2 = h2;
+        }
+        kept.push_back(d[m - 1]);
+    }
+}  // namespace oia

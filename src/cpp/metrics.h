@@ -1,0 +1,29 @@
+// metrics.h
+// ---------
+// The vertex reduction of the path metrics (metrics.py): drop near-duplicate points,
+// then, greedily, the interior vertices whose heading change from the last kept vertex
+// is at most a tolerance. The same rules and the same libm calls (hypot, atan2,
+// remainder) as the Python definition, so the same vertices are kept. Pure functions:
+// no state, safe to call from any thread.
+
+#ifndef OMPL_IMPROVED_ASTAR_METRICS_
+#define OMPL_IMPROVED_ASTAR_METRICS_
+
+#include <cstdint>
+#include <vector>
+
+namespace oia
+{
+    /// metrics._dedup on pts (n, 2): the indices of the points kept when every point within
+    /// eps = 1e-9 * max(1, the larger side of the bounding box) of the last kept point is
+    /// dropped; the last point is kept (replacing the last kept one when that is within eps of
+    /// it, unless that is the first). n < 2: every index.
+    void dedup_indices(const double *pts, int64_t n, std::vector<int64_t> &kept);
+
+    /// metrics._reduce: dedup_indices, then (when at least 3 points are left) the first and last
+    /// kept point and every interior one whose heading change, from the chord of the last kept
+    /// vertex to the next chord, wrapped by remainder(., 2 pi), exceeds tol_rad in magnitude.
+    void reduce_indices(const double *pts, int64_t n, double tol_rad, std::vector<int64_t> &kept);
+}  // namespace oia
+
+#endif
