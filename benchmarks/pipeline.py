@@ -15,7 +15,11 @@ median over the problems. pyastar2d (``pip install pyastar2d``; C++ A*,
 diagonal moves, cuts corners) runs the same problems in the same process.
 
 Columns: ``ratio`` = (improved + smoothed) / search; ``pya/search`` =
-pyastar2d time / our search time (> 1: ours is faster).
+pyastar2d time / our search time (> 1: ours is faster); ``whole ms`` = the
+time of the whole ``plan()`` call (the same minimum over ``--repeat`` runs,
+median over the problems), and ``rest ms`` = its part outside the three
+stages' clocks (the metrics and collision flags of every stage, the endpoint
+fix, the result objects): the median of whole - search - improved - smoothed.
 
 ``--cpu`` times everything (the library's stage clocks included) with this
 thread's CPU time instead of wall time: on a machine shared with other jobs,
@@ -85,15 +89,20 @@ def run_map(name: str, count: int, repeat: int) -> list[dict]:
     pya = [pyastar2d_time(grid, s, g, c, repeat) for s, g, c in probs]
     for label, opts in ALGORITHMS.items():
         per_stage = {k: [] for k in STAGES}
+        whole = []
         plan(grid, probs[0][0], probs[0][1], cells=probs[0][2], **opts)  # warm-up (first-call costs)
         for s, g, c in probs:
             best = {k: float("inf") for k in STAGES}
+            best_whole = float("inf")
             for _ in range(repeat):
+                t0 = CLOCK()
                 r = plan(grid, s, g, cells=c, **opts)
+                best_whole = min(best_whole, CLOCK() - t0)
                 for k in STAGES:
                     best[k] = min(best[k], r.stages[k].time_s)
             for k in STAGES:
                 per_stage[k].append(best[k])
+            whole.append(best_whole)
         med = {k: statistics.median(v) for k, v in per_stage.items()}
         # the ratio per problem, then its median (robust to one slow search)
         ratios = [(i + m) / a for a, i, m in zip(per_stage["astar"], per_stage["improved"], per_stage["smoothed"])]
@@ -101,7 +110,9 @@ def run_map(name: str, count: int, repeat: int) -> list[dict]:
         rows.append(dict(map=name, algorithm=label, problems=len(probs), **{f"{k}_ms": 1e3 * v for k, v in med.items()},
                          ratio=statistics.median(ratios),
                          pyastar2d_ms=None if None in pya else 1e3 * statistics.median(pya),
-                         pya_over_search=pya_ratio))
+                         pya_over_search=pya_ratio, whole_ms=1e3 * statistics.median(whole),
+                         rest_ms=1e3 * statistics.median(w - a - i - m for w, a, i, m in zip(
+                             whole, per_stage["astar"], per_stage["improved"], per_stage["smoothed"]))))
     return rows
 
 
@@ -121,7 +132,7 @@ def main(argv=None) -> None:
     else:
         names = sorted(p.stem for p in DATA.glob("*.map")) + ["paper40"]
     header = (f"{'map':<18} {'algo':<5} {'n':>3} {'search ms':>10} {'improved ms':>12} {'smoothed ms':>12} "
-              f"{'ratio':>7} {'pyastar2d ms':>13} {'pya/search':>10}")
+              f"{'ratio':>7} {'pyastar2d ms':>13} {'pya/search':>10} {'whole ms':>9} {'rest ms':>8}")
     print(header)
     print("-" * len(header))
     for name in names:
@@ -129,9 +140,10 @@ def main(argv=None) -> None:
             pya = "n/a" if r["pyastar2d_ms"] is None else f"{r['pyastar2d_ms']:.3f}"
             pr = "n/a" if r["pya_over_search"] is None else f"{r['pya_over_search']:.2f}"
             print(f"{r['map']:<18} {r['algorithm']:<5} {r['problems']:>3} {r['astar_ms']:>10.3f} {r['improved_ms']:>12.3f} "
-                  f"{r['smoothed_ms']:>12.3f} {r['ratio']:>7.2f} {pya:>13} {pr:>10}", flush=True)
+                  f"{r['smoothed_ms']:>12.3f} {r['ratio']:>7.2f} {pya:>13} {pr:>10} {r['whole_ms']:>9.3f} "
+                  f"{r['rest_ms']:>8.3f}", flush=True)
     print("ratio = (improved + smoothed) / search, median over problems; pya/search > 1: our search is faster;",
-          "clock:", "thread CPU time" if args.cpu else "wall time")
+          "whole = the plan() call, rest = whole - the stages; clock:", "thread CPU time" if args.cpu else "wall time")
 
 
 if __name__ == "__main__":
