@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import MAPS, movingai
+from conftest import MAPS, movingai, random_occupancy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -401,3 +401,33 @@ def test_compiled_reduction_matches_on_movingai_outputs(name):
         for stage in r.stages.values():
             _assert_reduction_matches(stage.points)
             _assert_reduction_matches(_densify(np.asarray(stage.points), 0.25 * grid.resolution))
+
+
+def test_min_clearance_coarse_to_fine_equals_the_plain_pass():
+    # GridSegmentChecker.min_clearance bounds the search with a first pass over spread segments;
+    # the value must be the plain pass's (and the minimum of the per-segment clearances)
+    from ompl_improved_astar import _core
+
+    rng = np.random.default_rng(99)
+    checked = 0
+    for density in (0.0005, 0.01, 0.2):
+        occ = random_occupancy(rng, 120, 150, density=density, block=int(rng.integers(1, 4)))
+        occ[0, 0] = True  # at least one obstacle
+        u8 = np.ascontiguousarray(occ, dtype=np.uint8)
+        for n in (1, 2, 3, 128, 129, 130, 700, 3000):
+            if rng.random() < 0.5:  # a smooth curve through (mostly) open space
+                t = np.linspace(0.0, 1.0, n)
+                c = rng.uniform([10, 10], [140, 110])
+                pts = np.c_[c[0] + 60 * t * np.cos(7 * t), c[1] + 40 * np.sin(5 * t + rng.uniform(0, 6))]
+            else:
+                pts = np.cumsum(rng.normal(scale=rng.choice([0.05, 1.0]), size=(n, 2)), axis=0) + [75, 60]
+            pts = np.ascontiguousarray(pts)
+            for border in (False, True):
+                for cap in (300.0, 3.0):
+                    want = _core.polyline_min_clearance(u8, pts, cap, border)
+                    got = _core.path_min_clearance(u8, pts, cap, border)
+                    assert got == want, (density, n, border, cap)
+                    per_segment = np.asarray(_core.polyline_clearance(u8, pts, cap, border))
+                    assert got == np.min(per_segment)
+                    checked += 1
+    assert checked == 3 * 8 * 4

@@ -390,6 +390,14 @@ namespace
         return to_numpy<int64_t>(std::move(kept), shape);
     }
 
+    double path_min_clearance(const GridArray &occ, const PointArray &pts, double max_dist, bool border)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        const GridView g = view(occ);
+        nb::gil_scoped_release release;
+        return oia::path_min_clearance(g, pts.data(), static_cast<int64_t>(pts.shape(0)), max_dist, border);
+    }
+
     // -- taut (taut.h) ----------------------------------------------------------------------
 
     using PathArray = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
@@ -607,6 +615,9 @@ NB_MODULE(_core, m)
     m.def("reduce_indices", &reduce_indices, "points"_a, "tol_rad"_a,
           "metrics._reduce: dedup_indices, then greedily only the interior vertices whose heading change "
           "from the last kept vertex exceeds tol_rad (atan2, remainder(., 2 pi)).");
+    m.def("path_min_clearance", &path_min_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
+          "polyline_min_clearance's value, found coarse to fine (a first pass over ~64 spread segments bounds "
+          "the search of every segment): fast on long curves through open space.");
     m.def("taut_polyline", &taut_polyline, "occupied"_a, "points"_a,
           "The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).");
     nb::class_<TautMap>(m, "TautMap", "Per-grid data of the taut stage (read-only once built; share it).")

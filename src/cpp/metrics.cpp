@@ -2,6 +2,8 @@
 
 #include "metrics.h"
 
+#include "clearance.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -9,6 +11,9 @@ namespace oia
 {
     namespace
     {
+        // segments of the coarse first pass of path_min_clearance
+        constexpr int64_t COARSE_SEGMENTS = 64;
+
         constexpr double TWO_PI = 2.0 * 3.14159265358979323846;  // Python's 2.0 * math.pi
 
         // 1e-9 * max(1, max(ptp(x), ptp(y))), as metrics._dedup
@@ -86,5 +91,18 @@ namespace oia
             prev_h2 = h2;
         }
         kept.push_back(d[m - 1]);
+    }
+
+    double path_min_clearance(const GridView &g, const double *p, int64_t n, double max_dist, bool border)
+    {
+        const int64_t m = polyline_clearance_count(n);
+        double best = max_dist;
+        if (m > 2 * COARSE_SEGMENTS)
+        {
+            const int64_t stride = m / COARSE_SEGMENTS;
+            for (int64_t i = stride / 2; i < m && best > 0.0; i += stride)
+                best = segment_clearance(g, p[2 * i], p[2 * i + 1], p[2 * i + 2], p[2 * i + 3], best, border);
+        }
+        return best > 0.0 ? polyline_min_clearance(g, p, n, best, border) : best;
     }
 }  // namespace oia

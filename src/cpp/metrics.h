@@ -9,6 +9,8 @@
 #ifndef OMPL_IMPROVED_ASTAR_METRICS_
 #define OMPL_IMPROVED_ASTAR_METRICS_
 
+#include "grid_view.h"
+
 #include <cstdint>
 #include <vector>
 
@@ -24,6 +26,14 @@ namespace oia
     /// kept point and every interior one whose heading change, from the chord of the last kept
     /// vertex to the next chord, wrapped by remainder(., 2 pi), exceeds tol_rad in magnitude.
     void reduce_indices(const double *pts, int64_t n, double tol_rad, std::vector<int64_t> &kept);
+
+    /// The min_clearance metric: polyline_min_clearance (clearance.h) of pts (n, 2), the same
+    /// value, found coarse to fine: a first pass over every stride-th segment (about 64 of them)
+    /// gives a bound, then every segment is searched only up to it. The plain pass pays a search
+    /// out to the distance so far for every segment before the path first comes near an
+    /// obstacle (a curve of thousands of samples through open space); the bound cuts those short.
+    /// Exact: the minimum does not depend on the order, and the bound is a segment's own value.
+    double path_min_clearance(const GridView &g, const double *pts, int64_t n, double max_dist, bool border);
 }  // namespace oia
 
 #endif

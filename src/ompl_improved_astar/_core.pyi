@@ -182,6 +182,11 @@ def reduce_indices(points: Annotated[NDArray[numpy.float64], dict(shape=(None, N
     metrics._reduce: dedup_indices, then greedily only the interior vertices whose heading change from the last kept vertex exceeds tol_rad (atan2, remainder(., 2 pi)).
     """
 
+def path_min_clearance(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], max_dist: float, border: bool) -> float:
+    """
+    polyline_min_clearance's value, found coarse to fine (a first pass over ~64 spread segments bounds the search of every segment): fast on long curves through open space.
+    """
+
 def taut_polyline(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, int]:
     """
     The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).

@@ -90,11 +90,14 @@ class GridSegmentChecker:
 
     def min_clearance(self, points: ArrayLike, max_dist: float = math.inf, border: bool = False) -> float:
         """
-        The smallest of :meth:`clearance` (metres), computed in one pass that
-        searches each segment only up to the best distance found so far.
+        The smallest of :meth:`clearance` (metres), found coarse to fine: a
+        pass over ~64 spread segments bounds the distance, then each segment is
+        searched only up to the best distance so far (a long curve through open
+        space no longer pays a wide search per sample before it first nears an
+        obstacle). The same value as the minimum of :meth:`clearance`.
         """
         u = np.ascontiguousarray(self.grid.world_to_grid_units(points), dtype=np.float64)
-        d = _core.polyline_min_clearance(self.grid.occupied_u8, u, self._cap(max_dist), bool(border))
+        d = _core.path_min_clearance(self.grid.occupied_u8, u, self._cap(max_dist), bool(border))
         return float(d) * self.grid.resolution
 
     def _cap(self, max_dist: float) -> float:
