@@ -64,6 +64,7 @@ import numpy as np
 
 from . import _core, defaults
 from ._checks import non_negative, positive
+from .checkers import GridSegmentChecker
 from .errors import InputError
 from .typed import (
     ArrayLike,
@@ -314,13 +315,28 @@ def min_clearance(points: ArrayLike, checker: SegmentChecker) -> float | None:
     means the path touches an obstacle (which the exact grid check allows),
     not that it collides.
     """
-    p = as_path(points, min_points=1)
-    if isinstance(checker, MinClearanceChecker):
-        if isinstance(checker, GridBackedChecker) and not checker.grid.occupied.any():
+    return _min_clearance(as_path(points, min_points=1), checker)
+
+
+def _capabilities(checker: object) -> tuple[bool, bool, bool]:
+    """isinstance of ``checker`` for ClearanceChecker, MinClearanceChecker, GridBackedChecker.
+    The library's GridSegmentChecker is all three: answered without the runtime protocol
+    checks (~15 us each in Python 3.11, three per stage of plan())."""
+    if type(checker) is GridSegmentChecker:
+        return True, True, True
+    return (isinstance(checker, ClearanceChecker), isinstance(checker, MinClearanceChecker),
+            isinstance(checker, GridBackedChecker))
+
+
+def _min_clearance(p: NDArray[np.float64], checker: object) -> float | None:
+    """:func:`min_clearance` of an :func:`as_path` array."""
+    has_clearance, has_min, grid_backed = _capabilities(checker)
+    if has_min:
+        if grid_backed and not checker.grid.occupied.any():  # type: ignore[attr-defined]
             return None  # no obstacle: the clearance is unbounded (the search would report its cap)
-        m = float(checker.min_clearance(p))
-    elif isinstance(checker, ClearanceChecker):
-        c = np.asarray(checker.clearance(p), dtype=np.float64)
+        m = float(checker.min_clearance(p))  # type: ignore[attr-defined]
+    elif has_clearance:
+        c = np.asarray(checker.clearance(p), dtype=np.float64)  # type: ignore[attr-defined]
         m = float(np.min(c)) if c.size else math.inf
     else:
         return None
@@ -350,7 +366,9 @@ def path_metrics(
     spacing = _check_spacing(spacing)
     q = _reduce(p, tol)  # once: both turn sets below start from the same reduced vertices
     d, lbar0 = _turns_of(q)
-    b, lbar = _turns_of(q, spacing) if spacing is not None else (d, lbar0)
+    dense = _densify(q, spacing) if spacing is not None and len(q) >= 3 else q
+    # a curve sampled at spacing or finer is its own resampling: the same turns
+    b, lbar = (d, lbar0) if dense is q else _turns_of(dense)
     out: dict[str, float | int | None] = {
         "length": float(np.sum(np.hypot(*np.diff(p, axis=0).T))),  # path_length(p)
         "inflection_points": _curve_turns(p, DEFAULT_MIN_CURVATURE) if curve else int(len(d)),
@@ -358,6 +376,6 @@ def path_metrics(
         "smoothness": float(np.sum(b * b / lbar)) if len(b) else 0.0,
         "max_curvature": float(np.max(np.abs(b) / lbar)) if len(b) else 0.0,
     }
-    if isinstance(checker, ClearanceChecker):
-        out["min_clearance"] = min_clearance(p, checker)
+    if checker is not None and _capabilities(checker)[0]:
+        out["min_clearance"] = _min_clearance(p, checker)
     return out
