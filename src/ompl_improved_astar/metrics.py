@@ -123,9 +123,8 @@ def as_path(points: ArrayLike, name: str = "points", min_points: int = 2) -> NDA
         raise InputError(f"`{name}` must have shape (n, 2), got shape {p.shape}")
     if len(p) < min_points:
         raise InputError(f"`{name}` must have at least {min_points} points, got {len(p)}")
-    bad = ~np.isfinite(p).all(axis=1)
-    if bad.any():
-        i = int(np.argmax(bad))
+    if not np.isfinite(p).all():  # (one flat pass; the row is looked up only for the message)
+        i = int(np.argmax(~np.isfinite(p).all(axis=1)))
         raise InputError(f"`{name}` has a non-finite coordinate at index {i}: {p[i].tolist()!r}")
     return np.ascontiguousarray(p)
 
@@ -217,7 +216,12 @@ def _check_spacing(spacing: float | None) -> float | None:
 def reduced_vertices(points: ArrayLike, tol_deg: float = DEFAULT_TOL_DEG) -> int:
     """Number of interior vertices left after dropping duplicates and collinear points."""
     p = as_path(points, min_points=1)
-    return int(len(_turns(p, math.radians(_check_tol(tol_deg)))[0]))
+    return _interior(_reduce(p, math.radians(_check_tol(tol_deg))))
+
+
+def _interior(q: NDArray[np.float64]) -> int:
+    """Interior vertices of a reduced path (the length of its :func:`_turns_of`)."""
+    return max(len(q) - 2, 0)
 
 
 def inflection_points(
@@ -253,7 +257,7 @@ def inflection_points(
     p = as_path(points, min_points=1)
     tol = math.radians(_check_tol(tol_deg))
     if not curve:
-        return int(len(_turns(p, tol)[0]))
+        return _interior(_reduce(p, tol))
     return _curve_turns(p, non_negative(min_curvature, "min_curvature"))
 
 
