@@ -401,6 +401,8 @@ def test_compiled_reduction_matches_on_movingai_outputs(name):
         for stage in r.stages.values():
             _assert_reduction_matches(stage.points)
             _assert_reduction_matches(_densify(np.asarray(stage.points), 0.25 * grid.resolution))
+        curve = r.stages["smoothed"].points
+        assert inflection_points(curve, curve=True) == _curve_turns_reference(np.asarray(curve), 1e-3)
 
 
 def test_min_clearance_coarse_to_fine_equals_the_plain_pass():
@@ -431,3 +433,60 @@ def test_min_clearance_coarse_to_fine_equals_the_plain_pass():
                     assert got == np.min(per_segment)
                     checked += 1
     assert checked == 3 * 8 * 4
+
+
+def _curve_turns_reference(p, kmin):
+    """inflection_points(curve=True) as defined (heading changes wrapped by angle(exp(1j x)))."""
+    p = _dedup_reference(p)
+    if len(p) < 3:
+        return 0
+    seg = np.diff(p, axis=0)
+    heading = np.arctan2(seg[:, 1], seg[:, 0])
+    d = np.angle(np.exp(1j * np.diff(heading)))
+    lens = np.hypot(seg[:, 0], seg[:, 1])
+    lbar = 0.5 * (lens[:-1] + lens[1:])
+    kappa = d / lbar
+    noise = 64.0 * np.finfo(np.float64).eps * float(np.max(np.abs(p))) / lbar
+    kappa = np.where(np.abs(d) > noise, kappa, 0.0)
+    sign = np.where(kappa > kmin, 1, np.where(kappa < -kmin, -1, 0))
+    starts = (sign != 0) & np.concatenate([[True], sign[1:] != sign[:-1]])
+    return int(np.count_nonzero(starts))
+
+
+def _wiggly_curve(rng, n):
+    """Samples of a curve mixing arcs, straight runs, S-bends, reversals and heading wiggles
+    across the +-pi cut (moving towards -x)."""
+    kind = rng.integers(5)
+    t = np.linspace(0.0, 1.0, n)
+    if kind == 0:  # heading ~pi with tiny wiggles: the changes wrap across the cut
+        return np.c_[-t * 10.0, rng.choice([1e-9, 1e-6, 1e-3]) * np.sin(rng.uniform(5, 200) * t)]
+    if kind == 1:  # arcs of random radii and directions, with straight runs between
+        h = np.cumsum(rng.choice([0.0, 1e-4, -1e-4, 0.05, -0.05], size=n) * (rng.random(n) < 0.3))
+        return np.cumsum(np.c_[np.cos(h), np.sin(h)] * 0.25, axis=0)
+    if kind == 2:  # reversals (turns of pi) and returns
+        pts = np.cumsum(rng.normal(size=(n, 2)), axis=0)
+        pts[1::7] = pts[0::7][: len(pts[1::7])]
+        return pts
+    if kind == 3:  # a gentle random walk at a large offset (rounding noise near the threshold)
+        h = np.cumsum(rng.normal(scale=1e-3, size=n))
+        return 1e4 + np.cumsum(np.c_[np.cos(h), np.sin(h)] * 0.01, axis=0)
+    return np.cumsum(rng.normal(scale=rng.choice([1e-3, 1.0]), size=(n, 2)), axis=0)
+
+
+def test_curve_turn_count_matches_the_definition():
+    # _curve_turns wraps the heading changes cheaply and falls back to the definition's wrap
+    # where that could decide a test: the count must be the definition's on every curve
+    from ompl_improved_astar.metrics import _curve_turns, as_path
+
+    rng = np.random.default_rng(4242)
+    for _ in range(300):
+        p = as_path(_wiggly_curve(rng, int(rng.integers(3, 400))))
+        for kmin in (0.0, 1e-3, 0.05, 1.0):
+            assert _curve_turns(p, kmin) == _curve_turns_reference(p, kmin), kmin
+    grid = OccupancyGrid.load(MAPS / "paper40.map")
+    for pruning in ("paper", "taut"):
+        from ompl_improved_astar.pipeline import plan
+
+        p = plan(grid, (1.5, 1.5), (38.5, 38.5), pruning=pruning).stages["smoothed"].points
+        for kmin in (1e-3, 0.1):
+            assert inflection_points(p, curve=True, min_curvature=kmin) == _curve_turns_reference(p, kmin)

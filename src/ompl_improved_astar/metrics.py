@@ -268,17 +268,40 @@ def _curve_turns(p: NDArray[np.float64], kmin: float) -> int:
         return 0
     seg = np.diff(p, axis=0)
     heading = np.arctan2(seg[:, 1], seg[:, 0])
-    d = np.angle(np.exp(1j * np.diff(heading)))
+    dh = np.diff(heading)
     lens = np.hypot(seg[:, 0], seg[:, 1])
     lbar = 0.5 * (lens[:-1] + lens[1:])
-    kappa = d / lbar
     # rounding noise of the coordinates: far from the origin (or at a tiny resolution) the
     # samples of a straight curve wobble by ~eps * |x|, a heading change of ~eps * |x| / chord
     noise = _NOISE_ULPS * np.finfo(np.float64).eps * float(np.max(np.abs(p))) / lbar
+    d = _turn_signs_input(dh, lbar, noise, kmin)
+    kappa = d / lbar
     kappa = np.where(np.abs(d) > noise, kappa, 0.0)
     sign = np.where(kappa > kmin, 1, np.where(kappa < -kmin, -1, 0))
     starts = (sign != 0) & np.concatenate([[True], sign[1:] != sign[:-1]])
     return int(np.count_nonzero(starts))
+
+
+def _turn_signs_input(dh: NDArray[np.float64], lbar: NDArray[np.float64], noise: NDArray[np.float64],
+                      kmin: float) -> NDArray[np.float64]:
+    """
+    The heading changes ``dh`` wrapped to (-pi, pi] for :func:`_curve_turns`'s sign tests
+    (``|d| > noise``, ``d / lbar > kmin``, ``< -kmin``). The definition wraps them with
+    ``angle(exp(1j dh))`` (as :func:`_turns_of`), which costs most of the count; adding or
+    subtracting 2 pi gives the same value up to an ulp of it (plus 2.4e-16, the rounding of
+    2 pi). Where that could decide a test (a value within a margin, hundreds of times that
+    error, of a threshold, or near +-pi, whose sign the two wraps may pick differently), the
+    definition's values are taken, so the count is the definition's exactly.
+    """
+    d = np.where(dh > math.pi, dh - 2.0 * math.pi, np.where(dh <= -math.pi, dh + 2.0 * math.pi, dh))
+    ad = np.abs(d)
+    margin = 1e-12 * ad + 1e-13
+    kthr = kmin * lbar
+    near = ((np.abs(ad - noise) <= margin + 1e-12 * noise) | (np.abs(ad - kthr) <= margin + 1e-12 * kthr)
+            | (ad >= math.pi - 1e-9))
+    if near.any():
+        return np.angle(np.exp(1j * dh))
+    return d
 
 
 def turning_angle(points: ArrayLike, tol_deg: float = DEFAULT_TOL_DEG) -> float:
