@@ -46,12 +46,19 @@ namespace oia
             return;
         }
         const double eps = dedup_eps(p, n);
+        // hypot(dx, dy) > eps, decided by the squared distance where that is clear by far (the
+        // square and the sum are within a few ulps, a relative 1e-12 band is far wider): hypot
+        // only for distances near eps
+        const double eps2_lo = eps * eps * (1.0 - 1e-12), eps2_hi = eps * eps * (1.0 + 1e-12);
         kept.reserve(static_cast<size_t>(n));
         kept.push_back(0);
         for (int64_t i = 1; i < n; ++i)
         {
             const int64_t k = kept.back();
-            if (std::hypot(p[2 * i] - p[2 * k], p[2 * i + 1] - p[2 * k + 1]) > eps)
+            const double dx = p[2 * i] - p[2 * k], dy = p[2 * i + 1] - p[2 * k + 1];
+            const double d2 = dx * dx + dy * dy;
+            const bool far = d2 > eps2_hi ? true : d2 < eps2_lo ? false : std::hypot(dx, dy) > eps;
+            if (far)
                 kept.push_back(i);
         }
         if (kept.back() != n - 1)  // the end is within eps of the last kept point: keep the end instead

@@ -85,6 +85,8 @@ def as_ptc(ptc: Any) -> Any:
 
 def _checks(checker: SegmentChecker | None) -> int:
     """The checks a counting checker has answered (0 for others)."""
+    if type(checker) is GridSegmentChecker:  # the usual one, without the runtime protocol check
+        return checker.checks
     return checker.checks if isinstance(checker, CountingChecker) else 0
 
 
