@@ -30,6 +30,19 @@ namespace oia
             return 1e-9 * std::max(1.0, std::max(x1 - x0, y1 - y0));
         }
 
+        // |remainder(x, 2 pi)| (IEEE, exact) for |x| <= 2 pi, the range of a difference of two
+        // atan2 values: x itself up to pi (= 2 pi / 2, where remainder rounds the quotient to 0),
+        // else 2 pi - |x|, exact by Sterbenz's lemma (pi <= |x| <= 2 pi); std::remainder otherwise
+        inline double abs_wrapped(double x)
+        {
+            const double ax = std::fabs(x);
+            if (ax <= 0.5 * TWO_PI)
+                return ax;
+            if (ax <= TWO_PI)
+                return TWO_PI - ax;
+            return std::fabs(std::remainder(x, TWO_PI));
+        }
+
         inline double heading(const double *p, int64_t a, int64_t b)
         {
             return std::atan2(p[2 * b + 1] - p[2 * a + 1], p[2 * b] - p[2 * a]);
@@ -92,7 +105,7 @@ namespace oia
             const int64_t a = kept.back(), b = d[i], c = d[i + 1];
             const double h1 = prev_kept ? prev_h2 : heading(p, a, b);
             const double h2 = heading(p, b, c);
-            prev_kept = std::fabs(std::remainder(h2 - h1, TWO_PI)) > tol_rad;
+            prev_kept = abs_wrapped(h2 - h1) > tol_rad;
             if (prev_kept)
                 kept.push_back(b);
             prev_h2 = h2;
