@@ -21,6 +21,7 @@ from ompl_improved_astar.metrics import (
     smoothness,
     turning_angle,
 )
+from ompl_improved_astar.pipeline import plan
 from ompl_improved_astar.simplify import bisect
 
 
@@ -490,3 +491,41 @@ def test_curve_turn_count_matches_the_definition():
         p = plan(grid, (1.5, 1.5), (38.5, 38.5), pruning=pruning).stages["smoothed"].points
         for kmin in (1e-3, 0.1):
             assert inflection_points(p, curve=True, min_curvature=kmin) == _curve_turns_reference(p, kmin)
+
+
+def _densify_reference(p, spacing):
+    """metrics._densify as it was written in NumPy (the definition the compiled one matches)."""
+    seg = np.diff(p, axis=0)
+    lens = np.hypot(seg[:, 0], seg[:, 1])
+    parts = np.maximum(1, np.ceil(lens / spacing - 1e-6).astype(np.int64))
+    if np.all(parts == 1):
+        return p
+    idx = np.repeat(np.arange(len(seg)), parts)
+    frac = np.arange(len(idx)) - np.repeat(np.cumsum(parts) - parts, parts)
+    t = (frac / np.repeat(parts, parts))[:, None]
+    return np.vstack([p[idx] + t * seg[idx], p[-1:]])
+
+
+def test_compiled_densify_is_bit_identical_to_the_numpy_expression():
+    from ompl_improved_astar.metrics import _densify, as_path
+
+    rng = np.random.default_rng(31)
+    grid = OccupancyGrid.load(MAPS / "paper40.map")
+    paths = [_random_path(rng, int(n)) for n in rng.integers(2, 300, 40)]
+    paths += [arc(3.0, 2.0, 50), np.array([[0.0, 0.0], [1.0, 0.0]]), np.array([[0.0, 0.0], [0.0, 0.0], [2.0, 2.0]])]
+    r = plan(grid, (1.5, 1.5), (38.5, 38.5))
+    paths += [st.points for st in r.stages.values()]
+    for p in paths:
+        p = as_path(p)
+        for spacing in (0.01, 0.25, 0.3333, 1.0, 7.0, 1e3):
+            want = _densify_reference(p, spacing)
+            got = _densify(p, spacing)
+            assert got.shape == want.shape
+            assert np.array_equal(got, want), spacing
+            if want is p:
+                assert got is p  # nothing split: the same array (path_metrics reuses its turns then)
+
+
+def test_densify_refuses_too_many_points():
+    with pytest.raises(InputError, match=r"`spacing` 1e-09 m is too small for a path of 10 m"):
+        smoothness([[0.0, 0.0], [10.0, 0.0], [10.0, 1e-3]], spacing=1e-9)

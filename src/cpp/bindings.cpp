@@ -365,6 +365,7 @@ namespace
     // -- path metrics (metrics.h) ----------------------------------------------------------
 
     using IndexArray = nb::ndarray<nb::numpy, int64_t, nb::ndim<1>>;
+    using PathArray2 = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
 
     IndexArray dedup_indices(const PointArray &pts)
     {
@@ -388,6 +389,29 @@ namespace
         }
         const size_t shape[1] = {kept.size()};
         return to_numpy<int64_t>(std::move(kept), shape);
+    }
+
+    // the resampled path, or None when no segment is longer than spacing; ValueError when it
+    // would have more than max_points points
+    std::optional<PathArray2> densify(const PointArray &pts, double spacing, int64_t max_points)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        if (pts.shape(0) < 2)
+            throw nb::value_error("points must have at least 2 rows");
+        if (!(spacing > 0.0))
+            throw nb::value_error("spacing must be > 0");
+        std::vector<double> out;
+        int status;
+        {
+            nb::gil_scoped_release release;
+            status = oia::densify(pts.data(), static_cast<int64_t>(pts.shape(0)), spacing, max_points, out);
+        }
+        if (status == 2)
+            throw nb::value_error("more than max_points resampled points");
+        if (status == 0)
+            return std::nullopt;
+        const size_t shape[2] = {out.size() / 2, 2};
+        return to_numpy<double>(std::move(out), shape);
     }
 
     double path_min_clearance(const GridArray &occ, const PointArray &pts, double max_dist, bool border)
@@ -615,6 +639,9 @@ NB_MODULE(_core, m)
     m.def("reduce_indices", &reduce_indices, "points"_a, "tol_rad"_a,
           "metrics._reduce: dedup_indices, then greedily only the interior vertices whose heading change "
           "from the last kept vertex exceeds tol_rad (atan2, remainder(., 2 pi)).");
+    m.def("densify", &densify, "points"_a, "spacing"_a, "max_points"_a,
+          "metrics._densify: every segment split into max(1, ceil(length / spacing - 1e-6)) equal parts "
+          "(bit-identical to the NumPy expression); None when none is split. ValueError beyond max_points.");
     m.def("path_min_clearance", &path_min_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
           "polyline_min_clearance's value, found coarse to fine (a first pass over ~64 spread segments bounds "
           "the search of every segment): fast on long curves through open space.");

@@ -113,6 +113,44 @@ namespace oia
         kept.push_back(d[m - 1]);
     }
 
+    int densify(const double *p, int64_t n, double spacing, int64_t max_points, std::vector<double> &out)
+    {
+        out.clear();
+        const int64_t m = n - 1;
+        std::vector<int64_t> parts(static_cast<size_t>(std::max<int64_t>(m, 0)));
+        bool split = false;
+        double total = 0.0;  // the point count, as a double: no overflow before the bound test
+        for (int64_t i = 0; i < m; ++i)
+        {
+            const double len = std::hypot(p[2 * i + 2] - p[2 * i], p[2 * i + 3] - p[2 * i + 1]);
+            const double k = std::max(1.0, std::ceil(len / spacing - 1e-6));
+            total += k;
+            if (total > static_cast<double>(max_points))
+                return 2;
+            parts[static_cast<size_t>(i)] = static_cast<int64_t>(k);
+            split = split || k > 1.0;
+        }
+        if (!split)
+            return 0;
+        out.reserve(static_cast<size_t>(2 * (static_cast<int64_t>(total) + 1)));
+        for (int64_t i = 0; i < m; ++i)
+        {
+            const double x = p[2 * i], y = p[2 * i + 1];
+            const double sx = p[2 * i + 2] - x, sy = p[2 * i + 3] - y;
+            const int64_t k = parts[static_cast<size_t>(i)];
+            const double kd = static_cast<double>(k);
+            for (int64_t j = 0; j < k; ++j)
+            {
+                const double t = static_cast<double>(j) / kd;
+                out.push_back(x + t * sx);
+                out.push_back(y + t * sy);
+            }
+        }
+        out.push_back(p[2 * m]);
+        out.push_back(p[2 * m + 1]);
+        return 1;
+    }
+
     double path_min_clearance(const GridView &g, const double *p, int64_t n, double max_dist, bool border)
     {
         const int64_t m = polyline_clearance_count(n);

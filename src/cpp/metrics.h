@@ -27,6 +27,13 @@ namespace oia
     /// vertex to the next chord, wrapped by remainder(., 2 pi), exceeds tol_rad in magnitude.
     void reduce_indices(const double *pts, int64_t n, double tol_rad, std::vector<int64_t> &kept);
 
+    /// metrics._densify on pts (n >= 2, (n, 2)): every segment split into
+    /// max(1, ceil(length / spacing - 1e-6)) equal parts (vertices kept), the points computed as
+    /// NumPy does (p_i + (k / parts) * (p_i+1 - p_i)), then the last point. Returns 0 and leaves
+    /// out empty when no segment is split, 1 with out (m, 2) filled, 2 when more than
+    /// max_points points would be made (nothing made).
+    int densify(const double *pts, int64_t n, double spacing, int64_t max_points, std::vector<double> &out);
+
     /// The min_clearance metric: polyline_min_clearance (clearance.h) of pts (n, 2), the same
     /// value, found coarse to fine: a first pass over every stride-th segment (about 64 of them)
     /// gives a bound, then every segment is searched only up to it. The plain pass pays a search

@@ -182,6 +182,11 @@ def reduce_indices(points: Annotated[NDArray[numpy.float64], dict(shape=(None, N
     metrics._reduce: dedup_indices, then greedily only the interior vertices whose heading change from the last kept vertex exceeds tol_rad (atan2, remainder(., 2 pi)).
     """
 
+def densify(points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], spacing: float, max_points: int) -> Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None:
+    """
+    metrics._densify: every segment split into max(1, ceil(length / spacing - 1e-6)) equal parts (bit-identical to the NumPy expression); None when none is split. ValueError beyond max_points.
+    """
+
 def path_min_clearance(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], max_dist: float, border: bool) -> float:
     """
     polyline_min_clearance's value, found coarse to fine (a first pass over ~64 spread segments bounds the search of every segment): fast on long curves through open space.

@@ -169,21 +169,19 @@ def _reduce(p: NDArray[np.float64], tol_rad: float) -> NDArray[np.float64]:
 
 
 def _densify(p: NDArray[np.float64], spacing: float) -> NDArray[np.float64]:
-    """Split every segment longer than spacing into equal parts (vertices kept)."""
-    seg = np.diff(p, axis=0)
-    lens = np.hypot(seg[:, 0], seg[:, 1])
-    parts = np.maximum(1, np.ceil(lens / spacing - 1e-6).astype(np.int64))
-    if np.all(parts == 1):
-        return p
-    if int(parts.sum()) > MAX_RESAMPLED_POINTS:
+    """Split every segment longer than spacing into equal parts (vertices kept): p_i + (k / parts)
+    (p_i+1 - p_i) for k < parts = max(1, ceil(length / spacing - 1e-6)), then the last point;
+    ``p`` itself when no segment is split. Compiled (``_core.densify``, the same floats as the
+    NumPy expression kept in tests/test_metrics.py)."""
+    try:
+        out = _core.densify(p, spacing, MAX_RESAMPLED_POINTS)
+    except ValueError:
+        length = float(np.hypot(*np.diff(p, axis=0).T).sum())
         raise InputError(
-            f"`spacing` {spacing!r} m is too small for a path of {lens.sum():.4g} m "
+            f"`spacing` {spacing!r} m is too small for a path of {length:.4g} m "
             f"(more than {MAX_RESAMPLED_POINTS} resampled points)"
-        )
-    idx = np.repeat(np.arange(len(seg)), parts)
-    frac = np.arange(len(idx)) - np.repeat(np.cumsum(parts) - parts, parts)
-    t = (frac / np.repeat(parts, parts))[:, None]
-    return np.vstack([p[idx] + t * seg[idx], p[-1:]])
+        ) from None
+    return p if out is None else out
 
 
 def _turns(
@@ -204,9 +202,20 @@ def _turns_of(
         return np.zeros(0), np.zeros(0)
     seg = np.diff(q, axis=0)
     heading = np.arctan2(seg[:, 1], seg[:, 0])
-    dtheta = np.angle(np.exp(1j * np.diff(heading)))
     lens = np.hypot(seg[:, 0], seg[:, 1])
-    return dtheta, 0.5 * (lens[:-1] + lens[1:])
+    return _wrapped(np.diff(heading)), 0.5 * (lens[:-1] + lens[1:])
+
+
+def _wrapped(dh: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``angle(exp(1j dh))``, the heading changes wrapped to (-pi, pi], evaluated only where
+    ``dh`` is not 0 (whose wrap is 0): most of a resampled polyline's changes are exactly 0
+    (the parts of one segment), and the complex exponential is the costly part."""
+    nz = np.flatnonzero(dh)
+    if len(nz) == len(dh):
+        return np.angle(np.exp(1j * dh))
+    out = np.zeros_like(dh)
+    out[nz] = np.angle(np.exp(1j * dh[nz]))
+    return out
 
 
 def _check_spacing(spacing: float | None) -> float | None:
