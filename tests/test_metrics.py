@@ -529,3 +529,39 @@ def test_compiled_densify_is_bit_identical_to_the_numpy_expression():
 def test_densify_refuses_too_many_points():
     with pytest.raises(InputError, match=r"`spacing` 1e-09 m is too small for a path of 10 m"):
         smoothness([[0.0, 0.0], [10.0, 0.0], [10.0, 1e-3]], spacing=1e-9)
+
+
+def _path_metrics_reference(p, spacing):
+    """The float metrics as defined: every turn set from the full angle(exp(1j x)) wrap."""
+    def turns(q):
+        if len(q) < 3:
+            return np.zeros(0), np.zeros(0)
+        seg = np.diff(q, axis=0)
+        d = np.angle(np.exp(1j * np.diff(np.arctan2(seg[:, 1], seg[:, 0]))))
+        lens = np.hypot(seg[:, 0], seg[:, 1])
+        return d, 0.5 * (lens[:-1] + lens[1:])
+
+    q = _reduce_reference(p, math.radians(1e-3))
+    d, _ = turns(q)
+    b, lbar = turns(_densify_reference(q, spacing) if len(q) >= 3 else q)
+    return {
+        "length": float(np.sum(np.hypot(*np.diff(p, axis=0).T))),
+        "inflection_points": len(d),
+        "turning_angle": float(np.sum(np.abs(d))),
+        "smoothness": float(np.sum(b * b / lbar)) if len(b) else 0.0,
+        "max_curvature": float(np.max(np.abs(b) / lbar)) if len(b) else 0.0,
+    }
+
+
+def test_path_metrics_equal_the_definition_bit_for_bit():
+    # the compiled reduction / resampling and the wrap of non-zero changes only give the same floats
+    rng = np.random.default_rng(5)
+    grid = OccupancyGrid.load(MAPS / "paper40.map")
+    paths = [_random_path(rng, int(n)) for n in rng.integers(3, 200, 30)]
+    for pruning in ("paper", "taut"):
+        paths += [st.points for st in plan(grid, (1.5, 1.5), (38.5, 38.5), pruning=pruning).stages.values()]
+    for p in paths:
+        p = np.ascontiguousarray(p, dtype=np.float64)
+        for spacing in (0.1, 0.25):
+            got = path_metrics(p, spacing=spacing)
+            assert got == _path_metrics_reference(p, spacing)

@@ -53,6 +53,13 @@ Lower is smoother; 0 for a straight path.
 *Maximum curvature*: ``max_i theta_i / lbar_i`` (1/metre) on the same
 resampling (the curvature of a dense curve; for a polyline ~ the largest
 corner angle / ``spacing``). 0 for a straight path.
+
+Implementation: the vertex reduction, the resampling and the clearance search
+run in the compiled core (``_core.dedup_indices``, ``reduce_indices``,
+``densify``, ``path_min_clearance``; src/cpp/metrics.cpp) with the same
+rules and libm calls as the NumPy / Python definitions, which
+tests/test_metrics.py keeps and compares them with; the heading changes
+stay NumPy's (its SIMD ``arctan2`` differs from libm's in the last bit).
 """
 
 from __future__ import annotations
@@ -209,7 +216,8 @@ def _turns_of(
 def _wrapped(dh: NDArray[np.float64]) -> NDArray[np.float64]:
     """``angle(exp(1j dh))``, the heading changes wrapped to (-pi, pi], evaluated only where
     ``dh`` is not 0 (whose wrap is 0): most of a resampled polyline's changes are exactly 0
-    (the parts of one segment), and the complex exponential is the costly part."""
+    (the parts of one segment), and the complex exponential is the costly part. The same
+    values: both functions are elementwise."""
     nz = np.flatnonzero(dh)
     if len(nz) == len(dh):
         return np.angle(np.exp(1j * dh))
@@ -283,7 +291,7 @@ def _curve_turns(p: NDArray[np.float64], kmin: float) -> int:
     # rounding noise of the coordinates: far from the origin (or at a tiny resolution) the
     # samples of a straight curve wobble by ~eps * |x|, a heading change of ~eps * |x| / chord
     noise = _NOISE_ULPS * np.finfo(np.float64).eps * float(np.max(np.abs(p))) / lbar
-    d = _turn_signs_input(dh, lbar, noise, kmin)
+    d = _wrapped_for_signs(dh, lbar, noise, kmin)
     kappa = d / lbar
     kappa = np.where(np.abs(d) > noise, kappa, 0.0)
     sign = np.where(kappa > kmin, 1, np.where(kappa < -kmin, -1, 0))
@@ -291,7 +299,7 @@ def _curve_turns(p: NDArray[np.float64], kmin: float) -> int:
     return int(np.count_nonzero(starts))
 
 
-def _turn_signs_input(dh: NDArray[np.float64], lbar: NDArray[np.float64], noise: NDArray[np.float64],
+def _wrapped_for_signs(dh: NDArray[np.float64], lbar: NDArray[np.float64], noise: NDArray[np.float64],
                       kmin: float) -> NDArray[np.float64]:
     """
     The heading changes ``dh`` wrapped to (-pi, pi] for :func:`_curve_turns`'s sign tests
