@@ -286,12 +286,11 @@ def _curve_turns(p: NDArray[np.float64], kmin: float) -> int:
     seg = np.diff(p, axis=0)
     heading = np.arctan2(seg[:, 1], seg[:, 0])
     dh = np.diff(heading)
-    lens = np.hypot(seg[:, 0], seg[:, 1])
-    lbar = 0.5 * (lens[:-1] + lens[1:])
     # rounding noise of the coordinates: far from the origin (or at a tiny resolution) the
     # samples of a straight curve wobble by ~eps * |x|, a heading change of ~eps * |x| / chord
-    noise = _NOISE_ULPS * np.finfo(np.float64).eps * float(np.max(np.abs(p))) / lbar
-    d = _wrapped_for_signs(dh, lbar, noise, kmin)
+    scale = _NOISE_ULPS * np.finfo(np.float64).eps * float(np.max(np.abs(p)))
+    d, lbar = _turns_for_signs(seg, dh, scale, kmin)
+    noise = scale / lbar
     kappa = d / lbar
     kappa = np.where(np.abs(d) > noise, kappa, 0.0)
     sign = np.where(kappa > kmin, 1, np.where(kappa < -kmin, -1, 0))
@@ -299,26 +298,34 @@ def _curve_turns(p: NDArray[np.float64], kmin: float) -> int:
     return int(np.count_nonzero(starts))
 
 
-def _wrapped_for_signs(dh: NDArray[np.float64], lbar: NDArray[np.float64], noise: NDArray[np.float64],
-                      kmin: float) -> NDArray[np.float64]:
+def _turns_for_signs(seg: NDArray[np.float64], dh: NDArray[np.float64], scale: float,
+                     kmin: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """
-    The heading changes ``dh`` wrapped to (-pi, pi] for :func:`_curve_turns`'s sign tests
-    (``|d| > noise``, ``d / lbar > kmin``, ``< -kmin``). The definition wraps them with
-    ``angle(exp(1j dh))`` (as :func:`_turns_of`), which costs most of the count; adding or
-    subtracting 2 pi gives the same value up to an ulp of it (plus 2.4e-16, the rounding of
-    2 pi). Where that could decide a test (a value within a margin, hundreds of times that
-    error, of a threshold, or near +-pi, whose sign the two wraps may pick differently), the
-    definition's values are taken, so the count is the definition's exactly.
+    The heading changes wrapped to (-pi, pi] and the mean chords for :func:`_curve_turns`'s
+    sign tests (``|d| > noise = scale / lbar``, ``d / lbar > kmin``, ``< -kmin``).
+
+    The definition wraps with ``angle(exp(1j dh))`` (as :func:`_turns_of`) and measures the
+    chords with ``hypot``, which cost most of the count. Adding or subtracting 2 pi gives the
+    same wrap up to an ulp of it (plus 2.4e-16, the rounding of 2 pi), ``sqrt(x*x + y*y)`` the
+    same chord up to two ulps. Where that could decide a test (a value within a margin,
+    hundreds of times those errors, of a threshold; near +-pi, whose sign the two wraps may
+    pick differently; a chord that is not finite), the definition's values are taken, so
+    the count is the definition's exactly.
     """
+    sx, sy = seg[:, 0], seg[:, 1]
+    lens = np.sqrt(sx * sx + sy * sy)
+    lbar = 0.5 * (lens[:-1] + lens[1:])
     d = np.where(dh > math.pi, dh - 2.0 * math.pi, np.where(dh <= -math.pi, dh + 2.0 * math.pi, dh))
     ad = np.abs(d)
     margin = 1e-12 * ad + 1e-13
+    noise = scale / lbar
     kthr = kmin * lbar
     near = ((np.abs(ad - noise) <= margin + 1e-12 * noise) | (np.abs(ad - kthr) <= margin + 1e-12 * kthr)
             | (ad >= math.pi - 1e-9))
-    if near.any():
-        return np.angle(np.exp(1j * dh))
-    return d
+    if near.any() or not np.isfinite(lbar).all():
+        lens = np.hypot(sx, sy)
+        return np.angle(np.exp(1j * dh)), 0.5 * (lens[:-1] + lens[1:])
+    return d, lbar
 
 
 def turning_angle(points: ArrayLike, tol_deg: float = DEFAULT_TOL_DEG) -> float:
