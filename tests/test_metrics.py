@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import MAPS, movingai, random_occupancy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -20,6 +21,7 @@ from ompl_improved_astar.metrics import (
     smoothness,
     turning_angle,
 )
+from ompl_improved_astar.pipeline import plan
 from ompl_improved_astar.simplify import bisect
 
 
@@ -237,3 +239,329 @@ def test_bad_parameters():
         smoothness([[0, 0], [1, 0], [1, 1]], spacing=0)
     with pytest.raises(InputError, match=r"`spacing`.*nan"):
         path_metrics([[0, 0], [1, 0], [1, 1]], spacing=float("nan"))
+
+
+# -- the compiled vertex reduction against the Python definition --------------------------------
+#
+# metrics._dedup / metrics._reduce run in the compiled core (_core.dedup_indices /
+# _core.reduce_indices). These are the Python loops they replaced, kept as the definition the
+# compiled rule must match exactly (same libm atan2 / remainder; hypot: the NumPy fast path's).
+
+
+def _dedup_reference(p):
+    if len(p) < 2:
+        return p
+    eps = 1e-9 * max(1.0, float(np.max(np.ptp(p, axis=0))))
+    step = np.hypot(*np.diff(p, axis=0).T)
+    if np.all(step > eps):
+        return p
+    kept = [0]
+    for i in range(1, len(p)):
+        if math.hypot(*(p[i] - p[kept[-1]])) > eps:
+            kept.append(i)
+    if kept[-1] != len(p) - 1:
+        if len(kept) > 1:
+            kept[-1] = len(p) - 1
+        else:
+            kept.append(len(p) - 1)
+    return p[kept]
+
+
+def _reduce_reference(p, tol_rad, shortcut=True):
+    p = _dedup_reference(p)
+    if len(p) < 3:
+        return p
+    if shortcut:  # the old NumPy shortcut: every vertex turns (wrapped by angle(exp(1j x)))
+        seg = np.diff(p, axis=0)
+        heading = np.arctan2(seg[:, 1], seg[:, 0])
+        dtheta = np.angle(np.exp(1j * np.diff(heading)))
+        if np.all(np.abs(dtheta) > tol_rad):
+            return p
+    kept = [p[0]]
+    for i in range(1, len(p) - 1):
+        a, b, c = kept[-1], p[i], p[i + 1]
+        h1 = math.atan2(b[1] - a[1], b[0] - a[0])
+        h2 = math.atan2(c[1] - b[1], c[0] - b[0])
+        if abs(math.remainder(h2 - h1, 2.0 * math.pi)) > tol_rad:
+            kept.append(b)
+    kept.append(p[-1])
+    return np.array(kept)
+
+
+#: tolerances the compiled reduction is compared at (rad): 0, below and at the default, coarse
+REDUCE_TOLS = (0.0, 1e-12, math.radians(1e-3), math.radians(0.5), math.radians(5.0))
+
+
+def _assert_reduction_matches(p, tols=REDUCE_TOLS):
+    from ompl_improved_astar.metrics import _dedup, _reduce, as_path
+
+    p = as_path(p, min_points=1)
+    want = _dedup_reference(p)
+    assert np.array_equal(_dedup(p), want), "dedup differs from the Python definition"
+    for tol in tols:
+        got = _reduce(p, tol)
+        # the loop; and with the old NumPy shortcut too, except at tol 0: its wrap leaves rounding noise
+        # (a heading flip from -pi to pi turns by ~2e-16 there, by exactly 0 in the loop)
+        for shortcut in (False, True) if tol > 0.0 else (False,):
+            want = _reduce_reference(p, tol, shortcut)
+            assert got.shape == want.shape, (f"tol {tol}: {len(got)} vertices kept, "
+                                             f"the definition keeps {len(want)}")
+            assert np.array_equal(got, want), f"tol {tol}: other vertices kept than the definition's"
+
+
+def _random_path(rng, n):
+    """Random walk mixing the cases of the rules: near-duplicates, collinear runs, slow turns."""
+    pts = [rng.uniform(-50.0, 50.0, 2)]
+    while len(pts) < n:
+        kind = rng.integers(6)
+        last = pts[-1]
+        if kind == 0:  # exact and near duplicates (around the 1e-9 relative eps of a ~100 m extent)
+            for _ in range(rng.integers(1, 4)):
+                pts.append(last + rng.choice([0.0, 1e-8, 5e-8, 2e-7, 1e-6]) * rng.normal(size=2))
+        elif kind == 1:  # a collinear run, axis-aligned or diagonal (exact zero turns) or any direction
+            d = rng.choice([np.array([1.0, 0.0]), np.array([0.0, -1.0]), np.array([1.0, 1.0]),
+                            rng.normal(size=2)])
+            for t in np.cumsum(rng.uniform(0.01, 1.0, rng.integers(2, 8))):
+                pts.append(last + t * d)
+        elif kind == 2:  # a slow turn: each vertex below the tolerance, the sum above it
+            step, h0 = rng.uniform(0.01, 0.5), rng.uniform(-math.pi, math.pi)
+            dh = rng.choice([1e-7, 5e-6, 1.5e-5, 1e-4, 5e-3]) * rng.choice([-1, 1])
+            for j in range(rng.integers(3, 40)):
+                h = h0 + j * dh
+                pts.append(pts[-1] + step * np.array([math.cos(h), math.sin(h)]))
+        elif kind == 3:  # grid moves (cell centres: 0, 45, 90, 135, 180 degree turns)
+            for _ in range(rng.integers(1, 6)):
+                pts.append(pts[-1] + rng.integers(-1, 2, 2).astype(float))
+        elif kind == 4:  # a reversal (turn of pi) and a return onto an earlier point
+            pts.append(pts[-2] if len(pts) > 1 else last + 1.0)
+        else:
+            pts.append(last + rng.normal(scale=rng.choice([0.001, 1.0, 10.0]), size=2))
+    return np.array(pts[:n])
+
+
+def test_compiled_reduction_matches_the_python_definition_on_random_paths():
+    rng = np.random.default_rng(20261224)
+    for n in [1, 2, 3, 4, 5, 8, 20] * 20 + [200, 1000, 5000]:
+        _assert_reduction_matches(_random_path(rng, n))
+
+
+def test_compiled_reduction_matches_on_edge_cases():
+    eps_pt = [0.0, 1e-9]  # exactly eps from the origin with an extent < 1 m: a duplicate
+    cases = [
+        [[0.0, 0.0]],
+        [[0.0, 0.0], [0.0, 0.0]],
+        [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]],
+        [[0.0, 0.0], eps_pt, [0.5, 0.0]],
+        [[0.0, 0.0], [0.5, 0.0], [0.5, 1e-10]],  # the end within eps of its predecessor
+        [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]],  # exactly collinear: 0 turns
+        [[0.0, 0.0], [1.0, 0.0], [0.0, 0.0], [1.0, 0.0]],  # back and forth
+        [[-1.0, 0.0], [0.0, 0.0], [-1.0, -0.0], [-2.0, 1e-300]],  # headings near +-pi, signed zeros
+        [[1e5, -1e5], [1e5 + 1e-4, -1e5], [1e5 + 2e-4, -1e5 + 1e-16]],  # far origin, tiny steps
+    ]
+    for c in cases:
+        _assert_reduction_matches(np.array(c, dtype=np.float64))
+    # arcs turning less than the tolerance per vertex: the turn accumulates from the last kept one
+    for n in (10, 101, 2001):
+        _assert_reduction_matches(arc(10.0, math.pi / 2, n))
+        _assert_reduction_matches(arc(1e3, 1e-2, n, centre=(-3e4, 7e4)))
+
+
+@pytest.mark.parametrize("pruning", ["paper", "repeat", "taut"])
+def test_compiled_reduction_matches_on_pipeline_outputs(pruning):
+    from ompl_improved_astar.metrics import _densify
+    from ompl_improved_astar.pipeline import plan
+
+    grid = OccupancyGrid.load(MAPS / "paper40.map")
+    rng = np.random.default_rng(7)
+    free = np.argwhere(~grid.occupied)
+    queries = [((1.5, 1.5), (38.5, 38.5), False)]
+    queries += [(tuple(free[i][::-1]), tuple(free[j][::-1]), True) for i, j in rng.integers(len(free), size=(6, 2))]
+    seen = 0
+    for s, g, cells in queries:
+        r = plan(grid, s, g, cells=cells, pruning=pruning, shortest=True)
+        for stage in r.stages.values():
+            if len(stage.points):
+                seen += 1
+                _assert_reduction_matches(stage.points)
+                if len(stage.points) >= 3:
+                    _assert_reduction_matches(_densify(np.asarray(stage.points), 0.25 * grid.resolution))
+    assert seen >= 4 * len(queries) - 8  # a query between disconnected cells has one empty stage
+
+
+@pytest.mark.parametrize("name", ["64room_005", "Paris_1_256"])
+def test_compiled_reduction_matches_on_movingai_outputs(name):
+    from ompl_improved_astar.io.scenarios import read_scenarios
+    from ompl_improved_astar.metrics import _densify
+    from ompl_improved_astar.pipeline import plan
+
+    grid = OccupancyGrid.from_movingai(movingai(f"{name}.map"))
+    longest = sorted(read_scenarios(movingai(f"{name}.map.scen")), key=lambda s: (s.optimal_length, s.index))[-3:]
+    for sc in longest:
+        r = plan(grid, sc.start, sc.goal, cells=True)
+        assert set(r.stages) == {"astar", "improved", "smoothed"}
+        for stage in r.stages.values():
+            _assert_reduction_matches(stage.points)
+            _assert_reduction_matches(_densify(np.asarray(stage.points), 0.25 * grid.resolution))
+        curve = r.stages["smoothed"].points
+        assert inflection_points(curve, curve=True) == _curve_turns_reference(np.asarray(curve), 1e-3)
+
+
+def test_min_clearance_coarse_to_fine_equals_the_plain_pass():
+    # GridSegmentChecker.min_clearance bounds the search with a first pass over spread segments;
+    # the value must be the plain pass's (and the minimum of the per-segment clearances)
+    from ompl_improved_astar import _core
+
+    rng = np.random.default_rng(99)
+    checked = 0
+    for density in (0.0005, 0.01, 0.2):
+        occ = random_occupancy(rng, 120, 150, density=density, block=int(rng.integers(1, 4)))
+        occ[0, 0] = True  # at least one obstacle
+        u8 = np.ascontiguousarray(occ, dtype=np.uint8)
+        for n in (1, 2, 3, 128, 129, 130, 700, 3000):
+            if rng.random() < 0.5:  # a smooth curve through (mostly) open space
+                t = np.linspace(0.0, 1.0, n)
+                c = rng.uniform([10, 10], [140, 110])
+                pts = np.c_[c[0] + 60 * t * np.cos(7 * t), c[1] + 40 * np.sin(5 * t + rng.uniform(0, 6))]
+            else:
+                pts = np.cumsum(rng.normal(scale=rng.choice([0.05, 1.0]), size=(n, 2)), axis=0) + [75, 60]
+            pts = np.ascontiguousarray(pts)
+            for border in (False, True):
+                for cap in (300.0, 3.0):
+                    want = _core.polyline_min_clearance(u8, pts, cap, border)
+                    got = _core.path_min_clearance(u8, pts, cap, border)
+                    assert got == want, (density, n, border, cap)
+                    per_segment = np.asarray(_core.polyline_clearance(u8, pts, cap, border))
+                    assert got == np.min(per_segment)
+                    checked += 1
+    assert checked == 3 * 8 * 4
+
+
+def _curve_turns_reference(p, kmin):
+    """inflection_points(curve=True) as defined (heading changes wrapped by angle(exp(1j x)))."""
+    p = _dedup_reference(p)
+    if len(p) < 3:
+        return 0
+    seg = np.diff(p, axis=0)
+    heading = np.arctan2(seg[:, 1], seg[:, 0])
+    d = np.angle(np.exp(1j * np.diff(heading)))
+    lens = np.hypot(seg[:, 0], seg[:, 1])
+    lbar = 0.5 * (lens[:-1] + lens[1:])
+    kappa = d / lbar
+    noise = 64.0 * np.finfo(np.float64).eps * float(np.max(np.abs(p))) / lbar
+    kappa = np.where(np.abs(d) > noise, kappa, 0.0)
+    sign = np.where(kappa > kmin, 1, np.where(kappa < -kmin, -1, 0))
+    starts = (sign != 0) & np.concatenate([[True], sign[1:] != sign[:-1]])
+    return int(np.count_nonzero(starts))
+
+
+def _wiggly_curve(rng, n):
+    """Samples of a curve mixing arcs, straight runs, S-bends, reversals and heading wiggles
+    across the +-pi cut (moving towards -x)."""
+    kind = rng.integers(5)
+    t = np.linspace(0.0, 1.0, n)
+    if kind == 0:  # heading ~pi with tiny wiggles: the changes wrap across the cut
+        return np.c_[-t * 10.0, rng.choice([1e-9, 1e-6, 1e-3]) * np.sin(rng.uniform(5, 200) * t)]
+    if kind == 1:  # arcs of random radii and directions, with straight runs between
+        h = np.cumsum(rng.choice([0.0, 1e-4, -1e-4, 0.05, -0.05], size=n) * (rng.random(n) < 0.3))
+        return np.cumsum(np.c_[np.cos(h), np.sin(h)] * 0.25, axis=0)
+    if kind == 2:  # reversals (turns of pi) and returns
+        pts = np.cumsum(rng.normal(size=(n, 2)), axis=0)
+        pts[1::7] = pts[0::7][: len(pts[1::7])]
+        return pts
+    if kind == 3:  # a gentle random walk at a large offset (rounding noise near the threshold)
+        h = np.cumsum(rng.normal(scale=1e-3, size=n))
+        return 1e4 + np.cumsum(np.c_[np.cos(h), np.sin(h)] * 0.01, axis=0)
+    return np.cumsum(rng.normal(scale=rng.choice([1e-3, 1.0]), size=(n, 2)), axis=0)
+
+
+def test_curve_turn_count_matches_the_definition():
+    # _curve_turns wraps the heading changes cheaply and falls back to the definition's wrap
+    # where that could decide a test: the count must be the definition's on every curve
+    from ompl_improved_astar.metrics import _curve_turns, as_path
+
+    rng = np.random.default_rng(4242)
+    for _ in range(300):
+        p = as_path(_wiggly_curve(rng, int(rng.integers(3, 400))))
+        for kmin in (0.0, 1e-3, 0.05, 1.0):
+            assert _curve_turns(p, kmin) == _curve_turns_reference(p, kmin), kmin
+    grid = OccupancyGrid.load(MAPS / "paper40.map")
+    for pruning in ("paper", "taut"):
+        from ompl_improved_astar.pipeline import plan
+
+        p = plan(grid, (1.5, 1.5), (38.5, 38.5), pruning=pruning).stages["smoothed"].points
+        for kmin in (1e-3, 0.1):
+            assert inflection_points(p, curve=True, min_curvature=kmin) == _curve_turns_reference(p, kmin)
+
+
+def _densify_reference(p, spacing):
+    """metrics._densify as it was written in NumPy (the definition the compiled one matches)."""
+    seg = np.diff(p, axis=0)
+    lens = np.hypot(seg[:, 0], seg[:, 1])
+    parts = np.maximum(1, np.ceil(lens / spacing - 1e-6).astype(np.int64))
+    if np.all(parts == 1):
+        return p
+    idx = np.repeat(np.arange(len(seg)), parts)
+    frac = np.arange(len(idx)) - np.repeat(np.cumsum(parts) - parts, parts)
+    t = (frac / np.repeat(parts, parts))[:, None]
+    return np.vstack([p[idx] + t * seg[idx], p[-1:]])
+
+
+def test_compiled_densify_is_bit_identical_to_the_numpy_expression():
+    from ompl_improved_astar.metrics import _densify, as_path
+
+    rng = np.random.default_rng(31)
+    grid = OccupancyGrid.load(MAPS / "paper40.map")
+    paths = [_random_path(rng, int(n)) for n in rng.integers(2, 300, 40)]
+    paths += [arc(3.0, 2.0, 50), np.array([[0.0, 0.0], [1.0, 0.0]]), np.array([[0.0, 0.0], [0.0, 0.0], [2.0, 2.0]])]
+    r = plan(grid, (1.5, 1.5), (38.5, 38.5))
+    paths += [st.points for st in r.stages.values()]
+    for p in paths:
+        p = as_path(p)
+        for spacing in (0.01, 0.25, 0.3333, 1.0, 7.0, 1e3):
+            want = _densify_reference(p, spacing)
+            got = _densify(p, spacing)
+            assert got.shape == want.shape
+            assert np.array_equal(got, want), spacing
+            if want is p:
+                assert got is p  # nothing split: the same array (path_metrics reuses its turns then)
+
+
+def test_densify_refuses_too_many_points():
+    with pytest.raises(InputError, match=r"`spacing` 1e-09 m is too small for a path of 10 m"):
+        smoothness([[0.0, 0.0], [10.0, 0.0], [10.0, 1e-3]], spacing=1e-9)
+
+
+def _path_metrics_reference(p, spacing):
+    """The float metrics as defined: every turn set from the full angle(exp(1j x)) wrap."""
+    def turns(q):
+        if len(q) < 3:
+            return np.zeros(0), np.zeros(0)
+        seg = np.diff(q, axis=0)
+        d = np.angle(np.exp(1j * np.diff(np.arctan2(seg[:, 1], seg[:, 0]))))
+        lens = np.hypot(seg[:, 0], seg[:, 1])
+        return d, 0.5 * (lens[:-1] + lens[1:])
+
+    q = _reduce_reference(p, math.radians(1e-3))
+    d, _ = turns(q)
+    b, lbar = turns(_densify_reference(q, spacing) if len(q) >= 3 else q)
+    return {
+        "length": float(np.sum(np.hypot(*np.diff(p, axis=0).T))),
+        "inflection_points": len(d),
+        "turning_angle": float(np.sum(np.abs(d))),
+        "smoothness": float(np.sum(b * b / lbar)) if len(b) else 0.0,
+        "max_curvature": float(np.max(np.abs(b) / lbar)) if len(b) else 0.0,
+    }
+
+
+def test_path_metrics_equal_the_definition_bit_for_bit():
+    # the compiled reduction / resampling and the wrap of non-zero changes only give the same floats
+    rng = np.random.default_rng(5)
+    grid = OccupancyGrid.load(MAPS / "paper40.map")
+    paths = [_random_path(rng, int(n)) for n in rng.integers(3, 200, 30)]
+    for pruning in ("paper", "taut"):
+        paths += [st.points for st in plan(grid, (1.5, 1.5), (38.5, 38.5), pruning=pruning).stages.values()]
+    for p in paths:
+        p = np.ascontiguousarray(p, dtype=np.float64)
+        for spacing in (0.1, 0.25):
+            got = path_metrics(p, spacing=spacing)
+            assert got == _path_metrics_reference(p, spacing)

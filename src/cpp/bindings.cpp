@@ -13,6 +13,7 @@
 #include "grid_view.h"
 #include "inflate.h"
 #include "line_of_sight.h"
+#include "metrics.h"
 #include "polyanya.h"
 #include "prune.h"
 #include "smooth.h"
@@ -361,6 +362,66 @@ namespace
         return oia::polyline_min_clearance(g, pts.data(), static_cast<int64_t>(pts.shape(0)), max_dist, border);
     }
 
+    // -- path metrics (metrics.h) ----------------------------------------------------------
+
+    using IndexArray = nb::ndarray<nb::numpy, int64_t, nb::ndim<1>>;
+    using PathArray2 = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
+
+    IndexArray dedup_indices(const PointArray &pts)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        std::vector<int64_t> kept;
+        {
+            nb::gil_scoped_release release;
+            oia::dedup_indices(pts.data(), static_cast<int64_t>(pts.shape(0)), kept);
+        }
+        const size_t shape[1] = {kept.size()};
+        return to_numpy<int64_t>(std::move(kept), shape);
+    }
+
+    IndexArray reduce_indices(const PointArray &pts, double tol_rad)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        std::vector<int64_t> kept;
+        {
+            nb::gil_scoped_release release;
+            oia::reduce_indices(pts.data(), static_cast<int64_t>(pts.shape(0)), tol_rad, kept);
+        }
+        const size_t shape[1] = {kept.size()};
+        return to_numpy<int64_t>(std::move(kept), shape);
+    }
+
+    // the resampled path, or None when no segment is longer than spacing; ValueError when it
+    // would have more than max_points points
+    std::optional<PathArray2> densify(const PointArray &pts, double spacing, int64_t max_points)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        if (pts.shape(0) < 2)
+            throw nb::value_error("points must have at least 2 rows");
+        if (!(spacing > 0.0))
+            throw nb::value_error("spacing must be > 0");
+        std::vector<double> out;
+        int status;
+        {
+            nb::gil_scoped_release release;
+            status = oia::densify(pts.data(), static_cast<int64_t>(pts.shape(0)), spacing, max_points, out);
+        }
+        if (status == 2)
+            throw nb::value_error("more than max_points resampled points");
+        if (status == 0)
+            return std::nullopt;
+        const size_t shape[2] = {out.size() / 2, 2};
+        return to_numpy<double>(std::move(out), shape);
+    }
+
+    double path_min_clearance(const GridArray &occ, const PointArray &pts, double max_dist, bool border)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        const GridView g = view(occ);
+        nb::gil_scoped_release release;
+        return oia::path_min_clearance(g, pts.data(), static_cast<int64_t>(pts.shape(0)), max_dist, border);
+    }
+
     // -- taut (taut.h) ----------------------------------------------------------------------
 
     using PathArray = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
@@ -583,6 +644,19 @@ NB_MODULE(_core, m)
           "Exact per-segment distance to the nearest obstacle square, capped at max_dist.");
     m.def("polyline_min_clearance", &polyline_min_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
           "Exact smallest distance of the polyline to the nearest obstacle square, capped at max_dist.");
+    // -- path metrics (metrics.h) --
+    m.def("dedup_indices", &dedup_indices, "points"_a,
+          "metrics._dedup: indices of the points kept when every point within 1e-9 * max(1, extent) of the "
+          "last kept one is dropped (the last point is kept).");
+    m.def("reduce_indices", &reduce_indices, "points"_a, "tol_rad"_a,
+          "metrics._reduce: dedup_indices, then greedily only the interior vertices whose heading change "
+          "from the last kept vertex exceeds tol_rad (atan2, remainder(., 2 pi)).");
+    m.def("densify", &densify, "points"_a, "spacing"_a, "max_points"_a,
+          "metrics._densify: every segment split into max(1, ceil(length / spacing - 1e-6)) equal parts "
+          "(bit-identical to the NumPy expression); None when none is split. ValueError beyond max_points.");
+    m.def("path_min_clearance", &path_min_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
+          "polyline_min_clearance's value, found coarse to fine (a first pass over ~64 spread segments bounds "
+          "the search of every segment): fast on long curves through open space.");
     m.def("taut_polyline", &taut_polyline, "occupied"_a, "points"_a,
           "The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).");
     nb::class_<TautMap>(m, "TautMap", "Per-grid data of the taut stage (read-only once built; share it).")

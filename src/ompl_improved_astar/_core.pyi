@@ -172,6 +172,26 @@ def polyline_min_clearance(occupied: Annotated[NDArray[numpy.uint8], dict(shape=
     Exact smallest distance of the polyline to the nearest obstacle square, capped at max_dist.
     """
 
+def dedup_indices(points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> Annotated[NDArray[numpy.int64], dict(shape=(None,))]:
+    """
+    metrics._dedup: indices of the points kept when every point within 1e-9 * max(1, extent) of the last kept one is dropped (the last point is kept).
+    """
+
+def reduce_indices(points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], tol_rad: float) -> Annotated[NDArray[numpy.int64], dict(shape=(None,))]:
+    """
+    metrics._reduce: dedup_indices, then greedily only the interior vertices whose heading change from the last kept vertex exceeds tol_rad (atan2, remainder(., 2 pi)).
+    """
+
+def densify(points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], spacing: float, max_points: int) -> Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None:
+    """
+    metrics._densify: every segment split into max(1, ceil(length / spacing - 1e-6)) equal parts (bit-identical to the NumPy expression); None when none is split. ValueError beyond max_points.
+    """
+
+def path_min_clearance(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], max_dist: float, border: bool) -> float:
+    """
+    polyline_min_clearance's value, found coarse to fine (a first pass over ~64 spread segments bounds the search of every segment): fast on long curves through open space.
+    """
+
 def taut_polyline(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, int]:
     """
     The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).

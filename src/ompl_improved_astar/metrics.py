@@ -53,6 +53,13 @@ Lower is smoother; 0 for a straight path.
 *Maximum curvature*: ``max_i theta_i / lbar_i`` (1/metre) on the same
 resampling (the curvature of a dense curve; for a polyline ~ the largest
 corner angle / ``spacing``). 0 for a straight path.
+
+Implementation: the vertex reduction, the resampling and the clearance search
+run in the compiled core (``_core.dedup_indices``, ``reduce_indices``,
+``densify``, ``path_min_clearance``; src/cpp/metrics.cpp) with the same
+rules and libm calls as the NumPy / Python definitions, which
+tests/test_metrics.py keeps and compares them with; the heading changes
+stay NumPy's (its SIMD ``arctan2`` differs from libm's in the last bit).
 """
 
 from __future__ import annotations
@@ -62,8 +69,9 @@ import math
 
 import numpy as np
 
-from . import defaults
+from . import _core, defaults
 from ._checks import non_negative, positive
+from .checkers import GridSegmentChecker
 from .errors import InputError
 from .typed import (
     ArrayLike,
@@ -122,9 +130,8 @@ def as_path(points: ArrayLike, name: str = "points", min_points: int = 2) -> NDA
         raise InputError(f"`{name}` must have shape (n, 2), got shape {p.shape}")
     if len(p) < min_points:
         raise InputError(f"`{name}` must have at least {min_points} points, got {len(p)}")
-    bad = ~np.isfinite(p).all(axis=1)
-    if bad.any():
-        i = int(np.argmax(bad))
+    if not np.isfinite(p).all():  # (one flat pass; the row is looked up only for the message)
+        i = int(np.argmax(~np.isfinite(p).all(axis=1)))
         raise InputError(f"`{name}` has a non-finite coordinate at index {i}: {p[i].tolist()!r}")
     return np.ascontiguousarray(p)
 
@@ -152,63 +159,36 @@ def path_length(points: ArrayLike) -> float:
 
 def _dedup(p: NDArray[np.float64]) -> NDArray[np.float64]:
     """Drop points closer than 1e-9 (relative to the path's extent) to the previous kept one;
-    the last point is kept (the one before it goes instead)."""
+    the last point is kept (the one before it goes instead). ``p``: an :func:`as_path` array.
+    Compiled (``_core.dedup_indices``; tests/test_metrics.py keeps the Python loop it matches)."""
     if len(p) < 2:
         return p
-    eps = 1e-9 * max(1.0, float(np.max(np.ptp(p, axis=0))))
-    step = np.hypot(*np.diff(p, axis=0).T)
-    if np.all(step > eps):
-        return p
-    kept = [0]
-    for i in range(1, len(p)):
-        if math.hypot(*(p[i] - p[kept[-1]])) > eps:
-            kept.append(i)
-    if kept[-1] != len(p) - 1:  # the end is within eps of the last kept point: keep the end instead
-        if len(kept) > 1:
-            kept[-1] = len(p) - 1
-        else:
-            kept.append(len(p) - 1)
-    return p[kept]
+    kept = _core.dedup_indices(p)
+    return p if len(kept) == len(p) else p[kept]
 
 
 def _reduce(p: NDArray[np.float64], tol_rad: float) -> NDArray[np.float64]:
-    """Drop (near-)duplicates and, greedily, vertices turning by at most tol_rad."""
-    p = _dedup(p)
-    if len(p) < 3:
-        return p
-    seg = np.diff(p, axis=0)
-    heading = np.arctan2(seg[:, 1], seg[:, 0])
-    dtheta = np.angle(np.exp(1j * np.diff(heading)))  # wrapped to (-pi, pi]
-    if np.all(np.abs(dtheta) > tol_rad):
-        return p
-    # heading measured from the last kept vertex, so slow turns accumulate
-    kept = [p[0]]
-    for i in range(1, len(p) - 1):
-        a, b, c = kept[-1], p[i], p[i + 1]
-        h1 = math.atan2(b[1] - a[1], b[0] - a[0])
-        h2 = math.atan2(c[1] - b[1], c[0] - b[0])
-        if abs(math.remainder(h2 - h1, 2.0 * math.pi)) > tol_rad:
-            kept.append(b)
-    kept.append(p[-1])
-    return np.array(kept)
+    """Drop (near-)duplicates and, greedily, vertices turning by at most tol_rad (the heading
+    measured from the last kept vertex, wrapped by ``remainder(., 2 pi)``). Compiled
+    (``_core.reduce_indices``; the Python loop it matches is kept in tests/test_metrics.py)."""
+    kept = _core.reduce_indices(p, tol_rad)
+    return p if len(kept) == len(p) else p[kept]
 
 
 def _densify(p: NDArray[np.float64], spacing: float) -> NDArray[np.float64]:
-    """Split every segment longer than spacing into equal parts (vertices kept)."""
-    seg = np.diff(p, axis=0)
-    lens = np.hypot(seg[:, 0], seg[:, 1])
-    parts = np.maximum(1, np.ceil(lens / spacing - 1e-6).astype(np.int64))
-    if np.all(parts == 1):
-        return p
-    if int(parts.sum()) > MAX_RESAMPLED_POINTS:
+    """Split every segment longer than spacing into equal parts (vertices kept): p_i + (k / parts)
+    (p_i+1 - p_i) for k < parts = max(1, ceil(length / spacing - 1e-6)), then the last point;
+    ``p`` itself when no segment is split. Compiled (``_core.densify``, the same floats as the
+    NumPy expression kept in tests/test_metrics.py)."""
+    try:
+        out = _core.densify(p, spacing, MAX_RESAMPLED_POINTS)
+    except ValueError:
+        length = float(np.hypot(*np.diff(p, axis=0).T).sum())
         raise InputError(
-            f"`spacing` {spacing!r} m is too small for a path of {lens.sum():.4g} m "
+            f"`spacing` {spacing!r} m is too small for a path of {length:.4g} m "
             f"(more than {MAX_RESAMPLED_POINTS} resampled points)"
-        )
-    idx = np.repeat(np.arange(len(seg)), parts)
-    frac = np.arange(len(idx)) - np.repeat(np.cumsum(parts) - parts, parts)
-    t = (frac / np.repeat(parts, parts))[:, None]
-    return np.vstack([p[idx] + t * seg[idx], p[-1:]])
+        ) from None
+    return p if out is None else out
 
 
 def _turns(
@@ -216,16 +196,34 @@ def _turns(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Signed heading changes (rad) at the interior vertices of the reduced (and resampled)
     path, and the mean lengths of their adjacent segments."""
-    q = _reduce(p, tol_rad)
+    return _turns_of(_reduce(p, tol_rad), spacing)
+
+
+def _turns_of(
+    q: NDArray[np.float64], spacing: float | None = None
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """:func:`_turns` of an already reduced path ``q``."""
     if spacing is not None and len(q) >= 3:
         q = _densify(q, spacing)
     if len(q) < 3:
         return np.zeros(0), np.zeros(0)
     seg = np.diff(q, axis=0)
     heading = np.arctan2(seg[:, 1], seg[:, 0])
-    dtheta = np.angle(np.exp(1j * np.diff(heading)))
     lens = np.hypot(seg[:, 0], seg[:, 1])
-    return dtheta, 0.5 * (lens[:-1] + lens[1:])
+    return _wrapped(np.diff(heading)), 0.5 * (lens[:-1] + lens[1:])
+
+
+def _wrapped(dh: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``angle(exp(1j dh))``, the heading changes wrapped to (-pi, pi], evaluated only where
+    ``dh`` is not 0 (whose wrap is 0): most of a resampled polyline's changes are exactly 0
+    (the parts of one segment), and the complex exponential is the costly part. The same
+    values: both functions are elementwise."""
+    nz = np.flatnonzero(dh)
+    if len(nz) == len(dh):
+        return np.angle(np.exp(1j * dh))
+    out = np.zeros_like(dh)
+    out[nz] = np.angle(np.exp(1j * dh[nz]))
+    return out
 
 
 def _check_spacing(spacing: float | None) -> float | None:
@@ -235,7 +233,12 @@ def _check_spacing(spacing: float | None) -> float | None:
 def reduced_vertices(points: ArrayLike, tol_deg: float = DEFAULT_TOL_DEG) -> int:
     """Number of interior vertices left after dropping duplicates and collinear points."""
     p = as_path(points, min_points=1)
-    return int(len(_turns(p, math.radians(_check_tol(tol_deg)))[0]))
+    return _interior(_reduce(p, math.radians(_check_tol(tol_deg))))
+
+
+def _interior(q: NDArray[np.float64]) -> int:
+    """Interior vertices of a reduced path (the length of its :func:`_turns_of`)."""
+    return max(len(q) - 2, 0)
 
 
 def inflection_points(
@@ -271,24 +274,58 @@ def inflection_points(
     p = as_path(points, min_points=1)
     tol = math.radians(_check_tol(tol_deg))
     if not curve:
-        return int(len(_turns(p, tol)[0]))
-    kmin = non_negative(min_curvature, "min_curvature")
+        return _interior(_reduce(p, tol))
+    return _curve_turns(p, non_negative(min_curvature, "min_curvature"))
+
+
+def _curve_turns(p: NDArray[np.float64], kmin: float) -> int:
+    """:func:`inflection_points` with ``curve=True`` of an :func:`as_path` array."""
     p = _dedup(p)
     if len(p) < 3:
         return 0
     seg = np.diff(p, axis=0)
     heading = np.arctan2(seg[:, 1], seg[:, 0])
-    d = np.angle(np.exp(1j * np.diff(heading)))
-    lens = np.hypot(seg[:, 0], seg[:, 1])
-    lbar = 0.5 * (lens[:-1] + lens[1:])
-    kappa = d / lbar
+    dh = np.diff(heading)
     # rounding noise of the coordinates: far from the origin (or at a tiny resolution) the
     # samples of a straight curve wobble by ~eps * |x|, a heading change of ~eps * |x| / chord
-    noise = _NOISE_ULPS * np.finfo(np.float64).eps * float(np.max(np.abs(p))) / lbar
+    scale = _NOISE_ULPS * np.finfo(np.float64).eps * float(np.max(np.abs(p)))
+    d, lbar = _turns_for_signs(seg, dh, scale, kmin)
+    noise = scale / lbar
+    kappa = d / lbar
     kappa = np.where(np.abs(d) > noise, kappa, 0.0)
     sign = np.where(kappa > kmin, 1, np.where(kappa < -kmin, -1, 0))
     starts = (sign != 0) & np.concatenate([[True], sign[1:] != sign[:-1]])
     return int(np.count_nonzero(starts))
+
+
+def _turns_for_signs(seg: NDArray[np.float64], dh: NDArray[np.float64], scale: float,
+                     kmin: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """
+    The heading changes wrapped to (-pi, pi] and the mean chords for :func:`_curve_turns`'s
+    sign tests (``|d| > noise = scale / lbar``, ``d / lbar > kmin``, ``< -kmin``).
+
+    The definition wraps with ``angle(exp(1j dh))`` (as :func:`_turns_of`) and measures the
+    chords with ``hypot``, which cost most of the count. Adding or subtracting 2 pi gives the
+    same wrap up to an ulp of it (plus 2.4e-16, the rounding of 2 pi), ``sqrt(x*x + y*y)`` the
+    same chord up to two ulps. Where that could decide a test (a value within a margin,
+    hundreds of times those errors, of a threshold; near +-pi, whose sign the two wraps may
+    pick differently; a chord that is not finite), the definition's values are taken, so
+    the count is the definition's exactly.
+    """
+    sx, sy = seg[:, 0], seg[:, 1]
+    lens = np.sqrt(sx * sx + sy * sy)
+    lbar = 0.5 * (lens[:-1] + lens[1:])
+    d = np.where(dh > math.pi, dh - 2.0 * math.pi, np.where(dh <= -math.pi, dh + 2.0 * math.pi, dh))
+    ad = np.abs(d)
+    margin = 1e-12 * ad + 1e-13
+    noise = scale / lbar
+    kthr = kmin * lbar
+    near = ((np.abs(ad - noise) <= margin + 1e-12 * noise) | (np.abs(ad - kthr) <= margin + 1e-12 * kthr)
+            | (ad >= math.pi - 1e-9))
+    if near.any() or not np.isfinite(lbar).all():
+        lens = np.hypot(sx, sy)
+        return np.angle(np.exp(1j * dh)), 0.5 * (lens[:-1] + lens[1:])
+    return d, lbar
 
 
 def turning_angle(points: ArrayLike, tol_deg: float = DEFAULT_TOL_DEG) -> float:
@@ -329,13 +366,28 @@ def min_clearance(points: ArrayLike, checker: SegmentChecker) -> float | None:
     means the path touches an obstacle (which the exact grid check allows),
     not that it collides.
     """
-    p = as_path(points, min_points=1)
-    if isinstance(checker, MinClearanceChecker):
-        if isinstance(checker, GridBackedChecker) and not checker.grid.occupied.any():
+    return _min_clearance(as_path(points, min_points=1), checker)
+
+
+def _capabilities(checker: object) -> tuple[bool, bool, bool]:
+    """isinstance of ``checker`` for ClearanceChecker, MinClearanceChecker, GridBackedChecker.
+    The library's GridSegmentChecker is all three: answered without the runtime protocol
+    checks (~15 us each in Python 3.11, three per stage of plan())."""
+    if type(checker) is GridSegmentChecker:
+        return True, True, True
+    return (isinstance(checker, ClearanceChecker), isinstance(checker, MinClearanceChecker),
+            isinstance(checker, GridBackedChecker))
+
+
+def _min_clearance(p: NDArray[np.float64], checker: object) -> float | None:
+    """:func:`min_clearance` of an :func:`as_path` array."""
+    has_clearance, has_min, grid_backed = _capabilities(checker)
+    if has_min:
+        if grid_backed and not checker.grid.occupied.any():  # type: ignore[attr-defined]
             return None  # no obstacle: the clearance is unbounded (the search would report its cap)
-        m = float(checker.min_clearance(p))
-    elif isinstance(checker, ClearanceChecker):
-        c = np.asarray(checker.clearance(p), dtype=np.float64)
+        m = float(checker.min_clearance(p))  # type: ignore[attr-defined]
+    elif has_clearance:
+        c = np.asarray(checker.clearance(p), dtype=np.float64)  # type: ignore[attr-defined]
         m = float(np.min(c)) if c.size else math.inf
     else:
         return None
@@ -363,15 +415,18 @@ def path_metrics(
     p = as_path(points, min_points=1)
     tol = math.radians(_check_tol(tol_deg))
     spacing = _check_spacing(spacing)
-    d, _ = _turns(p, tol)
-    b, lbar = _turns(p, tol, spacing) if spacing is not None else _turns(p, tol)
+    q = _reduce(p, tol)  # once: both turn sets below start from the same reduced vertices
+    d, lbar0 = _turns_of(q)
+    dense = _densify(q, spacing) if spacing is not None and len(q) >= 3 else q
+    # a curve sampled at spacing or finer is its own resampling: the same turns
+    b, lbar = (d, lbar0) if dense is q else _turns_of(dense)
     out: dict[str, float | int | None] = {
-        "length": path_length(p),
-        "inflection_points": inflection_points(p, tol_deg, curve=True) if curve else int(len(d)),
+        "length": float(np.sum(np.hypot(*np.diff(p, axis=0).T))),  # path_length(p)
+        "inflection_points": _curve_turns(p, DEFAULT_MIN_CURVATURE) if curve else int(len(d)),
         "turning_angle": float(np.sum(np.abs(d))),
         "smoothness": float(np.sum(b * b / lbar)) if len(b) else 0.0,
         "max_curvature": float(np.max(np.abs(b) / lbar)) if len(b) else 0.0,
     }
-    if isinstance(checker, ClearanceChecker):
-        out["min_clearance"] = min_clearance(p, checker)
+    if checker is not None and _capabilities(checker)[0]:
+        out["min_clearance"] = _min_clearance(p, checker)
     return out

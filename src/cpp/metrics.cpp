@@ -1,0 +1,166 @@
+// metrics.cpp
+
+#include "metrics.h"
+
+#include "clearance.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace oia
+{
+    namespace
+    {
+        // segments of the coarse first pass of path_min_clearance
+        constexpr int64_t COARSE_SEGMENTS = 64;
+
+        constexpr double TWO_PI = 2.0 * 3.14159265358979323846;  // Python's 2.0 * math.pi
+
+        // 1e-9 * max(1, max(ptp(x), ptp(y))), as metrics._dedup
+        double dedup_eps(const double *p, int64_t n)
+        {
+            double x0 = p[0], x1 = p[0], y0 = p[1], y1 = p[1];
+            for (int64_t i = 1; i < n; ++i)
+            {
+                x0 = std::min(x0, p[2 * i]);
+                x1 = std::max(x1, p[2 * i]);
+                y0 = std::min(y0, p[2 * i + 1]);
+                y1 = std::max(y1, p[2 * i + 1]);
+            }
+            return 1e-9 * std::max(1.0, std::max(x1 - x0, y1 - y0));
+        }
+
+        // |remainder(x, 2 pi)| (IEEE, exact) for |x| <= 2 pi, the range of a difference of two
+        // atan2 values: x itself up to pi (= 2 pi / 2, where remainder rounds the quotient to 0),
+        // else 2 pi - |x|, exact by Sterbenz's lemma (pi <= |x| <= 2 pi); std::remainder otherwise
+        inline double abs_wrapped(double x)
+        {
+            const double ax = std::fabs(x);
+            if (ax <= 0.5 * TWO_PI)
+                return ax;
+            if (ax <= TWO_PI)
+                return TWO_PI - ax;
+            return std::fabs(std::remainder(x, TWO_PI));
+        }
+
+        inline double heading(const double *p, int64_t a, int64_t b)
+        {
+            return std::atan2(p[2 * b + 1] - p[2 * a + 1], p[2 * b] - p[2 * a]);
+        }
+    }  // namespace
+
+    void dedup_indices(const double *p, int64_t n, std::vector<int64_t> &kept)
+    {
+        kept.clear();
+        if (n < 2)
+        {
+            for (int64_t i = 0; i < n; ++i)
+                kept.push_back(i);
+            return;
+        }
+        const double eps = dedup_eps(p, n);
+        // hypot(dx, dy) > eps, decided by the squared distance where that is clear by far (the
+        // square and the sum are within a few ulps, a relative 1e-12 band is far wider): hypot
+        // only for distances near eps
+        const double eps2_lo = eps * eps * (1.0 - 1e-12), eps2_hi = eps * eps * (1.0 + 1e-12);
+        kept.reserve(static_cast<size_t>(n));
+        kept.push_back(0);
+        for (int64_t i = 1; i < n; ++i)
+        {
+            const int64_t k = kept.back();
+            const double dx = p[2 * i] - p[2 * k], dy = p[2 * i + 1] - p[2 * k + 1];
+            const double d2 = dx * dx + dy * dy;
+            const bool far = d2 > eps2_hi ? true : d2 < eps2_lo ? false : std::hypot(dx, dy) > eps;
+            if (far)
+                kept.push_back(i);
+        }
+        if (kept.back() != n - 1)  // the end is within eps of the last kept point: keep the end instead
+        {
+            if (kept.size() > 1)
+                kept.back() = n - 1;
+            else
+                kept.push_back(n - 1);
+        }
+    }
+
+    void reduce_indices(const double *p, int64_t n, double tol_rad, std::vector<int64_t> &kept)
+    {
+        std::vector<int64_t> d;
+        dedup_indices(p, n, d);
+        const int64_t m = static_cast<int64_t>(d.size());
+        if (m < 3)
+        {
+            kept = std::move(d);
+            return;
+        }
+        kept.clear();
+        kept.reserve(static_cast<size_t>(m));
+        kept.push_back(d[0]);
+        // h1: heading from the last kept vertex to d[i]; while that vertex is d[i - 1], it is the
+        // previous iteration's h2 (the same atan2 of the same operands)
+        double prev_h2 = 0.0;
+        bool prev_kept = false;
+        for (int64_t i = 1; i + 1 < m; ++i)
+        {
+            const int64_t a = kept.back(), b = d[i], c = d[i + 1];
+            const double h1 = prev_kept ? prev_h2 : heading(p, a, b);
+            const double h2 = heading(p, b, c);
+            prev_kept = abs_wrapped(h2 - h1) > tol_rad;
+            if (prev_kept)
+                kept.push_back(b);
+            prev_h2 = h2;
+        }
+        kept.push_back(d[m - 1]);
+    }
+
+    int densify(const double *p, int64_t n, double spacing, int64_t max_points, std::vector<double> &out)
+    {
+        out.clear();
+        const int64_t m = n - 1;
+        std::vector<int64_t> parts(static_cast<size_t>(std::max<int64_t>(m, 0)));
+        bool split = false;
+        double total = 0.0;  // the point count, as a double: no overflow before the bound test
+        for (int64_t i = 0; i < m; ++i)
+        {
+            const double len = std::hypot(p[2 * i + 2] - p[2 * i], p[2 * i + 3] - p[2 * i + 1]);
+            const double k = std::max(1.0, std::ceil(len / spacing - 1e-6));
+            total += k;
+            if (total > static_cast<double>(max_points))
+                return 2;
+            parts[static_cast<size_t>(i)] = static_cast<int64_t>(k);
+            split = split || k > 1.0;
+        }
+        if (!split)
+            return 0;
+        out.reserve(static_cast<size_t>(2 * (static_cast<int64_t>(total) + 1)));
+        for (int64_t i = 0; i < m; ++i)
+        {
+            const double x = p[2 * i], y = p[2 * i + 1];
+            const double sx = p[2 * i + 2] - x, sy = p[2 * i + 3] - y;
+            const int64_t k = parts[static_cast<size_t>(i)];
+            const double kd = static_cast<double>(k);
+            for (int64_t j = 0; j < k; ++j)
+            {
+                const double t = static_cast<double>(j) / kd;
+                out.push_back(x + t * sx);
+                out.push_back(y + t * sy);
+            }
+        }
+        out.push_back(p[2 * m]);
+        out.push_back(p[2 * m + 1]);
+        return 1;
+    }
+
+    double path_min_clearance(const GridView &g, const double *p, int64_t n, double max_dist, bool border)
+    {
+        const int64_t m = polyline_clearance_count(n);
+        double best = max_dist;
+        if (m > 2 * COARSE_SEGMENTS)
+        {
+            const int64_t stride = m / COARSE_SEGMENTS;
+            for (int64_t i = stride / 2; i < m && best > 0.0; i += stride)
+                best = segment_clearance(g, p[2 * i], p[2 * i + 1], p[2 * i + 2], p[2 * i + 3], best, border);
+        }
+        return best > 0.0 ? polyline_min_clearance(g, p, n, best, border) : best;
+    }
+}  // namespace oia

@@ -1,0 +1,46 @@
+// metrics.h
+// ---------
+// The vertex reduction of the path metrics (metrics.py): drop near-duplicate points,
+// then, greedily, the interior vertices whose heading change from the last kept vertex
+// is at most a tolerance. The same rules and the same libm calls (hypot, atan2,
+// remainder) as the Python definition, so the same vertices are kept. Pure functions:
+// no state, safe to call from any thread.
+
+#ifndef OMPL_IMPROVED_ASTAR_METRICS_
+#define OMPL_IMPROVED_ASTAR_METRICS_
+
+#include "grid_view.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace oia
+{
+    /// metrics._dedup on pts (n, 2): the indices of the points kept when every point within
+    /// eps = 1e-9 * max(1, the larger side of the bounding box) of the last kept point is
+    /// dropped; the last point is kept (replacing the last kept one when that is within eps of
+    /// it, unless that is the first). n < 2: every index.
+    void dedup_indices(const double *pts, int64_t n, std::vector<int64_t> &kept);
+
+    /// metrics._reduce: dedup_indices, then (when at least 3 points are left) the first and last
+    /// kept point and every interior one whose heading change, from the chord of the last kept
+    /// vertex to the next chord, wrapped by remainder(., 2 pi), exceeds tol_rad in magnitude.
+    void reduce_indices(const double *pts, int64_t n, double tol_rad, std::vector<int64_t> &kept);
+
+    /// metrics._densify on pts (n >= 2, (n, 2)): every segment split into
+    /// max(1, ceil(length / spacing - 1e-6)) equal parts (vertices kept), the points computed as
+    /// NumPy does (p_i + (k / parts) * (p_i+1 - p_i)), then the last point. Returns 0 and leaves
+    /// out empty when no segment is split, 1 with out (m, 2) filled, 2 when more than
+    /// max_points points would be made (nothing made).
+    int densify(const double *pts, int64_t n, double spacing, int64_t max_points, std::vector<double> &out);
+
+    /// The min_clearance metric: polyline_min_clearance (clearance.h) of pts (n, 2), the same
+    /// value, found coarse to fine: a first pass over every stride-th segment (about 64 of them)
+    /// gives a bound, then every segment is searched only up to it. The plain pass pays a search
+    /// out to the distance so far for every segment before the path first comes near an
+    /// obstacle (a curve of thousands of samples through open space); the bound cuts those short.
+    /// Exact: the minimum does not depend on the order, and the bound is a segment's own value.
+    double path_min_clearance(const GridView &g, const double *pts, int64_t n, double max_dist, bool border);
+}  // namespace oia
+
+#endif
