@@ -73,3 +73,31 @@ def test_movingai_paths(name):
         res = astar(grid, s.start, s.goal, cells=True, algorithm="jps", heuristic="octile")
         imp, _ = prune_two_way(res.path, GridSegmentChecker(grid), grid_optimal=True)
         check_same(grid, imp, 0.25)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_sparse_maps_large_free_hulls(seed):
+    # few, scattered obstacles (single cells and short walls): most pieces' hull boxes are large
+    # and free (the compiled loop proves them free by the grid's blocked-cell counts, no chord
+    # checks), a few just miss or just meet an obstacle cell; the verdicts must be the chords'
+    rng = np.random.default_rng(100 + seed)
+    occ = rng.random((90, 70)) < 0.004
+    for _ in range(12):
+        r, c = rng.integers(0, 90), rng.integers(0, 70)
+        if rng.random() < 0.5:
+            occ[r, c:c + rng.integers(2, 12)] = True
+        else:
+            occ[r:r + rng.integers(2, 12), c] = True
+    grid = OccupancyGrid(occ, resolution=float(rng.choice([1.0, 0.5])), origin=tuple(rng.uniform(-5, 5, 2)))
+    free = np.argwhere(~occ)
+    done = 0
+    for _ in range(40):
+        (sr, sc), (gr, gc) = free[rng.integers(len(free), size=2)]
+        res = astar(grid, (sc, sr), (gc, gr), cells=True)
+        if not res.found or len(res.path) < 8:
+            continue
+        imp, _ = prune_two_way(res.path, GridSegmentChecker(grid))
+        check_same(grid, imp, 0.25 * grid.resolution)
+        check_same(grid, res.path, 0.5 * grid.resolution)  # unpruned: long runs of collinear control points
+        done += 1
+    assert done >= 10

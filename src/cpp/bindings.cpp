@@ -246,11 +246,12 @@ namespace
         std::vector<uint8_t> occ;
         GridView grid;
         oia::FreeRadius radius;
+        oia::BlockedCount blocked;  // the smoothing's free-box test
 
         explicit LineOfSight(const GridArray &a)
           : occ(a.data(), a.data() + a.size()), grid(occ.data(), static_cast<int64_t>(a.shape(1)),
                                                      static_cast<int64_t>(a.shape(0))),
-            radius(grid)
+            radius(grid), blocked(grid)
         {
         }
 
@@ -279,7 +280,7 @@ namespace
                 nb::gil_scoped_release release;
                 r = oia::smooth_bspline(grid, &radius, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x,
                                         origin_y, resolution, spacing, min_edge, max_repairs, max_samples,
-                                        oia::deadline_after(time_limit));
+                                        oia::deadline_after(time_limit), &blocked);
             }
             nb::object points = nb::none(), control = nb::none();
             if (r.status == oia::SmoothStatus::Ok)

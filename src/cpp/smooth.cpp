@@ -12,7 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
+#include <stdexcept>
 
 namespace oia
 {
@@ -34,26 +34,32 @@ namespace oia
             DeadlinePoll *dl = nullptr;
             bool stopped = false;
 
-            // Every cell meeting the box of four control points (e: 8 values, world units), grown by
-            // 2e-9 beyond SNAP_EPS, free: then every point in their convex hull is free (the box
-            // argument of segment_free_between_free_points). Small boxes cell by cell, larger ones
-            // by the free radius of their centre cell.
-            bool window_free(const double *e) const
+            const BlockedCount *bc = nullptr;
+
+            // Every cell meeting the box of four points (e: 8 values, world units), grown by 2e-9
+            // beyond SNAP_EPS (and by the rounding of coordinates this large), free: then every
+            // point in their convex hull is free (the box argument of
+            // segment_free_between_free_points). With the blocked counts any box in O(1); else
+            // small boxes cell by cell, larger ones by the free radius of their centre cell.
+            bool box_free(const double *e) const
             {
-                constexpr double GROW = 2e-9;
                 double lx = e[0], hx = e[0], ly = e[1], hy = e[1];
                 for (int k = 1; k < 4; ++k)
                 {
                     lx = std::min(lx, e[2 * k]), hx = std::max(hx, e[2 * k]);
                     ly = std::min(ly, e[2 * k + 1]), hy = std::max(hy, e[2 * k + 1]);
                 }
-                lx = (lx - ox) / res - GROW, hx = (hx - ox) / res + GROW;
-                ly = (ly - oy) / res - GROW, hy = (hy - oy) / res + GROW;
+                const double mag = std::max({std::fabs(lx), std::fabs(hx), std::fabs(ly), std::fabs(hy)}) / res;
+                lx = (lx - ox) / res, hx = (hx - ox) / res;
+                ly = (ly - oy) / res, hy = (hy - oy) / res;
+                const double grow = 2e-9 + 1e-14 * (mag + std::max({std::fabs(lx), std::fabs(hx), std::fabs(ly),
+                                                                     std::fabs(hy)}));
+                lx -= grow, hx += grow, ly -= grow, hy += grow;
                 if (!(lx >= 0.0 && ly >= 0.0 && hx < static_cast<double>(g.cols) && hy < static_cast<double>(g.rows)))
                     return false;
                 const int64_t c0 = static_cast<int64_t>(lx), c1 = static_cast<int64_t>(hx);
                 const int64_t r0 = static_cast<int64_t>(ly), r1 = static_cast<int64_t>(hy);
-                if ((c1 - c0 + 1) * (r1 - r0 + 1) <= 16)
+                if ((c1 - c0 + 1) * (r1 - r0 + 1) <= 4 || (bc == nullptr && (c1 - c0 + 1) * (r1 - r0 + 1) <= 16))
                 {
                     for (int64_t r = r0; r <= r1; ++r)
                         for (int64_t c = c0; c <= c1; ++c)
@@ -61,10 +67,32 @@ namespace oia
                                 return false;
                     return true;
                 }
+                if (bc != nullptr)
+                    return bc->box_free(c0, r0, c1, r1);
                 if (fr == nullptr)
                     return false;
                 const int64_t cc = (c0 + c1) / 2, rc = (r0 + r1) / 2, k = fr->at(cc, rc);
                 return !g.blocked(cc, rc) && cc - k <= c0 && cc + k >= c1 && rc - k <= r0 && rc + k >= r1;
+            }
+
+            // Piece j of E free with every chord of its samples (and the one to the next piece's
+            // t = 0 sample, its t = 1 point): the piece lies in the convex hull of its Bezier
+            // points (E_j + 4 E_j+1 + E_j+2) / 6, (2 E_j+1 + E_j+2) / 3, (E_j+1 + 2 E_j+2) / 3,
+            // (E_j+1 + 4 E_j+2 + E_j+3) / 6 (inside the hull of E_j .. E_j+3), so do the chords
+            // between its points; the exact start, goal and sharp corners replace curve points
+            // that equal them up to rounding (inside the margin).
+            bool piece_free(const double *E, int64_t j) const
+            {
+                const double *w = E + 2 * j;
+                double b[8];
+                for (int d = 0; d < 2; ++d)
+                {
+                    b[d] = (w[d] + 4.0 * w[2 + d] + w[4 + d]) / 6.0;
+                    b[2 + d] = (2.0 * w[2 + d] + w[4 + d]) / 3.0;
+                    b[4 + d] = (w[2 + d] + 2.0 * w[4 + d]) / 3.0;
+                    b[6 + d] = (w[2 + d] + 4.0 * w[4 + d] + w[6 + d]) / 6.0;
+                }
+                return box_free(b);
             }
 
             // world -> cell units, (w - o) / res (division by 1 is exact: skipped)
@@ -133,6 +161,21 @@ namespace oia
             }
         };
 
+        // hypot(dx, dy) > L, with hypot only when the squared length is within 1e-6 of L^2 (the
+        // same verdict as NumPy's np.hypot, a fraction of its cost)
+        inline bool longer_than(double dx, double dy, double L)
+        {
+            const double s = dx * dx + dy * dy, L2 = L * L;
+            if (L2 > 1e-200 && s < 1e300)
+            {
+                if (s > L2 * (1.0 + 1e-6))
+                    return true;
+                if (s < L2 * (1.0 - 1e-6))
+                    return false;
+            }
+            return std::hypot(dx, dy) > L;
+        }
+
         bool turns(const std::vector<double> &c, int64_t i)
         {
             const double ax = c[2 * i] - c[2 * i - 2], ay = c[2 * i + 1] - c[2 * i - 1];
@@ -149,15 +192,51 @@ namespace oia
             bool free = false;
             bool sampled = false;  // a piece proven free by its window is sampled only for the output
         };
+
+        // the buffers of one call, kept per thread between calls (no allocation once warm)
+        struct Workspace
+        {
+            std::vector<double> ctrl, pool_xy, scratch, E, nc;
+            std::vector<int64_t> mult, src, prev_first, prev_mult, owner, first, orig, sharp_at, nsrc, nm;
+            std::vector<int64_t> split, sharpen;
+            std::vector<PieceRecord> prev_pieces, cur;
+            std::vector<uint8_t> fresh;
+        };
+
+        // this thread's workspace, out of line: its address is then an ordinary value (an
+        // inlined thread_local is re-read through __tls_get_addr wherever it is used)
+        __attribute__((noinline)) Workspace &workspace()
+        {
+            thread_local Workspace ws;
+            return ws;
+        }
     }  // namespace
+
+    BlockedCount::BlockedCount(const GridView &g) : cols(g.cols), rows(g.rows)
+    {
+        if (static_cast<double>(g.cols) * static_cast<double>(g.rows) >= 4294967295.0)
+            throw std::length_error("BlockedCount: the grid has 2^32 cells or more");
+        const int64_t W = cols + 1;
+        sum.assign(static_cast<size_t>((rows + 1) * W), 0u);
+        for (int64_t r = 0; r < rows; ++r)
+        {
+            uint32_t run = 0;
+            for (int64_t c = 0; c < cols; ++c)
+            {
+                run += g.occ[r * cols + c] != 0 ? 1u : 0u;
+                sum[static_cast<size_t>((r + 1) * W + c + 1)] = sum[static_cast<size_t>(r * W + c + 1)] + run;
+            }
+        }
+    }
 
     SmoothOutput smooth_bspline(const GridView &g, const FreeRadius *fr, const double *p, int64_t n, double ox,
                                 double oy, double res, double h, double min_edge, int64_t max_repairs,
-                                double max_samples, Clock::time_point deadline)
+                                double max_samples, Clock::time_point deadline, const BlockedCount *bc)
     {
         SmoothOutput out;
         DeadlinePoll dl(deadline);
         Chords chords{g, fr, ox, oy, res};
+        chords.bc = bc;
         chords.dl = &dl;
         auto finish = [&](SmoothStatus st) {
             out.status = st;
@@ -166,8 +245,15 @@ namespace oia
         };
         if (dl.now())
             return finish(SmoothStatus::Stopped);
+        Workspace &ws = workspace();
+        std::vector<double> &ctrl = ws.ctrl, &pool_xy = ws.pool_xy, &scratch = ws.scratch, &E = ws.E;
+        std::vector<int64_t> &mult = ws.mult, &src = ws.src, &prev_first = ws.prev_first, &prev_mult = ws.prev_mult;
+        std::vector<int64_t> &owner = ws.owner, &first = ws.first, &orig = ws.orig, &sharp_at = ws.sharp_at;
+        std::vector<int64_t> &split = ws.split, &sharpen = ws.sharpen;
+        std::vector<PieceRecord> &prev_pieces = ws.prev_pieces, &cur = ws.cur;
+        std::vector<uint8_t> &fresh = ws.fresh;
         const double sx = p[0], sy = p[1], gx = p[2 * n - 2], gy = p[2 * n - 1];
-        std::vector<double> ctrl;  // consecutive duplicates dropped
+        ctrl.clear();  // consecutive duplicates dropped
         for (int64_t i = 0; i < n; ++i)
             if (i == 0 || p[2 * i] != p[2 * i - 2] || p[2 * i + 1] != p[2 * i - 1])
             {
@@ -192,14 +278,14 @@ namespace oia
                 return finish(SmoothStatus::PolygonCollides);
             }
         }
-        std::vector<int64_t> mult(static_cast<size_t>(n_dedup), 1);
+        mult.assign(static_cast<size_t>(n_dedup), 1);
         mult.front() = mult.back() = 3;
         // the previous round: where each current control point came from, and its expansion
-        std::vector<int64_t> src(static_cast<size_t>(n_dedup), -1), prev_first, prev_mult;
-        std::vector<PieceRecord> prev_pieces;
-        std::vector<double> pool_t, pool_xy, scratch;  // samples of every piece computed so far
-        std::vector<double> E;
-        std::vector<int64_t> owner, first, orig, sharp_at;
+        src.assign(static_cast<size_t>(n_dedup), -1);
+        prev_first.clear();
+        prev_mult.clear();
+        prev_pieces.clear();
+        pool_xy.clear();  // samples of every piece computed so far
         while (true)
         {
             const int64_t m = static_cast<int64_t>(ctrl.size() / 2);
@@ -229,8 +315,8 @@ namespace oia
                     ++n_sharp;
                 }
             // pieces whose window is four consecutive entries of the previous round keep their record
-            std::vector<PieceRecord> cur(static_cast<size_t>(pieces));
-            std::vector<uint8_t> fresh(static_cast<size_t>(pieces), 1);
+            cur.assign(static_cast<size_t>(pieces), PieceRecord{});
+            fresh.assign(static_cast<size_t>(pieces), 1);
             double total_poly = 0.0;
             for (int64_t j = 0; j < pieces; ++j)
             {
@@ -246,59 +332,85 @@ namespace oia
             }
             if (total_poly / h > max_samples)
                 return finish(SmoothStatus::TooManySamples);
-            // sample a piece, with the exact start, goal and sharp corners
+            // the exact point that replaces piece j's t = 0 sample (the start, a sharp corner), if any
+            auto exact_start = [&](int64_t j, double &x, double &y) {
+                if (j == 0)
+                    x = sx, y = sy;
+                else if (sharp_at[j] >= 0)
+                    x = ctrl[2 * sharp_at[j]], y = ctrl[2 * sharp_at[j] + 1];
+            };
+            // sample a piece (for the output: a piece proven free by its window)
             auto sample = [&](int64_t j) {
                 PieceRecord &rec = cur[j];
-                rec.off = static_cast<int64_t>(pool_t.size());
-                rec.count = bspline_piece_samples(E.data(), j, h, pool_t, pool_xy, scratch);
+                rec.off = static_cast<int64_t>(pool_xy.size() / 2);
+                BSplinePieceSampler sampler(E.data(), j, h, scratch);
+                double t, x, y;
+                while (sampler.next(t, x, y))
+                {
+                    if (rec.count == 0)
+                        exact_start(j, x, y);
+                    pool_xy.push_back(x);
+                    pool_xy.push_back(y);
+                    ++rec.count;
+                }
                 rec.sampled = true;
-                if (j == 0)
-                {
-                    pool_xy[2 * rec.off] = sx;
-                    pool_xy[2 * rec.off + 1] = sy;
-                }
-                else if (sharp_at[j] >= 0)
-                {
-                    pool_xy[2 * rec.off] = ctrl[2 * sharp_at[j]];
-                    pool_xy[2 * rec.off + 1] = ctrl[2 * sharp_at[j] + 1];
-                }
             };
-            // check the new pieces: free at once when the control window's box is (the piece, its
-            // samples and chords and the next piece's t = 0 sample lie in the window's convex
-            // hull), else chord by chord up to the next piece's t = 0 sample (the goal after the last)
+            // check the new pieces: free at once when the box of its Bezier hull is (piece_free;
+            // sampled only for the output), else chord by chord up to the next piece's t = 0 sample (the goal after the
+            // last), each sample placed only when its chord is checked: a colliding piece keeps
+            // no samples (its window changes before the curve is output)
             for (int64_t j = 0; j < pieces; ++j)
             {
                 if (!fresh[j])
                     continue;
                 PieceRecord &rec = cur[j];
-                if (chords.window_free(E.data() + 2 * j))
+                if (chords.piece_free(E.data(), j))
                 {
                     rec.free = true;
                     continue;
                 }
-                sample(j);
-                double ex, ey;
-                if (j == pieces - 1)
-                    ex = gx, ey = gy;
-                else if (sharp_at[j + 1] >= 0)
-                    ex = ctrl[2 * sharp_at[j + 1]], ey = ctrl[2 * sharp_at[j + 1] + 1];
-                else
-                    bspline_point(E.data(), j + 1, 0.0, ex, ey);
-                const double *q = pool_xy.data() + 2 * rec.off;
+                rec.off = static_cast<int64_t>(pool_xy.size() / 2);
+                BSplinePieceSampler sampler(E.data(), j, h, scratch);
+                double t, wx, wy;
+                sampler.next(t, wx, wy);
+                exact_start(j, wx, wy);
+                pool_xy.push_back(wx);
+                pool_xy.push_back(wy);
+                rec.count = 1;
                 double x0, y0;
-                chords.cell(q[0], q[1], x0, y0);
+                chords.cell(wx, wy, x0, y0);
                 bool prev = chords.free_at(x0, y0);
                 rec.free = true;
-                for (int64_t i = 0; i < rec.count && rec.free; ++i)
+                bool more = true;
+                while (rec.free && more)
                 {
-                    const bool last = i + 1 == rec.count;
+                    more = sampler.next(t, wx, wy);
+                    if (more)
+                    {
+                        pool_xy.push_back(wx);
+                        pool_xy.push_back(wy);
+                        ++rec.count;
+                    }
+                    else if (j == pieces - 1)
+                        wx = gx, wy = gy;
+                    else if (sharp_at[j + 1] >= 0)
+                        wx = ctrl[2 * sharp_at[j + 1]], wy = ctrl[2 * sharp_at[j + 1] + 1];
+                    else
+                        bspline_point(E.data(), j + 1, 0.0, wx, wy);
                     double x1, y1;
-                    chords.cell(last ? ex : q[2 * i + 2], last ? ey : q[2 * i + 3], x1, y1);
+                    chords.cell(wx, wy, x1, y1);
                     const bool next = chords.free_at(x1, y1);
                     rec.free = chords.chord_cells(x0, y0, prev, x1, y1, next);
                     prev = next;
                     x0 = x1;
                     y0 = y1;
+                }
+                if (rec.free)
+                    rec.sampled = true;
+                else
+                {
+                    pool_xy.resize(static_cast<size_t>(2 * rec.off));
+                    rec.count = 0;
                 }
                 if (chords.stopped)
                     return finish(SmoothStatus::Stopped);
@@ -308,10 +420,14 @@ namespace oia
                 all_free = cur[j].free;
             if (all_free)
             {
-                std::vector<double> &pts = out.points;
                 for (int64_t j = 0; j < pieces; ++j)
                     if (!cur[j].sampled)
                         sample(j);
+                std::vector<double> &pts = out.points;
+                size_t total = 2;
+                for (int64_t j = 0; j < pieces; ++j)
+                    total += static_cast<size_t>(2 * cur[j].count);
+                pts.reserve(total);
                 for (int64_t j = 0; j < pieces; ++j)
                     pts.insert(pts.end(), pool_xy.begin() + 2 * cur[j].off,
                                pool_xy.begin() + 2 * (cur[j].off + cur[j].count));
@@ -326,7 +442,8 @@ namespace oia
                 return finish(SmoothStatus::MaxRepairs);
             // the pieces with a colliding chord: split their control windows' long edges, or
             // sharpen their turning vertices when no edge is left to split
-            std::set<int64_t> split, sharpen;
+            split.clear();
+            sharpen.clear();
             for (int64_t j = 0; j < pieces; ++j)
             {
                 if (cur[j].free)
@@ -334,32 +451,36 @@ namespace oia
                 const int64_t lo = owner[j], hi = owner[j + 3];
                 bool any = false;
                 for (int64_t i = lo; i < hi; ++i)
-                    if (std::hypot(ctrl[2 * i + 2] - ctrl[2 * i], ctrl[2 * i + 3] - ctrl[2 * i + 1]) > min_edge)
+                    if (longer_than(ctrl[2 * i + 2] - ctrl[2 * i], ctrl[2 * i + 3] - ctrl[2 * i + 1], min_edge))
                     {
-                        split.insert(i);
+                        split.push_back(i);
                         any = true;
                     }
                 if (!any)
                     for (int64_t i = lo; i <= hi; ++i)
                         if (i > 0 && i < m - 1 && mult[i] < 3 && turns(ctrl, i))
-                            sharpen.insert(i);
+                            sharpen.push_back(i);
             }
             if (split.empty() && sharpen.empty())
                 return finish(SmoothStatus::CannotRefine);
-            prev_first = first;
+            std::sort(split.begin(), split.end());
+            split.erase(std::unique(split.begin(), split.end()), split.end());
+            prev_first.swap(first);
             prev_mult = mult;
             prev_pieces.swap(cur);
             for (int64_t i : sharpen)
                 mult[i] = 3;
-            std::vector<int64_t> nsrc(static_cast<size_t>(m));
+            std::vector<int64_t> &nsrc = ws.nsrc;
+            nsrc.resize(static_cast<size_t>(m));
             for (int64_t i = 0; i < m; ++i)
                 nsrc[i] = i;
             if (!split.empty())
             {
-                std::vector<double> nc;
-                std::vector<int64_t> nm;
+                std::vector<double> &nc = ws.nc;
+                std::vector<int64_t> &nm = ws.nm;
+                nc.clear();
+                nm.clear();
                 nsrc.clear();
-                nc.reserve(ctrl.size() + 2 * split.size());
                 auto it = split.begin();
                 for (int64_t i = 0; i < m; ++i)
                 {

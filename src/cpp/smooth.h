@@ -28,6 +28,26 @@ namespace oia
         Stopped = 5           ///< the deadline passed before the curve was found free
     };
 
+    /// Blocked cells of any box of cells in O(1): a summed-area table of the grid (read-only
+    /// once built, 4 bytes a cell; shared by every thread).
+    struct BlockedCount
+    {
+        std::vector<uint32_t> sum;  ///< (rows + 1) x (cols + 1): blocked cells with row < r and col < c
+        int64_t cols = 0, rows = 0;
+
+        explicit BlockedCount(const GridView &g);
+
+        /// every cell of columns c0 .. c1 and rows r0 .. r1 (inside the grid, c0 <= c1, r0 <= r1) free
+        bool box_free(int64_t c0, int64_t r0, int64_t c1, int64_t r1) const
+        {
+            const int64_t W = cols + 1;
+            // modulo 2^32 (unsigned): exact, a grid has fewer cells (the constructor checks)
+            return sum[static_cast<size_t>((r1 + 1) * W + c1 + 1)] - sum[static_cast<size_t>(r0 * W + c1 + 1)] -
+                       sum[static_cast<size_t>((r1 + 1) * W + c0)] + sum[static_cast<size_t>(r0 * W + c0)] ==
+                   0u;
+        }
+    };
+
     struct SmoothOutput
     {
         SmoothStatus status = SmoothStatus::Ok;
@@ -39,9 +59,12 @@ namespace oia
 
     /// p (n >= 2, (n, 2) world units, consecutive duplicates allowed, start != goal);
     /// cell units are (p - origin) / resolution; spacing and min_edge in world units.
+    /// bc (optional, the grid's BlockedCount): a piece whose Bezier hull box is free needs no
+    /// chord checks; without it only small boxes (or boxes inside a free radius) are tested.
     SmoothOutput smooth_bspline(const GridView &g, const FreeRadius *fr, const double *p, int64_t n, double ox,
                                 double oy, double resolution, double spacing, double min_edge, int64_t max_repairs,
-                                double max_samples, Clock::time_point deadline = NO_DEADLINE);
+                                double max_samples, Clock::time_point deadline = NO_DEADLINE,
+                                const BlockedCount *bc = nullptr);
 }  // namespace oia
 
 #endif
