@@ -272,19 +272,20 @@ def smooth(
     """
     p = as_path(points)
     h = positive(spacing, "spacing")
-    if not isinstance(segment_free, SegmentChecker):
+    # (the concrete class first: a runtime protocol check costs more than the rest of this layer)
+    compiled = isinstance(segment_free, GridSegmentChecker)
+    if not compiled and not isinstance(segment_free, SegmentChecker):
         raise InputError(f"`segment_free` must be a callable segment checker, got {segment_free!r}")
     max_repairs = integer(max_repairs, "max_repairs", minimum=0)
     min_edge = MIN_EDGE_FRACTION * h if min_edge is None else positive(min_edge, "min_edge")
     limit = seconds(time_limit, "time_limit")
+    if compiled:  # the compiled loop drops the duplicates itself
+        return _smooth_compiled(p, segment_free, h, max_repairs, min_edge, spacing, limit)
     deadline = math.inf if limit == math.inf else time.perf_counter() + limit
 
-    start, goal = p[0].copy(), p[-1].copy()
     ctrl = _dedup(p)
     if len(ctrl) < 2:  # start == goal
-        return SmoothResult(np.array([start, goal]), True, False, 0, "start and goal coincide", np.array([start, goal]))
-    if isinstance(segment_free, GridSegmentChecker):
-        return _smooth_compiled(p, ctrl, segment_free, h, max_repairs, min_edge, spacing, limit)
+        return _coincide(p)
     if limit <= 0.0:
         return _stopped(p, 0)
     poly_free = segments_free(ctrl, segment_free)
@@ -306,7 +307,7 @@ def smooth(
         sharp_idx = np.nonzero(mult[1:-1] >= 3)[0] + 1
         first_copy = (np.cumsum(mult) - mult)[sharp_idx]
         curve, u = bspline_points(E, h, first_copy)
-        curve[0], curve[-1] = start, goal
+        curve[0], curve[-1] = p[0], p[-1]
         if len(sharp_idx):
             curve[np.searchsorted(u, first_copy)] = ctrl[sharp_idx]
         free = _curve_chords_free(curve, u, E, segment_free, verdicts) if REUSE_VERDICTS else (
@@ -356,11 +357,19 @@ def smooth(
         repairs += 1
 
 
-def _smooth_compiled(p: NDArray[np.float64], ctrl: NDArray[np.float64], checker: GridSegmentChecker, h: float,
+def _coincide(p: NDArray[np.float64]) -> SmoothResult:
+    """start == goal: the two points."""
+    ends = np.array([p[0], p[-1]])
+    return SmoothResult(ends, True, False, 0, "start and goal coincide", ends.copy())
+
+
+def _smooth_compiled(p: NDArray[np.float64], checker: GridSegmentChecker, h: float,
                      max_repairs: int, min_edge: float, spacing: float, time_limit: float) -> SmoothResult:
     """The loop of :func:`smooth` in the compiled core (same rules and messages), for the exact grid checker."""
     from .simplify import _line_of_sight
 
+    if not np.any(p != p[0]):  # start == goal (all points the same)
+        return _coincide(p)
     grid = checker.grid
     x0, y0 = (float(v) for v in grid.origin)
     status, points, control, repairs, sharp, inserted, bad, checks = _line_of_sight(grid).smooth(
@@ -381,6 +390,7 @@ def _smooth_compiled(p: NDArray[np.float64], ctrl: NDArray[np.float64], checker:
         return _fallback(p, checker, f"B-spline still collides after {repairs} repair rounds", int(repairs))
     if status == _core.SmoothStatus.CANNOT_REFINE:
         return _fallback(p, checker, "B-spline collides where its control polygon cannot be refined", int(repairs))
+    ctrl = _dedup(p)
     mult = np.ones(len(ctrl), dtype=np.int64)
     mult[0] = mult[-1] = 3
     bspline_points(np.repeat(ctrl, mult, axis=0), spacing)  # raises the spacing error with its numbers
