@@ -101,3 +101,25 @@ def test_sparse_maps_large_free_hulls(seed):
         check_same(grid, res.path, 0.5 * grid.resolution)  # unpruned: long runs of collinear control points
         done += 1
     assert done >= 10
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_coarse_spacing_curve_inside_obstacles_between_free_chords(seed):
+    # spacings of a cell or more: the curve often dips into an obstacle between two samples
+    # whose chord stays free (the piece is then free: its chords are what is checked), and
+    # often cuts deep; a shortcut that judged a piece by curve points instead of its chords
+    # would repair other pieces than the NumPy loop does
+    rng = np.random.default_rng(200 + seed)
+    occ = rng.random((36, 36)) < rng.uniform(0.1, 0.3)
+    grid = OccupancyGrid(occ)
+    free = np.argwhere(~occ)
+    done = 0
+    for _ in range(30):
+        (sr, sc), (gr, gc) = free[rng.integers(len(free), size=2)]
+        res = astar(grid, (sc, sr), (gc, gr), cells=True)
+        if not res.found or len(res.path) < 6:
+            continue
+        imp, _ = prune_two_way(res.path, GridSegmentChecker(grid))
+        check_same(grid, imp, float(rng.choice([1.0, 1.5, 2.5])))
+        done += 1
+    assert done >= 5

@@ -127,10 +127,7 @@ namespace oia
                 const double target = L_ * static_cast<double>(k_) / static_cast<double>(m_);
                 while (i_ < nd_ && S_[i_] < target)
                     ++i_;
-                // S[i - 1] < target <= S[i] (the first dense point that reaches it)
-                const double f = std::clamp((target - S_[i_ - 1]) / (S_[i_] - S_[i_ - 1]), 0.0, 1.0);
-                const double ta = static_cast<double>(i_ - 1) * inv_, tb = static_cast<double>(i_) * inv_;
-                const double tt = ta + f * (tb - ta);
+                const double tt = param_in(target, i_);
                 if (!(tt > t_last_ + T_GAP) || !(tt < 1.0 - T_GAP))
                     continue;
                 P_.at(tt, x, y);
@@ -141,10 +138,55 @@ namespace oia
             return false;
         }
 
+        /// The parameter of arc-length target k (0 <= k < m, k = 0: t = 0) as next() computes it
+        /// (the same bits), without stepping through the ones before.
+        double param(int64_t k) const
+        {
+            if (k == 0)
+                return 0.0;
+            const double target = L_ * static_cast<double>(k) / static_cast<double>(m_);
+            // the first dense point in [1, nd) that reaches the target, else nd: where next()'s
+            // forward scan stops (every point before it is below the earlier, smaller targets)
+            const int64_t i = std::lower_bound(S_ + 1, S_ + nd_, target) - S_;
+            return param_in(target, i);
+        }
+
+        /// True if target k (0 <= k < m) is certainly one of next()'s samples: k = 0, or its
+        /// parameter is more than T_GAP past target k - 1's (so past every sample before it)
+        /// and below 1 - T_GAP. Its point: point(param(k)).
+        bool kept(int64_t k, double tk) const
+        {
+            using bspline_detail::T_GAP;
+            return k == 0 || (tk > param(k - 1) + T_GAP && tk < 1.0 - T_GAP);
+        }
+
+        void point(double t, double &x, double &y) const
+        {
+            if (t == 0.0)
+                x = x0_, y = y0_;
+            else
+                P_.at(t, x, y);
+        }
+
+        /// the dense table: nd + 1 points (x, y) at t = i / nd and their cumulative chord length
+        int64_t dense() const { return nd_; }
+        const double *dense_s() const { return S_; }
+        const double *dense_x() const { return S_ + (nd_ + 1); }
+        const double *dense_y() const { return S_ + 2 * (nd_ + 1); }
+        double length() const { return L_; }
+
         /// samples the constructor's table allows at most (t = 0 included)
         int64_t bound() const { return m_; }
 
       private:
+        // S[i - 1] < target <= S[i] (the first dense point that reaches it): linear in t between them
+        double param_in(double target, int64_t i) const
+        {
+            const double f = std::clamp((target - S_[i - 1]) / (S_[i] - S_[i - 1]), 0.0, 1.0);
+            const double ta = static_cast<double>(i - 1) * inv_, tb = static_cast<double>(i) * inv_;
+            return ta + f * (tb - ta);
+        }
+
         BSplinePiece P_;
         double *S_ = nullptr;
         int64_t nd_ = 0, m_ = 1, k_ = 0, i_ = 1;

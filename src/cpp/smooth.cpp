@@ -339,6 +339,63 @@ namespace oia
                 else if (sharp_at[j] >= 0)
                     x = ctrl[2 * sharp_at[j]], y = ctrl[2 * sharp_at[j] + 1];
             };
+            // the end of piece j's last chord: the next piece's t = 0 sample (the goal after the last)
+            auto piece_end = [&](int64_t j, double &x, double &y) {
+                if (j == pieces - 1)
+                    x = gx, y = gy;
+                else if (sharp_at[j + 1] >= 0)
+                    x = ctrl[2 * sharp_at[j + 1]], y = ctrl[2 * sharp_at[j + 1] + 1];
+                else
+                    bspline_point(E.data(), j + 1, 0.0, x, y);
+            };
+            // A colliding piece found without placing its samples in order: the first dense point of
+            // its arc-length table in a blocked cell, then the chords of the (certain) samples around
+            // it; true only when one of them collides (one of the piece's own chords, the verdict the
+            // chord-by-chord pass would reach), false to leave the piece to that pass.
+            auto collides_early = [&](const BSplinePieceSampler &sp, int64_t j) {
+                const int64_t nd = sp.dense(), m_targets = sp.bound();
+                const double *X = sp.dense_x(), *Y = sp.dense_y(), *S = sp.dense_s();
+                int64_t hit = -1;
+                // every fourth point (about one a cell at the default spacing): the deep collisions
+                // of long pieces, the costly ones to find in order
+                for (int64_t i = 2; i <= nd && hit < 0; i += 4)
+                {
+                    double x, y;
+                    chords.cell(X[i], Y[i], x, y);
+                    if (!chords.free_at(x, y))
+                        hit = i;
+                }
+                if (hit < 0 || !(sp.length() > 0.0))
+                    return false;
+                const double pos = S[hit] / sp.length() * static_cast<double>(m_targets);
+                const int64_t k0 = std::clamp<int64_t>(static_cast<int64_t>(pos), 0, m_targets - 1);
+                for (int64_t k = std::max<int64_t>(0, k0 - 1); k <= std::min(m_targets - 1, k0 + 1); ++k)
+                {
+                    // chord from sample k to sample k + 1 (the piece's end after the last)
+                    const double ta = sp.param(k);
+                    if (!sp.kept(k, ta))
+                        continue;
+                    double ax, ay, bx, by;
+                    sp.point(ta, ax, ay);
+                    if (k == 0)
+                        exact_start(j, ax, ay);
+                    if (k + 1 == m_targets)
+                        piece_end(j, bx, by);
+                    else
+                    {
+                        const double tb = sp.param(k + 1);
+                        if (!sp.kept(k + 1, tb))
+                            continue;
+                        sp.point(tb, bx, by);
+                    }
+                    double x0, y0, x1, y1;
+                    chords.cell(ax, ay, x0, y0);
+                    chords.cell(bx, by, x1, y1);
+                    if (!chords.chord_cells(x0, y0, chords.free_at(x0, y0), x1, y1, chords.free_at(x1, y1)))
+                        return true;
+                }
+                return false;
+            };
             // sample a piece (for the output: a piece proven free by its window)
             auto sample = [&](int64_t j) {
                 PieceRecord &rec = cur[j];
@@ -369,8 +426,15 @@ namespace oia
                     rec.free = true;
                     continue;
                 }
-                rec.off = static_cast<int64_t>(pool_xy.size() / 2);
                 BSplinePieceSampler sampler(E.data(), j, h, scratch);
+                if (collides_early(sampler, j))
+                {
+                    rec.free = false;
+                    if (chords.stopped)
+                        return finish(SmoothStatus::Stopped);
+                    continue;
+                }
+                rec.off = static_cast<int64_t>(pool_xy.size() / 2);
                 double t, wx, wy;
                 sampler.next(t, wx, wy);
                 exact_start(j, wx, wy);
@@ -391,12 +455,8 @@ namespace oia
                         pool_xy.push_back(wy);
                         ++rec.count;
                     }
-                    else if (j == pieces - 1)
-                        wx = gx, wy = gy;
-                    else if (sharp_at[j + 1] >= 0)
-                        wx = ctrl[2 * sharp_at[j + 1]], wy = ctrl[2 * sharp_at[j + 1] + 1];
                     else
-                        bspline_point(E.data(), j + 1, 0.0, wx, wy);
+                        piece_end(j, wx, wy);
                     double x1, y1;
                     chords.cell(wx, wy, x1, y1);
                     const bool next = chords.free_at(x1, y1);
