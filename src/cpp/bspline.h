@@ -77,10 +77,14 @@ namespace oia
     {
       public:
         /// scratch: a reusable buffer (holds the table while the sampler is used)
-        BSplinePieceSampler(const double *E, int64_t j, double h, std::vector<double> &scratch) : P_(E, j)
+        /// window: bspline_window_length(E, j) when the caller has it
+        BSplinePieceSampler(const double *E, int64_t j, double h, std::vector<double> &scratch, double window = -1.0)
+          : P_(E, j)
         {
             using bspline_detail::DENSITY;
-            nd_ = std::max<int64_t>(4, static_cast<int64_t>(std::ceil(DENSITY * bspline_window_length(E, j) / h)));
+            if (window < 0.0)
+                window = bspline_window_length(E, j);
+            nd_ = std::max<int64_t>(4, static_cast<int64_t>(std::ceil(DENSITY * window / h)));
             // cumulative chord length over the dense parameters i / nd (points, then the steps' square
             // roots, then their running sum: independent square roots pipeline)
             scratch.resize(static_cast<size_t>(3 * (nd_ + 1)));

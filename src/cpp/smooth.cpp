@@ -35,6 +35,7 @@ namespace oia
             bool stopped = false;
 
             const BlockedCount *bc = nullptr;
+            double inv_res = 1.0;
 
             // Every cell meeting the box of four points (e: 8 values, world units), grown by 2e-9
             // beyond SNAP_EPS (and by the rounding of coordinates this large), free: then every
@@ -49,11 +50,12 @@ namespace oia
                     lx = std::min(lx, e[2 * k]), hx = std::max(hx, e[2 * k]);
                     ly = std::min(ly, e[2 * k + 1]), hy = std::max(hy, e[2 * k + 1]);
                 }
-                const double mag = std::max({std::fabs(lx), std::fabs(hx), std::fabs(ly), std::fabs(hy)}) / res;
-                lx = (lx - ox) / res, hx = (hx - ox) / res;
-                ly = (ly - oy) / res, hy = (hy - oy) / res;
-                const double grow = 2e-9 + 1e-14 * (mag + std::max({std::fabs(lx), std::fabs(hx), std::fabs(ly),
-                                                                     std::fabs(hy)}));
+                // (a multiplication by 1 / res instead of the division: within the margin)
+                const double mag = std::max(std::max(std::fabs(lx), std::fabs(hx)), std::max(std::fabs(ly), std::fabs(hy)));
+                lx = (lx - ox) * inv_res, hx = (hx - ox) * inv_res;
+                ly = (ly - oy) * inv_res, hy = (hy - oy) * inv_res;
+                const double cmag = std::max(std::max(std::fabs(lx), std::fabs(hx)), std::max(std::fabs(ly), std::fabs(hy)));
+                const double grow = 2e-9 + 1e-14 * (mag * inv_res + cmag);
                 lx -= grow, hx += grow, ly -= grow, hy += grow;
                 if (!(lx >= 0.0 && ly >= 0.0 && hx < static_cast<double>(g.cols) && hy < static_cast<double>(g.rows)))
                     return false;
@@ -237,6 +239,7 @@ namespace oia
         DeadlinePoll dl(deadline);
         Chords chords{g, fr, ox, oy, res};
         chords.bc = bc;
+        chords.inv_res = 1.0 / res;
         chords.dl = &dl;
         auto finish = [&](SmoothStatus st) {
             out.status = st;
@@ -289,22 +292,26 @@ namespace oia
         while (true)
         {
             const int64_t m = static_cast<int64_t>(ctrl.size() / 2);
-            E.clear();
-            owner.clear();
-            orig.clear();
-            first.assign(static_cast<size_t>(m), 0);
+            int64_t N = 0;
             for (int64_t i = 0; i < m; ++i)
+                N += mult[i];
+            E.resize(static_cast<size_t>(2 * N));
+            owner.resize(static_cast<size_t>(N));
+            orig.resize(static_cast<size_t>(N));
+            first.resize(static_cast<size_t>(m));
+            for (int64_t i = 0, e = 0; i < m; ++i)
             {
-                first[i] = static_cast<int64_t>(owner.size());
-                for (int64_t r = 0; r < mult[i]; ++r)
+                first[i] = e;
+                const int64_t s0 = src[i], keep = s0 >= 0 ? prev_mult[s0] : 0, base = s0 >= 0 ? prev_first[s0] : 0;
+                for (int64_t r = 0; r < mult[i]; ++r, ++e)
                 {
-                    E.push_back(ctrl[2 * i]);
-                    E.push_back(ctrl[2 * i + 1]);
-                    owner.push_back(i);
-                    orig.push_back(src[i] >= 0 && r < prev_mult[src[i]] ? prev_first[src[i]] + r : -1);
+                    E[2 * e] = ctrl[2 * i];
+                    E[2 * e + 1] = ctrl[2 * i + 1];
+                    owner[e] = i;
+                    orig[e] = r < keep ? base + r : -1;
                 }
             }
-            const int64_t N = static_cast<int64_t>(E.size() / 2), pieces = N - 3;
+            const int64_t pieces = N - 3;
             // tripled interior corners: the curve passes through them at u = the first copy's index
             sharp_at.assign(static_cast<size_t>(N), -1);
             int64_t n_sharp = 0;
@@ -400,7 +407,7 @@ namespace oia
             auto sample = [&](int64_t j) {
                 PieceRecord &rec = cur[j];
                 rec.off = static_cast<int64_t>(pool_xy.size() / 2);
-                BSplinePieceSampler sampler(E.data(), j, h, scratch);
+                BSplinePieceSampler sampler(E.data(), j, h, scratch, rec.window);
                 double t, x, y;
                 while (sampler.next(t, x, y))
                 {
@@ -426,7 +433,7 @@ namespace oia
                     rec.free = true;
                     continue;
                 }
-                BSplinePieceSampler sampler(E.data(), j, h, scratch);
+                BSplinePieceSampler sampler(E.data(), j, h, scratch, rec.window);
                 if (collides_early(sampler, j))
                 {
                     rec.free = false;
