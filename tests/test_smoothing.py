@@ -152,3 +152,29 @@ def test_bad_points():
         smooth([[0, 0]], always_free, 0.1)
     with pytest.raises(InputError, match=r"`points`.*index 0"):
         smooth([[np.nan, 0], [1, 1]], always_free, 0.1)
+
+
+def test_sub_piece_hull_points_are_the_bezier_points_of_the_sub_curve():
+    # the compiled loop skips the chord checks of a run of samples whose sub-curve's hull box is
+    # free: the curve between the run's ends must be the Bezier curve of those four points (so it
+    # lies in their convex hull), also where it turns back and leaves the box of its ends
+    from ompl_improved_astar import _core
+
+    rng = np.random.default_rng(5)
+    s = np.linspace(0.0, 1.0, 33)[:, None]
+    bern = np.hstack([(1 - s) ** 3, 3 * s * (1 - s) ** 2, 3 * s**2 * (1 - s), s**3])
+    left_box = 0
+    for _ in range(300):
+        E = rng.uniform(-20, 20, (6, 2))
+        if rng.random() < 0.3:  # a hairpin: the sub-curve turns back inside the run
+            E[3] = E[2] + rng.uniform(-0.5, 0.5, 2)
+        j = int(rng.integers(0, 3))
+        a, b = np.sort(rng.uniform(0, 1, 2))
+        hull = _core._bspline_hull(np.ascontiguousarray(E), j, float(a), float(b))
+        t = a + (b - a) * s[:, 0]
+        T = np.stack([t**3, t**2, t, np.ones_like(t)], axis=1)
+        curve = T @ BSPLINE_BASIS @ E[j:j + 4]
+        np.testing.assert_allclose(bern @ hull, curve, rtol=0, atol=1e-9)
+        ends = np.array([curve[0], curve[-1]])
+        left_box += bool(np.any(curve < ends.min(axis=0) - 1e-6) or np.any(curve > ends.max(axis=0) + 1e-6))
+    assert left_box > 50  # the hull is needed, the box of the run's ends would not do

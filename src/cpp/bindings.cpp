@@ -326,6 +326,18 @@ namespace
         return std::make_tuple(to_numpy<double>(std::move(r.points), pshape), to_numpy<double>(std::move(r.u), ushape));
     }
 
+    // (4, 2): the Bezier points of piece j of the control sequence between parameters a < b (tests)
+    Curve bspline_hull(const PointArray &control, int64_t j, double a, double b)
+    {
+        require_columns(control.shape(1), 2, "control");
+        if (j < 0 || j + 4 > static_cast<int64_t>(control.shape(0)))
+            throw nb::index_error("piece index out of range");
+        std::vector<double> o(8);
+        oia::BSplinePiece(control.data(), j).hull(a, b, o.data());
+        const size_t shape[2] = {4, 2};
+        return to_numpy<double>(std::move(o), shape);
+    }
+
     nb::ndarray<nb::numpy, uint8_t, nb::ndim<2>> inflate(const GridArray &occ, const OffsetArray &offsets)
     {
         require_columns(offsets.shape(1), 2, "offsets");
@@ -566,6 +578,9 @@ NB_MODULE(_core, m)
     m.def("bspline_sample", &bspline_sample, "control"_a, "spacing"_a, "extra_u"_a, "max_samples"_a,
           "Cubic uniform B-spline of the control sequence sampled at even arc length (plus the parameters "
           "extra_u); returns (points, u), or None when the curve needs more than max_samples samples.");
+    m.def("_bspline_hull", &bspline_hull, "control"_a, "j"_a, "a"_a, "b"_a,
+          "(4, 2) Bezier points of piece j between parameters a < b: the piece there lies in their convex "
+          "hull (what the smoothing's free-box tests rely on; for tests).");
     m.def("inflate", &inflate, "occupied"_a, "offsets"_a,
           "Stamp the (m, 2) [dcol, drow] structuring element at every boundary obstacle cell.");
     m.def("polyline_clearance", &polyline_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,

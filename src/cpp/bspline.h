@@ -59,6 +59,23 @@ namespace oia
             x = ((ax * t + bx) * t + cx) * t + dx;
             y = ((ay * t + by) * t + cy) * t + dy;
         }
+
+        /// The Bezier points (8 values) of the piece between parameters a < b: the end points and
+        /// the end tangents times (b - a) / 3 of the cubic, so the piece over [a, b] lies in their
+        /// convex hull (up to rounding).
+        void hull(double a, double b, double *o) const
+        {
+            const double d = (b - a) / 3.0;
+            double xa, ya, xb, yb;
+            at(a, xa, ya);
+            at(b, xb, yb);
+            const double dxa = (3.0 * ax * a + 2.0 * bx) * a + cx, dya = (3.0 * ay * a + 2.0 * by) * a + cy;
+            const double dxb = (3.0 * ax * b + 2.0 * bx) * b + cx, dyb = (3.0 * ay * b + 2.0 * by) * b + cy;
+            o[0] = xa, o[1] = ya;
+            o[2] = xa + d * dxa, o[3] = ya + d * dya;
+            o[4] = xb - d * dxb, o[5] = yb - d * dyb;
+            o[6] = xb, o[7] = yb;
+        }
     };
 
     /// Length of piece j's control window (|E_j E_j+1| + |E_j+1 E_j+2|) + |E_j+2 E_j+3|: a bound
@@ -171,6 +188,9 @@ namespace oia
             else
                 P_.at(t, x, y);
         }
+
+        /// The Bezier points (8 values) of the piece between parameters a < b (BSplinePiece::hull).
+        void sub_hull(double a, double b, double *o) const { P_.hull(a, b, o); }
 
         /// the dense table: nd + 1 points (x, y) at t = i / nd and their cumulative chord length
         int64_t dense() const { return nd_; }

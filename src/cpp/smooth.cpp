@@ -448,29 +448,57 @@ namespace oia
                 pool_xy.push_back(wx);
                 pool_xy.push_back(wy);
                 rec.count = 1;
-                double x0, y0;
-                chords.cell(wx, wy, x0, y0);
-                bool prev = chords.free_at(x0, y0);
                 rec.free = true;
+                // in runs of up to RUN samples: a run whose sub-curve's Bezier hull box is free has
+                // free chords (they lie in that hull); else chord by chord
+                constexpr int64_t RUN = 8;
+                double t_run = 0.0;
                 bool more = true;
                 while (rec.free && more)
                 {
-                    more = sampler.next(t, wx, wy);
-                    if (more)
+                    const int64_t i0 = rec.count - 1;  // the run's first sample (the last one so far)
+                    double t_end = 1.0;
+                    for (int64_t k = 0; k < RUN; ++k)
                     {
+                        more = sampler.next(t, wx, wy);
+                        if (!more)
+                            break;
                         pool_xy.push_back(wx);
                         pool_xy.push_back(wy);
                         ++rec.count;
+                        t_end = t;
                     }
-                    else
-                        piece_end(j, wx, wy);
-                    double x1, y1;
-                    chords.cell(wx, wy, x1, y1);
-                    const bool next = chords.free_at(x1, y1);
-                    rec.free = chords.chord_cells(x0, y0, prev, x1, y1, next);
-                    prev = next;
-                    x0 = x1;
-                    y0 = y1;
+                    if (!more)
+                        t_end = 1.0;  // to the piece's end (the next piece's t = 0 sample)
+                    double hull[8];
+                    sampler.sub_hull(t_run, t_end, hull);
+                    t_run = t_end;
+                    if (dl.tick())
+                        chords.stopped = true;
+                    if (chords.box_free(hull))
+                        continue;
+                    const double *q = pool_xy.data() + 2 * rec.off;
+                    double x0, y0;
+                    chords.cell(q[2 * i0], q[2 * i0 + 1], x0, y0);
+                    bool prev = chords.free_at(x0, y0);
+                    for (int64_t i = i0 + 1; i <= rec.count && rec.free; ++i)
+                    {
+                        if (i == rec.count)
+                        {
+                            if (more)
+                                break;
+                            piece_end(j, wx, wy);
+                        }
+                        else
+                            wx = q[2 * i], wy = q[2 * i + 1];
+                        double x1, y1;
+                        chords.cell(wx, wy, x1, y1);
+                        const bool next = chords.free_at(x1, y1);
+                        rec.free = chords.chord_cells(x0, y0, prev, x1, y1, next);
+                        prev = next;
+                        x0 = x1;
+                        y0 = y1;
+                    }
                 }
                 if (rec.free)
                     rec.sampled = true;
