@@ -123,3 +123,19 @@ def test_coarse_spacing_curve_inside_obstacles_between_free_chords(seed):
         check_same(grid, imp, float(rng.choice([1.0, 1.5, 2.5])))
         done += 1
     assert done >= 5
+
+
+@pytest.mark.parametrize("spacing", [1.0, 1.1])
+def test_curve_through_an_obstacle_between_free_chords_needs_no_repair(spacing):
+    # a hairpin whose curve crosses the blocked cell between two samples while every chord
+    # misses it: the sampled curve is free (chords are what is checked), no repair; a
+    # shortcut that judged the piece by a curve point in the cell would repair it
+    occ = np.zeros((20, 20), bool)
+    occ[14, 16] = True
+    grid = OccupancyGrid(occ)
+    path = np.array([[3.0, 3.0], [15.0, 15.0], [18.0, 15.0], [6.0, 3.0]])
+    r = smooth(path, PlainGridChecker(grid), spacing)
+    assert r.ok and r.repairs == 0
+    fine, _ = smoothing.bspline_points(r.control_points, 0.01)
+    assert np.any((fine[:, 0] > 16) & (fine[:, 0] < 17) & (fine[:, 1] > 14) & (fine[:, 1] < 15))
+    check_same(grid, path, spacing)
