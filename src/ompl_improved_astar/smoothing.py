@@ -30,7 +30,11 @@ samples of a piece then depend only on its four control points: the
 compiled loop (exact grid checker) re-samples and re-checks in each repair
 round only the pieces whose control windows changed, so it costs about one
 pass over the samples; the NumPy loop (any other checker) re-samples the
-whole curve each round and returns the same points bit for bit. The price
+whole curve each round and returns the same points bit for bit. The
+compiled loop also skips the chord checks of a piece whose Bezier hull box
+(or of a run of samples whose sub-curve's hull box) is free, by the grid's
+summed-area table of blocked cells, since its chords lie in that hull
+(docs/improved.md). The price
 is at most one extra sample per piece (the gaps at a piece's end are not
 padded up to ``spacing``).
 
