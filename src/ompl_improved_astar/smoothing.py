@@ -277,13 +277,12 @@ def smooth(
     p = as_path(points)
     h = positive(spacing, "spacing")
     # (the concrete class first: a runtime protocol check costs more than the rest of this layer)
-    compiled = isinstance(segment_free, GridSegmentChecker)
-    if not compiled and not isinstance(segment_free, SegmentChecker):
+    if not isinstance(segment_free, GridSegmentChecker) and not isinstance(segment_free, SegmentChecker):
         raise InputError(f"`segment_free` must be a callable segment checker, got {segment_free!r}")
     max_repairs = integer(max_repairs, "max_repairs", minimum=0)
     min_edge = MIN_EDGE_FRACTION * h if min_edge is None else positive(min_edge, "min_edge")
     limit = seconds(time_limit, "time_limit")
-    if compiled:  # the compiled loop drops the duplicates itself
+    if isinstance(segment_free, GridSegmentChecker):  # the compiled loop drops the duplicates itself
         return _smooth_compiled(p, segment_free, h, max_repairs, min_edge, spacing, limit)
     deadline = math.inf if limit == math.inf else time.perf_counter() + limit
 
