@@ -178,3 +178,14 @@ def test_sub_piece_hull_points_are_the_bezier_points_of_the_sub_curve():
         ends = np.array([curve[0], curve[-1]])
         left_box += bool(np.any(curve < ends.min(axis=0) - 1e-6) or np.any(curve > ends.max(axis=0) + 1e-6))
     assert left_box > 50  # the hull is needed, the box of the run's ends would not do
+
+
+@pytest.mark.parametrize("time_limit", [float("inf"), 0.0])
+def test_start_equal_goal_is_answered_alike_by_both_loops(time_limit):
+    grid = OccupancyGrid(np.zeros((5, 5), bool))
+    p = np.array([[1.5, 2.5], [1.5, 2.5], [1.5, 2.5]])
+    for checker in (GridSegmentChecker(grid), always_free):
+        r = smooth(p, checker, 0.25, time_limit=time_limit)
+        assert (r.ok, r.fallback, r.stopped, r.repairs, r.message) == (True, False, False, 0,
+                                                                       "start and goal coincide")
+        np.testing.assert_array_equal(r.points, p[[0, -1]])
