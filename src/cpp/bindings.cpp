@@ -280,7 +280,7 @@ namespace
                 nb::gil_scoped_release release;
                 r = oia::smooth_bspline(grid, &radius, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x,
                                         origin_y, resolution, spacing, min_edge, max_repairs, max_samples,
-                                        oia::deadline_after(time_limit), &blocked);
+                                        oia::deadline_after(time_limit), blocked.empty() ? nullptr : &blocked);
             }
             nb::object points = nb::none(), control = nb::none();
             if (r.status == oia::SmoothStatus::Ok)

@@ -12,7 +12,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 
 namespace oia
 {
@@ -217,7 +216,10 @@ namespace oia
     BlockedCount::BlockedCount(const GridView &g) : cols(g.cols), rows(g.rows)
     {
         if (static_cast<double>(g.cols) * static_cast<double>(g.rows) >= 4294967295.0)
-            throw std::length_error("BlockedCount: the grid has 2^32 cells or more");
+        {
+            cols = rows = 0;  // 2^32 cells or more: no table (empty(); the smoothing tests cells instead)
+            return;
+        }
         const int64_t W = cols + 1;
         sum.assign(static_cast<size_t>((rows + 1) * W), 0u);
         for (int64_t r = 0; r < rows; ++r)

@@ -37,11 +37,14 @@ namespace oia
 
         explicit BlockedCount(const GridView &g);
 
+        /// no table (a grid of 2^32 cells or more)
+        bool empty() const { return sum.empty(); }
+
         /// every cell of columns c0 .. c1 and rows r0 .. r1 (inside the grid, c0 <= c1, r0 <= r1) free
         bool box_free(int64_t c0, int64_t r0, int64_t c1, int64_t r1) const
         {
             const int64_t W = cols + 1;
-            // modulo 2^32 (unsigned): exact, a grid has fewer cells (the constructor checks)
+            // modulo 2^32 (unsigned): exact, the grid has fewer cells (else the table is empty)
             return sum[static_cast<size_t>((r1 + 1) * W + c1 + 1)] - sum[static_cast<size_t>(r0 * W + c1 + 1)] -
                        sum[static_cast<size_t>((r1 + 1) * W + c0)] + sum[static_cast<size_t>(r0 * W + c0)] ==
                    0u;
