@@ -73,3 +73,69 @@ def test_movingai_paths(name):
         res = astar(grid, s.start, s.goal, cells=True, algorithm="jps", heuristic="octile")
         imp, _ = prune_two_way(res.path, GridSegmentChecker(grid), grid_optimal=True)
         check_same(grid, imp, 0.25)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_sparse_maps_large_free_hulls(seed):
+    # few, scattered obstacles (single cells and short walls): most pieces' hull boxes are large
+    # and free (the compiled loop proves them free by the grid's blocked-cell counts, no chord
+    # checks), a few just miss or just meet an obstacle cell; the verdicts must be the chords'
+    rng = np.random.default_rng(100 + seed)
+    occ = rng.random((90, 70)) < 0.004
+    for _ in range(12):
+        r, c = rng.integers(0, 90), rng.integers(0, 70)
+        if rng.random() < 0.5:
+            occ[r, c:c + rng.integers(2, 12)] = True
+        else:
+            occ[r:r + rng.integers(2, 12), c] = True
+    grid = OccupancyGrid(occ, resolution=float(rng.choice([1.0, 0.5])), origin=tuple(rng.uniform(-5, 5, 2)))
+    free = np.argwhere(~occ)
+    done = 0
+    for _ in range(40):
+        (sr, sc), (gr, gc) = free[rng.integers(len(free), size=2)]
+        res = astar(grid, (sc, sr), (gc, gr), cells=True)
+        if not res.found or len(res.path) < 8:
+            continue
+        imp, _ = prune_two_way(res.path, GridSegmentChecker(grid))
+        check_same(grid, imp, 0.25 * grid.resolution)
+        check_same(grid, res.path, 0.5 * grid.resolution)  # unpruned: long runs of collinear control points
+        done += 1
+    assert done >= 10
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_coarse_spacing_curve_inside_obstacles_between_free_chords(seed):
+    # spacings of a cell or more: the curve often dips into an obstacle between two samples
+    # whose chord stays free (the piece is then free: its chords are what is checked), and
+    # often cuts deep; a shortcut that judged a piece by curve points instead of its chords
+    # would repair other pieces than the NumPy loop does
+    rng = np.random.default_rng(200 + seed)
+    occ = rng.random((36, 36)) < rng.uniform(0.1, 0.3)
+    grid = OccupancyGrid(occ)
+    free = np.argwhere(~occ)
+    done = 0
+    for _ in range(30):
+        (sr, sc), (gr, gc) = free[rng.integers(len(free), size=2)]
+        res = astar(grid, (sc, sr), (gc, gr), cells=True)
+        if not res.found or len(res.path) < 6:
+            continue
+        imp, _ = prune_two_way(res.path, GridSegmentChecker(grid))
+        check_same(grid, imp, float(rng.choice([1.0, 1.5, 2.5])))
+        done += 1
+    assert done >= 5
+
+
+@pytest.mark.parametrize("spacing", [1.0, 1.1])
+def test_curve_through_an_obstacle_between_free_chords_needs_no_repair(spacing):
+    # a hairpin whose curve crosses the blocked cell between two samples while every chord
+    # misses it: the sampled curve is free (chords are what is checked), no repair; a
+    # shortcut that judged the piece by a curve point in the cell would repair it
+    occ = np.zeros((20, 20), bool)
+    occ[14, 16] = True
+    grid = OccupancyGrid(occ)
+    path = np.array([[3.0, 3.0], [15.0, 15.0], [18.0, 15.0], [6.0, 3.0]])
+    r = smooth(path, PlainGridChecker(grid), spacing)
+    assert r.ok and r.repairs == 0
+    fine, _ = smoothing.bspline_points(r.control_points, 0.01)
+    assert np.any((fine[:, 0] > 16) & (fine[:, 0] < 17) & (fine[:, 1] > 14) & (fine[:, 1] < 15))
+    check_same(grid, path, spacing)

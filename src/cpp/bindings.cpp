@@ -247,11 +247,12 @@ namespace
         std::vector<uint8_t> occ;
         GridView grid;
         oia::FreeRadius radius;
+        oia::BlockedCount blocked;  // the smoothing's free-box test
 
         explicit LineOfSight(const GridArray &a)
           : occ(a.data(), a.data() + a.size()), grid(occ.data(), static_cast<int64_t>(a.shape(1)),
                                                      static_cast<int64_t>(a.shape(0))),
-            radius(grid)
+            radius(grid), blocked(grid)
         {
         }
 
@@ -280,7 +281,7 @@ namespace
                 nb::gil_scoped_release release;
                 r = oia::smooth_bspline(grid, &radius, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x,
                                         origin_y, resolution, spacing, min_edge, max_repairs, max_samples,
-                                        oia::deadline_after(time_limit));
+                                        oia::deadline_after(time_limit), blocked.empty() ? nullptr : &blocked);
             }
             nb::object points = nb::none(), control = nb::none();
             if (r.status == oia::SmoothStatus::Ok)
@@ -324,6 +325,18 @@ namespace
         const size_t n = r.u.size();
         const size_t pshape[2] = {n, 2}, ushape[1] = {n};
         return std::make_tuple(to_numpy<double>(std::move(r.points), pshape), to_numpy<double>(std::move(r.u), ushape));
+    }
+
+    // (4, 2): the Bezier points of piece j of the control sequence between parameters a < b (tests)
+    Curve bspline_hull(const PointArray &control, int64_t j, double a, double b)
+    {
+        require_columns(control.shape(1), 2, "control");
+        if (j < 0 || j + 4 > static_cast<int64_t>(control.shape(0)))
+            throw nb::index_error("piece index out of range");
+        std::vector<double> o(8);
+        oia::BSplinePiece(control.data(), j).hull(a, b, o.data());
+        const size_t shape[2] = {4, 2};
+        return to_numpy<double>(std::move(o), shape);
     }
 
     nb::ndarray<nb::numpy, uint8_t, nb::ndim<2>> inflate(const GridArray &occ, const OffsetArray &offsets)
@@ -638,6 +651,9 @@ NB_MODULE(_core, m)
     m.def("bspline_sample", &bspline_sample, "control"_a, "spacing"_a, "extra_u"_a, "max_samples"_a,
           "Cubic uniform B-spline of the control sequence sampled at even arc length (plus the parameters "
           "extra_u); returns (points, u), or None when the curve needs more than max_samples samples.");
+    m.def("_bspline_hull", &bspline_hull, "control"_a, "j"_a, "a"_a, "b"_a,
+          "(4, 2) Bezier points of piece j between parameters a < b: the piece there lies in their convex "
+          "hull (what the smoothing's free-box tests rely on; for tests).");
     m.def("inflate", &inflate, "occupied"_a, "offsets"_a,
           "Stamp the (m, 2) [dcol, drow] structuring element at every boundary obstacle cell.");
     m.def("polyline_clearance", &polyline_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
