@@ -135,3 +135,44 @@ def test_walled_grids(seed):
         if res.found and len(res.path) >= 3:
             check_same(grid, res.path, True)
 
+
+
+def zigzag_grid(rng, length=60, copies=3):
+    """
+    Two-row corridors that switch sides of their middle grid line: runs of free cells above it, then below,
+    with one column free on both sides at each switch (no pinch corner). A segment along the middle line is
+    free, but the grid distance between its ends is up to 1.5 times its length (the search climbs at every
+    switch): the interval bound does not hold there, so the compiled loop must not apply it on one grid line.
+    Several corridors, vertical (transposed) ones too, joined at their ends.
+    """
+    rows = 4 * copies + 1
+    occ = np.ones((rows, length + 2), bool)
+    for i in range(copies):
+        top = 4 * i + 1  # rows top, top + 1 around the grid line y = top + 1
+        side = int(rng.integers(2))
+        c = 1
+        while c <= length:
+            run = int(rng.integers(1, 5))
+            occ[top + side, c:min(c + run, length + 1)] = False
+            c += run
+            if c <= length:
+                occ[top:top + 2, c] = False  # the switch column
+                side = 1 - side
+                c += 1
+        occ[top:top + 4, length if i % 2 == 0 else 1] = False  # join to the next corridor
+    return occ[:rows - 2] if rng.random() < 0.5 else occ[:rows - 2].T.copy()
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_grid_line_segments(seed):
+    """Segments along a grid line whose ends are farther apart on the grid than the interval bound allows."""
+    rng = np.random.default_rng(300 + seed)
+    occ = zigzag_grid(rng)
+    grid = OccupancyGrid(occ)
+    free = np.argwhere(~occ)
+    for _ in range(6):
+        (sr, sc), (gr, gc) = free[rng.integers(len(free), size=2)]
+        for connectivity in (4, 8):
+            res = astar(grid, (sc, sr), (gc, gr), cells=True, connectivity=connectivity)
+            if res.found and len(res.path) >= 3:
+                check_same(grid, res.path, True)

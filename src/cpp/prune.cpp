@@ -90,6 +90,12 @@ namespace oia
                 return false;
             }
 
+            /// the first (most recently useful) run proves the segment blocked
+            bool first_rejects(double x0, double y0, double x1, double y1) const
+            {
+                return size_ > 0 && proves(runs_[0], x0, y0, x1, y1);
+            }
+
             /// true iff one run proves every point of the box [bx0, bx1] x [by0, by1] blocked from (x0, y0):
             /// the points whose segment from (x0, y0) meets a convex set form a convex set, so its four
             /// corners suffice
@@ -297,11 +303,19 @@ namespace oia
                 lo_min[i] = std::min(lo_min[i], lo_min[i + 1]);
         }
         std::vector<double> eoff;  // centre_offset per point (for the interval test)
+        std::vector<double> ia;    // ilo - eoff (NaN: no interval)
+        double ihi_abs = 0.0;      // max |ihi| over the points with an interval
         if (ilo != nullptr)
         {
             eoff.resize(static_cast<size_t>(n));
+            ia.resize(static_cast<size_t>(n));
             for (int64_t i = 0; i < n; ++i)
+            {
                 eoff[i] = centre_offset(p, i);
+                ia[i] = ilo[i] - eoff[i];
+                if (!std::isnan(ihi[i]))
+                    ihi_abs = std::max(ihi_abs, std::fabs(ihi[i]));
+            }
         }
         // Aligned blocks of BLOCK (and BLOCK2) points with the minimum of lo, the minimum of
         // ilo - eoff, the maximum of |ihi| and the bounding box: when every point of a block passes
@@ -412,13 +426,27 @@ namespace oia
                     const double moves = manhattan(p, s, d) + eoff[s] + eoff[d] + 1.0;
                     if (gap - moves > 1e-7 * (1.0 + std::fabs(ihi[d]) + std::fabs(ihi[s])))
                     {
-                        --d;  // potential intervals: see prune.h
+                        // potential intervals: see prune.h. The next candidates usually fall to the same
+                        // test: a tight loop over them within this block (the same test with a tolerance at
+                        // least as wide: it rejects no more; at most BLOCK candidates between two polls)
+                        const double sx = p[2 * s], sy = p[2 * s + 1];
+                        const bool sh = near_int(sy), sv = near_int(sx);
+                        const double base = ihi[s] + eoff[s] + 1.0, tol = 1e-7 * (1.0 + ihi_abs + std::fabs(ihi[s]));
+                        const int64_t stop = std::max(s, (d / BLOCK) * BLOCK - 1);  // this block: its neighbour gets its block test
+                        --d;
+                        while (d > stop && end_free[d] && ia[d] - base - (std::fabs(p[2 * d] - sx) + std::fabs(p[2 * d + 1] - sy)) > tol &&
+                               !(sh && std::fabs(p[2 * d + 1] - sy) <= 8e-9) && !(sv && std::fabs(p[2 * d] - sx) <= 8e-9))
+                            --d;
                         continue;
                     }
                 }
                 if (blockers.rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
                 {
+                    // the run that proved it (now first) usually hides the next candidates too
+                    const int64_t stop = std::max(s, (d / BLOCK) * BLOCK - 1);  // this block: its neighbour gets its block test
                     --d;
+                    while (d > stop && end_free[d] && blockers.first_rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
+                        --d;
                     continue;
                 }
                 ++out.checks;
@@ -543,6 +571,7 @@ namespace oia
         }
         const std::vector<double> u2 = to_cells(rev, ox, oy, res);
         std::vector<double> lo2, hi2, phi2;  // bounds of psi = -phi along the reversed path; exact phi
+        std::vector<double> ilo2, ihi2;      // potential intervals of psi (NaN: unknown)
         if (optimal && m1 >= 2)
         {
             const int kk = std::max(k, 1);
@@ -580,10 +609,46 @@ namespace oia
                 lo2[t] = -hi;
                 hi2[t] = -lo;
             }
+            // Potential intervals. A forward vertex keeps its interval. A bisection point q on the
+            // segment a -> b between two forward vertices (that segment was walked free) lies on the
+            // free segment a -> q: unless a -> b lies on one grid line, the interval lemma (prune.h)
+            // puts phi(X_q) within M(a, q) + e_a + e_q + 1 of phi(X_a) for every free cell X_q whose
+            // closure holds q, and the same from b; the intersection of the two bounds.
+            ilo2.assign(static_cast<size_t>(n2), std::nan(""));
+            ihi2.assign(static_cast<size_t>(n2), std::nan(""));
+            for (int64_t v = 0; v < m1; ++v)
+            {
+                const int64_t t = n2 - 1 - v * kk;  // u2 index of forward vertex v
+                ilo2[t] = -ihi1[r1.kept[v]];
+                ihi2[t] = -ilo1[r1.kept[v]];
+            }
+            for (int64_t v = 0; v + 1 < m1 && kk > 1; ++v)
+            {
+                const int64_t ta = n2 - 1 - v * kk, tb = n2 - 1 - (v + 1) * kk;
+                const double la = ilo1[r1.kept[v]], ha = ihi1[r1.kept[v]];
+                const double lb = ilo1[r1.kept[v + 1]], hb = ihi1[r1.kept[v + 1]];
+                if (std::isnan(la) || std::isnan(ha) || std::isnan(lb) || std::isnan(hb) ||
+                    on_one_grid_line(u2.data(), ta, tb))
+                    continue;
+                const double ea = centre_offset(u2.data(), ta), eb = centre_offset(u2.data(), tb);
+                for (int64_t t = tb + 1; t < ta; ++t)
+                {
+                    const double eq = centre_offset(u2.data(), t);
+                    const double ma = manhattan(u2.data(), t, ta) + ea + eq + 1.0;
+                    const double mb = manhattan(u2.data(), t, tb) + eb + eq + 1.0;
+                    const double lo = std::max(la - ma, lb - mb), hi = std::min(ha + ma, hb + mb);
+                    if (lo <= hi)  // else (rounding) unknown
+                    {
+                        ilo2[t] = -hi;
+                        ihi2[t] = -lo;
+                    }
+                }
+            }
         }
         const bool bounded2 = !lo2.empty();
         PruneResult r2 = prune_one_way(g, u2.data(), n2, bounded2 ? lo2.data() : nullptr,
-                                       bounded2 ? hi2.data() : nullptr, fr, bounded2 ? phi2.data() : nullptr, &dl);
+                                       bounded2 ? hi2.data() : nullptr, fr, bounded2 ? phi2.data() : nullptr, &dl,
+                                       bounded2 ? ilo2.data() : nullptr, bounded2 ? ihi2.data() : nullptr);
         out.checks += r2.checks;
         if (r2.stopped)
         {
