@@ -122,7 +122,7 @@ namespace oia
                 while (r1 - r < RUN_CAP && g.blocked(c, r1 + 1))
                     ++r1;
                 // the longer run last, so it is tried first; a lone cell once
-                const Run across{c0, c1, r, r}, along{c, c, r0, r1};
+                const Run across = make_run(c0, c1, r, r), along = make_run(c, c, r0, r1);
                 const bool wide = c1 - c0 >= r1 - r0;
                 if (c1 > c0 && r1 > r0)
                     push(wide ? along : across);
@@ -133,7 +133,14 @@ namespace oia
             struct Run
             {
                 int64_t c0, c1, r0, r1;  // cells [c0, c1] x [r0, r1], all obstacles; one of the spans is 1
+                double lx, hx, ly, hy;   // the box shrunk by MU
             };
+            static constexpr double MU = 1e-6;
+            static Run make_run(int64_t c0, int64_t c1, int64_t r0, int64_t r1)
+            {
+                return Run{c0, c1, r0, r1, static_cast<double>(c0) + MU, static_cast<double>(c1 + 1) - MU,
+                           static_cast<double>(r0) + MU, static_cast<double>(r1 + 1) - MU};
+            }
             static constexpr int CAP = 8;
             static constexpr int64_t RUN_CAP = 512;
             Run runs_[CAP];
@@ -150,9 +157,7 @@ namespace oia
             // the separating-axis test of crosses_cell_core (line_of_sight.h) on the run's box shrunk by MU
             static bool proves(const Run &q, double x0, double y0, double x1, double y1)
             {
-                constexpr double MU = 1e-6;
-                const double lx = static_cast<double>(q.c0) + MU, hx = static_cast<double>(q.c1 + 1) - MU;
-                const double ly = static_cast<double>(q.r0) + MU, hy = static_cast<double>(q.r1 + 1) - MU;
+                const double lx = q.lx, hx = q.hx, ly = q.ly, hy = q.hy;
                 if (std::max(x0, x1) < lx || std::min(x0, x1) > hx || std::max(y0, y1) < ly || std::min(y0, y1) > hy)
                     return false;
                 const double dx = x1 - x0, dy = y1 - y0;
