@@ -28,6 +28,16 @@
 // is rejected by the bounds (the block's extremes and the Manhattan distance to the box's
 // farthest corner suffice), or whose bounding box corners are all behind one run (the
 // points whose segment from s meets a convex set form a convex set), is skipped at once.
+// After a candidate falls to the interval test or to a run, the next candidates of its
+// block are tried with that test alone in a tight loop (the same test, with a tolerance at
+// least as wide; the neighbouring block still gets its block test, so the walks are the same).
+//
+// Backward pass. Its input is the bisected forward result: the forward vertices are points
+// of the optimal path and keep their potential intervals; a bisection point q on a forward
+// segment a -> b (walked free by the forward pass) lies on the free segment a -> q, so unless
+// a -> b lies on one grid line the interval lemma (prune_one_way) bounds phi(X_q) by
+// [ilo_a - m_aq, ihi_a + m_aq], m_aq = M(a, q) + e_a + e_q + 1, and the same from b; the
+// intersection is q's interval (unknown when empty through rounding).
 
 #ifndef OMPL_IMPROVED_ASTAR_PRUNE_
 #define OMPL_IMPROVED_ASTAR_PRUNE_
