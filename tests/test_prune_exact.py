@@ -176,3 +176,31 @@ def test_grid_line_segments(seed):
             res = astar(grid, (sc, sr), (gc, gr), cells=True, connectivity=connectivity)
             if res.found and len(res.path) >= 3:
                 check_same(grid, res.path, True)
+
+
+def serpentine_grid(corridor, width=10, turns=8):
+    """A straight corridor into a room whose walls make the path snake: a long arc in a small box, seen from the corridor."""
+    rows, cols = 2 * turns + 3, corridor + width + 3
+    occ = np.ones((rows, cols), bool)
+    occ[1, 1:corridor + 1] = False
+    room = slice(corridor + 1, corridor + 1 + width)
+    occ[1:2 * turns + 2, room] = False
+    for t in range(turns):  # a wall under every other row, open at alternating ends
+        r = 2 * t + 2
+        if t % 2 == 0:
+            occ[r, corridor + 1:corridor + width] = True
+        else:
+            occ[r, corridor + 2:corridor + 1 + width] = True
+    return occ
+
+
+@pytest.mark.parametrize("width", [6, 16, 24])
+def test_long_arc_in_a_small_box(width):
+    """Candidates far along the path but close in space: every level of the skipped blocks must bound its points."""
+    for corridor in range(2, 40, 3):
+        occ = serpentine_grid(corridor, width=width, turns=8)
+        grid = OccupancyGrid(occ)
+        for connectivity in (4, 8):
+            res = astar(grid, (1.5, 1.5), (corridor + width / 2 + 1.0, 17.5), cells=False, connectivity=connectivity)
+            assert res.found
+            check_same(grid, res.path, True)

@@ -167,7 +167,8 @@ namespace oia
             }
         };
 
-        constexpr int64_t BLOCK = 16, BLOCK2 = 256;
+        constexpr int64_t BLOCK = 32;  // the smallest block; each level above groups FANOUT blocks
+        constexpr int64_t FANOUT = 4;
 
         struct BlockBound
         {
@@ -196,6 +197,25 @@ namespace oia
                 b.x1 = std::max(b.x1, p[2 * i]);
                 b.y0 = std::min(b.y0, p[2 * i + 1]);
                 b.y1 = std::max(b.y1, p[2 * i + 1]);
+            }
+            return out;
+        }
+
+        // the blocks of the next level: FANOUT consecutive blocks merged
+        std::vector<BlockBound> merge_blocks(const std::vector<BlockBound> &in)
+        {
+            std::vector<BlockBound> out((in.size() + FANOUT - 1) / FANOUT);
+            for (size_t i = 0; i < in.size(); ++i)
+            {
+                BlockBound &b = out[i / FANOUT];
+                const BlockBound &c = in[i];
+                b.lo = std::min(b.lo, c.lo);
+                b.a = std::min(b.a, c.a);
+                b.ihi = std::max(b.ihi, c.ihi);
+                b.x0 = std::min(b.x0, c.x0);
+                b.x1 = std::max(b.x1, c.x1);
+                b.y0 = std::min(b.y0, c.y0);
+                b.y1 = std::max(b.y1, c.y1);
             }
             return out;
         }
@@ -322,7 +342,7 @@ namespace oia
                     ihi_abs = std::max(ihi_abs, std::fabs(ihi[i]));
             }
         }
-        // Aligned blocks of BLOCK (and BLOCK2) points with the minimum of lo, the minimum of
+        // Aligned blocks of BLOCK (32, 128, 512, ...) points with the minimum of lo, the minimum of
         // ilo - eoff, the maximum of |ihi| and the bounding box: when every point of a block passes
         // the bound tests below (the rejection of a point follows from the block's extremes, with
         // M(s, x) <= the Manhattan distance from s to the box's farthest corner), the block is skipped
@@ -330,8 +350,15 @@ namespace oia
         // obstacle runs around the cells that blocked earlier candidates (of this or earlier anchors):
         // kept from one anchor to the next, the next anchor sees the same obstacles
         BlockerCache blockers;
-        const std::vector<BlockBound> blocks1 = block_bounds(p, n, lo, ilo, ihi, eoff, BLOCK);
-        const std::vector<BlockBound> blocks2 = block_bounds(p, n, lo, ilo, ihi, eoff, BLOCK2);
+        // levels of blocks: BLOCK points, then FANOUT times more per level, up to one block for all
+        std::vector<std::vector<BlockBound>> levels{block_bounds(p, n, lo, ilo, ihi, eoff, BLOCK)};
+        std::vector<int64_t> level_size{BLOCK};
+        while (levels.back().size() > 1)
+        {
+            levels.push_back(merge_blocks(levels.back()));
+            level_size.push_back(level_size.back() * FANOUT);
+        }
+        const int top = static_cast<int>(levels.size()) - 1;
         auto block_rejected = [&](const BlockBound &b, int64_t s, bool runs) {
             const double sx = p[2 * s], sy = p[2 * s + 1];
             if (bounded)
@@ -368,17 +395,19 @@ namespace oia
                 }
                 if (d == n - 1 || (d + 1) % BLOCK == 0)
                 {
-                    const int64_t q2 = d / BLOCK2, q1 = d / BLOCK;
-                    if ((d == n - 1 || (d + 1) % BLOCK2 == 0) && q2 * BLOCK2 > s && block_rejected(blocks2[q2], s, false))
+                    // the largest block ending at d that starts after s first (the runs on the smallest)
+                    bool skipped = false;
+                    for (int lv = top; lv >= 0 && !skipped; --lv)
                     {
-                        d = q2 * BLOCK2 - 1;
-                        continue;
+                        const int64_t size = level_size[lv], q = d / size;
+                        if ((d == n - 1 || (d + 1) % size == 0) && q * size > s && block_rejected(levels[lv][q], s, lv == 0))
+                        {
+                            d = q * size - 1;
+                            skipped = true;
+                        }
                     }
-                    if (q1 * BLOCK > s && block_rejected(blocks1[q1], s, true))
-                    {
-                        d = q1 * BLOCK - 1;
+                    if (skipped)
                         continue;
-                    }
                 }
                 if (bounded)
                 {

@@ -23,11 +23,12 @@
 // blocked (that open box lies in the blocked set), so later candidates are rejected
 // without a walk.
 //
-// Blocks. The candidates are also grouped in aligned blocks of 16 and 256 points with
+// Blocks. The candidates are also grouped in aligned blocks of 32, 128, 512, ... points with
 // their bounding box and the extremes of the bounds above. A block whose every point
 // is rejected by the bounds (the block's extremes and the Manhattan distance to the box's
 // farthest corner suffice), or whose bounding box corners are all behind one run (the
-// points whose segment from s meets a convex set form a convex set), is skipped at once.
+// points whose segment from s meets a convex set form a convex set; tried on the smallest
+// blocks only), is skipped at once; the largest block ending at d is tried first.
 // After a candidate falls to the interval test or to a run, the next candidates of its
 // block are tried with that test alone in a tight loop (the same test, with a tolerance at
 // least as wide; the neighbouring block still gets its block test, so the walks are the same).
