@@ -135,3 +135,72 @@ def test_walled_grids(seed):
         if res.found and len(res.path) >= 3:
             check_same(grid, res.path, True)
 
+
+
+def zigzag_grid(rng, length=60, copies=3):
+    """
+    Two-row corridors that switch sides of their middle grid line: runs of free cells above it, then below,
+    with one column free on both sides at each switch (no pinch corner). A segment along the middle line is
+    free, but the grid distance between its ends is up to 1.5 times its length (the search climbs at every
+    switch): the interval bound does not hold there, so the compiled loop must not apply it on one grid line.
+    Several corridors, vertical (transposed) ones too, joined at their ends.
+    """
+    rows = 4 * copies + 1
+    occ = np.ones((rows, length + 2), bool)
+    for i in range(copies):
+        top = 4 * i + 1  # rows top, top + 1 around the grid line y = top + 1
+        side = int(rng.integers(2))
+        c = 1
+        while c <= length:
+            run = int(rng.integers(1, 5))
+            occ[top + side, c:min(c + run, length + 1)] = False
+            c += run
+            if c <= length:
+                occ[top:top + 2, c] = False  # the switch column
+                side = 1 - side
+                c += 1
+        occ[top:top + 4, length if i % 2 == 0 else 1] = False  # join to the next corridor
+    return occ[:rows - 2] if rng.random() < 0.5 else occ[:rows - 2].T.copy()
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_grid_line_segments(seed):
+    """Segments along a grid line whose ends are farther apart on the grid than the interval bound allows."""
+    rng = np.random.default_rng(300 + seed)
+    occ = zigzag_grid(rng)
+    grid = OccupancyGrid(occ)
+    free = np.argwhere(~occ)
+    for _ in range(6):
+        (sr, sc), (gr, gc) = free[rng.integers(len(free), size=2)]
+        for connectivity in (4, 8):
+            res = astar(grid, (sc, sr), (gc, gr), cells=True, connectivity=connectivity)
+            if res.found and len(res.path) >= 3:
+                check_same(grid, res.path, True)
+
+
+def serpentine_grid(corridor, width=10, turns=8):
+    """A straight corridor into a room whose walls make the path snake: a long arc in a small box, seen from the corridor."""
+    rows, cols = 2 * turns + 3, corridor + width + 3
+    occ = np.ones((rows, cols), bool)
+    occ[1, 1:corridor + 1] = False
+    room = slice(corridor + 1, corridor + 1 + width)
+    occ[1:2 * turns + 2, room] = False
+    for t in range(turns):  # a wall under every other row, open at alternating ends
+        r = 2 * t + 2
+        if t % 2 == 0:
+            occ[r, corridor + 1:corridor + width] = True
+        else:
+            occ[r, corridor + 2:corridor + 1 + width] = True
+    return occ
+
+
+@pytest.mark.parametrize("width", [6, 16, 24])
+def test_long_arc_in_a_small_box(width):
+    """Candidates far along the path but close in space: every level of the skipped blocks must bound its points."""
+    for corridor in range(2, 40, 3):
+        occ = serpentine_grid(corridor, width=width, turns=8)
+        grid = OccupancyGrid(occ)
+        for connectivity in (4, 8):
+            res = astar(grid, (1.5, 1.5), (corridor + width / 2 + 1.0, 17.5), cells=False, connectivity=connectivity)
+            assert res.found
+            check_same(grid, res.path, True)

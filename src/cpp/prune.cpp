@@ -90,6 +90,12 @@ namespace oia
                 return false;
             }
 
+            /// the first (most recently useful) run proves the segment blocked
+            bool first_rejects(double x0, double y0, double x1, double y1) const
+            {
+                return size_ > 0 && proves(runs_[0], x0, y0, x1, y1);
+            }
+
             /// true iff one run proves every point of the box [bx0, bx1] x [by0, by1] blocked from (x0, y0):
             /// the points whose segment from (x0, y0) meets a convex set form a convex set, so its four
             /// corners suffice
@@ -116,7 +122,7 @@ namespace oia
                 while (r1 - r < RUN_CAP && g.blocked(c, r1 + 1))
                     ++r1;
                 // the longer run last, so it is tried first; a lone cell once
-                const Run across{c0, c1, r, r}, along{c, c, r0, r1};
+                const Run across = make_run(c0, c1, r, r), along = make_run(c, c, r0, r1);
                 const bool wide = c1 - c0 >= r1 - r0;
                 if (c1 > c0 && r1 > r0)
                     push(wide ? along : across);
@@ -127,7 +133,14 @@ namespace oia
             struct Run
             {
                 int64_t c0, c1, r0, r1;  // cells [c0, c1] x [r0, r1], all obstacles; one of the spans is 1
+                double lx, hx, ly, hy;   // the box shrunk by MU
             };
+            static constexpr double MU = 1e-6;
+            static Run make_run(int64_t c0, int64_t c1, int64_t r0, int64_t r1)
+            {
+                return Run{c0, c1, r0, r1, static_cast<double>(c0) + MU, static_cast<double>(c1 + 1) - MU,
+                           static_cast<double>(r0) + MU, static_cast<double>(r1 + 1) - MU};
+            }
             static constexpr int CAP = 8;
             static constexpr int64_t RUN_CAP = 512;
             Run runs_[CAP];
@@ -144,9 +157,7 @@ namespace oia
             // the separating-axis test of crosses_cell_core (line_of_sight.h) on the run's box shrunk by MU
             static bool proves(const Run &q, double x0, double y0, double x1, double y1)
             {
-                constexpr double MU = 1e-6;
-                const double lx = static_cast<double>(q.c0) + MU, hx = static_cast<double>(q.c1 + 1) - MU;
-                const double ly = static_cast<double>(q.r0) + MU, hy = static_cast<double>(q.r1 + 1) - MU;
+                const double lx = q.lx, hx = q.hx, ly = q.ly, hy = q.hy;
                 if (std::max(x0, x1) < lx || std::min(x0, x1) > hx || std::max(y0, y1) < ly || std::min(y0, y1) > hy)
                     return false;
                 const double dx = x1 - x0, dy = y1 - y0;
@@ -156,7 +167,8 @@ namespace oia
             }
         };
 
-        constexpr int64_t BLOCK = 16, BLOCK2 = 256;
+        constexpr int64_t BLOCK = 32;  // the smallest block; each level above groups FANOUT blocks
+        constexpr int64_t FANOUT = 4;
 
         struct BlockBound
         {
@@ -185,6 +197,25 @@ namespace oia
                 b.x1 = std::max(b.x1, p[2 * i]);
                 b.y0 = std::min(b.y0, p[2 * i + 1]);
                 b.y1 = std::max(b.y1, p[2 * i + 1]);
+            }
+            return out;
+        }
+
+        // the blocks of the next level: FANOUT consecutive blocks merged
+        std::vector<BlockBound> merge_blocks(const std::vector<BlockBound> &in)
+        {
+            std::vector<BlockBound> out((in.size() + FANOUT - 1) / FANOUT);
+            for (size_t i = 0; i < in.size(); ++i)
+            {
+                BlockBound &b = out[i / FANOUT];
+                const BlockBound &c = in[i];
+                b.lo = std::min(b.lo, c.lo);
+                b.a = std::min(b.a, c.a);
+                b.ihi = std::max(b.ihi, c.ihi);
+                b.x0 = std::min(b.x0, c.x0);
+                b.x1 = std::max(b.x1, c.x1);
+                b.y0 = std::min(b.y0, c.y0);
+                b.y1 = std::max(b.y1, c.y1);
             }
             return out;
         }
@@ -297,13 +328,21 @@ namespace oia
                 lo_min[i] = std::min(lo_min[i], lo_min[i + 1]);
         }
         std::vector<double> eoff;  // centre_offset per point (for the interval test)
+        std::vector<double> ia;    // ilo - eoff (NaN: no interval)
+        double ihi_abs = 0.0;      // max |ihi| over the points with an interval
         if (ilo != nullptr)
         {
             eoff.resize(static_cast<size_t>(n));
+            ia.resize(static_cast<size_t>(n));
             for (int64_t i = 0; i < n; ++i)
+            {
                 eoff[i] = centre_offset(p, i);
+                ia[i] = ilo[i] - eoff[i];
+                if (!std::isnan(ihi[i]))
+                    ihi_abs = std::max(ihi_abs, std::fabs(ihi[i]));
+            }
         }
-        // Aligned blocks of BLOCK (and BLOCK2) points with the minimum of lo, the minimum of
+        // Aligned blocks of BLOCK (32, 128, 512, ...) points with the minimum of lo, the minimum of
         // ilo - eoff, the maximum of |ihi| and the bounding box: when every point of a block passes
         // the bound tests below (the rejection of a point follows from the block's extremes, with
         // M(s, x) <= the Manhattan distance from s to the box's farthest corner), the block is skipped
@@ -311,8 +350,15 @@ namespace oia
         // obstacle runs around the cells that blocked earlier candidates (of this or earlier anchors):
         // kept from one anchor to the next, the next anchor sees the same obstacles
         BlockerCache blockers;
-        const std::vector<BlockBound> blocks1 = block_bounds(p, n, lo, ilo, ihi, eoff, BLOCK);
-        const std::vector<BlockBound> blocks2 = block_bounds(p, n, lo, ilo, ihi, eoff, BLOCK2);
+        // levels of blocks: BLOCK points, then FANOUT times more per level, up to one block for all
+        std::vector<std::vector<BlockBound>> levels{block_bounds(p, n, lo, ilo, ihi, eoff, BLOCK)};
+        std::vector<int64_t> level_size{BLOCK};
+        while (levels.back().size() > 1)
+        {
+            levels.push_back(merge_blocks(levels.back()));
+            level_size.push_back(level_size.back() * FANOUT);
+        }
+        const int top = static_cast<int>(levels.size()) - 1;
         auto block_rejected = [&](const BlockBound &b, int64_t s, bool runs) {
             const double sx = p[2 * s], sy = p[2 * s + 1];
             if (bounded)
@@ -349,17 +395,19 @@ namespace oia
                 }
                 if (d == n - 1 || (d + 1) % BLOCK == 0)
                 {
-                    const int64_t q2 = d / BLOCK2, q1 = d / BLOCK;
-                    if ((d == n - 1 || (d + 1) % BLOCK2 == 0) && q2 * BLOCK2 > s && block_rejected(blocks2[q2], s, false))
+                    // the largest block ending at d that starts after s first (the runs on the smallest)
+                    bool skipped = false;
+                    for (int lv = top; lv >= 0 && !skipped; --lv)
                     {
-                        d = q2 * BLOCK2 - 1;
-                        continue;
+                        const int64_t size = level_size[lv], q = d / size;
+                        if ((d == n - 1 || (d + 1) % size == 0) && q * size > s && block_rejected(levels[lv][q], s, lv == 0))
+                        {
+                            d = q * size - 1;
+                            skipped = true;
+                        }
                     }
-                    if (q1 * BLOCK > s && block_rejected(blocks1[q1], s, true))
-                    {
-                        d = q1 * BLOCK - 1;
+                    if (skipped)
                         continue;
-                    }
                 }
                 if (bounded)
                 {
@@ -412,13 +460,27 @@ namespace oia
                     const double moves = manhattan(p, s, d) + eoff[s] + eoff[d] + 1.0;
                     if (gap - moves > 1e-7 * (1.0 + std::fabs(ihi[d]) + std::fabs(ihi[s])))
                     {
-                        --d;  // potential intervals: see prune.h
+                        // potential intervals: see prune.h. The next candidates usually fall to the same
+                        // test: a tight loop over them within this block (the same test with a tolerance at
+                        // least as wide: it rejects no more; at most BLOCK candidates between two polls)
+                        const double sx = p[2 * s], sy = p[2 * s + 1];
+                        const bool sh = near_int(sy), sv = near_int(sx);
+                        const double base = ihi[s] + eoff[s] + 1.0, tol = 1e-7 * (1.0 + ihi_abs + std::fabs(ihi[s]));
+                        const int64_t stop = std::max(s, (d / BLOCK) * BLOCK - 1);  // this block: its neighbour gets its block test
+                        --d;
+                        while (d > stop && end_free[d] && ia[d] - base - (std::fabs(p[2 * d] - sx) + std::fabs(p[2 * d + 1] - sy)) > tol &&
+                               !(sh && std::fabs(p[2 * d + 1] - sy) <= 8e-9) && !(sv && std::fabs(p[2 * d] - sx) <= 8e-9))
+                            --d;
                         continue;
                     }
                 }
                 if (blockers.rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
                 {
+                    // the run that proved it (now first) usually hides the next candidates too
+                    const int64_t stop = std::max(s, (d / BLOCK) * BLOCK - 1);  // this block: its neighbour gets its block test
                     --d;
+                    while (d > stop && end_free[d] && blockers.first_rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
+                        --d;
                     continue;
                 }
                 ++out.checks;
@@ -543,6 +605,7 @@ namespace oia
         }
         const std::vector<double> u2 = to_cells(rev, ox, oy, res);
         std::vector<double> lo2, hi2, phi2;  // bounds of psi = -phi along the reversed path; exact phi
+        std::vector<double> ilo2, ihi2;      // potential intervals of psi (NaN: unknown)
         if (optimal && m1 >= 2)
         {
             const int kk = std::max(k, 1);
@@ -580,10 +643,46 @@ namespace oia
                 lo2[t] = -hi;
                 hi2[t] = -lo;
             }
+            // Potential intervals. A forward vertex keeps its interval. A bisection point q on the
+            // segment a -> b between two forward vertices (that segment was walked free) lies on the
+            // free segment a -> q: unless a -> b lies on one grid line, the interval lemma (prune.h)
+            // puts phi(X_q) within M(a, q) + e_a + e_q + 1 of phi(X_a) for every free cell X_q whose
+            // closure holds q, and the same from b; the intersection of the two bounds.
+            ilo2.assign(static_cast<size_t>(n2), std::nan(""));
+            ihi2.assign(static_cast<size_t>(n2), std::nan(""));
+            for (int64_t v = 0; v < m1; ++v)
+            {
+                const int64_t t = n2 - 1 - v * kk;  // u2 index of forward vertex v
+                ilo2[t] = -ihi1[r1.kept[v]];
+                ihi2[t] = -ilo1[r1.kept[v]];
+            }
+            for (int64_t v = 0; v + 1 < m1 && kk > 1; ++v)
+            {
+                const int64_t ta = n2 - 1 - v * kk, tb = n2 - 1 - (v + 1) * kk;
+                const double la = ilo1[r1.kept[v]], ha = ihi1[r1.kept[v]];
+                const double lb = ilo1[r1.kept[v + 1]], hb = ihi1[r1.kept[v + 1]];
+                if (std::isnan(la) || std::isnan(ha) || std::isnan(lb) || std::isnan(hb) ||
+                    on_one_grid_line(u2.data(), ta, tb))
+                    continue;
+                const double ea = centre_offset(u2.data(), ta), eb = centre_offset(u2.data(), tb);
+                for (int64_t t = tb + 1; t < ta; ++t)
+                {
+                    const double eq = centre_offset(u2.data(), t);
+                    const double ma = manhattan(u2.data(), t, ta) + ea + eq + 1.0;
+                    const double mb = manhattan(u2.data(), t, tb) + eb + eq + 1.0;
+                    const double lo = std::max(la - ma, lb - mb), hi = std::min(ha + ma, hb + mb);
+                    if (lo <= hi)  // else (rounding) unknown
+                    {
+                        ilo2[t] = -hi;
+                        ihi2[t] = -lo;
+                    }
+                }
+            }
         }
         const bool bounded2 = !lo2.empty();
         PruneResult r2 = prune_one_way(g, u2.data(), n2, bounded2 ? lo2.data() : nullptr,
-                                       bounded2 ? hi2.data() : nullptr, fr, bounded2 ? phi2.data() : nullptr, &dl);
+                                       bounded2 ? hi2.data() : nullptr, fr, bounded2 ? phi2.data() : nullptr, &dl,
+                                       bounded2 ? ilo2.data() : nullptr, bounded2 ? ihi2.data() : nullptr);
         out.checks += r2.checks;
         if (r2.stopped)
         {
