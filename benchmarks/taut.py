@@ -25,7 +25,10 @@ so the ratios compare what a user sees, Python overhead included; ratio
 columns are medians and means of the per-problem ratios (each problem's taut
 stage against its own search stage, in the same process, a few microseconds
 apart). ``--repeat R`` plans every problem R times and keeps the fastest
-times (less noise on a shared machine).
+times (less noise on a shared machine). ``--cpu`` times everything (the
+library's stage clocks included) with this thread's CPU time instead of wall
+time: on a machine shared with other jobs, wall times mostly measure the
+scheduler.
 
 Run from the project root::
 
@@ -115,7 +118,10 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3, help="plans per problem; fastest times kept")
     ap.add_argument("--smooth", action="store_true", help="also smooth the taut path (length, collision-free)")
     ap.add_argument("--json", metavar="FILE", help="per-problem rows")
+    ap.add_argument("--cpu", action="store_true", help="thread CPU time instead of wall time (loaded machines)")
     args = ap.parse_args(argv)
+    if args.cpu:
+        time.perf_counter = time.thread_time  # the library's stage clocks read time.perf_counter
     strides = {k: v[2] for k, v in MAPS.items()}
     for item in args.stride:
         name, _, n = item.partition("=")
@@ -125,7 +131,8 @@ def main(argv=None) -> int:
     cache_path = Path(args.ref_cache)
     cache = json.loads(cache_path.read_text()) if cache_path.exists() else {}
     print("command: " + " ".join(shlex.quote(a) for a in [sys.executable, *sys.argv]))
-    print(f"strides: {', '.join(f'{m}={strides[m]}' for m in args.maps)}\n")
+    print(f"strides: {', '.join(f'{m}={strides[m]}' for m in args.maps)}; clock: "
+          f"{'thread CPU time' if args.cpu else 'wall time'}\n")
     head = ["map", "problems", "taut/opt mean (A*)", "max (A*)", "taut/opt mean (JPS)", "max (JPS)",
             "taut/A* time median", "mean", "taut/JPS time median", "mean", "A* ms", "JPS ms", "taut ms",
             "taut ms / A* ms", "taut ms / JPS ms"]

@@ -467,7 +467,16 @@ namespace oia
             std::vector<Run> runs;
             std::vector<Portal> portals;
             std::vector<Pt> deque, tmp, path;
+            std::vector<double> in, res;  // pull()'s flat copies
         };
+
+        // The thread's pull buffers (one TLS look-up per call: in a shared library every access
+        // to a thread_local goes through __tls_get_addr, which cost 5 % of the stage).
+        PullWork &pull_work()
+        {
+            thread_local PullWork w;
+            return w;
+        }
     }  // namespace
 
     void island_labels(const GridView &g, std::vector<int32_t> &labels, std::vector<int32_t> &boxes)
@@ -535,7 +544,8 @@ namespace oia
         // The taut pull of a polyline of points; false if it is not free.
         bool pull(const GridView &g, const std::vector<Pt> &poly, std::vector<Pt> &out, bool verify = true)
         {
-            thread_local std::vector<double> in, res;
+            PullWork &w = pull_work();
+            std::vector<double> &in = w.in, &res = w.res;
             in.clear();
             for (const Pt &p : poly)
                 in.push_back(p.x), in.push_back(p.y);
@@ -594,12 +604,23 @@ namespace oia
             double length;
             int s, cnt;
         };
-        // per-thread buffers (allocations after the interpreter's work cost more than the flips)
-        thread_local std::vector<Pt> hpts, hbuf, P, poly, local, best_local, whole, window;
-        thread_local std::vector<Detour> cands;
-        thread_local std::vector<int32_t> failed;        // islands whose other side did not pay (not retried)
-        thread_local std::vector<int64_t> failed_joint;  // the same for runs of neighbouring islands
-        thread_local std::vector<std::tuple<int32_t, size_t, size_t>> groups;  // (island, i, j)
+        // per-thread buffers (allocations after the interpreter's work cost more than the flips),
+        // looked up once per call
+        struct FlipWork
+        {
+            std::vector<Pt> hpts, hbuf, P, poly, local, best_local, whole, window;
+            std::vector<Detour> cands;
+            std::vector<int32_t> failed;        // islands whose other side did not pay (not retried)
+            std::vector<int64_t> failed_joint;  // the same for runs of neighbouring islands
+            std::vector<std::tuple<int32_t, size_t, size_t>> groups;  // (island, i, j)
+        };
+        thread_local FlipWork fw;
+        std::vector<Pt> &hpts = fw.hpts, &hbuf = fw.hbuf, &P = fw.P, &poly = fw.poly, &local = fw.local,
+                        &best_local = fw.best_local, &whole = fw.whole, &window = fw.window;
+        std::vector<Detour> &cands = fw.cands;
+        std::vector<int32_t> &failed = fw.failed;
+        std::vector<int64_t> &failed_joint = fw.failed_joint;
+        std::vector<std::tuple<int32_t, size_t, size_t>> &groups = fw.groups;
         P.clear(), failed.clear(), failed_joint.clear();
         for (size_t k = 0; k + 1 < path.size(); k += 2)
             P.push_back({path[k], path[k + 1]});
@@ -802,7 +823,7 @@ namespace oia
                     return TautStatus::Degenerate;
             // per-thread buffers, reused by every pull of the thread (the flips pull many
             // short polylines; fresh vectors each time cost more than the pulls themselves)
-            thread_local PullWork w;
+            PullWork &w = pull_work();
             CorridorBuilder b(g, w.chain);
             for (int64_t i = 0; i + 1 < n; ++i)
                 if (!b.segment(pts[2 * i], pts[2 * i + 1], pts[2 * i + 2], pts[2 * i + 3]))
@@ -1005,22 +1026,30 @@ namespace oia
             return false;
         }
 
-        // Buffers of one thread's run searches (stamped: no O(runs) reset per query).
-        struct RunSearchWork
+        // Buffers of one thread's run searches (stamped: no O(runs) reset per query) and of the
+        // pulls of their corridors.
+        struct RunWork
         {
             std::vector<uint32_t> stamp;
             std::vector<uint8_t> closed;
             std::vector<double> g, px, py;
             std::vector<int32_t> parent;
             uint32_t now = 0;
+            std::vector<std::pair<double, int32_t>> heap;  // a min-heap on f (std::greater), reused
+            std::vector<Run> corridor;
+            std::vector<Portal> portals;
+            std::vector<Pt> deque, tmp, path;
         };
 
         // one search from each end: the two corridors differ often enough to pay (random maps:
         // mean excess 0.09 % with one, 0.03-0.05 % with both)
         constexpr int RUN_SEARCHES = 2;
 
-        // A* over the run graph from s to t (cell units); the run sequence into `corridor`.
-        bool run_search(const TautMap &map, const Pt &s, const Pt &t, std::vector<Run> &corridor)
+        // Euclidean length (no overflow care needed at grid scale: cheaper than std::hypot)
+        inline double dist(double dx, double dy) { return std::sqrt(dx * dx + dy * dy); }
+
+        // A* over the run graph from s to t (cell units); the run sequence into w.corridor.
+        bool run_search(const TautMap &map, RunWork &w, const Pt &s, const Pt &t)
         {
             int64_t sc, sr, tc, tr;
             if (!cell_at(map.grid, s.x, s.y, sc, sr) || !cell_at(map.grid, t.x, t.y, tc, tr))
@@ -1028,14 +1057,13 @@ namespace oia
             const int32_t a = map.run_of[static_cast<size_t>(sr * map.grid.cols + sc)];
             const int32_t b = map.run_of[static_cast<size_t>(tr * map.grid.cols + tc)];
             const size_t nr = map.runs.size() / 3;
-            thread_local RunSearchWork w;
             if (w.stamp.size() < nr || ++w.now == 0)
             {
                 w.stamp.assign(nr, 0), w.closed.resize(nr), w.g.resize(nr), w.px.resize(nr), w.py.resize(nr);
                 w.parent.resize(nr), w.now = 1;
             }
             using Item = std::pair<double, int32_t>;
-            thread_local std::vector<Item> heap;  // a min-heap on f (std::greater), reused
+            std::vector<Item> &heap = w.heap;
             heap.clear();
             const auto later = std::greater<Item>();
             auto touch = [&](int32_t i) {
@@ -1044,7 +1072,7 @@ namespace oia
             };
             touch(a);
             w.g[a] = 0.0, w.px[a] = s.x, w.py[a] = s.y, w.parent[a] = -1;
-            heap.push_back({std::hypot(t.x - s.x, t.y - s.y), a});
+            heap.push_back({dist(t.x - s.x, t.y - s.y), a});
             bool found = false;
             while (!heap.empty())
             {
@@ -1071,37 +1099,35 @@ namespace oia
                     const double y = std::max(ru[0], rv[0]);
                     const double lo = std::max(ru[1], rv[1]), hi = std::min(ru[2], rv[2]) + 1.0;
                     const Pt q{portal_point(p, y, lo, hi, t), y};
-                    const double gv = w.g[u] + std::hypot(q.x - p.x, q.y - p.y);
+                    const double gv = w.g[u] + dist(q.x - p.x, q.y - p.y);
                     if (gv < w.g[v])
                     {
                         w.g[v] = gv, w.px[v] = q.x, w.py[v] = q.y, w.parent[v] = u;
-                        heap.push_back({gv + std::hypot(t.x - q.x, t.y - q.y), v});
+                        heap.push_back({gv + dist(t.x - q.x, t.y - q.y), v});
                         std::push_heap(heap.begin(), heap.end(), later);
                     }
                 }
             }
             if (!found)
                 return false;
-            corridor.clear();
+            w.corridor.clear();
             for (int32_t u = b; u >= 0; u = w.parent[u])
             {
                 const int32_t *r = &map.runs[3 * static_cast<size_t>(u)];
-                corridor.push_back({r[0], r[1], r[2]});
+                w.corridor.push_back({r[0], r[1], r[2]});
             }
-            std::reverse(corridor.begin(), corridor.end());
+            std::reverse(w.corridor.begin(), w.corridor.end());
             return true;
         }
 
         // The run-search candidate pulled taut (cell units, rows of x, y); false if none.
-        bool runs_candidate(const TautMap &map, const Pt &s, const Pt &t, std::vector<double> &out)
+        bool runs_candidate(const TautMap &map, RunWork &w, const Pt &s, const Pt &t, std::vector<double> &out)
         {
-            thread_local std::vector<Run> corridor;
-            thread_local std::vector<Portal> portals;
-            thread_local std::vector<Pt> deque, tmp, path;
-            if (!run_search(map, s, t, corridor) || !portals_of(corridor, portals))
+            if (!run_search(map, w, s, t) || !portals_of(w.corridor, w.portals))
                 return false;
-            funnel(portals, s, t, deque, tmp);
-            drop_straight(tmp, path);
+            funnel(w.portals, s, t, w.deque, w.tmp);
+            drop_straight(w.tmp, w.path);
+            const std::vector<Pt> &path = w.path;
             for (size_t k = 0; k + 1 < path.size(); ++k)
                 if (!segment_free(map.grid, path[k].x, path[k].y, path[k + 1].x, path[k + 1].y))
                     return false;
@@ -1109,6 +1135,19 @@ namespace oia
             for (const Pt &v : path)
                 out.push_back(v.x), out.push_back(v.y);
             return true;
+        }
+
+        // Buffers of one thread's stages (looked up once per call).
+        struct StageWork
+        {
+            std::vector<double> u, paper, taut_a, taut_p, cand;
+            RunWork run;
+        };
+
+        StageWork &stage_work()
+        {
+            thread_local StageWork w;
+            return w;
         }
     }  // namespace
 
@@ -1121,7 +1160,9 @@ namespace oia
         for (int64_t i = 0; i < 2 * n; ++i)
             if (!std::isfinite(world[i]))
                 return TautStatus::Degenerate;
-        std::vector<double> u(static_cast<size_t>(2 * n));
+        StageWork &w = stage_work();
+        std::vector<double> &u = w.u;
+        u.resize(static_cast<size_t>(2 * n));
         for (int64_t i = 0; i < n; ++i)  // the NumPy layer's world_to_grid_units
             u[2 * i] = (world[2 * i] - ox) / resolution, u[2 * i + 1] = (world[2 * i + 1] - oy) / resolution;
         double x0 = u[0], x1 = u[0], y0 = u[1], y1 = u[1];
@@ -1139,7 +1180,8 @@ namespace oia
             return TautStatus::Ok;
         }
         const bool near = island_within(map.boxes.data(), map.islands(), x0, y0, x1, y1);
-        std::vector<double> paper;
+        std::vector<double> &paper = w.paper;
+        paper.clear();
         if (near)
         {  // a shortcut may pass an island on its other side: the paper's result is a candidate
             TwoWayResult r = prune_two_way(g, world, n, ox, oy, resolution, k, optimal, &map.radius);
@@ -1151,19 +1193,41 @@ namespace oia
                     paper[i] = (r.points[i] - ox) / resolution, paper[i + 1] = (r.points[i + 1] - oy) / resolution;
             }
         }
-        TautChoice c;
+        // the candidates (as taut_prune): the A* path pulled taut, the paper path pulled taut, the
+        // paper path itself; the buffer holding the shortest so far is `best` (no copies)
+        TautStats st;
+        std::vector<double> *best = nullptr;
+        double best_len = std::numeric_limits<double>::infinity();
+        TautSource source = TautSource::AStar;
+        if (taut_polyline(g, u.data(), n, w.taut_a, st) == TautStatus::Ok)
+        {
+            best = &w.taut_a, best_len = length_of(w.taut_a);
+            out.astar = best_len * resolution;
+        }
         const int64_t m = static_cast<int64_t>(paper.size() / 2);
-        const TautStatus status = taut_prune(g, map.labels.data(), map.boxes.data(), map.islands(), u.data(), n,
-                                             m ? paper.data() : nullptr, m, 0, c);
-        if (status != TautStatus::Ok)
-            return status;
+        if (m >= 2)
+        {
+            const double pruned = length_of(paper);
+            out.pruned = pruned * resolution;
+            if (taut_polyline(g, paper.data(), m, w.taut_p, st) == TautStatus::Ok)
+            {
+                const double lp = length_of(w.taut_p);
+                out.paper = lp * resolution;
+                if (lp < best_len)  // ties go to the A* pull
+                    best = &w.taut_p, best_len = lp, source = TautSource::Paper;
+            }
+            if (pruned < best_len)
+                best = &paper, best_len = pruned, source = TautSource::Pruned;
+        }
+        if (best == nullptr)
+            return TautStatus::Blocked;
         if (near)
         {  // another homotopy class: the corridor of a search with Euclidean lengths
-            thread_local std::vector<double> cand;
+            std::vector<double> &cand = w.cand;
             const Pt s{u[0], u[1]}, t{u[2 * n - 2], u[2 * n - 1]};
             for (int dir = 0; dir < RUN_SEARCHES; ++dir)
             {
-                if (!(dir == 0 ? runs_candidate(map, s, t, cand) : runs_candidate(map, t, s, cand)))
+                if (!(dir == 0 ? runs_candidate(map, w.run, s, t, cand) : runs_candidate(map, w.run, t, s, cand)))
                     continue;
                 if (dir == 1)  // searched from the goal: reverse, ends exactly as given
                 {
@@ -1173,21 +1237,22 @@ namespace oia
                 }
                 const double len = length_of(cand);
                 out.runs = out.runs < 0 ? len * resolution : std::min(out.runs, len * resolution);
-                if (len < length_of(c.path))
-                    c.path.swap(cand), c.source = TautSource::Runs;
+                if (len < best_len)
+                {  // `cand` becomes the best; the buffer it replaces is the next candidate's
+                    best->swap(cand);
+                    best_len = len, source = TautSource::Runs;
+                }
             }
         }
-        if (near && c.source != TautSource::Pruned && max_flips > 0)
-            c.flips = taut_flip_islands(g, map.labels.data(), map.boxes.data(), map.islands(), c.path, max_flips,
-                                        map.hull_start.data(), map.hull.data());
-        out.source = c.source, out.flips = c.flips;
-        out.astar = c.astar >= 0 ? c.astar * resolution : -1.0;
-        out.paper = c.paper >= 0 ? c.paper * resolution : -1.0;
-        out.pruned = c.pruned >= 0 ? c.pruned * resolution : -1.0;
-        const size_t npts = c.path.size() / 2;
-        out.path.resize(c.path.size());
+        std::vector<double> &c = *best;
+        if (near && source != TautSource::Pruned && max_flips > 0)
+            out.flips = taut_flip_islands(g, map.labels.data(), map.boxes.data(), map.islands(), c, max_flips,
+                                          map.hull_start.data(), map.hull.data());
+        out.source = source;
+        const size_t npts = c.size() / 2;
+        out.path.resize(c.size());
         for (size_t i = 0; i < npts; ++i)  // grid_units_to_world
-            out.path[2 * i] = c.path[2 * i] * resolution + ox, out.path[2 * i + 1] = c.path[2 * i + 1] * resolution + oy;
+            out.path[2 * i] = c[2 * i] * resolution + ox, out.path[2 * i + 1] = c[2 * i + 1] * resolution + oy;
         // exactly the input's end points
         out.path[0] = world[0], out.path[1] = world[1];
         out.path[2 * npts - 2] = world[2 * n - 2], out.path[2 * npts - 1] = world[2 * n - 1];
