@@ -419,6 +419,22 @@ namespace
                     r.length, r.astar, r.paper, r.pruned, r.runs, r.flips, r.checks};
         }
 
+        // the homotopy word of a polyline (cell units) as int64 letters, or None (not a free polyline)
+        std::optional<nb::ndarray<nb::numpy, int64_t, nb::ndim<1>>> word(const PointArray &pts) const
+        {
+            require_columns(pts.shape(1), 2, "points");
+            std::vector<int64_t> w;
+            bool ok;
+            {
+                nb::gil_scoped_release release;
+                ok = oia::ray_word(map, pts.data(), static_cast<int64_t>(pts.shape(0)), w);
+            }
+            if (!ok)
+                return std::nullopt;
+            const size_t s[1] = {w.size()};
+            return to_numpy<int64_t>(std::move(w), s);
+        }
+
         // (k, 4) int32 boxes of the islands
         nb::ndarray<nb::numpy, int32_t, nb::ndim<2>> islands() const
         {
@@ -579,6 +595,9 @@ NB_MODULE(_core, m)
              "max_flips"_a,
              "The whole taut stage on a world path: (path or None, status, source, length, astar, paper, "
              "pruned, runs lengths, flips, checks).")
+        .def("word", &TautMap::word, "points"_a,
+             "Homotopy word of a polyline (cell units): signed crossings of the islands' cut pieces, "
+             "reduced (equal words and end points: homotopic), or None when a crossing is not free.")
         .def("islands", &TautMap::islands, "Boxes [c0, r0, c1, r1] of the obstacle islands.");
 
     // -- exact any-angle shortest path (polyanya.h) --

@@ -64,6 +64,25 @@ namespace oia
             // Append the cells of the segment (x0, y0)-(x1, y1); false if it meets a blocked cell.
             bool segment(double x0, double y0, double x1, double y1)
             {
+                {  // a search path's step between the centres of two neighbouring cells (most
+                   // segments of an A* path): the walk below gives exactly these cells
+                    const double fx0 = std::floor(x0), fy0 = std::floor(y0);
+                    const double fx1 = std::floor(x1), fy1 = std::floor(y1);
+                    const double dc = fx1 - fx0, dr = fy1 - fy0;
+                    if (x0 - fx0 == 0.5 && y0 - fy0 == 0.5 && x1 - fx1 == 0.5 && y1 - fy1 == 0.5 &&
+                        std::abs(dc) <= 1.0 && std::abs(dr) <= 1.0 && (dc != 0.0 || dr != 0.0))
+                    {
+                        const Cell a{static_cast<int32_t>(fx0), static_cast<int32_t>(fy0)};
+                        const Cell b{static_cast<int32_t>(fx1), static_cast<int32_t>(fy1)};
+                        if (!free_cell(g_, a) || !free_cell(g_, b))
+                            return false;
+                        if (chain.empty())
+                            chain.push_back(a);
+                        else if (!connect(chain.back(), a))
+                            return false;
+                        return connect(a, b);  // a diagonal step via a free side cell (none: a pinch)
+                    }
+                }
                 x0 = snap(x0), y0 = snap(y0), x1 = snap(x1), y1 = snap(y1);
                 const double dx = x1 - x0, dy = y1 - y0;
                 if (dx == 0.0 && dy == 0.0)
@@ -943,6 +962,43 @@ namespace oia
                 hull_start.push_back(static_cast<int32_t>(hull.size() / 2));
             }
         }
+        // the rays of the homotopy words: one per island, from its first cell (row-major) upwards
+        {
+            const int64_t k = islands();
+            std::vector<int32_t> first(static_cast<size_t>(k), -1);
+            for (int64_t i = 0; i < cols * rows; ++i)
+            {
+                const int32_t id = labels[static_cast<size_t>(i)];
+                if (id > 0 && first[static_cast<size_t>(id - 1)] < 0)
+                    first[static_cast<size_t>(id - 1)] = static_cast<int32_t>(i);
+            }
+            ray_start.assign(static_cast<size_t>(cols + 1), 0);
+            for (int64_t id = 0; id < k; ++id)
+                ++ray_start[static_cast<size_t>(first[static_cast<size_t>(id)] % cols + 1)];
+            for (int64_t c = 0; c < cols; ++c)
+                ray_start[static_cast<size_t>(c + 1)] += ray_start[static_cast<size_t>(c)];
+            ray_id.assign(static_cast<size_t>(k), 0), ray_y.assign(static_cast<size_t>(k), 0.0);
+            std::vector<int32_t> fill(ray_start.begin(), ray_start.end() - 1);
+            for (int64_t id = 0; id < k; ++id)  // ascending ids per column
+            {
+                const int32_t cell = first[static_cast<size_t>(id)];
+                const size_t at = static_cast<size_t>(fill[static_cast<size_t>(cell % cols)]++);
+                ray_id[at] = static_cast<int32_t>(id + 1), ray_y[at] = cell / cols + 0.5;
+            }
+            vrun_top.assign(static_cast<size_t>(cols * rows), -1);
+            for (int64_t c = 0; c < cols; ++c)
+                for (int64_t r = 0, top = -1; r < rows; ++r)
+                {
+                    if (occ[static_cast<size_t>(r * cols + c)])
+                    {
+                        top = -1;
+                        continue;
+                    }
+                    if (top < 0)
+                        top = r;
+                    vrun_top[static_cast<size_t>(r * cols + c)] = static_cast<int32_t>(top);
+                }
+        }
         // the runs, row by row
         run_of.assign(static_cast<size_t>(cols * rows), -1);
         std::vector<int32_t> row_start(static_cast<size_t>(rows + 1), 0);
@@ -993,6 +1049,62 @@ namespace oia
                                                     static_cast<int32_t>(nb[static_cast<size_t>(i)].size());
             adj.insert(adj.end(), nb[static_cast<size_t>(i)].begin(), nb[static_cast<size_t>(i)].end());
         }
+    }
+
+    bool ray_word(const TautMap &map, const double *pts, int64_t n, std::vector<int64_t> &word)
+    {
+        // Island k's ray is the half-line x = c + 1/2 - eps_k, y < y_k (eps_k > 0 tiny, larger for
+        // smaller k): a point is right of it iff x >= c + 1/2, so a segment crosses the rays of
+        // column c iff x = c + 1/2 lies in [x0, x1) or [x1, x0), in the order of the eps (ascending
+        // ids going right). The obstacles cut a ray into pieces: the vertical runs of free cells of
+        // column c above y_k, told apart by their top row (two pieces of one ray are different
+        // cuts: an island between them is passed on different sides).
+        word.clear();
+        const GridView &g = map.grid;
+        const int64_t cols = g.cols, cells = cols * g.rows;
+        for (int64_t i = 0; i + 1 < n; ++i)
+        {
+            const double x0 = pts[2 * i], y0 = pts[2 * i + 1], x1 = pts[2 * i + 2], y1 = pts[2 * i + 3];
+            if (x0 == x1)
+                continue;
+            const bool right = x1 > x0;
+            // the columns c with lo < c + 1/2 <= hi (lo, hi: the smaller and larger x)
+            const double lo = right ? x0 : x1, hi = right ? x1 : x0;
+            const int64_t c0 = std::max<int64_t>(static_cast<int64_t>(std::floor(lo - 0.5)) + 1, 0);
+            const int64_t c1 = std::min<int64_t>(static_cast<int64_t>(std::floor(hi - 0.5)), cols - 1);
+            for (int64_t step = 0; step <= c1 - c0; ++step)
+            {
+                const int64_t c = right ? c0 + step : c1 - step;
+                const int32_t b = map.ray_start[static_cast<size_t>(c)], e = map.ray_start[static_cast<size_t>(c + 1)];
+                if (b == e)
+                    continue;
+                const double xr = static_cast<double>(c) + 0.5;
+                const double y = y0 + (xr - x0) * (y1 - y0) / (x1 - x0);
+                // the free cell of column c holding the crossing point (on a grid line: either)
+                const double fy = std::floor(y);
+                int64_t r = static_cast<int64_t>(fy);
+                if (!g.free(c, r))
+                {
+                    if (!(y == fy && g.free(c, r - 1)))
+                        return false;
+                    --r;
+                }
+                const int64_t piece = map.vrun_top[static_cast<size_t>(r * cols + c)] * cols + c;
+                for (int32_t q = 0; q < e - b; ++q)
+                {
+                    const int32_t j = right ? b + q : e - 1 - q;
+                    if (!(y < map.ray_y[static_cast<size_t>(j)]))
+                        continue;
+                    const int64_t letter = (static_cast<int64_t>(map.ray_id[static_cast<size_t>(j)]) * cells + piece + 1) *
+                                           (right ? 1 : -1);
+                    if (!word.empty() && word.back() == -letter)
+                        word.pop_back();
+                    else
+                        word.push_back(letter);
+                }
+            }
+        }
+        return true;
     }
 
     namespace
@@ -1141,6 +1253,7 @@ namespace oia
         struct StageWork
         {
             std::vector<double> u, paper, taut_a, taut_p, cand;
+            std::vector<int64_t> word_a, word_p;  // homotopy words of the A* and paper paths
             RunWork run;
         };
 
@@ -1209,7 +1322,15 @@ namespace oia
         {
             const double pruned = length_of(paper);
             out.pruned = pruned * resolution;
-            if (taut_polyline(g, paper.data(), m, w.taut_p, st) == TautStatus::Ok)
+            // the same homotopy word as the A* path: the same class, whose taut path is the A* pull
+            // (the shortest path of a class is unique), so the pull is not repeated
+            const bool same_class = best == &w.taut_a && paper[0] == u[0] && paper[1] == u[1] &&
+                                    paper[2 * m - 2] == u[2 * n - 2] && paper[2 * m - 1] == u[2 * n - 1] &&
+                                    ray_word(map, u.data(), n, w.word_a) &&
+                                    ray_word(map, paper.data(), m, w.word_p) && w.word_a == w.word_p;
+            if (same_class)
+                out.paper = out.astar;  // (not shorter: the A* pull stays the best)
+            else if (taut_polyline(g, paper.data(), m, w.taut_p, st) == TautStatus::Ok)
             {
                 const double lp = length_of(w.taut_p);
                 out.paper = lp * resolution;

@@ -130,8 +130,21 @@ namespace oia
         /// Convex hull of every island (lattice points x, y; island k's are
         /// hull[2 hull_start[k - 1] .. 2 hull_start[k])).
         std::vector<int32_t> hull_start, hull;
+        /// Cuts for homotopy words (ray_word in taut.cpp): island k's ray runs up from the centre
+        /// of its first cell (row-major) at x = col + 1/2; the islands whose ray lies in column c
+        /// are ray_id[ray_start[c] .. ray_start[c + 1]) (ascending), their rays start at ray_y.
+        /// vrun_top: per cell, the top row of its vertical run of free cells (-1: blocked).
+        std::vector<int32_t> ray_start, ray_id, vrun_top;
+        std::vector<double> ray_y;
         int64_t islands() const { return static_cast<int64_t>(boxes.size() / 4); }
     };
+
+    /// The reduced homotopy word of a polyline (n points, cell units) on the map: the sequence of
+    /// its crossings of the islands' rays cut into pieces by the obstacles, one signed letter per
+    /// (island, piece), adjacent inverse letters cancelled. Two polylines with the same end points
+    /// are homotopic iff their words are equal (the rays and obstacles cut the free space into
+    /// simply connected parts). False if a crossing lies on no free piece (not a free polyline).
+    bool ray_word(const TautMap &map, const double *pts, int64_t n, std::vector<int64_t> &word);
 
     /// The outcome of taut_stage.
     struct TautStageResult

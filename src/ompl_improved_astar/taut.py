@@ -52,6 +52,7 @@ from __future__ import annotations
 
 import logging
 import time
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -172,6 +173,24 @@ def _taut_map(grid: OccupancyGrid) -> _core.TautMap:
     return derived(grid, ("taut_map",), lambda: _core.TautMap(grid.occupied_u8))
 
 
+#: (weak reference to the last grid staged on, its origin and resolution objects, (its TautMap,
+#: origin x, origin y, resolution)): the stage's arguments without the cache's key building and
+#: the float conversions (one tuple, replaced whole, so threads read a consistent entry)
+_LAST_STAGE: tuple = (None, None, None, None)
+
+
+def _stage_args(grid: OccupancyGrid) -> tuple[_core.TautMap, float, float, float]:
+    """The grid's TautMap and its origin and resolution as floats (the last grid's kept)."""
+    global _LAST_STAGE
+    ref, origin, resolution, args = _LAST_STAGE
+    if ref is not None and ref() is grid and grid.origin is origin and grid.resolution is resolution:
+        return args
+    origin, resolution = grid.origin, grid.resolution
+    args = (_taut_map(grid), float(origin[0]), float(origin[1]), float(resolution))
+    _LAST_STAGE = (weakref.ref(grid), origin, resolution, args)
+    return args
+
+
 def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:
     """
     Bounding boxes of a grid's obstacle *islands* (cached per grid).
@@ -259,10 +278,9 @@ def taut_prune(
                           time_s=time.perf_counter() - t0)
     # the rejection's promise (an optimal search path) is about the checker's own grid
     optimal = bool(search_path) and isinstance(checker, GridSegmentChecker) and checker.grid is grid
-    origin = grid.origin
-    out, status, source, length, la, lp, lr, lrun, flips, checks = _taut_map(grid).stage(
-        p if p.flags.c_contiguous else np.ascontiguousarray(p), float(origin[0]), float(origin[1]),
-        float(grid.resolution), k, optimal, MAX_FLIPS)
+    tm, ox, oy, res = _stage_args(grid)
+    out, status, source, length, la, lp, lr, lrun, flips, checks = tm.stage(
+        p if p.flags.c_contiguous else np.ascontiguousarray(p), ox, oy, res, k, optimal, MAX_FLIPS)
     if isinstance(checker, GridSegmentChecker):
         checker.checks += checks
     if out is None:
