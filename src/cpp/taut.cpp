@@ -1232,7 +1232,8 @@ namespace oia
             return true;
         }
 
-        // The run-search candidate pulled taut (cell units, rows of x, y); false if none.
+        // The run-search candidate pulled taut (cell units, rows of x, y), not yet checked
+        // (checked_free: only a candidate that wins is); false if none.
         bool runs_candidate(const TautMap &map, RunWork &w, const Pt &s, const Pt &t, std::vector<double> &out)
         {
             if (!run_search(map, w, s, t) || !portals_of(w.corridor, w.portals))
@@ -1240,12 +1241,18 @@ namespace oia
             funnel(w.portals, s, t, w.deque, w.tmp);
             drop_straight(w.tmp, w.path);
             const std::vector<Pt> &path = w.path;
-            for (size_t k = 0; k + 1 < path.size(); ++k)
-                if (!segment_free(map.grid, path[k].x, path[k].y, path[k + 1].x, path[k + 1].y))
-                    return false;
             out.clear();
             for (const Pt &v : path)
                 out.push_back(v.x), out.push_back(v.y);
+            return true;
+        }
+
+        // True iff every segment of the polyline (rows of x, y) is free.
+        bool checked_free(const GridView &g, const std::vector<double> &p)
+        {
+            for (size_t k = 0; k + 3 < p.size(); k += 2)
+                if (!segment_free(g, p[k], p[k + 1], p[k + 2], p[k + 3]))
+                    return false;
             return true;
         }
 
@@ -1357,8 +1364,11 @@ namespace oia
                         std::swap(cand[2 * i], cand[2 * (np - 1 - i)]), std::swap(cand[2 * i + 1], cand[2 * (np - 1 - i) + 1]);
                 }
                 const double len = length_of(cand);
+                const bool wins = len < best_len;
+                if (wins && !checked_free(g, cand))  // (never seen: the funnel of a free corridor)
+                    continue;
                 out.runs = out.runs < 0 ? len * resolution : std::min(out.runs, len * resolution);
-                if (len < best_len)
+                if (wins)
                 {  // `cand` becomes the best; the buffer it replaces is the next candidate's
                     best->swap(cand);
                     best_len = len, source = TautSource::Runs;

@@ -153,7 +153,7 @@ namespace oia
         double length = 0.0;       ///< of path (world units)
         TautSource source = TautSource::AStar;
         double astar = -1.0, paper = -1.0, pruned = -1.0;  ///< candidate lengths, world units (-1: none)
-        double runs = -1.0;  ///< length of the run-search candidate, world units (-1: none)
+        double runs = -1.0;  ///< length of the shortest run-search candidate, world units (-1: none; only a winner is checked free)
         int flips = 0;
         int64_t checks = 0;  ///< segments walked by the paper pruning
     };
