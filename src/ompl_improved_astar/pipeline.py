@@ -38,7 +38,7 @@ from .metrics import path_metrics
 from .search import SearchResult, astar, resolve_algorithm
 from .simplify import PRUNING_MODES, bisect, bisection_factor_value, prune_two_way_timed
 from .smoothing import SmoothResult, segments_free, smooth
-from .taut import taut_prune
+from .taut import taut_stage_path
 from .typed import (
     ArrayLike,
     CountingChecker,
@@ -289,8 +289,8 @@ def improve_path(
     elif mode is PruningMode.NONE:
         improved = bisect(pts, bisection_factor)
     elif mode is PruningMode.TAUT:
-        taut = taut_prune(pts, checker, k=bisection_factor, search_path=grid_optimal)
-        improved, out.rounds, out.checks = taut.path, 1, taut.checks
+        improved, out.checks = taut_stage_path(pts, checker, k=bisection_factor, search_path=grid_optimal)
+        out.rounds = 1
     else:
         checks0 = checker.checks if isinstance(checker, CountingChecker) else 0
         pruned = prune_two_way_timed(pts, checker, k=bisection_factor, mode=mode.value, max_rounds=max_rounds,

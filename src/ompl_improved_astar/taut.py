@@ -67,7 +67,7 @@ from .metrics import path_length
 from .simplify import bisection_factor_value, prune_two_way
 from .typed import ArrayLike, CountingChecker, GridBackedChecker, NDArray, SegmentChecker
 
-__all__ = ["TautResult", "pull_taut", "taut_prune", "obstacle_islands"]
+__all__ = ["TautResult", "pull_taut", "taut_prune", "taut_stage_path", "obstacle_islands"]
 
 log = logging.getLogger(__name__)
 
@@ -207,6 +207,40 @@ def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:
       ``[col0, row0, col1, row1]`` (inclusive cells) per island.
     """
     return np.asarray(_taut_map(grid).islands(), dtype=np.int32)
+
+
+_F64 = np.dtype(np.float64)
+
+
+def taut_stage_path(
+    points: ArrayLike,
+    checker: SegmentChecker,
+    *,
+    k: int = defaults.BISECTION_FACTOR,
+    search_path: bool = False,
+) -> tuple[NDArray[np.float64], int]:
+    """
+    The path and segment checks of :func:`taut_prune` (the same call, the same
+    path), for the pipeline: the usual case (a float64 ``(n, 2)`` C-contiguous
+    path, n >= 2, a :class:`~ompl_improved_astar.checkers.GridSegmentChecker`)
+    goes straight to the compiled stage without building the
+    :class:`TautResult` (its candidates and timing); anything else, and a
+    stage that gives no path, goes through :func:`taut_prune`.
+
+    Returns
+    -------
+    (path, checks)
+    """
+    if (type(points) is np.ndarray and points.dtype is _F64 and points.ndim == 2 and points.shape[1] == 2
+            and points.shape[0] >= 2 and points.flags.c_contiguous and type(k) is int and k >= 1
+            and isinstance(checker, GridSegmentChecker)):
+        tm, ox, oy, res = _stage_args(checker.grid)
+        staged = tm.stage(points, ox, oy, res, k, bool(search_path), MAX_FLIPS)
+        if staged[0] is not None:
+            checker.checks += staged[9]
+            return staged[0], staged[9]
+    r = taut_prune(points, checker, k=k, search_path=search_path)
+    return r.path, r.checks
 
 
 def taut_prune(
