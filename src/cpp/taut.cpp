@@ -42,6 +42,9 @@ namespace oia
             return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
         }
 
+        // Euclidean length (no overflow care needed at grid scale: cheaper than std::hypot)
+        inline double dist(double dx, double dy) { return std::sqrt(dx * dx + dy * dy); }
+
         inline double snap(double v)
         {
             const double r = std::round(v);
@@ -455,7 +458,7 @@ namespace oia
         // True iff a -> v -> b turns by less than rounding can tell (|sin| <= 1e-12).
         inline bool straight(const Pt &a, const Pt &v, const Pt &b)
         {
-            const double la = std::hypot(v.x - a.x, v.y - a.y), lb = std::hypot(b.x - v.x, b.y - v.y);
+            const double la = dist(v.x - a.x, v.y - a.y), lb = dist(b.x - v.x, b.y - v.y);
             const double dot = (v.x - a.x) * (b.x - v.x) + (v.y - a.y) * (b.y - v.y);
             return dot >= 0.0 && std::abs(cross(a, v, b)) <= 1e-12 * la * lb;
         }
@@ -556,7 +559,7 @@ namespace oia
         {
             double s = 0.0;
             for (size_t k = i0; k < i1; ++k)
-                s += std::hypot(p[k + 1].x - p[k].x, p[k + 1].y - p[k].y);
+                s += dist(p[k + 1].x - p[k].x, p[k + 1].y - p[k].y);
             return s;
         }
 
@@ -605,7 +608,7 @@ namespace oia
             h.resize(k);  // closed: h[k - 1] == h[0]
             double per = 0.0;
             for (size_t i = 0; i + 1 < k; ++i)
-                per += std::hypot(h[i + 1].x - h[i].x, h[i + 1].y - h[i].y);
+                per += dist(h[i + 1].x - h[i].x, h[i + 1].y - h[i].y);
             return per;
         }
     }  // namespace
@@ -707,9 +710,9 @@ namespace oia
                         for (int t = 0; t < cnt; ++t)
                         {
                             const Pt &q = corners[((s + d * t) % 4 + 4) % 4];
-                            c.length += std::hypot(q.x - prev.x, q.y - prev.y), prev = q;
+                            c.length += dist(q.x - prev.x, q.y - prev.y), prev = q;
                         }
-                        c.length += std::hypot(B.x - prev.x, B.y - prev.y);
+                        c.length += dist(B.x - prev.x, B.y - prev.y);
                         cands.push_back(c);
                     }
                 std::sort(cands.begin(), cands.end(), [](const Detour &x, const Detour &y) { return x.length < y.length; });
@@ -874,7 +877,7 @@ namespace oia
         {
             double s = 0.0;
             for (size_t k = 0; k + 3 < p.size(); k += 2)
-                s += std::hypot(p[k + 2] - p[k], p[k + 3] - p[k + 1]);
+                s += dist(p[k + 2] - p[k], p[k + 3] - p[k + 1]);
             return s;
         }
     }  // namespace
@@ -962,28 +965,43 @@ namespace oia
                 hull_start.push_back(static_cast<int32_t>(hull.size() / 2));
             }
         }
-        // the rays of the homotopy words: one per island, from its first cell (row-major) upwards
+        // the rays of the homotopy words: one per island, towards the nearer of the top and bottom
+        // borders (fewer crossings), from the centre of its first (upwards) or last (downwards) cell
+        // in row-major order
         {
             const int64_t k = islands();
-            std::vector<int32_t> first(static_cast<size_t>(k), -1);
+            std::vector<int32_t> first(static_cast<size_t>(k), -1), last(static_cast<size_t>(k), -1);
             for (int64_t i = 0; i < cols * rows; ++i)
             {
                 const int32_t id = labels[static_cast<size_t>(i)];
-                if (id > 0 && first[static_cast<size_t>(id - 1)] < 0)
+                if (id <= 0)
+                    continue;
+                if (first[static_cast<size_t>(id - 1)] < 0)
                     first[static_cast<size_t>(id - 1)] = static_cast<int32_t>(i);
+                last[static_cast<size_t>(id - 1)] = static_cast<int32_t>(i);
             }
+            for (int64_t id = 0; id < k; ++id)
+            {  // the start cell; the ray goes down when it starts in the lower half
+                const int32_t r0 = first[static_cast<size_t>(id)] / static_cast<int32_t>(cols);
+                const int32_t r1 = last[static_cast<size_t>(id)] / static_cast<int32_t>(cols);
+                if (r0 + r1 + 1 >= rows)
+                    first[static_cast<size_t>(id)] = -1 - last[static_cast<size_t>(id)];  // (marks down)
+            }
+            auto cell_of = [](int32_t f) { return f >= 0 ? f : -1 - f; };
             ray_start.assign(static_cast<size_t>(cols + 1), 0);
             for (int64_t id = 0; id < k; ++id)
-                ++ray_start[static_cast<size_t>(first[static_cast<size_t>(id)] % cols + 1)];
+                ++ray_start[static_cast<size_t>(cell_of(first[static_cast<size_t>(id)]) % cols + 1)];
             for (int64_t c = 0; c < cols; ++c)
                 ray_start[static_cast<size_t>(c + 1)] += ray_start[static_cast<size_t>(c)];
             ray_id.assign(static_cast<size_t>(k), 0), ray_y.assign(static_cast<size_t>(k), 0.0);
+            ray_down.assign(static_cast<size_t>(k), 0);
             std::vector<int32_t> fill(ray_start.begin(), ray_start.end() - 1);
             for (int64_t id = 0; id < k; ++id)  // ascending ids per column
             {
-                const int32_t cell = first[static_cast<size_t>(id)];
+                const int32_t f = first[static_cast<size_t>(id)], cell = cell_of(f);
                 const size_t at = static_cast<size_t>(fill[static_cast<size_t>(cell % cols)]++);
                 ray_id[at] = static_cast<int32_t>(id + 1), ray_y[at] = cell / cols + 0.5;
+                ray_down[at] = f < 0;
             }
             vrun_top.assign(static_cast<size_t>(cols * rows), -1);
             for (int64_t c = 0; c < cols; ++c)
@@ -1053,11 +1071,11 @@ namespace oia
 
     bool ray_word(const TautMap &map, const double *pts, int64_t n, std::vector<int64_t> &word)
     {
-        // Island k's ray is the half-line x = c + 1/2 - eps_k, y < y_k (eps_k > 0 tiny, larger for
+        // Island k's ray is the half-line x = c + 1/2 - eps_k, y < y_k (or y > y_k: ray_down; eps_k > 0 tiny, larger for
         // smaller k): a point is right of it iff x >= c + 1/2, so a segment crosses the rays of
         // column c iff x = c + 1/2 lies in [x0, x1) or [x1, x0), in the order of the eps (ascending
         // ids going right). The obstacles cut a ray into pieces: the vertical runs of free cells of
-        // column c above y_k, told apart by their top row (two pieces of one ray are different
+        // column c beyond y_k, told apart by their top row (two pieces of one ray are different
         // cuts: an island between them is passed on different sides).
         word.clear();
         const GridView &g = map.grid;
@@ -1093,7 +1111,8 @@ namespace oia
                 for (int32_t q = 0; q < e - b; ++q)
                 {
                     const int32_t j = right ? b + q : e - 1 - q;
-                    if (!(y < map.ray_y[static_cast<size_t>(j)]))
+                    if (map.ray_down[static_cast<size_t>(j)] ? !(y > map.ray_y[static_cast<size_t>(j)])
+                                                             : !(y < map.ray_y[static_cast<size_t>(j)]))
                         continue;
                     const int64_t letter = (static_cast<int64_t>(map.ray_id[static_cast<size_t>(j)]) * cells + piece + 1) *
                                            (right ? 1 : -1);
@@ -1140,12 +1159,18 @@ namespace oia
 
         // Buffers of one thread's run searches (stamped: no O(runs) reset per query) and of the
         // pulls of their corridors.
+        // A run's search state (one struct: one cache line per node touched)
+        struct RunNode
+        {
+            double g, px, py;  // cost so far, the node's point (on its entry portal)
+            int32_t parent;
+            uint32_t stamp;   // == RunWork::now: touched by this search
+            uint8_t closed;
+        };
+
         struct RunWork
         {
-            std::vector<uint32_t> stamp;
-            std::vector<uint8_t> closed;
-            std::vector<double> g, px, py;
-            std::vector<int32_t> parent;
+            std::vector<RunNode> node;
             uint32_t now = 0;
             std::vector<std::pair<double, int32_t>> heap;  // a min-heap on f (std::greater), reused
             std::vector<Run> corridor;
@@ -1157,8 +1182,6 @@ namespace oia
         // mean excess 0.09 % with one, 0.03-0.05 % with both)
         constexpr int RUN_SEARCHES = 2;
 
-        // Euclidean length (no overflow care needed at grid scale: cheaper than std::hypot)
-        inline double dist(double dx, double dy) { return std::sqrt(dx * dx + dy * dy); }
 
         // A* over the run graph from s to t (cell units); the run sequence into w.corridor.
         bool run_search(const TautMap &map, RunWork &w, const Pt &s, const Pt &t)
@@ -1169,21 +1192,19 @@ namespace oia
             const int32_t a = map.run_of[static_cast<size_t>(sr * map.grid.cols + sc)];
             const int32_t b = map.run_of[static_cast<size_t>(tr * map.grid.cols + tc)];
             const size_t nr = map.runs.size() / 3;
-            if (w.stamp.size() < nr || ++w.now == 0)
-            {
-                w.stamp.assign(nr, 0), w.closed.resize(nr), w.g.resize(nr), w.px.resize(nr), w.py.resize(nr);
-                w.parent.resize(nr), w.now = 1;
-            }
+            if (w.node.size() < nr || ++w.now == 0)
+                w.node.assign(nr, RunNode{0.0, 0.0, 0.0, -1, 0, 0}), w.now = 1;
+            RunNode *const N = w.node.data();
             using Item = std::pair<double, int32_t>;
             std::vector<Item> &heap = w.heap;
             heap.clear();
             const auto later = std::greater<Item>();
             auto touch = [&](int32_t i) {
-                if (w.stamp[i] != w.now)
-                    w.stamp[i] = w.now, w.closed[i] = 0, w.g[i] = std::numeric_limits<double>::infinity();
+                if (N[i].stamp != w.now)
+                    N[i].stamp = w.now, N[i].closed = 0, N[i].g = std::numeric_limits<double>::infinity();
             };
             touch(a);
-            w.g[a] = 0.0, w.px[a] = s.x, w.py[a] = s.y, w.parent[a] = -1;
+            N[a].g = 0.0, N[a].px = s.x, N[a].py = s.y, N[a].parent = -1;
             heap.push_back({dist(t.x - s.x, t.y - s.y), a});
             bool found = false;
             while (!heap.empty())
@@ -1191,30 +1212,31 @@ namespace oia
                 std::pop_heap(heap.begin(), heap.end(), later);
                 const int32_t u = heap.back().second;
                 heap.pop_back();
-                if (w.closed[u])
+                if (N[u].closed)
                     continue;
-                w.closed[u] = 1;
+                N[u].closed = 1;
                 if (u == b)
                 {
                     found = true;
                     break;
                 }
-                const Pt p{w.px[u], w.py[u]};
+                const Pt p{N[u].px, N[u].py};
+                const double gu = N[u].g;
                 const int32_t *ru = &map.runs[3 * static_cast<size_t>(u)];
                 for (int32_t k = map.adj_start[u]; k < map.adj_start[u + 1]; ++k)
                 {
                     const int32_t v = map.adj[k];
                     touch(v);
-                    if (w.closed[v])
+                    if (N[v].closed)
                         continue;
                     const int32_t *rv = &map.runs[3 * static_cast<size_t>(v)];
                     const double y = std::max(ru[0], rv[0]);
                     const double lo = std::max(ru[1], rv[1]), hi = std::min(ru[2], rv[2]) + 1.0;
                     const Pt q{portal_point(p, y, lo, hi, t), y};
-                    const double gv = w.g[u] + dist(q.x - p.x, q.y - p.y);
-                    if (gv < w.g[v])
+                    const double gv = gu + dist(q.x - p.x, q.y - p.y);
+                    if (gv < N[v].g)
                     {
-                        w.g[v] = gv, w.px[v] = q.x, w.py[v] = q.y, w.parent[v] = u;
+                        N[v].g = gv, N[v].px = q.x, N[v].py = q.y, N[v].parent = u;
                         heap.push_back({gv + dist(t.x - q.x, t.y - q.y), v});
                         std::push_heap(heap.begin(), heap.end(), later);
                     }
@@ -1223,7 +1245,7 @@ namespace oia
             if (!found)
                 return false;
             w.corridor.clear();
-            for (int32_t u = b; u >= 0; u = w.parent[u])
+            for (int32_t u = b; u >= 0; u = N[u].parent)
             {
                 const int32_t *r = &map.runs[3 * static_cast<size_t>(u)];
                 w.corridor.push_back({r[0], r[1], r[2]});

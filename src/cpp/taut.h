@@ -131,11 +131,13 @@ namespace oia
         /// hull[2 hull_start[k - 1] .. 2 hull_start[k])).
         std::vector<int32_t> hull_start, hull;
         /// Cuts for homotopy words (ray_word in taut.cpp): island k's ray runs up from the centre
-        /// of its first cell (row-major) at x = col + 1/2; the islands whose ray lies in column c
-        /// are ray_id[ray_start[c] .. ray_start[c + 1]) (ascending), their rays start at ray_y.
+        /// of its first cell (row-major) at x = col + 1/2, or down from its last cell (ray_down:
+        /// the island lies mostly in the lower half); the islands whose ray lies in column c are
+        /// ray_id[ray_start[c] .. ray_start[c + 1]) (ascending), their rays start at y = ray_y.
         /// vrun_top: per cell, the top row of its vertical run of free cells (-1: blocked).
         std::vector<int32_t> ray_start, ray_id, vrun_top;
         std::vector<double> ray_y;
+        std::vector<uint8_t> ray_down;
         int64_t islands() const { return static_cast<int64_t>(boxes.size() / 4); }
     };
 
