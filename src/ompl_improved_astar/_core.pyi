@@ -187,6 +187,11 @@ class TautMap:
         The whole taut stage on a world path: (path or None, status, source, length, astar, paper, pruned, runs lengths, flips, checks).
         """
 
+    def word(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> Annotated[NDArray[numpy.int64], dict(shape=(None,))] | None:
+        """
+        Homotopy word of a polyline (cell units): signed crossings of the islands' cut pieces, reduced (equal words and end points: homotopic), or None when a crossing is not free.
+        """
+
     def islands(self) -> Annotated[NDArray[numpy.int32], dict(shape=(None, None))]:
         """Boxes [c0, r0, c1, r1] of the obstacle islands."""
 
