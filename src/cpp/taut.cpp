@@ -1271,9 +1271,12 @@ namespace oia
 
         // True iff every segment of the polyline (rows of x, y) is free.
         bool checked_free(const GridView &g, const std::vector<double> &p)
-        {
+        {  // segment_free of each segment, each vertex tested once
+            for (size_t k = 0; k + 1 < p.size(); k += 2)
+                if (point_blocked(g, p[k], p[k + 1]))
+                    return false;
             for (size_t k = 0; k + 3 < p.size(); k += 2)
-                if (!segment_free(g, p[k], p[k + 1], p[k + 2], p[k + 3]))
+                if (!segment_free_between_free_points(g, p[k], p[k + 1], p[k + 2], p[k + 3]))
                     return false;
             return true;
         }
@@ -1336,12 +1339,13 @@ namespace oia
             }
         }
         // the candidates (as taut_prune): the A* path pulled taut, the paper path pulled taut, the
-        // paper path itself; the buffer holding the shortest so far is `best` (no copies)
+        // paper path itself; the buffer holding the shortest so far is `best` (no copies). The pulls
+        // are checked free once, the winner only (below)
         TautStats st;
         std::vector<double> *best = nullptr;
         double best_len = std::numeric_limits<double>::infinity();
         TautSource source = TautSource::AStar;
-        if (taut_polyline(g, u.data(), n, w.taut_a, st) == TautStatus::Ok)
+        if (pull_impl(g, u.data(), n, w.taut_a, st, false) == TautStatus::Ok)
         {
             best = &w.taut_a, best_len = length_of(w.taut_a);
             out.astar = best_len * resolution;
@@ -1359,7 +1363,7 @@ namespace oia
                                     ray_word(map, paper.data(), m, w.word_p) && w.word_a == w.word_p;
             if (same_class)
                 out.paper = out.astar;  // (not shorter: the A* pull stays the best)
-            else if (taut_polyline(g, paper.data(), m, w.taut_p, st) == TautStatus::Ok)
+            else if (pull_impl(g, paper.data(), m, w.taut_p, st, false) == TautStatus::Ok)
             {
                 const double lp = length_of(w.taut_p);
                 out.paper = lp * resolution;
@@ -1386,16 +1390,22 @@ namespace oia
                         std::swap(cand[2 * i], cand[2 * (np - 1 - i)]), std::swap(cand[2 * i + 1], cand[2 * (np - 1 - i) + 1]);
                 }
                 const double len = length_of(cand);
-                const bool wins = len < best_len;
-                if (wins && !checked_free(g, cand))  // (never seen: the funnel of a free corridor)
-                    continue;
                 out.runs = out.runs < 0 ? len * resolution : std::min(out.runs, len * resolution);
-                if (wins)
+                if (len < best_len)
                 {  // `cand` becomes the best; the buffer it replaces is the next candidate's
                     best->swap(cand);
                     best_len = len, source = TautSource::Runs;
                 }
             }
+        }
+        // the winning pull checked segment by segment (the funnel's result over a free corridor is
+        // free: this is the guard against numerical trouble; never seen failing): else the paper
+        // path itself (its segments were checked by the pruning)
+        if (best != &paper && !checked_free(g, *best))
+        {
+            if (m < 2)
+                return TautStatus::Unchecked;
+            best = &paper, source = TautSource::Pruned;
         }
         std::vector<double> &c = *best;
         if (near && source != TautSource::Pruned && max_flips > 0)
