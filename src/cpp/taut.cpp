@@ -717,6 +717,14 @@ namespace oia
                     }
                 std::sort(cands.begin(), cands.end(), [](const Detour &x, const Detour &y) { return x.length < y.length; });
                 int pulled = 0;
+                // the detours share their 12 segments (A -> corner, box side, corner -> B): each
+                // checked once (-1: not yet)
+                int8_t free_a[4] = {-1, -1, -1, -1}, free_side[4] = {-1, -1, -1, -1}, free_b[4] = {-1, -1, -1, -1};
+                auto seg = [&](int8_t &memo, const Pt &p, const Pt &q) {
+                    if (memo < 0)
+                        memo = segment_free(g, p.x, p.y, q.x, q.y) ? 1 : 0;
+                    return memo == 1;
+                };
                 for (const Detour &c : cands)
                 {
                     if (pulled >= MAX_TRIALS)
@@ -725,9 +733,11 @@ namespace oia
                     for (int t = 0; t < c.cnt; ++t)
                         poly.push_back(corners[((c.s + d * t) % 4 + 4) % 4]);
                     poly.push_back(B);
-                    bool ok = true;
-                    for (size_t k = 0; ok && k + 1 < poly.size(); ++k)
-                        ok = segment_free(g, poly[k].x, poly[k].y, poly[k + 1].x, poly[k + 1].y);
+                    bool ok = seg(free_a[c.s], A, poly[1]);
+                    for (int t = 0; ok && t + 1 < c.cnt; ++t)
+                        ok = seg(free_side[((c.s + d * t) % 4 + 4) % 4], poly[static_cast<size_t>(t + 1)],
+                                 poly[static_cast<size_t>(t + 2)]);
+                    ok = ok && seg(free_b[((c.s + d * (c.cnt - 1)) % 4 + 4) % 4], poly[static_cast<size_t>(c.cnt)], B);
                     if (!ok || !pull(g, poly, local, false))
                         continue;
                     ++pulled;
