@@ -1178,11 +1178,66 @@ namespace oia
             uint8_t closed;
         };
 
+        // A binary min-heap of (f, node), ordered by f then node: a strict order, so it pops the
+        // same sequence as std::push_heap / pop_heap with std::greater on the pair (cheaper
+        // comparisons, hole-based sifting).
+        struct RunHeap
+        {
+            struct Item
+            {
+                double f;
+                int32_t id;
+            };
+            std::vector<Item> items;
+            static bool before(const Item &a, const Item &b) { return a.f < b.f || (a.f == b.f && a.id < b.id); }
+            bool empty() const { return items.empty(); }
+            void clear() { items.clear(); }
+            void push(double f, int32_t id)
+            {
+                size_t i = items.size();
+                items.push_back({f, id});
+                const Item x{f, id};
+                while (i > 0)
+                {
+                    const size_t parent = (i - 1) / 2;
+                    if (!before(x, items[parent]))
+                        break;
+                    items[i] = items[parent];
+                    i = parent;
+                }
+                items[i] = x;
+            }
+            int32_t pop()
+            {
+                const int32_t top = items[0].id;
+                const Item x = items.back();
+                items.pop_back();
+                const size_t n = items.size();
+                if (n == 0)
+                    return top;
+                size_t i = 0;
+                for (;;)
+                {
+                    size_t c = 2 * i + 1;
+                    if (c >= n)
+                        break;
+                    if (c + 1 < n && before(items[c + 1], items[c]))
+                        ++c;
+                    if (!before(items[c], x))
+                        break;
+                    items[i] = items[c];
+                    i = c;
+                }
+                items[i] = x;
+                return top;
+            }
+        };
+
         struct RunWork
         {
             std::vector<RunNode> node;
             uint32_t now = 0;
-            std::vector<std::pair<double, int32_t>> heap;  // a min-heap on f (std::greater), reused
+            RunHeap heap;  // reused
             std::vector<Run> corridor;
             std::vector<Portal> portals;
             std::vector<Pt> deque, tmp, path;
@@ -1205,23 +1260,19 @@ namespace oia
             if (w.node.size() < nr || ++w.now == 0)
                 w.node.assign(nr, RunNode{0.0, 0.0, 0.0, -1, 0, 0}), w.now = 1;
             RunNode *const N = w.node.data();
-            using Item = std::pair<double, int32_t>;
-            std::vector<Item> &heap = w.heap;
+            RunHeap &heap = w.heap;
             heap.clear();
-            const auto later = std::greater<Item>();
             auto touch = [&](int32_t i) {
                 if (N[i].stamp != w.now)
                     N[i].stamp = w.now, N[i].closed = 0, N[i].g = std::numeric_limits<double>::infinity();
             };
             touch(a);
             N[a].g = 0.0, N[a].px = s.x, N[a].py = s.y, N[a].parent = -1;
-            heap.push_back({dist(t.x - s.x, t.y - s.y), a});
+            heap.push(dist(t.x - s.x, t.y - s.y), a);
             bool found = false;
             while (!heap.empty())
             {
-                std::pop_heap(heap.begin(), heap.end(), later);
-                const int32_t u = heap.back().second;
-                heap.pop_back();
+                const int32_t u = heap.pop();
                 if (N[u].closed)
                     continue;
                 N[u].closed = 1;
@@ -1247,8 +1298,7 @@ namespace oia
                     if (gv < N[v].g)
                     {
                         N[v].g = gv, N[v].px = q.x, N[v].py = q.y, N[v].parent = u;
-                        heap.push_back({gv + dist(t.x - q.x, t.y - q.y), v});
-                        std::push_heap(heap.begin(), heap.end(), later);
+                        heap.push(gv + dist(t.x - q.x, t.y - q.y), v);
                     }
                 }
             }
