@@ -69,11 +69,15 @@ namespace oia
             {
                 {  // a search path's step between the centres of two neighbouring cells (most
                    // segments of an A* path): the walk below gives exactly these cells
-                    const double fx0 = std::floor(x0), fy0 = std::floor(y0);
-                    const double fx1 = std::floor(x1), fy1 = std::floor(y1);
+                    // v - 1/2 integral (a cell centre): then it is its cell's index (no floor call)
+                    const double fx0 = x0 - 0.5, fy0 = y0 - 0.5, fx1 = x1 - 0.5, fy1 = y1 - 0.5;
                     const double dc = fx1 - fx0, dr = fy1 - fy0;
-                    if (x0 - fx0 == 0.5 && y0 - fy0 == 0.5 && x1 - fx1 == 0.5 && y1 - fy1 == 0.5 &&
-                        std::abs(dc) <= 1.0 && std::abs(dr) <= 1.0 && (dc != 0.0 || dr != 0.0))
+                    if (std::abs(dc) <= 1.0 && std::abs(dr) <= 1.0 && (dc != 0.0 || dr != 0.0) &&
+                        std::abs(fx0) < 1e9 && std::abs(fy0) < 1e9 && std::abs(fx1) < 1e9 && std::abs(fy1) < 1e9 &&
+                        fx0 == static_cast<double>(static_cast<int64_t>(fx0)) &&
+                        fy0 == static_cast<double>(static_cast<int64_t>(fy0)) &&
+                        fx1 == static_cast<double>(static_cast<int64_t>(fx1)) &&
+                        fy1 == static_cast<double>(static_cast<int64_t>(fy1)))
                     {
                         const Cell a{static_cast<int32_t>(fx0), static_cast<int32_t>(fy0)};
                         const Cell b{static_cast<int32_t>(fx1), static_cast<int32_t>(fy1)};
