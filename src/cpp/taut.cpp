@@ -498,7 +498,9 @@ namespace oia
 
         // The thread's pull buffers (one TLS look-up per call: in a shared library every access
         // to a thread_local goes through __tls_get_addr, which cost 5 % of the stage).
-        PullWork &pull_work()
+        // (not inlined: inlined, the compiler re-derived the address with a __tls_get_addr call at
+        // every use, ~20 per pull)
+        [[gnu::noinline]] PullWork &pull_work()
         {
             thread_local PullWork w;
             return w;
@@ -1353,7 +1355,7 @@ namespace oia
             RunWork run;
         };
 
-        StageWork &stage_work()
+        [[gnu::noinline]] StageWork &stage_work()
         {
             thread_local StageWork w;
             return w;
