@@ -1082,6 +1082,13 @@ namespace oia
             adj_start[static_cast<size_t>(i + 1)] = adj_start[static_cast<size_t>(i)] +
                                                     static_cast<int32_t>(nb[static_cast<size_t>(i)].size());
             adj.insert(adj.end(), nb[static_cast<size_t>(i)].begin(), nb[static_cast<size_t>(i)].end());
+            const int32_t *ru = &runs[3 * static_cast<size_t>(i)];
+            for (int32_t v : nb[static_cast<size_t>(i)])
+            {
+                const int32_t *rv = &runs[3 * static_cast<size_t>(v)];
+                adj_portal.push_back({static_cast<double>(std::max(ru[0], rv[0])), static_cast<double>(std::max(ru[1], rv[1])),
+                                      static_cast<double>(std::min(ru[2], rv[2])) + 1.0});
+            }
         }
     }
 
@@ -1289,17 +1296,15 @@ namespace oia
                 }
                 const Pt p{N[u].px, N[u].py};
                 const double gu = N[u].g;
-                const int32_t *ru = &map.runs[3 * static_cast<size_t>(u)];
                 for (int32_t k = map.adj_start[u]; k < map.adj_start[u + 1]; ++k)
                 {
                     const int32_t v = map.adj[k];
                     touch(v);
                     if (N[v].closed)
                         continue;
-                    const int32_t *rv = &map.runs[3 * static_cast<size_t>(v)];
-                    const double y = std::max(ru[0], rv[0]);
-                    const double lo = std::max(ru[1], rv[1]), hi = std::min(ru[2], rv[2]) + 1.0;
-                    const Pt q{portal_point(p, y, lo, hi, t), y};
+                    const TautMap::Portal &e = map.adj_portal[static_cast<size_t>(k)];
+                    const double y = e.y;
+                    const Pt q{portal_point(p, y, e.lo, e.hi, t), y};
                     const double gv = gu + dist(q.x - p.x, q.y - p.y);
                     if (gv < N[v].g)
                     {

@@ -127,6 +127,12 @@ namespace oia
         /// first col, last col), the run of every cell (-1: blocked) and the run graph in CSR
         /// form (runs of the rows above and below sharing a portal of positive width).
         std::vector<int32_t> runs, run_of, adj_start, adj;
+        /// Per edge of adj, its portal: the grid line y and the x range [lo, hi] (cells lo .. hi - 1).
+        struct Portal
+        {
+            double y, lo, hi;
+        };
+        std::vector<Portal> adj_portal;
         /// Convex hull of every island (lattice points x, y; island k's are
         /// hull[2 hull_start[k - 1] .. 2 hull_start[k])).
         std::vector<int32_t> hull_start, hull;
