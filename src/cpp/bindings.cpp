@@ -419,6 +419,24 @@ namespace
                     r.length, r.astar, r.paper, r.pruned, r.runs, r.flips, r.checks};
         }
 
+        // the pipeline's stage: (path (k, 2) world units or None, paper-pruning checks)
+        std::tuple<std::optional<PathArray>, int64_t> stage_path(const PointArray &pts, double origin_x, double origin_y,
+                                                                 double resolution, int k, bool optimal,
+                                                                 int max_flips) const
+        {
+            require_columns(pts.shape(1), 2, "points");
+            if (k < 1)
+                throw nb::value_error("k must be >= 1");
+            oia::TautStageResult r;
+            oia::TautStatus status;
+            {
+                nb::gil_scoped_release release;
+                status = oia::taut_stage(map, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x, origin_y,
+                                         resolution, k, optimal, max_flips, r);
+            }
+            return {path_or_none(status, std::move(r.path)), r.checks};
+        }
+
         // the homotopy word of a polyline (cell units) as int64 letters, or None (not a free polyline)
         std::optional<nb::ndarray<nb::numpy, int64_t, nb::ndim<1>>> word(const PointArray &pts) const
         {
@@ -595,6 +613,8 @@ NB_MODULE(_core, m)
              "max_flips"_a,
              "The whole taut stage on a world path: (path or None, status, source, length, astar, paper, "
              "pruned, runs lengths, flips, checks).")
+        .def("stage_path", &TautMap::stage_path, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a, "k"_a,
+             "optimal"_a, "max_flips"_a, "The stage's path and checks only: (path or None, checks).")
         .def("word", &TautMap::word, "points"_a,
              "Homotopy word of a polyline (cell units): signed crossings of the islands' cut pieces, "
              "reduced (equal words and end points: homotopic), or None when a crossing is not free.")

@@ -187,6 +187,9 @@ class TautMap:
         The whole taut stage on a world path: (path or None, status, source, length, astar, paper, pruned, runs lengths, flips, checks).
         """
 
+    def stage_path(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool, max_flips: int) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int]:
+        """The stage's path and checks only: (path or None, checks)."""
+
     def word(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> Annotated[NDArray[numpy.int64], dict(shape=(None,))] | None:
         """
         Homotopy word of a polyline (cell units): signed crossings of the islands' cut pieces, reduced (equal words and end points: homotopic), or None when a crossing is not free.

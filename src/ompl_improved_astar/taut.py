@@ -235,10 +235,10 @@ def taut_stage_path(
             and points.shape[0] >= 2 and points.flags.c_contiguous and type(k) is int and k >= 1
             and isinstance(checker, GridSegmentChecker)):
         tm, ox, oy, res = _stage_args(checker.grid)
-        staged = tm.stage(points, ox, oy, res, k, bool(search_path), MAX_FLIPS)
-        if staged[0] is not None:
-            checker.checks += staged[9]
-            return staged[0], staged[9]
+        path, checks = tm.stage_path(points, ox, oy, res, k, bool(search_path), MAX_FLIPS)
+        if path is not None:
+            checker.checks += checks
+            return path, checks
     r = taut_prune(points, checker, k=k, search_path=search_path)
     return r.path, r.checks
 
