@@ -261,3 +261,25 @@ def test_search_path_shortcut_gives_the_same_result(connectivity, corner_cutting
         assert fast.candidates == plain.candidates
         assert np.array_equal(fast.path, plain.path)
         assert fast.checks <= plain.checks
+
+
+def test_the_stage_keeps_no_data_of_a_dropped_grid():
+    # the stage's arguments are kept for the last grid (one look-up instead of the cache's); like
+    # the cache's entries they must go with the grid (its TautMap can be tens of MB)
+    import gc
+    import weakref
+
+    from ompl_improved_astar import taut
+
+    occ = np.zeros((10, 10), bool)
+    occ[3:7, 3:7] = True
+    grid = OccupancyGrid(occ)
+    checker = GridSegmentChecker(grid)
+    path, _ = taut.taut_stage_path(astar(grid, (1.5, 5.0), (8.5, 5.0)).path, checker)
+    assert path.tolist() == [[1.5, 5.0], [3.0, 7.0], [7.0, 7.0], [8.5, 5.0]]
+    assert taut._LAST_STAGE[0]() is grid
+    ref = weakref.ref(grid)
+    del grid, checker
+    gc.collect()
+    assert ref() is None
+    assert taut._LAST_STAGE[3] is None

@@ -175,8 +175,16 @@ def _taut_map(grid: OccupancyGrid) -> _core.TautMap:
 
 #: (weak reference to the last grid staged on, its origin and resolution objects, (its TautMap,
 #: origin x, origin y, resolution)): the stage's arguments without the cache's key building and
-#: the float conversions (one tuple, replaced whole, so threads read a consistent entry)
+#: the float conversions (one tuple, replaced whole, so threads read a consistent entry;
+#: dropped with the grid, as the cache's entries are)
 _LAST_STAGE: tuple = (None, None, None, None)
+
+
+def _forget_stage(ref: weakref.ref) -> None:
+    """The last grid was collected: drop its entry (and with it the TautMap)."""
+    global _LAST_STAGE
+    if _LAST_STAGE[0] is ref:
+        _LAST_STAGE = (None, None, None, None)
 
 
 def _stage_args(grid: OccupancyGrid) -> tuple[_core.TautMap, float, float, float]:
@@ -187,7 +195,7 @@ def _stage_args(grid: OccupancyGrid) -> tuple[_core.TautMap, float, float, float
         return args
     origin, resolution = grid.origin, grid.resolution
     args = (_taut_map(grid), float(origin[0]), float(origin[1]), float(resolution))
-    _LAST_STAGE = (weakref.ref(grid), origin, resolution, args)
+    _LAST_STAGE = (weakref.ref(grid, _forget_stage), origin, resolution, args)
     return args
 
 
