@@ -42,6 +42,9 @@ namespace oia
             return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
         }
 
+        // Euclidean length (no overflow care needed at grid scale: cheaper than std::hypot)
+        inline double dist(double dx, double dy) { return std::sqrt(dx * dx + dy * dy); }
+
         inline double snap(double v)
         {
             const double r = std::round(v);
@@ -64,6 +67,29 @@ namespace oia
             // Append the cells of the segment (x0, y0)-(x1, y1); false if it meets a blocked cell.
             bool segment(double x0, double y0, double x1, double y1)
             {
+                {  // a search path's step between the centres of two neighbouring cells (most
+                   // segments of an A* path): the walk below gives exactly these cells
+                    // v - 1/2 integral (a cell centre): then it is its cell's index (no floor call)
+                    const double fx0 = x0 - 0.5, fy0 = y0 - 0.5, fx1 = x1 - 0.5, fy1 = y1 - 0.5;
+                    const double dc = fx1 - fx0, dr = fy1 - fy0;
+                    if (std::abs(dc) <= 1.0 && std::abs(dr) <= 1.0 && (dc != 0.0 || dr != 0.0) &&
+                        std::abs(fx0) < 1e9 && std::abs(fy0) < 1e9 && std::abs(fx1) < 1e9 && std::abs(fy1) < 1e9 &&
+                        fx0 == static_cast<double>(static_cast<int64_t>(fx0)) &&
+                        fy0 == static_cast<double>(static_cast<int64_t>(fy0)) &&
+                        fx1 == static_cast<double>(static_cast<int64_t>(fx1)) &&
+                        fy1 == static_cast<double>(static_cast<int64_t>(fy1)))
+                    {
+                        const Cell a{static_cast<int32_t>(fx0), static_cast<int32_t>(fy0)};
+                        const Cell b{static_cast<int32_t>(fx1), static_cast<int32_t>(fy1)};
+                        if (!free_cell(g_, a) || !free_cell(g_, b))
+                            return false;
+                        if (chain.empty())
+                            chain.push_back(a);
+                        else if (!connect(chain.back(), a))
+                            return false;
+                        return connect(a, b);  // a diagonal step via a free side cell (none: a pinch)
+                    }
+                }
                 x0 = snap(x0), y0 = snap(y0), x1 = snap(x1), y1 = snap(y1);
                 const double dx = x1 - x0, dy = y1 - y0;
                 if (dx == 0.0 && dy == 0.0)
@@ -436,7 +462,7 @@ namespace oia
         // True iff a -> v -> b turns by less than rounding can tell (|sin| <= 1e-12).
         inline bool straight(const Pt &a, const Pt &v, const Pt &b)
         {
-            const double la = std::hypot(v.x - a.x, v.y - a.y), lb = std::hypot(b.x - v.x, b.y - v.y);
+            const double la = dist(v.x - a.x, v.y - a.y), lb = dist(b.x - v.x, b.y - v.y);
             const double dot = (v.x - a.x) * (b.x - v.x) + (v.y - a.y) * (b.y - v.y);
             return dot >= 0.0 && std::abs(cross(a, v, b)) <= 1e-12 * la * lb;
         }
@@ -467,7 +493,18 @@ namespace oia
             std::vector<Run> runs;
             std::vector<Portal> portals;
             std::vector<Pt> deque, tmp, path;
+            std::vector<double> in, res;  // pull()'s flat copies
         };
+
+        // The thread's pull buffers (one TLS look-up per call: in a shared library every access
+        // to a thread_local goes through __tls_get_addr, which cost 5 % of the stage).
+        // (not inlined: inlined, the compiler re-derived the address with a __tls_get_addr call at
+        // every use, ~20 per pull)
+        [[gnu::noinline]] PullWork &pull_work()
+        {
+            thread_local PullWork w;
+            return w;
+        }
     }  // namespace
 
     void island_labels(const GridView &g, std::vector<int32_t> &labels, std::vector<int32_t> &boxes)
@@ -528,14 +565,15 @@ namespace oia
         {
             double s = 0.0;
             for (size_t k = i0; k < i1; ++k)
-                s += std::hypot(p[k + 1].x - p[k].x, p[k + 1].y - p[k].y);
+                s += dist(p[k + 1].x - p[k].x, p[k + 1].y - p[k].y);
             return s;
         }
 
         // The taut pull of a polyline of points; false if it is not free.
         bool pull(const GridView &g, const std::vector<Pt> &poly, std::vector<Pt> &out, bool verify = true)
         {
-            thread_local std::vector<double> in, res;
+            PullWork &w = pull_work();
+            std::vector<double> &in = w.in, &res = w.res;
             in.clear();
             for (const Pt &p : poly)
                 in.push_back(p.x), in.push_back(p.y);
@@ -576,7 +614,7 @@ namespace oia
             h.resize(k);  // closed: h[k - 1] == h[0]
             double per = 0.0;
             for (size_t i = 0; i + 1 < k; ++i)
-                per += std::hypot(h[i + 1].x - h[i].x, h[i + 1].y - h[i].y);
+                per += dist(h[i + 1].x - h[i].x, h[i + 1].y - h[i].y);
             return per;
         }
     }  // namespace
@@ -594,12 +632,23 @@ namespace oia
             double length;
             int s, cnt;
         };
-        // per-thread buffers (allocations after the interpreter's work cost more than the flips)
-        thread_local std::vector<Pt> hpts, hbuf, P, poly, local, best_local, whole, window;
-        thread_local std::vector<Detour> cands;
-        thread_local std::vector<int32_t> failed;        // islands whose other side did not pay (not retried)
-        thread_local std::vector<int64_t> failed_joint;  // the same for runs of neighbouring islands
-        thread_local std::vector<std::tuple<int32_t, size_t, size_t>> groups;  // (island, i, j)
+        // per-thread buffers (allocations after the interpreter's work cost more than the flips),
+        // looked up once per call
+        struct FlipWork
+        {
+            std::vector<Pt> hpts, hbuf, P, poly, local, best_local, whole, window;
+            std::vector<Detour> cands;
+            std::vector<int32_t> failed;        // islands whose other side did not pay (not retried)
+            std::vector<int64_t> failed_joint;  // the same for runs of neighbouring islands
+            std::vector<std::tuple<int32_t, size_t, size_t>> groups;  // (island, i, j)
+        };
+        thread_local FlipWork fw;
+        std::vector<Pt> &hpts = fw.hpts, &hbuf = fw.hbuf, &P = fw.P, &poly = fw.poly, &local = fw.local,
+                        &best_local = fw.best_local, &whole = fw.whole, &window = fw.window;
+        std::vector<Detour> &cands = fw.cands;
+        std::vector<int32_t> &failed = fw.failed;
+        std::vector<int64_t> &failed_joint = fw.failed_joint;
+        std::vector<std::tuple<int32_t, size_t, size_t>> &groups = fw.groups;
         P.clear(), failed.clear(), failed_joint.clear();
         for (size_t k = 0; k + 1 < path.size(); k += 2)
             P.push_back({path[k], path[k + 1]});
@@ -667,13 +716,21 @@ namespace oia
                         for (int t = 0; t < cnt; ++t)
                         {
                             const Pt &q = corners[((s + d * t) % 4 + 4) % 4];
-                            c.length += std::hypot(q.x - prev.x, q.y - prev.y), prev = q;
+                            c.length += dist(q.x - prev.x, q.y - prev.y), prev = q;
                         }
-                        c.length += std::hypot(B.x - prev.x, B.y - prev.y);
+                        c.length += dist(B.x - prev.x, B.y - prev.y);
                         cands.push_back(c);
                     }
                 std::sort(cands.begin(), cands.end(), [](const Detour &x, const Detour &y) { return x.length < y.length; });
                 int pulled = 0;
+                // the detours share their 12 segments (A -> corner, box side, corner -> B): each
+                // checked once (-1: not yet)
+                int8_t free_a[4] = {-1, -1, -1, -1}, free_side[4] = {-1, -1, -1, -1}, free_b[4] = {-1, -1, -1, -1};
+                auto seg = [&](int8_t &memo, const Pt &p, const Pt &q) {
+                    if (memo < 0)
+                        memo = segment_free(g, p.x, p.y, q.x, q.y) ? 1 : 0;
+                    return memo == 1;
+                };
                 for (const Detour &c : cands)
                 {
                     if (pulled >= MAX_TRIALS)
@@ -682,9 +739,11 @@ namespace oia
                     for (int t = 0; t < c.cnt; ++t)
                         poly.push_back(corners[((c.s + d * t) % 4 + 4) % 4]);
                     poly.push_back(B);
-                    bool ok = true;
-                    for (size_t k = 0; ok && k + 1 < poly.size(); ++k)
-                        ok = segment_free(g, poly[k].x, poly[k].y, poly[k + 1].x, poly[k + 1].y);
+                    bool ok = seg(free_a[c.s], A, poly[1]);
+                    for (int t = 0; ok && t + 1 < c.cnt; ++t)
+                        ok = seg(free_side[((c.s + d * t) % 4 + 4) % 4], poly[static_cast<size_t>(t + 1)],
+                                 poly[static_cast<size_t>(t + 2)]);
+                    ok = ok && seg(free_b[((c.s + d * (c.cnt - 1)) % 4 + 4) % 4], poly[static_cast<size_t>(c.cnt)], B);
                     if (!ok || !pull(g, poly, local, false))
                         continue;
                     ++pulled;
@@ -802,7 +861,7 @@ namespace oia
                     return TautStatus::Degenerate;
             // per-thread buffers, reused by every pull of the thread (the flips pull many
             // short polylines; fresh vectors each time cost more than the pulls themselves)
-            thread_local PullWork w;
+            PullWork &w = pull_work();
             CorridorBuilder b(g, w.chain);
             for (int64_t i = 0; i + 1 < n; ++i)
                 if (!b.segment(pts[2 * i], pts[2 * i + 1], pts[2 * i + 2], pts[2 * i + 3]))
@@ -834,7 +893,7 @@ namespace oia
         {
             double s = 0.0;
             for (size_t k = 0; k + 3 < p.size(); k += 2)
-                s += std::hypot(p[k + 2] - p[k], p[k + 3] - p[k + 1]);
+                s += dist(p[k + 2] - p[k], p[k + 3] - p[k + 1]);
             return s;
         }
     }  // namespace
@@ -922,6 +981,58 @@ namespace oia
                 hull_start.push_back(static_cast<int32_t>(hull.size() / 2));
             }
         }
+        // the rays of the homotopy words: one per island, towards the nearer of the top and bottom
+        // borders (fewer crossings), from the centre of its first (upwards) or last (downwards) cell
+        // in row-major order
+        {
+            const int64_t k = islands();
+            std::vector<int32_t> first(static_cast<size_t>(k), -1), last(static_cast<size_t>(k), -1);
+            for (int64_t i = 0; i < cols * rows; ++i)
+            {
+                const int32_t id = labels[static_cast<size_t>(i)];
+                if (id <= 0)
+                    continue;
+                if (first[static_cast<size_t>(id - 1)] < 0)
+                    first[static_cast<size_t>(id - 1)] = static_cast<int32_t>(i);
+                last[static_cast<size_t>(id - 1)] = static_cast<int32_t>(i);
+            }
+            for (int64_t id = 0; id < k; ++id)
+            {  // the start cell; the ray goes down when it starts in the lower half
+                const int32_t r0 = first[static_cast<size_t>(id)] / static_cast<int32_t>(cols);
+                const int32_t r1 = last[static_cast<size_t>(id)] / static_cast<int32_t>(cols);
+                if (r0 + r1 + 1 >= rows)
+                    first[static_cast<size_t>(id)] = -1 - last[static_cast<size_t>(id)];  // (marks down)
+            }
+            auto cell_of = [](int32_t f) { return f >= 0 ? f : -1 - f; };
+            ray_start.assign(static_cast<size_t>(cols + 1), 0);
+            for (int64_t id = 0; id < k; ++id)
+                ++ray_start[static_cast<size_t>(cell_of(first[static_cast<size_t>(id)]) % cols + 1)];
+            for (int64_t c = 0; c < cols; ++c)
+                ray_start[static_cast<size_t>(c + 1)] += ray_start[static_cast<size_t>(c)];
+            ray_id.assign(static_cast<size_t>(k), 0), ray_y.assign(static_cast<size_t>(k), 0.0);
+            ray_down.assign(static_cast<size_t>(k), 0);
+            std::vector<int32_t> fill(ray_start.begin(), ray_start.end() - 1);
+            for (int64_t id = 0; id < k; ++id)  // ascending ids per column
+            {
+                const int32_t f = first[static_cast<size_t>(id)], cell = cell_of(f);
+                const size_t at = static_cast<size_t>(fill[static_cast<size_t>(cell % cols)]++);
+                ray_id[at] = static_cast<int32_t>(id + 1), ray_y[at] = cell / cols + 0.5;
+                ray_down[at] = f < 0;
+            }
+            vrun_top.assign(static_cast<size_t>(cols * rows), -1);
+            for (int64_t c = 0; c < cols; ++c)
+                for (int64_t r = 0, top = -1; r < rows; ++r)
+                {
+                    if (occ[static_cast<size_t>(r * cols + c)])
+                    {
+                        top = -1;
+                        continue;
+                    }
+                    if (top < 0)
+                        top = r;
+                    vrun_top[static_cast<size_t>(r * cols + c)] = static_cast<int32_t>(top);
+                }
+        }
         // the runs, row by row
         run_of.assign(static_cast<size_t>(cols * rows), -1);
         std::vector<int32_t> row_start(static_cast<size_t>(rows + 1), 0);
@@ -971,7 +1082,71 @@ namespace oia
             adj_start[static_cast<size_t>(i + 1)] = adj_start[static_cast<size_t>(i)] +
                                                     static_cast<int32_t>(nb[static_cast<size_t>(i)].size());
             adj.insert(adj.end(), nb[static_cast<size_t>(i)].begin(), nb[static_cast<size_t>(i)].end());
+            const int32_t *ru = &runs[3 * static_cast<size_t>(i)];
+            for (int32_t v : nb[static_cast<size_t>(i)])
+            {
+                const int32_t *rv = &runs[3 * static_cast<size_t>(v)];
+                adj_portal.push_back({static_cast<double>(std::max(ru[0], rv[0])), static_cast<double>(std::max(ru[1], rv[1])),
+                                      static_cast<double>(std::min(ru[2], rv[2])) + 1.0});
+            }
         }
+    }
+
+    bool ray_word(const TautMap &map, const double *pts, int64_t n, std::vector<int64_t> &word)
+    {
+        // Island k's ray is the half-line x = c + 1/2 - eps_k, y < y_k (or y > y_k: ray_down; eps_k > 0 tiny, larger for
+        // smaller k): a point is right of it iff x >= c + 1/2, so a segment crosses the rays of
+        // column c iff x = c + 1/2 lies in [x0, x1) or [x1, x0), in the order of the eps (ascending
+        // ids going right). The obstacles cut a ray into pieces: the vertical runs of free cells of
+        // column c beyond y_k, told apart by their top row (two pieces of one ray are different
+        // cuts: an island between them is passed on different sides).
+        word.clear();
+        const GridView &g = map.grid;
+        const int64_t cols = g.cols, cells = cols * g.rows;
+        for (int64_t i = 0; i + 1 < n; ++i)
+        {
+            const double x0 = pts[2 * i], y0 = pts[2 * i + 1], x1 = pts[2 * i + 2], y1 = pts[2 * i + 3];
+            if (x0 == x1)
+                continue;
+            const bool right = x1 > x0;
+            // the columns c with lo < c + 1/2 <= hi (lo, hi: the smaller and larger x)
+            const double lo = right ? x0 : x1, hi = right ? x1 : x0;
+            const int64_t c0 = std::max<int64_t>(static_cast<int64_t>(std::floor(lo - 0.5)) + 1, 0);
+            const int64_t c1 = std::min<int64_t>(static_cast<int64_t>(std::floor(hi - 0.5)), cols - 1);
+            for (int64_t step = 0; step <= c1 - c0; ++step)
+            {
+                const int64_t c = right ? c0 + step : c1 - step;
+                const int32_t b = map.ray_start[static_cast<size_t>(c)], e = map.ray_start[static_cast<size_t>(c + 1)];
+                if (b == e)
+                    continue;
+                const double xr = static_cast<double>(c) + 0.5;
+                const double y = y0 + (xr - x0) * (y1 - y0) / (x1 - x0);
+                // the free cell of column c holding the crossing point (on a grid line: either)
+                const double fy = std::floor(y);
+                int64_t r = static_cast<int64_t>(fy);
+                if (!g.free(c, r))
+                {
+                    if (!(y == fy && g.free(c, r - 1)))
+                        return false;
+                    --r;
+                }
+                const int64_t piece = map.vrun_top[static_cast<size_t>(r * cols + c)] * cols + c;
+                for (int32_t q = 0; q < e - b; ++q)
+                {
+                    const int32_t j = right ? b + q : e - 1 - q;
+                    if (map.ray_down[static_cast<size_t>(j)] ? !(y > map.ray_y[static_cast<size_t>(j)])
+                                                             : !(y < map.ray_y[static_cast<size_t>(j)]))
+                        continue;
+                    const int64_t letter = (static_cast<int64_t>(map.ray_id[static_cast<size_t>(j)]) * cells + piece + 1) *
+                                           (right ? 1 : -1);
+                    if (!word.empty() && word.back() == -letter)
+                        word.pop_back();
+                    else
+                        word.push_back(letter);
+                }
+            }
+        }
+        return true;
     }
 
     namespace
@@ -1005,22 +1180,89 @@ namespace oia
             return false;
         }
 
-        // Buffers of one thread's run searches (stamped: no O(runs) reset per query).
-        struct RunSearchWork
+        // Buffers of one thread's run searches (stamped: no O(runs) reset per query) and of the
+        // pulls of their corridors.
+        // A run's search state (one struct: one cache line per node touched)
+        struct RunNode
         {
-            std::vector<uint32_t> stamp;
-            std::vector<uint8_t> closed;
-            std::vector<double> g, px, py;
-            std::vector<int32_t> parent;
+            double g, px, py;  // cost so far, the node's point (on its entry portal)
+            int32_t parent;
+            uint32_t stamp;   // == RunWork::now: touched by this search
+            uint8_t closed;
+        };
+
+        // A binary min-heap of (f, node), ordered by f then node: a strict order, so it pops the
+        // same sequence as std::push_heap / pop_heap with std::greater on the pair (cheaper
+        // comparisons, hole-based sifting).
+        struct RunHeap
+        {
+            struct Item
+            {
+                double f;
+                int32_t id;
+            };
+            std::vector<Item> items;
+            static bool before(const Item &a, const Item &b) { return a.f < b.f || (a.f == b.f && a.id < b.id); }
+            bool empty() const { return items.empty(); }
+            void clear() { items.clear(); }
+            void push(double f, int32_t id)
+            {
+                size_t i = items.size();
+                items.push_back({f, id});
+                const Item x{f, id};
+                while (i > 0)
+                {
+                    const size_t parent = (i - 1) / 2;
+                    if (!before(x, items[parent]))
+                        break;
+                    items[i] = items[parent];
+                    i = parent;
+                }
+                items[i] = x;
+            }
+            int32_t pop()
+            {
+                const int32_t top = items[0].id;
+                const Item x = items.back();
+                items.pop_back();
+                const size_t n = items.size();
+                if (n == 0)
+                    return top;
+                size_t i = 0;
+                for (;;)
+                {
+                    size_t c = 2 * i + 1;
+                    if (c >= n)
+                        break;
+                    if (c + 1 < n && before(items[c + 1], items[c]))
+                        ++c;
+                    if (!before(items[c], x))
+                        break;
+                    items[i] = items[c];
+                    i = c;
+                }
+                items[i] = x;
+                return top;
+            }
+        };
+
+        struct RunWork
+        {
+            std::vector<RunNode> node;
             uint32_t now = 0;
+            RunHeap heap;  // reused
+            std::vector<Run> corridor;
+            std::vector<Portal> portals;
+            std::vector<Pt> deque, tmp, path;
         };
 
         // one search from each end: the two corridors differ often enough to pay (random maps:
         // mean excess 0.09 % with one, 0.03-0.05 % with both)
         constexpr int RUN_SEARCHES = 2;
 
-        // A* over the run graph from s to t (cell units); the run sequence into `corridor`.
-        bool run_search(const TautMap &map, const Pt &s, const Pt &t, std::vector<Run> &corridor)
+
+        // A* over the run graph from s to t (cell units); the run sequence into w.corridor.
+        bool run_search(const TautMap &map, RunWork &w, const Pt &s, const Pt &t)
         {
             int64_t sc, sr, tc, tr;
             if (!cell_at(map.grid, s.x, s.y, sc, sr) || !cell_at(map.grid, t.x, t.y, tc, tr))
@@ -1028,87 +1270,100 @@ namespace oia
             const int32_t a = map.run_of[static_cast<size_t>(sr * map.grid.cols + sc)];
             const int32_t b = map.run_of[static_cast<size_t>(tr * map.grid.cols + tc)];
             const size_t nr = map.runs.size() / 3;
-            thread_local RunSearchWork w;
-            if (w.stamp.size() < nr || ++w.now == 0)
-            {
-                w.stamp.assign(nr, 0), w.closed.resize(nr), w.g.resize(nr), w.px.resize(nr), w.py.resize(nr);
-                w.parent.resize(nr), w.now = 1;
-            }
-            using Item = std::pair<double, int32_t>;
-            thread_local std::vector<Item> heap;  // a min-heap on f (std::greater), reused
+            if (w.node.size() < nr || ++w.now == 0)
+                w.node.assign(nr, RunNode{0.0, 0.0, 0.0, -1, 0, 0}), w.now = 1;
+            RunNode *const N = w.node.data();
+            RunHeap &heap = w.heap;
             heap.clear();
-            const auto later = std::greater<Item>();
             auto touch = [&](int32_t i) {
-                if (w.stamp[i] != w.now)
-                    w.stamp[i] = w.now, w.closed[i] = 0, w.g[i] = std::numeric_limits<double>::infinity();
+                if (N[i].stamp != w.now)
+                    N[i].stamp = w.now, N[i].closed = 0, N[i].g = std::numeric_limits<double>::infinity();
             };
             touch(a);
-            w.g[a] = 0.0, w.px[a] = s.x, w.py[a] = s.y, w.parent[a] = -1;
-            heap.push_back({std::hypot(t.x - s.x, t.y - s.y), a});
+            N[a].g = 0.0, N[a].px = s.x, N[a].py = s.y, N[a].parent = -1;
+            heap.push(dist(t.x - s.x, t.y - s.y), a);
             bool found = false;
             while (!heap.empty())
             {
-                std::pop_heap(heap.begin(), heap.end(), later);
-                const int32_t u = heap.back().second;
-                heap.pop_back();
-                if (w.closed[u])
+                const int32_t u = heap.pop();
+                if (N[u].closed)
                     continue;
-                w.closed[u] = 1;
+                N[u].closed = 1;
                 if (u == b)
                 {
                     found = true;
                     break;
                 }
-                const Pt p{w.px[u], w.py[u]};
-                const int32_t *ru = &map.runs[3 * static_cast<size_t>(u)];
+                const Pt p{N[u].px, N[u].py};
+                const double gu = N[u].g;
                 for (int32_t k = map.adj_start[u]; k < map.adj_start[u + 1]; ++k)
                 {
                     const int32_t v = map.adj[k];
                     touch(v);
-                    if (w.closed[v])
+                    if (N[v].closed)
                         continue;
-                    const int32_t *rv = &map.runs[3 * static_cast<size_t>(v)];
-                    const double y = std::max(ru[0], rv[0]);
-                    const double lo = std::max(ru[1], rv[1]), hi = std::min(ru[2], rv[2]) + 1.0;
-                    const Pt q{portal_point(p, y, lo, hi, t), y};
-                    const double gv = w.g[u] + std::hypot(q.x - p.x, q.y - p.y);
-                    if (gv < w.g[v])
+                    const TautMap::Portal &e = map.adj_portal[static_cast<size_t>(k)];
+                    const double y = e.y;
+                    const Pt q{portal_point(p, y, e.lo, e.hi, t), y};
+                    const double gv = gu + dist(q.x - p.x, q.y - p.y);
+                    if (gv < N[v].g)
                     {
-                        w.g[v] = gv, w.px[v] = q.x, w.py[v] = q.y, w.parent[v] = u;
-                        heap.push_back({gv + std::hypot(t.x - q.x, t.y - q.y), v});
-                        std::push_heap(heap.begin(), heap.end(), later);
+                        N[v].g = gv, N[v].px = q.x, N[v].py = q.y, N[v].parent = u;
+                        heap.push(gv + dist(t.x - q.x, t.y - q.y), v);
                     }
                 }
             }
             if (!found)
                 return false;
-            corridor.clear();
-            for (int32_t u = b; u >= 0; u = w.parent[u])
+            w.corridor.clear();
+            for (int32_t u = b; u >= 0; u = N[u].parent)
             {
                 const int32_t *r = &map.runs[3 * static_cast<size_t>(u)];
-                corridor.push_back({r[0], r[1], r[2]});
+                w.corridor.push_back({r[0], r[1], r[2]});
             }
-            std::reverse(corridor.begin(), corridor.end());
+            std::reverse(w.corridor.begin(), w.corridor.end());
             return true;
         }
 
-        // The run-search candidate pulled taut (cell units, rows of x, y); false if none.
-        bool runs_candidate(const TautMap &map, const Pt &s, const Pt &t, std::vector<double> &out)
+        // The run-search candidate pulled taut (cell units, rows of x, y), not yet checked
+        // (checked_free: only a candidate that wins is); false if none.
+        bool runs_candidate(const TautMap &map, RunWork &w, const Pt &s, const Pt &t, std::vector<double> &out)
         {
-            thread_local std::vector<Run> corridor;
-            thread_local std::vector<Portal> portals;
-            thread_local std::vector<Pt> deque, tmp, path;
-            if (!run_search(map, s, t, corridor) || !portals_of(corridor, portals))
+            if (!run_search(map, w, s, t) || !portals_of(w.corridor, w.portals))
                 return false;
-            funnel(portals, s, t, deque, tmp);
-            drop_straight(tmp, path);
-            for (size_t k = 0; k + 1 < path.size(); ++k)
-                if (!segment_free(map.grid, path[k].x, path[k].y, path[k + 1].x, path[k + 1].y))
-                    return false;
+            funnel(w.portals, s, t, w.deque, w.tmp);
+            drop_straight(w.tmp, w.path);
+            const std::vector<Pt> &path = w.path;
             out.clear();
             for (const Pt &v : path)
                 out.push_back(v.x), out.push_back(v.y);
             return true;
+        }
+
+        // True iff every segment of the polyline (rows of x, y) is free.
+        bool checked_free(const GridView &g, const std::vector<double> &p)
+        {  // segment_free of each segment, each vertex tested once
+            for (size_t k = 0; k + 1 < p.size(); k += 2)
+                if (point_blocked(g, p[k], p[k + 1]))
+                    return false;
+            for (size_t k = 0; k + 3 < p.size(); k += 2)
+                if (!segment_free_between_free_points(g, p[k], p[k + 1], p[k + 2], p[k + 3]))
+                    return false;
+            return true;
+        }
+
+        // Buffers of one thread's stages (looked up once per call).
+        struct StageWork
+        {
+            std::vector<double> u, paper, taut_a, taut_p, cand;
+            std::vector<int64_t> word_a, word_p;  // homotopy words of the A* and paper paths
+            RunWork run;
+        };
+
+        [[gnu::noinline]] StageWork &stage_work()
+        {
+            thread_local StageWork w;
+            return w;
         }
     }  // namespace
 
@@ -1121,7 +1376,9 @@ namespace oia
         for (int64_t i = 0; i < 2 * n; ++i)
             if (!std::isfinite(world[i]))
                 return TautStatus::Degenerate;
-        std::vector<double> u(static_cast<size_t>(2 * n));
+        StageWork &w = stage_work();
+        std::vector<double> &u = w.u;
+        u.resize(static_cast<size_t>(2 * n));
         for (int64_t i = 0; i < n; ++i)  // the NumPy layer's world_to_grid_units
             u[2 * i] = (world[2 * i] - ox) / resolution, u[2 * i + 1] = (world[2 * i + 1] - oy) / resolution;
         double x0 = u[0], x1 = u[0], y0 = u[1], y1 = u[1];
@@ -1139,7 +1396,8 @@ namespace oia
             return TautStatus::Ok;
         }
         const bool near = island_within(map.boxes.data(), map.islands(), x0, y0, x1, y1);
-        std::vector<double> paper;
+        std::vector<double> &paper = w.paper;
+        paper.clear();
         if (near)
         {  // a shortcut may pass an island on its other side: the paper's result is a candidate
             TwoWayResult r = prune_two_way(g, world, n, ox, oy, resolution, k, optimal, &map.radius);
@@ -1151,19 +1409,50 @@ namespace oia
                     paper[i] = (r.points[i] - ox) / resolution, paper[i + 1] = (r.points[i + 1] - oy) / resolution;
             }
         }
-        TautChoice c;
+        // the candidates (as taut_prune): the A* path pulled taut, the paper path pulled taut, the
+        // paper path itself; the buffer holding the shortest so far is `best` (no copies). The pulls
+        // are checked free once, the winner only (below)
+        TautStats st;
+        std::vector<double> *best = nullptr;
+        double best_len = std::numeric_limits<double>::infinity();
+        TautSource source = TautSource::AStar;
+        if (pull_impl(g, u.data(), n, w.taut_a, st, false) == TautStatus::Ok)
+        {
+            best = &w.taut_a, best_len = length_of(w.taut_a);
+            out.astar = best_len * resolution;
+        }
         const int64_t m = static_cast<int64_t>(paper.size() / 2);
-        const TautStatus status = taut_prune(g, map.labels.data(), map.boxes.data(), map.islands(), u.data(), n,
-                                             m ? paper.data() : nullptr, m, 0, c);
-        if (status != TautStatus::Ok)
-            return status;
+        if (m >= 2)
+        {
+            const double pruned = length_of(paper);
+            out.pruned = pruned * resolution;
+            // the same homotopy word as the A* path: the same class, whose taut path is the A* pull
+            // (the shortest path of a class is unique), so the pull is not repeated
+            const bool same_class = best == &w.taut_a && paper[0] == u[0] && paper[1] == u[1] &&
+                                    paper[2 * m - 2] == u[2 * n - 2] && paper[2 * m - 1] == u[2 * n - 1] &&
+                                    ray_word(map, u.data(), n, w.word_a) &&
+                                    ray_word(map, paper.data(), m, w.word_p) && w.word_a == w.word_p;
+            if (same_class)
+                out.paper = out.astar;  // (not shorter: the A* pull stays the best)
+            else if (pull_impl(g, paper.data(), m, w.taut_p, st, false) == TautStatus::Ok)
+            {
+                const double lp = length_of(w.taut_p);
+                out.paper = lp * resolution;
+                if (lp < best_len)  // ties go to the A* pull
+                    best = &w.taut_p, best_len = lp, source = TautSource::Paper;
+            }
+            if (pruned < best_len)
+                best = &paper, best_len = pruned, source = TautSource::Pruned;
+        }
+        if (best == nullptr)
+            return TautStatus::Blocked;
         if (near)
         {  // another homotopy class: the corridor of a search with Euclidean lengths
-            thread_local std::vector<double> cand;
+            std::vector<double> &cand = w.cand;
             const Pt s{u[0], u[1]}, t{u[2 * n - 2], u[2 * n - 1]};
             for (int dir = 0; dir < RUN_SEARCHES; ++dir)
             {
-                if (!(dir == 0 ? runs_candidate(map, s, t, cand) : runs_candidate(map, t, s, cand)))
+                if (!(dir == 0 ? runs_candidate(map, w.run, s, t, cand) : runs_candidate(map, w.run, t, s, cand)))
                     continue;
                 if (dir == 1)  // searched from the goal: reverse, ends exactly as given
                 {
@@ -1173,21 +1462,31 @@ namespace oia
                 }
                 const double len = length_of(cand);
                 out.runs = out.runs < 0 ? len * resolution : std::min(out.runs, len * resolution);
-                if (len < length_of(c.path))
-                    c.path.swap(cand), c.source = TautSource::Runs;
+                if (len < best_len)
+                {  // `cand` becomes the best; the buffer it replaces is the next candidate's
+                    best->swap(cand);
+                    best_len = len, source = TautSource::Runs;
+                }
             }
         }
-        if (near && c.source != TautSource::Pruned && max_flips > 0)
-            c.flips = taut_flip_islands(g, map.labels.data(), map.boxes.data(), map.islands(), c.path, max_flips,
-                                        map.hull_start.data(), map.hull.data());
-        out.source = c.source, out.flips = c.flips;
-        out.astar = c.astar >= 0 ? c.astar * resolution : -1.0;
-        out.paper = c.paper >= 0 ? c.paper * resolution : -1.0;
-        out.pruned = c.pruned >= 0 ? c.pruned * resolution : -1.0;
-        const size_t npts = c.path.size() / 2;
-        out.path.resize(c.path.size());
+        // the winning pull checked segment by segment (the funnel's result over a free corridor is
+        // free: this is the guard against numerical trouble; never seen failing): else the paper
+        // path itself (its segments were checked by the pruning)
+        if (best != &paper && !checked_free(g, *best))
+        {
+            if (m < 2)
+                return TautStatus::Unchecked;
+            best = &paper, source = TautSource::Pruned;
+        }
+        std::vector<double> &c = *best;
+        if (near && source != TautSource::Pruned && max_flips > 0)
+            out.flips = taut_flip_islands(g, map.labels.data(), map.boxes.data(), map.islands(), c, max_flips,
+                                          map.hull_start.data(), map.hull.data());
+        out.source = source;
+        const size_t npts = c.size() / 2;
+        out.path.resize(c.size());
         for (size_t i = 0; i < npts; ++i)  // grid_units_to_world
-            out.path[2 * i] = c.path[2 * i] * resolution + ox, out.path[2 * i + 1] = c.path[2 * i + 1] * resolution + oy;
+            out.path[2 * i] = c[2 * i] * resolution + ox, out.path[2 * i + 1] = c[2 * i + 1] * resolution + oy;
         // exactly the input's end points
         out.path[0] = world[0], out.path[1] = world[1];
         out.path[2 * npts - 2] = world[2 * n - 2], out.path[2 * npts - 1] = world[2 * n - 1];

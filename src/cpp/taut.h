@@ -127,11 +127,32 @@ namespace oia
         /// first col, last col), the run of every cell (-1: blocked) and the run graph in CSR
         /// form (runs of the rows above and below sharing a portal of positive width).
         std::vector<int32_t> runs, run_of, adj_start, adj;
+        /// Per edge of adj, its portal: the grid line y and the x range [lo, hi] (cells lo .. hi - 1).
+        struct Portal
+        {
+            double y, lo, hi;
+        };
+        std::vector<Portal> adj_portal;
         /// Convex hull of every island (lattice points x, y; island k's are
         /// hull[2 hull_start[k - 1] .. 2 hull_start[k])).
         std::vector<int32_t> hull_start, hull;
+        /// Cuts for homotopy words (ray_word in taut.cpp): island k's ray runs up from the centre
+        /// of its first cell (row-major) at x = col + 1/2, or down from its last cell (ray_down:
+        /// the island lies mostly in the lower half); the islands whose ray lies in column c are
+        /// ray_id[ray_start[c] .. ray_start[c + 1]) (ascending), their rays start at y = ray_y.
+        /// vrun_top: per cell, the top row of its vertical run of free cells (-1: blocked).
+        std::vector<int32_t> ray_start, ray_id, vrun_top;
+        std::vector<double> ray_y;
+        std::vector<uint8_t> ray_down;
         int64_t islands() const { return static_cast<int64_t>(boxes.size() / 4); }
     };
+
+    /// The reduced homotopy word of a polyline (n points, cell units) on the map: the sequence of
+    /// its crossings of the islands' rays cut into pieces by the obstacles, one signed letter per
+    /// (island, piece), adjacent inverse letters cancelled. Two polylines with the same end points
+    /// are homotopic iff their words are equal (the rays and obstacles cut the free space into
+    /// simply connected parts). False if a crossing lies on no free piece (not a free polyline).
+    bool ray_word(const TautMap &map, const double *pts, int64_t n, std::vector<int64_t> &word);
 
     /// The outcome of taut_stage.
     struct TautStageResult
@@ -140,7 +161,7 @@ namespace oia
         double length = 0.0;       ///< of path (world units)
         TautSource source = TautSource::AStar;
         double astar = -1.0, paper = -1.0, pruned = -1.0;  ///< candidate lengths, world units (-1: none)
-        double runs = -1.0;  ///< length of the run-search candidate, world units (-1: none)
+        double runs = -1.0;  ///< length of the shortest run-search candidate, world units (-1: none; only a winner is checked free)
         int flips = 0;
         int64_t checks = 0;  ///< segments walked by the paper pruning
     };

@@ -52,6 +52,7 @@ from __future__ import annotations
 
 import logging
 import time
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -66,7 +67,7 @@ from .metrics import path_length
 from .simplify import bisection_factor_value, prune_two_way
 from .typed import ArrayLike, CountingChecker, GridBackedChecker, NDArray, SegmentChecker
 
-__all__ = ["TautResult", "pull_taut", "taut_prune", "obstacle_islands"]
+__all__ = ["TautResult", "pull_taut", "taut_prune", "taut_stage_path", "obstacle_islands"]
 
 log = logging.getLogger(__name__)
 
@@ -172,6 +173,32 @@ def _taut_map(grid: OccupancyGrid) -> _core.TautMap:
     return derived(grid, ("taut_map",), lambda: _core.TautMap(grid.occupied_u8))
 
 
+#: (weak reference to the last grid staged on, its origin and resolution objects, (its TautMap,
+#: origin x, origin y, resolution)): the stage's arguments without the cache's key building and
+#: the float conversions (one tuple, replaced whole, so threads read a consistent entry;
+#: dropped with the grid, as the cache's entries are)
+_LAST_STAGE: tuple = (None, None, None, None)
+
+
+def _forget_stage(ref: weakref.ref) -> None:
+    """The last grid was collected: drop its entry (and with it the TautMap)."""
+    global _LAST_STAGE
+    if _LAST_STAGE[0] is ref:
+        _LAST_STAGE = (None, None, None, None)
+
+
+def _stage_args(grid: OccupancyGrid) -> tuple[_core.TautMap, float, float, float]:
+    """The grid's TautMap and its origin and resolution as floats (the last grid's kept)."""
+    global _LAST_STAGE
+    ref, origin, resolution, args = _LAST_STAGE
+    if ref is not None and ref() is grid and grid.origin is origin and grid.resolution is resolution:
+        return args
+    origin, resolution = grid.origin, grid.resolution
+    args = (_taut_map(grid), float(origin[0]), float(origin[1]), float(resolution))
+    _LAST_STAGE = (weakref.ref(grid, _forget_stage), origin, resolution, args)
+    return args
+
+
 def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:
     """
     Bounding boxes of a grid's obstacle *islands* (cached per grid).
@@ -188,6 +215,40 @@ def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:
       ``[col0, row0, col1, row1]`` (inclusive cells) per island.
     """
     return np.asarray(_taut_map(grid).islands(), dtype=np.int32)
+
+
+_F64 = np.dtype(np.float64)
+
+
+def taut_stage_path(
+    points: ArrayLike,
+    checker: SegmentChecker,
+    *,
+    k: int = defaults.BISECTION_FACTOR,
+    search_path: bool = False,
+) -> tuple[NDArray[np.float64], int]:
+    """
+    The path and segment checks of :func:`taut_prune` (the same call, the same
+    path), for the pipeline: the usual case (a float64 ``(n, 2)`` C-contiguous
+    path, n >= 2, a :class:`~ompl_improved_astar.checkers.GridSegmentChecker`)
+    goes straight to the compiled stage without building the
+    :class:`TautResult` (its candidates and timing); anything else, and a
+    stage that gives no path, goes through :func:`taut_prune`.
+
+    Returns
+    -------
+    (path, checks)
+    """
+    if (type(points) is np.ndarray and points.dtype is _F64 and points.ndim == 2 and points.shape[1] == 2
+            and points.shape[0] >= 2 and points.flags.c_contiguous and type(k) is int and k >= 1
+            and isinstance(checker, GridSegmentChecker)):
+        tm, ox, oy, res = _stage_args(checker.grid)
+        path, checks = tm.stage_path(points, ox, oy, res, k, bool(search_path), MAX_FLIPS)
+        if path is not None:
+            checker.checks += checks
+            return path, checks
+    r = taut_prune(points, checker, k=k, search_path=search_path)
+    return r.path, r.checks
 
 
 def taut_prune(
@@ -259,10 +320,9 @@ def taut_prune(
                           time_s=time.perf_counter() - t0)
     # the rejection's promise (an optimal search path) is about the checker's own grid
     optimal = bool(search_path) and isinstance(checker, GridSegmentChecker) and checker.grid is grid
-    origin = grid.origin
-    out, status, source, length, la, lp, lr, lrun, flips, checks = _taut_map(grid).stage(
-        p if p.flags.c_contiguous else np.ascontiguousarray(p), float(origin[0]), float(origin[1]),
-        float(grid.resolution), k, optimal, MAX_FLIPS)
+    tm, ox, oy, res = _stage_args(grid)
+    out, status, source, length, la, lp, lr, lrun, flips, checks = tm.stage(
+        p if p.flags.c_contiguous else np.ascontiguousarray(p), ox, oy, res, k, optimal, MAX_FLIPS)
     if isinstance(checker, GridSegmentChecker):
         checker.checks += checks
     if out is None:
