@@ -41,11 +41,11 @@ from .smoothing import SmoothResult, segments_free, smooth
 from .taut import taut_stage_path
 from .typed import (
     ArrayLike,
-    CountingChecker,
     NDArray,
     PruningMode,
     SegmentChecker,
     StageName,
+    checks_answered,
 )
 
 __all__ = ["Stage", "PlanResult", "Improvement", "improve_path", "plan", "plan_cells", "no_path_result", "reduction_pct", "DEFAULT_SPACING_CELLS"]
@@ -301,14 +301,13 @@ def improve_path(
         improved, out.checks = taut_stage_path(pts, checker, k=bisection_factor, search_path=grid_optimal)
         out.rounds = 1
     else:
-        checks0 = checker.checks if isinstance(checker, CountingChecker) else 0
+        checks0 = checks_answered(checker)
         pruned = prune_two_way_timed(pts, checker, k=bisection_factor, mode=mode.value, max_rounds=max_rounds,
                                      grid_optimal=grid_optimal, time_limit=deadline - time.perf_counter())
         improved, out.rounds = pruned.points, pruned.rounds
         if pruned.stopped:
             out.stopped = StageName.IMPROVED.value
-        if isinstance(checker, CountingChecker):
-            out.checks = checker.checks - checks0
+        out.checks = checks_answered(checker) - checks0
     out.times[StageName.IMPROVED.value] = time.perf_counter() - t0
     out.stages[StageName.IMPROVED.value] = improved
     if not smoothing or out.stopped is not None:

@@ -173,6 +173,14 @@ class CountingChecker(Protocol):
     def checks(self) -> int: ...
 
 
+def checks_answered(checker: object) -> int:
+    """The checks ``checker`` has answered if it is a :class:`CountingChecker`, else 0 (the same test
+    as ``isinstance(checker, CountingChecker)``, a ``checks`` attribute, without typing's runtime
+    protocol machinery: microseconds per call on the pipeline's hot path)."""
+    n = getattr(checker, "checks", None)
+    return 0 if n is None else int(n)
+
+
 __all__ = [
     "ArrayLike",
     "NDArray",
@@ -192,4 +200,5 @@ __all__ = [
     "MinClearanceChecker",
     "GridBackedChecker",
     "CountingChecker",
+    "checks_answered",
 ]

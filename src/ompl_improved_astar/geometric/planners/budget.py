@@ -23,11 +23,11 @@ from ...checkers import GridSegmentChecker
 from ...typed import (
     ArrayLike,
     BatchSegmentChecker,
-    CountingChecker,
     NDArray,
     PointChecker,
     PointLike,
     SegmentChecker,
+    checks_answered,
 )
 
 __all__ = ["BudgetChecker", "Stopped", "run_polled", "POLL_CHECKS", "POLL_CHUNK", "POLL_SECONDS",
@@ -127,8 +127,7 @@ class BudgetChecker:
 
     @property
     def checks(self) -> int:
-        inner = self.checker
-        return int(inner.checks) if isinstance(inner, CountingChecker) else 0
+        return checks_answered(self.checker)
 
 
 def run_polled(

@@ -42,7 +42,7 @@ from ...checkers import GridSegmentChecker
 from ...errors import InputError
 from ...grid import OccupancyGrid
 from ...search import ALGORITHMS, CONNECTIVITIES, HEURISTICS, resolve_algorithm
-from ...typed import CountingChecker, SegmentChecker, SpaceKind, StageName
+from ...typed import SegmentChecker, SpaceKind, StageName, checks_answered
 from .params import ParamRegistry, parse_float, parse_int, parse_str
 from .query import _NotFound, _ready, _Target
 from .raster import (
@@ -85,9 +85,7 @@ def as_ptc(ptc: Any) -> Any:
 
 def _checks(checker: SegmentChecker | None) -> int:
     """The checks a counting checker has answered (0 for others)."""
-    if type(checker) is GridSegmentChecker:  # the usual one, without the runtime protocol check
-        return checker.checks
-    return checker.checks if isinstance(checker, CountingChecker) else 0
+    return checks_answered(checker)
 
 
 class GridPlanner(PathValidation):
