@@ -474,3 +474,152 @@ def test_segment_verdict_properties(x0, y0, x1, y1, r1, r2):
         m = ((x0 + x1) / 2, (y0 + y1) / 2)
         assert w.segment_free(p, m, hi) and w.segment_free(m, q, hi)
         assert w.point_free(p, hi) and w.point_free(q, hi)
+
+
+# -- batch queries (segments_free_xy / points_free_xy): the per-motion verdicts -----------------
+
+
+def _grazing_motions(rng, world, n, radius):
+    """
+    Motions near the world's walls (the BVH triangles' planar footprints): from points at
+    distance radius + t of a wall, t of mixed sizes around 0 (touching, grazing at 1e-9 ..
+    the broad-phase margin and beyond, crossing), in every direction, plus lattice ends.
+    """
+    from ompl_improved_astar.fcl.broad import BroadPhase
+
+    seg = BroadPhase(world._vertices, world._faces).segments  # internal units
+    s, off = world.scale, np.asarray(world._offset, dtype=np.float64)
+    k = rng.integers(0, len(seg), size=n)
+    a, b = seg[k, :2], seg[k, 2:]
+    t = rng.uniform(0, 1, size=(n, 1))
+    foot = a + t * (b - a)
+    d = b - a
+    nrm = np.column_stack([-d[:, 1], d[:, 0]])
+    nrm /= np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-300)
+    side = rng.choice([-1.0, 1.0], size=(n, 1))
+    gap = rng.choice([0.0, 1e-12, 1e-9, 1e-6, 1e-5, 3e-4, 1e-3, 2e-3, 5e-3, 0.02, -1e-9, -1e-6, -1e-3, -0.02],
+                     size=(n, 1))
+    p = foot + side * (radius / s + gap) * nrm  # internal units
+    # along the wall (parallel), away from it, or across at random
+    u = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-300)
+    kind = rng.integers(0, 3, size=(n, 1))
+    length = rng.choice([0.0, 0.05, 0.3, 1.0, 2.5], size=(n, 1))
+    ang = rng.uniform(0, 2 * np.pi, size=(n, 1))
+    rand = np.hstack([np.cos(ang), np.sin(ang)])
+    step = np.where(kind == 0, u * rng.choice([-1.0, 1.0], size=(n, 1)), np.where(kind == 1, side * nrm, rand))
+    q = p + length * step
+    lattice = rng.random(n) < 0.15
+    q[lattice] = np.round(q[lattice])
+    return p * s + off, q * s + off
+
+
+def _batch_worlds(rng, tmp_path):
+    occ = random_occupancy(rng, 24, 30, 0.3)
+    occ[5, 5:9] = occ[6, 9] = True  # a diagonal pinch corner
+    grid = OccupancyGrid(occ, 0.5, origin=(-3.0, 2.0))
+    rects = [(c, r, c + 1, r + 1) for r, c in np.argwhere(random_occupancy(rng, 12, 12, 0.5))
+             if c % 2 == 0 and r % 2 == 0]
+    path = tmp_path / "boxes.stl"
+    _boxes_mesh(rects).export(path)
+    return {
+        "walls": FclWorld.from_grid(grid, cache=False),
+        "boxes": FclWorld.from_grid(grid, walls=False, cache=False),
+        "mesh": FclWorld.from_mesh(path, z=0.0, bounds=[[0, 0], [12, 12]]),
+    }
+
+
+def _batch_mismatches(world, rng, radius, n=1500):
+    P, Q = _grazing_motions(rng, world, n, radius)
+    got = world.segments_free_xy(P, Q, radius)
+    want = np.array([world.segment_free_xy(*p, *q, radius) for p, q in zip(P.tolist(), Q.tolist())])
+    gp = world.points_free_xy(P, radius)
+    wp = np.array([world.point_free_xy(*p, radius) for p in P.tolist()])
+    return int(np.sum(got != want)) + int(np.sum(gp != wp)), want
+
+
+@pytest.mark.parametrize("units", [0.0, 0.07, 0.3, 0.8])
+def test_batch_queries_give_the_per_motion_verdicts(rng, tmp_path, units):
+    for name, world in _batch_worlds(rng, tmp_path).items():
+        radius = units * world.scale  # robot radius in cells for the grid worlds
+        bad, want = _batch_mismatches(world, rng, radius)
+        assert bad == 0, (name, radius)
+        assert want.sum() >= 20 and (~want).sum() >= 20, (name, want.sum())  # both kinds asked
+        # random motions too (far from and across obstacles, outside the bounds, NaN)
+        (x0, y0), (x1, y1) = world.bounds
+        P = rng.uniform([x0 - 1, y0 - 1], [x1 + 1, y1 + 1], size=(800, 2))
+        Q = P + rng.normal(0, 1.5, size=P.shape)
+        P[0, 0] = np.nan
+        got = world.segments_free_xy(P, Q, radius)
+        ref = [world.segment_free_xy(*p, *q, radius) for p, q in zip(P.tolist(), Q.tolist())]
+        assert got.tolist() == ref, name
+        assert world.segments_free(P, Q, radius).tolist() == ref
+
+
+def test_batch_test_detects_an_unsafe_broad_phase(rng, tmp_path, monkeypatch):
+    """The motions above are sensitive: a broad phase that clears a little too much fails them."""
+    import ompl_improved_astar.fcl.world as world_module
+
+    worlds = _batch_worlds(rng, tmp_path)
+    monkeypatch.setattr(world_module, "BROAD_MARGIN", -0.01)  # grown boxes shrunk by 1/100 unit
+    for name, world in worlds.items():
+        for radius in (0.0, 0.3):
+            bad, _ = _batch_mismatches(world, rng, radius)
+            assert bad > 0, (name, radius)
+
+
+def test_batch_queries_on_planner_outputs(rng):
+    """Every stage of ImprovedAStar's solution (grid and smoothed curve, hugging corners)."""
+    from ompl import base as ob
+    from ompl import geometric as og
+
+    from ompl_improved_astar.geometric.planners import ImprovedAStar
+
+    checked = 0
+    for seed in range(6):
+        r = np.random.default_rng(seed)
+        occ = random_occupancy(r, 30, 30, 0.25, block=2)
+        occ[:2, :2] = occ[-2:, -2:] = False
+        grid = OccupancyGrid(occ)
+        world = FclWorld.from_grid(grid, cache=False)
+        space = ob.RealVectorStateSpace(2)
+        b = ob.RealVectorBounds(2)
+        b.low, b.high = [0.0, 0.0], [30.0, 30.0]
+        space.setBounds(b)
+        ss = og.SimpleSetup(space)
+        ss.setStateValidityChecker(lambda s, w=world: w.point_free((s[0], s[1])))
+        s, g = space.allocState(), space.allocState()
+        s[0], s[1], g[0], g[1] = 0.5, 0.5, 29.5, 29.5
+        ss.setStartAndGoalStates(s, g)
+        planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid, world=world)
+        ss.setPlanner(planner)
+        if not ss.solve(2.0):
+            continue
+        for pts in planner.last_stages.values():
+            for radius in (0.0, 0.2):
+                P, Q = pts[:-1], pts[1:]
+                want = [world.segment_free_xy(*p, *q, radius) for p, q in zip(P.tolist(), Q.tolist())]
+                assert world.segments_free_xy(P, Q, radius).tolist() == want
+                checked += len(want)
+    assert checked > 1000
+
+
+def test_batch_queries_are_thread_safe(rng):
+    occ = random_occupancy(rng, 40, 40, 0.3)
+    w = FclWorld.from_grid(OccupancyGrid(occ), cache=False)  # its broad phase built under threads
+    P, Q = rng.uniform(0, 40, size=(2, 400, 2))
+    want = {r: [w.segment_free_xy(*p, *q, r) for p, q in zip(P.tolist(), Q.tolist())] for r in (0.0, 0.4)}
+    mesh = FclWorld.from_trimesh(_boxes_mesh([(2, 2, 5, 4), (8, 1, 9, 9)]), bounds=[[0, 0], [10, 10]])
+    Pm, Qm = rng.uniform(0, 10, size=(2, 300, 2))
+    want_m = [mesh.segment_free_xy(*p, *q, 0.3) for p, q in zip(Pm.tolist(), Qm.tolist())]
+    results = {}
+
+    def work(k):
+        results[k] = ([w.segments_free_xy(P, Q, r).tolist() for r in (0.0, 0.4)],
+                      mesh.segments_free_xy(Pm, Qm, 0.3).tolist())
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert all(results[k] == ([want[0.0], want[0.4]], want_m) for k in range(4))

@@ -42,7 +42,7 @@ from ompl import base as ob
 
 from .._checks import positive
 from ..fcl import FclWorld
-from ..typed import ArrayLike, Number, SpaceKind
+from ..typed import ArrayLike, NDArray, Number, SpaceKind
 from .spaces import space_kind, state_pose
 from .validity import Footprint, VerdictCounter, _check_world
 
@@ -79,6 +79,7 @@ class FclMotionValidator(ob.MotionValidator):
       ``checkMotion`` verdicts so far (OMPL's C++ counters are unreachable).
 
     Only the two-argument ``checkMotion(s1, s2)`` is overridable from Python.
+    :meth:`motions_free_xy` checks many motions at once (the grid planners' final check).
     Thread-safe: the world's FCL probes are per thread and the counters are locked.
     """
 
@@ -113,6 +114,10 @@ class FclMotionValidator(ob.MotionValidator):
     def reset_counts(self) -> None:
         self._counter.reset()
 
+    def add_counts(self, valid: int, invalid: int) -> None:
+        """Count verdicts of a batch query (``valid`` valid and ``invalid`` invalid ones)."""
+        self._counter.add(valid, invalid)
+
     def checkMotion(self, s1: ob.State, s2: ob.State) -> bool:
         a = state_pose(s1, self._kind)
         b = state_pose(s2, self._kind)
@@ -134,6 +139,22 @@ class FclMotionValidator(ob.MotionValidator):
         validation that skips OMPL's per-motion Python callback).
         """
         return self._counter.count(self.motion_free((x0, y0, 0.0), (x1, y1, 0.0)))
+
+    def motions_free_xy(self, P: NDArray[np.float64], Q: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """
+        :meth:`motion_free` between (P[i], yaw 0) and (Q[i], yaw 0) for the rows of (m, 2)
+        float64 arrays (no counting): the verdicts of :meth:`motion_valid_xy`, batched
+        (:meth:`FclWorld.segments_free_xy`: few FCL queries; a polygon tries its pieces
+        only where the disc of its reach does not pass, as :meth:`motion_free`).
+        """
+        fp = self.footprint
+        ok = self.world.segments_free_xy(P, Q, fp.reach)  # a disc's reach is its radius
+        if not fp.is_disc:
+            for i in np.flatnonzero(~ok).tolist():
+                a = (float(P[i, 0]), float(P[i, 1]), 0.0)
+                b = (float(Q[i, 0]), float(Q[i, 1]), 0.0)
+                ok[i] = self.motion_free(a, b)
+        return ok
 
     def motion_free(self, a: tuple[float, float, float], b: tuple[float, float, float]) -> bool:
         """True iff the footprint moving from pose a to pose b (x, y, yaw) is free."""

@@ -123,6 +123,12 @@ class VerdictCounter:
                 self.invalid_count += 1
         return ok
 
+    def add(self, valid: int, invalid: int) -> None:
+        """Count ``valid`` valid and ``invalid`` invalid verdicts at once (batches)."""
+        with self._lock:
+            self.valid_count += valid
+            self.invalid_count += invalid
+
     def reset(self) -> None:
         with self._lock:
             self.valid_count = self.invalid_count = 0
@@ -179,6 +185,10 @@ class FclStateValidityChecker(ob.StateValidityChecker):
     def reset_counts(self) -> None:
         self._counter.reset()
 
+    def add_counts(self, valid: int, invalid: int) -> None:
+        """Count verdicts of a batch query (``valid`` valid and ``invalid`` invalid ones)."""
+        self._counter.add(valid, invalid)
+
     def pose_free(self, x: float, y: float, yaw: float = 0.0) -> bool:
         """True iff the footprint at the world pose is free (no counting)."""
         fp = self.footprint
@@ -209,6 +219,21 @@ class FclStateValidityChecker(ob.StateValidityChecker):
         for batch validation that skips OMPL's per-state Python callback).
         """
         return self._counter.count(self.pose_free(x, y, 0.0))
+
+    def poses_free_xy(self, points: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """
+        :meth:`pose_free` at yaw 0 of every row of an (m, 2) float64 array (no counting):
+        the verdicts of :meth:`valid_xy`, batched (:meth:`FclWorld.points_free_xy`; a polygon
+        asks its pieces only where the disc of its reach is not free, as :meth:`pose_free`).
+        """
+        fp = self.footprint
+        ok = self.world.points_free_xy(points, fp.reach)  # a disc's reach is its radius
+        if not fp.is_disc:
+            w = self.world
+            for i in np.flatnonzero(~ok).tolist():
+                x, y = float(points[i, 0]), float(points[i, 1])
+                ok[i] = w.pieces_free(fp.placed(x, y, 0.0))
+        return ok
 
     def clearance(self, state: ob.State) -> float:
         """Distance (metres) from the footprint to the nearest obstacle or bound; 0 if invalid."""

@@ -66,6 +66,7 @@ from .._grid_cache import derived
 from ..errors import InputError
 from ..grid import OccupancyGrid
 from ..typed import ArrayLike, NDArray, Number, PointLike
+from .broad import BROAD_MARGIN, BroadPhase
 from .geometry import (
     GRID_EPS,
     EvenOdd,
@@ -145,6 +146,7 @@ class FclWorld:
         bounds_units: NDArray[np.float64],
         inside: Callable[[float, float], bool],
         *,
+        inside_many: Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.bool_]] | None = None,
         scale: float = 1.0,
         offset: ArrayLike = (0.0, 0.0),
         z_units: tuple[float, float] = (0.0, 1.0),
@@ -164,6 +166,11 @@ class FclWorld:
         self._bx0, self._by0 = float(self._lo[0]) - BOUNDS_TOL, float(self._lo[1]) - BOUNDS_TOL
         self._bx1, self._by1 = float(self._hi[0]) + BOUNDS_TOL, float(self._hi[1]) + BOUNDS_TOL
         self._inside = inside
+        self._inside_many = inside_many  # vectorised `inside` (the same verdicts), or None
+        self._broad: BroadPhase | None = None  # built on the first batch query (immutable)
+        #: grid worlds: the occupancy (uint8) the walls were built from (the batch broad phase)
+        self._grid_u8: NDArray[np.uint8] | None = None
+        self._broad_lock = threading.Lock()
         self._z0, self._z1 = z_units
         self._zmid = 0.5 * (self._z0 + self._z1)
         self._vertices = vertices
@@ -230,6 +237,11 @@ class FclWorld:
         def inside(x: float, y: float) -> bool:
             return not _core.point_free(u8, x, y)
 
+        def inside_many(x: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.bool_]:
+            # a zero-length segment_free is point_free: it asks blocked_at(x, y) and, for a free
+            # point, walks no grid line and asks the same point again (line_of_sight.cpp)
+            return ~_core.segments_free(u8, np.column_stack([x, y, x, y]))
+
         def obstacles_only() -> tuple[NDArray[np.float64], NDArray[np.int64]]:
             if walls:
                 return extrude_edges(grid_outline(occ, GRID_EPS, border=False), 0.0, zt)
@@ -237,11 +249,12 @@ class FclWorld:
 
         bounds = np.array([[0.0, 0.0], [float(grid.cols), float(grid.rows)]])
         world = cls(
-            verts, faces, bounds, inside,
+            verts, faces, bounds, inside, inside_many=inside_many,
             scale=grid.resolution, offset=grid.origin, z_units=(0.0, zt), height=height,
             name=grid.name, obstacle_geometry=obstacles_only, eps_units=GRID_EPS,
         )
         world._rect_source = occ
+        world._grid_u8 = u8
         world.build_time_s = time.perf_counter() - t0
         log.debug(
             "FclWorld: %s: %d triangles in %.3f s",
@@ -429,18 +442,34 @@ class FclWorld:
         return self._segment_free(px, py, qx, qy, radius / self._scale)
 
     def segments_free(self, P: ArrayLike, Q: ArrayLike, radius: Number = 0.0) -> NDArray[np.bool_]:
-        """(m, 2), (m, 2) metres -> (m,) bool, True = the disc's straight motion is free."""
+        """
+        (m, 2), (m, 2) metres -> (m,) bool, True = the disc's straight motion is free:
+        :meth:`segment_free` of each row, batched (see :meth:`segments_free_xy`).
+        """
         P = np.atleast_2d(np.asarray(P, dtype=np.float64))
         Q = np.atleast_2d(np.asarray(Q, dtype=np.float64))
         if P.shape != Q.shape or P.ndim != 2 or P.shape[1] != 2:
             raise InputError(f"`P` and `Q` must both be (m, 2) arrays, got {P.shape} and {Q.shape}")
-        r = check_radius(radius) / self._scale
-        f = self._segment_free
-        return np.fromiter(
-            (f(a, b, c, d, r) for (a, b), (c, d) in zip(P.tolist(), Q.tolist())),
-            dtype=bool,
-            count=len(P),
-        )
+        return self.segments_free_xy(P, Q, check_radius(radius))
+
+    def segments_free_xy(
+        self, P: NDArray[np.float64], Q: NDArray[np.float64], radius: float = 0.0
+    ) -> NDArray[np.bool_]:
+        """
+        :meth:`segment_free_xy` of every row of (m, 2) float64 arrays (metres), without
+        input checks: the same verdicts, motion by motion, with few FCL queries.
+
+        The bounds and inside tests run vectorised on the same floats; a conservative
+        planar broad phase (:class:`~.broad.BroadPhase`) then clears every motion whose
+        swept area stays farther than ``BROAD_MARGIN`` from every triangle of the BVH,
+        and only the others are asked to FCL, one :meth:`segment_free_xy` each.
+        """
+        return self._batch(P, Q, radius / self._scale, segments=True)
+
+    def points_free_xy(self, P: NDArray[np.float64], radius: float = 0.0) -> NDArray[np.bool_]:
+        """:meth:`point_free_xy` of every row of an (m, 2) float64 array (metres), batched like
+        :meth:`segments_free_xy` (for a point robot, no FCL query at all)."""
+        return self._batch(P, P, radius / self._scale, segments=False)
 
     def clearance(self, p: PointLike, border: bool = True) -> float:
         """
@@ -569,6 +598,63 @@ class FclWorld:
             obj.setQuatRotation((math.sqrt(0.5), -dy * c, dx * c, 0.0))
         # a fresh request and result per query: python-fcl results OR-accumulate
         return fcl.collide(obj, self._world, fcl.CollisionRequest(), fcl.CollisionResult()) == 0
+
+    def _broad_phase(self) -> BroadPhase:
+        bp = self._broad
+        if bp is None:
+            with self._broad_lock:  # built once; read-only afterwards
+                bp = self._broad
+                if bp is None:
+                    bp = self._broad = BroadPhase(self._vertices, self._faces)
+        return bp
+
+    def _inside_all(self, x: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.bool_]:
+        if self._inside_many is not None:
+            return np.asarray(self._inside_many(x, y), dtype=bool)
+        f = self._inside
+        return np.fromiter((f(a, b) for a, b in zip(x.tolist(), y.tolist())), dtype=bool, count=len(x))
+
+    def _batch(self, P: NDArray[np.float64], Q: NDArray[np.float64], r: float, segments: bool) -> NDArray[np.bool_]:
+        """_segment_free / _point_free (r in units) of each row, vectorised (the same floats)."""
+        s = self._scale
+        U = (P - self._offset) / s  # elementwise: the scalar path's (px - ox) / s
+        x0, y0 = U[:, 0], U[:, 1]
+        ok = (self._bx0 <= x0) & (x0 <= self._bx1) & (self._by0 <= y0) & (y0 <= self._by1)
+        if segments:
+            V = (Q - self._offset) / s
+            x1, y1 = V[:, 0], V[:, 1]
+            ok &= (self._bx0 <= x1) & (x1 <= self._bx1) & (self._by0 <= y1) & (y1 <= self._by1)
+        else:
+            V = U
+        idx = np.flatnonzero(ok)
+        if len(idx):
+            ok[idx[self._inside_all(x0[idx], y0[idx])]] = False
+        if r == 0.0 and not segments:
+            return ok
+        idx = np.flatnonzero(ok)
+        if len(idx) == 0:
+            return ok
+        rho = r + BROAD_MARGIN * (1.0 + r)
+        if self._grid_u8 is not None:
+            # the walls lie in the closed obstacle squares and the outside of the grid, give or
+            # take the GRID_EPS of the pinch corners: the swept area is apart from them when
+            # the segment's exact distance to the squares (border counted) exceeds rho + eps
+            pq = np.empty((2 * len(idx), 2))
+            pq[0::2], pq[1::2] = U[idx], V[idx]
+            lim = rho + self._eps
+            d = np.asarray(_core.polyline_clearance(self._grid_u8, pq, max(2.0 * lim, 1e-2), True))[0::2]
+            near = idx[d <= lim]
+        else:
+            near = idx[self._broad_phase().candidates(U[idx], V[idx], rho)]
+        if len(near):
+            a, b = P[near].tolist(), Q[near].tolist()
+            if segments:
+                f = self._segment_free
+                ok[near] = [f(px, py, qx, qy, r) for (px, py), (qx, qy) in zip(a, b)]
+            else:
+                g = self._point_free
+                ok[near] = [g(px, py, r) for px, py in a]
+        return ok
 
     def _points_to_units(self, points: ArrayLike) -> NDArray[np.float64]:
         pts = np.asarray(points, dtype=np.float64)

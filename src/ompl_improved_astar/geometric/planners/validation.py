@@ -63,6 +63,22 @@ def xy_checks(si: ob.SpaceInformation) -> XYChecks | None:
     return None
 
 
+def xy_batch(si: ob.SpaceInformation) -> tuple[object, object] | None:
+    """
+    The validity checker and motion validator of ``si`` when :func:`xy_checks` applies (the
+    project's FCL classes, verdicts on (x, y) only): their batch queries
+    (``poses_free_xy`` / ``motions_free_xy``, with few FCL queries) give the same verdicts
+    as the float checks, state by state and motion by motion. None otherwise.
+    """
+    if xy_checks(si) is None:
+        return None
+    return si.getStateValidityChecker(), si.getMotionValidator()
+
+
+#: motions a batched stage check asks at once (``ptc`` / ``pause`` are polled between batches)
+BATCH = 128
+
+
 class StageCheck:
     """
     The validation of one stage's polyline against ``si``, resumable: each
@@ -99,6 +115,8 @@ class StageCheck:
         self._i = 0  # next state to check
         #: the space information's own checks on floats (xy_checks), or None: through si
         self.xy = xy_checks(si)
+        #: their batch queries (xy_batch), or None: one float check per state and motion
+        self.batch = xy_batch(si)
 
     def _build(self) -> og.PathGeometric:
         if self.path is None:
@@ -126,6 +144,8 @@ class StageCheck:
         if self.verdict is not None:
             return self.verdict
         if self.xy is not None:
+            if self.batch is not None:
+                return self._run_batch(self.batch, ptc, pause)
             return self._run_xy(self.xy, ptc, pause)
         si = self.si
         n = path.getStateCount()
@@ -170,6 +190,47 @@ class StageCheck:
                 self.verdict = False
                 return False
             self._i += 1
+        self.verdict = True
+        return True
+
+    def _run_batch(self, batch: tuple, ptc: Callable[[], bool] | None,
+                   pause: Callable[[], bool] | None) -> bool | None:  # fmt: skip
+        """
+        :meth:`_run_xy` with up to :data:`BATCH` states and motions asked at once: the same
+        verdicts, the same motions count and the same validity / motion counts as one by
+        one (the checks after the first failure of a batch are not counted).
+        """
+        svc, mv = batch
+        pts = np.ascontiguousarray(self.points[:, :2], dtype=np.float64)
+        n = len(pts)
+        if self._i == 0:
+            ok0 = bool(svc.poses_free_xy(pts[:1])[0])
+            svc.add_counts(int(ok0), int(not ok0))
+            if not ok0:
+                self.verdict = False
+                return False
+            self._i = 1
+        while self._i < n:
+            if (ptc is not None and ptc()) or (pause is not None and pause()):
+                return None
+            i = self._i
+            j = min(n, i + BATCH)
+            sv = svc.poses_free_xy(pts[i:j])
+            ok = sv & mv.motions_free_xy(pts[i - 1 : j - 1], pts[i:j])
+            if ok.all():
+                svc.add_counts(j - i, 0)
+                mv.add_counts(j - i, 0)
+                self.motions += j - i
+                self._i = j
+                continue
+            f = int(np.argmin(ok))  # the first failure: state f invalid, or its motion
+            self.motions += f + 1
+            state_ok = bool(sv[f])
+            svc.add_counts(f + int(state_ok), int(not state_ok))
+            mv.add_counts(f, int(state_ok))
+            self._i = i + f
+            self.verdict = False
+            return False
         self.verdict = True
         return True
 
