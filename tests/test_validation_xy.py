@@ -45,13 +45,13 @@ def _si(world: FclWorld, kind: str, footprint):
     return si, svc, mv
 
 
-def _paths(grid: OccupancyGrid, rng: np.random.Generator, n: int):
+def _paths(grid: OccupancyGrid, rng: np.random.Generator, n: int, points: tuple[int, int] = (2, 6)):
     """Random short walks between corners of free cells: touches, near-misses, crossings."""
     free = np.argwhere(~grid.occupied)[:, ::-1]  # (col, row)
     r = grid.resolution
     hi = np.array([grid.cols, grid.rows]) * r
     for _ in range(n):
-        k = int(rng.integers(2, 6))
+        k = int(rng.integers(*points))
         corner = free[rng.integers(0, len(free))] + rng.integers(0, 2, size=2)
         steps = rng.integers(-1, 2, size=(k - 1, 2))
         cells = np.vstack([corner, corner + np.cumsum(steps, axis=0)])
@@ -79,15 +79,58 @@ def test_xy_verdicts_are_the_space_informations(kind, footprint):
             assert valid(x, y) == si.isValid(s), (x, y)
         for (a, b), s0, s1 in zip(zip(pts[:-1].tolist(), pts[1:].tolist()), states[:-1], states[1:]):
             assert motion(*a, *b) == si.checkMotion(s0, s1), (a, b)
-        # the whole stage check: the same verdict and motions as through si
-        fast = StageCheck(si, "x", pts, None, None)
-        slow = StageCheck(si, "x", pts, None, None)
-        slow.xy = None
-        v = fast.run()
-        assert v == slow.run()
-        assert fast.motions == slow.motions
-        verdicts[bool(v)] += 1
+        # the whole stage check: the same verdict, motions and counts as through si, batched
+        # (xy_batch) or one float check at a time
+        runs = []
+        for how in ("batch", "floats", "si"):
+            chk = StageCheck(si, "x", pts, None, None)
+            if how != "batch":
+                chk.batch = None
+            if how == "si":
+                chk.xy = None
+            before = (svc.valid_count, svc.invalid_count, mv.valid_count, mv.invalid_count)
+            v = chk.run()
+            after = (svc.valid_count, svc.invalid_count, mv.valid_count, mv.invalid_count)
+            runs.append((v, chk.motions, chk._i, tuple(b - a for a, b in zip(before, after))))
+        assert runs[0] == runs[1], pts.tolist()
+        assert runs[0][:2] == runs[2][:2], pts.tolist()  # (OMPL counts its own calls too)
+        verdicts[bool(runs[0][0])] += 1
     assert verdicts[True] >= 10 and verdicts[False] >= 10, verdicts  # both kinds were tested
+
+
+@pytest.mark.parametrize("kind, footprint", [("r2", 0.0), ("r2", 0.3), ("r2", SQUARE)])
+def test_batched_stage_checks_resume_like_the_float_checks(kind, footprint, monkeypatch):
+    """Batches of 3 motions on long walks, stopped by ptc every other poll and resumed."""
+    import ompl_improved_astar.geometric.planners.validation as validation
+
+    monkeypatch.setattr(validation, "BATCH", 3)
+    grid = _grid()
+    world = FclWorld.from_grid(grid)
+    si, svc, mv = _si(world, kind, footprint)
+    rng = np.random.default_rng(11)
+    verdicts = {True: 0, False: 0}
+    for _ in range(60):
+        pts = next(_paths(grid, rng, 1, points=(8, 16)))
+        results = []
+        for batch in (True, False):
+            chk = StageCheck(si, "x", pts, None, None)
+            if not batch:
+                chk.batch = None
+            polls = [0]
+
+            def ptc(polls=polls):
+                polls[0] += 1
+                return polls[0] % 2 == 1
+
+            before = (svc.valid_count, svc.invalid_count, mv.valid_count, mv.invalid_count)
+            v = None
+            while v is None:
+                v = chk.run(ptc)
+            after = (svc.valid_count, svc.invalid_count, mv.valid_count, mv.invalid_count)
+            results.append((v, chk.motions, tuple(b - a for a, b in zip(before, after))))
+        assert results[0] == results[1], pts.tolist()
+        verdicts[results[0][0]] += 1
+    assert verdicts[True] >= 5 and verdicts[False] >= 5, verdicts
 
 
 def test_xy_checks_only_for_the_projects_fcl_classes():

@@ -146,7 +146,7 @@ class FclWorld:
         bounds_units: NDArray[np.float64],
         inside: Callable[[float, float], bool],
         *,
-        inside_many: Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.bool_]] | None = None,
+        inside_many: Callable[[NDArray[np.float64]], NDArray[np.bool_]] | None = None,
         scale: float = 1.0,
         offset: ArrayLike = (0.0, 0.0),
         z_units: tuple[float, float] = (0.0, 1.0),
@@ -166,7 +166,7 @@ class FclWorld:
         self._bx0, self._by0 = float(self._lo[0]) - BOUNDS_TOL, float(self._lo[1]) - BOUNDS_TOL
         self._bx1, self._by1 = float(self._hi[0]) + BOUNDS_TOL, float(self._hi[1]) + BOUNDS_TOL
         self._inside = inside
-        self._inside_many = inside_many  # vectorised `inside` (the same verdicts), or None
+        self._inside_many = inside_many  # `inside` of the rows of an (m, 2) array (the same verdicts), or None
         self._broad: BroadPhase | None = None  # built on the first batch query (immutable)
         #: grid worlds: the occupancy (uint8) the walls were built from (the batch broad phase)
         self._grid_u8: NDArray[np.uint8] | None = None
@@ -237,10 +237,10 @@ class FclWorld:
         def inside(x: float, y: float) -> bool:
             return not _core.point_free(u8, x, y)
 
-        def inside_many(x: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.bool_]:
+        def inside_many(xy: NDArray[np.float64]) -> NDArray[np.bool_]:
             # a zero-length segment_free is point_free: it asks blocked_at(x, y) and, for a free
             # point, walks no grid line and asks the same point again (line_of_sight.cpp)
-            return ~_core.segments_free(u8, np.column_stack([x, y, x, y]))
+            return ~_core.segments_free(u8, np.hstack([xy, xy]))
 
         def obstacles_only() -> tuple[NDArray[np.float64], NDArray[np.int64]]:
             if walls:
@@ -608,11 +608,12 @@ class FclWorld:
                     bp = self._broad = BroadPhase(self._vertices, self._faces)
         return bp
 
-    def _inside_all(self, x: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.bool_]:
+    def _inside_all(self, xy: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """``inside`` of the rows of an (m, 2) array (internal units)."""
         if self._inside_many is not None:
-            return np.asarray(self._inside_many(x, y), dtype=bool)
+            return np.asarray(self._inside_many(xy), dtype=bool)
         f = self._inside
-        return np.fromiter((f(a, b) for a, b in zip(x.tolist(), y.tolist())), dtype=bool, count=len(x))
+        return np.fromiter((f(x, y) for x, y in xy.tolist()), dtype=bool, count=len(xy))
 
     def _batch(self, P: NDArray[np.float64], Q: NDArray[np.float64], r: float, segments: bool) -> NDArray[np.bool_]:
         """_segment_free / _point_free (r in units) of each row, vectorised (the same floats)."""
@@ -626,26 +627,37 @@ class FclWorld:
             ok &= (self._bx0 <= x1) & (x1 <= self._bx1) & (self._by0 <= y1) & (y1 <= self._by1)
         else:
             V = U
-        idx = np.flatnonzero(ok)
-        if len(idx):
-            ok[idx[self._inside_all(x0[idx], y0[idx])]] = False
+        if len(U) == 0:
+            return ok
+        if ok.all():  # (the usual case: no fancy indexing)
+            ok = ~self._inside_all(U)
+        else:
+            idx = np.flatnonzero(ok)
+            if len(idx):
+                ok[idx] = ~self._inside_all(U[idx])
         if r == 0.0 and not segments:
             return ok
-        idx = np.flatnonzero(ok)
+        every = bool(ok.all())
+        idx = np.arange(len(U)) if every else np.flatnonzero(ok)
         if len(idx) == 0:
             return ok
+        Ui, Vi = (U, V) if every else (U[idx], V[idx])
         rho = r + BROAD_MARGIN * (1.0 + r)
         if self._grid_u8 is not None:
             # the walls lie in the closed obstacle squares and the outside of the grid, give or
             # take the GRID_EPS of the pinch corners: the swept area is apart from them when
             # the segment's exact distance to the squares (border counted) exceeds rho + eps
-            pq = np.empty((2 * len(idx), 2))
-            pq[0::2], pq[1::2] = U[idx], V[idx]
             lim = rho + self._eps
-            d = np.asarray(_core.polyline_clearance(self._grid_u8, pq, max(2.0 * lim, 1e-2), True))[0::2]
-            near = idx[d <= lim]
+            cap = max(2.0 * lim, 1e-2)
+            if segments and len(Ui) > 1 and np.array_equal(Ui[1:], Vi[:-1]):  # a polyline
+                d = _core.polyline_clearance(self._grid_u8, np.vstack([Ui[:1], Vi]), cap, True)
+            else:  # each motion, and (wasted) the gaps between them
+                pq = np.empty((2 * len(Ui), 2))
+                pq[0::2], pq[1::2] = Ui, Vi
+                d = _core.polyline_clearance(self._grid_u8, pq, cap, True)[0::2]
+            near = idx[np.asarray(d) <= lim]
         else:
-            near = idx[self._broad_phase().candidates(U[idx], V[idx], rho)]
+            near = idx[self._broad_phase().candidates(Ui, Vi, rho)]
         if len(near):
             a, b = P[near].tolist(), Q[near].tolist()
             if segments:

@@ -76,7 +76,7 @@ def xy_batch(si: ob.SpaceInformation) -> tuple[object, object] | None:
 
 
 #: motions a batched stage check asks at once (``ptc`` / ``pause`` are polled between batches)
-BATCH = 128
+BATCH = 512
 
 
 class StageCheck:
@@ -116,7 +116,7 @@ class StageCheck:
         #: the space information's own checks on floats (xy_checks), or None: through si
         self.xy = xy_checks(si)
         #: their batch queries (xy_batch), or None: one float check per state and motion
-        self.batch = xy_batch(si)
+        self.batch = None if self.xy is None else (si.getStateValidityChecker(), si.getMotionValidator())
 
     def _build(self) -> og.PathGeometric:
         if self.path is None:
@@ -203,19 +203,26 @@ class StageCheck:
         svc, mv = batch
         pts = np.ascontiguousarray(self.points[:, :2], dtype=np.float64)
         n = len(pts)
-        if self._i == 0:
-            ok0 = bool(svc.poses_free_xy(pts[:1])[0])
-            svc.add_counts(int(ok0), int(not ok0))
-            if not ok0:
-                self.verdict = False
-                return False
-            self._i = 1
         while self._i < n:
-            if (ptc is not None and ptc()) or (pause is not None and pause()):
+            if self._i and ((ptc is not None and ptc()) or (pause is not None and pause())):
                 return None
+            if self._i == 0:  # the first state, with the first batch's
+                j = min(n, 1 + BATCH)
+                sv = svc.poses_free_xy(pts[:j])
+                ok0 = bool(sv[0])
+                svc.add_counts(int(ok0), int(not ok0))
+                if not ok0:
+                    self.verdict = False
+                    return False
+                self._i, sv = 1, sv[1:]
+                if n == 1:
+                    break
+                if (ptc is not None and ptc()) or (pause is not None and pause()):
+                    return None
+            else:
+                j = min(n, self._i + BATCH)
+                sv = svc.poses_free_xy(pts[self._i : j])
             i = self._i
-            j = min(n, i + BATCH)
-            sv = svc.poses_free_xy(pts[i:j])
             ok = sv & mv.motions_free_xy(pts[i - 1 : j - 1], pts[i:j])
             if ok.all():
                 svc.add_counts(j - i, 0)
