@@ -534,7 +534,17 @@ def _batch_mismatches(world, rng, radius, n=1500):
     want = np.array([world.segment_free_xy(*p, *q, radius) for p, q in zip(P.tolist(), Q.tolist())])
     gp = world.points_free_xy(P, radius)
     wp = np.array([world.point_free_xy(*p, radius) for p in P.tolist()])
-    return int(np.sum(got != want)) + int(np.sum(gp != wp)), want
+    bad = int(np.sum(got != want)) + int(np.sum(gp != wp))
+    # the same motions as one polyline (and the jumps between them)
+    line = np.empty((2 * len(P), 2))
+    line[0::2], line[1::2] = P, Q
+    inb = [world.contains(p) for p in line]
+    for part in (line, line[np.flatnonzero(inb)]):  # (all in bounds: the shared broad phase)
+        st, mo = world.polyline_free_xy(part, radius)
+        pl = part.tolist()
+        bad += sum(st[i] != world.point_free_xy(*pl[i], radius) for i in range(len(pl)))
+        bad += sum(mo[i] != world.segment_free_xy(*pl[i], *pl[i + 1], radius) for i in range(len(pl) - 1))
+    return bad, want
 
 
 @pytest.mark.parametrize("units", [0.0, 0.07, 0.3, 0.8])
@@ -599,6 +609,9 @@ def test_batch_queries_on_planner_outputs(rng):
                 P, Q = pts[:-1], pts[1:]
                 want = [world.segment_free_xy(*p, *q, radius) for p, q in zip(P.tolist(), Q.tolist())]
                 assert world.segments_free_xy(P, Q, radius).tolist() == want
+                st, mo = world.polyline_free_xy(pts, radius)
+                assert mo.tolist() == want
+                assert st.tolist() == [world.point_free_xy(*p, radius) for p in pts.tolist()]
                 checked += len(want)
     assert checked > 1000
 

@@ -466,6 +466,45 @@ class FclWorld:
         """
         return self._batch(P, Q, radius / self._scale, segments=True)
 
+    def polyline_free_xy(
+        self, points: NDArray[np.float64], radius: float = 0.0
+    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """
+        (n, 2) float64 metres -> (:meth:`points_free_xy` of the points,
+        :meth:`segments_free_xy` of the motions between consecutive points): the same
+        verdicts, with the shared work (units, bounds, inside tests, the broad phase of
+        a grid world: a state is apart from the walls when a motion it ends is) done once.
+        """
+        U = (points - self._offset) / self._scale
+        n = len(U)
+        x, y = U[:, 0], U[:, 1]
+        if (
+            n < 2
+            or self._grid_u8 is None
+            or not bool(np.all((self._bx0 <= x) & (x <= self._bx1) & (self._by0 <= y) & (y <= self._by1)))
+        ):
+            return self.points_free_xy(points, radius), self.segments_free_xy(points[:-1], points[1:], radius)
+        r = radius / self._scale
+        states = ~self._inside_all(U)
+        motions = states[:-1].copy()
+        lim = r + BROAD_MARGIN * (1.0 + r) + self._eps  # as in _batch
+        d = np.asarray(_core.polyline_clearance(self._grid_u8, U, max(2.0 * lim, 1e-2), True))
+        clear = d > lim
+        near = np.flatnonzero(motions & ~clear)
+        if len(near):
+            f = self._segment_free
+            pl = points.tolist()
+            motions[near] = [f(*pl[i], *pl[i + 1], r) for i in near.tolist()]
+        if r > 0.0:
+            apart = np.zeros(n, dtype=bool)
+            apart[:-1] = clear
+            apart[1:] |= clear
+            near = np.flatnonzero(states & ~apart)
+            if len(near):
+                g = self._point_free
+                states[near] = [g(float(points[i, 0]), float(points[i, 1]), r) for i in near.tolist()]
+        return states, motions
+
     def points_free_xy(self, P: NDArray[np.float64], radius: float = 0.0) -> NDArray[np.bool_]:
         """:meth:`point_free_xy` of every row of an (m, 2) float64 array (metres), batched like
         :meth:`segments_free_xy` (for a point robot, no FCL query at all)."""

@@ -63,16 +63,17 @@ def xy_checks(si: ob.SpaceInformation) -> XYChecks | None:
     return None
 
 
-def xy_batch(si: ob.SpaceInformation) -> tuple[object, object] | None:
+def _polyline_checks(batch: tuple, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
-    The validity checker and motion validator of ``si`` when :func:`xy_checks` applies (the
-    project's FCL classes, verdicts on (x, y) only): their batch queries
-    (``poses_free_xy`` / ``motions_free_xy``, with few FCL queries) give the same verdicts
-    as the float checks, state by state and motion by motion. None otherwise.
+    (poses_free_xy of the points, motions_free_xy between consecutive points) of the
+    validity checker and motion validator ``batch`` (uncounted); one
+    ``FclWorld.polyline_free_xy`` when both are discs of the same radius on one world.
     """
-    if xy_checks(si) is None:
-        return None
-    return si.getStateValidityChecker(), si.getMotionValidator()
+    svc, mv = batch
+    fs, fm = svc.footprint, mv.footprint
+    if svc.world is mv.world and fs.is_disc and fm.is_disc and fs.reach == fm.reach:
+        return svc.world.polyline_free_xy(pts, fs.reach)
+    return svc.poses_free_xy(pts), mv.motions_free_xy(pts[:-1], pts[1:])
 
 
 #: motions a batched stage check asks at once (``ptc`` / ``pause`` are polled between batches)
@@ -90,7 +91,9 @@ class StageCheck:
     checker, see :func:`~ompl_improved_astar.geometric.paths.path_valid`; OMPL's
     ``DiscreteMotionValidator`` asks them itself, so they are not asked twice,
     :func:`~ompl_improved_astar.geometric.paths.end_state_asked`). With the project's
-    FCL checkers the same queries run on the points' floats (:func:`xy_checks`).
+    FCL checkers the same queries run on the points' floats (:func:`xy_checks`), in
+    batches (``FclWorld.polyline_free_xy``: FCL is asked only about the motions that
+    pass near a wall; the same verdicts and counts).
 
     Attributes
     ----------
@@ -136,7 +139,8 @@ class StageCheck:
             ) -> bool | None:  # fmt: skip
         """
         Check on until the verdict (returned), or until ``ptc()`` or
-        ``pause()`` says stop (both polled before every motion; then None).
+        ``pause()`` says stop (both polled before every motion, or before every
+        batch of :data:`BATCH` motions with the FCL checkers; then None).
         """
         if self.verdict is not None:
             return self.verdict
@@ -204,26 +208,26 @@ class StageCheck:
         pts = np.ascontiguousarray(self.points[:, :2], dtype=np.float64)
         n = len(pts)
         while self._i < n:
-            if self._i and ((ptc is not None and ptc()) or (pause is not None and pause())):
+            i = self._i
+            if i and ((ptc is not None and ptc()) or (pause is not None and pause())):
                 return None
-            if self._i == 0:  # the first state, with the first batch's
-                j = min(n, 1 + BATCH)
-                sv = svc.poses_free_xy(pts[:j])
+            j = min(n, max(i, 1) + BATCH)
+            # the states of pts[i - 1 : j] (from the first state: it is checked first) and the
+            # motions between them
+            sv, mvv = _polyline_checks(batch, pts[max(i - 1, 0) : j])
+            if i == 0:
                 ok0 = bool(sv[0])
                 svc.add_counts(int(ok0), int(not ok0))
                 if not ok0:
                     self.verdict = False
                     return False
-                self._i, sv = 1, sv[1:]
+                self._i = i = 1
                 if n == 1:
                     break
                 if (ptc is not None and ptc()) or (pause is not None and pause()):
                     return None
-            else:
-                j = min(n, self._i + BATCH)
-                sv = svc.poses_free_xy(pts[self._i : j])
-            i = self._i
-            ok = sv & mv.motions_free_xy(pts[i - 1 : j - 1], pts[i:j])
+            sv = sv[1:]
+            ok = sv & mvv
             if ok.all():
                 svc.add_counts(j - i, 0)
                 mv.add_counts(j - i, 0)
