@@ -3,9 +3,11 @@ benchmarks/collision.py
 -----------------------
 
 Microseconds per segment check: the FCL swept disc (``FclSegmentChecker``,
-radius 0 and > 0) against the grid's exact line of sight
-(``GridSegmentChecker``), on the same segments and maps, plus the FCL world's
-size and build time. Prints Markdown tables (re-runnable; timings are the
+radius 0 and > 0; one call per segment, and batched: ``many``, i.e.
+``FclWorld.segments_free_xy`` with its broad phase) against the grid's exact
+line of sight (``GridSegmentChecker``), on the same segments and maps, plus the
+FCL world's size and build time. "tiny" segments (<= 1 cell) are like the
+chords of a smoothed curve. Prints Markdown tables (re-runnable; timings are the
 best of ``--repeat`` runs).
 
     python benchmarks/collision.py
@@ -130,10 +132,11 @@ def main(argv=None) -> int:
           "(short: <= 16 cells, the pruning regime; long: any two free cells)")
     print()
     print(f"| map | segments | free % | grid call | grid many | FCL r=0 | FCL r={args.radius:g} "
-          f"| naive FCL r={args.radius:g} | FCL r=0 / grid call | agree r=0 % |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          f"| naive FCL r={args.radius:g} | FCL many r=0 | FCL many r={args.radius:g} "
+          "| FCL r=0 / grid call | agree r=0 % |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, grid, world in worlds:
-        for label, max_len in (("short", 16.0), ("long", None)):
+        for label, max_len in (("tiny", 1.0), ("short", 16.0), ("long", None)):
             P, Q = segments(grid, args.segments, max_len, rng)
             Pl, Ql = P.tolist(), Q.tolist()
             gc = GridSegmentChecker(grid)
@@ -150,11 +153,16 @@ def main(argv=None) -> int:
             t_f0 = best_us(calls(f0), n, args.repeat)
             t_fr = best_us(calls(fr), n, args.repeat)
             t_naive = best_us(calls(nv), n, args.repeat)
+            t_b0 = best_us(lambda lo, hi: lambda: f0.many(P[lo:hi], Q[lo:hi]), n, args.repeat)
+            t_br = best_us(lambda lo, hi: lambda: fr.many(P[lo:hi], Q[lo:hi]), n, args.repeat)
             want, got = gc.many(P, Q), f0.many(P, Q)
+            one = np.array([f0(p, q) for p, q in zip(Pl, Ql)])
+            if not np.array_equal(got, one):
+                raise SystemExit(f"{name}: FCL many differs from the one-by-one calls")
             print(
                 f"| {name} | {label} | {100 * want.mean():.1f} | {t_grid:.2f} | {t_many:.2f} "
-                f"| {t_f0:.2f} | {t_fr:.2f} | {t_naive:.2f} | {t_f0 / t_grid:.1f}x "
-                f"| {100 * np.mean(want == got):.2f} |"
+                f"| {t_f0:.2f} | {t_fr:.2f} | {t_naive:.2f} | {t_b0:.2f} | {t_br:.2f} "
+                f"| {t_f0 / t_grid:.1f}x | {100 * np.mean(want == got):.2f} |"
             )
     print()
     ompl_table(worlds[0][1], worlds[0][2], args, rng)

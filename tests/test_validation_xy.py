@@ -80,7 +80,7 @@ def test_xy_verdicts_are_the_space_informations(kind, footprint):
         for (a, b), s0, s1 in zip(zip(pts[:-1].tolist(), pts[1:].tolist()), states[:-1], states[1:]):
             assert motion(*a, *b) == si.checkMotion(s0, s1), (a, b)
         # the whole stage check: the same verdict, motions and counts as through si, batched
-        # (xy_batch) or one float check at a time
+        # (StageCheck.batch) or one float check at a time
         runs = []
         for how in ("batch", "floats", "si"):
             chk = StageCheck(si, "x", pts, None, None)

@@ -118,7 +118,7 @@ class StageCheck:
         self._i = 0  # next state to check
         #: the space information's own checks on floats (xy_checks), or None: through si
         self.xy = xy_checks(si)
-        #: their batch queries (xy_batch), or None: one float check per state and motion
+        #: (validity checker, motion validator) for their batch queries, or None: one float check each
         self.batch = None if self.xy is None else (si.getStateValidityChecker(), si.getMotionValidator())
 
     def _build(self) -> og.PathGeometric:
