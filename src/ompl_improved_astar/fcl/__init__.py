@@ -9,7 +9,8 @@ geometry they are built from.
 
 Modules: :mod:`.geometry` (polygon geometry, NumPy only), :mod:`.meshes`
 (mesh files, sections, extrusion; trimesh), :mod:`.world` (:class:`FclWorld`),
-:mod:`.checker` (:class:`FclSegmentChecker`). Inside this package ``import fcl``
+:mod:`.checker` (:class:`FclSegmentChecker`), :mod:`.broad` (the planar broad
+phase of batched queries). Inside this package ``import fcl``
 is python-fcl (absolute imports).
 """
 

@@ -23,6 +23,13 @@ distance to the nearest obstacle (:meth:`FclWorld.clearance`).
 :meth:`FclWorld.point_free_xy` and :meth:`FclWorld.segment_free_xy` are the
 same queries on plain floats without input checks, for adapters that call them
 per state (OMPL validity checkers, motion validators).
+:meth:`FclWorld.segments_free_xy`, :meth:`FclWorld.points_free_xy` and
+:meth:`FclWorld.polyline_free_xy` answer many of them at once with the same
+verdicts: a conservative broad phase (for grid worlds the exact distance of each
+segment to the grid's obstacle squares, :func:`_core.polyline_clearance`; else
+:class:`~.broad.BroadPhase` over the BVH's triangles) clears the motions that
+stay farther than a margin (``BROAD_MARGIN``) from every wall, and FCL is asked
+only about the others.
 
 Semantics (the same as the grid line of sight of :mod:`..search`):
 
@@ -42,7 +49,8 @@ even-odd test on the section outline for mesh worlds); with the surface test
 this is exact, because a connected swept volume that meets no boundary lies
 entirely inside or entirely outside the obstacles.
 
-Thread safety: a world's geometry is immutable after construction; the FCL
+Thread safety: a world's geometry is immutable after construction (the broad
+phase is built once, under a lock, and only read afterwards); the FCL
 probe objects each query mutates are per thread (``threading.local``), so
 one world can be queried from several threads.
 """
