@@ -502,7 +502,7 @@ class FclWorld:
         if len(near):
             f = self._segment_free
             pl = points.tolist()
-            motions[near] = [f(*pl[i], *pl[i + 1], r) for i in near.tolist()]
+            motions[near] = [f(pl[i][0], pl[i][1], pl[i + 1][0], pl[i + 1][1], r) for i in near.tolist()]
         if r > 0.0:
             apart = np.zeros(n, dtype=bool)
             apart[:-1] = clear
