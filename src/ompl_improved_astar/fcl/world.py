@@ -23,6 +23,13 @@ distance to the nearest obstacle (:meth:`FclWorld.clearance`).
 :meth:`FclWorld.point_free_xy` and :meth:`FclWorld.segment_free_xy` are the
 same queries on plain floats without input checks, for adapters that call them
 per state (OMPL validity checkers, motion validators).
+:meth:`FclWorld.segments_free_xy`, :meth:`FclWorld.points_free_xy` and
+:meth:`FclWorld.polyline_free_xy` answer many of them at once with the same
+verdicts: a conservative broad phase (for grid worlds the exact distance of each
+segment to the grid's obstacle squares, :func:`_core.polyline_clearance`; else
+:class:`~.broad.BroadPhase` over the BVH's triangles) clears the motions that
+stay farther than a margin (``BROAD_MARGIN``) from every wall, and FCL is asked
+only about the others.
 
 Semantics (the same as the grid line of sight of :mod:`..search`):
 
@@ -42,7 +49,8 @@ even-odd test on the section outline for mesh worlds); with the surface test
 this is exact, because a connected swept volume that meets no boundary lies
 entirely inside or entirely outside the obstacles.
 
-Thread safety: a world's geometry is immutable after construction; the FCL
+Thread safety: a world's geometry is immutable after construction (the broad
+phase is built once, under a lock, and only read afterwards); the FCL
 probe objects each query mutates are per thread (``threading.local``), so
 one world can be queried from several threads.
 """
@@ -66,6 +74,7 @@ from .._grid_cache import derived
 from ..errors import InputError
 from ..grid import OccupancyGrid
 from ..typed import ArrayLike, NDArray, Number, PointLike
+from .broad import BROAD_MARGIN, BroadPhase
 from .geometry import (
     GRID_EPS,
     EvenOdd,
@@ -145,6 +154,7 @@ class FclWorld:
         bounds_units: NDArray[np.float64],
         inside: Callable[[float, float], bool],
         *,
+        inside_many: Callable[[NDArray[np.float64]], NDArray[np.bool_]] | None = None,
         scale: float = 1.0,
         offset: ArrayLike = (0.0, 0.0),
         z_units: tuple[float, float] = (0.0, 1.0),
@@ -164,6 +174,11 @@ class FclWorld:
         self._bx0, self._by0 = float(self._lo[0]) - BOUNDS_TOL, float(self._lo[1]) - BOUNDS_TOL
         self._bx1, self._by1 = float(self._hi[0]) + BOUNDS_TOL, float(self._hi[1]) + BOUNDS_TOL
         self._inside = inside
+        self._inside_many = inside_many  # `inside` of the rows of an (m, 2) array (the same verdicts), or None
+        self._broad: BroadPhase | None = None  # built on the first batch query (immutable)
+        #: grid worlds: the occupancy (uint8) the walls were built from (the batch broad phase)
+        self._grid_u8: NDArray[np.uint8] | None = None
+        self._broad_lock = threading.Lock()
         self._z0, self._z1 = z_units
         self._zmid = 0.5 * (self._z0 + self._z1)
         self._vertices = vertices
@@ -230,6 +245,11 @@ class FclWorld:
         def inside(x: float, y: float) -> bool:
             return not _core.point_free(u8, x, y)
 
+        def inside_many(xy: NDArray[np.float64]) -> NDArray[np.bool_]:
+            # a zero-length segment_free is point_free: it asks blocked_at(x, y) and, for a free
+            # point, walks no grid line and asks the same point again (line_of_sight.cpp)
+            return ~_core.segments_free(u8, np.hstack([xy, xy]))
+
         def obstacles_only() -> tuple[NDArray[np.float64], NDArray[np.int64]]:
             if walls:
                 return extrude_edges(grid_outline(occ, GRID_EPS, border=False), 0.0, zt)
@@ -237,11 +257,12 @@ class FclWorld:
 
         bounds = np.array([[0.0, 0.0], [float(grid.cols), float(grid.rows)]])
         world = cls(
-            verts, faces, bounds, inside,
+            verts, faces, bounds, inside, inside_many=inside_many,
             scale=grid.resolution, offset=grid.origin, z_units=(0.0, zt), height=height,
             name=grid.name, obstacle_geometry=obstacles_only, eps_units=GRID_EPS,
         )
         world._rect_source = occ
+        world._grid_u8 = u8
         world.build_time_s = time.perf_counter() - t0
         log.debug(
             "FclWorld: %s: %d triangles in %.3f s",
@@ -429,18 +450,73 @@ class FclWorld:
         return self._segment_free(px, py, qx, qy, radius / self._scale)
 
     def segments_free(self, P: ArrayLike, Q: ArrayLike, radius: Number = 0.0) -> NDArray[np.bool_]:
-        """(m, 2), (m, 2) metres -> (m,) bool, True = the disc's straight motion is free."""
+        """
+        (m, 2), (m, 2) metres -> (m,) bool, True = the disc's straight motion is free:
+        :meth:`segment_free` of each row, batched (see :meth:`segments_free_xy`).
+        """
         P = np.atleast_2d(np.asarray(P, dtype=np.float64))
         Q = np.atleast_2d(np.asarray(Q, dtype=np.float64))
         if P.shape != Q.shape or P.ndim != 2 or P.shape[1] != 2:
             raise InputError(f"`P` and `Q` must both be (m, 2) arrays, got {P.shape} and {Q.shape}")
-        r = check_radius(radius) / self._scale
-        f = self._segment_free
-        return np.fromiter(
-            (f(a, b, c, d, r) for (a, b), (c, d) in zip(P.tolist(), Q.tolist())),
-            dtype=bool,
-            count=len(P),
-        )
+        return self.segments_free_xy(P, Q, check_radius(radius))
+
+    def segments_free_xy(
+        self, P: NDArray[np.float64], Q: NDArray[np.float64], radius: float = 0.0
+    ) -> NDArray[np.bool_]:
+        """
+        :meth:`segment_free_xy` of every row of (m, 2) float64 arrays (metres), without
+        input checks: the same verdicts, motion by motion, with few FCL queries.
+
+        The bounds and inside tests run vectorised on the same floats; a conservative
+        planar broad phase (:class:`~.broad.BroadPhase`) then clears every motion whose
+        swept area stays farther than ``BROAD_MARGIN`` from every triangle of the BVH,
+        and only the others are asked to FCL, one :meth:`segment_free_xy` each.
+        """
+        return self._batch(P, Q, radius / self._scale, segments=True)
+
+    def polyline_free_xy(
+        self, points: NDArray[np.float64], radius: float = 0.0
+    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """
+        (n, 2) float64 metres -> (:meth:`points_free_xy` of the points,
+        :meth:`segments_free_xy` of the motions between consecutive points): the same
+        verdicts, with the shared work (units, bounds, inside tests, the broad phase of
+        a grid world: a state is apart from the walls when a motion it ends is) done once.
+        """
+        U = (points - self._offset) / self._scale
+        n = len(U)
+        x, y = U[:, 0], U[:, 1]
+        if (
+            n < 2
+            or self._grid_u8 is None
+            or not bool(np.all((self._bx0 <= x) & (x <= self._bx1) & (self._by0 <= y) & (y <= self._by1)))
+        ):
+            return self.points_free_xy(points, radius), self.segments_free_xy(points[:-1], points[1:], radius)
+        r = radius / self._scale
+        states = ~self._inside_all(U)
+        motions = states[:-1].copy()
+        lim = r + BROAD_MARGIN * (1.0 + r) + self._eps  # as in _batch
+        d = np.asarray(_core.polyline_clearance(self._grid_u8, U, max(2.0 * lim, 1e-2), True))
+        clear = d > lim
+        near = np.flatnonzero(motions & ~clear)
+        if len(near):
+            f = self._segment_free
+            pl = points.tolist()
+            motions[near] = [f(pl[i][0], pl[i][1], pl[i + 1][0], pl[i + 1][1], r) for i in near.tolist()]
+        if r > 0.0:
+            apart = np.zeros(n, dtype=bool)
+            apart[:-1] = clear
+            apart[1:] |= clear
+            near = np.flatnonzero(states & ~apart)
+            if len(near):
+                g = self._point_free
+                states[near] = [g(float(points[i, 0]), float(points[i, 1]), r) for i in near.tolist()]
+        return states, motions
+
+    def points_free_xy(self, P: NDArray[np.float64], radius: float = 0.0) -> NDArray[np.bool_]:
+        """:meth:`point_free_xy` of every row of an (m, 2) float64 array (metres), batched like
+        :meth:`segments_free_xy` (for a point robot, no FCL query at all)."""
+        return self._batch(P, P, radius / self._scale, segments=False)
 
     def clearance(self, p: PointLike, border: bool = True) -> float:
         """
@@ -569,6 +645,75 @@ class FclWorld:
             obj.setQuatRotation((math.sqrt(0.5), -dy * c, dx * c, 0.0))
         # a fresh request and result per query: python-fcl results OR-accumulate
         return fcl.collide(obj, self._world, fcl.CollisionRequest(), fcl.CollisionResult()) == 0
+
+    def _broad_phase(self) -> BroadPhase:
+        bp = self._broad
+        if bp is None:
+            with self._broad_lock:  # built once; read-only afterwards
+                bp = self._broad
+                if bp is None:
+                    bp = self._broad = BroadPhase(self._vertices, self._faces)
+        return bp
+
+    def _inside_all(self, xy: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """``inside`` of the rows of an (m, 2) array (internal units)."""
+        if self._inside_many is not None:
+            return np.asarray(self._inside_many(xy), dtype=bool)
+        f = self._inside
+        return np.fromiter((f(x, y) for x, y in xy.tolist()), dtype=bool, count=len(xy))
+
+    def _batch(self, P: NDArray[np.float64], Q: NDArray[np.float64], r: float, segments: bool) -> NDArray[np.bool_]:
+        """_segment_free / _point_free (r in units) of each row, vectorised (the same floats)."""
+        s = self._scale
+        U = (P - self._offset) / s  # elementwise: the scalar path's (px - ox) / s
+        x0, y0 = U[:, 0], U[:, 1]
+        ok = (self._bx0 <= x0) & (x0 <= self._bx1) & (self._by0 <= y0) & (y0 <= self._by1)
+        if segments:
+            V = (Q - self._offset) / s
+            x1, y1 = V[:, 0], V[:, 1]
+            ok &= (self._bx0 <= x1) & (x1 <= self._bx1) & (self._by0 <= y1) & (y1 <= self._by1)
+        else:
+            V = U
+        if len(U) == 0:
+            return ok
+        if ok.all():  # (the usual case: no fancy indexing)
+            ok = ~self._inside_all(U)
+        else:
+            idx = np.flatnonzero(ok)
+            if len(idx):
+                ok[idx] = ~self._inside_all(U[idx])
+        if r == 0.0 and not segments:
+            return ok
+        every = bool(ok.all())
+        idx = np.arange(len(U)) if every else np.flatnonzero(ok)
+        if len(idx) == 0:
+            return ok
+        Ui, Vi = (U, V) if every else (U[idx], V[idx])
+        rho = r + BROAD_MARGIN * (1.0 + r)
+        if self._grid_u8 is not None:
+            # the walls lie in the closed obstacle squares and the outside of the grid, give or
+            # take the GRID_EPS of the pinch corners: the swept area is apart from them when
+            # the segment's exact distance to the squares (border counted) exceeds rho + eps
+            lim = rho + self._eps
+            cap = max(2.0 * lim, 1e-2)
+            if segments and len(Ui) > 1 and np.array_equal(Ui[1:], Vi[:-1]):  # a polyline
+                d = _core.polyline_clearance(self._grid_u8, np.vstack([Ui[:1], Vi]), cap, True)
+            else:  # each motion, and (wasted) the gaps between them
+                pq = np.empty((2 * len(Ui), 2))
+                pq[0::2], pq[1::2] = Ui, Vi
+                d = _core.polyline_clearance(self._grid_u8, pq, cap, True)[0::2]
+            near = idx[np.asarray(d) <= lim]
+        else:
+            near = idx[self._broad_phase().candidates(Ui, Vi, rho)]
+        if len(near):
+            a, b = P[near].tolist(), Q[near].tolist()
+            if segments:
+                f = self._segment_free
+                ok[near] = [f(px, py, qx, qy, r) for (px, py), (qx, qy) in zip(a, b)]
+            else:
+                g = self._point_free
+                ok[near] = [g(px, py, r) for px, py in a]
+        return ok
 
     def _points_to_units(self, points: ArrayLike) -> NDArray[np.float64]:
         pts = np.asarray(points, dtype=np.float64)

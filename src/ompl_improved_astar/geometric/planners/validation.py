@@ -63,6 +63,23 @@ def xy_checks(si: ob.SpaceInformation) -> XYChecks | None:
     return None
 
 
+def _polyline_checks(batch: tuple, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """
+    (poses_free_xy of the points, motions_free_xy between consecutive points) of the
+    validity checker and motion validator ``batch`` (uncounted); one
+    ``FclWorld.polyline_free_xy`` when both are discs of the same radius on one world.
+    """
+    svc, mv = batch
+    fs, fm = svc.footprint, mv.footprint
+    if svc.world is mv.world and fs.is_disc and fm.is_disc and fs.reach == fm.reach:
+        return svc.world.polyline_free_xy(pts, fs.reach)
+    return svc.poses_free_xy(pts), mv.motions_free_xy(pts[:-1], pts[1:])
+
+
+#: motions a batched stage check asks at once (``ptc`` / ``pause`` are polled between batches)
+BATCH = 512
+
+
 class StageCheck:
     """
     The validation of one stage's polyline against ``si``, resumable: each
@@ -74,7 +91,9 @@ class StageCheck:
     checker, see :func:`~ompl_improved_astar.geometric.paths.path_valid`; OMPL's
     ``DiscreteMotionValidator`` asks them itself, so they are not asked twice,
     :func:`~ompl_improved_astar.geometric.paths.end_state_asked`). With the project's
-    FCL checkers the same queries run on the points' floats (:func:`xy_checks`).
+    FCL checkers the same queries run on the points' floats (:func:`xy_checks`), in
+    batches (``FclWorld.polyline_free_xy``: FCL is asked only about the motions that
+    pass near a wall; the same verdicts and counts).
 
     Attributes
     ----------
@@ -99,6 +118,8 @@ class StageCheck:
         self._i = 0  # next state to check
         #: the space information's own checks on floats (xy_checks), or None: through si
         self.xy = xy_checks(si)
+        #: (validity checker, motion validator) for their batch queries, or None: one float check each
+        self.batch = None if self.xy is None else (si.getStateValidityChecker(), si.getMotionValidator())
 
     def _build(self) -> og.PathGeometric:
         if self.path is None:
@@ -118,7 +139,8 @@ class StageCheck:
             ) -> bool | None:  # fmt: skip
         """
         Check on until the verdict (returned), or until ``ptc()`` or
-        ``pause()`` says stop (both polled before every motion; then None).
+        ``pause()`` says stop (both polled before every motion, or before every
+        batch of :data:`BATCH` motions with the FCL checkers; then None).
         """
         if self.verdict is not None:
             return self.verdict
@@ -126,6 +148,8 @@ class StageCheck:
         if self.verdict is not None:
             return self.verdict
         if self.xy is not None:
+            if self.batch is not None:
+                return self._run_batch(self.batch, ptc, pause)
             return self._run_xy(self.xy, ptc, pause)
         si = self.si
         n = path.getStateCount()
@@ -170,6 +194,54 @@ class StageCheck:
                 self.verdict = False
                 return False
             self._i += 1
+        self.verdict = True
+        return True
+
+    def _run_batch(self, batch: tuple, ptc: Callable[[], bool] | None,
+                   pause: Callable[[], bool] | None) -> bool | None:  # fmt: skip
+        """
+        :meth:`_run_xy` with up to :data:`BATCH` states and motions asked at once: the same
+        verdicts, the same motions count and the same validity / motion counts as one by
+        one (the checks after the first failure of a batch are not counted).
+        """
+        svc, mv = batch
+        pts = np.ascontiguousarray(self.points[:, :2], dtype=np.float64)
+        n = len(pts)
+        while self._i < n:
+            i = self._i
+            if i and ((ptc is not None and ptc()) or (pause is not None and pause())):
+                return None
+            j = min(n, max(i, 1) + BATCH)
+            # the states of pts[i - 1 : j] (from the first state: it is checked first) and the
+            # motions between them
+            sv, mvv = _polyline_checks(batch, pts[max(i - 1, 0) : j])
+            if i == 0:
+                ok0 = bool(sv[0])
+                svc.add_counts(int(ok0), int(not ok0))
+                if not ok0:
+                    self.verdict = False
+                    return False
+                self._i = i = 1
+                if n == 1:
+                    break
+                if (ptc is not None and ptc()) or (pause is not None and pause()):
+                    return None
+            sv = sv[1:]
+            ok = sv & mvv
+            if ok.all():
+                svc.add_counts(j - i, 0)
+                mv.add_counts(j - i, 0)
+                self.motions += j - i
+                self._i = j
+                continue
+            f = int(np.argmin(ok))  # the first failure: state f invalid, or its motion
+            self.motions += f + 1
+            state_ok = bool(sv[f])
+            svc.add_counts(f + int(state_ok), int(not state_ok))
+            mv.add_counts(f, int(state_ok))
+            self._i = i + f
+            self.verdict = False
+            return False
         self.verdict = True
         return True
 
