@@ -300,15 +300,17 @@ def _longest_movingai_query(name: str):
     return grid, grid.cell_to_world((sx, sy)), grid.cell_to_world((gx, gy))
 
 
-def test_time_budget_is_kept_inside_the_stages():
+def test_time_budget_is_kept_inside_the_stages(monkeypatch):
     """
-    Issue 10.4: ptc is checked inside pruning and smoothing. 64room_005's longest query with
-    the swept-disc FCL checks takes ~0.85 s in full, ~0.7 s of it in the B-spline stage; with a
-    budget that runs out inside that stage the planner stops there (it ran the stage to its end
-    before) and returns the best valid stage reached (an exact solution) in time.
+    Issue 10.4: ptc is checked inside the B-spline stage. 64room_005's longest query with the
+    swept-disc FCL checks (every chord check asks FCL through the budget checker); a termination
+    condition that fires once the B-spline stage has started stops the planner inside that stage
+    (the old code ran the stage to its end), and it returns the best valid stage reached (an exact
+    solution). Deterministic: the condition fires on an event, not on a clock.
     """
-    import time
+    import threading
 
+    from ompl_improved_astar import pipeline as pipeline_mod
     from ompl_improved_astar.fcl import FclWorld
 
     grid, start, goal = _longest_movingai_query("64room_005")
@@ -316,29 +318,28 @@ def test_time_budget_is_kept_inside_the_stages():
     planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid, world=FclWorld.from_grid(grid))
     planner.setRobotRadius(0.3)
     ss.setPlanner(planner)
-
-    def timed(seconds):
-        ss.clear()
-        ss.getProblemDefinition().clearSolutionPaths()
-        planner.setup()  # the inflation, outside the timed solve
-        t0 = time.perf_counter()
-        status = ss.solve(seconds)
-        return status, time.perf_counter() - t0
-
-    planner.setSmoothing(False)
-    status, before_smoothing = timed(60.0)  # A* + pruning
-    assert status.getStatus() == PS.EXACT_SOLUTION
-    planner.setSmoothing(True)
-    status, full = timed(60.0)  # ~0.85 s on an idle machine, most of it the B-spline
+    status = ss.solve(60.0)  # the whole chain runs when nothing stops it
     assert status.getStatus() == PS.EXACT_SOLUTION
     assert planner.last_run_metrics["final_stage"] == "smoothed"
-    # a budget that runs out inside the B-spline stage (the old code ran that stage to its end)
-    budget = before_smoothing + 0.3 * (full - before_smoothing)
-    status, elapsed = timed(budget)
+
+    started, finished = threading.Event(), threading.Event()
+    real_smooth = pipeline_mod.smooth
+
+    def smooth(*args, **kwargs):
+        started.set()
+        try:
+            return real_smooth(*args, **kwargs)
+        finally:
+            finished.set()
+
+    monkeypatch.setattr(pipeline_mod, "smooth", smooth)
+    ss.clear()
+    ss.getProblemDefinition().clearSolutionPaths()
+    status = ss.solve(ob.PlannerTerminationCondition(started.is_set))
+    assert started.is_set()
     assert status.getStatus() == PS.EXACT_SOLUTION
-    assert elapsed < budget + 0.5 * (full - budget), (elapsed, budget, full)
-    assert planner.last_stopped_stage in ("improved", "smoothed", "validation")
-    assert planner.last_run_metrics["final_stage"] != "smoothed"
+    assert planner.last_stopped_stage == "smoothed"
+    assert planner.last_run_metrics["final_stage"] == "improved"
     assert ss.getSolutionPath().check()
 
 
