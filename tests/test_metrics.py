@@ -436,6 +436,164 @@ def test_min_clearance_coarse_to_fine_equals_the_plain_pass():
     assert checked == 3 * 8 * 4
 
 
+def _clearance_reference(occ, pts, border):
+    """
+    The clearance (cells, uncapped) of every segment of the polyline pts (one point: that
+    point's), by brute force over every obstacle square, evaluated as the definition: 0 where
+    the closed segment meets the closed square (Liang-Barsky), else the smallest of the
+    endpoints' distances to the square and the square's corners' distances to the segment,
+    each its own root. With border, the outside cells count: a pad of them as wide as half
+    the grid's shorter side (plus a margin): a point within 2 cells of the grid is nearer
+    than that to an outside cell. No swath, no bound, no ring search.
+    """
+    rows, cols = occ.shape
+    r, c = np.nonzero(occ)
+    if border:
+        pad = min(rows, cols) // 2 + 4
+        rr, cc = np.mgrid[-pad:rows + pad, -pad:cols + pad]
+        outside = (rr < 0) | (rr >= rows) | (cc < 0) | (cc >= cols)
+        r, c = np.r_[r, rr[outside]], np.r_[c, cc[outside]]
+    if len(r) == 0:
+        return np.full(max(len(pts) - 1, 1), np.inf)
+    c, r = c.astype(np.float64)[None, :], r.astype(np.float64)[None, :]
+    a = pts[:-1] if len(pts) > 1 else pts
+    b = pts[1:] if len(pts) > 1 else pts
+    out = []
+    for k in range(0, len(a), 64):  # segments x squares, in chunks
+        x0, y0 = a[k:k + 64, :1], a[k:k + 64, 1:]
+        x1, y1 = b[k:k + 64, :1], b[k:k + 64, 1:]
+        dx, dy = x1 - x0, y1 - y0
+        l2 = dx * dx + dy * dy
+        t0, t1 = np.zeros(c.shape), np.ones(c.shape)
+        meets = np.ones((len(x0), c.shape[1]), bool)
+        for pi, qi in ((-dx, x0 - c), (dx, c + 1.0 - x0), (-dy, y0 - r), (dy, r + 1.0 - y0)):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = qi / pi
+            t0 = np.where(pi < 0.0, np.maximum(t0, t), t0)
+            t1 = np.where(pi > 0.0, np.minimum(t1, t), t1)
+            meets &= np.where(pi == 0.0, qi >= 0.0, t0 <= t1)
+
+        def to_square(x, y):
+            ddx = np.maximum(np.maximum(c - x, 0.0), x - (c + 1.0))
+            ddy = np.maximum(np.maximum(r - y, 0.0), y - (r + 1.0))
+            return np.sqrt(ddx * ddx + ddy * ddy)
+
+        def to_segment(px, py):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = np.where(l2 > 0, ((px - x0) * dx + (py - y0) * dy) / l2, 0.0)
+            t = np.clip(t, 0.0, 1.0)
+            ex, ey = x0 + t * dx - px, y0 + t * dy - py
+            return np.sqrt(ex * ex + ey * ey)
+
+        d = np.minimum(to_square(x0, y0), to_square(x1, y1))
+        for px, py in ((c, r), (c + 1.0, r), (c, r + 1.0), (c + 1.0, r + 1.0)):
+            d = np.minimum(d, to_segment(px, py))
+        out.append(np.min(np.where(meets, 0.0, d), axis=1))
+    return np.concatenate(out)
+
+
+def _check_clearance_against_reference(occ, pts, border, caps, label):
+    """polyline_clearance per segment, polyline_min_clearance and path_min_clearance (the
+    metric) equal the brute-force reference capped at each cap, exactly. Returns the
+    uncapped reference."""
+    from ompl_improved_astar import _core
+
+    u8 = np.ascontiguousarray(occ, dtype=np.uint8)
+    pts = np.ascontiguousarray(pts, dtype=np.float64)
+    ref = _clearance_reference(occ, pts, border)
+    for cap in caps:
+        want = np.minimum(ref, cap)
+        got = np.asarray(_core.polyline_clearance(u8, pts, cap, border))
+        bad = np.flatnonzero(got != want)
+        assert len(bad) == 0, (label, border, cap, bad[:5], got[bad[:5]], want[bad[:5]])
+        assert _core.polyline_min_clearance(u8, pts, cap, border) == np.min(want), (label, border, cap)
+        assert _core.path_min_clearance(u8, pts, cap, border) == np.min(want), (label, border, cap)
+    return ref
+
+
+def _clearance_test_paths(rng, rows, cols):
+    """(label, points in cell units) of the shapes the metric meets: short-step walks (smoothed
+    curves), long segments (pruned paths), cell-centre 8-connected steps (search paths),
+    vertices on grid lines and corners, curves grazing a grid line from either side by 0 or
+    1e-13, and single points, all within 2 cells of the grid."""
+    lo, hi = np.array([-2.0, -2.0]), np.array([cols + 2.0, rows + 2.0])
+    yield "walk", np.clip(np.cumsum(rng.normal(scale=rng.choice([0.05, 0.3]), size=(200, 2)), axis=0)
+                          + rng.uniform([0, 0], [cols, rows]), lo, hi)
+    yield "long", rng.uniform(lo, hi, size=(int(rng.integers(2, 12)), 2))
+    steps = rng.integers(-1, 2, size=(200, 2))
+    cells = np.clip(np.cumsum(steps, axis=0) + rng.integers([0, 0], [cols, rows]), [0, 0], [cols - 1, rows - 1])
+    yield "cells", cells + 0.5
+    yield "lattice", rng.integers([-2, -2], [cols + 3, rows + 3], size=(60, 2)) * rng.choice([1.0, 0.5])
+    t = np.linspace(0.0, 1.0, 250)
+    for off in (0.0, 1e-13, -1e-13):
+        y = float(rng.integers(1, rows)) + off
+        x = 1.0 + (cols - 2.0) * t
+        # touches y at the samples where the cosine is 1 (and, with off, just above/below)
+        yield f"graze{off:+g}", np.c_[x, y + rng.choice([0.5, 2.0]) * (1.0 - np.cos(2 * np.pi * 5 * t))]
+        yield f"graze-under{off:+g}", np.c_[x, y - 0.7 * (1.0 - np.cos(2 * np.pi * 3 * t))]
+    yield "point", rng.uniform(lo, hi, size=(1, 2))
+    yield "corner point", np.array([[float(rng.integers(0, cols)), float(rng.integers(0, rows))]])
+
+
+@pytest.mark.parametrize("border", [False, True])
+def test_clearance_equals_the_brute_force_reference_exactly(border):
+    # the compiled search (swath, lower-bound skips, endpoint rings shared and skipped under a
+    # bound) must give the value of the definition over every obstacle square, bit for bit
+    rng = np.random.default_rng(2024 + border)
+    shapes, values = 0, []
+    for density, block in ((0.0, 1), (0.003, 1), (0.05, 1), (0.15, 2), (0.3, 1), (0.45, 3)):
+        rows, cols = int(rng.integers(14, 24)), int(rng.integers(16, 30))
+        occ = random_occupancy(rng, rows, cols, density=density, block=block)
+        for label, pts in _clearance_test_paths(rng, rows, cols):
+            cap = float(2 * max(rows, cols))  # GridSegmentChecker's cap when max_dist is inf
+            values.append(_check_clearance_against_reference(occ, pts, border, (cap, 3.0, 1.0, 0.5, 0.3), label))
+            shapes += 1
+    assert shapes == 6 * 12
+    v = np.concatenate(values)
+    # the cases were met: touching (0), below the smallest cap, between caps, beyond the largest
+    # finite search (or no obstacle at all without border)
+    assert np.count_nonzero(v == 0.0) > 100
+    for lo, hi in ((0.0, 0.3), (0.3, 0.5), (0.5, 1.0), (1.0, 3.0), (3.0, np.inf)):
+        assert np.count_nonzero((v > lo) & (v < hi)) > 50, (lo, hi)
+
+
+def test_clearance_at_large_coordinates_equals_the_reference_exactly():
+    # the lower-bound skips allow for rounding relative to the coordinates' magnitude: a long,
+    # thin grid puts the paths at x ~ 1e3, where an ulp is ~1e-13 cells
+    rng = np.random.default_rng(7)
+    for density in (0.02, 0.1):
+        occ = random_occupancy(rng, 5, 6000, density=density)
+        for label, pts in _clearance_test_paths(rng, 5, 6000):
+            pts = pts.copy()
+            if label not in ("long", "lattice") and not label.startswith("graze"):
+                pts[:, 0] = pts[:, 0] - pts[:, 0].min() + rng.uniform(1000, 5000)  # one spot, far along
+            _check_clearance_against_reference(occ, pts, False, (12000.0, 2.0, 0.5), label)
+
+
+def test_clearance_of_maze_paths_equals_the_reference_exactly():
+    # a crop of the 1-cell-corridor maze: the search path's clearance is 0.5 on every segment
+    # (ties between both walls), the pruned and smoothed paths touch the corners
+    grid = OccupancyGrid.from_movingai(movingai("maze512-1-0.map"))
+    occ = grid.occupied[:72, :72].copy()
+    crop = OccupancyGrid(occ)
+    from scipy import ndimage
+
+    labels, _ = ndimage.label(~occ)  # 4-connected: reachable by the 8-connected search too
+    largest = np.argmax(np.bincount(labels.ravel())[1:]) + 1
+    free = np.argwhere(labels == largest)
+    (r0, c0), (r1, c1) = free[0], free[-1]
+    r = plan(crop, (int(c0), int(r0)), (int(c1), int(r1)), cells=True)
+    assert r.found
+    for name, stage in r.stages.items():
+        pts = crop.world_to_grid_units(stage.points)
+        assert len(pts) > 20, name
+        ref = _check_clearance_against_reference(occ, pts, False, (144.0, 0.5, 0.25), name)
+        if name == "astar":
+            assert np.all(ref == 0.5)
+        else:
+            assert np.min(ref) < 0.5
+
+
 def _curve_turns_reference(p, kmin):
     """inflection_points(curve=True) as defined (heading changes wrapped by angle(exp(1j x)))."""
     p = _dedup_reference(p)
