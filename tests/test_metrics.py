@@ -436,6 +436,22 @@ def test_min_clearance_coarse_to_fine_equals_the_plain_pass():
     assert checked == 3 * 8 * 4
 
 
+def _point_square_reference(x, y, c, r):
+    """Distance from the points (x, y) to the squares [c, c+1] x [r, r+1]."""
+    ddx = np.maximum(np.maximum(c - x, 0.0), x - (c + 1.0))
+    ddy = np.maximum(np.maximum(r - y, 0.0), y - (r + 1.0))
+    return np.sqrt(ddx * ddx + ddy * ddy)
+
+
+def _point_segment_reference(px, py, x0, y0, dx, dy, l2):
+    """Distance from the points (px, py) to the segments (x0, y0) + t (dx, dy), t in [0, 1]."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(l2 > 0, ((px - x0) * dx + (py - y0) * dy) / l2, 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    ex, ey = x0 + t * dx - px, y0 + t * dy - py
+    return np.sqrt(ex * ex + ey * ey)
+
+
 def _clearance_reference(occ, pts, border):
     """
     The clearance (cells, uncapped) of every segment of the polyline pts (one point: that
@@ -472,22 +488,9 @@ def _clearance_reference(occ, pts, border):
             t0 = np.where(pi < 0.0, np.maximum(t0, t), t0)
             t1 = np.where(pi > 0.0, np.minimum(t1, t), t1)
             meets &= np.where(pi == 0.0, qi >= 0.0, t0 <= t1)
-
-        def to_square(x, y):
-            ddx = np.maximum(np.maximum(c - x, 0.0), x - (c + 1.0))
-            ddy = np.maximum(np.maximum(r - y, 0.0), y - (r + 1.0))
-            return np.sqrt(ddx * ddx + ddy * ddy)
-
-        def to_segment(px, py):
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t = np.where(l2 > 0, ((px - x0) * dx + (py - y0) * dy) / l2, 0.0)
-            t = np.clip(t, 0.0, 1.0)
-            ex, ey = x0 + t * dx - px, y0 + t * dy - py
-            return np.sqrt(ex * ex + ey * ey)
-
-        d = np.minimum(to_square(x0, y0), to_square(x1, y1))
+        d = np.minimum(_point_square_reference(x0, y0, c, r), _point_square_reference(x1, y1, c, r))
         for px, py in ((c, r), (c + 1.0, r), (c, r + 1.0), (c + 1.0, r + 1.0)):
-            d = np.minimum(d, to_segment(px, py))
+            d = np.minimum(d, _point_segment_reference(px, py, x0, y0, dx, dy, l2))
         out.append(np.min(np.where(meets, 0.0, d), axis=1))
     return np.concatenate(out)
 
