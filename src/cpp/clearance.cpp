@@ -77,18 +77,21 @@ namespace oia
             return true;
         }
 
-        // Squared distance from the segment to the square: 0 if they meet, else the smallest of the
+        // Squared distance from the segment to the square when they do not meet: the smallest of the
         // endpoints' distances to the square and the corners' distances to the segment.
-        inline double segment_square_dist2(const Seg &s, double c, double r)
+        inline double segment_square_dist2_apart(const Seg &s, double c, double r)
         {
-            if (segment_meets_square(s, c, r))
-                return 0.0;
             double d = std::min(point_square_dist2(s.x0, s.y0, c, r), point_square_dist2(s.x1, s.y1, c, r));
             d = std::min(d, point_segment_dist2(s, c, r));
             d = std::min(d, point_segment_dist2(s, c + 1.0, r));
             d = std::min(d, point_segment_dist2(s, c, r + 1.0));
             d = std::min(d, point_segment_dist2(s, c + 1.0, r + 1.0));
             return d;
+        }
+
+        inline double segment_square_dist2(const Seg &s, double c, double r)
+        {
+            return segment_meets_square(s, c, r) ? 0.0 : segment_square_dist2_apart(s, c, r);
         }
 
         inline bool clearance_obstacle(const GridView &g, int64_t c, int64_t r, bool border)
@@ -127,45 +130,51 @@ namespace oia
             // the squared distance whose root is best, once a square set best (until then every
             // candidate's root is compared): d2 >= best2 implies sqrt(d2) >= best, exactly
             double best2 = INFINITY;
-            // column by column over the swath of half-width `best` around the segment
-            const int64_t c_lo = static_cast<int64_t>(std::floor(xmin - best)) - 1;
-            const int64_t c_hi = static_cast<int64_t>(std::floor(xmax + best)) + 1;
+            // Column by column over the swath of half-width lim = best + slack around the segment:
+            // the columns and, in each, the rows whose gap to the segment (or to its part within
+            // lim of the column, in x) is at most lim; the squares outside have a larger lower bound.
+            double lim = best + slack;
+            const int64_t c_lo = static_cast<int64_t>(std::ceil(xmin - lim)) - 1;
+            const int64_t c_hi = static_cast<int64_t>(std::floor(xmax + lim));
+            // the part's y-range, from its x-range by the slope: rounding errors of ~ulp * slope,
+            // so for steep segments (or vertical ones) the whole segment's y-range
+            const bool steep = dx == 0.0 || std::fabs(dy) > 1e4 * std::fabs(dx);
             for (int64_t c = c_lo; c <= c_hi; ++c)
             {
-                // x-range of points of the segment that can be within `best` of column c
-                const double ax = std::max(xmin, static_cast<double>(c) - best);
-                const double bx = std::min(xmax, static_cast<double>(c) + 1.0 + best);
+                const double cd = static_cast<double>(c);
+                // x-range of points of the segment that can be within `lim` of column c
+                const double ax = std::max(xmin, cd - lim);
+                const double bx = std::min(xmax, cd + 1.0 + lim);
                 if (ax > bx)
                     continue;
-                double ylo, yhi;
-                if (dx == 0.0)
-                {
-                    ylo = ymin;
-                    yhi = ymax;
-                }
-                else
+                double ylo = ymin, yhi = ymax;
+                if (!steep)
                 {
                     const double ya = s.y0 + (ax - s.x0) * dy / dx, yb = s.y0 + (bx - s.x0) * dy / dx;
                     ylo = std::min(ya, yb);
                     yhi = std::max(ya, yb);
                 }
-                const double cd = static_cast<double>(c);
                 const double gx = std::max({cd - xmax, 0.0, xmin - (cd + 1.0)});
                 const double cross_c = dy * (cd + 0.5 - s.x0);
-                const int64_t r_lo = static_cast<int64_t>(std::floor(ylo - best)) - 1;
-                const int64_t r_hi = static_cast<int64_t>(std::floor(yhi + best)) + 1;
+                const int64_t r_lo = static_cast<int64_t>(std::ceil(ylo - lim)) - 1;
+                const int64_t r_hi = static_cast<int64_t>(std::floor(yhi + lim));
                 for (int64_t r = r_lo; r <= r_hi; ++r)
                 {
                     if (!clearance_obstacle(g, c, r, border))
                         continue;
                     const double rd = static_cast<double>(r);
-                    const double lim = best + slack;
                     const double gy = std::max({rd - ymax, 0.0, ymin - (rd + 1.0)});
-                    if (gx * gx + gy * gy > lim * lim)
+                    const double gap2 = gx * gx + gy * gy;
+                    if (gap2 > lim * lim)
                         continue;
-                    if (use_line && (std::fabs(dx * (rd + 0.5 - s.y0) - cross_c) - half_w) * inv_len > lim)
+                    const double line_lb =
+                        use_line ? (std::fabs(dx * (rd + 0.5 - s.y0) - cross_c) - half_w) * inv_len : 0.0;
+                    if (line_lb > lim)
                         continue;
-                    const double d2 = segment_square_dist2(s, cd, rd);
+                    // a square that a lower bound puts farther than slack cannot meet the segment, and
+                    // Liang-Barsky (whose rounding is far below slack) would say so: skip the test
+                    const double d2 = gap2 > slack * slack || line_lb > slack ? segment_square_dist2_apart(s, cd, rd)
+                                                                              : segment_square_dist2(s, cd, rd);
                     if (d2 < best2)
                     {
                         const double d = std::sqrt(d2);
@@ -173,6 +182,7 @@ namespace oia
                         {
                             best = d;
                             best2 = d2;
+                            lim = best + slack;
                         }
                         if (best == 0.0)
                             return 0.0;
