@@ -591,6 +591,9 @@ def test_clearance_of_maze_paths_equals_the_reference_exactly():
         pts = crop.world_to_grid_units(stage.points)
         assert len(pts) > 20, name
         ref = _check_clearance_against_reference(occ, pts, False, (144.0, 0.5, 0.25), name)
+        # the checker on a grid at the origin with 1 m cells passes the points through unconverted
+        assert GridSegmentChecker(crop).min_clearance(stage.points) == np.min(ref)
+        assert np.array_equal(GridSegmentChecker(crop).clearance(stage.points), ref)
         if name == "astar":
             assert np.all(ref == 0.5)
         else:

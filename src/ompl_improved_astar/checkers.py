@@ -45,6 +45,8 @@ class GridSegmentChecker:
         self.checks = 0
         self._x0, self._y0 = (float(v) for v in grid.origin)
         self._res = float(grid.resolution)
+        # cell units are the world coordinates themselves ((p - 0) / 1 == p exactly): no copy
+        self._identity = self._x0 == 0.0 and self._y0 == 0.0 and self._res == 1.0
 
     def __call__(self, p: PointLike, q: PointLike) -> bool:
         self.checks += 1
@@ -85,7 +87,7 @@ class GridSegmentChecker:
         obstacle cell, capped at ``max_dist``; ``border`` also counts the area
         outside the grid as obstacle. One point gives that point's clearance.
         """
-        u = np.ascontiguousarray(self.grid.world_to_grid_units(points), dtype=np.float64)
+        u = self._units(points)
         return np.asarray(_core.polyline_clearance(self.grid.occupied_u8, u, self._cap(max_dist), bool(border))) * self.grid.resolution
 
     def min_clearance(self, points: ArrayLike, max_dist: float = math.inf, border: bool = False) -> float:
@@ -96,9 +98,15 @@ class GridSegmentChecker:
         space no longer pays a wide search per sample before it first nears an
         obstacle). The same value as the minimum of :meth:`clearance`.
         """
-        u = np.ascontiguousarray(self.grid.world_to_grid_units(points), dtype=np.float64)
+        u = self._units(points)
         d = _core.path_min_clearance(self.grid.occupied_u8, u, self._cap(max_dist), bool(border))
         return float(d) * self.grid.resolution
+
+    def _units(self, points: ArrayLike) -> NDArray[np.float64]:
+        """World points -> a C-contiguous float64 array in cell units (for the clearance calls)."""
+        if self._identity:
+            return np.ascontiguousarray(points, dtype=np.float64)
+        return np.ascontiguousarray(self.grid.world_to_grid_units(points), dtype=np.float64)
 
     def _cap(self, max_dist: float) -> float:
         """A clearance cap in cells; no obstacle lies farther than twice the grid's larger side."""
