@@ -145,3 +145,24 @@ def test_stub_lists_every_bound_name():
         else:
             public = {n for n in vars(obj) if not n.startswith("_")}
             assert public == members[name] - {"__init__"}
+
+
+@pytest.mark.parametrize("origin, resolution", [((0.0, 0.0), 1.0), ((2.0, -1.0), 0.5)])
+def test_batch_segment_check_equals_the_single_calls(origin, resolution):
+    # GridSegmentChecker.many (the collision flags of every plan() stage) builds the segment rows
+    # itself (and skips the unit conversion on a grid at the origin with 1 m cells)
+    from ompl_improved_astar import GridSegmentChecker, OccupancyGrid
+
+    rng = np.random.default_rng(5)
+    grid = OccupancyGrid(rng.random((20, 30)) < 0.1, resolution=resolution, origin=origin)
+    checker = GridSegmentChecker(grid)
+    a = rng.uniform(-1.0, [31.0, 21.0], size=(400, 2))
+    b = a + rng.normal(scale=1.5, size=(400, 2))
+    P, Q = grid.grid_units_to_world(a), grid.grid_units_to_world(b)
+    got = checker.many(P, Q)
+    assert got.dtype == bool and got.shape == (400,)
+    assert got.tolist() == [checker(p, q) for p, q in zip(P, Q)]
+    assert 40 < np.count_nonzero(got) < 360  # both verdicts met
+    assert checker.many(P[0], Q[0]).tolist() == [checker(P[0], Q[0])]
+    with pytest.raises(ValueError):
+        checker.many(P[:3], Q[:1])  # rows that do not pair up

@@ -59,9 +59,14 @@ class GridSegmentChecker:
 
     def many(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.bool_]:
         """(m, 2), (m, 2) metres -> (m,) bool, True = free."""
-        a = self.grid.world_to_grid_units(np.atleast_2d(p))
-        b = self.grid.world_to_grid_units(np.atleast_2d(q))
-        segs = np.ascontiguousarray(np.hstack([a, b]), dtype=np.float64)
+        a = self._units(np.atleast_2d(p))
+        b = self._units(np.atleast_2d(q))
+        if a.shape == b.shape and a.ndim == 2 and a.shape[1] == 2:
+            segs = np.empty((len(a), 4))  # the rows of hstack([a, b]), without its checks
+            segs[:, :2] = a
+            segs[:, 2:] = b
+        else:
+            segs = np.ascontiguousarray(np.hstack([a, b]), dtype=np.float64)
         self.checks += len(segs)
         return np.asarray(_core.segments_free(self.grid.occupied_u8, segs))
 
@@ -103,7 +108,7 @@ class GridSegmentChecker:
         return float(d) * self.grid.resolution
 
     def _units(self, points: ArrayLike) -> NDArray[np.float64]:
-        """World points -> a C-contiguous float64 array in cell units (for the clearance calls)."""
+        """World points -> a C-contiguous float64 array in cell units."""
         if self._identity:
             return np.ascontiguousarray(points, dtype=np.float64)
         return np.ascontiguousarray(self.grid.world_to_grid_units(points), dtype=np.float64)
