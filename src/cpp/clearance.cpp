@@ -105,9 +105,9 @@ namespace oia
         // the rings cost as much as the swath they would save.
         constexpr double RING_MIN_BOUND = 2.0;
 
-        // min(best, the segment's smallest segment_square_dist), given that best is at least that
-        // minimum's value for some square within distance best of the segment or is the caller's bound.
-        // Scans the swath of half-width best (plus a cell) column by column.
+        // min(best, the segment's smallest distance to an obstacle square), best being the caller's
+        // bound or a smaller distance some square attains (an endpoint's clearance): no square
+        // beyond best can matter. Scans the swath of half-width best + slack column by column.
         double swath_clearance(const GridView &g, const Seg &s, double best, bool border)
         {
             if (best == 0.0)
