@@ -13,6 +13,8 @@ namespace oia
     {
         // segments of the coarse first pass of path_min_clearance
         constexpr int64_t COARSE_SEGMENTS = 64;
+        // the cap (cells) of the coarse pass's first, narrow round
+        constexpr double NEAR_BOUND = 2.0;
 
         constexpr double TWO_PI = 2.0 * 3.14159265358979323846;  // Python's 2.0 * math.pi
 
@@ -155,11 +157,29 @@ namespace oia
     {
         const int64_t m = polyline_clearance_count(n);
         double best = max_dist;
-        if (m > 2 * COARSE_SEGMENTS)
+        if (m >= 2)
         {
-            const int64_t stride = m / COARSE_SEGMENTS;
-            for (int64_t i = stride / 2; i < m && best > 0.0; i += stride)
-                best = segment_clearance(g, p[2 * i], p[2 * i + 1], p[2 * i + 2], p[2 * i + 3], best, border);
+            // every stride-th segment (every segment of a short path)
+            const int64_t stride = m > 2 * COARSE_SEGMENTS ? m / COARSE_SEGMENTS : 1;
+            const int64_t first = stride / 2;
+            // First those segments searched only up to NEAR_BOUND cells (a narrow swath each): a
+            // value below that cap is a distance some square attains, a bound. A segment in open
+            // space searched with the whole cap first would pay a search as wide as its own
+            // clearance before a segment near an obstacle brings the bound down.
+            const double near = std::min(best, NEAR_BOUND);
+            for (int64_t i = first; i < m && best > 0.0; i += stride)
+            {
+                const double v =
+                    segment_clearance(g, p[2 * i], p[2 * i + 1], p[2 * i + 2], p[2 * i + 3], std::min(best, near), border);
+                if (v < near)
+                    best = std::min(best, v);
+            }
+            // a short path's segments were all searched up to the cap: below it, that is the minimum
+            if (stride == 1 && (best < near || near >= max_dist))
+                return best;
+            if (!(best < near) && stride > 1)  // none within the cap: the spread segments' whole search
+                for (int64_t i = first; i < m && best > 0.0; i += stride)
+                    best = segment_clearance(g, p[2 * i], p[2 * i + 1], p[2 * i + 2], p[2 * i + 3], best, border);
         }
         return best > 0.0 ? polyline_min_clearance(g, p, n, best, border) : best;
     }

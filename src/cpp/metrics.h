@@ -35,8 +35,9 @@ namespace oia
     int densify(const double *pts, int64_t n, double spacing, int64_t max_points, std::vector<double> &out);
 
     /// The min_clearance metric: polyline_min_clearance (clearance.h) of pts (n, 2), the same
-    /// value, found coarse to fine: a first pass over every stride-th segment (about 64 of them)
-    /// gives a bound, then every segment is searched only up to it. The plain pass pays a search
+    /// value, found coarse to fine: a first pass over every stride-th segment (about 64 of them;
+    /// every segment of a path of up to 128), searched up to 2 cells first (then, if none is that
+    /// near, to the cap), gives a bound, then every segment is searched only up to it. The plain pass pays a search
     /// out to the distance so far for every segment before the path first comes near an
     /// obstacle (a curve of thousands of samples through open space); the bound cuts those short.
     /// Exact: the minimum does not depend on the order, and the bound is a segment's own value.
