@@ -22,12 +22,11 @@ namespace oia
 
 
         // Cumulative polyline length (cell units).
-        std::vector<double> arc_length(const double *p, int64_t n)
+        void arc_length(const double *p, int64_t n, std::vector<double> &L)
         {
-            std::vector<double> L(static_cast<size_t>(std::max<int64_t>(n, 0)), 0.0);
+            L.assign(static_cast<size_t>(std::max<int64_t>(n, 0)), 0.0);
             for (int64_t i = 1; i < n; ++i)
                 L[i] = L[i - 1] + std::hypot(p[2 * i] - p[2 * i - 2], p[2 * i + 1] - p[2 * i - 1]);
-            return L;
         }
 
         // A long segment (Manhattan length >= PROBE_MIN cells) with a point 1e-6 inside an obstacle
@@ -178,10 +177,10 @@ namespace oia
             double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;  ///< bounding box
         };
 
-        std::vector<BlockBound> block_bounds(const double *p, int64_t n, const double *lo, const double *ilo,
-                                             const double *ihi, const std::vector<double> &eoff, int64_t size)
+        void block_bounds(const double *p, int64_t n, const double *lo, const double *ilo, const double *ihi,
+                          const std::vector<double> &eoff, int64_t size, std::vector<BlockBound> &out)
         {
-            std::vector<BlockBound> out(static_cast<size_t>((n + size - 1) / size));
+            out.assign(static_cast<size_t>((n + size - 1) / size), BlockBound{});
             for (int64_t i = 0; i < n; ++i)
             {
                 BlockBound &b = out[static_cast<size_t>(i / size)];
@@ -198,13 +197,12 @@ namespace oia
                 b.y0 = std::min(b.y0, p[2 * i + 1]);
                 b.y1 = std::max(b.y1, p[2 * i + 1]);
             }
-            return out;
         }
 
         // the blocks of the next level: FANOUT consecutive blocks merged
-        std::vector<BlockBound> merge_blocks(const std::vector<BlockBound> &in)
+        void merge_blocks(const std::vector<BlockBound> &in, std::vector<BlockBound> &out)
         {
-            std::vector<BlockBound> out((in.size() + FANOUT - 1) / FANOUT);
+            out.assign((in.size() + FANOUT - 1) / FANOUT, BlockBound{});
             for (size_t i = 0; i < in.size(); ++i)
             {
                 BlockBound &b = out[i / FANOUT];
@@ -217,7 +215,6 @@ namespace oia
                 b.y0 = std::min(b.y0, c.y0);
                 b.y1 = std::max(b.y1, c.y1);
             }
-            return out;
         }
 
         // |frac(x) - 1/2| + |frac(y) - 1/2| of point i: how far a cell centre next to it can be
@@ -266,37 +263,79 @@ namespace oia
             return true;
         }
 
-        std::vector<double> to_cells(const std::vector<double> &world, double ox, double oy, double res)
+        void to_cells(const std::vector<double> &world, double ox, double oy, double res, std::vector<double> &u)
         {
-            std::vector<double> u(world.size());
+            u.resize(world.size());
             for (size_t i = 0; i < world.size(); i += 2)
             {
                 u[i] = (world[i] - ox) / res;
                 u[i + 1] = (world[i + 1] - oy) / res;
             }
-            return u;
         }
+
+        // bisect() into a buffer
+        void bisect_into(const double *p, int64_t n, int k, std::vector<double> &out)
+        {
+            out.clear();
+            if (n < 2 || k <= 1)
+            {
+                out.assign(p, p + 2 * std::max<int64_t>(n, 0));
+                return;
+            }
+            out.reserve(static_cast<size_t>(2 * ((n - 1) * k + 1)));
+            for (int64_t i = 0; i + 1 < n; ++i)
+            {
+                const double ax = p[2 * i], ay = p[2 * i + 1], bx = p[2 * i + 2], by = p[2 * i + 3];
+                const double dx = bx - ax, dy = by - ay;
+                for (int j = 0; j < k; ++j)
+                {
+                    const double t = static_cast<double>(j) / static_cast<double>(k);
+                    out.push_back(ax + t * dx);
+                    out.push_back(ay + t * dy);
+                }
+            }
+            out.push_back(p[2 * n - 2]);
+            out.push_back(p[2 * n - 1]);
+        }
+
+        // Buffers of one thread's prune_one_way calls (looked up once per call; the core releases the
+        // GIL, so they are per thread): no allocation per call once they have grown
+        struct OneWayWork
+        {
+            std::vector<double> L, lo_min, eoff, ia;
+            std::vector<std::vector<BlockBound>> levels;
+            std::vector<int64_t> level_size;
+            std::vector<uint8_t> end_state;  // 0: not tested yet, 1: free, 2: blocked
+        };
+
+        [[gnu::noinline]] OneWayWork &one_way_work()
+        {
+            thread_local OneWayWork w;
+            return w;
+        }
+
+        // The same for prune_two_way (its own, as it calls prune_one_way in between)
+        struct TwoWayWork
+        {
+            std::vector<double> b1, u1, G, lo1, hi1, phi1, ilo1, ihi1, p1, b2, rev, u2, lo2, hi2, phi2, ilo2, ihi2;
+            PruneResult r1, r2;
+        };
+
+        [[gnu::noinline]] TwoWayWork &two_way_work()
+        {
+            thread_local TwoWayWork w;
+            return w;
+        }
+
+        void prune_one_way_into(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
+                                const FreeRadius *fr, const double *phi, DeadlinePoll *dl, const double *ilo,
+                                const double *ihi, OneWayWork &w, PruneResult &out);
     }  // namespace
 
     std::vector<double> bisect(const double *p, int64_t n, int k)
     {
-        if (n < 2 || k <= 1)
-            return std::vector<double>(p, p + 2 * std::max<int64_t>(n, 0));
         std::vector<double> out;
-        out.reserve(static_cast<size_t>(2 * ((n - 1) * k + 1)));
-        for (int64_t i = 0; i + 1 < n; ++i)
-        {
-            const double ax = p[2 * i], ay = p[2 * i + 1], bx = p[2 * i + 2], by = p[2 * i + 3];
-            const double dx = bx - ax, dy = by - ay;
-            for (int j = 0; j < k; ++j)
-            {
-                const double t = static_cast<double>(j) / static_cast<double>(k);
-                out.push_back(ax + t * dx);
-                out.push_back(ay + t * dy);
-            }
-        }
-        out.push_back(p[2 * n - 2]);
-        out.push_back(p[2 * n - 1]);
+        bisect_into(p, n, k, out);
         return out;
     }
 
@@ -305,11 +344,25 @@ namespace oia
                               const double *ihi)
     {
         PruneResult out;
+        prune_one_way_into(g, p, n, lo, hi, fr, phi, dl, ilo, ihi, one_way_work(), out);
+        return out;
+    }
+
+    namespace
+    {
+    void prune_one_way_into(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
+                            const FreeRadius *fr, const double *phi, DeadlinePoll *dl, const double *ilo,
+                            const double *ihi, OneWayWork &w, PruneResult &out)
+    {
+        out.kept.clear();
+        out.checks = 0;
+        out.complete = true;
+        out.stopped = false;
         if (n <= 0)
-            return out;
+            return;
         const bool bounded = lo != nullptr && hi != nullptr;
-        std::vector<double> L;
-        std::vector<double> lo_min;  // suffix minima of lo
+        std::vector<double> &L = w.L;
+        std::vector<double> &lo_min = w.lo_min;  // suffix minima of lo
         double margin = CHAIN_SLACK;  // one constant per call, so the skip predicate stays monotone
         if (bounded)
         {
@@ -327,8 +380,8 @@ namespace oia
             for (int64_t i = n - 2; i >= 0; --i)
                 lo_min[i] = std::min(lo_min[i], lo_min[i + 1]);
         }
-        std::vector<double> eoff;  // centre_offset per point (for the interval test)
-        std::vector<double> ia;    // ilo - eoff (NaN: no interval)
+        std::vector<double> &eoff = w.eoff;  // centre_offset per point (for the interval test)
+        std::vector<double> &ia = w.ia;      // ilo - eoff (NaN: no interval)
         double ihi_abs = 0.0;      // max |ihi| over the points with an interval
         if (ilo != nullptr)
         {
@@ -351,14 +404,21 @@ namespace oia
         // kept from one anchor to the next, the next anchor sees the same obstacles
         BlockerCache blockers;
         // levels of blocks: BLOCK points, then FANOUT times more per level, up to one block for all
-        std::vector<std::vector<BlockBound>> levels{block_bounds(p, n, lo, ilo, ihi, eoff, BLOCK)};
-        std::vector<int64_t> level_size{BLOCK};
-        while (levels.back().size() > 1)
+        std::vector<std::vector<BlockBound>> &levels = w.levels;
+        std::vector<int64_t> &level_size = w.level_size;
+        if (levels.empty())
+            levels.emplace_back();
+        block_bounds(p, n, lo, ilo, ihi, eoff, BLOCK, levels[0]);
+        level_size.assign(1, BLOCK);
+        int top = 0;
+        while (levels[top].size() > 1)
         {
-            levels.push_back(merge_blocks(levels.back()));
+            if (static_cast<int>(levels.size()) == top + 1)
+                levels.emplace_back();
+            merge_blocks(levels[top], levels[top + 1]);
             level_size.push_back(level_size.back() * FANOUT);
+            ++top;
         }
-        const int top = static_cast<int>(levels.size()) - 1;
         auto block_rejected = [&](const BlockBound &b, int64_t s, bool runs) {
             const double sx = p[2 * s], sy = p[2 * s + 1];
             if (bounded)
@@ -376,10 +436,16 @@ namespace oia
             }
             return runs && blockers.rejects_box(sx, sy, b.x0, b.x1, b.y0, b.y1);
         };
-        // segment_free(s, d) = both ends free and the walk between them free: test the ends once
-        std::vector<uint8_t> end_free(static_cast<size_t>(n));
-        for (int64_t i = 0; i < n; ++i)
-            end_free[i] = !point_blocked(g, p[2 * i], p[2 * i + 1]);
+        // segment_free(s, d) = both ends free and the walk between them free: test each end once, when a
+        // candidate first needs it (most are rejected before)
+        std::vector<uint8_t> &end_state = w.end_state;
+        end_state.assign(static_cast<size_t>(n), 0);
+        auto end_free = [&](int64_t i) {
+            uint8_t &e = end_state[static_cast<size_t>(i)];
+            if (e == 0)
+                e = point_blocked(g, p[2 * i], p[2 * i + 1]) ? 2 : 1;
+            return e == 1;
+        };
         out.kept.push_back(0);
         int64_t s = 0;
         while (s < n - 1)
@@ -391,7 +457,7 @@ namespace oia
                 if (dl != nullptr && dl->tick())
                 {
                     out.stopped = true;
-                    return out;
+                    return;
                 }
                 if (d == n - 1 || (d + 1) % BLOCK == 0)
                 {
@@ -442,7 +508,7 @@ namespace oia
                         continue;
                     }
                 }
-                if (!end_free[s] || !end_free[d])
+                if (!end_free(s) || !end_free(d))
                 {
                     ++out.checks;
                     --d;
@@ -468,7 +534,7 @@ namespace oia
                         const double base = ihi[s] + eoff[s] + 1.0, tol = 1e-7 * (1.0 + ihi_abs + std::fabs(ihi[s]));
                         const int64_t stop = std::max(s, (d / BLOCK) * BLOCK - 1);  // this block: its neighbour gets its block test
                         --d;
-                        while (d > stop && end_free[d] && ia[d] - base - (std::fabs(p[2 * d] - sx) + std::fabs(p[2 * d + 1] - sy)) > tol &&
+                        while (d > stop && end_free(d) && ia[d] - base - (std::fabs(p[2 * d] - sx) + std::fabs(p[2 * d + 1] - sy)) > tol &&
                                !(sh && std::fabs(p[2 * d + 1] - sy) <= 8e-9) && !(sv && std::fabs(p[2 * d] - sx) <= 8e-9))
                             --d;
                         continue;
@@ -479,7 +545,7 @@ namespace oia
                     // the run that proved it (now first) usually hides the next candidates too
                     const int64_t stop = std::max(s, (d / BLOCK) * BLOCK - 1);  // this block: its neighbour gets its block test
                     --d;
-                    while (d > stop && end_free[d] && blockers.first_rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
+                    while (d > stop && end_free(d) && blockers.first_rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
                         --d;
                     continue;
                 }
@@ -502,8 +568,8 @@ namespace oia
             out.kept.push_back(next);
             s = next;
         }
-        return out;
     }
+    }  // namespace
 
     TwoWayResult prune_two_way(const GridView &g, const double *world, int64_t n, double ox, double oy,
                                double res, int k, bool optimal, const FreeRadius *fr, Clock::time_point deadline,
@@ -523,14 +589,18 @@ namespace oia
             out.complete = false;
             return out;
         }
+        TwoWayWork &w = two_way_work();
+        OneWayWork &w1 = one_way_work();
         // pass 1: forward over the bisected path
-        const std::vector<double> b1 = bisect(world, n, k);
-        const std::vector<double> u1 = to_cells(b1, ox, oy, res);
+        std::vector<double> &b1 = w.b1, &u1 = w.u1;
+        bisect_into(world, n, k, b1);
+        to_cells(b1, ox, oy, res, u1);
         const int64_t n1 = static_cast<int64_t>(u1.size() / 2);
-        std::vector<double> lo1, hi1, phi1, ilo1, ihi1;
+        std::vector<double> &lo1 = w.lo1, &hi1 = w.hi1, &phi1 = w.phi1, &ilo1 = w.ilo1, &ihi1 = w.ihi1;
         if (optimal)
         {
-            const std::vector<double> G = arc_length(u1.data(), n1);
+            std::vector<double> &G = w.G;
+            arc_length(u1.data(), n1, G);
             lo1.resize(n1);
             hi1.resize(n1);
             phi1.assign(static_cast<size_t>(n1), std::nan(""));
@@ -569,9 +639,10 @@ namespace oia
                 }
             }
         }
-        PruneResult r1 = prune_one_way(g, u1.data(), n1, optimal ? lo1.data() : nullptr,
-                                       optimal ? hi1.data() : nullptr, fr, optimal ? phi1.data() : nullptr, &dl,
-                                       optimal ? ilo1.data() : nullptr, optimal ? ihi1.data() : nullptr);
+        PruneResult &r1 = w.r1;
+        prune_one_way_into(g, u1.data(), n1, optimal ? lo1.data() : nullptr, optimal ? hi1.data() : nullptr, fr,
+                           optimal ? phi1.data() : nullptr, &dl, optimal ? ilo1.data() : nullptr,
+                           optimal ? ihi1.data() : nullptr, w1, r1);
         out.checks += r1.checks;
         if (r1.stopped)
         {
@@ -588,25 +659,30 @@ namespace oia
             return out;
         }
         const int64_t m1 = static_cast<int64_t>(r1.kept.size());
-        std::vector<double> p1(static_cast<size_t>(2 * m1));
+        std::vector<double> &p1 = w.p1;
+        p1.resize(static_cast<size_t>(2 * m1));
         for (int64_t i = 0; i < m1; ++i)
         {
             p1[2 * i] = b1[2 * r1.kept[i]];
             p1[2 * i + 1] = b1[2 * r1.kept[i] + 1];
         }
         // pass 2: backward over the bisected result
-        const std::vector<double> b2 = bisect(p1.data(), m1, k);
+        std::vector<double> &b2 = w.b2;
+        bisect_into(p1.data(), m1, k, b2);
         const int64_t n2 = static_cast<int64_t>(b2.size() / 2);
-        std::vector<double> rev(b2.size());
+        std::vector<double> &rev = w.rev;
+        rev.resize(b2.size());
         for (int64_t i = 0; i < n2; ++i)
         {
             rev[2 * i] = b2[2 * (n2 - 1 - i)];
             rev[2 * i + 1] = b2[2 * (n2 - 1 - i) + 1];
         }
-        const std::vector<double> u2 = to_cells(rev, ox, oy, res);
-        std::vector<double> lo2, hi2, phi2;  // bounds of psi = -phi along the reversed path; exact phi
-        std::vector<double> ilo2, ihi2;      // potential intervals of psi (NaN: unknown)
-        if (optimal && m1 >= 2)
+        std::vector<double> &u2 = w.u2;
+        to_cells(rev, ox, oy, res, u2);
+        std::vector<double> &lo2 = w.lo2, &hi2 = w.hi2, &phi2 = w.phi2;  // bounds of psi = -phi along the reversed path; exact phi
+        std::vector<double> &ilo2 = w.ilo2, &ihi2 = w.ihi2;              // potential intervals of psi (NaN: unknown)
+        const bool bounded2 = optimal && m1 >= 2;
+        if (bounded2)
         {
             const int kk = std::max(k, 1);
             // u2 index of forward index f: n2 - 1 - f; forward vertex v sits at f = v * kk
@@ -679,10 +755,10 @@ namespace oia
                 }
             }
         }
-        const bool bounded2 = !lo2.empty();
-        PruneResult r2 = prune_one_way(g, u2.data(), n2, bounded2 ? lo2.data() : nullptr,
-                                       bounded2 ? hi2.data() : nullptr, fr, bounded2 ? phi2.data() : nullptr, &dl,
-                                       bounded2 ? ilo2.data() : nullptr, bounded2 ? ihi2.data() : nullptr);
+        PruneResult &r2 = w.r2;
+        prune_one_way_into(g, u2.data(), n2, bounded2 ? lo2.data() : nullptr, bounded2 ? hi2.data() : nullptr, fr,
+                           bounded2 ? phi2.data() : nullptr, &dl, bounded2 ? ilo2.data() : nullptr,
+                           bounded2 ? ihi2.data() : nullptr, w1, r2);
         out.checks += r2.checks;
         if (r2.stopped)
         {
