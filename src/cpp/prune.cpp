@@ -29,19 +29,22 @@ namespace oia
                 L[i] = L[i - 1] + std::hypot(p[2 * i] - p[2 * i - 2], p[2 * i + 1] - p[2 * i - 1]);
         }
 
-        // A long segment (Manhattan length >= PROBE_MIN cells) with a point 1e-6 inside an obstacle
-        // cell is blocked (that point lies in the blocked set): probe t = 1/2, 1/4, 3/4, 1/8, ...
-        // (at most 15 points, about PROBE_MIN / 4 cells apart) before walking it. Exact: a probe
+        // A segment (Manhattan length >= PROBE_MIN cells) with a point 1e-6 inside an obstacle cell is
+        // blocked (that point lies in the blocked set): probe t = 1/2, 1/4, 3/4, 1/8, ... (at most 15
+        // points, about PROBE_LONG / 4 cells apart on a long segment, >= 1 cell on a short one) before
+        // walking it (a probe costs a few operations, a walk ~100 per crossed grid line). Exact: a probe
         // only ever proves "blocked", and hit is then that obstacle cell (its core is crossed).
-        constexpr double PROBE_MIN = 48.0;
+        constexpr double PROBE_MIN = 4.0;
+        constexpr double PROBE_LONG = 48.0;
         bool probe_blocked(const GridView &g, double x0, double y0, double x1, double y1, int64_t *hit)
         {
             const double dx = x1 - x0, dy = y1 - y0;
             const double len = std::fabs(dx) + std::fabs(dy);
             if (len < PROBE_MIN)
                 return false;
+            const double spacing = len < PROBE_LONG ? 1.0 : PROBE_LONG / 4.0;
             int levels = 1;
-            while (levels < 4 && len / static_cast<double>(int64_t(1) << (levels + 1)) >= PROBE_MIN / 4.0)
+            while (levels < 4 && len / static_cast<double>(int64_t(1) << (levels + 1)) >= spacing)
                 ++levels;
             constexpr double MU = 1e-6;
             for (int lv = 1; lv <= levels; ++lv)
@@ -51,8 +54,9 @@ namespace oia
                 {
                     const double t = static_cast<double>(num) / static_cast<double>(den);
                     const double x = x0 + t * dx, y = y0 + t * dy;
-                    const double fx = std::floor(x), fy = std::floor(y);
-                    const int64_t c = static_cast<int64_t>(fx), r = static_cast<int64_t>(fy);
+                    // the segment lies in the grid's box (its ends are free), so x, y >= 0: the casts floor
+                    const int64_t c = static_cast<int64_t>(x), r = static_cast<int64_t>(y);
+                    const double fx = static_cast<double>(c), fy = static_cast<double>(r);
                     if (g.blocked(c, r) && x - fx >= MU && fx + 1.0 - x >= MU && y - fy >= MU && fy + 1.0 - y >= MU)
                     {
                         hit[0] = c;
