@@ -26,7 +26,10 @@ namespace oia
         {
             L.assign(static_cast<size_t>(std::max<int64_t>(n, 0)), 0.0);
             for (int64_t i = 1; i < n; ++i)
-                L[i] = L[i - 1] + std::hypot(p[2 * i] - p[2 * i - 2], p[2 * i + 1] - p[2 * i - 1]);
+            {  // (an axis step without the libm call: the bounds only need the length up to rounding)
+                const double dx = p[2 * i] - p[2 * i - 2], dy = p[2 * i + 1] - p[2 * i - 1];
+                L[i] = L[i - 1] + (dx == 0.0 ? std::fabs(dy) : dy == 0.0 ? std::fabs(dx) : std::hypot(dx, dy));
+            }
         }
 
         // A segment (Manhattan length >= PROBE_MIN cells) with a point 1e-6 inside an obstacle cell is
@@ -35,6 +38,9 @@ namespace oia
         // walking it (a probe costs a few operations, a walk ~100 per crossed grid line). Exact: a probe
         // only ever proves "blocked", and hit is then that obstacle cell (its core is crossed).
         constexpr double PROBE_MIN = 4.0;
+        // segments shorter than this (Manhattan, cells) are walked without the free radii (same result):
+        // the radius look-up per piece costs more than the few jumps it gives there
+        constexpr double FR_MIN = 16.0;
         constexpr double PROBE_LONG = 48.0;
         bool probe_blocked(const GridView &g, double x0, double y0, double x1, double y1, int64_t *hit)
         {
@@ -556,7 +562,8 @@ namespace oia
                 ++out.checks;
                 int64_t hit[2];
                 if (!probe_blocked(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], hit) &&
-                    segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], fr, hit))
+                    segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1],
+                                                     manhattan(p, s, d) >= FR_MIN ? fr : nullptr, hit))
                 {
                     next = d;
                     break;
