@@ -339,7 +339,7 @@ namespace oia
 
         void prune_one_way_into(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
                                 const FreeRadius *fr, const double *phi, DeadlinePoll *dl, const double *ilo,
-                                const double *ihi, OneWayWork &w, PruneResult &out);
+                                const double *ihi, OneWayWork &w, BlockerCache &blockers, PruneResult &out);
     }  // namespace
 
     std::vector<double> bisect(const double *p, int64_t n, int k)
@@ -354,7 +354,8 @@ namespace oia
                               const double *ihi)
     {
         PruneResult out;
-        prune_one_way_into(g, p, n, lo, hi, fr, phi, dl, ilo, ihi, one_way_work(), out);
+        BlockerCache blockers;
+        prune_one_way_into(g, p, n, lo, hi, fr, phi, dl, ilo, ihi, one_way_work(), blockers, out);
         return out;
     }
 
@@ -362,7 +363,7 @@ namespace oia
     {
     void prune_one_way_into(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
                             const FreeRadius *fr, const double *phi, DeadlinePoll *dl, const double *ilo,
-                            const double *ihi, OneWayWork &w, PruneResult &out)
+                            const double *ihi, OneWayWork &w, BlockerCache &blockers, PruneResult &out)
     {
         out.kept.clear();
         out.checks = 0;
@@ -410,9 +411,9 @@ namespace oia
         // the bound tests below (the rejection of a point follows from the block's extremes, with
         // M(s, x) <= the Manhattan distance from s to the box's farthest corner), the block is skipped
         // in one step. The block ending at d is tried when d is its last point (or n - 1).
-        // obstacle runs around the cells that blocked earlier candidates (of this or earlier anchors):
-        // kept from one anchor to the next, the next anchor sees the same obstacles
-        BlockerCache blockers;
+        // obstacle runs around the cells that blocked earlier candidates (of this or earlier anchors,
+        // and of prune_two_way's forward pass): kept from one anchor to the next, the next anchor
+        // sees the same obstacles (blockers)
         // levels of blocks: BLOCK points, then FANOUT times more per level, up to one block for all
         std::vector<std::vector<BlockBound>> &levels = w.levels;
         std::vector<int64_t> &level_size = w.level_size;
@@ -602,6 +603,7 @@ namespace oia
         }
         TwoWayWork &w = two_way_work();
         OneWayWork &w1 = one_way_work();
+        BlockerCache blockers;  // the obstacle runs found by the forward pass prove backward candidates blocked too
         // pass 1: forward over the bisected path
         std::vector<double> &b1 = w.b1, &u1 = w.u1;
         bisect_into(world, n, k, b1);
@@ -653,7 +655,7 @@ namespace oia
         PruneResult &r1 = w.r1;
         prune_one_way_into(g, u1.data(), n1, optimal ? lo1.data() : nullptr, optimal ? hi1.data() : nullptr, fr,
                            optimal ? phi1.data() : nullptr, &dl, optimal ? ilo1.data() : nullptr,
-                           optimal ? ihi1.data() : nullptr, w1, r1);
+                           optimal ? ihi1.data() : nullptr, w1, blockers, r1);
         out.checks += r1.checks;
         if (r1.stopped)
         {
@@ -769,7 +771,7 @@ namespace oia
         PruneResult &r2 = w.r2;
         prune_one_way_into(g, u2.data(), n2, bounded2 ? lo2.data() : nullptr, bounded2 ? hi2.data() : nullptr, fr,
                            bounded2 ? phi2.data() : nullptr, &dl, bounded2 ? ilo2.data() : nullptr,
-                           bounded2 ? ihi2.data() : nullptr, w1, r2);
+                           bounded2 ? ihi2.data() : nullptr, w1, blockers, r2);
         out.checks += r2.checks;
         if (r2.stopped)
         {
