@@ -5,6 +5,8 @@ optimal grid paths) returns bit for bit the points of the plain Python loop.
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 import pytest
 from conftest import movingai
@@ -204,3 +206,27 @@ def test_long_arc_in_a_small_box(width):
             res = astar(grid, (1.5, 1.5), (corridor + width / 2 + 1.0, 17.5), cells=False, connectivity=connectivity)
             assert res.found
             check_same(grid, res.path, True)
+
+
+def test_threads_and_alternating_lengths():
+    """The compiled loops keep their arrays in per-thread buffers reused from call to call: long (maze) and short
+    (random map) paths alternating, serially and on four threads at once (the GIL released), give the plain
+    loop's points."""
+    problems = []
+    for name, scen, keep in (("maze512-1-0", "maze512-1-0.map.scen", 4), ("random-64-64-20", "random-64-64-20-random-1.scen", 12)):
+        grid = OccupancyGrid.from_movingai(movingai(f"{name}.map"))
+        scenarios = [s for s in read_scenarios(movingai(scen)) if 40.0 <= s.optimal_length <= 400.0]
+        scenarios = sorted(scenarios, key=lambda s: s.optimal_length)[-keep:]
+        problems.append([(grid, astar(grid, s.start, s.goal, cells=True).path) for s in scenarios])
+    long, short = problems
+    jobs = [job for i, job in enumerate(short) for job in ([long[i % len(long)]] if i % 3 == 0 else []) + [job]]
+    want = [reference_round(p, PlainGridChecker(grid)).tobytes() for grid, p in jobs]
+
+    def run(job):
+        grid, p = job
+        return prune_two_way(p, GridSegmentChecker(grid), grid_optimal=True)[0].tobytes()
+
+    assert [run(job) for job in jobs] == want
+    with ThreadPoolExecutor(4) as pool:
+        for _ in range(6):
+            assert list(pool.map(run, jobs)) == want

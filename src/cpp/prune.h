@@ -19,9 +19,17 @@
 //
 // Blocking runs. Each walk that finds a candidate blocked yields an obstacle cell; the
 // horizontal and vertical runs of obstacle cells through it are kept (8, most recently
-// useful first, across anchors). A segment that meets a run's box shrunk by 1e-6 is
-// blocked (that open box lies in the blocked set), so later candidates are rejected
-// without a walk.
+// useful first, across anchors and, in prune_two_way, from the forward pass into the
+// backward one). A segment that meets a run's box shrunk by 1e-6 is blocked (that open
+// box lies in the blocked set), so later candidates are rejected without a walk.
+//
+// Probes. Before a walk, a segment of 4 or more cells (Manhattan) is probed at t = 1/2,
+// 1/4, 3/4, ... (up to 15 points, >= 1 cell apart, 12 on segments of 48 or more): a probe
+// 1e-6 inside an obstacle cell proves it blocked, and that cell's runs are kept as above.
+//
+// Buffers. The per-call arrays (bisections, bounds, intervals, blocks, end-point states)
+// are per-thread buffers reused from call to call (no allocation once grown); the end
+// points of candidates are tested for being blocked when a candidate first needs them.
 //
 // Blocks. The candidates are also grouped in aligned blocks of 32, 128, 512, ... points with
 // their bounding box and the extremes of the bounds above. A block whose every point
