@@ -1159,3 +1159,47 @@ def test_any_angle_with_a_world_keeps_the_disc_clear_and_is_not_longer_than_impr
         lengths[cls] = ss.getSolutionPath().length()
     assert planner.last_run_metrics["final_stage"] == "shortest"
     assert lengths[AnyAngleShortest] <= lengths[ImprovedAStar] + 1e-9
+
+
+def test_stage_check_through_si_matches_state_by_state_reference():
+    """
+    A fresh stage check with OMPL's DiscreteMotionValidator (one PathGeometric.check() for up
+    to BATCH motions): the verdict, the motions counted and the resume index are those of an
+    independent state-by-state walk (isValid of the first state, then checkMotion of each
+    motion until the first failure), for valid and colliding random walks.
+    """
+    from ompl_improved_astar.geometric.paths import array_to_path
+    from ompl_improved_astar.geometric.planners.validation import StageCheck
+
+    rng = np.random.default_rng(5)
+    occ = rng.random((16, 16)) < 0.15
+    grid = OccupancyGrid(occ, 0.5)
+    chk_grid = GridSegmentChecker(grid)
+    space = ob.RealVectorStateSpace(2)
+    space.setBounds(0.0, 8.0)
+    si = ob.SpaceInformation(space)
+    si.setStateValidityChecker(lambda s: chk_grid.point_free((s[0], s[1])))
+    si.setup()
+    free = np.argwhere(~occ)[:, ::-1]
+    verdicts = {True: 0, False: 0}
+    for _ in range(200):
+        k = int(rng.integers(2, 9))
+        start = free[rng.integers(0, len(free))]
+        cells = np.vstack([start, start + np.cumsum(rng.integers(-1, 2, size=(k - 1, 2)), axis=0)])
+        pts = np.clip((cells + 0.5) * 0.5, 0.01, 7.99)
+        path = array_to_path(si, pts)
+        states = [path.getState(i) for i in range(path.getStateCount())]
+        motions, expected = 0, si.isValid(states[0])
+        for s0, s1 in zip(states[:-1], states[1:]):
+            if not expected:
+                break
+            motions += 1
+            expected = si.checkMotion(s0, s1)
+        chk = StageCheck(si, "x", pts, None, None)
+        assert chk.xy is None  # checked through si
+        assert chk.run() is bool(expected), pts.tolist()
+        assert chk.motions == motions, pts.tolist()
+        if expected:
+            assert chk._i == len(pts)
+        verdicts[bool(expected)] += 1
+    assert verdicts[True] >= 20 and verdicts[False] >= 20, verdicts

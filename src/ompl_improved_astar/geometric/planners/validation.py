@@ -153,14 +153,26 @@ class StageCheck:
             return self._run_xy(self.xy, ptc, pause)
         si = self.si
         n = path.getStateCount()
+        # OMPL's DiscreteMotionValidator asks si.isValid(s) itself (paths.end_state_asked)
+        ask = not end_state_asked(si)
+        if not ask and self._i == 0 and pause is None and n - 1 <= BATCH:
+            # a fresh check of up to BATCH motions (ptc polled once, as between the FCL batches):
+            # PathGeometric.check() asks the same questions in the same order in C++ (isValid of
+            # the first state, then checkMotion of each motion); a failure is located below,
+            # state by state, for the exact motions count
+            if ptc is not None and ptc():
+                return None
+            if path.check():
+                self.motions += max(n - 1, 0)
+                self._i = n
+                self.verdict = True
+                return True
         if self._i == 0:
             if not si.isValid(path.getState(0)):
                 self.verdict = False
                 return False
             self._i = 1
         prev = path.getState(self._i - 1)
-        # OMPL's DiscreteMotionValidator asks si.isValid(s) itself (paths.end_state_asked)
-        ask = not end_state_asked(si)
         while self._i < n:
             if (ptc is not None and ptc()) or (pause is not None and pause()):
                 return None
