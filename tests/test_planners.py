@@ -145,6 +145,26 @@ def test_improved_stages_never_longer(arena):
         assert exact_free(grid, pts), f"stage {stage} collides"
 
 
+
+def test_stage_metrics_are_the_metrics_of_the_stages(arena):
+    """The reported stage figures are exactly metrics.path_length / inflection_points of last_stages."""
+    from ompl_improved_astar import metrics
+
+    grid, start, goal = arena
+    ss = setup_for(grid, start, goal)
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+    ss.setPlanner(planner)
+    assert ss.solve(10.0)
+    m, st = planner.last_run_metrics, planner.last_stages
+    assert m["final_stage"] == "smoothed"
+    assert m["pruned_length"] == metrics.path_length(st["improved"])
+    assert m["pruned_inflection_points"] == metrics.inflection_points(st["improved"])
+    assert m["smoothed_length"] == metrics.path_length(st["smoothed"])
+    assert m["smoothed_inflection_points"] == metrics.inflection_points(st["smoothed"], curve=True)
+    assert m["final_length"] == m["smoothed_length"]
+    assert m["final_inflection_points"] == m["smoothed_inflection_points"]
+    assert m["astar_length"] == metrics.path_length(st["astar"])
+
 def test_se2_headings_follow_path_and_keep_start_goal_yaw(arena):
     grid, start, goal = arena
     ss = setup_for(grid, start, goal, se2=True, start_yaw=1.0, goal_yaw=-2.0)

@@ -41,12 +41,16 @@ def drop_straight(points: NDArray[np.float64]) -> NDArray[np.float64]:
     pts = np.asarray(points)
     if len(pts) < 3:
         return pts
-    d = np.diff(pts, axis=0)
-    a, b = d[:-1], d[1:]
-    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    dot = np.einsum("ij,ij->i", a, b)
-    scale = np.hypot(a[:, 0], a[:, 1]) * np.hypot(b[:, 0], b[:, 1])
-    straight = (np.abs(cross) <= 1e-12 * scale) & (dot > 0.0)
+    # (the segments' lengths once each: the same products as hypot(a) * hypot(b) per vertex)
+    d = pts[1:] - pts[:-1]
+    dx, dy = d[:, 0], d[:, 1]
+    ax, ay, bx, by = dx[:-1], dy[:-1], dx[1:], dy[1:]
+    h = np.hypot(dx, dy)
+    cross = ax * by - ay * bx
+    dot = ax * bx + ay * by
+    straight = (np.abs(cross) <= 1e-12 * (h[:-1] * h[1:])) & (dot > 0.0)
+    if not straight.any():
+        return pts
     keep = np.ones(len(pts), dtype=bool)
     keep[1:-1] = ~straight
     return pts[keep]

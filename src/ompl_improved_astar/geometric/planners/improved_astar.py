@@ -11,6 +11,7 @@ pruning, then the cubic uniform B-spline).
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from typing import Any
@@ -31,6 +32,19 @@ from .grid_planner import GridPlanner, _ready
 from .params import parse_bool, parse_float, parse_int
 
 __all__ = ["ImprovedAStar"]
+
+#: metrics.inflection_points' default tolerance, radians
+_TOL_RAD = math.radians(_metrics.DEFAULT_TOL_DEG)
+
+
+def _length(points: np.ndarray) -> float:
+    """
+    ``metrics.path_length`` of a stage (a finite C-contiguous (n, 2) float64 array: no input
+    checks; the same sum of the same hypots).
+    """
+    d = points[1:] - points[:-1]
+    return float(np.hypot(d[:, 0], d[:, 1]).sum())
+
 
 #: B-spline sample spacing, metres; 0 means defaults.SPACING_CELLS x the grid resolution
 DEFAULT_SPACING = 0.0
@@ -240,8 +254,9 @@ class ImprovedAStar(GridPlanner):
         improved = imp.stages[improved_name]
         stages[improved_name] = improved
         if self._pruning is not PruningMode.NONE:
-            m["pruned_length"] = _metrics.path_length(improved)
-            m["pruned_inflection_points"] = _metrics.inflection_points(improved)
+            p = np.ascontiguousarray(improved, dtype=np.float64)  # (as metrics.as_path)
+            m["pruned_length"] = _length(p)
+            m["pruned_inflection_points"] = _metrics._interior(_metrics._reduce(p, _TOL_RAD))
             m["prune_rounds"] = int(imp.rounds)
         if not self._smoothing or len(improved) <= 2:  # off, or a straight line
             return
@@ -258,8 +273,9 @@ class ImprovedAStar(GridPlanner):
             return
         smoothed = sm_imp.stages[smoothed_name]
         stages[smoothed_name] = smoothed
-        m["smoothed_length"] = _metrics.path_length(smoothed)
-        m["smoothed_inflection_points"] = _metrics.inflection_points(smoothed, curve=True)
+        p = np.ascontiguousarray(smoothed, dtype=np.float64)
+        m["smoothed_length"] = _length(p)
+        m["smoothed_inflection_points"] = _metrics._curve_turns(p, _metrics.DEFAULT_MIN_CURVATURE)
 
     def _prevalidate(self, stages: dict[str, np.ndarray]) -> Callable[[Callable[[], bool]], bool]:
         """
