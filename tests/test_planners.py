@@ -1223,3 +1223,37 @@ def test_stage_check_through_si_matches_state_by_state_reference():
             assert chk._i == len(pts)
         verdicts[bool(expected)] += 1
     assert verdicts[True] >= 20 and verdicts[False] >= 20, verdicts
+
+
+@pytest.mark.parametrize("straight", [False, True])
+def test_stages_and_checks_are_those_of_the_two_stage_calls(arena, straight):
+    """
+    The stages and ``collision_checks`` of a solve are those of improve_path called for the
+    pruning, then (unless the pruned path is a straight line) for the smoothing, on a fresh
+    checker of the planner's grid: also when the planner runs both in one call.
+    """
+    from ompl_improved_astar.pipeline import improve_path
+
+    grid, start, goal = arena
+    if straight:  # an open room: the pruned path is one segment, no B-spline stage
+        grid = OccupancyGrid(np.zeros((20, 20), dtype=bool), 1.0)
+        start, goal = (0.5, 0.5), (19.5, 12.5)
+    ss = setup_for(grid, start, goal)
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+    ss.setPlanner(planner)
+    assert ss.solve(10.0)
+    m, st = planner.last_run_metrics, planner.last_stages
+    checker = GridSegmentChecker(planner.getGrid())
+    spacing = 0.25 * grid.resolution
+    r1 = improve_path(st["astar"], checker, bisection_factor=2, pruning="paper", smoothing=False,
+                      spacing=spacing, grid_optimal=True)  # fmt: skip
+    improved = r1.stages["improved"]
+    assert np.array_equal(st["improved"], improved)
+    assert (len(improved) == 2) is straight
+    if not straight:
+        r2 = improve_path(improved, checker, bisection_factor=1, pruning="none", smoothing=True,
+                          spacing=spacing)  # fmt: skip
+        assert np.array_equal(st["smoothed"], r2.stages["smoothed"])
+    else:
+        assert "smoothed" not in st and "smoothing_fallback" not in m
+    assert m["collision_checks"] == checker.checks

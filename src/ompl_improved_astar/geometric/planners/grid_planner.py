@@ -585,10 +585,11 @@ class GridPlanner(PathValidation):
 
         # improvement stages (subclasses); stop early when ptc fires
         checks0 = _checks(self._qchecker)
+        self._uncounted_checks = 0  # checks of work _improve discarded (not a stage's)
         t1 = time.perf_counter()
         self._improve(stages, ptc)
         m["improve_time_s"] = time.perf_counter() - t1
-        m["collision_checks"] = _checks(self._qchecker) - checks0
+        m["collision_checks"] = _checks(self._qchecker) - checks0 - self._uncounted_checks
 
         # to states; validate with si; fall back through the stages
         t2 = time.perf_counter()

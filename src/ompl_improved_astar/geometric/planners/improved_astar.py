@@ -25,7 +25,7 @@ from ...checkers import GridSegmentChecker
 from ...errors import InputError
 from ...grid import OccupancyGrid
 from ...pipeline import Improvement, improve_path
-from ...typed import PruningMode, StageName
+from ...typed import PruningMode, StageName, checks_answered
 from .._quiet import quiet_warnings
 from .budget import INLINE_POINTS, BudgetChecker, Stopped, run_polled
 from .grid_planner import GridPlanner, _ready
@@ -222,11 +222,12 @@ class ImprovedAStar(GridPlanner):
         def chain(path: np.ndarray, pruning: PruningMode, k: int, smoothing: bool,
                   optimal: bool = False) -> Improvement | None:  # fmt: skip
             def run() -> Improvement:
+                deadline = self._deadline
                 with quiet_warnings():  # a smoothing fallback is a result field, not a warning
                     return improve_path(
                         path, checker, bisection_factor=k, pruning=pruning, smoothing=smoothing,
                         spacing=spacing, should_stop=ptc, grid_optimal=optimal,
-                        time_limit=self._deadline - time.perf_counter(),
+                        time_limit=deadline - time.perf_counter() if deadline < math.inf else math.inf,
                     )  # fmt: skip
 
             # a long compiled stage runs in a worker thread: this one polls ptc (the deadline
@@ -243,8 +244,15 @@ class ImprovedAStar(GridPlanner):
         if not exact:
             self._stage_check(stages, StageName.ASTAR.value, *self._yaws).run(ptc)
         # the stage chain in two calls (pruning, then smoothing), so that a stop inside the
-        # B-spline keeps the pruned path
-        imp = chain(pts, self._pruning, self._bisection_factor, False, optimal=search_optimal)
+        # B-spline keeps the pruned path (improve_path returns it too: one call when nothing
+        # runs between the stages, i.e. the exact checker, no fallback validated in between,
+        # and stages short enough never to run in a worker thread: at most (n - 1) k^2 + 1
+        # points after the paper's two bisections, the same inline calls as in two)
+        k = self._bisection_factor
+        one_call = (exact and self._smoothing and self._pruning in (PruningMode.PAPER, PruningMode.NONE)
+                    and (len(pts) - 1) * k * k + 1 <= INLINE_POINTS)  # fmt: skip
+        checks0 = checks_answered(qchecker) if one_call else 0
+        imp = chain(pts, self._pruning, k, one_call, optimal=search_optimal)
         if imp is None or imp.stopped == improved_name:
             m["stopped_stage"] = improved_name
             partial = None if imp is None else imp.stages.get(improved_name)
@@ -259,10 +267,15 @@ class ImprovedAStar(GridPlanner):
             m["pruned_inflection_points"] = _metrics._interior(_metrics._reduce(p, _TOL_RAD))
             m["prune_rounds"] = int(imp.rounds)
         if not self._smoothing or len(improved) <= 2:  # off, or a straight line
+            if one_call:  # its B-spline ran: not a stage of the result, its checks not counted
+                self._uncounted_checks += checks_answered(qchecker) - checks0 - imp.checks
             return
-        if not exact:
-            self._stage_check(stages, improved_name, *self._yaws).run(ptc)
-        sm_imp = chain(improved, PruningMode.NONE, 1, True)
+        if one_call:
+            sm_imp: Improvement | None = imp
+        else:
+            if not exact:
+                self._stage_check(stages, improved_name, *self._yaws).run(ptc)
+            sm_imp = chain(improved, PruningMode.NONE, 1, True)
         sm = None if sm_imp is None else sm_imp.smoothing
         if sm_imp is None or sm is None:
             m["stopped_stage"] = smoothed_name
