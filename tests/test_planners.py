@@ -145,6 +145,26 @@ def test_improved_stages_never_longer(arena):
         assert exact_free(grid, pts), f"stage {stage} collides"
 
 
+
+def test_stage_metrics_are_the_metrics_of_the_stages(arena):
+    """The reported stage figures are exactly metrics.path_length / inflection_points of last_stages."""
+    from ompl_improved_astar import metrics
+
+    grid, start, goal = arena
+    ss = setup_for(grid, start, goal)
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+    ss.setPlanner(planner)
+    assert ss.solve(10.0)
+    m, st = planner.last_run_metrics, planner.last_stages
+    assert m["final_stage"] == "smoothed"
+    assert m["pruned_length"] == metrics.path_length(st["improved"])
+    assert m["pruned_inflection_points"] == metrics.inflection_points(st["improved"])
+    assert m["smoothed_length"] == metrics.path_length(st["smoothed"])
+    assert m["smoothed_inflection_points"] == metrics.inflection_points(st["smoothed"], curve=True)
+    assert m["final_length"] == m["smoothed_length"]
+    assert m["final_inflection_points"] == m["smoothed_inflection_points"]
+    assert m["astar_length"] == metrics.path_length(st["astar"])
+
 def test_se2_headings_follow_path_and_keep_start_goal_yaw(arena):
     grid, start, goal = arena
     ss = setup_for(grid, start, goal, se2=True, start_yaw=1.0, goal_yaw=-2.0)
@@ -1159,3 +1179,81 @@ def test_any_angle_with_a_world_keeps_the_disc_clear_and_is_not_longer_than_impr
         lengths[cls] = ss.getSolutionPath().length()
     assert planner.last_run_metrics["final_stage"] == "shortest"
     assert lengths[AnyAngleShortest] <= lengths[ImprovedAStar] + 1e-9
+
+
+def test_stage_check_through_si_matches_state_by_state_reference():
+    """
+    A fresh stage check with OMPL's DiscreteMotionValidator (one PathGeometric.check() for up
+    to BATCH motions): the verdict, the motions counted and the resume index are those of an
+    independent state-by-state walk (isValid of the first state, then checkMotion of each
+    motion until the first failure), for valid and colliding random walks.
+    """
+    from ompl_improved_astar.geometric.paths import array_to_path
+    from ompl_improved_astar.geometric.planners.validation import StageCheck
+
+    rng = np.random.default_rng(5)
+    occ = rng.random((16, 16)) < 0.15
+    grid = OccupancyGrid(occ, 0.5)
+    chk_grid = GridSegmentChecker(grid)
+    space = ob.RealVectorStateSpace(2)
+    space.setBounds(0.0, 8.0)
+    si = ob.SpaceInformation(space)
+    si.setStateValidityChecker(lambda s: chk_grid.point_free((s[0], s[1])))
+    si.setup()
+    free = np.argwhere(~occ)[:, ::-1]
+    verdicts = {True: 0, False: 0}
+    for _ in range(200):
+        k = int(rng.integers(2, 9))
+        start = free[rng.integers(0, len(free))]
+        cells = np.vstack([start, start + np.cumsum(rng.integers(-1, 2, size=(k - 1, 2)), axis=0)])
+        pts = np.clip((cells + 0.5) * 0.5, 0.01, 7.99)
+        path = array_to_path(si, pts)
+        states = [path.getState(i) for i in range(path.getStateCount())]
+        motions, expected = 0, si.isValid(states[0])
+        for s0, s1 in zip(states[:-1], states[1:]):
+            if not expected:
+                break
+            motions += 1
+            expected = si.checkMotion(s0, s1)
+        chk = StageCheck(si, "x", pts, None, None)
+        assert chk.xy is None  # checked through si
+        assert chk.run() is bool(expected), pts.tolist()
+        assert chk.motions == motions, pts.tolist()
+        if expected:
+            assert chk._i == len(pts)
+        verdicts[bool(expected)] += 1
+    assert verdicts[True] >= 20 and verdicts[False] >= 20, verdicts
+
+
+@pytest.mark.parametrize("straight", [False, True])
+def test_stages_and_checks_are_those_of_the_two_stage_calls(arena, straight):
+    """
+    The stages and ``collision_checks`` of a solve are those of improve_path called for the
+    pruning, then (unless the pruned path is a straight line) for the smoothing, on a fresh
+    checker of the planner's grid: also when the planner runs both in one call.
+    """
+    from ompl_improved_astar.pipeline import improve_path
+
+    grid, start, goal = arena
+    if straight:  # an open room: the pruned path is one segment, no B-spline stage
+        grid = OccupancyGrid(np.zeros((20, 20), dtype=bool), 1.0)
+        start, goal = (0.5, 0.5), (19.5, 12.5)
+    ss = setup_for(grid, start, goal)
+    planner = ImprovedAStar(ss.getSpaceInformation(), grid=grid)
+    ss.setPlanner(planner)
+    assert ss.solve(10.0)
+    m, st = planner.last_run_metrics, planner.last_stages
+    checker = GridSegmentChecker(planner.getGrid())
+    spacing = 0.25 * grid.resolution
+    r1 = improve_path(st["astar"], checker, bisection_factor=2, pruning="paper", smoothing=False,
+                      spacing=spacing, grid_optimal=True)  # fmt: skip
+    improved = r1.stages["improved"]
+    assert np.array_equal(st["improved"], improved)
+    assert (len(improved) == 2) is straight
+    if not straight:
+        r2 = improve_path(improved, checker, bisection_factor=1, pruning="none", smoothing=True,
+                          spacing=spacing)  # fmt: skip
+        assert np.array_equal(st["smoothed"], r2.stages["smoothed"])
+    else:
+        assert "smoothed" not in st and "smoothing_fallback" not in m
+    assert m["collision_checks"] == checker.checks

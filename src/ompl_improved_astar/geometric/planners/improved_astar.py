@@ -11,6 +11,7 @@ pruning, then the cubic uniform B-spline).
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from typing import Any
@@ -24,13 +25,26 @@ from ...checkers import GridSegmentChecker
 from ...errors import InputError
 from ...grid import OccupancyGrid
 from ...pipeline import Improvement, improve_path
-from ...typed import PruningMode, StageName
+from ...typed import PruningMode, StageName, checks_answered
 from .._quiet import quiet_warnings
 from .budget import INLINE_POINTS, BudgetChecker, Stopped, run_polled
 from .grid_planner import GridPlanner, _ready
 from .params import parse_bool, parse_float, parse_int
 
 __all__ = ["ImprovedAStar"]
+
+#: metrics.inflection_points' default tolerance, radians
+_TOL_RAD = math.radians(_metrics.DEFAULT_TOL_DEG)
+
+
+def _length(points: np.ndarray) -> float:
+    """
+    ``metrics.path_length`` of a stage (a finite C-contiguous (n, 2) float64 array: no input
+    checks; the same sum of the same hypots).
+    """
+    d = points[1:] - points[:-1]
+    return float(np.hypot(d[:, 0], d[:, 1]).sum())
+
 
 #: B-spline sample spacing, metres; 0 means defaults.SPACING_CELLS x the grid resolution
 DEFAULT_SPACING = 0.0
@@ -208,11 +222,12 @@ class ImprovedAStar(GridPlanner):
         def chain(path: np.ndarray, pruning: PruningMode, k: int, smoothing: bool,
                   optimal: bool = False) -> Improvement | None:  # fmt: skip
             def run() -> Improvement:
+                deadline = self._deadline
                 with quiet_warnings():  # a smoothing fallback is a result field, not a warning
                     return improve_path(
                         path, checker, bisection_factor=k, pruning=pruning, smoothing=smoothing,
                         spacing=spacing, should_stop=ptc, grid_optimal=optimal,
-                        time_limit=self._deadline - time.perf_counter(),
+                        time_limit=deadline - time.perf_counter() if deadline < math.inf else math.inf,
                     )  # fmt: skip
 
             # a long compiled stage runs in a worker thread: this one polls ptc (the deadline
@@ -229,8 +244,15 @@ class ImprovedAStar(GridPlanner):
         if not exact:
             self._stage_check(stages, StageName.ASTAR.value, *self._yaws).run(ptc)
         # the stage chain in two calls (pruning, then smoothing), so that a stop inside the
-        # B-spline keeps the pruned path
-        imp = chain(pts, self._pruning, self._bisection_factor, False, optimal=search_optimal)
+        # B-spline keeps the pruned path (improve_path returns it too: one call when nothing
+        # runs between the stages, i.e. the exact checker, no fallback validated in between,
+        # and stages short enough never to run in a worker thread: at most (n - 1) k^2 + 1
+        # points after the paper's two bisections, the same inline calls as in two)
+        k = self._bisection_factor
+        one_call = (exact and self._smoothing and self._pruning in (PruningMode.PAPER, PruningMode.NONE)
+                    and (len(pts) - 1) * k * k + 1 <= INLINE_POINTS)  # fmt: skip
+        checks0 = checks_answered(qchecker) if one_call else 0
+        imp = chain(pts, self._pruning, k, one_call, optimal=search_optimal)
         if imp is None or imp.stopped == improved_name:
             m["stopped_stage"] = improved_name
             partial = None if imp is None else imp.stages.get(improved_name)
@@ -240,14 +262,20 @@ class ImprovedAStar(GridPlanner):
         improved = imp.stages[improved_name]
         stages[improved_name] = improved
         if self._pruning is not PruningMode.NONE:
-            m["pruned_length"] = _metrics.path_length(improved)
-            m["pruned_inflection_points"] = _metrics.inflection_points(improved)
+            p = np.ascontiguousarray(improved, dtype=np.float64)  # (as metrics.as_path)
+            m["pruned_length"] = _length(p)
+            m["pruned_inflection_points"] = _metrics._interior(_metrics._reduce(p, _TOL_RAD))
             m["prune_rounds"] = int(imp.rounds)
         if not self._smoothing or len(improved) <= 2:  # off, or a straight line
+            if one_call:  # its B-spline ran: not a stage of the result, its checks not counted
+                self._uncounted_checks += checks_answered(qchecker) - checks0 - imp.checks
             return
-        if not exact:
-            self._stage_check(stages, improved_name, *self._yaws).run(ptc)
-        sm_imp = chain(improved, PruningMode.NONE, 1, True)
+        if one_call:
+            sm_imp: Improvement | None = imp
+        else:
+            if not exact:
+                self._stage_check(stages, improved_name, *self._yaws).run(ptc)
+            sm_imp = chain(improved, PruningMode.NONE, 1, True)
         sm = None if sm_imp is None else sm_imp.smoothing
         if sm_imp is None or sm is None:
             m["stopped_stage"] = smoothed_name
@@ -258,8 +286,9 @@ class ImprovedAStar(GridPlanner):
             return
         smoothed = sm_imp.stages[smoothed_name]
         stages[smoothed_name] = smoothed
-        m["smoothed_length"] = _metrics.path_length(smoothed)
-        m["smoothed_inflection_points"] = _metrics.inflection_points(smoothed, curve=True)
+        p = np.ascontiguousarray(smoothed, dtype=np.float64)
+        m["smoothed_length"] = _length(p)
+        m["smoothed_inflection_points"] = _metrics._curve_turns(p, _metrics.DEFAULT_MIN_CURVATURE)
 
     def _prevalidate(self, stages: dict[str, np.ndarray]) -> Callable[[Callable[[], bool]], bool]:
         """
