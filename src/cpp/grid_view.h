@@ -34,7 +34,11 @@ namespace oia
 
         GridView(const uint8_t *o, int64_t c, int64_t r) : occ(o), cols(c), rows(r) {}
 
-        bool contains(int64_t c, int64_t r) const { return c >= 0 && r >= 0 && c < cols && r < rows; }
+        bool contains(int64_t c, int64_t r) const
+        {  // 0 <= c < cols and 0 <= r < rows in two unsigned comparisons (cols, rows >= 0)
+            return (static_cast<uint64_t>(c) < static_cast<uint64_t>(cols)) &
+                   (static_cast<uint64_t>(r) < static_cast<uint64_t>(rows));
+        }
 
         bool blocked(int64_t c, int64_t r) const { return !contains(c, r) || occ[r * cols + c] != 0; }
 

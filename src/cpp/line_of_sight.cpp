@@ -10,45 +10,52 @@ namespace oia
 {
     namespace
     {
-        inline double snap(double v)
+        // An obstacle cell (possibly outside the grid) that makes the blocked snapped point blocked.
+        inline void blocker_of(const GridView &g, int64_t c, bool on_x, int64_t r, bool on_y, int64_t *cell)
         {
-            double r = std::nearbyint(v);
-            return std::fabs(v - r) <= SNAP_EPS ? r : v;
-        }
-
-        inline bool blocked_at(const GridView &g, double x, double y)
-        {
-            x = snap(x);
-            y = snap(y);
-            const double fx = std::floor(x), fy = std::floor(y);
-            const bool on_x = (x == fx), on_y = (y == fy);
-            const int64_t c = static_cast<int64_t>(fx), r = static_cast<int64_t>(fy);
-            if (!on_x && !on_y)
-                return g.blocked(c, r);
-            if (on_x && !on_y)  // on a vertical edge: interior of the union iff both sides are obstacles
-                return g.blocked(c - 1, r) && g.blocked(c, r);
-            if (!on_x && on_y)  // on a horizontal edge
-                return g.blocked(c, r - 1) && g.blocked(c, r);
-            // lattice point: blocked iff a diagonal pair of the four cells around it are obstacles
-            return (g.blocked(c - 1, r - 1) && g.blocked(c, r)) || (g.blocked(c, r - 1) && g.blocked(c - 1, r));
-        }
-    }  // namespace
-
-    bool point_blocked(const GridView &g, double x, double y) { return blocked_at(g, x, y); }
-
-    namespace
-    {
-        // An obstacle cell (possibly outside the grid) that makes the blocked point (x, y) blocked.
-        void blocker(const GridView &g, double x, double y, int64_t *cell)
-        {
-            x = snap(x);
-            y = snap(y);
-            const double fx = std::floor(x), fy = std::floor(y);
-            const int64_t c = static_cast<int64_t>(fx), r = static_cast<int64_t>(fy);
             cell[0] = c;
             cell[1] = r;
-            if (x == fx && y == fy && !(g.blocked(c - 1, r - 1) && g.blocked(c, r)))
+            if (on_x && on_y && !(g.blocked(c - 1, r - 1) && g.blocked(c, r)))
                 cell[1] = r - 1;  // the other diagonal pair: (c, r - 1) and (c - 1, r)
+        }
+
+        // The point (x, y) of the walk: blocked? (and then its blocker in hit, when asked)
+        inline bool walk_point_blocked(const GridView &g, double x, double y, int64_t *hit)
+        {
+            int64_t c, r;
+            bool on_x, on_y;
+            if (!snap_axis(x, c, on_x) || !snap_axis(y, r, on_y))
+            {  // far outside the grid (not between two free ends)
+                if (hit)
+                    hit[0] = hit[1] = -1;
+                return true;
+            }
+            if (!snapped_blocked(g, c, on_x, r, on_y))
+                return false;
+            if (hit)
+                blocker_of(g, c, on_x, r, on_y, hit);
+            return true;
+        }
+
+        // The crossing (kx, y) of the vertical line x = kx (kx is its own snap) or, with swap, the
+        // crossing (x, ky) of the horizontal line y = ky (the same test with the axes swapped).
+        inline bool line_point_blocked(const GridView &g, int64_t k, double v, bool vertical, int64_t *hit)
+        {
+            int64_t m;
+            bool on;
+            if (!snap_axis(v, m, on))
+            {  // far outside the grid (not between two free ends)
+                if (hit)
+                    hit[0] = hit[1] = -1;
+                return true;
+            }
+            const int64_t c = vertical ? k : m, r = vertical ? m : k;
+            const bool on_x = vertical || on, on_y = !vertical || on;
+            if (!snapped_blocked(g, c, on_x, r, on_y))
+                return false;
+            if (hit)
+                blocker_of(g, c, on_x, r, on_y, hit);
+            return true;
         }
     }  // namespace
 
@@ -56,7 +63,7 @@ namespace oia
     // crossing point and the midpoint of each piece between crossings.
     bool segment_free(const GridView &g, double x0, double y0, double x1, double y1)
     {
-        if (blocked_at(g, x0, y0) || blocked_at(g, x1, y1))
+        if (point_blocked(g, x0, y0) || point_blocked(g, x1, y1))
             return false;
         return segment_free_between_free_points(g, x0, y0, x1, y1);
     }
@@ -103,6 +110,13 @@ namespace oia
             return static_cast<double>(t) > v ? t - 1 : t;
         }
 
+        // ceil likewise
+        inline int64_t ceil_int(double v)
+        {
+            const int64_t t = static_cast<int64_t>(v);
+            return static_cast<double>(t) < v ? t + 1 : t;
+        }
+
         // A short segment whose bounding box, grown by 2e-9 (beyond SNAP_EPS), meets only free
         // cells is free: every point the walk tests then lies in that block of free cells, more
         // than SNAP_EPS inside its outer sides, where no point is blocked (cell interiors, edges
@@ -133,10 +147,10 @@ namespace oia
         int64_t kx = 0, ky = 0;
         int sx = 0, sy = 0;
         double tx = inf, ty = inf;
-        if (dx > 0) { sx = 1; kx = static_cast<int64_t>(std::floor(x0)) + 1; }
-        else if (dx < 0) { sx = -1; kx = static_cast<int64_t>(std::ceil(x0)) - 1; }
-        if (dy > 0) { sy = 1; ky = static_cast<int64_t>(std::floor(y0)) + 1; }
-        else if (dy < 0) { sy = -1; ky = static_cast<int64_t>(std::ceil(y0)) - 1; }
+        if (dx > 0) { sx = 1; kx = floor_int(x0) + 1; }
+        else if (dx < 0) { sx = -1; kx = ceil_int(x0) - 1; }
+        if (dy > 0) { sy = 1; ky = floor_int(y0) + 1; }
+        else if (dy < 0) { sy = -1; ky = ceil_int(y0) - 1; }
         if (sx) tx = (static_cast<double>(kx) - x0) / dx;
         if (sy) ty = (static_cast<double>(ky) - y0) / dy;
         double tprev = 0.0;
@@ -154,7 +168,7 @@ namespace oia
                 // is free: jump to the first grid lines past the block's exit, as the walk
                 // would reach them (same kx, ky, tprev), and go on from there.
                 const double xm = x0 + tm * dx, ym = y0 + tm * dy;
-                const int64_t cc = static_cast<int64_t>(std::floor(xm)), rr = static_cast<int64_t>(std::floor(ym));
+                const int64_t cc = floor_int(xm), rr = floor_int(ym);
                 const int64_t k = fr->at(cc, rr);
                 if (k >= 2)
                 {
@@ -169,7 +183,7 @@ namespace oia
                         // first lines (in walk order) with t >= t_exit; never backwards
                         if (sx)
                         {
-                            int64_t nk = static_cast<int64_t>(std::floor(x0 + t_exit * dx));
+                            int64_t nk = floor_int(x0 + t_exit * dx);
                             nk = sx > 0 ? std::max(nk - 1, kx) : std::min(nk + 2, kx);
                             while ((static_cast<double>(nk) - x0) / dx < t_exit)
                                 nk += sx;
@@ -180,7 +194,7 @@ namespace oia
                         }
                         if (sy)
                         {
-                            int64_t nk = static_cast<int64_t>(std::floor(y0 + t_exit * dy));
+                            int64_t nk = floor_int(y0 + t_exit * dy);
                             nk = sy > 0 ? std::max(nk - 1, ky) : std::min(nk + 2, ky);
                             while ((static_cast<double>(nk) - y0) / dy < t_exit)
                                 nk += sy;
@@ -202,40 +216,19 @@ namespace oia
                     }
                 }
             }
-            if (blocked_at(g, x0 + tm * dx, y0 + tm * dy))
-            {
-                if (hit)
-                    blocker(g, x0 + tm * dx, y0 + tm * dy, hit);
+            if (walk_point_blocked(g, x0 + tm * dx, y0 + tm * dy, hit))
                 return false;
-            }
-            double px, py;
-            if (tx <= ty)
-            {
-                px = static_cast<double>(kx);
-                py = y0 + (px - x0) * dy / dx;
-            }
-            else
-            {
-                py = static_cast<double>(ky);
-                px = x0 + (py - y0) * dx / dy;
-            }
-            if (blocked_at(g, px, py))
-            {
-                if (hit)
-                    blocker(g, px, py, hit);
+            // the crossing: its coordinate on the line crossed is that line's integer
+            if (tx <= ty ? line_point_blocked(g, kx, y0 + (static_cast<double>(kx) - x0) * dy / dx, true, hit)
+                         : line_point_blocked(g, ky, x0 + (static_cast<double>(ky) - y0) * dx / dy, false, hit))
                 return false;
-            }
             const bool adv_x = (tx <= ty), adv_y = (ty <= tx);
             if (adv_x) { kx += sx; tx = (static_cast<double>(kx) - x0) / dx; }
             if (adv_y) { ky += sy; ty = (static_cast<double>(ky) - y0) / dy; }
             tprev = t;
         }
         const double tm = 0.5 * (tprev + 1.0);
-        if (!blocked_at(g, x0 + tm * dx, y0 + tm * dy))
-            return true;
-        if (hit)
-            blocker(g, x0 + tm * dx, y0 + tm * dy, hit);
-        return false;
+        return !walk_point_blocked(g, x0 + tm * dx, y0 + tm * dy, hit);
     }
 
     void segments_free(const GridView &g, const double *segs, int64_t m, bool *out)

@@ -13,6 +13,7 @@
 #include "grid_view.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -20,8 +21,58 @@ namespace oia
 {
     constexpr double SNAP_EPS = 1e-9;
 
-    /// True iff the point (x, y) (cell units) lies in the blocked set X.
-    bool point_blocked(const GridView &g, double x, double y);
+    /// The snapped coordinate of v, without a libm call: k = floor(snap(v)) and on = (snap(v) is
+    /// an integer), snap(v) = the nearest integer n when |v - n| <= SNAP_EPS, else v. False (k, on
+    /// unset) when |v| >= 1e15 or v is not finite (then far outside any grid).
+    /// Exact: t = floor(v) by the truncating cast, and the differences v - t and (t + 1) - v are
+    /// computed exactly whenever they are <= 0.5 (Sterbenz; t = 0 and t + 1 = 0 trivially), so the
+    /// tests against SNAP_EPS decide as |v - nearbyint(v)| <= SNAP_EPS does.
+    inline bool snap_axis(double v, int64_t &k, bool &on)
+    {
+        if (!(std::fabs(v) < 1e15))
+            return false;
+        int64_t t = static_cast<int64_t>(v);
+        t -= static_cast<double>(t) > v;
+        if (v - static_cast<double>(t) <= SNAP_EPS)
+        {
+            k = t;
+            on = true;
+        }
+        else if (static_cast<double>(t + 1) - v <= SNAP_EPS)
+        {
+            k = t + 1;
+            on = true;
+        }
+        else
+        {
+            k = t;
+            on = false;
+        }
+        return true;
+    }
+
+    /// The blocked-set test of a snapped point: (c, r) = the floors of its snapped coordinates,
+    /// on_x / on_y: the snapped x / y is an integer (on a vertical / horizontal grid line).
+    inline bool snapped_blocked(const GridView &g, int64_t c, bool on_x, int64_t r, bool on_y)
+    {
+        if (!on_y)  // a cell interior, or a vertical edge: interior of the union iff both sides are obstacles
+            return on_x ? (g.blocked(c - 1, r) && g.blocked(c, r)) : g.blocked(c, r);
+        if (!on_x)  // on a horizontal edge
+            return g.blocked(c, r - 1) && g.blocked(c, r);
+        // lattice point: blocked iff a diagonal pair of the four cells around it are obstacles
+        return (g.blocked(c - 1, r - 1) && g.blocked(c, r)) || (g.blocked(c, r - 1) && g.blocked(c - 1, r));
+    }
+
+    /// True iff the point (x, y) (cell units) lies in the blocked set X. A point with a coordinate
+    /// of magnitude >= 1e15, infinite or NaN is blocked: every cell around it is outside the grid.
+    inline bool point_blocked(const GridView &g, double x, double y)
+    {
+        int64_t c, r;
+        bool on_x, on_y;
+        if (!snap_axis(x, c, on_x) || !snap_axis(y, r, on_y))
+            return true;
+        return snapped_blocked(g, c, on_x, r, on_y);
+    }
 
     /// True iff the closed segment (x0, y0)-(x1, y1) avoids the blocked set X.
     bool segment_free(const GridView &g, double x0, double y0, double x1, double y1);
