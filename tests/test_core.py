@@ -166,3 +166,121 @@ def test_batch_segment_check_equals_the_single_calls(origin, resolution):
     assert checker.many(P[0], Q[0]).tolist() == [checker(P[0], Q[0])]
     with pytest.raises(ValueError):
         checker.many(P[:3], Q[:1])  # rows that do not pair up
+
+
+# -- line of sight: the compiled walk against the independent shapely reference ------------------
+
+#: offsets from a grid line: 0 and < SNAP (the walk snaps onto the line), and clearly beyond SNAP
+_LINE_OFFSETS = np.array(
+    [0.0, 1e-12, -1e-12, 4e-10, -4e-10, 3e-9, -3e-9, 1e-6, -1e-6, 0.25, 0.5, 0.75]
+)
+
+
+def _hard_coords(rng, n, size):
+    """n coordinates: lattice values, cell centres, near-line, dyadic and any."""
+    base = rng.integers(-1, size + 2, n).astype(float)
+    kind = rng.integers(0, 4, n)
+    off = np.where(kind == 0, _LINE_OFFSETS[rng.integers(0, len(_LINE_OFFSETS), n)], 0.5)
+    off = np.where(kind == 2, rng.integers(0, 8, n) / 8.0, off)
+    return np.where(kind == 3, rng.uniform(-1.0, size + 1.0, n), base + off)
+
+
+def _hard_segments(rng, n, rows, cols):
+    """(n, 4) segments [x0, y0, x1, y1] of the kinds a grid walk gets wrong first: lattice points and
+    cell centres, segments along or beside grid lines (grazing an obstacle edge), through lattice
+    points (corner touches, pinch points), 45-degree diagonals, tiny and long ones."""
+    x0, y0 = _hard_coords(rng, n, cols), _hard_coords(rng, n, rows)
+    x1, y1 = _hard_coords(rng, n, cols), _hard_coords(rng, n, rows)
+    mode = rng.integers(0, 7, n)
+    x1 = np.where(mode == 1, x0, x1)  # vertical: along a line x = k, or beside it, or in a column
+    y1 = np.where(mode == 2, y0, y1)  # horizontal
+    length = 10.0 ** rng.uniform(-12, -1, n)  # tiny
+    ang = rng.uniform(0, 2 * np.pi, n)
+    x1 = np.where(mode == 3, x0 + length * np.cos(ang), x1)
+    y1 = np.where(mode == 3, y0 + length * np.sin(ang), y1)
+    # through (or ending at) a lattice point P: P - a d .. P + b d
+    px, py = rng.integers(0, cols + 1, n), rng.integers(0, rows + 1, n)
+    d = rng.integers(-3, 4, (n, 2))
+    d[(d == 0).all(axis=1)] = (1, 1)
+    a, b = rng.choice([0.0, 0.5, 1.0, 1.5, 2.0], n), rng.choice([0.0, 0.5, 1.0, 2.5], n)
+    through = mode == 4
+    x0 = np.where(through, px - a * d[:, 0], x0)
+    y0 = np.where(through, py - a * d[:, 1], y0)
+    x1 = np.where(through, px + b * d[:, 0], x1)
+    y1 = np.where(through, py + b * d[:, 1], y1)
+    k = rng.integers(1, max(rows, cols), n) * rng.choice([-1, 1], n)  # 45 degrees, long ones too
+    x1 = np.where(mode == 5, x0 + k, x1)
+    y1 = np.where(mode == 5, y0 + k * rng.choice([-1, 1], n), y1)
+    # inside the reference's one-cell obstacle frame (beyond it the reference has no obstacles)
+    lo, hi = -0.5, np.array([cols, rows, cols, rows]) + 0.5
+    return np.ascontiguousarray(np.clip(np.stack([x0, y0, x1, y1], axis=1), lo, hi))
+
+
+def _pinch_grid(rng, rows, cols):
+    """Obstacles touching diagonally everywhere (a random subset of a checkerboard) on random cells."""
+    r, c = np.indices((rows, cols))
+    return (((r + c) % 2 == 0) & (rng.random((rows, cols)) < 0.4)) | (
+        rng.random((rows, cols)) < 0.05
+    )
+
+
+@pytest.mark.parametrize("kind", ["random", "pinch", "open"])
+def test_line_of_sight_matches_the_reference_on_hard_segments(rng, kind):
+    # every entry point of the walk: the module function, the batch, the grid copy with free radii
+    # (jumps over open space), and the point test at both ends and at the midpoint
+    from reference import reference_world
+
+    seen = {True: 0, False: 0}
+    for trial in range(4):
+        rows, cols = int(rng.integers(4, 15)), int(rng.integers(4, 15))
+        if kind == "random":
+            occ = rng.random((rows, cols)) < 0.3
+        elif kind == "pinch":
+            occ = _pinch_grid(rng, rows, cols)
+        else:  # big free blocks: the free-radius jumps
+            occ = np.zeros((rows + 12, cols + 12), bool)
+            occ[rng.integers(0, rows + 12, 3), rng.integers(0, cols + 12, 3)] = True
+            rows, cols = occ.shape
+        occ8 = occ.astype(np.uint8)
+        world = reference_world(occ)
+        los = _core.LineOfSight(occ8)
+        segs = _hard_segments(rng, 250, rows, cols)
+        batch = _core.segments_free(occ8, segs)
+        for s, got in zip(segs, batch):
+            p, q = s[:2], s[2:]
+            expected = world.segment_free(p, q)
+            assert got == expected, (kind, trial, s.tolist(), occ.astype(int).tolist())
+            assert _core.segment_free(occ8, *s) == expected
+            assert los.segment_free(*s) == expected, (
+                kind,
+                trial,
+                s.tolist(),
+                occ.astype(int).tolist(),
+            )
+            m = 0.5 * (p + q)
+            for pt in (p, q, m):
+                assert _core.point_free(occ8, *pt) == world.point_free(pt), (
+                    pt.tolist(),
+                    occ.astype(int).tolist(),
+                )
+            seen[bool(expected)] += 1
+    assert min(seen.values()) > 0.1 * sum(seen.values())  # both verdicts are exercised
+
+
+def test_points_far_outside_the_grid_are_blocked():
+    # coordinates too large for a cell index (or not finite) are outside every grid; the walk and the
+    # point test used to cast them to int64 (a crash for some, e.g. (1e300, 3.5))
+    proc = run_isolated("""
+        import numpy as np
+        from ompl_improved_astar import _core
+        occ = np.zeros((6, 6), np.uint8)
+        far = [1e15, -1e15, 4.6e15, 2.0**63, 1e300, -1e300, float("inf"), float("-inf"), float("nan")]
+        for v in far:
+            for w in far + [3.5, 3.0]:
+                assert not _core.point_free(occ, v, w) and not _core.point_free(occ, w, v), (v, w)
+                assert not _core.segment_free(occ, v, w, 3.5, 3.5) and not _core.segment_free(occ, 3.5, 3.5, w, v)
+        assert _core.point_free(occ, 3.5, 3.0) and _core.point_free(occ, 9.99e-1, 6.0)
+        print("ok")
+    """)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "ok"
