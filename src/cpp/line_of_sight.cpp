@@ -72,33 +72,33 @@ namespace oia
       : radius(static_cast<size_t>(g.cells()), 0), cols(g.cols), rows(g.rows)
     {
         // two-pass chessboard distance transform: d = L-infinity distance (cells) to the nearest
-        // obstacle or outside cell; the free block radius is d - 1
-        const int64_t C = cols, R = rows;
-        std::vector<int32_t> d(static_cast<size_t>(C * R));
-        auto D = [&](int64_t c, int64_t r) -> int32_t {
-            return (c < 0 || r < 0 || c >= C || r >= R) ? 0 : d[static_cast<size_t>(r * C + c)];
-        };
+        // obstacle or outside cell; the free block radius is d - 1. d has a frame of zeros (the
+        // outside cells), so the passes read their neighbours without range tests.
+        const int64_t C = cols, R = rows, S = C + 2;
+        std::vector<int32_t> d(static_cast<size_t>((R + 2) * S), 0);
         for (int64_t r = 0; r < R; ++r)
+        {
+            int32_t *row = d.data() + (r + 1) * S + 1;
+            const int32_t *up = row - S;
+            const uint8_t *o = g.occ + r * C;
             for (int64_t c = 0; c < C; ++c)
-            {
-                if (g.occ[r * C + c])
-                {
-                    d[r * C + c] = 0;
-                    continue;
-                }
-                int32_t v = std::min({D(c - 1, r), D(c - 1, r - 1), D(c, r - 1), D(c + 1, r - 1)}) + 1;
-                d[r * C + c] = v;
-            }
+                row[c] = o[c] ? 0 : std::min(std::min(row[c - 1], up[c - 1]), std::min(up[c], up[c + 1])) + 1;
+        }
         for (int64_t r = R - 1; r >= 0; --r)
+        {
+            int32_t *row = d.data() + (r + 1) * S + 1;
+            const int32_t *down = row + S;
             for (int64_t c = C - 1; c >= 0; --c)
-            {
-                int32_t &v = d[r * C + c];
-                if (v == 0)
-                    continue;
-                v = std::min(v, std::min({D(c + 1, r), D(c + 1, r + 1), D(c, r + 1), D(c - 1, r + 1)}) + 1);
-            }
-        for (size_t i = 0; i < d.size(); ++i)
-            radius[i] = static_cast<uint16_t>(std::clamp<int32_t>(d[i] - 1, 0, 65535));
+                if (row[c] != 0)
+                    row[c] = std::min(row[c], std::min(std::min(row[c + 1], down[c + 1]), std::min(down[c], down[c - 1])) + 1);
+        }
+        for (int64_t r = 0; r < R; ++r)
+        {
+            const int32_t *row = d.data() + (r + 1) * S + 1;
+            uint16_t *out = radius.data() + r * C;
+            for (int64_t c = 0; c < C; ++c)
+                out[c] = static_cast<uint16_t>(std::clamp<int32_t>(row[c] - 1, 0, 65535));
+        }
     }
 
     namespace
