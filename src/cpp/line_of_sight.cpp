@@ -19,17 +19,14 @@ namespace oia
                 cell[1] = r - 1;  // the other diagonal pair: (c, r - 1) and (c - 1, r)
         }
 
-        // The point (x, y) of the walk: blocked? (and then its blocker in hit, when asked)
+        // The point (x, y) of the walk: blocked? (and then its blocker in hit, when asked). The walk's
+        // points lie between its two ends, which are in range (|x|, |y| < 1e15, tested once).
         inline bool walk_point_blocked(const GridView &g, double x, double y, int64_t *hit)
         {
             int64_t c, r;
             bool on_x, on_y;
-            if (!snap_axis(x, c, on_x) || !snap_axis(y, r, on_y))
-            {  // far outside the grid (not between two free ends)
-                if (hit)
-                    hit[0] = hit[1] = -1;
-                return true;
-            }
+            snap_axis_near(x, c, on_x);
+            snap_axis_near(y, r, on_y);
             if (!snapped_blocked(g, c, on_x, r, on_y))
                 return false;
             if (hit)
@@ -37,18 +34,13 @@ namespace oia
             return true;
         }
 
-        // The crossing (kx, y) of the vertical line x = kx (kx is its own snap) or, with swap, the
-        // crossing (x, ky) of the horizontal line y = ky (the same test with the axes swapped).
+        // The crossing (k, v) of the vertical line x = k (k is its own snap) or, when !vertical,
+        // the crossing (v, k) of the horizontal line y = k.
         inline bool line_point_blocked(const GridView &g, int64_t k, double v, bool vertical, int64_t *hit)
         {
             int64_t m;
             bool on;
-            if (!snap_axis(v, m, on))
-            {  // far outside the grid (not between two free ends)
-                if (hit)
-                    hit[0] = hit[1] = -1;
-                return true;
-            }
+            snap_axis_near(v, m, on);
             const int64_t c = vertical ? k : m, r = vertical ? m : k;
             const bool on_x = vertical || on, on_y = !vertical || on;
             if (!snapped_blocked(g, c, on_x, r, on_y))
@@ -139,8 +131,15 @@ namespace oia
     bool segment_free_between_free_points(const GridView &g, double x0, double y0, double x1, double y1,
                                           const FreeRadius *fr, int64_t *hit)
     {
+        // (the ends are free, so inside the grid: the casts below cannot overflow; ends that are not,
+        // far out or not finite, are blocked)
+        if (!(std::fabs(x0) < 1e15 && std::fabs(y0) < 1e15 && std::fabs(x1) < 1e15 && std::fabs(y1) < 1e15))
+        {
+            if (hit)
+                hit[0] = hit[1] = -1;
+            return false;
+        }
         const double dx = x1 - x0, dy = y1 - y0;
-        // (the ends are free, so inside the grid: the casts above cannot overflow)
         if (std::fabs(dx) < 2.0 && std::fabs(dy) < 2.0 && in_free_box(g, x0, y0, x1, y1))
             return true;
         const double inf = std::numeric_limits<double>::infinity();

@@ -27,10 +27,19 @@ namespace oia
     /// Exact: t = floor(v) by the truncating cast, and the differences v - t and (t + 1) - v are
     /// computed exactly whenever they are <= 0.5 (Sterbenz; t = 0 and t + 1 = 0 trivially), so the
     /// tests against SNAP_EPS decide as |v - nearbyint(v)| <= SNAP_EPS does.
+    inline void snap_axis_near(double v, int64_t &k, bool &on);
+
     inline bool snap_axis(double v, int64_t &k, bool &on)
     {
         if (!(std::fabs(v) < 1e15))
             return false;
+        snap_axis_near(v, k, on);
+        return true;
+    }
+
+    /// snap_axis for a v known to satisfy |v| < 1e15 (no range test).
+    inline void snap_axis_near(double v, int64_t &k, bool &on)
+    {
         int64_t t = static_cast<int64_t>(v);
         t -= static_cast<double>(t) > v;
         if (v - static_cast<double>(t) <= SNAP_EPS)
@@ -48,7 +57,6 @@ namespace oia
             k = t;
             on = false;
         }
-        return true;
     }
 
     /// The blocked-set test of a snapped point: (c, r) = the floors of its snapped coordinates,
@@ -89,7 +97,9 @@ namespace oia
 
         int64_t at(int64_t c, int64_t r) const
         {
-            return (c < 0 || r < 0 || c >= cols || r >= rows) ? 0 : radius[static_cast<size_t>(r * cols + c)];
+            const bool in = (static_cast<uint64_t>(c) < static_cast<uint64_t>(cols)) &
+                            (static_cast<uint64_t>(r) < static_cast<uint64_t>(rows));
+            return in ? radius[static_cast<size_t>(r * cols + c)] : 0;
         }
     };
 
