@@ -600,18 +600,24 @@ def test_clearance_of_maze_paths_equals_the_reference_exactly():
             assert np.min(ref) < 0.5
 
 
-def _curve_turns_reference(p, kmin):
-    """inflection_points(curve=True) as defined (heading changes wrapped by angle(exp(1j x)))."""
-    p = _dedup_reference(p)
-    if len(p) < 3:
-        return 0
+def _curve_turn_values(p):
+    """The definition's heading changes (wrapped by angle(exp(1j x))) and mean chords of a
+    deduplicated curve (for inflection_points(curve=True))."""
     seg = np.diff(p, axis=0)
     heading = np.arctan2(seg[:, 1], seg[:, 0])
     d = np.angle(np.exp(1j * np.diff(heading)))
     lens = np.hypot(seg[:, 0], seg[:, 1])
-    lbar = 0.5 * (lens[:-1] + lens[1:])
+    return d, 0.5 * (lens[:-1] + lens[1:])
+
+
+def _curve_turns_reference(p, kmin, noise_coef=64.0 * np.finfo(np.float64).eps):
+    """inflection_points(curve=True) as defined (the noise scale noise_coef * max |x|)."""
+    p = _dedup_reference(p)
+    if len(p) < 3:
+        return 0
+    d, lbar = _curve_turn_values(p)
     kappa = d / lbar
-    noise = 64.0 * np.finfo(np.float64).eps * float(np.max(np.abs(p))) / lbar
+    noise = noise_coef * float(np.max(np.abs(p))) / lbar
     kappa = np.where(np.abs(d) > noise, kappa, 0.0)
     sign = np.where(kappa > kmin, 1, np.where(kappa < -kmin, -1, 0))
     starts = (sign != 0) & np.concatenate([[True], sign[1:] != sign[:-1]])
@@ -655,6 +661,89 @@ def test_curve_turn_count_matches_the_definition():
         p = plan(grid, (1.5, 1.5), (38.5, 38.5), pruning=pruning).stages["smoothed"].points
         for kmin in (1e-3, 0.1):
             assert inflection_points(p, curve=True, min_curvature=kmin) == _curve_turns_reference(p, kmin)
+
+
+def _near_threshold_curve(rng, n, kmin):
+    """A polyline of chords of length ~1 whose heading changes sit at a threshold to the last
+    bits: kmin * lbar (curvature kmin), the noise floor, +-pi (reversals), exactly 0 (straight
+    runs) or a zigzag, each run a few samples long, at a random offset and orientation."""
+    length = rng.choice([0.01, 0.25, 1.0, 7.0])
+    dh = np.empty(n - 2)
+    i = 0
+    while i < len(dh):
+        k = min(int(rng.integers(1, 8)), len(dh) - i)
+        kind = rng.integers(6)
+        rel = rng.choice([0.0, 1e-16, -1e-16, 1e-15, -1e-15, 1e-13, -1e-13, 1e-9], size=k)
+        sgn = rng.choice([-1.0, 1.0])
+        if kind == 0:  # curvature kmin to the last bits
+            dh[i:i + k] = sgn * kmin * length * (1.0 + rel)
+        elif kind == 1:  # reversals: turns of ~pi either way
+            dh[i:i + k] = rng.choice([-1.0, 1.0], size=k) * (np.pi - np.abs(rel) * rng.choice([0.0, 1.0, 1e6]))
+        elif kind == 2:  # straight
+            dh[i:i + k] = 0.0
+        elif kind == 3:  # zigzag of alternating turns
+            dh[i:i + k] = sgn * rng.uniform(1e-3, 1.0) * (-1.0) ** np.arange(k)
+        elif kind == 4:  # at the noise floor (64 ulps of ~|x| per chord)
+            dh[i:i + k] = sgn * 64.0 * np.finfo(np.float64).eps * 1e3 / length * (1.0 + rel * 1e3)
+        else:  # a plain turn
+            dh[i:i + k] = sgn * rng.uniform(0.0, 3.0)
+        i += k
+    h = rng.uniform(-np.pi, np.pi) + np.concatenate([[0.0], np.cumsum(dh)])
+    steps = length * np.c_[np.cos(h), np.sin(h)]
+    return rng.choice([0.0, 1e3]) + np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
+
+
+def test_compiled_curve_turn_count_is_the_definitions():
+    # _core.curve_turns counts with libm's atan2 / hypot and a +-2 pi wrap (NumPy's arctan2
+    # differs in the last bit): it must give the definition's count wherever it decides, and
+    # say undecided (-1) wherever those bits could matter; _curve_turns then counts in NumPy.
+    # The thresholds are put on the definition's own values (kmin = |d| / lbar of a sample,
+    # the noise floor at |d| of another, nudged by a few ulps), so the last bits do decide.
+    from ompl_improved_astar import _core
+    from ompl_improved_astar.metrics import _NOISE_COEF, _curve_turns, _curve_turns_numpy, as_path
+
+    rng = np.random.default_rng(20261224)
+    decided = undecided = 0
+    for trial in range(1500):
+        n = int(rng.integers(3, 300))
+        kmin = float(rng.choice([0.0, 1e-3, 0.05, 1.0]))
+        raw = _near_threshold_curve(rng, n, kmin if kmin > 0 else 1e-3) if trial % 3 else _wiggly_curve(rng, n)
+        p = as_path(raw)
+        coef = _NOISE_COEF
+        q = _dedup_reference(p)
+        if len(q) >= 3 and trial % 2:
+            d, lbar = _curve_turn_values(q)
+            rel = rng.choice([0.0, 2e-16, -2e-16, 1e-15, -1e-15, 1e-14, -1e-14], size=2)
+            j, k = rng.integers(len(d), size=2)
+            kmin = float(abs(d[j]) / lbar[j] * (1.0 + rel[0]))
+            if trial % 4 == 1:
+                coef = float(abs(d[k]) * lbar[k] / np.max(np.abs(q)) * (1.0 + rel[1]))
+        ref = _curve_turns_reference(p, kmin, coef)
+        got = _core.curve_turns(p, coef, kmin)
+        if got >= 0:
+            decided += 1
+            assert got == ref, (trial, kmin, coef)
+        else:
+            undecided += 1
+        if coef == _NOISE_COEF:
+            assert _curve_turns(p, kmin) == _curve_turns_numpy(p, kmin) == ref, (trial, kmin)
+    # both paths run: many curves are decided by the core, the near-threshold ones are not
+    assert decided > 200 and undecided > 300, (decided, undecided)
+
+    from ompl_improved_astar.pipeline import plan
+
+    grid = OccupancyGrid.load(MAPS / "paper40.map")
+    curves = [plan(grid, (1.5, 1.5), (38.5, 38.5), pruning=pr).stages["smoothed"].points for pr in ("paper", "taut")]
+    big = OccupancyGrid.from_movingai(movingai("64room_005.map"))
+    from ompl_improved_astar.io.scenarios import read_scenarios
+
+    for sc in sorted(read_scenarios(movingai("64room_005.map.scen")), key=lambda s: (s.optimal_length, s.index))[-3:]:
+        curves.append(plan(big, sc.start, sc.goal, cells=True).stages["smoothed"].points)
+    for c in curves:
+        p = as_path(c)
+        for kmin in (1e-3, 0.1):
+            # the pipeline's curves are decided by the core (no NumPy fallback on the hot path)
+            assert _core.curve_turns(p, _NOISE_COEF, kmin) == _curve_turns_reference(p, kmin) >= 0
 
 
 def _densify_reference(p, spacing):

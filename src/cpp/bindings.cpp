@@ -435,6 +435,14 @@ namespace
         return oia::path_min_clearance(g, pts.data(), static_cast<int64_t>(pts.shape(0)), max_dist, border);
     }
 
+    // metrics._curve_turns's count, or -1 when undecided (see metrics.h)
+    int64_t curve_turns(const PointArray &pts, double noise_coef, double kmin)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        nb::gil_scoped_release release;
+        return oia::curve_turns(pts.data(), static_cast<int64_t>(pts.shape(0)), noise_coef, kmin);
+    }
+
     // -- taut (taut.h) ----------------------------------------------------------------------
 
     using PathArray = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
@@ -707,6 +715,10 @@ NB_MODULE(_core, m)
     m.def("path_min_clearance", &path_min_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
           "polyline_min_clearance's value, found coarse to fine (a first pass over ~64 spread segments bounds "
           "the search of every segment): fast on long curves through open space.");
+    m.def("curve_turns", &curve_turns, "points"_a, "noise_coef"_a, "kmin"_a,
+          "metrics._curve_turns: the turns (maximal runs of samples turning the same way) of a sampled curve "
+          "(libm atan2 / hypot, a +-2 pi wrap), or -1 when a heading change is too near a threshold or pi to "
+          "decide it as NumPy's definition would.");
     m.def("taut_polyline", &taut_polyline, "occupied"_a, "points"_a,
           "The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).");
     nb::class_<TautMap>(m, "TautMap", "Per-grid data of the taut stage (read-only once built; share it).")

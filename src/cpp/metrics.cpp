@@ -183,4 +183,56 @@ namespace oia
         }
         return best > 0.0 ? polyline_min_clearance(g, p, n, best, border) : best;
     }
+
+    int64_t curve_turns(const double *p, int64_t n, double noise_coef, double kmin)
+    {
+        std::vector<int64_t> kept;
+        dedup_indices(p, n, kept);
+        const int64_t m = static_cast<int64_t>(kept.size());
+        if (m < 3)
+            return 0;
+        double maxabs = 0.0;
+        for (const int64_t k : kept)
+            maxabs = std::max(maxabs, std::max(std::fabs(p[2 * k]), std::fabs(p[2 * k + 1])));
+        const double scale = noise_coef * maxabs;
+        const double half = 0.5 * TWO_PI;
+        int64_t count = 0;
+        int prev = 0;
+        // the chord and heading of segment i - 1 (kept[i - 1] -> kept[i]), carried along
+        double sx = p[2 * kept[1]] - p[2 * kept[0]], sy = p[2 * kept[1] + 1] - p[2 * kept[0] + 1];
+        double h0 = std::atan2(sy, sx), l0 = std::hypot(sx, sy);
+        for (int64_t i = 1; i + 1 < m; ++i)
+        {
+            sx = p[2 * kept[i + 1]] - p[2 * kept[i]];
+            sy = p[2 * kept[i + 1] + 1] - p[2 * kept[i] + 1];
+            const double h1 = std::atan2(sy, sx), l1 = std::hypot(sx, sy);
+            const double dh = h1 - h0;
+            const double d = dh > half ? dh - TWO_PI : dh <= -half ? dh + TWO_PI : dh;
+            const double lbar = 0.5 * (l0 + l1);
+            h0 = h1;
+            l0 = l1;
+            if (!std::isfinite(lbar))
+                return -1;
+            const double ad = std::fabs(d);
+            if (ad >= half - 1e-9)
+                return -1;
+            const double margin = 1e-12 * ad + 1e-13;
+            const double noise = scale / lbar;
+            int sign = 0;
+            if (std::fabs(ad - noise) <= margin + 1e-12 * noise)
+                return -1;
+            if (ad > noise)
+            {
+                const double kthr = kmin * lbar;
+                if (std::fabs(ad - kthr) <= margin + 1e-12 * kthr)
+                    return -1;
+                if (ad > kthr)
+                    sign = d > 0.0 ? 1 : -1;
+            }
+            if (sign != 0 && sign != prev)
+                ++count;
+            prev = sign;
+        }
+        return count;
+    }
 }  // namespace oia

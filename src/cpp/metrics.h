@@ -42,6 +42,16 @@ namespace oia
     /// obstacle (a curve of thousands of samples through open space); the bound cuts those short.
     /// Exact: the minimum does not depend on the order, and the bound is a segment's own value.
     double path_min_clearance(const GridView &g, const double *pts, int64_t n, double max_dist, bool border);
+
+    /// metrics._curve_turns (inflection_points with curve=True) on pts (n, 2): dedup_indices, then
+    /// the number of maximal runs of samples turning the same way, a sample turning when its
+    /// heading change d (wrapped to (-pi, pi]) has |d| > noise = noise_coef * max|p| / lbar and
+    /// |d| / lbar > kmin (lbar: the mean of its two chords). libm's atan2 and hypot and a +-2 pi
+    /// wrap, not NumPy's arctan2 and angle(exp(1j x)): the values may differ in the last bits, so
+    /// wherever that could decide a test (|d| within a relative 1e-12 + 1e-13 of noise or of
+    /// kmin * lbar, |d| within 1e-9 of pi, a chord that is not finite) it returns -1, undecided
+    /// (the caller counts the definition's way). Otherwise the definition's count exactly.
+    int64_t curve_turns(const double *pts, int64_t n, double noise_coef, double kmin);
 }  // namespace oia
 
 #endif

@@ -278,8 +278,22 @@ def inflection_points(
     return _curve_turns(p, non_negative(min_curvature, "min_curvature"))
 
 
+#: ``_NOISE_ULPS * eps``: the noise scale is this times the largest coordinate magnitude
+_NOISE_COEF = float(_NOISE_ULPS * np.finfo(np.float64).eps)
+
+
 def _curve_turns(p: NDArray[np.float64], kmin: float) -> int:
-    """:func:`inflection_points` with ``curve=True`` of an :func:`as_path` array."""
+    """:func:`inflection_points` with ``curve=True`` of an :func:`as_path` array. Compiled
+    (``_core.curve_turns``: libm's atan2 and hypot, a +-2 pi wrap); where a heading change is
+    within a margin of a threshold or of +-pi, so that the last bits of those could decide it,
+    the core says undecided and :func:`_curve_turns_numpy` (the definition's values there)
+    counts. The same count either way (tests/test_metrics.py)."""
+    n = _core.curve_turns(p, _NOISE_COEF, kmin)
+    return n if n >= 0 else _curve_turns_numpy(p, kmin)
+
+
+def _curve_turns_numpy(p: NDArray[np.float64], kmin: float) -> int:
+    """:func:`_curve_turns` in NumPy (the reference the compiled count is tested against)."""
     p = _dedup(p)
     if len(p) < 3:
         return 0
@@ -288,7 +302,7 @@ def _curve_turns(p: NDArray[np.float64], kmin: float) -> int:
     dh = np.diff(heading)
     # rounding noise of the coordinates: far from the origin (or at a tiny resolution) the
     # samples of a straight curve wobble by ~eps * |x|, a heading change of ~eps * |x| / chord
-    scale = _NOISE_ULPS * np.finfo(np.float64).eps * float(np.max(np.abs(p)))
+    scale = _NOISE_COEF * float(np.max(np.abs(p)))
     d, lbar = _turns_for_signs(seg, dh, scale, kmin)
     noise = scale / lbar
     kappa = d / lbar
