@@ -198,40 +198,73 @@ namespace oia
         const double half = 0.5 * TWO_PI;
         int64_t count = 0;
         int prev = 0;
-        // the chord and heading of segment i - 1 (kept[i - 1] -> kept[i]), carried along
-        double sx = p[2 * kept[1]] - p[2 * kept[0]], sy = p[2 * kept[1] + 1] - p[2 * kept[0] + 1];
-        double h0 = std::atan2(sy, sx), l0 = std::hypot(sx, sy);
+        // the chord of segment i - 1 (kept[i - 1] -> kept[i]), its length and heading (the
+        // heading only once needed), carried along
+        double ax = p[2 * kept[1]] - p[2 * kept[0]], ay = p[2 * kept[1] + 1] - p[2 * kept[0] + 1];
+        double la = std::sqrt(ax * ax + ay * ay), ha = 0.0;
+        bool have_ha = false;
         for (int64_t i = 1; i + 1 < m; ++i)
         {
-            sx = p[2 * kept[i + 1]] - p[2 * kept[i]];
-            sy = p[2 * kept[i + 1] + 1] - p[2 * kept[i] + 1];
-            const double h1 = std::atan2(sy, sx), l1 = std::hypot(sx, sy);
-            const double dh = h1 - h0;
-            const double d = dh > half ? dh - TWO_PI : dh <= -half ? dh + TWO_PI : dh;
-            const double lbar = 0.5 * (l0 + l1);
-            h0 = h1;
-            l0 = l1;
+            const double bx = p[2 * kept[i + 1]] - p[2 * kept[i]], by = p[2 * kept[i + 1] + 1] - p[2 * kept[i] + 1];
+            const double lb = std::sqrt(bx * bx + by * by);
+            // sqrt(x*x + y*y) is hypot to two ulps; a relative 1e-12 band covers that
+            const double lbar = 0.5 * (la + lb);
             if (!std::isfinite(lbar))
                 return -1;
-            const double ad = std::fabs(d);
-            if (ad >= half - 1e-9)
-                return -1;
-            const double margin = 1e-12 * ad + 1e-13;
-            const double noise = scale / lbar;
+            const double noise = scale / lbar, kthr = kmin * lbar;
+            const double thr = std::max(noise, kthr);
+            const double cross = ax * by - ay * bx, dot = ax * bx + ay * by, ll = la * lb;
             int sign = 0;
-            if (std::fabs(ad - noise) <= margin + 1e-12 * noise)
-                return -1;
-            if (ad > noise)
+            bool decided = false;
+            if (dot > 0.5 * ll)
             {
-                const double kthr = kmin * lbar;
-                if (std::fabs(ad - kthr) <= margin + 1e-12 * kthr)
-                    return -1;
-                if (ad > kthr)
-                    sign = d > 0.0 ? 1 : -1;
+                // |d| < 60 degrees: sin |d| <= |d| <= tan |d| bound the angle between the chords
+                // (the definition's d is it to ~1e-15, its difference of two atan2 values): far
+                // from the thresholds (the margins below, and then some) no atan2 is needed
+                const double ac = std::fabs(cross);
+                const double lo = ac / ll * (1.0 - 1e-13) - 1e-15, hi = ac / dot * (1.0 + 1e-13) + 1e-15;
+                const double band = 1e-12 * hi + 1e-13 + 1e-12 * thr;
+                if (hi < noise - band - 1e-12 * noise || hi < kthr - band - 1e-12 * kthr)
+                    decided = true;  // straight on
+                else if (lo > thr + band)
+                {
+                    decided = true;
+                    sign = cross > 0.0 ? 1 : -1;
+                }
             }
+            if (!decided)
+            {
+                // near a threshold or turning by 60 degrees or more: the heading change as the
+                // definition takes it (libm's atan2, +-2 pi wrap), undecided within a margin
+                if (!have_ha)
+                    ha = std::atan2(ay, ax);
+                const double hb = std::atan2(by, bx);
+                const double dh = hb - ha;
+                ha = hb;
+                have_ha = true;
+                const double d = dh > half ? dh - TWO_PI : dh <= -half ? dh + TWO_PI : dh;
+                const double ad = std::fabs(d);
+                if (ad >= half - 1e-9)
+                    return -1;
+                const double margin = 1e-12 * ad + 1e-13;
+                if (std::fabs(ad - noise) <= margin + 1e-12 * noise)
+                    return -1;
+                if (ad > noise)
+                {
+                    if (std::fabs(ad - kthr) <= margin + 1e-12 * kthr)
+                        return -1;
+                    if (ad > kthr)
+                        sign = d > 0.0 ? 1 : -1;
+                }
+            }
+            else
+                have_ha = false;
             if (sign != 0 && sign != prev)
                 ++count;
             prev = sign;
+            ax = bx;
+            ay = by;
+            la = lb;
         }
         return count;
     }

@@ -46,11 +46,13 @@ namespace oia
     /// metrics._curve_turns (inflection_points with curve=True) on pts (n, 2): dedup_indices, then
     /// the number of maximal runs of samples turning the same way, a sample turning when its
     /// heading change d (wrapped to (-pi, pi]) has |d| > noise = noise_coef * max|p| / lbar and
-    /// |d| / lbar > kmin (lbar: the mean of its two chords). libm's atan2 and hypot and a +-2 pi
-    /// wrap, not NumPy's arctan2 and angle(exp(1j x)): the values may differ in the last bits, so
-    /// wherever that could decide a test (|d| within a relative 1e-12 + 1e-13 of noise or of
-    /// kmin * lbar, |d| within 1e-9 of pi, a chord that is not finite) it returns -1, undecided
-    /// (the caller counts the definition's way). Otherwise the definition's count exactly.
+    /// |d| / lbar > kmin (lbar: the mean of its two chords). Not NumPy's arctan2 and
+    /// angle(exp(1j x)): away from the thresholds the chords' cross and dot products bound |d|
+    /// (sin |d| <= |d| <= tan |d|, below 60 degrees), elsewhere libm's atan2 and a +-2 pi wrap
+    /// give it; chords by sqrt(x*x + y*y). Those may differ from the definition's values in the
+    /// last bits, so wherever that could decide a test (|d| within a relative 1e-12 + 1e-13 of
+    /// noise or of kmin * lbar, within 1e-9 of pi, a chord that is not finite) it returns -1,
+    /// undecided (the caller counts the definition's way). Otherwise the definition's count.
     int64_t curve_turns(const double *pts, int64_t n, double noise_coef, double kmin);
 }  // namespace oia
 

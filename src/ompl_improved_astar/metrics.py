@@ -59,7 +59,10 @@ run in the compiled core (``_core.dedup_indices``, ``reduce_indices``,
 ``densify``, ``path_min_clearance``; src/cpp/metrics.cpp) with the same
 rules and libm calls as the NumPy / Python definitions, which
 tests/test_metrics.py keeps and compares them with; the heading changes
-stay NumPy's (its SIMD ``arctan2`` differs from libm's in the last bit).
+stay NumPy's (its SIMD ``arctan2`` differs from libm's in the last bit), so
+every float metric is NumPy's. The curve turn count, an integer, is compiled
+(``_core.curve_turns``) with a margin around every threshold and +-pi inside
+which it defers to the NumPy count: the same count.
 """
 
 from __future__ import annotations
@@ -284,7 +287,8 @@ _NOISE_COEF = float(_NOISE_ULPS * np.finfo(np.float64).eps)
 
 def _curve_turns(p: NDArray[np.float64], kmin: float) -> int:
     """:func:`inflection_points` with ``curve=True`` of an :func:`as_path` array. Compiled
-    (``_core.curve_turns``: libm's atan2 and hypot, a +-2 pi wrap); where a heading change is
+    (``_core.curve_turns``: bounds from the chords' cross and dot products, libm's atan2 and a
+    +-2 pi wrap near a threshold); where a heading change is
     within a margin of a threshold or of +-pi, so that the last bits of those could decide it,
     the core says undecided and :func:`_curve_turns_numpy` (the definition's values there)
     counts. The same count either way (tests/test_metrics.py)."""
