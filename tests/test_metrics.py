@@ -610,7 +610,10 @@ def _curve_turn_values(p):
     return d, 0.5 * (lens[:-1] + lens[1:])
 
 
-def _curve_turns_reference(p, kmin, noise_coef=64.0 * np.finfo(np.float64).eps):
+_NOISE_COEF_REFERENCE = 64.0 * np.finfo(np.float64).eps  # the definition's 64 ulps
+
+
+def _curve_turns_reference(p, kmin, noise_coef=_NOISE_COEF_REFERENCE):
     """inflection_points(curve=True) as defined (the noise scale noise_coef * max |x|)."""
     p = _dedup_reference(p)
     if len(p) < 3:
