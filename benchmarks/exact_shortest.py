@@ -9,8 +9,9 @@ Maps: every shared Moving AI map (``../shared/data/movingai``). Problems per map
 ``--spread`` scenario problems evenly spaced in optimal length plus the
 ``--longest`` longest ones. Each query runs ``--repeat`` times after one
 warm-up, the minimum is kept; mesh and JPS run in the same process, one after
-the other on the same problem. ``build ms`` is the navigation mesh's
-construction (once per grid; cached afterwards, not part of the query times).
+the other on the same problem. ``build ms`` is the construction of the navigation mesh with
+landmarks (the one every query of a grid but the first uses; cached, not part of the query
+times), ``plain ms`` that of the plain mesh the first query builds and uses.
 
 Columns: ``mesh``/``jps`` median and max query ms; ``ratio`` = median over the
 problems of mesh time / JPS time (<= 2 is the issue's target on the 512^2 and
@@ -22,7 +23,7 @@ per map, default 5) whose length equals the visibility-graph reference
 the taut mode (exact where the map has no obstacle islands, as maze512);
 ``lm gain`` = median over the problems of the compiled search's time without
 landmarks (``NavMesh(landmarks=0)``) over its time with the default ones (both
-called directly, same process; ``build ms`` includes the landmarks).
+called directly, same process).
 
 ``--cpu`` times with this thread's CPU time instead of wall time (loaded machines).
 """
@@ -76,8 +77,10 @@ def best_time(fn, repeat: int):
 
 def run_map(name: str, spread: int, longest: int, repeat: int, n_ref: int) -> dict:
     grid, probs = problems(name, spread, longest)
-    build, mesh = best_time(lambda: navmesh(OccupancyGrid(grid.occupied)), repeat)
-    navmesh(grid)  # the cached one the queries use
+    build, mesh = best_time(lambda: _core.NavMesh(grid.occupied_u8), repeat)
+    build0, _ = best_time(lambda: _core.NavMesh(grid.occupied_u8, landmarks=0), repeat)
+    navmesh(grid)  # the first query's plain mesh,
+    navmesh(grid)  # then the cached landmark mesh every query below uses
     shortest_path(grid, probs[0].start, probs[0].goal, cells=True)  # warm-up
     astar(grid, probs[0].start, probs[0].goal, cells=True, algorithm="jps", heuristic="octile")
     checker = GridSegmentChecker(grid)
@@ -111,7 +114,7 @@ def run_map(name: str, spread: int, longest: int, repeat: int, n_ref: int) -> di
         ref = shortest_path(grid, sc.start, sc.goal, cells=True, method="visibility")
         r = shortest_path(grid, sc.start, sc.goal, cells=True)
         n_eq += abs(ref.length - r.length) <= 1e-6
-    return dict(map=name, n=len(probs), polygons=mesh.polygons, corners=mesh.corners, build_ms=1e3 * build,
+    return dict(map=name, n=len(probs), polygons=mesh.polygons, corners=mesh.corners, build_ms=1e3 * build, plain_ms=1e3 * build0,
                 mesh_med=1e3 * statistics.median(t_mesh), mesh_max=1e3 * max(t_mesh),
                 jps_med=1e3 * statistics.median(t_jps), jps_max=1e3 * max(t_jps),
                 ratio=statistics.median(ratios), len_opt8=(statistics.mean(over), max(over)), ref=f"{n_eq}/{len(refs)}",
@@ -132,13 +135,13 @@ def main(argv=None) -> None:
         global CLOCK
         CLOCK = time.thread_time
     names = args.maps.split(",") if args.maps else sorted(p.stem for p in DATA.glob("*.map"))
-    header = (f"{'map':<18} {'n':>3} {'polygons':>8} {'corners':>7} {'build ms':>8} {'mesh med':>8} {'mesh max':>8} "
+    header = (f"{'map':<18} {'n':>3} {'polygons':>8} {'corners':>7} {'build ms':>8} {'plain ms':>8} {'mesh med':>8} {'mesh max':>8} "
               f"{'jps med':>8} {'jps max':>8} {'ratio':>6} {'len/opt8':>13} {'== ref':>6} {'== taut':>7} {'lm gain':>7}")
     print(header)
     print("-" * len(header))
     for name in names:
         r = run_map(name, args.spread, args.longest, args.repeat, args.reference)
-        print(f"{r['map']:<18} {r['n']:>3} {r['polygons']:>8} {r['corners']:>7} {r['build_ms']:>8.2f} "
+        print(f"{r['map']:<18} {r['n']:>3} {r['polygons']:>8} {r['corners']:>7} {r['build_ms']:>8.2f} {r['plain_ms']:>8.2f} "
               f"{r['mesh_med']:>8.3f} {r['mesh_max']:>8.2f} {r['jps_med']:>8.3f} {r['jps_max']:>8.2f} "
               f"{r['ratio']:>6.2f} {r['len_opt8'][0]:>6.4f} {r['len_opt8'][1]:>6.4f} {r['ref']:>6} {r['taut']:>7} "
               f"{r['lm_gain']:>7.2f}",

@@ -110,9 +110,56 @@ def test_mesh_rectangles_tile_the_free_cells(seed):
 
 
 def test_mesh_is_built_once_per_grid():
-    grid = OccupancyGrid(np.zeros((5, 5), bool))
-    assert navmesh(grid) is navmesh(grid)
-    assert navmesh(OccupancyGrid(np.zeros((5, 5), bool))) is not navmesh(grid)
+    # the first use: the plain mesh; the second builds the landmark mesh, which serves from then on
+    occ = np.zeros((9, 9), bool)
+    occ[3:6, 3:6] = True
+    grid = OccupancyGrid(occ)
+    first = navmesh(grid)
+    assert first.landmarks == 0
+    second = navmesh(grid)
+    assert second is not first and second.landmarks == _core.NavMesh(grid.occupied_u8).landmarks > 0
+    assert navmesh(grid) is second
+    assert navmesh(OccupancyGrid(occ)) is not second
+
+
+def test_first_and_later_queries_of_a_grid_give_the_same_paths():
+    # the plain mesh (first query) and the landmark mesh (later ones) are both exact
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        occ = rng.random((24, 24)) < 0.25
+        free = np.argwhere(~occ)
+        a, b = free[rng.choice(len(free), 2, replace=False)]
+        grid = OccupancyGrid(occ)
+        first = shortest_path(grid, a[::-1], b[::-1], cells=True)
+        assert navmesh(grid).landmarks > 0 or not free.size
+        later = shortest_path(grid, a[::-1], b[::-1], cells=True)
+        ref = shortest_path(grid, a[::-1], b[::-1], cells=True, method="visibility")
+        assert first.found == later.found == ref.found
+        if ref.found:
+            assert first.length == pytest.approx(ref.length, abs=TOL)
+            assert later.length == pytest.approx(ref.length, abs=TOL)
+
+
+def test_concurrent_first_queries_share_one_mesh_per_kind():
+    import threading
+
+    occ = np.zeros((40, 40), bool)
+    occ[10:30, 19:21] = True
+    grid = OccupancyGrid(occ)
+    seen, barrier = [], threading.Barrier(6)
+
+    def use():
+        barrier.wait()
+        for _ in range(5):
+            seen.append(navmesh(grid))
+
+    threads = [threading.Thread(target=use) for _ in range(6)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len({id(m) for m in seen}) == 2  # one plain, one with landmarks: each built once
+    assert sum(m.landmarks == 0 for m in seen) == 1
 
 
 # ---------------------------------------------------------------- random small grids

@@ -48,8 +48,8 @@ tree are computed with the mesh: an optimal path never enters a polygon off
 the tree path between the start's and the goal's components (it would leave
 and re-enter the same convex cut polygon), so on a maze (a tree of corridors)
 the search sees only the corridor between start and goal. The mesh is built
-once per grid (:func:`navmesh`, cached; the landmark searches make most of its
-cost) and shared read-only; the search
+once per grid (:func:`navmesh`, cached: the first query runs on the plain mesh, the second
+builds the landmarks, which make most of the cost) and shared read-only; the search
 releases the GIL and keeps its workspace per thread, so one grid serves many
 threads. Free-space components are labelled with the mesh, so an unreachable
 goal costs two point look-ups. Time: like A* over the mesh's intervals (a
@@ -126,6 +126,7 @@ from __future__ import annotations
 import heapq
 import logging
 import math
+import threading
 import time
 from dataclasses import dataclass
 
@@ -396,9 +397,38 @@ def shortest_path(
     return done(True, pts[chain[::-1]], edges, expansions)
 
 
+class _Meshes:
+    """A grid's navigation meshes: the plain one (no landmarks) and the one with landmark bounds."""
+
+    __slots__ = ("plain", "full", "lock")
+
+    def __init__(self) -> None:
+        self.plain: _core.NavMesh | None = None
+        self.full: _core.NavMesh | None = None
+        self.lock = threading.Lock()
+
+
 def navmesh(grid: OccupancyGrid) -> _core.NavMesh:
-    """The navigation mesh of ``grid``'s free space (built on first use, cached per grid, read-only)."""
-    return derived(grid, ("navmesh",), lambda: _core.NavMesh(grid.occupied_u8))
+    """
+    The navigation mesh of ``grid``'s free space for the next query (cached per grid, read-only).
+
+    The first use builds the plain mesh (no landmarks); the second builds the mesh with landmark
+    bounds, which serves every later query. Both give the same exact paths; the landmarks' one-to-all
+    searches cost about ten times the plain build (~0.1 s on a 1024^2 city map), which pays only on
+    a grid that is queried again. Threads share both meshes; a build runs once, under the grid's lock.
+    """
+    meshes = derived(grid, ("navmesh",), _Meshes)
+    full = meshes.full
+    if full is not None:
+        return full
+    with meshes.lock:
+        if meshes.full is not None:
+            return meshes.full
+        if meshes.plain is None:
+            meshes.plain = _core.NavMesh(grid.occupied_u8, landmarks=0)
+            return meshes.plain
+        meshes.full = _core.NavMesh(grid.occupied_u8)
+        return meshes.full
 
 
 def _mesh_path(
