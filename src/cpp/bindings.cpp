@@ -487,16 +487,8 @@ namespace
         stage(const PointArray &pts, double origin_x, double origin_y, double resolution, int k, bool optimal,
               int max_flips) const
         {
-            require_columns(pts.shape(1), 2, "points");
-            if (k < 1)
-                throw nb::value_error("k must be >= 1");
             oia::TautStageResult r;
-            oia::TautStatus status;
-            {
-                nb::gil_scoped_release release;
-                status = oia::taut_stage(map, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x, origin_y,
-                                         resolution, k, optimal, max_flips, r);
-            }
+            const oia::TautStatus status = run_stage(pts, origin_x, origin_y, resolution, k, optimal, max_flips, r);
             return {path_or_none(status, std::move(r.path)), static_cast<int>(status), static_cast<int>(r.source),
                     r.length, r.astar, r.paper, r.pruned, r.runs, r.flips, r.checks};
         }
@@ -506,17 +498,21 @@ namespace
                                                                  double resolution, int k, bool optimal,
                                                                  int max_flips) const
         {
+            oia::TautStageResult r;
+            const oia::TautStatus status = run_stage(pts, origin_x, origin_y, resolution, k, optimal, max_flips, r);
+            return {path_or_none(status, std::move(r.path)), r.checks};
+        }
+
+        // the checked arguments, then the compiled stage without the GIL (stage and stage_path)
+        oia::TautStatus run_stage(const PointArray &pts, double origin_x, double origin_y, double resolution, int k,
+                                  bool optimal, int max_flips, oia::TautStageResult &r) const
+        {
             require_columns(pts.shape(1), 2, "points");
             if (k < 1)
                 throw nb::value_error("k must be >= 1");
-            oia::TautStageResult r;
-            oia::TautStatus status;
-            {
-                nb::gil_scoped_release release;
-                status = oia::taut_stage(map, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x, origin_y,
-                                         resolution, k, optimal, max_flips, r);
-            }
-            return {path_or_none(status, std::move(r.path)), r.checks};
+            nb::gil_scoped_release release;
+            return oia::taut_stage(map, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x, origin_y, resolution,
+                                   k, optimal, max_flips, r);
         }
 
         // the homotopy word of a polyline (cell units) as int64 letters, or None (not a free polyline)

@@ -115,19 +115,25 @@ namespace oia
     /// obstacle cell (c, r) that proves segment_free false: the segment's piece in that cell
     /// then has its midpoint at least 5e-7 inside it (distance to a convex boundary is
     /// concave along a chord), and the walk tests that midpoint.
-    inline bool crosses_cell_core(double x0, double y0, double x1, double y1, int64_t c, int64_t r)
+    /// Whether segment (x0, y0) -> (x1, y1) meets the closed box [lx, hx] x [ly, hy]: separating axes of a
+    /// segment and a box, the box's two axes, then the segment's normal (no divisions).
+    inline bool segment_meets_box(double x0, double y0, double x1, double y1, double lx, double hx, double ly,
+                                  double hy)
     {
-        // separating axes of a segment and a box: the box's two axes, then the segment's normal
-        // (no divisions; a rounding slip of 1e-16 is harmless, the core lies 1e-6 inside the cell)
-        constexpr double MU = 1e-6;
-        const double lx = static_cast<double>(c) + MU, hx = static_cast<double>(c + 1) - MU;
-        const double ly = static_cast<double>(r) + MU, hy = static_cast<double>(r + 1) - MU;
         if (std::max(x0, x1) < lx || std::min(x0, x1) > hx || std::max(y0, y1) < ly || std::min(y0, y1) > hy)
             return false;
         const double dx = x1 - x0, dy = y1 - y0;
         const double a1 = dx * (ly - y0) - dy * (lx - x0), a2 = dx * (ly - y0) - dy * (hx - x0);
         const double a3 = dx * (hy - y0) - dy * (lx - x0), a4 = dx * (hy - y0) - dy * (hx - x0);
         return !((a1 > 0.0 && a2 > 0.0 && a3 > 0.0 && a4 > 0.0) || (a1 < 0.0 && a2 < 0.0 && a3 < 0.0 && a4 < 0.0));
+    }
+
+    inline bool crosses_cell_core(double x0, double y0, double x1, double y1, int64_t c, int64_t r)
+    {
+        // the cell's core: a rounding slip of 1e-16 in the test is harmless, the core lies 1e-6 inside the cell
+        constexpr double MU = 1e-6;
+        return segment_meets_box(x0, y0, x1, y1, static_cast<double>(c) + MU, static_cast<double>(c + 1) - MU,
+                                 static_cast<double>(r) + MU, static_cast<double>(r + 1) - MU);
     }
 
     /// segs: m rows of [x0, y0, x1, y1]; out[i] = segment_free(segment i).

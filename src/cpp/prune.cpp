@@ -166,13 +166,7 @@ namespace oia
             // the separating-axis test of crosses_cell_core (line_of_sight.h) on the run's box shrunk by MU
             static bool proves(const Run &q, double x0, double y0, double x1, double y1)
             {
-                const double lx = q.lx, hx = q.hx, ly = q.ly, hy = q.hy;
-                if (std::max(x0, x1) < lx || std::min(x0, x1) > hx || std::max(y0, y1) < ly || std::min(y0, y1) > hy)
-                    return false;
-                const double dx = x1 - x0, dy = y1 - y0;
-                const double a1 = dx * (ly - y0) - dy * (lx - x0), a2 = dx * (ly - y0) - dy * (hx - x0);
-                const double a3 = dx * (hy - y0) - dy * (lx - x0), a4 = dx * (hy - y0) - dy * (hx - x0);
-                return !((a1 > 0.0 && a2 > 0.0 && a3 > 0.0 && a4 > 0.0) || (a1 < 0.0 && a2 < 0.0 && a3 < 0.0 && a4 < 0.0));
+                return segment_meets_box(x0, y0, x1, y1, q.lx, q.hx, q.ly, q.hy);
             }
         };
 
