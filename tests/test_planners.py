@@ -145,7 +145,6 @@ def test_improved_stages_never_longer(arena):
         assert exact_free(grid, pts), f"stage {stage} collides"
 
 
-
 def test_stage_metrics_are_the_metrics_of_the_stages(arena):
     """The reported stage figures are exactly metrics.path_length / inflection_points of last_stages."""
     from ompl_improved_astar import metrics

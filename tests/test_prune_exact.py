@@ -138,7 +138,6 @@ def test_walled_grids(seed):
             check_same(grid, res.path, True)
 
 
-
 def zigzag_grid(rng, length=60, copies=3):
     """
     Two-row corridors that switch sides of their middle grid line: runs of free cells above it, then below,

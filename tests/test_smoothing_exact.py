@@ -40,22 +40,27 @@ def check_same(grid, path, spacing, **kw):
         assert np.array_equal(got.points[0], path[0]) and np.array_equal(got.points[-1], path[-1])
 
 
+def search_paths(grid, occ, rng, tries, min_points):
+    """Search paths (A*, cell centres) between random free cells of occ, those of at least min_points points."""
+    free = np.argwhere(~occ)
+    for _ in range(tries):
+        (sr, sc), (gr, gc) = free[rng.integers(len(free), size=2)]
+        res = astar(grid, (sc, sr), (gc, gr), cells=True)
+        if res.found and len(res.path) >= min_points:
+            yield res.path
+
+
 @pytest.mark.parametrize("seed", range(10))
 def test_random_maps(seed):
     rng = np.random.default_rng(seed)
     occ = rng.random((40, 40)) < rng.uniform(0.05, 0.3)
     grid = OccupancyGrid(occ, resolution=float(rng.choice([1.0, 0.1])), origin=tuple(rng.uniform(-3, 3, 2)))
-    free = np.argwhere(~occ)
-    for _ in range(5):
-        (sr, sc), (gr, gc) = free[rng.integers(len(free), size=2)]
-        res = astar(grid, (sc, sr), (gc, gr), cells=True)
-        if not res.found or len(res.path) < 2:
-            continue
-        imp, _ = prune_two_way(res.path, GridSegmentChecker(grid))
+    for path in search_paths(grid, occ, rng, 5, 2):
+        imp, _ = prune_two_way(path, GridSegmentChecker(grid))
         spacing = float(rng.choice([0.25, 0.1, 0.5])) * grid.resolution
         check_same(grid, imp, spacing)
         check_same(grid, imp, spacing, max_repairs=1)  # the give-up path too
-        check_same(grid, res.path, spacing)  # unpruned: many collinear control points
+        check_same(grid, path, spacing)  # unpruned: many collinear control points
 
 
 def test_colliding_polygon_falls_back_the_same_way():
@@ -89,16 +94,11 @@ def test_sparse_maps_large_free_hulls(seed):
         else:
             occ[r:r + rng.integers(2, 12), c] = True
     grid = OccupancyGrid(occ, resolution=float(rng.choice([1.0, 0.5])), origin=tuple(rng.uniform(-5, 5, 2)))
-    free = np.argwhere(~occ)
     done = 0
-    for _ in range(40):
-        (sr, sc), (gr, gc) = free[rng.integers(len(free), size=2)]
-        res = astar(grid, (sc, sr), (gc, gr), cells=True)
-        if not res.found or len(res.path) < 8:
-            continue
-        imp, _ = prune_two_way(res.path, GridSegmentChecker(grid))
+    for path in search_paths(grid, occ, rng, 40, 8):
+        imp, _ = prune_two_way(path, GridSegmentChecker(grid))
         check_same(grid, imp, 0.25 * grid.resolution)
-        check_same(grid, res.path, 0.5 * grid.resolution)  # unpruned: long runs of collinear control points
+        check_same(grid, path, 0.5 * grid.resolution)  # unpruned: long runs of collinear control points
         done += 1
     assert done >= 10
 
@@ -112,14 +112,9 @@ def test_coarse_spacing_curve_inside_obstacles_between_free_chords(seed):
     rng = np.random.default_rng(200 + seed)
     occ = rng.random((36, 36)) < rng.uniform(0.1, 0.3)
     grid = OccupancyGrid(occ)
-    free = np.argwhere(~occ)
     done = 0
-    for _ in range(30):
-        (sr, sc), (gr, gc) = free[rng.integers(len(free), size=2)]
-        res = astar(grid, (sc, sr), (gc, gr), cells=True)
-        if not res.found or len(res.path) < 6:
-            continue
-        imp, _ = prune_two_way(res.path, GridSegmentChecker(grid))
+    for path in search_paths(grid, occ, rng, 30, 6):
+        imp, _ = prune_two_way(path, GridSegmentChecker(grid))
         check_same(grid, imp, float(rng.choice([1.0, 1.5, 2.5])))
         done += 1
     assert done >= 5
