@@ -201,17 +201,8 @@ def _stage(
         m["clearance_margin"] = None if m["min_clearance"] is None else m["min_clearance"] - radius
     extras = dict(extras)
     extras["points"] = int(len(points))
-    extras["collision_free"] = _all_free(points, checker)
+    extras["collision_free"] = bool(segments_free(points, checker).all()) if len(points) > 1 else True
     return Stage(name, points, float(time_s), m, extras)
-
-
-def _all_free(points: NDArray[np.float64], checker: SegmentChecker) -> bool:
-    """The checker's verdict on every segment of a stage (True for fewer than 2 points)."""
-    if len(points) < 2:
-        return True
-    if type(checker) is GridSegmentChecker:  # segments_free's batch call without its protocol check
-        return bool(checker.many(points[:-1], points[1:]).all())
-    return bool(segments_free(points, checker).all())
 
 
 

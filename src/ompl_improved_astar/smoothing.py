@@ -165,10 +165,7 @@ def bspline_points(
 
 def segments_free(points: NDArray[np.float64], segment_free: SegmentChecker) -> NDArray[np.bool_]:
     """Per-chord collision check of a polyline with a segment checker ((n-1,) bool, True = free)."""
-    P, Q = points[:-1], points[1:]
-    if isinstance(segment_free, BatchSegmentChecker):
-        return np.asarray(segment_free.many(P, Q), dtype=bool)
-    return np.array([bool(segment_free(a, b)) for a, b in zip(P, Q)], dtype=bool)
+    return _pairs_free(points[:-1], points[1:], segment_free)
 
 
 #: the NumPy loop checks only the chords of pieces whose control windows it has not seen
@@ -177,7 +174,9 @@ REUSE_VERDICTS = True
 
 
 def _pairs_free(P: NDArray[np.float64], Q: NDArray[np.float64], segment_free: SegmentChecker) -> NDArray[np.bool_]:
-    if isinstance(segment_free, BatchSegmentChecker):
+    """segment_free's verdicts on the segments P[i] -> Q[i] (one batch call where it has one; the
+    library's grid checker is tested by its class first, without the runtime protocol check)."""
+    if type(segment_free) is GridSegmentChecker or isinstance(segment_free, BatchSegmentChecker):
         return np.asarray(segment_free.many(P, Q), dtype=bool)
     return np.array([bool(segment_free(a, b)) for a, b in zip(P, Q)], dtype=bool)
 
