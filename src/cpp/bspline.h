@@ -30,51 +30,92 @@ namespace oia
         constexpr double DENSITY = 1.0;
         // samples closer than this in t (or to t = 1) are dropped: u = j + t stays increasing and < j + 1
         constexpr double T_GAP = 1e-9;
+
+        // std::ceil(v) without a libm call for 0 <= v < 2^52 (the same value; std::ceil otherwise)
+        inline double ceil_nonneg(double v)
+        {
+            if (!(v >= 0.0 && v < 4503599627370496.0))
+                return std::ceil(v);
+            const double t = static_cast<double>(static_cast<int64_t>(v));
+            return t < v ? t + 1.0 : t;
+        }
     }  // namespace bspline_detail
 
-    /// Piece j of a control sequence E as x(t) = ((a t + b) t + c) t + d: coefficients M . [E_j .. E_j+3].
+    /// Piece j of a control sequence E as x(t) = ((a t + b) t + c) t + d: coefficients M . [E_j .. E_j+3]
+    /// (each a sum 0 + M_r0 E_j + .. + M_r3 E_j+3 in that order). With SSE2 the x and y halves of
+    /// every step are one two-lane instruction: the same IEEE operations, the same bits.
     struct BSplinePiece
     {
-        double ax, bx, cx, dx, ay, by, cy, dy;
+        alignas(16) double a[2], b[2], c[2], d[2];  ///< [x, y] coefficients of t^3, t^2, t, 1
 
         BSplinePiece(const double *E, int64_t j)
         {
             using bspline_detail::M;
-            double c[4][2];
+            const double *e = E + 2 * j;
+            double *out[4] = {a, b, c, d};
+#if defined(__SSE2__)
+            const __m128d p0 = _mm_loadu_pd(e), p1 = _mm_loadu_pd(e + 2), p2 = _mm_loadu_pd(e + 4),
+                          p3 = _mm_loadu_pd(e + 6);
             for (int r = 0; r < 4; ++r)
             {
-                c[r][0] = c[r][1] = 0.0;
-                for (int k = 0; k < 4; ++k)
-                {
-                    c[r][0] += M[r][k] * E[2 * (j + k)];
-                    c[r][1] += M[r][k] * E[2 * (j + k) + 1];
-                }
+                __m128d v = _mm_add_pd(_mm_setzero_pd(), _mm_mul_pd(_mm_set1_pd(M[r][0]), p0));
+                v = _mm_add_pd(v, _mm_mul_pd(_mm_set1_pd(M[r][1]), p1));
+                v = _mm_add_pd(v, _mm_mul_pd(_mm_set1_pd(M[r][2]), p2));
+                v = _mm_add_pd(v, _mm_mul_pd(_mm_set1_pd(M[r][3]), p3));
+                _mm_store_pd(out[r], v);
             }
-            ax = c[0][0], bx = c[1][0], cx = c[2][0], dx = c[3][0];
-            ay = c[0][1], by = c[1][1], cy = c[2][1], dy = c[3][1];
+#else
+            for (int r = 0; r < 4; ++r)
+                for (int q = 0; q < 2; ++q)
+                {
+                    double v = 0.0;
+                    for (int k = 0; k < 4; ++k)
+                        v += M[r][k] * e[2 * k + q];
+                    out[r][q] = v;
+                }
+#endif
+        }
+
+        /// the point at t into xy[0], xy[1]
+        void at(double t, double *xy) const
+        {
+#if defined(__SSE2__)
+            const __m128d tt = _mm_set1_pd(t);
+            __m128d v = _mm_add_pd(_mm_mul_pd(_mm_load_pd(a), tt), _mm_load_pd(b));
+            v = _mm_add_pd(_mm_mul_pd(v, tt), _mm_load_pd(c));
+            v = _mm_add_pd(_mm_mul_pd(v, tt), _mm_load_pd(d));
+            _mm_storeu_pd(xy, v);
+#else
+            xy[0] = ((a[0] * t + b[0]) * t + c[0]) * t + d[0];
+            xy[1] = ((a[1] * t + b[1]) * t + c[1]) * t + d[1];
+#endif
         }
 
         void at(double t, double &x, double &y) const
         {
-            x = ((ax * t + bx) * t + cx) * t + dx;
-            y = ((ay * t + by) * t + cy) * t + dy;
+            double xy[2];
+            at(t, xy);
+            x = xy[0], y = xy[1];
         }
 
         /// The Bezier points (8 values) of the piece between parameters a < b: the end points and
         /// the end tangents times (b - a) / 3 of the cubic, so the piece over [a, b] lies in their
         /// convex hull (up to rounding).
-        void hull(double a, double b, double *o) const
+        void hull(double ta, double tb, double *o) const
         {
-            const double d = (b - a) / 3.0;
-            double xa, ya, xb, yb;
-            at(a, xa, ya);
-            at(b, xb, yb);
-            const double dxa = (3.0 * ax * a + 2.0 * bx) * a + cx, dya = (3.0 * ay * a + 2.0 * by) * a + cy;
-            const double dxb = (3.0 * ax * b + 2.0 * bx) * b + cx, dyb = (3.0 * ay * b + 2.0 * by) * b + cy;
-            o[0] = xa, o[1] = ya;
-            o[2] = xa + d * dxa, o[3] = ya + d * dya;
-            o[4] = xb - d * dxb, o[5] = yb - d * dyb;
-            o[6] = xb, o[7] = yb;
+            const double dt = (tb - ta) / 3.0;
+            double pa[2], pb[2];
+            at(ta, pa);
+            at(tb, pb);
+            for (int q = 0; q < 2; ++q)
+            {
+                const double da = (3.0 * a[q] * ta + 2.0 * b[q]) * ta + c[q];
+                const double db = (3.0 * a[q] * tb + 2.0 * b[q]) * tb + c[q];
+                o[q] = pa[q];
+                o[2 + q] = pa[q] + dt * da;
+                o[4 + q] = pb[q] - dt * db;
+                o[6 + q] = pb[q];
+            }
         }
     };
 
@@ -85,6 +126,13 @@ namespace oia
         const double *e = E + 2 * j;
         auto len = [](double dx, double dy) { return std::sqrt(dx * dx + dy * dy); };
         return (len(e[2] - e[0], e[3] - e[1]) + len(e[4] - e[2], e[5] - e[3])) + len(e[6] - e[4], e[7] - e[5]);
+    }
+
+    /// Dense parameters of a piece's arc-length table (BSplinePieceSampler::dense()): the table
+    /// holds the points at t = i / nd, i = 0 .. nd.
+    inline int64_t bspline_dense_count(double window, double h)
+    {
+        return std::max<int64_t>(4, static_cast<int64_t>(bspline_detail::ceil_nonneg(bspline_detail::DENSITY * window / h)));
     }
 
     /// The samples of piece j one at a time (bspline_piece_samples' rule, see there): the
@@ -98,39 +146,53 @@ namespace oia
         BSplinePieceSampler(const double *E, int64_t j, double h, std::vector<double> &scratch, double window = -1.0)
           : P_(E, j)
         {
-            using bspline_detail::DENSITY;
             if (window < 0.0)
                 window = bspline_window_length(E, j);
-            nd_ = std::max<int64_t>(4, static_cast<int64_t>(std::ceil(DENSITY * window / h)));
-            // cumulative chord length over the dense parameters i / nd (points, then the steps' square
-            // roots, then their running sum: independent square roots pipeline)
-            scratch.resize(static_cast<size_t>(3 * (nd_ + 1)));
+            nd_ = bspline_dense_count(window, h);
+            // cumulative chord length over the dense parameters i / nd, in one pass (the points are
+            // independent of one another: only the running sum is a chain)
+            scratch.resize(static_cast<size_t>(nd_ + 1));
             S_ = scratch.data();
-            double *X = S_ + (nd_ + 1), *Y = X + (nd_ + 1);
             inv_ = 1.0 / static_cast<double>(nd_);
-            for (int64_t i = 0; i <= nd_; ++i)
-                P_.at(static_cast<double>(i) * inv_, X[i], Y[i]);
-            x0_ = X[0], y0_ = Y[0];
+            P_.at(0.0, x0_, y0_);
             S_[0] = 0.0;
             int64_t i = 1;
+            double s = 0.0, qx = x0_, qy = y0_;  // the point before i
 #if defined(__SSE2__)
-            // two square roots an instruction (IEEE square roots: the same bits as std::sqrt)
-            for (; i + 1 <= nd_; i += 2)
             {
-                const __m128d ex = _mm_sub_pd(_mm_loadu_pd(X + i), _mm_loadu_pd(X + i - 1));
-                const __m128d ey = _mm_sub_pd(_mm_loadu_pd(Y + i), _mm_loadu_pd(Y + i - 1));
-                _mm_storeu_pd(S_ + i, _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(ex, ex), _mm_mul_pd(ey, ey))));
+                // lanes = dense points i, i + 1: x and y of both, their steps, both square roots
+                // (IEEE: the bits of the scalar loop), then the running sum in order
+                const __m128d ax = _mm_set1_pd(P_.a[0]), bx = _mm_set1_pd(P_.b[0]), cx = _mm_set1_pd(P_.c[0]),
+                              dx = _mm_set1_pd(P_.d[0]), ay = _mm_set1_pd(P_.a[1]), by = _mm_set1_pd(P_.b[1]),
+                              cy = _mm_set1_pd(P_.c[1]), dy = _mm_set1_pd(P_.d[1]), inv = _mm_set1_pd(inv_);
+                __m128d px = _mm_set_sd(x0_), py = _mm_set_sd(y0_);  // lane 0: the point before
+                for (; i + 1 <= nd_; i += 2)
+                {
+                    const __m128d t = _mm_mul_pd(_mm_set_pd(static_cast<double>(i + 1), static_cast<double>(i)), inv);
+                    const __m128d x = _mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(ax, t), bx), t), cx), t), dx);
+                    const __m128d y = _mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(ay, t), by), t), cy), t), dy);
+                    const __m128d ex = _mm_sub_pd(x, _mm_shuffle_pd(px, x, 0)), ey = _mm_sub_pd(y, _mm_shuffle_pd(py, y, 0));
+                    const __m128d r = _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(ex, ex), _mm_mul_pd(ey, ey)));
+                    s += _mm_cvtsd_f64(r);
+                    S_[i] = s;
+                    s += _mm_cvtsd_f64(_mm_unpackhi_pd(r, r));
+                    S_[i + 1] = s;
+                    px = _mm_unpackhi_pd(x, x), py = _mm_unpackhi_pd(y, y);
+                }
+                qx = _mm_cvtsd_f64(px), qy = _mm_cvtsd_f64(py);
             }
 #endif
             for (; i <= nd_; ++i)
             {
-                const double ex = X[i] - X[i - 1], ey = Y[i] - Y[i - 1];
-                S_[i] = std::sqrt(ex * ex + ey * ey);
+                double x, y;
+                P_.at(static_cast<double>(i) * inv_, x, y);
+                const double ex = x - qx, ey = y - qy;
+                s += std::sqrt(ex * ex + ey * ey);
+                S_[i] = s;
+                qx = x, qy = y;
             }
-            for (int64_t i = 1; i <= nd_; ++i)
-                S_[i] += S_[i - 1];
             L_ = S_[nd_];
-            m_ = L_ > 0.0 ? std::max<int64_t>(1, static_cast<int64_t>(std::ceil(L_ / h - 1e-9))) : 1;
+            m_ = L_ > 0.0 ? std::max<int64_t>(1, static_cast<int64_t>(bspline_detail::ceil_nonneg(L_ / h - 1e-9))) : 1;
         }
 
         /// The next sample (t = 0 first); false when the piece has no more.
@@ -157,6 +219,42 @@ namespace oia
                 return true;
             }
             return false;
+        }
+
+        /// The next n samples (next()'s, the same bits) into xy (n (x, y) pairs), fewer when the piece
+        /// has no more: their count; t = the parameter of the last one (unchanged when none).
+        int64_t take(double *xy, int64_t n, double &t)
+        {
+            using bspline_detail::T_GAP;
+            int64_t w = 0;
+            if (n <= 0)
+                return 0;
+            if (k_ == 0)
+            {
+                k_ = 1;
+                xy[0] = x0_, xy[1] = y0_;
+                t = 0.0;
+                w = 1;
+            }
+            // (the state in locals: the stores into xy cannot alias it)
+            int64_t k = k_, i = i_;
+            double last = t_last_;
+            const double L = L_, m = static_cast<double>(m_);
+            const double *S = S_;
+            for (; w < n && k < m_; ++k)
+            {
+                const double target = L * static_cast<double>(k) / m;
+                while (i < nd_ && S[i] < target)
+                    ++i;
+                const double tt = param_in(target, i);
+                if (!(tt > last + T_GAP) || !(tt < 1.0 - T_GAP))
+                    continue;
+                P_.at(tt, xy + 2 * w);
+                t = last = tt;
+                ++w;
+            }
+            k_ = k, i_ = i, t_last_ = last;
+            return w;
         }
 
         /// The parameter of arc-length target k (0 <= k < m, k = 0: t = 0) as next() computes it
@@ -192,11 +290,9 @@ namespace oia
         /// The Bezier points (8 values) of the piece between parameters a < b (BSplinePiece::hull).
         void sub_hull(double a, double b, double *o) const { P_.hull(a, b, o); }
 
-        /// the dense table: nd + 1 points (x, y) at t = i / nd and their cumulative chord length
+        /// the dense table: the cumulative chord length of the nd + 1 points at t = i / nd
         int64_t dense() const { return nd_; }
         const double *dense_s() const { return S_; }
-        const double *dense_x() const { return S_ + (nd_ + 1); }
-        const double *dense_y() const { return S_ + 2 * (nd_ + 1); }
         double length() const { return L_; }
 
         /// samples the constructor's table allows at most (t = 0 included)

@@ -96,6 +96,23 @@ namespace oia
                 return box_free(b);
             }
 
+            // Every point within Chebyshev distance r (cell units) of (x, y) (cell units) in the
+            // blocked set: every cell meeting that box, grown by 2e-9 beyond SNAP_EPS (and by the
+            // rounding of coordinates this large), is an obstacle inside the grid, so the box lies in
+            // the interior of their union (a point of it on a grid line or a lattice point too, snapped
+            // or not). Needs the blocked counts (false without them).
+            bool deep_blocked(double x, double y, double r) const
+            {
+                if (bc == nullptr)
+                    return false;
+                const double grow = r + 3e-9 + 1e-14 * (std::fabs(x) + std::fabs(y));
+                const double lx = x - grow, hx = x + grow, ly = y - grow, hy = y + grow;
+                if (!(lx >= 0.0 && ly >= 0.0 && hx < static_cast<double>(g.cols) && hy < static_cast<double>(g.rows)))
+                    return false;
+                return bc->box_blocked(static_cast<int64_t>(lx), static_cast<int64_t>(ly), static_cast<int64_t>(hx),
+                                       static_cast<int64_t>(hy));
+            }
+
             // world -> cell units, (w - o) / res (division by 1 is exact: skipped)
             void cell(double wx, double wy, double &x, double &y) const
             {
@@ -105,16 +122,25 @@ namespace oia
                     x /= res, y /= res;
             }
 
+            // (x, y) (cell units) more than 2e-9 from every grid line: its cell in (c, r)
+            static bool interior(double x, double y, int64_t &c, int64_t &r)
+            {
+                constexpr double FAR = 2e-9;
+                if (!(std::fabs(x) < 1e15 && std::fabs(y) < 1e15))
+                    return false;
+                const double fx = fast_floor(x), fy = fast_floor(y);
+                c = static_cast<int64_t>(fx), r = static_cast<int64_t>(fy);
+                // (one branch: the four tests combined bitwise)
+                return (x - fx > FAR) & (fx + 1.0 - x > FAR) & (y - fy > FAR) & (fy + 1.0 - y > FAR);
+            }
+
             // point_blocked, without its snapping when the point is far from every grid line (cell units)
             bool free_at(double x, double y) const
             {
                 // more than 2e-9 from every grid line: no snapping, the point is free iff its cell is
-                constexpr double FAR = 2e-9;
-                if (!(std::fabs(x) < 1e15 && std::fabs(y) < 1e15))
-                    return !point_blocked(g, x, y);
-                const double fx = fast_floor(x), fy = fast_floor(y);
-                if (x - fx > FAR && fx + 1.0 - x > FAR && y - fy > FAR && fy + 1.0 - y > FAR)
-                    return !g.blocked(static_cast<int64_t>(fx), static_cast<int64_t>(fy));
+                int64_t c, r;
+                if (interior(x, y, c, r))
+                    return !g.blocked(c, r);
                 return !point_blocked(g, x, y);
             }
 
@@ -125,13 +151,22 @@ namespace oia
                 return free_at(x, y);
             }
 
-            // chord between two points (cell units) whose freedom is known
+            // chord between two points (cell units) whose freedom is known. Two free ends more than
+            // 2e-9 inside one free cell or two that share an edge: the chord lies inside that
+            // rectangle (convex), whose inner points are all free (the shared edge's too), so it is
+            // free without the walk.
             bool chord_cells(double x0, double y0, bool f0, double x1, double y1, bool f1)
             {
                 ++checks;
                 if (dl != nullptr && dl->tick())
                     stopped = true;
-                return f0 && f1 && segment_free_between_free_points(g, x0, y0, x1, y1, fr);
+                if (!(f0 && f1))
+                    return false;
+                int64_t c0, r0, c1, r1;
+                if (interior(x0, y0, c0, r0) && interior(x1, y1, c1, r1) &&
+                    std::abs(c1 - c0) + std::abs(r1 - r0) <= 1)
+                    return true;
+                return segment_free_between_free_points(g, x0, y0, x1, y1, fr);
             }
 
             // chord between two points (world units) whose end_free is known
@@ -201,7 +236,7 @@ namespace oia
             std::vector<int64_t> mult, src, prev_first, prev_mult, owner, first, orig, sharp_at, nsrc, nm;
             std::vector<int64_t> split, sharpen;
             std::vector<PieceRecord> prev_pieces, cur;
-            std::vector<uint8_t> fresh;
+            std::vector<uint8_t> fresh, marks;
         };
 
         // this thread's workspace, out of line: its address is then an ordinary value (an
@@ -246,7 +281,7 @@ namespace oia
         auto finish = [&](SmoothStatus st) {
             out.status = st;
             out.checks = chords.checks;
-            return out;
+            return std::move(out);  // (returned at once: moved, not copied)
         };
         if (dl.now())
             return finish(SmoothStatus::Stopped);
@@ -290,7 +325,15 @@ namespace oia
         prev_first.clear();
         prev_mult.clear();
         prev_pieces.clear();
-        pool_xy.clear();  // samples of every piece computed so far
+        // samples of every piece computed so far: pool_xy[0 .. pool_n) (its size is its capacity, kept
+        // between calls: no zero-filling once warm)
+        int64_t pool_n = 0;
+        auto pool_room = [&](int64_t points) {
+            const size_t need = static_cast<size_t>(pool_n + 2 * points);
+            if (need > pool_xy.size())
+                pool_xy.resize(std::max(need, 2 * pool_xy.size()));
+            return pool_xy.data() + pool_n;
+        };
         while (true)
         {
             const int64_t m = static_cast<int64_t>(ctrl.size() / 2);
@@ -357,23 +400,55 @@ namespace oia
                 else
                     bspline_point(E.data(), j + 1, 0.0, x, y);
             };
-            // A colliding piece found without placing its samples in order: the first dense point of
-            // its arc-length table in a blocked cell, then the chords of the (certain) samples around
-            // it; true only when one of them collides (one of the piece's own chords, the verdict the
-            // chord-by-chord pass would reach), false to leave the piece to that pass.
-            auto collides_early = [&](const BSplinePieceSampler &sp, int64_t j) {
-                const int64_t nd = sp.dense(), m_targets = sp.bound();
-                const double *X = sp.dense_x(), *Y = sp.dense_y(), *S = sp.dense_s();
+            // The scan of a piece that its Bezier hull box does not prove free: its dense points (the
+            // arc-length table's points at t = i / nd, the same bits) i = 2, 6, 10, ... (about one a
+            // cell at the default spacing; the deep collisions of long pieces, the costly ones to find
+            // in order), computed without the table. Returns the first one in a blocked cell (-1:
+            // none) and sets deep when one of them lies deep in the obstacles: every point within
+            // Chebyshev distance r of it blocked, r = h / 2 + the linear interpolation error of the
+            // table + rounding margins. Then the piece certainly collides: the samples sit at even
+            // positions L_d k / m (L_d / m <= h (1 + 1e-9)) along the table's polyline (the piece's end
+            // at L_d), so one of them or the end is within h / 2 of the dense point along it, and a
+            // sample at parameter t is its polyline point up to the interpolation error
+            // nd^-2 / 8 max|x''| per coordinate; that chord end is blocked, so is its chord (a dropped
+            // target or a replaced exact point moves an end by rounding only: the margins). The table
+            // (its arc length) is never built for such a piece.
+            constexpr int64_t SCAN_MIN = 16;
+            auto scan = [&](int64_t j, double window, bool &deep) {
+                deep = false;
+                const BSplinePiece P(E.data(), j);
+                const int64_t nd = bspline_dense_count(window, h);
+                const double inv = 1.0 / static_cast<double>(nd);
+                const double curv = std::max(std::max(std::fabs(2.0 * P.b[0]), std::fabs(6.0 * P.a[0] + 2.0 * P.b[0])),
+                                             std::max(std::fabs(2.0 * P.b[1]), std::fabs(6.0 * P.a[1] + 2.0 * P.b[1])));
+                const double r_world = 0.5 * h * (1.0 + 1e-8) + inv * inv * 0.125 * curv * (1.0 + 1e-8) +
+                                       1e-9 * (window + h) + 1e-12 * (std::fabs(ox) + std::fabs(oy));
                 int64_t hit = -1;
-                // every fourth point (about one a cell at the default spacing): the deep collisions
-                // of long pieces, the costly ones to find in order
-                for (int64_t i = 2; i <= nd && hit < 0; i += 4)
+                for (int64_t i = 2; i <= nd; i += 4)
                 {
-                    double x, y;
-                    chords.cell(X[i], Y[i], x, y);
-                    if (!chords.free_at(x, y))
+                    double wx, wy, x, y;
+                    P.at(static_cast<double>(i) * inv, wx, wy);
+                    chords.cell(wx, wy, x, y);
+                    if (chords.free_at(x, y))
+                        continue;
+                    if (hit < 0)
                         hit = i;
+                    const double r = (r_world + 1e-12 * (std::fabs(wx) + std::fabs(wy))) * chords.inv_res;
+                    if (chords.deep_blocked(x, y, r))
+                    {
+                        deep = true;
+                        break;
+                    }
                 }
+                return hit;
+            };
+            // A colliding piece found without placing its samples in order: from the scan's first
+            // dense point in a blocked cell (hit), the chords of the (certain) samples around it; true
+            // only when one of them collides (one of the piece's own chords, the verdict the
+            // chord-by-chord pass would reach), false to leave the piece to that pass.
+            auto collides_early = [&](const BSplinePieceSampler &sp, int64_t j, int64_t hit) {
+                const int64_t m_targets = sp.bound();
+                const double *S = sp.dense_s();
                 if (hit < 0 || !(sp.length() > 0.0))
                     return false;
                 const double pos = S[hit] / sp.length() * static_cast<double>(m_targets);
@@ -408,17 +483,12 @@ namespace oia
             // sample a piece (for the output: a piece proven free by its window)
             auto sample = [&](int64_t j) {
                 PieceRecord &rec = cur[j];
-                rec.off = static_cast<int64_t>(pool_xy.size() / 2);
+                rec.off = pool_n / 2;
                 BSplinePieceSampler sampler(E.data(), j, h, scratch, rec.window);
-                double t, x, y;
-                while (sampler.next(t, x, y))
-                {
-                    if (rec.count == 0)
-                        exact_start(j, x, y);
-                    pool_xy.push_back(x);
-                    pool_xy.push_back(y);
-                    ++rec.count;
-                }
+                double *q = pool_room(sampler.bound()), t;
+                rec.count = sampler.take(q, sampler.bound(), t);
+                exact_start(j, q[0], q[1]);
+                pool_n += 2 * rec.count;
                 rec.sampled = true;
             };
             // check the new pieces: free at once when the box of its Bezier hull is (piece_free;
@@ -435,20 +505,27 @@ namespace oia
                     rec.free = true;
                     continue;
                 }
+                // (a short piece: no scan, the chord-by-chord pass reaches its collisions soon)
+                bool deep = false;
+                const int64_t hit = bspline_dense_count(rec.window, h) >= SCAN_MIN ? scan(j, rec.window, deep) : -1;
+                if (deep)
+                {
+                    rec.free = false;
+                    continue;
+                }
                 BSplinePieceSampler sampler(E.data(), j, h, scratch, rec.window);
-                if (collides_early(sampler, j))
+                if (collides_early(sampler, j, hit))
                 {
                     rec.free = false;
                     if (chords.stopped)
                         return finish(SmoothStatus::Stopped);
                     continue;
                 }
-                rec.off = static_cast<int64_t>(pool_xy.size() / 2);
-                double t, wx, wy;
-                sampler.next(t, wx, wy);
-                exact_start(j, wx, wy);
-                pool_xy.push_back(wx);
-                pool_xy.push_back(wy);
+                rec.off = pool_n / 2;
+                double *const q = pool_room(sampler.bound());  // (the piece's samples: at most bound())
+                double t = 0.0, wx, wy;
+                sampler.take(q, 1, t);
+                exact_start(j, q[0], q[1]);
                 rec.count = 1;
                 rec.free = true;
                 // in runs of up to RUN samples: a run whose sub-curve's Bezier hull box is free has
@@ -459,19 +536,10 @@ namespace oia
                 while (rec.free && more)
                 {
                     const int64_t i0 = rec.count - 1;  // the run's first sample (the last one so far)
-                    double t_end = 1.0;
-                    for (int64_t k = 0; k < RUN; ++k)
-                    {
-                        more = sampler.next(t, wx, wy);
-                        if (!more)
-                            break;
-                        pool_xy.push_back(wx);
-                        pool_xy.push_back(wy);
-                        ++rec.count;
-                        t_end = t;
-                    }
-                    if (!more)
-                        t_end = 1.0;  // to the piece's end (the next piece's t = 0 sample)
+                    const int64_t got = sampler.take(q + 2 * rec.count, RUN, t);
+                    rec.count += got;
+                    more = got == RUN;
+                    const double t_end = more ? t : 1.0;  // else to the piece's end (the next piece's t = 0 sample)
                     double hull[8];
                     sampler.sub_hull(t_run, t_end, hull);
                     t_run = t_end;
@@ -479,7 +547,6 @@ namespace oia
                         chords.stopped = true;
                     if (chords.box_free(hull))
                         continue;
-                    const double *q = pool_xy.data() + 2 * rec.off;
                     double x0, y0;
                     chords.cell(q[2 * i0], q[2 * i0 + 1], x0, y0);
                     bool prev = chords.free_at(x0, y0);
@@ -503,12 +570,12 @@ namespace oia
                     }
                 }
                 if (rec.free)
-                    rec.sampled = true;
-                else
                 {
-                    pool_xy.resize(static_cast<size_t>(2 * rec.off));
-                    rec.count = 0;
+                    rec.sampled = true;
+                    pool_n += 2 * rec.count;  // keep its samples (a colliding piece keeps none)
                 }
+                else
+                    rec.count = 0;
                 if (chords.stopped)
                     return finish(SmoothStatus::Stopped);
             }
@@ -560,8 +627,15 @@ namespace oia
             }
             if (split.empty() && sharpen.empty())
                 return finish(SmoothStatus::CannotRefine);
-            std::sort(split.begin(), split.end());
-            split.erase(std::unique(split.begin(), split.end()), split.end());
+            // in order, each once (a mark per edge: the sort and unique of the list, in O(m))
+            std::vector<uint8_t> &marks = ws.marks;
+            marks.assign(static_cast<size_t>(m), 0);
+            for (int64_t i : split)
+                marks[i] = 1;
+            split.clear();
+            for (int64_t i = 0; i < m; ++i)
+                if (marks[i])
+                    split.push_back(i);
             prev_first.swap(first);
             prev_mult = mult;
             prev_pieces.swap(cur);

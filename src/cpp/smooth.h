@@ -40,14 +40,22 @@ namespace oia
         /// no table (a grid of 2^32 cells or more)
         bool empty() const { return sum.empty(); }
 
-        /// every cell of columns c0 .. c1 and rows r0 .. r1 (inside the grid, c0 <= c1, r0 <= r1) free
-        bool box_free(int64_t c0, int64_t r0, int64_t c1, int64_t r1) const
+        /// blocked cells of columns c0 .. c1 and rows r0 .. r1 (inside the grid, c0 <= c1, r0 <= r1)
+        uint32_t count(int64_t c0, int64_t r0, int64_t c1, int64_t r1) const
         {
             const int64_t W = cols + 1;
             // modulo 2^32 (unsigned): exact, the grid has fewer cells (else the table is empty)
             return sum[static_cast<size_t>((r1 + 1) * W + c1 + 1)] - sum[static_cast<size_t>(r0 * W + c1 + 1)] -
-                       sum[static_cast<size_t>((r1 + 1) * W + c0)] + sum[static_cast<size_t>(r0 * W + c0)] ==
-                   0u;
+                   sum[static_cast<size_t>((r1 + 1) * W + c0)] + sum[static_cast<size_t>(r0 * W + c0)];
+        }
+
+        /// every cell of columns c0 .. c1 and rows r0 .. r1 (inside the grid, c0 <= c1, r0 <= r1) free
+        bool box_free(int64_t c0, int64_t r0, int64_t c1, int64_t r1) const { return count(c0, r0, c1, r1) == 0u; }
+
+        /// every cell of that box an obstacle
+        bool box_blocked(int64_t c0, int64_t r0, int64_t c1, int64_t r1) const
+        {
+            return count(c0, r0, c1, r1) == static_cast<uint32_t>((c1 - c0 + 1) * (r1 - r0 + 1));
         }
     };
 
