@@ -166,9 +166,11 @@ namespace oia
                               dx = _mm_set1_pd(P_.d[0]), ay = _mm_set1_pd(P_.a[1]), by = _mm_set1_pd(P_.b[1]),
                               cy = _mm_set1_pd(P_.c[1]), dy = _mm_set1_pd(P_.d[1]), inv = _mm_set1_pd(inv_);
                 __m128d px = _mm_set_sd(x0_), py = _mm_set_sd(y0_);  // lane 0: the point before
-                for (; i + 1 <= nd_; i += 2)
+                __m128d iv = _mm_set_pd(2.0, 1.0);                   // (i, i + 1), exact integers
+                const __m128d two = _mm_set1_pd(2.0);
+                for (; i + 1 <= nd_; i += 2, iv = _mm_add_pd(iv, two))
                 {
-                    const __m128d t = _mm_mul_pd(_mm_set_pd(static_cast<double>(i + 1), static_cast<double>(i)), inv);
+                    const __m128d t = _mm_mul_pd(iv, inv);
                     const __m128d x = _mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(ax, t), bx), t), cx), t), dx);
                     const __m128d y = _mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(ay, t), by), t), cy), t), dy);
                     const __m128d ex = _mm_sub_pd(x, _mm_shuffle_pd(px, x, 0)), ey = _mm_sub_pd(y, _mm_shuffle_pd(py, y, 0));

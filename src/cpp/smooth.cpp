@@ -169,6 +169,37 @@ namespace oia
                 return segment_free_between_free_points(g, x0, y0, x1, y1, fr);
             }
 
+            // a chord end (cell units) located once for both its chords: free or not, and its cell
+            // when it lies more than 2e-9 inside it (in)
+            struct End
+            {
+                double x = 0.0, y = 0.0;
+                int64_t c = 0, r = 0;
+                bool in = false, free = false;
+            };
+
+            End end_at(double wx, double wy) const
+            {
+                End e;
+                cell(wx, wy, e.x, e.y);
+                e.in = interior(e.x, e.y, e.c, e.r);
+                e.free = e.in ? !g.blocked(e.c, e.r) : !point_blocked(g, e.x, e.y);
+                return e;
+            }
+
+            // chord_cells between two located ends
+            bool chord_ends(const End &a, const End &b)
+            {
+                ++checks;
+                if (dl != nullptr && dl->tick())
+                    stopped = true;
+                if (!(a.free && b.free))
+                    return false;
+                if (a.in && b.in && std::abs(b.c - a.c) + std::abs(b.r - a.r) <= 1)
+                    return true;
+                return segment_free_between_free_points(g, a.x, a.y, b.x, b.y, fr);
+            }
+
             // chord between two points (world units) whose end_free is known
             bool chord(double wx0, double wy0, bool f0, double wx1, double wy1, bool f1)
             {
@@ -424,8 +455,24 @@ namespace oia
                 const double r_world = 0.5 * h * (1.0 + 1e-8) + inv * inv * 0.125 * curv * (1.0 + 1e-8) +
                                        1e-9 * (window + h) + 1e-12 * (std::fabs(ox) + std::fabs(oy));
                 int64_t hit = -1;
+                // in chunks of CHUNK points (when the piece has more): a chunk whose sub-curve's Bezier hull
+                // box is free has no point in a blocked cell (they lie in that hull), it is skipped
+                constexpr int64_t CHUNK = 16;
+                const bool chunked = nd >= 8 * CHUNK;  // (shorter pieces: the chunk tests cost more than they save)
+                int64_t chunk_end = -1;
                 for (int64_t i = 2; i <= nd; i += 4)
                 {
+                    if (chunked && i > chunk_end)
+                    {
+                        chunk_end = std::min(nd, i + 4 * (CHUNK - 1));
+                        double hull[8];
+                        P.hull(static_cast<double>(i) * inv, static_cast<double>(chunk_end) * inv, hull);
+                        if (chords.box_free(hull))
+                        {
+                            i = chunk_end - (chunk_end - i) % 4;  // the chunk's last point: the loop steps past it
+                            continue;
+                        }
+                    }
                     double wx, wy, x, y;
                     P.at(static_cast<double>(i) * inv, wx, wy);
                     chords.cell(wx, wy, x, y);
@@ -547,9 +594,7 @@ namespace oia
                         chords.stopped = true;
                     if (chords.box_free(hull))
                         continue;
-                    double x0, y0;
-                    chords.cell(q[2 * i0], q[2 * i0 + 1], x0, y0);
-                    bool prev = chords.free_at(x0, y0);
+                    Chords::End prev = chords.end_at(q[2 * i0], q[2 * i0 + 1]);
                     for (int64_t i = i0 + 1; i <= rec.count && rec.free; ++i)
                     {
                         if (i == rec.count)
@@ -560,13 +605,9 @@ namespace oia
                         }
                         else
                             wx = q[2 * i], wy = q[2 * i + 1];
-                        double x1, y1;
-                        chords.cell(wx, wy, x1, y1);
-                        const bool next = chords.free_at(x1, y1);
-                        rec.free = chords.chord_cells(x0, y0, prev, x1, y1, next);
+                        const Chords::End next = chords.end_at(wx, wy);
+                        rec.free = chords.chord_ends(prev, next);
                         prev = next;
-                        x0 = x1;
-                        y0 = y1;
                     }
                 }
                 if (rec.free)
