@@ -5,6 +5,10 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 namespace oia
 {
     namespace
@@ -37,6 +41,103 @@ namespace oia
     }
 
     void bspline_point(const double *E, int64_t j, double t, double &x, double &y) { Piece(E, j).at(t, x, y); }
+
+    namespace
+    {
+#if defined(__x86_64__) && defined(__GNUC__)
+        // Four dense points a step with AVX (no FMA: the same IEEE operations as the scalar loop):
+        // from point i (>= 1, the one before in q) while i + 3 <= nd; returns the next i.
+        __attribute__((target("avx"))) int64_t dense_table_avx(const BSplinePiece &P, int64_t nd, double inv,
+                                                                double *S, int64_t i, double &s, double &qx,
+                                                                double &qy)
+        {
+            const __m256d ax = _mm256_set1_pd(P.a[0]), bx = _mm256_set1_pd(P.b[0]), cx = _mm256_set1_pd(P.c[0]),
+                          dx = _mm256_set1_pd(P.d[0]), ay = _mm256_set1_pd(P.a[1]), by = _mm256_set1_pd(P.b[1]),
+                          cy = _mm256_set1_pd(P.c[1]), dy = _mm256_set1_pd(P.d[1]), vinv = _mm256_set1_pd(inv);
+            const __m256d four = _mm256_set1_pd(4.0);
+            const double di = static_cast<double>(i);
+            __m256d iv = _mm256_set_pd(di + 3.0, di + 2.0, di + 1.0, di);  // exact integers
+            __m256d px = _mm256_set1_pd(qx), py = _mm256_set1_pd(qy);      // lane 3: the point before
+            alignas(32) double r[4];
+            for (; i + 3 <= nd; i += 4, iv = _mm256_add_pd(iv, four))
+            {
+                const __m256d t = _mm256_mul_pd(iv, vinv);
+                const __m256d x = _mm256_add_pd(
+                    _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(ax, t), bx), t), cx), t), dx);
+                const __m256d y = _mm256_add_pd(
+                    _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(ay, t), by), t), cy), t), dy);
+                // (the point before each lane: lane 3 of the last step, then lanes 0 .. 2)
+                const __m256d bxv = _mm256_shuffle_pd(_mm256_permute2f128_pd(px, x, 0x21), x, 5);
+                const __m256d byv = _mm256_shuffle_pd(_mm256_permute2f128_pd(py, y, 0x21), y, 5);
+                const __m256d ex = _mm256_sub_pd(x, bxv), ey = _mm256_sub_pd(y, byv);
+                _mm256_store_pd(r, _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey))));
+                s += r[0];
+                S[i] = s;
+                s += r[1];
+                S[i + 1] = s;
+                s += r[2];
+                S[i + 2] = s;
+                s += r[3];
+                S[i + 3] = s;
+                px = x, py = y;
+            }
+            alignas(32) double lx[4], ly[4];
+            _mm256_store_pd(lx, px);
+            _mm256_store_pd(ly, py);
+            qx = lx[3], qy = ly[3];
+            return i;
+        }
+
+        const bool HAS_AVX = __builtin_cpu_supports("avx");  // (set once at load, read-only)
+#endif
+    }  // namespace
+
+    void bspline_dense_table(const BSplinePiece &P, int64_t nd, double inv, double x0, double y0, double *S)
+    {
+        S[0] = 0.0;
+        int64_t i = 1;
+        double s = 0.0, qx = x0, qy = y0;  // the point before i
+#if defined(__x86_64__) && defined(__GNUC__)
+        if (HAS_AVX && nd >= 4)
+            i = dense_table_avx(P, nd, inv, S, i, s, qx, qy);
+#endif
+#if defined(__SSE2__)
+        {
+            // lanes = dense points i, i + 1: x and y of both, their steps, both square roots, then
+            // the running sum in order
+            const __m128d ax = _mm_set1_pd(P.a[0]), bx = _mm_set1_pd(P.b[0]), cx = _mm_set1_pd(P.c[0]),
+                          dx = _mm_set1_pd(P.d[0]), ay = _mm_set1_pd(P.a[1]), by = _mm_set1_pd(P.b[1]),
+                          cy = _mm_set1_pd(P.c[1]), dy = _mm_set1_pd(P.d[1]), vinv = _mm_set1_pd(inv);
+            __m128d px = _mm_set_sd(qx), py = _mm_set_sd(qy);  // lane 0: the point before
+            const double di = static_cast<double>(i);
+            __m128d iv = _mm_set_pd(di + 1.0, di);  // (i, i + 1), exact integers
+            const __m128d two = _mm_set1_pd(2.0);
+            for (; i + 1 <= nd; i += 2, iv = _mm_add_pd(iv, two))
+            {
+                const __m128d t = _mm_mul_pd(iv, vinv);
+                const __m128d x = _mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(ax, t), bx), t), cx), t), dx);
+                const __m128d y = _mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(ay, t), by), t), cy), t), dy);
+                const __m128d ex = _mm_sub_pd(x, _mm_shuffle_pd(px, x, 0)), ey = _mm_sub_pd(y, _mm_shuffle_pd(py, y, 0));
+                const __m128d r = _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(ex, ex), _mm_mul_pd(ey, ey)));
+                s += _mm_cvtsd_f64(r);
+                S[i] = s;
+                s += _mm_cvtsd_f64(_mm_unpackhi_pd(r, r));
+                S[i + 1] = s;
+                px = _mm_unpackhi_pd(x, x), py = _mm_unpackhi_pd(y, y);
+            }
+            qx = _mm_cvtsd_f64(px), qy = _mm_cvtsd_f64(py);
+        }
+#endif
+        for (; i <= nd; ++i)
+        {
+            double x, y;
+            P.at(static_cast<double>(i) * inv, x, y);
+            const double ex = x - qx, ey = y - qy;
+            s += std::sqrt(ex * ex + ey * ey);
+            S[i] = s;
+            qx = x, qy = y;
+        }
+    }
 
     int64_t bspline_piece_samples(const double *E, int64_t j, double h, std::vector<double> &t_out,
                                   std::vector<double> &xy_out, std::vector<double> &S)

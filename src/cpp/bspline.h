@@ -128,6 +128,11 @@ namespace oia
         return (len(e[2] - e[0], e[3] - e[1]) + len(e[4] - e[2], e[5] - e[3])) + len(e[6] - e[4], e[7] - e[5]);
     }
 
+    /// The arc-length table of piece P: S[0] = 0, S[i] = S[i - 1] + |p_i - p_i-1| for i = 1 .. nd,
+    /// p_i = P.at(i * inv) (p_0 = (x0, y0)), each step and sum in that order (the same bits on every
+    /// machine: lanes of independent points, IEEE operations, no fused multiply-add).
+    void bspline_dense_table(const BSplinePiece &P, int64_t nd, double inv, double x0, double y0, double *S);
+
     /// Dense parameters of a piece's arc-length table (BSplinePieceSampler::dense()): the table
     /// holds the points at t = i / nd, i = 0 .. nd.
     inline int64_t bspline_dense_count(double window, double h)
@@ -155,44 +160,7 @@ namespace oia
             S_ = scratch.data();
             inv_ = 1.0 / static_cast<double>(nd_);
             P_.at(0.0, x0_, y0_);
-            S_[0] = 0.0;
-            int64_t i = 1;
-            double s = 0.0, qx = x0_, qy = y0_;  // the point before i
-#if defined(__SSE2__)
-            {
-                // lanes = dense points i, i + 1: x and y of both, their steps, both square roots
-                // (IEEE: the bits of the scalar loop), then the running sum in order
-                const __m128d ax = _mm_set1_pd(P_.a[0]), bx = _mm_set1_pd(P_.b[0]), cx = _mm_set1_pd(P_.c[0]),
-                              dx = _mm_set1_pd(P_.d[0]), ay = _mm_set1_pd(P_.a[1]), by = _mm_set1_pd(P_.b[1]),
-                              cy = _mm_set1_pd(P_.c[1]), dy = _mm_set1_pd(P_.d[1]), inv = _mm_set1_pd(inv_);
-                __m128d px = _mm_set_sd(x0_), py = _mm_set_sd(y0_);  // lane 0: the point before
-                __m128d iv = _mm_set_pd(2.0, 1.0);                   // (i, i + 1), exact integers
-                const __m128d two = _mm_set1_pd(2.0);
-                for (; i + 1 <= nd_; i += 2, iv = _mm_add_pd(iv, two))
-                {
-                    const __m128d t = _mm_mul_pd(iv, inv);
-                    const __m128d x = _mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(ax, t), bx), t), cx), t), dx);
-                    const __m128d y = _mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(_mm_add_pd(_mm_mul_pd(ay, t), by), t), cy), t), dy);
-                    const __m128d ex = _mm_sub_pd(x, _mm_shuffle_pd(px, x, 0)), ey = _mm_sub_pd(y, _mm_shuffle_pd(py, y, 0));
-                    const __m128d r = _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(ex, ex), _mm_mul_pd(ey, ey)));
-                    s += _mm_cvtsd_f64(r);
-                    S_[i] = s;
-                    s += _mm_cvtsd_f64(_mm_unpackhi_pd(r, r));
-                    S_[i + 1] = s;
-                    px = _mm_unpackhi_pd(x, x), py = _mm_unpackhi_pd(y, y);
-                }
-                qx = _mm_cvtsd_f64(px), qy = _mm_cvtsd_f64(py);
-            }
-#endif
-            for (; i <= nd_; ++i)
-            {
-                double x, y;
-                P_.at(static_cast<double>(i) * inv_, x, y);
-                const double ex = x - qx, ey = y - qy;
-                s += std::sqrt(ex * ex + ey * ey);
-                S_[i] = s;
-                qx = x, qy = y;
-            }
+            bspline_dense_table(P_, nd_, inv_, x0_, y0_, S_);
             L_ = S_[nd_];
             m_ = L_ > 0.0 ? std::max<int64_t>(1, static_cast<int64_t>(bspline_detail::ceil_nonneg(L_ / h - 1e-9))) : 1;
         }
