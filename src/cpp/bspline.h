@@ -156,7 +156,10 @@ namespace oia
             nd_ = bspline_dense_count(window, h);
             // cumulative chord length over the dense parameters i / nd, in one pass (the points are
             // independent of one another: only the running sum is a chain)
-            scratch.resize(static_cast<size_t>(nd_ + 1));
+            // (grown only: no zero-filling once warm; take_all() places its work after the table)
+            if (scratch.size() < static_cast<size_t>(nd_ + 1))
+                scratch.resize(static_cast<size_t>(nd_ + 1));
+            scratch_ = &scratch;
             S_ = scratch.data();
             inv_ = 1.0 / static_cast<double>(nd_);
             P_.at(0.0, x0_, y0_);
@@ -227,6 +230,48 @@ namespace oia
             return w;
         }
 
+        /// Every sample of a fresh sampler (next()'s, the same bits: t = 0 first) into xy (room for
+        /// bound() (x, y) pairs) and their parameters into t (room for bound()): their count. The
+        /// sampler is exhausted after. In passes of independent steps (the targets' divisions, the
+        /// walk through the table, the interpolations, then the T_GAP rule and the points), so the
+        /// divisions pipeline instead of each waiting for the walk.
+        int64_t take_all(double *xy, double *t)
+        {
+            using bspline_detail::T_GAP;
+            const size_t need = static_cast<size_t>(nd_ + 1 + 2 * m_);
+            if (scratch_->size() < need)
+            {
+                scratch_->resize(need);
+                S_ = scratch_->data();
+            }
+            double *tg = S_ + (nd_ + 1), *tt = tg + m_;  // targets, then parameters (k = 1 .. m - 1)
+            const double L = L_, m = static_cast<double>(m_);
+            for (int64_t k = 1; k < m_; ++k)
+                tg[k] = L * static_cast<double>(k) / m;
+            for (int64_t k = 1, i = 1; k < m_; ++k)
+            {
+                while (i < nd_ && S_[i] < tg[k])
+                    ++i;
+                tt[k] = static_cast<double>(i);  // (the dense index, exact)
+            }
+            for (int64_t k = 1; k < m_; ++k)
+                tt[k] = param_in(tg[k], static_cast<int64_t>(tt[k]));
+            xy[0] = x0_, xy[1] = y0_;
+            t[0] = 0.0;
+            int64_t w = 1;
+            double last = 0.0;
+            for (int64_t k = 1; k < m_; ++k)
+            {
+                const double v = tt[k];
+                if (!(v > last + T_GAP) || !(v < 1.0 - T_GAP))
+                    continue;
+                P_.at(v, xy + 2 * w);
+                t[w++] = last = v;
+            }
+            k_ = m_, t_last_ = last;
+            return w;
+        }
+
         /// The parameter of arc-length target k (0 <= k < m, k = 0: t = 0) as next() computes it
         /// (the same bits), without stepping through the ones before.
         double param(int64_t k) const
@@ -278,6 +323,7 @@ namespace oia
         }
 
         BSplinePiece P_;
+        std::vector<double> *scratch_ = nullptr;
         double *S_ = nullptr;
         int64_t nd_ = 0, m_ = 1, k_ = 0, i_ = 1;
         double inv_ = 0.0, L_ = 0.0, x0_ = 0.0, y0_ = 0.0, t_last_ = 0.0;

@@ -263,7 +263,7 @@ namespace oia
         // the buffers of one call, kept per thread between calls (no allocation once warm)
         struct Workspace
         {
-            std::vector<double> ctrl, pool_xy, scratch, E, nc;
+            std::vector<double> ctrl, pool_xy, t_pool, scratch, E, nc;
             std::vector<int64_t> mult, src, prev_first, prev_mult, owner, first, orig, sharp_at, nsrc, nm;
             std::vector<int64_t> split, sharpen;
             std::vector<PieceRecord> prev_pieces, cur;
@@ -359,6 +359,12 @@ namespace oia
         // samples of every piece computed so far: pool_xy[0 .. pool_n) (its size is its capacity, kept
         // between calls: no zero-filling once warm)
         int64_t pool_n = 0;
+        std::vector<double> &t_pool = ws.t_pool;  // the parameters of one piece's samples
+        auto t_room = [&](int64_t points) {
+            if (t_pool.size() < static_cast<size_t>(points))
+                t_pool.resize(static_cast<size_t>(points));
+            return t_pool.data();
+        };
         auto pool_room = [&](int64_t points) {
             const size_t need = static_cast<size_t>(pool_n + 2 * points);
             if (need > pool_xy.size())
@@ -532,8 +538,8 @@ namespace oia
                 PieceRecord &rec = cur[j];
                 rec.off = pool_n / 2;
                 BSplinePieceSampler sampler(E.data(), j, h, scratch, rec.window);
-                double *q = pool_room(sampler.bound()), t;
-                rec.count = sampler.take(q, sampler.bound(), t);
+                double *q = pool_room(sampler.bound());
+                rec.count = sampler.take_all(q, t_room(sampler.bound()));
                 exact_start(j, q[0], q[1]);
                 pool_n += 2 * rec.count;
                 rec.sampled = true;
@@ -570,8 +576,9 @@ namespace oia
                 }
                 rec.off = pool_n / 2;
                 double *const q = pool_room(sampler.bound());  // (the piece's samples: at most bound())
-                double t = 0.0, wx, wy;
-                sampler.take(q, 1, t);
+                double *const ts = t_room(sampler.bound());  // (their parameters)
+                const int64_t n_samples = sampler.take_all(q, ts);
+                double wx, wy;
                 exact_start(j, q[0], q[1]);
                 rec.count = 1;
                 rec.free = true;
@@ -583,10 +590,10 @@ namespace oia
                 while (rec.free && more)
                 {
                     const int64_t i0 = rec.count - 1;  // the run's first sample (the last one so far)
-                    const int64_t got = sampler.take(q + 2 * rec.count, RUN, t);
+                    const int64_t got = std::min(RUN, n_samples - rec.count);
                     rec.count += got;
                     more = got == RUN;
-                    const double t_end = more ? t : 1.0;  // else to the piece's end (the next piece's t = 0 sample)
+                    const double t_end = more ? ts[rec.count - 1] : 1.0;  // else to the piece's end (the next piece's t = 0 sample)
                     double hull[8];
                     sampler.sub_hull(t_run, t_end, hull);
                     t_run = t_end;
