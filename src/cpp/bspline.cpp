@@ -143,15 +143,12 @@ namespace oia
                                   std::vector<double> &xy_out, std::vector<double> &S)
     {
         BSplinePieceSampler sampler(E, j, h, S);
-        int64_t count = 0;
-        double t, x, y;
-        while (sampler.next(t, x, y))
-        {
-            t_out.push_back(t);
-            xy_out.push_back(x);
-            xy_out.push_back(y);
-            ++count;
-        }
+        const size_t t0 = t_out.size(), p0 = xy_out.size(), bound = static_cast<size_t>(sampler.bound());
+        t_out.resize(t0 + bound);
+        xy_out.resize(p0 + 2 * bound);
+        const int64_t count = sampler.take_all(xy_out.data() + p0, t_out.data() + t0);
+        t_out.resize(t0 + static_cast<size_t>(count));
+        xy_out.resize(p0 + 2 * static_cast<size_t>(count));
         return count;
     }
 

@@ -140,9 +140,9 @@ namespace oia
         return std::max<int64_t>(4, static_cast<int64_t>(bspline_detail::ceil_nonneg(bspline_detail::DENSITY * window / h)));
     }
 
-    /// The samples of piece j one at a time (bspline_piece_samples' rule, see there): the
-    /// dense arc-length table is built by the constructor, each next() places one more sample,
-    /// so a caller that stops at the first colliding chord evaluates no sample after it.
+    /// The samples of piece j (bspline_piece_samples' rule, see there): the dense arc-length table
+    /// is built by the constructor; take_all() places the samples, param() / kept() / point()
+    /// single ones (a caller looking at a few chords around a collision).
     class BSplinePieceSampler
     {
       public:
@@ -168,73 +168,11 @@ namespace oia
             m_ = L_ > 0.0 ? std::max<int64_t>(1, static_cast<int64_t>(bspline_detail::ceil_nonneg(L_ / h - 1e-9))) : 1;
         }
 
-        /// The next sample (t = 0 first); false when the piece has no more.
-        bool next(double &t, double &x, double &y)
-        {
-            using bspline_detail::T_GAP;
-            if (k_ == 0)
-            {
-                k_ = 1;
-                t = 0.0, x = x0_, y = y0_;
-                return true;
-            }
-            for (; k_ < m_; ++k_)
-            {
-                const double target = L_ * static_cast<double>(k_) / static_cast<double>(m_);
-                while (i_ < nd_ && S_[i_] < target)
-                    ++i_;
-                const double tt = param_in(target, i_);
-                if (!(tt > t_last_ + T_GAP) || !(tt < 1.0 - T_GAP))
-                    continue;
-                P_.at(tt, x, y);
-                t = t_last_ = tt;
-                ++k_;
-                return true;
-            }
-            return false;
-        }
-
-        /// The next n samples (next()'s, the same bits) into xy (n (x, y) pairs), fewer when the piece
-        /// has no more: their count; t = the parameter of the last one (unchanged when none).
-        int64_t take(double *xy, int64_t n, double &t)
-        {
-            using bspline_detail::T_GAP;
-            int64_t w = 0;
-            if (n <= 0)
-                return 0;
-            if (k_ == 0)
-            {
-                k_ = 1;
-                xy[0] = x0_, xy[1] = y0_;
-                t = 0.0;
-                w = 1;
-            }
-            // (the state in locals: the stores into xy cannot alias it)
-            int64_t k = k_, i = i_;
-            double last = t_last_;
-            const double L = L_, m = static_cast<double>(m_);
-            const double *S = S_;
-            for (; w < n && k < m_; ++k)
-            {
-                const double target = L * static_cast<double>(k) / m;
-                while (i < nd_ && S[i] < target)
-                    ++i;
-                const double tt = param_in(target, i);
-                if (!(tt > last + T_GAP) || !(tt < 1.0 - T_GAP))
-                    continue;
-                P_.at(tt, xy + 2 * w);
-                t = last = tt;
-                ++w;
-            }
-            k_ = k, i_ = i, t_last_ = last;
-            return w;
-        }
-
-        /// Every sample of a fresh sampler (next()'s, the same bits: t = 0 first) into xy (room for
-        /// bound() (x, y) pairs) and their parameters into t (room for bound()): their count. The
-        /// sampler is exhausted after. In passes of independent steps (the targets' divisions, the
-        /// walk through the table, the interpolations, then the T_GAP rule and the points), so the
-        /// divisions pipeline instead of each waiting for the walk.
+        /// The piece's samples (bspline_piece_samples' rule: t = 0 first, then the kept arc-length
+        /// targets 1 .. m - 1) into xy (room for bound() (x, y) pairs) and their parameters into t
+        /// (room for bound()): their count. In passes of independent steps (the targets' divisions,
+        /// the walk through the table, the interpolations, then the T_GAP rule and the points), so
+        /// the divisions pipeline instead of each waiting for the walk. Call it once.
         int64_t take_all(double *xy, double *t)
         {
             using bspline_detail::T_GAP;
@@ -268,24 +206,23 @@ namespace oia
                 P_.at(v, xy + 2 * w);
                 t[w++] = last = v;
             }
-            k_ = m_, t_last_ = last;
             return w;
         }
 
-        /// The parameter of arc-length target k (0 <= k < m, k = 0: t = 0) as next() computes it
-        /// (the same bits), without stepping through the ones before.
+        /// The parameter of arc-length target k (0 <= k < m, k = 0: t = 0) as take_all() computes it
+        /// (the same bits), without the ones before.
         double param(int64_t k) const
         {
             if (k == 0)
                 return 0.0;
             const double target = L_ * static_cast<double>(k) / static_cast<double>(m_);
-            // the first dense point in [1, nd) that reaches the target, else nd: where next()'s
-            // forward scan stops (every point before it is below the earlier, smaller targets)
+            // the first dense point in [1, nd) that reaches the target, else nd: where take_all()'s
+            // forward walk stops (every point before it is below the earlier, smaller targets)
             const int64_t i = std::lower_bound(S_ + 1, S_ + nd_, target) - S_;
             return param_in(target, i);
         }
 
-        /// True if target k (0 <= k < m) is certainly one of next()'s samples: k = 0, or its
+        /// True if target k (0 <= k < m) is certainly one of take_all()'s samples: k = 0, or its
         /// parameter is more than T_GAP past target k - 1's (so past every sample before it)
         /// and below 1 - T_GAP. Its point: point(param(k)).
         bool kept(int64_t k, double tk) const
@@ -325,8 +262,8 @@ namespace oia
         BSplinePiece P_;
         std::vector<double> *scratch_ = nullptr;
         double *S_ = nullptr;
-        int64_t nd_ = 0, m_ = 1, k_ = 0, i_ = 1;
-        double inv_ = 0.0, L_ = 0.0, x0_ = 0.0, y0_ = 0.0, t_last_ = 0.0;
+        int64_t nd_ = 0, m_ = 1;
+        double inv_ = 0.0, L_ = 0.0, x0_ = 0.0, y0_ = 0.0;
     };
 
     struct BSplineSamples

@@ -34,7 +34,16 @@ whole curve each round and returns the same points bit for bit. The
 compiled loop also skips the chord checks of a piece whose Bezier hull box
 (or of a run of samples whose sub-curve's hull box) is free, by the grid's
 summed-area table of blocked cells, since its chords lie in that hull
-(docs/improved.md). The price
+(docs/improved.md). It also settles some verdicts without the samples,
+each a proof that the chord-by-chord answer is the same: a piece with a
+point of its arc-length table deeper inside the obstacles than half a
+spacing (plus the table's interpolation error) collides, since a sample
+or its end lies within that distance (no table is built for it); a chord
+whose two ends lie inside one free cell or two sharing an edge is free (no
+grid walk). The arc-length table itself is computed in SIMD lanes of
+independent points (AVX where the CPU has it, no fused multiply-add) with
+the running sum in order, so every sample has the same bits everywhere
+(tests/test_smoothing_samples.py). The price
 is at most one extra sample per piece (the gaps at a piece's end are not
 padded up to ``spacing``).
 
