@@ -450,7 +450,7 @@ namespace oia
             // nd^-2 / 8 max|x''| per coordinate; that chord end is blocked, so is its chord (a dropped
             // target or a replaced exact point moves an end by rounding only: the margins). The table
             // (its arc length) is never built for such a piece.
-            constexpr int64_t SCAN_MIN = 16;
+            constexpr int64_t SCAN_MIN = 32;
             auto scan = [&](int64_t j, double window, bool &deep) {
                 deep = false;
                 const BSplinePiece P(E.data(), j);
