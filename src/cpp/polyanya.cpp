@@ -137,6 +137,25 @@ namespace oia
             pvquad[i] = vquad[static_cast<size_t>(pv[i])];
         }
 
+        // 4b. the sides of each rectangle: bottom edges first (CCW from (x0, y0)), then the right side
+        pbot.assign(static_cast<size_t>(np), -1);
+        for (int64_t p = 0; p < np; ++p)
+        {
+            const int32_t base = pat[p], n = pat[p + 1] - base;
+            int32_t nb = 0;
+            while (nb + 1 < n && vy[static_cast<size_t>(pv[base + nb + 1])] == py0[p])
+                ++nb;
+            // the vertex after the bottom side is (x1, y0); the right side runs up to (x1, y1) in one
+            // edge and the left side (the last edge) down to (x0, y0) in one edge, neither with a neighbour
+            const bool ok = nb >= 1 && nb + 2 < n && vx[static_cast<size_t>(pv[base + nb])] == px1[p] &&
+                            vy[static_cast<size_t>(pv[base + nb + 1])] == py1[p] &&
+                            vx[static_cast<size_t>(pv[base + nb + 1])] == px1[p] &&
+                            vx[static_cast<size_t>(pv[base + n - 1])] == px0[p] && pn[base + nb] < 0 &&
+                            pn[base + n - 1] < 0;
+            if (ok)
+                pbot[static_cast<size_t>(p)] = nb;
+        }
+
         // 5. polygons around each vertex (CSR)
         vpoly_at.assign(static_cast<size_t>(nv + 1), 0);
         for (int32_t v : pv)
@@ -781,12 +800,6 @@ namespace oia
                 if (n.g > st.best + gtol(st.best))
                     return;  // reached better since
                 const Rec parent = recs_[static_cast<size_t>(n.rec)];
-                if (st.done_from == parent.vertex && std::fabs(n.g - st.done_g) <= gtol(n.g))
-                    return;  // the same turn (same incoming direction) was expanded already
-                st.done_from = parent.vertex;
-                st.done_g = n.g;
-                ++expanded_;
-                ++turns_;
                 const double ux = m_.vx[v], uy = m_.vy[v];
                 const int q = m_.vquad[vs];
                 const double sx = (q & 1) ? 1.0 : -1.0, sy = (q & 2) ? 1.0 : -1.0;
@@ -795,6 +808,22 @@ namespace oia
                 if (cr == 0.0)
                     return;
                 const double side = cr > 0 ? 1.0 : -1.0;
+                if (st.done_from != -2 && std::fabs(n.g - st.done_g) <= gtol(n.g))
+                {
+                    // a turn with the same g was expanded here already, arriving along d0: its taut sector
+                    // (from d0 round to the blocked cell's face) holds this one's when d turns from d0
+                    // towards the cell on the same side (or is parallel): the same nodes, nothing new
+                    const double px = st.done_from >= 0 ? m_.vx[static_cast<size_t>(st.done_from)] : sx_;
+                    const double py = st.done_from >= 0 ? m_.vy[static_cast<size_t>(st.done_from)] : sy_;
+                    const double d0x = ux - px, d0y = uy - py;
+                    const double cr0 = d0x * sy - d0y * sx;
+                    if (cr0 * side > 0 && side * (d0x * dy - d0y * dx) >= -EPS * norm(d0x, d0y) * norm(dx, dy))
+                        return;
+                }
+                st.done_from = parent.vertex;
+                st.done_g = n.g;
+                ++expanded_;
+                ++turns_;
                 Half hs[2];
                 hs[0] = half(ux, uy, dx, dy, side);
                 // the blocked cell's face met first when turning from d towards the cell: the face e
@@ -818,9 +847,92 @@ namespace oia
                 const Rec r = recs_[static_cast<size_t>(n.rec)];
                 if (r.vertex >= 0 && r.g > ws_.at(r.vertex).best + gtol(r.g))
                     return;  // the root was reached better since
-                for (;;)
+                for (uint32_t chain = 0;;)
                 {
                     ++expanded_;
+                    const int32_t p = n.poly;
+                    if (m_.pbot[static_cast<size_t>(p)] >= 0)
+                        strip_step(n, r);
+                    else
+                        general_step(n, r);
+                    if (kids_.size() != 1)
+                        break;
+                    if ((++chain & 3) == 0 && !open_.empty())  // every 4th step (f grows slowly along a chain)
+                    {
+                        const Node &c = kids_.back();
+                        if (interval_f(c.rec, c.lx, c.ly, c.rx, c.ry) > open_.front().f + CHAIN_SLACK)
+                            break;  // clearly no longer among the cheapest: onto the open list
+                    }
+                    n = kids_.back();
+                    kids_.clear();
+                }
+                push_kids();
+            }
+
+            // The expansion of interval n (root r) through a rectangle whose only neighbours lie on its
+            // bottom and top sides (every polygon of this mesh): the cone enters through one side and
+            // leaves through the other (or the side walls), so its part on the far side is the x-range
+            // [lo, hi] where its rays meet that line; the far side's convex corners in the range become
+            // turns, its portals clipped to the range the children. The same nodes as general_step
+            // (which tests every vertex and edge against the cone's half-planes), without the half-planes.
+            void strip_step(const Node &n, const Rec &r)
+            {
+                const int32_t p = n.poly, base = m_.pat[p], cnt = m_.pat[p + 1] - base, k = n.entry;
+                const int32_t nb = m_.pbot[static_cast<size_t>(p)];
+                const bool up = k < nb;  // entered through the bottom side
+                const double ye = up ? m_.py0[p] : m_.py1[p], yf = up ? m_.py1[p] : m_.py0[p];
+                const double t = (yf - r.y) / (ye - r.y);  // the root is never on the entry line
+                const double xa = r.x + t * (n.lx - r.x), xb = r.x + t * (n.rx - r.x);
+                const double lo = std::min(xa, xb), hi = std::max(xa, xb);
+                if (goal_in(p))
+                {
+                    const Half cone[2] = {half(r.x, r.y, n.lx - r.x, n.ly - r.y, -1.0),
+                                          half(r.x, r.y, n.rx - r.x, n.ry - r.y, 1.0)};
+                    if (cone[0].contains(tx_, ty_) && cone[1].contains(tx_, ty_))
+                        push_goal(n.rec, r.g + norm(tx_ - r.x, ty_ - r.y));
+                }
+                // the far side's vertices: up, nb + 1 .. cnt - 1 (top, x decreasing); down, 0 .. nb
+                const int32_t v0 = up ? nb + 1 : 0, v1 = up ? cnt - 1 : nb;
+                const double *px = m_.pvx.data() + base;
+                const int8_t *pq = m_.pvquad.data() + base;
+                const int32_t *pn = m_.pn.data() + base;
+                for (int32_t i = v0; i <= v1; ++i)
+                {
+                    const double x = px[i];
+                    if (x < lo - EPS || x > hi + EPS)
+                        continue;
+                    if (dist_)
+                        record(m_.pv[base + i], r.g + norm(x - r.x, yf - r.y));
+                    if (pq[i] >= 0)
+                        push_turn(m_.pv[base + i], x, yf, pq[i], n.rec);
+                }
+                // the far side's edges j (vertex j -> j + 1): up, nb + 1 .. cnt - 2; down, 0 .. nb - 1
+                for (int32_t j = v0; j < v1; ++j)
+                {
+                    if (pn[j] < 0)
+                        continue;
+                    const double ea = px[j], eb = px[j + 1];  // up: ea > eb; down: ea < eb
+                    const double e0 = std::min(ea, eb), e1 = std::max(ea, eb);
+                    double c0 = std::max(e0, lo), c1 = std::min(e1, hi);
+                    if (c1 - c0 < EPS)
+                        continue;
+                    if (c0 - e0 < EPS)
+                        c0 = e0;
+                    if (e1 - c1 < EPS)
+                        c1 = e1;
+                    if (!allowed(pn[j]))
+                        continue;
+                    // left and right seen from the root: up, left is the smaller x; down, the larger
+                    const double lx = up ? c0 : c1, rx = up ? c1 : c0;
+                    kids_.push_back({r.g, n.rec, pn[j], m_.ptwin[base + j], Kind::Interval, lx, yf, rx, yf});
+                }
+            }
+
+            // The expansion of interval n (root r) through any convex polygon: every vertex and edge
+            // tested against the cone's half-planes.
+            void general_step(const Node &n, const Rec &r)
+            {
+                {
                     const int32_t p = n.poly, base = m_.pat[p], cnt = m_.pat[p + 1] - base, k = n.entry;
                     Half cone[2] = {half(r.x, r.y, n.lx - r.x, n.ly - r.y, -1.0),
                                     half(r.x, r.y, n.rx - r.x, n.ry - r.y, 1.0)};
@@ -861,18 +973,7 @@ namespace oia
                         if (clip(cone, 2, ax, ay, bx, by, t0, t1))
                             child(n.rec, p, j, t0, t1);
                     }
-                    if (kids_.size() != 1)
-                        break;
-                    if (!open_.empty())
-                    {
-                        const Node &c = kids_.back();
-                        if (interval_f(c.rec, c.lx, c.ly, c.rx, c.ry) > open_.front().f + CHAIN_SLACK)
-                            break;  // clearly no longer among the cheapest: onto the open list
-                    }
-                    n = kids_.back();
-                    kids_.clear();
                 }
-                push_kids();
             }
         };
     }  // namespace

@@ -70,6 +70,11 @@ namespace oia
         std::vector<double> pvx, pvy;           ///< coordinates of pv's vertices (for the inner loops)
         std::vector<int8_t> pvquad;             ///< vquad of pv's vertices
         std::vector<int32_t> pcomp;             ///< connected component of each polygon
+        /// edges on the bottom side y0 of each polygon (local 0 .. pbot-1; vertex pbot is (x1, y0), the
+        /// right side is edge pbot, the top side edges pbot+1 .. n-2, the left side edge n-1); -1 when a
+        /// side edge has a neighbour (never for this mesh: its rows are maximal runs), which the strip
+        /// step of the search (top and bottom portals only) then leaves to the general expansion
+        std::vector<int32_t> pbot;
         std::vector<int32_t> cell_poly;         ///< polygon of each free cell (row-major), -1 blocked
         // biconnected components ("blocks") of the polygon adjacency graph and their block-cut tree:
         // an optimal path never enters a polygon off the tree path between the start's and the

@@ -283,9 +283,16 @@ def shortest_path(
     kind = ShortestMethod.MESH if method == "mesh" else ShortestMethod.parse(method, "method")  # fast path
     t0 = time.perf_counter()
     if cells and kind is ShortestMethod.MESH:  # fast path: a free cell's centre is a free point
-        cs, cg = grid.check_cell(start, "start"), grid.check_cell(goal, "goal")
-        return _mesh_path(grid, grid.cell_to_world(cs), grid.cell_to_world(cg), (cs[0] + 0.5, cs[1] + 0.5),
-                          (cg[0] + 0.5, cg[1] + 0.5), checker, t0)
+        cs, cg = _free_cell(grid, start), _free_cell(grid, goal)
+        if cs is None:
+            c = grid.check_cell(start, "start")
+            cs = int(c[0]), int(c[1])
+        if cg is None:
+            c = grid.check_cell(goal, "goal")
+            cg = int(c[0]), int(c[1])
+        # the path's end points are then the cell centres as the search returns them, (c + 0.5) * res + origin:
+        # the cell_to_world points exactly
+        return _mesh_path(grid, None, None, (cs[0] + 0.5, cs[1] + 0.5), (cg[0] + 0.5, cg[1] + 0.5), checker, t0)
     if cells:
         s_pt = grid.cell_to_world(grid.check_cell(start, "start"))
         g_pt = grid.cell_to_world(grid.check_cell(goal, "goal"))
@@ -431,16 +438,30 @@ def navmesh(grid: OccupancyGrid) -> _core.NavMesh:
         return meshes.full
 
 
+def _free_cell(grid: OccupancyGrid, cell: object) -> tuple[int, int] | None:
+    """``cell`` when it is a (col, row) tuple or list of two Python ints naming a free cell of ``grid``, else
+    None (then ``grid.check_cell`` validates it, or raises): the common case without NumPy conversions."""
+    if type(cell) is tuple or type(cell) is list:
+        if len(cell) == 2:
+            c, r = cell
+            if type(c) is int and type(r) is int:
+                occ = grid.occupied
+                if 0 <= r < occ.shape[0] and 0 <= c < occ.shape[1] and not occ[r, c]:
+                    return c, r
+    return None
+
+
 def _mesh_path(
     grid: OccupancyGrid,
-    s_pt: NDArray[np.float64],
-    g_pt: NDArray[np.float64],
+    s_pt: NDArray[np.float64] | None,
+    g_pt: NDArray[np.float64] | None,
     s_u: tuple[float, float],
     g_u: tuple[float, float],
     checker: SegmentChecker | None,
     t0: float,
 ) -> ShortestResult:
-    """shortest_path(method="mesh") on validated points (world ``s_pt``, ``g_pt``; ``s_u``, ``g_u`` in cell units)."""
+    """shortest_path(method="mesh") on validated points (world ``s_pt``, ``g_pt``; ``s_u``, ``g_u`` in cell units;
+    ``s_pt``, ``g_pt`` None: the world points of ``s_u``, ``g_u``)."""
     mesh = navmesh(grid)
     units, length, expanded, generated, turns, free = mesh.shortest_path(
         float(s_u[0]), float(s_u[1]), float(g_u[0]), float(g_u[1])
@@ -456,7 +477,8 @@ def _mesh_path(
         return result(False, np.zeros((0, 2)), 0)
     n_checks = len(units) - 1
     path = grid.grid_units_to_world(units)
-    path[0], path[-1] = s_pt, g_pt
+    if s_pt is not None and g_pt is not None:
+        path[0], path[-1] = s_pt, g_pt
     if checker is None:  # the grid's own exact check, in cell units (done by the core with the search)
         if not free:  # pragma: no cover - a bug of the mesh search
             raise RuntimeError("shortest_path: the mesh search returned a colliding path (please report)")
