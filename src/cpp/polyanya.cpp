@@ -394,10 +394,8 @@ namespace oia
 
         struct VertexState  // per-vertex search state, valid when stamp == the workspace's generation
         {
-            double best;       // best g at the corner pushed so far
-            double done_g;     // g of the last turn expanded at the corner
-            int32_t pushed;    // last record that pushed a turn at the corner
-            int32_t done_from; // parent vertex of the last turn expanded at the corner
+            double best;    // best g at the corner pushed so far
+            double done_g;  // best g of a turn expanded at the corner
             uint32_t stamp;
         };
 
@@ -414,7 +412,7 @@ namespace oia
             void begin(size_t vertices, size_t tree_nodes)
             {
                 if (vs.size() < vertices)
-                    vs.resize(vertices, VertexState{INF, INF, -1, -2, 0});
+                    vs.resize(vertices, VertexState{INF, INF, 0});
                 if (tree_mark.size() < tree_nodes)
                     tree_mark.resize(tree_nodes, 0);
                 if (++generation == 0)  // wrapped: invalidate every stamp
@@ -433,7 +431,7 @@ namespace oia
             {
                 VertexState &s = vs[static_cast<size_t>(v)];
                 if (s.stamp != generation)
-                    s = VertexState{INF, INF, -1, -2, generation};
+                    s = VertexState{INF, INF, generation};
                 return s;
             }
         };
@@ -688,13 +686,10 @@ namespace oia
                 if (dx * sx >= -EPS && dy * sy >= -EPS)  // the straight continuation enters the blocked cell
                     return;                              // (or v is the root itself)
                 VertexState &st = ws_.at(v);
-                if (st.pushed == rec)
-                    return;
                 const double g = r.g + norm(dx, dy);
-                if (g > st.best + gtol(st.best))
-                    return;
-                st.best = std::min(st.best, g);
-                st.pushed = rec;
+                if (st.best != INF && g >= st.best - gtol(st.best))
+                    return;  // reached as short (a tie: see the header) or shorter before
+                st.best = g;
                 const double h = dist_ ? 0.0 : lower(v);  // lx: the landmark bound (the root's h once expanded)
                 push({g, rec, -1, v, Kind::Turn, h, 0, 0, 0}, dist_ ? g : g + std::max(norm(tx_ - wx, ty_ - wy), h));
             }
@@ -799,6 +794,8 @@ namespace oia
                 VertexState &st = ws_.at(v);
                 if (n.g > st.best + gtol(st.best))
                     return;  // reached better since
+                if (n.g >= st.done_g - gtol(n.g))
+                    return;  // a turn as short was expanded here already (a tie adds nothing: see the header)
                 const Rec parent = recs_[static_cast<size_t>(n.rec)];
                 const double ux = m_.vx[v], uy = m_.vy[v];
                 const int q = m_.vquad[vs];
@@ -808,19 +805,6 @@ namespace oia
                 if (cr == 0.0)
                     return;
                 const double side = cr > 0 ? 1.0 : -1.0;
-                if (st.done_from != -2 && std::fabs(n.g - st.done_g) <= gtol(n.g))
-                {
-                    // a turn with the same g was expanded here already, arriving along d0: its taut sector
-                    // (from d0 round to the blocked cell's face) holds this one's when d turns from d0
-                    // towards the cell on the same side (or is parallel): the same nodes, nothing new
-                    const double px = st.done_from >= 0 ? m_.vx[static_cast<size_t>(st.done_from)] : sx_;
-                    const double py = st.done_from >= 0 ? m_.vy[static_cast<size_t>(st.done_from)] : sy_;
-                    const double d0x = ux - px, d0y = uy - py;
-                    const double cr0 = d0x * sy - d0y * sx;
-                    if (cr0 * side > 0 && side * (d0x * dy - d0y * dx) >= -EPS * norm(d0x, d0y) * norm(dx, dy))
-                        return;
-                }
-                st.done_from = parent.vertex;
                 st.done_g = n.g;
                 ++expanded_;
                 ++turns_;

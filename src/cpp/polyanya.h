@@ -26,11 +26,20 @@
 // roots new intervals at the corner: the parts of the polygons around it inside the
 // taut sector (between the straight continuation and the blocked cell's near face;
 // the straight continuation is included, so a path may pass a corner without bending).
-// Root-level pruning: a turn at a corner is dropped when the corner was reached with a
-// smaller g (by more than a tolerance); equal g from another root is kept (ties never
-// lose the optimum).
+// Root-level pruning: a turn at a corner is dropped when the corner was reached as short before
+// (within a tolerance), ties included: if two paths reach corner c with the same g along directions
+// d1 and d2, a point x outside the taut sector of d2 is reached through c along d2 with a bend that
+// is not taut, which a chord near c shortens (c's neighbourhood is free but for its one blocked cell),
+// so no shortest path to x runs through c with that g at all, whichever direction; the points whose
+// shortest path bends at c with that g lie in both sectors, and one of the two turns serves them.
+// (With the consistent bounds below a corner's first expanded turn has its optimal g.)
 // Intermediate pruning: an interval with a single child continues into it at once (no open
-// list), unless the child's f exceeds the open list's best by more than CHAIN_SLACK cells.
+// list), unless the child's f exceeds the open list's best by more than CHAIN_SLACK cells (checked
+// every 4th step of a chain).
+// Strip step: every rectangle of this mesh has neighbours above and below only (its rows are maximal
+// runs), so a cone entering through one side meets the far side in the x-range where its two rays
+// cross that line: the far side's corners in the range become turns, its portals clipped to the
+// range the children (no half-plane tests; the general expansion remains for other polygons).
 //
 // Landmarks (ALT, after A. Goldberg, C. Harrelson, "Computing the shortest path: A* search meets
 // graph theory", SODA 2005): at construction, one-to-all searches from a few far-apart points (farthest

@@ -30,11 +30,15 @@ neighbouring polygons share exact edges; polygons that touch only at a point
 (a pinch corner) are not neighbours, and the search crosses edges of positive
 length only. A search node is an interval of an edge with a root (the start or
 a corner) that sees all of it; it is expanded by projecting the cone root ->
-interval through the polygon beyond; a convex corner inside the cone becomes a
+interval through the polygon beyond (every rectangle has neighbours above and
+below only, so the cone's part on the far side is the x-range between its two
+rays there); a convex corner inside the cone becomes a
 turn, which roots new intervals in the taut sector around it (between the
 straight continuation and the blocked cell); f = g(root) + the exact lower
 bound through the interval (the goal reflected across the edge); a turn is
-pruned when its corner was reached with a smaller g; an interval with a
+pruned when its corner was reached as short before, ties included (of two
+equally short arrivals, only points in both taut sectors can have their
+shortest path through the corner: see ``polyanya.h``); an interval with a
 single successor is expanded at once (no open-list traffic along chains of
 thin polygons) unless its f exceeds the open list's best by more than 2
 cells. Landmarks (ALT, Goldberg and Harrelson 2005) sharpen the straight-line

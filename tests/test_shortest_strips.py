@@ -1,0 +1,70 @@
+"""
+shortest_path(method="mesh") on staircase streets: the city-map case, where the mesh is mostly rectangles
+one row high stacked along digital lines (the search's strip step crosses them, src/cpp/polyanya.cpp),
+whose wall corners are often collinear (lattice lines of small slope: many turns of equal g, of which
+the search expands one). Against the independent visibility reference.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ompl_improved_astar import OccupancyGrid, _core
+from ompl_improved_astar.shortest import shortest_path
+
+TOL = 1e-6
+
+
+def streets(rng, rows, cols, n):
+    """A blocked map cut by n straight streets of random direction and width (digital lines)."""
+    occ = np.ones((rows, cols), bool)
+    yy, xx = np.mgrid[0:rows, 0:cols] + 0.5
+    for _ in range(n):
+        x0, y0 = rng.uniform(0, cols), rng.uniform(0, rows)
+        if rng.random() < 0.5:  # a rational slope: exactly periodic steps, collinear corners
+            a = float(rng.choice([0.0, 1.0, 2.0, 0.5, 1 / 3, 3.0])) * float(rng.choice([-1.0, 1.0]))
+            ang = np.arctan(a)
+        else:
+            ang = rng.uniform(0, np.pi)
+        dx, dy = np.cos(ang), np.sin(ang)
+        half = rng.uniform(0.6, 3.0)
+        occ &= np.abs((xx - x0) * dy - (yy - y0) * dx) > half
+    if rng.random() < 0.5:  # a few blocks in the streets
+        occ |= rng.random((rows, cols)) < 0.02
+    return occ
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_staircase_streets_equal_the_visibility_reference(seed):
+    rng = np.random.default_rng(9100 + seed)
+    rows, cols = (int(v) for v in rng.integers(20, 48, 2))
+    occ = streets(rng, rows, cols, int(rng.integers(3, 7)))
+    grid = OccupancyGrid(occ)
+    free = np.argwhere(~occ)
+    if len(free) < 2:
+        return
+    for _ in range(8):
+        (r1, c1), (r2, c2) = free[rng.integers(len(free), size=2)]
+        s, g = (int(c1), int(r1)), (int(c2), int(r2))
+        mesh = shortest_path(grid, s, g, cells=True)
+        mesh = shortest_path(grid, s, g, cells=True)  # the landmark mesh (the second query's)
+        ref = shortest_path(grid, s, g, cells=True, method="visibility")
+        assert mesh.found == ref.found, (seed, s, g)
+        if ref.found:
+            assert mesh.length == pytest.approx(ref.length, abs=TOL), (seed, s, g, mesh.path, ref.path)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_rectangles_have_neighbours_above_and_below_only(seed):
+    # the premise of the strip step: a rectangle's left and right sides face blocked cells or the border
+    rng = np.random.default_rng(9300 + seed)
+    occ = streets(rng, 40, 40, 5)
+    rect = _core.NavMesh(OccupancyGrid(occ).occupied_u8, landmarks=0).rectangles()
+    assert len(rect) > 0
+    for x0, y0, x1, y1 in rect:
+        assert not occ[y0:y1, x0:x1].any()  # free cells
+        if x0 > 0:
+            assert occ[y0:y1, x0 - 1].all()
+        if x1 < 40:
+            assert occ[y0:y1, x1].all()
