@@ -303,6 +303,13 @@ namespace oia
                     }
             }
         }
+        psp.resize(static_cast<size_t>(np));
+        for (int64_t q = 0; q < np; ++q)
+            psp[static_cast<size_t>(q)] = {pat[q], pat[q + 1] - pat[q], pbot[static_cast<size_t>(q)], px0[q], px1[q], py0[q], py1[q],
+                                           pblock_at[q + 1] - pblock_at[q] == 1 ? pblock[pblock_at[q]] : -1};
+        psv.resize(pv.size());
+        for (size_t i = 0; i < pv.size(); ++i)
+            psv[i] = {pvx[i], pv[i], pn[i], ptwin[i], pvquad[i]};
         if (landmarks > 0)
             build_landmarks(*this, landmarks);
     }
@@ -751,6 +758,8 @@ namespace oia
             // that lie in the half-planes hs (the taut sector; none for the start)
             void fan(int32_t p, int32_t rec, const Half *hs, int nh, int32_t uv)
             {
+                if (nh > 0 && !dist_ && m_.pbot[static_cast<size_t>(p)] >= 0)
+                    return strip_fan(p, rec, hs, nh, uv);
                 const Rec r = recs_[static_cast<size_t>(rec)];
                 if (goal_in(p))
                     push_goal(rec, r.g + norm(tx_ - r.x, ty_ - r.y));
@@ -785,6 +794,66 @@ namespace oia
                         child(rec, p, j, t0, t1);
                 }
                 push_kids();
+            }
+
+            // fan over a rectangle with neighbours above and below only, from its vertex (r.x, r.y) (on
+            // its bottom or top side): the children lie on the other side, clipped to the x-range the
+            // half-planes leave of that line (the same nodes as the general fan)
+            void strip_fan(int32_t p, int32_t rec, const Half *hs, int nh, int32_t uv)
+            {
+                const Rec r = recs_[static_cast<size_t>(rec)];
+                const NavMesh::StripPoly &sp = m_.psp[static_cast<size_t>(p)];
+                if (tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS)
+                    push_goal(rec, r.g + norm(tx_ - r.x, ty_ - r.y));
+                const NavMesh::StripVertex *sv = m_.psv.data() + sp.base;
+                const double y0 = sp.y0, y1 = sp.y1;
+                for (int32_t i = 0; i < sp.cnt; ++i)
+                {
+                    if (sv[i].quad < 0 || sv[i].v == uv)
+                        continue;
+                    const double wx = sv[i].x, wy = i <= sp.nb ? y0 : y1;
+                    bool in = true;
+                    for (int h = 0; h < nh && in; ++h)
+                        in = hs[h].contains(wx, wy);
+                    if (in)
+                        push_turn(sv[i].v, wx, wy, sv[i].quad, rec);
+                }
+                // the far side: the one the root is not on
+                const bool up = r.y == y0;
+                const double yf = up ? y1 : y0;
+                double lo = -INF, hi = INF;
+                for (int h = 0; h < nh; ++h)
+                {
+                    // a x + b yf + c >= 0 on the line y = yf: clipped where the line crosses the boundary
+                    // (as clip(): the tolerance decides what is in, it does not widen)
+                    const double rest = hs[h].b * yf + hs[h].c;
+                    if (hs[h].a > 0)
+                        lo = std::max(lo, -rest / hs[h].a);
+                    else if (hs[h].a < 0)
+                        hi = std::min(hi, -rest / hs[h].a);
+                    else if (!hs[h].in(rest))
+                        return;
+                }
+                const int32_t v0 = up ? sp.nb + 1 : 0, v1 = up ? sp.cnt - 1 : sp.nb;
+                for (int32_t j = v0; j < v1; ++j)
+                {
+                    const int32_t next = sv[j].next;
+                    if (next < 0)
+                        continue;
+                    const double ea = sv[j].x, eb = sv[j + 1].x;
+                    const double e0 = std::min(ea, eb), e1 = std::max(ea, eb);
+                    double c0 = std::max(e0, lo), c1 = std::min(e1, hi);
+                    if (c1 - c0 < EPS)
+                        continue;
+                    if (c0 - e0 < EPS)
+                        c0 = e0;
+                    if (e1 - c1 < EPS)
+                        c1 = e1;
+                    if (!allowed(next))
+                        continue;
+                    const double lx = up ? c0 : c1, rx = up ? c1 : c0;
+                    push_interval(rec, next, sv[j].twin, lx, yf, rx, yf);
+                }
             }
 
             void expand_turn(const Node &n)
@@ -861,14 +930,14 @@ namespace oia
             // (which tests every vertex and edge against the cone's half-planes), without the half-planes.
             void strip_step(const Node &n, const Rec &r)
             {
-                const int32_t p = n.poly, base = m_.pat[p], cnt = m_.pat[p + 1] - base, k = n.entry;
-                const int32_t nb = m_.pbot[static_cast<size_t>(p)];
-                const bool up = k < nb;  // entered through the bottom side
-                const double ye = up ? m_.py0[p] : m_.py1[p], yf = up ? m_.py1[p] : m_.py0[p];
+                const NavMesh::StripPoly &sp = m_.psp[static_cast<size_t>(n.poly)];
+                const int32_t nb = sp.nb, cnt = sp.cnt;
+                const bool up = n.entry < nb;  // entered through the bottom side
+                const double ye = up ? sp.y0 : sp.y1, yf = up ? sp.y1 : sp.y0;
                 const double t = (yf - r.y) / (ye - r.y);  // the root is never on the entry line
                 const double xa = r.x + t * (n.lx - r.x), xb = r.x + t * (n.rx - r.x);
                 const double lo = std::min(xa, xb), hi = std::max(xa, xb);
-                if (goal_in(p))
+                if (!dist_ && tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS)
                 {
                     const Half cone[2] = {half(r.x, r.y, n.lx - r.x, n.ly - r.y, -1.0),
                                           half(r.x, r.y, n.rx - r.x, n.ry - r.y, 1.0)};
@@ -877,25 +946,24 @@ namespace oia
                 }
                 // the far side's vertices: up, nb + 1 .. cnt - 1 (top, x decreasing); down, 0 .. nb
                 const int32_t v0 = up ? nb + 1 : 0, v1 = up ? cnt - 1 : nb;
-                const double *px = m_.pvx.data() + base;
-                const int8_t *pq = m_.pvquad.data() + base;
-                const int32_t *pn = m_.pn.data() + base;
+                const NavMesh::StripVertex *sv = m_.psv.data() + sp.base;
                 for (int32_t i = v0; i <= v1; ++i)
                 {
-                    const double x = px[i];
+                    const double x = sv[i].x;
                     if (x < lo - EPS || x > hi + EPS)
                         continue;
                     if (dist_)
-                        record(m_.pv[base + i], r.g + norm(x - r.x, yf - r.y));
-                    if (pq[i] >= 0)
-                        push_turn(m_.pv[base + i], x, yf, pq[i], n.rec);
+                        record(sv[i].v, r.g + norm(x - r.x, yf - r.y));
+                    if (sv[i].quad >= 0)
+                        push_turn(sv[i].v, x, yf, sv[i].quad, n.rec);
                 }
                 // the far side's edges j (vertex j -> j + 1): up, nb + 1 .. cnt - 2; down, 0 .. nb - 1
                 for (int32_t j = v0; j < v1; ++j)
                 {
-                    if (pn[j] < 0)
+                    const int32_t next = sv[j].next;
+                    if (next < 0)
                         continue;
-                    const double ea = px[j], eb = px[j + 1];  // up: ea > eb; down: ea < eb
+                    const double ea = sv[j].x, eb = sv[j + 1].x;  // up: ea > eb; down: ea < eb
                     const double e0 = std::min(ea, eb), e1 = std::max(ea, eb);
                     double c0 = std::max(e0, lo), c1 = std::min(e1, hi);
                     if (c1 - c0 < EPS)
@@ -904,11 +972,12 @@ namespace oia
                         c0 = e0;
                     if (e1 - c1 < EPS)
                         c1 = e1;
-                    if (!allowed(pn[j]))
+                    const int32_t b = m_.psp[static_cast<size_t>(next)].block;
+                    if (dist_ ? false : b >= 0 ? ws_.tree_mark[static_cast<size_t>(b)] != ws_.generation : !allowed(next))
                         continue;
                     // left and right seen from the root: up, left is the smaller x; down, the larger
                     const double lx = up ? c0 : c1, rx = up ? c1 : c0;
-                    kids_.push_back({r.g, n.rec, pn[j], m_.ptwin[base + j], Kind::Interval, lx, yf, rx, yf});
+                    kids_.push_back({r.g, n.rec, next, sv[j].twin, Kind::Interval, lx, yf, rx, yf});
                 }
             }
 

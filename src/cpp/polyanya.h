@@ -84,6 +84,21 @@ namespace oia
         /// side edge has a neighbour (never for this mesh: its rows are maximal runs), which the strip
         /// step of the search (top and bottom portals only) then leaves to the general expansion
         std::vector<int32_t> pbot;
+        /// the strip step's data in one place (the same as the arrays above): per polygon, and per
+        /// polygon-local vertex i with its edge i -> i + 1 (aligned with pv)
+        struct StripPoly
+        {
+            int32_t base, cnt, nb, x0, x1, y0, y1;
+            int32_t block;  ///< the polygon's block when it has one, -1 for a cut polygon
+        };
+        struct StripVertex
+        {
+            double x;
+            int32_t v, next, twin;  ///< vertex id; the polygon across edge i (-1: none) and the edge's index there
+            int8_t quad;
+        };
+        std::vector<StripPoly> psp;
+        std::vector<StripVertex> psv;
         std::vector<int32_t> cell_poly;         ///< polygon of each free cell (row-major), -1 blocked
         // biconnected components ("blocks") of the polygon adjacency graph and their block-cut tree:
         // an optimal path never enters a polygon off the tree path between the start's and the
