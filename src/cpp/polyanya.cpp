@@ -415,6 +415,8 @@ namespace oia
             std::vector<Rec> recs;
             std::vector<Node> nodes;
             std::vector<Open> open;
+            std::vector<Node> kids;                // children of the expansion under way
+            std::vector<int32_t> start_polys, goal_polys;
 
             void begin(size_t vertices, size_t tree_nodes)
             {
@@ -432,6 +434,7 @@ namespace oia
                 recs.clear();
                 nodes.clear();
                 open.clear();
+                kids.clear();
             }
 
             VertexState &at(int32_t v)
@@ -448,7 +451,7 @@ namespace oia
           public:
             Search(const NavMesh &m, Workspace &ws, double sx, double sy, double tx, double ty,
                    double *dist = nullptr)
-              : m_(m), sx_(sx), sy_(sy), tx_(tx), ty_(ty), ws_(ws), recs_(ws.recs), nodes_(ws.nodes), open_(ws.open),
+              : m_(m), sx_(sx), sy_(sy), tx_(tx), ty_(ty), ws_(ws), recs_(ws.recs), nodes_(ws.nodes), open_(ws.open), kids_(ws.kids),
                 dist_(dist)
             {
                 ws_.begin(static_cast<size_t>(m.vertices()), m.tparent.size());
@@ -457,7 +460,9 @@ namespace oia
             MeshPath run()
             {
                 MeshPath out;
-                std::vector<int32_t> sp, tp;
+                std::vector<int32_t> &sp = ws_.start_polys, &tp = ws_.goal_polys;
+                sp.clear();
+                tp.clear();
                 m_.locate(sx_, sy_, sp);
                 if (dist_)
                 {
@@ -515,7 +520,7 @@ namespace oia
             std::vector<Rec> &recs_;
             std::vector<Node> &nodes_;
             std::vector<Open> &open_;  // a binary heap (std::push_heap / pop_heap)
-            std::vector<Node> kids_;   // interval children of the expansion under way
+            std::vector<Node> &kids_;  // interval children of the expansion under way
             double *dist_ = nullptr;   // one-to-all mode (no goal): distances to the vertices
             double tlo_[NavMesh::MAX_LANDMARKS], thi_[NavMesh::MAX_LANDMARKS];  // bounds of the goal's distance to each landmark
             int nl_ = 0;
