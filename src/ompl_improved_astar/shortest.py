@@ -150,6 +150,7 @@ log = logging.getLogger(__name__)
 
 #: slack (cell units) of the distance comparisons; lattice corners are exact integers
 _TOL = 1e-9
+_MESH = ShortestMethod.MESH.value
 
 
 @dataclass
@@ -411,12 +412,13 @@ def shortest_path(
 class _Meshes:
     """A grid's navigation meshes: the plain one (no landmarks) and the one with landmark bounds."""
 
-    __slots__ = ("plain", "full", "lock")
+    __slots__ = ("plain", "full", "lock", "unit")
 
     def __init__(self) -> None:
         self.plain: _core.NavMesh | None = None
         self.full: _core.NavMesh | None = None
         self.lock = threading.Lock()
+        self.unit: bool | None = None  # cell units are metres (resolution 1, origin 0): set by the first query
 
 
 def navmesh(grid: OccupancyGrid) -> _core.NavMesh:
@@ -466,31 +468,32 @@ def _mesh_path(
 ) -> ShortestResult:
     """shortest_path(method="mesh") on validated points (world ``s_pt``, ``g_pt``; ``s_u``, ``g_u`` in cell units;
     ``s_pt``, ``g_pt`` None: the world points of ``s_u``, ``g_u``)."""
-    mesh = navmesh(grid)
+    meshes = derived(grid, ("navmesh",), _Meshes)
+    mesh = meshes.full if meshes.full is not None else navmesh(grid)
     units, length, expanded, generated, turns, free = mesh.shortest_path(
         float(s_u[0]), float(s_u[1]), float(g_u[0]), float(g_u[1])
     )
-    polygons = int(mesh.polygons)
-
-    def result(found: bool, path: NDArray[np.float64], checks: int) -> ShortestResult:
-        return ShortestResult(found, path, float(length) * float(grid.resolution) if found else math.inf,
-                              polygons, int(generated), time.perf_counter() - t0, checks, int(expanded),
-                              int(turns), ShortestMethod.MESH.value)
-
+    found, n_checks = units is not None, 0
     if units is None:
-        return result(False, np.zeros((0, 2)), 0)
-    n_checks = len(units) - 1
-    path = grid.grid_units_to_world(units)
-    if s_pt is not None and g_pt is not None:
-        path[0], path[-1] = s_pt, g_pt
-    if checker is None:  # the grid's own exact check, in cell units (done by the core with the search)
-        if not free:  # pragma: no cover - a bug of the mesh search
-            raise RuntimeError("shortest_path: the mesh search returned a colliding path (please report)")
-    elif not _free(checker, path[:-1], path[1:]).all():
-        log.warning("shortest_path: the segment checker rejects the mesh's shortest path (a checker "
-                    "stricter than the grid); no path")
-        return result(False, np.zeros((0, 2)), n_checks)
-    return result(True, path, n_checks)
+        path = np.zeros((0, 2))
+    else:
+        n_checks = len(units) - 1
+        if meshes.unit is None:
+            meshes.unit = float(grid.resolution) == 1.0 and not np.any(grid.origin)
+        # units * 1 + 0 is units (coordinates >= 0: no -0.0)
+        path = units if meshes.unit else grid.grid_units_to_world(units)
+        if s_pt is not None and g_pt is not None:
+            path[0], path[-1] = s_pt, g_pt
+        if checker is None:  # the grid's own exact check, in cell units (done by the core with the search)
+            if not free:  # pragma: no cover - a bug of the mesh search
+                raise RuntimeError("shortest_path: the mesh search returned a colliding path (please report)")
+        elif not _free(checker, path[:-1], path[1:]).all():
+            log.warning("shortest_path: the segment checker rejects the mesh's shortest path (a checker "
+                        "stricter than the grid); no path")
+            found, path = False, np.zeros((0, 2))
+    return ShortestResult(found, path, float(length) * float(grid.resolution) if found else math.inf,
+                          int(mesh.polygons), int(generated), time.perf_counter() - t0, n_checks, int(expanded),
+                          int(turns), _MESH)
 
 
 def _snap(u: NDArray[np.float64]) -> NDArray[np.float64]:
