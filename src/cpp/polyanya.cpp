@@ -629,6 +629,15 @@ namespace oia
                 return false;
             }
 
+            // allowed(p), first through the polygon's single block (most polygons have one)
+            bool allowed_fast(int32_t p) const
+            {
+                const int32_t b = m_.psp[static_cast<size_t>(p)].block;
+                if (dist_)
+                    return true;
+                return b >= 0 ? ws_.tree_mark[static_cast<size_t>(b)] == ws_.generation : allowed(p);
+            }
+
             bool goal_in(int32_t p) const
             {
                 if (dist_)
@@ -703,7 +712,9 @@ namespace oia
                     return;  // reached as short (a tie: see the header) or shorter before
                 st.best = g;
                 const double h = dist_ ? 0.0 : lower(v);  // lx: the landmark bound (the root's h once expanded)
-                push({g, rec, -1, v, Kind::Turn, h, 0, 0, 0}, dist_ ? g : g + std::max(norm(tx_ - wx, ty_ - wy), h));
+                // a turn carries the corner's coordinates and quadrant (ly, rx, ry): no vertex look-ups to expand it
+                push({g, rec, -1, v, Kind::Turn, h, wx, wy, static_cast<double>(q)},
+                     dist_ ? g : g + std::max(norm(tx_ - wx, ty_ - wy), h));
             }
 
             static bool collinear(double x, double y, double ax, double ay, double /*bx*/, double by)
@@ -854,7 +865,7 @@ namespace oia
                         c0 = e0;
                     if (e1 - c1 < EPS)
                         c1 = e1;
-                    if (!allowed(next))
+                    if (!allowed_fast(next))
                         continue;
                     const double lx = up ? c0 : c1, rx = up ? c1 : c0;
                     push_interval(rec, next, sv[j].twin, lx, yf, rx, yf);
@@ -871,8 +882,8 @@ namespace oia
                 if (n.g >= st.done_g - gtol(n.g))
                     return;  // a turn as short was expanded here already (a tie adds nothing: see the header)
                 const Rec parent = recs_[static_cast<size_t>(n.rec)];
-                const double ux = m_.vx[v], uy = m_.vy[v];
-                const int q = m_.vquad[vs];
+                const double ux = n.ly, uy = n.rx;
+                const int q = static_cast<int>(n.ry);
                 const double sx = (q & 1) ? 1.0 : -1.0, sy = (q & 2) ? 1.0 : -1.0;
                 const double dx = ux - parent.x, dy = uy - parent.y;
                 const double cr = dx * sy - dy * sx;  // cross(d, blocked-cell direction)
@@ -894,7 +905,7 @@ namespace oia
                 recs_.push_back({ux, uy, n.g, v, n.rec, std::max(n.lx, 0.0)});
                 const int32_t rec = static_cast<int32_t>(recs_.size() - 1);
                 for (int32_t i = m_.vpoly_at[vs]; i < m_.vpoly_at[vs + 1]; ++i)
-                    if (allowed(m_.vpoly[static_cast<size_t>(i)]))
+                    if (allowed_fast(m_.vpoly[static_cast<size_t>(i)]))
                         fan(m_.vpoly[static_cast<size_t>(i)], rec, hs, 2, v);
             }
 
@@ -977,8 +988,7 @@ namespace oia
                         c0 = e0;
                     if (e1 - c1 < EPS)
                         c1 = e1;
-                    const int32_t b = m_.psp[static_cast<size_t>(next)].block;
-                    if (dist_ ? false : b >= 0 ? ws_.tree_mark[static_cast<size_t>(b)] != ws_.generation : !allowed(next))
+                    if (!allowed_fast(next))
                         continue;
                     // left and right seen from the root: up, left is the smaller x; down, the larger
                     const double lx = up ? c0 : c1, rx = up ? c1 : c0;
