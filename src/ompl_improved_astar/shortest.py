@@ -63,26 +63,28 @@ memory O(vertices) per thread plus O(nodes) per query.
 Measured on this project's 2-core machine (``python
 benchmarks/exact_shortest.py --cpu``: per map 20 scenario problems spread over
 the lengths plus the 10 longest, minimum of 3 runs, thread CPU time, our JPS
-search in the same run), median / slowest query, and the median of mesh time
-/ JPS time:
+search in the same run; the machine was shared, load average ~5, so the
+absolute times are inflated and the ratio is the figure to read), median /
+slowest query, and the median of mesh time / JPS time:
 
 =================  ========  ========  =================  =====
 map                polygons  build     mesh (med / max)   / JPS
 =================  ========  ========  =================  =====
-maze512-1-0           41671  89 ms     0.50 / 1.1 ms       0.45
-64room_005              248  1.5 ms    0.035 / 0.06 ms     1.18
-Paris_1_1024           7959  93 ms     0.40 / 1.3 ms       3.4
-Paris_1_256            2009  14 ms     0.14 / 0.56 ms      3.2
-random-64-64-20         674  11 ms     0.044 / 0.15 ms     1.75
-arena                    40  0.16 ms   0.016 / 0.02 ms     1.19
+maze512-1-0           41671  217 ms    0.53 / 1.5 ms       0.24
+64room_005              248  2.3 ms    0.023 / 0.05 ms     0.49
+Paris_1_1024           7959  111 ms    0.41 / 1.6 ms       1.9
+Paris_1_256            2009  15 ms     0.13 / 0.51 ms      1.5
+random-64-64-20         674  11 ms     0.031 / 0.11 ms     0.74
+arena                    40  0.22 ms   0.010 / 0.01 ms     0.26
 =================  ========  ========  =================  =====
 
 (the visibility method: 8-120 s on maze512-1-0, up to 6 s on Paris_1_1024).
 The city maps are the hard case: their staircase streets cut the free space
 into many thin rectangles (6604 of Paris_1_1024's 7959 are one row high),
 which every cone crosses one by one (JPS jumps along open streets in a few
-expansions); the landmarks cut the long detours there (slowest query 7 ->
-1.3 ms) but not the typical query's 15-25 % local detours.
+expansions); the strip step makes each crossing a few comparisons, and the
+landmarks cut the long detours there but not the typical query's 15-25 %
+local detours.
 
 ``"visibility"``: A* with the Euclidean heuristic over the visibility graph of
 the corners plus start and goal, in NumPy, kept as the independent reference.
