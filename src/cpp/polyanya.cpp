@@ -137,6 +137,25 @@ namespace oia
             pvquad[i] = vquad[static_cast<size_t>(pv[i])];
         }
 
+        // 4b. the sides of each rectangle: bottom edges first (CCW from (x0, y0)), then the right side
+        pbot.assign(static_cast<size_t>(np), -1);
+        for (int64_t p = 0; p < np; ++p)
+        {
+            const int32_t base = pat[p], n = pat[p + 1] - base;
+            int32_t nb = 0;
+            while (nb + 1 < n && vy[static_cast<size_t>(pv[base + nb + 1])] == py0[p])
+                ++nb;
+            // the vertex after the bottom side is (x1, y0); the right side runs up to (x1, y1) in one
+            // edge and the left side (the last edge) down to (x0, y0) in one edge, neither with a neighbour
+            const bool ok = nb >= 1 && nb + 2 < n && vx[static_cast<size_t>(pv[base + nb])] == px1[p] &&
+                            vy[static_cast<size_t>(pv[base + nb + 1])] == py1[p] &&
+                            vx[static_cast<size_t>(pv[base + nb + 1])] == px1[p] &&
+                            vx[static_cast<size_t>(pv[base + n - 1])] == px0[p] && pn[base + nb] < 0 &&
+                            pn[base + n - 1] < 0;
+            if (ok)
+                pbot[static_cast<size_t>(p)] = nb;
+        }
+
         // 5. polygons around each vertex (CSR)
         vpoly_at.assign(static_cast<size_t>(nv + 1), 0);
         for (int32_t v : pv)
@@ -284,6 +303,13 @@ namespace oia
                     }
             }
         }
+        psp.resize(static_cast<size_t>(np));
+        for (int64_t q = 0; q < np; ++q)
+            psp[static_cast<size_t>(q)] = {pat[q], pat[q + 1] - pat[q], pbot[static_cast<size_t>(q)], px0[q], px1[q], py0[q], py1[q],
+                                           pblock_at[q + 1] - pblock_at[q] == 1 ? pblock[pblock_at[q]] : -1};
+        psv.resize(pv.size());
+        for (size_t i = 0; i < pv.size(); ++i)
+            psv[i] = {pvx[i], pv[i], pn[i], ptwin[i], pvquad[i]};
         if (landmarks > 0)
             build_landmarks(*this, landmarks);
     }
@@ -375,10 +401,8 @@ namespace oia
 
         struct VertexState  // per-vertex search state, valid when stamp == the workspace's generation
         {
-            double best;       // best g at the corner pushed so far
-            double done_g;     // g of the last turn expanded at the corner
-            int32_t pushed;    // last record that pushed a turn at the corner
-            int32_t done_from; // parent vertex of the last turn expanded at the corner
+            double best;    // best g at the corner pushed so far
+            double done_g;  // best g of a turn expanded at the corner
             uint32_t stamp;
         };
 
@@ -391,11 +415,13 @@ namespace oia
             std::vector<Rec> recs;
             std::vector<Node> nodes;
             std::vector<Open> open;
+            std::vector<Node> kids;                // children of the expansion under way
+            std::vector<int32_t> start_polys, goal_polys;
 
             void begin(size_t vertices, size_t tree_nodes)
             {
                 if (vs.size() < vertices)
-                    vs.resize(vertices, VertexState{INF, INF, -1, -2, 0});
+                    vs.resize(vertices, VertexState{INF, INF, 0});
                 if (tree_mark.size() < tree_nodes)
                     tree_mark.resize(tree_nodes, 0);
                 if (++generation == 0)  // wrapped: invalidate every stamp
@@ -408,13 +434,14 @@ namespace oia
                 recs.clear();
                 nodes.clear();
                 open.clear();
+                kids.clear();
             }
 
             VertexState &at(int32_t v)
             {
                 VertexState &s = vs[static_cast<size_t>(v)];
                 if (s.stamp != generation)
-                    s = VertexState{INF, INF, -1, -2, generation};
+                    s = VertexState{INF, INF, generation};
                 return s;
             }
         };
@@ -424,7 +451,7 @@ namespace oia
           public:
             Search(const NavMesh &m, Workspace &ws, double sx, double sy, double tx, double ty,
                    double *dist = nullptr)
-              : m_(m), sx_(sx), sy_(sy), tx_(tx), ty_(ty), ws_(ws), recs_(ws.recs), nodes_(ws.nodes), open_(ws.open),
+              : m_(m), sx_(sx), sy_(sy), tx_(tx), ty_(ty), ws_(ws), recs_(ws.recs), nodes_(ws.nodes), open_(ws.open), kids_(ws.kids),
                 dist_(dist)
             {
                 ws_.begin(static_cast<size_t>(m.vertices()), m.tparent.size());
@@ -433,7 +460,9 @@ namespace oia
             MeshPath run()
             {
                 MeshPath out;
-                std::vector<int32_t> sp, tp;
+                std::vector<int32_t> &sp = ws_.start_polys, &tp = ws_.goal_polys;
+                sp.clear();
+                tp.clear();
                 m_.locate(sx_, sy_, sp);
                 if (dist_)
                 {
@@ -491,7 +520,7 @@ namespace oia
             std::vector<Rec> &recs_;
             std::vector<Node> &nodes_;
             std::vector<Open> &open_;  // a binary heap (std::push_heap / pop_heap)
-            std::vector<Node> kids_;   // interval children of the expansion under way
+            std::vector<Node> &kids_;  // interval children of the expansion under way
             double *dist_ = nullptr;   // one-to-all mode (no goal): distances to the vertices
             double tlo_[NavMesh::MAX_LANDMARKS], thi_[NavMesh::MAX_LANDMARKS];  // bounds of the goal's distance to each landmark
             int nl_ = 0;
@@ -600,6 +629,15 @@ namespace oia
                 return false;
             }
 
+            // allowed(p), first through the polygon's single block (most polygons have one)
+            bool allowed_fast(int32_t p) const
+            {
+                const int32_t b = m_.psp[static_cast<size_t>(p)].block;
+                if (dist_)
+                    return true;
+                return b >= 0 ? ws_.tree_mark[static_cast<size_t>(b)] == ws_.generation : allowed(p);
+            }
+
             bool goal_in(int32_t p) const
             {
                 if (dist_)
@@ -669,15 +707,14 @@ namespace oia
                 if (dx * sx >= -EPS && dy * sy >= -EPS)  // the straight continuation enters the blocked cell
                     return;                              // (or v is the root itself)
                 VertexState &st = ws_.at(v);
-                if (st.pushed == rec)
-                    return;
                 const double g = r.g + norm(dx, dy);
-                if (g > st.best + gtol(st.best))
-                    return;
-                st.best = std::min(st.best, g);
-                st.pushed = rec;
+                if (st.best != INF && g >= st.best - gtol(st.best))
+                    return;  // reached as short (a tie: see the header) or shorter before
+                st.best = g;
                 const double h = dist_ ? 0.0 : lower(v);  // lx: the landmark bound (the root's h once expanded)
-                push({g, rec, -1, v, Kind::Turn, h, 0, 0, 0}, dist_ ? g : g + std::max(norm(tx_ - wx, ty_ - wy), h));
+                // a turn carries the corner's coordinates and quadrant (ly, rx, ry): no vertex look-ups to expand it
+                push({g, rec, -1, v, Kind::Turn, h, wx, wy, static_cast<double>(q)},
+                     dist_ ? g : g + std::max(norm(tx_ - wx, ty_ - wy), h));
             }
 
             static bool collinear(double x, double y, double ax, double ay, double /*bx*/, double by)
@@ -737,6 +774,8 @@ namespace oia
             // that lie in the half-planes hs (the taut sector; none for the start)
             void fan(int32_t p, int32_t rec, const Half *hs, int nh, int32_t uv)
             {
+                if (nh > 0 && !dist_ && m_.pbot[static_cast<size_t>(p)] >= 0)
+                    return strip_fan(p, rec, hs, nh, uv);
                 const Rec r = recs_[static_cast<size_t>(rec)];
                 if (goal_in(p))
                     push_goal(rec, r.g + norm(tx_ - r.x, ty_ - r.y));
@@ -773,6 +812,66 @@ namespace oia
                 push_kids();
             }
 
+            // fan over a rectangle with neighbours above and below only, from its vertex (r.x, r.y) (on
+            // its bottom or top side): the children lie on the other side, clipped to the x-range the
+            // half-planes leave of that line (the same nodes as the general fan)
+            void strip_fan(int32_t p, int32_t rec, const Half *hs, int nh, int32_t uv)
+            {
+                const Rec r = recs_[static_cast<size_t>(rec)];
+                const NavMesh::StripPoly &sp = m_.psp[static_cast<size_t>(p)];
+                if (tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS)
+                    push_goal(rec, r.g + norm(tx_ - r.x, ty_ - r.y));
+                const NavMesh::StripVertex *sv = m_.psv.data() + sp.base;
+                const double y0 = sp.y0, y1 = sp.y1;
+                for (int32_t i = 0; i < sp.cnt; ++i)
+                {
+                    if (sv[i].quad < 0 || sv[i].v == uv)
+                        continue;
+                    const double wx = sv[i].x, wy = i <= sp.nb ? y0 : y1;
+                    bool in = true;
+                    for (int h = 0; h < nh && in; ++h)
+                        in = hs[h].contains(wx, wy);
+                    if (in)
+                        push_turn(sv[i].v, wx, wy, sv[i].quad, rec);
+                }
+                // the far side: the one the root is not on
+                const bool up = r.y == y0;
+                const double yf = up ? y1 : y0;
+                double lo = -INF, hi = INF;
+                for (int h = 0; h < nh; ++h)
+                {
+                    // a x + b yf + c >= 0 on the line y = yf: clipped where the line crosses the boundary
+                    // (as clip(): the tolerance decides what is in, it does not widen)
+                    const double rest = hs[h].b * yf + hs[h].c;
+                    if (hs[h].a > 0)
+                        lo = std::max(lo, -rest / hs[h].a);
+                    else if (hs[h].a < 0)
+                        hi = std::min(hi, -rest / hs[h].a);
+                    else if (!hs[h].in(rest))
+                        return;
+                }
+                const int32_t v0 = up ? sp.nb + 1 : 0, v1 = up ? sp.cnt - 1 : sp.nb;
+                for (int32_t j = v0; j < v1; ++j)
+                {
+                    const int32_t next = sv[j].next;
+                    if (next < 0)
+                        continue;
+                    const double ea = sv[j].x, eb = sv[j + 1].x;
+                    const double e0 = std::min(ea, eb), e1 = std::max(ea, eb);
+                    double c0 = std::max(e0, lo), c1 = std::min(e1, hi);
+                    if (c1 - c0 < EPS)
+                        continue;
+                    if (c0 - e0 < EPS)
+                        c0 = e0;
+                    if (e1 - c1 < EPS)
+                        c1 = e1;
+                    if (!allowed_fast(next))
+                        continue;
+                    const double lx = up ? c0 : c1, rx = up ? c1 : c0;
+                    push_interval(rec, next, sv[j].twin, lx, yf, rx, yf);
+                }
+            }
+
             void expand_turn(const Node &n)
             {
                 const int32_t v = n.entry;
@@ -780,21 +879,20 @@ namespace oia
                 VertexState &st = ws_.at(v);
                 if (n.g > st.best + gtol(st.best))
                     return;  // reached better since
+                if (n.g >= st.done_g - gtol(n.g))
+                    return;  // a turn as short was expanded here already (a tie adds nothing: see the header)
                 const Rec parent = recs_[static_cast<size_t>(n.rec)];
-                if (st.done_from == parent.vertex && std::fabs(n.g - st.done_g) <= gtol(n.g))
-                    return;  // the same turn (same incoming direction) was expanded already
-                st.done_from = parent.vertex;
-                st.done_g = n.g;
-                ++expanded_;
-                ++turns_;
-                const double ux = m_.vx[v], uy = m_.vy[v];
-                const int q = m_.vquad[vs];
+                const double ux = n.ly, uy = n.rx;
+                const int q = static_cast<int>(n.ry);
                 const double sx = (q & 1) ? 1.0 : -1.0, sy = (q & 2) ? 1.0 : -1.0;
                 const double dx = ux - parent.x, dy = uy - parent.y;
                 const double cr = dx * sy - dy * sx;  // cross(d, blocked-cell direction)
                 if (cr == 0.0)
                     return;
                 const double side = cr > 0 ? 1.0 : -1.0;
+                st.done_g = n.g;
+                ++expanded_;
+                ++turns_;
                 Half hs[2];
                 hs[0] = half(ux, uy, dx, dy, side);
                 // the blocked cell's face met first when turning from d towards the cell: the face e
@@ -807,7 +905,7 @@ namespace oia
                 recs_.push_back({ux, uy, n.g, v, n.rec, std::max(n.lx, 0.0)});
                 const int32_t rec = static_cast<int32_t>(recs_.size() - 1);
                 for (int32_t i = m_.vpoly_at[vs]; i < m_.vpoly_at[vs + 1]; ++i)
-                    if (allowed(m_.vpoly[static_cast<size_t>(i)]))
+                    if (allowed_fast(m_.vpoly[static_cast<size_t>(i)]))
                         fan(m_.vpoly[static_cast<size_t>(i)], rec, hs, 2, v);
             }
 
@@ -818,9 +916,91 @@ namespace oia
                 const Rec r = recs_[static_cast<size_t>(n.rec)];
                 if (r.vertex >= 0 && r.g > ws_.at(r.vertex).best + gtol(r.g))
                     return;  // the root was reached better since
-                for (;;)
+                for (uint32_t chain = 0;;)
                 {
                     ++expanded_;
+                    const int32_t p = n.poly;
+                    if (m_.pbot[static_cast<size_t>(p)] >= 0)
+                        strip_step(n, r);
+                    else
+                        general_step(n, r);
+                    if (kids_.size() != 1)
+                        break;
+                    if ((++chain & 3) == 0 && !open_.empty())  // every 4th step (f grows slowly along a chain)
+                    {
+                        const Node &c = kids_.back();
+                        if (interval_f(c.rec, c.lx, c.ly, c.rx, c.ry) > open_.front().f + CHAIN_SLACK)
+                            break;  // clearly no longer among the cheapest: onto the open list
+                    }
+                    n = kids_.back();
+                    kids_.clear();
+                }
+                push_kids();
+            }
+
+            // The expansion of interval n (root r) through a rectangle whose only neighbours lie on its
+            // bottom and top sides (every polygon of this mesh): the cone enters through one side and
+            // leaves through the other (or the side walls), so its part on the far side is the x-range
+            // [lo, hi] where its rays meet that line; the far side's convex corners in the range become
+            // turns, its portals clipped to the range the children. The same nodes as general_step
+            // (which tests every vertex and edge against the cone's half-planes), without the half-planes.
+            void strip_step(const Node &n, const Rec &r)
+            {
+                const NavMesh::StripPoly &sp = m_.psp[static_cast<size_t>(n.poly)];
+                const int32_t nb = sp.nb, cnt = sp.cnt;
+                const bool up = n.entry < nb;  // entered through the bottom side
+                const double ye = up ? sp.y0 : sp.y1, yf = up ? sp.y1 : sp.y0;
+                const double t = (yf - r.y) / (ye - r.y);  // the root is never on the entry line
+                const double xa = r.x + t * (n.lx - r.x), xb = r.x + t * (n.rx - r.x);
+                const double lo = std::min(xa, xb), hi = std::max(xa, xb);
+                if (!dist_ && tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS)
+                {
+                    const Half cone[2] = {half(r.x, r.y, n.lx - r.x, n.ly - r.y, -1.0),
+                                          half(r.x, r.y, n.rx - r.x, n.ry - r.y, 1.0)};
+                    if (cone[0].contains(tx_, ty_) && cone[1].contains(tx_, ty_))
+                        push_goal(n.rec, r.g + norm(tx_ - r.x, ty_ - r.y));
+                }
+                // the far side's vertices: up, nb + 1 .. cnt - 1 (top, x decreasing); down, 0 .. nb
+                const int32_t v0 = up ? nb + 1 : 0, v1 = up ? cnt - 1 : nb;
+                const NavMesh::StripVertex *sv = m_.psv.data() + sp.base;
+                for (int32_t i = v0; i <= v1; ++i)
+                {
+                    const double x = sv[i].x;
+                    if (x < lo - EPS || x > hi + EPS)
+                        continue;
+                    if (dist_)
+                        record(sv[i].v, r.g + norm(x - r.x, yf - r.y));
+                    if (sv[i].quad >= 0)
+                        push_turn(sv[i].v, x, yf, sv[i].quad, n.rec);
+                }
+                // the far side's edges j (vertex j -> j + 1): up, nb + 1 .. cnt - 2; down, 0 .. nb - 1
+                for (int32_t j = v0; j < v1; ++j)
+                {
+                    const int32_t next = sv[j].next;
+                    if (next < 0)
+                        continue;
+                    const double ea = sv[j].x, eb = sv[j + 1].x;  // up: ea > eb; down: ea < eb
+                    const double e0 = std::min(ea, eb), e1 = std::max(ea, eb);
+                    double c0 = std::max(e0, lo), c1 = std::min(e1, hi);
+                    if (c1 - c0 < EPS)
+                        continue;
+                    if (c0 - e0 < EPS)
+                        c0 = e0;
+                    if (e1 - c1 < EPS)
+                        c1 = e1;
+                    if (!allowed_fast(next))
+                        continue;
+                    // left and right seen from the root: up, left is the smaller x; down, the larger
+                    const double lx = up ? c0 : c1, rx = up ? c1 : c0;
+                    kids_.push_back({r.g, n.rec, next, sv[j].twin, Kind::Interval, lx, yf, rx, yf});
+                }
+            }
+
+            // The expansion of interval n (root r) through any convex polygon: every vertex and edge
+            // tested against the cone's half-planes.
+            void general_step(const Node &n, const Rec &r)
+            {
+                {
                     const int32_t p = n.poly, base = m_.pat[p], cnt = m_.pat[p + 1] - base, k = n.entry;
                     Half cone[2] = {half(r.x, r.y, n.lx - r.x, n.ly - r.y, -1.0),
                                     half(r.x, r.y, n.rx - r.x, n.ry - r.y, 1.0)};
@@ -861,18 +1041,7 @@ namespace oia
                         if (clip(cone, 2, ax, ay, bx, by, t0, t1))
                             child(n.rec, p, j, t0, t1);
                     }
-                    if (kids_.size() != 1)
-                        break;
-                    if (!open_.empty())
-                    {
-                        const Node &c = kids_.back();
-                        if (interval_f(c.rec, c.lx, c.ly, c.rx, c.ry) > open_.front().f + CHAIN_SLACK)
-                            break;  // clearly no longer among the cheapest: onto the open list
-                    }
-                    n = kids_.back();
-                    kids_.clear();
                 }
-                push_kids();
             }
         };
     }  // namespace

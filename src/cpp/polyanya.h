@@ -26,11 +26,20 @@
 // roots new intervals at the corner: the parts of the polygons around it inside the
 // taut sector (between the straight continuation and the blocked cell's near face;
 // the straight continuation is included, so a path may pass a corner without bending).
-// Root-level pruning: a turn at a corner is dropped when the corner was reached with a
-// smaller g (by more than a tolerance); equal g from another root is kept (ties never
-// lose the optimum).
+// Root-level pruning: a turn at a corner is dropped when the corner was reached as short before
+// (within a tolerance), ties included: if two paths reach corner c with the same g along directions
+// d1 and d2, a point x outside the taut sector of d2 is reached through c along d2 with a bend that
+// is not taut, which a chord near c shortens (c's neighbourhood is free but for its one blocked cell),
+// so no shortest path to x runs through c with that g at all, whichever direction; the points whose
+// shortest path bends at c with that g lie in both sectors, and one of the two turns serves them.
+// (With the consistent bounds below a corner's first expanded turn has its optimal g.)
 // Intermediate pruning: an interval with a single child continues into it at once (no open
-// list), unless the child's f exceeds the open list's best by more than CHAIN_SLACK cells.
+// list), unless the child's f exceeds the open list's best by more than CHAIN_SLACK cells (checked
+// every 4th step of a chain).
+// Strip step: every rectangle of this mesh has neighbours above and below only (its rows are maximal
+// runs), so a cone entering through one side meets the far side in the x-range where its two rays
+// cross that line: the far side's corners in the range become turns, its portals clipped to the
+// range the children (no half-plane tests; the general expansion remains for other polygons).
 //
 // Landmarks (ALT, after A. Goldberg, C. Harrelson, "Computing the shortest path: A* search meets
 // graph theory", SODA 2005): at construction, one-to-all searches from a few far-apart points (farthest
@@ -70,6 +79,26 @@ namespace oia
         std::vector<double> pvx, pvy;           ///< coordinates of pv's vertices (for the inner loops)
         std::vector<int8_t> pvquad;             ///< vquad of pv's vertices
         std::vector<int32_t> pcomp;             ///< connected component of each polygon
+        /// edges on the bottom side y0 of each polygon (local 0 .. pbot-1; vertex pbot is (x1, y0), the
+        /// right side is edge pbot, the top side edges pbot+1 .. n-2, the left side edge n-1); -1 when a
+        /// side edge has a neighbour (never for this mesh: its rows are maximal runs), which the strip
+        /// step of the search (top and bottom portals only) then leaves to the general expansion
+        std::vector<int32_t> pbot;
+        /// the strip step's data in one place (the same as the arrays above): per polygon, and per
+        /// polygon-local vertex i with its edge i -> i + 1 (aligned with pv)
+        struct StripPoly
+        {
+            int32_t base, cnt, nb, x0, x1, y0, y1;
+            int32_t block;  ///< the polygon's block when it has one, -1 for a cut polygon
+        };
+        struct StripVertex
+        {
+            double x;
+            int32_t v, next, twin;  ///< vertex id; the polygon across edge i (-1: none) and the edge's index there
+            int8_t quad;
+        };
+        std::vector<StripPoly> psp;
+        std::vector<StripVertex> psv;
         std::vector<int32_t> cell_poly;         ///< polygon of each free cell (row-major), -1 blocked
         // biconnected components ("blocks") of the polygon adjacency graph and their block-cut tree:
         // an optimal path never enters a polygon off the tree path between the start's and the

@@ -30,11 +30,15 @@ neighbouring polygons share exact edges; polygons that touch only at a point
 (a pinch corner) are not neighbours, and the search crosses edges of positive
 length only. A search node is an interval of an edge with a root (the start or
 a corner) that sees all of it; it is expanded by projecting the cone root ->
-interval through the polygon beyond; a convex corner inside the cone becomes a
+interval through the polygon beyond (every rectangle has neighbours above and
+below only, so the cone's part on the far side is the x-range between its two
+rays there); a convex corner inside the cone becomes a
 turn, which roots new intervals in the taut sector around it (between the
 straight continuation and the blocked cell); f = g(root) + the exact lower
 bound through the interval (the goal reflected across the edge); a turn is
-pruned when its corner was reached with a smaller g; an interval with a
+pruned when its corner was reached as short before, ties included (of two
+equally short arrivals, only points in both taut sectors can have their
+shortest path through the corner: see ``polyanya.h``); an interval with a
 single successor is expanded at once (no open-list traffic along chains of
 thin polygons) unless its f exceeds the open list's best by more than 2
 cells. Landmarks (ALT, Goldberg and Harrelson 2005) sharpen the straight-line
@@ -59,26 +63,28 @@ memory O(vertices) per thread plus O(nodes) per query.
 Measured on this project's 2-core machine (``python
 benchmarks/exact_shortest.py --cpu``: per map 20 scenario problems spread over
 the lengths plus the 10 longest, minimum of 3 runs, thread CPU time, our JPS
-search in the same run), median / slowest query, and the median of mesh time
-/ JPS time:
+search in the same run; the machine was shared, load average ~5, so the
+absolute times are inflated and the ratio is the figure to read), median /
+slowest query, and the median of mesh time / JPS time:
 
 =================  ========  ========  =================  =====
 map                polygons  build     mesh (med / max)   / JPS
 =================  ========  ========  =================  =====
-maze512-1-0           41671  89 ms     0.50 / 1.1 ms       0.45
-64room_005              248  1.5 ms    0.035 / 0.06 ms     1.18
-Paris_1_1024           7959  93 ms     0.40 / 1.3 ms       3.4
-Paris_1_256            2009  14 ms     0.14 / 0.56 ms      3.2
-random-64-64-20         674  11 ms     0.044 / 0.15 ms     1.75
-arena                    40  0.16 ms   0.016 / 0.02 ms     1.19
+maze512-1-0           41671  217 ms    0.53 / 1.5 ms       0.24
+64room_005              248  2.3 ms    0.023 / 0.05 ms     0.49
+Paris_1_1024           7959  111 ms    0.41 / 1.6 ms       1.9
+Paris_1_256            2009  15 ms     0.13 / 0.51 ms      1.5
+random-64-64-20         674  11 ms     0.031 / 0.11 ms     0.74
+arena                    40  0.22 ms   0.010 / 0.01 ms     0.26
 =================  ========  ========  =================  =====
 
 (the visibility method: 8-120 s on maze512-1-0, up to 6 s on Paris_1_1024).
 The city maps are the hard case: their staircase streets cut the free space
 into many thin rectangles (6604 of Paris_1_1024's 7959 are one row high),
 which every cone crosses one by one (JPS jumps along open streets in a few
-expansions); the landmarks cut the long detours there (slowest query 7 ->
-1.3 ms) but not the typical query's 15-25 % local detours.
+expansions); the strip step makes each crossing a few comparisons, and the
+landmarks cut the long detours there but not the typical query's 15-25 %
+local detours.
 
 ``"visibility"``: A* with the Euclidean heuristic over the visibility graph of
 the corners plus start and goal, in NumPy, kept as the independent reference.
@@ -146,6 +152,7 @@ log = logging.getLogger(__name__)
 
 #: slack (cell units) of the distance comparisons; lattice corners are exact integers
 _TOL = 1e-9
+_MESH = ShortestMethod.MESH.value
 
 
 @dataclass
@@ -283,9 +290,16 @@ def shortest_path(
     kind = ShortestMethod.MESH if method == "mesh" else ShortestMethod.parse(method, "method")  # fast path
     t0 = time.perf_counter()
     if cells and kind is ShortestMethod.MESH:  # fast path: a free cell's centre is a free point
-        cs, cg = grid.check_cell(start, "start"), grid.check_cell(goal, "goal")
-        return _mesh_path(grid, grid.cell_to_world(cs), grid.cell_to_world(cg), (cs[0] + 0.5, cs[1] + 0.5),
-                          (cg[0] + 0.5, cg[1] + 0.5), checker, t0)
+        cs, cg = _free_cell(grid, start), _free_cell(grid, goal)
+        if cs is None:
+            c = grid.check_cell(start, "start")
+            cs = int(c[0]), int(c[1])
+        if cg is None:
+            c = grid.check_cell(goal, "goal")
+            cg = int(c[0]), int(c[1])
+        # the path's end points are then the cell centres as the search returns them, (c + 0.5) * res + origin:
+        # the cell_to_world points exactly
+        return _mesh_path(grid, None, None, (cs[0] + 0.5, cs[1] + 0.5), (cg[0] + 0.5, cg[1] + 0.5), checker, t0)
     if cells:
         s_pt = grid.cell_to_world(grid.check_cell(start, "start"))
         g_pt = grid.cell_to_world(grid.check_cell(goal, "goal"))
@@ -400,12 +414,13 @@ def shortest_path(
 class _Meshes:
     """A grid's navigation meshes: the plain one (no landmarks) and the one with landmark bounds."""
 
-    __slots__ = ("plain", "full", "lock")
+    __slots__ = ("plain", "full", "lock", "unit")
 
     def __init__(self) -> None:
         self.plain: _core.NavMesh | None = None
         self.full: _core.NavMesh | None = None
         self.lock = threading.Lock()
+        self.unit: bool | None = None  # cell units are metres (resolution 1, origin 0): set by the first query
 
 
 def navmesh(grid: OccupancyGrid) -> _core.NavMesh:
@@ -431,40 +446,56 @@ def navmesh(grid: OccupancyGrid) -> _core.NavMesh:
         return meshes.full
 
 
+def _free_cell(grid: OccupancyGrid, cell: object) -> tuple[int, int] | None:
+    """``cell`` when it is a (col, row) tuple or list of two Python ints naming a free cell of ``grid``, else
+    None (then ``grid.check_cell`` validates it, or raises): the common case without NumPy conversions."""
+    if type(cell) is tuple or type(cell) is list:
+        if len(cell) == 2:
+            c, r = cell
+            if type(c) is int and type(r) is int:
+                occ = grid.occupied
+                if 0 <= r < occ.shape[0] and 0 <= c < occ.shape[1] and not occ[r, c]:
+                    return c, r
+    return None
+
+
 def _mesh_path(
     grid: OccupancyGrid,
-    s_pt: NDArray[np.float64],
-    g_pt: NDArray[np.float64],
+    s_pt: NDArray[np.float64] | None,
+    g_pt: NDArray[np.float64] | None,
     s_u: tuple[float, float],
     g_u: tuple[float, float],
     checker: SegmentChecker | None,
     t0: float,
 ) -> ShortestResult:
-    """shortest_path(method="mesh") on validated points (world ``s_pt``, ``g_pt``; ``s_u``, ``g_u`` in cell units)."""
-    mesh = navmesh(grid)
+    """shortest_path(method="mesh") on validated points (world ``s_pt``, ``g_pt``; ``s_u``, ``g_u`` in cell units;
+    ``s_pt``, ``g_pt`` None: the world points of ``s_u``, ``g_u``)."""
+    meshes = derived(grid, ("navmesh",), _Meshes)
+    mesh = meshes.full if meshes.full is not None else navmesh(grid)
     units, length, expanded, generated, turns, free = mesh.shortest_path(
         float(s_u[0]), float(s_u[1]), float(g_u[0]), float(g_u[1])
     )
-    polygons = int(mesh.polygons)
-
-    def result(found: bool, path: NDArray[np.float64], checks: int) -> ShortestResult:
-        return ShortestResult(found, path, float(length) * float(grid.resolution) if found else math.inf,
-                              polygons, int(generated), time.perf_counter() - t0, checks, int(expanded),
-                              int(turns), ShortestMethod.MESH.value)
-
+    found, n_checks = units is not None, 0
     if units is None:
-        return result(False, np.zeros((0, 2)), 0)
-    n_checks = len(units) - 1
-    path = grid.grid_units_to_world(units)
-    path[0], path[-1] = s_pt, g_pt
-    if checker is None:  # the grid's own exact check, in cell units (done by the core with the search)
-        if not free:  # pragma: no cover - a bug of the mesh search
-            raise RuntimeError("shortest_path: the mesh search returned a colliding path (please report)")
-    elif not _free(checker, path[:-1], path[1:]).all():
-        log.warning("shortest_path: the segment checker rejects the mesh's shortest path (a checker "
-                    "stricter than the grid); no path")
-        return result(False, np.zeros((0, 2)), n_checks)
-    return result(True, path, n_checks)
+        path = np.zeros((0, 2))
+    else:
+        n_checks = len(units) - 1
+        if meshes.unit is None:
+            meshes.unit = float(grid.resolution) == 1.0 and not np.any(grid.origin)
+        # units * 1 + 0 is units (coordinates >= 0: no -0.0)
+        path = units if meshes.unit else grid.grid_units_to_world(units)
+        if s_pt is not None and g_pt is not None:
+            path[0], path[-1] = s_pt, g_pt
+        if checker is None:  # the grid's own exact check, in cell units (done by the core with the search)
+            if not free:  # pragma: no cover - a bug of the mesh search
+                raise RuntimeError("shortest_path: the mesh search returned a colliding path (please report)")
+        elif not _free(checker, path[:-1], path[1:]).all():
+            log.warning("shortest_path: the segment checker rejects the mesh's shortest path (a checker "
+                        "stricter than the grid); no path")
+            found, path = False, np.zeros((0, 2))
+    return ShortestResult(found, path, float(length) * float(grid.resolution) if found else math.inf,
+                          int(mesh.polygons), int(generated), time.perf_counter() - t0, n_checks, int(expanded),
+                          int(turns), _MESH)
 
 
 def _snap(u: NDArray[np.float64]) -> NDArray[np.float64]:
