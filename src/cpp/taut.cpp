@@ -21,8 +21,9 @@ namespace oia
     {
         // taut_polyline; verify: re-check the result's segments (the flips' local trial
         // pulls skip it: only the path they keep is checked, by a verified pull)
+        // map (optional): g's TautMap, whose runs the pull then looks up (the same result, faster)
         TautStatus pull_impl(const GridView &g, const double *pts, int64_t n, std::vector<double> &out,
-                             TautStats &stats, bool verify);
+                             TautStats &stats, bool verify, const TautMap *map = nullptr);
 
         struct Cell
         {
@@ -345,6 +346,58 @@ namespace oia
             }
         };
 
+        // Chain positions by run id of a TautMap (stamped: no reset per pull): entry = (stamp << 32) | position.
+        struct RunPositions
+        {
+            std::vector<uint64_t> at;
+            std::vector<int32_t> ids;  // run id of each chain entry (runs_of_map's erasures)
+            uint32_t now = 0;
+            // Empty, for run ids below n.
+            void reset(size_t n)
+            {
+                if (at.size() < n || ++now == 0)
+                    at.assign(std::max(at.size(), n), 0), now = 1;
+            }
+            int64_t find(int32_t id) const
+            {
+                const uint64_t e = at[static_cast<size_t>(id)];
+                return static_cast<uint32_t>(e >> 32) == now ? static_cast<int64_t>(e & 0xffffffffu) : -1;
+            }
+            void insert(int32_t id, int64_t pos) { at[static_cast<size_t>(id)] = (uint64_t(now) << 32) | uint64_t(pos); }
+            void erase(int32_t id) { at[static_cast<size_t>(id)] = 0; }
+        };
+
+        // runs_of (below) with the map's runs: the run of a cell is looked up, and the positions are
+        // indexed by run id (the same runs and the same loop cuts; no row scans, no hashing).
+        void runs_of_map(const TautMap &map, const std::vector<Cell> &cells, RunPositions &pos, std::vector<Run> &out)
+        {
+            out.clear();
+            pos.reset(map.runs.size() / 3);
+            const int64_t cols = map.grid.cols;
+            std::vector<int32_t> &ids = pos.ids;
+            ids.clear();
+            for (const Cell &x : cells)
+            {
+                if (!out.empty() && out.back().r == x.r && out.back().a <= x.c && x.c <= out.back().b)
+                    continue;
+                const int32_t id = map.run_of[static_cast<size_t>(x.r * cols + x.c)];
+                const int64_t j = pos.find(id);
+                if (j >= 0)
+                {  // back in a run visited before: cut the loop (a straight piece inside the run)
+                    while (static_cast<int64_t>(out.size()) > j + 1)
+                    {
+                        pos.erase(ids.back());
+                        ids.pop_back(), out.pop_back();
+                    }
+                    continue;
+                }
+                pos.insert(id, static_cast<int64_t>(out.size()));
+                const int32_t *r = &map.runs[3 * static_cast<size_t>(id)];
+                out.push_back({r[0], r[1], r[2]});
+                ids.push_back(id);
+            }
+        }
+
         // The cell chain as a chain of runs (a horizontal step stays in its run), loops cut.
         void runs_of(const GridView &g, const std::vector<Cell> &cells, RunIndex &pos, std::vector<Run> &out)
         {
@@ -490,6 +543,7 @@ namespace oia
         {
             std::vector<Cell> chain;
             RunIndex index;
+            RunPositions positions;
             std::vector<Run> runs;
             std::vector<Portal> portals;
             std::vector<Pt> deque, tmp, path;
@@ -570,7 +624,8 @@ namespace oia
         }
 
         // The taut pull of a polyline of points; false if it is not free.
-        bool pull(const GridView &g, const std::vector<Pt> &poly, std::vector<Pt> &out, bool verify = true)
+        bool pull(const GridView &g, const std::vector<Pt> &poly, std::vector<Pt> &out, bool verify = true,
+                  const TautMap *map = nullptr)
         {
             PullWork &w = pull_work();
             std::vector<double> &in = w.in, &res = w.res;
@@ -578,7 +633,7 @@ namespace oia
             for (const Pt &p : poly)
                 in.push_back(p.x), in.push_back(p.y);
             TautStats st;
-            if (pull_impl(g, in.data(), static_cast<int64_t>(poly.size()), res, st, verify) != TautStatus::Ok)
+            if (pull_impl(g, in.data(), static_cast<int64_t>(poly.size()), res, st, verify, map) != TautStatus::Ok)
                 return false;
             out.clear();
             for (size_t k = 0; k + 1 < res.size(); k += 2)
@@ -591,9 +646,19 @@ namespace oia
     {
         // Perimeter of the convex hull of `pts` (Andrew's monotone chain; reorders pts); the hull,
         // counter-clockwise and closed, into h.
+        inline bool xy_before(const Pt &a, const Pt &b) { return a.x < b.x || (a.x == b.x && a.y < b.y); }
+
+        double hull_perimeter_sorted(const std::vector<Pt> &pts, std::vector<Pt> &h);
+
         double hull_perimeter(std::vector<Pt> &pts, std::vector<Pt> &h)
         {
-            std::sort(pts.begin(), pts.end(), [](const Pt &a, const Pt &b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+            std::sort(pts.begin(), pts.end(), xy_before);
+            return hull_perimeter_sorted(pts, h);
+        }
+
+        // hull_perimeter of points already sorted by (x, y) (xy_before)
+        double hull_perimeter_sorted(const std::vector<Pt> &pts, std::vector<Pt> &h)
+        {
             const size_t n = pts.size();
             if (n < 2)
                 return 0.0;
@@ -620,7 +685,8 @@ namespace oia
     }  // namespace
 
     int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
-                          std::vector<double> &path, int max_passes, const int32_t *hull_start, const int32_t *hull)
+                          std::vector<double> &path, int max_passes, const int32_t *hull_start, const int32_t *hull,
+                          const TautMap *map)
     {
         // single islands only: with the run-search candidates, pairs of neighbouring islands gained
         // 0.003-0.008 points of excess on the random maps for ~15 % more time (before them, 0.04)
@@ -694,11 +760,22 @@ namespace oia
                     // around the island (both free, on its two sides) through A and B, so at least
                     // as long as the convex hull of the island, A and B: the flip can pay only if
                     // that perimeter is below 2 L. Skips most trials (each several pulls).
+                    // (the island's hull points come sorted by (x, y): A and B are merged in, no sort;
+                    // equal points are equal values, so the sequence is the one a sort would give)
                     hpts.clear();
-                    for (int32_t k = hull_start[id - 1]; k < hull_start[id]; ++k)
-                        hpts.push_back({double(hull[2 * k]), double(hull[2 * k + 1])});
-                    hpts.push_back(A), hpts.push_back(B);
-                    if (hull_perimeter(hpts, hbuf) >= 2.0 * best)
+                    const Pt &lo = xy_before(B, A) ? B : A, &hi = xy_before(B, A) ? A : B;
+                    int32_t k = hull_start[id - 1];
+                    const int32_t k1 = hull_start[id];
+                    auto hull_pt = [&](int32_t q) { return Pt{double(hull[2 * q]), double(hull[2 * q + 1])}; };
+                    for (; k < k1 && xy_before(hull_pt(k), lo); ++k)
+                        hpts.push_back(hull_pt(k));
+                    hpts.push_back(lo);
+                    for (; k < k1 && xy_before(hull_pt(k), hi); ++k)
+                        hpts.push_back(hull_pt(k));
+                    hpts.push_back(hi);
+                    for (; k < k1; ++k)
+                        hpts.push_back(hull_pt(k));
+                    if (hull_perimeter_sorted(hpts, hbuf) >= 2.0 * best)
                         return false;
                 }
                 bool have = false;
@@ -744,7 +821,7 @@ namespace oia
                         ok = seg(free_side[((c.s + d * t) % 4 + 4) % 4], poly[static_cast<size_t>(t + 1)],
                                  poly[static_cast<size_t>(t + 2)]);
                     ok = ok && seg(free_b[((c.s + d * (c.cnt - 1)) % 4 + 4) % 4], poly[static_cast<size_t>(c.cnt)], B);
-                    if (!ok || !pull(g, poly, local, false))
+                    if (!ok || !pull(g, poly, local, false, map))
                         continue;
                     ++pulled;
                     const double len = poly_length(local, 0, local.size() - 1);
@@ -762,7 +839,7 @@ namespace oia
                 const size_t w0 = ja >= WINDOW ? ja - WINDOW : 0, w1 = std::min(poly.size() - 1, jb + WINDOW);
                 window.assign(poly.begin() + static_cast<std::ptrdiff_t>(w0),
                               poly.begin() + static_cast<std::ptrdiff_t>(w1 + 1));
-                if (!pull(g, window, local, false))
+                if (!pull(g, window, local, false, map))
                     return false;
                 whole.assign(poly.begin(), poly.begin() + static_cast<std::ptrdiff_t>(w0));
                 whole.insert(whole.end(), local.begin(), local.end());
@@ -816,7 +893,7 @@ namespace oia
         }
         if (flips > 0)
         {  // one whole pull, checked: the shortest path of the final class
-            if (!pull(g, P, whole) || !(poly_length(whole, 0, whole.size() - 1) <= poly_length(P, 0, P.size() - 1)))
+            if (!pull(g, P, whole, true, map) || !(poly_length(whole, 0, whole.size() - 1) <= poly_length(P, 0, P.size() - 1)))
                 return 0;  // (never seen) keep the input
             P.swap(whole);
         }
@@ -850,7 +927,7 @@ namespace oia
     namespace
     {
         TautStatus pull_impl(const GridView &g, const double *pts, int64_t n, std::vector<double> &out,
-                             TautStats &stats, bool verify)
+                             TautStats &stats, bool verify, const TautMap *map)
         {
             out.clear();
             stats = TautStats{};
@@ -868,7 +945,10 @@ namespace oia
                     return TautStatus::Blocked;
             if (b.chain.empty())  // every segment has zero length
                 return TautStatus::Degenerate;
-            runs_of(g, b.chain, w.index, w.runs);
+            if (map != nullptr)
+                runs_of_map(*map, b.chain, w.positions, w.runs);
+            else
+                runs_of(g, b.chain, w.index, w.runs);
             if (!portals_of(w.runs, w.portals))
                 return TautStatus::Blocked;
             stats.corridor_cells = static_cast<int64_t>(b.chain.size());
@@ -975,8 +1055,12 @@ namespace oia
             std::vector<Pt> h;
             for (auto &v : pts)
             {
+                h.clear();
                 hull_perimeter(v, h);  // leaves the hull in h (closed: first point repeated)
-                for (size_t i = 0; i + 1 < h.size(); ++i)
+                if (!h.empty())
+                    h.pop_back();
+                std::sort(h.begin(), h.end(), xy_before);  // sorted by (x, y): try_box merges into it
+                for (size_t i = 0; i < h.size(); ++i)
                     hull.push_back(static_cast<int32_t>(h[i].x)), hull.push_back(static_cast<int32_t>(h[i].y));
                 hull_start.push_back(static_cast<int32_t>(hull.size() / 2));
             }
@@ -1416,7 +1500,7 @@ namespace oia
         std::vector<double> *best = nullptr;
         double best_len = std::numeric_limits<double>::infinity();
         TautSource source = TautSource::AStar;
-        if (pull_impl(g, u.data(), n, w.taut_a, st, false) == TautStatus::Ok)
+        if (pull_impl(g, u.data(), n, w.taut_a, st, false, &map) == TautStatus::Ok)
         {
             best = &w.taut_a, best_len = length_of(w.taut_a);
             out.astar = best_len * resolution;
@@ -1434,7 +1518,7 @@ namespace oia
                                     ray_word(map, paper.data(), m, w.word_p) && w.word_a == w.word_p;
             if (same_class)
                 out.paper = out.astar;  // (not shorter: the A* pull stays the best)
-            else if (pull_impl(g, paper.data(), m, w.taut_p, st, false) == TautStatus::Ok)
+            else if (pull_impl(g, paper.data(), m, w.taut_p, st, false, &map) == TautStatus::Ok)
             {
                 const double lp = length_of(w.taut_p);
                 out.paper = lp * resolution;
@@ -1481,7 +1565,7 @@ namespace oia
         std::vector<double> &c = *best;
         if (near && source != TautSource::Pruned && max_flips > 0)
             out.flips = taut_flip_islands(g, map.labels.data(), map.boxes.data(), map.islands(), c, max_flips,
-                                          map.hull_start.data(), map.hull.data());
+                                          map.hull_start.data(), map.hull.data(), &map);
         out.source = source;
         const size_t npts = c.size() / 2;
         out.path.resize(c.size());

@@ -35,6 +35,8 @@
 
 namespace oia
 {
+    struct TautMap;
+
     /// Counters of one taut pull.
     struct TautStats
     {
@@ -74,9 +76,10 @@ namespace oia
     /// `max_passes` improvements). Returns the improvements made.
     /// hull_start, hull (optional, as TautMap's): the islands' convex hulls, to skip flips that
     /// cannot pay (see taut.cpp).
+    /// map (optional): g's TautMap, whose runs the pulls then look up (the same result, faster).
     int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
                           std::vector<double> &path, int max_passes, const int32_t *hull_start = nullptr,
-                          const int32_t *hull = nullptr);
+                          const int32_t *hull = nullptr, const struct TautMap *map = nullptr);
 
     /// Which candidate taut_prune kept.
     enum class TautSource
@@ -133,8 +136,8 @@ namespace oia
             double y, lo, hi;
         };
         std::vector<Portal> adj_portal;
-        /// Convex hull of every island (lattice points x, y; island k's are
-        /// hull[2 hull_start[k - 1] .. 2 hull_start[k])).
+        /// Convex hull of every island (lattice points x, y, sorted by x then y; island k's
+        /// are hull[2 hull_start[k - 1] .. 2 hull_start[k])).
         std::vector<int32_t> hull_start, hull;
         /// Cuts for homotopy words (ray_word in taut.cpp): island k's ray runs up from the centre
         /// of its first cell (row-major) at x = col + 1/2, or down from its last cell (ray_down:
