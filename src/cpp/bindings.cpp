@@ -485,10 +485,11 @@ namespace
         // pruned, runs candidates' lengths (world units, -1: none), flips, paper-pruning checks)
         std::tuple<std::optional<PathArray>, int, int, double, double, double, double, double, int, int64_t>
         stage(const PointArray &pts, double origin_x, double origin_y, double resolution, int k, bool optimal,
-              int max_flips) const
+              int max_flips, bool reference) const
         {
             oia::TautStageResult r;
-            const oia::TautStatus status = run_stage(pts, origin_x, origin_y, resolution, k, optimal, max_flips, r);
+            const oia::TautStatus status =
+                run_stage(pts, origin_x, origin_y, resolution, k, optimal, max_flips, r, reference);
             return {path_or_none(status, std::move(r.path)), static_cast<int>(status), static_cast<int>(r.source),
                     r.length, r.astar, r.paper, r.pruned, r.runs, r.flips, r.checks};
         }
@@ -505,14 +506,14 @@ namespace
 
         // the checked arguments, then the compiled stage without the GIL (stage and stage_path)
         oia::TautStatus run_stage(const PointArray &pts, double origin_x, double origin_y, double resolution, int k,
-                                  bool optimal, int max_flips, oia::TautStageResult &r) const
+                                  bool optimal, int max_flips, oia::TautStageResult &r, bool reference = false) const
         {
             require_columns(pts.shape(1), 2, "points");
             if (k < 1)
                 throw nb::value_error("k must be >= 1");
             nb::gil_scoped_release release;
             return oia::taut_stage(map, pts.data(), static_cast<int64_t>(pts.shape(0)), origin_x, origin_y, resolution,
-                                   k, optimal, max_flips, r);
+                                   k, optimal, max_flips, r, reference);
         }
 
         // the homotopy word of a polyline (cell units) as int64 letters, or None (not a free polyline)
@@ -720,9 +721,10 @@ NB_MODULE(_core, m)
     nb::class_<TautMap>(m, "TautMap", "Per-grid data of the taut stage (read-only once built; share it).")
         .def(nb::init<const GridArray &>(), "occupied"_a)
         .def("stage", &TautMap::stage, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a, "k"_a, "optimal"_a,
-             "max_flips"_a,
+             "max_flips"_a, "reference"_a = false,
              "The whole taut stage on a world path: (path or None, status, source, length, astar, paper, "
-             "pruned, runs lengths, flips, checks).")
+             "pruned, runs lengths, flips, checks). reference: the plain ways (no run look-ups in the map, "
+             "sorted hulls, every run candidate pulled): the same result, slower (for tests).")
         .def("stage_path", &TautMap::stage_path, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a, "k"_a,
              "optimal"_a, "max_flips"_a, "The stage's path and checks only: (path or None, checks).")
         .def("word", &TautMap::word, "points"_a,

@@ -762,20 +762,33 @@ namespace oia
                     // that perimeter is below 2 L. Skips most trials (each several pulls).
                     // (the island's hull points come sorted by (x, y): A and B are merged in, no sort;
                     // equal points are equal values, so the sequence is the one a sort would give)
+                    // (without the map, the reference way: the points gathered, then sorted)
                     hpts.clear();
-                    const Pt &lo = xy_before(B, A) ? B : A, &hi = xy_before(B, A) ? A : B;
                     int32_t k = hull_start[id - 1];
                     const int32_t k1 = hull_start[id];
                     auto hull_pt = [&](int32_t q) { return Pt{double(hull[2 * q]), double(hull[2 * q + 1])}; };
-                    for (; k < k1 && xy_before(hull_pt(k), lo); ++k)
-                        hpts.push_back(hull_pt(k));
-                    hpts.push_back(lo);
-                    for (; k < k1 && xy_before(hull_pt(k), hi); ++k)
-                        hpts.push_back(hull_pt(k));
-                    hpts.push_back(hi);
-                    for (; k < k1; ++k)
-                        hpts.push_back(hull_pt(k));
-                    if (hull_perimeter_sorted(hpts, hbuf) >= 2.0 * best)
+                    double perimeter;
+                    if (map != nullptr)
+                    {
+                        const Pt &lo = xy_before(B, A) ? B : A, &hi = xy_before(B, A) ? A : B;
+                        for (; k < k1 && xy_before(hull_pt(k), lo); ++k)
+                            hpts.push_back(hull_pt(k));
+                        hpts.push_back(lo);
+                        for (; k < k1 && xy_before(hull_pt(k), hi); ++k)
+                            hpts.push_back(hull_pt(k));
+                        hpts.push_back(hi);
+                        for (; k < k1; ++k)
+                            hpts.push_back(hull_pt(k));
+                        perimeter = hull_perimeter_sorted(hpts, hbuf);
+                    }
+                    else
+                    {
+                        for (; k < k1; ++k)
+                            hpts.push_back(hull_pt(k));
+                        hpts.push_back(A), hpts.push_back(B);
+                        perimeter = hull_perimeter(hpts, hbuf);
+                    }
+                    if (perimeter >= 2.0 * best)
                         return false;
                 }
                 bool have = false;
@@ -1165,13 +1178,11 @@ namespace oia
         {
             adj_start[static_cast<size_t>(i + 1)] = adj_start[static_cast<size_t>(i)] +
                                                     static_cast<int32_t>(nb[static_cast<size_t>(i)].size());
-            adj.insert(adj.end(), nb[static_cast<size_t>(i)].begin(), nb[static_cast<size_t>(i)].end());
             const int32_t *ru = &runs[3 * static_cast<size_t>(i)];
             for (int32_t v : nb[static_cast<size_t>(i)])
             {
                 const int32_t *rv = &runs[3 * static_cast<size_t>(v)];
-                adj_portal.push_back({static_cast<double>(std::max(ru[0], rv[0])), static_cast<double>(std::max(ru[1], rv[1])),
-                                      static_cast<double>(std::min(ru[2], rv[2])) + 1.0});
+                edges.push_back({v, std::max(ru[0], rv[0]), std::max(ru[1], rv[1]), std::min(ru[2], rv[2]) + 1});
             }
         }
     }
@@ -1271,13 +1282,15 @@ namespace oia
         {
             double g, px, py;  // cost so far, the node's point (on its entry portal)
             int32_t parent;
-            uint32_t stamp;   // == RunWork::now: touched by this search
-            uint8_t closed;
+            uint32_t stamp;  // RunWork::now: touched by this search; CLOSED added: closed (32 bytes a node)
         };
+        constexpr uint32_t CLOSED = 0x80000000u;
 
-        // A binary min-heap of (f, node), ordered by f then node: a strict order, so it pops the
-        // same sequence as std::push_heap / pop_heap with std::greater on the pair (cheaper
-        // comparisons, hole-based sifting).
+        // A min-queue of (f, node), ordered by f then node: a strict order, so it pops the same
+        // sequence as std::push_heap / pop_heap with std::greater on the pair, whatever holds the
+        // items. Up to FLAT items (the searches of small maps) they sit unordered and a pop scans
+        // them (predictable branches: the comparisons of a binary heap are coin flips); beyond, they
+        // become a binary heap (hole-based sifting) for the rest of the search.
         struct RunHeap
         {
             struct Item
@@ -1285,14 +1298,25 @@ namespace oia
                 double f;
                 int32_t id;
             };
+            static constexpr size_t FLAT = 32;
             std::vector<Item> items;
+            bool heap = false;
             static bool before(const Item &a, const Item &b) { return a.f < b.f || (a.f == b.f && a.id < b.id); }
             bool empty() const { return items.empty(); }
-            void clear() { items.clear(); }
+            void clear() { items.clear(), heap = false; }
             void push(double f, int32_t id)
             {
-                size_t i = items.size();
                 items.push_back({f, id});
+                if (!heap)
+                {
+                    if (items.size() <= FLAT)
+                        return;
+                    heap = true;  // heapify (Floyd), then keep it a heap
+                    for (size_t i = items.size() / 2; i-- > 0;)
+                        sift_down(i, items[i]);
+                    return;
+                }
+                size_t i = items.size() - 1;
                 const Item x{f, id};
                 while (i > 0)
                 {
@@ -1306,13 +1330,36 @@ namespace oia
             }
             int32_t pop()
             {
+                if (!heap)
+                {
+                    const size_t n = items.size();
+                    size_t k = 0;
+                    double bf = items[0].f;
+                    int32_t bid = items[0].id;
+                    for (size_t i = 1; i < n; ++i)
+                    {  // (selects, no branches)
+                        const Item c = items[i];
+                        const bool lt = (c.f < bf) | ((c.f == bf) & (c.id < bid));
+                        bf = lt ? c.f : bf, bid = lt ? c.id : bid, k = lt ? i : k;
+                    }
+                    const int32_t top = items[k].id;
+                    items[k] = items.back();
+                    items.pop_back();
+                    return top;
+                }
                 const int32_t top = items[0].id;
                 const Item x = items.back();
                 items.pop_back();
+                if (!items.empty())
+                    sift_down(0, x);
+                return top;
+            }
+
+          private:
+            // put x at hole i and sift it down
+            void sift_down(size_t i, const Item x)
+            {
                 const size_t n = items.size();
-                if (n == 0)
-                    return top;
-                size_t i = 0;
                 for (;;)
                 {
                     size_t c = 2 * i + 1;
@@ -1326,7 +1373,6 @@ namespace oia
                     i = c;
                 }
                 items[i] = x;
-                return top;
             }
         };
 
@@ -1336,6 +1382,7 @@ namespace oia
             uint32_t now = 0;
             RunHeap heap;  // reused
             std::vector<Run> corridor;
+            std::vector<int32_t> ids;  // the corridor's run ids
             std::vector<Portal> portals;
             std::vector<Pt> deque, tmp, path;
         };
@@ -1354,25 +1401,28 @@ namespace oia
             const int32_t a = map.run_of[static_cast<size_t>(sr * map.grid.cols + sc)];
             const int32_t b = map.run_of[static_cast<size_t>(tr * map.grid.cols + tc)];
             const size_t nr = map.runs.size() / 3;
-            if (w.node.size() < nr || ++w.now == 0)
-                w.node.assign(nr, RunNode{0.0, 0.0, 0.0, -1, 0, 0}), w.now = 1;
+            if (w.node.size() < nr || ++w.now == CLOSED)
+                w.node.assign(nr, RunNode{0.0, 0.0, 0.0, -1, 0}), w.now = 1;
             RunNode *const N = w.node.data();
+            const uint32_t now = w.now, closed = now | CLOSED;
             RunHeap &heap = w.heap;
             heap.clear();
             auto touch = [&](int32_t i) {
-                if (N[i].stamp != w.now)
-                    N[i].stamp = w.now, N[i].closed = 0, N[i].g = std::numeric_limits<double>::infinity();
+                if ((N[i].stamp & ~CLOSED) != now)
+                    N[i].stamp = now, N[i].g = std::numeric_limits<double>::infinity();
             };
             touch(a);
             N[a].g = 0.0, N[a].px = s.x, N[a].py = s.y, N[a].parent = -1;
             heap.push(dist(t.x - s.x, t.y - s.y), a);
             bool found = false;
+            const TautMap::Edge *const E = map.edges.data();
+            const int32_t *const adj_start = map.adj_start.data();
             while (!heap.empty())
             {
                 const int32_t u = heap.pop();
-                if (N[u].closed)
+                if (N[u].stamp == closed)
                     continue;
-                N[u].closed = 1;
+                N[u].stamp = closed;
                 if (u == b)
                 {
                     found = true;
@@ -1380,13 +1430,13 @@ namespace oia
                 }
                 const Pt p{N[u].px, N[u].py};
                 const double gu = N[u].g;
-                for (int32_t k = map.adj_start[u]; k < map.adj_start[u + 1]; ++k)
+                for (int32_t k = adj_start[u]; k < adj_start[u + 1]; ++k)
                 {
-                    const int32_t v = map.adj[k];
+                    const TautMap::Edge &e = E[k];
+                    const int32_t v = e.to;
                     touch(v);
-                    if (N[v].closed)
+                    if (N[v].stamp == closed)
                         continue;
-                    const TautMap::Portal &e = map.adj_portal[static_cast<size_t>(k)];
                     const double y = e.y;
                     const Pt q{portal_point(p, y, e.lo, e.hi, t), y};
                     const double gv = gu + dist(q.x - p.x, q.y - p.y);
@@ -1399,21 +1449,23 @@ namespace oia
             }
             if (!found)
                 return false;
-            w.corridor.clear();
+            w.corridor.clear(), w.ids.clear();
             for (int32_t u = b; u >= 0; u = N[u].parent)
             {
                 const int32_t *r = &map.runs[3 * static_cast<size_t>(u)];
                 w.corridor.push_back({r[0], r[1], r[2]});
+                w.ids.push_back(u);
             }
             std::reverse(w.corridor.begin(), w.corridor.end());
+            std::reverse(w.ids.begin(), w.ids.end());
             return true;
         }
 
-        // The run-search candidate pulled taut (cell units, rows of x, y), not yet checked
-        // (checked_free: only a candidate that wins is); false if none.
-        bool runs_candidate(const TautMap &map, RunWork &w, const Pt &s, const Pt &t, std::vector<double> &out)
+        // The corridor of the last run_search pulled taut (cell units, rows of x, y), not yet
+        // checked (checked_free: only a candidate that wins is); false if its runs only touch.
+        bool corridor_pull(RunWork &w, const Pt &s, const Pt &t, std::vector<double> &out)
         {
-            if (!run_search(map, w, s, t) || !portals_of(w.corridor, w.portals))
+            if (!portals_of(w.corridor, w.portals))
                 return false;
             funnel(w.portals, s, t, w.deque, w.tmp);
             drop_straight(w.tmp, w.path);
@@ -1441,6 +1493,7 @@ namespace oia
         {
             std::vector<double> u, paper, taut_a, taut_p, cand;
             std::vector<int64_t> word_a, word_p;  // homotopy words of the A* and paper paths
+            std::vector<int32_t> ids_a;  // run ids of the A* path's corridor (loops cut)
             RunWork run;
         };
 
@@ -1452,8 +1505,11 @@ namespace oia
     }  // namespace
 
     TautStatus taut_stage(const TautMap &map, const double *world, int64_t n, double ox, double oy, double resolution,
-                          int k, bool optimal, int max_flips, TautStageResult &out)
+                          int k, bool optimal, int max_flips, TautStageResult &out, bool reference)
     {
+        // the fast ways (runs looked up in the map, the flips' presorted hulls, the run candidate
+        // in the A* path's corridor not pulled again) or, with `reference`, the plain ones
+        const TautMap *const fast = reference ? nullptr : &map;
         out = TautStageResult{};
         if (n < 2)
             return TautStatus::Degenerate;
@@ -1500,10 +1556,13 @@ namespace oia
         std::vector<double> *best = nullptr;
         double best_len = std::numeric_limits<double>::infinity();
         TautSource source = TautSource::AStar;
-        if (pull_impl(g, u.data(), n, w.taut_a, st, false, &map) == TautStatus::Ok)
+        double len_a = -1.0;
+        if (pull_impl(g, u.data(), n, w.taut_a, st, false, fast) == TautStatus::Ok)
         {
-            best = &w.taut_a, best_len = length_of(w.taut_a);
+            best = &w.taut_a, best_len = len_a = length_of(w.taut_a);
             out.astar = best_len * resolution;
+            if (fast != nullptr)
+                w.ids_a = pull_work().positions.ids;  // (runs_of_map's, the corridor pulled)
         }
         const int64_t m = static_cast<int64_t>(paper.size() / 2);
         if (m >= 2)
@@ -1518,7 +1577,7 @@ namespace oia
                                     ray_word(map, paper.data(), m, w.word_p) && w.word_a == w.word_p;
             if (same_class)
                 out.paper = out.astar;  // (not shorter: the A* pull stays the best)
-            else if (pull_impl(g, paper.data(), m, w.taut_p, st, false, &map) == TautStatus::Ok)
+            else if (pull_impl(g, paper.data(), m, w.taut_p, st, false, fast) == TautStatus::Ok)
             {
                 const double lp = length_of(w.taut_p);
                 out.paper = lp * resolution;
@@ -1536,7 +1595,15 @@ namespace oia
             const Pt s{u[0], u[1]}, t{u[2 * n - 2], u[2 * n - 1]};
             for (int dir = 0; dir < RUN_SEARCHES; ++dir)
             {
-                if (!(dir == 0 ? runs_candidate(map, w.run, s, t, cand) : runs_candidate(map, w.run, t, s, cand)))
+                if (!(dir == 0 ? run_search(map, w.run, s, t) : run_search(map, w.run, t, s)))
+                    continue;
+                if (dir == 0 && fast != nullptr && len_a >= 0.0 && w.run.ids == w.ids_a)
+                {  // the A* path's corridor: the same portals from the same s to t, so the same pull
+                   // as the A* path's (length len_a >= best_len: never kept), not repeated
+                    out.runs = out.runs < 0 ? len_a * resolution : std::min(out.runs, len_a * resolution);
+                    continue;
+                }
+                if (!(dir == 0 ? corridor_pull(w.run, s, t, cand) : corridor_pull(w.run, t, s, cand)))
                     continue;
                 if (dir == 1)  // searched from the goal: reverse, ends exactly as given
                 {
@@ -1565,7 +1632,7 @@ namespace oia
         std::vector<double> &c = *best;
         if (near && source != TautSource::Pruned && max_flips > 0)
             out.flips = taut_flip_islands(g, map.labels.data(), map.boxes.data(), map.islands(), c, max_flips,
-                                          map.hull_start.data(), map.hull.data(), &map);
+                                          map.hull_start.data(), map.hull.data(), fast);
         out.source = source;
         const size_t npts = c.size() / 2;
         out.path.resize(c.size());

@@ -76,7 +76,8 @@ namespace oia
     /// `max_passes` improvements). Returns the improvements made.
     /// hull_start, hull (optional, as TautMap's): the islands' convex hulls, to skip flips that
     /// cannot pay (see taut.cpp).
-    /// map (optional): g's TautMap, whose runs the pulls then look up (the same result, faster).
+    /// map (optional): g's TautMap, whose runs the pulls then look up and whose presorted hulls the
+    /// bound merges into (the same result, faster).
     int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
                           std::vector<double> &path, int max_passes, const int32_t *hull_start = nullptr,
                           const int32_t *hull = nullptr, const struct TautMap *map = nullptr);
@@ -128,14 +129,16 @@ namespace oia
         std::vector<int32_t> labels, boxes;    ///< islands (island_labels)
         /// The free runs (maximal horizontal stretches of free cells; three int32 each: row,
         /// first col, last col), the run of every cell (-1: blocked) and the run graph in CSR
-        /// form (runs of the rows above and below sharing a portal of positive width).
-        std::vector<int32_t> runs, run_of, adj_start, adj;
-        /// Per edge of adj, its portal: the grid line y and the x range [lo, hi] (cells lo .. hi - 1).
-        struct Portal
+        /// form (edges[adj_start[u] .. adj_start[u + 1]): the runs of the rows above and below
+        /// sharing a portal of positive width with run u).
+        std::vector<int32_t> runs, run_of, adj_start;
+        /// An edge of the run graph: the run it leads to and its portal, the grid line y and the
+        /// x range [lo, hi] (cells lo .. hi - 1); 16 bytes, so a search touches few cache lines.
+        struct Edge
         {
-            double y, lo, hi;
+            int32_t to, y, lo, hi;
         };
-        std::vector<Portal> adj_portal;
+        std::vector<Edge> edges;
         /// Convex hull of every island (lattice points x, y, sorted by x then y; island k's
         /// are hull[2 hull_start[k - 1] .. 2 hull_start[k])).
         std::vector<int32_t> hull_start, hull;
@@ -179,8 +182,10 @@ namespace oia
     /// start to goal is free it is the answer (the global optimum; nothing else is run).
     /// optimal: as prune_two_way. Not Ok: the A* path collides
     /// (the caller falls back to the tolerant paper pruning).
+    /// reference: compute everything the plain way (no run look-ups in the map, sorted hulls, every
+    /// run candidate pulled): the same result, slower (for tests of the fast ways).
     TautStatus taut_stage(const TautMap &map, const double *world, int64_t n, double ox, double oy, double resolution,
-                          int k, bool optimal, int max_flips, TautStageResult &out);
+                          int k, bool optimal, int max_flips, TautStageResult &out, bool reference = false);
 
     /// The 4-connected corridor (cells as col, row pairs) of the polyline; false if it
     /// meets a blocked cell. Exposed for tests.

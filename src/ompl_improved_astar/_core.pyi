@@ -207,9 +207,9 @@ class TautMap:
 
     def __init__(self, occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> None: ...
 
-    def stage(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool, max_flips: int) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, float, float, float, float, float, int, int]:
+    def stage(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool, max_flips: int, reference: bool = False) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, float, float, float, float, float, int, int]:
         """
-        The whole taut stage on a world path: (path or None, status, source, length, astar, paper, pruned, runs lengths, flips, checks).
+        The whole taut stage on a world path: (path or None, status, source, length, astar, paper, pruned, runs lengths, flips, checks). reference: the plain ways (no run look-ups in the map, sorted hulls, every run candidate pulled): the same result, slower (for tests).
         """
 
     def stage_path(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool, max_flips: int) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int]:

@@ -217,9 +217,6 @@ def obstacle_islands(grid: OccupancyGrid) -> NDArray[np.int32]:
     return np.asarray(_taut_map(grid).islands(), dtype=np.int32)
 
 
-_F64 = np.dtype(np.float64)
-
-
 def taut_stage_path(
     points: ArrayLike,
     checker: SegmentChecker,
@@ -229,21 +226,27 @@ def taut_stage_path(
 ) -> tuple[NDArray[np.float64], int]:
     """
     The path and segment checks of :func:`taut_prune` (the same call, the same
-    path), for the pipeline: the usual case (a float64 ``(n, 2)`` C-contiguous
-    path, n >= 2, a :class:`~ompl_improved_astar.checkers.GridSegmentChecker`)
-    goes straight to the compiled stage without building the
-    :class:`TautResult` (its candidates and timing); anything else, and a
-    stage that gives no path, goes through :func:`taut_prune`.
+    path), for the pipeline: the usual case (an ``(n, 2)`` array, n >= 2, a
+    :class:`~ompl_improved_astar.checkers.GridSegmentChecker`) goes straight to
+    the compiled stage without building the :class:`TautResult` (its
+    candidates and timing); anything else, and a stage that gives no path,
+    goes through :func:`taut_prune`.
 
     Returns
     -------
     (path, checks)
     """
-    if (type(points) is np.ndarray and points.dtype is _F64 and points.ndim == 2 and points.shape[1] == 2
-            and points.shape[0] >= 2 and points.flags.c_contiguous and type(k) is int and k >= 1
-            and isinstance(checker, GridSegmentChecker)):
-        tm, ox, oy, res = _stage_args(checker.grid)
-        path, checks = tm.stage_path(points, ox, oy, res, k, bool(search_path), MAX_FLIPS)
+    if type(points) is np.ndarray and type(k) is int and k >= 1 and isinstance(checker, GridSegmentChecker):
+        grid = checker.grid
+        ref, origin, resolution, args = _LAST_STAGE  # _stage_args's cache, read inline (the stage is ~10 us)
+        if ref is None or ref() is not grid or grid.origin is not origin or grid.resolution is not resolution:
+            args = _stage_args(grid)
+        try:
+            # the binding takes a float64 C-contiguous array (another dtype or layout is converted,
+            # the values are the same): a wrong shape raises and taut_prune names the input
+            path, checks = args[0].stage_path(points, args[1], args[2], args[3], k, bool(search_path), MAX_FLIPS)
+        except (TypeError, ValueError):
+            path = None
         if path is not None:
             checker.checks += checks
             return path, checks

@@ -1,0 +1,98 @@
+"""Taut mode: the stage's fast ways give exactly the plain ways' results.
+
+The fast ways (``TautMap.stage(..., reference=False)``, what the pipeline runs): the pulls look
+their runs up in the TautMap (run ids, stamped chain positions) instead of scanning rows and
+hashing; the flips' hull bound merges the two path points into the island's presorted hull
+instead of sorting; the run-search candidate whose corridor is the A* path's own is not pulled
+a second time. The reference ways (``reference=True``) are the plain ones. Everything the stage
+returns (path, source, candidate lengths, flips, checks) must be bit-identical.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import movingai
+
+from ompl_improved_astar import GridSegmentChecker, OccupancyGrid, astar, taut
+from ompl_improved_astar.errors import InputError
+from ompl_improved_astar.scenarios import read_scenarios
+from ompl_improved_astar.taut import taut_prune, taut_stage_path
+
+
+def _queries(name, scen, stride):
+    grid = OccupancyGrid.from_movingai(movingai(name))
+    out = []
+    for sc in read_scenarios(movingai(scen))[::stride]:
+        s, g = grid.cell_to_world(sc.start), grid.cell_to_world(sc.goal)
+        if not np.array_equal(s, g):
+            out.append((s, g))
+    return grid, out
+
+
+@pytest.mark.parametrize(
+    "name, scen, stride, with_flips",
+    [("random-32-32-20.map", "random-32-32-20-random-1.scen", 1, True),
+     ("random-64-64-20.map", "random-64-64-20-random-1.scen", 4, True),
+     ("arena.map", "arena.map.scen", 1, False),
+     ("Paris_1_256.map", "Paris_1_256.map.scen", 10, True)],
+)
+def test_fast_stage_is_the_reference_stage(name, scen, stride, with_flips):
+    grid, queries = _queries(name, scen, stride)
+    tm = taut._taut_map(grid)
+    ox, oy, res = float(grid.origin[0]), float(grid.origin[1]), float(grid.resolution)
+    flips = runs_like_astar = 0
+    for s, g in queries:
+        for algorithm in ("astar", "jps"):
+            p = np.ascontiguousarray(astar(grid, s, g, algorithm=algorithm).path)
+            fast = tm.stage(p, ox, oy, res, 2, True, taut.MAX_FLIPS)
+            ref = tm.stage(p, ox, oy, res, 2, True, taut.MAX_FLIPS, reference=True)
+            assert (fast[0] is None) == (ref[0] is None)
+            if ref[0] is not None:
+                assert np.array_equal(fast[0], ref[0]), (s, g, algorithm)
+            assert fast[1:] == ref[1:], (s, g, algorithm)
+            flips += ref[8] > 0
+            runs_like_astar += ref[7] == ref[4] >= 0.0
+    # the comparisons cover the fast ways: flips happen (pulls and hull bounds of the flips), and
+    # run candidates as long as the A* pull (among them those in the A* path's own corridor)
+    assert runs_like_astar > 0 and (flips > 0) == with_flips
+
+
+def test_stage_path_converts_like_taut_prune_and_names_bad_input():
+    occ = np.zeros((10, 10), bool)
+    occ[3:7, 3:7] = True
+    grid = OccupancyGrid(occ)
+    checker = GridSegmentChecker(grid)
+    p = astar(grid, (1.5, 5.0), (8.5, 5.0)).path
+    want = taut_prune(p, GridSegmentChecker(grid)).path
+    # another dtype, Fortran order, a strided view: the same values, the same path
+    wide = np.zeros((len(p), 4))
+    wide[:, 0], wide[:, 2] = p[:, 0], p[:, 1]
+    for q in (p, p.astype(np.float32), np.asfortranarray(p), wide[:, ::2]):
+        path, _ = taut_stage_path(q, checker)
+        assert np.array_equal(path, want)
+    for bad, what in ((wide, "shape"), (p.ravel(), "shape"), (np.full((3, 2), np.nan), "non-finite")):
+        with pytest.raises(InputError, match=f"`points`.*{what}"):
+            taut_stage_path(bad, checker)
+
+
+def test_fast_stage_is_the_reference_stage_off_the_unit_lattice():
+    # resolution 0.1 and an origin off the lattice: the points in cell units are not the exact
+    # half-integers of a unit grid, so a pull from the other end need not give the same bits
+    rng = np.random.default_rng(13)
+    occ = rng.random((40, 40)) < 0.2
+    grid = OccupancyGrid(occ, resolution=0.1, origin=(0.3, -0.7))
+    tm = taut._taut_map(grid)
+    free = np.argwhere(~occ)[:, ::-1]  # (col, row)
+    compared = 0
+    for _ in range(300):
+        a, b = free[rng.integers(len(free), size=2)]
+        res = astar(grid, grid.cell_to_world(a), grid.cell_to_world(b))
+        if not res.found or len(res.path) < 3:
+            continue
+        p = np.ascontiguousarray(res.path)
+        fast = tm.stage(p, 0.3, -0.7, 0.1, 2, True, taut.MAX_FLIPS)
+        ref = tm.stage(p, 0.3, -0.7, 0.1, 2, True, taut.MAX_FLIPS, reference=True)
+        assert np.array_equal(fast[0], ref[0]) and fast[1:] == ref[1:]
+        compared += 1
+    assert compared > 200
