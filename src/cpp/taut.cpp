@@ -684,6 +684,34 @@ namespace oia
         }
     }  // namespace
 
+    namespace
+    {
+        struct Detour
+        {
+            double length;
+            int s, cnt;
+        };
+
+        // per-thread buffers of the flips (allocations after the interpreter's work cost more than
+        // the flips)
+        struct FlipWork
+        {
+            std::vector<Pt> hpts, hbuf, P, poly, local, best_local, whole, window;
+            std::vector<Detour> cands;
+            std::vector<int32_t> failed;        // islands whose other side did not pay (not retried)
+            std::vector<int64_t> failed_joint;  // the same for runs of neighbouring islands
+            std::vector<std::tuple<int32_t, size_t, size_t>> groups;  // (island, i, j)
+        };
+
+        // looked up once per call (as pull_work: a thread_local declared in the function made the
+        // compiler call __tls_get_addr at most uses, ~50 times a call)
+        [[gnu::noinline]] FlipWork &flip_work()
+        {
+            thread_local FlipWork w;
+            return w;
+        }
+    }  // namespace
+
     int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
                           std::vector<double> &path, int max_passes, const int32_t *hull_start, const int32_t *hull,
                           const TautMap *map)
@@ -693,22 +721,7 @@ namespace oia
         constexpr size_t MAX_JOINT = 1;
         constexpr size_t WINDOW = 3;  // vertices beyond each joint re-pulled after a flip
         constexpr int MAX_TRIALS = 2;  // measured: 2 or more give the same lengths as all 16, 1 does not
-        struct Detour
-        {
-            double length;
-            int s, cnt;
-        };
-        // per-thread buffers (allocations after the interpreter's work cost more than the flips),
-        // looked up once per call
-        struct FlipWork
-        {
-            std::vector<Pt> hpts, hbuf, P, poly, local, best_local, whole, window;
-            std::vector<Detour> cands;
-            std::vector<int32_t> failed;        // islands whose other side did not pay (not retried)
-            std::vector<int64_t> failed_joint;  // the same for runs of neighbouring islands
-            std::vector<std::tuple<int32_t, size_t, size_t>> groups;  // (island, i, j)
-        };
-        thread_local FlipWork fw;
+        FlipWork &fw = flip_work();
         std::vector<Pt> &hpts = fw.hpts, &hbuf = fw.hbuf, &P = fw.P, &poly = fw.poly, &local = fw.local,
                         &best_local = fw.best_local, &whole = fw.whole, &window = fw.window;
         std::vector<Detour> &cands = fw.cands;
