@@ -1406,13 +1406,19 @@ namespace oia
 
 
         // A* over the run graph from s to t (cell units); the run sequence into w.corridor.
-        bool run_search(const TautMap &map, RunWork &w, const Pt &s, const Pt &t)
+        // The run holding point p (run_search's end runs); false if no free cell holds it.
+        bool run_at(const TautMap &map, const Pt &p, int32_t &id)
         {
-            int64_t sc, sr, tc, tr;
-            if (!cell_at(map.grid, s.x, s.y, sc, sr) || !cell_at(map.grid, t.x, t.y, tc, tr))
+            int64_t c, r;
+            if (!cell_at(map.grid, p.x, p.y, c, r))
                 return false;
-            const int32_t a = map.run_of[static_cast<size_t>(sr * map.grid.cols + sc)];
-            const int32_t b = map.run_of[static_cast<size_t>(tr * map.grid.cols + tc)];
+            id = map.run_of[static_cast<size_t>(r * map.grid.cols + c)];
+            return true;
+        }
+
+        // (a, b: the runs of s and t, run_at)
+        bool run_search(const TautMap &map, RunWork &w, const Pt &s, const Pt &t, int32_t a, int32_t b)
+        {
             const size_t nr = map.runs.size() / 3;
             if (w.node.size() < nr || ++w.now == CLOSED)
                 w.node.assign(nr, RunNode{0.0, 0.0, 0.0, -1, 0}), w.now = 1;
@@ -1606,9 +1612,11 @@ namespace oia
         {  // another homotopy class: the corridor of a search with Euclidean lengths
             std::vector<double> &cand = w.cand;
             const Pt s{u[0], u[1]}, t{u[2 * n - 2], u[2 * n - 1]};
-            for (int dir = 0; dir < RUN_SEARCHES; ++dir)
+            int32_t rs = -1, rt = -1;
+            const bool ends = run_at(map, s, rs) && run_at(map, t, rt);  // (the same for both searches)
+            for (int dir = 0; ends && dir < RUN_SEARCHES; ++dir)
             {
-                if (!(dir == 0 ? run_search(map, w.run, s, t) : run_search(map, w.run, t, s)))
+                if (!(dir == 0 ? run_search(map, w.run, s, t, rs, rt) : run_search(map, w.run, t, s, rt, rs)))
                     continue;
                 if (dir == 0 && fast != nullptr && len_a >= 0.0 && w.run.ids == w.ids_a)
                 {  // the A* path's corridor: the same portals from the same s to t, so the same pull
