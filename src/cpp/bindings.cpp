@@ -724,7 +724,8 @@ NB_MODULE(_core, m)
              "max_flips"_a, "reference"_a = false,
              "The whole taut stage on a world path: (path or None, status, source, length, astar, paper, "
              "pruned, runs lengths, flips, checks). reference: the plain ways (no run look-ups in the map, "
-             "sorted hulls, every run candidate pulled): the same result, slower (for tests).")
+             "sorted hulls, every run candidate pulled, a binary heap as the run searches' queue): the same "
+             "result, slower (for tests).")
         .def("stage_path", &TautMap::stage_path, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a, "k"_a,
              "optimal"_a, "max_flips"_a, "The stage's path and checks only: (path or None, checks).")
         .def("word", &TautMap::word, "points"_a,

@@ -1314,6 +1314,7 @@ namespace oia
             static constexpr size_t FLAT = 32;
             std::vector<Item> items;
             bool heap = false;
+            size_t flat = FLAT;  // (0: a binary heap from the first item, the reference way)
             static bool before(const Item &a, const Item &b) { return a.f < b.f || (a.f == b.f && a.id < b.id); }
             bool empty() const { return items.empty(); }
             void clear() { items.clear(), heap = false; }
@@ -1322,7 +1323,7 @@ namespace oia
                 items.push_back({f, id});
                 if (!heap)
                 {
-                    if (items.size() <= FLAT)
+                    if (items.size() <= flat)
                         return;
                     heap = true;  // heapify (Floyd), then keep it a heap
                     for (size_t i = items.size() / 2; i-- > 0;)
@@ -1614,6 +1615,7 @@ namespace oia
             const Pt s{u[0], u[1]}, t{u[2 * n - 2], u[2 * n - 1]};
             int32_t rs = -1, rt = -1;
             const bool ends = run_at(map, s, rs) && run_at(map, t, rt);  // (the same for both searches)
+            w.run.heap.flat = fast != nullptr ? RunHeap::FLAT : 0;  // (reference: a binary heap throughout)
             for (int dir = 0; ends && dir < RUN_SEARCHES; ++dir)
             {
                 if (!(dir == 0 ? run_search(map, w.run, s, t, rs, rt) : run_search(map, w.run, t, s, rt, rs)))

@@ -209,7 +209,7 @@ class TautMap:
 
     def stage(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool, max_flips: int, reference: bool = False) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, float, float, float, float, float, int, int]:
         """
-        The whole taut stage on a world path: (path or None, status, source, length, astar, paper, pruned, runs lengths, flips, checks). reference: the plain ways (no run look-ups in the map, sorted hulls, every run candidate pulled): the same result, slower (for tests).
+        The whole taut stage on a world path: (path or None, status, source, length, astar, paper, pruned, runs lengths, flips, checks). reference: the plain ways (no run look-ups in the map, sorted hulls, every run candidate pulled, a binary heap as the run searches' queue): the same result, slower (for tests).
         """
 
     def stage_path(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool, max_flips: int) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int]:
