@@ -21,8 +21,9 @@ namespace oia
     {
         // taut_polyline; verify: re-check the result's segments (the flips' local trial
         // pulls skip it: only the path they keep is checked, by a verified pull)
+        // map (optional): g's TautMap, whose runs the pull then looks up (the same result, faster)
         TautStatus pull_impl(const GridView &g, const double *pts, int64_t n, std::vector<double> &out,
-                             TautStats &stats, bool verify);
+                             TautStats &stats, bool verify, const TautMap *map = nullptr);
 
         struct Cell
         {
@@ -345,6 +346,58 @@ namespace oia
             }
         };
 
+        // Chain positions by run id of a TautMap (stamped: no reset per pull): entry = (stamp << 32) | position.
+        struct RunPositions
+        {
+            std::vector<uint64_t> at;
+            std::vector<int32_t> ids;  // run id of each chain entry (runs_of_map's erasures)
+            uint32_t now = 0;
+            // Empty, for run ids below n.
+            void reset(size_t n)
+            {
+                if (at.size() < n || ++now == 0)
+                    at.assign(std::max(at.size(), n), 0), now = 1;
+            }
+            int64_t find(int32_t id) const
+            {
+                const uint64_t e = at[static_cast<size_t>(id)];
+                return static_cast<uint32_t>(e >> 32) == now ? static_cast<int64_t>(e & 0xffffffffu) : -1;
+            }
+            void insert(int32_t id, int64_t pos) { at[static_cast<size_t>(id)] = (uint64_t(now) << 32) | uint64_t(pos); }
+            void erase(int32_t id) { at[static_cast<size_t>(id)] = 0; }
+        };
+
+        // runs_of (below) with the map's runs: the run of a cell is looked up, and the positions are
+        // indexed by run id (the same runs and the same loop cuts; no row scans, no hashing).
+        void runs_of_map(const TautMap &map, const std::vector<Cell> &cells, RunPositions &pos, std::vector<Run> &out)
+        {
+            out.clear();
+            pos.reset(map.runs.size() / 3);
+            const int64_t cols = map.grid.cols;
+            std::vector<int32_t> &ids = pos.ids;
+            ids.clear();
+            for (const Cell &x : cells)
+            {
+                if (!out.empty() && out.back().r == x.r && out.back().a <= x.c && x.c <= out.back().b)
+                    continue;
+                const int32_t id = map.run_of[static_cast<size_t>(x.r * cols + x.c)];
+                const int64_t j = pos.find(id);
+                if (j >= 0)
+                {  // back in a run visited before: cut the loop (a straight piece inside the run)
+                    while (static_cast<int64_t>(out.size()) > j + 1)
+                    {
+                        pos.erase(ids.back());
+                        ids.pop_back(), out.pop_back();
+                    }
+                    continue;
+                }
+                pos.insert(id, static_cast<int64_t>(out.size()));
+                const int32_t *r = &map.runs[3 * static_cast<size_t>(id)];
+                out.push_back({r[0], r[1], r[2]});
+                ids.push_back(id);
+            }
+        }
+
         // The cell chain as a chain of runs (a horizontal step stays in its run), loops cut.
         void runs_of(const GridView &g, const std::vector<Cell> &cells, RunIndex &pos, std::vector<Run> &out)
         {
@@ -490,6 +543,7 @@ namespace oia
         {
             std::vector<Cell> chain;
             RunIndex index;
+            RunPositions positions;
             std::vector<Run> runs;
             std::vector<Portal> portals;
             std::vector<Pt> deque, tmp, path;
@@ -570,7 +624,8 @@ namespace oia
         }
 
         // The taut pull of a polyline of points; false if it is not free.
-        bool pull(const GridView &g, const std::vector<Pt> &poly, std::vector<Pt> &out, bool verify = true)
+        bool pull(const GridView &g, const std::vector<Pt> &poly, std::vector<Pt> &out, bool verify = true,
+                  const TautMap *map = nullptr)
         {
             PullWork &w = pull_work();
             std::vector<double> &in = w.in, &res = w.res;
@@ -578,7 +633,7 @@ namespace oia
             for (const Pt &p : poly)
                 in.push_back(p.x), in.push_back(p.y);
             TautStats st;
-            if (pull_impl(g, in.data(), static_cast<int64_t>(poly.size()), res, st, verify) != TautStatus::Ok)
+            if (pull_impl(g, in.data(), static_cast<int64_t>(poly.size()), res, st, verify, map) != TautStatus::Ok)
                 return false;
             out.clear();
             for (size_t k = 0; k + 1 < res.size(); k += 2)
@@ -591,9 +646,19 @@ namespace oia
     {
         // Perimeter of the convex hull of `pts` (Andrew's monotone chain; reorders pts); the hull,
         // counter-clockwise and closed, into h.
+        inline bool xy_before(const Pt &a, const Pt &b) { return a.x < b.x || (a.x == b.x && a.y < b.y); }
+
+        double hull_perimeter_sorted(const std::vector<Pt> &pts, std::vector<Pt> &h);
+
         double hull_perimeter(std::vector<Pt> &pts, std::vector<Pt> &h)
         {
-            std::sort(pts.begin(), pts.end(), [](const Pt &a, const Pt &b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+            std::sort(pts.begin(), pts.end(), xy_before);
+            return hull_perimeter_sorted(pts, h);
+        }
+
+        // hull_perimeter of points already sorted by (x, y) (xy_before)
+        double hull_perimeter_sorted(const std::vector<Pt> &pts, std::vector<Pt> &h)
+        {
             const size_t n = pts.size();
             if (n < 2)
                 return 0.0;
@@ -619,21 +684,16 @@ namespace oia
         }
     }  // namespace
 
-    int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
-                          std::vector<double> &path, int max_passes, const int32_t *hull_start, const int32_t *hull)
+    namespace
     {
-        // single islands only: with the run-search candidates, pairs of neighbouring islands gained
-        // 0.003-0.008 points of excess on the random maps for ~15 % more time (before them, 0.04)
-        constexpr size_t MAX_JOINT = 1;
-        constexpr size_t WINDOW = 3;  // vertices beyond each joint re-pulled after a flip
-        constexpr int MAX_TRIALS = 2;  // measured: 2 or more give the same lengths as all 16, 1 does not
         struct Detour
         {
             double length;
             int s, cnt;
         };
-        // per-thread buffers (allocations after the interpreter's work cost more than the flips),
-        // looked up once per call
+
+        // per-thread buffers of the flips (allocations after the interpreter's work cost more than
+        // the flips)
         struct FlipWork
         {
             std::vector<Pt> hpts, hbuf, P, poly, local, best_local, whole, window;
@@ -642,7 +702,26 @@ namespace oia
             std::vector<int64_t> failed_joint;  // the same for runs of neighbouring islands
             std::vector<std::tuple<int32_t, size_t, size_t>> groups;  // (island, i, j)
         };
-        thread_local FlipWork fw;
+
+        // looked up once per call (as pull_work: a thread_local declared in the function made the
+        // compiler call __tls_get_addr at most uses, ~50 times a call)
+        [[gnu::noinline]] FlipWork &flip_work()
+        {
+            thread_local FlipWork w;
+            return w;
+        }
+    }  // namespace
+
+    int taut_flip_islands(const GridView &g, const int32_t *labels, const int32_t *boxes, int64_t islands,
+                          std::vector<double> &path, int max_passes, const int32_t *hull_start, const int32_t *hull,
+                          const TautMap *map)
+    {
+        // single islands only: with the run-search candidates, pairs of neighbouring islands gained
+        // 0.003-0.008 points of excess on the random maps for ~15 % more time (before them, 0.04)
+        constexpr size_t MAX_JOINT = 1;
+        constexpr size_t WINDOW = 3;  // vertices beyond each joint re-pulled after a flip
+        constexpr int MAX_TRIALS = 2;  // measured: 2 or more give the same lengths as all 16, 1 does not
+        FlipWork &fw = flip_work();
         std::vector<Pt> &hpts = fw.hpts, &hbuf = fw.hbuf, &P = fw.P, &poly = fw.poly, &local = fw.local,
                         &best_local = fw.best_local, &whole = fw.whole, &window = fw.window;
         std::vector<Detour> &cands = fw.cands;
@@ -694,11 +773,35 @@ namespace oia
                     // around the island (both free, on its two sides) through A and B, so at least
                     // as long as the convex hull of the island, A and B: the flip can pay only if
                     // that perimeter is below 2 L. Skips most trials (each several pulls).
+                    // (the island's hull points come sorted by (x, y): A and B are merged in, no sort;
+                    // equal points are equal values, so the sequence is the one a sort would give)
+                    // (without the map, the reference way: the points gathered, then sorted)
                     hpts.clear();
-                    for (int32_t k = hull_start[id - 1]; k < hull_start[id]; ++k)
-                        hpts.push_back({double(hull[2 * k]), double(hull[2 * k + 1])});
-                    hpts.push_back(A), hpts.push_back(B);
-                    if (hull_perimeter(hpts, hbuf) >= 2.0 * best)
+                    int32_t k = hull_start[id - 1];
+                    const int32_t k1 = hull_start[id];
+                    auto hull_pt = [&](int32_t q) { return Pt{double(hull[2 * q]), double(hull[2 * q + 1])}; };
+                    double perimeter;
+                    if (map != nullptr)
+                    {
+                        const Pt &lo = xy_before(B, A) ? B : A, &hi = xy_before(B, A) ? A : B;
+                        for (; k < k1 && xy_before(hull_pt(k), lo); ++k)
+                            hpts.push_back(hull_pt(k));
+                        hpts.push_back(lo);
+                        for (; k < k1 && xy_before(hull_pt(k), hi); ++k)
+                            hpts.push_back(hull_pt(k));
+                        hpts.push_back(hi);
+                        for (; k < k1; ++k)
+                            hpts.push_back(hull_pt(k));
+                        perimeter = hull_perimeter_sorted(hpts, hbuf);
+                    }
+                    else
+                    {
+                        for (; k < k1; ++k)
+                            hpts.push_back(hull_pt(k));
+                        hpts.push_back(A), hpts.push_back(B);
+                        perimeter = hull_perimeter(hpts, hbuf);
+                    }
+                    if (perimeter >= 2.0 * best)
                         return false;
                 }
                 bool have = false;
@@ -744,7 +847,7 @@ namespace oia
                         ok = seg(free_side[((c.s + d * t) % 4 + 4) % 4], poly[static_cast<size_t>(t + 1)],
                                  poly[static_cast<size_t>(t + 2)]);
                     ok = ok && seg(free_b[((c.s + d * (c.cnt - 1)) % 4 + 4) % 4], poly[static_cast<size_t>(c.cnt)], B);
-                    if (!ok || !pull(g, poly, local, false))
+                    if (!ok || !pull(g, poly, local, false, map))
                         continue;
                     ++pulled;
                     const double len = poly_length(local, 0, local.size() - 1);
@@ -762,7 +865,7 @@ namespace oia
                 const size_t w0 = ja >= WINDOW ? ja - WINDOW : 0, w1 = std::min(poly.size() - 1, jb + WINDOW);
                 window.assign(poly.begin() + static_cast<std::ptrdiff_t>(w0),
                               poly.begin() + static_cast<std::ptrdiff_t>(w1 + 1));
-                if (!pull(g, window, local, false))
+                if (!pull(g, window, local, false, map))
                     return false;
                 whole.assign(poly.begin(), poly.begin() + static_cast<std::ptrdiff_t>(w0));
                 whole.insert(whole.end(), local.begin(), local.end());
@@ -816,7 +919,7 @@ namespace oia
         }
         if (flips > 0)
         {  // one whole pull, checked: the shortest path of the final class
-            if (!pull(g, P, whole) || !(poly_length(whole, 0, whole.size() - 1) <= poly_length(P, 0, P.size() - 1)))
+            if (!pull(g, P, whole, true, map) || !(poly_length(whole, 0, whole.size() - 1) <= poly_length(P, 0, P.size() - 1)))
                 return 0;  // (never seen) keep the input
             P.swap(whole);
         }
@@ -850,7 +953,7 @@ namespace oia
     namespace
     {
         TautStatus pull_impl(const GridView &g, const double *pts, int64_t n, std::vector<double> &out,
-                             TautStats &stats, bool verify)
+                             TautStats &stats, bool verify, const TautMap *map)
         {
             out.clear();
             stats = TautStats{};
@@ -868,7 +971,10 @@ namespace oia
                     return TautStatus::Blocked;
             if (b.chain.empty())  // every segment has zero length
                 return TautStatus::Degenerate;
-            runs_of(g, b.chain, w.index, w.runs);
+            if (map != nullptr)
+                runs_of_map(*map, b.chain, w.positions, w.runs);
+            else
+                runs_of(g, b.chain, w.index, w.runs);
             if (!portals_of(w.runs, w.portals))
                 return TautStatus::Blocked;
             stats.corridor_cells = static_cast<int64_t>(b.chain.size());
@@ -975,8 +1081,12 @@ namespace oia
             std::vector<Pt> h;
             for (auto &v : pts)
             {
+                h.clear();
                 hull_perimeter(v, h);  // leaves the hull in h (closed: first point repeated)
-                for (size_t i = 0; i + 1 < h.size(); ++i)
+                if (!h.empty())
+                    h.pop_back();
+                std::sort(h.begin(), h.end(), xy_before);  // sorted by (x, y): try_box merges into it
+                for (size_t i = 0; i < h.size(); ++i)
                     hull.push_back(static_cast<int32_t>(h[i].x)), hull.push_back(static_cast<int32_t>(h[i].y));
                 hull_start.push_back(static_cast<int32_t>(hull.size() / 2));
             }
@@ -1081,13 +1191,11 @@ namespace oia
         {
             adj_start[static_cast<size_t>(i + 1)] = adj_start[static_cast<size_t>(i)] +
                                                     static_cast<int32_t>(nb[static_cast<size_t>(i)].size());
-            adj.insert(adj.end(), nb[static_cast<size_t>(i)].begin(), nb[static_cast<size_t>(i)].end());
             const int32_t *ru = &runs[3 * static_cast<size_t>(i)];
             for (int32_t v : nb[static_cast<size_t>(i)])
             {
                 const int32_t *rv = &runs[3 * static_cast<size_t>(v)];
-                adj_portal.push_back({static_cast<double>(std::max(ru[0], rv[0])), static_cast<double>(std::max(ru[1], rv[1])),
-                                      static_cast<double>(std::min(ru[2], rv[2])) + 1.0});
+                edges.push_back({v, std::max(ru[0], rv[0]), std::max(ru[1], rv[1]), std::min(ru[2], rv[2]) + 1});
             }
         }
     }
@@ -1187,13 +1295,15 @@ namespace oia
         {
             double g, px, py;  // cost so far, the node's point (on its entry portal)
             int32_t parent;
-            uint32_t stamp;   // == RunWork::now: touched by this search
-            uint8_t closed;
+            uint32_t stamp;  // RunWork::now: touched by this search; CLOSED added: closed (32 bytes a node)
         };
+        constexpr uint32_t CLOSED = 0x80000000u;
 
-        // A binary min-heap of (f, node), ordered by f then node: a strict order, so it pops the
-        // same sequence as std::push_heap / pop_heap with std::greater on the pair (cheaper
-        // comparisons, hole-based sifting).
+        // A min-queue of (f, node), ordered by f then node: a strict order, so it pops the same
+        // sequence as std::push_heap / pop_heap with std::greater on the pair, whatever holds the
+        // items. Up to FLAT items (the searches of small maps) they sit unordered and a pop scans
+        // them (predictable branches: the comparisons of a binary heap are coin flips); beyond, they
+        // become a binary heap (hole-based sifting) for the rest of the search.
         struct RunHeap
         {
             struct Item
@@ -1201,14 +1311,26 @@ namespace oia
                 double f;
                 int32_t id;
             };
+            static constexpr size_t FLAT = 32;
             std::vector<Item> items;
+            bool heap = false;
+            size_t flat = FLAT;  // (0: a binary heap from the first item, the reference way)
             static bool before(const Item &a, const Item &b) { return a.f < b.f || (a.f == b.f && a.id < b.id); }
             bool empty() const { return items.empty(); }
-            void clear() { items.clear(); }
+            void clear() { items.clear(), heap = false; }
             void push(double f, int32_t id)
             {
-                size_t i = items.size();
                 items.push_back({f, id});
+                if (!heap)
+                {
+                    if (items.size() <= flat)
+                        return;
+                    heap = true;  // heapify (Floyd), then keep it a heap
+                    for (size_t i = items.size() / 2; i-- > 0;)
+                        sift_down(i, items[i]);
+                    return;
+                }
+                size_t i = items.size() - 1;
                 const Item x{f, id};
                 while (i > 0)
                 {
@@ -1222,13 +1344,36 @@ namespace oia
             }
             int32_t pop()
             {
+                if (!heap)
+                {
+                    const size_t n = items.size();
+                    size_t k = 0;
+                    double bf = items[0].f;
+                    int32_t bid = items[0].id;
+                    for (size_t i = 1; i < n; ++i)
+                    {  // (selects, no branches)
+                        const Item c = items[i];
+                        const bool lt = (c.f < bf) | ((c.f == bf) & (c.id < bid));
+                        bf = lt ? c.f : bf, bid = lt ? c.id : bid, k = lt ? i : k;
+                    }
+                    const int32_t top = items[k].id;
+                    items[k] = items.back();
+                    items.pop_back();
+                    return top;
+                }
                 const int32_t top = items[0].id;
                 const Item x = items.back();
                 items.pop_back();
+                if (!items.empty())
+                    sift_down(0, x);
+                return top;
+            }
+
+          private:
+            // put x at hole i and sift it down
+            void sift_down(size_t i, const Item x)
+            {
                 const size_t n = items.size();
-                if (n == 0)
-                    return top;
-                size_t i = 0;
                 for (;;)
                 {
                     size_t c = 2 * i + 1;
@@ -1242,7 +1387,6 @@ namespace oia
                     i = c;
                 }
                 items[i] = x;
-                return top;
             }
         };
 
@@ -1252,6 +1396,7 @@ namespace oia
             uint32_t now = 0;
             RunHeap heap;  // reused
             std::vector<Run> corridor;
+            std::vector<int32_t> ids;  // the corridor's run ids
             std::vector<Portal> portals;
             std::vector<Pt> deque, tmp, path;
         };
@@ -1262,33 +1407,42 @@ namespace oia
 
 
         // A* over the run graph from s to t (cell units); the run sequence into w.corridor.
-        bool run_search(const TautMap &map, RunWork &w, const Pt &s, const Pt &t)
+        // The run holding point p (run_search's end runs); false if no free cell holds it.
+        bool run_at(const TautMap &map, const Pt &p, int32_t &id)
         {
-            int64_t sc, sr, tc, tr;
-            if (!cell_at(map.grid, s.x, s.y, sc, sr) || !cell_at(map.grid, t.x, t.y, tc, tr))
+            int64_t c, r;
+            if (!cell_at(map.grid, p.x, p.y, c, r))
                 return false;
-            const int32_t a = map.run_of[static_cast<size_t>(sr * map.grid.cols + sc)];
-            const int32_t b = map.run_of[static_cast<size_t>(tr * map.grid.cols + tc)];
+            id = map.run_of[static_cast<size_t>(r * map.grid.cols + c)];
+            return true;
+        }
+
+        // (a, b: the runs of s and t, run_at)
+        bool run_search(const TautMap &map, RunWork &w, const Pt &s, const Pt &t, int32_t a, int32_t b)
+        {
             const size_t nr = map.runs.size() / 3;
-            if (w.node.size() < nr || ++w.now == 0)
-                w.node.assign(nr, RunNode{0.0, 0.0, 0.0, -1, 0, 0}), w.now = 1;
+            if (w.node.size() < nr || ++w.now == CLOSED)
+                w.node.assign(nr, RunNode{0.0, 0.0, 0.0, -1, 0}), w.now = 1;
             RunNode *const N = w.node.data();
+            const uint32_t now = w.now, closed = now | CLOSED;
             RunHeap &heap = w.heap;
             heap.clear();
             auto touch = [&](int32_t i) {
-                if (N[i].stamp != w.now)
-                    N[i].stamp = w.now, N[i].closed = 0, N[i].g = std::numeric_limits<double>::infinity();
+                if ((N[i].stamp & ~CLOSED) != now)
+                    N[i].stamp = now, N[i].g = std::numeric_limits<double>::infinity();
             };
             touch(a);
             N[a].g = 0.0, N[a].px = s.x, N[a].py = s.y, N[a].parent = -1;
             heap.push(dist(t.x - s.x, t.y - s.y), a);
             bool found = false;
+            const TautMap::Edge *const E = map.edges.data();
+            const int32_t *const adj_start = map.adj_start.data();
             while (!heap.empty())
             {
                 const int32_t u = heap.pop();
-                if (N[u].closed)
+                if (N[u].stamp == closed)
                     continue;
-                N[u].closed = 1;
+                N[u].stamp = closed;
                 if (u == b)
                 {
                     found = true;
@@ -1296,13 +1450,13 @@ namespace oia
                 }
                 const Pt p{N[u].px, N[u].py};
                 const double gu = N[u].g;
-                for (int32_t k = map.adj_start[u]; k < map.adj_start[u + 1]; ++k)
+                for (int32_t k = adj_start[u]; k < adj_start[u + 1]; ++k)
                 {
-                    const int32_t v = map.adj[k];
+                    const TautMap::Edge &e = E[k];
+                    const int32_t v = e.to;
                     touch(v);
-                    if (N[v].closed)
+                    if (N[v].stamp == closed)
                         continue;
-                    const TautMap::Portal &e = map.adj_portal[static_cast<size_t>(k)];
                     const double y = e.y;
                     const Pt q{portal_point(p, y, e.lo, e.hi, t), y};
                     const double gv = gu + dist(q.x - p.x, q.y - p.y);
@@ -1315,21 +1469,23 @@ namespace oia
             }
             if (!found)
                 return false;
-            w.corridor.clear();
+            w.corridor.clear(), w.ids.clear();
             for (int32_t u = b; u >= 0; u = N[u].parent)
             {
                 const int32_t *r = &map.runs[3 * static_cast<size_t>(u)];
                 w.corridor.push_back({r[0], r[1], r[2]});
+                w.ids.push_back(u);
             }
             std::reverse(w.corridor.begin(), w.corridor.end());
+            std::reverse(w.ids.begin(), w.ids.end());
             return true;
         }
 
-        // The run-search candidate pulled taut (cell units, rows of x, y), not yet checked
-        // (checked_free: only a candidate that wins is); false if none.
-        bool runs_candidate(const TautMap &map, RunWork &w, const Pt &s, const Pt &t, std::vector<double> &out)
+        // The corridor of the last run_search pulled taut (cell units, rows of x, y), not yet
+        // checked (checked_free: only a candidate that wins is); false if its runs only touch.
+        bool corridor_pull(RunWork &w, const Pt &s, const Pt &t, std::vector<double> &out)
         {
-            if (!run_search(map, w, s, t) || !portals_of(w.corridor, w.portals))
+            if (!portals_of(w.corridor, w.portals))
                 return false;
             funnel(w.portals, s, t, w.deque, w.tmp);
             drop_straight(w.tmp, w.path);
@@ -1357,6 +1513,7 @@ namespace oia
         {
             std::vector<double> u, paper, taut_a, taut_p, cand;
             std::vector<int64_t> word_a, word_p;  // homotopy words of the A* and paper paths
+            std::vector<int32_t> ids_a;  // run ids of the A* path's corridor (loops cut)
             RunWork run;
         };
 
@@ -1368,8 +1525,11 @@ namespace oia
     }  // namespace
 
     TautStatus taut_stage(const TautMap &map, const double *world, int64_t n, double ox, double oy, double resolution,
-                          int k, bool optimal, int max_flips, TautStageResult &out)
+                          int k, bool optimal, int max_flips, TautStageResult &out, bool reference)
     {
+        // the fast ways (runs looked up in the map, the flips' presorted hulls, the run candidate
+        // in the A* path's corridor not pulled again) or, with `reference`, the plain ones
+        const TautMap *const fast = reference ? nullptr : &map;
         out = TautStageResult{};
         if (n < 2)
             return TautStatus::Degenerate;
@@ -1416,10 +1576,13 @@ namespace oia
         std::vector<double> *best = nullptr;
         double best_len = std::numeric_limits<double>::infinity();
         TautSource source = TautSource::AStar;
-        if (pull_impl(g, u.data(), n, w.taut_a, st, false) == TautStatus::Ok)
+        double len_a = -1.0;
+        if (pull_impl(g, u.data(), n, w.taut_a, st, false, fast) == TautStatus::Ok)
         {
-            best = &w.taut_a, best_len = length_of(w.taut_a);
+            best = &w.taut_a, best_len = len_a = length_of(w.taut_a);
             out.astar = best_len * resolution;
+            if (fast != nullptr)
+                w.ids_a = pull_work().positions.ids;  // (runs_of_map's, the corridor pulled)
         }
         const int64_t m = static_cast<int64_t>(paper.size() / 2);
         if (m >= 2)
@@ -1434,7 +1597,7 @@ namespace oia
                                     ray_word(map, paper.data(), m, w.word_p) && w.word_a == w.word_p;
             if (same_class)
                 out.paper = out.astar;  // (not shorter: the A* pull stays the best)
-            else if (pull_impl(g, paper.data(), m, w.taut_p, st, false) == TautStatus::Ok)
+            else if (pull_impl(g, paper.data(), m, w.taut_p, st, false, fast) == TautStatus::Ok)
             {
                 const double lp = length_of(w.taut_p);
                 out.paper = lp * resolution;
@@ -1450,9 +1613,20 @@ namespace oia
         {  // another homotopy class: the corridor of a search with Euclidean lengths
             std::vector<double> &cand = w.cand;
             const Pt s{u[0], u[1]}, t{u[2 * n - 2], u[2 * n - 1]};
-            for (int dir = 0; dir < RUN_SEARCHES; ++dir)
+            int32_t rs = -1, rt = -1;
+            const bool ends = run_at(map, s, rs) && run_at(map, t, rt);  // (the same for both searches)
+            w.run.heap.flat = fast != nullptr ? RunHeap::FLAT : 0;  // (reference: a binary heap throughout)
+            for (int dir = 0; ends && dir < RUN_SEARCHES; ++dir)
             {
-                if (!(dir == 0 ? runs_candidate(map, w.run, s, t, cand) : runs_candidate(map, w.run, t, s, cand)))
+                if (!(dir == 0 ? run_search(map, w.run, s, t, rs, rt) : run_search(map, w.run, t, s, rt, rs)))
+                    continue;
+                if (dir == 0 && fast != nullptr && len_a >= 0.0 && w.run.ids == w.ids_a)
+                {  // the A* path's corridor: the same portals from the same s to t, so the same pull
+                   // as the A* path's (length len_a >= best_len: never kept), not repeated
+                    out.runs = out.runs < 0 ? len_a * resolution : std::min(out.runs, len_a * resolution);
+                    continue;
+                }
+                if (!(dir == 0 ? corridor_pull(w.run, s, t, cand) : corridor_pull(w.run, t, s, cand)))
                     continue;
                 if (dir == 1)  // searched from the goal: reverse, ends exactly as given
                 {
@@ -1481,7 +1655,7 @@ namespace oia
         std::vector<double> &c = *best;
         if (near && source != TautSource::Pruned && max_flips > 0)
             out.flips = taut_flip_islands(g, map.labels.data(), map.boxes.data(), map.islands(), c, max_flips,
-                                          map.hull_start.data(), map.hull.data());
+                                          map.hull_start.data(), map.hull.data(), fast);
         out.source = source;
         const size_t npts = c.size() / 2;
         out.path.resize(c.size());
