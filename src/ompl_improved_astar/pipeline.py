@@ -193,7 +193,10 @@ def _stage(
     curve: bool = False,
     clearance: SegmentChecker | None = None,
     radius: float = 0.0,
+    free: bool | None = None,
 ) -> Stage:
+    """``free``: the ``collision_free`` flag when the caller already holds ``checker``'s verdict on
+    every segment of ``points`` (:func:`_smoothed_verdict`); None: ask ``checker``."""
     m = path_metrics(points, checker if clearance is None else clearance, curve=curve, spacing=spacing)
     if "min_clearance" not in m:
         m["min_clearance"] = None
@@ -201,8 +204,33 @@ def _stage(
         m["clearance_margin"] = None if m["min_clearance"] is None else m["min_clearance"] - radius
     extras = dict(extras)
     extras["points"] = int(len(points))
-    extras["collision_free"] = bool(segments_free(points, checker).all()) if len(points) > 1 else True
+    if free is None:
+        free = bool(segments_free(points, checker).all()) if len(points) > 1 else True
+    extras["collision_free"] = free
     return Stage(name, points, float(time_s), m, extras)
+
+
+def _smoothed_verdict(checker: SegmentChecker, sm: SmoothResult) -> bool | None:
+    """
+    ``checker``'s verdict on every chord of the smoothed stage's points, when the smoothing
+    already has it: True for a curve (``ok``, not ``fallback``) that the compiled loop of
+    :func:`~ompl_improved_astar.smoothing.smooth` made with the library's exact grid checker
+    itself (``type(checker) is GridSegmentChecker``, not a subclass: the compiled loop asks
+    the grid, not the subclass's methods). That loop returns a curve only when every chord of
+    its samples is free under that checker: each chord checked by the same compiled segment
+    test as :meth:`GridSegmentChecker.many`, or lying in a Bezier hull box with no blocked
+    cell (grown past the checker's snapping band), where that test says free; the NumPy loop,
+    which checks every chord with ``checker.many``, returns the same points
+    (tests/test_smoothing_exact.py). None (ask the checker) otherwise: any other checker (a
+    user's may be stateful, or stricter than the grid), a fallback polyline, start == goal
+    (two equal points, never checked by the loop).
+    """
+    if type(checker) is not GridSegmentChecker or not sm.ok or sm.fallback or sm.stopped:
+        return None
+    pts = sm.points
+    if not np.any(pts != pts[0]):  # start == goal: the loop did not run
+        return None
+    return True
 
 
 
@@ -448,7 +476,8 @@ def plan(
                                        {"fallback": sm.fallback, "repairs": sm.repairs,
                                         "sharp_corners": sm.sharp_corners, "message": sm.message},
                                        spacing, curve=not sm.fallback,
-                                       clearance=clearance_checker, radius=radius)
+                                       clearance=clearance_checker, radius=radius,
+                                       free=_smoothed_verdict(checker, sm))
     a, i = stages["astar"].metrics, stages["improved"].metrics
     red = {
         "length_pct": reduction_pct(a["length"], i["length"]),
