@@ -366,6 +366,37 @@ def test_compiled_reduction_matches_on_edge_cases():
         _assert_reduction_matches(arc(1e3, 1e-2, n, centre=(-3e4, 7e4)))
 
 
+def _near_tolerance_paths(rng, tol, count):
+    """Paths whose vertices turn by tol (from the last kept one) give or take a few ulps up to a
+    relative 1e-9: the turn tests the compiled reduction decides from cross / dot products
+    (away from tol) and the ones it leaves to atan2 (at tol), at every heading and scale."""
+    paths = []
+    offsets = np.concatenate([[0.0], np.geomspace(1e-17, 1e-9, 40)])
+    for _ in range(count):
+        scale = float(rng.choice([1e-3, 1.0, 300.0]))
+        origin = rng.uniform(-1e3, 1e3, 2) * float(rng.choice([0.0, 1.0, 1e3]))
+        h = rng.uniform(-math.pi, math.pi)
+        pts = [origin]
+        for _ in range(int(rng.integers(2, 30))):
+            step = scale * rng.uniform(0.1, 2.0)
+            pts.append(pts[-1] + step * np.array([math.cos(h), math.sin(h)]))
+            rel = float(rng.choice(offsets)) * float(rng.choice([-1.0, 1.0]))
+            absolute = float(rng.choice([0.0, 1e-13, 2e-13, 1e-12])) * float(rng.choice([-1.0, 1.0]))
+            h += float(rng.choice([-1.0, 1.0])) * (tol * (1.0 + rel) + absolute)
+        pts.append(pts[-1] + scale * np.array([math.cos(h), math.sin(h)]))
+        paths.append(np.array(pts))
+    return paths
+
+
+def test_compiled_reduction_matches_near_the_tolerance():
+    # the compiled reduction decides most turns from the chords' cross and dot products and
+    # asks atan2 only within a margin of tol: the same vertices as the atan2 loop everywhere
+    rng = np.random.default_rng(20261225)
+    for tol in (1e-12, math.radians(1e-3), math.radians(0.5), 0.3, 0.99, 1.2, 3.0):
+        for p in _near_tolerance_paths(rng, tol, 120):
+            _assert_reduction_matches(p, tols=(tol,))
+
+
 @pytest.mark.parametrize("pruning", ["paper", "repeat", "taut"])
 def test_compiled_reduction_matches_on_pipeline_outputs(pruning):
     from ompl_improved_astar.metrics import _densify

@@ -49,6 +49,35 @@ namespace oia
         {
             return std::atan2(p[2 * b + 1] - p[2 * a + 1], p[2 * b] - p[2 * a]);
         }
+
+        // reduce_indices' test |remainder(atan2(v) - atan2(u), 2 pi)| > tol decided from the
+        // chords' cross and dot products where that is clear by far: 1 (it holds), 0 (it does
+        // not), -1 (too near to tell: the caller takes the atan2 values). The atan2 value is the
+        // angle theta between the two (float) chords to ~2e-15 (two atan2 roundings, their
+        // difference's, 2 pi's); the products bound theta to ~1e-15 (sin theta <= theta <=
+        // tan theta below 60 degrees; cross and dot are within 3 ulps of |u| |v|); the
+        // decisions keep 1e-13 (absolute) and a relative 1e-12 away from tol, hundreds of times
+        // those errors.
+        inline int turn_exceeds(double ux, double uy, double vx, double vy, double tol)
+        {
+            const double lu2 = ux * ux + uy * uy, lv2 = vx * vx + vy * vy;
+            if (!(lu2 > 1e-280 && lu2 < 1e280 && lv2 > 1e-280 && lv2 < 1e280))
+                return -1;  // (near) under- or overflow of the products: no bound
+            const double ll = std::sqrt(lu2 * lv2);
+            const double cross = std::fabs(ux * vy - uy * vx), dot = ux * vx + uy * vy;
+            const double band = 1e-13 + 1e-12 * tol;
+            if (dot > 0.5 * ll)
+            {
+                const double lo = cross / ll * (1.0 - 1e-13) - 1e-15, hi = cross / dot * (1.0 + 1e-13) + 1e-15;
+                if (lo > tol + band)
+                    return 1;
+                if (hi < tol - band)
+                    return 0;
+                return -1;
+            }
+            // theta >= 60 degrees (less 1e-15): above any tol below 1 rad
+            return tol < 1.0 ? 1 : -1;
+        }
     }  // namespace
 
     void dedup_indices(const double *p, int64_t n, std::vector<int64_t> &kept)
@@ -98,19 +127,16 @@ namespace oia
         kept.clear();
         kept.reserve(static_cast<size_t>(m));
         kept.push_back(d[0]);
-        // h1: heading from the last kept vertex to d[i]; while that vertex is d[i - 1], it is the
-        // previous iteration's h2 (the same atan2 of the same operands)
-        double prev_h2 = 0.0;
-        bool prev_kept = false;
         for (int64_t i = 1; i + 1 < m; ++i)
         {
             const int64_t a = kept.back(), b = d[i], c = d[i + 1];
-            const double h1 = prev_kept ? prev_h2 : heading(p, a, b);
-            const double h2 = heading(p, b, c);
-            prev_kept = abs_wrapped(h2 - h1) > tol_rad;
-            if (prev_kept)
+            // the chords as heading() forms them (the same subtractions)
+            int keep = turn_exceeds(p[2 * b] - p[2 * a], p[2 * b + 1] - p[2 * a + 1], p[2 * c] - p[2 * b],
+                                    p[2 * c + 1] - p[2 * b + 1], tol_rad);
+            if (keep < 0)
+                keep = abs_wrapped(heading(p, b, c) - heading(p, a, b)) > tol_rad ? 1 : 0;
+            if (keep)
                 kept.push_back(b);
-            prev_h2 = h2;
         }
         kept.push_back(d[m - 1]);
     }
