@@ -852,3 +852,63 @@ def test_path_metrics_equal_the_definition_bit_for_bit():
         for spacing in (0.1, 0.25):
             got = path_metrics(p, spacing=spacing)
             assert got == _path_metrics_reference(p, spacing)
+
+
+def test_tiny_heading_changes_are_their_own_wrap():
+    # metrics._TINY: below it angle(exp(1j x)) is x itself (exp(1j x) == 1 + 1j x exactly, then
+    # arctan2(x, 1) == x), which path_metrics uses instead of the complex exponential
+    from ompl_improved_astar.metrics import _TINY, _wrapped
+
+    rng = np.random.default_rng(8)
+    mags = np.concatenate([np.exp2(rng.uniform(-1074.0, math.log2(_TINY), 400_000)),
+                           np.nextafter(_TINY, 0.0) * (1.0 - rng.uniform(0.0, 1e-6, 1000)),
+                           [5e-324, np.nextafter(_TINY, 0.0)]])
+    x = mags * rng.choice([-1.0, 1.0], len(mags))
+    assert np.all(np.abs(x) < _TINY)
+    z = np.exp(1j * x)
+    assert np.array_equal(z.real, np.ones_like(x)) and np.array_equal(z.imag, x)
+    assert np.array_equal(np.angle(z), x)
+    # and _wrapped, which evaluates only the others, gives the full expression's values
+    mixed = np.concatenate([x[:2000], rng.uniform(-6.2, 6.2, 2000), np.zeros(50), -np.zeros(50)])
+    rng.shuffle(mixed)
+    assert np.array_equal(_wrapped(mixed), np.angle(np.exp(1j * mixed)))
+
+
+def _tiny_turn_paths(rng, count):
+    """Polylines whose vertices turn by amounts around metrics._TINY (and by 0), resampled finely:
+    the turn changes on both sides of the threshold where path_metrics stops wrapping."""
+    from ompl_improved_astar.metrics import _TINY
+
+    paths = []
+    for _ in range(count):
+        h = rng.uniform(-math.pi, math.pi)
+        pts = [rng.uniform(-100.0, 100.0, 2)]
+        for _ in range(int(rng.integers(3, 40))):
+            pts.append(pts[-1] + rng.uniform(0.05, 3.0) * np.array([math.cos(h), math.sin(h)]))
+            h += float(rng.choice([0.0, 0.5, 0.99, 1.0, 1.01, 2.0, 1e3])) * _TINY * float(rng.choice([-1.0, 1.0]))
+        paths.append(np.array(pts))
+    return paths
+
+
+def test_path_metrics_equal_the_definition_on_pipeline_outputs_and_tiny_turns():
+    # path_metrics' one compiled pass (metric_parts, turn_values): the wraps it takes from a tiny
+    # change itself or from the reduced path's equal change at the same vertex give the floats of
+    # the definition (every turn set wrapped in full)
+    rng = np.random.default_rng(12)
+    paths = _tiny_turn_paths(rng, 40)
+    for name in ("64room_005", "Paris_1_256"):
+        from ompl_improved_astar.io.scenarios import read_scenarios
+
+        grid = OccupancyGrid.from_movingai(movingai(f"{name}.map"))
+        longest = sorted(read_scenarios(movingai(f"{name}.map.scen")), key=lambda s: (s.optimal_length, s.index))
+        for sc in longest[-2:]:
+            for pruning in ("paper", "taut"):
+                r = plan(grid, sc.start, sc.goal, cells=True, pruning=pruning)
+                paths += [st_.points for st_ in r.stages.values()]
+    for p in paths:
+        p = np.ascontiguousarray(p, dtype=np.float64)
+        for spacing in (0.05, 0.25, 1.0):
+            assert path_metrics(p, spacing=spacing) == _path_metrics_reference(p, spacing)
+        got = path_metrics(p)  # no resampling: the reduced path's turns
+        want = _path_metrics_reference(p, 1e9)
+        assert got == want

@@ -294,4 +294,162 @@ namespace oia
         }
         return count;
     }
+
+    int metric_parts(const double *p, int64_t n, double tol_rad, double spacing, int64_t max_points, MetricParts &o)
+    {
+        reduce_indices(p, n, tol_rad, o.kept);
+        o.chord_len.assign(static_cast<size_t>(std::max<int64_t>(n - 1, 0)), 0.0);
+        for (int64_t i = 0; i + 1 < n; ++i)
+            o.chord_len[static_cast<size_t>(i)] = std::hypot(p[2 * i + 2] - p[2 * i], p[2 * i + 3] - p[2 * i + 1]);
+        o.qchords.clear();
+        o.dchords.clear();
+        o.lbar.clear();
+        o.vpos.clear();
+        const int64_t m = static_cast<int64_t>(o.kept.size());
+        const int64_t *kept = o.kept.data();
+        std::vector<double> qlen(static_cast<size_t>(std::max<int64_t>(m - 1, 0)));
+        o.qchords.reserve(2 * qlen.size());
+        for (int64_t i = 0; i + 1 < m; ++i)
+        {
+            const int64_t a = kept[i], b = kept[i + 1];
+            const double dx = p[2 * b] - p[2 * a], dy = p[2 * b + 1] - p[2 * a + 1];
+            o.qchords.push_back(dx);
+            o.qchords.push_back(dy);
+            // a chord of pts itself: the same operands, the same hypot
+            qlen[static_cast<size_t>(i)] = b == a + 1 ? o.chord_len[static_cast<size_t>(a)] : std::hypot(dx, dy);
+        }
+        if (m < 3)
+            return 0;
+        // densify's parts (the same lengths: hypot of the same chords)
+        std::vector<int64_t> parts;
+        bool split = false;
+        if (spacing > 0.0)
+        {
+            parts.resize(static_cast<size_t>(m - 1));
+            double total = 0.0;
+            for (int64_t i = 0; i + 1 < m; ++i)
+            {
+                const double k = std::max(1.0, std::ceil(qlen[static_cast<size_t>(i)] / spacing - 1e-6));
+                total += k;
+                if (total > static_cast<double>(max_points))
+                    return 2;
+                parts[static_cast<size_t>(i)] = static_cast<int64_t>(k);
+                split = split || k > 1.0;
+            }
+        }
+        if (!split)
+        {
+            o.lbar.resize(static_cast<size_t>(m - 2));
+            for (int64_t i = 0; i + 2 < m; ++i)
+                o.lbar[static_cast<size_t>(i)] = 0.5 * (qlen[static_cast<size_t>(i)] + qlen[static_cast<size_t>(i + 1)]);
+            return 0;
+        }
+        // densify's points (the same expressions), then their chords and lengths
+        std::vector<double> dense;
+        std::vector<double> dlen;
+        o.vpos.resize(static_cast<size_t>(m));
+        int64_t count = 0;
+        for (int64_t i = 0; i + 1 < m; ++i)
+            count += parts[static_cast<size_t>(i)];
+        dense.reserve(static_cast<size_t>(2 * (count + 1)));
+        for (int64_t i = 0; i + 1 < m; ++i)
+        {
+            o.vpos[static_cast<size_t>(i)] = static_cast<int64_t>(dense.size() / 2);
+            const double x = p[2 * kept[i]], y = p[2 * kept[i] + 1];
+            const double sx = p[2 * kept[i + 1]] - x, sy = p[2 * kept[i + 1] + 1] - y;
+            const int64_t k = parts[static_cast<size_t>(i)];
+            const double kd = static_cast<double>(k);
+            for (int64_t j = 0; j < k; ++j)
+            {
+                const double t = static_cast<double>(j) / kd;
+                dense.push_back(x + t * sx);
+                dense.push_back(y + t * sy);
+            }
+        }
+        o.vpos[static_cast<size_t>(m - 1)] = count;
+        dense.push_back(p[2 * kept[m - 1]]);
+        dense.push_back(p[2 * kept[m - 1] + 1]);
+        o.dchords.resize(static_cast<size_t>(2 * count));
+        dlen.resize(static_cast<size_t>(count));
+        double px = std::nan(""), py = std::nan(""), plen = 0.0;  // the last hypot's operands and value
+        for (int64_t i = 0, j = 0; i + 1 < m; ++i)
+        {
+            const int64_t k = parts[static_cast<size_t>(i)];
+            for (int64_t e = 0; e < k; ++e, ++j)
+            {
+                const double dx = dense[2 * j + 2] - dense[2 * j], dy = dense[2 * j + 3] - dense[2 * j + 1];
+                o.dchords[2 * j] = dx;
+                o.dchords[2 * j + 1] = dy;
+                if (k == 1)  // q's chord itself: x + 0 sx == x, and the next point is q's next vertex
+                    dlen[static_cast<size_t>(j)] = qlen[static_cast<size_t>(i)];
+                else
+                {
+                    // the parts of one chord repeat their vector often: the same operands, the same hypot
+                    if (!(dx == px && dy == py && std::signbit(dx) == std::signbit(px) &&
+                          std::signbit(dy) == std::signbit(py)))
+                        px = dx, py = dy, plen = std::hypot(dx, dy);
+                    dlen[static_cast<size_t>(j)] = plen;
+                }
+            }
+        }
+        o.lbar.resize(static_cast<size_t>(count - 1));
+        for (int64_t j = 0; j + 1 < count; ++j)
+            o.lbar[static_cast<size_t>(j)] = 0.5 * (dlen[static_cast<size_t>(j)] + dlen[static_cast<size_t>(j + 1)]);
+        return 0;
+    }
+
+    void turn_values(const double *hq, int64_t nq, const double *hd, int64_t nd, const int64_t *vpos, double tiny,
+                     TurnValues &o)
+    {
+        o.d.assign(static_cast<size_t>(std::max<int64_t>(nq - 1, 0)), 0.0);
+        o.b.clear();
+        o.x.clear();
+        o.fq.clear();
+        o.fd.clear();
+        o.dst.clear();
+        o.src.clear();
+        std::vector<char> known(o.d.size(), 1);
+        for (int64_t i = 0; i + 1 < nq; ++i)
+        {
+            const double dh = hq[i + 1] - hq[i];
+            if (std::fabs(dh) < tiny)
+                o.d[static_cast<size_t>(i)] = dh + 0.0;  // (a zero's wrap is +0)
+            else
+            {
+                o.fq.push_back(i);
+                o.x.push_back(dh);
+                known[static_cast<size_t>(i)] = 0;
+            }
+        }
+        if (nd < 2)
+            return;
+        o.b.assign(static_cast<size_t>(nd - 1), 0.0);
+        // q's interior vertex v (1 .. nq - 1; nq + 1 vertices) is the resampling's vertex vpos[v],
+        // whose change is b[vpos[v] - 1]; q's is d[v - 1]
+        int64_t v = 1;
+        for (int64_t j = 0; j + 1 < nd; ++j)
+        {
+            const double dh = hd[j + 1] - hd[j];
+            while (v < nq && vpos[v] - 1 < j)
+                ++v;
+            if (v < nq && vpos[v] - 1 == j && dh == hq[v] - hq[v - 1])
+            {
+                // the same change (a zero's sign aside, which its wrap drops): the same wrap
+                if (known[static_cast<size_t>(v - 1)])
+                    o.b[static_cast<size_t>(j)] = o.d[static_cast<size_t>(v - 1)];
+                else
+                {
+                    o.dst.push_back(j);
+                    o.src.push_back(v - 1);
+                }
+            }
+            else if (std::fabs(dh) < tiny)
+                o.b[static_cast<size_t>(j)] = dh + 0.0;
+            else
+            {
+                o.fd.push_back(j);
+                o.x.push_back(dh);
+            }
+        }
+    }
 }  // namespace oia

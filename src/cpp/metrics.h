@@ -54,6 +54,42 @@ namespace oia
     /// noise or of kmin * lbar, within 1e-9 of pi, a chord that is not finite) it returns -1,
     /// undecided (the caller counts the definition's way). Otherwise the definition's count.
     int64_t curve_turns(const double *pts, int64_t n, double noise_coef, double kmin);
+
+    /// What metrics.path_metrics computes of a path before the heading changes (NumPy's SIMD
+    /// arctan2, which libm's atan2 does not match bit for bit, gives the headings), in one pass.
+    struct MetricParts
+    {
+        std::vector<int64_t> kept;       ///< reduce_indices(pts, tol_rad): the reduced path q (m points)
+        std::vector<double> chord_len;   ///< hypot of every chord of pts (n - 1): the length's terms
+        std::vector<double> qchords;     ///< q's chords, (m - 1, 2)
+        std::vector<double> dchords;     ///< chords of q's resampling, (md - 1, 2); empty when it is q
+        std::vector<double> lbar;        ///< 0.5 (L_j + L_j+1) over the resampling's chord lengths L
+        std::vector<int64_t> vpos;       ///< the resampling's index of each vertex of q (with dchords)
+    };
+
+    /// MetricParts of pts (n, 2): the reduction, the chord lengths (std::hypot, NumPy's hypot:
+    /// glibc's), and, when spacing > 0 and q has at least 3 points, densify(q, spacing) (the
+    /// same points, so the same chords; a chord that is not split is q's own chord, its length
+    /// q's). The resampling is q itself (no dchords) without spacing, below 3 points or when no
+    /// chord is split. Returns 0, or 2 when the resampling would make more than max_points
+    /// points (as densify).
+    int metric_parts(const double *pts, int64_t n, double tol_rad, double spacing, int64_t max_points,
+                     MetricParts &out);
+
+    /// The wrapped heading changes angle(exp(1j dh)) of metrics.path_metrics where they are known
+    /// without evaluating the complex exponential: dh = h[i + 1] - h[i] of the reduced path's
+    /// headings hq (nq) and of its resampling's hd (nd; nd = 0: none), the change of magnitude
+    /// below `tiny` (2^-27) being its own wrap (+0 for a zero), and a resampling change equal to
+    /// the reduced path's at the same vertex (vpos) that one's wrap. Every other change is
+    /// listed: x (the values: the reduced path's first), fq / fd (their places in d / b), and
+    /// dst / src (b[dst] = d[src] once d is complete).
+    struct TurnValues
+    {
+        std::vector<double> d, b, x;
+        std::vector<int64_t> fq, fd, dst, src;
+    };
+    void turn_values(const double *hq, int64_t nq, const double *hd, int64_t nd, const int64_t *vpos, double tiny,
+                     TurnValues &out);
 }  // namespace oia
 
 #endif

@@ -216,17 +216,63 @@ def _turns_of(
     return _wrapped(np.diff(heading)), 0.5 * (lens[:-1] + lens[1:])
 
 
+#: heading changes of a smaller magnitude are their own wrap: ``exp(1j x)`` is ``1 + 1j x``
+#: exactly there (glibc's sincos: ``sin x = x``, ``cos x = 1`` below 2**-27; correctly rounded,
+#: also) and ``arctan2(x, 1) = x`` (tests/test_metrics.py checks both over the range)
+_TINY = 2.0**-27
+
+
 def _wrapped(dh: NDArray[np.float64]) -> NDArray[np.float64]:
     """``angle(exp(1j dh))``, the heading changes wrapped to (-pi, pi], evaluated only where
-    ``dh`` is not 0 (whose wrap is 0): most of a resampled polyline's changes are exactly 0
-    (the parts of one segment), and the complex exponential is the costly part. The same
-    values: both functions are elementwise."""
-    nz = np.flatnonzero(dh)
-    if len(nz) == len(dh):
+    ``|dh| >= _TINY`` (a smaller change is its own wrap, a zero's +0): most of a resampled
+    polyline's changes are exactly 0 or rounding noise (the parts of one segment), and the
+    complex exponential is the costly part. The same values: both functions are elementwise."""
+    big = np.flatnonzero(np.abs(dh) >= _TINY)
+    if len(big) == len(dh):
         return np.angle(np.exp(1j * dh))
-    out = np.zeros_like(dh)
-    out[nz] = np.angle(np.exp(1j * dh[nz]))
+    out = dh + 0.0  # (-0.0 + 0.0 is +0.0)
+    out[big] = np.angle(np.exp(1j * dh[big]))
     return out
+
+
+def _metric_turns(
+    p: NDArray[np.float64], tol: float, spacing: float | None
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """
+    The arrays :func:`path_metrics` sums: the chord lengths of ``p``, the turns ``d`` of its
+    reduced vertices q (:func:`_turns_of` of q), and the turns ``b`` and mean chords ``lbar``
+    of q's resampling at ``spacing`` (q's own when nothing is split or without spacing).
+
+    One compiled pass (``_core.metric_parts``) reduces, resamples and measures the chords
+    (libm's hypot, NumPy's; a chord that is one of ``p``'s or q's is measured once); NumPy's
+    arctan2 gives the headings (its SIMD values, which libm's do not match bit for bit); a
+    second pass (``_core.turn_values``) takes their differences and fills in the wraps known
+    without the complex exponential: a change below ``_TINY`` is its own, and a resampling
+    change equal to q's at the same vertex (an unsplit chord either side: the same operands)
+    has q's. Only the rest go through ``angle(exp(1j x))``, in one call. The same floats as
+    :func:`_turns_of` of q and of ``_densify(q, spacing)`` (tests/test_metrics.py).
+    """
+    try:
+        kept, chord_len, qc, dc, lbar, vpos = _core.metric_parts(
+            p, tol, 0.0 if spacing is None else spacing, MAX_RESAMPLED_POINTS)
+    except ValueError:
+        _densify(_reduce(p, tol), float(spacing))  # type: ignore[arg-type]  # raises the spacing error
+        raise  # pragma: no cover - _densify raised
+    if len(kept) < 3:
+        return chord_len, np.zeros(0), np.zeros(0), np.zeros(0)
+    hq = np.arctan2(qc[:, 1], qc[:, 0])
+    hd = None if dc is None else np.arctan2(dc[:, 1], dc[:, 0])
+    d, b, x, fq, fd, dst, src = _core.turn_values(hq, hd, vpos, _TINY)
+    if len(x):
+        w = np.angle(np.exp(1j * x))
+        d[fq] = w[: len(fq)]
+        if b is not None:
+            b[fd] = w[len(fq):]
+    if b is None:
+        return chord_len, d, d, lbar
+    if len(dst):
+        b[dst] = d[src]
+    return chord_len, d, b, lbar
 
 
 def _check_spacing(spacing: float | None) -> float | None:
@@ -433,13 +479,9 @@ def path_metrics(
     p = as_path(points, min_points=1)
     tol = math.radians(_check_tol(tol_deg))
     spacing = _check_spacing(spacing)
-    q = _reduce(p, tol)  # once: both turn sets below start from the same reduced vertices
-    d, lbar0 = _turns_of(q)
-    dense = _densify(q, spacing) if spacing is not None and len(q) >= 3 else q
-    # a curve sampled at spacing or finer is its own resampling: the same turns
-    b, lbar = (d, lbar0) if dense is q else _turns_of(dense)
+    chord_len, d, b, lbar = _metric_turns(p, tol, spacing)
     out: dict[str, float | int | None] = {
-        "length": float(np.sum(np.hypot(*np.diff(p, axis=0).T))),  # path_length(p)
+        "length": float(np.sum(chord_len)),  # path_length(p)
         "inflection_points": _curve_turns(p, DEFAULT_MIN_CURVATURE) if curve else int(len(d)),
         "turning_angle": float(np.sum(np.abs(d))),
         "smoothness": float(np.sum(b * b / lbar)) if len(b) else 0.0,
