@@ -912,3 +912,13 @@ def test_path_metrics_equal_the_definition_on_pipeline_outputs_and_tiny_turns():
         got = path_metrics(p)  # no resampling: the reduced path's turns
         want = _path_metrics_reference(p, 1e9)
         assert got == want
+
+
+def test_hypot_of_an_axis_aligned_chord_is_its_length():
+    # metric_parts skips hypot for a chord with a zero component: |dx| or |dy| is the value
+    rng = np.random.default_rng(9)
+    x = np.exp2(rng.uniform(-1074.0, 1023.0, 200_000)) * rng.choice([-1.0, 1.0], 200_000)
+    x = np.concatenate([x, [0.0, -0.0, 5e-324, np.finfo(np.float64).max]])
+    for zero in (0.0, -0.0):
+        assert np.array_equal(np.hypot(x, zero), np.abs(x))
+        assert np.array_equal(np.hypot(zero, x), np.abs(x))

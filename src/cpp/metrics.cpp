@@ -18,6 +18,38 @@ namespace oia
 
         constexpr double TWO_PI = 2.0 * 3.14159265358979323846;  // Python's 2.0 * math.pi
 
+        // std::hypot(dx, dy) (glibc's, NumPy's hypot), skipping the call where its value is known:
+        // an axis-aligned chord's |dx| or |dy| (exact, so any hypot within an ulp returns it), and
+        // the previous call's value for the same operands (the parts of one chord, a grid path's
+        // runs of equal moves, repeat their vectors)
+        struct Hypot
+        {
+            static constexpr int WAYS = 4;  // the last few distinct operand pairs
+            double px[WAYS], py[WAYS], value[WAYS];
+            int next = 0;
+
+            Hypot()
+            {
+                for (int w = 0; w < WAYS; ++w)
+                    px[w] = py[w] = std::nan(""), value[w] = 0.0;
+            }
+
+            double operator()(double dx, double dy)
+            {
+                if (dy == 0.0)
+                    return std::fabs(dx);
+                if (dx == 0.0)
+                    return std::fabs(dy);
+                for (int w = 0; w < WAYS; ++w)
+                    if (dx == px[w] && dy == py[w])  // (+-0 never reaches here)
+                        return value[w];
+                const int w = next;
+                next = (next + 1) % WAYS;
+                px[w] = dx, py[w] = dy, value[w] = std::hypot(dx, dy);
+                return value[w];
+            }
+        };
+
         // 1e-9 * max(1, max(ptp(x), ptp(y))), as metrics._dedup
         double dedup_eps(const double *p, int64_t n)
         {
@@ -54,30 +86,41 @@ namespace oia
         // chords' cross and dot products where that is clear by far: 1 (it holds), 0 (it does
         // not), -1 (too near to tell: the caller takes the atan2 values). The atan2 value is the
         // angle theta between the two (float) chords to ~2e-15 (two atan2 roundings, their
-        // difference's, 2 pi's); the products bound theta to ~1e-15 (sin theta <= theta <=
-        // tan theta below 60 degrees; cross and dot are within 3 ulps of |u| |v|); the
-        // decisions keep 1e-13 (absolute) and a relative 1e-12 away from tol, hundreds of times
-        // those errors.
-        inline int turn_exceeds(double ux, double uy, double vx, double vy, double tol)
+        // difference's, 2 pi's). The products bound theta: sin theta <= theta always, theta <=
+        // tan theta below 90 degrees, with cross and dot within 2 ulps of |u| |v| of their
+        // values (sqrt(L), L = |u|^2 |v|^2; by Lagrange's identity dot > |u| |v| / 2 wherever
+        // the tan bound drops a turn below 1.7 rad, and it is asked for that above). Compared
+        // squared (no sqrt, no division), with the bounds kept 1e-13 + 1e-12 tol (+ 1e-15) away
+        // from tol and a relative 1e-12 for the squares' roundings: far beyond those errors.
+        struct TurnTest
         {
-            const double lu2 = ux * ux + uy * uy, lv2 = vx * vx + vy * vy;
-            if (!(lu2 > 1e-280 && lu2 < 1e280 && lv2 > 1e-280 && lv2 < 1e280))
-                return -1;  // (near) under- or overflow of the products: no bound
-            const double ll = std::sqrt(lu2 * lv2);
-            const double cross = std::fabs(ux * vy - uy * vx), dot = ux * vx + uy * vy;
-            const double band = 1e-13 + 1e-12 * tol;
-            if (dot > 0.5 * ll)
+            double tol, keep2, drop2;
+
+            explicit TurnTest(double t) : tol(t)
             {
-                const double lo = cross / ll * (1.0 - 1e-13) - 1e-15, hi = cross / dot * (1.0 + 1e-13) + 1e-15;
-                if (lo > tol + band)
-                    return 1;
-                if (hi < tol - band)
-                    return 0;
-                return -1;
+                const double band = 1e-13 + 1e-12 * t + 1e-15;
+                const double hi = t + band, lo = t - band;
+                keep2 = hi * hi * (1.0 + 1e-12);
+                drop2 = lo > 0.0 ? lo * lo * (1.0 - 1e-12) : 0.0;
             }
-            // theta >= 60 degrees (less 1e-15): above any tol below 1 rad
-            return tol < 1.0 ? 1 : -1;
-        }
+
+            int operator()(double ux, double uy, double vx, double vy) const
+            {
+                const double lu2 = ux * ux + uy * uy, lv2 = vx * vx + vy * vy;
+                if (!(lu2 > 1e-100 && lu2 < 1e100 && lv2 > 1e-100 && lv2 < 1e100))
+                    return -1;  // far from metres: no under- or overflow analysis, atan2 decides
+                const double L = lu2 * lv2;
+                const double cross = ux * vy - uy * vx, dot = ux * vx + uy * vy;
+                const double c2 = cross * cross;
+                if (c2 > keep2 * L)  // sin theta far above tol
+                    return 1;
+                if (dot > 0.0 && dot * dot > 0.25 * L)  // below 60 degrees
+                    return c2 < drop2 * (dot * dot) ? 0 : -1;  // tan theta far below tol: 0
+                if (dot <= 0.0)  // 90 degrees or more (less ~1e-15)
+                    return tol < 1.5 ? 1 : -1;
+                return tol < 1.0 ? 1 : -1;  // 60 degrees or more (less ~1e-15)
+            }
+        };
     }  // namespace
 
     void dedup_indices(const double *p, int64_t n, std::vector<int64_t> &kept)
@@ -127,12 +170,13 @@ namespace oia
         kept.clear();
         kept.reserve(static_cast<size_t>(m));
         kept.push_back(d[0]);
+        const TurnTest turn_exceeds(tol_rad);
         for (int64_t i = 1; i + 1 < m; ++i)
         {
             const int64_t a = kept.back(), b = d[i], c = d[i + 1];
             // the chords as heading() forms them (the same subtractions)
             int keep = turn_exceeds(p[2 * b] - p[2 * a], p[2 * b + 1] - p[2 * a + 1], p[2 * c] - p[2 * b],
-                                    p[2 * c + 1] - p[2 * b + 1], tol_rad);
+                                    p[2 * c + 1] - p[2 * b + 1]);
             if (keep < 0)
                 keep = abs_wrapped(heading(p, b, c) - heading(p, a, b)) > tol_rad ? 1 : 0;
             if (keep)
@@ -299,8 +343,9 @@ namespace oia
     {
         reduce_indices(p, n, tol_rad, o.kept);
         o.chord_len.assign(static_cast<size_t>(std::max<int64_t>(n - 1, 0)), 0.0);
+        Hypot hyp;
         for (int64_t i = 0; i + 1 < n; ++i)
-            o.chord_len[static_cast<size_t>(i)] = std::hypot(p[2 * i + 2] - p[2 * i], p[2 * i + 3] - p[2 * i + 1]);
+            o.chord_len[static_cast<size_t>(i)] = hyp(p[2 * i + 2] - p[2 * i], p[2 * i + 3] - p[2 * i + 1]);
         o.qchords.clear();
         o.dchords.clear();
         o.lbar.clear();
@@ -316,7 +361,7 @@ namespace oia
             o.qchords.push_back(dx);
             o.qchords.push_back(dy);
             // a chord of pts itself: the same operands, the same hypot
-            qlen[static_cast<size_t>(i)] = b == a + 1 ? o.chord_len[static_cast<size_t>(a)] : std::hypot(dx, dy);
+            qlen[static_cast<size_t>(i)] = b == a + 1 ? o.chord_len[static_cast<size_t>(a)] : hyp(dx, dy);
         }
         if (m < 3)
             return 0;
@@ -344,57 +389,52 @@ namespace oia
                 o.lbar[static_cast<size_t>(i)] = 0.5 * (qlen[static_cast<size_t>(i)] + qlen[static_cast<size_t>(i + 1)]);
             return 0;
         }
-        // densify's points (the same expressions), then their chords and lengths
-        std::vector<double> dense;
-        std::vector<double> dlen;
-        o.vpos.resize(static_cast<size_t>(m));
+        // densify's points (the same expressions, each made once), their chords and lengths,
+        // and lbar as each next length comes
         int64_t count = 0;
         for (int64_t i = 0; i + 1 < m; ++i)
             count += parts[static_cast<size_t>(i)];
-        dense.reserve(static_cast<size_t>(2 * (count + 1)));
+        o.vpos.resize(static_cast<size_t>(m));
+        o.dchords.resize(static_cast<size_t>(2 * count));
+        o.lbar.resize(static_cast<size_t>(count - 1));
+        // part e of q's chord i as densify makes it: q_i + (e / parts_i) (q_i+1 - q_i)
+        const auto part_point = [&](int64_t i, int64_t e, double &px, double &py)
+        {
+            const double x = p[2 * kept[i]], y = p[2 * kept[i] + 1];
+            const double t = static_cast<double>(e) / static_cast<double>(parts[static_cast<size_t>(i)]);
+            px = x + t * (p[2 * kept[i + 1]] - x);
+            py = y + t * (p[2 * kept[i + 1] + 1] - y);
+        };
+        double cx, cy;
+        part_point(0, 0, cx, cy);
+        double prev_len = 0.0;
+        int64_t j = 0;
         for (int64_t i = 0; i + 1 < m; ++i)
         {
-            o.vpos[static_cast<size_t>(i)] = static_cast<int64_t>(dense.size() / 2);
-            const double x = p[2 * kept[i]], y = p[2 * kept[i] + 1];
-            const double sx = p[2 * kept[i + 1]] - x, sy = p[2 * kept[i + 1] + 1] - y;
-            const int64_t k = parts[static_cast<size_t>(i)];
-            const double kd = static_cast<double>(k);
-            for (int64_t j = 0; j < k; ++j)
-            {
-                const double t = static_cast<double>(j) / kd;
-                dense.push_back(x + t * sx);
-                dense.push_back(y + t * sy);
-            }
-        }
-        o.vpos[static_cast<size_t>(m - 1)] = count;
-        dense.push_back(p[2 * kept[m - 1]]);
-        dense.push_back(p[2 * kept[m - 1] + 1]);
-        o.dchords.resize(static_cast<size_t>(2 * count));
-        dlen.resize(static_cast<size_t>(count));
-        double px = std::nan(""), py = std::nan(""), plen = 0.0;  // the last hypot's operands and value
-        for (int64_t i = 0, j = 0; i + 1 < m; ++i)
-        {
+            o.vpos[static_cast<size_t>(i)] = j;
             const int64_t k = parts[static_cast<size_t>(i)];
             for (int64_t e = 0; e < k; ++e, ++j)
             {
-                const double dx = dense[2 * j + 2] - dense[2 * j], dy = dense[2 * j + 3] - dense[2 * j + 1];
-                o.dchords[2 * j] = dx;
-                o.dchords[2 * j + 1] = dy;
-                if (k == 1)  // q's chord itself: x + 0 sx == x, and the next point is q's next vertex
-                    dlen[static_cast<size_t>(j)] = qlen[static_cast<size_t>(i)];
+                // the next point: this chord's next part, the next chord's first, or the end
+                double nx, ny;
+                if (e + 1 < k)
+                    part_point(i, e + 1, nx, ny);
+                else if (i + 2 < m)
+                    part_point(i + 1, 0, nx, ny);
                 else
-                {
-                    // the parts of one chord repeat their vector often: the same operands, the same hypot
-                    if (!(dx == px && dy == py && std::signbit(dx) == std::signbit(px) &&
-                          std::signbit(dy) == std::signbit(py)))
-                        px = dx, py = dy, plen = std::hypot(dx, dy);
-                    dlen[static_cast<size_t>(j)] = plen;
-                }
+                    nx = p[2 * kept[m - 1]], ny = p[2 * kept[m - 1] + 1];
+                const double dx = nx - cx, dy = ny - cy;
+                o.dchords[static_cast<size_t>(2 * j)] = dx;
+                o.dchords[static_cast<size_t>(2 * j + 1)] = dy;
+                // an unsplit chord is q's own (x + 0 sx == x, and the next point is q's next vertex)
+                const double len = k == 1 ? qlen[static_cast<size_t>(i)] : hyp(dx, dy);
+                if (j > 0)
+                    o.lbar[static_cast<size_t>(j - 1)] = 0.5 * (prev_len + len);
+                prev_len = len;
+                cx = nx, cy = ny;
             }
         }
-        o.lbar.resize(static_cast<size_t>(count - 1));
-        for (int64_t j = 0; j + 1 < count; ++j)
-            o.lbar[static_cast<size_t>(j)] = 0.5 * (dlen[static_cast<size_t>(j)] + dlen[static_cast<size_t>(j + 1)]);
+        o.vpos[static_cast<size_t>(m - 1)] = count;
         return 0;
     }
 
