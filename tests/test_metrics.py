@@ -922,3 +922,14 @@ def test_hypot_of_an_axis_aligned_chord_is_its_length():
     for zero in (0.0, -0.0):
         assert np.array_equal(np.hypot(x, zero), np.abs(x))
         assert np.array_equal(np.hypot(zero, x), np.abs(x))
+
+
+def test_arctan2_of_contiguous_rows_equals_that_of_columns():
+    # path_metrics takes the headings of chords stored as (2, k) rows (contiguous), the definition
+    # of (k, 2) columns (strided): NumPy's arctan2 must give the same value per element either way
+    rng = np.random.default_rng(10)
+    for k in list(range(1, 40)) + [127, 128, 129, 1000, 20_001]:
+        a = rng.normal(size=(k, 2)) * np.exp2(rng.uniform(-30.0, 30.0, (k, 1)))
+        a[rng.random(k) < 0.2, int(rng.integers(2))] = 0.0
+        rows = np.ascontiguousarray(a.T)
+        assert np.array_equal(np.arctan2(rows[1], rows[0]), np.arctan2(a[:, 1], a[:, 0])), k

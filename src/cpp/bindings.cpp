@@ -467,12 +467,12 @@ namespace
         }
         if (status == 2)
             throw nb::value_error("more than max_points resampled points");
-        const size_t qshape[2] = {o.qchords.size() / 2, 2};
+        const size_t qshape[2] = {2, o.qchords.size() / 2};
         auto qchords = to_numpy<double>(std::move(o.qchords), qshape);
         nb::object dchords = nb::none(), vpos = nb::none();
         if (!o.dchords.empty())
         {
-            const size_t dshape[2] = {o.dchords.size() / 2, 2};
+            const size_t dshape[2] = {2, o.dchords.size() / 2};
             dchords = nb::cast(to_numpy<double>(std::move(o.dchords), dshape));
             vpos = nb::cast(vector_1d(std::move(o.vpos)));
         }
@@ -781,7 +781,7 @@ NB_MODULE(_core, m)
           "decide it as NumPy's definition would.");
     m.def("metric_parts", &metric_parts, "points"_a, "tol_rad"_a, "spacing"_a, "max_points"_a,
           "metrics.path_metrics before the headings: (kept (reduce_indices), the chords' hypot lengths, the "
-          "reduced path's chords, its resampling's chords (densify; None when that is the reduced path), "
+          "reduced path's chords (2, m - 1: x, y), its resampling's (densify; None when that is the reduced path), "
           "lbar of the resampling, the resampling's index of each reduced vertex or None). spacing <= 0: "
           "no resampling. ValueError beyond max_points.");
     m.def("turn_values", &turn_values, "hq"_a, "hd"_a.none(), "vpos"_a.none(), "tiny"_a,

@@ -352,14 +352,15 @@ namespace oia
         o.vpos.clear();
         const int64_t m = static_cast<int64_t>(o.kept.size());
         const int64_t *kept = o.kept.data();
-        std::vector<double> qlen(static_cast<size_t>(std::max<int64_t>(m - 1, 0)));
-        o.qchords.reserve(2 * qlen.size());
+        const size_t mq = static_cast<size_t>(std::max<int64_t>(m - 1, 0));
+        std::vector<double> qlen(mq);
+        o.qchords.resize(2 * mq);
         for (int64_t i = 0; i + 1 < m; ++i)
         {
             const int64_t a = kept[i], b = kept[i + 1];
             const double dx = p[2 * b] - p[2 * a], dy = p[2 * b + 1] - p[2 * a + 1];
-            o.qchords.push_back(dx);
-            o.qchords.push_back(dy);
+            o.qchords[static_cast<size_t>(i)] = dx;
+            o.qchords[mq + static_cast<size_t>(i)] = dy;
             // a chord of pts itself: the same operands, the same hypot
             qlen[static_cast<size_t>(i)] = b == a + 1 ? o.chord_len[static_cast<size_t>(a)] : hyp(dx, dy);
         }
@@ -424,8 +425,8 @@ namespace oia
                 else
                     nx = p[2 * kept[m - 1]], ny = p[2 * kept[m - 1] + 1];
                 const double dx = nx - cx, dy = ny - cy;
-                o.dchords[static_cast<size_t>(2 * j)] = dx;
-                o.dchords[static_cast<size_t>(2 * j + 1)] = dy;
+                o.dchords[static_cast<size_t>(j)] = dx;
+                o.dchords[static_cast<size_t>(count + j)] = dy;
                 // an unsplit chord is q's own (x + 0 sx == x, and the next point is q's next vertex)
                 const double len = k == 1 ? qlen[static_cast<size_t>(i)] : hyp(dx, dy);
                 if (j > 0)

@@ -61,8 +61,8 @@ namespace oia
     {
         std::vector<int64_t> kept;       ///< reduce_indices(pts, tol_rad): the reduced path q (m points)
         std::vector<double> chord_len;   ///< hypot of every chord of pts (n - 1): the length's terms
-        std::vector<double> qchords;     ///< q's chords, (m - 1, 2)
-        std::vector<double> dchords;     ///< chords of q's resampling, (md - 1, 2); empty when it is q
+        std::vector<double> qchords;     ///< q's chords, (2, m - 1): the x components, then the y
+        std::vector<double> dchords;     ///< chords of q's resampling, (2, md - 1); empty when it is q
         std::vector<double> lbar;        ///< 0.5 (L_j + L_j+1) over the resampling's chord lengths L
         std::vector<int64_t> vpos;       ///< the resampling's index of each vertex of q (with dchords)
     };

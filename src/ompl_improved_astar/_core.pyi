@@ -199,7 +199,7 @@ def curve_turns(points: Annotated[NDArray[numpy.float64], dict(shape=(None, None
 
 def metric_parts(points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], tol_rad: float, spacing: float, max_points: int) -> tuple:
     """
-    metrics.path_metrics before the headings: (kept (reduce_indices), the chords' hypot lengths, the reduced path's chords, its resampling's chords (densify; None when that is the reduced path), lbar of the resampling, the resampling's index of each reduced vertex or None). spacing <= 0: no resampling. ValueError beyond max_points.
+    metrics.path_metrics before the headings: (kept (reduce_indices), the chords' hypot lengths, the reduced path's chords (2, m - 1: x, y), its resampling's (densify; None when that is the reduced path), lbar of the resampling, the resampling's index of each reduced vertex or None). spacing <= 0: no resampling. ValueError beyond max_points.
     """
 
 def turn_values(hq: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], hd: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)] | None, vpos: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)] | None, tiny: float) -> tuple:

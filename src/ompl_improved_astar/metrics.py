@@ -260,8 +260,10 @@ def _metric_turns(
         raise  # pragma: no cover - _densify raised
     if len(kept) < 3:
         return chord_len, np.zeros(0), np.zeros(0), np.zeros(0)
-    hq = np.arctan2(qc[:, 1], qc[:, 0])
-    hd = None if dc is None else np.arctan2(dc[:, 1], dc[:, 0])
+    # (the components as contiguous rows: arctan2 gives the values it gives the (n, 2) columns,
+    # lane by lane, ~3x faster than gathering a column)
+    hq = np.arctan2(qc[1], qc[0])
+    hd = None if dc is None else np.arctan2(dc[1], dc[0])
     d, b, x, fq, fd, dst, src = _core.turn_values(hq, hd, vpos, _TINY)
     if len(x):
         w = np.angle(np.exp(1j * x))
