@@ -933,3 +933,48 @@ def test_arctan2_of_contiguous_rows_equals_that_of_columns():
         a[rng.random(k) < 0.2, int(rng.integers(2))] = 0.0
         rows = np.ascontiguousarray(a.T)
         assert np.array_equal(np.arctan2(rows[1], rows[0]), np.arctan2(a[:, 1], a[:, 0])), k
+
+
+def _metric_test_paths():
+    rng = np.random.default_rng(14)
+    grid = OccupancyGrid.load(MAPS / "paper40.map")
+    paths = [_random_path(rng, int(n)) for n in rng.integers(3, 3000, 12)]
+    for pruning in ("paper", "taut"):
+        paths += [st_.points for st_ in plan(grid, (1.5, 1.5), (38.5, 38.5), pruning=pruning).stages.values()]
+    return [np.ascontiguousarray(p, dtype=np.float64) for p in paths], GridSegmentChecker(grid)
+
+
+def test_path_metrics_from_threads_and_nested_calls_equal_the_sequential_ones():
+    # path_metrics keeps per-thread work arrays (metrics._Scratch) and the core's buffers per
+    # thread: concurrent calls (the core releases the GIL) and a nested call on a thread whose
+    # arrays are in use (it takes fresh ones) give the sequential values
+    from concurrent.futures import ThreadPoolExecutor
+
+    from ompl_improved_astar import metrics as M
+
+    paths, ch = _metric_test_paths()
+    jobs = [(p, curve, spacing) for p in paths for curve in (False, True) for spacing in (None, 0.05, 0.25)]
+    want = [path_metrics(p, ch, curve=curve, spacing=spacing) for p, curve, spacing in jobs]
+    for p, _, spacing in jobs[::7]:
+        assert path_metrics(p, spacing=spacing) == _path_metrics_reference(p, 1e9 if spacing is None else spacing)
+    with ThreadPoolExecutor(4) as pool:
+        for _ in range(3):
+            got = list(pool.map(lambda j: path_metrics(j[0], ch, curve=j[1], spacing=j[2]), jobs[::-1]))
+            assert got[::-1] == want
+    M._scratch.busy = True  # as if a call on this thread were under way
+    try:
+        assert [path_metrics(p, ch, curve=curve, spacing=spacing) for p, curve, spacing in jobs] == want
+    finally:
+        M._scratch.busy = False
+
+
+def test_path_metrics_beyond_the_scratch_cap_equal_the_sequential_ones(monkeypatch):
+    # arrays longer than metrics._SCRATCH_CAP are not kept: fresh ones, the same values
+    from ompl_improved_astar import metrics as M
+
+    paths, ch = _metric_test_paths()
+    want = [path_metrics(p, ch, curve=True, spacing=0.05) for p in paths]
+    monkeypatch.setattr(M, "_SCRATCH_CAP", 16)
+    monkeypatch.setattr(M, "_scratch", M._Scratch())
+    assert [path_metrics(p, ch, curve=True, spacing=0.05) for p in paths] == want
+    assert all(len(a) <= 16 for a in M._scratch.arrays.values())

@@ -21,14 +21,17 @@
 
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
+#include <nanobind/stl/complex.h>
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
 #include <algorithm>
+#include <complex>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <tuple>
@@ -507,6 +510,139 @@ namespace
                               vector_1d(std::move(o.fd)), vector_1d(std::move(o.dst)), vector_1d(std::move(o.src)));
     }
 
+    // path_metrics in three steps around NumPy's arctan2 and complex exponential (metrics.h):
+    // one object per call (not shared between threads), holding the parts between the steps.
+    // Its buffers come from a per-thread free list and go back to it (their capacity kept: a
+    // long path's buffers are not mapped and faulted in again each call); the output arrays
+    // are the caller's (metrics.py's per-thread scratch).
+    struct MetricBuffers
+    {
+        oia::MetricParts parts;
+        oia::TurnValues tv;
+    };
+
+    struct MetricBufferList
+    {
+        std::vector<std::unique_ptr<MetricBuffers>> free;
+        ~MetricBufferList() { alive() = false; }
+        static bool &alive()
+        {
+            thread_local bool flag = true;  // (trivially destructible: readable after the list is gone)
+            return flag;
+        }
+        static MetricBufferList &get()
+        {
+            thread_local MetricBufferList list;
+            return list;
+        }
+    };
+
+    using OutValues = nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+    using OutComplex = nb::ndarray<std::complex<double>, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+    struct MetricPass
+    {
+        std::unique_ptr<MetricBuffers> buf;
+        int64_t nq = 0, nd = 0, nx = 0;
+
+        MetricPass(const PointArray &pts, double tol_rad, double spacing, int64_t max_points)
+        {
+            require_columns(pts.shape(1), 2, "points");
+            if (MetricBufferList::alive())
+            {
+                auto &list = MetricBufferList::get().free;
+                if (!list.empty())
+                {
+                    buf = std::move(list.back());
+                    list.pop_back();
+                }
+            }
+            if (!buf)
+                buf = std::make_unique<MetricBuffers>();
+            int status;
+            {
+                nb::gil_scoped_release release;
+                status = oia::metric_parts(pts.data(), static_cast<int64_t>(pts.shape(0)), tol_rad, spacing, max_points,
+                                           buf->parts);
+            }
+            if (status == 2)
+                throw nb::value_error("more than max_points resampled points");
+            nq = static_cast<int64_t>(buf->parts.qchords.size() / 2);
+            nd = static_cast<int64_t>(buf->parts.dchords.size() / 2);
+        }
+
+        ~MetricPass()
+        {
+            // back to this thread's list, unless large (2^21 doubles) or the list is full
+            if (!buf || !MetricBufferList::alive())
+                return;
+            const oia::MetricParts &p = buf->parts;
+            const size_t big = std::max({p.chord_len.capacity(), p.dchords.capacity(), p.qchords.capacity(),
+                                         buf->tv.b.capacity(), buf->tv.x.capacity()});
+            auto &list = MetricBufferList::get().free;
+            if (big <= (size_t(1) << 21) && list.size() < 4)
+                list.push_back(std::move(buf));
+        }
+
+        MetricPass(const MetricPass &) = delete;
+        MetricPass &operator=(const MetricPass &) = delete;
+
+        // (chords of the reduced path, of its resampling: 0 when that is the reduced path)
+        nb::tuple sizes() const { return nb::make_tuple(nq, nd); }
+
+        // the chords' components into qx, qy (nq each) and dx, dy (nd each, when nd > 0)
+        void chords(OutValues qx, OutValues qy, std::optional<OutValues> dx, std::optional<OutValues> dy) const
+        {
+            const oia::MetricParts &p = buf->parts;
+            if (static_cast<int64_t>(qx.shape(0)) != nq || static_cast<int64_t>(qy.shape(0)) != nq)
+                throw nb::value_error("qx, qy must hold the reduced path's chords");
+            std::copy(p.qchords.begin(), p.qchords.begin() + nq, qx.data());
+            std::copy(p.qchords.begin() + nq, p.qchords.end(), qy.data());
+            if (nd > 0)
+            {
+                if (!dx || !dy || static_cast<int64_t>(dx->shape(0)) != nd || static_cast<int64_t>(dy->shape(0)) != nd)
+                    throw nb::value_error("dx, dy must hold the resampling's chords");
+                std::copy(p.dchords.begin(), p.dchords.begin() + nd, dx->data());
+                std::copy(p.dchords.begin() + nd, p.dchords.end(), dy->data());
+            }
+        }
+
+        // the headings -> the heading changes still to wrap, written into z (at least nq + nd)
+        // as complex 0 + 1j x (what 1j * x makes); returns how many
+        int64_t turns(const ConstValues &hq, std::optional<ConstValues> hd, double tiny, OutComplex z)
+        {
+            if (static_cast<int64_t>(hq.shape(0)) != nq || (nd > 0) != hd.has_value() ||
+                (hd && static_cast<int64_t>(hd->shape(0)) != nd))
+                throw nb::value_error("headings must match the chords");
+            if (static_cast<int64_t>(z.shape(0)) < nq + nd)
+                throw nb::value_error("z must hold len(hq) + len(hd) values");
+            oia::TurnValues &tv = buf->tv;
+            {
+                nb::gil_scoped_release release;
+                oia::turn_values(hq.data(), nq, hd ? hd->data() : nullptr, nd,
+                                 nd > 0 ? buf->parts.vpos.data() : nullptr, tiny, tv);
+                std::complex<double> *out = z.data();
+                for (size_t i = 0; i < tv.x.size(); ++i)
+                    out[i] = std::complex<double>(0.0 * tv.x[i] - 1.0 * 0.0, 0.0 * 0.0 + 1.0 * tv.x[i]);
+            }
+            nx = static_cast<int64_t>(tv.x.size());
+            return nx;
+        }
+
+        // the wraps of turns()' values -> (length, turns, turning angle, smoothness, max curvature)
+        nb::tuple finish(const ConstValues &w)
+        {
+            if (static_cast<int64_t>(w.shape(0)) != nx)
+                throw nb::value_error("one wrap per value of turns()");
+            oia::MetricValues v;
+            {
+                nb::gil_scoped_release release;
+                v = oia::metric_values(buf->parts, buf->tv, w.data(), nx);
+            }
+            return nb::make_tuple(v.length, v.turns, v.turning_angle, v.smoothness, v.max_curvature);
+        }
+    };
+
     // -- taut (taut.h) ----------------------------------------------------------------------
 
     using PathArray = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
@@ -788,6 +924,22 @@ NB_MODULE(_core, m)
           "The wrapped heading changes of path_metrics known without the complex exponential (below tiny: "
           "themselves; a resampling change equal to the reduced path's at its vertex: that one's wrap): "
           "(d, b or None, x to wrap, their places fq in d and fd in b, dst, src with b[dst] = d[src]).");
+    m.def("numpy_sum", [](const ConstValues &a) { return oia::numpy_sum(a.data(), static_cast<int64_t>(a.shape(0))); },
+          "a"_a, "np.sum of a contiguous float64 array, by NumPy's pairwise summation (the same float).");
+    nb::class_<MetricPass>(m, "MetricPass",
+                           "metrics.path_metrics around NumPy's arctan2 and complex exponential: metric_parts at "
+                           "construction, then sizes(), chords(qx, qy, dx, dy) -> headings -> turns(hq, hd, tiny, z) "
+                           "-> wraps -> finish(w). One per call (not shared between threads).")
+        .def(nb::init<const PointArray &, double, double, int64_t>(), "points"_a, "tol_rad"_a, "spacing"_a,
+             "max_points"_a)
+        .def("sizes", &MetricPass::sizes, "(chords of the reduced path, of its resampling or 0).")
+        .def("chords", &MetricPass::chords, "qx"_a, "qy"_a, "dx"_a.none(), "dy"_a.none(),
+             "Write the chords' components (the resampling's when it differs).")
+        .def("turns", &MetricPass::turns, "hq"_a, "hd"_a.none(), "tiny"_a, "z"_a,
+             "Write the heading changes still to wrap into z as complex 0 + 1j x (below tiny: their own wrap); "
+             "returns their number.")
+        .def("finish", &MetricPass::finish, "w"_a,
+             "(length, turns, turning angle, smoothness, max curvature) given the wraps of turns()' values.");
     m.def("taut_polyline", &taut_polyline, "occupied"_a, "points"_a,
           "The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).");
     nb::class_<TautMap>(m, "TautMap", "Per-grid data of the taut stage (read-only once built; share it).")

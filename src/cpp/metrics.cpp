@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace oia
 {
@@ -17,6 +18,32 @@ namespace oia
         constexpr double NEAR_BOUND = 2.0;
 
         constexpr double TWO_PI = 2.0 * 3.14159265358979323846;  // Python's 2.0 * math.pi
+
+        // A per-thread scratch vector for the temporaries of one call (Slot: which one; no
+        // function here holds a slot while calling another that uses it, and none calls back
+        // into Python): its capacity stays, so a long path's buffers are not mapped and faulted
+        // in again on every call (page faults cost more than the passes over them). Released on
+        // the way out above 2^21 elements.
+        template <typename T, int Slot>
+        struct Scratch
+        {
+            std::vector<T> &v;
+
+            Scratch() : v(storage()) { v.clear(); }
+            ~Scratch()
+            {
+                if (v.capacity() > (size_t(1) << 21))
+                    std::vector<T>().swap(v);
+            }
+            Scratch(const Scratch &) = delete;
+            Scratch &operator=(const Scratch &) = delete;
+
+            static std::vector<T> &storage()
+            {
+                thread_local std::vector<T> buffer;
+                return buffer;
+            }
+        };
 
         // std::hypot(dx, dy) (glibc's, NumPy's hypot), skipping the call where its value is known:
         // an axis-aligned chord's |dx| or |dy| (exact, so any hypot within an ulp returns it), and
@@ -159,12 +186,13 @@ namespace oia
 
     void reduce_indices(const double *p, int64_t n, double tol_rad, std::vector<int64_t> &kept)
     {
-        std::vector<int64_t> d;
+        Scratch<int64_t, 0> scratch;
+        std::vector<int64_t> &d = scratch.v;
         dedup_indices(p, n, d);
         const int64_t m = static_cast<int64_t>(d.size());
         if (m < 3)
         {
-            kept = std::move(d);
+            kept.assign(d.begin(), d.end());
             return;
         }
         kept.clear();
@@ -256,7 +284,8 @@ namespace oia
 
     int64_t curve_turns(const double *p, int64_t n, double noise_coef, double kmin)
     {
-        std::vector<int64_t> kept;
+        Scratch<int64_t, 1> scratch;
+        std::vector<int64_t> &kept = scratch.v;
         dedup_indices(p, n, kept);
         const int64_t m = static_cast<int64_t>(kept.size());
         if (m < 3)
@@ -353,7 +382,9 @@ namespace oia
         const int64_t m = static_cast<int64_t>(o.kept.size());
         const int64_t *kept = o.kept.data();
         const size_t mq = static_cast<size_t>(std::max<int64_t>(m - 1, 0));
-        std::vector<double> qlen(mq);
+        Scratch<double, 2> qlen_scratch;
+        std::vector<double> &qlen = qlen_scratch.v;
+        qlen.resize(mq);
         o.qchords.resize(2 * mq);
         for (int64_t i = 0; i + 1 < m; ++i)
         {
@@ -367,7 +398,8 @@ namespace oia
         if (m < 3)
             return 0;
         // densify's parts (the same lengths: hypot of the same chords)
-        std::vector<int64_t> parts;
+        Scratch<int64_t, 3> parts_scratch;
+        std::vector<int64_t> &parts = parts_scratch.v;
         bool split = false;
         if (spacing > 0.0)
         {
@@ -449,7 +481,9 @@ namespace oia
         o.fd.clear();
         o.dst.clear();
         o.src.clear();
-        std::vector<char> known(o.d.size(), 1);
+        Scratch<char, 4> known_scratch;
+        std::vector<char> &known = known_scratch.v;
+        known.assign(o.d.size(), 1);
         for (int64_t i = 0; i + 1 < nq; ++i)
         {
             const double dh = hq[i + 1] - hq[i];
@@ -492,5 +526,79 @@ namespace oia
                 o.x.push_back(dh);
             }
         }
+    }
+
+    namespace
+    {
+        // NumPy's pairwise_sum for doubles (PW_BLOCKSIZE 128, eight accumulators)
+        double pairwise(const double *a, int64_t n)
+        {
+            if (n < 8)
+            {
+                double res = 0.0;
+                for (int64_t i = 0; i < n; ++i)
+                    res += a[i];
+                return res;
+            }
+            if (n <= 128)
+            {
+                double r[8];
+                for (int k = 0; k < 8; ++k)
+                    r[k] = a[k];
+                int64_t i = 8;
+                for (; i < n - (n % 8); i += 8)
+                    for (int k = 0; k < 8; ++k)
+                        r[k] += a[i + k];
+                double res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+                for (; i < n; ++i)
+                    res += a[i];
+                return res;
+            }
+            int64_t n2 = n / 2;
+            n2 -= n2 % 8;
+            return pairwise(a, n2) + pairwise(a + n2, n - n2);
+        }
+    }  // namespace
+
+    double numpy_sum(const double *a, int64_t n) { return 0.0 + pairwise(a, n); }
+
+    MetricValues metric_values(const MetricParts &parts, TurnValues &tv, const double *w, int64_t nw)
+    {
+        const size_t nfq = tv.fq.size();
+        for (size_t i = 0; i < nfq && static_cast<int64_t>(i) < nw; ++i)
+            tv.d[static_cast<size_t>(tv.fq[i])] = w[i];
+        const bool resampled = !parts.vpos.empty();  // (the chords may have been moved out)
+        if (resampled)
+        {
+            for (size_t i = 0; i < tv.fd.size() && static_cast<int64_t>(nfq + i) < nw; ++i)
+                tv.b[static_cast<size_t>(tv.fd[i])] = w[nfq + i];
+            for (size_t i = 0; i < tv.dst.size(); ++i)
+                tv.b[static_cast<size_t>(tv.dst[i])] = tv.d[static_cast<size_t>(tv.src[i])];
+        }
+        MetricValues v{};
+        v.length = numpy_sum(parts.chord_len.data(), static_cast<int64_t>(parts.chord_len.size()));
+        const std::vector<double> &d = tv.d;
+        const std::vector<double> &b = resampled ? tv.b : tv.d;
+        v.turns = static_cast<int64_t>(d.size());
+        Scratch<double, 5> tmp_scratch;
+        std::vector<double> &tmp = tmp_scratch.v;
+        tmp.resize(std::max(d.size(), b.size()));
+        for (size_t i = 0; i < d.size(); ++i)
+            tmp[i] = std::fabs(d[i]);
+        v.turning_angle = numpy_sum(tmp.data(), static_cast<int64_t>(d.size()));
+        v.smoothness = v.max_curvature = 0.0;
+        if (!b.empty())
+        {
+            // (b * b) / lbar and |b| / lbar, as NumPy evaluates them elementwise; np.max's value
+            double mx = -std::numeric_limits<double>::infinity();
+            for (size_t i = 0; i < b.size(); ++i)
+            {
+                tmp[i] = (b[i] * b[i]) / parts.lbar[i];
+                mx = std::max(mx, std::fabs(b[i]) / parts.lbar[i]);
+            }
+            v.smoothness = numpy_sum(tmp.data(), static_cast<int64_t>(b.size()));
+            v.max_curvature = mx;
+        }
+        return v;
     }
 }  // namespace oia

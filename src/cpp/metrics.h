@@ -90,6 +90,23 @@ namespace oia
     };
     void turn_values(const double *hq, int64_t nq, const double *hd, int64_t nd, const int64_t *vpos, double tiny,
                      TurnValues &out);
+
+    /// np.sum of a contiguous float64 array a (n): 0.0 + NumPy's pairwise summation (blocks of up
+    /// to 128 summed with eight accumulators, larger ones halved at a multiple of 8), the same
+    /// additions in the same order, so the same float (tests/test_metrics.py compares).
+    double numpy_sum(const double *a, int64_t n);
+
+    /// The float metrics of metrics.path_metrics from its parts and complete turn values (the
+    /// wraps w of tv.x written into d and b): length (np.sum of the chord lengths), the number
+    /// of turns of q (len(d)), turning angle (np.sum |d|), smoothness (np.sum b * b / lbar; 0
+    /// without turns) and max curvature (max |b| / lbar; 0 without turns). b is d when the
+    /// resampling is q.
+    struct MetricValues
+    {
+        double length, turning_angle, smoothness, max_curvature;
+        int64_t turns;
+    };
+    MetricValues metric_values(const MetricParts &parts, TurnValues &tv, const double *w, int64_t nw);
 }  // namespace oia
 
 #endif

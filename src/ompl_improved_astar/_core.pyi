@@ -207,6 +207,34 @@ def turn_values(hq: Annotated[NDArray[numpy.float64], dict(shape=(None,), order=
     The wrapped heading changes of path_metrics known without the complex exponential (below tiny: themselves; a resampling change equal to the reduced path's at its vertex: that one's wrap): (d, b or None, x to wrap, their places fq in d and fd in b, dst, src with b[dst] = d[src]).
     """
 
+def numpy_sum(a: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> float:
+    """
+    np.sum of a contiguous float64 array, by NumPy's pairwise summation (the same float).
+    """
+
+class MetricPass:
+    """
+    metrics.path_metrics around NumPy's arctan2 and complex exponential: metric_parts at construction, then sizes(), chords(qx, qy, dx, dy) -> headings -> turns(hq, hd, tiny, z) -> wraps -> finish(w). One per call (not shared between threads).
+    """
+
+    def __init__(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], tol_rad: float, spacing: float, max_points: int) -> None: ...
+
+    def sizes(self) -> tuple:
+        """(chords of the reduced path, of its resampling or 0)."""
+
+    def chords(self, qx: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')], qy: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')], dx: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')] | None, dy: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')] | None) -> None:
+        """Write the chords' components (the resampling's when it differs)."""
+
+    def turns(self, hq: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], hd: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)] | None, tiny: float, z: Annotated[NDArray[numpy.complex128], dict(shape=(None,), order='C', device='cpu')]) -> int:
+        """
+        Write the heading changes still to wrap into z as complex 0 + 1j x (below tiny: their own wrap); returns their number.
+        """
+
+    def finish(self, w: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> tuple:
+        """
+        (length, turns, turning angle, smoothness, max curvature) given the wraps of turns()' values.
+        """
+
 def taut_polyline(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, int]:
     """
     The free polyline pulled taut (shortest homotopic path): (path or None, status, cells, runs).

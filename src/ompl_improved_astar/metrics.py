@@ -69,6 +69,7 @@ from __future__ import annotations
 
 import logging
 import math
+import threading
 
 import numpy as np
 
@@ -235,46 +236,92 @@ def _wrapped(dh: NDArray[np.float64]) -> NDArray[np.float64]:
     return out
 
 
-def _metric_turns(
-    p: NDArray[np.float64], tol: float, spacing: float | None
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """
-    The arrays :func:`path_metrics` sums: the chord lengths of ``p``, the turns ``d`` of its
-    reduced vertices q (:func:`_turns_of` of q), and the turns ``b`` and mean chords ``lbar``
-    of q's resampling at ``spacing`` (q's own when nothing is split or without spacing).
+class _Scratch(threading.local):
+    """Per-thread work arrays of :func:`_metric_values`, kept between calls: arrays of a long
+    path freed and allocated again on every call are mapped and faulted in again by the
+    allocator each time, which costs more than the passes over them. Up to ``_SCRATCH_CAP``
+    elements per array are kept; ``busy`` guards against a nested call on the same thread
+    (it then takes fresh arrays)."""
 
-    One compiled pass (``_core.metric_parts``) reduces, resamples and measures the chords
-    (libm's hypot, NumPy's; a chord that is one of ``p``'s or q's is measured once); NumPy's
-    arctan2 gives the headings (its SIMD values, which libm's do not match bit for bit); a
-    second pass (``_core.turn_values``) takes their differences and fills in the wraps known
-    without the complex exponential: a change below ``_TINY`` is its own, and a resampling
-    change equal to q's at the same vertex (an unsplit chord either side: the same operands)
-    has q's. Only the rest go through ``angle(exp(1j x))``, in one call. The same floats as
-    :func:`_turns_of` of q and of ``_densify(q, spacing)`` (tests/test_metrics.py).
+    def __init__(self) -> None:
+        self.arrays: dict[str, NDArray] = {}
+        self.busy = False
+
+    def get(self, key: str, n: int, dtype: type = np.float64) -> NDArray:
+        a = self.arrays.get(key)
+        if a is None or len(a) < n:
+            if n > _SCRATCH_CAP:
+                return np.empty(n, dtype)
+            a = self.arrays[key] = np.empty(min(max(n, 2 * (0 if a is None else len(a))), _SCRATCH_CAP), dtype)
+        return a[:n]
+
+
+#: the largest work array :class:`_Scratch` keeps (elements)
+_SCRATCH_CAP = 1 << 18
+_scratch = _Scratch()
+
+
+def _metric_values(p: NDArray[np.float64], tol: float, spacing: float | None) -> tuple[float, int, float, float, float]:
+    """
+    :func:`path_metrics`' length, turn count of the reduced vertices q, turning angle,
+    smoothness and maximum curvature: the values of the definition (:func:`_turns_of` of q and
+    of ``_densify(q, spacing)``, the sums by ``np.sum``), computed in three compiled steps
+    around NumPy's arctan2 and complex exponential (``_core.MetricPass``).
+
+    1. ``metric_parts``: the reduction, the resampling and the chord lengths (libm's hypot,
+       NumPy's; a chord that is one of ``p``'s or q's is measured once).
+    2. NumPy's arctan2 gives the headings (its SIMD values, which libm's do not match bit for
+       bit; on the chords' components as contiguous rows, lane by lane the values it gives the
+       (n, 2) columns, ~3x faster than gathering a column); ``turn_values`` takes their
+       differences and fills in the wraps known without the complex exponential: a change
+       below ``_TINY`` is its own, and a resampling change equal to q's at the same vertex (an
+       unsplit chord either side: the same operands) has q's. Only the rest go through
+       ``angle(exp(1j x))`` (``1j x`` made by the core, the exponential in place, the angle
+       ``arctan2(imag, real)`` as ``np.angle`` takes it), in one call.
+    3. ``metric_values``: the sums by NumPy's pairwise summation (the same additions in the
+       same order), the maximum.
+
+    The same floats as the definition (tests/test_metrics.py). The arrays between the steps
+    are this thread's scratch (:class:`_Scratch`).
     """
     try:
-        kept, chord_len, qc, dc, lbar, vpos = _core.metric_parts(
-            p, tol, 0.0 if spacing is None else spacing, MAX_RESAMPLED_POINTS)
+        mp = _core.MetricPass(p, tol, 0.0 if spacing is None else spacing, MAX_RESAMPLED_POINTS)
     except ValueError:
         _densify(_reduce(p, tol), float(spacing))  # type: ignore[arg-type]  # raises the spacing error
         raise  # pragma: no cover - _densify raised
-    if len(kept) < 3:
-        return chord_len, np.zeros(0), np.zeros(0), np.zeros(0)
-    # (the components as contiguous rows: arctan2 gives the values it gives the (n, 2) columns,
-    # lane by lane, ~3x faster than gathering a column)
-    hq = np.arctan2(qc[1], qc[0])
-    hd = None if dc is None else np.arctan2(dc[1], dc[0])
-    d, b, x, fq, fd, dst, src = _core.turn_values(hq, hd, vpos, _TINY)
-    if len(x):
-        w = np.angle(np.exp(1j * x))
-        d[fq] = w[: len(fq)]
-        if b is not None:
-            b[fd] = w[len(fq):]
-    if b is None:
-        return chord_len, d, d, lbar
-    if len(dst):
-        b[dst] = d[src]
-    return chord_len, d, b, lbar
+    sc = _scratch
+    if sc.busy:  # a nested call on this thread (e.g. from a signal handler)
+        return _metric_values_fresh(mp)
+    sc.busy = True
+    try:
+        nq, nd = mp.sizes()
+        qx, qy, hq = sc.get("qx", nq), sc.get("qy", nq), sc.get("hq", nq)
+        hd = None
+        if nd:
+            dx, dy = sc.get("dx", nd), sc.get("dy", nd)
+            mp.chords(qx, qy, dx, dy)
+            hd = np.arctan2(dy, dx, out=sc.get("hd", nd))
+        else:
+            mp.chords(qx, qy, None, None)
+        np.arctan2(qy, qx, out=hq)
+        z = sc.get("z", nq + nd, np.complex128)
+        z = z[: mp.turns(hq, hd, _TINY, z)]
+        np.exp(z, out=z)
+        w = sc.get("w", len(z))
+        np.arctan2(z.imag, z.real, out=w)  # np.angle(z)
+        return mp.finish(w)
+    finally:
+        sc.busy = False
+
+
+def _metric_values_fresh(mp: _core.MetricPass) -> tuple[float, int, float, float, float]:
+    """:func:`_metric_values`' steps with fresh arrays."""
+    nq, nd = mp.sizes()
+    qx, qy, dx, dy = np.empty(nq), np.empty(nq), np.empty(nd), np.empty(nd)
+    mp.chords(qx, qy, dx if nd else None, dy if nd else None)
+    z = np.empty(nq + nd, np.complex128)
+    z = z[: mp.turns(np.arctan2(qy, qx), np.arctan2(dy, dx) if nd else None, _TINY, z)]
+    return mp.finish(np.angle(np.exp(z)))
 
 
 def _check_spacing(spacing: float | None) -> float | None:
@@ -481,13 +528,13 @@ def path_metrics(
     p = as_path(points, min_points=1)
     tol = math.radians(_check_tol(tol_deg))
     spacing = _check_spacing(spacing)
-    chord_len, d, b, lbar = _metric_turns(p, tol, spacing)
+    length, turns, turning, smooth, kmax = _metric_values(p, tol, spacing)
     out: dict[str, float | int | None] = {
-        "length": float(np.sum(chord_len)),  # path_length(p)
-        "inflection_points": _curve_turns(p, DEFAULT_MIN_CURVATURE) if curve else int(len(d)),
-        "turning_angle": float(np.sum(np.abs(d))),
-        "smoothness": float(np.sum(b * b / lbar)) if len(b) else 0.0,
-        "max_curvature": float(np.max(np.abs(b) / lbar)) if len(b) else 0.0,
+        "length": length,  # path_length(p)
+        "inflection_points": _curve_turns(p, DEFAULT_MIN_CURVATURE) if curve else turns,
+        "turning_angle": turning,
+        "smoothness": smooth,
+        "max_curvature": kmax,
     }
     if checker is not None and _capabilities(checker)[0]:
         out["min_clearance"] = _min_clearance(p, checker)
