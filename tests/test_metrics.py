@@ -978,3 +978,15 @@ def test_path_metrics_beyond_the_scratch_cap_equal_the_sequential_ones(monkeypat
     monkeypatch.setattr(M, "_scratch", M._Scratch())
     assert [path_metrics(p, ch, curve=True, spacing=0.05) for p in paths] == want
     assert all(len(a) <= 16 for a in M._scratch.arrays.values())
+
+
+def test_compiled_pairwise_sum_is_numpys():
+    # the metric sums are taken in the core by NumPy's pairwise summation: the same float as np.sum
+    from ompl_improved_astar import _core
+
+    rng = np.random.default_rng(15)
+    for n in list(range(0, 300)) + [511, 1000, 8191, 8192, 8193, 20_001, 100_003]:
+        a = rng.normal(size=n) * np.exp2(rng.uniform(-30.0, 30.0, n))
+        assert _core.numpy_sum(a) == np.sum(a), n
+        b = np.abs(a)
+        assert _core.numpy_sum(b) == np.sum(b), n
