@@ -448,6 +448,7 @@ def test_min_clearance_coarse_to_fine_equals_the_plain_pass():
         occ = random_occupancy(rng, 120, 150, density=density, block=int(rng.integers(1, 4)))
         occ[0, 0] = True  # at least one obstacle
         u8 = np.ascontiguousarray(occ, dtype=np.uint8)
+        los = _core.LineOfSight(u8)
         for n in (1, 2, 3, 128, 129, 130, 700, 3000):
             if rng.random() < 0.5:  # a smooth curve through (mostly) open space
                 t = np.linspace(0.0, 1.0, n)
@@ -461,6 +462,7 @@ def test_min_clearance_coarse_to_fine_equals_the_plain_pass():
                     want = _core.polyline_min_clearance(u8, pts, cap, border)
                     got = _core.path_min_clearance(u8, pts, cap, border)
                     assert got == want, (density, n, border, cap)
+                    assert _core.path_min_clearance_los(los, pts, cap, border) == want, (density, n, border, cap)
                     per_segment = np.asarray(_core.polyline_clearance(u8, pts, cap, border))
                     assert got == np.min(per_segment)
                     checked += 1
@@ -542,6 +544,9 @@ def _check_clearance_against_reference(occ, pts, border, caps, label):
         assert len(bad) == 0, (label, border, cap, bad[:5], got[bad[:5]], want[bad[:5]])
         assert _core.polyline_min_clearance(u8, pts, cap, border) == np.min(want), (label, border, cap)
         assert _core.path_min_clearance(u8, pts, cap, border) == np.min(want), (label, border, cap)
+        # with the summed-area table (the line of sight's): the boxes it skips hold no nearer square
+        los = _core.LineOfSight(u8)
+        assert _core.path_min_clearance_los(los, pts, cap, border) == np.min(want), (label, border, cap)
     return ref
 
 
@@ -990,3 +995,21 @@ def test_compiled_pairwise_sum_is_numpys():
         assert _core.numpy_sum(a) == np.sum(a), n
         b = np.abs(a)
         assert _core.numpy_sum(b) == np.sum(b), n
+
+
+@pytest.mark.parametrize("name", ["64room_005", "Paris_1_256", "maze512-1-0"])
+def test_curve_min_clearance_with_the_table_is_the_checkers(name):
+    # path_metrics(curve=True) takes the exact grid checker's min_clearance with the grid's
+    # summed-area table (metrics._grid_min_clearance): the checker's own value, and the minimum
+    # of its per-segment clearances
+    from ompl_improved_astar.io.scenarios import read_scenarios
+
+    grid = OccupancyGrid.from_movingai(movingai(f"{name}.map"))
+    ch = GridSegmentChecker(grid)
+    longest = sorted(read_scenarios(movingai(f"{name}.map.scen")), key=lambda s: (s.optimal_length, s.index))
+    for sc in longest[-3:] + longest[:: max(1, len(longest) // 5)]:
+        r = plan(grid, sc.start, sc.goal, cells=True)
+        for st_ in r.stages.values():
+            p = np.asarray(st_.points)
+            got = path_metrics(p, ch, curve=True)["min_clearance"]
+            assert got == ch.min_clearance(p) == float(np.min(ch.clearance(p)))

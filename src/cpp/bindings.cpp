@@ -438,6 +438,15 @@ namespace
         return oia::path_min_clearance(g, pts.data(), static_cast<int64_t>(pts.shape(0)), max_dist, border);
     }
 
+    // path_min_clearance with the grid's summed-area table (the line of sight's own grid copy)
+    double path_min_clearance_los(const LineOfSight &los, const PointArray &pts, double max_dist, bool border)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        nb::gil_scoped_release release;
+        return oia::path_min_clearance(los.grid, los.blocked, pts.data(), static_cast<int64_t>(pts.shape(0)), max_dist,
+                                       border);
+    }
+
     // metrics._curve_turns's count, or -1 when undecided (see metrics.h)
     int64_t curve_turns(const PointArray &pts, double noise_coef, double kmin)
     {
@@ -911,6 +920,9 @@ NB_MODULE(_core, m)
     m.def("path_min_clearance", &path_min_clearance, "occupied"_a, "points"_a, "max_dist"_a, "border"_a,
           "polyline_min_clearance's value, found coarse to fine (a first pass over ~64 spread segments bounds "
           "the search of every segment): fast on long curves through open space.");
+    m.def("path_min_clearance_los", &path_min_clearance_los, "line_of_sight"_a, "points"_a, "max_dist"_a, "border"_a,
+          "path_min_clearance's value on the line of sight's grid, segments whose box grown by the bound holds no "
+          "blocked cell (its summed-area table) not searched.");
     m.def("curve_turns", &curve_turns, "points"_a, "noise_coef"_a, "kmin"_a,
           "metrics._curve_turns: the turns (maximal runs of samples turning the same way) of a sampled curve "
           "(libm atan2 / hypot, a +-2 pi wrap), or -1 when a heading change is too near a threshold or pi to "

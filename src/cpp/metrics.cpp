@@ -3,6 +3,7 @@
 #include "metrics.h"
 
 #include "clearance.h"
+#include "smooth.h"
 
 #include <algorithm>
 #include <cmath>
@@ -251,35 +252,94 @@ namespace oia
         return 1;
     }
 
+    namespace
+    {
+        // path_min_clearance's coarse pass: the bound from every stride-th segment; exact: that
+        // bound is already the minimum (a short path's segments all searched below the cap)
+        double coarse_clearance(const GridView &g, const double *p, int64_t n, double max_dist, bool border, bool &exact)
+        {
+            exact = false;
+            const int64_t m = polyline_clearance_count(n);
+            double best = max_dist;
+            if (m >= 2)
+            {
+                // every stride-th segment (every segment of a short path)
+                const int64_t stride = m > 2 * COARSE_SEGMENTS ? m / COARSE_SEGMENTS : 1;
+                const int64_t first = stride / 2;
+                // First those segments searched only up to NEAR_BOUND cells (a narrow swath each): a
+                // value below that cap is a distance some square attains, a bound. A segment in open
+                // space searched with the whole cap first would pay a search as wide as its own
+                // clearance before a segment near an obstacle brings the bound down.
+                const double near = std::min(best, NEAR_BOUND);
+                for (int64_t i = first; i < m && best > 0.0; i += stride)
+                {
+                    const double v = segment_clearance(g, p[2 * i], p[2 * i + 1], p[2 * i + 2], p[2 * i + 3],
+                                                       std::min(best, near), border);
+                    if (v < near)
+                        best = std::min(best, v);
+                }
+                // a short path's segments were all searched up to the cap: below it, that is the minimum
+                if (stride == 1 && (best < near || near >= max_dist))
+                {
+                    exact = true;
+                    return best;
+                }
+                if (!(best < near) && stride > 1)  // none within the cap: the spread segments' whole search
+                    for (int64_t i = first; i < m && best > 0.0; i += stride)
+                        best = segment_clearance(g, p[2 * i], p[2 * i + 1], p[2 * i + 2], p[2 * i + 3], best, border);
+            }
+            return best;
+        }
+    }  // namespace
+
     double path_min_clearance(const GridView &g, const double *p, int64_t n, double max_dist, bool border)
     {
-        const int64_t m = polyline_clearance_count(n);
-        double best = max_dist;
-        if (m >= 2)
-        {
-            // every stride-th segment (every segment of a short path)
-            const int64_t stride = m > 2 * COARSE_SEGMENTS ? m / COARSE_SEGMENTS : 1;
-            const int64_t first = stride / 2;
-            // First those segments searched only up to NEAR_BOUND cells (a narrow swath each): a
-            // value below that cap is a distance some square attains, a bound. A segment in open
-            // space searched with the whole cap first would pay a search as wide as its own
-            // clearance before a segment near an obstacle brings the bound down.
-            const double near = std::min(best, NEAR_BOUND);
-            for (int64_t i = first; i < m && best > 0.0; i += stride)
-            {
-                const double v =
-                    segment_clearance(g, p[2 * i], p[2 * i + 1], p[2 * i + 2], p[2 * i + 3], std::min(best, near), border);
-                if (v < near)
-                    best = std::min(best, v);
-            }
-            // a short path's segments were all searched up to the cap: below it, that is the minimum
-            if (stride == 1 && (best < near || near >= max_dist))
-                return best;
-            if (!(best < near) && stride > 1)  // none within the cap: the spread segments' whole search
-                for (int64_t i = first; i < m && best > 0.0; i += stride)
-                    best = segment_clearance(g, p[2 * i], p[2 * i + 1], p[2 * i + 2], p[2 * i + 3], best, border);
-        }
+        bool exact;
+        const double best = coarse_clearance(g, p, n, max_dist, border, exact);
+        if (exact)
+            return best;
         return best > 0.0 ? polyline_min_clearance(g, p, n, best, border) : best;
+    }
+
+    double path_min_clearance(const GridView &g, const BlockedCount &bc, const double *p, int64_t n, double max_dist,
+                              bool border)
+    {
+        if (bc.empty() || n < 2 || bc.cols != g.cols || bc.rows != g.rows)
+            return path_min_clearance(g, p, n, max_dist, border);
+        bool exact;
+        double best = coarse_clearance(g, p, n, max_dist, border, exact);
+        if (exact)
+            return best;
+        const double cols = static_cast<double>(g.cols), rows = static_cast<double>(g.rows);
+        for (int64_t i = 0; i + 1 < n && best > 0.0; ++i)
+        {
+            const double x0 = p[2 * i], y0 = p[2 * i + 1], x1 = p[2 * i + 2], y1 = p[2 * i + 3];
+            // the segment's box grown by the bound (and a margin for the rounding of these sums):
+            // every point within `best` of the segment lies inside it, so a box of free cells (and,
+            // with border, inside the grid) holds no square nearer than best; min(best, the
+            // segment's value) is best then
+            const double mag = std::max(std::max(std::fabs(x0), std::fabs(x1)), std::max(std::fabs(y0), std::fabs(y1)));
+            const double grow = best + 1e-9 + 1e-12 * (mag + best);
+            const double lx = std::min(x0, x1) - grow, hx = std::max(x0, x1) + grow;
+            const double ly = std::min(y0, y1) - grow, hy = std::max(y0, y1) + grow;
+            bool skip = false;
+            if (border)
+                skip = lx >= 0.0 && ly >= 0.0 && hx < cols && hy < rows &&
+                       bc.box_free(static_cast<int64_t>(lx), static_cast<int64_t>(ly), static_cast<int64_t>(hx),
+                                   static_cast<int64_t>(hy));
+            else if (hx < 0.0 || hy < 0.0 || lx >= cols || ly >= rows)
+                skip = true;  // no cell within the box (outside the grid does not count)
+            else
+            {
+                const int64_t c0 = lx <= 0.0 ? 0 : static_cast<int64_t>(lx), r0 = ly <= 0.0 ? 0 : static_cast<int64_t>(ly);
+                const int64_t c1 = hx >= cols ? g.cols - 1 : static_cast<int64_t>(hx);
+                const int64_t r1 = hy >= rows ? g.rows - 1 : static_cast<int64_t>(hy);
+                skip = bc.box_free(c0, r0, c1, r1);
+            }
+            if (!skip)
+                best = segment_clearance(g, x0, y0, x1, y1, best, border);
+        }
+        return best;
     }
 
     int64_t curve_turns(const double *p, int64_t n, double noise_coef, double kmin)

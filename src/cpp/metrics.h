@@ -43,6 +43,15 @@ namespace oia
     /// Exact: the minimum does not depend on the order, and the bound is a segment's own value.
     double path_min_clearance(const GridView &g, const double *pts, int64_t n, double max_dist, bool border);
 
+    struct BlockedCount;
+
+    /// path_min_clearance (the same value) with the grid's summed-area table bc (smooth.h; of the
+    /// same grid): after the coarse pass, a segment whose box grown by the bound so far holds no
+    /// blocked cell (and, with border, stays inside the grid) has no square nearer than the
+    /// bound and is not searched. Long chords of open corridors and curves cost a table look-up.
+    double path_min_clearance(const GridView &g, const BlockedCount &bc, const double *pts, int64_t n, double max_dist,
+                              bool border);
+
     /// metrics._curve_turns (inflection_points with curve=True) on pts (n, 2): dedup_indices, then
     /// the number of maximal runs of samples turning the same way, a sample turning when its
     /// heading change d (wrapped to (-pi, pi]) has |d| > noise = noise_coef * max|p| / lbar and

@@ -192,6 +192,11 @@ def path_min_clearance(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(Non
     polyline_min_clearance's value, found coarse to fine (a first pass over ~64 spread segments bounds the search of every segment): fast on long curves through open space.
     """
 
+def path_min_clearance_los(line_of_sight: LineOfSight, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], max_dist: float, border: bool) -> float:
+    """
+    path_min_clearance's value on the line of sight's grid, segments whose box grown by the bound holds no blocked cell (its summed-area table) not searched.
+    """
+
 def curve_turns(points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], noise_coef: float, kmin: float) -> int:
     """
     metrics._curve_turns: the turns (maximal runs of samples turning the same way) of a sampled curve (libm atan2 / hypot, a +-2 pi wrap), or -1 when a heading change is too near a threshold or pi to decide it as NumPy's definition would.

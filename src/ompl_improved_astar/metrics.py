@@ -492,13 +492,36 @@ def _capabilities(checker: object) -> tuple[bool, bool, bool]:
             isinstance(checker, GridBackedChecker))
 
 
-def _min_clearance(p: NDArray[np.float64], checker: object) -> float | None:
-    """:func:`min_clearance` of an :func:`as_path` array."""
+#: curves of this many points or more take the grid's summed-area table (:func:`_grid_min_clearance`)
+_TABLE_MIN_POINTS = 64
+
+
+def _grid_min_clearance(checker: GridSegmentChecker, p: NDArray[np.float64]) -> float:
+    """``checker.min_clearance(p)`` (the same value: the same points in cell units, the same
+    cap, the same coarse pass) with the grid's summed-area table: a segment whose box grown by
+    the bound so far holds no blocked cell is not searched (``_core.path_min_clearance_los``).
+    The table is the line of sight's, built once per grid (plan()'s pruning and smoothing have
+    built it already)."""
+    from .simplify import _line_of_sight
+
+    u = checker._units(p)
+    d = _core.path_min_clearance_los(_line_of_sight(checker.grid), u, checker._cap(math.inf), False)
+    return float(d) * checker.grid.resolution
+
+
+def _min_clearance(p: NDArray[np.float64], checker: object, curve: bool = False) -> float | None:
+    """:func:`min_clearance` of an :func:`as_path` array. ``curve``: ``p`` samples a curve (short
+    chords, most of them farther from an obstacle than the nearest one): the exact grid checker's
+    value then comes from :func:`_grid_min_clearance` (the same value; on a grid path, whose cell-centre
+    chords tie with the bound, the box test skips little and costs its look-ups)."""
     has_clearance, has_min, grid_backed = _capabilities(checker)
     if has_min:
         if grid_backed and not checker.grid.occupied.any():  # type: ignore[attr-defined]
             return None  # no obstacle: the clearance is unbounded (the search would report its cap)
-        m = float(checker.min_clearance(p))  # type: ignore[attr-defined]
+        if curve and type(checker) is GridSegmentChecker and len(p) >= _TABLE_MIN_POINTS:
+            m = _grid_min_clearance(checker, p)
+        else:
+            m = float(checker.min_clearance(p))  # type: ignore[attr-defined]
     elif has_clearance:
         c = np.asarray(checker.clearance(p), dtype=np.float64)  # type: ignore[attr-defined]
         m = float(np.min(c)) if c.size else math.inf
@@ -537,5 +560,5 @@ def path_metrics(
         "max_curvature": kmax,
     }
     if checker is not None and _capabilities(checker)[0]:
-        out["min_clearance"] = _min_clearance(p, checker)
+        out["min_clearance"] = _min_clearance(p, checker, curve)
     return out
