@@ -134,7 +134,9 @@ def as_path(points: ArrayLike, name: str = "points", min_points: int = 2) -> NDA
         raise InputError(f"`{name}` must have shape (n, 2), got shape {p.shape}")
     if len(p) < min_points:
         raise InputError(f"`{name}` must have at least {min_points} points, got {len(p)}")
-    if not np.isfinite(p).all():  # (one flat pass; the row is looked up only for the message)
+    # (the sum is finite iff every value is, unless it overflows: then the flat pass decides;
+    # the row is looked up only for the message)
+    if not math.isfinite(float(p.sum())) and not np.isfinite(p).all():
         i = int(np.argmax(~np.isfinite(p).all(axis=1)))
         raise InputError(f"`{name}` has a non-finite coordinate at index {i}: {p[i].tolist()!r}")
     return np.ascontiguousarray(p)
@@ -492,7 +494,9 @@ def _capabilities(checker: object) -> tuple[bool, bool, bool]:
             isinstance(checker, GridBackedChecker))
 
 
-#: curves of this many points or more take the grid's summed-area table (:func:`_grid_min_clearance`)
+#: paths of this many points or more take the grid's summed-area table (:func:`_grid_min_clearance`;
+#: a sampled curve's chords mostly skip their search; a grid path's cell-centre chords, which tie with
+#: the bound, skip little and pay the look-ups)
 _TABLE_MIN_POINTS = 64
 
 
@@ -509,16 +513,14 @@ def _grid_min_clearance(checker: GridSegmentChecker, p: NDArray[np.float64]) -> 
     return float(d) * checker.grid.resolution
 
 
-def _min_clearance(p: NDArray[np.float64], checker: object, curve: bool = False) -> float | None:
-    """:func:`min_clearance` of an :func:`as_path` array. ``curve``: ``p`` samples a curve (short
-    chords, most of them farther from an obstacle than the nearest one): the exact grid checker's
-    value then comes from :func:`_grid_min_clearance` (the same value; on a grid path, whose cell-centre
-    chords tie with the bound, the box test skips little and costs its look-ups)."""
+def _min_clearance(p: NDArray[np.float64], checker: object) -> float | None:
+    """:func:`min_clearance` of an :func:`as_path` array (the exact grid checker's value for a
+    path of ``_TABLE_MIN_POINTS`` or more from :func:`_grid_min_clearance`, the same value)."""
     has_clearance, has_min, grid_backed = _capabilities(checker)
     if has_min:
         if grid_backed and not checker.grid.occupied.any():  # type: ignore[attr-defined]
             return None  # no obstacle: the clearance is unbounded (the search would report its cap)
-        if curve and type(checker) is GridSegmentChecker and len(p) >= _TABLE_MIN_POINTS:
+        if type(checker) is GridSegmentChecker and len(p) >= _TABLE_MIN_POINTS:
             m = _grid_min_clearance(checker, p)
         else:
             m = float(checker.min_clearance(p))  # type: ignore[attr-defined]
@@ -560,5 +562,5 @@ def path_metrics(
         "max_curvature": kmax,
     }
     if checker is not None and _capabilities(checker)[0]:
-        out["min_clearance"] = _min_clearance(p, checker, curve)
+        out["min_clearance"] = _min_clearance(p, checker)
     return out

@@ -223,12 +223,13 @@ def _smoothed_verdict(checker: SegmentChecker, sm: SmoothResult) -> bool | None:
     which checks every chord with ``checker.many``, returns the same points
     (tests/test_smoothing_exact.py). None (ask the checker) otherwise: any other checker (a
     user's may be stateful, or stricter than the grid), a fallback polyline, start == goal
-    (two equal points, never checked by the loop).
+    (the two equal points smooth() returns without running the loop; a curve the loop made
+    has more points or distinct ends).
     """
     if type(checker) is not GridSegmentChecker or not sm.ok or sm.fallback or sm.stopped:
         return None
     pts = sm.points
-    if not np.any(pts != pts[0]):  # start == goal: the loop did not run
+    if len(pts) <= 2 and np.array_equal(pts[0], pts[-1]):  # start == goal: the loop did not run
         return None
     return True
 
