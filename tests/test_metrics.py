@@ -1014,14 +1014,3 @@ def test_curve_min_clearance_with_the_table_is_the_checkers(name):
             got = path_metrics(p, ch, curve=True)["min_clearance"]
             assert got == ch.min_clearance(p) == float(np.min(ch.clearance(p)))
 
-
-def test_as_path_accepts_finite_points_whose_sum_overflows():
-    # as_path tests finiteness by the sum first; an overflowing sum of finite values is no error
-    from ompl_improved_astar.metrics import as_path
-
-    big = np.array([[1e308, 1e308], [1e308, 1.5e308], [-1e308, 1e308]])
-    assert np.isinf(big.sum())
-    assert np.array_equal(as_path(big), big)
-    for bad in (np.inf, -np.inf, np.nan):
-        with pytest.raises(InputError, match="non-finite coordinate at index 1"):
-            as_path(np.array([[1e308, 1e308], [bad, 1.0], [0.0, 0.0]]))

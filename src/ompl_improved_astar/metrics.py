@@ -134,9 +134,7 @@ def as_path(points: ArrayLike, name: str = "points", min_points: int = 2) -> NDA
         raise InputError(f"`{name}` must have shape (n, 2), got shape {p.shape}")
     if len(p) < min_points:
         raise InputError(f"`{name}` must have at least {min_points} points, got {len(p)}")
-    # (the sum is finite iff every value is, unless it overflows: then the flat pass decides;
-    # the row is looked up only for the message)
-    if not math.isfinite(float(p.sum())) and not np.isfinite(p).all():
+    if not np.isfinite(p).all():  # (one flat pass; the row is looked up only for the message)
         i = int(np.argmax(~np.isfinite(p).all(axis=1)))
         raise InputError(f"`{name}` has a non-finite coordinate at index {i}: {p[i].tolist()!r}")
     return np.ascontiguousarray(p)
