@@ -1013,4 +1013,3 @@ def test_curve_min_clearance_with_the_table_is_the_checkers(name):
             p = np.asarray(st_.points)
             got = path_metrics(p, ch, curve=True)["min_clearance"]
             assert got == ch.min_clearance(p) == float(np.min(ch.clearance(p)))
-
