@@ -582,14 +582,15 @@ namespace
 
         ~MetricPass()
         {
-            // back to this thread's list, unless large (2^21 doubles) or the list is full
+            // back to this thread's list, unless large (2^18 elements) or the list is full (two sets:
+            // a nested call's; what a thread keeps stays a few MB)
             if (!buf || !MetricBufferList::alive())
                 return;
             const oia::MetricParts &p = buf->parts;
             const size_t big = std::max({p.chord_len.capacity(), p.dchords.capacity(), p.qchords.capacity(),
                                          buf->tv.b.capacity(), buf->tv.x.capacity()});
             auto &list = MetricBufferList::get().free;
-            if (big <= (size_t(1) << 21) && list.size() < 4)
+            if (big <= (size_t(1) << 18) && list.size() < 2)
                 list.push_back(std::move(buf));
         }
 

@@ -24,7 +24,7 @@ namespace oia
         // function here holds a slot while calling another that uses it, and none calls back
         // into Python): its capacity stays, so a long path's buffers are not mapped and faulted
         // in again on every call (page faults cost more than the passes over them). Released on
-        // the way out above 2^21 elements.
+        // the way out above 2^18 elements (what a thread keeps stays a few MB).
         template <typename T, int Slot>
         struct Scratch
         {
@@ -33,7 +33,7 @@ namespace oia
             Scratch() : v(storage()) { v.clear(); }
             ~Scratch()
             {
-                if (v.capacity() > (size_t(1) << 21))
+                if (v.capacity() > (size_t(1) << 18))
                     std::vector<T>().swap(v);
             }
             Scratch(const Scratch &) = delete;
