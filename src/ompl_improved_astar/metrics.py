@@ -54,15 +54,15 @@ Lower is smoother; 0 for a straight path.
 resampling (the curvature of a dense curve; for a polyline ~ the largest
 corner angle / ``spacing``). 0 for a straight path.
 
-Implementation: the vertex reduction, the resampling and the clearance search
-run in the compiled core (``_core.dedup_indices``, ``reduce_indices``,
-``densify``, ``path_min_clearance``; src/cpp/metrics.cpp) with the same
-rules and libm calls as the NumPy / Python definitions, which
-tests/test_metrics.py keeps and compares them with; the heading changes
-stay NumPy's (its SIMD ``arctan2`` differs from libm's in the last bit), so
-every float metric is NumPy's. The curve turn count, an integer, is compiled
-(``_core.curve_turns``) with a margin around every threshold and +-pi inside
-which it defers to the NumPy count: the same count.
+Implementation: the vertex reduction, the resampling, the chord lengths, the sums and the
+clearance search run in the compiled core (``_core.MetricPass``, ``reduce_indices``,
+``densify``, ``path_min_clearance``; src/cpp/metrics.cpp) with the same rules, libm calls
+and summation order as the NumPy / Python definitions, which tests/test_metrics.py keeps and
+compares them with; the headings and the wrap of their changes stay NumPy's (its SIMD
+``arctan2`` differs from libm's in the last bit; a change below 2**-27 is its own wrap, one
+equal to an already wrapped change takes that wrap), so every float metric is NumPy's. The
+curve turn count, an integer, is compiled (``_core.curve_turns``) with a margin around every
+threshold and +-pi inside which it defers to the NumPy count: the same count.
 """
 
 from __future__ import annotations
