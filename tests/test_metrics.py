@@ -896,7 +896,7 @@ def _tiny_turn_paths(rng, count):
 
 
 def test_path_metrics_equal_the_definition_on_pipeline_outputs_and_tiny_turns():
-    # path_metrics' one compiled pass (metric_parts, turn_values): the wraps it takes from a tiny
+    # path_metrics' compiled pass (MetricPass: metric_parts, turn_values): the wraps it takes from a tiny
     # change itself or from the reduced path's equal change at the same vertex give the floats of
     # the definition (every turn set wrapped in full)
     rng = np.random.default_rng(12)
@@ -920,7 +920,7 @@ def test_path_metrics_equal_the_definition_on_pipeline_outputs_and_tiny_turns():
 
 
 def test_hypot_of_an_axis_aligned_chord_is_its_length():
-    # metric_parts skips hypot for a chord with a zero component: |dx| or |dy| is the value
+    # the core's metric_parts skips hypot for a chord with a zero component: |dx| or |dy| is the value
     rng = np.random.default_rng(9)
     x = np.exp2(rng.uniform(-1074.0, 1023.0, 200_000)) * rng.choice([-1.0, 1.0], 200_000)
     x = np.concatenate([x, [0.0, -0.0, 5e-324, np.finfo(np.float64).max]])

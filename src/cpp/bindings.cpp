@@ -455,69 +455,7 @@ namespace
         return oia::curve_turns(pts.data(), static_cast<int64_t>(pts.shape(0)), noise_coef, kmin);
     }
 
-    using ValueArray = nb::ndarray<nb::numpy, double, nb::ndim<1>>;
     using ConstValues = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
-    using ConstIndices = nb::ndarray<const int64_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
-
-    template <typename T>
-    nb::ndarray<nb::numpy, T, nb::ndim<1>> vector_1d(std::vector<T> &&v)
-    {
-        const size_t shape[1] = {v.size()};
-        return to_numpy<T>(std::move(v), shape);
-    }
-
-    // path_metrics' parts (metrics.h): (kept, chord lengths, q's chords, the resampling's chords or
-    // None, lbar, vpos or None); ValueError beyond max_points
-    nb::tuple metric_parts(const PointArray &pts, double tol_rad, double spacing, int64_t max_points)
-    {
-        require_columns(pts.shape(1), 2, "points");
-        oia::MetricParts o;
-        int status;
-        {
-            nb::gil_scoped_release release;
-            status = oia::metric_parts(pts.data(), static_cast<int64_t>(pts.shape(0)), tol_rad, spacing, max_points, o);
-        }
-        if (status == 2)
-            throw nb::value_error("more than max_points resampled points");
-        const size_t qshape[2] = {2, o.qchords.size() / 2};
-        auto qchords = to_numpy<double>(std::move(o.qchords), qshape);
-        nb::object dchords = nb::none(), vpos = nb::none();
-        if (!o.dchords.empty())
-        {
-            const size_t dshape[2] = {2, o.dchords.size() / 2};
-            dchords = nb::cast(to_numpy<double>(std::move(o.dchords), dshape));
-            vpos = nb::cast(vector_1d(std::move(o.vpos)));
-        }
-        return nb::make_tuple(vector_1d(std::move(o.kept)), vector_1d(std::move(o.chord_len)), qchords, dchords,
-                              vector_1d(std::move(o.lbar)), vpos);
-    }
-
-    // (d, b or None, x, fq, fd, dst, src) of metrics.h's turn_values
-    nb::tuple turn_values(const ConstValues &hq, std::optional<ConstValues> hd, std::optional<ConstIndices> vpos,
-                          double tiny)
-    {
-        const int64_t nq = static_cast<int64_t>(hq.shape(0));
-        const int64_t nd = hd ? static_cast<int64_t>(hd->shape(0)) : 0;
-        if (hd && (!vpos || static_cast<int64_t>(vpos->shape(0)) != nq + 1))
-            throw nb::value_error("vpos must hold one index per vertex (len(hq) + 1)");
-        if (hd && nq >= 1)
-            for (int64_t v = 0; v <= nq; ++v)
-            {
-                const int64_t at = vpos->data()[v];
-                if (at < 0 || at > nd || (v > 0 && at <= vpos->data()[v - 1]))
-                    throw nb::value_error("vpos must increase within the resampling");
-            }
-        oia::TurnValues o;
-        {
-            nb::gil_scoped_release release;
-            oia::turn_values(hq.data(), nq, hd ? hd->data() : nullptr, nd, hd ? vpos->data() : nullptr, tiny, o);
-        }
-        nb::object b = nb::none();
-        if (hd)
-            b = nb::cast(vector_1d(std::move(o.b)));
-        return nb::make_tuple(vector_1d(std::move(o.d)), b, vector_1d(std::move(o.x)), vector_1d(std::move(o.fq)),
-                              vector_1d(std::move(o.fd)), vector_1d(std::move(o.dst)), vector_1d(std::move(o.src)));
-    }
 
     // path_metrics in three steps around NumPy's arctan2 and complex exponential (metrics.h):
     // one object per call (not shared between threads), holding the parts between the steps.
@@ -928,15 +866,6 @@ NB_MODULE(_core, m)
           "metrics._curve_turns: the turns (maximal runs of samples turning the same way) of a sampled curve "
           "(libm atan2 / hypot, a +-2 pi wrap), or -1 when a heading change is too near a threshold or pi to "
           "decide it as NumPy's definition would.");
-    m.def("metric_parts", &metric_parts, "points"_a, "tol_rad"_a, "spacing"_a, "max_points"_a,
-          "metrics.path_metrics before the headings: (kept (reduce_indices), the chords' hypot lengths, the "
-          "reduced path's chords (2, m - 1: x, y), its resampling's (densify; None when that is the reduced path), "
-          "lbar of the resampling, the resampling's index of each reduced vertex or None). spacing <= 0: "
-          "no resampling. ValueError beyond max_points.");
-    m.def("turn_values", &turn_values, "hq"_a, "hd"_a.none(), "vpos"_a.none(), "tiny"_a,
-          "The wrapped heading changes of path_metrics known without the complex exponential (below tiny: "
-          "themselves; a resampling change equal to the reduced path's at its vertex: that one's wrap): "
-          "(d, b or None, x to wrap, their places fq in d and fd in b, dst, src with b[dst] = d[src]).");
     m.def("numpy_sum", [](const ConstValues &a) { return oia::numpy_sum(a.data(), static_cast<int64_t>(a.shape(0))); },
           "a"_a, "np.sum of a contiguous float64 array, by NumPy's pairwise summation (the same float).");
     nb::class_<MetricPass>(m, "MetricPass",

@@ -202,16 +202,6 @@ def curve_turns(points: Annotated[NDArray[numpy.float64], dict(shape=(None, None
     metrics._curve_turns: the turns (maximal runs of samples turning the same way) of a sampled curve (libm atan2 / hypot, a +-2 pi wrap), or -1 when a heading change is too near a threshold or pi to decide it as NumPy's definition would.
     """
 
-def metric_parts(points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], tol_rad: float, spacing: float, max_points: int) -> tuple:
-    """
-    metrics.path_metrics before the headings: (kept (reduce_indices), the chords' hypot lengths, the reduced path's chords (2, m - 1: x, y), its resampling's (densify; None when that is the reduced path), lbar of the resampling, the resampling's index of each reduced vertex or None). spacing <= 0: no resampling. ValueError beyond max_points.
-    """
-
-def turn_values(hq: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], hd: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)] | None, vpos: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)] | None, tiny: float) -> tuple:
-    """
-    The wrapped heading changes of path_metrics known without the complex exponential (below tiny: themselves; a resampling change equal to the reduced path's at its vertex: that one's wrap): (d, b or None, x to wrap, their places fq in d and fd in b, dst, src with b[dst] = d[src]).
-    """
-
 def numpy_sum(a: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> float:
     """
     np.sum of a contiguous float64 array, by NumPy's pairwise summation (the same float).
