@@ -27,8 +27,8 @@
 #include <nanobind/stl/vector.h>
 
 #include <algorithm>
-#include <complex>
 #include <cmath>
+#include <complex>
 #include <cstdint>
 #include <limits>
 #include <memory>
