@@ -151,3 +151,62 @@ def test_fallback_stage_flag_is_asked(pruning):
     r = plan(grid, (1.5, 8.5), (14.5, 8.5), checker=ch, pruning=pruning)
     for name, st_ in r.stages.items():
         assert st_.extras["collision_free"] == chordwise(GridSegmentChecker(grid), st_.points), name
+
+
+def _pinch_grid():
+    """Two obstacle cells touching at one corner (a pinch at (3, 3) in cell units) and a wall."""
+    occ = np.zeros((8, 9), bool)
+    occ[2, 2] = occ[3, 3] = True  # (row, col): cells (2, 2) and (3, 3) share the corner (3, 3)
+    occ[6, 1:8] = True
+    return OccupancyGrid(occ)
+
+
+def test_all_free_is_the_checkers_verdict_near_snapping_pinches_and_edges():
+    # pipeline._all_free answers the exact grid checker from the summed-area table where a
+    # chord's grown box is free: chords within the snapping band of a pinch corner, along and
+    # just off obstacle edges and the border, must get the chord-by-chord verdict
+    from ompl_improved_astar.pipeline import _all_free
+
+    rng = np.random.default_rng(3)
+    grid = _pinch_grid()
+    ch = GridSegmentChecker(grid)
+    offs = [0.0, 5e-10, -5e-10, 1e-9, -1e-9, 1.5e-9, -1.5e-9, 3e-9, -3e-9, 1e-7, -1e-7]
+    paths = []
+    for dx in offs:
+        for dy in offs:
+            # ends at (or within the band of) the pinch corner, from the free cells beside it
+            paths.append(np.array([[2.5, 3.5], [3.0 + dx, 3.0 + dy]]))
+            paths.append(np.array([[3.5, 2.5], [3.0 + dx, 3.0 + dy]]))
+            paths.append(np.array([[2.5, 3.5], [3.0 + dx, 3.0 + dy], [3.5, 2.5]]))
+            # along the wall's top edge and the grid's border
+            paths.append(np.array([[0.5, 6.0 + dy], [8.5, 6.0 + dx]]))
+            paths.append(np.array([[0.0 + dx, 0.5], [0.0 + dy, 5.5]]))
+            paths.append(np.array([[0.5, 8.0 + dy], [8.5, 8.0 + dx]]))
+    for _ in range(400):  # short random chords around the obstacles
+        a = rng.uniform([0.0, 0.0], [9.0, 8.0])
+        paths.append(np.array([a, a + rng.normal(scale=rng.choice([0.05, 0.5, 2.0]), size=2)]))
+    verdicts = []
+    for p in paths:
+        want = chordwise(GridSegmentChecker(grid), p)
+        assert _all_free(p, ch) == want, p.tolist()
+        verdicts.append(want)
+    assert 50 < sum(verdicts) < len(verdicts) - 50  # both verdicts were met
+
+
+def test_all_free_on_random_plans_and_shifted_paths():
+    from ompl_improved_astar.pipeline import _all_free
+
+    for seed in range(80):
+        q = random_query(seed)
+        if q is None:
+            continue
+        grid, start, goal, rng = q
+        r = plan(grid, start, goal, corner_cutting=bool(rng.integers(2)))
+        ch = GridSegmentChecker(grid)
+        for st_ in r.stages.values():
+            p = np.asarray(st_.points)
+            if len(p) < 2:
+                continue
+            for shift in (0.0, 0.3 * grid.resolution, 1e-9 * grid.resolution):
+                moved = p + shift
+                assert _all_free(moved, ch) == chordwise(ch, moved), (seed, shift)

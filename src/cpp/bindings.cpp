@@ -447,6 +447,14 @@ namespace
                                        border);
     }
 
+    // every chord free under the exact segment test (cell units; the line of sight's grid)
+    bool polyline_free_los(const LineOfSight &los, const PointArray &pts)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        nb::gil_scoped_release release;
+        return oia::polyline_free(los.grid, los.blocked, pts.data(), static_cast<int64_t>(pts.shape(0)));
+    }
+
     // metrics._curve_turns's count, or -1 when undecided (see metrics.h)
     int64_t curve_turns(const PointArray &pts, double noise_coef, double kmin)
     {
@@ -862,6 +870,8 @@ NB_MODULE(_core, m)
     m.def("path_min_clearance_los", &path_min_clearance_los, "line_of_sight"_a, "points"_a, "max_dist"_a, "border"_a,
           "path_min_clearance's value on the line of sight's grid, segments whose box grown by the bound holds no "
           "blocked cell (its summed-area table) not searched.");
+    m.def("polyline_free_los", &polyline_free_los, "line_of_sight"_a, "points"_a,
+          "segment_free of every chord (cell units): chords whose grown box holds no blocked cell need no test.");
     m.def("curve_turns", &curve_turns, "points"_a, "noise_coef"_a, "kmin"_a,
           "metrics._curve_turns: the turns (maximal runs of samples turning the same way) of a sampled curve "
           "(libm atan2 / hypot, a +-2 pi wrap), or -1 when a heading change is too near a threshold or pi to "

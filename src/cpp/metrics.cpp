@@ -3,6 +3,7 @@
 #include "metrics.h"
 
 #include "clearance.h"
+#include "line_of_sight.h"
 #include "smooth.h"
 
 #include <algorithm>
@@ -660,5 +661,33 @@ namespace oia
             v.max_curvature = mx;
         }
         return v;
+    }
+
+    bool polyline_free(const GridView &g, const BlockedCount &bc, const double *p, int64_t n)
+    {
+        const bool table = !bc.empty() && bc.cols == g.cols && bc.rows == g.rows;
+        const double cols = static_cast<double>(g.cols), rows = static_cast<double>(g.rows);
+        for (int64_t i = 0; i + 1 < n; ++i)
+        {
+            const double x0 = p[2 * i], y0 = p[2 * i + 1], x1 = p[2 * i + 2], y1 = p[2 * i + 3];
+            if (table)
+            {
+                // the chord's box grown past the snapping band (2 SNAP_EPS, and the rounding of
+                // coordinates this large): every point the exact test may snap a point of the chord
+                // to lies inside it; a box of free cells inside the grid holds no obstacle interior
+                // and no shared corner of two obstacle cells, so the chord is free
+                const double mag = std::max(std::max(std::fabs(x0), std::fabs(x1)), std::max(std::fabs(y0), std::fabs(y1)));
+                const double grow = 2e-9 + 1e-14 * mag;
+                const double lx = std::min(x0, x1) - grow, hx = std::max(x0, x1) + grow;
+                const double ly = std::min(y0, y1) - grow, hy = std::max(y0, y1) + grow;
+                if (lx >= 0.0 && ly >= 0.0 && hx < cols && hy < rows &&
+                    bc.box_free(static_cast<int64_t>(lx), static_cast<int64_t>(ly), static_cast<int64_t>(hx),
+                                static_cast<int64_t>(hy)))
+                    continue;
+            }
+            if (!segment_free(g, x0, y0, x1, y1))
+                return false;
+        }
+        return true;
     }
 }  // namespace oia

@@ -52,6 +52,12 @@ namespace oia
     double path_min_clearance(const GridView &g, const BlockedCount &bc, const double *pts, int64_t n, double max_dist,
                               bool border);
 
+    /// segment_free (line_of_sight.h) of every chord of pts (n, 2; cell units), the pipeline's
+    /// collision flag: a chord whose box, grown past the snapping band, lies inside the grid and
+    /// holds no blocked cell (bc, smooth.h) is free without the test (the box argument the
+    /// smoothing's hull boxes use); the others are tested. False at the first colliding chord.
+    bool polyline_free(const GridView &g, const BlockedCount &bc, const double *pts, int64_t n);
+
     /// metrics._curve_turns (inflection_points with curve=True) on pts (n, 2): dedup_indices, then
     /// the number of maximal runs of samples turning the same way, a sample turning when its
     /// heading change d (wrapped to (-pi, pi]) has |d| > noise = noise_coef * max|p| / lbar and

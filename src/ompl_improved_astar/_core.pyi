@@ -197,6 +197,11 @@ def path_min_clearance_los(line_of_sight: LineOfSight, points: Annotated[NDArray
     path_min_clearance's value on the line of sight's grid, segments whose box grown by the bound holds no blocked cell (its summed-area table) not searched.
     """
 
+def polyline_free_los(line_of_sight: LineOfSight, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> bool:
+    """
+    segment_free of every chord (cell units): chords whose grown box holds no blocked cell need no test.
+    """
+
 def curve_turns(points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], noise_coef: float, kmin: float) -> int:
     """
     metrics._curve_turns: the turns (maximal runs of samples turning the same way) of a sampled curve (libm atan2 / hypot, a +-2 pi wrap), or -1 when a heading change is too near a threshold or pi to decide it as NumPy's definition would.

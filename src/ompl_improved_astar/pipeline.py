@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from . import defaults
+from . import _core, defaults
 from ._checks import non_negative, positive, seconds
 from .checkers import GridSegmentChecker
 from .errors import InputError
@@ -205,9 +205,27 @@ def _stage(
     extras = dict(extras)
     extras["points"] = int(len(points))
     if free is None:
-        free = bool(segments_free(points, checker).all()) if len(points) > 1 else True
+        free = _all_free(points, checker) if len(points) > 1 else True
     extras["collision_free"] = free
     return Stage(name, points, float(time_s), m, extras)
+
+
+def _all_free(points: NDArray[np.float64], checker: SegmentChecker) -> bool:
+    """
+    ``segments_free(points, checker).all()``. For the library's exact grid checker itself (its
+    class, not a subclass) in the core (``_core.polyline_free_los``, on the grid's line of sight
+    and summed-area table): a chord whose box, grown past the checker's 1e-9 snapping band,
+    lies inside the grid with no blocked cell is free under the checker's rules (it cannot
+    meet an obstacle interior or a corner shared by two obstacle cells), the others get the
+    checker's own compiled segment test (its ``many``); the checker counts the chords as
+    ``many`` would.
+    """
+    if type(checker) is GridSegmentChecker:
+        from .simplify import _line_of_sight
+
+        checker.checks += len(points) - 1
+        return bool(_core.polyline_free_los(_line_of_sight(checker.grid), checker._units(points)))
+    return bool(segments_free(points, checker).all())
 
 
 def _smoothed_verdict(checker: SegmentChecker, sm: SmoothResult) -> bool | None:
