@@ -210,3 +210,22 @@ def test_all_free_on_random_plans_and_shifted_paths():
             for shift in (0.0, 0.3 * grid.resolution, 1e-9 * grid.resolution):
                 moved = p + shift
                 assert _all_free(moved, ch) == chordwise(ch, moved), (seed, shift)
+
+
+def test_the_checkers_counter_counts_every_flagged_chord():
+    # the flags taken without asking (the smoothed stage's verdict, the box-free chords) count
+    # their chords as asking them did: plan() leaves the exact grid checker's counter at the
+    # pruning's and smoothing's checks plus one per chord of every stage
+    occ = np.zeros((20, 20), bool)
+    occ[5:15, 8:12] = True
+    grid = OccupancyGrid(occ)
+    ch = GridSegmentChecker(grid)
+    r = plan(grid, (1.5, 10.5), (18.5, 10.5), checker=ch)
+    flagged = sum(len(st_.points) - 1 for st_ in r.stages.values())
+    ch2 = GridSegmentChecker(grid)
+    from ompl_improved_astar.pipeline import improve_path
+
+    imp = improve_path(r.stages["astar"].points, ch2, spacing=r.options["spacing"],
+                       grid_optimal=True, smoothing=True)
+    assert np.array_equal(imp.stages["smoothed"], r.stages["smoothed"].points)
+    assert ch.checks == ch2.checks + flagged

@@ -206,6 +206,8 @@ def _stage(
     extras["points"] = int(len(points))
     if free is None:
         free = _all_free(points, checker) if len(points) > 1 else True
+    elif type(checker) is GridSegmentChecker:
+        checker.checks += len(points) - 1  # (the chords the flag stands for, counted as asking them was)
     extras["collision_free"] = free
     return Stage(name, points, float(time_s), m, extras)
 
