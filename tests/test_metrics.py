@@ -366,6 +366,37 @@ def test_compiled_reduction_matches_on_edge_cases():
         _assert_reduction_matches(arc(1e3, 1e-2, n, centre=(-3e4, 7e4)))
 
 
+def _near_tolerance_paths(rng, tol, count):
+    """Paths whose vertices turn by tol (from the last kept one) give or take a few ulps up to a
+    relative 1e-9: the turn tests the compiled reduction decides from cross / dot products
+    (away from tol) and the ones it leaves to atan2 (at tol), at every heading and scale."""
+    paths = []
+    offsets = np.concatenate([[0.0], np.geomspace(1e-17, 1e-9, 40)])
+    for _ in range(count):
+        scale = float(rng.choice([1e-3, 1.0, 300.0]))
+        origin = rng.uniform(-1e3, 1e3, 2) * float(rng.choice([0.0, 1.0, 1e3]))
+        h = rng.uniform(-math.pi, math.pi)
+        pts = [origin]
+        for _ in range(int(rng.integers(2, 30))):
+            step = scale * rng.uniform(0.1, 2.0)
+            pts.append(pts[-1] + step * np.array([math.cos(h), math.sin(h)]))
+            rel = float(rng.choice(offsets)) * float(rng.choice([-1.0, 1.0]))
+            absolute = float(rng.choice([0.0, 1e-13, 2e-13, 1e-12])) * float(rng.choice([-1.0, 1.0]))
+            h += float(rng.choice([-1.0, 1.0])) * (tol * (1.0 + rel) + absolute)
+        pts.append(pts[-1] + scale * np.array([math.cos(h), math.sin(h)]))
+        paths.append(np.array(pts))
+    return paths
+
+
+def test_compiled_reduction_matches_near_the_tolerance():
+    # the compiled reduction decides most turns from the chords' cross and dot products and
+    # asks atan2 only within a margin of tol: the same vertices as the atan2 loop everywhere
+    rng = np.random.default_rng(20261225)
+    for tol in (1e-12, math.radians(1e-3), math.radians(0.5), 0.3, 0.99, 1.2, 3.0):
+        for p in _near_tolerance_paths(rng, tol, 120):
+            _assert_reduction_matches(p, tols=(tol,))
+
+
 @pytest.mark.parametrize("pruning", ["paper", "repeat", "taut"])
 def test_compiled_reduction_matches_on_pipeline_outputs(pruning):
     from ompl_improved_astar.metrics import _densify
@@ -417,6 +448,7 @@ def test_min_clearance_coarse_to_fine_equals_the_plain_pass():
         occ = random_occupancy(rng, 120, 150, density=density, block=int(rng.integers(1, 4)))
         occ[0, 0] = True  # at least one obstacle
         u8 = np.ascontiguousarray(occ, dtype=np.uint8)
+        los = _core.LineOfSight(u8)
         for n in (1, 2, 3, 128, 129, 130, 700, 3000):
             if rng.random() < 0.5:  # a smooth curve through (mostly) open space
                 t = np.linspace(0.0, 1.0, n)
@@ -430,6 +462,7 @@ def test_min_clearance_coarse_to_fine_equals_the_plain_pass():
                     want = _core.polyline_min_clearance(u8, pts, cap, border)
                     got = _core.path_min_clearance(u8, pts, cap, border)
                     assert got == want, (density, n, border, cap)
+                    assert _core.path_min_clearance_los(los, pts, cap, border) == want, (density, n, border, cap)
                     per_segment = np.asarray(_core.polyline_clearance(u8, pts, cap, border))
                     assert got == np.min(per_segment)
                     checked += 1
@@ -511,6 +544,9 @@ def _check_clearance_against_reference(occ, pts, border, caps, label):
         assert len(bad) == 0, (label, border, cap, bad[:5], got[bad[:5]], want[bad[:5]])
         assert _core.polyline_min_clearance(u8, pts, cap, border) == np.min(want), (label, border, cap)
         assert _core.path_min_clearance(u8, pts, cap, border) == np.min(want), (label, border, cap)
+        # with the summed-area table (the line of sight's): the boxes it skips hold no nearer square
+        los = _core.LineOfSight(u8)
+        assert _core.path_min_clearance_los(los, pts, cap, border) == np.min(want), (label, border, cap)
     return ref
 
 
@@ -821,3 +857,159 @@ def test_path_metrics_equal_the_definition_bit_for_bit():
         for spacing in (0.1, 0.25):
             got = path_metrics(p, spacing=spacing)
             assert got == _path_metrics_reference(p, spacing)
+
+
+def test_tiny_heading_changes_are_their_own_wrap():
+    # metrics._TINY: below it angle(exp(1j x)) is x itself (exp(1j x) == 1 + 1j x exactly, then
+    # arctan2(x, 1) == x), which path_metrics uses instead of the complex exponential
+    from ompl_improved_astar.metrics import _TINY, _wrapped
+
+    rng = np.random.default_rng(8)
+    mags = np.concatenate([np.exp2(rng.uniform(-1074.0, math.log2(_TINY), 400_000)),
+                           np.nextafter(_TINY, 0.0) * (1.0 - rng.uniform(0.0, 1e-6, 1000)),
+                           [5e-324, np.nextafter(_TINY, 0.0)]])
+    x = mags * rng.choice([-1.0, 1.0], len(mags))
+    assert np.all(np.abs(x) < _TINY)
+    z = np.exp(1j * x)
+    assert np.array_equal(z.real, np.ones_like(x)) and np.array_equal(z.imag, x)
+    assert np.array_equal(np.angle(z), x)
+    # and _wrapped, which evaluates only the others, gives the full expression's values
+    mixed = np.concatenate([x[:2000], rng.uniform(-6.2, 6.2, 2000), np.zeros(50), -np.zeros(50)])
+    rng.shuffle(mixed)
+    assert np.array_equal(_wrapped(mixed), np.angle(np.exp(1j * mixed)))
+
+
+def _tiny_turn_paths(rng, count):
+    """Polylines whose vertices turn by amounts around metrics._TINY (and by 0), resampled finely:
+    the turn changes on both sides of the threshold where path_metrics stops wrapping."""
+    from ompl_improved_astar.metrics import _TINY
+
+    paths = []
+    for _ in range(count):
+        h = rng.uniform(-math.pi, math.pi)
+        pts = [rng.uniform(-100.0, 100.0, 2)]
+        for _ in range(int(rng.integers(3, 40))):
+            pts.append(pts[-1] + rng.uniform(0.05, 3.0) * np.array([math.cos(h), math.sin(h)]))
+            h += float(rng.choice([0.0, 0.5, 0.99, 1.0, 1.01, 2.0, 1e3])) * _TINY * float(rng.choice([-1.0, 1.0]))
+        paths.append(np.array(pts))
+    return paths
+
+
+def test_path_metrics_equal_the_definition_on_pipeline_outputs_and_tiny_turns():
+    # path_metrics' compiled pass (MetricPass: metric_parts, turn_values): the wraps it takes from a tiny
+    # change itself or from the reduced path's equal change at the same vertex give the floats of
+    # the definition (every turn set wrapped in full)
+    rng = np.random.default_rng(12)
+    paths = _tiny_turn_paths(rng, 40)
+    for name in ("64room_005", "Paris_1_256"):
+        from ompl_improved_astar.io.scenarios import read_scenarios
+
+        grid = OccupancyGrid.from_movingai(movingai(f"{name}.map"))
+        longest = sorted(read_scenarios(movingai(f"{name}.map.scen")), key=lambda s: (s.optimal_length, s.index))
+        for sc in longest[-2:]:
+            for pruning in ("paper", "taut"):
+                r = plan(grid, sc.start, sc.goal, cells=True, pruning=pruning)
+                paths += [st_.points for st_ in r.stages.values()]
+    for p in paths:
+        p = np.ascontiguousarray(p, dtype=np.float64)
+        for spacing in (0.05, 0.25, 1.0):
+            assert path_metrics(p, spacing=spacing) == _path_metrics_reference(p, spacing)
+        got = path_metrics(p)  # no resampling: the reduced path's turns
+        want = _path_metrics_reference(p, 1e9)
+        assert got == want
+
+
+def test_hypot_of_an_axis_aligned_chord_is_its_length():
+    # the core's metric_parts skips hypot for a chord with a zero component: |dx| or |dy| is the value
+    rng = np.random.default_rng(9)
+    x = np.exp2(rng.uniform(-1074.0, 1023.0, 200_000)) * rng.choice([-1.0, 1.0], 200_000)
+    x = np.concatenate([x, [0.0, -0.0, 5e-324, np.finfo(np.float64).max]])
+    for zero in (0.0, -0.0):
+        assert np.array_equal(np.hypot(x, zero), np.abs(x))
+        assert np.array_equal(np.hypot(zero, x), np.abs(x))
+
+
+def test_arctan2_of_contiguous_rows_equals_that_of_columns():
+    # path_metrics takes the headings of chords stored as (2, k) rows (contiguous), the definition
+    # of (k, 2) columns (strided): NumPy's arctan2 must give the same value per element either way
+    rng = np.random.default_rng(10)
+    for k in list(range(1, 40)) + [127, 128, 129, 1000, 20_001]:
+        a = rng.normal(size=(k, 2)) * np.exp2(rng.uniform(-30.0, 30.0, (k, 1)))
+        a[rng.random(k) < 0.2, int(rng.integers(2))] = 0.0
+        rows = np.ascontiguousarray(a.T)
+        assert np.array_equal(np.arctan2(rows[1], rows[0]), np.arctan2(a[:, 1], a[:, 0])), k
+
+
+def _metric_test_paths():
+    rng = np.random.default_rng(14)
+    grid = OccupancyGrid.load(MAPS / "paper40.map")
+    paths = [_random_path(rng, int(n)) for n in rng.integers(3, 3000, 12)]
+    for pruning in ("paper", "taut"):
+        paths += [st_.points for st_ in plan(grid, (1.5, 1.5), (38.5, 38.5), pruning=pruning).stages.values()]
+    return [np.ascontiguousarray(p, dtype=np.float64) for p in paths], GridSegmentChecker(grid)
+
+
+def test_path_metrics_from_threads_and_nested_calls_equal_the_sequential_ones():
+    # path_metrics keeps per-thread work arrays (metrics._Scratch) and the core's buffers per
+    # thread: concurrent calls (the core releases the GIL) and a nested call on a thread whose
+    # arrays are in use (it takes fresh ones) give the sequential values
+    from concurrent.futures import ThreadPoolExecutor
+
+    from ompl_improved_astar import metrics as M
+
+    paths, ch = _metric_test_paths()
+    jobs = [(p, curve, spacing) for p in paths for curve in (False, True) for spacing in (None, 0.05, 0.25)]
+    want = [path_metrics(p, ch, curve=curve, spacing=spacing) for p, curve, spacing in jobs]
+    for p, _, spacing in jobs[::7]:
+        assert path_metrics(p, spacing=spacing) == _path_metrics_reference(p, 1e9 if spacing is None else spacing)
+    with ThreadPoolExecutor(4) as pool:
+        for _ in range(3):
+            got = list(pool.map(lambda j: path_metrics(j[0], ch, curve=j[1], spacing=j[2]), jobs[::-1]))
+            assert got[::-1] == want
+    M._scratch.busy = True  # as if a call on this thread were under way
+    try:
+        assert [path_metrics(p, ch, curve=curve, spacing=spacing) for p, curve, spacing in jobs] == want
+    finally:
+        M._scratch.busy = False
+
+
+def test_path_metrics_beyond_the_scratch_cap_equal_the_sequential_ones(monkeypatch):
+    # arrays longer than metrics._SCRATCH_CAP are not kept: fresh ones, the same values
+    from ompl_improved_astar import metrics as M
+
+    paths, ch = _metric_test_paths()
+    want = [path_metrics(p, ch, curve=True, spacing=0.05) for p in paths]
+    monkeypatch.setattr(M, "_SCRATCH_CAP", 16)
+    monkeypatch.setattr(M, "_scratch", M._Scratch())
+    assert [path_metrics(p, ch, curve=True, spacing=0.05) for p in paths] == want
+    assert all(len(a) <= 16 for a in M._scratch.arrays.values())
+
+
+def test_compiled_pairwise_sum_is_numpys():
+    # the metric sums are taken in the core by NumPy's pairwise summation: the same float as np.sum
+    from ompl_improved_astar import _core
+
+    rng = np.random.default_rng(15)
+    for n in list(range(0, 300)) + [511, 1000, 8191, 8192, 8193, 20_001, 100_003]:
+        a = rng.normal(size=n) * np.exp2(rng.uniform(-30.0, 30.0, n))
+        assert _core.numpy_sum(a) == np.sum(a), n
+        b = np.abs(a)
+        assert _core.numpy_sum(b) == np.sum(b), n
+
+
+@pytest.mark.parametrize("name", ["64room_005", "Paris_1_256", "maze512-1-0"])
+def test_curve_min_clearance_with_the_table_is_the_checkers(name):
+    # path_metrics(curve=True) takes the exact grid checker's min_clearance with the grid's
+    # summed-area table (metrics._grid_min_clearance): the checker's own value, and the minimum
+    # of its per-segment clearances
+    from ompl_improved_astar.io.scenarios import read_scenarios
+
+    grid = OccupancyGrid.from_movingai(movingai(f"{name}.map"))
+    ch = GridSegmentChecker(grid)
+    longest = sorted(read_scenarios(movingai(f"{name}.map.scen")), key=lambda s: (s.optimal_length, s.index))
+    for sc in longest[-3:] + longest[:: max(1, len(longest) // 5)]:
+        r = plan(grid, sc.start, sc.goal, cells=True)
+        for st_ in r.stages.values():
+            p = np.asarray(st_.points)
+            got = path_metrics(p, ch, curve=True)["min_clearance"]
+            assert got == ch.min_clearance(p) == float(np.min(ch.clearance(p)))

@@ -43,6 +43,21 @@ namespace oia
     /// Exact: the minimum does not depend on the order, and the bound is a segment's own value.
     double path_min_clearance(const GridView &g, const double *pts, int64_t n, double max_dist, bool border);
 
+    struct BlockedCount;
+
+    /// path_min_clearance (the same value) with the grid's summed-area table bc (smooth.h; of the
+    /// same grid): after the coarse pass, a segment whose box grown by the bound so far holds no
+    /// blocked cell (and, with border, stays inside the grid) has no square nearer than the
+    /// bound and is not searched. Long chords of open corridors and curves cost a table look-up.
+    double path_min_clearance(const GridView &g, const BlockedCount &bc, const double *pts, int64_t n, double max_dist,
+                              bool border);
+
+    /// segment_free (line_of_sight.h) of every chord of pts (n, 2; cell units), the pipeline's
+    /// collision flag: a chord whose box, grown past the snapping band, lies inside the grid and
+    /// holds no blocked cell (bc, smooth.h) is free without the test (the box argument the
+    /// smoothing's hull boxes use); the others are tested. False at the first colliding chord.
+    bool polyline_free(const GridView &g, const BlockedCount &bc, const double *pts, int64_t n);
+
     /// metrics._curve_turns (inflection_points with curve=True) on pts (n, 2): dedup_indices, then
     /// the number of maximal runs of samples turning the same way, a sample turning when its
     /// heading change d (wrapped to (-pi, pi]) has |d| > noise = noise_coef * max|p| / lbar and
@@ -54,6 +69,59 @@ namespace oia
     /// noise or of kmin * lbar, within 1e-9 of pi, a chord that is not finite) it returns -1,
     /// undecided (the caller counts the definition's way). Otherwise the definition's count.
     int64_t curve_turns(const double *pts, int64_t n, double noise_coef, double kmin);
+
+    /// What metrics.path_metrics computes of a path before the heading changes (NumPy's SIMD
+    /// arctan2, which libm's atan2 does not match bit for bit, gives the headings), in one pass.
+    struct MetricParts
+    {
+        std::vector<int64_t> kept;       ///< reduce_indices(pts, tol_rad): the reduced path q (m points)
+        std::vector<double> chord_len;   ///< hypot of every chord of pts (n - 1): the length's terms
+        std::vector<double> qchords;     ///< q's chords, (2, m - 1): the x components, then the y
+        std::vector<double> dchords;     ///< chords of q's resampling, (2, md - 1); empty when it is q
+        std::vector<double> lbar;        ///< 0.5 (L_j + L_j+1) over the resampling's chord lengths L
+        std::vector<int64_t> vpos;       ///< the resampling's index of each vertex of q (with dchords)
+    };
+
+    /// MetricParts of pts (n, 2): the reduction, the chord lengths (std::hypot, NumPy's hypot:
+    /// glibc's), and, when spacing > 0 and q has at least 3 points, densify(q, spacing) (the
+    /// same points, so the same chords; a chord that is not split is q's own chord, its length
+    /// q's). The resampling is q itself (no dchords) without spacing, below 3 points or when no
+    /// chord is split. Returns 0, or 2 when the resampling would make more than max_points
+    /// points (as densify).
+    int metric_parts(const double *pts, int64_t n, double tol_rad, double spacing, int64_t max_points,
+                     MetricParts &out);
+
+    /// The wrapped heading changes angle(exp(1j dh)) of metrics.path_metrics where they are known
+    /// without evaluating the complex exponential: dh = h[i + 1] - h[i] of the reduced path's
+    /// headings hq (nq) and of its resampling's hd (nd; nd = 0: none), the change of magnitude
+    /// below `tiny` (2^-27) being its own wrap (+0 for a zero), and a resampling change equal to
+    /// the reduced path's at the same vertex (vpos) that one's wrap. Every other change is
+    /// listed: x (the values: the reduced path's first), fq / fd (their places in d / b), and
+    /// dst / src (b[dst] = d[src] once d is complete).
+    struct TurnValues
+    {
+        std::vector<double> d, b, x;
+        std::vector<int64_t> fq, fd, dst, src;
+    };
+    void turn_values(const double *hq, int64_t nq, const double *hd, int64_t nd, const int64_t *vpos, double tiny,
+                     TurnValues &out);
+
+    /// np.sum of a contiguous float64 array a (n): 0.0 + NumPy's pairwise summation (blocks of up
+    /// to 128 summed with eight accumulators, larger ones halved at a multiple of 8), the same
+    /// additions in the same order, so the same float (tests/test_metrics.py compares).
+    double numpy_sum(const double *a, int64_t n);
+
+    /// The float metrics of metrics.path_metrics from its parts and complete turn values (the
+    /// wraps w of tv.x written into d and b): length (np.sum of the chord lengths), the number
+    /// of turns of q (len(d)), turning angle (np.sum |d|), smoothness (np.sum b * b / lbar; 0
+    /// without turns) and max curvature (max |b| / lbar; 0 without turns). b is d when the
+    /// resampling is q.
+    struct MetricValues
+    {
+        double length, turning_angle, smoothness, max_curvature;
+        int64_t turns;
+    };
+    MetricValues metric_values(const MetricParts &parts, TurnValues &tv, const double *w, int64_t nw);
 }  // namespace oia
 
 #endif

@@ -192,10 +192,48 @@ def path_min_clearance(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(Non
     polyline_min_clearance's value, found coarse to fine (a first pass over ~64 spread segments bounds the search of every segment): fast on long curves through open space.
     """
 
+def path_min_clearance_los(line_of_sight: LineOfSight, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], max_dist: float, border: bool) -> float:
+    """
+    path_min_clearance's value on the line of sight's grid, segments whose box grown by the bound holds no blocked cell (its summed-area table) not searched.
+    """
+
+def polyline_free_los(line_of_sight: LineOfSight, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> bool:
+    """
+    segment_free of every chord (cell units): chords whose grown box holds no blocked cell need no test.
+    """
+
 def curve_turns(points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], noise_coef: float, kmin: float) -> int:
     """
     metrics._curve_turns: the turns (maximal runs of samples turning the same way) of a sampled curve (libm atan2 / hypot, a +-2 pi wrap), or -1 when a heading change is too near a threshold or pi to decide it as NumPy's definition would.
     """
+
+def numpy_sum(a: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> float:
+    """
+    np.sum of a contiguous float64 array, by NumPy's pairwise summation (the same float).
+    """
+
+class MetricPass:
+    """
+    metrics.path_metrics around NumPy's arctan2 and complex exponential: metric_parts at construction, then sizes(), chords(qx, qy, dx, dy) -> headings -> turns(hq, hd, tiny, z) -> wraps -> finish(w). One per call (not shared between threads).
+    """
+
+    def __init__(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], tol_rad: float, spacing: float, max_points: int) -> None: ...
+
+    def sizes(self) -> tuple:
+        """(chords of the reduced path, of its resampling or 0)."""
+
+    def chords(self, qx: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')], qy: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')], dx: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')] | None, dy: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')] | None) -> None:
+        """Write the chords' components (the resampling's when it differs)."""
+
+    def turns(self, hq: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], hd: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)] | None, tiny: float, z: Annotated[NDArray[numpy.complex128], dict(shape=(None,), order='C', device='cpu')]) -> int:
+        """
+        Write the heading changes still to wrap into z as complex 0 + 1j x (below tiny: their own wrap); returns their number.
+        """
+
+    def finish(self, w: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> tuple:
+        """
+        (length, turns, turning angle, smoothness, max curvature) given the wraps of turns()' values.
+        """
 
 def taut_polyline(occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int, int, int]:
     """

@@ -54,21 +54,22 @@ Lower is smoother; 0 for a straight path.
 resampling (the curvature of a dense curve; for a polyline ~ the largest
 corner angle / ``spacing``). 0 for a straight path.
 
-Implementation: the vertex reduction, the resampling and the clearance search
-run in the compiled core (``_core.dedup_indices``, ``reduce_indices``,
-``densify``, ``path_min_clearance``; src/cpp/metrics.cpp) with the same
-rules and libm calls as the NumPy / Python definitions, which
-tests/test_metrics.py keeps and compares them with; the heading changes
-stay NumPy's (its SIMD ``arctan2`` differs from libm's in the last bit), so
-every float metric is NumPy's. The curve turn count, an integer, is compiled
-(``_core.curve_turns``) with a margin around every threshold and +-pi inside
-which it defers to the NumPy count: the same count.
+Implementation: the vertex reduction, the resampling, the chord lengths, the sums and the
+clearance search run in the compiled core (``_core.MetricPass``, ``reduce_indices``,
+``densify``, ``path_min_clearance``; src/cpp/metrics.cpp) with the same rules, libm calls
+and summation order as the NumPy / Python definitions, which tests/test_metrics.py keeps and
+compares them with; the headings and the wrap of their changes stay NumPy's (its SIMD
+``arctan2`` differs from libm's in the last bit; a change below 2**-27 is its own wrap, one
+equal to an already wrapped change takes that wrap), so every float metric is NumPy's. The
+curve turn count, an integer, is compiled (``_core.curve_turns``) with a margin around every
+threshold and +-pi inside which it defers to the NumPy count: the same count.
 """
 
 from __future__ import annotations
 
 import logging
 import math
+import threading
 
 import numpy as np
 
@@ -216,17 +217,111 @@ def _turns_of(
     return _wrapped(np.diff(heading)), 0.5 * (lens[:-1] + lens[1:])
 
 
+#: heading changes of a smaller magnitude are their own wrap: ``exp(1j x)`` is ``1 + 1j x``
+#: exactly there (glibc's sincos: ``sin x = x``, ``cos x = 1`` below 2**-27; correctly rounded,
+#: also) and ``arctan2(x, 1) = x`` (tests/test_metrics.py checks both over the range)
+_TINY = 2.0**-27
+
+
 def _wrapped(dh: NDArray[np.float64]) -> NDArray[np.float64]:
     """``angle(exp(1j dh))``, the heading changes wrapped to (-pi, pi], evaluated only where
-    ``dh`` is not 0 (whose wrap is 0): most of a resampled polyline's changes are exactly 0
-    (the parts of one segment), and the complex exponential is the costly part. The same
-    values: both functions are elementwise."""
-    nz = np.flatnonzero(dh)
-    if len(nz) == len(dh):
+    ``|dh| >= _TINY`` (a smaller change is its own wrap, a zero's +0): most of a resampled
+    polyline's changes are exactly 0 or rounding noise (the parts of one segment), and the
+    complex exponential is the costly part. The same values: both functions are elementwise."""
+    big = np.flatnonzero(np.abs(dh) >= _TINY)
+    if len(big) == len(dh):
         return np.angle(np.exp(1j * dh))
-    out = np.zeros_like(dh)
-    out[nz] = np.angle(np.exp(1j * dh[nz]))
+    out = dh + 0.0  # (-0.0 + 0.0 is +0.0)
+    out[big] = np.angle(np.exp(1j * dh[big]))
     return out
+
+
+class _Scratch(threading.local):
+    """Per-thread work arrays of :func:`_metric_values`, kept between calls: arrays of a long
+    path freed and allocated again on every call are mapped and faulted in again by the
+    allocator each time, which costs more than the passes over them. Up to ``_SCRATCH_CAP``
+    elements per array are kept; ``busy`` guards against a nested call on the same thread
+    (it then takes fresh arrays)."""
+
+    def __init__(self) -> None:
+        self.arrays: dict[str, NDArray] = {}
+        self.busy = False
+
+    def get(self, key: str, n: int, dtype: type = np.float64) -> NDArray:
+        a = self.arrays.get(key)
+        if a is None or len(a) < n:
+            if n > _SCRATCH_CAP:
+                return np.empty(n, dtype)
+            a = self.arrays[key] = np.empty(min(max(n, 2 * (0 if a is None else len(a))), _SCRATCH_CAP), dtype)
+        return a[:n]
+
+
+#: the largest work array :class:`_Scratch` keeps (elements)
+_SCRATCH_CAP = 1 << 18
+_scratch = _Scratch()
+
+
+def _metric_values(p: NDArray[np.float64], tol: float, spacing: float | None) -> tuple[float, int, float, float, float]:
+    """
+    :func:`path_metrics`' length, turn count of the reduced vertices q, turning angle,
+    smoothness and maximum curvature: the values of the definition (:func:`_turns_of` of q and
+    of ``_densify(q, spacing)``, the sums by ``np.sum``), computed in three compiled steps
+    around NumPy's arctan2 and complex exponential (``_core.MetricPass``).
+
+    1. ``metric_parts``: the reduction, the resampling and the chord lengths (libm's hypot,
+       NumPy's; a chord that is one of ``p``'s or q's is measured once).
+    2. NumPy's arctan2 gives the headings (its SIMD values, which libm's do not match bit for
+       bit; on the chords' components as contiguous rows, lane by lane the values it gives the
+       (n, 2) columns, ~3x faster than gathering a column); ``turn_values`` takes their
+       differences and fills in the wraps known without the complex exponential: a change
+       below ``_TINY`` is its own, and a resampling change equal to q's at the same vertex (an
+       unsplit chord either side: the same operands) has q's. Only the rest go through
+       ``angle(exp(1j x))`` (``1j x`` made by the core, the exponential in place, the angle
+       ``arctan2(imag, real)`` as ``np.angle`` takes it), in one call.
+    3. ``metric_values``: the sums by NumPy's pairwise summation (the same additions in the
+       same order), the maximum.
+
+    The same floats as the definition (tests/test_metrics.py). The arrays between the steps
+    are this thread's scratch (:class:`_Scratch`).
+    """
+    try:
+        mp = _core.MetricPass(p, tol, 0.0 if spacing is None else spacing, MAX_RESAMPLED_POINTS)
+    except ValueError:
+        _densify(_reduce(p, tol), float(spacing))  # type: ignore[arg-type]  # raises the spacing error
+        raise  # pragma: no cover - _densify raised
+    sc = _scratch
+    if sc.busy:  # a nested call on this thread (e.g. from a signal handler)
+        return _metric_values_fresh(mp)
+    sc.busy = True
+    try:
+        nq, nd = mp.sizes()
+        qx, qy, hq = sc.get("qx", nq), sc.get("qy", nq), sc.get("hq", nq)
+        hd = None
+        if nd:
+            dx, dy = sc.get("dx", nd), sc.get("dy", nd)
+            mp.chords(qx, qy, dx, dy)
+            hd = np.arctan2(dy, dx, out=sc.get("hd", nd))
+        else:
+            mp.chords(qx, qy, None, None)
+        np.arctan2(qy, qx, out=hq)
+        z = sc.get("z", nq + nd, np.complex128)
+        z = z[: mp.turns(hq, hd, _TINY, z)]
+        np.exp(z, out=z)
+        w = sc.get("w", len(z))
+        np.arctan2(z.imag, z.real, out=w)  # np.angle(z)
+        return mp.finish(w)
+    finally:
+        sc.busy = False
+
+
+def _metric_values_fresh(mp: _core.MetricPass) -> tuple[float, int, float, float, float]:
+    """:func:`_metric_values`' steps with fresh arrays."""
+    nq, nd = mp.sizes()
+    qx, qy, dx, dy = np.empty(nq), np.empty(nq), np.empty(nd), np.empty(nd)
+    mp.chords(qx, qy, dx if nd else None, dy if nd else None)
+    z = np.empty(nq + nd, np.complex128)
+    z = z[: mp.turns(np.arctan2(qy, qx), np.arctan2(dy, dx) if nd else None, _TINY, z)]
+    return mp.finish(np.angle(np.exp(z)))
 
 
 def _check_spacing(spacing: float | None) -> float | None:
@@ -397,13 +492,36 @@ def _capabilities(checker: object) -> tuple[bool, bool, bool]:
             isinstance(checker, GridBackedChecker))
 
 
+#: paths of this many points or more take the grid's summed-area table (:func:`_grid_min_clearance`;
+#: a sampled curve's chords mostly skip their search; a grid path's cell-centre chords, which tie with
+#: the bound, skip little and pay the look-ups)
+_TABLE_MIN_POINTS = 64
+
+
+def _grid_min_clearance(checker: GridSegmentChecker, p: NDArray[np.float64]) -> float:
+    """``checker.min_clearance(p)`` (the same value: the same points in cell units, the same
+    cap, the same coarse pass) with the grid's summed-area table: a segment whose box grown by
+    the bound so far holds no blocked cell is not searched (``_core.path_min_clearance_los``).
+    The table is the line of sight's, built once per grid (plan()'s pruning and smoothing have
+    built it already)."""
+    from .simplify import _line_of_sight
+
+    u = checker._units(p)
+    d = _core.path_min_clearance_los(_line_of_sight(checker.grid), u, checker._cap(math.inf), False)
+    return float(d) * checker.grid.resolution
+
+
 def _min_clearance(p: NDArray[np.float64], checker: object) -> float | None:
-    """:func:`min_clearance` of an :func:`as_path` array."""
+    """:func:`min_clearance` of an :func:`as_path` array (the exact grid checker's value for a
+    path of ``_TABLE_MIN_POINTS`` or more from :func:`_grid_min_clearance`, the same value)."""
     has_clearance, has_min, grid_backed = _capabilities(checker)
     if has_min:
         if grid_backed and not checker.grid.occupied.any():  # type: ignore[attr-defined]
             return None  # no obstacle: the clearance is unbounded (the search would report its cap)
-        m = float(checker.min_clearance(p))  # type: ignore[attr-defined]
+        if type(checker) is GridSegmentChecker and len(p) >= _TABLE_MIN_POINTS:
+            m = _grid_min_clearance(checker, p)
+        else:
+            m = float(checker.min_clearance(p))  # type: ignore[attr-defined]
     elif has_clearance:
         c = np.asarray(checker.clearance(p), dtype=np.float64)  # type: ignore[attr-defined]
         m = float(np.min(c)) if c.size else math.inf
@@ -433,17 +551,13 @@ def path_metrics(
     p = as_path(points, min_points=1)
     tol = math.radians(_check_tol(tol_deg))
     spacing = _check_spacing(spacing)
-    q = _reduce(p, tol)  # once: both turn sets below start from the same reduced vertices
-    d, lbar0 = _turns_of(q)
-    dense = _densify(q, spacing) if spacing is not None and len(q) >= 3 else q
-    # a curve sampled at spacing or finer is its own resampling: the same turns
-    b, lbar = (d, lbar0) if dense is q else _turns_of(dense)
+    length, turns, turning, smooth, kmax = _metric_values(p, tol, spacing)
     out: dict[str, float | int | None] = {
-        "length": float(np.sum(np.hypot(*np.diff(p, axis=0).T))),  # path_length(p)
-        "inflection_points": _curve_turns(p, DEFAULT_MIN_CURVATURE) if curve else int(len(d)),
-        "turning_angle": float(np.sum(np.abs(d))),
-        "smoothness": float(np.sum(b * b / lbar)) if len(b) else 0.0,
-        "max_curvature": float(np.max(np.abs(b) / lbar)) if len(b) else 0.0,
+        "length": length,  # path_length(p)
+        "inflection_points": _curve_turns(p, DEFAULT_MIN_CURVATURE) if curve else turns,
+        "turning_angle": turning,
+        "smoothness": smooth,
+        "max_curvature": kmax,
     }
     if checker is not None and _capabilities(checker)[0]:
         out["min_clearance"] = _min_clearance(p, checker)
