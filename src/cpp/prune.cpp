@@ -26,9 +26,9 @@ namespace oia
         {
             L.assign(static_cast<size_t>(std::max<int64_t>(n, 0)), 0.0);
             for (int64_t i = 1; i < n; ++i)
-            {  // (an axis step without the libm call: the bounds only need the length up to rounding)
-                const double dx = p[2 * i] - p[2 * i - 2], dy = p[2 * i + 1] - p[2 * i - 1];
-                L[i] = L[i - 1] + (dx == 0.0 ? std::fabs(dy) : dy == 0.0 ? std::fabs(dx) : std::hypot(dx, dy));
+            {  // (axis and diagonal steps without the libm call: the bounds only need the length up to rounding)
+                const double dx = std::fabs(p[2 * i] - p[2 * i - 2]), dy = std::fabs(p[2 * i + 1] - p[2 * i - 1]);
+                L[i] = L[i - 1] + (dx == 0.0 ? dy : dy == 0.0 ? dx : dx == dy ? dx * SQRT2 : std::hypot(dx, dy));
             }
         }
 
@@ -150,7 +150,7 @@ namespace oia
                 return Run{c0, c1, r0, r1, static_cast<double>(c0) + MU, static_cast<double>(c1 + 1) - MU,
                            static_cast<double>(r0) + MU, static_cast<double>(r1 + 1) - MU};
             }
-            static constexpr int CAP = 8;
+            static constexpr int CAP = 4;
             static constexpr int64_t RUN_CAP = 512;
             Run runs_[CAP];
             int size_ = 0;
@@ -170,38 +170,25 @@ namespace oia
             }
         };
 
-        constexpr int64_t BLOCK = 32;  // the smallest block; each level above groups FANOUT blocks
-        constexpr int64_t FANOUT = 4;
+        constexpr int BLOCK_SHIFT = 4, FANOUT_SHIFT = 1;
+        constexpr int64_t BLOCK = int64_t(1) << BLOCK_SHIFT;  // the smallest block; each level above groups FANOUT blocks
+        constexpr int64_t FANOUT = int64_t(1) << FANOUT_SHIFT;
+        constexpr int RUN_SHIFT = 5;  // blocks of at most 2^RUN_SHIFT points also get the run test
+
+        // the four sign pairs (sx, sy) of the quadrant forms below: |u| + |v| = max over them of sx u + sy v
+        constexpr double SGX[4] = {1.0, 1.0, -1.0, -1.0};
+        constexpr double SGY[4] = {1.0, -1.0, 1.0, -1.0};
 
         struct BlockBound
         {
-            double lo = INFINITY;   ///< min lo over the block
-            double a = INFINITY;    ///< min (ilo - eoff) (-inf: some point has no interval)
+            /// min over the block of lo_x - 1.5 (sx x_x + sy y_x) per sign pair: then
+            /// min_x (lo_x - 1.5 M(s, x)) = min over the pairs of (q + 1.5 (sx x_s + sy y_s)), exactly
+            double q[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
+            /// the same with ilo - eoff and M (-inf: some point has no interval)
+            double a[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
             double ihi = 0.0;       ///< max |ihi|
             double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;  ///< bounding box
         };
-
-        void block_bounds(const double *p, int64_t n, const double *lo, const double *ilo, const double *ihi,
-                          const std::vector<double> &eoff, int64_t size, std::vector<BlockBound> &out)
-        {
-            out.assign(static_cast<size_t>((n + size - 1) / size), BlockBound{});
-            for (int64_t i = 0; i < n; ++i)
-            {
-                BlockBound &b = out[static_cast<size_t>(i / size)];
-                if (lo != nullptr)
-                    b.lo = std::min(b.lo, lo[i]);
-                if (ilo != nullptr)
-                {
-                    b.a = std::isnan(ilo[i]) ? -INFINITY : std::min(b.a, ilo[i] - eoff[i]);
-                    if (!std::isnan(ihi[i]))
-                        b.ihi = std::max(b.ihi, std::fabs(ihi[i]));
-                }
-                b.x0 = std::min(b.x0, p[2 * i]);
-                b.x1 = std::max(b.x1, p[2 * i]);
-                b.y0 = std::min(b.y0, p[2 * i + 1]);
-                b.y1 = std::max(b.y1, p[2 * i + 1]);
-            }
-        }
 
         // the blocks of the next level: FANOUT consecutive blocks merged
         void merge_blocks(const std::vector<BlockBound> &in, std::vector<BlockBound> &out)
@@ -211,8 +198,11 @@ namespace oia
             {
                 BlockBound &b = out[i / FANOUT];
                 const BlockBound &c = in[i];
-                b.lo = std::min(b.lo, c.lo);
-                b.a = std::min(b.a, c.a);
+                for (int k = 0; k < 4; ++k)
+                {
+                    b.q[k] = std::min(b.q[k], c.q[k]);
+                    b.a[k] = std::min(b.a[k], c.a[k]);
+                }
                 b.ihi = std::max(b.ihi, c.ihi);
                 b.x0 = std::min(b.x0, c.x0);
                 b.x1 = std::max(b.x1, c.x1);
@@ -221,13 +211,28 @@ namespace oia
             }
         }
 
+        // floor(v) without the libm call (x86-64 has no floor instruction before SSE4.1): exact, the
+        // truncating cast and one correction for |v| < 1e15; std::floor otherwise (and for NaN)
+        inline double floor_of(double v)
+        {
+            if (!(std::fabs(v) < 1e15))
+                return std::floor(v);
+            const double t = static_cast<double>(static_cast<int64_t>(v));
+            return t > v ? t - 1.0 : t;
+        }
+
         // |frac(x) - 1/2| + |frac(y) - 1/2| of point i: how far a cell centre next to it can be
         inline double centre_offset(const double *p, int64_t i)
         {
-            return std::fabs(p[2 * i] - std::floor(p[2 * i]) - 0.5) + std::fabs(p[2 * i + 1] - std::floor(p[2 * i + 1]) - 0.5);
+            return std::fabs(p[2 * i] - floor_of(p[2 * i]) - 0.5) + std::fabs(p[2 * i + 1] - floor_of(p[2 * i + 1]) - 0.5);
         }
 
-        inline bool near_int(double v) { return std::fabs(v - std::nearbyint(v)) <= 4e-9; }
+        // |v - nearbyint(v)| <= 4e-9: v - floor(v) and floor(v) + 1 - v are exact when they are that small (Sterbenz)
+        inline bool near_int(double v)
+        {
+            const double f = floor_of(v);
+            return v - f <= 4e-9 || (f + 1.0) - v <= 4e-9;
+        }
 
         // both ends on one horizontal or vertical grid line (within the snap band, widely)
         inline bool on_one_grid_line(const double *p, int64_t s, int64_t d)
@@ -237,7 +242,7 @@ namespace oia
         }
 
         // a cell centre coordinate (k + 1/2), up to rounding far below any grid feature
-        inline bool is_centre(double v) { return std::fabs(v - std::floor(v) - 0.5) <= 1e-9; }
+        inline bool is_centre(double v) { return std::fabs(v - floor_of(v) - 0.5) <= 1e-9; }
 
         // segment_free of every input segment, in the cell units of GridSegmentChecker.many. A move
         // between the centres of two 4-adjacent free cells, or of two diagonal free cells whose two
@@ -286,7 +291,8 @@ namespace oia
                 out.assign(p, p + 2 * std::max<int64_t>(n, 0));
                 return;
             }
-            out.reserve(static_cast<size_t>(2 * ((n - 1) * k + 1)));
+            out.resize(static_cast<size_t>(2 * ((n - 1) * k + 1)));
+            double *o = out.data();
             for (int64_t i = 0; i + 1 < n; ++i)
             {
                 const double ax = p[2 * i], ay = p[2 * i + 1], bx = p[2 * i + 2], by = p[2 * i + 3];
@@ -294,21 +300,20 @@ namespace oia
                 for (int j = 0; j < k; ++j)
                 {
                     const double t = static_cast<double>(j) / static_cast<double>(k);
-                    out.push_back(ax + t * dx);
-                    out.push_back(ay + t * dy);
+                    *o++ = ax + t * dx;
+                    *o++ = ay + t * dy;
                 }
             }
-            out.push_back(p[2 * n - 2]);
-            out.push_back(p[2 * n - 1]);
+            o[0] = p[2 * n - 2];
+            o[1] = p[2 * n - 1];
         }
 
         // Buffers of one thread's prune_one_way calls (looked up once per call; the core releases the
         // GIL, so they are per thread): no allocation per call once they have grown
         struct OneWayWork
         {
-            std::vector<double> L, lo_min, eoff, ia;
+            std::vector<double> eoff, ia;
             std::vector<std::vector<BlockBound>> levels;
-            std::vector<int64_t> level_size;
             std::vector<uint8_t> end_state;  // 0: not tested yet, 1: free, 2: blocked
         };
 
@@ -366,78 +371,95 @@ namespace oia
         if (n <= 0)
             return;
         const bool bounded = lo != nullptr && hi != nullptr;
-        std::vector<double> &L = w.L;
-        std::vector<double> &lo_min = w.lo_min;  // suffix minima of lo
-        double margin = CHAIN_SLACK;  // one constant per call, so the skip predicate stays monotone
-        if (bounded)
-        {
-            double scale = 0.0;
-            for (int64_t i = 0; i < n; ++i)
-                scale = std::max({scale, std::fabs(lo[i]), std::fabs(hi[i])});
-            margin += 1e-7 * (1.0 + scale);
-            // cumulative Manhattan length along the path: M(x, d) <= LM[d] - LM[x]
-            L.assign(static_cast<size_t>(n), 0.0);
-            for (int64_t i = 1; i < n; ++i)
-                L[i] = L[i - 1] + manhattan(p, i - 1, i);
-            // the gallop below needs a lower bound of min(lo[x .. d]) that is non-decreasing in x:
-            // the suffix minimum min(lo[x .. n - 1]) (lo itself when sorted, as on the forward pass)
-            lo_min.assign(lo, lo + n);
-            for (int64_t i = n - 2; i >= 0; --i)
-                lo_min[i] = std::min(lo_min[i], lo_min[i + 1]);
-        }
+        double margin = CHAIN_SLACK;  // one constant per call
         std::vector<double> &eoff = w.eoff;  // centre_offset per point (for the interval test)
         std::vector<double> &ia = w.ia;      // ilo - eoff (NaN: no interval)
         double ihi_abs = 0.0;      // max |ihi| over the points with an interval
+        // Aligned blocks of BLOCK, 2 BLOCK, 4 BLOCK, ... points with the quadrant forms of lo and of
+        // ilo - eoff, the maximum of |ihi| and the bounding box: when the block's forms prove every
+        // point of it rejected by the bound tests below, the block is skipped in one step. The
+        // largest block ending at d is tried when d is the last point of a smallest block (or n - 1).
+        std::vector<std::vector<BlockBound>> &levels = w.levels;
+        if (levels.empty())
+            levels.emplace_back();
+        std::vector<BlockBound> &leaf = levels[0];
+        leaf.assign(static_cast<size_t>((n + BLOCK - 1) / BLOCK), BlockBound{});
         if (ilo != nullptr)
         {
             eoff.resize(static_cast<size_t>(n));
             ia.resize(static_cast<size_t>(n));
-            for (int64_t i = 0; i < n; ++i)
+        }
+        double scale = 0.0;
+        for (int64_t i = 0; i < n; ++i)
+        {
+            // one pass: the scale of the bounds, the interval terms and the smallest blocks
+            BlockBound &bb = leaf[static_cast<size_t>(i >> BLOCK_SHIFT)];
+            const double x = p[2 * i], y = p[2 * i + 1], u = x + y, v = x - y;  // sx x + sy y = u, v, -v, -u
+            if (bounded)
+            {
+                scale = std::max(scale, std::max(std::fabs(lo[i]), std::fabs(hi[i])));
+                const double l = lo[i];
+                bb.q[0] = std::min(bb.q[0], l - CHAIN_FACTOR * u);
+                bb.q[1] = std::min(bb.q[1], l - CHAIN_FACTOR * v);
+                bb.q[2] = std::min(bb.q[2], l + CHAIN_FACTOR * v);
+                bb.q[3] = std::min(bb.q[3], l + CHAIN_FACTOR * u);
+            }
+            if (ilo != nullptr)
             {
                 eoff[i] = centre_offset(p, i);
-                ia[i] = ilo[i] - eoff[i];
+                const double a = ilo[i] - eoff[i];
+                ia[i] = a;
+                if (std::isnan(a))
+                    bb.a[0] = bb.a[1] = bb.a[2] = bb.a[3] = -INFINITY;
+                else
+                {
+                    bb.a[0] = std::min(bb.a[0], a - u);
+                    bb.a[1] = std::min(bb.a[1], a - v);
+                    bb.a[2] = std::min(bb.a[2], a + v);
+                    bb.a[3] = std::min(bb.a[3], a + u);
+                }
                 if (!std::isnan(ihi[i]))
+                {
                     ihi_abs = std::max(ihi_abs, std::fabs(ihi[i]));
+                    bb.ihi = std::max(bb.ihi, std::fabs(ihi[i]));
+                }
             }
+            bb.x0 = std::min(bb.x0, x);
+            bb.x1 = std::max(bb.x1, x);
+            bb.y0 = std::min(bb.y0, y);
+            bb.y1 = std::max(bb.y1, y);
         }
-        // Aligned blocks of BLOCK (32, 128, 512, ...) points with the minimum of lo, the minimum of
-        // ilo - eoff, the maximum of |ihi| and the bounding box: when every point of a block passes
-        // the bound tests below (the rejection of a point follows from the block's extremes, with
-        // M(s, x) <= the Manhattan distance from s to the box's farthest corner), the block is skipped
-        // in one step. The block ending at d is tried when d is its last point (or n - 1).
-        // obstacle runs around the cells that blocked earlier candidates (of this or earlier anchors,
-        // and of prune_two_way's forward pass): kept from one anchor to the next, the next anchor
-        // sees the same obstacles (blockers)
-        // levels of blocks: BLOCK points, then FANOUT times more per level, up to one block for all
-        std::vector<std::vector<BlockBound>> &levels = w.levels;
-        std::vector<int64_t> &level_size = w.level_size;
-        if (levels.empty())
-            levels.emplace_back();
-        block_bounds(p, n, lo, ilo, ihi, eoff, BLOCK, levels[0]);
-        level_size.assign(1, BLOCK);
+        if (bounded)
+            margin += 1e-7 * (1.0 + scale);
         int top = 0;
         while (levels[top].size() > 1)
         {
             if (static_cast<int>(levels.size()) == top + 1)
                 levels.emplace_back();
             merge_blocks(levels[top], levels[top + 1]);
-            level_size.push_back(level_size.back() * FANOUT);
             ++top;
         }
+        // per anchor: sx x_s + sy y_s per sign pair
+        double ks[4] = {0.0, 0.0, 0.0, 0.0};
+        bool s_on_x = false, s_on_y = false;  // near_int of the anchor's coordinates
         auto block_rejected = [&](const BlockBound &b, int64_t s, bool runs) {
             const double sx = p[2 * s], sy = p[2 * s + 1];
             if (bounded)
             {
-                const double mmax = std::max(std::fabs(sx - b.x0), std::fabs(sx - b.x1)) +
-                                    std::max(std::fabs(sy - b.y0), std::fabs(sy - b.y1));
-                if (b.lo - hi[s] - CHAIN_FACTOR * mmax > margin)
+                // min over the block of lo_x - 1.5 M(s, x), from the quadrant forms
+                const double m = std::min(std::min(b.q[0] + CHAIN_FACTOR * ks[0], b.q[1] + CHAIN_FACTOR * ks[1]),
+                                          std::min(b.q[2] + CHAIN_FACTOR * ks[2], b.q[3] + CHAIN_FACTOR * ks[3]));
+                if (m - hi[s] > margin)
                     return true;
                 // the interval test skips candidates on one grid line with s: the block must have none
-                if (ilo != nullptr && !std::isnan(ilo[s]) && b.a > -INFINITY &&
-                    !(near_int(sy) && sy >= b.y0 - 8e-9 && sy <= b.y1 + 8e-9) &&
-                    !(near_int(sx) && sx >= b.x0 - 8e-9 && sx <= b.x1 + 8e-9) &&
-                    b.a - ihi[s] - (mmax + eoff[s] + 1.0) > 1e-7 * (1.0 + b.ihi + std::fabs(ihi[s])))
-                    return true;
+                if (ilo != nullptr && !std::isnan(ilo[s]) &&
+                    !(s_on_y && sy >= b.y0 - 8e-9 && sy <= b.y1 + 8e-9) &&
+                    !(s_on_x && sx >= b.x0 - 8e-9 && sx <= b.x1 + 8e-9))
+                {
+                    const double ma = std::min(std::min(b.a[0] + ks[0], b.a[1] + ks[1]), std::min(b.a[2] + ks[2], b.a[3] + ks[3]));
+                    if (ma - (ihi[s] + eoff[s] + 1.0) > 1e-7 * (1.0 + b.ihi + std::fabs(ihi[s])))
+                        return true;
+                }
             }
             return runs && blockers.rejects_box(sx, sy, b.x0, b.x1, b.y0, b.y1);
         };
@@ -457,6 +479,10 @@ namespace oia
         {
             int64_t next = -1;
             int64_t d = n - 1;
+            for (int k = 0; k < 4; ++k)
+                ks[k] = SGX[k] * p[2 * s] + SGY[k] * p[2 * s + 1];
+            s_on_x = near_int(p[2 * s]);
+            s_on_y = near_int(p[2 * s + 1]);
             while (d > s)
             {
                 if (dl != nullptr && dl->tick())
@@ -464,17 +490,24 @@ namespace oia
                     out.stopped = true;
                     return;
                 }
-                if (d == n - 1 || (d + 1) % BLOCK == 0)
+                if (d == n - 1 || ((d + 1) & (BLOCK - 1)) == 0)
                 {
-                    // the largest block ending at d that starts after s first (the runs on the smallest)
+                    // the largest block ending at d that starts after s first (the runs on the small ones)
+                    int lv = top;
+                    if (d != n - 1)  // the levels whose blocks end at d: d + 1 a multiple of their size
+                        lv = std::min(top, (__builtin_ctzll(static_cast<unsigned long long>(d + 1)) - BLOCK_SHIFT) / FANOUT_SHIFT);
                     bool skipped = false;
-                    for (int lv = top; lv >= 0 && !skipped; --lv)
+                    for (; lv >= 0; --lv)
                     {
-                        const int64_t size = level_size[lv], q = d / size;
-                        if ((d == n - 1 || (d + 1) % size == 0) && q * size > s && block_rejected(levels[lv][q], s, lv == 0))
+                        const int sh = BLOCK_SHIFT + FANOUT_SHIFT * lv;
+                        const int64_t q = d >> sh;
+                        if ((q << sh) <= s)
+                            continue;
+                        if (block_rejected(levels[lv][static_cast<size_t>(q)], s, sh <= RUN_SHIFT))
                         {
-                            d = q * size - 1;
+                            d = (q << sh) - 1;
                             skipped = true;
+                            break;
                         }
                     }
                     if (skipped)
@@ -485,31 +518,7 @@ namespace oia
                     const double msd = CHAIN_FACTOR * manhattan(p, s, d);
                     if (lo[d] - hi[s] - msd > margin)
                     {
-                        // every x in [x0, d] with min(lo[x ..]) - hi[s] - 1.5 (M(s,d) + LM[d] - LM[x])
-                        // > margin is rejected too (M(s, x) <= M(s, d) + LM[d] - LM[x]); the predicate
-                        // is monotone in x and true at d, so that set is an interval: binary search
-                        const double base = hi[s] + msd;
-                        auto rejected = [&](int64_t x) {
-                            return lo_min[x] - base - CHAIN_FACTOR * (L[d] - L[x]) > margin;
-                        };
-                        // find the smallest x in [s + 1, d] with rejected(x): gallop down from d (the
-                        // rejected run is usually short), then bisect the last step
-                        int64_t b = d, step = 1;
-                        while (b - step > s && rejected(b - step))
-                        {
-                            b -= step;
-                            step *= 2;
-                        }
-                        int64_t a = std::max(s + 1, b - step + 1);
-                        while (a < b)
-                        {
-                            const int64_t mid = a + (b - a) / 2;
-                            if (rejected(mid))
-                                b = mid;
-                            else
-                                a = mid + 1;
-                        }
-                        d = a - 1;
+                        --d;
                         continue;
                     }
                 }
@@ -537,7 +546,7 @@ namespace oia
                         const double sx = p[2 * s], sy = p[2 * s + 1];
                         const bool sh = near_int(sy), sv = near_int(sx);
                         const double base = ihi[s] + eoff[s] + 1.0, tol = 1e-7 * (1.0 + ihi_abs + std::fabs(ihi[s]));
-                        const int64_t stop = std::max(s, (d / BLOCK) * BLOCK - 1);  // this block: its neighbour gets its block test
+                        const int64_t stop = std::max(s, (d & ~(BLOCK - 1)) - 1);  // this block: its neighbour gets its block test
                         --d;
                         while (d > stop && end_free(d) && ia[d] - base - (std::fabs(p[2 * d] - sx) + std::fabs(p[2 * d + 1] - sy)) > tol &&
                                !(sh && std::fabs(p[2 * d + 1] - sy) <= 8e-9) && !(sv && std::fabs(p[2 * d] - sx) <= 8e-9))
@@ -548,7 +557,7 @@ namespace oia
                 if (blockers.rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
                 {
                     // the run that proved it (now first) usually hides the next candidates too
-                    const int64_t stop = std::max(s, (d / BLOCK) * BLOCK - 1);  // this block: its neighbour gets its block test
+                    const int64_t stop = std::max(s, (d & ~(BLOCK - 1)) - 1);  // this block: its neighbour gets its block test
                     --d;
                     while (d > stop && end_free(d) && blockers.first_rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
                         --d;
