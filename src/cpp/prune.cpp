@@ -254,11 +254,11 @@ namespace oia
             {
                 const double x0 = (w[2 * i] - ox) / res, y0 = (w[2 * i + 1] - oy) / res;
                 const double x1 = (w[2 * i + 2] - ox) / res, y1 = (w[2 * i + 3] - oy) / res;
-                if (x0 - std::floor(x0) == 0.5 && y0 - std::floor(y0) == 0.5 && x1 - std::floor(x1) == 0.5 &&
-                    y1 - std::floor(y1) == 0.5)
+                const double fx0 = floor_of(x0), fy0 = floor_of(y0), fx1 = floor_of(x1), fy1 = floor_of(y1);
+                if (x0 - fx0 == 0.5 && y0 - fy0 == 0.5 && x1 - fx1 == 0.5 && y1 - fy1 == 0.5)
                 {
-                    const int64_t c0 = static_cast<int64_t>(std::floor(x0)), r0 = static_cast<int64_t>(std::floor(y0));
-                    const int64_t c1 = static_cast<int64_t>(std::floor(x1)), r1 = static_cast<int64_t>(std::floor(y1));
+                    const int64_t c0 = static_cast<int64_t>(fx0), r0 = static_cast<int64_t>(fy0);
+                    const int64_t c1 = static_cast<int64_t>(fx1), r1 = static_cast<int64_t>(fy1);
                     const int64_t dc = c1 - c0, dr = r1 - r0;
                     if (std::abs(dc) + std::abs(dr) == 1 && g.free(c0, r0) && g.free(c1, r1))
                         continue;
@@ -306,6 +306,40 @@ namespace oia
             }
             o[0] = p[2 * n - 2];
             o[1] = p[2 * n - 1];
+        }
+
+        // bisect_into and to_cells in one pass (the same arithmetic)
+        void bisect_cells(const double *p, int64_t n, int k, double ox, double oy, double res, std::vector<double> &out,
+                          std::vector<double> &u)
+        {
+            if (n < 2 || k <= 1)
+            {
+                bisect_into(p, n, k, out);
+                to_cells(out, ox, oy, res, u);
+                return;
+            }
+            const size_t m = static_cast<size_t>(2 * ((n - 1) * k + 1));
+            out.resize(m);
+            u.resize(m);
+            double *o = out.data(), *c = u.data();
+            for (int64_t i = 0; i + 1 < n; ++i)
+            {
+                const double ax = p[2 * i], ay = p[2 * i + 1], bx = p[2 * i + 2], by = p[2 * i + 3];
+                const double dx = bx - ax, dy = by - ay;
+                for (int j = 0; j < k; ++j)
+                {
+                    const double t = static_cast<double>(j) / static_cast<double>(k);
+                    const double x = ax + t * dx, y = ay + t * dy;
+                    *o++ = x;
+                    *o++ = y;
+                    *c++ = (x - ox) / res;
+                    *c++ = (y - oy) / res;
+                }
+            }
+            o[0] = p[2 * n - 2];
+            o[1] = p[2 * n - 1];
+            c[0] = (o[0] - ox) / res;
+            c[1] = (o[1] - oy) / res;
         }
 
         // Buffers of one thread's prune_one_way calls (looked up once per call; the core releases the
@@ -522,19 +556,14 @@ namespace oia
                         continue;
                     }
                 }
-                if (!end_free(s) || !end_free(d))
-                {
-                    ++out.checks;
-                    --d;
-                    continue;
-                }
                 if (phi != nullptr && !std::isnan(phi[s]) && !std::isnan(phi[d]) &&
                     std::fabs(phi[d] - phi[s]) - manhattan(p, s, d) > 1e-7 * (1.0 + std::fabs(phi[d]) + std::fabs(phi[s])))
                 {
                     --d;  // exact potentials: a free centre-to-centre segment gives a chain of M(s, d) moves
                     continue;
                 }
-                if (ilo != nullptr && !std::isnan(ilo[s]) && !std::isnan(ilo[d]) && !on_one_grid_line(p, s, d))
+                if (ilo != nullptr && !std::isnan(ilo[s]) && !std::isnan(ilo[d]) &&
+                    !(s_on_y && std::fabs(p[2 * s + 1] - p[2 * d + 1]) <= 8e-9) && !(s_on_x && std::fabs(p[2 * s] - p[2 * d]) <= 8e-9))
                 {
                     const double gap = std::max(ilo[d] - ihi[s], ilo[s] - ihi[d]);
                     const double moves = manhattan(p, s, d) + eoff[s] + eoff[d] + 1.0;
@@ -544,11 +573,11 @@ namespace oia
                         // test: a tight loop over them within this block (the same test with a tolerance at
                         // least as wide: it rejects no more; at most BLOCK candidates between two polls)
                         const double sx = p[2 * s], sy = p[2 * s + 1];
-                        const bool sh = near_int(sy), sv = near_int(sx);
+                        const bool sh = s_on_y, sv = s_on_x;
                         const double base = ihi[s] + eoff[s] + 1.0, tol = 1e-7 * (1.0 + ihi_abs + std::fabs(ihi[s]));
                         const int64_t stop = std::max(s, (d & ~(BLOCK - 1)) - 1);  // this block: its neighbour gets its block test
                         --d;
-                        while (d > stop && end_free(d) && ia[d] - base - (std::fabs(p[2 * d] - sx) + std::fabs(p[2 * d + 1] - sy)) > tol &&
+                        while (d > stop && ia[d] - base - (std::fabs(p[2 * d] - sx) + std::fabs(p[2 * d + 1] - sy)) > tol &&
                                !(sh && std::fabs(p[2 * d + 1] - sy) <= 8e-9) && !(sv && std::fabs(p[2 * d] - sx) <= 8e-9))
                             --d;
                         continue;
@@ -559,8 +588,15 @@ namespace oia
                     // the run that proved it (now first) usually hides the next candidates too
                     const int64_t stop = std::max(s, (d & ~(BLOCK - 1)) - 1);  // this block: its neighbour gets its block test
                     --d;
-                    while (d > stop && end_free(d) && blockers.first_rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
+                    while (d > stop && blockers.first_rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
                         --d;
+                    continue;
+                }
+                // the tests above prove blocked segments whatever their ends; the walk needs both ends free
+                if (!end_free(s) || !end_free(d))
+                {
+                    ++out.checks;
+                    --d;
                     continue;
                 }
                 ++out.checks;
@@ -609,8 +645,7 @@ namespace oia
         BlockerCache blockers;  // the obstacle runs found by the forward pass prove backward candidates blocked too
         // pass 1: forward over the bisected path
         std::vector<double> &b1 = w.b1, &u1 = w.u1;
-        bisect_into(world, n, k, b1);
-        to_cells(b1, ox, oy, res, u1);
+        bisect_cells(world, n, k, ox, oy, res, b1, u1);
         const int64_t n1 = static_cast<int64_t>(u1.size() / 2);
         std::vector<double> &lo1 = w.lo1, &hi1 = w.hi1, &phi1 = w.phi1, &ilo1 = w.ilo1, &ihi1 = w.ihi1;
         if (optimal)
