@@ -87,10 +87,10 @@ namespace oia
           public:
             bool rejects(double x0, double y0, double x1, double y1)
             {
-                for (int i = 0; i < size_; ++i)
+                for (int i = 0; i < CAP; ++i)
                     if (proves(runs_[i], x0, y0, x1, y1))
                     {
-                        const Run hitrun = runs_[i];  // most recently useful first
+                        const Run hitrun = runs_[i];  // most recently useful first (unused slots: an empty box)
                         for (int j = i; j > 0; --j)
                             runs_[j] = runs_[j - 1];
                         runs_[0] = hitrun;
@@ -102,17 +102,17 @@ namespace oia
             /// the first (most recently useful) run proves the segment blocked
             bool first_rejects(double x0, double y0, double x1, double y1) const
             {
-                return size_ > 0 && proves(runs_[0], x0, y0, x1, y1);
+                return proves(runs_[0], x0, y0, x1, y1);
             }
 
             /// true iff one run proves every point of the box [bx0, bx1] x [by0, by1] blocked from (x0, y0):
             /// the points whose segment from (x0, y0) meets a convex set form a convex set, so its four
             /// corners suffice
-            bool rejects_box(double x0, double y0, double bx0, double bx1, double by0, double by1)
+            bool rejects_box(double x0, double y0, double bx0, double bx1, double by0, double by1) const
             {
-                for (int i = 0; i < size_; ++i)
-                    if (proves(runs_[i], x0, y0, bx0, by0) && proves(runs_[i], x0, y0, bx1, by0) &&
-                        proves(runs_[i], x0, y0, bx0, by1) && proves(runs_[i], x0, y0, bx1, by1))
+                for (int i = 0; i < CAP; ++i)
+                    if (proves(runs_[i], x0, y0, bx0, by0) & proves(runs_[i], x0, y0, bx1, by0) &
+                        proves(runs_[i], x0, y0, bx0, by1) & proves(runs_[i], x0, y0, bx1, by1))
                         return true;
                 return false;
             }
@@ -151,14 +151,14 @@ namespace oia
                            static_cast<double>(r0) + MU, static_cast<double>(r1 + 1) - MU};
             }
             static constexpr int CAP = 4;
+            static constexpr Run EMPTY{0, -1, 0, -1, INFINITY, -INFINITY, INFINITY, -INFINITY};
             static constexpr int64_t RUN_CAP = 512;
-            Run runs_[CAP];
-            int size_ = 0;
+            // unused slots: an empty box (lx > hx), which no segment meets
+            Run runs_[CAP] = {EMPTY, EMPTY, EMPTY, EMPTY};
 
             void push(const Run &run)
             {
-                size_ = std::min(size_ + 1, CAP);
-                for (int j = size_ - 1; j > 0; --j)
+                for (int j = CAP - 1; j > 0; --j)
                     runs_[j] = runs_[j - 1];
                 runs_[0] = run;
             }
