@@ -111,9 +111,16 @@ namespace oia
             bool rejects_box(double x0, double y0, double bx0, double bx1, double by0, double by1) const
             {
                 for (int i = 0; i < CAP; ++i)
-                    if (proves(runs_[i], x0, y0, bx0, by0) & proves(runs_[i], x0, y0, bx1, by0) &
-                        proves(runs_[i], x0, y0, bx0, by1) & proves(runs_[i], x0, y0, bx1, by1))
+                {
+                    // a segment from (x0, y0) left of the run that meets it ends at x >= lx, and so on:
+                    // a box not beyond the run on those sides has a corner outside its shadow
+                    const Run &q = runs_[i];
+                    const bool behind = !((x0 < q.lx) & (bx0 < q.lx)) & !((x0 > q.hx) & (bx1 > q.hx)) &
+                                        !((y0 < q.ly) & (by0 < q.ly)) & !((y0 > q.hy) & (by1 > q.hy));
+                    if (behind && proves(q, x0, y0, bx0, by0) && proves(q, x0, y0, bx1, by0) &&
+                        proves(q, x0, y0, bx0, by1) && proves(q, x0, y0, bx1, by1))
                         return true;
+                }
                 return false;
             }
 
