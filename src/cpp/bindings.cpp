@@ -187,6 +187,22 @@ namespace
         return to_numpy<bool>(std::move(out), shape);
     }
 
+    using ValueArray = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+    // (coarse, interval): the pruning's block rules on one block (for tests)
+    std::tuple<bool, bool> prune_block_rules(const PointArray &pts, const ValueArray &lo, const ValueArray &ilo,
+                                             const ValueArray &ihi, double sx, double sy, double hi_s, double margin,
+                                             double ihi_s, double eoff_s)
+    {
+        require_columns(pts.shape(1), 2, "points");
+        const size_t n = pts.shape(0);
+        if (lo.shape(0) != n || ilo.shape(0) != n || ihi.shape(0) != n)
+            throw nb::value_error("lo, ilo, ihi must have one value per point");
+        const oia::BlockRules r = oia::block_rules(pts.data(), lo.data(), ilo.data(), ihi.data(), static_cast<int64_t>(n),
+                                                   sx, sy, hi_s, margin, ihi_s, eoff_s);
+        return {r.coarse, r.interval};
+    }
+
     // (kept indices, segment checks, complete); complete is False when the point
     // kept last has no collision-free successor (the input path collides there)
     std::tuple<std::vector<int64_t>, int64_t, bool> prune(const GridArray &occ, const PointArray &pts)
@@ -681,6 +697,10 @@ NB_MODULE(_core, m)
     m.def("prune", &prune, "occupied"_a, "points"_a,
           "The paper's one-way pruning; returns (kept indices, segment checks, complete). complete is "
           "False when the point kept last has no collision-free successor.");
+    m.def("_prune_block_rules", &prune_block_rules, "points"_a, "lo"_a, "ilo"_a, "ihi"_a, "sx"_a, "sy"_a, "hi_s"_a,
+          "margin"_a, "ihi_s"_a, "eoff_s"_a,
+          "(coarse, interval): whether the pruning's blocks reject every point of this one block for the anchor "
+          "(sx, sy) by the bound rule lo - hi_s - 1.5 M > margin and by the interval rule (for tests).");
     m.def("prune_two_way", &prune_two_way, "occupied"_a, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a,
           "k"_a, "optimal"_a,
           "The paper's two-way round (bisect, prune forward, bisect, prune backward) on a world path, "

@@ -197,6 +197,41 @@ namespace oia
             double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;  ///< bounding box
         };
 
+        // a point (x, y) with bound l (lo, or ilo - eoff; NaN: none) into the quadrant forms f of its block
+        inline void add_forms(double f[4], double l, double x, double y, double factor)
+        {
+            if (std::isnan(l))
+            {
+                f[0] = f[1] = f[2] = f[3] = -INFINITY;
+                return;
+            }
+            const double u = x + y, v = x - y;  // sx x + sy y for the four sign pairs: u, v, -v, -u
+            f[0] = std::min(f[0], l - factor * u);
+            f[1] = std::min(f[1], l - factor * v);
+            f[2] = std::min(f[2], l + factor * v);
+            f[3] = std::min(f[3], l + factor * u);
+        }
+
+        // min over a block of l_x - factor M(s, x), from its forms and ks = sx x_s + sy y_s per sign pair
+        inline double forms_min(const double f[4], const double ks[4], double factor)
+        {
+            return std::min(std::min(f[0] + factor * ks[0], f[1] + factor * ks[1]),
+                            std::min(f[2] + factor * ks[2], f[3] + factor * ks[3]));
+        }
+
+        // the coarse rule of prune.h for every point of the block: lo_x - hi_s - 1.5 M(s, x) > margin
+        inline bool coarse_block_rejects(const BlockBound &b, const double ks[4], double hi_s, double margin)
+        {
+            return forms_min(b.q, ks, CHAIN_FACTOR) - hi_s > margin;
+        }
+
+        // the interval rule for every point of the block (none on a grid line with s: the caller's test):
+        // ilo_x - ihi_s - (M(s, x) + e_s + e_x + 1) > 1e-7 (1 + |ihi_x| + |ihi_s|)
+        inline bool interval_block_rejects(const BlockBound &b, const double ks[4], double ihi_s, double eoff_s)
+        {
+            return forms_min(b.a, ks, 1.0) - (ihi_s + eoff_s + 1.0) > 1e-7 * (1.0 + b.ihi + std::fabs(ihi_s));
+        }
+
         // the blocks of the next level: FANOUT consecutive blocks merged
         void merge_blocks(const std::vector<BlockBound> &in, std::vector<BlockBound> &out)
         {
@@ -382,6 +417,23 @@ namespace oia
                                 const double *ihi, OneWayWork &w, BlockerCache &blockers, PruneResult &out);
     }  // namespace
 
+    BlockRules block_rules(const double *pts, const double *lo, const double *ilo, const double *ihi, int64_t n,
+                           double sx, double sy, double hi_s, double margin, double ihi_s, double eoff_s)
+    {
+        BlockBound b;
+        for (int64_t i = 0; i < n; ++i)
+        {
+            add_forms(b.q, lo[i], pts[2 * i], pts[2 * i + 1], CHAIN_FACTOR);
+            add_forms(b.a, ilo[i] - centre_offset(pts, i), pts[2 * i], pts[2 * i + 1], 1.0);
+            if (!std::isnan(ihi[i]))
+                b.ihi = std::max(b.ihi, std::fabs(ihi[i]));
+        }
+        double ks[4];
+        for (int k = 0; k < 4; ++k)
+            ks[k] = SGX[k] * sx + SGY[k] * sy;
+        return BlockRules{coarse_block_rejects(b, ks, hi_s, margin), interval_block_rejects(b, ks, ihi_s, eoff_s)};
+    }
+
     std::vector<double> bisect(const double *p, int64_t n, int k)
     {
         std::vector<double> out;
@@ -435,30 +487,17 @@ namespace oia
         {
             // one pass: the scale of the bounds, the interval terms and the smallest blocks
             BlockBound &bb = leaf[static_cast<size_t>(i >> BLOCK_SHIFT)];
-            const double x = p[2 * i], y = p[2 * i + 1], u = x + y, v = x - y;  // sx x + sy y = u, v, -v, -u
+            const double x = p[2 * i], y = p[2 * i + 1];
             if (bounded)
             {
                 scale = std::max(scale, std::max(std::fabs(lo[i]), std::fabs(hi[i])));
-                const double l = lo[i];
-                bb.q[0] = std::min(bb.q[0], l - CHAIN_FACTOR * u);
-                bb.q[1] = std::min(bb.q[1], l - CHAIN_FACTOR * v);
-                bb.q[2] = std::min(bb.q[2], l + CHAIN_FACTOR * v);
-                bb.q[3] = std::min(bb.q[3], l + CHAIN_FACTOR * u);
+                add_forms(bb.q, lo[i], x, y, CHAIN_FACTOR);
             }
             if (ilo != nullptr)
             {
                 eoff[i] = centre_offset(p, i);
-                const double a = ilo[i] - eoff[i];
-                ia[i] = a;
-                if (std::isnan(a))
-                    bb.a[0] = bb.a[1] = bb.a[2] = bb.a[3] = -INFINITY;
-                else
-                {
-                    bb.a[0] = std::min(bb.a[0], a - u);
-                    bb.a[1] = std::min(bb.a[1], a - v);
-                    bb.a[2] = std::min(bb.a[2], a + v);
-                    bb.a[3] = std::min(bb.a[3], a + u);
-                }
+                ia[i] = ilo[i] - eoff[i];
+                add_forms(bb.a, ia[i], x, y, 1.0);
                 if (!std::isnan(ihi[i]))
                 {
                     ihi_abs = std::max(ihi_abs, std::fabs(ihi[i]));
@@ -487,20 +526,14 @@ namespace oia
             const double sx = p[2 * s], sy = p[2 * s + 1];
             if (bounded)
             {
-                // min over the block of lo_x - 1.5 M(s, x), from the quadrant forms
-                const double m = std::min(std::min(b.q[0] + CHAIN_FACTOR * ks[0], b.q[1] + CHAIN_FACTOR * ks[1]),
-                                          std::min(b.q[2] + CHAIN_FACTOR * ks[2], b.q[3] + CHAIN_FACTOR * ks[3]));
-                if (m - hi[s] > margin)
+                if (coarse_block_rejects(b, ks, hi[s], margin))
                     return true;
                 // the interval test skips candidates on one grid line with s: the block must have none
                 if (ilo != nullptr && !std::isnan(ilo[s]) &&
                     !(s_on_y && sy >= b.y0 - 8e-9 && sy <= b.y1 + 8e-9) &&
                     !(s_on_x && sx >= b.x0 - 8e-9 && sx <= b.x1 + 8e-9))
-                {
-                    const double ma = std::min(std::min(b.a[0] + ks[0], b.a[1] + ks[1]), std::min(b.a[2] + ks[2], b.a[3] + ks[3]));
-                    if (ma - (ihi[s] + eoff[s] + 1.0) > 1e-7 * (1.0 + b.ihi + std::fabs(ihi[s])))
+                    if (interval_block_rejects(b, ks, ihi[s], eoff[s]))
                         return true;
-                }
             }
             return runs && blockers.rejects_box(sx, sy, b.x0, b.x1, b.y0, b.y1);
         };

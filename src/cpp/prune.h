@@ -112,6 +112,19 @@ namespace oia
                                double resolution, int k, bool optimal, const FreeRadius *fr = nullptr,
                                Clock::time_point deadline = NO_DEADLINE, bool check_input = false);
 
+    struct BlockRules
+    {
+        bool coarse = false, interval = false;
+    };
+
+    /// For tests: the two bound rules of prune_one_way's blocks, with the points (n, 2) and their lo, ilo, ihi
+    /// (n each; NaN = no interval) as one block, for an anchor (sx, sy) with hi_s, ihi_s and e_s (centre offset).
+    /// coarse: the block's quadrant forms prove lo_x - hi_s - 1.5 M(s, x) > margin for every point x;
+    /// interval: they prove ilo_x - ihi_s - (M(s, x) + e_s + e_x + 1) > 1e-7 (1 + max |ihi_x| + |ihi_s|) for every x
+    /// (the interval rule's grid-line exception is the caller's). The pruning uses the same functions.
+    BlockRules block_rules(const double *pts, const double *lo, const double *ilo, const double *ihi, int64_t n,
+                           double sx, double sy, double hi_s, double margin, double ihi_s, double eoff_s);
+
     /// bisect(points, k) of the NumPy layer: (n - 1) k + 1 points.
     std::vector<double> bisect(const double *pts, int64_t n, int k);
 }  // namespace oia
