@@ -587,17 +587,17 @@ namespace oia
                     if (skipped)
                         continue;
                 }
+                const double msd = manhattan(p, s, d);  // M(s, d)
                 if (bounded)
                 {
-                    const double msd = CHAIN_FACTOR * manhattan(p, s, d);
-                    if (lo[d] - hi[s] - msd > margin)
+                    if (lo[d] - hi[s] - CHAIN_FACTOR * msd > margin)
                     {
                         --d;
                         continue;
                     }
                 }
                 if (phi != nullptr && !std::isnan(phi[s]) && !std::isnan(phi[d]) &&
-                    std::fabs(phi[d] - phi[s]) - manhattan(p, s, d) > 1e-7 * (1.0 + std::fabs(phi[d]) + std::fabs(phi[s])))
+                    std::fabs(phi[d] - phi[s]) - msd > 1e-7 * (1.0 + std::fabs(phi[d]) + std::fabs(phi[s])))
                 {
                     --d;  // exact potentials: a free centre-to-centre segment gives a chain of M(s, d) moves
                     continue;
@@ -606,7 +606,7 @@ namespace oia
                     !(s_on_y && std::fabs(p[2 * s + 1] - p[2 * d + 1]) <= 8e-9) && !(s_on_x && std::fabs(p[2 * s] - p[2 * d]) <= 8e-9))
                 {
                     const double gap = std::max(ilo[d] - ihi[s], ilo[s] - ihi[d]);
-                    const double moves = manhattan(p, s, d) + eoff[s] + eoff[d] + 1.0;
+                    const double moves = msd + eoff[s] + eoff[d] + 1.0;
                     if (gap - moves > 1e-7 * (1.0 + std::fabs(ihi[d]) + std::fabs(ihi[s])))
                     {
                         // potential intervals: see prune.h. The next candidates usually fall to the same
@@ -643,7 +643,7 @@ namespace oia
                 int64_t hit[2];
                 if (!probe_blocked(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], hit) &&
                     segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1],
-                                                     manhattan(p, s, d) >= FR_MIN ? fr : nullptr, hit))
+                                                     msd >= FR_MIN ? fr : nullptr, hit))
                 {
                     next = d;
                     break;
@@ -781,9 +781,8 @@ namespace oia
             lo2.resize(n2);
             hi2.resize(n2);
             phi2.assign(static_cast<size_t>(n2), std::nan(""));
-            for (int64_t f = 0; f < n2; ++f)
+            for (int64_t f = 0, v = 0, j = 0; f < n2; ++f)
             {
-                const int64_t v = f / kk, j = f % kk;
                 double lo, hi;
                 if (j == 0)
                 {
@@ -809,6 +808,11 @@ namespace oia
                 const int64_t t = n2 - 1 - f;
                 lo2[t] = -hi;
                 hi2[t] = -lo;
+                if (++j == kk)  // f = v kk + j
+                {
+                    j = 0;
+                    ++v;
+                }
             }
             // Potential intervals. A forward vertex keeps its interval. A bisection point q on the
             // segment a -> b between two forward vertices (that segment was walked free) lies on the
