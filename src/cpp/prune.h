@@ -18,7 +18,7 @@
 // points are exactly those of the plain loop.
 //
 // Blocking runs. Each walk that finds a candidate blocked yields an obstacle cell; the
-// horizontal and vertical runs of obstacle cells through it are kept (8, most recently
+// horizontal and vertical runs of obstacle cells through it are kept (4, most recently
 // useful first, across anchors and, in prune_two_way, from the forward pass into the
 // backward one). A segment that meets a run's box shrunk by 1e-6 is blocked (that open
 // box lies in the blocked set), so later candidates are rejected without a walk.
@@ -31,15 +31,21 @@
 // are per-thread buffers reused from call to call (no allocation once grown); the end
 // points of candidates are tested for being blocked when a candidate first needs them.
 //
-// Blocks. The candidates are also grouped in aligned blocks of 32, 128, 512, ... points with
-// their bounding box and the extremes of the bounds above. A block whose every point
-// is rejected by the bounds (the block's extremes and the Manhattan distance to the box's
-// farthest corner suffice), or whose bounding box corners are all behind one run (the
-// points whose segment from s meets a convex set form a convex set; tried on the smallest
-// blocks only), is skipped at once; the largest block ending at d is tried first.
+// Blocks. The candidates are also grouped in aligned blocks of 16, 32, 64, ... points (a binary
+// hierarchy up to one block for all). Each block keeps, per sign pair (sx, sy), the minimum of
+// lo_x - 1.5 (sx x + sy y) and of ilo_x - e_x - (sx x + sy y) over its points: as M(s, x) is the
+// largest of sx (x - x_s) + sy (y - y_s) over the four pairs, the smallest of the four minima
+// plus 1.5 (sx x_s + sy y_s) (resp. sx x_s + sy y_s) is exactly the minimum over the block of
+// lo_x - 1.5 M(s, x) (resp. ilo_x - e_x - M(s, x)), up to rounding far inside the tolerances.
+// So a block is skipped at once when that minimum proves every point rejected by the bound
+// rule, or by the interval rule (no point of the block on a grid line of s, a box test), or
+// (blocks of at most 32 points) when the corners of its bounding box are all behind one run
+// (the points whose segment from s meets a convex set form a convex set). The largest block
+// ending at d is tried first (block_rules: the two bound rules, for tests).
 // After a candidate falls to the interval test or to a run, the next candidates of its
-// block are tried with that test alone in a tight loop (the same test, with a tolerance at
-// least as wide; the neighbouring block still gets its block test, so the walks are the same).
+// smallest block are tried with that test alone in a tight loop (the same test, with a
+// tolerance at least as wide). The bound, interval and run tests prove a segment blocked
+// whatever its end points; the ends are tested (once per point) just before a walk.
 //
 // Backward pass. Its input is the bisected forward result: the forward vertices are points
 // of the optimal path and keep their potential intervals; a bisection point q on a forward
