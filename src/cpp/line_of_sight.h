@@ -122,14 +122,14 @@ namespace oia
     {
         // every test evaluated and combined bitwise: the outcome is the short-circuit one, without the
         // branches (which the callers' mixed hits and misses make unpredictable)
-        const bool apart = (std::max(x0, x1) < lx) | (std::min(x0, x1) > hx) | (std::max(y0, y1) < ly) |
-                           (std::min(y0, y1) > hy);
+        if ((std::max(x0, x1) < lx) | (std::min(x0, x1) > hx) | (std::max(y0, y1) < ly) | (std::min(y0, y1) > hy))
+            return false;
         const double dx = x1 - x0, dy = y1 - y0;
         const double a1 = dx * (ly - y0) - dy * (lx - x0), a2 = dx * (ly - y0) - dy * (hx - x0);
         const double a3 = dx * (hy - y0) - dy * (lx - x0), a4 = dx * (hy - y0) - dy * (hx - x0);
         const bool above = (a1 > 0.0) & (a2 > 0.0) & (a3 > 0.0) & (a4 > 0.0);
         const bool below = (a1 < 0.0) & (a2 < 0.0) & (a3 < 0.0) & (a4 < 0.0);
-        return !(apart | above | below);
+        return !(above | below);
     }
 
     inline bool crosses_cell_core(double x0, double y0, double x1, double y1, int64_t c, int64_t r)

@@ -87,7 +87,7 @@ namespace oia
           public:
             bool rejects(double x0, double y0, double x1, double y1)
             {
-                for (int i = 0; i < CAP; ++i)
+                for (int i = 0; i < size_; ++i)
                     if (proves(runs_[i], x0, y0, x1, y1))
                     {
                         const Run hitrun = runs_[i];  // most recently useful first (unused slots: an empty box)
@@ -110,7 +110,7 @@ namespace oia
             /// corners suffice
             bool rejects_box(double x0, double y0, double bx0, double bx1, double by0, double by1) const
             {
-                for (int i = 0; i < CAP; ++i)
+                for (int i = 0; i < size_; ++i)
                 {
                     // a segment from (x0, y0) left of the run that meets it ends at x >= lx, and so on:
                     // a box not beyond the run on those sides has a corner outside its shadow
@@ -163,9 +163,12 @@ namespace oia
             // unused slots: an empty box (lx > hx), which no segment meets
             Run runs_[CAP] = {EMPTY, EMPTY, EMPTY, EMPTY};
 
+            int size_ = 0;  // runs in use (the first ones)
+
             void push(const Run &run)
             {
-                for (int j = CAP - 1; j > 0; --j)
+                size_ = std::min(size_ + 1, CAP);
+                for (int j = size_ - 1; j > 0; --j)
                     runs_[j] = runs_[j - 1];
                 runs_[0] = run;
             }
@@ -519,6 +522,8 @@ namespace oia
             merge_blocks(levels[top], levels[top + 1]);
             ++top;
         }
+        // without bounds only the run test applies, on the blocks of at most 2^RUN_SHIFT points
+        const int top_tested = bounded ? top : std::min(top, (RUN_SHIFT - BLOCK_SHIFT) / FANOUT_SHIFT);
         // per anchor: sx x_s + sy y_s per sign pair
         double ks[4] = {0.0, 0.0, 0.0, 0.0};
         bool s_on_x = false, s_on_y = false;  // near_int of the anchor's coordinates
@@ -567,9 +572,9 @@ namespace oia
                 if (d == n - 1 || ((d + 1) & (BLOCK - 1)) == 0)
                 {
                     // the largest block ending at d that starts after s first (the runs on the small ones)
-                    int lv = top;
+                    int lv = top_tested;
                     if (d != n - 1)  // the levels whose blocks end at d: d + 1 a multiple of their size
-                        lv = std::min(top, (__builtin_ctzll(static_cast<unsigned long long>(d + 1)) - BLOCK_SHIFT) / FANOUT_SHIFT);
+                        lv = std::min(top_tested, (__builtin_ctzll(static_cast<unsigned long long>(d + 1)) - BLOCK_SHIFT) / FANOUT_SHIFT);
                     bool skipped = false;
                     for (; lv >= 0; --lv)
                     {
