@@ -26,9 +26,9 @@ namespace oia
         {
             L.assign(static_cast<size_t>(std::max<int64_t>(n, 0)), 0.0);
             for (int64_t i = 1; i < n; ++i)
-            {  // (an axis step without the libm call: the bounds only need the length up to rounding)
-                const double dx = p[2 * i] - p[2 * i - 2], dy = p[2 * i + 1] - p[2 * i - 1];
-                L[i] = L[i - 1] + (dx == 0.0 ? std::fabs(dy) : dy == 0.0 ? std::fabs(dx) : std::hypot(dx, dy));
+            {  // (axis and diagonal steps without the libm call: the bounds only need the length up to rounding)
+                const double dx = std::fabs(p[2 * i] - p[2 * i - 2]), dy = std::fabs(p[2 * i + 1] - p[2 * i - 1]);
+                L[i] = L[i - 1] + (dx == 0.0 ? dy : dy == 0.0 ? dx : dx == dy ? dx * SQRT2 : std::hypot(dx, dy));
             }
         }
 
@@ -90,7 +90,7 @@ namespace oia
                 for (int i = 0; i < size_; ++i)
                     if (proves(runs_[i], x0, y0, x1, y1))
                     {
-                        const Run hitrun = runs_[i];  // most recently useful first
+                        const Run hitrun = runs_[i];  // most recently useful first (unused slots: an empty box)
                         for (int j = i; j > 0; --j)
                             runs_[j] = runs_[j - 1];
                         runs_[0] = hitrun;
@@ -102,18 +102,25 @@ namespace oia
             /// the first (most recently useful) run proves the segment blocked
             bool first_rejects(double x0, double y0, double x1, double y1) const
             {
-                return size_ > 0 && proves(runs_[0], x0, y0, x1, y1);
+                return proves(runs_[0], x0, y0, x1, y1);
             }
 
             /// true iff one run proves every point of the box [bx0, bx1] x [by0, by1] blocked from (x0, y0):
             /// the points whose segment from (x0, y0) meets a convex set form a convex set, so its four
             /// corners suffice
-            bool rejects_box(double x0, double y0, double bx0, double bx1, double by0, double by1)
+            bool rejects_box(double x0, double y0, double bx0, double bx1, double by0, double by1) const
             {
                 for (int i = 0; i < size_; ++i)
-                    if (proves(runs_[i], x0, y0, bx0, by0) && proves(runs_[i], x0, y0, bx1, by0) &&
-                        proves(runs_[i], x0, y0, bx0, by1) && proves(runs_[i], x0, y0, bx1, by1))
+                {
+                    // a segment from (x0, y0) left of the run that meets it ends at x >= lx, and so on:
+                    // a box not beyond the run on those sides has a corner outside its shadow
+                    const Run &q = runs_[i];
+                    const bool behind = !((x0 < q.lx) & (bx0 < q.lx)) & !((x0 > q.hx) & (bx1 > q.hx)) &
+                                        !((y0 < q.ly) & (by0 < q.ly)) & !((y0 > q.hy) & (by1 > q.hy));
+                    if (behind && proves(q, x0, y0, bx0, by0) && proves(q, x0, y0, bx1, by0) &&
+                        proves(q, x0, y0, bx0, by1) && proves(q, x0, y0, bx1, by1))
                         return true;
+                }
                 return false;
             }
 
@@ -150,10 +157,13 @@ namespace oia
                 return Run{c0, c1, r0, r1, static_cast<double>(c0) + MU, static_cast<double>(c1 + 1) - MU,
                            static_cast<double>(r0) + MU, static_cast<double>(r1 + 1) - MU};
             }
-            static constexpr int CAP = 8;
+            static constexpr int CAP = 4;
+            static constexpr Run EMPTY{0, -1, 0, -1, INFINITY, -INFINITY, INFINITY, -INFINITY};
             static constexpr int64_t RUN_CAP = 512;
-            Run runs_[CAP];
-            int size_ = 0;
+            // unused slots: an empty box (lx > hx), which no segment meets
+            Run runs_[CAP] = {EMPTY, EMPTY, EMPTY, EMPTY};
+
+            int size_ = 0;  // runs in use (the first ones)
 
             void push(const Run &run)
             {
@@ -170,37 +180,59 @@ namespace oia
             }
         };
 
-        constexpr int64_t BLOCK = 32;  // the smallest block; each level above groups FANOUT blocks
-        constexpr int64_t FANOUT = 4;
+        constexpr int BLOCK_SHIFT = 4, FANOUT_SHIFT = 1;
+        constexpr int64_t BLOCK = int64_t(1) << BLOCK_SHIFT;  // the smallest block; each level above groups FANOUT blocks
+        constexpr int64_t FANOUT = int64_t(1) << FANOUT_SHIFT;
+        constexpr int RUN_SHIFT = 5;  // blocks of at most 2^RUN_SHIFT points also get the run test
+
+        // the four sign pairs (sx, sy) of the quadrant forms below: |u| + |v| = max over them of sx u + sy v
+        constexpr double SGX[4] = {1.0, 1.0, -1.0, -1.0};
+        constexpr double SGY[4] = {1.0, -1.0, 1.0, -1.0};
 
         struct BlockBound
         {
-            double lo = INFINITY;   ///< min lo over the block
-            double a = INFINITY;    ///< min (ilo - eoff) (-inf: some point has no interval)
+            /// min over the block of lo_x - 1.5 (sx x_x + sy y_x) per sign pair: then
+            /// min_x (lo_x - 1.5 M(s, x)) = min over the pairs of (q + 1.5 (sx x_s + sy y_s)), exactly
+            double q[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
+            /// the same with ilo - eoff and M (-inf: some point has no interval)
+            double a[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
             double ihi = 0.0;       ///< max |ihi|
             double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;  ///< bounding box
         };
 
-        void block_bounds(const double *p, int64_t n, const double *lo, const double *ilo, const double *ihi,
-                          const std::vector<double> &eoff, int64_t size, std::vector<BlockBound> &out)
+        // a point (x, y) with bound l (lo, or ilo - eoff; NaN: none) into the quadrant forms f of its block
+        inline void add_forms(double f[4], double l, double x, double y, double factor)
         {
-            out.assign(static_cast<size_t>((n + size - 1) / size), BlockBound{});
-            for (int64_t i = 0; i < n; ++i)
+            if (std::isnan(l))
             {
-                BlockBound &b = out[static_cast<size_t>(i / size)];
-                if (lo != nullptr)
-                    b.lo = std::min(b.lo, lo[i]);
-                if (ilo != nullptr)
-                {
-                    b.a = std::isnan(ilo[i]) ? -INFINITY : std::min(b.a, ilo[i] - eoff[i]);
-                    if (!std::isnan(ihi[i]))
-                        b.ihi = std::max(b.ihi, std::fabs(ihi[i]));
-                }
-                b.x0 = std::min(b.x0, p[2 * i]);
-                b.x1 = std::max(b.x1, p[2 * i]);
-                b.y0 = std::min(b.y0, p[2 * i + 1]);
-                b.y1 = std::max(b.y1, p[2 * i + 1]);
+                f[0] = f[1] = f[2] = f[3] = -INFINITY;
+                return;
             }
+            const double u = x + y, v = x - y;  // sx x + sy y for the four sign pairs: u, v, -v, -u
+            f[0] = std::min(f[0], l - factor * u);
+            f[1] = std::min(f[1], l - factor * v);
+            f[2] = std::min(f[2], l + factor * v);
+            f[3] = std::min(f[3], l + factor * u);
+        }
+
+        // min over a block of l_x - factor M(s, x), from its forms and ks = sx x_s + sy y_s per sign pair
+        inline double forms_min(const double f[4], const double ks[4], double factor)
+        {
+            return std::min(std::min(f[0] + factor * ks[0], f[1] + factor * ks[1]),
+                            std::min(f[2] + factor * ks[2], f[3] + factor * ks[3]));
+        }
+
+        // the coarse rule of prune.h for every point of the block: lo_x - hi_s - 1.5 M(s, x) > margin
+        inline bool coarse_block_rejects(const BlockBound &b, const double ks[4], double hi_s, double margin)
+        {
+            return forms_min(b.q, ks, CHAIN_FACTOR) - hi_s > margin;
+        }
+
+        // the interval rule for every point of the block (none on a grid line with s: the caller's test):
+        // ilo_x - ihi_s - (M(s, x) + e_s + e_x + 1) > 1e-7 (1 + |ihi_x| + |ihi_s|)
+        inline bool interval_block_rejects(const BlockBound &b, const double ks[4], double ihi_s, double eoff_s)
+        {
+            return forms_min(b.a, ks, 1.0) - (ihi_s + eoff_s + 1.0) > 1e-7 * (1.0 + b.ihi + std::fabs(ihi_s));
         }
 
         // the blocks of the next level: FANOUT consecutive blocks merged
@@ -211,8 +243,11 @@ namespace oia
             {
                 BlockBound &b = out[i / FANOUT];
                 const BlockBound &c = in[i];
-                b.lo = std::min(b.lo, c.lo);
-                b.a = std::min(b.a, c.a);
+                for (int k = 0; k < 4; ++k)
+                {
+                    b.q[k] = std::min(b.q[k], c.q[k]);
+                    b.a[k] = std::min(b.a[k], c.a[k]);
+                }
                 b.ihi = std::max(b.ihi, c.ihi);
                 b.x0 = std::min(b.x0, c.x0);
                 b.x1 = std::max(b.x1, c.x1);
@@ -221,13 +256,28 @@ namespace oia
             }
         }
 
+        // floor(v) without the libm call (x86-64 has no floor instruction before SSE4.1): exact, the
+        // truncating cast and one correction for |v| < 1e15; std::floor otherwise (and for NaN)
+        inline double floor_of(double v)
+        {
+            if (!(std::fabs(v) < 1e15))
+                return std::floor(v);
+            const double t = static_cast<double>(static_cast<int64_t>(v));
+            return t > v ? t - 1.0 : t;
+        }
+
         // |frac(x) - 1/2| + |frac(y) - 1/2| of point i: how far a cell centre next to it can be
         inline double centre_offset(const double *p, int64_t i)
         {
-            return std::fabs(p[2 * i] - std::floor(p[2 * i]) - 0.5) + std::fabs(p[2 * i + 1] - std::floor(p[2 * i + 1]) - 0.5);
+            return std::fabs(p[2 * i] - floor_of(p[2 * i]) - 0.5) + std::fabs(p[2 * i + 1] - floor_of(p[2 * i + 1]) - 0.5);
         }
 
-        inline bool near_int(double v) { return std::fabs(v - std::nearbyint(v)) <= 4e-9; }
+        // |v - nearbyint(v)| <= 4e-9: v - floor(v) and floor(v) + 1 - v are exact when they are that small (Sterbenz)
+        inline bool near_int(double v)
+        {
+            const double f = floor_of(v);
+            return v - f <= 4e-9 || (f + 1.0) - v <= 4e-9;
+        }
 
         // both ends on one horizontal or vertical grid line (within the snap band, widely)
         inline bool on_one_grid_line(const double *p, int64_t s, int64_t d)
@@ -237,7 +287,7 @@ namespace oia
         }
 
         // a cell centre coordinate (k + 1/2), up to rounding far below any grid feature
-        inline bool is_centre(double v) { return std::fabs(v - std::floor(v) - 0.5) <= 1e-9; }
+        inline bool is_centre(double v) { return std::fabs(v - floor_of(v) - 0.5) <= 1e-9; }
 
         // segment_free of every input segment, in the cell units of GridSegmentChecker.many. A move
         // between the centres of two 4-adjacent free cells, or of two diagonal free cells whose two
@@ -249,11 +299,11 @@ namespace oia
             {
                 const double x0 = (w[2 * i] - ox) / res, y0 = (w[2 * i + 1] - oy) / res;
                 const double x1 = (w[2 * i + 2] - ox) / res, y1 = (w[2 * i + 3] - oy) / res;
-                if (x0 - std::floor(x0) == 0.5 && y0 - std::floor(y0) == 0.5 && x1 - std::floor(x1) == 0.5 &&
-                    y1 - std::floor(y1) == 0.5)
+                const double fx0 = floor_of(x0), fy0 = floor_of(y0), fx1 = floor_of(x1), fy1 = floor_of(y1);
+                if (x0 - fx0 == 0.5 && y0 - fy0 == 0.5 && x1 - fx1 == 0.5 && y1 - fy1 == 0.5)
                 {
-                    const int64_t c0 = static_cast<int64_t>(std::floor(x0)), r0 = static_cast<int64_t>(std::floor(y0));
-                    const int64_t c1 = static_cast<int64_t>(std::floor(x1)), r1 = static_cast<int64_t>(std::floor(y1));
+                    const int64_t c0 = static_cast<int64_t>(fx0), r0 = static_cast<int64_t>(fy0);
+                    const int64_t c1 = static_cast<int64_t>(fx1), r1 = static_cast<int64_t>(fy1);
                     const int64_t dc = c1 - c0, dr = r1 - r0;
                     if (std::abs(dc) + std::abs(dr) == 1 && g.free(c0, r0) && g.free(c1, r1))
                         continue;
@@ -286,7 +336,8 @@ namespace oia
                 out.assign(p, p + 2 * std::max<int64_t>(n, 0));
                 return;
             }
-            out.reserve(static_cast<size_t>(2 * ((n - 1) * k + 1)));
+            out.resize(static_cast<size_t>(2 * ((n - 1) * k + 1)));
+            double *o = out.data();
             for (int64_t i = 0; i + 1 < n; ++i)
             {
                 const double ax = p[2 * i], ay = p[2 * i + 1], bx = p[2 * i + 2], by = p[2 * i + 3];
@@ -294,21 +345,54 @@ namespace oia
                 for (int j = 0; j < k; ++j)
                 {
                     const double t = static_cast<double>(j) / static_cast<double>(k);
-                    out.push_back(ax + t * dx);
-                    out.push_back(ay + t * dy);
+                    *o++ = ax + t * dx;
+                    *o++ = ay + t * dy;
                 }
             }
-            out.push_back(p[2 * n - 2]);
-            out.push_back(p[2 * n - 1]);
+            o[0] = p[2 * n - 2];
+            o[1] = p[2 * n - 1];
+        }
+
+        // bisect_into and to_cells in one pass (the same arithmetic)
+        void bisect_cells(const double *p, int64_t n, int k, double ox, double oy, double res, std::vector<double> &out,
+                          std::vector<double> &u)
+        {
+            if (n < 2 || k <= 1)
+            {
+                bisect_into(p, n, k, out);
+                to_cells(out, ox, oy, res, u);
+                return;
+            }
+            const size_t m = static_cast<size_t>(2 * ((n - 1) * k + 1));
+            out.resize(m);
+            u.resize(m);
+            double *o = out.data(), *c = u.data();
+            for (int64_t i = 0; i + 1 < n; ++i)
+            {
+                const double ax = p[2 * i], ay = p[2 * i + 1], bx = p[2 * i + 2], by = p[2 * i + 3];
+                const double dx = bx - ax, dy = by - ay;
+                for (int j = 0; j < k; ++j)
+                {
+                    const double t = static_cast<double>(j) / static_cast<double>(k);
+                    const double x = ax + t * dx, y = ay + t * dy;
+                    *o++ = x;
+                    *o++ = y;
+                    *c++ = (x - ox) / res;
+                    *c++ = (y - oy) / res;
+                }
+            }
+            o[0] = p[2 * n - 2];
+            o[1] = p[2 * n - 1];
+            c[0] = (o[0] - ox) / res;
+            c[1] = (o[1] - oy) / res;
         }
 
         // Buffers of one thread's prune_one_way calls (looked up once per call; the core releases the
         // GIL, so they are per thread): no allocation per call once they have grown
         struct OneWayWork
         {
-            std::vector<double> L, lo_min, eoff, ia;
+            std::vector<double> eoff, ia;
             std::vector<std::vector<BlockBound>> levels;
-            std::vector<int64_t> level_size;
             std::vector<uint8_t> end_state;  // 0: not tested yet, 1: free, 2: blocked
         };
 
@@ -335,6 +419,23 @@ namespace oia
                                 const FreeRadius *fr, const double *phi, DeadlinePoll *dl, const double *ilo,
                                 const double *ihi, OneWayWork &w, BlockerCache &blockers, PruneResult &out);
     }  // namespace
+
+    BlockRules block_rules(const double *pts, const double *lo, const double *ilo, const double *ihi, int64_t n,
+                           double sx, double sy, double hi_s, double margin, double ihi_s, double eoff_s)
+    {
+        BlockBound b;
+        for (int64_t i = 0; i < n; ++i)
+        {
+            add_forms(b.q, lo[i], pts[2 * i], pts[2 * i + 1], CHAIN_FACTOR);
+            add_forms(b.a, ilo[i] - centre_offset(pts, i), pts[2 * i], pts[2 * i + 1], 1.0);
+            if (!std::isnan(ihi[i]))
+                b.ihi = std::max(b.ihi, std::fabs(ihi[i]));
+        }
+        double ks[4];
+        for (int k = 0; k < 4; ++k)
+            ks[k] = SGX[k] * sx + SGY[k] * sy;
+        return BlockRules{coarse_block_rejects(b, ks, hi_s, margin), interval_block_rejects(b, ks, ihi_s, eoff_s)};
+    }
 
     std::vector<double> bisect(const double *p, int64_t n, int k)
     {
@@ -366,78 +467,78 @@ namespace oia
         if (n <= 0)
             return;
         const bool bounded = lo != nullptr && hi != nullptr;
-        std::vector<double> &L = w.L;
-        std::vector<double> &lo_min = w.lo_min;  // suffix minima of lo
-        double margin = CHAIN_SLACK;  // one constant per call, so the skip predicate stays monotone
-        if (bounded)
-        {
-            double scale = 0.0;
-            for (int64_t i = 0; i < n; ++i)
-                scale = std::max({scale, std::fabs(lo[i]), std::fabs(hi[i])});
-            margin += 1e-7 * (1.0 + scale);
-            // cumulative Manhattan length along the path: M(x, d) <= LM[d] - LM[x]
-            L.assign(static_cast<size_t>(n), 0.0);
-            for (int64_t i = 1; i < n; ++i)
-                L[i] = L[i - 1] + manhattan(p, i - 1, i);
-            // the gallop below needs a lower bound of min(lo[x .. d]) that is non-decreasing in x:
-            // the suffix minimum min(lo[x .. n - 1]) (lo itself when sorted, as on the forward pass)
-            lo_min.assign(lo, lo + n);
-            for (int64_t i = n - 2; i >= 0; --i)
-                lo_min[i] = std::min(lo_min[i], lo_min[i + 1]);
-        }
+        double margin = CHAIN_SLACK;  // one constant per call
         std::vector<double> &eoff = w.eoff;  // centre_offset per point (for the interval test)
         std::vector<double> &ia = w.ia;      // ilo - eoff (NaN: no interval)
         double ihi_abs = 0.0;      // max |ihi| over the points with an interval
+        // Aligned blocks of BLOCK, 2 BLOCK, 4 BLOCK, ... points with the quadrant forms of lo and of
+        // ilo - eoff, the maximum of |ihi| and the bounding box: when the block's forms prove every
+        // point of it rejected by the bound tests below, the block is skipped in one step. The
+        // largest block ending at d is tried when d is the last point of a smallest block (or n - 1).
+        std::vector<std::vector<BlockBound>> &levels = w.levels;
+        if (levels.empty())
+            levels.emplace_back();
+        std::vector<BlockBound> &leaf = levels[0];
+        leaf.assign(static_cast<size_t>((n + BLOCK - 1) / BLOCK), BlockBound{});
         if (ilo != nullptr)
         {
             eoff.resize(static_cast<size_t>(n));
             ia.resize(static_cast<size_t>(n));
-            for (int64_t i = 0; i < n; ++i)
+        }
+        double scale = 0.0;
+        for (int64_t i = 0; i < n; ++i)
+        {
+            // one pass: the scale of the bounds, the interval terms and the smallest blocks
+            BlockBound &bb = leaf[static_cast<size_t>(i >> BLOCK_SHIFT)];
+            const double x = p[2 * i], y = p[2 * i + 1];
+            if (bounded)
+            {
+                scale = std::max(scale, std::max(std::fabs(lo[i]), std::fabs(hi[i])));
+                add_forms(bb.q, lo[i], x, y, CHAIN_FACTOR);
+            }
+            if (ilo != nullptr)
             {
                 eoff[i] = centre_offset(p, i);
                 ia[i] = ilo[i] - eoff[i];
+                add_forms(bb.a, ia[i], x, y, 1.0);
                 if (!std::isnan(ihi[i]))
+                {
                     ihi_abs = std::max(ihi_abs, std::fabs(ihi[i]));
+                    bb.ihi = std::max(bb.ihi, std::fabs(ihi[i]));
+                }
             }
+            bb.x0 = std::min(bb.x0, x);
+            bb.x1 = std::max(bb.x1, x);
+            bb.y0 = std::min(bb.y0, y);
+            bb.y1 = std::max(bb.y1, y);
         }
-        // Aligned blocks of BLOCK (32, 128, 512, ...) points with the minimum of lo, the minimum of
-        // ilo - eoff, the maximum of |ihi| and the bounding box: when every point of a block passes
-        // the bound tests below (the rejection of a point follows from the block's extremes, with
-        // M(s, x) <= the Manhattan distance from s to the box's farthest corner), the block is skipped
-        // in one step. The block ending at d is tried when d is its last point (or n - 1).
-        // obstacle runs around the cells that blocked earlier candidates (of this or earlier anchors,
-        // and of prune_two_way's forward pass): kept from one anchor to the next, the next anchor
-        // sees the same obstacles (blockers)
-        // levels of blocks: BLOCK points, then FANOUT times more per level, up to one block for all
-        std::vector<std::vector<BlockBound>> &levels = w.levels;
-        std::vector<int64_t> &level_size = w.level_size;
-        if (levels.empty())
-            levels.emplace_back();
-        block_bounds(p, n, lo, ilo, ihi, eoff, BLOCK, levels[0]);
-        level_size.assign(1, BLOCK);
+        if (bounded)
+            margin += 1e-7 * (1.0 + scale);
         int top = 0;
         while (levels[top].size() > 1)
         {
             if (static_cast<int>(levels.size()) == top + 1)
                 levels.emplace_back();
             merge_blocks(levels[top], levels[top + 1]);
-            level_size.push_back(level_size.back() * FANOUT);
             ++top;
         }
+        // without bounds only the run test applies, on the blocks of at most 2^RUN_SHIFT points
+        const int top_tested = bounded ? top : std::min(top, (RUN_SHIFT - BLOCK_SHIFT) / FANOUT_SHIFT);
+        // per anchor: sx x_s + sy y_s per sign pair
+        double ks[4] = {0.0, 0.0, 0.0, 0.0};
+        bool s_on_x = false, s_on_y = false;  // near_int of the anchor's coordinates
         auto block_rejected = [&](const BlockBound &b, int64_t s, bool runs) {
             const double sx = p[2 * s], sy = p[2 * s + 1];
             if (bounded)
             {
-                const double mmax = std::max(std::fabs(sx - b.x0), std::fabs(sx - b.x1)) +
-                                    std::max(std::fabs(sy - b.y0), std::fabs(sy - b.y1));
-                if (b.lo - hi[s] - CHAIN_FACTOR * mmax > margin)
+                if (coarse_block_rejects(b, ks, hi[s], margin))
                     return true;
                 // the interval test skips candidates on one grid line with s: the block must have none
-                if (ilo != nullptr && !std::isnan(ilo[s]) && b.a > -INFINITY &&
-                    !(near_int(sy) && sy >= b.y0 - 8e-9 && sy <= b.y1 + 8e-9) &&
-                    !(near_int(sx) && sx >= b.x0 - 8e-9 && sx <= b.x1 + 8e-9) &&
-                    b.a - ihi[s] - (mmax + eoff[s] + 1.0) > 1e-7 * (1.0 + b.ihi + std::fabs(ihi[s])))
-                    return true;
+                if (ilo != nullptr && !std::isnan(ilo[s]) &&
+                    !(s_on_y && sy >= b.y0 - 8e-9 && sy <= b.y1 + 8e-9) &&
+                    !(s_on_x && sx >= b.x0 - 8e-9 && sx <= b.x1 + 8e-9))
+                    if (interval_block_rejects(b, ks, ihi[s], eoff[s]))
+                        return true;
             }
             return runs && blockers.rejects_box(sx, sy, b.x0, b.x1, b.y0, b.y1);
         };
@@ -457,6 +558,10 @@ namespace oia
         {
             int64_t next = -1;
             int64_t d = n - 1;
+            for (int k = 0; k < 4; ++k)
+                ks[k] = SGX[k] * p[2 * s] + SGY[k] * p[2 * s + 1];
+            s_on_x = near_int(p[2 * s]);
+            s_on_y = near_int(p[2 * s + 1]);
             while (d > s)
             {
                 if (dl != nullptr && dl->tick())
@@ -464,82 +569,60 @@ namespace oia
                     out.stopped = true;
                     return;
                 }
-                if (d == n - 1 || (d + 1) % BLOCK == 0)
+                if (d == n - 1 || ((d + 1) & (BLOCK - 1)) == 0)
                 {
-                    // the largest block ending at d that starts after s first (the runs on the smallest)
+                    // the largest block ending at d that starts after s first (the runs on the small ones)
+                    int lv = top_tested;
+                    if (d != n - 1)  // the levels whose blocks end at d: d + 1 a multiple of their size
+                        lv = std::min(top_tested, (__builtin_ctzll(static_cast<unsigned long long>(d + 1)) - BLOCK_SHIFT) / FANOUT_SHIFT);
                     bool skipped = false;
-                    for (int lv = top; lv >= 0 && !skipped; --lv)
+                    for (; lv >= 0; --lv)
                     {
-                        const int64_t size = level_size[lv], q = d / size;
-                        if ((d == n - 1 || (d + 1) % size == 0) && q * size > s && block_rejected(levels[lv][q], s, lv == 0))
+                        const int sh = BLOCK_SHIFT + FANOUT_SHIFT * lv;
+                        const int64_t q = d >> sh;
+                        if ((q << sh) <= s)
+                            continue;
+                        if (block_rejected(levels[lv][static_cast<size_t>(q)], s, sh <= RUN_SHIFT))
                         {
-                            d = q * size - 1;
+                            d = (q << sh) - 1;
                             skipped = true;
+                            break;
                         }
                     }
                     if (skipped)
                         continue;
                 }
+                const double msd = manhattan(p, s, d);  // M(s, d)
                 if (bounded)
                 {
-                    const double msd = CHAIN_FACTOR * manhattan(p, s, d);
-                    if (lo[d] - hi[s] - msd > margin)
+                    if (lo[d] - hi[s] - CHAIN_FACTOR * msd > margin)
                     {
-                        // every x in [x0, d] with min(lo[x ..]) - hi[s] - 1.5 (M(s,d) + LM[d] - LM[x])
-                        // > margin is rejected too (M(s, x) <= M(s, d) + LM[d] - LM[x]); the predicate
-                        // is monotone in x and true at d, so that set is an interval: binary search
-                        const double base = hi[s] + msd;
-                        auto rejected = [&](int64_t x) {
-                            return lo_min[x] - base - CHAIN_FACTOR * (L[d] - L[x]) > margin;
-                        };
-                        // find the smallest x in [s + 1, d] with rejected(x): gallop down from d (the
-                        // rejected run is usually short), then bisect the last step
-                        int64_t b = d, step = 1;
-                        while (b - step > s && rejected(b - step))
-                        {
-                            b -= step;
-                            step *= 2;
-                        }
-                        int64_t a = std::max(s + 1, b - step + 1);
-                        while (a < b)
-                        {
-                            const int64_t mid = a + (b - a) / 2;
-                            if (rejected(mid))
-                                b = mid;
-                            else
-                                a = mid + 1;
-                        }
-                        d = a - 1;
+                        --d;
                         continue;
                     }
                 }
-                if (!end_free(s) || !end_free(d))
-                {
-                    ++out.checks;
-                    --d;
-                    continue;
-                }
                 if (phi != nullptr && !std::isnan(phi[s]) && !std::isnan(phi[d]) &&
-                    std::fabs(phi[d] - phi[s]) - manhattan(p, s, d) > 1e-7 * (1.0 + std::fabs(phi[d]) + std::fabs(phi[s])))
+                    std::fabs(phi[d] - phi[s]) - msd > 1e-7 * (1.0 + std::fabs(phi[d]) + std::fabs(phi[s])))
                 {
                     --d;  // exact potentials: a free centre-to-centre segment gives a chain of M(s, d) moves
                     continue;
                 }
-                if (ilo != nullptr && !std::isnan(ilo[s]) && !std::isnan(ilo[d]) && !on_one_grid_line(p, s, d))
+                if (ilo != nullptr && !std::isnan(ilo[s]) && !std::isnan(ilo[d]) &&
+                    !(s_on_y && std::fabs(p[2 * s + 1] - p[2 * d + 1]) <= 8e-9) && !(s_on_x && std::fabs(p[2 * s] - p[2 * d]) <= 8e-9))
                 {
                     const double gap = std::max(ilo[d] - ihi[s], ilo[s] - ihi[d]);
-                    const double moves = manhattan(p, s, d) + eoff[s] + eoff[d] + 1.0;
+                    const double moves = msd + eoff[s] + eoff[d] + 1.0;
                     if (gap - moves > 1e-7 * (1.0 + std::fabs(ihi[d]) + std::fabs(ihi[s])))
                     {
                         // potential intervals: see prune.h. The next candidates usually fall to the same
                         // test: a tight loop over them within this block (the same test with a tolerance at
                         // least as wide: it rejects no more; at most BLOCK candidates between two polls)
                         const double sx = p[2 * s], sy = p[2 * s + 1];
-                        const bool sh = near_int(sy), sv = near_int(sx);
+                        const bool sh = s_on_y, sv = s_on_x;
                         const double base = ihi[s] + eoff[s] + 1.0, tol = 1e-7 * (1.0 + ihi_abs + std::fabs(ihi[s]));
-                        const int64_t stop = std::max(s, (d / BLOCK) * BLOCK - 1);  // this block: its neighbour gets its block test
+                        const int64_t stop = std::max(s, (d & ~(BLOCK - 1)) - 1);  // this block: its neighbour gets its block test
                         --d;
-                        while (d > stop && end_free(d) && ia[d] - base - (std::fabs(p[2 * d] - sx) + std::fabs(p[2 * d + 1] - sy)) > tol &&
+                        while (d > stop && ia[d] - base - (std::fabs(p[2 * d] - sx) + std::fabs(p[2 * d + 1] - sy)) > tol &&
                                !(sh && std::fabs(p[2 * d + 1] - sy) <= 8e-9) && !(sv && std::fabs(p[2 * d] - sx) <= 8e-9))
                             --d;
                         continue;
@@ -548,17 +631,24 @@ namespace oia
                 if (blockers.rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
                 {
                     // the run that proved it (now first) usually hides the next candidates too
-                    const int64_t stop = std::max(s, (d / BLOCK) * BLOCK - 1);  // this block: its neighbour gets its block test
+                    const int64_t stop = std::max(s, (d & ~(BLOCK - 1)) - 1);  // this block: its neighbour gets its block test
                     --d;
-                    while (d > stop && end_free(d) && blockers.first_rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
+                    while (d > stop && blockers.first_rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
                         --d;
+                    continue;
+                }
+                // the tests above prove blocked segments whatever their ends; the walk needs both ends free
+                if (!end_free(s) || !end_free(d))
+                {
+                    ++out.checks;
+                    --d;
                     continue;
                 }
                 ++out.checks;
                 int64_t hit[2];
                 if (!probe_blocked(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], hit) &&
                     segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1],
-                                                     manhattan(p, s, d) >= FR_MIN ? fr : nullptr, hit))
+                                                     msd >= FR_MIN ? fr : nullptr, hit))
                 {
                     next = d;
                     break;
@@ -600,8 +690,7 @@ namespace oia
         BlockerCache blockers;  // the obstacle runs found by the forward pass prove backward candidates blocked too
         // pass 1: forward over the bisected path
         std::vector<double> &b1 = w.b1, &u1 = w.u1;
-        bisect_into(world, n, k, b1);
-        to_cells(b1, ox, oy, res, u1);
+        bisect_cells(world, n, k, ox, oy, res, b1, u1);
         const int64_t n1 = static_cast<int64_t>(u1.size() / 2);
         std::vector<double> &lo1 = w.lo1, &hi1 = w.hi1, &phi1 = w.phi1, &ilo1 = w.ilo1, &ihi1 = w.ihi1;
         if (optimal)
@@ -697,9 +786,8 @@ namespace oia
             lo2.resize(n2);
             hi2.resize(n2);
             phi2.assign(static_cast<size_t>(n2), std::nan(""));
-            for (int64_t f = 0; f < n2; ++f)
+            for (int64_t f = 0, v = 0, j = 0; f < n2; ++f)
             {
-                const int64_t v = f / kk, j = f % kk;
                 double lo, hi;
                 if (j == 0)
                 {
@@ -725,6 +813,11 @@ namespace oia
                 const int64_t t = n2 - 1 - f;
                 lo2[t] = -hi;
                 hi2[t] = -lo;
+                if (++j == kk)  // f = v kk + j
+                {
+                    j = 0;
+                    ++v;
+                }
             }
             // Potential intervals. A forward vertex keeps its interval. A bisection point q on the
             // segment a -> b between two forward vertices (that segment was walked free) lies on the
