@@ -493,9 +493,7 @@ namespace oia
                 MeshPath out;
                 while (!open_.empty())
                 {
-                    std::pop_heap(open_.begin(), open_.end());
-                    const Open top = open_.back();
-                    open_.pop_back();
+                    const Open top = heap_pop();
                     const Node n = nodes_[static_cast<size_t>(top.node)];
                     if (n.kind == Kind::Goal)
                     {
@@ -519,7 +517,54 @@ namespace oia
             Workspace &ws_;
             std::vector<Rec> &recs_;
             std::vector<Node> &nodes_;
-            std::vector<Open> &open_;  // a binary heap (std::push_heap / pop_heap)
+            std::vector<Open> &open_;  // a 4-ary heap (heap_push / heap_pop), the best at the front
+
+            // the open list: a 4-ary min-heap on (f, deeper first), sifted with a hole (half the levels of
+            // a binary heap; a node's four children share a cache line or two)
+            void heap_push(Open e)
+            {
+                size_t i = open_.size();
+                open_.push_back(e);
+                Open *h = open_.data();
+                while (i > 0)
+                {
+                    const size_t p = (i - 1) >> 2;
+                    if (!(h[p] < e))
+                        break;
+                    h[i] = h[p];
+                    i = p;
+                }
+                h[i] = e;
+            }
+
+            Open heap_pop()
+            {
+                Open *h = open_.data();
+                const Open top = h[0];
+                const Open last = open_.back();
+                open_.pop_back();
+                const size_t n = open_.size();
+                if (n == 0)
+                    return top;
+                size_t i = 0;
+                for (;;)
+                {
+                    const size_t c = 4 * i + 1;
+                    if (c >= n)
+                        break;
+                    size_t b = c;
+                    const size_t e = std::min(c + 4, n);
+                    for (size_t k = c + 1; k < e; ++k)
+                        if (h[b] < h[k])
+                            b = k;
+                    if (!(last < h[b]))
+                        break;
+                    h[i] = h[b];
+                    i = b;
+                }
+                h[i] = last;
+                return top;
+            }
             std::vector<Node> &kids_;  // interval children of the expansion under way
             double *dist_ = nullptr;   // one-to-all mode (no goal): distances to the vertices
             double tlo_[NavMesh::MAX_LANDMARKS], thi_[NavMesh::MAX_LANDMARKS];  // bounds of the goal's distance to each landmark
@@ -652,8 +697,7 @@ namespace oia
                 else if (f > upper_)
                     return;  // a goal candidate at most as long is on the open list already
                 nodes_.push_back(n);
-                open_.push_back({f, n.g, static_cast<int32_t>(nodes_.size() - 1)});
-                std::push_heap(open_.begin(), open_.end());
+                heap_push({f, n.g, static_cast<int32_t>(nodes_.size() - 1)});
                 ++generated_;
             }
 
