@@ -399,6 +399,11 @@ namespace oia
               : g(g_), rec(rec_), poly(poly_), entry(entry_), kind(kind_), lx(lx_), ly(ly_), rx(rx_), ry(ry_)
             {
             }
+            void copy(const Node &o)
+            {
+                g = o.g, rec = o.rec, poly = o.poly, entry = o.entry, kind = o.kind;
+                lx = o.lx, ly = o.ly, rx = o.rx, ry = o.ry;
+            }
         };
 
         struct Open
@@ -503,7 +508,8 @@ namespace oia
                 while (!open_.empty())
                 {
                     const Open top = heap_pop();
-                    const Node n = nodes_[static_cast<size_t>(top.node)];
+                    Node n;  // field by field (a node pushed just before is still in the store buffer)
+                    n.copy(nodes_[static_cast<size_t>(top.node)]);
                     if (n.kind == Kind::Goal)
                     {
                         out.expanded = expanded_;
@@ -830,7 +836,7 @@ namespace oia
             {
                 if (nh > 0 && !dist_ && m_.pbot[static_cast<size_t>(p)] >= 0)
                     return strip_fan(p, rec, hs, nh, uv);
-                const Rec r = recs_[static_cast<size_t>(rec)];
+                const Rec &r = recs_[static_cast<size_t>(rec)];  // (nothing here appends to recs_)
                 if (goal_in(p))
                     push_goal(rec, r.g + norm(tx_ - r.x, ty_ - r.y));
                 const int32_t base = m_.pat[p], n = m_.pat[p + 1] - base;
@@ -871,7 +877,7 @@ namespace oia
             // half-planes leave of that line (the same nodes as the general fan)
             void strip_fan(int32_t p, int32_t rec, const Half *hs, int nh, int32_t uv)
             {
-                const Rec r = recs_[static_cast<size_t>(rec)];
+                const Rec &r = recs_[static_cast<size_t>(rec)];  // (nothing here appends to recs_)
                 const NavMesh::StripPoly &sp = m_.psp[static_cast<size_t>(p)];
                 if (tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS)
                     push_goal(rec, r.g + norm(tx_ - r.x, ty_ - r.y));
@@ -965,8 +971,10 @@ namespace oia
 
             // Expands n; a single interval child is expanded at once, without the open list
             // (Polyanya's intermediate pruning: chains of thin polygons cost no heap operations).
-            void expand_interval(Node n)
+            void expand_interval(const Node &n0)
             {
+                Node n;
+                n.copy(n0);
                 const Rec r = recs_[static_cast<size_t>(n.rec)];
                 if (r.vertex >= 0 && r.g > ws_.at(r.vertex).best + gtol(r.g))
                     return;  // the root was reached better since
