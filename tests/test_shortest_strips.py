@@ -68,3 +68,46 @@ def test_rectangles_have_neighbours_above_and_below_only(seed):
             assert occ[y0:y1, x0 - 1].all()
         if x1 < 40:
             assert occ[y0:y1, x1].all()
+
+
+def plazas(rng, rows, cols, n):
+    """Open areas with ragged borders (discs of random radius, some joined by streets): many strips one row
+    high that a cone crosses strictly inside their far side's one portal (the strip step's pass-through)."""
+    occ = np.ones((rows, cols), bool)
+    yy, xx = np.mgrid[0:rows, 0:cols] + 0.5
+    centres = []
+    for _ in range(n):
+        cx, cy, rad = rng.uniform(0, cols), rng.uniform(0, rows), rng.uniform(4, 14)
+        occ &= (xx - cx) ** 2 + (yy - cy) ** 2 > rad**2
+        centres.append((cx, cy))
+    for (ax, ay), (bx, by) in zip(centres, centres[1:]):
+        dx, dy = bx - ax, by - ay
+        d = float(np.hypot(dx, dy)) or 1.0
+        occ &= ~((np.abs((xx - ax) * dy - (yy - ay) * dx) / d <= 1.2)
+                 & ((xx - ax) * dx + (yy - ay) * dy >= 0) & ((xx - bx) * dx + (yy - by) * dy <= 0))
+    occ |= rng.random((rows, cols)) < 0.01
+    return occ
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_pass_through_expands_the_same_nodes(seed):
+    # the pass-through claims the plain strip step's nodes, exactly: same path, length and node counts
+    # (a cone inside the portal by less than the tolerance must still go to the full step, which turns the
+    # portal's end corner into a turn node)
+    rng = np.random.default_rng(9400 + seed)
+    rows, cols = (int(v) for v in rng.integers(30, 64, 2))
+    occ = plazas(rng, rows, cols, 4) if seed % 2 else streets(rng, rows, cols, int(rng.integers(3, 7)))
+    u8 = OccupancyGrid(occ).occupied_u8
+    fast, plain = _core.NavMesh(u8), _core.NavMesh(u8, pass_through=False)
+    free = np.argwhere(~occ)
+    if len(free) < 2:
+        return
+    for k in range(24):
+        (r1, c1), (r2, c2) = free[rng.integers(len(free), size=2)]
+        off = rng.uniform(0.05, 0.95, 4) if k % 2 else np.full(4, 0.5)  # cell centres and interior points
+        ends = (c1 + off[0], r1 + off[1], c2 + off[2], r2 + off[3])
+        a, b = fast.shortest_path(*ends), plain.shortest_path(*ends)
+        assert (a[0] is None) == (b[0] is None), (seed, ends)
+        assert a[1:] == b[1:], (seed, ends, a[1:], b[1:])
+        if a[0] is not None:
+            assert np.array_equal(a[0], b[0]), (seed, ends)

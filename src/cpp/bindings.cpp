@@ -721,9 +721,12 @@ namespace
         GridArray grid;  // the grid (immutable; kept for the check of the result's segments)
         oia::NavMesh mesh;
 
-        MeshIndex(const GridArray &a, int landmarks) : grid(a), mesh(build(checked(a), landmarks)) {}
+        MeshIndex(const GridArray &a, int landmarks, bool pass_through)
+          : grid(a), mesh(build(checked(a), landmarks, pass_through))
+        {
+        }
 
-        static oia::NavMesh build(const GridArray &a, int landmarks)
+        static oia::NavMesh build(const GridArray &a, int landmarks, bool pass_through)
         {
             if (landmarks < 0 || landmarks > oia::NavMesh::MAX_LANDMARKS)
                 throw nb::value_error(("landmarks must be in [0, " + std::to_string(oia::NavMesh::MAX_LANDMARKS) +
@@ -731,7 +734,7 @@ namespace
                                           .c_str());
             nb::gil_scoped_release release;  // the grid array is immutable and outlives the call
             return oia::NavMesh(a.data(), static_cast<int64_t>(a.shape(1)), static_cast<int64_t>(a.shape(0)),
-                                landmarks);
+                                landmarks, pass_through);
         }
 
         // the mesh indexes lattice points with int32
@@ -934,10 +937,13 @@ NB_MODULE(_core, m)
     nb::class_<MeshIndex>(m, "NavMesh",
                           "Navigation mesh of a grid's free space (rectangles sharing exact edges; read-only, "
                           "thread-safe) with the exact any-angle shortest-path search over it.")
-        .def(nb::init<const GridArray &, int>(), "occupied"_a, "landmarks"_a = oia::NavMesh::DEFAULT_LANDMARKS,
+        .def(nb::init<const GridArray &, int, bool>(), "occupied"_a, "landmarks"_a = oia::NavMesh::DEFAULT_LANDMARKS,
+             "pass_through"_a = true,
              "landmarks: exact distance fields from that many far-apart points (0 to 8; each costs one "
              "one-to-all search at construction), giving the search a goal-distance lower bound stronger "
-             "than the straight line where paths detour.")
+             "than the straight line where paths detour. pass_through: False turns off the strip step's "
+             "pass-through (a cone crossing a strip strictly inside its far side's one portal; the same "
+             "search nodes either way, for tests).")
         .def("shortest_path", &MeshIndex::shortest_path, "sx"_a, "sy"_a, "tx"_a, "ty"_a,
              "Exact Euclidean shortest path between two free points (cell units): (path (n, 2) or None, "
              "length, expanded nodes, generated nodes, turns, every segment free by the grid's exact "

@@ -14,7 +14,7 @@ namespace oia
     // ------------------------------------------------------------------ the mesh
     void build_landmarks(NavMesh &m, int k);
 
-    NavMesh::NavMesh(const uint8_t *occ, int64_t c, int64_t r, int landmarks) : cols(c), rows(r)
+    NavMesh::NavMesh(const uint8_t *occ, int64_t c, int64_t r, int landmarks, bool pass_through) : cols(c), rows(r)
     {
         auto is_free = [&](int64_t x, int64_t y) { return x >= 0 && y >= 0 && x < cols && y < rows && occ[y * cols + x] == 0; };
         cell_poly.assign(static_cast<size_t>(cols * rows), -1);
@@ -306,7 +306,31 @@ namespace oia
         psp.resize(static_cast<size_t>(np));
         for (int64_t q = 0; q < np; ++q)
             psp[static_cast<size_t>(q)] = {pat[q], pat[q + 1] - pat[q], pbot[static_cast<size_t>(q)], px0[q], px1[q], py0[q], py1[q],
-                                           pblock_at[q + 1] - pblock_at[q] == 1 ? pblock[pblock_at[q]] : -1};
+                                           pblock_at[q + 1] - pblock_at[q] == 1 ? pblock[pblock_at[q]] : -1, {}};
+        for (int64_t q = 0; q < np; ++q)
+        {
+            NavMesh::StripPoly &sp = psp[static_cast<size_t>(q)];
+            for (int side = 0; side < 2; ++side)
+            {
+                sp.far[side] = {0, 0, -1, -1};
+                if (sp.nb < 0 || !pass_through)
+                    continue;
+                // the side's edges j (vertex j -> j + 1): bottom 0 .. nb - 1, top nb + 1 .. cnt - 2
+                const int32_t j0 = side == 0 ? 0 : sp.nb + 1, j1 = side == 0 ? sp.nb : sp.cnt - 1;
+                int portals = 0;
+                for (int32_t j = j0; j < j1; ++j)
+                {
+                    const int32_t i = sp.base + j;
+                    if (pn[i] < 0)
+                        continue;
+                    ++portals;
+                    const int32_t a = vx[static_cast<size_t>(pv[i])], b = vx[static_cast<size_t>(pv[i + 1])];
+                    sp.far[side] = {std::min(a, b), std::max(a, b), pn[i], ptwin[i]};
+                }
+                if (portals != 1)
+                    sp.far[side] = {0, 0, -1, -1};
+            }
+        }
         psv.resize(pv.size());
         for (size_t i = 0; i < pv.size(); ++i)
             psv[i] = {pvx[i], pv[i], pn[i], ptwin[i], pvquad[i]};
@@ -404,6 +428,12 @@ namespace oia
                 g = o.g, rec = o.rec, poly = o.poly, entry = o.entry, kind = o.kind;
                 lx = o.lx, ly = o.ly, rx = o.rx, ry = o.ry;
             }
+        };
+
+        struct StripRange  // where the cone of an interval entering a strip meets the far side
+        {
+            bool up;  // entered through the bottom side
+            double yf, lo, hi;
         };
 
         struct Open
@@ -981,9 +1011,22 @@ namespace oia
                 for (uint32_t chain = 0;;)
                 {
                     ++expanded_;
-                    const int32_t p = n.poly;
-                    if (m_.pbot[static_cast<size_t>(p)] >= 0)
-                        strip_step(n, r);
+                    const NavMesh::StripPoly &sp = m_.psp[static_cast<size_t>(n.poly)];
+                    if (sp.nb >= 0)
+                    {
+                        const StripRange sr = strip_range(n, r, sp);
+                        if (strip_pass(n, sp, sr))  // n is now its only child
+                        {
+                            if ((++chain & 3) == 0 && !open_.empty() &&
+                                interval_f(n.rec, n.lx, n.ly, n.rx, n.ry) > open_.front().f + CHAIN_SLACK)
+                            {
+                                kids_.emplace_back(n.g, n.rec, n.poly, n.entry, Kind::Interval, n.lx, n.ly, n.rx, n.ry);
+                                break;
+                            }
+                            continue;
+                        }
+                        strip_step(n, r, sp, sr);
+                    }
                     else
                         general_step(n, r);
                     if (kids_.size() != 1)
@@ -1002,21 +1045,51 @@ namespace oia
                 push_kids();
             }
 
+            // The strip step of interval n through strip sp (its cone meets the far side in sr) when its only
+            // node is one interval on the far side's single portal, strictly inside it (see the header): n
+            // becomes that interval and true; false (n unchanged) otherwise, or when the goal may lie in the
+            // strip (one-to-all mode: always false).
+            bool strip_pass(Node &n, const NavMesh::StripPoly &sp, const StripRange &sr)
+            {
+                const bool up = sr.up;
+                const NavMesh::StripFar &f = sp.far[up ? 1 : 0];
+                if (f.next < 0 || dist_)
+                    return false;
+                const double yf = sr.yf, lo = sr.lo, hi = sr.hi;
+                if (!(lo > f.e0 + EPS && hi < f.e1 - EPS && hi - lo >= EPS))
+                    return false;
+                if (tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS)
+                    return false;
+                if (!allowed_fast(f.next))
+                    return false;
+                n.poly = f.next;
+                n.entry = f.twin;
+                n.lx = up ? lo : hi;
+                n.rx = up ? hi : lo;
+                n.ly = n.ry = yf;
+                return true;
+            }
+
             // The expansion of interval n (root r) through a rectangle whose only neighbours lie on its
             // bottom and top sides (every polygon of this mesh): the cone enters through one side and
             // leaves through the other (or the side walls), so its part on the far side is the x-range
             // [lo, hi] where its rays meet that line; the far side's convex corners in the range become
             // turns, its portals clipped to the range the children. The same nodes as general_step
             // (which tests every vertex and edge against the cone's half-planes), without the half-planes.
-            void strip_step(const Node &n, const Rec &r)
+            StripRange strip_range(const Node &n, const Rec &r, const NavMesh::StripPoly &sp) const
             {
-                const NavMesh::StripPoly &sp = m_.psp[static_cast<size_t>(n.poly)];
-                const int32_t nb = sp.nb, cnt = sp.cnt;
-                const bool up = n.entry < nb;  // entered through the bottom side
+                const bool up = n.entry < sp.nb;
                 const double ye = up ? sp.y0 : sp.y1, yf = up ? sp.y1 : sp.y0;
                 const double t = (yf - r.y) / (ye - r.y);  // the root is never on the entry line
                 const double xa = r.x + t * (n.lx - r.x), xb = r.x + t * (n.rx - r.x);
-                const double lo = std::min(xa, xb), hi = std::max(xa, xb);
+                return {up, yf, std::min(xa, xb), std::max(xa, xb)};
+            }
+
+            void strip_step(const Node &n, const Rec &r, const NavMesh::StripPoly &sp, const StripRange &sr)
+            {
+                const int32_t nb = sp.nb, cnt = sp.cnt;
+                const bool up = sr.up;
+                const double yf = sr.yf, lo = sr.lo, hi = sr.hi;
                 if (!dist_ && tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS)
                 {
                     const Half cone[2] = {half(r.x, r.y, n.lx - r.x, n.ly - r.y, -1.0),

@@ -40,6 +40,10 @@
 // runs), so a cone entering through one side meets the far side in the x-range where its two rays
 // cross that line: the far side's corners in the range become turns, its portals clipped to the
 // range the children (no half-plane tests; the general expansion remains for other polygons).
+// Pass-through: when the far side has one portal (e0, e1) and the cone's x-range [lo, hi] there lies inside
+// it by more than the tolerance (e0 + EPS < lo, hi < e1 - EPS), the strip step's only node is the interval
+// [lo, hi] on that portal (every other vertex of the side is <= e0 or >= e1: no turn, no other child), so a
+// chain advances through such strips without the vertex and edge scans or the children buffer.
 //
 // Landmarks (ALT, after A. Goldberg, C. Harrelson, "Computing the shortest path: A* search meets
 // graph theory", SODA 2005): at construction, one-to-all searches from a few far-apart points (farthest
@@ -86,10 +90,18 @@ namespace oia
         std::vector<int32_t> pbot;
         /// the strip step's data in one place (the same as the arrays above): per polygon, and per
         /// polygon-local vertex i with its edge i -> i + 1 (aligned with pv)
+        /// a strip's far side seen from one entry side when it holds exactly one portal (next >= 0): its
+        /// ends e0 < e1 (every other vertex of that side lies outside (e0, e1)), the polygon across and the
+        /// edge's index there; next = -1 otherwise
+        struct StripFar
+        {
+            int32_t e0, e1, next, twin;
+        };
         struct StripPoly
         {
             int32_t base, cnt, nb, x0, x1, y0, y1;
             int32_t block;  ///< the polygon's block when it has one, -1 for a cut polygon
+            StripFar far[2];  ///< [0]: the bottom side (entered from the top), [1]: the top side
         };
         struct StripVertex
         {
@@ -115,7 +127,9 @@ namespace oia
 
         /// landmarks: how many landmark distance fields to compute (0: none; the search then uses the
         /// Euclidean bound alone). Each costs one one-to-all search over the mesh.
-        NavMesh(const uint8_t *occ, int64_t cols, int64_t rows, int landmarks = DEFAULT_LANDMARKS);
+        /// pass_through: the strip step's pass-through (far[] filled; false: far[] empty, the plain strip
+        /// step everywhere; the same search nodes, slower: for tests)
+        NavMesh(const uint8_t *occ, int64_t cols, int64_t rows, int landmarks = DEFAULT_LANDMARKS, bool pass_through = true);
         static constexpr int DEFAULT_LANDMARKS = 4;
         static constexpr int MAX_LANDMARKS = 8;
 
