@@ -770,9 +770,9 @@ namespace oia
                 const double ui = ru + (c - rw) * (tu - ru) / (tw - rw);
                 if (ui >= lo - EPS && ui <= hi + EPS)
                     return norm(tu - ru, tw - rw);
-                const double via_l = norm(lu - ru, c - rw) + norm(tu - lu, tw - c);
-                const double via_r = norm(qu - ru, c - rw) + norm(tu - qu, tw - c);
-                return std::min(via_l, via_r);
+                // the length through a point of the line is convex along it, least at ui: the end nearer ui
+                const double e = ui < lo ? lo : hi;
+                return norm(e - ru, c - rw) + norm(tu - e, tw - c);
             }
 
             void push_interval(int32_t rec, int32_t poly, int32_t entry, double lx, double ly, double rx, double ry)
