@@ -1048,17 +1048,17 @@ namespace oia
             // The strip step of interval n through strip sp (its cone meets the far side in sr) when its only
             // node is one interval on the far side's single portal, strictly inside it (see the header): n
             // becomes that interval and true; false (n unchanged) otherwise, or when the goal may lie in the
-            // strip (one-to-all mode: always false).
+            // strip. The one-to-all mode too: no vertex of the far side is in the range, none to record.
             bool strip_pass(Node &n, const NavMesh::StripPoly &sp, const StripRange &sr)
             {
                 const bool up = sr.up;
                 const NavMesh::StripFar &f = sp.far[up ? 1 : 0];
-                if (f.next < 0 || dist_)
+                if (f.next < 0)
                     return false;
                 const double yf = sr.yf, lo = sr.lo, hi = sr.hi;
                 if (!(lo > f.e0 + EPS && hi < f.e1 - EPS && hi - lo >= EPS))
                     return false;
-                if (tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS)
+                if (!dist_ && tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS)
                     return false;
                 if (!allowed_fast(f.next))
                     return false;
