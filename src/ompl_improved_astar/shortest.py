@@ -32,7 +32,8 @@ length only. A search node is an interval of an edge with a root (the start or
 a corner) that sees all of it; it is expanded by projecting the cone root ->
 interval through the polygon beyond (every rectangle has neighbours above and
 below only, so the cone's part on the far side is the x-range between its two
-rays there); a convex corner inside the cone becomes a
+rays there, and a range strictly inside the far side's one portal passes on
+without scanning the side); a convex corner inside the cone becomes a
 turn, which roots new intervals in the taut sector around it (between the
 straight continuation and the blocked cell); f = g(root) + the exact lower
 bound through the interval (the goal reflected across the edge); a turn is
@@ -63,26 +64,27 @@ memory O(vertices) per thread plus O(nodes) per query.
 Measured on this project's 2-core machine (``python
 benchmarks/exact_shortest.py --cpu``: per map 20 scenario problems spread over
 the lengths plus the 10 longest, minimum of 3 runs, thread CPU time, our JPS
-search in the same run; the machine was shared, load average ~5, so the
+search in the same run; the machine was shared, load average ~3-4, so the
 absolute times are inflated and the ratio is the figure to read), median /
 slowest query, and the median of mesh time / JPS time:
 
 =================  ========  ========  =================  =====
 map                polygons  build     mesh (med / max)   / JPS
 =================  ========  ========  =================  =====
-maze512-1-0           41671  217 ms    0.53 / 1.5 ms       0.24
-64room_005              248  2.3 ms    0.023 / 0.05 ms     0.49
-Paris_1_1024           7959  111 ms    0.41 / 1.6 ms       1.9
-Paris_1_256            2009  15 ms     0.13 / 0.51 ms      1.5
-random-64-64-20         674  11 ms     0.031 / 0.11 ms     0.74
-arena                    40  0.22 ms   0.010 / 0.01 ms     0.26
+maze512-1-0           41671  136 ms    0.30 / 0.46 ms      0.22
+64room_005              248  1.6 ms    0.017 / 0.03 ms     0.45
+Paris_1_1024           7959  50 ms     0.20 / 0.65 ms      1.3
+Paris_1_256            2009  8.8 ms    0.058 / 0.31 ms     1.3
+random-64-64-20         674  7.0 ms    0.018 / 0.07 ms     0.68
+arena                    40  0.10 ms   0.004 / 0.01 ms     0.30
 =================  ========  ========  =================  =====
 
 (the visibility method: 8-120 s on maze512-1-0, up to 6 s on Paris_1_1024).
 The city maps are the hard case: their staircase streets cut the free space
 into many thin rectangles (6604 of Paris_1_1024's 7959 are one row high),
 which every cone crosses one by one (JPS jumps along open streets in a few
-expansions); the strip step makes each crossing a few comparisons, and the
+expansions); the strip step makes each crossing a few comparisons (none of
+the side's vertices scanned when the cone passes inside its one portal), and the
 landmarks cut the long detours there but not the typical query's 15-25 %
 local detours.
 
