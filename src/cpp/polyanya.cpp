@@ -14,7 +14,7 @@ namespace oia
     // ------------------------------------------------------------------ the mesh
     void build_landmarks(NavMesh &m, int k);
 
-    NavMesh::NavMesh(const uint8_t *occ, int64_t c, int64_t r, int landmarks) : cols(c), rows(r)
+    NavMesh::NavMesh(const uint8_t *occ, int64_t c, int64_t r, int landmarks, bool pass_through) : cols(c), rows(r)
     {
         auto is_free = [&](int64_t x, int64_t y) { return x >= 0 && y >= 0 && x < cols && y < rows && occ[y * cols + x] == 0; };
         cell_poly.assign(static_cast<size_t>(cols * rows), -1);
@@ -306,7 +306,31 @@ namespace oia
         psp.resize(static_cast<size_t>(np));
         for (int64_t q = 0; q < np; ++q)
             psp[static_cast<size_t>(q)] = {pat[q], pat[q + 1] - pat[q], pbot[static_cast<size_t>(q)], px0[q], px1[q], py0[q], py1[q],
-                                           pblock_at[q + 1] - pblock_at[q] == 1 ? pblock[pblock_at[q]] : -1};
+                                           pblock_at[q + 1] - pblock_at[q] == 1 ? pblock[pblock_at[q]] : -1, {}};
+        for (int64_t q = 0; q < np; ++q)
+        {
+            NavMesh::StripPoly &sp = psp[static_cast<size_t>(q)];
+            for (int side = 0; side < 2; ++side)
+            {
+                sp.far[side] = {0, 0, -1, -1};
+                if (sp.nb < 0 || !pass_through)
+                    continue;
+                // the side's edges j (vertex j -> j + 1): bottom 0 .. nb - 1, top nb + 1 .. cnt - 2
+                const int32_t j0 = side == 0 ? 0 : sp.nb + 1, j1 = side == 0 ? sp.nb : sp.cnt - 1;
+                int portals = 0;
+                for (int32_t j = j0; j < j1; ++j)
+                {
+                    const int32_t i = sp.base + j;
+                    if (pn[i] < 0)
+                        continue;
+                    ++portals;
+                    const int32_t a = vx[static_cast<size_t>(pv[i])], b = vx[static_cast<size_t>(pv[i + 1])];
+                    sp.far[side] = {std::min(a, b), std::max(a, b), pn[i], ptwin[i]};
+                }
+                if (portals != 1)
+                    sp.far[side] = {0, 0, -1, -1};
+            }
+        }
         psv.resize(pv.size());
         for (size_t i = 0; i < pv.size(); ++i)
             psv[i] = {pvx[i], pv[i], pn[i], ptwin[i], pvquad[i]};
@@ -390,6 +414,26 @@ namespace oia
             int32_t entry; // local index of the interval's edge in poly (Interval); vertex (Turn)
             Kind kind;
             double lx, ly, rx, ry;  // interval ends: left and right seen from the root
+
+            // built in place, field by field (a node assembled on the stack and then copied with wide
+            // moves stalls on store forwarding: measured 8% of the strip step)
+            Node() {}
+            Node(double g_, int32_t rec_, int32_t poly_, int32_t entry_, Kind kind_, double lx_, double ly_, double rx_,
+                 double ry_)
+              : g(g_), rec(rec_), poly(poly_), entry(entry_), kind(kind_), lx(lx_), ly(ly_), rx(rx_), ry(ry_)
+            {
+            }
+            void copy(const Node &o)
+            {
+                g = o.g, rec = o.rec, poly = o.poly, entry = o.entry, kind = o.kind;
+                lx = o.lx, ly = o.ly, rx = o.rx, ry = o.ry;
+            }
+        };
+
+        struct StripRange  // where the cone of an interval entering a strip meets the far side
+        {
+            bool up;  // entered through the bottom side
+            double yf, lo, hi;
         };
 
         struct Open
@@ -493,10 +537,9 @@ namespace oia
                 MeshPath out;
                 while (!open_.empty())
                 {
-                    std::pop_heap(open_.begin(), open_.end());
-                    const Open top = open_.back();
-                    open_.pop_back();
-                    const Node n = nodes_[static_cast<size_t>(top.node)];
+                    const Open top = heap_pop();
+                    Node n;  // field by field (a node pushed just before is still in the store buffer)
+                    n.copy(nodes_[static_cast<size_t>(top.node)]);
                     if (n.kind == Kind::Goal)
                     {
                         out.expanded = expanded_;
@@ -519,7 +562,54 @@ namespace oia
             Workspace &ws_;
             std::vector<Rec> &recs_;
             std::vector<Node> &nodes_;
-            std::vector<Open> &open_;  // a binary heap (std::push_heap / pop_heap)
+            std::vector<Open> &open_;  // a 4-ary heap (heap_push / heap_pop), the best at the front
+
+            // the open list: a 4-ary min-heap on (f, deeper first), sifted with a hole (half the levels of
+            // a binary heap; a node's four children share a cache line or two)
+            void heap_push(Open e)
+            {
+                size_t i = open_.size();
+                open_.push_back(e);
+                Open *h = open_.data();
+                while (i > 0)
+                {
+                    const size_t p = (i - 1) >> 2;
+                    if (!(h[p] < e))
+                        break;
+                    h[i] = h[p];
+                    i = p;
+                }
+                h[i] = e;
+            }
+
+            Open heap_pop()
+            {
+                Open *h = open_.data();
+                const Open top = h[0];
+                const Open last = open_.back();
+                open_.pop_back();
+                const size_t n = open_.size();
+                if (n == 0)
+                    return top;
+                size_t i = 0;
+                for (;;)
+                {
+                    const size_t c = 4 * i + 1;
+                    if (c >= n)
+                        break;
+                    size_t b = c;
+                    const size_t e = std::min(c + 4, n);
+                    for (size_t k = c + 1; k < e; ++k)
+                        if (h[b] < h[k])
+                            b = k;
+                    if (!(last < h[b]))
+                        break;
+                    h[i] = h[b];
+                    i = b;
+                }
+                h[i] = last;
+                return top;
+            }
             std::vector<Node> &kids_;  // interval children of the expansion under way
             double *dist_ = nullptr;   // one-to-all mode (no goal): distances to the vertices
             double tlo_[NavMesh::MAX_LANDMARKS], thi_[NavMesh::MAX_LANDMARKS];  // bounds of the goal's distance to each landmark
@@ -645,19 +735,19 @@ namespace oia
                 return tx_ >= m_.px0[p] - EPS && tx_ <= m_.px1[p] + EPS && ty_ >= m_.py0[p] - EPS && ty_ <= m_.py1[p] + EPS;
             }
 
-            void push(const Node &n, double f)
+            void push(double f, double g, int32_t rec, int32_t poly, int32_t entry, Kind kind, double lx, double ly,
+                      double rx, double ry)
             {
-                if (n.kind == Kind::Goal)
+                if (kind == Kind::Goal)
                     upper_ = std::min(upper_, f);
                 else if (f > upper_)
                     return;  // a goal candidate at most as long is on the open list already
-                nodes_.push_back(n);
-                open_.push_back({f, n.g, static_cast<int32_t>(nodes_.size() - 1)});
-                std::push_heap(open_.begin(), open_.end());
+                nodes_.emplace_back(g, rec, poly, entry, kind, lx, ly, rx, ry);
+                heap_push({f, g, static_cast<int32_t>(nodes_.size() - 1)});
                 ++generated_;
             }
 
-            void push_goal(int32_t rec, double g) { push({g, rec, -1, -1, Kind::Goal, 0, 0, 0, 0}, g); }
+            void push_goal(int32_t rec, double g) { push(g, g, rec, -1, -1, Kind::Goal, 0, 0, 0, 0); }
 
             // the exact lower bound of root -> [L, R] -> goal (goal reflected to the far side)
             double heuristic(double rx, double ry, double lx, double ly, double qx, double qy, bool horizontal) const
@@ -680,15 +770,15 @@ namespace oia
                 const double ui = ru + (c - rw) * (tu - ru) / (tw - rw);
                 if (ui >= lo - EPS && ui <= hi + EPS)
                     return norm(tu - ru, tw - rw);
-                const double via_l = norm(lu - ru, c - rw) + norm(tu - lu, tw - c);
-                const double via_r = norm(qu - ru, c - rw) + norm(tu - qu, tw - c);
-                return std::min(via_l, via_r);
+                // the length through a point of the line is convex along it, least at ui: the end nearer ui
+                const double e = ui < lo ? lo : hi;
+                return norm(e - ru, c - rw) + norm(tu - e, tw - c);
             }
 
             void push_interval(int32_t rec, int32_t poly, int32_t entry, double lx, double ly, double rx, double ry)
             {
-                push({recs_[static_cast<size_t>(rec)].g, rec, poly, entry, Kind::Interval, lx, ly, rx, ry},
-                     interval_f(rec, lx, ly, rx, ry));
+                push(interval_f(rec, lx, ly, rx, ry), recs_[static_cast<size_t>(rec)].g, rec, poly, entry, Kind::Interval, lx,
+                     ly, rx, ry);
             }
 
             double interval_f(int32_t rec, double lx, double ly, double rx, double ry) const
@@ -713,8 +803,8 @@ namespace oia
                 st.best = g;
                 const double h = dist_ ? 0.0 : lower(v);  // lx: the landmark bound (the root's h once expanded)
                 // a turn carries the corner's coordinates and quadrant (ly, rx, ry): no vertex look-ups to expand it
-                push({g, rec, -1, v, Kind::Turn, h, wx, wy, static_cast<double>(q)},
-                     dist_ ? g : g + std::max(norm(tx_ - wx, ty_ - wy), h));
+                push(dist_ ? g : g + std::max(norm(tx_ - wx, ty_ - wy), h), g, rec, -1, v, Kind::Turn, h, wx, wy,
+                     static_cast<double>(q));
             }
 
             static bool collinear(double x, double y, double ax, double ay, double /*bx*/, double by)
@@ -759,8 +849,8 @@ namespace oia
                 const double rx = t0 == 0.0 ? ax : ax + t0 * (bx - ax), ry = t0 == 0.0 ? ay : ay + t0 * (by - ay);
                 const double lx = t1 == 1.0 ? bx : ax + t1 * (bx - ax), ly = t1 == 1.0 ? by : ay + t1 * (by - ay);
                 if (allowed(m_.pn[base + j]))
-                    kids_.push_back({recs_[static_cast<size_t>(rec)].g, rec, m_.pn[base + j], m_.ptwin[base + j],
-                                     Kind::Interval, lx, ly, rx, ry});
+                    kids_.emplace_back(recs_[static_cast<size_t>(rec)].g, rec, m_.pn[base + j], m_.ptwin[base + j],
+                                       Kind::Interval, lx, ly, rx, ry);
             }
 
             void push_kids()
@@ -776,7 +866,7 @@ namespace oia
             {
                 if (nh > 0 && !dist_ && m_.pbot[static_cast<size_t>(p)] >= 0)
                     return strip_fan(p, rec, hs, nh, uv);
-                const Rec r = recs_[static_cast<size_t>(rec)];
+                const Rec &r = recs_[static_cast<size_t>(rec)];  // (nothing here appends to recs_)
                 if (goal_in(p))
                     push_goal(rec, r.g + norm(tx_ - r.x, ty_ - r.y));
                 const int32_t base = m_.pat[p], n = m_.pat[p + 1] - base;
@@ -817,7 +907,7 @@ namespace oia
             // half-planes leave of that line (the same nodes as the general fan)
             void strip_fan(int32_t p, int32_t rec, const Half *hs, int nh, int32_t uv)
             {
-                const Rec r = recs_[static_cast<size_t>(rec)];
+                const Rec &r = recs_[static_cast<size_t>(rec)];  // (nothing here appends to recs_)
                 const NavMesh::StripPoly &sp = m_.psp[static_cast<size_t>(p)];
                 if (tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS)
                     push_goal(rec, r.g + norm(tx_ - r.x, ty_ - r.y));
@@ -911,17 +1001,32 @@ namespace oia
 
             // Expands n; a single interval child is expanded at once, without the open list
             // (Polyanya's intermediate pruning: chains of thin polygons cost no heap operations).
-            void expand_interval(Node n)
+            void expand_interval(const Node &n0)
             {
+                Node n;
+                n.copy(n0);
                 const Rec r = recs_[static_cast<size_t>(n.rec)];
                 if (r.vertex >= 0 && r.g > ws_.at(r.vertex).best + gtol(r.g))
                     return;  // the root was reached better since
                 for (uint32_t chain = 0;;)
                 {
                     ++expanded_;
-                    const int32_t p = n.poly;
-                    if (m_.pbot[static_cast<size_t>(p)] >= 0)
-                        strip_step(n, r);
+                    const NavMesh::StripPoly &sp = m_.psp[static_cast<size_t>(n.poly)];
+                    if (sp.nb >= 0)
+                    {
+                        const StripRange sr = strip_range(n, r, sp);
+                        if (strip_pass(n, sp, sr))  // n is now its only child
+                        {
+                            if ((++chain & 3) == 0 && !open_.empty() &&
+                                interval_f(n.rec, n.lx, n.ly, n.rx, n.ry) > open_.front().f + CHAIN_SLACK)
+                            {
+                                kids_.emplace_back(n.g, n.rec, n.poly, n.entry, Kind::Interval, n.lx, n.ly, n.rx, n.ry);
+                                break;
+                            }
+                            continue;
+                        }
+                        strip_step(n, r, sp, sr);
+                    }
                     else
                         general_step(n, r);
                     if (kids_.size() != 1)
@@ -932,10 +1037,37 @@ namespace oia
                         if (interval_f(c.rec, c.lx, c.ly, c.rx, c.ry) > open_.front().f + CHAIN_SLACK)
                             break;  // clearly no longer among the cheapest: onto the open list
                     }
-                    n = kids_.back();
+                    // field by field (the child was just stored so: wide moves would stall on store forwarding)
+                    const Node &c = kids_.back();
+                    n.rec = c.rec, n.poly = c.poly, n.entry = c.entry, n.lx = c.lx, n.ly = c.ly, n.rx = c.rx, n.ry = c.ry;
                     kids_.clear();
                 }
                 push_kids();
+            }
+
+            // The strip step of interval n through strip sp (its cone meets the far side in sr) when its only
+            // node is one interval on the far side's single portal, strictly inside it (see the header): n
+            // becomes that interval and true; false (n unchanged) otherwise, or when the goal may lie in the
+            // strip. The one-to-all mode too: no vertex of the far side is in the range, none to record.
+            bool strip_pass(Node &n, const NavMesh::StripPoly &sp, const StripRange &sr)
+            {
+                const bool up = sr.up;
+                const NavMesh::StripFar &f = sp.far[up ? 1 : 0];
+                if (f.next < 0)
+                    return false;
+                const double yf = sr.yf, lo = sr.lo, hi = sr.hi;
+                if (!(lo > f.e0 + EPS && hi < f.e1 - EPS && hi - lo >= EPS))
+                    return false;
+                if (!dist_ && tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS)
+                    return false;
+                if (!allowed_fast(f.next))
+                    return false;
+                n.poly = f.next;
+                n.entry = f.twin;
+                n.lx = up ? lo : hi;
+                n.rx = up ? hi : lo;
+                n.ly = n.ry = yf;
+                return true;
             }
 
             // The expansion of interval n (root r) through a rectangle whose only neighbours lie on its
@@ -944,15 +1076,20 @@ namespace oia
             // [lo, hi] where its rays meet that line; the far side's convex corners in the range become
             // turns, its portals clipped to the range the children. The same nodes as general_step
             // (which tests every vertex and edge against the cone's half-planes), without the half-planes.
-            void strip_step(const Node &n, const Rec &r)
+            StripRange strip_range(const Node &n, const Rec &r, const NavMesh::StripPoly &sp) const
             {
-                const NavMesh::StripPoly &sp = m_.psp[static_cast<size_t>(n.poly)];
-                const int32_t nb = sp.nb, cnt = sp.cnt;
-                const bool up = n.entry < nb;  // entered through the bottom side
+                const bool up = n.entry < sp.nb;
                 const double ye = up ? sp.y0 : sp.y1, yf = up ? sp.y1 : sp.y0;
                 const double t = (yf - r.y) / (ye - r.y);  // the root is never on the entry line
                 const double xa = r.x + t * (n.lx - r.x), xb = r.x + t * (n.rx - r.x);
-                const double lo = std::min(xa, xb), hi = std::max(xa, xb);
+                return {up, yf, std::min(xa, xb), std::max(xa, xb)};
+            }
+
+            void strip_step(const Node &n, const Rec &r, const NavMesh::StripPoly &sp, const StripRange &sr)
+            {
+                const int32_t nb = sp.nb, cnt = sp.cnt;
+                const bool up = sr.up;
+                const double yf = sr.yf, lo = sr.lo, hi = sr.hi;
                 if (!dist_ && tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS)
                 {
                     const Half cone[2] = {half(r.x, r.y, n.lx - r.x, n.ly - r.y, -1.0),
@@ -992,7 +1129,7 @@ namespace oia
                         continue;
                     // left and right seen from the root: up, left is the smaller x; down, the larger
                     const double lx = up ? c0 : c1, rx = up ? c1 : c0;
-                    kids_.push_back({r.g, n.rec, next, sv[j].twin, Kind::Interval, lx, yf, rx, yf});
+                    kids_.emplace_back(r.g, n.rec, next, sv[j].twin, Kind::Interval, lx, yf, rx, yf);
                 }
             }
 
