@@ -12,6 +12,7 @@ import pytest
 from conftest import movingai
 from reference import PlainGridChecker
 
+from ompl_improved_astar import _core
 from ompl_improved_astar.checkers import GridSegmentChecker
 from ompl_improved_astar.grid import OccupancyGrid
 from ompl_improved_astar.io.scenarios import read_scenarios
@@ -229,3 +230,30 @@ def test_threads_and_alternating_lengths():
     with ThreadPoolExecutor(4) as pool:
         for _ in range(6):
             assert list(pool.map(run, jobs)) == want
+
+
+def test_both_sides_of_the_forms_threshold():
+    """prune_one_way builds its blocks' quadrant forms (the bound rules on whole blocks) only for 129 points or
+    more (FORMS_MIN in prune.cpp); shorter passes skip those block rules. Optimal paths whose bisected forward
+    pass has from 97 to 161 points, on both sides of that size, give the plain loop's points."""
+    rng = np.random.default_rng(13)
+    occ = rng.random((64, 64)) < 0.2
+    grid = OccupancyGrid(occ)
+    free = np.argwhere(~occ)
+    sizes = set()
+    tries = 0
+    while len(sizes) < 16 and tries < 3000:
+        tries += 1
+        (sr, sc), (gr, gc) = free[rng.integers(len(free), size=2)]
+        res = astar(grid, (sc, sr), (gc, gr), cells=True, connectivity=int(rng.choice([4, 8])))
+        n1 = 2 * len(res.path) - 1 if res.found else 0
+        if not 97 <= n1 <= 161 or n1 in sizes:
+            continue
+        sizes.add(n1)
+        want = reference_round(res.path, PlainGridChecker(grid))
+        # the compiled round itself (the library falls back to the plain loop when it gets stuck)
+        got, _, complete = _core.prune_two_way(grid.occupied_u8, np.ascontiguousarray(res.path, dtype=np.float64),
+                                               0.0, 0.0, 1.0, 2, True)
+        assert complete and got.tobytes() == want.tobytes(), n1
+        check_same(grid, res.path, True)
+    assert min(sizes) < 129 <= max(sizes), sizes

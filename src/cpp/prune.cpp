@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace oia
 {
@@ -20,17 +21,6 @@ namespace oia
             return std::fabs(p[2 * a] - p[2 * b]) + std::fabs(p[2 * a + 1] - p[2 * b + 1]);
         }
 
-
-        // Cumulative polyline length (cell units).
-        void arc_length(const double *p, int64_t n, std::vector<double> &L)
-        {
-            L.assign(static_cast<size_t>(std::max<int64_t>(n, 0)), 0.0);
-            for (int64_t i = 1; i < n; ++i)
-            {  // (axis and diagonal steps without the libm call: the bounds only need the length up to rounding)
-                const double dx = std::fabs(p[2 * i] - p[2 * i - 2]), dy = std::fabs(p[2 * i + 1] - p[2 * i - 1]);
-                L[i] = L[i - 1] + (dx == 0.0 ? dy : dy == 0.0 ? dx : dx == dy ? dx * SQRT2 : std::hypot(dx, dy));
-            }
-        }
 
         // A segment (Manhattan length >= PROBE_MIN cells) with a point 1e-6 inside an obstacle cell is
         // blocked (that point lies in the blocked set): probe t = 1/2, 1/4, 3/4, 1/8, ... (at most 15
@@ -184,6 +174,9 @@ namespace oia
         constexpr int64_t BLOCK = int64_t(1) << BLOCK_SHIFT;  // the smallest block; each level above groups FANOUT blocks
         constexpr int64_t FANOUT = int64_t(1) << FANOUT_SHIFT;
         constexpr int RUN_SHIFT = 5;  // blocks of at most 2^RUN_SHIFT points also get the run test
+        /// prune_one_way gives its blocks the quadrant forms (the bound rules on blocks) from this many points
+        /// (measured: on shorter paths building them costs more than the block skips they give)
+        constexpr int64_t FORMS_MIN = 129;
 
         // the four sign pairs (sx, sy) of the quadrant forms below: |u| + |v| = max over them of sx u + sy v
         constexpr double SGX[4] = {1.0, 1.0, -1.0, -1.0};
@@ -393,7 +386,10 @@ namespace oia
         {
             std::vector<double> eoff, ia;
             std::vector<std::vector<BlockBound>> levels;
-            std::vector<uint8_t> end_state;  // 0: not tested yet, 1: free, 2: blocked
+            /// per point: its end test in this call (stamp: free, stamp + 1: blocked; other values: not
+            /// tested yet), so a call needs no clearing pass
+            std::vector<uint32_t> end_state;
+            uint32_t stamp = 0;
         };
 
         [[gnu::noinline]] OneWayWork &one_way_work()
@@ -478,6 +474,9 @@ namespace oia
         std::vector<std::vector<BlockBound>> &levels = w.levels;
         if (levels.empty())
             levels.emplace_back();
+        // the quadrant forms only on a path of more than FORMS_MIN points: on a shorter one they cost
+        // more to build than their block skips save (its blocks keep the run test on their boxes)
+        const bool forms = n >= FORMS_MIN;
         std::vector<BlockBound> &leaf = levels[0];
         leaf.assign(static_cast<size_t>((n + BLOCK - 1) / BLOCK), BlockBound{});
         if (ilo != nullptr)
@@ -494,13 +493,15 @@ namespace oia
             if (bounded)
             {
                 scale = std::max(scale, std::max(std::fabs(lo[i]), std::fabs(hi[i])));
-                add_forms(bb.q, lo[i], x, y, CHAIN_FACTOR);
+                if (forms)
+                    add_forms(bb.q, lo[i], x, y, CHAIN_FACTOR);
             }
             if (ilo != nullptr)
             {
                 eoff[i] = centre_offset(p, i);
                 ia[i] = ilo[i] - eoff[i];
-                add_forms(bb.a, ia[i], x, y, 1.0);
+                if (forms)
+                    add_forms(bb.a, ia[i], x, y, 1.0);
                 if (!std::isnan(ihi[i]))
                 {
                     ihi_abs = std::max(ihi_abs, std::fabs(ihi[i]));
@@ -523,13 +524,14 @@ namespace oia
             ++top;
         }
         // without bounds only the run test applies, on the blocks of at most 2^RUN_SHIFT points
-        const int top_tested = bounded ? top : std::min(top, (RUN_SHIFT - BLOCK_SHIFT) / FANOUT_SHIFT);
+        const bool bound_blocks = bounded && forms;
+        const int top_tested = bound_blocks ? top : std::min(top, (RUN_SHIFT - BLOCK_SHIFT) / FANOUT_SHIFT);
         // per anchor: sx x_s + sy y_s per sign pair
         double ks[4] = {0.0, 0.0, 0.0, 0.0};
         bool s_on_x = false, s_on_y = false;  // near_int of the anchor's coordinates
         auto block_rejected = [&](const BlockBound &b, int64_t s, bool runs) {
             const double sx = p[2 * s], sy = p[2 * s + 1];
-            if (bounded)
+            if (bound_blocks)
             {
                 if (coarse_block_rejects(b, ks, hi[s], margin))
                     return true;
@@ -544,13 +546,21 @@ namespace oia
         };
         // segment_free(s, d) = both ends free and the walk between them free: test each end once, when a
         // candidate first needs it (most are rejected before)
-        std::vector<uint8_t> &end_state = w.end_state;
-        end_state.assign(static_cast<size_t>(n), 0);
+        std::vector<uint32_t> &end_state = w.end_state;
+        if (w.stamp >= UINT32_MAX - 3)
+        {  // (after 2^31 calls) start over from zeros
+            std::fill(end_state.begin(), end_state.end(), 0u);
+            w.stamp = 0;
+        }
+        w.stamp += 2;  // >= 2: never the zeros of new entries
+        const uint32_t stamp = w.stamp;
+        if (end_state.size() < static_cast<size_t>(n))
+            end_state.resize(static_cast<size_t>(n), 0u);
         auto end_free = [&](int64_t i) {
-            uint8_t &e = end_state[static_cast<size_t>(i)];
-            if (e == 0)
-                e = point_blocked(g, p[2 * i], p[2 * i + 1]) ? 2 : 1;
-            return e == 1;
+            uint32_t &e = end_state[static_cast<size_t>(i)];
+            if (e != stamp && e != stamp + 1)
+                e = point_blocked(g, p[2 * i], p[2 * i + 1]) ? stamp + 1 : stamp;
+            return e == stamp;
         };
         out.kept.push_back(0);
         int64_t s = 0;
@@ -695,17 +705,29 @@ namespace oia
         std::vector<double> &lo1 = w.lo1, &hi1 = w.hi1, &phi1 = w.phi1, &ilo1 = w.ilo1, &ihi1 = w.ihi1;
         if (optimal)
         {
-            std::vector<double> &G = w.G;
-            arc_length(u1.data(), n1, G);
-            lo1.resize(n1);
-            hi1.resize(n1);
-            phi1.assign(static_cast<size_t>(n1), std::nan(""));
+            // one pass: the arc length G (arc_length's sums), the bounds G -+ PATH_SLACK, phi at the cell centres
+            // (the search's potential up to one common offset), no intervals yet
+            std::vector<double> &Gv = w.G;
+            const size_t m = static_cast<size_t>(n1);
+            Gv.resize(m), lo1.resize(m), hi1.resize(m), phi1.resize(m), ilo1.resize(m), ihi1.resize(m);
+            double *const G = Gv.data(), *const lo = lo1.data(), *const hi = hi1.data(), *const phi = phi1.data();
+            double *const ilo = ilo1.data(), *const ihi = ihi1.data();
+            const double *const c = u1.data();
+            const double nan = std::numeric_limits<double>::quiet_NaN();
+            double len = 0.0;
             for (int64_t i = 0; i < n1; ++i)
             {
-                lo1[i] = G[i] - PATH_SLACK;
-                hi1[i] = G[i] + PATH_SLACK;
-                if (is_centre(u1[2 * i]) && is_centre(u1[2 * i + 1]))
-                    phi1[i] = G[i];  // the search's potential up to one common offset
+                if (i > 0)
+                {  // (as arc_length)
+                    const double dx = std::fabs(c[2 * i] - c[2 * i - 2]), dy = std::fabs(c[2 * i + 1] - c[2 * i - 1]);
+                    len = len + (dx == 0.0 ? dy : dy == 0.0 ? dx : dx == dy ? dx * SQRT2 : std::hypot(dx, dy));
+                }
+                G[i] = len;
+                lo[i] = len - PATH_SLACK;
+                hi[i] = len + PATH_SLACK;
+                phi[i] = is_centre(c[2 * i]) && is_centre(c[2 * i + 1]) ? len : nan;
+                ilo[i] = nan;
+                ihi[i] = nan;
             }
             // potential intervals on the path's edges between two cell centres that are a straight
             // run of moves (axis or diagonal, step 1 or sqrt 2): the cells along it are the path's
@@ -713,14 +735,12 @@ namespace oia
             // the corner of a diagonal move, whose side cells have phi between) with phi in
             // [G - step, G + step] within [G_a, G_b]
             const int kk = std::max(k, 1);
-            ilo1.assign(static_cast<size_t>(n1), std::nan(""));
-            ihi1.assign(static_cast<size_t>(n1), std::nan(""));
             for (int64_t v = 0; v + 1 < n; ++v)
             {
                 const int64_t a = v * kk, b = (v + 1) * kk;
-                if (!(std::isfinite(phi1[a]) && std::isfinite(phi1[b])))
+                if (!(std::isfinite(phi[a]) && std::isfinite(phi[b])))
                     continue;
-                const double dx = std::fabs(u1[2 * b] - u1[2 * a]), dy = std::fabs(u1[2 * b + 1] - u1[2 * a + 1]);
+                const double dx = std::fabs(c[2 * b] - c[2 * a]), dy = std::fabs(c[2 * b + 1] - c[2 * a + 1]);
                 double step;
                 if (dx <= 1e-9 || dy <= 1e-9)
                     step = 1.0;
@@ -728,10 +748,11 @@ namespace oia
                     step = SQRT2;
                 else
                     continue;
+                const double ga = G[a], gb = G[b];
                 for (int64_t i = a; i <= b; ++i)
                 {
-                    ilo1[i] = std::max(G[a], G[i] - step);
-                    ihi1[i] = std::min(G[b], G[i] + step);
+                    ilo[i] = std::max(ga, G[i] - step);
+                    ihi[i] = std::min(gb, G[i] + step);
                 }
             }
         }
