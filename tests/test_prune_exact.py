@@ -257,3 +257,21 @@ def test_both_sides_of_the_forms_threshold():
         assert complete and got.tobytes() == want.tobytes(), n1
         check_same(grid, res.path, True)
     assert min(sizes) < 129 <= max(sizes), sizes
+
+
+def test_end_point_states_do_not_leak_between_calls():
+    """The compiled loop keeps each point's end test in a per-thread buffer, valid for one call only (a stamp per
+    call, no clearing). Point 2 is free in path A and a blocked pinch corner in path B (its segment from point 0 runs
+    through free cells, so only the end test rejects it): B, run right after A, must see point 2 blocked."""
+    occ = np.zeros((6, 6), bool)
+    occ[3, 2] = occ[2, 3] = True  # the lattice point (3, 3) between two diagonal obstacles: blocked
+    grid = OccupancyGrid(occ)
+    plain = PlainGridChecker(grid)
+    a = np.array([[0.5, 0.5], [1.5, 1.5], [2.5, 2.5]])
+    b = np.array([[0.5, 0.5], [1.5, 1.5], [3.0, 3.0]])
+    assert plain(a[0], a[2]) and not plain(b[0], b[2]) and plain(b[0], b[1])
+    for _ in range(3):
+        kept_a, _, complete_a = _core.prune(grid.occupied_u8, a)
+        kept_b, _, complete_b = _core.prune(grid.occupied_u8, b)
+        assert (kept_a, complete_a) == ([0, 2], True)
+        assert kept_b == [0, 1] and not complete_b  # stuck at point 1: its only successor is blocked

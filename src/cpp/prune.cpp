@@ -279,8 +279,6 @@ namespace oia
                    (std::fabs(p[2 * s] - p[2 * d]) <= 8e-9 && near_int(p[2 * s]));
         }
 
-        // a cell centre coordinate (k + 1/2), up to rounding far below any grid feature
-        inline bool is_centre(double v) { return std::fabs(v - floor_of(v) - 0.5) <= 1e-9; }
 
         // segment_free of every input segment, in the cell units of GridSegmentChecker.many. A move
         // between the centres of two 4-adjacent free cells, or of two diagonal free cells whose two
@@ -401,7 +399,7 @@ namespace oia
         // The same for prune_two_way (its own, as it calls prune_one_way in between)
         struct TwoWayWork
         {
-            std::vector<double> b1, u1, G, lo1, hi1, phi1, ilo1, ihi1, p1, b2, rev, u2, lo2, hi2, phi2, ilo2, ihi2;
+            std::vector<double> b1, u1, G, eo1, lo1, hi1, phi1, ilo1, ihi1, p1, b2, rev, u2, lo2, hi2, phi2, ilo2, ihi2;
             PruneResult r1, r2;
         };
 
@@ -413,7 +411,8 @@ namespace oia
 
         void prune_one_way_into(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
                                 const FreeRadius *fr, const double *phi, DeadlinePoll *dl, const double *ilo,
-                                const double *ihi, OneWayWork &w, BlockerCache &blockers, PruneResult &out);
+                                const double *ihi, OneWayWork &w, BlockerCache &blockers, PruneResult &out,
+                                const double *eoff_in = nullptr);
     }  // namespace
 
     BlockRules block_rules(const double *pts, const double *lo, const double *ilo, const double *ihi, int64_t n,
@@ -454,7 +453,8 @@ namespace oia
     {
     void prune_one_way_into(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
                             const FreeRadius *fr, const double *phi, DeadlinePoll *dl, const double *ilo,
-                            const double *ihi, OneWayWork &w, BlockerCache &blockers, PruneResult &out)
+                            const double *ihi, OneWayWork &w, BlockerCache &blockers, PruneResult &out,
+                            const double *eoff_in)
     {
         out.kept.clear();
         out.checks = 0;
@@ -464,7 +464,8 @@ namespace oia
             return;
         const bool bounded = lo != nullptr && hi != nullptr;
         double margin = CHAIN_SLACK;  // one constant per call
-        std::vector<double> &eoff = w.eoff;  // centre_offset per point (for the interval test)
+        // centre_offset per point (for the interval test): eoff_in, or computed into w.eoff
+        std::vector<double> &eoffv = w.eoff;
         std::vector<double> &ia = w.ia;      // ilo - eoff (NaN: no interval)
         double ihi_abs = 0.0;      // max |ihi| over the points with an interval
         // Aligned blocks of BLOCK, 2 BLOCK, 4 BLOCK, ... points with the quadrant forms of lo and of
@@ -481,9 +482,12 @@ namespace oia
         leaf.assign(static_cast<size_t>((n + BLOCK - 1) / BLOCK), BlockBound{});
         if (ilo != nullptr)
         {
-            eoff.resize(static_cast<size_t>(n));
+            if (eoff_in == nullptr)
+                eoffv.resize(static_cast<size_t>(n));
             ia.resize(static_cast<size_t>(n));
         }
+        double *const eoffw = eoff_in == nullptr ? eoffv.data() : nullptr;
+        const double *const eoff = eoff_in == nullptr ? eoffv.data() : eoff_in;
         double scale = 0.0;
         for (int64_t i = 0; i < n; ++i)
         {
@@ -498,7 +502,8 @@ namespace oia
             }
             if (ilo != nullptr)
             {
-                eoff[i] = centre_offset(p, i);
+                if (eoffw != nullptr)
+                    eoffw[i] = centre_offset(p, i);
                 ia[i] = ilo[i] - eoff[i];
                 if (forms)
                     add_forms(bb.a, ia[i], x, y, 1.0);
@@ -709,8 +714,9 @@ namespace oia
             // (the search's potential up to one common offset), no intervals yet
             std::vector<double> &Gv = w.G;
             const size_t m = static_cast<size_t>(n1);
-            Gv.resize(m), lo1.resize(m), hi1.resize(m), phi1.resize(m), ilo1.resize(m), ihi1.resize(m);
+            Gv.resize(m), w.eo1.resize(m), lo1.resize(m), hi1.resize(m), phi1.resize(m), ilo1.resize(m), ihi1.resize(m);
             double *const G = Gv.data(), *const lo = lo1.data(), *const hi = hi1.data(), *const phi = phi1.data();
+            double *const eo = w.eo1.data();
             double *const ilo = ilo1.data(), *const ihi = ihi1.data();
             const double *const c = u1.data();
             const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -725,7 +731,12 @@ namespace oia
                 G[i] = len;
                 lo[i] = len - PATH_SLACK;
                 hi[i] = len + PATH_SLACK;
-                phi[i] = is_centre(c[2 * i]) && is_centre(c[2 * i + 1]) ? len : nan;
+                // |frac - 1/2| per coordinate: <= 1e-9 for a cell centre coordinate (k + 1/2, up to rounding far below
+                // any grid feature); their sum is centre_offset (for the forward pass)
+                const double ex = std::fabs(c[2 * i] - floor_of(c[2 * i]) - 0.5);
+                const double ey = std::fabs(c[2 * i + 1] - floor_of(c[2 * i + 1]) - 0.5);
+                eo[i] = ex + ey;
+                phi[i] = ex <= 1e-9 && ey <= 1e-9 ? len : nan;
                 ilo[i] = nan;
                 ihi[i] = nan;
             }
@@ -759,7 +770,7 @@ namespace oia
         PruneResult &r1 = w.r1;
         prune_one_way_into(g, u1.data(), n1, optimal ? lo1.data() : nullptr, optimal ? hi1.data() : nullptr, fr,
                            optimal ? phi1.data() : nullptr, &dl, optimal ? ilo1.data() : nullptr,
-                           optimal ? ihi1.data() : nullptr, w1, blockers, r1);
+                           optimal ? ihi1.data() : nullptr, w1, blockers, r1, optimal ? w.eo1.data() : nullptr);
         out.checks += r1.checks;
         if (r1.stopped)
         {
