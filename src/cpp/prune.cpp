@@ -475,8 +475,8 @@ namespace oia
         std::vector<std::vector<BlockBound>> &levels = w.levels;
         if (levels.empty())
             levels.emplace_back();
-        // the quadrant forms only on a path of more than FORMS_MIN points: on a shorter one they cost
-        // more to build than their block skips save (its blocks keep the run test on their boxes)
+        // the quadrant forms only on a path of FORMS_MIN points or more: on a shorter one they cost more
+        // to build than their block skips save (its blocks keep the run test on their boxes)
         const bool forms = n >= FORMS_MIN;
         std::vector<BlockBound> &leaf = levels[0];
         leaf.assign(static_cast<size_t>((n + BLOCK - 1) / BLOCK), BlockBound{});

@@ -41,7 +41,8 @@
 // rule, or by the interval rule (no point of the block on a grid line of s, a box test), or
 // (blocks of at most 32 points) when the corners of its bounding box are all behind one run
 // (the points whose segment from s meets a convex set form a convex set). The largest block
-// ending at d is tried first (block_rules: the two bound rules, for tests).
+// ending at d is tried first (block_rules: the two bound rules, for tests). A pass of fewer than 129 points
+// builds no quadrant forms (there they cost more than the skips they give): its blocks get the run test only.
 // After a candidate falls to the interval test or to a run, the next candidates of its
 // smallest block are tried with that test alone in a tight loop (the same test, with a
 // tolerance at least as wide). The bound, interval and run tests prove a segment blocked
