@@ -180,9 +180,13 @@ def test_repair_fixes_corner_clipping_segments(world):
 def test_se2_simplify_keeps_end_yaws(world):
     grid, start, goal = world
     ss = setup_for(grid, start, goal, se2=True, start_yaw=0.5, goal_yaw=2.0)
-    ss.setPlanner(og.RRTstar(ss.getSpaceInformation()))
-    assert ss.solve(SOLVE_TIME)
+    # RRTConnect stops at its first exact path; a time-limited RRT* on a loaded machine can end
+    # with an approximate one, whose last state is not the goal (nor its yaw)
+    ss.setPlanner(og.RRTConnect(ss.getSpaceInformation()))
+    ss.solve(10.0)
+    assert ss.haveExactSolutionPath()
     path = ss.getSolutionPath()
+    assert path_to_array(path)[-1, 2] == pytest.approx(2.0)  # the premise: the input ends at the goal's yaw
     ps = PathSimplifier(ss.getSpaceInformation(), grid)
     assert ps.simplify(path)
     a = path_to_array(path)
