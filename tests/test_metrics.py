@@ -1013,3 +1013,81 @@ def test_curve_min_clearance_with_the_table_is_the_checkers(name):
             p = np.asarray(st_.points)
             got = path_metrics(p, ch, curve=True)["min_clearance"]
             assert got == ch.min_clearance(p) == float(np.min(ch.clearance(p)))
+
+
+def _cell_walk(rng, occ, n, corner_cutting=False):
+    """Cell centres (col + 0.5, row + 0.5) of a random walk of n - 1 moves (8 neighbours, or a
+    stay) through free cells; a diagonal move needs both side cells free unless corner_cutting
+    (then one free side cell). None when the start is boxed in."""
+    rows, cols = occ.shape
+    free = np.argwhere(~occ)
+    r, c = free[rng.integers(len(free))]
+    out = [(c, r)]
+    moves = [(dc, dr) for dc in (-1, 0, 1) for dr in (-1, 0, 1)]
+    for _ in range(n - 1):
+        ok = []
+        for dc, dr in moves:
+            c2, r2 = c + dc, r + dr
+            if not (0 <= c2 < cols and 0 <= r2 < rows) or occ[r2, c2]:
+                continue
+            if dc and dr:
+                sides = int(occ[r, c2]) + int(occ[r2, c])
+                if sides > (1 if corner_cutting else 0):
+                    continue
+            ok.append((dc, dr))
+        dc, dr = ok[rng.integers(len(ok))]
+        c, r = c + dc, r + dr
+        out.append((c, r))
+    return np.asarray(out, dtype=np.float64) + 0.5
+
+
+def test_clearance_of_cell_centre_chains_in_closed_form_equals_the_reference():
+    # the table search (metrics._grid_min_clearance) answers a chain of free cell centres
+    # linked by 8-neighbour moves without passing an obstacle's corner, one of whose cells has
+    # an obstacle (or, with border, the outside) as a 4-neighbour, by 0.5 in closed form
+    # (metrics.cpp, cell_chain_clearance): the value of the definition. Chains off the rule
+    # (a diagonal past a corner, a point off its centre or inside an obstacle, a jump, open
+    # space) must still get the definition's value.
+    from ompl_improved_astar import _core
+
+    rng = np.random.default_rng(510)
+    counts = {"0.5": 0, "above": 0, "below": 0}
+    for trial in range(60):
+        rows, cols = int(rng.integers(6, 20)), int(rng.integers(6, 20))
+        density = float(rng.choice([0.0, 0.02, 0.1, 0.25, 0.4]))
+        occ = random_occupancy(rng, rows, cols, density=density)
+        if occ.all():
+            continue
+        u8 = np.ascontiguousarray(occ, dtype=np.uint8)
+        los = _core.LineOfSight(u8)
+        n = int(rng.choice([2, 3, 40, 120]))
+        walks = [_cell_walk(rng, occ, n), _cell_walk(rng, occ, n, corner_cutting=True)]
+        bad = walks[0].copy()
+        k = int(rng.integers(len(bad)))
+        kind = trial % 4
+        if kind == 0:
+            bad[k] += rng.choice([1e-9, -1e-9, 0.5])  # off its centre
+        elif kind == 1 and occ.any():
+            bad[k] = np.argwhere(occ)[0][::-1] + 0.5  # a blocked cell's centre (and a jump)
+        elif kind == 2:
+            # a step into a blocked 4-neighbour's centre and back
+            for j in rng.permutation(len(bad)):
+                c, r = (bad[j] - 0.5).astype(int)
+                nb = [(c + dc, r + dr) for dc, dr in ((1, 0), (-1, 0), (0, 1), (0, -1))
+                      if 0 <= c + dc < cols and 0 <= r + dr < rows and occ[r + dr, c + dc]]
+                if nb:
+                    bad = np.insert(bad, j + 1, [np.add(nb[0], 0.5), bad[j]], axis=0)
+                    break
+        else:
+            bad[k] = bad[k] + 2.0  # a jump of two cells (maybe off the grid)
+        walks.append(bad)
+        for pts in walks:
+            pts = np.ascontiguousarray(pts)
+            for border in (False, True):
+                ref = float(np.min(_clearance_reference(occ, pts, border)))
+                for cap in (float(2 * max(rows, cols)), 0.5, 0.3):
+                    got = _core.path_min_clearance_los(los, pts, cap, border)
+                    assert got == min(ref, cap), (trial, border, cap, got, ref)
+                counts["0.5" if ref == 0.5 else "above" if ref > 0.5 else "below"] += 1
+    # the closed form's case, chains beyond it and chains nearer than 0.5 (corners) were all met
+    assert min(counts.values()) > 20, counts

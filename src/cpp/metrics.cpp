@@ -302,11 +302,54 @@ namespace oia
         return best > 0.0 ? polyline_min_clearance(g, p, n, best, border) : best;
     }
 
+    double cell_chain_clearance(const GridView &g, const double *p, int64_t n, bool border)
+    {
+        // Every point a cell centre (c + 0.5, r + 0.5) of a free cell, every chord a move to one of
+        // the 8 neighbours (or none), a diagonal move with both side cells free: each chord lies in
+        // the 2 x 1 or 2 x 2 block of free cells it spans, at least 0.5 from the block's boundary,
+        // so at least 0.5 from every obstacle square (and, with border, from the outside, the
+        // blocks being inside the grid). A centre whose 4-neighbour is an obstacle square is 0.5
+        // from it: the minimum is 0.5 then. The searches compute that value exactly as well (the
+        // terms of such chords are sums and products of quarters and halves, exact far below
+        // 2^40 cells, and sqrt(0.25) is 0.5), so the closed form returns the same float.
+        if (n < 1)
+            return -1.0;
+        const auto obstacle = [&](int64_t c, int64_t r) { return g.contains(c, r) ? g.occ[r * g.cols + c] != 0 : border; };
+        const double cols = static_cast<double>(g.cols), rows = static_cast<double>(g.rows);
+        bool touch = false;
+        int64_t pc = 0, pr = 0;
+        for (int64_t i = 0; i < n; ++i)
+        {
+            const double x = p[2 * i], y = p[2 * i + 1];
+            const double fx = std::floor(x), fy = std::floor(y);
+            if (!(x - fx == 0.5 && y - fy == 0.5 && fx >= 0.0 && fy >= 0.0 && fx < cols && fy < rows))
+                return -1.0;  // (NaN fails here too)
+            const int64_t c = static_cast<int64_t>(fx), r = static_cast<int64_t>(fy);
+            if (g.occ[r * g.cols + c] != 0)
+                return -1.0;
+            if (i > 0)
+            {
+                const int64_t dc = c - pc, dr = r - pr;
+                if (dc < -1 || dc > 1 || dr < -1 || dr > 1)
+                    return -1.0;
+                if (dc != 0 && dr != 0 && (g.occ[pr * g.cols + c] != 0 || g.occ[r * g.cols + pc] != 0))
+                    return -1.0;  // a diagonal move past an obstacle's corner
+            }
+            touch = touch || obstacle(c - 1, r) || obstacle(c + 1, r) || obstacle(c, r - 1) || obstacle(c, r + 1);
+            pc = c, pr = r;
+        }
+        return touch ? 0.5 : -1.0;
+    }
+
     double path_min_clearance(const GridView &g, const BlockedCount &bc, const double *p, int64_t n, double max_dist,
                               bool border)
     {
         if (bc.empty() || n < 2 || bc.cols != g.cols || bc.rows != g.rows)
             return path_min_clearance(g, p, n, max_dist, border);
+        // a search path between cell centres that runs along an obstacle: 0.5, in closed form
+        const double chain = cell_chain_clearance(g, p, n, border);
+        if (chain >= 0.0)
+            return std::min(max_dist, chain);
         bool exact;
         double best = coarse_clearance(g, p, n, max_dist, border, exact);
         if (exact)

@@ -45,6 +45,12 @@ namespace oia
 
     struct BlockedCount;
 
+    /// The clearance (cells) of a polyline of free cell centres linked by 8-neighbour moves (a
+    /// diagonal one with both side cells free) when one of its points has an obstacle square (or,
+    /// with border, the outside) as a 4-neighbour: 0.5, the value path_min_clearance computes;
+    /// -1 for any other polyline (not decided here). Checked on the points themselves.
+    double cell_chain_clearance(const GridView &g, const double *pts, int64_t n, bool border);
+
     /// path_min_clearance (the same value) with the grid's summed-area table bc (smooth.h; of the
     /// same grid): after the coarse pass, a segment whose box grown by the bound so far holds no
     /// blocked cell (and, with border, stays inside the grid) has no square nearer than the
