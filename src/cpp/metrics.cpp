@@ -578,58 +578,88 @@ namespace oia
     void turn_values(const double *hq, int64_t nq, const double *hd, int64_t nd, const int64_t *vpos, double tiny,
                      TurnValues &o)
     {
-        o.d.assign(static_cast<size_t>(std::max<int64_t>(nq - 1, 0)), 0.0);
-        o.b.clear();
-        o.x.clear();
-        o.fq.clear();
-        o.fd.clear();
-        o.dst.clear();
-        o.src.clear();
+        // Every element of d and b is written here or, for the changes sent to the exponential
+        // (fq, fd) and the copies of a q change (dst, src), by metric_values: sized, not cleared
+        // (no fill of buffers that are overwritten; their capacity stays between calls).
+        const int64_t nq1 = std::max<int64_t>(nq - 1, 0), nd1 = std::max<int64_t>(nd - 1, 0);
+        o.d.resize(static_cast<size_t>(nq1));
+        o.x.resize(static_cast<size_t>(nq1 + nd1));
+        o.fq.resize(static_cast<size_t>(nq1));
         Scratch<char, 4> known_scratch;
         std::vector<char> &known = known_scratch.v;
-        known.assign(o.d.size(), 1);
-        for (int64_t i = 0; i + 1 < nq; ++i)
+        known.resize(static_cast<size_t>(nq1));
+        double *d = o.d.data(), *x = o.x.data();
+        int64_t *fq = o.fq.data();
+        size_t nx = 0, nfq = 0;
+        for (int64_t i = 0; i < nq1; ++i)
         {
             const double dh = hq[i + 1] - hq[i];
-            if (std::fabs(dh) < tiny)
-                o.d[static_cast<size_t>(i)] = dh + 0.0;  // (a zero's wrap is +0)
+            const bool small = std::fabs(dh) < tiny;
+            known[static_cast<size_t>(i)] = small;
+            if (small)
+                d[i] = dh + 0.0;  // (a zero's wrap is +0)
             else
             {
-                o.fq.push_back(i);
-                o.x.push_back(dh);
-                known[static_cast<size_t>(i)] = 0;
+                fq[nfq++] = i;
+                x[nx++] = dh;
             }
         }
+        o.fq.resize(nfq);
+        o.dst.clear();
+        o.src.clear();
         if (nd < 2)
-            return;
-        o.b.assign(static_cast<size_t>(nd - 1), 0.0);
-        // q's interior vertex v (1 .. nq - 1; nq + 1 vertices) is the resampling's vertex vpos[v],
-        // whose change is b[vpos[v] - 1]; q's is d[v - 1]
-        int64_t v = 1;
-        for (int64_t j = 0; j + 1 < nd; ++j)
         {
-            const double dh = hd[j + 1] - hd[j];
-            while (v < nq && vpos[v] - 1 < j)
-                ++v;
-            if (v < nq && vpos[v] - 1 == j && dh == hq[v] - hq[v - 1])
+            o.x.resize(nx);
+            o.b.clear();
+            o.fd.clear();
+            return;
+        }
+        o.b.resize(static_cast<size_t>(nd1));
+        o.fd.resize(static_cast<size_t>(nd1));
+        double *b = o.b.data();
+        int64_t *fd = o.fd.data();
+        size_t nfd = 0;
+        // q's chord i is the resampling's chords vpos[i] .. vpos[i + 1] - 1; the resampling's
+        // vertex j + 1 (change b[j]) is a part's between two of them, or, for j = vpos[i + 1] - 1
+        // with i + 1 < nq, q's interior vertex i + 1 (change d[i])
+        for (int64_t i = 0; i < nq; ++i)
+        {
+            const int64_t jv = vpos[i + 1] - 1;
+            for (int64_t j = vpos[i]; j < jv; ++j)
             {
-                // the same change (a zero's sign aside, which its wrap drops): the same wrap
-                if (known[static_cast<size_t>(v - 1)])
-                    o.b[static_cast<size_t>(j)] = o.d[static_cast<size_t>(v - 1)];
+                const double dh = hd[j + 1] - hd[j];
+                if (std::fabs(dh) < tiny)
+                    b[j] = dh + 0.0;
                 else
                 {
-                    o.dst.push_back(j);
-                    o.src.push_back(v - 1);
+                    fd[nfd++] = j;
+                    x[nx++] = dh;
+                }
+            }
+            if (i + 1 >= nq)
+                break;
+            const double dh = hd[jv + 1] - hd[jv];
+            if (dh == hq[i + 1] - hq[i])
+            {
+                // the same change (a zero's sign aside, which its wrap drops): the same wrap
+                if (known[static_cast<size_t>(i)])
+                    b[jv] = d[i];
+                else
+                {
+                    o.dst.push_back(jv);
+                    o.src.push_back(i);
                 }
             }
             else if (std::fabs(dh) < tiny)
-                o.b[static_cast<size_t>(j)] = dh + 0.0;
+                b[jv] = dh + 0.0;
             else
             {
-                o.fd.push_back(j);
-                o.x.push_back(dh);
+                fd[nfd++] = jv;
+                x[nx++] = dh;
             }
         }
+        o.fd.resize(nfd);
+        o.x.resize(nx);
     }
 
     namespace
@@ -694,12 +724,27 @@ namespace oia
         if (!b.empty())
         {
             // (b * b) / lbar and |b| / lbar, as NumPy evaluates them elementwise; np.max's value
+            // A zero change over a positive lbar gives +0 for both (no division needed): most of a
+            // resampled polyline's changes (the parts of one chord). The maximum of the rest and,
+            // when a zero was skipped, 0 is the sequential maximum (std::max passes over NaN
+            // either way; lbar is never NaN for finite points).
             double mx = -std::numeric_limits<double>::infinity();
+            bool zero = false;
+            const double *lbar = parts.lbar.data();
             for (size_t i = 0; i < b.size(); ++i)
             {
-                tmp[i] = (b[i] * b[i]) / parts.lbar[i];
-                mx = std::max(mx, std::fabs(b[i]) / parts.lbar[i]);
+                const double bi = b[i], li = lbar[i];
+                if (bi == 0.0 && li > 0.0)
+                {
+                    tmp[i] = 0.0;
+                    zero = true;
+                    continue;
+                }
+                tmp[i] = (bi * bi) / li;
+                mx = std::max(mx, std::fabs(bi) / li);
             }
+            if (zero)
+                mx = std::max(mx, 0.0);
             v.smoothness = numpy_sum(tmp.data(), static_cast<int64_t>(b.size()));
             v.max_curvature = mx;
         }
