@@ -503,7 +503,9 @@ def _grid_min_clearance(checker: GridSegmentChecker, p: NDArray[np.float64]) -> 
     cap, the same coarse pass) with the grid's summed-area table: a segment whose box grown by
     the bound so far holds no blocked cell is not searched (``_core.path_min_clearance_los``).
     The table is the line of sight's, built once per grid (plan()'s pruning and smoothing have
-    built it already)."""
+    built it already). A search path of free cell centres linked by 8-neighbour moves that pass
+    no obstacle corner, one of whose cells has an obstacle as a 4-neighbour, is 0.5 cells from
+    the obstacles, which the core returns in closed form (the search's value, exactly)."""
     from .simplify import _line_of_sight
 
     u = checker._units(p)
