@@ -1091,3 +1091,59 @@ def test_clearance_of_cell_centre_chains_in_closed_form_equals_the_reference():
                 counts["0.5" if ref == 0.5 else "above" if ref > 0.5 else "below"] += 1
     # the closed form's case, chains beyond it and chains nearer than 0.5 (corners) were all met
     assert min(counts.values()) > 20, counts
+
+
+def _part_runs(q, spacing):
+    """(chords of q split into parts all equal bit for bit, split chords whose parts differ) of
+    the definition's resampling of q."""
+    rs = _densify_reference(q, spacing)
+    seg = np.diff(q, axis=0)
+    parts = np.maximum(1, np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / spacing - 1e-6).astype(np.int64))
+    if np.all(parts == 1):
+        return 0, 0
+    bits = np.diff(rs, axis=0).view(np.int64)
+    ends = np.cumsum(parts)
+    equal = differ = 0
+    for k, e in zip(parts, ends):
+        if k > 1:
+            run = bits[e - k:e]
+            if np.all(run == run[0]):
+                equal += 1
+            elif np.all(run[:, 0] == run[0, 0]) or np.all(run[:, 1] == run[0, 1]):
+                differ += 1  # (one component equal: the parts differ in the other only)
+    return equal, differ
+
+
+def test_equal_resampled_parts_share_one_heading():
+    # the compiled pass asks NumPy's arctan2 once for a chord whose parts are equal bit for bit
+    # (their changes +0); parts that differ in any bit (a coordinate's last, a zero's sign, where
+    # the heading is +-pi) get their own headings: the definition's floats either way
+    rng = np.random.default_rng(31)
+    moves = np.array([(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (-1, 1), (1, -1), (-1, -1)], dtype=np.float64)
+    equal = differ = 0
+    for trial in range(80):
+        runs = rng.integers(0, 8, size=int(rng.integers(2, 12)))
+        steps = np.repeat(moves[runs], rng.integers(1, 7, size=len(runs)), axis=0)
+        scale = float(rng.choice([1.0, 0.5, 0.1, 3.0]))
+        origin = rng.choice([0.5, 0.0, 1e6 + 0.1, -37.3]) + rng.choice([0.0, 0.25]) * np.array([1.0, 1.0])
+        p = origin + scale * np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
+        if trial % 4 == 0:  # a walk along y = -0 towards -x (headings of +-pi)
+            p = np.c_[-scale * np.arange(len(p), dtype=np.float64), np.full(len(p), -0.0)]
+            p[rng.integers(1, len(p)), 1] = 0.0
+            # then down (or up): the part point that starts the next chord is -0 + 0 * (-s) = -0 (or
+            # +0), so this chord's last part differs from the others in its zero's sign only
+            p = np.vstack([p, p[-1] + [0.0, scale * rng.choice([-1.0, 1.0])]])
+        elif trial % 4 == 1:  # chords of 1, 2 or 4 in x and any slope: exact x parts, rounded y parts
+            k = len(p)
+            p = np.c_[np.cumsum(rng.choice([1.0, 2.0, 4.0], k) * rng.choice([-1.0, 1.0], k)),
+                      np.cumsum(rng.uniform(-0.3, 0.3, k))]
+            if trial % 8 == 1:
+                p = p[:, ::-1].copy()  # exact y parts, rounded x parts
+        p = np.ascontiguousarray(p)
+        for spacing in (0.25, 0.3, 0.07, 0.5):
+            assert path_metrics(p, spacing=spacing) == _path_metrics_reference(p, spacing), (trial, spacing)
+            q = _reduce_reference(p, math.radians(1e-3))
+            if len(q) >= 3:
+                e, d = _part_runs(q, spacing)
+                equal, differ = equal + e, differ + d
+    assert equal > 50 and differ > 20, (equal, differ)

@@ -539,7 +539,7 @@ namespace
             if (status == 2)
                 throw nb::value_error("more than max_points resampled points");
             nq = static_cast<int64_t>(buf->parts.qchords.size() / 2);
-            nd = static_cast<int64_t>(buf->parts.dchords.size() / 2);
+            nd = buf->parts.hcount;  // (the resampling's headings asked: equal parts of a chord share one)
         }
 
         ~MetricPass()
@@ -559,7 +559,8 @@ namespace
         MetricPass(const MetricPass &) = delete;
         MetricPass &operator=(const MetricPass &) = delete;
 
-        // (chords of the reduced path, of its resampling: 0 when that is the reduced path)
+        // (chords of the reduced path; of its resampling, those whose headings are asked (equal
+        // parts of a chord share one), 0 when the resampling is the reduced path)
         nb::tuple sizes() const { return nb::make_tuple(nq, nd); }
 
         // the chords' components into qx, qy (nq each) and dx, dy (nd each, when nd > 0)
@@ -575,7 +576,7 @@ namespace
                 if (!dx || !dy || static_cast<int64_t>(dx->shape(0)) != nd || static_cast<int64_t>(dy->shape(0)) != nd)
                     throw nb::value_error("dx, dy must hold the resampling's chords");
                 std::copy(p.dchords.begin(), p.dchords.begin() + nd, dx->data());
-                std::copy(p.dchords.begin() + nd, p.dchords.end(), dy->data());
+                std::copy(p.dchords.begin() + p.dcount, p.dchords.begin() + p.dcount + nd, dy->data());
             }
         }
 
@@ -591,8 +592,14 @@ namespace
             oia::TurnValues &tv = buf->tv;
             {
                 nb::gil_scoped_release release;
-                oia::turn_values(hq.data(), nq, hd ? hd->data() : nullptr, nd,
-                                 nd > 0 ? buf->parts.vpos.data() : nullptr, tiny, tv);
+                oia::turn_values(hq.data(), nq, hd ? hd->data() : nullptr, nd > 0 ? buf->parts.hoff.data() : nullptr,
+                                 nd > 0 ? buf->parts.dcount : 0, nd > 0 ? buf->parts.vpos.data() : nullptr, tiny, tv);
+            }
+            // (a change to wrap is q's or one between two different headings of hd: fewer than nq + nd)
+            if (tv.x.size() > static_cast<size_t>(z.shape(0)))
+                throw nb::value_error("z is too short");  // pragma: no cover - bounded above
+            {
+                nb::gil_scoped_release release;
                 std::complex<double> *out = z.data();
                 for (size_t i = 0; i < tv.x.size(); ++i)
                     out[i] = std::complex<double>(0.0 * tv.x[i] - 1.0 * 0.0, 0.0 * 0.0 + 1.0 * tv.x[i]);
@@ -905,7 +912,8 @@ NB_MODULE(_core, m)
                            "-> wraps -> finish(w). One per call (not shared between threads).")
         .def(nb::init<const PointArray &, double, double, int64_t>(), "points"_a, "tol_rad"_a, "spacing"_a,
              "max_points"_a)
-        .def("sizes", &MetricPass::sizes, "(chords of the reduced path, of its resampling or 0).")
+        .def("sizes", &MetricPass::sizes,
+             "(chords of the reduced path; headings asked of its resampling (equal parts of a chord share one) or 0).")
         .def("chords", &MetricPass::chords, "qx"_a, "qy"_a, "dx"_a.none(), "dy"_a.none(),
              "Write the chords' components (the resampling's when it differs).")
         .def("turns", &MetricPass::turns, "hq"_a, "hd"_a.none(), "tiny"_a, "z"_a,

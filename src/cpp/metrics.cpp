@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace oia
@@ -481,6 +482,8 @@ namespace oia
             o.chord_len[static_cast<size_t>(i)] = hyp(p[2 * i + 2] - p[2 * i], p[2 * i + 3] - p[2 * i + 1]);
         o.qchords.clear();
         o.dchords.clear();
+        o.hoff.clear();
+        o.dcount = o.hcount = 0;
         o.lbar.clear();
         o.vpos.clear();
         const int64_t m = static_cast<int64_t>(o.kept.size());
@@ -521,6 +524,8 @@ namespace oia
         }
         if (!split)
         {
+            o.hoff.clear();
+            o.dcount = o.hcount = 0;
             o.lbar.resize(static_cast<size_t>(m - 2));
             for (int64_t i = 0; i + 2 < m; ++i)
                 o.lbar[static_cast<size_t>(i)] = 0.5 * (qlen[static_cast<size_t>(i)] + qlen[static_cast<size_t>(i + 1)]);
@@ -532,8 +537,14 @@ namespace oia
         for (int64_t i = 0; i + 1 < m; ++i)
             count += parts[static_cast<size_t>(i)];
         o.vpos.resize(static_cast<size_t>(m));
+        o.hoff.resize(static_cast<size_t>(m));
         o.dchords.resize(static_cast<size_t>(2 * count));
         o.lbar.resize(static_cast<size_t>(count - 1));
+        o.dcount = count;
+        // the chords kept for the headings: all parts of a q chord, or one when its parts are
+        // equal bit for bit (the same operands, the same heading: a grid path's axis and
+        // diagonal runs); w counts them, hoff[i] is q chord i's first
+        int64_t w = 0;
         // part e of q's chord i as densify makes it: q_i + (e / parts_i) (q_i+1 - q_i)
         const auto part_point = [&](int64_t i, int64_t e, double &px, double &py)
         {
@@ -549,7 +560,9 @@ namespace oia
         for (int64_t i = 0; i + 1 < m; ++i)
         {
             o.vpos[static_cast<size_t>(i)] = j;
+            o.hoff[static_cast<size_t>(i)] = w;
             const int64_t k = parts[static_cast<size_t>(i)];
+            uint64_t fx = 0, fy = 0, differ = 0;  // the first part's bits; any part's that differ
             for (int64_t e = 0; e < k; ++e, ++j)
             {
                 // the next point: this chord's next part, the next chord's first, or the end
@@ -561,8 +574,14 @@ namespace oia
                 else
                     nx = p[2 * kept[m - 1]], ny = p[2 * kept[m - 1] + 1];
                 const double dx = nx - cx, dy = ny - cy;
-                o.dchords[static_cast<size_t>(j)] = dx;
-                o.dchords[static_cast<size_t>(count + j)] = dy;
+                o.dchords[static_cast<size_t>(w + e)] = dx;
+                o.dchords[static_cast<size_t>(count + w + e)] = dy;
+                uint64_t bx, by;
+                std::memcpy(&bx, &dx, sizeof bx);
+                std::memcpy(&by, &dy, sizeof by);
+                if (e == 0)
+                    fx = bx, fy = by;
+                differ |= (bx ^ fx) | (by ^ fy);
                 // an unsplit chord is q's own (x + 0 sx == x, and the next point is q's next vertex)
                 const double len = k == 1 ? qlen[static_cast<size_t>(i)] : hyp(dx, dy);
                 if (j > 0)
@@ -570,13 +589,16 @@ namespace oia
                 prev_len = len;
                 cx = nx, cy = ny;
             }
+            w += differ != 0 ? k : 1;
         }
         o.vpos[static_cast<size_t>(m - 1)] = count;
+        o.hoff[static_cast<size_t>(m - 1)] = w;
+        o.hcount = w;
         return 0;
     }
 
-    void turn_values(const double *hq, int64_t nq, const double *hd, int64_t nd, const int64_t *vpos, double tiny,
-                     TurnValues &o)
+    void turn_values(const double *hq, int64_t nq, const double *hd, const int64_t *hoff, int64_t nd,
+                     const int64_t *vpos, double tiny, TurnValues &o)
     {
         // Every element of d and b is written here or, for the changes sent to the exponential
         // (fq, fd) and the copies of a q change (dst, src), by metric_values: sized, not cleared
@@ -622,23 +644,31 @@ namespace oia
         // q's chord i is the resampling's chords vpos[i] .. vpos[i + 1] - 1; the resampling's
         // vertex j + 1 (change b[j]) is a part's between two of them, or, for j = vpos[i + 1] - 1
         // with i + 1 < nq, q's interior vertex i + 1 (change d[i])
+        // (the headings of chord i's parts: hd[hoff[i] ..], one for all when they are equal)
         for (int64_t i = 0; i < nq; ++i)
         {
             const int64_t jv = vpos[i + 1] - 1;
-            for (int64_t j = vpos[i]; j < jv; ++j)
+            if (hoff[i + 1] - hoff[i] == 1)
+                for (int64_t j = vpos[i]; j < jv; ++j)
+                    b[j] = 0.0;  // (h - h + 0.0: +0)
+            else
             {
-                const double dh = hd[j + 1] - hd[j];
-                if (std::fabs(dh) < tiny)
-                    b[j] = dh + 0.0;
-                else
+                const double *h = hd + hoff[i] - vpos[i];  // h[j]: part j's heading
+                for (int64_t j = vpos[i]; j < jv; ++j)
                 {
-                    fd[nfd++] = j;
-                    x[nx++] = dh;
+                    const double dh = h[j + 1] - h[j];
+                    if (std::fabs(dh) < tiny)
+                        b[j] = dh + 0.0;
+                    else
+                    {
+                        fd[nfd++] = j;
+                        x[nx++] = dh;
+                    }
                 }
             }
             if (i + 1 >= nq)
                 break;
-            const double dh = hd[jv + 1] - hd[jv];
+            const double dh = hd[hoff[i + 1]] - hd[hoff[i + 1] - 1];  // the next chord's first, this one's last
             if (dh == hq[i + 1] - hq[i])
             {
                 // the same change (a zero's sign aside, which its wrap drops): the same wrap

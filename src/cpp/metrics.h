@@ -83,7 +83,12 @@ namespace oia
         std::vector<int64_t> kept;       ///< reduce_indices(pts, tol_rad): the reduced path q (m points)
         std::vector<double> chord_len;   ///< hypot of every chord of pts (n - 1): the length's terms
         std::vector<double> qchords;     ///< q's chords, (2, m - 1): the x components, then the y
-        std::vector<double> dchords;     ///< chords of q's resampling, (2, md - 1); empty when it is q
+        std::vector<double> dchords;     ///< chords of q's resampling whose headings are asked (hcount):
+                                         ///< x at [0, hcount), y at [dcount, dcount + hcount); of each q
+                                         ///< chord all its parts, or one when they are equal bit for bit;
+                                         ///< empty when the resampling is q
+        std::vector<int64_t> hoff;       ///< q chord i's first in dchords (m entries, the last hcount)
+        int64_t dcount = 0, hcount = 0;  ///< the resampling's chords, those in dchords
         std::vector<double> lbar;        ///< 0.5 (L_j + L_j+1) over the resampling's chord lengths L
         std::vector<int64_t> vpos;       ///< the resampling's index of each vertex of q (with dchords)
     };
@@ -99,7 +104,9 @@ namespace oia
 
     /// The wrapped heading changes angle(exp(1j dh)) of metrics.path_metrics where they are known
     /// without evaluating the complex exponential: dh = h[i + 1] - h[i] of the reduced path's
-    /// headings hq (nq) and of its resampling's hd (nd; nd = 0: none), the change of magnitude
+    /// headings hq (nq) and of its resampling's (nd chords, nd = 0: none; hd holds q chord i's
+    /// parts' headings from hoff[i], one for all parts when they are equal, so their changes are
+    /// +0), the change of magnitude
     /// below `tiny` (2^-27) being its own wrap (+0 for a zero), and a resampling change equal to
     /// the reduced path's at the same vertex (vpos) that one's wrap. Every other change is
     /// listed: x (the values: the reduced path's first), fq / fd (their places in d / b), and
@@ -109,8 +116,8 @@ namespace oia
         std::vector<double> d, b, x;
         std::vector<int64_t> fq, fd, dst, src;
     };
-    void turn_values(const double *hq, int64_t nq, const double *hd, int64_t nd, const int64_t *vpos, double tiny,
-                     TurnValues &out);
+    void turn_values(const double *hq, int64_t nq, const double *hd, const int64_t *hoff, int64_t nd,
+                     const int64_t *vpos, double tiny, TurnValues &out);
 
     /// np.sum of a contiguous float64 array a (n): 0.0 + NumPy's pairwise summation (blocks of up
     /// to 128 summed with eight accumulators, larger ones halved at a multiple of 8), the same

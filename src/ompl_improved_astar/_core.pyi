@@ -220,7 +220,9 @@ class MetricPass:
     def __init__(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], tol_rad: float, spacing: float, max_points: int) -> None: ...
 
     def sizes(self) -> tuple:
-        """(chords of the reduced path, of its resampling or 0)."""
+        """
+        (chords of the reduced path; headings asked of its resampling (equal parts of a chord share one) or 0).
+        """
 
     def chords(self, qx: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')], qy: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')], dx: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')] | None, dy: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')] | None) -> None:
         """Write the chords' components (the resampling's when it differs)."""

@@ -272,7 +272,8 @@ def _metric_values(p: NDArray[np.float64], tol: float, spacing: float | None) ->
        NumPy's; a chord that is one of ``p``'s or q's is measured once).
     2. NumPy's arctan2 gives the headings (its SIMD values, which libm's do not match bit for
        bit; on the chords' components as contiguous rows, lane by lane the values it gives the
-       (n, 2) columns, ~3x faster than gathering a column); ``turn_values`` takes their
+       (n, 2) columns, ~3x faster than gathering a column; a chord whose parts are equal bit for
+       bit asks one heading for all, their changes being +0); ``turn_values`` takes their
        differences and fills in the wraps known without the complex exponential: a change
        below ``_TINY`` is its own, and a resampling change equal to q's at the same vertex (an
        unsplit chord either side: the same operands) has q's. Only the rest go through
