@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace oia
@@ -302,11 +303,54 @@ namespace oia
         return best > 0.0 ? polyline_min_clearance(g, p, n, best, border) : best;
     }
 
+    double cell_chain_clearance(const GridView &g, const double *p, int64_t n, bool border)
+    {
+        // Every point a cell centre (c + 0.5, r + 0.5) of a free cell, every chord a move to one of
+        // the 8 neighbours (or none), a diagonal move with both side cells free: each chord lies in
+        // the 2 x 1 or 2 x 2 block of free cells it spans, at least 0.5 from the block's boundary,
+        // so at least 0.5 from every obstacle square (and, with border, from the outside, the
+        // blocks being inside the grid). A centre whose 4-neighbour is an obstacle square is 0.5
+        // from it: the minimum is 0.5 then. The searches compute that value exactly as well (the
+        // terms of such chords are sums and products of quarters and halves, exact far below
+        // 2^40 cells, and sqrt(0.25) is 0.5), so the closed form returns the same float.
+        if (n < 1)
+            return -1.0;
+        const auto obstacle = [&](int64_t c, int64_t r) { return g.contains(c, r) ? g.occ[r * g.cols + c] != 0 : border; };
+        const double cols = static_cast<double>(g.cols), rows = static_cast<double>(g.rows);
+        bool touch = false;
+        int64_t pc = 0, pr = 0;
+        for (int64_t i = 0; i < n; ++i)
+        {
+            const double x = p[2 * i], y = p[2 * i + 1];
+            const double fx = std::floor(x), fy = std::floor(y);
+            if (!(x - fx == 0.5 && y - fy == 0.5 && fx >= 0.0 && fy >= 0.0 && fx < cols && fy < rows))
+                return -1.0;  // (NaN fails here too)
+            const int64_t c = static_cast<int64_t>(fx), r = static_cast<int64_t>(fy);
+            if (g.occ[r * g.cols + c] != 0)
+                return -1.0;
+            if (i > 0)
+            {
+                const int64_t dc = c - pc, dr = r - pr;
+                if (dc < -1 || dc > 1 || dr < -1 || dr > 1)
+                    return -1.0;
+                if (dc != 0 && dr != 0 && (g.occ[pr * g.cols + c] != 0 || g.occ[r * g.cols + pc] != 0))
+                    return -1.0;  // a diagonal move past an obstacle's corner
+            }
+            touch = touch || obstacle(c - 1, r) || obstacle(c + 1, r) || obstacle(c, r - 1) || obstacle(c, r + 1);
+            pc = c, pr = r;
+        }
+        return touch ? 0.5 : -1.0;
+    }
+
     double path_min_clearance(const GridView &g, const BlockedCount &bc, const double *p, int64_t n, double max_dist,
                               bool border)
     {
         if (bc.empty() || n < 2 || bc.cols != g.cols || bc.rows != g.rows)
             return path_min_clearance(g, p, n, max_dist, border);
+        // a search path between cell centres that runs along an obstacle: 0.5, in closed form
+        const double chain = cell_chain_clearance(g, p, n, border);
+        if (chain >= 0.0)
+            return std::min(max_dist, chain);
         bool exact;
         double best = coarse_clearance(g, p, n, max_dist, border, exact);
         if (exact)
@@ -438,6 +482,8 @@ namespace oia
             o.chord_len[static_cast<size_t>(i)] = hyp(p[2 * i + 2] - p[2 * i], p[2 * i + 3] - p[2 * i + 1]);
         o.qchords.clear();
         o.dchords.clear();
+        o.hoff.clear();
+        o.dcount = o.hcount = 0;
         o.lbar.clear();
         o.vpos.clear();
         const int64_t m = static_cast<int64_t>(o.kept.size());
@@ -478,6 +524,8 @@ namespace oia
         }
         if (!split)
         {
+            o.hoff.clear();
+            o.dcount = o.hcount = 0;
             o.lbar.resize(static_cast<size_t>(m - 2));
             for (int64_t i = 0; i + 2 < m; ++i)
                 o.lbar[static_cast<size_t>(i)] = 0.5 * (qlen[static_cast<size_t>(i)] + qlen[static_cast<size_t>(i + 1)]);
@@ -489,8 +537,14 @@ namespace oia
         for (int64_t i = 0; i + 1 < m; ++i)
             count += parts[static_cast<size_t>(i)];
         o.vpos.resize(static_cast<size_t>(m));
+        o.hoff.resize(static_cast<size_t>(m));
         o.dchords.resize(static_cast<size_t>(2 * count));
         o.lbar.resize(static_cast<size_t>(count - 1));
+        o.dcount = count;
+        // the chords kept for the headings: all parts of a q chord, or one when its parts are
+        // equal bit for bit (the same operands, the same heading: a grid path's axis and
+        // diagonal runs); w counts them, hoff[i] is q chord i's first
+        int64_t w = 0;
         // part e of q's chord i as densify makes it: q_i + (e / parts_i) (q_i+1 - q_i)
         const auto part_point = [&](int64_t i, int64_t e, double &px, double &py)
         {
@@ -506,7 +560,9 @@ namespace oia
         for (int64_t i = 0; i + 1 < m; ++i)
         {
             o.vpos[static_cast<size_t>(i)] = j;
+            o.hoff[static_cast<size_t>(i)] = w;
             const int64_t k = parts[static_cast<size_t>(i)];
+            uint64_t fx = 0, fy = 0, differ = 0;  // the first part's bits; any part's that differ
             for (int64_t e = 0; e < k; ++e, ++j)
             {
                 // the next point: this chord's next part, the next chord's first, or the end
@@ -518,8 +574,14 @@ namespace oia
                 else
                     nx = p[2 * kept[m - 1]], ny = p[2 * kept[m - 1] + 1];
                 const double dx = nx - cx, dy = ny - cy;
-                o.dchords[static_cast<size_t>(j)] = dx;
-                o.dchords[static_cast<size_t>(count + j)] = dy;
+                o.dchords[static_cast<size_t>(w + e)] = dx;
+                o.dchords[static_cast<size_t>(count + w + e)] = dy;
+                uint64_t bx, by;
+                std::memcpy(&bx, &dx, sizeof bx);
+                std::memcpy(&by, &dy, sizeof by);
+                if (e == 0)
+                    fx = bx, fy = by;
+                differ |= (bx ^ fx) | (by ^ fy);
                 // an unsplit chord is q's own (x + 0 sx == x, and the next point is q's next vertex)
                 const double len = k == 1 ? qlen[static_cast<size_t>(i)] : hyp(dx, dy);
                 if (j > 0)
@@ -527,66 +589,107 @@ namespace oia
                 prev_len = len;
                 cx = nx, cy = ny;
             }
+            w += differ != 0 ? k : 1;
         }
         o.vpos[static_cast<size_t>(m - 1)] = count;
+        o.hoff[static_cast<size_t>(m - 1)] = w;
+        o.hcount = w;
         return 0;
     }
 
-    void turn_values(const double *hq, int64_t nq, const double *hd, int64_t nd, const int64_t *vpos, double tiny,
-                     TurnValues &o)
+    void turn_values(const double *hq, int64_t nq, const double *hd, const int64_t *hoff, int64_t nd,
+                     const int64_t *vpos, double tiny, TurnValues &o)
     {
-        o.d.assign(static_cast<size_t>(std::max<int64_t>(nq - 1, 0)), 0.0);
-        o.b.clear();
-        o.x.clear();
-        o.fq.clear();
-        o.fd.clear();
-        o.dst.clear();
-        o.src.clear();
+        // Every element of d and b is written here or, for the changes sent to the exponential
+        // (fq, fd) and the copies of a q change (dst, src), by metric_values: sized, not cleared
+        // (no fill of buffers that are overwritten; their capacity stays between calls).
+        const int64_t nq1 = std::max<int64_t>(nq - 1, 0), nd1 = std::max<int64_t>(nd - 1, 0);
+        o.d.resize(static_cast<size_t>(nq1));
+        o.x.resize(static_cast<size_t>(nq1 + nd1));
+        o.fq.resize(static_cast<size_t>(nq1));
         Scratch<char, 4> known_scratch;
         std::vector<char> &known = known_scratch.v;
-        known.assign(o.d.size(), 1);
-        for (int64_t i = 0; i + 1 < nq; ++i)
+        known.resize(static_cast<size_t>(nq1));
+        double *d = o.d.data(), *x = o.x.data();
+        int64_t *fq = o.fq.data();
+        size_t nx = 0, nfq = 0;
+        for (int64_t i = 0; i < nq1; ++i)
         {
             const double dh = hq[i + 1] - hq[i];
-            if (std::fabs(dh) < tiny)
-                o.d[static_cast<size_t>(i)] = dh + 0.0;  // (a zero's wrap is +0)
+            const bool small = std::fabs(dh) < tiny;
+            known[static_cast<size_t>(i)] = small;
+            if (small)
+                d[i] = dh + 0.0;  // (a zero's wrap is +0)
             else
             {
-                o.fq.push_back(i);
-                o.x.push_back(dh);
-                known[static_cast<size_t>(i)] = 0;
+                fq[nfq++] = i;
+                x[nx++] = dh;
             }
         }
+        o.fq.resize(nfq);
+        o.dst.clear();
+        o.src.clear();
         if (nd < 2)
-            return;
-        o.b.assign(static_cast<size_t>(nd - 1), 0.0);
-        // q's interior vertex v (1 .. nq - 1; nq + 1 vertices) is the resampling's vertex vpos[v],
-        // whose change is b[vpos[v] - 1]; q's is d[v - 1]
-        int64_t v = 1;
-        for (int64_t j = 0; j + 1 < nd; ++j)
         {
-            const double dh = hd[j + 1] - hd[j];
-            while (v < nq && vpos[v] - 1 < j)
-                ++v;
-            if (v < nq && vpos[v] - 1 == j && dh == hq[v] - hq[v - 1])
+            o.x.resize(nx);
+            o.b.clear();
+            o.fd.clear();
+            return;
+        }
+        o.b.resize(static_cast<size_t>(nd1));
+        o.fd.resize(static_cast<size_t>(nd1));
+        double *b = o.b.data();
+        int64_t *fd = o.fd.data();
+        size_t nfd = 0;
+        // q's chord i is the resampling's chords vpos[i] .. vpos[i + 1] - 1; the resampling's
+        // vertex j + 1 (change b[j]) is a part's between two of them, or, for j = vpos[i + 1] - 1
+        // with i + 1 < nq, q's interior vertex i + 1 (change d[i])
+        // (the headings of chord i's parts: hd[hoff[i] ..], one for all when they are equal)
+        for (int64_t i = 0; i < nq; ++i)
+        {
+            const int64_t jv = vpos[i + 1] - 1;
+            if (hoff[i + 1] - hoff[i] == 1)
+                for (int64_t j = vpos[i]; j < jv; ++j)
+                    b[j] = 0.0;  // (h - h + 0.0: +0)
+            else
+            {
+                const double *h = hd + hoff[i] - vpos[i];  // h[j]: part j's heading
+                for (int64_t j = vpos[i]; j < jv; ++j)
+                {
+                    const double dh = h[j + 1] - h[j];
+                    if (std::fabs(dh) < tiny)
+                        b[j] = dh + 0.0;
+                    else
+                    {
+                        fd[nfd++] = j;
+                        x[nx++] = dh;
+                    }
+                }
+            }
+            if (i + 1 >= nq)
+                break;
+            const double dh = hd[hoff[i + 1]] - hd[hoff[i + 1] - 1];  // the next chord's first, this one's last
+            if (dh == hq[i + 1] - hq[i])
             {
                 // the same change (a zero's sign aside, which its wrap drops): the same wrap
-                if (known[static_cast<size_t>(v - 1)])
-                    o.b[static_cast<size_t>(j)] = o.d[static_cast<size_t>(v - 1)];
+                if (known[static_cast<size_t>(i)])
+                    b[jv] = d[i];
                 else
                 {
-                    o.dst.push_back(j);
-                    o.src.push_back(v - 1);
+                    o.dst.push_back(jv);
+                    o.src.push_back(i);
                 }
             }
             else if (std::fabs(dh) < tiny)
-                o.b[static_cast<size_t>(j)] = dh + 0.0;
+                b[jv] = dh + 0.0;
             else
             {
-                o.fd.push_back(j);
-                o.x.push_back(dh);
+                fd[nfd++] = jv;
+                x[nx++] = dh;
             }
         }
+        o.fd.resize(nfd);
+        o.x.resize(nx);
     }
 
     namespace
@@ -651,12 +754,27 @@ namespace oia
         if (!b.empty())
         {
             // (b * b) / lbar and |b| / lbar, as NumPy evaluates them elementwise; np.max's value
+            // A zero change over a positive lbar gives +0 for both (no division needed): most of a
+            // resampled polyline's changes (the parts of one chord). The maximum of the rest and,
+            // when a zero was skipped, 0 is the sequential maximum (std::max passes over NaN
+            // either way; lbar is never NaN for finite points).
             double mx = -std::numeric_limits<double>::infinity();
+            bool zero = false;
+            const double *lbar = parts.lbar.data();
             for (size_t i = 0; i < b.size(); ++i)
             {
-                tmp[i] = (b[i] * b[i]) / parts.lbar[i];
-                mx = std::max(mx, std::fabs(b[i]) / parts.lbar[i]);
+                const double bi = b[i], li = lbar[i];
+                if (bi == 0.0 && li > 0.0)
+                {
+                    tmp[i] = 0.0;
+                    zero = true;
+                    continue;
+                }
+                tmp[i] = (bi * bi) / li;
+                mx = std::max(mx, std::fabs(bi) / li);
             }
+            if (zero)
+                mx = std::max(mx, 0.0);
             v.smoothness = numpy_sum(tmp.data(), static_cast<int64_t>(b.size()));
             v.max_curvature = mx;
         }

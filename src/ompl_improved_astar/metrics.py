@@ -272,7 +272,8 @@ def _metric_values(p: NDArray[np.float64], tol: float, spacing: float | None) ->
        NumPy's; a chord that is one of ``p``'s or q's is measured once).
     2. NumPy's arctan2 gives the headings (its SIMD values, which libm's do not match bit for
        bit; on the chords' components as contiguous rows, lane by lane the values it gives the
-       (n, 2) columns, ~3x faster than gathering a column); ``turn_values`` takes their
+       (n, 2) columns, ~3x faster than gathering a column; a chord whose parts are equal bit for
+       bit asks one heading for all, their changes being +0); ``turn_values`` takes their
        differences and fills in the wraps known without the complex exponential: a change
        below ``_TINY`` is its own, and a resampling change equal to q's at the same vertex (an
        unsplit chord either side: the same operands) has q's. Only the rest go through
@@ -503,7 +504,9 @@ def _grid_min_clearance(checker: GridSegmentChecker, p: NDArray[np.float64]) -> 
     cap, the same coarse pass) with the grid's summed-area table: a segment whose box grown by
     the bound so far holds no blocked cell is not searched (``_core.path_min_clearance_los``).
     The table is the line of sight's, built once per grid (plan()'s pruning and smoothing have
-    built it already)."""
+    built it already). A search path of free cell centres linked by 8-neighbour moves that pass
+    no obstacle corner, one of whose cells has an obstacle as a 4-neighbour, is 0.5 cells from
+    the obstacles, which the core returns in closed form (the search's value, exactly)."""
     from .simplify import _line_of_sight
 
     u = checker._units(p)
