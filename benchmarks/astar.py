@@ -41,8 +41,6 @@ from ompl_improved_astar import OccupancyGrid, _core, astar
 from ompl_improved_astar.io.scenarios import read_scenarios
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "movingai"
-if not DATA.is_dir():
-    DATA = Path("/work/shared/data/movingai")
 CLOCK = time.perf_counter
 
 
@@ -193,6 +191,8 @@ def main():
     if args.cpu:
         global CLOCK
         CLOCK = time.thread_time
+    if not DATA.is_dir():
+        ap.error(f"the shared Moving AI maps are not at {DATA} (the project's ../shared/data/movingai)")
 
     maps = [("maze512-1-0 (512)", *movingai_queries("maze512-1-0", args.queries)),
             ("64room_005 (512)", *movingai_queries("64room_005", args.queries)),
