@@ -100,19 +100,10 @@ namespace oia
         return q_.jps ? trace_jps(cells) : trace(cells);
     }
 
-    // A 4-ary min-heap (shallower than a binary heap, children side by side in memory;
-    // push and sift_down in astar.h). HeapOrder is a strict total order on the items (a
-    // cell is pushed again only with a smaller g), so the pop sequence is the same as with
-    // any other correct heap.
-    AStarSearch::HeapItem AStarSearch::pop()
-    {
-        const HeapItem top = open_.front();
-        const HeapItem last = open_.back();
-        open_.pop_back();
-        if (!open_.empty())
-            sift_down(last);
-        return top;
-    }
+    // A 4-ary min-heap (heap4.h; push and sift_down in astar.h). HeapOrder is a strict total
+    // order on the items (a cell is pushed again only with a smaller g), so the pop sequence
+    // is the same as with any other correct heap.
+    AStarSearch::HeapItem AStarSearch::pop() { return heap4_pop(open_, HeapOrder()); }
 
     void AStarSearch::expand(int64_t u)
     {

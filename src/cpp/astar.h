@@ -9,6 +9,7 @@
 #define OMPL_IMPROVED_ASTAR_ASTAR_
 
 #include "grid_view.h"
+#include "heap4.h"
 #include "jps.h"
 
 #include <algorithm>
@@ -196,7 +197,7 @@ namespace oia
         double trace_jps(std::vector<int32_t> &cells) const;
     };
 
-    // the heap's push and sift-down, inline for the expansions (astar.cpp, jps.cpp)
+    // the heap's push and sift-down (heap4.h), inline for the expansions (astar.cpp, jps.cpp)
 
     inline void AStarSearch::push(const HeapItem &item)
     {
@@ -206,43 +207,11 @@ namespace oia
             sift_down(item);
             return;
         }
-        const HeapOrder later;
-        size_t i = open_.size();
-        open_.push_back(item);
-        while (i > 0)
-        {
-            const size_t parent = (i - 1) / 4;
-            if (!later(open_[parent], item))
-                break;
-            open_[i] = open_[parent];
-            i = parent;
-        }
-        open_[i] = item;
+        heap4_push(open_, item, HeapOrder());
     }
 
     // item replaces the top
-    inline void AStarSearch::sift_down(const HeapItem &item)
-    {
-        const HeapOrder later;
-        const size_t n = open_.size();
-        size_t i = 0;
-        while (true)
-        {
-            const size_t first = 4 * i + 1;
-            if (first >= n)
-                break;
-            size_t best = first;
-            const size_t end = std::min(first + 4, n);
-            for (size_t c = first + 1; c < end; ++c)
-                if (later(open_[best], open_[c]))
-                    best = c;
-            if (!later(item, open_[best]))
-                break;
-            open_[i] = open_[best];
-            i = best;
-        }
-        open_[i] = item;
-    }
+    inline void AStarSearch::sift_down(const HeapItem &item) { heap4_replace_top(open_, item, HeapOrder()); }
 
 }  // namespace oia
 

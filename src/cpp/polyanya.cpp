@@ -3,9 +3,11 @@
 // The navigation mesh of a grid and the interval search over it (see polyanya.h).
 
 #include "polyanya.h"
+#include "heap4.h"
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <utility>
 
@@ -564,52 +566,10 @@ namespace oia
             std::vector<Node> &nodes_;
             std::vector<Open> &open_;  // a 4-ary heap (heap_push / heap_pop), the best at the front
 
-            // the open list: a 4-ary min-heap on (f, deeper first), sifted with a hole (half the levels of
-            // a binary heap; a node's four children share a cache line or two)
-            void heap_push(Open e)
-            {
-                size_t i = open_.size();
-                open_.push_back(e);
-                Open *h = open_.data();
-                while (i > 0)
-                {
-                    const size_t p = (i - 1) >> 2;
-                    if (!(h[p] < e))
-                        break;
-                    h[i] = h[p];
-                    i = p;
-                }
-                h[i] = e;
-            }
+            // the open list: a 4-ary min-heap on (f, deeper first) (heap4.h; Open's < is "pops later")
+            void heap_push(const Open &e) { heap4_push(open_, e, std::less<Open>()); }
+            Open heap_pop() { return heap4_pop(open_, std::less<Open>()); }
 
-            Open heap_pop()
-            {
-                Open *h = open_.data();
-                const Open top = h[0];
-                const Open last = open_.back();
-                open_.pop_back();
-                const size_t n = open_.size();
-                if (n == 0)
-                    return top;
-                size_t i = 0;
-                for (;;)
-                {
-                    const size_t c = 4 * i + 1;
-                    if (c >= n)
-                        break;
-                    size_t b = c;
-                    const size_t e = std::min(c + 4, n);
-                    for (size_t k = c + 1; k < e; ++k)
-                        if (h[b] < h[k])
-                            b = k;
-                    if (!(last < h[b]))
-                        break;
-                    h[i] = h[b];
-                    i = b;
-                }
-                h[i] = last;
-                return top;
-            }
             std::vector<Node> &kids_;  // interval children of the expansion under way
             double *dist_ = nullptr;   // one-to-all mode (no goal): distances to the vertices
             double tlo_[NavMesh::MAX_LANDMARKS], thi_[NavMesh::MAX_LANDMARKS];  // bounds of the goal's distance to each landmark
