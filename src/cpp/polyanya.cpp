@@ -901,25 +901,9 @@ namespace oia
                         return;
                 }
                 const int32_t v0 = up ? sp.nb + 1 : 0, v1 = up ? sp.cnt - 1 : sp.nb;
-                for (int32_t j = v0; j < v1; ++j)
-                {
-                    const int32_t next = sv[j].next;
-                    if (next < 0)
-                        continue;
-                    const double ea = sv[j].x, eb = sv[j + 1].x;
-                    const double e0 = std::min(ea, eb), e1 = std::max(ea, eb);
-                    double c0 = std::max(e0, lo), c1 = std::min(e1, hi);
-                    if (c1 - c0 < EPS)
-                        continue;
-                    if (c0 - e0 < EPS)
-                        c0 = e0;
-                    if (e1 - c1 < EPS)
-                        c1 = e1;
-                    if (!allowed_fast(next))
-                        continue;
-                    const double lx = up ? c0 : c1, rx = up ? c1 : c0;
-                    push_interval(rec, next, sv[j].twin, lx, yf, rx, yf);
-                }
+                clipped_portals(sv, v0, v1, up, lo, hi, [&](int32_t next, int32_t twin, double lx, double rx) {
+                    push_interval(rec, next, twin, lx, yf, rx, yf);
+                });
             }
 
             void expand_turn(const Node &n)
@@ -1071,6 +1055,19 @@ namespace oia
                         push_turn(sv[i].v, x, yf, sv[i].quad, n.rec);
                 }
                 // the far side's edges j (vertex j -> j + 1): up, nb + 1 .. cnt - 2; down, 0 .. nb - 1
+                clipped_portals(sv, v0, v1, up, lo, hi, [&](int32_t next, int32_t twin, double lx, double rx) {
+                    kids_.emplace_back(r.g, n.rec, next, twin, Kind::Interval, lx, yf, rx, yf);
+                });
+            }
+
+            // The far side's portals j (vertex j -> j + 1, j in [v0, v1)) of a strip clipped to the x-range
+            // [lo, hi]: emit(next polygon, its edge index, lx, rx) for each piece at least EPS long into an
+            // allowed polygon (ends within EPS of the portal's snap to them). Left and right as seen from
+            // the root: up (the far side is the top, x decreasing), left is the smaller x; down, the larger.
+            template <class Emit>
+            void clipped_portals(const NavMesh::StripVertex *sv, int32_t v0, int32_t v1, bool up, double lo,
+                                 double hi, Emit &&emit) const
+            {
                 for (int32_t j = v0; j < v1; ++j)
                 {
                     const int32_t next = sv[j].next;
@@ -1087,9 +1084,7 @@ namespace oia
                         c1 = e1;
                     if (!allowed_fast(next))
                         continue;
-                    // left and right seen from the root: up, left is the smaller x; down, the larger
-                    const double lx = up ? c0 : c1, rx = up ? c1 : c0;
-                    kids_.emplace_back(r.g, n.rec, next, sv[j].twin, Kind::Interval, lx, yf, rx, yf);
+                    emit(next, sv[j].twin, up ? c0 : c1, up ? c1 : c0);
                 }
             }
 
