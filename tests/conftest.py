@@ -26,6 +26,21 @@ def movingai(name: str) -> Path:
     return p
 
 
+def scenario_queries(name: str, scen: str, stride: int):
+    """(grid, [(start, goal)]): the world points (cell centres) of every stride-th problem of a shared
+    Moving AI scenario file on its map, problems whose start is their goal left out."""
+    from ompl_improved_astar import OccupancyGrid
+    from ompl_improved_astar.scenarios import read_scenarios
+
+    grid = OccupancyGrid.from_movingai(movingai(name))
+    out = []
+    for sc in read_scenarios(movingai(scen))[::stride]:
+        s, g = grid.cell_to_world(sc.start), grid.cell_to_world(sc.goal)
+        if not np.array_equal(s, g):
+            out.append((s, g))
+    return grid, out
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)

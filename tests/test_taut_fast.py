@@ -13,22 +13,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import movingai
+from conftest import scenario_queries
 
 from ompl_improved_astar import GridSegmentChecker, OccupancyGrid, astar, taut
 from ompl_improved_astar.errors import InputError
-from ompl_improved_astar.scenarios import read_scenarios
 from ompl_improved_astar.taut import taut_prune, taut_stage_path
-
-
-def _queries(name, scen, stride):
-    grid = OccupancyGrid.from_movingai(movingai(name))
-    out = []
-    for sc in read_scenarios(movingai(scen))[::stride]:
-        s, g = grid.cell_to_world(sc.start), grid.cell_to_world(sc.goal)
-        if not np.array_equal(s, g):
-            out.append((s, g))
-    return grid, out
 
 
 @pytest.mark.parametrize(
@@ -39,7 +28,7 @@ def _queries(name, scen, stride):
      ("Paris_1_256.map", "Paris_1_256.map.scen", 10, True)],
 )
 def test_fast_stage_is_the_reference_stage(name, scen, stride, with_flips):
-    grid, queries = _queries(name, scen, stride)
+    grid, queries = scenario_queries(name, scen, stride)
     tm = taut._taut_map(grid)
     ox, oy, res = float(grid.origin[0]), float(grid.origin[1]), float(grid.resolution)
     flips = runs_like_astar = 0

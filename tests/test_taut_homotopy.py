@@ -7,7 +7,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
-from conftest import movingai
+from conftest import movingai, scenario_queries
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_simplify import free_by_reference, random_problem
@@ -24,16 +24,6 @@ from ompl_improved_astar.taut import taut_prune
 TOL = 1e-9
 
 
-def _queries(name, scen, stride):
-    grid = OccupancyGrid.from_movingai(movingai(name))
-    out = []
-    for sc in read_scenarios(movingai(scen))[::stride]:
-        s, g = grid.cell_to_world(sc.start), grid.cell_to_world(sc.goal)
-        if not np.array_equal(s, g):
-            out.append((s, g))
-    return grid, out
-
-
 @pytest.mark.parametrize(
     "name, scen, stride",
     [("random-32-32-20.map", "random-32-32-20-random-1.scen", 3),
@@ -42,7 +32,7 @@ def _queries(name, scen, stride):
 def test_random_maps_mean_within_0_2_percent_of_the_optimum(name, scen, stride):
     # A* passes clusters of small islands on the side its octile metric prefers; pulled taut
     # that gave 1.0034 / 1.0022 x the optimum on these maps. The run-search corridors fix most.
-    grid, queries = _queries(name, scen, stride)
+    grid, queries = scenario_queries(name, scen, stride)
     ratios = []
     for s, g in queries:
         res = astar(grid, s, g)
@@ -86,7 +76,7 @@ def test_a_free_straight_segment_is_the_answer():
 
 
 def test_one_grid_shared_by_threads_gives_the_serial_results():
-    grid, queries = _queries("random-64-64-20.map", "random-64-64-20-random-1.scen", 25)
+    grid, queries = scenario_queries("random-64-64-20.map", "random-64-64-20-random-1.scen", 25)
     paths = [astar(grid, s, g).path for s, g in queries]
 
     def run(p):
@@ -122,7 +112,7 @@ def test_smoothing_a_taut_path_never_collides(seed, connectivity, spacing):
      ("random-64-64-20.map", "random-64-64-20-random-1.scen", 50)],
 )
 def test_smoothed_taut_plans_are_collision_free_on_moving_ai_maps(name, scen, stride):
-    grid, queries = _queries(name, scen, stride)
+    grid, queries = scenario_queries(name, scen, stride)
     occ = grid.occupied
     for s, g in queries:
         r = plan(grid, s, g, pruning="taut", smoothing=True)
@@ -185,7 +175,7 @@ def test_homotopy_words_of_homotopic_paths_are_equal(name, scen, stride):
     # the other way (what makes the skip pay): an A* path, its paper pruning and their pulls
     from ompl_improved_astar.taut import _taut_map, pull_taut
 
-    grid, queries = _queries(name, scen, stride)
+    grid, queries = scenario_queries(name, scen, stride)
     tm = _taut_map(grid)
     checker = GridSegmentChecker(grid)
 
