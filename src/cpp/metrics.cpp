@@ -216,25 +216,42 @@ namespace oia
         kept.push_back(d[m - 1]);
     }
 
+    namespace
+    {
+        // densify's part counts (bit-identical to the NumPy expression): parts[i] = max(1, ceil(len(i) /
+        // spacing - 1e-6)) for the m segments, total their sum (as a double: no overflow before the
+        // bound test). Returns 2 when the total passes max_points, 1 when a segment is split, else 0.
+        template <class Len>
+        int part_counts(int64_t m, double spacing, int64_t max_points, Len len, std::vector<int64_t> &parts,
+                        double &total)
+        {
+            parts.resize(static_cast<size_t>(std::max<int64_t>(m, 0)));
+            bool split = false;
+            total = 0.0;
+            for (int64_t i = 0; i < m; ++i)
+            {
+                const double k = std::max(1.0, std::ceil(len(i) / spacing - 1e-6));
+                total += k;
+                if (total > static_cast<double>(max_points))
+                    return 2;
+                parts[static_cast<size_t>(i)] = static_cast<int64_t>(k);
+                split = split || k > 1.0;
+            }
+            return split ? 1 : 0;
+        }
+    }  // namespace
+
     int densify(const double *p, int64_t n, double spacing, int64_t max_points, std::vector<double> &out)
     {
         out.clear();
         const int64_t m = n - 1;
-        std::vector<int64_t> parts(static_cast<size_t>(std::max<int64_t>(m, 0)));
-        bool split = false;
-        double total = 0.0;  // the point count, as a double: no overflow before the bound test
-        for (int64_t i = 0; i < m; ++i)
-        {
-            const double len = std::hypot(p[2 * i + 2] - p[2 * i], p[2 * i + 3] - p[2 * i + 1]);
-            const double k = std::max(1.0, std::ceil(len / spacing - 1e-6));
-            total += k;
-            if (total > static_cast<double>(max_points))
-                return 2;
-            parts[static_cast<size_t>(i)] = static_cast<int64_t>(k);
-            split = split || k > 1.0;
-        }
-        if (!split)
-            return 0;
+        std::vector<int64_t> parts;
+        double total;
+        const int split = part_counts(
+            m, spacing, max_points,
+            [p](int64_t i) { return std::hypot(p[2 * i + 2] - p[2 * i], p[2 * i + 3] - p[2 * i + 1]); }, parts, total);
+        if (split != 1)
+            return split;
         out.reserve(static_cast<size_t>(2 * (static_cast<int64_t>(total) + 1)));
         for (int64_t i = 0; i < m; ++i)
         {
@@ -507,22 +524,16 @@ namespace oia
         // densify's parts (the same lengths: hypot of the same chords)
         Scratch<int64_t, 3> parts_scratch;
         std::vector<int64_t> &parts = parts_scratch.v;
-        bool split = false;
+        int split = 0;
+        double total = 0.0;
         if (spacing > 0.0)
         {
-            parts.resize(static_cast<size_t>(m - 1));
-            double total = 0.0;
-            for (int64_t i = 0; i + 1 < m; ++i)
-            {
-                const double k = std::max(1.0, std::ceil(qlen[static_cast<size_t>(i)] / spacing - 1e-6));
-                total += k;
-                if (total > static_cast<double>(max_points))
-                    return 2;
-                parts[static_cast<size_t>(i)] = static_cast<int64_t>(k);
-                split = split || k > 1.0;
-            }
+            split = part_counts(m - 1, spacing, max_points, [&qlen](int64_t i) { return qlen[static_cast<size_t>(i)]; },
+                                parts, total);
+            if (split == 2)
+                return 2;
         }
-        if (!split)
+        if (split == 0)
         {
             o.hoff.clear();
             o.dcount = o.hcount = 0;
@@ -533,9 +544,7 @@ namespace oia
         }
         // densify's points (the same expressions, each made once), their chords and lengths,
         // and lbar as each next length comes
-        int64_t count = 0;
-        for (int64_t i = 0; i + 1 < m; ++i)
-            count += parts[static_cast<size_t>(i)];
+        const int64_t count = static_cast<int64_t>(total);  // (an exact sum of integers <= max_points)
         o.vpos.resize(static_cast<size_t>(m));
         o.hoff.resize(static_cast<size_t>(m));
         o.dchords.resize(static_cast<size_t>(2 * count));
