@@ -20,6 +20,11 @@ time of the whole ``plan()`` call (the same minimum over ``--repeat`` runs,
 median over the problems), and ``rest ms`` = its part outside the three
 stages' clocks (the metrics and collision flags of every stage, the endpoint
 fix, the result objects): the median of whole - search - improved - smoothed.
+``sample ms`` = the time of sampling the smoothed stage's final B-spline
+alone (``smoothing.bspline_points`` on its control points at the default
+spacing, no collision check, no repair round; median over the problems) and
+``sample/search`` its median ratio to the search: a floor of the smoothed
+stage's share of ``ratio`` at the default spacing.
 
 ``--cpu`` times everything (the library's stage clocks included) with this
 thread's CPU time instead of wall time: on a machine shared with other jobs,
@@ -35,9 +40,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ompl_improved_astar import defaults
+from ompl_improved_astar.checkers import GridSegmentChecker
 from ompl_improved_astar.grid import OccupancyGrid
 from ompl_improved_astar.io.scenarios import read_scenarios
 from ompl_improved_astar.pipeline import plan
+from ompl_improved_astar.smoothing import bspline_points, smooth
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data" / "movingai"
@@ -83,13 +91,25 @@ def pyastar2d_time(grid: OccupancyGrid, start, goal, cells: bool, repeat: int) -
     return best
 
 
+def sample_time(grid: OccupancyGrid, improved: np.ndarray, repeat: int) -> float:
+    """The time of sampling the smoothed curve of ``improved`` alone (no collision checks), min over runs."""
+    spacing = defaults.SPACING_CELLS * grid.resolution
+    control = smooth(improved, GridSegmentChecker(grid), spacing).control_points
+    best = float("inf")
+    for _ in range(max(repeat, 1)):
+        t0 = CLOCK()
+        bspline_points(control, spacing)
+        best = min(best, CLOCK() - t0)
+    return best
+
+
 def run_map(name: str, count: int, repeat: int) -> list[dict]:
     grid, probs = problems(name, count)
     rows = []
     pya = [pyastar2d_time(grid, s, g, c, repeat) for s, g, c in probs]
     for label, opts in ALGORITHMS.items():
         per_stage = {k: [] for k in STAGES}
-        whole = []
+        whole, samples = [], []
         plan(grid, probs[0][0], probs[0][1], cells=probs[0][2], **opts)  # warm-up (first-call costs)
         for s, g, c in probs:
             best = {k: float("inf") for k in STAGES}
@@ -103,6 +123,7 @@ def run_map(name: str, count: int, repeat: int) -> list[dict]:
             for k in STAGES:
                 per_stage[k].append(best[k])
             whole.append(best_whole)
+            samples.append(sample_time(grid, r.stages["improved"].points, repeat))
         med = {k: statistics.median(v) for k, v in per_stage.items()}
         # the ratio per problem, then its median (robust to one slow search)
         ratios = [(i + m) / a for a, i, m in zip(per_stage["astar"], per_stage["improved"], per_stage["smoothed"])]
@@ -112,7 +133,9 @@ def run_map(name: str, count: int, repeat: int) -> list[dict]:
                          pyastar2d_ms=None if None in pya else 1e3 * statistics.median(pya),
                          pya_over_search=pya_ratio, whole_ms=1e3 * statistics.median(whole),
                          rest_ms=1e3 * statistics.median(w - a - i - m for w, a, i, m in zip(
-                             whole, per_stage["astar"], per_stage["improved"], per_stage["smoothed"]))))
+                             whole, per_stage["astar"], per_stage["improved"], per_stage["smoothed"])),
+                         sample_ms=1e3 * statistics.median(samples),
+                         sample_over_search=statistics.median(t / a for t, a in zip(samples, per_stage["astar"]))))
     return rows
 
 
@@ -132,7 +155,8 @@ def main(argv=None) -> None:
     else:
         names = sorted(p.stem for p in DATA.glob("*.map")) + ["paper40"]
     header = (f"{'map':<18} {'algo':<5} {'n':>3} {'search ms':>10} {'improved ms':>12} {'smoothed ms':>12} "
-              f"{'ratio':>7} {'pyastar2d ms':>13} {'pya/search':>10} {'whole ms':>9} {'rest ms':>8}")
+              f"{'ratio':>7} {'pyastar2d ms':>13} {'pya/search':>10} {'whole ms':>9} {'rest ms':>8} {'sample ms':>9} "
+              f"{'sample/search':>13}")
     print(header)
     print("-" * len(header))
     for name in names:
@@ -141,9 +165,9 @@ def main(argv=None) -> None:
             pr = "n/a" if r["pya_over_search"] is None else f"{r['pya_over_search']:.2f}"
             print(f"{r['map']:<18} {r['algorithm']:<5} {r['problems']:>3} {r['astar_ms']:>10.3f} {r['improved_ms']:>12.3f} "
                   f"{r['smoothed_ms']:>12.3f} {r['ratio']:>7.2f} {pya:>13} {pr:>10} {r['whole_ms']:>9.3f} "
-                  f"{r['rest_ms']:>8.3f}", flush=True)
+                  f"{r['rest_ms']:>8.3f} {r['sample_ms']:>9.3f} {r['sample_over_search']:>13.2f}", flush=True)
     print("ratio = (improved + smoothed) / search, median over problems; pya/search > 1: our search is faster;",
-          "whole = the plan() call, rest = whole - the stages; clock:", "thread CPU time" if args.cpu else "wall time")
+          "whole = the plan() call, rest = whole - the stages; sample = the smoothed curve's sampling alone; clock:", "thread CPU time" if args.cpu else "wall time")
 
 
 if __name__ == "__main__":
