@@ -728,12 +728,12 @@ namespace
         GridArray grid;  // the grid (immutable; kept for the check of the result's segments)
         oia::NavMesh mesh;
 
-        MeshIndex(const GridArray &a, int landmarks, bool pass_through)
-          : grid(a), mesh(build(checked(a), landmarks, pass_through))
+        MeshIndex(const GridArray &a, int landmarks, bool pass_through, bool chords)
+          : grid(a), mesh(build(checked(a), landmarks, pass_through, chords))
         {
         }
 
-        static oia::NavMesh build(const GridArray &a, int landmarks, bool pass_through)
+        static oia::NavMesh build(const GridArray &a, int landmarks, bool pass_through, bool chords)
         {
             if (landmarks < 0 || landmarks > oia::NavMesh::MAX_LANDMARKS)
                 throw nb::value_error(("landmarks must be in [0, " + std::to_string(oia::NavMesh::MAX_LANDMARKS) +
@@ -741,7 +741,7 @@ namespace
                                           .c_str());
             nb::gil_scoped_release release;  // the grid array is immutable and outlives the call
             return oia::NavMesh(a.data(), static_cast<int64_t>(a.shape(1)), static_cast<int64_t>(a.shape(0)),
-                                landmarks, pass_through);
+                                landmarks, pass_through, chords);
         }
 
         // the mesh indexes lattice points with int32
@@ -945,13 +945,15 @@ NB_MODULE(_core, m)
     nb::class_<MeshIndex>(m, "NavMesh",
                           "Navigation mesh of a grid's free space (rectangles sharing exact edges; read-only, "
                           "thread-safe) with the exact any-angle shortest-path search over it.")
-        .def(nb::init<const GridArray &, int, bool>(), "occupied"_a, "landmarks"_a = oia::NavMesh::DEFAULT_LANDMARKS,
-             "pass_through"_a = true,
+        .def(nb::init<const GridArray &, int, bool, bool>(), "occupied"_a, "landmarks"_a = oia::NavMesh::DEFAULT_LANDMARKS,
+             "pass_through"_a = true, "chords"_a = true,
              "landmarks: exact distance fields from that many far-apart points (0 to 8; each costs one "
              "one-to-all search at construction), giving the search a goal-distance lower bound stronger "
              "than the straight line where paths detour. pass_through: False turns off the strip step's "
              "pass-through (a cone crossing a strip strictly inside its far side's one portal; the same "
-             "search nodes either way, for tests).")
+             "search nodes either way, for tests). chords: False turns off the staircase-corner rule (no turn "
+             "at a corner inside a regular staircase unless an end of the query lies beside it; the same "
+             "lengths either way, for tests).")
         .def("shortest_path", &MeshIndex::shortest_path, "sx"_a, "sy"_a, "tx"_a, "ty"_a,
              "Exact Euclidean shortest path between two free points (cell units): (path (n, 2) or None, "
              "length, expanded nodes, generated nodes, turns, every segment free by the grid's exact "
@@ -960,6 +962,7 @@ NB_MODULE(_core, m)
         .def_prop_ro("polygons", [](const MeshIndex &s) { return s.mesh.polygons(); })
         .def_prop_ro("vertices", [](const MeshIndex &s) { return s.mesh.vertices(); })
         .def_prop_ro("corners", [](const MeshIndex &s) { return s.mesh.corners(); })
+        .def_prop_ro("chord_corners", [](const MeshIndex &s) { return s.mesh.chord_corners(); })
         .def_prop_ro("landmarks", [](const MeshIndex &s) { return s.mesh.nland; });
     m.attr("HEURISTICS") = nb::make_tuple("euclidean", "octile", "manhattan");
     m.attr("MAX_SEARCH_CELLS") = oia::MAX_SEARCH_CELLS;

@@ -16,7 +16,39 @@ namespace oia
     // ------------------------------------------------------------------ the mesh
     void build_landmarks(NavMesh &m, int k);
 
-    NavMesh::NavMesh(const uint8_t *occ, int64_t c, int64_t r, int landmarks, bool pass_through) : cols(c), rows(r)
+    namespace
+    {
+        constexpr int CHORD_MAX_STEP = 8;  // staircases of steps (k, 1) and (1, k), k <= this
+
+        // The local wall pattern of a staircase corner with steps (p, q) (see the header, "Staircase
+        // corners"): in coordinates where the corner is the origin, its blocked cell is [0, 1] x [-1, 0]
+        // and the staircase runs along the line L: q x = p y, cell (i, j) ([i, i+1] x [j, j+1]) is
+        // blocked iff it lies on the closed wall side of L (its corner (i, j + 1) on or below L), for i in
+        // [0, p], j in [-1, q - 1] (the pocket towards (p, q)) and i in [-p, 0], j in [-q - 1, -1] (the
+        // pocket towards (-p, -q)).
+        bool chord_blocked(int64_t i, int64_t j, int64_t p, int64_t q) { return (j + 1) * p <= q * i; }
+
+        // no lattice point of the two pockets' boxes strictly below L is a convex corner (exactly one
+        // blocked cell of its four) under the pattern
+        bool chord_pattern_corner_free(int64_t p, int64_t q)
+        {
+            for (int64_t i = -p; i <= p; ++i)
+                for (int64_t j = -q; j <= q; ++j)
+                {
+                    if ((i < 0) != (j < 0) && i != 0 && j != 0)
+                        continue;  // not in either box
+                    if (!(j * p < q * i))
+                        continue;
+                    const int blocked = chord_blocked(i - 1, j - 1, p, q) + chord_blocked(i, j - 1, p, q) +
+                                        chord_blocked(i - 1, j, p, q) + chord_blocked(i, j, p, q);
+                    if (blocked == 1)
+                        return false;
+                }
+            return true;
+        }
+    }  // namespace
+
+    NavMesh::NavMesh(const uint8_t *occ, int64_t c, int64_t r, int landmarks, bool pass_through, bool chords) : cols(c), rows(r)
     {
         auto is_free = [&](int64_t x, int64_t y) { return x >= 0 && y >= 0 && x < cols && y < rows && occ[y * cols + x] == 0; };
         cell_poly.assign(static_cast<size_t>(cols * rows), -1);
@@ -127,6 +159,48 @@ namespace oia
                 vquad[v] = static_cast<int8_t>(code);
             else if (blocked == 2 && !is_free(x - 1, y - 1) == !is_free(x, y))
                 vquad[v] = -2;  // a pinch corner (two diagonally touching blocked cells): a blocked point
+        }
+
+        // 4a. staircase corners: a convex corner whose two pockets along a (k, 1) or (1, k) staircase
+        //     match the wall pattern exactly (see the header)
+        vchord.assign(static_cast<size_t>(nv), -1);
+        if (chords)
+        {
+            bool pattern_ok[CHORD_MAX_STEP + 1][CHORD_MAX_STEP + 1] = {};
+            for (int64_t p = 1; p <= CHORD_MAX_STEP; ++p)
+                for (int64_t q = 1; q <= CHORD_MAX_STEP; ++q)
+                    pattern_ok[p][q] = (p == 1 || q == 1) && chord_pattern_corner_free(p, q);
+            for (int64_t v = 0; v < nv; ++v)
+            {
+                const int qd = vquad[v];
+                if (qd < 0)
+                    continue;
+                const int64_t x = vx[v], y = vy[v];
+                // local (i, j) -> global: x + ex i, y + ey j, with the blocked cell at local [0, 1] x [-1, 0]
+                const int64_t ex = (qd & 1) ? 1 : -1, ey = (qd & 2) ? -1 : 1;
+                auto cell_free = [&](int64_t i, int64_t j) {
+                    return is_free(ex > 0 ? x + i : x - i - 1, ey > 0 ? y + j : y - j - 1);
+                };
+                for (int64_t p = 1; p <= CHORD_MAX_STEP && vchord[v] < 0; ++p)
+                    for (int64_t q = 1; q <= CHORD_MAX_STEP && vchord[v] < 0; ++q)
+                    {
+                        if (!pattern_ok[p][q])
+                            continue;
+                        bool ok = true;
+                        for (int64_t i = 0; ok && i <= p; ++i)
+                            for (int64_t j = -1; ok && j <= q - 1; ++j)
+                                ok = cell_free(i, j) != chord_blocked(i, j, p, q);
+                        for (int64_t i = -p; ok && i <= 0; ++i)
+                            for (int64_t j = -q - 1; ok && j <= -1; ++j)
+                                ok = cell_free(i, j) != chord_blocked(i, j, p, q);
+                        if (!ok)
+                            continue;
+                        vchord[v] = static_cast<int32_t>(vchord_box.size() / 4);
+                        const int64_t ax = x - ex * p, ay = y - ey * q, bx = x + ex * p, by = y + ey * q;
+                        vchord_box.insert(vchord_box.end(), {static_cast<int32_t>(std::min(ax, bx)), static_cast<int32_t>(std::min(ay, by)),
+                                                             static_cast<int32_t>(std::max(ax, bx)), static_cast<int32_t>(std::max(ay, by))});
+                    }
+            }
         }
 
         pvx.resize(pv.size());
@@ -756,6 +830,8 @@ namespace oia
                 const double dx = wx - r.x, dy = wy - r.y;
                 if (dx * sx >= -EPS && dy * sy >= -EPS)  // the straight continuation enters the blocked cell
                     return;                              // (or v is the root itself)
+                if (!dist_ && m_.vchord[static_cast<size_t>(v)] >= 0 && !ends_near(m_.vchord[static_cast<size_t>(v)]))
+                    return;  // a staircase corner: no shortest path between the ends bends there
                 VertexState &st = ws_.at(v);
                 const double g = r.g + norm(dx, dy);
                 if (st.best != INF && g >= st.best - gtol(st.best))
@@ -765,6 +841,14 @@ namespace oia
                 // a turn carries the corner's coordinates and quadrant (ly, rx, ry): no vertex look-ups to expand it
                 push(dist_ ? g : g + std::max(norm(tx_ - wx, ty_ - wy), h), g, rec, -1, v, Kind::Turn, h, wx, wy,
                      static_cast<double>(q));
+            }
+
+            // the start or the goal in staircase corner box k (closed, widened by EPS)
+            bool ends_near(int32_t k) const
+            {
+                const int32_t *b = m_.vchord_box.data() + 4 * static_cast<size_t>(k);
+                auto in = [&](double x, double y) { return x >= b[0] - EPS && x <= b[2] + EPS && y >= b[1] - EPS && y <= b[3] + EPS; };
+                return in(sx_, sy_) || in(tx_, ty_);
             }
 
             static bool collinear(double x, double y, double ax, double ay, double /*bx*/, double by)

@@ -45,6 +45,17 @@
 // [lo, hi] on that portal (every other vertex of the side is <= e0 or >= e1: no turn, no other child), so a
 // chain advances through such strips without the vertex and edge scans or the children buffer.
 //
+// Staircase corners: a convex corner c inside a regular staircase (steps (k, 1) or (1, k), k <= 8) is no
+// turn unless an end of the query lies in the box of its two neighbours a = c - (p, q), b = c + (p, q) on
+// the staircase line L (through a, c, b). The wall pattern is checked at construction: in the two boxes
+// [c, b] and [a, c] (one row and column beyond on the wall side) a cell is blocked iff it lies on the
+// closed wall side of L, and no lattice point strictly on the wall side is a convex corner. Why: a shortest
+// path bending at c has c's blocked cell inside its convex angle, which lies strictly on the wall side of L
+// (it touches L at c only), so one of its two segments at c leaves c into the open wall side; that side is
+// closed off by the pattern within the two boxes (a segment leaving a point of L stays off L), so the
+// segment's other end, a path vertex, lies in them: a convex corner (none there) or an end of the query.
+// (The landmarks' one-to-all searches keep every corner: their distances stay exact.)
+//
 // Landmarks (ALT, after A. Goldberg, C. Harrelson, "Computing the shortest path: A* search meets
 // graph theory", SODA 2005): at construction, one-to-all searches from a few far-apart points (farthest
 // first, in the largest component) give the exact distance D_L(v) of every mesh vertex. Per query, the
@@ -112,6 +123,11 @@ namespace oia
         std::vector<StripPoly> psp;
         std::vector<StripVertex> psv;
         std::vector<int32_t> cell_poly;         ///< polygon of each free cell (row-major), -1 blocked
+        /// staircase corners (see the header): per vertex, -1, or the index k of its box in vchord_box
+        /// (x0, y0, x1, y1 at 4 k .. 4 k + 3): no shortest path whose ends lie outside that box bends there
+        std::vector<int32_t> vchord;
+        std::vector<int32_t> vchord_box;
+        int64_t chord_corners() const { return static_cast<int64_t>(vchord_box.size() / 4); }
         // biconnected components ("blocks") of the polygon adjacency graph and their block-cut tree:
         // an optimal path never enters a polygon off the tree path between the start's and the
         // goal's blocks (it would have to leave and re-enter the same convex cut polygon)
@@ -129,7 +145,10 @@ namespace oia
         /// Euclidean bound alone). Each costs one one-to-all search over the mesh.
         /// pass_through: the strip step's pass-through (far[] filled; false: far[] empty, the plain strip
         /// step everywhere; the same search nodes, slower: for tests)
-        NavMesh(const uint8_t *occ, int64_t cols, int64_t rows, int landmarks = DEFAULT_LANDMARKS, bool pass_through = true);
+        /// chords: the staircase-corner rule (vchord filled; false: none, every convex corner may become
+        /// a turn; the same lengths, more nodes: for tests)
+        NavMesh(const uint8_t *occ, int64_t cols, int64_t rows, int landmarks = DEFAULT_LANDMARKS, bool pass_through = true,
+                bool chords = true);
         static constexpr int DEFAULT_LANDMARKS = 4;
         static constexpr int MAX_LANDMARKS = 8;
 

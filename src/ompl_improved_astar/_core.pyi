@@ -268,9 +268,9 @@ class NavMesh:
     Navigation mesh of a grid's free space (rectangles sharing exact edges; read-only, thread-safe) with the exact any-angle shortest-path search over it.
     """
 
-    def __init__(self, occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], landmarks: int = 4, pass_through: bool = True) -> None:
+    def __init__(self, occupied: Annotated[NDArray[numpy.uint8], dict(shape=(None, None), order='C', device='cpu', writable=False)], landmarks: int = 4, pass_through: bool = True, chords: bool = True) -> None:
         """
-        landmarks: exact distance fields from that many far-apart points (0 to 8; each costs one one-to-all search at construction), giving the search a goal-distance lower bound stronger than the straight line where paths detour. pass_through: False turns off the strip step's pass-through (a cone crossing a strip strictly inside its far side's one portal; the same search nodes either way, for tests).
+        landmarks: exact distance fields from that many far-apart points (0 to 8; each costs one one-to-all search at construction), giving the search a goal-distance lower bound stronger than the straight line where paths detour. pass_through: False turns off the strip step's pass-through (a cone crossing a strip strictly inside its far side's one portal; the same search nodes either way, for tests). chords: False turns off the staircase-corner rule (no turn at a corner inside a regular staircase unless an end of the query lies beside it; the same lengths either way, for tests).
         """
 
     def shortest_path(self, sx: float, sy: float, tx: float, ty: float) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, float, int, int, int, bool]:
@@ -289,6 +289,9 @@ class NavMesh:
 
     @property
     def corners(self) -> int: ...
+
+    @property
+    def chord_corners(self) -> int: ...
 
     @property
     def landmarks(self) -> int: ...
