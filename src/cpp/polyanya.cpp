@@ -9,6 +9,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <numeric>
 #include <utility>
 
 namespace oia
@@ -18,34 +19,7 @@ namespace oia
 
     namespace
     {
-        constexpr int CHORD_MAX_STEP = 8;  // staircases of steps (k, 1) and (1, k), k <= this
-
-        // The local wall pattern of a staircase corner with steps (p, q) (see the header, "Staircase
-        // corners"): in coordinates where the corner is the origin, its blocked cell is [0, 1] x [-1, 0]
-        // and the staircase runs along the line L: q x = p y, cell (i, j) ([i, i+1] x [j, j+1]) is
-        // blocked iff it lies on the closed wall side of L (its corner (i, j + 1) on or below L), for i in
-        // [0, p], j in [-1, q - 1] (the pocket towards (p, q)) and i in [-p, 0], j in [-q - 1, -1] (the
-        // pocket towards (-p, -q)).
-        bool chord_blocked(int64_t i, int64_t j, int64_t p, int64_t q) { return (j + 1) * p <= q * i; }
-
-        // no lattice point of the two pockets' boxes strictly below L is a convex corner (exactly one
-        // blocked cell of its four) under the pattern
-        bool chord_pattern_corner_free(int64_t p, int64_t q)
-        {
-            for (int64_t i = -p; i <= p; ++i)
-                for (int64_t j = -q; j <= q; ++j)
-                {
-                    if ((i < 0) != (j < 0) && i != 0 && j != 0)
-                        continue;  // not in either box
-                    if (!(j * p < q * i))
-                        continue;
-                    const int blocked = chord_blocked(i - 1, j - 1, p, q) + chord_blocked(i, j - 1, p, q) +
-                                        chord_blocked(i - 1, j, p, q) + chord_blocked(i, j, p, q);
-                    if (blocked == 1)
-                        return false;
-                }
-            return true;
-        }
+        constexpr int CHORD_MAX_STEP = 8;  // staircase lines of direction (p, q), 1 <= p, q <= this
     }  // namespace
 
     NavMesh::NavMesh(const uint8_t *occ, int64_t c, int64_t r, int landmarks, bool pass_through, bool chords) : cols(c), rows(r)
@@ -161,45 +135,73 @@ namespace oia
                 vquad[v] = -2;  // a pinch corner (two diagonally touching blocked cells): a blocked point
         }
 
-        // 4a. staircase corners: a convex corner whose two pockets along a (k, 1) or (1, k) staircase
-        //     match the wall pattern exactly (see the header)
+        // 4a. staircase corners (see the header): the first line direction (p, q) (smallest boxes first)
+        //     whose two boxes are closed on the wall side and hold no convex corner there
         vchord.assign(static_cast<size_t>(nv), -1);
         if (chords)
         {
-            bool pattern_ok[CHORD_MAX_STEP + 1][CHORD_MAX_STEP + 1] = {};
-            for (int64_t p = 1; p <= CHORD_MAX_STEP; ++p)
-                for (int64_t q = 1; q <= CHORD_MAX_STEP; ++q)
-                    pattern_ok[p][q] = (p == 1 || q == 1) && chord_pattern_corner_free(p, q);
+            // a convex lattice point: exactly one blocked cell of the four (outside the grid: none)
+            auto convex_at = [&](int64_t x, int64_t y) {
+                return x >= 0 && y >= 0 && x <= cols && y <= rows &&
+                       (!is_free(x - 1, y - 1) + !is_free(x, y - 1) + !is_free(x - 1, y) + !is_free(x, y)) == 1;
+            };
+            std::vector<std::pair<int, int>> dirs;
+            for (int p = 1; p <= CHORD_MAX_STEP; ++p)
+                for (int q = 1; q <= CHORD_MAX_STEP; ++q)
+                    if (std::gcd(p, q) == 1)
+                        dirs.emplace_back(p, q);
+            std::stable_sort(dirs.begin(), dirs.end(), [](const std::pair<int, int> &u, const std::pair<int, int> &w) {
+                return u.first * u.second < w.first * w.second;
+            });
             for (int64_t v = 0; v < nv; ++v)
             {
                 const int qd = vquad[v];
                 if (qd < 0)
                     continue;
                 const int64_t x = vx[v], y = vy[v];
-                // local (i, j) -> global: x + ex i, y + ey j, with the blocked cell at local [0, 1] x [-1, 0]
+                // local (i, j) -> global: point (x + ex i, y + ey j); the blocked cell is local [0, 1] x [-1, 0]
                 const int64_t ex = (qd & 1) ? 1 : -1, ey = (qd & 2) ? -1 : 1;
-                auto cell_free = [&](int64_t i, int64_t j) {
-                    return is_free(ex > 0 ? x + i : x - i - 1, ey > 0 ? y + j : y - j - 1);
+                auto cell_blocked = [&](int64_t i, int64_t j) {
+                    return !is_free(ex > 0 ? x + i : x - i - 1, ey > 0 ? y + j : y - j - 1);
                 };
-                for (int64_t p = 1; p <= CHORD_MAX_STEP && vchord[v] < 0; ++p)
-                    for (int64_t q = 1; q <= CHORD_MAX_STEP && vchord[v] < 0; ++q)
-                    {
-                        if (!pattern_ok[p][q])
-                            continue;
-                        bool ok = true;
-                        for (int64_t i = 0; ok && i <= p; ++i)
-                            for (int64_t j = -1; ok && j <= q - 1; ++j)
-                                ok = cell_free(i, j) != chord_blocked(i, j, p, q);
-                        for (int64_t i = -p; ok && i <= 0; ++i)
-                            for (int64_t j = -q - 1; ok && j <= -1; ++j)
-                                ok = cell_free(i, j) != chord_blocked(i, j, p, q);
-                        if (!ok)
-                            continue;
-                        vchord[v] = static_cast<int32_t>(vchord_box.size() / 4);
-                        const int64_t ax = x - ex * p, ay = y - ey * q, bx = x + ex * p, by = y + ey * q;
-                        vchord_box.insert(vchord_box.end(), {static_cast<int32_t>(std::min(ax, bx)), static_cast<int32_t>(std::min(ay, by)),
-                                                             static_cast<int32_t>(std::max(ax, bx)), static_cast<int32_t>(std::max(ay, by))});
-                    }
+                // col[p]: blocked cells (p, -1), (p, 0), ... in a row (up to q + 1 needed); row[q]: blocked
+                // cells (0, -q - 1), (-1, -q - 1), ... in a row (up to p + 1 needed)
+                // (computed when first needed: -1)
+                int col[CHORD_MAX_STEP + 1], row[CHORD_MAX_STEP + 1];
+                std::fill(col, col + CHORD_MAX_STEP + 1, -1);
+                std::fill(row, row + CHORD_MAX_STEP + 1, -1);
+                auto col_run = [&](int k) {
+                    if (col[k] < 0)
+                        for (col[k] = 0; col[k] <= CHORD_MAX_STEP && cell_blocked(k, col[k] - 1);)
+                            ++col[k];
+                    return col[k];
+                };
+                auto row_run = [&](int k) {
+                    if (row[k] < 0)
+                        for (row[k] = 0; row[k] <= CHORD_MAX_STEP && cell_blocked(-row[k], -k - 1);)
+                            ++row[k];
+                    return row[k];
+                };
+                for (const auto &[p, q] : dirs)
+                {
+                    // closed: the cells beyond the boxes' far sides on the wall side, (p, -1 .. q - 1) and
+                    // (-p .. 0, -q - 1)
+                    bool ok = col_run(p) >= q + 1 && row_run(q) >= p + 1;
+                    // no convex corner strictly on the wall side (q i - p j > 0) in either box
+                    for (int64_t i = 0; ok && i <= p; ++i)
+                        for (int64_t j = 0; ok && j <= q; ++j)
+                            ok = !(q * i - p * j > 0 && convex_at(x + ex * i, y + ey * j));
+                    for (int64_t i = -p; ok && i <= 0; ++i)
+                        for (int64_t j = -q; ok && j <= 0; ++j)
+                            ok = !(q * i - p * j > 0 && convex_at(x + ex * i, y + ey * j));
+                    if (!ok)
+                        continue;
+                    vchord[v] = static_cast<int32_t>(vchord_box.size() / 4);
+                    const int64_t ax = x - ex * p, ay = y - ey * q, bx = x + ex * p, by = y + ey * q;
+                    vchord_box.insert(vchord_box.end(), {static_cast<int32_t>(std::min(ax, bx)), static_cast<int32_t>(std::min(ay, by)),
+                                                         static_cast<int32_t>(std::max(ax, bx)), static_cast<int32_t>(std::max(ay, by))});
+                    break;
+                }
             }
         }
 

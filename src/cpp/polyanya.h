@@ -45,16 +45,20 @@
 // [lo, hi] on that portal (every other vertex of the side is <= e0 or >= e1: no turn, no other child), so a
 // chain advances through such strips without the vertex and edge scans or the children buffer.
 //
-// Staircase corners: a convex corner c inside a regular staircase (steps (k, 1) or (1, k), k <= 8) is no
-// turn unless an end of the query lies in the box of its two neighbours a = c - (p, q), b = c + (p, q) on
-// the staircase line L (through a, c, b). The wall pattern is checked at construction: in the two boxes
-// [c, b] and [a, c] (one row and column beyond on the wall side) a cell is blocked iff it lies on the
-// closed wall side of L, and no lattice point strictly on the wall side is a convex corner. Why: a shortest
-// path bending at c has c's blocked cell inside its convex angle, which lies strictly on the wall side of L
-// (it touches L at c only), so one of its two segments at c leaves c into the open wall side; that side is
-// closed off by the pattern within the two boxes (a segment leaving a point of L stays off L), so the
-// segment's other end, a path vertex, lies in them: a convex corner (none there) or an end of the query.
-// (The landmarks' one-to-all searches keep every corner: their distances stay exact.)
+// Staircase corners: a convex corner c beside a staircase wall is no turn unless an end of the query
+// lies in its box. In coordinates where c is the origin and its blocked cell K is [0, 1] x [-1, 0], take
+// a line L through c of direction (p, q) (coprime, 1 <= p, q <= 8, the smallest boxes first); its open
+// "wall side" W = {q x - p y > 0} holds K but for c. The rule holds for (p, q) when (checked at
+// construction) the cells (p, -1 .. q - 1) and (-p .. 0, -q - 1) are blocked and no lattice point of W in
+// the boxes B1 = [0, p] x [0, q], B2 = [-p, 0] x [-q, 0] is a convex corner; c's box is [-p, p] x [-q, q].
+// Why: a shortest path bending at c has K inside its convex angle, so one of its two segments at c leaves
+// c into W (two segments in the closed other side span no point of W); a segment from c into W between K's
+// top face and L stays in y >= 0 and below L, so it can leave B1 only across x = p below q, into a blocked
+// cell (p, j) (or, along y = 0, between two of them); likewise between K's left face and L it stays in B2.
+// So the segment's other end, a path vertex, lies in B1 or B2 inside W: a convex corner (none there) or an
+// end of the query. Regular staircases (steps (k, 1)) qualify with L through their corners; the dents of
+// irregular ones with L along the wall. (The landmarks' one-to-all searches keep every corner: their
+// distances stay exact.)
 //
 // Landmarks (ALT, after A. Goldberg, C. Harrelson, "Computing the shortest path: A* search meets
 // graph theory", SODA 2005): at construction, one-to-all searches from a few far-apart points (farthest
