@@ -13,11 +13,14 @@ the other on the same problem. ``build ms`` is the construction of the navigatio
 landmarks (the one every query of a grid but the first uses; cached, not part of the query
 times), ``plain ms`` that of the plain mesh the first query builds and uses.
 
-Columns: ``mesh``/``jps`` median and max query ms; ``ratio`` = median over the
-problems of mesh time / JPS time (<= 2 is the issue's target on the 512^2 and
-1024^2 maps, < 1: faster than the grid search); ``len/opt8`` = the largest
-exact length / the scenario's optimal 8-connected length (<= 1: never longer
-than the grid optimum); ``== ref`` = problems (of the ``--reference`` shortest
+Columns: ``mesh``/``jps`` median and max query ms; two ratios of mesh time to
+JPS time: ``ratio`` = the median over the problems of each problem's mesh time /
+JPS time (the typical problem), ``med ratio`` = the ratio of the two medians,
+``mesh med`` / ``jps med`` (the stricter reading of the issue's target, as the
+medians of the two searches' times need not come from the same problem); the
+target is <= 2 on the 512^2 and 1024^2 maps for both, < 1: faster than the grid
+search; ``len/opt8`` = the largest exact length / the scenario's optimal
+8-connected length (<= 1: never longer than the grid optimum); ``== ref`` = problems (of the ``--reference`` shortest
 per map, default 5) whose length equals the visibility-graph reference
 (``method="visibility"``) to 1e-6; ``== taut`` = problems whose length equals
 the taut mode (exact where the map has no obstacle islands, as maze512);
@@ -136,14 +139,14 @@ def main(argv=None) -> None:
         CLOCK = time.thread_time
     names = args.maps.split(",") if args.maps else sorted(p.stem for p in DATA.glob("*.map"))
     header = (f"{'map':<18} {'n':>3} {'polygons':>8} {'corners':>7} {'build ms':>8} {'plain ms':>8} {'mesh med':>8} {'mesh max':>8} "
-              f"{'jps med':>8} {'jps max':>8} {'ratio':>6} {'len/opt8':>13} {'== ref':>6} {'== taut':>7} {'lm gain':>7}")
+              f"{'jps med':>8} {'jps max':>8} {'ratio':>6} {'med ratio':>9} {'len/opt8':>13} {'== ref':>6} {'== taut':>7} {'lm gain':>7}")
     print(header)
     print("-" * len(header))
     for name in names:
         r = run_map(name, args.spread, args.longest, args.repeat, args.reference)
         print(f"{r['map']:<18} {r['n']:>3} {r['polygons']:>8} {r['corners']:>7} {r['build_ms']:>8.2f} {r['plain_ms']:>8.2f} "
               f"{r['mesh_med']:>8.3f} {r['mesh_max']:>8.2f} {r['jps_med']:>8.3f} {r['jps_max']:>8.2f} "
-              f"{r['ratio']:>6.2f} {r['len_opt8'][0]:>6.4f} {r['len_opt8'][1]:>6.4f} {r['ref']:>6} {r['taut']:>7} "
+              f"{r['ratio']:>6.2f} {r['mesh_med'] / r['jps_med']:>9.2f} {r['len_opt8'][0]:>6.4f} {r['len_opt8'][1]:>6.4f} {r['ref']:>6} {r['taut']:>7} "
               f"{r['lm_gain']:>7.2f}",
               flush=True)
 
