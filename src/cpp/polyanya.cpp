@@ -385,28 +385,41 @@ namespace oia
         for (int64_t q = 0; q < np; ++q)
             psp[static_cast<size_t>(q)] = {pat[q], pat[q + 1] - pat[q], pbot[static_cast<size_t>(q)], px0[q], px1[q], py0[q], py1[q],
                                            pblock_at[q + 1] - pblock_at[q] == 1 ? pblock[pblock_at[q]] : -1, {}};
+        pfar_ends.assign(static_cast<size_t>(2 * np), {-1, -1, -1, -1});
         for (int64_t q = 0; q < np; ++q)
         {
             NavMesh::StripPoly &sp = psp[static_cast<size_t>(q)];
             for (int side = 0; side < 2; ++side)
             {
-                sp.far[side] = {0, 0, -1, -1};
+                const NavMesh::StripFar none = {0, 0, -1, -1};
+                sp.far[side] = none;
                 if (sp.nb < 0 || !pass_through)
                     continue;
                 // the side's edges j (vertex j -> j + 1): bottom 0 .. nb - 1, top nb + 1 .. cnt - 2
                 const int32_t j0 = side == 0 ? 0 : sp.nb + 1, j1 = side == 0 ? sp.nb : sp.cnt - 1;
                 int portals = 0;
+                int32_t jp = -1;
                 for (int32_t j = j0; j < j1; ++j)
                 {
                     const int32_t i = sp.base + j;
                     if (pn[i] < 0)
                         continue;
                     ++portals;
+                    jp = j;
                     const int32_t a = vx[static_cast<size_t>(pv[i])], b = vx[static_cast<size_t>(pv[i + 1])];
+                    const int32_t va = pv[i], vb = pv[i + 1];
                     sp.far[side] = {std::min(a, b), std::max(a, b), pn[i], ptwin[i]};
+                    pfar_ends[static_cast<size_t>(2 * q + side)] = {a < b ? va : vb, a < b ? vb : va, vquad[static_cast<size_t>(a < b ? va : vb)],
+                                                                    vquad[static_cast<size_t>(a < b ? vb : va)]};
                 }
-                if (portals != 1)
-                    sp.far[side] = {0, 0, -1, -1};
+                // every other vertex of the side (j0 .. j1) is no convex corner (its ends are rectangle corners
+                // beside a side wall, and the other vertices face obstacle edges: so in this mesh)
+                bool others_plain = true;
+                for (int32_t j = j0; j <= j1; ++j)
+                    if (j != jp && j != jp + 1 && vquad[static_cast<size_t>(pv[sp.base + j])] >= 0)
+                        others_plain = false;
+                if (portals != 1 || !others_plain)
+                    sp.far[side] = none;
             }
         }
         psv.resize(pv.size());
@@ -1045,7 +1058,10 @@ namespace oia
                     if (sp.nb >= 0)
                     {
                         const StripRange sr = strip_range(n, r, sp);
-                        if (strip_pass(n, sp, sr))  // n is now its only child
+                        const Single one = strip_single(n, sp, sr);
+                        if (one == Single::None)
+                            break;
+                        if (one == Single::Child)  // n is now its only child
                         {
                             if ((++chain & 3) == 0 && !open_.empty() &&
                                 interval_f(n.rec, n.lx, n.ly, n.rx, n.ry) > open_.front().f + CHAIN_SLACK)
@@ -1079,25 +1095,65 @@ namespace oia
             // node is one interval on the far side's single portal, strictly inside it (see the header): n
             // becomes that interval and true; false (n unchanged) otherwise, or when the goal may lie in the
             // strip. The one-to-all mode too: no vertex of the far side is in the range, none to record.
-            bool strip_pass(Node &n, const NavMesh::StripPoly &sp, const StripRange &sr)
+            enum class Single : uint8_t
+            {
+                No,     // not this case: the full strip step
+                Child,  // n is now its only child
+                None    // no child
+            };
+            Single strip_single(Node &n, const NavMesh::StripPoly &sp, const StripRange &sr)
             {
                 const bool up = sr.up;
-                const NavMesh::StripFar &f = sp.far[up ? 1 : 0];
-                if (f.next < 0)
-                    return false;
-                const double yf = sr.yf, lo = sr.lo, hi = sr.hi;
-                if (!(lo > f.e0 + EPS && hi < f.e1 - EPS && hi - lo >= EPS))
-                    return false;
-                if (!dist_ && tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS)
-                    return false;
-                if (!allowed_fast(f.next))
-                    return false;
-                n.poly = f.next;
-                n.entry = f.twin;
-                n.lx = up ? lo : hi;
-                n.rx = up ? hi : lo;
+                const NavMesh::StripFar &fa = sp.far[up ? 1 : 0];
+                if (fa.next < 0)
+                    return Single::No;
+                const double yf = sr.yf, lo = sr.lo, hi = sr.hi, e0 = fa.e0, e1 = fa.e1;
+                const bool goal = !dist_ && tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS;
+                double c0 = lo, c1 = hi;
+                if (!(lo > e0 + EPS && hi < e1 - EPS && hi - lo >= EPS))
+                {
+                    // the range reaches a portal's end or is too short: turns at the ends in range (in the side's
+                    // vertex order: the top runs to -x), then the portal clipped to the range (as clipped_portals)
+                    if (dist_ || goal)
+                        return Single::No;  // (the one-to-all mode records every vertex in range)
+                    const bool in0 = !(e0 < lo - EPS || e0 > hi + EPS), in1 = !(e1 < lo - EPS || e1 > hi + EPS);
+                    if (in0 || in1)
+                    {
+                        const NavMesh::StripFarEnds &f = m_.pfar_ends[2 * static_cast<size_t>(n.poly) + (up ? 1 : 0)];
+                        if (up)
+                        {
+                            if (in1 && f.q1 >= 0)
+                                push_turn(f.v1, e1, yf, f.q1, n.rec);
+                            if (in0 && f.q0 >= 0)
+                                push_turn(f.v0, e0, yf, f.q0, n.rec);
+                        }
+                        else
+                        {
+                            if (in0 && f.q0 >= 0)
+                                push_turn(f.v0, e0, yf, f.q0, n.rec);
+                            if (in1 && f.q1 >= 0)
+                                push_turn(f.v1, e1, yf, f.q1, n.rec);
+                        }
+                    }
+                    c0 = std::max(e0, lo), c1 = std::min(e1, hi);
+                    if (c1 - c0 < EPS)
+                        return Single::None;
+                    if (c0 - e0 < EPS)
+                        c0 = e0;
+                    if (e1 - c1 < EPS)
+                        c1 = e1;
+                }
+                else if (goal)
+                    return Single::No;
+                const int32_t next = fa.next;
+                if (!allowed_fast(next))
+                    return Single::None;
+                n.poly = next;
+                n.entry = fa.twin;
+                n.lx = up ? c0 : c1;
+                n.rx = up ? c1 : c0;
                 n.ly = n.ry = yf;
-                return true;
+                return Single::Child;
             }
 
             // The expansion of interval n (root r) through a rectangle whose only neighbours lie on its

@@ -43,7 +43,11 @@
 // Pass-through: when the far side has one portal (e0, e1) and the cone's x-range [lo, hi] there lies inside
 // it by more than the tolerance (e0 + EPS < lo, hi < e1 - EPS), the strip step's only node is the interval
 // [lo, hi] on that portal (every other vertex of the side is <= e0 or >= e1: no turn, no other child), so a
-// chain advances through such strips without the vertex and edge scans or the children buffer.
+// chain advances through such strips without the vertex and edge scans or the children buffer. When the
+// range reaches e0 or e1 instead, the side's other vertices being no convex corners (checked at
+// construction, else no pass-through there), the step's nodes are the turns at e0 and e1 when in range (in
+// the side's vertex order) and the portal clipped to the range: made so too, the same nodes in the same
+// order as the full step.
 //
 // Staircase corners: a convex corner c beside a staircase wall is no turn unless an end of the query
 // lies in its box. In coordinates where c is the origin and its blocked cell K is [0, 1] x [-1, 0], take
@@ -112,6 +116,11 @@ namespace oia
         {
             int32_t e0, e1, next, twin;
         };
+        struct StripFarEnds  ///< the vertices at a StripFar's e0 and e1 and their vquad (apart: rarely read)
+        {
+            int32_t v0, v1;
+            int8_t q0, q1;
+        };
         struct StripPoly
         {
             int32_t base, cnt, nb, x0, x1, y0, y1;
@@ -125,6 +134,7 @@ namespace oia
             int8_t quad;
         };
         std::vector<StripPoly> psp;
+        std::vector<StripFarEnds> pfar_ends;  ///< per polygon and side (2 p + side)
         std::vector<StripVertex> psv;
         std::vector<int32_t> cell_poly;         ///< polygon of each free cell (row-major), -1 blocked
         /// staircase corners (see the header): per vertex, -1, or the index k of its box in vchord_box
