@@ -551,6 +551,7 @@ namespace oia
             std::vector<Node> nodes;
             std::vector<Open> open;
             std::vector<Node> kids;                // children of the expansion under way
+            std::vector<Node> turn_kids;           // children of a turn's fans
             std::vector<int32_t> start_polys, goal_polys;
 
             void begin(size_t vertices, size_t tree_nodes)
@@ -958,7 +959,8 @@ namespace oia
                     if (clip(hs, nh, ax, ay, bx, by, t0, t1))
                         child(rec, p, j, t0, t1);
                 }
-                push_kids();
+                if (nh == 0 || dist_)
+                    push_kids();  // (a turn's fan leaves its children to expand_turn)
             }
 
             // fan over a rectangle with neighbours above and below only, from its vertex (r.x, r.y) (on
@@ -1001,7 +1003,7 @@ namespace oia
                 }
                 const int32_t v0 = up ? sp.nb + 1 : 0, v1 = up ? sp.cnt - 1 : sp.nb;
                 clipped_portals(sv, v0, v1, up, lo, hi, [&](int32_t next, int32_t twin, double lx, double rx) {
-                    push_interval(rec, next, twin, lx, yf, rx, yf);
+                    kids_.emplace_back(r.g, rec, next, twin, Kind::Interval, lx, yf, rx, yf);  // to expand_turn
                 });
             }
 
@@ -1040,6 +1042,23 @@ namespace oia
                 for (int32_t i = m_.vpoly_at[vs]; i < m_.vpoly_at[vs + 1]; ++i)
                     if (allowed_fast(m_.vpoly[static_cast<size_t>(i)]))
                         fan(m_.vpoly[static_cast<size_t>(i)], rec, hs, 2, v);
+                if (dist_)
+                    return;  // (the one-to-all fans push their children)
+                // the fans' children: expanded at once while among the cheapest (as a chain's next step: no
+                // open-list traffic), else pushed
+                std::vector<Node> &tk = ws_.turn_kids;
+                tk.swap(kids_);
+                for (const Node &c : tk)
+                {
+                    const double f = interval_f(c.rec, c.lx, c.ly, c.rx, c.ry);
+                    if (f > upper_)
+                        continue;  // (as push: a goal candidate at most as long is on the open list)
+                    if (open_.empty() || f <= open_.front().f + CHAIN_SLACK)
+                        expand_interval(c);
+                    else
+                        push(f, c.g, c.rec, c.poly, c.entry, Kind::Interval, c.lx, c.ly, c.rx, c.ry);
+                }
+                tk.clear();
             }
 
             // Expands n; a single interval child is expanded at once, without the open list

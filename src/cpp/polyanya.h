@@ -35,7 +35,10 @@
 // (With the consistent bounds below a corner's first expanded turn has its optimal g.)
 // Intermediate pruning: an interval with a single child continues into it at once (no open
 // list), unless the child's f exceeds the open list's best by more than CHAIN_SLACK cells (checked
-// every 4th step of a chain).
+// every 4th step of a chain); likewise each interval of a turn's fans is expanded at once while its f
+// is within CHAIN_SLACK of the open list's best (else pushed). (Any expansion order keeps the optimum:
+// the goal leaves the open list in f order, and the root-level pruning drops a turn only for one at
+// least as short.)
 // Strip step: every rectangle of this mesh has neighbours above and below only (its rows are maximal
 // runs), so a cone entering through one side meets the far side in the x-range where its two rays
 // cross that line: the far side's corners in the range become turns, its portals clipped to the
