@@ -463,6 +463,9 @@ namespace oia
         // intermediate pruning continues a single child at once unless its f exceeds the open list's
         // best by more than this (cells); then it is pushed (a chain past the optimum's f is wasted work)
         constexpr double CHAIN_SLACK = 2.0;
+        // that test every CHAIN_CHECK + 1 steps of a chain (its f costs a square root or two and a division:
+        // every 16th step measured faster than every 4th on Paris_1_1024, for a few % more steps)
+        constexpr uint32_t CHAIN_CHECK = 15;
 
         inline double norm(double x, double y) { return std::sqrt(x * x + y * y); }
 
@@ -1082,7 +1085,7 @@ namespace oia
                             break;
                         if (one == Single::Child)  // n is now its only child
                         {
-                            if ((++chain & 3) == 0 && !open_.empty() &&
+                            if ((++chain & CHAIN_CHECK) == 0 && !open_.empty() &&
                                 interval_f(n.rec, n.lx, n.ly, n.rx, n.ry) > open_.front().f + CHAIN_SLACK)
                             {
                                 kids_.emplace_back(n.g, n.rec, n.poly, n.entry, Kind::Interval, n.lx, n.ly, n.rx, n.ry);
@@ -1096,7 +1099,7 @@ namespace oia
                         general_step(n, r);
                     if (kids_.size() != 1)
                         break;
-                    if ((++chain & 3) == 0 && !open_.empty())  // every 4th step (f grows slowly along a chain)
+                    if ((++chain & CHAIN_CHECK) == 0 && !open_.empty())  // every 16th step (f grows slowly along a chain)
                     {
                         const Node &c = kids_.back();
                         if (interval_f(c.rec, c.lx, c.ly, c.rx, c.ry) > open_.front().f + CHAIN_SLACK)

@@ -35,7 +35,7 @@
 // (With the consistent bounds below a corner's first expanded turn has its optimal g.)
 // Intermediate pruning: an interval with a single child continues into it at once (no open
 // list), unless the child's f exceeds the open list's best by more than CHAIN_SLACK cells (checked
-// every 4th step of a chain); likewise each interval of a turn's fans is expanded at once while its f
+// every 16th step of a chain); likewise each interval of a turn's fans is expanded at once while its f
 // is within CHAIN_SLACK of the open list's best (else pushed). (Any expansion order keeps the optimum:
 // the goal leaves the open list in f order, and the root-level pruning drops a turn only for one at
 // least as short.)
