@@ -145,14 +145,6 @@ namespace oia
                 return x >= 0 && y >= 0 && x <= cols && y <= rows &&
                        (!is_free(x - 1, y - 1) + !is_free(x, y - 1) + !is_free(x - 1, y) + !is_free(x, y)) == 1;
             };
-            std::vector<std::pair<int, int>> dirs;
-            for (int p = 1; p <= CHORD_MAX_STEP; ++p)
-                for (int q = 1; q <= CHORD_MAX_STEP; ++q)
-                    if (std::gcd(p, q) == 1)
-                        dirs.emplace_back(p, q);
-            std::stable_sort(dirs.begin(), dirs.end(), [](const std::pair<int, int> &u, const std::pair<int, int> &w) {
-                return u.first * u.second < w.first * w.second;
-            });
             for (int64_t v = 0; v < nv; ++v)
             {
                 const int qd = vquad[v];
@@ -182,25 +174,38 @@ namespace oia
                             ++row[k];
                     return row[k];
                 };
-                for (const auto &[p, q] : dirs)
+                // the direction (p, q) of the smallest box p q (of equal ones, the smallest p) that qualifies
+                int bp = 0, bq = 0;
+                for (int p = 1; p <= CHORD_MAX_STEP && (bp == 0 || p < bp * bq); ++p)
                 {
                     // closed: the cells beyond the boxes' far sides on the wall side, (p, -1 .. q - 1) and
                     // (-p .. 0, -q - 1)
-                    bool ok = col_run(p) >= q + 1 && row_run(q) >= p + 1;
-                    // no convex corner strictly on the wall side (q i - p j > 0) in either box
-                    for (int64_t i = 0; ok && i <= p; ++i)
-                        for (int64_t j = 0; ok && j <= q; ++j)
-                            ok = !(q * i - p * j > 0 && convex_at(x + ex * i, y + ey * j));
-                    for (int64_t i = -p; ok && i <= 0; ++i)
-                        for (int64_t j = -q; ok && j <= 0; ++j)
-                            ok = !(q * i - p * j > 0 && convex_at(x + ex * i, y + ey * j));
-                    if (!ok)
-                        continue;
+                    const int qmax = std::min(col_run(p) - 1, CHORD_MAX_STEP);
+                    for (int q = 1; q <= qmax && (bp == 0 || p * q < bp * bq); ++q)
+                    {
+                        if (std::gcd(p, q) != 1 || row_run(q) < p + 1)
+                            continue;
+                        // no convex corner strictly on the wall side (q i - p j > 0) in either box
+                        bool ok = true;
+                        for (int64_t i = 0; ok && i <= p; ++i)
+                            for (int64_t j = 0; ok && j <= q; ++j)
+                                ok = !(q * i - p * j > 0 && convex_at(x + ex * i, y + ey * j));
+                        for (int64_t i = -p; ok && i <= 0; ++i)
+                            for (int64_t j = -q; ok && j <= 0; ++j)
+                                ok = !(q * i - p * j > 0 && convex_at(x + ex * i, y + ey * j));
+                        if (ok)
+                        {
+                            bp = p, bq = q;
+                            break;  // (a larger q: a larger box)
+                        }
+                    }
+                }
+                if (bp > 0)
+                {
                     vchord[v] = static_cast<int32_t>(vchord_box.size() / 4);
-                    const int64_t ax = x - ex * p, ay = y - ey * q, bx = x + ex * p, by = y + ey * q;
+                    const int64_t ax = x - ex * bp, ay = y - ey * bq, bx = x + ex * bp, by = y + ey * bq;
                     vchord_box.insert(vchord_box.end(), {static_cast<int32_t>(std::min(ax, bx)), static_cast<int32_t>(std::min(ay, by)),
                                                          static_cast<int32_t>(std::max(ax, bx)), static_cast<int32_t>(std::max(ay, by))});
-                    break;
                 }
             }
         }

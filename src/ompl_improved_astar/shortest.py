@@ -39,10 +39,14 @@ straight continuation and the blocked cell); f = g(root) + the exact lower
 bound through the interval (the goal reflected across the edge); a turn is
 pruned when its corner was reached as short before, ties included (of two
 equally short arrivals, only points in both taut sectors can have their
-shortest path through the corner: see ``polyanya.h``); an interval with a
+shortest path through the corner: see ``polyanya.h``); a corner beside a
+staircase wall is no turn at all unless the start or the goal lies next to it
+(when the mesh is built, a line through the corner is found whose wall side is
+closed off by blocked cells within a small box holding no other convex corner:
+a shortest path bending there would have to end in that box); an interval with a
 single successor is expanded at once (no open-list traffic along chains of
-thin polygons) unless its f exceeds the open list's best by more than 2
-cells. Landmarks (ALT, Goldberg and Harrelson 2005) sharpen the straight-line
+thin polygons), and so are a turn's successors, unless the f exceeds the open
+list's best by more than 2 cells. Landmarks (ALT, Goldberg and Harrelson 2005) sharpen the straight-line
 bound where paths detour: at construction, one-to-all searches from 4
 far-apart points give every mesh vertex its exact distance to each; a query
 brackets the goal's distances from the vertices of its (convex) polygon, and
