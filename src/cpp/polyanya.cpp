@@ -1135,7 +1135,7 @@ namespace oia
                 if (fa.next < 0)
                     return Single::No;
                 const double yf = sr.yf, lo = sr.lo, hi = sr.hi, e0 = fa.e0, e1 = fa.e1;
-                const bool goal = !dist_ && tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS;
+                const bool goal = !dist_ && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS && tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS;
                 double c0 = lo, c1 = hi;
                 if (!(lo > e0 + EPS && hi < e1 - EPS && hi - lo >= EPS))
                 {
