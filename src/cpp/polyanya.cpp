@@ -9,6 +9,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <numeric>
 #include <utility>
 
 namespace oia
@@ -16,7 +17,12 @@ namespace oia
     // ------------------------------------------------------------------ the mesh
     void build_landmarks(NavMesh &m, int k);
 
-    NavMesh::NavMesh(const uint8_t *occ, int64_t c, int64_t r, int landmarks, bool pass_through) : cols(c), rows(r)
+    namespace
+    {
+        constexpr int CHORD_MAX_STEP = 8;  // staircase lines of direction (p, q), 1 <= p, q <= this
+    }  // namespace
+
+    NavMesh::NavMesh(const uint8_t *occ, int64_t c, int64_t r, int landmarks, bool pass_through, bool chords) : cols(c), rows(r)
     {
         auto is_free = [&](int64_t x, int64_t y) { return x >= 0 && y >= 0 && x < cols && y < rows && occ[y * cols + x] == 0; };
         cell_poly.assign(static_cast<size_t>(cols * rows), -1);
@@ -127,6 +133,81 @@ namespace oia
                 vquad[v] = static_cast<int8_t>(code);
             else if (blocked == 2 && !is_free(x - 1, y - 1) == !is_free(x, y))
                 vquad[v] = -2;  // a pinch corner (two diagonally touching blocked cells): a blocked point
+        }
+
+        // 4a. staircase corners (see the header): the first line direction (p, q) (smallest boxes first)
+        //     whose two boxes are closed on the wall side and hold no convex corner there
+        vchord.assign(static_cast<size_t>(nv), -1);
+        if (chords)
+        {
+            // a convex lattice point: exactly one blocked cell of the four (outside the grid: none)
+            auto convex_at = [&](int64_t x, int64_t y) {
+                return x >= 0 && y >= 0 && x <= cols && y <= rows &&
+                       (!is_free(x - 1, y - 1) + !is_free(x, y - 1) + !is_free(x - 1, y) + !is_free(x, y)) == 1;
+            };
+            for (int64_t v = 0; v < nv; ++v)
+            {
+                const int qd = vquad[v];
+                if (qd < 0)
+                    continue;
+                const int64_t x = vx[v], y = vy[v];
+                // local (i, j) -> global: point (x + ex i, y + ey j); the blocked cell is local [0, 1] x [-1, 0]
+                const int64_t ex = (qd & 1) ? 1 : -1, ey = (qd & 2) ? -1 : 1;
+                auto cell_blocked = [&](int64_t i, int64_t j) {
+                    return !is_free(ex > 0 ? x + i : x - i - 1, ey > 0 ? y + j : y - j - 1);
+                };
+                // col[p]: blocked cells (p, -1), (p, 0), ... in a row (up to q + 1 needed); row[q]: blocked
+                // cells (0, -q - 1), (-1, -q - 1), ... in a row (up to p + 1 needed)
+                // (computed when first needed: -1)
+                int col[CHORD_MAX_STEP + 1], row[CHORD_MAX_STEP + 1];
+                std::fill(col, col + CHORD_MAX_STEP + 1, -1);
+                std::fill(row, row + CHORD_MAX_STEP + 1, -1);
+                auto col_run = [&](int k) {
+                    if (col[k] < 0)
+                        for (col[k] = 0; col[k] <= CHORD_MAX_STEP && cell_blocked(k, col[k] - 1);)
+                            ++col[k];
+                    return col[k];
+                };
+                auto row_run = [&](int k) {
+                    if (row[k] < 0)
+                        for (row[k] = 0; row[k] <= CHORD_MAX_STEP && cell_blocked(-row[k], -k - 1);)
+                            ++row[k];
+                    return row[k];
+                };
+                // the direction (p, q) of the smallest box p q (of equal ones, the smallest p) that qualifies
+                int bp = 0, bq = 0;
+                for (int p = 1; p <= CHORD_MAX_STEP && (bp == 0 || p < bp * bq); ++p)
+                {
+                    // closed: the cells beyond the boxes' far sides on the wall side, (p, -1 .. q - 1) and
+                    // (-p .. 0, -q - 1)
+                    const int qmax = std::min(col_run(p) - 1, CHORD_MAX_STEP);
+                    for (int q = 1; q <= qmax && (bp == 0 || p * q < bp * bq); ++q)
+                    {
+                        if (std::gcd(p, q) != 1 || row_run(q) < p + 1)
+                            continue;
+                        // no convex corner strictly on the wall side (q i - p j > 0) in either box
+                        bool ok = true;
+                        for (int64_t i = 0; ok && i <= p; ++i)
+                            for (int64_t j = 0; ok && j <= q; ++j)
+                                ok = !(q * i - p * j > 0 && convex_at(x + ex * i, y + ey * j));
+                        for (int64_t i = -p; ok && i <= 0; ++i)
+                            for (int64_t j = -q; ok && j <= 0; ++j)
+                                ok = !(q * i - p * j > 0 && convex_at(x + ex * i, y + ey * j));
+                        if (ok)
+                        {
+                            bp = p, bq = q;
+                            break;  // (a larger q: a larger box)
+                        }
+                    }
+                }
+                if (bp > 0)
+                {
+                    vchord[v] = static_cast<int32_t>(vchord_box.size() / 4);
+                    const int64_t ax = x - ex * bp, ay = y - ey * bq, bx = x + ex * bp, by = y + ey * bq;
+                    vchord_box.insert(vchord_box.end(), {static_cast<int32_t>(std::min(ax, bx)), static_cast<int32_t>(std::min(ay, by)),
+                                                         static_cast<int32_t>(std::max(ax, bx)), static_cast<int32_t>(std::max(ay, by))});
+                }
+            }
         }
 
         pvx.resize(pv.size());
@@ -309,28 +390,41 @@ namespace oia
         for (int64_t q = 0; q < np; ++q)
             psp[static_cast<size_t>(q)] = {pat[q], pat[q + 1] - pat[q], pbot[static_cast<size_t>(q)], px0[q], px1[q], py0[q], py1[q],
                                            pblock_at[q + 1] - pblock_at[q] == 1 ? pblock[pblock_at[q]] : -1, {}};
+        pfar_ends.assign(static_cast<size_t>(2 * np), {-1, -1, -1, -1});
         for (int64_t q = 0; q < np; ++q)
         {
             NavMesh::StripPoly &sp = psp[static_cast<size_t>(q)];
             for (int side = 0; side < 2; ++side)
             {
-                sp.far[side] = {0, 0, -1, -1};
+                const NavMesh::StripFar none = {0, 0, -1, -1};
+                sp.far[side] = none;
                 if (sp.nb < 0 || !pass_through)
                     continue;
                 // the side's edges j (vertex j -> j + 1): bottom 0 .. nb - 1, top nb + 1 .. cnt - 2
                 const int32_t j0 = side == 0 ? 0 : sp.nb + 1, j1 = side == 0 ? sp.nb : sp.cnt - 1;
                 int portals = 0;
+                int32_t jp = -1;
                 for (int32_t j = j0; j < j1; ++j)
                 {
                     const int32_t i = sp.base + j;
                     if (pn[i] < 0)
                         continue;
                     ++portals;
+                    jp = j;
                     const int32_t a = vx[static_cast<size_t>(pv[i])], b = vx[static_cast<size_t>(pv[i + 1])];
+                    const int32_t va = pv[i], vb = pv[i + 1];
                     sp.far[side] = {std::min(a, b), std::max(a, b), pn[i], ptwin[i]};
+                    pfar_ends[static_cast<size_t>(2 * q + side)] = {a < b ? va : vb, a < b ? vb : va, vquad[static_cast<size_t>(a < b ? va : vb)],
+                                                                    vquad[static_cast<size_t>(a < b ? vb : va)]};
                 }
-                if (portals != 1)
-                    sp.far[side] = {0, 0, -1, -1};
+                // every other vertex of the side (j0 .. j1) is no convex corner (its ends are rectangle corners
+                // beside a side wall, and the other vertices face obstacle edges: so in this mesh)
+                bool others_plain = true;
+                for (int32_t j = j0; j <= j1; ++j)
+                    if (j != jp && j != jp + 1 && vquad[static_cast<size_t>(pv[sp.base + j])] >= 0)
+                        others_plain = false;
+                if (portals != 1 || !others_plain)
+                    sp.far[side] = none;
             }
         }
         psv.resize(pv.size());
@@ -374,6 +468,9 @@ namespace oia
         // intermediate pruning continues a single child at once unless its f exceeds the open list's
         // best by more than this (cells); then it is pushed (a chain past the optimum's f is wasted work)
         constexpr double CHAIN_SLACK = 2.0;
+        // that test every CHAIN_CHECK + 1 steps of a chain (its f costs a square root or two and a division:
+        // every 16th step measured faster than every 4th on Paris_1_1024, for a few % more steps)
+        constexpr uint32_t CHAIN_CHECK = 15;
 
         inline double norm(double x, double y) { return std::sqrt(x * x + y * y); }
 
@@ -462,6 +559,7 @@ namespace oia
             std::vector<Node> nodes;
             std::vector<Open> open;
             std::vector<Node> kids;                // children of the expansion under way
+            std::vector<Node> turn_kids;           // children of a turn's fans
             std::vector<int32_t> start_polys, goal_polys;
 
             void begin(size_t vertices, size_t tree_nodes)
@@ -756,6 +854,8 @@ namespace oia
                 const double dx = wx - r.x, dy = wy - r.y;
                 if (dx * sx >= -EPS && dy * sy >= -EPS)  // the straight continuation enters the blocked cell
                     return;                              // (or v is the root itself)
+                if (!dist_ && m_.vchord[static_cast<size_t>(v)] >= 0 && !ends_near(m_.vchord[static_cast<size_t>(v)]))
+                    return;  // a staircase corner: no shortest path between the ends bends there
                 VertexState &st = ws_.at(v);
                 const double g = r.g + norm(dx, dy);
                 if (st.best != INF && g >= st.best - gtol(st.best))
@@ -765,6 +865,14 @@ namespace oia
                 // a turn carries the corner's coordinates and quadrant (ly, rx, ry): no vertex look-ups to expand it
                 push(dist_ ? g : g + std::max(norm(tx_ - wx, ty_ - wy), h), g, rec, -1, v, Kind::Turn, h, wx, wy,
                      static_cast<double>(q));
+            }
+
+            // the start or the goal in staircase corner box k (closed, widened by EPS)
+            bool ends_near(int32_t k) const
+            {
+                const int32_t *b = m_.vchord_box.data() + 4 * static_cast<size_t>(k);
+                auto in = [&](double x, double y) { return x >= b[0] - EPS && x <= b[2] + EPS && y >= b[1] - EPS && y <= b[3] + EPS; };
+                return in(sx_, sy_) || in(tx_, ty_);
             }
 
             static bool collinear(double x, double y, double ax, double ay, double /*bx*/, double by)
@@ -859,7 +967,8 @@ namespace oia
                     if (clip(hs, nh, ax, ay, bx, by, t0, t1))
                         child(rec, p, j, t0, t1);
                 }
-                push_kids();
+                if (nh == 0 || dist_)
+                    push_kids();  // (a turn's fan leaves its children to expand_turn)
             }
 
             // fan over a rectangle with neighbours above and below only, from its vertex (r.x, r.y) (on
@@ -902,7 +1011,7 @@ namespace oia
                 }
                 const int32_t v0 = up ? sp.nb + 1 : 0, v1 = up ? sp.cnt - 1 : sp.nb;
                 clipped_portals(sv, v0, v1, up, lo, hi, [&](int32_t next, int32_t twin, double lx, double rx) {
-                    push_interval(rec, next, twin, lx, yf, rx, yf);
+                    kids_.emplace_back(r.g, rec, next, twin, Kind::Interval, lx, yf, rx, yf);  // to expand_turn
                 });
             }
 
@@ -941,6 +1050,23 @@ namespace oia
                 for (int32_t i = m_.vpoly_at[vs]; i < m_.vpoly_at[vs + 1]; ++i)
                     if (allowed_fast(m_.vpoly[static_cast<size_t>(i)]))
                         fan(m_.vpoly[static_cast<size_t>(i)], rec, hs, 2, v);
+                if (dist_)
+                    return;  // (the one-to-all fans push their children)
+                // the fans' children: expanded at once while among the cheapest (as a chain's next step: no
+                // open-list traffic), else pushed
+                std::vector<Node> &tk = ws_.turn_kids;
+                tk.swap(kids_);
+                for (const Node &c : tk)
+                {
+                    const double f = interval_f(c.rec, c.lx, c.ly, c.rx, c.ry);
+                    if (f > upper_)
+                        continue;  // (as push: a goal candidate at most as long is on the open list)
+                    if (open_.empty() || f <= open_.front().f + CHAIN_SLACK)
+                        expand_interval(c);
+                    else
+                        push(f, c.g, c.rec, c.poly, c.entry, Kind::Interval, c.lx, c.ly, c.rx, c.ry);
+                }
+                tk.clear();
             }
 
             // Expands n; a single interval child is expanded at once, without the open list
@@ -959,9 +1085,12 @@ namespace oia
                     if (sp.nb >= 0)
                     {
                         const StripRange sr = strip_range(n, r, sp);
-                        if (strip_pass(n, sp, sr))  // n is now its only child
+                        const Single one = strip_single(n, sp, sr);
+                        if (one == Single::None)
+                            break;
+                        if (one == Single::Child)  // n is now its only child
                         {
-                            if ((++chain & 3) == 0 && !open_.empty() &&
+                            if ((++chain & CHAIN_CHECK) == 0 && !open_.empty() &&
                                 interval_f(n.rec, n.lx, n.ly, n.rx, n.ry) > open_.front().f + CHAIN_SLACK)
                             {
                                 kids_.emplace_back(n.g, n.rec, n.poly, n.entry, Kind::Interval, n.lx, n.ly, n.rx, n.ry);
@@ -975,7 +1104,7 @@ namespace oia
                         general_step(n, r);
                     if (kids_.size() != 1)
                         break;
-                    if ((++chain & 3) == 0 && !open_.empty())  // every 4th step (f grows slowly along a chain)
+                    if ((++chain & CHAIN_CHECK) == 0 && !open_.empty())  // every 16th step (f grows slowly along a chain)
                     {
                         const Node &c = kids_.back();
                         if (interval_f(c.rec, c.lx, c.ly, c.rx, c.ry) > open_.front().f + CHAIN_SLACK)
@@ -993,25 +1122,65 @@ namespace oia
             // node is one interval on the far side's single portal, strictly inside it (see the header): n
             // becomes that interval and true; false (n unchanged) otherwise, or when the goal may lie in the
             // strip. The one-to-all mode too: no vertex of the far side is in the range, none to record.
-            bool strip_pass(Node &n, const NavMesh::StripPoly &sp, const StripRange &sr)
+            enum class Single : uint8_t
+            {
+                No,     // not this case: the full strip step
+                Child,  // n is now its only child
+                None    // no child
+            };
+            Single strip_single(Node &n, const NavMesh::StripPoly &sp, const StripRange &sr)
             {
                 const bool up = sr.up;
-                const NavMesh::StripFar &f = sp.far[up ? 1 : 0];
-                if (f.next < 0)
-                    return false;
-                const double yf = sr.yf, lo = sr.lo, hi = sr.hi;
-                if (!(lo > f.e0 + EPS && hi < f.e1 - EPS && hi - lo >= EPS))
-                    return false;
-                if (!dist_ && tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS)
-                    return false;
-                if (!allowed_fast(f.next))
-                    return false;
-                n.poly = f.next;
-                n.entry = f.twin;
-                n.lx = up ? lo : hi;
-                n.rx = up ? hi : lo;
+                const NavMesh::StripFar &fa = sp.far[up ? 1 : 0];
+                if (fa.next < 0)
+                    return Single::No;
+                const double yf = sr.yf, lo = sr.lo, hi = sr.hi, e0 = fa.e0, e1 = fa.e1;
+                const bool goal = !dist_ && ty_ >= sp.y0 - EPS && ty_ <= sp.y1 + EPS && tx_ >= sp.x0 - EPS && tx_ <= sp.x1 + EPS;
+                double c0 = lo, c1 = hi;
+                if (!(lo > e0 + EPS && hi < e1 - EPS && hi - lo >= EPS))
+                {
+                    // the range reaches a portal's end or is too short: turns at the ends in range (in the side's
+                    // vertex order: the top runs to -x), then the portal clipped to the range (as clipped_portals)
+                    if (dist_ || goal)
+                        return Single::No;  // (the one-to-all mode records every vertex in range)
+                    const bool in0 = !(e0 < lo - EPS || e0 > hi + EPS), in1 = !(e1 < lo - EPS || e1 > hi + EPS);
+                    if (in0 || in1)
+                    {
+                        const NavMesh::StripFarEnds &f = m_.pfar_ends[2 * static_cast<size_t>(n.poly) + (up ? 1 : 0)];
+                        if (up)
+                        {
+                            if (in1 && f.q1 >= 0)
+                                push_turn(f.v1, e1, yf, f.q1, n.rec);
+                            if (in0 && f.q0 >= 0)
+                                push_turn(f.v0, e0, yf, f.q0, n.rec);
+                        }
+                        else
+                        {
+                            if (in0 && f.q0 >= 0)
+                                push_turn(f.v0, e0, yf, f.q0, n.rec);
+                            if (in1 && f.q1 >= 0)
+                                push_turn(f.v1, e1, yf, f.q1, n.rec);
+                        }
+                    }
+                    c0 = std::max(e0, lo), c1 = std::min(e1, hi);
+                    if (c1 - c0 < EPS)
+                        return Single::None;
+                    if (c0 - e0 < EPS)
+                        c0 = e0;
+                    if (e1 - c1 < EPS)
+                        c1 = e1;
+                }
+                else if (goal)
+                    return Single::No;
+                const int32_t next = fa.next;
+                if (!allowed_fast(next))
+                    return Single::None;
+                n.poly = next;
+                n.entry = fa.twin;
+                n.lx = up ? c0 : c1;
+                n.rx = up ? c1 : c0;
                 n.ly = n.ry = yf;
-                return true;
+                return Single::Child;
             }
 
             // The expansion of interval n (root r) through a rectangle whose only neighbours lie on its

@@ -35,7 +35,10 @@
 // (With the consistent bounds below a corner's first expanded turn has its optimal g.)
 // Intermediate pruning: an interval with a single child continues into it at once (no open
 // list), unless the child's f exceeds the open list's best by more than CHAIN_SLACK cells (checked
-// every 4th step of a chain).
+// every 16th step of a chain); likewise each interval of a turn's fans is expanded at once while its f
+// is within CHAIN_SLACK of the open list's best (else pushed). (Any expansion order keeps the optimum:
+// the goal leaves the open list in f order, and the root-level pruning drops a turn only for one at
+// least as short.)
 // Strip step: every rectangle of this mesh has neighbours above and below only (its rows are maximal
 // runs), so a cone entering through one side meets the far side in the x-range where its two rays
 // cross that line: the far side's corners in the range become turns, its portals clipped to the
@@ -43,7 +46,26 @@
 // Pass-through: when the far side has one portal (e0, e1) and the cone's x-range [lo, hi] there lies inside
 // it by more than the tolerance (e0 + EPS < lo, hi < e1 - EPS), the strip step's only node is the interval
 // [lo, hi] on that portal (every other vertex of the side is <= e0 or >= e1: no turn, no other child), so a
-// chain advances through such strips without the vertex and edge scans or the children buffer.
+// chain advances through such strips without the vertex and edge scans or the children buffer. When the
+// range reaches e0 or e1 instead, the side's other vertices being no convex corners (checked at
+// construction, else no pass-through there), the step's nodes are the turns at e0 and e1 when in range (in
+// the side's vertex order) and the portal clipped to the range: made so too, the same nodes in the same
+// order as the full step.
+//
+// Staircase corners: a convex corner c beside a staircase wall is no turn unless an end of the query
+// lies in its box. In coordinates where c is the origin and its blocked cell K is [0, 1] x [-1, 0], take
+// a line L through c of direction (p, q) (coprime, 1 <= p, q <= 8, the smallest boxes first); its open
+// "wall side" W = {q x - p y > 0} holds K but for c. The rule holds for (p, q) when (checked at
+// construction) the cells (p, -1 .. q - 1) and (-p .. 0, -q - 1) are blocked and no lattice point of W in
+// the boxes B1 = [0, p] x [0, q], B2 = [-p, 0] x [-q, 0] is a convex corner; c's box is [-p, p] x [-q, q].
+// Why: a shortest path bending at c has K inside its convex angle, so one of its two segments at c leaves
+// c into W (two segments in the closed other side span no point of W); a segment from c into W between K's
+// top face and L stays in y >= 0 and below L, so it can leave B1 only across x = p below q, into a blocked
+// cell (p, j) (or, along y = 0, between two of them); likewise between K's left face and L it stays in B2.
+// So the segment's other end, a path vertex, lies in B1 or B2 inside W: a convex corner (none there) or an
+// end of the query. Regular staircases (steps (k, 1)) qualify with L through their corners; the dents of
+// irregular ones with L along the wall. (The landmarks' one-to-all searches keep every corner: their
+// distances stay exact.)
 //
 // Landmarks (ALT, after A. Goldberg, C. Harrelson, "Computing the shortest path: A* search meets
 // graph theory", SODA 2005): at construction, one-to-all searches from a few far-apart points (farthest
@@ -97,6 +119,11 @@ namespace oia
         {
             int32_t e0, e1, next, twin;
         };
+        struct StripFarEnds  ///< the vertices at a StripFar's e0 and e1 and their vquad (apart: rarely read)
+        {
+            int32_t v0, v1;
+            int8_t q0, q1;
+        };
         struct StripPoly
         {
             int32_t base, cnt, nb, x0, x1, y0, y1;
@@ -110,8 +137,14 @@ namespace oia
             int8_t quad;
         };
         std::vector<StripPoly> psp;
+        std::vector<StripFarEnds> pfar_ends;  ///< per polygon and side (2 p + side)
         std::vector<StripVertex> psv;
         std::vector<int32_t> cell_poly;         ///< polygon of each free cell (row-major), -1 blocked
+        /// staircase corners (see the header): per vertex, -1, or the index k of its box in vchord_box
+        /// (x0, y0, x1, y1 at 4 k .. 4 k + 3): no shortest path whose ends lie outside that box bends there
+        std::vector<int32_t> vchord;
+        std::vector<int32_t> vchord_box;
+        int64_t chord_corners() const { return static_cast<int64_t>(vchord_box.size() / 4); }
         // biconnected components ("blocks") of the polygon adjacency graph and their block-cut tree:
         // an optimal path never enters a polygon off the tree path between the start's and the
         // goal's blocks (it would have to leave and re-enter the same convex cut polygon)
@@ -129,7 +162,10 @@ namespace oia
         /// Euclidean bound alone). Each costs one one-to-all search over the mesh.
         /// pass_through: the strip step's pass-through (far[] filled; false: far[] empty, the plain strip
         /// step everywhere; the same search nodes, slower: for tests)
-        NavMesh(const uint8_t *occ, int64_t cols, int64_t rows, int landmarks = DEFAULT_LANDMARKS, bool pass_through = true);
+        /// chords: the staircase-corner rule (vchord filled; false: none, every convex corner may become
+        /// a turn; the same lengths, more nodes: for tests)
+        NavMesh(const uint8_t *occ, int64_t cols, int64_t rows, int landmarks = DEFAULT_LANDMARKS, bool pass_through = true,
+                bool chords = true);
         static constexpr int DEFAULT_LANDMARKS = 4;
         static constexpr int MAX_LANDMARKS = 8;
 
