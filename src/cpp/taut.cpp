@@ -1259,9 +1259,9 @@ namespace oia
 
     namespace
     {
-        // The point of the portal y = py, x in [lo, hi] on the shortest way from p to t
-        // through the portal's line (t reflected when it lies on p's side), clamped.
-        double portal_point(const Pt &p, double py, double lo, double hi, const Pt &t)
+        // The point of the line y = py on the shortest way from p to t through it (t reflected when
+        // it lies on p's side); the point of a portal [lo, hi] on that line is it clamped to [lo, hi].
+        double portal_x(const Pt &p, double py, const Pt &t)
         {
             const double du = py - p.y, dt = py - t.y;
             double x = p.x;
@@ -1270,8 +1270,9 @@ namespace oia
                 const double ty = du * dt < 0.0 ? t.y : 2.0 * py - t.y;  // same side as p: reflect
                 x = p.x + (t.x - p.x) * (py - p.y) / (ty - p.y);
             }
-            return std::min(hi, std::max(lo, x));
+            return x;
         }
+
 
         // The free cell holding point (x, y) (a point on a grid line: one of its cells).
         bool cell_at(const GridView &g, double x, double y, int64_t &c, int64_t &r)
@@ -1299,11 +1300,9 @@ namespace oia
         };
         constexpr uint32_t CLOSED = 0x80000000u;
 
-        // A min-queue of (f, node), ordered by f then node: a strict order, so it pops the same
-        // sequence as std::push_heap / pop_heap with std::greater on the pair, whatever holds the
-        // items. Up to FLAT items (the searches of small maps) they sit unordered and a pop scans
-        // them (predictable branches: the comparisons of a binary heap are coin flips); beyond, they
-        // become a binary heap (hole-based sifting) for the rest of the search.
+        // The reference queue of the run searches: a binary heap of (f, node) ordered by f then node
+        // (a strict order: any min-queue of these items pops the same sequence), lazy: a node whose
+        // cost drops is pushed again, the stale entries are popped later and skipped (closed).
         struct RunHeap
         {
             struct Item
@@ -1311,25 +1310,13 @@ namespace oia
                 double f;
                 int32_t id;
             };
-            static constexpr size_t FLAT = 32;
             std::vector<Item> items;
-            bool heap = false;
-            size_t flat = FLAT;  // (0: a binary heap from the first item, the reference way)
             static bool before(const Item &a, const Item &b) { return a.f < b.f || (a.f == b.f && a.id < b.id); }
             bool empty() const { return items.empty(); }
-            void clear() { items.clear(), heap = false; }
+            void clear() { items.clear(); }
             void push(double f, int32_t id)
             {
                 items.push_back({f, id});
-                if (!heap)
-                {
-                    if (items.size() <= flat)
-                        return;
-                    heap = true;  // heapify (Floyd), then keep it a heap
-                    for (size_t i = items.size() / 2; i-- > 0;)
-                        sift_down(i, items[i]);
-                    return;
-                }
                 size_t i = items.size() - 1;
                 const Item x{f, id};
                 while (i > 0)
@@ -1344,49 +1331,98 @@ namespace oia
             }
             int32_t pop()
             {
-                if (!heap)
-                {
-                    const size_t n = items.size();
-                    size_t k = 0;
-                    double bf = items[0].f;
-                    int32_t bid = items[0].id;
-                    for (size_t i = 1; i < n; ++i)
-                    {  // (selects, no branches)
-                        const Item c = items[i];
-                        const bool lt = (c.f < bf) | ((c.f == bf) & (c.id < bid));
-                        bf = lt ? c.f : bf, bid = lt ? c.id : bid, k = lt ? i : k;
-                    }
-                    const int32_t top = items[k].id;
-                    items[k] = items.back();
-                    items.pop_back();
-                    return top;
-                }
                 const int32_t top = items[0].id;
                 const Item x = items.back();
                 items.pop_back();
                 if (!items.empty())
-                    sift_down(0, x);
+                {  // x into the hole at the root, sifted down
+                    const size_t n = items.size();
+                    size_t i = 0;
+                    for (;;)
+                    {
+                        size_t c = 2 * i + 1;
+                        if (c >= n)
+                            break;
+                        if (c + 1 < n && before(items[c + 1], items[c]))
+                            ++c;
+                        if (!before(items[c], x))
+                            break;
+                        items[i] = items[c];
+                        i = c;
+                    }
+                    items[i] = x;
+                }
                 return top;
             }
+        };
 
-          private:
-            // put x at hole i and sift it down
-            void sift_down(size_t i, const Item x)
+        // The fast queue of the run searches: the same strict order (f, node), lazy as RunHeap. Up to
+        // FLAT entries (the searches of small maps) they sit unordered, f and node in two arrays, and
+        // a pop scans them: first the least f (four independent minima: no dependency chain, no
+        // branches), then its first entry and the others of that f for a lesser node (predictable
+        // branches; ties are rare). (Kept sorted instead, a push's insertion loop mispredicts: fewer
+        // instructions, more time.) Beyond FLAT they become a binary heap (RunHeap's) for the rest
+        // of the search.
+        struct RunQueue
+        {
+            static constexpr size_t FLAT = 32;
+            std::vector<double> fs;  // flat: f and node of each entry
+            std::vector<int32_t> ids;
+            size_t n = 0;  // flat entries
+            bool heap = false;
+            RunHeap h;  // beyond FLAT
+            bool empty() const { return heap ? h.empty() : n == 0; }
+            void clear()
             {
-                const size_t n = items.size();
-                for (;;)
+                n = 0, heap = false;
+                if (fs.size() < FLAT)
+                    fs.resize(FLAT), ids.resize(FLAT);
+            }
+            void push(double f, int32_t id)
+            {
+                if (heap)
+                    return h.push(f, id);
+                if (n < FLAT)
                 {
-                    size_t c = 2 * i + 1;
-                    if (c >= n)
-                        break;
-                    if (c + 1 < n && before(items[c + 1], items[c]))
-                        ++c;
-                    if (!before(items[c], x))
-                        break;
-                    items[i] = items[c];
-                    i = c;
+                    fs[n] = f, ids[n] = id, ++n;
+                    return;
                 }
-                items[i] = x;
+                heap = true;  // the entries into a heap (any order of pushes gives a valid heap)
+                h.clear();
+                for (size_t i = 0; i < n; ++i)
+                    h.push(fs[i], ids[i]);
+                h.push(f, id);
+            }
+            int32_t pop()
+            {
+                if (heap)
+                    return h.pop();
+                const double *F = fs.data();
+                // the least f: x < m ? x : m from F[0] (as a scan comparing with <: an f that is
+                // not below F[0], NaN included, is never the least)
+                double m0 = F[0], m1 = F[0], m2 = F[0], m3 = F[0];
+                size_t i = 1;
+                for (; i + 4 <= n; i += 4)
+                {
+                    m0 = F[i] < m0 ? F[i] : m0, m1 = F[i + 1] < m1 ? F[i + 1] : m1;
+                    m2 = F[i + 2] < m2 ? F[i + 2] : m2, m3 = F[i + 3] < m3 ? F[i + 3] : m3;
+                }
+                for (; i < n; ++i)
+                    m0 = F[i] < m0 ? F[i] : m0;
+                m0 = m1 < m0 ? m1 : m0, m2 = m3 < m2 ? m3 : m2, m0 = m2 < m0 ? m2 : m0;
+                // its first entry, then the others of that f for a lesser node (m0 NaN: F[0] is NaN and
+                // nothing lies below it, entry 0 as the scan's)
+                size_t k = 0;
+                if (m0 == m0)
+                    while (F[k] != m0)
+                        ++k;
+                int32_t top = ids[k];
+                for (size_t j = k + 1; j < n; ++j)
+                    if (F[j] == m0 && ids[j] < top)
+                        top = ids[j], k = j;
+                --n;
+                fs[k] = fs[n], ids[k] = ids[n];
+                return top;
             }
         };
 
@@ -1394,7 +1430,8 @@ namespace oia
         {
             std::vector<RunNode> node;
             uint32_t now = 0;
-            RunHeap heap;  // reused
+            RunHeap heap;    // the reference queue (reused)
+            RunQueue queue;  // the fast one
             std::vector<Run> corridor;
             std::vector<int32_t> ids;  // the corridor's run ids
             std::vector<Portal> portals;
@@ -1418,14 +1455,15 @@ namespace oia
         }
 
         // (a, b: the runs of s and t, run_at)
-        bool run_search(const TautMap &map, RunWork &w, const Pt &s, const Pt &t, int32_t a, int32_t b)
+        // Q: RunQueue (fast) or RunHeap (reference): the same nodes expanded in the same order
+        template <class Q>
+        bool run_search(const TautMap &map, RunWork &w, Q &heap, const Pt &s, const Pt &t, int32_t a, int32_t b)
         {
             const size_t nr = map.runs.size() / 3;
             if (w.node.size() < nr || ++w.now == CLOSED)
                 w.node.assign(nr, RunNode{0.0, 0.0, 0.0, -1, 0}), w.now = 1;
             RunNode *const N = w.node.data();
             const uint32_t now = w.now, closed = now | CLOSED;
-            RunHeap &heap = w.heap;
             heap.clear();
             auto touch = [&](int32_t i) {
                 if ((N[i].stamp & ~CLOSED) != now)
@@ -1450,6 +1488,9 @@ namespace oia
                 }
                 const Pt p{N[u].px, N[u].py};
                 const double gu = N[u].g;
+                // the edges of a run lead up, then down (two portal lines): portal_x once per line
+                int32_t line = std::numeric_limits<int32_t>::min();
+                double xline = 0.0;
                 for (int32_t k = adj_start[u]; k < adj_start[u + 1]; ++k)
                 {
                     const TautMap::Edge &e = E[k];
@@ -1458,7 +1499,9 @@ namespace oia
                     if (N[v].stamp == closed)
                         continue;
                     const double y = e.y;
-                    const Pt q{portal_point(p, y, e.lo, e.hi, t), y};
+                    if (e.y != line)
+                        line = e.y, xline = portal_x(p, y, t);
+                    const Pt q{std::min(static_cast<double>(e.hi), std::max(static_cast<double>(e.lo), xline)), y};
                     const double gv = gu + dist(q.x - p.x, q.y - p.y);
                     if (gv < N[v].g)
                     {
@@ -1615,10 +1658,14 @@ namespace oia
             const Pt s{u[0], u[1]}, t{u[2 * n - 2], u[2 * n - 1]};
             int32_t rs = -1, rt = -1;
             const bool ends = run_at(map, s, rs) && run_at(map, t, rt);  // (the same for both searches)
-            w.run.heap.flat = fast != nullptr ? RunHeap::FLAT : 0;  // (reference: a binary heap throughout)
+            // the fast queue (one entry per node, flat while small) or the reference one (a lazy binary heap)
+            auto search = [&](const Pt &from, const Pt &to, int32_t ra, int32_t rb) {
+                return fast != nullptr ? run_search(map, w.run, w.run.queue, from, to, ra, rb)
+                                       : run_search(map, w.run, w.run.heap, from, to, ra, rb);
+            };
             for (int dir = 0; ends && dir < RUN_SEARCHES; ++dir)
             {
-                if (!(dir == 0 ? run_search(map, w.run, s, t, rs, rt) : run_search(map, w.run, t, s, rt, rs)))
+                if (!(dir == 0 ? search(s, t, rs, rt) : search(t, s, rt, rs)))
                     continue;
                 if (dir == 0 && fast != nullptr && len_a >= 0.0 && w.run.ids == w.ids_a)
                 {  // the A* path's corridor: the same portals from the same s to t, so the same pull
