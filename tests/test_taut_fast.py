@@ -86,3 +86,23 @@ def test_fast_stage_is_the_reference_stage_off_the_unit_lattice():
         assert np.array_equal(fast[0], ref[0]) and fast[1:] == ref[1:]
         compared += 1
     assert compared > 200
+
+
+def test_stage_path_array_is_the_stage_path():
+    # stage_path builds its array itself (numpy.empty, filled in place): the same values and shape as
+    # stage()'s path, a writable float64 (k, 2) array of its own (no view of a shared buffer)
+    grid, queries = scenario_queries("random-32-32-20.map", "random-32-32-20-random-1.scen", 4)
+    tm = taut._taut_map(grid)
+    ox, oy, res = float(grid.origin[0]), float(grid.origin[1]), float(grid.resolution)
+    seen = []
+    for s, g in queries:
+        p = np.ascontiguousarray(astar(grid, s, g).path)
+        path, checks = tm.stage_path(p, ox, oy, res, 2, True, taut.MAX_FLIPS)
+        full = tm.stage(p, ox, oy, res, 2, True, taut.MAX_FLIPS)
+        assert type(path) is np.ndarray and path.dtype == np.float64 and path.shape == full[0].shape
+        assert path.flags.c_contiguous and path.flags.writeable and path.flags.owndata
+        assert path.tobytes() == full[0].tobytes() and checks == full[9]
+        seen.append(path)
+    assert len(seen) > 50 and not any(np.shares_memory(a, b) for a, b in zip(seen, seen[1:]))
+    # a stage without a path gives None
+    assert tm.stage_path(np.array([[1.5, 1.5]]), ox, oy, res, 2, True, taut.MAX_FLIPS)[0] is None

@@ -29,6 +29,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstring>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -651,6 +652,31 @@ namespace
                 st.corridor_runs};
     }
 
+    // numpy.empty, looked up once when the module is imported (read-only afterwards; kept for the
+    // process' life): new_path_array's allocator.
+    PyObject *numpy_empty = nullptr;
+
+    // The path (rows of x, y) as a new float64 (k, 2) numpy array, or None (status not Ok): made by
+    // numpy.empty and filled through the buffer protocol, about three times cheaper than exporting an
+    // nb::ndarray (numpy.asarray over a buffer-providing wrapper, a capsule, a heap vector), ~0.3 us
+    // of a ~10 us taut stage. (The same values and layout as path_or_none's array.)
+    nb::object new_path_array(oia::TautStatus status, const std::vector<double> &xy)
+    {
+        if (status != oia::TautStatus::Ok)
+            return nb::none();
+        nb::object shape = nb::make_tuple(xy.size() / 2, 2);
+        nb::object a = nb::steal(PyObject_CallOneArg(numpy_empty, shape.ptr()));
+        if (!a.is_valid())
+            throw nb::python_error();
+        Py_buffer view;
+        if (PyObject_GetBuffer(a.ptr(), &view, PyBUF_CONTIG) != 0)
+            throw nb::python_error();
+        if (!xy.empty())
+            std::memcpy(view.buf, xy.data(), xy.size() * sizeof(double));
+        PyBuffer_Release(&view);
+        return a;
+    }
+
     // The taut stage's per-grid data (a copy of the grid, free radii, islands, run graph).
     struct TautMap
     {
@@ -674,13 +700,13 @@ namespace
         }
 
         // the pipeline's stage: (path (k, 2) world units or None, paper-pruning checks)
-        std::tuple<std::optional<PathArray>, int64_t> stage_path(const PointArray &pts, double origin_x, double origin_y,
-                                                                 double resolution, int k, bool optimal,
-                                                                 int max_flips) const
+        // (path: new_path_array's; its type as stage's, see the binding's signature)
+        std::tuple<nb::object, int64_t> stage_path(const PointArray &pts, double origin_x, double origin_y,
+                                                   double resolution, int k, bool optimal, int max_flips) const
         {
             oia::TautStageResult r;
             const oia::TautStatus status = run_stage(pts, origin_x, origin_y, resolution, k, optimal, max_flips, r);
-            return {path_or_none(status, std::move(r.path)), r.checks};
+            return {new_path_array(status, r.path), r.checks};
         }
 
         // the checked arguments, then the compiled stage without the GIL (stage and stage_path)
@@ -790,6 +816,7 @@ namespace
 
 NB_MODULE(_core, m)
 {
+    numpy_empty = nb::object(nb::module_::import_("numpy").attr("empty")).release().ptr();  // (new_path_array)
     m.doc() = "Compiled core of ompl_improved_astar (grid A* and JPS, exact line of sight, pruning, "
               "inflation, clearance). Points are in cell units (x = col, y = row); values are "
               "validated by the Python layer.";
@@ -935,7 +962,12 @@ NB_MODULE(_core, m)
              "sorted hulls, every run candidate pulled, a binary heap as the run searches' queue): the same "
              "result, slower (for tests).")
         .def("stage_path", &TautMap::stage_path, "points"_a, "origin_x"_a, "origin_y"_a, "resolution"_a, "k"_a,
-             "optimal"_a, "max_flips"_a, "The stage's path and checks only: (path or None, checks).")
+             "optimal"_a, "max_flips"_a,
+             nb::sig("def stage_path(self, points: typing.Annotated[numpy.typing.NDArray[numpy.float64], "
+                     "dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, "
+                     "origin_y: float, resolution: float, k: int, optimal: bool, max_flips: int) -> "
+                     "tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], dict(shape=(None, None))] | None, int]"),
+             "The stage's path and checks only: (path or None, checks).")
         .def("word", &TautMap::word, "points"_a,
              "Homotopy word of a polyline (cell units): signed crossings of the islands' cut pieces, "
              "reduced (equal words and end points: homotopic), or None when a crossing is not free.")

@@ -6,6 +6,7 @@ import enum
 from typing import Annotated
 
 import numpy
+import numpy.typing
 from numpy.typing import NDArray
 
 
@@ -252,7 +253,7 @@ class TautMap:
         The whole taut stage on a world path: (path or None, status, source, length, astar, paper, pruned, runs lengths, flips, checks). reference: the plain ways (no run look-ups in the map, sorted hulls, every run candidate pulled, a binary heap as the run searches' queue): the same result, slower (for tests).
         """
 
-    def stage_path(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool, max_flips: int) -> tuple[Annotated[NDArray[numpy.float64], dict(shape=(None, None))] | None, int]:
+    def stage_path(self, points: Annotated[numpy.typing.NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)], origin_x: float, origin_y: float, resolution: float, k: int, optimal: bool, max_flips: int) -> tuple[Annotated[numpy.typing.NDArray[numpy.float64], dict(shape=(None, None))] | None, int]:
         """The stage's path and checks only: (path or None, checks)."""
 
     def word(self, points: Annotated[NDArray[numpy.float64], dict(shape=(None, None), order='C', device='cpu', writable=False)]) -> Annotated[NDArray[numpy.int64], dict(shape=(None,))] | None:
