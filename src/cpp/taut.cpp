@@ -46,13 +46,39 @@ namespace oia
         // Euclidean length (no overflow care needed at grid scale: cheaper than std::hypot)
         inline double dist(double dx, double dy) { return std::sqrt(dx * dx + dy * dy); }
 
+        // std::floor and std::round, bit for bit (signed zeros included), inline: for the build's
+        // baseline x86-64 both are calls into libm (no SSE4.1 roundsd), which cost the homotopy words
+        // and the corridor walks more than their arithmetic
+        constexpr double EXACT_INTEGERS = 4503599627370496.0;  // 2^52: beyond, every double is an integer
+        inline double floor_of(double v)
+        {
+            if (!(std::abs(v) < EXACT_INTEGERS))  // (NaN, infinities, large values)
+                return std::floor(v);
+            double t = static_cast<double>(static_cast<int64_t>(v));  // v truncated
+            if (t > v)
+                t -= 1.0;
+            return std::copysign(t, v);  // (the result has v's sign: -0.0 stays -0.0)
+        }
+        inline double round_of(double v)
+        {
+            if (!(std::abs(v) < EXACT_INTEGERS))
+                return std::round(v);
+            double t = static_cast<double>(static_cast<int64_t>(v));
+            const double d = v - t;  // (exact: the fraction)
+            if (d >= 0.5)
+                t += 1.0;
+            else if (d <= -0.5)
+                t -= 1.0;
+            return std::copysign(t, v);  // halves away from zero; -0.3 gives -0.0
+        }
+
         inline double snap(double v)
         {
-            const double r = std::round(v);
+            const double r = round_of(v);
             return std::abs(v - r) <= SNAP_EPS ? r : v;
         }
 
-        inline bool integral(double v) { return v == std::floor(v); }
+        inline bool integral(double v) { return v == floor_of(v); }
 
         inline bool free_cell(const GridView &g, const Cell &a) { return g.free(a.c, a.r); }
 
@@ -210,7 +236,7 @@ namespace oia
                         cs[nc++] = k - 1, cs[nc++] = k;
                 }
                 else
-                    cs[nc++] = static_cast<int32_t>(std::floor(x));
+                    cs[nc++] = static_cast<int32_t>(floor_of(x));
                 if (integral(y))
                 {
                     const int32_t k = static_cast<int32_t>(y);
@@ -222,7 +248,7 @@ namespace oia
                         rs[nr++] = k - 1, rs[nr++] = k;
                 }
                 else
-                    rs[nr++] = static_cast<int32_t>(std::floor(y));
+                    rs[nr++] = static_cast<int32_t>(floor_of(y));
                 int best = -1;
                 for (int i = 0; i < nc; ++i)
                     for (int j = 0; j < nr; ++j)
@@ -739,7 +765,7 @@ namespace oia
             for (size_t i = 1; i + 1 < P.size(); ++i)
             {
                 const double vx = P[i].x, vy = P[i].y;
-                if (vx != std::floor(vx) || vy != std::floor(vy))
+                if (vx != floor_of(vx) || vy != floor_of(vy))
                     continue;
                 const int64_t x = static_cast<int64_t>(vx), y = static_cast<int64_t>(vy);
                 const int64_t around[4][2] = {{x - 1, y - 1}, {x, y - 1}, {x - 1, y}, {x, y}};
@@ -1219,8 +1245,8 @@ namespace oia
             const bool right = x1 > x0;
             // the columns c with lo < c + 1/2 <= hi (lo, hi: the smaller and larger x)
             const double lo = right ? x0 : x1, hi = right ? x1 : x0;
-            const int64_t c0 = std::max<int64_t>(static_cast<int64_t>(std::floor(lo - 0.5)) + 1, 0);
-            const int64_t c1 = std::min<int64_t>(static_cast<int64_t>(std::floor(hi - 0.5)), cols - 1);
+            const int64_t c0 = std::max<int64_t>(static_cast<int64_t>(floor_of(lo - 0.5)) + 1, 0);
+            const int64_t c1 = std::min<int64_t>(static_cast<int64_t>(floor_of(hi - 0.5)), cols - 1);
             for (int64_t step = 0; step <= c1 - c0; ++step)
             {
                 const int64_t c = right ? c0 + step : c1 - step;
@@ -1230,7 +1256,7 @@ namespace oia
                 const double xr = static_cast<double>(c) + 0.5;
                 const double y = y0 + (xr - x0) * (y1 - y0) / (x1 - x0);
                 // the free cell of column c holding the crossing point (on a grid line: either)
-                const double fy = std::floor(y);
+                const double fy = floor_of(y);
                 int64_t r = static_cast<int64_t>(fy);
                 if (!g.free(c, r))
                 {
@@ -1277,7 +1303,7 @@ namespace oia
         // The free cell holding point (x, y) (a point on a grid line: one of its cells).
         bool cell_at(const GridView &g, double x, double y, int64_t &c, int64_t &r)
         {
-            const int64_t c0 = static_cast<int64_t>(std::floor(x)), r0 = static_cast<int64_t>(std::floor(y));
+            const int64_t c0 = static_cast<int64_t>(floor_of(x)), r0 = static_cast<int64_t>(floor_of(y));
             const int64_t cs[2] = {c0, integral(x) ? c0 - 1 : c0}, rs[2] = {r0, integral(y) ? r0 - 1 : r0};
             for (int64_t cc : cs)
                 for (int64_t rr : rs)
