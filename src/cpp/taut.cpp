@@ -1242,7 +1242,7 @@ namespace oia
             const double x0 = pts[2 * i], y0 = pts[2 * i + 1], x1 = pts[2 * i + 2], y1 = pts[2 * i + 3];
             if (x0 == x1)
                 continue;
-            const bool right = x1 > x0;
+            const bool right = x1 > x0, dx1 = x1 - x0 == 1.0 || x1 - x0 == -1.0;
             // the columns c with lo < c + 1/2 <= hi (lo, hi: the smaller and larger x)
             const double lo = right ? x0 : x1, hi = right ? x1 : x0;
             const int64_t c0 = std::max<int64_t>(static_cast<int64_t>(floor_of(lo - 0.5)) + 1, 0);
@@ -1254,7 +1254,8 @@ namespace oia
                 if (b == e)
                     continue;
                 const double xr = static_cast<double>(c) + 0.5;
-                const double y = y0 + (xr - x0) * (y1 - y0) / (x1 - x0);
+                // (a division by +-1, a search path's step, is a multiplication by it: the same bits)
+                const double y = dx1 ? y0 + (xr - x0) * (y1 - y0) * (x1 - x0) : y0 + (xr - x0) * (y1 - y0) / (x1 - x0);
                 // the free cell of column c holding the crossing point (on a grid line: either)
                 const double fy = floor_of(y);
                 int64_t r = static_cast<int64_t>(fy);
@@ -1521,8 +1522,12 @@ namespace oia
                 {
                     const TautMap::Edge &e = E[k];
                     const int32_t v = e.to;
-                    touch(v);
-                    if (N[v].stamp == closed)
+                    const uint32_t st = N[v].stamp;
+                    if (st == closed)
+                        continue;
+                    if (st != now)  // first touched by this search
+                        N[v].stamp = now, N[v].g = std::numeric_limits<double>::infinity();
+                    else if (gu >= N[v].g)  // gu + a distance is not below N[v].g either: no change
                         continue;
                     const double y = e.y;
                     if (e.y != line)
