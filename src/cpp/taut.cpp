@@ -91,32 +91,66 @@ namespace oia
 
             std::vector<Cell> &chain;
 
+            // (x, y) is a cell's centre (x - 1/2 and y - 1/2 integral, not huge): its cell into c
+            static bool centre(double x, double y, Cell &c)
+            {
+                const double fx = x - 0.5, fy = y - 0.5;
+                if (!(std::abs(fx) < 1e9 && std::abs(fy) < 1e9 && fx == static_cast<double>(static_cast<int64_t>(fx)) &&
+                      fy == static_cast<double>(static_cast<int64_t>(fy))))
+                    return false;
+                c = {static_cast<int32_t>(fx), static_cast<int32_t>(fy)};
+                return true;
+            }
+
+            // Append the cells of the polyline (n points); false if it meets a blocked cell. As
+            // segment() for each segment, with each point's centre() test made once.
+            bool polyline(const double *pts, int64_t n)
+            {
+                Cell a{0, 0}, b{0, 0};
+                bool ca = centre(pts[0], pts[1], a);
+                for (int64_t i = 0; i + 1 < n; ++i, a = b, ca = cb)
+                {
+                    cb = centre(pts[2 * i + 2], pts[2 * i + 3], b);
+                    const double *q = pts + 2 * i;
+                    if (!(ca && cb ? step(a, b, q) : walk(q[0], q[1], q[2], q[3])))
+                        return false;
+                }
+                return true;
+            }
+
             // Append the cells of the segment (x0, y0)-(x1, y1); false if it meets a blocked cell.
             bool segment(double x0, double y0, double x1, double y1)
             {
-                {  // a search path's step between the centres of two neighbouring cells (most
-                   // segments of an A* path): the walk below gives exactly these cells
-                    // v - 1/2 integral (a cell centre): then it is its cell's index (no floor call)
-                    const double fx0 = x0 - 0.5, fy0 = y0 - 0.5, fx1 = x1 - 0.5, fy1 = y1 - 0.5;
-                    const double dc = fx1 - fx0, dr = fy1 - fy0;
-                    if (std::abs(dc) <= 1.0 && std::abs(dr) <= 1.0 && (dc != 0.0 || dr != 0.0) &&
-                        std::abs(fx0) < 1e9 && std::abs(fy0) < 1e9 && std::abs(fx1) < 1e9 && std::abs(fy1) < 1e9 &&
-                        fx0 == static_cast<double>(static_cast<int64_t>(fx0)) &&
-                        fy0 == static_cast<double>(static_cast<int64_t>(fy0)) &&
-                        fx1 == static_cast<double>(static_cast<int64_t>(fx1)) &&
-                        fy1 == static_cast<double>(static_cast<int64_t>(fy1)))
-                    {
-                        const Cell a{static_cast<int32_t>(fx0), static_cast<int32_t>(fy0)};
-                        const Cell b{static_cast<int32_t>(fx1), static_cast<int32_t>(fy1)};
-                        if (!free_cell(g_, a) || !free_cell(g_, b))
-                            return false;
-                        if (chain.empty())
-                            chain.push_back(a);
-                        else if (!connect(chain.back(), a))
-                            return false;
-                        return connect(a, b);  // a diagonal step via a free side cell (none: a pinch)
-                    }
-                }
+                Cell a, b;
+                const double q[4] = {x0, y0, x1, y1};
+                if (centre(x0, y0, a) && centre(x1, y1, b))
+                    return step(a, b, q);
+                return walk(x0, y0, x1, y1);
+            }
+
+          private:
+            bool cb = false;  // (polyline's)
+
+            // segment() q (x0, y0, x1, y1) between the centres of cells a and b
+            bool step(const Cell &a, const Cell &b, const double *q)
+            {
+                const int dc = b.c - a.c, dr = b.r - a.r;
+                if (!(std::abs(dc) <= 1 && std::abs(dr) <= 1 && (dc != 0 || dr != 0)))
+                    return walk(q[0], q[1], q[2], q[3]);
+                // a search path's step between the centres of two neighbouring cells (most segments
+                // of an A* path): the walk gives exactly these cells
+                if (!free_cell(g_, a) || !free_cell(g_, b))
+                    return false;
+                if (chain.empty())
+                    chain.push_back(a);
+                else if (!connect(chain.back(), a))
+                    return false;
+                return connect(a, b);  // a diagonal step via a free side cell (none: a pinch)
+            }
+
+            // segment()'s general case: the cells the segment passes through, walked
+            bool walk(double x0, double y0, double x1, double y1)
+            {
                 x0 = snap(x0), y0 = snap(y0), x1 = snap(x1), y1 = snap(y1);
                 const double dx = x1 - x0, dy = y1 - y0;
                 if (dx == 0.0 && dy == 0.0)
@@ -210,7 +244,6 @@ namespace oia
                 return false;  // pragma: no cover - the guard is never reached
             }
 
-          private:
             const GridView &g_;
 
             void push(const Cell &a)
@@ -992,9 +1025,8 @@ namespace oia
             // short polylines; fresh vectors each time cost more than the pulls themselves)
             PullWork &w = pull_work();
             CorridorBuilder b(g, w.chain);
-            for (int64_t i = 0; i + 1 < n; ++i)
-                if (!b.segment(pts[2 * i], pts[2 * i + 1], pts[2 * i + 2], pts[2 * i + 3]))
-                    return TautStatus::Blocked;
+            if (!b.polyline(pts, n))
+                return TautStatus::Blocked;
             if (b.chain.empty())  // every segment has zero length
                 return TautStatus::Degenerate;
             if (map != nullptr)
