@@ -1620,6 +1620,7 @@ namespace oia
             std::vector<double> u, paper, taut_a, taut_p, cand;
             std::vector<int64_t> word_a, word_p;  // homotopy words of the A* and paper paths
             std::vector<int32_t> ids_a;  // run ids of the A* path's corridor (loops cut)
+            std::vector<int32_t> ids_0;  // of the first run search's corridor
             RunWork run;
         };
 
@@ -1721,19 +1722,42 @@ namespace oia
             const Pt s{u[0], u[1]}, t{u[2 * n - 2], u[2 * n - 1]};
             int32_t rs = -1, rt = -1;
             const bool ends = run_at(map, s, rs) && run_at(map, t, rt);  // (the same for both searches)
-            // the fast queue (one entry per node, flat while small) or the reference one (a lazy binary heap)
+            // the fast queue (flat while small) or the reference one (a lazy binary heap)
             auto search = [&](const Pt &from, const Pt &to, int32_t ra, int32_t rb) {
                 return fast != nullptr ? run_search(map, w.run, w.run.queue, from, to, ra, rb)
                                        : run_search(map, w.run, w.run.heap, from, to, ra, rb);
+            };
+            // Exact funnels: s and t multiples of 1/2 and every coordinate below 2^16 (a search path's
+            // ends on a grid of unit cells): the funnel's points are those halves and integer portal
+            // ends, so its cross products (multiples of 1/4 below 2^34) and comparisons are exact,
+            // and it gives the one shortest path through the portals with exact tests, from either
+            // end (drop_straight then keeps exactly its bends: a cross product of halves is 0 or at
+            // least 1/4, above 1e-12 la lb for lengths below 2^17). The pull of a corridor from t is
+            // then, reversed, bit for bit its pull from s: a second search's corridor that is the
+            // A* path's or the first search's, reversed, is not pulled again.
+            auto half = [](double v) { return std::abs(v) < 65536.0 && 2.0 * v == floor_of(2.0 * v); };
+            const bool exact = fast != nullptr && half(s.x) && half(s.y) && half(t.x) && half(t.y) &&
+                               g.cols < 65536 && g.rows < 65536;
+            double len_0 = -1.0;  // the first search's pull (-1: none)
+            auto reversed_is = [&](const std::vector<int32_t> &ids) {
+                return w.run.ids.size() == ids.size() && std::equal(w.run.ids.rbegin(), w.run.ids.rend(), ids.begin());
             };
             for (int dir = 0; ends && dir < RUN_SEARCHES; ++dir)
             {
                 if (!(dir == 0 ? search(s, t, rs, rt) : search(t, s, rt, rs)))
                     continue;
+                double same = -1.0;  // the length of this corridor's pull, known (-1: not known)
                 if (dir == 0 && fast != nullptr && len_a >= 0.0 && w.run.ids == w.ids_a)
-                {  // the A* path's corridor: the same portals from the same s to t, so the same pull
-                   // as the A* path's (length len_a >= best_len: never kept), not repeated
-                    out.runs = out.runs < 0 ? len_a * resolution : std::min(out.runs, len_a * resolution);
+                    same = len_a;  // the A* path's corridor: the same portals from the same s to t
+                else if (dir == 1 && exact && len_a >= 0.0 && reversed_is(w.ids_a))
+                    same = len_a;
+                else if (dir == 1 && exact && len_0 >= 0.0 && reversed_is(w.ids_0))
+                    same = len_0;
+                if (same >= 0.0)
+                {  // the same pull as that candidate's (its length >= best_len: never kept), not repeated
+                    out.runs = out.runs < 0 ? same * resolution : std::min(out.runs, same * resolution);
+                    if (dir == 0)
+                        w.ids_0 = w.run.ids, len_0 = same;
                     continue;
                 }
                 if (!(dir == 0 ? corridor_pull(w.run, s, t, cand) : corridor_pull(w.run, t, s, cand)))
@@ -1745,6 +1769,8 @@ namespace oia
                         std::swap(cand[2 * i], cand[2 * (np - 1 - i)]), std::swap(cand[2 * i + 1], cand[2 * (np - 1 - i) + 1]);
                 }
                 const double len = length_of(cand);
+                if (dir == 0 && exact)
+                    w.ids_0 = w.run.ids, len_0 = len;
                 out.runs = out.runs < 0 ? len * resolution : std::min(out.runs, len * resolution);
                 if (len < best_len)
                 {  // `cand` becomes the best; the buffer it replaces is the next candidate's
