@@ -4,10 +4,11 @@ The fast ways (``TautMap.stage(..., reference=False)``, what the pipeline runs):
 their runs up in the TautMap (run ids, stamped chain positions) instead of scanning rows and
 hashing; the flips' hull bound merges the two path points into the island's presorted hull
 instead of sorting; the run-search candidate whose corridor is the A* path's own is not pulled
-a second time, nor (when the funnels are exact: ends on halves, a grid below 2^16 cells a side) the
-second search's corridor when it is the A* path's or the first search's, reversed; the run
-searches' queue scans up to 32 unordered items instead of keeping a binary heap. The reference ways (``reference=True``) are the plain ones. Everything the stage
-returns (path, source, candidate lengths, flips, checks) must be bit-identical.
+a second time, nor (when the funnels are exact: ends on halves, a grid below 2^16 cells a side)
+the second search's corridor when it is the A* path's or the first search's, reversed; the run
+searches' queue scans up to 64 unordered items instead of keeping a binary heap. The reference
+ways (``reference=True``) are the plain ones. Everything the stage returns (path, source,
+candidate lengths, flips, checks) must be bit-identical.
 """
 
 from __future__ import annotations

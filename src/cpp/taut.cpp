@@ -1424,7 +1424,7 @@ namespace oia
         // of the search.
         struct RunQueue
         {
-            static constexpr size_t FLAT = 32;
+            static constexpr size_t FLAT = 64;
             std::vector<double> fs;  // flat: f and node of each entry
             std::vector<int32_t> ids;
             size_t n = 0;  // flat entries
