@@ -1113,6 +1113,24 @@ namespace oia
         return false;
     }
 
+    bool TautMap::island_near(double x0, double y0, double x1, double y1) const
+    {
+        if (!(x0 <= x1 && y0 <= y1))  // (NaN)
+            return island_within(boxes.data(), islands(), x0, y0, x1, y1);
+        // a box column c meets [x0, x1] iff c + 1 >= x0 and c <= x1 (as island_within): ceil(x0) - 1 <= c
+        // <= floor(x1); the boxes lie inside the grid, so the range is clamped to it
+        const int64_t cols = grid.cols, rows = grid.rows;
+        const double c0 = std::max(-floor_of(-x0) - 1.0, 0.0), c1 = std::min(floor_of(x1), static_cast<double>(cols - 1));
+        const double r0 = std::max(-floor_of(-y0) - 1.0, 0.0), r1 = std::min(floor_of(y1), static_cast<double>(rows - 1));
+        if (!(c0 <= c1 && r0 <= r1))
+            return false;
+        const int64_t a = static_cast<int64_t>(c0), b = static_cast<int64_t>(c1) + 1;
+        const int64_t lo = static_cast<int64_t>(r0), hi = static_cast<int64_t>(r1) + 1;
+        const int32_t *S = box_cover.data();
+        const int64_t w = cols + 1;
+        return S[hi * w + b] - S[lo * w + b] - S[hi * w + a] + S[lo * w + a] > 0;
+    }
+
     TautMap::TautMap(const uint8_t *occupied, int64_t cols, int64_t rows)
       : occ(occupied, occupied + cols * rows), grid(occ.data(), cols, rows), radius(grid)
     {
@@ -1200,6 +1218,34 @@ namespace oia
                         top = r;
                     vrun_top[static_cast<size_t>(r * cols + c)] = static_cast<int32_t>(top);
                 }
+        }
+        // the cells inside some island box, summed (island_near)
+        {
+            const int64_t w = cols + 1;
+            std::vector<int32_t> mark(static_cast<size_t>((rows + 1) * w), 0);  // 2-D differences
+            for (size_t q = 0; q + 3 < boxes.size(); q += 4)
+            {
+                const int64_t a = boxes[q], r = boxes[q + 1], b = boxes[q + 2] + 1, e = boxes[q + 3] + 1;
+                ++mark[static_cast<size_t>(r * w + a)], --mark[static_cast<size_t>(r * w + b)];
+                --mark[static_cast<size_t>(e * w + a)], ++mark[static_cast<size_t>(e * w + b)];
+            }
+            for (int64_t r = 0; r < rows; ++r)  // the boxes' cover counts, then 0 / 1
+                for (int64_t c = 0; c < cols; ++c)
+                {
+                    int32_t &m = mark[static_cast<size_t>(r * w + c)];
+                    if (r > 0)
+                        m += mark[static_cast<size_t>((r - 1) * w + c)];
+                    if (c > 0)
+                        m += mark[static_cast<size_t>(r * w + c - 1)];
+                    if (r > 0 && c > 0)
+                        m -= mark[static_cast<size_t>((r - 1) * w + c - 1)];
+                }
+            box_cover.assign(static_cast<size_t>((rows + 1) * w), 0);
+            for (int64_t r = 0; r < rows; ++r)
+                for (int64_t c = 0; c < cols; ++c)
+                    box_cover[static_cast<size_t>((r + 1) * w + c + 1)] =
+                        (mark[static_cast<size_t>(r * w + c)] > 0 ? 1 : 0) + box_cover[static_cast<size_t>(r * w + c + 1)] +
+                        box_cover[static_cast<size_t>((r + 1) * w + c)] - box_cover[static_cast<size_t>(r * w + c)];
         }
         // the runs, row by row
         run_of.assign(static_cast<size_t>(cols * rows), -1);
@@ -1662,7 +1708,8 @@ namespace oia
             out.length = length_of(out.path);
             return TautStatus::Ok;
         }
-        const bool near = island_within(map.boxes.data(), map.islands(), x0, y0, x1, y1);
+        const bool near = fast != nullptr ? map.island_near(x0, y0, x1, y1)
+                                          : island_within(map.boxes.data(), map.islands(), x0, y0, x1, y1);
         std::vector<double> &paper = w.paper;
         paper.clear();
         if (near)

@@ -150,7 +150,13 @@ namespace oia
         std::vector<int32_t> ray_start, ray_id, vrun_top;
         std::vector<double> ray_y;
         std::vector<uint8_t> ray_down;
+        /// Summed-area table of the cells inside some island box ((rows + 1) x (cols + 1): entry
+        /// (r, c) counts those in rows < r, cols < c): island_near in O(1).
+        std::vector<int32_t> box_cover;
         int64_t islands() const { return static_cast<int64_t>(boxes.size() / 4); }
+        /// island_within(boxes, islands(), x0, y0, x1, y1), by the table: an island box meets the box
+        /// [x0, x1] x [y0, y1] iff they share a cell (columns ceil(x0) - 1 .. floor(x1), rows the same).
+        bool island_near(double x0, double y0, double x1, double y1) const;
     };
 
     /// The reduced homotopy word of a polyline (n points, cell units) on the map: the sequence of
