@@ -707,7 +707,7 @@ namespace oia
         // counter-clockwise and closed, into h.
         inline bool xy_before(const Pt &a, const Pt &b) { return a.x < b.x || (a.x == b.x && a.y < b.y); }
 
-        double hull_perimeter_sorted(const std::vector<Pt> &pts, std::vector<Pt> &h);
+        double hull_perimeter_sorted(const std::vector<Pt> &pts, std::vector<Pt> &h, bool trim = true);
 
         double hull_perimeter(std::vector<Pt> &pts, std::vector<Pt> &h)
         {
@@ -715,13 +715,15 @@ namespace oia
             return hull_perimeter_sorted(pts, h);
         }
 
-        // hull_perimeter of points already sorted by (x, y) (xy_before)
-        double hull_perimeter_sorted(const std::vector<Pt> &pts, std::vector<Pt> &h)
+        // hull_perimeter of points already sorted by (x, y) (xy_before); trim false: h keeps its
+        // size (at least 2 n; only the perimeter is wanted: no refill of h's storage next time)
+        double hull_perimeter_sorted(const std::vector<Pt> &pts, std::vector<Pt> &h, bool trim)
         {
             const size_t n = pts.size();
             if (n < 2)
                 return 0.0;
-            h.assign(2 * n, Pt{0.0, 0.0});
+            if (h.size() < 2 * n)  // (every entry read below is written first)
+                h.resize(2 * n);
             size_t k = 0;
             for (size_t i = 0; i < n; ++i)
             {
@@ -735,7 +737,8 @@ namespace oia
                     --k;
                 h[k++] = pts[i];
             }
-            h.resize(k);  // closed: h[k - 1] == h[0]
+            if (trim)
+                h.resize(k);  // closed: h[k - 1] == h[0]
             double per = 0.0;
             for (size_t i = 0; i + 1 < k; ++i)
                 per += dist(h[i + 1].x - h[i].x, h[i + 1].y - h[i].y);
@@ -851,7 +854,7 @@ namespace oia
                         hpts.push_back(hi);
                         for (; k < k1; ++k)
                             hpts.push_back(hull_pt(k));
-                        perimeter = hull_perimeter_sorted(hpts, hbuf);
+                        perimeter = hull_perimeter_sorted(hpts, hbuf, false);
                     }
                     else
                     {
