@@ -20,7 +20,7 @@ import pytest
 from conftest import scenario_queries
 
 from ompl_improved_astar import GridSegmentChecker, OccupancyGrid, astar, taut
-from ompl_improved_astar.errors import InputError
+from ompl_improved_astar.errors import InputError, QueryError
 from ompl_improved_astar.taut import taut_prune, taut_stage_path
 
 
@@ -110,3 +110,31 @@ def test_stage_path_array_is_the_stage_path():
     assert len(seen) > 50 and not any(np.shares_memory(a, b) for a, b in zip(seen, seen[1:]))
     # a stage without a path gives None
     assert tm.stage_path(np.array([[1.5, 1.5]]), ox, oy, res, 2, True, taut.MAX_FLIPS)[0] is None
+
+
+def test_fast_stage_is_the_reference_stage_from_half_points():
+    # ends on halves (lattice points, grid lines, cell centres): the funnels are exact, and the fast
+    # stage does not pull a second run search's corridor again when it is the A* path's or the first
+    # search's reversed; it must still give the reference stage's bits (the run candidates' length too)
+    rng = np.random.default_rng(29)
+    compared = same_runs = 0
+    for _ in range(6):
+        rows, cols = (int(v) for v in rng.integers(16, 40, size=2))
+        occ = rng.random((rows, cols)) < 0.25
+        grid = OccupancyGrid(occ)
+        tm = taut._taut_map(grid)
+        for _ in range(60):
+            s, g = (rng.integers(0, 2 * np.array([cols, rows]) + 1) / 2.0 for _ in range(2))
+            try:
+                res = astar(grid, s, g)
+            except QueryError:  # an end in an obstacle
+                continue
+            if not res.found or len(res.path) < 3:
+                continue
+            p = np.ascontiguousarray(res.path)
+            fast = tm.stage(p, 0.0, 0.0, 1.0, 2, True, taut.MAX_FLIPS)
+            ref = tm.stage(p, 0.0, 0.0, 1.0, 2, True, taut.MAX_FLIPS, reference=True)
+            assert np.array_equal(fast[0], ref[0]) and fast[1:] == ref[1:], (s, g)
+            compared += 1
+            same_runs += ref[7] == ref[4] >= 0.0
+    assert compared > 100 and same_runs > 10
