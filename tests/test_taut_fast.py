@@ -4,9 +4,13 @@ The fast ways (``TautMap.stage(..., reference=False)``, what the pipeline runs):
 their runs up in the TautMap (run ids, stamped chain positions) instead of scanning rows and
 hashing; the flips' hull bound merges the two path points into the island's presorted hull
 instead of sorting; the run-search candidate whose corridor is the A* path's own is not pulled
-a second time; the run searches' queue scans up to 32 unordered items instead of keeping a
-binary heap. The reference ways (``reference=True``) are the plain ones. Everything the stage
-returns (path, source, candidate lengths, flips, checks) must be bit-identical.
+a second time, nor (when the funnels are exact: ends on halves, a grid below 2^16 cells a side)
+the second search's corridor when it is the A* path's or the first search's, reversed; the run
+searches' queue scans up to 64 unordered items instead of keeping a binary heap; whether an island
+lies within the path's box is one look-up in a summed-area table of the island boxes instead of a
+scan of the boxes. The reference
+ways (``reference=True``) are the plain ones. Everything the stage returns (path, source,
+candidate lengths, flips, checks) must be bit-identical.
 """
 
 from __future__ import annotations
@@ -16,7 +20,7 @@ import pytest
 from conftest import scenario_queries
 
 from ompl_improved_astar import GridSegmentChecker, OccupancyGrid, astar, taut
-from ompl_improved_astar.errors import InputError
+from ompl_improved_astar.errors import InputError, QueryError
 from ompl_improved_astar.taut import taut_prune, taut_stage_path
 
 
@@ -86,3 +90,51 @@ def test_fast_stage_is_the_reference_stage_off_the_unit_lattice():
         assert np.array_equal(fast[0], ref[0]) and fast[1:] == ref[1:]
         compared += 1
     assert compared > 200
+
+
+def test_stage_path_array_is_the_stage_path():
+    # stage_path builds its array itself (numpy.empty, filled in place): the same values and shape as
+    # stage()'s path, a writable float64 (k, 2) array of its own (no view of a shared buffer)
+    grid, queries = scenario_queries("random-32-32-20.map", "random-32-32-20-random-1.scen", 4)
+    tm = taut._taut_map(grid)
+    ox, oy, res = float(grid.origin[0]), float(grid.origin[1]), float(grid.resolution)
+    seen = []
+    for s, g in queries:
+        p = np.ascontiguousarray(astar(grid, s, g).path)
+        path, checks = tm.stage_path(p, ox, oy, res, 2, True, taut.MAX_FLIPS)
+        full = tm.stage(p, ox, oy, res, 2, True, taut.MAX_FLIPS)
+        assert type(path) is np.ndarray and path.dtype == np.float64 and path.shape == full[0].shape
+        assert path.flags.c_contiguous and path.flags.writeable and path.flags.owndata
+        assert path.tobytes() == full[0].tobytes() and checks == full[9]
+        seen.append(path)
+    assert len(seen) > 50 and not any(np.shares_memory(a, b) for a, b in zip(seen, seen[1:]))
+    # a stage without a path gives None
+    assert tm.stage_path(np.array([[1.5, 1.5]]), ox, oy, res, 2, True, taut.MAX_FLIPS)[0] is None
+
+
+def test_fast_stage_is_the_reference_stage_from_half_points():
+    # ends on halves (lattice points, grid lines, cell centres): the funnels are exact, and the fast
+    # stage does not pull a second run search's corridor again when it is the A* path's or the first
+    # search's reversed; it must still give the reference stage's bits (the run candidates' length too)
+    rng = np.random.default_rng(29)
+    compared = same_runs = 0
+    for _ in range(6):
+        rows, cols = (int(v) for v in rng.integers(16, 40, size=2))
+        occ = rng.random((rows, cols)) < 0.25
+        grid = OccupancyGrid(occ)
+        tm = taut._taut_map(grid)
+        for _ in range(60):
+            s, g = (rng.integers(0, 2 * np.array([cols, rows]) + 1) / 2.0 for _ in range(2))
+            try:
+                res = astar(grid, s, g)
+            except QueryError:  # an end in an obstacle
+                continue
+            if not res.found or len(res.path) < 3:
+                continue
+            p = np.ascontiguousarray(res.path)
+            fast = tm.stage(p, 0.0, 0.0, 1.0, 2, True, taut.MAX_FLIPS)
+            ref = tm.stage(p, 0.0, 0.0, 1.0, 2, True, taut.MAX_FLIPS, reference=True)
+            assert np.array_equal(fast[0], ref[0]) and fast[1:] == ref[1:], (s, g)
+            compared += 1
+            same_runs += ref[7] == ref[4] >= 0.0
+    assert compared > 100 and same_runs > 10

@@ -46,13 +46,39 @@ namespace oia
         // Euclidean length (no overflow care needed at grid scale: cheaper than std::hypot)
         inline double dist(double dx, double dy) { return std::sqrt(dx * dx + dy * dy); }
 
+        // std::floor and std::round, bit for bit (signed zeros included), inline: for the build's
+        // baseline x86-64 both are calls into libm (no SSE4.1 roundsd), which cost the homotopy words
+        // and the corridor walks more than their arithmetic
+        constexpr double EXACT_INTEGERS = 4503599627370496.0;  // 2^52: beyond, every double is an integer
+        inline double floor_of(double v)
+        {
+            if (!(std::abs(v) < EXACT_INTEGERS))  // (NaN, infinities, large values)
+                return std::floor(v);
+            double t = static_cast<double>(static_cast<int64_t>(v));  // v truncated
+            if (t > v)
+                t -= 1.0;
+            return std::copysign(t, v);  // (the result has v's sign: -0.0 stays -0.0)
+        }
+        inline double round_of(double v)
+        {
+            if (!(std::abs(v) < EXACT_INTEGERS))
+                return std::round(v);
+            double t = static_cast<double>(static_cast<int64_t>(v));
+            const double d = v - t;  // (exact: the fraction)
+            if (d >= 0.5)
+                t += 1.0;
+            else if (d <= -0.5)
+                t -= 1.0;
+            return std::copysign(t, v);  // halves away from zero; -0.3 gives -0.0
+        }
+
         inline double snap(double v)
         {
-            const double r = std::round(v);
+            const double r = round_of(v);
             return std::abs(v - r) <= SNAP_EPS ? r : v;
         }
 
-        inline bool integral(double v) { return v == std::floor(v); }
+        inline bool integral(double v) { return v == floor_of(v); }
 
         inline bool free_cell(const GridView &g, const Cell &a) { return g.free(a.c, a.r); }
 
@@ -65,32 +91,66 @@ namespace oia
 
             std::vector<Cell> &chain;
 
+            // (x, y) is a cell's centre (x - 1/2 and y - 1/2 integral, not huge): its cell into c
+            static bool centre(double x, double y, Cell &c)
+            {
+                const double fx = x - 0.5, fy = y - 0.5;
+                if (!(std::abs(fx) < 1e9 && std::abs(fy) < 1e9 && fx == static_cast<double>(static_cast<int64_t>(fx)) &&
+                      fy == static_cast<double>(static_cast<int64_t>(fy))))
+                    return false;
+                c = {static_cast<int32_t>(fx), static_cast<int32_t>(fy)};
+                return true;
+            }
+
+            // Append the cells of the polyline (n points); false if it meets a blocked cell. As
+            // segment() for each segment, with each point's centre() test made once.
+            bool polyline(const double *pts, int64_t n)
+            {
+                Cell a{0, 0}, b{0, 0};
+                bool ca = centre(pts[0], pts[1], a);
+                for (int64_t i = 0; i + 1 < n; ++i, a = b, ca = cb)
+                {
+                    cb = centre(pts[2 * i + 2], pts[2 * i + 3], b);
+                    const double *q = pts + 2 * i;
+                    if (!(ca && cb ? step(a, b, q) : walk(q[0], q[1], q[2], q[3])))
+                        return false;
+                }
+                return true;
+            }
+
             // Append the cells of the segment (x0, y0)-(x1, y1); false if it meets a blocked cell.
             bool segment(double x0, double y0, double x1, double y1)
             {
-                {  // a search path's step between the centres of two neighbouring cells (most
-                   // segments of an A* path): the walk below gives exactly these cells
-                    // v - 1/2 integral (a cell centre): then it is its cell's index (no floor call)
-                    const double fx0 = x0 - 0.5, fy0 = y0 - 0.5, fx1 = x1 - 0.5, fy1 = y1 - 0.5;
-                    const double dc = fx1 - fx0, dr = fy1 - fy0;
-                    if (std::abs(dc) <= 1.0 && std::abs(dr) <= 1.0 && (dc != 0.0 || dr != 0.0) &&
-                        std::abs(fx0) < 1e9 && std::abs(fy0) < 1e9 && std::abs(fx1) < 1e9 && std::abs(fy1) < 1e9 &&
-                        fx0 == static_cast<double>(static_cast<int64_t>(fx0)) &&
-                        fy0 == static_cast<double>(static_cast<int64_t>(fy0)) &&
-                        fx1 == static_cast<double>(static_cast<int64_t>(fx1)) &&
-                        fy1 == static_cast<double>(static_cast<int64_t>(fy1)))
-                    {
-                        const Cell a{static_cast<int32_t>(fx0), static_cast<int32_t>(fy0)};
-                        const Cell b{static_cast<int32_t>(fx1), static_cast<int32_t>(fy1)};
-                        if (!free_cell(g_, a) || !free_cell(g_, b))
-                            return false;
-                        if (chain.empty())
-                            chain.push_back(a);
-                        else if (!connect(chain.back(), a))
-                            return false;
-                        return connect(a, b);  // a diagonal step via a free side cell (none: a pinch)
-                    }
-                }
+                Cell a, b;
+                const double q[4] = {x0, y0, x1, y1};
+                if (centre(x0, y0, a) && centre(x1, y1, b))
+                    return step(a, b, q);
+                return walk(x0, y0, x1, y1);
+            }
+
+          private:
+            bool cb = false;  // (polyline's)
+
+            // segment() q (x0, y0, x1, y1) between the centres of cells a and b
+            bool step(const Cell &a, const Cell &b, const double *q)
+            {
+                const int dc = b.c - a.c, dr = b.r - a.r;
+                if (!(std::abs(dc) <= 1 && std::abs(dr) <= 1 && (dc != 0 || dr != 0)))
+                    return walk(q[0], q[1], q[2], q[3]);
+                // a search path's step between the centres of two neighbouring cells (most segments
+                // of an A* path): the walk gives exactly these cells
+                if (!free_cell(g_, a) || !free_cell(g_, b))
+                    return false;
+                if (chain.empty())
+                    chain.push_back(a);
+                else if (!connect(chain.back(), a))
+                    return false;
+                return connect(a, b);  // a diagonal step via a free side cell (none: a pinch)
+            }
+
+            // segment()'s general case: the cells the segment passes through, walked
+            bool walk(double x0, double y0, double x1, double y1)
+            {
                 x0 = snap(x0), y0 = snap(y0), x1 = snap(x1), y1 = snap(y1);
                 const double dx = x1 - x0, dy = y1 - y0;
                 if (dx == 0.0 && dy == 0.0)
@@ -184,7 +244,6 @@ namespace oia
                 return false;  // pragma: no cover - the guard is never reached
             }
 
-          private:
             const GridView &g_;
 
             void push(const Cell &a)
@@ -210,7 +269,7 @@ namespace oia
                         cs[nc++] = k - 1, cs[nc++] = k;
                 }
                 else
-                    cs[nc++] = static_cast<int32_t>(std::floor(x));
+                    cs[nc++] = static_cast<int32_t>(floor_of(x));
                 if (integral(y))
                 {
                     const int32_t k = static_cast<int32_t>(y);
@@ -222,7 +281,7 @@ namespace oia
                         rs[nr++] = k - 1, rs[nr++] = k;
                 }
                 else
-                    rs[nr++] = static_cast<int32_t>(std::floor(y));
+                    rs[nr++] = static_cast<int32_t>(floor_of(y));
                 int best = -1;
                 for (int i = 0; i < nc; ++i)
                     for (int j = 0; j < nr; ++j)
@@ -648,7 +707,7 @@ namespace oia
         // counter-clockwise and closed, into h.
         inline bool xy_before(const Pt &a, const Pt &b) { return a.x < b.x || (a.x == b.x && a.y < b.y); }
 
-        double hull_perimeter_sorted(const std::vector<Pt> &pts, std::vector<Pt> &h);
+        double hull_perimeter_sorted(const std::vector<Pt> &pts, std::vector<Pt> &h, bool trim = true);
 
         double hull_perimeter(std::vector<Pt> &pts, std::vector<Pt> &h)
         {
@@ -656,13 +715,15 @@ namespace oia
             return hull_perimeter_sorted(pts, h);
         }
 
-        // hull_perimeter of points already sorted by (x, y) (xy_before)
-        double hull_perimeter_sorted(const std::vector<Pt> &pts, std::vector<Pt> &h)
+        // hull_perimeter of points already sorted by (x, y) (xy_before); trim false: h keeps its
+        // size (at least 2 n; only the perimeter is wanted: no refill of h's storage next time)
+        double hull_perimeter_sorted(const std::vector<Pt> &pts, std::vector<Pt> &h, bool trim)
         {
             const size_t n = pts.size();
             if (n < 2)
                 return 0.0;
-            h.assign(2 * n, Pt{0.0, 0.0});
+            if (h.size() < 2 * n)  // (every entry read below is written first)
+                h.resize(2 * n);
             size_t k = 0;
             for (size_t i = 0; i < n; ++i)
             {
@@ -676,7 +737,8 @@ namespace oia
                     --k;
                 h[k++] = pts[i];
             }
-            h.resize(k);  // closed: h[k - 1] == h[0]
+            if (trim)
+                h.resize(k);  // closed: h[k - 1] == h[0]
             double per = 0.0;
             for (size_t i = 0; i + 1 < k; ++i)
                 per += dist(h[i + 1].x - h[i].x, h[i + 1].y - h[i].y);
@@ -739,7 +801,7 @@ namespace oia
             for (size_t i = 1; i + 1 < P.size(); ++i)
             {
                 const double vx = P[i].x, vy = P[i].y;
-                if (vx != std::floor(vx) || vy != std::floor(vy))
+                if (vx != floor_of(vx) || vy != floor_of(vy))
                     continue;
                 const int64_t x = static_cast<int64_t>(vx), y = static_cast<int64_t>(vy);
                 const int64_t around[4][2] = {{x - 1, y - 1}, {x, y - 1}, {x - 1, y}, {x, y}};
@@ -792,7 +854,7 @@ namespace oia
                         hpts.push_back(hi);
                         for (; k < k1; ++k)
                             hpts.push_back(hull_pt(k));
-                        perimeter = hull_perimeter_sorted(hpts, hbuf);
+                        perimeter = hull_perimeter_sorted(hpts, hbuf, false);
                     }
                     else
                     {
@@ -966,9 +1028,8 @@ namespace oia
             // short polylines; fresh vectors each time cost more than the pulls themselves)
             PullWork &w = pull_work();
             CorridorBuilder b(g, w.chain);
-            for (int64_t i = 0; i + 1 < n; ++i)
-                if (!b.segment(pts[2 * i], pts[2 * i + 1], pts[2 * i + 2], pts[2 * i + 3]))
-                    return TautStatus::Blocked;
+            if (!b.polyline(pts, n))
+                return TautStatus::Blocked;
             if (b.chain.empty())  // every segment has zero length
                 return TautStatus::Degenerate;
             if (map != nullptr)
@@ -1053,6 +1114,24 @@ namespace oia
                 return true;
         }
         return false;
+    }
+
+    bool TautMap::island_near(double x0, double y0, double x1, double y1) const
+    {
+        if (!(x0 <= x1 && y0 <= y1))  // (NaN)
+            return island_within(boxes.data(), islands(), x0, y0, x1, y1);
+        // a box column c meets [x0, x1] iff c + 1 >= x0 and c <= x1 (as island_within): ceil(x0) - 1 <= c
+        // <= floor(x1); the boxes lie inside the grid, so the range is clamped to it
+        const int64_t cols = grid.cols, rows = grid.rows;
+        const double c0 = std::max(-floor_of(-x0) - 1.0, 0.0), c1 = std::min(floor_of(x1), static_cast<double>(cols - 1));
+        const double r0 = std::max(-floor_of(-y0) - 1.0, 0.0), r1 = std::min(floor_of(y1), static_cast<double>(rows - 1));
+        if (!(c0 <= c1 && r0 <= r1))
+            return false;
+        const int64_t a = static_cast<int64_t>(c0), b = static_cast<int64_t>(c1) + 1;
+        const int64_t lo = static_cast<int64_t>(r0), hi = static_cast<int64_t>(r1) + 1;
+        const int32_t *S = box_cover.data();
+        const int64_t w = cols + 1;
+        return S[hi * w + b] - S[lo * w + b] - S[hi * w + a] + S[lo * w + a] > 0;
     }
 
     TautMap::TautMap(const uint8_t *occupied, int64_t cols, int64_t rows)
@@ -1143,6 +1222,34 @@ namespace oia
                     vrun_top[static_cast<size_t>(r * cols + c)] = static_cast<int32_t>(top);
                 }
         }
+        // the cells inside some island box, summed (island_near)
+        {
+            const int64_t w = cols + 1;
+            std::vector<int32_t> mark(static_cast<size_t>((rows + 1) * w), 0);  // 2-D differences
+            for (size_t q = 0; q + 3 < boxes.size(); q += 4)
+            {
+                const int64_t a = boxes[q], r = boxes[q + 1], b = boxes[q + 2] + 1, e = boxes[q + 3] + 1;
+                ++mark[static_cast<size_t>(r * w + a)], --mark[static_cast<size_t>(r * w + b)];
+                --mark[static_cast<size_t>(e * w + a)], ++mark[static_cast<size_t>(e * w + b)];
+            }
+            for (int64_t r = 0; r < rows; ++r)  // the boxes' cover counts, then 0 / 1
+                for (int64_t c = 0; c < cols; ++c)
+                {
+                    int32_t &m = mark[static_cast<size_t>(r * w + c)];
+                    if (r > 0)
+                        m += mark[static_cast<size_t>((r - 1) * w + c)];
+                    if (c > 0)
+                        m += mark[static_cast<size_t>(r * w + c - 1)];
+                    if (r > 0 && c > 0)
+                        m -= mark[static_cast<size_t>((r - 1) * w + c - 1)];
+                }
+            box_cover.assign(static_cast<size_t>((rows + 1) * w), 0);
+            for (int64_t r = 0; r < rows; ++r)
+                for (int64_t c = 0; c < cols; ++c)
+                    box_cover[static_cast<size_t>((r + 1) * w + c + 1)] =
+                        (mark[static_cast<size_t>(r * w + c)] > 0 ? 1 : 0) + box_cover[static_cast<size_t>(r * w + c + 1)] +
+                        box_cover[static_cast<size_t>((r + 1) * w + c)] - box_cover[static_cast<size_t>(r * w + c)];
+        }
         // the runs, row by row
         run_of.assign(static_cast<size_t>(cols * rows), -1);
         std::vector<int32_t> row_start(static_cast<size_t>(rows + 1), 0);
@@ -1216,11 +1323,11 @@ namespace oia
             const double x0 = pts[2 * i], y0 = pts[2 * i + 1], x1 = pts[2 * i + 2], y1 = pts[2 * i + 3];
             if (x0 == x1)
                 continue;
-            const bool right = x1 > x0;
+            const bool right = x1 > x0, dx1 = x1 - x0 == 1.0 || x1 - x0 == -1.0;
             // the columns c with lo < c + 1/2 <= hi (lo, hi: the smaller and larger x)
             const double lo = right ? x0 : x1, hi = right ? x1 : x0;
-            const int64_t c0 = std::max<int64_t>(static_cast<int64_t>(std::floor(lo - 0.5)) + 1, 0);
-            const int64_t c1 = std::min<int64_t>(static_cast<int64_t>(std::floor(hi - 0.5)), cols - 1);
+            const int64_t c0 = std::max<int64_t>(static_cast<int64_t>(floor_of(lo - 0.5)) + 1, 0);
+            const int64_t c1 = std::min<int64_t>(static_cast<int64_t>(floor_of(hi - 0.5)), cols - 1);
             for (int64_t step = 0; step <= c1 - c0; ++step)
             {
                 const int64_t c = right ? c0 + step : c1 - step;
@@ -1228,9 +1335,10 @@ namespace oia
                 if (b == e)
                     continue;
                 const double xr = static_cast<double>(c) + 0.5;
-                const double y = y0 + (xr - x0) * (y1 - y0) / (x1 - x0);
+                // (a division by +-1, a search path's step, is a multiplication by it: the same bits)
+                const double y = dx1 ? y0 + (xr - x0) * (y1 - y0) * (x1 - x0) : y0 + (xr - x0) * (y1 - y0) / (x1 - x0);
                 // the free cell of column c holding the crossing point (on a grid line: either)
-                const double fy = std::floor(y);
+                const double fy = floor_of(y);
                 int64_t r = static_cast<int64_t>(fy);
                 if (!g.free(c, r))
                 {
@@ -1259,9 +1367,9 @@ namespace oia
 
     namespace
     {
-        // The point of the portal y = py, x in [lo, hi] on the shortest way from p to t
-        // through the portal's line (t reflected when it lies on p's side), clamped.
-        double portal_point(const Pt &p, double py, double lo, double hi, const Pt &t)
+        // The point of the line y = py on the shortest way from p to t through it (t reflected when
+        // it lies on p's side); the point of a portal [lo, hi] on that line is it clamped to [lo, hi].
+        double portal_x(const Pt &p, double py, const Pt &t)
         {
             const double du = py - p.y, dt = py - t.y;
             double x = p.x;
@@ -1270,13 +1378,14 @@ namespace oia
                 const double ty = du * dt < 0.0 ? t.y : 2.0 * py - t.y;  // same side as p: reflect
                 x = p.x + (t.x - p.x) * (py - p.y) / (ty - p.y);
             }
-            return std::min(hi, std::max(lo, x));
+            return x;
         }
+
 
         // The free cell holding point (x, y) (a point on a grid line: one of its cells).
         bool cell_at(const GridView &g, double x, double y, int64_t &c, int64_t &r)
         {
-            const int64_t c0 = static_cast<int64_t>(std::floor(x)), r0 = static_cast<int64_t>(std::floor(y));
+            const int64_t c0 = static_cast<int64_t>(floor_of(x)), r0 = static_cast<int64_t>(floor_of(y));
             const int64_t cs[2] = {c0, integral(x) ? c0 - 1 : c0}, rs[2] = {r0, integral(y) ? r0 - 1 : r0};
             for (int64_t cc : cs)
                 for (int64_t rr : rs)
@@ -1299,11 +1408,9 @@ namespace oia
         };
         constexpr uint32_t CLOSED = 0x80000000u;
 
-        // A min-queue of (f, node), ordered by f then node: a strict order, so it pops the same
-        // sequence as std::push_heap / pop_heap with std::greater on the pair, whatever holds the
-        // items. Up to FLAT items (the searches of small maps) they sit unordered and a pop scans
-        // them (predictable branches: the comparisons of a binary heap are coin flips); beyond, they
-        // become a binary heap (hole-based sifting) for the rest of the search.
+        // The reference queue of the run searches: a binary heap of (f, node) ordered by f then node
+        // (a strict order: any min-queue of these items pops the same sequence), lazy: a node whose
+        // cost drops is pushed again, the stale entries are popped later and skipped (closed).
         struct RunHeap
         {
             struct Item
@@ -1311,25 +1418,13 @@ namespace oia
                 double f;
                 int32_t id;
             };
-            static constexpr size_t FLAT = 32;
             std::vector<Item> items;
-            bool heap = false;
-            size_t flat = FLAT;  // (0: a binary heap from the first item, the reference way)
             static bool before(const Item &a, const Item &b) { return a.f < b.f || (a.f == b.f && a.id < b.id); }
             bool empty() const { return items.empty(); }
-            void clear() { items.clear(), heap = false; }
+            void clear() { items.clear(); }
             void push(double f, int32_t id)
             {
                 items.push_back({f, id});
-                if (!heap)
-                {
-                    if (items.size() <= flat)
-                        return;
-                    heap = true;  // heapify (Floyd), then keep it a heap
-                    for (size_t i = items.size() / 2; i-- > 0;)
-                        sift_down(i, items[i]);
-                    return;
-                }
                 size_t i = items.size() - 1;
                 const Item x{f, id};
                 while (i > 0)
@@ -1344,49 +1439,98 @@ namespace oia
             }
             int32_t pop()
             {
-                if (!heap)
-                {
-                    const size_t n = items.size();
-                    size_t k = 0;
-                    double bf = items[0].f;
-                    int32_t bid = items[0].id;
-                    for (size_t i = 1; i < n; ++i)
-                    {  // (selects, no branches)
-                        const Item c = items[i];
-                        const bool lt = (c.f < bf) | ((c.f == bf) & (c.id < bid));
-                        bf = lt ? c.f : bf, bid = lt ? c.id : bid, k = lt ? i : k;
-                    }
-                    const int32_t top = items[k].id;
-                    items[k] = items.back();
-                    items.pop_back();
-                    return top;
-                }
                 const int32_t top = items[0].id;
                 const Item x = items.back();
                 items.pop_back();
                 if (!items.empty())
-                    sift_down(0, x);
+                {  // x into the hole at the root, sifted down
+                    const size_t n = items.size();
+                    size_t i = 0;
+                    for (;;)
+                    {
+                        size_t c = 2 * i + 1;
+                        if (c >= n)
+                            break;
+                        if (c + 1 < n && before(items[c + 1], items[c]))
+                            ++c;
+                        if (!before(items[c], x))
+                            break;
+                        items[i] = items[c];
+                        i = c;
+                    }
+                    items[i] = x;
+                }
                 return top;
             }
+        };
 
-          private:
-            // put x at hole i and sift it down
-            void sift_down(size_t i, const Item x)
+        // The fast queue of the run searches: the same strict order (f, node), lazy as RunHeap. Up to
+        // FLAT entries (the searches of small maps) they sit unordered, f and node in two arrays, and
+        // a pop scans them: first the least f (four independent minima: no dependency chain, no
+        // branches), then its first entry and the others of that f for a lesser node (predictable
+        // branches; ties are rare). (Kept sorted instead, a push's insertion loop mispredicts: fewer
+        // instructions, more time.) Beyond FLAT they become a binary heap (RunHeap's) for the rest
+        // of the search.
+        struct RunQueue
+        {
+            static constexpr size_t FLAT = 64;
+            std::vector<double> fs;  // flat: f and node of each entry
+            std::vector<int32_t> ids;
+            size_t n = 0;  // flat entries
+            bool heap = false;
+            RunHeap h;  // beyond FLAT
+            bool empty() const { return heap ? h.empty() : n == 0; }
+            void clear()
             {
-                const size_t n = items.size();
-                for (;;)
+                n = 0, heap = false;
+                if (fs.size() < FLAT)
+                    fs.resize(FLAT), ids.resize(FLAT);
+            }
+            void push(double f, int32_t id)
+            {
+                if (heap)
+                    return h.push(f, id);
+                if (n < FLAT)
                 {
-                    size_t c = 2 * i + 1;
-                    if (c >= n)
-                        break;
-                    if (c + 1 < n && before(items[c + 1], items[c]))
-                        ++c;
-                    if (!before(items[c], x))
-                        break;
-                    items[i] = items[c];
-                    i = c;
+                    fs[n] = f, ids[n] = id, ++n;
+                    return;
                 }
-                items[i] = x;
+                heap = true;  // the entries into a heap (any order of pushes gives a valid heap)
+                h.clear();
+                for (size_t i = 0; i < n; ++i)
+                    h.push(fs[i], ids[i]);
+                h.push(f, id);
+            }
+            int32_t pop()
+            {
+                if (heap)
+                    return h.pop();
+                const double *F = fs.data();
+                // the least f: x < m ? x : m from F[0] (as a scan comparing with <: an f that is
+                // not below F[0], NaN included, is never the least)
+                double m0 = F[0], m1 = F[0], m2 = F[0], m3 = F[0];
+                size_t i = 1;
+                for (; i + 4 <= n; i += 4)
+                {
+                    m0 = F[i] < m0 ? F[i] : m0, m1 = F[i + 1] < m1 ? F[i + 1] : m1;
+                    m2 = F[i + 2] < m2 ? F[i + 2] : m2, m3 = F[i + 3] < m3 ? F[i + 3] : m3;
+                }
+                for (; i < n; ++i)
+                    m0 = F[i] < m0 ? F[i] : m0;
+                m0 = m1 < m0 ? m1 : m0, m2 = m3 < m2 ? m3 : m2, m0 = m2 < m0 ? m2 : m0;
+                // its first entry, then the others of that f for a lesser node (m0 NaN: F[0] is NaN and
+                // nothing lies below it, entry 0 as the scan's)
+                size_t k = 0;
+                if (m0 == m0)
+                    while (F[k] != m0)
+                        ++k;
+                int32_t top = ids[k];
+                for (size_t j = k + 1; j < n; ++j)
+                    if (F[j] == m0 && ids[j] < top)
+                        top = ids[j], k = j;
+                --n;
+                fs[k] = fs[n], ids[k] = ids[n];
+                return top;
             }
         };
 
@@ -1394,7 +1538,8 @@ namespace oia
         {
             std::vector<RunNode> node;
             uint32_t now = 0;
-            RunHeap heap;  // reused
+            RunHeap heap;    // the reference queue (reused)
+            RunQueue queue;  // the fast one
             std::vector<Run> corridor;
             std::vector<int32_t> ids;  // the corridor's run ids
             std::vector<Portal> portals;
@@ -1418,14 +1563,15 @@ namespace oia
         }
 
         // (a, b: the runs of s and t, run_at)
-        bool run_search(const TautMap &map, RunWork &w, const Pt &s, const Pt &t, int32_t a, int32_t b)
+        // Q: RunQueue (fast) or RunHeap (reference): the same nodes expanded in the same order
+        template <class Q>
+        bool run_search(const TautMap &map, RunWork &w, Q &heap, const Pt &s, const Pt &t, int32_t a, int32_t b)
         {
             const size_t nr = map.runs.size() / 3;
             if (w.node.size() < nr || ++w.now == CLOSED)
                 w.node.assign(nr, RunNode{0.0, 0.0, 0.0, -1, 0}), w.now = 1;
             RunNode *const N = w.node.data();
             const uint32_t now = w.now, closed = now | CLOSED;
-            RunHeap &heap = w.heap;
             heap.clear();
             auto touch = [&](int32_t i) {
                 if ((N[i].stamp & ~CLOSED) != now)
@@ -1450,15 +1596,24 @@ namespace oia
                 }
                 const Pt p{N[u].px, N[u].py};
                 const double gu = N[u].g;
+                // the edges of a run lead up, then down (two portal lines): portal_x once per line
+                int32_t line = std::numeric_limits<int32_t>::min();
+                double xline = 0.0;
                 for (int32_t k = adj_start[u]; k < adj_start[u + 1]; ++k)
                 {
                     const TautMap::Edge &e = E[k];
                     const int32_t v = e.to;
-                    touch(v);
-                    if (N[v].stamp == closed)
+                    const uint32_t st = N[v].stamp;
+                    if (st == closed)
+                        continue;
+                    if (st != now)  // first touched by this search
+                        N[v].stamp = now, N[v].g = std::numeric_limits<double>::infinity();
+                    else if (gu >= N[v].g)  // gu + a distance is not below N[v].g either: no change
                         continue;
                     const double y = e.y;
-                    const Pt q{portal_point(p, y, e.lo, e.hi, t), y};
+                    if (e.y != line)
+                        line = e.y, xline = portal_x(p, y, t);
+                    const Pt q{std::min(static_cast<double>(e.hi), std::max(static_cast<double>(e.lo), xline)), y};
                     const double gv = gu + dist(q.x - p.x, q.y - p.y);
                     if (gv < N[v].g)
                     {
@@ -1514,6 +1669,7 @@ namespace oia
             std::vector<double> u, paper, taut_a, taut_p, cand;
             std::vector<int64_t> word_a, word_p;  // homotopy words of the A* and paper paths
             std::vector<int32_t> ids_a;  // run ids of the A* path's corridor (loops cut)
+            std::vector<int32_t> ids_0;  // of the first run search's corridor
             RunWork run;
         };
 
@@ -1555,7 +1711,8 @@ namespace oia
             out.length = length_of(out.path);
             return TautStatus::Ok;
         }
-        const bool near = island_within(map.boxes.data(), map.islands(), x0, y0, x1, y1);
+        const bool near = fast != nullptr ? map.island_near(x0, y0, x1, y1)
+                                          : island_within(map.boxes.data(), map.islands(), x0, y0, x1, y1);
         std::vector<double> &paper = w.paper;
         paper.clear();
         if (near)
@@ -1615,15 +1772,42 @@ namespace oia
             const Pt s{u[0], u[1]}, t{u[2 * n - 2], u[2 * n - 1]};
             int32_t rs = -1, rt = -1;
             const bool ends = run_at(map, s, rs) && run_at(map, t, rt);  // (the same for both searches)
-            w.run.heap.flat = fast != nullptr ? RunHeap::FLAT : 0;  // (reference: a binary heap throughout)
+            // the fast queue (flat while small) or the reference one (a lazy binary heap)
+            auto search = [&](const Pt &from, const Pt &to, int32_t ra, int32_t rb) {
+                return fast != nullptr ? run_search(map, w.run, w.run.queue, from, to, ra, rb)
+                                       : run_search(map, w.run, w.run.heap, from, to, ra, rb);
+            };
+            // Exact funnels: s and t multiples of 1/2 and every coordinate below 2^16 (a search path's
+            // ends on a grid of unit cells): the funnel's points are those halves and integer portal
+            // ends, so its cross products (multiples of 1/4 below 2^34) and comparisons are exact,
+            // and it gives the one shortest path through the portals with exact tests, from either
+            // end (drop_straight then keeps exactly its bends: a cross product of halves is 0 or at
+            // least 1/4, above 1e-12 la lb for lengths below 2^17). The pull of a corridor from t is
+            // then, reversed, bit for bit its pull from s: a second search's corridor that is the
+            // A* path's or the first search's, reversed, is not pulled again.
+            auto half = [](double v) { return std::abs(v) < 65536.0 && 2.0 * v == floor_of(2.0 * v); };
+            const bool exact = fast != nullptr && half(s.x) && half(s.y) && half(t.x) && half(t.y) &&
+                               g.cols < 65536 && g.rows < 65536;
+            double len_0 = -1.0;  // the first search's pull (-1: none)
+            auto reversed_is = [&](const std::vector<int32_t> &ids) {
+                return w.run.ids.size() == ids.size() && std::equal(w.run.ids.rbegin(), w.run.ids.rend(), ids.begin());
+            };
             for (int dir = 0; ends && dir < RUN_SEARCHES; ++dir)
             {
-                if (!(dir == 0 ? run_search(map, w.run, s, t, rs, rt) : run_search(map, w.run, t, s, rt, rs)))
+                if (!(dir == 0 ? search(s, t, rs, rt) : search(t, s, rt, rs)))
                     continue;
+                double same = -1.0;  // the length of this corridor's pull, known (-1: not known)
                 if (dir == 0 && fast != nullptr && len_a >= 0.0 && w.run.ids == w.ids_a)
-                {  // the A* path's corridor: the same portals from the same s to t, so the same pull
-                   // as the A* path's (length len_a >= best_len: never kept), not repeated
-                    out.runs = out.runs < 0 ? len_a * resolution : std::min(out.runs, len_a * resolution);
+                    same = len_a;  // the A* path's corridor: the same portals from the same s to t
+                else if (dir == 1 && exact && len_a >= 0.0 && reversed_is(w.ids_a))
+                    same = len_a;
+                else if (dir == 1 && exact && len_0 >= 0.0 && reversed_is(w.ids_0))
+                    same = len_0;
+                if (same >= 0.0)
+                {  // the same pull as that candidate's (its length >= best_len: never kept), not repeated
+                    out.runs = out.runs < 0 ? same * resolution : std::min(out.runs, same * resolution);
+                    if (dir == 0)
+                        w.ids_0 = w.run.ids, len_0 = same;
                     continue;
                 }
                 if (!(dir == 0 ? corridor_pull(w.run, s, t, cand) : corridor_pull(w.run, t, s, cand)))
@@ -1635,6 +1819,8 @@ namespace oia
                         std::swap(cand[2 * i], cand[2 * (np - 1 - i)]), std::swap(cand[2 * i + 1], cand[2 * (np - 1 - i) + 1]);
                 }
                 const double len = length_of(cand);
+                if (dir == 0 && exact)
+                    w.ids_0 = w.run.ids, len_0 = len;
                 out.runs = out.runs < 0 ? len * resolution : std::min(out.runs, len * resolution);
                 if (len < best_len)
                 {  // `cand` becomes the best; the buffer it replaces is the next candidate's
