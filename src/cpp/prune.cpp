@@ -409,10 +409,57 @@ namespace oia
             return w;
         }
 
+        // A coordinate on the 1/16 lattice within 2^20 of the origin (NaN and infinities are not).
+        inline bool on_lattice16(double v)
+        {
+            const double y = v * 16.0;
+            return std::fabs(v) <= 1048576.0 && y == static_cast<double>(static_cast<int64_t>(y));
+        }
+
+        // The walk of segment_free_between_free_points gives the same answer in both directions when both
+        // ends are on the 1/16 lattice (|coordinate| <= 2^20) and |dx|, |dy| <= 1024. In exact arithmetic
+        // the two walks test the same points (the grid-line crossings and the midpoints of the pieces
+        // between them; a jump over a free block skips only free ones). With X = 16 x integer, the
+        // crossings' parameters are t = (16 k - X0) / DX (|DX| <= 2^14), so a crossing's other
+        // coordinate is an integer or >= 2^-18 (3.8e-6) away from every integer, and a piece's midpoint
+        // is >= 2^-19 from its cell's sides; the computed values (two roundings of values below 2^21,
+        // < 4e-10 off) fall on the same side of every SNAP_EPS band and cell side as the exact ones.
+        // (A free segment has no point 1e-6 inside an obstacle cell, so no probe proves it blocked.)
+        inline bool walk_symmetric(double x0, double y0, double x1, double y1)
+        {
+            return on_lattice16(x0) && on_lattice16(y0) && on_lattice16(x1) && on_lattice16(y1) &&
+                   std::fabs(x1 - x0) <= 1024.0 && std::fabs(y1 - y0) <= 1024.0;
+        }
+
+        /// The forward pass's free walks for the backward pass of prune_two_way: the backward input is the
+        /// bisected forward result reversed (u2 index n2 - 1 - v kk holds forward vertex v), and the forward
+        /// pass walked kept[v] -> kept[v + 1] free, so the backward candidate from vertex v + 1 to vertex v
+        /// is that segment reversed: free without a walk when walk_symmetric holds (the same coordinates,
+        /// compared bit for bit). It is still counted as a check, as the walk it replaces.
+        struct ForwardFree
+        {
+            const double *u1;       ///< forward pass points (cell units)
+            const int64_t *kept;    ///< forward pass kept indices (m1)
+            int64_t m1, kk, n2;
+
+            bool proves(const double *p, int64_t s, int64_t d) const
+            {
+                const int64_t fs = n2 - 1 - s, fd = n2 - 1 - d;  // forward bisection indices
+                if (fd < 0 || fs != fd + kk || fd % kk != 0)
+                    return false;
+                const int64_t v = fd / kk;
+                if (v + 1 >= m1)
+                    return false;
+                const double *a = u1 + 2 * kept[v], *b = u1 + 2 * kept[v + 1];
+                return p[2 * d] == a[0] && p[2 * d + 1] == a[1] && p[2 * s] == b[0] && p[2 * s + 1] == b[1] &&
+                       walk_symmetric(a[0], a[1], b[0], b[1]);
+            }
+        };
+
         void prune_one_way_into(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
                                 const FreeRadius *fr, const double *phi, DeadlinePoll *dl, const double *ilo,
                                 const double *ihi, OneWayWork &w, BlockerCache &blockers, PruneResult &out,
-                                const double *eoff_in = nullptr);
+                                const double *eoff_in = nullptr, const ForwardFree *known = nullptr);
     }  // namespace
 
     BlockRules block_rules(const double *pts, const double *lo, const double *ilo, const double *ihi, int64_t n,
@@ -454,7 +501,7 @@ namespace oia
     void prune_one_way_into(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
                             const FreeRadius *fr, const double *phi, DeadlinePoll *dl, const double *ilo,
                             const double *ihi, OneWayWork &w, BlockerCache &blockers, PruneResult &out,
-                            const double *eoff_in)
+                            const double *eoff_in, const ForwardFree *known)
     {
         out.kept.clear();
         out.checks = 0;
@@ -660,6 +707,11 @@ namespace oia
                     continue;
                 }
                 ++out.checks;
+                if (known != nullptr && known->proves(p, s, d))
+                {
+                    next = d;  // walked free by the forward pass (reversed)
+                    break;
+                }
                 int64_t hit[2];
                 if (!probe_blocked(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], hit) &&
                     segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1],
@@ -888,9 +940,10 @@ namespace oia
             }
         }
         PruneResult &r2 = w.r2;
+        const ForwardFree known{u1.data(), r1.kept.data(), m1, std::max(k, 1), n2};
         prune_one_way_into(g, u2.data(), n2, bounded2 ? lo2.data() : nullptr, bounded2 ? hi2.data() : nullptr, fr,
                            bounded2 ? phi2.data() : nullptr, &dl, bounded2 ? ilo2.data() : nullptr,
-                           bounded2 ? ihi2.data() : nullptr, w1, blockers, r2);
+                           bounded2 ? ihi2.data() : nullptr, w1, blockers, r2, nullptr, &known);
         out.checks += r2.checks;
         if (r2.stopped)
         {
