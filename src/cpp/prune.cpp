@@ -39,26 +39,26 @@ namespace oia
             if (len < PROBE_MIN)
                 return false;
             const double spacing = len < PROBE_LONG ? 1.0 : PROBE_LONG / 4.0;
-            int levels = 1;
-            while (levels < 4 && len / static_cast<double>(int64_t(1) << (levels + 1)) >= spacing)
-                ++levels;
+            // levels: the largest (<= 4) with len / 2^levels >= spacing (from 1); the divisions and
+            // products by powers of two are exact, so these comparisons decide as len / 2^(l + 1) >= spacing
+            const int levels = len >= 16.0 * spacing ? 4 : len >= 8.0 * spacing ? 3 : len >= 4.0 * spacing ? 2 : 1;
+            // t = 1/2, 1/4, 3/4, 1/8, ...: num / 2^level in that order (exact dyadics)
+            static constexpr double T[15] = {0.5,    0.25,   0.75,   0.125,  0.375,  0.625,  0.875,  0.0625,
+                                             0.1875, 0.3125, 0.4375, 0.5625, 0.6875, 0.8125, 0.9375};
             constexpr double MU = 1e-6;
-            for (int lv = 1; lv <= levels; ++lv)
+            const int count = (1 << levels) - 1;
+            for (int j = 0; j < count; ++j)
             {
-                const int64_t den = int64_t(1) << lv;
-                for (int64_t num = 1; num < den; num += 2)
+                const double t = T[j];
+                const double x = x0 + t * dx, y = y0 + t * dy;
+                // the segment lies in the grid's box (its ends are free), so x, y >= 0: the casts floor
+                const int64_t c = static_cast<int64_t>(x), r = static_cast<int64_t>(y);
+                const double fx = static_cast<double>(c), fy = static_cast<double>(r);
+                if (g.blocked(c, r) && x - fx >= MU && fx + 1.0 - x >= MU && y - fy >= MU && fy + 1.0 - y >= MU)
                 {
-                    const double t = static_cast<double>(num) / static_cast<double>(den);
-                    const double x = x0 + t * dx, y = y0 + t * dy;
-                    // the segment lies in the grid's box (its ends are free), so x, y >= 0: the casts floor
-                    const int64_t c = static_cast<int64_t>(x), r = static_cast<int64_t>(y);
-                    const double fx = static_cast<double>(c), fy = static_cast<double>(r);
-                    if (g.blocked(c, r) && x - fx >= MU && fx + 1.0 - x >= MU && y - fy >= MU && fy + 1.0 - y >= MU)
-                    {
-                        hit[0] = c;
-                        hit[1] = r;
-                        return true;
-                    }
+                    hit[0] = c;
+                    hit[1] = r;
+                    return true;
                 }
             }
             return false;
