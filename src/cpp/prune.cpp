@@ -431,6 +431,15 @@ namespace oia
                    std::fabs(x1 - x0) <= 1024.0 && std::fabs(y1 - y0) <= 1024.0;
         }
 
+        /// A pass's per-point terms computed by its caller (prune_two_way's forward pass, with the bounds):
+        /// ia = ilo - eoff per point, the scale max |lo|, |hi| and max |ihi| (NaN ihi skipped), as
+        /// prune_one_way_into computes them
+        struct PassTerms
+        {
+            const double *ia = nullptr;
+            double scale = 0.0, ihi_abs = 0.0;
+        };
+
         /// The forward pass's free walks for the backward pass of prune_two_way: the backward input is the
         /// bisected forward result reversed (u2 index n2 - 1 - v kk holds forward vertex v), and the forward
         /// pass walked kept[v] -> kept[v + 1] free, so the backward candidate from vertex v + 1 to vertex v
@@ -459,7 +468,8 @@ namespace oia
         void prune_one_way_into(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
                                 const FreeRadius *fr, const double *phi, DeadlinePoll *dl, const double *ilo,
                                 const double *ihi, OneWayWork &w, BlockerCache &blockers, PruneResult &out,
-                                const double *eoff_in = nullptr, const ForwardFree *known = nullptr);
+                                const double *eoff_in = nullptr, const ForwardFree *known = nullptr,
+                                const PassTerms *pre = nullptr);
     }  // namespace
 
     BlockRules block_rules(const double *pts, const double *lo, const double *ilo, const double *ihi, int64_t n,
@@ -501,7 +511,7 @@ namespace oia
     void prune_one_way_into(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
                             const FreeRadius *fr, const double *phi, DeadlinePoll *dl, const double *ilo,
                             const double *ihi, OneWayWork &w, BlockerCache &blockers, PruneResult &out,
-                            const double *eoff_in, const ForwardFree *known)
+                            const double *eoff_in, const ForwardFree *known, const PassTerms *pre)
     {
         out.kept.clear();
         out.checks = 0;
@@ -513,7 +523,7 @@ namespace oia
         double margin = CHAIN_SLACK;  // one constant per call
         // centre_offset per point (for the interval test): eoff_in, or computed into w.eoff
         std::vector<double> &eoffv = w.eoff;
-        std::vector<double> &ia = w.ia;      // ilo - eoff (NaN: no interval)
+        std::vector<double> &iav = w.ia;     // ilo - eoff (NaN: no interval), unless the caller gives it
         double ihi_abs = 0.0;      // max |ihi| over the points with an interval
         // Aligned blocks of BLOCK, 2 BLOCK, 4 BLOCK, ... points with the quadrant forms of lo and of
         // ilo - eoff, the maximum of |ihi| and the bounding box: when the block's forms prove every
@@ -527,44 +537,69 @@ namespace oia
         const bool forms = n >= FORMS_MIN;
         std::vector<BlockBound> &leaf = levels[0];
         leaf.assign(static_cast<size_t>((n + BLOCK - 1) / BLOCK), BlockBound{});
-        if (ilo != nullptr)
+        if (ilo != nullptr && pre == nullptr)
         {
             if (eoff_in == nullptr)
                 eoffv.resize(static_cast<size_t>(n));
-            ia.resize(static_cast<size_t>(n));
+            iav.resize(static_cast<size_t>(n));
         }
         double *const eoffw = eoff_in == nullptr ? eoffv.data() : nullptr;
         const double *const eoff = eoff_in == nullptr ? eoffv.data() : eoff_in;
+        const double *const ia = pre != nullptr ? pre->ia : iav.data();
         double scale = 0.0;
-        for (int64_t i = 0; i < n; ++i)
+        if (pre != nullptr)
         {
-            // one pass: the scale of the bounds, the interval terms and the smallest blocks
-            BlockBound &bb = leaf[static_cast<size_t>(i >> BLOCK_SHIFT)];
-            const double x = p[2 * i], y = p[2 * i + 1];
-            if (bounded)
+            // the caller's terms (the bounds and intervals are given): the smallest blocks only
+            scale = pre->scale;
+            ihi_abs = pre->ihi_abs;
+            for (int64_t i = 0; i < n; ++i)
             {
-                scale = std::max(scale, std::max(std::fabs(lo[i]), std::fabs(hi[i])));
+                BlockBound &bb = leaf[static_cast<size_t>(i >> BLOCK_SHIFT)];
+                const double x = p[2 * i], y = p[2 * i + 1];
                 if (forms)
-                    add_forms(bb.q, lo[i], x, y, CHAIN_FACTOR);
-            }
-            if (ilo != nullptr)
-            {
-                if (eoffw != nullptr)
-                    eoffw[i] = centre_offset(p, i);
-                ia[i] = ilo[i] - eoff[i];
-                if (forms)
-                    add_forms(bb.a, ia[i], x, y, 1.0);
-                if (!std::isnan(ihi[i]))
                 {
-                    ihi_abs = std::max(ihi_abs, std::fabs(ihi[i]));
-                    bb.ihi = std::max(bb.ihi, std::fabs(ihi[i]));
+                    add_forms(bb.q, lo[i], x, y, CHAIN_FACTOR);
+                    add_forms(bb.a, ia[i], x, y, 1.0);
+                    if (!std::isnan(ihi[i]))
+                        bb.ihi = std::max(bb.ihi, std::fabs(ihi[i]));
                 }
+                bb.x0 = std::min(bb.x0, x);
+                bb.x1 = std::max(bb.x1, x);
+                bb.y0 = std::min(bb.y0, y);
+                bb.y1 = std::max(bb.y1, y);
             }
-            bb.x0 = std::min(bb.x0, x);
-            bb.x1 = std::max(bb.x1, x);
-            bb.y0 = std::min(bb.y0, y);
-            bb.y1 = std::max(bb.y1, y);
         }
+        else
+            for (int64_t i = 0; i < n; ++i)
+            {
+                // one pass: the scale of the bounds, the interval terms and the smallest blocks
+                BlockBound &bb = leaf[static_cast<size_t>(i >> BLOCK_SHIFT)];
+                const double x = p[2 * i], y = p[2 * i + 1];
+                if (bounded)
+                {
+                    scale = std::max(scale, std::max(std::fabs(lo[i]), std::fabs(hi[i])));
+                    if (forms)
+                        add_forms(bb.q, lo[i], x, y, CHAIN_FACTOR);
+                }
+                if (ilo != nullptr)
+                {
+                    if (eoffw != nullptr)
+                        eoffw[i] = centre_offset(p, i);
+                    iav[static_cast<size_t>(i)] = ilo[i] - eoff[i];
+                    if (forms)
+                        add_forms(bb.a, ia[i], x, y, 1.0);
+                    if (!std::isnan(ihi[i]))
+                    {
+                        ihi_abs = std::max(ihi_abs, std::fabs(ihi[i]));
+                        if (forms)
+                            bb.ihi = std::max(bb.ihi, std::fabs(ihi[i]));
+                    }
+                }
+                bb.x0 = std::min(bb.x0, x);
+                bb.x1 = std::max(bb.x1, x);
+                bb.y0 = std::min(bb.y0, y);
+                bb.y1 = std::max(bb.y1, y);
+            }
         if (bounded)
             margin += 1e-7 * (1.0 + scale);
         int top = 0;
@@ -760,29 +795,29 @@ namespace oia
         bisect_cells(world, n, k, ox, oy, res, b1, u1);
         const int64_t n1 = static_cast<int64_t>(u1.size() / 2);
         std::vector<double> &lo1 = w.lo1, &hi1 = w.hi1, &phi1 = w.phi1, &ilo1 = w.ilo1, &ihi1 = w.ihi1;
+        PassTerms pre1;
         if (optimal)
         {
-            // one pass: the arc length G (arc_length's sums), the bounds G -+ PATH_SLACK, phi at the cell centres
-            // (the search's potential up to one common offset), no intervals yet
+            // one pass over the input's edges v (bisection points a = v kk .. b = a + kk): the arc length G
+            // (arc_length's sums), the bounds G -+ PATH_SLACK, phi at the cell centres (the search's potential up
+            // to one common offset), the centre offsets, then the edge's potential intervals (a point shared by
+            // two edges ends with the later edge's, as in edge order); then the one-way pass's terms of the
+            // points that are final (ilo - eoff, the scale of the bounds, max |ihi|)
             std::vector<double> &Gv = w.G;
             const size_t m = static_cast<size_t>(n1);
             Gv.resize(m), w.eo1.resize(m), lo1.resize(m), hi1.resize(m), phi1.resize(m), ilo1.resize(m), ihi1.resize(m);
+            w1.ia.resize(m);
             double *const G = Gv.data(), *const lo = lo1.data(), *const hi = hi1.data(), *const phi = phi1.data();
-            double *const eo = w.eo1.data();
+            double *const eo = w.eo1.data(), *const ia = w1.ia.data();
             double *const ilo = ilo1.data(), *const ihi = ihi1.data();
             const double *const c = u1.data();
             const double nan = std::numeric_limits<double>::quiet_NaN();
-            double len = 0.0;
-            for (int64_t i = 0; i < n1; ++i)
-            {
-                if (i > 0)
-                {  // (as arc_length)
-                    const double dx = std::fabs(c[2 * i] - c[2 * i - 2]), dy = std::fabs(c[2 * i + 1] - c[2 * i - 1]);
-                    len = len + (dx == 0.0 ? dy : dy == 0.0 ? dx : dx == dy ? dx * SQRT2 : std::hypot(dx, dy));
-                }
+            double len = 0.0, scale = 0.0, ihi_abs = 0.0;
+            auto point = [&](int64_t i) {
                 G[i] = len;
                 lo[i] = len - PATH_SLACK;
                 hi[i] = len + PATH_SLACK;
+                scale = std::max(scale, std::max(std::fabs(lo[i]), std::fabs(hi[i])));
                 // |frac - 1/2| per coordinate: <= 1e-9 for a cell centre coordinate (k + 1/2, up to rounding far below
                 // any grid feature); their sum is centre_offset (for the forward pass)
                 const double ex = std::fabs(c[2 * i] - floor_of(c[2 * i]) - 0.5);
@@ -791,38 +826,67 @@ namespace oia
                 phi[i] = ex <= 1e-9 && ey <= 1e-9 ? len : nan;
                 ilo[i] = nan;
                 ihi[i] = nan;
-            }
-            // potential intervals on the path's edges between two cell centres that are a straight
-            // run of moves (axis or diagonal, step 1 or sqrt 2): the cells along it are the path's
-            // cells, phi grows by one step per cell, and a point at arc length G lies in cells (or at
-            // the corner of a diagonal move, whose side cells have phi between) with phi in
-            // [G - step, G + step] within [G_a, G_b]
+            };
+            auto finish = [&](int64_t i) {  // point i's interval is final
+                ia[i] = ilo[i] - eo[i];
+                if (!std::isnan(ihi[i]))
+                    ihi_abs = std::max(ihi_abs, std::fabs(ihi[i]));
+            };
+            if (n1 > 0)
+                point(0);
             const int kk = std::max(k, 1);
             for (int64_t v = 0; v + 1 < n; ++v)
             {
                 const int64_t a = v * kk, b = (v + 1) * kk;
-                if (!(std::isfinite(phi[a]) && std::isfinite(phi[b])))
-                    continue;
-                const double dx = std::fabs(c[2 * b] - c[2 * a]), dy = std::fabs(c[2 * b + 1] - c[2 * a + 1]);
-                double step;
-                if (dx <= 1e-9 || dy <= 1e-9)
-                    step = 1.0;
-                else if (std::fabs(dx - dy) <= 1e-9)
-                    step = SQRT2;
-                else
-                    continue;
-                const double ga = G[a], gb = G[b];
-                for (int64_t i = a; i <= b; ++i)
-                {
-                    ilo[i] = std::max(ga, G[i] - step);
-                    ihi[i] = std::min(gb, G[i] + step);
+                for (int64_t i = a + 1; i <= b; ++i)
+                {  // (as arc_length)
+                    const double dx = std::fabs(c[2 * i] - c[2 * i - 2]), dy = std::fabs(c[2 * i + 1] - c[2 * i - 1]);
+                    len = len + (dx == 0.0 ? dy : dy == 0.0 ? dx : dx == dy ? dx * SQRT2 : std::hypot(dx, dy));
+                    point(i);
                 }
+                // potential intervals on the path's edges between two cell centres that are a straight
+                // run of moves (axis or diagonal, step 1 or sqrt 2): the cells along it are the path's
+                // cells, phi grows by one step per cell, and a point at arc length G lies in cells (or at
+                // the corner of a diagonal move, whose side cells have phi between) with phi in
+                // [G - step, G + step] within [G_a, G_b]
+                if (std::isfinite(phi[a]) && std::isfinite(phi[b]))
+                {
+                    const double dx = std::fabs(c[2 * b] - c[2 * a]), dy = std::fabs(c[2 * b + 1] - c[2 * a + 1]);
+                    double step = 0.0;
+                    if (dx <= 1e-9 || dy <= 1e-9)
+                        step = 1.0;
+                    else if (std::fabs(dx - dy) <= 1e-9)
+                        step = SQRT2;
+                    if (step != 0.0)
+                    {
+                        const double ga = G[a], gb = G[b];
+                        auto put = [&](int64_t i) {
+                            ilo[i] = std::max(ga, G[i] - step);
+                            ihi[i] = std::min(gb, G[i] + step);
+                        };
+                        if (kk == 2)
+                        {  // (the default bisection: three points, without the vectorised loop's set-up)
+                            put(a);
+                            put(a + 1);
+                            put(b);
+                        }
+                        else
+                            for (int64_t i = a; i <= b; ++i)
+                                put(i);
+                    }
+                }
+                for (int64_t i = a; i < b; ++i)
+                    finish(i);
             }
+            if (n1 > 0)
+                finish(n1 - 1);
+            pre1 = PassTerms{ia, scale, ihi_abs};
         }
         PruneResult &r1 = w.r1;
         prune_one_way_into(g, u1.data(), n1, optimal ? lo1.data() : nullptr, optimal ? hi1.data() : nullptr, fr,
                            optimal ? phi1.data() : nullptr, &dl, optimal ? ilo1.data() : nullptr,
-                           optimal ? ihi1.data() : nullptr, w1, blockers, r1, optimal ? w.eo1.data() : nullptr);
+                           optimal ? ihi1.data() : nullptr, w1, blockers, r1, optimal ? w.eo1.data() : nullptr, nullptr,
+                           optimal ? &pre1 : nullptr);
         out.checks += r1.checks;
         if (r1.stopped)
         {
