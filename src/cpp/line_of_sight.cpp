@@ -154,6 +154,30 @@ namespace oia
         if (sy) ty = (static_cast<double>(ky) - y0) / dy;
         double tprev = 0.0;
         const int64_t kx0 = kx, ky0 = ky;
+        // A lattice segment (line_of_sight.h): a piece's midpoint lies in the cell before the next grid
+        // lines (kx, ky) on each axis the segment moves along, on no grid line there, so its test needs no
+        // midpoint: the cell (sx > 0: kx - 1, sx < 0: kx), and on an axis it does not move along, the
+        // snapped constant coordinate (as the midpoint's, which is that coordinate exactly).
+        const bool cellwise = lattice_segment(x0, y0, x1, y1);
+        int64_t cs = 0, rs = 0;
+        bool xs_on = false, ys_on = false;
+        if (cellwise)
+        {
+            if (sx == 0)
+                snap_axis_near(x0, cs, xs_on);
+            if (sy == 0)
+                snap_axis_near(y0, rs, ys_on);
+        }
+        auto piece_blocked = [&](double tm) {
+            if (!cellwise)
+                return walk_point_blocked(g, x0 + tm * dx, y0 + tm * dy, hit);
+            const int64_t c = sx > 0 ? kx - 1 : sx < 0 ? kx : cs, r = sy > 0 ? ky - 1 : sy < 0 ? ky : rs;
+            if (!snapped_blocked(g, c, xs_on, r, ys_on))
+                return false;
+            if (hit)
+                blocker_of(g, c, xs_on, r, ys_on, hit);
+            return true;
+        };
         while (true)
         {
             double t = std::min(tx, ty);
@@ -215,7 +239,7 @@ namespace oia
                     }
                 }
             }
-            if (walk_point_blocked(g, x0 + tm * dx, y0 + tm * dy, hit))
+            if (piece_blocked(tm))
                 return false;
             // the crossing: its coordinate on the line crossed is that line's integer
             if (tx <= ty ? line_point_blocked(g, kx, y0 + (static_cast<double>(kx) - x0) * dy / dx, true, hit)
@@ -226,8 +250,7 @@ namespace oia
             if (adv_y) { ky += sy; ty = (static_cast<double>(ky) - y0) / dy; }
             tprev = t;
         }
-        const double tm = 0.5 * (tprev + 1.0);
-        return !walk_point_blocked(g, x0 + tm * dx, y0 + tm * dy, hit);
+        return !piece_blocked(0.5 * (tprev + 1.0));
     }
 
     void segments_free(const GridView &g, const double *segs, int64_t m, bool *out)

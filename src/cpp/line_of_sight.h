@@ -85,6 +85,29 @@ namespace oia
     /// True iff the closed segment (x0, y0)-(x1, y1) avoids the blocked set X.
     bool segment_free(const GridView &g, double x0, double y0, double x1, double y1);
 
+    /// A coordinate on the 1/16 lattice within 2^20 of the origin (NaN and infinities are not).
+    inline bool on_lattice16(double v)
+    {
+        const double y = v * 16.0;
+        return std::fabs(v) <= 1048576.0 && y == static_cast<double>(static_cast<int64_t>(y));
+    }
+
+    /// A lattice segment: both ends on the 1/16 lattice (|coordinate| <= 2^20) and |dx|, |dy| <= 1024.
+    /// Its walk (segment_free_between_free_points) decides every test as exact arithmetic does. With
+    /// X = 16 x integers, a crossing's parameter is t = (16 k - X0) / DX (|DX| <= 2^14), so a crossing's
+    /// other coordinate is an integer or >= 2^-18 (3.8e-6) from every integer; two different crossing
+    /// parameters differ by >= 2^-28, so a piece between two events spans >= 2^-18 along each axis it
+    /// moves on and its midpoint lies >= 2^-19 inside its cell there. The computed values (two roundings
+    /// of values below 2^21: < 4e-10 off; the parameters by one ulp of 1) thus fall on the same side of
+    /// every SNAP_EPS band, cell side and of each other as the exact ones. Consequences: the walk gives the
+    /// same answer in both directions (the same points are tested), and a piece's midpoint lies in the
+    /// cell before the next grid lines, on no grid line of an axis the segment moves along.
+    inline bool lattice_segment(double x0, double y0, double x1, double y1)
+    {
+        return on_lattice16(x0) && on_lattice16(y0) && on_lattice16(x1) && on_lattice16(y1) &&
+               std::fabs(x1 - x0) <= 1024.0 && std::fabs(y1 - y0) <= 1024.0;
+    }
+
     /// Per free cell, the radius k of the largest free block around it: every cell within
     /// Chebyshev distance k is free and inside the grid (0 next to an obstacle or the border).
     /// Lets a walk jump over open space; the answer of the walk does not change.

@@ -409,28 +409,6 @@ namespace oia
             return w;
         }
 
-        // A coordinate on the 1/16 lattice within 2^20 of the origin (NaN and infinities are not).
-        inline bool on_lattice16(double v)
-        {
-            const double y = v * 16.0;
-            return std::fabs(v) <= 1048576.0 && y == static_cast<double>(static_cast<int64_t>(y));
-        }
-
-        // The walk of segment_free_between_free_points gives the same answer in both directions when both
-        // ends are on the 1/16 lattice (|coordinate| <= 2^20) and |dx|, |dy| <= 1024. In exact arithmetic
-        // the two walks test the same points (the grid-line crossings and the midpoints of the pieces
-        // between them; a jump over a free block skips only free ones). With X = 16 x integer, the
-        // crossings' parameters are t = (16 k - X0) / DX (|DX| <= 2^14), so a crossing's other
-        // coordinate is an integer or >= 2^-18 (3.8e-6) away from every integer, and a piece's midpoint
-        // is >= 2^-19 from its cell's sides; the computed values (two roundings of values below 2^21,
-        // < 4e-10 off) fall on the same side of every SNAP_EPS band and cell side as the exact ones.
-        // (A free segment has no point 1e-6 inside an obstacle cell, so no probe proves it blocked.)
-        inline bool walk_symmetric(double x0, double y0, double x1, double y1)
-        {
-            return on_lattice16(x0) && on_lattice16(y0) && on_lattice16(x1) && on_lattice16(y1) &&
-                   std::fabs(x1 - x0) <= 1024.0 && std::fabs(y1 - y0) <= 1024.0;
-        }
-
         /// A pass's per-point terms computed by its caller (prune_two_way's forward pass, with the bounds):
         /// ia = ilo - eoff per point, the scale max |lo|, |hi| and max |ihi| (NaN ihi skipped), as
         /// prune_one_way_into computes them
@@ -443,8 +421,10 @@ namespace oia
         /// The forward pass's free walks for the backward pass of prune_two_way: the backward input is the
         /// bisected forward result reversed (u2 index n2 - 1 - v kk holds forward vertex v), and the forward
         /// pass walked kept[v] -> kept[v + 1] free, so the backward candidate from vertex v + 1 to vertex v
-        /// is that segment reversed: free without a walk when walk_symmetric holds (the same coordinates,
-        /// compared bit for bit). It is still counted as a check, as the walk it replaces.
+        /// is that segment reversed: free without a walk when it is a lattice_segment (line_of_sight.h: its
+        /// walk decides as exact arithmetic does, in both directions alike; the coordinates are compared bit
+        /// for bit; a free segment has no point 1e-6 inside an obstacle cell, so no probe would have proved
+        /// it blocked). It is still counted as a check, as the walk it replaces.
         struct ForwardFree
         {
             const double *u1;       ///< forward pass points (cell units)
@@ -461,7 +441,7 @@ namespace oia
                     return false;
                 const double *a = u1 + 2 * kept[v], *b = u1 + 2 * kept[v + 1];
                 return p[2 * d] == a[0] && p[2 * d + 1] == a[1] && p[2 * s] == b[0] && p[2 * s + 1] == b[1] &&
-                       walk_symmetric(a[0], a[1], b[0], b[1]);
+                       lattice_segment(a[0], a[1], b[0], b[1]);
             }
         };
 
