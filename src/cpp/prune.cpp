@@ -77,8 +77,11 @@ namespace oia
           public:
             bool rejects(double x0, double y0, double x1, double y1)
             {
+                // segment_meets_box per run, its terms of the segment alone computed once
+                const double mx = std::max(x0, x1), nx = std::min(x0, x1), my = std::max(y0, y1), ny = std::min(y0, y1);
+                const double dx = x1 - x0, dy = y1 - y0;
                 for (int i = 0; i < size_; ++i)
-                    if (proves(runs_[i], x0, y0, x1, y1))
+                    if (meets(runs_[i], x0, y0, mx, nx, my, ny, dx, dy))
                     {
                         const Run hitrun = runs_[i];  // most recently useful first (unused slots: an empty box)
                         for (int j = i; j > 0; --j)
@@ -167,6 +170,20 @@ namespace oia
             static bool proves(const Run &q, double x0, double y0, double x1, double y1)
             {
                 return segment_meets_box(x0, y0, x1, y1, q.lx, q.hx, q.ly, q.hy);
+            }
+
+            // segment_meets_box(x0, y0, x1, y1, box of q) with mx = max(x0, x1), nx = min(x0, x1), my, ny
+            // likewise, dx = x1 - x0, dy = y1 - y0 (the same operations on the same values)
+            static bool meets(const Run &q, double x0, double y0, double mx, double nx, double my, double ny, double dx,
+                              double dy)
+            {
+                if ((mx < q.lx) | (nx > q.hx) | (my < q.ly) | (ny > q.hy))
+                    return false;
+                const double a1 = dx * (q.ly - y0) - dy * (q.lx - x0), a2 = dx * (q.ly - y0) - dy * (q.hx - x0);
+                const double a3 = dx * (q.hy - y0) - dy * (q.lx - x0), a4 = dx * (q.hy - y0) - dy * (q.hx - x0);
+                const bool above = (a1 > 0.0) & (a2 > 0.0) & (a3 > 0.0) & (a4 > 0.0);
+                const bool below = (a1 < 0.0) & (a2 < 0.0) & (a3 < 0.0) & (a4 < 0.0);
+                return !(above | below);
             }
         };
 
