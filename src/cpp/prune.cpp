@@ -92,10 +92,29 @@ namespace oia
                 return false;
             }
 
-            /// the first (most recently useful) run proves the segment blocked
-            bool first_rejects(double x0, double y0, double x1, double y1) const
+            /// the test of the first (most recently useful) run for segments from (x0, y0): segment_meets_box
+            /// with the run's differences to (x0, y0) computed once (the same values)
+            struct FirstTest
             {
-                return proves(runs_[0], x0, y0, x1, y1);
+                double x0, y0, lx, hx, ly, hy, rly, rlx, rhx, rhy;
+
+                bool operator()(double x1, double y1) const
+                {
+                    if ((std::max(x0, x1) < lx) | (std::min(x0, x1) > hx) | (std::max(y0, y1) < ly) | (std::min(y0, y1) > hy))
+                        return false;
+                    const double dx = x1 - x0, dy = y1 - y0;
+                    const double a1 = dx * rly - dy * rlx, a2 = dx * rly - dy * rhx;
+                    const double a3 = dx * rhy - dy * rlx, a4 = dx * rhy - dy * rhx;
+                    const bool above = (a1 > 0.0) & (a2 > 0.0) & (a3 > 0.0) & (a4 > 0.0);
+                    const bool below = (a1 < 0.0) & (a2 < 0.0) & (a3 < 0.0) & (a4 < 0.0);
+                    return !(above | below);
+                }
+            };
+
+            FirstTest first_test(double x0, double y0) const
+            {
+                const Run &q = runs_[0];
+                return FirstTest{x0, y0, q.lx, q.hx, q.ly, q.hy, q.ly - y0, q.lx - x0, q.hx - x0, q.hy - y0};
             }
 
             /// true iff one run proves every point of the box [bx0, bx1] x [by0, by1] blocked from (x0, y0):
@@ -727,7 +746,8 @@ namespace oia
                     // the run that proved it (now first) usually hides the next candidates too
                     const int64_t stop = std::max(s, (d & ~(BLOCK - 1)) - 1);  // this block: its neighbour gets its block test
                     --d;
-                    while (d > stop && blockers.first_rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
+                    const auto first = blockers.first_test(p[2 * s], p[2 * s + 1]);
+                    while (d > stop && first(p[2 * d], p[2 * d + 1]))
                         --d;
                     continue;
                 }
