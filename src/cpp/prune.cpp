@@ -832,22 +832,24 @@ namespace oia
             double len = 0.0, scale = 0.0, ihi_abs = 0.0;
             auto point = [&](int64_t i) {
                 G[i] = len;
-                lo[i] = len - PATH_SLACK;
-                hi[i] = len + PATH_SLACK;
-                scale = std::max(scale, std::max(std::fabs(lo[i]), std::fabs(hi[i])));
+                const double l = len - PATH_SLACK, h = len + PATH_SLACK;
+                lo[i] = l;
+                hi[i] = h;
+                scale = std::max(scale, std::max(std::fabs(l), std::fabs(h)));
                 // |frac - 1/2| per coordinate: <= 1e-9 for a cell centre coordinate (k + 1/2, up to rounding far below
                 // any grid feature); their sum is centre_offset (for the forward pass)
                 const double ex = std::fabs(c[2 * i] - floor_of(c[2 * i]) - 0.5);
                 const double ey = std::fabs(c[2 * i + 1] - floor_of(c[2 * i + 1]) - 0.5);
                 eo[i] = ex + ey;
-                phi[i] = ex <= 1e-9 && ey <= 1e-9 ? len : nan;
+                const bool centre = (ex <= 1e-9) & (ey <= 1e-9);
+                phi[i] = centre ? len : nan;
                 ilo[i] = nan;
                 ihi[i] = nan;
             };
             auto finish = [&](int64_t i) {  // point i's interval is final
                 ia[i] = ilo[i] - eo[i];
-                if (!std::isnan(ihi[i]))
-                    ihi_abs = std::max(ihi_abs, std::fabs(ihi[i]));
+                const double u = ihi[i];
+                ihi_abs = std::isnan(u) ? ihi_abs : std::max(ihi_abs, std::fabs(u));
             };
             if (n1 > 0)
                 point(0);
