@@ -241,9 +241,13 @@ namespace oia
             }
             if (piece_blocked(tm))
                 return false;
-            // the crossing: its coordinate on the line crossed is that line's integer
-            if (tx <= ty ? line_point_blocked(g, kx, y0 + (static_cast<double>(kx) - x0) * dy / dx, true, hit)
-                         : line_point_blocked(g, ky, x0 + (static_cast<double>(ky) - y0) * dx / dy, false, hit))
+            // the crossing: its coordinate on the line crossed is that line's integer. On a lattice segment a
+            // crossing off the other grid lines (neither a simultaneous one, tx == ty, nor one on the grid line
+            // the segment runs along) is an edge point of the piece's cell, just tested free: an edge point is
+            // blocked only with both cells beside it, so it is free (no test)
+            if ((!cellwise || tx == ty || (tx < ty ? ys_on : xs_on)) &&
+                (tx <= ty ? line_point_blocked(g, kx, y0 + (static_cast<double>(kx) - x0) * dy / dx, true, hit)
+                          : line_point_blocked(g, ky, x0 + (static_cast<double>(ky) - y0) * dx / dy, false, hit)))
                 return false;
             const bool adv_x = (tx <= ty), adv_y = (ty <= tx);
             if (adv_x) { kx += sx; tx = (static_cast<double>(kx) - x0) / dx; }
