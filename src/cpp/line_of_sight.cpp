@@ -126,6 +126,81 @@ namespace oia
                         return false;
             return true;
         }
+
+        // floor(a / b) for b > 0
+        inline int64_t floor_div(int64_t a, int64_t b)
+        {
+            const int64_t q = a / b;
+            return q - ((a % b != 0) & (a < 0));
+        }
+
+        // The walk of segment_free_between_free_points without the free radii, on a lattice segment
+        // (line_of_sight.h), in integers. In units of 1/16 the ends are integers X0, Y0, X1, Y1; the next
+        // vertical line is at distance nx (along the motion), the next horizontal one at ny, so the
+        // crossing parameters tx = nx / |DX| and ty = ny / |DY| compare as nx |DY| vs ny |DX| (the floating
+        // walk compares them exactly on a lattice segment, ties included). Each piece is tested by its cell
+        // and only the crossings at lattice points are tested (see the floating walk), at (kx, ky) for a
+        // simultaneous crossing or on the grid line the segment runs along: the same tests in the same
+        // order, so the same answer and hit cell.
+        bool lattice_walk(const GridView &g, double x0, double y0, double x1, double y1, int64_t *hit)
+        {
+            const int64_t X0 = static_cast<int64_t>(x0 * 16.0), Y0 = static_cast<int64_t>(y0 * 16.0);
+            const int64_t DX = static_cast<int64_t>(x1 * 16.0) - X0, DY = static_cast<int64_t>(y1 * 16.0) - Y0;
+            const int sx = (DX > 0) - (DX < 0), sy = (DY > 0) - (DY < 0);
+            const int64_t ADX = DX < 0 ? -DX : DX, ADY = DY < 0 ? -DY : DY;
+            // a static axis: its snapped coordinate (on a grid line when a multiple of 16)
+            const int64_t cs = floor_div(X0, 16), rs = floor_div(Y0, 16);
+            const bool xs_on = sx == 0 && X0 == 16 * cs, ys_on = sy == 0 && Y0 == 16 * rs;
+            int64_t kx = 0, ky = 0, nx = 0, ny = 0;
+            if (sx != 0)
+            {
+                kx = sx > 0 ? cs + 1 : -floor_div(-X0, 16) - 1;  // (as floor(x0) + 1, ceil(x0) - 1)
+                nx = sx * (16 * kx - X0);
+            }
+            if (sy != 0)
+            {
+                ky = sy > 0 ? rs + 1 : -floor_div(-Y0, 16) - 1;
+                ny = sy * (16 * ky - Y0);
+            }
+            auto test = [&](int64_t c, bool on_x, int64_t r, bool on_y) {
+                if (!snapped_blocked(g, c, on_x, r, on_y))
+                    return false;
+                if (hit)
+                    blocker_of(g, c, on_x, r, on_y, hit);
+                return true;
+            };
+            auto piece_blocked = [&]() {
+                return test(sx > 0 ? kx - 1 : sx < 0 ? kx : cs, xs_on, sy > 0 ? ky - 1 : sy < 0 ? ky : rs, ys_on);
+            };
+            int64_t px = nx * ADY, py = ny * ADX;  // tx and ty times |DX| |DY|
+            const int64_t stepx = 16 * ADY, stepy = 16 * ADX;
+            while (true)
+            {
+                const bool x_first = sx != 0 && (sy == 0 || px <= py);  // tx <= ty (tx = inf without motion)
+                const bool y_first = sy != 0 && (sx == 0 || py <= px);
+                if (!(x_first ? nx < ADX : ny < ADY))  // min(tx, ty) < 1
+                    break;
+                if (piece_blocked())
+                    return false;
+                // the crossings at lattice points (a vertical one at kx when x comes first)
+                if (x_first ? (y_first ? test(kx, true, ky, true) : ys_on && test(kx, true, rs, true))
+                            : xs_on && test(cs, true, ky, true))
+                    return false;
+                if (x_first)
+                {
+                    kx += sx;
+                    nx += 16;
+                    px += stepx;
+                }
+                if (y_first)
+                {
+                    ky += sy;
+                    ny += 16;
+                    py += stepy;
+                }
+            }
+            return !piece_blocked();
+        }
     }  // namespace
 
     bool segment_free_between_free_points(const GridView &g, double x0, double y0, double x1, double y1,
@@ -142,6 +217,8 @@ namespace oia
         const double dx = x1 - x0, dy = y1 - y0;
         if (std::fabs(dx) < 2.0 && std::fabs(dy) < 2.0 && in_free_box(g, x0, y0, x1, y1))
             return true;
+        if (fr == nullptr && lattice_segment(x0, y0, x1, y1))
+            return lattice_walk(g, x0, y0, x1, y1, hit);
         const double inf = std::numeric_limits<double>::infinity();
         int64_t kx = 0, ky = 0;
         int sx = 0, sy = 0;
@@ -154,10 +231,11 @@ namespace oia
         if (sy) ty = (static_cast<double>(ky) - y0) / dy;
         double tprev = 0.0;
         const int64_t kx0 = kx, ky0 = ky;
-        // A lattice segment (line_of_sight.h): a piece's midpoint lies in the cell before the next grid
-        // lines (kx, ky) on each axis the segment moves along, on no grid line there, so its test needs no
-        // midpoint: the cell (sx > 0: kx - 1, sx < 0: kx), and on an axis it does not move along, the
-        // snapped constant coordinate (as the midpoint's, which is that coordinate exactly).
+        // A lattice segment (line_of_sight.h; here with the free radii, else lattice_walk took it): a
+        // piece's midpoint lies in the cell before the next grid lines (kx, ky) on each axis the segment
+        // moves along, on no grid line there, so its test needs no midpoint: the cell (sx > 0: kx - 1,
+        // sx < 0: kx), and on an axis it does not move along, the snapped constant coordinate (as the
+        // midpoint's, which is that coordinate exactly).
         const bool cellwise = lattice_segment(x0, y0, x1, y1);
         int64_t cs = 0, rs = 0;
         bool xs_on = false, ys_on = false;
