@@ -29,8 +29,10 @@ namespace oia
         // only ever proves "blocked", and hit is then that obstacle cell (its core is crossed).
         constexpr double PROBE_MIN = 4.0;
         // segments shorter than this (Manhattan, cells) are walked without the free radii (same result):
-        // the radius look-up per piece costs more than the few jumps it gives there
-        constexpr double FR_MIN = 16.0;
+        // the radius look-up per piece costs more than the few jumps it gives there (and a lattice segment
+        // without them takes the integer walk, line_of_sight.cpp; measured: 32 beats 16 on random-32/64,
+        // arena and Paris_1_256)
+        constexpr double FR_MIN = 32.0;
         constexpr double PROBE_LONG = 48.0;
         bool probe_blocked(const GridView &g, double x0, double y0, double x1, double y1, int64_t *hit)
         {
