@@ -850,8 +850,7 @@ namespace oia
             };
             auto finish = [&](int64_t i) {  // point i's interval is final
                 ia[i] = ilo[i] - eo[i];
-                const double u = ihi[i];
-                ihi_abs = std::isnan(u) ? ihi_abs : std::max(ihi_abs, std::fabs(u));
+                ihi_abs = std::max(ihi_abs, std::fabs(ihi[i]));  // (a NaN second argument: std::max keeps the first)
             };
             if (n1 > 0)
                 point(0);
@@ -859,12 +858,19 @@ namespace oia
             for (int64_t v = 0; v + 1 < n; ++v)
             {
                 const int64_t a = v * kk, b = (v + 1) * kk;
-                for (int64_t i = a + 1; i <= b; ++i)
-                {  // (as arc_length)
+                auto next = [&](int64_t i) {  // (as arc_length)
                     const double dx = std::fabs(c[2 * i] - c[2 * i - 2]), dy = std::fabs(c[2 * i + 1] - c[2 * i - 1]);
                     len = len + (dx == 0.0 ? dy : dy == 0.0 ? dx : dx == dy ? dx * SQRT2 : std::hypot(dx, dy));
                     point(i);
+                };
+                if (kk == 2)
+                {
+                    next(a + 1);
+                    next(b);
                 }
+                else
+                    for (int64_t i = a + 1; i <= b; ++i)
+                        next(i);
                 // potential intervals on the path's edges between two cell centres that are a straight
                 // run of moves (axis or diagonal, step 1 or sqrt 2): the cells along it are the path's
                 // cells, phi grows by one step per cell, and a point at arc length G lies in cells (or at
@@ -896,8 +902,14 @@ namespace oia
                                 put(i);
                     }
                 }
-                for (int64_t i = a; i < b; ++i)
-                    finish(i);
+                if (kk == 2)
+                {
+                    finish(a);
+                    finish(a + 1);
+                }
+                else
+                    for (int64_t i = a; i < b; ++i)
+                        finish(i);
             }
             if (n1 > 0)
                 finish(n1 - 1);
