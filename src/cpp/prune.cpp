@@ -684,6 +684,15 @@ namespace oia
                     out.stopped = true;
                     return;
                 }
+                if (known != nullptr && d == s + known->kk && known->proves(p, s, d))
+                {
+                    // walked free by the forward pass (reversed): counted as the walk it replaces. The tests
+                    // below would all pass it (each proves a segment blocked; its ends are free), so taking
+                    // it here, before them, keeps every outcome
+                    ++out.checks;
+                    next = d;
+                    break;
+                }
                 if (d == n - 1 || ((d + 1) & (BLOCK - 1)) == 0)
                 {
                     // the largest block ending at d that starts after s first (the runs on the small ones)
@@ -761,11 +770,6 @@ namespace oia
                     continue;
                 }
                 ++out.checks;
-                if (known != nullptr && known->proves(p, s, d))
-                {
-                    next = d;  // walked free by the forward pass (reversed)
-                    break;
-                }
                 int64_t hit[2];
                 if (!probe_blocked(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], hit) &&
                     segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1],
