@@ -54,6 +54,13 @@
 // a -> b lies on one grid line the interval lemma (prune_one_way) bounds phi(X_q) by
 // [ilo_a - m_aq, ihi_a + m_aq], m_aq = M(a, q) + e_a + e_q + 1, and the same from b; the
 // intersection is q's interval (unknown when empty through rounding).
+//
+// Re-used walks. The forward pass walked each kept vertex v -> v + 1 free; in the backward pass the
+// candidate from vertex v + 1 to vertex v is that segment reversed. When it is a lattice segment
+// (line_of_sight.h: ends on the 1/16 lattice, so its walk decides every test as exact arithmetic does,
+// the same in both directions) it is taken free without a walk, before the other tests (which only ever
+// prove a segment blocked), and still counted as the check it replaces: the kept points, the checks and
+// the blocking runs are those of the plain walk.
 
 #ifndef OMPL_IMPROVED_ASTAR_PRUNE_
 #define OMPL_IMPROVED_ASTAR_PRUNE_
