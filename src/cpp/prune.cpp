@@ -620,17 +620,19 @@ namespace oia
             }
         if (bounded)
             margin += 1e-7 * (1.0 + scale);
+        // without bounds only the run test applies, on the blocks of at most 2^RUN_SHIFT points: the levels
+        // above those are not built
+        const bool bound_blocks = bounded && forms;
+        const int max_top = bound_blocks ? std::numeric_limits<int>::max() : (RUN_SHIFT - BLOCK_SHIFT) / FANOUT_SHIFT;
         int top = 0;
-        while (levels[top].size() > 1)
+        while (top < max_top && levels[top].size() > 1)
         {
             if (static_cast<int>(levels.size()) == top + 1)
                 levels.emplace_back();
             merge_blocks(levels[top], levels[top + 1]);
             ++top;
         }
-        // without bounds only the run test applies, on the blocks of at most 2^RUN_SHIFT points
-        const bool bound_blocks = bounded && forms;
-        const int top_tested = bound_blocks ? top : std::min(top, (RUN_SHIFT - BLOCK_SHIFT) / FANOUT_SHIFT);
+        const int top_tested = top;
         // per anchor: sx x_s + sy y_s per sign pair
         double ks[4] = {0.0, 0.0, 0.0, 0.0};
         bool s_on_x = false, s_on_y = false;  // near_int of the anchor's coordinates
