@@ -29,8 +29,10 @@ namespace oia
         // only ever proves "blocked", and hit is then that obstacle cell (its core is crossed).
         constexpr double PROBE_MIN = 4.0;
         // segments shorter than this (Manhattan, cells) are walked without the free radii (same result):
-        // the radius look-up per piece costs more than the few jumps it gives there
-        constexpr double FR_MIN = 16.0;
+        // the radius look-up per piece costs more than the few jumps it gives there (and a lattice segment
+        // without them takes the integer walk, line_of_sight.cpp; measured: 32 beats 16 on random-32/64,
+        // arena and Paris_1_256)
+        constexpr double FR_MIN = 32.0;
         constexpr double PROBE_LONG = 48.0;
         bool probe_blocked(const GridView &g, double x0, double y0, double x1, double y1, int64_t *hit)
         {
@@ -39,26 +41,26 @@ namespace oia
             if (len < PROBE_MIN)
                 return false;
             const double spacing = len < PROBE_LONG ? 1.0 : PROBE_LONG / 4.0;
-            int levels = 1;
-            while (levels < 4 && len / static_cast<double>(int64_t(1) << (levels + 1)) >= spacing)
-                ++levels;
+            // levels: the largest (<= 4) with len / 2^levels >= spacing (from 1); the divisions and
+            // products by powers of two are exact, so these comparisons decide as len / 2^(l + 1) >= spacing
+            const int levels = len >= 16.0 * spacing ? 4 : len >= 8.0 * spacing ? 3 : len >= 4.0 * spacing ? 2 : 1;
+            // t = 1/2, 1/4, 3/4, 1/8, ...: num / 2^level in that order (exact dyadics)
+            static constexpr double T[15] = {0.5,    0.25,   0.75,   0.125,  0.375,  0.625,  0.875,  0.0625,
+                                             0.1875, 0.3125, 0.4375, 0.5625, 0.6875, 0.8125, 0.9375};
             constexpr double MU = 1e-6;
-            for (int lv = 1; lv <= levels; ++lv)
+            const int count = (1 << levels) - 1;
+            for (int j = 0; j < count; ++j)
             {
-                const int64_t den = int64_t(1) << lv;
-                for (int64_t num = 1; num < den; num += 2)
+                const double t = T[j];
+                const double x = x0 + t * dx, y = y0 + t * dy;
+                // the segment lies in the grid's box (its ends are free), so x, y >= 0: the casts floor
+                const int64_t c = static_cast<int64_t>(x), r = static_cast<int64_t>(y);
+                const double fx = static_cast<double>(c), fy = static_cast<double>(r);
+                if (g.blocked(c, r) && x - fx >= MU && fx + 1.0 - x >= MU && y - fy >= MU && fy + 1.0 - y >= MU)
                 {
-                    const double t = static_cast<double>(num) / static_cast<double>(den);
-                    const double x = x0 + t * dx, y = y0 + t * dy;
-                    // the segment lies in the grid's box (its ends are free), so x, y >= 0: the casts floor
-                    const int64_t c = static_cast<int64_t>(x), r = static_cast<int64_t>(y);
-                    const double fx = static_cast<double>(c), fy = static_cast<double>(r);
-                    if (g.blocked(c, r) && x - fx >= MU && fx + 1.0 - x >= MU && y - fy >= MU && fy + 1.0 - y >= MU)
-                    {
-                        hit[0] = c;
-                        hit[1] = r;
-                        return true;
-                    }
+                    hit[0] = c;
+                    hit[1] = r;
+                    return true;
                 }
             }
             return false;
@@ -77,8 +79,11 @@ namespace oia
           public:
             bool rejects(double x0, double y0, double x1, double y1)
             {
+                // segment_meets_box per run, its terms of the segment alone computed once
+                const double mx = std::max(x0, x1), nx = std::min(x0, x1), my = std::max(y0, y1), ny = std::min(y0, y1);
+                const double dx = x1 - x0, dy = y1 - y0;
                 for (int i = 0; i < size_; ++i)
-                    if (proves(runs_[i], x0, y0, x1, y1))
+                    if (meets(runs_[i], x0, y0, mx, nx, my, ny, dx, dy))
                     {
                         const Run hitrun = runs_[i];  // most recently useful first (unused slots: an empty box)
                         for (int j = i; j > 0; --j)
@@ -89,10 +94,29 @@ namespace oia
                 return false;
             }
 
-            /// the first (most recently useful) run proves the segment blocked
-            bool first_rejects(double x0, double y0, double x1, double y1) const
+            /// the test of the first (most recently useful) run for segments from (x0, y0): segment_meets_box
+            /// with the run's differences to (x0, y0) computed once (the same values)
+            struct FirstTest
             {
-                return proves(runs_[0], x0, y0, x1, y1);
+                double x0, y0, lx, hx, ly, hy, rly, rlx, rhx, rhy;
+
+                bool operator()(double x1, double y1) const
+                {
+                    if ((std::max(x0, x1) < lx) | (std::min(x0, x1) > hx) | (std::max(y0, y1) < ly) | (std::min(y0, y1) > hy))
+                        return false;
+                    const double dx = x1 - x0, dy = y1 - y0;
+                    const double a1 = dx * rly - dy * rlx, a2 = dx * rly - dy * rhx;
+                    const double a3 = dx * rhy - dy * rlx, a4 = dx * rhy - dy * rhx;
+                    const bool above = (a1 > 0.0) & (a2 > 0.0) & (a3 > 0.0) & (a4 > 0.0);
+                    const bool below = (a1 < 0.0) & (a2 < 0.0) & (a3 < 0.0) & (a4 < 0.0);
+                    return !(above | below);
+                }
+            };
+
+            FirstTest first_test(double x0, double y0) const
+            {
+                const Run &q = runs_[0];
+                return FirstTest{x0, y0, q.lx, q.hx, q.ly, q.hy, q.ly - y0, q.lx - x0, q.hx - x0, q.hy - y0};
             }
 
             /// true iff one run proves every point of the box [bx0, bx1] x [by0, by1] blocked from (x0, y0):
@@ -167,6 +191,20 @@ namespace oia
             static bool proves(const Run &q, double x0, double y0, double x1, double y1)
             {
                 return segment_meets_box(x0, y0, x1, y1, q.lx, q.hx, q.ly, q.hy);
+            }
+
+            // segment_meets_box(x0, y0, x1, y1, box of q) with mx = max(x0, x1), nx = min(x0, x1), my, ny
+            // likewise, dx = x1 - x0, dy = y1 - y0 (the same operations on the same values)
+            static bool meets(const Run &q, double x0, double y0, double mx, double nx, double my, double ny, double dx,
+                              double dy)
+            {
+                if ((mx < q.lx) | (nx > q.hx) | (my < q.ly) | (ny > q.hy))
+                    return false;
+                const double a1 = dx * (q.ly - y0) - dy * (q.lx - x0), a2 = dx * (q.ly - y0) - dy * (q.hx - x0);
+                const double a3 = dx * (q.hy - y0) - dy * (q.lx - x0), a4 = dx * (q.hy - y0) - dy * (q.hx - x0);
+                const bool above = (a1 > 0.0) & (a2 > 0.0) & (a3 > 0.0) & (a4 > 0.0);
+                const bool below = (a1 < 0.0) & (a2 < 0.0) & (a3 < 0.0) & (a4 < 0.0);
+                return !(above | below);
             }
         };
 
@@ -409,10 +447,47 @@ namespace oia
             return w;
         }
 
+        /// A pass's per-point terms computed by its caller (prune_two_way's forward pass, with the bounds):
+        /// ia = ilo - eoff per point, the scale max |lo|, |hi| and max |ihi| (NaN ihi skipped), as
+        /// prune_one_way_into computes them
+        struct PassTerms
+        {
+            const double *ia = nullptr;
+            double scale = 0.0, ihi_abs = 0.0;
+        };
+
+        /// The forward pass's free walks for the backward pass of prune_two_way: the backward input is the
+        /// bisected forward result reversed (u2 index n2 - 1 - v kk holds forward vertex v), and the forward
+        /// pass walked kept[v] -> kept[v + 1] free, so the backward candidate from vertex v + 1 to vertex v
+        /// is that segment reversed: free without a walk when it is a lattice_segment (line_of_sight.h: its
+        /// walk decides as exact arithmetic does, in both directions alike; the coordinates are compared bit
+        /// for bit; a free segment has no point 1e-6 inside an obstacle cell, so no probe would have proved
+        /// it blocked). It is still counted as a check, as the walk it replaces.
+        struct ForwardFree
+        {
+            const double *u1;       ///< forward pass points (cell units)
+            const int64_t *kept;    ///< forward pass kept indices (m1)
+            int64_t m1, kk, n2;
+
+            bool proves(const double *p, int64_t s, int64_t d) const
+            {
+                const int64_t fs = n2 - 1 - s, fd = n2 - 1 - d;  // forward bisection indices
+                if (fd < 0 || fs != fd + kk || fd % kk != 0)
+                    return false;
+                const int64_t v = fd / kk;
+                if (v + 1 >= m1)
+                    return false;
+                const double *a = u1 + 2 * kept[v], *b = u1 + 2 * kept[v + 1];
+                return p[2 * d] == a[0] && p[2 * d + 1] == a[1] && p[2 * s] == b[0] && p[2 * s + 1] == b[1] &&
+                       lattice_segment(a[0], a[1], b[0], b[1]);
+            }
+        };
+
         void prune_one_way_into(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
                                 const FreeRadius *fr, const double *phi, DeadlinePoll *dl, const double *ilo,
                                 const double *ihi, OneWayWork &w, BlockerCache &blockers, PruneResult &out,
-                                const double *eoff_in = nullptr);
+                                const double *eoff_in = nullptr, const ForwardFree *known = nullptr,
+                                const PassTerms *pre = nullptr);
     }  // namespace
 
     BlockRules block_rules(const double *pts, const double *lo, const double *ilo, const double *ihi, int64_t n,
@@ -454,7 +529,7 @@ namespace oia
     void prune_one_way_into(const GridView &g, const double *p, int64_t n, const double *lo, const double *hi,
                             const FreeRadius *fr, const double *phi, DeadlinePoll *dl, const double *ilo,
                             const double *ihi, OneWayWork &w, BlockerCache &blockers, PruneResult &out,
-                            const double *eoff_in)
+                            const double *eoff_in, const ForwardFree *known, const PassTerms *pre)
     {
         out.kept.clear();
         out.checks = 0;
@@ -466,7 +541,7 @@ namespace oia
         double margin = CHAIN_SLACK;  // one constant per call
         // centre_offset per point (for the interval test): eoff_in, or computed into w.eoff
         std::vector<double> &eoffv = w.eoff;
-        std::vector<double> &ia = w.ia;      // ilo - eoff (NaN: no interval)
+        std::vector<double> &iav = w.ia;     // ilo - eoff (NaN: no interval), unless the caller gives it
         double ihi_abs = 0.0;      // max |ihi| over the points with an interval
         // Aligned blocks of BLOCK, 2 BLOCK, 4 BLOCK, ... points with the quadrant forms of lo and of
         // ilo - eoff, the maximum of |ihi| and the bounding box: when the block's forms prove every
@@ -480,57 +555,84 @@ namespace oia
         const bool forms = n >= FORMS_MIN;
         std::vector<BlockBound> &leaf = levels[0];
         leaf.assign(static_cast<size_t>((n + BLOCK - 1) / BLOCK), BlockBound{});
-        if (ilo != nullptr)
+        if (ilo != nullptr && pre == nullptr)
         {
             if (eoff_in == nullptr)
                 eoffv.resize(static_cast<size_t>(n));
-            ia.resize(static_cast<size_t>(n));
+            iav.resize(static_cast<size_t>(n));
         }
         double *const eoffw = eoff_in == nullptr ? eoffv.data() : nullptr;
         const double *const eoff = eoff_in == nullptr ? eoffv.data() : eoff_in;
+        const double *const ia = pre != nullptr ? pre->ia : iav.data();
         double scale = 0.0;
-        for (int64_t i = 0; i < n; ++i)
+        if (pre != nullptr)
         {
-            // one pass: the scale of the bounds, the interval terms and the smallest blocks
-            BlockBound &bb = leaf[static_cast<size_t>(i >> BLOCK_SHIFT)];
-            const double x = p[2 * i], y = p[2 * i + 1];
-            if (bounded)
+            // the caller's terms (the bounds and intervals are given): the smallest blocks only
+            scale = pre->scale;
+            ihi_abs = pre->ihi_abs;
+            for (int64_t i = 0; i < n; ++i)
             {
-                scale = std::max(scale, std::max(std::fabs(lo[i]), std::fabs(hi[i])));
+                BlockBound &bb = leaf[static_cast<size_t>(i >> BLOCK_SHIFT)];
+                const double x = p[2 * i], y = p[2 * i + 1];
                 if (forms)
-                    add_forms(bb.q, lo[i], x, y, CHAIN_FACTOR);
-            }
-            if (ilo != nullptr)
-            {
-                if (eoffw != nullptr)
-                    eoffw[i] = centre_offset(p, i);
-                ia[i] = ilo[i] - eoff[i];
-                if (forms)
-                    add_forms(bb.a, ia[i], x, y, 1.0);
-                if (!std::isnan(ihi[i]))
                 {
-                    ihi_abs = std::max(ihi_abs, std::fabs(ihi[i]));
-                    bb.ihi = std::max(bb.ihi, std::fabs(ihi[i]));
+                    add_forms(bb.q, lo[i], x, y, CHAIN_FACTOR);
+                    add_forms(bb.a, ia[i], x, y, 1.0);
+                    if (!std::isnan(ihi[i]))
+                        bb.ihi = std::max(bb.ihi, std::fabs(ihi[i]));
                 }
+                bb.x0 = std::min(bb.x0, x);
+                bb.x1 = std::max(bb.x1, x);
+                bb.y0 = std::min(bb.y0, y);
+                bb.y1 = std::max(bb.y1, y);
             }
-            bb.x0 = std::min(bb.x0, x);
-            bb.x1 = std::max(bb.x1, x);
-            bb.y0 = std::min(bb.y0, y);
-            bb.y1 = std::max(bb.y1, y);
         }
+        else
+            for (int64_t i = 0; i < n; ++i)
+            {
+                // one pass: the scale of the bounds, the interval terms and the smallest blocks
+                BlockBound &bb = leaf[static_cast<size_t>(i >> BLOCK_SHIFT)];
+                const double x = p[2 * i], y = p[2 * i + 1];
+                if (bounded)
+                {
+                    scale = std::max(scale, std::max(std::fabs(lo[i]), std::fabs(hi[i])));
+                    if (forms)
+                        add_forms(bb.q, lo[i], x, y, CHAIN_FACTOR);
+                }
+                if (ilo != nullptr)
+                {
+                    if (eoffw != nullptr)
+                        eoffw[i] = centre_offset(p, i);
+                    iav[static_cast<size_t>(i)] = ilo[i] - eoff[i];
+                    if (forms)
+                        add_forms(bb.a, ia[i], x, y, 1.0);
+                    if (!std::isnan(ihi[i]))
+                    {
+                        ihi_abs = std::max(ihi_abs, std::fabs(ihi[i]));
+                        if (forms)
+                            bb.ihi = std::max(bb.ihi, std::fabs(ihi[i]));
+                    }
+                }
+                bb.x0 = std::min(bb.x0, x);
+                bb.x1 = std::max(bb.x1, x);
+                bb.y0 = std::min(bb.y0, y);
+                bb.y1 = std::max(bb.y1, y);
+            }
         if (bounded)
             margin += 1e-7 * (1.0 + scale);
+        // without bounds only the run test applies, on the blocks of at most 2^RUN_SHIFT points: the levels
+        // above those are not built
+        const bool bound_blocks = bounded && forms;
+        const int max_top = bound_blocks ? std::numeric_limits<int>::max() : (RUN_SHIFT - BLOCK_SHIFT) / FANOUT_SHIFT;
         int top = 0;
-        while (levels[top].size() > 1)
+        while (top < max_top && levels[top].size() > 1)
         {
             if (static_cast<int>(levels.size()) == top + 1)
                 levels.emplace_back();
             merge_blocks(levels[top], levels[top + 1]);
             ++top;
         }
-        // without bounds only the run test applies, on the blocks of at most 2^RUN_SHIFT points
-        const bool bound_blocks = bounded && forms;
-        const int top_tested = bound_blocks ? top : std::min(top, (RUN_SHIFT - BLOCK_SHIFT) / FANOUT_SHIFT);
+        const int top_tested = top;
         // per anchor: sx x_s + sy y_s per sign pair
         double ks[4] = {0.0, 0.0, 0.0, 0.0};
         bool s_on_x = false, s_on_y = false;  // near_int of the anchor's coordinates
@@ -583,6 +685,15 @@ namespace oia
                 {
                     out.stopped = true;
                     return;
+                }
+                if (known != nullptr && d == s + known->kk && known->proves(p, s, d))
+                {
+                    // walked free by the forward pass (reversed): counted as the walk it replaces. The tests
+                    // below would all pass it (each proves a segment blocked; its ends are free), so taking
+                    // it here, before them, keeps every outcome
+                    ++out.checks;
+                    next = d;
+                    break;
                 }
                 if (d == n - 1 || ((d + 1) & (BLOCK - 1)) == 0)
                 {
@@ -648,7 +759,8 @@ namespace oia
                     // the run that proved it (now first) usually hides the next candidates too
                     const int64_t stop = std::max(s, (d & ~(BLOCK - 1)) - 1);  // this block: its neighbour gets its block test
                     --d;
-                    while (d > stop && blockers.first_rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
+                    const auto first = blockers.first_test(p[2 * s], p[2 * s + 1]);
+                    while (d > stop && first(p[2 * d], p[2 * d + 1]))
                         --d;
                     continue;
                 }
@@ -708,69 +820,112 @@ namespace oia
         bisect_cells(world, n, k, ox, oy, res, b1, u1);
         const int64_t n1 = static_cast<int64_t>(u1.size() / 2);
         std::vector<double> &lo1 = w.lo1, &hi1 = w.hi1, &phi1 = w.phi1, &ilo1 = w.ilo1, &ihi1 = w.ihi1;
+        PassTerms pre1;
         if (optimal)
         {
-            // one pass: the arc length G (arc_length's sums), the bounds G -+ PATH_SLACK, phi at the cell centres
-            // (the search's potential up to one common offset), no intervals yet
+            // one pass over the input's edges v (bisection points a = v kk .. b = a + kk): the arc length G
+            // (arc_length's sums), the bounds G -+ PATH_SLACK, phi at the cell centres (the search's potential up
+            // to one common offset), the centre offsets, then the edge's potential intervals (a point shared by
+            // two edges ends with the later edge's, as in edge order); then the one-way pass's terms of the
+            // points that are final (ilo - eoff, the scale of the bounds, max |ihi|)
             std::vector<double> &Gv = w.G;
             const size_t m = static_cast<size_t>(n1);
             Gv.resize(m), w.eo1.resize(m), lo1.resize(m), hi1.resize(m), phi1.resize(m), ilo1.resize(m), ihi1.resize(m);
+            w1.ia.resize(m);
             double *const G = Gv.data(), *const lo = lo1.data(), *const hi = hi1.data(), *const phi = phi1.data();
-            double *const eo = w.eo1.data();
+            double *const eo = w.eo1.data(), *const ia = w1.ia.data();
             double *const ilo = ilo1.data(), *const ihi = ihi1.data();
             const double *const c = u1.data();
             const double nan = std::numeric_limits<double>::quiet_NaN();
-            double len = 0.0;
-            for (int64_t i = 0; i < n1; ++i)
-            {
-                if (i > 0)
-                {  // (as arc_length)
-                    const double dx = std::fabs(c[2 * i] - c[2 * i - 2]), dy = std::fabs(c[2 * i + 1] - c[2 * i - 1]);
-                    len = len + (dx == 0.0 ? dy : dy == 0.0 ? dx : dx == dy ? dx * SQRT2 : std::hypot(dx, dy));
-                }
+            double len = 0.0, scale = 0.0, ihi_abs = 0.0;
+            auto point = [&](int64_t i) {
                 G[i] = len;
-                lo[i] = len - PATH_SLACK;
-                hi[i] = len + PATH_SLACK;
+                const double l = len - PATH_SLACK, h = len + PATH_SLACK;
+                lo[i] = l;
+                hi[i] = h;
+                scale = std::max(scale, std::max(std::fabs(l), std::fabs(h)));
                 // |frac - 1/2| per coordinate: <= 1e-9 for a cell centre coordinate (k + 1/2, up to rounding far below
                 // any grid feature); their sum is centre_offset (for the forward pass)
                 const double ex = std::fabs(c[2 * i] - floor_of(c[2 * i]) - 0.5);
                 const double ey = std::fabs(c[2 * i + 1] - floor_of(c[2 * i + 1]) - 0.5);
                 eo[i] = ex + ey;
-                phi[i] = ex <= 1e-9 && ey <= 1e-9 ? len : nan;
+                const bool centre = (ex <= 1e-9) & (ey <= 1e-9);
+                phi[i] = centre ? len : nan;
                 ilo[i] = nan;
                 ihi[i] = nan;
-            }
-            // potential intervals on the path's edges between two cell centres that are a straight
-            // run of moves (axis or diagonal, step 1 or sqrt 2): the cells along it are the path's
-            // cells, phi grows by one step per cell, and a point at arc length G lies in cells (or at
-            // the corner of a diagonal move, whose side cells have phi between) with phi in
-            // [G - step, G + step] within [G_a, G_b]
+            };
+            auto finish = [&](int64_t i) {  // point i's interval is final
+                ia[i] = ilo[i] - eo[i];
+                ihi_abs = std::max(ihi_abs, std::fabs(ihi[i]));  // (a NaN second argument: std::max keeps the first)
+            };
+            if (n1 > 0)
+                point(0);
             const int kk = std::max(k, 1);
             for (int64_t v = 0; v + 1 < n; ++v)
             {
                 const int64_t a = v * kk, b = (v + 1) * kk;
-                if (!(std::isfinite(phi[a]) && std::isfinite(phi[b])))
-                    continue;
-                const double dx = std::fabs(c[2 * b] - c[2 * a]), dy = std::fabs(c[2 * b + 1] - c[2 * a + 1]);
-                double step;
-                if (dx <= 1e-9 || dy <= 1e-9)
-                    step = 1.0;
-                else if (std::fabs(dx - dy) <= 1e-9)
-                    step = SQRT2;
-                else
-                    continue;
-                const double ga = G[a], gb = G[b];
-                for (int64_t i = a; i <= b; ++i)
+                auto next = [&](int64_t i) {  // (as arc_length)
+                    const double dx = std::fabs(c[2 * i] - c[2 * i - 2]), dy = std::fabs(c[2 * i + 1] - c[2 * i - 1]);
+                    len = len + (dx == 0.0 ? dy : dy == 0.0 ? dx : dx == dy ? dx * SQRT2 : std::hypot(dx, dy));
+                    point(i);
+                };
+                if (kk == 2)
                 {
-                    ilo[i] = std::max(ga, G[i] - step);
-                    ihi[i] = std::min(gb, G[i] + step);
+                    next(a + 1);
+                    next(b);
                 }
+                else
+                    for (int64_t i = a + 1; i <= b; ++i)
+                        next(i);
+                // potential intervals on the path's edges between two cell centres that are a straight
+                // run of moves (axis or diagonal, step 1 or sqrt 2): the cells along it are the path's
+                // cells, phi grows by one step per cell, and a point at arc length G lies in cells (or at
+                // the corner of a diagonal move, whose side cells have phi between) with phi in
+                // [G - step, G + step] within [G_a, G_b]
+                if (std::isfinite(phi[a]) && std::isfinite(phi[b]))
+                {
+                    const double dx = std::fabs(c[2 * b] - c[2 * a]), dy = std::fabs(c[2 * b + 1] - c[2 * a + 1]);
+                    double step = 0.0;
+                    if (dx <= 1e-9 || dy <= 1e-9)
+                        step = 1.0;
+                    else if (std::fabs(dx - dy) <= 1e-9)
+                        step = SQRT2;
+                    if (step != 0.0)
+                    {
+                        const double ga = G[a], gb = G[b];
+                        auto put = [&](int64_t i) {
+                            ilo[i] = std::max(ga, G[i] - step);
+                            ihi[i] = std::min(gb, G[i] + step);
+                        };
+                        if (kk == 2)
+                        {  // (the default bisection: three points, without the vectorised loop's set-up)
+                            put(a);
+                            put(a + 1);
+                            put(b);
+                        }
+                        else
+                            for (int64_t i = a; i <= b; ++i)
+                                put(i);
+                    }
+                }
+                if (kk == 2)
+                {
+                    finish(a);
+                    finish(a + 1);
+                }
+                else
+                    for (int64_t i = a; i < b; ++i)
+                        finish(i);
             }
+            if (n1 > 0)
+                finish(n1 - 1);
+            pre1 = PassTerms{ia, scale, ihi_abs};
         }
         PruneResult &r1 = w.r1;
         prune_one_way_into(g, u1.data(), n1, optimal ? lo1.data() : nullptr, optimal ? hi1.data() : nullptr, fr,
                            optimal ? phi1.data() : nullptr, &dl, optimal ? ilo1.data() : nullptr,
-                           optimal ? ihi1.data() : nullptr, w1, blockers, r1, optimal ? w.eo1.data() : nullptr);
+                           optimal ? ihi1.data() : nullptr, w1, blockers, r1, optimal ? w.eo1.data() : nullptr, nullptr,
+                           optimal ? &pre1 : nullptr);
         out.checks += r1.checks;
         if (r1.stopped)
         {
@@ -888,9 +1043,10 @@ namespace oia
             }
         }
         PruneResult &r2 = w.r2;
+        const ForwardFree known{u1.data(), r1.kept.data(), m1, std::max(k, 1), n2};
         prune_one_way_into(g, u2.data(), n2, bounded2 ? lo2.data() : nullptr, bounded2 ? hi2.data() : nullptr, fr,
                            bounded2 ? phi2.data() : nullptr, &dl, bounded2 ? ilo2.data() : nullptr,
-                           bounded2 ? ihi2.data() : nullptr, w1, blockers, r2);
+                           bounded2 ? ihi2.data() : nullptr, w1, blockers, r2, nullptr, &known);
         out.checks += r2.checks;
         if (r2.stopped)
         {
