@@ -138,3 +138,35 @@ def test_fast_stage_is_the_reference_stage_from_half_points():
             compared += 1
             same_runs += ref[7] == ref[4] >= 0.0
     assert compared > 100 and same_runs > 10
+
+
+def test_stage_path_reads_float64_arrays_directly_and_converts_the_rest():
+    # stage_path reads a float64 C-contiguous (n, 2) array through the buffer protocol and keeps the
+    # thread's result buffers between calls; other arrays are converted. Long and short paths in
+    # turn (a reused buffer), read-only and Fortran-order inputs: always the reference stage's path.
+    grid, queries = scenario_queries("random-32-32-20.map", "random-32-32-20-random-1.scen", 3)
+    tm = taut._taut_map(grid)
+    ox, oy, res = float(grid.origin[0]), float(grid.origin[1]), float(grid.resolution)
+    paths = [np.ascontiguousarray(astar(grid, s, g).path) for s, g in queries]
+    paths = [q for pair in zip(paths, paths[::-1]) for q in pair]
+    converted = 0
+    for i, p in enumerate(paths):
+        ref = tm.stage(p, ox, oy, res, 2, True, taut.MAX_FLIPS, reference=True)
+        q = p
+        if i % 3 == 1:
+            q = p.copy()
+            q.flags.writeable = False
+        elif i % 3 == 2:
+            q = np.asfortranarray(p)  # the same values, not C-contiguous: converted
+            converted += len(p) > 1
+        path, checks = tm.stage_path(q, ox, oy, res, 2, True, taut.MAX_FLIPS)
+        assert (path is None) == (ref[0] is None)
+        if ref[0] is not None:
+            assert path.dtype == np.float64 and path.flags.c_contiguous and path.shape == ref[0].shape
+            assert np.array_equal(path, ref[0]), i
+        assert checks == ref[9], i
+    assert converted > 0
+    # not a float64 (n, 2) array nanobind converts (as the typed argument did): TypeError
+    for bad in (paths[0].ravel(), paths[0].astype(">f8"), "not an array"):
+        with pytest.raises(TypeError):
+            tm.stage_path(bad, ox, oy, res, 2, True, taut.MAX_FLIPS)

@@ -655,6 +655,7 @@ namespace
     // numpy.empty, looked up once when the module is imported (read-only afterwards; kept for the
     // process' life): new_path_array's allocator.
     PyObject *numpy_empty = nullptr;
+    PyTypeObject *numpy_ndarray = nullptr;  // numpy.ndarray (the same; TautMap::stage_path's fast way)
 
     // The path (rows of x, y) as a new float64 (k, 2) numpy array, or None (status not Ok): made by
     // numpy.empty and filled through the buffer protocol, about three times cheaper than exporting an
@@ -701,12 +702,49 @@ namespace
 
         // the pipeline's stage: (path (k, 2) world units or None, paper-pruning checks)
         // (path: new_path_array's; its type as stage's, see the binding's signature)
-        std::tuple<nb::object, int64_t> stage_path(const PointArray &pts, double origin_x, double origin_y,
+        // A float64 C-contiguous (n, 2) numpy array is read through the buffer protocol (no nb::ndarray
+        // import: ~0.1 us of a few-us stage); anything else is converted as a PointArray argument is.
+        // The result's buffers are the thread's (kept between calls: no allocation per stage).
+        std::tuple<nb::object, int64_t> stage_path(nb::handle pts, double origin_x, double origin_y,
                                                    double resolution, int k, bool optimal, int max_flips) const
         {
-            oia::TautStageResult r;
-            const oia::TautStatus status = run_stage(pts, origin_x, origin_y, resolution, k, optimal, max_flips, r);
+            oia::TautStageResult &r = stage_result();
+            if (Py_TYPE(pts.ptr()) == numpy_ndarray)
+            {
+                Py_buffer view;
+                if (PyObject_GetBuffer(pts.ptr(), &view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) == 0)
+                {
+                    const bool f64 = view.format != nullptr && view.itemsize == 8 &&
+                                     (std::strcmp(view.format, "d") == 0 || std::strcmp(view.format, "=d") == 0 ||
+                                      std::strcmp(view.format, "<d") == 0);
+                    if (f64 && view.ndim == 2 && view.shape[1] == 2 && k >= 1)
+                    {
+                        oia::TautStatus status;
+                        {
+                            nb::gil_scoped_release release;
+                            status = oia::taut_stage(map, static_cast<const double *>(view.buf),
+                                                     static_cast<int64_t>(view.shape[0]), origin_x, origin_y,
+                                                     resolution, k, optimal, max_flips, r, false);
+                        }
+                        PyBuffer_Release(&view);
+                        return {new_path_array(status, r.path), r.checks};
+                    }
+                    PyBuffer_Release(&view);
+                }
+                else
+                    PyErr_Clear();
+            }
+            PointArray a;
+            if (!nb::try_cast<PointArray>(pts, a))
+                throw nb::type_error("points must be an (n, 2) float array");
+            const oia::TautStatus status = run_stage(a, origin_x, origin_y, resolution, k, optimal, max_flips, r);
             return {new_path_array(status, r.path), r.checks};
+        }
+
+        [[gnu::noinline]] static oia::TautStageResult &stage_result()
+        {
+            thread_local oia::TautStageResult r;
+            return r;
         }
 
         // the checked arguments, then the compiled stage without the GIL (stage and stage_path)
@@ -817,6 +855,7 @@ namespace
 NB_MODULE(_core, m)
 {
     numpy_empty = nb::object(nb::module_::import_("numpy").attr("empty")).release().ptr();  // (new_path_array)
+    numpy_ndarray = reinterpret_cast<PyTypeObject *>(nb::object(nb::module_::import_("numpy").attr("ndarray")).release().ptr());
     m.doc() = "Compiled core of ompl_improved_astar (grid A* and JPS, exact line of sight, pruning, "
               "inflation, clearance). Points are in cell units (x = col, y = row); values are "
               "validated by the Python layer.";

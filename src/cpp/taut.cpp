@@ -1686,7 +1686,11 @@ namespace oia
         // the fast ways (runs looked up in the map, the flips' presorted hulls, the run candidate
         // in the A* path's corridor not pulled again) or, with `reference`, the plain ones
         const TautMap *const fast = reference ? nullptr : &map;
-        out = TautStageResult{};
+        {  // a fresh result, the path's buffer kept (a caller's reused result: no allocation)
+            std::vector<double> keep = std::move(out.path);
+            out = TautStageResult{};
+            keep.clear(), out.path = std::move(keep);
+        }
         if (n < 2)
             return TautStatus::Degenerate;
         for (int64_t i = 0; i < 2 * n; ++i)
