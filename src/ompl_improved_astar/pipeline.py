@@ -333,13 +333,13 @@ def improve_path(
         out.stages[StageName.IMPROVED.value] = pts
         return out
     t0 = time.perf_counter()
-    if len(pts) < 2:
+    if mode is PruningMode.TAUT and len(pts) >= 2:  # (first: the stage is a few us)
+        improved, out.checks = taut_stage_path(pts, checker, k=bisection_factor, search_path=grid_optimal)
+        out.rounds = 1
+    elif len(pts) < 2:
         improved = pts
     elif mode is PruningMode.NONE:
         improved = bisect(pts, bisection_factor)
-    elif mode is PruningMode.TAUT:
-        improved, out.checks = taut_stage_path(pts, checker, k=bisection_factor, search_path=grid_optimal)
-        out.rounds = 1
     else:
         checks0 = checks_answered(checker)
         pruned = prune_two_way_timed(pts, checker, k=bisection_factor, mode=mode.value, max_rounds=max_rounds,

@@ -166,6 +166,7 @@ def pull_taut(grid: OccupancyGrid, path: ArrayLike) -> NDArray[np.float64]:
 
 #: at most this many island flips (detours on an island's other side) per taut path
 MAX_FLIPS = 16
+_NDARRAY = np.ndarray  # (taut_stage_path's type test: one global look-up)
 
 
 def _taut_map(grid: OccupancyGrid) -> _core.TautMap:
@@ -177,21 +178,21 @@ def _taut_map(grid: OccupancyGrid) -> _core.TautMap:
 #: origin x, origin y, resolution)): the stage's arguments without the cache's key building and
 #: the float conversions (one tuple, replaced whole, so threads read a consistent entry;
 #: dropped with the grid, as the cache's entries are)
-_LAST_STAGE: tuple = (None, None, None, None)
+_LAST_STAGE: tuple = (type(None), None, None, None)  # (no grid yet: a "reference" giving None)
 
 
 def _forget_stage(ref: weakref.ref) -> None:
     """The last grid was collected: drop its entry (and with it the TautMap)."""
     global _LAST_STAGE
     if _LAST_STAGE[0] is ref:
-        _LAST_STAGE = (None, None, None, None)
+        _LAST_STAGE = (type(None), None, None, None)
 
 
 def _stage_args(grid: OccupancyGrid) -> tuple[_core.TautMap, float, float, float]:
     """The grid's TautMap and its origin and resolution as floats (the last grid's kept)."""
     global _LAST_STAGE
     ref, origin, resolution, args = _LAST_STAGE
-    if ref is not None and ref() is grid and grid.origin is origin and grid.resolution is resolution:
+    if ref() is grid and grid.origin is origin and grid.resolution is resolution:
         return args
     origin, resolution = grid.origin, grid.resolution
     args = (_taut_map(grid), float(origin[0]), float(origin[1]), float(resolution))
@@ -236,15 +237,16 @@ def taut_stage_path(
     -------
     (path, checks)
     """
-    if type(points) is np.ndarray and type(k) is int and k >= 1 and isinstance(checker, GridSegmentChecker):
+    if type(points) is _NDARRAY and type(k) is int and k >= 1 and isinstance(checker, GridSegmentChecker):
         grid = checker.grid
-        ref, origin, resolution, args = _LAST_STAGE  # _stage_args's cache, read inline (the stage is ~10 us)
-        if ref is None or ref() is not grid or grid.origin is not origin or grid.resolution is not resolution:
+        ref, origin, resolution, args = _LAST_STAGE  # _stage_args's cache, read inline (the stage is a few us)
+        if ref() is not grid or grid.origin is not origin or grid.resolution is not resolution:
             args = _stage_args(grid)
         try:
-            # the binding takes a float64 C-contiguous array (another dtype or layout is converted,
-            # the values are the same): a wrong shape raises and taut_prune names the input
-            path, checks = args[0].stage_path(points, args[1], args[2], args[3], k, bool(search_path), MAX_FLIPS)
+            # the binding reads a float64 C-contiguous array directly (another dtype or layout is
+            # converted, the values are the same): a wrong shape raises and taut_prune names the input
+            path, checks = args[0].stage_path(points, args[1], args[2], args[3], k,
+                                              search_path is True or bool(search_path), MAX_FLIPS)
         except (TypeError, ValueError):
             path = None
         if path is not None:
