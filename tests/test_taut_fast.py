@@ -141,10 +141,15 @@ def test_fast_stage_is_the_reference_stage_from_half_points():
     assert compared > 100 and same_runs > 10
 
 
-def test_stage_path_reads_float64_arrays_directly_and_converts_the_rest():
-    # stage_path reads a float64 C-contiguous (n, 2) array through the buffer protocol and keeps the
+def test_stage_path_reads_float64_arrays_in_place_and_converts_the_rest():
+    # stage_path reads a native float64 C-contiguous (n, 2) numpy array in place (numpy's array
+    # fields, checked against the buffer protocol at import: _core.taut_array_fields) and keeps the
     # thread's result buffers between calls; other arrays are converted. Long and short paths in
-    # turn (a reused buffer), read-only and Fortran-order inputs: always the reference stage's path.
+    # turn (a reused buffer), read-only, Fortran-order, row-strided and column-sliced inputs:
+    # always the reference stage's path.
+    from ompl_improved_astar import _core
+
+    assert _core.taut_array_fields  # (numpy's fields as the binding reads them)
     grid, queries = scenario_queries("random-32-32-20.map", "random-32-32-20-random-1.scen", 3)
     tm = taut._taut_map(grid)
     ox, oy, res = float(grid.origin[0]), float(grid.origin[1]), float(grid.resolution)
@@ -154,20 +159,27 @@ def test_stage_path_reads_float64_arrays_directly_and_converts_the_rest():
     for i, p in enumerate(paths):
         ref = tm.stage(p, ox, oy, res, 2, True, taut.MAX_FLIPS, reference=True)
         q = p
-        if i % 3 == 1:
+        if i % 5 == 1:
             q = p.copy()
             q.flags.writeable = False
-        elif i % 3 == 2:
+        elif i % 5 == 2:
             q = np.asfortranarray(p)  # the same values, not C-contiguous: converted
-            converted += len(p) > 1
+        elif i % 5 == 3:
+            q = np.repeat(p, 2, axis=0)[::2]  # every second row: strides (32, 8)
+        elif i % 5 == 4:
+            q = np.hstack([p, p[:, :1]])[:, :2]  # a column slice: strides (24, 8)
+        converted += i % 5 >= 2 and len(p) > 1 and not q.flags.c_contiguous
         path, checks = tm.stage_path(q, ox, oy, res, 2, True, taut.MAX_FLIPS)
         assert (path is None) == (ref[0] is None)
         if ref[0] is not None:
             assert path.dtype == np.float64 and path.flags.c_contiguous and path.shape == ref[0].shape
             assert np.array_equal(path, ref[0]), i
         assert checks == ref[9], i
-    assert converted > 0
+    assert converted > 10
     # not a float64 (n, 2) array nanobind converts (as the typed argument did): TypeError
     for bad in (paths[0].ravel(), paths[0].astype(">f8"), "not an array"):
         with pytest.raises(TypeError):
             tm.stage_path(bad, ox, oy, res, 2, True, taut.MAX_FLIPS)
+    # a float32 array is converted (the same values as float64 ones: exact halves)
+    path, _ = tm.stage_path(paths[0].astype(np.float32), ox, oy, res, 2, True, taut.MAX_FLIPS)
+    assert np.array_equal(path, tm.stage(paths[0], ox, oy, res, 2, True, taut.MAX_FLIPS, reference=True)[0])

@@ -652,15 +652,79 @@ namespace
                 st.corridor_runs};
     }
 
-    // numpy.empty, looked up once when the module is imported (read-only afterwards; kept for the
-    // process' life): new_path_array's allocator.
+    // numpy.empty and numpy.ndarray, looked up once when the module is imported (read-only
+    // afterwards; kept for the process' life): new_path_array's allocator, array_points' type test.
     PyObject *numpy_empty = nullptr;
-    PyTypeObject *numpy_ndarray = nullptr;  // numpy.ndarray (the same; TautMap::stage_path's fast way)
+    PyTypeObject *numpy_ndarray = nullptr;
+
+    // The first fields of numpy's array and dtype objects: numpy's public ABI (what PyArray_DATA,
+    // PyArray_NDIM, PyArray_DIMS, PyArray_STRIDES, PyArray_DESCR and a dtype's type and byteorder
+    // read in compiled extensions; the same in numpy 1.x and 2.x). Read only when array_fields_ok:
+    // checked against the buffer protocol when the module is imported (check_array_fields). A
+    // buffer export is ~0.25 us on a new array (numpy builds its format and shape information on
+    // the first export): of a few-us taut stage, two of them (its points, its result) were ~10 %.
+    struct NumpyArrayFields
+    {
+        PyObject_HEAD char *data;
+        int nd;
+        Py_ssize_t *dimensions;
+        Py_ssize_t *strides;
+        PyObject *base;
+        PyObject *descr;
+    };
+    struct NumpyDescrFields
+    {
+        PyObject_HEAD PyTypeObject *typeobj;
+        char kind, type, byteorder;
+    };
+    bool array_fields_ok = false;
+
+    // The data of a (rows, 2) native float64 C-contiguous aligned numpy array (the exact type), or
+    // nullptr (anything else, or the fields not checked).
+    const double *array_points(PyObject *o, Py_ssize_t &rows)
+    {
+        if (!array_fields_ok || Py_TYPE(o) != numpy_ndarray)
+            return nullptr;
+        const auto *a = reinterpret_cast<const NumpyArrayFields *>(o);
+        const auto *d = reinterpret_cast<const NumpyDescrFields *>(a->descr);
+        if (a->nd != 2 || a->dimensions[1] != 2 || d->type != 'd' || d->kind != 'f' || d->byteorder != '=' ||
+            a->strides[1] != 8 || (a->dimensions[0] > 1 && a->strides[0] != 16) ||
+            reinterpret_cast<uintptr_t>(a->data) % alignof(double) != 0)
+            return nullptr;
+        rows = a->dimensions[0];
+        return reinterpret_cast<const double *>(a->data);
+    }
+
+    // The fields against the buffer protocol on new float64 and float32 arrays (an ABI that differs:
+    // the fields are not read).
+    void check_array_fields()
+    {
+        auto agrees = [](const char *dtype, char type) {
+            nb::object a = nb::module_::import_("numpy").attr("empty")(nb::make_tuple(3, 2), dtype);
+            if (Py_TYPE(a.ptr()) != numpy_ndarray)
+                return false;
+            Py_buffer view;
+            if (PyObject_GetBuffer(a.ptr(), &view, PyBUF_RECORDS_RO) != 0)
+            {
+                PyErr_Clear();
+                return false;
+            }
+            const auto *f = reinterpret_cast<const NumpyArrayFields *>(a.ptr());
+            const auto *d = reinterpret_cast<const NumpyDescrFields *>(f->descr);
+            const bool ok = f->data == view.buf && f->nd == 2 && view.ndim == 2 && f->dimensions[0] == 3 &&
+                            f->dimensions[1] == 2 && f->strides[0] == view.strides[0] &&
+                            f->strides[1] == view.strides[1] && d->type == type && d->kind == 'f' &&
+                            d->byteorder == '=' && static_cast<const void *>(d) == static_cast<const void *>(a.attr("dtype").ptr());
+            PyBuffer_Release(&view);
+            return ok;
+        };
+        array_fields_ok = agrees("float64", 'd') && agrees("float32", 'f');
+    }
 
     // The path (rows of x, y) as a new float64 (k, 2) numpy array, or None (status not Ok): made by
-    // numpy.empty and filled through the buffer protocol, about three times cheaper than exporting an
-    // nb::ndarray (numpy.asarray over a buffer-providing wrapper, a capsule, a heap vector), ~0.3 us
-    // of a ~10 us taut stage. (The same values and layout as path_or_none's array.)
+    // numpy.empty and filled through its data pointer (array_fields_ok; else the buffer protocol),
+    // cheaper than exporting an nb::ndarray (numpy.asarray over a buffer-providing wrapper, a
+    // capsule, a heap vector). (The same values and layout as path_or_none's array.)
     nb::object new_path_array(oia::TautStatus status, const std::vector<double> &xy)
     {
         if (status != oia::TautStatus::Ok)
@@ -669,6 +733,14 @@ namespace
         nb::object a = nb::steal(PyObject_CallOneArg(numpy_empty, shape.ptr()));
         if (!a.is_valid())
             throw nb::python_error();
+        Py_ssize_t rows = -1;
+        if (double *data = const_cast<double *>(array_points(a.ptr(), rows)); data != nullptr &&
+                                                                             rows == static_cast<Py_ssize_t>(xy.size() / 2))
+        {
+            if (!xy.empty())
+                std::memcpy(data, xy.data(), xy.size() * sizeof(double));
+            return a;
+        }
         Py_buffer view;
         if (PyObject_GetBuffer(a.ptr(), &view, PyBUF_CONTIG) != 0)
             throw nb::python_error();
@@ -702,37 +774,23 @@ namespace
 
         // the pipeline's stage: (path (k, 2) world units or None, paper-pruning checks)
         // (path: new_path_array's; its type as stage's, see the binding's signature)
-        // A float64 C-contiguous (n, 2) numpy array is read through the buffer protocol (no nb::ndarray
-        // import: ~0.1 us of a few-us stage); anything else is converted as a PointArray argument is.
-        // The result's buffers are the thread's (kept between calls: no allocation per stage).
+        // A (n, 2) native float64 C-contiguous numpy array is read in place (array_points: no
+        // nb::ndarray import); anything else is converted as a PointArray argument is. The
+        // result's buffers are the thread's (kept between calls: no allocation per stage).
         std::tuple<nb::object, int64_t> stage_path(nb::handle pts, double origin_x, double origin_y,
                                                    double resolution, int k, bool optimal, int max_flips) const
         {
             oia::TautStageResult &r = stage_result();
-            if (Py_TYPE(pts.ptr()) == numpy_ndarray)
+            Py_ssize_t rows = 0;
+            if (const double *data = array_points(pts.ptr(), rows); data != nullptr && k >= 1)
             {
-                Py_buffer view;
-                if (PyObject_GetBuffer(pts.ptr(), &view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) == 0)
+                oia::TautStatus status;
                 {
-                    const bool f64 = view.format != nullptr && view.itemsize == 8 &&
-                                     (std::strcmp(view.format, "d") == 0 || std::strcmp(view.format, "=d") == 0 ||
-                                      std::strcmp(view.format, "<d") == 0);
-                    if (f64 && view.ndim == 2 && view.shape[1] == 2 && k >= 1)
-                    {
-                        oia::TautStatus status;
-                        {
-                            nb::gil_scoped_release release;
-                            status = oia::taut_stage(map, static_cast<const double *>(view.buf),
-                                                     static_cast<int64_t>(view.shape[0]), origin_x, origin_y,
-                                                     resolution, k, optimal, max_flips, r, false);
-                        }
-                        PyBuffer_Release(&view);
-                        return {new_path_array(status, r.path), r.checks};
-                    }
-                    PyBuffer_Release(&view);
+                    nb::gil_scoped_release release;
+                    status = oia::taut_stage(map, data, static_cast<int64_t>(rows), origin_x, origin_y, resolution, k,
+                                             optimal, max_flips, r, false);
                 }
-                else
-                    PyErr_Clear();
+                return {new_path_array(status, r.path), r.checks};
             }
             PointArray a;
             if (!nb::try_cast<PointArray>(pts, a))
@@ -856,6 +914,8 @@ NB_MODULE(_core, m)
 {
     numpy_empty = nb::object(nb::module_::import_("numpy").attr("empty")).release().ptr();  // (new_path_array)
     numpy_ndarray = reinterpret_cast<PyTypeObject *>(nb::object(nb::module_::import_("numpy").attr("ndarray")).release().ptr());
+    check_array_fields();
+    m.attr("taut_array_fields") = array_fields_ok;  // (TautMap.stage_path reads numpy arrays in place)
     m.doc() = "Compiled core of ompl_improved_astar (grid A* and JPS, exact line of sight, pruning, "
               "inflation, clearance). Points are in cell units (x = col, y = row); values are "
               "validated by the Python layer.";

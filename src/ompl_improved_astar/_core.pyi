@@ -10,6 +10,8 @@ import numpy.typing
 from numpy.typing import NDArray
 
 
+taut_array_fields: bool = True
+
 class SearchState(enum.IntEnum):
     """State of an AStarSearch query."""
 
