@@ -143,13 +143,15 @@ def test_fast_stage_is_the_reference_stage_from_half_points():
 
 def test_stage_path_reads_float64_arrays_in_place_and_converts_the_rest():
     # stage_path reads a native float64 C-contiguous (n, 2) numpy array in place (numpy's array
-    # fields, checked against the buffer protocol at import: _core.taut_array_fields) and keeps the
-    # thread's result buffers between calls; other arrays are converted. Long and short paths in
+    # fields, checked against the buffer protocol at import: _core.taut_array_fields), keeps the
+    # thread's result buffers between calls and makes its path with numpy's PyArray_New (an array
+    # of its own, as numpy.empty's); other arrays are converted. Long and short paths in
     # turn (a reused buffer), read-only, Fortran-order, row-strided and column-sliced inputs:
     # always the reference stage's path.
     from ompl_improved_astar import _core
 
     assert _core.taut_array_fields  # (numpy's fields as the binding reads them)
+    assert _core.taut_array_new  # (the path arrays made by numpy's PyArray_New)
     grid, queries = scenario_queries("random-32-32-20.map", "random-32-32-20-random-1.scen", 3)
     tm = taut._taut_map(grid)
     ox, oy, res = float(grid.origin[0]), float(grid.origin[1]), float(grid.resolution)
@@ -173,6 +175,7 @@ def test_stage_path_reads_float64_arrays_in_place_and_converts_the_rest():
         assert (path is None) == (ref[0] is None)
         if ref[0] is not None:
             assert path.dtype == np.float64 and path.flags.c_contiguous and path.shape == ref[0].shape
+            assert path.flags.writeable and path.flags.owndata and path.base is None
             assert np.array_equal(path, ref[0]), i
         assert checks == ref[9], i
     assert converted > 10

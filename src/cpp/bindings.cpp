@@ -721,16 +721,77 @@ namespace
         array_fields_ok = agrees("float64", 'd') && agrees("float32", 'f');
     }
 
+    // numpy's PyArray_New (entry 93 of its C-API table, the table every compiled numpy extension
+    // imports: _ARRAY_API of numpy's _multiarray_umath; entry 2 is numpy.ndarray), found when the
+    // module is imported and kept when a (3, 2) float64 array it makes is numpy.empty's (else
+    // nullptr: new_path_array calls numpy.empty). ~0.1 us cheaper than the call of numpy.empty.
+    using NewArray = PyObject *(*)(PyTypeObject *, int, const Py_ssize_t *, int, const Py_ssize_t *, void *, int, int,
+                                   PyObject *);
+    NewArray numpy_new = nullptr;
+    constexpr int NPY_FLOAT64 = 12;  // numpy's NPY_DOUBLE
+
+    void find_numpy_new()
+    {
+        if (!array_fields_ok)
+            return;
+        try
+        {
+            nb::object mod;
+            try
+            {
+                mod = nb::module_::import_("numpy._core._multiarray_umath");
+            }
+            catch (nb::python_error &)
+            {
+                mod = nb::module_::import_("numpy.core._multiarray_umath");
+            }
+            nb::object cap = mod.attr("_ARRAY_API");
+            if (!PyCapsule_CheckExact(cap.ptr()))
+                return;
+            void **api = static_cast<void **>(PyCapsule_GetPointer(cap.ptr(), nullptr));
+            if (api == nullptr)
+            {
+                PyErr_Clear();
+                return;
+            }
+            if (api[2] != static_cast<void *>(numpy_ndarray))
+                return;
+            const auto f = reinterpret_cast<NewArray>(api[93]);
+            const Py_ssize_t dims[2] = {3, 2};
+            nb::object a = nb::steal(f(numpy_ndarray, 2, dims, NPY_FLOAT64, nullptr, nullptr, 0, 0, nullptr));
+            if (!a.is_valid())
+            {
+                PyErr_Clear();
+                return;
+            }
+            Py_ssize_t rows = 0;
+            nb::object e = nb::module_::import_("numpy").attr("empty")(nb::make_tuple(3, 2));
+            if (array_points(a.ptr(), rows) != nullptr && rows == 3 && a.attr("dtype").equal(e.attr("dtype")) &&
+                nb::cast<bool>(a.attr("flags").attr("c_contiguous")) && nb::cast<bool>(a.attr("flags").attr("writeable")) &&
+                nb::cast<bool>(a.attr("flags").attr("owndata")) && a.attr("shape").equal(e.attr("shape")))
+                numpy_new = f;
+        }
+        catch (nb::python_error &)
+        {
+        }
+    }
+
     // The path (rows of x, y) as a new float64 (k, 2) numpy array, or None (status not Ok): made by
-    // numpy.empty and filled through its data pointer (array_fields_ok; else the buffer protocol),
-    // cheaper than exporting an nb::ndarray (numpy.asarray over a buffer-providing wrapper, a
-    // capsule, a heap vector). (The same values and layout as path_or_none's array.)
+    // numpy's PyArray_New (numpy_new; else numpy.empty) and filled through its data pointer
+    // (array_fields_ok; else the buffer protocol), cheaper than exporting an nb::ndarray
+    // (numpy.asarray over a buffer-providing wrapper, a capsule, a heap vector). (The same values and layout as path_or_none's array.)
     nb::object new_path_array(oia::TautStatus status, const std::vector<double> &xy)
     {
         if (status != oia::TautStatus::Ok)
             return nb::none();
-        nb::object shape = nb::make_tuple(xy.size() / 2, 2);
-        nb::object a = nb::steal(PyObject_CallOneArg(numpy_empty, shape.ptr()));
+        nb::object a;
+        if (numpy_new != nullptr)
+        {
+            const Py_ssize_t dims[2] = {static_cast<Py_ssize_t>(xy.size() / 2), 2};
+            a = nb::steal(numpy_new(numpy_ndarray, 2, dims, NPY_FLOAT64, nullptr, nullptr, 0, 0, nullptr));
+        }
+        else
+            a = nb::steal(PyObject_CallOneArg(numpy_empty, nb::make_tuple(xy.size() / 2, 2).ptr()));
         if (!a.is_valid())
             throw nb::python_error();
         Py_ssize_t rows = -1;
@@ -915,7 +976,9 @@ NB_MODULE(_core, m)
     numpy_empty = nb::object(nb::module_::import_("numpy").attr("empty")).release().ptr();  // (new_path_array)
     numpy_ndarray = reinterpret_cast<PyTypeObject *>(nb::object(nb::module_::import_("numpy").attr("ndarray")).release().ptr());
     check_array_fields();
+    find_numpy_new();
     m.attr("taut_array_fields") = array_fields_ok;  // (TautMap.stage_path reads numpy arrays in place)
+    m.attr("taut_array_new") = numpy_new != nullptr;  // (and makes its path with numpy's PyArray_New)
     m.doc() = "Compiled core of ompl_improved_astar (grid A* and JPS, exact line of sight, pruning, "
               "inflation, clearance). Points are in cell units (x = col, y = row); values are "
               "validated by the Python layer.";

@@ -12,6 +12,8 @@ from numpy.typing import NDArray
 
 taut_array_fields: bool = True
 
+taut_array_new: bool = True
+
 class SearchState(enum.IntEnum):
     """State of an AStarSearch query."""
 
