@@ -166,7 +166,6 @@ def pull_taut(grid: OccupancyGrid, path: ArrayLike) -> NDArray[np.float64]:
 
 #: at most this many island flips (detours on an island's other side) per taut path
 MAX_FLIPS = 16
-_NDARRAY = np.ndarray  # (taut_stage_path's type test: one global look-up)
 
 
 def _taut_map(grid: OccupancyGrid) -> _core.TautMap:
@@ -237,16 +236,17 @@ def taut_stage_path(
     -------
     (path, checks)
     """
-    if type(points) is _NDARRAY and type(k) is int and k >= 1 and isinstance(checker, GridSegmentChecker):
+    if type(k) is int and k >= 1 and isinstance(checker, GridSegmentChecker):
         grid = checker.grid
         ref, origin, resolution, args = _LAST_STAGE  # _stage_args's cache, read inline (the stage is a few us)
         if ref() is not grid or grid.origin is not origin or grid.resolution is not resolution:
             args = _stage_args(grid)
+        tm, ox, oy, res = args
         try:
-            # the binding reads a float64 C-contiguous array directly (another dtype or layout is
-            # converted, the values are the same): a wrong shape raises and taut_prune names the input
-            path, checks = args[0].stage_path(points, args[1], args[2], args[3], k,
-                                              search_path is True or bool(search_path), MAX_FLIPS)
+            # the binding reads a float64 C-contiguous numpy array in place (another dtype or layout
+            # is converted, the values are the same): not an array (TypeError) or a wrong shape
+            # (ValueError) goes to taut_prune, which names the input
+            path, checks = tm.stage_path(points, ox, oy, res, k, search_path is True or bool(search_path), MAX_FLIPS)
         except (TypeError, ValueError):
             path = None
         if path is not None:
