@@ -845,6 +845,15 @@ namespace oia
                     double perimeter;
                     if (map != nullptr)
                     {
+                        // First a lower bound of that perimeter: a convex set spanning a W x H box
+                        // has a perimeter of at least 2 sqrt(W^2 + H^2) (around it, x runs over 2 W,
+                        // y over 2 H), and the hull of the island's cell corners spans its box. With
+                        // a margin far above the rounding of either sum, the bound decides as the
+                        // hull's perimeter would (the hull itself only when it does not).
+                        const double w = std::max({double(b[2] + 1), A.x, B.x}) - std::min({double(b[0]), A.x, B.x});
+                        const double h = std::max({double(b[3] + 1), A.y, B.y}) - std::min({double(b[1]), A.y, B.y});
+                        if (dist(w, h) >= best * (1.0 + 1e-9))
+                            return false;
                         const Pt &lo = xy_before(B, A) ? B : A, &hi = xy_before(B, A) ? A : B;
                         for (; k < k1 && xy_before(hull_pt(k), lo); ++k)
                             hpts.push_back(hull_pt(k));
