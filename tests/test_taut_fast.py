@@ -71,12 +71,14 @@ def test_stage_path_converts_like_taut_prune_and_names_bad_input():
             taut_stage_path(bad, checker)
 
 
-def test_fast_stage_is_the_reference_stage_off_the_unit_lattice():
+@pytest.mark.parametrize("resolution", [0.1, 0.25, 2.0])
+def test_fast_stage_is_the_reference_stage_off_the_unit_lattice(resolution):
     # resolution 0.1 and an origin off the lattice: the points in cell units are not the exact
     # half-integers of a unit grid, so a pull from the other end need not give the same bits
+    # (also for cells of a power of two, whose quotients are exact)
     rng = np.random.default_rng(13)
     occ = rng.random((40, 40)) < 0.2
-    grid = OccupancyGrid(occ, resolution=0.1, origin=(0.3, -0.7))
+    grid = OccupancyGrid(occ, resolution=resolution, origin=(0.3, -0.7))
     tm = taut._taut_map(grid)
     free = np.argwhere(~occ)[:, ::-1]  # (col, row)
     compared = 0
@@ -86,8 +88,8 @@ def test_fast_stage_is_the_reference_stage_off_the_unit_lattice():
         if not res.found or len(res.path) < 3:
             continue
         p = np.ascontiguousarray(res.path)
-        fast = tm.stage(p, 0.3, -0.7, 0.1, 2, True, taut.MAX_FLIPS)
-        ref = tm.stage(p, 0.3, -0.7, 0.1, 2, True, taut.MAX_FLIPS, reference=True)
+        fast = tm.stage(p, 0.3, -0.7, resolution, 2, True, taut.MAX_FLIPS)
+        ref = tm.stage(p, 0.3, -0.7, resolution, 2, True, taut.MAX_FLIPS, reference=True)
         assert np.array_equal(fast[0], ref[0]) and fast[1:] == ref[1:]
         compared += 1
     assert compared > 200
