@@ -6,8 +6,7 @@ hashing; the flips' hull bound merges the two path points into the island's pres
 instead of sorting; the run-search candidate whose corridor is the A* path's own is not pulled
 a second time, nor (when the funnels are exact: ends on halves, a grid below 2^16 cells a side)
 the second search's corridor when it is the A* path's or the first search's, reversed; the run
-searches' queue scans up to 64 unordered items, one per open node holding its least f (a lazy
-binary heap keeps every push), instead of keeping a binary heap; whether an island
+searches' queue scans up to 64 unordered items instead of keeping a binary heap; whether an island
 lies within the path's box is one look-up in a summed-area table of the island boxes instead of a
 scan of the boxes. The reference
 ways (``reference=True``) are the plain ones. Everything the stage returns (path, source,

@@ -1430,9 +1430,7 @@ namespace oia
             std::vector<Item> items;
             static bool before(const Item &a, const Item &b) { return a.f < b.f || (a.f == b.f && a.id < b.id); }
             bool empty() const { return items.empty(); }
-            void clear(size_t = 0) { items.clear(); }
-            // a node's first push (fresh) or a later one (its cost dropped): lazy, pushed again
-            void update(double f, int32_t id, bool) { push(f, id); }
+            void clear() { items.clear(); }
             void push(double f, int32_t id)
             {
                 items.push_back({f, id});
@@ -1482,38 +1480,20 @@ namespace oia
         // branches; ties are rare). (Kept sorted instead, a push's insertion loop mispredicts: fewer
         // instructions, more time.) Beyond FLAT they become a binary heap (RunHeap's) for the rest
         // of the search.
-        //
-        // While flat, a node has one entry (at[node]: its index), holding the least f pushed for it:
-        // a later push with a lesser f lowers it, one with a greater f is dropped. The lazy queue
-        // expands next the open node of least (least f of its entries, node) and skips the other
-        // entries of a closed node, so both expand the same nodes in the same order; the flat
-        // queue holds only open nodes (shorter scans). (Beyond FLAT: lazy pushes, as RunHeap.)
         struct RunQueue
         {
             static constexpr size_t FLAT = 64;
             std::vector<double> fs;  // flat: f and node of each entry
             std::vector<int32_t> ids;
-            std::vector<int32_t> at;  // flat: a node's entry (valid while the node is open)
             size_t n = 0;  // flat entries
             bool heap = false;
             RunHeap h;  // beyond FLAT
             bool empty() const { return heap ? h.empty() : n == 0; }
-            void clear(size_t nodes)
+            void clear()
             {
                 n = 0, heap = false;
                 if (fs.size() < FLAT)
                     fs.resize(FLAT), ids.resize(FLAT);
-                if (at.size() < nodes)
-                    at.resize(nodes);
-            }
-            // fresh: the node's first push of this search (else it is open: not yet popped)
-            void update(double f, int32_t id, bool fresh)
-            {
-                if (fresh || heap)
-                    return push(f, id);
-                double &e = fs[static_cast<size_t>(at[static_cast<size_t>(id)])];
-                if (f < e)
-                    e = f;
             }
             void push(double f, int32_t id)
             {
@@ -1521,7 +1501,7 @@ namespace oia
                     return h.push(f, id);
                 if (n < FLAT)
                 {
-                    fs[n] = f, ids[n] = id, at[static_cast<size_t>(id)] = static_cast<int32_t>(n), ++n;
+                    fs[n] = f, ids[n] = id, ++n;
                     return;
                 }
                 heap = true;  // the entries into a heap (any order of pushes gives a valid heap)
@@ -1558,7 +1538,7 @@ namespace oia
                     if (F[j] == m0 && ids[j] < top)
                         top = ids[j], k = j;
                 --n;
-                fs[k] = fs[n], ids[k] = ids[n], at[static_cast<size_t>(ids[k])] = static_cast<int32_t>(k);
+                fs[k] = fs[n], ids[k] = ids[n];
                 return top;
             }
         };
@@ -1601,7 +1581,7 @@ namespace oia
                 w.node.assign(nr, RunNode{0.0, 0.0, 0.0, -1, 0}), w.now = 1;
             RunNode *const N = w.node.data();
             const uint32_t now = w.now, closed = now | CLOSED;
-            heap.clear(nr);
+            heap.clear();
             auto touch = [&](int32_t i) {
                 if ((N[i].stamp & ~CLOSED) != now)
                     N[i].stamp = now, N[i].g = std::numeric_limits<double>::infinity();
@@ -1635,8 +1615,7 @@ namespace oia
                     const uint32_t st = N[v].stamp;
                     if (st == closed)
                         continue;
-                    const bool fresh = st != now;
-                    if (fresh)  // first touched by this search
+                    if (st != now)  // first touched by this search
                         N[v].stamp = now, N[v].g = std::numeric_limits<double>::infinity();
                     else if (gu >= N[v].g)  // gu + a distance is not below N[v].g either: no change
                         continue;
@@ -1648,7 +1627,7 @@ namespace oia
                     if (gv < N[v].g)
                     {
                         N[v].g = gv, N[v].px = q.x, N[v].py = q.y, N[v].parent = u;
-                        heap.update(gv + dist(t.x - q.x, t.y - q.y), v, fresh);
+                        heap.push(gv + dist(t.x - q.x, t.y - q.y), v);
                     }
                 }
             }
