@@ -70,12 +70,14 @@ def test_stage_path_converts_like_taut_prune_and_names_bad_input():
             taut_stage_path(bad, checker)
 
 
-def test_fast_stage_is_the_reference_stage_off_the_unit_lattice():
+@pytest.mark.parametrize("resolution", [0.1, 0.25, 2.0])
+def test_fast_stage_is_the_reference_stage_off_the_unit_lattice(resolution):
     # resolution 0.1 and an origin off the lattice: the points in cell units are not the exact
     # half-integers of a unit grid, so a pull from the other end need not give the same bits
+    # (also for cells of a power of two, whose quotients are exact)
     rng = np.random.default_rng(13)
     occ = rng.random((40, 40)) < 0.2
-    grid = OccupancyGrid(occ, resolution=0.1, origin=(0.3, -0.7))
+    grid = OccupancyGrid(occ, resolution=resolution, origin=(0.3, -0.7))
     tm = taut._taut_map(grid)
     free = np.argwhere(~occ)[:, ::-1]  # (col, row)
     compared = 0
@@ -85,8 +87,8 @@ def test_fast_stage_is_the_reference_stage_off_the_unit_lattice():
         if not res.found or len(res.path) < 3:
             continue
         p = np.ascontiguousarray(res.path)
-        fast = tm.stage(p, 0.3, -0.7, 0.1, 2, True, taut.MAX_FLIPS)
-        ref = tm.stage(p, 0.3, -0.7, 0.1, 2, True, taut.MAX_FLIPS, reference=True)
+        fast = tm.stage(p, 0.3, -0.7, resolution, 2, True, taut.MAX_FLIPS)
+        ref = tm.stage(p, 0.3, -0.7, resolution, 2, True, taut.MAX_FLIPS, reference=True)
         assert np.array_equal(fast[0], ref[0]) and fast[1:] == ref[1:]
         compared += 1
     assert compared > 200
@@ -138,3 +140,50 @@ def test_fast_stage_is_the_reference_stage_from_half_points():
             compared += 1
             same_runs += ref[7] == ref[4] >= 0.0
     assert compared > 100 and same_runs > 10
+
+
+def test_stage_path_reads_float64_arrays_in_place_and_converts_the_rest():
+    # stage_path reads a native float64 C-contiguous (n, 2) numpy array in place (numpy's array
+    # fields, checked against the buffer protocol at import: _core.taut_array_fields), keeps the
+    # thread's result buffers between calls and makes its path with numpy's PyArray_New (an array
+    # of its own, as numpy.empty's); other arrays are converted. Long and short paths in
+    # turn (a reused buffer), read-only, Fortran-order, row-strided and column-sliced inputs:
+    # always the reference stage's path.
+    from ompl_improved_astar import _core
+
+    assert _core.taut_array_fields  # (numpy's fields as the binding reads them)
+    assert _core.taut_array_new  # (the path arrays made by numpy's PyArray_New)
+    grid, queries = scenario_queries("random-32-32-20.map", "random-32-32-20-random-1.scen", 3)
+    tm = taut._taut_map(grid)
+    ox, oy, res = float(grid.origin[0]), float(grid.origin[1]), float(grid.resolution)
+    paths = [np.ascontiguousarray(astar(grid, s, g).path) for s, g in queries]
+    paths = [q for pair in zip(paths, paths[::-1]) for q in pair]
+    converted = 0
+    for i, p in enumerate(paths):
+        ref = tm.stage(p, ox, oy, res, 2, True, taut.MAX_FLIPS, reference=True)
+        q = p
+        if i % 5 == 1:
+            q = p.copy()
+            q.flags.writeable = False
+        elif i % 5 == 2:
+            q = np.asfortranarray(p)  # the same values, not C-contiguous: converted
+        elif i % 5 == 3:
+            q = np.repeat(p, 2, axis=0)[::2]  # every second row: strides (32, 8)
+        elif i % 5 == 4:
+            q = np.hstack([p, p[:, :1]])[:, :2]  # a column slice: strides (24, 8)
+        converted += i % 5 >= 2 and len(p) > 1 and not q.flags.c_contiguous
+        path, checks = tm.stage_path(q, ox, oy, res, 2, True, taut.MAX_FLIPS)
+        assert (path is None) == (ref[0] is None)
+        if ref[0] is not None:
+            assert path.dtype == np.float64 and path.flags.c_contiguous and path.shape == ref[0].shape
+            assert path.flags.writeable and path.flags.owndata and path.base is None
+            assert np.array_equal(path, ref[0]), i
+        assert checks == ref[9], i
+    assert converted > 10
+    # not a float64 (n, 2) array nanobind converts (as the typed argument did): TypeError
+    for bad in (paths[0].ravel(), paths[0].astype(">f8"), "not an array"):
+        with pytest.raises(TypeError):
+            tm.stage_path(bad, ox, oy, res, 2, True, taut.MAX_FLIPS)
+    # a float32 array is converted (the same values as float64 ones: exact halves)
+    path, _ = tm.stage_path(paths[0].astype(np.float32), ox, oy, res, 2, True, taut.MAX_FLIPS)
+    assert np.array_equal(path, tm.stage(paths[0], ox, oy, res, 2, True, taut.MAX_FLIPS, reference=True)[0])

@@ -652,22 +652,156 @@ namespace
                 st.corridor_runs};
     }
 
-    // numpy.empty, looked up once when the module is imported (read-only afterwards; kept for the
-    // process' life): new_path_array's allocator.
+    // numpy.empty and numpy.ndarray, looked up once when the module is imported (read-only
+    // afterwards; kept for the process' life): new_path_array's allocator, array_points' type test.
     PyObject *numpy_empty = nullptr;
+    PyTypeObject *numpy_ndarray = nullptr;
+
+    // The first fields of numpy's array and dtype objects: numpy's public ABI (what PyArray_DATA,
+    // PyArray_NDIM, PyArray_DIMS, PyArray_STRIDES, PyArray_DESCR and a dtype's type and byteorder
+    // read in compiled extensions; the same in numpy 1.x and 2.x). Read only when array_fields_ok:
+    // checked against the buffer protocol when the module is imported (check_array_fields). A
+    // buffer export is ~0.25 us on a new array (numpy builds its format and shape information on
+    // the first export): of a few-us taut stage, two of them (its points, its result) were ~10 %.
+    struct NumpyArrayFields
+    {
+        PyObject_HEAD char *data;
+        int nd;
+        Py_ssize_t *dimensions;
+        Py_ssize_t *strides;
+        PyObject *base;
+        PyObject *descr;
+    };
+    struct NumpyDescrFields
+    {
+        PyObject_HEAD PyTypeObject *typeobj;
+        char kind, type, byteorder;
+    };
+    bool array_fields_ok = false;
+
+    // The data of a (rows, 2) native float64 C-contiguous aligned numpy array (the exact type), or
+    // nullptr (anything else, or the fields not checked).
+    const double *array_points(PyObject *o, Py_ssize_t &rows)
+    {
+        if (!array_fields_ok || Py_TYPE(o) != numpy_ndarray)
+            return nullptr;
+        const auto *a = reinterpret_cast<const NumpyArrayFields *>(o);
+        const auto *d = reinterpret_cast<const NumpyDescrFields *>(a->descr);
+        if (a->nd != 2 || a->dimensions[1] != 2 || d->type != 'd' || d->kind != 'f' || d->byteorder != '=' ||
+            a->strides[1] != 8 || (a->dimensions[0] > 1 && a->strides[0] != 16) ||
+            reinterpret_cast<uintptr_t>(a->data) % alignof(double) != 0)
+            return nullptr;
+        rows = a->dimensions[0];
+        return reinterpret_cast<const double *>(a->data);
+    }
+
+    // The fields against the buffer protocol on new float64 and float32 arrays (an ABI that differs:
+    // the fields are not read).
+    void check_array_fields()
+    {
+        auto agrees = [](const char *dtype, char type) {
+            nb::object a = nb::module_::import_("numpy").attr("empty")(nb::make_tuple(3, 2), dtype);
+            if (Py_TYPE(a.ptr()) != numpy_ndarray)
+                return false;
+            Py_buffer view;
+            if (PyObject_GetBuffer(a.ptr(), &view, PyBUF_RECORDS_RO) != 0)
+            {
+                PyErr_Clear();
+                return false;
+            }
+            const auto *f = reinterpret_cast<const NumpyArrayFields *>(a.ptr());
+            const auto *d = reinterpret_cast<const NumpyDescrFields *>(f->descr);
+            const bool ok = f->data == view.buf && f->nd == 2 && view.ndim == 2 && f->dimensions[0] == 3 &&
+                            f->dimensions[1] == 2 && f->strides[0] == view.strides[0] &&
+                            f->strides[1] == view.strides[1] && d->type == type && d->kind == 'f' &&
+                            d->byteorder == '=' && static_cast<const void *>(d) == static_cast<const void *>(a.attr("dtype").ptr());
+            PyBuffer_Release(&view);
+            return ok;
+        };
+        array_fields_ok = agrees("float64", 'd') && agrees("float32", 'f');
+    }
+
+    // numpy's PyArray_New (entry 93 of its C-API table, the table every compiled numpy extension
+    // imports: _ARRAY_API of numpy's _multiarray_umath; entry 2 is numpy.ndarray), found when the
+    // module is imported and kept when a (3, 2) float64 array it makes is numpy.empty's (else
+    // nullptr: new_path_array calls numpy.empty). ~0.1 us cheaper than the call of numpy.empty.
+    using NewArray = PyObject *(*)(PyTypeObject *, int, const Py_ssize_t *, int, const Py_ssize_t *, void *, int, int,
+                                   PyObject *);
+    NewArray numpy_new = nullptr;
+    constexpr int NPY_FLOAT64 = 12;  // numpy's NPY_DOUBLE
+
+    void find_numpy_new()
+    {
+        if (!array_fields_ok)
+            return;
+        try
+        {
+            nb::object mod;
+            try
+            {
+                mod = nb::module_::import_("numpy._core._multiarray_umath");
+            }
+            catch (nb::python_error &)
+            {
+                mod = nb::module_::import_("numpy.core._multiarray_umath");
+            }
+            nb::object cap = mod.attr("_ARRAY_API");
+            if (!PyCapsule_CheckExact(cap.ptr()))
+                return;
+            void **api = static_cast<void **>(PyCapsule_GetPointer(cap.ptr(), nullptr));
+            if (api == nullptr)
+            {
+                PyErr_Clear();
+                return;
+            }
+            if (api[2] != static_cast<void *>(numpy_ndarray))
+                return;
+            const auto f = reinterpret_cast<NewArray>(api[93]);
+            const Py_ssize_t dims[2] = {3, 2};
+            nb::object a = nb::steal(f(numpy_ndarray, 2, dims, NPY_FLOAT64, nullptr, nullptr, 0, 0, nullptr));
+            if (!a.is_valid())
+            {
+                PyErr_Clear();
+                return;
+            }
+            Py_ssize_t rows = 0;
+            nb::object e = nb::module_::import_("numpy").attr("empty")(nb::make_tuple(3, 2));
+            if (array_points(a.ptr(), rows) != nullptr && rows == 3 && a.attr("dtype").equal(e.attr("dtype")) &&
+                nb::cast<bool>(a.attr("flags").attr("c_contiguous")) && nb::cast<bool>(a.attr("flags").attr("writeable")) &&
+                nb::cast<bool>(a.attr("flags").attr("owndata")) && a.attr("shape").equal(e.attr("shape")))
+                numpy_new = f;
+        }
+        catch (nb::python_error &)
+        {
+        }
+    }
 
     // The path (rows of x, y) as a new float64 (k, 2) numpy array, or None (status not Ok): made by
-    // numpy.empty and filled through the buffer protocol, about three times cheaper than exporting an
-    // nb::ndarray (numpy.asarray over a buffer-providing wrapper, a capsule, a heap vector), ~0.3 us
-    // of a ~10 us taut stage. (The same values and layout as path_or_none's array.)
+    // numpy's PyArray_New (numpy_new; else numpy.empty) and filled through its data pointer
+    // (array_fields_ok; else the buffer protocol), cheaper than exporting an nb::ndarray
+    // (numpy.asarray over a buffer-providing wrapper, a capsule, a heap vector). (The same values and layout as path_or_none's array.)
     nb::object new_path_array(oia::TautStatus status, const std::vector<double> &xy)
     {
         if (status != oia::TautStatus::Ok)
             return nb::none();
-        nb::object shape = nb::make_tuple(xy.size() / 2, 2);
-        nb::object a = nb::steal(PyObject_CallOneArg(numpy_empty, shape.ptr()));
+        nb::object a;
+        if (numpy_new != nullptr)
+        {
+            const Py_ssize_t dims[2] = {static_cast<Py_ssize_t>(xy.size() / 2), 2};
+            a = nb::steal(numpy_new(numpy_ndarray, 2, dims, NPY_FLOAT64, nullptr, nullptr, 0, 0, nullptr));
+        }
+        else
+            a = nb::steal(PyObject_CallOneArg(numpy_empty, nb::make_tuple(xy.size() / 2, 2).ptr()));
         if (!a.is_valid())
             throw nb::python_error();
+        Py_ssize_t rows = -1;
+        if (double *data = const_cast<double *>(array_points(a.ptr(), rows)); data != nullptr &&
+                                                                             rows == static_cast<Py_ssize_t>(xy.size() / 2))
+        {
+            if (!xy.empty())
+                std::memcpy(data, xy.data(), xy.size() * sizeof(double));
+            return a;
+        }
         Py_buffer view;
         if (PyObject_GetBuffer(a.ptr(), &view, PyBUF_CONTIG) != 0)
             throw nb::python_error();
@@ -701,12 +835,35 @@ namespace
 
         // the pipeline's stage: (path (k, 2) world units or None, paper-pruning checks)
         // (path: new_path_array's; its type as stage's, see the binding's signature)
-        std::tuple<nb::object, int64_t> stage_path(const PointArray &pts, double origin_x, double origin_y,
+        // A (n, 2) native float64 C-contiguous numpy array is read in place (array_points: no
+        // nb::ndarray import); anything else is converted as a PointArray argument is. The
+        // result's buffers are the thread's (kept between calls: no allocation per stage).
+        std::tuple<nb::object, int64_t> stage_path(nb::handle pts, double origin_x, double origin_y,
                                                    double resolution, int k, bool optimal, int max_flips) const
         {
-            oia::TautStageResult r;
-            const oia::TautStatus status = run_stage(pts, origin_x, origin_y, resolution, k, optimal, max_flips, r);
+            oia::TautStageResult &r = stage_result();
+            Py_ssize_t rows = 0;
+            if (const double *data = array_points(pts.ptr(), rows); data != nullptr && k >= 1)
+            {
+                oia::TautStatus status;
+                {
+                    nb::gil_scoped_release release;
+                    status = oia::taut_stage(map, data, static_cast<int64_t>(rows), origin_x, origin_y, resolution, k,
+                                             optimal, max_flips, r, false);
+                }
+                return {new_path_array(status, r.path), r.checks};
+            }
+            PointArray a;
+            if (!nb::try_cast<PointArray>(pts, a))
+                throw nb::type_error("points must be an (n, 2) float array");
+            const oia::TautStatus status = run_stage(a, origin_x, origin_y, resolution, k, optimal, max_flips, r);
             return {new_path_array(status, r.path), r.checks};
+        }
+
+        [[gnu::noinline]] static oia::TautStageResult &stage_result()
+        {
+            thread_local oia::TautStageResult r;
+            return r;
         }
 
         // the checked arguments, then the compiled stage without the GIL (stage and stage_path)
@@ -817,6 +974,11 @@ namespace
 NB_MODULE(_core, m)
 {
     numpy_empty = nb::object(nb::module_::import_("numpy").attr("empty")).release().ptr();  // (new_path_array)
+    numpy_ndarray = reinterpret_cast<PyTypeObject *>(nb::object(nb::module_::import_("numpy").attr("ndarray")).release().ptr());
+    check_array_fields();
+    find_numpy_new();
+    m.attr("taut_array_fields") = array_fields_ok;  // (TautMap.stage_path reads numpy arrays in place)
+    m.attr("taut_array_new") = numpy_new != nullptr;  // (and makes its path with numpy's PyArray_New)
     m.doc() = "Compiled core of ompl_improved_astar (grid A* and JPS, exact line of sight, pruning, "
               "inflation, clearance). Points are in cell units (x = col, y = row); values are "
               "validated by the Python layer.";

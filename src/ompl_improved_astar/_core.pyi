@@ -10,6 +10,10 @@ import numpy.typing
 from numpy.typing import NDArray
 
 
+taut_array_fields: bool = True
+
+taut_array_new: bool = True
+
 class SearchState(enum.IntEnum):
     """State of an AStarSearch query."""
 
