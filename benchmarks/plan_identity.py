@@ -6,8 +6,10 @@ clearance checker with a robot radius.
 
     python benchmarks/plan_identity.py --dump before.pkl      # on the code before a change
     python benchmarks/plan_identity.py --compare before.pkl   # after it: exit 1 on any difference
+    python benchmarks/plan_identity.py --compare before.pkl --ignore-checks
 
-Floats are compared bit for bit (``float.hex``), paths included.
+Floats are compared bit for bit (``float.hex``), paths included. ``--ignore-checks`` leaves the
+``checks`` fields (segment walks, a diagnostic) out of the comparison, and reports how their sum changed.
 """
 
 from __future__ import annotations
@@ -43,6 +45,23 @@ def _plain(v: object) -> object:
     return v
 
 
+def _without_checks(v: object) -> object:
+    if isinstance(v, dict):
+        return {k: _without_checks(x) for k, x in v.items() if k != "checks"}
+    if isinstance(v, list):
+        return [_without_checks(x) for x in v]
+    return v
+
+
+def _checks(v: object) -> int:
+    """The sum of the `checks` fields in a result."""
+    if isinstance(v, dict):
+        return sum(x if k == "checks" and isinstance(x, int) else _checks(x) for k, x in v.items())
+    if isinstance(v, list):
+        return sum(_checks(x) for x in v)
+    return 0
+
+
 def results() -> dict:
     names = sorted(p.stem for p in DATA.glob("*.map")) + ["paper40"]
     out = {}
@@ -61,6 +80,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     ap.add_argument("--dump", type=Path)
     ap.add_argument("--compare", type=Path)
+    ap.add_argument("--ignore-checks", action="store_true",
+                    help="compare everything but the `checks` fields (their totals are printed)")
     args = ap.parse_args(argv)
     res = results()
     if args.dump:
@@ -68,6 +89,11 @@ def main(argv=None) -> int:
         print(f"{len(res)} results written")
     if args.compare:
         ref = pickle.loads(args.compare.read_bytes())
+        if args.ignore_checks:
+            before, after = sum(_checks(v) for v in ref.values()), sum(_checks(v) for v in res.values())
+            print(f"checks (left out of the comparison): {before} before, {after} now")
+            ref = {k: _without_checks(v) for k, v in ref.items()}
+            res = {k: _without_checks(v) for k, v in res.items()}
         bad = [k for k in ref if ref[k] != res.get(k)]
         print(f"{len(ref)} results compared, {len(bad)} differ")
         for k in bad[:20]:

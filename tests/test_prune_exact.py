@@ -29,12 +29,24 @@ def reference_round(path, checker, k=2):
     return b[idx][::-1]
 
 
+#: the compiled round sets up the bounds of an optimal path only from this many forward points (BOUNDS_MIN in
+#: prune.cpp); a shorter one runs the plain loop
+BOUNDS_MIN = 129
+
+
 def check_same(grid, path, grid_optimal, k=2):
     want = reference_round(path, PlainGridChecker(grid), k)
     for flag in ({False, grid_optimal}):
         got, rounds = prune_two_way(path, GridSegmentChecker(grid), k=k, grid_optimal=flag)
         assert rounds == 1
         assert got.shape == want.shape and got.tobytes() == want.tobytes(), flag
+    n = len(path)
+    if grid_optimal and (n - 1) * k + 1 < BOUNDS_MIN:
+        # the same path bisected finer, so that the forward pass has the bounds and their rejections
+        kb = -(-(BOUNDS_MIN - 1) // (n - 1))
+        want = reference_round(path, PlainGridChecker(grid), kb)
+        got, _ = prune_two_way(path, GridSegmentChecker(grid), k=kb, grid_optimal=True)
+        assert got.tobytes() == want.tobytes(), kb
 
 
 @pytest.mark.parametrize("seed", range(12))
@@ -234,7 +246,8 @@ def test_threads_and_alternating_lengths():
 
 def test_both_sides_of_the_forms_threshold():
     """prune_one_way builds its blocks' quadrant forms (the bound rules on whole blocks) only for 129 points or
-    more (FORMS_MIN in prune.cpp); shorter passes skip those block rules. Optimal paths whose bisected forward
+    more (FORMS_MIN in prune.cpp), and prune_two_way sets up the bounds at all only from 129 forward points
+    (BOUNDS_MIN); shorter passes run the plain loop. Optimal paths whose bisected forward
     pass has from 97 to 161 points, on both sides of that size, give the plain loop's points."""
     rng = np.random.default_rng(13)
     occ = rng.random((64, 64)) < 0.2

@@ -215,6 +215,10 @@ namespace oia
         /// prune_one_way gives its blocks the quadrant forms (the bound rules on blocks) from this many points
         /// (measured: on shorter paths building them costs more than the block skips they give)
         constexpr int64_t FORMS_MIN = 129;
+        /// prune_two_way's optimal mode sets up the bounds (and the rejections they give) from this many forward
+        /// points (measured, random-32/64, arena, Paris_1_256, 64room_005: every size class of shorter paths is
+        /// faster without them, 13-30 %; maze512-1-0 gains from them at 80+ points)
+        constexpr int64_t BOUNDS_MIN = 129;
 
         // the four sign pairs (sx, sy) of the quadrant forms below: |u| + |v| = max over them of sx u + sy v
         constexpr double SGX[4] = {1.0, 1.0, -1.0, -1.0};
@@ -819,6 +823,9 @@ namespace oia
         std::vector<double> &b1 = w.b1, &u1 = w.u1;
         bisect_cells(world, n, k, ox, oy, res, b1, u1);
         const int64_t n1 = static_cast<int64_t>(u1.size() / 2);
+        // the bounds only on a forward pass of BOUNDS_MIN points or more (see prune.h): below that the
+        // plain loop (run cache, probes, walks) is faster than setting them up, and keeps the same points
+        optimal = optimal && n1 >= BOUNDS_MIN;
         std::vector<double> &lo1 = w.lo1, &hi1 = w.hi1, &phi1 = w.phi1, &ilo1 = w.ilo1, &ihi1 = w.ihi1;
         PassTerms pre1;
         if (optimal)
