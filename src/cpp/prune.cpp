@@ -557,8 +557,11 @@ namespace oia
         // the quadrant forms only on a path of FORMS_MIN points or more: on a shorter one they cost more
         // to build than their block skips save (its blocks keep the run test on their boxes)
         const bool forms = n >= FORMS_MIN;
+        // a short pass without bounds (plain): no blocks at all (their run test skips little there; the
+        // candidate tests and the tight loops behind a run reject the same candidates one by one)
+        const bool plain = !bounded && ilo == nullptr && phi == nullptr && !forms;
         std::vector<BlockBound> &leaf = levels[0];
-        leaf.assign(static_cast<size_t>((n + BLOCK - 1) / BLOCK), BlockBound{});
+        leaf.assign(plain ? 0 : static_cast<size_t>((n + BLOCK - 1) / BLOCK), BlockBound{});
         if (ilo != nullptr && pre == nullptr)
         {
             if (eoff_in == nullptr)
@@ -591,7 +594,7 @@ namespace oia
                 bb.y1 = std::max(bb.y1, y);
             }
         }
-        else
+        else if (!plain)
             for (int64_t i = 0; i < n; ++i)
             {
                 // one pass: the scale of the bounds, the interval terms and the smallest blocks
@@ -699,7 +702,7 @@ namespace oia
                     next = d;
                     break;
                 }
-                if (d == n - 1 || ((d + 1) & (BLOCK - 1)) == 0)
+                if (!plain && (d == n - 1 || ((d + 1) & (BLOCK - 1)) == 0))
                 {
                     // the largest block ending at d that starts after s first (the runs on the small ones)
                     int lv = top_tested;
@@ -761,7 +764,8 @@ namespace oia
                 if (blockers.rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
                 {
                     // the run that proved it (now first) usually hides the next candidates too
-                    const int64_t stop = std::max(s, (d & ~(BLOCK - 1)) - 1);  // this block: its neighbour gets its block test
+                    // this block: its neighbour gets its block test (plain: no blocks, at most n candidates)
+                    const int64_t stop = plain ? s : std::max(s, (d & ~(BLOCK - 1)) - 1);
                     --d;
                     const auto first = blockers.first_test(p[2 * s], p[2 * s + 1]);
                     while (d > stop && first(p[2 * d], p[2 * d + 1]))

@@ -42,7 +42,12 @@
 // (blocks of at most 32 points) when the corners of its bounding box are all behind one run
 // (the points whose segment from s meets a convex set form a convex set). The largest block
 // ending at d is tried first (block_rules: the two bound rules, for tests). A pass of fewer than 129 points
-// builds no quadrant forms (there they cost more than the skips they give): its blocks get the run test only.
+// builds no quadrant forms (there they cost more than the skips they give): its blocks get the run test only;
+// such a pass without any bounds (plain) has no blocks at all, and its tight loops behind a run go on to the anchor.
+//
+// Short paths. prune_two_way sets up the bounds of an optimal path only when its forward pass has 129 points or
+// more (BOUNDS_MIN): on shorter ones the plain loop with the run cache, probes and walks is faster than setting them
+// up (measured on random-32/64, arena, Paris_1_256, 64room_005), and the kept points are the same.
 // After a candidate falls to the interval test or to a run, the next candidates of its
 // smallest block are tried with that test alone in a tight loop (the same test, with a
 // tolerance at least as wide). The bound, interval and run tests prove a segment blocked
