@@ -162,17 +162,16 @@ namespace oia
           private:
             struct Run
             {
-                int64_t c0, c1, r0, r1;  // cells [c0, c1] x [r0, r1], all obstacles; one of the spans is 1
-                double lx, hx, ly, hy;   // the box shrunk by MU
+                double lx, hx, ly, hy;  // cells [c0, c1] x [r0, r1], all obstacles (one of the spans is 1), shrunk by MU
             };
             static constexpr double MU = 1e-6;
             static Run make_run(int64_t c0, int64_t c1, int64_t r0, int64_t r1)
             {
-                return Run{c0, c1, r0, r1, static_cast<double>(c0) + MU, static_cast<double>(c1 + 1) - MU,
-                           static_cast<double>(r0) + MU, static_cast<double>(r1 + 1) - MU};
+                return Run{static_cast<double>(c0) + MU, static_cast<double>(c1 + 1) - MU, static_cast<double>(r0) + MU,
+                           static_cast<double>(r1 + 1) - MU};
             }
             static constexpr int CAP = 4;
-            static constexpr Run EMPTY{0, -1, 0, -1, INFINITY, -INFINITY, INFINITY, -INFINITY};
+            static constexpr Run EMPTY{INFINITY, -INFINITY, INFINITY, -INFINITY};
             static constexpr int64_t RUN_CAP = 512;
             // unused slots: an empty box (lx > hx), which no segment meets
             Run runs_[CAP] = {EMPTY, EMPTY, EMPTY, EMPTY};
@@ -682,10 +681,14 @@ namespace oia
         {
             int64_t next = -1;
             int64_t d = n - 1;
-            for (int k = 0; k < 4; ++k)
-                ks[k] = SGX[k] * p[2 * s] + SGY[k] * p[2 * s + 1];
-            s_on_x = near_int(p[2 * s]);
-            s_on_y = near_int(p[2 * s + 1]);
+            if (bound_blocks)  // (the block forms' terms)
+                for (int k = 0; k < 4; ++k)
+                    ks[k] = SGX[k] * p[2 * s] + SGY[k] * p[2 * s + 1];
+            if (ilo != nullptr)  // (the interval tests' grid-line exception)
+            {
+                s_on_x = near_int(p[2 * s]);
+                s_on_y = near_int(p[2 * s + 1]);
+            }
             while (d > s)
             {
                 if (dl != nullptr && dl->tick())
