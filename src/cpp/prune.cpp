@@ -419,6 +419,49 @@ namespace oia
             c[1] = (o[1] - oy) / res;
         }
 
+        // bisect_into, reversed, and its cell units (to_cells), in one pass: rev[i] = bisect(p)[N - 1 - i] (the same
+        // arithmetic)
+        void bisect_reversed_cells(const double *p, int64_t n, int k, double ox, double oy, double res,
+                                   std::vector<double> &rev, std::vector<double> &u)
+        {
+            if (n < 2 || k <= 1)
+            {
+                const int64_t m = std::max<int64_t>(n, 0);
+                rev.resize(static_cast<size_t>(2 * m));
+                for (int64_t i = 0; i < m; ++i)
+                {
+                    rev[2 * i] = p[2 * (m - 1 - i)];
+                    rev[2 * i + 1] = p[2 * (m - 1 - i) + 1];
+                }
+                to_cells(rev, ox, oy, res, u);
+                return;
+            }
+            const int64_t N = (n - 1) * k + 1;
+            rev.resize(static_cast<size_t>(2 * N));
+            u.resize(static_cast<size_t>(2 * N));
+            double *o = rev.data() + 2 * (N - 1), *c = u.data() + 2 * (N - 1);  // bisect index 0 at the end
+            for (int64_t i = 0; i + 1 < n; ++i)
+            {
+                const double ax = p[2 * i], ay = p[2 * i + 1], bx = p[2 * i + 2], by = p[2 * i + 3];
+                const double dx = bx - ax, dy = by - ay;
+                for (int j = 0; j < k; ++j)
+                {
+                    const double t = static_cast<double>(j) / static_cast<double>(k);
+                    const double x = ax + t * dx, y = ay + t * dy;
+                    o[0] = x;
+                    o[1] = y;
+                    c[0] = (x - ox) / res;
+                    c[1] = (y - oy) / res;
+                    o -= 2;
+                    c -= 2;
+                }
+            }
+            o[0] = p[2 * n - 2];
+            o[1] = p[2 * n - 1];
+            c[0] = (o[0] - ox) / res;
+            c[1] = (o[1] - oy) / res;
+        }
+
         // Buffers of one thread's prune_one_way calls (looked up once per call; the core releases the
         // GIL, so they are per thread): no allocation per call once they have grown
         struct OneWayWork
@@ -440,7 +483,7 @@ namespace oia
         // The same for prune_two_way (its own, as it calls prune_one_way in between)
         struct TwoWayWork
         {
-            std::vector<double> b1, u1, G, eo1, lo1, hi1, phi1, ilo1, ihi1, p1, b2, rev, u2, lo2, hi2, phi2, ilo2, ihi2;
+            std::vector<double> b1, u1, G, eo1, lo1, hi1, phi1, ilo1, ihi1, p1, rev, u2, lo2, hi2, phi2, ilo2, ihi2;
             PruneResult r1, r2;
         };
 
@@ -675,6 +718,7 @@ namespace oia
                 e = point_blocked(g, p[2 * i], p[2 * i + 1]) ? stamp + 1 : stamp;
             return e == stamp;
         };
+        const bool by_m = bounded || phi != nullptr || ilo != nullptr;  // some test before the walk uses M(s, d)
         out.kept.push_back(0);
         int64_t s = 0;
         while (s < n - 1)
@@ -728,7 +772,7 @@ namespace oia
                     if (skipped)
                         continue;
                 }
-                const double msd = manhattan(p, s, d);  // M(s, d)
+                const double msd = by_m ? manhattan(p, s, d) : 0.0;  // M(s, d), when a bound test uses it
                 if (bounded)
                 {
                     if (lo[d] - hi[s] - CHAIN_FACTOR * msd > margin)
@@ -786,7 +830,7 @@ namespace oia
                 int64_t hit[2];
                 if (!probe_blocked(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], hit) &&
                     segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1],
-                                                     msd >= FR_MIN ? fr : nullptr, hit))
+                                                     (by_m ? msd : manhattan(p, s, d)) >= FR_MIN ? fr : nullptr, hit))
                 {
                     next = d;
                     break;
@@ -964,18 +1008,9 @@ namespace oia
             p1[2 * i + 1] = b1[2 * r1.kept[i] + 1];
         }
         // pass 2: backward over the bisected result
-        std::vector<double> &b2 = w.b2;
-        bisect_into(p1.data(), m1, k, b2);
-        const int64_t n2 = static_cast<int64_t>(b2.size() / 2);
-        std::vector<double> &rev = w.rev;
-        rev.resize(b2.size());
-        for (int64_t i = 0; i < n2; ++i)
-        {
-            rev[2 * i] = b2[2 * (n2 - 1 - i)];
-            rev[2 * i + 1] = b2[2 * (n2 - 1 - i) + 1];
-        }
-        std::vector<double> &u2 = w.u2;
-        to_cells(rev, ox, oy, res, u2);
+        std::vector<double> &rev = w.rev, &u2 = w.u2;  // the bisected result reversed, and in cell units
+        bisect_reversed_cells(p1.data(), m1, k, ox, oy, res, rev, u2);
+        const int64_t n2 = static_cast<int64_t>(rev.size() / 2);
         std::vector<double> &lo2 = w.lo2, &hi2 = w.hi2, &phi2 = w.phi2;  // bounds of psi = -phi along the reversed path; exact phi
         std::vector<double> &ilo2 = w.ilo2, &ihi2 = w.ihi2;              // potential intervals of psi (NaN: unknown)
         const bool bounded2 = optimal && m1 >= 2;
