@@ -134,6 +134,16 @@ namespace oia
     bool segment_free_between_free_points(const GridView &g, double x0, double y0, double x1, double y1,
                                           const FreeRadius *fr = nullptr, int64_t *hit = nullptr);
 
+    /// The separating-axis test on the segment's normal, from the products P1 = dx (ly - y0), P2 = dx (hy - y0),
+    /// Q1 = dy (lx - x0), Q2 = dy (hx - x0): the four corners' cross products are a = P - Q (each pair), all > 0
+    /// (the box above the line) or all < 0 (below). The sign of a rounded difference of two finite doubles is the
+    /// sign of the exact one (zero only when they are equal), so "all P - Q > 0" is min P > max Q and "all < 0" is
+    /// max P < min Q: the same decisions as the four differences, with fewer operations.
+    inline bool straddle_free(double p1, double p2, double q1, double q2)
+    {
+        return (std::min(p1, p2) > std::max(q1, q2)) | (std::max(p1, p2) < std::min(q1, q2));
+    }
+
     /// True iff the segment meets the square [c + 1e-6, c + 1 - 1e-6] x [r + ..]. For an
     /// obstacle cell (c, r) that proves segment_free false: the segment's piece in that cell
     /// then has its midpoint at least 5e-7 inside it (distance to a convex boundary is
@@ -148,11 +158,7 @@ namespace oia
         if ((std::max(x0, x1) < lx) | (std::min(x0, x1) > hx) | (std::max(y0, y1) < ly) | (std::min(y0, y1) > hy))
             return false;
         const double dx = x1 - x0, dy = y1 - y0;
-        const double a1 = dx * (ly - y0) - dy * (lx - x0), a2 = dx * (ly - y0) - dy * (hx - x0);
-        const double a3 = dx * (hy - y0) - dy * (lx - x0), a4 = dx * (hy - y0) - dy * (hx - x0);
-        const bool above = (a1 > 0.0) & (a2 > 0.0) & (a3 > 0.0) & (a4 > 0.0);
-        const bool below = (a1 < 0.0) & (a2 < 0.0) & (a3 < 0.0) & (a4 < 0.0);
-        return !(above | below);
+        return !straddle_free(dx * (ly - y0), dx * (hy - y0), dy * (lx - x0), dy * (hx - x0));
     }
 
     inline bool crosses_cell_core(double x0, double y0, double x1, double y1, int64_t c, int64_t r)

@@ -99,24 +99,23 @@ namespace oia
             struct FirstTest
             {
                 double x0, y0, lx, hx, ly, hy, rly, rlx, rhx, rhy;
+                // the anchor's side of each box side: max(x0, x1) < lx iff x0 < lx and x1 < lx, and so on
+                bool xl, xh, yl, yh;
 
                 bool operator()(double x1, double y1) const
                 {
-                    if ((std::max(x0, x1) < lx) | (std::min(x0, x1) > hx) | (std::max(y0, y1) < ly) | (std::min(y0, y1) > hy))
+                    if ((xl & (x1 < lx)) | (xh & (x1 > hx)) | (yl & (y1 < ly)) | (yh & (y1 > hy)))
                         return false;
                     const double dx = x1 - x0, dy = y1 - y0;
-                    const double a1 = dx * rly - dy * rlx, a2 = dx * rly - dy * rhx;
-                    const double a3 = dx * rhy - dy * rlx, a4 = dx * rhy - dy * rhx;
-                    const bool above = (a1 > 0.0) & (a2 > 0.0) & (a3 > 0.0) & (a4 > 0.0);
-                    const bool below = (a1 < 0.0) & (a2 < 0.0) & (a3 < 0.0) & (a4 < 0.0);
-                    return !(above | below);
+                    return !straddle_free(dx * rly, dx * rhy, dy * rlx, dy * rhx);
                 }
             };
 
             FirstTest first_test(double x0, double y0) const
             {
                 const Run &q = runs_[0];
-                return FirstTest{x0, y0, q.lx, q.hx, q.ly, q.hy, q.ly - y0, q.lx - x0, q.hx - x0, q.hy - y0};
+                return FirstTest{x0,          y0,          q.lx,        q.hx,        q.ly,     q.hy,    q.ly - y0,
+                                 q.lx - x0,   q.hx - x0,   q.hy - y0,   x0 < q.lx,   x0 > q.hx, y0 < q.ly, y0 > q.hy};
             }
 
             /// true iff one run proves every point of the box [bx0, bx1] x [by0, by1] blocked from (x0, y0):
@@ -199,11 +198,7 @@ namespace oia
             {
                 if ((mx < q.lx) | (nx > q.hx) | (my < q.ly) | (ny > q.hy))
                     return false;
-                const double a1 = dx * (q.ly - y0) - dy * (q.lx - x0), a2 = dx * (q.ly - y0) - dy * (q.hx - x0);
-                const double a3 = dx * (q.hy - y0) - dy * (q.lx - x0), a4 = dx * (q.hy - y0) - dy * (q.hx - x0);
-                const bool above = (a1 > 0.0) & (a2 > 0.0) & (a3 > 0.0) & (a4 > 0.0);
-                const bool below = (a1 < 0.0) & (a2 < 0.0) & (a3 < 0.0) & (a4 < 0.0);
-                return !(above | below);
+                return !straddle_free(dx * (q.ly - y0), dx * (q.hy - y0), dy * (q.lx - x0), dy * (q.hx - x0));
             }
         };
 
