@@ -99,24 +99,23 @@ namespace oia
             struct FirstTest
             {
                 double x0, y0, lx, hx, ly, hy, rly, rlx, rhx, rhy;
+                // the anchor's side of each box side: max(x0, x1) < lx iff x0 < lx and x1 < lx, and so on
+                bool xl, xh, yl, yh;
 
                 bool operator()(double x1, double y1) const
                 {
-                    if ((std::max(x0, x1) < lx) | (std::min(x0, x1) > hx) | (std::max(y0, y1) < ly) | (std::min(y0, y1) > hy))
+                    if ((xl & (x1 < lx)) | (xh & (x1 > hx)) | (yl & (y1 < ly)) | (yh & (y1 > hy)))
                         return false;
                     const double dx = x1 - x0, dy = y1 - y0;
-                    const double a1 = dx * rly - dy * rlx, a2 = dx * rly - dy * rhx;
-                    const double a3 = dx * rhy - dy * rlx, a4 = dx * rhy - dy * rhx;
-                    const bool above = (a1 > 0.0) & (a2 > 0.0) & (a3 > 0.0) & (a4 > 0.0);
-                    const bool below = (a1 < 0.0) & (a2 < 0.0) & (a3 < 0.0) & (a4 < 0.0);
-                    return !(above | below);
+                    return !straddle_free(dx * rly, dx * rhy, dy * rlx, dy * rhx);
                 }
             };
 
             FirstTest first_test(double x0, double y0) const
             {
                 const Run &q = runs_[0];
-                return FirstTest{x0, y0, q.lx, q.hx, q.ly, q.hy, q.ly - y0, q.lx - x0, q.hx - x0, q.hy - y0};
+                return FirstTest{x0,          y0,          q.lx,        q.hx,        q.ly,     q.hy,    q.ly - y0,
+                                 q.lx - x0,   q.hx - x0,   q.hy - y0,   x0 < q.lx,   x0 > q.hx, y0 < q.ly, y0 > q.hy};
             }
 
             /// true iff one run proves every point of the box [bx0, bx1] x [by0, by1] blocked from (x0, y0):
@@ -162,17 +161,16 @@ namespace oia
           private:
             struct Run
             {
-                int64_t c0, c1, r0, r1;  // cells [c0, c1] x [r0, r1], all obstacles; one of the spans is 1
-                double lx, hx, ly, hy;   // the box shrunk by MU
+                double lx, hx, ly, hy;  // cells [c0, c1] x [r0, r1], all obstacles (one of the spans is 1), shrunk by MU
             };
             static constexpr double MU = 1e-6;
             static Run make_run(int64_t c0, int64_t c1, int64_t r0, int64_t r1)
             {
-                return Run{c0, c1, r0, r1, static_cast<double>(c0) + MU, static_cast<double>(c1 + 1) - MU,
-                           static_cast<double>(r0) + MU, static_cast<double>(r1 + 1) - MU};
+                return Run{static_cast<double>(c0) + MU, static_cast<double>(c1 + 1) - MU, static_cast<double>(r0) + MU,
+                           static_cast<double>(r1 + 1) - MU};
             }
             static constexpr int CAP = 4;
-            static constexpr Run EMPTY{0, -1, 0, -1, INFINITY, -INFINITY, INFINITY, -INFINITY};
+            static constexpr Run EMPTY{INFINITY, -INFINITY, INFINITY, -INFINITY};
             static constexpr int64_t RUN_CAP = 512;
             // unused slots: an empty box (lx > hx), which no segment meets
             Run runs_[CAP] = {EMPTY, EMPTY, EMPTY, EMPTY};
@@ -200,11 +198,7 @@ namespace oia
             {
                 if ((mx < q.lx) | (nx > q.hx) | (my < q.ly) | (ny > q.hy))
                     return false;
-                const double a1 = dx * (q.ly - y0) - dy * (q.lx - x0), a2 = dx * (q.ly - y0) - dy * (q.hx - x0);
-                const double a3 = dx * (q.hy - y0) - dy * (q.lx - x0), a4 = dx * (q.hy - y0) - dy * (q.hx - x0);
-                const bool above = (a1 > 0.0) & (a2 > 0.0) & (a3 > 0.0) & (a4 > 0.0);
-                const bool below = (a1 < 0.0) & (a2 < 0.0) & (a3 < 0.0) & (a4 < 0.0);
-                return !(above | below);
+                return !straddle_free(dx * (q.ly - y0), dx * (q.hy - y0), dy * (q.lx - x0), dy * (q.hx - x0));
             }
         };
 
@@ -215,6 +209,10 @@ namespace oia
         /// prune_one_way gives its blocks the quadrant forms (the bound rules on blocks) from this many points
         /// (measured: on shorter paths building them costs more than the block skips they give)
         constexpr int64_t FORMS_MIN = 129;
+        /// prune_two_way's optimal mode sets up the bounds (and the rejections they give) from this many forward
+        /// points (measured, random-32/64, arena, Paris_1_256, 64room_005: every size class of shorter paths is
+        /// faster without them, 13-30 %; maze512-1-0 gains from them at 80+ points)
+        constexpr int64_t BOUNDS_MIN = 129;
 
         // the four sign pairs (sx, sy) of the quadrant forms below: |u| + |v| = max over them of sx u + sy v
         constexpr double SGX[4] = {1.0, 1.0, -1.0, -1.0};
@@ -416,6 +414,49 @@ namespace oia
             c[1] = (o[1] - oy) / res;
         }
 
+        // bisect_into, reversed, and its cell units (to_cells), in one pass: rev[i] = bisect(p)[N - 1 - i] (the same
+        // arithmetic)
+        void bisect_reversed_cells(const double *p, int64_t n, int k, double ox, double oy, double res,
+                                   std::vector<double> &rev, std::vector<double> &u)
+        {
+            if (n < 2 || k <= 1)
+            {
+                const int64_t m = std::max<int64_t>(n, 0);
+                rev.resize(static_cast<size_t>(2 * m));
+                for (int64_t i = 0; i < m; ++i)
+                {
+                    rev[2 * i] = p[2 * (m - 1 - i)];
+                    rev[2 * i + 1] = p[2 * (m - 1 - i) + 1];
+                }
+                to_cells(rev, ox, oy, res, u);
+                return;
+            }
+            const int64_t N = (n - 1) * k + 1;
+            rev.resize(static_cast<size_t>(2 * N));
+            u.resize(static_cast<size_t>(2 * N));
+            double *o = rev.data() + 2 * (N - 1), *c = u.data() + 2 * (N - 1);  // bisect index 0 at the end
+            for (int64_t i = 0; i + 1 < n; ++i)
+            {
+                const double ax = p[2 * i], ay = p[2 * i + 1], bx = p[2 * i + 2], by = p[2 * i + 3];
+                const double dx = bx - ax, dy = by - ay;
+                for (int j = 0; j < k; ++j)
+                {
+                    const double t = static_cast<double>(j) / static_cast<double>(k);
+                    const double x = ax + t * dx, y = ay + t * dy;
+                    o[0] = x;
+                    o[1] = y;
+                    c[0] = (x - ox) / res;
+                    c[1] = (y - oy) / res;
+                    o -= 2;
+                    c -= 2;
+                }
+            }
+            o[0] = p[2 * n - 2];
+            o[1] = p[2 * n - 1];
+            c[0] = (o[0] - ox) / res;
+            c[1] = (o[1] - oy) / res;
+        }
+
         // Buffers of one thread's prune_one_way calls (looked up once per call; the core releases the
         // GIL, so they are per thread): no allocation per call once they have grown
         struct OneWayWork
@@ -437,7 +478,7 @@ namespace oia
         // The same for prune_two_way (its own, as it calls prune_one_way in between)
         struct TwoWayWork
         {
-            std::vector<double> b1, u1, G, eo1, lo1, hi1, phi1, ilo1, ihi1, p1, b2, rev, u2, lo2, hi2, phi2, ilo2, ihi2;
+            std::vector<double> b1, u1, G, eo1, lo1, hi1, phi1, ilo1, ihi1, p1, rev, u2, lo2, hi2, phi2, ilo2, ihi2;
             PruneResult r1, r2;
         };
 
@@ -553,8 +594,11 @@ namespace oia
         // the quadrant forms only on a path of FORMS_MIN points or more: on a shorter one they cost more
         // to build than their block skips save (its blocks keep the run test on their boxes)
         const bool forms = n >= FORMS_MIN;
+        // a short pass without bounds (plain): no blocks at all (their run test skips little there; the
+        // candidate tests and the tight loops behind a run reject the same candidates one by one)
+        const bool plain = !bounded && ilo == nullptr && phi == nullptr && !forms;
         std::vector<BlockBound> &leaf = levels[0];
-        leaf.assign(static_cast<size_t>((n + BLOCK - 1) / BLOCK), BlockBound{});
+        leaf.assign(plain ? 0 : static_cast<size_t>((n + BLOCK - 1) / BLOCK), BlockBound{});
         if (ilo != nullptr && pre == nullptr)
         {
             if (eoff_in == nullptr)
@@ -587,7 +631,7 @@ namespace oia
                 bb.y1 = std::max(bb.y1, y);
             }
         }
-        else
+        else if (!plain)
             for (int64_t i = 0; i < n; ++i)
             {
                 // one pass: the scale of the bounds, the interval terms and the smallest blocks
@@ -669,16 +713,21 @@ namespace oia
                 e = point_blocked(g, p[2 * i], p[2 * i + 1]) ? stamp + 1 : stamp;
             return e == stamp;
         };
+        const bool by_m = bounded || phi != nullptr || ilo != nullptr;  // some test before the walk uses M(s, d)
         out.kept.push_back(0);
         int64_t s = 0;
         while (s < n - 1)
         {
             int64_t next = -1;
             int64_t d = n - 1;
-            for (int k = 0; k < 4; ++k)
-                ks[k] = SGX[k] * p[2 * s] + SGY[k] * p[2 * s + 1];
-            s_on_x = near_int(p[2 * s]);
-            s_on_y = near_int(p[2 * s + 1]);
+            if (bound_blocks)  // (the block forms' terms)
+                for (int k = 0; k < 4; ++k)
+                    ks[k] = SGX[k] * p[2 * s] + SGY[k] * p[2 * s + 1];
+            if (ilo != nullptr)  // (the interval tests' grid-line exception)
+            {
+                s_on_x = near_int(p[2 * s]);
+                s_on_y = near_int(p[2 * s + 1]);
+            }
             while (d > s)
             {
                 if (dl != nullptr && dl->tick())
@@ -695,7 +744,7 @@ namespace oia
                     next = d;
                     break;
                 }
-                if (d == n - 1 || ((d + 1) & (BLOCK - 1)) == 0)
+                if (!plain && (d == n - 1 || ((d + 1) & (BLOCK - 1)) == 0))
                 {
                     // the largest block ending at d that starts after s first (the runs on the small ones)
                     int lv = top_tested;
@@ -718,7 +767,7 @@ namespace oia
                     if (skipped)
                         continue;
                 }
-                const double msd = manhattan(p, s, d);  // M(s, d)
+                const double msd = by_m ? manhattan(p, s, d) : 0.0;  // M(s, d), when a bound test uses it
                 if (bounded)
                 {
                     if (lo[d] - hi[s] - CHAIN_FACTOR * msd > margin)
@@ -757,7 +806,8 @@ namespace oia
                 if (blockers.rejects(p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1]))
                 {
                     // the run that proved it (now first) usually hides the next candidates too
-                    const int64_t stop = std::max(s, (d & ~(BLOCK - 1)) - 1);  // this block: its neighbour gets its block test
+                    // this block: its neighbour gets its block test (plain: no blocks, at most n candidates)
+                    const int64_t stop = plain ? s : std::max(s, (d & ~(BLOCK - 1)) - 1);
                     --d;
                     const auto first = blockers.first_test(p[2 * s], p[2 * s + 1]);
                     while (d > stop && first(p[2 * d], p[2 * d + 1]))
@@ -775,7 +825,7 @@ namespace oia
                 int64_t hit[2];
                 if (!probe_blocked(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1], hit) &&
                     segment_free_between_free_points(g, p[2 * s], p[2 * s + 1], p[2 * d], p[2 * d + 1],
-                                                     msd >= FR_MIN ? fr : nullptr, hit))
+                                                     (by_m ? msd : manhattan(p, s, d)) >= FR_MIN ? fr : nullptr, hit))
                 {
                     next = d;
                     break;
@@ -819,6 +869,9 @@ namespace oia
         std::vector<double> &b1 = w.b1, &u1 = w.u1;
         bisect_cells(world, n, k, ox, oy, res, b1, u1);
         const int64_t n1 = static_cast<int64_t>(u1.size() / 2);
+        // the bounds only on a forward pass of BOUNDS_MIN points or more (see prune.h): below that the
+        // plain loop (run cache, probes, walks) is faster than setting them up, and keeps the same points
+        optimal = optimal && n1 >= BOUNDS_MIN;
         std::vector<double> &lo1 = w.lo1, &hi1 = w.hi1, &phi1 = w.phi1, &ilo1 = w.ilo1, &ihi1 = w.ihi1;
         PassTerms pre1;
         if (optimal)
@@ -950,18 +1003,9 @@ namespace oia
             p1[2 * i + 1] = b1[2 * r1.kept[i] + 1];
         }
         // pass 2: backward over the bisected result
-        std::vector<double> &b2 = w.b2;
-        bisect_into(p1.data(), m1, k, b2);
-        const int64_t n2 = static_cast<int64_t>(b2.size() / 2);
-        std::vector<double> &rev = w.rev;
-        rev.resize(b2.size());
-        for (int64_t i = 0; i < n2; ++i)
-        {
-            rev[2 * i] = b2[2 * (n2 - 1 - i)];
-            rev[2 * i + 1] = b2[2 * (n2 - 1 - i) + 1];
-        }
-        std::vector<double> &u2 = w.u2;
-        to_cells(rev, ox, oy, res, u2);
+        std::vector<double> &rev = w.rev, &u2 = w.u2;  // the bisected result reversed, and in cell units
+        bisect_reversed_cells(p1.data(), m1, k, ox, oy, res, rev, u2);
+        const int64_t n2 = static_cast<int64_t>(rev.size() / 2);
         std::vector<double> &lo2 = w.lo2, &hi2 = w.hi2, &phi2 = w.phi2;  // bounds of psi = -phi along the reversed path; exact phi
         std::vector<double> &ilo2 = w.ilo2, &ihi2 = w.ihi2;              // potential intervals of psi (NaN: unknown)
         const bool bounded2 = optimal && m1 >= 2;
