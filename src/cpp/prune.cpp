@@ -380,61 +380,29 @@ namespace oia
             o[1] = p[2 * n - 1];
         }
 
-        // bisect_into and to_cells in one pass (the same arithmetic)
-        void bisect_cells(const double *p, int64_t n, int k, double ox, double oy, double res, std::vector<double> &out,
-                          std::vector<double> &u)
-        {
-            if (n < 2 || k <= 1)
-            {
-                bisect_into(p, n, k, out);
-                to_cells(out, ox, oy, res, u);
-                return;
-            }
-            const size_t m = static_cast<size_t>(2 * ((n - 1) * k + 1));
-            out.resize(m);
-            u.resize(m);
-            double *o = out.data(), *c = u.data();
-            for (int64_t i = 0; i + 1 < n; ++i)
-            {
-                const double ax = p[2 * i], ay = p[2 * i + 1], bx = p[2 * i + 2], by = p[2 * i + 3];
-                const double dx = bx - ax, dy = by - ay;
-                for (int j = 0; j < k; ++j)
-                {
-                    const double t = static_cast<double>(j) / static_cast<double>(k);
-                    const double x = ax + t * dx, y = ay + t * dy;
-                    *o++ = x;
-                    *o++ = y;
-                    *c++ = (x - ox) / res;
-                    *c++ = (y - oy) / res;
-                }
-            }
-            o[0] = p[2 * n - 2];
-            o[1] = p[2 * n - 1];
-            c[0] = (o[0] - ox) / res;
-            c[1] = (o[1] - oy) / res;
-        }
-
-        // bisect_into, reversed, and its cell units (to_cells), in one pass: rev[i] = bisect(p)[N - 1 - i] (the same
-        // arithmetic)
-        void bisect_reversed_cells(const double *p, int64_t n, int k, double ox, double oy, double res,
-                                   std::vector<double> &rev, std::vector<double> &u)
+        // bisect_into and to_cells in one pass (the same arithmetic); `reversed`: the bisected points in reverse
+        // order, out[i] = bisect(p)[N - 1 - i] (and u likewise)
+        void bisect_cells(const double *p, int64_t n, int k, double ox, double oy, double res, bool reversed,
+                          std::vector<double> &out, std::vector<double> &u)
         {
             if (n < 2 || k <= 1)
             {
                 const int64_t m = std::max<int64_t>(n, 0);
-                rev.resize(static_cast<size_t>(2 * m));
+                out.resize(static_cast<size_t>(2 * m));
                 for (int64_t i = 0; i < m; ++i)
                 {
-                    rev[2 * i] = p[2 * (m - 1 - i)];
-                    rev[2 * i + 1] = p[2 * (m - 1 - i) + 1];
+                    const int64_t src = reversed ? m - 1 - i : i;
+                    out[2 * i] = p[2 * src];
+                    out[2 * i + 1] = p[2 * src + 1];
                 }
-                to_cells(rev, ox, oy, res, u);
+                to_cells(out, ox, oy, res, u);
                 return;
             }
             const int64_t N = (n - 1) * k + 1;
-            rev.resize(static_cast<size_t>(2 * N));
+            out.resize(static_cast<size_t>(2 * N));
             u.resize(static_cast<size_t>(2 * N));
-            double *o = rev.data() + 2 * (N - 1), *c = u.data() + 2 * (N - 1);  // bisect index 0 at the end
+            const int64_t first = reversed ? 2 * (N - 1) : 0, step = reversed ? -2 : 2;  // bisect index 0's slot
+            double *o = out.data() + first, *c = u.data() + first;
             for (int64_t i = 0; i + 1 < n; ++i)
             {
                 const double ax = p[2 * i], ay = p[2 * i + 1], bx = p[2 * i + 2], by = p[2 * i + 3];
@@ -447,8 +415,8 @@ namespace oia
                     o[1] = y;
                     c[0] = (x - ox) / res;
                     c[1] = (y - oy) / res;
-                    o -= 2;
-                    c -= 2;
+                    o += step;
+                    c += step;
                 }
             }
             o[0] = p[2 * n - 2];
@@ -867,7 +835,7 @@ namespace oia
         BlockerCache blockers;  // the obstacle runs found by the forward pass prove backward candidates blocked too
         // pass 1: forward over the bisected path
         std::vector<double> &b1 = w.b1, &u1 = w.u1;
-        bisect_cells(world, n, k, ox, oy, res, b1, u1);
+        bisect_cells(world, n, k, ox, oy, res, false, b1, u1);
         const int64_t n1 = static_cast<int64_t>(u1.size() / 2);
         // the bounds only on a forward pass of BOUNDS_MIN points or more (see prune.h): below that the
         // plain loop (run cache, probes, walks) is faster than setting them up, and keeps the same points
@@ -1004,7 +972,7 @@ namespace oia
         }
         // pass 2: backward over the bisected result
         std::vector<double> &rev = w.rev, &u2 = w.u2;  // the bisected result reversed, and in cell units
-        bisect_reversed_cells(p1.data(), m1, k, ox, oy, res, rev, u2);
+        bisect_cells(p1.data(), m1, k, ox, oy, res, true, rev, u2);
         const int64_t n2 = static_cast<int64_t>(rev.size() / 2);
         std::vector<double> &lo2 = w.lo2, &hi2 = w.hi2, &phi2 = w.phi2;  // bounds of psi = -phi along the reversed path; exact phi
         std::vector<double> &ilo2 = w.ilo2, &ihi2 = w.ihi2;              // potential intervals of psi (NaN: unknown)
