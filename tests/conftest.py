@@ -41,6 +41,19 @@ def scenario_queries(name: str, scen: str, stride: int):
     return grid, out
 
 
+def assert_mesh_equals_visibility(grid, s, g, *, cells=False, tol=1e-6, context=()):
+    """shortest_path's mesh search (its first query's plain mesh, then the landmark mesh of the second) against the
+    independent visibility-graph reference: found alike, lengths equal to ``tol``."""
+    from ompl_improved_astar.shortest import shortest_path
+
+    for _ in range(2):
+        mesh = shortest_path(grid, s, g, cells=cells)
+    ref = shortest_path(grid, s, g, cells=cells, method="visibility")
+    assert mesh.found == ref.found, (*context, s, g)
+    if ref.found:
+        assert mesh.length == pytest.approx(ref.length, abs=tol), (*context, s, g, mesh.path, ref.path)
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)

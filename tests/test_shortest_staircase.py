@@ -13,9 +13,9 @@ import math
 
 import numpy as np
 import pytest
+from conftest import assert_mesh_equals_visibility
 
 from ompl_improved_astar import OccupancyGrid, _core
-from ompl_improved_astar.shortest import shortest_path
 
 TOL = 1e-6
 
@@ -112,12 +112,7 @@ def test_staircase_obstacles_equal_the_visibility_reference(seed):
     grid = OccupancyGrid(occ)
     for _ in range(6):
         s, g = pocket_point(rng, occ), pocket_point(rng, occ)
-        mesh = shortest_path(grid, s, g)
-        mesh = shortest_path(grid, s, g)  # the landmark mesh (the second query's)
-        ref = shortest_path(grid, s, g, method="visibility")
-        assert mesh.found == ref.found, (seed, s, g)
-        if ref.found:
-            assert mesh.length == pytest.approx(ref.length, abs=TOL), (seed, s, g, mesh.path, ref.path)
+        assert_mesh_equals_visibility(grid, s, g, tol=TOL, context=(seed,))
 
 
 @pytest.mark.parametrize("seed", range(30))

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import assert_mesh_equals_visibility
 
 from ompl_improved_astar import OccupancyGrid, _core
-from ompl_improved_astar.shortest import shortest_path
 
 TOL = 1e-6
 
@@ -47,12 +47,7 @@ def test_staircase_streets_equal_the_visibility_reference(seed):
     for _ in range(8):
         (r1, c1), (r2, c2) = free[rng.integers(len(free), size=2)]
         s, g = (int(c1), int(r1)), (int(c2), int(r2))
-        mesh = shortest_path(grid, s, g, cells=True)
-        mesh = shortest_path(grid, s, g, cells=True)  # the landmark mesh (the second query's)
-        ref = shortest_path(grid, s, g, cells=True, method="visibility")
-        assert mesh.found == ref.found, (seed, s, g)
-        if ref.found:
-            assert mesh.length == pytest.approx(ref.length, abs=TOL), (seed, s, g, mesh.path, ref.path)
+        assert_mesh_equals_visibility(grid, s, g, cells=True, tol=TOL, context=(seed,))
 
 
 @pytest.mark.parametrize("seed", range(10))
